@@ -1,0 +1,53 @@
+"""Every error symseed raises on purpose derives from :class:`SymseedError`.
+
+Engine control-flow signals are not here: they derive from ``BaseException`` (see
+``symseed.engine.signals``) so that a step function's ``except Exception`` cannot swallow them.
+"""
+
+from __future__ import annotations
+
+
+class SymseedError(Exception):
+    """Root of symseed's errors."""
+
+
+class UsageError(SymseedError):
+    """Bad input from the user: a target, a bound, an option (CLI exit code 2)."""
+
+
+class TargetError(UsageError):
+    """The target cannot be loaded or called as asked (unknown module, wrong arity, ...)."""
+
+
+class BoundsError(UsageError):
+    """A variable's bounds are not finite, inverted, or malformed."""
+
+
+class UnsupportedConstruct(SymseedError):
+    """The step function does something the engine cannot follow symbolically.
+
+    Raised instead of silently concretising, with the file and line of the construct.
+    """
+
+    def __init__(self, what: str, filename: str | None = None, lineno: int | None = None) -> None:
+        self.what = what
+        self.filename = filename
+        self.lineno = lineno
+        where = f" at {filename}:{lineno}" if filename is not None else ""
+        super().__init__(f"unsupported construct{where}: {what}")
+
+
+class StepFunctionError(SymseedError):
+    """The step function raised when run concretely on a witness."""
+
+    def __init__(self, message: str, traceback_text: str) -> None:
+        self.traceback_text = traceback_text
+        super().__init__(f"{message}\n{traceback_text}")
+
+
+class NondeterminismError(SymseedError):
+    """Two runs of the same input prefix disagreed: the step function is not deterministic."""
+
+
+class EnvStateError(SymseedError):
+    """A state given to an environment is of the wrong shape or outside its bounds."""
