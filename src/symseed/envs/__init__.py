@@ -1,7 +1,108 @@
-"""The paper's environments as pure step functions with thin Gymnasium wrappers."""
+"""The paper's environments as pure step functions with thin Gymnasium wrappers.
+
+Registered on ``import symseed`` under the ``symseed/`` namespace (see :data:`ENV_IDS`); the
+five Gymnasium classic-control ids of :data:`CLASSIC_IDS` are used unmodified through state
+adapters (:mod:`symseed.envs.adapters`). For every one of these ids, :func:`state_spec` gives
+the finite state bounds, and :func:`get_state` / :func:`set_state` read and write the true state
+of an environment instance.
+"""
 
 from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from symseed.envs.adapters import ADAPTERS, StateAdapter, SuccessInfo, adapter_for
+from symseed.envs.base import SymseedEnv
+from symseed.envs.braking_car import BrakingCarEnv
+from symseed.envs.braking_car_continuous import BrakingCarContinuousEnv
+from symseed.envs.office_world_1 import OfficeWorld1Env
+from symseed.envs.office_world_2 import OfficeWorld2Env
+from symseed.envs.office_world_3 import OfficeWorld3Env
+from symseed.envs.safari_car import SafariCarEnv
+from symseed.envs.spec import StateSpec
+from symseed.errors import UsageError
+
+NAMESPACE = "symseed"
+
+#: id -> (environment class, max_episode_steps); documented in each class's docstring
+_ENVS: dict[str, tuple[type[SymseedEnv], int]] = {
+    "symseed/SafariCar-v0": (SafariCarEnv, 500),
+    "symseed/BrakingCar-v0": (BrakingCarEnv, 200),
+    "symseed/BrakingCarContinuous-v0": (BrakingCarContinuousEnv, 200),
+    "symseed/OfficeWorld1-v0": (OfficeWorld1Env, 500),
+    "symseed/OfficeWorld2-v0": (OfficeWorld2Env, 500),
+    "symseed/OfficeWorld3-v0": (OfficeWorld3Env, 500),
+}
+
+#: the ids registered by :func:`register`
+ENV_IDS: tuple[str, ...] = tuple(_ENVS)
+#: the Gymnasium classic-control ids served by state adapters
+CLASSIC_IDS: tuple[str, ...] = tuple(ADAPTERS)
+
+__all__ = [
+    "CLASSIC_IDS",
+    "ENV_IDS",
+    "BrakingCarContinuousEnv",
+    "BrakingCarEnv",
+    "OfficeWorld1Env",
+    "OfficeWorld2Env",
+    "OfficeWorld3Env",
+    "SafariCarEnv",
+    "StateAdapter",
+    "StateSpec",
+    "SuccessInfo",
+    "SymseedEnv",
+    "adapter_for",
+    "get_state",
+    "register",
+    "set_state",
+    "state_spec",
+]
 
 
 def register() -> None:
     """Register every symseed environment under the ``symseed/`` namespace (idempotent)."""
+    for env_id, (cls, max_steps) in _ENVS.items():
+        if env_id not in gym.registry:
+            gym.register(
+                id=env_id,
+                entry_point=f"{cls.__module__}:{cls.__name__}",
+                max_episode_steps=max_steps,
+            )
+
+
+def state_spec(env_id: str) -> StateSpec:
+    """The finite state bounds of a symseed id or of one of the five classic-control ids."""
+    if env_id in _ENVS:
+        return _ENVS[env_id][0].STATE_SPEC
+    if env_id in ADAPTERS:
+        return ADAPTERS[env_id].spec
+    raise UsageError(
+        f"no state bounds for environment id {env_id!r}; known ids: "
+        f"{', '.join(ENV_IDS + CLASSIC_IDS)}"
+    )
+
+
+def get_state(env: gym.Env) -> tuple[float | int, ...]:
+    """The true state of a symseed or classic-control environment, as a tuple."""
+    unwrapped = env.unwrapped
+    if isinstance(unwrapped, SymseedEnv):
+        return unwrapped.get_state()
+    return adapter_for(env).get_state(env)
+
+
+def set_state(env: gym.Env, state: Any) -> np.ndarray:
+    """Validate and set the true state (mid-episode); return the fresh observation.
+
+    ``state`` is a sequence in the order of the id's :class:`StateSpec`, or a mapping from its
+    variable names. Out of bounds or of the wrong shape: :class:`~symseed.errors.EnvStateError`.
+    To start an episode there, ``reset()`` first (or, for symseed environments,
+    ``reset(options={"state": state})``).
+    """
+    unwrapped = env.unwrapped
+    if isinstance(unwrapped, SymseedEnv):
+        return unwrapped.set_state(state)
+    return adapter_for(env).set_state(env, state)

@@ -1,0 +1,60 @@
+"""Office World 2: Office World 1 with the office farthest from the start.
+
+:func:`step` is the pure, deterministic step function over explicit state; :class:`OfficeWorld2Env`
+is the Gymnasium wrapper (which draws the slip), registered as ``symseed/OfficeWorld2-v0``.
+"""
+
+from __future__ import annotations
+
+from symseed.envs.office_world import DELIVERY_REWARD, OfficeWorldEnv, office_step
+from symseed.envs.office_world_1 import COFFEE, MAIL
+
+#: the cell farthest from the start (2, 1): 51 moves away, tied with (24, 26)
+OFFICE = (26, 26)
+OFFICES = ((OFFICE, DELIVERY_REWARD),)
+
+
+def step(row, col, has_coffee, has_mail, action):
+    """One deterministic move; returns ``(row', col', has_coffee', has_mail', reward, done)``."""
+    return office_step(row, col, has_coffee, has_mail, action, COFFEE, MAIL, OFFICES)
+
+
+class OfficeWorld2Env(OfficeWorldEnv):
+    """Office World 2: deliver coffee and mail to an office at the far end of the grid.
+
+    ## Description
+    Office World 1 (same grid, walls, corner rooms, coffee (6, 12), mail (10, 8) and start
+    (2, 1); see :class:`symseed.envs.office_world_1.OfficeWorld1Env`) with the office moved to
+    the cell farthest from the start: (26, 26), the far corner of the bottom-right corner room,
+    51 moves from the start (tied with (24, 26); the grid corner is chosen). Stepping on the
+    coffee (mail) cell picks it up; reaching the office holding both is the delivery. The pure
+    step function is :func:`symseed.envs.office_world_2.step`. The shortest deterministic
+    delivery (slip=0) from the start takes 59 steps.
+
+    ## Action Space
+    ``Discrete(4)``: 0 up, 1 down, 2 left, 3 right; with probability ``slip`` (default 0.2) the
+    action is replaced by one of the two perpendicular ones, 50/50, drawn from
+    ``self.np_random`` before the deterministic step (``info["action"]`` is the one applied).
+    ``slip=0.0`` makes the environment deterministic.
+
+    ## Observation Space
+    ``Box([0, 0, 0, 0], [26, 26, 1, 1], float32)``: the state (row, col, has_coffee, has_mail),
+    integer variables with row, col in 0..26 and has_coffee, has_mail in 0..1.
+
+    ## Rewards
+    Sparse: 1000 for the delivery, 0 for every other step.
+
+    ## Starting State
+    (2, 1, 0, 0), or any state in the bounds given with ``reset(options={"state": ...})``.
+
+    ## Episode End
+    Termination: the delivery; ``info["is_success"]`` is True exactly then. Truncation: after
+    500 steps.
+
+    ## Version History
+    * v0: initial version.
+    """
+
+    ENV_NAME = "OfficeWorld2-v0"
+    SHORTEST_DELIVERY_STEPS = 59
+    _transition = staticmethod(step)

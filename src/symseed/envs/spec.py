@@ -1,0 +1,105 @@
+"""Finite state bounds, declared once per environment, and the validation of given states."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from symseed.errors import EnvStateError
+
+
+@dataclass(frozen=True)
+class StateSpec:
+    """The state variables of an environment and their finite bounds.
+
+    ``names[i]`` ranges over ``[low[i], high[i]]`` (both ends included); ``integer[i]`` says
+    whether it takes only integer values (then ``low[i]`` and ``high[i]`` are ints). The order is
+    the order of the entries of ``env.unwrapped.state``.
+    """
+
+    names: tuple[str, ...]
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+    integer: tuple[bool, ...]
+
+    def __post_init__(self) -> None:
+        names = tuple(self.names)
+        n = len(names)
+        if not (len(self.low) == len(self.high) == len(self.integer) == n):
+            raise ValueError("StateSpec: names, low, high and integer must have the same length")
+        if len(set(names)) != n:
+            raise ValueError(f"StateSpec: duplicate variable names in {names}")
+        integer = tuple(bool(i) for i in self.integer)
+        low, high = [], []
+        for name, lo, hi, is_int in zip(names, self.low, self.high, integer, strict=True):
+            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+                raise ValueError(f"StateSpec: bounds of {name!r} must be finite with low <= high")
+            if is_int and (lo != int(lo) or hi != int(hi)):
+                raise ValueError(f"StateSpec: integer variable {name!r} needs integer bounds")
+            low.append(int(lo) if is_int else float(lo))
+            high.append(int(hi) if is_int else float(hi))
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "low", tuple(low))
+        object.__setattr__(self, "high", tuple(high))
+        object.__setattr__(self, "integer", integer)
+
+    def validate(self, state: Any, env_name: str) -> tuple[float | int, ...]:
+        """Return ``state`` as a tuple of plain Python numbers, or raise :class:`EnvStateError`.
+
+        ``state`` is a flat sequence (tuple, list, 1-d array) in the order of :attr:`names`, or a
+        mapping from every name to its value. Integer variables accept integral floats (2.0).
+        """
+        expected = f"{len(self.names)} values ({', '.join(self.names)})"
+        if isinstance(state, Mapping):
+            missing = [n for n in self.names if n not in state]
+            unknown = [k for k in state if k not in self.names]
+            if missing or unknown:
+                problems = []
+                if missing:
+                    problems.append(f"missing {', '.join(map(repr, missing))}")
+                if unknown:
+                    problems.append(f"unknown {', '.join(map(repr, unknown))}")
+                raise EnvStateError(
+                    f"{env_name}: state mapping has {'; '.join(problems)}; expected {expected}"
+                )
+            values = [state[n] for n in self.names]
+        else:
+            if isinstance(state, (str, bytes)):
+                raise EnvStateError(f"{env_name}: state must be {expected}, got {state!r}")
+            try:
+                ndim = np.ndim(state)
+            except ValueError:  # ragged nesting
+                ndim = -1
+            if ndim != 1:
+                shape = np.shape(state) if ndim >= 0 else "ragged"
+                raise EnvStateError(
+                    f"{env_name}: state must be a flat sequence of {expected}, "
+                    f"got shape {shape}: {state!r}"
+                )
+            values = list(state)
+            if len(values) != len(self.names):
+                raise EnvStateError(
+                    f"{env_name}: state must have {expected}, got {len(values)}: {state!r}"
+                )
+        return tuple(self._check_value(env_name, i, x) for i, x in enumerate(values))
+
+    def _check_value(self, env_name: str, i: int, x: Any) -> float | int:
+        name, lo, hi = self.names[i], self.low[i], self.high[i]
+        where = f"{env_name}: state variable {name!r}"
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
+            raise EnvStateError(f"{where} = {x!r} is not a real number")
+        value: float | int = float(x)
+        if not math.isfinite(value):
+            raise EnvStateError(f"{where} = {value!r} is not a finite number")
+        if self.integer[i]:
+            if value != int(value):
+                raise EnvStateError(f"{where} = {value!r} is not an integer")
+            value = int(value)
+        if not lo <= value <= hi:
+            raise EnvStateError(f"{where} = {value!r} is outside [{lo!r}, {hi!r}]")
+        return value
