@@ -204,3 +204,18 @@ def test_get_state_before_reset_is_an_error():
     env = gym.make("symseed/SafariCar-v0")
     with pytest.raises(EnvStateError, match="SafariCar-v0: the environment has no state yet"):
         get_state(env)
+
+
+@pytest.mark.parametrize("env_id", sorted(ROUND_TRIPS))
+def test_states_stay_plain_python_numbers_inside_the_bounds(env_id):
+    spec = state_spec(env_id)
+    env = gym.make(env_id)
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    for _ in range(100):
+        state = get_state(env)
+        assert [type(x) for x in state] == [int if i else float for i in spec.integer]
+        assert all(lo <= x <= hi for x, lo, hi in zip(state, spec.low, spec.high))
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()

@@ -27,14 +27,16 @@ from symseed.errors import UsageError
 
 NAMESPACE = "symseed"
 
-#: id -> (environment class, max_episode_steps); documented in each class's docstring
-_ENVS: dict[str, tuple[type[SymseedEnv], int]] = {
-    "symseed/SafariCar-v0": (SafariCarEnv, 500),
-    "symseed/BrakingCar-v0": (BrakingCarEnv, 200),
-    "symseed/BrakingCarContinuous-v0": (BrakingCarContinuousEnv, 200),
-    "symseed/OfficeWorld1-v0": (OfficeWorld1Env, 500),
-    "symseed/OfficeWorld2-v0": (OfficeWorld2Env, 500),
-    "symseed/OfficeWorld3-v0": (OfficeWorld3Env, 500),
+_ENVS: dict[str, type[SymseedEnv]] = {
+    f"{NAMESPACE}/{cls.ENV_NAME}": cls
+    for cls in (
+        SafariCarEnv,
+        BrakingCarEnv,
+        BrakingCarContinuousEnv,
+        OfficeWorld1Env,
+        OfficeWorld2Env,
+        OfficeWorld3Env,
+    )
 }
 
 #: the ids registered by :func:`register`
@@ -65,19 +67,19 @@ __all__ = [
 
 def register() -> None:
     """Register every symseed environment under the ``symseed/`` namespace (idempotent)."""
-    for env_id, (cls, max_steps) in _ENVS.items():
+    for env_id, cls in _ENVS.items():
         if env_id not in gym.registry:
             gym.register(
                 id=env_id,
                 entry_point=f"{cls.__module__}:{cls.__name__}",
-                max_episode_steps=max_steps,
+                max_episode_steps=cls.MAX_EPISODE_STEPS,
             )
 
 
 def state_spec(env_id: str) -> StateSpec:
     """The finite state bounds of a symseed id or of one of the five classic-control ids."""
     if env_id in _ENVS:
-        return _ENVS[env_id][0].STATE_SPEC
+        return _ENVS[env_id].STATE_SPEC
     if env_id in ADAPTERS:
         return ADAPTERS[env_id].spec
     raise UsageError(

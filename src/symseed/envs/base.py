@@ -27,6 +27,8 @@ class SymseedEnv(gym.Env):
     #: the registered id without the ``symseed/`` namespace, used in error messages
     ENV_NAME: ClassVar[str]
     STATE_SPEC: ClassVar[StateSpec]
+    #: the episode cap of the registration (gymnasium's TimeLimit)
+    MAX_EPISODE_STEPS: ClassVar[int]
 
     def __init__(self) -> None:
         spec = self.STATE_SPEC

@@ -21,8 +21,6 @@ CRASH_REWARD = -100.0
 V_MAX = 15.0
 #: the decelerations of symsim's car, indexed by the discrete action
 DECELERATIONS = (-10.0, -5.0, -2.5, -0.5, -0.05, -0.01, -0.001)
-#: never reached: an episode ends by itself within 100 steps (see the class docstring)
-MAX_EPISODE_STEPS = 200
 
 STATE_SPEC = StateSpec(
     names=("v", "p"), low=(0.0, 0.0), high=(V_MAX, OBSTACLE), integer=(False, False)
@@ -104,6 +102,8 @@ class BrakingCarEnv(SymseedEnv):
 
     ENV_NAME = "BrakingCar-v0"
     STATE_SPEC = STATE_SPEC
+    #: never reached: an episode ends by itself within 100 steps (see above)
+    MAX_EPISODE_STEPS = 200
 
     def __init__(self) -> None:
         super().__init__()

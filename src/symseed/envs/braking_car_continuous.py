@@ -24,7 +24,6 @@ def pressure(u):
     from 0.001 at u = -1 to 10 at u = 1."""
     u = min(max(u, -1.0), 1.0)
     return PRESSURE_MIN + (u + 1.0) * ((PRESSURE_MAX - PRESSURE_MIN) / 2.0)
-MAX_EPISODE_STEPS = braking_car.MAX_EPISODE_STEPS
 
 
 class BrakingCarContinuousEnv(SymseedEnv):
@@ -64,6 +63,7 @@ class BrakingCarContinuousEnv(SymseedEnv):
 
     ENV_NAME = "BrakingCarContinuous-v0"
     STATE_SPEC = braking_car.STATE_SPEC
+    MAX_EPISODE_STEPS = braking_car.BrakingCarEnv.MAX_EPISODE_STEPS
 
     def __init__(self) -> None:
         super().__init__()

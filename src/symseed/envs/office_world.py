@@ -29,8 +29,6 @@ UP, DOWN, LEFT, RIGHT = 0, 1, 2, 3
 #: the start cell (CAT-RL's), in the top-left corner room, with no coffee and no mail
 START = (2, 1, 0, 0)
 DELIVERY_REWARD = 1000.0
-#: CAT-RL's cap for its 27x27 map
-MAX_EPISODE_STEPS = 500
 DEFAULT_SLIP = 0.2
 
 STATE_SPEC = StateSpec(
@@ -113,6 +111,7 @@ class OfficeWorldEnv(SymseedEnv):
     """
 
     STATE_SPEC = STATE_SPEC
+    MAX_EPISODE_STEPS = 500  # CAT-RL's cap for its 27x27 map
     SHORTEST_DELIVERY_STEPS: ClassVar[int]
     _transition: ClassVar[staticmethod]
 

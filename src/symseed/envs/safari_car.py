@@ -20,7 +20,6 @@ P_MIN, P_MAX = -1.2, 2.4
 V_MAX = 0.07
 #: start positions are drawn uniformly from this interval (the left valley), with v = 0
 START_P = (-0.6, -0.4)
-MAX_EPISODE_STEPS = 500
 
 
 def step(p, v, a):
@@ -92,6 +91,7 @@ class SafariCarEnv(SymseedEnv):
     STATE_SPEC = StateSpec(
         names=("p", "v"), low=(P_MIN, -V_MAX), high=(P_MAX, V_MAX), integer=(False, False)
     )
+    MAX_EPISODE_STEPS = 500
 
     def __init__(self) -> None:
         super().__init__()
