@@ -1,0 +1,1 @@
+"""The concolic engine: proxies, terms, decisions and the path explorer."""

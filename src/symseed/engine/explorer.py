@@ -1,0 +1,368 @@
+"""Path exploration by re-execution over a persistent decision tree (concolic, DFS).
+
+Each run of the step function on concolic inputs yields the decisions it took. The tree keeps,
+for every path prefix, the condition decided there and which outcomes are explored, infeasible or
+unknown. An unexplored outcome is reached by solving its path condition for new inputs and
+running again; the inputs of the run that reached a leaf are that path's witness. So every witness
+follows its path by construction, and validation replays it to catch non-determinism.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import time
+import traceback
+import zlib
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any, Callable, Iterable, Optional, Sequence
+
+import numpy as np
+
+from symseed.engine import terms as T
+from symseed.engine import tracer
+from symseed.engine.numpy_support import patched
+from symseed.engine.proxy import make_var
+from symseed.engine.signals import PathTooDeep, Unsupported
+from symseed.engine.spec import Options, Var
+from symseed.errors import NondeterminismError, StepFunctionError, UnsupportedConstruct
+from symseed.solvers import numeric
+from symseed.solvers.evaluate import exact_delta
+from symseed.solvers.worker import SolverProcess
+
+Point = dict[str, Any]
+
+EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
+
+
+@dataclass
+class Node:
+    term: T.Term
+    child: list[Optional[str]] = field(default_factory=lambda: [None, None])  # index by outcome
+
+
+@dataclass
+class LeafRecord:
+    key: tuple[bool, ...]
+    literals: tuple[T.Term, ...]
+    witness: Point
+    returns: Any
+
+
+@dataclass
+class UnknownRecord:
+    key: tuple[bool, ...]
+    literals: tuple[T.Term, ...]
+    reason: str
+
+
+@dataclass
+class Counters:
+    solver_calls: int = 0
+    runs: int = 0
+    infeasible: int = 0
+    numeric_searches: int = 0
+    cvc5_calls: int = 0
+
+
+class RunFailed(Exception):
+    """A concolic run that did not finish normally (internal)."""
+
+
+class Explorer:
+    """Explores one step function for one assignment of the enumerated action variables."""
+
+    def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
+                 action: Sequence[Var], fixed_action: dict[str, Any], options: Options,
+                 solver: SolverProcess, counters: Counters, deadline: Optional[float],
+                 on_path: Optional[Callable[[], None]] = None,
+                 path_budget: Optional[Callable[[], bool]] = None) -> None:
+        self.call = call
+        self.state = list(state)
+        self.action = list(action)
+        self.fixed_action = fixed_action
+        self.symbolic = [v for v in self.state + self.action if v.symbolic]
+        self.options = options
+        self.solver = solver
+        self.counters = counters
+        self.deadline = deadline
+        self.on_path = on_path
+        self.path_budget = path_budget or (lambda: True)
+        self.tree: dict[tuple[bool, ...], Node] = {}
+        self.leaves: dict[tuple[bool, ...], LeafRecord] = {}
+        self.unknown: list[UnknownRecord] = []
+        self.truncated = False
+        self.pending: list[tuple[tuple[bool, ...], bool]] = []
+        self.box = numeric.Box(
+            tuple(v.name for v in self.symbolic),
+            tuple(float(v.low) for v in self.symbolic),  # type: ignore[arg-type]
+            tuple(float(v.high) for v in self.symbolic),  # type: ignore[arg-type]
+            tuple(v.type == "int" for v in self.symbolic),
+        )
+        self.bounds = self._bound_literals()
+        key = repr(sorted(fixed_action.items())).encode()
+        self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
+
+    # ------------------------------------------------------------------ running the program
+
+    def _bound_literals(self) -> list[T.Term]:
+        out = []
+        for v in self.symbolic:
+            sort = T.INT if v.type == "int" else T.REAL
+            x = T.mk_var(v.name, sort)
+            lo = int(v.low) if v.type == "int" else float(v.low)  # type: ignore[arg-type]
+            hi = int(v.high) if v.type == "int" else float(v.high)  # type: ignore[arg-type]
+            out.append(T.mk_cmp("ge", x, T.mk_const(lo)))
+            out.append(T.mk_cmp("le", x, T.mk_const(hi)))
+        return [b for b in out if not b.is_const]
+
+    def args_for(self, point: Point, symbolic: bool) -> list[Any]:
+        args: list[Any] = []
+        for v in self.state + self.action:
+            if not v.symbolic:
+                args.append(self.fixed_action[v.name])
+            elif symbolic:
+                args.append(make_var(v.name, T.INT if v.type == "int" else T.REAL, point[v.name]))
+            else:
+                args.append(int(point[v.name]) if v.type == "int" else float(point[v.name]))
+        return args
+
+    def run(self, point: Point) -> tuple[tracer.Run, Any, Optional[BaseException]]:
+        """One concolic run. Returns the run, what the step returned, and the signal that cut it
+        (PathTooDeep) if any. Unsupported constructs and exceptions of the step are raised."""
+        self.counters.runs += 1
+        run = tracer.Run(self.options.max_depth)
+        args = self.args_for(point, symbolic=True)
+        prev = tracer.activate(run)
+        try:
+            out = self.call(args)
+            return run, out, None
+        except PathTooDeep as e:
+            return run, None, e
+        except Unsupported as e:
+            raise UnsupportedConstruct(e.what, e.filename, e.lineno) from None
+        except Exception as e:
+            tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
+            raise StepFunctionError(
+                f"the step function raised {type(e).__name__} on the state {_fmt_point(point)}"
+                f"{_fmt_action(self.fixed_action)}", tb) from None
+        finally:
+            tracer.activate(prev)
+
+    def plain_returns(self, point: Point) -> Any:
+        args = self.args_for(point, symbolic=False)
+        try:
+            return self.call(args)
+        except Exception as e:
+            tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
+            raise StepFunctionError(
+                f"the step function raised {type(e).__name__} when replayed on its witness "
+                f"{_fmt_point(point)}{_fmt_action(self.fixed_action)}", tb) from None
+
+    # ------------------------------------------------------------------ the tree
+
+    def record(self, run: tracer.Run, point: Point, out: Any, cut: Optional[BaseException]) -> tuple[bool, ...]:
+        prefix: tuple[bool, ...] = ()
+        for term, outcome in run.decisions:
+            node = self.tree.get(prefix)
+            if node is None:
+                if prefix in self.leaves:
+                    raise NondeterminismError(
+                        f"the step function is not deterministic: a run from {_fmt_point(point)} "
+                        f"took a decision ({T.to_infix(term)}) where an earlier run of the same "
+                        "path had returned")
+                node = Node(term)
+                self.tree[prefix] = node
+                self.pending.append((prefix, not outcome))
+            elif node.term is not term:
+                raise NondeterminismError(
+                    "the step function is not deterministic: at the same point of the same path "
+                    f"one run decided {T.to_infix(node.term)} and another {T.to_infix(term)} "
+                    f"(inputs {_fmt_point(point)}{_fmt_action(self.fixed_action)})")
+            if node.child[outcome] is None:
+                node.child[outcome] = EXPLORED
+            prefix = prefix + (outcome,)
+        if cut is not None:
+            lits = tuple(T.literal(t, o) for t, o in run.decisions)
+            if not any(u.key == prefix for u in self.unknown):
+                self.unknown.append(UnknownRecord(prefix, lits, f"path cut: {cut}"))
+            return prefix
+        if prefix in self.tree:
+            raise NondeterminismError(
+                f"the step function is not deterministic: a run from {_fmt_point(point)} returned "
+                "where an earlier run of the same path went on to decide "
+                f"{T.to_infix(self.tree[prefix].term)}")
+        if prefix not in self.leaves:
+            lits = tuple(T.literal(t, o) for t, o in run.decisions)
+            self.leaves[prefix] = LeafRecord(prefix, lits, dict(point), out)
+            if self.on_path is not None:
+                self.on_path()
+        return prefix
+
+    def literals_of(self, key: tuple[bool, ...]) -> list[T.Term]:
+        lits = []
+        for i, o in enumerate(key):
+            lits.append(T.literal(self.tree[key[:i]].term, o))
+        return lits
+
+    # ------------------------------------------------------------------ search
+
+    def initial_point(self) -> Point:
+        pt: Point = {}
+        for v in self.symbolic:
+            if v.type == "int":
+                pt[v.name] = int(math.floor((int(v.low) + int(v.high)) / 2))  # type: ignore[arg-type]
+            else:
+                pt[v.name] = (float(v.low) + float(v.high)) / 2  # type: ignore[arg-type]
+        return pt
+
+    def explore(self) -> None:
+        point = self.initial_point()
+        run, out, cut = self.run(point)
+        self.record(run, point, out, cut)
+        stack: list[tuple[tuple[bool, ...], bool]] = []
+        while True:
+            stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
+            self.pending.clear()
+            if not stack:
+                return
+            if self._out_of_budget():
+                self.truncated = True
+                return
+            prefix, outcome = stack.pop()
+            if self.tree[prefix].child[outcome] is not None:
+                continue
+            self._reach(prefix + (outcome,))
+
+    def _out_of_budget(self) -> bool:
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            return True
+        return not self.path_budget()
+
+    def _try(self, point: Point, target: tuple[bool, ...]) -> Optional[tuple[bool, ...]]:
+        run, out, cut = self.run(point)
+        key = self.record(run, point, out, cut)
+        if key[: len(target)] == target:
+            return key
+        return None
+
+    def _try_around(self, point: Point, target, node: Node, outcome: bool, n: int):
+        got = self._try(point, target)
+        if got is not None:
+            return got
+        for q in itertools.islice(numeric.float_neighbours(point, self.box, self.rng), n):
+            if node.child[outcome] is not None:
+                return None
+            got = self._try(q, target)
+            if got is not None:
+                return got
+        return None
+
+    def _numeric(self, path_lits: list[T.Term], target, node: Node, outcome: bool,
+                 hint: Optional[Point]):
+        """Numeric search over the program's own float arithmetic."""
+        self.counters.numeric_searches += 1
+        for q in numeric.candidates(path_lits, self.box, self.rng, hint=hint,
+                                    rounds=self.options.numeric_rounds):
+            if node.child[outcome] is not None:
+                return None
+            got = self._try_around(q, target, node, outcome, 8)
+            if got is not None:
+                return got
+        return None
+
+    def _point_from_model(self, model: dict[str, Any]) -> Point:
+        pt: Point = {}
+        for v in self.symbolic:
+            val = model.get(v.name)
+            if val is None:
+                pt[v.name] = self.initial_point()[v.name]
+            elif v.type == "int":
+                pt[v.name] = min(max(int(val), int(v.low)), int(v.high))  # type: ignore[arg-type]
+            else:
+                pt[v.name] = min(max(float(Fraction(val)), float(v.low)), float(v.high))  # type: ignore[arg-type]
+        return pt
+
+    def _reach(self, target: tuple[bool, ...]) -> Optional[tuple[bool, ...]]:
+        """Find inputs whose run follows ``target``; mark the outcome infeasible or unknown
+        when there are none or none could be found. Returns the key reached, if any."""
+        prefix, outcome = target[:-1], target[-1]
+        node = self.tree[prefix]
+        lits = self.bounds + self.literals_of(prefix) + [T.literal(node.term, outcome)]
+        self.counters.solver_calls += 1
+        ans = self.solver.check(lits, self.options.solver_timeout)
+        if ans.status == "unsat":
+            node.child[outcome] = INFEASIBLE
+            self.counters.infeasible += 1
+            return None
+        path_lits = self.literals_of(prefix) + [T.literal(node.term, outcome)]
+        hint: Optional[Point] = None
+        if ans.status == "sat":
+            hint = self._point_from_model(ans.model)
+            got = self._try_around(hint, target, node, outcome, 6)
+            if got is not None:
+                return got
+        if ans.abstracted or ans.status == "unknown":
+            self.counters.solver_calls += 1
+            ref = self.solver.check_refined(lits, self.options.solver_timeout)
+            if ref.status == "unsat":
+                node.child[outcome] = INFEASIBLE
+                self.counters.infeasible += 1
+                return None
+            if ref.status == "sat":
+                hint = self._point_from_model(ref.model)
+                got = self._try_around(hint, target, node, outcome, 6)
+                if got is not None or node.child[outcome] is not None:
+                    return got
+        got = self._numeric(path_lits, target, node, outcome, hint)
+        if got is not None or node.child[outcome] is not None:
+            return got
+        if node.child[outcome] is not None:  # reached meanwhile by another run
+            return None
+        reason = self._unresolved_reason(ans, lits)
+        if reason is None:
+            node.child[outcome] = INFEASIBLE
+            self.counters.infeasible += 1
+            return None
+        node.child[outcome] = UNKNOWN
+        self.unknown.append(UnknownRecord(target, tuple(path_lits), reason))
+        return None
+
+    def _unresolved_reason(self, ans, lits: list[T.Term]) -> Optional[str]:
+        """None when cvc5 proves the condition infeasible; otherwise why it stays unknown."""
+        if ans.status == "sat" and not ans.abstracted:
+            return ("the exact solution has no float64 neighbour that follows the path "
+                    f"(model {_fmt_point(self._point_from_model(ans.model))})")
+        self.counters.cvc5_calls += 1
+        c = self.solver.check_cvc5(lits, self.options.cvc5_rlimit, self.options.cvc5_timeout)
+        if c.status == "unsat":
+            return None
+        z3_part = ans.reason if ans.status == "unknown" else "z3: sat after abstracting transcendental functions"
+        cvc5_part = c.reason or f"cvc5: {c.status}"
+        return f"no witness found by solving or numeric search ({z3_part}; {cvc5_part})"
+
+    # ------------------------------------------------------------------ validation
+
+    def validate_leaf(self, leaf: LeafRecord) -> tuple[str, float, Any]:
+        """Replay the witness (again concolically: must take the same path; and with plain values:
+        what it returns). Returns (status, delta, returns)."""
+        run, _out, cut = self.run(leaf.witness)
+        if run.key != leaf.key or cut is not None:
+            raise NondeterminismError(
+                "the step function is not deterministic: replaying the witness "
+                f"{_fmt_point(leaf.witness)}{_fmt_action(self.fixed_action)} took a different path")
+        returns = self.plain_returns(leaf.witness)
+        holds, delta = exact_delta(list(self.bounds) + list(leaf.literals), leaf.witness)
+        return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
+
+
+def _fmt_point(point: Point) -> str:
+    return "(" + ", ".join(f"{k}={v!r}" for k, v in point.items()) + ")"
+
+
+def _fmt_action(action: dict[str, Any]) -> str:
+    if not action:
+        return ""
+    return " with action " + ", ".join(f"{k}={v!r}" for k, v in action.items())

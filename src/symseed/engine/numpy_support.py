@@ -1,0 +1,416 @@
+"""numpy's override protocols for concolic values, and the patches that let proxies live in arrays.
+
+Scalar ufuncs (``np.cos(x)``, ``np.maximum(x, 0.07)``, comparisons with numpy scalars) arrive
+through ``__array_ufunc__``; ``np.clip`` and ``np.where`` through ``__array_function__``. Arrays of
+proxies are numpy object arrays, whose element loops call the proxies' own operators.
+"""
+
+from __future__ import annotations
+
+import math
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator
+
+import numpy as np
+
+from symseed.engine import terms as T
+from symseed.engine import tracer
+from symseed.engine.proxy import (SymBool, SymNum, _check_nonzero, _cmp, _pow, _split,
+                                  const_proxy, fn_op, is_symbolic, sqrt_op, wrap)
+from symseed.engine.tracer import branch, unsupported
+
+
+def _choose(cond_term: T.Term, cond_c: bool, if_true: tuple[Any, T.Term], if_false: tuple[Any, T.Term], conc: Any):
+    """A piecewise value: one decision, then the chosen side's term (with numpy's concrete)."""
+    if branch(cond_term, bool(cond_c)):
+        return wrap(conc, if_true[1])
+    return wrap(conc, if_false[1])
+
+
+def _maximum(ufunc, a, b):
+    (ca, ta), (cb, tb) = _split(a), _split(b)
+    return _choose(T.mk_cmp("ge", ta, tb), ca >= cb, (ca, ta), (cb, tb), ufunc(ca, cb))
+
+
+def _minimum(ufunc, a, b):
+    (ca, ta), (cb, tb) = _split(a), _split(b)
+    return _choose(T.mk_cmp("le", ta, tb), ca <= cb, (ca, ta), (cb, tb), ufunc(ca, cb))
+
+
+def _absolute(ufunc, a):
+    ca, ta = _split(a)
+    return _choose(T.mk_cmp("lt", ta, T.mk_const(0)), ca < 0, (None, T.mk_neg(ta)), (None, ta), ufunc(ca))
+
+
+def _clip(x, lo, hi, conc):
+    cx, tx = _split(x)
+    if lo is not None:
+        clo, tlo = _split(lo)
+        if branch(T.mk_cmp("lt", tx, tlo), bool(cx < clo)):
+            return wrap(conc, T.mk_to_real(tlo) if tx.sort == T.REAL else tlo)
+    if hi is not None:
+        chi, thi = _split(hi)
+        if branch(T.mk_cmp("gt", tx, thi), bool(cx > chi)):
+            return wrap(conc, T.mk_to_real(thi) if tx.sort == T.REAL else thi)
+    return wrap(conc, tx)
+
+
+def _sign(ufunc, a):
+    ca, ta = _split(a)
+    zero = T.mk_const(0)
+    if branch(T.mk_cmp("gt", ta, zero), bool(ca > 0)):
+        return ufunc(ca)
+    if branch(T.mk_cmp("lt", ta, zero), bool(ca < 0)):
+        return ufunc(ca)
+    return ufunc(ca)
+
+
+def _arith2(mk: Callable[[T.Term, T.Term], T.Term]):
+    def f(ufunc, a, b):
+        (ca, ta), (cb, tb) = _split(a), _split(b)
+        return wrap(ufunc(ca, cb), mk(ta, tb))
+    return f
+
+
+def _div_like(mk: Callable[[T.Term, T.Term], T.Term]):
+    def f(ufunc, a, b):
+        (ca, ta), (cb, tb) = _split(a), _split(b)
+        if not tb.is_const:
+            _check_nonzero(tb, cb)
+        return wrap(ufunc(ca, cb), mk(ta, tb))
+    return f
+
+
+def _fn(name: str, domain: tuple[str, str] | None = None):
+    def f(ufunc, a):
+        return fn_op(name, a, ufunc, domain=domain)
+    return f
+
+
+def _cmp_u(op: str):
+    def f(ufunc, a, b):
+        return _cmp(op, a, b)
+    return f
+
+
+def _bool2(mk: Callable[[T.Term, T.Term], T.Term], conc: Callable[[bool, bool], bool]):
+    def f(ufunc, a, b):
+        (ca, ta), (cb, tb) = _split(a), _split(b)
+        ta = ta if ta.sort == T.BOOL else T.mk_cmp("ne", ta, T.mk_const(0))
+        tb = tb if tb.sort == T.BOOL else T.mk_cmp("ne", tb, T.mk_const(0))
+        return wrap(np.bool_(conc(bool(ca), bool(cb))), mk(ta, tb))
+    return f
+
+
+def _not(ufunc, a):
+    ca, ta = _split(a)
+    ta = ta if ta.sort == T.BOOL else T.mk_cmp("ne", ta, T.mk_const(0))
+    return wrap(np.bool_(not ca), T.mk_not(ta))
+
+
+def _floor_real(ufunc, a):
+    ca, ta = _split(a)
+    return wrap(ufunc(ca), T.mk_to_real(T.mk_floor(ta)))
+
+
+def _ceil_real(ufunc, a):
+    ca, ta = _split(a)
+    return wrap(ufunc(ca), T.mk_to_real(T.mk_neg(T.mk_floor(T.mk_neg(ta)))))
+
+
+def _power(ufunc, a, b):
+    r = _pow(a, b)
+    return r
+
+
+def _square(ufunc, a):
+    ca, ta = _split(a)
+    return wrap(ufunc(ca), T.mk_mul(ta, ta))
+
+
+_UFUNCS: dict[Any, Callable[..., Any]] = {
+    np.add: _arith2(T.mk_add),
+    np.subtract: _arith2(T.mk_sub),
+    np.multiply: _arith2(T.mk_mul),
+    np.true_divide: _div_like(T.mk_div),
+    np.floor_divide: _div_like(T.mk_idiv),
+    np.remainder: _div_like(T.mk_mod),
+    np.negative: lambda u, a: wrap(u(_split(a)[0]), T.mk_neg(_split(a)[1])),
+    np.positive: lambda u, a: a,
+    np.power: _power,
+    np.square: _square,
+    np.sqrt: lambda u, a: sqrt_op(a, conc_fn=u, domain_error=None),
+    np.cos: _fn("cos"),
+    np.sin: _fn("sin"),
+    np.tan: _fn("tan"),
+    np.exp: _fn("exp"),
+    np.log: _fn("log", domain=("gt", "log of a non-positive value")),
+    np.arctan: _fn("atan"),
+    np.tanh: _fn("tanh"),
+    np.absolute: _absolute,
+    np.fabs: _absolute,
+    np.maximum: _maximum,
+    np.fmax: _maximum,
+    np.minimum: _minimum,
+    np.fmin: _minimum,
+    np.less: _cmp_u("lt"),
+    np.less_equal: _cmp_u("le"),
+    np.greater: _cmp_u("gt"),
+    np.greater_equal: _cmp_u("ge"),
+    np.equal: _cmp_u("eq"),
+    np.not_equal: _cmp_u("ne"),
+    np.logical_and: _bool2(T.mk_and, lambda x, y: x and y),
+    np.logical_or: _bool2(T.mk_or, lambda x, y: x or y),
+    np.logical_not: _not,
+    np.floor: _floor_real,
+    np.ceil: _ceil_real,
+    np.sign: _sign,
+}
+_CLIP_UFUNC = getattr(np, "_core", np).umath.clip if hasattr(getattr(np, "_core", np), "umath") else None
+
+
+def _has_array(inputs: tuple) -> bool:
+    return any(isinstance(i, (np.ndarray, list, tuple)) and np.ndim(i) > 0 for i in inputs)
+
+
+_to_const_proxies = np.frompyfunc(const_proxy, 1, 1)
+
+
+def object_array(x: Any) -> np.ndarray:
+    """An object array of ``x`` whose plain numbers are constant proxies."""
+    arr = _ORIG["array"](x, dtype=object)
+    if arr.ndim == 0:
+        out = np.empty((), dtype=object)
+        out[()] = const_proxy(arr[()])
+        return out
+    return _to_const_proxies(arr).astype(object, copy=False)
+
+
+def _as_object(x: Any) -> Any:
+    if isinstance(x, (np.ndarray, list, tuple)):
+        return object_array(x)
+    if is_symbolic(x):
+        a = np.empty((), dtype=object)
+        a[()] = x
+        return a
+    return x
+
+
+def array_ufunc(ufunc, method: str, inputs: tuple, kwargs: dict) -> Any:
+    if method != "__call__" or kwargs.get("out") is not None:
+        raise unsupported(f"numpy {ufunc.__name__}.{method} on symbolic values")
+    if _has_array(inputs):
+        kwargs = {k: v for k, v in kwargs.items() if k != "dtype"}
+        return ufunc(*[_as_object(i) for i in inputs], **kwargs)
+    if any(_split(i) is None for i in inputs):
+        return NotImplemented
+    if ufunc is _CLIP_UFUNC:
+        x, lo, hi = inputs
+        return _clip(x, lo, hi, ufunc(*[_split(i)[0] for i in inputs]))
+    handler = _UFUNCS.get(ufunc)
+    if handler is None:
+        raise unsupported(f"numpy.{ufunc.__name__} on a symbolic value")
+    return handler(ufunc, *inputs)
+
+
+def array_function(func, args: tuple, kwargs: dict) -> Any:
+    name = getattr(func, "__name__", str(func))
+    if name == "clip" and not _has_array(args[:1]):
+        a = args[0]
+        lo = args[1] if len(args) > 1 else kwargs.get("a_min", kwargs.get("min"))
+        hi = args[2] if len(args) > 2 else kwargs.get("a_max", kwargs.get("max"))
+        conc = np.clip(*(x.c if is_symbolic(x) else x for x in (a, lo, hi)))
+        return _clip(a, lo, hi, conc)
+    if name == "where" and len(args) == 3 and not _has_array(args):
+        cond, x, y = args
+        cc = cond.c if is_symbolic(cond) else cond
+        xc = x.c if is_symbolic(x) else x
+        yc = y.c if is_symbolic(y) else y
+        if bool(cond):
+            return x if is_symbolic(x) else np.where(cc, xc, yc)
+        return y if is_symbolic(y) else np.where(cc, xc, yc)
+    impl = getattr(func, "_implementation", None)
+    if impl is None:
+        raise unsupported(f"numpy.{name} on a symbolic value")
+    return impl(*args, **kwargs)
+
+
+# --------------------------------------------------------------------------- patches
+
+orig_array = np.array
+_ORIG = {name: getattr(np, name) for name in ("array", "asarray", "asanyarray", "ascontiguousarray",
+                                              "zeros", "ones", "empty", "full", "zeros_like",
+                                              "ones_like", "empty_like", "full_like")}
+
+
+def _contains_symbolic(x: Any, depth: int = 0) -> bool:
+    if is_symbolic(x):
+        return True
+    if depth > 4:
+        return False
+    if isinstance(x, np.ndarray):
+        return x.dtype == object and any(is_symbolic(e) for e in x.flat)
+    if isinstance(x, (list, tuple)):
+        return any(_contains_symbolic(e, depth + 1) for e in x)
+    return False
+
+
+def _float_like(dtype: Any) -> bool:
+    if dtype is None:
+        return True
+    try:
+        return np.dtype(dtype).kind in "fc"
+    except TypeError:
+        return False
+
+
+def _conversion(name: str):
+    orig = _ORIG[name]
+
+    def f(obj, *args, **kwargs):
+        if tracer.current() is not None and _contains_symbolic(obj):
+            return object_array(obj)
+        return orig(obj, *args, **kwargs)
+
+    f.__name__ = name
+    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    return f
+
+
+def _creation(name: str, dtype_pos: int):
+    orig = _ORIG[name]
+    fill = {"zeros": 0.0, "ones": 1.0, "zeros_like": 0.0, "ones_like": 1.0}
+
+    def f(*args, **kwargs):
+        if tracer.current() is None:
+            return orig(*args, **kwargs)
+        args = list(args)
+        dtype = args[dtype_pos] if len(args) > dtype_pos else kwargs.get("dtype")
+        if name.endswith("_like") and dtype is None:
+            proto = args[0] if args else kwargs.get("a", kwargs.get("prototype"))
+            dtype = getattr(proto, "dtype", None)
+        if not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == object):
+            return orig(*args, **kwargs)
+        if len(args) > dtype_pos:
+            args[dtype_pos] = object
+        else:
+            kwargs["dtype"] = object
+        out = orig(*args, **kwargs)
+        if name in fill:
+            out[...] = const_proxy(fill[name])
+        elif name in ("full", "full_like"):
+            out[...] = const_proxy(args[1] if len(args) > 1 else kwargs["fill_value"])
+        return out
+
+    f.__name__ = name
+    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    return f
+
+
+_NP_PATCHES = {
+    "array": _conversion("array"),
+    "asarray": _conversion("asarray"),
+    "asanyarray": _conversion("asanyarray"),
+    "ascontiguousarray": _conversion("ascontiguousarray"),
+    "zeros": _creation("zeros", 1),
+    "ones": _creation("ones", 1),
+    "empty": _creation("empty", 1),
+    "full": _creation("full", 2),
+    "zeros_like": _creation("zeros_like", 1),
+    "ones_like": _creation("ones_like", 1),
+    "empty_like": _creation("empty_like", 1),
+    "full_like": _creation("full_like", 2),
+}
+
+
+def _math_fn(name: str, term_name: str, orig: Callable[[float], float], domain=None, domain_exc=None):
+    def f(x, *rest):
+        if rest or not is_symbolic(x):
+            return orig(x, *rest)
+        return fn_op(term_name, x, orig, domain=domain, raise_domain=domain_exc)
+    f.__name__ = name
+    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    return f
+
+
+def _math_log(x, base=None):
+    if not is_symbolic(x) and not is_symbolic(base):
+        return _MATH_ORIG["log"](x) if base is None else _MATH_ORIG["log"](x, base)
+    r = fn_op("log", x, _MATH_ORIG["log"], domain=("gt", "log of a non-positive value"),
+              raise_domain=ValueError)
+    if base is None:
+        return r
+    if is_symbolic(base):
+        raise unsupported("math.log with a symbolic base")
+    return r / _MATH_ORIG["log"](base)
+
+
+def _math_sqrt(x):
+    if not is_symbolic(x):
+        return _MATH_ORIG["sqrt"](x)
+    return sqrt_op(x, conc_fn=_MATH_ORIG["sqrt"], domain_error=ValueError)
+
+
+def _math_fabs(x):
+    if not is_symbolic(x):
+        return _MATH_ORIG["fabs"](x)
+    r = abs(x)
+    return r * 1.0 if is_symbolic(r) else float(r)
+
+
+def _math_pow(x, y):
+    if not is_symbolic(x) and not is_symbolic(y):
+        return _MATH_ORIG["pow"](x, y)
+    r = _pow(x, y)
+    if r is NotImplemented:
+        raise unsupported("math.pow on these arguments")
+    return r * 1.0 if is_symbolic(r) else float(r)
+
+
+_MATH_ORIG = {n: getattr(math, n) for n in ("cos", "sin", "tan", "exp", "log", "sqrt", "atan",
+                                           "tanh", "fabs", "pow")}
+_MATH_PATCHES = {
+    "cos": _math_fn("cos", "cos", math.cos),
+    "sin": _math_fn("sin", "sin", math.sin),
+    "tan": _math_fn("tan", "tan", math.tan),
+    "exp": _math_fn("exp", "exp", math.exp),
+    "atan": _math_fn("atan", "atan", math.atan),
+    "tanh": _math_fn("tanh", "tanh", math.tanh),
+    "log": _math_log,
+    "sqrt": _math_sqrt,
+    "fabs": _math_fabs,
+    "pow": _math_pow,
+}
+_BY_ORIG = {id(_MATH_ORIG[n]): _MATH_PATCHES[n] for n in _MATH_ORIG}
+_BY_ORIG.update({id(_ORIG[n]): _NP_PATCHES[n] for n in _ORIG})
+
+
+@contextmanager
+def patched(module_globals: list[dict]) -> Iterator[None]:
+    """Route ``math.*`` and numpy's array constructors through the proxy-aware versions while the
+    analysis runs, including names a target module imported directly (``from math import cos``).
+    The versions behave exactly like the originals on plain values."""
+    saved: list[tuple[Any, str, Any]] = []
+    for name, f in _MATH_PATCHES.items():
+        saved.append((math, name, getattr(math, name)))
+        setattr(math, name, f)
+    for name, f in _NP_PATCHES.items():
+        saved.append((np, name, getattr(np, name)))
+        setattr(np, name, f)
+    for g in module_globals:
+        for name, value in list(g.items()):
+            repl = _BY_ORIG.get(id(value))
+            if repl is not None:
+                saved.append((g, name, value))
+                g[name] = repl
+    try:
+        yield
+    finally:
+        for owner, name, value in reversed(saved):
+            if isinstance(owner, dict):
+                owner[name] = value
+            else:
+                setattr(owner, name, value)
+
+
+__all__ = ["array_ufunc", "array_function", "patched", "SymNum", "SymBool"]

@@ -1,0 +1,450 @@
+"""Concolic values: a concrete value paired with a symbolic term.
+
+``SymNum`` (reals and integers) and ``SymBool`` are deliberately *not* subclasses of ``float``,
+``int`` or ``bool``: every place where Python or numpy needs a plain value (``__bool__``,
+``__index__``, ``__float__``, ``__hash__``) is then a hook. At a hook the engine either records a
+decision (a branch of the path) or, where no sound decision exists, raises an ``Unsupported``
+signal naming the file and line: it never silently concretises.
+
+The concrete part is always computed by the very operation the program asked for (``c1 + c2``,
+``math.cos(c)``, ``np.cos(c)``), so the concrete run is bit-for-bit the program's own run.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from fractions import Fraction
+from typing import Any, Callable
+
+import numpy as np
+
+from symseed.engine import terms as T
+from symseed.engine.tracer import branch, unsupported
+
+_NUMERIC = (int, float, np.integer, np.floating)
+_BOOLS = (bool, np.bool_)
+
+
+def _split(x: Any) -> tuple[Any, T.Term] | None:
+    """(concrete, term) of a proxy or a plain number; None for anything else."""
+    if isinstance(x, (SymNum, SymBool)):
+        return x.c, x.t
+    if isinstance(x, _BOOLS):
+        return x, T.mk_const(bool(x))
+    if isinstance(x, _NUMERIC):
+        if isinstance(x, (float, np.floating)) and not math.isfinite(x):
+            raise unsupported(f"arithmetic with the non-finite constant {float(x)!r}")
+        return x, T.mk_const(x)
+    return None
+
+
+def wrap(c: Any, t: T.Term) -> Any:
+    """A proxy for (c, t). Proxies of variable-free terms are harmless (no decision is ever
+    recorded on them) and keep numpy's object loops working, which call methods on elements."""
+    if t.sort == T.BOOL:
+        return SymBool(c, t)
+    return SymNum(c, t)
+
+
+def is_symbolic(x: Any) -> bool:
+    return isinstance(x, (SymNum, SymBool))
+
+
+def _is_zero(c: Any) -> bool:
+    return c == 0
+
+
+def _check_nonzero(t: T.Term, c: Any) -> None:
+    """Division by a symbolic value: the zero case is a path of its own."""
+    if branch(T.mk_cmp("eq", t, T.mk_const(0)), bool(_is_zero(c))):
+        raise ZeroDivisionError("division by zero (symbolic denominator)")
+
+
+def _arith(a: Any, b: Any, conc: Callable[[Any, Any], Any], mk: Callable[[T.Term, T.Term], T.Term]):
+    sa = _split(a)
+    sb = _split(b)
+    if sa is None or sb is None:
+        return NotImplemented
+    return wrap(conc(sa[0], sb[0]), mk(sa[1], sb[1]))
+
+
+def _truediv(a: Any, b: Any):
+    sa, sb = _split(a), _split(b)
+    if sa is None or sb is None:
+        return NotImplemented
+    if not sb[1].is_const:
+        _check_nonzero(sb[1], sb[0])
+    return wrap(sa[0] / sb[0], T.mk_div(sa[1], sb[1]))
+
+
+def _floordiv(a: Any, b: Any):
+    sa, sb = _split(a), _split(b)
+    if sa is None or sb is None:
+        return NotImplemented
+    if not sb[1].is_const:
+        _check_nonzero(sb[1], sb[0])
+    return wrap(sa[0] // sb[0], T.mk_idiv(sa[1], sb[1]))
+
+
+def _mod(a: Any, b: Any):
+    sa, sb = _split(a), _split(b)
+    if sa is None or sb is None:
+        return NotImplemented
+    if not sb[1].is_const:
+        _check_nonzero(sb[1], sb[0])
+    return wrap(sa[0] % sb[0], T.mk_mod(sa[1], sb[1]))
+
+
+def _pow(a: Any, b: Any):
+    sa, sb = _split(a), _split(b)
+    if sa is None or sb is None:
+        return NotImplemented
+    (ca, ta), (cb, tb) = sa, sb
+    if not tb.is_const:
+        raise unsupported("a power with a symbolic exponent")
+    n = tb.value
+    conc = ca**cb
+    if isinstance(n, Fraction):
+        if n.denominator == 1:
+            n = int(n)
+        elif n == Fraction(1, 2):
+            return sqrt_op(a, conc_fn=lambda c: c**cb, domain_error=None)
+        else:
+            raise unsupported(f"a power with the non-integer exponent {float(n)!r}")
+    if n >= 0:
+        return wrap(conc, T.mk_pow(ta, n))
+    _check_nonzero(ta, ca)
+    return wrap(conc, T.mk_div(T.mk_const(1.0), T.mk_pow(ta, -n)))
+
+
+def _cmp(op: str, a: Any, b: Any):
+    sa, sb = _split(a), _split(b)
+    if sa is None or sb is None:
+        if op == "eq":
+            return False
+        if op == "ne":
+            return True
+        return NotImplemented
+    conc = _CMP_CONC[op](sa[0], sb[0])
+    return wrap(bool(conc), T.mk_cmp(op, sa[1], sb[1]))
+
+
+_CMP_CONC = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge,
+             "eq": operator.eq, "ne": operator.ne}
+
+
+def _trunc_term(t: T.Term) -> T.Term:
+    if t.sort == T.INT:
+        return t
+    zero = T.mk_const(0.0)
+    return T.mk_ite(T.mk_cmp("ge", t, zero), T.mk_floor(t), T.mk_neg(T.mk_floor(T.mk_neg(t))))
+
+
+def _pin(t: T.Term, value: Any) -> None:
+    """Record the decision ``t == value`` (true on this run): later code sees a plain value."""
+    branch(T.mk_cmp("eq", t, T.mk_const(value)), True)
+
+
+class SymNum:
+    """A real or integer concolic value."""
+
+    __slots__ = ("c", "t")
+    __array_priority__ = 1000
+
+    def __init__(self, c: Any, t: T.Term) -> None:
+        self.c = c
+        self.t = t
+
+    # arithmetic ---------------------------------------------------------------------------
+    def __add__(self, o): return _arith(self, o, operator.add, T.mk_add)
+    def __radd__(self, o): return _arith(o, self, operator.add, T.mk_add)
+    def __sub__(self, o): return _arith(self, o, operator.sub, T.mk_sub)
+    def __rsub__(self, o): return _arith(o, self, operator.sub, T.mk_sub)
+    def __mul__(self, o): return _arith(self, o, operator.mul, T.mk_mul)
+    def __rmul__(self, o): return _arith(o, self, operator.mul, T.mk_mul)
+    def __truediv__(self, o): return _truediv(self, o)
+    def __rtruediv__(self, o): return _truediv(o, self)
+    def __floordiv__(self, o): return _floordiv(self, o)
+    def __rfloordiv__(self, o): return _floordiv(o, self)
+    def __mod__(self, o): return _mod(self, o)
+    def __rmod__(self, o): return _mod(o, self)
+    def __divmod__(self, o): return (_floordiv(self, o), _mod(self, o))
+    def __rdivmod__(self, o): return (_floordiv(o, self), _mod(o, self))
+
+    def __pow__(self, o, m=None):
+        if m is not None:
+            raise unsupported("three-argument pow()")
+        return _pow(self, o)
+
+    def __rpow__(self, o): return _pow(o, self)
+    def __neg__(self): return wrap(-self.c, T.mk_neg(self.t))
+    def __pos__(self): return self
+
+    def __abs__(self):
+        # abs is piecewise: a decision, like every other piecewise function
+        if branch(T.mk_cmp("lt", self.t, T.mk_const(0)), bool(self.c < 0)):
+            return wrap(abs(self.c), T.mk_neg(self.t))
+        return wrap(abs(self.c), self.t)
+
+    # comparisons --------------------------------------------------------------------------
+    def __lt__(self, o): return _cmp("lt", self, o)
+    def __le__(self, o): return _cmp("le", self, o)
+    def __gt__(self, o): return _cmp("gt", self, o)
+    def __ge__(self, o): return _cmp("ge", self, o)
+    def __eq__(self, o): return _cmp("eq", self, o)  # type: ignore[override]
+    def __ne__(self, o): return _cmp("ne", self, o)  # type: ignore[override]
+
+    # the hooks where Python wants a plain value --------------------------------------------
+    def __bool__(self) -> bool:
+        return branch(T.mk_cmp("ne", self.t, T.mk_const(0)), bool(self.c != 0))
+
+    def __index__(self) -> int:
+        if self.t.sort != T.INT:
+            raise TypeError(f"'{type(self.c).__name__}' object cannot be interpreted as an integer")
+        c = int(self.c)
+        _pin(self.t, c)
+        return c
+
+    def __int__(self) -> int:
+        c = int(self.c)
+        _pin(_trunc_term(self.t), c)
+        return c
+
+    def __float__(self) -> float:
+        if not self.t.variables():
+            return float(self.c)
+        if self.t.sort == T.INT:
+            c = int(self.c)
+            _pin(self.t, c)
+            return float(c)
+        raise unsupported(
+            "conversion of a symbolic real to a plain float (float(), np.float32(), math.isfinite, "
+            "or a store into a float array) would silently drop its symbolic value"
+        )
+
+    def __complex__(self) -> complex:
+        raise unsupported("conversion of a symbolic value to complex")
+
+    def __hash__(self) -> int:
+        if not self.t.variables():
+            return hash(self.c)
+        if self.t.sort == T.INT:
+            c = int(self.c)
+            _pin(self.t, c)
+            return hash(c)
+        raise unsupported("hashing a symbolic real (used as a dict key or set member)")
+
+    def __round__(self, ndigits=None):
+        if ndigits is not None:
+            raise unsupported("round() with ndigits on a symbolic value")
+        if self.t.sort == T.INT:
+            return self
+        t = self.t
+        half = T.mk_const(0.5)
+        fl = T.mk_floor(t)
+        frac = T.mk_sub(t, T.mk_to_real(fl))
+        even = T.mk_cmp("eq", T.mk_mod(fl, T.mk_const(2)), T.mk_const(0))
+        tie = T.mk_ite(even, fl, T.mk_add(fl, T.mk_const(1)))
+        rt = T.mk_ite(T.mk_cmp("eq", frac, half), tie, T.mk_floor(T.mk_add(t, half)))
+        return wrap(round(self.c), rt)
+
+    def __trunc__(self):
+        return wrap(math.trunc(self.c), _trunc_term(self.t))
+
+    def __floor__(self):
+        return wrap(math.floor(self.c), T.mk_floor(self.t))
+
+    def __ceil__(self):
+        return wrap(math.ceil(self.c), T.mk_neg(T.mk_floor(T.mk_neg(self.t))))
+
+    def __format__(self, spec: str) -> str:
+        return format(self.c, spec)
+
+    def __repr__(self) -> str:
+        return f"SymNum({self.c!r}, {T.to_infix(self.t)})"
+
+    def __str__(self) -> str:
+        return str(self.c)
+
+    # numpy ----------------------------------------------------------------------------------
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        from symseed.engine.numpy_support import array_ufunc
+
+        return array_ufunc(ufunc, method, inputs, kwargs)
+
+    def __array_function__(self, func, types, args, kwargs):
+        from symseed.engine.numpy_support import array_function
+
+        return array_function(func, args, kwargs)
+
+    # methods numpy's object loops call on elements of object arrays (np.cos(arr) -> x.cos())
+    def cos(self): return fn_op("cos", self, math.cos)
+    def sin(self): return fn_op("sin", self, math.sin)
+    def tan(self): return fn_op("tan", self, math.tan)
+    def exp(self): return fn_op("exp", self, math.exp)
+    def log(self): return fn_op("log", self, np.log, domain=("gt", "log of a non-positive value"))
+    def arctan(self): return fn_op("atan", self, math.atan)
+    def tanh(self): return fn_op("tanh", self, math.tanh)
+    def sqrt(self): return sqrt_op(self, conc_fn=np.sqrt, domain_error=None)
+
+    def item(self):
+        return self
+
+    @property
+    def real(self):
+        return self
+
+    @property
+    def imag(self):
+        return 0.0
+
+
+class SymBool:
+    """A boolean concolic value (a comparison's result)."""
+
+    __slots__ = ("c", "t")
+    __array_priority__ = 1000
+
+    def __init__(self, c: bool, t: T.Term) -> None:
+        self.c = c
+        self.t = t
+
+    def __bool__(self) -> bool:
+        return branch(self.t, bool(self.c))
+
+    def _num(self) -> SymNum:
+        return SymNum(int(self.c), T.mk_ite(self.t, T.mk_const(1), T.mk_const(0)))
+
+    def __and__(self, o):
+        so = _split(o)
+        if so is None or so[1].sort != T.BOOL:
+            return NotImplemented if so is None else self._num() & o
+        return wrap(bool(self.c) and bool(so[0]), T.mk_and(self.t, so[1]))
+
+    __rand__ = __and__
+
+    def __or__(self, o):
+        so = _split(o)
+        if so is None or so[1].sort != T.BOOL:
+            return NotImplemented if so is None else self._num() | o
+        return wrap(bool(self.c) or bool(so[0]), T.mk_or(self.t, so[1]))
+
+    __ror__ = __or__
+
+    def __xor__(self, o):
+        so = _split(o)
+        if so is None or so[1].sort != T.BOOL:
+            return NotImplemented
+        return wrap(bool(self.c) != bool(so[0]), T.mk_bool_eq(self.t, so[1], negate=True))
+
+    __rxor__ = __xor__
+
+    def __invert__(self):
+        return wrap(not self.c, T.mk_not(self.t))
+
+    def __eq__(self, o):  # type: ignore[override]
+        so = _split(o)
+        if so is None:
+            return False
+        if so[1].sort == T.BOOL:
+            return wrap(bool(self.c) == bool(so[0]), T.mk_bool_eq(self.t, so[1]))
+        return self._num() == o
+
+    def __ne__(self, o):  # type: ignore[override]
+        so = _split(o)
+        if so is None:
+            return True
+        if so[1].sort == T.BOOL:
+            return wrap(bool(self.c) != bool(so[0]), T.mk_bool_eq(self.t, so[1], negate=True))
+        return self._num() != o
+
+    def __hash__(self) -> int:
+        return hash(bool(self))
+
+    def __index__(self) -> int:
+        return int(bool(self))
+
+    def __int__(self) -> int:
+        return int(bool(self))
+
+    def __float__(self) -> float:
+        return float(bool(self))
+
+    # bools used as numbers
+    def __add__(self, o): return self._num() + o
+    def __radd__(self, o): return o + self._num()
+    def __sub__(self, o): return self._num() - o
+    def __rsub__(self, o): return o - self._num()
+    def __mul__(self, o): return self._num() * o
+    def __rmul__(self, o): return o * self._num()
+    def __neg__(self): return -self._num()
+    def __lt__(self, o): return self._num() < o
+    def __le__(self, o): return self._num() <= o
+    def __gt__(self, o): return self._num() > o
+    def __ge__(self, o): return self._num() >= o
+
+    def __format__(self, spec: str) -> str:
+        return format(self.c, spec)
+
+    def __repr__(self) -> str:
+        return f"SymBool({self.c!r}, {T.to_infix(self.t)})"
+
+    def __str__(self) -> str:
+        return str(self.c)
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        from symseed.engine.numpy_support import array_ufunc
+
+        return array_ufunc(ufunc, method, inputs, kwargs)
+
+    def __array_function__(self, func, types, args, kwargs):
+        from symseed.engine.numpy_support import array_function
+
+        return array_function(func, args, kwargs)
+
+    def item(self):
+        return self
+
+
+# --------------------------------------------------------------------------- functions
+
+_DOMAIN = {"gt": "gt", "ge": "ge"}
+
+
+def fn_op(name: str, x: Any, conc_fn: Callable[[Any], Any], domain: tuple[str, str] | None = None,
+          raise_domain: type[BaseException] | None = None):
+    """Apply the unary function ``name`` (term) / ``conc_fn`` (concrete) to ``x``."""
+    sx = _split(x)
+    if sx is None:
+        return conc_fn(x)
+    c, t = sx
+    if domain is not None:
+        op, msg = domain
+        ok = (c > 0) if op == "gt" else (c >= 0)
+        if not branch(T.mk_cmp(op, t, T.mk_const(0)), bool(ok)):
+            if raise_domain is not None:
+                raise raise_domain("math domain error")
+            raise unsupported(f"{msg} (numpy would return nan)")
+    return wrap(conc_fn(c), T.mk_fn(name, t))
+
+
+def sqrt_op(x: Any, conc_fn: Callable[[Any], Any], domain_error: type[BaseException] | None):
+    return fn_op("sqrt", x, conc_fn, domain=("ge", "sqrt of a negative value"),
+                 raise_domain=domain_error)
+
+
+def const_proxy(x: Any) -> Any:
+    """A plain number as a proxy with a constant term, for use inside object arrays (numpy's
+    object loops call methods such as ``x.cos()`` on every element)."""
+    if isinstance(x, (SymNum, SymBool)) or not isinstance(x, _NUMERIC) or isinstance(x, _BOOLS):
+        return x
+    return SymNum(x, T.mk_const(x))
+
+
+def make_var(name: str, sort: str, value: Any) -> Any:
+    """A fresh symbolic input variable with concrete value ``value``."""
+    t = T.mk_var(name, sort)
+    if sort == T.INT:
+        return SymNum(int(value), t)
+    return SymNum(float(value), t)

@@ -1,0 +1,92 @@
+"""Variables of a step function, and the options of an analysis (resolved once, up front)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Literal, Optional
+
+from symseed.errors import BoundsError, UsageError
+
+VarType = Literal["real", "int"]
+
+
+@dataclass(frozen=True)
+class Var:
+    """A state or action variable.
+
+    ``values`` set: enumerated concretely (one exploration per value, e.g. a discrete action).
+    Otherwise symbolic over ``[low, high]`` (integers take every whole value in the range).
+    """
+
+    name: str
+    type: VarType = "real"
+    low: Optional[float] = None
+    high: Optional[float] = None
+    values: Optional[tuple[Any, ...]] = None
+
+    def __post_init__(self) -> None:
+        if not self.name.isidentifier():
+            raise UsageError(f"Variable names must be identifiers, got {self.name!r}")
+        if self.type not in ("real", "int"):
+            raise UsageError(f"Variable type must be 'real' or 'int', got {self.type!r} for {self.name!r}")
+        if self.values is not None:
+            if len(self.values) == 0:
+                raise UsageError(f"An enumerated variable needs at least one value, got none for {self.name!r}")
+            return
+        for side, v in (("low", self.low), ("high", self.high)):
+            if v is None:
+                raise BoundsError(f"Bounds are required, got no {side} bound for {self.name!r}")
+            if not math.isfinite(float(v)):
+                raise BoundsError(f"Bounds must be finite, got {side}={float(v)!r} for {self.name!r}")
+        assert self.low is not None and self.high is not None
+        if self.low > self.high:
+            raise BoundsError(f"Bounds are inverted, got low={self.low!r} > high={self.high!r} for {self.name!r}")
+        if self.type == "int" and (int(self.low) != self.low or int(self.high) != self.high):
+            raise BoundsError(
+                f"Integer bounds must be whole numbers, got {self.low!r}..{self.high!r} for {self.name!r}")
+
+    @property
+    def symbolic(self) -> bool:
+        return self.values is None
+
+    def to_json(self) -> dict[str, Any]:
+        if self.values is not None:
+            return {"name": self.name, "type": self.type, "values": list(self.values)}
+        lo, hi = (int(self.low), int(self.high)) if self.type == "int" else (float(self.low), float(self.high))  # type: ignore[arg-type]
+        return {"name": self.name, "type": self.type, "low": lo, "high": hi}
+
+
+@dataclass(frozen=True)
+class Options:
+    """Limits and knobs of one analysis.
+
+    max_paths: stop after this many partitions (the result says ``truncated``).
+    timeout: wall-clock seconds for the whole analysis (``truncated`` when hit); None: no limit.
+    solver_timeout: hard wall-clock seconds for one solver query (the process is killed past it).
+    max_depth: decisions on one path before it is cut (reported under ``unknown``).
+    seed: seeds numeric search, so that the same inputs give the same partitions.
+    numeric_rounds: sampling rounds of numeric search per unresolved path condition.
+    cvc5_rlimit / cvc5_timeout: resource and hard time limits of cvc5 infeasibility proofs.
+    validate: replay every witness twice (non-determinism) and once with plain values.
+    """
+
+    max_paths: Optional[int] = 100_000
+    timeout: Optional[float] = None
+    solver_timeout: float = 2.0
+    max_depth: int = 1000
+    seed: int = 0
+    numeric_rounds: int = 4
+    cvc5_rlimit: int = 20_000
+    cvc5_timeout: float = 2.0
+    validate: bool = True
+
+    def __post_init__(self) -> None:
+        if self.max_paths is not None and self.max_paths < 1:
+            raise UsageError(f"max_paths must be at least 1, got {self.max_paths!r}")
+        if self.timeout is not None and not self.timeout > 0:
+            raise UsageError(f"timeout must be positive seconds, got {self.timeout!r}")
+        if not self.solver_timeout > 0:
+            raise UsageError(f"solver_timeout must be positive seconds, got {self.solver_timeout!r}")
+        if self.max_depth < 1:
+            raise UsageError(f"max_depth must be at least 1, got {self.max_depth!r}")

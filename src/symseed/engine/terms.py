@@ -1,0 +1,489 @@
+"""Symbolic terms: a small hash-consed expression DAG over reals, integers and booleans.
+
+Terms are immutable and interned, so structurally equal terms are the same object: comparing two
+terms is ``is``, and every term has a stable integer ``id`` within a session (used by the solver
+worker to receive each node once). Float constants are kept as exact rationals.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Iterable, Iterator, Union
+
+REAL = "Real"
+INT = "Int"
+BOOL = "Bool"
+
+ConstValue = Union[Fraction, int, bool]
+
+#: Unary real functions the engine knows; each maps to a Python math function for evaluation.
+TRANSCENDENTAL = {
+    "cos": math.cos,
+    "sin": math.sin,
+    "tan": math.tan,
+    "exp": math.exp,
+    "log": math.log,
+    "atan": math.atan,
+    "tanh": math.tanh,
+}
+#: Functions encoded exactly (algebraically) rather than abstracted.
+ALGEBRAIC = {"sqrt"}
+
+ARITH_OPS = {"add", "sub", "mul", "div", "neg", "pow", "floor", "to_real", "ite", "idiv", "mod"}
+COMPARE_OPS = {"lt", "le", "gt", "ge", "eq", "ne"}
+BOOL_OPS = {"not", "and", "or"}
+
+
+class Term:
+    """A node of the expression DAG. Create terms through the ``mk_*`` functions only."""
+
+    __slots__ = ("op", "args", "sort", "id", "_vars")
+
+    op: str
+    args: tuple
+    sort: str
+    id: int
+
+    def __init__(self, op: str, args: tuple, sort: str, id_: int) -> None:
+        self.op = op
+        self.args = args
+        self.sort = sort
+        self.id = id_
+        self._vars: frozenset[str] | None = None
+
+    def __repr__(self) -> str:
+        return f"Term({to_infix(self)})"
+
+    def __reduce__(self):  # terms travel to the solver worker as node tables, never pickled
+        raise TypeError("Term objects are not picklable; send node tables instead")
+
+    @property
+    def is_const(self) -> bool:
+        return self.op == "const"
+
+    @property
+    def value(self) -> ConstValue:
+        assert self.op == "const"
+        return self.args[0]
+
+    def variables(self) -> frozenset[str]:
+        """Names of the variables this term depends on."""
+        if self._vars is None:
+            if self.op == "var":
+                self._vars = frozenset((self.args[0],))
+            elif self.op == "const":
+                self._vars = frozenset()
+            else:
+                acc: set[str] = set()
+                for a in self.args:
+                    if isinstance(a, Term):
+                        acc |= a.variables()
+                self._vars = frozenset(acc)
+        return self._vars
+
+    def children(self) -> Iterator["Term"]:
+        for a in self.args:
+            if isinstance(a, Term):
+                yield a
+
+
+_TABLE: dict[tuple, Term] = {}
+_NODES: list[Term] = []
+
+
+def reset_table() -> None:
+    """Forget every interned term (call between independent analyses to free memory)."""
+    _TABLE.clear()
+    _NODES.clear()
+
+
+def node(i: int) -> Term:
+    return _NODES[i]
+
+
+def _intern(op: str, args: tuple, sort: str) -> Term:
+    key = (op, sort) + tuple(a.id if isinstance(a, Term) else (type(a).__name__, a) for a in args)
+    t = _TABLE.get(key)
+    if t is None:
+        t = Term(op, args, sort, len(_NODES))
+        _TABLE[key] = t
+        _NODES.append(t)
+    return t
+
+
+# --------------------------------------------------------------------------- constructors
+
+
+def mk_var(name: str, sort: str) -> Term:
+    return _intern("var", (name,), sort)
+
+
+def mk_const(value: object) -> Term:
+    """A constant term from a Python/numpy bool, int or finite float (kept exactly)."""
+    if isinstance(value, (bool,)) or type(value).__name__ == "bool_":
+        return _intern("const", (bool(value),), BOOL)
+    if isinstance(value, int) or (hasattr(value, "dtype") and getattr(value, "dtype").kind in "iu"):
+        return _intern("const", (int(value),), INT)
+    if isinstance(value, Fraction):
+        return _intern("const", (value,), REAL)
+    f = float(value)  # type: ignore[arg-type]
+    if not math.isfinite(f):
+        raise ValueError(f"non-finite constant {f!r}")
+    return _intern("const", (Fraction(f),), REAL)
+
+
+TRUE = None  # set below
+FALSE = None
+
+
+def _num_sort(a: Term, b: Term) -> str:
+    return INT if (a.sort == INT and b.sort == INT) else REAL
+
+
+def _as_num(t: Term) -> Term:
+    """Booleans used as numbers (``True + 1``) become 0/1 integers."""
+    if t.sort == BOOL:
+        return mk_ite(t, mk_const(1), mk_const(0))
+    return t
+
+
+def _fold(op: str, a: Term, b: Term) -> Term | None:
+    """Exact folding of an operation on two constants (reals stay exact rationals)."""
+    if not (a.is_const and b.is_const) or a.sort == BOOL or b.sort == BOOL:
+        return None
+    x, y = a.value, b.value
+    if op == "add":
+        r = x + y
+    elif op == "sub":
+        r = x - y
+    elif op == "mul":
+        r = x * y
+    elif op == "div":
+        if y == 0:
+            return None
+        return mk_const(Fraction(x) / Fraction(y))
+    else:
+        return None
+    if a.sort == INT and b.sort == INT:
+        return mk_const(int(r))
+    return mk_const(Fraction(r))
+
+
+def mk_add(a: Term, b: Term) -> Term:
+    a, b = _as_num(a), _as_num(b)
+    if (f := _fold("add", a, b)) is not None:
+        return f
+    if b.is_const and b.value == 0:
+        return a if a.sort == _num_sort(a, b) else mk_to_real(a)
+    if a.is_const and a.value == 0:
+        return b if b.sort == _num_sort(a, b) else mk_to_real(b)
+    return _intern("add", (a, b), _num_sort(a, b))
+
+
+def mk_sub(a: Term, b: Term) -> Term:
+    a, b = _as_num(a), _as_num(b)
+    if (f := _fold("sub", a, b)) is not None:
+        return f
+    if b.is_const and b.value == 0:
+        return a if a.sort == _num_sort(a, b) else mk_to_real(a)
+    return _intern("sub", (a, b), _num_sort(a, b))
+
+
+def mk_mul(a: Term, b: Term) -> Term:
+    a, b = _as_num(a), _as_num(b)
+    if (f := _fold("mul", a, b)) is not None:
+        return f
+    if b.is_const and b.value == 1:
+        return a if a.sort == _num_sort(a, b) else mk_to_real(a)
+    if a.is_const and a.value == 1:
+        return b if b.sort == _num_sort(a, b) else mk_to_real(b)
+    return _intern("mul", (a, b), _num_sort(a, b))
+
+
+def mk_div(a: Term, b: Term) -> Term:
+    """Real (true) division."""
+    a, b = _as_num(a), _as_num(b)
+    if (f := _fold("div", a, b)) is not None:
+        return f
+    if b.is_const and b.value == 1:
+        return a if a.sort == REAL else mk_to_real(a)
+    return _intern("div", (a, b), REAL)
+
+
+def mk_neg(a: Term) -> Term:
+    a = _as_num(a)
+    if a.is_const:
+        return mk_const(-a.value)
+    if a.op == "neg":
+        return a.args[0]
+    return _intern("neg", (a,), a.sort)
+
+
+def mk_pow(a: Term, n: int) -> Term:
+    """``a ** n`` for a non-negative integer constant ``n``."""
+    a = _as_num(a)
+    if n == 1:
+        return a
+    if n == 0:
+        return mk_const(1) if a.sort == INT else mk_const(1.0)
+    return _intern("pow", (a, mk_const(n)), a.sort)
+
+
+def mk_floor(a: Term) -> Term:
+    """Floor of a real as an integer term (identity on integers)."""
+    a = _as_num(a)
+    if a.sort == INT:
+        return a
+    return _intern("floor", (a,), INT)
+
+
+def mk_to_real(a: Term) -> Term:
+    a = _as_num(a)
+    if a.sort == REAL:
+        return a
+    if a.is_const:
+        return mk_const(Fraction(a.value))
+    return _intern("to_real", (a,), REAL)
+
+
+def mk_idiv(a: Term, b: Term) -> Term:
+    """Python floor division ``a // b``; integer when both are integers, else real-valued floor."""
+    a, b = _as_num(a), _as_num(b)
+    if a.sort == INT and b.sort == INT:
+        return _intern("idiv", (a, b), INT)
+    return mk_to_real(mk_floor(mk_div(a, b)))
+
+
+def mk_mod(a: Term, b: Term) -> Term:
+    """Python modulo ``a % b`` (result has the sign of ``b``)."""
+    a, b = _as_num(a), _as_num(b)
+    if a.sort == INT and b.sort == INT:
+        return _intern("mod", (a, b), INT)
+    return mk_sub(mk_to_real(a), mk_mul(mk_to_real(b), mk_to_real(mk_floor(mk_div(a, b)))))
+
+
+def mk_fn(name: str, a: Term) -> Term:
+    if name not in TRANSCENDENTAL and name not in ALGEBRAIC:
+        raise ValueError(f"unknown function {name!r}")
+    return _intern(name, (mk_to_real(a),), REAL)
+
+
+def mk_ite(c: Term, a: Term, b: Term) -> Term:
+    if c.is_const:
+        return a if c.value else b
+    if a is b:
+        return a
+    sort = a.sort if a.sort == b.sort else REAL
+    if sort == REAL:
+        a, b = mk_to_real(a), mk_to_real(b)
+    return _intern("ite", (c, a, b), sort)
+
+
+_NEGATE = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
+_FLIP = {"lt": "gt", "le": "ge", "gt": "lt", "ge": "le", "eq": "eq", "ne": "ne"}
+
+
+def mk_cmp(op: str, a: Term, b: Term) -> Term:
+    a, b = _as_num(a), _as_num(b)
+    if a.is_const and b.is_const:
+        x, y = a.value, b.value
+        return mk_const({"lt": x < y, "le": x <= y, "gt": x > y, "ge": x >= y, "eq": x == y,
+                         "ne": x != y}[op])
+    if a.is_const and not b.is_const:  # keep variables on the left: "p <= 0.6", not "0.6 >= p"
+        a, b, op = b, a, _FLIP[op]
+    return _intern(op, (a, b), BOOL)
+
+
+def mk_bool_eq(a: Term, b: Term, negate: bool = False) -> Term:
+    """Equality of two boolean terms."""
+    t = _intern("eq", (a, b), BOOL)
+    return mk_not(t) if negate else t
+
+
+def mk_not(a: Term) -> Term:
+    if a.is_const:
+        return mk_const(not a.value)
+    if a.op == "not":
+        return a.args[0]
+    if a.op in _NEGATE and a.args[0].sort != BOOL:
+        return _intern(_NEGATE[a.op], a.args, BOOL)
+    return _intern("not", (a,), BOOL)
+
+
+def mk_and(a: Term, b: Term) -> Term:
+    if a.is_const:
+        return b if a.value else a
+    if b.is_const:
+        return a if b.value else b
+    return _intern("and", (a, b), BOOL)
+
+
+def mk_or(a: Term, b: Term) -> Term:
+    if a.is_const:
+        return a if a.value else b
+    if b.is_const:
+        return b if b.value else a
+    return _intern("or", (a, b), BOOL)
+
+
+def literal(t: Term, outcome: bool) -> Term:
+    """The condition that a decision on ``t`` went ``outcome``."""
+    return t if outcome else mk_not(t)
+
+
+# --------------------------------------------------------------------------- traversal
+
+
+def postorder(roots: Iterable[Term]) -> list[Term]:
+    """Every node reachable from ``roots``, children before parents, each once."""
+    seen: set[int] = set()
+    out: list[Term] = []
+    stack: list[tuple[Term, bool]] = [(r, False) for r in reversed(list(roots))]
+    while stack:
+        t, expanded = stack.pop()
+        if t.id in seen:
+            continue
+        if expanded:
+            seen.add(t.id)
+            out.append(t)
+            continue
+        stack.append((t, True))
+        for c in t.children():
+            if c.id not in seen:
+                stack.append((c, False))
+    return out
+
+
+def is_nonlinear(t: Term) -> bool:
+    """True when the term needs more than linear arithmetic (products of variables, functions...)."""
+    for n in postorder([t]):
+        if n.op in TRANSCENDENTAL or n.op in ALGEBRAIC or n.op == "pow":
+            return True
+        if n.op == "mul" and not (n.args[0].is_const or n.args[1].is_const):
+            return True
+        if n.op == "div" and not n.args[1].is_const:
+            return True
+        if n.op in ("idiv", "mod") and not n.args[1].is_const:
+            return True
+    return False
+
+
+def has_transcendental(t: Term) -> bool:
+    return any(n.op in TRANSCENDENTAL for n in postorder([t]))
+
+
+# --------------------------------------------------------------------------- printing
+
+
+def fmt_const(v: ConstValue) -> str:
+    """Shortest readable text for a constant: floats as Python repr, other rationals as p/q."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    f = float(v)
+    if Fraction(f) == v:
+        r = repr(f)
+        return r
+    return f"{v.numerator}/{v.denominator}"
+
+
+_INFIX = {"add": ("+", 4), "sub": ("-", 4), "mul": ("*", 5), "div": ("/", 5), "idiv": ("//", 5),
+          "mod": ("%", 5), "lt": ("<", 3), "le": ("<=", 3), "gt": (">", 3), "ge": (">=", 3),
+          "eq": ("==", 3), "ne": ("!=", 3), "and": ("&&", 1), "or": ("||", 0)}
+
+
+def to_infix(t: Term) -> str:
+    """Readable infix text, e.g. ``p <= 0.6 && v + 0.001 - 0.0025 * cos(3 * p) > 0.07``."""
+    memo: dict[int, tuple[str, int]] = {}
+    for n in postorder([t]):
+        memo[n.id] = _infix_node(n, memo)
+    return memo[t.id][0]
+
+
+def _infix_node(n: Term, memo: dict[int, tuple[str, int]]) -> tuple[str, int]:
+    op = n.op
+    if op == "const":
+        s = fmt_const(n.value)
+        return (s, 9 if not s.startswith("-") else 6)
+    if op == "var":
+        return (n.args[0], 9)
+    if op in _INFIX:
+        sym, prec = _INFIX[op]
+        ls, lp = memo[n.args[0].id]
+        rs, rp = memo[n.args[1].id]
+        left = ls if lp >= prec else f"({ls})"
+        right = rs if rp > prec or (rp == prec and op in ("add", "mul", "and", "or")) else f"({rs})"
+        return (f"{left} {sym} {right}", prec)
+    if op == "neg":
+        s, p = memo[n.args[0].id]
+        return (f"-{s}" if p >= 6 else f"-({s})", 6)
+    if op == "not":
+        s, p = memo[n.args[0].id]
+        return (f"!{s}" if p >= 6 else f"!({s})", 6)
+    if op == "pow":
+        s, p = memo[n.args[0].id]
+        base = s if p >= 9 else f"({s})"
+        return (f"{base}**{memo[n.args[1].id][0]}", 7)
+    if op == "to_real":
+        return memo[n.args[0].id]
+    if op == "ite":
+        c, a, b = (memo[x.id][0] for x in n.args)
+        return (f"({c} ? {a} : {b})", 9)
+    # functions: cos, sin, floor, sqrt...
+    return (f"{op}({memo[n.args[0].id][0]})", 9)
+
+
+def _smt_const(v: ConstValue) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v) if v >= 0 else f"(- {-v})"
+    neg = v < 0
+    v = abs(v)
+    num, den = v.numerator, v.denominator
+    if den & (den - 1) == 0:  # a power of two: an exact finite decimal
+        k = den.bit_length() - 1
+        digits = num * 5**k
+        s = str(digits).rjust(k + 1, "0")
+        text = f"{s[:-k]}.{s[-k:]}" if k else f"{s}.0"
+    else:
+        text = f"(/ {num}.0 {den}.0)"
+    return f"(- {text})" if neg else text
+
+
+_SMT = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<", "le": "<=", "gt": ">",
+        "ge": ">=", "eq": "=", "and": "and", "or": "or", "not": "not", "neg": "-",
+        "ite": "ite", "idiv": "div", "mod": "mod", "to_real": "to_real", "floor": "to_int",
+        "pow": "^"}
+
+
+def to_smtlib(t: Term) -> str:
+    """SMT-LIB 2 text of a boolean term as one ``(assert ...)``.
+
+    Transcendental functions use cvc5's names (``cos``, ``sin``, ``exp``, ...); Python's floor
+    division and modulo of integers by positive constants coincide with SMT-LIB ``div``/``mod``.
+    """
+    memo: dict[int, str] = {}
+    for n in postorder([t]):
+        op = n.op
+        if op == "const":
+            memo[n.id] = _smt_const(n.value)
+        elif op == "var":
+            memo[n.id] = n.args[0]
+        elif op == "ne":
+            memo[n.id] = f"(not (= {memo[n.args[0].id]} {memo[n.args[1].id]}))"
+        elif op == "pow":
+            memo[n.id] = f"(^ {memo[n.args[0].id]} {n.args[1].value})"
+        else:
+            name = _SMT.get(op, op)
+            memo[n.id] = f"({name} " + " ".join(memo[c.id] for c in n.children()) + ")"
+    return f"(assert {memo[t.id]})"
+
+
+def conjunction(lits: list[Term]) -> Term:
+    out = mk_const(True)
+    for lit in lits:
+        out = mk_and(out, lit)
+    return out

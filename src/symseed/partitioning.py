@@ -1,0 +1,360 @@
+"""The public API: partition a step function into its feasible paths.
+
+    >>> import symseed
+    >>> result = symseed.partition(step, state={"p": (-1.2, 2.4), "v": (-0.07, 0.07)},
+    ...                            action={"a": [0, 1, 2]})
+    >>> result.partitions[0].condition, result.partitions[0].witness
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from symseed.engine import terms as T
+from symseed.engine.explorer import Counters, Explorer
+from symseed.engine.numpy_support import patched
+from symseed.engine.spec import Options, Var
+from symseed.errors import TargetError, UsageError
+from symseed.solvers.worker import SolverProcess
+
+SCHEMA = "symseed.partitioning/1"
+
+VarSpec = Union[Var, tuple, list, range]
+
+
+@dataclass(frozen=True)
+class Partition:
+    """One feasible path of the step function: its condition, a witness on it, what it returns."""
+
+    id: int
+    action: Mapping[str, Any]
+    literals: tuple[T.Term, ...] = field(repr=False)
+    status: str  # "sat" | "delta-sat"
+    delta: float
+    witness: Mapping[str, Any]
+    returns: Any
+    path: tuple[bool, ...] = field(repr=False)
+
+    @property
+    def condition(self) -> str:
+        """The path condition as readable infix text (``true`` for a path without decisions)."""
+        if not self.literals:
+            return "true"
+        return " && ".join(_infix_lit(l) for l in self.literals)
+
+    @property
+    def smtlib(self) -> str:
+        return T.to_smtlib(T.conjunction(list(self.literals)))
+
+    def state(self, names: Sequence[str]) -> tuple[Any, ...]:
+        return tuple(self.witness[n] for n in names)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"id": self.id, "action": dict(self.action), "condition": self.condition,
+                "smtlib": self.smtlib, "status": self.status, "delta": self.delta,
+                "witness": dict(self.witness), "returns": jsonable(self.returns)}
+
+
+@dataclass(frozen=True)
+class UnknownPath:
+    """A path condition that could be neither solved nor proved infeasible: its subtree is
+    unexplored."""
+
+    action: Mapping[str, Any]
+    literals: tuple[T.Term, ...] = field(repr=False)
+    reason: str
+    path: tuple[bool, ...] = field(repr=False)
+
+    @property
+    def condition(self) -> str:
+        return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"action": dict(self.action), "condition": self.condition, "reason": self.reason}
+
+
+@dataclass(frozen=True)
+class Stats:
+    paths: int
+    solver_calls: int
+    seconds: float
+    runs: int = 0
+    numeric_searches: int = 0
+    cvc5_calls: int = 0
+    solver_kills: int = 0
+
+    def to_json(self) -> dict[str, Any]:
+        return {"paths": self.paths, "solver_calls": self.solver_calls,
+                "seconds": round(self.seconds, 4), "runs": self.runs,
+                "numeric_searches": self.numeric_searches, "cvc5_calls": self.cvc5_calls,
+                "solver_kills": self.solver_kills}
+
+
+@dataclass(frozen=True)
+class Partitioning:
+    """The result of :func:`partition`: immutable."""
+
+    target: str
+    state: tuple[Var, ...]
+    action: tuple[Var, ...]
+    partitions: tuple[Partition, ...]
+    unknown: tuple[UnknownPath, ...]
+    infeasible: int
+    truncated: bool
+    stats: Stats
+    _call: Optional[Callable[[list[Any]], Any]] = field(default=None, repr=False, compare=False)
+    _globals: tuple = field(default=(), repr=False, compare=False)
+    _options: Options = field(default_factory=Options, repr=False, compare=False)
+
+    @property
+    def complete(self) -> bool:
+        """Every path is among the partitions: nothing truncated, nothing unknown."""
+        return not self.truncated and not self.unknown
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.state)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "schema": SCHEMA,
+            "target": self.target,
+            "state": [v.to_json() for v in self.state],
+            "action": [v.to_json() for v in self.action],
+            "partitions": [p.to_json() for p in self.partitions],
+            "unknown": [u.to_json() for u in self.unknown],
+            "infeasible": self.infeasible,
+            "truncated": self.truncated,
+            "stats": self.stats.to_json(),
+        }
+
+    def classifier(self) -> "PathClassifier":
+        """A callable that tells which partition a concrete (state, action) falls in."""
+        if self._call is None:
+            raise UsageError("this Partitioning was loaded from JSON: it cannot run the step function")
+        return PathClassifier(self)
+
+
+class PathClassifier:
+    """Runs the step function concolically on concrete inputs and looks the path up.
+
+    ``classify(point)`` returns the partition, ``"unknown"`` (below an unknown path condition),
+    or ``None``: a path that the partitioning missed.
+    """
+
+    def __init__(self, result: Partitioning) -> None:
+        self.result = result
+        self._by_key = {(_action_key(p.action), p.path): p for p in result.partitions}
+        self._unknown = [(_action_key(u.action), u.path) for u in result.unknown]
+        self._explorers: dict[tuple, Explorer] = {}
+        self._solver = None
+
+    def _explorer(self, action: Mapping[str, Any]) -> Explorer:
+        k = _action_key(action)
+        ex = self._explorers.get(k)
+        if ex is None:
+            r = self.result
+            ex = Explorer(r._call, r.state, r.action, dict(action), r._options, None,  # type: ignore[arg-type]
+                          Counters(), None)
+            self._explorers[k] = ex
+        return ex
+
+    def path(self, point: Mapping[str, Any], action: Mapping[str, Any]) -> tuple[bool, ...]:
+        with patched(list(self.result._globals)):
+            run, _out, _cut = self._explorer(action).run(dict(point))
+        return run.key
+
+    def classify(self, point: Mapping[str, Any], action: Mapping[str, Any] | None = None):
+        action = dict(action or {})
+        fixed = {v.name: action[v.name] for v in self.result.action if not v.symbolic}
+        key = self.path(point, fixed)
+        ak = _action_key(fixed)
+        p = self._by_key.get((ak, key))
+        if p is not None:
+            return p
+        for uk, upath in self._unknown:
+            if uk == ak and key[: len(upath)] == upath:
+                return "unknown"
+        return None
+
+
+def _action_key(action: Mapping[str, Any]) -> tuple:
+    return tuple(sorted((k, _plain(v)) for k, v in action.items()))
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def _infix_lit(t: T.Term) -> str:
+    s = T.to_infix(t)
+    return f"({s})" if t.op == "or" else s
+
+
+def jsonable(x: Any) -> Any:
+    """Returns as JSON: numbers and bools as themselves, tuples/lists/arrays as lists, other
+    objects as their repr."""
+    if x is None or isinstance(x, (bool, str)):
+        return x
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        f = float(x)
+        return f if math.isfinite(f) else repr(f)
+    if isinstance(x, np.ndarray):
+        return [jsonable(e) for e in x.tolist()] if x.ndim > 0 else jsonable(x.item())
+    if isinstance(x, (tuple, list)):
+        return [jsonable(e) for e in x]
+    return repr(x)
+
+
+# --------------------------------------------------------------------------- spec parsing
+
+
+def as_vars(spec: Union[None, Sequence[Var], Mapping[str, VarSpec]], role: str) -> tuple[Var, ...]:
+    """Variables from Var objects or a mapping: ``(lo, hi)`` real, ``range(a, b)`` integer,
+    a list of values enumerated."""
+    if spec is None:
+        return ()
+    if isinstance(spec, Mapping):
+        out = []
+        for name, s in spec.items():
+            if isinstance(s, Var):
+                out.append(s)
+            elif isinstance(s, range):
+                if s.step != 1 or len(s) == 0:
+                    raise UsageError(f"An integer {role} variable needs a non-empty range with step 1, got {s!r} for {name!r}")
+                out.append(Var(name, "int", s.start, s.stop - 1))
+            elif isinstance(s, list):
+                kind = "int" if all(isinstance(x, (int, np.integer)) for x in s) else "real"
+                out.append(Var(name, kind, values=tuple(s)))
+            elif isinstance(s, tuple) and len(s) == 2:
+                out.append(Var(name, "real", float(s[0]), float(s[1])))
+            else:
+                raise UsageError(
+                    f"A {role} variable is (low, high), range(a, b) or a list of values, got {s!r} for {name!r}")
+        return tuple(out)
+    return tuple(spec)
+
+
+# --------------------------------------------------------------------------- the analysis
+
+
+def partition(step: Callable[..., Any], state: Any = None, action: Any = None, *,
+              options: Optional[Options] = None, label: Optional[str] = None,
+              on_progress: Optional[Callable[[int, float], None]] = None,
+              **option_overrides: Any) -> Partitioning:
+    """Every feasible path of ``step(*state, *action)`` over the given bounds.
+
+    ``state`` and ``action`` name the positional parameters in order (see :func:`as_vars`).
+    Options (``max_paths``, ``timeout``, ...) as in :class:`symseed.engine.spec.Options`.
+    """
+    svars, avars = as_vars(state, "state"), as_vars(action, "action")
+    if not svars and not avars:
+        raise UsageError("partition needs at least one state or action variable")
+    _check_names(svars + avars)
+    if options is None:
+        options = Options(**option_overrides)
+    elif option_overrides:
+        raise UsageError("pass either options= or individual option keywords, not both")
+    _check_arity(step, len(svars) + len(avars))
+    call = lambda args: step(*args)  # noqa: E731
+    return run_analysis(call, svars, avars, options, label or _label_of(step),
+                        [getattr(step, "__globals__", {})], on_progress)
+
+
+def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars: tuple[Var, ...],
+                 options: Options, label: str, module_globals: list[dict],
+                 on_progress: Optional[Callable[[int, float], None]] = None) -> Partitioning:
+    t0 = time.monotonic()
+    deadline = t0 + options.timeout if options.timeout is not None else None
+    counters = Counters()
+    enumerated = [v for v in avars if not v.symbolic]
+    combos = list(itertools.product(*(v.values for v in enumerated)))  # type: ignore[misc]
+    partitions: list[Partition] = []
+    unknown: list[UnknownPath] = []
+    truncated = False
+    found = [0]
+
+    def on_path() -> None:
+        found[0] += 1
+        if on_progress is not None:
+            on_progress(found[0], time.monotonic() - t0)
+
+    def budget() -> bool:
+        return options.max_paths is None or found[0] < options.max_paths
+
+    solver = SolverProcess()
+    try:
+        with patched(module_globals):
+            explorers = []
+            for combo in combos:
+                fixed = {v.name: val for v, val in zip(enumerated, combo)}
+                ex = Explorer(call, svars, avars, fixed, options, solver, counters, deadline,
+                              on_path, budget)
+                if not budget() or (deadline is not None and time.monotonic() > deadline):
+                    truncated = True
+                    break
+                ex.explore()
+                truncated |= ex.truncated
+                explorers.append(ex)
+            for ex in explorers:
+                leaves = sorted(ex.leaves.values(), key=lambda l: l.key)
+                for leaf in leaves:
+                    if options.validate:
+                        status, delta, returns = ex.validate_leaf(leaf)
+                    else:
+                        status, delta, returns = "sat", 0.0, leaf.returns
+                    partitions.append(Partition(len(partitions), dict(ex.fixed_action), leaf.literals,
+                                                status, delta, dict(leaf.witness), returns, leaf.key))
+                for u in ex.unknown:
+                    unknown.append(UnknownPath(dict(ex.fixed_action), u.literals, u.reason, u.key))
+    finally:
+        kills = solver.kills
+        solver.close()
+    stats = Stats(paths=len(partitions), solver_calls=counters.solver_calls + counters.cvc5_calls,
+                  seconds=time.monotonic() - t0, runs=counters.runs,
+                  numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
+                  solver_kills=kills)
+    return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
+                        counters.infeasible, truncated, stats, call, tuple(module_globals), options)
+
+
+def _check_names(vs: tuple[Var, ...]) -> None:
+    seen: set[str] = set()
+    for v in vs:
+        if v.name in seen:
+            raise UsageError(f"Variable names must be unique, got {v.name!r} twice")
+        seen.add(v.name)
+
+
+def _check_arity(step: Callable[..., Any], n: int) -> None:
+    import inspect
+
+    try:
+        sig = inspect.signature(step)
+    except (TypeError, ValueError):
+        return
+    try:
+        sig.bind(*range(n))
+    except TypeError:
+        params = [p for p in sig.parameters.values() if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+        raise TargetError(
+            f"{_label_of(step)} takes {len(params)} positional parameter(s) "
+            f"({', '.join(p.name for p in params)}), but {n} variable(s) were declared "
+            "(state variables, then action variables, in order)") from None
+
+
+def _label_of(step: Callable[..., Any]) -> str:
+    mod = getattr(step, "__module__", None) or "?"
+    return f"{mod}:{getattr(step, '__qualname__', repr(step))}"

@@ -1,0 +1,132 @@
+"""Evaluating terms at points: exactly (for a witness's delta) and vectorised (for numeric search)."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any, Mapping
+
+import mpmath
+import numpy as np
+
+from symseed.engine import terms as T
+
+_MP_DPS = 60
+_MP_FN = {"cos": mpmath.cos, "sin": mpmath.sin, "tan": mpmath.tan, "exp": mpmath.exp,
+          "log": mpmath.log, "atan": mpmath.atan, "tanh": mpmath.tanh, "sqrt": mpmath.sqrt}
+_NP_FN = {"cos": np.cos, "sin": np.sin, "tan": np.tan, "exp": np.exp, "log": np.log,
+          "atan": np.arctan, "tanh": np.tanh, "sqrt": np.sqrt}
+_CMP = {"lt": lambda a, b: a < b, "le": lambda a, b: a <= b, "gt": lambda a, b: a > b,
+        "ge": lambda a, b: a >= b, "eq": lambda a, b: a == b, "ne": lambda a, b: a != b}
+_NEG = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
+
+
+def _values(roots: list[T.Term], env: Mapping[str, Any], fn: dict, floor, is_np: bool,
+            order: list[T.Term] | None = None) -> dict[int, Any]:
+    val: dict[int, Any] = {}
+    for n in (order if order is not None else T.postorder(roots)):
+        op = n.op
+        if op == "const":
+            v = n.value
+            if is_np:
+                val[n.id] = float(v) if isinstance(v, Fraction) else v
+            else:
+                val[n.id] = mpmath.mpf(v.numerator) / v.denominator if isinstance(v, Fraction) else v
+            continue
+        if op == "var":
+            val[n.id] = env[n.args[0]]
+            continue
+        xs = [val[c.id] for c in n.children()]
+        if op == "add":
+            r = xs[0] + xs[1]
+        elif op == "sub":
+            r = xs[0] - xs[1]
+        elif op == "mul":
+            r = xs[0] * xs[1]
+        elif op == "div":
+            r = xs[0] / xs[1]
+        elif op == "neg":
+            r = -xs[0]
+        elif op == "pow":
+            r = xs[0] ** int(n.args[1].value)
+        elif op == "to_real":
+            r = xs[0] * 1.0 if is_np else mpmath.mpf(xs[0])
+        elif op == "floor":
+            r = floor(xs[0])
+        elif op == "idiv":
+            r = xs[0] // xs[1] if not is_np else np.floor_divide(xs[0], xs[1])
+        elif op == "mod":
+            r = xs[0] % xs[1] if not is_np else np.mod(xs[0], xs[1])
+        elif op == "ite":
+            r = np.where(xs[0], xs[1], xs[2]) if is_np else (xs[1] if xs[0] else xs[2])
+        elif op in _CMP:
+            r = _CMP[op](xs[0], xs[1])
+        elif op == "not":
+            r = np.logical_not(xs[0]) if is_np else (not xs[0])
+        elif op == "and":
+            r = np.logical_and(xs[0], xs[1]) if is_np else (xs[0] and xs[1])
+        elif op == "or":
+            r = np.logical_or(xs[0], xs[1]) if is_np else (xs[0] or xs[1])
+        else:
+            r = fn[op](xs[0])
+        val[n.id] = r
+    return val
+
+
+def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
+    """How far the literal (t if positive else not t) is from holding: 0 where it holds (and for
+    strict inequalities that hold with equality, which ``holds`` tells apart)."""
+    op = t.op
+    if op == "not":
+        return _violation(t.args[0], not positive, val, is_np)
+    if op in ("and", "or"):
+        a = _violation(t.args[0], positive, val, is_np)
+        b = _violation(t.args[1], positive, val, is_np)
+        conj = (op == "and") == positive
+        if is_np:
+            return np.maximum(a, b) if conj else np.minimum(a, b)
+        return max(a, b) if conj else min(a, b)
+    if op in _CMP and t.args[0].sort != T.BOOL:
+        cop = op if positive else _NEG[op]
+        a, b = val[t.args[0].id], val[t.args[1].id]
+        d = a - b
+        zero = 0.0
+        if cop in ("lt", "le"):
+            v = np.maximum(d, zero) if is_np else max(d, zero)
+        elif cop in ("gt", "ge"):
+            v = np.maximum(-d, zero) if is_np else max(-d, zero)
+        elif cop == "eq":
+            v = np.abs(d) if is_np else abs(d)
+        else:  # ne: violated only on equality
+            v = (d == 0) * 1.0 if is_np else (1.0 if d == 0 else 0.0)
+        return v
+    # a boolean-valued leaf (bool equality, ite of bools): 0/1
+    h = val[t.id]
+    if not positive:
+        h = np.logical_not(h) if is_np else (not h)
+    return (1.0 - np.asarray(h, dtype=float)) if is_np else (0.0 if h else 1.0)
+
+
+def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, float]:
+    """(holds exactly, delta) of the conjunction of ``lits`` at ``point`` in exact real
+    arithmetic (60-digit mpmath for transcendental functions). ``delta`` is the largest amount
+    by which a literal misses."""
+    with mpmath.workdps(_MP_DPS):
+        env = {k: (mpmath.mpf(v) if isinstance(v, float) else v) for k, v in point.items()}
+        val = _values(lits, env, _MP_FN, mpmath.floor, is_np=False)
+        holds = all(bool(val[l.id]) for l in lits)
+        delta = max((float(_violation(l, True, val, False)) for l in lits), default=0.0)
+    return holds, delta
+
+
+def batch_violation(lits: list[T.Term], points: Mapping[str, np.ndarray],
+                    order: list[T.Term] | None = None) -> np.ndarray:
+    """Summed violation of every literal at every point (float64, vectorised). ``order``: the
+    literals' nodes in post-order, when the caller evaluates the same literals many times."""
+    with np.errstate(all="ignore"):
+        val = _values(lits, points, _NP_FN, np.floor, is_np=True, order=order)
+        n = len(next(iter(points.values()))) if points else 1
+        total = np.zeros(n)
+        for l in lits:
+            v = np.asarray(_violation(l, True, val, True), dtype=float)
+            total = total + np.where(np.isfinite(v), v, 1e300)
+    return total

@@ -1,0 +1,112 @@
+"""Numeric search for points on a path condition (in the spirit of XSat): minimise the summed
+distance-to-satisfaction over the variable box, by vectorised sampling and then local search.
+
+It proposes candidates only; the explorer keeps a candidate only if running the program on it
+follows the path.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Iterator, Mapping, Sequence
+
+import numpy as np
+from scipy.optimize import minimize
+
+from symseed.engine import terms as T
+from symseed.solvers.evaluate import batch_violation
+
+
+@dataclass(frozen=True)
+class Box:
+    names: tuple[str, ...]
+    low: tuple[float, ...]
+    high: tuple[float, ...]
+    integer: tuple[bool, ...]
+
+
+def _sample(box: Box, rng: np.random.Generator, n: int, center: Mapping[str, float] | None,
+            scale: float) -> dict[str, np.ndarray]:
+    pts: dict[str, np.ndarray] = {}
+    for name, lo, hi, is_int in zip(box.names, box.low, box.high, box.integer):
+        if center is not None and name in center:
+            x = float(center[name]) + rng.normal(0.0, scale * (hi - lo) + 1e-300, n)
+        else:
+            x = rng.uniform(lo, hi, n)
+        x = np.clip(x, lo, hi)
+        pts[name] = np.rint(x).astype(np.int64) if is_int else x
+    return pts
+
+
+def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
+               hint: Mapping[str, float] | None = None, rounds: int = 4,
+               batch: int = 4096, local: int = 2) -> Iterator[dict[str, float | int]]:
+    """Points likely to satisfy ``lits``, best first: sampled points with zero violation, then
+    the results of local minimisation from the best samples."""
+    lits = list(lits)
+    nodes = T.postorder(lits)
+    names = box.names
+    best: list[tuple[float, dict[str, float | int]]] = []
+    yielded = 0
+    for r in range(rounds):
+        if hint is not None and r % 2 == 1:
+            pts = _sample(box, rng, batch, hint, scale=10.0 ** -(r + 1))
+        else:
+            pts = _sample(box, rng, batch, None, 1.0)
+        score = batch_violation(lits, pts, nodes)
+        order = np.argsort(score, kind="stable")
+        for i in order[:8]:
+            p = {k: (int(v[i]) if box.integer[j] else float(v[i])) for j, (k, v) in enumerate(pts.items())}
+            if score[i] == 0.0 and yielded < 16:
+                yielded += 1
+                yield p
+            best.append((float(score[i]), p))
+    best.sort(key=lambda sp: sp[0])
+    real_idx = [j for j, is_int in enumerate(box.integer) if not is_int]
+    if not real_idx:
+        return
+    lo = np.array([box.low[j] for j in real_idx])
+    hi = np.array([box.high[j] for j in real_idx])
+    for score0, p in best[:local]:
+        fixed = dict(p)
+
+        def f(x: np.ndarray) -> float:
+            x = np.clip(x, lo, hi)
+            pt = {k: np.array([fixed[k]]) for k in names}
+            for j, xv in zip(real_idx, x):
+                pt[names[j]] = np.array([xv])
+            return float(batch_violation(lits, pt, nodes)[0])
+
+        x0 = np.array([p[names[j]] for j in real_idx], dtype=float)
+        res = minimize(f, x0, method="Nelder-Mead",
+                       options={"xatol": 1e-15, "fatol": 0.0, "maxiter": 150 * len(real_idx)})
+        x = np.clip(res.x, lo, hi)
+        q = dict(fixed)
+        for j, xv in zip(real_idx, x):
+            q[names[j]] = float(xv)
+        yield q
+
+
+def float_neighbours(point: Mapping[str, float | int], box: Box, rng: np.random.Generator,
+                     count: int = 12) -> Iterator[dict[str, float | int]]:
+    """The point moved by a few units in the last place, variable by variable and jointly."""
+    reals = [(j, n) for j, n in enumerate(box.names) if not box.integer[j] and n in point]
+    for steps in (1, 2, 4, 16, 256):
+        for j, name in reals:
+            for direction in (1.0, -1.0):
+                q = dict(point)
+                x = float(point[name])
+                for _ in range(steps):
+                    x = math.nextafter(x, direction * math.inf)
+                q[name] = min(max(x, box.low[j]), box.high[j])
+                yield q
+    for _ in range(count):
+        q = dict(point)
+        for j, name in reals:
+            x = float(point[name])
+            k = int(rng.integers(-64, 65))
+            for _ in range(abs(k)):
+                x = math.nextafter(x, math.copysign(math.inf, k))
+            q[name] = min(max(x, box.low[j]), box.high[j])
+        yield q

@@ -1,0 +1,218 @@
+"""The solver process: z3 (incremental, in DFS order) and cvc5, behind a hard deadline.
+
+z3's timeout is advisory and cvc5 ignores its time limits on transcendental problems, so every
+query runs in a child process; the parent waits at most the hard limit and kills and restarts the
+child when it overruns. The child keeps an assertion stack that follows the explorer's path
+prefixes (push/pop), which makes queries along one DFS branch incremental.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import signal
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import Any, Iterable
+
+from symseed.engine import terms as T
+
+Node = tuple[int, str, str, tuple]
+
+
+@dataclass(frozen=True)
+class SolverAnswer:
+    status: str  # "sat" | "unsat" | "unknown"
+    model: dict[str, Any] = field(default_factory=dict)  # name -> Fraction | int | bool
+    reason: str = ""
+    abstracted: bool = False  # the query abstracted transcendental functions
+    seconds: float = 0.0
+
+
+def _encode_node(t: T.Term) -> Node:
+    args: list[tuple] = []
+    if t.op == "var":
+        args.append(("n", t.args[0]))
+    elif t.op == "const":
+        v = t.value
+        if isinstance(v, Fraction):
+            args.append(("c", (v.numerator, v.denominator)))
+        else:
+            args.append(("c", v))
+    else:
+        args.extend(("t", a.id) for a in t.args if isinstance(a, T.Term))
+    return (t.id, t.op, t.sort, tuple(args))
+
+
+# --------------------------------------------------------------------------- child side
+
+
+def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    import z3
+
+    from symseed.solvers.z3_backend import Z3Translator, model_values
+
+    ctx = z3.Context()
+    tr = Z3Translator(ctx)
+    solver = z3.Solver(ctx=ctx)
+    stack: list[int] = []  # literal ids, one push frame each
+    frame_axioms: list[set[int]] = []
+    while True:
+        try:
+            msg = conn.recv()
+        except EOFError:
+            return
+        kind = msg[0]
+        if kind == "stop":
+            return
+        if kind == "check":
+            _, nodes, lit_ids, timeout_ms = msg
+            tr.add_nodes(nodes)
+            common = 0
+            while common < len(stack) and common < len(lit_ids) and stack[common] == lit_ids[common]:
+                common += 1
+            if len(stack) > common:
+                solver.pop(len(stack) - common)
+                del stack[common:]
+                del frame_axioms[common:]
+            asserted = set().union(*frame_axioms) if frame_axioms else set()
+            for lid in lit_ids[common:]:
+                solver.push()
+                new_ax: set[int] = set()
+                for aid in tr.abstract_ids.get(lid, ()):
+                    if aid not in asserted:
+                        for ax in tr.axioms[aid]:
+                            solver.add(ax)
+                        new_ax.add(aid)
+                        asserted.add(aid)
+                solver.add(tr.expr[lid])
+                stack.append(lid)
+                frame_axioms.append(new_ax)
+            abstracted = any(tr.ops[a][0] not in ("sqrt",) for s in frame_axioms for a in s)
+            solver.set("timeout", int(timeout_ms))
+            t0 = time.perf_counter()
+            r = solver.check()
+            dt = time.perf_counter() - t0
+            if r == z3.sat:
+                conn.send(("sat", model_values(solver.model(), tr), "", abstracted, dt))
+            elif r == z3.unsat:
+                conn.send(("unsat", {}, "", abstracted, dt))
+            else:
+                conn.send(("unknown", {}, f"z3: {solver.reason_unknown()}", abstracted, dt))
+        elif kind == "refine":
+            _, nodes, lit_ids, timeout_ms = msg
+            tr.add_nodes(nodes)
+            from symseed.solvers.refine import refine_check
+
+            t0 = time.perf_counter()
+            status, model, reason = refine_check(tr, lit_ids, timeout_ms)
+            conn.send((status, model, reason, True, time.perf_counter() - t0))
+        elif kind == "cvc5":
+            _, nodes, lit_ids, rlimit = msg
+            tr.add_nodes(nodes)
+            from symseed.solvers.cvc5_backend import check_cvc5
+
+            t0 = time.perf_counter()
+            status, reason = check_cvc5(tr.ops, tr.var_sort, lit_ids, rlimit)
+            conn.send((status, {}, reason, False, time.perf_counter() - t0))
+
+
+# --------------------------------------------------------------------------- parent side
+
+
+class SolverProcess:
+    """A solver child process; every call is bounded by a hard wall-clock limit."""
+
+    def __init__(self) -> None:
+        self._ctx = mp.get_context("fork")
+        self._proc: Any = None
+        self._conn: Any = None
+        self._known: set[int] = set()
+        self.calls = 0
+        self.kills = 0
+
+    def _ensure(self) -> None:
+        if self._proc is not None and self._proc.is_alive():
+            return
+        parent, child = self._ctx.Pipe()
+        self._proc = self._ctx.Process(target=_child_main, args=(child,), daemon=True)
+        self._proc.start()
+        child.close()
+        self._conn = parent
+        self._known = set()
+
+    def _kill(self) -> None:
+        if self._proc is not None:
+            try:
+                os.kill(self._proc.pid, signal.SIGKILL)
+            except (ProcessLookupError, TypeError):
+                pass
+            self._proc.join(1.0)
+        self._proc = None
+        self._conn = None
+        self._known = set()
+
+    def _nodes_for(self, lits: Iterable[T.Term]) -> list[Node]:
+        new = [n for n in T.postorder(lits) if n.id not in self._known]
+        self._known.update(n.id for n in new)
+        return [_encode_node(n) for n in new]
+
+    def _ask(self, msg_kind: str, lits: list[T.Term], limit: Any, hard_seconds: float) -> SolverAnswer:
+        self._ensure()
+        self.calls += 1
+        nodes = self._nodes_for(lits)
+        t0 = time.perf_counter()
+        try:
+            self._conn.send((msg_kind, nodes, [l.id for l in lits], limit))
+            ready = self._conn.poll(hard_seconds)
+        except (BrokenPipeError, EOFError, OSError):
+            self._kill()
+            return SolverAnswer("unknown", reason="solver process died", seconds=time.perf_counter() - t0)
+        if not ready:
+            self._kill()
+            self.kills += 1
+            return SolverAnswer("unknown", reason=f"solver timeout (killed after {hard_seconds:g} s)",
+                                seconds=time.perf_counter() - t0)
+        try:
+            status, model, reason, abstracted, _dt = self._conn.recv()
+        except (EOFError, OSError):
+            self._kill()
+            return SolverAnswer("unknown", reason="solver process died", seconds=time.perf_counter() - t0)
+        conv: dict[str, Any] = {}
+        for k, v in model.items():
+            conv[k] = Fraction(v[0], v[1]) if isinstance(v, tuple) else v
+        return SolverAnswer(status, conv, reason, abstracted, time.perf_counter() - t0)
+
+    def check(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
+        """Satisfiability of the conjunction of ``lits`` (z3; transcendental functions abstracted).
+
+        Keep a common prefix between consecutive calls: the child reuses it incrementally."""
+        return self._ask("check", lits, timeout * 1000, hard_seconds=timeout * 1.5 + 0.5)
+
+    def check_refined(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
+        """Like :meth:`check`, with each abstracted function narrowed to its range over the
+        interval its argument can take (found by optimisation), repeated while it tightens. Sound:
+        UNSAT is a proof of infeasibility."""
+        return self._ask("refine", lits, timeout * 1000, hard_seconds=timeout * 3 + 0.5)
+
+    def check_cvc5(self, lits: list[T.Term], rlimit: int, timeout: float) -> SolverAnswer:
+        """cvc5 with real transcendental functions, to prove infeasibility; bounded by resources
+        (cvc5's only reliable limit here) and by the hard wall-clock limit."""
+        return self._ask("cvc5", lits, rlimit, hard_seconds=timeout)
+
+    def close(self) -> None:
+        if self._proc is not None and self._proc.is_alive():
+            try:
+                self._conn.send(("stop",))
+                self._proc.join(0.5)
+            except (BrokenPipeError, OSError):
+                pass
+        self._kill()
+
+    def __enter__(self) -> "SolverProcess":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
