@@ -95,6 +95,7 @@ class Explorer:
         self.unknown: list[UnknownRecord] = []
         self.truncated = False
         self.pending: list[tuple[tuple[bool, ...], bool]] = []
+        self.struggling = False
         self.box = numeric.Box(
             tuple(v.name for v in self.symbolic),
             tuple(float(v.low) for v in self.symbolic),  # type: ignore[arg-type]
@@ -291,8 +292,14 @@ class Explorer:
         prefix, outcome = target[:-1], target[-1]
         node = self.tree[prefix]
         lits = self.bounds + self.literals_of(prefix) + [T.literal(node.term, outcome)]
+        if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
+            got = self._numeric(lits[len(self.bounds):], target, node, outcome, None)
+            if got is not None or node.child[outcome] is not None:
+                return got
         self.counters.solver_calls += 1
         ans = self.solver.check(lits, self.options.solver_timeout)
+        if ans.status == "unknown" and ("timeout" in ans.reason or "canceled" in ans.reason):
+            self.struggling = True
         if ans.status == "unsat":
             node.child[outcome] = INFEASIBLE
             self.counters.infeasible += 1

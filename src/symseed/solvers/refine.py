@@ -42,6 +42,14 @@ def _range(op: str, lo: float, hi: float) -> tuple[float, float] | None:
     return None
 
 
+def _exact(v: Any) -> Fraction | None:
+    if z3.is_int_value(v):
+        return Fraction(v.as_long())
+    if z3.is_rational_value(v):
+        return v.as_fraction()
+    return None
+
+
 def _bound(ctx: z3.Context, assertions: Any, expr: Any, maximize: bool, timeout_ms: int) -> Fraction | None:
     opt = z3.Optimize(ctx=ctx)
     opt.set("timeout", max(int(timeout_ms), 1))
@@ -49,13 +57,17 @@ def _bound(ctx: z3.Context, assertions: Any, expr: Any, maximize: bool, timeout_
     h = opt.maximize(expr) if maximize else opt.minimize(expr)
     if opt.check() != z3.sat:
         return None
-    v = opt.upper(h) if maximize else opt.lower(h)
-    if z3.is_rational_value(v):
-        return v.as_fraction()
-    try:  # epsilon or infinity terms: no finite bound
-        return Fraction(v.approx(20).as_fraction()) if z3.is_algebraic_value(v) else None
-    except z3.Z3Exception:
+    # (infinity, value, epsilon) coefficients: strict bounds give value -/+ epsilon; the closed
+    # value is still a valid end of an enclosing interval
+    inf_c, val, _eps = (h.upper_values() if maximize else h.lower_values())
+    if _exact(z3.simplify(inf_c)) != 0:
         return None
+    val = z3.simplify(val)
+    if _exact(val) is not None:
+        return _exact(val)
+    if z3.is_algebraic_value(val):
+        return Fraction(val.approx(20).as_fraction())
+    return None
 
 
 def refine_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float, rounds: int = 3):
