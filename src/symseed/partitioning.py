@@ -39,7 +39,7 @@ class Partition:
     delta: float
     witness: Mapping[str, Any]
     returns: Any
-    path: tuple[bool, ...] = field(repr=False)
+    path: tuple = field(repr=False)
 
     @property
     def condition(self) -> str:
@@ -69,7 +69,7 @@ class UnknownPath:
     action: Mapping[str, Any]
     literals: tuple[T.Term, ...] = field(repr=False)
     reason: str
-    path: tuple[bool, ...] = field(repr=False)
+    path: tuple = field(repr=False)
 
     @property
     def condition(self) -> str:
@@ -165,7 +165,7 @@ class PathClassifier:
             self._explorers[k] = ex
         return ex
 
-    def path(self, point: Mapping[str, Any], action: Mapping[str, Any]) -> tuple[bool, ...]:
+    def path(self, point: Mapping[str, Any], action: Mapping[str, Any]) -> tuple:
         with patched(list(self.result._globals)):
             run, _out, _cut = self._explorer(action).run(dict(point))
         return run.key

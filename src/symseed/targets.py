@@ -106,12 +106,15 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
 
     import symseed.envs as envs
 
-    try:
-        env = gym.make(env_id, **(env_kwargs or {}))
-    except gym.error.Error as e:
-        raise TargetError(f"Unknown or unusable environment id {env_id!r}: {e}") from e
-    except TypeError as e:
-        raise TargetError(f"Environment {env_id!r} rejected its keyword arguments: {e}") from e
+    kwargs = dict(env_kwargs or {})
+    env = _make(gym, env_id, kwargs)
+    implied = {k: v for k, v in getattr(type(env.unwrapped), "PARTITION_KWARGS", {}).items()
+               if k not in kwargs}
+    if implied:
+        kwargs.update(implied)
+        env = _make(gym, env_id, kwargs)
+    label = f"--env {env_id}" + (" (" + ", ".join(f"{k}={v!r}" for k, v in implied.items()) + ")"
+                                 if implied else "")
     u = env.unwrapped
     u.reset(seed=0)
     if not hasattr(u, "state"):
@@ -191,7 +194,16 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         m = sys.modules.get(cls.__module__)
         if m is not None and m.__dict__ not in mods:
             mods.append(m.__dict__)
-    return Target(f"--env {env_id}", call, mods, tuple(state), action)
+    return Target(label, call, mods, tuple(state), action)
+
+
+def _make(gym: Any, env_id: str, kwargs: dict[str, Any]) -> Any:
+    try:
+        return gym.make(env_id, **kwargs)
+    except gym.error.Error as e:
+        raise TargetError(f"Unknown or unusable environment id {env_id!r}: {e}") from e
+    except TypeError as e:
+        raise TargetError(f"Environment {env_id!r} rejected its keyword arguments {kwargs}: {e}") from e
 
 
 def _bounds_from_space(space: Any, n: int) -> tuple[tuple[float, ...], tuple[float, ...]]:

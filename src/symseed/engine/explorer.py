@@ -26,6 +26,7 @@ from symseed.engine import tracer
 from symseed.engine.numpy_support import patched
 from symseed.engine.proxy import make_var
 from symseed.engine.signals import PathTooDeep, Unsupported
+from symseed.engine.tracer import OTHER, outcome_literal
 from symseed.engine.spec import Options, Var
 from symseed.errors import NondeterminismError, StepFunctionError, UnsupportedConstruct
 from symseed.solvers import numeric
@@ -37,15 +38,52 @@ Point = dict[str, Any]
 EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
 
 
+Key = tuple  # a path: decision outcomes, booleans or Pin values
+
+
 @dataclass
 class Node:
+    """A decision point: binary (a condition) or multi-way (an integer pinned to a value)."""
+
     term: T.Term
-    child: list[Optional[str]] = field(default_factory=lambda: [None, None])  # index by outcome
+    is_pin: bool = False
+    child: dict[Any, str] = field(default_factory=dict)  # outcome -> status
+    other: Optional[str] = None  # multi-way: status of "a value not seen yet"
+
+
+class Goal:
+    """An outcome to reach at a node: True/False, or OTHER (a value of a pin not yet seen)."""
+
+    def __init__(self, node: Node, prefix: Key, outcome: Any) -> None:
+        self.node, self.prefix, self.outcome = node, prefix, outcome
+        self.before = frozenset(node.child) if outcome is OTHER else frozenset()
+
+    def literals(self) -> list[T.Term]:
+        if self.outcome is OTHER:
+            return [T.mk_cmp("ne", self.node.term, T.mk_const(v[1])) for v in sorted(self.node.child)]
+        return [T.literal(self.node.term, self.outcome)]
+
+    def hit(self, key: Key) -> bool:
+        n = len(self.prefix)
+        if len(key) <= n or key[:n] != self.prefix:
+            return False
+        return key[n] not in self.before if self.outcome is OTHER else key[n] == self.outcome
+
+    def resolved(self) -> bool:
+        if self.outcome is OTHER:
+            return self.node.other is not None or len(self.node.child) > len(self.before)
+        return self.outcome in self.node.child
+
+    def mark(self, status: str) -> None:
+        if self.outcome is OTHER:
+            self.node.other = status
+        else:
+            self.node.child[self.outcome] = status
 
 
 @dataclass
 class LeafRecord:
-    key: tuple[bool, ...]
+    key: Key
     literals: tuple[T.Term, ...]
     witness: Point
     returns: Any
@@ -53,7 +91,7 @@ class LeafRecord:
 
 @dataclass
 class UnknownRecord:
-    key: tuple[bool, ...]
+    key: Key
     literals: tuple[T.Term, ...]
     reason: str
 
@@ -90,11 +128,11 @@ class Explorer:
         self.deadline = deadline
         self.on_path = on_path
         self.path_budget = path_budget or (lambda: True)
-        self.tree: dict[tuple[bool, ...], Node] = {}
-        self.leaves: dict[tuple[bool, ...], LeafRecord] = {}
+        self.tree: dict[Key, Node] = {}
+        self.leaves: dict[Key, LeafRecord] = {}
         self.unknown: list[UnknownRecord] = []
         self.truncated = False
-        self.pending: list[tuple[tuple[bool, ...], bool]] = []
+        self.pending: list[tuple[Key, Any]] = []
         self.struggling = False
         self.box = numeric.Box(
             tuple(v.name for v in self.symbolic),
@@ -164,9 +202,10 @@ class Explorer:
 
     # ------------------------------------------------------------------ the tree
 
-    def record(self, run: tracer.Run, point: Point, out: Any, cut: Optional[BaseException]) -> tuple[bool, ...]:
-        prefix: tuple[bool, ...] = ()
+    def record(self, run: tracer.Run, point: Point, out: Any, cut: Optional[BaseException]) -> Key:
+        prefix: Key = ()
         for term, outcome in run.decisions:
+            is_pin = isinstance(outcome, tuple)
             node = self.tree.get(prefix)
             if node is None:
                 if prefix in self.leaves:
@@ -174,19 +213,19 @@ class Explorer:
                         f"the step function is not deterministic: a run from {_fmt_point(point)} "
                         f"took a decision ({T.to_infix(term)}) where an earlier run of the same "
                         "path had returned")
-                node = Node(term)
+                node = Node(term, is_pin)
                 self.tree[prefix] = node
-                self.pending.append((prefix, not outcome))
-            elif node.term is not term:
+                self.pending.append((prefix, OTHER if is_pin else not outcome))
+            elif node.term is not term or node.is_pin != is_pin:
                 raise NondeterminismError(
                     "the step function is not deterministic: at the same point of the same path "
                     f"one run decided {T.to_infix(node.term)} and another {T.to_infix(term)} "
                     f"(inputs {_fmt_point(point)}{_fmt_action(self.fixed_action)})")
-            if node.child[outcome] is None:
+            if outcome not in node.child:
                 node.child[outcome] = EXPLORED
             prefix = prefix + (outcome,)
+        lits = tuple(outcome_literal(t, o) for t, o in run.decisions)
         if cut is not None:
-            lits = tuple(T.literal(t, o) for t, o in run.decisions)
             if not any(u.key == prefix for u in self.unknown):
                 self.unknown.append(UnknownRecord(prefix, lits, f"path cut: {cut}"))
             return prefix
@@ -196,17 +235,13 @@ class Explorer:
                 "where an earlier run of the same path went on to decide "
                 f"{T.to_infix(self.tree[prefix].term)}")
         if prefix not in self.leaves:
-            lits = tuple(T.literal(t, o) for t, o in run.decisions)
             self.leaves[prefix] = LeafRecord(prefix, lits, dict(point), out)
             if self.on_path is not None:
                 self.on_path()
         return prefix
 
-    def literals_of(self, key: tuple[bool, ...]) -> list[T.Term]:
-        lits = []
-        for i, o in enumerate(key):
-            lits.append(T.literal(self.tree[key[:i]].term, o))
-        return lits
+    def literals_of(self, key: Key) -> list[T.Term]:
+        return [outcome_literal(self.tree[key[:i]].term, o) for i, o in enumerate(key)]
 
     # ------------------------------------------------------------------ search
 
@@ -223,7 +258,7 @@ class Explorer:
         point = self.initial_point()
         run, out, cut = self.run(point)
         self.record(run, point, out, cut)
-        stack: list[tuple[tuple[bool, ...], bool]] = []
+        stack: list[tuple[Key, Any]] = []
         while True:
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
             self.pending.clear()
@@ -233,43 +268,43 @@ class Explorer:
                 self.truncated = True
                 return
             prefix, outcome = stack.pop()
-            if self.tree[prefix].child[outcome] is not None:
+            goal = Goal(self.tree[prefix], prefix, outcome)
+            if goal.resolved():
                 continue
-            self._reach(prefix + (outcome,))
+            got = self._reach(goal)
+            if got is not None and outcome is OTHER:
+                self.pending.append((prefix, OTHER))  # the integer may take still other values
 
     def _out_of_budget(self) -> bool:
         if self.deadline is not None and time.monotonic() > self.deadline:
             return True
         return not self.path_budget()
 
-    def _try(self, point: Point, target: tuple[bool, ...]) -> Optional[tuple[bool, ...]]:
+    def _try(self, point: Point, goal: "Goal") -> Optional[Key]:
         run, out, cut = self.run(point)
         key = self.record(run, point, out, cut)
-        if key[: len(target)] == target:
-            return key
-        return None
+        return key if goal.hit(key) else None
 
-    def _try_around(self, point: Point, target, node: Node, outcome: bool, n: int):
-        got = self._try(point, target)
+    def _try_around(self, point: Point, goal: "Goal", n: int) -> Optional[Key]:
+        got = self._try(point, goal)
         if got is not None:
             return got
         for q in itertools.islice(numeric.float_neighbours(point, self.box, self.rng), n):
-            if node.child[outcome] is not None:
+            if goal.resolved():
                 return None
-            got = self._try(q, target)
+            got = self._try(q, goal)
             if got is not None:
                 return got
         return None
 
-    def _numeric(self, path_lits: list[T.Term], target, node: Node, outcome: bool,
-                 hint: Optional[Point]):
+    def _numeric(self, path_lits: list[T.Term], goal: "Goal", hint: Optional[Point]) -> Optional[Key]:
         """Numeric search over the program's own float arithmetic."""
         self.counters.numeric_searches += 1
         for q in numeric.candidates(path_lits, self.box, self.rng, hint=hint,
                                     rounds=self.options.numeric_rounds):
-            if node.child[outcome] is not None:
+            if goal.resolved():
                 return None
-            got = self._try_around(q, target, node, outcome, 8)
+            got = self._try_around(q, goal, 8)
             if got is not None:
                 return got
         return None
@@ -286,55 +321,51 @@ class Explorer:
                 pt[v.name] = min(max(float(Fraction(val)), float(v.low)), float(v.high))  # type: ignore[arg-type]
         return pt
 
-    def _reach(self, target: tuple[bool, ...]) -> Optional[tuple[bool, ...]]:
-        """Find inputs whose run follows ``target``; mark the outcome infeasible or unknown
-        when there are none or none could be found. Returns the key reached, if any."""
-        prefix, outcome = target[:-1], target[-1]
-        node = self.tree[prefix]
-        lits = self.bounds + self.literals_of(prefix) + [T.literal(node.term, outcome)]
+    def _reach(self, goal: "Goal") -> Optional[Key]:
+        """Find inputs whose run reaches ``goal``; mark it infeasible or unknown when there are
+        none or none could be found. Returns the key reached, if any."""
+        path_lits = self.literals_of(goal.prefix) + goal.literals()
+        lits = self.bounds + path_lits
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
-            got = self._numeric(lits[len(self.bounds):], target, node, outcome, None)
-            if got is not None or node.child[outcome] is not None:
+            got = self._numeric(path_lits, goal, None)
+            if got is not None or goal.resolved():
                 return got
         self.counters.solver_calls += 1
         ans = self.solver.check(lits, self.options.solver_timeout)
         if ans.status == "unknown" and ("timeout" in ans.reason or "canceled" in ans.reason):
             self.struggling = True
         if ans.status == "unsat":
-            node.child[outcome] = INFEASIBLE
+            goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             return None
-        path_lits = self.literals_of(prefix) + [T.literal(node.term, outcome)]
         hint: Optional[Point] = None
         if ans.status == "sat":
             hint = self._point_from_model(ans.model)
-            got = self._try_around(hint, target, node, outcome, 6)
-            if got is not None:
+            got = self._try_around(hint, goal, 6)
+            if got is not None or goal.resolved():
                 return got
         if ans.abstracted or ans.status == "unknown":
             self.counters.solver_calls += 1
             ref = self.solver.check_refined(lits, self.options.solver_timeout)
             if ref.status == "unsat":
-                node.child[outcome] = INFEASIBLE
+                goal.mark(INFEASIBLE)
                 self.counters.infeasible += 1
                 return None
             if ref.status == "sat":
                 hint = self._point_from_model(ref.model)
-                got = self._try_around(hint, target, node, outcome, 6)
-                if got is not None or node.child[outcome] is not None:
+                got = self._try_around(hint, goal, 6)
+                if got is not None or goal.resolved():
                     return got
-        got = self._numeric(path_lits, target, node, outcome, hint)
-        if got is not None or node.child[outcome] is not None:
+        got = self._numeric(path_lits, goal, hint)
+        if got is not None or goal.resolved():
             return got
-        if node.child[outcome] is not None:  # reached meanwhile by another run
-            return None
         reason = self._unresolved_reason(ans, lits)
         if reason is None:
-            node.child[outcome] = INFEASIBLE
+            goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             return None
-        node.child[outcome] = UNKNOWN
-        self.unknown.append(UnknownRecord(target, tuple(path_lits), reason))
+        goal.mark(UNKNOWN)
+        self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
 
     def _unresolved_reason(self, ans, lits: list[T.Term]) -> Optional[str]:

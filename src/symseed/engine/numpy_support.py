@@ -264,12 +264,36 @@ def _float_like(dtype: Any) -> bool:
         return False
 
 
+def _narrow_float(dtype: Any) -> str | None:
+    """"float32"/"float16" when converting to that dtype rounds float64 values."""
+    try:
+        d = np.dtype(dtype)
+    except TypeError:
+        return None
+    if d.kind == "f" and d.itemsize < 8:
+        return d.name
+    return None
+
+
+def round_to(fmt: str, x: Any) -> Any:
+    """``x`` stored into an array of the narrower float format ``fmt``."""
+    if isinstance(x, SymNum):
+        return SymNum(getattr(np, fmt)(x.c), T.mk_round(fmt, x.t))
+    return x
+
+
 def _conversion(name: str):
     orig = _ORIG[name]
 
     def f(obj, *args, **kwargs):
         if tracer.current() is not None and _contains_symbolic(obj):
-            return object_array(obj)
+            arr = object_array(obj)
+            dtype = args[0] if args else kwargs.get("dtype")
+            fmt = _narrow_float(dtype) if dtype is not None else None
+            if fmt is not None:
+                arr = np.frompyfunc(lambda e: round_to(fmt, e), 1, 1)(arr).astype(object, copy=False) \
+                    if arr.ndim else arr
+            return arr
         return orig(obj, *args, **kwargs)
 
     f.__name__ = name

@@ -20,6 +20,7 @@ from typing import Any, Callable
 import numpy as np
 
 from symseed.engine import terms as T
+from symseed.engine import tracer
 from symseed.engine.tracer import branch, unsupported
 
 _NUMERIC = (int, float, np.integer, np.floating)
@@ -142,8 +143,9 @@ def _trunc_term(t: T.Term) -> T.Term:
 
 
 def _pin(t: T.Term, value: Any) -> None:
-    """Record the decision ``t == value`` (true on this run): later code sees a plain value."""
-    branch(T.mk_cmp("eq", t, T.mk_const(value)), True)
+    """Record the multi-way decision "the integer ``t`` is ``value``": later code sees a plain
+    value; the explorer visits every other value ``t`` can take."""
+    tracer.pin(t, int(value))
 
 
 class SymNum:

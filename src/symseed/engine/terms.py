@@ -29,6 +29,9 @@ TRANSCENDENTAL = {
 }
 #: Functions encoded exactly (algebraically) rather than abstracted.
 ALGEBRAIC = {"sqrt"}
+#: Rounding to a narrower float format (numpy float32/float16 arrays): abstracted by its
+#: relative error bound, evaluated exactly.
+ROUNDING = {"float32": (2.0**-24, 2.0**-149), "float16": (2.0**-11, 2.0**-24)}
 
 ARITH_OPS = {"add", "sub", "mul", "div", "neg", "pow", "floor", "to_real", "ite", "idiv", "mod"}
 COMPARE_OPS = {"lt", "le", "gt", "ge", "eq", "ne"}
@@ -269,6 +272,16 @@ def mk_fn(name: str, a: Term) -> Term:
     return _intern(name, (mk_to_real(a),), REAL)
 
 
+def mk_round(fmt: str, a: Term) -> Term:
+    """``a`` rounded to the float format ``fmt`` ("float32" or "float16")."""
+    a = mk_to_real(a)
+    if a.is_const:
+        import numpy as np
+
+        return mk_const(float(getattr(np, fmt)(float(a.value))))
+    return _intern(fmt, (a,), REAL)
+
+
 def mk_ite(c: Term, a: Term, b: Term) -> Term:
     if c.is_const:
         return a if c.value else b
@@ -358,7 +371,7 @@ def postorder(roots: Iterable[Term]) -> list[Term]:
 def is_nonlinear(t: Term) -> bool:
     """True when the term needs more than linear arithmetic (products of variables, functions...)."""
     for n in postorder([t]):
-        if n.op in TRANSCENDENTAL or n.op in ALGEBRAIC or n.op == "pow":
+        if n.op in TRANSCENDENTAL or n.op in ALGEBRAIC or n.op in ROUNDING or n.op == "pow":
             return True
         if n.op == "mul" and not (n.args[0].is_const or n.args[1].is_const):
             return True

@@ -9,7 +9,10 @@ from typing import Optional
 from symseed.engine import terms as T
 from symseed.engine.signals import PathTooDeep, Unsupported
 
-_ENGINE_DIR = os.path.dirname(os.path.abspath(__file__))
+_PKG_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+#: frames in these files are the engine's own, not the user's
+_ENGINE_PARTS = tuple(os.path.join(_PKG_DIR, p) for p in ("engine", "solvers", "targets.py",
+                                                           "partitioning.py", "cli.py"))
 _NUMPY_MARK = os.sep + "numpy" + os.sep
 
 
@@ -30,9 +33,41 @@ class Run:
             raise PathTooDeep(f"more than {self.max_depth} decisions on one path")
         return outcome
 
+    def pin(self, term: T.Term, value: int) -> None:
+        """A multi-way decision: the integer term ``term`` takes ``value`` on this run."""
+        if not term.variables():
+            return
+        self.decisions.append((term, Pin(value)))
+        if len(self.decisions) > self.max_depth:
+            raise PathTooDeep(f"more than {self.max_depth} decisions on one path")
+
     @property
-    def key(self) -> tuple[bool, ...]:
+    def key(self) -> tuple:
         return tuple(o for _, o in self.decisions)
+
+
+class Pin(tuple):
+    """The outcome of a multi-way decision: the value an integer term took (a tuple, so that it
+    never equals a boolean outcome in a path key)."""
+
+    __slots__ = ()
+
+    def __new__(cls, value: int) -> "Pin":
+        return super().__new__(cls, ("=", int(value)))
+
+    @property
+    def value(self) -> int:
+        return self[1]
+
+
+#: the outcome "some value not yet seen" of a multi-way decision, as a frontier target
+OTHER = ("=", None)
+
+
+def outcome_literal(term: T.Term, outcome: object) -> T.Term:
+    if isinstance(outcome, tuple):
+        return T.mk_cmp("eq", term, T.mk_const(outcome[1]))
+    return T.literal(term, bool(outcome))
 
 
 _CURRENT: Optional[Run] = None
@@ -57,6 +92,12 @@ def branch(term: T.Term, outcome: bool) -> bool:
     return run.branch(term, outcome)
 
 
+def pin(term: T.Term, value: int) -> None:
+    run = _CURRENT
+    if run is not None:
+        run.pin(term, value)
+
+
 def user_location() -> tuple[Optional[str], Optional[int], str]:
     """File and line of the innermost frame outside the engine, and a note naming the nearest
     frame outside numpy too when the innermost one is inside numpy."""
@@ -64,7 +105,7 @@ def user_location() -> tuple[Optional[str], Optional[int], str]:
     first = None
     while f is not None:
         fn = f.f_code.co_filename
-        if not os.path.abspath(fn).startswith(_ENGINE_DIR):
+        if not os.path.abspath(fn).startswith(_ENGINE_PARTS):
             if first is None:
                 first = (fn, f.f_lineno)
                 if _NUMPY_MARK not in fn:

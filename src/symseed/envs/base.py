@@ -29,6 +29,9 @@ class SymseedEnv(gym.Env):
     STATE_SPEC: ClassVar[StateSpec]
     #: the episode cap of the registration (gymnasium's TimeLimit)
     MAX_EPISODE_STEPS: ClassVar[int]
+    #: constructor arguments that make ``step`` deterministic, used by ``symseed partition --env``
+    #: unless the user sets them (a stochastic step cannot be partitioned as such)
+    PARTITION_KWARGS: ClassVar[dict[str, Any]] = {}
 
     def __init__(self) -> None:
         spec = self.STATE_SPEC

@@ -113,6 +113,9 @@ class OfficeWorldEnv(SymseedEnv):
     STATE_SPEC = STATE_SPEC
     MAX_EPISODE_STEPS = 500  # CAT-RL's cap for its 27x27 map
     SHORTEST_DELIVERY_STEPS: ClassVar[int]
+    # The slip only replaces the chosen action by another one, so the deterministic step's paths
+    # (over every action) are the paths of the slippery one too.
+    PARTITION_KWARGS: ClassVar[dict[str, Any]] = {"slip": 0.0}
     _transition: ClassVar[staticmethod]
 
     def __init__(self, slip: float = DEFAULT_SLIP) -> None:

@@ -11,9 +11,14 @@ import numpy as np
 from symseed.engine import terms as T
 
 _MP_DPS = 60
-_MP_FN = {"cos": mpmath.cos, "sin": mpmath.sin, "tan": mpmath.tan, "exp": mpmath.exp,
+def _mp_round(fmt: str):
+    return lambda x: mpmath.mpf(float(getattr(np, fmt)(float(x))))
+
+
+_MP_FN = {"float32": _mp_round("float32"), "float16": _mp_round("float16"), "cos": mpmath.cos, "sin": mpmath.sin, "tan": mpmath.tan, "exp": mpmath.exp,
           "log": mpmath.log, "atan": mpmath.atan, "tanh": mpmath.tanh, "sqrt": mpmath.sqrt}
-_NP_FN = {"cos": np.cos, "sin": np.sin, "tan": np.tan, "exp": np.exp, "log": np.log,
+_NP_FN = {"float32": lambda x: np.asarray(x, dtype=np.float32).astype(np.float64),
+          "float16": lambda x: np.asarray(x, dtype=np.float16).astype(np.float64), "cos": np.cos, "sin": np.sin, "tan": np.tan, "exp": np.exp, "log": np.log,
           "atan": np.arctan, "tanh": np.tanh, "sqrt": np.sqrt}
 _CMP = {"lt": lambda a, b: a < b, "le": lambda a, b: a <= b, "gt": lambda a, b: a > b,
         "ge": lambda a, b: a >= b, "eq": lambda a, b: a == b, "ne": lambda a, b: a != b}

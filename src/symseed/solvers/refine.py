@@ -37,6 +37,12 @@ def _range(op: str, lo: float, hi: float) -> tuple[float, float] | None:
             return float(mpmath.atan(lo)), float(mpmath.atan(hi))
         if op == "tanh":
             return float(mpmath.tanh(lo)), float(mpmath.tanh(hi))
+        if op in ("float32", "float16"):  # monotone; widen by one unit of the format
+            import numpy as np
+
+            f = getattr(np, op)
+            a, b = float(f(lo)), float(f(hi))
+            return float(np.nextafter(f(a), f(-np.inf))), float(np.nextafter(f(b), f(np.inf)))
         if op == "log" and lo > 0:
             return float(mpmath.log(lo)), float(mpmath.log(hi))
     return None

@@ -129,6 +129,13 @@ class Z3Translator:
             s = z3.Real(f"sqrt!{nid}", ctx)
             self.axioms[nid] = [s >= 0, s * s == self._real(xs[0])]
             return s
+        if op in ("float32", "float16"):
+            rel, tiny = {"float32": (2.0**-24, 2.0**-149), "float16": (2.0**-11, 2.0**-24)}[op]
+            r = z3.Real(f"{op}!{nid}", ctx)
+            x = self._real(xs[0])
+            err = z3.RealVal(Fraction(rel), ctx) * z3.If(x >= 0, x, -x) + z3.RealVal(Fraction(tiny), ctx)
+            self.axioms[nid] = [r - x <= err, x - r <= err]
+            return r
         # transcendental: abstract
         f = z3.Real(f"{op}!{nid}", ctx)
         ax: list[Any] = []
