@@ -173,6 +173,10 @@ class PathClassifier:
     def classify(self, point: Mapping[str, Any], action: Mapping[str, Any] | None = None):
         action = dict(action or {})
         fixed = {v.name: action[v.name] for v in self.result.action if not v.symbolic}
+        point = dict(point)
+        for v in self.result.action:  # symbolic action values may come with either argument
+            if v.symbolic and v.name in action:
+                point[v.name] = action[v.name]
         key = self.path(point, fixed)
         ak = _action_key(fixed)
         p = self._by_key.get((ak, key))

@@ -1,0 +1,106 @@
+"""`symseed partition --env ID` on every symseed environment: soundness and completeness.
+
+Soundness: every witness, run again, takes its own partition's path. Completeness: uniform random
+states (x every action) never take a path outside the partitions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import symseed
+import symseed.errors
+from symseed.envs import ENV_IDS, state_spec
+from symseed.partitioning import run_analysis
+from symseed.targets import env_target
+
+SAMPLES = 1500
+
+
+def _partition(env_id: str, **options):
+    t = env_target(env_id)
+    return run_analysis(t.call, t.state, t.action, symseed.Options(**options), t.label,
+                        t.module_globals)
+
+
+def _uniform(env_id: str, n: int, rng: np.random.Generator):
+    spec = state_spec(env_id)
+    cols = []
+    for lo, hi, is_int in zip(spec.low, spec.high, spec.integer):
+        cols.append(rng.integers(int(lo), int(hi) + 1, n) if is_int else rng.uniform(lo, hi, n))
+    for i in range(n):
+        yield {name: (int(c[i]) if is_int else float(c[i]))
+               for name, c, is_int in zip(spec.names, cols, spec.integer)}
+
+
+def _actions(r, rng):
+    enumerated = [v for v in r.action if not v.symbolic]
+    symbolic = [v for v in r.action if v.symbolic]
+    combos = [dict(zip([v.name for v in enumerated], vals)) for vals in
+              __import__("itertools").product(*(v.values for v in enumerated))] or [{}]
+    for combo in combos:
+        a = dict(combo)
+        for v in symbolic:
+            a[v.name] = float(rng.uniform(v.low, v.high))
+        yield a
+
+
+@pytest.fixture(scope="module", params=ENV_IDS)
+def partitioned(request):
+    return request.param, _partition(request.param)
+
+
+def test_every_symseed_env_partitions_completely(partitioned):
+    env_id, r = partitioned
+    assert r.complete, [u.reason for u in r.unknown]
+    assert len(r.partitions) >= 4
+    assert {v.name for v in r.state} == set(state_spec(env_id).names)
+
+
+def test_every_witness_replays_to_its_partition(partitioned):
+    env_id, r = partitioned
+    c = r.classifier()
+    for p in r.partitions:
+        point = {k: p.witness[k] for k in r.state_names}
+        action = {**p.action, **{k: v for k, v in p.witness.items() if k not in r.state_names}}
+        assert c.classify(point, action) is p, (env_id, p.id, p.condition)
+
+
+def test_random_states_take_no_path_outside_the_partitions(partitioned):
+    env_id, r = partitioned
+    rng = np.random.default_rng(7)
+    c = r.classifier()
+    missed = []
+    for point in _uniform(env_id, SAMPLES, rng):
+        for action in _actions(r, rng):
+            state_action = {k: v for k, v in action.items() if k in {a.name for a in r.action if a.symbolic}}
+            got = c.classify({**point, **state_action}, action)
+            if got is None:
+                missed.append((point, action))
+    assert not missed, missed[:3]
+
+
+def test_office_world_partitions_with_its_deterministic_configuration():
+    r = _partition("symseed/OfficeWorld1-v0")
+    assert r.target == "--env symseed/OfficeWorld1-v0 (slip=0.0)"
+
+
+def test_a_stochastic_step_is_refused_with_its_line():
+    t = env_target("symseed/OfficeWorld1-v0", env_kwargs={"slip": 0.2})
+    with pytest.raises(symseed.errors.UnsupportedConstruct) as e:
+        run_analysis(t.call, t.state, t.action, symseed.Options(), t.label, t.module_globals)
+    assert e.value.filename.endswith("office_world.py")
+    assert "draws random numbers (env.np_random.random)" in str(e.value)
+    assert "--env-kwarg slip=0" in str(e.value)
+
+
+def test_acrobot_runs_through_gymnasium_rk4_soundly():
+    """Acrobot-v1 integrates with RK4 over numpy arrays: heavy, so only a bounded run here."""
+    t = env_target("Acrobot-v1")
+    r = run_analysis(t.call, t.state, t.action, symseed.Options(max_paths=6, solver_timeout=1.0),
+                     t.label, t.module_globals)
+    assert r.truncated and len(r.partitions) == 6
+    c = r.classifier()
+    for p in r.partitions:
+        assert c.classify(p.witness, p.action) is p
