@@ -392,7 +392,9 @@ class Explorer:
                 "the step function is not deterministic: replaying the witness "
                 f"{_fmt_point(leaf.witness)}{_fmt_action(self.fixed_action)} took a different path")
         returns = self.plain_returns(leaf.witness)
-        holds, delta = exact_delta(list(self.bounds) + list(leaf.literals), leaf.witness)
+        # the witness is inside its (float) bounds by construction; the path's literals are
+        # checked in exact arithmetic
+        holds, delta = exact_delta(list(leaf.literals), leaf.witness)
         return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
 
 

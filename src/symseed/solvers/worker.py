@@ -59,6 +59,7 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
     solver = z3.Solver(ctx=ctx)
     stack: list[int] = []  # literal ids, one push frame each
     frame_axioms: list[set[int]] = []
+    current_timeout = -1
     while True:
         try:
             msg = conn.recv()
@@ -67,6 +68,10 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
         kind = msg[0]
         if kind == "stop":
             return
+        if kind == "sleep":  # lets tests check that the parent's hard limit kills a hung child
+            time.sleep(msg[3])
+            conn.send(("unknown", {}, "slept", False, msg[3]))
+            continue
         if kind == "check":
             _, nodes, lit_ids, timeout_ms = msg
             tr.add_nodes(nodes)
@@ -91,7 +96,9 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
                 stack.append(lid)
                 frame_axioms.append(new_ax)
             abstracted = any(tr.ops[a][0] not in ("sqrt",) for s in frame_axioms for a in s)
-            solver.set("timeout", int(timeout_ms))
+            if int(timeout_ms) != current_timeout:
+                current_timeout = int(timeout_ms)
+                solver.set("timeout", current_timeout)
             t0 = time.perf_counter()
             r = solver.check()
             dt = time.perf_counter() - t0
@@ -155,7 +162,9 @@ class SolverProcess:
         self._known = set()
 
     def _nodes_for(self, lits: Iterable[T.Term]) -> list[Node]:
-        new = [n for n in T.postorder(lits) if n.id not in self._known]
+        # a known node's whole subtree is known: only walk from the unknown roots
+        new = [n for n in T.postorder([l for l in lits if l.id not in self._known])
+               if n.id not in self._known]
         self._known.update(n.id for n in new)
         return [_encode_node(n) for n in new]
 

@@ -1,0 +1,72 @@
+"""The solver process: answers, incrementality across prefixes, and the hard time limit."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+from symseed.engine import terms as T
+from symseed.solvers.worker import SolverProcess
+
+x = T.mk_var("wx", T.REAL)
+y = T.mk_var("wy", T.REAL)
+k = T.mk_var("wk", T.INT)
+
+
+def lit(op, a, b):
+    return T.mk_cmp(op, a, T.mk_const(b) if not isinstance(b, T.Term) else b)
+
+
+def test_linear_sat_model_is_exact_and_satisfies_the_query():
+    with SolverProcess() as s:
+        a = s.check([lit("ge", x, 0.1), lit("le", x, 0.1), lit("gt", y, x)], 1.0)
+    assert a.status == "sat" and not a.abstracted
+    assert a.model["wx"] == Fraction(0.1)  # the float 0.1, exactly
+    assert a.model["wy"] > Fraction(0.1)
+
+
+def test_unsat_and_incremental_prefixes_agree_with_fresh_queries():
+    q1 = [lit("ge", x, 0.0), lit("le", x, 1.0), lit("gt", x, 0.5)]
+    q2 = q1[:2] + [lit("le", x, 0.5), lit("gt", x, 0.75)]
+    q3 = q1 + [lit("lt", x, 0.75)]
+    with SolverProcess() as inc:
+        answers = [inc.check(q, 1.0).status for q in (q1, q2, q3, q1, q2)]
+    fresh = []
+    for q in (q1, q2, q3, q1, q2):
+        with SolverProcess() as s:
+            fresh.append(s.check(q, 1.0).status)
+    assert answers == fresh == ["sat", "unsat", "sat", "sat", "unsat"]
+
+
+def test_integer_floor_division_and_modulo_follow_python():
+    # Python: -7 // 2 == -4 and -7 % 2 == 1
+    q = [lit("eq", k, -7), lit("eq", T.mk_idiv(k, T.mk_const(2)), -4), lit("eq", T.mk_mod(k, T.mk_const(2)), 1)]
+    qneg = [lit("eq", k, 7), lit("eq", T.mk_idiv(k, T.mk_const(-2)), -4), lit("eq", T.mk_mod(k, T.mk_const(-2)), -1)]
+    with SolverProcess() as s:
+        assert s.check(q, 1.0).status == "sat"
+        assert s.check(qneg, 1.0).status == "sat"
+
+
+def test_cosine_abstraction_is_sound_and_refinement_proves_a_narrow_infeasibility():
+    c = T.mk_fn("cos", T.mk_mul(T.mk_const(3.0), x))
+    impossible = [lit("ge", x, -1.2), lit("le", x, -1.13), lit("gt", c, -0.85)]  # cos <= -0.89 there
+    with SolverProcess() as s:
+        plain = s.check(impossible, 1.0)
+        refined = s.check_refined(impossible, 1.0)
+        too_big = s.check([lit("gt", c, 1.5)], 1.0)
+    assert plain.status == "sat" and plain.abstracted   # the [-1, 1] abstraction cannot tell
+    assert refined.status == "unsat"                     # interval refinement can
+    assert too_big.status == "unsat"
+
+
+def test_a_hung_solver_is_killed_at_the_hard_limit_and_the_process_restarts():
+    with SolverProcess() as s:
+        a = s._ask("sleep", [], 5.0, hard_seconds=0.3)
+        assert a.status == "unknown" and a.reason == "solver timeout (killed after 0.3 s)"
+        assert a.seconds < 2.0 and s.kills == 1
+        assert s.check([lit("gt", x, 0.0)], 1.0).status == "sat"  # a fresh child answers
+
+
+def test_cvc5_proves_transcendental_infeasibility():
+    with SolverProcess() as s:
+        a = s.check_cvc5([lit("gt", T.mk_fn("sin", x), 1.25)], 20_000, 5.0)
+    assert a.status == "unsat"
