@@ -186,7 +186,12 @@ def print_table(result: Any, out: Any = None) -> None:
     from rich.console import Console
     from rich.table import Table
 
+    from symseed.engine import terms as T
+
     console = Console(file=out or sys.stdout, soft_wrap=False)
+    all_lits = [l for p in result.partitions for l in p.literals]
+    shared = T.shared_subterms(all_lits)
+    names = {t.id: f"e{i + 1}" for i, t in enumerate(shared)}
     table = Table(title=f"{len(result.partitions)} partitions of {result.target}", show_lines=False)
     table.add_column("id", justify="right")
     if any(p.action for p in result.partitions):
@@ -202,9 +207,12 @@ def print_table(result: Any, out: Any = None) -> None:
         row.append(p.status if p.status == "sat" else f"{p.status} ({p.delta:.1g})")
         row.append(", ".join(f"{k}={_fmt_num(v)}" for k, v in p.witness.items()))
         row.append(_fmt_returns(p.returns))
-        row.append(p.condition)
+        row.append(" && ".join(T.to_infix(l, names) for l in p.literals) or "true")
         table.add_row(*row)
     console.print(table)
+    for t in shared:
+        console.print(f"  {names[t.id]} = {T.to_infix(t, {k: v for k, v in names.items() if k != t.id})}",
+                      highlight=False)
     for u in result.unknown:
         console.print(f"[yellow]unknown[/yellow] {', '.join(f'{k}={v}' for k, v in u.action.items())}"
                       f" {u.condition}\n  reason: {u.reason}", highlight=False)

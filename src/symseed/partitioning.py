@@ -28,6 +28,21 @@ SCHEMA = "symseed.partitioning/1"
 VarSpec = Union[Var, tuple, list, range]
 
 
+class FrozenDict(dict):
+    """A dict that refuses changes (results are immutable), still picklable and JSON-able."""
+
+    def _refuse(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("symseed results are immutable")
+
+    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _refuse  # type: ignore[assignment]
+
+    def __reduce__(self):
+        return (FrozenDict, (dict(self),))
+
+    def __hash__(self) -> int:  # type: ignore[override]
+        return hash(tuple(sorted(self.items(), key=repr)))
+
+
 @dataclass(frozen=True)
 class Partition:
     """One feasible path of the step function: its condition, a witness on it, what it returns."""
@@ -319,10 +334,11 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                         status, delta, returns = ex.validate_leaf(leaf)
                     else:
                         status, delta, returns = "sat", 0.0, leaf.returns
-                    partitions.append(Partition(len(partitions), dict(ex.fixed_action), leaf.literals,
-                                                status, delta, dict(leaf.witness), returns, leaf.key))
+                    partitions.append(Partition(len(partitions), FrozenDict(ex.fixed_action),
+                                                leaf.literals, status, delta,
+                                                FrozenDict(leaf.witness), returns, leaf.key))
                 for u in ex.unknown:
-                    unknown.append(UnknownPath(dict(ex.fixed_action), u.literals, u.reason, u.key))
+                    unknown.append(UnknownPath(FrozenDict(ex.fixed_action), u.literals, u.reason, u.key))
     finally:
         kills = solver.kills
         solver.close()

@@ -407,16 +407,55 @@ _INFIX = {"add": ("+", 4), "sub": ("-", 4), "mul": ("*", 5), "div": ("/", 5), "i
           "eq": ("==", 3), "ne": ("!=", 3), "and": ("&&", 1), "or": ("||", 0)}
 
 
-def to_infix(t: Term) -> str:
-    """Readable infix text, e.g. ``p <= 0.6 && v + 0.001 - 0.0025 * cos(3 * p) > 0.07``."""
+def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
+    """Readable infix text, e.g. ``p <= 0.6 && v + 0.001 - 0.0025 * cos(3 * p) > 0.07``.
+
+    ``names`` maps term ids to short names printed in their place (see :func:`shared_subterms`).
+    """
     memo: dict[int, tuple[str, int]] = {}
     for n in postorder([t]):
-        memo[n.id] = _infix_node(n, memo)
+        if names is not None and n.id in names and n is not t:
+            memo[n.id] = (names[n.id], 9)
+        else:
+            memo[n.id] = _infix_node(n, memo)
     return memo[t.id][0]
+
+
+def size(t: Term) -> int:
+    return len(postorder([t]))
+
+
+def shared_subterms(lits: Iterable[Term], min_uses: int = 3, min_size: int = 5) -> list[Term]:
+    """Arithmetic subterms that many of ``lits`` share, largest first: worth a name in a table."""
+    uses: dict[int, int] = {}
+    by_id: dict[int, Term] = {}
+    for lit in lits:
+        for n in postorder([lit]):
+            if n.sort != BOOL and n.op not in ("var", "const", "to_real"):
+                uses[n.id] = uses.get(n.id, 0) + 1
+                by_id[n.id] = n
+    cands = [by_id[i] for i, u in uses.items() if u >= min_uses and size(by_id[i]) >= min_size]
+    cands.sort(key=lambda t: (-size(t), t.id))
+    chosen: list[Term] = []
+    covered: set[int] = set()
+    for c in cands:  # skip terms only used inside an already named bigger one
+        if c.id in covered and uses[c.id] <= max((uses[x.id] for x in chosen), default=0):
+            continue
+        chosen.append(c)
+        covered |= {n.id for n in postorder([c])}
+    return sorted(chosen, key=lambda t: t.id)
 
 
 def _infix_node(n: Term, memo: dict[int, tuple[str, int]]) -> tuple[str, int]:
     op = n.op
+    if op == "add" and n.args[1].is_const and n.args[1].sort != BOOL and n.args[1].value < 0:
+        ls, lp = memo[n.args[0].id]
+        left = ls if lp >= 4 else f"({ls})"
+        return (f"{left} - {fmt_const(-n.args[1].value)}", 4)
+    if op == "sub" and n.args[1].is_const and n.args[1].value < 0:
+        ls, lp = memo[n.args[0].id]
+        left = ls if lp >= 4 else f"({ls})"
+        return (f"{left} + {fmt_const(-n.args[1].value)}", 4)
     if op == "const":
         s = fmt_const(n.value)
         return (s, 9 if not s.startswith("-") else 6)
