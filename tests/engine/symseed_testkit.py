@@ -7,6 +7,7 @@ checked against.
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import itertools
 import json
@@ -49,7 +50,8 @@ def module_from_source(tmp_path: Path, source: str, name: str | None = None):
 def function_from_source(source: str, name: str = "step", filename: str = "<generated>"):
     """``exec`` the source into a fresh namespace; the function's ``__globals__`` is that
     namespace."""
-    ns: dict[str, Any] = {"__name__": f"symseed_gen_{next(_counter)}"}
+    digest = hashlib.sha1(source.encode()).hexdigest()[:12]
+    ns: dict[str, Any] = {"__name__": f"symseed_gen_{digest}"}
     exec(compile(source, filename, "exec"), ns)
     fn = ns[name]
     assert fn.__globals__ is ns

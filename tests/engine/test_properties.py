@@ -1,0 +1,276 @@
+"""Properties of the partitioning of random branchy step functions.
+
+Hypothesis writes small step functions as Python *source* (if/elif/else chains nested a few
+levels, comparisons of linear and polynomial expressions with random constants, cos/sin,
+min/max/abs/np.clip, reassignments and a bounded loop, every ``return`` tagged with a leaf label)
+and the tests check, against oracles independent of the engine:
+
+- soundness: every witness lies in the bounds, classifies to its own partition, satisfies its
+  SMT-LIB condition exactly when "sat", and a plain float run of it returns what the partition says;
+- completeness: uniform random inputs classify to a partition or "unknown", never None, and the
+  leaf a plain run reaches is the leaf of that partition (so the set of leaves a plain run can
+  reach is covered by the partitions);
+- distinct partitions are distinct paths;
+- determinism: a second analysis gives the same JSON (except stats.seconds);
+- the JSON has the keys and types of contract.md.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import symseed
+from symseed import Var
+from symseed_testkit import (check_schema, check_witnesses, function_from_source, smt_holds,
+                             uniform_points, without_seconds)
+
+SETTINGS = dict(deadline=None, derandomize=True, database=None, print_blob=True,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+SAMPLES = 2000
+
+
+@dataclass
+class Program:
+    source: str
+    variables: tuple[Var, ...]
+
+    def __repr__(self) -> str:  # what hypothesis prints for a falsifying example
+        bounds = ", ".join(f"{v.name}={'range' if v.type == 'int' else ''}({v.low}, {v.high})"
+                           for v in self.variables)
+        return f"Program[{bounds}]:\n{self.source}"
+
+    def spec(self) -> dict:
+        return {v.name: (range(int(v.low), int(v.high) + 1) if v.type == "int"
+                         else (float(v.low), float(v.high))) for v in self.variables}
+
+
+# --------------------------------------------------------------------------- the generator
+
+# Constants: "dyadic" ones (multiples of 1/8) keep the program's float64 arithmetic on small
+# values exact, so the float and the real reading of a condition agree; "decimal" ones (0.1, ...)
+# are not exactly representable, and the program's rounding differs from exact arithmetic.
+DYADIC = (0.25, -0.75, 1.125, 0.5, -1.375, 2.25, -0.125, 0.875, 1.625, -2.5, 3.0, -0.5, 1.0, 0.375,
+          -3.25, 2.0)
+DECIMAL = (0.3, -0.7, 1.1, 0.5, -1.3, 2.2, -0.2, 0.9, 1.7, -2.4, 0.1, -0.6, 1.4, 2.9, -3.1, 0.7)
+FRACTIONS = (0.5, 0.25, 0.75, 0.1, 0.9, 0.4, 0.6, 0.0, 1.0, 0.33)
+
+
+class _Gen:
+    def __init__(self, draw, variables: list[Var], mode: str) -> None:
+        self.draw = draw
+        self.vars = variables
+        self.names = [v.name for v in variables]
+        self.int_names = [v.name for v in variables if v.type == "int"]
+        self.mode = mode
+        self.leaves = 0
+        self.loops = 0
+
+    def const(self) -> str:
+        return repr(self.draw(st.sampled_from(DYADIC if self.mode == "dyadic" else DECIMAL)))
+
+    def inside(self) -> str:
+        """A constant inside the bounds of some variable (so that both sides are likely feasible)."""
+        v = self.draw(st.sampled_from(self.vars))
+        x = float(v.low) + self.draw(st.sampled_from(FRACTIONS)) * (float(v.high) - float(v.low))
+        q = 8 if self.mode == "dyadic" else 10
+        return repr(round(x * q) / q)
+
+    def var(self) -> str:
+        return self.draw(st.sampled_from(self.names))
+
+    def with_var(self) -> str:
+        """An expression that depends on a variable."""
+        if self.draw(st.booleans()):
+            return self.var()
+        return f"{self.const()} * {self.var()} + {self.const()}"
+
+    def expr(self, depth: int = 0) -> str:
+        d = self.draw
+        kinds = ["var", "linear", "linear", "const"]
+        if depth < 2:
+            kinds += ["sum", "diff", "square", "product", "cube", "cos", "sin", "min", "max",
+                      "abs", "clip"]
+        k = d(st.sampled_from(kinds))
+        if k == "var":
+            return self.var()
+        if k == "const":
+            return self.const()
+        if k == "linear":
+            return f"{self.const()} * {self.var()} + {self.const()}"
+        if k == "sum":
+            return f"({self.expr(depth + 1)} + {self.expr(depth + 1)})"
+        if k == "diff":
+            return f"({self.expr(depth + 1)} - {self.expr(depth + 1)})"
+        if k == "square":
+            v = self.var()
+            return f"{v} * {v}"
+        if k == "product":
+            return f"{self.var()} * {self.var()}"
+        if k == "cube":
+            return f"{self.var()} ** 3"
+        if k == "cos":
+            return f"math.cos({self.const()} * {self.var()})"
+        if k == "sin":
+            return f"math.sin({self.var()})"
+        if k == "min":
+            return f"min({self.with_var()}, {self.expr(depth + 1)})"
+        if k == "max":
+            return f"max({self.expr(depth + 1)}, {self.with_var()})"
+        if k == "abs":
+            return f"abs({self.with_var()} - {self.inside()})"
+        a, b = sorted([float(self.inside()), float(self.inside())])
+        # np.clip of constants only is test_golden's business (a known engine bug)
+        return f"np.clip({self.with_var()}, {a!r}, {b + 0.5!r})"
+
+    def cond(self) -> str:
+        d = self.draw
+        if self.int_names and d(st.integers(0, 9)) == 0:
+            k = d(st.sampled_from(self.int_names))
+            return f"{k} % {d(st.sampled_from([2, 3]))} == {d(st.sampled_from([0, 1]))}"
+        op = d(st.sampled_from(["<", "<=", ">", ">=", "<", ">", "==", "!="]))
+        left = self.expr()
+        if not re.search(r"\b[xyz]\b", left):  # a condition on constants only is dead code
+            left = self.with_var()
+        right = self.expr() if d(st.integers(0, 2)) == 0 else self.inside()
+        c = f"{left} {op} {right}"
+        if d(st.integers(0, 5)) == 0:
+            c = f"({c}) {d(st.sampled_from(['and', 'or']))} ({self.with_var()} > {self.inside()})"
+        return c
+
+    def leaf(self, ind: str) -> list[str]:
+        self.leaves += 1
+        return [f"{ind}return ({self.leaves}, {self.expr()})"]
+
+    def block(self, ind: str, depth: int) -> list[str]:
+        d = self.draw
+        lines: list[str] = []
+        if d(st.integers(0, 2)) == 0:
+            lines.append(f"{ind}{self.var()} = {self.expr()}")
+        if self.loops == 0 and depth == 0 and d(st.integers(0, 3)) == 0:
+            self.loops += 1
+            v = self.var()
+            lines += [f"{ind}for _ in range({d(st.sampled_from([2, 3, 1]))}):",
+                      f"{ind}    if {self.cond()}:",
+                      f"{ind}        {v} = {v} - {self.draw(st.sampled_from(['0.5', '1.0', '0.25', '2.0']))}"]
+        if depth >= 3 or self.leaves >= 8 or (depth > 0 and d(st.integers(0, 2)) == 0):
+            return lines + self.leaf(ind)
+        n = d(st.sampled_from([2, 1, 3]))
+        for i in range(n):
+            lines.append(f"{ind}{'if' if i == 0 else 'elif'} {self.cond()}:")
+            lines += self.block(ind + "    ", depth + 1)
+        if d(st.booleans()):
+            lines.append(f"{ind}else:")
+            lines += self.block(ind + "    ", depth + 1)
+        else:
+            lines += self.leaf(ind)  # fall through
+        return lines
+
+
+@st.composite
+def programs(draw, mode: str = "dyadic", ints: bool = True) -> Program:
+    """A random step function of 1-3 variables (reals, and integers when ``ints``)."""
+    n = draw(st.sampled_from([2, 1, 3]))
+    variables = []
+    q = 4 if mode == "dyadic" else 10
+    for name in ["x", "y", "z"][:n]:
+        if ints and draw(st.integers(0, 3)) == 0:
+            lo = draw(st.integers(-5, 5))
+            variables.append(Var(name, "int", lo, lo + draw(st.sampled_from([4, 6, 2, 9, 0]))))
+        else:
+            lo = draw(st.integers(-3 * q, 3 * q)) / q
+            width = draw(st.sampled_from([2.0, 3.5, 1.0, 5.0, 0.5, 4.0, 1.5]))
+            variables.append(Var(name, "real", lo, lo + width))
+    g = _Gen(draw, variables, mode)
+    body = g.block("    ", 0)
+    src = ("import math\nimport numpy as np\n\n\n"
+           f"def step({', '.join(v.name for v in variables)}):\n" + "\n".join(body) + "\n")
+    return Program(src, tuple(variables))
+
+
+# --------------------------------------------------------------------------- the checks
+
+
+def _analyse(prog: Program):
+    fn = function_from_source(prog.source)
+    r = symseed.partition(fn, state=prog.spec(), max_paths=2000, timeout=60, seed=0)
+    return fn, r
+
+
+def _check_complete(prog: Program, fn, r, n: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    c = r.classifier()
+    leaves = {p.returns[0] for p in r.partitions}
+    for pt in uniform_points(prog.variables, n, rng):
+        got = c.classify(pt)
+        assert got is not None, f"{pt} takes a path the partitioning missed"
+        leaf = fn(**pt)[0]
+        if got != "unknown":
+            assert got.returns[0] == leaf, (pt, got.condition, got.returns, leaf)
+        elif not r.unknown:
+            raise AssertionError("classified unknown without unknown paths")
+        if r.complete:
+            assert leaf in leaves, (pt, leaf, leaves)
+
+
+def _check_all(prog: Program) -> None:
+    fn, r = _analyse(prog)
+    # (a) soundness, (c) distinct paths
+    check_witnesses(r, fn)
+    # (e) the JSON contract
+    j = r.to_json()
+    check_schema(j)
+    assert [v["name"] for v in j["state"]] == [v.name for v in prog.variables]
+    for p in j["partitions"]:
+        if p["status"] == "sat":
+            assert smt_holds(p["smtlib"], p["witness"])
+    # (b) completeness
+    if not r.truncated:
+        _check_complete(prog, fn, r, SAMPLES, seed=len(prog.source))
+
+
+@settings(max_examples=40, **SETTINGS)
+@given(programs("dyadic", ints=True))
+def test_random_programs_exact_constants(prog):
+    """Constants exact in binary: the float64 run and the exact reading of a condition agree."""
+    _check_all(prog)
+
+
+@settings(max_examples=30, **SETTINGS)
+@given(programs("decimal", ints=True))
+def test_random_programs_decimal_constants(prog):
+    """Constants such as 0.1, 2.9: the program's rounding is not exact arithmetic."""
+    _check_all(prog)
+
+
+@settings(max_examples=10, **SETTINGS)
+@given(programs("decimal", ints=True))
+def test_random_programs_deterministic(prog):
+    _fn, r1 = _analyse(prog)
+    _fn, r2 = _analyse(prog)  # a fresh function object from the same source
+    j1, j2 = without_seconds(r1.to_json()), without_seconds(r2.to_json())
+    assert json.dumps(j1, sort_keys=True) == json.dumps(j2, sort_keys=True)
+    assert [p.path for p in r1.partitions] == [p.path for p in r2.partitions]
+
+
+def test_generator_produces_branchy_programs():
+    """The generator is not degenerate: it writes nested chains, loops and several leaves."""
+    seen = {"elif": 0, "for _": 0, "math.cos": 0, "np.clip": 0, "min(": 0, "abs(": 0}
+    leaves = []
+
+    @settings(max_examples=60, **SETTINGS)
+    @given(programs("decimal"))
+    def collect(prog):
+        compile(prog.source, "<generated>", "exec")
+        for k in seen:
+            seen[k] += k in prog.source
+        leaves.append(prog.source.count("return ("))
+
+    collect()
+    assert all(v > 0 for v in seen.values()), seen
+    assert max(leaves) >= 5 and sum(leaves) / len(leaves) >= 2.5
