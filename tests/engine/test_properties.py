@@ -95,7 +95,8 @@ class _Gen:
         kinds = ["var", "linear", "linear", "const"]
         if depth < 2:
             kinds += ["sum", "diff", "square", "product", "cube", "cos", "sin", "min", "max",
-                      "abs", "clip"]
+                      "abs", "clip", "div", "floor", "round", "mod", "np_max", "np_min", "where",
+                      "sqrt", "exp", "np_cos", "np_square"]
         k = d(st.sampled_from(kinds))
         if k == "var":
             return self.var()
@@ -124,6 +125,29 @@ class _Gen:
             return f"max({self.expr(depth + 1)}, {self.with_var()})"
         if k == "abs":
             return f"abs({self.with_var()} - {self.inside()})"
+        if k == "div":  # a denominator that cannot be zero
+            v = self.var()
+            return f"{self.expr(depth + 1)} / ({v} * {v} + 1.0)"
+        if k == "floor":
+            return f"math.floor({self.with_var()})"
+        if k == "round":
+            return f"round({self.with_var()})"
+        if k == "mod":
+            return f"{self.with_var()} % {d(st.sampled_from(['2.0', '0.5', '1.5', '3']))}"
+        if k == "np_max":
+            return f"np.maximum({self.with_var()}, {self.expr(depth + 1)})"
+        if k == "np_min":
+            return f"np.minimum({self.expr(depth + 1)}, {self.with_var()})"
+        if k == "where":
+            return f"np.where({self.with_var()} > {self.inside()}, {self.expr(depth + 1)}, {self.with_var()})"
+        if k == "sqrt":
+            return f"math.sqrt(abs({self.with_var()}))"
+        if k == "exp":
+            return f"math.exp({d(st.sampled_from(['0.5', '-0.25', '0.125']))} * {self.var()})"
+        if k == "np_cos":
+            return f"np.cos({self.with_var()})"
+        if k == "np_square":
+            return f"np.square({self.with_var()})"
         a, b = sorted([float(self.inside()), float(self.inside())])
         # np.clip of constants only is test_golden's business (a known engine bug)
         return f"np.clip({self.with_var()}, {a!r}, {b + 0.5!r})"

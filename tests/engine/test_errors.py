@@ -1,0 +1,398 @@
+"""Errors of the Python API: their classes, their message texts, and where they point.
+
+Unsupported constructs must raise UnsupportedConstruct naming the user's file and line (computed
+here from the source written), never a wrong answer; a step that raises gives StepFunctionError
+carrying the traceback; a non-deterministic step gives NondeterminismError.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+
+import symseed
+from symseed import Options, Var
+from symseed.errors import (BoundsError, NondeterminismError, StepFunctionError, SymseedError,
+                            TargetError, UnsupportedConstruct, UsageError)
+from symseed.targets import load_function
+from symseed_testkit import REPO, line_of, module_from_source
+
+
+def one(x):
+    return 1 if x > 0 else 0
+
+
+def two(x, y):
+    return 1 if x > y else 0
+
+
+# --------------------------------------------------------------------------- the hierarchy
+
+
+def test_error_hierarchy():
+    assert issubclass(BoundsError, UsageError) and issubclass(TargetError, UsageError)
+    for cls in (UsageError, UnsupportedConstruct, StepFunctionError, NondeterminismError):
+        assert issubclass(cls, SymseedError) and issubclass(cls, Exception)
+
+
+# --------------------------------------------------------------------------- bounds
+
+
+@pytest.mark.parametrize("bounds,message", [
+    ((-math.inf, 1.0), "Bounds must be finite, got low=-inf for 'x'"),
+    ((0.0, math.inf), "Bounds must be finite, got high=inf for 'x'"),
+    ((math.nan, 1.0), "Bounds must be finite, got low=nan for 'x'"),
+    ((-1.0, math.nan), "Bounds must be finite, got high=nan for 'x'"),
+    ((1.0, -1.0), "Bounds are inverted, got low=1.0 > high=-1.0 for 'x'"),
+])
+def test_bad_real_bounds(bounds, message):
+    with pytest.raises(BoundsError) as e:
+        symseed.partition(one, state={"x": bounds})
+    assert str(e.value) == message
+
+
+def test_bad_bounds_through_var():
+    with pytest.raises(BoundsError) as e:
+        Var("k", "int", 0.5, 3)
+    assert str(e.value) == "Integer bounds must be whole numbers, got 0.5..3 for 'k'"
+    with pytest.raises(BoundsError) as e:
+        Var("x", "real", 0.0, None)
+    assert str(e.value) == "Bounds are required, got no high bound for 'x'"
+    with pytest.raises(BoundsError) as e:
+        Var("x", "real", 2, 1)
+    assert str(e.value) == "Bounds are inverted, got low=2 > high=1 for 'x'"
+
+
+def test_bounds_of_an_action_are_checked_too():
+    def f(x, u):
+        return x + u
+    with pytest.raises(BoundsError) as e:
+        symseed.partition(f, state={"x": (0.0, 1.0)}, action={"u": (-math.inf, 0.0)})
+    assert str(e.value) == "Bounds must be finite, got low=-inf for 'u'"
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"state": {"x": range(3, 3)}},
+     "An integer state variable needs a non-empty range with step 1, got range(3, 3) for 'x'"),
+    ({"state": {"x": range(0, 10, 2)}},
+     "An integer state variable needs a non-empty range with step 1, got range(0, 10, 2) for 'x'"),
+    ({"state": {"x": "0:1"}},
+     "A state variable is (low, high), range(a, b) or a list of values, got '0:1' for 'x'"),
+    ({"state": {"x": (0.0, 1.0, 2.0)}},
+     "A state variable is (low, high), range(a, b) or a list of values, got (0.0, 1.0, 2.0) for 'x'"),
+    ({"state": {}}, "partition needs at least one state or action variable"),
+    ({"state": [Var("x", "real", 0, 1), Var("x", "real", 0, 1)]},
+     "Variable names must be unique, got 'x' twice"),
+    ({"state": {"x": (0.0, 1.0)}, "max_paths": 0}, "max_paths must be at least 1, got 0"),
+    ({"state": {"x": (0.0, 1.0)}, "timeout": -1.0}, "timeout must be positive seconds, got -1.0"),
+    ({"state": {"x": (0.0, 1.0)}, "options": Options(), "max_paths": 3},
+     "pass either options= or individual option keywords, not both"),
+])
+def test_usage_errors_of_partition(kwargs, message):
+    with pytest.raises(UsageError) as e:
+        symseed.partition(one, **kwargs)
+    assert str(e.value) == message
+
+
+def test_bad_variable_names_and_types():
+    with pytest.raises(UsageError) as e:
+        Var("2x", "real", 0, 1)
+    assert str(e.value) == "Variable names must be identifiers, got '2x'"
+    with pytest.raises(UsageError) as e:
+        Var("x", "float", 0, 1)
+    assert str(e.value) == "Variable type must be 'real' or 'int', got 'float' for 'x'"
+    with pytest.raises(UsageError) as e:
+        Var("a", "int", values=())
+    assert str(e.value) == "An enumerated variable needs at least one value, got none for 'a'"
+
+
+# --------------------------------------------------------------------------- arity and targets
+
+
+def test_too_many_variables_names_the_parameters():
+    with pytest.raises(TargetError) as e:
+        symseed.partition(one, state={"x": (0.0, 1.0), "y": (0.0, 1.0)})
+    msg = str(e.value)
+    assert "one" in msg and "takes 1 positional parameter(s) (x)" in msg
+    assert "but 2 variable(s) were declared" in msg
+
+
+def test_too_few_variables_names_the_parameters():
+    with pytest.raises(TargetError) as e:
+        symseed.partition(two, state={"x": (0.0, 1.0)})
+    msg = str(e.value)
+    assert "takes 2 positional parameter(s) (x, y)" in msg and "but 1 variable(s)" in msg
+
+
+def test_arity_counts_action_variables():
+    with pytest.raises(TargetError) as e:
+        symseed.partition(two, state={"x": (0.0, 1.0), "y": (0.0, 1.0)}, action={"a": [0, 1]})
+    assert "(x, y)" in str(e.value) and "but 3 variable(s)" in str(e.value)
+
+
+def test_arity_accepts_defaults_and_varargs():
+    def with_default(x, y=0.5):
+        return 1 if x > y else 0
+
+    def star(*args):
+        return 1 if args[0] > 0.5 else 0
+
+    assert len(symseed.partition(with_default, state={"x": (0.0, 1.0)}).partitions) == 2
+    assert len(symseed.partition(star, state={"x": (0.0, 1.0)}).partitions) == 2
+
+
+def test_unknown_module(monkeypatch):
+    monkeypatch.chdir(REPO)
+    with pytest.raises(TargetError) as e:
+        load_function("no_such_module_xyz:step")
+    assert str(e.value).startswith("Target module not found: 'no_such_module_xyz'")
+
+
+def test_unknown_file(monkeypatch):
+    monkeypatch.chdir(REPO)
+    with pytest.raises(TargetError) as e:
+        load_function("examples/no_such_file.py:step")
+    assert str(e.value) == "Target file not found: 'examples/no_such_file.py'"
+
+
+def test_unknown_function(monkeypatch):
+    monkeypatch.chdir(REPO)
+    with pytest.raises(TargetError) as e:
+        load_function("examples/safari.py:no_such_step")
+    assert str(e.value) == "'examples/safari.py' has no function 'no_such_step'"
+    with pytest.raises(TargetError) as e:
+        load_function("math:no_such_step")
+    assert str(e.value) == "'math' has no function 'no_such_step'"
+
+
+def test_target_without_colon():
+    with pytest.raises(TargetError) as e:
+        load_function("examples/safari.py")
+    assert str(e.value) == ("A target is 'package.module:function' or 'path/to/file.py:function', "
+                            "got 'examples/safari.py'")
+
+
+def test_target_that_is_not_callable(monkeypatch):
+    monkeypatch.chdir(REPO)
+    with pytest.raises(TargetError) as e:
+        load_function("examples/safari.py:F")
+    assert str(e.value) == "'examples/safari.py:F' is not callable (got float)"
+
+
+def test_target_file_that_fails_to_import(tmp_path):
+    path = tmp_path / "broken.py"
+    path.write_text("x = 1 / 0\n\ndef step(x):\n    return x\n")
+    with pytest.raises(TargetError) as e:
+        load_function(f"{path}:step")
+    assert str(e.value) == f"Importing {str(path)!r} raised ZeroDivisionError: division by zero"
+
+
+def test_module_target_loads(monkeypatch):
+    # package.module:function resolves from the working directory too
+    monkeypatch.chdir(REPO)
+    fn = load_function("examples.safari:step")
+    assert fn.__name__ == "step" and fn.__module__ == "examples.safari"
+
+
+# --------------------------------------------------------------------------- a step that raises
+
+
+RAISES = '''\
+import math
+
+
+def helper(x):
+    raise ValueError("boom at the far side")
+
+
+def step(x):
+    if x > 0.5:
+        return helper(x)
+    return 0
+'''
+
+
+def test_step_that_raises_gives_its_traceback(tmp_path):
+    mod = module_from_source(tmp_path, RAISES, "raises_mod")
+    with pytest.raises(StepFunctionError) as e:
+        symseed.partition(mod.step, state={"x": (0.0, 1.0)})
+    msg = str(e.value)
+    assert msg.startswith("the step function raised ValueError on the state (x=")
+    assert "Traceback (most recent call last):" in msg
+    assert f'File "{mod.__file__}", line {line_of(RAISES, "return helper(x)")}, in step' in msg
+    assert f'File "{mod.__file__}", line {line_of(RAISES, "raise ValueError")}, in helper' in msg
+    assert msg.rstrip().endswith("ValueError: boom at the far side")
+    assert e.value.traceback_text in msg
+    # the state in the message is one that raises
+    x = float(msg.split("(x=", 1)[1].split(")", 1)[0])
+    assert x > 0.5
+
+
+def test_step_that_raises_on_the_initial_point(tmp_path):
+    def bad(x):
+        return [1, 2][5]
+    with pytest.raises(StepFunctionError) as e:
+        symseed.partition(bad, state={"x": (0.0, 1.0)})
+    assert "IndexError: list index out of range" in str(e.value)
+
+
+def test_step_that_raises_only_when_replayed_with_plain_floats():
+    def picky(x):
+        if isinstance(x, float):
+            raise RuntimeError("a plain float!")
+        return 0
+    with pytest.raises(StepFunctionError) as e:
+        symseed.partition(picky, state={"x": (0.0, 1.0)})
+    msg = str(e.value)
+    assert "when replayed on its witness" in msg
+    assert "RuntimeError: a plain float!" in msg
+
+
+def test_division_by_a_symbolic_zero_is_the_step_raising():
+    def div(x, y):
+        return x / y
+    with pytest.raises(StepFunctionError) as e:
+        symseed.partition(div, state={"x": (-1.0, 1.0), "y": (-1.0, 1.0)})
+    assert "ZeroDivisionError" in str(e.value) and "y=0.0" in str(e.value)
+
+
+# --------------------------------------------------------------------------- unsupported constructs
+
+
+UNSUPPORTED = [
+    # (name, body line, the text that marks the offending line, words of the message)
+    ("float", "return float(x) + 1.0", "float(x)", "conversion of a symbolic real to a plain float"),
+    ("hash", "return hash(x)", "hash(x)", "hashing a symbolic real"),
+    ("dict_key", "return {x: 1}", "{x: 1}", "hashing a symbolic real"),
+    ("set_member", "return 1 if x in {0.25, 0.5} else 0", "in {0.25", "hashing a symbolic real"),
+    ("np_float32", "return np.float32(x) * 2", "np.float32(x)", "conversion of a symbolic real"),
+    ("isfinite", "return math.isfinite(x)", "math.isfinite(x)", "conversion of a symbolic real"),
+    ("complex", "return complex(x)", "complex(x)", "complex"),
+    ("sym_exponent", "return 2.0 ** x", "2.0 ** x", "symbolic exponent"),
+    ("round_digits", "return round(x, 2)", "round(x, 2)", "round() with ndigits"),
+    ("astype_f32", "return np.array([x, 0.0]).astype(np.float32)", "astype", "conversion of a symbolic real"),
+]
+
+
+def _unsupported_source(body: str) -> str:
+    return ("import math\nimport numpy as np\n\nK = 3\n\n\n"
+            "def step(x):\n"
+            "    y = x * 2\n"
+            "    if y > 0.5:\n"
+            "        y = y - 1\n"
+            f"    {body}\n")
+
+
+@pytest.mark.parametrize("name,body,needle,words", UNSUPPORTED, ids=[u[0] for u in UNSUPPORTED])
+def test_unsupported_construct_points_at_the_users_line(tmp_path, name, body, needle, words):
+    src = _unsupported_source(body)
+    mod = module_from_source(tmp_path, src, f"unsupported_{name}")
+    with pytest.raises(UnsupportedConstruct) as e:
+        symseed.partition(mod.step, state={"x": (0.0, 1.0)})
+    err = e.value
+    assert err.filename == mod.__file__
+    assert err.lineno == line_of(src, needle)
+    assert str(err).startswith(f"unsupported construct at {mod.__file__}:{err.lineno}: ")
+    assert words in str(err)
+
+
+HELPER = '''\
+import numpy as np
+
+
+def to_plain(v):
+    return np.float32(v)
+
+
+def step(p, v):
+    p = p + v
+    return to_plain(p), v
+'''
+
+
+def test_unsupported_construct_inside_a_helper_points_at_the_helper(tmp_path):
+    mod = module_from_source(tmp_path, HELPER, "unsupported_helper")
+    with pytest.raises(UnsupportedConstruct) as e:
+        symseed.partition(mod.step, state={"p": (0.0, 1.0), "v": (-0.1, 0.1)})
+    assert (e.value.filename, e.value.lineno) == (mod.__file__, line_of(HELPER, "np.float32(v)"))
+
+
+SWALLOW = '''\
+def step(x):
+    try:
+        return float(x)
+    except Exception:
+        return 0.0
+'''
+
+
+def test_step_cannot_swallow_an_unsupported_construct(tmp_path):
+    mod = module_from_source(tmp_path, SWALLOW, "unsupported_swallow")
+    with pytest.raises(UnsupportedConstruct) as e:
+        symseed.partition(mod.step, state={"x": (0.0, 1.0)})
+    assert e.value.lineno == line_of(SWALLOW, "return float(x)")
+
+
+def test_int_variables_may_be_converted_and_hashed():
+    # a symbolic *integer* has finitely many values: float(k) is fine (the real case is not)
+    def f(k):
+        return float(k) * 0.5
+    r = symseed.partition(f, state={"k": range(0, 3)})
+    assert r.partitions and not r.unknown
+
+
+# --------------------------------------------------------------------------- non-determinism
+
+
+CALLS = [0]
+
+
+def counter_step(x):
+    CALLS[0] += 1
+    if CALLS[0] % 2:
+        if x > 0.5:
+            return 1
+    elif x > 0.3:
+        return 2
+    return 0
+
+
+def random_step(x):
+    if x > random.random():
+        return 1
+    return 0
+
+
+HISTORY: list = []
+
+
+def leaky_step(x):
+    HISTORY.append(1)
+    if len(HISTORY) > 2:
+        if x > 0.75:
+            return 2
+    if x > 0.5:
+        return 1
+    return 0
+
+
+@pytest.mark.parametrize("fn", [counter_step, random_step, leaky_step],
+                         ids=["global_counter", "random", "leaky_global_list"])
+def test_non_deterministic_step(fn):
+    CALLS[0] = 0
+    HISTORY.clear()
+    with pytest.raises(NondeterminismError) as e:
+        symseed.partition(fn, state={"x": (0.0, 1.0)})
+    assert str(e.value).startswith("the step function is not deterministic")
+
+
+def test_classifier_of_a_json_loaded_result_is_refused():
+    # classifier() needs the step function; a Partitioning built without one refuses politely
+    import dataclasses
+
+    r = symseed.partition(one, state={"x": (0.0, 1.0)})
+    bare = dataclasses.replace(r, _call=None)
+    with pytest.raises(UsageError):
+        bare.classifier()
