@@ -104,6 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
     pp.add_argument("--max-depth", type=int, default=Options.max_depth, metavar="N",
                     help="decisions on one path before it is cut (default %(default)s)")
     pp.add_argument("--seed", type=int, default=0, help="seed of the numeric search (default 0)")
+    pp.add_argument("--strict-rounding", action="store_true",
+                    help="list branches infeasible over the reals but not proven infeasible in "
+                         "float64 under 'unknown' (default: count them in stats.rounding_unverified)")
     pp.add_argument("--json", metavar="FILE", help="write the partitioning as JSON ('-': stdout)")
     pp.add_argument("--quiet", action="store_true", help="no table, no progress")
     pp.add_argument("--no-progress", action="store_true", help="no progress display")
@@ -241,7 +244,8 @@ def cmd_partition(args: argparse.Namespace) -> int:
     from symseed.partitioning import run_analysis
 
     options = Options(max_paths=args.max_paths, timeout=args.timeout,
-                      solver_timeout=args.solver_timeout, max_depth=args.max_depth, seed=args.seed)
+                      solver_timeout=args.solver_timeout, max_depth=args.max_depth, seed=args.seed,
+                      float_rounding="strict" if args.strict_rounding else "search")
     target = _load(args)
     progress = _Progress(enabled=not (args.quiet or args.no_progress))
     try:

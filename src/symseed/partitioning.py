@@ -103,12 +103,16 @@ class Stats:
     numeric_searches: int = 0
     cvc5_calls: int = 0
     solver_kills: int = 0
+    #: branches infeasible over the reals whose float64 infeasibility is not proven (rounding
+    #: slack near a boundary; no float64 witness found there). Listed under unknown instead
+    #: with ``Options(float_rounding="strict")``.
+    rounding_unverified: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return {"paths": self.paths, "solver_calls": self.solver_calls,
                 "seconds": round(self.seconds, 4), "runs": self.runs,
                 "numeric_searches": self.numeric_searches, "cvc5_calls": self.cvc5_calls,
-                "solver_kills": self.solver_kills}
+                "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified}
 
 
 @dataclass(frozen=True)
@@ -345,7 +349,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     stats = Stats(paths=len(partitions), solver_calls=counters.solver_calls + counters.cvc5_calls,
                   seconds=time.monotonic() - t0, runs=counters.runs,
                   numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
-                  solver_kills=kills)
+                  solver_kills=kills, rounding_unverified=counters.rounding_unverified)
     return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
                         counters.infeasible, truncated, stats, call, tuple(module_globals), options)
 

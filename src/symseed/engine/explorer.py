@@ -103,6 +103,7 @@ class Counters:
     infeasible: int = 0
     numeric_searches: int = 0
     cvc5_calls: int = 0
+    rounding_unverified: int = 0
 
 
 class RunFailed(Exception):
@@ -335,9 +336,7 @@ class Explorer:
         if ans.status == "unknown" and ("timeout" in ans.reason or "canceled" in ans.reason):
             self.struggling = True
         if ans.status == "unsat":
-            goal.mark(INFEASIBLE)
-            self.counters.infeasible += 1
-            return None
+            return self._infeasible_in_floats(goal, lits, path_lits)
         hint: Optional[Point] = None
         if ans.status == "sat":
             hint = self._point_from_model(ans.model)
@@ -348,9 +347,7 @@ class Explorer:
             self.counters.solver_calls += 1
             ref = self.solver.check_refined(lits, self.options.solver_timeout)
             if ref.status == "unsat":
-                goal.mark(INFEASIBLE)
-                self.counters.infeasible += 1
-                return None
+                return self._infeasible_in_floats(goal, lits, path_lits)
             if ref.status == "sat":
                 hint = self._point_from_model(ref.model)
                 got = self._try_around(hint, goal, 6)
@@ -361,8 +358,38 @@ class Explorer:
             return got
         reason = self._unresolved_reason(ans, lits)
         if reason is None:
+            return self._infeasible_in_floats(goal, lits, path_lits)
+        goal.mark(UNKNOWN)
+        self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
+        return None
+
+    def _infeasible_in_floats(self, goal: Goal, lits: list[T.Term], path_lits: list[T.Term]) -> Optional[Key]:
+        """The path condition has no real solution; make sure no float64 run takes the path
+        either (rounding can make a real-infeasible path feasible: k * 0.1 == 0.30000000000000004
+        for k = 3). Mark the goal infeasible, or find the float witness, or report unknown."""
+        if not any(_has_float_arith(l) for l in path_lits):
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
+            return None
+        self.counters.solver_calls += 1
+        fl = self.solver.check_float(lits, self.options.solver_timeout)
+        if fl.status == "unsat":
+            goal.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+            return None
+        if fl.status == "sat":
+            hint = self._point_from_model(fl.model)
+            got = self._try_around(hint, goal, 64)
+            if got is not None or goal.resolved():
+                return got
+            reason = ("infeasible over the reals, but float64 rounding may make it feasible near "
+                      f"{_fmt_point(hint)} (no float64 witness found there)")
+        else:
+            reason = f"infeasible over the reals; float64 rounding not ruled out ({fl.reason})"
+        if self.options.float_rounding != "strict":
+            goal.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+            self.counters.rounding_unverified += 1
             return None
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
@@ -396,6 +423,14 @@ class Explorer:
         # checked in exact arithmetic
         holds, delta = exact_delta(list(leaf.literals), leaf.witness)
         return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
+
+
+def _has_float_arith(t: T.Term) -> bool:
+    """Whether evaluating ``t`` involves float operations that round."""
+    for n in T.postorder([t]):
+        if n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg"):
+            return True
+    return False
 
 
 def _fmt_point(point: Point) -> str:

@@ -173,6 +173,12 @@ def _has_array(inputs: tuple) -> bool:
     return any(isinstance(i, (np.ndarray, list, tuple)) and np.ndim(i) > 0 for i in inputs)
 
 
+def _unwrap0d(x: Any) -> Any:
+    if isinstance(x, np.ndarray) and x.ndim == 0:
+        return x[()]
+    return x
+
+
 _to_const_proxies = np.frompyfunc(const_proxy, 1, 1)
 
 
@@ -202,6 +208,7 @@ def array_ufunc(ufunc, method: str, inputs: tuple, kwargs: dict) -> Any:
     if _has_array(inputs):
         kwargs = {k: v for k, v in kwargs.items() if k != "dtype"}
         return ufunc(*[_as_object(i) for i in inputs], **kwargs)
+    inputs = tuple(_unwrap0d(i) for i in inputs)
     if any(_split(i) is None for i in inputs):
         return NotImplemented
     if ufunc is _CLIP_UFUNC:
@@ -315,6 +322,11 @@ def _creation(name: str, dtype_pos: int):
             dtype = getattr(proto, "dtype", None)
         if not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == object):
             return orig(*args, **kwargs)
+        if dtype is not None and _narrow_float(dtype) is not None:
+            raise unsupported(
+                f"np.{name}(..., dtype={np.dtype(dtype).name}) inside the step function: storing "
+                "symbolic values into it would round them unseen (build the array from its "
+                f"values with np.array(values, dtype={np.dtype(dtype).name}) instead, which is modelled)")
         if len(args) > dtype_pos:
             args[dtype_pos] = object
         else:

@@ -31,6 +31,12 @@ def _split(x: Any) -> tuple[Any, T.Term] | None:
     """(concrete, term) of a proxy or a plain number; None for anything else."""
     if isinstance(x, (SymNum, SymBool)):
         return x.c, x.t
+    if isinstance(x, np.ndarray) and x.ndim == 0:  # np.clip/np.where of plain numbers give these
+        if x.dtype == object:
+            return _split(x[()])
+        if x.dtype.kind not in "biuf":
+            return None
+        x = x[()]
     if isinstance(x, _BOOLS):
         return x, T.mk_const(bool(x))
     if isinstance(x, _NUMERIC):

@@ -99,6 +99,7 @@ def reset_table() -> None:
     """Forget every interned term (call between independent analyses to free memory)."""
     _TABLE.clear()
     _NODES.clear()
+    _CONST_CACHE.clear()
 
 
 def node(i: int) -> Term:
@@ -122,8 +123,26 @@ def mk_var(name: str, sort: str) -> Term:
     return _intern("var", (name,), sort)
 
 
+_CONST_CACHE: dict[tuple[type, object], Term] = {}
+
+
 def mk_const(value: object) -> Term:
     """A constant term from a Python/numpy bool, int or finite float (kept exactly)."""
+    key = (type(value), value)
+    try:
+        return _CONST_CACHE[key]
+    except (KeyError, TypeError):
+        pass
+    t = _mk_const(value)
+    if len(_CONST_CACHE) < 100_000:
+        try:
+            _CONST_CACHE[key] = t
+        except TypeError:
+            pass
+    return t
+
+
+def _mk_const(value: object) -> Term:
     if isinstance(value, (bool,)) or type(value).__name__ == "bool_":
         return _intern("const", (bool(value),), BOOL)
     if isinstance(value, int) or (hasattr(value, "dtype") and getattr(value, "dtype").kind in "iu"):
@@ -527,7 +546,10 @@ def to_smtlib(t: Term) -> str:
         elif op == "ne":
             memo[n.id] = f"(not (= {memo[n.args[0].id]} {memo[n.args[1].id]}))"
         elif op == "pow":
-            memo[n.id] = f"(^ {memo[n.args[0].id]} {n.args[1].value})"
+            memo[n.id] = "(* " + " ".join([memo[n.args[0].id]] * int(n.args[1].value)) + ")"
+        elif op in ROUNDING:  # IEEE rounding, in SMT-LIB's floating-point theory
+            eb, sb = {"float32": (8, 24), "float16": (5, 11)}[op]
+            memo[n.id] = f"(fp.to_real ((_ to_fp {eb} {sb}) RNE {memo[n.args[0].id]}))"
         else:
             name = _SMT.get(op, op)
             memo[n.id] = f"({name} " + " ".join(memo[c.id] for c in n.children()) + ")"

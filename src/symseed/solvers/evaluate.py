@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 from typing import Any, Mapping
 
@@ -111,10 +112,77 @@ def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
     return (1.0 - np.asarray(h, dtype=float)) if is_np else (0.0 if h else 1.0)
 
 
+_U = 2.0**-53
+
+
+def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
+    """True when float evaluation with a rigorous running error bound proves every literal holds
+    in exact arithmetic (polynomial literals far enough from their boundary); False when it
+    cannot tell, and the caller evaluates exactly."""
+    val: dict[int, tuple[float, float]] = {}
+    try:
+        for n in T.postorder(lits):
+            op = n.op
+            if op == "const":
+                v = n.value
+                if isinstance(v, bool):
+                    val[n.id] = (float(v), 0.0)
+                    continue
+                f = float(v)
+                val[n.id] = (f, 0.0 if Fraction(f) == v else abs(f) * _U)
+            elif op == "var":
+                x = point[n.args[0]]
+                if isinstance(x, bool) or not isinstance(x, (int, float)):
+                    return False
+                f = float(x)
+                val[n.id] = (f, 0.0 if f == x else abs(f) * _U)
+            elif op == "to_real":
+                val[n.id] = val[n.args[0].id]
+            elif op == "neg":
+                a, ea = val[n.args[0].id]
+                val[n.id] = (-a, ea)
+            elif op in ("add", "sub", "mul"):
+                (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
+                if op == "mul":
+                    r = a * b
+                    e = abs(a) * eb + abs(b) * ea + ea * eb
+                else:
+                    r = a + b if op == "add" else a - b
+                    e = ea + eb
+                val[n.id] = (r, e + abs(r) * _U)
+            elif op == "pow":
+                a, ea = val[n.args[0].id]
+                r, e = a, ea
+                for _ in range(int(n.args[1].value) - 1):
+                    r2 = r * a
+                    e = abs(r) * ea + abs(a) * e + e * ea + abs(r2) * _U
+                    r = r2
+                val[n.id] = (r, e)
+            elif op in ("lt", "le", "gt", "ge", "eq", "ne") and n.args[0].sort != T.BOOL:
+                (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
+                d = a - b
+                e = (ea + eb + abs(d) * _U) * (1 + 8 * _U) + 1e-300
+                if not math.isfinite(d) or not math.isfinite(e):
+                    return False
+                if ea == 0 and eb == 0 and Fraction(a) - Fraction(b) == Fraction(d):  # d is exact
+                    sure = {"lt": d < 0, "le": d <= 0, "gt": d > 0, "ge": d >= 0, "eq": d == 0, "ne": d != 0}[op]
+                else:
+                    sure = {"lt": d + e < 0, "le": d + e < 0, "gt": d - e > 0, "ge": d - e > 0,
+                            "eq": False, "ne": abs(d) > e}[op]
+                val[n.id] = (1.0 if sure else 0.0, 0.0)
+            else:  # division, functions, boolean structure: evaluated exactly by the caller
+                return False
+    except (KeyError, OverflowError, ValueError, ZeroDivisionError):
+        return False
+    return all(val[l.id][0] == 1.0 for l in lits)
+
+
 def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, float]:
     """(holds exactly, delta) of the conjunction of ``lits`` at ``point`` in exact real
     arithmetic (60-digit mpmath for transcendental functions). ``delta`` is the largest amount
     by which a literal misses."""
+    if _certainly_true(lits, point):
+        return True, 0.0
     with mpmath.workdps(_MP_DPS):
         env = {k: (mpmath.mpf(v) if isinstance(v, float) else v) for k, v in point.items()}
         val = _values(lits, env, _MP_FN, mpmath.floor, is_np=False)

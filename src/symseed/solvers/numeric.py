@@ -12,7 +12,6 @@ from dataclasses import dataclass
 from typing import Iterator, Mapping, Sequence
 
 import numpy as np
-from scipy.optimize import minimize
 
 from symseed.engine import terms as T
 from symseed.solvers.evaluate import batch_violation
@@ -66,6 +65,7 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     real_idx = [j for j, is_int in enumerate(box.integer) if not is_int]
     if not real_idx:
         return
+    from scipy.optimize import minimize  # imported on first use: it costs ~0.5 s
     lo = np.array([box.low[j] for j in real_idx])
     hi = np.array([box.high[j] for j in real_idx])
     for score0, p in best[:local]:

@@ -76,48 +76,81 @@ def _bound(ctx: z3.Context, assertions: Any, expr: Any, maximize: bool, timeout_
     return None
 
 
+def _value(h: Any, maximize: bool) -> Fraction | None:
+    # (infinity, value, epsilon) coefficients: strict bounds give value -/+ epsilon; the closed
+    # value is still a valid end of an enclosing interval
+    inf_c, val, _eps = (h.upper_values() if maximize else h.lower_values())
+    if _exact(z3.simplify(inf_c)) != 0:
+        return None
+    val = z3.simplify(val)
+    if _exact(val) is not None:
+        return _exact(val)
+    if z3.is_algebraic_value(val):
+        return Fraction(val.approx(20).as_fraction())
+    return None
+
+
+def _all_bounds(ctx: z3.Context, assertions: Any, exprs: list[Any], timeout_ms: float):
+    """[(min, max)] of every expression under ``assertions``, in one optimisation ("box"
+    priority: each objective optimised independently). None where unbounded or unknown."""
+    if not exprs:
+        return []
+    opt = z3.Optimize(ctx=ctx)
+    opt.set("timeout", max(int(timeout_ms), 1))
+    opt.set(priority="box")
+    opt.add(assertions)
+    hs = [(opt.minimize(e), opt.maximize(e)) for e in exprs]
+    if opt.check() != z3.sat:
+        return [(None, None)] * len(exprs)
+    return [(_value(lo, False), _value(hi, True)) for lo, hi in hs]
+
+
 def refine_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float, rounds: int = 3):
-    ctx = tr.ctx
     base: list[Any] = [tr.expr[l] for l in lit_ids]
-    fns: list[int] = sorted({a for l in lit_ids for a in tr.abstract_ids.get(l, ())
-                             if tr.ops[a][0] != "sqrt"})
-    for a in sorted({a for l in lit_ids for a in tr.abstract_ids.get(l, ())}):
+    abstracted = sorted({a for l in lit_ids for a in tr.abstract_ids.get(l, ())})
+    for a in abstracted:
         base.extend(tr.axioms[a])
+    fns = [(tr.ops[nid][0], tr.expr[nid], tr._real(tr.expr[tr.ops[nid][1][0][1]]))
+           for nid in abstracted if tr.ops[nid][0] != "sqrt"]
+    return refine_loop(tr, base, fns, timeout_ms, rounds)
+
+
+def refine_loop(tr: Z3Translator, base: list[Any], fns: list[tuple[str, Any, Any]],
+                timeout_ms: float, rounds: int = 3):
+    """Check ``base`` with each ``(op, f, arg)`` narrowed to op's range over the interval that
+    ``arg`` can take, repeated while the intervals tighten. Returns (status, model, reason)."""
+    ctx = tr.ctx
     extra: dict[int, list[Any]] = {}
     per_call = max(timeout_ms / (2 * max(len(fns), 1) * rounds + 1), 50)
+    s = z3.Solver(ctx=ctx)  # base once; each round's narrowed ranges in a push frame
+    s.set("timeout", int(per_call))
+    s.add(base)
+    r = s.check()
     for _ in range(rounds):
-        assertions = base + [c for cs in extra.values() for c in cs]
-        s = z3.Solver(ctx=ctx)
-        s.set("timeout", int(per_call))
-        s.add(assertions)
-        r = s.check()
         if r == z3.unsat:
             return "unsat", {}, ""
+        assertions = base + [c for cs in extra.values() for c in cs]
         tightened = False
-        for nid in fns:
-            op, args = tr.ops[nid]
-            arg = tr._real(tr.expr[args[0][1]])
-            lo = _bound(ctx, assertions, arg, False, per_call)
-            hi = _bound(ctx, assertions, arg, True, per_call)
+        bounds = _all_bounds(ctx, assertions, [arg for _, _, arg in fns], per_call * 2)
+        for i, (op, f, arg) in enumerate(fns):
+            lo, hi = bounds[i]
             if lo is None or hi is None:
                 continue
             rng = _range(op, float(lo) - 1e-12, float(hi) + 1e-12)
             if rng is None:
                 continue
-            f = tr.expr[nid]
             cs = [f >= Fraction(rng[0]) - _MARGIN]
             if math.isfinite(rng[1]):
                 cs.append(f <= Fraction(rng[1]) + _MARGIN)
-            if nid not in extra or [str(c) for c in extra[nid]] != [str(c) for c in cs]:
+            if i not in extra or [str(c) for c in extra[i]] != [str(c) for c in cs]:
                 tightened = True
-            extra[nid] = cs
+            extra[i] = cs
         if not tightened:
             break
-    assertions = base + [c for cs in extra.values() for c in cs]
-    s = z3.Solver(ctx=ctx)
-    s.set("timeout", int(per_call))
-    s.add(assertions)
-    r = s.check()
+        s.pop() if s.num_scopes() else None
+        s.push()
+        s.add([c for cs in extra.values() for c in cs])
+        r = s.check()
     if r == z3.unsat:
         return "unsat", {}, ""
     if r == z3.sat:

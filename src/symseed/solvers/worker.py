@@ -116,6 +116,14 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
             t0 = time.perf_counter()
             status, model, reason = refine_check(tr, lit_ids, timeout_ms)
             conn.send((status, model, reason, True, time.perf_counter() - t0))
+        elif kind == "float":
+            _, nodes, lit_ids, timeout_ms = msg
+            tr.add_nodes(nodes)
+            from symseed.solvers.float_shadow import float_check
+
+            t0 = time.perf_counter()
+            status, model, reason = float_check(tr, lit_ids, timeout_ms)
+            conn.send((status, model, reason, True, time.perf_counter() - t0))
         elif kind == "cvc5":
             _, nodes, lit_ids, rlimit = msg
             tr.add_nodes(nodes)
@@ -139,6 +147,7 @@ class SolverProcess:
         self._known: set[int] = set()
         self.calls = 0
         self.kills = 0
+        self.solver_seconds = 0.0  # time spent inside the solvers (the rest is IPC)
 
     def _ensure(self) -> None:
         if self._proc is not None and self._proc.is_alive():
@@ -185,7 +194,8 @@ class SolverProcess:
             return SolverAnswer("unknown", reason=f"solver timeout (killed after {hard_seconds:g} s)",
                                 seconds=time.perf_counter() - t0)
         try:
-            status, model, reason, abstracted, _dt = self._conn.recv()
+            status, model, reason, abstracted, dt = self._conn.recv()
+            self.solver_seconds += dt
         except (EOFError, OSError):
             self._kill()
             return SolverAnswer("unknown", reason="solver process died", seconds=time.perf_counter() - t0)
@@ -205,6 +215,11 @@ class SolverProcess:
         interval its argument can take (found by optimisation), repeated while it tightens. Sound:
         UNSAT is a proof of infeasibility."""
         return self._ask("refine", lits, timeout * 1000, hard_seconds=timeout * 3 + 0.5)
+
+    def check_float(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
+        """The query over float shadows (every operation within one rounding error): UNSAT means
+        no float64 execution takes the path. See :mod:`symseed.solvers.float_shadow`."""
+        return self._ask("float", lits, timeout * 1000, hard_seconds=timeout * 1.5 + 0.5)
 
     def check_cvc5(self, lits: list[T.Term], rlimit: int, timeout: float) -> SolverAnswer:
         """cvc5 with real transcendental functions, to prove infeasibility; bounded by resources

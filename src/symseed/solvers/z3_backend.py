@@ -26,6 +26,7 @@ class Z3Translator:
         self.ops: dict[int, tuple[str, tuple]] = {}
         self.vars: dict[str, Any] = {}
         self.var_sort: dict[str, str] = {}
+        self.var_decls: dict[str, Any] = {}
         self.axioms: dict[int, list[Any]] = {}  # abstracted node id -> side conditions
         self.abstract_ids: dict[int, frozenset[int]] = {}  # node id -> abstracted nodes below it
         self.fn_by_arg: dict[tuple[str, int], int] = {}
@@ -58,6 +59,7 @@ class Z3Translator:
             v = z3.Const(name, self._sortval(sort))
             self.vars[name] = v
             self.var_sort[name] = sort
+            self.var_decls[name] = v.decl().ast
             return v
         if op == "const":
             val = args[0][1]
@@ -158,18 +160,25 @@ class Z3Translator:
 
 
 def model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:
-    """Input variable values as exact ``(num, den)`` pairs (reals) or ints."""
+    """Input variable values as exact ``(num, den)`` pairs (reals) or ints. Variables the model
+    leaves free are absent (any value of theirs will do). Uses z3's C API directly: on small
+    problems the Python wrappers cost more than the query itself."""
+    from z3 import z3core as C
+
+    ctx = tr.ctx.ref()
+    m = model.model
     out: dict[str, Any] = {}
-    for name, v in tr.vars.items():
-        val = model.eval(v, model_completion=True)
-        if tr.var_sort[name] == "Int":
-            out[name] = val.as_long()
-        elif tr.var_sort[name] == "Bool":
-            out[name] = z3.is_true(val)
-        else:
-            if z3.is_rational_value(val):
-                fr = val.as_fraction()
-            else:  # algebraic number: a close rational
-                fr = Fraction(val.approx(40).as_fraction())
+    for name, decl in tr.var_decls.items():
+        if not C.Z3_model_has_interp(ctx, m, decl):
+            continue
+        a = C.Z3_model_get_const_interp(ctx, m, decl)
+        sort = tr.var_sort[name]
+        if sort == "Bool":
+            out[name] = C.Z3_get_bool_value(ctx, a) == 1
+        elif C.Z3_is_numeral_ast(ctx, a):
+            fr = Fraction(C.Z3_get_numeral_string(ctx, a))
+            out[name] = int(fr) if sort == "Int" else (fr.numerator, fr.denominator)
+        else:  # algebraic number: a close rational
+            fr = Fraction(z3._to_expr_ref(a, tr.ctx).approx(40).as_fraction())
             out[name] = (fr.numerator, fr.denominator)
     return out
