@@ -142,6 +142,7 @@ class Explorer:
             tuple(v.type == "int" for v in self.symbolic),
         )
         self.bounds = self._bound_literals()
+        self.box_bounds = {n: (lo, hi) for n, lo, hi in zip(self.box.names, self.box.low, self.box.high)}
         key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
 
@@ -372,7 +373,7 @@ class Explorer:
             self.counters.infeasible += 1
             return None
         self.counters.solver_calls += 1
-        fl = self.solver.check_float(lits, self.options.solver_timeout)
+        fl = self.solver.check_float(lits, self.options.solver_timeout, self.box_bounds)
         if fl.status == "unsat":
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1

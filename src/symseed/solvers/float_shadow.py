@@ -25,21 +25,37 @@ _RANGE = {"cos": (-1, 1), "sin": (-1, 1), "tanh": (-1, 1)}
 
 
 class _Shadows:
+    """Shadows of the translator's nodes, built once each: a node's shadow and its side
+    conditions hold for every float64 execution, so they are asserted once, permanently, in an
+    incremental solver; a query then only pushes its shadowed literals."""
+
     def __init__(self, tr: Z3Translator) -> None:
         self.tr = tr
+        self.mags: dict[int, float] = {}
         self.ctx = tr.ctx
         self.expr: dict[int, Any] = {}
         self.side: list[Any] = []
-        self.fns: list[tuple[str, Any, Any]] = []  # (op, shadow value, shadow argument)
+        self.side_of: dict[int, list[Any]] = {}
+        self.fn_of: dict[int, tuple[str, Any, Any]] = {}  # (op, shadow value, shadow argument)
+        self.solver = z3.Solver(ctx=tr.ctx)
+        self.asserted = 0
 
     def _fresh(self, nid: int, tag: str) -> Any:
         return z3.Real(f"fl{tag}!{nid}", self.ctx)
 
+    def _add_side(self, nid: int, cs: list[Any]) -> None:
+        self.side.extend(cs)
+        self.side_of.setdefault(nid, []).extend(cs)
+
     def _rounded(self, nid: int, exact: Any, rel: Fraction = _U, tiny: Fraction = _TINY) -> Any:
         s = self._fresh(nid, "")
-        mag = z3.If(exact >= 0, exact, -exact)
-        err = z3.RealVal(rel, self.ctx) * mag + z3.RealVal(tiny, self.ctx)
-        self.side += [s - exact <= err, exact - s <= err]
+        bound = self.mags.get(nid)
+        if bound is not None:  # |exact| <= bound over the box: a constant error bound (linear)
+            err = z3.RealVal(rel * Fraction(bound) + tiny, self.ctx)
+        else:
+            mag = z3.If(exact >= 0, exact, -exact)
+            err = z3.RealVal(rel, self.ctx) * mag + z3.RealVal(tiny, self.ctx)
+        self._add_side(nid, [s - exact <= err, exact - s <= err])
         return s
 
     def build(self, nid: int) -> Any:
@@ -91,16 +107,16 @@ class _Shadows:
         elif op == "sqrt":  # correctly rounded in IEEE 754
             s = self._fresh(nid, "sqrt")
             x = r(kids[0])
-            self.side += [s >= 0, s * s == x]
+            self._add_side(nid, [s >= 0, s * s == x])
             e = self._rounded(nid, s)
         else:  # transcendental of the float argument: its range, refined like the real query's
             s = self._fresh(nid, op)
             if op in _RANGE:
                 lo, hi = _RANGE[op]
-                self.side += [s >= lo, s <= hi]
+                self._add_side(nid, [s >= lo, s <= hi])
             elif op == "exp":
-                self.side.append(s >= 0)
-            self.fns.append((op, s, r(kids[0])))
+                self._add_side(nid, [s >= 0])
+            self.fn_of[nid] = (op, s, r(kids[0]))
             e = s
         self.expr[nid] = e
         return e
@@ -145,23 +161,53 @@ def _rebuild(op: str, kids: list[Any]) -> Any:
     raise ValueError(op)
 
 
-def float_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float):
+_STATE: dict[int, _Shadows] = {}
+
+
+def float_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float,
+                mags: dict[int, float] | None = None):
     """(status, model, reason) of the query over float shadows. The ranges of transcendental
     results are refined by interval bounds whose margins (1e-12) exceed libm's error."""
+    from symseed.engine import terms as T  # noqa: F401  (node ids only)
     from symseed.solvers.refine import refine_loop
 
-    sh = _Shadows(tr)
+    sh = _STATE.get(id(tr))
+    if sh is None:
+        sh = _STATE[id(tr)] = _Shadows(tr)
+    for k, v in (mags or {}).items():
+        if k not in sh.expr:  # a built shadow keeps the bound it was built with
+            sh.mags[k] = v
     roots = [sh.build(l) for l in lit_ids]
-    base = sh.side + roots
-    if sh.fns:
-        status, model, reason = refine_loop(tr, base, sh.fns, timeout_ms)
-        return status, model, reason.replace("refined", "float shadows")
-    s = z3.Solver(ctx=tr.ctx)
+    s = sh.solver
+    s.add(sh.side[sh.asserted:])
+    sh.asserted = len(sh.side)
     s.set("timeout", max(int(timeout_ms), 1))
-    s.add(base)
+    s.push()
+    s.add(roots)
     r = s.check()
+    model = model_values(s.model(), tr) if r == z3.sat else {}
+    reason = s.reason_unknown() if r == z3.unknown else ""
+    s.pop()
     if r == z3.unsat:
         return "unsat", {}, ""
+    nodes = _below(tr, lit_ids)
+    fns = [sh.fn_of[n] for n in nodes if n in sh.fn_of]
+    if fns:
+        side = [c for n in nodes for c in sh.side_of.get(n, ())]
+        status, model2, reason2 = refine_loop(tr, side + roots, fns, timeout_ms)
+        return status, model2, reason2.replace("refined", "float shadows")
     if r == z3.sat:
-        return "sat", model_values(s.model(), tr), ""
-    return "unknown", {}, f"z3 (float shadows): {s.reason_unknown()}"
+        return "sat", model, ""
+    return "unknown", {}, f"z3 (float shadows): {reason}"
+
+
+def _below(tr: Z3Translator, roots: list[int]) -> list[int]:
+    seen: set[int] = set()
+    stack = list(roots)
+    while stack:
+        n = stack.pop()
+        if n in seen:
+            continue
+        seen.add(n)
+        stack.extend(a[1] for a in tr.ops[n][1] if a[0] == "t")
+    return sorted(seen)

@@ -117,12 +117,12 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
             status, model, reason = refine_check(tr, lit_ids, timeout_ms)
             conn.send((status, model, reason, True, time.perf_counter() - t0))
         elif kind == "float":
-            _, nodes, lit_ids, timeout_ms = msg
+            _, nodes, lit_ids, (timeout_ms, mags) = msg
             tr.add_nodes(nodes)
             from symseed.solvers.float_shadow import float_check
 
             t0 = time.perf_counter()
-            status, model, reason = float_check(tr, lit_ids, timeout_ms)
+            status, model, reason = float_check(tr, lit_ids, timeout_ms, mags)
             conn.send((status, model, reason, True, time.perf_counter() - t0))
         elif kind == "cvc5":
             _, nodes, lit_ids, rlimit = msg
@@ -216,10 +216,15 @@ class SolverProcess:
         UNSAT is a proof of infeasibility."""
         return self._ask("refine", lits, timeout * 1000, hard_seconds=timeout * 3 + 0.5)
 
-    def check_float(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
+    def check_float(self, lits: list[T.Term], timeout: float,
+                    box: dict[str, tuple[float, float]] | None = None) -> SolverAnswer:
         """The query over float shadows (every operation within one rounding error): UNSAT means
-        no float64 execution takes the path. See :mod:`symseed.solvers.float_shadow`."""
-        return self._ask("float", lits, timeout * 1000, hard_seconds=timeout * 1.5 + 0.5)
+        no float64 execution takes the path. ``box``: variable bounds, whose interval
+        magnitudes keep the error bounds constant. See :mod:`symseed.solvers.float_shadow`."""
+        from symseed.solvers.intervals import magnitudes
+
+        mags = magnitudes(lits, box) if box else {}
+        return self._ask("float", lits, (timeout * 1000, mags), hard_seconds=timeout * 3 + 0.5)
 
     def check_cvc5(self, lits: list[T.Term], rlimit: int, timeout: float) -> SolverAnswer:
         """cvc5 with real transcendental functions, to prove infeasibility; bounded by resources
