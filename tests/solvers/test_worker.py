@@ -70,3 +70,23 @@ def test_cvc5_proves_transcendental_infeasibility():
     with SolverProcess() as s:
         a = s.check_cvc5([lit("gt", T.mk_fn("sin", x), 1.25)], 20_000, 5.0)
     assert a.status == "unsat"
+
+
+def test_an_algebraic_model_is_returned_as_a_close_rational():
+    # x * x == 2 has only irrational solutions: z3 answers with an algebraic number
+    with SolverProcess() as s:
+        a = s.check([lit("ge", x, 0.0), lit("eq", T.mk_mul(x, x), 2.0)], 1.0)
+    assert a.status == "sat"
+    assert abs(float(a.model["wx"]) - 2.0**0.5) < 1e-15
+
+
+def test_a_real_solution_without_a_float64_point_is_reported_unknown():
+    import symseed
+
+    def f(v):
+        return 1 if v * v == 2.0 else 0
+
+    r = symseed.partition(f, state={"v": (0.0, 2.0)})
+    assert [p.returns for p in r.partitions] == [0]
+    assert len(r.unknown) == 1
+    assert r.unknown[0].reason.startswith("the exact solution has no float64 neighbour that follows the path")

@@ -12,6 +12,7 @@ from fractions import Fraction
 from typing import Any
 
 import z3
+from z3.z3 import _to_expr_ref
 
 # A node as it travels: (id, op, sort, args) with args ("t", id) | ("c", value) | ("n", name)
 Node = tuple[int, str, str, tuple]
@@ -179,6 +180,6 @@ def model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:
             fr = Fraction(C.Z3_get_numeral_string(ctx, a))
             out[name] = int(fr) if sort == "Int" else (fr.numerator, fr.denominator)
         else:  # algebraic number: a close rational
-            fr = Fraction(z3._to_expr_ref(a, tr.ctx).approx(40).as_fraction())
+            fr = Fraction(_to_expr_ref(a, tr.ctx).approx(40).as_fraction())
             out[name] = (fr.numerator, fr.denominator)
     return out
