@@ -121,6 +121,14 @@ def _eval(e: Any, env: Mapping[str, Any], exact: bool) -> Any:
         v = _num(e)
         return v if exact else mpmath.mpf(v.numerator) / v.denominator if isinstance(v, Fraction) else mpmath.mpf(v)
     op, *args = e
+    if isinstance(op, list):  # an indexed operator: ((_ to_fp eb sb) RNE x), rounding to a float
+        assert op[:2] == ["_", "to_fp"] and args[0] == "RNE", e
+        fmt = {("8", "24"): np.float32, ("11", "53"): np.float64, ("5", "11"): np.float16}[tuple(op[2:])]
+        x = _eval(args[1], env, exact)
+        r = float(fmt(float(x)))  # via float64: exact for float64 arguments
+        return Fraction(r) if exact else mpmath.mpf(r)
+    if op == "fp.to_real":
+        return _eval(args[0], env, exact)
     if op == "and":
         return all(_eval(a, env, exact) for a in args)
     if op == "or":
@@ -168,6 +176,9 @@ def _eval(e: Any, env: Mapping[str, Any], exact: bool) -> Any:
         if exact:
             raise _Transcendental(op)
         return _MP[op](xs[0])
+    if op == "float32":  # rounding to the nearest float32 (via float64: exact for float64 inputs)
+        r = float(np.float32(float(xs[0])))
+        return Fraction(r) if exact else mpmath.mpf(r)
     raise ValueError(f"unknown SMT-LIB operator {op!r}")
 
 
@@ -185,9 +196,34 @@ def smt_holds(smtlib: str, point: Mapping[str, Any]) -> bool:
             return bool(_eval(expr[1], env, exact=False))
 
 
+def smt_parses(smtlib: str, sorts: Mapping[str, str]) -> None:
+    """Parse ``smtlib`` with cvc5 (logic ALL) after declaring ``sorts`` ({name: "Real"|"Int"});
+    raises on text that is not SMT-LIB 2 (an undeclared symbol, a syntax error, ...)."""
+    import cvc5
+
+    tm = cvc5.TermManager()
+    slv = cvc5.Solver(tm)
+    sm = cvc5.SymbolManager(tm)
+    parser = cvc5.InputParser(slv, sm)
+    text = ("(set-logic ALL)\n" + "".join(f"(declare-const {n} {s})\n" for n, s in sorts.items())
+            + smtlib + "\n")
+    parser.setStringInput(cvc5.InputLanguage.SMT_LIB_2_6, text, "partition")
+    while True:
+        cmd = parser.nextCommand()
+        if cmd.isNull():
+            break
+        cmd.invoke(slv, sm)
+
+
+def smt_sorts(result) -> dict[str, str]:
+    return {v.name: ("Int" if v.type == "int" else "Real")
+            for v in tuple(result.state) + tuple(result.action) if v.symbolic}
+
+
 def smt_symbols(smtlib: str) -> set[str]:
     ops = {"assert", "and", "or", "not", "ite", "+", "-", "*", "/", "^", "div", "mod", "to_real",
-           "to_int", "<", "<=", ">", ">=", "=", "true", "false", *_MP}
+           "to_int", "<", "<=", ">", ">=", "=", "true", "false", "float32", "fp.to_real", "_",
+           "to_fp", "RNE", *_MP}
     out: set[str] = set()
 
     def walk(e: Any) -> None:

@@ -396,3 +396,18 @@ def test_classifier_of_a_json_loaded_result_is_refused():
     bare = dataclasses.replace(r, _call=None)
     with pytest.raises(UsageError):
         bare.classifier()
+
+
+def k_times_x(k, x):
+    return 1 if k * x > 0.5 else 0
+
+
+@pytest.mark.xfail(strict=True, reason="engine bug: a list of values for a *state* variable is "
+                                       "accepted by partition() but crashes the explorer with "
+                                       "KeyError: 'k' (it looks the value up among the actions)")
+def test_enumerated_state_variable_is_analysed_or_refused():
+    try:
+        r = symseed.partition(k_times_x, state={"k": [0, 1], "x": (0.0, 1.0)})
+    except UsageError:
+        return
+    assert sorted(p.returns for p in r.partitions) == [0, 0, 1]

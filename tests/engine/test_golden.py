@@ -18,7 +18,7 @@ from symseed import Var
 from symseed.errors import NondeterminismError, UnsupportedConstruct
 from symseed.targets import function_target
 from symseed_testkit import (SAFARI_ACTION, SAFARI_STATE, check_schema, check_witnesses,
-                             classify_samples, smt_holds)
+                             classify_samples, smt_holds, smt_parses, smt_sorts)
 
 
 def analyse(fn, samples: int = 500, **kw):
@@ -462,9 +462,6 @@ def int_of_real(x):
     return 1 if int(x) == 0 else 0
 
 
-@pytest.mark.xfail(strict=True, raises=NondeterminismError,
-                   reason="engine bug: int() of a symbolic real pins int(x) == c, so two runs decide "
-                          "different terms at the same node (NondeterminismError)")
 def test_int_of_a_real_truncates_toward_zero():
     # int(x) == 0 exactly for -1 < x < 1
     r = analyse(int_of_real, state={"x": (-1.5, 2.0)})
@@ -473,28 +470,92 @@ def test_int_of_a_real_truncates_toward_zero():
         assert p.returns == (1 if -1 < p.witness["x"] < 1 else 0)
 
 
-def f32_branch(x):
+def f32_array(x):
     a = np.array([x, 1.0], dtype=np.float32)
     if a[0] > 0.5:
         return 1
     return 0
 
 
-@pytest.mark.xfail(strict=True, reason="engine bug: a symbolic real stored into a float32 array "
-                                       "keeps its float64 value: the path condition x > 0.5 ignores "
-                                       "the float32 rounding, so x = 0.5 + 2**-30 is classified "
-                                       "into the wrong partition (should be modelled or raise "
-                                       "UnsupportedConstruct)")
-def test_float32_array_rounding_is_modelled_or_refused():
+def f32_store(x):
+    a = np.zeros(2, dtype=np.float32)
+    a[0] = x
+    if a[0] > 0.5:
+        return 1
+    return 0
+
+
+def _check_float32(fn):
     try:
-        r = symseed.partition(f32_branch, state={"x": (-1.0, 1.0)})
+        r = symseed.partition(fn, state={"x": (-1.0, 1.0)})
     except UnsupportedConstruct:
         return
     x = 0.5 + 2.0**-30  # float32(x) == 0.5: the program returns 0
-    assert f32_branch(x) == 0
+    assert fn(x) == 0
     got = r.classifier().classify({"x": x})
     assert got is not None and got != "unknown"
     assert got.returns == 0, got.condition
+    check_witnesses(r, fn)
+
+
+def test_float32_array_rounding_is_modelled_or_refused():
+    _check_float32(f32_array)
+
+
+def test_float32_store_rounding_is_modelled_or_refused():
+    _check_float32(f32_store)
+
+
+def np_scalar_left(y):
+    return 1 if np.float64(0.25) < y else 0
+
+
+def np_array_element_left(y):
+    c = np.array([0.25, 1.0])
+    return 1 if c[0] < y else 0
+
+
+def np_clip_constant(y):
+    return 1 if np.clip(0.3, 0.0, 1.0) < y else 0
+
+
+def np_where_constant(y):
+    return 1 if np.where(y > 0.5, 0.375, 0.25) < y else 0
+
+
+@pytest.mark.parametrize("fn", [np_scalar_left, np_array_element_left, np_clip_constant,
+                                np_where_constant])
+def test_numpy_scalar_on_the_left_of_a_comparison(fn):
+    # each returns 1 exactly for y > its constant (0.25, 0.25, 0.3, and 0.25 or 0.375)
+    r = analyse(fn, state={"y": (0.0, 1.0)})
+    assert sorted(p.returns for p in r.partitions)[0] == 0
+    assert {p.returns for p in r.partitions} == {0, 1}
+
+
+def tenths(k):
+    return 1 if k * 0.1 == 0.30000000000000004 else 0
+
+
+def test_path_feasible_only_through_float_rounding_is_not_lost():
+    assert [tenths(k) for k in range(5)] == [0, 0, 0, 1, 0]  # the program, in float64
+    r = symseed.partition(tenths, state={"k": range(0, 5)})
+    got = r.classifier().classify({"k": 3})
+    assert got is not None, "k=3 takes a path the partitioning missed"
+    assert got == "unknown" or got.returns == 1
+
+
+@pytest.mark.parametrize("fn,state", [
+    (sign, X1), (nested3, XY), (and_or, XY), (int_times_real, {"k": range(0, 4), "x": (-1.0, 1.0)}),
+    (int_mod, {"k": range(-3, 4)}), (safe_div, {"x": (-1.0, 1.0), "y": (0.5, 1.0)}),
+    (f_abs_sum, XY), (f_np_clip, X1), (g_cos, {"x": (-2.0, 2.0)}), (g_exp, {"x": (-2.0, 2.0)}),
+    (g_sqrt, {"x": (0.0, 2.0)}), (g_floor, {"x": (-1.0, 2.0)}), (g_round, {"x": (-1.0, 2.0)}),
+    (g_mod, X1), (g_floordiv, X1), (g_inverse, {"x": (0.1, 2.0)}),
+    (g_cubic, {"x": (-2.0, 2.0)}), (f32_array, X1),
+], ids=lambda v: getattr(v, "__name__", None))
+def test_smtlib_is_smtlib2_over_the_declared_variables(fn, state):
+    r = symseed.partition(fn, state=state)
+    for p in r.partitions:
+        smt_parses(p.smtlib, smt_sorts(r))
 
 
 # --------------------------------------------------------------------------- loops
@@ -583,12 +644,6 @@ def dict_lookup(k):
     return TABLE[k]
 
 
-INDEX_BUG = ("engine bug: symbolic int indexing/hashing pins k == value on each run, so runs "
-             "for different k decide different terms at the same node: NondeterminismError "
-             "instead of one case per index")
-
-
-@pytest.mark.xfail(strict=True, raises=NondeterminismError, reason=INDEX_BUG)
 @pytest.mark.parametrize("fn", [grid_lookup, grid_tuple_lookup])
 def test_symbolic_index_into_a_list_gives_one_partition_per_index(fn):
     r = analyse(fn, state={"k": range(0, 4)})
@@ -597,13 +652,11 @@ def test_symbolic_index_into_a_list_gives_one_partition_per_index(fn):
         assert GRID[p.witness["k"]] == p.returns
 
 
-@pytest.mark.xfail(strict=True, raises=NondeterminismError, reason=INDEX_BUG)
 def test_symbolic_two_level_index():
     r = analyse(grid2_lookup, state=[Var("row", "int", 0, 1), Var("col", "int", 0, 2)])
     assert sorted(p.returns for p in r.partitions) == [1, 2, 3, 4, 5, 6]
 
 
-@pytest.mark.xfail(strict=True, raises=NondeterminismError, reason=INDEX_BUG)
 def test_symbolic_dict_key():
     r = analyse(dict_lookup, state={"k": range(0, 3)})
     assert sorted(p.returns for p in r.partitions) == ["a", "b", "c"]
@@ -630,7 +683,6 @@ def test_membership_of_a_cell_in_a_sequence_of_walls(fn, walls):
     _check_walls(fn, walls)
 
 
-@pytest.mark.xfail(strict=True, raises=NondeterminismError, reason=INDEX_BUG)
 def test_membership_of_a_cell_in_a_set_of_walls():
     _check_walls(in_walls_set, WALLS_SET)
 

@@ -17,21 +17,30 @@ and the tests check, against oracles independent of the engine:
 
 from __future__ import annotations
 
+import ast
 import json
+import os
 import re
+import subprocess
+import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+import pytest
+from hypothesis import HealthCheck, Phase, assume, given, settings
 from hypothesis import strategies as st
 
 import symseed
 from symseed import Var
-from symseed_testkit import (check_schema, check_witnesses, function_from_source, smt_holds,
-                             uniform_points, without_seconds)
+from symseed.errors import StepFunctionError
+from symseed_testkit import (REPO, check_schema, check_witnesses, function_from_source, smt_holds,
+                             smt_parses, smt_sorts, uniform_points, without_seconds)
 
 SETTINGS = dict(deadline=None, derandomize=True, database=None, print_blob=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+if os.environ.get("SYMSEED_TEST_NO_SHRINK"):  # report failing programs at once, unshrunk
+    SETTINGS["phases"] = [Phase.explicit, Phase.generate]
 SAMPLES = 2000
 
 
@@ -62,8 +71,9 @@ FRACTIONS = (0.5, 0.25, 0.75, 0.1, 0.9, 0.4, 0.6, 0.0, 1.0, 0.33)
 
 
 class _Gen:
-    def __init__(self, draw, variables: list[Var], mode: str) -> None:
+    def __init__(self, draw, variables: list[Var], mode: str, cube: bool = True) -> None:
         self.draw = draw
+        self.cube = cube
         self.vars = variables
         self.names = [v.name for v in variables]
         self.int_names = [v.name for v in variables if v.type == "int"]
@@ -97,6 +107,8 @@ class _Gen:
             kinds += ["sum", "diff", "square", "product", "cube", "cos", "sin", "min", "max",
                       "abs", "clip", "div", "floor", "round", "mod", "np_max", "np_min", "where",
                       "sqrt", "exp", "np_cos", "np_square"]
+            if not self.cube:
+                kinds.remove("cube")
         k = d(st.sampled_from(kinds))
         if k == "var":
             return self.var()
@@ -149,8 +161,8 @@ class _Gen:
         if k == "np_square":
             return f"np.square({self.with_var()})"
         a, b = sorted([float(self.inside()), float(self.inside())])
-        # np.clip of constants only is test_golden's business (a known engine bug)
-        return f"np.clip({self.with_var()}, {a!r}, {b + 0.5!r})"
+        x = self.with_var() if d(st.integers(0, 4)) else self.expr(depth + 1)  # may be constant
+        return f"np.clip({x}, {a!r}, {b + 0.5!r})"
 
     def cond(self) -> str:
         d = self.draw
@@ -197,8 +209,9 @@ class _Gen:
 
 
 @st.composite
-def programs(draw, mode: str = "dyadic", ints: bool = True) -> Program:
-    """A random step function of 1-3 variables (reals, and integers when ``ints``)."""
+def programs(draw, mode: str = "dyadic", ints: bool = True, cube: bool = True) -> Program:
+    """A random step function of 1-3 variables (reals, and integers when ``ints``); ``cube``:
+    whether ``v ** 3`` may appear."""
     n = draw(st.sampled_from([2, 1, 3]))
     variables = []
     q = 4 if mode == "dyadic" else 10
@@ -210,7 +223,7 @@ def programs(draw, mode: str = "dyadic", ints: bool = True) -> Program:
             lo = draw(st.integers(-3 * q, 3 * q)) / q
             width = draw(st.sampled_from([2.0, 3.5, 1.0, 5.0, 0.5, 4.0, 1.5]))
             variables.append(Var(name, "real", lo, lo + width))
-    g = _Gen(draw, variables, mode)
+    g = _Gen(draw, variables, mode, cube)
     body = g.block("    ", 0)
     src = ("import math\nimport numpy as np\n\n\n"
            f"def step({', '.join(v.name for v in variables)}):\n" + "\n".join(body) + "\n")
@@ -220,9 +233,30 @@ def programs(draw, mode: str = "dyadic", ints: bool = True) -> Program:
 # --------------------------------------------------------------------------- the checks
 
 
+def _state_of(message: str) -> dict:
+    """The state named by a StepFunctionError message: '... on the state (x=7, y=0.25)'."""
+    m = re.search(r"state \(([^)]*)\)", message)
+    assert m, message
+    out = {}
+    for item in m.group(1).split(", "):
+        k, _, v = item.partition("=")
+        out[k] = ast.literal_eval(v)
+    return out
+
+
 def _analyse(prog: Program):
     fn = function_from_source(prog.source)
-    r = symseed.partition(fn, state=prog.spec(), max_paths=2000, timeout=60, seed=0)
+    try:
+        r = symseed.partition(fn, state=prog.spec(), max_paths=2000, timeout=60, seed=0)
+    except StepFunctionError as e:
+        # legitimate only if the plain program raises on that state too (then the generated
+        # program is not a valid step function: reject it); otherwise the engine is wrong
+        state = _state_of(str(e).split("\n", 1)[0])
+        try:
+            fn(**state)
+        except Exception:
+            assume(False)
+        raise
     return fn, r
 
 
@@ -272,7 +306,24 @@ def test_random_programs_decimal_constants(prog):
     _check_all(prog)
 
 
-@settings(max_examples=10, **SETTINGS)
+@settings(max_examples=25, **SETTINGS)
+@given(programs("decimal", ints=True))
+def test_random_programs_smtlib_parses(prog):
+    """Every partition's smtlib is SMT-LIB 2 over the declared variables (cvc5 parses it)."""
+    _fn, r = _analyse(prog)
+    for p in r.partitions:
+        smt_parses(p.smtlib, smt_sorts(r))
+
+
+HISTORY_BUG = ("engine bug: the result is not reproducible (it varies with what the process "
+               "ran before and "
+               "from run to run): the same program, analysed twice, can get other witnesses and "
+               "run counts; see test_same_json_in_fresh_processes for a reproducer. Not "
+               "strict: whether an example fails varies from run to run")
+
+
+@pytest.mark.xfail(strict=False, reason=HISTORY_BUG)
+@settings(max_examples=20, **SETTINGS)
 @given(programs("decimal", ints=True))
 def test_random_programs_deterministic(prog):
     _fn, r1 = _analyse(prog)
@@ -282,9 +333,68 @@ def test_random_programs_deterministic(prog):
     assert [p.path for p in r1.partitions] == [p.path for p in r2.partitions]
 
 
+# --------------------------------------------------------------------------- across processes
+
+_RUNNER = """
+import json, sys
+sys.path.insert(0, {testdir!r})
+import symseed
+from symseed_testkit import function_from_source, without_seconds
+fn = function_from_source({source!r})
+r = symseed.partition(fn, state={spec}, action={action}, seed=0)
+print(json.dumps(without_seconds(r.to_json()), sort_keys=True))
+"""
+
+
+def _fresh_json(source: str, spec: str, hashseed: int, action: str = "None") -> str:
+    code = _RUNNER.format(testdir=str(Path(__file__).parent), source=source, spec=spec,
+                          action=action)
+    env = dict(os.environ, PYTHONHASHSEED=str(hashseed))
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    return proc.stdout
+
+
+def test_safari_same_json_in_fresh_processes():
+    source = (REPO / "examples" / "safari.py").read_text()
+    spec, action = "{'p': (-1.2, 2.4), 'v': (-0.07, 0.07)}", "{'a': [0, 1, 2]}"
+    assert _fresh_json(source, spec, 1, action) == _fresh_json(source, spec, 2, action)
+
+
+NONDET_PROGRAM = """\
+import math
+import numpy as np
+
+
+def step(x, y, z):
+    if round(x) >= math.exp(0.125 * x):
+        if round(z) != math.exp(0.5 * z):
+            if max(abs(z - 1.6), 0.3 * y + -0.7) > abs(-1.3 * z + 1.7 - 0.4):
+                return (1, 0)
+            elif (y * y <= np.square(x)) and (x > 2.5):
+                return 2
+            return (3, np.minimum((2.9 * y + 2.9 + 0.5 * x + 2.9), z))
+        return 9
+    return 10
+"""
+
+
+@pytest.mark.xfail(strict=False, reason="engine bug: the same analysis in fresh processes gives "
+                                        "different JSON (one witness, stats.runs, "
+                                        "rounding_unverified), without solver kills: something "
+                                        "timing- or address-dependent leaks into the search. Not "
+                                        "strict: all runs agree now and then")
+def test_same_json_in_fresh_processes():
+    spec = "{'x': (0.3, 5.3), 'y': range(-5, 1), 'z': (-0.1, 3.4)}"
+    outs = {_fresh_json(NONDET_PROGRAM, spec, seed) for seed in (1, 2, 3, 4, 5)}
+    assert len(outs) == 1
+
+
 def test_generator_produces_branchy_programs():
     """The generator is not degenerate: it writes nested chains, loops and several leaves."""
-    seen = {"elif": 0, "for _": 0, "math.cos": 0, "np.clip": 0, "min(": 0, "abs(": 0}
+    seen = {"elif": 0, "for _": 0, "math.cos": 0, "np.clip": 0, "min(": 0, "abs(": 0,
+            "np.where": 0, " / (": 0, "round(": 0, " % ": 0, "** 3": 0}
     leaves = []
 
     @settings(max_examples=60, **SETTINGS)
