@@ -179,6 +179,20 @@ def test_env_state_narrowing(tmp_path, capsys):
         assert -0.5 <= p["witness"]["x"] <= 0.5
 
 
+def test_env_continuous_action_narrowing(tmp_path, capsys):
+    path = tmp_path / "env.json"
+    code, _, err = run(["--env", "MountainCarContinuous-v0", "--action", "u=-0.5:0.5", "--json", str(path),
+                        "--quiet"], capsys)
+    assert code == 0, err
+    j = json.loads(path.read_text())
+    check_schema(j, target="--env MountainCarContinuous-v0")
+    assert j["action"] == [{"name": "u", "type": "real", "low": -0.5, "high": 0.5}]
+    assert j["partitions"]
+    for p in j["partitions"]:
+        assert p["action"] == {} and -0.5 <= p["witness"]["u"] <= 0.5
+        assert names_in(p["condition"]) <= {"position", "velocity", "u"}
+
+
 def test_console_script():
     exe = Path(sys.executable).with_name("symseed")
     proc = subprocess.run([str(exe), "partition", *SAFARI_ARGS, "--max-paths", "2", "--json", "-"],
