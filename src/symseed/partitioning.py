@@ -85,13 +85,18 @@ class UnknownPath:
     literals: tuple[T.Term, ...] = field(repr=False)
     reason: str
     path: tuple = field(repr=False)
+    #: values of enumerated state variables (list-valued state specs) on this subtree
+    fixed_state: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def condition(self) -> str:
         return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
 
     def to_json(self) -> dict[str, Any]:
-        return {"action": dict(self.action), "condition": self.condition, "reason": self.reason}
+        out = {"action": dict(self.action), "condition": self.condition, "reason": self.reason}
+        if self.fixed_state:
+            out["state"] = dict(self.fixed_state)
+        return out
 
 
 @dataclass(frozen=True)
@@ -169,8 +174,10 @@ class PathClassifier:
 
     def __init__(self, result: Partitioning) -> None:
         self.result = result
-        self._by_key = {(_action_key(p.action), p.path): p for p in result.partitions}
-        self._unknown = [(_action_key(u.action), u.path) for u in result.unknown]
+        self._enum_state = [v.name for v in result.state if not v.symbolic]
+        self._by_key = {(_action_key({**p.action, **{k: p.witness[k] for k in self._enum_state}}), p.path): p
+                        for p in result.partitions}
+        self._unknown = [(_action_key({**u.action, **u.fixed_state}), u.path) for u in result.unknown]
         self._explorers: dict[tuple, Explorer] = {}
         self._solver = None
 
@@ -192,6 +199,7 @@ class PathClassifier:
     def classify(self, point: Mapping[str, Any], action: Mapping[str, Any] | None = None):
         action = dict(action or {})
         fixed = {v.name: action[v.name] for v in self.result.action if not v.symbolic}
+        fixed.update({k: point[k] for k in self._enum_state})
         point = dict(point)
         for v in self.result.action:  # symbolic action values may come with either argument
             if v.symbolic and v.name in action:
@@ -302,7 +310,8 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     t0 = time.monotonic()
     deadline = t0 + options.timeout if options.timeout is not None else None
     counters = Counters()
-    enumerated = [v for v in avars if not v.symbolic]
+    enumerated = [v for v in svars + avars if not v.symbolic]  # explored once per value
+    action_names = {v.name for v in avars}
     combos = list(itertools.product(*(v.values for v in enumerated)))  # type: ignore[misc]
     partitions: list[Partition] = []
     unknown: list[UnknownPath] = []
@@ -338,11 +347,14 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                         status, delta, returns = ex.validate_leaf(leaf)
                     else:
                         status, delta, returns = "sat", 0.0, leaf.returns
-                    partitions.append(Partition(len(partitions), FrozenDict(ex.fixed_action),
+                    partitions.append(Partition(len(partitions), _actions_of(ex.fixed_action, action_names),
                                                 leaf.literals, status, delta,
-                                                FrozenDict(leaf.witness), returns, leaf.key))
+                                                _witness(svars, avars, ex.fixed_action, leaf.witness),
+                                                returns, leaf.key))
                 for u in ex.unknown:
-                    unknown.append(UnknownPath(FrozenDict(ex.fixed_action), u.literals, u.reason, u.key))
+                    unknown.append(UnknownPath(
+                        _actions_of(ex.fixed_action, action_names), u.literals, u.reason, u.key,
+                        FrozenDict({k: v for k, v in ex.fixed_action.items() if k not in action_names})))
     finally:
         kills = solver.kills
         solver.close()
@@ -352,6 +364,22 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                   solver_kills=kills, rounding_unverified=counters.rounding_unverified)
     return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
                         counters.infeasible, truncated, stats, call, tuple(module_globals), options)
+
+
+def _actions_of(fixed: Mapping[str, Any], action_names: set[str]) -> "FrozenDict":
+    return FrozenDict({k: v for k, v in fixed.items() if k in action_names})
+
+
+def _witness(svars: tuple[Var, ...], avars: tuple[Var, ...], fixed: Mapping[str, Any],
+             solved: Mapping[str, Any]) -> "FrozenDict":
+    """The state (enumerated values included) and the symbolic action values, in order."""
+    out = {}
+    for v in svars:
+        out[v.name] = fixed[v.name] if not v.symbolic else solved[v.name]
+    for v in avars:
+        if v.symbolic:
+            out[v.name] = solved[v.name]
+    return FrozenDict(out)
 
 
 def _check_names(vs: tuple[Var, ...]) -> None:

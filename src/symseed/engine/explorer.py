@@ -334,7 +334,8 @@ class Explorer:
                 return got
         self.counters.solver_calls += 1
         ans = self.solver.check(lits, self.options.solver_timeout)
-        if ans.status == "unknown" and ("timeout" in ans.reason or "canceled" in ans.reason):
+        if ans.status == "unknown" and ("timeout" in ans.reason or "canceled" in ans.reason
+                                        or "resource" in ans.reason):
             self.struggling = True
         if ans.status == "unsat":
             return self._infeasible_in_floats(goal, lits, path_lits)

@@ -63,7 +63,9 @@ class Options:
 
     max_paths: stop after this many partitions (the result says ``truncated``).
     timeout: wall-clock seconds for the whole analysis (``truncated`` when hit); None: no limit.
-    solver_timeout: hard wall-clock seconds for one solver query (the process is killed past it).
+    solver_timeout: the budget of one solver query: z3 gets a deterministic resource limit of
+        about this many seconds of work, and the solver process is killed if a query runs past
+        a few times this in wall-clock time (then the answer is "unknown", timing-dependent).
     max_depth: decisions on one path before it is cut (reported under ``unknown``).
     seed: seeds numeric search, so that the same inputs give the same partitions.
     numeric_rounds: sampling rounds of numeric search per unresolved path condition.

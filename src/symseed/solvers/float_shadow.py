@@ -164,7 +164,7 @@ def _rebuild(op: str, kids: list[Any]) -> Any:
 _STATE: dict[int, _Shadows] = {}
 
 
-def float_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float,
+def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
                 mags: dict[int, float] | None = None):
     """(status, model, reason) of the query over float shadows. The ranges of transcendental
     results are refined by interval bounds whose margins (1e-12) exceed libm's error."""
@@ -181,7 +181,7 @@ def float_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float,
     s = sh.solver
     s.add(sh.side[sh.asserted:])
     sh.asserted = len(sh.side)
-    s.set("timeout", max(int(timeout_ms), 1))
+    s.set("rlimit", max(int(budget), 1))
     s.push()
     s.add(roots)
     r = s.check()
@@ -194,7 +194,7 @@ def float_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float,
     fns = [sh.fn_of[n] for n in nodes if n in sh.fn_of]
     if fns:
         side = [c for n in nodes for c in sh.side_of.get(n, ())]
-        status, model2, reason2 = refine_loop(tr, side + roots, fns, timeout_ms)
+        status, model2, reason2 = refine_loop(tr, side + roots, fns, budget)
         return status, model2, reason2.replace("refined", "float shadows")
     if r == z3.sat:
         return "sat", model, ""

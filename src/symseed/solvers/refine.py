@@ -56,9 +56,9 @@ def _exact(v: Any) -> Fraction | None:
     return None
 
 
-def _bound(ctx: z3.Context, assertions: Any, expr: Any, maximize: bool, timeout_ms: int) -> Fraction | None:
+def _bound(ctx: z3.Context, assertions: Any, expr: Any, maximize: bool, budget: int) -> Fraction | None:
     opt = z3.Optimize(ctx=ctx)
-    opt.set("timeout", max(int(timeout_ms), 1))
+    opt.set("rlimit", max(int(budget), 1))
     opt.add(assertions)
     h = opt.maximize(expr) if maximize else opt.minimize(expr)
     if opt.check() != z3.sat:
@@ -90,13 +90,13 @@ def _value(h: Any, maximize: bool) -> Fraction | None:
     return None
 
 
-def _all_bounds(ctx: z3.Context, assertions: Any, exprs: list[Any], timeout_ms: float):
+def _all_bounds(ctx: z3.Context, assertions: Any, exprs: list[Any], budget: float):
     """[(min, max)] of every expression under ``assertions``, in one optimisation ("box"
     priority: each objective optimised independently). None where unbounded or unknown."""
     if not exprs:
         return []
     opt = z3.Optimize(ctx=ctx)
-    opt.set("timeout", max(int(timeout_ms), 1))
+    opt.set("rlimit", max(int(budget), 1))
     opt.set(priority="box")
     opt.add(assertions)
     hs = [(opt.minimize(e), opt.maximize(e)) for e in exprs]
@@ -105,25 +105,25 @@ def _all_bounds(ctx: z3.Context, assertions: Any, exprs: list[Any], timeout_ms: 
     return [(_value(lo, False), _value(hi, True)) for lo, hi in hs]
 
 
-def refine_check(tr: Z3Translator, lit_ids: list[int], timeout_ms: float, rounds: int = 3):
+def refine_check(tr: Z3Translator, lit_ids: list[int], budget: float, rounds: int = 3):
     base: list[Any] = [tr.expr[l] for l in lit_ids]
     abstracted = sorted({a for l in lit_ids for a in tr.abstract_ids.get(l, ())})
     for a in abstracted:
         base.extend(tr.axioms[a])
     fns = [(tr.ops[nid][0], tr.expr[nid], tr._real(tr.expr[tr.ops[nid][1][0][1]]))
            for nid in abstracted if tr.ops[nid][0] != "sqrt"]
-    return refine_loop(tr, base, fns, timeout_ms, rounds)
+    return refine_loop(tr, base, fns, budget, rounds)
 
 
 def refine_loop(tr: Z3Translator, base: list[Any], fns: list[tuple[str, Any, Any]],
-                timeout_ms: float, rounds: int = 3):
+                budget: float, rounds: int = 3):
     """Check ``base`` with each ``(op, f, arg)`` narrowed to op's range over the interval that
     ``arg`` can take, repeated while the intervals tighten. Returns (status, model, reason)."""
     ctx = tr.ctx
     extra: dict[int, list[Any]] = {}
-    per_call = max(timeout_ms / (2 * max(len(fns), 1) * rounds + 1), 50)
+    per_call = max(budget / (2 * max(len(fns), 1) * rounds + 1), 50_000)
     s = z3.Solver(ctx=ctx)  # base once; each round's narrowed ranges in a push frame
-    s.set("timeout", int(per_call))
+    s.set("rlimit", int(per_call))
     s.add(base)
     r = s.check()
     for _ in range(rounds):

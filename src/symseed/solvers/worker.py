@@ -20,6 +20,11 @@ from symseed.engine import terms as T
 
 Node = tuple[int, str, str, tuple]
 
+#: z3 resource units per second of solver_timeout. The child's own limits are resource counts,
+#: which are deterministic (the same query gives the same answer under any load); wall-clock
+#: time only bounds the child from outside, by killing it.
+RLIMIT_PER_SECOND = 2_000_000
+
 
 @dataclass(frozen=True)
 class SolverAnswer:
@@ -59,7 +64,7 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
     solver = z3.Solver(ctx=ctx)
     stack: list[int] = []  # literal ids, one push frame each
     frame_axioms: list[set[int]] = []
-    current_timeout = -1
+    current_budget = -1
     while True:
         try:
             msg = conn.recv()
@@ -73,7 +78,7 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
             conn.send(("unknown", {}, "slept", False, msg[3]))
             continue
         if kind == "check":
-            _, nodes, lit_ids, timeout_ms = msg
+            _, nodes, lit_ids, budget = msg
             tr.add_nodes(nodes)
             common = 0
             while common < len(stack) and common < len(lit_ids) and stack[common] == lit_ids[common]:
@@ -96,9 +101,9 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
                 stack.append(lid)
                 frame_axioms.append(new_ax)
             abstracted = any(tr.ops[a][0] not in ("sqrt",) for s in frame_axioms for a in s)
-            if int(timeout_ms) != current_timeout:
-                current_timeout = int(timeout_ms)
-                solver.set("timeout", current_timeout)
+            if int(budget) != current_budget:
+                current_budget = int(budget)
+                solver.set("rlimit", current_budget)
             t0 = time.perf_counter()
             r = solver.check()
             dt = time.perf_counter() - t0
@@ -109,20 +114,20 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
             else:
                 conn.send(("unknown", {}, f"z3: {solver.reason_unknown()}", abstracted, dt))
         elif kind == "refine":
-            _, nodes, lit_ids, timeout_ms = msg
+            _, nodes, lit_ids, budget = msg
             tr.add_nodes(nodes)
             from symseed.solvers.refine import refine_check
 
             t0 = time.perf_counter()
-            status, model, reason = refine_check(tr, lit_ids, timeout_ms)
+            status, model, reason = refine_check(tr, lit_ids, budget)
             conn.send((status, model, reason, True, time.perf_counter() - t0))
         elif kind == "float":
-            _, nodes, lit_ids, (timeout_ms, mags) = msg
+            _, nodes, lit_ids, (budget, mags) = msg
             tr.add_nodes(nodes)
             from symseed.solvers.float_shadow import float_check
 
             t0 = time.perf_counter()
-            status, model, reason = float_check(tr, lit_ids, timeout_ms, mags)
+            status, model, reason = float_check(tr, lit_ids, budget, mags)
             conn.send((status, model, reason, True, time.perf_counter() - t0))
         elif kind == "cvc5":
             _, nodes, lit_ids, rlimit = msg
@@ -208,13 +213,13 @@ class SolverProcess:
         """Satisfiability of the conjunction of ``lits`` (z3; transcendental functions abstracted).
 
         Keep a common prefix between consecutive calls: the child reuses it incrementally."""
-        return self._ask("check", lits, timeout * 1000, hard_seconds=timeout * 1.5 + 0.5)
+        return self._ask("check", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=timeout * 3 + 1)
 
     def check_refined(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
         """Like :meth:`check`, with each abstracted function narrowed to its range over the
         interval its argument can take (found by optimisation), repeated while it tightens. Sound:
         UNSAT is a proof of infeasibility."""
-        return self._ask("refine", lits, timeout * 1000, hard_seconds=timeout * 3 + 0.5)
+        return self._ask("refine", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=timeout * 6 + 1)
 
     def check_float(self, lits: list[T.Term], timeout: float,
                     box: dict[str, tuple[float, float]] | None = None) -> SolverAnswer:
@@ -224,7 +229,8 @@ class SolverProcess:
         from symseed.solvers.intervals import magnitudes
 
         mags = magnitudes(lits, box) if box else {}
-        return self._ask("float", lits, (timeout * 1000, mags), hard_seconds=timeout * 3 + 0.5)
+        return self._ask("float", lits, (int(timeout * RLIMIT_PER_SECOND), mags),
+                         hard_seconds=timeout * 6 + 1)
 
     def check_cvc5(self, lits: list[T.Term], rlimit: int, timeout: float) -> SolverAnswer:
         """cvc5 with real transcendental functions, to prove infeasibility; bounded by resources
