@@ -104,6 +104,9 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
             if int(budget) != current_budget:
                 current_budget = int(budget)
                 solver.set("rlimit", current_budget)
+                # z3's nonlinear core checks its resource count rarely: a soft wall-clock stop
+                # too (only such heavy queries can then answer differently under load)
+                solver.set("timeout", int(1000 * current_budget / RLIMIT_PER_SECOND))
             t0 = time.perf_counter()
             r = solver.check()
             dt = time.perf_counter() - t0
