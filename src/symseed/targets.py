@@ -15,7 +15,7 @@ from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
-from symseed.engine.numpy_support import object_array
+from symseed.engine.numpy_support import _narrow_float, object_array, round_to
 from symseed.engine.proxy import is_symbolic
 from symseed.engine.spec import Var
 from symseed.engine.tracer import unsupported
@@ -167,6 +167,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
                          f"(its action variables: {', '.join(v.name for v in default_action)})")
     action = tuple(aover.get(v.name, v) for v in default_action)
 
+    narrow = _narrow_float(space.dtype) if not discrete else None
     template = copy.deepcopy(u)
     template._np_random = _NoRandom(env_id)  # type: ignore[attr-defined]
     state_kind = type(raw_state)
@@ -185,8 +186,12 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
             e.steps_beyond_terminated = None
         if discrete:
             a = act[0]
+        elif any(is_symbolic(x) for x in act):
+            # what the env gets is the action in its space's dtype (float32): its rounding, and
+            # numpy's float32 arithmetic on it, are part of the program
+            a = object_array([round_to(narrow, x) for x in act] if narrow else act)
         else:
-            a = object_array(act) if any(is_symbolic(x) for x in act) else np.array(act, dtype=space.dtype)
+            a = np.array(act, dtype=space.dtype)
         return e.step(a)
 
     mods = []
