@@ -19,7 +19,8 @@ from symseed_testkit import REPO, check_schema, line_of, smt_holds
 
 SAFARI_ARGS = ["examples/safari.py:step", "--state", "p=-1.2:2.4", "--state", "v=-0.07:0.07",
                "--action", "a=0,1,2"]
-FUNCTIONS = {"cos", "sin", "tan", "exp", "log", "sqrt", "floor", "atan", "tanh", "true", "false"}
+FUNCTIONS = {"cos", "sin", "tan", "exp", "log", "sqrt", "floor", "atan", "tanh", "true", "false",
+             "float32", "float16"}  # float32(x): a value rounded as a float32 array stores it
 
 
 @pytest.fixture(autouse=True)

@@ -37,12 +37,11 @@ def _range(op: str, lo: float, hi: float) -> tuple[float, float] | None:
             return float(mpmath.atan(lo)), float(mpmath.atan(hi))
         if op == "tanh":
             return float(mpmath.tanh(lo)), float(mpmath.tanh(hi))
-        if op in ("float32", "float16"):  # monotone; widen by one unit of the format
+        if op in ("float32", "float16"):  # rounding to nearest is monotone: exact ends
             import numpy as np
 
             f = getattr(np, op)
-            a, b = float(f(lo)), float(f(hi))
-            return float(np.nextafter(f(a), f(-np.inf))), float(np.nextafter(f(b), f(np.inf)))
+            return float(f(lo)), float(f(hi))
         if op == "log" and lo > 0:
             return float(mpmath.log(lo)), float(mpmath.log(hi))
     return None
@@ -139,9 +138,10 @@ def refine_loop(tr: Z3Translator, base: list[Any], fns: list[tuple[str, Any, Any
             rng = _range(op, float(lo) - 1e-12, float(hi) + 1e-12)
             if rng is None:
                 continue
-            cs = [f >= Fraction(rng[0]) - _MARGIN]
+            margin = 0 if op in ("float32", "float16") else _MARGIN  # those ends are exact
+            cs = [f >= Fraction(rng[0]) - margin]
             if math.isfinite(rng[1]):
-                cs.append(f <= Fraction(rng[1]) + _MARGIN)
+                cs.append(f <= Fraction(rng[1]) + margin)
             if i not in extra or [str(c) for c in extra[i]] != [str(c) for c in cs]:
                 tightened = True
             extra[i] = cs
