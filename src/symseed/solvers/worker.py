@@ -35,7 +35,11 @@ class SolverAnswer:
     seconds: float = 0.0
 
 
-def _encode_node(t: T.Term) -> Node:
+def _encode_node(t: T.Term, local: dict[int, int] | None = None) -> Node:
+    """A node as the child gets it. ``local`` renumbers term ids in first-shipped order, so that
+    what the child does (the order of its axioms, the names of its fresh variables) depends only
+    on this analysis, not on the terms earlier analyses in the process created."""
+    lid = (lambda i: local[i]) if local is not None else (lambda i: i)
     args: list[tuple] = []
     if t.op == "var":
         args.append(("n", t.args[0]))
@@ -46,8 +50,8 @@ def _encode_node(t: T.Term) -> Node:
         else:
             args.append(("c", v))
     else:
-        args.extend(("t", a.id) for a in t.args if isinstance(a, T.Term))
-    return (t.id, t.op, t.sort, tuple(args))
+        args.extend(("t", lid(a.id)) for a in t.args if isinstance(a, T.Term))
+    return (lid(t.id), t.op, t.sort, tuple(args))
 
 
 # --------------------------------------------------------------------------- child side
@@ -153,6 +157,7 @@ class SolverProcess:
         self._proc: Any = None
         self._conn: Any = None
         self._known: set[int] = set()
+        self._local: dict[int, int] = {}
         self.calls = 0
         self.kills = 0
         self.solver_seconds = 0.0  # time spent inside the solvers (the rest is IPC)
@@ -166,6 +171,7 @@ class SolverProcess:
         child.close()
         self._conn = parent
         self._known = set()
+        self._local: dict[int, int] = {}
 
     def _kill(self) -> None:
         if self._proc is not None:
@@ -177,21 +183,27 @@ class SolverProcess:
         self._proc = None
         self._conn = None
         self._known = set()
+        self._local = {}
 
     def _nodes_for(self, lits: Iterable[T.Term]) -> list[Node]:
         # a known node's whole subtree is known: only walk from the unknown roots
         new = [n for n in T.postorder([l for l in lits if l.id not in self._known])
                if n.id not in self._known]
         self._known.update(n.id for n in new)
-        return [_encode_node(n) for n in new]
+        for n in new:
+            self._local[n.id] = len(self._local)
+        return [_encode_node(n, self._local) for n in new]
 
     def _ask(self, msg_kind: str, lits: list[T.Term], limit: Any, hard_seconds: float) -> SolverAnswer:
         self._ensure()
         self.calls += 1
         nodes = self._nodes_for(lits)
+        if msg_kind == "float":  # magnitudes come keyed by term id
+            budget, mags = limit
+            limit = (budget, {self._local[k]: v for k, v in mags.items() if k in self._local})
         t0 = time.perf_counter()
         try:
-            self._conn.send((msg_kind, nodes, [l.id for l in lits], limit))
+            self._conn.send((msg_kind, nodes, [self._local[l.id] for l in lits], limit))
             ready = self._conn.poll(hard_seconds)
         except (BrokenPipeError, EOFError, OSError):
             self._kill()
