@@ -298,7 +298,9 @@ def partition(step: Callable[..., Any], state: Any = None, action: Any = None, *
         options = Options(**option_overrides)
     elif option_overrides:
         raise UsageError("pass either options= or individual option keywords, not both")
-    _check_arity(step, len(svars) + len(avars))
+    from symseed.targets import check_arity
+
+    check_arity(step, len(svars) + len(avars), _label_of(step))
     call = lambda args: step(*args)  # noqa: E731
     return run_analysis(call, svars, avars, options, label or _label_of(step),
                         [getattr(step, "__globals__", {})], on_progress)
@@ -388,23 +390,6 @@ def _check_names(vs: tuple[Var, ...]) -> None:
         if v.name in seen:
             raise UsageError(f"Variable names must be unique, got {v.name!r} twice")
         seen.add(v.name)
-
-
-def _check_arity(step: Callable[..., Any], n: int) -> None:
-    import inspect
-
-    try:
-        sig = inspect.signature(step)
-    except (TypeError, ValueError):
-        return
-    try:
-        sig.bind(*range(n))
-    except TypeError:
-        params = [p for p in sig.parameters.values() if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
-        raise TargetError(
-            f"{_label_of(step)} takes {len(params)} positional parameter(s) "
-            f"({', '.join(p.name for p in params)}), but {n} variable(s) were declared "
-            "(state variables, then action variables, in order)") from None
 
 
 def _label_of(step: Callable[..., Any]) -> str:

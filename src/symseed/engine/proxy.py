@@ -154,11 +154,36 @@ def _pin(t: T.Term, value: Any) -> None:
     tracer.pin(t, int(value))
 
 
-class SymNum:
-    """A real or integer concolic value."""
+class _Concolic:
+    """What both kinds of proxy share: numpy's override protocols and plain formatting."""
 
     __slots__ = ("c", "t")
     __array_priority__ = 1000
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        from symseed.engine.numpy_support import array_ufunc
+
+        return array_ufunc(ufunc, method, inputs, kwargs)
+
+    def __array_function__(self, func, types, args, kwargs):
+        from symseed.engine.numpy_support import array_function
+
+        return array_function(func, args, kwargs)
+
+    def __format__(self, spec: str) -> str:
+        return format(self.c, spec)
+
+    def __str__(self) -> str:
+        return str(self.c)
+
+    def item(self):
+        return self
+
+
+class SymNum(_Concolic):
+    """A real or integer concolic value."""
+
+    __slots__ = ()
 
     def __init__(self, c: Any, t: T.Term) -> None:
         self.c = c
@@ -266,25 +291,8 @@ class SymNum:
     def __ceil__(self):
         return wrap(math.ceil(self.c), T.mk_neg(T.mk_floor(T.mk_neg(self.t))))
 
-    def __format__(self, spec: str) -> str:
-        return format(self.c, spec)
-
     def __repr__(self) -> str:
         return f"SymNum({self.c!r}, {T.to_infix(self.t)})"
-
-    def __str__(self) -> str:
-        return str(self.c)
-
-    # numpy ----------------------------------------------------------------------------------
-    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
-        from symseed.engine.numpy_support import array_ufunc
-
-        return array_ufunc(ufunc, method, inputs, kwargs)
-
-    def __array_function__(self, func, types, args, kwargs):
-        from symseed.engine.numpy_support import array_function
-
-        return array_function(func, args, kwargs)
 
     # methods numpy's object loops call on elements of object arrays (np.cos(arr) -> x.cos())
     def cos(self): return fn_op("cos", self, math.cos)
@@ -296,9 +304,6 @@ class SymNum:
     def tanh(self): return fn_op("tanh", self, math.tanh)
     def sqrt(self): return sqrt_op(self, conc_fn=np.sqrt, domain_error=None)
 
-    def item(self):
-        return self
-
     @property
     def real(self):
         return self
@@ -308,11 +313,10 @@ class SymNum:
         return 0.0
 
 
-class SymBool:
+class SymBool(_Concolic):
     """A boolean concolic value (a comparison's result)."""
 
-    __slots__ = ("c", "t")
-    __array_priority__ = 1000
+    __slots__ = ()
 
     def __init__(self, c: bool, t: T.Term) -> None:
         self.c = c
@@ -392,27 +396,8 @@ class SymBool:
     def __gt__(self, o): return self._num() > o
     def __ge__(self, o): return self._num() >= o
 
-    def __format__(self, spec: str) -> str:
-        return format(self.c, spec)
-
     def __repr__(self) -> str:
         return f"SymBool({self.c!r}, {T.to_infix(self.t)})"
-
-    def __str__(self) -> str:
-        return str(self.c)
-
-    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
-        from symseed.engine.numpy_support import array_ufunc
-
-        return array_ufunc(ufunc, method, inputs, kwargs)
-
-    def __array_function__(self, func, types, args, kwargs):
-        from symseed.engine.numpy_support import array_function
-
-        return array_function(func, args, kwargs)
-
-    def item(self):
-        return self
 
 
 # --------------------------------------------------------------------------- functions

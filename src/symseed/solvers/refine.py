@@ -55,26 +55,6 @@ def _exact(v: Any) -> Fraction | None:
     return None
 
 
-def _bound(ctx: z3.Context, assertions: Any, expr: Any, maximize: bool, budget: int) -> Fraction | None:
-    opt = z3.Optimize(ctx=ctx)
-    opt.set("rlimit", max(int(budget), 1))
-    opt.add(assertions)
-    h = opt.maximize(expr) if maximize else opt.minimize(expr)
-    if opt.check() != z3.sat:
-        return None
-    # (infinity, value, epsilon) coefficients: strict bounds give value -/+ epsilon; the closed
-    # value is still a valid end of an enclosing interval
-    inf_c, val, _eps = (h.upper_values() if maximize else h.lower_values())
-    if _exact(z3.simplify(inf_c)) != 0:
-        return None
-    val = z3.simplify(val)
-    if _exact(val) is not None:
-        return _exact(val)
-    if z3.is_algebraic_value(val):
-        return Fraction(val.approx(20).as_fraction())
-    return None
-
-
 def _value(h: Any, maximize: bool) -> Fraction | None:
     # (infinity, value, epsilon) coefficients: strict bounds give value -/+ epsilon; the closed
     # value is still a valid end of an enclosing interval
