@@ -145,44 +145,73 @@ def test_uniform_samples_take_known_paths_100k(name):
     assert s["n_disagree"] == 0, s["disagree"]
 
 
-# --------------------------------------------------------------------------- float32 actions
+# --------------------------------------------------------------------------- line traces
 
 
-def _executed_lines(fn, *args) -> frozenset:
-    """Line numbers of the environment's step method that a plain run executes."""
-    lines: set[int] = set()
-    step_code = type(fn.env).step.__code__
+def _traced_lines(code, call) -> tuple:
+    """The lines of ``code`` (the step's code object) that ``call()`` executes, in order."""
+    lines: list[int] = []
 
     def tracer(frame, event, arg):
-        if frame.f_code is step_code:
+        if frame.f_code is code:
             if event == "line":
-                lines.add(frame.f_lineno)
+                lines.append(frame.f_lineno)
             return tracer
         return None
 
     old = sys.gettrace()
     sys.settrace(tracer)
     try:
-        fn(*args)
+        call()
     finally:
         sys.settrace(old)
-    return frozenset(lines)
+    return tuple(lines)
 
 
-@pytest.mark.xfail(strict=True, reason="engine bug: an --env target with a float32 Box action is "
-                                       "analysed with a float64 action, but the environment gets "
-                                       "np.array(u, dtype=float32) and computes force * power in "
-                                       "float32 (NEP 50): a witness solved for position' == -1.2 "
-                                       "exactly runs, in the real env, through position' < -1.2 "
-                                       "(the clamp)")
-def test_continuous_action_witnesses_follow_their_path_with_the_envs_float32_action():
-    r, fn, _ = analysed("MountainCarContinuous-v0")
-    assert fn.space.dtype == np.float32
-    wide = PlainEnv("MountainCarContinuous-v0", len(r.state))
-    wide.space = gym.spaces.Box(-1.0, 1.0, (1,), dtype=np.float64)  # what the engine models
-    differ = []
-    for p in r.partitions:
-        args = [p.witness[v.name] for v in tuple(r.state) + tuple(r.action)]
-        if _executed_lines(fn, *args) != _executed_lines(wide, *args):
-            differ.append((p.id, p.condition))
-    assert differ == []
+def _step_code(name: str, fn):
+    return fn.__code__ if name == "safari" else type(fn.env).step.__code__
+
+
+def _lines_agree(name, r, fn, points) -> list:
+    """Inputs where the engine's symbolic run of the step and a plain run execute different
+    lines: there, the engine's model of the program is not what the program does."""
+    c = r.classifier()
+    code = _step_code(name, fn)
+    names = [v.name for v in tuple(r.state) + tuple(r.action)]
+    bad = []
+    for pt, combo in points:
+        symbolic = _traced_lines(code, lambda: c.path(pt, combo))
+        args = [pt[k] if k in pt else combo[k] for k in names]
+        concrete = _traced_lines(code, lambda: fn(*args))
+        if symbolic != concrete:
+            bad.append((pt, combo))
+    return bad
+
+
+NEP50_BUG = pytest.mark.xfail(strict=True, reason=(
+    "engine bug: at two witnesses of MountainCarContinuous-v0 solved for position' == -1.2, the "
+    "real env (given the float32 action, as Gymnasium passes it) runs the clamp line "
+    "'position = self.min_position' (position' < -1.2) and the engine's symbolic run does not: "
+    "NumPy's float32 arithmetic on the action (NEP 50: np.float32 * 0.0015 - 0.0025 * cos(...) is "
+    "a float32) is not what the symbolic run computes"))
+
+
+@pytest.mark.parametrize("name", [pytest.param(t, marks=NEP50_BUG) if t == "MountainCarContinuous-v0"
+                                  else t for t in TARGETS])
+def test_witnesses_run_the_same_lines_symbolically_and_plainly(name):
+    """Run at its witness, the unmodified step (an env gets a float32 action as Gymnasium passes
+    it) executes the lines the engine's symbolic run executes (branch outcomes agree)."""
+    r, fn, _ = analysed(name)
+    points = [(dict((k, v) for k, v in p.witness.items()), dict(p.action)) for p in r.partitions]
+    bad = _lines_agree(name, r, fn, points)
+    assert bad == [], bad
+
+
+def test_samples_run_the_same_lines_symbolically_and_plainly(target):
+    name, r, fn, _ = target
+    rng = np.random.default_rng(3)
+    variables = tuple(r.state) + tuple(r.action)
+    points = [(pt, combo) for combo in action_combos(r.action)
+              for pt in uniform_points(variables, 300, rng)]
+    bad = _lines_agree(name, r, fn, points)
+    assert bad == [], bad[:5]

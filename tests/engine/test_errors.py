@@ -402,12 +402,153 @@ def k_times_x(k, x):
     return 1 if k * x > 0.5 else 0
 
 
-@pytest.mark.xfail(strict=True, reason="engine bug: a list of values for a *state* variable is "
-                                       "accepted by partition() but crashes the explorer with "
-                                       "KeyError: 'k' (it looks the value up among the actions)")
 def test_enumerated_state_variable_is_analysed_or_refused():
     try:
         r = symseed.partition(k_times_x, state={"k": [0, 1], "x": (0.0, 1.0)})
     except UsageError:
         return
     assert sorted(p.returns for p in r.partitions) == [0, 0, 1]
+
+
+# --------------------------------------------------------------------------- refused or right
+
+REFUSED_OR_RIGHT = '''\
+import math
+import numpy as np
+
+
+def str_sign(x):
+    return 1 if str(x).startswith("-") else 0
+
+
+def fstring(x):
+    return 1 if f"{x:.0f}" == "1" else 0
+
+
+def repr_sign(x):
+    return 1 if repr(x).startswith("-") else 0
+
+
+def str_int(k):
+    return 1 if str(k) == "2" else 0
+
+
+def hypot(x, y):
+    return 1 if math.hypot(x, y) > 0.5 else 0
+
+
+def atan2(x, y):
+    return 1 if math.atan2(y, x) > 0.5 else 0
+
+
+def copysign(x):
+    return 1 if math.copysign(1.0, x) > 0 else 0
+
+
+def isclose(x):
+    return 1 if math.isclose(x, 0.5, abs_tol=0.1) else 0
+
+
+def fmod(x):
+    return 1 if math.fmod(x, 0.5) > 0.2 else 0
+
+
+def np_isnan(x):
+    return 1 if np.isnan(x) or x > 0.5 else 0
+
+
+def np_arctan2(x, y):
+    return 1 if np.arctan2(y, x) > 0.5 else 0
+
+
+def sorted_first(x, y):
+    return 1 if sorted([x, y])[0] > 0 else 0
+
+
+def min_key(x, y):
+    return 1 if min([x, y], key=lambda t: -t) > 0 else 0
+
+
+def divmod_rest(k):
+    return 1 if divmod(k, 3)[1] == 1 else 0
+
+
+def bool_sum(x):
+    return 1 if (x > 0) + (x > 0.5) == 1 else 0
+
+
+def int_of_real(x):
+    return 1 if int(x * 3) == 1 else 0
+
+
+def trunc(x):
+    return 1 if math.trunc(x * 3) == 1 else 0
+
+
+def max_of_list(x, y):
+    return 1 if max([x, y, 0.3]) == 0.3 else 0
+
+
+def np_argmax(x, y):
+    return int(np.argmax(np.array([x, y])))
+
+
+def negative_index(k):
+    return [0, 1, 1, 0, 1][-k]
+
+
+def dict_get(k):
+    return {0: 1, 2: 1}.get(k, 0)
+
+
+def slice_len(k):
+    return len([1, 2, 3, 4][:k]) % 2
+'''
+
+_X = {"x": (-1.0, 1.0)}
+_XY = {"x": (-1.0, 1.0), "y": (-1.0, 1.0)}
+_STR_BUG = pytest.mark.xfail(strict=True, reason="engine bug: str()/format()/repr() of a symbolic "
+                                                 "value silently use its concrete value: a branch "
+                                                 "on the text is invisible, one partition covers "
+                                                 "inputs that take the other branch")
+REFUSED_CASES = [
+    pytest.param("str_sign", _X, marks=_STR_BUG),
+    pytest.param("fstring", _X, marks=_STR_BUG),
+    pytest.param("repr_sign", _X, marks=_STR_BUG),
+    pytest.param("str_int", {"k": range(0, 5)}, marks=_STR_BUG),
+    ("hypot", _XY), ("atan2", _XY), ("copysign", _X), ("isclose", _X), ("fmod", _X),
+    ("np_isnan", _X), ("np_arctan2", _XY), ("sorted_first", _XY), ("min_key", _XY),
+    ("divmod_rest", {"k": range(-4, 5)}), ("bool_sum", _X), ("int_of_real", _X), ("trunc", _X),
+    ("max_of_list", _XY), ("np_argmax", _XY), ("negative_index", {"k": range(1, 6)}),
+    ("dict_get", {"k": range(0, 4)}), ("slice_len", {"k": range(0, 5)}),
+]
+
+
+@pytest.fixture(scope="module")
+def refused_mod(tmp_path_factory):
+    return module_from_source(tmp_path_factory.mktemp("refused"), REFUSED_OR_RIGHT, "refused_or_right")
+
+
+@pytest.mark.parametrize("name,state", REFUSED_CASES)
+def test_construct_is_refused_at_its_line_or_partitioned_right(refused_mod, name, state):
+    """Each function returns 1 or 0 by one branch: either the engine refuses the construct
+    (UnsupportedConstruct at the function's line) or every sampled input is classified into a
+    partition that returns what the plain program returns there."""
+    import numpy as np
+
+    fn = getattr(refused_mod, name)
+    try:
+        r = symseed.partition(fn, state=state)
+    except UnsupportedConstruct as e:
+        assert e.filename == refused_mod.__file__
+        assert e.lineno == fn.__code__.co_firstlineno + 1
+        return
+    c = r.classifier()
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        pt = {v.name: (float(rng.uniform(v.low, v.high)) if v.type == "real"
+                       else int(rng.integers(v.low, v.high + 1))) for v in r.state}
+        got = c.classify(pt)
+        assert got is not None, pt
+        if got != "unknown":
+            assert got.returns == fn(**pt), (pt, got.condition)
