@@ -507,15 +507,9 @@ def slice_len(k):
 
 _X = {"x": (-1.0, 1.0)}
 _XY = {"x": (-1.0, 1.0), "y": (-1.0, 1.0)}
-_STR_BUG = pytest.mark.xfail(strict=True, reason="engine bug: str()/format()/repr() of a symbolic "
-                                                 "value silently use its concrete value: a branch "
-                                                 "on the text is invisible, one partition covers "
-                                                 "inputs that take the other branch")
 REFUSED_CASES = [
-    pytest.param("str_sign", _X, marks=_STR_BUG),
-    pytest.param("fstring", _X, marks=_STR_BUG),
-    pytest.param("repr_sign", _X, marks=_STR_BUG),
-    pytest.param("str_int", {"k": range(0, 5)}, marks=_STR_BUG),
+    # text of a symbolic real is refused; of an integer, decided value by value
+    ("str_sign", _X), ("fstring", _X), ("repr_sign", _X), ("str_int", {"k": range(0, 5)}),
     ("hypot", _XY), ("atan2", _XY), ("copysign", _X), ("isclose", _X), ("fmod", _X),
     ("np_isnan", _X), ("np_arctan2", _XY), ("sorted_first", _XY), ("min_key", _XY),
     ("divmod_rest", {"k": range(-4, 5)}), ("bool_sum", _X), ("int_of_real", _X), ("trunc", _X),

@@ -170,11 +170,22 @@ class _Concolic:
 
         return array_function(func, args, kwargs)
 
+    def _plain_for_text(self) -> Any:
+        """The value that text of this proxy shows: an integer or boolean is decided (pinned)
+        first, so the text is sound; the text of a symbolic real would silently fix it."""
+        raise NotImplementedError
+
     def __format__(self, spec: str) -> str:
-        return format(self.c, spec)
+        return format(self._plain_for_text(), spec)
 
     def __str__(self) -> str:
-        return str(self.c)
+        return str(self._plain_for_text())
+
+    def __repr__(self) -> str:
+        return repr(self._plain_for_text())
+
+    def debug_repr(self) -> str:
+        return f"{type(self).__name__}({self.c!r}, {T.to_infix(self.t)})"
 
     def item(self):
         return self
@@ -291,8 +302,15 @@ class SymNum(_Concolic):
     def __ceil__(self):
         return wrap(math.ceil(self.c), T.mk_neg(T.mk_floor(T.mk_neg(self.t))))
 
-    def __repr__(self) -> str:
-        return f"SymNum({self.c!r}, {T.to_infix(self.t)})"
+    def _plain_for_text(self) -> Any:
+        if not self.t.variables():
+            return self.c
+        if self.t.sort == T.INT:
+            c = int(self.c)
+            _pin(self.t, c)
+            return c
+        raise unsupported("str(), repr() or format() of a symbolic real: the text would silently "
+                          "fix its value")
 
     # methods numpy's object loops call on elements of object arrays (np.cos(arr) -> x.cos())
     def cos(self): return fn_op("cos", self, math.cos)
@@ -396,8 +414,8 @@ class SymBool(_Concolic):
     def __gt__(self, o): return self._num() > o
     def __ge__(self, o): return self._num() >= o
 
-    def __repr__(self) -> str:
-        return f"SymBool({self.c!r}, {T.to_infix(self.t)})"
+    def _plain_for_text(self) -> Any:
+        return bool(self)
 
 
 # --------------------------------------------------------------------------- functions
