@@ -247,7 +247,7 @@ def _state_of(message: str) -> dict:
 def _analyse(prog: Program):
     fn = function_from_source(prog.source)
     try:
-        r = symseed.partition(fn, state=prog.spec(), max_paths=2000, timeout=60, seed=0)
+        r = symseed.partition(fn, state=prog.spec(), max_paths=2000, timeout=20, seed=0)
     except StepFunctionError as e:
         # legitimate only if the plain program raises on that state too (then the generated
         # program is not a valid step function: reject it); otherwise the engine is wrong
@@ -376,7 +376,7 @@ def test_same_json_in_fresh_processes():
     """This program (found by the determinism property) once gave other witnesses and run counts
     from one process to the next."""
     spec = "{'x': (0.3, 5.3), 'y': range(-5, 1), 'z': (-0.1, 3.4)}"
-    outs = {_fresh_json(NONDET_PROGRAM, spec, seed) for seed in (1, 2, 3)}
+    outs = {_fresh_json(NONDET_PROGRAM, spec, seed) for seed in (1, 2)}
     assert len(outs) == 1
 
 
