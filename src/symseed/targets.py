@@ -16,7 +16,7 @@ from typing import Any, Callable, Optional, Sequence
 import numpy as np
 
 from symseed.engine.numpy_support import _narrow_float, object_array, round_to
-from symseed.engine.proxy import is_symbolic
+from symseed.engine.proxy import SymNum, is_symbolic
 from symseed.engine.spec import Var
 from symseed.engine.tracer import unsupported
 from symseed.errors import TargetError, UsageError
@@ -177,7 +177,9 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         e = copy.deepcopy(template)
         st, act = args[:n], args[n:]
         if any(is_symbolic(x) for x in st):
-            e.state = object_array(st)
+            # the concrete parts take the state's own dtype: numpy's promotion rules (NEP 50)
+            # differ for a Python float and an np.float64 next to a float32
+            e.state = object_array([_with_dtype(x, dtype) for x in st])
         elif dtype is not None:
             e.state = np.array(st, dtype=dtype)
         else:
@@ -200,6 +202,12 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         if m is not None and m.__dict__ not in mods:
             mods.append(m.__dict__)
     return Target(label, call, mods, tuple(state), action)
+
+
+def _with_dtype(x: Any, dtype: Any) -> Any:
+    if dtype is None or not isinstance(x, SymNum) or np.dtype(dtype).kind != "f":
+        return x
+    return SymNum(np.dtype(dtype).type(x.c), x.t)
 
 
 def _make(gym: Any, env_id: str, kwargs: dict[str, Any]) -> Any:

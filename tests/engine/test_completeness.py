@@ -188,16 +188,7 @@ def _lines_agree(name, r, fn, points) -> list:
     return bad
 
 
-NEP50_BUG = pytest.mark.xfail(strict=True, reason=(
-    "engine bug: at two witnesses of MountainCarContinuous-v0 solved for position' == -1.2, the "
-    "real env (given the float32 action, as Gymnasium passes it) runs the clamp line "
-    "'position = self.min_position' (position' < -1.2) and the engine's symbolic run does not: "
-    "NumPy's float32 arithmetic on the action (NEP 50: np.float32 * 0.0015 - 0.0025 * cos(...) is "
-    "a float32) is not what the symbolic run computes"))
-
-
-@pytest.mark.parametrize("name", [pytest.param(t, marks=NEP50_BUG) if t == "MountainCarContinuous-v0"
-                                  else t for t in TARGETS])
+@pytest.mark.parametrize("name", TARGETS)
 def test_witnesses_run_the_same_lines_symbolically_and_plainly(name):
     """Run at its witness, the unmodified step (an env gets a float32 action as Gymnasium passes
     it) executes the lines the engine's symbolic run executes (branch outcomes agree)."""

@@ -51,7 +51,13 @@ def wrap(c: Any, t: T.Term) -> Any:
     recorded on them) and keep numpy's object loops working, which call methods on elements."""
     if t.sort == T.BOOL:
         return SymBool(c, t)
+    if type(c) in _NARROW and t.op != _NARROW[type(c)] and t.variables():
+        # numpy computed this in a narrower float (NEP 50: np.float32 * 0.5 is a float32)
+        t = T.mk_round(_NARROW[type(c)], t)
     return SymNum(c, t)
+
+
+_NARROW = {np.float32: "float32", np.float16: "float16"}
 
 
 def is_symbolic(x: Any) -> bool:
