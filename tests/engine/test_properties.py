@@ -234,8 +234,9 @@ def programs(draw, mode: str = "dyadic", ints: bool = True, cube: bool = True) -
 
 
 def _state_of(message: str) -> dict:
-    """The state named by a StepFunctionError message: '... on the state (x=7, y=0.25)'."""
-    m = re.search(r"state \(([^)]*)\)", message)
+    """The state named by a StepFunctionError message: '... on the state (x=7, y=0.25)' or
+    '... when replayed on its witness (x=7, y=0.25)'."""
+    m = re.search(r"(?:state|witness) \(([^)]*)\)", message)
     assert m, message
     out = {}
     for item in m.group(1).split(", "):
