@@ -1,0 +1,5 @@
+import sys
+
+from symseed.cli import main
+
+sys.exit(main())
