@@ -9,7 +9,7 @@ of an environment instance.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import gymnasium as gym
 import numpy as np
@@ -59,6 +59,8 @@ __all__ = [
     "SymseedEnv",
     "adapter_for",
     "get_state",
+    "is_terminal",
+    "terminal_test",
     "register",
     "set_state",
     "state_spec",
@@ -86,6 +88,34 @@ def state_spec(env_id: str) -> StateSpec:
         f"no state bounds for environment id {env_id!r}; known ids: "
         f"{', '.join(ENV_IDS + CLASSIC_IDS)}"
     )
+
+
+def is_terminal(env_id: str, state: Any) -> bool:
+    """Is ``state`` (in the order of :func:`state_spec`) terminal for ``env_id``: a state the
+    environment's episodes end in, from which seeding never starts one?
+
+    Safari Car: p >= 2.4 (the summit). Braking Car (both): v = 0 or p >= 10 (stopped or
+    crashed). Office Worlds: at an office holding coffee and mail (only a delivery gets there).
+    CartPole: beyond its termination thresholds. MountainCar(-Continuous): at the goal
+    (position >= 0.5, resp. 0.45, with velocity >= 0). Acrobot: the tip above the target
+    height. Pendulum: never.
+    """
+    if env_id in _ENVS:
+        return bool(_ENVS[env_id].is_terminal(tuple(state)))
+    if env_id in ADAPTERS:
+        return bool(ADAPTERS[env_id].is_terminal(tuple(state)))
+    state_spec(env_id)  # raises the UsageError naming the known ids
+    return False
+
+
+def terminal_test(env_id: str) -> Callable[[tuple], bool]:
+    """The :func:`is_terminal` predicate of ``env_id``, as a function of a state tuple."""
+    if env_id in _ENVS:
+        return _ENVS[env_id].is_terminal
+    if env_id in ADAPTERS:
+        return ADAPTERS[env_id].is_terminal
+    state_spec(env_id)
+    return lambda state: False
 
 
 def get_state(env: gym.Env) -> tuple[float | int, ...]:

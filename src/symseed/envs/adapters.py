@@ -80,6 +80,10 @@ class StateAdapter:
         """Whether an episode that ended with these flags (in the current state) succeeded."""
         return bool(terminated)
 
+    def is_terminal(self, state: Any) -> bool:
+        """Does the environment's termination test hold in ``state`` (no episode starts there)?"""
+        return False
+
     def _after_write(self, unwrapped: Any) -> None:
         pass
 
@@ -111,6 +115,10 @@ class CartPoleAdapter(StateAdapter):
 
     def is_success(self, env: gym.Env, terminated: bool, truncated: bool) -> bool:
         return bool(truncated and not terminated)
+
+    def is_terminal(self, state: Any) -> bool:
+        x, _x_dot, theta, _theta_dot = state
+        return abs(x) > 2.4 or abs(theta) > CARTPOLE_THETA_MAX
 
 
 class PendulumAdapter(StateAdapter):
@@ -151,12 +159,17 @@ class MountainCarAdapter(StateAdapter):
     env_id = "MountainCar-v0"
     env_class = MountainCarEnv
     spec = _MOUNTAIN_CAR_SPEC
+    goal_position = 0.5  # MountainCarEnv's default goal (goal_velocity 0)
+
+    def is_terminal(self, state: Any) -> bool:
+        return state[0] >= self.goal_position and state[1] >= 0.0
 
 
-class MountainCarContinuousAdapter(StateAdapter):
+class MountainCarContinuousAdapter(MountainCarAdapter):
     env_id = "MountainCarContinuous-v0"
     env_class = Continuous_MountainCarEnv
     spec = _MOUNTAIN_CAR_SPEC
+    goal_position = 0.45  # Continuous_MountainCarEnv's default goal (goal_velocity 0)
 
 
 class AcrobotAdapter(StateAdapter):
@@ -171,6 +184,10 @@ class AcrobotAdapter(StateAdapter):
 
     def _observe(self, unwrapped: Any) -> np.ndarray:
         return unwrapped._get_ob()
+
+    def is_terminal(self, state: Any) -> bool:
+        theta1, theta2 = state[0], state[1]
+        return bool(-math.cos(theta1) - math.cos(theta2 + theta1) > 1.0)
 
 
 #: one adapter per classic-control id

@@ -43,6 +43,14 @@ class SymseedEnv(gym.Env):
         self.state: Any = None
 
     # -- to be provided by each environment -----------------------------------------------
+    @classmethod
+    def is_terminal(cls, state: tuple[float | int, ...]) -> bool:
+        """Is ``state`` one the episode ends in (so no episode should start there)?
+
+        Used by seeding to redraw such start states; each environment documents its own.
+        """
+        return False
+
     def _start_state(self) -> tuple[float | int, ...]:
         """Draw a start state from the default start distribution (using ``self.np_random``)."""
         raise NotImplementedError

@@ -50,6 +50,11 @@ def step(v, p, a):
     return v_next, p_next, a, stopped
 
 
+def is_final(state) -> bool:
+    """Stopped (v <= 0) or at the obstacle (p >= 10): where every episode ends."""
+    return state[0] <= 0.0 or state[1] >= OBSTACLE
+
+
 def start_state(np_random) -> tuple[float, float]:
     """v uniform in [0, 15], p uniform in [0, 10], resampled until non-final (v > 0, p < 10)."""
     while True:
@@ -111,6 +116,12 @@ class BrakingCarEnv(SymseedEnv):
 
     def _start_state(self) -> tuple[float, float]:
         return start_state(self.np_random)
+
+    @classmethod
+    def is_terminal(cls, state: tuple[float | int, ...]) -> bool:
+        """Stopped (v = 0) or at the obstacle (p >= 10): the final states the start
+        distribution resamples too."""
+        return is_final(state)
 
     def step(self, action: Any):
         a = DECELERATIONS[self._discrete_action(action)]

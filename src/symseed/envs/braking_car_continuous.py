@@ -72,6 +72,11 @@ class BrakingCarContinuousEnv(SymseedEnv):
     def _start_state(self) -> tuple[float, float]:
         return braking_car.start_state(self.np_random)
 
+    @classmethod
+    def is_terminal(cls, state: tuple[float | int, ...]) -> bool:
+        """Stopped (v = 0) or at the obstacle (p >= 10), as ``BrakingCar-v0``."""
+        return braking_car.is_final(state)
+
     def step(self, action: Any):
         u = action.reshape(-1) if isinstance(action, np.ndarray) else action
         if isinstance(u, (np.ndarray, list, tuple)):

@@ -125,8 +125,18 @@ class OfficeWorldEnv(SymseedEnv):
         self.slip = float(slip)
         self.action_space = spaces.Discrete(4)
 
+    #: the variant's offices, ((row, col), reward) pairs
+    OFFICES: ClassVar[tuple] = ()
+
     def _start_state(self) -> tuple[int, int, int, int]:
         return START
+
+    @classmethod
+    def is_terminal(cls, state: tuple[float | int, ...]) -> bool:
+        """At an office holding coffee and mail: only a delivery (the episode's end) gets there."""
+        row, col, has_coffee, has_mail = state
+        return has_coffee == 1 and has_mail == 1 and any(
+            (row, col) == cell for cell, _reward in cls.OFFICES)
 
     def step(self, action: Any):
         action = self._discrete_action(action)

@@ -63,4 +63,5 @@ class OfficeWorld1Env(OfficeWorldEnv):
 
     ENV_NAME = "OfficeWorld1-v0"
     SHORTEST_DELIVERY_STEPS = 42
+    OFFICES = OFFICES
     _transition = staticmethod(step)

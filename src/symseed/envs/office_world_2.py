@@ -57,4 +57,5 @@ class OfficeWorld2Env(OfficeWorldEnv):
 
     ENV_NAME = "OfficeWorld2-v0"
     SHORTEST_DELIVERY_STEPS = 59
+    OFFICES = OFFICES
     _transition = staticmethod(step)

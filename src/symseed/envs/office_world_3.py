@@ -63,4 +63,5 @@ class OfficeWorld3Env(OfficeWorldEnv):
     SHORTEST_DELIVERY_STEPS = 59
     #: the shortest deterministic delivery to the near office (the local optimum)
     SHORTEST_LOCAL_DELIVERY_STEPS = 42
+    OFFICES = OFFICES
     _transition = staticmethod(step)

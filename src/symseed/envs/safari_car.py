@@ -100,6 +100,11 @@ class SafariCarEnv(SymseedEnv):
     def _start_state(self) -> tuple[float, float]:
         return (self.np_random.uniform(*START_P), 0.0)
 
+    @classmethod
+    def is_terminal(cls, state: tuple[float | int, ...]) -> bool:
+        """On the rightmost summit (p >= 2.4), where an episode terminates."""
+        return state[0] >= P_MAX
+
     def step(self, action: Any):
         a = self._discrete_action(action)
         p, v = self.state

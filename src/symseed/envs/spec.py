@@ -54,6 +54,10 @@ class StateSpec:
         ``state`` is a flat sequence (tuple, list, 1-d array) in the order of :attr:`names`, or a
         mapping from every name to its value. Integer variables accept integral floats (2.0).
         """
+        if type(state) is tuple and len(state) == len(self.names):
+            fast = self._validate_plain(state)
+            if fast is not None:
+                return fast
         expected = f"{len(self.names)} values ({', '.join(self.names)})"
         if isinstance(state, Mapping):
             missing = [n for n in self.names if n not in state]
@@ -87,6 +91,24 @@ class StateSpec:
                     f"{env_name}: state must have {expected}, got {len(values)}: {state!r}"
                 )
         return tuple(self._check_value(env_name, i, x) for i, x in enumerate(values))
+
+    def _validate_plain(self, state: tuple) -> tuple[float | int, ...] | None:
+        """The common case, fast (every reset of a seeded environment comes here): a tuple of
+        Python floats/ints inside the bounds. None: anything else, for the general path."""
+        out: list[float | int] = []
+        for x, lo, hi, is_int in zip(state, self.low, self.high, self.integer):
+            t = type(x)
+            if t is not float and t is not int:
+                return None
+            if not lo <= x <= hi:  # also False for NaN
+                return None
+            if is_int:
+                if t is float and x != int(x):
+                    return None
+                out.append(int(x))
+            else:
+                out.append(float(x))
+        return tuple(out)
 
     def _check_value(self, env_name: str, i: int, x: Any) -> float | int:
         name, lo, hi = self.names[i], self.low[i], self.high[i]

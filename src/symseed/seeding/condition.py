@@ -1,0 +1,211 @@
+"""Path conditions as fast predicates: parsed back from a partitioning's SMT-LIB text, evaluated
+over whole batches of states at once (numpy, :mod:`symseed.solvers.evaluate`).
+
+A partition's condition is the conjunction of its literals. :func:`literals_of` gives them for an
+in-memory :class:`~symseed.partitioning.Partition` (its terms) or for the JSON of one (its
+``smtlib``, parsed by :func:`parse_smtlib`, the inverse of :func:`symseed.engine.terms.to_smtlib`).
+:class:`Condition` evaluates them in float64 over arrays; this is the cheap filter, and every
+state it accepts is still confirmed by a concrete replay (:mod:`symseed.seeding.replay`).
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from symseed.engine import terms as T
+from symseed.errors import UsageError
+from symseed.solvers.evaluate import _NP_FN
+
+_BINARY = {"+": T.mk_add, "*": T.mk_mul, "/": T.mk_div, "div": T.mk_idiv, "mod": T.mk_mod}
+_CMP = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge"}
+
+
+def _tokens(text: str) -> list[str]:
+    return text.replace("(", " ( ").replace(")", " ) ").split()
+
+
+def _sexpr(tokens: list[str], i: int) -> tuple[Any, int]:
+    if tokens[i] == "(":
+        out = []
+        i += 1
+        while tokens[i] != ")":
+            item, i = _sexpr(tokens, i)
+            out.append(item)
+        return out, i + 1
+    return tokens[i], i + 1
+
+
+def parse_smtlib(text: str, sorts: Mapping[str, str]) -> T.Term:
+    """The boolean term of ``(assert ...)`` text written by :func:`~symseed.engine.terms.to_smtlib`.
+
+    ``sorts`` maps each variable name to ``"real"`` or ``"int"``.
+    """
+    toks = _tokens(text)
+    try:
+        tree, end = _sexpr(toks, 0)
+    except IndexError:
+        raise UsageError(f"unbalanced SMT-LIB condition: {text[:80]!r}") from None
+    if end != len(toks) or not (isinstance(tree, list) and len(tree) == 2 and tree[0] == "assert"):
+        raise UsageError(f"a partition's smtlib must be one (assert ...), got {text[:80]!r}")
+    return _build(tree[1], sorts)
+
+
+def _build(e: Any, sorts: Mapping[str, str]) -> T.Term:
+    if isinstance(e, str):
+        if e in ("true", "false"):
+            return T.mk_const(e == "true")
+        if e in sorts:
+            return T.mk_var(e, T.INT if sorts[e] == "int" else T.REAL)
+        try:
+            return T.mk_const(int(e)) if e.lstrip("-").isdigit() else T.mk_const(Fraction(e))
+        except ValueError:
+            raise UsageError(f"unknown name {e!r} in a partition's smtlib (state and action "
+                             f"variables: {', '.join(sorts)})") from None
+    if not e:
+        raise UsageError("empty expression in a partition's smtlib")
+    head = e[0]
+    if isinstance(head, list):  # ((_ to_fp 8 24) RNE x) inside fp.to_real
+        raise UsageError(f"unsupported SMT-LIB expression {e!r}")
+    if head == "fp.to_real":
+        inner = e[1]
+        eb, sb = int(inner[0][2]), int(inner[0][3])
+        fmt = {(8, 24): "float32", (5, 11): "float16"}.get((eb, sb))
+        if fmt is None:
+            raise UsageError(f"unsupported float format ({eb}, {sb}) in a partition's smtlib")
+        return T.mk_round(fmt, _build(inner[2], sorts))
+    args = [_build(a, sorts) for a in e[1:]]
+    if head == "-":
+        if len(args) == 1:
+            return T.mk_neg(args[0])
+        out = args[0]
+        for a in args[1:]:
+            out = T.mk_sub(out, a)
+        return out
+    if head in _BINARY:
+        out = args[0]
+        for a in args[1:]:
+            out = _BINARY[head](out, a)
+        return out
+    if head in _CMP:
+        return T.mk_cmp(_CMP[head], args[0], args[1])
+    if head == "=":
+        if args[0].sort == T.BOOL:
+            return T.mk_bool_eq(args[0], args[1])
+        return T.mk_cmp("eq", args[0], args[1])
+    if head == "and":
+        out = args[0]
+        for a in args[1:]:
+            out = T.mk_and(out, a)
+        return out
+    if head == "or":
+        out = args[0]
+        for a in args[1:]:
+            out = T.mk_or(out, a)
+        return out
+    if head == "not":
+        return T.mk_not(args[0])
+    if head == "ite":
+        return T.mk_ite(*args)
+    if head == "to_real":
+        return T.mk_to_real(args[0])
+    if head == "to_int":
+        return T.mk_floor(args[0])
+    if head in T.TRANSCENDENTAL or head in T.ALGEBRAIC:
+        return T.mk_fn(head, args[0])
+    raise UsageError(f"unsupported SMT-LIB operator {head!r} in a partition's smtlib")
+
+
+def split_and(t: T.Term) -> list[T.Term]:
+    """The conjuncts of a (nested) conjunction."""
+    if t.op == "and":
+        return split_and(t.args[0]) + split_and(t.args[1])
+    if t.is_const and t.value is True:
+        return []
+    return [t]
+
+
+def literals_of(partition: Any, sorts: Mapping[str, str]) -> list[T.Term]:
+    """The literals of a :class:`~symseed.partitioning.Partition` or of its JSON dict."""
+    lits = getattr(partition, "literals", None)
+    if lits is not None:
+        return [x for lit in lits for x in split_and(lit)]
+    return split_and(parse_smtlib(partition["smtlib"], sorts))
+
+
+def is_zero_measure(lits: Sequence[T.Term], real_names: set[str]) -> bool:
+    """Does the condition force an equality between real-valued terms of real variables?
+
+    The zero set of a non-constant real analytic function has measure zero, so such a partition
+    is a curve or a point of the real state space (the paper's ``p == 0.6`` and
+    ``p == 2.4 && v == 0.07``); noise or a walk almost surely leaves it, so it keeps its witness
+    alone. Integer equalities (``row == 6``) do not count: integers live on their lattice.
+    """
+    for lit in lits:
+        if lit.op == "eq" and lit.args[0].sort == T.REAL and lit.args[0].sort != T.BOOL:
+            if lit.variables() & real_names:
+                return True
+    return False
+
+
+_PY_BIN = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<", "le": "<=", "gt": ">",
+           "ge": ">=", "eq": "==", "ne": "!="}
+_NP_CALL = {"floor": "np.floor", "idiv": "np.floor_divide", "mod": "np.mod", "ite": "np.where",
+            "not": "np.logical_not", "and": "np.logical_and", "or": "np.logical_or"}
+
+
+class Condition:
+    """The conjunction of literals as a vectorised predicate over named arrays.
+
+    Compiled once to a straight-line numpy function (one line per node of the term DAG,
+    shared subterms computed once), with the semantics of
+    :func:`symseed.solvers.evaluate.batch_violation`'s float64 evaluation.
+    """
+
+    def __init__(self, lits: Sequence[T.Term]) -> None:
+        self.lits = list(lits)
+        self._fn = self._compile()
+
+    def _compile(self) -> Any:
+        lines = ["def _cond(env, n):"]
+        consts: dict[str, Any] = {"np": np}
+        for fn_name, fn in _NP_FN.items():
+            consts[f"f_{fn_name}"] = fn
+        for t in T.postorder(self.lits):
+            name, op = f"t{t.id}", t.op
+            args = [f"t{c.id}" for c in t.children()]
+            if op == "const":
+                v = t.value
+                consts[name] = float(v) if isinstance(v, Fraction) else v
+                continue
+            if op == "var":
+                expr = f"env[{t.args[0]!r}]"
+            elif op in _PY_BIN:
+                expr = f"({args[0]} {_PY_BIN[op]} {args[1]})"
+            elif op == "neg":
+                expr = f"(-{args[0]})"
+            elif op == "pow":
+                expr = f"({args[0]} ** {int(t.args[1].value)})"
+            elif op == "to_real":
+                expr = f"({args[0]} * 1.0)"
+            elif op in _NP_CALL:
+                expr = f"{_NP_CALL[op]}({', '.join(args)})"
+            elif op in _NP_FN:
+                expr = f"f_{op}({args[0]})"
+            else:  # pragma: no cover - every term op is handled above
+                raise UsageError(f"cannot compile the operator {op!r} of a path condition")
+            lines.append(f"    {name} = {expr}")
+        lines.append("    out = np.ones(n, dtype=bool)")
+        for lit in self.lits:
+            lines.append(f"    out &= t{lit.id}")
+        lines.append("    return out")
+        code = compile("\n".join(lines), "<path condition>", "exec")
+        exec(code, consts)  # noqa: S102 - generated from our own terms only
+        return consts["_cond"]
+
+    def __call__(self, points: Mapping[str, np.ndarray]) -> np.ndarray:
+        n = len(next(iter(points.values())))
+        with np.errstate(all="ignore"):
+            return self._fn(points, n)

@@ -1,0 +1,148 @@
+"""Partition coverage: how many partitions a batch of states hits, zero-measure ones included.
+
+A state hits the partition whose path the step function takes from it (one replay per state
+and action, :class:`~symseed.seeding.replay.Replayer`: exact, no tolerance). Without
+``actions``, a state is tried with every enumerated action of the partitioning (a partition is
+a path for one action) and, for continuous action variables, with 11 evenly spaced values of
+each over its bounds.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Mapping, Optional, Sequence
+
+import numpy as np
+
+from symseed.errors import UsageError
+from symseed.seeding.condition import is_zero_measure, literals_of
+from symseed.seeding.replay import Replayer, vars_from_json
+from symseed.seeding.seedset import SeedSet
+
+ACTION_GRID = 11
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """``hit`` of ``total`` partitions hit, of which ``zero_measure_hit`` of
+    ``zero_measure_total`` zero-measure ones; ``counts[pid]``: hits per partition."""
+
+    hit: int
+    total: int
+    zero_measure_hit: int
+    zero_measure_total: int
+    counts: Mapping[int, int] = field(default_factory=dict)
+    #: (state, action) runs that took no partition's path (unknown or missed paths)
+    unmatched: int = 0
+
+    @property
+    def fraction(self) -> float:
+        return self.hit / self.total if self.total else 0.0
+
+    def line(self) -> str:
+        return (f"coverage: {self.hit}/{self.total} partitions hit ({100 * self.fraction:.1f}%), "
+                f"zero-measure {self.zero_measure_hit}/{self.zero_measure_total}")
+
+    def to_json(self) -> dict[str, Any]:
+        return {"hit": self.hit, "total": self.total, "zero_measure_hit": self.zero_measure_hit,
+                "zero_measure_total": self.zero_measure_total,
+                "counts": {str(k): v for k, v in sorted(self.counts.items())},
+                "unmatched": self.unmatched}
+
+
+def _as_json(partitioning: Any) -> tuple[Any, Mapping[str, Any]]:
+    if isinstance(partitioning, SeedSet):
+        return partitioning.partitioning, partitioning.partitioning
+    if isinstance(partitioning, Mapping):
+        return partitioning, partitioning
+    return partitioning, partitioning.to_json()
+
+
+def zero_measure_ids(partitioning: Any) -> set[int]:
+    src, data = _as_json(partitioning)
+    svars, avars = vars_from_json(data["state"]), vars_from_json(data["action"])
+    sorts = {v.name: v.type for v in svars + avars}
+    reals = {v.name for v in svars + avars if v.symbolic and v.type == "real"}
+    parts = src["partitions"] if isinstance(src, Mapping) else src.partitions
+    return {int(pj["id"]) for p, pj in zip(parts, data["partitions"])
+            if is_zero_measure(literals_of(p, sorts), reals)}
+
+
+def _rows(states: Any, names: Sequence[str]) -> list[dict[str, Any]]:
+    if isinstance(states, np.ndarray):
+        arr = np.atleast_2d(states)
+        if arr.shape[1] != len(names):
+            raise UsageError(f"states must have {len(names)} columns ({', '.join(names)}), "
+                             f"got shape {states.shape}")
+        return [dict(zip(names, row.tolist())) for row in arr]
+    out = []
+    for s in states:
+        if isinstance(s, Mapping):
+            missing = [n for n in names if n not in s]
+            if missing:
+                raise UsageError(f"a state has no value for variable {missing[0]!r}")
+            out.append({n: s[n] for n in names})
+        else:
+            vals = list(s)
+            if len(vals) != len(names):
+                raise UsageError(f"a state must have {len(names)} values ({', '.join(names)}), "
+                                 f"got {vals!r}")
+            out.append(dict(zip(names, vals)))
+    return out
+
+
+def _default_actions(data: Mapping[str, Any]) -> list[dict[str, Any]]:
+    avars = vars_from_json(data["action"])
+    axes = []
+    for v in avars:
+        if v.symbolic:
+            grid = np.linspace(float(v.low), float(v.high), ACTION_GRID)  # type: ignore[arg-type]
+            vals = [int(x) for x in np.unique(np.rint(grid))] if v.type == "int" else grid.tolist()
+        else:
+            vals = list(v.values)  # type: ignore[arg-type]
+        axes.append([(v.name, x) for x in vals])
+    return [dict(c) for c in itertools.product(*axes)]
+
+
+def coverage(partitioning: Any, states: Any, actions: Optional[Iterable[Any]] = None, *,
+             replayer: Optional[Replayer] = None) -> Coverage:
+    """Which partitions of ``partitioning`` (a Partitioning, its JSON, or a SeedSet) the
+    ``states`` hit: an (n, d) array or a sequence of tuples/mappings in state order.
+
+    ``actions``: one action per state (a mapping, or the value of a single action variable);
+    None: every enumerated action (and a grid of each continuous one) for every state.
+    """
+    src, data = _as_json(partitioning)
+    names = [v["name"] for v in data["state"]]
+    anames = [v["name"] for v in data["action"]]
+    rows = _rows(states, names)
+    rep = replayer or Replayer.from_partitioning(src)
+    enumerated = {v.name for v in vars_from_json(data["action"]) if not v.symbolic}
+    if actions is None:
+        grid = _default_actions(data)
+        pairs = [(r, a) for r in rows for a in grid]
+    else:
+        acts = list(actions)
+        if len(acts) != len(rows):
+            raise UsageError(f"{len(acts)} actions for {len(rows)} states: give one per state")
+        pairs = []
+        for r, a in zip(rows, acts):
+            if not isinstance(a, Mapping):
+                if len(anames) != 1:
+                    raise UsageError(f"an action must be a mapping of {', '.join(anames)}, got {a!r}")
+                a = {anames[0]: a}
+            pairs.append((r, dict(a)))
+    counts: dict[int, int] = {}
+    unmatched = 0
+    for r, a in pairs:
+        point = dict(r)
+        point.update({k: v for k, v in a.items() if k not in enumerated})
+        pid = rep.classify(point, {k: v for k, v in a.items() if k in enumerated})
+        if pid is None:
+            unmatched += 1
+        else:
+            counts[pid] = counts.get(pid, 0) + 1
+    zero = zero_measure_ids(partitioning if not isinstance(partitioning, SeedSet) else partitioning.partitioning)
+    total = len(data["partitions"])
+    return Coverage(len(counts), total, len(zero & set(counts)), len(zero), counts, unmatched)

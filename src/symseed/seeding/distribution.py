@@ -1,0 +1,136 @@
+"""The initial-state distribution: a mixture of SymSeed and uniform sampling at ratio ``p_seed``.
+
+With probability ``p_seed`` a partition is drawn uniformly among those with a usable seed, then
+one of its seeds uniformly; otherwise a state is drawn uniformly over the environment's finite
+bounds (:func:`symseed.envs.state_spec`; integers uniformly on their lattice), the paper's
+baseline. ``p_seed = 0`` is that baseline, ``p_seed = 1`` SymSeed alone.
+
+Terminal states (:func:`symseed.envs.is_terminal`, documented per environment: e.g. Safari
+Car's summit p >= 2.4, Braking Car's v = 0 or p >= 10) never start an episode: a uniform draw
+that is terminal is redrawn, and terminal seeds are set aside when the distribution is built
+(so redrawing them is never needed); a partition whose seeds are all terminal is not drawn
+(:attr:`StartDistribution.excluded`), and the others keep probability 1/N each.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Optional
+
+import numpy as np
+
+from symseed.envs import StateSpec, is_terminal, state_spec, terminal_test
+from symseed.errors import UsageError
+from symseed.seeding.seedset import SeedSet
+
+#: uniform draws before giving up on finding a non-terminal state
+MAX_REDRAWS = 10_000
+
+
+def check_p_seed(p_seed: Any) -> float:
+    if isinstance(p_seed, bool) or not isinstance(p_seed, (int, float, np.floating, np.integer)):
+        raise UsageError(f"p_seed must be a number in [0, 1], got {p_seed!r}")
+    p = float(p_seed)
+    if not (0.0 <= p <= 1.0) or math.isnan(p):
+        raise UsageError(f"p_seed must be in [0, 1] (0: uniform only, 1: seeds only), got {p_seed!r}")
+    return p
+
+
+def uniform_state(spec: StateSpec, rng: np.random.Generator) -> tuple[float | int, ...]:
+    """One state drawn uniformly over ``spec``'s bounds (integers uniformly on their lattice).
+
+    One ``rng.random(d)`` draw: real ``x = lo + U (hi - lo)``, integer ``lo + floor(U (hi - lo + 1))``.
+    """
+    u = rng.random(len(spec.names))
+    out: list[float | int] = []
+    for x, lo, hi, is_int in zip(u.tolist(), spec.low, spec.high, spec.integer):
+        if is_int:
+            out.append(min(int(lo) + math.floor(x * (hi - lo + 1)), int(hi)))
+        else:
+            out.append(lo + x * (hi - lo))
+    return tuple(out)
+
+
+class StartDistribution:
+    """Draws start states of ``env_id``: seeds with probability ``p_seed``, else uniform."""
+
+    def __init__(self, env_id: str, seeds: Optional[SeedSet], p_seed: float) -> None:
+        self.env_id = env_id
+        self.spec = state_spec(env_id)
+        self._p = check_p_seed(p_seed)
+        self.seeds = seeds.validate(env_id) if seeds is not None else None
+        names = self.spec.names
+        self._pids: list[int] = []
+        self._states: list[list[tuple[float | int, ...]]] = []
+        self.excluded: tuple[int, ...] = ()
+        excluded = []
+        if self.seeds is not None:
+            for pid in self.seeds.partition_ids:
+                states = []
+                for s in self.seeds.seeds_of(pid):
+                    st = tuple(int(s.state[n]) if self.spec.integer[i] else float(s.state[n])
+                               for i, n in enumerate(names))
+                    if not is_terminal(env_id, st):
+                        states.append(st)
+                if states:
+                    self._pids.append(pid)
+                    self._states.append(states)
+                else:
+                    excluded.append(pid)
+            self.excluded = tuple(excluded)
+        self._n = len(self._pids)
+        self._d = len(names)
+        self._low = list(self.spec.low)
+        self._width = [hi - lo for lo, hi in zip(self.spec.low, self.spec.high)]
+        self._all_real = not any(self.spec.integer)
+        self._terminal = terminal_test(env_id)
+        self._check()
+
+    def _check(self) -> None:
+        if self._p > 0 and self.seeds is None:
+            raise UsageError(f"p_seed = {self._p} needs seeds: pass a SeedSet (e.g. "
+                             f"symseed.seeding.seeds_for_env({self.env_id!r})) or p_seed=0")
+        if self._p > 0 and not self._pids:
+            raise UsageError(f"every seed of {self.env_id!r} is a terminal state: nothing to "
+                             "start from (use p_seed=0)")
+
+    @property
+    def p_seed(self) -> float:
+        return self._p
+
+    @p_seed.setter
+    def p_seed(self, value: float) -> None:
+        old, self._p = self._p, check_p_seed(value)
+        try:
+            self._check()
+        except UsageError:
+            self._p = old
+            raise
+
+    @property
+    def partitions(self) -> tuple[int, ...]:
+        """The partition ids seeds are drawn from (each with probability p_seed / N)."""
+        return tuple(self._pids)
+
+    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int | str]:
+        """A start state and where it came from: a partition id, or ``"uniform"``."""
+        p = self._p
+        if p > 0.0 and (p >= 1.0 or rng.random() < p):
+            # floor(U * n) with U uniform on [0, 1): uniform on 0..n-1 (Generator.random is
+            # several times faster than Generator.integers for one value)
+            j = int(rng.random() * self._n)
+            states = self._states[j]
+            return states[int(rng.random() * len(states))], self._pids[j]
+        terminal = self._terminal
+        for _ in range(MAX_REDRAWS):
+            st = self._uniform(rng)
+            if not terminal(st):
+                return st, "uniform"
+        raise UsageError(f"{MAX_REDRAWS} uniform states of {self.env_id!r} were all terminal")
+
+    def _uniform(self, rng: np.random.Generator) -> tuple[float | int, ...]:
+        u = rng.random(self._d).tolist()
+        if self._all_real:
+            return tuple([lo + x * w for x, lo, w in zip(u, self._low, self._width)])
+        return tuple([min(lo + int(x * (w + 1)), lo + w) if is_int else lo + x * w
+                      for x, lo, w, is_int in zip(u, self._low, self._width, self.spec.integer)])

@@ -1,0 +1,257 @@
+"""From a partitioning to a seed set: :func:`make_seeds`, and :func:`seeds_for_env` (cached).
+
+Every partition gets its witness as a seed (origin ``"witness"``; a ``delta-sat`` witness is
+kept as it is, because the float program takes its path there, and marked ``delta_sat``). A
+zero-measure partition (its condition forces an equality of real terms) keeps the witness alone.
+Every other partition adds up to ``k`` states from the sampler (``noise`` or ``walk``, see
+:mod:`symseed.seeding.samplers`): candidates accepted by the vectorised path condition are each
+replayed once through the step function, and kept only if the run takes the partition's path;
+a replay that disagrees is dropped and counted in ``sampler["replay_mismatches"]`` (the float64
+evaluation of the real-valued condition and the program's own float arithmetic can differ in
+the last bit at a boundary; anything more would be a bug).
+
+Default noise scale: 0.05, i.e. a standard deviation of 5% of each variable's bound width. The
+paper gives none. 5% keeps most candidates around a witness inside a partition that spans a
+tenth of the bounds or more, while still spreading seeds over a visible part of it (on Safari
+Car: sigma = 0.18 in p, 0.007 in v); the benchmark (``benchmarks/seeding.py``) reports
+acceptance and spread for 1%, 5% and 20%, and the ``walk`` method needs no scale at all.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.metadata
+import inspect
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any, Mapping, Optional
+
+import numpy as np
+
+from symseed.errors import UsageError
+from symseed.seeding.condition import Condition, is_zero_measure, literals_of
+from symseed.seeding.replay import Replayer, vars_from_json
+from symseed.seeding.samplers import Box, noise as noise_sampler, walk as walk_sampler
+from symseed.seeding.seedset import Seed, SeedSet
+
+METHODS = ("noise", "walk")
+DEFAULT_K = 20
+DEFAULT_NOISE = 0.05
+#: moves of each walk chain (hit-and-run mixes in a handful of moves in low dimension)
+WALK_STEPS = 20
+
+
+def check_options(k: Any, method: Any, noise: Any) -> float | None:
+    """Validate the sampler options; return the noise scale to use (None for ``walk``)."""
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k <= 0:
+        raise UsageError(f"k (seeds per partition) must be a positive integer, got {k!r}")
+    if method not in METHODS:
+        raise UsageError(f"unknown sampling method {method!r}: use one of {', '.join(METHODS)}")
+    if method == "walk":
+        if noise is not None:
+            raise UsageError("the walk method has no noise scale: drop --noise (or use --method noise)")
+        return None
+    if noise is None:
+        return DEFAULT_NOISE
+    if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not 0 < noise < float("inf"):
+        raise UsageError(f"noise must be a positive number (a fraction of each bound width), got {noise!r}")
+    return float(noise)
+
+
+def _env_id_of(target: str) -> Optional[str]:
+    if target.startswith("--env "):
+        return target[len("--env "):].split(" (", 1)[0].strip()
+    return None
+
+
+def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
+               noise: Optional[float] = None, seed: int = 0,
+               replay: "Replayer | bool" = True, env_id: Optional[str] = None) -> SeedSet:
+    """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON dict.
+
+    ``replay``: True confirms every sampled state by a run of the step function (the
+    partitioning's own, or its target loaded again from the JSON); a :class:`Replayer` to use;
+    False skips the confirmation (then ``sampler["replayed"]`` is False). Deterministic: the
+    same partitioning, options and ``seed`` give the same seeds.
+    """
+    scale = check_options(k, method, noise)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise UsageError(f"seed must be an integer, got {seed!r}")
+    data = partitioning if isinstance(partitioning, Mapping) else partitioning.to_json()
+    parts_src = (list(partitioning["partitions"]) if isinstance(partitioning, Mapping)
+                 else list(partitioning.partitions))
+    if not parts_src:
+        raise UsageError(f"the partitioning of {data.get('target')!r} has no partitions: "
+                         "nothing to seed from (see its 'unknown' and 'truncated')")
+    svars, avars = vars_from_json(data["state"]), vars_from_json(data["action"])
+    sym = [v for v in svars + avars if v.symbolic]
+    sorts = {v.name: v.type for v in svars + avars}
+    box = Box(tuple(v.name for v in sym), np.array([float(v.low) for v in sym]),
+              np.array([float(v.high) for v in sym]), np.array([v.type == "int" for v in sym]))
+    real_names = {v.name for v in sym if v.type == "real"}
+    state_names = [v.name for v in svars]
+    sym_actions = [v.name for v in avars if v.symbolic]
+    if replay is True:
+        replayer: Optional[Replayer] = Replayer.from_partitioning(partitioning)
+    elif replay is False:
+        replayer = None
+    else:
+        replayer = replay
+
+    seeds: list[Seed] = []
+    counts = {"candidates": 0, "accepted": 0, "replay_mismatches": 0, "zero_measure": 0,
+              "delta_sat": 0}
+    for src, pj in zip(parts_src, data["partitions"]):
+        pid = int(pj["id"])
+        witness = dict(pj["witness"])
+        action_fixed = dict(pj.get("action", {}))
+        delta = pj.get("status") == "delta-sat"
+        counts["delta_sat"] += delta
+        seeds.append(_seed(pid, witness, state_names, sym_actions, "witness", delta))
+        lits = literals_of(src, sorts)
+        if is_zero_measure(lits, real_names):
+            counts["zero_measure"] += 1
+            continue
+        if not sym:
+            continue
+        cond = Condition(lits)
+        fixed = {n: witness[n] for n in state_names if n not in box.names}
+
+        def accept(x: np.ndarray) -> np.ndarray:
+            pts = {n: (x[:, i].astype(np.int64) if box.integer[i] else x[:, i])
+                   for i, n in enumerate(box.names)}
+            for n, val in fixed.items():
+                pts[n] = np.full(len(x), val)
+            return cond(pts)
+
+        x0 = np.array([float(witness[n]) for n in box.names])
+        rng = np.random.default_rng([int(seed), pid, 0 if method == "noise" else 1])
+        if method == "noise":
+            cand, drawn = noise_sampler(x0, box, accept, k=k, scale=scale, rng=rng)  # type: ignore[arg-type]
+        else:
+            cand, drawn = walk_sampler(x0, box, accept, k=k, steps=WALK_STEPS, rng=rng)
+        counts["candidates"] += drawn
+        seen = {tuple(x0)}
+        for row in cand:
+            key = tuple(row)
+            if key in seen:
+                continue
+            seen.add(key)
+            point = {n: (int(v) if box.integer[i] else float(v)) for i, (n, v) in enumerate(zip(box.names, row))}
+            point.update(fixed)
+            counts["accepted"] += 1
+            if replayer is not None and replayer.classify(point, action_fixed) != pid:
+                counts["replay_mismatches"] += 1
+                continue
+            seeds.append(_seed(pid, point, state_names, sym_actions, method, False))  # type: ignore[arg-type]
+    sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
+               "replayed": replayer is not None, **counts}
+    if method == "walk":
+        sampler["steps"] = WALK_STEPS
+    return SeedSet(data, tuple(seeds), env_id or _env_id_of(str(data.get("target", ""))), sampler)
+
+
+def _seed(pid: int, point: Mapping[str, Any], state_names: list[str], sym_actions: list[str],
+          origin: str, delta: bool) -> Seed:
+    state = {n: point[n] for n in state_names}
+    action = {n: point[n] for n in sym_actions} or None
+    return Seed(pid, state, origin, action, delta)  # type: ignore[arg-type]
+
+
+# --------------------------------------------------------------------------- per environment
+
+
+def default_cache_dir() -> Path:
+    env = os.environ.get("SYMSEED_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "symseed"
+
+
+def _env_fingerprint(env_id: str) -> dict[str, Any]:
+    """What identifies the environment's code: its registered id and the source of its class's
+    modules (a changed step function gives a new cache key)."""
+    import gymnasium as gym
+
+    spec = gym.spec(env_id)
+    env = gym.make(env_id)
+    try:
+        h = hashlib.sha256()
+        for cls in type(env.unwrapped).__mro__:
+            mod = sys.modules.get(cls.__module__)
+            if mod is None or cls.__module__ == "builtins":
+                continue
+            try:
+                h.update(inspect.getsource(mod).encode())
+            except (OSError, TypeError):
+                h.update(cls.__module__.encode())
+    finally:
+        env.close()
+    return {"id": env_id, "version": spec.version, "entry_point": str(spec.entry_point),
+            "source": h.hexdigest()[:16]}
+
+
+def cache_key(env_id: str, partition_options: Mapping[str, Any], k: int, method: str,
+              noise: Optional[float], seed: int) -> str:
+    from symseed import __version__
+
+    try:
+        gym_version = importlib.metadata.version("gymnasium")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover
+        gym_version = "?"
+    payload = {"env": _env_fingerprint(env_id), "symseed": __version__, "gymnasium": gym_version,
+               "partition": {k_: partition_options[k_] for k_ in sorted(partition_options)},
+               "k": int(k), "method": method, "noise": noise, "seed": int(seed)}
+    text = json.dumps(payload, sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def partition_env(env_id: str, **partition_options: Any) -> Any:
+    """The partitioning of an environment's step, exactly as ``symseed partition --env ID``
+    computes it (``partition_options``: fields of :class:`symseed.engine.spec.Options`)."""
+    from symseed.engine.spec import Options
+    from symseed.partitioning import run_analysis
+    from symseed.targets import env_target
+
+    try:
+        options = Options(**partition_options)
+    except TypeError as e:
+        raise UsageError(f"unknown partition option: {e}") from None
+    target = env_target(env_id)
+    return run_analysis(target.call, target.state, target.action, options, target.label,
+                        target.module_globals)
+
+
+def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
+                  noise: Optional[float] = None, seed: int = 0,
+                  cache_dir: "str | os.PathLike[str] | None" = None,
+                  **partition_options: Any) -> SeedSet:
+    """Partition environment ``env_id`` and sample its seeds, cached on disk.
+
+    The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
+    ``~/.cache/symseed``); the key covers the environment (id, version, source of its code),
+    the symseed and Gymnasium versions, the partition options and k/method/noise/seed.
+    ``cache_dir=False`` disables the cache.
+    """
+    scale = check_options(k, method, noise)
+    from symseed.envs import state_spec
+
+    state_spec(env_id)  # a known id, with bounds (UsageError otherwise)
+    key = cache_key(env_id, partition_options, k, method, scale, seed)
+    path: Optional[Path] = None
+    if cache_dir is not False:
+        folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+        path = folder / f"seeds-{key}.json"
+        if path.is_file():
+            try:
+                return SeedSet.load(path)
+            except UsageError:
+                pass  # a damaged cache file is recomputed
+    result = partition_env(env_id, **partition_options)
+    seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id)
+    seeds = SeedSet(seeds.partitioning, seeds.seeds, env_id,
+                    {**seeds.sampler, "cache_key": key, "complete": result.complete})
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        seeds.save(path)
+    return seeds

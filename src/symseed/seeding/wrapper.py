@@ -1,0 +1,92 @@
+"""``SymSeedReset``: every reset of an environment starts from the SymSeed mixture."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Optional
+
+import gymnasium as gym
+
+from symseed.envs import SymseedEnv, adapter_for, set_state
+from symseed.errors import UsageError
+from symseed.seeding.distribution import StartDistribution
+from symseed.seeding.seedset import SeedSet
+
+#: ``info["symseed"]`` of a reset whose state was given with ``options={"state": ...}``
+GIVEN = "given"
+
+
+def env_id_of(env: gym.Env) -> str:
+    """The id whose bounds apply to ``env``: its registration, or its class's."""
+    spec = getattr(env, "spec", None)
+    if spec is not None and getattr(spec, "id", None):
+        return str(spec.id)
+    unwrapped = env.unwrapped
+    if isinstance(unwrapped, SymseedEnv):
+        return f"symseed/{unwrapped.ENV_NAME}"
+    return adapter_for(env).env_id
+
+
+class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
+    """Start every episode from a seed (probability ``p_seed``) or a uniform state.
+
+    Every reset is drawn, automatic ones inside vector environments included (they pass no
+    options): ``StartDistribution(env_id, seeds, p_seed).sample(env.np_random)``, so
+    ``reset(seed=...)`` is reproducible. ``reset(options={"state": s})`` still starts from
+    ``s``. ``info["symseed"]`` is the partition id of the seed, ``"uniform"``, or ``"given"``
+    (a state from the options). ``p_seed`` can be changed at any time (vector envs:
+    ``set_attr("p_seed", x)`` or ``env_method("set_p_seed", x)``).
+
+    ``seeds``: a :class:`SeedSet` (validated against the environment), the path of a
+    ``symseed.seeds/1`` file, or None with ``p_seed=0`` (the uniform baseline).
+    """
+
+    def __init__(self, env: gym.Env, seeds: "SeedSet | str | os.PathLike[str] | None" = None,
+                 p_seed: float = 1.0, env_id: Optional[str] = None) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, seeds=seeds, p_seed=p_seed, env_id=env_id)
+        gym.Wrapper.__init__(self, env)
+        if isinstance(seeds, (str, os.PathLike)):
+            seeds = SeedSet.load(seeds)
+        elif seeds is not None and not isinstance(seeds, SeedSet):
+            raise UsageError(f"seeds must be a SeedSet, a seed file path or None, got "
+                             f"{type(seeds).__name__}")
+        self.env_id = env_id or env_id_of(env)
+        self.distribution = StartDistribution(self.env_id, seeds, p_seed)
+        self._unwrapped = env.unwrapped
+        self._native = isinstance(self._unwrapped, SymseedEnv)
+
+    @property
+    def p_seed(self) -> float:
+        return self.distribution.p_seed
+
+    @p_seed.setter
+    def p_seed(self, value: float) -> None:
+        self.distribution.p_seed = value
+
+    def set_p_seed(self, value: float) -> float:
+        """Set ``p_seed`` (for ``env_method``); returns the new value."""
+        self.distribution.p_seed = value
+        return self.distribution.p_seed
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None):
+        if options and options.get("state") is not None:
+            if self._native:
+                obs, info = self.env.reset(seed=seed, options=options)
+            else:
+                rest = {k: v for k, v in options.items() if k != "state"}
+                obs, info = self.env.reset(seed=seed, options=rest or None)
+                obs = set_state(self.env, options["state"])
+            info["symseed"] = GIVEN
+            return obs, info
+        unwrapped = self._unwrapped
+        if seed is not None:
+            gym.Env.reset(unwrapped, seed=seed)  # seeds np_random, as the env's own reset would
+        state, source = self.distribution.sample(unwrapped.np_random)
+        if self._native:
+            obs, info = self.env.reset(options={"state": state} if not options
+                                       else {**options, "state": state})
+        else:
+            obs, info = self.env.reset(options=options)
+            obs = set_state(self.env, state)
+        info["symseed"] = source
+        return obs, info
