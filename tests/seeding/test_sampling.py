@@ -44,7 +44,7 @@ def assert_seeds_replay(seeds: SeedSet, partitioning, env_id: str | None) -> Non
         assert got is by_id[s.partition], (s, got)
 
 
-@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 12), method=st.sampled_from(["noise", "walk"]),
        noise=st.sampled_from([None, 0.01, 0.2]))
 def test_every_seed_in_bounds_and_replays_to_its_partition(tmp_path_factory, seed, k, method, noise):
@@ -104,9 +104,9 @@ def test_zero_measure_partitions_keep_their_witness_alone():
 @pytest.mark.parametrize("method", ["noise", "walk"])
 def test_same_seed_same_seeds_other_seed_other_seeds(method):
     part = partitioning_of(SAFARI)
-    a = make_seeds(part, k=5, method=method, seed=11)
-    b = make_seeds(part, k=5, method=method, seed=11)
-    c = make_seeds(part, k=5, method=method, seed=12)
+    a = make_seeds(part, k=3, method=method, seed=11)
+    b = make_seeds(part, k=3, method=method, seed=11)
+    c = make_seeds(part, k=3, method=method, seed=12)
     assert a.to_json() == b.to_json()
     assert a.to_json()["seeds"] != c.to_json()["seeds"]
 

@@ -231,7 +231,8 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
     The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
     ``~/.cache/symseed``); the key covers the environment (id, version, source of its code),
     the symseed and Gymnasium versions, the partition options and k/method/noise/seed.
-    ``cache_dir=False`` disables the cache.
+    ``cache_dir=False`` disables the cache. ``seed`` seeds the sampling and the partition's
+    numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
     """
     scale = check_options(k, method, noise)
     from symseed.envs import state_spec
@@ -247,7 +248,7 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
                 return SeedSet.load(path)
             except UsageError:
                 pass  # a damaged cache file is recomputed
-    result = partition_env(env_id, **partition_options)
+    result = partition_env(env_id, seed=seed, **partition_options)
     seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id)
     seeds = SeedSet(seeds.partitioning, seeds.seeds, env_id,
                     {**seeds.sampler, "cache_key": key, "complete": result.complete})

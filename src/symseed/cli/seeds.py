@@ -1,0 +1,136 @@
+"""``symseed seeds``: partition (or read a partitioning) and sample start states in every partition."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+from symseed.cli import partition as partition_cli
+from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _write_json
+from symseed.errors import UsageError
+
+
+def _partition_parser() -> argparse.ArgumentParser:
+    """``symseed partition``'s own parser, used as the parent of this one: the target and
+    partition options are the same, declared once."""
+    holder = argparse.ArgumentParser(add_help=False)
+    return partition_cli.add_parser(holder.add_subparsers())
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    from symseed.seeding import DEFAULT_K, DEFAULT_NOISE, METHODS
+
+    sp = sub.add_parser(
+        "seeds", parents=[_partition_parser()], conflict_handler="resolve",
+        help="sample start states in every partition (symseed.seeds/1)",
+        description="Partition a step function or environment (the options of `symseed "
+                    "partition`), or read a saved partitioning with --from, and sample start "
+                    "states in every partition: the witness, plus up to K states confirmed by "
+                    "a replay of the step. Prints the partition coverage of the seeds.")
+    sp.add_argument("--from", dest="from_file", metavar="PARTITIONING.json",
+                    help="read the partitioning from this file instead of partitioning")
+    sp.add_argument("--k", type=int, default=DEFAULT_K, metavar="N",
+                    help="states sampled per partition besides its witness (default %(default)s)")
+    sp.add_argument("--method", default="noise", metavar="|".join(METHODS),
+                    help="noise (the paper's: Gaussian noise around the witness, rejection) or "
+                         "walk (hit-and-run chains inside the partition, no scale) "
+                         "(default %(default)s)")
+    sp.add_argument("--noise", type=float, default=None, metavar="SCALE",
+                    help="noise method: standard deviation as a fraction of each variable's bound "
+                         f"width (default {DEFAULT_NOISE})")
+    sp.add_argument("--seed", type=int, default=0,
+                    help="seed of the sampling (and of the partition's numeric search); the same "
+                         "seed gives the same seeds (default 0)")
+    sp.add_argument("--json", metavar="FILE",
+                    help="write the seeds as JSON, schema symseed.seeds/1 ('-': stdout)")
+    return sp
+
+
+def _load_partitioning(path: str) -> dict[str, Any]:
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except FileNotFoundError:
+        raise UsageError(f"--from: no such file {path!r}") from None
+    except (OSError, json.JSONDecodeError) as e:
+        raise UsageError(f"--from: {path!r} is not a readable JSON file ({e})") from None
+    if not isinstance(data, dict) or data.get("schema") != "symseed.partitioning/1":
+        got = data.get("schema") if isinstance(data, dict) else type(data).__name__
+        raise UsageError(f"--from: {path!r} is not a symseed.partitioning/1 file (schema {got!r})")
+    return data
+
+
+def run(args: argparse.Namespace) -> int:
+    from symseed.engine.spec import Options
+    from symseed.partitioning import run_analysis
+    from symseed.seeding import coverage, make_seeds
+    from symseed.seeding.make import check_options
+    from symseed.seeding.seedset import SeedSet
+
+    check_options(args.k, args.method, args.noise)
+    if args.seed < 0:
+        raise UsageError(f"--seed must be a whole number >= 0, got {args.seed}")
+    complete = True
+    if args.from_file:
+        if args.target or args.env or args.state or args.action or args.env_kwarg:
+            raise UsageError("--from reads the partitioning from its file: give no TARGET, "
+                             "--env, --state, --action or --env-kwarg with it")
+        source: Any = _load_partitioning(args.from_file)
+        if not source.get("partitions"):
+            raise UsageError(f"--from: the partitioning in {args.from_file!r} has no partitions: "
+                             "nothing to seed from")
+        complete = not source.get("truncated") and not source.get("unknown")
+        env_id = None
+    else:
+        options = Options(max_paths=args.max_paths, timeout=args.timeout,
+                          solver_timeout=args.solver_timeout, max_depth=args.max_depth,
+                          seed=args.seed,
+                          float_rounding="strict" if args.strict_rounding else "search")
+        target = partition_cli._load(args)
+        progress = partition_cli._Progress(enabled=not (args.quiet or args.no_progress))
+        try:
+            source = run_analysis(target.call, target.state, target.action, options,
+                                  target.label, target.module_globals, progress)
+        finally:
+            progress.done()
+        complete = source.complete
+        env_id = args.env
+        if not source.partitions:
+            raise UsageError(f"{target.label} has no partitions within the limits: nothing to "
+                             "seed from")
+    seeds = make_seeds(source, k=args.k, method=args.method, noise=args.noise, seed=args.seed,
+                       env_id=env_id)
+    if seeds.env_id is not None:
+        from symseed.envs import state_spec
+
+        try:
+            state_spec(seeds.env_id)
+        except UsageError:
+            pass  # an environment without declared bounds: nothing to check against
+        else:
+            seeds.validate(seeds.env_id)
+    cov = coverage(seeds.partitioning, [tuple(s.state.values()) for s in seeds.seeds])
+    if args.json:
+        data = seeds.to_json()
+        data["sampler"]["coverage"] = cov.to_json()
+        SeedSet.from_json(data)  # what is written must load back
+        _write_json(args.json, data)
+    out = sys.stderr if args.json == "-" else sys.stdout
+    if not args.quiet:
+        sm = seeds.sampler
+        n_parts = len(seeds.partitioning["partitions"])
+        origins = {o: sum(s.origin == o for s in seeds.seeds) for o in ("witness", "noise", "walk")}
+        made = ", ".join(f"{n} {o}" for o, n in origins.items() if n)
+        print(f"{len(seeds)} seeds for {n_parts} partitions ({made}); {sm['zero_measure']} "
+              f"zero-measure and {sm['delta_sat']} delta-sat partitions keep their witness; "
+              f"{sm['accepted']} sampled states replayed, {sm['replay_mismatches']} mismatches",
+              file=out)
+        print(f"{cov.line()} (the seeds' states, every action)", file=out)
+    if seeds.sampler["replay_mismatches"]:
+        print(f"symseed: warning: {seeds.sampler['replay_mismatches']} sampled states satisfied "
+              "the path condition but replayed to another path (dropped); please report this",
+              file=sys.stderr)
+        return EXIT_INCOMPLETE
+    return EXIT_OK if complete else EXIT_INCOMPLETE
