@@ -67,8 +67,8 @@ class SymseedEnv(gym.Env):
         """
         super().reset(seed=seed)
         options = {} if options is None else options
-        unknown = sorted(set(options) - {"state"})
-        if unknown:
+        if options and (len(options) > 1 or "state" not in options):
+            unknown = sorted(set(options) - {"state"})
             raise ValueError(f"{self.ENV_NAME}: unknown reset options {unknown}; known: ['state']")
         if options.get("state") is not None:
             self.state = self.STATE_SPEC.validate(options["state"], self.ENV_NAME)

@@ -47,6 +47,8 @@ class StateSpec:
         object.__setattr__(self, "low", tuple(low))
         object.__setattr__(self, "high", tuple(high))
         object.__setattr__(self, "integer", integer)
+        kind = int if all(integer) else float if not any(integer) else None
+        object.__setattr__(self, "_kind", kind)
 
     def validate(self, state: Any, env_name: str) -> tuple[float | int, ...]:
         """Return ``state`` as a tuple of plain Python numbers, or raise :class:`EnvStateError`.
@@ -95,6 +97,17 @@ class StateSpec:
     def _validate_plain(self, state: tuple) -> tuple[float | int, ...] | None:
         """The common case, fast (every reset of a seeded environment comes here): a tuple of
         Python floats/ints inside the bounds. None: anything else, for the general path."""
+        kind = self._kind
+        if kind is float:  # every variable real: Python floats inside the bounds pass as they are
+            for x, lo, hi in zip(state, self.low, self.high):
+                if type(x) is not float or not lo <= x <= hi:  # (NaN fails the comparison)
+                    return None
+            return state
+        if kind is int:
+            for x, lo, hi in zip(state, self.low, self.high):
+                if type(x) is not int or not lo <= x <= hi:
+                    return None
+            return state
         out: list[float | int] = []
         for x, lo, hi, is_int in zip(state, self.low, self.high, self.integer):
             t = type(x)

@@ -116,11 +116,14 @@ class StartDistribution:
         """A start state and where it came from: a partition id, or ``"uniform"``."""
         p = self._p
         if p > 0.0 and (p >= 1.0 or rng.random() < p):
-            # floor(U * n) with U uniform on [0, 1): uniform on 0..n-1 (Generator.random is
-            # several times faster than Generator.integers for one value)
-            j = int(rng.random() * self._n)
+            # One uniform U in [0, 1) picks both: the partition j = floor(U N), then the seed
+            # from the fractional part of U N, itself uniform on [0, 1) given j (to the 2^-53
+            # resolution of U less log2 N bits). Generator.random is several times faster than
+            # Generator.integers for one value, and this reset path is timed in the benchmark.
+            un = rng.random() * self._n
+            j = int(un)
             states = self._states[j]
-            return states[int(rng.random() * len(states))], self._pids[j]
+            return states[int((un - j) * len(states))], self._pids[j]
         terminal = self._terminal
         for _ in range(MAX_REDRAWS):
             st = self._uniform(rng)

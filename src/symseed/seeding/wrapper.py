@@ -54,6 +54,8 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self.distribution = StartDistribution(self.env_id, seeds, p_seed)
         self._unwrapped = env.unwrapped
         self._native = isinstance(self._unwrapped, SymseedEnv)
+        self._adapter = None if self._native else adapter_for(env)
+        self._sample = self.distribution.sample
 
     @property
     def p_seed(self) -> float:
@@ -81,12 +83,12 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         unwrapped = self._unwrapped
         if seed is not None:
             gym.Env.reset(unwrapped, seed=seed)  # seeds np_random, as the env's own reset would
-        state, source = self.distribution.sample(unwrapped.np_random)
-        if self._native:
+        state, source = self._sample(unwrapped.np_random)
+        if self._adapter is None:
             obs, info = self.env.reset(options={"state": state} if not options
                                        else {**options, "state": state})
         else:
             obs, info = self.env.reset(options=options)
-            obs = set_state(self.env, state)
+            obs = self._adapter.set_state(self.env, state)
         info["symseed"] = source
         return obs, info
