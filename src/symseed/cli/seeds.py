@@ -62,11 +62,35 @@ def _load_partitioning(path: str) -> dict[str, Any]:
     return data
 
 
+def _uniform_states(seeds: Any, seed: int) -> list[tuple]:
+    """As many states as there are seeds, uniform over the partitioning's state bounds (the
+    paper's baseline; enumerated values uniformly among their values)."""
+    import numpy as np
+
+    from symseed.seeding.replay import vars_from_json
+
+    rng = np.random.default_rng([seed, 1])
+    out = []
+    svars = vars_from_json(seeds.partitioning["state"])
+    for _ in range(len(seeds)):
+        row: list[Any] = []
+        for v in svars:
+            if not v.symbolic:
+                row.append(v.values[int(rng.integers(len(v.values)))])  # type: ignore[index]
+            elif v.type == "int":
+                row.append(int(rng.integers(int(v.low), int(v.high) + 1)))  # type: ignore[arg-type]
+            else:
+                row.append(float(rng.uniform(float(v.low), float(v.high))))  # type: ignore[arg-type]
+        out.append(tuple(row))
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     from symseed.engine.spec import Options
     from symseed.partitioning import run_analysis
     from symseed.seeding import coverage, make_seeds
     from symseed.seeding.make import check_options
+    from symseed.seeding.replay import Replayer
     from symseed.seeding.seedset import SeedSet
 
     check_options(args.k, args.method, args.noise)
@@ -111,10 +135,14 @@ def run(args: argparse.Namespace) -> int:
             pass  # an environment without declared bounds: nothing to check against
         else:
             seeds.validate(seeds.env_id)
-    cov = coverage(seeds.partitioning, [tuple(s.state.values()) for s in seeds.seeds])
+    replayer = Replayer.from_partitioning(source)
+    cov = coverage(seeds.partitioning, [tuple(s.state.values()) for s in seeds.seeds],
+                   replayer=replayer)
+    uniform = coverage(seeds.partitioning, _uniform_states(seeds, args.seed), replayer=replayer)
     if args.json:
         data = seeds.to_json()
         data["sampler"]["coverage"] = cov.to_json()
+        data["sampler"]["uniform_coverage"] = uniform.to_json()
         SeedSet.from_json(data)  # what is written must load back
         _write_json(args.json, data)
     out = sys.stderr if args.json == "-" else sys.stdout
@@ -127,7 +155,9 @@ def run(args: argparse.Namespace) -> int:
               f"zero-measure and {sm['delta_sat']} delta-sat partitions keep their witness; "
               f"{sm['accepted']} sampled states replayed, {sm['replay_mismatches']} mismatches",
               file=out)
-        print(f"{cov.line()} (the seeds' states, every action)", file=out)
+        print(f"{cov.line()} (the seeds' states, every action); as many uniform states: "
+              f"{uniform.hit}/{uniform.total}, zero-measure {uniform.zero_measure_hit}/"
+              f"{uniform.zero_measure_total}", file=out)
     if seeds.sampler["replay_mismatches"]:
         print(f"symseed: warning: {seeds.sampler['replay_mismatches']} sampled states satisfied "
               "the path condition but replayed to another path (dropped); please report this",

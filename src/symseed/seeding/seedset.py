@@ -64,6 +64,12 @@ class Seed:
             raise UsageError(f"malformed seed {d!r}: needs partition, state and origin ({e})") from None
 
 
+def current_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def _check_partitioning(p: Any) -> dict[str, Any]:
     if not isinstance(p, Mapping) or p.get("schema") != PARTITIONING_SCHEMA:
         got = p.get("schema") if isinstance(p, Mapping) else type(p).__name__
@@ -153,6 +159,7 @@ class SeedSet:
             raise UsageError(f"the folder of {os.fspath(path)!r} does not exist")
         fd, tmp = tempfile.mkstemp(dir=d, prefix=".symseed-", suffix=".json")
         try:
+            os.chmod(tmp, 0o666 & ~current_umask())  # as open() would create it
             with os.fdopen(fd, "w") as f:
                 f.write(text + "\n")
             os.replace(tmp, path)
