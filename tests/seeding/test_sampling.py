@@ -192,3 +192,15 @@ def test_seeds_for_env_caches_on_disk(tmp_path):
     assert len(list(tmp_path.glob("seeds-*.json"))) == 2  # another key for another k
     with pytest.raises(UsageError, match="no state bounds"):
         seeds_for_env("NoSuchEnv-v9", cache_dir=tmp_path)
+
+
+def test_zero_measure_is_an_equality_of_smooth_real_terms_only():
+    x, y, n = T.mk_var("x", T.REAL), T.mk_var("y", T.REAL), T.mk_var("n", T.INT)
+    c = T.mk_const(0.5)
+    reals = {"x", "y"}
+    assert is_zero_measure([T.mk_cmp("eq", T.mk_add(x, y), c)], reals)
+    assert is_zero_measure([T.mk_cmp("le", x, c), T.mk_cmp("eq", T.mk_fn("cos", x), c)], reals)
+    assert not is_zero_measure([T.mk_cmp("eq", T.mk_round("float32", x), c)], reals)  # an interval
+    assert not is_zero_measure([T.mk_cmp("eq", T.mk_to_real(T.mk_floor(x)), c)], reals)
+    assert not is_zero_measure([T.mk_cmp("eq", n, T.mk_const(3))], reals)  # the integer lattice
+    assert not is_zero_measure([T.mk_cmp("ne", x, c), T.mk_cmp("lt", y, c)], reals)

@@ -141,11 +141,14 @@ def is_zero_measure(lits: Sequence[T.Term], real_names: set[str]) -> bool:
     The zero set of a non-constant real analytic function has measure zero, so such a partition
     is a curve or a point of the real state space (the paper's ``p == 0.6`` and
     ``p == 2.4 && v == 0.07``); noise or a walk almost surely leaves it, so it keeps its witness
-    alone. Integer equalities (``row == 6``) do not count: integers live on their lattice.
+    alone. Integer equalities (``row == 6``) do not count: integers live on their lattice; nor
+    do equalities through float32 rounding or floor, which are constant on intervals.
     """
     for lit in lits:
-        if lit.op == "eq" and lit.args[0].sort == T.REAL and lit.args[0].sort != T.BOOL:
-            if lit.variables() & real_names:
+        if lit.op == "eq" and lit.args[0].sort == T.REAL and lit.variables() & real_names:
+            # rounding (float32(x) == c) and floors are piecewise constant: their level sets
+            # have volume, so such an equality does not make the partition zero-measure
+            if not any(n.op in T.ROUNDING or n.op == "floor" for n in T.postorder([lit])):
                 return True
     return False
 
