@@ -128,3 +128,17 @@ def test_stable_baselines3_make_vec_env_every_reset_seeded(safari_seeds):
     venv.reset()
     assert [info["symseed"] for info in venv.reset_infos] == ["uniform"] * n
     venv.close()
+
+
+def test_the_unwrapped_env_keeps_its_own_start_distribution(safari_seeds):
+    """The wrapper draws through the env's start-state hook only during its own resets."""
+    env = SymSeedReset(gym.make(SAFARI), safari_seeds, p_seed=1.0)
+    env.reset(seed=0)
+    assert env.unwrapped.start_sampler is None
+    for i in range(20):
+        env.unwrapped.reset(seed=i)
+        p, v = get_state(env)
+        assert -0.6 <= p <= -0.4 and v == 0.0  # SafariCarEnv's own start: the left valley
+    with pytest.raises(ValueError, match="unknown reset options"):
+        env.reset(options={"bogus": 1})
+    assert env.unwrapped.start_sampler is None

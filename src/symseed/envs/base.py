@@ -32,6 +32,10 @@ class SymseedEnv(gym.Env):
     #: constructor arguments that make ``step`` deterministic, used by ``symseed partition --env``
     #: unless the user sets them (a stochastic step cannot be partitioned as such)
     PARTITION_KWARGS: ClassVar[dict[str, Any]] = {}
+    #: when set, a reset without a given state draws its start state with this function of
+    #: ``self.np_random`` instead of the default start distribution; it must return a valid
+    #: state. Set by ``symseed.SymSeedReset`` for the duration of its resets only.
+    start_sampler: Any = None
 
     def __init__(self) -> None:
         spec = self.STATE_SPEC
@@ -72,6 +76,8 @@ class SymseedEnv(gym.Env):
             raise ValueError(f"{self.ENV_NAME}: unknown reset options {unknown}; known: ['state']")
         if options.get("state") is not None:
             self.state = self.STATE_SPEC.validate(options["state"], self.ENV_NAME)
+        elif self.start_sampler is not None:
+            self.state = self.start_sampler(self.np_random)
         else:
             self.state = self._start_state()
         return self._obs(), {}

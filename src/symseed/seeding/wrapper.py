@@ -56,6 +56,7 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._native = isinstance(self._unwrapped, SymseedEnv)
         self._adapter = None if self._native else adapter_for(env)
         self._sample = self.distribution.sample
+        self._source: Any = None
 
     @property
     def p_seed(self) -> float:
@@ -81,14 +82,24 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
             info["symseed"] = GIVEN
             return obs, info
         unwrapped = self._unwrapped
+        if self._adapter is None:
+            # the environment's own reset seeds np_random, then draws the start state through
+            # the hook (seeds are validated once, when the distribution is built)
+            unwrapped.start_sampler = self._draw
+            try:
+                obs, info = self.env.reset(seed=seed, options=options)
+            finally:
+                unwrapped.start_sampler = None
+            info["symseed"] = self._source
+            return obs, info
         if seed is not None:
             gym.Env.reset(unwrapped, seed=seed)  # seeds np_random, as the env's own reset would
         state, source = self._sample(unwrapped.np_random)
-        if self._adapter is None:
-            obs, info = self.env.reset(options={"state": state} if not options
-                                       else {**options, "state": state})
-        else:
-            obs, info = self.env.reset(options=options)
-            obs = self._adapter.set_state(self.env, state)
+        obs, info = self.env.reset(options=options)
+        obs = self._adapter.set_state(self.env, state)
         info["symseed"] = source
         return obs, info
+
+    def _draw(self, rng: Any) -> Any:
+        state, self._source = self._sample(rng)
+        return state
