@@ -264,44 +264,69 @@ def reset_table(rows: list[dict[str, Any]]) -> str:
 # --------------------------------------------------------------------------- main
 
 
+def render(out: dict[str, Any]) -> str:
+    md = [f"# Seeding benchmarks ({out['date']}, commit {out['versions']['commit']})", ""]
+    if "coverage" in out:
+        md += ["## Partition coverage after N and 10N resets", "",
+               f"Partitions hit (mean over reset seeds {out.get('coverage_seeds', [0, 1, 2])}, "
+               "Acrobot: the first; min-max when they differ), every action tried from every "
+               "start state; zm = zero-measure partitions hit"
+               + (f" (measured at commit {out['coverage_commit']})" if out.get("coverage_commit") else "")
+               + ".", "", coverage_table(out["coverage"]), ""]
+    if "samplers" in out:
+        md += ["## Sampler speed and quality (k = 20, partitioning excluded)", "",
+               sampler_table(out["samplers"]), ""]
+    if "reset" in out:
+        rounds, per = out["reset_config"]
+        md += ["## Reset time (goal: seeded <= 1.03x plain, must: <= 1.10x)", "",
+               f"{rounds} interleaved rounds of {per} resets per variant"
+               + (f" (measured at commit {out['reset_commit']})" if out.get("reset_commit") else "")
+               + ".", "", reset_table(out["reset"]), ""]
+    return "\n".join(md)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer environments, seeds and rounds")
     ap.add_argument("--out", default=str(HERE / "results_seeding.json"))
     ap.add_argument("--only", choices=("coverage", "samplers", "reset"), action="append")
+    ap.add_argument("--merge", action="store_true",
+                    help="keep the other sections of an existing --out file (with their commits)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     only = set(args.only or ("coverage", "samplers", "reset"))
     all_ids = list(ENV_IDS) + list(CLASSIC_IDS)
     cov_ids = [e for e in all_ids if e != "Acrobot-v1"] if args.quick else all_ids
-    out: dict[str, Any] = {"date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-                           "machine": {"cpus": os.cpu_count(), "platform": platform.platform()},
-                           "versions": versions(), "quick": args.quick}
-    md = [f"# Seeding benchmarks ({out['date']}, commit {out['versions']['commit']})", ""]
+    path = Path(args.out)
+    out: dict[str, Any] = {}
+    if args.merge and path.is_file():
+        out = json.loads(path.read_text())
+        old_commit = out.get("versions", {}).get("commit")
+        for section in ("coverage", "samplers", "reset"):
+            if section in out and f"{section}_commit" not in out:
+                out[f"{section}_commit"] = old_commit
+    out.update({"date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+                "machine": {"cpus": os.cpu_count(), "platform": platform.platform()},
+                "versions": versions(), "quick": args.quick})
+    commit = out["versions"]["commit"]
     if "coverage" in only:
         log("coverage ...")
-        out["coverage"] = bench_coverage(cov_ids, [0] if args.quick else [0, 1, 2])
-        md += ["## Partition coverage after N and 10N resets", "",
-               "Partitions hit (mean over reset seeds 0, 1, 2; min-max when they differ), "
-               "every action tried from every start state; zm = zero-measure partitions hit.", "",
-               coverage_table(out["coverage"]), ""]
+        out["coverage_seeds"] = [0] if args.quick else [0, 1, 2]
+        out["coverage"] = bench_coverage(cov_ids, out["coverage_seeds"])
+        out["coverage_commit"] = commit
     if "samplers" in only:
         log("samplers ...")
         out["samplers"] = bench_samplers(["symseed/SafariCar-v0", "symseed/OfficeWorld1-v0"],
                                          1 if args.quick else 3)
-        md += ["## Sampler speed and quality (k = 20, partitioning excluded)", "",
-               sampler_table(out["samplers"]), ""]
+        out["samplers_commit"] = commit
     if "reset" in only:
         log("reset ...")
-        rounds, per = (5, 1000) if args.quick else (31, 3000)
+        out["reset_config"] = (5, 1000) if args.quick else (31, 3000)
         out["reset"] = bench_reset(["symseed/SafariCar-v0", "symseed/OfficeWorld1-v0",
-                                    "CartPole-v1"], rounds, per)
-        md += ["## Reset time (goal: seeded <= 1.03x plain, must: <= 1.10x)", "",
-               f"{rounds} interleaved rounds of {per} resets per variant.", "",
-               reset_table(out["reset"]), ""]
-    text = "\n".join(md)
+                                    "CartPole-v1"], *out["reset_config"])
+        out["reset_commit"] = commit
+    text = render(out)
     print(text)
-    path = Path(args.out)
     path.write_text(json.dumps(out, indent=1) + "\n")
     path.with_suffix(".md").write_text(text + "\n")
     log(f"wrote {path} and {path.with_suffix('.md')}")
