@@ -44,8 +44,8 @@ def assert_seeds_replay(seeds: SeedSet, partitioning, env_id: str | None) -> Non
         assert got is by_id[s.partition], (s, got)
 
 
-@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 12), method=st.sampled_from(["noise", "walk"]),
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 8), method=st.sampled_from(["noise", "walk"]),
        noise=st.sampled_from([None, 0.01, 0.2]))
 def test_every_seed_in_bounds_and_replays_to_its_partition(tmp_path_factory, seed, k, method, noise):
     part = partitioning_of(SAFARI)

@@ -160,10 +160,11 @@ def test_plot_writes_a_png_and_refuses_bad_axes(safari_files, tmp_path, capsys):
 
 def test_plot_more_than_two_variables_needs_axes(tmp_path, capsys):
     pytest.importorskip("matplotlib")
+    from conftest import partitioning_of
+    from symseed.seeding import make_seeds
+
     seeds = tmp_path / "ow.json"
-    assert main(["seeds", "--env", "symseed/OfficeWorld1-v0", "--k", "1", "--json", str(seeds),
-                 "--quiet"]) == 0
-    capsys.readouterr()
+    make_seeds(partitioning_of("symseed/OfficeWorld1-v0"), k=1, env_id="symseed/OfficeWorld1-v0").save(seeds)
     code, _out, err = run(["plot", str(seeds), "--out", str(tmp_path / "a.png")], capsys)
     assert code == 2 and "choose two with --x NAME --y NAME" in err
     code, _out, err = run(["plot", str(seeds), "--out", str(tmp_path / "b.png"), "--x", "col",
