@@ -70,18 +70,27 @@ def test_integer_lattice_seeds_replay(method):
     assert len(seeds) > len(part.partitions)  # the samplers add states beyond the witnesses
 
 
-def test_continuous_action_seeds_carry_their_action_and_delta_sat_witness_is_marked():
+def test_continuous_action_seeds_carry_their_action():
     env_id = "symseed/BrakingCarContinuous-v0"
     part = partitioning_of(env_id)
     seeds = make_seeds(part, k=6, seed=1, env_id=env_id)
     assert_seeds_replay(seeds, part, env_id)
     assert all(set(s.action) == {"u"} for s in seeds.seeds)
-    delta = [p.id for p in part.partitions if p.status == "delta-sat"]
-    assert delta, "this env is expected to have a delta-sat partition"
-    for pid in delta:
-        w = [s for s in seeds.seeds_of(pid) if s.origin == "witness"]
-        assert len(w) == 1 and w[0].delta_sat
-        assert dict(w[0].state) == {n: part.partitions[pid].witness[n] for n in ("v", "p")}
+    for p in part.partitions:  # (whether the engine reports one delta-sat here varies)
+        w = [s for s in seeds.seeds_of(p.id) if s.origin == "witness"]
+        assert len(w) == 1 and w[0].delta_sat == (p.status == "delta-sat")
+        assert dict(w[0].state) == {n: p.witness[n] for n in ("v", "p")}
+
+
+def test_a_delta_sat_witness_is_kept_as_it_is_and_marked(safari):
+    data = safari.to_json()
+    data["partitions"][5] = {**data["partitions"][5], "status": "delta-sat", "delta": 1e-12}
+    seeds = make_seeds(data, k=4, seed=0)
+    w = [s for s in seeds.seeds_of(5) if s.origin == "witness"]
+    assert len(w) == 1 and w[0].delta_sat and dict(w[0].state) == dict(safari.partitions[5].witness)
+    assert not any(s.delta_sat for s in seeds.seeds if s.partition != 5)
+    assert seeds.sampler["delta_sat"] == 1
+    assert SeedSet.from_json(seeds.to_json()) == seeds  # the mark survives the file
 
 
 def test_zero_measure_partitions_keep_their_witness_alone():
