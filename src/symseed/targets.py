@@ -60,12 +60,7 @@ def load_function(spec: str) -> Callable[..., Any]:
     else:
         if os.getcwd() not in sys.path:
             sys.path.insert(0, os.getcwd())
-        try:
-            module = importlib.import_module(where)
-        except ModuleNotFoundError as e:
-            raise TargetError(f"Target module not found: {where!r} ({e})") from e
-        except Exception as e:
-            raise TargetError(f"Importing {where!r} raised {type(e).__name__}: {e}") from e
+        module = _import(where, f"Target module not found: {where!r}", f"Importing {where!r}")
     obj: Any = module
     for part in name.split("."):
         if not hasattr(obj, part):
@@ -74,6 +69,21 @@ def load_function(spec: str) -> Callable[..., Any]:
     if not callable(obj):
         raise TargetError(f"{spec!r} is not callable (got {type(obj).__name__})")
     return obj
+
+
+def _import(name: str, not_found: str, importing: str) -> Any:
+    """``importlib.import_module(name)``; a module that is missing itself is "not found", one
+    whose own import fails (a missing dependency included) says so with the underlying error."""
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as e:
+        missing = e.name or ""
+        if missing and (name == missing or name.startswith(missing + ".")):
+            raise TargetError(f"{not_found} ({e})") from e
+        raise TargetError(f"{importing} raised ModuleNotFoundError: {e} (the module exists; "
+                          "one of its own imports failed)") from e
+    except Exception as e:
+        raise TargetError(f"{importing} raised {type(e).__name__}: {e}") from e
 
 
 def function_target(spec: str) -> Target:
@@ -107,6 +117,8 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     import symseed.envs as envs
 
     kwargs = dict(env_kwargs or {})
+    creator = _creator(gym, env_id)
+    _check_env_kwargs(env_id, creator, kwargs)
     env = _make(gym, env_id, kwargs)
     implied = {k: v for k, v in getattr(type(env.unwrapped), "PARTITION_KWARGS", {}).items()
                if k not in kwargs}
@@ -116,7 +128,10 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     label = f"--env {env_id}" + (" (" + ", ".join(f"{k}={v!r}" for k, v in implied.items()) + ")"
                                  if implied else "")
     u = env.unwrapped
-    u.reset(seed=0)
+    try:
+        u.reset(seed=0)
+    except Exception as e:
+        raise TargetError(f"Environment {env_id!r}: reset(seed=0) raised {type(e).__name__}: {e}") from e
     if not hasattr(u, "state"):
         raise TargetError(
             f"{env_id!r} has no 'state' attribute on env.unwrapped: symseed analyses environments "
@@ -210,6 +225,113 @@ def _with_dtype(x: Any, dtype: Any) -> Any:
     return SymNum(np.dtype(dtype).type(x.c), x.t)
 
 
+def _creator(gym: Any, env_id: str) -> Optional[Callable[..., Any]]:
+    """What ``gym.make(env_id)`` would call, loaded with clear errors: the module of a
+    ``module:ID`` id imported, the id looked up, its entry point imported."""
+    from gymnasium.envs.registration import load_env_creator
+
+    name = env_id
+    if ":" in env_id:
+        mod, _, name = env_id.partition(":")
+        if os.getcwd() not in sys.path:
+            sys.path.insert(0, os.getcwd())
+        _import(mod, f"The module {mod!r} of the environment id {env_id!r} was not found",
+                f"Importing {mod!r}, the module of the environment id {env_id!r},")
+    try:
+        spec = gym.spec(name)
+    except gym.error.Error as e:
+        raise TargetError(f"Unknown or unusable environment id {env_id!r}: {e}") from e
+    ep = spec.entry_point
+    if not isinstance(ep, str):
+        return ep
+    try:
+        return load_env_creator(ep)
+    except Exception as e:
+        raise TargetError(f"Environment {env_id!r}: loading its entry point {ep!r} raised "
+                          f"{type(e).__name__}: {e}") from e
+
+
+#: keyword arguments that gymnasium.make takes itself (not passed to the environment)
+_MAKE_KWARGS = ("max_episode_steps", "disable_env_checker", "autoreset", "apply_api_compatibility")
+
+
+def _check_env_kwargs(env_id: str, creator: Optional[Callable[..., Any]], kwargs: dict[str, Any]) -> None:
+    """Each ``--env-kwarg`` names a keyword of the environment's constructor and has a value of
+    the type it expects (from its annotation, or else its default's type)."""
+    if creator is None or not kwargs:
+        return
+    try:
+        try:
+            sig = inspect.signature(creator, eval_str=True)
+        except Exception:
+            sig = inspect.signature(creator)
+    except (TypeError, ValueError):
+        return
+    params = {p.name: p for p in sig.parameters.values()
+              if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+    open_ended = any(p.kind == p.VAR_KEYWORD for p in sig.parameters.values())
+    for key, value in kwargs.items():
+        p = params.get(key)
+        if p is None:
+            if open_ended or key in _MAKE_KWARGS:
+                continue
+            raise TargetError(f"--env-kwarg {key}: {env_id!r} takes no keyword argument {key!r} "
+                              f"(its keywords: {', '.join(params) or 'none'})")
+        expected = _expected(p)
+        if expected is None:
+            continue
+        what, fits = expected
+        if not fits(value):
+            default = "" if p.default is p.empty else f", default {p.default!r}"
+            got = f"the text {value!r}" if isinstance(value, str) else f"{value!r}"
+            raise TargetError(f"--env-kwarg {key}: {env_id!r} expects {what} for {key!r}"
+                              f"{default}, got {got}")
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+_KINDS: dict[type, tuple[str, Callable[[Any], bool]]] = {
+    bool: ("True or False", lambda v: isinstance(v, bool)),
+    int: ("a whole number", lambda v: isinstance(v, int) and not isinstance(v, bool)),
+    float: ("a number", _is_number),
+    str: ("a string", lambda v: isinstance(v, str)),
+}
+
+
+def _expected(p: inspect.Parameter) -> Optional[tuple[str, Callable[[Any], bool]]]:
+    import types
+    import typing
+
+    ann = p.annotation
+    if ann is not p.empty and not isinstance(ann, str):
+        optional = False
+        if typing.get_origin(ann) in (typing.Union, types.UnionType):
+            args = [a for a in typing.get_args(ann) if a is not type(None)]
+            optional = len(args) < len(typing.get_args(ann))
+            if len(args) != 1:
+                return None
+            ann = args[0]
+        kind = _KINDS.get(ann) if isinstance(ann, type) else None
+        if kind is None:
+            return None
+        if optional:
+            what, fits = kind
+            return f"{what} or None", lambda v: v is None or fits(v)
+        return kind
+    d = p.default
+    if d is p.empty or d is None:
+        return None
+    if isinstance(d, bool):
+        return _KINDS[bool]
+    if _is_number(d):
+        return _KINDS[float]  # a numeric default: any number (e.g. goal_velocity=0 takes 0.5)
+    if isinstance(d, str):
+        return _KINDS[str]
+    return None
+
+
 def _make(gym: Any, env_id: str, kwargs: dict[str, Any]) -> Any:
     try:
         return gym.make(env_id, **kwargs)
@@ -217,6 +339,10 @@ def _make(gym: Any, env_id: str, kwargs: dict[str, Any]) -> Any:
         raise TargetError(f"Unknown or unusable environment id {env_id!r}: {e}") from e
     except TypeError as e:
         raise TargetError(f"Environment {env_id!r} rejected its keyword arguments {kwargs}: {e}") from e
+    except Exception as e:
+        args = f" with {', '.join(f'{k}={v!r}' for k, v in kwargs.items())}" if kwargs else ""
+        raise TargetError(f"Creating the environment {env_id!r}{args} raised "
+                          f"{type(e).__name__}: {e}") from e
 
 
 def _bounds_from_space(space: Any, n: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -232,6 +358,12 @@ def check_arity(fn: Callable[..., Any], n: int, label: str) -> None:
         sig = inspect.signature(fn)
     except (TypeError, ValueError):
         return
+    kw_only = [p.name for p in sig.parameters.values() if p.kind == p.KEYWORD_ONLY and p.default is p.empty]
+    if kw_only:
+        raise TargetError(
+            f"{label} has keyword-only parameter(s) without a default ({', '.join(kw_only)}): "
+            "symseed passes the declared variables positionally (--state variables, then --action "
+            "variables); make them positional, e.g. def step(x, y) instead of def step(x, *, y)")
     try:
         sig.bind(*range(n))
     except TypeError:

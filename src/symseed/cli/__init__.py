@@ -1,7 +1,10 @@
-"""The ``symseed`` command line (see ``symseed --help``).
+"""The ``symseed`` command line (see ``symseed --help`` and docs/cli.md).
 
 Each subcommand is a module of this package with ``add_parser(subparsers)`` and ``run(args)``;
 :data:`COMMANDS` lists them in the order ``--help`` shows them.
+
+Exit codes: 0 complete, 1 done but incomplete, 2 usage or input error (one line on stderr,
+nothing written), 128 + N when stopped by signal N: 130 Ctrl-C (SIGINT), 143 SIGTERM, 129 SIGHUP.
 """
 
 from __future__ import annotations
@@ -11,7 +14,8 @@ import importlib
 import sys
 from typing import Optional, Sequence
 
-from symseed.cli._common import EXIT_USAGE, _Parser
+from symseed.cli._common import (EXIT_USAGE, _Parser, interrupted_exit_code,
+                                 termination_as_interrupt)
 from symseed.errors import SymseedError
 
 #: subcommand name -> module of this package that implements it
@@ -20,10 +24,17 @@ COMMANDS: dict[str, str] = {
 }
 
 
+def _version() -> str:
+    from symseed import __version__
+
+    return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="symseed", description=(
         "Symbolic state seeding for reinforcement learning: partition a step function into its "
         "feasible execution paths and solve each for a concrete state."))
+    p.add_argument("--version", action="version", version=f"symseed {_version()}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name, module in COMMANDS.items():
@@ -33,13 +44,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-        return int(args._run(args))
-    except SymseedError as e:
-        print(f"symseed: error: {e}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("symseed: interrupted", file=sys.stderr)
-        return 130
+    with termination_as_interrupt():
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            return int(args._run(args))
+        except SymseedError as e:
+            print(f"symseed: error: {e}", file=sys.stderr)
+            return EXIT_USAGE
+        except KeyboardInterrupt as e:
+            code = interrupted_exit_code(e)
+            print(f"symseed: {'interrupted' if code == 130 else 'terminated by ' + str(e)}",
+                  file=sys.stderr)
+            return code

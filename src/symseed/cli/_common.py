@@ -1,25 +1,72 @@
-"""What every ``symseed`` subcommand shares: the parser, variable syntax, exit codes, JSON output."""
+"""What every ``symseed`` subcommand shares: the parser, variable syntax, exit codes, checks of
+option values, JSON output, the step's stdout, and termination signals (docs/cli.md)."""
 
 from __future__ import annotations
 
 import argparse
 import ast
+import contextlib
+import errno
 import json
+import math
 import os
+import signal
+import stat
 import sys
 import tempfile
-from typing import Any
+from typing import Any, Iterator, Optional, Sequence
 
 from symseed.engine.spec import Var
 from symseed.errors import UsageError
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
 
+#: one solver query may be given at most this many seconds: z3's resource limit is a 32-bit
+#: count (about 2,000,000 units per second here), so longer budgets would overflow it
+MAX_SOLVER_TIMEOUT = 1000.0
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # argparse's own errors: exit 2 with our format
         self.print_usage(sys.stderr)
         raise UsageError(message)
+
+
+# --------------------------------------------------------------------------- option values
+
+
+def seconds(flag: str, maximum: Optional[float] = None):
+    """An argparse ``type``: positive, finite seconds (at most ``maximum``)."""
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise UsageError(f"{flag} takes seconds (a number), got {text!r}") from None
+        if not math.isfinite(v) or v <= 0:
+            raise UsageError(f"{flag} takes positive, finite seconds, got {text!r}"
+                             + (" (leave the option out for no limit)" if flag == "--timeout" else ""))
+        if maximum is not None and v > maximum:
+            raise UsageError(f"{flag} takes at most {maximum:g} seconds, got {text!r}")
+        return v
+    return parse
+
+
+def non_negative_int(flag: str):
+    """An argparse ``type``: a whole number >= 0."""
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise UsageError(f"{flag} takes a whole number, got {text!r}") from None
+        if v < 0:
+            raise UsageError(f"{flag} takes a whole number >= 0, got {text!r}")
+        return v
+    return parse
+
+
+# --------------------------------------------------------------------------- variables
 
 
 def _number(text: str, name: str, what: str) -> float:
@@ -42,6 +89,8 @@ def parse_var(text: str, role: str) -> Var:
     if ".." in rest:
         lo_s, _, hi_s = rest.partition("..")
         lo, hi = _number(lo_s, name, flag), _number(hi_s, name, flag)
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            return Var(name, "real", lo, hi)  # Var's own message: bounds must be finite
         if lo != int(lo) or hi != int(hi):
             raise UsageError(f"{flag} {name}=LO..HI declares an integer range, got {rest!r}")
         return Var(name, "int", int(lo), int(hi))
@@ -61,32 +110,201 @@ def parse_var(text: str, role: str) -> Var:
             raise UsageError(f"--action {name} values must be numbers, got {part!r}") from None
         if not isinstance(val, (int, float)) or isinstance(val, bool):
             raise UsageError(f"--action {name} values must be numbers, got {part!r}")
+        if not math.isfinite(val):
+            raise UsageError(f"--action {name} values must be finite numbers, got {part!r} "
+                             f"(it reads as {val!r})")
+        if val in values:  # 1 and 1.0 are the same value: one exploration each, so refused
+            raise UsageError(f"--action {name} lists the value {part!r} twice (as "
+                             f"{values[values.index(val)]!r} before): give each value once")
         values.append(val)
     kind = "int" if all(isinstance(v, int) for v in values) else "real"
     return Var(name, kind, values=tuple(values))
 
 
+def check_unique(states: Sequence[Var], actions: Sequence[Var]) -> None:
+    """A name declared twice (two ``--state``, or a ``--state`` and an ``--action``) is refused."""
+    seen: dict[str, str] = {}
+    for role, vs in (("--state", states), ("--action", actions)):
+        for v in vs:
+            if v.name in seen:
+                raise UsageError(f"the variable {v.name!r} is declared twice ({seen[v.name]} and "
+                                 f"{role}): give each variable once")
+            seen[v.name] = role
+
+
 def _env_kwarg(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE``: VALUE as a Python literal when it is one (``0.2``, ``True``, ``'x'``),
+    otherwise the text itself."""
     if "=" not in text:
         raise UsageError(f"--env-kwarg takes KEY=VALUE, got {text!r}")
     k, _, v = text.partition("=")
+    k = k.strip()
+    if not k.isidentifier():
+        raise UsageError(f"--env-kwarg needs a keyword before '=', got {k!r} in {text!r}")
     try:
-        return k.strip(), ast.literal_eval(v)
+        return k, ast.literal_eval(v)
     except (ValueError, SyntaxError):
-        return k.strip(), v
+        return k, v
 
 
-def _write_json(path: str, data: dict[str, Any]) -> None:
-    text = json.dumps(data, indent=2, allow_nan=False)
-    if path == "-":
-        sys.stdout.write(text + "\n")
+# --------------------------------------------------------------------------- JSON output
+
+
+def check_json_path(path: Optional[str]) -> None:
+    """Refuse a ``--json`` destination that cannot be written, before any analysis starts."""
+    if path is None or path == "-":
         return
+    if path == "":
+        raise UsageError("--json needs a file name ('-' for stdout), got ''")
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        st = None
+    except OSError as e:
+        raise UsageError(f"--json {path!r} cannot be written: {e.strerror}") from None
+    if st is not None:
+        _check_replaceable(path, st)
     d = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(d):
         raise UsageError(f"--json: the folder of {path!r} does not exist")
+    try:  # the only reliable test of a folder (permissions, read-only and virtual file systems)
+        fd, probe = tempfile.mkstemp(dir=d, prefix=".symseed-", suffix=".probe")
+    except OSError as e:
+        raise UsageError(f"--json {path!r} cannot be written: cannot create a file in {d!r} "
+                         f"({e.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def _check_replaceable(path: str, st: os.stat_result) -> None:
+    if stat.S_ISLNK(st.st_mode):
+        raise UsageError(f"--json {path!r} is a symbolic link: symseed does not replace links "
+                         "(give the file it points to, or another name)")
+    if stat.S_ISDIR(st.st_mode):
+        raise UsageError(f"--json {path!r} is a directory: give a file name")
+    if not stat.S_ISREG(st.st_mode):
+        kind = "a FIFO" if stat.S_ISFIFO(st.st_mode) else "not a regular file"
+        raise UsageError(f"--json {path!r} is {kind}: symseed writes regular files only "
+                         "(use '--json -' and a redirection to write to a pipe)")
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _write_json(path: str, data: dict[str, Any]) -> None:
+    """Write ``data`` to ``path`` atomically ('-': stdout).
+
+    The file appears complete or not at all: it is written to a temporary file in the same
+    folder, which is removed on any failure (an interrupt included), then renamed over the
+    destination. A new file gets the usual permissions (0666 less the umask), a replaced file
+    keeps its own. Symbolic links, FIFOs and other non-regular files are refused, not replaced.
+    """
+    text = json.dumps(data, indent=2, allow_nan=False) + "\n"
+    if path == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    check_json_path(path)
+    try:
+        mode = stat.S_IMODE(os.stat(path).st_mode)
+    except FileNotFoundError:
+        mode = 0o666 & ~_umask()
+    d = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(dir=d, prefix=".symseed-", suffix=".json")
-    with os.fdopen(fd, "w") as f:
-        f.write(text + "\n")
-    os.replace(tmp, path)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+            f.flush()
+            os.fchmod(f.fileno(), mode)
+        st = _lstat_or_none(path)  # checked again just before the rename
+        if st is not None:
+            _check_replaceable(path, st)
+        os.replace(tmp, path)
+    except BaseException as e:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError) and e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES):
+            raise UsageError(f"--json {path!r} could not be written: {e.strerror}") from None
+        raise
 
 
+def _lstat_or_none(path: str) -> Optional[os.stat_result]:
+    try:
+        return os.lstat(path)
+    except FileNotFoundError:
+        return None
+
+
+# --------------------------------------------------------------------------- the step's stdout
+
+
+@contextlib.contextmanager
+def stdout_to_stderr() -> Iterator[None]:
+    """While the step function runs, what it prints goes to stderr, so that stdout carries only
+    symseed's own output (``--json -`` stays valid JSON).
+
+    Both levels are redirected: ``sys.stdout`` (``print``) and file descriptor 1 (``os.write(1,
+    ...)``, C extensions, child processes started meanwhile).
+    """
+    with contextlib.suppress(Exception):
+        sys.stdout.flush()
+    saved: Optional[int] = None
+    try:
+        saved = os.dup(1)
+        os.dup2(2, 1)
+    except OSError:  # no fd 1 or 2 (a closed stream): sys.stdout alone
+        if saved is not None:
+            os.close(saved)
+        saved = None
+    try:
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        with contextlib.suppress(Exception):
+            sys.stderr.flush()
+        if saved is not None:
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
+# --------------------------------------------------------------------------- termination signals
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP arrived: handled like Ctrl-C (everything that cleans up on an
+    interrupt, the solver process and temporary files included, does so here too)."""
+
+    def __init__(self, signum: int) -> None:
+        self.signum = signum
+        super().__init__(signal.Signals(signum).name)
+
+
+def _raise_terminated(signum: int, _frame: Any) -> None:
+    raise Terminated(signum)
+
+
+@contextlib.contextmanager
+def termination_as_interrupt() -> Iterator[None]:
+    """SIGTERM and SIGHUP raise :class:`Terminated` in the main thread while the command runs."""
+    handled = (signal.SIGTERM, signal.SIGHUP)
+    previous = {}
+    try:
+        for s in handled:
+            previous[s] = signal.signal(s, _raise_terminated)
+    except ValueError:  # not the main thread (an embedding application): leave signals alone
+        for s, h in previous.items():
+            signal.signal(s, h)
+        previous = {}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+def interrupted_exit_code(e: KeyboardInterrupt) -> int:
+    """128 + the signal's number, as shells report it: 130 Ctrl-C, 143 SIGTERM, 129 SIGHUP."""
+    return 128 + (e.signum if isinstance(e, Terminated) else signal.SIGINT)

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+from typing import Any, Optional
 
-from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _env_kwarg, _write_json, parse_var
+import numpy as np
+
+from symseed.cli._common import (EXIT_INCOMPLETE, EXIT_OK, MAX_SOLVER_TIMEOUT, _env_kwarg,
+                                 _write_json, check_json_path, check_unique, non_negative_int,
+                                 parse_var, seconds, stdout_to_stderr)
 from symseed.engine.spec import Options
 from symseed.errors import UsageError
 
@@ -24,29 +28,33 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                     help="an enumerated (V1,V2,...), real (LO:HI) or integer (LO..HI) action variable")
     pp.add_argument("--max-paths", type=int, default=Options.max_paths, metavar="N",
                     help="stop after N partitions (default %(default)s)")
-    pp.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
-                    help="wall-clock limit of the whole analysis")
-    pp.add_argument("--solver-timeout", type=float, default=Options.solver_timeout, metavar="SECONDS",
-                    help="hard limit of one solver query (default %(default)s)")
+    pp.add_argument("--timeout", type=seconds("--timeout"), default=None, metavar="SECONDS",
+                    help="wall-clock limit of the whole analysis (default: none)")
+    pp.add_argument("--solver-timeout", type=seconds("--solver-timeout", MAX_SOLVER_TIMEOUT),
+                    default=Options.solver_timeout, metavar="SECONDS",
+                    help="hard limit of one solver query, at most %g (default %%(default)s)"
+                         % MAX_SOLVER_TIMEOUT)
     pp.add_argument("--max-depth", type=int, default=Options.max_depth, metavar="N",
                     help="decisions on one path before it is cut (default %(default)s)")
-    pp.add_argument("--seed", type=int, default=0, help="seed of the numeric search (default 0)")
+    pp.add_argument("--seed", type=non_negative_int("--seed"), default=0,
+                    help="seed of the numeric search, a whole number >= 0 (default 0)")
     pp.add_argument("--strict-rounding", action="store_true",
                     help="list branches infeasible over the reals but not proven infeasible in "
                          "float64 under 'unknown' (default: count them in stats.rounding_unverified)")
-    pp.add_argument("--json", metavar="FILE", help="write the partitioning as JSON ('-': stdout)")
-    pp.add_argument("--quiet", action="store_true", help="no table, no progress")
+    pp.add_argument("--json", metavar="FILE",
+                    help="write the partitioning as JSON, schema symseed.partitioning/1 "
+                         "(docs/formats.md; '-': stdout)")
+    pp.add_argument("--quiet", action="store_true",
+                    help="no table, no progress (an incomplete result still gets one line on stderr)")
     pp.add_argument("--no-progress", action="store_true", help="no progress display")
     return pp
-
-
-
 
 def _load(args: argparse.Namespace):
     from symseed.targets import check_arity, env_target, function_target
 
     states = [parse_var(s, "state") for s in args.state]
     actions = [parse_var(a, "action") for a in args.action]
+    check_unique(states, actions)
     if args.env and args.target:
         raise UsageError("give either a TARGET or --env ID, not both")
     if args.env:
@@ -93,11 +101,20 @@ class _Progress:
 
 
 def _fmt_num(x: Any) -> str:
+    """Short text for a value the step returned."""
     if isinstance(x, bool):
         return str(x)
     if isinstance(x, float):
         return f"{x:.6g}"
     return str(x)
+
+
+def _fmt_exact(x: Any) -> str:
+    """Exact text for a witness or an action value: ``repr`` digits round-trip to the same
+    float, so a witness never appears to contradict its condition."""
+    if isinstance(x, np.generic):
+        x = x.item()
+    return repr(x) if isinstance(x, float) else str(x)
 
 
 def _fmt_returns(x: Any) -> str:
@@ -114,45 +131,151 @@ def _fmt_returns(x: Any) -> str:
     return f(j)
 
 
-def print_table(result: Any, out: Any = None) -> None:
+def _unique(lits: Any) -> list[Any]:
+    """The conjuncts of a condition, each once (terms are hash-consed: equal means identical)."""
+    seen: set[int] = set()
+    out = []
+    for lit in lits:
+        if lit.id not in seen:
+            seen.add(lit.id)
+            out.append(lit)
+    return out
+
+
+def _assignments(values: Any) -> list[str]:
+    return [f"{k}={_fmt_exact(v)}" for k, v in values.items()]
+
+
+def print_table(result: Any, out: Any = None, width: Optional[int] = None) -> None:
+    """The partitions on the terminal: the legend of shared subexpressions (``e1 = ...``) first,
+    then one row per partition, then the unknown paths and a summary line.
+
+    Text wraps at spaces only, so no number is ever broken: every column is at least as wide as
+    its longest word. When that leaves the condition column narrower than
+    :data:`MIN_CONDITION_WIDTH` (or the table cannot fit at all), each partition is printed as a
+    block of lines instead.
+    """
     from rich.console import Console
     from rich.table import Table
 
     from symseed.engine import terms as T
 
-    console = Console(file=out or sys.stdout, soft_wrap=False)
-    all_lits = [l for p in result.partitions for l in p.literals]
-    shared = T.shared_subterms(all_lits)
+    console = Console(file=out or sys.stdout, width=width, soft_wrap=False, highlight=False)
+    parts = result.partitions
+    lits_of = [_unique(p.literals) for p in parts]
+    shared = T.shared_subterms([l for ls in lits_of for l in ls])
     names = {t.id: f"e{i + 1}" for i, t in enumerate(shared)}
-    table = Table(title=f"{len(result.partitions)} partitions of {result.target}", show_lines=False)
-    table.add_column("id", justify="right")
-    if any(p.action for p in result.partitions):
-        table.add_column("action")
-    table.add_column("status")
-    table.add_column("witness")
-    table.add_column("returns")
-    table.add_column("condition", overflow="fold")
-    for p in result.partitions:
+    with_action = any(p.action for p in parts)
+
+    def condition(ls: list[Any]) -> str:
+        return " && ".join(T.to_infix(l, names) for l in ls) or "true"
+
+    def status(p: Any) -> str:
+        return p.status if p.status == "sat" else f"{p.status} (delta {p.delta:.1g})"
+
+    title = f"{len(parts)} partitions of {result.target}"
+    if shared:
+        console.print(f"{title}; shared subexpressions:")
+        for t in shared:
+            text = T.to_infix(t, {k: v for k, v in names.items() if k != t.id})
+            console.print(_hanging(f"  {names[t.id]} = ", text, console.width), markup=False,
+                          soft_wrap=True)
+    headers = ["id", *(["action"] if with_action else []), "status", "witness", "returns",
+               "condition"]
+    rows = []
+    for p, ls in zip(parts, lits_of):
         row = [str(p.id)]
-        if any(q.action for q in result.partitions):
-            row.append(", ".join(f"{k}={_fmt_num(v)}" for k, v in p.action.items()))
-        row.append(p.status if p.status == "sat" else f"{p.status} ({p.delta:.1g})")
-        row.append(", ".join(f"{k}={_fmt_num(v)}" for k, v in p.witness.items()))
-        row.append(_fmt_returns(p.returns))
-        row.append(" && ".join(T.to_infix(l, names) for l in p.literals) or "true")
-        table.add_row(*row)
-    console.print(table)
-    for t in shared:
-        console.print(f"  {names[t.id]} = {T.to_infix(t, {k: v for k, v in names.items() if k != t.id})}",
-                      highlight=False)
+        if with_action:
+            row.append("\n".join(_assignments(p.action)))
+        row += [status(p), "\n".join(_assignments(p.witness)) or "-", _fmt_returns(p.returns),
+                condition(ls)]
+        rows.append(row)
+    widths = _column_widths(headers, rows, console.width)
+    if widths is not None:
+        table = Table(title=title, show_lines=False)
+        for h, w in zip(headers, widths):
+            table.add_column(h, justify="right" if h == "id" else "left", width=w)
+        for row in rows:
+            table.add_row(*row)
+        console.print(table)
+    else:
+        console.print(title)
+        for p, ls in zip(parts, lits_of):
+            head = ", ".join(x for x in (", ".join(_assignments(p.action)), status(p)) if x)
+            console.print(f"partition {p.id}: {head}", markup=False)
+            for label, text in (("witness", ", ".join(_assignments(p.witness)) or "-"),
+                                ("returns", _fmt_returns(p.returns)), ("condition", condition(ls))):
+                console.print(_hanging(f"  {label:<10}", text, console.width), markup=False,
+                              soft_wrap=True)
     for u in result.unknown:
-        console.print(f"[yellow]unknown[/yellow] {', '.join(f'{k}={v}' for k, v in u.action.items())}"
-                      f" {u.condition}\n  reason: {u.reason}", highlight=False)
+        where = ", ".join(_assignments({**u.action, **u.fixed_state}))
+        console.print(_hanging("unknown   ", (where + ": " if where else "") + u.condition,
+                               console.width), markup=False, soft_wrap=True)
+        console.print(_hanging("  reason  ", u.reason, console.width), markup=False, soft_wrap=True)
     s = result.stats
     console.print(
-        f"{len(result.partitions)} partitions, {result.infeasible} infeasible branches, "
+        f"{len(parts)} partitions, {result.infeasible} infeasible branches, "
         f"{len(result.unknown)} unknown{', TRUNCATED' if result.truncated else ''}; "
-        f"{s.solver_calls} solver calls, {s.runs} runs, {s.seconds:.2f} s", highlight=False)
+        f"{s.solver_calls} solver calls, {s.runs} runs, {s.seconds:.2f} s")
+
+
+def _hanging(label: str, text: str, width: int) -> str:
+    """``label`` then ``text`` wrapped at spaces to ``width`` under itself; words (numbers) are
+    never broken, not even at a minus sign."""
+    import textwrap
+
+    return textwrap.fill(text, width=max(width, len(label) + 20), initial_indent=label,
+                         subsequent_indent=" " * len(label), break_long_words=False,
+                         break_on_hyphens=False)
+
+
+#: below this width of the condition column, partitions are printed as blocks instead of a table
+MIN_CONDITION_WIDTH = 40
+
+
+def _column_widths(headers: list[str], rows: list[list[str]], total: int) -> Optional[list[int]]:
+    """Widths (without padding) that give every column at least its longest word, so that text
+    wraps at spaces only, and the rest to the columns that want it, the condition first; None
+    when the narrowest such table is wider than ``total``."""
+    from rich.cells import cell_len
+
+    cols = list(zip(headers, *rows))
+    lo = [max(cell_len(w) for c in col for w in c.split()) if any(c.split() for c in col) else 1
+          for col in cols]
+    hi = [max(cell_len(line) for c in col for line in c.split("\n")) for col in cols]
+    room = total - (3 * len(cols) + 1)  # a border left of each column and at the right, padding 1+1
+    if sum(lo) > room:
+        return None
+    widths = list(lo)
+    order = [len(cols) - 1] + list(range(len(cols) - 1))  # the condition first, then left to right
+    for i in order:
+        extra = min(hi[i] - widths[i], room - sum(widths))
+        widths[i] += max(extra, 0)
+    if widths[-1] < min(hi[-1], MIN_CONDITION_WIDTH):
+        return None  # a condition squeezed into a narrow column reads worse than blocks
+    return widths
+
+
+def incomplete_reason(result: Any, options: Options) -> str:
+    """One line: why a result is incomplete (exit 1)."""
+    why = []
+    if result.truncated:
+        if options.max_paths is not None and len(result.partitions) >= options.max_paths:
+            why.append(f"stopped at --max-paths {options.max_paths}")
+        elif options.timeout is not None:
+            why.append(f"stopped at --timeout {options.timeout:g} s")
+        else:
+            why.append("the search was cut short")
+    if result.unknown:
+        reasons: dict[str, int] = {}
+        for u in result.unknown:
+            r = u.reason if len(u.reason) <= 60 else u.reason[:57] + "..."
+            reasons[r] = reasons.get(r, 0) + 1
+        listed = "; ".join(f"{n} x {r}" for r, n in list(reasons.items())[:3])
+        more = f"; {len(reasons) - 3} other reasons" if len(reasons) > 3 else ""
+        why.append(f"{len(result.unknown)} path condition(s) unknown ({listed}{more})")
+    return (f"incomplete: {', and '.join(why)}; {len(result.partitions)} partitions found "
+            "(the JSON lists what is missing)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -161,17 +284,19 @@ def run(args: argparse.Namespace) -> int:
     options = Options(max_paths=args.max_paths, timeout=args.timeout,
                       solver_timeout=args.solver_timeout, max_depth=args.max_depth, seed=args.seed,
                       float_rounding="strict" if args.strict_rounding else "search")
-    target = _load(args)
+    check_json_path(args.json)
     progress = _Progress(enabled=not (args.quiet or args.no_progress))
-    try:
-        result = run_analysis(target.call, target.state, target.action, options, target.label,
-                              target.module_globals, progress)
-    finally:
-        progress.done()
+    with stdout_to_stderr():  # the step's own prints (and the target's imports') go to stderr
+        target = _load(args)
+        try:
+            result = run_analysis(target.call, target.state, target.action, options, target.label,
+                                  target.module_globals, progress)
+        finally:
+            progress.done()
     if args.json:
         _write_json(args.json, result.to_json())
     if not args.quiet and args.json != "-":
         print_table(result)
+    if not result.complete:
+        print(f"symseed: {incomplete_reason(result, options)}", file=sys.stderr)
     return EXIT_OK if result.complete else EXIT_INCOMPLETE
-
-
