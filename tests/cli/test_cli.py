@@ -91,17 +91,23 @@ def test_json_to_stdout(capsys):
     check_schema(j, target="examples/safari.py:step")
 
 
-def test_table_shows_the_partitions(capsys, safari_json):
+def test_table_shows_the_partitions(capsys, safari_json, monkeypatch):
     _, j = safari_json
+    n = len(j["partitions"])
+    monkeypatch.setenv("COLUMNS", "200")  # wide: one table row per partition
     code, out, err = run([*SAFARI_ARGS, "--no-progress"], capsys)
     assert code == 0
-    n = len(j["partitions"])
     assert f"{n} partitions of examples/safari.py:step" in out
     rows = re.findall(r"^\W*?(\d+) [│|] a=(\d)", out, flags=re.M)
     assert [int(i) for i, _ in rows] == list(range(n))
     assert [int(a) for _, a in rows] == [p["action"]["a"] for p in j["partitions"]]
     assert re.search(rf"\b{n} partitions, \d+ infeasible branches, 0 unknown", out)
     assert "TRUNCATED" not in out
+    monkeypatch.setenv("COLUMNS", "80")  # narrow: one block per partition
+    code, out, err = run([*SAFARI_ARGS, "--no-progress"], capsys)
+    assert code == 0
+    blocks = re.findall(r"^partition (\d+): a=(\d), (sat|delta-sat)", out, flags=re.M)
+    assert [(int(i), int(a)) for i, a, _ in blocks] == [(p["id"], p["action"]["a"]) for p in j["partitions"]]
 
 
 def test_max_paths_truncates_with_exit_1(tmp_path, capsys):
@@ -252,7 +258,7 @@ SAFARI = "examples/safari.py:step"
     (["--env", "CartPole-v1", "--action", "u=0:1"], ["--action names 'u', which is not an action variable"]),
     ([SAFARI, *SAFARI_ARGS[1:], "--max-paths", "many"], ["argument --max-paths: invalid int value: 'many'"]),
     ([SAFARI, *SAFARI_ARGS[1:], "--max-paths", "0"], ["max_paths must be at least 1, got 0"]),
-    ([SAFARI, *SAFARI_ARGS[1:], "--timeout", "-1"], ["timeout must be positive seconds, got -1.0"]),
+    ([SAFARI, *SAFARI_ARGS[1:], "--timeout", "-1"], ["--timeout takes positive, finite seconds, got '-1'"]),
     ([SAFARI, *SAFARI_ARGS[1:], "--env-kwarg", "x=1"], ["--env-kwarg goes with --env"]),
 ], ids=["inf", "nan", "inverted", "not-numbers", "no-equals", "state-values", "action-not-number",
         "too-few", "too-many", "no-vars", "module", "file", "function", "no-colon", "no-target",

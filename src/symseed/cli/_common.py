@@ -27,9 +27,8 @@ MAX_SOLVER_TIMEOUT = 1000.0
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's own errors: exit 2 with our format
-        self.print_usage(sys.stderr)
-        raise UsageError(message)
+    def error(self, message: str) -> None:  # argparse's own errors: one line, exit 2
+        raise UsageError(f"{message} (see '{self.prog} --help')")
 
 
 # --------------------------------------------------------------------------- option values
