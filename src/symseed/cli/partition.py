@@ -269,7 +269,7 @@ def incomplete_reason(result: Any, options: Options) -> str:
     if result.unknown:
         reasons: dict[str, int] = {}
         for u in result.unknown:
-            r = u.reason if len(u.reason) <= 60 else u.reason[:57] + "..."
+            r = u.reason if len(u.reason) <= 100 else u.reason[:97] + "..."
             reasons[r] = reasons.get(r, 0) + 1
         listed = "; ".join(f"{n} x {r}" for r, n in list(reasons.items())[:3])
         more = f"; {len(reasons) - 3} other reasons" if len(reasons) > 3 else ""

@@ -1,0 +1,82 @@
+"""Running the suite in parallel (``-n auto --dist load`` in pyproject.toml's addopts).
+
+The suite's time is dominated by a few long Hypothesis properties (tests/engine/
+test_properties.py, up to 1.5 minutes each on one core). Two things keep them off the critical
+path without weakening them:
+
+- the long tests are collected first, longest first (:data:`LONG`, seconds measured on one
+  core), so that each starts at once on its own worker;
+- with ``--dist load`` each worker is given one test at a time (xdist's own load scheduler
+  queues two per worker, which would line up two long tests on the same worker), so the next
+  free worker takes the next test: longest-processing-time-first scheduling.
+
+``-n 0`` runs everything in one process, in the same order. The table only orders tests; a test
+missing from it runs in its collection order after the long ones.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+#: nodeid (or nodeid prefix) -> seconds on one core of the 2-core machine, measured with
+#: ``pytest -n 0 --durations=40`` (rounded); only the order matters
+LONG: dict[str, float] = {
+    "tests/engine/test_properties.py::test_random_programs_smtlib_parses": 86,
+    "tests/engine/test_properties.py::test_random_programs_decimal_constants": 42,
+    "tests/engine/test_properties.py::test_random_programs_exact_constants": 38,
+    "tests/engine/test_properties.py::test_same_json_in_fresh_processes": 18,
+    "tests/engine/test_properties.py::test_random_programs_deterministic": 17,
+    "tests/cli/test_readme.py::test_readme_environment_table": 8,
+    "tests/engine/test_completeness.py::test_uniform_samples_take_known_paths": 3,
+    "tests/cli/test_signals.py": 2.5,
+    "tests/cli/test_readme.py::test_readme_shell_line": 2.5,
+    "tests/engine/test_properties.py::test_safari_same_json_in_fresh_processes": 2.5,
+}
+
+
+def _expected_seconds(item: pytest.Item) -> float:
+    nodeid = item.nodeid
+    best = 0.0
+    for key, seconds in LONG.items():
+        if nodeid == key or nodeid.startswith(key + "[") or nodeid.startswith(key + "::") \
+                or (key.endswith(".py") and nodeid.startswith(key)):
+            best = max(best, seconds)
+    return best
+
+
+def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config,
+                                  items: list[pytest.Item]) -> None:
+    items.sort(key=lambda it: -_expected_seconds(it))  # stable: the rest keeps its order
+
+
+def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
+    if config.getvalue("dist") != "load":
+        return None
+    from xdist.scheduler import LoadScheduling
+
+    class OneAtATime(LoadScheduling):
+        """xdist's load scheduling with one test per worker at a time."""
+
+        def schedule(self) -> None:
+            assert self.collection_is_completed
+            if self.collection is None:
+                if not self._check_nodes_have_same_collection():
+                    self.log("**Different tests collected, aborting run**")
+                    return
+                self.collection = next(iter(self.node2collection.values()))
+                self.pending[:] = range(len(self.collection))
+            for node in self.nodes:
+                self.check_schedule(node)
+
+        def check_schedule(self, node: Any, duration: float = 0) -> None:
+            if node.shutting_down:
+                return
+            if self.pending:
+                if not self.node2pending[node]:
+                    self._send_tests(node, 1)
+            else:
+                node.shutdown()
+
+    return OneAtATime(config, log)
