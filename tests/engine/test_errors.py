@@ -402,12 +402,12 @@ def k_times_x(k, x):
     return 1 if k * x > 0.5 else 0
 
 
-def test_enumerated_state_variable_is_analysed_or_refused():
-    try:
-        r = symseed.partition(k_times_x, state={"k": [0, 1], "x": (0.0, 1.0)})
-    except UsageError:
-        return
-    assert sorted(p.returns for p in r.partitions) == [0, 0, 1]
+def test_enumerated_state_variable_is_analysed():
+    r = symseed.partition(k_times_x, state={"k": [0, 1], "x": (0.0, 1.0)})
+    assert r.complete
+    assert sorted((p.witness["k"], p.returns) for p in r.partitions) == [(0, 0), (1, 0), (1, 1)]
+    for p in r.partitions:
+        assert p.returns == k_times_x(p.witness["k"], p.witness["x"])
 
 
 # --------------------------------------------------------------------------- refused or right
@@ -507,14 +507,21 @@ def slice_len(k):
 
 _X = {"x": (-1.0, 1.0)}
 _XY = {"x": (-1.0, 1.0), "y": (-1.0, 1.0)}
+REFUSED = None  # the expected outcome of a construct the engine refuses at its line
 REFUSED_CASES = [
+    # (function, variables, REFUSED or the sorted returns of its partitions)
     # text of a symbolic real is refused; of an integer, decided value by value
-    ("str_sign", _X), ("fstring", _X), ("repr_sign", _X), ("str_int", {"k": range(0, 5)}),
-    ("hypot", _XY), ("atan2", _XY), ("copysign", _X), ("isclose", _X), ("fmod", _X),
-    ("np_isnan", _X), ("np_arctan2", _XY), ("sorted_first", _XY), ("min_key", _XY),
-    ("divmod_rest", {"k": range(-4, 5)}), ("bool_sum", _X), ("int_of_real", _X), ("trunc", _X),
-    ("max_of_list", _XY), ("np_argmax", _XY), ("negative_index", {"k": range(1, 6)}),
-    ("dict_get", {"k": range(0, 4)}), ("slice_len", {"k": range(0, 5)}),
+    ("str_sign", _X, REFUSED), ("fstring", _X, REFUSED), ("repr_sign", _X, REFUSED),
+    ("str_int", {"k": range(0, 5)}, [0, 0, 0, 0, 1]),
+    ("hypot", _XY, REFUSED), ("atan2", _XY, REFUSED), ("copysign", _X, REFUSED),
+    ("isclose", _X, REFUSED), ("fmod", _X, REFUSED), ("np_isnan", _X, REFUSED),
+    ("np_arctan2", _XY, REFUSED),
+    ("sorted_first", _XY, [0, 0, 1, 1]), ("min_key", _XY, [0, 0, 1, 1]),
+    ("divmod_rest", {"k": range(-4, 5)}, [0, 1]), ("bool_sum", _X, [0, 1]),
+    ("int_of_real", _X, [0, 0, 0, 0, 0, 0, 1]), ("trunc", _X, [0, 1]),
+    ("max_of_list", _XY, [0, 0, 1, 1, 1, 1]), ("np_argmax", _XY, [0, 1]),
+    ("negative_index", {"k": range(1, 6)}, [0, 0, 1, 1, 1]),
+    ("dict_get", {"k": range(0, 4)}, [0, 0, 1, 1]), ("slice_len", {"k": range(0, 5)}, [0, 0, 0, 1, 1]),
 ]
 
 
@@ -523,26 +530,29 @@ def refused_mod(tmp_path_factory):
     return module_from_source(tmp_path_factory.mktemp("refused"), REFUSED_OR_RIGHT, "refused_or_right")
 
 
-@pytest.mark.parametrize("name,state", REFUSED_CASES)
-def test_construct_is_refused_at_its_line_or_partitioned_right(refused_mod, name, state):
-    """Each function returns 1 or 0 by one branch: either the engine refuses the construct
-    (UnsupportedConstruct at the function's line) or every sampled input is classified into a
-    partition that returns what the plain program returns there."""
+@pytest.mark.parametrize("name,state,expected", REFUSED_CASES, ids=[c[0] for c in REFUSED_CASES])
+def test_construct_is_refused_at_its_line_or_partitioned_right(refused_mod, name, state, expected):
+    """Each function returns 1 or 0 by one branch. Refused ones raise UnsupportedConstruct at
+    the function's line; the others are partitioned completely (into the pinned partitions) and
+    every sampled input is classified into a partition that returns what the plain program
+    returns there."""
     import numpy as np
 
     fn = getattr(refused_mod, name)
-    try:
-        r = symseed.partition(fn, state=state)
-    except UnsupportedConstruct as e:
-        assert e.filename == refused_mod.__file__
-        assert e.lineno == fn.__code__.co_firstlineno + 1
+    if expected is REFUSED:
+        with pytest.raises(UnsupportedConstruct) as e:
+            symseed.partition(fn, state=state)
+        assert e.value.filename == refused_mod.__file__
+        assert e.value.lineno == fn.__code__.co_firstlineno + 1
         return
+    r = symseed.partition(fn, state=state)
+    assert r.complete
+    assert sorted(p.returns for p in r.partitions) == expected
     c = r.classifier()
     rng = np.random.default_rng(0)
     for _ in range(300):
         pt = {v.name: (float(rng.uniform(v.low, v.high)) if v.type == "real"
                        else int(rng.integers(v.low, v.high + 1))) for v in r.state}
         got = c.classify(pt)
-        assert got is not None, pt
-        if got != "unknown":
-            assert got.returns == fn(**pt), (pt, got.condition)
+        assert got is not None and got != "unknown", pt
+        assert got.returns == fn(**pt), (pt, got.condition)

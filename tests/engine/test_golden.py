@@ -463,9 +463,10 @@ def int_of_real(x):
 
 
 def test_int_of_a_real_truncates_toward_zero():
-    # int(x) == 0 exactly for -1 < x < 1
+    # int(x) == 0 exactly for -1 < x < 1; over [-1.5, 2] int(x) takes -1, 0, 1 and 2
     r = analyse(int_of_real, state={"x": (-1.5, 2.0)})
-    assert sorted(p.returns for p in r.partitions)[-1] == 1
+    assert sorted(p.returns for p in r.partitions) == [0, 0, 0, 1]
+    assert sorted(int(p.witness["x"]) for p in r.partitions) == [-1, 0, 1, 2]
     for p in r.partitions:
         assert p.returns == (1 if -1 < p.witness["x"] < 1 else 0)
 
@@ -485,25 +486,25 @@ def f32_store(x):
     return 0
 
 
-def _check_float32(fn):
-    try:
-        r = symseed.partition(fn, state={"x": (-1.0, 1.0)})
-    except UnsupportedConstruct:
-        return
+def test_float32_array_rounding_is_modelled():
+    r = symseed.partition(f32_array, state={"x": (-1.0, 1.0)})
+    assert sorted(p.returns for p in r.partitions) == [0, 1] and not r.unknown
     x = 0.5 + 2.0**-30  # float32(x) == 0.5: the program returns 0
-    assert fn(x) == 0
+    assert f32_array(x) == 0
     got = r.classifier().classify({"x": x})
     assert got is not None and got != "unknown"
     assert got.returns == 0, got.condition
-    check_witnesses(r, fn)
+    check_witnesses(r, f32_array)
 
 
-def test_float32_array_rounding_is_modelled_or_refused():
-    _check_float32(f32_array)
-
-
-def test_float32_store_rounding_is_modelled_or_refused():
-    _check_float32(f32_store)
+def test_float32_store_into_a_float32_array_is_refused_at_its_line():
+    """Storing into np.zeros(..., dtype=float32) would round unseen: refused where the array is
+    made (np.array(values, dtype=float32) is modelled, above)."""
+    with pytest.raises(UnsupportedConstruct) as e:
+        symseed.partition(f32_store, state={"x": (-1.0, 1.0)})
+    assert e.value.filename == __file__
+    assert e.value.lineno == f32_store.__code__.co_firstlineno + 1
+    assert "np.zeros(..., dtype=float32)" in str(e.value)
 
 
 def np_scalar_left(y):

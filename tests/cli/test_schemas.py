@@ -1,0 +1,118 @@
+"""Real ``symseed partition --json`` output validates against docs/schemas/*.schema.json, and the
+schemas reject what the formats forbid (docs/formats.md)."""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import pytest
+from jsonschema import Draft202012Validator
+from referencing import Registry, Resource
+
+from symseed.cli import main
+from symseed_testkit import REPO
+
+SCHEMAS = REPO / "docs" / "schemas"
+
+
+def _load(name: str) -> dict:
+    return json.loads((SCHEMAS / name).read_text())
+
+
+@pytest.fixture(scope="module")
+def validators():
+    part, seeds = _load("partitioning.schema.json"), _load("seeds.schema.json")
+    for s in (part, seeds):
+        Draft202012Validator.check_schema(s)
+    registry = Registry().with_resources([(s["$id"], Resource.from_contents(s)) for s in (part, seeds)])
+    return (Draft202012Validator(part, registry=registry),
+            Draft202012Validator(seeds, registry=registry))
+
+
+@pytest.fixture(scope="module")
+def outputs(tmp_path_factory):
+    """symseed partition --json on targets that exercise every field: enumerated and symbolic
+    actions, integer states, unknown paths, truncation."""
+    d = tmp_path_factory.mktemp("schemas")
+    loop = d / "loop.py"
+    loop.write_text("def step(x, k):\n    while x > 1:\n        x = x - k\n    return (x, x > 0.5, 'done')\n")
+    runs = {
+        "safari": ["examples/safari.py:step", "--state", "p=-1.2:2.4", "--state", "v=-0.07:0.07",
+                   "--action", "a=0,1,2"],
+        "unknown": [f"{loop}:step", "--state", "x=0:20", "--state", "k=1..2", "--max-depth", "3"],
+        "truncated": ["--env", "MountainCarContinuous-v0", "--max-paths", "2"],
+        "cartpole": ["--env", "CartPole-v1"],
+    }
+    mp = pytest.MonkeyPatch()
+    mp.chdir(REPO)
+    out = {}
+    try:
+        for name, argv in runs.items():
+            path = d / f"{name}.json"
+            code = main(["partition", *argv, "--json", str(path), "--quiet"])
+            assert code in (0, 1), name
+            out[name] = (code, json.loads(path.read_text()))
+    finally:
+        mp.undo()
+    return out
+
+
+def test_schemas_are_valid_json_schemas(validators):
+    assert validators  # check_schema ran in the fixture
+
+
+@pytest.mark.parametrize("name,code", [("safari", 0), ("unknown", 1), ("truncated", 1), ("cartpole", 0)])
+def test_real_output_validates(validators, outputs, name, code):
+    part, _ = validators
+    got_code, j = outputs[name]
+    assert got_code == code
+    errors = [e.message for e in part.iter_errors(j)]
+    assert errors == []
+    if name == "unknown":
+        assert j["unknown"] and j["state"][1] == {"name": "k", "type": "int", "low": 1, "high": 2}
+    if name == "truncated":
+        assert j["truncated"] and "low" in j["action"][0]
+
+
+def _broken(j: dict) -> list[dict]:
+    out = []
+    for mutate in (
+        lambda d: d.pop("stats"),
+        lambda d: d.update(schema="symseed.partitioning/2"),
+        lambda d: d.update(extra=1),
+        lambda d: d["partitions"][0].update(status="unsat"),
+        lambda d: d["partitions"][0].update(delta=0.5),  # sat with a delta
+        lambda d: d["partitions"][0].pop("smtlib"),
+        lambda d: d["partitions"][0]["witness"].update(p="0.5"),
+        lambda d: d["state"][0].update(values=[0, 1]),
+        lambda d: d["action"][0].update(values=[0, 0]),
+        lambda d: d["unknown"].append({"condition": "x > 1"}),
+        lambda d: d.update(infeasible=-1),
+    ):
+        d = copy.deepcopy(j)
+        mutate(d)
+        out.append(d)
+    return out
+
+
+def test_the_schema_rejects_what_the_format_forbids(validators, outputs):
+    part, _ = validators
+    _, j = outputs["safari"]
+    for i, d in enumerate(_broken(j)):
+        assert list(part.iter_errors(d)), f"mutation {i} was accepted"
+
+
+def test_a_seeds_document_validates(validators, outputs):
+    _, seeds = validators
+    _, j = outputs["safari"]
+    doc = {"schema": "symseed.seeds/1", "partitioning": j, "env_id": None,
+           "seeds": [{"partition": p["id"], "state": p["witness"], "origin": "witness"} for p in j["partitions"]]
+           + [{"partition": 0, "state": {"p": 0.64, "v": -0.069}, "origin": "noise"}]}
+    assert [e.message for e in seeds.iter_errors(doc)] == []
+    bad = copy.deepcopy(doc)
+    bad["seeds"][0]["origin"] = "guess"
+    assert list(seeds.iter_errors(bad))
+    bad = copy.deepcopy(doc)
+    bad["partitioning"]["partitions"][0].pop("witness")  # the embedded partitioning is checked too
+    assert list(seeds.iter_errors(bad))
