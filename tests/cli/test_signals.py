@@ -71,3 +71,15 @@ def test_signal_stops_the_command_cleanly(tmp_path, sig, code, line):
     while _group_alive(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert not _group_alive(proc.pid), "a process of the command outlived it"
+
+
+def test_stdout_closed_early_exits_141_without_a_traceback(tmp_path):
+    """``symseed partition ... | head -1``: SIGPIPE style (128 + 13), not 1 ("incomplete")."""
+    exe = os.path.join(os.path.dirname(sys.executable), "symseed")
+    proc = subprocess.Popen([exe, "partition", "--env", "symseed/OfficeWorld1-v0", "--no-progress"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env=dict(os.environ, COLUMNS="80"))
+    proc.stdout.close()  # before the table is written (startup alone takes a second)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 141, stderr
+    assert b"Traceback" not in stderr and b"Exception ignored" not in stderr

@@ -4,13 +4,17 @@ Each subcommand is a module of this package with ``add_parser(subparsers)`` and 
 :data:`COMMANDS` lists them in the order ``--help`` shows them.
 
 Exit codes: 0 complete, 1 done but incomplete, 2 usage or input error (one line on stderr,
-nothing written), 128 + N when stopped by signal N: 130 Ctrl-C (SIGINT), 143 SIGTERM, 129 SIGHUP.
+nothing written), 128 + N when stopped by signal N: 130 Ctrl-C (SIGINT), 143 SIGTERM, 129 SIGHUP
+(141 when stdout is closed early, as by ``| head``).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
+import signal
 import sys
 from typing import Optional, Sequence
 
@@ -52,6 +56,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         except SymseedError as e:
             print(f"symseed: error: {e}", file=sys.stderr)
             return EXIT_USAGE
+        except BrokenPipeError:  # stdout closed early (``symseed ... | head``): quietly, as cat does
+            with contextlib.suppress(OSError):
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 128 + signal.SIGPIPE
         except KeyboardInterrupt as e:
             code = interrupted_exit_code(e)
             print(f"symseed: {'interrupted' if code == 130 else 'terminated by ' + str(e)}",

@@ -155,6 +155,8 @@ def check_json_path(path: Optional[str]) -> None:
         return
     if path == "":
         raise UsageError("--json needs a file name ('-' for stdout), got ''")
+    if path.endswith(("/", os.sep)):
+        raise UsageError(f"--json {path!r} names a directory: give a file name")
     try:
         st = os.lstat(path)
     except FileNotFoundError:

@@ -155,12 +155,11 @@ def print_table(result: Any, out: Any = None, width: Optional[int] = None) -> No
     :data:`MIN_CONDITION_WIDTH` (or the table cannot fit at all), each partition is printed as a
     block of lines instead.
     """
-    from rich.console import Console
     from rich.table import Table
 
     from symseed.engine import terms as T
 
-    console = Console(file=out or sys.stdout, width=width, soft_wrap=False, highlight=False)
+    console = _Console(file=out or sys.stdout, width=width, soft_wrap=False, highlight=False)
     parts = result.partitions
     lits_of = [_unique(p.literals) for p in parts]
     shared = T.shared_subterms([l for ls in lits_of for l in ls])
@@ -217,6 +216,17 @@ def print_table(result: Any, out: Any = None, width: Optional[int] = None) -> No
         f"{len(parts)} partitions, {result.infeasible} infeasible branches, "
         f"{len(result.unknown)} unknown{', TRUNCATED' if result.truncated else ''}; "
         f"{s.solver_calls} solver calls, {s.runs} runs, {s.seconds:.2f} s")
+
+
+def _Console(**kwargs: Any) -> Any:
+    from rich.console import Console
+
+    class _NoExitConsole(Console):
+        def on_broken_pipe(self) -> None:  # rich would exit 1, which means "incomplete" here
+            self.quiet = True
+            raise BrokenPipeError
+
+    return _NoExitConsole(**kwargs)
 
 
 def _hanging(label: str, text: str, width: int) -> str:
