@@ -6,9 +6,11 @@ path without weakening them:
 
 - the long tests are collected first, longest first (:data:`LONG`, seconds measured on one
   core), so that each starts at once on its own worker;
-- with ``--dist load`` each worker is given one test at a time (xdist's own load scheduler
-  queues two per worker, which would line up two long tests on the same worker), so the next
-  free worker takes the next test: longest-processing-time-first scheduling.
+- with ``--dist load`` each worker holds two tests, the one it runs and the next (xdist's own
+  load scheduler sends consecutive batches, which would line up two long tests on the same
+  worker); a worker is first given one test from the front and one from the back of that order,
+  then the next from the front whenever it finishes one: longest-processing-time-first
+  scheduling, one test ahead.
 
 ``-n 0`` runs everything in one process, in the same order. The table only orders tests; a test
 missing from it runs in its collection order after the long ones.
@@ -56,8 +58,11 @@ def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
         return None
     from xdist.scheduler import LoadScheduling
 
-    class OneAtATime(LoadScheduling):
-        """xdist's load scheduling with one test per worker at a time."""
+    class LongestFirst(LoadScheduling):
+        """xdist's load scheduling, two tests per worker (a worker runs a test only once it
+        knows the next one), the next from the front of the longest-first order: each worker
+        starts with one test from the front and one from the back, so no worker gets two long
+        tests queued behind each other."""
 
         def schedule(self) -> None:
             assert self.collection_is_completed
@@ -67,6 +72,13 @@ def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
                     return
                 self.collection = next(iter(self.node2collection.values()))
                 self.pending[:] = range(len(self.collection))
+                for node in self.nodes:
+                    first = self.pending[:1] + self.pending[-1:] if len(self.pending) > 1 else self.pending[:]
+                    for i in first:
+                        self.pending.remove(i)
+                    if first:
+                        self.node2pending[node].extend(first)
+                        node.send_runtest_some(first)
             for node in self.nodes:
                 self.check_schedule(node)
 
@@ -74,9 +86,10 @@ def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
             if node.shutting_down:
                 return
             if self.pending:
-                if not self.node2pending[node]:
-                    self._send_tests(node, 1)
+                missing = 2 - len(self.node2pending[node])
+                if missing > 0:
+                    self._send_tests(node, missing)
             else:
                 node.shutdown()
 
-    return OneAtATime(config, log)
+    return LongestFirst(config, log)
