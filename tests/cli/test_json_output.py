@@ -56,9 +56,9 @@ def test_a_new_file_honours_the_umask(tmp_path, step_file, umask_022):
 def test_a_replaced_file_keeps_its_mode(tmp_path, step_file, umask_022):
     out = tmp_path / "out.json"
     out.write_text("old")
-    out.chmod(0o600)
+    out.chmod(0o640)
     assert partition(step_file, out) == 0
-    assert stat.S_IMODE(out.stat().st_mode) == 0o600
+    assert stat.S_IMODE(out.stat().st_mode) == 0o640
     assert json.loads(out.read_text())["schema"] == "symseed.partitioning/1"
 
 
