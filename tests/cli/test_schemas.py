@@ -103,6 +103,17 @@ def test_the_schema_rejects_what_the_format_forbids(validators, outputs):
         assert list(part.iter_errors(d)), f"mutation {i} was accepted"
 
 
+def test_definitions_of_shared_subterms_validate(validators, outputs):
+    part, _ = validators
+    _, j = outputs["safari"]
+    d = copy.deepcopy(j)
+    d["definitions"] = {"e1": "0.0025 * cos(3 * p)", "e2": "v - 0.001 - e1"}
+    d["partitions"][0]["smtlib"] = "(define-fun e1 () Real (* 0.0025 (cos (* 3 p))))(assert (> e1 0))"
+    assert [e.message for e in part.iter_errors(d)] == []
+    d["definitions"] = {"x1": "p + v"}
+    assert list(part.iter_errors(d))
+
+
 def test_a_seeds_document_validates(validators, outputs):
     _, seeds = validators
     _, j = outputs["safari"]
