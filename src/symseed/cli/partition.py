@@ -74,30 +74,32 @@ def _load(args: argparse.Namespace):
 
 
 class _Progress:
-    """Progress on stderr: a live line on a terminal, a line every few seconds otherwise."""
+    """A live progress line on stderr (paths found, time) while exploring, with rich; off when
+    stderr is not a terminal, and gone once the analysis ends."""
 
     def __init__(self, enabled: bool) -> None:
-        self.enabled = enabled
-        self.tty = sys.stderr.isatty()
-        self.last = 0.0
+        self.enabled = enabled and sys.stderr.isatty()
+        self._bar: Any = None
+        self._task: Any = None
 
     def __call__(self, paths: int, seconds: float) -> None:
         if not self.enabled:
             return
-        if self.tty:
-            if seconds - self.last >= 0.1:
-                self.last = seconds
-                sys.stderr.write(f"\r  exploring: {paths} paths, {seconds:.1f} s")
-                sys.stderr.flush()
-        elif seconds - self.last >= 5.0:
-            self.last = seconds
-            sys.stderr.write(f"  exploring: {paths} paths, {seconds:.1f} s\n")
-            sys.stderr.flush()
+        if self._bar is None:
+            from rich.console import Console
+            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+            self._bar = Progress(SpinnerColumn(), TextColumn("exploring: {task.completed} paths"),
+                                 TimeElapsedColumn(), console=Console(file=sys.stderr),
+                                 transient=True)
+            self._bar.start()
+            self._task = self._bar.add_task("explore", total=None)
+        self._bar.update(self._task, completed=paths)
 
     def done(self) -> None:
-        if self.enabled and self.tty and self.last > 0:
-            sys.stderr.write("\r" + " " * 60 + "\r")
-            sys.stderr.flush()
+        if self._bar is not None:
+            self._bar.stop()
+            self._bar = None
 
 
 def _fmt_num(x: Any) -> str:
