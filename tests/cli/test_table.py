@@ -128,3 +128,13 @@ def test_version(capsys):
         main(["--version"])
     assert e.value.code == 0
     assert capsys.readouterr().out == f"symseed {symseed.__version__}\n"
+
+
+def test_version_of_the_console_script_and_the_module():
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    for cmd in ([str(Path(sys.executable).with_name("symseed"))], [sys.executable, "-m", "symseed.cli"]):
+        proc = subprocess.run([*cmd, "--version"], capture_output=True, text=True, timeout=120)
+        assert (proc.returncode, proc.stdout, proc.stderr) == (0, f"symseed {symseed.__version__}\n", "")
