@@ -58,6 +58,9 @@ def pytest_xdist_make_scheduler(config: pytest.Config, log: Any) -> Any:
         return None
     from xdist.scheduler import LoadScheduling
 
+    if not all(hasattr(LoadScheduling, a) for a in ("_send_tests", "_check_nodes_have_same_collection")):
+        return None  # another xdist than the one this was written against: its own scheduler
+
     class LongestFirst(LoadScheduling):
         """xdist's load scheduling, two tests per worker (a worker runs a test only once it
         knows the next one), the next from the front of the longest-first order: each worker
