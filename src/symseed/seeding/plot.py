@@ -1,0 +1,245 @@
+"""Pictures of partitions, in the manner of the paper's Fig. 2 (matplotlib, optional extra ``[plot]``).
+
+Two state variables span the picture (``x``, ``y``); every other symbolic variable (state, or
+continuous action) is held at a value (``fix``, default the middle of its bounds). One panel per
+enumerated action: a partition is a path for one action. Each panel is a dense grid of points
+coloured by the partition whose path condition holds there (vectorised evaluation of the
+conditions; grey where none does, e.g. outside every partition of an incomplete analysis). A
+zero-measure partition (an equality of real terms) has no area: it is drawn as the zero line
+of its equality where its other literals hold, and its witness as a red star. Seeds go on top:
+witnesses as diamonds in their partition's colour, sampled states as black dots (seeds of
+other values of a held integer variable are left out; held real variables are projected).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from symseed.engine import terms as T
+from symseed.errors import UsageError
+from symseed.seeding.condition import Condition, is_zero_measure, literals_of
+from symseed.seeding.replay import vars_from_json
+from symseed.seeding.seedset import SeedSet, current_umask
+from symseed.solvers.evaluate import _NP_FN, _values
+
+
+def _matplotlib() -> Any:
+    try:
+        import matplotlib
+    except ImportError:
+        raise UsageError("symseed plot needs matplotlib: pip install 'symseed[plot]'") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def load_for_plot(path: str | os.PathLike[str]) -> tuple[dict[str, Any], Optional[SeedSet]]:
+    """The partitioning (and seeds) of a ``symseed.partitioning/1`` or ``symseed.seeds/1`` file."""
+    try:
+        with open(path) as f:
+            data = json.load(f)
+    except FileNotFoundError:
+        raise UsageError(f"no such file {os.fspath(path)!r}") from None
+    except (OSError, json.JSONDecodeError) as e:
+        raise UsageError(f"{os.fspath(path)!r} is not a readable JSON file ({e})") from None
+    schema = data.get("schema") if isinstance(data, dict) else None
+    if schema == "symseed.seeds/1":
+        seeds = SeedSet.from_json(data)
+        return dict(seeds.partitioning), seeds
+    if schema == "symseed.partitioning/1":
+        return data, None
+    raise UsageError(f"{os.fspath(path)!r} has schema {schema!r}: expected symseed.partitioning/1 "
+                     "or symseed.seeds/1")
+
+
+def _axis_values(v: Any, resolution: int) -> np.ndarray:
+    if v.type == "int":
+        return np.arange(int(v.low), int(v.high) + 1, dtype=np.float64)
+    return np.linspace(float(v.low), float(v.high), resolution)
+
+
+def _panel_key(p: Mapping[str, Any], enumerated: Sequence[str]) -> tuple:
+    merged = {**p["witness"], **p.get("action", {})}
+    return tuple((n, merged[n]) for n in enumerated)
+
+
+def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str], *,
+                    seeds: Optional[SeedSet] = None, x: Optional[str] = None,
+                    y: Optional[str] = None, fix: Optional[Mapping[str, float]] = None,
+                    resolution: int = 400) -> Path:
+    """Draw the partitions (and seeds) to the PNG ``out`` (written atomically); returns its path."""
+    out = Path(out)
+    if out.suffix.lower() != ".png":
+        raise UsageError(f"--out must name a .png file, got {os.fspath(out)!r}")
+    if not out.resolve().parent.is_dir():
+        raise UsageError(f"the folder of {os.fspath(out)!r} does not exist")
+    parts = list(partitioning.get("partitions", []))
+    if not parts:
+        raise UsageError("the partitioning has no partitions: nothing to draw")
+    svars, avars = vars_from_json(partitioning["state"]), vars_from_json(partitioning["action"])
+    symbolic = {v.name: v for v in svars + avars if v.symbolic}
+    state_sym = [v.name for v in svars if v.symbolic]
+    enumerated = [v.name for v in svars + avars if not v.symbolic]
+    if x is None and y is None:
+        if len(state_sym) != 2:
+            raise UsageError(f"the state has {len(state_sym)} symbolic variables "
+                             f"({', '.join(state_sym)}): choose two with --x NAME --y NAME "
+                             "(the others are fixed, see --fix)")
+        x, y = state_sym
+    if x is None or y is None:
+        raise UsageError("give both --x and --y")
+    for name in (x, y):
+        if name not in state_sym:
+            raise UsageError(f"--x/--y {name!r} is not a symbolic state variable (they are: "
+                             f"{', '.join(state_sym)})")
+    if x == y:
+        raise UsageError(f"--x and --y must differ, got {x!r} twice")
+    fixed: dict[str, float] = {}
+    for name, v in symbolic.items():
+        if name in (x, y):
+            continue
+        mid = (float(v.low) + float(v.high)) / 2  # type: ignore[arg-type]
+        fixed[name] = round(mid) if v.type == "int" else mid
+    for name, value in (fix or {}).items():
+        if name not in fixed:
+            raise UsageError(f"--fix {name!r}: not a variable to fix (those are: "
+                             f"{', '.join(fixed) or 'none'})")
+        v = symbolic[name]
+        if not float(v.low) <= value <= float(v.high):  # type: ignore[arg-type]
+            raise UsageError(f"--fix {name}={value} is outside its bounds [{v.low}, {v.high}]")
+        fixed[name] = int(value) if v.type == "int" else float(value)
+
+    plt = _matplotlib()
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+
+    sorts = {v.name: v.type for v in svars + avars}
+    reals = {n for n, v in symbolic.items() if v.type == "real"}
+    xs, ys = _axis_values(symbolic[x], resolution), _axis_values(symbolic[y], resolution)
+    gx, gy = np.meshgrid(xs, ys)
+    pts: dict[str, np.ndarray] = {x: gx.ravel(), y: gy.ravel()}
+    for name, value in fixed.items():
+        pts[name] = np.full(gx.size, value, dtype=np.int64 if sorts[name] == "int" else np.float64)
+    for name in (x, y):
+        if sorts[name] == "int":
+            pts[name] = pts[name].astype(np.int64)
+
+    panels: dict[tuple, list[Mapping[str, Any]]] = {}
+    for p in parts:
+        panels.setdefault(_panel_key(p, enumerated), []).append(p)
+    colours = (list(plt.get_cmap("tab20").colors) + list(plt.get_cmap("tab20b").colors)
+               + list(plt.get_cmap("tab20c").colors))
+    n = len(panels)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.4 * rows), squeeze=False)
+    by_pid = {} if seeds is None else {pid: seeds.seeds_of(pid) for pid in seeds.partition_ids}
+    zero_total = 0
+    dx = (xs[-1] - xs[0]) / max(len(xs) - 1, 1)
+    dy = (ys[-1] - ys[0]) / max(len(ys) - 1, 1)
+    extent = (xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2)
+    for ax, (key, members) in zip(axes.ravel(), panels.items()):
+        label = np.full(gx.size, -1)
+        zero_parts = []
+        colour_of: dict[int, Any] = {}
+        for i, p in enumerate(members):
+            colour_of[int(p["id"])] = colours[i % len(colours)]
+            lits = literals_of(p, sorts)
+            if is_zero_measure(lits, reals):
+                zero_parts.append((p, lits))
+                continue
+            mask = Condition(lits)(pts) & (label == -1)
+            label[mask] = i
+        rgb = np.array([(0.88, 0.88, 0.88)] + [colours[i % len(colours)] for i in range(len(members))])
+        ax.imshow((label + 1).reshape(gx.shape), origin="lower", extent=extent, aspect="auto",
+                  cmap=ListedColormap(rgb), vmin=-0.5, vmax=len(members) + 0.5,
+                  interpolation="nearest")
+        for i, p in enumerate(members):
+            where = np.flatnonzero(label == i)
+            if len(where) > 0.002 * gx.size:
+                mid = where[len(where) // 2]
+                ax.text(pts[x][mid], pts[y][mid], str(p["id"]), fontsize=7, ha="center",
+                        va="center", color="black",
+                        bbox={"boxstyle": "round,pad=0.1", "fc": "white", "alpha": 0.6, "lw": 0})
+        for p, lits in zero_parts:
+            zero_total += 1
+            _zero_line(ax, p, lits, pts, gx.shape, xs, ys, reals)
+            w = p["witness"]
+            ax.plot([w[x]], [w[y]], marker="*", ms=13, color="red", mec="black", mew=0.6,
+                    zorder=6)
+            ax.annotate(str(p["id"]), (w[x], w[y]), textcoords="offset points", xytext=(5, 5),
+                        fontsize=7, color="red")
+        for p in members:
+            pid = int(p["id"])
+            # seeds off the drawn slice of an integer variable belong to another picture
+            ss = [s for s in by_pid.get(pid, ()) if all(
+                s.state.get(k, v) == v for k, v in fixed.items() if sorts[k] == "int")]
+            sampled = [s for s in ss if s.origin != "witness"]
+            if sampled:
+                ax.scatter([s.state[x] for s in sampled], [s.state[y] for s in sampled], s=8,
+                           color="black", edgecolors="white", linewidths=0.4, zorder=4)
+            wit = [s for s in ss if s.origin == "witness"]
+            if wit and not any(zp is p for zp, _ in zero_parts):
+                ax.scatter([s.state[x] for s in wit], [s.state[y] for s in wit], s=26, marker="D",
+                           color=colour_of[pid], edgecolors="black", linewidths=0.8, zorder=5)
+        title = ", ".join(f"{k} = {v}" for k, v in key) or "all partitions"
+        ax.set_title(f"{title}: {len(members)} partitions", fontsize=10)
+        ax.set_xlabel(x)
+        ax.set_ylabel(y)
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    handles = [] if not zero_total else [
+        Line2D([], [], marker="*", ls="", color="red", mec="black", ms=11,
+               label="zero-measure partition (witness; line: its equality)")]
+    if seeds is not None:
+        handles += [Line2D([], [], marker="D", ls="", color="white", mec="black", label="witness seed"),
+                    Line2D([], [], marker="o", ls="", color="black", mec="white", ms=4,
+                           label=f"sampled seed ({seeds.sampler.get('method', '?')})")]
+    if handles:
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
+                   frameon=False)
+    held = ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
+    fig.suptitle(f"{partitioning.get('target', '')}: {len(parts)} partitions, {zero_total} "
+                 f"zero-measure" + (f"; {len(seeds)} seeds" if seeds is not None else "")
+                 + (f" (held: {held})" if held else ""), fontsize=11)
+    fig.tight_layout(rect=(0, 0.05, 1, 0.95))
+    fd, tmp = tempfile.mkstemp(dir=out.resolve().parent, prefix=".symseed-", suffix=".png")
+    os.close(fd)
+    try:
+        os.chmod(tmp, 0o666 & ~current_umask())  # as open() would create it
+        fig.savefig(tmp, dpi=110, format="png")
+        os.replace(tmp, out)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+    return out
+
+
+def _zero_line(ax: Any, p: Mapping[str, Any], lits: list[T.Term], pts: Mapping[str, np.ndarray],
+               shape: tuple[int, ...], xs: np.ndarray, ys: np.ndarray, reals: set[str]) -> None:
+    """The zero set of the partition's equalities, where its other literals hold, as lines."""
+    eqs = [l for l in lits if l.op == "eq" and l.args[0].sort == T.REAL and l.variables() & reals]
+    rest = [l for l in lits if l not in eqs]
+    with np.errstate(all="ignore"):
+        mask = Condition(rest)(pts) if rest else np.ones(len(next(iter(pts.values()))), bool)
+        for eq in eqs:
+            val = _values([eq], pts, _NP_FN, np.floor, is_np=True)
+            f = np.asarray(val[eq.args[0].id] - val[eq.args[1].id], dtype=float)
+            f = np.broadcast_to(f, mask.shape).copy()
+            if np.all(f == f.flat[0]):
+                continue  # does not depend on the drawn variables: only the witness shows it
+            f[~mask] = np.nan
+            if np.isfinite(f).sum() < 4:
+                continue
+            ax.contour(xs, ys, f.reshape(shape), levels=[0.0], colors="red", linewidths=1.4,
+                       zorder=5)
