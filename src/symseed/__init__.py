@@ -12,6 +12,24 @@ from symseed.partitioning import Partition, Partitioning, UnknownPath, partition
 
 __version__ = "0.1.0"
 
-__all__ = ["partition", "Partitioning", "Partition", "UnknownPath", "Var", "Options", "__version__"]
+__all__ = ["train", "partition", "Partitioning", "Partition", "UnknownPath", "Var", "Options", "__version__"]
 
 _register_envs()
+
+
+def train(env: str, algo: str, *, p_seed: float = 0.0, budget: int | None = None,
+          episodes: int | None = None, seed: int = 0, seeds: str | None = None,
+          out: str | None = None, progress: bool = False, cache_dir: str | None = None,
+          **config: object):
+    """Train ``algo`` on ``env`` with seeded starts (as ``symseed train``); return the RunResult.
+
+    ``budget`` is in environment steps, ``episodes`` in episodes (give one); ``seeds`` a
+    ``symseed.seeds/1`` file (default: computed and cached); further keyword arguments are
+    :class:`symseed.agents.RunConfig` fields (``hyperparams``, ``eval_every``, ...). With
+    ``out``, run.json and config.yaml are written there. Imports the learners (and torch, for
+    the SB3 algorithms) only when called.
+    """
+    from symseed.agents.run import train as _train
+
+    return _train(env, algo, p_seed=p_seed, budget=budget, episodes=episodes, seed=seed,
+                  seeds=seeds, out=out, progress=progress, cache_dir=cache_dir, **config)

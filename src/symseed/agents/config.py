@@ -1,0 +1,247 @@
+"""The configuration of one training run, and its defaults from the package's YAML files.
+
+A :class:`RunConfig` says everything a run depends on: the environment, the algorithm, the
+mixing ratio ``p_seed``, the budget (environment steps or episodes), the run seed, the
+evaluation schedule, the algorithm's hyperparameters and how the seed set is made. ``run(config)``
+is a pure function of it.
+
+Hyperparameters come from ``symseed/agents/configs/<algo>.yaml`` (rl-zoo3 style: one section per
+environment id, plus ``defaults``; every value says where it comes from in a comment), merged
+under the ``hyperparams`` given by the user. :func:`default_config` builds a config from them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from typing import Any, Literal
+
+import yaml
+
+from symseed.errors import UsageError
+
+#: the algorithm names of ``symseed train --algo``
+ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
+#: the algorithms that need the ``[rl]`` extra (Stable-Baselines3 and torch)
+SB3_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
+#: algorithms for a Discrete action space, and those for a Box one
+DISCRETE_ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c")
+CONTINUOUS_ALGOS: tuple[str, ...] = ("ppo", "a2c", "sac", "td3")
+
+#: The (environment, algorithm) pairs of the paper's Fig. 6 and 8 (Q-learning, DQN, PPO,
+#: A3C -> A2C, SAC, TD3 and CAT-RL on Safari Car, Braking Car, Cart Pole, Pendulum and Office
+#: World 1-3). The paper does not list which algorithm ran on which environment; our rule:
+#: every discrete-action algorithm (Q-learning, CAT-RL, DQN, PPO, A2C) on the discrete-action
+#: environments Safari Car, Braking Car and Cart Pole; the tabular learners only (Q-learning,
+#: CAT-RL) on the three Office Worlds (the paper, RQ3: "approximate methods do not naturally
+#: apply" there); the continuous-action algorithms SAC and TD3, and PPO and A2C, on the
+#: continuous-action environments BrakingCarContinuous-v0, Pendulum-v1 and
+#: MountainCarContinuous-v0 (the paper's Pendulum, plus the continuous Braking Car for SAC and
+#: TD3 and Mountain Car, the model of Safari Car, with a continuous action).
+PAPER_PAIRS: tuple[tuple[str, str], ...] = (
+    *(
+        (env, algo)
+        for env in ("symseed/SafariCar-v0", "symseed/BrakingCar-v0", "CartPole-v1")
+        for algo in ("q-learning", "cat-rl", "dqn", "ppo", "a2c")
+    ),
+    *(
+        (env, algo)
+        for env in ("symseed/OfficeWorld1-v0", "symseed/OfficeWorld2-v0", "symseed/OfficeWorld3-v0")
+        for algo in ("q-learning", "cat-rl")
+    ),
+    *(
+        (env, algo)
+        for env in ("symseed/BrakingCarContinuous-v0", "Pendulum-v1", "MountainCarContinuous-v0")
+        for algo in ("ppo", "a2c", "sac", "td3")
+    ),
+)
+
+EvalUnit = Literal["episodes", "steps"]
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One training run. Exactly one of ``budget_steps`` and ``episodes`` is set.
+
+    Fields:
+        env_id: a symseed id (``symseed/SafariCar-v0``) or a classic-control id (``CartPole-v1``).
+        algo: one of :data:`ALGOS`.
+        p_seed: probability that an episode starts from a seed (else uniform over the state
+            bounds); 0 is the paper's uniform baseline, 1 is pure SymSeed.
+        budget_steps: the training budget in environment steps, or None.
+        episodes: the training budget in episodes (the paper's budgets), or None.
+        seed: the run seed (learner, exploration, start states, environment noise).
+        eval_every: evaluate the greedy policy every this many ``eval_unit`` (0: only at the end).
+        eval_unit: "episodes" (the paper: every 100 training episodes) or "steps".
+        eval_episodes: episodes of the "standard" evaluation protocol (the env's own reset from
+            fixed evaluation seeds); the "paper10" protocol always uses its 10 fixed states.
+        hyperparams: the algorithm's hyperparameters, over the package YAML defaults.
+        env_kwargs: keyword arguments of the environment (e.g. Office World's ``slip``).
+        k, method, noise, seeds_seed, partition_options: how the seed set is made
+            (``symseed.seeding.seeds_for_env(env_id, k=, method=, noise=, seed=seeds_seed,
+            **partition_options)``), unless ``seeds_file`` names a ``symseed.seeds/1`` file.
+    """
+
+    env_id: str
+    algo: str
+    p_seed: float = 0.0
+    budget_steps: int | None = None
+    episodes: int | None = None
+    seed: int = 0
+    eval_every: int = 100
+    eval_unit: EvalUnit = "episodes"
+    eval_episodes: int = 10
+    hyperparams: dict[str, Any] = field(default_factory=dict)
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    k: int = 20
+    method: str = "noise"
+    noise: float | None = None
+    seeds_seed: int = 0
+    partition_options: dict[str, Any] = field(default_factory=dict)
+    seeds_file: str | None = None
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    # -- checks ---------------------------------------------------------------------------
+    def validate(self) -> None:
+        """Raise :class:`UsageError` naming the first bad field and how to fix it."""
+        if self.algo not in ALGOS:
+            raise UsageError(f"unknown algorithm {self.algo!r}; choose one of {', '.join(ALGOS)}")
+        if not isinstance(self.env_id, str) or not self.env_id:
+            raise UsageError(f"env_id must be an environment id, got {self.env_id!r}")
+        p = self.p_seed
+        if isinstance(p, bool) or not isinstance(p, numbers.Real) or not (0.0 <= p <= 1.0):
+            raise UsageError(f"p_seed must be a probability in [0, 1], got {p!r}")
+        if (self.budget_steps is None) == (self.episodes is None):
+            raise UsageError(
+                "give exactly one budget: budget_steps (--budget STEPS) or episodes (--episodes N), "
+                f"got budget_steps={self.budget_steps!r}, episodes={self.episodes!r}"
+            )
+        for name in ("budget_steps", "episodes"):
+            v = getattr(self, name)
+            if v is not None and (_not_int(v) or v <= 0):
+                raise UsageError(f"{name} must be a positive integer, got {v!r}")
+        for name in ("seed", "seeds_seed"):
+            if _not_int(getattr(self, name)):
+                raise UsageError(f"{name} must be an integer, got {getattr(self, name)!r}")
+        if _not_int(self.eval_every) or self.eval_every < 0:
+            raise UsageError(f"eval_every must be an integer >= 0, got {self.eval_every!r}")
+        if self.eval_unit not in ("episodes", "steps"):
+            raise UsageError(f"eval_unit must be 'episodes' or 'steps', got {self.eval_unit!r}")
+        if _not_int(self.eval_episodes) or self.eval_episodes <= 0:
+            raise UsageError(f"eval_episodes must be a positive integer, got {self.eval_episodes!r}")
+        if _not_int(self.k) or self.k <= 0:
+            raise UsageError(f"k (seeds per partition) must be a positive integer, got {self.k!r}")
+        if self.noise is not None and (
+            isinstance(self.noise, bool)
+            or not isinstance(self.noise, numbers.Real)
+            or not (math.isfinite(self.noise) and self.noise > 0)
+        ):
+            raise UsageError(f"noise must be a positive number or None, got {self.noise!r}")
+        for name in ("hyperparams", "env_kwargs", "partition_options"):
+            if not isinstance(getattr(self, name), dict):
+                raise UsageError(f"{name} must be a mapping, got {getattr(self, name)!r}")
+
+    # -- plain data -----------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RunConfig:
+        if not isinstance(data, dict):
+            raise UsageError(f"a run config must be a mapping, got {type(data).__name__}")
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise UsageError(
+                f"unknown run config key {unknown[0]!r}; known keys: {', '.join(sorted(known))}"
+            )
+        for required in ("env_id", "algo"):
+            if required not in data:
+                raise UsageError(f"run config is missing {required!r}")
+        return cls(**data)
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.to_dict(), sort_keys=False)
+
+    @classmethod
+    def from_yaml(cls, text: str) -> RunConfig:
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as e:
+            raise UsageError(f"run config is not valid YAML: {e}") from None
+        return cls.from_dict(data)
+
+    def replace(self, **changes: Any) -> RunConfig:
+        return dataclasses.replace(self, **changes)
+
+
+def _not_int(v: Any) -> bool:
+    return isinstance(v, bool) or not isinstance(v, numbers.Integral)
+
+
+# -- package YAML defaults ----------------------------------------------------------------
+#: keys of a YAML env section that set the run budget, not hyperparameters
+_BUDGET_KEYS = ("n_timesteps", "episodes", "eval_every", "eval_unit")
+
+
+@lru_cache(maxsize=None)
+def _algo_yaml(algo: str) -> dict[str, Any]:
+    text = resources.files("symseed.agents").joinpath("configs", f"{algo}.yaml").read_text()
+    data = yaml.safe_load(text) or {}
+    if not isinstance(data, dict):
+        raise RuntimeError(f"symseed/agents/configs/{algo}.yaml must hold a mapping")
+    return data
+
+
+def algo_defaults(algo: str, env_id: str) -> dict[str, Any]:
+    """The package YAML's section for (algo, env_id) over its ``defaults`` section (a copy)."""
+    if algo not in ALGOS:
+        raise UsageError(f"unknown algorithm {algo!r}; choose one of {', '.join(ALGOS)}")
+    data = _algo_yaml(algo)
+    merged: dict[str, Any] = dict(data.get("defaults") or {})
+    merged.update(data.get(env_id) or {})
+    return yaml.safe_load(yaml.safe_dump(merged))  # a deep copy of plain data
+
+
+def hyperparams_for(config: RunConfig) -> dict[str, Any]:
+    """The effective hyperparameters of a run: the package YAML under ``config.hyperparams``."""
+    merged = {k: v for k, v in algo_defaults(config.algo, config.env_id).items()
+              if k not in _BUDGET_KEYS}
+    merged.update(config.hyperparams)
+    return merged
+
+
+def default_config(env_id: str, algo: str, **overrides: Any) -> RunConfig:
+    """A run config for (env_id, algo) with the package defaults, then ``overrides`` applied.
+
+    The default budget is the YAML section's ``episodes`` or ``n_timesteps`` (rl-zoo3's budget);
+    giving ``episodes=`` or ``budget_steps=`` in ``overrides`` replaces it (the other is cleared).
+    ``hyperparams`` in ``overrides`` are merged over the YAML values.
+    """
+    section = algo_defaults(algo, env_id)
+    base: dict[str, Any] = {"env_id": env_id, "algo": algo}
+    if "budget_steps" in overrides or "episodes" in overrides:
+        base["budget_steps"] = overrides.pop("budget_steps", None)
+        base["episodes"] = overrides.pop("episodes", None)
+    elif "episodes" in section:
+        base["episodes"] = int(section["episodes"])
+    else:
+        base["budget_steps"] = int(section.get("n_timesteps", 100_000))
+    for key in ("eval_every", "eval_unit"):
+        if key in section:
+            base[key] = section[key]
+    hyper = {k: v for k, v in section.items() if k not in _BUDGET_KEYS}
+    hyper.update(overrides.pop("hyperparams", None) or {})
+    base["hyperparams"] = hyper
+    known = {f.name for f in dataclasses.fields(RunConfig)}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise UsageError(f"unknown run config key {unknown[0]!r}; known keys: {', '.join(sorted(known))}")
+    base.update(overrides)
+    return RunConfig(**base)

@@ -1,0 +1,255 @@
+"""Batched transitions for the tabular learners: B episodes stepped at once in numpy.
+
+Tabular training is the inner loop of every experiment, so Q-learning and CAT-RL step a batch
+of B independent episodes per iteration through a :class:`VecDynamics` instead of calling
+``gymnasium.Env.step`` once per step. Each implementation is the environment's own step:
+
+* integer-state environments (the Office Worlds) are tabulated once, by calling their pure step
+  function (``OfficeWorldEnv._transition``) on every (state, action) pair;
+* Safari Car, Braking Car and Cart Pole are their step functions written over arrays, checked
+  against the pure functions (``tests/agents/test_dynamics.py``);
+* any other environment falls back to :class:`GymDynamics`, B Gymnasium instances stepped one
+  by one (correct, slow).
+
+States are float64 arrays of shape (B, d) in the order of the environment's ``StateSpec``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+
+from symseed.envs import braking_car, safari_car
+from symseed.envs.spec import StateSpec
+
+
+class VecDynamics(Protocol):
+    """One batched step of an environment (no time limit: the caller counts steps)."""
+
+    n_actions: int
+
+    def step(
+        self, states: np.ndarray, actions: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(next_states (B, d), rewards (B,), terminated (B,), success (B,))``."""
+        ...
+
+    def success_at_truncation(self, states: np.ndarray) -> np.ndarray:
+        """Whether an episode truncated (time limit) in these states counts as a success."""
+        ...
+
+
+class _NoTruncationSuccess:
+    def success_at_truncation(self, states: np.ndarray) -> np.ndarray:
+        return np.zeros(len(states), dtype=bool)
+
+
+class SafariDynamics(_NoTruncationSuccess):
+    """:func:`symseed.envs.safari_car.step` over arrays."""
+
+    n_actions = 3
+
+    def step(self, states, actions, rng):
+        p, v = states[:, 0], states[:, 1]
+        hill = np.where(p <= 0.6, np.cos(3 * p), np.cos(3 * (p - 1.8)))
+        v = v + (actions - 1) * safari_car.F - safari_car.G * hill
+        v = np.minimum(np.maximum(v, -0.07), 0.07)
+        p = p + v
+        wall = p <= safari_car.P_MIN
+        p = np.where(wall, safari_car.P_MIN, p)
+        v = np.where(wall, 0.0, v)
+        p = np.minimum(p, safari_car.P_MAX)
+        top = p == safari_car.P_MAX
+        reward = np.where(top, 1000.0, np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0))
+        return np.stack([p, v], axis=1), reward, top, top
+
+
+class BrakingDynamics(_NoTruncationSuccess):
+    """:func:`symseed.envs.braking_car.step` over arrays, for the discrete decelerations."""
+
+    n_actions = len(braking_car.DECELERATIONS)
+    _decel = np.array(braking_car.DECELERATIONS)
+
+    def step(self, states, actions, rng):
+        v, p = states[:, 0], states[:, 1]
+        a = self._decel[actions]
+        stops = v + a * braking_car.DT <= 0.0
+        t = np.where(stops, -v / a, braking_car.DT)
+        v_next = np.where(stops, 0.0, v + a * braking_car.DT)
+        p_next = p + v * t + 0.5 * a * t * t
+        crash = p_next >= braking_car.OBSTACLE
+        v_next = np.where(crash, 0.0, v_next)
+        p_next = np.where(crash, braking_car.OBSTACLE, p_next)
+        reward = np.where(crash, braking_car.CRASH_REWARD, a)
+        done = crash | stops
+        return np.stack([v_next, p_next], axis=1), reward, done, done & ~crash
+
+
+class CartPoleDynamics:
+    """Gymnasium's ``CartPoleEnv.step`` (euler integrator) over arrays; success = truncation."""
+
+    n_actions = 2
+
+    def __init__(self) -> None:
+        from gymnasium.envs.classic_control import CartPoleEnv
+
+        e = CartPoleEnv()
+        self.gravity, self.masspole, self.total_mass = e.gravity, e.masspole, e.total_mass
+        self.length, self.polemass_length = e.length, e.polemass_length
+        self.force_mag, self.tau = e.force_mag, e.tau
+        self.x_threshold, self.theta_threshold = e.x_threshold, e.theta_threshold_radians
+        if e.kinematics_integrator != "euler":  # pragma: no cover - Gymnasium's default
+            raise RuntimeError("CartPoleDynamics implements the euler integrator only")
+
+    def step(self, states, actions, rng):
+        x, x_dot, theta, theta_dot = states.T
+        force = np.where(actions == 1, self.force_mag, -self.force_mag)
+        costheta, sintheta = np.cos(theta), np.sin(theta)
+        temp = (force + self.polemass_length * np.square(theta_dot) * sintheta) / self.total_mass
+        thetaacc = (self.gravity * sintheta - costheta * temp) / (
+            self.length * (4.0 / 3.0 - self.masspole * np.square(costheta) / self.total_mass)
+        )
+        xacc = temp - self.polemass_length * thetaacc * costheta / self.total_mass
+        x = x + self.tau * x_dot
+        x_dot = x_dot + self.tau * xacc
+        theta = theta + self.tau * theta_dot
+        theta_dot = theta_dot + self.tau * thetaacc
+        done = (
+            (x < -self.x_threshold) | (x > self.x_threshold)
+            | (theta < -self.theta_threshold) | (theta > self.theta_threshold)
+        )
+        reward = np.ones(len(states))
+        return np.stack([x, x_dot, theta, theta_dot], axis=1), reward, done, np.zeros_like(done)
+
+    def success_at_truncation(self, states):
+        return np.ones(len(states), dtype=bool)
+
+
+class TabulatedDynamics(_NoTruncationSuccess):
+    """A deterministic integer-state step tabulated over every (state, action), plus an optional
+    slip that replaces the action (Office World: by a perpendicular one, 50/50)."""
+
+    def __init__(
+        self,
+        spec: StateSpec,
+        n_actions: int,
+        pure_step: Callable[..., tuple[Any, ...]],
+        success: Callable[[float, bool], bool],
+        slip: float = 0.0,
+        perpendicular: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+    ) -> None:
+        if not all(spec.integer):
+            raise ValueError("TabulatedDynamics needs an all-integer state")
+        self.n_actions = n_actions
+        self.low = np.array(spec.low, dtype=np.int64)
+        self.sizes = np.array(spec.high, dtype=np.int64) - self.low + 1
+        n = int(np.prod(self.sizes))
+        d = len(self.sizes)
+        self.strides = np.r_[np.cumprod(self.sizes[::-1])[::-1][1:], 1].astype(np.int64)
+        cells = np.stack(np.unravel_index(np.arange(n), tuple(self.sizes)), axis=1) + self.low
+        self.next_state = np.zeros((n, n_actions, d))
+        self.reward = np.zeros((n, n_actions))
+        self.done = np.zeros((n, n_actions), dtype=bool)
+        self.success = np.zeros((n, n_actions), dtype=bool)
+        for i, cell in enumerate(cells.tolist()):
+            for a in range(n_actions):
+                *nxt, r, done = pure_step(*cell, a)
+                self.next_state[i, a] = nxt
+                self.reward[i, a] = r
+                self.done[i, a] = done
+                self.success[i, a] = success(r, done)
+        self.slip = float(slip)
+        self.perpendicular = perpendicular
+
+    def index(self, states: np.ndarray) -> np.ndarray:
+        return ((states.astype(np.int64) - self.low) * self.strides).sum(axis=1)
+
+    def step(self, states, actions, rng):
+        if self.slip > 0.0:
+            slipped = rng.random(len(actions)) < self.slip
+            coin = rng.integers(2, size=len(actions))
+            actions = np.where(slipped, self.perpendicular(actions, coin), actions)
+        i = self.index(states)
+        return self.next_state[i, actions], self.reward[i, actions], self.done[i, actions], \
+            self.success[i, actions]
+
+
+class GymDynamics:
+    """Fallback: B Gymnasium instances (without their time limit), stepped one by one."""
+
+    def __init__(self, make_env: Callable[[], gym.Env], batch: int,
+                 get_state: Callable[[gym.Env], tuple], set_state: Callable[[gym.Env, Any], Any],
+                 truncation_success: Callable[[gym.Env], bool] | None = None) -> None:
+        self.envs = [make_env() for _ in range(batch)]
+        space = self.envs[0].action_space
+        if not isinstance(space, gym.spaces.Discrete):
+            raise ValueError("GymDynamics needs a Discrete action space")
+        self.n_actions = int(space.n)
+        self._get, self._set = get_state, set_state
+        self._truncation_success = truncation_success
+        for i, env in enumerate(self.envs):
+            env.reset(seed=i)
+
+    def step(self, states, actions, rng):
+        out_s = np.empty_like(states)
+        rewards = np.empty(len(states))
+        done = np.zeros(len(states), dtype=bool)
+        success = np.zeros(len(states), dtype=bool)
+        for i, (s, a) in enumerate(zip(states, actions)):
+            env = self.envs[i % len(self.envs)]
+            env.reset(seed=int(rng.integers(2**31)))
+            self._set(env, s.tolist())
+            _, r, term, _, info = env.step(int(a))
+            out_s[i] = self._get(env)
+            rewards[i], done[i] = r, term
+            success[i] = bool(info.get("is_success", False))
+        return out_s, rewards, done, success
+
+    def success_at_truncation(self, states):
+        if self._truncation_success is None:
+            return np.zeros(len(states), dtype=bool)
+        env = self.envs[0]
+        out = np.zeros(len(states), dtype=bool)
+        for i, s in enumerate(states):
+            env.reset(seed=0)
+            self._set(env, s.tolist())
+            out[i] = self._truncation_success(env)
+        return out
+
+
+@dataclass(frozen=True)
+class _Perpendicular:
+    up_left: int
+    left: int
+
+    def __call__(self, actions: np.ndarray, coin: np.ndarray) -> np.ndarray:
+        return np.where(actions < self.left, self.left, self.up_left) + coin
+
+
+def vec_dynamics(env_id: str, env_kwargs: dict[str, Any] | None = None) -> VecDynamics | None:
+    """The batched dynamics of a known environment id, or None (use :class:`GymDynamics`)."""
+    env_kwargs = dict(env_kwargs or {})
+    if env_id == "symseed/SafariCar-v0" and not env_kwargs:
+        return SafariDynamics()
+    if env_id == "symseed/BrakingCar-v0" and not env_kwargs:
+        return BrakingDynamics()
+    if env_id == "CartPole-v1" and not env_kwargs:
+        return CartPoleDynamics()
+    if env_id.startswith("symseed/OfficeWorld"):
+        from symseed.envs import office_world
+
+        env = gym.make(env_id, **env_kwargs).unwrapped
+        assert isinstance(env, office_world.OfficeWorldEnv)
+        return TabulatedDynamics(
+            env.STATE_SPEC,
+            int(env.action_space.n),
+            type(env)._transition,
+            lambda r, done: bool(done and r == office_world.DELIVERY_REWARD),
+            slip=env.slip,
+            perpendicular=_Perpendicular(office_world.UP, office_world.LEFT),
+        )
+    return None

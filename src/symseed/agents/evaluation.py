@@ -1,0 +1,161 @@
+"""Greedy evaluation, the same for every strategy, algorithm and run.
+
+Two protocols, at every evaluation point:
+
+* ``"paper10"`` (the paper's, Fig. 6 and 9): from the same 10 initial states per environment,
+  drawn uniformly once (over the state bounds, terminal states redrawn, as the uniform part of
+  ``StartDistribution``) from the fixed seed :data:`PAPER_EVAL_SEED`
+  (:func:`paper_eval_states`), shared by every strategy and run;
+* ``"standard"`` (the honest one): from the environment's own default ``reset()`` with the fixed
+  evaluation seeds ``STANDARD_EVAL_SEED + i``, i < ``eval_episodes``: a start distribution that
+  no strategy chose.
+
+Each gives the mean, min and max accumulated (undiscounted) reward and the success rate
+(``info["is_success"]`` at the end of the episode). Episodes run to termination or the
+environment's time limit. Environment noise (Office World's slip) during evaluation is drawn
+from fixed seeds too, so every run meets the same noise at the same evaluation point.
+
+Learners that act on the true state (Q-learning, CAT-RL) are rolled out on the batched dynamics
+(:mod:`symseed.agents.dynamics`), all episodes at once; the others on Gymnasium instances,
+started with ``reset(seed=...)`` and, for ``paper10``, set to the state with
+``symseed.envs.set_state``.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from symseed.agents.learner import Learner, Task
+
+PAPER_EVAL_SEED = 20240610
+PAPER_EVAL_N = 10
+STANDARD_EVAL_SEED = 1_000_000
+#: the seed of the environment noise during evaluation (the slip of Office World)
+EVAL_NOISE_SEED = 7
+
+
+@lru_cache(maxsize=None)
+def paper_eval_states(env_id: str) -> tuple[tuple[float | int, ...], ...]:
+    """The 10 initial states of the ``paper10`` protocol for an environment id (fixed)."""
+    from symseed.seeding import StartDistribution
+
+    dist = StartDistribution(env_id, None, 0.0)
+    rng = np.random.default_rng(PAPER_EVAL_SEED)
+    return tuple(tuple(dist.sample(rng)[0]) for _ in range(PAPER_EVAL_N))
+
+
+def standard_eval_states(task: Task, n: int) -> tuple[tuple[float | int, ...], ...]:
+    """The start states of the env's default ``reset(seed=STANDARD_EVAL_SEED + i)``, i < n."""
+    env = task.make_env()
+    try:
+        out = []
+        for i in range(n):
+            env.reset(seed=STANDARD_EVAL_SEED + i)
+            out.append(tuple(task.get_state(env)))
+        return tuple(out)
+    finally:
+        env.close()
+
+
+def _summary(protocol: str, episode: int, step: int, rewards: np.ndarray,
+             success: np.ndarray) -> dict[str, Any]:
+    return {
+        "episode": int(episode),
+        "step": int(step),
+        "protocol": protocol,
+        "mean_reward": float(np.mean(rewards)),
+        "min_reward": float(np.min(rewards)),
+        "max_reward": float(np.max(rewards)),
+        "success_rate": float(np.mean(success)),
+        "n": int(len(rewards)),
+    }
+
+
+def rollout_vec(learner: Learner, task: Task, starts: np.ndarray,
+                rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Greedy episodes from each start state at once on the batched dynamics:
+    ``(returns, success)``."""
+    dyn = task.dynamics
+    assert dyn is not None
+    states = np.array(starts, dtype=np.float64)
+    n = len(states)
+    returns = np.zeros(n)
+    success = np.zeros(n, dtype=bool)
+    active = np.ones(n, dtype=bool)
+    for _ in range(task.max_steps):
+        idx = np.flatnonzero(active)
+        if len(idx) == 0:
+            break
+        actions = learner.greedy(states[idx])
+        nxt, r, term, succ = dyn.step(states[idx], actions, rng)
+        states[idx] = nxt
+        returns[idx] += r
+        success[idx] = succ
+        active[idx[term]] = False
+    if active.any():  # truncated by the time limit
+        idx = np.flatnonzero(active)
+        success[idx] = dyn.success_at_truncation(states[idx])
+    return returns, success
+
+
+def rollout_gym(learner: Learner, task: Task, starts: list[tuple[int, Any]]) -> tuple[
+        np.ndarray, np.ndarray]:
+    """Greedy episodes on a Gymnasium instance; ``starts`` are (reset seed, state or None)."""
+    env = task.make_env()
+    returns = np.zeros(len(starts))
+    success = np.zeros(len(starts), dtype=bool)
+    try:
+        for i, (reset_seed, state) in enumerate(starts):
+            obs, _ = env.reset(seed=reset_seed)
+            if state is not None:
+                obs = task.set_state(env, state)
+            total, ok = 0.0, False
+            while True:
+                s = np.asarray(task.get_state(env), dtype=np.float64).reshape(1, -1)
+                action = learner.greedy(s, np.asarray(obs)[None])[0]
+                obs, r, term, trunc, info = env.step(action)
+                total += float(r)
+                if term or trunc:
+                    ok = bool(info.get("is_success", False))
+                    break
+            returns[i], success[i] = total, ok
+    finally:
+        env.close()
+    return returns, success
+
+
+class Evaluator:
+    """Runs both protocols for a learner at an evaluation point (callable by a Session)."""
+
+    def __init__(self, task: Task, paper_states: tuple[tuple, ...], eval_episodes: int) -> None:
+        self.task = task
+        self.paper_states = paper_states
+        self.eval_episodes = eval_episodes
+        self._standard_states: tuple[tuple, ...] | None = None
+        self._count = 0
+
+    def standard_states(self) -> tuple[tuple, ...]:
+        if self._standard_states is None:
+            self._standard_states = standard_eval_states(self.task, self.eval_episodes)
+        return self._standard_states
+
+    def __call__(self, learner: Learner, episode: int, step: int) -> list[dict[str, Any]]:
+        out = []
+        if learner.needs_obs or self.task.dynamics is None:
+            paper = [(PAPER_EVAL_SEED + i, s) for i, s in enumerate(self.paper_states)]
+            standard = [(STANDARD_EVAL_SEED + i, None) for i in range(self.eval_episodes)]
+            for name, starts in (("paper10", paper), ("standard", standard)):
+                r, ok = rollout_gym(learner, self.task, starts)
+                out.append(_summary(name, episode, step, r, ok))
+        else:
+            for j, (name, starts) in enumerate(
+                (("paper10", self.paper_states), ("standard", self.standard_states()))
+            ):
+                rng = np.random.default_rng([EVAL_NOISE_SEED, j])
+                r, ok = rollout_vec(learner, self.task, np.array(starts, dtype=np.float64), rng)
+                out.append(_summary(name, episode, step, r, ok))
+        self._count += 1
+        return out

@@ -1,0 +1,187 @@
+"""The one small interface between a learner and a training run.
+
+A :class:`Task` says what to learn on (the environment, its state bounds, where episodes start,
+its batched dynamics if it has any); a :class:`Session` is the run's bookkeeping (budget,
+episode records, visit counts, evaluation schedule). A :class:`Learner` trains inside a session
+and acts greedily::
+
+    learner = QLearning(task, hyperparams, seed)
+    learner.train(session)          # calls session.end_episode / add_steps / maybe_evaluate
+    actions = learner.greedy(states, obs)
+
+Every learner reports the same things to the session, so every algorithm and every strategy is
+measured the same way.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import gymnasium as gym
+import numpy as np
+
+from symseed.agents.dynamics import VecDynamics
+from symseed.agents.metrics import Grid, TrainLog, VisitCounter
+from symseed.envs.spec import StateSpec
+
+
+class StartSampler(Protocol):
+    """Where training episodes start: ``sample(rng) -> (state tuple, start code)``, the code a
+    partition id or -1 for a uniform (or the environment's default) start."""
+
+    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]: ...
+
+
+@dataclass
+class Task:
+    """An environment to learn on, with everything the learners and the evaluation need.
+
+    ``make_env()`` builds a plain evaluation environment (time limit, ``info["is_success"]``);
+    ``make_train_env()`` one whose resets follow ``starts`` (``SymSeedReset`` in a run), for the
+    learners that step Gymnasium environments (SB3). ``dynamics`` (batched, no time limit) is
+    what the tabular learners step; None if the environment has none.
+    """
+
+    env_id: str
+    spec: StateSpec
+    action_space: gym.Space
+    max_steps: int
+    make_env: Callable[[], gym.Env]
+    make_train_env: Callable[[], gym.Env]
+    get_state: Callable[[gym.Env], tuple]
+    set_state: Callable[[gym.Env, Any], Any]
+    starts: StartSampler
+    visit_grid: Grid
+    dynamics: VecDynamics | None = None
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+class Session:
+    """A run's bookkeeping: budget, training records, visits, evaluations.
+
+    Exactly one of ``budget_steps`` and ``episodes`` is set. ``evaluate(episode, step)`` is
+    called by :meth:`maybe_evaluate` every ``eval_every`` episodes (or steps) and once at the end
+    (if the last scheduled one was not at the end); it returns the evaluation records.
+    """
+
+    def __init__(
+        self,
+        task: Task,
+        *,
+        budget_steps: int | None,
+        episodes: int | None,
+        eval_every: int,
+        eval_unit: str,
+        evaluate: Callable[[Any, int, int], list[dict[str, Any]]] | None,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> None:
+        self.task = task
+        self.budget_steps = budget_steps
+        self.episodes = episodes
+        self.eval_every = eval_every
+        self.eval_unit = eval_unit
+        self._evaluate = evaluate
+        self._progress = progress
+        self.log = TrainLog()
+        self.visits = VisitCounter(task.visit_grid)
+        self.evals: list[dict[str, Any]] = []
+        self.steps = 0
+        self.episodes_started = 0
+        self._next_eval = eval_every if eval_every > 0 else None
+        self._last_eval_at: tuple[int, int] | None = None
+
+    # -- budget ---------------------------------------------------------------------------
+    @property
+    def episodes_done(self) -> int:
+        return len(self.log)
+
+    def may_start_episode(self) -> bool:
+        """Whether another episode may start (episode budget left, and steps left)."""
+        if self.episodes is not None:
+            return self.episodes_started < self.episodes
+        return self.steps < self.budget_steps  # type: ignore[operator]
+
+    def start_episode(self) -> None:
+        self.episodes_started += 1
+
+    def steps_left(self) -> int | None:
+        """Steps left in a step budget (None for an episode budget)."""
+        if self.budget_steps is None:
+            return None
+        return max(self.budget_steps - self.steps, 0)
+
+    @property
+    def done(self) -> bool:
+        if self.episodes is not None:
+            return self.episodes_done >= self.episodes
+        return self.steps >= self.budget_steps  # type: ignore[operator]
+
+    # -- records --------------------------------------------------------------------------
+    def add_steps(self, n: int) -> None:
+        self.steps += int(n)
+        if self._progress is not None and self.budget_steps is not None:
+            self._progress(self.steps, self.budget_steps)
+
+    def end_episode(self, reward: float, length: int, success: bool, start: int) -> None:
+        self.log.add(reward, length, success, start, self.steps)
+        if self._progress is not None and self.episodes is not None:
+            self._progress(self.episodes_done, self.episodes)
+
+    def _clock(self) -> int:
+        return self.episodes_done if self.eval_unit == "episodes" else self.steps
+
+    def eval_due(self) -> bool:
+        return self._next_eval is not None and self._clock() >= self._next_eval
+
+    def maybe_evaluate(self, learner: Any) -> None:
+        """Evaluate if a scheduled evaluation is due (at most once per call)."""
+        if not self.eval_due():
+            return
+        mark = self._next_eval
+        while self._next_eval is not None and self._clock() >= self._next_eval:
+            self._next_eval += self.eval_every
+        self._run_eval(learner, mark)
+
+    def finish(self, learner: Any) -> None:
+        """The closing evaluation, unless the last one was at this very point."""
+        if self._last_eval_at != (self.episodes_done, self.steps):
+            self._run_eval(learner, None)
+        self.visits._flush()
+
+    def _run_eval(self, learner: Any, mark: int | None) -> None:
+        if self._evaluate is None:
+            return
+        episode, step = self.episodes_done, self.steps
+        if mark is not None:  # report the scheduled point, in the schedule's unit
+            if self.eval_unit == "episodes":
+                episode = min(mark, episode)
+            else:
+                step = min(mark, step)
+        self.evals.extend(self._evaluate(learner, episode, step))
+        self._last_eval_at = (self.episodes_done, self.steps)
+
+
+class Learner(ABC):
+    """A learning algorithm: trains inside a :class:`Session`, then acts greedily.
+
+    ``needs_obs``: whether :meth:`greedy` needs the observation (SB3 policies) or only the true
+    state (tabular learners, which the evaluation then rolls out on the batched dynamics).
+    """
+
+    needs_obs: bool = False
+
+    def __init__(self, task: Task, hyperparams: dict[str, Any], seed: int) -> None:
+        self.task = task
+        self.hyperparams = dict(hyperparams)
+        self.seed = int(seed)
+
+    @abstractmethod
+    def train(self, session: Session) -> None:
+        """Train until ``session.done``; report every episode and step to the session."""
+
+    @abstractmethod
+    def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
+        """The greedy actions for a batch of states (B, d) (and observations, if needed)."""

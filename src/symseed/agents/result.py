@@ -1,0 +1,104 @@
+"""The result of one training run: plain data, schema ``symseed.run/1``.
+
+``RunResult.save(dir)`` writes ``run.json`` (this data) and ``config.yaml`` (the run's full
+config, hyperparameters included) atomically; ``RunResult.load(dir)`` reads them back. Only
+``summary.wall_seconds`` differs between two runs of the same config.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from symseed.agents.config import RunConfig
+from symseed.errors import UsageError
+
+SCHEMA = "symseed.run/1"
+_SECTIONS = ("config", "versions", "seeds", "train", "eval", "visits", "summary")
+_TRAIN_KEYS = ("episode_reward", "episode_length", "episode_success", "episode_start",
+               "episode_end_step")
+_SUMMARY_KEYS = ("episodes", "env_steps", "wall_seconds", "mean_train_reward",
+                 "max_train_reward", "train_success_rate", "final_standard_mean_reward",
+                 "final_standard_success", "final_paper10_mean_reward", "final_paper10_success")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One run's config, versions, seed-set summary, training records, evaluations, visits."""
+
+    config: RunConfig
+    versions: dict[str, str | None]
+    seeds: dict[str, Any]
+    train: dict[str, list[Any]]
+    eval: list[dict[str, Any]]
+    visits: dict[str, Any]
+    summary: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "schema": SCHEMA,
+            "config": self.config.to_dict(),
+            "versions": dict(self.versions),
+            "seeds": dict(self.seeds),
+            "train": {k: list(v) for k, v in self.train.items()},
+            "eval": [dict(e) for e in self.eval],
+            "visits": dict(self.visits),
+            "summary": dict(self.summary),
+        }
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> RunResult:
+        if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+            got = data.get("schema") if isinstance(data, dict) else type(data).__name__
+            raise UsageError(f"not a {SCHEMA} result (schema {got!r})")
+        missing = [k for k in _SECTIONS if k not in data]
+        if missing:
+            raise UsageError(f"{SCHEMA} result is missing {', '.join(missing)}")
+        missing = [k for k in _TRAIN_KEYS if k not in data["train"]] + [
+            k for k in _SUMMARY_KEYS if k not in data["summary"]]
+        if missing:
+            raise UsageError(f"{SCHEMA} result is missing {', '.join(missing)}")
+        return cls(
+            config=RunConfig.from_dict(data["config"]),
+            versions=dict(data["versions"]),
+            seeds=dict(data["seeds"]),
+            train={k: list(v) for k, v in data["train"].items()},
+            eval=[dict(e) for e in data["eval"]],
+            visits=dict(data["visits"]),
+            summary=dict(data["summary"]),
+        )
+
+    def save(self, directory: str | os.PathLike[str]) -> Path:
+        """Write ``run.json`` and ``config.yaml`` into ``directory`` (created), atomically."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        _atomic_write(d / "config.yaml", self.config.to_yaml())
+        _atomic_write(d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n")
+        return d
+
+    @classmethod
+    def load(cls, directory: str | os.PathLike[str]) -> RunResult:
+        path = Path(directory) / "run.json"
+        try:
+            data = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise UsageError(f"no run.json in {str(directory)!r}") from None
+        except json.JSONDecodeError as e:
+            raise UsageError(f"{str(path)!r} is not valid JSON: {e}") from None
+        return cls.from_json(data)
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

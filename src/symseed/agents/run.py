@@ -1,0 +1,335 @@
+"""One training run: ``run(config) -> RunResult``, a pure function of the config.
+
+The run checks the config (algorithm, action space, extra installed, seed file) before it does
+anything, gets the seed set (from ``config.seeds_file``, or ``symseed.seeding.seeds_for_env``,
+cached on disk; none is needed when ``p_seed == 0``, the uniform baseline), builds the
+:class:`~symseed.agents.learner.Task` whose episodes start from
+``StartDistribution(env_id, seeds, p_seed)`` (``SymSeedReset`` for the learners that step
+Gymnasium environments), trains the learner inside a
+:class:`~symseed.agents.learner.Session` that evaluates it on schedule, and returns the records.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import platform
+import sys
+import time
+from collections.abc import Callable
+from importlib import metadata
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from symseed.agents.config import (
+    CONTINUOUS_ALGOS,
+    DISCRETE_ALGOS,
+    SB3_ALGOS,
+    RunConfig,
+    hyperparams_for,
+)
+from symseed.agents.learner import Learner, Session, Task
+from symseed.agents.metrics import start_code, visit_grid
+from symseed.agents.result import RunResult
+from symseed.errors import UsageError
+
+#: algorithm -> "module:class" of its learner
+LEARNERS: dict[str, str] = {
+    "q-learning": "symseed.agents.tabular:QLearning",
+    "cat-rl": "symseed.agents.catrl:CatRL",
+    **{algo: "symseed.agents.sb3:SB3Learner" for algo in SB3_ALGOS},
+}
+
+RL_EXTRA_HINT = ("install it with: pip install torch==2.13.0 && pip install 'symseed[rl]' "
+                 "(torch's CPU build first)")
+
+
+class SeedStarts:
+    """Episode starts from ``symseed.seeding.StartDistribution(env_id, seeds, p_seed)``."""
+
+    def __init__(self, env_id: str, seeds: Any, p_seed: float) -> None:
+        from symseed.seeding import StartDistribution
+
+        self.dist = StartDistribution(env_id, seeds, p_seed)
+
+    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
+        state, source = self.dist.sample(rng)
+        return tuple(state), start_code(source)
+
+
+class DefaultStarts:
+    """Episode starts from the environment's own default ``reset()`` (code -1), e.g. for the
+    benchmarks' runs without SymSeedReset."""
+
+    def __init__(self, make_env: Callable[[], gym.Env], get_state: Callable[[gym.Env], tuple]):
+        self.env = make_env()
+        self.get_state = get_state
+
+    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
+        self.env.reset(seed=int(rng.integers(2**31)))
+        return tuple(self.get_state(self.env)), -1
+
+
+def _make_env_factory(env_id: str, env_kwargs: dict[str, Any]) -> Callable[[], gym.Env]:
+    from symseed.envs import SuccessInfo
+
+    def make() -> gym.Env:
+        return SuccessInfo(gym.make(env_id, **env_kwargs))
+
+    return make
+
+
+def check_config(config: RunConfig) -> gym.Space:
+    """Everything about a config that can be checked before a run; returns the action space.
+
+    Raises :class:`UsageError` for an unknown environment, an algorithm that does not fit its
+    action space, a missing ``[rl]`` extra.
+    """
+    from symseed.envs import state_spec
+
+    state_spec(config.env_id)  # UsageError naming the known ids
+    try:
+        env = gym.make(config.env_id, **config.env_kwargs)
+    except gym.error.Error as e:
+        raise UsageError(f"cannot make environment {config.env_id!r}: {e}") from None
+    except TypeError as e:
+        raise UsageError(f"bad env_kwargs for {config.env_id!r}: {e}") from None
+    space = env.action_space
+    env.close()
+    if isinstance(space, gym.spaces.Discrete):
+        fits, kind = config.algo in DISCRETE_ALGOS, "a discrete (Discrete) action"
+        suited = DISCRETE_ALGOS
+    elif isinstance(space, gym.spaces.Box):
+        fits, kind = config.algo in CONTINUOUS_ALGOS, "a continuous (Box) action"
+        suited = CONTINUOUS_ALGOS
+    else:
+        raise UsageError(f"{config.env_id} has a {type(space).__name__} action space; "
+                         "symseed's learners need Discrete or Box")
+    if not fits:
+        raise UsageError(
+            f"algorithm {config.algo!r} does not fit {config.env_id}, which has {kind}; "
+            f"use one of {', '.join(suited)}"
+        )
+    if config.algo in SB3_ALGOS:
+        require_rl_extra(config.algo)
+    return space
+
+
+def require_rl_extra(algo: str) -> None:
+    """UsageError unless Stable-Baselines3 and torch import."""
+    try:
+        importlib.import_module("stable_baselines3")
+        importlib.import_module("torch")
+    except ImportError as e:
+        raise UsageError(
+            f"algorithm {algo!r} needs the [rl] extra (stable-baselines3, torch), which is not "
+            f"installed ({e.name or e}); {RL_EXTRA_HINT}"
+        ) from None
+
+
+def load_seeds(config: RunConfig, cache_dir: str | None) -> Any:
+    """The run's seed set, or None for the uniform baseline without a seed file."""
+    from symseed import seeding
+
+    if config.seeds_file is not None:
+        seeds = seeding.SeedSet.load(config.seeds_file)
+        seeds.validate(config.env_id)
+        return seeds
+    if config.p_seed == 0.0:
+        return None
+    options = dict(config.partition_options)
+    return seeding.seeds_for_env(
+        config.env_id, k=config.k, method=config.method, noise=config.noise,
+        seed=config.seeds_seed, cache_dir=cache_dir, **options,
+    )
+
+
+def seeds_summary(seeds: Any) -> dict[str, Any]:
+    if seeds is None:
+        return {"partitions": 0, "seeds": 0, "cache_key": ""}
+    key = getattr(seeds, "cache_key", None)
+    if not key:
+        text = json.dumps(seeds.to_json(), sort_keys=True, allow_nan=False)
+        key = hashlib.sha256(text.encode()).hexdigest()[:16]
+    return {"partitions": len(seeds.partition_ids), "seeds": len(seeds.seeds),
+            "cache_key": str(key)}
+
+
+def make_task(config: RunConfig, seeds: Any) -> Task:
+    """The task of a run: its environment, starts (seeded) and batched dynamics."""
+    from symseed.agents.dynamics import vec_dynamics
+    from symseed.envs import get_state, set_state, state_spec
+
+    env_id, env_kwargs = config.env_id, dict(config.env_kwargs)
+    make_env = _make_env_factory(env_id, env_kwargs)
+    probe = make_env()
+    action_space = probe.action_space
+    max_steps = probe.spec.max_episode_steps if probe.spec is not None else None
+    probe.close()
+    spec = state_spec(env_id)
+
+    def make_train_env() -> gym.Env:
+        from symseed.seeding import SymSeedReset
+
+        return SymSeedReset(make_env(), seeds, p_seed=config.p_seed)
+
+    return Task(
+        env_id=env_id,
+        spec=spec,
+        action_space=action_space,
+        max_steps=int(max_steps or 1000),
+        make_env=make_env,
+        make_train_env=make_train_env,
+        get_state=get_state,
+        set_state=set_state,
+        starts=SeedStarts(env_id, seeds, config.p_seed),
+        visit_grid=visit_grid(env_id, spec),
+        dynamics=vec_dynamics(env_id, env_kwargs) if config.algo in ("q-learning", "cat-rl")
+        else None,
+        env_kwargs=env_kwargs,
+    )
+
+
+def learner_class(algo: str) -> type[Learner]:
+    module, _, name = LEARNERS[algo].partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def make_learner(config: RunConfig, task: Task, hyperparams: dict[str, Any]) -> Learner:
+    cls = learner_class(config.algo)
+    if config.algo in SB3_ALGOS:
+        return cls(task, hyperparams, config.seed, algo=config.algo)  # type: ignore[call-arg]
+    return cls(task, hyperparams, config.seed)
+
+
+def versions() -> dict[str, str | None]:
+    def v(dist: str) -> str | None:
+        try:
+            return metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            return None
+
+    import symseed
+
+    return {"symseed": symseed.__version__, "python": platform.python_version(),
+            "numpy": np.__version__, "gymnasium": gym.__version__,
+            "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
+
+
+def summarise(session: Session, wall: float) -> dict[str, Any]:
+    rewards = session.log.episode_reward
+    success = session.log.episode_success
+
+    def last(protocol: str, key: str) -> float | None:
+        for e in reversed(session.evals):
+            if e["protocol"] == protocol:
+                return float(e[key])
+        return None
+
+    return {
+        "episodes": len(rewards),
+        "env_steps": session.steps,
+        "wall_seconds": wall,
+        "mean_train_reward": float(np.mean(rewards)) if rewards else None,
+        "max_train_reward": float(np.max(rewards)) if rewards else None,
+        "train_success_rate": float(np.mean(success)) if success else None,
+        "final_standard_mean_reward": last("standard", "mean_reward"),
+        "final_standard_success": last("standard", "success_rate"),
+        "final_paper10_mean_reward": last("paper10", "mean_reward"),
+        "final_paper10_success": last("paper10", "success_rate"),
+    }
+
+
+def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = None) -> RunResult:
+    """Train ``config.algo`` on ``config.env_id`` and return the metrics (see the module doc)."""
+    from symseed.agents.evaluation import Evaluator, paper_eval_states
+
+    config.validate()
+    check_config(config)
+    hyperparams = hyperparams_for(config)
+    full = config.replace(hyperparams=hyperparams)
+    seeds = load_seeds(config, cache_dir)
+    task = make_task(config, seeds)
+    learner = make_learner(config, task, hyperparams)
+    evaluator = Evaluator(task, paper_eval_states(config.env_id), config.eval_episodes)
+    t0 = time.perf_counter()
+    with _progress_bar(progress, config) as bar:
+        session = Session(
+            task, budget_steps=config.budget_steps, episodes=config.episodes,
+            eval_every=config.eval_every, eval_unit=config.eval_unit, evaluate=evaluator,
+            progress=bar,
+        )
+        learner.train(session)
+    wall = time.perf_counter() - t0
+    return RunResult(
+        config=full,
+        versions=versions(),
+        seeds=seeds_summary(seeds),
+        train=session.log.to_json(),
+        eval=session.evals,
+        visits=session.visits.to_json(),
+        summary=summarise(session, wall),
+    )
+
+
+class _progress_bar:
+    """A rich progress bar on stderr (off when stderr is not a terminal), as a callback."""
+
+    def __init__(self, enabled: bool, config: RunConfig) -> None:
+        self.enabled = enabled and sys.stderr.isatty()
+        self.config = config
+        self._progress: Any = None
+        self._task: Any = None
+        self._last = 0.0
+
+    def __enter__(self) -> Callable[[int, int], None] | None:
+        if not self.enabled:
+            return None
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+        unit = "episodes" if self.config.episodes is not None else "steps"
+        self._progress = Progress(
+            f"{self.config.algo} on {self.config.env_id} ({unit})", BarColumn(),
+            MofNCompleteColumn(), TimeElapsedColumn(), console=Console(stderr=True),
+            transient=False,
+        )
+        self._progress.start()
+        self._task = self._progress.add_task("train", total=self.config.episodes
+                                             or self.config.budget_steps)
+        return self._update
+
+    def _update(self, done: int, total: int) -> None:
+        now = time.monotonic()
+        if now - self._last > 0.1 or done >= total:
+            self._progress.update(self._task, completed=done)
+            self._last = now
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+
+def train(env: str, algo: str, *, p_seed: float = 0.0, budget: int | None = None,
+          episodes: int | None = None, seed: int = 0, seeds: str | None = None,
+          out: str | None = None, progress: bool = False, cache_dir: str | None = None,
+          **fields: Any) -> RunResult:
+    """``symseed.train``: build the config, check it, run, and save to ``out`` if given."""
+    from symseed.agents.config import default_config
+
+    overrides: dict[str, Any] = dict(fields, p_seed=p_seed, seed=seed)
+    if budget is not None or episodes is None:
+        overrides["budget_steps"] = budget
+    if episodes is not None:
+        overrides["episodes"] = episodes
+        overrides.setdefault("budget_steps", None)
+    if seeds is not None:
+        overrides["seeds_file"] = str(seeds)
+    config = default_config(env, algo, **overrides)
+    result = run(config, progress=progress, cache_dir=cache_dir)
+    if out is not None:
+        result.save(out)
+    return result

@@ -1,0 +1,147 @@
+"""Tabular Q-learning (the paper's eq. 3) over a grid of the state, vectorised in numpy.
+
+``Q(s, a) <- Q(s, a) + alpha [r + gamma max_a' Q(s', a') - Q(s, a)]`` with epsilon-greedy
+exploration, over a documented discretisation: each real state variable is cut into equal-width
+bins over its bounds (``grid`` in ``configs/q-learning.yaml``, per environment), each integer
+variable is used as it is (one cell per value). A terminal transition has no bootstrap term; a
+time-limit truncation keeps it (the state is not terminal).
+
+The learner runs ``batch`` episodes in lockstep on the environment's batched dynamics
+(:mod:`symseed.agents.dynamics`): one iteration steps every running episode and applies every
+update at once. When two episodes of a batch update the same (cell, action) in one iteration,
+one of the updates is applied (numpy's fancy assignment), as if those transitions had come in
+some order with the others dropped. Epsilon decays per finished episode:
+``epsilon = max(epsilon_min, epsilon_start * epsilon_decay ** episodes)``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from symseed.agents.dynamics import GymDynamics, VecDynamics
+from symseed.agents.learner import Learner, Session, Task
+from symseed.agents.metrics import Grid, lattice_or_bins
+
+HYPERPARAMS = ("alpha", "gamma", "epsilon_start", "epsilon_min", "epsilon_decay", "batch",
+               "grid", "q_init")
+
+
+def task_dynamics(task: Task, batch: int) -> VecDynamics:
+    """The task's batched dynamics, or Gymnasium instances stepped one by one."""
+    if task.dynamics is not None:
+        return task.dynamics
+    return GymDynamics(task.make_env, batch, task.get_state, task.set_state)
+
+
+def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, ...]) -> None:
+    from symseed.errors import UsageError
+
+    unknown = sorted(set(hyperparams) - set(known))
+    if unknown:
+        raise UsageError(
+            f"{algo}: unknown hyperparameter {unknown[0]!r}; known: {', '.join(known)}"
+        )
+
+
+class EpisodeSlots:
+    """The lockstep episodes of a tabular learner: their states and running totals."""
+
+    def __init__(self, task: Task, batch: int) -> None:
+        d = len(task.spec.names)
+        self.task = task
+        self.states = np.zeros((batch, d))
+        self.active = np.zeros(batch, dtype=bool)
+        self.ret = np.zeros(batch)
+        self.length = np.zeros(batch, dtype=np.int64)
+        self.start = np.full(batch, -1, dtype=np.int64)
+
+    def begin(self, i: int, session: Session, rng: np.random.Generator) -> bool:
+        """Start a new episode in slot i if the budget allows; return whether it started."""
+        if not session.may_start_episode():
+            self.active[i] = False
+            return False
+        state, code = self.task.starts.sample(rng)
+        session.start_episode()
+        self.states[i] = state
+        self.active[i] = True
+        self.ret[i] = 0.0
+        self.length[i] = 0
+        self.start[i] = code
+        session.visits.add(self.states[i : i + 1])
+        return True
+
+    def running(self, session: Session) -> np.ndarray:
+        """Indices of the running episodes, cut to the steps left in a step budget."""
+        idx = np.flatnonzero(self.active)
+        left = session.steps_left()
+        if left is not None and left < len(idx):
+            self.active[idx[left:]] = False  # the budget ends these episodes unfinished
+            idx = idx[:left]
+        return idx
+
+
+class QLearning(Learner):
+    """Tabular Q-learning, epsilon-greedy, ``batch`` episodes in lockstep (module docstring)."""
+
+    def __init__(self, task: Task, hyperparams: dict[str, Any], seed: int) -> None:
+        super().__init__(task, hyperparams, seed)
+        check_hyperparams("q-learning", self.hyperparams, HYPERPARAMS)
+        hp = self.hyperparams
+        self.alpha = float(hp.get("alpha", 0.1))
+        self.gamma = float(hp.get("gamma", 0.99))
+        self.epsilon_start = float(hp.get("epsilon_start", 1.0))
+        self.epsilon_min = float(hp.get("epsilon_min", 0.05))
+        self.epsilon_decay = float(hp.get("epsilon_decay", 0.999))
+        self.batch = int(hp.get("batch", 32))
+        self.grid: Grid = lattice_or_bins(task.spec, hp.get("grid", 20))
+        n_actions = int(task.action_space.n)  # type: ignore[attr-defined]
+        self.q = np.full((self.grid.size, n_actions), float(hp.get("q_init", 0.0)))
+
+    def epsilon(self, episodes: int) -> float:
+        return max(self.epsilon_min, self.epsilon_start * self.epsilon_decay**episodes)
+
+    def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
+        return self.q[self.grid.flat(states)].argmax(axis=1)
+
+    def train(self, session: Session) -> None:
+        rng = np.random.default_rng(self.seed)
+        dyn = task_dynamics(self.task, self.batch)
+        q, grid, alpha, gamma = self.q, self.grid, self.alpha, self.gamma
+        n_actions = q.shape[1]
+        max_steps = self.task.max_steps
+        slots = EpisodeSlots(self.task, self.batch)
+        for i in range(self.batch):
+            slots.begin(i, session, rng)
+        states, length, ret = slots.states, slots.length, slots.ret
+        while True:
+            idx = slots.running(session)
+            n = len(idx)
+            if n == 0:
+                break
+            s = states[idx]
+            c = grid.flat(s)
+            explore = rng.random(n) < self.epsilon(session.episodes_done)
+            a = np.where(explore, rng.integers(n_actions, size=n), q[c].argmax(axis=1))
+            nxt, r, term, succ = dyn.step(s, a, rng)
+            c2 = grid.flat(nxt)
+            target = r + gamma * np.where(term, 0.0, q[c2].max(axis=1))
+            q[c, a] += alpha * (target - q[c, a])
+            states[idx] = nxt
+            length[idx] += 1
+            ret[idx] += r
+            session.add_steps(n)
+            session.visits.add(nxt)
+            ended = term | (length[idx] >= max_steps)
+            if ended.any():
+                trunc = ended & ~term
+                if trunc.any():
+                    succ = succ.copy()
+                    succ[trunc] = dyn.success_at_truncation(nxt[trunc])
+                for j in np.flatnonzero(ended):
+                    i = idx[j]
+                    session.end_episode(ret[i], int(length[i]), bool(succ[j]), int(slots.start[i]))
+                    slots.begin(i, session, rng)
+            session.maybe_evaluate(self)
+        session.finish(self)

@@ -1,0 +1,99 @@
+"""``symseed train``: one training run, its metrics written to ``--out``."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Any
+
+from symseed.cli._common import EXIT_OK, _env_kwarg
+from symseed.errors import UsageError
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    from symseed.agents.config import ALGOS
+
+    pp = sub.add_parser(
+        "train", help="train one learner with seeded initial states and write its metrics",
+        description="Train one learner on an environment, starting episodes from SymSeed seeds "
+                    "with probability --p-seed (else uniformly over the state bounds), and "
+                    "write run.json (metrics, schema symseed.run/1) and config.yaml to --out.")
+    pp.add_argument("--env", required=True, metavar="ID",
+                    help="environment id, e.g. symseed/SafariCar-v0 or CartPole-v1")
+    pp.add_argument("--algo", required=True, metavar="NAME",
+                    help=f"one of {', '.join(ALGOS)} (a2c is SB3's synchronous A3C)")
+    pp.add_argument("--p-seed", required=True, type=float, metavar="X",
+                    help="probability of starting from a seed; 0 = uniform baseline")
+    budget = pp.add_mutually_exclusive_group(required=True)
+    budget.add_argument("--budget", type=int, metavar="STEPS", help="budget in environment steps")
+    budget.add_argument("--episodes", type=int, metavar="N", help="budget in episodes")
+    pp.add_argument("--seed", required=True, type=int, metavar="S", help="the run seed")
+    pp.add_argument("--seeds", metavar="FILE", help="a symseed.seeds/1 file (default: computed "
+                    "with symseed.seeding.seeds_for_env and cached)")
+    pp.add_argument("--out", metavar="DIR", help="output folder (default: runs/ENV_ALGO_pX_sS)")
+    pp.add_argument("--eval-every", type=int, metavar="N",
+                    help="evaluate every N episodes (default from the algorithm's config)")
+    pp.add_argument("--eval-unit", choices=("episodes", "steps"), help="unit of --eval-every")
+    pp.add_argument("--eval-episodes", type=int, metavar="N",
+                    help="episodes of the standard evaluation (default 10)")
+    pp.add_argument("--hyper", metavar="KEY=VALUE", action="append", default=[],
+                    help="override a hyperparameter (repeatable), e.g. alpha=0.2")
+    pp.add_argument("--env-kwarg", metavar="KEY=VALUE", action="append", default=[],
+                    help="keyword argument for gymnasium.make (repeatable), e.g. slip=0")
+    pp.add_argument("--k", type=int, metavar="N", help="seeds per partition (default 20)")
+    pp.add_argument("--cache-dir", metavar="DIR", help="seed cache (default $SYMSEED_CACHE or "
+                    "~/.cache/symseed)")
+    pp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return pp
+
+
+def _default_out(env: str, algo: str, p_seed: float, seed: int) -> str:
+    name = env.replace("/", "-")
+    return os.path.join("runs", f"{name}_{algo}_p{p_seed:g}_s{seed}")
+
+
+def config_from_args(args: argparse.Namespace):
+    from symseed.agents.config import default_config
+
+    overrides: dict[str, Any] = {"p_seed": args.p_seed, "seed": args.seed}
+    if args.budget is not None:
+        overrides["budget_steps"] = args.budget
+    else:
+        overrides["episodes"] = args.episodes
+    for flag in ("eval_every", "eval_unit", "eval_episodes", "k"):
+        if getattr(args, flag) is not None:
+            overrides[flag] = getattr(args, flag)
+    if args.seeds is not None:
+        if not os.path.isfile(args.seeds):
+            raise UsageError(f"--seeds: no such file {args.seeds!r}")
+        overrides["seeds_file"] = args.seeds
+    if args.hyper:
+        overrides["hyperparams"] = dict(_env_kwarg(h) for h in args.hyper)
+    if args.env_kwarg:
+        overrides["env_kwargs"] = dict(_env_kwarg(k) for k in args.env_kwarg)
+    return default_config(args.env, args.algo, **overrides)
+
+
+def run(args: argparse.Namespace) -> int:
+    from symseed.agents.run import check_config, run as run_config
+
+    config = config_from_args(args)
+    check_config(config)  # every input problem surfaces here, before anything is written
+    out = args.out or _default_out(args.env, args.algo, args.p_seed, args.seed)
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise UsageError(f"--out {out!r} exists and is not a folder")
+    result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir)
+    result.save(out)
+    s = result.summary
+
+    def fmt(x: Any) -> str:
+        return "n/a" if x is None else f"{x:.3g}"
+
+    print(f"{config.algo} on {config.env_id}, p_seed={config.p_seed:g}: {s['episodes']} episodes, "
+          f"{s['env_steps']} steps in {s['wall_seconds']:.1f} s; training success "
+          f"{fmt(s['train_success_rate'])}; final evaluation: standard success "
+          f"{fmt(s['final_standard_success'])} (mean reward {fmt(s['final_standard_mean_reward'])}), "
+          f"paper10 success {fmt(s['final_paper10_success'])}; wrote {out}/run.json")
+    sys.stdout.flush()
+    return EXIT_OK

@@ -1,0 +1,79 @@
+"""RunConfig / RunResult as plain data, run() as a pure function of its config."""
+
+from __future__ import annotations
+
+import pytest
+
+from symseed.agents import ALGOS, PAPER_PAIRS, RunConfig, RunResult, default_config, run
+from symseed.errors import UsageError
+
+
+def test_algos_and_pairs():
+    assert ALGOS == ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
+    assert len(set(PAPER_PAIRS)) == len(PAPER_PAIRS)
+    assert {a for _, a in PAPER_PAIRS} == set(ALGOS)
+    for env, algo in PAPER_PAIRS:  # SAC / TD3 only where the action is continuous
+        if algo in ("sac", "td3"):
+            assert env in ("symseed/BrakingCarContinuous-v0", "Pendulum-v1",
+                           "MountainCarContinuous-v0")
+
+
+@pytest.mark.parametrize(("env_id", "algo"), PAPER_PAIRS)
+def test_default_config_round_trips(env_id, algo):
+    c = default_config(env_id, algo)
+    assert RunConfig.from_dict(c.to_dict()) == c
+    assert RunConfig.from_yaml(c.to_yaml()) == c
+
+
+def test_unknown_key_is_named():
+    d = default_config("symseed/SafariCar-v0", "q-learning").to_dict()
+    d["alhpa"] = 1
+    with pytest.raises(UsageError, match="unknown run config key 'alhpa'"):
+        RunConfig.from_dict(d)
+
+
+def test_exactly_one_budget():
+    with pytest.raises(UsageError, match="exactly one budget"):
+        RunConfig("symseed/SafariCar-v0", "q-learning", budget_steps=10, episodes=10)
+    c = default_config("symseed/SafariCar-v0", "q-learning", budget_steps=1000)
+    assert c.episodes is None and c.budget_steps == 1000
+
+
+def test_hyperparams_override_yaml():
+    c = default_config("symseed/SafariCar-v0", "q-learning", hyperparams={"alpha": 0.3})
+    assert c.hyperparams["alpha"] == 0.3 and c.hyperparams["grid"] == [60, 40]
+
+
+def _strip_wall(r: RunResult) -> dict:
+    d = r.to_json()
+    d["summary"].pop("wall_seconds")
+    return d
+
+
+@pytest.mark.parametrize("env_id", ["symseed/SafariCar-v0", "symseed/OfficeWorld1-v0"])
+def test_run_is_a_pure_function_of_its_config(env_id, tmp_path):
+    c = default_config(env_id, "q-learning", episodes=40, eval_every=20, seed=4)
+    a, b = run(c), run(c)
+    assert _strip_wall(a) == _strip_wall(b)
+    a.save(tmp_path)
+    assert _strip_wall(RunResult.load(tmp_path)) == _strip_wall(a)
+    other = run(c.replace(seed=5))
+    assert other.train != a.train
+
+
+def test_run_records_every_metric():
+    c = default_config("symseed/SafariCar-v0", "q-learning", episodes=64, eval_every=32)
+    r = run(c)
+    t, s = r.train, r.summary
+    assert len(t["episode_reward"]) == 64 == s["episodes"]
+    assert t["episode_end_step"] == sorted(t["episode_end_step"])
+    assert all(x == -1 for x in t["episode_start"])  # p_seed = 0: every start is uniform
+    assert s["train_success_rate"] == sum(t["episode_success"]) / 64
+    assert s["max_train_reward"] == max(t["episode_reward"])
+    assert [(e["episode"], e["protocol"]) for e in r.eval] == [
+        (32, "paper10"), (32, "standard"), (64, "paper10"), (64, "standard")]
+    assert s["final_standard_success"] == r.eval[-1]["success_rate"]
+    v = r.visits
+    assert v["grid"]["bins"] == [360, 140]
+    assert v["max_freq"] == max(v["counts"]) and v["distinct"] == len(v["cells"])
+    assert sum(v["counts"]) == s["env_steps"] + 64  # every step and every start state

@@ -1,0 +1,113 @@
+"""``symseed train`` end to end on every (environment, algorithm) pair of the paper, tiny budgets,
+and its refusals of bad input (one line, exit 2, nothing written)."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+
+import pytest
+
+from symseed.agents import PAPER_PAIRS, RunResult
+from symseed.agents.config import SB3_ALGOS
+from symseed.agents.run import LEARNERS
+from symseed.cli import main
+
+
+def _implemented(algo: str) -> bool:
+    return importlib.util.find_spec(LEARNERS[algo].partition(":")[0]) is not None
+
+
+#: hyperparameters that keep the SB3 runs tiny (the pairs' YAML values otherwise)
+TINY_SB3 = ["--hyper", "n_envs=1", "--hyper", "learning_starts=50", "--hyper", "n_steps=32",
+            "--hyper", "batch_size=32", "--hyper", "policy_kwargs={'net_arch': [16]}"]
+TINY_OPTIONS = {"dqn": ["n_steps"], "sac": ["n_steps", "n_envs"], "td3": ["n_steps", "n_envs"],
+                "ppo": ["learning_starts"], "a2c": ["learning_starts", "batch_size"]}
+
+
+def _tiny(algo: str) -> list[str]:
+    if algo not in SB3_ALGOS:
+        return ["--episodes", "12", "--eval-every", "6"]
+    drop = TINY_OPTIONS[algo]
+    out = []
+    for flag, kv in zip(TINY_SB3[::2], TINY_SB3[1::2]):
+        if kv.split("=")[0] not in drop:
+            out += [flag, kv]
+    return ["--budget", "128", "--eval-every", "64", "--eval-unit", "steps", "--eval-episodes",
+            "2", *out]
+
+
+PAIRS = [p for p in PAPER_PAIRS if _implemented(p[1])]
+
+
+@pytest.mark.parametrize(("env_id", "algo"), PAIRS, ids=[f"{e}-{a}" for e, a in PAIRS])
+def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["train", "--env", env_id, "--algo", algo, "--p-seed", "0", "--seed", "1",
+               "--out", str(out), "--no-progress", "--cache-dir", str(tmp_path / "cache"),
+               *_tiny(algo)])
+    assert rc == 0, capsys.readouterr().err
+    result = RunResult.load(out)
+    assert result.config.env_id == env_id and result.config.algo == algo
+    s = result.summary
+    budget = result.config.episodes or result.config.budget_steps
+    assert (s["episodes"] if result.config.episodes else s["env_steps"]) == budget
+    assert s["env_steps"] >= sum(result.train["episode_length"])
+    assert len(result.train["episode_reward"]) == s["episodes"]
+    assert {e["protocol"] for e in result.eval} == {"paper10", "standard"}
+    assert all(e["n"] == (10 if e["protocol"] == "paper10" else e["n"]) for e in result.eval)
+    assert result.visits["distinct"] == len(result.visits["counts"]) > 0
+    assert sum(result.visits["counts"]) >= s["env_steps"]
+    assert (out / "config.yaml").read_text().startswith(f"env_id: {env_id}")
+    data = json.loads((out / "run.json").read_text())
+    assert data["schema"] == "symseed.run/1"
+    assert RunResult.from_json(data) == result
+
+
+BAD = [
+    (["--algo", "sarsa"], "unknown algorithm 'sarsa'"),
+    (["--algo", "sac"], "does not fit symseed/SafariCar-v0"),
+    (["--algo", "td3", "--env", "CartPole-v1"], "does not fit CartPole-v1"),
+    (["--budget", "0"], "budget_steps must be a positive integer, got 0"),
+    (["--budget", "-5"], "budget_steps must be a positive integer, got -5"),
+    (["--episodes", "0"], "episodes must be a positive integer, got 0"),
+    (["--p-seed", "1.5"], "p_seed must be a probability in [0, 1], got 1.5"),
+    (["--p-seed", "-0.1"], "p_seed must be a probability in [0, 1], got -0.1"),
+    (["--env", "NoSuchEnv-v0"], "no state bounds for environment id 'NoSuchEnv-v0'"),
+    (["--seeds", "/nonexistent/seeds.json"], "--seeds: no such file"),
+    (["--hyper", "alpah=0.1"], "unknown hyperparameter 'alpah'"),
+]
+
+
+def _argv(extra: list[str], out) -> list[str]:
+    base = {"--env": "symseed/SafariCar-v0", "--algo": "q-learning", "--p-seed": "0",
+            "--seed": "0"}
+    flags = dict(zip(extra[::2], extra[1::2]))
+    budget = [] if {"--budget", "--episodes"} & set(flags) else ["--episodes", "5"]
+    base.update(flags)
+    argv = ["train", "--out", str(out), "--no-progress", *budget]
+    for k, v in base.items():
+        argv += [k, v]
+    return argv
+
+
+@pytest.mark.parametrize(("extra", "message"), BAD, ids=[m for _, m in BAD])
+def test_bad_input_one_line_exit_2_nothing_written(extra, message, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(_argv(extra, out)) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+    assert not out.exists()
+
+
+def test_missing_rl_extra_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "stable_baselines3", None)  # import now fails
+    out = tmp_path / "out"
+    rc = main(["train", "--env", "CartPole-v1", "--algo", "dqn", "--p-seed", "0", "--seed", "0",
+               "--budget", "100", "--out", str(out), "--no-progress"])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "needs the [rl] extra" in err[0] and "pip install" in err[0]
+    assert not out.exists()
