@@ -25,15 +25,17 @@ TINY_OPTIONS = {"dqn": ["n_steps"], "sac": ["n_steps", "n_envs"], "td3": ["n_ste
                 "ppo": ["learning_starts"], "a2c": ["learning_starts", "batch_size"]}
 
 
-def _tiny(algo: str) -> list[str]:
+def _tiny(env_id: str, algo: str) -> list[str]:
     if algo not in SB3_ALGOS:
         return ["--episodes", "12", "--eval-every", "6"]
+    # a scheduled evaluation where untrained episodes are short; else only the final one
+    every = "64" if env_id == "CartPole-v1" else "0"
     drop = TINY_OPTIONS[algo]
     out = []
     for flag, kv in zip(TINY_SB3[::2], TINY_SB3[1::2]):
         if kv.split("=")[0] not in drop:
             out += [flag, kv]
-    return ["--budget", "128", "--eval-every", "64", "--eval-unit", "steps", "--eval-episodes",
+    return ["--budget", "128", "--eval-every", every, "--eval-unit", "steps", "--eval-episodes",
             "2", *out]
 
 
@@ -45,7 +47,7 @@ def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys):
     out = tmp_path / "run"
     rc = main(["train", "--env", env_id, "--algo", algo, "--p-seed", "0", "--seed", "1",
                "--out", str(out), "--no-progress", "--cache-dir", str(tmp_path / "cache"),
-               *_tiny(algo)])
+               *_tiny(env_id, algo)])
     assert rc == 0, capsys.readouterr().err
     result = RunResult.load(out)
     assert result.config.env_id == env_id and result.config.algo == algo

@@ -103,27 +103,36 @@ def rollout_vec(learner: Learner, task: Task, starts: np.ndarray,
 
 def rollout_gym(learner: Learner, task: Task, starts: list[tuple[int, Any]]) -> tuple[
         np.ndarray, np.ndarray]:
-    """Greedy episodes on a Gymnasium instance; ``starts`` are (reset seed, state or None)."""
-    env = task.make_env()
-    returns = np.zeros(len(starts))
-    success = np.zeros(len(starts), dtype=bool)
+    """Greedy episodes on Gymnasium instances, all in lockstep (one batched ``greedy`` call per
+    step); ``starts`` are (reset seed, state or None)."""
+    envs = [task.make_env() for _ in starts]
+    n = len(starts)
+    returns = np.zeros(n)
+    success = np.zeros(n, dtype=bool)
     try:
-        for i, (reset_seed, state) in enumerate(starts):
-            obs, _ = env.reset(seed=reset_seed)
+        obs = []
+        for env, (reset_seed, state) in zip(envs, starts):
+            o, _ = env.reset(seed=reset_seed)
             if state is not None:
-                obs = task.set_state(env, state)
-            total, ok = 0.0, False
-            while True:
-                s = np.asarray(task.get_state(env), dtype=np.float64).reshape(1, -1)
-                action = learner.greedy(s, np.asarray(obs)[None])[0]
-                obs, r, term, trunc, info = env.step(action)
-                total += float(r)
+                o = task.set_state(env, state)
+            obs.append(np.asarray(o))
+        active = list(range(n))
+        while active:
+            s = np.array([task.get_state(envs[i]) for i in active], dtype=np.float64)
+            actions = learner.greedy(s, np.stack([obs[i] for i in active]))
+            still = []
+            for i, a in zip(active, actions):
+                o, r, term, trunc, info = envs[i].step(a)
+                obs[i] = np.asarray(o)
+                returns[i] += float(r)
                 if term or trunc:
-                    ok = bool(info.get("is_success", False))
-                    break
-            returns[i], success[i] = total, ok
+                    success[i] = bool(info.get("is_success", False))
+                else:
+                    still.append(i)
+            active = still
     finally:
-        env.close()
+        for env in envs:
+            env.close()
     return returns, success
 
 

@@ -1,0 +1,276 @@
+"""CAT-RL: Q-learning over a Conditional Abstraction Tree that refines itself while learning.
+
+Reimplemented from Dadvar, Nayyar and Srivastava, "Conditional Abstraction Trees for
+Sample-Efficient Reinforcement Learning" (UAI 2023) and the notes in the project's
+environments.md (after AAIR-lab/CAT-RL's ``method_catrl.py`` and ``src/abstraction.py``):
+
+* The state variables live on an integer lattice (integer variables as they are; each real
+  variable cut into ``lattice`` cells over its bounds, as CAT-RL scales Mountain Car by 1/0.001).
+  Abstract states are the leaves of a tree of axis-aligned boxes over the lattice; at the start
+  every variable is split once at its midpoint (2^d leaves).
+* Q-learning over the leaves. An abstract action repeats the chosen action until the leaf
+  changes, the state does not change (a wall), the episode ends, or ``max_abstract_steps``
+  repeats; its reward is the undiscounted sum, and it makes one update
+  ``Q(l, a) += alpha (R + gamma max Q(l', .) - Q(l, a))`` (no bootstrap at a terminal state).
+* Refinement: every ``refine_every`` training episodes, if the success rate of the last
+  ``refine_every`` episodes is below ``refine_below``, each leaf is scored by the maximum over
+  actions of var(TD) / |mean(TD)| of the TD errors of its updates since the last refinement;
+  the top k leaves are split, every variable of width > 1 halved (CAT-RL splits all variables),
+  the children inheriting the parent's Q-values.
+* Epsilon-greedy with epsilon decayed multiplicatively per episode to ``epsilon_min``.
+
+Choices the paper (or its code) leaves open, and ours:
+
+* When to collect TD errors: CAT-RL's code runs a separate phase of ``eval_episodes`` (100)
+  extra episodes after each check; we use the TD errors of the normal training episodes since
+  the last refinement, so every episode counts towards the budget the same way.
+* How many leaves to split: CAT-RL clusters log2 of the normalised scores with k-means (3
+  clusters, scikit-learn) and splits the leaves in the top score's cluster, capped at ``k_cap``;
+  we do the same with ``scipy.cluster.vq.kmeans2`` (seeded: deterministic); with fewer than 3
+  distinct scores, the leaves sharing the top score. Scores need >= 2 updates of a (leaf,
+  action); a zero mean with nonzero variance scores as var / 1e-9.
+* Q-values of new leaves: copied from the parent (CAT-RL's "from_ancestor"; its grid worlds use
+  a concrete Q-table, "from_concrete", which would be plain tabular learning alongside).
+* The time limit ends an episode; an abstract action cut by it, or by a refinement while it
+  runs, is not used for an update (a refinement restarts running abstract actions).
+* Ties in Q during training are broken uniformly at random (with all Q-values 0 under a sparse
+  reward, CAT-RL's ``argmax`` would always pick the first action); greedy evaluation takes the
+  first maximum.
+* Batching: ``batch`` episodes run in lockstep; updates of the same (leaf, action) in one
+  iteration are averaged.
+
+Deterministic for a seed.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+import numpy as np
+
+from symseed.agents.learner import Learner, Session, Task
+from symseed.agents.metrics import Grid, lattice_or_bins
+from symseed.agents.tabular import EpisodeSlots, check_hyperparams, task_dynamics
+
+HYPERPARAMS = ("alpha", "gamma", "epsilon_start", "epsilon_min", "epsilon_decay",
+               "refine_every", "refine_below", "k_cap", "max_abstract_steps", "batch", "lattice")
+
+
+def _halves(lo: int, hi: int) -> list[tuple[int, int]]:
+    """[lo, hi) halved at CAT-RL's split point ceil(lo + (hi - lo) / 2), if wider than 1."""
+    if hi - lo <= 1:
+        return [(lo, hi)]
+    mid = lo + (hi - lo + 1) // 2
+    return [(lo, mid), (mid, hi)]
+
+
+class AbstractionTree:
+    """The leaves of the tree (boxes [lo, hi) on the lattice) and a dense cell -> leaf map."""
+
+    def __init__(self, lattice: Grid) -> None:
+        self.lattice = lattice
+        shape = tuple(lattice.bins)
+        self.leaf_of = np.zeros(shape, dtype=np.int64)
+        self.lo = np.zeros((1, len(shape)), dtype=np.int64)
+        self.hi = np.array([shape], dtype=np.int64)
+        self.depth = [0]
+        self.split([0])
+
+    @property
+    def n_leaves(self) -> int:
+        return len(self.lo)
+
+    def leaves(self, states: np.ndarray) -> np.ndarray:
+        return self.leaf_of.ravel()[self.lattice.flat(states)]
+
+    def refinable(self) -> np.ndarray:
+        return ((self.hi - self.lo) > 1).any(axis=1)
+
+    def split(self, leaves: list[int]) -> list[tuple[int, list[int]]]:
+        """Split each leaf into its halves; return (parent, child ids) pairs (the first child
+        keeps the parent's id)."""
+        out = []
+        for leaf in leaves:
+            parts = [_halves(int(a), int(b)) for a, b in zip(self.lo[leaf], self.hi[leaf])]
+            boxes = list(itertools.product(*parts))
+            if len(boxes) == 1:
+                continue
+            ids = [leaf] + list(range(self.n_leaves, self.n_leaves + len(boxes) - 1))
+            self.lo = np.vstack([self.lo, np.zeros((len(boxes) - 1, self.lo.shape[1]), np.int64)])
+            self.hi = np.vstack([self.hi, np.zeros((len(boxes) - 1, self.hi.shape[1]), np.int64)])
+            depth = self.depth[leaf] + 1
+            self.depth.extend([depth] * (len(boxes) - 1))
+            self.depth[leaf] = depth
+            for i, box in zip(ids, boxes):
+                self.lo[i] = [a for a, _ in box]
+                self.hi[i] = [b for _, b in box]
+                self.leaf_of[tuple(slice(a, b) for a, b in box)] = i
+            out.append((leaf, ids))
+        return out
+
+
+class CatRL(Learner):
+    """CAT-RL (see the module docstring for the algorithm and our choices)."""
+
+    def __init__(self, task: Task, hyperparams: dict[str, Any], seed: int) -> None:
+        super().__init__(task, hyperparams, seed)
+        check_hyperparams("cat-rl", self.hyperparams, HYPERPARAMS)
+        hp = self.hyperparams
+        self.alpha = float(hp.get("alpha", 0.05))
+        self.gamma = float(hp.get("gamma", 0.99))
+        self.epsilon_start = float(hp.get("epsilon_start", 1.0))
+        self.epsilon_min = float(hp.get("epsilon_min", 0.05))
+        self.epsilon_decay = float(hp.get("epsilon_decay", 0.999))
+        self.refine_every = int(hp.get("refine_every", 100))
+        self.refine_below = float(hp.get("refine_below", 0.8))
+        self.k_cap = int(hp.get("k_cap", 20))
+        self.max_abstract_steps = int(hp.get("max_abstract_steps", 100))
+        self.batch = int(hp.get("batch", 8))
+        self.tree = AbstractionTree(lattice_or_bins(task.spec, hp.get("lattice", 64)))
+        self.n_actions = int(task.action_space.n)  # type: ignore[attr-defined]
+        self.q = np.zeros((self.tree.n_leaves, self.n_actions))
+        self._td: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self.refinements: list[int] = []  # leaves split at each refinement
+
+    # -- acting ---------------------------------------------------------------------------
+    def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
+        return self.q[self.tree.leaves(states)].argmax(axis=1)
+
+    def _explore(self, leaves: np.ndarray, epsilon: float, rng: np.random.Generator) -> np.ndarray:
+        n = len(leaves)
+        q = self.q[leaves]
+        best = (q + rng.random(q.shape) * 1e-9 * (q == q.max(axis=1, keepdims=True))).argmax(1)
+        return np.where(rng.random(n) < epsilon, rng.integers(self.n_actions, size=n), best)
+
+    def epsilon(self, episodes: int) -> float:
+        return max(self.epsilon_min, self.epsilon_start * self.epsilon_decay**episodes)
+
+    # -- refinement -----------------------------------------------------------------------
+    def _scores(self) -> np.ndarray:
+        """Per leaf: max over actions of var(TD) / |mean(TD)| (0 where undefined)."""
+        scores = np.zeros(self.tree.n_leaves)
+        if not self._td:
+            return scores
+        leaf = np.concatenate([t[0] for t in self._td])
+        act = np.concatenate([t[1] for t in self._td])
+        td = np.concatenate([t[2] for t in self._td])
+        key = leaf * self.n_actions + act
+        size = self.tree.n_leaves * self.n_actions
+        cnt = np.bincount(key, minlength=size)
+        s1 = np.bincount(key, td, minlength=size)
+        s2 = np.bincount(key, td * td, minlength=size)
+        ok = cnt >= 2
+        mean = np.where(ok, s1 / np.maximum(cnt, 1), 0.0)
+        var = np.where(ok, np.maximum(s2 / np.maximum(cnt, 1) - mean * mean, 0.0), 0.0)
+        ratio = np.where(ok, var / np.maximum(np.abs(mean), 1e-9), 0.0)
+        return ratio.reshape(self.tree.n_leaves, self.n_actions).max(axis=1)
+
+    def _choose(self, scores: np.ndarray, rng_seed: int) -> list[int]:
+        from scipy.cluster.vq import kmeans2
+
+        cand = np.flatnonzero((scores > 0) & self.tree.refinable())
+        if len(cand) == 0:
+            return []
+        order = cand[np.argsort(-scores[cand], kind="stable")]
+        s = np.maximum(scores[order], 1.0)
+        x = np.log2(s / max(s[-1], 1.0))
+        if len(np.unique(x)) < 3:
+            q = int((x == x[0]).sum())
+        else:
+            _, labels = kmeans2(x.reshape(-1, 1), 3, seed=rng_seed, minit="++")
+            q = int((labels == labels[0]).sum())
+        return order[: min(self.k_cap, q)].tolist()
+
+    def refine(self, rng_seed: int) -> int:
+        """Split the most unstable leaves; return how many were split."""
+        chosen = self._choose(self._scores(), rng_seed)
+        self._td.clear()
+        splits = self.tree.split(chosen)
+        if splits:
+            grow = self.tree.n_leaves - len(self.q)
+            self.q = np.vstack([self.q, np.zeros((grow, self.n_actions))])
+            for parent, ids in splits:
+                self.q[ids] = self.q[parent]
+        self.refinements.append(len(splits))
+        return len(splits)
+
+    # -- training -------------------------------------------------------------------------
+    def train(self, session: Session) -> None:
+        rng = np.random.default_rng(self.seed)
+        dyn = task_dynamics(self.task, self.batch)
+        max_steps = self.task.max_steps
+        slots = EpisodeSlots(self.task, self.batch)
+        leaf0 = np.zeros(self.batch, dtype=np.int64)
+        act = np.zeros(self.batch, dtype=np.int64)
+        acc = np.zeros(self.batch)
+        reps = np.zeros(self.batch, dtype=np.int64)
+
+        def begin(i: int) -> None:
+            if slots.begin(i, session, rng):
+                restart(np.array([i]))
+
+        def restart(rows: np.ndarray) -> None:
+            leaves = self.tree.leaves(slots.states[rows])
+            leaf0[rows] = leaves
+            act[rows] = self._explore(leaves, self.epsilon(session.episodes_done), rng)
+            acc[rows] = 0.0
+            reps[rows] = 0
+
+        for i in range(self.batch):
+            begin(i)
+        states, length, ret = slots.states, slots.length, slots.ret
+        next_refine = self.refine_every
+        while True:
+            idx = slots.running(session)
+            n = len(idx)
+            if n == 0:
+                break
+            s = states[idx]
+            nxt, r, term, succ = dyn.step(s, act[idx], rng)
+            states[idx] = nxt
+            length[idx] += 1
+            ret[idx] += r
+            acc[idx] += r
+            reps[idx] += 1
+            session.add_steps(n)
+            session.visits.add(nxt)
+            leaf1 = self.tree.leaves(nxt)
+            trunc = (length[idx] >= max_steps) & ~term
+            end_abs = (
+                (leaf1 != leaf0[idx]) | term | ~(nxt != s).any(axis=1)
+                | (reps[idx] >= self.max_abstract_steps)
+            ) & ~trunc
+            if end_abs.any():
+                j = np.flatnonzero(end_abs)
+                rows = idx[j]
+                l0, a, l1 = leaf0[rows], act[rows], leaf1[j]
+                target = acc[rows] + self.gamma * np.where(term[j], 0.0, self.q[l1].max(axis=1))
+                td = target - self.q[l0, a]
+                key = l0 * self.n_actions + a
+                uniq, inv = np.unique(key, return_inverse=True)
+                mean_td = np.bincount(inv, td) / np.bincount(inv)
+                self.q.reshape(-1)[uniq] += self.alpha * mean_td
+                self._td.append((l0, a, td))
+                live = ~term[j]
+                restart(rows[live])
+            ended = term | (length[idx] >= max_steps)
+            if ended.any():
+                if trunc.any():
+                    succ = succ.copy()
+                    succ[trunc] = dyn.success_at_truncation(nxt[trunc])
+                for j in np.flatnonzero(ended):
+                    i = idx[j]
+                    session.end_episode(ret[i], int(length[i]), bool(succ[j]),
+                                        int(slots.start[i]))
+                    begin(i)
+            if session.episodes_done >= next_refine:
+                next_refine += self.refine_every
+                recent = session.log.episode_success[-self.refine_every:]
+                if np.mean(recent) < self.refine_below and self.refine(
+                        self.seed * 1_000_003 + session.episodes_done):
+                    running = np.flatnonzero(slots.active)
+                    if len(running):
+                        restart(running)
+            session.maybe_evaluate(self)
+        session.finish(self)

@@ -1,0 +1,145 @@
+"""Stable-Baselines3's DQN, PPO, A2C, SAC and TD3 behind the :class:`Learner` interface.
+
+Needs the ``[rl]`` extra (stable-baselines3, torch; install torch's CPU build first:
+``pip install torch==2.13.0``). Runs on CPU with one torch thread. The paper's "A3C" is
+asynchronous; SB3 has only its synchronous variant A2C, which is what ``a2c`` runs.
+
+Training environments are ``task.make_train_env()`` (``SymSeedReset`` over the environment, so
+every reset, the vector env's automatic ones included, starts from the run's start
+distribution), ``n_envs`` of them in a ``DummyVecEnv``, each wrapped in a recorder that reports
+every step and episode to the session (the same records as the tabular learners). A callback
+evaluates on schedule and stops training when the budget is spent: a step budget is met to
+within ``n_envs - 1`` steps (the vector env steps all its environments at once).
+
+Hyperparameters (``configs/<algo>.yaml``) are SB3 constructor arguments, plus ``policy``,
+``n_envs``, and for SAC / TD3 ``noise_type`` (``normal`` | ``ornstein-uhlenbeck``) with
+``noise_std`` (rl-zoo3's action noise). ``lin_<x>`` is a linear schedule from x to 0 (rl-zoo3).
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from symseed.agents.learner import Learner, Session, Task
+from symseed.agents.metrics import start_code
+from symseed.agents.run import require_rl_extra
+from symseed.errors import UsageError
+
+_CLASSES = {"dqn": "DQN", "ppo": "PPO", "a2c": "A2C", "sac": "SAC", "td3": "TD3"}
+_OURS = ("policy", "n_envs", "noise_type", "noise_std")
+
+
+def _schedule(value: Any) -> Any:
+    if isinstance(value, str) and value.startswith("lin_"):
+        start = float(value[4:])
+        return lambda progress_remaining: progress_remaining * start
+    return value
+
+
+class _Recorder(gym.Wrapper):
+    """Reports every step, visited state and finished episode of one environment to a session."""
+
+    def __init__(self, env: gym.Env, session: Session, task: Task) -> None:
+        super().__init__(env)
+        self.session, self.task = session, task
+        self._ret, self._len, self._start = 0.0, 0, -1
+
+    def reset(self, **kwargs: Any):
+        obs, info = self.env.reset(**kwargs)
+        self._ret, self._len = 0.0, 0
+        self._start = start_code(info.get("symseed"))
+        self.session.visits.add_one(self.task.get_state(self.env))
+        return obs, info
+
+    def step(self, action: Any):
+        obs, r, term, trunc, info = self.env.step(action)
+        self._ret += float(r)
+        self._len += 1
+        self.session.add_steps(1)
+        self.session.visits.add_one(self.task.get_state(self.env))
+        if term or trunc:
+            self.session.end_episode(self._ret, self._len, bool(info.get("is_success", False)),
+                                     self._start)
+        return obs, r, term, trunc, info
+
+
+class SB3Learner(Learner):
+    """One of SB3's DQN, PPO, A2C, SAC, TD3 (``algo``)."""
+
+    needs_obs = True
+
+    def __init__(self, task: Task, hyperparams: dict[str, Any], seed: int, *, algo: str) -> None:
+        super().__init__(task, hyperparams, seed)
+        if algo not in _CLASSES:
+            raise UsageError(f"not a Stable-Baselines3 algorithm: {algo!r}")
+        require_rl_extra(algo)
+        self.algo = algo
+        self.model: Any = None
+
+    def _kwargs(self) -> dict[str, Any]:
+        # a deep copy: SB3 adds entries to policy_kwargs (A2C's optimizer class)
+        kwargs = {k: _schedule(v) for k, v in copy.deepcopy(self.hyperparams).items()
+                  if k not in _OURS}
+        noise_type = self.hyperparams.get("noise_type")
+        if noise_type is not None:
+            from stable_baselines3.common.noise import (
+                NormalActionNoise,
+                OrnsteinUhlenbeckActionNoise,
+            )
+
+            if self.algo not in ("sac", "td3"):
+                raise UsageError(f"{self.algo}: noise_type is for sac and td3 only")
+            n = int(np.prod(self.task.action_space.shape))
+            sigma = float(self.hyperparams.get("noise_std", 0.1)) * np.ones(n)
+            cls = {"normal": NormalActionNoise,
+                   "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}.get(noise_type)
+            if cls is None:
+                raise UsageError(f"{self.algo}: noise_type must be 'normal' or "
+                                 f"'ornstein-uhlenbeck', got {noise_type!r}")
+            kwargs["action_noise"] = cls(mean=np.zeros(n), sigma=sigma)
+        return kwargs
+
+    def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
+        if obs is None:
+            raise ValueError("SB3 policies act on observations")
+        actions, _ = self.model.predict(obs, deterministic=True)
+        return actions
+
+    def train(self, session: Session) -> None:
+        import stable_baselines3 as sb3
+        import torch
+        from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.vec_env import DummyVecEnv
+
+        torch.set_num_threads(1)
+        n_envs = int(self.hyperparams.get("n_envs", 1))
+        task = self.task
+
+        def factory() -> gym.Env:
+            return _Recorder(task.make_train_env(), session, task)
+
+        venv = DummyVecEnv([factory] * n_envs)
+        cls = getattr(sb3, _CLASSES[self.algo])
+        try:
+            self.model = cls(self.hyperparams.get("policy", "MlpPolicy"), venv, seed=self.seed,
+                             device="cpu", verbose=0, **self._kwargs())
+        except TypeError as e:
+            raise UsageError(f"{self.algo}: bad hyperparameter: {e}") from None
+        learner = self
+
+        class _Schedule(BaseCallback):
+            def _on_step(self) -> bool:
+                session.maybe_evaluate(learner)
+                return not session.done
+
+        if session.budget_steps is not None:
+            total = session.budget_steps
+        else:
+            total = int(session.episodes) * task.max_steps  # type: ignore[arg-type]
+        self.model.learn(total_timesteps=total, callback=_Schedule(), progress_bar=False)
+        venv.close()
+        session.finish(self)
