@@ -178,3 +178,9 @@ def session_for(task: Task, *, episodes: int | None = None, steps: int | None = 
 @pytest.fixture
 def task_factory():
     return make_task
+
+
+@pytest.fixture(scope="session")
+def seed_cache(tmp_path_factory):
+    """One seed cache for the whole session: each environment is partitioned once."""
+    return tmp_path_factory.mktemp("seed-cache")

@@ -77,3 +77,48 @@ def test_run_records_every_metric():
     assert v["grid"]["bins"] == [360, 140]
     assert v["max_freq"] == max(v["counts"]) and v["distinct"] == len(v["cells"])
     assert sum(v["counts"]) == s["env_steps"] + 64  # every step and every start state
+
+
+@pytest.fixture(scope="module")
+def safari_seeds_file(tmp_path_factory, seed_cache):
+    from symseed.seeding import seeds_for_env
+
+    path = tmp_path_factory.mktemp("seeds") / "safari.json"
+    seeds_for_env("symseed/SafariCar-v0", cache_dir=seed_cache).save(path)
+    return str(path)
+
+
+@pytest.mark.parametrize("algo", ["q-learning", "cat-rl"])
+def test_p_seed_zero_is_the_same_uniform_baseline_for_every_seed_set(algo, safari_seeds_file):
+    base = default_config("symseed/SafariCar-v0", algo, episodes=30, eval_every=15, p_seed=0.0)
+    plain = run(base)
+    with_file = run(base.replace(seeds_file=safari_seeds_file))
+    other_k = run(base.replace(k=3, method="walk"))
+    for r in (with_file, other_k):
+        assert (r.train, r.eval, r.visits) == (plain.train, plain.eval, plain.visits)
+    assert with_file.seeds["partitions"] > 0 and plain.seeds["partitions"] == 0
+
+
+def test_p_seed_one_starts_every_episode_from_a_seed(safari_seeds_file):
+    from symseed.seeding import SeedSet
+
+    c = default_config("symseed/SafariCar-v0", "q-learning", episodes=40, p_seed=1.0,
+                       seeds_file=safari_seeds_file)
+    r = run(c)
+    pids = set(SeedSet.load(safari_seeds_file).partition_ids)
+    assert r.train["episode_start"] and set(r.train["episode_start"]) <= pids
+    mixed = run(c.replace(p_seed=0.5, episodes=200))
+    share = sum(x >= 0 for x in mixed.train["episode_start"]) / 200
+    assert 0.35 < share < 0.65
+
+
+def test_seed_file_of_another_env_is_refused(safari_seeds_file, tmp_path, capsys):
+    from symseed.cli import main
+
+    out = tmp_path / "out"
+    rc = main(["train", "--env", "symseed/BrakingCar-v0", "--algo", "q-learning", "--p-seed",
+               "0.5", "--seed", "0", "--episodes", "5", "--seeds", safari_seeds_file,
+               "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "symseed/SafariCar-v0" in err[0], err
+    assert not out.exists()

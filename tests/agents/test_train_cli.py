@@ -43,10 +43,10 @@ PAIRS = [p for p in PAPER_PAIRS if _implemented(p[1])]
 
 
 @pytest.mark.parametrize(("env_id", "algo"), PAIRS, ids=[f"{e}-{a}" for e, a in PAIRS])
-def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys):
+def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys, seed_cache):
     out = tmp_path / "run"
-    rc = main(["train", "--env", env_id, "--algo", algo, "--p-seed", "0", "--seed", "1",
-               "--out", str(out), "--no-progress", "--cache-dir", str(tmp_path / "cache"),
+    rc = main(["train", "--env", env_id, "--algo", algo, "--p-seed", "0.5", "--seed", "1",
+               "--out", str(out), "--no-progress", "--cache-dir", str(seed_cache),
                *_tiny(env_id, algo)])
     assert rc == 0, capsys.readouterr().err
     result = RunResult.load(out)
@@ -64,6 +64,9 @@ def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys):
     data = json.loads((out / "run.json").read_text())
     assert data["schema"] == "symseed.run/1"
     assert RunResult.from_json(data) == result
+    assert result.seeds["partitions"] > 0 and result.seeds["cache_key"]
+    starts = result.train["episode_start"]
+    assert all(x == -1 or x >= 0 for x in starts)
 
 
 BAD = [

@@ -150,8 +150,8 @@ def load_seeds(config: RunConfig, cache_dir: str | None) -> Any:
 def seeds_summary(seeds: Any) -> dict[str, Any]:
     if seeds is None:
         return {"partitions": 0, "seeds": 0, "cache_key": ""}
-    key = getattr(seeds, "cache_key", None)
-    if not key:
+    key = (getattr(seeds, "sampler", None) or {}).get("cache_key")
+    if not key:  # a seed file not made by seeds_for_env: a digest of its content
         text = json.dumps(seeds.to_json(), sort_keys=True, allow_nan=False)
         key = hashlib.sha256(text.encode()).hexdigest()[:16]
     return {"partitions": len(seeds.partition_ids), "seeds": len(seeds.seeds),
