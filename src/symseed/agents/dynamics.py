@@ -49,23 +49,32 @@ class _NoTruncationSuccess:
 
 
 class SafariDynamics(_NoTruncationSuccess):
-    """:func:`symseed.envs.safari_car.step` over arrays."""
+    """:func:`symseed.envs.safari_car.step` over arrays (the same float operations)."""
 
     n_actions = 3
+    #: (a - 1) * F for a = 0, 1, 2
+    _force = np.array([-safari_car.F, 0.0, safari_car.F])
 
     def step(self, states, actions, rng):
         p, v = states[:, 0], states[:, 1]
-        hill = np.where(p <= 0.6, np.cos(3 * p), np.cos(3 * (p - 1.8)))
-        v = v + (actions - 1) * safari_car.F - safari_car.G * hill
-        v = np.minimum(np.maximum(v, -0.07), 0.07)
+        # cos(3 p) on the left of the centre summit, cos(3 (p - 1.8)) on the right
+        hill = np.cos(3 * np.where(p <= 0.6, p, p - 1.8))
+        v = v + self._force[actions] - safari_car.G * hill
+        np.maximum(v, -0.07, out=v)
+        np.minimum(v, 0.07, out=v)
         p = p + v
         wall = p <= safari_car.P_MIN
-        p = np.where(wall, safari_car.P_MIN, p)
-        v = np.where(wall, 0.0, v)
-        p = np.minimum(p, safari_car.P_MAX)
+        if wall.any():
+            p[wall] = safari_car.P_MIN
+            v[wall] = 0.0
+        np.minimum(p, safari_car.P_MAX, out=p)
         top = p == safari_car.P_MAX
-        reward = np.where(top, 1000.0, np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0))
-        return np.stack([p, v], axis=1), reward, top, top
+        reward = np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0)
+        reward[top] = 1000.0
+        out = np.empty_like(states)
+        out[:, 0] = p
+        out[:, 1] = v
+        return out, reward, top, top
 
 
 class BrakingDynamics(_NoTruncationSuccess):

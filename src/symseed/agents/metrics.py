@@ -63,28 +63,38 @@ class Grid:
         return int(np.prod(self.bins))
 
     def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(low, cells per unit, largest cell index, strides, wrap), computed once."""
         cache = self.__dict__.get("_cache")
         if cache is None:
             low = np.array(self.low, dtype=np.float64)
             width = np.array(self.high, dtype=np.float64) - low
             bins = np.array(self.bins, dtype=np.int64)
             strides = np.r_[np.cumprod(bins[::-1])[::-1][1:], 1].astype(np.int64)
-            cache = (low, np.where(width > 0, width, 1.0), bins, strides,
+            scale = bins / np.where(width > 0, width, 1.0)
+            cache = (low, scale, (bins - 1).astype(np.float64), strides,
                      np.array(self.wrap, dtype=bool))
             object.__setattr__(self, "_cache", cache)
+            object.__setattr__(self, "_any_wrap", bool(any(self.wrap)))
         return cache
 
     def cell_coords(self, states: np.ndarray) -> np.ndarray:
         """Integer cell coordinates (B, d) of states (B, d)."""
-        low, width, bins, _, wrap = self._arrays()
-        u = (np.asarray(states, dtype=np.float64) - low) / width
-        if wrap.any():
-            u = np.where(wrap, np.mod(u, 1.0), u)
-        return np.clip(np.floor(u * bins), 0, bins - 1).astype(np.int64)
+        low, scale, top, _, wrap = self._arrays()
+        u = (np.asarray(states, dtype=np.float64) - low) * scale
+        if self._any_wrap:
+            u = np.where(wrap, np.mod(u, top + 1), u)
+        np.maximum(u, 0.0, out=u)
+        np.minimum(u, top, out=u)
+        return u.astype(np.int64)  # truncation: floor of the non-negative cell coordinate
 
     def flat(self, states: np.ndarray) -> np.ndarray:
         """Flat cell indices (B,) of states (B, d)."""
-        return self.cell_coords(states) @ self._arrays()[3]
+        c = self.cell_coords(states)
+        strides = self._arrays()[3]
+        out = c[:, -1].copy()
+        for i in range(c.shape[1] - 1):
+            out += c[:, i] * strides[i]
+        return out
 
     def to_json(self) -> dict[str, Any]:
         return {"names": list(self.names), "low": list(self.low), "high": list(self.high),

@@ -10,7 +10,7 @@ defaults:
   epsilon_start: 1.0    # as CAT-RL's code
   epsilon_min: 0.05     # as CAT-RL's code
   epsilon_decay: 0.999  # per episode, as CAT-RL's 27x27 office map
-  batch: 32             # ours
+  batch: 64             # ours: 64 lockstep episodes (throughput: benchmarks/agents.py)
   q_init: 0.0
   grid: 20              # ours: 20 bins per real variable
   episodes: 5000        # the paper's Office World budget (Fig. 9, 10)
