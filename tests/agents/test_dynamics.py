@@ -77,3 +77,30 @@ def test_office_slip_is_perpendicular_at_its_rate():
     down = (moved == [1, 0]).all(1).mean()
     assert abs(right - 0.8) < 0.015 and abs(up - 0.1) < 0.01 and abs(down - 0.1) < 0.01
     assert right + up + down == 1.0
+
+
+def test_gym_fallback_matches_batched_dynamics():
+    from symseed.agents.dynamics import GymDynamics
+    from symseed.envs import SuccessInfo
+
+    rng = np.random.default_rng(4)
+    states = _uniform("symseed/SafariCar-v0", rng, 200)
+    actions = rng.integers(3, size=200)
+    fallback = GymDynamics(lambda: SuccessInfo(gym.make("symseed/SafariCar-v0")), 4,
+                           get_state, set_state)
+    got = fallback.step(states, actions, np.random.default_rng(0))
+    want = vec_dynamics("symseed/SafariCar-v0").step(states, actions, rng)
+    np.testing.assert_allclose(got[0], want[0], rtol=0, atol=1e-15)
+    for g, w in zip(got[1:], want[1:]):
+        assert g.tolist() == w.tolist()
+
+
+def test_q_learning_runs_on_an_env_without_batched_dynamics():
+    from symseed.agents import default_config, run
+
+    assert vec_dynamics("MountainCar-v0") is None
+    r = run(default_config("MountainCar-v0", "q-learning", episodes=3, eval_every=0,
+                           eval_episodes=1, hyperparams={"batch": 3}))
+    assert r.summary["episodes"] == 3 and r.summary["env_steps"] == sum(
+        r.train["episode_length"])
+    assert all(1 <= n <= 200 for n in r.train["episode_length"])

@@ -62,7 +62,8 @@ def test_run_is_a_pure_function_of_its_config(env_id, tmp_path):
 
 
 def test_run_records_every_metric():
-    c = default_config("symseed/SafariCar-v0", "q-learning", episodes=64, eval_every=32)
+    c = default_config("symseed/SafariCar-v0", "q-learning", episodes=64, eval_every=32,
+                       hyperparams={"batch": 8})
     r = run(c)
     t, s = r.train, r.summary
     assert len(t["episode_reward"]) == 64 == s["episodes"]
@@ -122,3 +123,66 @@ def test_seed_file_of_another_env_is_refused(safari_seeds_file, tmp_path, capsys
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "symseed/SafariCar-v0" in err[0], err
     assert not out.exists()
+
+
+def test_cli_trains_from_a_seed_file(safari_seeds_file, tmp_path):
+    from symseed.cli import main
+    from symseed.seeding import SeedSet
+
+    out = tmp_path / "run"
+    assert main(["train", "--env", "symseed/SafariCar-v0", "--algo", "cat-rl", "--p-seed", "1",
+                 "--seed", "2", "--episodes", "10", "--seeds", safari_seeds_file,
+                 "--out", str(out), "--no-progress"]) == 0
+    r = RunResult.load(out)
+    seeds = SeedSet.load(safari_seeds_file)
+    assert r.config.seeds_file == safari_seeds_file
+    assert r.seeds["partitions"] == len(seeds.partition_ids)
+    assert set(r.train["episode_start"]) <= set(seeds.partition_ids)
+
+
+def test_symseed_train_from_python(tmp_path):
+    import symseed
+
+    r = symseed.train("symseed/OfficeWorld2-v0", "q-learning", episodes=8, seed=3,
+                      out=tmp_path / "r", eval_every=4)
+    assert isinstance(r, RunResult) and r.summary["episodes"] == 8
+    assert RunResult.load(tmp_path / "r").train == r.train
+    with pytest.raises(UsageError, match="p_seed must be a probability"):
+        symseed.train("symseed/OfficeWorld2-v0", "q-learning", episodes=8, p_seed=2.0)
+
+
+def test_import_symseed_does_not_import_torch():
+    import subprocess
+    import sys
+
+    code = ("import sys, symseed, symseed.agents; "
+            "print(any(m in sys.modules for m in ('torch', 'stable_baselines3')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_session_evaluation_schedule():
+    from conftest import make_task
+
+    from symseed.agents.learner import Session
+
+    calls = []
+    s = Session(make_task("chain"), budget_steps=None, episodes=10, eval_every=3,
+                eval_unit="episodes",
+                evaluate=lambda learner, ep, st: calls.append((ep, st)) or [])
+    for i in range(7):  # episodes 1..7, then one check: marks 3 and 6 both passed
+        s.add_steps(2)
+        s.end_episode(0.0, 2, False, -1)
+    s.maybe_evaluate(None)
+    assert calls == [(6, 14)]
+    s.maybe_evaluate(None)
+    assert calls == [(6, 14)]  # nothing new is due
+    for _ in range(2):
+        s.end_episode(0.0, 1, False, -1)
+        s.maybe_evaluate(None)
+    assert calls == [(6, 14), (9, 14)]
+    s.end_episode(0.0, 1, False, -1)
+    s.finish(None)
+    assert calls == [(6, 14), (9, 14), (10, 14)]
+    s.finish(None)  # the closing evaluation is not repeated at the same point
+    assert len(calls) == 3

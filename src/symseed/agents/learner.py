@@ -137,11 +137,13 @@ class Session:
         return self._next_eval is not None and self._clock() >= self._next_eval
 
     def maybe_evaluate(self, learner: Any) -> None:
-        """Evaluate if a scheduled evaluation is due (at most once per call)."""
+        """Evaluate if a scheduled evaluation is due (at most once per call, labelled with the
+        last scheduled point passed; lockstep learners call this once per batch step)."""
         if not self.eval_due():
             return
         mark = self._next_eval
         while self._next_eval is not None and self._clock() >= self._next_eval:
+            mark = self._next_eval  # several points passed at once: one evaluation, the last
             self._next_eval += self.eval_every
         self._run_eval(learner, mark)
 
