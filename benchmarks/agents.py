@@ -86,6 +86,24 @@ class Contention:
         return t.user + t.system + t.children_user + t.children_system
 
 
+class _TimedStarts:
+    """Wraps a start sampler and adds up the time of its draws."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner, self.ns, self.n = inner, 0, 0
+
+    def sample(self, rng: np.random.Generator) -> Any:
+        t = time.perf_counter_ns()
+        out = self.inner.sample(rng)
+        self.ns += time.perf_counter_ns() - t
+        self.n += 1
+        return out
+
+
+#: the start draws of the last _train_steps_per_s call: (seconds in draws, draws, train seconds)
+LAST_DRAWS: dict[str, float] = {}
+
+
 def _train_steps_per_s(env_id: str, algo: str, steps: int, *, starts: str, p_seed: float,
                        hyper: dict[str, Any] | None = None) -> tuple[float, int]:
     c = default_config(env_id, algo, budget_steps=steps, p_seed=p_seed,
@@ -94,12 +112,16 @@ def _train_steps_per_s(env_id: str, algo: str, steps: int, *, starts: str, p_see
     task = make_task(c, seeds)
     if starts == "default":
         task = dataclasses.replace(task, starts=DefaultStarts(task.make_env, task.get_state))
+    timed = _TimedStarts(task.starts)
+    task = dataclasses.replace(task, starts=timed)
     learner = make_learner(c, task, hyperparams_for(c))
     s = Session(task, budget_steps=steps, episodes=None, eval_every=0, eval_unit="steps",
                 evaluate=None)
-    t = time.process_time()
+    t, w = time.process_time(), time.perf_counter()
     learner.train(s)
-    return s.steps / (time.process_time() - t), s.episodes_done
+    cpu, wall = time.process_time() - t, time.perf_counter() - w
+    LAST_DRAWS.update(draw_seconds=timed.ns / 1e9, draws=timed.n, wall_seconds=wall)
+    return s.steps / cpu, s.episodes_done
 
 
 def bench_tabular(steps: int, reps: int) -> dict[str, Any]:
@@ -109,6 +131,8 @@ def bench_tabular(steps: int, reps: int) -> dict[str, Any]:
              "with SymSeedReset, p_seed=0.5": ("seeded", 0.5),
              "with SymSeedReset, p_seed=0 (uniform)": ("seeded", 0.0)}
     rates: dict[str, list[float]] = {m: [] for m in modes}
+    draw_share: dict[str, list[float]] = {m: [] for m in modes}
+    draw_us: dict[str, list[float]] = {m: [] for m in modes}
     episodes: dict[str, int] = {}
     with Contention() as cont:
         for _ in range(reps):
@@ -116,6 +140,8 @@ def bench_tabular(steps: int, reps: int) -> dict[str, Any]:
                 r, n = _train_steps_per_s(env, "q-learning", steps, starts=starts, p_seed=p)
                 rates[name].append(r)
                 episodes[name] = n
+                draw_share[name].append(LAST_DRAWS["draw_seconds"] / LAST_DRAWS["wall_seconds"])
+                draw_us[name].append(1e6 * LAST_DRAWS["draw_seconds"] / LAST_DRAWS["draws"])
     batches = {}
     with Contention() as cont_b:
         for b in (16, 32, 64, 128):
@@ -126,7 +152,9 @@ def bench_tabular(steps: int, reps: int) -> dict[str, Any]:
     return {
         "steps_per_run": steps, "reps": reps,
         "modes": {m: {"best": max(v), "median": statistics.median(v), "all": v,
-                      "episodes": episodes[m], "overhead_vs_default_best": 1 - max(v) / base}
+                      "episodes": episodes[m], "overhead_vs_default_best": 1 - max(v) / base,
+                      "draw_share_of_wall_median": statistics.median(draw_share[m]),
+                      "draw_us_median": statistics.median(draw_us[m])}
                   for m, v in rates.items()},
         "batch_sweep_best": batches,
         "contention_cores": cont.cores, "batch_contention_cores": cont_b.cores,
@@ -238,11 +266,13 @@ def markdown(res: dict[str, Any]) -> str:
     lines += [f"### Tabular Q-learning on Safari Car ({t['steps_per_run']:,} steps per run, "
               f"best / median of {t['reps']}, evaluation off; other processes kept "
               f"{t['contention_cores']:.2f} cores busy)", "",
-              "| starts | CPU steps/s (best) | CPU steps/s (median) | episodes | overhead vs default (best) |",
-              "|---|---:|---:|---:|---:|"]
+              "| starts | CPU steps/s (best) | CPU steps/s (median) | episodes | overhead vs "
+              "default (best) | start draws: µs each, share of training time (median) |",
+              "|---|---:|---:|---:|---:|---:|"]
     for name, v in t["modes"].items():
         lines.append(f"| {name} | {v['best']:,.0f} | {v['median']:,.0f} | {v['episodes']:,} | "
-                     f"{100 * v['overhead_vs_default_best']:+.1f}% |")
+                     f"{100 * v['overhead_vs_default_best']:+.1f}% | {v['draw_us_median']:.1f} µs, "
+                     f"{100 * v['draw_share_of_wall_median']:.2f}% |")
     lines += ["", "Lockstep batch (episodes stepped at once; default 64), without SymSeedReset, "
               f"best steps/s (contention {t['batch_contention_cores']:.2f} cores): " + ", ".join(
                   f"{b}: {r:,.0f}" for b, r in t["batch_sweep_best"].items()), ""]
@@ -274,7 +304,11 @@ def markdown(res: dict[str, Any]) -> str:
         lines.append(f"| {label} | {algo} | {v['mean_train_success_last_20pct']:.2f} | "
                      f"{v['mean_standard_eval_success']:.2f} | {per} |")
     lines.append("")
-    lines.append(f"Whole run: {res['seconds']:.0f} s.")
+    stamps = res.get("section_stamps", {})
+    if len({v["commit"] for v in stamps.values()}) > 1:
+        lines.append("Sections from different runs: " + "; ".join(
+            f"{k}: {v['date']}, commit {v['commit'][:10]}" for k, v in stamps.items()) + ".")
+    lines.append(f"Last run: {res['seconds']:.0f} s.")
     return "\n".join(lines) + "\n"
 
 
@@ -282,25 +316,40 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--only", default=None, metavar="SECTIONS",
+                    help="re-run only these comma-separated sections (tabular, gym_wrapper, "
+                         "sb3, office) and keep the others of the existing --out file")
     args = ap.parse_args()
     out = Path(args.out or HERE / ("results-agents-quick.json" if args.quick
                                    else "results-agents.json"))
+    sections = ["tabular", "gym_wrapper", "sb3", "office"]
+    only = sections if args.only is None else args.only.split(",")
+    unknown = sorted(set(only) - set(sections))
+    if unknown:
+        ap.error(f"unknown section {unknown[0]!r}; sections: {', '.join(sections)}")
     t0 = time.perf_counter()
-    res: dict[str, Any] = {
+    stamp = {
         "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "quick": args.quick, "git": _git(), "versions": versions(),
         "machine": {"cores": os.cpu_count(), "python": platform.python_version(),
                     "processor": platform.processor()},
     }
+    res: dict[str, Any] = json.loads(out.read_text()) if args.only and out.exists() else {}
+    res.update(stamp)
+    res.setdefault("section_stamps", {})
     steps = 200_000 if args.quick else 1_000_000
-    print("tabular ...", file=sys.stderr)
-    res["tabular"] = bench_tabular(steps, 3 if args.quick else 5)
-    print("gym wrapper ...", file=sys.stderr)
-    res["gym_wrapper"] = bench_gym_wrapper(20_000 if args.quick else 100_000, 3)
-    print("sb3 ...", file=sys.stderr)
-    res["sb3"] = bench_sb3(args.quick)
-    print("office world ...", file=sys.stderr)
-    res["office"] = bench_office(500 if args.quick else 2000, [0, 1] if args.quick else [0, 1, 2])
+    runners = {
+        "tabular": lambda: bench_tabular(steps, 3 if args.quick else 5),
+        "gym_wrapper": lambda: bench_gym_wrapper(20_000 if args.quick else 100_000, 3),
+        "sb3": lambda: bench_sb3(args.quick),
+        "office": lambda: bench_office(500 if args.quick else 2000,
+                                       [0, 1] if args.quick else [0, 1, 2]),
+    }
+    for name in sections:
+        if name in only:
+            print(f"{name} ...", file=sys.stderr)
+            res[name] = runners[name]()
+            res["section_stamps"][name] = {"date": stamp["date"], "commit": stamp["git"]["commit"]}
     res["seconds"] = time.perf_counter() - t0
     out.write_text(json.dumps(res, indent=2) + "\n")
     md = markdown(res)

@@ -219,6 +219,7 @@ class CatRL(Learner):
 
         for i in range(self.batch):
             begin(i)
+        slots.count_starts(session)
         states, length, ret = slots.states, slots.length, slots.ret
         next_refine = self.refine_every
         while True:
@@ -264,6 +265,7 @@ class CatRL(Learner):
                     session.end_episode(ret[i], int(length[i]), bool(succ[j]),
                                         int(slots.start[i]))
                     begin(i)
+                slots.count_starts(session)
             if session.episodes_done >= next_refine:
                 next_refine += self.refine_every
                 recent = session.log.episode_success[-self.refine_every:]

@@ -12,6 +12,7 @@ under the ``hyperparams`` given by the user. :func:`default_config` builds a con
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import numbers
@@ -206,7 +207,7 @@ def algo_defaults(algo: str, env_id: str) -> dict[str, Any]:
     data = _algo_yaml(algo)
     merged: dict[str, Any] = dict(data.get("defaults") or {})
     merged.update(data.get(env_id) or {})
-    return yaml.safe_load(yaml.safe_dump(merged))  # a deep copy of plain data
+    return copy.deepcopy(merged)
 
 
 def hyperparams_for(config: RunConfig) -> dict[str, Any]:

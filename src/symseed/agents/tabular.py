@@ -56,6 +56,7 @@ class EpisodeSlots:
         self.ret = np.zeros(batch)
         self.length = np.zeros(batch, dtype=np.int64)
         self.start = np.full(batch, -1, dtype=np.int64)
+        self._fresh: list[int] = []
 
     def begin(self, i: int, session: Session, rng: np.random.Generator) -> bool:
         """Start a new episode in slot i if the budget allows; return whether it started."""
@@ -69,8 +70,14 @@ class EpisodeSlots:
         self.ret[i] = 0.0
         self.length[i] = 0
         self.start[i] = code
-        session.visits.add(self.states[i : i + 1])
+        self._fresh.append(i)
         return True
+
+    def count_starts(self, session: Session) -> None:
+        """Count the start states of the episodes begun since the last call as visits."""
+        if self._fresh:
+            session.visits.add(self.states[self._fresh])
+            self._fresh.clear()
 
     def running(self, session: Session) -> np.ndarray:
         """Indices of the running episodes, cut to the steps left in a step budget."""
@@ -114,6 +121,7 @@ class QLearning(Learner):
         slots = EpisodeSlots(self.task, self.batch)
         for i in range(self.batch):
             slots.begin(i, session, rng)
+        slots.count_starts(session)
         states, length, ret = slots.states, slots.length, slots.ret
         while True:
             idx = slots.running(session)
@@ -143,5 +151,6 @@ class QLearning(Learner):
                     i = idx[j]
                     session.end_episode(ret[i], int(length[i]), bool(succ[j]), int(slots.start[i]))
                     slots.begin(i, session, rng)
+                slots.count_starts(session)
             session.maybe_evaluate(self)
         session.finish(self)
