@@ -149,10 +149,12 @@ def bench_tabular(steps: int, reps: int) -> dict[str, Any]:
                                                 p_seed=0.0, hyper={"batch": b})[0]
                              for _ in range(max(1, reps // 2)))
     base = max(rates["without SymSeedReset (default reset)"])
+    base_median = statistics.median(rates["without SymSeedReset (default reset)"])
     return {
         "steps_per_run": steps, "reps": reps,
         "modes": {m: {"best": max(v), "median": statistics.median(v), "all": v,
                       "episodes": episodes[m], "overhead_vs_default_best": 1 - max(v) / base,
+                      "overhead_vs_default_median": 1 - statistics.median(v) / base_median,
                       "draw_share_of_wall_median": statistics.median(draw_share[m]),
                       "draw_us_median": statistics.median(draw_us[m])}
                   for m, v in rates.items()},
@@ -267,12 +269,12 @@ def markdown(res: dict[str, Any]) -> str:
               f"best / median of {t['reps']}, evaluation off; other processes kept "
               f"{t['contention_cores']:.2f} cores busy)", "",
               "| starts | CPU steps/s (best) | CPU steps/s (median) | episodes | overhead vs "
-              "default (best) | start draws: µs each, share of training time (median) |",
+              "default (median) | start draws: µs each, share of training time (median) |",
               "|---|---:|---:|---:|---:|---:|"]
     for name, v in t["modes"].items():
         lines.append(f"| {name} | {v['best']:,.0f} | {v['median']:,.0f} | {v['episodes']:,} | "
-                     f"{100 * v['overhead_vs_default_best']:+.1f}% | {v['draw_us_median']:.1f} µs, "
-                     f"{100 * v['draw_share_of_wall_median']:.2f}% |")
+                     f"{100 * v['overhead_vs_default_median']:+.1f}% | "
+                     f"{v['draw_us_median']:.1f} µs, {100 * v['draw_share_of_wall_median']:.2f}% |")
     lines += ["", "Lockstep batch (episodes stepped at once; default 64), without SymSeedReset, "
               f"best steps/s (contention {t['batch_contention_cores']:.2f} cores): " + ", ".join(
                   f"{b}: {r:,.0f}" for b, r in t["batch_sweep_best"].items()), ""]
@@ -335,6 +337,9 @@ def main() -> int:
                     "processor": platform.processor()},
     }
     res: dict[str, Any] = json.loads(out.read_text()) if args.only and out.exists() else {}
+    if res and "section_stamps" not in res:  # sections of a whole earlier run
+        res["section_stamps"] = {k: {"date": res["date"], "commit": res["git"]["commit"]}
+                                 for k in sections if k in res}
     res.update(stamp)
     res.setdefault("section_stamps", {})
     steps = 200_000 if args.quick else 1_000_000

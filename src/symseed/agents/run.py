@@ -62,14 +62,20 @@ class SeedStarts:
 
 class DefaultStarts:
     """Episode starts from the environment's own default ``reset()`` (code -1), e.g. for the
-    benchmarks' runs without SymSeedReset."""
+    benchmarks' runs without SymSeedReset. The first draw seeds the environment from ``rng``;
+    later ones continue the environment's own random stream, as its resets do."""
 
     def __init__(self, make_env: Callable[[], gym.Env], get_state: Callable[[gym.Env], tuple]):
         self.env = make_env()
         self.get_state = get_state
+        self._seeded = False
 
     def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
-        self.env.reset(seed=int(rng.integers(2**31)))
+        if self._seeded:
+            self.env.reset()
+        else:
+            self.env.reset(seed=int(rng.integers(2**31)))
+            self._seeded = True
         return tuple(self.get_state(self.env)), -1
 
 
