@@ -206,9 +206,10 @@ class CatRL(Learner):
         acc = np.zeros(self.batch)
         reps = np.zeros(self.batch, dtype=np.int64)
 
-        def begin(i: int) -> None:
-            if slots.begin(i, session, rng):
-                restart(np.array([i]))
+        def begin(rows: np.ndarray) -> None:
+            started = slots.begin(rows, session, rng)
+            if len(started):
+                restart(started)
 
         def restart(rows: np.ndarray) -> None:
             leaves = self.tree.leaves(slots.states[rows])
@@ -217,9 +218,7 @@ class CatRL(Learner):
             acc[rows] = 0.0
             reps[rows] = 0
 
-        for i in range(self.batch):
-            begin(i)
-        slots.count_starts(session)
+        begin(np.arange(self.batch))
         states, length, ret = slots.states, slots.length, slots.ret
         next_refine = self.refine_every
         while True:
@@ -260,12 +259,9 @@ class CatRL(Learner):
                 if trunc.any():
                     succ = succ.copy()
                     succ[trunc] = dyn.success_at_truncation(nxt[trunc])
-                for j in np.flatnonzero(ended):
-                    i = idx[j]
-                    session.end_episode(ret[i], int(length[i]), bool(succ[j]),
-                                        int(slots.start[i]))
-                    begin(i)
-                slots.count_starts(session)
+                e = np.flatnonzero(ended)
+                slots.end(idx[e], succ[e], session)
+                begin(idx[e])
             if session.episodes_done >= next_refine:
                 next_refine += self.refine_every
                 recent = session.log.episode_success[-self.refine_every:]

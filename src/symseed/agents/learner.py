@@ -130,6 +130,18 @@ class Session:
         if self._progress is not None and self.episodes is not None:
             self._progress(self.episodes_done, self.episodes)
 
+    def end_episodes(self, rewards: np.ndarray, lengths: np.ndarray, successes: np.ndarray,
+                     starts: np.ndarray) -> None:
+        """:meth:`end_episode` for several episodes at once (in order), at the current step."""
+        log = self.log
+        log.episode_reward.extend(np.asarray(rewards, dtype=np.float64).tolist())
+        log.episode_length.extend(np.asarray(lengths, dtype=np.int64).tolist())
+        log.episode_success.extend(np.asarray(successes, dtype=bool).tolist())
+        log.episode_start.extend(np.asarray(starts, dtype=np.int64).tolist())
+        log.episode_end_step.extend([self.steps] * len(rewards))
+        if self._progress is not None and self.episodes is not None:
+            self._progress(self.episodes_done, self.episodes)
+
     def _clock(self) -> int:
         return self.episodes_done if self.eval_unit == "episodes" else self.steps
 

@@ -56,28 +56,31 @@ class EpisodeSlots:
         self.ret = np.zeros(batch)
         self.length = np.zeros(batch, dtype=np.int64)
         self.start = np.full(batch, -1, dtype=np.int64)
-        self._fresh: list[int] = []
 
-    def begin(self, i: int, session: Session, rng: np.random.Generator) -> bool:
-        """Start a new episode in slot i if the budget allows; return whether it started."""
-        if not session.may_start_episode():
-            self.active[i] = False
-            return False
-        state, code = self.task.starts.sample(rng)
-        session.start_episode()
-        self.states[i] = state
-        self.active[i] = True
-        self.ret[i] = 0.0
-        self.length[i] = 0
-        self.start[i] = code
-        self._fresh.append(i)
-        return True
+    def begin(self, rows: np.ndarray, session: Session, rng: np.random.Generator) -> np.ndarray:
+        """Start new episodes in these slots, in order, as far as the budget allows; count
+        their start states as visits; return the slots that started (the others stop)."""
+        n = len(rows)
+        if session.episodes is not None:
+            n = min(n, session.episodes - session.episodes_started)
+        elif not session.may_start_episode():
+            n = 0
+        started, stopped = rows[:n], rows[n:]
+        self.active[stopped] = False
+        if n:
+            draws = [self.task.starts.sample(rng) for _ in range(n)]
+            session.episodes_started += n
+            self.states[started] = [d[0] for d in draws]
+            self.start[started] = [d[1] for d in draws]
+            self.active[started] = True
+            self.ret[started] = 0.0
+            self.length[started] = 0
+            session.visits.add(self.states[started])
+        return started
 
-    def count_starts(self, session: Session) -> None:
-        """Count the start states of the episodes begun since the last call as visits."""
-        if self._fresh:
-            session.visits.add(self.states[self._fresh])
-            self._fresh.clear()
+    def end(self, rows: np.ndarray, success: np.ndarray, session: Session) -> None:
+        """Record the episodes of these slots as finished (in order)."""
+        session.end_episodes(self.ret[rows], self.length[rows], success, self.start[rows])
 
     def running(self, session: Session) -> np.ndarray:
         """Indices of the running episodes, cut to the steps left in a step budget."""
@@ -119,9 +122,7 @@ class QLearning(Learner):
         n_actions = q.shape[1]
         max_steps = self.task.max_steps
         slots = EpisodeSlots(self.task, self.batch)
-        for i in range(self.batch):
-            slots.begin(i, session, rng)
-        slots.count_starts(session)
+        slots.begin(np.arange(self.batch), session, rng)
         states, length, ret = slots.states, slots.length, slots.ret
         while True:
             idx = slots.running(session)
@@ -147,10 +148,8 @@ class QLearning(Learner):
                 if trunc.any():
                     succ = succ.copy()
                     succ[trunc] = dyn.success_at_truncation(nxt[trunc])
-                for j in np.flatnonzero(ended):
-                    i = idx[j]
-                    session.end_episode(ret[i], int(length[i]), bool(succ[j]), int(slots.start[i]))
-                    slots.begin(i, session, rng)
-                slots.count_starts(session)
+                e = np.flatnonzero(ended)
+                slots.end(idx[e], succ[e], session)
+                slots.begin(idx[e], session, rng)
             session.maybe_evaluate(self)
         session.finish(self)
