@@ -187,10 +187,12 @@ def bench_gym_wrapper(steps: int, reps: int) -> dict[str, Any]:
             out["plain"].append(loop(gym.make("symseed/SafariCar-v0")))
             out["SymSeedReset p_seed=0.5"].append(
                 loop(SymSeedReset(gym.make("symseed/SafariCar-v0"), seeds, p_seed=0.5)))
-    base = max(out["plain"])
-    return {"steps_per_run": steps,
+    base, base_median = max(out["plain"]), statistics.median(out["plain"])
+    return {"steps_per_run": steps, "reps": reps,
             "modes": {m: {"best": max(v), "median": statistics.median(v),
-                          "overhead_vs_plain_best": 1 - max(v) / base} for m, v in out.items()},
+                          "overhead_vs_plain_best": 1 - max(v) / base,
+                          "overhead_vs_plain_median": 1 - statistics.median(v) / base_median}
+                      for m, v in out.items()},
             "contention_cores": cont.cores}
 
 
@@ -279,12 +281,14 @@ def markdown(res: dict[str, Any]) -> str:
               f"best steps/s (contention {t['batch_contention_cores']:.2f} cores): " + ", ".join(
                   f"{b}: {r:,.0f}" for b, r in t["batch_sweep_best"].items()), ""]
     g = res["gym_wrapper"]
-    lines += [f"### Gymnasium instance, random policy, Safari Car ({g['steps_per_run']:,} steps; "
-              f"contention {g['contention_cores']:.2f} cores)", "",
-              "| env | CPU steps/s (best) | CPU steps/s (median) | overhead (best) |", "|---|---:|---:|---:|"]
+    lines += [f"### Gymnasium instance, random policy, Safari Car ({g['steps_per_run']:,} steps, "
+              f"interleaved, best / median of {g.get('reps', 3)}; contention "
+              f"{g['contention_cores']:.2f} cores)", "",
+              "| env | CPU steps/s (best) | CPU steps/s (median) | overhead (median) |",
+              "|---|---:|---:|---:|"]
     for name, v in g["modes"].items():
         lines.append(f"| {name} | {v['best']:,.0f} | {v['median']:,.0f} | "
-                     f"{100 * v['overhead_vs_plain_best']:+.1f}% |")
+                     f"{100 * v.get('overhead_vs_plain_median', v['overhead_vs_plain_best']):+.1f}% |")
     lines += ["", "### Stable-Baselines3 training throughput (one torch thread, package YAML "
               "hyperparameters)", "", "| algorithm | env | steps | CPU steps/s | overrides | contention |",
               "|---|---|---:|---:|---|---:|"]
@@ -345,7 +349,8 @@ def main() -> int:
     steps = 200_000 if args.quick else 1_000_000
     runners = {
         "tabular": lambda: bench_tabular(steps, 3 if args.quick else 5),
-        "gym_wrapper": lambda: bench_gym_wrapper(20_000 if args.quick else 100_000, 3),
+        "gym_wrapper": lambda: bench_gym_wrapper(20_000 if args.quick else 100_000,
+                                                 3 if args.quick else 7),
         "sb3": lambda: bench_sb3(args.quick),
         "office": lambda: bench_office(500 if args.quick else 2000,
                                        [0, 1] if args.quick else [0, 1, 2]),
