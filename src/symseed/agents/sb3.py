@@ -9,7 +9,8 @@ every reset, the vector env's automatic ones included, starts from the run's sta
 distribution), ``n_envs`` of them in a ``DummyVecEnv``, each wrapped in a recorder that reports
 every step and episode to the session (the same records as the tabular learners). A callback
 evaluates on schedule and stops training when the budget is spent: a step budget is met to
-within ``n_envs - 1`` steps (the vector env steps all its environments at once).
+within ``n_envs - 1`` steps and an episode budget to within ``n_envs - 1`` episodes (the vector
+env steps all its environments at once); with ``n_envs = 1`` both are exact.
 
 Hyperparameters (``configs/<algo>.yaml``) are SB3 constructor arguments, plus ``policy``,
 ``n_envs``, and for SAC / TD3 ``noise_type`` (``normal`` | ``ornstein-uhlenbeck``) with
