@@ -162,7 +162,7 @@ def test_import_symseed_does_not_import_torch():
 
 
 def test_session_evaluation_schedule():
-    from conftest import make_task
+    from agent_toys import make_task
 
     from symseed.agents.learner import Session
 

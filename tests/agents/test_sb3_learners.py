@@ -8,7 +8,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from conftest import CHAIN_N, make_task, session_for  # noqa: E402
+from agent_toys import CHAIN_N, make_task, session_for  # noqa: E402
 from symseed.agents.sb3 import SB3Learner  # noqa: E402
 
 NET = {"net_arch": [32]}

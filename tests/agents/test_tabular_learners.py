@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import CHAIN_N, make_task, room_policy_is_optimal, session_for
+from agent_toys import CHAIN_N, make_task, room_policy_is_optimal, session_for
 from symseed.agents.tabular import QLearning
 
 LEARNERS = {"q-learning": QLearning}
