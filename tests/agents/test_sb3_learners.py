@@ -61,3 +61,13 @@ def test_bad_hyperparameter_is_a_usage_error():
     with pytest.raises(UsageError, match="dqn: bad hyperparameter"):
         SB3Learner(task, {"no_such_option": 1}, seed=0, algo="dqn").train(
             session_for(task, steps=10))
+
+
+def test_training_leaves_no_log_folder(tmp_path, monkeypatch):
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    task = make_task("chain")
+    SB3Learner(task, {"n_steps": 16, "policy_kwargs": NET}, seed=0, algo="a2c").train(
+        session_for(task, steps=32))
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith("SB3-")] == []

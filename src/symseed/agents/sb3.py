@@ -114,6 +114,7 @@ class SB3Learner(Learner):
         import stable_baselines3 as sb3
         import torch
         from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.logger import Logger
         from stable_baselines3.common.vec_env import DummyVecEnv
 
         torch.set_num_threads(1)
@@ -130,6 +131,8 @@ class SB3Learner(Learner):
                              device="cpu", verbose=0, **self._kwargs())
         except TypeError as e:
             raise UsageError(f"{self.algo}: bad hyperparameter: {e}") from None
+        # SB3's default logger makes a folder in the temp dir for every run: log nowhere
+        self.model.set_logger(Logger(folder=None, output_formats=[]))
         learner = self
 
         class _Schedule(BaseCallback):
