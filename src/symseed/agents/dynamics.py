@@ -27,6 +27,10 @@ from symseed.envs import braking_car, safari_car
 from symseed.envs.spec import StateSpec
 
 
+#: (next states (B, d), rewards (B,), terminated (B,), success (B,))
+StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
 class VecDynamics(Protocol):
     """One batched step of an environment (no time limit: the caller counts steps)."""
 
@@ -55,7 +59,8 @@ class SafariDynamics(_NoTruncationSuccess):
     #: (a - 1) * F for a = 0, 1, 2
     _force = np.array([-safari_car.F, 0.0, safari_car.F])
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         p, v = states[:, 0], states[:, 1]
         # cos(3 p) on the left of the centre summit, cos(3 (p - 1.8)) on the right
         hill = np.cos(3 * np.where(p <= 0.6, p, p - 1.8))
@@ -83,7 +88,8 @@ class BrakingDynamics(_NoTruncationSuccess):
     n_actions = len(braking_car.DECELERATIONS)
     _decel = np.array(braking_car.DECELERATIONS)
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         v, p = states[:, 0], states[:, 1]
         a = self._decel[actions]
         stops = v + a * braking_car.DT <= 0.0
@@ -114,7 +120,8 @@ class CartPoleDynamics:
         if e.kinematics_integrator != "euler":  # pragma: no cover - Gymnasium's default
             raise RuntimeError("CartPoleDynamics implements the euler integrator only")
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         x, x_dot, theta, theta_dot = states.T
         force = np.where(actions == 1, self.force_mag, -self.force_mag)
         costheta, sintheta = np.cos(theta), np.sin(theta)
@@ -134,7 +141,7 @@ class CartPoleDynamics:
         reward = np.ones(len(states))
         return np.stack([x, x_dot, theta, theta_dot], axis=1), reward, done, np.zeros_like(done)
 
-    def success_at_truncation(self, states):
+    def success_at_truncation(self, states: np.ndarray) -> np.ndarray:
         return np.ones(len(states), dtype=bool)
 
 
@@ -177,7 +184,8 @@ class TabulatedDynamics(_NoTruncationSuccess):
     def index(self, states: np.ndarray) -> np.ndarray:
         return ((states.astype(np.int64) - self.low) * self.strides).sum(axis=1)
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         if self.slip > 0.0:
             slipped = rng.random(len(actions)) < self.slip
             coin = rng.integers(2, size=len(actions))
@@ -203,7 +211,8 @@ class GymDynamics:
         for i, env in enumerate(self.envs):
             env.reset(seed=i)
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         out_s = np.empty_like(states)
         rewards = np.empty(len(states))
         done = np.zeros(len(states), dtype=bool)
@@ -218,7 +227,7 @@ class GymDynamics:
             success[i] = bool(info.get("is_success", False))
         return out_s, rewards, done, success
 
-    def success_at_truncation(self, states):
+    def success_at_truncation(self, states: np.ndarray) -> np.ndarray:
         if self._truncation_success is None:
             return np.zeros(len(states), dtype=bool)
         env = self.envs[0]
