@@ -27,6 +27,7 @@ COMMANDS: dict[str, str] = {
     "partition": "partition",
     "seeds": "seeds",
     "plot": "plot",
+    "train": "train",
 }
 
 
