@@ -45,6 +45,15 @@ class StepFunctionError(SymseedError):
         super().__init__(f"{message}\n{traceback_text}")
 
 
+class EngineLimitError(SymseedError):
+    """symseed's engine hit one of its own limits (recursion depth, memory) while following the
+    step function: not the step's fault, and no result is claimed."""
+
+    def __init__(self, message: str, traceback_text: str = "") -> None:
+        self.traceback_text = traceback_text
+        super().__init__(message)
+
+
 class NondeterminismError(SymseedError):
     """Two runs of the same input prefix disagreed: the step function is not deterministic."""
 

@@ -17,6 +17,7 @@ from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from symseed.engine import terms as T
+from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.numpy_support import patched
 from symseed.engine.spec import Options, Var
@@ -108,16 +109,20 @@ class Stats:
     numeric_searches: int = 0
     cvc5_calls: int = 0
     solver_kills: int = 0
-    #: branches infeasible over the reals whose float64 infeasibility is not proven (rounding
-    #: slack near a boundary; no float64 witness found there). Listed under unknown instead
-    #: with ``Options(float_rounding="strict")``.
+    #: with ``Options(assume_real_arithmetic=True)`` only: branches infeasible over the reals
+    #: whose float64 infeasibility is not proven, counted as infeasible (by default they are
+    #: searched for a float64 witness and otherwise listed under unknown)
     rounding_unverified: int = 0
+    #: witnesses whose replay the deadline (timeout) interrupted: their path and returns come
+    #: from the run that found them
+    unvalidated: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return {"paths": self.paths, "solver_calls": self.solver_calls,
                 "seconds": round(self.seconds, 4), "runs": self.runs,
                 "numeric_searches": self.numeric_searches, "cvc5_calls": self.cvc5_calls,
-                "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified}
+                "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified,
+                "unvalidated": self.unvalidated}
 
 
 @dataclass(frozen=True)
@@ -328,14 +333,15 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     def budget() -> bool:
         return options.max_paths is None or found[0] < options.max_paths
 
-    solver = SolverProcess()
+    solver = SolverProcess(deadline=deadline)
+    interrupter = Interrupter(deadline)
     try:
         with patched(module_globals):
             explorers = []
             for combo in combos:
                 fixed = {v.name: val for v, val in zip(enumerated, combo)}
                 ex = Explorer(call, svars, avars, fixed, options, solver, counters, deadline,
-                              on_path, budget)
+                              on_path, budget, interrupter)
                 if not budget() or (deadline is not None and time.monotonic() > deadline):
                     truncated = True
                     break
@@ -345,8 +351,8 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
             for ex in explorers:
                 leaves = sorted(ex.leaves.values(), key=lambda l: l.key)
                 for leaf in leaves:
-                    if options.validate:
-                        status, delta, returns = ex.validate_leaf(leaf)
+                    if leaf.checked is not None:  # validated when found
+                        status, delta, returns = leaf.checked
                     else:
                         status, delta, returns = "sat", 0.0, leaf.returns
                     partitions.append(Partition(len(partitions), _actions_of(ex.fixed_action, action_names),
@@ -358,12 +364,14 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                         _actions_of(ex.fixed_action, action_names), u.literals, u.reason, u.key,
                         FrozenDict({k: v for k, v in ex.fixed_action.items() if k not in action_names})))
     finally:
+        interrupter.close()
         kills = solver.kills
         solver.close()
     stats = Stats(paths=len(partitions), solver_calls=counters.solver_calls + counters.cvc5_calls,
                   seconds=time.monotonic() - t0, runs=counters.runs,
                   numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
-                  solver_kills=kills, rounding_unverified=counters.rounding_unverified)
+                  solver_kills=kills, rounding_unverified=counters.rounding_unverified,
+                  unvalidated=counters.unvalidated)
     return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
                         counters.infeasible, truncated, stats, call, tuple(module_globals), options)
 

@@ -31,9 +31,13 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--max-depth", type=int, default=Options.max_depth, metavar="N",
                     help="decisions on one path before it is cut (default %(default)s)")
     pp.add_argument("--seed", type=int, default=0, help="seed of the numeric search (default 0)")
+    pp.add_argument("--assume-real-arithmetic", action="store_true",
+                    help="count branches infeasible over the reals but not proven infeasible in "
+                         "float64 as infeasible (stats.rounding_unverified) instead of searching "
+                         "them for a float64 witness and listing the rest under 'unknown'")
     pp.add_argument("--strict-rounding", action="store_true",
-                    help="list branches infeasible over the reals but not proven infeasible in "
-                         "float64 under 'unknown' (default: count them in stats.rounding_unverified)")
+                    help="the default now (kept for compatibility): such branches are searched "
+                         "and, if unresolved, listed under 'unknown'")
     pp.add_argument("--json", metavar="FILE", help="write the partitioning as JSON ('-': stdout)")
     pp.add_argument("--quiet", action="store_true", help="no table, no progress")
     pp.add_argument("--no-progress", action="store_true", help="no progress display")
@@ -160,7 +164,10 @@ def run(args: argparse.Namespace) -> int:
 
     options = Options(max_paths=args.max_paths, timeout=args.timeout,
                       solver_timeout=args.solver_timeout, max_depth=args.max_depth, seed=args.seed,
-                      float_rounding="strict" if args.strict_rounding else "search")
+                      assume_real_arithmetic=args.assume_real_arithmetic)
+    if args.strict_rounding and args.assume_real_arithmetic:
+        raise UsageError("--strict-rounding and --assume-real-arithmetic contradict each other: "
+                         "give at most one")
     target = _load(args)
     progress = _Progress(enabled=not (args.quiet or args.no_progress))
     try:

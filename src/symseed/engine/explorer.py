@@ -25,10 +25,11 @@ from symseed.engine import terms as T
 from symseed.engine import tracer
 from symseed.engine.numpy_support import patched
 from symseed.engine.proxy import make_var
-from symseed.engine.signals import PathTooDeep, Unsupported
+from symseed.engine.deadline import Interrupter
+from symseed.engine.signals import DeadlineReached, EngineSignal, PathTooDeep, Unsupported
 from symseed.engine.tracer import OTHER, outcome_literal
 from symseed.engine.spec import Options, Var
-from symseed.errors import NondeterminismError, StepFunctionError, UnsupportedConstruct
+from symseed.errors import EngineLimitError, NondeterminismError, StepFunctionError, UnsupportedConstruct
 from symseed.solvers import numeric
 from symseed.solvers.evaluate import exact_delta
 from symseed.solvers.worker import SolverProcess
@@ -87,6 +88,8 @@ class LeafRecord:
     literals: tuple[T.Term, ...]
     witness: Point
     returns: Any
+    #: (status, delta, returns) once the witness has been replayed (``validate_leaf``)
+    checked: Optional[tuple[str, float, Any]] = None
 
 
 @dataclass
@@ -104,6 +107,9 @@ class Counters:
     numeric_searches: int = 0
     cvc5_calls: int = 0
     rounding_unverified: int = 0
+    #: witnesses whose replay the deadline interrupted (their path and returns come from the
+    #: exploring run itself)
+    unvalidated: int = 0
 
 
 class RunFailed(Exception):
@@ -117,7 +123,8 @@ class Explorer:
                  action: Sequence[Var], fixed_action: dict[str, Any], options: Options,
                  solver: SolverProcess, counters: Counters, deadline: Optional[float],
                  on_path: Optional[Callable[[], None]] = None,
-                 path_budget: Optional[Callable[[], bool]] = None) -> None:
+                 path_budget: Optional[Callable[[], bool]] = None,
+                 interrupter: Optional[Interrupter] = None) -> None:
         self.call = call
         self.state = list(state)
         self.action = list(action)
@@ -129,6 +136,7 @@ class Explorer:
         self.deadline = deadline
         self.on_path = on_path
         self.path_budget = path_budget or (lambda: True)
+        self.interrupter = interrupter or Interrupter(deadline)
         self.tree: dict[Key, Node] = {}
         self.leaves: dict[Key, LeafRecord] = {}
         self.unknown: list[UnknownRecord] = []
@@ -171,36 +179,57 @@ class Explorer:
         return args
 
     def run(self, point: Point) -> tuple[tracer.Run, Any, Optional[BaseException]]:
-        """One concolic run. Returns the run, what the step returned, and the signal that cut it
-        (PathTooDeep) if any. Unsupported constructs and exceptions of the step are raised."""
+        """One concolic run. Returns the run, what the step returned (plain values), and the
+        signal that cut it (PathTooDeep, DeadlineReached) if any, even when the step swallowed
+        it. Unsupported constructs (swallowed or not) and exceptions of the step are raised."""
         self.counters.runs += 1
         run = tracer.Run(self.options.max_depth)
         args = self.args_for(point, symbolic=True)
+        out: Any = None
+        failure: Optional[BaseException] = None
         prev = tracer.activate(run)
         try:
-            out = self.call(args)
-            return run, out, None
-        except PathTooDeep as e:
-            return run, None, e
-        except Unsupported as e:
-            raise UnsupportedConstruct(e.what, e.filename, e.lineno) from None
-        except Exception as e:
-            tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
-            raise StepFunctionError(
-                f"the step function raised {type(e).__name__} on the state {_fmt_point(point)}"
-                f"{_fmt_action(self.fixed_action)}", tb) from None
-        finally:
-            tracer.activate(prev)
+            try:
+                with self.interrupter.armed():
+                    out = self.call(args)
+            finally:
+                tracer.activate(prev)
+        except EngineSignal as e:
+            run.raise_signal(e)
+        except Exception as e:  # noqa: BLE001 - the step's own error, unless the engine's
+            failure = e
+        sig = run.signal
+        if sig is not None:  # raised during the run: the run ends there, whatever the step did
+            if isinstance(sig, Unsupported):
+                raise UnsupportedConstruct(sig.what, sig.filename, sig.lineno) from None
+            del run.decisions[run.cut_at:]
+            return run, None, sig
+        if failure is not None:
+            self._raise_step_error(failure, f"on the state {_fmt_point(point)}")
+        return run, out, None
+
+    def _raise_step_error(self, e: BaseException, where: str) -> None:
+        tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
+        if _engine_fault(e):
+            raise EngineLimitError(
+                f"symseed's engine failed with {type(e).__name__} while following the step "
+                f"function {where}{_fmt_action(self.fixed_action)}: {e}", tb) from None
+        raise StepFunctionError(
+            f"the step function raised {type(e).__name__} {where}{_fmt_action(self.fixed_action)}",
+            tb) from None
 
     def plain_returns(self, point: Point) -> Any:
+        """What the step returns on plain values (None, with a DeadlineReached raised, when the
+        deadline interrupts it)."""
         args = self.args_for(point, symbolic=False)
         try:
-            return self.call(args)
-        except Exception as e:
-            tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
-            raise StepFunctionError(
-                f"the step function raised {type(e).__name__} when replayed on its witness "
-                f"{_fmt_point(point)}{_fmt_action(self.fixed_action)}", tb) from None
+            with self.interrupter.armed():
+                return self.call(args)
+        except DeadlineReached:
+            raise
+        except Exception as e:  # noqa: BLE001
+            self._raise_step_error(e, f"when replayed on its witness {_fmt_point(point)}")
+            raise  # unreachable
 
     # ------------------------------------------------------------------ the tree
 
@@ -226,10 +255,15 @@ class Explorer:
             if outcome not in node.child:
                 node.child[outcome] = EXPLORED
             prefix = prefix + (outcome,)
-        lits = tuple(outcome_literal(t, o) for t, o in run.decisions)
+        lits = _distinct(outcome_literal(t, o) for t, o in run.decisions)
         if cut is not None:
             if not any(u.key == prefix for u in self.unknown):
-                self.unknown.append(UnknownRecord(prefix, lits, f"path cut: {cut}"))
+                if isinstance(cut, DeadlineReached):
+                    self.truncated = True
+                why = (f"path cut: {cut}" if not isinstance(cut, DeadlineReached) else
+                       "the run was interrupted at the deadline (timeout): the step function did "
+                       "not return in time on this path")
+                self.unknown.append(UnknownRecord(prefix, lits, why))
             return prefix
         if prefix in self.tree:
             raise NondeterminismError(
@@ -237,13 +271,16 @@ class Explorer:
                 "where an earlier run of the same path went on to decide "
                 f"{T.to_infix(self.tree[prefix].term)}")
         if prefix not in self.leaves:
-            self.leaves[prefix] = LeafRecord(prefix, lits, dict(point), out)
+            leaf = LeafRecord(prefix, lits, dict(point), concrete(out))
+            self.leaves[prefix] = leaf
+            if self.options.validate:  # at once, so that replays stay within the deadline
+                leaf.checked = self.validate_leaf(leaf)
             if self.on_path is not None:
                 self.on_path()
         return prefix
 
     def literals_of(self, key: Key) -> list[T.Term]:
-        return [outcome_literal(self.tree[key[:i]].term, o) for i, o in enumerate(key)]
+        return list(_distinct(outcome_literal(self.tree[key[:i]].term, o) for i, o in enumerate(key)))
 
     # ------------------------------------------------------------------ search
 
@@ -251,9 +288,9 @@ class Explorer:
         pt: Point = {}
         for v in self.symbolic:
             if v.type == "int":
-                pt[v.name] = int(math.floor((int(v.low) + int(v.high)) / 2))  # type: ignore[arg-type]
+                pt[v.name] = (int(v.low) + int(v.high)) // 2  # type: ignore[arg-type]
             else:
-                pt[v.name] = (float(v.low) + float(v.high)) / 2  # type: ignore[arg-type]
+                pt[v.name] = numeric.midpoint(float(v.low), float(v.high))  # type: ignore[arg-type]
         return pt
 
     def explore(self) -> None:
@@ -278,21 +315,41 @@ class Explorer:
                 self.pending.append((prefix, OTHER))  # the integer may take still other values
 
     def _out_of_budget(self) -> bool:
-        if self.deadline is not None and time.monotonic() > self.deadline:
+        if self._late():
             return True
         return not self.path_budget()
 
+    def _late(self) -> bool:
+        return self.deadline is not None and time.monotonic() >= self.deadline
+
     def _try(self, point: Point, goal: "Goal") -> Optional[Key]:
+        if self._late():  # the goal stays unresolved; the explorer reports truncation
+            return None
+        point = self._inside(point)
         run, out, cut = self.run(point)
         key = self.record(run, point, out, cut)
         return key if goal.hit(key) else None
+
+    def _inside(self, point: Point) -> Point:
+        """The point with every variable moved into its bounds (and finite): witnesses lie in
+        their bounds, always."""
+        out = dict(point)
+        for v in self.symbolic:
+            x = out[v.name]
+            if v.type == "int":
+                out[v.name] = min(max(int(x), int(v.low)), int(v.high))  # type: ignore[arg-type]
+            else:
+                lo, hi = float(v.low), float(v.high)  # type: ignore[arg-type]
+                x = float(x)
+                out[v.name] = numeric.midpoint(lo, hi) if math.isnan(x) else min(max(x, lo), hi)
+        return out
 
     def _try_around(self, point: Point, goal: "Goal", n: int) -> Optional[Key]:
         got = self._try(point, goal)
         if got is not None:
             return got
         for q in itertools.islice(numeric.float_neighbours(point, self.box, self.rng), n):
-            if goal.resolved():
+            if goal.resolved() or self._late():
                 return None
             got = self._try(q, goal)
             if got is not None:
@@ -303,8 +360,8 @@ class Explorer:
         """Numeric search over the program's own float arithmetic."""
         self.counters.numeric_searches += 1
         for q in numeric.candidates(path_lits, self.box, self.rng, hint=hint,
-                                    rounds=self.options.numeric_rounds):
-            if goal.resolved():
+                                    rounds=self.options.numeric_rounds, stop=self._late):
+            if goal.resolved() or self._late():
                 return None
             got = self._try_around(q, goal, 8)
             if got is not None:
@@ -320,7 +377,11 @@ class Explorer:
             elif v.type == "int":
                 pt[v.name] = min(max(int(val), int(v.low)), int(v.high))  # type: ignore[arg-type]
             else:
-                pt[v.name] = min(max(float(Fraction(val)), float(v.low)), float(v.high))  # type: ignore[arg-type]
+                try:
+                    x = float(Fraction(val))
+                except OverflowError:
+                    x = math.inf if Fraction(val) > 0 else -math.inf
+                pt[v.name] = min(max(x, float(v.low)), float(v.high))  # type: ignore[arg-type]
         return pt
 
     def _reach(self, goal: "Goal") -> Optional[Key]:
@@ -330,69 +391,87 @@ class Explorer:
         lits = self.bounds + path_lits
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
             got = self._numeric(path_lits, goal, None)
-            if got is not None or goal.resolved():
+            if got is not None or goal.resolved() or self._late():
                 return got
         self.counters.solver_calls += 1
         ans = self.solver.check(lits, self.options.solver_timeout)
+        if self._late():
+            return None
         if ans.status == "unknown" and ("timeout" in ans.reason or "canceled" in ans.reason
                                         or "resource" in ans.reason):
             self.struggling = True
         if ans.status == "unsat":
-            return self._infeasible_in_floats(goal, lits, path_lits)
+            return self._infeasible_in_floats(goal, lits, path_lits, searched=False)
         hint: Optional[Point] = None
         if ans.status == "sat":
             hint = self._point_from_model(ans.model)
             got = self._try_around(hint, goal, 6)
-            if got is not None or goal.resolved():
+            if got is not None or goal.resolved() or self._late():
                 return got
         if ans.abstracted or ans.status == "unknown":
             self.counters.solver_calls += 1
             ref = self.solver.check_refined(lits, self.options.solver_timeout)
+            if self._late():
+                return None
             if ref.status == "unsat":
-                return self._infeasible_in_floats(goal, lits, path_lits)
+                return self._infeasible_in_floats(goal, lits, path_lits, searched=False)
             if ref.status == "sat":
                 hint = self._point_from_model(ref.model)
                 got = self._try_around(hint, goal, 6)
-                if got is not None or goal.resolved():
+                if got is not None or goal.resolved() or self._late():
                     return got
         got = self._numeric(path_lits, goal, hint)
-        if got is not None or goal.resolved():
+        if got is not None or goal.resolved() or self._late():
             return got
         reason = self._unresolved_reason(ans, lits)
+        if self._late():
+            return None
         if reason is None:
-            return self._infeasible_in_floats(goal, lits, path_lits)
+            return self._infeasible_in_floats(goal, lits, path_lits, searched=True)
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
 
-    def _infeasible_in_floats(self, goal: Goal, lits: list[T.Term], path_lits: list[T.Term]) -> Optional[Key]:
+    def _infeasible_in_floats(self, goal: Goal, lits: list[T.Term], path_lits: list[T.Term],
+                              searched: bool) -> Optional[Key]:
         """The path condition has no real solution; make sure no float64 run takes the path
-        either (rounding can make a real-infeasible path feasible: k * 0.1 == 0.30000000000000004
-        for k = 3). Mark the goal infeasible, or find the float witness, or report unknown."""
+        either (rounding can make a real-infeasible path feasible: ``x * 0.7 / 0.7 != x`` for a
+        tenth of all x in [-1, 1]). First the float shadows (UNSAT: no float64 run takes it);
+        then, unless ``searched`` already, a witness search over the program's float64
+        arithmetic; what is neither is listed as unknown (``assume_real_arithmetic``: counted
+        as infeasible in ``stats.rounding_unverified`` instead)."""
         if not any(_has_float_arith(l) for l in path_lits):
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             return None
         self.counters.solver_calls += 1
         fl = self.solver.check_float(lits, self.options.solver_timeout, self.box_bounds)
+        if self._late():
+            return None
         if fl.status == "unsat":
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             return None
+        hint: Optional[Point] = None
         if fl.status == "sat":
             hint = self._point_from_model(fl.model)
             got = self._try_around(hint, goal, 64)
-            if got is not None or goal.resolved():
+            if got is not None or goal.resolved() or self._late():
                 return got
             reason = ("infeasible over the reals, but float64 rounding may make it feasible near "
-                      f"{_fmt_point(hint)} (no float64 witness found there)")
+                      f"{_fmt_point(hint)} (no float64 witness found there")
         else:
-            reason = f"infeasible over the reals; float64 rounding not ruled out ({fl.reason})"
-        if self.options.float_rounding != "strict":
+            reason = f"infeasible over the reals; float64 rounding not ruled out ({fl.reason}"
+        if self.options.assume_real_arithmetic:
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             self.counters.rounding_unverified += 1
             return None
+        if not searched:
+            got = self._numeric(path_lits, goal, hint)
+            if got is not None or goal.resolved() or self._late():
+                return got
+        reason += "; numeric search over float64 found no witness)"
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
@@ -414,25 +493,90 @@ class Explorer:
 
     def validate_leaf(self, leaf: LeafRecord) -> tuple[str, float, Any]:
         """Replay the witness (again concolically: must take the same path; and with plain values:
-        what it returns). Returns (status, delta, returns)."""
+        what it returns). Returns (status, delta, returns). When the deadline interrupts a
+        replay, ``returns`` are those of the exploring run (counted in ``unvalidated``)."""
+        self._check_inside(leaf.witness)
         run, _out, cut = self.run(leaf.witness)
-        if run.key != leaf.key or cut is not None:
+        returns = leaf.returns
+        if isinstance(cut, DeadlineReached):
+            self.counters.unvalidated += 1
+        elif run.key != leaf.key or cut is not None:
             raise NondeterminismError(
                 "the step function is not deterministic: replaying the witness "
                 f"{_fmt_point(leaf.witness)}{_fmt_action(self.fixed_action)} took a different path")
-        returns = self.plain_returns(leaf.witness)
-        # the witness is inside its (float) bounds by construction; the path's literals are
-        # checked in exact arithmetic
+        else:
+            try:
+                returns = self.plain_returns(leaf.witness)
+            except DeadlineReached:
+                self.counters.unvalidated += 1
+        # the path's literals are checked in exact arithmetic
         holds, delta = exact_delta(list(leaf.literals), leaf.witness)
         return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
 
+    def _check_inside(self, point: Point) -> None:
+        for v in self.symbolic:
+            x = point[v.name]
+            ok = (int(v.low) <= x <= int(v.high)) if v.type == "int" else (  # type: ignore[arg-type]
+                math.isfinite(x) and float(v.low) <= x <= float(v.high))  # type: ignore[arg-type]
+            if not ok:  # an engine bug: never report such a witness
+                raise AssertionError(f"internal error: witness {v.name}={x!r} outside its bounds "
+                                     f"[{v.low!r}, {v.high!r}]")
+
 
 def _has_float_arith(t: T.Term) -> bool:
-    """Whether evaluating ``t`` involves float operations that round."""
+    """Whether evaluating ``t`` involves float operations that round (or a folded constant that
+    the program computed in floats)."""
     for n in T.postorder([t]):
         if n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg"):
             return True
+        if n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value:
+            return True
     return False
+
+
+def _distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:
+    """The literals without repeats, in order (terms are interned: equal ones are the same)."""
+    return tuple(dict.fromkeys(lits))
+
+
+def concrete(x: Any) -> Any:
+    """``x`` with every proxy replaced by its concrete value (what the plain program returns)."""
+    from symseed.engine.proxy import SymBool, SymNum
+
+    if isinstance(x, (SymNum, SymBool)):
+        return x.c
+    if isinstance(x, tuple):
+        return tuple(concrete(e) for e in x)
+    if isinstance(x, list):
+        return [concrete(e) for e in x]
+    if isinstance(x, dict):
+        return {k: concrete(v) for k, v in x.items()}
+    if isinstance(x, np.ndarray) and x.dtype == object:
+        flat = [concrete(e) for e in x.ravel().tolist()]
+        try:
+            return np.array(flat).reshape(x.shape)
+        except (ValueError, TypeError):
+            return x
+    return x
+
+
+def _engine_fault(e: BaseException) -> bool:
+    """Whether ``e`` (raised during a run) is the engine's own limit rather than the step's
+    error: a RecursionError or MemoryError whose innermost frames are a deep stack of symseed's
+    engine frames (a step's own runaway recursion has the step's frames there)."""
+    if not isinstance(e, (RecursionError, MemoryError)):
+        return False
+    frames = []
+    tb = e.__traceback__
+    while tb is not None:
+        frames.append(tb.tb_frame.f_code.co_filename)
+        tb = tb.tb_next
+    inner = 0
+    for fn in reversed(frames):
+        if not fn.startswith(tracer._ENGINE_PARTS):
+            break
+        inner += 1
+    return inner >= 20 or isinstance(e, MemoryError) and inner > 0
 
 
 def _fmt_point(point: Point) -> str:

@@ -1,7 +1,10 @@
 """Engine control-flow signals.
 
 They derive from ``BaseException`` (as CrossHair's do) so that a step function's
-``except Exception`` cannot swallow them.
+``except Exception`` cannot swallow them. A step's bare ``except:`` or ``except BaseException:``
+still can: every signal is therefore also recorded on the run that raised it (see
+:class:`symseed.engine.tracer.Run`), and the explorer treats a run whose signal did not come back
+as refused (:class:`Unsupported`) or cut (the others), never as a path.
 """
 
 from __future__ import annotations
@@ -13,6 +16,13 @@ class EngineSignal(BaseException):
 
 class PathTooDeep(EngineSignal):
     """The run took more decisions than the depth bound allows (an unbounded symbolic loop?)."""
+
+
+class DeadlineReached(EngineSignal):
+    """The analysis' wall-clock deadline (``timeout``) passed while the step function ran."""
+
+    def __init__(self, what: str = "the deadline (timeout) passed while the step function ran") -> None:
+        super().__init__(what)
 
 
 class Unsupported(EngineSignal):

@@ -71,10 +71,13 @@ class Options:
     numeric_rounds: sampling rounds of numeric search per unresolved path condition.
     cvc5_rlimit / cvc5_timeout: resource and hard time limits of cvc5 infeasibility proofs.
     validate: replay every witness twice (non-determinism) and once with plain values.
-    float_rounding: a branch infeasible over the reals is re-checked over float shadows (every
-        operation within one rounding error) and float64 witnesses are searched for near the
-        boundary; "search" (default) counts a branch whose float64 infeasibility stays unproven
-        as infeasible (``stats.rounding_unverified``), "strict" lists it under ``unknown``.
+    assume_real_arithmetic: a branch infeasible over the reals is, by default, re-checked over
+        float shadows (every operation within one rounding error: UNSAT proves that no float64
+        run takes it), then searched for a float64 witness (neighbouring floats of the shadows'
+        model, then numeric search over the program's float64 arithmetic); what stays unproven
+        is listed under ``unknown``. True: such a branch is counted as infeasible instead
+        (``stats.rounding_unverified``), which is faster but can drop real paths
+        (``x * 0.7 / 0.7 != x``).
     """
 
     max_paths: Optional[int] = 100_000
@@ -86,11 +89,9 @@ class Options:
     cvc5_rlimit: int = 20_000
     cvc5_timeout: float = 2.0
     validate: bool = True
-    float_rounding: str = "search"
+    assume_real_arithmetic: bool = False
 
     def __post_init__(self) -> None:
-        if self.float_rounding not in ("search", "strict"):
-            raise UsageError(f"float_rounding must be 'search' or 'strict', got {self.float_rounding!r}")
         if self.max_paths is not None and self.max_paths < 1:
             raise UsageError(f"max_paths must be at least 1, got {self.max_paths!r}")
         if self.timeout is not None and not self.timeout > 0:

@@ -7,7 +7,7 @@ import sys
 from typing import Optional
 
 from symseed.engine import terms as T
-from symseed.engine.signals import PathTooDeep, Unsupported
+from symseed.engine.signals import EngineSignal, PathTooDeep, Unsupported
 
 _PKG_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 #: frames in these files are the engine's own, not the user's
@@ -19,18 +19,30 @@ _NUMPY_MARK = os.sep + "numpy" + os.sep
 class Run:
     """Decisions of one execution of a step function on concolic inputs."""
 
-    __slots__ = ("decisions", "max_depth")
+    __slots__ = ("decisions", "max_depth", "signal", "cut_at")
 
     def __init__(self, max_depth: int) -> None:
         self.decisions: list[tuple[T.Term, bool]] = []
         self.max_depth = max_depth
+        #: the first engine signal raised during this run: if the step swallows it (a bare
+        #: ``except:``), the explorer still sees it when the step returns
+        self.signal: Optional[EngineSignal] = None
+        #: number of decisions when the first signal was raised (later ones are not the path's)
+        self.cut_at: Optional[int] = None
+
+    def raise_signal(self, sig: EngineSignal) -> EngineSignal:
+        """Record ``sig`` (the first one wins) and return it, for the caller to raise."""
+        if self.signal is None:
+            self.signal = sig
+            self.cut_at = len(self.decisions)
+        return sig
 
     def branch(self, term: T.Term, outcome: bool) -> bool:
         if not term.variables():
             return outcome
         self.decisions.append((term, outcome))
         if len(self.decisions) > self.max_depth:
-            raise PathTooDeep(f"more than {self.max_depth} decisions on one path")
+            raise self.raise_signal(PathTooDeep(f"more than {self.max_depth} decisions on one path"))
         return outcome
 
     def pin(self, term: T.Term, value: int) -> None:
@@ -39,7 +51,7 @@ class Run:
             return
         self.decisions.append((term, Pin(value)))
         if len(self.decisions) > self.max_depth:
-            raise PathTooDeep(f"more than {self.max_depth} decisions on one path")
+            raise self.raise_signal(PathTooDeep(f"more than {self.max_depth} decisions on one path"))
 
     @property
     def key(self) -> tuple:
@@ -119,5 +131,11 @@ def user_location() -> tuple[Optional[str], Optional[int], str]:
 
 
 def unsupported(what: str) -> Unsupported:
+    """The signal for a construct the engine cannot follow, at the user's file and line; recorded
+    on the current run so that a step that swallows it is still refused."""
     fn, line, note = user_location()
-    return Unsupported(what + note, fn, line)
+    sig = Unsupported(what + note, fn, line)
+    run = _CURRENT
+    if run is not None:
+        run.raise_signal(sig)
+    return sig

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Iterator, Mapping, Sequence
+from typing import Callable, Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -25,30 +25,47 @@ class Box:
     integer: tuple[bool, ...]
 
 
+def midpoint(lo: float, hi: float) -> float:
+    """The middle of [lo, hi], computed without overflow (lo + hi can exceed the float range)."""
+    m = lo / 2 + hi / 2
+    return min(max(m, lo), hi)
+
+
 def _sample(box: Box, rng: np.random.Generator, n: int, center: Mapping[str, float] | None,
             scale: float) -> dict[str, np.ndarray]:
+    """Points in the box (never outside it, never inf or nan, even for bounds near the float64
+    limit, where ``hi - lo`` overflows)."""
     pts: dict[str, np.ndarray] = {}
-    for name, lo, hi, is_int in zip(box.names, box.low, box.high, box.integer):
-        if center is not None and name in center:
-            x = float(center[name]) + rng.normal(0.0, scale * (hi - lo) + 1e-300, n)
-        else:
-            x = rng.uniform(lo, hi, n)
-        x = np.clip(x, lo, hi)
-        pts[name] = np.rint(x).astype(np.int64) if is_int else x
+    with np.errstate(all="ignore"):
+        for name, lo, hi, is_int in zip(box.names, box.low, box.high, box.integer):
+            span = hi - lo  # inf near the float64 limit: then scaled halves
+            if center is not None and name in center:
+                sd = scale * span + 1e-300 if math.isfinite(span) else 2 * scale * (hi / 2 - lo / 2)
+                x = float(center[name]) + rng.normal(0.0, sd, n)
+            else:
+                u = rng.uniform(0.0, 1.0, n)
+                x = lo + span * u if math.isfinite(span) else lo * (1 - u) + hi * u
+            x = np.clip(np.nan_to_num(x, nan=midpoint(lo, hi), posinf=hi, neginf=lo), lo, hi)
+            pts[name] = np.clip(np.rint(x), lo, hi).astype(np.int64) if is_int else x
     return pts
 
 
 def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
                hint: Mapping[str, float] | None = None, rounds: int = 4,
-               batch: int = 4096, local: int = 2) -> Iterator[dict[str, float | int]]:
+               batch: int = 4096, local: int = 2,
+               stop: Optional[Callable[[], bool]] = None) -> Iterator[dict[str, float | int]]:
     """Points likely to satisfy ``lits``, best first: sampled points with zero violation, then
-    the results of local minimisation from the best samples."""
+    the results of local minimisation from the best samples. ``stop()`` true ends the search
+    (checked between batches and during local minimisation)."""
+    stop = stop or (lambda: False)
     lits = list(lits)
     nodes = T.postorder(lits)
     names = box.names
     best: list[tuple[float, dict[str, float | int]]] = []
     yielded = 0
     for r in range(rounds):
+        if stop():
+            return
         if hint is not None and r % 2 == 1:
             pts = _sample(box, rng, batch, hint, scale=10.0 ** -(r + 1))
         else:
@@ -72,6 +89,8 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
         fixed = dict(p)
 
         def f(x: np.ndarray) -> float:
+            if stop():
+                raise _Stop
             x = np.clip(x, lo, hi)
             pt = {k: np.array([fixed[k]]) for k in names}
             for j, xv in zip(real_idx, x):
@@ -79,13 +98,21 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
             return float(batch_violation(lits, pt, nodes)[0])
 
         x0 = np.array([p[names[j]] for j in real_idx], dtype=float)
-        res = minimize(f, x0, method="Nelder-Mead",
-                       options={"xatol": 1e-15, "fatol": 0.0, "maxiter": 150 * len(real_idx)})
-        x = np.clip(res.x, lo, hi)
+        try:
+            with np.errstate(all="ignore"):
+                res = minimize(f, x0, method="Nelder-Mead",
+                               options={"xatol": 1e-15, "fatol": 0.0, "maxiter": 150 * len(real_idx)})
+        except _Stop:
+            return
+        x = np.clip(np.nan_to_num(res.x, nan=0.0), lo, hi)
         q = dict(fixed)
         for j, xv in zip(real_idx, x):
             q[names[j]] = float(xv)
         yield q
+
+
+class _Stop(Exception):
+    pass
 
 
 def float_neighbours(point: Mapping[str, float | int], box: Box, rng: np.random.Generator,

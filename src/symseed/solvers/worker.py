@@ -8,9 +8,12 @@ prefixes (push/pop), which makes queries along one DFS branch incremental.
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing as mp
 import os
 import signal
+import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -57,8 +60,39 @@ def _encode_node(t: T.Term, local: dict[int, int] | None = None) -> Node:
 # --------------------------------------------------------------------------- child side
 
 
-def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
+def _die_with_parent(parent_pid: int) -> None:  # pragma: no cover - runs in the child process
+    """Make the child exit when its parent goes, however it goes (SIGKILL included): Linux's
+    PR_SET_PDEATHSIG, and a thread that watches the parent's pid, for other systems and for
+    the race where the parent died before the prctl call."""
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:
+        os._exit(0)
+
+    def watch() -> None:
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent_pid:
+                os._exit(0)
+
+    threading.Thread(target=watch, name="symseed-parent-watch", daemon=True).start()
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma: no cover - runs in the child process
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGALRM, signal.SIG_IGN)  # the parent's deadline alarm is not ours
+    if parent_conn is not None:  # the parent's end: closed here, so that recv() sees EOF
+        parent_conn.close()
+    if parent_pid:
+        _die_with_parent(parent_pid)
     import z3
 
     from symseed.solvers.z3_backend import Z3Translator, model_values
@@ -152,7 +186,9 @@ def _child_main(conn) -> None:  # pragma: no cover - runs in the child process
 class SolverProcess:
     """A solver child process; every call is bounded by a hard wall-clock limit."""
 
-    def __init__(self) -> None:
+    def __init__(self, deadline: float | None = None) -> None:
+        #: ``time.monotonic()`` after which no call waits for an answer (the analysis' deadline)
+        self.deadline = deadline
         self._ctx = mp.get_context("fork")
         self._proc: Any = None
         self._conn: Any = None
@@ -166,7 +202,8 @@ class SolverProcess:
         if self._proc is not None and self._proc.is_alive():
             return
         parent, child = self._ctx.Pipe()
-        self._proc = self._ctx.Process(target=_child_main, args=(child,), daemon=True)
+        self._proc = self._ctx.Process(target=_child_main, args=(child, parent, os.getpid()),
+                                       daemon=True)
         self._proc.start()
         child.close()
         self._conn = parent
@@ -179,7 +216,7 @@ class SolverProcess:
                 os.kill(self._proc.pid, signal.SIGKILL)
             except (ProcessLookupError, TypeError):
                 pass
-            self._proc.join(1.0)
+            self._proc.join(0.5)
         self._proc = None
         self._conn = None
         self._known = set()
@@ -195,6 +232,13 @@ class SolverProcess:
         return [_encode_node(n, self._local) for n in new]
 
     def _ask(self, msg_kind: str, lits: list[T.Term], limit: Any, hard_seconds: float) -> SolverAnswer:
+        at_deadline = False
+        if self.deadline is not None:
+            left = self.deadline - time.monotonic()
+            if left <= 0:
+                return SolverAnswer("unknown", reason="deadline (timeout) reached")
+            if left < hard_seconds:
+                hard_seconds, at_deadline = left, True
         self._ensure()
         self.calls += 1
         nodes = self._nodes_for(lits)
@@ -210,6 +254,9 @@ class SolverProcess:
             return SolverAnswer("unknown", reason="solver process died", seconds=time.perf_counter() - t0)
         if not ready:
             self._kill()
+            if at_deadline:
+                return SolverAnswer("unknown", reason="deadline (timeout) reached during a solver query",
+                                    seconds=time.perf_counter() - t0)
             self.kills += 1
             return SolverAnswer("unknown", reason=f"solver timeout (killed after {hard_seconds:g} s)",
                                 seconds=time.perf_counter() - t0)
@@ -256,7 +303,7 @@ class SolverProcess:
         if self._proc is not None and self._proc.is_alive():
             try:
                 self._conn.send(("stop",))
-                self._proc.join(0.5)
+                self._proc.join(0.2)
             except (BrokenPipeError, OSError):
                 pass
         self._kill()
