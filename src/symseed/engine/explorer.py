@@ -471,6 +471,21 @@ class Explorer:
             got = self._numeric(path_lits, goal, hint)
             if got is not None or goal.resolved() or self._late():
                 return got
+        self.counters.solver_calls += 1
+        ex = self.solver.check_fp(lits, self.options.solver_timeout)
+        if self._late():
+            return None
+        if ex.status == "unsat":
+            goal.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+            return None
+        if ex.status == "sat":
+            got = self._try_around(self._point_from_model(ex.model), goal, 8)
+            if got is not None or goal.resolved() or self._late():
+                return got
+            reason += "; a bit-exact float64 model did not replay"
+        else:
+            reason += f"; {ex.reason}"
         reason += "; numeric search over float64 found no witness)"
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))

@@ -71,18 +71,29 @@ class Term:
         return self.args[0]
 
     def variables(self) -> frozenset[str]:
-        """Names of the variables this term depends on."""
+        """Names of the variables this term depends on (iterative: terms can be deep)."""
         if self._vars is None:
-            if self.op == "var":
-                self._vars = frozenset((self.args[0],))
-            elif self.op == "const":
-                self._vars = frozenset()
-            else:
-                acc: set[str] = set()
-                for a in self.args:
-                    if isinstance(a, Term):
-                        acc |= a.variables()
-                self._vars = frozenset(acc)
+            stack: list[tuple[Term, bool]] = [(self, False)]
+            while stack:
+                t, expanded = stack.pop()
+                if t._vars is not None:
+                    continue
+                if t.op == "var":
+                    t._vars = frozenset((t.args[0],))
+                elif t.op == "const":
+                    t._vars = _NO_VARS
+                elif expanded:
+                    kids = [a._vars for a in t.args if isinstance(a, Term)]
+                    if len(kids) == 1:
+                        t._vars = kids[0]
+                    else:
+                        acc: set[str] = set()
+                        for k in kids:
+                            acc |= k  # type: ignore[arg-type]
+                        t._vars = frozenset(acc)
+                else:
+                    stack.append((t, True))
+                    stack.extend((a, False) for a in t.args if isinstance(a, Term) and a._vars is None)
         return self._vars
 
     def children(self) -> Iterator["Term"]:
@@ -91,6 +102,7 @@ class Term:
                 yield a
 
 
+_NO_VARS: frozenset[str] = frozenset()
 _TABLE: dict[tuple, Term] = {}
 _NODES: list[Term] = []
 

@@ -33,11 +33,22 @@ def check_cvc5(ops: dict[int, tuple[str, tuple]], var_sorts: dict[str, str], lit
     def to_real(t: Any) -> Any:
         return tm.mkTerm(Kind.TO_REAL, t) if t.getSort() == integer else t
 
-    def build(nid: int) -> Any:
-        if nid in memo:
-            return memo[nid]
+    def build(nid: int) -> Any:  # iterative: children first (terms can be very deep)
+        stack: list[tuple[int, bool]] = [(nid, False)]
+        while stack:
+            n, expanded = stack.pop()
+            if n in memo:
+                continue
+            if expanded:
+                build_one(n)
+                continue
+            stack.append((n, True))
+            stack.extend((a[1], False) for a in ops[n][1] if a[0] == "t" and a[1] not in memo)
+        return memo[nid]
+
+    def build_one(nid: int) -> Any:
         op, args = ops[nid]
-        kids = [build(a[1]) for a in args if a[0] == "t"]
+        kids = [memo[a[1]] for a in args if a[0] == "t"]
         if op == "const":
             v = args[0][1]
             if isinstance(v, bool):

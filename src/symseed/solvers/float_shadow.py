@@ -19,7 +19,10 @@ import z3
 from symseed.solvers.z3_backend import Z3Translator, model_values
 
 _U = Fraction(1, 2**53)
-_TINY = Fraction(1, 2**1074)
+#: absolute error allowance of every rounding: 2^-1074 (the subnormal spacing) is the least that
+#: is sound; a larger one is sound too and keeps the solver's rationals short (2^-1074 has a
+#: 324-digit denominator, which made a 1,200-operation chain take minutes)
+_TINY = Fraction(1, 2**300)
 _ROUND = {"float32": (Fraction(1, 2**24), Fraction(1, 2**149)), "float16": (Fraction(1, 2**11), Fraction(1, 2**24))}
 _RANGE = {"cos": (-1, 1), "sin": (-1, 1), "tanh": (-1, 1)}
 
@@ -37,6 +40,8 @@ class _Shadows:
         self.side: list[Any] = []
         self.side_of: dict[int, list[Any]] = {}
         self.fn_of: dict[int, tuple[str, Any, Any]] = {}  # (op, shadow value, shadow argument)
+        #: rounded nodes (float64 +, -, *, /): the exact operation on the operands' shadows
+        self.exact_of: dict[int, Any] = {}
         self.solver = z3.Solver(ctx=tr.ctx)
         self.asserted = 0
 
@@ -51,7 +56,7 @@ class _Shadows:
         s = self._fresh(nid, "")
         bound = self.mags.get(nid)
         if bound is not None:  # |exact| <= bound over the box: a constant error bound (linear)
-            err = z3.RealVal(rel * Fraction(bound) + tiny, self.ctx)
+            err = z3.RealVal(_pow2_above(rel * Fraction(bound) + tiny), self.ctx)
         else:
             mag = z3.If(exact >= 0, exact, -exact)
             err = z3.RealVal(rel, self.ctx) * mag + z3.RealVal(tiny, self.ctx)
@@ -59,12 +64,27 @@ class _Shadows:
         return s
 
     def build(self, nid: int) -> Any:
+        """The shadow of node ``nid``, building what is missing below it children first
+        (iteratively: terms can be thousands of operations deep)."""
         if nid in self.expr:
             return self.expr[nid]
+        stack: list[tuple[int, bool]] = [(nid, False)]
+        while stack:
+            n, expanded = stack.pop()
+            if n in self.expr:
+                continue
+            if expanded:
+                self._build_one(n)
+                continue
+            stack.append((n, True))
+            stack.extend((a[1], False) for a in self.tr.ops[n][1] if a[0] == "t" and a[1] not in self.expr)
+        return self.expr[nid]
+
+    def _build_one(self, nid: int) -> Any:
         tr = self.tr
         op, args = tr.ops[nid]
         real = tr.expr[nid]
-        kids = [self.build(a[1]) for a in args if a[0] == "t"]
+        kids = [self.expr[a[1]] for a in args if a[0] == "t"]
         is_int = z3.is_int(real) if z3.is_arith(real) else False
 
         def r(e: Any) -> Any:
@@ -87,6 +107,7 @@ class _Shadows:
             a, b = r(kids[0]), r(kids[1])
             exact = {"add": a + b, "sub": a - b, "mul": a * b, "div": a / b}[op]
             e = self._rounded(nid, exact)
+            self.exact_of[nid] = (exact, "float64")
         elif op == "neg":
             e = -kids[0]
         elif op == "to_real":
@@ -101,6 +122,7 @@ class _Shadows:
         elif op in ("float32", "float16"):
             rel, tiny = _ROUND[op]
             e = self._rounded(nid, r(kids[0]), rel, tiny)
+            self.exact_of[nid] = (r(kids[0]), op)
         elif op == "ite":
             c, a, b = kids
             e = z3.If(c, r(a), r(b))
@@ -120,6 +142,17 @@ class _Shadows:
             e = s
         self.expr[nid] = e
         return e
+
+
+def _pow2_above(x: Fraction) -> Fraction:
+    """The least power of two >= x (> 0): a looser, still sound, bound with a short numeral."""
+    import math
+
+    _m, e = math.frexp(float(x))
+    p = Fraction(2) ** e
+    while p < x:
+        p *= 2
+    return p
 
 
 def _rebuild(op: str, kids: list[Any]) -> Any:
@@ -178,6 +211,7 @@ def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
         if k not in sh.expr:  # a built shadow keeps the bound it was built with
             sh.mags[k] = v
     roots = [sh.build(l) for l in lit_ids]
+    roots += [c for l in lit_ids for c in _monotone(sh, l)]
     s = sh.solver
     s.add(sh.side[sh.asserted:])
     sh.asserted = len(sh.side)
@@ -199,6 +233,50 @@ def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
     if r == z3.sat:
         return "sat", model, ""
     return "unknown", {}, f"z3 (float shadows): {reason}"
+
+
+def _monotone(sh: _Shadows, lid: int) -> list[Any]:
+    """What a literal ``fl(e) op c`` (``c`` a float64 constant) implies for the exact ``e``:
+    rounding to nearest is monotone and leaves floats unchanged, so ``fl(e) > c`` needs
+    ``e > c``, ``fl(e) <= c`` needs ``e`` below the midpoint between ``c`` and the next float,
+    and so on. The error bounds alone lose this (``p + v > 0.6`` with ``p <= 0.6``, ``v < 0``)."""
+    import math
+
+    tr = sh.tr
+    op, args = tr.ops[lid]
+    if op not in ("lt", "le", "gt", "ge", "eq") or len(args) != 2 or args[0][0] != "t" or args[1][0] != "t":
+        return []
+    a, b = args[0][1], args[1][1]
+    import numpy as np
+
+    got = sh.exact_of.get(a)
+    bop, bargs = tr.ops[b]
+    if got is None or bop != "const" or isinstance(bargs[0][1], bool):
+        return []
+    exact, fmt = got
+    v = bargs[0][1]
+    c = Fraction(v[0], v[1]) if isinstance(v, tuple) else Fraction(v)
+    ftype = getattr(np, fmt)
+    with np.errstate(all="ignore"):
+        f = ftype(float(c))
+        if Fraction(float(f)) != c or not np.isfinite(f):  # c is not a value of the format
+            return []
+        down = np.nextafter(f, ftype(-np.inf))
+        up = np.nextafter(f, ftype(np.inf))
+    if not (np.isfinite(down) and np.isfinite(up)):
+        return []
+    lo = (Fraction(float(down)) + c) / 2  # below: rounds to c or less
+    hi = (Fraction(float(up)) + c) / 2
+    C, L, H = (z3.RealVal(x, sh.ctx) for x in (c, lo, hi))
+    if op == "gt":
+        return [exact > C]
+    if op == "lt":
+        return [exact < C]
+    if op == "ge":
+        return [exact >= L]
+    if op == "le":
+        return [exact <= H]
+    return [exact >= L, exact <= H]
 
 
 def _below(tr: Z3Translator, roots: list[int]) -> list[int]:

@@ -93,6 +93,8 @@ def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma:
         parent_conn.close()
     if parent_pid:
         _die_with_parent(parent_pid)
+    if hasattr(sys, "set_int_max_str_digits"):  # exact models of deep products have long numerals
+        sys.set_int_max_str_digits(0)
     import z3
 
     from symseed.solvers.z3_backend import Z3Translator, model_values
@@ -170,6 +172,14 @@ def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma:
             t0 = time.perf_counter()
             status, model, reason = float_check(tr, lit_ids, budget, mags)
             conn.send((status, model, reason, True, time.perf_counter() - t0))
+        elif kind == "fp":
+            _, nodes, lit_ids, budget = msg
+            tr.add_nodes(nodes)
+            from symseed.solvers.fp_exact import fp_check
+
+            t0 = time.perf_counter()
+            status, model, reason = fp_check(tr, lit_ids, budget)
+            conn.send((status, model, reason, False, time.perf_counter() - t0))
         elif kind == "cvc5":
             _, nodes, lit_ids, rlimit = msg
             tr.add_nodes(nodes)
@@ -293,6 +303,12 @@ class SolverProcess:
         mags = magnitudes(lits, box) if box else {}
         return self._ask("float", lits, (int(timeout * RLIMIT_PER_SECOND), mags),
                          hard_seconds=timeout * 6 + 1)
+
+    def check_fp(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
+        """The query in float64 exactly (z3's floating-point theory, bit-precise): UNSAT means no
+        float64 run takes the path; a model is a float64 point. "unknown" for terms without an
+        exact IEEE encoding. See :mod:`symseed.solvers.fp_exact`."""
+        return self._ask("fp", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=timeout * 3 + 1)
 
     def check_cvc5(self, lits: list[T.Term], rlimit: int, timeout: float) -> SolverAnswer:
         """cvc5 with real transcendental functions, to prove infeasibility; bounded by resources

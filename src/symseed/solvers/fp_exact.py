@@ -1,0 +1,131 @@
+"""Bit-exact float64 check of a path condition (z3's floating-point theory; solver process).
+
+The last resort for a branch that is infeasible over the reals, not refuted by the float shadows
+(:mod:`symseed.solvers.float_shadow`) and not reached by numeric search: the condition is
+re-encoded with IEEE 754 float64 operations rounding to nearest-even, exactly as the program
+computes them. UNSAT proves that no float64 run takes the branch; a model is a float64 witness
+candidate. Only terms whose every operation has an exact IEEE counterpart are encoded (+, -, *,
+/, negation, sqrt, rounding to float32/float16, comparisons, boolean structure, ``ite``); anything
+else (transcendental functions, floor, integer variables, powers, real modulo, constants that are
+not float64 values) answers "unknown".
+"""
+
+from __future__ import annotations
+
+import struct
+from fractions import Fraction
+from typing import Any
+
+import z3
+
+from symseed.solvers.z3_backend import Z3Translator
+
+
+class _NoEncoding(Exception):
+    pass
+
+
+def fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str, dict[str, Any], str]:
+    try:
+        return _fp_check(tr, lit_ids, budget)
+    except z3.Z3Exception as e:  # never take the solver process down
+        return "unknown", {}, f"z3 (float64): {e}"
+
+
+def _fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str, dict[str, Any], str]:
+    ctx = tr.ctx
+    f64 = z3.Float64(ctx)
+    rne = z3.RNE(ctx)
+    memo: dict[int, Any] = {}
+    fvars: dict[str, Any] = {}
+
+    def one(nid: int) -> Any:
+        op, args = tr.ops[nid]
+        kids = [memo[a[1]] for a in args if a[0] == "t"]
+        real = tr.expr[nid]
+        if op == "var":
+            if not z3.is_real(real):
+                raise _NoEncoding(f"{op} of sort {real.sort()}")
+            name = args[0][1]
+            v = z3.FP(name, f64)
+            fvars[name] = v
+            return v
+        if op == "const":
+            val = args[0][1]
+            if isinstance(val, bool):
+                return z3.BoolVal(val, ctx)
+            c = Fraction(val[0], val[1]) if isinstance(val, tuple) else Fraction(val)
+            f = float(c)
+            if Fraction(f) != c:
+                raise _NoEncoding("a constant that is not a float64 value")
+            return z3.FPVal(f, fps=f64, ctx=ctx)
+        if op == "to_real":
+            sub = tr.ops[args[0][1]]
+            if sub[0] == "const" and isinstance(sub[1][0][1], int) and abs(sub[1][0][1]) < 2**53:
+                return z3.FPVal(float(sub[1][0][1]), fps=f64, ctx=ctx)
+            raise _NoEncoding("an integer converted to a float")
+        if op in ("add", "sub", "mul", "div"):
+            a, b = kids
+            if not (z3.is_fp(a) and z3.is_fp(b)):
+                raise _NoEncoding(op)
+            return {"add": z3.fpAdd, "sub": z3.fpSub, "mul": z3.fpMul, "div": z3.fpDiv}[op](rne, a, b, ctx=ctx)
+        if op == "neg":
+            if not z3.is_fp(kids[0]):
+                raise _NoEncoding(op)
+            return z3.fpNeg(kids[0], ctx=ctx)
+        if op == "sqrt":
+            return z3.fpSqrt(rne, kids[0], ctx=ctx)
+        if op in ("float32", "float16"):
+            narrow = z3.Float32(ctx) if op == "float32" else z3.Float16(ctx)
+            return z3.fpToFP(rne, z3.fpToFP(rne, kids[0], narrow, ctx=ctx), f64, ctx=ctx)
+        if op == "ite":
+            c, a, b = kids
+            return z3.If(c, a, b)
+        if op in ("lt", "le", "gt", "ge", "eq", "ne"):
+            a, b = kids
+            if z3.is_bool(a):
+                return a == b if op == "eq" else a != b
+            if not (z3.is_fp(a) and z3.is_fp(b)):
+                raise _NoEncoding(f"a comparison of {a.sort()} values")
+            if op == "ne":
+                return z3.Not(z3.fpEQ(a, b, ctx=ctx), ctx=ctx)
+            return {"lt": z3.fpLT, "le": z3.fpLEQ, "gt": z3.fpGT, "ge": z3.fpGEQ, "eq": z3.fpEQ}[op](a, b, ctx=ctx)
+        if op == "not":
+            return z3.Not(kids[0])
+        if op == "and":
+            return z3.And(kids[0], kids[1])
+        if op == "or":
+            return z3.Or(kids[0], kids[1])
+        raise _NoEncoding(op)
+
+    try:
+        for root in lit_ids:
+            stack: list[tuple[int, bool]] = [(root, False)]
+            while stack:
+                n, expanded = stack.pop()
+                if n in memo:
+                    continue
+                if expanded:
+                    memo[n] = one(n)
+                    continue
+                stack.append((n, True))
+                stack.extend((a[1], False) for a in tr.ops[n][1] if a[0] == "t" and a[1] not in memo)
+    except _NoEncoding as e:
+        return "unknown", {}, f"no exact float64 encoding ({e})"
+    s = z3.SolverFor("QF_FP", ctx=ctx)
+    s.set("rlimit", max(int(budget), 1))
+    s.add([memo[l] for l in lit_ids])
+    r = s.check()
+    if r == z3.unsat:
+        return "unsat", {}, ""
+    if r == z3.unknown:
+        return "unknown", {}, f"z3 (float64): {s.reason_unknown()}"
+    m = s.model()
+    out: dict[str, Any] = {}
+    for name, v in fvars.items():
+        bits = z3.simplify(z3.fpToIEEEBV(m.eval(v, model_completion=True), ctx=ctx))
+        x = struct.unpack("<d", struct.pack("<Q", bits.as_long()))[0]
+        fr = Fraction(x) if x == x and abs(x) != float("inf") else None
+        if fr is not None:
+            out[name] = (fr.numerator, fr.denominator)
+    return "sat", out, ""
