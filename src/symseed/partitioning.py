@@ -71,10 +71,13 @@ class Partition:
     def state(self, names: Sequence[str]) -> tuple[Any, ...]:
         return tuple(self.witness[n] for n in names)
 
-    def to_json(self) -> dict[str, Any]:
-        return {"id": self.id, "action": dict(self.action), "condition": self.condition,
-                "smtlib": self.smtlib, "status": self.status, "delta": self.delta,
-                "witness": dict(self.witness), "returns": jsonable(self.returns)}
+    def to_json(self, names: Optional[dict[int, str]] = None) -> dict[str, Any]:
+        """``names``: shared subterms printed by name in ``condition`` (the document's
+        ``definitions``); ``smtlib`` is self-contained (define-fun for its shared subterms)."""
+        return {"id": self.id, "action": dict(self.action),
+                "condition": _condition(self.literals, names), "smtlib": self.smtlib,
+                "status": self.status, "delta": self.delta, "witness": dict(self.witness),
+                "returns": jsonable(self.returns)}
 
 
 @dataclass(frozen=True)
@@ -93,8 +96,9 @@ class UnknownPath:
     def condition(self) -> str:
         return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
 
-    def to_json(self) -> dict[str, Any]:
-        out = {"action": dict(self.action), "condition": self.condition, "reason": self.reason}
+    def to_json(self, names: Optional[dict[int, str]] = None) -> dict[str, Any]:
+        out = {"action": dict(self.action), "condition": _condition(self.literals, names),
+               "reason": self.reason}
         if self.fixed_state:
             out["state"] = dict(self.fixed_state)
         return out
@@ -151,17 +155,45 @@ class Partitioning:
         return tuple(v.name for v in self.state)
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        """The ``symseed.partitioning/1`` document. Conditions that share long subterms (deep
+        loop paths, integrators) print each such subterm once, under a name defined in
+        ``definitions`` (``{"e1": "<infix>", ...}``, each using only earlier names; absent when
+        no name is needed), so that the text stays linear in the size of the term graph."""
+        names, definitions = self._definitions()
+        out = {
             "schema": SCHEMA,
             "target": self.target,
             "state": [v.to_json() for v in self.state],
             "action": [v.to_json() for v in self.action],
-            "partitions": [p.to_json() for p in self.partitions],
-            "unknown": [u.to_json() for u in self.unknown],
+        }
+        if definitions:
+            out["definitions"] = definitions
+        out.update({
+            "partitions": [p.to_json(names) for p in self.partitions],
+            "unknown": [u.to_json(names) for u in self.unknown],
             "infeasible": self.infeasible,
             "truncated": self.truncated,
             "stats": self.stats.to_json(),
-        }
+        })
+        return out
+
+    def _definitions(self) -> tuple[dict[int, str], dict[str, str]]:
+        roots = [l for p in self.partitions for l in p.literals]
+        roots += [l for u in self.unknown for l in u.literals]
+        shared = T.linear_names(roots)
+        if not shared:
+            return {}, {}
+        taken = {v.name for v in self.state + self.action}
+        prefix = "e"
+        while any(n.startswith(prefix) and n[len(prefix):].isdigit() for n in taken):
+            prefix = "_" + prefix
+        names: dict[int, str] = {}
+        definitions: dict[str, str] = {}
+        for i, t in enumerate(shared):
+            text = T.to_infix(t, names)
+            names[t.id] = f"{prefix}{i + 1}"
+            definitions[names[t.id]] = text
+        return names, definitions
 
     def classifier(self) -> "PathClassifier":
         """A callable that tells which partition a concrete (state, action) falls in."""
@@ -230,8 +262,14 @@ def _plain(v: Any) -> Any:
     return v
 
 
-def _infix_lit(t: T.Term) -> str:
-    s = T.to_infix(t)
+def _condition(lits: Sequence[T.Term], names: Optional[dict[int, str]]) -> str:
+    if not lits:
+        return "true"
+    return " && ".join(_infix_lit(l, names) for l in lits)
+
+
+def _infix_lit(t: T.Term, names: Optional[dict[int, str]] = None) -> str:
+    s = T.to_infix(t, names)
     return f"({s})" if t.op == "or" else s
 
 

@@ -38,6 +38,10 @@ Point = dict[str, Any]
 
 EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
 
+#: path conditions with more nodes than this get no bit-exact float64 check (z3 bit-blasts
+#: every operation: seconds for a few dozen, hopeless for thousands)
+_MAX_FP_NODES = 300
+
 
 Key = tuple  # a path: decision outcomes, booleans or Pin values
 
@@ -471,6 +475,12 @@ class Explorer:
             got = self._numeric(path_lits, goal, hint)
             if got is not None or goal.resolved() or self._late():
                 return got
+        if len(T.postorder(path_lits)) > _MAX_FP_NODES:  # bit-blasting would not finish
+            reason += "; too large for a bit-exact float64 check"
+            goal.mark(UNKNOWN)
+            self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits),
+                                              reason + "; numeric search over float64 found no witness)"))
+            return None
         self.counters.solver_calls += 1
         ex = self.solver.check_fp(lits, self.options.solver_timeout)
         if self._late():

@@ -379,8 +379,9 @@ def literal(t: Term, outcome: bool) -> Term:
 # --------------------------------------------------------------------------- traversal
 
 
-def postorder(roots: Iterable[Term]) -> list[Term]:
-    """Every node reachable from ``roots``, children before parents, each once."""
+def postorder(roots: Iterable[Term], stop: set[int] | None = None) -> list[Term]:
+    """Every node reachable from ``roots``, children before parents, each once. Nodes whose id
+    is in ``stop`` are listed but not descended into."""
     seen: set[int] = set()
     out: list[Term] = []
     stack: list[tuple[Term, bool]] = [(r, False) for r in reversed(list(roots))]
@@ -388,7 +389,7 @@ def postorder(roots: Iterable[Term]) -> list[Term]:
         t, expanded = stack.pop()
         if t.id in seen:
             continue
-        if expanded:
+        if expanded or (stop is not None and t.id in stop):
             seen.add(t.id)
             out.append(t)
             continue
@@ -444,9 +445,10 @@ def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
     ``names`` maps term ids to short names printed in their place (see :func:`shared_subterms`).
     """
     memo: dict[int, tuple[str, int]] = {}
-    for n in postorder([t]):
-        if names is not None and n.id in names and n is not t:
-            memo[n.id] = (names[n.id], 9)
+    stop = {i for i in names if i != t.id} if names else None
+    for n in postorder([t], stop):
+        if stop is not None and n.id in stop:
+            memo[n.id] = (names[n.id], 9)  # type: ignore[index]
         else:
             memo[n.id] = _infix_node(n, memo)
     return memo[t.id][0]
@@ -456,17 +458,75 @@ def size(t: Term) -> int:
     return len(postorder([t]))
 
 
-def shared_subterms(lits: Iterable[Term], min_uses: int = 3, min_size: int = 5) -> list[Term]:
-    """Arithmetic subterms that many of ``lits`` share, largest first: worth a name in a table."""
+#: printed output (every root written out in full) longer than this many characters names its
+#: shared subterms (:func:`linear_names`); shorter output stays self-contained
+LINEAR_OUTPUT_CHARS = 100_000
+#: ... and then every subterm used at least twice whose text is longer than this gets a name
+LINEAR_NAME_CHARS = 60
+
+
+def linear_names(roots: Iterable[Term], min_chars: int = LINEAR_NAME_CHARS,
+                 max_output: int = LINEAR_OUTPUT_CHARS) -> list[Term]:
+    """Subterms to print once under a name so that printing every root (each occurrence in
+    ``roots`` counts) costs text linear in the size of their graph: none when the whole text,
+    written out in full, stays under ``max_output`` characters; otherwise each node used at
+    least twice whose inline text would exceed ``min_chars``. Children before parents."""
+    roots = list(roots)
+    order = postorder(roots)
+    uses: dict[int, int] = {}
+    for r in roots:
+        uses[r.id] = uses.get(r.id, 0) + 1
+    for n in order:
+        for c in n.children():
+            uses[c.id] = uses.get(c.id, 0) + 1
+    full: dict[int, int] = {}  # text length written out in full (can be astronomically large)
+    for n in order:
+        full[n.id] = _own_len(n) + sum(full[c.id] for c in n.children())
+    if sum(full[r.id] for r in roots) <= max_output:
+        return []
+    length: dict[int, int] = {}
+    named: list[Term] = []
+    for n in order:
+        ln = _own_len(n) + sum(length[c.id] for c in n.children())
+        if n.op not in ("var", "const") and uses.get(n.id, 0) >= 2 and ln > min_chars:
+            named.append(n)
+            ln = 6  # its name
+        length[n.id] = ln
+    return named
+
+
+def _own_len(n: Term) -> int:
+    """About how many characters ``n`` adds to printed text besides its children's."""
+    if n.op == "const":
+        return len(fmt_const(n.value))
+    if n.op == "var":
+        return len(n.args[0])
+    return 4 + len(n.op)
+
+
+def shared_subterms(lits: Iterable[Term], min_uses: int = 3, min_size: int = 5,
+                    budget: int = 200_000) -> list[Term]:
+    """Subterms worth a name in a table, in id order: arithmetic subterms that many of ``lits``
+    share (readability), and every subterm that :func:`linear_names` needs (output size). The
+    readability part is skipped when counting it would visit more than ``budget`` nodes."""
+    lits = list(dict.fromkeys(lits))
+    required = linear_names(lits)
     uses: dict[int, int] = {}
     by_id: dict[int, Term] = {}
+    visited = 0
     for lit in lits:
-        for n in postorder([lit]):
+        nodes = postorder([lit])
+        visited += len(nodes)
+        if visited > budget:
+            uses, by_id = {}, {}
+            break
+        for n in nodes:
             if n.sort != BOOL and n.op not in ("var", "const", "to_real"):
                 uses[n.id] = uses.get(n.id, 0) + 1
                 by_id[n.id] = n
-    cands = [by_id[i] for i, u in uses.items() if u >= min_uses and size(by_id[i]) >= min_size]
-    cands.sort(key=lambda t: (-size(t), t.id))
+    sizes = {i: size(by_id[i]) for i, u in uses.items() if u >= min_uses}
+    cands = [by_id[i] for i, sz in sizes.items() if sz >= min_size]
+    cands.sort(key=lambda t: (-sizes[t.id], t.id))
     chosen: list[Term] = []
     covered: set[int] = set()
     for c in cands:  # skip terms only used inside an already named bigger one
@@ -474,7 +534,9 @@ def shared_subterms(lits: Iterable[Term], min_uses: int = 3, min_size: int = 5) 
             continue
         chosen.append(c)
         covered |= {n.id for n in postorder([c])}
-    return sorted(chosen, key=lambda t: t.id)
+    out = {t.id: t for t in chosen}
+    out.update((t.id, t) for t in required if t.sort != BOOL or t.op in ("and", "or", "not"))
+    return sorted(out.values(), key=lambda t: t.id)
 
 
 def _infix_node(n: Term, memo: dict[int, tuple[str, int]]) -> tuple[str, int]:
@@ -543,29 +605,41 @@ _SMT = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<", "le": "<=", "
 
 
 def to_smtlib(t: Term) -> str:
-    """SMT-LIB 2 text of a boolean term as one ``(assert ...)``.
+    """SMT-LIB 2 text of a boolean term as one ``(assert ...)``, preceded by a
+    ``(define-fun e!N () Sort ...)`` for every shared subterm whose text is long
+    (:func:`linear_names`), so that the text is linear in the size of the term graph.
 
     Transcendental functions use cvc5's names (``cos``, ``sin``, ``exp``, ...); Python's floor
     division and modulo of integers by positive constants coincide with SMT-LIB ``div``/``mod``.
     """
+    named = {n.id for n in linear_names([t]) if n is not t}
     memo: dict[int, str] = {}
+    defs: list[str] = []
     for n in postorder([t]):
-        op = n.op
-        if op == "const":
-            memo[n.id] = _smt_const(n.value)
-        elif op == "var":
-            memo[n.id] = n.args[0]
-        elif op == "ne":
-            memo[n.id] = f"(not (= {memo[n.args[0].id]} {memo[n.args[1].id]}))"
-        elif op == "pow":
-            memo[n.id] = "(* " + " ".join([memo[n.args[0].id]] * int(n.args[1].value)) + ")"
-        elif op in ROUNDING:  # IEEE rounding, in SMT-LIB's floating-point theory
-            eb, sb = {"float32": (8, 24), "float16": (5, 11)}[op]
-            memo[n.id] = f"(fp.to_real ((_ to_fp {eb} {sb}) RNE {memo[n.args[0].id]}))"
-        else:
-            name = _SMT.get(op, op)
-            memo[n.id] = f"({name} " + " ".join(memo[c.id] for c in n.children()) + ")"
-    return f"(assert {memo[t.id]})"
+        _smt_node(n, memo)
+        if n.id in named:
+            name = f"e!{len(defs) + 1}"
+            defs.append(f"(define-fun {name} () {n.sort} {memo[n.id]})")
+            memo[n.id] = name
+    return "".join(d + "\n" for d in defs) + f"(assert {memo[t.id]})"
+
+
+def _smt_node(n: Term, memo: dict[int, str]) -> None:
+    op = n.op
+    if op == "const":
+        memo[n.id] = _smt_const(n.value)
+    elif op == "var":
+        memo[n.id] = n.args[0]
+    elif op == "ne":
+        memo[n.id] = f"(not (= {memo[n.args[0].id]} {memo[n.args[1].id]}))"
+    elif op == "pow":
+        memo[n.id] = "(* " + " ".join([memo[n.args[0].id]] * int(n.args[1].value)) + ")"
+    elif op in ROUNDING:  # IEEE rounding, in SMT-LIB's floating-point theory
+        eb, sb = {"float32": (8, 24), "float16": (5, 11)}[op]
+        memo[n.id] = f"(fp.to_real ((_ to_fp {eb} {sb}) RNE {memo[n.args[0].id]}))"
+    else:
+        name = _SMT.get(op, op)
+        memo[n.id] = f"({name} " + " ".join(memo[c.id] for c in n.children()) + ")"
 
 
 def conjunction(lits: list[Term]) -> Term:
