@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ctypes
 import signal
+import sys
 import threading
 import time
 from contextlib import contextmanager
@@ -74,26 +75,60 @@ class Interrupter:
     def _can_use_alarm() -> bool:
         if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
             return False
-        if signal.getitimer(signal.ITIMER_REAL)[0] > 0:  # someone else's alarm is pending
-            return False
-        return signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, signal.SIG_IGN, None)
+        prev = signal.getsignal(signal.SIGALRM)
+        # someone else's pending alarm is kept (see _alarm) when its handler is a Python one
+        return prev in (signal.SIG_DFL, signal.SIG_IGN, None) or callable(prev)
 
     @contextmanager
     def _alarm(self, remaining: float) -> Iterator[None]:
-        state = {"armed": True}
+        state = {"armed": True, "fired": 0}
+
+        def raiser(frame: Any, event: str, arg: Any) -> Any:
+            if not state["armed"]:
+                return None
+            if event == "line" and not _engine_frame(frame):
+                raise _deadline_signal()
+            return raiser
+
+        prev = signal.getsignal(signal.SIGALRM)
+        prev_left, prev_interval = signal.getitimer(signal.ITIMER_REAL)
+        start = time.monotonic()
+        prev_due = start + prev_left if prev_left > 0 else None  # e.g. pytest-timeout's alarm
 
         def handler(signum: int, frame: Any) -> None:
-            if state["armed"]:
-                raise _deadline_signal()
+            if not state["armed"]:
+                return
+            now = time.monotonic()
+            if prev_due is not None and now >= prev_due - 1e-3 and callable(prev) and not state.get("prev_done"):
+                state["prev_done"] = True
+                prev(signum, frame)  # the other alarm was due first: its handler runs
+                signal.setitimer(signal.ITIMER_REAL, max(self.deadline - now, 1e-4), _REPEAT)  # type: ignore[operator]
+                return
+            state["fired"] += 1
+            if state["fired"] >= 2:  # the step swallowed it: raise on every line of its own
+                sys.settrace(raiser)  # code from now on, escaping any except clause
+                f = frame
+                while f is not None:
+                    if not _engine_frame(f):
+                        f.f_trace = raiser
+                        f.f_trace_lines = True
+                    f = f.f_back
+            raise _deadline_signal()
 
-        prev = signal.signal(signal.SIGALRM, handler)
-        signal.setitimer(signal.ITIMER_REAL, max(remaining, 1e-4), _REPEAT)
+        signal.signal(signal.SIGALRM, handler)
+        first = remaining if prev_due is None else min(remaining, prev_left)
+        signal.setitimer(signal.ITIMER_REAL, max(first, 1e-4), _REPEAT)
+        prev_trace = sys.gettrace()
         try:
             yield
         finally:
             state["armed"] = False
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, prev)
+            if prev_due is not None and not state.get("prev_done"):  # the other alarm, re-armed
+                signal.setitimer(signal.ITIMER_REAL, max(prev_due - time.monotonic(), 1e-4), prev_interval)
+            if state["fired"] >= 2:
+                sys.settrace(prev_trace)
 
     # ------------------------------------------------------------------ watchdog thread
 
@@ -133,6 +168,10 @@ class Interrupter:
     def close(self) -> None:
         self._closed = True
         self._wake.set()
+
+
+def _engine_frame(frame: Any) -> bool:
+    return frame.f_code.co_filename.startswith(tracer._ENGINE_PARTS)
 
 
 def _set_async_exc(tid: int, exc: Optional[type]) -> None:

@@ -123,8 +123,8 @@ def _intern(op: str, args: tuple, sort: str) -> Term:
     t = _TABLE.get(key)
     if t is None:
         t = Term(op, args, sort, len(_NODES))
+        _NODES.append(t)  # first: ids stay unique even if an interrupt lands in between
         _TABLE[key] = t
-        _NODES.append(t)
     return t
 
 
