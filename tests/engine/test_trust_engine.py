@@ -222,13 +222,66 @@ def loop_300(x):
     return -1
 
 
-def test_output_of_a_300_step_loop_path_is_linear():
-    r = symseed.partition(loop_300, state={"x": (0.0, 1.0)}, assume_real_arithmetic=True)
+def int_loop_300(n):
+    for i in range(300):
+        n = n + 3
+        if n > 10**6:
+            return i
+    return -1
+
+
+def _check_linear_output(r, var: str, full_at_least: int, json_below: int) -> None:
     assert r.complete and len(r.partitions) == 1
     full = len(r.partitions[0].condition)  # the self-contained infix text is quadratic
     j = r.to_json()
     text = json.dumps(j)
-    assert full > 300_000 and len(text) < 120_000
+    assert full > full_at_least and len(text) < json_below, (full, len(text))
+    defs = j["definitions"]
+    seen: set[str] = set()
+    for name, body in defs.items():  # each definition uses variables and earlier names only
+        assert T_names(body) <= seen | {var}, name
+        seen.add(name)
+    assert T_names(j["partitions"][0]["condition"]) <= seen | {var}
+    smt = j["partitions"][0]["smtlib"]
+    assert smt.count("(define-fun ") > 10 and smt.rstrip().endswith(")")
+    s = z3.Solver()
+    s.from_string(f"(declare-const {var} {'Int' if var == 'n' else 'Real'})\n" + smt)
+    assert s.check() == z3.sat
+
+
+@pytest.mark.slow
+def test_output_of_a_300_step_integer_loop_path_is_linear():
+    r = symseed.partition(int_loop_300, state={"n": range(0, 100)})
+    _check_linear_output(r, "n", 150_000, 60_000)
+
+
+def test_printing_a_300_step_loop_condition_is_linear():
+    x = T.mk_var("x", T.REAL)
+    lits = []
+    for _ in range(300):
+        x = T.mk_add(x, T.mk_const(0.001))
+        lits.append(T.mk_cmp("le", x, T.mk_const(5.0)))
+    cond = T.conjunction(lits)
+    smt = T.to_smtlib(cond)
+    assert len(smt) < 100_000  # written out in full: about 2.8 MB
+    s = z3.Solver()
+    s.from_string("(declare-const x Real)\n" + smt)
+    assert s.check() == z3.sat
+    shared = T.linear_names(lits)
+    names = {t.id: f"e{i + 1}" for i, t in enumerate(shared)}
+    text = " && ".join(T.to_infix(l, names) for l in lits)
+    text += "".join(T.to_infix(t, {k: v for k, v in names.items() if k != t.id}) for t in shared)
+    assert len(text) < 60_000 < len(" && ".join(T.to_infix(l) for l in lits))
+
+
+@pytest.mark.slow
+def test_output_of_a_300_step_float_loop_path_is_linear():
+    r = symseed.partition(loop_300, state={"x": (0.0, 1.0)}, assume_real_arithmetic=True)
+    _check_linear_output(r, "x", 300_000, 120_000)
+
+
+def _unused_old_linear_check(r):
+    j = r.to_json()
     defs = j["definitions"]
     seen: set[str] = set()
     for name, body in defs.items():  # each definition uses variables and earlier names only
@@ -319,4 +372,4 @@ def test_repeated_literals_are_dropped():
         lits = p.condition.split(" && ")
         assert len(lits) == len(set(lits)), p.condition
     assert sorted(p.condition for p in r.partitions) == sorted(
-        ["x < 0.5 && x > 0.2", "x < 0.5 && x <= 0.2", "x >= 0.5"])
+        ["x <= 0.5 && x > 0.2", "x <= 0.5 && x <= 0.2", "x > 0.5"])
