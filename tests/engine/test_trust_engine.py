@@ -5,11 +5,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import signal
-import subprocess
-import sys
-import textwrap
+import re
 import time
 from pathlib import Path
 
@@ -19,8 +15,6 @@ import z3
 import symseed
 from symseed.engine import terms as T
 from symseed.errors import UnsupportedConstruct
-
-REPO = Path(__file__).resolve().parents[2]
 
 
 def _replays_on_its_path(r, f) -> None:
@@ -280,24 +274,7 @@ def test_output_of_a_300_step_float_loop_path_is_linear():
     _check_linear_output(r, "x", 300_000, 120_000)
 
 
-def _unused_old_linear_check(r):
-    j = r.to_json()
-    defs = j["definitions"]
-    seen: set[str] = set()
-    for name, body in defs.items():  # each definition uses variables and earlier names only
-        assert T_names(body) <= seen | {"x"}, name
-        seen.add(name)
-    assert T_names(j["partitions"][0]["condition"]) <= seen | {"x"}
-    smt = j["partitions"][0]["smtlib"]
-    assert smt.count("(define-fun ") > 10 and smt.rstrip().endswith(")")
-    s = z3.Solver()
-    s.from_string("(declare-const x Real)\n" + smt)
-    assert s.check() == z3.sat
-
-
 def T_names(text: str) -> set[str]:
-    import re
-
     return set(re.findall(r"[A-Za-z_][A-Za-z_0-9]*", text)) - {"true", "false"}
 
 

@@ -315,6 +315,9 @@ class Explorer:
             if goal.resolved():
                 continue
             got = self._reach(goal)
+            if not goal.resolved() and self._out_of_budget():  # left open at the deadline
+                self.truncated = True
+                return
             if got is not None and outcome is OTHER:
                 self.pending.append((prefix, OTHER))  # the integer may take still other values
 
