@@ -21,7 +21,7 @@ from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.numpy_support import patched
 from symseed.engine.spec import Options, Var
-from symseed.errors import TargetError, UsageError
+from symseed.errors import EngineLimitError, TargetError, UsageError
 from symseed.solvers.worker import SolverProcess
 
 SCHEMA = "symseed.partitioning/1"
@@ -401,6 +401,13 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                     unknown.append(UnknownPath(
                         _actions_of(ex.fixed_action, action_names), u.literals, u.reason, u.key,
                         FrozenDict({k: v for k, v in ex.fixed_action.items() if k not in action_names})))
+    except RecursionError as e:  # outside a run of the step: always the engine's own limit
+        import traceback
+
+        raise EngineLimitError(
+            "symseed's engine hit Python's recursion limit on this step function's terms "
+            f"(a deeply nested condition?): {e}",
+            "".join(traceback.format_exception(type(e), e, e.__traceback__))) from None
     finally:
         interrupter.close()
         kills = solver.kills

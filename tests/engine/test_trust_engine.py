@@ -350,3 +350,17 @@ def test_repeated_literals_are_dropped():
         assert len(lits) == len(set(lits)), p.condition
     assert sorted(p.condition for p in r.partitions) == sorted(
         ["x <= 0.5 && x > 0.2", "x <= 0.5 && x <= 0.2", "x > 0.5"])
+
+
+def deep_and(x):
+    c = x > 0.0
+    for i in range(3000):
+        c = c & (x > i * 1e-4)
+    if c:
+        return 1
+    return 0
+
+
+def test_a_condition_nested_3000_deep_is_followed():
+    r = symseed.partition(deep_and, state={"x": (-1.0, 1.0)})
+    assert r.complete and sorted(p.returns for p in r.partitions) == [0, 1]

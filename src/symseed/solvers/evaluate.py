@@ -80,17 +80,41 @@ def _values(roots: list[T.Term], env: Mapping[str, Any], fn: dict, floor, is_np:
 
 def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
     """How far the literal (t if positive else not t) is from holding: 0 where it holds (and for
-    strict inequalities that hold with equality, which ``holds`` tells apart)."""
+    strict inequalities that hold with equality, which ``holds`` tells apart). Iterative over
+    the boolean structure (a step can build thousands of nested ``&``)."""
+    memo: dict[tuple[int, bool], Any] = {}
+    stack: list[tuple[T.Term, bool, bool]] = [(t, positive, False)]
+    while stack:
+        n, pos, expanded = stack.pop()
+        key = (n.id, pos)
+        if key in memo:
+            continue
+        op = n.op
+        if op == "not":
+            sub = (n.args[0].id, not pos)
+            if expanded:
+                memo[key] = memo[sub]
+            else:
+                stack.append((n, pos, True))
+                stack.append((n.args[0], not pos, False))
+        elif op in ("and", "or"):
+            if expanded:
+                a, b = memo[(n.args[0].id, pos)], memo[(n.args[1].id, pos)]
+                conj = (op == "and") == pos
+                if is_np:
+                    memo[key] = np.maximum(a, b) if conj else np.minimum(a, b)
+                else:
+                    memo[key] = max(a, b) if conj else min(a, b)
+            else:
+                stack.append((n, pos, True))
+                stack.extend((c, pos, False) for c in n.args)
+        else:
+            memo[key] = _leaf_violation(n, pos, val, is_np)
+    return memo[(t.id, positive)]
+
+
+def _leaf_violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
     op = t.op
-    if op == "not":
-        return _violation(t.args[0], not positive, val, is_np)
-    if op in ("and", "or"):
-        a = _violation(t.args[0], positive, val, is_np)
-        b = _violation(t.args[1], positive, val, is_np)
-        conj = (op == "and") == positive
-        if is_np:
-            return np.maximum(a, b) if conj else np.minimum(a, b)
-        return max(a, b) if conj else min(a, b)
     if op in _CMP and t.args[0].sort != T.BOOL:
         cop = op if positive else _NEG[op]
         a, b = val[t.args[0].id], val[t.args[1].id]
