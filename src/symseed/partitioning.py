@@ -17,10 +17,11 @@ from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from symseed.engine import terms as T
+from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.numpy_support import patched
 from symseed.engine.spec import Options, Var
-from symseed.errors import TargetError, UsageError
+from symseed.errors import EngineLimitError, TargetError, UsageError
 from symseed.solvers.worker import SolverProcess
 
 SCHEMA = "symseed.partitioning/1"
@@ -70,10 +71,13 @@ class Partition:
     def state(self, names: Sequence[str]) -> tuple[Any, ...]:
         return tuple(self.witness[n] for n in names)
 
-    def to_json(self) -> dict[str, Any]:
-        return {"id": self.id, "action": dict(self.action), "condition": self.condition,
-                "smtlib": self.smtlib, "status": self.status, "delta": self.delta,
-                "witness": dict(self.witness), "returns": jsonable(self.returns)}
+    def to_json(self, names: Optional[dict[int, str]] = None) -> dict[str, Any]:
+        """``names``: shared subterms printed by name in ``condition`` (the document's
+        ``definitions``); ``smtlib`` is self-contained (define-fun for its shared subterms)."""
+        return {"id": self.id, "action": dict(self.action),
+                "condition": _condition(self.literals, names), "smtlib": self.smtlib,
+                "status": self.status, "delta": self.delta, "witness": dict(self.witness),
+                "returns": jsonable(self.returns)}
 
 
 @dataclass(frozen=True)
@@ -92,8 +96,9 @@ class UnknownPath:
     def condition(self) -> str:
         return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
 
-    def to_json(self) -> dict[str, Any]:
-        out = {"action": dict(self.action), "condition": self.condition, "reason": self.reason}
+    def to_json(self, names: Optional[dict[int, str]] = None) -> dict[str, Any]:
+        out = {"action": dict(self.action), "condition": _condition(self.literals, names),
+               "reason": self.reason}
         if self.fixed_state:
             out["state"] = dict(self.fixed_state)
         return out
@@ -108,16 +113,20 @@ class Stats:
     numeric_searches: int = 0
     cvc5_calls: int = 0
     solver_kills: int = 0
-    #: branches infeasible over the reals whose float64 infeasibility is not proven (rounding
-    #: slack near a boundary; no float64 witness found there). Listed under unknown instead
-    #: with ``Options(float_rounding="strict")``.
+    #: with ``Options(assume_real_arithmetic=True)`` only: branches infeasible over the reals
+    #: whose float64 infeasibility is not proven, counted as infeasible (by default they are
+    #: searched for a float64 witness and otherwise listed under unknown)
     rounding_unverified: int = 0
+    #: witnesses whose replay the deadline (timeout) interrupted: their path and returns come
+    #: from the run that found them
+    unvalidated: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return {"paths": self.paths, "solver_calls": self.solver_calls,
                 "seconds": round(self.seconds, 4), "runs": self.runs,
                 "numeric_searches": self.numeric_searches, "cvc5_calls": self.cvc5_calls,
-                "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified}
+                "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified,
+                "unvalidated": self.unvalidated}
 
 
 @dataclass(frozen=True)
@@ -146,17 +155,45 @@ class Partitioning:
         return tuple(v.name for v in self.state)
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        """The ``symseed.partitioning/1`` document. Conditions that share long subterms (deep
+        loop paths, integrators) print each such subterm once, under a name defined in
+        ``definitions`` (``{"e1": "<infix>", ...}``, each using only earlier names; absent when
+        no name is needed), so that the text stays linear in the size of the term graph."""
+        names, definitions = self._definitions()
+        out = {
             "schema": SCHEMA,
             "target": self.target,
             "state": [v.to_json() for v in self.state],
             "action": [v.to_json() for v in self.action],
-            "partitions": [p.to_json() for p in self.partitions],
-            "unknown": [u.to_json() for u in self.unknown],
+        }
+        if definitions:
+            out["definitions"] = definitions
+        out.update({
+            "partitions": [p.to_json(names) for p in self.partitions],
+            "unknown": [u.to_json(names) for u in self.unknown],
             "infeasible": self.infeasible,
             "truncated": self.truncated,
             "stats": self.stats.to_json(),
-        }
+        })
+        return out
+
+    def _definitions(self) -> tuple[dict[int, str], dict[str, str]]:
+        roots = [l for p in self.partitions for l in p.literals]
+        roots += [l for u in self.unknown for l in u.literals]
+        shared = T.linear_names(roots)
+        if not shared:
+            return {}, {}
+        taken = {v.name for v in self.state + self.action}
+        prefix = "e"
+        while any(n.startswith(prefix) and n[len(prefix):].isdigit() for n in taken):
+            prefix = "_" + prefix
+        names: dict[int, str] = {}
+        definitions: dict[str, str] = {}
+        for i, t in enumerate(shared):
+            text = T.to_infix(t, names)
+            names[t.id] = f"{prefix}{i + 1}"
+            definitions[names[t.id]] = text
+        return names, definitions
 
     def classifier(self) -> "PathClassifier":
         """A callable that tells which partition a concrete (state, action) falls in."""
@@ -225,8 +262,14 @@ def _plain(v: Any) -> Any:
     return v
 
 
-def _infix_lit(t: T.Term) -> str:
-    s = T.to_infix(t)
+def _condition(lits: Sequence[T.Term], names: Optional[dict[int, str]]) -> str:
+    if not lits:
+        return "true"
+    return " && ".join(_infix_lit(l, names) for l in lits)
+
+
+def _infix_lit(t: T.Term, names: Optional[dict[int, str]] = None) -> str:
+    s = T.to_infix(t, names)
     return f"({s})" if t.op == "or" else s
 
 
@@ -328,14 +371,15 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     def budget() -> bool:
         return options.max_paths is None or found[0] < options.max_paths
 
-    solver = SolverProcess()
+    solver = SolverProcess(deadline=deadline)
+    interrupter = Interrupter(deadline)
     try:
         with patched(module_globals):
             explorers = []
             for combo in combos:
                 fixed = {v.name: val for v, val in zip(enumerated, combo)}
                 ex = Explorer(call, svars, avars, fixed, options, solver, counters, deadline,
-                              on_path, budget)
+                              on_path, budget, interrupter)
                 if not budget() or (deadline is not None and time.monotonic() > deadline):
                     truncated = True
                     break
@@ -345,8 +389,8 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
             for ex in explorers:
                 leaves = sorted(ex.leaves.values(), key=lambda l: l.key)
                 for leaf in leaves:
-                    if options.validate:
-                        status, delta, returns = ex.validate_leaf(leaf)
+                    if leaf.checked is not None:  # validated when found
+                        status, delta, returns = leaf.checked
                     else:
                         status, delta, returns = "sat", 0.0, leaf.returns
                     partitions.append(Partition(len(partitions), _actions_of(ex.fixed_action, action_names),
@@ -357,13 +401,22 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                     unknown.append(UnknownPath(
                         _actions_of(ex.fixed_action, action_names), u.literals, u.reason, u.key,
                         FrozenDict({k: v for k, v in ex.fixed_action.items() if k not in action_names})))
+    except RecursionError as e:  # outside a run of the step: always the engine's own limit
+        import traceback
+
+        raise EngineLimitError(
+            "symseed's engine hit Python's recursion limit on this step function's terms "
+            f"(a deeply nested condition?): {e}",
+            "".join(traceback.format_exception(type(e), e, e.__traceback__))) from None
     finally:
+        interrupter.close()
         kills = solver.kills
         solver.close()
     stats = Stats(paths=len(partitions), solver_calls=counters.solver_calls + counters.cvc5_calls,
                   seconds=time.monotonic() - t0, runs=counters.runs,
                   numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
-                  solver_kills=kills, rounding_unverified=counters.rounding_unverified)
+                  solver_kills=kills, rounding_unverified=counters.rounding_unverified,
+                  unvalidated=counters.unvalidated)
     return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
                         counters.infeasible, truncated, stats, call, tuple(module_globals), options)
 

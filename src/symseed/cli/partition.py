@@ -38,9 +38,13 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                     help="decisions on one path before it is cut (default %(default)s)")
     pp.add_argument("--seed", type=non_negative_int("--seed"), default=0,
                     help="seed of the numeric search, a whole number >= 0 (default 0)")
+    pp.add_argument("--assume-real-arithmetic", action="store_true",
+                    help="count branches infeasible over the reals but not proven infeasible in "
+                         "float64 as infeasible (stats.rounding_unverified) instead of searching "
+                         "them for a float64 witness and listing the rest under 'unknown'")
     pp.add_argument("--strict-rounding", action="store_true",
-                    help="list branches infeasible over the reals but not proven infeasible in "
-                         "float64 under 'unknown' (default: count them in stats.rounding_unverified)")
+                    help="the default now (kept for compatibility): such branches are searched "
+                         "and, if unresolved, listed under 'unknown'")
     pp.add_argument("--json", metavar="FILE",
                     help="write the partitioning as JSON, schema symseed.partitioning/1 "
                          "(docs/formats.md; '-': stdout)")
@@ -290,21 +294,34 @@ def incomplete_reason(result: Any, options: Options) -> str:
             "(the JSON lists what is missing)")
 
 
-def run(args: argparse.Namespace) -> int:
+def options_of(args: argparse.Namespace) -> Options:
+    """The engine options of the partition flags (shared by ``partition`` and ``seeds``)."""
+    if args.strict_rounding and args.assume_real_arithmetic:
+        raise UsageError("--strict-rounding and --assume-real-arithmetic contradict each other: "
+                         "give at most one")
+    return Options(max_paths=args.max_paths, timeout=args.timeout,
+                   solver_timeout=args.solver_timeout, max_depth=args.max_depth, seed=args.seed,
+                   assume_real_arithmetic=args.assume_real_arithmetic)
+
+
+def analyse(args: argparse.Namespace, options: Options) -> Any:
+    """Load the target of the partition flags and partition it, the step's stdout on stderr."""
     from symseed.partitioning import run_analysis
 
-    options = Options(max_paths=args.max_paths, timeout=args.timeout,
-                      solver_timeout=args.solver_timeout, max_depth=args.max_depth, seed=args.seed,
-                      float_rounding="strict" if args.strict_rounding else "search")
-    check_json_path(args.json)
     progress = _Progress(enabled=not (args.quiet or args.no_progress))
     with stdout_to_stderr():  # the step's own prints (and the target's imports') go to stderr
         target = _load(args)
         try:
-            result = run_analysis(target.call, target.state, target.action, options, target.label,
-                                  target.module_globals, progress)
+            return run_analysis(target.call, target.state, target.action, options, target.label,
+                                target.module_globals, progress)
         finally:
             progress.done()
+
+
+def run(args: argparse.Namespace) -> int:
+    options = options_of(args)
+    check_json_path(args.json)
+    result = analyse(args, options)
     if args.json:
         _write_json(args.json, result.to_json())
     if not args.quiet and args.json != "-":

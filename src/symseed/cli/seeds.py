@@ -8,7 +8,7 @@ import sys
 from typing import Any
 
 from symseed.cli import partition as partition_cli
-from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _write_json
+from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _write_json, check_json_path
 from symseed.errors import UsageError
 
 
@@ -86,8 +86,6 @@ def _uniform_states(seeds: Any, seed: int) -> list[tuple]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from symseed.engine.spec import Options
-    from symseed.partitioning import run_analysis
     from symseed.seeding import coverage, make_seeds
     from symseed.seeding.make import check_options
     from symseed.seeding.replay import Replayer
@@ -96,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     check_options(args.k, args.method, args.noise)
     if args.seed < 0:
         raise UsageError(f"--seed must be a whole number >= 0, got {args.seed}")
+    check_json_path(args.json)
     complete = True
     if args.from_file:
         if args.target or args.env or args.state or args.action or args.env_kwarg:
@@ -108,21 +107,13 @@ def run(args: argparse.Namespace) -> int:
         complete = not source.get("truncated") and not source.get("unknown")
         env_id = None
     else:
-        options = Options(max_paths=args.max_paths, timeout=args.timeout,
-                          solver_timeout=args.solver_timeout, max_depth=args.max_depth,
-                          seed=args.seed,
-                          float_rounding="strict" if args.strict_rounding else "search")
-        target = partition_cli._load(args)
-        progress = partition_cli._Progress(enabled=not (args.quiet or args.no_progress))
-        try:
-            source = run_analysis(target.call, target.state, target.action, options,
-                                  target.label, target.module_globals, progress)
-        finally:
-            progress.done()
+        options = partition_cli.options_of(args)
+        source = partition_cli.analyse(args, options)
+        target_label = source.target
         complete = source.complete
         env_id = args.env
         if not source.partitions:
-            raise UsageError(f"{target.label} has no partitions within the limits: nothing to "
+            raise UsageError(f"{target_label} has no partitions within the limits: nothing to "
                              "seed from")
     seeds = make_seeds(source, k=args.k, method=args.method, noise=args.noise, seed=args.seed,
                        env_id=env_id)
