@@ -1,23 +1,9 @@
-"""Shared, session-cached partitionings and seed sets (each computed once per test process)."""
+"""Session fixtures of the seeding tests (the cache itself is in seeding_cache.py)."""
 
 from __future__ import annotations
 
-import functools
-
 import pytest
-
-from symseed.seeding import make_seeds
-from symseed.seeding.make import partition_env
-
-
-@functools.lru_cache(maxsize=None)
-def partitioning_of(env_id: str):
-    return partition_env(env_id)
-
-
-@functools.lru_cache(maxsize=None)
-def seeds_of(env_id: str, method: str = "noise", k: int = 20, seed: int = 0):
-    return make_seeds(partitioning_of(env_id), k=k, method=method, seed=seed, env_id=env_id)
+from seeding_cache import partitioning_of, seeds_of
 
 
 @pytest.fixture(scope="session")

@@ -11,7 +11,7 @@ from symseed.seeding import coverage, uniform_state
 from symseed.seeding.coverage import zero_measure_ids
 from symseed.envs import state_spec
 
-from conftest import partitioning_of
+from seeding_cache import partitioning_of
 
 
 def test_the_witnesses_with_their_actions_hit_every_partition_once(safari):

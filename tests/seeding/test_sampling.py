@@ -17,7 +17,7 @@ from symseed.seeding.condition import Condition, is_zero_measure, literals_of, p
 from symseed.seeding.make import seeds_for_env
 from symseed.engine import terms as T
 
-from conftest import partitioning_of
+from seeding_cache import partitioning_of
 
 HERE = Path(__file__).parent
 SAFARI = "symseed/SafariCar-v0"

@@ -160,7 +160,7 @@ def test_plot_writes_a_png_and_refuses_bad_axes(safari_files, tmp_path, capsys):
 
 def test_plot_more_than_two_variables_needs_axes(tmp_path, capsys):
     pytest.importorskip("matplotlib")
-    from conftest import partitioning_of
+    from seeding_cache import partitioning_of
     from symseed.seeding import make_seeds
 
     seeds = tmp_path / "ow.json"

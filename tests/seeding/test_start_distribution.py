@@ -15,7 +15,7 @@ from symseed.errors import UsageError
 from symseed.seeding import Seed, SeedSet, StartDistribution, SymSeedReset, uniform_state
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 
-from conftest import partitioning_of, seeds_of
+from seeding_cache import partitioning_of, seeds_of
 
 SAFARI = "symseed/SafariCar-v0"
 RESETS = 10_000

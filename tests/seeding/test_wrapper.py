@@ -11,7 +11,7 @@ import symseed
 from symseed.envs import CLASSIC_IDS, ENV_IDS, get_state
 from symseed.seeding import SeedSet, SymSeedReset
 
-from conftest import seeds_of
+from seeding_cache import seeds_of
 
 SAFARI = "symseed/SafariCar-v0"
 FAST_IDS = [e for e in ENV_IDS + CLASSIC_IDS if e != "Acrobot-v1"]  # Acrobot: partition is minutes
