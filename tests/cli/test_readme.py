@@ -98,7 +98,8 @@ def test_readme_shell_line(cmd, line, workdir):
 
 def environment_table(text: str) -> list[dict[str, str]]:
     lines = text.splitlines()
-    start = next(i for i, l in enumerate(lines) if re.match(r"^\| environment \|", l))
+    start = next(i for i, l in enumerate(lines)
+                 if re.match(r"^\| environment \| partitions \|", l))
     header = [c.strip() for c in lines[start].strip("|").split("|")]
     rows = []
     for l in lines[start + 2:]:
