@@ -17,6 +17,8 @@ from symseed.errors import SymseedError
 #: subcommand name -> module of this package that implements it
 COMMANDS: dict[str, str] = {
     "partition": "partition",
+    "experiment": "experiment",
+    "report": "report",
 }
 
 

@@ -1,0 +1,64 @@
+"""``symseed experiment``: run a sweep (a YAML file or a preset), resumable, local or on Ray."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from typing import Any
+
+from symseed.cli._common import EXIT_OK
+from symseed.errors import UsageError
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    pp = sub.add_parser(
+        "experiment", help="run a sweep of envs x algorithms x mixing ratios x runs",
+        description="Run every run of a sweep (CONFIG.yaml or --preset NAME) into OUT: each run "
+                    "writes its own result folder when it finishes, finished runs are skipped, "
+                    "so an interrupted sweep resumes where it stopped. Then builds "
+                    "OUT/results.parquet; `symseed report OUT` makes the figures and verdicts.")
+    pp.add_argument("config", nargs="?", metavar="CONFIG.yaml", help="a sweep file "
+                    "(docs/experiments.md)")
+    pp.add_argument("--preset", metavar="NAME", help="a named sweep: paper-quick, paper-full")
+    pp.add_argument("--out", metavar="DIR", help="results directory (default: results/NAME)")
+    pp.add_argument("--backend", choices=("local", "ray"), default=None,
+                    help="local process pool (default) or Ray (default when RAY_ADDRESS is set)")
+    pp.add_argument("--workers", type=int, default=None, metavar="N",
+                    help="parallel runs (default: the number of CPUs)")
+    pp.add_argument("--dry-run", action="store_true",
+                    help="check the sweep, print its runs and expected cost, run nothing")
+    pp.add_argument("--no-progress", action="store_true", help="one line per run, no bar")
+    return pp
+
+
+def run(args: argparse.Namespace) -> int:
+    from symseed.experiments import (SweepConfig, estimate_cost, make_backend, preset,
+                                     run_sweep)
+    from symseed.experiments.presets import expected_seconds
+    from symseed.experiments.runner import is_done, prepare
+
+    if (args.config is None) == (args.preset is None):
+        raise UsageError("symseed experiment takes CONFIG.yaml or --preset NAME (one of them)")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    sweep = preset(args.preset) if args.preset else SweepConfig.load(args.config)
+    out = args.out or os.path.join("results", sweep.name)
+    backend = make_backend(args.backend, args.workers)
+    out_path, specs = prepare(sweep, out)
+    todo = [s for s in specs if not is_done(out_path, s)]
+    cost = estimate_cost(sweep, backend.workers, todo)
+    print(f"sweep {sweep.name}: {len(specs)} runs, {len(specs) - len(todo)} already done in "
+          f"{out}; {cost.describe()}", file=sys.stderr, flush=True)
+    if args.dry_run:
+        for s in specs:
+            print(f"{s.run_id}\t{'done' if is_done(out_path, s) else 'todo'}")
+        return EXIT_OK
+    outcome = run_sweep(sweep, out_path, backend=backend,
+                        progress=False if args.no_progress else None,
+                        command=["symseed", *sys.argv[2:]] if sys.argv[1:2] == ["experiment"]
+                        else None, order=expected_seconds)
+    print(f"sweep {sweep.name}: {outcome.done} runs run, {outcome.skipped} skipped, "
+          f"{outcome.wall_seconds:.0f} s; results table {outcome.table}", file=sys.stderr)
+    print(f"next: symseed report {out}", file=sys.stderr)
+    return EXIT_OK

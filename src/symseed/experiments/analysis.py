@@ -1,0 +1,331 @@
+"""From the results table to per-run metrics, per-pair comparisons and per-claim verdicts.
+
+Per run (final = the last evaluation point of a protocol):
+  ``final_reward_<protocol>``, ``final_success_<protocol>`` (protocol ``standard``: the env's own
+  ``reset()``; ``paper10``: the paper's ten fixed uniform states), ``auc_reward_<protocol>`` and
+  ``auc_success_<protocol>`` (the mean over all evaluation points: a normalised area under the
+  learning curve, i.e. speed of convergence), ``train_success`` (share of training episodes that
+  succeeded, the paper's Fig. 8 count; biased towards seeded starts, which may begin near the
+  goal), ``mean_train_reward``, ``max_train_reward``, ``visits_*`` (Table I).
+
+The *best mixture* of a pair is the ratio strictly between 0 and 1 with the highest mean of
+(final_reward_standard + final_reward_paper10) / 2 over its runs. Because it is picked from
+several, the verdicts use Bonferroni-adjusted intervals (level 1 - 0.05 / number of candidates)
+so that choosing the best does not manufacture a significant difference.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+
+from symseed.experiments.stats import (INCONCLUSIVE, NOT_SUPPORTED, SUPPORTED, Estimate, diff_ci,
+                                       mean_ci, prob_improvement, verdict_greater)
+
+PROTOCOLS = ("standard", "paper10")
+Pair = tuple[str, str]
+
+
+@dataclass
+class RunMetrics:
+    run_id: str
+    env_id: str
+    algo: str
+    p_seed: float
+    seed: int
+    values: dict[str, float] = field(default_factory=dict)
+
+
+def _rows(table: pa.Table, mask: Any, columns: Iterable[str]) -> dict[str, list[Any]]:
+    return table.filter(mask).select(list(columns)).to_pydict()
+
+
+def per_run(table: pa.Table) -> dict[str, RunMetrics]:
+    """The metrics of every run (keyed by run id) from the tidy table."""
+    runs: dict[str, RunMetrics] = {}
+    meta = _rows(table, pc.equal(table["source"], "summary"),
+                 ["run_id", "env_id", "algo", "p_seed", "seed", "metric", "value"])
+    for rid, env, algo, p, s, m, v in zip(*meta.values(), strict=True):
+        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s)))
+        r.values[m] = float(v)
+    for k, m in (("train_success", "train_success_rate"), ("mean_train_reward",
+                                                          "mean_train_reward"),
+                 ("max_train_reward", "max_train_reward")):
+        for r in runs.values():
+            if m in r.values:
+                r.values[k] = r.values[m]
+    fin = _rows(table, pc.equal(table["source"], "final"),
+                ["run_id", "env_id", "algo", "p_seed", "seed", "protocol", "metric", "value"])
+    for rid, env, algo, p, s, proto, m, v in zip(*fin.values(), strict=True):
+        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s)))
+        if m == "mean_reward":
+            r.values[f"final_reward_{proto}"] = float(v)
+        elif m == "success_rate":
+            r.values[f"final_success_{proto}"] = float(v)
+    ev = _rows(table, pc.equal(table["source"], "eval"), ["run_id", "protocol", "metric", "value"])
+    acc: dict[tuple[str, str, str], list[float]] = defaultdict(list)
+    for rid, proto, m, v in zip(*ev.values(), strict=True):
+        if m in ("mean_reward", "success_rate"):
+            acc[(rid, proto, m)].append(float(v))
+    for (rid, proto, m), vals in acc.items():
+        key = "auc_reward" if m == "mean_reward" else "auc_success"
+        if rid in runs:
+            runs[rid].values[f"{key}_{proto}"] = float(np.mean(vals))
+    return runs
+
+
+def cells(runs: Mapping[str, RunMetrics]) -> dict[Pair, dict[float, list[RunMetrics]]]:
+    """Runs grouped by (env, algo) then mixing ratio, each group sorted by seed."""
+    out: dict[Pair, dict[float, list[RunMetrics]]] = defaultdict(lambda: defaultdict(list))
+    for r in runs.values():
+        out[(r.env_id, r.algo)][r.p_seed].append(r)
+    for by_p in out.values():
+        for lst in by_p.values():
+            lst.sort(key=lambda r: r.seed)
+    return {k: dict(sorted(v.items())) for k, v in sorted(out.items())}
+
+
+def values(group: Iterable[RunMetrics], metric: str) -> np.ndarray:
+    return np.array([r.values.get(metric, np.nan) for r in group], dtype=float)
+
+
+def selection_score(group: Iterable[RunMetrics]) -> float:
+    g = list(group)
+    s = [np.nanmean([r.values.get(f"final_reward_{p}", np.nan) for p in PROTOCOLS]) for r in g]
+    return float(np.nanmean(s)) if s else float("-inf")
+
+
+def best_mixture(by_p: Mapping[float, list[RunMetrics]]) -> float | None:
+    mixes = [p for p in by_p if 0.0 < p < 1.0]
+    if not mixes:
+        return None
+    return max(mixes, key=lambda p: (selection_score(by_p[p]), -p))
+
+
+def ranked_ratios(by_p: Mapping[float, list[RunMetrics]]) -> list[float]:
+    """Mixtures from best to worst by the selection score."""
+    mixes = [p for p in by_p if 0.0 < p < 1.0]
+    return sorted(mixes, key=lambda p: (-selection_score(by_p[p]), p))
+
+
+@dataclass
+class Comparison:
+    """One (env, algo) pair: the baseline, the best mixture and 100%, on every metric."""
+
+    env_id: str
+    algo: str
+    ratios: list[float]
+    runs_per_ratio: dict[float, int]
+    best: float | None
+    #: metric -> ratio -> mean with 95% interval
+    means: dict[str, dict[float, Estimate]]
+    #: metric -> ratio -> difference from 0% (95%) / probability of improvement over 0%
+    diffs: dict[str, dict[float, Estimate]]
+    poi: dict[str, dict[float, Estimate]]
+    #: metric -> (best mixture - 0%) at the Bonferroni-adjusted level, and its verdict
+    adjusted: dict[str, Estimate]
+    verdicts: dict[str, str]
+
+
+COMPARE_METRICS = (
+    "final_reward_standard", "final_success_standard", "final_reward_paper10",
+    "final_success_paper10", "auc_reward_paper10", "auc_success_paper10", "train_success",
+    "mean_train_reward", "visits_distinct",
+)
+
+
+def compare(pair: Pair, by_p: Mapping[float, list[RunMetrics]]) -> Comparison:
+    ratios = sorted(by_p)
+    best = best_mixture(by_p)
+    means: dict[str, dict[float, Estimate]] = defaultdict(dict)
+    diffs: dict[str, dict[float, Estimate]] = defaultdict(dict)
+    poi: dict[str, dict[float, Estimate]] = defaultdict(dict)
+    adjusted: dict[str, Estimate] = {}
+    verdicts: dict[str, str] = {}
+    base = by_p.get(0.0)
+    n_mix = sum(1 for p in ratios if 0 < p < 1)
+    level = 1 - 0.05 / max(n_mix, 1)
+    for m in COMPARE_METRICS:
+        for p in ratios:
+            means[m][p] = mean_ci(values(by_p[p], m))
+            if base is not None and p != 0.0:
+                diffs[m][p] = diff_ci(values(by_p[p], m), values(base, m))
+                poi[m][p] = prob_improvement(values(by_p[p], m), values(base, m))
+        if base is not None and best is not None:
+            adjusted[m] = diff_ci(values(by_p[best], m), values(base, m), level=level)
+            verdicts[m] = verdict_greater(adjusted[m])
+    return Comparison(pair[0], pair[1], ratios, {p: len(by_p[p]) for p in ratios}, best,
+                      dict(means), dict(diffs), dict(poi), adjusted, verdicts)
+
+
+def compare_all(table: pa.Table) -> list[Comparison]:
+    return [compare(pair, by_p) for pair, by_p in cells(per_run(table)).items()]
+
+
+# -- claims ----------------------------------------------------------------------------------
+
+@dataclass
+class Claim:
+    key: str
+    text: str
+    verdict: str
+    evidence: list[str]
+
+
+def _combine_all(verdicts: list[str]) -> str:
+    """A claim about every case: supported if every case is, not supported if any case is not."""
+    if not verdicts:
+        return INCONCLUSIVE
+    if all(v == SUPPORTED for v in verdicts):
+        return SUPPORTED
+    if any(v == NOT_SUPPORTED for v in verdicts):
+        return NOT_SUPPORTED
+    return INCONCLUSIVE
+
+
+def _any_ratio_beats(by_p: Mapping[float, list[RunMetrics]], metric: str,
+                     candidates: list[float]) -> tuple[str, float | None, Estimate | None]:
+    """Does some candidate ratio beat 0% on ``metric``? Bonferroni over the candidates."""
+    base = by_p.get(0.0)
+    if base is None or not candidates:
+        return INCONCLUSIVE, None, None
+    level = 1 - 0.05 / len(candidates)
+    ests = {p: diff_ci(values(by_p[p], metric), values(base, metric), level=level)
+            for p in candidates}
+    vs = {p: verdict_greater(e) for p, e in ests.items()}
+    if any(v == SUPPORTED for v in vs.values()):
+        p = max((p for p in vs if vs[p] == SUPPORTED), key=lambda q: ests[q].low)
+        return SUPPORTED, p, ests[p]
+    p = max(ests, key=lambda q: ests[q].value)
+    if all(v == NOT_SUPPORTED for v in vs.values()):
+        return NOT_SUPPORTED, p, ests[p]
+    return INCONCLUSIVE, p, ests[p]
+
+
+def claims(table: pa.Table) -> list[Claim]:
+    groups = cells(per_run(table))
+    out: list[Claim] = []
+
+    # RQ1, Table I: CAT-RL on Safari Car at 100% (and every other ratio, for the record).
+    safari = [pair for pair in groups if pair[0].endswith("SafariCar-v0")]
+    pair = next((p for p in safari if p[1] == "cat-rl"), None)
+    ev: list[str] = []
+    if pair is None or 0.0 not in groups[pair] or 1.0 not in groups[pair]:
+        v1 = INCONCLUSIVE
+        ev.append("no CAT-RL run on Safari Car at both 0% and 100% in these results")
+    else:
+        by_p = groups[pair]
+        fewer = diff_ci(values(by_p[1.0], "visits_distinct"), values(by_p[0.0], "visits_distinct"))
+        higher = diff_ci(values(by_p[1.0], "mean_train_reward"),
+                         values(by_p[0.0], "mean_train_reward"))
+        higher_eval = diff_ci(values(by_p[1.0], "final_reward_paper10"),
+                              values(by_p[0.0], "final_reward_paper10"))
+        part1 = verdict_greater(Estimate(-fewer.value, -fewer.high, -fewer.low))
+        part2 = verdict_greater(higher)
+        v1 = _combine_all([part1, part2])
+        ev.append(f"distinct visited states, 100% - 0%: {fewer.fmt(0)} ({part1} that SymSeed "
+                  "visits fewer)")
+        ev.append(f"mean training reward, 100% - 0%: {higher.fmt(1)} ({part2} that it is higher;"
+                  " training reward favours seeded starts)")
+        ev.append(f"final evaluation reward on the paper's 10 states, 100% - 0%: "
+                  f"{higher_eval.fmt(1)}")
+    out.append(Claim("rq1_table1", "RQ1 (Table I): with SymSeed, CAT-RL on Safari Car visits "
+                     "fewer new states than uniform starts yet reaches a higher reward", v1, ev))
+
+    # RQ1, Fig. 6: a mixture beats 0% for every algorithm (final evaluation reward).
+    for proto in PROTOCOLS:
+        metric = f"final_reward_{proto}"
+        vs, ev = [], []
+        for pair, by_p in groups.items():
+            mixes = [p for p in by_p if 0 < p < 1]
+            v, p, e = _any_ratio_beats(by_p, metric, mixes)
+            vs.append(v)
+            ev.append(f"{pair[0]} / {pair[1]}: {v}"
+                      + (f" (best {p:.0%}: {e.fmt(1)} at {e.level:.1%})" if e else ""))
+        out.append(Claim(f"rq1_fig6_{proto}", "RQ1 (Fig. 6): a mixture of SymSeed and uniform "
+                         f"starts beats 0% on every environment x algorithm (final evaluation "
+                         f"reward, {proto} protocol)", _combine_all(vs), ev))
+
+    # RQ2, Fig. 8: every algorithm reaches the global optimum more often with SymSeed.
+    for proto in PROTOCOLS:
+        metric = f"final_success_{proto}"
+        vs, ev = [], []
+        for pair, by_p in groups.items():
+            cands = [p for p in by_p if p > 0]
+            v, p, e = _any_ratio_beats(by_p, metric, cands)
+            vs.append(v)
+            ev.append(f"{pair[0]} / {pair[1]}: {v}"
+                      + (f" (best {p:.0%}: {e.fmt(2)} at {e.level:.1%})" if e else ""))
+        out.append(Claim(f"rq2_fig8_{proto}", "RQ2 (Fig. 8): every algorithm reaches the global "
+                         "optimum (success) more often with SymSeed than with 0% (final "
+                         f"evaluation success rate, {proto} protocol)", _combine_all(vs), ev))
+
+    # RQ3, Fig. 9-10: CAT-RL converges faster on Office World 2 and 3 (area under the curve).
+    vs, ev = [], []
+    for name in ("OfficeWorld2-v0", "OfficeWorld3-v0"):
+        pair = next((p for p in groups if p[0].endswith(name) and p[1] == "cat-rl"), None)
+        if pair is None:
+            vs.append(INCONCLUSIVE)
+            ev.append(f"{name}: no CAT-RL runs in these results")
+            continue
+        by_p = groups[pair]
+        for metric in ("auc_success_paper10", "auc_reward_paper10"):
+            v, p, e = _any_ratio_beats(by_p, metric, [q for q in by_p if q > 0])
+            if metric == "auc_success_paper10":
+                vs.append(v)
+            ev.append(f"{name} / cat-rl, {metric}: {v}"
+                      + (f" (best {p:.0%}: {e.fmt(3 if 'success' in metric else 1)} at "
+                         f"{e.level:.1%})" if e else ""))
+    out.append(Claim("rq3_fig9_10", "RQ3 (Fig. 9-10): CAT-RL with SymSeed converges faster than "
+                     "with 0% on Office World 2 and 3 (area under the evaluation success curve, "
+                     "paper protocol)", _combine_all(vs), ev))
+    return out
+
+
+def eval_curves(table: pa.Table, env_id: str, algo: str, protocol: str, metric: str
+                ) -> dict[float, tuple[np.ndarray, np.ndarray, str]]:
+    """ratio -> (x, values (runs, points), x unit) of one evaluation metric over training."""
+    mask = pc.and_(pc.and_(pc.equal(table["source"], "eval"), pc.equal(table["env_id"], env_id)),
+                   pc.and_(pc.equal(table["algo"], algo),
+                           pc.and_(pc.equal(table["protocol"], protocol),
+                                   pc.equal(table["metric"], metric))))
+    d = _rows(table, mask, ["run_id", "p_seed", "episode", "step", "value", "budget_steps"])
+    by: dict[float, dict[str, list[tuple[int, float]]]] = defaultdict(lambda: defaultdict(list))
+    unit = "step" if any(b is not None for b in d["budget_steps"]) else "episode"
+    for rid, p, ep, st, v, _ in zip(*d.values(), strict=True):
+        x = st if unit == "step" else ep
+        by[float(p)][rid].append((int(x if x is not None else 0), float(v)))
+    out = {}
+    for p, runs in sorted(by.items()):
+        series = [sorted(pts) for pts in runs.values()]
+        n = min(len(s) for s in series)
+        x = np.array([pt[0] for pt in series[0][:n]])
+        vals = np.array([[pt[1] for pt in s[:n]] for s in series])
+        out[p] = (x, vals, unit)
+    return out
+
+
+def train_curves(table: pa.Table, env_id: str, algo: str, metric: str, window: int
+                 ) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+    """ratio -> (episode, values (runs, bins)) of a training metric averaged per ``window``."""
+    mask = pc.and_(pc.and_(pc.equal(table["source"], "train"), pc.equal(table["env_id"], env_id)),
+                   pc.and_(pc.equal(table["algo"], algo), pc.equal(table["metric"], metric)))
+    d = _rows(table, mask, ["run_id", "p_seed", "episode", "value"])
+    by: dict[float, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
+    for rid, p, _ep, v in zip(*d.values(), strict=True):
+        by[float(p)][rid].append(float(v))
+    out = {}
+    for p, runs in sorted(by.items()):
+        n = min(len(v) for v in runs.values()) // window
+        if n == 0:
+            continue
+        vals = np.array([np.asarray(v[: n * window]).reshape(n, window).mean(axis=1)
+                         for v in runs.values()])
+        out[p] = ((np.arange(n) + 1) * window, vals)
+    return out

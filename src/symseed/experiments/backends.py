@@ -1,0 +1,178 @@
+"""Where runs execute: a local process pool (default) or a Ray cluster through Ray's own API.
+
+Both take a picklable ``task(config_dict) -> result_dict`` and a list of ``(key, config_dict)``
+and yield ``(key, result_dict)`` as runs finish, in completion order. A run is a pure function
+of its configuration, so the backend changes when results arrive, never what they are.
+
+* :class:`LocalBackend`: ``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start
+  method (no state inherited from the driver), one torch/BLAS thread per worker, and workers that
+  die with the driver (Linux ``PR_SET_PDEATHSIG``), so no process outlives the command.
+* :class:`RayBackend`: ``ray.init(address=$RAY_ADDRESS or a local instance)``, one
+  ``@ray.remote(num_cpus=1)`` task per run. Needs the optional extra ``symseed[ray]`` and, on a
+  cluster, the same symseed version installed on every node.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import signal
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, Protocol
+
+from symseed.errors import UsageError
+
+Task = Callable[[dict[str, Any]], dict[str, Any]]
+Item = tuple[str, dict[str, Any]]
+
+_THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+
+
+class Backend(Protocol):
+    name: str
+    workers: int
+
+    def imap(self, task: Task, items: Sequence[Item]) -> Iterator[tuple[str, dict[str, Any]]]:
+        ...
+
+
+def init_worker() -> None:
+    """One thread per worker (torch, OpenMP, BLAS); die with the parent process on Linux."""
+    for var in _THREAD_VARS:
+        os.environ[var] = "1"
+    if "torch" in sys.modules or _torch_installed():
+        import torch
+
+        torch.set_num_threads(1)
+        try:
+            torch.set_num_interop_threads(1)
+        except RuntimeError:  # already set in this process
+            pass
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL("libc.so.6", use_errno=True)
+            libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except OSError:
+            pass
+
+
+def _torch_installed() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("torch") is not None
+
+
+def _call(task: Task, key: str, config: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    return key, task(config)
+
+
+class LocalBackend:
+    """A pool of ``workers`` spawned processes on this machine."""
+
+    name = "local"
+
+    def __init__(self, workers: int | None = None) -> None:
+        n = workers if workers is not None else (os.cpu_count() or 1)
+        if n < 1:
+            raise UsageError(f"--workers must be at least 1, got {n}")
+        self.workers = n
+
+    def imap(self, task: Task, items: Sequence[Item]) -> Iterator[tuple[str, dict[str, Any]]]:
+        if not items:
+            return
+        saved = {v: os.environ.get(v) for v in _THREAD_VARS}
+        for v in _THREAD_VARS:  # inherited by the spawned children before their imports
+            os.environ[v] = "1"
+        ctx = multiprocessing.get_context("spawn")
+        pool = cf.ProcessPoolExecutor(max_workers=min(self.workers, len(items)), mp_context=ctx,
+                                      initializer=init_worker)
+        try:
+            futures = [pool.submit(_call, task, key, cfg) for key, cfg in items]
+            for fut in cf.as_completed(futures):
+                yield fut.result()
+        finally:
+            for v, old in saved.items():
+                if old is None:
+                    os.environ.pop(v, None)
+                else:
+                    os.environ[v] = old
+            _stop_pool(pool)
+
+
+def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Cancel what has not started and end the workers now (an interrupted sweep resumes)."""
+    procs = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=10)
+        if p.is_alive():
+            p.kill()
+            p.join()
+
+
+def _ray_call(task: Task, key: str, config: dict[str, Any]) -> tuple[str, dict[str, Any]]:
+    init_worker()
+    return key, task(config)
+
+
+class RayBackend:
+    """Runs as Ray tasks: on the cluster at ``address`` / ``$RAY_ADDRESS``, else a local instance
+    of ``workers`` CPUs started (and stopped) here."""
+
+    name = "ray"
+
+    def __init__(self, workers: int | None = None, address: str | None = None) -> None:
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise UsageError("--backend ray needs Ray: pip install 'symseed[ray]'") from None
+        self.address = address or os.environ.get("RAY_ADDRESS") or None
+        n = workers if workers is not None else (os.cpu_count() or 1)
+        if n < 1:
+            raise UsageError(f"--workers must be at least 1, got {n}")
+        self.workers = n
+
+    def imap(self, task: Task, items: Sequence[Item]) -> Iterator[tuple[str, dict[str, Any]]]:
+        import ray
+
+        if not items:
+            return
+        started_here = False
+        if not ray.is_initialized():
+            env = {"env_vars": {v: "1" for v in _THREAD_VARS}}
+            if self.address:
+                ray.init(address=self.address, runtime_env=env, log_to_driver=False)
+            else:
+                ray.init(num_cpus=self.workers, runtime_env=env, include_dashboard=False,
+                         log_to_driver=False)
+            started_here = True
+        remote = ray.remote(num_cpus=1, max_retries=0)(_ray_call)
+        pending = [remote.remote(task, key, cfg) for key, cfg in items]
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    yield ray.get(ref)
+        finally:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            if started_here:
+                ray.shutdown()
+
+
+def make_backend(name: str | None, workers: int | None) -> Backend:
+    """``local`` (default), or ``ray`` (also chosen when ``RAY_ADDRESS`` is set and no name is)."""
+    if name is None:
+        name = "ray" if os.environ.get("RAY_ADDRESS") else "local"
+    if name == "local":
+        return LocalBackend(workers)
+    if name == "ray":
+        return RayBackend(workers)
+    raise UsageError(f"--backend must be 'local' or 'ray', got {name!r}")

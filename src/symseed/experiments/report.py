@@ -1,0 +1,503 @@
+"""``symseed report``: figures like the paper's, Table I, comparisons with intervals, verdicts.
+
+Writes into OUT (default ``RESULTS_DIR/report``)::
+
+    report.md            everything below, with the exact command, commit and wall time
+    summary.md           the per-pair table (0% vs best mixture) used in the README
+    comparisons.json     every estimate as plain data
+    table1.md            Table I (Safari Car, CAT-RL) with intervals, beside the paper's numbers
+    fig6_eval_reward_<protocol>.png, fig7_visits_<env>_<algo>.png, fig8_success.png,
+    fig9_officeworld_reward.png, fig10_officeworld_success.png
+
+Regenerate with ``symseed report RESULTS_DIR --out DIR``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+
+from symseed.errors import UsageError
+from symseed.experiments import analysis as an
+from symseed.experiments.stats import Estimate, curve_band, mean_ci
+
+PAPER_TABLE1 = {  # mixing -> (states, max freq, mean freq, std, mean rew, max rew); paper, Table I
+    0.0: (159028, 35662, 5.64, 127.03, 724.32, 6923.4),
+    0.1: (176573, 29131, 10.82, 112.74, 10570.62, 10785.5),
+    0.2: (194564, 20766, 11.15, 80.69, 3321.27, 10454.0),
+    0.3: (153059, 27072, 12.84, 249.43, 2095.24, 3798.7),
+    0.4: (178155, 14351, 11.93, 87.79, 2699.39, 4279.4),
+    0.5: (177352, 21108, 10.82, 117.84, 5472.33, 6786.0),
+    0.6: (149587, 21543, 4.99, 118.35, 2975.95, 7685.4),
+    0.7: (109722, 47648, 11.7, 307.09, 5393.39, 5685.9),
+    0.8: (160338, 40829, 11.72, 264.9, 6294.42, 8073.2),
+    0.9: (138977, 45349, 11.74, 329.14, 7135.45, 9260.9),
+    1.0: (145279, 40533, 9.31, 267.8, 9811.23, 10377.0),
+}
+
+
+def _pct(p: float) -> str:
+    return f"{p * 100:.0f}%"
+
+
+def _short(env_id: str) -> str:
+    return env_id.split("/")[-1]
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, path: Path) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".png")
+    os.close(fd)
+    fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    os.replace(tmp, path)
+    _plt().close(fig)
+
+
+_COLORS = {0.0: "tab:cyan", 1.0: "tab:red"}
+_MIX_COLORS = ["tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:olive", "tab:pink"]
+
+
+def _color(p: float, rank: int) -> str:
+    return _COLORS.get(p, _MIX_COLORS[rank % len(_MIX_COLORS)])
+
+
+def _grid(n: int) -> tuple[int, int]:
+    cols = min(4, n)
+    return math.ceil(n / cols), cols
+
+
+# -- figures ---------------------------------------------------------------------------------
+
+def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, Any], protocol: str,
+         out: Path) -> Path | None:
+    """Evaluation reward over training, mean with a 95% band: 0%, 100%, the two best mixtures."""
+    if not comps:
+        return None
+    plt = _plt()
+    rows, cols = _grid(len(comps))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    for ax, c in zip(axes.flat, comps, strict=False):
+        curves = an.eval_curves(table, c.env_id, c.algo, protocol, "mean_reward")
+        ranked = an.ranked_ratios(groups[(c.env_id, c.algo)])
+        show = [p for p in (0.0, 1.0, *ranked[:2]) if p in curves]
+        unit = "episode"
+        for p in sorted(show):
+            x, vals, unit = curves[p]
+            m, lo, hi = curve_band(vals)
+            col = _color(p, ranked.index(p) if p in ranked else 0)
+            ax.plot(x, m, color=col, label=f"{_pct(p)} (n={vals.shape[0]})", lw=1.5)
+            ax.fill_between(x, lo, hi, color=col, alpha=0.2, lw=0)
+        ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
+        ax.set_xlabel(f"training {unit}s", fontsize=8)
+        ax.set_ylabel("evaluation reward", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(comps):]:
+        ax.axis("off")
+    fig.suptitle(f"Evaluation reward over training ({protocol} protocol), mean and 95% "
+                 "bootstrap band over runs", fontsize=10)
+    path = out / f"fig6_eval_reward_{protocol}.png"
+    _save(fig, path)
+    return path
+
+
+def fig7(results_dir: Path, env_id: str, algo: str, out: Path) -> Path | None:
+    """Visited-state heatmaps per mixing ratio (summed over runs), log colour scale."""
+    from symseed.experiments.runner import load_runs
+
+    grids: dict[float, np.ndarray] = {}
+    meta: dict[str, Any] = {}
+    for spec, res in load_runs(results_dir):
+        if spec.env_id != env_id or spec.algo != algo:
+            continue
+        v = res.get("visits") or {}
+        g = v.get("grid") or {}
+        bins = g.get("bins")
+        if not bins or len(bins) < 2:
+            continue
+        meta = g
+        arr = grids.setdefault(spec.p_seed, np.zeros(tuple(int(b) for b in bins[:2])))
+        for cell, count in zip(v.get("cells", []), v.get("counts", []), strict=False):
+            arr[int(cell[0]), int(cell[1])] += count
+    if not grids:
+        return None
+    plt = _plt()
+    from matplotlib.colors import LogNorm
+
+    ratios = sorted(grids)
+    rows, cols = _grid(len(ratios))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False)
+    vmax = max(float(a.max()) for a in grids.values())
+    names, low, high = meta["names"], meta["low"], meta["high"]
+    im = None
+    for ax, p in zip(axes.flat, ratios, strict=False):
+        a = grids[p]
+        im = ax.imshow(np.where(a > 0, a, np.nan).T, origin="lower", aspect="auto",
+                       extent=(low[0], high[0], low[1], high[1]),
+                       norm=LogNorm(vmin=1, vmax=max(vmax, 1)), cmap="viridis")
+        ax.set_title(f"{_pct(p)}: {int((a > 0).sum())} cells", fontsize=8)
+        ax.set_xlabel(names[0], fontsize=7)
+        ax.set_ylabel(names[1], fontsize=7)
+        ax.tick_params(labelsize=6)
+    for ax in list(axes.flat)[len(ratios):]:
+        ax.axis("off")
+    if im is not None:
+        fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="visits (all runs)")
+    fig.suptitle(f"Visited states, {_short(env_id)} / {algo}, per mixing ratio", fontsize=10)
+    path = out / f"fig7_visits_{_short(env_id)}_{algo}.png"
+    _save(fig, path)
+    return path
+
+
+def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
+    """Success rate per pair and ratio: final evaluation (standard, paper10) and training."""
+    if not comps:
+        return None
+    plt = _plt()
+    metrics = (("final_success_standard", "final eval success, standard starts"),
+               ("final_success_paper10", "final eval success, paper's 10 states"),
+               ("train_success", "success over training episodes (paper's Fig. 8 count)"))
+    fig, axes = plt.subplots(len(metrics), 1, figsize=(max(8, 0.9 * len(comps) * 2), 9),
+                             squeeze=False)
+    all_p = sorted({p for c in comps for p in c.ratios})
+    width = 0.8 / max(len(all_p), 1)
+    cmap = plt.get_cmap("coolwarm")
+    for ax, (m, title) in zip(axes[:, 0], metrics, strict=True):
+        for j, p in enumerate(all_p):
+            xs, ys, lo, hi = [], [], [], []
+            for i, c in enumerate(comps):
+                e = c.means.get(m, {}).get(p)
+                if e is None or not np.isfinite(e.value):
+                    continue
+                xs.append(i + (j - (len(all_p) - 1) / 2) * width)
+                ys.append(e.value)
+                lo.append(e.value - e.low)
+                hi.append(e.high - e.value)
+            ax.bar(xs, ys, width=width, yerr=[lo, hi], capsize=2, label=_pct(p),
+                   color=cmap(p), edgecolor="k", lw=0.3)
+        ax.set_xticks(range(len(comps)))
+        ax.set_xticklabels([f"{_short(c.env_id)}\n{c.algo}" for c in comps], fontsize=7)
+        ax.set_ylim(0, 1.05)
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("success rate", fontsize=8)
+    axes[0, 0].legend(fontsize=7, ncol=len(all_p), loc="upper right")
+    fig.suptitle("Success rate (mean and 95% bootstrap interval over runs)", fontsize=10)
+    fig.tight_layout()
+    path = out / "fig8_success.png"
+    _save(fig, path)
+    return path
+
+
+def _office(comps: list[an.Comparison]) -> list[an.Comparison]:
+    return [c for c in comps if "OfficeWorld" in c.env_id]
+
+
+def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
+    """Office World: evaluation reward on the paper's 10 states over training, every ratio."""
+    ow = _office(comps)
+    if not ow:
+        return None
+    plt = _plt()
+    rows, cols = _grid(len(ow))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    cmap = plt.get_cmap("coolwarm")
+    for ax, c in zip(axes.flat, ow, strict=False):
+        unit = "episode"
+        for p, (x, vals, unit) in an.eval_curves(table, c.env_id, c.algo, "paper10",
+                                                 "mean_reward").items():
+            m, lo, hi = curve_band(vals)
+            ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3)
+            ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
+        ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
+        ax.set_xlabel(f"training {unit}s", fontsize=8)
+        ax.set_ylabel("eval reward (paper's 10 states)", fontsize=8)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(ow):]:
+        ax.axis("off")
+    fig.suptitle("Office World: evaluation reward over training (mean, 95% band)", fontsize=10)
+    path = out / "fig9_officeworld_reward.png"
+    _save(fig, path)
+    return path
+
+
+def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
+    """Office World: training success rate per block of episodes, every ratio."""
+    ow = _office(comps)
+    if not ow:
+        return None
+    plt = _plt()
+    rows, cols = _grid(len(ow))
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
+    cmap = plt.get_cmap("coolwarm")
+    for ax, c in zip(axes.flat, ow, strict=False):
+        curves = an.train_curves(table, c.env_id, c.algo, "success", window=50)
+        for p, (x, vals) in curves.items():
+            m, lo, hi = curve_band(vals)
+            ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3)
+            ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
+        ax.set_xlabel("training episodes (blocks of 50)", fontsize=8)
+        ax.set_ylabel("training success rate", fontsize=8)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[len(ow):]:
+        ax.axis("off")
+    fig.suptitle("Office World: success rate over training episodes (mean, 95% band)",
+                 fontsize=10)
+    path = out / "fig10_officeworld_success.png"
+    _save(fig, path)
+    return path
+
+
+# -- tables ----------------------------------------------------------------------------------
+
+def table1(groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]]) -> str | None:
+    pair = next((p for p in groups if p[0].endswith("SafariCar-v0") and p[1] == "cat-rl"), None)
+    if pair is None:
+        pair = next((p for p in groups if p[0].endswith("SafariCar-v0")
+                     and p[1] == "q-learning"), None)
+    if pair is None:
+        return None
+    by_p = groups[pair]
+    cols = (("visits_distinct", 0), ("visits_max_freq", 0), ("visits_mean_freq", 2),
+            ("visits_std_freq", 2), ("mean_train_reward", 1), ("max_train_reward", 1))
+    lines = [f"Table I, our runs: Safari Car / {pair[1]} (mean [95% bootstrap interval] over "
+             "runs; states = distinct cells of the visit grid)", "",
+             "| mixing | runs | states | max freq. | mean freq. | std. | mean rew. | max rew. |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for p, runs in by_p.items():
+        cells = [mean_ci(an.values(runs, m)).fmt(d) for m, d in cols]
+        lines.append(f"| {_pct(p)} | {len(runs)} | " + " | ".join(cells) + " |")
+    lines += ["", "The paper's Table I (CAT-RL, 100K episodes, 10 runs, its own Java model and "
+              "state counting; no intervals):", "",
+              "| mixing | states | max freq. | mean freq. | std. | mean rew. | max rew. |",
+              "|---|---:|---:|---:|---:|---:|---:|"]
+    for p, row in PAPER_TABLE1.items():
+        lines.append(f"| {_pct(p)} | " + " | ".join(f"{v:g}" for v in row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _fmt_est(e: Estimate | None, digits: int) -> str:
+    return "n/a" if e is None else e.fmt(digits)
+
+
+def summary_table(comps: list[an.Comparison]) -> str:
+    """The README table: 0% vs the best mixture (and 100%), success and reward, intervals."""
+    lines = [
+        "| env / algo | runs | best mix | success std: 0% | success std: best | reward std: 0% "
+        "| reward std: best | Δ reward std (best−0%) | success 10: 0% | success 10: best "
+        "| reward 10: 0% | reward 10: best | Δ reward 10 | P(best>0%) std | verdict std / 10 |",
+        "|---|---:|---:|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for c in comps:
+        b = c.best
+        if b is None or 0.0 not in c.ratios:
+            continue
+        m = c.means
+        n = min(c.runs_per_ratio.values())
+        row = [f"{_short(c.env_id)} / {c.algo}", str(n), _pct(b),
+               _fmt_est(m["final_success_standard"][0.0], 2),
+               _fmt_est(m["final_success_standard"][b], 2),
+               _fmt_est(m["final_reward_standard"][0.0], 1),
+               _fmt_est(m["final_reward_standard"][b], 1),
+               _fmt_est(c.diffs["final_reward_standard"].get(b), 1),
+               _fmt_est(m["final_success_paper10"][0.0], 2),
+               _fmt_est(m["final_success_paper10"][b], 2),
+               _fmt_est(m["final_reward_paper10"][0.0], 1),
+               _fmt_est(m["final_reward_paper10"][b], 1),
+               _fmt_est(c.diffs["final_reward_paper10"].get(b), 1),
+               _fmt_est(c.poi["final_reward_standard"].get(b), 2),
+               f"{c.verdicts.get('final_reward_standard', 'n/a')} / "
+               f"{c.verdicts.get('final_reward_paper10', 'n/a')}"]
+        lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def full_table(c: an.Comparison) -> str:
+    metrics = (("final_reward_standard", 1), ("final_success_standard", 2),
+               ("final_reward_paper10", 1), ("final_success_paper10", 2),
+               ("auc_reward_paper10", 1), ("train_success", 2), ("visits_distinct", 0))
+    head = "| ratio | runs | " + " | ".join(m for m, _ in metrics) + " |"
+    lines = [head, "|" + "---|" * (len(metrics) + 2)]
+    for p in c.ratios:
+        cells = []
+        for m, d in metrics:
+            e = c.means.get(m, {}).get(p)
+            s = _fmt_est(e, d)
+            dd = c.diffs.get(m, {}).get(p)
+            if dd is not None and np.isfinite(dd.value):
+                s += f"<br>Δ {dd.fmt(d)}"
+            cells.append(s)
+        mark = " (best mix)" if p == c.best else ""
+        lines.append(f"| {_pct(p)}{mark} | {c.runs_per_ratio[p]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+# -- the report ------------------------------------------------------------------------------
+
+def _git_commit() -> str | None:
+    here = Path(__file__).resolve().parent
+    try:
+        r = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                           text=True, timeout=10, check=False)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return r.stdout.strip() or None
+
+
+def _comparison_json(c: an.Comparison) -> dict[str, Any]:
+    def per(d: Mapping[str, Mapping[float, Estimate]]) -> dict[str, Any]:
+        return {m: {str(p): e.to_dict() for p, e in v.items()} for m, v in d.items()}
+
+    return {"env_id": c.env_id, "algo": c.algo, "ratios": c.ratios,
+            "runs_per_ratio": {str(p): n for p, n in c.runs_per_ratio.items()},
+            "best_mixture": c.best, "means": per(c.means), "diff_vs_0": per(c.diffs),
+            "prob_improvement_vs_0": per(c.poi),
+            "best_vs_0_adjusted": {m: e.to_dict() for m, e in c.adjusted.items()},
+            "verdicts_best_vs_0": c.verdicts}
+
+
+def write_report(results_dir: str | Path, out: str | Path | None = None,
+                 command: str | None = None) -> dict[str, Path]:
+    """Write the report of the sweep in RESULTS_DIR into OUT; return the files written."""
+    from symseed.experiments.results import read_table, write_table
+    from symseed.experiments.runner import MANIFEST_FILE, TABLE_FILE, load_sweep
+
+    rd = Path(results_dir)
+    sweep = load_sweep(rd)
+    table_path = rd / TABLE_FILE
+    if not table_path.is_file():
+        write_table(rd)
+    table = read_table(table_path)
+    if table.num_rows == 0:
+        raise UsageError(f"{str(rd)!r}: no finished runs to report on")
+    od = Path(out) if out is not None else rd / "report"
+    od.mkdir(parents=True, exist_ok=True)
+
+    runs = an.per_run(table)
+    groups = an.cells(runs)
+    comps = [an.compare(pair, by_p) for pair, by_p in groups.items()]
+    claims = an.claims(table)
+    files: dict[str, Path] = {}
+    for proto in an.PROTOCOLS:
+        f = fig6(table, comps, groups, proto, od)
+        if f:
+            files[f"fig6_{proto}"] = f
+    for pair in groups:
+        if pair[0].endswith("SafariCar-v0") and pair[1] in ("cat-rl", "q-learning"):
+            f = fig7(rd, pair[0], pair[1], od)
+            if f:
+                files[f"fig7_{pair[1]}"] = f
+    for key, f in (("fig8", fig8(comps, od)), ("fig9", fig9(table, comps, od)),
+                   ("fig10", fig10(table, comps, od))):
+        if f:
+            files[key] = f
+
+    manifest: dict[str, Any] = {}
+    if (rd / MANIFEST_FILE).is_file():
+        manifest = json.loads((rd / MANIFEST_FILE).read_text())
+    versions = {}
+    for k in ("symseed", "python", "numpy", "gymnasium", "stable_baselines3", "torch"):
+        col = f"version_{k}"
+        if col in table.column_names:
+            vals = sorted({v for v in table[col].to_pylist() if v is not None})
+            versions[k] = ", ".join(vals)
+    sessions = manifest.get("sessions", [])
+    commit = _git_commit()
+
+    summ = summary_table(comps)
+    files["summary"] = od / "summary.md"
+    _atomic_text(files["summary"], summ)
+    t1 = table1(groups)
+    if t1:
+        files["table1"] = od / "table1.md"
+        _atomic_text(files["table1"], t1)
+    files["comparisons"] = od / "comparisons.json"
+    _atomic_text(files["comparisons"], json.dumps(
+        {"schema": "symseed.report/1", "sweep": sweep.name,
+         "pairs": [_comparison_json(c) for c in comps],
+         "claims": [{"key": k.key, "text": k.text, "verdict": k.verdict, "evidence": k.evidence}
+                    for k in claims]}, indent=1, allow_nan=True) + "\n")
+
+    md: list[str] = [f"# Report: sweep `{sweep.name}`", ""]
+    if sweep.description:
+        md += [sweep.description, ""]
+    md += ["## How these results were made", ""]
+    for s in sessions:
+        md.append(f"- `{' '.join(s.get('command', []))}`: {s.get('start')} to {s.get('end')}, "
+                  f"wall {s.get('wall_seconds', 0):.0f} s, backend {s.get('backend')} with "
+                  f"{s.get('workers')} workers, {s.get('runs_done')} runs run, "
+                  f"{s.get('runs_skipped')} already done")
+    if sessions:
+        md.append(f"- total wall time of the sweep: {manifest.get('wall_seconds_total', 0):.0f} s "
+                  f"({manifest.get('wall_seconds_total', 0) / 60:.1f} min)")
+    md.append(f"- report: `{command or f'symseed report {rd}'}`")
+    md.append(f"- symseed commit: `{commit or 'unknown'}`")
+    md.append("- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()))
+    n_runs = len(runs)
+    total_cpu = sum(r.values.get("wall_seconds", 0.0) for r in runs.values())
+    md.append(f"- {n_runs} runs, {total_cpu:.0f} s of run time in total")
+    md += ["", "Per-run settings (RunConfig fields beyond env, algo, ratio and seed) are in "
+           "`sweep.yaml` and each run's `config.yaml`; the sweep:", "", "```yaml",
+           sweep.to_yaml().rstrip(), "```", ""]
+    md += ["## Method", "",
+           "- Every strategy of a pair has the same budget, hyperparameters, evaluation states and "
+           "seeds (run i of every ratio uses seed i).",
+           "- Final = the last evaluation point: greedy policy, `standard` = the environment's "
+           "own `reset()` from fixed seeds, `paper10` = the paper's 10 fixed uniform states.",
+           "- Intervals: 95% percentile bootstrap (scipy.stats.bootstrap, 4000 resamples) over "
+           "runs; differences and P(improvement) resample each group separately (stratified).",
+           "- Best mixture: the ratio strictly between 0 and 100% with the highest mean final "
+           "reward (average of both protocols). Verdicts on 'best mixture beats 0%' use a "
+           "Bonferroni-adjusted interval (1 - 0.05/k for k mixtures); *supported* = the whole "
+           "interval of the difference is above 0, *not supported* = it is at or below 0, "
+           "*inconclusive* = it contains 0.", ""]
+    md += ["## Verdicts on the paper's claims", ""]
+    for k in claims:
+        md.append(f"### {k.text}")
+        md.append("")
+        md.append(f"**{k.verdict}**")
+        md.append("")
+        md += [f"- {e}" for e in k.evidence]
+        md.append("")
+    md += ["## Per environment x algorithm: 0% vs the best mixture", "",
+           "`std` = standard protocol, `10` = the paper's 10 states; mean [95% interval]; "
+           "Δ = best mixture − 0% [95% interval]; verdict from the adjusted interval.", "", summ,
+           ""]
+    md += ["## Every ratio, every pair", ""]
+    for c in comps:
+        md += [f"### {_short(c.env_id)} / {c.algo}", "", full_table(c), ""]
+    if t1:
+        md += ["## Table I", "", t1, ""]
+    md += ["## Figures", ""]
+    for key, f in files.items():
+        if f.suffix == ".png":
+            md.append(f"- {key}: ![{key}]({f.name})")
+    md.append("")
+    files["report"] = od / "report.md"
+    _atomic_text(files["report"], "\n".join(md))
+    return files
+
