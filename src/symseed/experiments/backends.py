@@ -42,7 +42,7 @@ def init_worker() -> None:
     """One thread per worker (torch, OpenMP, BLAS); die with the parent process on Linux."""
     for var in _THREAD_VARS:
         os.environ[var] = "1"
-    if "torch" in sys.modules or _torch_installed():
+    if "torch" in sys.modules:  # otherwise torch reads OMP_NUM_THREADS=1 when a run imports it
         import torch
 
         torch.set_num_threads(1)
@@ -58,12 +58,6 @@ def init_worker() -> None:
             libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
         except OSError:
             pass
-
-
-def _torch_installed() -> bool:
-    import importlib.util
-
-    return importlib.util.find_spec("torch") is not None
 
 
 def _call(task: Task, key: str, config: dict[str, Any]) -> tuple[str, dict[str, Any]]:

@@ -1,0 +1,51 @@
+"""Shared fixtures of the experiments tests: a tiny sweep and the task that runs it."""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+HERE = str(Path(__file__).resolve().parent)
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
+
+REAL_AGENTS = importlib.util.find_spec("symseed.agents") is not None
+if not REAL_AGENTS:  # TEMPORARY until the agents branch is merged
+    import fake_agents
+
+    sys.modules["symseed.agents"] = fake_agents
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _seed_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
+    import os
+
+    os.environ.setdefault("SYMSEED_CACHE", str(tmp_path_factory.mktemp("symseed-cache")))
+
+
+@pytest.fixture
+def task() -> Any:
+    if REAL_AGENTS:
+        from symseed.experiments.runner import agents_task
+
+        return agents_task
+    return fake_agents.fake_task
+
+
+def tiny_sweep(name: str = "tiny") -> dict[str, Any]:
+    """2 environments x 2 mixtures x 2 runs, budgets of a fraction of a second per run."""
+    return {
+        "name": name,
+        "runs": 2,
+        "seed": 0,
+        "p_seeds": [0.0, 0.5],
+        "defaults": {"episodes": 20, "eval_every": 10, "eval_episodes": 2},
+        "grid": [
+            {"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]},
+            {"envs": ["symseed/OfficeWorld1-v0"], "algos": ["q-learning"]},
+        ],
+    }

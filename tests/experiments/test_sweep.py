@@ -1,0 +1,152 @@
+"""Sweeps: local and Ray backends agree, an interrupted sweep resumes, finished runs are kept."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import pyarrow.parquet as pq
+import pytest
+import yaml
+from conftest import REAL_AGENTS, tiny_sweep
+
+from symseed.errors import UsageError
+from symseed.experiments import LocalBackend, SweepConfig, expand, run_sweep
+from symseed.experiments.results import without_wall_time
+from symseed.experiments.runner import RUN_FILE, RUNS_DIR
+
+
+def _table(out: Path) -> Any:
+    return without_wall_time(pq.read_table(out / "results.parquet"))
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tiny sweep run once, start to end, on the local backend (2 workers)."""
+    from conftest import REAL_AGENTS as real
+
+    out = tmp_path_factory.mktemp("uninterrupted")
+    if real:
+        from symseed.experiments.runner import agents_task as task
+    else:
+        from fake_agents import fake_task as task
+    run_sweep(SweepConfig.from_dict(tiny_sweep()), out, backend=LocalBackend(2), task=task,
+              progress=False)
+    return out
+
+
+def test_sweep_writes_every_run_and_a_tidy_table(uninterrupted: Path) -> None:
+    specs = expand(SweepConfig.from_dict(tiny_sweep()))
+    for s in specs:
+        d = json.loads((uninterrupted / RUNS_DIR / s.run_id / RUN_FILE).read_text())
+        assert d["schema"] == "symseed.run/1"
+        assert d["config"] == s.config
+    t = pq.read_table(uninterrupted / "results.parquet")
+    assert set(t["run_id"].to_pylist()) == {s.run_id for s in specs}
+    assert set(t["source"].to_pylist()) == {"eval", "final", "train", "summary"}
+    assert set(t["protocol"].drop_null().to_pylist()) == {"paper10", "standard"}
+    for col in ("version_symseed", "version_numpy", "version_gymnasium", "config"):
+        assert None not in t[col].to_pylist()
+    manifest = json.loads((uninterrupted / "manifest.json").read_text())
+    assert manifest["sessions"][-1]["runs_done"] == len(specs)
+
+
+def test_rerun_skips_everything(uninterrupted: Path, task: Any) -> None:
+    before = {p: p.stat().st_mtime_ns for p in (uninterrupted / RUNS_DIR).glob("*/run.json")}
+    outcome = run_sweep(SweepConfig.from_dict(tiny_sweep()), uninterrupted,
+                        backend=LocalBackend(2), task=task, progress=False)
+    assert (outcome.done, outcome.skipped) == (0, 8)
+    assert {p: p.stat().st_mtime_ns for p in before} == before
+
+
+def test_another_sweep_in_the_same_dir_is_refused(uninterrupted: Path, task: Any) -> None:
+    other = tiny_sweep()
+    other["runs"] = 3
+    with pytest.raises(UsageError, match="another sweep"):
+        run_sweep(SweepConfig.from_dict(other), uninterrupted, task=task, progress=False)
+
+
+class _StopAfter:
+    """A backend that is interrupted (Ctrl-C) after ``n`` runs have finished."""
+
+    name = "local"
+
+    def __init__(self, n: int) -> None:
+        self.inner = LocalBackend(2)
+        self.workers = 2
+        self.n = n
+
+    def imap(self, task: Any, items: Sequence[Any]) -> Iterator[Any]:
+        for i, r in enumerate(self.inner.imap(task, items)):
+            yield r
+            if i + 1 == self.n:
+                raise KeyboardInterrupt
+
+
+def test_interrupted_sweep_resumes_each_run_exactly_once(tmp_path: Path, task: Any,
+                                                         uninterrupted: Path) -> None:
+    sweep = SweepConfig.from_dict(tiny_sweep())
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(sweep, tmp_path, backend=_StopAfter(3), task=task, progress=False)
+    first = {p.parent.name: (p.stat().st_ino, p.stat().st_mtime_ns)
+             for p in (tmp_path / RUNS_DIR).glob("*/run.json")}
+    assert len(first) == 3
+    outcome = run_sweep(sweep, tmp_path, backend=LocalBackend(2), task=task, progress=False)
+    assert (outcome.done, outcome.skipped) == (5, 3)
+    after = {p.parent.name: (p.stat().st_ino, p.stat().st_mtime_ns)
+             for p in (tmp_path / RUNS_DIR).glob("*/run.json")}
+    assert len(after) == 8 and all(after[k] == v for k, v in first.items())
+    assert not list((tmp_path / RUNS_DIR).glob(".tmp-*"))
+    sessions = json.loads((tmp_path / "manifest.json").read_text())["sessions"]
+    assert [s["runs_done"] for s in sessions] == [3, 5]
+    assert _table(tmp_path).equals(_table(uninterrupted))
+
+
+@pytest.mark.skipif(not REAL_AGENTS, reason="needs symseed.agents (the CLI runs the real learners)")
+def test_killed_sweep_resumes_from_the_command_line(tmp_path: Path, uninterrupted: Path) -> None:
+    cfg = tmp_path / "tiny.yaml"
+    cfg.write_text(yaml.safe_dump(tiny_sweep()))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "symseed.cli", "experiment", str(cfg), "--out", str(out),
+           "--workers", "2", "--no-progress"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list((out / RUNS_DIR).glob("*/run.json"))) < 2:
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)  # the driver only: its workers must die with it
+    proc.wait()
+    first = {p.parent.name: p.stat().st_ino for p in (out / RUNS_DIR).glob("*/run.json")}
+    assert 2 <= len(first) < 8
+    time.sleep(0.5)
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    after = {p.parent.name: p.stat().st_ino for p in (out / RUNS_DIR).glob("*/run.json")}
+    assert len(after) == 8 and all(after[k] == v for k, v in first.items())
+    sessions = json.loads((out / "manifest.json").read_text())["sessions"]
+    assert sessions[-1]["runs_done"] == 8 - len(first)
+    assert _table(out).equals(_table(uninterrupted))
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed")
+def test_ray_backend_gives_the_same_table(tmp_path: Path, uninterrupted: Path, task: Any) -> None:
+    import ray
+
+    from symseed.experiments import RayBackend
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
+             runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(sys.path)}})
+    try:
+        run_sweep(SweepConfig.from_dict(tiny_sweep()), tmp_path, backend=RayBackend(2),
+                  task=task, progress=False)
+    finally:
+        ray.shutdown()
+    assert _table(tmp_path).equals(_table(uninterrupted))
