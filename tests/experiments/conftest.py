@@ -49,3 +49,18 @@ def tiny_sweep(name: str = "tiny") -> dict[str, Any]:
             {"envs": ["symseed/OfficeWorld1-v0"], "algos": ["q-learning"]},
         ],
     }
+
+
+@pytest.fixture(scope="session")
+def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The tiny sweep run once, start to end, on the local backend (2 workers)."""
+    from symseed.experiments import LocalBackend, SweepConfig, run_sweep
+
+    out = tmp_path_factory.mktemp("uninterrupted")
+    if REAL_AGENTS:
+        from symseed.experiments.runner import agents_task as run_task
+    else:
+        run_task = fake_agents.fake_task
+    run_sweep(SweepConfig.from_dict(tiny_sweep()), out, backend=LocalBackend(2), task=run_task,
+              progress=False)
+    return out

@@ -28,21 +28,6 @@ def _table(out: Path) -> Any:
     return without_wall_time(pq.read_table(out / "results.parquet"))
 
 
-@pytest.fixture(scope="module")
-def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The tiny sweep run once, start to end, on the local backend (2 workers)."""
-    from conftest import REAL_AGENTS as real
-
-    out = tmp_path_factory.mktemp("uninterrupted")
-    if real:
-        from symseed.experiments.runner import agents_task as task
-    else:
-        from fake_agents import fake_task as task
-    run_sweep(SweepConfig.from_dict(tiny_sweep()), out, backend=LocalBackend(2), task=task,
-              progress=False)
-    return out
-
-
 def test_sweep_writes_every_run_and_a_tidy_table(uninterrupted: Path) -> None:
     specs = expand(SweepConfig.from_dict(tiny_sweep()))
     for s in specs:

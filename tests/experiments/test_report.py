@@ -1,0 +1,116 @@
+"""Reports: files of a real sweep, and verdicts that follow the intervals of crafted results."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from symseed.cli import main
+from symseed.experiments import analysis as an
+from symseed.experiments.config import RunSpec, run_id
+from symseed.experiments.results import build_table
+from symseed.experiments.stats import INCONCLUSIVE, NOT_SUPPORTED, SUPPORTED
+
+
+def test_report_of_a_sweep_writes_figures_tables_and_verdicts(
+        uninterrupted: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "report"
+    assert main(["report", str(uninterrupted), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    for name in ("report.md", "summary.md", "comparisons.json", "table1.md",
+                 "fig6_eval_reward_paper10.png", "fig6_eval_reward_standard.png",
+                 "fig8_success.png", "fig9_officeworld_reward.png",
+                 "fig10_officeworld_success.png", "fig7_visits_SafariCar-v0_q-learning.png"):
+        assert (out / name).is_file() and (out / name).stat().st_size > 0, name
+    data = json.loads((out / "comparisons.json").read_text())
+    assert {(p["env_id"], p["algo"]) for p in data["pairs"]} == {
+        ("symseed/SafariCar-v0", "q-learning"), ("symseed/OfficeWorld1-v0", "q-learning")}
+    assert all(c["verdict"] in (SUPPORTED, NOT_SUPPORTED, INCONCLUSIVE) for c in data["claims"])
+    assert all(c["verdict"] in printed for c in data["claims"])
+    md = (out / "report.md").read_text()
+    assert "symseed commit" in md and "wall" in md
+
+
+def test_report_of_a_folder_without_a_sweep_is_refused(tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["report", str(tmp_path)]) == 2
+    assert "sweep.yaml" in capsys.readouterr().err
+
+
+def _result(env: str, algo: str, p: float, seed: int, reward: float, success: float,
+            distinct: int, train_reward: float) -> dict[str, Any]:
+    evals = [{"episode": ep, "step": ep * 10, "protocol": proto,
+              "mean_reward": reward * ep / 100, "min_reward": 0.0, "max_reward": reward,
+              "success_rate": success * ep / 100, "n": 10}
+             for ep in (50, 100) for proto in ("paper10", "standard")]
+    return {
+        "schema": "symseed.run/1",
+        "config": {"env_id": env, "algo": algo, "p_seed": p, "seed": seed, "episodes": 100},
+        "versions": {"symseed": "0.1.0"}, "seeds": {"partitions": 3, "seeds": 60, "cache_key": "k"},
+        "train": {"episode_reward": [train_reward] * 4, "episode_length": [5] * 4,
+                  "episode_success": [True, False, False, True], "episode_start": [-1] * 4,
+                  "episode_end_step": [5, 10, 15, 20]},
+        "eval": evals,
+        "visits": {"distinct": distinct, "max_freq": 9, "mean_freq": 2.0, "std_freq": 1.0},
+        "summary": {"episodes": 4, "env_steps": 20, "wall_seconds": 1.0,
+                    "mean_train_reward": train_reward, "max_train_reward": train_reward,
+                    "train_success_rate": 0.5},
+    }
+
+
+def _table(cells: dict[tuple[str, str, float], tuple[list[float], list[float], list[int],
+                                                     list[float]]]) -> Any:
+    runs = []
+    for (env, algo, p), (rew, succ, distinct, train) in cells.items():
+        for s, (r, sc, d, t) in enumerate(zip(rew, succ, distinct, train, strict=True)):
+            res = _result(env, algo, p, s, r, sc, d, t)
+            runs.append((RunSpec(run_id(env, algo, p, s), res["config"]), res))
+    return build_table("crafted", runs)
+
+
+SAFARI, OW2, OW3 = "symseed/SafariCar-v0", "symseed/OfficeWorld2-v0", "symseed/OfficeWorld3-v0"
+LOW, HIGH, SAME = [0.0, 1.0, 0.5, 0.2, 0.8], [10.0, 11.0, 10.5, 12.0, 11.2], [5.0] * 5
+
+
+def test_claims_follow_the_intervals() -> None:
+    s_lo, s_hi = [0.1, 0.2, 0.0, 0.1, 0.2], [0.9, 1.0, 0.8, 0.9, 1.0]
+    t = _table({
+        # CAT-RL on Safari: SymSeed visits fewer states, reaches more reward, a mixture wins
+        (SAFARI, "cat-rl", 0.0): (LOW, s_lo, [900, 950, 920, 910, 940], LOW),
+        (SAFARI, "cat-rl", 0.5): (HIGH, s_hi, [600, 620, 610, 630, 615], HIGH),
+        (SAFARI, "cat-rl", 1.0): (HIGH, s_hi, [500, 520, 510, 530, 515], HIGH),
+        # Office World 2: seeding changes nothing (identical results)
+        (OW2, "cat-rl", 0.0): (SAME, [0.5] * 5, [50] * 5, SAME),
+        (OW2, "cat-rl", 0.5): (SAME, [0.5] * 5, [50] * 5, SAME),
+        (OW2, "cat-rl", 1.0): (SAME, [0.5] * 5, [50] * 5, SAME),
+        # Office World 3: the mixture is worse than 0%
+        (OW3, "cat-rl", 0.0): (HIGH, s_hi, [50] * 5, HIGH),
+        (OW3, "cat-rl", 0.5): (LOW, s_lo, [50] * 5, LOW),
+        (OW3, "cat-rl", 1.0): (LOW, s_lo, [50] * 5, LOW),
+    })
+    comps = {(c.env_id, c.algo): c for c in an.compare_all(t)}
+    assert comps[(SAFARI, "cat-rl")].best == 0.5
+    assert comps[(SAFARI, "cat-rl")].verdicts["final_reward_standard"] == SUPPORTED
+    assert comps[(OW2, "cat-rl")].verdicts["final_reward_standard"] == NOT_SUPPORTED
+    assert comps[(OW3, "cat-rl")].verdicts["final_reward_paper10"] == NOT_SUPPORTED
+    claims = {c.key: c for c in an.claims(t)}
+    assert claims["rq1_table1"].verdict == SUPPORTED
+    # a mixture wins on Safari only: "everywhere" is contradicted by Office World 2 and 3
+    assert claims["rq1_fig6_standard"].verdict == NOT_SUPPORTED
+    assert claims["rq2_fig8_paper10"].verdict == NOT_SUPPORTED
+    assert claims["rq3_fig9_10"].verdict == NOT_SUPPORTED
+    assert any("SafariCar-v0 / cat-rl: supported" in e for e in claims["rq1_fig6_standard"].evidence)
+
+
+def test_overlapping_intervals_are_inconclusive() -> None:
+    noisy0, noisy1 = [0.0, 10.0, 5.0, 2.0, 8.0], [1.0, 11.0, 4.0, 3.0, 9.0]
+    t = _table({(SAFARI, "q-learning", 0.0): (noisy0, [0.5] * 5, [10] * 5, noisy0),
+                (SAFARI, "q-learning", 0.5): (noisy1, [0.5] * 5, [10] * 5, noisy1)})
+    (c,) = an.compare_all(t)
+    assert c.verdicts["final_reward_standard"] == INCONCLUSIVE
+    claims = {k.key: k for k in an.claims(t)}
+    assert claims["rq1_fig6_standard"].verdict == INCONCLUSIVE
+    assert claims["rq1_table1"].verdict == INCONCLUSIVE  # no CAT-RL runs at 0% and 100%
