@@ -135,3 +135,22 @@ def test_ray_backend_gives_the_same_table(tmp_path: Path, uninterrupted: Path, t
     finally:
         ray.shutdown()
     assert _table(tmp_path).equals(_table(uninterrupted))
+
+
+@pytest.mark.skipif(not REAL_AGENTS, reason="needs symseed.agents")
+def test_a_failing_run_is_reported_and_retried_the_others_finish(tmp_path: Path,
+                                                                 uninterrupted: Path) -> None:
+    from sweep_tasks import fails_once_at_safari_p05_s1
+
+    from symseed.experiments.runner import agents_task
+
+    sweep = SweepConfig.from_dict(tiny_sweep())
+    o = run_sweep(sweep, tmp_path, backend=LocalBackend(2), task=fails_once_at_safari_p05_s1,
+                  progress=False)
+    assert o.failed == ("symseed-SafariCar-v0__q-learning__p0.50__s1",)
+    assert (o.done, o.skipped) == (7, 0)
+    failed = json.loads((tmp_path / "manifest.json").read_text())["sessions"][-1]["failed"]
+    assert failed[0]["run_id"] == o.failed[0] and "boom" in failed[0]["error"]
+    o2 = run_sweep(sweep, tmp_path, backend=LocalBackend(2), task=agents_task, progress=False)
+    assert (o2.done, o2.skipped, o2.failed) == (1, 7, ())
+    assert _table(tmp_path).equals(_table(uninterrupted))

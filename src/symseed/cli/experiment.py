@@ -7,7 +7,7 @@ import os
 import sys
 from typing import Any
 
-from symseed.cli._common import EXIT_OK
+from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK
 from symseed.errors import UsageError
 
 
@@ -60,5 +60,10 @@ def run(args: argparse.Namespace) -> int:
                         else None, order=expected_seconds)
     print(f"sweep {sweep.name}: {outcome.done} runs run, {outcome.skipped} skipped, "
           f"{outcome.wall_seconds:.0f} s; results table {outcome.table}", file=sys.stderr)
+    if outcome.failed:
+        print(f"sweep {sweep.name}: {len(outcome.failed)} runs failed (see {out}/manifest.json; "
+              f"run the same command again to retry them): {', '.join(outcome.failed)}",
+              file=sys.stderr)
+        return EXIT_INCOMPLETE
     print(f"next: symseed report {out}", file=sys.stderr)
     return EXIT_OK

@@ -1,7 +1,8 @@
 """Where runs execute: a local process pool (default) or a Ray cluster through Ray's own API.
 
 Both take a picklable ``task(config_dict) -> result_dict`` and a list of ``(key, config_dict)``
-and yield ``(key, result_dict)`` as runs finish, in completion order. A run is a pure function
+and yield ``(key, result_dict)`` as runs finish, in completion order (``(key, exception)``
+for a run that raised: the other runs go on). A run is a pure function
 of its configuration, so the backend changes when results arrive, never what they are.
 
 * :class:`LocalBackend`: ``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start
@@ -34,7 +35,8 @@ class Backend(Protocol):
     name: str
     workers: int
 
-    def imap(self, task: Task, items: Sequence[Item]) -> Iterator[tuple[str, dict[str, Any]]]:
+    def imap(self, task: Task, items: Sequence[Item]
+             ) -> Iterator[tuple[str, dict[str, Any] | BaseException]]:
         ...
 
 
@@ -75,7 +77,8 @@ class LocalBackend:
             raise UsageError(f"--workers must be at least 1, got {n}")
         self.workers = n
 
-    def imap(self, task: Task, items: Sequence[Item]) -> Iterator[tuple[str, dict[str, Any]]]:
+    def imap(self, task: Task, items: Sequence[Item]
+             ) -> Iterator[tuple[str, dict[str, Any] | BaseException]]:
         if not items:
             return
         saved = {v: os.environ.get(v) for v in _THREAD_VARS}
@@ -85,9 +88,14 @@ class LocalBackend:
         pool = cf.ProcessPoolExecutor(max_workers=min(self.workers, len(items)), mp_context=ctx,
                                       initializer=init_worker)
         try:
-            futures = [pool.submit(_call, task, key, cfg) for key, cfg in items]
+            futures = {pool.submit(_call, task, key, cfg): key for key, cfg in items}
             for fut in cf.as_completed(futures):
-                yield fut.result()
+                try:
+                    yield fut.result()
+                except cf.process.BrokenProcessPool:
+                    raise
+                except Exception as e:  # the run failed; the sweep goes on
+                    yield futures[fut], e
         finally:
             for v, old in saved.items():
                 if old is None:
@@ -133,7 +141,8 @@ class RayBackend:
             raise UsageError(f"--workers must be at least 1, got {n}")
         self.workers = n
 
-    def imap(self, task: Task, items: Sequence[Item]) -> Iterator[tuple[str, dict[str, Any]]]:
+    def imap(self, task: Task, items: Sequence[Item]
+             ) -> Iterator[tuple[str, dict[str, Any] | BaseException]]:
         import ray
 
         if not items:
@@ -148,12 +157,20 @@ class RayBackend:
                          log_to_driver=False)
             started_here = True
         remote = ray.remote(num_cpus=1, max_retries=0)(_ray_call)
-        pending = [remote.remote(task, key, cfg) for key, cfg in items]
+        keys = {}
+        for key, cfg in items:
+            keys[remote.remote(task, key, cfg)] = key
+        pending = list(keys)
         try:
             while pending:
                 done, pending = ray.wait(pending, num_returns=1)
                 for ref in done:
-                    yield ray.get(ref)
+                    try:
+                        result = ray.get(ref)
+                    except ray.exceptions.RayTaskError as e:
+                        yield keys[ref], e
+                    else:
+                        yield result
         finally:
             for ref in pending:
                 ray.cancel(ref, force=True)

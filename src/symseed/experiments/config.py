@@ -28,6 +28,7 @@ Each run's full configuration is the agents' own ``RunConfig`` (``default_config
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import re
@@ -161,15 +162,15 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
         p_seeds = sweep.p_seeds if entry.p_seeds is None else entry.p_seeds
         for env_id in entry.envs:
             for algo in entry.algos:
+                try:  # one default_config per cell; ratio and seed replaced (and re-validated)
+                    cell = default_config(env_id, algo, p_seed=p_seeds[0], seed=base,
+                                          **copy.deepcopy(settings))
+                except (SymseedError, TypeError) as e:
+                    raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
                 for p in p_seeds:
                     for r in range(runs):
                         seed = base + r
-                        try:
-                            cfg = default_config(env_id, algo, p_seed=p, seed=seed, **settings)
-                        except SymseedError as e:
-                            raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
-                        except TypeError as e:
-                            raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
+                        cfg = cell.replace(p_seed=p, seed=seed)
                         rid = run_id(env_id, algo, p, seed)
                         if rid in seen:
                             raise SweepConfigError(

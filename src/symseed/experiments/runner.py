@@ -56,6 +56,8 @@ class SweepOutcome:
     done: int
     wall_seconds: float
     table: Path | None
+    #: runs that raised (no result folder: a rerun retries them); see manifest.json
+    failed: tuple[str, ...] = ()
 
 
 def run_dir(out: Path, spec: RunSpec) -> Path:
@@ -106,6 +108,8 @@ def run_sweep(
 ) -> SweepOutcome:
     """Run every unfinished run of the sweep into OUT and build the results table.
 
+    A run that raises is reported (stderr, ``manifest.json``, :attr:`SweepOutcome.failed`) and
+    left without a folder, so the next start retries it; the other runs go on.
     ``task`` maps a RunConfig dict to a RunResult JSON dict (default: :func:`agents_task`); it
     must be picklable (module level). ``order`` gives each run a cost: costlier runs start first,
     which keeps the pool busy to the end (it never changes results). ``progress``: a progress
@@ -127,10 +131,16 @@ def run_sweep(
                "runs_total": len(specs), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
+    failed: list[dict[str, str]] = []
+    session["failed"] = failed
     show = sys.stderr.isatty() if progress is None else progress
     try:
         with _Progress(len(specs), skipped, show) as bar:
             for rid, result in backend.imap(task, [(s.run_id, dict(s.config)) for s in pending]):
+                if isinstance(result, BaseException):
+                    failed.append({"run_id": rid, "error": f"{type(result).__name__}: {result}"})
+                    bar.fail(rid, result)
+                    continue
                 _save_run(out, by_id[rid], result)
                 done += 1
                 session["runs_done"] = done
@@ -144,7 +154,8 @@ def run_sweep(
         from symseed.experiments.results import write_table as _write
 
         table = _write(out)
-    return SweepOutcome(out, len(specs), skipped, done, time.time() - started, table)
+    return SweepOutcome(out, len(specs), skipped, done, time.time() - started, table,
+                        tuple(f["run_id"] for f in failed))
 
 
 def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
@@ -250,6 +261,15 @@ class _Progress:
         eta = elapsed / self.done * left
         print(f"[{self.skipped + self.done}/{self.total}] {run_id} ({seconds:.1f} s)  "
               f"elapsed {_hms(elapsed)}  left ~{_hms(eta)}", file=sys.stderr, flush=True)
+
+    def fail(self, run_id: str, error: BaseException) -> None:
+        self.done += 1
+        msg = f"run {run_id} FAILED: {type(error).__name__}: {error}"
+        if self._progress is not None:
+            self._progress.advance(self._task)
+            self._progress.console.print(msg)
+        else:
+            print(msg, file=sys.stderr, flush=True)
 
     def __exit__(self, *exc: Any) -> None:
         if self._progress is not None:

@@ -3,6 +3,7 @@
 * ``paper-quick``: every (env, algo) pair of :data:`symseed.agents.PAPER_PAIRS` at 0%, two
   mixtures and 100%, 5 runs each, with budgets small enough for about 40 minutes on 2 cores
   (see the comments in ``paper-quick.yaml`` for each budget and why).
+* ``demo``: ``./run demo``: Q-learning on Safari Car at 0% and 50%, 5 runs, 1-2 minutes.
 * ``paper-full``: the paper's budgets (100K episodes for CAT-RL on Safari Car, 5K on Office
   World), all 11 ratios, 10 runs: meant for a cluster through ``--backend ray``.
 
@@ -23,7 +24,7 @@ import yaml
 from symseed.errors import UsageError
 from symseed.experiments.config import RunSpec, SweepConfig, expand
 
-PRESETS: tuple[str, ...] = ("paper-quick", "paper-full")
+PRESETS: tuple[str, ...] = ("paper-quick", "paper-full", "demo")
 
 #: env steps per second per algorithm, one torch thread, this project's 2-core machine
 #: (SB3: measured by the agents work; tabular: measured by the paper-quick sweep)

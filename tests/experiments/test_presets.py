@@ -1,0 +1,46 @@
+"""The presets cover the paper's pairs as the issue asks, and their cost is estimated."""
+
+from __future__ import annotations
+
+import pytest
+
+from symseed.agents import PAPER_PAIRS
+from symseed.cli import main
+from symseed.experiments import PRESETS, estimate_cost, expand, preset
+
+
+@pytest.mark.parametrize("name", [p for p in PRESETS if p.startswith("paper-")])
+def test_preset_covers_every_paper_pair(name: str) -> None:
+    specs = expand(preset(name))
+    pairs = {(s.env_id, s.algo) for s in specs}
+    assert pairs == set(PAPER_PAIRS)
+    for pair in PAPER_PAIRS:
+        ratios = {s.p_seed for s in specs if (s.env_id, s.algo) == pair}
+        assert {0.0, 1.0} <= ratios and len(ratios - {0.0, 1.0}) >= 2, pair
+        for p in ratios:
+            seeds = [s.seed for s in specs if (s.env_id, s.algo, s.p_seed) == (*pair, p)]
+            assert len(seeds) >= (10 if name == "paper-full" else 5)
+            assert sorted(seeds) == list(range(len(seeds)))  # the same seeds for every ratio
+
+
+def test_paper_full_has_the_papers_budgets() -> None:
+    specs = expand(preset("paper-full"))
+    assert {s.p_seed for s in specs} == {round(0.1 * i, 1) for i in range(11)}
+    for s in specs:
+        if s.env_id == "symseed/SafariCar-v0" and s.algo == "cat-rl":
+            assert s.config["episodes"] == 100_000
+        if "OfficeWorld" in s.env_id:
+            assert s.config["episodes"] == 5_000
+
+
+def test_cost_is_printed_before_anything_runs(tmp_path: object,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    cost = estimate_cost(preset("paper-full"), workers=64)
+    assert cost.runs == len(expand(preset("paper-full")))
+    assert cost.cpu_seconds > estimate_cost(preset("paper-quick"), workers=2).cpu_seconds
+    out = tmp_path / "full"  # type: ignore[operator]
+    assert main(["experiment", "--preset", "paper-full", "--out", str(out), "--dry-run",
+                 "--workers", "64"]) == 0
+    err = capsys.readouterr().err
+    assert "expected cost" in err and "CPU-hours" in err
+    assert not (out / "runs").exists()
