@@ -25,15 +25,17 @@ TINY_OPTIONS = {"dqn": ["n_steps"], "sac": ["n_steps", "n_envs"], "td3": ["n_ste
                 "ppo": ["learning_starts"], "a2c": ["learning_starts", "batch_size"]}
 
 
-def _tiny(algo: str) -> list[str]:
+def _tiny(env_id: str, algo: str) -> list[str]:
     if algo not in SB3_ALGOS:
         return ["--episodes", "12", "--eval-every", "6"]
+    # a scheduled evaluation where untrained episodes are short; else only the final one
+    every = "64" if env_id == "CartPole-v1" else "0"
     drop = TINY_OPTIONS[algo]
     out = []
     for flag, kv in zip(TINY_SB3[::2], TINY_SB3[1::2]):
         if kv.split("=")[0] not in drop:
             out += [flag, kv]
-    return ["--budget", "128", "--eval-every", "64", "--eval-unit", "steps", "--eval-episodes",
+    return ["--budget", "128", "--eval-every", every, "--eval-unit", "steps", "--eval-episodes",
             "2", *out]
 
 
@@ -41,11 +43,11 @@ PAIRS = [p for p in PAPER_PAIRS if _implemented(p[1])]
 
 
 @pytest.mark.parametrize(("env_id", "algo"), PAIRS, ids=[f"{e}-{a}" for e, a in PAIRS])
-def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys):
+def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys, seed_cache):
     out = tmp_path / "run"
-    rc = main(["train", "--env", env_id, "--algo", algo, "--p-seed", "0", "--seed", "1",
-               "--out", str(out), "--no-progress", "--cache-dir", str(tmp_path / "cache"),
-               *_tiny(algo)])
+    rc = main(["train", "--env", env_id, "--algo", algo, "--p-seed", "0.5", "--seed", "1",
+               "--out", str(out), "--no-progress", "--cache-dir", str(seed_cache),
+               *_tiny(env_id, algo)])
     assert rc == 0, capsys.readouterr().err
     result = RunResult.load(out)
     assert result.config.env_id == env_id and result.config.algo == algo
@@ -62,6 +64,9 @@ def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys):
     data = json.loads((out / "run.json").read_text())
     assert data["schema"] == "symseed.run/1"
     assert RunResult.from_json(data) == result
+    assert result.seeds["partitions"] > 0 and result.seeds["cache_key"]
+    starts = result.train["episode_start"]
+    assert all(x == -1 or x >= 0 for x in starts)
 
 
 BAD = [
