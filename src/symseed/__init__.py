@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from symseed.engine.spec import Options, Var
 from symseed.envs import register as _register_envs
-from symseed.partitioning import Partition, Partitioning, UnknownPath, partition
+from symseed.partitioning import Partition, Partitioning, UnknownPath, partition, partition_env
 from symseed.seeding import SeedSet, SymSeedReset, coverage
 
 __version__ = "0.1.0"
 
-__all__ = ["train", "partition", "Partitioning", "Partition", "UnknownPath", "Var", "Options",
+__all__ = ["train", "partition", "partition_env", "Partitioning", "Partition", "UnknownPath", "Var", "Options",
            "SeedSet", "SymSeedReset", "coverage", "__version__"]
 
 _register_envs()

@@ -19,7 +19,7 @@ import numpy as np
 from symseed.engine import terms as T
 from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
-from symseed.engine.numpy_support import patched
+from symseed.engine.libimpl import patched
 from symseed.engine.spec import Options, Var
 from symseed.errors import TargetError, UsageError
 from symseed.solvers.worker import SolverProcess
@@ -140,6 +140,9 @@ class Partitioning:
     _call: Optional[Callable[[list[Any]], Any]] = field(default=None, repr=False, compare=False)
     _globals: tuple = field(default=(), repr=False, compare=False)
     _options: Options = field(default_factory=Options, repr=False, compare=False)
+    #: the random draws the step makes (inputs too; ``symseed.engine.libimpl.randomlib``),
+    #: each a variable over its support; witnesses give the values of their path's draws
+    draws: tuple[Var, ...] = ()
 
     @property
     def complete(self) -> bool:
@@ -151,11 +154,15 @@ class Partitioning:
         return tuple(v.name for v in self.state)
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        out = {
             "schema": SCHEMA,
             "target": self.target,
             "state": [v.to_json() for v in self.state],
             "action": [v.to_json() for v in self.action],
+        }
+        if self.draws:
+            out["draws"] = [v.to_json() for v in self.draws]
+        return out | {
             "partitions": [p.to_json() for p in self.partitions],
             "unknown": [u.to_json() for u in self.unknown],
             "infeasible": self.infeasible,
@@ -311,6 +318,39 @@ def partition(step: Callable[..., Any], state: Any = None, action: Any = None, *
                         [getattr(step, "__globals__", {})], on_progress)
 
 
+def partition_env(env_id: str, *, state_attr: Union[None, str, Sequence[str]] = None,
+                  state: Any = None, action: Any = None,
+                  env_kwargs: Optional[Mapping[str, Any]] = None,
+                  options: Optional[Options] = None,
+                  on_progress: Optional[Callable[[int, float], None]] = None,
+                  **option_overrides: Any) -> Partitioning:
+    """Every feasible path of an unmodified Gymnasium environment's ``step``, as
+    ``symseed partition --env ENV_ID`` computes them.
+
+    ``state_attr``: the attributes of ``env.unwrapped`` that hold the true state (a name, a
+    comma-separated text or a list; default ``env.unwrapped.state``), as ``--state-attr``.
+    ``state``/``action``: bounds that override or complete the environment's own (a mapping, as
+    in :func:`partition`, e.g. ``{"pos[0]": range(0, 5)}``). Random draws of the step are inputs
+    (:attr:`Partitioning.draws`).
+    """
+    from symseed.targets import env_target
+
+    if options is None:
+        options = Options(**option_overrides)
+    elif option_overrides:
+        raise UsageError("pass either options= or individual option keywords, not both")
+    attrs = None
+    if state_attr is not None:
+        attrs = state_attr.split(",") if isinstance(state_attr, str) else list(state_attr)
+    target = env_target(env_id, as_vars(state, "state"), as_vars(action, "action"),
+                        dict(env_kwargs or {}), state_attrs=attrs)
+    result = run_analysis(target.call, target.state, target.action, options, target.label,
+                          target.module_globals, on_progress)
+    if target.verify is not None:
+        target.verify()
+    return result
+
+
 def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars: tuple[Var, ...],
                  options: Options, label: str, module_globals: list[dict],
                  on_progress: Optional[Callable[[int, float], None]] = None) -> Partitioning:
@@ -372,8 +412,19 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                   numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
                   solver_kills=kills, rounding_unverified=counters.rounding_unverified,
                   unvalidated=counters.unvalidated)
+    draws: dict[str, Var] = {}
+    for ex in explorers:
+        for name, v in ex.draw_vars.items():
+            draws.setdefault(name, v)
     return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
-                        counters.infeasible, truncated, stats, call, tuple(module_globals), options)
+                        counters.infeasible, truncated, stats, call, tuple(module_globals), options,
+                        tuple(draws[n] for n in sorted(draws, key=_draw_order)))
+
+
+def _draw_order(name: str) -> tuple:
+    """Draws by their order on a run (``draw3_...`` after ``draw2_...``), then by name."""
+    head = name.split("_", 1)[0][4:]
+    return (int(head) if head.isdigit() else 0, name)
 
 
 def _actions_of(fixed: Mapping[str, Any], action_names: set[str]) -> "FrozenDict":
@@ -389,6 +440,10 @@ def _witness(svars: tuple[Var, ...], avars: tuple[Var, ...], fixed: Mapping[str,
     for v in avars:
         if v.symbolic:
             out[v.name] = solved[v.name]
+    names = {v.name for v in svars + avars}
+    for k, x in solved.items():  # the path's random draws, in the order they were made
+        if k not in names:
+            out[k] = x
     return FrozenDict(out)
 
 

@@ -16,9 +16,8 @@ from typing import Any, Callable, Optional, Sequence
 import numpy as np
 
 from symseed.engine.numpy_support import _narrow_float, object_array, round_to
-from symseed.engine.proxy import SymNum, is_symbolic
+from symseed.engine.proxy import is_symbolic
 from symseed.engine.spec import Var
-from symseed.engine.tracer import unsupported
 from symseed.errors import TargetError, UsageError
 
 
@@ -30,6 +29,8 @@ class Target:
     state: tuple[Var, ...] = ()
     action: tuple[Var, ...] = ()
     function: Optional[Callable[..., Any]] = None
+    #: called after the analysis: raises if the runs changed what they share (env tables)
+    verify: Optional[Callable[[], None]] = None
 
 
 def load_function(spec: str) -> Callable[..., Any]:
@@ -91,30 +92,22 @@ def function_target(spec: str) -> Target:
     return Target(spec, lambda args: fn(*args), [getattr(fn, "__globals__", {})], function=fn)
 
 
-class _NoRandom:
-    """Stands in for ``env.np_random`` during analysis: randomness in a step function cannot be
-    partitioned, so any use of it is reported (with its file and line) instead of being frozen."""
-
-    def __init__(self, env_id: str) -> None:
-        self._env_id = env_id
-
-    def __getattr__(self, name: str) -> Any:
-        raise unsupported(
-            f"{self._env_id}'s step draws random numbers (env.np_random.{name}); partition a "
-            "deterministic configuration of it (for example --env-kwarg slip=0)")
-
-    def __deepcopy__(self, memo: dict) -> "_NoRandom":
-        return self
-
-
 def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_overrides: Sequence[Var] = (),
-               env_kwargs: Optional[dict[str, Any]] = None) -> Target:
-    """A target that sets ``env.unwrapped.state`` and calls ``env.unwrapped.step(action)`` on a
-    fresh copy of the environment for every run."""
+               env_kwargs: Optional[dict[str, Any]] = None,
+               state_attrs: Optional[Sequence[str]] = None) -> Target:
+    """A target that writes the state into ``env.unwrapped`` and calls ``env.unwrapped.step(action)``
+    on a fresh copy of the environment for every run.
+
+    Without ``state_attrs`` the state is ``env.unwrapped.state`` (named by the env's state spec).
+    With ``state_attrs`` it is the named attributes of ``env.unwrapped`` (scalars, tuples, lists
+    or numpy arrays of ints or floats): see :mod:`symseed.envs.attributes`. Random draws of the
+    step (``env.np_random``) are inputs (:mod:`symseed.engine.libimpl.randomlib`).
+    """
     import gymnasium as gym
     from gymnasium import spaces
 
-    import symseed.envs as envs
+    from symseed.engine.libimpl.randomlib import SymbolicGenerator
+    from symseed.envs import attributes
 
     kwargs = dict(env_kwargs or {})
     creator = _creator(gym, env_id)
@@ -132,37 +125,14 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         u.reset(seed=0)
     except Exception as e:
         raise TargetError(f"Environment {env_id!r}: reset(seed=0) raised {type(e).__name__}: {e}") from e
-    if not hasattr(u, "state"):
+    if state_attrs is None and not hasattr(u, "state"):
         raise TargetError(
-            f"{env_id!r} has no 'state' attribute on env.unwrapped: symseed analyses environments "
-            "whose step reads the true state from env.unwrapped.state")
-    raw_state = u.state
-    n = len(raw_state)
-    try:
-        spec = envs.state_spec(env_id)
-        names, low, high, integer = spec.names, spec.low, spec.high, spec.integer
-    except UsageError:
-        names = tuple(f"s{i}" for i in range(n))
-        low, high = _bounds_from_space(env.observation_space, n)
-        integer = tuple(False for _ in range(n))
-    if len(names) != n:
-        raise TargetError(f"{env_id!r}: env.unwrapped.state has {n} entries, its state bounds name {len(names)}")
-    overrides = {v.name: v for v in state_overrides}
-    unknown = [k for k in overrides if k not in names]
-    if unknown:
-        raise UsageError(f"--state names {unknown[0]!r}, which is not a state variable of {env_id!r} "
-                         f"(its state variables: {', '.join(names)})")
-    state: list[Var] = []
-    for i, name in enumerate(names):
-        if name in overrides:
-            state.append(overrides[name])
-            continue
-        lo, hi = low[i], high[i]
-        if not (math.isfinite(lo) and math.isfinite(hi)):
-            raise UsageError(
-                f"State variable {name!r} of {env_id!r} has no finite bounds (got low={lo!r}, "
-                f"high={hi!r}): give them with --state {name}=LO:HI")
-        state.append(Var(name, "int" if integer[i] else "real", lo, hi))
+            f"{env_id!r} has no 'state' attribute on env.unwrapped: name the attributes that hold "
+            "its true state with --state-attr NAME[,NAME...] (Python: state_attr=[...]), e.g. "
+            "--state-attr s for Gymnasium's toy-text environments")
+    layout = attributes.layout(env_id, u, env.observation_space, state_attrs, state_overrides)
+    state = layout.variables
+    n = len(state)
 
     space = u.action_space
     if isinstance(space, spaces.Discrete):
@@ -184,21 +154,13 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
 
     narrow = _narrow_float(space.dtype) if not discrete else None
     template = copy.deepcopy(u)
-    template._np_random = _NoRandom(env_id)  # type: ignore[attr-defined]
-    state_kind = type(raw_state)
-    dtype = getattr(raw_state, "dtype", None)
+    template._np_random = SymbolicGenerator(env_id)  # type: ignore[attr-defined]
+    fresh = attributes.FreshCopies(template, layout.attrs)
 
     def call(args: list[Any]) -> Any:
-        e = copy.deepcopy(template)
+        e = fresh.copy()
         st, act = args[:n], args[n:]
-        if any(is_symbolic(x) for x in st):
-            # the concrete parts take the state's own dtype: numpy's promotion rules (NEP 50)
-            # differ for a Python float and an np.float64 next to a float32
-            e.state = object_array([_with_dtype(x, dtype) for x in st])
-        elif dtype is not None:
-            e.state = np.array(st, dtype=dtype)
-        else:
-            e.state = state_kind(st)
+        layout.write(e, st)
         if hasattr(e, "steps_beyond_terminated"):
             e.steps_beyond_terminated = None
         if discrete:
@@ -216,13 +178,9 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         m = sys.modules.get(cls.__module__)
         if m is not None and m.__dict__ not in mods:
             mods.append(m.__dict__)
-    return Target(label, call, mods, tuple(state), action)
-
-
-def _with_dtype(x: Any, dtype: Any) -> Any:
-    if dtype is None or not isinstance(x, SymNum) or np.dtype(dtype).kind != "f":
-        return x
-    return SymNum(np.dtype(dtype).type(x.c), x.t)
+    if state_attrs is not None:
+        label += " --state-attr " + ",".join(layout.attrs)
+    return Target(label, call, mods, tuple(state), action, verify=fresh.verify)
 
 
 def _creator(gym: Any, env_id: str) -> Optional[Callable[..., Any]]:
@@ -343,14 +301,6 @@ def _make(gym: Any, env_id: str, kwargs: dict[str, Any]) -> Any:
         args = f" with {', '.join(f'{k}={v!r}' for k, v in kwargs.items())}" if kwargs else ""
         raise TargetError(f"Creating the environment {env_id!r}{args} raised "
                           f"{type(e).__name__}: {e}") from e
-
-
-def _bounds_from_space(space: Any, n: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    low = getattr(space, "low", None)
-    high = getattr(space, "high", None)
-    if low is not None and np.shape(low) == (n,):
-        return tuple(float(x) for x in low), tuple(float(x) for x in high)  # type: ignore[union-attr]
-    return tuple(-math.inf for _ in range(n)), tuple(math.inf for _ in range(n))
 
 
 def check_arity(fn: Callable[..., Any], n: int, label: str) -> None:

@@ -99,7 +99,7 @@ def test_usage_errors_of_partition(kwargs, message):
 def test_bad_variable_names_and_types():
     with pytest.raises(UsageError) as e:
         Var("2x", "real", 0, 1)
-    assert str(e.value) == "Variable names must be identifiers, got '2x'"
+    assert str(e.value) == "Variable names must be identifiers (or indexed ones such as pos[0]), got '2x'"
     with pytest.raises(UsageError) as e:
         Var("x", "float", 0, 1)
     assert str(e.value) == "Variable type must be 'real' or 'int', got 'float' for 'x'"

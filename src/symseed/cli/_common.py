@@ -16,6 +16,7 @@ import sys
 import tempfile
 from typing import Any, Iterator, Optional, Sequence
 
+from symseed.engine.spec import valid_name
 from symseed.engine.spec import Var
 from symseed.errors import UsageError
 
@@ -83,7 +84,7 @@ def parse_var(text: str, role: str) -> Var:
         raise UsageError(f"{flag} takes NAME=LO:HI, NAME=LO..HI or NAME=V1,V2,..., got {text!r}")
     name, _, rest = text.partition("=")
     name = name.strip()
-    if not name.isidentifier():
+    if not valid_name(name):
         raise UsageError(f"{flag} needs a variable name before '=', got {name!r} in {text!r}")
     if ".." in rest:
         lo_s, _, hi_s = rest.partition("..")

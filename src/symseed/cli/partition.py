@@ -22,6 +22,11 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--env", metavar="ID", help="a Gymnasium environment id, analysed unmodified")
     pp.add_argument("--env-kwarg", metavar="KEY=VALUE", action="append", default=[],
                     help="keyword argument for gymnasium.make (repeatable), e.g. slip=0")
+    pp.add_argument("--state-attr", metavar="NAME[,NAME...]", action="append", default=[],
+                    help="with --env: the attributes of env.unwrapped that hold the true state "
+                         "(scalars, tuples, numpy arrays; default: env.unwrapped.state), e.g. "
+                         "--state-attr agent_pos or --state-attr s; variables are named NAME or "
+                         "NAME[i]")
     pp.add_argument("--state", metavar="NAME=LO:HI", action="append", default=[],
                     help="a real (LO:HI) or integer (LO..HI) state variable, in parameter order")
     pp.add_argument("--action", metavar="NAME=V1,V2|LO:HI", action="append", default=[],
@@ -63,11 +68,14 @@ def _load(args: argparse.Namespace):
         raise UsageError("give either a TARGET or --env ID, not both")
     if args.env:
         kwargs = dict(_env_kwarg(k) for k in args.env_kwarg)
-        return env_target(args.env, states, actions, kwargs)
+        attrs = [n for part in args.state_attr for n in part.split(",")] if args.state_attr else None
+        return env_target(args.env, states, actions, kwargs, state_attrs=attrs)
     if not args.target:
         raise UsageError("partition needs a TARGET (module:function or file.py:function) or --env ID")
     if args.env_kwarg:
         raise UsageError("--env-kwarg goes with --env")
+    if args.state_attr:
+        raise UsageError("--state-attr goes with --env (a function's state is its parameters)")
     t = function_target(args.target)
     if not states and not actions:
         raise UsageError(f"declare the parameters of {args.target} with --state and --action "
@@ -298,6 +306,8 @@ def run(args: argparse.Namespace) -> int:
         try:
             result = run_analysis(target.call, target.state, target.action, options, target.label,
                                   target.module_globals, progress)
+            if target.verify is not None:
+                target.verify()
         finally:
             progress.done()
     if args.json:

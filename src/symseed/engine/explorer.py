@@ -23,7 +23,8 @@ import numpy as np
 
 from symseed.engine import terms as T
 from symseed.engine import tracer
-from symseed.engine.numpy_support import patched
+from symseed.engine.libimpl import randomlib
+from symseed.engine.libimpl import patched
 from symseed.engine.proxy import make_var
 from symseed.engine.deadline import Interrupter
 from symseed.engine.signals import DeadlineReached, EngineSignal, PathTooDeep, Unsupported
@@ -50,6 +51,8 @@ class Node:
     is_pin: bool = False
     child: dict[Any, str] = field(default_factory=dict)  # outcome -> status
     other: Optional[str] = None  # multi-way: status of "a value not seen yet"
+    #: the inputs of the run that first reached this node
+    point: Optional[dict] = None
 
 
 class Goal:
@@ -143,6 +146,15 @@ class Explorer:
         self.truncated = False
         self.pending: list[tuple[Key, Any]] = []
         self.struggling = False
+        #: the random draws met so far (inputs too: name -> variable over the draw's support)
+        self.draw_vars: dict[str, Var] = {}
+        self._set_box()
+        key = repr(sorted(fixed_action.items())).encode()
+        self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
+
+    # ------------------------------------------------------------------ running the program
+
+    def _set_box(self) -> None:
         self.box = numeric.Box(
             tuple(v.name for v in self.symbolic),
             tuple(float(v.low) for v in self.symbolic),  # type: ignore[arg-type]
@@ -151,10 +163,20 @@ class Explorer:
         )
         self.bounds = self._bound_literals()
         self.box_bounds = {n: (lo, hi) for n, lo, hi in zip(self.box.names, self.box.low, self.box.high)}
-        key = repr(sorted(fixed_action.items())).encode()
-        self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
 
-    # ------------------------------------------------------------------ running the program
+    def _sync_draws(self) -> None:
+        """Random draws met for the first time become variables of the search (with bounds)."""
+        known = {v.name for v in self.symbolic}
+        new = [v for n, v in self.draw_vars.items() if n not in known]
+        if new:
+            self.symbolic.extend(new)
+            self._set_box()
+
+    def _witness_of(self, point: Point, run: tracer.Run) -> Point:
+        """The state and action values of ``point`` and the values of the run's draws."""
+        out = {v.name: point[v.name] for v in self.state + self.action if v.symbolic}
+        out.update(run.draws)
+        return out
 
     def _bound_literals(self) -> list[T.Term]:
         out = []
@@ -188,12 +210,17 @@ class Explorer:
         out: Any = None
         failure: Optional[BaseException] = None
         prev = tracer.activate(run)
+        draws = randomlib.DrawSource(dict(point), True, self.draw_vars)
+        prev_draws = randomlib.activate(draws)
         try:
             try:
                 with self.interrupter.armed():
                     out = self.call(args)
             finally:
                 tracer.activate(prev)
+                randomlib.activate(prev_draws)
+                run.draws = {n: draws.values[n] for n in draws.used}
+                self._sync_draws()
         except EngineSignal as e:
             run.raise_signal(e)
         except Exception as e:  # noqa: BLE001 - the step's own error, unless the engine's
@@ -222,6 +249,7 @@ class Explorer:
         """What the step returns on plain values (None, with a DeadlineReached raised, when the
         deadline interrupts it)."""
         args = self.args_for(point, symbolic=False)
+        prev_draws = randomlib.activate(randomlib.DrawSource(dict(point), False, self.draw_vars))
         try:
             with self.interrupter.armed():
                 return self.call(args)
@@ -230,6 +258,8 @@ class Explorer:
         except Exception as e:  # noqa: BLE001
             self._raise_step_error(e, f"when replayed on its witness {_fmt_point(point)}")
             raise  # unreachable
+        finally:
+            randomlib.activate(prev_draws)
 
     # ------------------------------------------------------------------ the tree
 
@@ -244,7 +274,7 @@ class Explorer:
                         f"the step function is not deterministic: a run from {_fmt_point(point)} "
                         f"took a decision ({T.to_infix(term)}) where an earlier run of the same "
                         "path had returned")
-                node = Node(term, is_pin)
+                node = Node(term, is_pin, point=dict(point))
                 self.tree[prefix] = node
                 self.pending.append((prefix, OTHER if is_pin else not outcome))
             elif node.term is not term or node.is_pin != is_pin:
@@ -271,7 +301,7 @@ class Explorer:
                 "where an earlier run of the same path went on to decide "
                 f"{T.to_infix(self.tree[prefix].term)}")
         if prefix not in self.leaves:
-            leaf = LeafRecord(prefix, lits, dict(point), concrete(out))
+            leaf = LeafRecord(prefix, lits, self._witness_of(point, run), concrete(out))
             self.leaves[prefix] = leaf
             if self.options.validate:  # at once, so that replays stay within the deadline
                 leaf.checked = self.validate_leaf(leaf)
@@ -335,6 +365,8 @@ class Explorer:
         their bounds, always."""
         out = dict(point)
         for v in self.symbolic:
+            if v.name not in out:  # a draw the point does not give: its default
+                continue
             x = out[v.name]
             if v.type == "int":
                 out[v.name] = min(max(int(x), int(v.low)), int(v.high))  # type: ignore[arg-type]
@@ -387,6 +419,10 @@ class Explorer:
     def _reach(self, goal: "Goal") -> Optional[Key]:
         """Find inputs whose run reaches ``goal``; mark it infeasible or unknown when there are
         none or none could be found. Returns the key reached, if any."""
+        if goal.outcome is OTHER and goal.node.term.op == "var":
+            got = self._next_value(goal)
+            if got is not None or goal.resolved() or self._late():
+                return got
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
@@ -431,6 +467,25 @@ class Explorer:
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
+
+    def _next_value(self, goal: "Goal") -> Optional[Key]:
+        """An integer variable pinned to a value (``P[s]``, a categorical draw): its other values
+        are enumerated directly (the smallest unseen one, from the inputs that reached the pin),
+        before any solver call; when the bounds hold no unseen value, there is none."""
+        name = goal.node.term.args[0]
+        var = next((v for v in self.symbolic if v.name == name), None)
+        if var is None or var.type != "int":
+            return None
+        seen = {o[1] for o in goal.node.child}
+        lo, hi = int(var.low), int(var.high)  # type: ignore[arg-type]
+        if len(seen) >= hi - lo + 1 and all(lo <= x <= hi for x in seen):
+            goal.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+            return None
+        x = next((x for x in range(lo, hi + 1) if x not in seen), None)
+        if x is None or goal.node.point is None:
+            return None
+        return self._try({**goal.node.point, name: x}, goal)
 
     def _infeasible_in_floats(self, goal: Goal, lits: list[T.Term], path_lits: list[T.Term],
                               searched: bool) -> Optional[Key]:
@@ -530,6 +585,8 @@ class Explorer:
 
     def _check_inside(self, point: Point) -> None:
         for v in self.symbolic:
+            if v.name not in point:  # a draw not made on this path
+                continue
             x = point[v.name]
             ok = (int(v.low) <= x <= int(v.high)) if v.type == "int" else (  # type: ignore[arg-type]
                 math.isfinite(x) and float(v.low) <= x <= float(v.high))  # type: ignore[arg-type]

@@ -169,6 +169,9 @@ _UFUNCS: dict[Any, Callable[..., Any]] = {
 _CLIP_UFUNC = getattr(np, "_core", np).umath.clip if hasattr(getattr(np, "_core", np), "umath") else None
 
 
+_COMPARISONS = {np.less, np.less_equal, np.greater, np.greater_equal, np.equal, np.not_equal}
+
+
 def _has_array(inputs: tuple) -> bool:
     return any(isinstance(i, (np.ndarray, list, tuple)) and np.ndim(i) > 0 for i in inputs)
 
@@ -207,6 +210,8 @@ def array_ufunc(ufunc, method: str, inputs: tuple, kwargs: dict) -> Any:
         raise unsupported(f"numpy {ufunc.__name__}.{method} on symbolic values")
     if _has_array(inputs):
         kwargs = {k: v for k, v in kwargs.items() if k != "dtype"}
+        if ufunc in _COMPARISONS:  # elementwise symbolic booleans, not decided one by one here
+            kwargs["dtype"] = object
         return ufunc(*[_as_object(i) for i in inputs], **kwargs)
     inputs = tuple(_unwrap0d(i) for i in inputs)
     if any(_split(i) is None for i in inputs):
@@ -359,94 +364,4 @@ _NP_PATCHES = {
 }
 
 
-def _math_fn(name: str, term_name: str, orig: Callable[[float], float], domain=None, domain_exc=None):
-    def f(x, *rest):
-        if rest or not is_symbolic(x):
-            return orig(x, *rest)
-        return fn_op(term_name, x, orig, domain=domain, raise_domain=domain_exc)
-    f.__name__ = name
-    f.__wrapped__ = orig  # type: ignore[attr-defined]
-    return f
-
-
-def _math_log(x, base=None):
-    if not is_symbolic(x) and not is_symbolic(base):
-        return _MATH_ORIG["log"](x) if base is None else _MATH_ORIG["log"](x, base)
-    r = fn_op("log", x, _MATH_ORIG["log"], domain=("gt", "log of a non-positive value"),
-              raise_domain=ValueError)
-    if base is None:
-        return r
-    if is_symbolic(base):
-        raise unsupported("math.log with a symbolic base")
-    return r / _MATH_ORIG["log"](base)
-
-
-def _math_sqrt(x):
-    if not is_symbolic(x):
-        return _MATH_ORIG["sqrt"](x)
-    return sqrt_op(x, conc_fn=_MATH_ORIG["sqrt"], domain_error=ValueError)
-
-
-def _math_fabs(x):
-    if not is_symbolic(x):
-        return _MATH_ORIG["fabs"](x)
-    r = abs(x)
-    return r * 1.0 if is_symbolic(r) else float(r)
-
-
-def _math_pow(x, y):
-    if not is_symbolic(x) and not is_symbolic(y):
-        return _MATH_ORIG["pow"](x, y)
-    r = _pow(x, y)
-    if r is NotImplemented:
-        raise unsupported("math.pow on these arguments")
-    return r * 1.0 if is_symbolic(r) else float(r)
-
-
-_MATH_ORIG = {n: getattr(math, n) for n in ("cos", "sin", "tan", "exp", "log", "sqrt", "atan",
-                                           "tanh", "fabs", "pow")}
-_MATH_PATCHES = {
-    "cos": _math_fn("cos", "cos", math.cos),
-    "sin": _math_fn("sin", "sin", math.sin),
-    "tan": _math_fn("tan", "tan", math.tan),
-    "exp": _math_fn("exp", "exp", math.exp),
-    "atan": _math_fn("atan", "atan", math.atan),
-    "tanh": _math_fn("tanh", "tanh", math.tanh),
-    "log": _math_log,
-    "sqrt": _math_sqrt,
-    "fabs": _math_fabs,
-    "pow": _math_pow,
-}
-_BY_ORIG = {id(_MATH_ORIG[n]): _MATH_PATCHES[n] for n in _MATH_ORIG}
-_BY_ORIG.update({id(_ORIG[n]): _NP_PATCHES[n] for n in _ORIG})
-
-
-@contextmanager
-def patched(module_globals: list[dict]) -> Iterator[None]:
-    """Route ``math.*`` and numpy's array constructors through the proxy-aware versions while the
-    analysis runs, including names a target module imported directly (``from math import cos``).
-    The versions behave exactly like the originals on plain values."""
-    saved: list[tuple[Any, str, Any]] = []
-    for name, f in _MATH_PATCHES.items():
-        saved.append((math, name, getattr(math, name)))
-        setattr(math, name, f)
-    for name, f in _NP_PATCHES.items():
-        saved.append((np, name, getattr(np, name)))
-        setattr(np, name, f)
-    for g in module_globals:
-        for name, value in list(g.items()):
-            repl = _BY_ORIG.get(id(value))
-            if repl is not None:
-                saved.append((g, name, value))
-                g[name] = repl
-    try:
-        yield
-    finally:
-        for owner, name, value in reversed(saved):
-            if isinstance(owner, dict):
-                owner[name] = value
-            else:
-                setattr(owner, name, value)
-
-
-__all__ = ["array_ufunc", "array_function", "patched", "SymNum", "SymBool"]
+__all__ = ["array_ufunc", "array_function", "SymNum", "SymBool"]

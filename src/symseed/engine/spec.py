@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 from typing import Any, Literal, Optional
 
 from symseed.errors import BoundsError, UsageError
 
 VarType = Literal["real", "int"]
+
+#: a variable's name: an identifier, optionally indexed (``pos[0]``, an element of an attribute)
+_NAME = re.compile(r"[^\W\d]\w*(\[\d+\])*\Z")
+
+
+def valid_name(name: str) -> bool:
+    return bool(_NAME.match(name)) and name.split("[", 1)[0].isidentifier()
 
 
 @dataclass(frozen=True)
@@ -26,8 +34,9 @@ class Var:
     values: Optional[tuple[Any, ...]] = None
 
     def __post_init__(self) -> None:
-        if not self.name.isidentifier():
-            raise UsageError(f"Variable names must be identifiers, got {self.name!r}")
+        if not valid_name(self.name):
+            raise UsageError(f"Variable names must be identifiers (or indexed ones such as "
+                             f"pos[0]), got {self.name!r}")
         if self.type not in ("real", "int"):
             raise UsageError(f"Variable type must be 'real' or 'int', got {self.type!r} for {self.name!r}")
         if self.values is not None:

@@ -553,8 +553,8 @@ def to_smtlib(t: Term) -> str:
         op = n.op
         if op == "const":
             memo[n.id] = _smt_const(n.value)
-        elif op == "var":
-            memo[n.id] = n.args[0]
+        elif op == "var":  # pos[0] is not a simple SMT-LIB symbol: quoted as |pos[0]|
+            memo[n.id] = n.args[0] if n.args[0].isidentifier() else f"|{n.args[0]}|"
         elif op == "ne":
             memo[n.id] = f"(not (= {memo[n.args[0].id]} {memo[n.args[1].id]}))"
         elif op == "pow":

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
-from typing import Optional
+from typing import Any, Optional
 
 from symseed.engine import terms as T
 from symseed.engine.signals import EngineSignal, PathTooDeep, Unsupported
@@ -19,10 +19,15 @@ _NUMPY_MARK = os.sep + "numpy" + os.sep
 class Run:
     """Decisions of one execution of a step function on concolic inputs."""
 
-    __slots__ = ("decisions", "max_depth", "signal", "cut_at")
+    __slots__ = ("decisions", "max_depth", "signal", "cut_at", "draws", "fixed")
 
     def __init__(self, max_depth: int) -> None:
         self.decisions: list[tuple[T.Term, bool]] = []
+        #: the random draws of this run, in order: name -> value (they are inputs of the path)
+        self.draws: dict[str, Any] = {}
+        #: integer variables pinned to one value on this path: a later condition on these alone
+        #: is decided by the pin, so it is not a decision of its own (Taxi's decode(s) after P[s])
+        self.fixed: set[str] = set()
         self.max_depth = max_depth
         #: the first engine signal raised during this run: if the step swallows it (a bare
         #: ``except:``), the explorer still sees it when the step returns
@@ -38,7 +43,8 @@ class Run:
         return sig
 
     def branch(self, term: T.Term, outcome: bool) -> bool:
-        if not term.variables():
+        vs = term.variables()
+        if not vs or (self.fixed and vs <= self.fixed):
             return outcome
         self.decisions.append((term, outcome))
         if len(self.decisions) > self.max_depth:
@@ -47,9 +53,12 @@ class Run:
 
     def pin(self, term: T.Term, value: int) -> None:
         """A multi-way decision: the integer term ``term`` takes ``value`` on this run."""
-        if not term.variables():
+        vs = term.variables()
+        if not vs or (self.fixed and vs <= self.fixed):
             return
         self.decisions.append((term, Pin(value)))
+        if term.op == "var":
+            self.fixed.add(term.args[0])
         if len(self.decisions) > self.max_depth:
             raise self.raise_signal(PathTooDeep(f"more than {self.max_depth} decisions on one path"))
 

@@ -55,6 +55,8 @@ def parse_smtlib(text: str, sorts: Mapping[str, str]) -> T.Term:
 
 def _build(e: Any, sorts: Mapping[str, str]) -> T.Term:
     if isinstance(e, str):
+        if len(e) > 2 and e[0] == e[-1] == "|":  # a quoted symbol: |pos[0]|
+            e = e[1:-1]
         if e in ("true", "false"):
             return T.mk_const(e == "true")
         if e in sorts:

@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import Any, Callable, Mapping, Optional, Sequence
 
 from symseed.engine.explorer import Counters, Explorer
-from symseed.engine.numpy_support import patched
+from symseed.engine.libimpl import patched
 from symseed.engine.spec import Options, Var
 from symseed.errors import UsageError
 
