@@ -213,7 +213,7 @@ class PathClassifier:
         fixed = {v.name: action[v.name] for v in self.result.action if not v.symbolic}
         fixed.update({k: point[k] for k in self._enum_state})
         point = dict(point)
-        for v in self.result.action:  # symbolic action values may come with either argument
+        for v in self.result.action + self.result.draws:  # these may come with either argument
             if v.symbolic and v.name in action:
                 point[v.name] = action[v.name]
         key = self.path(point, fixed)

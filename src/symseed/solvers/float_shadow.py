@@ -24,7 +24,9 @@ _U = Fraction(1, 2**53)
 #: 324-digit denominator, which made a 1,200-operation chain take minutes)
 _TINY = Fraction(1, 2**300)
 _ROUND = {"float32": (Fraction(1, 2**24), Fraction(1, 2**149)), "float16": (Fraction(1, 2**11), Fraction(1, 2**24))}
-_RANGE = {"cos": (-1, 1), "sin": (-1, 1), "tanh": (-1, 1)}
+#: what libm returns, whatever the rounding of the argument (atan: within pi/2, a little widened)
+_RANGE = {"cos": (-1, 1), "sin": (-1, 1), "tanh": (-1, 1),
+          "atan": (-Fraction(15707963268, 10**10), Fraction(15707963268, 10**10))}
 
 
 class _Shadows:
