@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
+
 import pytest
 
 import symseed
@@ -263,12 +265,14 @@ def test_division_by_a_symbolic_zero_is_the_step_raising():
 
 UNSUPPORTED = [
     # (name, body line, the text that marks the offending line, words of the message)
-    ("float", "return float(x) + 1.0", "float(x)", "conversion of a symbolic real to a plain float"),
+    # float(x), np.float32(x) and math.isfinite(x) are modelled now (tests/reach/test_constructs.py)
+    ("frexp", "return math.frexp(x)", "math.frexp(x)", "conversion of a symbolic real to a plain float"),
     ("hash", "return hash(x)", "hash(x)", "hashing a symbolic real"),
     ("dict_key", "return {x: 1}", "{x: 1}", "hashing a symbolic real"),
     ("set_member", "return 1 if x in {0.25, 0.5} else 0", "in {0.25", "hashing a symbolic real"),
-    ("np_float32", "return np.float32(x) * 2", "np.float32(x)", "conversion of a symbolic real"),
-    ("isfinite", "return math.isfinite(x)", "math.isfinite(x)", "conversion of a symbolic real"),
+    ("np_float16", "return np.float16(x) * 2", "np.float16(x)", "conversion of a symbolic real"),
+    ("isfinite_overflow", "return math.isfinite(np.exp(x * 10000.0))", "math.isfinite(",
+     "overflowed to inf (overflow is not modelled)"),
     ("complex", "return complex(x)", "complex(x)", "complex"),
     ("sym_exponent", "return 2.0 ** x", "2.0 ** x", "symbolic exponent"),
     ("round_digits", "return round(x, 2)", "round(x, 2)", "round() with ndigits"),
@@ -303,7 +307,7 @@ import numpy as np
 
 
 def to_plain(v):
-    return np.float32(v)
+    return np.float16(v)
 
 
 def step(p, v):
@@ -316,13 +320,16 @@ def test_unsupported_construct_inside_a_helper_points_at_the_helper(tmp_path):
     mod = module_from_source(tmp_path, HELPER, "unsupported_helper")
     with pytest.raises(UnsupportedConstruct) as e:
         symseed.partition(mod.step, state={"p": (0.0, 1.0), "v": (-0.1, 0.1)})
-    assert (e.value.filename, e.value.lineno) == (mod.__file__, line_of(HELPER, "np.float32(v)"))
+    assert (e.value.filename, e.value.lineno) == (mod.__file__, line_of(HELPER, "np.float16(v)"))
 
 
 SWALLOW = '''\
+import math
+
+
 def step(x):
     try:
-        return float(x)
+        return math.frexp(x)[0]
     except Exception:
         return 0.0
 '''
@@ -332,7 +339,7 @@ def test_step_cannot_swallow_an_unsupported_construct(tmp_path):
     mod = module_from_source(tmp_path, SWALLOW, "unsupported_swallow")
     with pytest.raises(UnsupportedConstruct) as e:
         symseed.partition(mod.step, state={"x": (0.0, 1.0)})
-    assert e.value.lineno == line_of(SWALLOW, "return float(x)")
+    assert e.value.lineno == line_of(SWALLOW, "return math.frexp(x)")
 
 
 def test_int_variables_may_be_converted_and_hashed():
@@ -359,8 +366,12 @@ def counter_step(x):
     return 0
 
 
+_RNG = np.random.default_rng()
+
+
 def random_step(x):
-    if x > random.random():
+    # a generator of its own (not env.np_random, not the random module: those draws are inputs)
+    if x > _RNG.random():
         return 1
     return 0
 
@@ -513,9 +524,10 @@ REFUSED_CASES = [
     # text of a symbolic real is refused; of an integer, decided value by value
     ("str_sign", _X, REFUSED), ("fstring", _X, REFUSED), ("repr_sign", _X, REFUSED),
     ("str_int", {"k": range(0, 5)}, [0, 0, 0, 0, 1]),
-    ("hypot", _XY, REFUSED), ("atan2", _XY, REFUSED), ("copysign", _X, REFUSED),
-    ("isclose", _X, REFUSED), ("fmod", _X, REFUSED), ("np_isnan", _X, REFUSED),
-    ("np_arctan2", _XY, REFUSED),
+    # modelled since issue 10 (symseed.engine.libimpl): partitioned, by quadrant for atan2
+    ("hypot", _XY, [0, 1]), ("atan2", _XY, [0, 0, 0, 0, 1, 1, 1]), ("copysign", _X, [0, 1]),
+    ("isclose", _X, REFUSED), ("fmod", _X, REFUSED), ("np_isnan", _X, [0, 1]),
+    ("np_arctan2", _XY, [0, 0, 0, 0, 1, 1, 1]),
     ("sorted_first", _XY, [0, 0, 1, 1]), ("min_key", _XY, [0, 0, 1, 1]),
     ("divmod_rest", {"k": range(-4, 5)}, [0, 1]), ("bool_sum", _X, [0, 1]),
     ("int_of_real", _X, [0, 0, 0, 0, 0, 0, 1]), ("trunc", _X, [0, 1]),

@@ -92,7 +92,7 @@ def test_branch_infeasible_in_float64_is_proved_not_assumed(f, state, infeasible
 
 def swallows_refusal(x):
     try:
-        y = float(x)  # refused: it would drop the symbolic value
+        y = math.frexp(x)[0]  # refused: it would drop the symbolic value
     except:  # noqa: E722
         y = 0.0
     return y
@@ -105,7 +105,7 @@ def swallows_refusal_base(x):
         return 0
 
 
-@pytest.mark.parametrize("f, line", [(swallows_refusal, "y = float(x)"), (swallows_refusal_base, "return {x: 1}[x]")])
+@pytest.mark.parametrize("f, line", [(swallows_refusal, "y = math.frexp(x)[0]"), (swallows_refusal_base, "return {x: 1}[x]")])
 def test_refusal_swallowed_by_the_step_is_still_a_refusal(f, line):
     with pytest.raises(UnsupportedConstruct) as e:
         symseed.partition(f, state={"x": (-1.0, 1.0)})

@@ -354,8 +354,10 @@ class SymNum(_Concolic):
             _pin(self.t, c)
             return float(c)
         raise unsupported(
-            "conversion of a symbolic real to a plain float (float(), np.float32(), math.isfinite, "
-            "or a store into a float array) would silently drop its symbolic value"
+            "conversion of a symbolic real to a plain float (by a function symseed does not model, "
+            "or a store into a float array) would silently drop its symbolic value (float(), "
+            "np.float64(), np.float32() and math.isfinite are modelled: "
+            "symseed.engine.libimpl)"
         )
 
     def __complex__(self) -> complex:

@@ -134,7 +134,7 @@ def _finite_check(name: str, finite_answer: bool):
             return orig(x)
         c = _split(x)[0]
         if not ORIG["isfinite"](c):
-            raise unsupported(f"math.{name} of a symbolic value that overflowed to {c!r} "
+            raise unsupported(f"math.{name} of a symbolic value that overflowed to {float(c)!r} "
                               "(overflow is not modelled)")
         # a symbolic value over the finite box is a real number: finite, never nan or inf
         return finite_answer

@@ -82,7 +82,7 @@ def _finite_ufunc(answer: bool):
         c = _split(a)[0]
         if not np.isfinite(c):
             raise unsupported(f"numpy.{ufunc.__name__} of a symbolic value that overflowed to "
-                              f"{c!r} (overflow is not modelled)")
+                              f"{float(c)!r} (overflow is not modelled)")
         return np.bool_(answer)
     return f
 
