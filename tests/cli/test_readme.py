@@ -116,14 +116,26 @@ COLUMNS = {"partitions": lambda j: len(j["partitions"]),
            "rounding unverified": lambda j: j["stats"].get("rounding_unverified", 0)}
 
 
+def _env_args(row: dict[str, str]) -> list[str]:
+    """The row's ``--env`` id and the options after it (``FrozenLake-v1 --state-attr s``)."""
+    return row["environment"].strip("`").split()
+
+
 def _env_id(row: dict[str, str]) -> str:
-    return row["environment"].strip("`")
+    return " ".join(_env_args(row))
+
+
+def _seconds(row: dict[str, str]) -> float:
+    m = re.match(r"([0-9.]+) s", row.get("time", ""))
+    return float(m.group(1)) if m else 0.0
 
 
 def _rows():
     for row in TABLE:
         if re.fullmatch(r"\d+", row["partitions"]):
-            yield pytest.param(row, id=_env_id(row))
+            # rows that take seconds run with the slow tests (tests/reach checks them by default)
+            marks = [pytest.mark.slow] if _seconds(row) >= 2.0 else []
+            yield pytest.param(row, id=_env_id(row), marks=marks)
         else:  # e.g. Acrobot-v1: a timed-out run, not a count
             yield pytest.param(row, id=_env_id(row), marks=pytest.mark.skip(
                 reason=f"not a count: {row['partitions']!r}"))
@@ -136,10 +148,11 @@ def test_the_table_lists_the_environments():
 
 
 @pytest.mark.parametrize("row", list(_rows()))
-def test_readme_environment_table(row, tmp_path):
+def test_readme_environment_table(row, tmp_path, monkeypatch):
     """``symseed partition --env ID`` (default options) gives the counts the README states."""
+    monkeypatch.chdir(REPO)  # examples.third_party_envs:ID imports from the repository's root
     out = tmp_path / "env.json"
-    code = main(["partition", "--env", _env_id(row), "--json", str(out), "--quiet"])
+    code = main(["partition", "--env", *_env_args(row), "--json", str(out), "--quiet"])
     j = json.loads(out.read_text())
     got = {col: f(j) for col, f in COLUMNS.items() if col in row}
     want = {col: int(row[col]) for col in got}
