@@ -205,3 +205,23 @@ def test_plain_random_is_untouched_outside_an_analysis():
     symseed.partition(f_random_module, state={"x": R})
     random.seed(3)
     assert random.random() == a and random.random is not None
+
+
+def f_draw_against_state(x):
+    if random.random() < x:
+        return 1
+    return 0
+
+
+def test_seeds_of_a_partitioning_with_draws_keep_their_witness_draws():
+    from symseed.seeding import make_seeds
+
+    r = symseed.partition(f_draw_against_state, state={"x": (0.0, 1.0)})
+    assert len(r.partitions) == 2 and r.complete
+    seeds = make_seeds(r, k=8, seed=0)
+    assert len(seeds.seeds) > len(r.partitions)
+    c = r.classifier()
+    d = r.draws[0].name
+    for s in seeds.seeds:  # each seed, with its partition's witness draw, stays on the path
+        p = r.partitions[s.partition]
+        assert c.classify({**s.state, d: p.witness[d]}) is p

@@ -88,6 +88,10 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
     svars, avars = vars_from_json(data["state"]), vars_from_json(data["action"])
     sym = [v for v in svars + avars if v.symbolic]
     sorts = {v.name: v.type for v in svars + avars}
+    # random draws of the step (inputs too): a seed keeps its witness's draw values, so it is a
+    # state on the same path given those draws
+    draw_names = [v.name for v in vars_from_json(data.get("draws", []))]
+    sorts.update({v.name: v.type for v in vars_from_json(data.get("draws", []))})
     box = Box(tuple(v.name for v in sym), np.array([float(v.low) for v in sym]),
               np.array([float(v.high) for v in sym]), np.array([v.type == "int" for v in sym]))
     real_names = {v.name for v in sym if v.type == "real"}
@@ -118,6 +122,7 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
             continue
         cond = Condition(lits)
         fixed = {n: witness[n] for n in state_names if n not in box.names}
+        fixed.update({n: witness[n] for n in draw_names if n in witness})
 
         def accept(x: np.ndarray) -> np.ndarray:
             pts = {n: (x[:, i].astype(np.int64) if box.integer[i] else x[:, i])
