@@ -302,12 +302,13 @@ def test_step_that_raises_exit_2_with_traceback(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("body,needle", [
-    ("return float(x) + 1.0", "float(x)"),
+    # float(x) and np.float32(x) are modelled (symseed.engine.libimpl); these are not
+    ("return math.frexp(x)", "math.frexp(x)"),
     ("return {x: 1}", "{x: 1}"),
-    ("return np.float32(x) * 2", "np.float32(x)"),
-], ids=["float", "hash", "np.float32"])
+    ("return np.float16(x) * 2", "np.float16(x)"),
+], ids=["frexp", "hash", "np.float16"])
 def test_unsupported_construct_exit_2_names_file_and_line(capsys, tmp_path, body, needle):
-    text = f"import numpy as np\n\n\ndef step(x):\n    x = x + 1\n    {body}\n"
+    text = f"import math\nimport numpy as np\n\n\ndef step(x):\n    x = x + 1\n    {body}\n"
     src = _write(tmp_path, "unsupported", text)
     out_dir = tmp_path / "out"
     out_dir.mkdir()
@@ -316,11 +317,13 @@ def test_unsupported_construct_exit_2_names_file_and_line(capsys, tmp_path, body
 
 
 NONDET = '''\
-import random
+import numpy as np
+
+RNG = np.random.default_rng()  # the step's own generator: not an input (random.random() is)
 
 
 def step(x):
-    if x > random.random():
+    if x > RNG.random():
         return 1
     return 0
 '''

@@ -86,13 +86,15 @@ def test_office_world_partitions_with_its_deterministic_configuration():
     assert r.target == "--env symseed/OfficeWorld1-v0 (slip=0.0)"
 
 
-def test_a_stochastic_step_is_refused_with_its_line():
+def test_a_stochastic_step_partitions_with_its_draws_as_inputs():
+    """The slip (env.np_random.random(), .integers(2)) is two inputs; the other generator
+    methods are still refused at their line (tests/reach/test_envs.py checks completeness)."""
     t = env_target("symseed/OfficeWorld1-v0", env_kwargs={"slip": 0.2})
-    with pytest.raises(symseed.errors.UnsupportedConstruct) as e:
-        run_analysis(t.call, t.state, t.action, symseed.Options(), t.label, t.module_globals)
-    assert e.value.filename.endswith("office_world.py")
-    assert "draws random numbers (env.np_random.random)" in str(e.value)
-    assert "--env-kwarg slip=0" in str(e.value)
+    r = run_analysis(t.call, t.state, t.action, symseed.Options(), t.label, t.module_globals)
+    assert r.complete and len(r.partitions) == 3 * 172  # no slip, or either perpendicular move
+    assert [v.name for v in r.draws] == ["draw0_random_office_world_L144",
+                                         "draw1_integers_office_world_L145"]
+    assert all("draw0_random_office_world_L144" in p.witness for p in r.partitions)
 
 
 def test_acrobot_runs_through_gymnasium_rk4_soundly():
