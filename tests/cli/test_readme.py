@@ -133,8 +133,10 @@ def _seconds(row: dict[str, str]) -> float:
 def _rows():
     for row in TABLE:
         if re.fullmatch(r"\d+", row["partitions"]):
-            # rows that take seconds run with the slow tests (tests/reach checks them by default)
-            marks = [pytest.mark.slow] if _seconds(row) >= 2.0 else []
+            # rows with options that take seconds (slippery Office World, Taxi) run with the slow
+            # tests; tests/reach checks those environments by default
+            slow = len(_env_args(row)) > 1 and _seconds(row) >= 2.0
+            marks = [pytest.mark.slow] if slow else []
             yield pytest.param(row, id=_env_id(row), marks=marks)
         else:  # e.g. Acrobot-v1: a timed-out run, not a count
             yield pytest.param(row, id=_env_id(row), marks=pytest.mark.skip(
