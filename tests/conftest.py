@@ -33,6 +33,9 @@ LONG: dict[str, float] = {
     "tests/cli/test_readme.py::test_readme_environment_table": 8,
     "tests/engine/test_completeness.py::test_uniform_samples_take_known_paths": 3,
     "tests/cli/test_signals.py": 2.5,
+    "tests/reach/test_envs.py::test_taxi_two_actions": 4,
+    "tests/reach/test_envs.py::test_env_partitions_completely_as_it_is[CliffWalkingSlippery-v1]": 4,
+    "tests/reach/test_envs.py::test_env_partitions_completely_as_it_is[symseed/OfficeWorld1-v0]": 3,
     "tests/cli/test_readme.py::test_readme_shell_line": 2.5,
     "tests/engine/test_properties.py::test_safari_same_json_in_fresh_processes": 2.5,
 }

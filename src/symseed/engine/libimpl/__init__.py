@@ -13,7 +13,10 @@ be intercepted otherwise: ``__float__`` must return a plain float). Why patching
 runs is the user's own, unchanged, already imported (Gymnasium envs are imported before symseed
 sees them, and re-importing a rewritten copy would give their classes a second identity), with
 its own line numbers in every message; each model calls the original on plain values, so outside
-symbolic values nothing changes; and restoring is exact.
+symbolic values nothing changes; and restoring is exact. The stand-ins for ``float``,
+``np.float64`` and ``np.float32`` are subclasses whose ``isinstance``/``issubclass`` checks and
+numpy dtype are the real type's; only an identity test (``type(x) is float``) in analysed code
+sees the difference while an analysis runs.
 """
 
 from __future__ import annotations
