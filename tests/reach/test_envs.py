@@ -154,3 +154,38 @@ def test_a_step_that_writes_into_a_shared_table_is_refused():
     gym.register(id="symseed-test/Writes-v0", entry_point=Writes)
     with pytest.raises(StepFunctionError, match="changed env.unwrapped.P"):
         symseed.partition_env("symseed-test/Writes-v0", state_attr="s")
+
+
+class _Choosy(gym.Env):
+    """Draws with every modelled Generator method."""
+
+    def __init__(self):
+        self.observation_space = gym.spaces.Discrete(3)
+        self.action_space = gym.spaces.Discrete(1)
+        self.s = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return self.s, {}
+
+    def step(self, a):
+        k = self.np_random.choice([10, 20, 30], p=[0.5, 0.0, 0.5])  # never 20
+        u = self.np_random.uniform(-1.0, 1.0)
+        n = self.np_random.integers(1, 3, endpoint=True)
+        return int(self.s + k + n), (1 if u > 0.5 else 0), False, False, {}
+
+
+def test_every_generator_method_is_an_input_over_its_support():
+    import math
+
+    gym.register(id="symseed-test/Choosy-v0", entry_point=_Choosy)
+    r = symseed.partition_env("symseed-test/Choosy-v0", state_attr="s")
+    sup = {v.name.split("_")[1]: (v.type, v.low, v.high) for v in r.draws}
+    assert sup == {"choice": ("int", 0, 1), "uniform": ("real", -1.0, math.nextafter(1.0, -1.0)),
+                   "integers": ("int", 1, 3)}
+    # choice: its two values; int(s + k + n): the five sums for each k; u: either side of 0.5
+    assert len(r.partitions) == 2 * 5 * 2
+    ks = {p.returns[0] - p.witness["s"] - p.witness[next(n for n in p.witness if "integers" in n)]
+          for p in r.partitions}
+    assert ks == {10, 30}
+    check_partitioning(r, samples=30)
