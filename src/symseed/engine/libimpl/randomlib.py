@@ -184,7 +184,7 @@ class SymbolicGenerator:
         return arr[i]
 
     def __getattr__(self, name: str) -> Any:
-        if name.startswith("__"):
+        if name.startswith("_"):  # introspection (copy, pickle, pytest), not a draw
             raise AttributeError(name)
         raise unsupported(f"{self._owner}'s step calls np_random.{name}(), which symseed does not "
                           "model as an input (random, uniform, integers and choice are modelled)")
