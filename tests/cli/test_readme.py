@@ -125,17 +125,12 @@ def _env_id(row: dict[str, str]) -> str:
     return " ".join(_env_args(row))
 
 
-def _seconds(row: dict[str, str]) -> float:
-    m = re.match(r"([0-9.]+) s", row.get("time", ""))
-    return float(m.group(1)) if m else 0.0
-
-
 def _rows():
     for row in TABLE:
         if re.fullmatch(r"\d+", row["partitions"]):
-            # rows with options that take seconds (slippery Office World, Taxi) run with the slow
-            # tests; tests/reach checks those environments by default
-            slow = len(_env_args(row)) > 1 and _seconds(row) >= 2.0
+            # rows with options and hundreds of partitions (slippery Office World, Taxi) run with
+            # the slow tests; tests/reach checks those environments by default
+            slow = len(_env_args(row)) > 1 and int(row["partitions"]) >= 500
             marks = [pytest.mark.slow] if slow else []
             yield pytest.param(row, id=_env_id(row), marks=marks)
         else:  # e.g. Acrobot-v1: a timed-out run, not a count

@@ -78,6 +78,8 @@ def test_frozen_lake_conditions_name_the_slip_draw():
     assert d.startswith("draw0_random_utils_L")
     p = next(p for p in r.partitions if p.witness["s"] == 0 and p.returns[0] == 4)  # slip down
     third = "0.33333333333333337"
+    # the draw's support decides the last comparison of the sampler (u < 1.0): not a decision
+    assert not any("< 1.0" in q.condition for q in r.partitions)
     assert p.condition in (f"s == 0 && {d} >= {third} && {d} < 0.6666666666666667",
                            f"s == 0 && {d} < {third}")
     # the witness's draw value, fed back by the plain gymnasium env, takes the same transition

@@ -109,6 +109,28 @@ def _truth(e: Any) -> Any:
     return s
 
 
+def _certain(e: Any) -> bool:
+    """Whether ``e`` is a comparison of a random draw with a constant that the draw's support
+    decides true (``u < 1.0`` for ``u = random()`` in [0, 1)): no decision to record."""
+    from symseed.engine.libimpl import randomlib
+
+    src = randomlib.current()
+    if (not isinstance(e, SymBool) or not e.c or src is None
+            or e.t.op not in ("lt", "le", "gt", "ge")):
+        return False
+    a, b = e.t.args
+    op = e.t.op
+    if b.op == "var" and a.is_const:  # c op x  ->  x op' c
+        a, b, op = b, a, {"lt": "gt", "le": "ge", "gt": "lt", "ge": "le"}[op]
+    if a.op != "var" or not b.is_const:
+        return False
+    v = src.registry.get(a.args[0])
+    if v is None:
+        return False
+    c = b.value
+    return bool({"lt": v.high < c, "le": v.high <= c, "gt": v.low > c, "ge": v.low >= c}[op])
+
+
 def _arg_extreme(name: str, better: Callable[[Any, Any], Any]):
     orig = ORIG[name]
 
@@ -121,7 +143,7 @@ def _arg_extreme(name: str, better: Callable[[Any, Any], Any]):
             return orig(np.zeros(len(items)))
         if name == "argmax" and all(isinstance(e, (SymBool, bool, np.bool_)) for e in items):
             for i, e in enumerate(items):  # the first true element (argmax of booleans)
-                if bool(e):
+                if _certain(e) or bool(e):
                     return np.intp(i)
             return np.intp(0)
         best, idx = items[0], 0
