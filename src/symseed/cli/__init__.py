@@ -28,6 +28,8 @@ COMMANDS: dict[str, str] = {
     "seeds": "seeds",
     "plot": "plot",
     "train": "train",
+    "experiment": "experiment",
+    "report": "report",
 }
 
 
