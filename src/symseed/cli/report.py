@@ -27,8 +27,39 @@ def run(args: argparse.Namespace) -> int:
     cmd = "symseed report " + args.results + (f" --out {args.out}" if args.out else "")
     files = write_report(args.results, args.out, command=cmd)
     data = json.loads(files["comparisons"].read_text())
+    print("per environment x algorithm, final evaluation, mean [95% interval] over runs:")
+    for pair in data["pairs"]:
+        print(_pair_line(pair))
+    print("verdicts on the paper's claims:")
     for c in data["claims"]:
         print(f"{c['verdict']:>14}  {c['text']}")
     for key, path in files.items():
         print(f"{key}: {path}", file=sys.stderr)
     return EXIT_OK
+
+
+def _est(d: dict[str, Any] | None, digits: int) -> str:
+    if not d or d.get("value") is None or d["value"] != d["value"]:
+        return "n/a"
+    f = f"{{:.{digits}f}}"
+    return f"{f.format(d['value'])} [{f.format(d['low'])}, {f.format(d['high'])}]"
+
+
+def _pair_line(pair: dict[str, Any]) -> str:
+    best = pair["best_mixture"]
+    head = f"  {pair['env_id']} / {pair['algo']}:"
+    if best is None or "0.0" not in pair["means"].get("final_reward_standard", {}):
+        return head + " no 0% runs or no mixture"
+    b = str(best)
+    m, d = pair["means"], pair["diff_vs_0"]
+    lines = [head]
+    for proto, name in (("standard", "standard starts"), ("paper10", "paper's 10 states")):
+        r, s = f"final_reward_{proto}", f"final_success_{proto}"
+        lines.append(
+            f"    {name:>17}: 0% reward {_est(m[r]['0.0'], 1)}, success {_est(m[s]['0.0'], 2)}"
+            f" | {best:.0%} reward {_est(m[r][b], 1)}, success {_est(m[s][b], 2)}"
+            f" | difference {_est(d[r].get(b), 1)}; at "
+            f"{pair['best_vs_0_adjusted'].get(r, {}).get('level', 0.95):.1%} (best of several) "
+            f"{_est(pair['best_vs_0_adjusted'].get(r), 1)}: "
+            f"{pair['verdicts_best_vs_0'].get(r, 'n/a')}")
+    return "\n".join(lines)

@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import subprocess
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -310,7 +309,8 @@ def summary_table(comps: list[an.Comparison]) -> str:
     lines = [
         "| env / algo | runs | best mix | success std: 0% | success std: best | reward std: 0% "
         "| reward std: best | Δ reward std (best−0%) | success 10: 0% | success 10: best "
-        "| reward 10: 0% | reward 10: best | Δ reward 10 | P(best>0%) std | verdict std / 10 |",
+        "| reward 10: 0% | reward 10: best | Δ reward 10 | P(best>0%) std | verdict std / 10 "
+        "(adjusted Δ interval) |",
         "|---|---:|---:|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in comps:
         b = c.best
@@ -330,8 +330,10 @@ def summary_table(comps: list[an.Comparison]) -> str:
                _fmt_est(m["final_reward_paper10"][b], 1),
                _fmt_est(c.diffs["final_reward_paper10"].get(b), 1),
                _fmt_est(c.poi["final_reward_standard"].get(b), 2),
-               f"{c.verdicts.get('final_reward_standard', 'n/a')} / "
-               f"{c.verdicts.get('final_reward_paper10', 'n/a')}"]
+               f"{c.verdicts.get('final_reward_standard', 'n/a')} "
+               f"({_fmt_est(c.adjusted.get('final_reward_standard'), 1)}) / "
+               f"{c.verdicts.get('final_reward_paper10', 'n/a')} "
+               f"({_fmt_est(c.adjusted.get('final_reward_paper10'), 1)})"]
         lines.append("| " + " | ".join(row) + " |")
     return "\n".join(lines) + "\n"
 
@@ -357,16 +359,6 @@ def full_table(c: an.Comparison) -> str:
 
 
 # -- the report ------------------------------------------------------------------------------
-
-def _git_commit() -> str | None:
-    here = Path(__file__).resolve().parent
-    try:
-        r = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                           text=True, timeout=10, check=False)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return r.stdout.strip() or None
-
 
 def _comparison_json(c: an.Comparison) -> dict[str, Any]:
     def per(d: Mapping[str, Mapping[float, Estimate]]) -> dict[str, Any]:
@@ -426,7 +418,9 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
             vals = sorted({v for v in table[col].to_pylist() if v is not None})
             versions[k] = ", ".join(vals)
     sessions = manifest.get("sessions", [])
-    commit = _git_commit()
+    from symseed.experiments.runner import git_commit
+
+    commit = git_commit()
 
     summ = summary_table(comps)
     files["summary"] = od / "summary.md"
@@ -447,7 +441,8 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
         md += [sweep.description, ""]
     md += ["## How these results were made", ""]
     for s in sessions:
-        md.append(f"- `{' '.join(s.get('command', []))}`: {s.get('start')} to {s.get('end')}, "
+        md.append(f"- `{' '.join(s.get('command', []))}` at commit `{s.get('commit')}`: "
+                  f"{s.get('start')} to {s.get('end')}, "
                   f"wall {s.get('wall_seconds', 0):.0f} s, backend {s.get('backend')} with "
                   f"{s.get('workers')} workers, {s.get('runs_done')} runs run, "
                   f"{s.get('runs_skipped')} already done")
@@ -455,7 +450,7 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
         md.append(f"- total wall time of the sweep: {manifest.get('wall_seconds_total', 0):.0f} s "
                   f"({manifest.get('wall_seconds_total', 0) / 60:.1f} min)")
     md.append(f"- report: `{command or f'symseed report {rd}'}`")
-    md.append(f"- symseed commit: `{commit or 'unknown'}`")
+    md.append(f"- symseed commit of this report: `{commit or 'unknown'}`")
     md.append("- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()))
     n_runs = len(runs)
     total_cpu = sum(r.values.get("wall_seconds", 0.0) for r in runs.values())

@@ -127,7 +127,8 @@ def run_sweep(
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
     started = time.time()
-    session = {"start": _now(), "backend": backend.name, "workers": backend.workers,
+    session = {"start": _now(), "commit": git_commit(), "backend": backend.name,
+               "workers": backend.workers,
                "runs_total": len(specs), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
@@ -220,6 +221,24 @@ def _atomic_write(path: Path, text: str) -> None:
     with os.fdopen(fd, "w") as fh:
         fh.write(text)
     os.replace(tmp, path)
+
+
+def git_commit() -> str | None:
+    """The commit of the symseed source tree running this (``+dirty`` when ``src`` has
+    uncommitted changes), or None outside a git checkout."""
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                              text=True, timeout=10, check=False).stdout.strip()
+        if not head:
+            return None
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=here.parent,
+                               capture_output=True, text=True, timeout=10, check=False).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head + ("+dirty" if dirty.strip() else "")
 
 
 def _now() -> str:
