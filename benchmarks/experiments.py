@@ -25,17 +25,26 @@ def measure(results_dir: Path) -> dict:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
     from symseed.experiments.runner import load_runs
 
-    manifest = json.loads((results_dir / "manifest.json").read_text())
+    mf = results_dir / "manifest.json"
+    manifest = json.loads(mf.read_text()) if mf.is_file() else {"name": results_dir.name}
     sessions = manifest.get("sessions", [])
     per_algo: dict[str, list[float]] = defaultdict(list)
+    pair_tot: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0, 0.0])
     secs: dict[str, float] = defaultdict(float)
     runs = 0
     for spec, res in load_runs(results_dir):
         s = res["summary"]
         runs += 1
         secs[spec.algo] += float(s["wall_seconds"])
+        t = pair_tot[f"{spec.env_id}|{spec.algo}"]
+        t[0] += float(s["env_steps"])
+        t[1] += float(s["wall_seconds"])
+        t[2] += float(s["episodes"])
         if s["wall_seconds"] > 0:
             per_algo[spec.algo].append(float(s["env_steps"]) / float(s["wall_seconds"]))
+    runs_of: dict[str, int] = defaultdict(int)
+    for spec, _ in load_runs(results_dir):
+        runs_of[f"{spec.env_id}|{spec.algo}"] += 1
     wall = sum(float(x.get("wall_seconds", 0)) for x in sessions)
     workers = max((int(x.get("workers", 1)) for x in sessions), default=1)
     run_seconds = sum(secs.values())
@@ -46,10 +55,15 @@ def measure(results_dir: Path) -> dict:
         "sessions": sessions, "wall_seconds": round(wall, 1), "workers": workers, "runs": runs,
         "sum_run_seconds": round(run_seconds, 1),
         "parallel_efficiency": round(run_seconds / (wall * workers), 3) if wall else None,
+        "complete": mf.is_file(),
         "run_seconds_by_algo": {a: round(v, 1) for a, v in sorted(secs.items())},
         "median_steps_per_second": {a: round(v, 1) for a, v in sorted(med.items())},
         "ratio_to_q_learning": ({a: round(v / base, 4) for a, v in sorted(med.items())}
                                 if base else None),
+        "pairs": {k: {"steps_per_second": round(v[0] / v[1], 1) if v[1] else None,
+                      "episode_steps": round(v[0] / v[2], 2) if v[2] else None,
+                      "seconds_per_run": round(v[1] / (runs_of[k] or 1), 2)}
+                  for k, v in sorted(pair_tot.items())},
         "machine": {"python": platform.python_version(), "cpu": platform.processor(),
                     "cores": __import__("os").cpu_count()},
     }
@@ -70,6 +84,12 @@ def markdown(m: dict) -> str:
     for a, v in m["median_steps_per_second"].items():
         lines.append(f"| {a} | {m['run_seconds_by_algo'][a]:.0f} | {v:,.0f} | "
                      f"{ratio.get(a, float('nan')):.4f} |")
+    lines += ["", "| env / algo | seconds per run | env steps/s | steps per episode |",
+              "|---|---:|---:|---:|"]
+    for k, v in m["pairs"].items():
+        lines.append(f"| {k.replace('|', ' / ')} | {v['seconds_per_run']:.1f} | "
+                     f"{v['steps_per_second'] or float('nan'):,.0f} | "
+                     f"{v['episode_steps'] or float('nan'):.1f} |")
     lines += ["", "The machine is shared by other sessions: these are the numbers this sweep saw."]
     return "\n".join(lines) + "\n"
 
@@ -78,8 +98,17 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("results_dir", type=Path)
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results-experiments.json"))
+    ap.add_argument("--throughput", type=Path, default=None, metavar="JSON",
+                    help="also write the per-(env, algo) rates the cost estimate uses "
+                         "(src/symseed/experiments/presets/throughput.json)")
     a = ap.parse_args()
     m = measure(a.results_dir)
+    if a.throughput is not None:
+        a.throughput.write_text(json.dumps(
+            {"schema": "symseed.throughput/1", "measured_on": m["sweep"],
+             "note": "env steps per second of whole runs (training + evaluation) on 2 workers "
+                     "of a busy 2-core machine, and training steps per episode",
+             "pairs": m["pairs"]}, indent=1) + "\n")
     a.out.write_text(json.dumps(m, indent=1) + "\n")
     a.out.with_suffix(".md").write_text(markdown(m))
     print(markdown(m))

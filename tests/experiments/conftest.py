@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 from typing import Any
@@ -13,11 +12,6 @@ HERE = str(Path(__file__).resolve().parent)
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
-REAL_AGENTS = importlib.util.find_spec("symseed.agents") is not None
-if not REAL_AGENTS:  # TEMPORARY until the agents branch is merged
-    import fake_agents
-
-    sys.modules["symseed.agents"] = fake_agents
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -29,11 +23,10 @@ def _seed_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
 
 @pytest.fixture
 def task() -> Any:
-    if REAL_AGENTS:
-        from symseed.experiments.runner import agents_task
+    """The real task: ``symseed.agents.run`` on each run's config."""
+    from symseed.experiments.runner import agents_task
 
-        return agents_task
-    return fake_agents.fake_task
+    return agents_task
 
 
 def tiny_sweep(name: str = "tiny") -> dict[str, Any]:
@@ -56,11 +49,9 @@ def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The tiny sweep run once, start to end, on the local backend (2 workers)."""
     from symseed.experiments import LocalBackend, SweepConfig, run_sweep
 
+    from symseed.experiments.runner import agents_task
+
     out = tmp_path_factory.mktemp("uninterrupted")
-    if REAL_AGENTS:
-        from symseed.experiments.runner import agents_task as run_task
-    else:
-        run_task = fake_agents.fake_task
-    run_sweep(SweepConfig.from_dict(tiny_sweep()), out, backend=LocalBackend(2), task=run_task,
+    run_sweep(SweepConfig.from_dict(tiny_sweep()), out, backend=LocalBackend(2), task=agents_task,
               progress=False)
     return out

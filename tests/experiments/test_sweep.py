@@ -16,7 +16,7 @@ from typing import Any
 import pyarrow.parquet as pq
 import pytest
 import yaml
-from conftest import REAL_AGENTS, tiny_sweep
+from conftest import tiny_sweep
 
 from symseed.errors import UsageError
 from symseed.experiments import LocalBackend, SweepConfig, expand, run_sweep
@@ -95,7 +95,6 @@ def test_interrupted_sweep_resumes_each_run_exactly_once(tmp_path: Path, task: A
     assert _table(tmp_path).equals(_table(uninterrupted))
 
 
-@pytest.mark.skipif(not REAL_AGENTS, reason="needs symseed.agents (the CLI runs the real learners)")
 def test_killed_sweep_resumes_from_the_command_line(tmp_path: Path, uninterrupted: Path) -> None:
     cfg = tmp_path / "tiny.yaml"
     cfg.write_text(yaml.safe_dump(tiny_sweep()))
@@ -127,8 +126,7 @@ def test_ray_backend_gives_the_same_table(tmp_path: Path, uninterrupted: Path, t
 
     from symseed.experiments import RayBackend
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False,
-             runtime_env={"env_vars": {"PYTHONPATH": os.pathsep.join(sys.path)}})
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         run_sweep(SweepConfig.from_dict(tiny_sweep()), tmp_path, backend=RayBackend(2),
                   task=task, progress=False)
@@ -137,7 +135,6 @@ def test_ray_backend_gives_the_same_table(tmp_path: Path, uninterrupted: Path, t
     assert _table(tmp_path).equals(_table(uninterrupted))
 
 
-@pytest.mark.skipif(not REAL_AGENTS, reason="needs symseed.agents")
 def test_a_failing_run_is_reported_and_retried_the_others_finish(tmp_path: Path,
                                                                  uninterrupted: Path) -> None:
     from sweep_tasks import fails_once_at_safari_p05_s1

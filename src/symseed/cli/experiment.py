@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_OK
     outcome = run_sweep(sweep, out_path, backend=backend,
                         progress=False if args.no_progress else None,
-                        command=["symseed", *sys.argv[2:]] if sys.argv[1:2] == ["experiment"]
+                        command=["symseed", *sys.argv[1:]] if sys.argv[1:2] == ["experiment"]
                         else None, order=expected_seconds)
     print(f"sweep {sweep.name}: {outcome.done} runs run, {outcome.skipped} skipped, "
           f"{outcome.wall_seconds:.0f} s; results table {outcome.table}", file=sys.stderr)

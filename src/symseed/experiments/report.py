@@ -53,9 +53,12 @@ def _short(env_id: str) -> str:
 
 
 def _atomic_text(path: Path, text: str) -> None:
+    from symseed.experiments.runner import public
+
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
     with os.fdopen(fd, "w") as fh:
         fh.write(text)
+    public(tmp)
     os.replace(tmp, path)
 
 
@@ -72,6 +75,9 @@ def _save(fig: Any, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".png")
     os.close(fd)
     fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    from symseed.experiments.runner import public
+
+    public(tmp)
     os.replace(tmp, path)
     _plt().close(fig)
 

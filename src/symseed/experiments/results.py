@@ -140,7 +140,7 @@ def build_table(sweep: str, runs: Iterable[tuple[RunSpec, Mapping[str, Any]]]) -
 
 def write_table(out: str | Path) -> Path:
     """Build ``OUT/results.parquet`` from the finished runs of the sweep in OUT (atomically)."""
-    from symseed.experiments.runner import TABLE_FILE, load_runs, load_sweep
+    from symseed.experiments.runner import TABLE_FILE, load_runs, load_sweep, public
 
     out = Path(out)
     sweep = load_sweep(out)
@@ -151,6 +151,7 @@ def write_table(out: str | Path) -> Path:
     fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
     os.close(fd)
     pq.write_table(table, tmp)
+    public(tmp)
     os.replace(tmp, path)
     return path
 

@@ -167,6 +167,7 @@ def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
         raise RuntimeError(f"run {spec.run_id}: the result's config differs from the run's "
                            "(the task must return the RunResult of the config it was given)")
     tmp = Path(tempfile.mkdtemp(dir=out / RUNS_DIR, prefix=f".tmp-{spec.run_id}-"))
+    public(tmp, directory=True)
     (tmp / RUN_FILE).write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     (tmp / "config.yaml").write_text(yaml.safe_dump(dict(spec.config), sort_keys=True))
     if final.exists():  # a folder without run.json is not a finished run
@@ -216,10 +217,23 @@ def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> N
     _atomic_write(f, json.dumps(manifest, indent=1) + "\n")
 
 
+def _umask() -> int:
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
+
+
+def public(path: str | Path, directory: bool = False) -> None:
+    """Give a file made by ``mkstemp``/``mkdtemp`` (mode 0600/0700) the usual mode under the
+    umask, as ``open`` would."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 def _atomic_write(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
     with os.fdopen(fd, "w") as fh:
         fh.write(text)
+    public(tmp)
     os.replace(tmp, path)
 
 

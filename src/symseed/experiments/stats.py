@@ -33,6 +33,8 @@ class Estimate:
         if not np.isfinite(self.value):
             return "n/a"
         f = f"{{:.{digits}f}}"
+        if not (np.isfinite(self.low) and np.isfinite(self.high)):
+            return f"{f.format(self.value)} [n={self.n}: no interval]"
         return f"{f.format(self.value)} [{f.format(self.low)}, {f.format(self.high)}]"
 
     def to_dict(self) -> dict[str, float]:
@@ -58,7 +60,9 @@ def mean_ci(x: Sequence[float] | np.ndarray, level: float = 0.95) -> Estimate:
     if a.size == 0:
         return NAN
     m = float(a.mean())
-    if a.size == 1 or np.all(a == a[0]):
+    if a.size == 1:
+        return Estimate(m, float("nan"), float("nan"), level, 1)
+    if np.all(a == a[0]):
         return Estimate(m, m, m, level, int(a.size))
     r = stats.bootstrap((a,), np.mean, confidence_level=level, n_resamples=N_RESAMPLES,
                         method="percentile", vectorized=True, rng=_rng())
@@ -77,8 +81,10 @@ def diff_ci(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray,
     if a.size == 0 or b.size == 0:
         return NAN
     d = float(a.mean() - b.mean())
-    if (a.size == 1 or np.all(a == a[0])) and (b.size == 1 or np.all(b == b[0])):
+    if np.all(a == a[0]) and np.all(b == b[0]) and min(a.size, b.size) >= 2:
         return Estimate(d, d, d, level, int(min(a.size, b.size)))
+    if min(a.size, b.size) < 2:  # no interval from a single run
+        return Estimate(d, float("nan"), float("nan"), level, int(min(a.size, b.size)))
     r = stats.bootstrap((a, b), _diff, confidence_level=level, n_resamples=N_RESAMPLES,
                         method="percentile", vectorized=True, paired=False, rng=_rng())
     return Estimate(d, float(r.confidence_interval.low), float(r.confidence_interval.high),
@@ -101,8 +107,10 @@ def prob_improvement(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.nd
     if a.size == 0 or b.size == 0:
         return NAN
     p = float(_poi(a, b))
-    if (a.size == 1 or np.all(a == a[0])) and (b.size == 1 or np.all(b == b[0])):
+    if np.all(a == a[0]) and np.all(b == b[0]) and min(a.size, b.size) >= 2:
         return Estimate(p, p, p, level, int(min(a.size, b.size)))
+    if min(a.size, b.size) < 2:
+        return Estimate(p, float("nan"), float("nan"), level, int(min(a.size, b.size)))
     r = stats.bootstrap((a, b), _poi, confidence_level=level, n_resamples=N_RESAMPLES,
                         method="percentile", vectorized=True, paired=False, rng=_rng())
     return Estimate(p, float(r.confidence_interval.low), float(r.confidence_interval.high),
@@ -129,7 +137,7 @@ SUPPORTED, NOT_SUPPORTED, INCONCLUSIVE = "supported", "not supported", "inconclu
 def verdict_greater(d: Estimate) -> str:
     """'supported' when the whole interval of a difference lies above 0, 'not supported' when it
     lies at or below 0 (no improvement, or a loss), else 'inconclusive'."""
-    if not np.isfinite(d.value):
+    if not (np.isfinite(d.value) and np.isfinite(d.low) and np.isfinite(d.high)):
         return INCONCLUSIVE
     if d.low > 0:
         return SUPPORTED

@@ -82,20 +82,41 @@ grid:
     budget_steps: 3000
     eval_every: 750
     eval_unit: steps
+  # PPO's default rollout (n_steps 2048; Pendulum's zoo 4 x 1024) is longer than these budgets:
+  # it would never update. Here PPO collects 128 steps per env between updates (batch 64).
   - envs: [symseed/BrakingCar-v0]      # one step per episode: ~100-300 steps/s here
-    algos: [ppo, a2c]
+    algos: [ppo]
+    budget_steps: 1000
+    eval_every: 250
+    eval_unit: steps
+    hyperparams: {n_steps: 128, batch_size: 64}
+  - envs: [symseed/BrakingCar-v0]
+    algos: [a2c]
     budget_steps: 1000
     eval_every: 250
     eval_unit: steps
   - envs: [symseed/BrakingCarContinuous-v0]
-    algos: [ppo, a2c]
+    algos: [ppo]
+    budget_steps: 600
+    eval_every: 150
+    eval_unit: steps
+    hyperparams: {n_steps: 128, batch_size: 64}
+  - envs: [symseed/BrakingCarContinuous-v0]
+    algos: [a2c]
     budget_steps: 600
     eval_every: 150
     eval_unit: steps
   # Pendulum (200-step episodes) and Mountain Car Continuous (999): evaluating costs more than
   # training at these budgets, so they are evaluated once, at the end, with 5 standard episodes.
   - envs: [Pendulum-v1]
-    algos: [ppo, a2c]
+    algos: [ppo]
+    budget_steps: 2000
+    eval_every: 0
+    eval_unit: steps
+    eval_episodes: 5
+    hyperparams: {n_steps: 128, batch_size: 64}
+  - envs: [Pendulum-v1]
+    algos: [a2c]
     budget_steps: 2000
     eval_every: 0
     eval_unit: steps
