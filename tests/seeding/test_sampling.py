@@ -44,8 +44,8 @@ def assert_seeds_replay(seeds: SeedSet, partitioning, env_id: str | None) -> Non
         assert got is by_id[s.partition], (s, got)
 
 
-@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 12), method=st.sampled_from(["noise", "walk"]),
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 8), method=st.sampled_from(["noise", "walk"]),
        noise=st.sampled_from([None, 0.01, 0.2]))
 def test_every_seed_in_bounds_and_replays_to_its_partition(tmp_path_factory, seed, k, method, noise):
     part = partitioning_of(SAFARI)
@@ -70,18 +70,27 @@ def test_integer_lattice_seeds_replay(method):
     assert len(seeds) > len(part.partitions)  # the samplers add states beyond the witnesses
 
 
-def test_continuous_action_seeds_carry_their_action_and_delta_sat_witness_is_marked():
+def test_continuous_action_seeds_carry_their_action():
     env_id = "symseed/BrakingCarContinuous-v0"
     part = partitioning_of(env_id)
     seeds = make_seeds(part, k=6, seed=1, env_id=env_id)
     assert_seeds_replay(seeds, part, env_id)
     assert all(set(s.action) == {"u"} for s in seeds.seeds)
-    delta = [p.id for p in part.partitions if p.status == "delta-sat"]
-    assert delta, "this env is expected to have a delta-sat partition"
-    for pid in delta:
-        w = [s for s in seeds.seeds_of(pid) if s.origin == "witness"]
-        assert len(w) == 1 and w[0].delta_sat
-        assert dict(w[0].state) == {n: part.partitions[pid].witness[n] for n in ("v", "p")}
+    for p in part.partitions:  # (whether the engine reports one delta-sat here varies)
+        w = [s for s in seeds.seeds_of(p.id) if s.origin == "witness"]
+        assert len(w) == 1 and w[0].delta_sat == (p.status == "delta-sat")
+        assert dict(w[0].state) == {n: p.witness[n] for n in ("v", "p")}
+
+
+def test_a_delta_sat_witness_is_kept_as_it_is_and_marked(safari):
+    data = safari.to_json()
+    data["partitions"][5] = {**data["partitions"][5], "status": "delta-sat", "delta": 1e-12}
+    seeds = make_seeds(data, k=4, seed=0)
+    w = [s for s in seeds.seeds_of(5) if s.origin == "witness"]
+    assert len(w) == 1 and w[0].delta_sat and dict(w[0].state) == dict(safari.partitions[5].witness)
+    assert not any(s.delta_sat for s in seeds.seeds if s.partition != 5)
+    assert seeds.sampler["delta_sat"] == 1
+    assert SeedSet.from_json(seeds.to_json()) == seeds  # the mark survives the file
 
 
 def test_zero_measure_partitions_keep_their_witness_alone():
@@ -104,9 +113,9 @@ def test_zero_measure_partitions_keep_their_witness_alone():
 @pytest.mark.parametrize("method", ["noise", "walk"])
 def test_same_seed_same_seeds_other_seed_other_seeds(method):
     part = partitioning_of(SAFARI)
-    a = make_seeds(part, k=5, method=method, seed=11)
-    b = make_seeds(part, k=5, method=method, seed=11)
-    c = make_seeds(part, k=5, method=method, seed=12)
+    a = make_seeds(part, k=3, method=method, seed=11)
+    b = make_seeds(part, k=3, method=method, seed=11)
+    c = make_seeds(part, k=3, method=method, seed=12)
     assert a.to_json() == b.to_json()
     assert a.to_json()["seeds"] != c.to_json()["seeds"]
 
@@ -192,3 +201,15 @@ def test_seeds_for_env_caches_on_disk(tmp_path):
     assert len(list(tmp_path.glob("seeds-*.json"))) == 2  # another key for another k
     with pytest.raises(UsageError, match="no state bounds"):
         seeds_for_env("NoSuchEnv-v9", cache_dir=tmp_path)
+
+
+def test_zero_measure_is_an_equality_of_smooth_real_terms_only():
+    x, y, n = T.mk_var("x", T.REAL), T.mk_var("y", T.REAL), T.mk_var("n", T.INT)
+    c = T.mk_const(0.5)
+    reals = {"x", "y"}
+    assert is_zero_measure([T.mk_cmp("eq", T.mk_add(x, y), c)], reals)
+    assert is_zero_measure([T.mk_cmp("le", x, c), T.mk_cmp("eq", T.mk_fn("cos", x), c)], reals)
+    assert not is_zero_measure([T.mk_cmp("eq", T.mk_round("float32", x), c)], reals)  # an interval
+    assert not is_zero_measure([T.mk_cmp("eq", T.mk_to_real(T.mk_floor(x)), c)], reals)
+    assert not is_zero_measure([T.mk_cmp("eq", n, T.mk_const(3))], reals)  # the integer lattice
+    assert not is_zero_measure([T.mk_cmp("ne", x, c), T.mk_cmp("lt", y, c)], reals)

@@ -27,6 +27,10 @@ from symseed.envs import braking_car, safari_car
 from symseed.envs.spec import StateSpec
 
 
+#: (next states (B, d), rewards (B,), terminated (B,), success (B,))
+StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
 class VecDynamics(Protocol):
     """One batched step of an environment (no time limit: the caller counts steps)."""
 
@@ -49,23 +53,33 @@ class _NoTruncationSuccess:
 
 
 class SafariDynamics(_NoTruncationSuccess):
-    """:func:`symseed.envs.safari_car.step` over arrays."""
+    """:func:`symseed.envs.safari_car.step` over arrays (the same float operations)."""
 
     n_actions = 3
+    #: (a - 1) * F for a = 0, 1, 2
+    _force = np.array([-safari_car.F, 0.0, safari_car.F])
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         p, v = states[:, 0], states[:, 1]
-        hill = np.where(p <= 0.6, np.cos(3 * p), np.cos(3 * (p - 1.8)))
-        v = v + (actions - 1) * safari_car.F - safari_car.G * hill
-        v = np.minimum(np.maximum(v, -0.07), 0.07)
+        # cos(3 p) on the left of the centre summit, cos(3 (p - 1.8)) on the right
+        hill = np.cos(3 * np.where(p <= 0.6, p, p - 1.8))
+        v = v + self._force[actions] - safari_car.G * hill
+        np.maximum(v, -0.07, out=v)
+        np.minimum(v, 0.07, out=v)
         p = p + v
         wall = p <= safari_car.P_MIN
-        p = np.where(wall, safari_car.P_MIN, p)
-        v = np.where(wall, 0.0, v)
-        p = np.minimum(p, safari_car.P_MAX)
+        if wall.any():
+            p[wall] = safari_car.P_MIN
+            v[wall] = 0.0
+        np.minimum(p, safari_car.P_MAX, out=p)
         top = p == safari_car.P_MAX
-        reward = np.where(top, 1000.0, np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0))
-        return np.stack([p, v], axis=1), reward, top, top
+        reward = np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0)
+        reward[top] = 1000.0
+        out = np.empty_like(states)
+        out[:, 0] = p
+        out[:, 1] = v
+        return out, reward, top, top
 
 
 class BrakingDynamics(_NoTruncationSuccess):
@@ -74,7 +88,8 @@ class BrakingDynamics(_NoTruncationSuccess):
     n_actions = len(braking_car.DECELERATIONS)
     _decel = np.array(braking_car.DECELERATIONS)
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         v, p = states[:, 0], states[:, 1]
         a = self._decel[actions]
         stops = v + a * braking_car.DT <= 0.0
@@ -105,7 +120,8 @@ class CartPoleDynamics:
         if e.kinematics_integrator != "euler":  # pragma: no cover - Gymnasium's default
             raise RuntimeError("CartPoleDynamics implements the euler integrator only")
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         x, x_dot, theta, theta_dot = states.T
         force = np.where(actions == 1, self.force_mag, -self.force_mag)
         costheta, sintheta = np.cos(theta), np.sin(theta)
@@ -125,7 +141,7 @@ class CartPoleDynamics:
         reward = np.ones(len(states))
         return np.stack([x, x_dot, theta, theta_dot], axis=1), reward, done, np.zeros_like(done)
 
-    def success_at_truncation(self, states):
+    def success_at_truncation(self, states: np.ndarray) -> np.ndarray:
         return np.ones(len(states), dtype=bool)
 
 
@@ -168,7 +184,8 @@ class TabulatedDynamics(_NoTruncationSuccess):
     def index(self, states: np.ndarray) -> np.ndarray:
         return ((states.astype(np.int64) - self.low) * self.strides).sum(axis=1)
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         if self.slip > 0.0:
             slipped = rng.random(len(actions)) < self.slip
             coin = rng.integers(2, size=len(actions))
@@ -194,7 +211,8 @@ class GymDynamics:
         for i, env in enumerate(self.envs):
             env.reset(seed=i)
 
-    def step(self, states, actions, rng):
+    def step(self, states: np.ndarray, actions: np.ndarray,
+             rng: np.random.Generator) -> StepResult:
         out_s = np.empty_like(states)
         rewards = np.empty(len(states))
         done = np.zeros(len(states), dtype=bool)
@@ -209,7 +227,7 @@ class GymDynamics:
             success[i] = bool(info.get("is_success", False))
         return out_s, rewards, done, success
 
-    def success_at_truncation(self, states):
+    def success_at_truncation(self, states: np.ndarray) -> np.ndarray:
         if self._truncation_success is None:
             return np.zeros(len(states), dtype=bool)
         env = self.envs[0]

@@ -130,6 +130,18 @@ class Session:
         if self._progress is not None and self.episodes is not None:
             self._progress(self.episodes_done, self.episodes)
 
+    def end_episodes(self, rewards: np.ndarray, lengths: np.ndarray, successes: np.ndarray,
+                     starts: np.ndarray) -> None:
+        """:meth:`end_episode` for several episodes at once (in order), at the current step."""
+        log = self.log
+        log.episode_reward.extend(np.asarray(rewards, dtype=np.float64).tolist())
+        log.episode_length.extend(np.asarray(lengths, dtype=np.int64).tolist())
+        log.episode_success.extend(np.asarray(successes, dtype=bool).tolist())
+        log.episode_start.extend(np.asarray(starts, dtype=np.int64).tolist())
+        log.episode_end_step.extend([self.steps] * len(rewards))
+        if self._progress is not None and self.episodes is not None:
+            self._progress(self.episodes_done, self.episodes)
+
     def _clock(self) -> int:
         return self.episodes_done if self.eval_unit == "episodes" else self.steps
 
@@ -137,11 +149,13 @@ class Session:
         return self._next_eval is not None and self._clock() >= self._next_eval
 
     def maybe_evaluate(self, learner: Any) -> None:
-        """Evaluate if a scheduled evaluation is due (at most once per call)."""
+        """Evaluate if a scheduled evaluation is due (at most once per call, labelled with the
+        last scheduled point passed; lockstep learners call this once per batch step)."""
         if not self.eval_due():
             return
         mark = self._next_eval
         while self._next_eval is not None and self._clock() >= self._next_eval:
+            mark = self._next_eval  # several points passed at once: one evaluation, the last
             self._next_eval += self.eval_every
         self._run_eval(learner, mark)
 

@@ -9,7 +9,8 @@ every reset, the vector env's automatic ones included, starts from the run's sta
 distribution), ``n_envs`` of them in a ``DummyVecEnv``, each wrapped in a recorder that reports
 every step and episode to the session (the same records as the tabular learners). A callback
 evaluates on schedule and stops training when the budget is spent: a step budget is met to
-within ``n_envs - 1`` steps (the vector env steps all its environments at once).
+within ``n_envs - 1`` steps and an episode budget to within ``n_envs - 1`` episodes (the vector
+env steps all its environments at once); with ``n_envs = 1`` both are exact.
 
 Hyperparameters (``configs/<algo>.yaml``) are SB3 constructor arguments, plus ``policy``,
 ``n_envs``, and for SAC / TD3 ``noise_type`` (``normal`` | ``ornstein-uhlenbeck``) with
@@ -113,6 +114,7 @@ class SB3Learner(Learner):
         import stable_baselines3 as sb3
         import torch
         from stable_baselines3.common.callbacks import BaseCallback
+        from stable_baselines3.common.logger import Logger
         from stable_baselines3.common.vec_env import DummyVecEnv
 
         torch.set_num_threads(1)
@@ -129,6 +131,8 @@ class SB3Learner(Learner):
                              device="cpu", verbose=0, **self._kwargs())
         except TypeError as e:
             raise UsageError(f"{self.algo}: bad hyperparameter: {e}") from None
+        # SB3's default logger makes a folder in the temp dir for every run: log nowhere
+        self.model.set_logger(Logger(folder=None, output_formats=[]))
         learner = self
 
         class _Schedule(BaseCallback):
