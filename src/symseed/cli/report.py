@@ -45,6 +45,10 @@ def _est(d: dict[str, Any] | None, digits: int) -> str:
     return f"{f.format(d['value'])} [{f.format(d['low'])}, {f.format(d['high'])}]"
 
 
+def _n_mix(pair: dict[str, Any]) -> int:
+    return sum(1 for p in pair["ratios"] if 0 < p < 1)
+
+
 def _pair_line(pair: dict[str, Any]) -> str:
     best = pair["best_mixture"]
     head = f"  {pair['env_id']} / {pair['algo']}:"
@@ -58,8 +62,9 @@ def _pair_line(pair: dict[str, Any]) -> str:
         lines.append(
             f"    {name:>17}: 0% reward {_est(m[r]['0.0'], 1)}, success {_est(m[s]['0.0'], 2)}"
             f" | {best:.0%} reward {_est(m[r][b], 1)}, success {_est(m[s][b], 2)}"
-            f" | difference {_est(d[r].get(b), 1)}; at "
-            f"{pair['best_vs_0_adjusted'].get(r, {}).get('level', 0.95):.1%} (best of several) "
-            f"{_est(pair['best_vs_0_adjusted'].get(r), 1)}: "
-            f"{pair['verdicts_best_vs_0'].get(r, 'n/a')}")
+            f" | difference {_est(d[r].get(b), 1)}"
+            + (f"; at {pair['best_vs_0_adjusted'].get(r, {}).get('level', 0.95):.1%} (best of "
+               f"{_n_mix(pair)} mixtures) {_est(pair['best_vs_0_adjusted'].get(r), 1)}"
+               if _n_mix(pair) > 1 else "")
+            + f": {pair['verdicts_best_vs_0'].get(r, 'n/a')}")
     return "\n".join(lines)

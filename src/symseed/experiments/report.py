@@ -3,7 +3,8 @@
 Writes into OUT (default ``RESULTS_DIR/report``)::
 
     report.md            everything below, with the exact command, commit and wall time
-    summary.md           the per-pair table (0% vs best mixture) used in the README
+    summary.md           the per-pair table (0% vs best mixture), every column
+    summary-compact.md   the same, compact (the README's table)
     comparisons.json     every estimate as plain data
     table1.md            Table I (Safari Car, CAT-RL) with intervals, beside the paper's numbers
     fig6_eval_reward_<protocol>.png, fig7_visits_<env>_<algo>.png, fig8_success.png,
@@ -268,7 +269,8 @@ def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None
         ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
         ax.set_xlabel("training episodes (blocks of 50)", fontsize=8)
         ax.set_ylabel("training success rate", fontsize=8)
-        ax.legend(fontsize=7)
+        if curves:
+            ax.legend(fontsize=7)
     for ax in list(axes.flat)[len(ow):]:
         ax.axis("off")
     fig.suptitle("Office World: success rate over training episodes (mean, 95% band)",
@@ -341,6 +343,41 @@ def summary_table(comps: list[an.Comparison]) -> str:
                f"{c.verdicts.get('final_reward_paper10', 'n/a')} "
                f"({_fmt_est(c.adjusted.get('final_reward_paper10'), 1)})"]
         lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _verdict(c: an.Comparison, metric: str) -> str:
+    v = c.verdicts.get(metric, "n/a")
+    e = c.adjusted.get(metric)
+    if v == "not supported" and e is not None and e.low == e.high == 0.0:
+        return "not supported (identical)"
+    return v
+
+
+def compact_table(comps: list[an.Comparison]) -> str:
+    """The README's table: success and reward at 0% and at the best mixture, both protocols."""
+    lines = [
+        "| env / algo | best mix | success, 10 states: 0% → best | reward, 10 states: 0% → best "
+        "| Δ reward, 10 states | verdict, 10 states | success, standard: 0% → best "
+        "| Δ reward, standard | verdict, standard |",
+        "|---|---:|---|---|---|---|---|---|---|"]
+    for c in comps:
+        b = c.best
+        if b is None or 0.0 not in c.ratios:
+            continue
+        m = c.means
+        lines.append("| " + " | ".join([
+            f"{_short(c.env_id)} / {c.algo}", _pct(b),
+            f"{_fmt_est(m['final_success_paper10'][0.0], 2)} → "
+            f"{_fmt_est(m['final_success_paper10'][b], 2)}",
+            f"{_fmt_est(m['final_reward_paper10'][0.0], 0)} → "
+            f"{_fmt_est(m['final_reward_paper10'][b], 0)}",
+            _fmt_est(c.diffs['final_reward_paper10'].get(b), 0),
+            _verdict(c, "final_reward_paper10"),
+            f"{_fmt_est(m['final_success_standard'][0.0], 2)} → "
+            f"{_fmt_est(m['final_success_standard'][b], 2)}",
+            _fmt_est(c.diffs['final_reward_standard'].get(b), 0),
+            _verdict(c, "final_reward_standard")]) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -431,6 +468,8 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     summ = summary_table(comps)
     files["summary"] = od / "summary.md"
     _atomic_text(files["summary"], summ)
+    files["summary_compact"] = od / "summary-compact.md"
+    _atomic_text(files["summary_compact"], compact_table(comps))
     t1 = table1(groups)
     if t1:
         files["table1"] = od / "table1.md"
@@ -451,7 +490,8 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
                   f"{s.get('start')} to {s.get('end')}, "
                   f"wall {s.get('wall_seconds', 0):.0f} s, backend {s.get('backend')} with "
                   f"{s.get('workers')} workers, {s.get('runs_done')} runs run, "
-                  f"{s.get('runs_skipped')} already done")
+                  f"{s.get('runs_skipped')} already done"
+                  + (f" ({s['note']})" if s.get("note") else ""))
     if sessions:
         md.append(f"- total wall time of the sweep: {manifest.get('wall_seconds_total', 0):.0f} s "
                   f"({manifest.get('wall_seconds_total', 0) / 60:.1f} min)")

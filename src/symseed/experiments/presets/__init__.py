@@ -7,15 +7,16 @@
 * ``paper-full``: the paper's budgets (100K episodes for CAT-RL on Safari Car, 5K on Office
   World), all 11 ratios, 10 runs: meant for a cluster through ``--backend ray``.
 
-The expected cost of a sweep (:func:`estimate_cost`) uses env steps per second measured per
-algorithm on one core of the development machine (:data:`STEPS_PER_SECOND`) and, for budgets in
-episodes, a typical episode length per environment (:data:`EPISODE_STEPS`); both are measured,
-not guaranteed, and are printed with the estimate.
+The expected cost of a sweep (:func:`estimate_cost`) uses, per (env, algo), the env steps per
+second and steps per episode measured in the paper-quick sweep (:func:`throughput`), falling
+back to a rate per algorithm (:data:`STEPS_PER_SECOND`); measured, not guaranteed.
 """
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from functools import lru_cache
 from importlib import resources
 from typing import Any
 
@@ -26,17 +27,23 @@ from symseed.experiments.config import RunSpec, SweepConfig, expand
 
 PRESETS: tuple[str, ...] = ("paper-quick", "paper-full", "demo")
 
-#: env steps per second per algorithm, one torch thread, this project's 2-core machine
-#: (SB3: measured by the agents work; tabular: measured by the paper-quick sweep)
+#: fallback env steps per second per algorithm (one torch thread, idle 2-core machine; BRIEF)
 STEPS_PER_SECOND: dict[str, float] = {
-    "q-learning": 20000.0, "cat-rl": 10000.0, "dqn": 1400.0, "ppo": 1600.0, "a2c": 1200.0,
+    "q-learning": 100000.0, "cat-rl": 20000.0, "dqn": 1400.0, "ppo": 1600.0, "a2c": 1200.0,
     "sac": 75.0, "td3": 65.0,
 }
-#: typical training episode length (env steps) for budgets given in episodes
-EPISODE_STEPS: dict[str, float] = {}
 _DEFAULT_EPISODE_STEPS = 200.0
-#: evaluation overhead, as a share of the training time
-EVAL_OVERHEAD = 0.15
+
+
+@lru_cache(maxsize=1)
+def throughput() -> dict[str, dict[str, float]]:
+    """Measured per (env, algo): env steps per second of a run (training and evaluation) and
+    training steps per episode, from the paper-quick sweep (``throughput.json`` beside this
+    module, written by ``benchmarks/experiments.py --throughput``)."""
+    f = resources.files(__package__).joinpath("throughput.json")
+    if not f.is_file():
+        return {}
+    return dict(json.loads(f.read_text()).get("pairs", {}))
 
 
 def preset(name: str) -> SweepConfig:
@@ -47,17 +54,18 @@ def preset(name: str) -> SweepConfig:
     return SweepConfig.from_dict(yaml.safe_load(text), f"preset {name!r}")
 
 
-def expected_steps(config: dict[str, Any]) -> float:
-    if config.get("budget_steps"):
-        return float(config["budget_steps"])
-    episodes = float(config.get("episodes") or 0)
-    return episodes * EPISODE_STEPS.get(str(config["env_id"]), _DEFAULT_EPISODE_STEPS)
-
-
 def expected_seconds(spec: RunSpec) -> float:
-    """Expected wall seconds of one run on one core (used to start the longest runs first)."""
-    rate = STEPS_PER_SECOND.get(spec.algo, 1000.0)
-    return expected_steps(dict(spec.config)) / rate * (1 + EVAL_OVERHEAD)
+    """Expected seconds of one run on one busy core (also used to start the longest runs first):
+    its budget in env steps (episodes x the measured steps per episode) over the measured
+    steps per second of its (env, algo), else the algorithm's fallback rate."""
+    cfg = dict(spec.config)
+    m = throughput().get(f"{spec.env_id}|{spec.algo}", {})
+    if cfg.get("budget_steps"):
+        steps = float(cfg["budget_steps"])
+    else:
+        steps = float(cfg.get("episodes") or 0) * m.get("episode_steps", _DEFAULT_EPISODE_STEPS)
+    rate = m.get("steps_per_second") or STEPS_PER_SECOND.get(spec.algo, 1000.0)
+    return steps / rate
 
 
 @dataclass(frozen=True)
@@ -73,9 +81,10 @@ class Cost:
     def describe(self) -> str:
         h = self.cpu_seconds / 3600
         return (f"expected cost: {self.runs} runs, {h:.2f} CPU-hours, about "
-                f"{self.wall_seconds / 3600:.2f} h wall on {self.workers} workers "
-                f"(estimate from measured steps/s per algorithm: "
-                + ", ".join(f"{a} {r:g}" for a, r in STEPS_PER_SECOND.items()) + ")")
+                f"{self.wall_seconds / 3600:.2f} h wall on {self.workers} workers (estimate: "
+                "each run's budget over the env steps/s measured for its (env, algo) in the "
+                "paper-quick sweep on a busy 2-core machine; learned policies change episode "
+                "lengths, so take it as an order of magnitude)")
 
 
 def estimate_cost(sweep: SweepConfig, workers: int, specs: list[RunSpec] | None = None) -> Cost:
