@@ -115,7 +115,8 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
             x, vals, unit = curves[p]
             m, lo, hi = curve_band(vals)
             col = _color(p, ranked.index(p) if p in ranked else 0)
-            ax.plot(x, m, color=col, label=f"{_pct(p)} (n={vals.shape[0]})", lw=1.5)
+            ax.plot(x, m, color=col, label=f"{_pct(p)} (n={vals.shape[0]})", lw=1.5, marker="o",
+                    ms=3)
             ax.fill_between(x, lo, hi, color=col, alpha=0.2, lw=0)
         ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
         ax.set_xlabel(f"training {unit}s", fontsize=8)
@@ -126,6 +127,7 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
         ax.axis("off")
     fig.suptitle(f"Evaluation reward over training ({protocol} protocol), mean and 95% "
                  "bootstrap band over runs", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.98))
     path = out / f"fig6_eval_reward_{protocol}.png"
     _save(fig, path)
     return path
@@ -173,7 +175,8 @@ def fig7(results_dir: Path, env_id: str, algo: str, out: Path) -> Path | None:
         ax.axis("off")
     if im is not None:
         fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="visits (all runs)")
-    fig.suptitle(f"Visited states, {_short(env_id)} / {algo}, per mixing ratio", fontsize=10)
+    fig.suptitle(f"Visited states, {_short(env_id)} / {algo}, per mixing ratio", fontsize=10,
+                 y=1.02)
     path = out / f"fig7_visits_{_short(env_id)}_{algo}.png"
     _save(fig, path)
     return path
@@ -236,7 +239,7 @@ def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
         for p, (x, vals, unit) in an.eval_curves(table, c.env_id, c.algo, "paper10",
                                                  "mean_reward").items():
             m, lo, hi = curve_band(vals)
-            ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3)
+            ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3, marker="o", ms=2)
             ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
         ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
         ax.set_xlabel(f"training {unit}s", fontsize=8)
@@ -245,6 +248,7 @@ def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
     for ax in list(axes.flat)[len(ow):]:
         ax.axis("off")
     fig.suptitle("Office World: evaluation reward over training (mean, 95% band)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     path = out / "fig9_officeworld_reward.png"
     _save(fig, path)
     return path
@@ -275,6 +279,7 @@ def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None
         ax.axis("off")
     fig.suptitle("Office World: success rate over training episodes (mean, 95% band)",
                  fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     path = out / "fig10_officeworld_success.png"
     _save(fig, path)
     return path
