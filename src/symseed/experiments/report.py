@@ -190,7 +190,7 @@ def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
     metrics = (("final_success_standard", "final eval success, standard starts"),
                ("final_success_paper10", "final eval success, paper's 10 states"),
                ("train_success", "success over training episodes (paper's Fig. 8 count)"))
-    fig, axes = plt.subplots(len(metrics), 1, figsize=(max(8, 0.9 * len(comps) * 2), 9),
+    fig, axes = plt.subplots(len(metrics), 1, figsize=(min(26, max(8, 0.75 * len(comps))), 11),
                              squeeze=False)
     all_p = sorted({p for c in comps for p in c.ratios})
     width = 0.8 / max(len(all_p), 1)
@@ -209,7 +209,8 @@ def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
             ax.bar(xs, ys, width=width, yerr=[lo, hi], capsize=2, label=_pct(p),
                    color=cmap(p), edgecolor="k", lw=0.3)
         ax.set_xticks(range(len(comps)))
-        ax.set_xticklabels([f"{_short(c.env_id)}\n{c.algo}" for c in comps], fontsize=7)
+        ax.set_xticklabels([f"{_short(c.env_id)} / {c.algo}" for c in comps], fontsize=7,
+                           rotation=60, ha="right")
         ax.set_ylim(0, 1.05)
         ax.set_title(title, fontsize=9)
         ax.set_ylabel("success rate", fontsize=8)
