@@ -3,7 +3,8 @@
 Writes into OUT (default ``RESULTS_DIR/report``)::
 
     report.md            everything below, with the exact command, commit and wall time
-    summary.md           the per-pair table (0% vs best mixture) used in the README
+    summary.md           the per-pair table (0% vs best mixture), every column
+    summary-compact.md   the same, compact (the README's table)
     comparisons.json     every estimate as plain data
     table1.md            Table I (Safari Car, CAT-RL) with intervals, beside the paper's numbers
     fig6_eval_reward_<protocol>.png, fig7_visits_<env>_<algo>.png, fig8_success.png,
@@ -17,7 +18,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import subprocess
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -54,9 +54,12 @@ def _short(env_id: str) -> str:
 
 
 def _atomic_text(path: Path, text: str) -> None:
+    from symseed.experiments.runner import public
+
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
     with os.fdopen(fd, "w") as fh:
         fh.write(text)
+    public(tmp)
     os.replace(tmp, path)
 
 
@@ -73,6 +76,9 @@ def _save(fig: Any, path: Path) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".png")
     os.close(fd)
     fig.savefig(tmp, dpi=110, bbox_inches="tight")
+    from symseed.experiments.runner import public
+
+    public(tmp)
     os.replace(tmp, path)
     _plt().close(fig)
 
@@ -109,7 +115,8 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
             x, vals, unit = curves[p]
             m, lo, hi = curve_band(vals)
             col = _color(p, ranked.index(p) if p in ranked else 0)
-            ax.plot(x, m, color=col, label=f"{_pct(p)} (n={vals.shape[0]})", lw=1.5)
+            ax.plot(x, m, color=col, label=f"{_pct(p)} (n={vals.shape[0]})", lw=1.5, marker="o",
+                    ms=3)
             ax.fill_between(x, lo, hi, color=col, alpha=0.2, lw=0)
         ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
         ax.set_xlabel(f"training {unit}s", fontsize=8)
@@ -120,6 +127,7 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
         ax.axis("off")
     fig.suptitle(f"Evaluation reward over training ({protocol} protocol), mean and 95% "
                  "bootstrap band over runs", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.98))
     path = out / f"fig6_eval_reward_{protocol}.png"
     _save(fig, path)
     return path
@@ -167,7 +175,8 @@ def fig7(results_dir: Path, env_id: str, algo: str, out: Path) -> Path | None:
         ax.axis("off")
     if im is not None:
         fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="visits (all runs)")
-    fig.suptitle(f"Visited states, {_short(env_id)} / {algo}, per mixing ratio", fontsize=10)
+    fig.suptitle(f"Visited states, {_short(env_id)} / {algo}, per mixing ratio", fontsize=10,
+                 y=1.02)
     path = out / f"fig7_visits_{_short(env_id)}_{algo}.png"
     _save(fig, path)
     return path
@@ -181,7 +190,7 @@ def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
     metrics = (("final_success_standard", "final eval success, standard starts"),
                ("final_success_paper10", "final eval success, paper's 10 states"),
                ("train_success", "success over training episodes (paper's Fig. 8 count)"))
-    fig, axes = plt.subplots(len(metrics), 1, figsize=(max(8, 0.9 * len(comps) * 2), 9),
+    fig, axes = plt.subplots(len(metrics), 1, figsize=(min(26, max(8, 0.75 * len(comps))), 11),
                              squeeze=False)
     all_p = sorted({p for c in comps for p in c.ratios})
     width = 0.8 / max(len(all_p), 1)
@@ -200,7 +209,8 @@ def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
             ax.bar(xs, ys, width=width, yerr=[lo, hi], capsize=2, label=_pct(p),
                    color=cmap(p), edgecolor="k", lw=0.3)
         ax.set_xticks(range(len(comps)))
-        ax.set_xticklabels([f"{_short(c.env_id)}\n{c.algo}" for c in comps], fontsize=7)
+        ax.set_xticklabels([f"{_short(c.env_id)} / {c.algo}" for c in comps], fontsize=7,
+                           rotation=60, ha="right")
         ax.set_ylim(0, 1.05)
         ax.set_title(title, fontsize=9)
         ax.set_ylabel("success rate", fontsize=8)
@@ -230,7 +240,7 @@ def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
         for p, (x, vals, unit) in an.eval_curves(table, c.env_id, c.algo, "paper10",
                                                  "mean_reward").items():
             m, lo, hi = curve_band(vals)
-            ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3)
+            ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3, marker="o", ms=2)
             ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
         ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
         ax.set_xlabel(f"training {unit}s", fontsize=8)
@@ -239,6 +249,7 @@ def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
     for ax in list(axes.flat)[len(ow):]:
         ax.axis("off")
     fig.suptitle("Office World: evaluation reward over training (mean, 95% band)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     path = out / "fig9_officeworld_reward.png"
     _save(fig, path)
     return path
@@ -263,11 +274,13 @@ def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None
         ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
         ax.set_xlabel("training episodes (blocks of 50)", fontsize=8)
         ax.set_ylabel("training success rate", fontsize=8)
-        ax.legend(fontsize=7)
+        if curves:
+            ax.legend(fontsize=7)
     for ax in list(axes.flat)[len(ow):]:
         ax.axis("off")
     fig.suptitle("Office World: success rate over training episodes (mean, 95% band)",
                  fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     path = out / "fig10_officeworld_success.png"
     _save(fig, path)
     return path
@@ -310,7 +323,8 @@ def summary_table(comps: list[an.Comparison]) -> str:
     lines = [
         "| env / algo | runs | best mix | success std: 0% | success std: best | reward std: 0% "
         "| reward std: best | Δ reward std (best−0%) | success 10: 0% | success 10: best "
-        "| reward 10: 0% | reward 10: best | Δ reward 10 | P(best>0%) std | verdict std / 10 |",
+        "| reward 10: 0% | reward 10: best | Δ reward 10 | P(best>0%) std | verdict std / 10 "
+        "(adjusted Δ interval) |",
         "|---|---:|---:|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in comps:
         b = c.best
@@ -330,9 +344,46 @@ def summary_table(comps: list[an.Comparison]) -> str:
                _fmt_est(m["final_reward_paper10"][b], 1),
                _fmt_est(c.diffs["final_reward_paper10"].get(b), 1),
                _fmt_est(c.poi["final_reward_standard"].get(b), 2),
-               f"{c.verdicts.get('final_reward_standard', 'n/a')} / "
-               f"{c.verdicts.get('final_reward_paper10', 'n/a')}"]
+               f"{c.verdicts.get('final_reward_standard', 'n/a')} "
+               f"({_fmt_est(c.adjusted.get('final_reward_standard'), 1)}) / "
+               f"{c.verdicts.get('final_reward_paper10', 'n/a')} "
+               f"({_fmt_est(c.adjusted.get('final_reward_paper10'), 1)})"]
         lines.append("| " + " | ".join(row) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _verdict(c: an.Comparison, metric: str) -> str:
+    v = c.verdicts.get(metric, "n/a")
+    e = c.adjusted.get(metric)
+    if v == "not supported" and e is not None and e.low == e.high == 0.0:
+        return "not supported (identical)"
+    return v
+
+
+def compact_table(comps: list[an.Comparison]) -> str:
+    """The README's table: success and reward at 0% and at the best mixture, both protocols."""
+    lines = [
+        "| env / algo | best mix | success, 10 states: 0% → best | reward, 10 states: 0% → best "
+        "| Δ reward, 10 states | verdict, 10 states | success, standard: 0% → best "
+        "| Δ reward, standard | verdict, standard |",
+        "|---|---:|---|---|---|---|---|---|---|"]
+    for c in comps:
+        b = c.best
+        if b is None or 0.0 not in c.ratios:
+            continue
+        m = c.means
+        lines.append("| " + " | ".join([
+            f"{_short(c.env_id)} / {c.algo}", _pct(b),
+            f"{_fmt_est(m['final_success_paper10'][0.0], 2)} → "
+            f"{_fmt_est(m['final_success_paper10'][b], 2)}",
+            f"{_fmt_est(m['final_reward_paper10'][0.0], 0)} → "
+            f"{_fmt_est(m['final_reward_paper10'][b], 0)}",
+            _fmt_est(c.diffs['final_reward_paper10'].get(b), 0),
+            _verdict(c, "final_reward_paper10"),
+            f"{_fmt_est(m['final_success_standard'][0.0], 2)} → "
+            f"{_fmt_est(m['final_success_standard'][b], 2)}",
+            _fmt_est(c.diffs['final_reward_standard'].get(b), 0),
+            _verdict(c, "final_reward_standard")]) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -357,16 +408,6 @@ def full_table(c: an.Comparison) -> str:
 
 
 # -- the report ------------------------------------------------------------------------------
-
-def _git_commit() -> str | None:
-    here = Path(__file__).resolve().parent
-    try:
-        r = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                           text=True, timeout=10, check=False)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return r.stdout.strip() or None
-
 
 def _comparison_json(c: an.Comparison) -> dict[str, Any]:
     def per(d: Mapping[str, Mapping[float, Estimate]]) -> dict[str, Any]:
@@ -426,11 +467,15 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
             vals = sorted({v for v in table[col].to_pylist() if v is not None})
             versions[k] = ", ".join(vals)
     sessions = manifest.get("sessions", [])
-    commit = _git_commit()
+    from symseed.experiments.runner import git_commit
+
+    commit = git_commit()
 
     summ = summary_table(comps)
     files["summary"] = od / "summary.md"
     _atomic_text(files["summary"], summ)
+    files["summary_compact"] = od / "summary-compact.md"
+    _atomic_text(files["summary_compact"], compact_table(comps))
     t1 = table1(groups)
     if t1:
         files["table1"] = od / "table1.md"
@@ -447,15 +492,17 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
         md += [sweep.description, ""]
     md += ["## How these results were made", ""]
     for s in sessions:
-        md.append(f"- `{' '.join(s.get('command', []))}`: {s.get('start')} to {s.get('end')}, "
+        md.append(f"- `{' '.join(s.get('command', []))}` at commit `{s.get('commit')}`: "
+                  f"{s.get('start')} to {s.get('end')}, "
                   f"wall {s.get('wall_seconds', 0):.0f} s, backend {s.get('backend')} with "
                   f"{s.get('workers')} workers, {s.get('runs_done')} runs run, "
-                  f"{s.get('runs_skipped')} already done")
+                  f"{s.get('runs_skipped')} already done"
+                  + (f" ({s['note']})" if s.get("note") else ""))
     if sessions:
         md.append(f"- total wall time of the sweep: {manifest.get('wall_seconds_total', 0):.0f} s "
                   f"({manifest.get('wall_seconds_total', 0) / 60:.1f} min)")
     md.append(f"- report: `{command or f'symseed report {rd}'}`")
-    md.append(f"- symseed commit: `{commit or 'unknown'}`")
+    md.append(f"- symseed commit of this report: `{commit or 'unknown'}`")
     md.append("- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()))
     n_runs = len(runs)
     total_cpu = sum(r.values.get("wall_seconds", 0.0) for r in runs.values())

@@ -127,7 +127,8 @@ def run_sweep(
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
     started = time.time()
-    session = {"start": _now(), "backend": backend.name, "workers": backend.workers,
+    session = {"start": _now(), "commit": git_commit(), "backend": backend.name,
+               "workers": backend.workers,
                "runs_total": len(specs), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
@@ -166,6 +167,7 @@ def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
         raise RuntimeError(f"run {spec.run_id}: the result's config differs from the run's "
                            "(the task must return the RunResult of the config it was given)")
     tmp = Path(tempfile.mkdtemp(dir=out / RUNS_DIR, prefix=f".tmp-{spec.run_id}-"))
+    public(tmp, directory=True)
     (tmp / RUN_FILE).write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     (tmp / "config.yaml").write_text(yaml.safe_dump(dict(spec.config), sort_keys=True))
     if final.exists():  # a folder without run.json is not a finished run
@@ -215,11 +217,42 @@ def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> N
     _atomic_write(f, json.dumps(manifest, indent=1) + "\n")
 
 
+def _umask() -> int:
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
+
+
+def public(path: str | Path, directory: bool = False) -> None:
+    """Give a file made by ``mkstemp``/``mkdtemp`` (mode 0600/0700) the usual mode under the
+    umask, as ``open`` would."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 def _atomic_write(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
     with os.fdopen(fd, "w") as fh:
         fh.write(text)
+    public(tmp)
     os.replace(tmp, path)
+
+
+def git_commit() -> str | None:
+    """The commit of the symseed source tree running this (``+dirty`` when ``src`` has
+    uncommitted changes), or None outside a git checkout."""
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
+                              text=True, timeout=10, check=False).stdout.strip()
+        if not head:
+            return None
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=here.parent,
+                               capture_output=True, text=True, timeout=10, check=False).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head + ("+dirty" if dirty.strip() else "")
 
 
 def _now() -> str:
