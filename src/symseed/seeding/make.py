@@ -19,6 +19,7 @@ acceptance and spread for 1%, 5% and 20%, and the ``walk`` method needs no scale
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.metadata
 import inspect
@@ -196,6 +197,21 @@ def _env_fingerprint(env_id: str) -> dict[str, Any]:
             "source": h.hexdigest()[:16]}
 
 
+@functools.lru_cache(maxsize=1)
+def _code_fingerprint() -> str:
+    """A digest of the code that computes seed sets (engine, solvers, seeding, partitioning),
+    so that a changed engine never serves a seed set computed by another one."""
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for sub in ("engine", "solvers", "seeding"):
+        for f in sorted((root / sub).rglob("*.py")):
+            h.update(f.relative_to(root).as_posix().encode())
+            h.update(f.read_bytes())
+    for name in ("partitioning.py", "targets.py"):
+        h.update((root / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def cache_key(env_id: str, partition_options: Mapping[str, Any], k: int, method: str,
               noise: Optional[float], seed: int) -> str:
     from symseed import __version__
@@ -204,7 +220,8 @@ def cache_key(env_id: str, partition_options: Mapping[str, Any], k: int, method:
         gym_version = importlib.metadata.version("gymnasium")
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover
         gym_version = "?"
-    payload = {"env": _env_fingerprint(env_id), "symseed": __version__, "gymnasium": gym_version,
+    payload = {"env": _env_fingerprint(env_id), "symseed": __version__, "code": _code_fingerprint(),
+               "gymnasium": gym_version,
                "partition": {k_: partition_options[k_] for k_ in sorted(partition_options)},
                "k": int(k), "method": method, "noise": noise, "seed": int(seed)}
     text = json.dumps(payload, sort_keys=True, default=repr)
@@ -235,7 +252,7 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
 
     The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
     ``~/.cache/symseed``); the key covers the environment (id, version, source of its code),
-    the symseed and Gymnasium versions, the partition options and k/method/noise/seed.
+    the symseed version and the source of the code that computes seeds, the Gymnasium version, the partition options and k/method/noise/seed.
     ``cache_dir=False`` disables the cache. ``seed`` seeds the sampling and the partition's
     numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
     """
