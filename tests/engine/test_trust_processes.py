@@ -17,11 +17,16 @@ from symseed.solvers.worker import SolverProcess
 pytestmark = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
 
 SLOW_STEP = textwrap.dedent("""
+    import math
     import time
 
     def step(x):
         time.sleep(0.02)
-        return int(x * 1000)  # 2,001 pinned values, a solver query each: long mid-analysis
+        k = int(x * 1000)  # 2,001 pinned values, solver queries each: long mid-analysis
+        # z3 answers in-process; a branch that only cvc5 can try brings up the solver child
+        if math.sin(math.exp(x) ** 2 + k) > 0.99999999999 and math.cos(x) < 0.7:
+            return -1
+        return k
 """)
 
 

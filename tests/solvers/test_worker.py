@@ -90,3 +90,28 @@ def test_a_real_solution_without_a_float64_point_is_reported_unknown():
     assert [p.returns for p in r.partitions] == [0]
     assert len(r.unknown) == 1
     assert r.unknown[0].reason.startswith("the exact solution has no float64 neighbour that follows the path")
+
+
+def test_in_process_z3_is_interrupted_at_the_hard_limit_and_answers_again():
+    # x^3 + y^3 == z^3 over positive integers: z3's nonlinear integer search never ends
+    a, b, c = (T.mk_var(n, T.INT) for n in ("fa", "fb", "fc"))
+    cube = lambda v: T.mk_mul(v, T.mk_mul(v, v))  # noqa: E731
+    q = [lit("ge", a, 1), lit("ge", b, 1), lit("ge", c, 1),
+         T.mk_cmp("eq", T.mk_add(cube(a), cube(b)), cube(c))]
+    with SolverProcess() as s:
+        got = s._ask("check", q, 10**12, hard_seconds=0.3)
+        assert got.status == "unknown" and got.reason == "solver timeout (stopped after 0.3 s)"
+        assert got.seconds < 2.0 and s.kills == 1 and s._proc is None  # no child was needed
+        assert s.check([lit("gt", x, 0.0)], 1.0).status == "sat"  # a fresh session answers
+
+
+def test_fresh_sessions_give_the_same_answer_and_model():
+    c = T.mk_fn("cos", T.mk_mul(T.mk_const(3.0), x))
+    q = [lit("ge", x, -1.2), lit("le", x, 0.6), lit("gt", T.mk_add(T.mk_mul(c, c), y), 0.5),
+         lit("lt", T.mk_mul(y, x), 0.25)]
+    outs = []
+    for _ in range(3):
+        with SolverProcess() as s:
+            got = s.check(q, 0.5)
+            outs.append((got.status, tuple(sorted(got.model.items()))))
+    assert len(set(outs)) == 1 and outs[0][0] == "sat"

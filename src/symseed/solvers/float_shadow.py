@@ -194,9 +194,6 @@ def _rebuild(op: str, kids: list[Any]) -> Any:
     raise ValueError(op)
 
 
-_STATE: dict[int, _Shadows] = {}
-
-
 def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
                 mags: dict[int, float] | None = None):
     """(status, model, reason) of the query over float shadows. The ranges of transcendental
@@ -204,9 +201,9 @@ def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
     from symseed.engine import terms as T  # noqa: F401  (node ids only)
     from symseed.solvers.refine import refine_loop
 
-    sh = _STATE.get(id(tr))
+    sh = getattr(tr, "float_shadows", None)  # the translator's own: never shared across analyses
     if sh is None:
-        sh = _STATE[id(tr)] = _Shadows(tr)
+        sh = tr.float_shadows = _Shadows(tr)
     for k, v in (mags or {}).items():
         if k not in sh.expr:  # a built shadow keeps the bound it was built with
             sh.mags[k] = v

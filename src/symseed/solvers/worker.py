@@ -85,6 +85,96 @@ def _die_with_parent(parent_pid: int) -> None:  # pragma: no cover - runs in the
 _PR_SET_PDEATHSIG = 1
 
 
+class _Session:
+    """The solvers' state for one analysis: a z3 context, its translator and an assertion stack
+    that follows the explorer's path prefixes. Runs in the parent (z3 queries, stopped by a
+    watchdog) or in the child (cvc5, and anything sent there)."""
+
+    def __init__(self) -> None:
+        import z3
+
+        from symseed.solvers.z3_backend import Z3Translator
+
+        self.z3 = z3
+        self.ctx = z3.Context()
+        self.tr = Z3Translator(self.ctx)
+        self.solver = z3.Solver(ctx=self.ctx)
+        self.stack: list[int] = []  # literal ids, one push frame each
+        self.frame_axioms: list[set[int]] = []
+        self.current_budget = -1
+
+    def handle(self, msg: tuple) -> tuple:
+        kind = msg[0]
+        _, nodes, lit_ids, limit = msg
+        tr = self.tr
+        tr.add_nodes(nodes)
+        t0 = time.perf_counter()
+        if kind == "check":
+            out = self._check(lit_ids, int(limit))
+        elif kind == "refine":
+            from symseed.solvers.refine import refine_check
+
+            out = (*refine_check(tr, lit_ids, limit), True)
+        elif kind == "float":
+            from symseed.solvers.float_shadow import float_check
+
+            budget, mags = limit
+            out = (*float_check(tr, lit_ids, budget, mags), True)
+        elif kind == "fp":
+            from symseed.solvers.fp_exact import fp_check
+
+            out = (*fp_check(tr, lit_ids, limit), False)
+        elif kind == "cvc5":
+            from symseed.solvers.cvc5_backend import check_cvc5
+
+            status, reason = check_cvc5(tr.ops, tr.var_sort, lit_ids, limit)
+            out = (status, {}, reason, False)
+        else:
+            raise ValueError(f"unknown solver request {kind!r}")
+        return (*out, time.perf_counter() - t0)
+
+    def _check(self, lit_ids: list[int], budget: int) -> tuple:
+        z3, tr, solver, stack, frame_axioms = self.z3, self.tr, self.solver, self.stack, self.frame_axioms
+        common = 0
+        while common < len(stack) and common < len(lit_ids) and stack[common] == lit_ids[common]:
+            common += 1
+        if len(stack) > common:
+            solver.pop(len(stack) - common)
+            del stack[common:]
+            del frame_axioms[common:]
+        asserted = set().union(*frame_axioms) if frame_axioms else set()
+        for lid in lit_ids[common:]:
+            solver.push()
+            new_ax: set[int] = set()
+            for aid in tr.abstract_ids.get(lid, ()):
+                if aid not in asserted:
+                    for ax in tr.axioms[aid]:
+                        solver.add(ax)
+                    new_ax.add(aid)
+                    asserted.add(aid)
+            solver.add(tr.expr[lid])
+            stack.append(lid)
+            frame_axioms.append(new_ax)
+        abstracted = any(tr.ops[a][0] not in ("sqrt",) for s in frame_axioms for a in s)
+        if budget != self.current_budget:
+            # only a resource count: the same query gives the same answer under any load
+            # (a wall-clock limit is the caller's safety net, reported when it fires)
+            self.current_budget = budget
+            solver.set("rlimit", budget)
+        r = solver.check()
+        if r == z3.sat:
+            from symseed.solvers.z3_backend import model_values
+
+            return ("sat", model_values(solver.model(), tr), "", abstracted)
+        if r == z3.unsat:
+            return ("unsat", {}, "", abstracted)
+        return ("unknown", {}, f"z3: {solver.reason_unknown()}", abstracted)
+
+
+def _hard(seconds: float) -> float:
+    return max(HARD_MIN_SECONDS, HARD_HEADROOM * seconds)
+
+
 def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma: no cover - runs in the child process
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -95,16 +185,7 @@ def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma:
         _die_with_parent(parent_pid)
     if hasattr(sys, "set_int_max_str_digits"):  # exact models of deep products have long numerals
         sys.set_int_max_str_digits(0)
-    import z3
-
-    from symseed.solvers.z3_backend import Z3Translator, model_values
-
-    ctx = z3.Context()
-    tr = Z3Translator(ctx)
-    solver = z3.Solver(ctx=ctx)
-    stack: list[int] = []  # literal ids, one push frame each
-    frame_axioms: list[set[int]] = []
-    current_budget = -1
+    session = _Session()
     while True:
         try:
             msg = conn.recv()
@@ -117,93 +198,83 @@ def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma:
             time.sleep(msg[3])
             conn.send(("unknown", {}, "slept", False, msg[3]))
             continue
-        if kind == "check":
-            _, nodes, lit_ids, budget = msg
-            tr.add_nodes(nodes)
-            common = 0
-            while common < len(stack) and common < len(lit_ids) and stack[common] == lit_ids[common]:
-                common += 1
-            if len(stack) > common:
-                solver.pop(len(stack) - common)
-                del stack[common:]
-                del frame_axioms[common:]
-            asserted = set().union(*frame_axioms) if frame_axioms else set()
-            for lid in lit_ids[common:]:
-                solver.push()
-                new_ax: set[int] = set()
-                for aid in tr.abstract_ids.get(lid, ()):
-                    if aid not in asserted:
-                        for ax in tr.axioms[aid]:
-                            solver.add(ax)
-                        new_ax.add(aid)
-                        asserted.add(aid)
-                solver.add(tr.expr[lid])
-                stack.append(lid)
-                frame_axioms.append(new_ax)
-            abstracted = any(tr.ops[a][0] not in ("sqrt",) for s in frame_axioms for a in s)
-            if int(budget) != current_budget:
-                current_budget = int(budget)
-                solver.set("rlimit", current_budget)
-                # z3's nonlinear core checks its resource count rarely: a soft wall-clock stop
-                # too (only such heavy queries can then answer differently under load)
-                solver.set("timeout", int(1000 * current_budget / RLIMIT_PER_SECOND))
-            t0 = time.perf_counter()
-            r = solver.check()
-            dt = time.perf_counter() - t0
-            if r == z3.sat:
-                conn.send(("sat", model_values(solver.model(), tr), "", abstracted, dt))
-            elif r == z3.unsat:
-                conn.send(("unsat", {}, "", abstracted, dt))
-            else:
-                conn.send(("unknown", {}, f"z3: {solver.reason_unknown()}", abstracted, dt))
-        elif kind == "refine":
-            _, nodes, lit_ids, budget = msg
-            tr.add_nodes(nodes)
-            from symseed.solvers.refine import refine_check
-
-            t0 = time.perf_counter()
-            status, model, reason = refine_check(tr, lit_ids, budget)
-            conn.send((status, model, reason, True, time.perf_counter() - t0))
-        elif kind == "float":
-            _, nodes, lit_ids, (budget, mags) = msg
-            tr.add_nodes(nodes)
-            from symseed.solvers.float_shadow import float_check
-
-            t0 = time.perf_counter()
-            status, model, reason = float_check(tr, lit_ids, budget, mags)
-            conn.send((status, model, reason, True, time.perf_counter() - t0))
-        elif kind == "fp":
-            _, nodes, lit_ids, budget = msg
-            tr.add_nodes(nodes)
-            from symseed.solvers.fp_exact import fp_check
-
-            t0 = time.perf_counter()
-            status, model, reason = fp_check(tr, lit_ids, budget)
-            conn.send((status, model, reason, False, time.perf_counter() - t0))
-        elif kind == "cvc5":
-            _, nodes, lit_ids, rlimit = msg
-            tr.add_nodes(nodes)
-            from symseed.solvers.cvc5_backend import check_cvc5
-
-            t0 = time.perf_counter()
-            status, reason = check_cvc5(tr.ops, tr.var_sort, lit_ids, rlimit)
-            conn.send((status, {}, reason, False, time.perf_counter() - t0))
+        conn.send(session.handle(msg))
 
 
 # --------------------------------------------------------------------------- parent side
 
 
-class SolverProcess:
-    """A solver child process; every call is bounded by a hard wall-clock limit."""
+#: how much longer than its resource budget nominally lasts a z3 query may run before the
+#: wall-clock safety net stops it: ample, so that load on the machine does not make it fire
+#: (when it does, the query is unknown and the stats count it in ``solver_kills``)
+HARD_HEADROOM = 10.0
+HARD_MIN_SECONDS = 5.0
 
-    def __init__(self, deadline: float | None = None) -> None:
+class _Watchdog:
+    """One thread that interrupts the z3 context it is armed with once its time is up (a
+    thread per query would cost more than an easy query)."""
+
+    def __init__(self) -> None:
+        self._cond = threading.Condition()
+        self._ctx: Any = None
+        self._until = 0.0
+        self._fired = False
+        self._closed = False
+        threading.Thread(target=self._run, name="symseed-z3-watchdog", daemon=True).start()
+
+    def arm(self, ctx: Any, seconds: float) -> None:
+        with self._cond:
+            self._ctx, self._until, self._fired = ctx, time.monotonic() + seconds, False
+            self._cond.notify()
+
+    def disarm(self) -> bool:
+        """Stop watching; whether the time was up (the query was interrupted)."""
+        with self._cond:
+            self._ctx = None
+            return self._fired
+
+    def close(self) -> None:
+        with self._cond:
+            self._closed, self._ctx = True, None
+            self._cond.notify()
+
+    def _run(self) -> None:
+        with self._cond:
+            while not self._closed:
+                if self._ctx is None:
+                    self._cond.wait()
+                    continue
+                left = self._until - time.monotonic()
+                if left > 0:
+                    self._cond.wait(left)
+                    continue
+                self._fired = True
+                self._ctx.interrupt()
+                self._ctx = None
+
+
+#: queries answered by z3 in this process (no IPC, no fork); cvc5 ignores its limits on
+#: transcendental problems and can only be stopped by killing it, so it runs in the child
+_IN_PROCESS = frozenset({"check", "refine", "float", "fp"})
+
+
+class SolverProcess:
+    """The solvers of one analysis: z3 in this process (a resource limit makes its answers
+    deterministic; a watchdog thread interrupts it after a generous wall-clock limit), cvc5 in
+    a child process that is killed and restarted when it overruns its hard limit."""
+
+    def __init__(self, deadline: float | None = None, in_process: bool = True) -> None:
         #: ``time.monotonic()`` after which no call waits for an answer (the analysis' deadline)
         self.deadline = deadline
+        self.in_process = in_process
         self._ctx = mp.get_context("fork")
         self._proc: Any = None
         self._conn: Any = None
-        self._known: set[int] = set()
-        self._local: dict[int, int] = {}
+        self._known: set[int] = set()  # local ids of the nodes the child has
+        self._local: dict[int, int] = {}  # term id -> analysis-local id (kept for the analysis)
+        self._session: _Session | None = None
+        self._watchdog: _Watchdog | None = None
+        self._known_here: set[int] = set()  # local ids of the nodes the in-process session has
         self.calls = 0
         self.kills = 0
         self.solver_seconds = 0.0  # time spent inside the solvers (the rest is IPC)
@@ -218,7 +289,6 @@ class SolverProcess:
         child.close()
         self._conn = parent
         self._known = set()
-        self._local: dict[int, int] = {}
 
     def _kill(self) -> None:
         if self._proc is not None:
@@ -230,34 +300,47 @@ class SolverProcess:
         self._proc = None
         self._conn = None
         self._known = set()
-        self._local = {}
 
-    def _nodes_for(self, lits: Iterable[T.Term]) -> list[Node]:
+    def _nodes_for(self, lits: Iterable[T.Term], known: set[int]) -> list[Node]:
         # a known node's whole subtree is known: only walk from the unknown roots
-        new = [n for n in T.postorder([l for l in lits if l.id not in self._known])
-               if n.id not in self._known]
-        self._known.update(n.id for n in new)
+        local = self._local
+        new = [n for n in T.postorder([l for l in lits if local.get(l.id) not in known])
+               if local.get(n.id) not in known]
         for n in new:
-            self._local[n.id] = len(self._local)
-        return [_encode_node(n, self._local) for n in new]
+            if n.id not in local:
+                local[n.id] = len(local)
+        known.update(local[n.id] for n in new)
+        return [_encode_node(n, local) for n in new]
+
+    def _limits(self, hard_seconds: float) -> tuple[float, bool] | None:
+        if self.deadline is None:
+            return hard_seconds, False
+        left = self.deadline - time.monotonic()
+        if left <= 0:
+            return None
+        return (left, True) if left < hard_seconds else (hard_seconds, False)
 
     def _ask(self, msg_kind: str, lits: list[T.Term], limit: Any, hard_seconds: float) -> SolverAnswer:
-        at_deadline = False
-        if self.deadline is not None:
-            left = self.deadline - time.monotonic()
-            if left <= 0:
-                return SolverAnswer("unknown", reason="deadline (timeout) reached")
-            if left < hard_seconds:
-                hard_seconds, at_deadline = left, True
-        self._ensure()
+        lim = self._limits(hard_seconds)
+        if lim is None:
+            return SolverAnswer("unknown", reason="deadline (timeout) reached")
+        hard_seconds, at_deadline = lim
         self.calls += 1
-        nodes = self._nodes_for(lits)
+        here = self.in_process and msg_kind in _IN_PROCESS
+        if here:
+            nodes = self._nodes_for(lits, self._known_here)
+        else:
+            self._ensure()
+            nodes = self._nodes_for(lits, self._known)
         if msg_kind == "float":  # magnitudes come keyed by term id
             budget, mags = limit
             limit = (budget, {self._local[k]: v for k, v in mags.items() if k in self._local})
+        msg = (msg_kind, nodes, [self._local[l.id] for l in lits], limit)
+        if here:
+            return self._ask_here(msg, hard_seconds, at_deadline)
         t0 = time.perf_counter()
         try:
-            self._conn.send((msg_kind, nodes, [self._local[l.id] for l in lits], limit))
+            self._conn.send(msg)
             ready = self._conn.poll(hard_seconds)
         except (BrokenPipeError, EOFError, OSError):
             self._kill()
@@ -271,27 +354,68 @@ class SolverProcess:
             return SolverAnswer("unknown", reason=f"solver timeout (killed after {hard_seconds:g} s)",
                                 seconds=time.perf_counter() - t0)
         try:
-            status, model, reason, abstracted, dt = self._conn.recv()
-            self.solver_seconds += dt
+            got = self._conn.recv()
         except (EOFError, OSError):
             self._kill()
             return SolverAnswer("unknown", reason="solver process died", seconds=time.perf_counter() - t0)
+        return self._answer(got, time.perf_counter() - t0)
+
+    def _ask_here(self, msg: tuple, hard_seconds: float, at_deadline: bool) -> SolverAnswer:
+        if self._session is None:
+            self._session = _Session()
+        session = self._session
+        if self._watchdog is None:
+            self._watchdog = _Watchdog()
+        dog = self._watchdog
+        t0 = time.perf_counter()
+        dog.arm(session.ctx, hard_seconds)
+        try:
+            got = session.handle(msg)
+        except BaseException as e:  # an interrupted query may leave the session half-updated
+            fired = dog.disarm()
+            self._drop_session()
+            import z3
+
+            if not (isinstance(e, z3.Z3Exception) and fired):
+                raise
+            got = None
+        else:
+            fired = dog.disarm()
+        seconds = time.perf_counter() - t0
+        if fired:
+            self._drop_session()
+            if at_deadline:
+                return SolverAnswer("unknown", reason="deadline (timeout) reached during a solver query",
+                                    seconds=seconds)
+            self.kills += 1
+            return SolverAnswer("unknown", reason=f"solver timeout (stopped after {hard_seconds:g} s)",
+                                seconds=seconds)
+        assert got is not None
+        return self._answer(got, seconds)
+
+    def _drop_session(self) -> None:
+        self._session = None
+        self._known_here = set()
+
+    def _answer(self, got: tuple, seconds: float) -> SolverAnswer:
+        status, model, reason, abstracted, dt = got
+        self.solver_seconds += dt
         conv: dict[str, Any] = {}
         for k, v in model.items():
             conv[k] = Fraction(v[0], v[1]) if isinstance(v, tuple) else v
-        return SolverAnswer(status, conv, reason, abstracted, time.perf_counter() - t0)
+        return SolverAnswer(status, conv, reason, abstracted, seconds)
 
     def check(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
         """Satisfiability of the conjunction of ``lits`` (z3; transcendental functions abstracted).
 
         Keep a common prefix between consecutive calls: the child reuses it incrementally."""
-        return self._ask("check", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=timeout * 3 + 1)
+        return self._ask("check", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=_hard(timeout))
 
     def check_refined(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
         """Like :meth:`check`, with each abstracted function narrowed to its range over the
         interval its argument can take (found by optimisation), repeated while it tightens. Sound:
         UNSAT is a proof of infeasibility."""
-        return self._ask("refine", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=timeout * 6 + 1)
+        return self._ask("refine", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=_hard(2 * timeout))
 
     def check_float(self, lits: list[T.Term], timeout: float,
                     box: dict[str, tuple[float, float]] | None = None) -> SolverAnswer:
@@ -302,13 +426,13 @@ class SolverProcess:
 
         mags = magnitudes(lits, box) if box else {}
         return self._ask("float", lits, (int(timeout * RLIMIT_PER_SECOND), mags),
-                         hard_seconds=timeout * 6 + 1)
+                         hard_seconds=_hard(2 * timeout))
 
     def check_fp(self, lits: list[T.Term], timeout: float) -> SolverAnswer:
         """The query in float64 exactly (z3's floating-point theory, bit-precise): UNSAT means no
         float64 run takes the path; a model is a float64 point. "unknown" for terms without an
         exact IEEE encoding. See :mod:`symseed.solvers.fp_exact`."""
-        return self._ask("fp", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=timeout * 3 + 1)
+        return self._ask("fp", lits, int(timeout * RLIMIT_PER_SECOND), hard_seconds=_hard(timeout))
 
     def check_cvc5(self, lits: list[T.Term], rlimit: int, timeout: float) -> SolverAnswer:
         """cvc5 with real transcendental functions, to prove infeasibility; bounded by resources
@@ -316,6 +440,10 @@ class SolverProcess:
         return self._ask("cvc5", lits, rlimit, hard_seconds=timeout)
 
     def close(self) -> None:
+        self._drop_session()
+        if self._watchdog is not None:
+            self._watchdog.close()
+            self._watchdog = None
         if self._proc is not None and self._proc.is_alive():
             try:
                 self._conn.send(("stop",))

@@ -31,6 +31,7 @@ class Z3Translator:
         self.axioms: dict[int, list[Any]] = {}  # abstracted node id -> side conditions
         self.abstract_ids: dict[int, frozenset[int]] = {}  # node id -> abstracted nodes below it
         self.fn_by_arg: dict[tuple[str, int], int] = {}
+        self.float_shadows: Any = None  # built by symseed.solvers.float_shadow on first use
 
     def add_nodes(self, nodes: list[Node]) -> None:
         for nid, op, sort, args in nodes:
@@ -164,6 +165,19 @@ def model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:
     """Input variable values as exact ``(num, den)`` pairs (reals) or ints. Variables the model
     leaves free are absent (any value of theirs will do). Uses z3's C API directly: on small
     problems the Python wrappers cost more than the query itself."""
+    import sys
+
+    limit = sys.get_int_max_str_digits() if hasattr(sys, "get_int_max_str_digits") else None
+    if limit:  # exact models of deep products have long numerals
+        sys.set_int_max_str_digits(0)
+    try:
+        return _model_values(model, tr)
+    finally:
+        if limit:
+            sys.set_int_max_str_digits(limit)
+
+
+def _model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:
     from z3 import z3core as C
 
     ctx = tr.ctx.ref()
