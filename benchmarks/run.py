@@ -531,6 +531,75 @@ def loglog_fit(xs: list[float], ys: list[float]) -> dict[str, float]:
     return {"slope": slope, "r2": 1 - ss_res / ss_tot if ss_tot > 0 else 1.0}
 
 
+def _decision(family: str, k: int, bits: tuple[bool, ...]) -> tuple[int, float]:
+    """The i-th decision of a generated function given the earlier outcomes: (variable index,
+    threshold c) of ``x > c`` (independent) or ``x <= c`` (tree; True: the ``<=`` side)."""
+    i = len(bits)
+    if family == "independent":
+        return i, round(0.1 * (i % 5) - 0.2, 2)
+    lo, hi = 0.0, 1.0
+    for b in bits:
+        mid = (lo + hi) / 2
+        lo, hi = (lo, mid) if b else (mid, hi)
+    return 0, (lo + hi) / 2
+
+
+def floor_scaling(family: str, k: int, fn: Callable[..., Any], state: dict[str, tuple[float, float]]) -> float:
+    """The in-process floor of a 2^k-path function: a DFS over its decisions that spends one z3
+    push/add/check/model/pop per branch not yet taken, and one plain call of ``fn`` per path,
+    with the decisions known in advance (no tracing, no validation). Seconds."""
+    import z3
+
+    names = list(state)
+    ctx = z3.Context()
+    xs = [z3.Real(n, ctx) for n in names]
+    s = z3.Solver(ctx=ctx)
+    for x, n in zip(xs, names):
+        s.add(x >= state[n][0], x <= state[n][1])
+
+    def lit(bits: tuple[bool, ...], b: bool) -> Any:
+        vi, c = _decision(family, k, bits)
+        cond = xs[vi] > c if family == "independent" else xs[vi] <= c
+        return cond if b else z3.Not(cond)
+
+    def takes(bits: tuple[bool, ...], point: list[float]) -> bool:
+        vi, c = _decision(family, k, bits)
+        return point[vi] > c if family == "independent" else point[vi] <= c
+
+    paths = [0]
+
+    def dfs(bits: tuple[bool, ...], point: list[float]) -> None:
+        if len(bits) == k:
+            return
+        b = takes(bits, point)
+        s.push()
+        s.add(lit(bits, b))
+        dfs(bits + (b,), point)
+        s.pop()
+        s.push()
+        s.add(lit(bits, not b))
+        assert s.check() == z3.sat
+        m = s.model()
+        other = list(point)
+        for j, x in enumerate(xs):
+            v = m.eval(x, model_completion=False)
+            if z3.is_rational_value(v):
+                other[j] = float(v.as_fraction())
+        fn(*other)
+        paths[0] += 1
+        dfs(bits + (not b,), other)
+        s.pop()
+
+    t0 = time.perf_counter()
+    start = [(lo + hi) / 2 for lo, hi in state.values()]
+    fn(*start)
+    paths[0] += 1
+    dfs((), start)
+    dt = time.perf_counter() - t0
+    assert paths[0] == 2 ** k
+    return dt
+
+
 def bench_scaling(family: str, ks: list[int], mods: GeneratedModules) -> dict[str, Any]:
     gen, desc = FAMILIES[family]
     rows = []
@@ -549,7 +618,8 @@ def bench_scaling(family: str, ks: list[int], mods: GeneratedModules) -> dict[st
                  and not r.truncated and distinct_returns == expected
                  and all(p.status in ("sat", "delta-sat") for p in r.partitions))
         med = statistics.median(times)
-        rows.append({"k": k, "expected_paths": expected, "paths": r.stats.paths,
+        floor = statistics.median(floor_scaling(family, k, fn, state) for _ in range(reps))
+        rows.append({"k": k, "floor_s": floor, "vs_floor": med / floor, "expected_paths": expected, "paths": r.stats.paths,
                      "unknown": len(r.unknown), "truncated": r.truncated,
                      "distinct_returns": distinct_returns, "valid": valid, "reps": reps,
                      **summary(times), "paths_per_s": r.stats.paths / med,
@@ -602,7 +672,7 @@ def bench_env(env_id: str, n: int) -> dict[str, Any]:
 # --------------------------------------------------------------------------- 6. where the time goes
 
 
-CHILD = "solver: {} (child process)"
+CHILD = "solver: {} (inside the solver)"
 
 
 class _ConnSpy:
@@ -635,14 +705,15 @@ class _ConnSpy:
 
 
 _QUERY_NAMES = {"check": "z3 check", "refine": "z3 interval refinement", "float": "z3 float-shadow check",
-                "cvc5": "cvc5 infeasibility proof"}
+                "fp": "z3 bit-exact float64 check", "cvc5": "cvc5 infeasibility proof"}
 
 
 class Attribution:
     """Exclusive wall time of a few engine functions, by monkeypatching them for one analysis.
 
     Labels: solver: <query kind> — the solver's own work on each kind of query (z3 check, interval
-    refinement, float-shadow check, cvc5 proof), as the child process measured it;
+    refinement, float-shadow check, cvc5 proof), as the solver session measured it (in this
+    process for z3, in the child for cvc5);
     solver query overhead — the rest of a query's round trip (term encoding and pickling in the
     parent, the pipe, translation to z3 terms, push/pop and model extraction in the child, process
     wake-ups); concolic run (explore / replay);
@@ -701,6 +772,19 @@ class Attribution:
 
         S._ensure = _ensure
         self._restore.append((S, "_ensure", orig_ensure))
+        session = getattr(w_mod, "_Session", None)
+        if session is not None:  # z3 answered in this process
+            orig_handle = session.handle
+
+            def handle(se: Any, msg: Any) -> Any:
+                got = orig_handle(se, msg)
+                label = CHILD.format(_QUERY_NAMES.get(str(msg[0]), str(msg[0])))
+                sink[label] += float(got[4])
+                calls[label] += 1
+                return got
+
+            session.handle = handle
+            self._restore.append((session, "handle", orig_handle))
         try:
             yield self
         finally:
@@ -710,7 +794,7 @@ class Attribution:
 
     def report(self, total: float, paths: int) -> dict[str, Any]:
         ex = dict(self.excl)
-        children = {k: ex.pop(k) for k in list(ex) if k.startswith("solver: ") and k.endswith("(child process)")}
+        children = {k: ex.pop(k) for k in list(ex) if k.startswith("solver: ") and k.endswith("(inside the solver)")}
         rt = ex.pop("solver query overhead (encode, pipe, translate, push/pop, model)", 0.0)
         parts = {**children,
                  "solver query overhead (encode, pipe, translate, push/pop, model)": max(rt - sum(children.values()), 0.0),
@@ -815,10 +899,11 @@ def markdown(res: dict[str, Any]) -> str:
         L.append(f"Scaling, `{sc['family']}`: {sc['description']}; every row checked: paths == 2^k, "
                  f"nothing unknown, 2^k distinct return values ({'all valid' if sc['all_valid'] else 'SOME INVALID'}).")
         L.append("")
-        L.append("| k | Paths | Wall time | Paths/s | µs per path | µs per path per decision | Solver calls |")
-        L.append("|---:|---:|---:|---:|---:|---:|---:|")
+        L.append("| k | Paths | Wall time | In-process floor | × floor | Paths/s | µs per path | µs per path per decision | Solver calls |")
+        L.append("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for row in sc["rows"]:
-            L.append(f"| {row['k']} | {row['paths']:,} | {fmt_s(row['median_s'])} | {row['paths_per_s']:,.0f} | "
+            L.append(f"| {row['k']} | {row['paths']:,} | {fmt_s(row['median_s'])} | {fmt_s(row['floor_s'])} | "
+                     f"{row['vs_floor']:.2f} | {row['paths_per_s']:,.0f} | "
                      f"{row['us_per_path']:,.0f} | {row['us_per_path_per_decision']:,.0f} | {row['solver_calls']:,} |")
         fb = sc["fit_k_ge_8"]
         L.append("")
@@ -848,7 +933,7 @@ def markdown(res: dict[str, Any]) -> str:
             L.append(f"| {k} | " + " | ".join(cells) + " |")
         L.append("")
         L.append("Solver queries by kind: " + "; ".join(
-            f"{b['label']}: " + ", ".join(f"{k[len('solver: '):-len(' (child process)')]} {v}"
+            f"{b['label']}: " + ", ".join(f"{k[len('solver: '):-len(' (inside the solver)')]} {v}"
                                           for k, v in b["calls"].items() if k.startswith("solver: "))
             for b in res["breakdown"]) + ".")
         L.append("")

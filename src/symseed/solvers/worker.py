@@ -211,13 +211,17 @@ HARD_HEADROOM = 10.0
 HARD_MIN_SECONDS = 5.0
 
 class _Watchdog:
-    """One thread that interrupts the z3 context it is armed with once its time is up (a
-    thread per query would cost more than an easy query)."""
+    """One thread that interrupts the z3 context it is armed with once its time is up. Arming
+    does not wake the thread unless the new limit comes before its next wake-up (it polls once
+    a second): a wake-up per query would cost more than an easy query."""
+
+    _POLL = 1.0
 
     def __init__(self) -> None:
         self._cond = threading.Condition()
         self._ctx: Any = None
         self._until = 0.0
+        self._wake_at = 0.0
         self._fired = False
         self._closed = False
         threading.Thread(target=self._run, name="symseed-z3-watchdog", daemon=True).start()
@@ -225,7 +229,8 @@ class _Watchdog:
     def arm(self, ctx: Any, seconds: float) -> None:
         with self._cond:
             self._ctx, self._until, self._fired = ctx, time.monotonic() + seconds, False
-            self._cond.notify()
+            if self._until < self._wake_at:
+                self._cond.notify()
 
     def disarm(self) -> bool:
         """Stop watching; whether the time was up (the query was interrupted)."""
@@ -241,16 +246,16 @@ class _Watchdog:
     def _run(self) -> None:
         with self._cond:
             while not self._closed:
-                if self._ctx is None:
-                    self._cond.wait()
-                    continue
-                left = self._until - time.monotonic()
-                if left > 0:
-                    self._cond.wait(left)
-                    continue
-                self._fired = True
-                self._ctx.interrupt()
-                self._ctx = None
+                now = time.monotonic()
+                if self._ctx is not None and now >= self._until:
+                    self._fired = True
+                    self._ctx.interrupt()
+                    self._ctx = None
+                nxt = now + self._POLL
+                if self._ctx is not None:
+                    nxt = min(nxt, self._until)
+                self._wake_at = nxt
+                self._cond.wait(max(nxt - now, 0.0))
 
 
 #: queries answered by z3 in this process (no IPC, no fork); cvc5 ignores its limits on
