@@ -1,9 +1,13 @@
-"""The solver process: z3 (incremental, in DFS order) and cvc5, behind a hard deadline.
+"""The solvers of one analysis: z3 in this process, cvc5 in a child process.
 
-z3's timeout is advisory and cvc5 ignores its time limits on transcendental problems, so every
-query runs in a child process; the parent waits at most the hard limit and kills and restarts the
-child when it overruns. The child keeps an assertion stack that follows the explorer's path
-prefixes (push/pop), which makes queries along one DFS branch incremental.
+z3 answers in the analysing process (no pipe, no fork): its only limit is a resource count
+(``rlimit``), so the same query gives the same answer under any machine load. A watchdog thread
+interrupts it (``Context.interrupt``) after a wall-clock limit with ample headroom over what the
+resource budget nominally takes; when that safety net fires the query is unknown, with the reason,
+and counted in ``solver_kills``. The session keeps an assertion stack that follows the explorer's
+path prefixes (push/pop), which makes queries along one DFS branch incremental. cvc5 ignores its
+limits on transcendental problems and can only be stopped by killing it: it runs in a child
+process that the parent kills and restarts when it overruns its hard limit.
 """
 
 from __future__ import annotations
