@@ -16,6 +16,11 @@ from symseed.partitioning import run_analysis
 from symseed.targets import env_target
 
 SAMPLES = 1500
+#: (partitions, infeasible branches) of every symseed environment under default options, as in
+#: the README's environment table (tests/cli/test_readme.py checks the table itself)
+COUNTS = {"symseed/SafariCar-v0": (42, 62), "symseed/BrakingCar-v0": (25, 2),
+          "symseed/BrakingCarContinuous-v0": (4, 3), "symseed/OfficeWorld1-v0": (172, 231),
+          "symseed/OfficeWorld2-v0": (169, 227), "symseed/OfficeWorld3-v0": (182, 427)}
 
 
 def _partition(env_id: str, **options):
@@ -54,7 +59,7 @@ def partitioned(request):
 def test_every_symseed_env_partitions_completely(partitioned):
     env_id, r = partitioned
     assert r.complete, [u.reason for u in r.unknown]
-    assert len(r.partitions) >= 4
+    assert (len(r.partitions), r.infeasible) == COUNTS[env_id]
     assert {v.name for v in r.state} == set(state_spec(env_id).names)
 
 
