@@ -24,6 +24,11 @@ from symseed.experiments.results import without_wall_time
 from symseed.experiments.runner import RUN_FILE, RUNS_DIR
 
 
+
+def _finished(runs: Path) -> list[Path]:
+    """The run.json of every finished run (not of a run being written: ``.tmp-*`` folders)."""
+    return [p for p in runs.glob("*/run.json") if not p.parent.name.startswith(".")]
+
 def _table(out: Path) -> Any:
     return without_wall_time(pq.read_table(out / "results.parquet"))
 
@@ -45,7 +50,7 @@ def test_sweep_writes_every_run_and_a_tidy_table(uninterrupted: Path) -> None:
 
 
 def test_rerun_skips_everything(uninterrupted: Path, task: Any) -> None:
-    before = {p: p.stat().st_mtime_ns for p in (uninterrupted / RUNS_DIR).glob("*/run.json")}
+    before = {p: p.stat().st_mtime_ns for p in _finished(uninterrupted / RUNS_DIR)}
     outcome = run_sweep(SweepConfig.from_dict(tiny_sweep()), uninterrupted,
                         backend=LocalBackend(2), task=task, progress=False)
     assert (outcome.done, outcome.skipped) == (0, 8)
@@ -82,12 +87,12 @@ def test_interrupted_sweep_resumes_each_run_exactly_once(tmp_path: Path, task: A
     with pytest.raises(KeyboardInterrupt):
         run_sweep(sweep, tmp_path, backend=_StopAfter(3), task=task, progress=False)
     first = {p.parent.name: (p.stat().st_ino, p.stat().st_mtime_ns)
-             for p in (tmp_path / RUNS_DIR).glob("*/run.json")}
+             for p in _finished(tmp_path / RUNS_DIR)}
     assert len(first) == 3
     outcome = run_sweep(sweep, tmp_path, backend=LocalBackend(2), task=task, progress=False)
     assert (outcome.done, outcome.skipped) == (5, 3)
     after = {p.parent.name: (p.stat().st_ino, p.stat().st_mtime_ns)
-             for p in (tmp_path / RUNS_DIR).glob("*/run.json")}
+             for p in _finished(tmp_path / RUNS_DIR)}
     assert len(after) == 8 and all(after[k] == v for k, v in first.items())
     assert not list((tmp_path / RUNS_DIR).glob(".tmp-*"))
     sessions = json.loads((tmp_path / "manifest.json").read_text())["sessions"]
@@ -104,16 +109,16 @@ def test_killed_sweep_resumes_from_the_command_line(tmp_path: Path, uninterrupte
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True)
     deadline = time.time() + 120
-    while time.time() < deadline and len(list((out / RUNS_DIR).glob("*/run.json"))) < 2:
+    while time.time() < deadline and len(list(_finished(out / RUNS_DIR))) < 2:
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)  # the driver only: its workers must die with it
     proc.wait()
-    first = {p.parent.name: p.stat().st_ino for p in (out / RUNS_DIR).glob("*/run.json")}
+    first = {p.parent.name: p.stat().st_ino for p in _finished(out / RUNS_DIR)}
     assert 2 <= len(first) < 8
     time.sleep(0.5)
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
-    after = {p.parent.name: p.stat().st_ino for p in (out / RUNS_DIR).glob("*/run.json")}
+    after = {p.parent.name: p.stat().st_ino for p in _finished(out / RUNS_DIR)}
     assert len(after) == 8 and all(after[k] == v for k, v in first.items())
     sessions = json.loads((out / "manifest.json").read_text())["sessions"]
     assert sessions[-1]["runs_done"] == 8 - len(first)
