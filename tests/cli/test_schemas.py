@@ -127,3 +127,19 @@ def test_a_seeds_document_validates(validators, outputs):
     bad = copy.deepcopy(doc)
     bad["partitioning"]["partitions"][0].pop("witness")  # the embedded partitioning is checked too
     assert list(seeds.iter_errors(bad))
+
+
+def test_real_seeds_output_validates(validators, outputs, tmp_path):
+    """``symseed seeds --from`` writes a file that the seeds schema accepts, and one that breaks
+    a seed's origin is rejected."""
+    _, seeds_v = validators
+    part_file = tmp_path / "safari.json"
+    part_file.write_text(json.dumps(outputs["safari"][1]))
+    out = tmp_path / "seeds.json"
+    assert main(["seeds", "--from", str(part_file), "--k", "3", "--json", str(out), "--quiet"]) == 0
+    j = json.loads(out.read_text())
+    assert [e.message for e in seeds_v.iter_errors(j)] == []
+    assert len({s["partition"] for s in j["seeds"]}) == len(j["partitioning"]["partitions"])
+    bad = copy.deepcopy(j)
+    bad["seeds"][0]["origin"] = "guess"
+    assert list(seeds_v.iter_errors(bad))
