@@ -25,6 +25,18 @@ from symseed.experiments.runner import RUN_FILE, RUNS_DIR
 
 
 
+def _group_gone(pgid: int, within: float) -> bool:
+    """Whether every process of process group ``pgid`` has exited within ``within`` seconds."""
+    end = time.time() + within
+    while time.time() < end:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.1)
+    return False
+
+
 def _finished(runs: Path) -> list[Path]:
     """The run.json of every finished run (not of a run being written: ``.tmp-*`` folders)."""
     return [p for p in runs.glob("*/run.json") if not p.parent.name.startswith(".")]
@@ -113,6 +125,7 @@ def test_killed_sweep_resumes_from_the_command_line(tmp_path: Path, uninterrupte
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)  # the driver only: its workers must die with it
     proc.wait()
+    assert _group_gone(proc.pid, within=10.0), "a worker outlived the killed sweep"
     first = {p.parent.name: p.stat().st_ino for p in _finished(out / RUNS_DIR)}
     assert 2 <= len(first) < 8
     time.sleep(0.5)

@@ -7,7 +7,8 @@ of its configuration, so the backend changes when results arrive, never what the
 
 * :class:`LocalBackend`: ``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start
   method (no state inherited from the driver), one torch/BLAS thread per worker, and workers that
-  die with the driver (Linux ``PR_SET_PDEATHSIG``), so no process outlives the command.
+  die with the driver (``symseed.lifetime``: Linux ``PR_SET_PDEATHSIG`` and a parent watch),
+  so no process outlives the command.
 * :class:`RayBackend`: ``ray.init(address=$RAY_ADDRESS or a local instance)``, one
   ``@ray.remote(num_cpus=1)`` task per run. Needs the optional extra ``symseed[ray]`` and, on a
   cluster, the same symseed version installed on every node.
@@ -24,6 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Protocol
 
 from symseed.errors import UsageError
+from symseed.lifetime import die_with_parent
 
 Task = Callable[[dict[str, Any]], dict[str, Any]]
 Item = tuple[str, dict[str, Any]]
@@ -40,8 +42,8 @@ class Backend(Protocol):
         ...
 
 
-def init_worker() -> None:
-    """One thread per worker (torch, OpenMP, BLAS); die with the parent process on Linux."""
+def init_worker(parent_pid: int | None = None) -> None:
+    """One thread per worker (torch, OpenMP, BLAS); die with the parent process ``parent_pid``."""
     for var in _THREAD_VARS:
         os.environ[var] = "1"
     if "torch" in sys.modules:  # otherwise torch reads OMP_NUM_THREADS=1 when a run imports it
@@ -52,14 +54,8 @@ def init_worker() -> None:
             torch.set_num_interop_threads(1)
         except RuntimeError:  # already set in this process
             pass
-    if sys.platform.startswith("linux"):
-        try:
-            import ctypes
-
-            libc = ctypes.CDLL("libc.so.6", use_errno=True)
-            libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
-        except OSError:
-            pass
+    if parent_pid is not None:
+        die_with_parent(parent_pid)
 
 
 def _call(task: Task, key: str, config: dict[str, Any]) -> tuple[str, dict[str, Any]]:
@@ -86,7 +82,7 @@ class LocalBackend:
             os.environ[v] = "1"
         ctx = multiprocessing.get_context("spawn")
         pool = cf.ProcessPoolExecutor(max_workers=min(self.workers, len(items)), mp_context=ctx,
-                                      initializer=init_worker)
+                                      initializer=init_worker, initargs=(os.getpid(),))
         try:
             futures = {pool.submit(_call, task, key, cfg): key for key, cfg in items}
             for fut in cf.as_completed(futures):

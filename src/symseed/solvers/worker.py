@@ -12,7 +12,6 @@ process that the parent kills and restarts when it overruns its hard limit.
 
 from __future__ import annotations
 
-import ctypes
 import multiprocessing as mp
 import os
 import signal
@@ -24,6 +23,7 @@ from fractions import Fraction
 from typing import Any, Iterable
 
 from symseed.engine import terms as T
+from symseed.lifetime import die_with_parent
 
 Node = tuple[int, str, str, tuple]
 
@@ -64,29 +64,6 @@ def _encode_node(t: T.Term, local: dict[int, int] | None = None) -> Node:
 # --------------------------------------------------------------------------- child side
 
 
-def _die_with_parent(parent_pid: int) -> None:  # pragma: no cover - runs in the child process
-    """Make the child exit when its parent goes, however it goes (SIGKILL included): Linux's
-    PR_SET_PDEATHSIG, and a thread that watches the parent's pid, for other systems and for
-    the race where the parent died before the prctl call."""
-    if sys.platform.startswith("linux"):
-        try:
-            libc = ctypes.CDLL(None, use_errno=True)
-            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-        except (OSError, AttributeError):
-            pass
-    if os.getppid() != parent_pid:
-        os._exit(0)
-
-    def watch() -> None:
-        while True:
-            time.sleep(0.5)
-            if os.getppid() != parent_pid:
-                os._exit(0)
-
-    threading.Thread(target=watch, name="symseed-parent-watch", daemon=True).start()
-
-
-_PR_SET_PDEATHSIG = 1
 
 
 class _Session:
@@ -186,7 +163,7 @@ def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma:
     if parent_conn is not None:  # the parent's end: closed here, so that recv() sees EOF
         parent_conn.close()
     if parent_pid:
-        _die_with_parent(parent_pid)
+        die_with_parent(parent_pid)
     if hasattr(sys, "set_int_max_str_digits"):  # exact models of deep products have long numerals
         sys.set_int_max_str_digits(0)
     session = _Session()
