@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from typing import Any
 
@@ -49,13 +48,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 
 def _load_partitioning(path: str) -> dict[str, Any]:
-    try:
-        with open(path) as f:
-            data = json.load(f)
-    except FileNotFoundError:
-        raise UsageError(f"--from: no such file {path!r}") from None
-    except (OSError, json.JSONDecodeError) as e:
-        raise UsageError(f"--from: {path!r} is not a readable JSON file ({e})") from None
+    from symseed.seeding.seedset import read_json_file
+
+    data = read_json_file(path, "--from: ")
     if not isinstance(data, dict) or data.get("schema") != "symseed.partitioning/1":
         got = data.get("schema") if isinstance(data, dict) else type(data).__name__
         raise UsageError(f"--from: {path!r} is not a symseed.partitioning/1 file (schema {got!r})")

@@ -13,7 +13,6 @@ other values of a held integer variable are left out; held real variables are pr
 
 from __future__ import annotations
 
-import json
 import os
 import tempfile
 from pathlib import Path
@@ -25,7 +24,7 @@ from symseed.engine import terms as T
 from symseed.errors import UsageError
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.replay import vars_from_json
-from symseed.seeding.seedset import SeedSet, current_umask
+from symseed.seeding.seedset import SeedSet, current_umask, read_json_file
 from symseed.solvers.evaluate import _NP_FN, _values
 
 
@@ -42,13 +41,7 @@ def _matplotlib() -> Any:
 
 def load_for_plot(path: str | os.PathLike[str]) -> tuple[dict[str, Any], Optional[SeedSet]]:
     """The partitioning (and seeds) of a ``symseed.partitioning/1`` or ``symseed.seeds/1`` file."""
-    try:
-        with open(path) as f:
-            data = json.load(f)
-    except FileNotFoundError:
-        raise UsageError(f"no such file {os.fspath(path)!r}") from None
-    except (OSError, json.JSONDecodeError) as e:
-        raise UsageError(f"{os.fspath(path)!r} is not a readable JSON file ({e})") from None
+    data = read_json_file(path)
     schema = data.get("schema") if isinstance(data, dict) else None
     if schema == "symseed.seeds/1":
         seeds = SeedSet.from_json(data)

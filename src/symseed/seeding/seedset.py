@@ -30,6 +30,18 @@ ORIGINS = ("witness", "noise", "walk")
 Origin = Literal["witness", "noise", "walk"]
 
 
+def read_json_file(path: "str | os.PathLike[str]", what: str = "") -> Any:
+    """The JSON value in ``path``; a missing or unreadable file is a :class:`UsageError`
+    (``what`` prefixes the message, e.g. ``"--from: "``)."""
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except FileNotFoundError:
+        raise UsageError(f"{what}no such file {os.fspath(path)!r}") from None
+    except (OSError, json.JSONDecodeError) as e:
+        raise UsageError(f"{what}{os.fspath(path)!r} is not a readable JSON file ({e})") from None
+
+
 @dataclass(frozen=True)
 class Seed:
     """One start state of partition ``partition``; ``origin`` says how it was found."""
@@ -142,14 +154,7 @@ class SeedSet:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "SeedSet":
-        try:
-            with open(path) as f:
-                data = json.load(f)
-        except FileNotFoundError:
-            raise UsageError(f"seed file not found: {os.fspath(path)!r}") from None
-        except json.JSONDecodeError as e:
-            raise UsageError(f"seed file {os.fspath(path)!r} is not JSON: {e}") from None
-        return cls.from_json(data)
+        return cls.from_json(read_json_file(path, "seed file: "))
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write atomically (a temporary file in the same folder, then a rename)."""
