@@ -88,7 +88,7 @@ def test_bounds_of_an_action_are_checked_too():
     ({"state": [Var("x", "real", 0, 1), Var("x", "real", 0, 1)]},
      "Variable names must be unique, got 'x' twice"),
     ({"state": {"x": (0.0, 1.0)}, "max_paths": 0}, "max_paths must be at least 1, got 0"),
-    ({"state": {"x": (0.0, 1.0)}, "timeout": -1.0}, "timeout must be positive seconds, got -1.0"),
+    ({"state": {"x": (0.0, 1.0)}, "timeout": -1.0}, "timeout must be positive, finite seconds (None for no limit), got -1.0"),
     ({"state": {"x": (0.0, 1.0)}, "options": Options(), "max_paths": 3},
      "pass either options= or individual option keywords, not both"),
 ])
@@ -568,3 +568,19 @@ def test_construct_is_refused_at_its_line_or_partitioned_right(refused_mod, name
         got = c.classify(pt)
         assert got is not None and got != "unknown", pt
         assert got.returns == fn(**pt), (pt, got.condition)
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    ({"solver_timeout": math.inf}, "solver_timeout must be positive seconds, at most 1000, got inf"),
+    ({"solver_timeout": 1e12}, "solver_timeout must be positive seconds, at most 1000, got 1000000000000.0"),
+    ({"solver_timeout": 0.0}, "solver_timeout must be positive seconds, at most 1000, got 0.0"),
+    ({"cvc5_timeout": math.nan}, "cvc5_timeout must be positive seconds, at most 1000, got nan"),
+    ({"timeout": math.inf}, "timeout must be positive, finite seconds (None for no limit), got inf"),
+    ({"seed": -1}, "seed must be a whole number >= 0, got -1"),
+    ({"seed": 1.5}, "seed must be a whole number >= 0, got 1.5"),
+    ({"numeric_rounds": -2}, "numeric_rounds must be a whole number >= 0, got -2"),
+])
+def test_options_refuse_what_the_cli_refuses(kwargs, message):
+    with pytest.raises(UsageError) as err:
+        Options(**kwargs)
+    assert str(err.value) == message

@@ -24,7 +24,6 @@ EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
 
 #: one solver query may be given at most this many seconds: z3's resource limit is a 32-bit
 #: count (about 2,000,000 units per second here), so longer budgets would overflow it
-MAX_SOLVER_TIMEOUT = 1000.0
 
 
 class _Parser(argparse.ArgumentParser):

@@ -8,10 +8,10 @@ from typing import Any, Optional
 
 import numpy as np
 
-from symseed.cli._common import (EXIT_INCOMPLETE, EXIT_OK, MAX_SOLVER_TIMEOUT, _env_kwarg,
+from symseed.cli._common import (EXIT_INCOMPLETE, EXIT_OK, _env_kwarg,
                                  _write_json, check_json_path, check_unique, non_negative_int,
                                  parse_var, seconds, stdout_to_stderr)
-from symseed.engine.spec import Options
+from symseed.engine.spec import MAX_SOLVER_TIMEOUT, Options
 from symseed.errors import UsageError
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:

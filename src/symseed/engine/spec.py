@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 import re
 from dataclasses import dataclass
 from typing import Any, Literal, Optional
@@ -10,6 +11,9 @@ from typing import Any, Literal, Optional
 from symseed.errors import BoundsError, UsageError
 
 VarType = Literal["real", "int"]
+
+#: the longest budget of one solver query, in seconds (beyond it, set ``timeout`` instead)
+MAX_SOLVER_TIMEOUT = 1000.0
 
 #: a variable's name: an identifier, optionally indexed (``pos[0]``, an element of an attribute)
 _NAME = re.compile(r"[^\W\d]\w*(\[\d+\])*\Z")
@@ -103,9 +107,16 @@ class Options:
     def __post_init__(self) -> None:
         if self.max_paths is not None and self.max_paths < 1:
             raise UsageError(f"max_paths must be at least 1, got {self.max_paths!r}")
-        if self.timeout is not None and not self.timeout > 0:
-            raise UsageError(f"timeout must be positive seconds, got {self.timeout!r}")
-        if not self.solver_timeout > 0:
-            raise UsageError(f"solver_timeout must be positive seconds, got {self.solver_timeout!r}")
+        if self.timeout is not None and not (self.timeout > 0 and math.isfinite(self.timeout)):
+            raise UsageError(f"timeout must be positive, finite seconds (None for no limit), "
+                             f"got {self.timeout!r}")
+        for name, v in (("solver_timeout", self.solver_timeout), ("cvc5_timeout", self.cvc5_timeout)):
+            if not 0 < v <= MAX_SOLVER_TIMEOUT:
+                raise UsageError(f"{name} must be positive seconds, at most {MAX_SOLVER_TIMEOUT:g}, "
+                                 f"got {v!r}")
         if self.max_depth < 1:
             raise UsageError(f"max_depth must be at least 1, got {self.max_depth!r}")
+        for name, n in (("seed", self.seed), ("numeric_rounds", self.numeric_rounds),
+                        ("cvc5_rlimit", self.cvc5_rlimit)):
+            if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 0:
+                raise UsageError(f"{name} must be a whole number >= 0, got {n!r}")
