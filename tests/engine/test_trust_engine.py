@@ -13,7 +13,7 @@ import pytest
 import z3
 
 import symseed
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.errors import UnsupportedConstruct
 
 

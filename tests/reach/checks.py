@@ -9,7 +9,7 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine.explorer import concrete
 from symseed.engine.libimpl import patched
 from symseed.solvers.evaluate import exact_delta

@@ -15,7 +15,7 @@ from symseed.errors import UsageError
 from symseed.seeding import SeedSet, make_seeds
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of, parse_smtlib
 from symseed.seeding.make import seeds_for_env
-from symseed.engine import terms as T
+from symseed.core import terms as T
 
 from seeding_cache import partitioning_of
 

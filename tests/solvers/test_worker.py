@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.solvers.worker import SolverProcess
 
 x = T.mk_var("wx", T.REAL)

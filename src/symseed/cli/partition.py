@@ -171,7 +171,7 @@ def print_table(result: Any, out: Any = None, width: Optional[int] = None) -> No
     """
     from rich.table import Table
 
-    from symseed.engine import terms as T
+    from symseed.core import terms as T
 
     console = _Console(file=out or sys.stdout, width=width, soft_wrap=False, highlight=False)
     parts = result.partitions

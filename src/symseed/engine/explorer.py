@@ -21,7 +21,7 @@ from typing import Any, Callable, Iterable, Optional, Sequence
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.libimpl import randomlib
 from symseed.engine.libimpl import patched

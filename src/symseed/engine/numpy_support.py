@@ -13,10 +13,11 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.proxy import (SymBool, SymNum, _check_nonzero, _cmp, _pow, _split,
-                                  const_proxy, fn_op, is_symbolic, sqrt_op, wrap)
+                                  const_proxy, fn_op, is_symbolic, register_numpy_protocol,
+                                  sqrt_op, wrap)
 from symseed.engine.tracer import branch, unsupported
 
 
@@ -245,6 +246,9 @@ def array_function(func, args: tuple, kwargs: dict) -> Any:
     if impl is None:
         raise unsupported(f"numpy.{name} on a symbolic value")
     return impl(*args, **kwargs)
+
+
+register_numpy_protocol(array_ufunc, array_function)
 
 
 # --------------------------------------------------------------------------- patches

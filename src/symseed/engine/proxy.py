@@ -19,7 +19,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.tracer import branch, unsupported
 
@@ -227,6 +227,24 @@ def _pin(t: T.Term, value: Any) -> None:
     tracer.pin(t, int(value))
 
 
+def _no_numpy_protocol(*_args: Any) -> Any:
+    raise RuntimeError("symseed.engine.numpy_support was not imported (import symseed.engine)")
+
+
+#: numpy's override protocols for proxies: :mod:`symseed.engine.numpy_support` (above this module,
+#: which it imports) installs its handlers here with :func:`register_numpy_protocol` when it is
+#: imported, and ``symseed.engine`` imports it, so the dependency runs one way.
+_NUMPY_PROTOCOL: dict[str, Callable[..., Any]] = {"ufunc": _no_numpy_protocol,
+                                                  "function": _no_numpy_protocol}
+
+
+def register_numpy_protocol(ufunc: Callable[[Any, str, tuple, dict], Any],
+                            function: Callable[[Any, tuple, dict], Any]) -> None:
+    """Install the handlers of ``__array_ufunc__`` and ``__array_function__`` for proxies."""
+    _NUMPY_PROTOCOL["ufunc"] = ufunc
+    _NUMPY_PROTOCOL["function"] = function
+
+
 class _Concolic:
     """What both kinds of proxy share: numpy's override protocols and plain formatting."""
 
@@ -234,14 +252,10 @@ class _Concolic:
     __array_priority__ = 1000
 
     def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
-        from symseed.engine.numpy_support import array_ufunc
-
-        return array_ufunc(ufunc, method, inputs, kwargs)
+        return _NUMPY_PROTOCOL["ufunc"](ufunc, method, inputs, kwargs)
 
     def __array_function__(self, func, types, args, kwargs):
-        from symseed.engine.numpy_support import array_function
-
-        return array_function(func, args, kwargs)
+        return _NUMPY_PROTOCOL["function"](func, args, kwargs)
 
     def _plain_for_text(self) -> Any:
         """The value that text of this proxy shows: an integer or boolean is decided (pinned)

@@ -6,7 +6,7 @@ import os
 import sys
 from typing import Any, Optional
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine.signals import EngineSignal, PathTooDeep, Unsupported
 
 _PKG_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

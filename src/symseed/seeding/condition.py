@@ -3,7 +3,7 @@ over whole batches of states at once (numpy, :mod:`symseed.solvers.evaluate`).
 
 A partition's condition is the conjunction of its literals. :func:`literals_of` gives them for an
 in-memory :class:`~symseed.partitioning.Partition` (its terms) or for the JSON of one (its
-``smtlib``, parsed by :func:`parse_smtlib`, the inverse of :func:`symseed.engine.terms.to_smtlib`).
+``smtlib``, parsed by :func:`parse_smtlib`, the inverse of :func:`symseed.core.terms.to_smtlib`).
 :class:`Condition` evaluates them in float64 over arrays; this is the cheap filter, and every
 state it accepts is still confirmed by a concrete replay (:mod:`symseed.seeding.replay`).
 """
@@ -15,7 +15,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.errors import UsageError
 from symseed.solvers.evaluate import _NP_FN
 
@@ -39,7 +39,7 @@ def _sexpr(tokens: list[str], i: int) -> tuple[Any, int]:
 
 
 def parse_smtlib(text: str, sorts: Mapping[str, str]) -> T.Term:
-    """The boolean term of ``(assert ...)`` text written by :func:`~symseed.engine.terms.to_smtlib`.
+    """The boolean term of ``(assert ...)`` text written by :func:`~symseed.core.terms.to_smtlib`.
 
     ``sorts`` maps each variable name to ``"real"`` or ``"int"``.
     """

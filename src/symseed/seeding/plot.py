@@ -20,7 +20,7 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.errors import UsageError
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.replay import vars_from_json

@@ -9,7 +9,7 @@ from typing import Any, Mapping
 import mpmath
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 
 _MP_DPS = 60
 def _mp_round(fmt: str):

@@ -200,7 +200,7 @@ def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
                 mags: dict[int, float] | None = None):
     """(status, model, reason) of the query over float shadows. The ranges of transcendental
     results are refined by interval bounds whose margins (1e-12) exceed libm's error."""
-    from symseed.engine import terms as T  # noqa: F401  (node ids only)
+    from symseed.core import terms as T  # noqa: F401  (node ids only)
     from symseed.solvers.refine import refine_loop
 
     sh = getattr(tr, "float_shadows", None)  # the translator's own: never shared across analyses

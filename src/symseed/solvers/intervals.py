@@ -10,7 +10,7 @@ import math
 from fractions import Fraction
 from typing import Iterable, Mapping
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 
 _W = 1 + 1e-9  # outward widening of every computed end
 

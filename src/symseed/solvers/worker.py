@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Iterable
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.lifetime import die_with_parent
 
 Node = tuple[int, str, str, tuple]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any, Callable
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine.proxy import _pow, _split, fn_op, is_symbolic, sqrt_op, wrap
 from symseed.engine.tracer import branch, unsupported
 

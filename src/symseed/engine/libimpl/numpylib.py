@@ -14,7 +14,7 @@ from typing import Any, Callable
 import numpy as np
 
 from symseed.engine import numpy_support as nps
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine.libimpl.mathlib import atan2_model, copysign, hypot_model, MODELS as MATH
 from symseed.engine.proxy import SymBool, SymNum, _split, is_symbolic
 from symseed.engine.tracer import branch, unsupported

@@ -21,7 +21,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.proxy import SymNum, is_symbolic
 from symseed.engine.spec import Var
