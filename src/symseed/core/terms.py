@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
-from typing import Iterable, Iterator, Union
+from typing import Callable, Iterable, Iterator, Union
+
+from symseed.core import ops
 
 REAL = "Real"
 INT = "Int"
@@ -17,25 +19,13 @@ BOOL = "Bool"
 
 ConstValue = Union[Fraction, int, bool]
 
-#: Unary real functions the engine knows; each maps to a Python math function for evaluation.
-TRANSCENDENTAL = {
-    "cos": math.cos,
-    "sin": math.sin,
-    "tan": math.tan,
-    "exp": math.exp,
-    "log": math.log,
-    "atan": math.atan,
-    "tanh": math.tanh,
-}
+#: Unary real functions the engine knows (abstracted by the solvers, see :mod:`symseed.core.ops`).
+TRANSCENDENTAL = ops.names("fn")
 #: Functions encoded exactly (algebraically) rather than abstracted.
-ALGEBRAIC = {"sqrt"}
+ALGEBRAIC = ops.names("algebraic")
 #: Rounding to a narrower float format (numpy float32/float16 arrays): abstracted by its
 #: relative error bound, evaluated exactly.
-ROUNDING = {"float32": (2.0**-24, 2.0**-149), "float16": (2.0**-11, 2.0**-24)}
-
-ARITH_OPS = {"add", "sub", "mul", "div", "neg", "pow", "floor", "to_real", "ite", "idiv", "mod"}
-COMPARE_OPS = {"lt", "le", "gt", "ge", "eq", "ne"}
-BOOL_OPS = {"not", "and", "or"}
+ROUNDING = ops.names("round")
 
 
 class Term:
@@ -371,6 +361,29 @@ def mk_or(a: Term, b: Term) -> Term:
     return _intern("or", (a, b), BOOL)
 
 
+def _mk_eq(a: Term, b: Term) -> Term:
+    return mk_bool_eq(a, b) if a.sort == BOOL else mk_cmp("eq", a, b)
+
+
+_MK: dict[str, Callable[..., Term]] = {
+    "add": mk_add, "sub": mk_sub, "mul": mk_mul, "div": mk_div, "idiv": mk_idiv, "mod": mk_mod,
+    "neg": mk_neg, "floor": mk_floor, "to_real": mk_to_real, "ite": mk_ite, "not": mk_not,
+    "and": mk_and, "or": mk_or, "eq": _mk_eq, "pow": lambda a, n: mk_pow(a, int(n.value))}
+
+
+def mk(op: str, *args: Term) -> Term:
+    """The term ``op(*args)`` for any op of :data:`symseed.core.ops.OPS` (``pow``: a constant
+    non-negative integer exponent), through the constructors above (folding, sorts)."""
+    kind = ops.OPS[op].kind
+    if kind in ("fn", "algebraic"):
+        return mk_fn(op, *args)
+    if kind == "round":
+        return mk_round(op, *args)
+    if op in _MK:
+        return _MK[op](*args)
+    return mk_cmp(op, *args)
+
+
 def literal(t: Term, outcome: bool) -> Term:
     """The condition that a decision on ``t`` went ``outcome``."""
     return t if outcome else mk_not(t)
@@ -432,11 +445,6 @@ def fmt_const(v: ConstValue) -> str:
         r = repr(f)
         return r
     return f"{v.numerator}/{v.denominator}"
-
-
-_INFIX = {"add": ("+", 4), "sub": ("-", 4), "mul": ("*", 5), "div": ("/", 5), "idiv": ("//", 5),
-          "mod": ("%", 5), "lt": ("<", 3), "le": ("<=", 3), "gt": (">", 3), "ge": (">=", 3),
-          "eq": ("==", 3), "ne": ("!=", 3), "and": ("&&", 1), "or": ("||", 0)}
 
 
 def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
@@ -554,30 +562,27 @@ def _infix_node(n: Term, memo: dict[int, tuple[str, int]]) -> tuple[str, int]:
         return (s, 9 if not s.startswith("-") else 6)
     if op == "var":
         return (n.args[0], 9)
-    if op in _INFIX:
-        sym, prec = _INFIX[op]
-        ls, lp = memo[n.args[0].id]
-        rs, rp = memo[n.args[1].id]
+    spec = ops.OPS[op]
+    kids = [memo[c.id] for c in n.children()]
+    if spec.style == "binary":
+        (ls, lp), (rs, rp) = kids
+        prec = spec.prec
         left = ls if lp >= prec else f"({ls})"
-        right = rs if rp > prec or (rp == prec and op in ("add", "mul", "and", "or")) else f"({rs})"
-        return (f"{left} {sym} {right}", prec)
-    if op == "neg":
-        s, p = memo[n.args[0].id]
-        return (f"-{s}" if p >= 6 else f"-({s})", 6)
-    if op == "not":
-        s, p = memo[n.args[0].id]
-        return (f"!{s}" if p >= 6 else f"!({s})", 6)
-    if op == "pow":
-        s, p = memo[n.args[0].id]
+        right = rs if rp > prec or (rp == prec and spec.assoc) else f"({rs})"
+        return (f"{left} {spec.infix} {right}", prec)
+    if spec.style == "prefix":
+        s, p = kids[0]
+        return (f"{spec.infix}{s}" if p >= spec.prec else f"{spec.infix}({s})", spec.prec)
+    if spec.style == "pow":
+        s, p = kids[0]
         base = s if p >= 9 else f"({s})"
-        return (f"{base}**{memo[n.args[1].id][0]}", 7)
-    if op == "to_real":
-        return memo[n.args[0].id]
-    if op == "ite":
-        c, a, b = (memo[x.id][0] for x in n.args)
+        return (f"{base}{spec.infix}{kids[1][0]}", spec.prec)
+    if spec.style == "same":
+        return kids[0]
+    if spec.style == "ite":
+        c, a, b = (k[0] for k in kids)
         return (f"({c} ? {a} : {b})", 9)
-    # functions: cos, sin, floor, sqrt...
-    return (f"{op}({memo[n.args[0].id][0]})", 9)
+    return (f"{spec.infix}({kids[0][0]})", 9)  # functions: cos, sin, floor, sqrt...
 
 
 def _smt_const(v: ConstValue) -> str:
@@ -596,12 +601,6 @@ def _smt_const(v: ConstValue) -> str:
     else:
         text = f"(/ {num}.0 {den}.0)"
     return f"(- {text})" if neg else text
-
-
-_SMT = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<", "le": "<=", "gt": ">",
-        "ge": ">=", "eq": "=", "and": "and", "or": "or", "not": "not", "neg": "-",
-        "ite": "ite", "idiv": "div", "mod": "mod", "to_real": "to_real", "floor": "to_int",
-        "pow": "^"}
 
 
 def to_smtlib(t: Term) -> str:
@@ -630,16 +629,13 @@ def _smt_node(n: Term, memo: dict[int, str]) -> None:
         memo[n.id] = _smt_const(n.value)
     elif op == "var":  # pos[0] is not a simple SMT-LIB symbol: quoted as |pos[0]|
         memo[n.id] = n.args[0] if n.args[0].isidentifier() else f"|{n.args[0]}|"
-    elif op == "ne":
-        memo[n.id] = f"(not (= {memo[n.args[0].id]} {memo[n.args[1].id]}))"
-    elif op == "pow":
-        memo[n.id] = "(* " + " ".join([memo[n.args[0].id]] * int(n.args[1].value)) + ")"
-    elif op in ROUNDING:  # IEEE rounding, in SMT-LIB's floating-point theory
-        eb, sb = {"float32": (8, 24), "float16": (5, 11)}[op]
-        memo[n.id] = f"(fp.to_real ((_ to_fp {eb} {sb}) RNE {memo[n.args[0].id]}))"
     else:
-        name = _SMT.get(op, op)
-        memo[n.id] = f"({name} " + " ".join(memo[c.id] for c in n.children()) + ")"
+        spec = ops.OPS[op]
+        kids = [memo[c.id] for c in n.children()]
+        if spec.smt_text is not None:
+            memo[n.id] = spec.smt_text(kids)
+        else:
+            memo[n.id] = f"({spec.smtlib} " + " ".join(kids) + ")"
 
 
 def conjunction(lits: list[Term]) -> Term:

@@ -15,12 +15,16 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from symseed.core import ops
 from symseed.core import terms as T
 from symseed.errors import UsageError
-from symseed.solvers.evaluate import _NP_FN
 
-_BINARY = {"+": T.mk_add, "*": T.mk_mul, "/": T.mk_div, "div": T.mk_idiv, "mod": T.mk_mod}
-_CMP = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge"}
+#: SMT-LIB heads of the ops that :func:`~symseed.core.terms.to_smtlib` writes as applications
+#: (``-`` is both ``sub`` and ``neg``: told apart by the operand count; n-ary ones fold left)
+_HEADS = {op.smtlib: op.name for op in ops.OPS.values()
+          if op.smt_text is None and op.name not in ("neg", "pow")}
+#: float formats by (exponent bits, significand bits), inside ``fp.to_real``
+_FORMATS = {op.rounding[2:]: op.name for op in ops.OPS.values() if op.rounding is not None}
 
 
 def _tokens(text: str) -> list[str]:
@@ -74,50 +78,22 @@ def _build(e: Any, sorts: Mapping[str, str]) -> T.Term:
     if head == "fp.to_real":
         inner = e[1]
         eb, sb = int(inner[0][2]), int(inner[0][3])
-        fmt = {(8, 24): "float32", (5, 11): "float16"}.get((eb, sb))
+        fmt = _FORMATS.get((eb, sb))
         if fmt is None:
             raise UsageError(f"unsupported float format ({eb}, {sb}) in a partition's smtlib")
         return T.mk_round(fmt, _build(inner[2], sorts))
     args = [_build(a, sorts) for a in e[1:]]
-    if head == "-":
-        if len(args) == 1:
-            return T.mk_neg(args[0])
-        out = args[0]
-        for a in args[1:]:
-            out = T.mk_sub(out, a)
-        return out
-    if head in _BINARY:
-        out = args[0]
-        for a in args[1:]:
-            out = _BINARY[head](out, a)
-        return out
-    if head in _CMP:
-        return T.mk_cmp(_CMP[head], args[0], args[1])
-    if head == "=":
-        if args[0].sort == T.BOOL:
-            return T.mk_bool_eq(args[0], args[1])
-        return T.mk_cmp("eq", args[0], args[1])
-    if head == "and":
-        out = args[0]
-        for a in args[1:]:
-            out = T.mk_and(out, a)
-        return out
-    if head == "or":
-        out = args[0]
-        for a in args[1:]:
-            out = T.mk_or(out, a)
-        return out
-    if head == "not":
-        return T.mk_not(args[0])
-    if head == "ite":
-        return T.mk_ite(*args)
-    if head == "to_real":
-        return T.mk_to_real(args[0])
-    if head == "to_int":
-        return T.mk_floor(args[0])
-    if head in T.TRANSCENDENTAL or head in T.ALGEBRAIC:
-        return T.mk_fn(head, args[0])
-    raise UsageError(f"unsupported SMT-LIB operator {head!r} in a partition's smtlib")
+    if head == "-" and len(args) == 1:
+        return T.mk_neg(args[0])
+    name = _HEADS.get(head)
+    if name is None:
+        raise UsageError(f"unsupported SMT-LIB operator {head!r} in a partition's smtlib")
+    if ops.OPS[name].arity != 2:
+        return T.mk(name, *args)
+    out = args[0]
+    for a in args[1:]:
+        out = T.mk(name, out, a)
+    return out
 
 
 def split_and(t: T.Term) -> list[T.Term]:
@@ -155,12 +131,6 @@ def is_zero_measure(lits: Sequence[T.Term], real_names: set[str]) -> bool:
     return False
 
 
-_PY_BIN = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<", "le": "<=", "gt": ">",
-           "ge": ">=", "eq": "==", "ne": "!="}
-_NP_CALL = {"floor": "np.floor", "idiv": "np.floor_divide", "mod": "np.mod", "ite": "np.where",
-            "not": "np.logical_not", "and": "np.logical_and", "or": "np.logical_or"}
-
-
 class Condition:
     """The conjunction of literals as a vectorised predicate over named arrays.
 
@@ -176,8 +146,6 @@ class Condition:
     def _compile(self) -> Any:
         lines = ["def _cond(env, n):"]
         consts: dict[str, Any] = {"np": np}
-        for fn_name, fn in _NP_FN.items():
-            consts[f"f_{fn_name}"] = fn
         for t in T.postorder(self.lits):
             name, op = f"t{t.id}", t.op
             args = [f"t{c.id}" for c in t.children()]
@@ -187,20 +155,13 @@ class Condition:
                 continue
             if op == "var":
                 expr = f"env[{t.args[0]!r}]"
-            elif op in _PY_BIN:
-                expr = f"({args[0]} {_PY_BIN[op]} {args[1]})"
-            elif op == "neg":
-                expr = f"(-{args[0]})"
-            elif op == "pow":
-                expr = f"({args[0]} ** {int(t.args[1].value)})"
-            elif op == "to_real":
-                expr = f"({args[0]} * 1.0)"
-            elif op in _NP_CALL:
-                expr = f"{_NP_CALL[op]}({', '.join(args)})"
-            elif op in _NP_FN:
-                expr = f"f_{op}({args[0]})"
-            else:  # pragma: no cover - every term op is handled above
-                raise UsageError(f"cannot compile the operator {op!r} of a path condition")
+            else:
+                spec = ops.OPS[op]
+                if spec.source is not None:
+                    expr = spec.source.format(*args)
+                else:  # called through its vector form
+                    consts[f"f_{op}"] = spec.vector
+                    expr = f"f_{op}({', '.join(args)})"
             lines.append(f"    {name} = {expr}")
         lines.append("    out = np.ones(n, dtype=bool)")
         for lit in self.lits:

@@ -7,16 +7,76 @@ so it is called under a small resource limit, inside the killable solver process
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Any
+from typing import Any, Callable
 
 import cvc5
 from cvc5 import Kind
 
-_FN = {"cos": Kind.COSINE, "sin": Kind.SINE, "tan": Kind.TANGENT, "exp": Kind.EXPONENTIAL,
-       "atan": Kind.ARCTANGENT, "sqrt": Kind.SQRT}
-_BIN = {"add": Kind.ADD, "sub": Kind.SUB, "mul": Kind.MULT, "div": Kind.DIVISION,
-        "lt": Kind.LT, "le": Kind.LEQ, "gt": Kind.GT, "ge": Kind.GEQ, "and": Kind.AND,
-        "or": Kind.OR}
+
+class _Ctx:
+    """What a builder needs besides its operands: the term manager and the node table."""
+
+    def __init__(self, tm: Any, ops_table: dict[int, tuple[str, tuple]]) -> None:
+        self.tm = tm
+        self.ops = ops_table
+        self.integer = tm.getIntegerSort()
+
+    def real(self, t: Any) -> Any:
+        return self.tm.mkTerm(Kind.TO_REAL, t) if t.getSort() == self.integer else t
+
+    def same(self, a: Any, b: Any) -> tuple[Any, Any]:
+        return (self.real(a), self.real(b)) if a.getSort() != b.getSort() else (a, b)
+
+
+_Build = Callable[[_Ctx, list, tuple], Any]
+
+
+def _kind(kind: Kind, real: bool = False) -> _Build:
+    """``kind`` applied to the operands, of one sort (integers lifted where sorts differ; all of
+    them when ``real``)."""
+    def f(c: _Ctx, kids: list, args: tuple) -> Any:
+        if real:
+            kids = [c.real(k) for k in kids]
+        elif len(kids) == 2 and kids[0].getSort() != c.tm.getBooleanSort():
+            kids = list(c.same(*kids))
+        return c.tm.mkTerm(kind, *kids)
+    return f
+
+
+def _pow(c: _Ctx, kids: list, args: tuple) -> Any:
+    t = kids[0]
+    for _ in range(int(c.ops[args[1][1]][1][0][1]) - 1):
+        t = c.tm.mkTerm(Kind.MULT, t, kids[0])
+    return t
+
+
+def _int_div(op: str) -> _Build:
+    def f(c: _Ctx, kids: list, args: tuple) -> Any:
+        a, b = kids
+        q = c.tm.mkTerm(Kind.TO_INTEGER, c.tm.mkTerm(Kind.DIVISION, c.real(a), c.real(b)))
+        return q if op == "idiv" else c.tm.mkTerm(Kind.SUB, a, c.tm.mkTerm(Kind.MULT, b, q))
+    return f
+
+
+def _ite(c: _Ctx, kids: list, args: tuple) -> Any:
+    cond, a, b = kids
+    return c.tm.mkTerm(Kind.ITE, cond, *c.same(a, b))
+
+
+#: cvc5's form of the ops of :data:`symseed.core.ops.OPS` whose ``cvc5`` flag is set (keyed by
+#: the same names); the others answer unknown
+CVC5_FORMS: dict[str, _Build] = {
+    "add": _kind(Kind.ADD), "sub": _kind(Kind.SUB), "mul": _kind(Kind.MULT),
+    "div": _kind(Kind.DIVISION, real=True), "neg": _kind(Kind.NEG), "pow": _pow,
+    "to_real": lambda c, kids, args: c.real(kids[0]),
+    "floor": _kind(Kind.TO_INTEGER, real=True), "idiv": _int_div("idiv"), "mod": _int_div("mod"),
+    "ite": _ite, "lt": _kind(Kind.LT), "le": _kind(Kind.LEQ), "gt": _kind(Kind.GT),
+    "ge": _kind(Kind.GEQ), "eq": _kind(Kind.EQUAL), "ne": _kind(Kind.DISTINCT),
+    "not": _kind(Kind.NOT), "and": _kind(Kind.AND), "or": _kind(Kind.OR),
+    "cos": _kind(Kind.COSINE, real=True), "sin": _kind(Kind.SINE, real=True),
+    "tan": _kind(Kind.TANGENT, real=True), "exp": _kind(Kind.EXPONENTIAL, real=True),
+    "atan": _kind(Kind.ARCTANGENT, real=True), "sqrt": _kind(Kind.SQRT, real=True),
+}
 
 
 def check_cvc5(ops: dict[int, tuple[str, tuple]], var_sorts: dict[str, str], lit_ids: list[int],
@@ -28,10 +88,7 @@ def check_cvc5(ops: dict[int, tuple[str, tuple]], var_sorts: dict[str, str], lit
     slv.setOption("rlimit-per", str(int(rlimit)))
     real, integer, boolean = tm.getRealSort(), tm.getIntegerSort(), tm.getBooleanSort()
     memo: dict[int, Any] = {}
-    sorts: dict[int, str] = {}
-
-    def to_real(t: Any) -> Any:
-        return tm.mkTerm(Kind.TO_REAL, t) if t.getSort() == integer else t
+    c = _Ctx(tm, ops)
 
     def build(nid: int) -> Any:  # iterative: children first (terms can be very deep)
         stack: list[tuple[int, bool]] = [(nid, False)]
@@ -61,45 +118,8 @@ def check_cvc5(ops: dict[int, tuple[str, tuple]], var_sorts: dict[str, str], lit
             name = args[0][1]
             sort = {"Real": real, "Int": integer, "Bool": boolean}[var_sorts.get(name, "Real")]
             t = tm.mkConst(sort, name)
-        elif op in _FN:
-            t = tm.mkTerm(_FN[op], to_real(kids[0]))
-        elif op == "tanh":
-            raise _Unsupported("tanh")
-        elif op in _BIN:
-            a, b = kids
-            if op in ("and", "or"):
-                t = tm.mkTerm(_BIN[op], a, b)
-            else:
-                if a.getSort() != b.getSort() or op == "div":
-                    a, b = to_real(a), to_real(b)
-                t = tm.mkTerm(_BIN[op], a, b)
-        elif op in ("eq", "ne"):
-            a, b = kids
-            if a.getSort() != b.getSort():
-                a, b = to_real(a), to_real(b)
-            t = tm.mkTerm(Kind.EQUAL if op == "eq" else Kind.DISTINCT, a, b)
-        elif op == "not":
-            t = tm.mkTerm(Kind.NOT, kids[0])
-        elif op == "neg":
-            t = tm.mkTerm(Kind.NEG, kids[0])
-        elif op == "pow":
-            t = kids[0]
-            n = ops[args[1][1]][1][0][1]
-            for _ in range(int(n) - 1):
-                t = tm.mkTerm(Kind.MULT, t, kids[0])
-        elif op == "to_real":
-            t = to_real(kids[0])
-        elif op == "floor":
-            t = tm.mkTerm(Kind.TO_INTEGER, to_real(kids[0]))
-        elif op == "ite":
-            c, a, b = kids
-            if a.getSort() != b.getSort():
-                a, b = to_real(a), to_real(b)
-            t = tm.mkTerm(Kind.ITE, c, a, b)
-        elif op in ("idiv", "mod"):
-            a, b = kids
-            q = tm.mkTerm(Kind.TO_INTEGER, tm.mkTerm(Kind.DIVISION, to_real(a), to_real(b)))
-            t = q if op == "idiv" else tm.mkTerm(Kind.SUB, a, tm.mkTerm(Kind.MULT, b, q))
+        elif op in CVC5_FORMS:
+            t = CVC5_FORMS[op](c, kids, args)
         else:
             raise _Unsupported(op)
         memo[nid] = t

@@ -9,25 +9,18 @@ from typing import Any, Mapping
 import mpmath
 import numpy as np
 
+from symseed.core import ops
 from symseed.core import terms as T
 
 _MP_DPS = 60
-def _mp_round(fmt: str):
-    return lambda x: mpmath.mpf(float(getattr(np, fmt)(float(x))))
-
-
-_MP_FN = {"float32": _mp_round("float32"), "float16": _mp_round("float16"), "cos": mpmath.cos, "sin": mpmath.sin, "tan": mpmath.tan, "exp": mpmath.exp,
-          "log": mpmath.log, "atan": mpmath.atan, "tanh": mpmath.tanh, "sqrt": mpmath.sqrt}
-_NP_FN = {"float32": lambda x: np.asarray(x, dtype=np.float32).astype(np.float64),
-          "float16": lambda x: np.asarray(x, dtype=np.float16).astype(np.float64), "cos": np.cos, "sin": np.sin, "tan": np.tan, "exp": np.exp, "log": np.log,
-          "atan": np.arctan, "tanh": np.tanh, "sqrt": np.sqrt}
-_CMP = {"lt": lambda a, b: a < b, "le": lambda a, b: a <= b, "gt": lambda a, b: a > b,
-        "ge": lambda a, b: a >= b, "eq": lambda a, b: a == b, "ne": lambda a, b: a != b}
 _NEG = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
+_CMP = ops.names("compare")
 
 
-def _values(roots: list[T.Term], env: Mapping[str, Any], fn: dict, floor, is_np: bool,
+def _values(roots: list[T.Term], env: Mapping[str, Any], is_np: bool,
             order: list[T.Term] | None = None) -> dict[int, Any]:
+    """The value of every node below ``roots``: float64 over numpy arrays (``is_np``, each op's
+    ``vector`` form) or exact (mpmath for reals, each op's ``exact`` form)."""
     val: dict[int, Any] = {}
     for n in (order if order is not None else T.postorder(roots)):
         op = n.op
@@ -41,40 +34,9 @@ def _values(roots: list[T.Term], env: Mapping[str, Any], fn: dict, floor, is_np:
         if op == "var":
             val[n.id] = env[n.args[0]]
             continue
-        xs = [val[c.id] for c in n.children()]
-        if op == "add":
-            r = xs[0] + xs[1]
-        elif op == "sub":
-            r = xs[0] - xs[1]
-        elif op == "mul":
-            r = xs[0] * xs[1]
-        elif op == "div":
-            r = xs[0] / xs[1]
-        elif op == "neg":
-            r = -xs[0]
-        elif op == "pow":
-            r = xs[0] ** int(n.args[1].value)
-        elif op == "to_real":
-            r = xs[0] * 1.0 if is_np else mpmath.mpf(xs[0])
-        elif op == "floor":
-            r = floor(xs[0])
-        elif op == "idiv":
-            r = xs[0] // xs[1] if not is_np else np.floor_divide(xs[0], xs[1])
-        elif op == "mod":
-            r = xs[0] % xs[1] if not is_np else np.mod(xs[0], xs[1])
-        elif op == "ite":
-            r = np.where(xs[0], xs[1], xs[2]) if is_np else (xs[1] if xs[0] else xs[2])
-        elif op in _CMP:
-            r = _CMP[op](xs[0], xs[1])
-        elif op == "not":
-            r = np.logical_not(xs[0]) if is_np else (not xs[0])
-        elif op == "and":
-            r = np.logical_and(xs[0], xs[1]) if is_np else (xs[0] and xs[1])
-        elif op == "or":
-            r = np.logical_or(xs[0], xs[1]) if is_np else (xs[0] or xs[1])
-        else:
-            r = fn[op](xs[0])
-        val[n.id] = r
+        spec = ops.OPS[op]
+        f = spec.vector if is_np else spec.exact
+        val[n.id] = f(*[val[c.id] for c in n.children()])
     return val
 
 
@@ -209,7 +171,7 @@ def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, flo
         return True, 0.0
     with mpmath.workdps(_MP_DPS):
         env = {k: (mpmath.mpf(v) if isinstance(v, float) else v) for k, v in point.items()}
-        val = _values(lits, env, _MP_FN, mpmath.floor, is_np=False)
+        val = _values(lits, env, is_np=False)
         holds = all(bool(val[l.id]) for l in lits)
         delta = max((float(_violation(l, True, val, False)) for l in lits), default=0.0)
     return holds, delta
@@ -220,7 +182,7 @@ def batch_violation(lits: list[T.Term], points: Mapping[str, np.ndarray],
     """Summed violation of every literal at every point (float64, vectorised). ``order``: the
     literals' nodes in post-order, when the caller evaluates the same literals many times."""
     with np.errstate(all="ignore"):
-        val = _values(lits, points, _NP_FN, np.floor, is_np=True, order=order)
+        val = _values(lits, points, is_np=True, order=order)
         n = len(next(iter(points.values()))) if points else 1
         total = np.zeros(n)
         for l in lits:

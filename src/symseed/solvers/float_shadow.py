@@ -16,6 +16,7 @@ from typing import Any
 
 import z3
 
+from symseed.core import ops
 from symseed.solvers.z3_backend import Z3Translator, model_values
 
 _U = Fraction(1, 2**53)
@@ -23,10 +24,12 @@ _U = Fraction(1, 2**53)
 #: is sound; a larger one is sound too and keeps the solver's rationals short (2^-1074 has a
 #: 324-digit denominator, which made a 1,200-operation chain take minutes)
 _TINY = Fraction(1, 2**300)
-_ROUND = {"float32": (Fraction(1, 2**24), Fraction(1, 2**149)), "float16": (Fraction(1, 2**11), Fraction(1, 2**24))}
-#: what libm returns, whatever the rounding of the argument (atan: within pi/2, a little widened)
-_RANGE = {"cos": (-1, 1), "sin": (-1, 1), "tanh": (-1, 1),
-          "atan": (-Fraction(15707963268, 10**10), Fraction(15707963268, 10**10))}
+_ROUND = {op.name: (Fraction(op.rounding[0]), Fraction(op.rounding[1]))
+          for op in ops.OPS.values() if op.rounding is not None}
+#: what libm returns, whatever the rounding of the argument: the closure of the function's image
+#: (float64 tanh reaches +-1, exp underflows to 0)
+_RANGE = {op.name: (op.image.lo, op.image.hi) for op in ops.OPS.values()
+          if op.kind == "fn" and op.image is not None}
 
 
 class _Shadows:
@@ -135,11 +138,8 @@ class _Shadows:
             e = self._rounded(nid, s)
         else:  # transcendental of the float argument: its range, refined like the real query's
             s = self._fresh(nid, op)
-            if op in _RANGE:
-                lo, hi = _RANGE[op]
-                self._add_side(nid, [s >= lo, s <= hi])
-            elif op == "exp":
-                self._add_side(nid, [s >= 0])
+            lo, hi = _RANGE.get(op, (None, None))
+            self._add_side(nid, ([s >= lo] if lo is not None else []) + ([s <= hi] if hi is not None else []))
             self.fn_of[nid] = (op, s, r(kids[0]))
             e = s
         self.expr[nid] = e

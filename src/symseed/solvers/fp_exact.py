@@ -14,15 +14,86 @@ from __future__ import annotations
 
 import struct
 from fractions import Fraction
-from typing import Any
+from typing import Any, Callable
 
 import z3
 
+from symseed.core import ops
 from symseed.solvers.z3_backend import Z3Translator
 
 
 class _NoEncoding(Exception):
     pass
+
+
+_Build = Callable[[Z3Translator, tuple, list], Any]
+
+
+def _fp(kids: list, what: str) -> None:
+    if not all(z3.is_fp(k) for k in kids):
+        raise _NoEncoding(what)
+
+
+def _to_real(tr: Z3Translator, args: tuple, kids: list) -> Any:
+    sub = tr.ops[args[0][1]]
+    if sub[0] == "const" and isinstance(sub[1][0][1], int) and abs(sub[1][0][1]) < 2**53:
+        return z3.FPVal(float(sub[1][0][1]), fps=z3.Float64(tr.ctx), ctx=tr.ctx)
+    raise _NoEncoding("an integer converted to a float")
+
+
+def _rounded(f: Callable[..., Any], what: str) -> _Build:
+    def build(tr: Z3Translator, args: tuple, kids: list) -> Any:
+        _fp(kids, what)
+        return f(z3.RNE(tr.ctx), *kids, ctx=tr.ctx)
+    return build
+
+
+def _narrow(op: str) -> _Build:
+    eb, sb = ops.OPS[op].rounding[2:]  # type: ignore[index]
+
+    def build(tr: Z3Translator, args: tuple, kids: list) -> Any:
+        rne = z3.RNE(tr.ctx)
+        narrow = z3.FPSort(eb, sb, ctx=tr.ctx)
+        return z3.fpToFP(rne, z3.fpToFP(rne, kids[0], narrow, ctx=tr.ctx), z3.Float64(tr.ctx), ctx=tr.ctx)
+    return build
+
+
+def _compare(f: Callable[..., Any] | None, bool_eq: Callable[[Any, Any], Any] | None) -> _Build:
+    def build(tr: Z3Translator, args: tuple, kids: list) -> Any:
+        a, b = kids
+        if z3.is_bool(a):
+            if bool_eq is None:
+                raise _NoEncoding("an order on booleans")
+            return bool_eq(a, b)
+        if not (z3.is_fp(a) and z3.is_fp(b)):
+            raise _NoEncoding(f"a comparison of {a.sort()} values")
+        if f is None:  # ne
+            return z3.Not(z3.fpEQ(a, b, ctx=tr.ctx), ctx=tr.ctx)
+        return f(a, b, ctx=tr.ctx)
+    return build
+
+
+def _neg(tr: Z3Translator, args: tuple, kids: list) -> Any:
+    _fp(kids, "neg")
+    return z3.fpNeg(kids[0], ctx=tr.ctx)
+
+
+#: the exact float64 (IEEE 754, rounding to nearest-even) form of the ops whose ``ieee`` flag is
+#: set in :data:`symseed.core.ops.OPS`, keyed by the same names
+FP_FORMS: dict[str, _Build] = {
+    "add": _rounded(z3.fpAdd, "add"), "sub": _rounded(z3.fpSub, "sub"),
+    "mul": _rounded(z3.fpMul, "mul"), "div": _rounded(z3.fpDiv, "div"), "neg": _neg,
+    "sqrt": lambda tr, args, kids: z3.fpSqrt(z3.RNE(tr.ctx), kids[0], ctx=tr.ctx),
+    "to_real": _to_real,
+    "ite": lambda tr, args, kids: z3.If(kids[0], kids[1], kids[2]),
+    "lt": _compare(z3.fpLT, None), "le": _compare(z3.fpLEQ, None),
+    "gt": _compare(z3.fpGT, None), "ge": _compare(z3.fpGEQ, None),
+    "eq": _compare(z3.fpEQ, lambda a, b: a == b), "ne": _compare(None, lambda a, b: a != b),
+    "not": lambda tr, args, kids: z3.Not(kids[0]),
+    "and": lambda tr, args, kids: z3.And(kids[0], kids[1]),
+    "or": lambda tr, args, kids: z3.Or(kids[0], kids[1]),
+    **{op: _narrow(op) for op in ops.names("round")},
+}
 
 
 def fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str, dict[str, Any], str]:
@@ -35,7 +106,6 @@ def fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str, 
 def _fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str, dict[str, Any], str]:
     ctx = tr.ctx
     f64 = z3.Float64(ctx)
-    rne = z3.RNE(ctx)
     memo: dict[int, Any] = {}
     fvars: dict[str, Any] = {}
 
@@ -59,44 +129,10 @@ def _fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str,
             if Fraction(f) != c:
                 raise _NoEncoding("a constant that is not a float64 value")
             return z3.FPVal(f, fps=f64, ctx=ctx)
-        if op == "to_real":
-            sub = tr.ops[args[0][1]]
-            if sub[0] == "const" and isinstance(sub[1][0][1], int) and abs(sub[1][0][1]) < 2**53:
-                return z3.FPVal(float(sub[1][0][1]), fps=f64, ctx=ctx)
-            raise _NoEncoding("an integer converted to a float")
-        if op in ("add", "sub", "mul", "div"):
-            a, b = kids
-            if not (z3.is_fp(a) and z3.is_fp(b)):
-                raise _NoEncoding(op)
-            return {"add": z3.fpAdd, "sub": z3.fpSub, "mul": z3.fpMul, "div": z3.fpDiv}[op](rne, a, b, ctx=ctx)
-        if op == "neg":
-            if not z3.is_fp(kids[0]):
-                raise _NoEncoding(op)
-            return z3.fpNeg(kids[0], ctx=ctx)
-        if op == "sqrt":
-            return z3.fpSqrt(rne, kids[0], ctx=ctx)
-        if op in ("float32", "float16"):
-            narrow = z3.Float32(ctx) if op == "float32" else z3.Float16(ctx)
-            return z3.fpToFP(rne, z3.fpToFP(rne, kids[0], narrow, ctx=ctx), f64, ctx=ctx)
-        if op == "ite":
-            c, a, b = kids
-            return z3.If(c, a, b)
-        if op in ("lt", "le", "gt", "ge", "eq", "ne"):
-            a, b = kids
-            if z3.is_bool(a):
-                return a == b if op == "eq" else a != b
-            if not (z3.is_fp(a) and z3.is_fp(b)):
-                raise _NoEncoding(f"a comparison of {a.sort()} values")
-            if op == "ne":
-                return z3.Not(z3.fpEQ(a, b, ctx=ctx), ctx=ctx)
-            return {"lt": z3.fpLT, "le": z3.fpLEQ, "gt": z3.fpGT, "ge": z3.fpGEQ, "eq": z3.fpEQ}[op](a, b, ctx=ctx)
-        if op == "not":
-            return z3.Not(kids[0])
-        if op == "and":
-            return z3.And(kids[0], kids[1])
-        if op == "or":
-            return z3.Or(kids[0], kids[1])
-        raise _NoEncoding(op)
+        form = FP_FORMS.get(op)
+        if form is None:
+            raise _NoEncoding(op)
+        return form(tr, args, kids)
 
     try:
         for root in lit_ids:

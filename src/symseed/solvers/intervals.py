@@ -7,9 +7,9 @@ rounding errors by constants, which keeps it linear.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from typing import Iterable, Mapping
 
+from symseed.core import ops
 from symseed.core import terms as T
 
 _W = 1 + 1e-9  # outward widening of every computed end
@@ -31,63 +31,13 @@ def magnitudes(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]]) 
         if n.sort == T.BOOL:
             continue
         op = n.op
-        try:
-            if op == "const":
-                v = float(n.value)
-                r = (v, v)
-            elif op == "var":
-                r = box.get(n.args[0], (-inf, inf))
-            else:
-                xs = [iv.get(c.id, (-inf, inf)) for c in n.children() if c.sort != T.BOOL]
-                if op in ("to_real",):
-                    r = xs[0]
-                elif op == "neg":
-                    r = (-xs[0][1], -xs[0][0])
-                elif op in ("add", "sub"):
-                    (a, b), (c, d) = xs
-                    r = (a + c, b + d) if op == "add" else (a - d, b - c)
-                elif op == "mul":
-                    (a, b), (c, d) = xs
-                    ps = [a * c, a * d, b * c, b * d]
-                    ps = [0.0 if math.isnan(p) else p for p in ps]
-                    r = (min(ps), max(ps))
-                elif op == "div":
-                    (a, b), (c, d) = xs
-                    if c <= 0 <= d:
-                        r = (-inf, inf)
-                    else:
-                        ps = [a / c, a / d, b / c, b / d]
-                        r = (min(ps), max(ps))
-                elif op == "pow":
-                    a, b = xs[0]
-                    k = int(n.args[1].value)
-                    m = max(abs(a), abs(b)) ** k
-                    r = (-m, m)
-                elif op in ("cos", "sin", "tanh"):
-                    r = (-1.0, 1.0)
-                elif op == "atan":
-                    r = (-math.pi / 2, math.pi / 2)
-                elif op == "exp":
-                    b = xs[0][1]
-                    r = (0.0, math.exp(b) if b < 700 else inf)
-                elif op == "sqrt":
-                    b = xs[0][1]
-                    r = (0.0, math.sqrt(b) if b >= 0 else 0.0)
-                elif op in ("float32", "float16"):
-                    a, b = xs[0]
-                    r = (a * (1 + 2**-10) - 1e-30 if a < 0 else a, b * (1 + 2**-10) + 1e-30 if b > 0 else b)
-                elif op in ("floor",):
-                    a, b = xs[0]
-                    r = (math.floor(a) if math.isfinite(a) else a, math.floor(b) if math.isfinite(b) else b)
-                elif op == "ite":
-                    (a, b), (c, d) = xs[-2], xs[-1]
-                    r = (min(a, c), max(b, d))
-                else:
-                    r = (-inf, inf)
-        except (OverflowError, ValueError, ZeroDivisionError):
-            r = (-inf, inf)
-        if any(math.isnan(e) for e in r):
-            r = (-inf, inf)
+        if op == "const":
+            v = float(n.value)
+            r = (v, v)
+        elif op == "var":
+            r = box.get(n.args[0], (-inf, inf))
+        else:
+            r = ops.enclose(op, *[iv.get(c.id, (-inf, inf)) for c in n.children()])
         r = _wide(*r)
         iv[n.id] = r
         m = max(abs(r[0]), abs(r[1]))

@@ -1,8 +1,8 @@
 """Interval refinement of the transcendental abstraction (runs in the solver process).
 
 For every abstracted ``f(arg)`` in a query, z3's optimiser bounds ``arg`` under the query's own
-constraints; ``f`` is then confined to its exact range over that interval (computed with mpmath
-and widened outward by a margin), and the query is checked again. Each real solution of the
+constraints; ``f`` is then confined to its range over that interval (the op's interval form in
+:mod:`symseed.core.ops`, widened outward by a margin), and the query is checked again. Each real solution of the
 original condition satisfies the added bounds, so UNSAT stays a proof.
 """
 
@@ -12,9 +12,9 @@ import math
 from fractions import Fraction
 from typing import Any
 
-import mpmath
 import z3
 
+from symseed.core import ops
 from symseed.solvers.z3_backend import Z3Translator, model_values
 
 _MARGIN = Fraction(1, 10**12)
@@ -22,29 +22,8 @@ _MARGIN = Fraction(1, 10**12)
 
 def _range(op: str, lo: float, hi: float) -> tuple[float, float] | None:
     """Sound enclosure of op over [lo, hi] (None: no useful bound)."""
-    with mpmath.workdps(30):
-        if op in ("cos", "sin"):
-            if hi - lo >= 2 * math.pi:
-                return None
-            iv = mpmath.iv.mpf([lo, hi])
-            r = mpmath.iv.cos(iv) if op == "cos" else mpmath.iv.sin(iv)
-            return float(r.a), float(r.b)
-        if op == "exp":
-            if hi > 700:
-                return (float(mpmath.exp(lo)), math.inf) if lo < 700 else None
-            return float(mpmath.exp(lo)), float(mpmath.exp(hi))
-        if op == "atan":
-            return float(mpmath.atan(lo)), float(mpmath.atan(hi))
-        if op == "tanh":
-            return float(mpmath.tanh(lo)), float(mpmath.tanh(hi))
-        if op in ("float32", "float16"):  # rounding to nearest is monotone: exact ends
-            import numpy as np
-
-            f = getattr(np, op)
-            return float(f(lo)), float(f(hi))
-        if op == "log" and lo > 0:
-            return float(mpmath.log(lo)), float(mpmath.log(hi))
-    return None
+    r = ops.enclose(op, (lo, hi))
+    return r if math.isfinite(r[0]) else None
 
 
 def _exact(v: Any) -> Fraction | None:
@@ -90,7 +69,7 @@ def refine_check(tr: Z3Translator, lit_ids: list[int], budget: float, rounds: in
     for a in abstracted:
         base.extend(tr.axioms[a])
     fns = [(tr.ops[nid][0], tr.expr[nid], tr._real(tr.expr[tr.ops[nid][1][0][1]]))
-           for nid in abstracted if tr.ops[nid][0] != "sqrt"]
+           for nid in abstracted if ops.OPS[tr.ops[nid][0]].z3_approximate]
     return refine_loop(tr, base, fns, budget, rounds)
 
 
@@ -118,7 +97,7 @@ def refine_loop(tr: Z3Translator, base: list[Any], fns: list[tuple[str, Any, Any
             rng = _range(op, float(lo) - 1e-12, float(hi) + 1e-12)
             if rng is None:
                 continue
-            margin = 0 if op in ("float32", "float16") else _MARGIN  # those ends are exact
+            margin = 0 if ops.OPS[op].kind == "round" else _MARGIN  # monotone rounding: exact ends
             cs = [f >= Fraction(rng[0]) - margin]
             if math.isfinite(rng[1]):
                 cs.append(f <= Fraction(rng[1]) + margin)

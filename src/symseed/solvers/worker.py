@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Iterable
 
+from symseed.core import ops
 from symseed.core import terms as T
 from symseed.lifetime import die_with_parent
 
@@ -136,7 +137,7 @@ class _Session:
             solver.add(tr.expr[lid])
             stack.append(lid)
             frame_axioms.append(new_ax)
-        abstracted = any(tr.ops[a][0] not in ("sqrt",) for s in frame_axioms for a in s)
+        abstracted = any(ops.OPS[tr.ops[a][0]].z3_approximate for s in frame_axioms for a in s)
         if budget != self.current_budget:
             # only a resource count: the same query gives the same answer under any load
             # (a wall-clock limit is the caller's safety net, reported when it fires)

@@ -9,15 +9,16 @@ validated by running the program. ``sqrt`` and ``floor`` are encoded exactly.
 from __future__ import annotations
 
 from fractions import Fraction
-from typing import Any
+from typing import Any, Callable
 
 import z3
 from z3.z3 import _to_expr_ref
 
+from symseed.core import ops
+
 # A node as it travels: (id, op, sort, args) with args ("t", id) | ("c", value) | ("n", name)
 Node = tuple[int, str, str, tuple]
 
-_ABSTRACT_RANGE = {"cos": (-1, 1), "sin": (-1, 1), "tanh": (-1, 1)}
 
 
 class Z3Translator:
@@ -72,93 +73,125 @@ class Z3Translator:
             num, den = val
             return z3.RealVal(Fraction(num, den), ctx) if den != 1 else z3.RealVal(num, ctx)
         xs = [self.expr[a[1]] for a in args if a[0] == "t"]
+        return Z3_FORMS[op](self, nid, sort, args, xs)
 
-        def num2(a, b):
-            if sort == "Real":
-                return self._real(a), self._real(b)
-            return a, b
+    def const_int(self, arg: tuple) -> int:
+        """The value of an integer constant operand (a ``("t", id)`` of a const node)."""
+        return int(self.ops[arg[1]][1][0][1])
 
-        if op == "add":
-            a, b = num2(*xs)
-            return a + b
-        if op == "sub":
-            a, b = num2(*xs)
-            return a - b
-        if op == "mul":
-            a, b = num2(*xs)
-            return a * b
-        if op == "div":
-            return self._real(xs[0]) / self._real(xs[1])
-        if op == "neg":
-            return -xs[0]
-        if op == "pow":
-            base = xs[0]
-            n = int(self.ops[args[1][1]][1][0][1])
-            out = base
-            for _ in range(n - 1):
-                out = out * base
-            return out
-        if op == "to_real":
-            return z3.ToReal(xs[0])
-        if op == "floor":
-            return z3.ToInt(self._real(xs[0]))
-        if op in ("idiv", "mod"):
-            a, b = xs
-            bop = self.ops[args[1][1]]
-            positive_const = bop[0] == "const" and int(bop[1][0][1]) > 0
-            if positive_const:
-                return a / b if op == "idiv" else a % b
-            q = z3.ToInt(z3.ToReal(a) / z3.ToReal(b))
-            return q if op == "idiv" else a - b * q
-        if op == "ite":
-            c, a, b = xs
-            if sort == "Real":
-                a, b = self._real(a), self._real(b)
-            return z3.If(c, a, b)
-        if op in ("lt", "le", "gt", "ge", "eq", "ne"):
-            a, b = xs
-            if z3.is_bool(a):
-                return a == b if op == "eq" else a != b
-            if z3.is_real(a) or z3.is_real(b):
-                a, b = self._real(a), self._real(b)
-            return {"lt": a < b, "le": a <= b, "gt": a > b, "ge": a >= b, "eq": a == b,
-                    "ne": a != b}[op]
-        if op == "not":
-            return z3.Not(xs[0])
-        if op == "and":
-            return z3.And(xs[0], xs[1])
-        if op == "or":
-            return z3.Or(xs[0], xs[1])
-        if op == "sqrt":
-            s = z3.Real(f"sqrt!{nid}", ctx)
-            self.axioms[nid] = [s >= 0, s * s == self._real(xs[0])]
-            return s
-        if op in ("float32", "float16"):
-            rel, tiny = {"float32": (2.0**-24, 2.0**-149), "float16": (2.0**-11, 2.0**-24)}[op]
-            r = z3.Real(f"{op}!{nid}", ctx)
-            x = self._real(xs[0])
-            err = z3.RealVal(Fraction(rel), ctx) * z3.If(x >= 0, x, -x) + z3.RealVal(Fraction(tiny), ctx)
-            self.axioms[nid] = [r - x <= err, x - r <= err]
-            return r
-        # transcendental: abstract
-        f = z3.Real(f"{op}!{nid}", ctx)
+    def num2(self, sort: str, a: Any, b: Any) -> tuple[Any, Any]:
+        return (self._real(a), self._real(b)) if sort == "Real" else (a, b)
+
+
+_Build = Callable[[Z3Translator, int, str, tuple, list], Any]
+
+
+def _arith(f: Callable[[Any, Any], Any]) -> _Build:
+    return lambda tr, nid, sort, args, xs: f(*tr.num2(sort, *xs))
+
+
+def _pow(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+    out = xs[0]
+    for _ in range(tr.const_int(args[1]) - 1):
+        out = out * xs[0]
+    return out
+
+
+def _int_div(op: str) -> _Build:
+    def f(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+        a, b = xs
+        bop = tr.ops[args[1][1]]
+        if bop[0] == "const" and int(bop[1][0][1]) > 0:  # SMT-LIB div/mod agree with Python's
+            return a / b if op == "idiv" else a % b
+        q = z3.ToInt(z3.ToReal(a) / z3.ToReal(b))
+        return q if op == "idiv" else a - b * q
+    return f
+
+
+def _ite(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+    c, a, b = xs
+    if sort == "Real":
+        a, b = tr._real(a), tr._real(b)
+    return z3.If(c, a, b)
+
+
+def _cmp(f: Callable[[Any, Any], Any]) -> _Build:
+    def build(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+        a, b = xs
+        if not z3.is_bool(a) and (z3.is_real(a) or z3.is_real(b)):
+            a, b = tr._real(a), tr._real(b)
+        return f(a, b)
+    return build
+
+
+def _sqrt(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+    s = z3.Real(f"sqrt!{nid}", tr.ctx)
+    tr.axioms[nid] = [s >= 0, s * s == tr._real(xs[0])]
+    return s
+
+
+def _round(op: str) -> _Build:
+    rel, tiny = ops.OPS[op].rounding[:2]  # type: ignore[index]
+
+    def f(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+        r = z3.Real(f"{op}!{nid}", tr.ctx)
+        x = tr._real(xs[0])
+        err = z3.RealVal(Fraction(rel), tr.ctx) * z3.If(x >= 0, x, -x) + z3.RealVal(Fraction(tiny), tr.ctx)
+        tr.axioms[nid] = [r - x <= err, x - r <= err]
+        return r
+    return f
+
+
+def _abstract(op: str) -> _Build:
+    """A fresh real confined to the function's image (sin^2 + cos^2 = 1 on a shared argument)."""
+    image = ops.OPS[op].image
+
+    def f(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+        v = z3.Real(f"{op}!{nid}", tr.ctx)
         ax: list[Any] = []
-        if op in _ABSTRACT_RANGE:
-            lo, hi = _ABSTRACT_RANGE[op]
-            ax += [f >= lo, f <= hi] if op != "tanh" else [f > lo, f < hi]
-        elif op == "exp":
-            ax.append(f > 0)
-        elif op == "atan":
-            half_pi = z3.RealVal(Fraction(314159265358979, 200000000000000), ctx)
-            ax += [f > -half_pi, f < half_pi]
+        if image is not None and image.lo is not None:
+            lo = z3.RealVal(image.lo, tr.ctx)
+            ax.append(v > lo if image.open_lo else v >= lo)
+        if image is not None and image.hi is not None:
+            hi = z3.RealVal(image.hi, tr.ctx)
+            ax.append(v < hi if image.open_hi else v <= hi)
         arg_id = args[0][1]
         if op in ("cos", "sin"):
-            other = self.fn_by_arg.get(("sin" if op == "cos" else "cos", arg_id))
+            other = tr.fn_by_arg.get(("sin" if op == "cos" else "cos", arg_id))
             if other is not None:
-                ax.append(f * f + self.expr[other] * self.expr[other] == 1)
-            self.fn_by_arg[(op, arg_id)] = nid
-        self.axioms[nid] = ax
-        return f
+                ax.append(v * v + tr.expr[other] * tr.expr[other] == 1)
+            tr.fn_by_arg[(op, arg_id)] = nid
+        tr.axioms[nid] = ax
+        return v
+    return f
+
+
+#: z3's form of every op of :data:`symseed.core.ops.OPS` (keyed by the same names)
+Z3_FORMS: dict[str, _Build] = {
+    "add": _arith(lambda a, b: a + b),
+    "sub": _arith(lambda a, b: a - b),
+    "mul": _arith(lambda a, b: a * b),
+    "div": lambda tr, nid, sort, args, xs: tr._real(xs[0]) / tr._real(xs[1]),
+    "neg": lambda tr, nid, sort, args, xs: -xs[0],
+    "pow": _pow,
+    "to_real": lambda tr, nid, sort, args, xs: z3.ToReal(xs[0]),
+    "floor": lambda tr, nid, sort, args, xs: z3.ToInt(tr._real(xs[0])),
+    "idiv": _int_div("idiv"),
+    "mod": _int_div("mod"),
+    "ite": _ite,
+    "lt": _cmp(lambda a, b: a < b),
+    "le": _cmp(lambda a, b: a <= b),
+    "gt": _cmp(lambda a, b: a > b),
+    "ge": _cmp(lambda a, b: a >= b),
+    "eq": _cmp(lambda a, b: a == b),
+    "ne": _cmp(lambda a, b: a != b),
+    "not": lambda tr, nid, sort, args, xs: z3.Not(xs[0]),
+    "and": lambda tr, nid, sort, args, xs: z3.And(xs[0], xs[1]),
+    "or": lambda tr, nid, sort, args, xs: z3.Or(xs[0], xs[1]),
+    "sqrt": _sqrt,
+    **{op: _round(op) for op in ops.names("round")},
+    **{op: _abstract(op) for op in ops.names("fn")},
+}
 
 
 def model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:

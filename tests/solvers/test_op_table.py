@@ -1,0 +1,194 @@
+"""The table of operations (symseed.core.ops): every op has every form it needs, the solver
+backends encode exactly the ops the table says, and the forms agree with each other on samples."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import mpmath
+import numpy as np
+import pytest
+import z3
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from symseed.core import ops
+from symseed.core import terms as T
+from symseed.seeding.condition import Condition, parse_smtlib
+from symseed.solvers.cvc5_backend import CVC5_FORMS
+from symseed.solvers.evaluate import _values
+from symseed.solvers.fp_exact import FP_FORMS
+from symseed.solvers.worker import _encode_node
+from symseed.solvers.z3_backend import Z3_FORMS, Z3Translator
+
+NUMERIC_KINDS = ("arith", "fn", "algebraic", "round")
+
+
+@pytest.mark.parametrize("name", sorted(ops.OPS))
+def test_every_op_has_the_forms_its_kind_needs(name):
+    op = ops.OPS[name]
+    assert op.name == name and op.arity in (1, 2, 3)
+    assert callable(op.exact) and callable(op.vector)
+    assert op.smtlib and op.style in ("binary", "prefix", "call", "pow", "ite", "same")
+    assert op.infix or op.style == "same"
+    if op.kind in NUMERIC_KINDS:
+        assert op.interval is not None, f"{name}: no interval enclosure"
+    if op.kind == "round":
+        assert op.rounding is not None and op.smt_text is not None
+    if op.source is not None:
+        assert op.source.count("{") == op.arity
+
+
+def test_backends_encode_exactly_the_ops_the_table_lists():
+    assert set(Z3_FORMS) == set(ops.OPS)
+    assert set(CVC5_FORMS) == {n for n, op in ops.OPS.items() if op.cvc5}
+    assert set(FP_FORMS) == {n for n, op in ops.OPS.items() if op.ieee}
+
+
+def test_smtlib_heads_parse_back_to_their_ops():
+    """Every op printed by to_smtlib reads back through parse_smtlib as the same op."""
+    x, y = T.mk_var("x", T.REAL), T.mk_var("y", T.REAL)
+    for name, op in ops.OPS.items():
+        args = _args(name, x, y)
+        t = T.mk(name, *args)
+        lit = t if t.sort == T.BOOL else T.mk_cmp("le", t, T.mk_const(1.5))
+        back = parse_smtlib(T.to_smtlib(lit), {"x": "real", "y": "real"})
+        if name == "pow":  # written as a product
+            assert T.to_infix(back) == "x * x * x <= 1.5"
+        else:
+            assert back is lit, name
+
+
+def _args(name: str, x: T.Term, y: T.Term) -> list[T.Term]:
+    op = ops.OPS[name]
+    if name == "pow":
+        return [x, T.mk_const(3)]
+    if name == "ite":
+        return [T.mk_cmp("lt", x, y), x, y]
+    if op.kind == "bool":
+        return [T.mk_cmp("lt", x, y), T.mk_cmp("gt", y, T.mk_const(0.5))][: op.arity]
+    return [x, y][: op.arity]
+
+
+# --------------------------------------------------------------------------- the forms agree
+
+_NAMES = ["x", "y", "k"]
+_reals = st.floats(-4, 4, allow_nan=False).map(lambda v: float(round(v, 3)))
+
+
+@st.composite
+def _term(draw, depth: int = 2) -> T.Term:
+    if depth == 0 or draw(st.integers(0, 3)) == 0:
+        leaf = draw(st.sampled_from(_NAMES + ["c"]))
+        if leaf == "c":
+            return T.mk_const(draw(_reals))
+        return T.mk_var(leaf, T.INT if leaf == "k" else T.REAL)
+    name = draw(st.sampled_from(sorted(n for n, op in ops.OPS.items() if op.kind in NUMERIC_KINDS)))
+    return _apply(draw, name, depth)
+
+
+def _apply(draw, name: str, depth: int) -> T.Term:
+    op = ops.OPS[name]
+    sub = [draw(_term(depth - 1)) for _ in range(3)]
+    if name == "pow":
+        return T.mk_pow(sub[0], draw(st.integers(2, 3)))
+    if name == "ite":
+        return T.mk_ite(T.mk_cmp(draw(st.sampled_from(["lt", "ge"])), sub[0], sub[1]), sub[1], sub[2])
+    if op.kind == "bool":
+        cmps = [T.mk_cmp("lt", sub[0], sub[1]), T.mk_cmp("ge", sub[1], sub[2])]
+        return T.mk(name, *cmps[: op.arity])
+    return T.mk(name, *sub[: op.arity])
+
+
+def _exact(t: T.Term, point: dict) -> mpmath.mpf | bool | int | None:
+    """The exact value, or None where the term leaves its real domain at ``point``."""
+    with mpmath.workdps(60):
+        try:
+            v = _values([t], point, is_np=False)[t.id]
+        except (ValueError, ZeroDivisionError, OverflowError, TypeError):  # TypeError: complex
+            return None
+    if isinstance(v, mpmath.mpc) or (isinstance(v, mpmath.mpf) and not mpmath.isfinite(v)):
+        return None
+    return v
+
+
+def _z3_agrees(t: T.Term, point: dict, value) -> bool:
+    """Is the z3 form of ``t``, with the variables fixed to ``point``, consistent with
+    ``value``? Abstracted functions are fixed to their exact values within 1e-12 (which must
+    satisfy their image axioms); exactly encoded ops and axiomatised ones (sqrt, rounding) are z3's own."""
+    nodes = T.postorder([t])
+    tr = Z3Translator(z3.Context())
+    tr.add_nodes([_encode_node(n) for n in nodes])
+    s = z3.Solver(ctx=tr.ctx)
+    s.set("timeout", 5000)
+    for name, v in tr.vars.items():
+        s.add(v == z3.RealVal(Fraction(point[name]), tr.ctx) if tr.var_sort[name] == "Real"
+              else v == point[name])
+    for n in nodes:
+        s.add(tr.axioms.get(n.id, []))
+        if ops.OPS.get(n.op) is not None and ops.OPS[n.op].z3 == "abstract":
+            fv = Fraction(float(_exact(n, point)))  # within 1e-12: sin^2 + cos^2 = 1 stays satisfiable
+            s.add(tr.expr[n.id] >= z3.RealVal(fv - Fraction(1, 10**12), tr.ctx),
+                  tr.expr[n.id] <= z3.RealVal(fv + Fraction(1, 10**12), tr.ctx))
+    e = tr.expr[t.id]
+    if t.sort == T.BOOL:
+        s.add(e == bool(value))
+    else:
+        e = z3.ToReal(e) if z3.is_int(e) else e
+        tol = Fraction(1e-6) * (1 + abs(Fraction(float(value))))
+        v = Fraction(float(value))
+        s.add(e >= z3.RealVal(v - tol, tr.ctx), e <= z3.RealVal(v + tol, tr.ctx))
+    return s.check() == z3.sat
+
+
+def _boxes(t: T.Term, point: dict, r: float) -> dict[int, tuple[float, float]]:
+    box: dict[int, tuple[float, float]] = {}
+    for n in T.postorder([t]):
+        if n.op == "const":
+            box[n.id] = (float(n.value), float(n.value))
+        elif n.op == "var":
+            p = point[n.args[0]]
+            box[n.id] = (p, p) if n.sort == T.INT else (p - r, p + r)
+        elif n.sort != T.BOOL:
+            box[n.id] = ops.enclose(n.op, *[box.get(c.id, (-math.inf, math.inf)) for c in n.children()])
+    return box
+
+
+@pytest.mark.parametrize("name", sorted(ops.OPS))
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(data=st.data(), x=_reals, y=_reals, k=st.integers(-5, 5), r=st.sampled_from([0.0, 1e-3, 0.5]))
+def test_forms_agree_on_samples(name, data, x, y, k, r):
+    """At a point: the float64 vector form is the exact value to rounding, the z3 form is
+    consistent with it, the interval enclosure over a box around the point contains it, the
+    compiled numpy condition and the SMT-LIB round trip say the same."""
+    t = _apply(data.draw, name, 2)
+    point = {"x": x, "y": y, "k": k}
+    value = _exact(t, point)
+    assume(value is not None and (isinstance(value, bool) or abs(value) < 1e8))
+    nodes = T.postorder([t])
+    assume(all(_exact(n, point) is not None for n in nodes))  # no intermediate leaves its domain
+    if t.sort == T.BOOL:  # a decision only where it is not within rounding of its boundary
+        assume(all(_margin(n, point) > 1e-6 for n in nodes if n.op in ops.names("compare")))
+    arrays = {kk: np.array([v]) for kk, v in point.items()}
+    with np.errstate(all="ignore"):
+        vec = _values([t], arrays, is_np=True)[t.id]
+    vec = np.asarray(vec).reshape(-1)[0]
+    if t.sort == T.BOOL:
+        assert bool(vec) == bool(value)
+        assert bool(Condition([t])(arrays)[0]) == bool(value)
+        back = parse_smtlib(T.to_smtlib(t), {"x": "real", "y": "real", "k": "int"})
+        assert bool(_values([back], point, is_np=False)[back.id]) == bool(value)
+    else:
+        if not any(n.op in ("floor", "idiv", "mod", "float32", "float16") for n in nodes):
+            assert float(vec) == pytest.approx(float(value), rel=1e-6, abs=1e-6)
+        lo, hi = _boxes(t, point, r)[t.id]
+        assert lo <= float(value) <= hi, (T.to_infix(t), point, (lo, hi), value)
+    assert _z3_agrees(t, point, value), (T.to_infix(t), point, value)
+
+
+def _margin(n: T.Term, point: dict) -> float:
+    a, b = (_exact(c, point) for c in n.args)
+    if isinstance(a, bool) or isinstance(b, bool):
+        return math.inf
+    return float(abs(a - b))
