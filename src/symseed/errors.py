@@ -20,7 +20,12 @@ class TargetError(UsageError):
 
 
 class BoundsError(UsageError):
-    """A variable's bounds are not finite, inverted, or malformed."""
+    """A variable's bounds are not finite, inverted, or malformed. ``problem`` (when set by
+    :func:`symseed.core.bounds.check_bounds`): "required", "finite", "inverted" or "whole"."""
+
+    def __init__(self, message: str, problem: str | None = None) -> None:
+        super().__init__(message)
+        self.problem = problem
 
 
 class UnsupportedConstruct(SymseedError):

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from typing import Any, Literal, Optional
 
-from symseed.errors import BoundsError, UsageError
+from symseed.core.bounds import Bounds, check_bounds
+from symseed.errors import UsageError
 
 VarType = Literal["real", "int"]
 
@@ -43,17 +43,14 @@ class Var:
             if len(self.values) == 0:
                 raise UsageError(f"An enumerated variable needs at least one value, got none for {self.name!r}")
             return
-        for side, v in (("low", self.low), ("high", self.high)):
-            if v is None:
-                raise BoundsError(f"Bounds are required, got no {side} bound for {self.name!r}")
-            if not math.isfinite(float(v)):
-                raise BoundsError(f"Bounds must be finite, got {side}={float(v)!r} for {self.name!r}")
-        assert self.low is not None and self.high is not None
-        if self.low > self.high:
-            raise BoundsError(f"Bounds are inverted, got low={self.low!r} > high={self.high!r} for {self.name!r}")
-        if self.type == "int" and (int(self.low) != self.low or int(self.high) != self.high):
-            raise BoundsError(
-                f"Integer bounds must be whole numbers, got {self.low!r}..{self.high!r} for {self.name!r}")
+        check_bounds(self.name, self.low, self.high, self.type == "int")
+
+    @property
+    def bounds(self) -> Bounds:
+        """The range of a symbolic variable (an enumerated one has none: ``values`` instead)."""
+        if self.values is not None:
+            raise ValueError(f"{self.name!r} is enumerated ({list(self.values)}): it has values, not bounds")
+        return check_bounds(self.name, self.low, self.high, self.type == "int")
 
     @property
     def symbolic(self) -> bool:

@@ -5,12 +5,13 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from symseed.errors import EnvStateError
+from symseed.core.bounds import Bounds, check_bounds
+from symseed.errors import BoundsError, EnvStateError
 
 
 @dataclass(frozen=True)
@@ -26,6 +27,8 @@ class StateSpec:
     low: tuple[float, ...]
     high: tuple[float, ...]
     integer: tuple[bool, ...]
+    #: each variable's :class:`~symseed.core.bounds.Bounds` (derived from the fields above)
+    bounds: tuple[Bounds, ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         names = tuple(self.names)
@@ -35,18 +38,19 @@ class StateSpec:
         if len(set(names)) != n:
             raise ValueError(f"StateSpec: duplicate variable names in {names}")
         integer = tuple(bool(i) for i in self.integer)
-        low, high = [], []
+        bounds = []
         for name, lo, hi, is_int in zip(names, self.low, self.high, integer, strict=True):
-            if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
-                raise ValueError(f"StateSpec: bounds of {name!r} must be finite with low <= high")
-            if is_int and (lo != int(lo) or hi != int(hi)):
-                raise ValueError(f"StateSpec: integer variable {name!r} needs integer bounds")
-            low.append(int(lo) if is_int else float(lo))
-            high.append(int(hi) if is_int else float(hi))
+            try:
+                bounds.append(check_bounds(name, lo, hi, is_int))
+            except BoundsError as e:
+                headline = (f"integer variable {name!r} needs integer bounds" if e.problem == "whole"
+                            else f"bounds of {name!r} must be finite with low <= high")
+                raise ValueError(f"StateSpec: {headline} ({e})") from None
         object.__setattr__(self, "names", names)
-        object.__setattr__(self, "low", tuple(low))
-        object.__setattr__(self, "high", tuple(high))
+        object.__setattr__(self, "low", tuple(b.low for b in bounds))
+        object.__setattr__(self, "high", tuple(b.high for b in bounds))
         object.__setattr__(self, "integer", integer)
+        object.__setattr__(self, "bounds", tuple(bounds))
         kind = int if all(integer) else float if not any(integer) else None
         object.__setattr__(self, "_kind", kind)
 
@@ -135,6 +139,6 @@ class StateSpec:
             if value != int(value):
                 raise EnvStateError(f"{where} = {value!r} is not an integer")
             value = int(value)
-        if not lo <= value <= hi:
+        if not self.bounds[i].contains(value):
             raise EnvStateError(f"{where} = {value!r} is outside [{lo!r}, {hi!r}]")
         return value
