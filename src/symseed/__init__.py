@@ -10,8 +10,7 @@ from symseed.engine.spec import Options, Var
 from symseed.envs import register as _register_envs
 from symseed.partitioning import Partition, Partitioning, UnknownPath, partition, partition_env
 from symseed.seeding import SeedSet, SymSeedReset, coverage
-
-__version__ = "0.1.0"
+from symseed.version import __version__
 
 __all__ = ["train", "partition", "partition_env", "Partitioning", "Partition", "UnknownPath", "Var", "Options",
            "SeedSet", "SymSeedReset", "coverage", "__version__"]

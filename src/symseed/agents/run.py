@@ -218,9 +218,9 @@ def versions() -> dict[str, str | None]:
         except metadata.PackageNotFoundError:
             return None
 
-    import symseed
+    from symseed.version import __version__
 
-    return {"symseed": symseed.__version__, "python": platform.python_version(),
+    return {"symseed": __version__, "python": platform.python_version(),
             "numpy": np.__version__, "gymnasium": gym.__version__,
             "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
 

@@ -6,8 +6,8 @@ and reports with confidence intervals and verdicts on the paper's claims.
     run_sweep(sweep, "results/paper-quick")  # resumable; local process pool by default
     write_report("results/paper-quick")      # figures, tables, verdicts under .../report
 
-Layers: config (YAML -> validated runs) -> runner (+ backends: local pool or Ray) -> results
-(one tidy Parquet table) -> analysis + stats (intervals, verdicts) -> report (figures, Markdown).
+Layers: config (YAML -> validated runs) -> results (one tidy Parquet table) -> runner (+ backends:
+local pool or Ray; writes the table) -> analysis + stats (intervals, verdicts) -> report (figures, Markdown).
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ from symseed.experiments.backends import LocalBackend, RayBackend, make_backend
 from symseed.experiments.config import GridEntry, RunSpec, SweepConfig, SweepConfigError, expand
 from symseed.experiments.presets import PRESETS, estimate_cost, preset
 from symseed.experiments.report import write_report
-from symseed.experiments.results import build_table, read_table, write_table
-from symseed.experiments.runner import SweepOutcome, load_runs, run_sweep
+from symseed.experiments.results import build_table, read_table
+from symseed.experiments.runner import SweepOutcome, load_runs, run_sweep, write_table
 
 __all__ = [
     "PRESETS", "GridEntry", "LocalBackend", "RayBackend", "RunSpec", "SweepConfig",

@@ -424,8 +424,8 @@ def _comparison_json(c: an.Comparison) -> dict[str, Any]:
 def write_report(results_dir: str | Path, out: str | Path | None = None,
                  command: str | None = None) -> dict[str, Path]:
     """Write the report of the sweep in RESULTS_DIR into OUT; return the files written."""
-    from symseed.experiments.results import read_table, write_table
-    from symseed.experiments.runner import MANIFEST_FILE, TABLE_FILE, load_sweep
+    from symseed.experiments.results import read_table
+    from symseed.experiments.runner import MANIFEST_FILE, TABLE_FILE, load_sweep, write_table
 
     rd = Path(results_dir)
     sweep = load_sweep(rd)

@@ -18,8 +18,6 @@ value.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -136,24 +134,6 @@ def build_table(sweep: str, runs: Iterable[tuple[RunSpec, Mapping[str, Any]]]) -
     if not parts:
         return SCHEMA.empty_table()
     return pa.concat_tables(parts)
-
-
-def write_table(out: str | Path) -> Path:
-    """Build ``OUT/results.parquet`` from the finished runs of the sweep in OUT (atomically)."""
-    from symseed.experiments.runner import TABLE_FILE, load_runs, load_sweep, public
-
-    out = Path(out)
-    sweep = load_sweep(out)
-    table = build_table(sweep.name, load_runs(out))
-    table = table.replace_schema_metadata({"symseed.schema": "symseed.results/1",
-                                           "sweep": sweep.to_yaml()})
-    path = out / TABLE_FILE
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
-    os.close(fd)
-    pq.write_table(table, tmp)
-    public(tmp)
-    os.replace(tmp, path)
-    return path
 
 
 def read_table(path: str | Path) -> pa.Table:

@@ -152,9 +152,7 @@ def run_sweep(
         _append_session(out, sweep, session)
     table = None
     if write_table:
-        from symseed.experiments.results import write_table as _write
-
-        table = _write(out)
+        table = _write_table(out)
     return SweepOutcome(out, len(specs), skipped, done, time.time() - started, table,
                         tuple(f["run_id"] for f in failed))
 
@@ -312,3 +310,25 @@ class _Progress:
 def _hms(s: float) -> str:
     s = int(round(s))
     return f"{s // 3600:d}:{s // 60 % 60:02d}:{s % 60:02d}"
+
+
+def write_table(out: str | Path) -> Path:
+    """Build ``OUT/results.parquet`` from the finished runs of the sweep in OUT (atomically)."""
+    import pyarrow.parquet as pq  # on first use: pyarrow costs a noticeable start-up
+
+    from symseed.experiments.results import build_table
+    out = Path(out)
+    sweep = load_sweep(out)
+    table = build_table(sweep.name, load_runs(out))
+    table = table.replace_schema_metadata({"symseed.schema": "symseed.results/1",
+                                           "sweep": sweep.to_yaml()})
+    path = out / TABLE_FILE
+    fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
+    os.close(fd)
+    pq.write_table(table, tmp)
+    public(tmp)
+    os.replace(tmp, path)
+    return path
+
+
+_write_table = write_table  # run_sweep's flag of the same name shadows it there

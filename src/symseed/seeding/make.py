@@ -214,7 +214,7 @@ def _code_fingerprint() -> str:
 
 def cache_key(env_id: str, partition_options: Mapping[str, Any], k: int, method: str,
               noise: Optional[float], seed: int) -> str:
-    from symseed import __version__
+    from symseed.version import __version__
 
     try:
         gym_version = importlib.metadata.version("gymnasium")
