@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from symseed.core import ops
 from symseed.core import terms as T
 from symseed.seeding.condition import Condition, parse_smtlib
-from symseed.solvers.cvc5_backend import CVC5_FORMS
+from symseed.solvers.cvc5_backend import CVC5_FORMS, check_cvc5
 from symseed.solvers.evaluate import _values
 from symseed.solvers.fp_exact import FP_FORMS
 from symseed.solvers.worker import _encode_node
@@ -142,6 +142,28 @@ def _z3_agrees(t: T.Term, point: dict, value) -> bool:
     return s.check() == z3.sat
 
 
+def _cvc5_status(lits: list[T.Term]) -> str:
+    nodes = [_encode_node(n) for n in T.postorder(lits)]
+    table = {nid: (op, args) for nid, op, _sort, args in nodes}
+    sorts = {args[0][1]: sort for _nid, op, sort, args in nodes if op == "var"}
+    return check_cvc5(table, sorts, [lit.id for lit in lits], 100_000)[0]
+
+
+def _cvc5_agrees(t: T.Term, point: dict, value) -> bool:
+    """cvc5's form, exactly encoded ops only (its transcendental answers are not decisions):
+    with the variables fixed to ``point``, ``t`` within 1e-6 of ``value`` is satisfiable and
+    ``t`` beyond that is not (for a boolean ``t``: its value, and not its negation)."""
+    fixed = [T.mk_cmp("eq", v, T.mk_const(point[v.args[0]])) for v in T.postorder([t]) if v.op == "var"]
+    if t.sort == T.BOOL:
+        near, far = T.literal(t, bool(value)), T.literal(t, not value)
+        return _cvc5_status(fixed + [near]) == "sat" and _cvc5_status(fixed + [far]) == "unsat"
+    v = Fraction(float(value))
+    tol = Fraction(1e-6) * (1 + abs(v))
+    lo, hi = T.mk_const(v - tol), T.mk_const(v + tol)
+    return (_cvc5_status(fixed + [T.mk_cmp("ge", t, lo), T.mk_cmp("le", t, hi)]) == "sat"
+            and _cvc5_status(fixed + [T.mk_cmp("gt", t, hi)]) == "unsat")
+
+
 def _boxes(t: T.Term, point: dict, r: float) -> dict[int, tuple[float, float]]:
     box: dict[int, tuple[float, float]] = {}
     for n in T.postorder([t]):
@@ -159,8 +181,8 @@ def _boxes(t: T.Term, point: dict, r: float) -> dict[int, tuple[float, float]]:
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(data=st.data(), x=_reals, y=_reals, k=st.integers(-5, 5), r=st.sampled_from([0.0, 1e-3, 0.5]))
 def test_forms_agree_on_samples(name, data, x, y, k, r):
-    """At a point: the float64 vector form is the exact value to rounding, the z3 form is
-    consistent with it, the interval enclosure over a box around the point contains it, the
+    """At a point: the float64 vector form is the exact value to rounding, the z3 form (and the
+    cvc5 form, where every op is encoded exactly) is consistent with it, the interval enclosure over a box around the point contains it, the
     compiled numpy condition and the SMT-LIB round trip say the same."""
     t = _apply(data.draw, name, 2)
     point = {"x": x, "y": y, "k": k}
@@ -185,6 +207,8 @@ def test_forms_agree_on_samples(name, data, x, y, k, r):
         lo, hi = _boxes(t, point, r)[t.id]
         assert lo <= float(value) <= hi, (T.to_infix(t), point, (lo, hi), value)
     assert _z3_agrees(t, point, value), (T.to_infix(t), point, value)
+    if all(ops.OPS[n.op].cvc5 and ops.OPS[n.op].z3 == "exact" for n in nodes if n.op in ops.OPS):
+        assert _cvc5_agrees(t, point, value), (T.to_infix(t), point, value)
 
 
 def _margin(n: T.Term, point: dict) -> float:

@@ -87,6 +87,10 @@ class Op:
     smt_text: Optional[Callable[[list[str]], str]] = None
     #: the interval form's ends are exact (no rounding in computing them): not widened
     interval_exact: bool = False
+    #: comparisons: the comparison that is its negation (``lt`` -> ``ge``) and the one with its
+    #: operands swapped (``lt`` -> ``gt``)
+    negation: Optional[str] = None
+    flipped: Optional[str] = None
 
     @property
     def z3_approximate(self) -> bool:
@@ -273,10 +277,10 @@ def _binary(name: str, py: Callable[[Any, Any], Any], np_src: str, smt: str, inf
               style="binary", interval=interval, source=np_src, assoc=assoc, ieee=ieee, cvc5=cvc5)
 
 
-def _compare(name: str, py: Callable[[Any, Any], Any], symbol: str, smt: str,
-             smt_text: Callable[[list[str]], str] | None = None) -> Op:
+def _compare(name: str, py: Callable[[Any, Any], Any], symbol: str, smt: str, negation: str,
+             flipped: str, smt_text: Callable[[list[str]], str] | None = None) -> Op:
     op = _binary(name, py, f"({{0}} {symbol} {{1}})", smt, symbol, 3, kind="compare", ieee=True)
-    return op if smt_text is None else replace(op, smt_text=smt_text)
+    return replace(op, smt_text=smt_text, negation=negation, flipped=flipped)
 
 
 def _fn(name: str, mp: Callable[[Any], Any], vec: Callable[[Any], Any],
@@ -324,12 +328,12 @@ _TABLE: list[Op] = [
        prec=9, style="same", ieee=True, interval=lambda x: x, interval_exact=True, source="({0} * 1.0)"),
     Op("ite", 3, "arith", exact=_py_ite, vector=np.where, smtlib="ite", infix="?", prec=9,
        style="ite", ieee=True, interval=_iv_ite, interval_exact=True, source="np.where({0}, {1}, {2})"),
-    _compare("lt", operator.lt, "<", "<"),
-    _compare("le", operator.le, "<=", "<="),
-    _compare("gt", operator.gt, ">", ">"),
-    _compare("ge", operator.ge, ">=", ">="),
-    _compare("eq", operator.eq, "==", "="),
-    _compare("ne", operator.ne, "!=", "distinct", lambda a: f"(not (= {a[0]} {a[1]}))"),
+    _compare("lt", operator.lt, "<", "<", "ge", "gt"),
+    _compare("le", operator.le, "<=", "<=", "gt", "ge"),
+    _compare("gt", operator.gt, ">", ">", "le", "lt"),
+    _compare("ge", operator.ge, ">=", ">=", "lt", "le"),
+    _compare("eq", operator.eq, "==", "=", "ne", "eq"),
+    _compare("ne", operator.ne, "!=", "distinct", "eq", "ne", lambda a: f"(not (= {a[0]} {a[1]}))"),
     Op("not", 1, "bool", exact=operator.not_, vector=np.logical_not, smtlib="not", infix="!",
        prec=6, style="prefix", ieee=True, source="np.logical_not({0})"),
     _binary("and", lambda a, b: bool(a) and bool(b), "np.logical_and({0}, {1})", "and", "&&", 1,

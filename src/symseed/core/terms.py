@@ -177,18 +177,9 @@ def _fold(op: str, a: Term, b: Term) -> Term | None:
     if not (a.is_const and b.is_const) or a.sort == BOOL or b.sort == BOOL:
         return None
     x, y = a.value, b.value
-    if op == "add":
-        r = x + y
-    elif op == "sub":
-        r = x - y
-    elif op == "mul":
-        r = x * y
-    elif op == "div":
-        if y == 0:
-            return None
-        return mk_const(Fraction(x) / Fraction(y))
-    else:
-        return None
+    if op == "div":
+        return None if y == 0 else mk_const(Fraction(x) / Fraction(y))
+    r = ops.OPS[op].exact(x, y)  # add, sub, mul: exact on ints and rationals
     if a.sort == INT and b.sort == INT:
         return mk_const(int(r))
     return mk_const(Fraction(r))
@@ -314,18 +305,15 @@ def mk_ite(c: Term, a: Term, b: Term) -> Term:
     return _intern("ite", (c, a, b), sort)
 
 
-_NEGATE = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
-_FLIP = {"lt": "gt", "le": "ge", "gt": "lt", "ge": "le", "eq": "eq", "ne": "ne"}
 
 
 def mk_cmp(op: str, a: Term, b: Term) -> Term:
     a, b = _as_num(a), _as_num(b)
+    spec = ops.OPS[op]
     if a.is_const and b.is_const:
-        x, y = a.value, b.value
-        return mk_const({"lt": x < y, "le": x <= y, "gt": x > y, "ge": x >= y, "eq": x == y,
-                         "ne": x != y}[op])
+        return mk_const(bool(spec.exact(a.value, b.value)))
     if a.is_const and not b.is_const:  # keep variables on the left: "p <= 0.6", not "0.6 >= p"
-        a, b, op = b, a, _FLIP[op]
+        a, b, op = b, a, spec.flipped
     return _intern(op, (a, b), BOOL)
 
 
@@ -340,8 +328,9 @@ def mk_not(a: Term) -> Term:
         return mk_const(not a.value)
     if a.op == "not":
         return a.args[0]
-    if a.op in _NEGATE and a.args[0].sort != BOOL:
-        return _intern(_NEGATE[a.op], a.args, BOOL)
+    negation = ops.OPS[a.op].negation if a.op in ops.OPS else None
+    if negation is not None and a.args[0].sort != BOOL:
+        return _intern(negation, a.args, BOOL)
     return _intern("not", (a,), BOOL)
 
 

@@ -13,7 +13,6 @@ from symseed.core import ops
 from symseed.core import terms as T
 
 _MP_DPS = 60
-_NEG = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
 _CMP = ops.names("compare")
 
 
@@ -78,7 +77,7 @@ def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
 def _leaf_violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
     op = t.op
     if op in _CMP and t.args[0].sort != T.BOOL:
-        cop = op if positive else _NEG[op]
+        cop = op if positive else ops.OPS[op].negation
         a, b = val[t.args[0].id], val[t.args[1].id]
         d = a - b
         zero = 0.0

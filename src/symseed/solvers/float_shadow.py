@@ -17,7 +17,7 @@ from typing import Any
 import z3
 
 from symseed.core import ops
-from symseed.solvers.z3_backend import Z3Translator, model_values
+from symseed.solvers.z3_backend import Z3_FORMS, Z3Translator, model_values
 
 _U = Fraction(1, 2**53)
 #: absolute error allowance of every rounding: 2^-1074 (the subnormal spacing) is the least that
@@ -107,7 +107,7 @@ class _Shadows:
                 e = e * kids[0]
         elif is_int or z3.is_bool(real):
             # integer arithmetic is exact; booleans combine the shadowed comparisons
-            e = _rebuild(op, kids)
+            e = Z3_FORMS[op](tr, nid, "Int" if is_int else "Bool", args, kids)
         elif op in ("add", "sub", "mul", "div"):
             a, b = r(kids[0]), r(kids[1])
             exact = {"add": a + b, "sub": a - b, "mul": a * b, "div": a / b}[op]
@@ -155,45 +155,6 @@ def _pow2_above(x: Fraction) -> Fraction:
     while p < x:
         p *= 2
     return p
-
-
-def _rebuild(op: str, kids: list[Any]) -> Any:
-    def r(e: Any) -> Any:
-        return z3.ToReal(e) if z3.is_int(e) else e
-
-    if op == "add":
-        return kids[0] + kids[1]
-    if op == "sub":
-        return kids[0] - kids[1]
-    if op == "mul":
-        return kids[0] * kids[1]
-    if op == "neg":
-        return -kids[0]
-    if op == "floor":
-        return z3.ToInt(r(kids[0]))
-    if op in ("idiv", "mod"):
-        a, b = kids
-        if z3.is_int_value(b) and b.as_long() > 0:
-            return a / b if op == "idiv" else a % b
-        q = z3.ToInt(r(a) / r(b))
-        return q if op == "idiv" else a - b * q
-    if op == "ite":
-        c, a, b = kids
-        return z3.If(c, a, b)
-    if op in ("lt", "le", "gt", "ge", "eq", "ne"):
-        a, b = kids
-        if z3.is_bool(a):
-            return a == b if op == "eq" else a != b
-        if (z3.is_real(a) or z3.is_real(b)):
-            a, b = r(a), r(b)
-        return {"lt": a < b, "le": a <= b, "gt": a > b, "ge": a >= b, "eq": a == b, "ne": a != b}[op]
-    if op == "not":
-        return z3.Not(kids[0])
-    if op == "and":
-        return z3.And(kids[0], kids[1])
-    if op == "or":
-        return z3.Or(kids[0], kids[1])
-    raise ValueError(op)
 
 
 def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
