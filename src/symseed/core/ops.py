@@ -33,12 +33,16 @@ from __future__ import annotations
 
 import math
 import operator
+from math import atan, ceil, cos, exp, floor, isfinite, isnan, log, sin, sqrt, tan, tanh  # unpatched (*)
 from dataclasses import dataclass, replace
 from fractions import Fraction
 from typing import Any, Callable, Literal, Optional
 
 import mpmath
 import numpy as np
+
+# (*) bound at import: while an analysis runs, symseed.engine.libimpl replaces math.cos & co. on
+# the math module with symbolic models (slower, though equal on plain floats)
 
 Interval = tuple[float, float]
 _INF = math.inf
@@ -105,11 +109,11 @@ _REL = 2.0**-48
 
 
 def _down(x: float) -> float:
-    return x - abs(x) * _REL - 5e-324 if math.isfinite(x) else x
+    return x - abs(x) * _REL - 5e-324 if isfinite(x) else x
 
 
 def _up(x: float) -> float:
-    return x + abs(x) * _REL + 5e-324 if math.isfinite(x) else x
+    return x + abs(x) * _REL + 5e-324 if isfinite(x) else x
 
 
 def enclose(name: str, *args: Interval) -> Interval:
@@ -123,7 +127,7 @@ def enclose(name: str, *args: Interval) -> Interval:
             lo, hi = form(*args)
     except (OverflowError, ValueError, ZeroDivisionError):
         return _FULL
-    if math.isnan(lo) or math.isnan(hi):
+    if isnan(lo) or isnan(hi):
         return _FULL
     if OPS[name].interval_exact:
         return (float(lo), float(hi))
@@ -139,7 +143,7 @@ def _iv_sub(x: Interval, y: Interval) -> Interval:
 
 
 def _corners(ps: list[float]) -> Interval:
-    ps = [0.0 if math.isnan(p) else p for p in ps]  # 0 * inf: the finite side is 0
+    ps = [0.0 if isnan(p) else p for p in ps]  # 0 * inf: the finite side is 0
     return (min(ps), max(ps))
 
 
@@ -165,8 +169,8 @@ def _iv_pow(x: Interval, k: Interval) -> Interval:
 
 
 def _iv_floor(x: Interval) -> Interval:
-    return (math.floor(x[0]) if math.isfinite(x[0]) else x[0],
-            math.floor(x[1]) if math.isfinite(x[1]) else x[1])
+    return (floor(x[0]) if isfinite(x[0]) else x[0],
+            floor(x[1]) if isfinite(x[1]) else x[1])
 
 
 def _iv_idiv(x: Interval, y: Interval) -> Interval:
@@ -197,10 +201,10 @@ def _periodic(f: Callable[[float], float], phase: float) -> Callable[[Interval],
 
     def iv(x: Interval) -> Interval:
         lo, hi = x
-        if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= 2 * math.pi:
+        if not (isfinite(lo) and isfinite(hi)) or hi - lo >= 2 * math.pi:
             return (-1.0, 1.0)
         vals = [f(lo), f(hi)]
-        k = math.ceil((lo - phase) / math.pi)
+        k = ceil((lo - phase) / math.pi)
         while phase + k * math.pi <= hi:
             vals.append(1.0 if k % 2 == 0 else -1.0)
             k += 1
@@ -211,29 +215,29 @@ def _periodic(f: Callable[[float], float], phase: float) -> Callable[[Interval],
 
 def _iv_tan(x: Interval) -> Interval:
     lo, hi = x
-    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= math.pi:
+    if not (isfinite(lo) and isfinite(hi)) or hi - lo >= math.pi:
         return _FULL
-    if math.floor((lo - math.pi / 2) / math.pi) != math.floor((hi - math.pi / 2) / math.pi):
+    if floor((lo - math.pi / 2) / math.pi) != floor((hi - math.pi / 2) / math.pi):
         return _FULL  # a pole inside (or within rounding of an end)
-    return (math.tan(lo), math.tan(hi))
+    return (tan(lo), tan(hi))
 
 
 def _exp(x: float) -> float:
-    return math.exp(x) if x < 709.0 else _INF
+    return exp(x) if x < 709.0 else _INF
 
 
 def _iv_log(x: Interval) -> Interval:
     lo, hi = x
     if hi <= 0:
         return _FULL  # outside the domain: the program raises there
-    return (math.log(lo) if lo > 0 else -_INF, math.log(hi) if math.isfinite(hi) else _INF)
+    return (log(lo) if lo > 0 else -_INF, log(hi) if isfinite(hi) else _INF)
 
 
 def _iv_sqrt(x: Interval) -> Interval:
     lo, hi = x
     if hi < 0:
         return _FULL
-    return (math.sqrt(max(lo, 0.0)), math.sqrt(hi) if math.isfinite(hi) else _INF)
+    return (sqrt(max(lo, 0.0)), sqrt(hi) if isfinite(hi) else _INF)
 
 
 # --------------------------------------------------------------------------- numeric forms
@@ -340,14 +344,14 @@ _TABLE: list[Op] = [
             kind="bool", np_fn=np.logical_and, assoc=True, ieee=True),
     _binary("or", lambda a, b: bool(a) or bool(b), "np.logical_or({0}, {1})", "or", "||", 0,
             kind="bool", np_fn=np.logical_or, assoc=True, ieee=True),
-    _fn("cos", mpmath.cos, np.cos, _periodic(math.cos, 0.0), Image(Fraction(-1), Fraction(1))),
-    _fn("sin", mpmath.sin, np.sin, _periodic(math.sin, math.pi / 2), Image(Fraction(-1), Fraction(1))),
+    _fn("cos", mpmath.cos, np.cos, _periodic(cos, 0.0), Image(Fraction(-1), Fraction(1))),
+    _fn("sin", mpmath.sin, np.sin, _periodic(sin, math.pi / 2), Image(Fraction(-1), Fraction(1))),
     _fn("tan", mpmath.tan, np.tan, _iv_tan),
     _fn("exp", mpmath.exp, np.exp, _monotone(_exp), Image(Fraction(0), None, open_lo=True)),
     _fn("log", mpmath.log, np.log, _iv_log, cvc5=False),
-    _fn("atan", mpmath.atan, np.arctan, _monotone(math.atan),
+    _fn("atan", mpmath.atan, np.arctan, _monotone(atan),
         Image(-_HALF_PI_OUT, _HALF_PI_OUT, open_lo=True, open_hi=True)),
-    _fn("tanh", mpmath.tanh, np.tanh, _monotone(math.tanh),
+    _fn("tanh", mpmath.tanh, np.tanh, _monotone(tanh),
         Image(Fraction(-1), Fraction(1), open_lo=True, open_hi=True), cvc5=False),
     Op("sqrt", 1, "algebraic", exact=mpmath.sqrt, vector=np.sqrt, smtlib="sqrt", infix="sqrt",
        prec=9, style="call", z3="axioms", ieee=True, interval=_iv_sqrt,
