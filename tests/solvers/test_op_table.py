@@ -216,3 +216,46 @@ def _margin(n: T.Term, point: dict) -> float:
     if isinstance(a, bool) or isinstance(b, bool):
         return math.inf
     return float(abs(a - b))
+
+
+_ROUNDED = sorted(n for n, op in ops.OPS.items() if op.rounded is not None)
+
+
+@st.composite
+def _rounded_term(draw, depth: int = 3) -> T.Term:
+    if depth == 0 or draw(st.integers(0, 3)) == 0:
+        leaf = draw(st.sampled_from(["x", "y", "c"]))
+        return T.mk_const(draw(st.floats(-1e3, 1e3))) if leaf == "c" else T.mk_var(leaf, T.REAL)
+    name = draw(st.sampled_from(_ROUNDED))
+    if name == "pow":
+        return T.mk_pow(draw(_rounded_term(depth - 1)), draw(st.integers(2, 4)))
+    return T.mk(name, *[draw(_rounded_term(depth - 1)) for _ in range(ops.OPS[name].arity)])
+
+
+@settings(max_examples=150, deadline=None)
+@given(t=_rounded_term(), x=st.floats(-1e3, 1e3), y=st.floats(-1e3, 1e3))
+def test_rounded_forms_bound_their_error(t, x, y):
+    """Float64 evaluation with the ``rounded`` forms: the exact value lies within the bound."""
+    point = {"x": x, "y": y}
+    val: dict[int, tuple[float, float]] = {}
+    for n in T.postorder([t]):
+        if n.op == "const":
+            f = float(n.value)
+            val[n.id] = (f, 0.0 if Fraction(f) == n.value else abs(f) * ops.U)
+        elif n.op == "var":
+            val[n.id] = (point[n.args[0]], 0.0)
+        else:
+            val[n.id] = ops.OPS[n.op].rounded(*[val[c.id] for c in n.children()])
+    r, e = val[t.id]
+    assume(math.isfinite(r) and math.isfinite(e))
+    exact: dict[int, Fraction] = {}  # in rationals: these ops' exact forms keep them exact
+    for n in T.postorder([t]):
+        if n.op == "const":
+            exact[n.id] = Fraction(n.value)
+        elif n.op == "var":
+            exact[n.id] = Fraction(point[n.args[0]])
+        elif n.op == "to_real":
+            exact[n.id] = exact[n.args[0].id]
+        else:
+            exact[n.id] = ops.OPS[n.op].exact(*[exact[c.id] for c in n.children()])
+    assert abs(exact[t.id] - Fraction(r)) <= Fraction(e)

@@ -9,7 +9,8 @@ An entry (:class:`Op`) holds what each consumer needs of its operation:
   compiles a path condition to straight-line code; an op without ``source`` is called as
   ``vector``);
 * ``interval``: an enclosure of its values over boxes of its arguments (plain floats; use
-  :func:`enclose`, which widens every end outward);
+  :func:`enclose`, which widens every end outward); ``rounded``: its float64 value with a
+  rigorous bound on the error (a witness proved to hold without exact arithmetic);
 * ``image``: the range of a function, what the solvers know of an abstracted result;
 * ``infix`` / ``prec`` / ``style``: its spelling in readable text (:func:`symseed.core.terms.to_infix`),
   ``smtlib``: its SMT-LIB head (:func:`symseed.core.terms.to_smtlib` and its inverse
@@ -91,6 +92,9 @@ class Op:
     smt_text: Optional[Callable[[list[str]], str]] = None
     #: the interval form's ends are exact (no rounding in computing them): not widened
     interval_exact: bool = False
+    #: float64 evaluation with a rigorous running error bound: ``(value, error)`` pairs of the
+    #: operands -> the pair of the result, ``|exact - value| <= error`` (ops without it: None)
+    rounded: Optional[Callable[..., tuple[float, float]]] = None
     #: comparisons: the comparison that is its negation (``lt`` -> ``ge``) and the one with its
     #: operands swapped (``lt`` -> ``gt``)
     negation: Optional[str] = None
@@ -241,6 +245,35 @@ def _iv_sqrt(x: Interval) -> Interval:
 
 
 # --------------------------------------------------------------------------- numeric forms
+#: the unit roundoff of float64, and the absolute error a rounding may add in the subnormal range
+#: (an underflow: ``1e-200 * 1e-200`` is 0.0)
+U = 2.0**-53
+TINY = 2.0**-1074
+Rounded = tuple[float, float]
+
+
+def _r_sum(sign: float) -> Callable[[Rounded, Rounded], Rounded]:
+    def f(x: Rounded, y: Rounded) -> Rounded:
+        r = x[0] + sign * y[0]
+        return (r, x[1] + y[1] + abs(r) * U + TINY)
+    return f
+
+
+def _r_mul(x: Rounded, y: Rounded) -> Rounded:
+    (a, ea), (b, eb) = x, y
+    r = a * b
+    return (r, abs(a) * eb + abs(b) * ea + ea * eb + abs(r) * U + TINY)
+
+
+def _r_pow(x: Rounded, k: Rounded) -> Rounded:
+    a, ea = x
+    r, e = a, ea
+    for _ in range(int(k[0]) - 1):
+        r2 = r * a
+        e = abs(r) * ea + abs(a) * e + e * ea + abs(r2) * U + TINY
+        r = r2
+    return (r, e)
+
 
 
 def _mp_round(fmt: str) -> Callable[[Any], Any]:
@@ -314,22 +347,26 @@ def _smt_pow(a: list[str]) -> str:  # a constant exponent: a product (SMT-LIB ha
 
 
 _TABLE: list[Op] = [
-    _binary("add", operator.add, "({0} + {1})", "+", "+", 4, interval=_iv_add, assoc=True, ieee=True),
-    _binary("sub", operator.sub, "({0} - {1})", "-", "-", 4, interval=_iv_sub, ieee=True),
-    _binary("mul", operator.mul, "({0} * {1})", "*", "*", 5, interval=_iv_mul, assoc=True, ieee=True),
+    replace(_binary("add", operator.add, "({0} + {1})", "+", "+", 4, interval=_iv_add, assoc=True,
+                    ieee=True), rounded=_r_sum(1.0)),
+    replace(_binary("sub", operator.sub, "({0} - {1})", "-", "-", 4, interval=_iv_sub, ieee=True),
+            rounded=_r_sum(-1.0)),
+    replace(_binary("mul", operator.mul, "({0} * {1})", "*", "*", 5, interval=_iv_mul, assoc=True,
+                    ieee=True), rounded=_r_mul),
     _binary("div", operator.truediv, "({0} / {1})", "/", "/", 5, interval=_iv_div, ieee=True),
     _binary("idiv", operator.floordiv, "np.floor_divide({0}, {1})", "div", "//", 5,
             np_fn=np.floor_divide, interval=_iv_idiv),
     _binary("mod", operator.mod, "np.mod({0}, {1})", "mod", "%", 5, np_fn=np.mod, interval=_iv_mod),
     Op("neg", 1, "arith", exact=operator.neg, vector=operator.neg, smtlib="-", infix="-", prec=6,
        style="prefix", ieee=True, interval=lambda x: (-x[1], -x[0]), interval_exact=True,
-       source="(-{0})"),
+       source="(-{0})", rounded=lambda x: (-x[0], x[1])),
     Op("pow", 2, "arith", exact=_np_pow, vector=_np_pow, smtlib="*", infix="**", prec=7,
-       style="pow", interval=_iv_pow, source="({0} ** {1})", smt_text=_smt_pow),
+       style="pow", interval=_iv_pow, source="({0} ** {1})", smt_text=_smt_pow, rounded=_r_pow),
     Op("floor", 1, "arith", exact=mpmath.floor, vector=np.floor, smtlib="to_int", infix="floor",
        prec=9, style="call", interval=_iv_floor, interval_exact=True, source="np.floor({0})"),
     Op("to_real", 1, "arith", exact=_mp_to_real, vector=_np_to_real, smtlib="to_real", infix="",
-       prec=9, style="same", ieee=True, interval=lambda x: x, interval_exact=True, source="({0} * 1.0)"),
+       prec=9, style="same", ieee=True, interval=lambda x: x, interval_exact=True, source="({0} * 1.0)",
+       rounded=lambda x: x),
     Op("ite", 3, "arith", exact=_py_ite, vector=np.where, smtlib="ite", infix="?", prec=9,
        style="ite", ieee=True, interval=_iv_ite, interval_exact=True, source="np.where({0}, {1}, {2})"),
     _compare("lt", operator.lt, "<", "<", "ge", "gt"),

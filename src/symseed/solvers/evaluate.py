@@ -121,28 +121,8 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                     return False
                 f = float(x)
                 val[n.id] = (f, 0.0 if f == x else abs(f) * _U)
-            elif op == "to_real":
-                val[n.id] = val[n.args[0].id]
-            elif op == "neg":
-                a, ea = val[n.args[0].id]
-                val[n.id] = (-a, ea)
-            elif op in ("add", "sub", "mul"):
-                (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
-                if op == "mul":
-                    r = a * b
-                    e = abs(a) * eb + abs(b) * ea + ea * eb
-                else:
-                    r = a + b if op == "add" else a - b
-                    e = ea + eb
-                val[n.id] = (r, e + abs(r) * _U)
-            elif op == "pow":
-                a, ea = val[n.args[0].id]
-                r, e = a, ea
-                for _ in range(int(n.args[1].value) - 1):
-                    r2 = r * a
-                    e = abs(r) * ea + abs(a) * e + e * ea + abs(r2) * _U
-                    r = r2
-                val[n.id] = (r, e)
+            elif op in ops.OPS and ops.OPS[op].rounded is not None:
+                val[n.id] = ops.OPS[op].rounded(*[val[c.id] for c in n.children()])  # type: ignore[misc]
             elif op in ("lt", "le", "gt", "ge", "eq", "ne") and n.args[0].sort != T.BOOL:
                 (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
                 d = a - b
