@@ -313,7 +313,7 @@ def mk_cmp(op: str, a: Term, b: Term) -> Term:
     if a.is_const and b.is_const:
         return mk_const(bool(spec.exact(a.value, b.value)))
     if a.is_const and not b.is_const:  # keep variables on the left: "p <= 0.6", not "0.6 >= p"
-        a, b, op = b, a, spec.flipped
+        a, b, op = b, a, spec.flipped or op
     return _intern(op, (a, b), BOOL)
 
 
