@@ -152,6 +152,7 @@ class Explorer:
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
+        self._float_arith: dict[int, bool] = {}
         self._set_box()
         key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
@@ -502,7 +503,7 @@ class Explorer:
         then, unless ``searched`` already, a witness search over the program's float64
         arithmetic; what is neither is listed as unknown (``assume_real_arithmetic``: counted
         as infeasible in ``stats.rounding_unverified`` instead)."""
-        if not any(_has_float_arith(l) for l in path_lits):
+        if not any(_has_float_arith(l, self._float_arith) for l in path_lits):
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             return None
@@ -608,15 +609,20 @@ class Explorer:
                                      f"[{v.low!r}, {v.high!r}]")
 
 
-def _has_float_arith(t: T.Term) -> bool:
+def _has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
     """Whether evaluating ``t`` involves float operations that round (or a folded constant that
-    the program computed in floats)."""
-    for n in T.postorder([t]):
-        if n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg"):
-            return True
-        if n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value:
-            return True
-    return False
+    the program computed in floats). ``memo``: term id -> answer, shared by the calls of one
+    exploration (deep paths share their subterms: without it, a path costs its length squared)."""
+    got = memo.get(t.id)
+    if got is not None:
+        return got
+    for n in T.postorder([t], stop=memo):  # type: ignore[arg-type]
+        if n.id in memo:
+            continue
+        own = (n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg")) or (
+            n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value)
+        memo[n.id] = own or any(memo[c.id] for c in n.children())
+    return memo[t.id]
 
 
 def _distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:

@@ -139,6 +139,12 @@ def _leaf_violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool)
 _U = 2.0**-53
 
 
+def _exact_difference(a: float, b: float, d: float) -> bool:
+    """Whether the float ``d = a - b`` is the exact difference (TwoSum: its rounding error is 0)."""
+    bb = d - a
+    return (a - (d - bb)) + (-b - bb) == 0.0
+
+
 def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
     """True when float evaluation with a rigorous running error bound proves every literal holds
     in exact arithmetic (polynomial literals far enough from their boundary); False when it
@@ -153,7 +159,8 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                     val[n.id] = (float(v), 0.0)
                     continue
                 f = float(v)
-                val[n.id] = (f, 0.0 if Fraction(f) == v else abs(f) * _U)
+                exact = f.as_integer_ratio() == (v.numerator, v.denominator)
+                val[n.id] = (f, 0.0 if exact else abs(f) * _U)
             elif op == "var":
                 x = point[n.args[0]]
                 if isinstance(x, bool) or not isinstance(x, (int, float)):
@@ -188,7 +195,7 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                 e = (ea + eb + abs(d) * _U) * (1 + 8 * _U) + 1e-300
                 if not math.isfinite(d) or not math.isfinite(e):
                     return False
-                if ea == 0 and eb == 0 and Fraction(a) - Fraction(b) == Fraction(d):  # d is exact
+                if ea == 0 and eb == 0 and _exact_difference(a, b, d):
                     sure = {"lt": d < 0, "le": d <= 0, "gt": d > 0, "ge": d >= 0, "eq": d == 0, "ne": d != 0}[op]
                 else:
                     sure = {"lt": d + e < 0, "le": d + e < 0, "gt": d - e > 0, "ge": d - e > 0,

@@ -46,6 +46,8 @@ class _Shadows:
         self.exact_of: dict[int, Any] = {}
         self.solver = z3.Solver(ctx=tr.ctx)
         self.asserted = 0
+        #: literal id -> what rounding's monotonicity implies for it (``_monotone``), built once
+        self.monotone: dict[int, list[Any]] = {}
 
     def _fresh(self, nid: int, tag: str) -> Any:
         return z3.Real(f"fl{tag}!{nid}", self.ctx)
@@ -210,7 +212,11 @@ def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
         if k not in sh.expr:  # a built shadow keeps the bound it was built with
             sh.mags[k] = v
     roots = [sh.build(l) for l in lit_ids]
-    roots += [c for l in lit_ids for c in _monotone(sh, l)]
+    for l in lit_ids:
+        mono = sh.monotone.get(l)
+        if mono is None:
+            mono = sh.monotone[l] = _monotone(sh, l)
+        roots += mono
     s = sh.solver
     s.add(sh.side[sh.asserted:])
     sh.asserted = len(sh.side)
