@@ -31,7 +31,7 @@ from symseed.engine.signals import DeadlineReached, EngineSignal, PathTooDeep, U
 from symseed.engine.tracer import OTHER, outcome_literal
 from symseed.engine.spec import Options, Var
 from symseed.errors import EngineLimitError, NondeterminismError, StepFunctionError, UnsupportedConstruct
-from symseed.solvers import numeric
+from symseed.solvers import intervals, numeric
 from symseed.solvers.evaluate import exact_delta
 from symseed.solvers.worker import SolverProcess
 
@@ -42,6 +42,10 @@ EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
 #: path conditions with more nodes than this get no bit-exact float64 check (z3 bit-blasts
 #: every operation: seconds for a few dozen, hopeless for thousands)
 _MAX_FP_NODES = 300
+
+#: literals with more nodes than this are not tried by interval evaluation before the solver
+#: (it would cost a deep path its length squared)
+_MAX_INTERVAL_NODES = 64
 
 
 Key = tuple  # a path: decision outcomes, booleans or Pin values
@@ -153,6 +157,8 @@ class Explorer:
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
         self._float_arith: dict[int, bool] = {}
+        #: literal id -> its nodes in post-order (None: too large for interval evaluation)
+        self._lit_order: dict[int, Optional[list[T.Term]]] = {}
         self._set_box()
         key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
@@ -168,6 +174,8 @@ class Explorer:
         )
         self.bounds = self._bound_literals()
         self.box_bounds = {n: (lo, hi) for n, lo, hi in zip(self.box.names, self.box.low, self.box.high)}
+        #: path prefix -> the variable bounds its simple literals (``x <= c``) leave
+        self._boxes: dict[Key, dict[str, tuple[float, float]]] = {(): self.box_bounds}
 
     def _sync_draws(self) -> None:
         """Random draws met for the first time become variables of the search (with bounds)."""
@@ -431,6 +439,10 @@ class Explorer:
             got = self._next_value(goal)
             if got is not None or goal.resolved() or self._late():
                 return got
+        if goal.outcome is not OTHER and self._settled_by_intervals(goal):
+            goal.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+            return None
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
@@ -475,6 +487,32 @@ class Explorer:
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
+
+    def _settled_by_intervals(self, goal: "Goal") -> bool:
+        """Whether interval evaluation proves the goal's literal false everywhere in the box that
+        the prefix's simple bounds leave: then no input reaches it, in the reals or in float64
+        (the enclosures hold both), and no solver is asked."""
+        lit = goal.literals()[0]
+        order = self._lit_order.get(lit.id, False)
+        if order is False:
+            nodes = T.postorder([lit])
+            order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+        if order is None:
+            return False
+        return intervals.decide(lit, self._prefix_box(goal.prefix), order) is False
+
+    def _prefix_box(self, prefix: Key) -> dict[str, tuple[float, float]]:
+        box = self._boxes.get(prefix)
+        if box is not None:
+            return box
+        i = len(prefix) - 1
+        while prefix[:i] not in self._boxes:
+            i -= 1
+        box = self._boxes[prefix[:i]]
+        for j in range(i, len(prefix)):
+            box = _narrowed(box, outcome_literal(self.tree[prefix[:j]].term, prefix[j]))
+            self._boxes[prefix[:j + 1]] = box
+        return box
 
     def _next_value(self, goal: "Goal") -> Optional[Key]:
         """An integer variable pinned to a value (``P[s]``, a categorical draw): its other values
@@ -623,6 +661,27 @@ def _has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
             n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value)
         memo[n.id] = own or any(memo[c.id] for c in n.children())
     return memo[t.id]
+
+
+def _narrowed(box: dict[str, tuple[float, float]], lit: T.Term) -> dict[str, tuple[float, float]]:
+    """``box`` with the bound that ``lit`` puts on one variable (``x <= c``, ``x == c``, ...:
+    exact in floats too) applied; the same dict when it puts none."""
+    if lit.op not in ("lt", "le", "gt", "ge", "eq") or lit.args[0].op != "var" or not lit.args[1].is_const:
+        return box
+    name, c = lit.args[0].args[0], lit.args[1].value
+    if name not in box or isinstance(c, bool):
+        return box
+    lo, hi = box[name]
+    c = float(c)
+    if lit.op in ("lt", "le", "eq") and c < hi:
+        hi = c
+    if lit.op in ("gt", "ge", "eq") and c > lo:
+        lo = c
+    if (lo, hi) == box[name]:
+        return box
+    out = dict(box)
+    out[name] = (lo, hi)
+    return out
 
 
 def _distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:

@@ -1,7 +1,10 @@
 """Interval bounds of terms over the variable box (plain floats, widened outward).
 
-Used for magnitudes: ``|t| <= mag[t]`` everywhere in the box lets the float-shadow query bound
-rounding errors by constants, which keeps it linear.
+Every computed end is widened by a relative 1e-9 (and 1e-300), far more than one rounding, so an
+enclosure holds both the exact real value of a term and the value a float64 run computes for it,
+anywhere in the box. Used for magnitudes (``|t| <= mag[t]`` everywhere in the box lets the
+float-shadow query bound rounding errors by constants, which keeps it linear) and to decide a
+literal over a box without a solver (:func:`decide`).
 """
 
 from __future__ import annotations
@@ -24,10 +27,22 @@ def _wide(lo: float, hi: float) -> tuple[float, float]:
 def magnitudes(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]]) -> dict[int, float]:
     """``{term id: M}`` with ``|t| <= M`` over the box, for every real/int node below ``roots``
     whose bound is finite."""
-    iv: dict[int, tuple[float, float]] = {}
     out: dict[int, float] = {}
+    for nid, r in enclosures(roots, box).items():
+        m = max(abs(r[0]), abs(r[1]))
+        if math.isfinite(m):
+            out[nid] = m
+    return out
+
+
+def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
+               order: list[T.Term] | None = None) -> dict[int, tuple[float, float]]:
+    """``{term id: (lo, hi)}`` for every real/int node below ``roots``: over the box, the term's
+    exact value and its float64 value lie in ``[lo, hi]``. ``order``: the nodes in post-order,
+    when the caller has them."""
+    iv: dict[int, tuple[float, float]] = {}
     inf = math.inf
-    for n in T.postorder(list(roots)):
+    for n in (order if order is not None else T.postorder(list(roots))):
         if n.sort == T.BOOL:
             continue
         op = n.op
@@ -88,9 +103,54 @@ def magnitudes(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]]) 
             r = (-inf, inf)
         if any(math.isnan(e) for e in r):
             r = (-inf, inf)
-        r = _wide(*r)
-        iv[n.id] = r
-        m = max(abs(r[0]), abs(r[1]))
-        if math.isfinite(m):
-            out[n.id] = m
-    return out
+        iv[n.id] = _wide(*r)
+    return iv
+
+
+def decide(lit: T.Term, box: Mapping[str, tuple[float, float]],
+           order: list[T.Term] | None = None) -> bool | None:
+    """Whether the literal holds everywhere in the box (True), nowhere (False), in the reals and
+    in every float64 run alike, or None when the enclosures cannot tell. ``order``: its nodes in
+    post-order."""
+    iv = enclosures([lit], box, order)
+
+    def truth(t: T.Term) -> bool | None:
+        op = t.op
+        if op == "not":
+            v = truth(t.args[0])
+            return None if v is None else not v
+        if op in ("and", "or"):
+            a, b = truth(t.args[0]), truth(t.args[1])
+            if op == "and":
+                return False if a is False or b is False else (True if a and b else None)
+            return True if a is True or b is True else (False if a is False and b is False else None)
+        if op == "const" and isinstance(t.value, bool):
+            return t.value
+        if op not in _CMP or t.args[0].sort == T.BOOL:
+            return None
+        (a, b), (c, d) = iv[t.args[0].id], iv[t.args[1].id]
+        return _CMP[op](a, b, c, d)
+
+    return truth(lit)
+
+
+def _decide_lt(a: float, b: float, c: float, d: float) -> bool | None:
+    return True if b < c else (False if a >= d else None)
+
+
+def _decide_le(a: float, b: float, c: float, d: float) -> bool | None:
+    return True if b <= c else (False if a > d else None)
+
+
+def _decide_eq(a: float, b: float, c: float, d: float) -> bool | None:
+    return False if b < c or a > d else None
+
+
+def _decide_ne(a: float, b: float, c: float, d: float) -> bool | None:
+    return True if b < c or a > d else None
+
+
+#: (lo, hi) of both sides -> truth of ``left op right`` over the box (None: cannot tell)
+_CMP = {"lt": _decide_lt, "le": _decide_le, "eq": _decide_eq, "ne": _decide_ne,
+        "gt": lambda a, b, c, d: _decide_lt(c, d, a, b),
+        "ge": lambda a, b, c, d: _decide_le(c, d, a, b)}
