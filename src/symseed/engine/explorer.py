@@ -465,6 +465,10 @@ class Explorer:
             if got is not None or goal.resolved() or self._late():
                 return got
         if ans.abstracted or ans.status == "unknown":
+            if self._contracted_empty(goal, path_lits):
+                goal.mark(INFEASIBLE)
+                self.counters.infeasible += 1
+                return None
             self.counters.solver_calls += 1
             ref = self.solver.check_refined(lits, self.options.solver_timeout)
             if self._late():
@@ -500,6 +504,20 @@ class Explorer:
         if order is None:
             return False
         return intervals.decide(lit, self._prefix_box(goal.prefix), order) is False
+
+    def _contracted_empty(self, goal: "Goal", path_lits: list[T.Term]) -> bool:
+        """Whether interval constraint propagation over the path's literals (those small enough)
+        empties the box: then neither a real solution nor a float64 run takes the path."""
+        small = []
+        for lit in path_lits:
+            order = self._lit_order.get(lit.id, False)
+            if order is False:
+                nodes = T.postorder([lit])
+                order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+            if order is not None:
+                small.append(lit)
+        orders = {l.id: self._lit_order[l.id] for l in small}
+        return intervals.contract(small, self._prefix_box(goal.prefix), orders) is None  # type: ignore[arg-type]
 
     def _prefix_box(self, prefix: Key) -> dict[str, tuple[float, float]]:
         box = self._boxes.get(prefix)
@@ -541,7 +559,8 @@ class Explorer:
         then, unless ``searched`` already, a witness search over the program's float64
         arithmetic; what is neither is listed as unknown (``assume_real_arithmetic``: counted
         as infeasible in ``stats.rounding_unverified`` instead)."""
-        if not any(_has_float_arith(l, self._float_arith) for l in path_lits):
+        if not any(_has_float_arith(l, self._float_arith) for l in path_lits) or (
+                self._contracted_empty(goal, path_lits)):
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             return None

@@ -78,7 +78,9 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
                     k = int(n.args[1].value)
                     m = max(abs(a), abs(b)) ** k
                     r = (-m, m)
-                elif op in ("cos", "sin", "tanh"):
+                elif op in ("cos", "sin"):
+                    r = _cos_range(*xs[0], shift=0.0 if op == "cos" else math.pi / 2)
+                elif op == "tanh":
                     r = (-1.0, 1.0)
                 elif op == "atan":
                     r = (-math.pi / 2, math.pi / 2)
@@ -105,6 +107,136 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
             r = (-inf, inf)
         iv[n.id] = _wide(*r)
     return iv
+
+
+def _cos_range(lo: float, hi: float, shift: float) -> tuple[float, float]:
+    """An enclosure of ``cos(x - shift)`` for x in [lo, hi] (``shift`` = pi/2: sin): the ends'
+    values, and +-1 wherever an extremum might lie inside (judged with a margin far above the
+    error of the float arithmetic here)."""
+    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= 2 * math.pi:
+        return (-1.0, 1.0)
+    a, b = lo - shift, hi - shift
+    ends = (math.cos(a), math.cos(b))
+    m = 1e-9 * (1 + abs(a) + abs(b))
+    k_lo, k_hi = math.ceil((a - m) / math.pi), math.floor((b + m) / math.pi)
+    top = 1.0 if any(k % 2 == 0 for k in range(k_lo, k_hi + 1)) else max(ends) + m
+    bottom = -1.0 if any(k % 2 != 0 for k in range(k_lo, k_hi + 1)) else min(ends) - m
+    return (max(bottom, -1.0), min(top, 1.0))
+
+
+def contract(lits: list[T.Term], box: Mapping[str, tuple[float, float]],
+             orders: dict[int, list[T.Term]] | None = None,
+             rounds: int = 4) -> dict[str, tuple[float, float]] | None:
+    """The box narrowed by the conjunction of ``lits`` (each literal's enclosures forward, then
+    its comparison propagated back down to the variables; passes repeated while a bound moves
+    by more than 1% of its width), or None when no point of the box satisfies them, in the
+    reals or in any float64 run (the backward steps are widened like the forward ones).
+    ``orders``: literal id -> its nodes in post-order, kept by the caller between calls."""
+    cur = dict(box)
+    for _ in range(rounds):
+        moved = False
+        for lit in lits:
+            order = orders.get(lit.id) if orders is not None else None
+            if order is None:
+                order = T.postorder([lit])
+                if orders is not None:
+                    orders[lit.id] = order
+            got = _revise(lit, order, cur)
+            if got is None:
+                return None
+            for name, (lo, hi) in got.items():
+                olo, ohi = cur[name]
+                if lo > olo or hi < ohi:
+                    w = ohi - olo
+                    if not math.isfinite(w) or (lo - olo) + (ohi - hi) > 0.01 * w:
+                        moved = True
+                    cur[name] = (max(lo, olo), min(hi, ohi))
+        if not moved:
+            break
+    return cur
+
+
+def _meet(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
+    return (max(a[0], b[0]), min(a[1], b[1]))
+
+
+def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, float]]
+            ) -> dict[str, tuple[float, float]] | None:
+    """New bounds of the variables under one literal (only those that moved), None: empty."""
+    if lit.op not in ("lt", "le", "gt", "ge", "eq") or lit.args[0].sort == T.BOOL:
+        return {}
+    iv = enclosures([lit], box, order)
+    inf = math.inf
+    left, right = lit.args
+    A, B = iv[left.id], iv[right.id]
+    if lit.op in ("lt", "le"):
+        nar = {left.id: _meet(A, (-inf, B[1])), right.id: _meet(B, (A[0], inf))}
+    elif lit.op in ("gt", "ge"):
+        nar = {left.id: _meet(A, (B[0], inf)), right.id: _meet(B, (-inf, A[1]))}
+    else:
+        both = _meet(A, B)
+        nar = {left.id: both, right.id: both}
+    out: dict[str, tuple[float, float]] = {}
+    for n in reversed(order):
+        N = nar.get(n.id)
+        if N is None:
+            continue
+        if N[0] > N[1]:
+            return None
+        op = n.op
+        kids = [c for c in n.children()]
+        if op == "var":
+            name = n.args[0]
+            if name in box:
+                lo, hi = _meet(box[name], N)
+                if n.sort == T.INT:
+                    lo, hi = (math.ceil(lo) if math.isfinite(lo) else lo), (math.floor(hi) if math.isfinite(hi) else hi)
+                if lo > hi:
+                    return None
+                if (lo, hi) != tuple(box[name]):
+                    prev = out.get(name, box[name])
+                    out[name] = _meet(prev, (lo, hi))
+            continue
+        targets: list[tuple[T.Term, tuple[float, float]]] = []
+        try:
+            if op == "to_real":
+                targets = [(kids[0], N)]
+            elif op == "neg":
+                targets = [(kids[0], (-N[1], -N[0]))]
+            elif op in ("add", "sub", "mul", "div"):
+                N = _wide(*N)  # the value before this node's rounding (float64 runs)
+            if op in ("add", "sub"):
+                (a, b), (c, d) = iv[kids[0].id], iv[kids[1].id]
+                if op == "add":
+                    targets = [(kids[0], _wide(N[0] - d, N[1] - c)), (kids[1], _wide(N[0] - b, N[1] - a))]
+                else:
+                    targets = [(kids[0], _wide(N[0] + c, N[1] + d)), (kids[1], _wide(a - N[1], b - N[0]))]
+            elif op in ("mul", "div"):
+                (a, b), (c, d) = iv[kids[0].id], iv[kids[1].id]
+                if op == "mul" and not c <= 0 <= d:  # left = N / right
+                    targets.append((kids[0], _quotient(N, (c, d))))
+                if op == "mul" and not a <= 0 <= b:
+                    targets.append((kids[1], _quotient(N, (a, b))))
+                if op == "div" and not c <= 0 <= d:  # left = N * right
+                    ps = [N[0] * c, N[0] * d, N[1] * c, N[1] * d]
+                    if not any(math.isnan(p) for p in ps):
+                        targets.append((kids[0], _wide(min(ps), max(ps))))
+        except (OverflowError, ValueError, ZeroDivisionError):
+            targets = []
+        for kid, K in targets:
+            if math.isnan(K[0]) or math.isnan(K[1]):
+                continue
+            prev = nar.get(kid.id, iv.get(kid.id, (-inf, inf)))
+            nar[kid.id] = _meet(prev, K)
+    return out
+
+
+def _quotient(N: tuple[float, float], D: tuple[float, float]) -> tuple[float, float]:
+    """An enclosure of N / D for D not containing 0."""
+    ps = [N[0] / D[0], N[0] / D[1], N[1] / D[0], N[1] / D[1]]
+    if any(math.isnan(p) for p in ps):
+        return (-math.inf, math.inf)
+    return _wide(min(ps), max(ps))
 
 
 def decide(lit: T.Term, box: Mapping[str, tuple[float, float]],
