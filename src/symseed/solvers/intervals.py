@@ -49,9 +49,13 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
         try:
             if op == "const":
                 v = float(n.value)
+                if isinstance(n.value, (bool, int)) or v.as_integer_ratio() == (n.value.numerator, n.value.denominator):
+                    iv[n.id] = (v, v)  # exact: no rounding to allow for
+                    continue
                 r = (v, v)
             elif op == "var":
-                r = box.get(n.args[0], (-inf, inf))
+                iv[n.id] = tuple(box.get(n.args[0], (-inf, inf)))  # type: ignore[assignment]
+                continue
             else:
                 xs = [iv.get(c.id, (-inf, inf)) for c in n.children() if c.sort != T.BOOL]
                 if op in ("to_real",):
@@ -169,10 +173,12 @@ def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, flo
     inf = math.inf
     left, right = lit.args
     A, B = iv[left.id], iv[right.id]
+    # strict comparisons of integers move the bound by one; others are closed over-approximations
+    gap = 1 if lit.op in ("lt", "gt") and left.sort == T.INT and right.sort == T.INT else 0
     if lit.op in ("lt", "le"):
-        nar = {left.id: _meet(A, (-inf, B[1])), right.id: _meet(B, (A[0], inf))}
+        nar = {left.id: _meet(A, (-inf, B[1] - gap)), right.id: _meet(B, (A[0] + gap, inf))}
     elif lit.op in ("gt", "ge"):
-        nar = {left.id: _meet(A, (B[0], inf)), right.id: _meet(B, (-inf, A[1]))}
+        nar = {left.id: _meet(A, (B[0] + gap, inf)), right.id: _meet(B, (-inf, A[1] - gap))}
     else:
         both = _meet(A, B)
         nar = {left.id: both, right.id: both}
