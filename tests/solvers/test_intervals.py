@@ -9,7 +9,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.solvers import intervals
 from symseed.solvers.evaluate import _MP_FN, _NP_FN, _values
 
