@@ -47,6 +47,9 @@ _MAX_FP_NODES = 300
 #: (it would cost a deep path its length squared)
 _MAX_INTERVAL_NODES = 64
 
+#: goals that one query may close together (``Explorer._close_block``)
+_MIN_BLOCK = 2
+
 
 Key = tuple  # a path: decision outcomes, booleans or Pin values
 
@@ -157,6 +160,7 @@ class Explorer:
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
         self._float_arith: dict[int, bool] = {}
+        self._abstract: dict[int, bool] = {}
         #: literal id -> its nodes in post-order (None: too large for interval evaluation)
         self._lit_order: dict[int, Optional[list[T.Term]]] = {}
         self._set_box()
@@ -353,12 +357,90 @@ class Explorer:
             goal = Goal(self.tree[prefix], prefix, outcome)
             if goal.resolved():
                 continue
+            calls = self.counters.solver_calls
             got = self._reach(goal)
             if not goal.resolved() and self._out_of_budget():  # left open at the deadline
                 self.truncated = True
                 return
             if got is not None and outcome is OTHER:
                 self.pending.append((prefix, OTHER))  # the integer may take still other values
+            if (goal.node.child.get(outcome) == INFEASIBLE and self.counters.solver_calls > calls
+                    and not self.struggling):
+                self._close_block(goal, stack)
+
+    def _close_block(self, goal: Goal, stack: list[tuple[Key, Any]]) -> None:
+        """After the solver proved ``goal`` infeasible: the goals just below it on the stack that
+        branch off the same path higher up (a run's new decisions, deepest first) are often
+        infeasible too (a deep loop's later decisions follow from its earlier ones). One query
+        asks whether any input leaves the path at any of them; UNSAT (over the reals, then over
+        float shadows) closes them all at once, which keeps a path of L decisions at O(1)
+        queries instead of O(L). Otherwise the model's run settles one, or nothing changes and
+        they are asked one by one as before."""
+        key = goal.prefix
+        block: list[Goal] = []
+        for prefix, outcome in reversed(stack):
+            if (outcome is OTHER or len(prefix) >= len(key) or key[:len(prefix)] != prefix
+                    or (block and len(prefix) >= len(block[-1].prefix))):
+                break
+            g = Goal(self.tree[prefix], prefix, outcome)
+            if g.resolved():
+                break
+            block.append(g)
+        if len(block) < _MIN_BLOCK or any(
+                _below_any(outcome_literal(self.tree[key[:i]].term, key[i]), self._abstract, _abstracted)
+                for i in range(len(key))):
+            return  # (a model of an abstraction seldom replays: there, one by one as before)
+        work = [block]
+        while work and not self._late():
+            group = [g for g in work.pop() if not g.resolved()]
+            if len(group) < 2:
+                continue  # one goal: its own query, in DFS order
+            got = self._leave_query(key, group)
+            if got == "hit":  # a new path: the rest may be infeasible now
+                work.append(group)
+            elif got == "miss":  # split, to isolate the goal whose model does not replay
+                half = len(group) // 2
+                work += [group[half:], group[:half]]
+            elif got != "closed":
+                return
+
+    def _leave_query(self, key: Key, group: list[Goal]) -> str:
+        """Whether any input leaves the path ``key`` at one of the goals of ``group`` (below
+        it): "closed" (no: all infeasible, over the reals and under float64 rounding), "hit"
+        (a run from the model reached one of them), "miss" (a model, but its runs did not) or
+        "unknown"."""
+        depths = {len(g.prefix) for g in group}
+        d0 = min(depths)
+        leave = T.mk_const(False)  # the input leaves the path at one of the group's goals
+        for i in range(max(depths), d0 - 1, -1):
+            lit = outcome_literal(self.tree[key[:i]].term, key[i])
+            leave = T.mk_or(T.mk_not(lit), leave) if i in depths else T.mk_and(lit, leave)
+        lits = self.bounds + self.literals_of(key[:d0]) + [leave]
+        self.counters.solver_calls += 1
+        ans = self.solver.check(lits, self.options.solver_timeout)
+        if self._late() or ans.status == "unknown" or ans.status == "sat" and ans.abstracted:
+            return "unknown"  # (a model of the abstraction seldom replays: one by one, as before)
+        if ans.status == "sat":  # the model, or a float64 neighbour, leaves at one of them
+            hint = self._point_from_model(ans.model)
+            for q in itertools.chain([hint], itertools.islice(
+                    numeric.float_neighbours(hint, self.box, self.rng), 6)):
+                if self._late():
+                    return "unknown"
+                self._try(q, group[0])
+                if any(g.resolved() for g in group):
+                    return "hit"
+            return "miss"
+        if any(_has_float_arith(l, self._float_arith) for l in lits):
+            self.counters.solver_calls += 1
+            fl = self.solver.check_float(lits, self.options.solver_timeout, self.box_bounds)
+            if self._late():
+                return "unknown"
+            if fl.status != "unsat":
+                return "miss" if fl.status == "sat" else "unknown"
+        for g in group:
+            g.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+        return "closed"
 
     def _out_of_budget(self) -> bool:
         if self._late():
@@ -508,13 +590,16 @@ class Explorer:
     def _contracted_empty(self, goal: "Goal", path_lits: list[T.Term]) -> bool:
         """Whether interval constraint propagation over the path's literals (those small enough)
         empties the box: then neither a real solution nor a float64 run takes the path."""
-        small = []
-        for lit in path_lits:
+        small, budget = [], _MAX_INTERVAL_NODES * 8  # the goal and the latest literals first
+        for lit in reversed(path_lits):
             order = self._lit_order.get(lit.id, False)
             if order is False:
                 nodes = T.postorder([lit])
                 order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
             if order is not None:
+                budget -= len(order)
+                if budget < 0:
+                    break
                 small.append(lit)
         orders = {l.id: self._lit_order[l.id] for l in small}
         return intervals.contract(small, self._prefix_box(goal.prefix), orders) is None  # type: ignore[arg-type]
@@ -670,15 +755,27 @@ def _has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
     """Whether evaluating ``t`` involves float operations that round (or a folded constant that
     the program computed in floats). ``memo``: term id -> answer, shared by the calls of one
     exploration (deep paths share their subterms: without it, a path costs its length squared)."""
+    return _below_any(t, memo, _rounds)
+
+
+def _rounds(n: T.Term) -> bool:
+    return (n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg")) or (
+        n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value)
+
+
+def _abstracted(n: T.Term) -> bool:
+    """Whether z3 abstracts the node (its answers about terms above it are approximate)."""
+    return n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING
+
+
+def _below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) -> bool:
+    """Whether ``own`` holds for a node of ``t`` (memoised by term id in ``memo``)."""
     got = memo.get(t.id)
     if got is not None:
         return got
     for n in T.postorder([t], stop=memo):  # type: ignore[arg-type]
-        if n.id in memo:
-            continue
-        own = (n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg")) or (
-            n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value)
-        memo[n.id] = own or any(memo[c.id] for c in n.children())
+        if n.id not in memo:
+            memo[n.id] = own(n) or any(memo[c.id] for c in n.children())
     return memo[t.id]
 
 

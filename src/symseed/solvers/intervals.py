@@ -10,6 +10,7 @@ literal over a box without a solver (:func:`decide`).
 from __future__ import annotations
 
 import math
+from math import ceil, cos, exp, floor, isfinite, isnan, pi, sqrt  # unpatched: models slow them down during an analysis
 from fractions import Fraction
 from typing import Iterable, Mapping
 
@@ -30,7 +31,7 @@ def magnitudes(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]]) 
     out: dict[int, float] = {}
     for nid, r in enclosures(roots, box).items():
         m = max(abs(r[0]), abs(r[1]))
-        if math.isfinite(m):
+        if isfinite(m):
             out[nid] = m
     return out
 
@@ -68,7 +69,7 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
                 elif op == "mul":
                     (a, b), (c, d) = xs
                     ps = [a * c, a * d, b * c, b * d]
-                    ps = [0.0 if math.isnan(p) else p for p in ps]
+                    ps = [0.0 if isnan(p) else p for p in ps]
                     r = (min(ps), max(ps))
                 elif op == "div":
                     (a, b), (c, d) = xs
@@ -83,23 +84,23 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
                     m = max(abs(a), abs(b)) ** k
                     r = (-m, m)
                 elif op in ("cos", "sin"):
-                    r = _cos_range(*xs[0], shift=0.0 if op == "cos" else math.pi / 2)
+                    r = _cos_range(*xs[0], shift=0.0 if op == "cos" else pi / 2)
                 elif op == "tanh":
                     r = (-1.0, 1.0)
                 elif op == "atan":
-                    r = (-math.pi / 2, math.pi / 2)
+                    r = (-pi / 2, pi / 2)
                 elif op == "exp":
                     b = xs[0][1]
-                    r = (0.0, math.exp(b) if b < 700 else inf)
+                    r = (0.0, exp(b) if b < 700 else inf)
                 elif op == "sqrt":
                     b = xs[0][1]
-                    r = (0.0, math.sqrt(b) if b >= 0 else 0.0)
+                    r = (0.0, sqrt(b) if b >= 0 else 0.0)
                 elif op in ("float32", "float16"):
                     a, b = xs[0]
                     r = (a * (1 + 2**-10) - 1e-30 if a < 0 else a, b * (1 + 2**-10) + 1e-30 if b > 0 else b)
                 elif op in ("floor",):
                     a, b = xs[0]
-                    r = (math.floor(a) if math.isfinite(a) else a, math.floor(b) if math.isfinite(b) else b)
+                    r = (floor(a) if isfinite(a) else a, floor(b) if isfinite(b) else b)
                 elif op == "ite":
                     (a, b), (c, d) = xs[-2], xs[-1]
                     r = (min(a, c), max(b, d))
@@ -107,7 +108,7 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
                     r = (-inf, inf)
         except (OverflowError, ValueError, ZeroDivisionError):
             r = (-inf, inf)
-        if any(math.isnan(e) for e in r):
+        if any(isnan(e) for e in r):
             r = (-inf, inf)
         iv[n.id] = _wide(*r)
     return iv
@@ -117,12 +118,12 @@ def _cos_range(lo: float, hi: float, shift: float) -> tuple[float, float]:
     """An enclosure of ``cos(x - shift)`` for x in [lo, hi] (``shift`` = pi/2: sin): the ends'
     values, and +-1 wherever an extremum might lie inside (judged with a margin far above the
     error of the float arithmetic here)."""
-    if not (math.isfinite(lo) and math.isfinite(hi)) or hi - lo >= 2 * math.pi:
+    if not (isfinite(lo) and isfinite(hi)) or hi - lo >= 2 * pi:
         return (-1.0, 1.0)
     a, b = lo - shift, hi - shift
-    ends = (math.cos(a), math.cos(b))
+    ends = (cos(a), cos(b))
     m = 1e-9 * (1 + abs(a) + abs(b))
-    k_lo, k_hi = math.ceil((a - m) / math.pi), math.floor((b + m) / math.pi)
+    k_lo, k_hi = ceil((a - m) / pi), floor((b + m) / pi)
     top = 1.0 if any(k % 2 == 0 for k in range(k_lo, k_hi + 1)) else max(ends) + m
     bottom = -1.0 if any(k % 2 != 0 for k in range(k_lo, k_hi + 1)) else min(ends) - m
     return (max(bottom, -1.0), min(top, 1.0))
@@ -152,7 +153,7 @@ def contract(lits: list[T.Term], box: Mapping[str, tuple[float, float]],
                 olo, ohi = cur[name]
                 if lo > olo or hi < ohi:
                     w = ohi - olo
-                    if not math.isfinite(w) or (lo - olo) + (ohi - hi) > 0.01 * w:
+                    if not isfinite(w) or (lo - olo) + (ohi - hi) > 0.01 * w:
                         moved = True
                     cur[name] = (max(lo, olo), min(hi, ohi))
         if not moved:
@@ -196,7 +197,7 @@ def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, flo
             if name in box:
                 lo, hi = _meet(box[name], N)
                 if n.sort == T.INT:
-                    lo, hi = (math.ceil(lo) if math.isfinite(lo) else lo), (math.floor(hi) if math.isfinite(hi) else hi)
+                    lo, hi = (ceil(lo) if isfinite(lo) else lo), (floor(hi) if isfinite(hi) else hi)
                 if lo > hi:
                     return None
                 if (lo, hi) != tuple(box[name]):
@@ -225,12 +226,12 @@ def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, flo
                     targets.append((kids[1], _quotient(N, (a, b))))
                 if op == "div" and not c <= 0 <= d:  # left = N * right
                     ps = [N[0] * c, N[0] * d, N[1] * c, N[1] * d]
-                    if not any(math.isnan(p) for p in ps):
+                    if not any(isnan(p) for p in ps):
                         targets.append((kids[0], _wide(min(ps), max(ps))))
         except (OverflowError, ValueError, ZeroDivisionError):
             targets = []
         for kid, K in targets:
-            if math.isnan(K[0]) or math.isnan(K[1]):
+            if isnan(K[0]) or isnan(K[1]):
                 continue
             prev = nar.get(kid.id, iv.get(kid.id, (-inf, inf)))
             nar[kid.id] = _meet(prev, K)
@@ -240,7 +241,7 @@ def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, flo
 def _quotient(N: tuple[float, float], D: tuple[float, float]) -> tuple[float, float]:
     """An enclosure of N / D for D not containing 0."""
     ps = [N[0] / D[0], N[0] / D[1], N[1] / D[0], N[1] / D[1]]
-    if any(math.isnan(p) for p in ps):
+    if any(isnan(p) for p in ps):
         return (-math.inf, math.inf)
     return _wide(min(ps), max(ps))
 
