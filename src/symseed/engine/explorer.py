@@ -422,8 +422,8 @@ class Explorer:
             return "unknown"  # (a model of the abstraction seldom replays: one by one, as before)
         if ans.status == "sat":  # the model, or a float64 neighbour, leaves at one of them
             hint = self._point_from_model(ans.model)
-            for q in itertools.chain([hint], itertools.islice(
-                    numeric.float_neighbours(hint, self.box, self.rng), 6)):
+            for q in itertools.chain([hint], itertools.islice(  # up to 256 ulps away
+                    numeric.float_neighbours(hint, self.box, self.rng), 10)):
                 if self._late():
                     return "unknown"
                 self._try(q, group[0])
@@ -596,6 +596,8 @@ class Explorer:
             if order is False:
                 nodes = T.postorder([lit])
                 order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+            if order is None and not small:  # the goal's own literal is too large: no use
+                return False
             if order is not None:
                 budget -= len(order)
                 if budget < 0:
