@@ -680,6 +680,47 @@ def bench_deep(Ls: list[int], mods: GeneratedModules) -> dict[str, Any]:
             "calls_linear": fit_calls["slope"] <= LINEAR_SLOPE_MAX}
 
 
+SAMPLE_COUNTS = (0, 256, 100_000)
+
+
+def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
+    """``Options(sample_first=N)`` against the default (N = 0) on the same targets, interleaved
+    in the same run: median wall time, partitions (must not change), solver calls, runs."""
+    targets: list[tuple[str, Callable[[symseed.Options], Any]]] = []
+    step = load_safari()
+    targets.append(("Safari Car", lambda o: symseed.partition(step, state=SAFARI_STATE, action=SAFARI_ACTION, options=o)))
+    for env_id in ENVS:
+        t = env_target(env_id)
+        targets.append((env_id, lambda o, t=t: run_analysis(t.call, t.state, t.action, o, t.label, t.module_globals)))
+    for family in FAMILIES:
+        src, state = FAMILIES[family][0](kmax)
+        fn = mods.load(f"_symseed_bench_sample_{family}_{kmax}", src)
+        targets.append((f"{family} k={kmax}", lambda o, fn=fn, state=state: symseed.partition(fn, state=state, options=o)))
+    rows = []
+    for label, run in targets:
+        times: dict[int, list[float]] = {c: [] for c in SAMPLE_COUNTS}
+        last: dict[int, Any] = {}
+        for c in SAMPLE_COUNTS:
+            run(symseed.Options(sample_first=c))  # warm-up
+        for _ in range(n):
+            for c in SAMPLE_COUNTS:
+                dt, r = timed(lambda c=c: run(symseed.Options(sample_first=c)))
+                times[c].append(dt)
+                last[c] = r
+        base = statistics.median(times[0])
+        row = {"target": label, "by_samples": {}}
+        for c in SAMPLE_COUNTS:
+            r = last[c]
+            med = statistics.median(times[c])
+            row["by_samples"][str(c)] = {"median_s": med, "vs_no_sampling": med / base,
+                                         "partitions": len(r.partitions), "unknown": len(r.unknown),
+                                         "solver_calls": r.stats.solver_calls, "concolic_runs": r.stats.runs}
+        row["same_partitions"] = len({(len(last[c].partitions), len(last[c].unknown)) for c in SAMPLE_COUNTS}) == 1
+        rows.append(row)
+        log(f"sampling {label}: " + ", ".join(f"{c}: {statistics.median(times[c]):.3f} s" for c in SAMPLE_COUNTS))
+    return {"counts": list(SAMPLE_COUNTS), "n": n, "rows": rows}
+
+
 # --------------------------------------------------------------------------- 5. Gymnasium envs
 
 
@@ -966,6 +1007,22 @@ def markdown(res: dict[str, Any]) -> str:
                  "decisions, replayed to validate, so time grows as L²).")
         L.append("")
 
+    sp = res.get("sampling")
+    if sp:
+        counts = sp["counts"]
+        L.append(f"Sampling first (`Options(sample_first=N)`), interleaved with the default N = 0 in the same run "
+                 f"(median of {sp['n']} after a warm-up; × = time / time without sampling):")
+        L.append("")
+        L.append("| Target | " + " | ".join(f"N = {c}: time (×), calls, runs" for c in counts) + " | Same partitions |")
+        L.append("|---|" + "---:|" * len(counts) + "---|")
+        for row in sp["rows"]:
+            cells = []
+            for c in counts:
+                b = row["by_samples"][str(c)]
+                cells.append(f"{fmt_s(b['median_s'])} ({b['vs_no_sampling']:.2f}), {b['solver_calls']:,}, {b['concolic_runs']:,}")
+            L.append(f"| {row['target']} | " + " | ".join(cells) + f" | {'yes' if row['same_partitions'] else 'NO'} |")
+        L.append("")
+
     if res.get("breakdown"):
         L.append("Where the time goes (exclusive wall time per component, instrumented re-runs):")
         L.append("")
@@ -1094,6 +1151,9 @@ def main(argv: Optional[list[str]] = None) -> int:
         Ls = [8, 16, 32, 64] if quick else [8, 16, 32, 64, 128, 256]
         with cont.section("deep"):
             res["deep"] = bench_deep(Ls, mods)
+
+        with cont.section("sampling"):
+            res["sampling"] = bench_sampling(mods, 3, 10)
 
         # 6. Where the time goes.
         step = load_safari()

@@ -47,6 +47,10 @@ _MAX_FP_NODES = 300
 #: (it would cost a deep path its length squared)
 _MAX_INTERVAL_NODES = 64
 
+#: the sampling pass (``Options.sample_first``) goes on while a batch of this many runs finds
+#: new paths in at least this share of them
+_SAMPLE_BATCH, _SAMPLE_NEW = 16, 0.25
+
 #: goals that one query may close together (``Explorer._close_block``)
 _MIN_BLOCK = 2
 
@@ -344,6 +348,7 @@ class Explorer:
         point = self.initial_point()
         run, out, cut = self.run(point)
         self.record(run, point, out, cut)
+        self._sample(self.options.sample_first)
         stack: list[tuple[Key, Any]] = []
         while True:
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
@@ -441,6 +446,35 @@ class Explorer:
             g.mark(INFEASIBLE)
             self.counters.infeasible += 1
         return "closed"
+
+    def _sample(self, n: int) -> None:
+        """Up to ``n`` runs from states drawn uniformly over the bounds (``Options.sample_first``),
+        from a generator of their own (the search's stays as without sampling), in batches:
+        the pass ends after a batch in which fewer than a quarter of the runs found a new path
+        (a run costs about a fifth of a solver query and its model's run)."""
+        if n <= 0:
+            return
+        key = repr(sorted(self.fixed_action.items())).encode()
+        rng = np.random.default_rng([self.options.seed, zlib.crc32(key), 1])
+        low, high = np.array(self.box.low), np.array(self.box.high)
+        ints = np.array(self.box.integer, dtype=bool)
+        fresh = 0
+        for i in range(n):
+            if i and i % _SAMPLE_BATCH == 0:  # paid off in the last batch?
+                if fresh < _SAMPLE_BATCH * _SAMPLE_NEW:
+                    return
+                fresh = 0
+            if self._out_of_budget():
+                return
+            known = len(self.leaves)
+            u = rng.uniform(low, high)
+            point: Point = {}
+            for j, name in enumerate(self.box.names):
+                point[name] = int(rng.integers(int(low[j]), int(high[j]) + 1)) if ints[j] else float(u[j])
+            point = self._inside(point)
+            run, out, cut = self.run(point)
+            self.record(run, point, out, cut)
+            fresh += len(self.leaves) > known
 
     def _out_of_budget(self) -> bool:
         if self._late():
