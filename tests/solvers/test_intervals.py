@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from symseed.core import terms as T
 from symseed.solvers import intervals
-from symseed.solvers.evaluate import _MP_FN, _NP_FN, _values
+from symseed.solvers.evaluate import _values
 
 x = T.mk_var("ix", T.REAL)
 y = T.mk_var("iy", T.REAL)
@@ -52,14 +52,14 @@ def literals(draw):
 
 def _holds_float(lits, pts):
     with np.errstate(all="ignore"):
-        val = _values(lits, pts, _NP_FN, np.floor, is_np=True)
+        val = _values(lits, pts, is_np=True)
     n = len(pts["ix"])
     return np.logical_and.reduce([np.broadcast_to(np.asarray(val[l.id], dtype=bool), (n,)) for l in lits])
 
 
 def _holds_real(lits, px, py):
     with mpmath.workdps(40):
-        val = _values(lits, {"ix": mpmath.mpf(px), "iy": mpmath.mpf(py)}, _MP_FN, mpmath.floor, is_np=False)
+        val = _values(lits, {"ix": mpmath.mpf(px), "iy": mpmath.mpf(py)}, is_np=False)
     return all(bool(val[l.id]) for l in lits)
 
 
@@ -111,12 +111,3 @@ def test_contraction_rounds_integer_bounds_inward_and_sees_empty_integer_ranges(
     assert got is not None and got["ik"] == (4, 10)
     both = [T.mk_cmp("gt", k, T.mk_const(3)), T.mk_cmp("lt", T.mk_mul(k, T.mk_const(2)), T.mk_const(8))]
     assert intervals.contract(both, box) is None
-
-
-def test_cos_range_finds_the_extrema_inside_and_is_exact_at_the_ends():
-    lo, hi = intervals._cos_range(0.1, 0.2, 0.0)
-    assert lo <= math.cos(0.2) and hi >= math.cos(0.1) and hi < 1.0
-    assert intervals._cos_range(-0.1, 0.1, 0.0)[1] == 1.0
-    assert intervals._cos_range(3.0, 3.3, 0.0)[0] == -1.0
-    slo, shi = intervals._cos_range(1.0, 2.0, math.pi / 2)  # sin over [1, 2]: max 1 at pi/2
-    assert shi == 1.0 and slo <= math.sin(1.0)

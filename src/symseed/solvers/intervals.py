@@ -1,8 +1,9 @@
 """Interval bounds of terms over the variable box (plain floats, widened outward).
 
-Every computed end is widened by a relative 1e-9 (and 1e-300), far more than one rounding, so an
-enclosure holds both the exact real value of a term and the value a float64 run computes for it,
-anywhere in the box. Used for magnitudes (``|t| <= mag[t]`` everywhere in the box lets the
+Each operation's enclosure is its op-table form (:func:`symseed.core.ops.enclose`, ends widened
+by far more than one rounding), so an enclosure holds both the exact real value of a term and
+the value a float64 run computes for it, anywhere in the box; the backward steps of
+:func:`contract` are widened by a relative 1e-9 (and 1e-300). Used for magnitudes (``|t| <= mag[t]`` everywhere in the box lets the
 float-shadow query bound rounding errors by constants, which keeps it linear) and to decide a
 literal over a box without a solver (:func:`decide`).
 """
@@ -10,10 +11,10 @@ literal over a box without a solver (:func:`decide`).
 from __future__ import annotations
 
 import math
-from math import ceil, cos, exp, floor, isfinite, isnan, pi, sqrt  # unpatched: models slow them down during an analysis
-from fractions import Fraction
+from math import ceil, floor, isfinite, isnan  # unpatched: an analysis patches math.*
 from typing import Iterable, Mapping
 
+from symseed.core import ops
 from symseed.core import terms as T
 
 _W = 1 + 1e-9  # outward widening of every computed end
@@ -47,86 +48,15 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
         if n.sort == T.BOOL:
             continue
         op = n.op
-        try:
-            if op == "const":
-                v = float(n.value)
-                if isinstance(n.value, (bool, int)) or v.as_integer_ratio() == (n.value.numerator, n.value.denominator):
-                    iv[n.id] = (v, v)  # exact: no rounding to allow for
-                    continue
-                r = (v, v)
-            elif op == "var":
-                iv[n.id] = tuple(box.get(n.args[0], (-inf, inf)))  # type: ignore[assignment]
-                continue
-            else:
-                xs = [iv.get(c.id, (-inf, inf)) for c in n.children() if c.sort != T.BOOL]
-                if op in ("to_real",):
-                    r = xs[0]
-                elif op == "neg":
-                    r = (-xs[0][1], -xs[0][0])
-                elif op in ("add", "sub"):
-                    (a, b), (c, d) = xs
-                    r = (a + c, b + d) if op == "add" else (a - d, b - c)
-                elif op == "mul":
-                    (a, b), (c, d) = xs
-                    ps = [a * c, a * d, b * c, b * d]
-                    ps = [0.0 if isnan(p) else p for p in ps]
-                    r = (min(ps), max(ps))
-                elif op == "div":
-                    (a, b), (c, d) = xs
-                    if c <= 0 <= d:
-                        r = (-inf, inf)
-                    else:
-                        ps = [a / c, a / d, b / c, b / d]
-                        r = (min(ps), max(ps))
-                elif op == "pow":
-                    a, b = xs[0]
-                    k = int(n.args[1].value)
-                    m = max(abs(a), abs(b)) ** k
-                    r = (-m, m)
-                elif op in ("cos", "sin"):
-                    r = _cos_range(*xs[0], shift=0.0 if op == "cos" else pi / 2)
-                elif op == "tanh":
-                    r = (-1.0, 1.0)
-                elif op == "atan":
-                    r = (-pi / 2, pi / 2)
-                elif op == "exp":
-                    b = xs[0][1]
-                    r = (0.0, exp(b) if b < 700 else inf)
-                elif op == "sqrt":
-                    b = xs[0][1]
-                    r = (0.0, sqrt(b) if b >= 0 else 0.0)
-                elif op in ("float32", "float16"):
-                    a, b = xs[0]
-                    r = (a * (1 + 2**-10) - 1e-30 if a < 0 else a, b * (1 + 2**-10) + 1e-30 if b > 0 else b)
-                elif op in ("floor",):
-                    a, b = xs[0]
-                    r = (floor(a) if isfinite(a) else a, floor(b) if isfinite(b) else b)
-                elif op == "ite":
-                    (a, b), (c, d) = xs[-2], xs[-1]
-                    r = (min(a, c), max(b, d))
-                else:
-                    r = (-inf, inf)
-        except (OverflowError, ValueError, ZeroDivisionError):
-            r = (-inf, inf)
-        if any(isnan(e) for e in r):
-            r = (-inf, inf)
-        iv[n.id] = _wide(*r)
+        if op == "const":
+            v = float(n.value)
+            exact = isinstance(n.value, (bool, int)) or v.as_integer_ratio() == (n.value.numerator, n.value.denominator)
+            iv[n.id] = (v, v) if exact else _wide(v, v)  # an exact one has no rounding to allow for
+        elif op == "var":
+            iv[n.id] = tuple(box.get(n.args[0], (-inf, inf)))  # type: ignore[assignment]
+        else:
+            iv[n.id] = ops.enclose(op, *[iv.get(c.id, (-inf, inf)) for c in n.children()])
     return iv
-
-
-def _cos_range(lo: float, hi: float, shift: float) -> tuple[float, float]:
-    """An enclosure of ``cos(x - shift)`` for x in [lo, hi] (``shift`` = pi/2: sin): the ends'
-    values, and +-1 wherever an extremum might lie inside (judged with a margin far above the
-    error of the float arithmetic here)."""
-    if not (isfinite(lo) and isfinite(hi)) or hi - lo >= 2 * pi:
-        return (-1.0, 1.0)
-    a, b = lo - shift, hi - shift
-    ends = (cos(a), cos(b))
-    m = 1e-9 * (1 + abs(a) + abs(b))
-    k_lo, k_hi = ceil((a - m) / pi), floor((b + m) / pi)
-    top = 1.0 if any(k % 2 == 0 for k in range(k_lo, k_hi + 1)) else max(ends) + m
-    bottom = -1.0 if any(k % 2 != 0 for k in range(k_lo, k_hi + 1)) else min(ends) - m
-    return (max(bottom, -1.0), min(top, 1.0))
 
 
 def contract(lits: list[T.Term], box: Mapping[str, tuple[float, float]],
