@@ -31,7 +31,7 @@ from symseed.engine.signals import DeadlineReached, EngineSignal, PathTooDeep, U
 from symseed.engine.tracer import OTHER, outcome_literal
 from symseed.engine.spec import Options, Var
 from symseed.errors import EngineLimitError, NondeterminismError, StepFunctionError, UnsupportedConstruct
-from symseed.solvers import numeric
+from symseed.solvers import intervals, numeric
 from symseed.solvers.evaluate import exact_delta
 from symseed.solvers.worker import SolverProcess
 
@@ -42,6 +42,17 @@ EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
 #: path conditions with more nodes than this get no bit-exact float64 check (z3 bit-blasts
 #: every operation: seconds for a few dozen, hopeless for thousands)
 _MAX_FP_NODES = 300
+
+#: literals with more nodes than this are not tried by interval evaluation before the solver
+#: (it would cost a deep path its length squared)
+_MAX_INTERVAL_NODES = 64
+
+#: the sampling pass (``Options.sample_first``) goes on while a batch of this many runs finds
+#: new paths in at least this share of them
+_SAMPLE_BATCH, _SAMPLE_NEW = 16, 0.25
+
+#: goals that one query may close together (``Explorer._close_block``)
+_MIN_BLOCK = 2
 
 
 Key = tuple  # a path: decision outcomes, booleans or Pin values
@@ -152,6 +163,10 @@ class Explorer:
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
+        self._float_arith: dict[int, bool] = {}
+        self._abstract: dict[int, bool] = {}
+        #: literal id -> its nodes in post-order (None: too large for interval evaluation)
+        self._lit_order: dict[int, Optional[list[T.Term]]] = {}
         self._set_box()
         key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
@@ -167,6 +182,8 @@ class Explorer:
         )
         self.bounds = self._bound_literals()
         self.box_bounds = {n: (lo, hi) for n, lo, hi in zip(self.box.names, self.box.low, self.box.high)}
+        #: path prefix -> the variable bounds its simple literals (``x <= c``) leave
+        self._boxes: dict[Key, dict[str, tuple[float, float]]] = {(): self.box_bounds}
 
     def _sync_draws(self) -> None:
         """Random draws met for the first time become variables of the search (with bounds)."""
@@ -331,6 +348,7 @@ class Explorer:
         point = self.initial_point()
         run, out, cut = self.run(point)
         self.record(run, point, out, cut)
+        self._sample(self.options.sample_first)
         stack: list[tuple[Key, Any]] = []
         while True:
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
@@ -344,12 +362,119 @@ class Explorer:
             goal = Goal(self.tree[prefix], prefix, outcome)
             if goal.resolved():
                 continue
+            calls = self.counters.solver_calls
             got = self._reach(goal)
             if not goal.resolved() and self._out_of_budget():  # left open at the deadline
                 self.truncated = True
                 return
             if got is not None and outcome is OTHER:
                 self.pending.append((prefix, OTHER))  # the integer may take still other values
+            if (goal.node.child.get(outcome) == INFEASIBLE and self.counters.solver_calls > calls
+                    and not self.struggling):
+                self._close_block(goal, stack)
+
+    def _close_block(self, goal: Goal, stack: list[tuple[Key, Any]]) -> None:
+        """After the solver proved ``goal`` infeasible: the goals just below it on the stack that
+        branch off the same path higher up (a run's new decisions, deepest first) are often
+        infeasible too (a deep loop's later decisions follow from its earlier ones). One query
+        asks whether any input leaves the path at any of them; UNSAT (over the reals, then over
+        float shadows) closes them all at once, which keeps a path of L decisions at O(1)
+        queries instead of O(L). Otherwise the model's run settles one, or nothing changes and
+        they are asked one by one as before."""
+        key = goal.prefix
+        block: list[Goal] = []
+        for prefix, outcome in reversed(stack):
+            if (outcome is OTHER or len(prefix) >= len(key) or key[:len(prefix)] != prefix
+                    or (block and len(prefix) >= len(block[-1].prefix))):
+                break
+            g = Goal(self.tree[prefix], prefix, outcome)
+            if g.resolved():
+                break
+            block.append(g)
+        if len(block) < _MIN_BLOCK or any(
+                _below_any(outcome_literal(self.tree[key[:i]].term, key[i]), self._abstract, _abstracted)
+                for i in range(len(key))):
+            return  # (a model of an abstraction seldom replays: there, one by one as before)
+        work = [block]
+        while work and not self._late():
+            group = [g for g in work.pop() if not g.resolved()]
+            if len(group) < 2:
+                continue  # one goal: its own query, in DFS order
+            got = self._leave_query(key, group)
+            if got == "hit":  # a new path: the rest may be infeasible now
+                work.append(group)
+            elif got == "miss":  # split, to isolate the goal whose model does not replay
+                half = len(group) // 2
+                work += [group[half:], group[:half]]
+            elif got != "closed":
+                return
+
+    def _leave_query(self, key: Key, group: list[Goal]) -> str:
+        """Whether any input leaves the path ``key`` at one of the goals of ``group`` (below
+        it): "closed" (no: all infeasible, over the reals and under float64 rounding), "hit"
+        (a run from the model reached one of them), "miss" (a model, but its runs did not) or
+        "unknown"."""
+        depths = {len(g.prefix) for g in group}
+        d0 = min(depths)
+        leave = T.mk_const(False)  # the input leaves the path at one of the group's goals
+        for i in range(max(depths), d0 - 1, -1):
+            lit = outcome_literal(self.tree[key[:i]].term, key[i])
+            leave = T.mk_or(T.mk_not(lit), leave) if i in depths else T.mk_and(lit, leave)
+        lits = self.bounds + self.literals_of(key[:d0]) + [leave]
+        self.counters.solver_calls += 1
+        ans = self.solver.check(lits, self.options.solver_timeout)
+        if self._late() or ans.status == "unknown" or ans.status == "sat" and ans.abstracted:
+            return "unknown"  # (a model of the abstraction seldom replays: one by one, as before)
+        if ans.status == "sat":  # the model, or a float64 neighbour, leaves at one of them
+            hint = self._point_from_model(ans.model)
+            for q in itertools.chain([hint], itertools.islice(  # up to 256 ulps away
+                    numeric.float_neighbours(hint, self.box, self.rng), 10)):
+                if self._late():
+                    return "unknown"
+                self._try(q, group[0])
+                if any(g.resolved() for g in group):
+                    return "hit"
+            return "miss"
+        if any(_has_float_arith(l, self._float_arith) for l in lits):
+            self.counters.solver_calls += 1
+            fl = self.solver.check_float(lits, self.options.solver_timeout, self.box_bounds)
+            if self._late():
+                return "unknown"
+            if fl.status != "unsat":
+                return "miss" if fl.status == "sat" else "unknown"
+        for g in group:
+            g.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+        return "closed"
+
+    def _sample(self, n: int) -> None:
+        """Up to ``n`` runs from states drawn uniformly over the bounds (``Options.sample_first``),
+        from a generator of their own (the search's stays as without sampling), in batches:
+        the pass ends after a batch in which fewer than a quarter of the runs found a new path
+        (a run costs about a fifth of a solver query and its model's run)."""
+        if n <= 0:
+            return
+        key = repr(sorted(self.fixed_action.items())).encode()
+        rng = np.random.default_rng([self.options.seed, zlib.crc32(key), 1])
+        low, high = np.array(self.box.low), np.array(self.box.high)
+        ints = np.array(self.box.integer, dtype=bool)
+        fresh = 0
+        for i in range(n):
+            if i and i % _SAMPLE_BATCH == 0:  # paid off in the last batch?
+                if fresh < _SAMPLE_BATCH * _SAMPLE_NEW:
+                    return
+                fresh = 0
+            if self._out_of_budget():
+                return
+            known = len(self.leaves)
+            u = rng.uniform(low, high)
+            point: Point = {}
+            for j, name in enumerate(self.box.names):
+                point[name] = int(rng.integers(int(low[j]), int(high[j]) + 1)) if ints[j] else float(u[j])
+            point = self._inside(point)
+            run, out, cut = self.run(point)
+            self.record(run, point, out, cut)
+            fresh += len(self.leaves) > known
 
     def _out_of_budget(self) -> bool:
         if self._late():
@@ -430,6 +555,10 @@ class Explorer:
             got = self._next_value(goal)
             if got is not None or goal.resolved() or self._late():
                 return got
+        if goal.outcome is not OTHER and self._settled_by_intervals(goal):
+            goal.mark(INFEASIBLE)
+            self.counters.infeasible += 1
+            return None
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
@@ -452,6 +581,10 @@ class Explorer:
             if got is not None or goal.resolved() or self._late():
                 return got
         if ans.abstracted or ans.status == "unknown":
+            if self._contracted_empty(goal, path_lits):
+                goal.mark(INFEASIBLE)
+                self.counters.infeasible += 1
+                return None
             self.counters.solver_calls += 1
             ref = self.solver.check_refined(lits, self.options.solver_timeout)
             if self._late():
@@ -474,6 +607,51 @@ class Explorer:
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
+
+    def _settled_by_intervals(self, goal: "Goal") -> bool:
+        """Whether interval evaluation proves the goal's literal false everywhere in the box that
+        the prefix's simple bounds leave: then no input reaches it, in the reals or in float64
+        (the enclosures hold both), and no solver is asked."""
+        lit = goal.literals()[0]
+        order = self._lit_order.get(lit.id, False)
+        if order is False:
+            nodes = T.postorder([lit])
+            order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+        if order is None:
+            return False
+        return intervals.decide(lit, self._prefix_box(goal.prefix), order) is False
+
+    def _contracted_empty(self, goal: "Goal", path_lits: list[T.Term]) -> bool:
+        """Whether interval constraint propagation over the path's literals (those small enough)
+        empties the box: then neither a real solution nor a float64 run takes the path."""
+        small, budget = [], _MAX_INTERVAL_NODES * 8  # the goal and the latest literals first
+        for lit in reversed(path_lits):
+            order = self._lit_order.get(lit.id, False)
+            if order is False:
+                nodes = T.postorder([lit])
+                order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+            if order is None and not small:  # the goal's own literal is too large: no use
+                return False
+            if order is not None:
+                budget -= len(order)
+                if budget < 0:
+                    break
+                small.append(lit)
+        orders = {l.id: self._lit_order[l.id] for l in small}
+        return intervals.contract(small, self._prefix_box(goal.prefix), orders) is None  # type: ignore[arg-type]
+
+    def _prefix_box(self, prefix: Key) -> dict[str, tuple[float, float]]:
+        box = self._boxes.get(prefix)
+        if box is not None:
+            return box
+        i = len(prefix) - 1
+        while prefix[:i] not in self._boxes:
+            i -= 1
+        box = self._boxes[prefix[:i]]
+        for j in range(i, len(prefix)):
+            box = _narrowed(box, outcome_literal(self.tree[prefix[:j]].term, prefix[j]))
+            self._boxes[prefix[:j + 1]] = box
+        return box
 
     def _next_value(self, goal: "Goal") -> Optional[Key]:
         """An integer variable pinned to a value (``P[s]``, a categorical draw): its other values
@@ -502,7 +680,8 @@ class Explorer:
         then, unless ``searched`` already, a witness search over the program's float64
         arithmetic; what is neither is listed as unknown (``assume_real_arithmetic``: counted
         as infeasible in ``stats.rounding_unverified`` instead)."""
-        if not any(_has_float_arith(l) for l in path_lits):
+        if not any(_has_float_arith(l, self._float_arith) for l in path_lits) or (
+                self._contracted_empty(goal, path_lits)):
             goal.mark(INFEASIBLE)
             self.counters.infeasible += 1
             return None
@@ -608,15 +787,53 @@ class Explorer:
                                      f"[{v.low!r}, {v.high!r}]")
 
 
-def _has_float_arith(t: T.Term) -> bool:
+def _has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
     """Whether evaluating ``t`` involves float operations that round (or a folded constant that
-    the program computed in floats)."""
-    for n in T.postorder([t]):
-        if n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg"):
-            return True
-        if n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value:
-            return True
-    return False
+    the program computed in floats). ``memo``: term id -> answer, shared by the calls of one
+    exploration (deep paths share their subterms: without it, a path costs its length squared)."""
+    return _below_any(t, memo, _rounds)
+
+
+def _rounds(n: T.Term) -> bool:
+    return (n.sort == T.REAL and n.op not in ("var", "const", "to_real", "neg")) or (
+        n.op == "const" and n.sort == T.REAL and Fraction(float(n.value)) != n.value)
+
+
+def _abstracted(n: T.Term) -> bool:
+    """Whether z3 abstracts the node (its answers about terms above it are approximate)."""
+    return n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING
+
+
+def _below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) -> bool:
+    """Whether ``own`` holds for a node of ``t`` (memoised by term id in ``memo``)."""
+    got = memo.get(t.id)
+    if got is not None:
+        return got
+    for n in T.postorder([t], stop=memo):  # type: ignore[arg-type]
+        if n.id not in memo:
+            memo[n.id] = own(n) or any(memo[c.id] for c in n.children())
+    return memo[t.id]
+
+
+def _narrowed(box: dict[str, tuple[float, float]], lit: T.Term) -> dict[str, tuple[float, float]]:
+    """``box`` with the bound that ``lit`` puts on one variable (``x <= c``, ``x == c``, ...:
+    exact in floats too) applied; the same dict when it puts none."""
+    if lit.op not in ("lt", "le", "gt", "ge", "eq") or lit.args[0].op != "var" or not lit.args[1].is_const:
+        return box
+    name, c = lit.args[0].args[0], lit.args[1].value
+    if name not in box or isinstance(c, bool):
+        return box
+    lo, hi = box[name]
+    c = float(c)
+    if lit.op in ("lt", "le", "eq") and c < hi:
+        hi = c
+    if lit.op in ("gt", "ge", "eq") and c > lo:
+        lo = c
+    if (lo, hi) == box[name]:
+        return box
+    out = dict(box)
+    out[name] = (lo, hi)
+    return out
 
 
 def _distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:
