@@ -17,7 +17,7 @@ import numpy as np
 
 from symseed.engine import terms as T
 from symseed.errors import UsageError
-from symseed.solvers.evaluate import _NP_FN
+from symseed.solvers.compiled import predicate_fn
 
 _BINARY = {"+": T.mk_add, "*": T.mk_mul, "/": T.mk_div, "div": T.mk_idiv, "mod": T.mk_mod}
 _CMP = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge"}
@@ -155,62 +155,14 @@ def is_zero_measure(lits: Sequence[T.Term], real_names: set[str]) -> bool:
     return False
 
 
-_PY_BIN = {"add": "+", "sub": "-", "mul": "*", "div": "/", "lt": "<", "le": "<=", "gt": ">",
-           "ge": ">=", "eq": "==", "ne": "!="}
-_NP_CALL = {"floor": "np.floor", "idiv": "np.floor_divide", "mod": "np.mod", "ite": "np.where",
-            "not": "np.logical_not", "and": "np.logical_and", "or": "np.logical_or"}
-
-
 class Condition:
-    """The conjunction of literals as a vectorised predicate over named arrays.
-
-    Compiled once to a straight-line numpy function (one line per node of the term DAG,
-    shared subterms computed once), with the semantics of
-    :func:`symseed.solvers.evaluate.batch_violation`'s float64 evaluation.
-    """
+    """The conjunction of literals as a vectorised predicate over named arrays, compiled once
+    (:func:`symseed.solvers.compiled.predicate_fn`: straight-line numpy code, shared subterms
+    computed once, the float64 semantics of numeric search)."""
 
     def __init__(self, lits: Sequence[T.Term]) -> None:
         self.lits = list(lits)
-        self._fn = self._compile()
-
-    def _compile(self) -> Any:
-        lines = ["def _cond(env, n):"]
-        consts: dict[str, Any] = {"np": np}
-        for fn_name, fn in _NP_FN.items():
-            consts[f"f_{fn_name}"] = fn
-        for t in T.postorder(self.lits):
-            name, op = f"t{t.id}", t.op
-            args = [f"t{c.id}" for c in t.children()]
-            if op == "const":
-                v = t.value
-                consts[name] = float(v) if isinstance(v, Fraction) else v
-                continue
-            if op == "var":
-                expr = f"env[{t.args[0]!r}]"
-            elif op in _PY_BIN:
-                expr = f"({args[0]} {_PY_BIN[op]} {args[1]})"
-            elif op == "neg":
-                expr = f"(-{args[0]})"
-            elif op == "pow":
-                expr = f"({args[0]} ** {int(t.args[1].value)})"
-            elif op == "to_real":
-                expr = f"({args[0]} * 1.0)"
-            elif op in _NP_CALL:
-                expr = f"{_NP_CALL[op]}({', '.join(args)})"
-            elif op in _NP_FN:
-                expr = f"f_{op}({args[0]})"
-            else:  # pragma: no cover - every term op is handled above
-                raise UsageError(f"cannot compile the operator {op!r} of a path condition")
-            lines.append(f"    {name} = {expr}")
-        lines.append("    out = np.ones(n, dtype=bool)")
-        for lit in self.lits:
-            lines.append(f"    out &= t{lit.id}")
-        lines.append("    return out")
-        code = compile("\n".join(lines), "<path condition>", "exec")
-        exec(code, consts)  # noqa: S102 - generated from our own terms only
-        return consts["_cond"]
+        self._fn = predicate_fn(self.lits)
 
     def __call__(self, points: Mapping[str, np.ndarray]) -> np.ndarray:
-        n = len(next(iter(points.values())))
-        with np.errstate(all="ignore"):
-            return self._fn(points, n)
+        return self._fn(points)

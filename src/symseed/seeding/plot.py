@@ -25,7 +25,7 @@ from symseed.errors import UsageError
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.replay import vars_from_json
 from symseed.seeding.seedset import SeedSet, current_umask, read_json_file
-from symseed.solvers.evaluate import _NP_FN, _values
+from symseed.solvers.compiled import values_fn
 
 
 def _matplotlib() -> Any:
@@ -226,8 +226,8 @@ def _zero_line(ax: Any, p: Mapping[str, Any], lits: list[T.Term], pts: Mapping[s
     with np.errstate(all="ignore"):
         mask = Condition(rest)(pts) if rest else np.ones(len(next(iter(pts.values()))), bool)
         for eq in eqs:
-            val = _values([eq], pts, _NP_FN, np.floor, is_np=True)
-            f = np.asarray(val[eq.args[0].id] - val[eq.args[1].id], dtype=float)
+            lhs, rhs = values_fn(eq.args)(pts)
+            f = np.asarray(lhs - rhs, dtype=float)
             f = np.broadcast_to(f, mask.shape).copy()
             if np.all(f == f.flat[0]):
                 continue  # does not depend on the drawn variables: only the witness shows it

@@ -217,13 +217,9 @@ def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, flo
 
 def batch_violation(lits: list[T.Term], points: Mapping[str, np.ndarray],
                     order: list[T.Term] | None = None) -> np.ndarray:
-    """Summed violation of every literal at every point (float64, vectorised). ``order``: the
-    literals' nodes in post-order, when the caller evaluates the same literals many times."""
-    with np.errstate(all="ignore"):
-        val = _values(lits, points, _NP_FN, np.floor, is_np=True, order=order)
-        n = len(next(iter(points.values()))) if points else 1
-        total = np.zeros(n)
-        for l in lits:
-            v = np.asarray(_violation(l, True, val, True), dtype=float)
-            total = total + np.where(np.isfinite(v), v, 1e300)
-    return total
+    """Summed violation of every literal at every point (float64, vectorised), by the literals'
+    compiled function (:mod:`symseed.solvers.compiled`). ``order`` is accepted for callers that
+    computed the literals' nodes; compilation needs no more."""
+    from symseed.solvers.compiled import violation_fn
+
+    return violation_fn(lits)(points)

@@ -14,7 +14,7 @@ from typing import Callable, Iterator, Mapping, Optional, Sequence
 import numpy as np
 
 from symseed.engine import terms as T
-from symseed.solvers.evaluate import batch_violation
+from symseed.solvers.compiled import violation_fn
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,7 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     (checked between batches and during local minimisation)."""
     stop = stop or (lambda: False)
     lits = list(lits)
-    nodes = T.postorder(lits)
+    batch_fn = violation_fn(lits)
     names = box.names
     best: list[tuple[float, dict[str, float | int]]] = []
     yielded = 0
@@ -70,7 +70,7 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
             pts = _sample(box, rng, batch, hint, scale=10.0 ** -(r + 1))
         else:
             pts = _sample(box, rng, batch, None, 1.0)
-        score = batch_violation(lits, pts, nodes)
+        score = batch_fn(pts)
         order = np.argsort(score, kind="stable")
         for i in order[:8]:
             p = {k: (int(v[i]) if box.integer[j] else float(v[i])) for j, (k, v) in enumerate(pts.items())}
@@ -85,6 +85,7 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     from scipy.optimize import minimize  # imported on first use: it costs ~0.5 s
     lo = np.array([box.low[j] for j in real_idx])
     hi = np.array([box.high[j] for j in real_idx])
+    one_fn = violation_fn(lits, scalar=True)
     for score0, p in best[:local]:
         fixed = dict(p)
 
@@ -92,10 +93,10 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
             if stop():
                 raise _Stop
             x = np.clip(x, lo, hi)
-            pt = {k: np.array([fixed[k]]) for k in names}
-            for j, xv in zip(real_idx, x):
-                pt[names[j]] = np.array([xv])
-            return float(batch_violation(lits, pt, nodes)[0])
+            pt = dict(fixed)
+            for j, xv in zip(real_idx, x.tolist()):
+                pt[names[j]] = xv
+            return one_fn(pt)
 
         x0 = np.array([p[names[j]] for j in real_idx], dtype=float)
         try:

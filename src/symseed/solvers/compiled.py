@@ -1,0 +1,238 @@
+"""Terms compiled once to straight-line Python code over the term DAG (each shared subterm
+computed once), instead of interpreting them node by node on every evaluation.
+
+Two targets, one generator: numpy arrays (a whole batch of points per call) and plain Python
+floats (one point: local search calls the function thousands of times on single points, where
+numpy's per-call overhead would dominate). Three products:
+
+- :func:`values_fn`: the float64 values of some terms (:func:`symseed.solvers.evaluate`'s
+  vectorised semantics: float constants as float64, float32 rounding as a cast);
+- :func:`violation_fn`: the summed distance-to-satisfaction of a conjunction of literals (0 where
+  every literal holds; non-finite violations count as 1e300), what numeric search minimises;
+- :func:`predicate_fn`: whether the conjunction holds, point by point.
+
+Compiled functions are cached by their literals (terms are interned: the same literals are the
+same objects), so a path condition met again costs a dictionary look-up.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from fractions import Fraction
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from symseed.engine import terms as T
+
+#: per-op numeric forms: ``(numpy form, scalar form)`` over the argument names ``{0}``, ``{1}``,
+#: ``{2}``; ``f_NAME`` are the functions of :data:`NUMPY_FUNCTIONS` / :data:`SCALAR_FUNCTIONS`
+FORMS: dict[str, tuple[str, str]] = {
+    "add": ("({0} + {1})", "({0} + {1})"),
+    "sub": ("({0} - {1})", "({0} - {1})"),
+    "mul": ("({0} * {1})", "({0} * {1})"),
+    "div": ("({0} / {1})", "({0} / {1})"),
+    "neg": ("(-{0})", "(-{0})"),
+    "pow": ("({0} ** {1})", "({0} ** {1})"),
+    "to_real": ("({0} * 1.0)", "float({0})"),
+    "floor": ("np.floor({0})", "math.floor({0})"),
+    "idiv": ("np.floor_divide({0}, {1})", "({0} // {1})"),
+    "mod": ("np.mod({0}, {1})", "({0} % {1})"),
+    "ite": ("np.where({0}, {1}, {2})", "({1} if {0} else {2})"),
+    "lt": ("({0} < {1})", "({0} < {1})"),
+    "le": ("({0} <= {1})", "({0} <= {1})"),
+    "gt": ("({0} > {1})", "({0} > {1})"),
+    "ge": ("({0} >= {1})", "({0} >= {1})"),
+    "eq": ("({0} == {1})", "({0} == {1})"),
+    "ne": ("({0} != {1})", "({0} != {1})"),
+    "not": ("np.logical_not({0})", "(not {0})"),
+    "and": ("np.logical_and({0}, {1})", "({0} and {1})"),
+    "or": ("np.logical_or({0}, {1})", "({0} or {1})"),
+}
+
+
+def _np_round(dtype: type) -> Callable[[Any], Any]:
+    return lambda x: np.asarray(x, dtype=dtype).astype(np.float64)
+
+
+def _scalar_round(dtype: type) -> Callable[[float], float]:
+    return lambda x: float(dtype(x))
+
+
+#: the unary functions, vectorised
+NUMPY_FUNCTIONS: dict[str, Callable[[Any], Any]] = {
+    "float32": _np_round(np.float32), "float16": _np_round(np.float16),
+    "cos": np.cos, "sin": np.sin, "tan": np.tan, "exp": np.exp, "log": np.log,
+    "atan": np.arctan, "tanh": np.tanh, "sqrt": np.sqrt}
+#: ... and on plain floats (a domain error raises; the scalar function then returns inf)
+SCALAR_FUNCTIONS: dict[str, Callable[[float], float]] = {
+    "float32": _scalar_round(np.float32), "float16": _scalar_round(np.float16),
+    "cos": math.cos, "sin": math.sin, "tan": math.tan, "exp": math.exp, "log": math.log,
+    "atan": math.atan, "tanh": math.tanh, "sqrt": math.sqrt}
+
+_NEG = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
+_CACHE_SIZE = 512
+_cache: "OrderedDict[tuple, Callable[..., Any]]" = OrderedDict()
+
+
+class _Gen:
+    """Code for the nodes below some roots, one assignment per node, children first."""
+
+    def __init__(self, roots: Sequence[T.Term], scalar: bool) -> None:
+        self.scalar = scalar
+        self.consts: dict[str, Any] = {"np": np, "math": math}
+        fns = SCALAR_FUNCTIONS if scalar else NUMPY_FUNCTIONS
+        self.consts.update((f"f_{k}", f) for k, f in fns.items())
+        self.lines: list[str] = []
+        for t in T.postorder(roots):
+            self._node(t)
+
+    def _node(self, t: T.Term) -> None:
+        name, op = f"t{t.id}", t.op
+        if op == "const":
+            v = t.value
+            self.consts[name] = float(v) if isinstance(v, Fraction) else v
+            return
+        args = [f"t{c.id}" for c in t.children()]
+        if op == "var":
+            expr = f"env[{t.args[0]!r}]"
+        elif op in FORMS:
+            form = FORMS[op][1 if self.scalar else 0]
+            expr = form.format(*args)
+        elif op in NUMPY_FUNCTIONS:
+            expr = f"f_{op}({args[0]})"
+        else:
+            raise ValueError(f"cannot compile the operator {op!r}")
+        self.lines.append(f"    {name} = {expr}")
+
+    def violation(self, lits: Sequence[T.Term]) -> list[str]:
+        """Lines computing ``total``, the summed violation of ``lits``."""
+        memo: dict[tuple[int, bool], str] = {}
+        out: list[str] = []
+        sc = self.scalar
+
+        def viol(n: T.Term, pos: bool) -> str:
+            key = (n.id, pos)
+            if key in memo:
+                return memo[key]
+            op = n.op
+            name = f"v{n.id}_{int(pos)}"
+            if op == "not":
+                memo[key] = viol(n.args[0], not pos)
+                return memo[key]
+            if op in ("and", "or"):
+                a, b = viol(n.args[0], pos), viol(n.args[1], pos)
+                conj = (op == "and") == pos
+                fn = ("max" if conj else "min") if sc else ("np.maximum" if conj else "np.minimum")
+                out.append(f"    {name} = {fn}({a}, {b})")
+            elif op in _NEG and n.args[0].sort != T.BOOL:
+                cop = op if pos else _NEG[op]
+                d = f"(t{n.args[0].id} - t{n.args[1].id})"
+                mx = "max" if sc else "np.maximum"
+                ab = "abs" if sc else "np.abs"
+                if cop in ("lt", "le"):
+                    e = f"{mx}({d}, 0.0)"
+                elif cop in ("gt", "ge"):
+                    e = f"{mx}(-{d}, 0.0)"
+                elif cop == "eq":
+                    e = f"{ab}({d})"
+                else:
+                    e = f"(({d} == 0) * 1.0)"
+                out.append(f"    {name} = {e}")
+            else:  # a boolean-valued leaf: 0 when it has the wanted value, else 1
+                h = f"t{n.id}" if pos else (f"(not t{n.id})" if sc else f"np.logical_not(t{n.id})")
+                e = f"(0.0 if {h} else 1.0)" if sc else f"(1.0 - np.asarray({h}, dtype=float))"
+                out.append(f"    {name} = {e}")
+            memo[key] = name
+            return name
+
+        out.append("    total = 0.0" if sc else "    total = np.zeros(n)")
+        for lit in lits:
+            v = viol(lit, True)
+            if sc:
+                out.append(f"    total += {v} if math.isfinite({v}) else 1e300")
+            else:
+                out.append(f"    {v} = np.asarray({v}, dtype=float)")
+                out.append(f"    total = total + np.where(np.isfinite({v}), {v}, 1e300)")
+        return out
+
+    def build(self, tail: list[str], fname: str = "_f") -> Callable[..., Any]:
+        code = "\n".join([f"def {fname}(env, n):", *self.lines, *tail])
+        exec(compile(code, "<compiled terms>", "exec"), self.consts)  # noqa: S102 - our own terms
+        return self.consts[fname]
+
+
+def _cached(key: tuple, make: Callable[[], Callable[..., Any]]) -> Callable[..., Any]:
+    f = _cache.get(key)
+    if f is None:
+        f = make()
+        _cache[key] = f
+        if len(_cache) > _CACHE_SIZE:
+            _cache.popitem(last=False)
+    else:
+        _cache.move_to_end(key)
+    return f
+
+
+def violation_fn(lits: Sequence[T.Term], scalar: bool = False) -> Callable[[Mapping[str, Any]], Any]:
+    """``f(points)``: the summed violation of ``lits`` at every point of ``points`` (name ->
+    array; a float64 array out), or with ``scalar`` at one point (name -> float; a float out)."""
+    lits = tuple(lits)
+
+    def make() -> Callable[..., Any]:
+        g = _Gen(lits, scalar)
+        raw = g.build(g.violation(lits) + ["    return total"])
+        if scalar:
+            def one(point: Mapping[str, Any]) -> float:
+                try:
+                    with np.errstate(all="ignore"):
+                        r = raw(point, 1)
+                except (ArithmeticError, ValueError):  # 1/0, exp overflow, sqrt(-1), ...
+                    return math.inf
+                return r if r == r else math.inf
+            return one
+
+        def batch(points: Mapping[str, np.ndarray]) -> np.ndarray:
+            n = len(next(iter(points.values()))) if points else 1
+            with np.errstate(all="ignore"):
+                return np.asarray(raw(points, n), dtype=float) * np.ones(n)
+        return batch
+
+    return _cached(("violation", scalar, lits), make)
+
+
+def predicate_fn(lits: Sequence[T.Term]) -> Callable[[Mapping[str, np.ndarray]], np.ndarray]:
+    """``f(points)``: whether every literal holds, point by point (float64 semantics)."""
+    lits = tuple(lits)
+
+    def make() -> Callable[..., Any]:
+        g = _Gen(lits, scalar=False)
+        tail = ["    out = np.ones(n, dtype=bool)", *(f"    out &= t{l.id}" for l in lits),
+                "    return out"]
+        raw = g.build(tail)
+
+        def batch(points: Mapping[str, np.ndarray]) -> np.ndarray:
+            n = len(next(iter(points.values()))) if points else 1
+            with np.errstate(all="ignore"):
+                return raw(points, n)
+        return batch
+
+    return _cached(("predicate", lits), make)
+
+
+def values_fn(roots: Sequence[T.Term]) -> Callable[[Mapping[str, np.ndarray]], list[Any]]:
+    """``f(points)``: the float64 values of ``roots`` (in order) at every point."""
+    roots = tuple(roots)
+
+    def make() -> Callable[..., Any]:
+        g = _Gen(roots, scalar=False)
+        raw = g.build(["    return [" + ", ".join(f"t{r.id}" for r in roots) + "]"])
+
+        def batch(points: Mapping[str, np.ndarray]) -> list[Any]:
+            n = len(next(iter(points.values()))) if points else 1
+            with np.errstate(all="ignore"):
+                return raw(points, n)
+        return batch
+
+    return _cached(("values", roots), make)
