@@ -22,7 +22,7 @@ from typing import Any, Callable, Iterable, Optional, Sequence
 import numpy as np
 
 from symseed.engine import terms as T
-from symseed.engine import tracer
+from symseed.engine import interval_reach, tracer
 from symseed.engine.libimpl import randomlib
 from symseed.engine.libimpl import patched
 from symseed.engine.proxy import make_var
@@ -117,6 +117,9 @@ class Counters:
     #: witnesses whose replay the deadline interrupted (their path and returns come from the
     #: exploring run itself)
     unvalidated: int = 0
+    #: branch and prune searches (symseed.solvers.icp), and the goals they proved infeasible
+    interval_searches: int = 0
+    interval_refuted: int = 0
 
 
 class RunFailed(Exception):
@@ -152,6 +155,8 @@ class Explorer:
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
+        #: what interval propagation left open, by goal (for its unknown reason)
+        self.interval_notes: dict[Key, str] = {}
         self._set_box()
         key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
@@ -432,6 +437,10 @@ class Explorer:
                 return got
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
+        if interval_reach.wanted(path_lits):
+            got, settled = interval_reach.reach(self, goal, path_lits)
+            if settled:
+                return got
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
             got = self._numeric(path_lits, goal, None)
             if got is not None or goal.resolved() or self._late():

@@ -1,0 +1,60 @@
+"""Reaching a goal of the explorer by sampling and interval constraint propagation, for the
+path conditions that z3 and cvc5 give up on (large, with transcendental functions or float32
+rounding: Acrobot's RK4 through ``cos``/``sin`` and rational terms).
+
+One batch of uniform samples through the compiled condition first (positive-measure paths are
+found there at once), then branch and prune (:mod:`symseed.solvers.icp`): each candidate point
+is run concretely and kept only if it follows the path; every box pruned proves that no float64
+run takes the path (the enclosures hold the program's float64 values), so the goal is
+infeasible. Anything else leaves the goal to the explorer's solver chain, with the interval
+search's account for its unknown reason.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Optional
+
+from symseed.engine import terms as T
+from symseed.solvers import icp, numeric
+
+if TYPE_CHECKING:  # pragma: no cover
+    from symseed.engine.explorer import Explorer, Goal, Key
+
+#: conditions with at least this many nodes and a transcendental function or a float rounding
+#: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
+MIN_NODES = 100
+#: the budget of one branch and prune
+SECONDS = 4.0
+MAX_BOXES = 400_000
+
+
+def wanted(path_lits: list[T.Term]) -> bool:
+    nodes = T.postorder(path_lits)
+    if len(nodes) < MIN_NODES:
+        return False
+    return any(n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING for n in nodes)
+
+
+def reach(ex: "Explorer", goal: "Goal", path_lits: list[T.Term]) -> tuple[Optional["Key"], bool]:
+    """(key reached or None, whether the goal is settled: reached, infeasible, or gone)."""
+    for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=1, local=0, stop=ex._late):
+        got = ex._try(q, goal)
+        if got is not None or goal.resolved() or ex._late():
+            return got, True
+    ex.counters.interval_searches += 1
+    search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late)
+    for q in search:
+        got = ex._try(q, goal)
+        if got is not None or goal.resolved() or ex._late():
+            return got, True
+    if ex._late():
+        return None, True
+    if search.outcome.status == "infeasible":
+        from symseed.engine.explorer import INFEASIBLE
+
+        goal.mark(INFEASIBLE)
+        ex.counters.infeasible += 1
+        ex.counters.interval_refuted += 1
+        return None, True
+    ex.interval_notes[goal.prefix + (goal.outcome,)] = search.outcome.describe()
+    return None, False

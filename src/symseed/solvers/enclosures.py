@@ -1,0 +1,264 @@
+"""Rigorous interval enclosures of the term operations, vectorised over many boxes at once.
+
+Every function takes and returns float64 arrays of lower and upper ends. The result encloses
+both the exact real result of the operation on any values inside the argument intervals and the
+value a float64 (or, for ``float32``/``float16`` nodes, narrower) run of the program computes:
+ends are floats, so an interval that holds the exact result also holds its rounding to nearest.
+Ends are rounded outward: sums and differences exactly (TwoSum tells when the float sum is
+exact), products and quotients by one ulp (``np.nextafter``), library functions (``cos``,
+``exp``, ...) by four ulps of the result, which covers the error of the math libraries numpy and
+Python use (at most a few ulps; float32 ``cos`` of numpy's SIMD code 1.5 ulps).
+
+NaN: an operation that may yield NaN (``0 * inf``, ``inf - inf``, a division by an interval
+that holds 0, ``log`` or ``sqrt`` outside the domain, ``cos(inf)``) gives the whole line
+``[-inf, inf]``; no comparison is ever refuted on it, so a float64 run that meets NaN (where
+every comparison is false) is never excluded. Operations without an enclosure here give the
+whole line too: sound, only weaker.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+Arr = np.ndarray
+INF = math.inf
+_TWO_PI = 2 * math.pi  # float64 nearest 2*pi; the tests of extremum points below allow slack
+
+
+def down(x: Arr) -> Arr:
+    return np.nextafter(x, -INF)
+
+
+def up(x: Arr) -> Arr:
+    return np.nextafter(x, INF)
+
+
+def _fix_nan(lo: Arr, hi: Arr) -> tuple[Arr, Arr]:
+    bad = np.isnan(lo) | np.isnan(hi)
+    if bad.any():
+        lo = np.where(bad, -INF, lo)
+        hi = np.where(bad, INF, hi)
+    return lo, hi
+
+
+def sum_down(a: Arr, b: Arr) -> Arr:
+    """The largest float <= a + b (exact real sum): the float sum, one ulp lower when TwoSum
+    says it was rounded up (or overflowed)."""
+    s = a + b
+    bb = s - a
+    err = (a - (s - bb)) + (b - bb)
+    return np.where(err >= 0, s, down(s))
+
+
+def sum_up(a: Arr, b: Arr) -> Arr:
+    s = a + b
+    bb = s - a
+    err = (a - (s - bb)) + (b - bb)
+    return np.where(err <= 0, s, up(s))
+
+
+def i_add(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr]:
+    return _fix_nan(sum_down(al, bl), sum_up(ah, bh))
+
+
+def i_sub(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr]:
+    return _fix_nan(sum_down(al, -bh), sum_up(ah, -bl))
+
+
+def i_neg(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    return -ah, -al
+
+
+def i_mul(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr]:
+    p1, p2, p3, p4 = al * bl, al * bh, ah * bl, ah * bh
+    lo = np.minimum(np.minimum(p1, p2), np.minimum(p3, p4))  # NaN (0 * inf) propagates
+    hi = np.maximum(np.maximum(p1, p2), np.maximum(p3, p4))
+    return _fix_nan(down(lo), up(hi))
+
+
+def i_div(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr]:
+    zero = (bl <= 0) & (bh >= 0)
+    q1, q2, q3, q4 = al / bl, al / bh, ah / bl, ah / bh
+    lo = np.minimum(np.minimum(q1, q2), np.minimum(q3, q4))
+    hi = np.maximum(np.maximum(q1, q2), np.maximum(q3, q4))
+    lo, hi = _fix_nan(down(lo), up(hi))
+    return np.where(zero, -INF, lo), np.where(zero, INF, hi)
+
+
+def i_pow(al: Arr, ah: Arr, n: int) -> tuple[Arr, Arr]:
+    pl, ph = al ** n, ah ** n
+    if n % 2 == 1:
+        lo, hi = pl, ph
+    else:
+        lo = np.where(al >= 0, pl, np.where(ah <= 0, ph, 0.0))
+        hi = np.maximum(pl, ph)
+    return _fix_nan(down(down(lo)), up(up(hi)))
+
+
+def _widen_fn(lo: Arr, hi: Arr, k: int = 4) -> tuple[Arr, Arr]:
+    """Outward by k ulps of the result: library functions are not correctly rounded."""
+    return lo - k * np.spacing(np.abs(lo)), hi + k * np.spacing(np.abs(hi))
+
+
+def _periodic(al: Arr, ah: Arr, f: Callable[[Arr], Arr], peak: float) -> tuple[Arr, Arr]:
+    """cos (peak 0) or sin (peak pi/2): 1 at peak + 2k*pi, -1 at peak + pi + 2k*pi."""
+    fl, fh = f(al), f(ah)
+    lo, hi = _widen_fn(np.minimum(fl, fh), np.maximum(fl, fh))
+    slack = 1e-9 * (1.0 + np.abs(al) + np.abs(ah))  # errors of the extremum tests: generous
+    k = np.ceil((al - peak - slack) / _TWO_PI)
+    has_max = k * _TWO_PI + peak <= ah + slack
+    k = np.ceil((al - peak - math.pi - slack) / _TWO_PI)
+    has_min = k * _TWO_PI + peak + math.pi <= ah + slack
+    lo = np.where(has_min, -1.0, np.maximum(lo, -1.0))
+    hi = np.where(has_max, 1.0, np.minimum(hi, 1.0))
+    wide = ~(ah - al < 6.0)  # over a period (or inf, nan): the whole range
+    lo, hi = np.where(wide, -1.0, lo), np.where(wide, 1.0, hi)
+    finite = np.isfinite(al) & np.isfinite(ah)  # cos(inf) is NaN
+    return np.where(finite, lo, -INF), np.where(finite, hi, INF)
+
+
+def i_cos(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    return _periodic(al, ah, np.cos, 0.0)
+
+
+def i_sin(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    return _periodic(al, ah, np.sin, math.pi / 2)
+
+
+def _monotone(f: Callable[[Arr], Arr]) -> Callable[[Arr, Arr], tuple[Arr, Arr]]:
+    def enc(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+        return _fix_nan(*_widen_fn(f(al), f(ah)))
+    return enc
+
+
+def i_exp(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    lo, hi = _monotone(np.exp)(al, ah)
+    return np.maximum(lo, 0.0), hi
+
+
+def i_log(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    lo, hi = _monotone(np.log)(np.maximum(al, 0.0), ah)
+    bad = ~(al > 0)
+    return np.where(bad, -INF, lo), np.where(bad, INF, hi)
+
+
+def i_sqrt(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    lo, hi = np.sqrt(np.maximum(al, 0.0)), np.sqrt(np.maximum(ah, 0.0))
+    bad = ~(al >= 0)
+    return np.where(bad, -INF, np.maximum(down(lo), 0.0)), np.where(bad, INF, up(hi))
+
+
+def i_tan(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    lo, hi = _monotone(np.tan)(al, ah)
+    slack = 1e-9 * (1.0 + np.abs(al) + np.abs(ah))
+    k = np.ceil((al - math.pi / 2 - slack) / math.pi)
+    pole = (k * math.pi + math.pi / 2 <= ah + slack) | ~np.isfinite(al) | ~np.isfinite(ah)
+    return np.where(pole, -INF, lo), np.where(pole, INF, hi)
+
+
+def i_atan(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    lo, hi = _monotone(np.arctan)(al, ah)
+    return np.maximum(lo, -2.0), np.minimum(hi, 2.0)
+
+
+def i_tanh(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    lo, hi = _monotone(np.tanh)(al, ah)
+    return np.maximum(lo, -1.0), np.minimum(hi, 1.0)
+
+
+def i_floor(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    return np.floor(al), np.floor(ah)
+
+
+def _rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
+    def rnd(al: Arr, ah: Arr, widen: bool = False) -> tuple[Arr, Arr]:
+        with np.errstate(over="ignore"):
+            lo, hi = al.astype(dtype), ah.astype(dtype)  # to nearest: monotone
+        if widen:  # the narrow format's own library function: a few ulps of its own
+            for _ in range(4):
+                lo, hi = np.nextafter(lo, dtype(-INF)), np.nextafter(hi, dtype(INF))
+        return lo.astype(np.float64), hi.astype(np.float64)
+
+    def inward(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+        """The narrowest interval with ends in the format inside [al, ah] (a value of this
+        format in [al, ah] stays in it)."""
+        with np.errstate(over="ignore"):
+            lo, hi = al.astype(dtype), ah.astype(dtype)
+        lo = np.where(lo.astype(np.float64) < al, np.nextafter(lo, dtype(INF)), lo)
+        hi = np.where(hi.astype(np.float64) > ah, np.nextafter(hi, dtype(-INF)), hi)
+        return lo.astype(np.float64), hi.astype(np.float64)
+
+    def preimage(yl: Arr, yh: Arr) -> tuple[Arr, Arr]:
+        """Reals that round into [yl, yh] lie within one ulp of the format outside it."""
+        with np.errstate(over="ignore"):
+            lo, hi = yl.astype(dtype), yh.astype(dtype)
+        return (np.nextafter(lo, dtype(-INF)).astype(np.float64),
+                np.nextafter(hi, dtype(INF)).astype(np.float64))
+
+    return rnd, inward, preimage
+
+
+ROUNDERS = {"float32": _rounder(np.float32), "float16": _rounder(np.float16)}
+
+#: interval enclosure per op: unary and binary real operations (``pow`` takes its exponent)
+ENCLOSURES: dict[str, Callable[..., tuple[Arr, Arr]]] = {
+    "add": i_add, "sub": i_sub, "mul": i_mul, "div": i_div, "neg": i_neg, "pow": i_pow,
+    "cos": i_cos, "sin": i_sin, "tan": i_tan, "exp": i_exp, "log": i_log, "sqrt": i_sqrt,
+    "atan": i_atan, "tanh": i_tanh, "floor": i_floor,
+    "float32": ROUNDERS["float32"][0], "float16": ROUNDERS["float16"][0],
+}
+
+
+# --------------------------------------------------------------------------- backward (HC4)
+
+
+def widen_one(lo: Arr, hi: Arr) -> tuple[Arr, Arr]:
+    """From a float64 result's interval to one that holds the exact value it was rounded from."""
+    return down(lo), up(hi)
+
+
+def b_add(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
+    """n = a + b: a in n - b, b in n - a (n widened by one ulp: it may be a rounded sum)."""
+    wl, wh = widen_one(nl, nh)
+    return (np.maximum(al, sum_down(wl, -bh)), np.minimum(ah, sum_up(wh, -bl)),
+            np.maximum(bl, sum_down(wl, -ah)), np.minimum(bh, sum_up(wh, -al)))
+
+
+def b_sub(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
+    """n = a - b: a in n + b, b in a - n."""
+    wl, wh = widen_one(nl, nh)
+    return (np.maximum(al, sum_down(wl, bl)), np.minimum(ah, sum_up(wh, bh)),
+            np.maximum(bl, sum_down(al, -wh)), np.minimum(bh, sum_up(ah, -wl)))
+
+
+def b_neg(nl: Arr, nh: Arr, al: Arr, ah: Arr) -> tuple[Arr, Arr]:
+    return np.maximum(al, -nh), np.minimum(ah, -nl)
+
+
+def _meet_div(xl: Arr, xh: Arr, nl: Arr, nh: Arr, dl: Arr, dh: Arr) -> tuple[Arr, Arr]:
+    """x meet n / d, where d does not hold 0 (else x unchanged)."""
+    ql, qh = i_div(nl, nh, dl, dh)
+    ok = ~((dl <= 0) & (dh >= 0))
+    return np.where(ok, np.maximum(xl, ql), xl), np.where(ok, np.minimum(xh, qh), xh)
+
+
+def b_mul(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
+    wl, wh = widen_one(nl, nh)
+    al2, ah2 = _meet_div(al, ah, wl, wh, bl, bh)
+    bl2, bh2 = _meet_div(bl, bh, wl, wh, al, ah)
+    return al2, ah2, bl2, bh2
+
+
+def b_div(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
+    """n = a / b (b without 0, else n is the whole line and nothing contracts): a in n * b."""
+    wl, wh = widen_one(nl, nh)
+    pl, ph = i_mul(wl, wh, bl, bh)
+    ok = np.isfinite(wl) & np.isfinite(wh) & ~((bl <= 0) & (bh >= 0))
+    return (np.where(ok, np.maximum(al, pl), al), np.where(ok, np.minimum(ah, ph), ah), bl, bh)
+
+
+BACKWARD: dict[str, Callable[..., tuple[Arr, ...]]] = {
+    "add": b_add, "sub": b_sub, "mul": b_mul, "div": b_div, "neg": b_neg}

@@ -1,0 +1,388 @@
+"""Interval constraint propagation (dReal style): branch and prune over the variable box.
+
+A path condition's literals are compiled once into one vectorised function over a batch of
+boxes (:mod:`symseed.solvers.enclosures` gives every node a rigorous enclosure of the value a
+float64 run of the program computes there). For each box it
+
+1. evaluates every node forward; a literal that no value in its enclosures can make true prunes
+   the box; when every literal is true for every value, every float point of the box follows
+   the path (a *certain* box: its midpoint is a witness candidate);
+2. contracts (HC4): a literal's comparison narrows its arguments (``a > b`` on float values:
+   ``a >= nextafter(b)``), and that propagates backward through sums, differences, products,
+   quotients, negations and float32 roundings (with a float32 value's grid) down to the
+   variables; a second forward pass meets the narrowed nodes and checks the literals again.
+
+Boxes neither pruned nor certain are bisected along their relatively widest variable, depth
+first, until the boxes run out (every box pruned: no float64 run takes the path, a proof), a
+certain box is found, or the budget is spent. Boxes that get too small to split (a few ulps)
+are the delta-feasible ones: their midpoints are candidates too, and what stays of them is
+reported, never dropped.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any, Callable, Iterator, Optional, Sequence
+
+import numpy as np
+
+from symseed.engine import terms as T
+from symseed.solvers import enclosures as E
+from symseed.solvers.numeric import Box
+
+_CMP = ("lt", "le", "gt", "ge", "eq", "ne")
+_UNARY = ("cos", "sin", "tan", "exp", "log", "sqrt", "atan", "tanh", "floor")
+
+
+class _Compiler:
+    """Emits the straight-line HC4 function of one conjunction of literals."""
+
+    def __init__(self, lits: Sequence[T.Term], names: Sequence[str]) -> None:
+        self.lits = list(lits)
+        self.index = {n: i for i, n in enumerate(names)}
+        self.order = T.postorder(self.lits)
+        self.g: dict[str, Any] = {"np": np, "E": E, "INF": math.inf}
+        self.lines: list[str] = ["def _hc4(VL, VH):", "    ones = np.ones(VL.shape[1])",
+                                 "    empty = np.zeros(VL.shape[1], dtype=bool)"]
+        self.unsupported: set[str] = set()
+
+    # -------------------------------------------------------------- forward
+    def forward(self, p: str, meet: set[int] | None) -> None:
+        """One forward pass; node intervals are ``{p}L{id}``/``{p}H{id}`` (booleans: can be
+        true ``{p}T``, can be false ``{p}F``). With ``meet``: intersect with the backward
+        pass's ``BL/BH`` of those nodes."""
+        out = self.lines
+        for n in self.order:
+            i, op = n.id, n.op
+            L, H = f"{p}L{i}", f"{p}H{i}"
+            kids = list(n.children())
+            if n.sort == T.BOOL:
+                self._bool(n, p)
+                continue
+            if op == "const":
+                if p == "P":  # constants are the same in every pass
+                    v = n.value
+                    f = float(v)
+                    exact = isinstance(v, bool) or Fraction(f) == v
+                    lo, hi = (f, f) if exact else (-math.inf, math.inf)  # not a float: unknown rounding
+                    out.append(f"    CL{i} = {lo!r} * ones; CH{i} = {hi!r} * ones")
+                out.append(f"    {L} = CL{i}; {H} = CH{i}")
+                continue
+            if op == "var":
+                j = self.index.get(n.args[0])
+                if j is None:
+                    out.append(f"    {L} = -INF * ones; {H} = INF * ones")
+                else:
+                    out.append(f"    {L} = VL[{j}]; {H} = VH[{j}]")
+            else:
+                a = [f"{p}L{c.id}, {p}H{c.id}" for c in kids]
+                if op in ("add", "sub", "mul", "div"):
+                    out.append(f"    {L}, {H} = E.i_{op}({a[0]}, {a[1]})")
+                elif op == "neg":
+                    out.append(f"    {L}, {H} = E.i_neg({a[0]})")
+                elif op == "pow":
+                    out.append(f"    {L}, {H} = E.i_pow({a[0].split(', ')[0]}, "
+                               f"{a[0].split(', ')[1]}, {int(n.args[1].value)})")
+                elif op in _UNARY:
+                    out.append(f"    {L}, {H} = E.i_{op}({a[0]})")
+                elif op in T.ROUNDING:
+                    widen = kids[0].op in T.TRANSCENDENTAL
+                    out.append(f"    {L}, {H} = E.ROUNDERS[{op!r}][0]({a[0]}, {widen})")
+                elif op == "to_real":
+                    out.append(f"    {L}, {H} = {p}L{kids[0].id}, {p}H{kids[0].id}")
+                elif op == "ite":
+                    c, x, y = kids
+                    cT, cF = f"{p}T{c.id}", f"{p}F{c.id}"
+                    xl, xh, yl, yh = f"{p}L{x.id}", f"{p}H{x.id}", f"{p}L{y.id}", f"{p}H{y.id}"
+                    out.append(f"    {L} = np.where({cT} & {cF}, np.minimum({xl}, {yl}), "
+                               f"np.where({cT}, {xl}, {yl}))")
+                    out.append(f"    {H} = np.where({cT} & {cF}, np.maximum({xh}, {yh}), "
+                               f"np.where({cT}, {xh}, {yh}))")
+                else:  # idiv, mod, ...: the whole line (sound, weak)
+                    self.unsupported.add(op)
+                    out.append(f"    {L} = -INF * ones; {H} = INF * ones")
+            if meet is not None and i in meet:
+                out.append(f"    {L} = np.maximum({L}, BL{i}); {H} = np.minimum({H}, BH{i})")
+                if op in T.ROUNDING:
+                    out.append(f"    {L}, {H} = E.ROUNDERS[{op!r}][1]({L}, {H})")
+                out.append(f"    empty |= {L} > {H}")
+
+    def _bool(self, n: T.Term, p: str) -> None:
+        out, i, op = self.lines, n.id, n.op
+        Tn, Fn = f"{p}T{i}", f"{p}F{i}"
+        kids = list(n.children())
+        if op == "const":
+            out.append(f"    {Tn} = {bool(n.value)!r} & ones.astype(bool); {Fn} = {(not n.value)!r} & ones.astype(bool)")
+        elif op in _CMP and kids[0].sort != T.BOOL:
+            al, ah = f"{p}L{kids[0].id}", f"{p}H{kids[0].id}"
+            bl, bh = f"{p}L{kids[1].id}", f"{p}H{kids[1].id}"
+            if op == "lt":
+                t, f = f"{al} < {bh}", f"{ah} >= {bl}"
+            elif op == "le":
+                t, f = f"{al} <= {bh}", f"{ah} > {bl}"
+            elif op == "gt":
+                t, f = f"{ah} > {bl}", f"{al} <= {bh}"
+            elif op == "ge":
+                t, f = f"{ah} >= {bl}", f"{al} < {bh}"
+            else:
+                meets = f"(({al} <= {bh}) & ({bl} <= {ah}))"
+                point = f"~(({al} == {ah}) & ({bl} == {bh}) & ({al} == {bl}))"
+                t, f = (meets, point) if op == "eq" else (point, meets)
+            out.append(f"    {Tn} = {t}; {Fn} = {f}")
+        elif op in ("eq", "ne"):  # booleans compared
+            aT, aF, bT, bF = (f"{p}{s}{c.id}" for c in kids for s in ("T", "F"))
+            same = f"(({aT} & {bT}) | ({aF} & {bF}))"
+            diff = f"(({aT} & {bF}) | ({aF} & {bT}))"
+            t, f = (same, diff) if op == "eq" else (diff, same)
+            out.append(f"    {Tn} = {t}; {Fn} = {f}")
+        elif op == "not":
+            c = kids[0].id
+            out.append(f"    {Tn} = {p}F{c}; {Fn} = {p}T{c}")
+        elif op in ("and", "or"):
+            a, b = kids[0].id, kids[1].id
+            if op == "and":
+                out.append(f"    {Tn} = {p}T{a} & {p}T{b}; {Fn} = {p}F{a} | {p}F{b}")
+            else:
+                out.append(f"    {Tn} = {p}T{a} | {p}T{b}; {Fn} = {p}F{a} & {p}F{b}")
+        elif op == "ite":
+            c, x, y = (k.id for k in kids)
+            out.append(f"    {Tn} = ({p}T{c} & {p}T{x}) | ({p}F{c} & {p}T{y}); "
+                       f"{Fn} = ({p}T{c} & {p}F{x}) | ({p}F{c} & {p}F{y})")
+        else:  # a boolean variable or an unknown operator: either value
+            out.append(f"    {Tn} = ones.astype(bool); {Fn} = ones.astype(bool)")
+
+    # -------------------------------------------------------------- backward
+    def backward(self) -> set[int]:
+        """Contractions from the literals down to the variables; returns the touched nodes."""
+        out = self.lines
+        touched: set[int] = set()
+
+        def touch(t: T.Term) -> bool:
+            if t.op == "const" or t.sort == T.BOOL:
+                return False
+            if t.id not in touched:
+                touched.add(t.id)
+                out.append(f"    BL{t.id} = PL{t.id}; BH{t.id} = PH{t.id}")
+            return True
+
+        def literal(l: T.Term) -> None:
+            if l.op == "and":
+                literal(l.args[0])
+                literal(l.args[1])
+                return
+            if l.op not in _CMP or l.op == "ne" or l.args[0].sort == T.BOOL:
+                return
+            a, b = l.args
+            ta, tb = touch(a), touch(b)
+            A, B = (f"BL{a.id}", f"BH{a.id}"), (f"BL{b.id}", f"BH{b.id}")
+            bl, bh = (B if tb else (f"PL{b.id}", f"PH{b.id}"))
+            al, ah = (A if ta else (f"PL{a.id}", f"PH{a.id}"))
+            ints = a.sort == T.INT and b.sort == T.INT
+            if l.op in ("lt", "gt"):  # strict: the next float (integers: the next integer)
+                nxt, prv = ("(%s + 1)", "(%s - 1)") if ints else ("E.up(%s)", "E.down(%s)")
+            else:
+                nxt = prv = "%s"
+            if l.op in ("lt", "le"):
+                if ta:
+                    out.append(f"    {A[1]} = np.minimum({A[1]}, {prv % bh})")
+                if tb:
+                    out.append(f"    {B[0]} = np.maximum({B[0]}, {nxt % al})")
+            elif l.op in ("gt", "ge"):
+                if ta:
+                    out.append(f"    {A[0]} = np.maximum({A[0]}, {nxt % bl})")
+                if tb:
+                    out.append(f"    {B[1]} = np.minimum({B[1]}, {prv % ah})")
+            else:  # eq
+                if ta:
+                    out.append(f"    {A[0]} = np.maximum({A[0]}, {bl}); {A[1]} = np.minimum({A[1]}, {bh})")
+                if tb:
+                    out.append(f"    {B[0]} = np.maximum({B[0]}, {al}); {B[1]} = np.minimum({B[1]}, {ah})")
+
+        for l in self.lits:
+            literal(l)
+        for n in reversed(self.order):
+            if n.id not in touched:
+                continue
+            i, op = n.id, n.op
+            out.append(f"    empty |= BL{i} > BH{i}")
+            kids = list(n.children())
+            if op in ("add", "sub", "mul", "div") and kids[0] is not kids[1]:
+                a, b = kids
+                ta, tb = touch(a), touch(b)
+                args = [f"BL{i}, BH{i}"]
+                args += [f"BL{a.id}, BH{a.id}" if ta else f"PL{a.id}, PH{a.id}"]
+                args += [f"BL{b.id}, BH{b.id}" if tb else f"PL{b.id}, PH{b.id}"]
+                lhs_a = f"BL{a.id}, BH{a.id}" if ta else "_, _"
+                lhs_b = f"BL{b.id}, BH{b.id}" if tb else "_, _"
+                out.append(f"    {lhs_a}, {lhs_b} = E.b_{op}({', '.join(args)})")
+            elif op == "neg":
+                a = kids[0]
+                if touch(a):
+                    out.append(f"    BL{a.id}, BH{a.id} = E.b_neg(BL{i}, BH{i}, BL{a.id}, BH{a.id})")
+            elif op == "to_real":
+                a = kids[0]
+                if touch(a):
+                    out.append(f"    BL{a.id} = np.maximum(BL{a.id}, BL{i}); BH{a.id} = np.minimum(BH{a.id}, BH{i})")
+            elif op in T.ROUNDING and kids[0].op not in T.TRANSCENDENTAL:
+                a = kids[0]
+                out.append(f"    BL{i}, BH{i} = E.ROUNDERS[{op!r}][1](BL{i}, BH{i})")
+                out.append(f"    empty |= BL{i} > BH{i}")
+                if touch(a):
+                    out.append(f"    _l, _h = E.ROUNDERS[{op!r}][2](BL{i}, BH{i})")
+                    out.append(f"    BL{a.id} = np.maximum(BL{a.id}, _l); BH{a.id} = np.minimum(BH{a.id}, _h)")
+        return touched
+
+    def build(self) -> Callable[..., Any]:
+        self.forward("P", None)
+        alive1 = " & ".join(f"PT{l.id}" for l in self.lits) or "ones.astype(bool)"
+        certain = " & ".join(f"~PF{l.id}" for l in self.lits) or "ones.astype(bool)"
+        self.lines.append(f"    alive = {alive1}")
+        self.lines.append(f"    certain = {certain}")
+        touched = self.backward()
+        nl, nh = ["VL[%d]" % j for j in range(len(self.index))], ["VH[%d]" % j for j in range(len(self.index))]
+        for n in self.order:
+            if n.op == "var" and n.id in touched and n.args[0] in self.index:
+                j = self.index[n.args[0]]
+                nl[j], nh[j] = f"BL{n.id}", f"BH{n.id}"
+        self.lines.append(f"    NL = np.array([{', '.join(nl)}]); NH = np.array([{', '.join(nh)}])")
+        self.lines.append("    empty |= np.any(NL > NH, axis=0)")
+        self.lines.append("    VL, VH = np.maximum(VL, NL), np.minimum(VH, NH)")
+        self.forward("M", touched)
+        alive2 = " & ".join(f"MT{l.id}" for l in self.lits) or "ones.astype(bool)"
+        self.lines.append(f"    alive &= ~empty & {alive2}")
+        self.lines.append("    return alive, certain & alive, VL, VH")
+        code = "\n".join(self.lines)
+        exec(compile(code, "<icp contractor>", "exec"), self.g)  # noqa: S102 - our own terms
+        return self.g["_hc4"]
+
+
+@dataclass
+class Outcome:
+    """How a search ended: ``infeasible`` (every box pruned: a proof), or ``open`` with what
+    was left (boxes not yet decided, the smallest of them delta-feasible)."""
+
+    status: str = "open"
+    boxes: int = 0  # boxes evaluated
+    open_boxes: int = 0  # boxes left undecided when the search stopped
+    tiny_boxes: int = 0  # boxes too small to split that were neither pruned nor certain
+    certain_boxes: int = 0
+    unsupported: tuple[str, ...] = ()
+    seconds: float = 0.0
+
+    def describe(self) -> str:
+        extra = f"; no interval enclosure for {', '.join(self.unsupported)}" if self.unsupported else ""
+        return (f"interval propagation: {self.boxes} boxes, {self.open_boxes} left undecided, "
+                f"{self.tiny_boxes} delta-feasible boxes (a few ulps wide) whose midpoints do not "
+                f"follow the path{extra}")
+
+
+_CACHE: dict[tuple, tuple[Callable[..., Any], tuple[str, ...]]] = {}
+
+
+def contractor(lits: Sequence[T.Term], names: Sequence[str]) -> tuple[Callable[..., Any], tuple[str, ...]]:
+    key = (tuple(lits), tuple(names))
+    got = _CACHE.get(key)
+    if got is None:
+        c = _Compiler(lits, names)
+        got = (c.build(), tuple(sorted(c.unsupported)))
+        if len(_CACHE) > 256:
+            _CACHE.clear()
+        _CACHE[key] = got
+    return got
+
+
+class Search:
+    """Branch and prune over ``box`` for ``lits``; iterate for witness candidates (points of
+    certain boxes first as found, then of delta-feasible ones); ``outcome`` tells the end."""
+
+    def __init__(self, lits: Sequence[T.Term], box: Box, max_boxes: int = 200_000,
+                 seconds: float = 5.0, batch: int = 256, stop: Optional[Callable[[], bool]] = None,
+                 max_candidates: int = 16) -> None:
+        self.lits = list(lits)
+        self.box = box
+        self.max_boxes = max_boxes
+        self.seconds = seconds
+        self.batch = batch
+        self.stop = stop or (lambda: False)
+        self.max_candidates = max_candidates
+        self.outcome = Outcome()
+
+    def _point(self, lo: np.ndarray, hi: np.ndarray) -> dict[str, Any]:
+        pt: dict[str, Any] = {}
+        for j, name in enumerate(self.box.names):
+            m = lo[j] / 2 + hi[j] / 2
+            m = min(max(m, lo[j]), hi[j])
+            pt[name] = int(math.floor(m)) if self.box.integer[j] else float(m)
+        return pt
+
+    def __iter__(self) -> Iterator[dict[str, Any]]:
+        t0 = time.monotonic()
+        fn, unsupported = contractor(self.lits, self.box.names)
+        out = self.outcome
+        out.unsupported = unsupported
+        lo0 = np.array(self.box.low, dtype=float)[:, None]
+        hi0 = np.array(self.box.high, dtype=float)[:, None]
+        span = np.where(hi0 > lo0, hi0 - lo0, 1.0)
+        span = np.where(np.isfinite(span), span, np.finfo(float).max)
+        is_int = np.array(self.box.integer, dtype=bool)
+        stack_lo, stack_hi = lo0, hi0
+        yielded = 0
+        tiny: list[tuple[np.ndarray, np.ndarray]] = []
+        while stack_lo.shape[1]:
+            if (out.boxes >= self.max_boxes or time.monotonic() - t0 > self.seconds
+                    or self.stop()):
+                out.open_boxes = stack_lo.shape[1] + len(tiny)
+                break
+            k = min(self.batch, stack_lo.shape[1])
+            lo, hi = stack_lo[:, -k:], stack_hi[:, -k:]
+            stack_lo, stack_hi = stack_lo[:, :-k], stack_hi[:, :-k]
+            out.boxes += k
+            with np.errstate(all="ignore"):
+                alive, certain, lo, hi = fn(lo, hi)
+            if is_int.any():
+                lo = np.where(is_int[:, None], np.ceil(lo), lo)
+                hi = np.where(is_int[:, None], np.floor(hi), hi)
+                alive &= ~np.any(lo > hi, axis=0)
+            for c in np.flatnonzero(certain):
+                out.certain_boxes += 1
+                if yielded < self.max_candidates:
+                    yielded += 1
+                    yield self._point(lo[:, c], hi[:, c])
+            rest = alive & ~certain
+            lo, hi = lo[:, rest], hi[:, rest]
+            if not lo.shape[1]:
+                continue
+            rel = (hi - lo) / span
+            # a dimension can be split when it holds a float strictly between its ends
+            splittable = np.where(is_int[:, None], hi - lo >= 1,
+                                  np.nextafter(lo, math.inf) < hi)
+            rel = np.where(splittable, rel, -1.0)
+            dim = np.argmax(rel, axis=0)
+            cols = np.arange(lo.shape[1])
+            small = rel[dim, cols] < 1e-13  # a few ulps of the box: delta-feasible, not split
+            for c in np.flatnonzero(small):
+                tiny.append((lo[:, c], hi[:, c]))
+            keep = ~small
+            lo, hi, dim = lo[:, keep], hi[:, keep], dim[keep]
+            if not lo.shape[1]:
+                continue
+            cols = np.arange(lo.shape[1])
+            a, b = lo[dim, cols], hi[dim, cols]
+            mid = a / 2 + b / 2
+            mid = np.where(is_int[dim], np.floor(mid), mid)
+            mid = np.clip(mid, a, b)
+            left_hi, right_lo = hi.copy(), lo.copy()
+            left_hi[dim, cols] = mid
+            right_lo[dim, cols] = np.where(is_int[dim], mid + 1, np.where(mid < b, mid, b))
+            # the right half last: it is popped first (depth first, a fixed order)
+            stack_lo = np.concatenate([stack_lo, lo, right_lo], axis=1)
+            stack_hi = np.concatenate([stack_hi, left_hi, hi], axis=1)
+        out.tiny_boxes = len(tiny)
+        for tlo, thi in tiny[: self.max_candidates]:
+            yield self._point(tlo, thi)
+        if not stack_lo.shape[1] and out.open_boxes == 0 and not tiny and out.certain_boxes == 0:
+            out.status = "infeasible"
+        out.seconds = time.monotonic() - t0
