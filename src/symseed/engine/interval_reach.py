@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Optional
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.solvers import icp, numeric
 
 if TYPE_CHECKING:  # pragma: no cover

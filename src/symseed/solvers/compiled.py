@@ -24,7 +24,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 
 #: per-op numeric forms: ``(numpy form, scalar form)`` over the argument names ``{0}``, ``{1}``,
 #: ``{2}``; ``f_NAME`` are the functions of :data:`NUMPY_FUNCTIONS` / :data:`SCALAR_FUNCTIONS`

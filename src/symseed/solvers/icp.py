@@ -29,7 +29,7 @@ from typing import Any, Callable, Iterator, Optional, Sequence
 
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import terms as T
 from symseed.solvers import enclosures as E
 from symseed.solvers.numeric import Box
 
