@@ -24,7 +24,12 @@ if TYPE_CHECKING:  # pragma: no cover
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
 #: the budget of one branch and prune
-SECONDS = 4.0
+SECONDS = 2.0
+#: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
+#: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
+GIVE_TO_SOLVERS = False
+#: uniform sampling rounds (4096 points each) before it
+SAMPLE_ROUNDS = 8
 MAX_BOXES = 400_000
 
 
@@ -37,24 +42,44 @@ def wanted(path_lits: list[T.Term]) -> bool:
 
 def reach(ex: "Explorer", goal: "Goal", path_lits: list[T.Term]) -> tuple[Optional["Key"], bool]:
     """(key reached or None, whether the goal is settled: reached, infeasible, or gone)."""
-    for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=1, local=0, stop=ex._late):
+    tried = 0
+    for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=SAMPLE_ROUNDS, local=0,
+                                stop=ex._late):
         got = ex._try(q, goal)
+        tried += 1
         if got is not None or goal.resolved() or ex._late():
             return got, True
+        if tried >= 4:
+            break
     ex.counters.interval_searches += 1
-    search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late)
+    search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late,
+                        rng=ex.rng)
     for q in search:
         got = ex._try(q, goal)
         if got is not None or goal.resolved() or ex._late():
             return got, True
     if ex._late():
         return None, True
+    if search.outcome.status != "infeasible":  # local search from the best samples
+        for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=2, local=2, stop=ex._late):
+            got = ex._try(q, goal)
+            if got is not None or goal.resolved() or ex._late():
+                return got, True
     if search.outcome.status == "infeasible":
         from symseed.engine.explorer import INFEASIBLE
 
         goal.mark(INFEASIBLE)
         ex.counters.infeasible += 1
         ex.counters.interval_refuted += 1
+        return None, True
+    if not GIVE_TO_SOLVERS:  # z3 and cvc5 only time out on these: unknown, with the account
+        from symseed.engine.explorer import UNKNOWN, UnknownRecord
+
+        goal.mark(UNKNOWN)
+        ex.unknown.append(UnknownRecord(
+            goal.prefix + (goal.outcome,), tuple(path_lits),
+            "no witness found by sampling, interval propagation or numeric search, and not "
+            f"refuted ({search.outcome.describe()})"))
         return None, True
     ex.interval_notes[goal.prefix + (goal.outcome,)] = search.outcome.describe()
     return None, False

@@ -300,7 +300,8 @@ class Search:
 
     def __init__(self, lits: Sequence[T.Term], box: Box, max_boxes: int = 200_000,
                  seconds: float = 5.0, batch: int = 256, stop: Optional[Callable[[], bool]] = None,
-                 max_candidates: int = 16) -> None:
+                 max_candidates: int = 16, rng: Optional[np.random.Generator] = None,
+                 probe_every: int = 16, probe_points: int = 4096) -> None:
         self.lits = list(lits)
         self.box = box
         self.max_boxes = max_boxes
@@ -308,7 +309,32 @@ class Search:
         self.batch = batch
         self.stop = stop or (lambda: False)
         self.max_candidates = max_candidates
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.probe_every = probe_every
+        self.probe_points = probe_points
         self.outcome = Outcome()
+
+    def _probe(self, lo: np.ndarray, hi: np.ndarray, span: np.ndarray) -> list[dict[str, Any]]:
+        """Points drawn in the undecided boxes (by relative volume) where the compiled
+        condition holds in float64: what pruning leaves is where thin paths are found."""
+        from symseed.solvers.compiled import violation_fn
+
+        with np.errstate(all="ignore"):
+            vol = np.prod(np.maximum((hi - lo) / span, 1e-300), axis=0)
+            p = vol / vol.sum() if np.isfinite(vol.sum()) and vol.sum() > 0 else None
+        pick = self.rng.choice(lo.shape[1], size=self.probe_points, p=p)
+        u = self.rng.uniform(0.0, 1.0, (lo.shape[0], self.probe_points))
+        a, b = lo[:, pick], hi[:, pick]
+        x = np.clip(a + (b - a) * u, a, b)
+        pts = {}
+        for j, name in enumerate(self.box.names):
+            pts[name] = np.rint(x[j]).astype(np.int64) if self.box.integer[j] else x[j]
+        score = violation_fn(self.lits)(pts)
+        out = []
+        for i in np.flatnonzero(score == 0.0)[:4]:
+            out.append({k: (int(v[i]) if self.box.integer[j] else float(v[i]))
+                        for j, (k, v) in enumerate(pts.items())})
+        return out
 
     def _point(self, lo: np.ndarray, hi: np.ndarray) -> dict[str, Any]:
         pt: dict[str, Any] = {}
@@ -331,7 +357,13 @@ class Search:
         stack_lo, stack_hi = lo0, hi0
         yielded = 0
         tiny: list[tuple[np.ndarray, np.ndarray]] = []
+        rounds = 0
         while stack_lo.shape[1]:
+            rounds += 1
+            if rounds % self.probe_every == 0 and yielded < self.max_candidates:
+                for q in self._probe(stack_lo, stack_hi, span):
+                    yielded += 1
+                    yield q
             if (out.boxes >= self.max_boxes or time.monotonic() - t0 > self.seconds
                     or self.stop()):
                 out.open_boxes = stack_lo.shape[1] + len(tiny)
