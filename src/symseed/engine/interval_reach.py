@@ -28,6 +28,9 @@ SECONDS = 2.0
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
 GIVE_TO_SOLVERS = False
+#: the centred form in branch and prune: fewer boxes on small problems, but on Acrobot half
+#: the boxes per second and no goal decided that plain propagation leaves open (measured)
+CENTRED = False
 #: uniform sampling rounds (4096 points each) before it
 SAMPLE_ROUNDS = 8
 MAX_BOXES = 400_000
@@ -53,7 +56,7 @@ def reach(ex: "Explorer", goal: "Goal", path_lits: list[T.Term]) -> tuple[Option
             break
     ex.counters.interval_searches += 1
     search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late,
-                        rng=ex.rng)
+                        rng=ex.rng, centred=CENTRED)
     for q in search:
         got = ex._try(q, goal)
         if got is not None or goal.resolved() or ex._late():
