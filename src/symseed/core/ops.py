@@ -92,6 +92,10 @@ class Op:
     smt_text: Optional[Callable[[list[str]], str]] = None
     #: the interval form's ends are exact (no rounding in computing them): not widened
     interval_exact: bool = False
+    #: the float64 value on plain Python floats (one point at a time, where numpy's per-call cost
+    #: would dominate), and its spelling in generated scalar code (None: called as ``scalar``)
+    scalar: Optional[Callable[..., Any]] = None
+    scalar_source: Optional[str] = None
     #: float64 evaluation with a rigorous running error bound: ``(value, error)`` pairs of the
     #: operands -> the pair of the result, ``|exact - value| <= error`` (ops without it: None)
     rounded: Optional[Callable[..., tuple[float, float]]] = None
@@ -309,9 +313,10 @@ _HALF_PI_OUT = Fraction(15707963268, 10**10)
 def _binary(name: str, py: Callable[[Any, Any], Any], np_src: str, smt: str, infix: str,
             prec: int, *, kind: Kind = "arith", np_fn: Callable[..., Any] | None = None,
             interval: Callable[..., Interval] | None = None, assoc: bool = False,
-            ieee: bool = False, cvc5: bool = True) -> Op:
+            ieee: bool = False, cvc5: bool = True, scalar_src: str | None = None) -> Op:
     return Op(name, 2, kind, exact=py, vector=np_fn or py, smtlib=smt, infix=infix, prec=prec,
-              style="binary", interval=interval, source=np_src, assoc=assoc, ieee=ieee, cvc5=cvc5)
+              style="binary", interval=interval, source=np_src, assoc=assoc, ieee=ieee, cvc5=cvc5,
+              scalar=py, scalar_source=scalar_src or np_src)
 
 
 def _compare(name: str, py: Callable[[Any, Any], Any], symbol: str, smt: str, negation: str,
@@ -320,11 +325,11 @@ def _compare(name: str, py: Callable[[Any, Any], Any], symbol: str, smt: str, ne
     return replace(op, smt_text=smt_text, negation=negation, flipped=flipped)
 
 
-def _fn(name: str, mp: Callable[[Any], Any], vec: Callable[[Any], Any],
+def _fn(name: str, mp: Callable[[Any], Any], vec: Callable[[Any], Any], sc: Callable[[float], float],
         interval: Callable[[Interval], Interval], image: Image | None = None,
         cvc5: bool = True) -> Op:
     return Op(name, 1, "fn", exact=mp, vector=vec, smtlib=name, infix=name, prec=9, style="call",
-              z3="abstract", cvc5=cvc5, interval=interval, image=image)
+              z3="abstract", cvc5=cvc5, interval=interval, image=image, scalar=sc)
 
 
 def _round(name: str, rel: float, tiny: float, eb: int, sb: int) -> Op:
@@ -337,7 +342,7 @@ def _round(name: str, rel: float, tiny: float, eb: int, sb: int) -> Op:
 
     return Op(name, 1, "round", exact=_mp_round(name), vector=_np_round(name), smtlib="fp.to_real",
               infix=name, prec=9, style="call", z3="bounded", cvc5=False, ieee=True,
-              interval=_monotone(rounded), interval_exact=True,
+              interval=_monotone(rounded), interval_exact=True, scalar=rounded,
               rounding=(rel, tiny, eb, sb),
               smt_text=lambda a: f"(fp.to_real ((_ to_fp {eb} {sb}) RNE {a[0]}))")
 
@@ -355,20 +360,24 @@ _TABLE: list[Op] = [
                     ieee=True), rounded=_r_mul),
     _binary("div", operator.truediv, "({0} / {1})", "/", "/", 5, interval=_iv_div, ieee=True),
     _binary("idiv", operator.floordiv, "np.floor_divide({0}, {1})", "div", "//", 5,
-            np_fn=np.floor_divide, interval=_iv_idiv),
-    _binary("mod", operator.mod, "np.mod({0}, {1})", "mod", "%", 5, np_fn=np.mod, interval=_iv_mod),
+            np_fn=np.floor_divide, interval=_iv_idiv, scalar_src="({0} // {1})"),
+    _binary("mod", operator.mod, "np.mod({0}, {1})", "mod", "%", 5, np_fn=np.mod, interval=_iv_mod,
+            scalar_src="({0} % {1})"),
     Op("neg", 1, "arith", exact=operator.neg, vector=operator.neg, smtlib="-", infix="-", prec=6,
        style="prefix", ieee=True, interval=lambda x: (-x[1], -x[0]), interval_exact=True,
-       source="(-{0})", rounded=lambda x: (-x[0], x[1])),
+       source="(-{0})", rounded=lambda x: (-x[0], x[1]), scalar=operator.neg, scalar_source="(-{0})"),
     Op("pow", 2, "arith", exact=_np_pow, vector=_np_pow, smtlib="*", infix="**", prec=7,
-       style="pow", interval=_iv_pow, source="({0} ** {1})", smt_text=_smt_pow, rounded=_r_pow),
+       style="pow", interval=_iv_pow, source="({0} ** {1})", smt_text=_smt_pow, rounded=_r_pow,
+       scalar=_np_pow, scalar_source="({0} ** {1})"),
     Op("floor", 1, "arith", exact=mpmath.floor, vector=np.floor, smtlib="to_int", infix="floor",
-       prec=9, style="call", interval=_iv_floor, interval_exact=True, source="np.floor({0})"),
+       prec=9, style="call", interval=_iv_floor, interval_exact=True, source="np.floor({0})",
+       scalar=floor),
     Op("to_real", 1, "arith", exact=_mp_to_real, vector=_np_to_real, smtlib="to_real", infix="",
        prec=9, style="same", ieee=True, interval=lambda x: x, interval_exact=True, source="({0} * 1.0)",
-       rounded=lambda x: x),
+       rounded=lambda x: x, scalar=float, scalar_source="float({0})"),
     Op("ite", 3, "arith", exact=_py_ite, vector=np.where, smtlib="ite", infix="?", prec=9,
-       style="ite", ieee=True, interval=_iv_ite, interval_exact=True, source="np.where({0}, {1}, {2})"),
+       style="ite", ieee=True, interval=_iv_ite, interval_exact=True, source="np.where({0}, {1}, {2})",
+       scalar=_py_ite, scalar_source="({1} if {0} else {2})"),
     _compare("lt", operator.lt, "<", "<", "ge", "gt"),
     _compare("le", operator.le, "<=", "<=", "gt", "ge"),
     _compare("gt", operator.gt, ">", ">", "le", "lt"),
@@ -376,22 +385,23 @@ _TABLE: list[Op] = [
     _compare("eq", operator.eq, "==", "=", "ne", "eq"),
     _compare("ne", operator.ne, "!=", "distinct", "eq", "ne", lambda a: f"(not (= {a[0]} {a[1]}))"),
     Op("not", 1, "bool", exact=operator.not_, vector=np.logical_not, smtlib="not", infix="!",
-       prec=6, style="prefix", ieee=True, source="np.logical_not({0})"),
+       prec=6, style="prefix", ieee=True, source="np.logical_not({0})", scalar=operator.not_,
+       scalar_source="(not {0})"),
     _binary("and", lambda a, b: bool(a) and bool(b), "np.logical_and({0}, {1})", "and", "&&", 1,
-            kind="bool", np_fn=np.logical_and, assoc=True, ieee=True),
+            kind="bool", np_fn=np.logical_and, assoc=True, ieee=True, scalar_src="({0} and {1})"),
     _binary("or", lambda a, b: bool(a) or bool(b), "np.logical_or({0}, {1})", "or", "||", 0,
-            kind="bool", np_fn=np.logical_or, assoc=True, ieee=True),
-    _fn("cos", mpmath.cos, np.cos, _periodic(cos, 0.0), Image(Fraction(-1), Fraction(1))),
-    _fn("sin", mpmath.sin, np.sin, _periodic(sin, math.pi / 2), Image(Fraction(-1), Fraction(1))),
-    _fn("tan", mpmath.tan, np.tan, _iv_tan),
-    _fn("exp", mpmath.exp, np.exp, _monotone(_exp), Image(Fraction(0), None, open_lo=True)),
-    _fn("log", mpmath.log, np.log, _iv_log, cvc5=False),
-    _fn("atan", mpmath.atan, np.arctan, _monotone(atan),
+            kind="bool", np_fn=np.logical_or, assoc=True, ieee=True, scalar_src="({0} or {1})"),
+    _fn("cos", mpmath.cos, np.cos, cos, _periodic(cos, 0.0), Image(Fraction(-1), Fraction(1))),
+    _fn("sin", mpmath.sin, np.sin, sin, _periodic(sin, math.pi / 2), Image(Fraction(-1), Fraction(1))),
+    _fn("tan", mpmath.tan, np.tan, tan, _iv_tan),
+    _fn("exp", mpmath.exp, np.exp, exp, _monotone(_exp), Image(Fraction(0), None, open_lo=True)),
+    _fn("log", mpmath.log, np.log, log, _iv_log, cvc5=False),
+    _fn("atan", mpmath.atan, np.arctan, atan, _monotone(atan),
         Image(-_HALF_PI_OUT, _HALF_PI_OUT, open_lo=True, open_hi=True)),
-    _fn("tanh", mpmath.tanh, np.tanh, _monotone(tanh),
+    _fn("tanh", mpmath.tanh, np.tanh, tanh, _monotone(tanh),
         Image(Fraction(-1), Fraction(1), open_lo=True, open_hi=True), cvc5=False),
     Op("sqrt", 1, "algebraic", exact=mpmath.sqrt, vector=np.sqrt, smtlib="sqrt", infix="sqrt",
-       prec=9, style="call", z3="axioms", ieee=True, interval=_iv_sqrt,
+       prec=9, style="call", z3="axioms", ieee=True, interval=_iv_sqrt, scalar=sqrt,
        image=Image(Fraction(0), None)),
     _round("float32", 2.0**-24, 2.0**-149, 8, 24),
     _round("float16", 2.0**-11, 2.0**-24, 5, 11),

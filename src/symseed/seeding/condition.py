@@ -18,6 +18,7 @@ import numpy as np
 from symseed.core import ops
 from symseed.core import terms as T
 from symseed.errors import UsageError
+from symseed.solvers.compiled import predicate_fn
 
 #: SMT-LIB heads of the ops that :func:`~symseed.core.terms.to_smtlib` writes as applications
 #: (``-`` is both ``sub`` and ``neg``: told apart by the operand count; n-ary ones fold left)
@@ -132,46 +133,13 @@ def is_zero_measure(lits: Sequence[T.Term], real_names: set[str]) -> bool:
 
 
 class Condition:
-    """The conjunction of literals as a vectorised predicate over named arrays.
-
-    Compiled once to a straight-line numpy function (one line per node of the term DAG,
-    shared subterms computed once), with the semantics of
-    :func:`symseed.solvers.evaluate.batch_violation`'s float64 evaluation.
-    """
+    """The conjunction of literals as a vectorised predicate over named arrays, compiled once
+    (:func:`symseed.solvers.compiled.predicate_fn`: straight-line numpy code, shared subterms
+    computed once, the float64 semantics of numeric search)."""
 
     def __init__(self, lits: Sequence[T.Term]) -> None:
         self.lits = list(lits)
-        self._fn = self._compile()
-
-    def _compile(self) -> Any:
-        lines = ["def _cond(env, n):"]
-        consts: dict[str, Any] = {"np": np}
-        for t in T.postorder(self.lits):
-            name, op = f"t{t.id}", t.op
-            args = [f"t{c.id}" for c in t.children()]
-            if op == "const":
-                v = t.value
-                consts[name] = float(v) if isinstance(v, Fraction) else v
-                continue
-            if op == "var":
-                expr = f"env[{t.args[0]!r}]"
-            else:
-                spec = ops.OPS[op]
-                if spec.source is not None:
-                    expr = spec.source.format(*args)
-                else:  # called through its vector form
-                    consts[f"f_{op}"] = spec.vector
-                    expr = f"f_{op}({', '.join(args)})"
-            lines.append(f"    {name} = {expr}")
-        lines.append("    out = np.ones(n, dtype=bool)")
-        for lit in self.lits:
-            lines.append(f"    out &= t{lit.id}")
-        lines.append("    return out")
-        code = compile("\n".join(lines), "<path condition>", "exec")
-        exec(code, consts)  # noqa: S102 - generated from our own terms only
-        return consts["_cond"]
+        self._fn = predicate_fn(self.lits)
 
     def __call__(self, points: Mapping[str, np.ndarray]) -> np.ndarray:
-        n = len(next(iter(points.values())))
-        with np.errstate(all="ignore"):
-            return self._fn(points, n)
+        return self._fn(points)

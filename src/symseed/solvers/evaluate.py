@@ -121,13 +121,13 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                     continue
                 f = float(v)
                 exact = f.as_integer_ratio() == (v.numerator, v.denominator)
-                val[n.id] = (f, 0.0 if exact else abs(f) * _U)
+                val[n.id] = (f, 0.0 if exact else abs(f) * _U + ops.TINY)
             elif op == "var":
                 x = point[n.args[0]]
                 if isinstance(x, bool) or not isinstance(x, (int, float)):
                     return False
                 f = float(x)
-                val[n.id] = (f, 0.0 if f == x else abs(f) * _U)
+                val[n.id] = (f, 0.0 if f == x else abs(f) * _U + ops.TINY)
             elif op in ops.OPS and ops.OPS[op].rounded is not None:
                 val[n.id] = ops.OPS[op].rounded(*[val[c.id] for c in n.children()])  # type: ignore[misc]
             elif op in ("lt", "le", "gt", "ge", "eq", "ne") and n.args[0].sort != T.BOOL:
@@ -165,13 +165,9 @@ def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, flo
 
 def batch_violation(lits: list[T.Term], points: Mapping[str, np.ndarray],
                     order: list[T.Term] | None = None) -> np.ndarray:
-    """Summed violation of every literal at every point (float64, vectorised). ``order``: the
-    literals' nodes in post-order, when the caller evaluates the same literals many times."""
-    with np.errstate(all="ignore"):
-        val = _values(lits, points, is_np=True, order=order)
-        n = len(next(iter(points.values()))) if points else 1
-        total = np.zeros(n)
-        for l in lits:
-            v = np.asarray(_violation(l, True, val, True), dtype=float)
-            total = total + np.where(np.isfinite(v), v, 1e300)
-    return total
+    """Summed violation of every literal at every point (float64, vectorised), by the literals'
+    compiled function (:mod:`symseed.solvers.compiled`). ``order`` is accepted for callers that
+    computed the literals' nodes; compilation needs no more."""
+    from symseed.solvers.compiled import violation_fn
+
+    return violation_fn(lits)(points)
