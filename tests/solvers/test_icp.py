@@ -11,7 +11,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from symseed.core import terms as T
-from symseed.solvers import enclosures as E
+from symseed.core import enclosures as E
+from symseed.core import ops
 from symseed.solvers.compiled import predicate_fn, values_fn, violation_fn
 from symseed.solvers.evaluate import _values, _violation
 from symseed.solvers.icp import Search
@@ -158,9 +159,9 @@ def test_pow_and_float32_enclosures_hold_the_values(a, b, t, n):
     x = lo + (hi - lo) * t
     el, eh = E.i_pow(lo, hi, n)
     assert el[0] <= x[0] ** n <= eh[0]
-    rl, rh = E.ROUNDERS["float32"][0](lo, hi)
+    rl, rh = ops.OPS["float32"].rounders[0](lo, hi)
     assert rl[0] <= float(np.float32(x[0])) <= rh[0]
-    cl, ch = E.ROUNDERS["float32"][0](*E.i_cos(rl, rh), True)  # float32(cos(float32(x)))
+    cl, ch = ops.OPS["float32"].rounders[0](*E.i_cos(rl, rh), True)  # float32(cos(float32(x)))
     assert cl[0] <= float(np.cos(np.float32(x[0]))) <= ch[0]  # numpy's own float32 cos
 
 

@@ -29,7 +29,7 @@ NUMERIC_KINDS = ("arith", "fn", "algebraic", "round")
 def test_every_op_has_the_forms_its_kind_needs(name):
     op = ops.OPS[name]
     assert op.name == name and op.arity in (1, 2, 3)
-    assert callable(op.exact) and callable(op.vector)
+    assert callable(op.exact) and callable(op.vector) and callable(op.scalar)
     assert op.smtlib and op.style in ("binary", "prefix", "call", "pow", "ite", "same")
     assert op.infix or op.style == "same"
     if op.kind in NUMERIC_KINDS:
@@ -205,11 +205,42 @@ def test_forms_agree_on_samples(name, data, x, y, k, r):
     else:
         if not any(n.op in ("floor", "idiv", "mod", "float32", "float16") for n in nodes):
             assert float(vec) == pytest.approx(float(value), rel=1e-6, abs=1e-6)
-        lo, hi = _boxes(t, point, r)[t.id]
+        boxes = _boxes(t, point, r)
+        lo, hi = boxes[t.id]
         assert lo <= float(value) <= hi, (T.to_infix(t), point, (lo, hi), value)
+        enc = ops.OPS[t.op].enclosure if t.op in ops.OPS else None
+        if enc is not None:  # the vectorised rigorous form, over the same operand boxes
+            kids = [np.array(b) for c in t.children() for b in boxes[c.id]]
+            if t.op == "pow":
+                kids = kids[:2] + [int(t.args[1].value)]
+            elif t.op in ops.names("round"):
+                kids = kids + [False]
+            with np.errstate(all="ignore"):
+                vl, vh = enc(*[k.reshape(1) if isinstance(k, np.ndarray) else k for k in kids])
+            assert vl[0] <= float(value) <= vh[0], (T.to_infix(t), point, (vl, vh), value)
+        if all(n.op in ops.LEAVES or ops.OPS[n.op].scalar is not None for n in nodes):
+            sc = _scalar(t, point)
+            if sc is not None and not any(n.op in ("floor", "idiv", "mod", "float16") for n in nodes):
+                assert sc == pytest.approx(float(value), rel=1e-6, abs=1e-6)
     assert _z3_agrees(t, point, value), (T.to_infix(t), point, value)
     if all(ops.OPS[n.op].cvc5 and ops.OPS[n.op].z3 == "exact" for n in nodes if n.op in ops.OPS):
         assert _cvc5_agrees(t, point, value), (T.to_infix(t), point, value)
+
+
+def _scalar(t: T.Term, point: dict) -> float | None:
+    """The value by the ``scalar`` forms (plain floats), None where one raises."""
+    val: dict[int, object] = {}
+    try:
+        for n in T.postorder([t]):
+            if n.op == "const":
+                val[n.id] = float(n.value) if isinstance(n.value, Fraction) else n.value
+            elif n.op == "var":
+                val[n.id] = point[n.args[0]]
+            else:
+                val[n.id] = ops.OPS[n.op].scalar(*[val[c.id] for c in n.children()])
+    except (ArithmeticError, ValueError):
+        return None
+    return float(val[t.id])  # type: ignore[arg-type]
 
 
 def _margin(n: T.Term, point: dict) -> float:

@@ -42,6 +42,8 @@ from typing import Any, Callable, Literal, Optional
 import mpmath
 import numpy as np
 
+from symseed.core import enclosures as E
+
 # (*) bound at import: while an analysis runs, symseed.engine.libimpl replaces math.cos & co. on
 # the math module with symbolic models (slower, though equal on plain floats)
 
@@ -96,6 +98,14 @@ class Op:
     #: would dominate), and its spelling in generated scalar code (None: called as ``scalar``)
     scalar: Optional[Callable[..., Any]] = None
     scalar_source: Optional[str] = None
+    #: vectorised rigorous enclosure over arrays of boxes (:mod:`symseed.core.enclosures`, for
+    #: branch and prune): ``(lo, hi)`` arrays per operand (``pow``: then its exponent; rounding:
+    #: then whether the operand came from a library function) -> ``(lo, hi)``; and the backward
+    #: (HC4) contraction: ``(result lo, hi, operand lo, hi...)`` -> the operands narrowed
+    enclosure: Optional[Callable[..., tuple[Any, Any]]] = None
+    backward: Optional[Callable[..., tuple[Any, ...]]] = None
+    #: rounding ops: (round, inward, preimage) over arrays (:func:`symseed.core.enclosures.rounder`)
+    rounders: Optional[tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]] = None
     #: float64 evaluation with a rigorous running error bound: ``(value, error)`` pairs of the
     #: operands -> the pair of the result, ``|exact - value| <= error`` (ops without it: None)
     rounded: Optional[Callable[..., tuple[float, float]]] = None
@@ -329,13 +339,15 @@ def _fn(name: str, mp: Callable[[Any], Any], vec: Callable[[Any], Any], sc: Call
         interval: Callable[[Interval], Interval], image: Image | None = None,
         cvc5: bool = True) -> Op:
     return Op(name, 1, "fn", exact=mp, vector=vec, smtlib=name, infix=name, prec=9, style="call",
-              z3="abstract", cvc5=cvc5, interval=interval, image=image, scalar=sc)
+              z3="abstract", cvc5=cvc5, interval=interval, image=image, scalar=sc,
+              enclosure=getattr(E, f"i_{name}"))
 
 
 def _round(name: str, rel: float, tiny: float, eb: int, sb: int) -> Op:
     """Rounding to a narrower float format: in SMT-LIB's floating-point theory, IEEE rounding to
     nearest-even; the solvers bound it by its relative error."""
     to_fmt = getattr(np, name)
+    rounders = E.rounder(to_fmt)
 
     def rounded(x: float) -> float:
         return float(to_fmt(x))
@@ -343,6 +355,7 @@ def _round(name: str, rel: float, tiny: float, eb: int, sb: int) -> Op:
     return Op(name, 1, "round", exact=_mp_round(name), vector=_np_round(name), smtlib="fp.to_real",
               infix=name, prec=9, style="call", z3="bounded", cvc5=False, ieee=True,
               interval=_monotone(rounded), interval_exact=True, scalar=rounded,
+              enclosure=rounders[0], rounders=rounders,
               rounding=(rel, tiny, eb, sb),
               smt_text=lambda a: f"(fp.to_real ((_ to_fp {eb} {sb}) RNE {a[0]}))")
 
@@ -353,25 +366,27 @@ def _smt_pow(a: list[str]) -> str:  # a constant exponent: a product (SMT-LIB ha
 
 _TABLE: list[Op] = [
     replace(_binary("add", operator.add, "({0} + {1})", "+", "+", 4, interval=_iv_add, assoc=True,
-                    ieee=True), rounded=_r_sum(1.0)),
+                    ieee=True), rounded=_r_sum(1.0), enclosure=E.i_add, backward=E.b_add),
     replace(_binary("sub", operator.sub, "({0} - {1})", "-", "-", 4, interval=_iv_sub, ieee=True),
-            rounded=_r_sum(-1.0)),
+            rounded=_r_sum(-1.0), enclosure=E.i_sub, backward=E.b_sub),
     replace(_binary("mul", operator.mul, "({0} * {1})", "*", "*", 5, interval=_iv_mul, assoc=True,
-                    ieee=True), rounded=_r_mul),
-    _binary("div", operator.truediv, "({0} / {1})", "/", "/", 5, interval=_iv_div, ieee=True),
+                    ieee=True), rounded=_r_mul, enclosure=E.i_mul, backward=E.b_mul),
+    replace(_binary("div", operator.truediv, "({0} / {1})", "/", "/", 5, interval=_iv_div, ieee=True),
+            enclosure=E.i_div, backward=E.b_div),
     _binary("idiv", operator.floordiv, "np.floor_divide({0}, {1})", "div", "//", 5,
             np_fn=np.floor_divide, interval=_iv_idiv, scalar_src="({0} // {1})"),
     _binary("mod", operator.mod, "np.mod({0}, {1})", "mod", "%", 5, np_fn=np.mod, interval=_iv_mod,
             scalar_src="({0} % {1})"),
     Op("neg", 1, "arith", exact=operator.neg, vector=operator.neg, smtlib="-", infix="-", prec=6,
        style="prefix", ieee=True, interval=lambda x: (-x[1], -x[0]), interval_exact=True,
-       source="(-{0})", rounded=lambda x: (-x[0], x[1]), scalar=operator.neg, scalar_source="(-{0})"),
+       source="(-{0})", rounded=lambda x: (-x[0], x[1]), scalar=operator.neg, scalar_source="(-{0})",
+       enclosure=E.i_neg, backward=E.b_neg),
     Op("pow", 2, "arith", exact=_np_pow, vector=_np_pow, smtlib="*", infix="**", prec=7,
        style="pow", interval=_iv_pow, source="({0} ** {1})", smt_text=_smt_pow, rounded=_r_pow,
-       scalar=_np_pow, scalar_source="({0} ** {1})"),
+       scalar=_np_pow, scalar_source="({0} ** {1})", enclosure=E.i_pow),
     Op("floor", 1, "arith", exact=mpmath.floor, vector=np.floor, smtlib="to_int", infix="floor",
        prec=9, style="call", interval=_iv_floor, interval_exact=True, source="np.floor({0})",
-       scalar=floor),
+       scalar=floor, enclosure=E.i_floor),
     Op("to_real", 1, "arith", exact=_mp_to_real, vector=_np_to_real, smtlib="to_real", infix="",
        prec=9, style="same", ieee=True, interval=lambda x: x, interval_exact=True, source="({0} * 1.0)",
        rounded=lambda x: x, scalar=float, scalar_source="float({0})"),
@@ -401,7 +416,7 @@ _TABLE: list[Op] = [
     _fn("tanh", mpmath.tanh, np.tanh, tanh, _monotone(tanh),
         Image(Fraction(-1), Fraction(1), open_lo=True, open_hi=True), cvc5=False),
     Op("sqrt", 1, "algebraic", exact=mpmath.sqrt, vector=np.sqrt, smtlib="sqrt", infix="sqrt",
-       prec=9, style="call", z3="axioms", ieee=True, interval=_iv_sqrt, scalar=sqrt,
+       prec=9, style="call", z3="axioms", ieee=True, interval=_iv_sqrt, scalar=sqrt, enclosure=E.i_sqrt,
        image=Image(Fraction(0), None)),
     _round("float32", 2.0**-24, 2.0**-149, 8, 24),
     _round("float16", 2.0**-11, 2.0**-24, 5, 11),

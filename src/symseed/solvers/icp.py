@@ -1,7 +1,7 @@
 """Interval constraint propagation (dReal style): branch and prune over the variable box.
 
 A path condition's literals are compiled once into one vectorised function over a batch of
-boxes (:mod:`symseed.solvers.enclosures` gives every node a rigorous enclosure of the value a
+boxes (:mod:`symseed.core.enclosures` gives every node a rigorous enclosure of the value a
 float64 run of the program computes there). For each box it
 
 1. evaluates every node forward; a literal that no value in its enclosures can make true prunes
@@ -29,12 +29,20 @@ from typing import Any, Callable, Iterator, Optional, Sequence
 
 import numpy as np
 
+from symseed.core import ops
 from symseed.core import terms as T
-from symseed.solvers import enclosures as E
+from symseed.core import enclosures as E
 from symseed.solvers.numeric import Box
 
 _CMP = ("lt", "le", "gt", "ge", "eq", "ne")
 _UNARY = ("cos", "sin", "tan", "exp", "log", "sqrt", "atan", "tanh", "floor")
+#: the ops' vectorised forms from the op table, by name, for the generated code: enclosures
+#: ``I[op]``, backward contractions ``B[op]``, roundings ``R[op]``
+_OP_FORMS: dict[str, Any] = {
+    "I": {n: op.enclosure for n, op in ops.OPS.items() if op.enclosure is not None},
+    "B": {n: op.backward for n, op in ops.OPS.items() if op.backward is not None},
+    "R": {n: op.rounders for n, op in ops.OPS.items() if op.rounders is not None},
+}
 
 
 class _Compiler:
@@ -44,7 +52,7 @@ class _Compiler:
         self.lits = list(lits)
         self.index = {n: i for i, n in enumerate(names)}
         self.order = T.postorder(self.lits)
-        self.g: dict[str, Any] = {"np": np, "E": E, "INF": math.inf}
+        self.g: dict[str, Any] = {"np": np, "E": E, "INF": math.inf, **_OP_FORMS}
         self.lines: list[str] = ["def _hc4(VL, VH):", "    ones = np.ones(VL.shape[1])",
                                  "    empty = np.zeros(VL.shape[1], dtype=bool)"]
         self.unsupported: set[str] = set()
@@ -80,17 +88,17 @@ class _Compiler:
             else:
                 a = [f"{p}L{c.id}, {p}H{c.id}" for c in kids]
                 if op in ("add", "sub", "mul", "div"):
-                    out.append(f"    {L}, {H} = E.i_{op}({a[0]}, {a[1]})")
+                    out.append(f"    {L}, {H} = I[{op!r}]({a[0]}, {a[1]})")
                 elif op == "neg":
-                    out.append(f"    {L}, {H} = E.i_neg({a[0]})")
+                    out.append(f"    {L}, {H} = I['neg']({a[0]})")
                 elif op == "pow":
-                    out.append(f"    {L}, {H} = E.i_pow({a[0].split(', ')[0]}, "
+                    out.append(f"    {L}, {H} = I['pow']({a[0].split(', ')[0]}, "
                                f"{a[0].split(', ')[1]}, {int(n.args[1].value)})")
                 elif op in _UNARY:
-                    out.append(f"    {L}, {H} = E.i_{op}({a[0]})")
+                    out.append(f"    {L}, {H} = I[{op!r}]({a[0]})")
                 elif op in T.ROUNDING:
                     widen = kids[0].op in T.TRANSCENDENTAL
-                    out.append(f"    {L}, {H} = E.ROUNDERS[{op!r}][0]({a[0]}, {widen})")
+                    out.append(f"    {L}, {H} = R[{op!r}][0]({a[0]}, {widen})")
                 elif op == "to_real":
                     out.append(f"    {L}, {H} = {p}L{kids[0].id}, {p}H{kids[0].id}")
                 elif op == "ite":
@@ -107,7 +115,7 @@ class _Compiler:
             if meet is not None and i in meet:
                 out.append(f"    {L} = np.maximum({L}, BL{i}); {H} = np.minimum({H}, BH{i})")
                 if op in T.ROUNDING:
-                    out.append(f"    {L}, {H} = E.ROUNDERS[{op!r}][1]({L}, {H})")
+                    out.append(f"    {L}, {H} = R[{op!r}][1]({L}, {H})")
                 out.append(f"    empty |= {L} > {H}")
 
     def _bool(self, n: T.Term, p: str) -> None:
@@ -217,21 +225,21 @@ class _Compiler:
                 args += [f"BL{b.id}, BH{b.id}" if tb else f"PL{b.id}, PH{b.id}"]
                 lhs_a = f"BL{a.id}, BH{a.id}" if ta else "_, _"
                 lhs_b = f"BL{b.id}, BH{b.id}" if tb else "_, _"
-                out.append(f"    {lhs_a}, {lhs_b} = E.b_{op}({', '.join(args)})")
+                out.append(f"    {lhs_a}, {lhs_b} = B[{op!r}]({', '.join(args)})")
             elif op == "neg":
                 a = kids[0]
                 if touch(a):
-                    out.append(f"    BL{a.id}, BH{a.id} = E.b_neg(BL{i}, BH{i}, BL{a.id}, BH{a.id})")
+                    out.append(f"    BL{a.id}, BH{a.id} = B['neg'](BL{i}, BH{i}, BL{a.id}, BH{a.id})")
             elif op == "to_real":
                 a = kids[0]
                 if touch(a):
                     out.append(f"    BL{a.id} = np.maximum(BL{a.id}, BL{i}); BH{a.id} = np.minimum(BH{a.id}, BH{i})")
             elif op in T.ROUNDING and kids[0].op not in T.TRANSCENDENTAL:
                 a = kids[0]
-                out.append(f"    BL{i}, BH{i} = E.ROUNDERS[{op!r}][1](BL{i}, BH{i})")
+                out.append(f"    BL{i}, BH{i} = R[{op!r}][1](BL{i}, BH{i})")
                 out.append(f"    empty |= BL{i} > BH{i}")
                 if touch(a):
-                    out.append(f"    _l, _h = E.ROUNDERS[{op!r}][2](BL{i}, BH{i})")
+                    out.append(f"    _l, _h = R[{op!r}][2](BL{i}, BH{i})")
                     out.append(f"    BL{a.id} = np.maximum(BL{a.id}, _l); BH{a.id} = np.minimum(BH{a.id}, _h)")
         return touched
 
@@ -443,7 +451,7 @@ class _Centered:
                       "    M = np.clip(VL / 2 + VH / 2, VL, VH)",
                       "    DL = E.sum_down(VL, -M); DH = E.sum_up(VH, -M)",
                       "    alive = np.ones(B, dtype=bool)"]
-        self.g: dict[str, Any] = {"np": np, "E": E, "INF": math.inf, "_slope_sum": _slope_sum,
+        self.g: dict[str, Any] = {"np": np, "E": E, "INF": math.inf, **_OP_FORMS, "_slope_sum": _slope_sum,
                                   "_unary_slope": _unary_slope, "_round_err": _round_err}
 
     def build(self) -> Callable[..., Any]:
@@ -468,7 +476,7 @@ class _Centered:
             a = kids[0] if kids else None
             b = kids[1] if len(kids) > 1 else None
             if op in ("add", "sub"):
-                f = f"E.i_{op}"
+                f = f"I[{op!r}]"
                 out.append(f"    AL{i}, AH{i} = {f}(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
                 out.append(f"    CL{i}, CH{i} = {f}(CL{a.id}, CH{a.id}, CL{b.id}, CH{b.id})")
                 out.append(f"    SL{i}, SH{i} = {f}(SL{a.id}, SH{a.id}, SL{b.id}, SH{b.id})")
@@ -505,7 +513,7 @@ class _Centered:
                            f"{op!r}, {extra}, AL{a.id}, AH{a.id}, CL{a.id}, CH{a.id}, SL{a.id}, SH{a.id}, RL{a.id}, RH{a.id})")
             elif op in T.ROUNDING:
                 widen = a.op in T.TRANSCENDENTAL
-                out.append(f"    AL{i}, AH{i} = E.ROUNDERS[{op!r}][0](AL{a.id}, AH{a.id}, {widen})")
+                out.append(f"    AL{i}, AH{i} = R[{op!r}][0](AL{a.id}, AH{a.id}, {widen})")
                 out.append(f"    CL{i}, CH{i}, SL{i}, SH{i} = CL{a.id}, CH{a.id}, SL{a.id}, SH{a.id}")
                 out.append(f"    RL{i}, RH{i} = _round_err({op!r}, {widen}, AL{a.id}, AH{a.id}, RL{a.id}, RH{a.id})")
             else:  # no slope: the whole range as remainder around the centre of the range

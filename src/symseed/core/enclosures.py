@@ -14,6 +14,9 @@ that holds 0, ``log`` or ``sqrt`` outside the domain, ``cos(inf)``) gives the wh
 ``[-inf, inf]``; no comparison is ever refuted on it, so a float64 run that meets NaN (where
 every comparison is false) is never excluded. Operations without an enclosure here give the
 whole line too: sound, only weaker.
+
+Which function is which op's enclosure (``enclosure``), backward contraction (``backward``) and
+rounding (``rounders``) is said in the op table, :mod:`symseed.core.ops`.
 """
 
 from __future__ import annotations
@@ -173,7 +176,7 @@ def i_floor(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
     return np.floor(al), np.floor(ah)
 
 
-def _rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
+def rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
     def rnd(al: Arr, ah: Arr, widen: bool = False) -> tuple[Arr, Arr]:
         with np.errstate(over="ignore"):
             lo, hi = al.astype(dtype), ah.astype(dtype)  # to nearest: monotone
@@ -199,17 +202,6 @@ def _rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
                 np.nextafter(hi, dtype(INF)).astype(np.float64))
 
     return rnd, inward, preimage
-
-
-ROUNDERS = {"float32": _rounder(np.float32), "float16": _rounder(np.float16)}
-
-#: interval enclosure per op: unary and binary real operations (``pow`` takes its exponent)
-ENCLOSURES: dict[str, Callable[..., tuple[Arr, Arr]]] = {
-    "add": i_add, "sub": i_sub, "mul": i_mul, "div": i_div, "neg": i_neg, "pow": i_pow,
-    "cos": i_cos, "sin": i_sin, "tan": i_tan, "exp": i_exp, "log": i_log, "sqrt": i_sqrt,
-    "atan": i_atan, "tanh": i_tanh, "floor": i_floor,
-    "float32": ROUNDERS["float32"][0], "float16": ROUNDERS["float16"][0],
-}
 
 
 # --------------------------------------------------------------------------- backward (HC4)
@@ -258,7 +250,3 @@ def b_div(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Ar
     pl, ph = i_mul(wl, wh, bl, bh)
     ok = np.isfinite(wl) & np.isfinite(wh) & ~((bl <= 0) & (bh >= 0))
     return (np.where(ok, np.maximum(al, pl), al), np.where(ok, np.minimum(ah, ph), ah), bl, bh)
-
-
-BACKWARD: dict[str, Callable[..., tuple[Arr, ...]]] = {
-    "add": b_add, "sub": b_sub, "mul": b_mul, "div": b_div, "neg": b_neg}
