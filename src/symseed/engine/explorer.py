@@ -617,6 +617,16 @@ class Explorer:
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
 
+    def mark_infeasible(self, goal: "Goal") -> None:
+        """The goal is proved infeasible (by a helper such as :mod:`.interval_reach`)."""
+        goal.mark(INFEASIBLE)
+        self.counters.infeasible += 1
+
+    def mark_unknown(self, goal: "Goal", path_lits: Sequence[T.Term], reason: str) -> None:
+        """The goal stays undecided: listed under unknown with ``reason``."""
+        goal.mark(UNKNOWN)
+        self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
+
     def _settled_by_intervals(self, goal: "Goal") -> bool:
         """Whether interval evaluation proves the goal's literal false everywhere in the box that
         the prefix's simple bounds leave: then no input reaches it, in the reals or in float64

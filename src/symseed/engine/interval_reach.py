@@ -69,20 +69,13 @@ def reach(ex: "Explorer", goal: "Goal", path_lits: list[T.Term]) -> tuple[Option
             if got is not None or goal.resolved() or ex._late():
                 return got, True
     if search.outcome.status == "infeasible":
-        from symseed.engine.explorer import INFEASIBLE
-
-        goal.mark(INFEASIBLE)
-        ex.counters.infeasible += 1
+        ex.mark_infeasible(goal)
         ex.counters.interval_refuted += 1
         return None, True
     if not GIVE_TO_SOLVERS:  # z3 and cvc5 only time out on these: unknown, with the account
-        from symseed.engine.explorer import UNKNOWN, UnknownRecord
-
-        goal.mark(UNKNOWN)
-        ex.unknown.append(UnknownRecord(
-            goal.prefix + (goal.outcome,), tuple(path_lits),
-            "no witness found by sampling, interval propagation or numeric search, and not "
-            f"refuted ({search.outcome.describe()})"))
+        ex.mark_unknown(goal, path_lits,
+                        "no witness found by sampling, interval propagation or numeric search, "
+                        f"and not refuted ({search.outcome.describe()})")
         return None, True
     ex.interval_notes[goal.prefix + (goal.outcome,)] = search.outcome.describe()
     return None, False
