@@ -86,7 +86,7 @@ def tree(x):
     return 4 if x == 1.0 else 5  # x == 1.0: zero measure, only the solver finds it
 
 
-@pytest.mark.parametrize("n", [0, 8, 64])
+@pytest.mark.parametrize("n", [None, 0, 8, 64])
 def test_sampling_first_finds_the_same_partitions_and_stays_deterministic(n):
     r = symseed.partition(tree, state={"x": (0.0, 1.0)}, sample_first=n)
     check_witnesses(r, tree)
@@ -109,3 +109,25 @@ def test_sampling_first_on_safari_keeps_every_partition():
 def test_sample_first_must_not_be_negative():
     with pytest.raises(UsageError, match="sample_first"):
         symseed.Options(sample_first=-1)
+
+
+def seven_bits(*xs):
+    n = 0
+    for i, x in enumerate(xs):
+        if x > 0.1 * (i % 3):
+            n += 2**i
+    return n
+
+
+def test_automatic_sampling_starts_only_once_a_function_shows_many_paths():
+    state = {f"x{i}": (-1.0, 1.0) for i in range(7)}  # 128 paths, all of positive measure
+    auto = symseed.partition(seven_bits, state=state)
+    off = symseed.partition(seven_bits, state=state, sample_first=0)
+    assert sorted(p.returns for p in auto.partitions) == list(range(128))
+    assert [p.path for p in auto.partitions] == [p.path for p in off.partitions]
+    assert off.stats.solver_calls == 127  # one query per path but the first
+    assert auto.stats.solver_calls < 100  # samples found many of them
+    # a function with few paths never samples: the same queries and runs as with sampling off
+    few = symseed.partition(nested, state={"x": (0.0, 1.0)})
+    few_off = symseed.partition(nested, state={"x": (0.0, 1.0)}, sample_first=0)
+    assert (few.stats.solver_calls, few.stats.runs) == (few_off.stats.solver_calls, few_off.stats.runs)

@@ -50,6 +50,9 @@ _MAX_INTERVAL_NODES = 64
 #: the sampling pass (``Options.sample_first``) goes on while a batch of this many runs finds
 #: new paths in at least this share of them
 _SAMPLE_BATCH, _SAMPLE_NEW = 16, 0.25
+#: ``Options.sample_first=None``: the pass starts once this many paths are known, and makes at
+#: most this many runs
+_SAMPLE_AFTER, _SAMPLE_AUTO_MAX = 64, 100_000
 
 #: goals that one query may close together (``Explorer._close_block``)
 _MIN_BLOCK = 2
@@ -348,9 +351,14 @@ class Explorer:
         point = self.initial_point()
         run, out, cut = self.run(point)
         self.record(run, point, out, cut)
-        self._sample(self.options.sample_first)
+        auto = self.options.sample_first is None
+        if not auto:
+            self._sample(self.options.sample_first)  # type: ignore[arg-type]
         stack: list[tuple[Key, Any]] = []
         while True:
+            if auto and len(self.leaves) >= _SAMPLE_AFTER:  # many paths: runs are cheaper
+                auto = False
+                self._sample(_SAMPLE_AUTO_MAX)
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
             self.pending.clear()
             if not stack:

@@ -77,13 +77,15 @@ class Options:
     numeric_rounds: sampling rounds of numeric search per unresolved path condition.
     cvc5_rlimit / cvc5_timeout: resource and hard time limits of cvc5 infeasibility proofs.
     validate: replay every witness twice (non-determinism) and once with plain values.
-    sample_first: before the solver is asked, this many concrete runs from states drawn
-        uniformly over the bounds (seeded by ``seed``, so deterministic) map the paths of
-        positive measure; the solver then handles only the branches no sample took (each
-        still proved infeasible or reached). Witnesses found by sampling are validated like
-        any other. 0 (the default): no sampling pass; it pays where many feasible branches
-        are hard for the solver (abstracted functions) and costs where z3 finds every path
-        at once (see benchmarks/README.md).
+    sample_first: concrete runs from states drawn uniformly over the bounds (seeded by
+        ``seed``: deterministic) that map the paths of positive measure, so that the solver
+        handles only the branches no sample took (each still proved infeasible or reached);
+        their witnesses are validated like any other. The pass runs in batches of 16 and ends
+        after a batch in which fewer than a quarter of the runs found a new path. None (the
+        default): automatic, a pass of up to 100,000 runs once the solver has found 64 paths
+        for one action (many paths of positive measure: there a run is cheaper than a query;
+        functions with few paths never sample); 0: never; N > 0: up to N runs before the
+        solver is first asked. See benchmarks/README.md for what it saves where.
     assume_real_arithmetic: a branch infeasible over the reals is, by default, re-checked over
         float shadows (every operation within one rounding error: UNSAT proves that no float64
         run takes it), then searched for a float64 witness (neighbouring floats of the shadows'
@@ -103,7 +105,7 @@ class Options:
     cvc5_timeout: float = 2.0
     validate: bool = True
     assume_real_arithmetic: bool = False
-    sample_first: int = 0
+    sample_first: Optional[int] = None
 
     def __post_init__(self) -> None:
         if self.max_paths is not None and self.max_paths < 1:
@@ -112,7 +114,7 @@ class Options:
             raise UsageError(f"timeout must be positive seconds, got {self.timeout!r}")
         if not self.solver_timeout > 0:
             raise UsageError(f"solver_timeout must be positive seconds, got {self.solver_timeout!r}")
-        if self.sample_first < 0:
-            raise UsageError(f"sample_first must be 0 (off) or a number of samples, got {self.sample_first!r}")
+        if self.sample_first is not None and self.sample_first < 0:
+            raise UsageError(f"sample_first must be None (automatic), 0 (off) or a number of runs, got {self.sample_first!r}")
         if self.max_depth < 1:
             raise UsageError(f"max_depth must be at least 1, got {self.max_depth!r}")
