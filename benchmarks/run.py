@@ -680,12 +680,13 @@ def bench_deep(Ls: list[int], mods: GeneratedModules) -> dict[str, Any]:
             "calls_linear": fit_calls["slope"] <= LINEAR_SLOPE_MAX}
 
 
-SAMPLE_COUNTS = (0, 256, 100_000)
+SAMPLE_COUNTS: tuple[Optional[int], ...] = (0, None, 100_000)  # off, automatic (the default), before the solver
 
 
 def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
-    """``Options(sample_first=N)`` against the default (N = 0) on the same targets, interleaved
-    in the same run: median wall time, partitions (must not change), solver calls, runs."""
+    """``Options(sample_first=N)``: off (0), automatic (None, the default) and up to 100,000
+    runs before the solver, on the same targets, interleaved in the same run: median wall time,
+    partitions (must not change), solver calls, runs."""
     targets: list[tuple[str, Callable[[symseed.Options], Any]]] = []
     step = load_safari()
     targets.append(("Safari Car", lambda o: symseed.partition(step, state=SAFARI_STATE, action=SAFARI_ACTION, options=o)))
@@ -698,8 +699,8 @@ def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
         targets.append((f"{family} k={kmax}", lambda o, fn=fn, state=state: symseed.partition(fn, state=state, options=o)))
     rows = []
     for label, run in targets:
-        times: dict[int, list[float]] = {c: [] for c in SAMPLE_COUNTS}
-        last: dict[int, Any] = {}
+        times: dict[Optional[int], list[float]] = {c: [] for c in SAMPLE_COUNTS}
+        last: dict[Optional[int], Any] = {}
         for c in SAMPLE_COUNTS:
             run(symseed.Options(sample_first=c))  # warm-up
         for _ in range(n):
@@ -707,7 +708,7 @@ def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
                 dt, r = timed(lambda c=c: run(symseed.Options(sample_first=c)))
                 times[c].append(dt)
                 last[c] = r
-        base = statistics.median(times[0])
+        base = statistics.median(times[0])  # sampling off
         row = {"target": label, "by_samples": {}}
         for c in SAMPLE_COUNTS:
             r = last[c]
@@ -1010,10 +1011,12 @@ def markdown(res: dict[str, Any]) -> str:
     sp = res.get("sampling")
     if sp:
         counts = sp["counts"]
-        L.append(f"Sampling first (`Options(sample_first=N)`), interleaved with the default N = 0 in the same run "
-                 f"(median of {sp['n']} after a warm-up; × = time / time without sampling):")
+        L.append(f"Sampling first (`Options(sample_first=N)`): off (0), automatic (None, the default: once 64 paths "
+                 f"are known) and up to 100,000 runs before the solver, interleaved in the same run "
+                 f"(median of {sp['n']} after a warm-up; × = time / time with sampling off):")
         L.append("")
-        L.append("| Target | " + " | ".join(f"N = {c}: time (×), calls, runs" for c in counts) + " | Same partitions |")
+        names = {"0": "off", "None": "auto (default)", "100000": "first"}
+        L.append("| Target | " + " | ".join(f"{names.get(str(c), c)}: time (×), calls, runs" for c in counts) + " | Same partitions |")
         L.append("|---|" + "---:|" * len(counts) + "---|")
         for row in sp["rows"]:
             cells = []

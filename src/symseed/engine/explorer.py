@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import itertools
 import math
+from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
 import time
 import traceback
 import zlib
@@ -513,7 +514,7 @@ class Explorer:
             else:
                 lo, hi = float(v.low), float(v.high)  # type: ignore[arg-type]
                 x = float(x)
-                out[v.name] = numeric.midpoint(lo, hi) if math.isnan(x) else min(max(x, lo), hi)
+                out[v.name] = numeric.midpoint(lo, hi) if isnan(x) else min(max(x, lo), hi)
         return out
 
     def _try_around(self, point: Point, goal: "Goal", n: int) -> Optional[Key]:
@@ -789,7 +790,7 @@ class Explorer:
                 continue
             x = point[v.name]
             ok = (int(v.low) <= x <= int(v.high)) if v.type == "int" else (  # type: ignore[arg-type]
-                math.isfinite(x) and float(v.low) <= x <= float(v.high))  # type: ignore[arg-type]
+                isfinite(x) and float(v.low) <= x <= float(v.high))  # type: ignore[arg-type]
             if not ok:  # an engine bug: never report such a witness
                 raise AssertionError(f"internal error: witness {v.name}={x!r} outside its bounds "
                                      f"[{v.low!r}, {v.high!r}]")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import math
+from math import isfinite  # unpatched: an analysis patches math.* with its models
 from fractions import Fraction
 from typing import Any, Mapping
 
@@ -154,13 +154,16 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                 (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
                 d = a - b
                 e = (ea + eb + abs(d) * _U) * (1 + 8 * _U) + 1e-300
-                if not math.isfinite(d) or not math.isfinite(e):
+                if not isfinite(d) or not isfinite(e):
                     return False
                 if ea == 0 and eb == 0 and _exact_difference(a, b, d):
-                    sure = {"lt": d < 0, "le": d <= 0, "gt": d > 0, "ge": d >= 0, "eq": d == 0, "ne": d != 0}[op]
+                    e = 0.0  # d is exact: compare it as it is
+                if op == "lt" or op == "le":
+                    sure = d + e < 0 or (e == 0.0 and (d < 0 if op == "lt" else d <= 0))
+                elif op == "gt" or op == "ge":
+                    sure = d - e > 0 or (e == 0.0 and (d > 0 if op == "gt" else d >= 0))
                 else:
-                    sure = {"lt": d + e < 0, "le": d + e < 0, "gt": d - e > 0, "ge": d - e > 0,
-                            "eq": False, "ne": abs(d) > e}[op]
+                    sure = (d == 0 if op == "eq" else d != 0) if e == 0.0 else (op == "ne" and abs(d) > e)
                 val[n.id] = (1.0 if sure else 0.0, 0.0)
             else:  # division, functions, boolean structure: evaluated exactly by the caller
                 return False
