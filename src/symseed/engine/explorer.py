@@ -33,7 +33,7 @@ from symseed.engine.tracer import OTHER, outcome_literal
 from symseed.engine.spec import Options, Var
 from symseed.errors import EngineLimitError, NondeterminismError, StepFunctionError, UnsupportedConstruct
 from symseed.solvers import intervals, numeric
-from symseed.solvers.evaluate import exact_delta
+from symseed.solvers.evaluate import batch_violation, exact_delta
 from symseed.solvers.worker import SolverProcess
 
 Point = dict[str, Any]
@@ -54,6 +54,9 @@ _SAMPLE_BATCH, _SAMPLE_NEW = 16, 0.25
 #: ``Options.sample_first=None``: the pass starts once this many paths are known, and makes at
 #: most this many runs
 _SAMPLE_AFTER, _SAMPLE_AUTO_MAX = 64, 100_000
+
+#: uniform points of a contracted box tried before z3 refines its abstraction
+_CONTRACTED_SAMPLES = 256
 
 #: goals that one query may close together (``Explorer._close_block``)
 _MIN_BLOCK = 2
@@ -167,12 +170,15 @@ class Explorer:
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
+        key = repr(sorted(fixed_action.items())).encode()
         self._float_arith: dict[int, bool] = {}
         self._abstract: dict[int, bool] = {}
+        self._contracted: Optional[dict[str, tuple[float, float]]] = None
+        #: draws the points of ``_try_contracted`` (the numeric search keeps ``rng`` to itself)
+        self._box_rng = np.random.default_rng([options.seed, zlib.crc32(key), 2])
         #: literal id -> its nodes in post-order (None: too large for interval evaluation)
         self._lit_order: dict[int, Optional[list[T.Term]]] = {}
         self._set_box()
-        key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
 
     # ------------------------------------------------------------------ running the program
@@ -594,6 +600,9 @@ class Explorer:
                 goal.mark(INFEASIBLE)
                 self.counters.infeasible += 1
                 return None
+            got = self._try_contracted(goal, path_lits)
+            if got is not None or goal.resolved() or self._late():
+                return got
             self.counters.solver_calls += 1
             ref = self.solver.check_refined(lits, self.options.solver_timeout)
             if self._late():
@@ -647,7 +656,33 @@ class Explorer:
                     break
                 small.append(lit)
         orders = {l.id: self._lit_order[l.id] for l in small}
-        return intervals.contract(small, self._prefix_box(goal.prefix), orders) is None  # type: ignore[arg-type]
+        self._contracted = intervals.contract(small, self._prefix_box(goal.prefix), orders)  # type: ignore[arg-type]
+        return self._contracted is None
+
+    def _try_contracted(self, goal: "Goal", path_lits: list[T.Term]) -> Optional[Key]:
+        """Before z3 refines its abstraction: a few uniform points of the box that interval
+        propagation left (``_contracted_empty``, just before) that satisfy the path condition in
+        float64 are run (a thin sliver of the box is often all that is left)."""
+        box = self._contracted
+        if not box or len(self.symbolic) != len(box):
+            return None
+        names = list(self.box.names)
+        pts: dict[str, np.ndarray] = {}
+        for name, is_int in zip(names, self.box.integer):
+            lo, hi = box[name]
+            if not (isfinite(lo) and isfinite(hi)):
+                return None
+            x = self._box_rng.uniform(lo, hi, _CONTRACTED_SAMPLES)
+            pts[name] = np.clip(np.rint(x), lo, hi).astype(np.int64) if is_int else x
+        score = batch_violation(path_lits, pts)
+        for i in np.flatnonzero(score == 0.0)[:3]:
+            if goal.resolved() or self._late():
+                return None
+            got = self._try({n: (int(pts[n][i]) if isinstance(pts[n][i], np.integer) else float(pts[n][i]))
+                             for n in names}, goal)
+            if got is not None:
+                return got
+        return None
 
     def _prefix_box(self, prefix: Key) -> dict[str, tuple[float, float]]:
         box = self._boxes.get(prefix)
