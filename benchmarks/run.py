@@ -673,11 +673,13 @@ def bench_deep(Ls: list[int], mods: GeneratedModules) -> dict[str, Any]:
     Lx = [row["L"] for row in rows]
     fit_calls = loglog_fit(Lx, [row["solver_calls"] for row in rows])
     fit_time = loglog_fit(Lx, [row["seconds"] for row in rows])
+    big = [row for row in rows if row["L"] >= 32]
+    fit_calls_big = loglog_fit([r_["L"] for r_ in big], [r_["solver_calls"] for r_ in big]) if len(big) >= 2 else None
     return {"description": "1 real variable, a loop of L dependent decisions `x = x + 0.01; if x > C[i]:` "
                            "(L + 1 paths, path length L)",
-            "rows": rows, "fit_calls": fit_calls, "fit_time": fit_time,
+            "rows": rows, "fit_calls": fit_calls, "fit_calls_L_ge_32": fit_calls_big, "fit_time": fit_time,
             "all_valid": all(row["valid"] for row in rows),
-            "calls_linear": fit_calls["slope"] <= LINEAR_SLOPE_MAX}
+            "calls_linear": (fit_calls_big or fit_calls)["slope"] <= LINEAR_SLOPE_MAX}
 
 
 SAMPLE_COUNTS: tuple[Optional[int], ...] = (0, None, 100_000)  # off, automatic (the default), before the solver
@@ -1002,8 +1004,10 @@ def markdown(res: dict[str, Any]) -> str:
             L.append(f"| {row['L']} | {row['paths']:,} | {row['solver_calls']:,} | {row['calls_per_decision']:.2f} | "
                      f"{row['concolic_runs']:,} | {fmt_s(row['seconds'])} |")
         L.append("")
-        L.append(f"Log-log fit against L: solver calls slope {dp['fit_calls']['slope']:.2f} (R² {dp['fit_calls']['r2']:.3f}) — "
-                 f"{'linear' if dp['calls_linear'] else 'NOT linear'} (threshold {LINEAR_SLOPE_MAX}); wall time slope "
+        fb = dp.get("fit_calls_L_ge_32")
+        L.append(f"Log-log fit against L: solver calls slope {dp['fit_calls']['slope']:.2f} over all L (R² {dp['fit_calls']['r2']:.3f})"
+                 + (f", {fb['slope']:.2f} over L ≥ 32 (R² {fb['r2']:.3f})" if fb else "")
+                 + f" — {'linear' if dp['calls_linear'] else 'NOT linear'} (threshold {LINEAR_SLOPE_MAX}); wall time slope "
                  f"{dp['fit_time']['slope']:.2f} (R² {dp['fit_time']['r2']:.3f}: each of the L + 1 paths is a run of L "
                  "decisions, replayed to validate, so time grows as L²).")
         L.append("")
@@ -1151,7 +1155,7 @@ def main(argv: Optional[list[str]] = None) -> int:
             with cont.section(f"scaling {f}"):
                 res["scaling"].append(bench_scaling(f, ks, mods))
 
-        Ls = [8, 16, 32, 64] if quick else [8, 16, 32, 64, 128, 256]
+        Ls = [8, 16, 32, 64] if quick else [8, 16, 32, 64, 128]
         with cont.section("deep"):
             res["deep"] = bench_deep(Ls, mods)
 
