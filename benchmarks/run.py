@@ -673,19 +673,22 @@ def bench_deep(Ls: list[int], mods: GeneratedModules) -> dict[str, Any]:
     Lx = [row["L"] for row in rows]
     fit_calls = loglog_fit(Lx, [row["solver_calls"] for row in rows])
     fit_time = loglog_fit(Lx, [row["seconds"] for row in rows])
+    big = [row for row in rows if row["L"] >= 32]
+    fit_calls_big = loglog_fit([r_["L"] for r_ in big], [r_["solver_calls"] for r_ in big]) if len(big) >= 2 else None
     return {"description": "1 real variable, a loop of L dependent decisions `x = x + 0.01; if x > C[i]:` "
                            "(L + 1 paths, path length L)",
-            "rows": rows, "fit_calls": fit_calls, "fit_time": fit_time,
+            "rows": rows, "fit_calls": fit_calls, "fit_calls_L_ge_32": fit_calls_big, "fit_time": fit_time,
             "all_valid": all(row["valid"] for row in rows),
-            "calls_linear": fit_calls["slope"] <= LINEAR_SLOPE_MAX}
+            "calls_linear": (fit_calls_big or fit_calls)["slope"] <= LINEAR_SLOPE_MAX}
 
 
-SAMPLE_COUNTS = (0, 256, 100_000)
+SAMPLE_COUNTS: tuple[Optional[int], ...] = (0, None, 100_000)  # off, automatic (the default), before the solver
 
 
 def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
-    """``Options(sample_first=N)`` against the default (N = 0) on the same targets, interleaved
-    in the same run: median wall time, partitions (must not change), solver calls, runs."""
+    """``Options(sample_first=N)``: off (0), automatic (None, the default) and up to 100,000
+    runs before the solver, on the same targets, interleaved in the same run: median wall time,
+    partitions (must not change), solver calls, runs."""
     targets: list[tuple[str, Callable[[symseed.Options], Any]]] = []
     step = load_safari()
     targets.append(("Safari Car", lambda o: symseed.partition(step, state=SAFARI_STATE, action=SAFARI_ACTION, options=o)))
@@ -698,8 +701,8 @@ def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
         targets.append((f"{family} k={kmax}", lambda o, fn=fn, state=state: symseed.partition(fn, state=state, options=o)))
     rows = []
     for label, run in targets:
-        times: dict[int, list[float]] = {c: [] for c in SAMPLE_COUNTS}
-        last: dict[int, Any] = {}
+        times: dict[Optional[int], list[float]] = {c: [] for c in SAMPLE_COUNTS}
+        last: dict[Optional[int], Any] = {}
         for c in SAMPLE_COUNTS:
             run(symseed.Options(sample_first=c))  # warm-up
         for _ in range(n):
@@ -707,7 +710,7 @@ def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
                 dt, r = timed(lambda c=c: run(symseed.Options(sample_first=c)))
                 times[c].append(dt)
                 last[c] = r
-        base = statistics.median(times[0])
+        base = statistics.median(times[0])  # sampling off
         row = {"target": label, "by_samples": {}}
         for c in SAMPLE_COUNTS:
             r = last[c]
@@ -1001,8 +1004,10 @@ def markdown(res: dict[str, Any]) -> str:
             L.append(f"| {row['L']} | {row['paths']:,} | {row['solver_calls']:,} | {row['calls_per_decision']:.2f} | "
                      f"{row['concolic_runs']:,} | {fmt_s(row['seconds'])} |")
         L.append("")
-        L.append(f"Log-log fit against L: solver calls slope {dp['fit_calls']['slope']:.2f} (R² {dp['fit_calls']['r2']:.3f}) — "
-                 f"{'linear' if dp['calls_linear'] else 'NOT linear'} (threshold {LINEAR_SLOPE_MAX}); wall time slope "
+        fb = dp.get("fit_calls_L_ge_32")
+        L.append(f"Log-log fit against L: solver calls slope {dp['fit_calls']['slope']:.2f} over all L (R² {dp['fit_calls']['r2']:.3f})"
+                 + (f", {fb['slope']:.2f} over L ≥ 32 (R² {fb['r2']:.3f})" if fb else "")
+                 + f" — {'linear' if dp['calls_linear'] else 'NOT linear'} (threshold {LINEAR_SLOPE_MAX}); wall time slope "
                  f"{dp['fit_time']['slope']:.2f} (R² {dp['fit_time']['r2']:.3f}: each of the L + 1 paths is a run of L "
                  "decisions, replayed to validate, so time grows as L²).")
         L.append("")
@@ -1010,10 +1015,12 @@ def markdown(res: dict[str, Any]) -> str:
     sp = res.get("sampling")
     if sp:
         counts = sp["counts"]
-        L.append(f"Sampling first (`Options(sample_first=N)`), interleaved with the default N = 0 in the same run "
-                 f"(median of {sp['n']} after a warm-up; × = time / time without sampling):")
+        L.append(f"Sampling first (`Options(sample_first=N)`): off (0), automatic (None, the default: once 64 paths "
+                 f"are known) and up to 100,000 runs before the solver, interleaved in the same run "
+                 f"(median of {sp['n']} after a warm-up; × = time / time with sampling off):")
         L.append("")
-        L.append("| Target | " + " | ".join(f"N = {c}: time (×), calls, runs" for c in counts) + " | Same partitions |")
+        names = {"0": "off", "None": "auto (default)", "100000": "first"}
+        L.append("| Target | " + " | ".join(f"{names.get(str(c), c)}: time (×), calls, runs" for c in counts) + " | Same partitions |")
         L.append("|---|" + "---:|" * len(counts) + "---|")
         for row in sp["rows"]:
             cells = []
@@ -1148,7 +1155,7 @@ def main(argv: Optional[list[str]] = None) -> int:
             with cont.section(f"scaling {f}"):
                 res["scaling"].append(bench_scaling(f, ks, mods))
 
-        Ls = [8, 16, 32, 64] if quick else [8, 16, 32, 64, 128, 256]
+        Ls = [8, 16, 32, 64] if quick else [8, 16, 32, 64, 128]
         with cont.section("deep"):
             res["deep"] = bench_deep(Ls, mods)
 

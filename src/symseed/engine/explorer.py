@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import itertools
 import math
+from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
 import time
 import traceback
 import zlib
@@ -32,7 +33,7 @@ from symseed.engine.tracer import OTHER, outcome_literal
 from symseed.engine.spec import Options, Var
 from symseed.errors import EngineLimitError, NondeterminismError, StepFunctionError, UnsupportedConstruct
 from symseed.solvers import intervals, numeric
-from symseed.solvers.evaluate import exact_delta
+from symseed.solvers.evaluate import batch_violation, exact_delta
 from symseed.solvers.worker import SolverProcess
 
 Point = dict[str, Any]
@@ -50,6 +51,12 @@ _MAX_INTERVAL_NODES = 64
 #: the sampling pass (``Options.sample_first``) goes on while a batch of this many runs finds
 #: new paths in at least this share of them
 _SAMPLE_BATCH, _SAMPLE_NEW = 16, 0.25
+#: ``Options.sample_first=None``: the pass starts once this many paths are known, and makes at
+#: most this many runs
+_SAMPLE_AFTER, _SAMPLE_AUTO_MAX = 64, 100_000
+
+#: uniform points of a contracted box tried before z3 refines its abstraction
+_CONTRACTED_SAMPLES = 256
 
 #: goals that one query may close together (``Explorer._close_block``)
 _MIN_BLOCK = 2
@@ -166,14 +173,17 @@ class Explorer:
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
+        key = repr(sorted(fixed_action.items())).encode()
         self._float_arith: dict[int, bool] = {}
         self._abstract: dict[int, bool] = {}
+        self._contracted: Optional[dict[str, tuple[float, float]]] = None
+        #: draws the points of ``_try_contracted`` (the numeric search keeps ``rng`` to itself)
+        self._box_rng = np.random.default_rng([options.seed, zlib.crc32(key), 2])
         #: literal id -> its nodes in post-order (None: too large for interval evaluation)
         self._lit_order: dict[int, Optional[list[T.Term]]] = {}
         #: what interval propagation left open, by goal (for its unknown reason)
         self.interval_notes: dict[Key, str] = {}
         self._set_box()
-        key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
 
     # ------------------------------------------------------------------ running the program
@@ -353,9 +363,14 @@ class Explorer:
         point = self.initial_point()
         run, out, cut = self.run(point)
         self.record(run, point, out, cut)
-        self._sample(self.options.sample_first)
+        auto = self.options.sample_first is None
+        if not auto:
+            self._sample(self.options.sample_first)  # type: ignore[arg-type]
         stack: list[tuple[Key, Any]] = []
         while True:
+            if auto and len(self.leaves) >= _SAMPLE_AFTER:  # many paths: runs are cheaper
+                auto = False
+                self._sample(_SAMPLE_AUTO_MAX)
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
             self.pending.clear()
             if not stack:
@@ -510,7 +525,7 @@ class Explorer:
             else:
                 lo, hi = float(v.low), float(v.high)  # type: ignore[arg-type]
                 x = float(x)
-                out[v.name] = numeric.midpoint(lo, hi) if math.isnan(x) else min(max(x, lo), hi)
+                out[v.name] = numeric.midpoint(lo, hi) if isnan(x) else min(max(x, lo), hi)
         return out
 
     def _try_around(self, point: Point, goal: "Goal", n: int) -> Optional[Key]:
@@ -594,6 +609,9 @@ class Explorer:
                 goal.mark(INFEASIBLE)
                 self.counters.infeasible += 1
                 return None
+            got = self._try_contracted(goal, path_lits)
+            if got is not None or goal.resolved() or self._late():
+                return got
             self.counters.solver_calls += 1
             ref = self.solver.check_refined(lits, self.options.solver_timeout)
             if self._late():
@@ -657,7 +675,33 @@ class Explorer:
                     break
                 small.append(lit)
         orders = {l.id: self._lit_order[l.id] for l in small}
-        return intervals.contract(small, self._prefix_box(goal.prefix), orders) is None  # type: ignore[arg-type]
+        self._contracted = intervals.contract(small, self._prefix_box(goal.prefix), orders)  # type: ignore[arg-type]
+        return self._contracted is None
+
+    def _try_contracted(self, goal: "Goal", path_lits: list[T.Term]) -> Optional[Key]:
+        """Before z3 refines its abstraction: a few uniform points of the box that interval
+        propagation left (``_contracted_empty``, just before) that satisfy the path condition in
+        float64 are run (a thin sliver of the box is often all that is left)."""
+        box = self._contracted
+        if not box or len(self.symbolic) != len(box):
+            return None
+        names = list(self.box.names)
+        pts: dict[str, np.ndarray] = {}
+        for name, is_int in zip(names, self.box.integer):
+            lo, hi = box[name]
+            if not (isfinite(lo) and isfinite(hi)):
+                return None
+            x = self._box_rng.uniform(lo, hi, _CONTRACTED_SAMPLES)
+            pts[name] = np.clip(np.rint(x), lo, hi).astype(np.int64) if is_int else x
+        score = batch_violation(path_lits, pts)
+        for i in np.flatnonzero(score == 0.0)[:3]:
+            if goal.resolved() or self._late():
+                return None
+            got = self._try({n: (int(pts[n][i]) if isinstance(pts[n][i], np.integer) else float(pts[n][i]))
+                             for n in names}, goal)
+            if got is not None:
+                return got
+        return None
 
     def _prefix_box(self, prefix: Key) -> dict[str, tuple[float, float]]:
         box = self._boxes.get(prefix)
@@ -800,7 +844,7 @@ class Explorer:
                 continue
             x = point[v.name]
             ok = (int(v.low) <= x <= int(v.high)) if v.type == "int" else (  # type: ignore[arg-type]
-                math.isfinite(x) and float(v.low) <= x <= float(v.high))  # type: ignore[arg-type]
+                isfinite(x) and float(v.low) <= x <= float(v.high))  # type: ignore[arg-type]
             if not ok:  # an engine bug: never report such a witness
                 raise AssertionError(f"internal error: witness {v.name}={x!r} outside its bounds "
                                      f"[{v.low!r}, {v.high!r}]")
