@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # pragma: no cover
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
 #: the budget of one branch and prune
-SECONDS = 2.0
+SECONDS = 1.5
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
 GIVE_TO_SOLVERS = False

@@ -299,7 +299,7 @@ class Search:
     certain boxes first as found, then of delta-feasible ones); ``outcome`` tells the end."""
 
     def __init__(self, lits: Sequence[T.Term], box: Box, max_boxes: int = 200_000,
-                 seconds: float = 5.0, batch: int = 256, stop: Optional[Callable[[], bool]] = None,
+                 seconds: float = 5.0, batch: int = 2048, stop: Optional[Callable[[], bool]] = None,
                  max_candidates: int = 16, rng: Optional[np.random.Generator] = None,
                  probe_every: int = 16, probe_points: int = 4096, centred: bool = True) -> None:
         self.lits = list(lits)

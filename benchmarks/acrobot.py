@@ -1,0 +1,193 @@
+"""Acrobot-v1 (unmodified Gymnasium: RK4 through cos/sin and rational terms), issue 10 item 4.
+
+    .venv/bin/python benchmarks/acrobot.py [--seconds 60] [--out benchmarks/results-acrobot.json]
+
+Measured in one run, one thing at a time, against baselines measured in the same run:
+
+1. Evaluating a path condition: the term interpreter (``symseed.solvers.evaluate``'s node-by-
+   node evaluation, what numeric search ran before) against the compiled function
+   (``symseed.solvers.compiled``), on Acrobot's path conditions: a batch of 4096 points, and one
+   point (local search's call), per call.
+2. Branch and prune (``symseed.solvers.icp``) on Acrobot's own conditions: boxes per second,
+   with the batch of 256 boxes it started with and the batch of 2048 it uses.
+3. ``symseed partition --env Acrobot-v1`` within ``--seconds``: partitions, infeasible,
+   unknown, whether it finished, with the compiled evaluation and with the interpreter
+   patched back in (everything else equal).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _interpreted_violation(lits, points, order=None):
+    """The evaluation numeric search used before compilation: the interpreter, node by node."""
+    from symseed.solvers.evaluate import _NP_FN, _values, _violation
+
+    with np.errstate(all="ignore"):
+        val = _values(lits, points, _NP_FN, np.floor, is_np=True, order=order)
+        n = len(next(iter(points.values()))) if points else 1
+        total = np.zeros(n)
+        for l in lits:
+            v = np.asarray(_violation(l, True, val, True), dtype=float)
+            total = total + np.where(np.isfinite(v), v, 1e300)
+    return total
+
+
+def _conditions(n_runs: int = 6) -> tuple[list[list[Any]], Any]:
+    """Path conditions of concolic runs of Acrobot-v1 on random states (action 0)."""
+    import symseed
+    from symseed.engine.explorer import Counters, Explorer
+    from symseed.engine.libimpl import patched
+    from symseed.engine.tracer import outcome_literal
+    from symseed.targets import env_target
+
+    t = env_target("Acrobot-v1")
+    rng = np.random.default_rng(0)
+    out = []
+    with patched(t.module_globals):
+        ex = Explorer(t.call, t.state, t.action, {t.action[0].name: 0}, symseed.Options(), None,  # type: ignore[arg-type]
+                      Counters(), None)
+        for _ in range(n_runs):
+            pt = {v.name: float(rng.uniform(v.low, v.high)) for v in t.state}
+            run, _o, _c = ex.run(pt)
+            out.append(list(dict.fromkeys(outcome_literal(a, b) for a, b in run.decisions)))
+    return out, ex.box
+
+
+def _per_call(f, reps: int) -> float:
+    f()
+    t0 = time.perf_counter()
+    for _ in range(reps):
+        f()
+    return (time.perf_counter() - t0) / reps
+
+
+def bench_evaluation(conds, box) -> dict[str, Any]:
+    from symseed.core import terms as T
+    from symseed.solvers.compiled import violation_fn
+
+    rng = np.random.default_rng(1)
+    pts = {n: rng.uniform(lo, hi, 4096) for n, lo, hi in zip(box.names, box.low, box.high)}
+    one = {n: float(v[0]) for n, v in pts.items()}
+    one_arr = {n: np.array([v]) for n, v in one.items()}
+    rows = []
+    for lits in conds:
+        order = T.postorder(lits)
+        t_compile0 = time.perf_counter()
+        fb, fs = violation_fn(lits), violation_fn(lits, scalar=True)
+        t_compile = time.perf_counter() - t_compile0
+        interp_b = _per_call(lambda: _interpreted_violation(lits, pts, order), 5)
+        comp_b = _per_call(lambda: fb(pts), 20)
+        interp_1 = _per_call(lambda: _interpreted_violation(lits, one_arr, order), 50)
+        comp_1 = _per_call(lambda: fs(one), 500)
+        assert np.allclose(fb(pts), _interpreted_violation(lits, pts, order))
+        rows.append({"nodes": len(order), "literals": len(lits), "compile_s": t_compile,
+                     "interpreter_batch_s": interp_b, "compiled_batch_s": comp_b,
+                     "interpreter_point_s": interp_1, "compiled_point_s": comp_1})
+    return {"batch_points": 4096, "conditions": rows}
+
+
+def bench_icp(conds, box) -> dict[str, Any]:
+    from symseed.solvers.icp import Search
+
+    out = []
+    for batch in (256, 2048):
+        boxes = secs = 0.0
+        for lits in conds[:3]:
+            s = Search(lits, box, seconds=3.0, batch=batch, centred=False, probe_every=10**9)
+            for _ in s:
+                pass
+            boxes += s.outcome.boxes
+            secs += s.outcome.seconds
+        out.append({"batch": batch, "boxes": int(boxes), "seconds": secs, "boxes_per_s": boxes / secs})
+    return {"runs": out}
+
+
+def bench_partition(seconds: float, interpreted: bool) -> dict[str, Any]:
+    import symseed
+    from symseed.core import terms as T
+    from symseed.partitioning import run_analysis
+    from symseed.solvers import compiled, evaluate, numeric
+    from symseed.targets import env_target
+
+    saved = (compiled.violation_fn, evaluate.batch_violation)
+    if interpreted:  # every compiled evaluation goes back through the interpreter
+        def interp_fn(lits, scalar=False):
+            lits = list(lits)
+            order = T.postorder(lits)
+            if scalar:
+                return lambda p: float(_interpreted_violation(lits, {k: np.array([v]) for k, v in p.items()}, order)[0])
+            return lambda pts: _interpreted_violation(lits, pts, order)
+        compiled.violation_fn = interp_fn  # type: ignore[assignment]
+        numeric.violation_fn = interp_fn  # type: ignore[attr-defined]
+    try:
+        T.reset_table()
+        t = env_target("Acrobot-v1")
+        r = run_analysis(t.call, t.state, t.action, symseed.Options(timeout=seconds), t.label,
+                         t.module_globals)
+    finally:
+        compiled.violation_fn, evaluate.batch_violation = saved
+        numeric.violation_fn = saved[0]  # type: ignore[attr-defined]
+    return {"evaluation": "interpreter" if interpreted else "compiled", "timeout": seconds,
+            "partitions": len(r.partitions), "infeasible": r.infeasible, "unknown": len(r.unknown),
+            "truncated": r.truncated, "seconds": r.stats.seconds, "runs": r.stats.runs}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=60.0)
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results-acrobot.json"))
+    args = ap.parse_args()
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from importlib.metadata import version
+
+    conds, box = _conditions()
+    ev = bench_evaluation(conds, box)
+    ic = bench_icp(conds, box)
+    parts = [bench_partition(args.seconds, interpreted=False),
+             bench_partition(args.seconds, interpreted=True)]
+    res = {"machine": platform.platform(), "python": sys.version.split()[0],
+           "numpy": version("numpy"), "gymnasium": version("gymnasium"),
+           "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+           "evaluation": ev, "icp": ic, "partition": parts}
+    lines = ["# Acrobot-v1 benchmark (benchmarks/acrobot.py)", "",
+             "## Evaluating a path condition: interpreter vs compiled (same run)", "",
+             "| nodes | literals | compile | batch of 4096: interpreter | compiled | ratio | one point: interpreter | compiled | ratio |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in ev["conditions"]:
+        lines.append(f"| {r['nodes']} | {r['literals']} | {r['compile_s'] * 1e3:.1f} ms | "
+                     f"{r['interpreter_batch_s'] * 1e3:.2f} ms | {r['compiled_batch_s'] * 1e3:.2f} ms | "
+                     f"{r['interpreter_batch_s'] / r['compiled_batch_s']:.1f}x | "
+                     f"{r['interpreter_point_s'] * 1e6:.0f} us | {r['compiled_point_s'] * 1e6:.0f} us | "
+                     f"{r['interpreter_point_s'] / r['compiled_point_s']:.1f}x |")
+    lines += ["", "## Branch and prune on Acrobot's conditions (3 s each, 3 conditions)", "",
+              "| boxes per batch | boxes | seconds | boxes/s |", "|---:|---:|---:|---:|"]
+    for r in ic["runs"]:
+        lines.append(f"| {r['batch']} | {r['boxes']} | {r['seconds']:.1f} | {r['boxes_per_s']:.0f} |")
+    lines += ["", f"## `partition --env Acrobot-v1 --timeout {args.seconds:g}` (same run)", "",
+              "| evaluation | partitions | infeasible | unknown | truncated | seconds | concolic runs |",
+              "|---|---:|---:|---:|---|---:|---:|"]
+    for r in parts:
+        lines.append(f"| {r['evaluation']} | {r['partitions']} | {r['infeasible']} | {r['unknown']} | "
+                     f"{r['truncated']} | {r['seconds']:.1f} | {r['runs']} |")
+    md = "\n".join(lines) + "\n"
+    print(md)
+    Path(args.out).write_text(json.dumps(res, indent=2) + "\n")
+    Path(args.out).with_suffix(".md").write_text(md)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
