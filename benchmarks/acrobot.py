@@ -33,10 +33,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _interpreted_violation(lits, points, order=None):
     """The evaluation numeric search used before compilation: the interpreter, node by node."""
-    from symseed.solvers.evaluate import _NP_FN, _values, _violation
+    from symseed.solvers.evaluate import _values, _violation
 
     with np.errstate(all="ignore"):
-        val = _values(lits, points, _NP_FN, np.floor, is_np=True, order=order)
+        val = _values(lits, points, is_np=True, order=order)
         n = len(next(iter(points.values()))) if points else 1
         total = np.zeros(n)
         for l in lits:

@@ -13,7 +13,7 @@ from hypothesis import given, settings, strategies as st
 from symseed.core import terms as T
 from symseed.solvers import enclosures as E
 from symseed.solvers.compiled import predicate_fn, values_fn, violation_fn
-from symseed.solvers.evaluate import _NP_FN, _values, _violation
+from symseed.solvers.evaluate import _values, _violation
 from symseed.solvers.icp import Search
 from symseed.solvers.numeric import Box
 
@@ -206,7 +206,7 @@ def test_compiled_functions_agree_with_the_interpreter(a, b, op, neg):
     rng = np.random.default_rng(0)
     pts = {"x": rng.uniform(-3, 3, 64), "y": rng.uniform(-3, 3, 64)}
     with np.errstate(all="ignore"):
-        val = _values([lit], pts, _NP_FN, np.floor, is_np=True)
+        val = _values([lit], pts, is_np=True)
         want = np.asarray(_violation(lit, True, val, True), dtype=float) * np.ones(64)
         want = np.where(np.isfinite(want), want, 1e300)
     got = violation_fn([lit])(pts)

@@ -15,12 +15,17 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from symseed.core import ops
 from symseed.core import terms as T
 from symseed.errors import UsageError
 from symseed.solvers.compiled import predicate_fn
 
-_BINARY = {"+": T.mk_add, "*": T.mk_mul, "/": T.mk_div, "div": T.mk_idiv, "mod": T.mk_mod}
-_CMP = {"<": "lt", "<=": "le", ">": "gt", ">=": "ge"}
+#: SMT-LIB heads of the ops that :func:`~symseed.core.terms.to_smtlib` writes as applications
+#: (``-`` is both ``sub`` and ``neg``: told apart by the operand count; n-ary ones fold left)
+_HEADS = {op.smtlib: op.name for op in ops.OPS.values()
+          if op.smt_text is None and op.name not in ("neg", "pow")}
+#: float formats by (exponent bits, significand bits), inside ``fp.to_real``
+_FORMATS = {op.rounding[2:]: op.name for op in ops.OPS.values() if op.rounding is not None}
 
 
 def _tokens(text: str) -> list[str]:
@@ -74,50 +79,22 @@ def _build(e: Any, sorts: Mapping[str, str]) -> T.Term:
     if head == "fp.to_real":
         inner = e[1]
         eb, sb = int(inner[0][2]), int(inner[0][3])
-        fmt = {(8, 24): "float32", (5, 11): "float16"}.get((eb, sb))
+        fmt = _FORMATS.get((eb, sb))
         if fmt is None:
             raise UsageError(f"unsupported float format ({eb}, {sb}) in a partition's smtlib")
         return T.mk_round(fmt, _build(inner[2], sorts))
     args = [_build(a, sorts) for a in e[1:]]
-    if head == "-":
-        if len(args) == 1:
-            return T.mk_neg(args[0])
-        out = args[0]
-        for a in args[1:]:
-            out = T.mk_sub(out, a)
-        return out
-    if head in _BINARY:
-        out = args[0]
-        for a in args[1:]:
-            out = _BINARY[head](out, a)
-        return out
-    if head in _CMP:
-        return T.mk_cmp(_CMP[head], args[0], args[1])
-    if head == "=":
-        if args[0].sort == T.BOOL:
-            return T.mk_bool_eq(args[0], args[1])
-        return T.mk_cmp("eq", args[0], args[1])
-    if head == "and":
-        out = args[0]
-        for a in args[1:]:
-            out = T.mk_and(out, a)
-        return out
-    if head == "or":
-        out = args[0]
-        for a in args[1:]:
-            out = T.mk_or(out, a)
-        return out
-    if head == "not":
-        return T.mk_not(args[0])
-    if head == "ite":
-        return T.mk_ite(*args)
-    if head == "to_real":
-        return T.mk_to_real(args[0])
-    if head == "to_int":
-        return T.mk_floor(args[0])
-    if head in T.TRANSCENDENTAL or head in T.ALGEBRAIC:
-        return T.mk_fn(head, args[0])
-    raise UsageError(f"unsupported SMT-LIB operator {head!r} in a partition's smtlib")
+    if head == "-" and len(args) == 1:
+        return T.mk_neg(args[0])
+    name = _HEADS.get(head)
+    if name is None:
+        raise UsageError(f"unsupported SMT-LIB operator {head!r} in a partition's smtlib")
+    if ops.OPS[name].arity != 2:
+        return T.mk(name, *args)
+    out = args[0]
+    for a in args[1:]:
+        out = T.mk(name, out, a)
+    return out
 
 
 def split_and(t: T.Term) -> list[T.Term]:

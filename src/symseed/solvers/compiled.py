@@ -24,52 +24,34 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
+from symseed.core import ops
 from symseed.core import terms as T
 
-#: per-op numeric forms: ``(numpy form, scalar form)`` over the argument names ``{0}``, ``{1}``,
-#: ``{2}``; ``f_NAME`` are the functions of :data:`NUMPY_FUNCTIONS` / :data:`SCALAR_FUNCTIONS`
-FORMS: dict[str, tuple[str, str]] = {
-    "add": ("({0} + {1})", "({0} + {1})"),
-    "sub": ("({0} - {1})", "({0} - {1})"),
-    "mul": ("({0} * {1})", "({0} * {1})"),
-    "div": ("({0} / {1})", "({0} / {1})"),
-    "neg": ("(-{0})", "(-{0})"),
-    "pow": ("({0} ** {1})", "({0} ** {1})"),
-    "to_real": ("({0} * 1.0)", "float({0})"),
-    "floor": ("np.floor({0})", "math.floor({0})"),
-    "idiv": ("np.floor_divide({0}, {1})", "({0} // {1})"),
-    "mod": ("np.mod({0}, {1})", "({0} % {1})"),
-    "ite": ("np.where({0}, {1}, {2})", "({1} if {0} else {2})"),
-    "lt": ("({0} < {1})", "({0} < {1})"),
-    "le": ("({0} <= {1})", "({0} <= {1})"),
-    "gt": ("({0} > {1})", "({0} > {1})"),
-    "ge": ("({0} >= {1})", "({0} >= {1})"),
-    "eq": ("({0} == {1})", "({0} == {1})"),
-    "ne": ("({0} != {1})", "({0} != {1})"),
-    "not": ("np.logical_not({0})", "(not {0})"),
-    "and": ("np.logical_and({0}, {1})", "({0} and {1})"),
-    "or": ("np.logical_or({0}, {1})", "({0} or {1})"),
+#: per-op scalar forms for one point (plain Python floats and ``math``): numpy's per-call
+#: overhead dominates single-point evaluation. The numpy forms are the op table's
+#: (:data:`symseed.core.ops.OPS`: ``source``, else a call of ``vector``).
+SCALAR_FORMS: dict[str, str] = {
+    "add": "({0} + {1})", "sub": "({0} - {1})", "mul": "({0} * {1})", "div": "({0} / {1})",
+    "neg": "(-{0})", "pow": "({0} ** {1})", "to_real": "float({0})", "floor": "f_floor({0})",
+    "idiv": "({0} // {1})", "mod": "({0} % {1})", "ite": "({1} if {0} else {2})",
+    "lt": "({0} < {1})", "le": "({0} <= {1})", "gt": "({0} > {1})", "ge": "({0} >= {1})",
+    "eq": "({0} == {1})", "ne": "({0} != {1})", "not": "(not {0})", "and": "({0} and {1})",
+    "or": "({0} or {1})",
+    "float32": "f_float32({0})", "float16": "f_float16({0})", "cos": "f_cos({0})",
+    "sin": "f_sin({0})", "tan": "f_tan({0})", "exp": "f_exp({0})",
+    "log": "f_log({0})", "atan": "f_atan({0})", "tanh": "f_tanh({0})",
+    "sqrt": "f_sqrt({0})",
 }
-
-
-def _np_round(dtype: type) -> Callable[[Any], Any]:
-    return lambda x: np.asarray(x, dtype=dtype).astype(np.float64)
 
 
 def _scalar_round(dtype: type) -> Callable[[float], float]:
     return lambda x: float(dtype(x))
 
 
-#: the unary functions, vectorised
-NUMPY_FUNCTIONS: dict[str, Callable[[Any], Any]] = {
-    "float32": _np_round(np.float32), "float16": _np_round(np.float16),
-    "cos": np.cos, "sin": np.sin, "tan": np.tan, "exp": np.exp, "log": np.log,
-    "atan": np.arctan, "tanh": np.tanh, "sqrt": np.sqrt}
-#: ... and on plain floats (a domain error raises; the scalar function then returns inf)
-SCALAR_FUNCTIONS: dict[str, Callable[[float], float]] = {
-    "float32": _scalar_round(np.float32), "float16": _scalar_round(np.float16),
-    "cos": math.cos, "sin": math.sin, "tan": math.tan, "exp": math.exp, "log": math.log,
-    "atan": math.atan, "tanh": math.tanh, "sqrt": math.sqrt}
+#: bound at import: an analysis replaces math.cos & co. with symbolic models while it runs
+_MATH = {f"f_{name}": getattr(math, name)
+         for name in ("floor", "cos", "sin", "tan", "exp", "log", "atan", "tanh", "sqrt", "isfinite")}
+
 
 _NEG = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
 _CACHE_SIZE = 512
@@ -81,9 +63,9 @@ class _Gen:
 
     def __init__(self, roots: Sequence[T.Term], scalar: bool) -> None:
         self.scalar = scalar
-        self.consts: dict[str, Any] = {"np": np, "math": math}
-        fns = SCALAR_FUNCTIONS if scalar else NUMPY_FUNCTIONS
-        self.consts.update((f"f_{k}", f) for k, f in fns.items())
+        self.consts: dict[str, Any] = {"np": np, "math": math,
+                                       "f_float32": _scalar_round(np.float32),
+                                       "f_float16": _scalar_round(np.float16), **_MATH}
         self.lines: list[str] = []
         for t in T.postorder(roots):
             self._node(t)
@@ -97,13 +79,17 @@ class _Gen:
         args = [f"t{c.id}" for c in t.children()]
         if op == "var":
             expr = f"env[{t.args[0]!r}]"
-        elif op in FORMS:
-            form = FORMS[op][1 if self.scalar else 0]
-            expr = form.format(*args)
-        elif op in NUMPY_FUNCTIONS:
-            expr = f"f_{op}({args[0]})"
+        elif self.scalar:
+            if op not in SCALAR_FORMS:
+                raise ValueError(f"cannot compile the operator {op!r}")
+            expr = SCALAR_FORMS[op].format(*args)
         else:
-            raise ValueError(f"cannot compile the operator {op!r}")
+            spec = ops.OPS[op]
+            if spec.source is not None:
+                expr = spec.source.format(*args)
+            else:  # called through its vector form
+                self.consts[f"v_{op}"] = spec.vector
+                expr = f"v_{op}({', '.join(args)})"
         self.lines.append(f"    {name} = {expr}")
 
     def violation(self, lits: Sequence[T.Term]) -> list[str]:
@@ -151,7 +137,7 @@ class _Gen:
         for lit in lits:
             v = viol(lit, True)
             if sc:
-                out.append(f"    total += {v} if math.isfinite({v}) else 1e300")
+                out.append(f"    total += {v} if f_isfinite({v}) else 1e300")
             else:
                 out.append(f"    {v} = np.asarray({v}, dtype=float)")
                 out.append(f"    total = total + np.where(np.isfinite({v}), {v}, 1e300)")

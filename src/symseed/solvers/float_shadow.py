@@ -16,17 +16,20 @@ from typing import Any
 
 import z3
 
-from symseed.solvers.z3_backend import Z3Translator, model_values
+from symseed.core import ops
+from symseed.solvers.z3_backend import Z3_FORMS, Z3Translator, model_values
 
 _U = Fraction(1, 2**53)
 #: absolute error allowance of every rounding: 2^-1074 (the subnormal spacing) is the least that
 #: is sound; a larger one is sound too and keeps the solver's rationals short (2^-1074 has a
 #: 324-digit denominator, which made a 1,200-operation chain take minutes)
 _TINY = Fraction(1, 2**300)
-_ROUND = {"float32": (Fraction(1, 2**24), Fraction(1, 2**149)), "float16": (Fraction(1, 2**11), Fraction(1, 2**24))}
-#: what libm returns, whatever the rounding of the argument (atan: within pi/2, a little widened)
-_RANGE = {"cos": (-1, 1), "sin": (-1, 1), "tanh": (-1, 1),
-          "atan": (-Fraction(15707963268, 10**10), Fraction(15707963268, 10**10))}
+_ROUND = {op.name: (Fraction(op.rounding[0]), Fraction(op.rounding[1]))
+          for op in ops.OPS.values() if op.rounding is not None}
+#: what libm returns, whatever the rounding of the argument: the closure of the function's image
+#: (float64 tanh reaches +-1, exp underflows to 0)
+_RANGE = {op.name: (op.image.lo, op.image.hi) for op in ops.OPS.values()
+          if op.kind == "fn" and op.image is not None}
 
 
 class _Shadows:
@@ -104,7 +107,7 @@ class _Shadows:
                 e = e * kids[0]
         elif is_int or z3.is_bool(real):
             # integer arithmetic is exact; booleans combine the shadowed comparisons
-            e = _rebuild(op, kids)
+            e = Z3_FORMS[op](tr, nid, "Int" if is_int else "Bool", args, kids)
         elif op in ("add", "sub", "mul", "div"):
             a, b = r(kids[0]), r(kids[1])
             exact = {"add": a + b, "sub": a - b, "mul": a * b, "div": a / b}[op]
@@ -135,11 +138,8 @@ class _Shadows:
             e = self._rounded(nid, s)
         else:  # transcendental of the float argument: its range, refined like the real query's
             s = self._fresh(nid, op)
-            if op in _RANGE:
-                lo, hi = _RANGE[op]
-                self._add_side(nid, [s >= lo, s <= hi])
-            elif op == "exp":
-                self._add_side(nid, [s >= 0])
+            lo, hi = _RANGE.get(op, (None, None))
+            self._add_side(nid, ([s >= lo] if lo is not None else []) + ([s <= hi] if hi is not None else []))
             self.fn_of[nid] = (op, s, r(kids[0]))
             e = s
         self.expr[nid] = e
@@ -155,45 +155,6 @@ def _pow2_above(x: Fraction) -> Fraction:
     while p < x:
         p *= 2
     return p
-
-
-def _rebuild(op: str, kids: list[Any]) -> Any:
-    def r(e: Any) -> Any:
-        return z3.ToReal(e) if z3.is_int(e) else e
-
-    if op == "add":
-        return kids[0] + kids[1]
-    if op == "sub":
-        return kids[0] - kids[1]
-    if op == "mul":
-        return kids[0] * kids[1]
-    if op == "neg":
-        return -kids[0]
-    if op == "floor":
-        return z3.ToInt(r(kids[0]))
-    if op in ("idiv", "mod"):
-        a, b = kids
-        if z3.is_int_value(b) and b.as_long() > 0:
-            return a / b if op == "idiv" else a % b
-        q = z3.ToInt(r(a) / r(b))
-        return q if op == "idiv" else a - b * q
-    if op == "ite":
-        c, a, b = kids
-        return z3.If(c, a, b)
-    if op in ("lt", "le", "gt", "ge", "eq", "ne"):
-        a, b = kids
-        if z3.is_bool(a):
-            return a == b if op == "eq" else a != b
-        if (z3.is_real(a) or z3.is_real(b)):
-            a, b = r(a), r(b)
-        return {"lt": a < b, "le": a <= b, "gt": a > b, "ge": a >= b, "eq": a == b, "ne": a != b}[op]
-    if op == "not":
-        return z3.Not(kids[0])
-    if op == "and":
-        return z3.And(kids[0], kids[1])
-    if op == "or":
-        return z3.Or(kids[0], kids[1])
-    raise ValueError(op)
 
 
 def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
