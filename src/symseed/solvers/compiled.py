@@ -11,6 +11,9 @@ numpy's per-call overhead would dominate). Three products:
   every literal holds; non-finite violations count as 1e300), what numeric search minimises;
 - :func:`predicate_fn`: whether the conjunction holds, point by point.
 
+Each op's code is its op-table entry's (:data:`symseed.core.ops.OPS`): ``source`` /
+``scalar_source`` inline, else a call of ``vector`` / ``scalar``.
+
 Compiled functions are cached by their literals (terms are interned: the same literals are the
 same objects), so a path condition met again costs a dictionary look-up.
 """
@@ -28,6 +31,7 @@ from symseed.core import ops
 from symseed.core import terms as T
 
 _COMPARE = ops.names("compare")
+_ISFINITE = math.isfinite
 _CACHE_SIZE = 512
 _cache: "OrderedDict[tuple, Callable[..., Any]]" = OrderedDict()
 
@@ -37,7 +41,8 @@ class _Gen:
 
     def __init__(self, roots: Sequence[T.Term], scalar: bool) -> None:
         self.scalar = scalar
-        self.consts: dict[str, Any] = {"np": np, "math": math}
+        # isfinite bound at import: an analysis replaces math.* with symbolic models while it runs
+        self.consts: dict[str, Any] = {"np": np, "f_isfinite": _ISFINITE}
         self.lines: list[str] = []
         for t in T.postorder(roots):
             self._node(t)
@@ -106,7 +111,7 @@ class _Gen:
         for lit in lits:
             v = viol(lit, True)
             if sc:
-                out.append(f"    total += {v} if math.isfinite({v}) else 1e300")
+                out.append(f"    total += {v} if f_isfinite({v}) else 1e300")
             else:
                 out.append(f"    {v} = np.asarray({v}, dtype=float)")
                 out.append(f"    total = total + np.where(np.isfinite({v}), {v}, 1e300)")
