@@ -179,7 +179,8 @@ def i_floor(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
 def rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
     def rnd(al: Arr, ah: Arr, widen: bool = False) -> tuple[Arr, Arr]:
         with np.errstate(over="ignore"):
-            lo, hi = al.astype(dtype), ah.astype(dtype)  # to nearest: monotone
+            lo: Arr = al.astype(dtype)  # to nearest: monotone
+            hi: Arr = ah.astype(dtype)
         if widen:  # the narrow format's own library function: a few ulps of its own
             for _ in range(4):
                 lo, hi = np.nextafter(lo, dtype(-INF)), np.nextafter(hi, dtype(INF))
@@ -189,7 +190,8 @@ def rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
         """The narrowest interval with ends in the format inside [al, ah] (a value of this
         format in [al, ah] stays in it)."""
         with np.errstate(over="ignore"):
-            lo, hi = al.astype(dtype), ah.astype(dtype)
+            lo: Arr = al.astype(dtype)
+            hi: Arr = ah.astype(dtype)
         lo = np.where(lo.astype(np.float64) < al, np.nextafter(lo, dtype(INF)), lo)
         hi = np.where(hi.astype(np.float64) > ah, np.nextafter(hi, dtype(-INF)), hi)
         return lo.astype(np.float64), hi.astype(np.float64)
@@ -197,7 +199,8 @@ def rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
     def preimage(yl: Arr, yh: Arr) -> tuple[Arr, Arr]:
         """Reals that round into [yl, yh] lie within one ulp of the format outside it."""
         with np.errstate(over="ignore"):
-            lo, hi = yl.astype(dtype), yh.astype(dtype)
+            lo: Arr = yl.astype(dtype)
+            hi: Arr = yh.astype(dtype)
         return (np.nextafter(lo, dtype(-INF)).astype(np.float64),
                 np.nextafter(hi, dtype(INF)).astype(np.float64))
 
