@@ -72,7 +72,7 @@ def test_a_float_rounding_path_is_not_refuted():
     box = Box(("x",), (-1.0,), (1.0,), (False,))
     x = T.mk_var("x", T.REAL)
     lit = T.mk_cmp("ne", T.mk_div(T.mk_mul(x, C(0.7)), C(0.7)), x)
-    out, pts = _run([lit], box, max_boxes=2000)
+    out, pts = _run([lit], box, max_boxes=4000, probe_every=1)
     assert out.status != "infeasible"
     assert pts and all(p["x"] * 0.7 / 0.7 != p["x"] for p in pts[:3])  # found, and they do
 
@@ -218,3 +218,33 @@ def test_compiled_functions_agree_with_the_interpreter(a, b, op, neg):
     holds = predicate_fn([lit])(pts)
     np.testing.assert_array_equal(holds, np.asarray(val[lit.id], dtype=bool) * np.ones(64, bool))
     np.testing.assert_array_equal(values_fn([a])(pts)[0] * np.ones(64), val[a.id] * np.ones(64))
+
+
+@settings(max_examples=150, deadline=None)
+@given(a=_terms(3), b=_terms(2), op=st.sampled_from(["lt", "le", "gt", "ge", "eq"]),
+       x0=st.floats(-3, 3), y0=st.floats(-3, 3), w=st.sampled_from([1e-6, 1e-3, 0.1, 1.0, 3.0]))
+def test_pruning_and_contraction_keep_every_float64_solution(a, b, op, x0, y0, w):
+    """Property of both pruning tests (HC4, centred form): a box they prune holds no float64
+    point that satisfies the literal, and a contracted box keeps every such point."""
+    from symseed.solvers.icp import centred, contractor
+
+    lit = T.mk_cmp(op, a, b)
+    if lit.is_const:
+        return
+    names = ("x", "y")
+    lo = np.array([[x0], [y0]])
+    hi = np.array([[x0 + w], [y0 + w]])
+    rng = np.random.default_rng(0)
+    pts = {"x": np.concatenate([rng.uniform(x0, x0 + w, 400), [x0, x0 + w]]),
+           "y": np.concatenate([rng.uniform(y0, y0 + w, 400), [y0, y0 + w]])}
+    sat = predicate_fn([lit])(pts)
+    fn, _ = contractor([lit], names)
+    with np.errstate(all="ignore"):
+        alive, certain, nl, nh = fn(lo.copy(), hi.copy())
+        keep = centred([lit], names)(lo.copy(), hi.copy())
+    if sat.any():
+        assert alive[0] and keep[0]
+        for j, n in enumerate(names):
+            assert np.all((pts[n][sat] >= nl[j, 0]) & (pts[n][sat] <= nh[j, 0]))
+    if certain[0]:
+        assert sat.all()

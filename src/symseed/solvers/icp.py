@@ -68,7 +68,8 @@ class _Compiler:
                     f = float(v)
                     exact = isinstance(v, bool) or Fraction(f) == v
                     lo, hi = (f, f) if exact else (-math.inf, math.inf)  # not a float: unknown rounding
-                    out.append(f"    CL{i} = {lo!r} * ones; CH{i} = {hi!r} * ones")
+                    self.g[f"K{i}"] = (lo, hi)
+                    out.append(f"    CL{i} = K{i}[0] * ones; CH{i} = K{i}[1] * ones")
                 out.append(f"    {L} = CL{i}; {H} = CH{i}")
                 continue
             if op == "var":
@@ -444,7 +445,8 @@ class _Centered:
                       "    DL = E.sum_down(VL, -M); DH = E.sum_up(VH, -M)",
                       "    alive = np.ones(B, dtype=bool)"]
         self.g: dict[str, Any] = {"np": np, "E": E, "INF": math.inf, "_slope_sum": _slope_sum,
-                                  "_unary_slope": _unary_slope, "_round_err": _round_err}
+                                  "_unary_slope": _unary_slope, "_round_err": _round_err,
+                                  "_float_err": _float_err}
 
     def build(self) -> Callable[..., Any]:
         out = self.lines
@@ -457,7 +459,8 @@ class _Centered:
                 f = float(v)
                 exact = isinstance(v, bool) or Fraction(f) == v
                 lo, hi = (f, f) if exact else (-math.inf, math.inf)
-                out.append(f"    AL{i} = {lo!r} * ones; AH{i} = {hi!r} * ones; CL{i} = AL{i}; CH{i} = AH{i}")
+                self.g[f"K{i}"] = (lo, hi)
+                out.append(f"    AL{i} = K{i}[0] * ones; AH{i} = K{i}[1] * ones; CL{i} = AL{i}; CH{i} = AH{i}")
                 out.append(f"    SL{i} = zs; SH{i} = zs; RL{i} = 0 * ones; RH{i} = 0 * ones")
                 continue
             if op == "var" and n.args[0] in self.index:
@@ -511,6 +514,11 @@ class _Centered:
             else:  # no slope: the whole range as remainder around the centre of the range
                 out.append(f"    AL{i} = -INF * ones; AH{i} = INF * ones; CL{i} = 0 * ones; CH{i} = 0 * ones")
                 out.append(f"    SL{i} = zs; SH{i} = zs; RL{i} = -INF * ones; RH{i} = INF * ones")
+            if op in ("add", "sub", "mul", "div", "cos", "sin", "exp", "sqrt", "pow"):
+                # the program rounds this result (float64; libm within a few ulps): the slope
+                # form follows exact values, so the rounding error joins the remainder
+                k = 1 if op in ("add", "sub", "mul", "div") else 8
+                out.append(f"    RL{i}, RH{i} = _float_err({k}, AL{i}, AH{i}, RL{i}, RH{i})")
         for l in self.lits:
             x, y = l.args
             for t in (x, y):
@@ -565,6 +573,13 @@ def _unary_slope(op, n, al, ah, cl, ch, sl, sh, rl, rh):
 
 
 _UNIT = {"float32": (2.0**-24, 2.0**-149), "float16": (2.0**-11, 2.0**-24)}
+
+
+def _float_err(k, al, ah, rl, rh):
+    """R plus k float64 rounding errors of a value in [al, ah] (inf where it is unbounded)."""
+    m = np.maximum(np.abs(al), np.abs(ah))
+    e = E.up(m * (k * 2.0**-53 * (1 + 2.0**-40)) + 5e-324)
+    return E.sum_down(rl, -e), E.sum_up(rh, e)
 
 
 def _round_err(op, widen, al, ah, rl, rh):
