@@ -105,7 +105,8 @@ def _exact(t: T.Term, point: dict) -> mpmath.mpf | bool | int | None:
     """The exact value, or None where the term leaves its real domain at ``point``."""
     with mpmath.workdps(60):
         try:
-            v = _values([t], point, is_np=False)[t.id]
+            env = {k: mpmath.mpf(v) if isinstance(v, float) else v for k, v in point.items()}
+            v = _values([t], env, is_np=False)[t.id]
         except (ValueError, ZeroDivisionError, OverflowError, TypeError):  # TypeError: complex
             return None
     if isinstance(v, mpmath.mpc) or (isinstance(v, mpmath.mpf) and not mpmath.isfinite(v)):
@@ -200,7 +201,7 @@ def test_forms_agree_on_samples(name, data, x, y, k, r):
         assert bool(vec) == bool(value)
         assert bool(Condition([t])(arrays)[0]) == bool(value)
         back = parse_smtlib(T.to_smtlib(t), {"x": "real", "y": "real", "k": "int"})
-        assert bool(_values([back], point, is_np=False)[back.id]) == bool(value)
+        assert bool(_exact(back, point)) == bool(value)
     else:
         if not any(n.op in ("floor", "idiv", "mod", "float32", "float16") for n in nodes):
             assert float(vec) == pytest.approx(float(value), rel=1e-6, abs=1e-6)
@@ -241,7 +242,7 @@ def test_rounded_forms_bound_their_error(t, x, y):
     for n in T.postorder([t]):
         if n.op == "const":
             f = float(n.value)
-            val[n.id] = (f, 0.0 if Fraction(f) == n.value else abs(f) * ops.U)
+            val[n.id] = (f, 0.0 if Fraction(f) == n.value else abs(f) * ops.U + ops.TINY)
         elif n.op == "var":
             val[n.id] = (point[n.args[0]], 0.0)
         else:

@@ -123,17 +123,17 @@ def _up(x: float) -> float:
 def enclose(name: str, *args: Interval) -> Interval:
     """A sound enclosure of ``name`` over the argument boxes ``args`` (``(-inf, inf)`` where the
     op has no interval form, or its evaluation overflows or leaves its domain)."""
-    form = OPS[name].interval
+    op = OPS[name]
+    form = op.interval
     if form is None:
         return _FULL
     try:
-        with np.errstate(all="ignore"):
-            lo, hi = form(*args)
+        lo, hi = form(*args)
     except (OverflowError, ValueError, ZeroDivisionError):
         return _FULL
     if isnan(lo) or isnan(hi):
         return _FULL
-    if OPS[name].interval_exact:
+    if op.interval_exact:
         return (float(lo), float(hi))
     return (_down(float(lo)), _up(float(hi)))
 
@@ -333,7 +333,8 @@ def _round(name: str, rel: float, tiny: float, eb: int, sb: int) -> Op:
     to_fmt = getattr(np, name)
 
     def rounded(x: float) -> float:
-        return float(to_fmt(x))
+        with np.errstate(over="ignore"):  # beyond the format's range: +-inf, as numpy rounds
+            return float(to_fmt(x))
 
     return Op(name, 1, "round", exact=_mp_round(name), vector=_np_round(name), smtlib="fp.to_real",
               infix=name, prec=9, style="call", z3="bounded", cvc5=False, ieee=True,

@@ -84,6 +84,7 @@ class Term:
                 else:
                     stack.append((t, True))
                     stack.extend((a, False) for a in t.args if isinstance(a, Term) and a._vars is None)
+        assert self._vars is not None
         return self._vars
 
     def children(self) -> Iterator["Term"]:
@@ -148,7 +149,7 @@ def _mk_const(value: object) -> Term:
     if isinstance(value, (bool,)) or type(value).__name__ == "bool_":
         return _intern("const", (bool(value),), BOOL)
     if isinstance(value, int) or (hasattr(value, "dtype") and getattr(value, "dtype").kind in "iu"):
-        return _intern("const", (int(value),), INT)
+        return _intern("const", (int(value),), INT)  # type: ignore[call-overload]
     if isinstance(value, Fraction):
         return _intern("const", (value,), REAL)
     f = float(value)  # type: ignore[arg-type]

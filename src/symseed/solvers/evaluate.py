@@ -114,13 +114,13 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                     val[n.id] = (float(v), 0.0)
                     continue
                 f = float(v)
-                val[n.id] = (f, 0.0 if Fraction(f) == v else abs(f) * _U)
+                val[n.id] = (f, 0.0 if Fraction(f) == v else abs(f) * _U + ops.TINY)
             elif op == "var":
                 x = point[n.args[0]]
                 if isinstance(x, bool) or not isinstance(x, (int, float)):
                     return False
                 f = float(x)
-                val[n.id] = (f, 0.0 if f == x else abs(f) * _U)
+                val[n.id] = (f, 0.0 if f == x else abs(f) * _U + ops.TINY)
             elif op in ops.OPS and ops.OPS[op].rounded is not None:
                 val[n.id] = ops.OPS[op].rounded(*[val[c.id] for c in n.children()])  # type: ignore[misc]
             elif op in ("lt", "le", "gt", "ge", "eq", "ne") and n.args[0].sort != T.BOOL:
