@@ -173,6 +173,9 @@ class Explorer:
         key = repr(sorted(fixed_action.items())).encode()
         self._float_arith: dict[int, bool] = {}
         self._abstract: dict[int, bool] = {}
+        #: literal id -> (input, comparison, constant) when it compares an input with a constant
+        #: exactly representable in float64, else None (``_simple_hold``)
+        self._simple: dict[int, Optional[tuple[str, str, Any]]] = {}
         self._contracted: Optional[dict[str, tuple[float, float]]] = None
         #: draws the points of ``_try_contracted`` (the numeric search keeps ``rng`` to itself)
         self._box_rng = np.random.default_rng([options.seed, zlib.crc32(key), 2])
@@ -477,10 +480,10 @@ class Explorer:
         for i in range(n):
             if i and i % _SAMPLE_BATCH == 0:  # paid off in the last batch?
                 if fresh < _SAMPLE_BATCH * _SAMPLE_NEW:
-                    return
+                    break
                 fresh = 0
             if self._out_of_budget():
-                return
+                break
             known = len(self.leaves)
             u = rng.uniform(low, high)
             point: Point = {}
@@ -490,6 +493,13 @@ class Explorer:
             run, out, cut = self.run(point)
             self.record(run, point, out, cut)
             fresh += len(self.leaves) > known
+        self._order_pending()
+
+    def _order_pending(self) -> None:
+        """The goals the samples left, in the order of the tree (a path's prefixes before it):
+        popped from the end, consecutive queries then share long prefixes, as in plain DFS,
+        and the solver's assertion stack moves little between them."""
+        self.pending.sort(key=lambda item: item[0])
 
     def _out_of_budget(self) -> bool:
         if self._late():
@@ -816,8 +826,25 @@ class Explorer:
             except DeadlineReached:
                 self.counters.unvalidated += 1
         # the path's literals are checked in exact arithmetic
+        if self._simple_hold(leaf.literals, leaf.witness):
+            return "sat", 0.0, returns
         holds, delta = exact_delta(list(leaf.literals), leaf.witness)
         return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
+
+    def _simple_hold(self, lits: Sequence[T.Term], point: Point) -> bool:
+        """Whether every literal compares an input with a float64 (or integer) constant and holds
+        at ``point``: such a comparison is exact in floats, so no exact evaluation is needed."""
+        for lit in lits:
+            got = self._simple.get(lit.id, False)
+            if got is False:
+                got = self._simple[lit.id] = _simple_form(lit)
+            if got is None:
+                return False
+            name, op, c = got
+            x = point.get(name)
+            if x is None or isinstance(x, bool) or not _CMP_FLOAT[op](x, c):
+                return False
+        return True
 
     def _check_inside(self, point: Point) -> None:
         for v in self.symbolic:
@@ -857,6 +884,24 @@ def _below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) 
         if n.id not in memo:
             memo[n.id] = own(n) or any(memo[c.id] for c in n.children())
     return memo[t.id]
+
+
+_CMP_FLOAT = {"lt": lambda a, b: a < b, "le": lambda a, b: a <= b, "gt": lambda a, b: a > b,
+              "ge": lambda a, b: a >= b, "eq": lambda a, b: a == b, "ne": lambda a, b: a != b}
+
+
+def _simple_form(lit: T.Term) -> Optional[tuple[str, str, Any]]:
+    if lit.op not in _CMP_FLOAT or lit.args[0].op != "var" or not lit.args[1].is_const:
+        return None
+    c = lit.args[1].value
+    if isinstance(c, bool):
+        return None
+    if isinstance(c, int):
+        return lit.args[0].args[0], lit.op, c
+    f = float(c)
+    if not isfinite(f) or f.as_integer_ratio() != (c.numerator, c.denominator):  # type: ignore[union-attr]
+        return None
+    return lit.args[0].args[0], lit.op, f
 
 
 def _narrowed(box: dict[str, tuple[float, float]], lit: T.Term) -> dict[str, tuple[float, float]]:
