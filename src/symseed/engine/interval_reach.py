@@ -23,8 +23,10 @@ if TYPE_CHECKING:  # pragma: no cover
 #: conditions with at least this many nodes and a transcendental function or a float rounding
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
-#: the budget of one branch and prune
-SECONDS = 1.5
+#: the budget of one branch and prune, in boxes: a count, so that the same inputs give the same
+#: partitions under any load (about 1.5 s on Acrobot here); the seconds are only a safety net
+MAX_BOXES = 20_480
+SECONDS = 30.0
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
 GIVE_TO_SOLVERS = False
@@ -33,7 +35,6 @@ GIVE_TO_SOLVERS = False
 CENTRED = False
 #: uniform sampling rounds (4096 points each) before it
 SAMPLE_ROUNDS = 8
-MAX_BOXES = 400_000
 
 
 def wanted(path_lits: list[T.Term]) -> bool:
