@@ -57,7 +57,7 @@ def reach(ex: "Explorer", goal: "Goal", path_lits: list[T.Term]) -> tuple[Option
             break
     ex.counters.interval_searches += 1
     search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late,
-                        rng=ex.rng, centred=CENTRED)
+                        rng=ex.rng, centred=CENTRED, probe_every=4)
     for q in search:
         got = ex._try(q, goal)
         if got is not None or goal.resolved() or ex._late():
