@@ -155,8 +155,6 @@ class Explorer:
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
-        #: what interval propagation left open, by goal (for its unknown reason)
-        self.interval_notes: dict[Key, str] = {}
         self._set_box()
         key = repr(sorted(fixed_action.items())).encode()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
@@ -438,8 +436,14 @@ class Explorer:
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
         if interval_reach.wanted(path_lits):
-            got, settled = interval_reach.reach(self, goal, path_lits)
-            if settled:
+            got, verdict, why = interval_reach.reach(self, goal, path_lits)
+            if verdict == "infeasible":  # every box pruned: no float64 run takes it
+                goal.mark(INFEASIBLE)
+                self.counters.infeasible += 1
+            elif verdict == "unknown":
+                goal.mark(UNKNOWN)
+                self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), why))
+            if verdict != "open":
                 return got
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
             got = self._numeric(path_lits, goal, None)

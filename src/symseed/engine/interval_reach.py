@@ -12,13 +12,10 @@ search's account for its unknown reason.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Optional
+from typing import Any, Optional
 
 from symseed.core import terms as T
 from symseed.solvers import icp, numeric
-
-if TYPE_CHECKING:  # pragma: no cover
-    from symseed.engine.explorer import Explorer, Goal, Key
 
 #: conditions with at least this many nodes and a transcendental function or a float rounding
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
@@ -44,15 +41,18 @@ def wanted(path_lits: list[T.Term]) -> bool:
     return any(n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING for n in nodes)
 
 
-def reach(ex: "Explorer", goal: "Goal", path_lits: list[T.Term]) -> tuple[Optional["Key"], bool]:
-    """(key reached or None, whether the goal is settled: reached, infeasible, or gone)."""
+def reach(ex: Any, goal: Any, path_lits: list[T.Term]) -> tuple[Optional[tuple], str, str]:
+    """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason).
+    Verdicts: ``"done"`` (reached, resolved by another run, or the deadline), ``"infeasible"``
+    (every box pruned), ``"unknown"`` (open, with the reason), ``"open"`` (left to the solvers);
+    the explorer marks the goal."""
     tried = 0
     for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=SAMPLE_ROUNDS, local=0,
                                 stop=ex._late):
         got = ex._try(q, goal)
         tried += 1
         if got is not None or goal.resolved() or ex._late():
-            return got, True
+            return got, "done", ""
         if tried >= 4:
             break
     ex.counters.interval_searches += 1
@@ -61,29 +61,16 @@ def reach(ex: "Explorer", goal: "Goal", path_lits: list[T.Term]) -> tuple[Option
     for q in search:
         got = ex._try(q, goal)
         if got is not None or goal.resolved() or ex._late():
-            return got, True
+            return got, "done", ""
     if ex._late():
-        return None, True
-    if search.outcome.status != "infeasible":  # local search from the best samples
-        for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=2, local=2, stop=ex._late):
-            got = ex._try(q, goal)
-            if got is not None or goal.resolved() or ex._late():
-                return got, True
+        return None, "done", ""
     if search.outcome.status == "infeasible":
-        from symseed.engine.explorer import INFEASIBLE
-
-        goal.mark(INFEASIBLE)
-        ex.counters.infeasible += 1
         ex.counters.interval_refuted += 1
-        return None, True
-    if not GIVE_TO_SOLVERS:  # z3 and cvc5 only time out on these: unknown, with the account
-        from symseed.engine.explorer import UNKNOWN, UnknownRecord
-
-        goal.mark(UNKNOWN)
-        ex.unknown.append(UnknownRecord(
-            goal.prefix + (goal.outcome,), tuple(path_lits),
-            "no witness found by sampling, interval propagation or numeric search, and not "
-            f"refuted ({search.outcome.describe()})"))
-        return None, True
-    ex.interval_notes[goal.prefix + (goal.outcome,)] = search.outcome.describe()
-    return None, False
+        return None, "infeasible", ""
+    for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=2, local=2, stop=ex._late):
+        got = ex._try(q, goal)  # local search from the best samples
+        if got is not None or goal.resolved() or ex._late():
+            return got, "done", ""
+    why = ("no witness found by sampling, interval propagation or numeric search, and not "
+           f"refuted ({search.outcome.describe()})")
+    return None, ("open" if GIVE_TO_SOLVERS else "unknown"), why
