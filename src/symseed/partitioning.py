@@ -120,13 +120,18 @@ class Stats:
     #: witnesses whose replay the deadline (timeout) interrupted: their path and returns come
     #: from the run that found them
     unvalidated: int = 0
+    #: branch-and-prune searches (large transcendental or rounded conditions, before z3) and
+    #: the branches they proved infeasible (every box pruned)
+    interval_searches: int = 0
+    interval_refuted: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return {"paths": self.paths, "solver_calls": self.solver_calls,
                 "seconds": round(self.seconds, 4), "runs": self.runs,
                 "numeric_searches": self.numeric_searches, "cvc5_calls": self.cvc5_calls,
                 "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified,
-                "unvalidated": self.unvalidated}
+                "unvalidated": self.unvalidated, "interval_searches": self.interval_searches,
+                "interval_refuted": self.interval_refuted}
 
 
 @dataclass(frozen=True)
@@ -454,7 +459,8 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                   seconds=time.monotonic() - t0, runs=counters.runs,
                   numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
                   solver_kills=kills, rounding_unverified=counters.rounding_unverified,
-                  unvalidated=counters.unvalidated)
+                  unvalidated=counters.unvalidated, interval_searches=counters.interval_searches,
+                  interval_refuted=counters.interval_refuted)
     draws: dict[str, Var] = {}
     for ex in explorers:
         for name, v in ex.draw_vars.items():

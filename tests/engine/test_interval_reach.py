@@ -37,7 +37,7 @@ def test_large_transcendental_conditions_are_refuted_or_reached_by_intervals():
     r = symseed.partition(step, {"th": (-3.14159, 3.14159), "w": (-8.0, 8.0)})
     assert r.complete and not r.unknown
     # x > pi then x - 2pi > pi needs an angle past 3pi: refuted by intervals, never by z3
-    assert r.infeasible >= 1 and r.stats.solver_calls == 0
+    assert r.infeasible >= 1 and r.stats.interval_refuted >= 1 and r.stats.solver_calls == 0
     c = r.classifier()
     for p in r.partitions:  # every witness replays in float64
         assert c.classify(p.witness) is p and p.status == "sat"
