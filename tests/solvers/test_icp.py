@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 from symseed.core import terms as T
 from symseed.solvers import enclosures as E
@@ -125,7 +125,7 @@ def _box(a, b):
 @given(op=st.sampled_from(sorted(UNARY)), a=finite, b=finite, t=st.floats(0, 1))
 def test_unary_enclosures_hold_the_float64_values(op, a, b, t):
     lo, hi = _box(a, b)
-    x = lo + (hi - lo) * t
+    x = np.clip(lo + (hi - lo) * t, lo, hi)
     with np.errstate(all="ignore"):
         v = UNARY[op](x)
         el, eh = getattr(E, f"i_{op}")(lo, hi)
@@ -141,7 +141,7 @@ def test_unary_enclosures_hold_the_float64_values(op, a, b, t):
 def test_binary_enclosures_hold_the_float64_values(op, a, b, c, d, s, t):
     al, ah = _box(a, b)
     bl, bh = _box(c, d)
-    x, y = al + (ah - al) * s, bl + (bh - bl) * t
+    x, y = np.clip(al + (ah - al) * s, al, ah), np.clip(bl + (bh - bl) * t, bl, bh)
     with np.errstate(all="ignore"):
         v = BINARY[op](x, y)
         el, eh = getattr(E, f"i_{op}")(al, ah, bl, bh)
@@ -155,7 +155,7 @@ def test_binary_enclosures_hold_the_float64_values(op, a, b, c, d, s, t):
 @given(a=finite, b=finite, t=st.floats(0, 1), n=st.integers(2, 5))
 def test_pow_and_float32_enclosures_hold_the_values(a, b, t, n):
     lo, hi = _box(a, b)
-    x = lo + (hi - lo) * t
+    x = np.clip(lo + (hi - lo) * t, lo, hi)
     el, eh = E.i_pow(lo, hi, n)
     assert el[0] <= x[0] ** n <= eh[0]
     rl, rh = E.ROUNDERS["float32"][0](lo, hi)
@@ -201,6 +201,9 @@ def test_compiled_functions_agree_with_the_interpreter(a, b, op, neg):
     lit = T.mk_cmp(op, a, b)
     if lit.is_const:
         return
+    # a constant divided by the constant 0 is no program's term (Python would have raised)
+    assume(not any(n.op == "div" and n.args[1].is_const and n.args[1].value == 0
+                   for n in T.postorder([lit])))
     if neg:
         lit = T.mk_or(T.mk_not(lit), T.mk_cmp("gt", X, Y))
     rng = np.random.default_rng(0)
