@@ -184,8 +184,6 @@ class Explorer:
         self._box_rng = np.random.default_rng([options.seed, zlib.crc32(key), 2])
         #: literal id -> its nodes in post-order (None: too large for interval evaluation)
         self._lit_order: dict[int, Optional[list[T.Term]]] = {}
-        #: what interval propagation left open, by goal (for its unknown reason)
-        self.interval_notes: dict[Key, str] = {}
         self._set_box()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
 
@@ -592,8 +590,14 @@ class Explorer:
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
         if interval_reach.wanted(path_lits):
-            got, settled = interval_reach.reach(self, goal, path_lits)
-            if settled:
+            got, verdict, why = interval_reach.reach(self, goal, path_lits)
+            if verdict == "infeasible":  # every box pruned: no float64 run takes it
+                goal.mark(INFEASIBLE)
+                self.counters.infeasible += 1
+            elif verdict == "unknown":
+                goal.mark(UNKNOWN)
+                self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), why))
+            if verdict != "open":
                 return got
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
             got = self._numeric(path_lits, goal, None)
@@ -644,16 +648,6 @@ class Explorer:
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
         return None
-
-    def mark_infeasible(self, goal: "Goal") -> None:
-        """The goal is proved infeasible (by a helper such as :mod:`.interval_reach`)."""
-        goal.mark(INFEASIBLE)
-        self.counters.infeasible += 1
-
-    def mark_unknown(self, goal: "Goal", path_lits: Sequence[T.Term], reason: str) -> None:
-        """The goal stays undecided: listed under unknown with ``reason``."""
-        goal.mark(UNKNOWN)
-        self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
 
     def _settled_by_intervals(self, goal: "Goal") -> bool:
         """Whether interval evaluation proves the goal's literal false everywhere in the box that
