@@ -51,7 +51,10 @@ class _Gen:
         name, op = f"t{t.id}", t.op
         if op == "const":
             v = t.value
-            self.consts[name] = float(v) if isinstance(v, Fraction) else v
+            f = float(v) if isinstance(v, Fraction) else v
+            # numpy target: float64 scalars, so that constant / 0.0 is inf as over arrays (a
+            # Python float raises); the scalar target's errors are caught by its caller
+            self.consts[name] = np.float64(f) if isinstance(f, float) and not self.scalar else f
             return
         args = [f"t{c.id}" for c in t.children()]
         if op == "var":
