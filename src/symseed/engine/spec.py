@@ -8,7 +8,8 @@ import re
 from dataclasses import dataclass
 from typing import Any, Literal, Optional
 
-from symseed.errors import BoundsError, UsageError
+from symseed.core.bounds import Bounds, check_bounds
+from symseed.errors import UsageError
 
 VarType = Literal["real", "int"]
 
@@ -47,17 +48,14 @@ class Var:
             if len(self.values) == 0:
                 raise UsageError(f"An enumerated variable needs at least one value, got none for {self.name!r}")
             return
-        for side, v in (("low", self.low), ("high", self.high)):
-            if v is None:
-                raise BoundsError(f"Bounds are required, got no {side} bound for {self.name!r}")
-            if not math.isfinite(float(v)):
-                raise BoundsError(f"Bounds must be finite, got {side}={float(v)!r} for {self.name!r}")
-        assert self.low is not None and self.high is not None
-        if self.low > self.high:
-            raise BoundsError(f"Bounds are inverted, got low={self.low!r} > high={self.high!r} for {self.name!r}")
-        if self.type == "int" and (int(self.low) != self.low or int(self.high) != self.high):
-            raise BoundsError(
-                f"Integer bounds must be whole numbers, got {self.low!r}..{self.high!r} for {self.name!r}")
+        check_bounds(self.name, self.low, self.high, self.type == "int")
+
+    @property
+    def bounds(self) -> Bounds:
+        """The range of a symbolic variable (an enumerated one has none: ``values`` instead)."""
+        if self.values is not None:
+            raise ValueError(f"{self.name!r} is enumerated ({list(self.values)}): it has values, not bounds")
+        return check_bounds(self.name, self.low, self.high, self.type == "int")
 
     @property
     def symbolic(self) -> bool:
@@ -84,6 +82,15 @@ class Options:
     numeric_rounds: sampling rounds of numeric search per unresolved path condition.
     cvc5_rlimit / cvc5_timeout: resource and hard time limits of cvc5 infeasibility proofs.
     validate: replay every witness twice (non-determinism) and once with plain values.
+    sample_first: concrete runs from states drawn uniformly over the bounds (seeded by
+        ``seed``: deterministic) that map the paths of positive measure, so that the solver
+        handles only the branches no sample took (each still proved infeasible or reached);
+        their witnesses are validated like any other. The pass runs in batches of 16 and ends
+        after a batch in which fewer than a quarter of the runs found a new path. None (the
+        default): automatic, a pass of up to 100,000 runs once the solver has found 64 paths
+        for one action (many paths of positive measure: there a run is cheaper than a query;
+        functions with few paths never sample); 0: never; N > 0: up to N runs before the
+        solver is first asked. See benchmarks/README.md for what it saves where.
     assume_real_arithmetic: a branch infeasible over the reals is, by default, re-checked over
         float shadows (every operation within one rounding error: UNSAT proves that no float64
         run takes it), then searched for a float64 witness (neighbouring floats of the shadows'
@@ -103,6 +110,7 @@ class Options:
     cvc5_timeout: float = 2.0
     validate: bool = True
     assume_real_arithmetic: bool = False
+    sample_first: Optional[int] = None
 
     def __post_init__(self) -> None:
         if self.max_paths is not None and self.max_paths < 1:
@@ -114,6 +122,8 @@ class Options:
             if not 0 < v <= MAX_SOLVER_TIMEOUT:
                 raise UsageError(f"{name} must be positive seconds, at most {MAX_SOLVER_TIMEOUT:g}, "
                                  f"got {v!r}")
+        if self.sample_first is not None and self.sample_first < 0:
+            raise UsageError(f"sample_first must be None (automatic), 0 (off) or a number of runs, got {self.sample_first!r}")
         if self.max_depth < 1:
             raise UsageError(f"max_depth must be at least 1, got {self.max_depth!r}")
         for name, n in (("seed", self.seed), ("numeric_rounds", self.numeric_rounds),

@@ -2,32 +2,24 @@
 
 from __future__ import annotations
 
-import math
+from math import isfinite  # unpatched: an analysis patches math.* with its models
 from fractions import Fraction
 from typing import Any, Mapping
 
 import mpmath
 import numpy as np
 
-from symseed.engine import terms as T
+from symseed.core import ops
+from symseed.core import terms as T
 
 _MP_DPS = 60
-def _mp_round(fmt: str):
-    return lambda x: mpmath.mpf(float(getattr(np, fmt)(float(x))))
+_CMP = ops.names("compare")
 
 
-_MP_FN = {"float32": _mp_round("float32"), "float16": _mp_round("float16"), "cos": mpmath.cos, "sin": mpmath.sin, "tan": mpmath.tan, "exp": mpmath.exp,
-          "log": mpmath.log, "atan": mpmath.atan, "tanh": mpmath.tanh, "sqrt": mpmath.sqrt}
-_NP_FN = {"float32": lambda x: np.asarray(x, dtype=np.float32).astype(np.float64),
-          "float16": lambda x: np.asarray(x, dtype=np.float16).astype(np.float64), "cos": np.cos, "sin": np.sin, "tan": np.tan, "exp": np.exp, "log": np.log,
-          "atan": np.arctan, "tanh": np.tanh, "sqrt": np.sqrt}
-_CMP = {"lt": lambda a, b: a < b, "le": lambda a, b: a <= b, "gt": lambda a, b: a > b,
-        "ge": lambda a, b: a >= b, "eq": lambda a, b: a == b, "ne": lambda a, b: a != b}
-_NEG = {"lt": "ge", "le": "gt", "gt": "le", "ge": "lt", "eq": "ne", "ne": "eq"}
-
-
-def _values(roots: list[T.Term], env: Mapping[str, Any], fn: dict, floor, is_np: bool,
+def _values(roots: list[T.Term], env: Mapping[str, Any], is_np: bool,
             order: list[T.Term] | None = None) -> dict[int, Any]:
+    """The value of every node below ``roots``: float64 over numpy arrays (``is_np``, each op's
+    ``vector`` form) or exact (mpmath for reals, each op's ``exact`` form)."""
     val: dict[int, Any] = {}
     for n in (order if order is not None else T.postorder(roots)):
         op = n.op
@@ -41,40 +33,9 @@ def _values(roots: list[T.Term], env: Mapping[str, Any], fn: dict, floor, is_np:
         if op == "var":
             val[n.id] = env[n.args[0]]
             continue
-        xs = [val[c.id] for c in n.children()]
-        if op == "add":
-            r = xs[0] + xs[1]
-        elif op == "sub":
-            r = xs[0] - xs[1]
-        elif op == "mul":
-            r = xs[0] * xs[1]
-        elif op == "div":
-            r = xs[0] / xs[1]
-        elif op == "neg":
-            r = -xs[0]
-        elif op == "pow":
-            r = xs[0] ** int(n.args[1].value)
-        elif op == "to_real":
-            r = xs[0] * 1.0 if is_np else mpmath.mpf(xs[0])
-        elif op == "floor":
-            r = floor(xs[0])
-        elif op == "idiv":
-            r = xs[0] // xs[1] if not is_np else np.floor_divide(xs[0], xs[1])
-        elif op == "mod":
-            r = xs[0] % xs[1] if not is_np else np.mod(xs[0], xs[1])
-        elif op == "ite":
-            r = np.where(xs[0], xs[1], xs[2]) if is_np else (xs[1] if xs[0] else xs[2])
-        elif op in _CMP:
-            r = _CMP[op](xs[0], xs[1])
-        elif op == "not":
-            r = np.logical_not(xs[0]) if is_np else (not xs[0])
-        elif op == "and":
-            r = np.logical_and(xs[0], xs[1]) if is_np else (xs[0] and xs[1])
-        elif op == "or":
-            r = np.logical_or(xs[0], xs[1]) if is_np else (xs[0] or xs[1])
-        else:
-            r = fn[op](xs[0])
-        val[n.id] = r
+        spec = ops.OPS[op]
+        f = spec.vector if is_np else spec.exact
+        val[n.id] = f(*[val[c.id] for c in n.children()])
     return val
 
 
@@ -116,7 +77,7 @@ def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
 def _leaf_violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
     op = t.op
     if op in _CMP and t.args[0].sort != T.BOOL:
-        cop = op if positive else _NEG[op]
+        cop = op if positive else ops.OPS[op].negation
         a, b = val[t.args[0].id], val[t.args[1].id]
         d = a - b
         zero = 0.0
@@ -139,6 +100,12 @@ def _leaf_violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool)
 _U = 2.0**-53
 
 
+def _exact_difference(a: float, b: float, d: float) -> bool:
+    """Whether the float ``d = a - b`` is the exact difference (TwoSum: its rounding error is 0)."""
+    bb = d - a
+    return (a - (d - bb)) + (-b - bb) == 0.0
+
+
 def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
     """True when float evaluation with a rigorous running error bound proves every literal holds
     in exact arithmetic (polynomial literals far enough from their boundary); False when it
@@ -153,46 +120,30 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                     val[n.id] = (float(v), 0.0)
                     continue
                 f = float(v)
-                val[n.id] = (f, 0.0 if Fraction(f) == v else abs(f) * _U)
+                exact = f.as_integer_ratio() == (v.numerator, v.denominator)
+                val[n.id] = (f, 0.0 if exact else abs(f) * _U + ops.TINY)
             elif op == "var":
                 x = point[n.args[0]]
                 if isinstance(x, bool) or not isinstance(x, (int, float)):
                     return False
                 f = float(x)
-                val[n.id] = (f, 0.0 if f == x else abs(f) * _U)
-            elif op == "to_real":
-                val[n.id] = val[n.args[0].id]
-            elif op == "neg":
-                a, ea = val[n.args[0].id]
-                val[n.id] = (-a, ea)
-            elif op in ("add", "sub", "mul"):
-                (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
-                if op == "mul":
-                    r = a * b
-                    e = abs(a) * eb + abs(b) * ea + ea * eb
-                else:
-                    r = a + b if op == "add" else a - b
-                    e = ea + eb
-                val[n.id] = (r, e + abs(r) * _U)
-            elif op == "pow":
-                a, ea = val[n.args[0].id]
-                r, e = a, ea
-                for _ in range(int(n.args[1].value) - 1):
-                    r2 = r * a
-                    e = abs(r) * ea + abs(a) * e + e * ea + abs(r2) * _U
-                    r = r2
-                val[n.id] = (r, e)
+                val[n.id] = (f, 0.0 if f == x else abs(f) * _U + ops.TINY)
+            elif op in ops.OPS and ops.OPS[op].rounded is not None:
+                val[n.id] = ops.OPS[op].rounded(*[val[c.id] for c in n.children()])  # type: ignore[misc]
             elif op in ("lt", "le", "gt", "ge", "eq", "ne") and n.args[0].sort != T.BOOL:
                 (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
                 d = a - b
                 e = (ea + eb + abs(d) * _U) * (1 + 8 * _U) + 1e-300
-                if not math.isfinite(d) or not math.isfinite(e):
+                if not isfinite(d) or not isfinite(e):
                     return False
-                if ea == 0 and eb == 0 and Fraction(a) - Fraction(b) == Fraction(d):  # d is exact
-                    sure = {"lt": d < 0, "le": d <= 0, "gt": d > 0, "ge": d >= 0, "eq": d == 0, "ne": d != 0}[op]
+                if ea == 0 and eb == 0 and _exact_difference(a, b, d):
+                    e = 0.0  # d is exact: compare it as it is
+                if op == "lt" or op == "le":
+                    sure = d + e < 0 or (e == 0.0 and (d < 0 if op == "lt" else d <= 0))
+                elif op == "gt" or op == "ge":
+                    sure = d - e > 0 or (e == 0.0 and (d > 0 if op == "gt" else d >= 0))
                 else:
-                    sure = {"lt": d + e < 0, "le": d + e < 0, "gt": d - e > 0, "ge": d - e > 0,
-                            "eq": False, "ne": abs(d) > e}[op]
+                    sure = (d == 0 if op == "eq" else d != 0) if e == 0.0 else (op == "ne" and abs(d) > e)
                 val[n.id] = (1.0 if sure else 0.0, 0.0)
             else:  # division, functions, boolean structure: evaluated exactly by the caller
                 return False
@@ -209,7 +160,7 @@ def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, flo
         return True, 0.0
     with mpmath.workdps(_MP_DPS):
         env = {k: (mpmath.mpf(v) if isinstance(v, float) else v) for k, v in point.items()}
-        val = _values(lits, env, _MP_FN, mpmath.floor, is_np=False)
+        val = _values(lits, env, is_np=False)
         holds = all(bool(val[l.id]) for l in lits)
         delta = max((float(_violation(l, True, val, False)) for l in lits), default=0.0)
     return holds, delta
@@ -217,13 +168,9 @@ def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, flo
 
 def batch_violation(lits: list[T.Term], points: Mapping[str, np.ndarray],
                     order: list[T.Term] | None = None) -> np.ndarray:
-    """Summed violation of every literal at every point (float64, vectorised). ``order``: the
-    literals' nodes in post-order, when the caller evaluates the same literals many times."""
-    with np.errstate(all="ignore"):
-        val = _values(lits, points, _NP_FN, np.floor, is_np=True, order=order)
-        n = len(next(iter(points.values()))) if points else 1
-        total = np.zeros(n)
-        for l in lits:
-            v = np.asarray(_violation(l, True, val, True), dtype=float)
-            total = total + np.where(np.isfinite(v), v, 1e300)
-    return total
+    """Summed violation of every literal at every point (float64, vectorised), by the literals'
+    compiled function (:mod:`symseed.solvers.compiled`). ``order`` is accepted for callers that
+    computed the literals' nodes; compilation needs no more."""
+    from symseed.solvers.compiled import violation_fn
+
+    return violation_fn(lits)(points)
