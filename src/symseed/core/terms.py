@@ -186,35 +186,29 @@ def _fold(op: str, a: Term, b: Term) -> Term | None:
     return mk_const(Fraction(r))
 
 
-def mk_add(a: Term, b: Term) -> Term:
+def _arith(op: str, a: Term, b: Term, unit: int, unit_on_left: bool) -> Term:
+    """``a op b`` folded, with ``unit`` dropped on the right (and on the left if ``unit_on_left``)."""
     a, b = _as_num(a), _as_num(b)
-    if (f := _fold("add", a, b)) is not None:
+    if (f := _fold(op, a, b)) is not None:
         return f
-    if b.is_const and b.value == 0:
-        return a if a.sort == _num_sort(a, b) else mk_to_real(a)
-    if a.is_const and a.value == 0:
-        return b if b.sort == _num_sort(a, b) else mk_to_real(b)
-    return _intern("add", (a, b), _num_sort(a, b))
+    sort = _num_sort(a, b)
+    if b.is_const and b.value == unit:
+        return a if a.sort == sort else mk_to_real(a)
+    if unit_on_left and a.is_const and a.value == unit:
+        return b if b.sort == sort else mk_to_real(b)
+    return _intern(op, (a, b), sort)
+
+
+def mk_add(a: Term, b: Term) -> Term:
+    return _arith("add", a, b, 0, unit_on_left=True)
 
 
 def mk_sub(a: Term, b: Term) -> Term:
-    a, b = _as_num(a), _as_num(b)
-    if (f := _fold("sub", a, b)) is not None:
-        return f
-    if b.is_const and b.value == 0:
-        return a if a.sort == _num_sort(a, b) else mk_to_real(a)
-    return _intern("sub", (a, b), _num_sort(a, b))
+    return _arith("sub", a, b, 0, unit_on_left=False)
 
 
 def mk_mul(a: Term, b: Term) -> Term:
-    a, b = _as_num(a), _as_num(b)
-    if (f := _fold("mul", a, b)) is not None:
-        return f
-    if b.is_const and b.value == 1:
-        return a if a.sort == _num_sort(a, b) else mk_to_real(a)
-    if a.is_const and a.value == 1:
-        return b if b.sort == _num_sort(a, b) else mk_to_real(b)
-    return _intern("mul", (a, b), _num_sort(a, b))
+    return _arith("mul", a, b, 1, unit_on_left=True)
 
 
 def mk_div(a: Term, b: Term) -> Term:
