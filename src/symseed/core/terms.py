@@ -98,11 +98,19 @@ _TABLE: dict[tuple, Term] = {}
 _NODES: list[Term] = []
 
 
+#: (op, id of a, id of b) -> mk_cmp's result, and id of a -> mk_not's: a run builds the same
+#: comparisons over and over (every run of a path), and these skip the folding and the key
+_CMP_MEMO: dict[tuple[str, int, int], "Term"] = {}
+_NOT_MEMO: dict[int, "Term"] = {}
+
+
 def reset_table() -> None:
     """Forget every interned term (call between independent analyses to free memory)."""
     _TABLE.clear()
     _NODES.clear()
     _CONST_CACHE.clear()
+    _CMP_MEMO.clear()
+    _NOT_MEMO.clear()
 
 
 def node(i: int) -> Term:
@@ -309,6 +317,14 @@ def mk_ite(c: Term, a: Term, b: Term) -> Term:
 
 
 def mk_cmp(op: str, a: Term, b: Term) -> Term:
+    key = (op, a.id, b.id)
+    t = _CMP_MEMO.get(key)
+    if t is None:
+        t = _CMP_MEMO[key] = _mk_cmp(op, a, b)
+    return t
+
+
+def _mk_cmp(op: str, a: Term, b: Term) -> Term:
     a, b = _as_num(a), _as_num(b)
     spec = ops.OPS[op]
     if a.is_const and b.is_const:
@@ -325,6 +341,13 @@ def mk_bool_eq(a: Term, b: Term, negate: bool = False) -> Term:
 
 
 def mk_not(a: Term) -> Term:
+    t = _NOT_MEMO.get(a.id)
+    if t is None:
+        t = _NOT_MEMO[a.id] = _mk_not(a)
+    return t
+
+
+def _mk_not(a: Term) -> Term:
     if a.is_const:
         return mk_const(not a.value)
     if a.op == "not":

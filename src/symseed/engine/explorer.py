@@ -319,9 +319,9 @@ class Explorer:
             if outcome not in node.child:
                 node.child[outcome] = EXPLORED
             prefix = prefix + (outcome,)
-        lits = _distinct(outcome_literal(t, o) for t, o in run.decisions)
         if cut is not None:
             if not any(u.key == prefix for u in self.unknown):
+                lits = _distinct(outcome_literal(t, o) for t, o in run.decisions)
                 if isinstance(cut, DeadlineReached):
                     self.truncated = True
                 why = (f"path cut: {cut}" if not isinstance(cut, DeadlineReached) else
@@ -335,6 +335,7 @@ class Explorer:
                 "where an earlier run of the same path went on to decide "
                 f"{T.to_infix(self.tree[prefix].term)}")
         if prefix not in self.leaves:
+            lits = _distinct(outcome_literal(t, o) for t, o in run.decisions)
             leaf = LeafRecord(prefix, lits, self._witness_of(point, run), concrete(out))
             self.leaves[prefix] = leaf
             if self.options.validate:  # at once, so that replays stay within the deadline

@@ -13,6 +13,7 @@ The concrete part is always computed by the very operation the program asked for
 from __future__ import annotations
 
 import math
+from math import isfinite as _isfinite  # unpatched: an analysis patches math.* with its models
 import operator
 from fractions import Fraction
 from typing import Any, Callable
@@ -40,7 +41,7 @@ def _split(x: Any) -> tuple[Any, T.Term] | None:
     if isinstance(x, _BOOLS):
         return x, T.mk_const(bool(x))
     if isinstance(x, _NUMERIC):
-        if isinstance(x, (float, np.floating)) and not math.isfinite(x):
+        if isinstance(x, (float, np.floating)) and not _isfinite(x):
             raise unsupported(f"arithmetic with the non-finite constant {float(x)!r}")
         return x, T.mk_const(x)
     return None
@@ -199,6 +200,8 @@ def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]):
 
 
 def _cmp(op: str, a: Any, b: Any):
+    if type(b) is float and type(a) is SymNum and _isfinite(b):  # the usual ``x <= 0.5``
+        return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp(op, a.t, T.mk_const(b)))
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
         if op == "eq":
