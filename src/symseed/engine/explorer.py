@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import itertools
 import math
+import operator
 from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
 import time
 import traceback
@@ -887,8 +888,8 @@ def _below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) 
     return memo[t.id]
 
 
-_CMP_FLOAT = {"lt": lambda a, b: a < b, "le": lambda a, b: a <= b, "gt": lambda a, b: a > b,
-              "ge": lambda a, b: a >= b, "eq": lambda a, b: a == b, "ne": lambda a, b: a != b}
+_CMP_FLOAT = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge,
+              "eq": operator.eq, "ne": operator.ne}
 
 
 def _simple_form(lit: T.Term) -> Optional[tuple[str, str, Any]]:

@@ -43,7 +43,9 @@ class Run:
         return sig
 
     def branch(self, term: T.Term, outcome: bool) -> bool:
-        vs = term.variables()
+        vs = term._vars  # (computed once per term)
+        if vs is None:
+            vs = term.variables()
         if not vs or (self.fixed and vs <= self.fixed):
             return outcome
         self.decisions.append((term, outcome))

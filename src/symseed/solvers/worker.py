@@ -84,6 +84,9 @@ class _Session:
         self.stack: list[int] = []  # literal ids, one push frame each
         self.frame_axioms: list[set[int]] = []
         self.current_budget = -1
+        from z3 import z3core
+
+        self._c_api = z3core
 
     def handle(self, msg: tuple) -> tuple:
         kind = msg[0]
@@ -120,13 +123,16 @@ class _Session:
         common = 0
         while common < len(stack) and common < len(lit_ids) and stack[common] == lit_ids[common]:
             common += 1
+        # z3's C API directly: its Python wrappers (coercions, sort checks) cost more than
+        # pushing and asserting one literal
+        C, cref, sref = self._c_api, self.ctx.ref(), solver.solver
         if len(stack) > common:
-            solver.pop(len(stack) - common)
+            C.Z3_solver_pop(cref, sref, len(stack) - common)
             del stack[common:]
             del frame_axioms[common:]
         asserted = set().union(*frame_axioms) if frame_axioms else set()
         for lid in lit_ids[common:]:
-            solver.push()
+            C.Z3_solver_push(cref, sref)
             new_ax: set[int] = set()
             for aid in tr.abstract_ids.get(lid, ()):
                 if aid not in asserted:
@@ -134,7 +140,11 @@ class _Session:
                         solver.add(ax)
                     new_ax.add(aid)
                     asserted.add(aid)
-            solver.add(tr.expr[lid])
+            e = tr.expr[lid]
+            if isinstance(e, z3.BoolRef):
+                C.Z3_solver_assert(cref, sref, e.as_ast())
+            else:
+                solver.add(e)
             stack.append(lid)
             frame_axioms.append(new_ax)
         abstracted = any(ops.OPS[tr.ops[a][0]].z3_approximate for s in frame_axioms for a in s)
