@@ -51,7 +51,7 @@ _MAX_INTERVAL_NODES = 64
 
 #: the sampling pass (``Options.sample_first``) goes on while a batch of this many runs finds
 #: new paths in at least this share of them
-_SAMPLE_BATCH, _SAMPLE_NEW = 16, 0.25
+_SAMPLE_BATCH, _SAMPLE_NEW = 64, 0.2
 #: ``Options.sample_first=None``: the pass starts once this many paths are known, and makes at
 #: most this many runs
 _SAMPLE_AFTER, _SAMPLE_AUTO_MAX = 64, 100_000
@@ -470,7 +470,7 @@ class Explorer:
     def _sample(self, n: int) -> None:
         """Up to ``n`` runs from states drawn uniformly over the bounds (``Options.sample_first``),
         from a generator of their own (the search's stays as without sampling), in batches:
-        the pass ends after a batch in which fewer than a quarter of the runs found a new path
+        the pass ends after a batch in which fewer than a fifth of the runs found a new path
         (a run costs about a fifth of a solver query and its model's run)."""
         if n <= 0:
             return

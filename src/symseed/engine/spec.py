@@ -80,8 +80,8 @@ class Options:
     sample_first: concrete runs from states drawn uniformly over the bounds (seeded by
         ``seed``: deterministic) that map the paths of positive measure, so that the solver
         handles only the branches no sample took (each still proved infeasible or reached);
-        their witnesses are validated like any other. The pass runs in batches of 16 and ends
-        after a batch in which fewer than a quarter of the runs found a new path. None (the
+        their witnesses are validated like any other. The pass runs in batches of 64 and ends
+        after a batch in which fewer than a fifth of the runs found a new path. None (the
         default): automatic, a pass of up to 100,000 runs once the solver has found 64 paths
         for one action (many paths of positive measure: there a run is cheaper than a query;
         functions with few paths never sample); 0: never; N > 0: up to N runs before the
