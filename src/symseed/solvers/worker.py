@@ -81,6 +81,9 @@ class _Session:
         self.ctx = z3.Context()
         self.tr = Z3Translator(self.ctx)
         self.solver = z3.Solver(ctx=self.ctx)
+        # models are only read for the inputs' values: compacting them (z3's default) costs
+        # about as much as an easy check
+        self.solver.set("model.compact", False)
         self.stack: list[int] = []  # literal ids, one push frame each
         self.frame_axioms: list[set[int]] = []
         self.current_budget = -1
