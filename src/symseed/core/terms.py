@@ -102,6 +102,8 @@ _NODES: list[Term] = []
 #: comparisons over and over (every run of a path), and these skip the folding and the key
 _CMP_MEMO: dict[tuple[str, int, int], "Term"] = {}
 _NOT_MEMO: dict[int, "Term"] = {}
+#: (op, id of a, float) -> mk_cmp_float's result
+_CMP_FLOAT_MEMO: dict[tuple[str, int, float], "Term"] = {}
 
 
 def reset_table() -> None:
@@ -111,6 +113,7 @@ def reset_table() -> None:
     _CONST_CACHE.clear()
     _CMP_MEMO.clear()
     _NOT_MEMO.clear()
+    _CMP_FLOAT_MEMO.clear()
 
 
 def node(i: int) -> Term:
@@ -321,6 +324,15 @@ def mk_cmp(op: str, a: Term, b: Term) -> Term:
     t = _CMP_MEMO.get(key)
     if t is None:
         t = _CMP_MEMO[key] = _mk_cmp(op, a, b)
+    return t
+
+
+def mk_cmp_float(op: str, a: Term, value: float) -> Term:
+    """``mk_cmp(op, a, mk_const(value))`` for a finite float ``value`` (a program's ``x <= 0.5``)."""
+    key = (op, a.id, value)
+    t = _CMP_FLOAT_MEMO.get(key)
+    if t is None:
+        t = _CMP_FLOAT_MEMO[key] = mk_cmp(op, a, mk_const(value))
     return t
 
 

@@ -201,7 +201,7 @@ def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]):
 
 def _cmp(op: str, a: Any, b: Any):
     if type(b) is float and type(a) is SymNum and _isfinite(b):  # the usual ``x <= 0.5``
-        return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp(op, a.t, T.mk_const(b)))
+        return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp_float(op, a.t, b))
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
         if op == "eq":
