@@ -606,7 +606,7 @@ def bench_scaling(family: str, ks: list[int], mods: GeneratedModules) -> dict[st
     for k in ks:
         src, state = gen(k)
         fn = mods.load(f"_symseed_bench_{family}_{k}", src)
-        reps = 3 if k <= 8 else 1
+        reps = 3  # a single run of a large k is at the mercy of a moment of load
         times, r = [], None
         for _ in range(reps):
             t, r = timed(lambda: symseed.partition(fn, state=state))
