@@ -12,6 +12,7 @@ from __future__ import annotations
 import copy
 import itertools
 import math
+import operator
 from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
 import time
 import traceback
@@ -50,7 +51,7 @@ _MAX_INTERVAL_NODES = 64
 
 #: the sampling pass (``Options.sample_first``) goes on while a batch of this many runs finds
 #: new paths in at least this share of them
-_SAMPLE_BATCH, _SAMPLE_NEW = 16, 0.25
+_SAMPLE_BATCH, _SAMPLE_NEW = 64, 0.2
 #: ``Options.sample_first=None``: the pass starts once this many paths are known, and makes at
 #: most this many runs
 _SAMPLE_AFTER, _SAMPLE_AUTO_MAX = 64, 100_000
@@ -322,9 +323,9 @@ class Explorer:
             if outcome not in node.child:
                 node.child[outcome] = EXPLORED
             prefix = prefix + (outcome,)
-        lits = _distinct(outcome_literal(t, o) for t, o in run.decisions)
         if cut is not None:
             if not any(u.key == prefix for u in self.unknown):
+                lits = _distinct(outcome_literal(t, o) for t, o in run.decisions)
                 if isinstance(cut, DeadlineReached):
                     self.truncated = True
                 why = (f"path cut: {cut}" if not isinstance(cut, DeadlineReached) else
@@ -338,6 +339,7 @@ class Explorer:
                 "where an earlier run of the same path went on to decide "
                 f"{T.to_infix(self.tree[prefix].term)}")
         if prefix not in self.leaves:
+            lits = _distinct(outcome_literal(t, o) for t, o in run.decisions)
             leaf = LeafRecord(prefix, lits, self._witness_of(point, run), concrete(out))
             self.leaves[prefix] = leaf
             if self.options.validate:  # at once, so that replays stay within the deadline
@@ -471,7 +473,7 @@ class Explorer:
     def _sample(self, n: int) -> None:
         """Up to ``n`` runs from states drawn uniformly over the bounds (``Options.sample_first``),
         from a generator of their own (the search's stays as without sampling), in batches:
-        the pass ends after a batch in which fewer than a quarter of the runs found a new path
+        the pass ends after a batch in which fewer than a fifth of the runs found a new path
         (a run costs about a fifth of a solver query and its model's run)."""
         if n <= 0:
             return
@@ -899,8 +901,8 @@ def _below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) 
     return memo[t.id]
 
 
-_CMP_FLOAT = {"lt": lambda a, b: a < b, "le": lambda a, b: a <= b, "gt": lambda a, b: a > b,
-              "ge": lambda a, b: a >= b, "eq": lambda a, b: a == b, "ne": lambda a, b: a != b}
+_CMP_FLOAT = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge,
+              "eq": operator.eq, "ne": operator.ne}
 
 
 def _simple_form(lit: T.Term) -> Optional[tuple[str, str, Any]]:
