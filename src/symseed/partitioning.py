@@ -20,7 +20,7 @@ from symseed.core import terms as T
 from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.libimpl import patched
-from symseed.engine.spec import Options, Var
+from symseed.engine.spec import Options, Var, VarType
 from symseed.errors import EngineLimitError, TargetError, UsageError
 from symseed.solvers.worker import SolverProcess
 
@@ -168,7 +168,7 @@ class Partitioning:
         ``definitions`` (``{"e1": "<infix>", ...}``, each using only earlier names; absent when
         no name is needed), so that the text stays linear in the size of the term graph."""
         names, definitions = self._definitions()
-        out = {
+        out: dict[str, Any] = {
             "schema": SCHEMA,
             "target": self.target,
             "state": [v.to_json() for v in self.state],
@@ -320,7 +320,7 @@ def as_vars(spec: Union[None, Sequence[Var], Mapping[str, VarSpec]], role: str) 
                     raise UsageError(f"An integer {role} variable needs a non-empty range with step 1, got {s!r} for {name!r}")
                 out.append(Var(name, "int", s.start, s.stop - 1))
             elif isinstance(s, list):
-                kind = "int" if all(isinstance(x, (int, np.integer)) for x in s) else "real"
+                kind: VarType = "int" if all(isinstance(x, (int, np.integer)) for x in s) else "real"
                 out.append(Var(name, kind, values=tuple(s)))
             elif isinstance(s, tuple) and len(s) == 2:
                 out.append(Var(name, "real", float(s[0]), float(s[1])))
@@ -400,7 +400,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     counters = Counters()
     enumerated = [v for v in svars + avars if not v.symbolic]  # explored once per value
     action_names = {v.name for v in avars}
-    combos = list(itertools.product(*(v.values for v in enumerated)))  # type: ignore[misc]
+    combos = list(itertools.product(*(v.values or () for v in enumerated)))
     partitions: list[Partition] = []
     unknown: list[UnknownPath] = []
     truncated = False

@@ -160,6 +160,8 @@ class TabulatedDynamics(_NoTruncationSuccess):
     ) -> None:
         if not all(spec.integer):
             raise ValueError("TabulatedDynamics needs an all-integer state")
+        if slip > 0.0 and perpendicular is None:
+            raise ValueError("TabulatedDynamics: a slip needs the perpendicular(actions, coin) map")
         self.n_actions = n_actions
         self.low = np.array(spec.low, dtype=np.int64)
         self.sizes = np.array(spec.high, dtype=np.int64) - self.low + 1
@@ -186,10 +188,11 @@ class TabulatedDynamics(_NoTruncationSuccess):
 
     def step(self, states: np.ndarray, actions: np.ndarray,
              rng: np.random.Generator) -> StepResult:
-        if self.slip > 0.0:
+        perpendicular = self.perpendicular
+        if self.slip > 0.0 and perpendicular is not None:  # (__init__ refuses a slip without one)
             slipped = rng.random(len(actions)) < self.slip
             coin = rng.integers(2, size=len(actions))
-            actions = np.where(slipped, self.perpendicular(actions, coin), actions)
+            actions = np.where(slipped, perpendicular(actions, coin), actions)
         i = self.index(states)
         return self.next_state[i, actions], self.reward[i, actions], self.done[i, actions], \
             self.success[i, actions]

@@ -48,6 +48,7 @@ class Grid:
     high: tuple[float, ...]
     bins: tuple[int, ...]
     wrap: tuple[bool, ...] = ()
+    _any_wrap: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not self.wrap:
@@ -57,6 +58,7 @@ class Grid:
             raise ValueError("Grid: names, low, high, bins and wrap must have the same length")
         if any(b < 1 for b in self.bins):
             raise ValueError(f"Grid: bins must be >= 1, got {self.bins}")
+        object.__setattr__(self, "_any_wrap", bool(any(self.wrap)))
 
     @property
     def size(self) -> int:
@@ -74,7 +76,6 @@ class Grid:
             cache = (low, scale, (bins - 1).astype(np.float64), strides,
                      np.array(self.wrap, dtype=bool))
             object.__setattr__(self, "_cache", cache)
-            object.__setattr__(self, "_any_wrap", bool(any(self.wrap)))
         return cache
 
     def cell_coords(self, states: np.ndarray) -> np.ndarray:

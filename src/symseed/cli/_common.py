@@ -14,10 +14,10 @@ import signal
 import stat
 import sys
 import tempfile
-from typing import Any, Iterator, Optional, Sequence
+from typing import Any, Iterator, NoReturn, Optional, Sequence
 
 from symseed.engine.spec import valid_name
-from symseed.engine.spec import Var
+from symseed.engine.spec import Var, VarType
 from symseed.errors import UsageError
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
@@ -27,7 +27,7 @@ EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # argparse's own errors: one line, exit 2
+    def error(self, message: str) -> NoReturn:  # argparse's own errors: one line, exit 2
         raise UsageError(f"{message} (see '{self.prog} --help')")
 
 
@@ -116,7 +116,7 @@ def parse_var(text: str, role: str) -> Var:
             raise UsageError(f"--action {name} lists the value {part!r} twice (as "
                              f"{values[values.index(val)]!r} before): give each value once")
         values.append(val)
-    kind = "int" if all(isinstance(v, int) for v in values) else "real"
+    kind: VarType = "int" if all(isinstance(v, int) for v in values) else "real"
     return Var(name, kind, values=tuple(values))
 
 

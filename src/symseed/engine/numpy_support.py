@@ -21,6 +21,14 @@ from symseed.engine.proxy import (SymBool, SymNum, _check_nonzero, _cmp, _pow, _
 from symseed.engine.tracer import branch, unsupported
 
 
+def _parts(x: Any) -> tuple[Any, T.Term]:
+    """(concrete value, term) of a proxy or a number the protocol has accepted."""
+    parts = _split(x)
+    if parts is None:
+        raise TypeError(f"not a number or a symbolic value: {x!r}")
+    return parts
+
+
 def _choose(cond_term: T.Term, cond_c: bool, if_true: tuple[Any, T.Term], if_false: tuple[Any, T.Term], conc: Any):
     """A piecewise value: one decision, then the chosen side's term (with numpy's concrete)."""
     if branch(cond_term, bool(cond_c)):
@@ -136,7 +144,7 @@ _UFUNCS: dict[Any, Callable[..., Any]] = {
     np.true_divide: _div_like(T.mk_div),
     np.floor_divide: _div_like(T.mk_idiv),
     np.remainder: _div_like(T.mk_mod),
-    np.negative: lambda u, a: wrap(u(_split(a)[0]), T.mk_neg(_split(a)[1])),
+    np.negative: lambda u, a: wrap(u(_parts(a)[0]), T.mk_neg(_parts(a)[1])),
     np.positive: lambda u, a: a,
     np.power: _power,
     np.square: _square,
@@ -215,11 +223,12 @@ def array_ufunc(ufunc, method: str, inputs: tuple, kwargs: dict) -> Any:
             kwargs["dtype"] = object
         return ufunc(*[_as_object(i) for i in inputs], **kwargs)
     inputs = tuple(_unwrap0d(i) for i in inputs)
-    if any(_split(i) is None for i in inputs):
+    parts = [p for p in map(_split, inputs) if p is not None]
+    if len(parts) != len(inputs):
         return NotImplemented
-    if ufunc is _CLIP_UFUNC:
+    if _CLIP_UFUNC is not None and ufunc is _CLIP_UFUNC:
         x, lo, hi = inputs
-        return _clip(x, lo, hi, ufunc(*[_split(i)[0] for i in inputs]))
+        return _clip(x, lo, hi, ufunc(*[c for c, _ in parts]))
     handler = _UFUNCS.get(ufunc)
     if handler is None:
         raise unsupported(f"numpy.{ufunc.__name__} on a symbolic value")
@@ -230,8 +239,8 @@ def array_function(func, args: tuple, kwargs: dict) -> Any:
     name = getattr(func, "__name__", str(func))
     if name == "clip" and not _has_array(args[:1]):
         a = args[0]
-        lo = args[1] if len(args) > 1 else kwargs.get("a_min", kwargs.get("min"))
-        hi = args[2] if len(args) > 2 else kwargs.get("a_max", kwargs.get("max"))
+        lo: Any = args[1] if len(args) > 1 else kwargs.get("a_min", kwargs.get("min"))
+        hi: Any = args[2] if len(args) > 2 else kwargs.get("a_max", kwargs.get("max"))
         conc = np.clip(*(x.c if is_symbolic(x) else x for x in (a, lo, hi)))
         return _clip(a, lo, hi, conc)
     if name == "where" and len(args) == 3 and not _has_array(args):

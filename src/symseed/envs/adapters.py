@@ -157,7 +157,7 @@ _MOUNTAIN_CAR_SPEC = StateSpec(
 
 class MountainCarAdapter(StateAdapter):
     env_id = "MountainCar-v0"
-    env_class = MountainCarEnv
+    env_class: ClassVar[type[gym.Env]] = MountainCarEnv
     spec = _MOUNTAIN_CAR_SPEC
     goal_position = 0.5  # MountainCarEnv's default goal (goal_velocity 0)
 

@@ -148,10 +148,10 @@ def _space_bounds(space: Any, shape: tuple[int, ...]) -> Optional[tuple[list[flo
         if int(np.prod(space.shape)) != size:
             return None
         return [float(x) for x in np.ravel(space.low)], [float(x) for x in np.ravel(space.high)]
-    if isinstance(space, spaces.Tuple) and len(space.spaces) == size and all(
-            isinstance(s, spaces.Discrete) for s in space.spaces):
-        return ([int(s.start) for s in space.spaces],
-                [int(s.start) + int(s.n) - 1 for s in space.spaces])
+    if isinstance(space, spaces.Tuple) and len(space.spaces) == size:
+        parts = [s for s in space.spaces if isinstance(s, spaces.Discrete)]
+        if len(parts) == size:
+            return [int(s.start) for s in parts], [int(s.start) + int(s.n) - 1 for s in parts]
     return None
 
 
@@ -191,9 +191,9 @@ def _from_space(space: Any, attrs: Sequence[Attr]) -> dict[str, tuple[float, flo
     if whole is not None and not isinstance(space, spaces.Discrete):
         i = 0
         for a in attrs:
-            k = len(a.names)
-            put(a, (whole[0][i:i + k], whole[1][i:i + k]))
-            i += k
+            width = len(a.names)
+            put(a, (whole[0][i:i + width], whole[1][i:i + width]))
+            i += width
     return out
 
 

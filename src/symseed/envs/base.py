@@ -23,7 +23,7 @@ from symseed.errors import EnvStateError
 class SymseedEnv(gym.Env):
     """Base class of the symseed environments (not registered itself)."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata: dict[str, Any] = {"render_modes": []}
     #: the registered id without the ``symseed/`` namespace, used in error messages
     ENV_NAME: ClassVar[str]
     STATE_SPEC: ClassVar[StateSpec]
@@ -105,7 +105,11 @@ class SymseedEnv(gym.Env):
             action = action.item()
         if isinstance(action, np.integer):
             action = int(action)
-        n = self.action_space.n
+        space = self.action_space
+        if not isinstance(space, spaces.Discrete):
+            raise TypeError(f"{self.ENV_NAME}: discrete actions need a Discrete action space, "
+                            f"got {space!r}")
+        n = space.n
         if isinstance(action, (bool, np.bool_)) or (
             isinstance(action, numbers.Number) and not isinstance(action, int)
         ):

@@ -117,6 +117,8 @@ class OfficeWorldEnv(SymseedEnv):
     # (over every action) are the paths of the slippery one too.
     PARTITION_KWARGS: ClassVar[dict[str, Any]] = {"slip": 0.0}
     _transition: ClassVar[staticmethod]
+    slip: float
+    action_space: spaces.Discrete
 
     def __init__(self, slip: float = DEFAULT_SLIP) -> None:
         super().__init__()

@@ -29,6 +29,8 @@ class StateSpec:
     integer: tuple[bool, ...]
     #: each variable's :class:`~symseed.core.bounds.Bounds` (derived from the fields above)
     bounds: tuple[Bounds, ...] = field(init=False, repr=False, compare=False)
+    #: int (every variable integer), float (every variable real) or None (mixed)
+    _kind: type | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         names = tuple(self.names)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Optional
+from typing import Any, Optional, cast
 
 import gymnasium as gym
 
@@ -82,14 +82,15 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
             info["symseed"] = GIVEN
             return obs, info
         unwrapped = self._unwrapped
-        if self._adapter is None:
+        if self._adapter is None:  # a symseed environment (no adapter is made for one)
+            native = cast(SymseedEnv, unwrapped)
             # the environment's own reset seeds np_random, then draws the start state through
             # the hook (seeds are validated once, when the distribution is built)
-            unwrapped.start_sampler = self._draw
+            native.start_sampler = self._draw
             try:
                 obs, info = self.env.reset(seed=seed, options=options)
             finally:
-                unwrapped.start_sampler = None
+                native.start_sampler = None
             info["symseed"] = self._source
             return obs, info
         if seed is not None:

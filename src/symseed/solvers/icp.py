@@ -476,14 +476,15 @@ class _Centered:
                 out.append(f"    AL{i} = VL[{j}]; AH{i} = VH[{j}]; CL{i} = M[{j}]; CH{i} = M[{j}]")
                 out.append(f"    SL{i} = zs.copy(); SL{i}[{j}] = 1.0; SH{i} = SL{i}; RL{i} = 0 * ones; RH{i} = 0 * ones")
                 continue
-            a = kids[0] if kids else None
-            b = kids[1] if len(kids) > 1 else None
+            # n itself stands in for a missing child: only the no-slope branch runs without one
+            a = kids[0] if kids else n
+            b = kids[1] if len(kids) > 1 else n
             if op in ("add", "sub"):
-                f = f"I[{op!r}]"
-                out.append(f"    AL{i}, AH{i} = {f}(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
-                out.append(f"    CL{i}, CH{i} = {f}(CL{a.id}, CH{a.id}, CL{b.id}, CH{b.id})")
-                out.append(f"    SL{i}, SH{i} = {f}(SL{a.id}, SH{a.id}, SL{b.id}, SH{b.id})")
-                out.append(f"    RL{i}, RH{i} = {f}(RL{a.id}, RH{a.id}, RL{b.id}, RH{b.id})")
+                form = f"I[{op!r}]"
+                out.append(f"    AL{i}, AH{i} = {form}(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
+                out.append(f"    CL{i}, CH{i} = {form}(CL{a.id}, CH{a.id}, CL{b.id}, CH{b.id})")
+                out.append(f"    SL{i}, SH{i} = {form}(SL{a.id}, SH{a.id}, SL{b.id}, SH{b.id})")
+                out.append(f"    RL{i}, RH{i} = {form}(RL{a.id}, RH{a.id}, RL{b.id}, RH{b.id})")
             elif op == "neg":
                 out.append(f"    AL{i}, AH{i} = -AH{a.id}, -AL{a.id}; CL{i}, CH{i} = -CH{a.id}, -CL{a.id}")
                 out.append(f"    SL{i}, SH{i} = -SH{a.id}, -SL{a.id}; RL{i}, RH{i} = -RH{a.id}, -RL{a.id}")

@@ -197,8 +197,8 @@ def decide(lit: T.Term, box: Mapping[str, tuple[float, float]],
             return t.value
         if op not in _CMP or t.args[0].sort == T.BOOL:
             return None
-        (a, b), (c, d) = iv[t.args[0].id], iv[t.args[1].id]
-        return _CMP[op](a, b, c, d)
+        (al, ah), (bl, bh) = iv[t.args[0].id], iv[t.args[1].id]
+        return _CMP[op](al, ah, bl, bh)
 
     return truth(lit)
 
