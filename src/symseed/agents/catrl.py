@@ -85,7 +85,7 @@ class AbstractionTree:
         return self.leaf_of.ravel()[self.lattice.flat(states)]
 
     def refinable(self) -> np.ndarray:
-        return ((self.hi - self.lo) > 1).any(axis=1)
+        return np.asarray(((self.hi - self.lo) > 1).any(axis=1))
 
     def split(self, leaves: list[int]) -> list[tuple[int, list[int]]]:
         """Split each leaf into its halves; return (parent, child ids) pairs (the first child

@@ -160,11 +160,11 @@ class Evaluator:
                 r, ok = rollout_gym(learner, self.task, starts)
                 out.append(_summary(name, episode, step, r, ok))
         else:
-            for j, (name, starts) in enumerate(
+            for j, (name, states) in enumerate(
                 (("paper10", self.paper_states), ("standard", self.standard_states()))
             ):
                 rng = np.random.default_rng([EVAL_NOISE_SEED, j])
-                r, ok = rollout_vec(learner, self.task, np.array(starts, dtype=np.float64), rng)
+                r, ok = rollout_vec(learner, self.task, np.array(states, dtype=np.float64), rng)
                 out.append(_summary(name, episode, step, r, ok))
         self._count += 1
         return out

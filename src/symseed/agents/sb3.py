@@ -94,7 +94,10 @@ class SB3Learner(Learner):
 
             if self.algo not in ("sac", "td3"):
                 raise UsageError(f"{self.algo}: noise_type is for sac and td3 only")
-            n = int(np.prod(self.task.action_space.shape))
+            space = self.task.action_space
+            if not isinstance(space, gym.spaces.Box):
+                raise UsageError(f"{self.algo}: noise_type needs a Box action space, got {space}")
+            n = int(np.prod(space.shape))
             sigma = float(self.hyperparams.get("noise_std", 0.1)) * np.ones(n)
             cls = {"normal": NormalActionNoise,
                    "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}.get(noise_type)

@@ -80,6 +80,7 @@ def _load(args: argparse.Namespace):
     if not states and not actions:
         raise UsageError(f"declare the parameters of {args.target} with --state and --action "
                          "(e.g. --state p=-1.2:2.4 --action a=0,1,2)")
+    assert t.function is not None  # function_target always sets it
     check_arity(t.function, len(states) + len(actions), args.target)
     t.state, t.action = tuple(states), tuple(actions)
     return t

@@ -70,12 +70,12 @@ def _uniform_states(seeds: Any, seed: int) -> list[tuple]:
     for _ in range(len(seeds)):
         row: list[Any] = []
         for v in svars:
-            if not v.symbolic:
-                row.append(v.values[int(rng.integers(len(v.values)))])  # type: ignore[index]
+            if v.values is not None:
+                row.append(v.values[int(rng.integers(len(v.values)))])
             elif v.type == "int":
-                row.append(int(rng.integers(int(v.low), int(v.high) + 1)))  # type: ignore[arg-type]
+                row.append(int(rng.integers(int(v.bounds.low), int(v.bounds.high) + 1)))
             else:
-                row.append(float(rng.uniform(float(v.low), float(v.high))))  # type: ignore[arg-type]
+                row.append(float(rng.uniform(float(v.bounds.low), float(v.bounds.high))))
         out.append(tuple(row))
     return out
 

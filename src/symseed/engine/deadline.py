@@ -20,7 +20,7 @@ import sys
 import threading
 import time
 from contextlib import contextmanager
-from typing import Any, Callable, Iterator, Optional
+from typing import Any, Iterator, Optional
 
 from symseed.engine import tracer
 from symseed.engine.signals import DeadlineReached
@@ -175,7 +175,7 @@ def _engine_frame(frame: Any) -> bool:
 
 
 def _set_async_exc(tid: int, exc: Optional[type]) -> None:
-    f: Callable[..., int] = ctypes.pythonapi.PyThreadState_SetAsyncExc
+    f = ctypes.pythonapi.PyThreadState_SetAsyncExc
     f.argtypes = (ctypes.c_ulong, ctypes.py_object)
     f.restype = ctypes.c_int
     f(ctypes.c_ulong(tid), ctypes.py_object(exc) if exc is not None else ctypes.py_object())

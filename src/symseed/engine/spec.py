@@ -64,8 +64,8 @@ class Var:
     def to_json(self) -> dict[str, Any]:
         if self.values is not None:
             return {"name": self.name, "type": self.type, "values": list(self.values)}
-        lo, hi = (int(self.low), int(self.high)) if self.type == "int" else (float(self.low), float(self.high))  # type: ignore[arg-type]
-        return {"name": self.name, "type": self.type, "low": lo, "high": hi}
+        b = self.bounds  # ints for an integer variable, floats for a real one
+        return {"name": self.name, "type": self.type, "low": b.low, "high": b.high}
 
 
 @dataclass(frozen=True)

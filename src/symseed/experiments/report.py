@@ -523,12 +523,12 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
            "interval of the difference is above 0, *not supported* = it is at or below 0, "
            "*inconclusive* = it contains 0.", ""]
     md += ["## Verdicts on the paper's claims", ""]
-    for k in claims:
-        md.append(f"### {k.text}")
+    for claim in claims:
+        md.append(f"### {claim.text}")
         md.append("")
-        md.append(f"**{k.verdict}**")
+        md.append(f"**{claim.verdict}**")
         md.append("")
-        md += [f"- {e}" for e in k.evidence]
+        md += [f"- {e}" for e in claim.evidence]
         md.append("")
     md += ["## Per environment x algorithm: 0% vs the best mixture", "",
            "`std` = standard protocol, `10` = the paper's 10 states; mean [95% interval]; "

@@ -127,7 +127,7 @@ def run_sweep(
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
     started = time.time()
-    session = {"start": _now(), "commit": git_commit(), "backend": backend.name,
+    session: dict[str, Any] = {"start": _now(), "commit": git_commit(), "backend": backend.name,
                "workers": backend.workers,
                "runs_total": len(specs), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}

@@ -93,8 +93,8 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
     # state on the same path given those draws
     draw_names = [v.name for v in vars_from_json(data.get("draws", []))]
     sorts.update({v.name: v.type for v in vars_from_json(data.get("draws", []))})
-    box = Box(tuple(v.name for v in sym), np.array([float(v.low) for v in sym]),
-              np.array([float(v.high) for v in sym]), np.array([v.type == "int" for v in sym]))
+    box = Box(tuple(v.name for v in sym), np.array([float(v.bounds.low) for v in sym]),
+              np.array([float(v.bounds.high) for v in sym]), np.array([v.type == "int" for v in sym]))
     real_names = {v.name for v in sym if v.type == "real"}
     state_names = [v.name for v in svars]
     sym_actions = [v.name for v in avars if v.symbolic]
