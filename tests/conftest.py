@@ -28,6 +28,7 @@ LONG: dict[str, float] = {
     "tests/engine/test_properties.py::test_random_programs_smtlib_parses": 86,
     "tests/engine/test_properties.py::test_random_programs_decimal_constants": 42,
     "tests/engine/test_properties.py::test_random_programs_exact_constants": 38,
+    "tests/test_typing.py": 25,
     "tests/engine/test_properties.py::test_same_json_in_fresh_processes": 18,
     "tests/engine/test_properties.py::test_random_programs_deterministic": 17,
     "tests/cli/test_readme.py::test_readme_environment_table": 8,

@@ -154,7 +154,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
 
     narrow = _narrow_float(space.dtype) if not discrete else None
     template = copy.deepcopy(u)
-    template._np_random = SymbolicGenerator(env_id)  # type: ignore[attr-defined]
+    template._np_random = SymbolicGenerator(env_id)
     fresh = attributes.FreshCopies(template, layout.attrs)
 
     def call(args: list[Any]) -> Any:

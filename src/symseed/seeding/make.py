@@ -151,7 +151,7 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
             if replayer is not None and replayer.classify(point, action_fixed) != pid:
                 counts["replay_mismatches"] += 1
                 continue
-            seeds.append(_seed(pid, point, state_names, sym_actions, method, False))  # type: ignore[arg-type]
+            seeds.append(_seed(pid, point, state_names, sym_actions, method, False))
     sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
                "replayed": replayer is not None, **counts}
     if method == "walk":
