@@ -117,15 +117,13 @@ class OfficeWorldEnv(SymseedEnv):
     # (over every action) are the paths of the slippery one too.
     PARTITION_KWARGS: ClassVar[dict[str, Any]] = {"slip": 0.0}
     _transition: ClassVar[staticmethod]
-    slip: float
-    action_space: spaces.Discrete
 
     def __init__(self, slip: float = DEFAULT_SLIP) -> None:
         super().__init__()
         if isinstance(slip, bool) or not isinstance(slip, numbers.Real) or not 0.0 <= slip <= 1.0:
             raise ValueError(f"{self.ENV_NAME}: slip must be a probability in [0, 1], got {slip!r}")
-        self.slip = float(slip)
-        self.action_space = spaces.Discrete(4)
+        self.slip: float = float(slip)
+        self.action_space: spaces.Discrete = spaces.Discrete(4)
 
     #: the variant's offices, ((row, col), reward) pairs
     OFFICES: ClassVar[tuple] = ()
