@@ -502,8 +502,9 @@ def _check_names(vs: tuple[Var, ...]) -> None:
         if v.name in seen:
             raise UsageError(f"Variable names must be unique, got {v.name!r} twice")
         seen.add(v.name)
-        for i, x in enumerate(v.values or ()):  # 1 and 1.0 too: one exploration per value
-            if x in v.values[:i]:  # type: ignore[index]
+        values = v.values or ()
+        for i, x in enumerate(values):  # 1 and 1.0 too: one exploration per value
+            if x in values[:i]:
                 raise UsageError(f"The enumerated variable {v.name!r} lists the value {x!r} "
                                  "twice: give each value once")
 

@@ -96,11 +96,11 @@ def _default_actions(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     avars = vars_from_json(data["action"])
     axes = []
     for v in avars:
-        if v.symbolic:
-            grid = np.linspace(float(v.low), float(v.high), ACTION_GRID)  # type: ignore[arg-type]
+        if v.values is None:
+            grid = np.linspace(float(v.bounds.low), float(v.bounds.high), ACTION_GRID)
             vals = [int(x) for x in np.unique(np.rint(grid))] if v.type == "int" else grid.tolist()
         else:
-            vals = list(v.values)  # type: ignore[arg-type]
+            vals = list(v.values)
         axes.append([(v.name, x) for x in vals])
     return [dict(c) for c in itertools.product(*axes)]
 

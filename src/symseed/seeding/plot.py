@@ -98,14 +98,14 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
     for name, v in symbolic.items():
         if name in (x, y):
             continue
-        mid = (float(v.low) + float(v.high)) / 2  # type: ignore[arg-type]
+        mid = (float(v.bounds.low) + float(v.bounds.high)) / 2
         fixed[name] = round(mid) if v.type == "int" else mid
     for name, value in (fix or {}).items():
         if name not in fixed:
             raise UsageError(f"--fix {name!r}: not a variable to fix (those are: "
                              f"{', '.join(fixed) or 'none'})")
         v = symbolic[name]
-        if not float(v.low) <= value <= float(v.high):  # type: ignore[arg-type]
+        if not float(v.bounds.low) <= value <= float(v.bounds.high):
             raise UsageError(f"--fix {name}={value} is outside its bounds [{v.low}, {v.high}]")
         fixed[name] = int(value) if v.type == "int" else float(value)
 
