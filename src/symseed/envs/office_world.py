@@ -122,8 +122,8 @@ class OfficeWorldEnv(SymseedEnv):
         super().__init__()
         if isinstance(slip, bool) or not isinstance(slip, numbers.Real) or not 0.0 <= slip <= 1.0:
             raise ValueError(f"{self.ENV_NAME}: slip must be a probability in [0, 1], got {slip!r}")
-        self.slip = float(slip)
-        self.action_space = spaces.Discrete(4)
+        self.slip: float = float(slip)
+        self.action_space: spaces.Discrete = spaces.Discrete(4)
 
     #: the variant's offices, ((row, col), reward) pairs
     OFFICES: ClassVar[tuple] = ()
