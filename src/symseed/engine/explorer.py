@@ -656,23 +656,25 @@ class Explorer:
         the prefix's simple bounds leave: then no input reaches it, in the reals or in float64
         (the enclosures hold both), and no solver is asked."""
         lit = goal.literals()[0]
-        order = self._lit_order.get(lit.id, False)
-        if order is False:
-            nodes = T.postorder([lit])
-            order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+        order = self._interval_order(lit)
         if order is None:
             return False
         return intervals.decide(lit, self._prefix_box(goal.prefix), order) is False
 
+    def _interval_order(self, lit: T.Term) -> Optional[list[T.Term]]:
+        """The literal's nodes in post-order, or None when it is too large for interval work."""
+        if lit.id not in self._lit_order:
+            nodes = T.postorder([lit])
+            self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+        return self._lit_order[lit.id]
+
     def _contracted_empty(self, goal: "Goal", path_lits: list[T.Term]) -> bool:
         """Whether interval constraint propagation over the path's literals (those small enough)
         empties the box: then neither a real solution nor a float64 run takes the path."""
-        small, budget = [], _MAX_INTERVAL_NODES * 8  # the goal and the latest literals first
+        small: list[T.Term] = []
+        budget = _MAX_INTERVAL_NODES * 8  # the goal and the latest literals first
         for lit in reversed(path_lits):
-            order = self._lit_order.get(lit.id, False)
-            if order is False:
-                nodes = T.postorder([lit])
-                order = self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
+            order = self._interval_order(lit)
             if order is None and not small:  # the goal's own literal is too large: no use
                 return False
             if order is not None:
@@ -680,8 +682,8 @@ class Explorer:
                 if budget < 0:
                     break
                 small.append(lit)
-        orders = {l.id: self._lit_order[l.id] for l in small}
-        self._contracted = intervals.contract(small, self._prefix_box(goal.prefix), orders)  # type: ignore[arg-type]
+        orders = {l.id: o for l in small if (o := self._lit_order[l.id]) is not None}
+        self._contracted = intervals.contract(small, self._prefix_box(goal.prefix), orders)
         return self._contracted is None
 
     def _try_contracted(self, goal: "Goal", path_lits: list[T.Term]) -> Optional[Key]:
@@ -850,9 +852,9 @@ class Explorer:
         """Whether every literal compares an input with a float64 (or integer) constant and holds
         at ``point``: such a comparison is exact in floats, so no exact evaluation is needed."""
         for lit in lits:
-            got = self._simple.get(lit.id, False)
-            if got is False:
-                got = self._simple[lit.id] = _simple_form(lit)
+            if lit.id not in self._simple:
+                self._simple[lit.id] = _simple_form(lit)
+            got = self._simple[lit.id]
             if got is None:
                 return False
             name, op, c = got

@@ -253,6 +253,8 @@ class _Concolic:
 
     __slots__ = ("c", "t")
     __array_priority__ = 1000
+    c: Any
+    t: T.Term
 
     def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
         return _NUMPY_PROTOCOL["ufunc"](ufunc, method, inputs, kwargs)

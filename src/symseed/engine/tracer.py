@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import sys
+from types import FrameType
 from typing import Any, Optional
 
 from symseed.core import terms as T
@@ -22,7 +23,7 @@ class Run:
     __slots__ = ("decisions", "max_depth", "signal", "cut_at", "draws", "fixed")
 
     def __init__(self, max_depth: int) -> None:
-        self.decisions: list[tuple[T.Term, bool]] = []
+        self.decisions: list[tuple[T.Term, "bool | Pin"]] = []
         #: the random draws of this run, in order: name -> value (they are inputs of the path)
         self.draws: dict[str, Any] = {}
         #: integer variables pinned to one value on this path: a later condition on these alone
@@ -124,7 +125,7 @@ def pin(term: T.Term, value: int) -> None:
 def user_location() -> tuple[Optional[str], Optional[int], str]:
     """File and line of the innermost frame outside the engine, and a note naming the nearest
     frame outside numpy too when the innermost one is inside numpy."""
-    f = sys._getframe(1)
+    f: Optional[FrameType] = sys._getframe(1)
     first = None
     while f is not None:
         fn = f.f_code.co_filename
