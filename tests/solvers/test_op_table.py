@@ -193,6 +193,9 @@ def test_forms_agree_on_samples(name, data, x, y, k, r):
     assume(all(_exact(n, point) is not None for n in nodes))  # no intermediate leaves its domain
     if t.sort == T.BOOL:  # a decision only where it is not within rounding of its boundary
         assume(all(_margin(n, point) > 1e-6 for n in nodes if n.op in ops.names("compare")))
+    # floor jumps at integers: float64 rounding of its argument may cross one (1 / 0.04 is 25.0 in
+    # float64 and just below 25 exactly), so only points away from a jump compare
+    assume(all(_step_margin(n, point) > 1e-9 for n in nodes if n.op in ("floor", "idiv", "mod")))
     arrays = {kk: np.array([v]) for kk, v in point.items()}
     with np.errstate(all="ignore"):
         vec = _values([t], arrays, is_np=True)[t.id]
@@ -248,6 +251,19 @@ def _margin(n: T.Term, point: dict) -> float:
     if isinstance(a, bool) or isinstance(b, bool):
         return math.inf
     return float(abs(a - b))
+
+
+def _step_margin(n: T.Term, point: dict) -> float:
+    """How far the quantity that ``n`` rounds down (floor's argument, a / b for idiv and mod) is
+    from the nearest integer, relative to its size."""
+    vals = [_exact(c, point) for c in n.args]
+    if any(v is None or isinstance(v, bool) for v in vals):
+        return math.inf
+    with mpmath.workdps(60):
+        q = vals[0] if n.op == "floor" else mpmath.mpf(vals[0]) / vals[1] if vals[1] != 0 else None
+        if q is None:
+            return math.inf
+        return float(abs(q - mpmath.nint(q)) / (1 + abs(q)))
 
 
 _ROUNDED = sorted(n for n, op in ops.OPS.items() if op.rounded is not None)
