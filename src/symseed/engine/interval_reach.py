@@ -12,7 +12,7 @@ search's account for its unknown reason.
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any, Iterable, Optional
 
 from symseed.core import terms as T
 from symseed.solvers import icp, numeric
@@ -41,36 +41,39 @@ def wanted(path_lits: list[T.Term]) -> bool:
     return any(n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING for n in nodes)
 
 
+def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = None) -> Optional[tuple]:
+    """Run the points until one reaches the goal (its key), the goal is resolved by another run,
+    or the deadline: ``(key or None,)`` then; None when the points (or ``limit`` of them) ran out."""
+    for i, q in enumerate(points):
+        got = ex._try(q, goal)
+        if got is not None or goal.resolved() or ex._late():
+            return (got,)
+        if limit is not None and i + 1 >= limit:
+            break
+    return None
+
+
 def reach(ex: Any, goal: Any, path_lits: list[T.Term]) -> tuple[Optional[tuple], str, str]:
     """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason).
     Verdicts: ``"done"`` (reached, resolved by another run, or the deadline), ``"infeasible"``
     (every box pruned), ``"unknown"`` (open, with the reason), ``"open"`` (left to the solvers);
     the explorer marks the goal."""
-    tried = 0
-    for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=SAMPLE_ROUNDS, local=0,
-                                stop=ex._late):
-        got = ex._try(q, goal)
-        tried += 1
-        if got is not None or goal.resolved() or ex._late():
-            return got, "done", ""
-        if tried >= 4:
-            break
+    samples = numeric.candidates(path_lits, ex.box, ex.rng, rounds=SAMPLE_ROUNDS, local=0, stop=ex._late)
+    if (done := _first(ex, goal, samples, limit=4)) is not None:
+        return done[0], "done", ""
     ex.counters.interval_searches += 1
     search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late,
                         rng=ex.rng, centred=CENTRED, probe_every=4)
-    for q in search:
-        got = ex._try(q, goal)
-        if got is not None or goal.resolved() or ex._late():
-            return got, "done", ""
+    if (done := _first(ex, goal, search)) is not None:
+        return done[0], "done", ""
     if ex._late():
         return None, "done", ""
     if search.outcome.status == "infeasible":
         ex.counters.interval_refuted += 1
         return None, "infeasible", ""
-    for q in numeric.candidates(path_lits, ex.box, ex.rng, rounds=2, local=2, stop=ex._late):
-        got = ex._try(q, goal)  # local search from the best samples
-        if got is not None or goal.resolved() or ex._late():
-            return got, "done", ""
+    local = numeric.candidates(path_lits, ex.box, ex.rng, rounds=2, local=2, stop=ex._late)
+    if (done := _first(ex, goal, local)) is not None:  # local search from the best samples
+        return done[0], "done", ""
     why = ("no witness found by sampling, interval propagation or numeric search, and not "
            f"refuted ({search.outcome.describe()})")
     return None, ("open" if GIVE_TO_SOLVERS else "unknown"), why
