@@ -349,7 +349,11 @@ def _round(name: str, rel: float, tiny: float, eb: int, sb: int) -> Op:
     to_fmt = getattr(np, name)
     rounders = E.rounder(to_fmt)
 
+    top = float(np.finfo(to_fmt).max)
+
     def rounded(x: float) -> float:
+        if -top <= x <= top:  # in range: no overflow to silence (errstate costs 2 us a call)
+            return float(to_fmt(x))
         with np.errstate(over="ignore"):  # beyond the format's range: +-inf, as numpy rounds
             return float(to_fmt(x))
 

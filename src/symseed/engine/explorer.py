@@ -506,6 +506,16 @@ class Explorer:
         and the solver's assertion stack moves little between them."""
         self.pending.sort(key=lambda item: item[0])
 
+    def witnesses_below(self, prefix: Key, limit: int) -> list[Point]:
+        """Witnesses of up to ``limit`` known paths through ``prefix`` (they satisfy its
+        literals), else through its longest known prefix; the latest first."""
+        for n in range(len(prefix), -1, -1):
+            head = prefix[:n]
+            got = [leaf.witness for key, leaf in reversed(self.leaves.items()) if key[:n] == head]
+            if got:
+                return got[:limit]
+        return []
+
     def _out_of_budget(self) -> bool:
         if self._late():
             return True

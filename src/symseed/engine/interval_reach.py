@@ -2,13 +2,12 @@
 path conditions that z3 and cvc5 give up on (large, with transcendental functions or float32
 rounding: Acrobot's RK4 through ``cos``/``sin`` and rational terms).
 
-One batch of uniform samples through the compiled condition first (positive-measure paths are
-found there at once), then branch and prune (:mod:`symseed.solvers.icp`): each candidate point
-is run concretely and kept only if it follows the path; every box pruned proves that no float64
-run takes the path (the enclosures hold the program's float64 values), so the goal is
-infeasible. Anything else leaves the goal to the explorer's solver chain, with the interval
-search's account for its unknown reason.
-"""
+A focused search first (:func:`symseed.solvers.numeric.focused`: a cross-entropy search through
+the compiled condition, from uniform points, points near the box's faces and the witnesses of
+the runs that share the goal's prefix), then branch and prune (:mod:`symseed.solvers.icp`):
+each candidate point is run concretely and kept only if it follows the path; every box pruned
+proves that no float64 run takes the path (the enclosures hold the program's float64 values),
+so the goal is infeasible. Anything else is unknown, with the interval search's account."""
 
 from __future__ import annotations
 
@@ -20,9 +19,11 @@ from symseed.solvers import icp, numeric
 #: conditions with at least this many nodes and a transcendental function or a float rounding
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
-#: the budget of one branch and prune, in boxes: a count, so that the same inputs give the same
-#: partitions under any load (about 1.5 s on Acrobot here); the seconds are only a safety net
-MAX_BOXES = 20_480
+#: the budget of one branch and prune, in boxes (a count, so that the same inputs give the same
+#: partitions under any load): one, the whole box contracted by HC4. On Acrobot every branch
+#: that branch and prune refuted was refuted in its first box; budgets of 64 to 20,480 boxes
+#: refuted none more and cost 0.1-1.5 s per open branch (``benchmarks/acrobot.py``)
+MAX_BOXES = 1
 SECONDS = 30.0
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
@@ -30,8 +31,10 @@ GIVE_TO_SOLVERS = False
 #: the centred form in branch and prune: fewer boxes on small problems, but on Acrobot half
 #: the boxes per second and no goal decided that plain propagation leaves open (measured)
 CENTRED = False
-#: uniform sampling rounds (4096 points each) before it
-SAMPLE_ROUNDS = 8
+#: rounds of the focused search (2048 points each) before it, and how many witnesses of the
+#: runs below the goal's prefix it starts from
+FOCUSED_ROUNDS = 10
+STARTS = 16
 
 
 def wanted(path_lits: list[T.Term]) -> bool:
@@ -58,8 +61,9 @@ def reach(ex: Any, goal: Any, path_lits: list[T.Term]) -> tuple[Optional[tuple],
     Verdicts: ``"done"`` (reached, resolved by another run, or the deadline), ``"infeasible"``
     (every box pruned), ``"unknown"`` (open, with the reason), ``"open"`` (left to the solvers);
     the explorer marks the goal."""
-    samples = numeric.candidates(path_lits, ex.box, ex.rng, rounds=SAMPLE_ROUNDS, local=0, stop=ex._late)
-    if (done := _first(ex, goal, samples, limit=4)) is not None:
+    starts = ex.witnesses_below(goal.prefix, STARTS)
+    found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=FOCUSED_ROUNDS, stop=ex._late)
+    if (done := _first(ex, goal, found)) is not None:
         return done[0], "done", ""
     ex.counters.interval_searches += 1
     search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late,
@@ -71,9 +75,6 @@ def reach(ex: Any, goal: Any, path_lits: list[T.Term]) -> tuple[Optional[tuple],
     if search.outcome.status == "infeasible":
         ex.counters.interval_refuted += 1
         return None, "infeasible", ""
-    local = numeric.candidates(path_lits, ex.box, ex.rng, rounds=2, local=2, stop=ex._late)
-    if (done := _first(ex, goal, local)) is not None:  # local search from the best samples
-        return done[0], "done", ""
     why = ("no witness found by sampling, interval propagation or numeric search, and not "
            f"refuted ({search.outcome.describe()})")
     return None, ("open" if GIVE_TO_SOLVERS else "unknown"), why

@@ -138,3 +138,67 @@ def float_neighbours(point: Mapping[str, float | int], box: Box, rng: np.random.
                 x = math.nextafter(x, math.copysign(math.inf, k))
             q[name] = min(max(x, box.low[j]), box.high[j])
         yield q
+
+
+def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
+            starts: Sequence[Mapping[str, float | int]] = (), batch: int = 2048, rounds: int = 10,
+            elite: int = 32, stop: Optional[Callable[[], bool]] = None
+            ) -> Iterator[dict[str, float | int]]:
+    """Points likely to satisfy ``lits``, for thin regions that uniform sampling misses: a
+    cross-entropy search over the box (vectorised, through the compiled condition). The first
+    population mixes uniform points, points near the box's faces (where clipped and wrapped
+    values live) and points around ``starts`` (e.g. witnesses of runs that share most of the
+    path) at several scales; each later one is drawn around the best points so far, with their
+    spread. Zero-violation points are yielded as found, at most 4 per round; the search ends
+    after ``rounds`` rounds, or two without progress."""
+    stop = stop or (lambda: False)
+    fn = violation_fn(list(lits))
+    names = box.names
+    lo, hi = np.array(box.low, dtype=float), np.array(box.high, dtype=float)
+    ints = np.array(box.integer, dtype=bool)
+    with np.errstate(all="ignore"):
+        span = np.where(np.isfinite(hi - lo), hi - lo, 2 * (hi / 2 - lo / 2))
+    d = len(names)
+    s = np.array([[float(p[n]) for n in names] for p in starts], dtype=float).reshape(-1, d)
+
+    def legal(x: np.ndarray) -> np.ndarray:
+        x = np.clip(np.nan_to_num(x, nan=0.0, posinf=np.inf, neginf=-np.inf), lo, hi)
+        if ints.any():
+            x[:, ints] = np.clip(np.rint(x[:, ints]), lo[ints], hi[ints])
+        return x
+
+    q = batch // 4
+    u = rng.uniform(0.0, 1.0, (batch, d))
+    x = lo + span * u
+    edge = rng.uniform(0.0, 0.02, (q, d)) * span  # near a face, per variable: low, high or anywhere
+    side = rng.integers(0, 3, (q, d))
+    x[q:2 * q] = np.where(side == 0, lo + edge, np.where(side == 1, hi - edge, x[q:2 * q]))
+    if len(s):
+        k = batch - 2 * q
+        c = s[rng.integers(0, len(s), k)]
+        scale = 10.0 ** -rng.integers(1, 7, (k, 1)).astype(float)
+        x[2 * q:] = c + rng.normal(0.0, 1.0, (k, d)) * span * scale
+    best_x = np.empty((0, d))
+    best_v = np.empty(0)
+    stale = 0
+    for r in range(rounds):
+        if stop():
+            return
+        x = legal(x)
+        v = fn({n: x[:, j] for j, n in enumerate(names)})
+        hits = np.flatnonzero(v == 0.0)
+        for i in hits[:4]:
+            yield {n: (int(x[i, j]) if ints[j] else float(x[i, j])) for j, n in enumerate(names)}
+        if len(hits):
+            return
+        allx, allv = np.vstack([best_x, x]), np.concatenate([best_v, v])
+        order = np.argsort(allv, kind="stable")[:elite]
+        improved = not len(best_v) or allv[order[0]] < best_v[0]
+        best_x, best_v = allx[order], allv[order]
+        stale = 0 if improved else stale + 1
+        if stale >= 2 or not np.isfinite(best_v[0]):
+            return
+        sd = np.maximum(best_x.std(axis=0), span * 1e-12)
+        c = best_x[rng.integers(0, len(best_x), batch)]
+        shrink = 10.0 ** -rng.integers(0, 4, (batch, 1)).astype(float)
+        x = c + rng.normal(0.0, 1.0, (batch, d)) * sd * shrink
