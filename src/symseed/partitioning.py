@@ -426,9 +426,15 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                 if not budget() or (deadline is not None and time.monotonic() > deadline):
                     truncated = True
                     break
+                if deadline is not None:  # an equal share of what is left, then the rest
+                    ex.deadline = time.monotonic() + (deadline - time.monotonic()) / (len(combos) - len(explorers))
                 ex.explore()
-                truncated |= ex.truncated
                 explorers.append(ex)
+            for ex in explorers:  # those their share cut short go on in turn, to the deadline
+                if ex.truncated and deadline is not None and budget() and time.monotonic() < deadline:
+                    ex.deadline = deadline
+                    ex.explore()
+            truncated |= len(explorers) < len(combos) or any(ex.truncated for ex in explorers)
             for ex in explorers:
                 leaves = sorted(ex.leaves.values(), key=lambda l: l.key)
                 for leaf in leaves:

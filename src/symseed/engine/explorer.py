@@ -171,6 +171,8 @@ class Explorer:
         self.unknown: list[UnknownRecord] = []
         self.truncated = False
         self.pending: list[tuple[Key, Any]] = []
+        self._stack: Optional[list[tuple[Key, Any]]] = None  # goals left, once exploring
+        self._auto = False
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
@@ -363,16 +365,21 @@ class Explorer:
         return pt
 
     def explore(self) -> None:
-        point = self.initial_point()
-        run, out, cut = self.run(point)
-        self.record(run, point, out, cut)
-        auto = self.options.sample_first is None
-        if not auto:
-            self._sample(self.options.sample_first)  # type: ignore[arg-type]
-        stack: list[tuple[Key, Any]] = []
+        """Explore until every goal is decided or the budget ends (``truncated``). A truncated
+        explorer resumes where it stopped when called again with a later ``deadline``."""
+        if self._stack is None:
+            point = self.initial_point()
+            run, out, cut = self.run(point)
+            self.record(run, point, out, cut)
+            self._auto = self.options.sample_first is None
+            if not self._auto:
+                self._sample(self.options.sample_first)  # type: ignore[arg-type]
+            self._stack = []
+        self.truncated = False
+        stack = self._stack
         while True:
-            if auto and len(self.leaves) >= _SAMPLE_AFTER:  # many paths: runs are cheaper
-                auto = False
+            if self._auto and len(self.leaves) >= _SAMPLE_AFTER:  # many paths: runs are cheaper
+                self._auto = False
                 self._sample(_SAMPLE_AUTO_MAX)
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
             self.pending.clear()
@@ -388,6 +395,7 @@ class Explorer:
             calls = self.counters.solver_calls
             got = self._reach(goal)
             if not goal.resolved() and self._out_of_budget():  # left open at the deadline
+                stack.append((prefix, outcome))  # asked again on resuming
                 self.truncated = True
                 return
             if got is not None and outcome is OTHER:

@@ -141,8 +141,8 @@ def float_neighbours(point: Mapping[str, float | int], box: Box, rng: np.random.
 
 
 def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
-            starts: Sequence[Mapping[str, float | int]] = (), batch: int = 2048, rounds: int = 10,
-            elite: int = 32, stop: Optional[Callable[[], bool]] = None
+            starts: Sequence[Mapping[str, float | int]] = (), batch: int = 4096, rounds: int = 10,
+            elite: int = 256, stop: Optional[Callable[[], bool]] = None
             ) -> Iterator[dict[str, float | int]]:
     """Points likely to satisfy ``lits``, for thin regions that uniform sampling misses: a
     cross-entropy search over the box (vectorised, through the compiled condition). The first
@@ -170,14 +170,18 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     q = batch // 4
     u = rng.uniform(0.0, 1.0, (batch, d))
     x = lo + span * u
-    edge = rng.uniform(0.0, 0.02, (q, d)) * span  # near a face, per variable: low, high or anywhere
-    side = rng.integers(0, 3, (q, d))
-    x[q:2 * q] = np.where(side == 0, lo + edge, np.where(side == 1, hi - edge, x[q:2 * q]))
+    # near the faces, per variable: the low one, the high one or anywhere, at depths from 1e-4
+    # to 0.2 of the width (log-uniform); corners where several variables are extreme included
+    face = slice(q, 3 * q) if len(s) else slice(q, batch)
+    m = x[face].shape[0]
+    edge = 10.0 ** rng.uniform(-4.0, math.log10(0.2), (m, d)) * span
+    side = rng.choice(3, size=(m, d), p=[0.375, 0.375, 0.25])
+    x[face] = np.where(side == 0, lo + edge, np.where(side == 1, hi - edge, x[face]))
     if len(s):
-        k = batch - 2 * q
+        k = batch - 3 * q
         c = s[rng.integers(0, len(s), k)]
         scale = 10.0 ** -rng.integers(1, 7, (k, 1)).astype(float)
-        x[2 * q:] = c + rng.normal(0.0, 1.0, (k, d)) * span * scale
+        x[3 * q:] = c + rng.normal(0.0, 1.0, (k, d)) * span * scale
     best_x = np.empty((0, d))
     best_v = np.empty(0)
     stale = 0
