@@ -367,6 +367,7 @@ class Explorer:
     def explore(self) -> None:
         """Explore until every goal is decided or the budget ends (``truncated``). A truncated
         explorer resumes where it stopped when called again with a later ``deadline``."""
+        self.truncated = False
         if self._stack is None:
             point = self.initial_point()
             run, out, cut = self.run(point)
@@ -375,7 +376,6 @@ class Explorer:
             if not self._auto:
                 self._sample(self.options.sample_first)  # type: ignore[arg-type]
             self._stack = []
-        self.truncated = False
         stack = self._stack
         while True:
             if self._auto and len(self.leaves) >= _SAMPLE_AFTER:  # many paths: runs are cheaper
