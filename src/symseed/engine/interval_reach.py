@@ -31,7 +31,7 @@ GIVE_TO_SOLVERS = False
 #: the centred form in branch and prune: fewer boxes on small problems, but on Acrobot half
 #: the boxes per second and no goal decided that plain propagation leaves open (measured)
 CENTRED = False
-#: rounds of the focused search (2048 points each) before it, and how many witnesses of the
+#: rounds of the focused search (4096 points each) before it, and how many witnesses of the
 #: runs below the goal's prefix it starts from
 FOCUSED_ROUNDS = 10
 STARTS = 16
@@ -75,6 +75,6 @@ def reach(ex: Any, goal: Any, path_lits: list[T.Term]) -> tuple[Optional[tuple],
     if search.outcome.status == "infeasible":
         ex.counters.interval_refuted += 1
         return None, "infeasible", ""
-    why = ("no witness found by sampling, interval propagation or numeric search, and not "
-           f"refuted ({search.outcome.describe()})")
+    why = (f"no witness found by the focused search (up to {FOCUSED_ROUNDS} x 4096 points) and "
+           f"not refuted ({search.outcome.describe()})")
     return None, ("open" if GIVE_TO_SOLVERS else "unknown"), why
