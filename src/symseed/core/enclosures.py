@@ -15,8 +15,9 @@ that holds 0, ``log`` or ``sqrt`` outside the domain, ``cos(inf)``) gives the wh
 every comparison is false) is never excluded. Operations without an enclosure here give the
 whole line too: sound, only weaker.
 
-Which function is which op's enclosure (``enclosure``), backward contraction (``backward``) and
-rounding (``rounders``) is said in the op table, :mod:`symseed.core.ops`.
+Which function is which op's enclosure (``enclosure``) and rounding (``rounders``) is said in the
+op table, :mod:`symseed.core.ops`; its backward contraction (``backward``) is its rule of
+:mod:`symseed.core.backward` over :data:`VECTOR`, the primitives of this module.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ import math
 from typing import Callable
 
 import numpy as np
+
+from symseed.core.backward import Algebra
 
 Arr = np.ndarray
 INF = math.inf
@@ -208,48 +211,36 @@ def rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
 
 
 # --------------------------------------------------------------------------- backward (HC4)
+# The algebra the backward rules (symseed.core.backward) are instantiated over for branch and
+# prune: an interval is a (lo, hi) pair of arrays, one end per box.
+
+Pair = tuple[Arr, Arr]
 
 
-def widen_one(lo: Arr, hi: Arr) -> tuple[Arr, Arr]:
-    """From a float64 result's interval to one that holds the exact value it was rounded from."""
-    return down(lo), up(hi)
+def _binary(f: Callable[[Arr, Arr, Arr, Arr], Pair]) -> Callable[[Pair, Pair], Pair]:
+    def g(x: Pair, y: Pair) -> Pair:
+        return f(x[0], x[1], y[0], y[1])
+    return g
 
 
-def b_add(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
-    """n = a + b: a in n - b, b in n - a (n widened by one ulp: it may be a rounded sum)."""
-    wl, wh = widen_one(nl, nh)
-    return (np.maximum(al, sum_down(wl, -bh)), np.minimum(ah, sum_up(wh, -bl)),
-            np.maximum(bl, sum_down(wl, -ah)), np.minimum(bh, sum_up(wh, -al)))
+def _meet(x: Pair, y: Pair) -> Pair:
+    return np.maximum(x[0], y[0]), np.minimum(x[1], y[1])
 
 
-def b_sub(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
-    """n = a - b: a in n + b, b in a - n."""
-    wl, wh = widen_one(nl, nh)
-    return (np.maximum(al, sum_down(wl, bl)), np.minimum(ah, sum_up(wh, bh)),
-            np.maximum(bl, sum_down(al, -wh)), np.minimum(bh, sum_up(ah, -wl)))
+def _unround(x: Pair) -> Pair:
+    """A float64 result's interval -> one that holds the exact value (one ulp out)."""
+    return down(x[0]), up(x[1])
 
 
-def b_neg(nl: Arr, nh: Arr, al: Arr, ah: Arr) -> tuple[Arr, Arr]:
-    return np.maximum(al, -nh), np.minimum(ah, -nl)
+def _zero_in(x: Pair) -> Arr:
+    return (x[0] <= 0) & (x[1] >= 0)
 
 
-def _meet_div(xl: Arr, xh: Arr, nl: Arr, nh: Arr, dl: Arr, dh: Arr) -> tuple[Arr, Arr]:
-    """x meet n / d, where d does not hold 0 (else x unchanged)."""
-    ql, qh = i_div(nl, nh, dl, dh)
-    ok = ~((dl <= 0) & (dh >= 0))
-    return np.where(ok, np.maximum(xl, ql), xl), np.where(ok, np.minimum(xh, qh), xh)
+def _pick(c: Arr, x: Pair, y: Pair) -> Pair:
+    return np.where(c, x[0], y[0]), np.where(c, x[1], y[1])
 
 
-def b_mul(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
-    wl, wh = widen_one(nl, nh)
-    al2, ah2 = _meet_div(al, ah, wl, wh, bl, bh)
-    bl2, bh2 = _meet_div(bl, bh, wl, wh, al, ah)
-    return al2, ah2, bl2, bh2
-
-
-def b_div(nl: Arr, nh: Arr, al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr]:
-    """n = a / b (b without 0, else n is the whole line and nothing contracts): a in n * b."""
-    wl, wh = widen_one(nl, nh)
-    pl, ph = i_mul(wl, wh, bl, bh)
-    ok = np.isfinite(wl) & np.isfinite(wh) & ~((bl <= 0) & (bh >= 0))
-    return (np.where(ok, np.maximum(al, pl), al), np.where(ok, np.minimum(ah, ph), ah), bl, bh)
+VECTOR: Algebra[Pair] = Algebra(
+    "vector", add=_binary(i_add), sub=_binary(i_sub), mul=_binary(i_mul), div=_binary(i_div),
+    neg=lambda x: i_neg(x[0], x[1]), meet=_meet, unround=_unround, zero_in=_zero_in, pick=_pick,
+    whole=(-INF, INF))

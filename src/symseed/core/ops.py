@@ -35,13 +35,14 @@ from __future__ import annotations
 import math
 import operator
 from math import atan, ceil, cos, exp, floor, isfinite, isnan, log, sin, sqrt, tan, tanh  # unpatched (*)
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any, Callable, Literal, Optional
 
 import mpmath
 import numpy as np
 
+from symseed.core import backward as BW
 from symseed.core import enclosures as E
 
 # (*) bound at import: while an analysis runs, symseed.engine.libimpl replaces math.cos & co. on
@@ -100,10 +101,10 @@ class Op:
     scalar_source: Optional[str] = None
     #: vectorised rigorous enclosure over arrays of boxes (:mod:`symseed.core.enclosures`, for
     #: branch and prune): ``(lo, hi)`` arrays per operand (``pow``: then its exponent; rounding:
-    #: then whether the operand came from a library function) -> ``(lo, hi)``; and the backward
-    #: (HC4) contraction: ``(result lo, hi, operand lo, hi...)`` -> the operands narrowed
+    #: then whether the operand came from a library function) -> ``(lo, hi)``
     enclosure: Optional[Callable[..., tuple[Any, Any]]] = None
-    backward: Optional[Callable[..., tuple[Any, ...]]] = None
+    #: the backward (HC4) rule, written once over an interval algebra (:mod:`symseed.core.backward`)
+    rule: Optional[BW.Rule] = None
     #: rounding ops: (round, inward, preimage) over arrays (:func:`symseed.core.enclosures.rounder`)
     rounders: Optional[tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]] = None
     #: float64 evaluation with a rigorous running error bound: ``(value, error)`` pairs of the
@@ -113,6 +114,17 @@ class Op:
     #: operands swapped (``lt`` -> ``gt``)
     negation: Optional[str] = None
     flipped: Optional[str] = None
+    #: ``rule`` instantiated: over arrays of boxes (:data:`symseed.core.enclosures.VECTOR`) and
+    #: over one box of plain floats (:data:`SCALAR`); ``(result, operands...)`` as ``(lo, hi)``
+    #: pairs -> the operands narrowed. None: no backward rule.
+    backward: Optional[BW.Contractor] = field(default=None, init=False, compare=False, repr=False)
+    backward_scalar: Optional[BW.Contractor] = field(default=None, init=False, compare=False,
+                                                     repr=False)
+
+    def __post_init__(self) -> None:
+        if self.rule is not None:
+            object.__setattr__(self, "backward", self.rule(E.VECTOR))
+            object.__setattr__(self, "backward_scalar", self.rule(SCALAR))
 
     @property
     def z3_approximate(self) -> bool:
@@ -175,6 +187,38 @@ def _iv_div(x: Interval, y: Interval) -> Interval:
     if c <= 0 <= d:
         return _FULL
     return _corners([a / c, a / d, b / c, b / d])
+
+
+#: the backward rules' outward widening of every end computed in float arithmetic: generous
+_W = 1 + 1e-9
+
+
+def widen(lo: float, hi: float) -> Interval:
+    """``[lo, hi]`` widened outward by a relative 1e-9 and 1e-300 (NaN: the whole line)."""
+    if lo != lo or hi != hi:
+        return _FULL
+    lo = lo * _W if lo < 0 else lo / _W
+    hi = hi * _W if hi > 0 else hi / _W
+    return (lo - 1e-300, hi + 1e-300)
+
+
+def _widened(form: Callable[[Interval, Interval], Interval]) -> Callable[[Interval, Interval], Interval]:
+    def f(x: Interval, y: Interval) -> Interval:
+        lo, hi = form(x, y)
+        return widen(lo, hi)
+    return f
+
+
+def _meet(x: Interval, y: Interval) -> Interval:
+    return (x[0] if x[0] > y[0] else y[0], x[1] if x[1] < y[1] else y[1])
+
+
+#: the algebra of the backward rules over one box of plain floats (``Op.backward_scalar``)
+SCALAR: BW.Algebra[Interval] = BW.Algebra(
+    "scalar", add=_widened(_iv_add), sub=_widened(_iv_sub), mul=_widened(_iv_mul),
+    div=_widened(_iv_div), neg=lambda x: (-x[1], -x[0]), meet=_meet,
+    unround=lambda x: widen(x[0], x[1]), zero_in=lambda x: x[0] <= 0 <= x[1],
+    pick=lambda c, x, y: x if c else y, whole=_FULL)
 
 
 def _iv_pow(x: Interval, k: Interval) -> Interval:
@@ -367,13 +411,13 @@ def _smt_pow(a: list[str]) -> str:  # a constant exponent: a product (SMT-LIB ha
 
 _TABLE: list[Op] = [
     replace(_binary("add", operator.add, "({0} + {1})", "+", "+", 4, interval=_iv_add, assoc=True,
-                    ieee=True), rounded=_r_sum(1.0), enclosure=E.i_add, backward=E.b_add),
+                    ieee=True), rounded=_r_sum(1.0), enclosure=E.i_add, rule=BW.add),
     replace(_binary("sub", operator.sub, "({0} - {1})", "-", "-", 4, interval=_iv_sub, ieee=True),
-            rounded=_r_sum(-1.0), enclosure=E.i_sub, backward=E.b_sub),
+            rounded=_r_sum(-1.0), enclosure=E.i_sub, rule=BW.sub),
     replace(_binary("mul", operator.mul, "({0} * {1})", "*", "*", 5, interval=_iv_mul, assoc=True,
-                    ieee=True), rounded=_r_mul, enclosure=E.i_mul, backward=E.b_mul),
+                    ieee=True), rounded=_r_mul, enclosure=E.i_mul, rule=BW.mul),
     replace(_binary("div", operator.truediv, "({0} / {1})", "/", "/", 5, interval=_iv_div, ieee=True),
-            enclosure=E.i_div, backward=E.b_div),
+            enclosure=E.i_div, rule=BW.div),
     _binary("idiv", operator.floordiv, "np.floor_divide({0}, {1})", "div", "//", 5,
             np_fn=np.floor_divide, interval=_iv_idiv, scalar_src="({0} // {1})"),
     _binary("mod", operator.mod, "np.mod({0}, {1})", "mod", "%", 5, np_fn=np.mod, interval=_iv_mod,
@@ -381,7 +425,7 @@ _TABLE: list[Op] = [
     Op("neg", 1, "arith", exact=operator.neg, vector=operator.neg, smtlib="-", infix="-", prec=6,
        style="prefix", ieee=True, interval=lambda x: (-x[1], -x[0]), interval_exact=True,
        source="(-{0})", rounded=lambda x: (-x[0], x[1]), scalar=operator.neg, scalar_source="(-{0})",
-       enclosure=E.i_neg, backward=E.b_neg),
+       enclosure=E.i_neg, rule=BW.neg),
     Op("pow", 2, "arith", exact=_np_pow, vector=_np_pow, smtlib="*", infix="**", prec=7,
        style="pow", interval=_iv_pow, source="({0} ** {1})", smt_text=_smt_pow, rounded=_r_pow,
        scalar=_np_pow, scalar_source="({0} ** {1})", enclosure=E.i_pow),
@@ -390,7 +434,7 @@ _TABLE: list[Op] = [
        scalar=floor, enclosure=E.i_floor),
     Op("to_real", 1, "arith", exact=_mp_to_real, vector=_np_to_real, smtlib="to_real", infix="",
        prec=9, style="same", ieee=True, interval=lambda x: x, interval_exact=True, source="({0} * 1.0)",
-       rounded=lambda x: x, scalar=float, scalar_source="float({0})"),
+       rounded=lambda x: x, scalar=float, scalar_source="float({0})", rule=BW.to_real),
     Op("ite", 3, "arith", exact=_py_ite, vector=np.where, smtlib="ite", infix="?", prec=9,
        style="ite", ieee=True, interval=_iv_ite, interval_exact=True, source="np.where({0}, {1}, {2})",
        scalar=_py_ite, scalar_source="({1} if {0} else {2})"),

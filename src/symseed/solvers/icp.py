@@ -218,23 +218,13 @@ class _Compiler:
             i, op = n.id, n.op
             out.append(f"    empty |= BL{i} > BH{i}")
             kids = list(n.children())
-            if op in ("add", "sub", "mul", "div") and kids[0] is not kids[1]:
-                a, b = kids
-                ta, tb = touch(a), touch(b)
-                args = [f"BL{i}, BH{i}"]
-                args += [f"BL{a.id}, BH{a.id}" if ta else f"PL{a.id}, PH{a.id}"]
-                args += [f"BL{b.id}, BH{b.id}" if tb else f"PL{b.id}, PH{b.id}"]
-                lhs_a = f"BL{a.id}, BH{a.id}" if ta else "_, _"
-                lhs_b = f"BL{b.id}, BH{b.id}" if tb else "_, _"
-                out.append(f"    {lhs_a}, {lhs_b} = B[{op!r}]({', '.join(args)})")
-            elif op == "neg":
-                a = kids[0]
-                if touch(a):
-                    out.append(f"    BL{a.id}, BH{a.id} = B['neg'](BL{i}, BH{i}, BL{a.id}, BH{a.id})")
-            elif op == "to_real":
-                a = kids[0]
-                if touch(a):
-                    out.append(f"    BL{a.id} = np.maximum(BL{a.id}, BL{i}); BH{a.id} = np.minimum(BH{a.id}, BH{i})")
+            if op in _OP_FORMS["B"] and len({k.id for k in kids}) == len(kids):
+                # the op's backward rule (an operand twice, x - x: each result would hold only
+                # what its own side says, and the second would overwrite the first; skipped)
+                ins = [f"(BL{k.id}, BH{k.id})" if touch(k) else f"(PL{k.id}, PH{k.id})" for k in kids]
+                outs = [f"(BL{k.id}, BH{k.id})" if k.id in touched else "_" for k in kids]
+                if outs.count("_") < len(outs):
+                    out.append(f"    {', '.join(outs)}, = B[{op!r}]((BL{i}, BH{i}), {', '.join(ins)})")
             elif op in T.ROUNDING and kids[0].op not in T.TRANSCENDENTAL:
                 a = kids[0]
                 out.append(f"    BL{i}, BH{i} = R[{op!r}][1](BL{i}, BH{i})")

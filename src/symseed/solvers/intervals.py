@@ -3,7 +3,8 @@
 Each operation's enclosure is its op-table form (:func:`symseed.core.ops.enclose`, ends widened
 by far more than one rounding), so an enclosure holds both the exact real value of a term and
 the value a float64 run computes for it, anywhere in the box; the backward steps of
-:func:`contract` are widened by a relative 1e-9 (and 1e-300). Used for magnitudes (``|t| <= mag[t]`` everywhere in the box lets the
+:func:`contract` are the ops' backward rules over plain floats (``Op.backward_scalar``, ends
+widened by a relative 1e-9 and 1e-300). Used for magnitudes (``|t| <= mag[t]`` everywhere in the box lets the
 float-shadow query bound rounding errors by constants, which keeps it linear) and to decide a
 literal over a box without a solver (:func:`decide`).
 """
@@ -11,19 +12,16 @@ literal over a box without a solver (:func:`decide`).
 from __future__ import annotations
 
 import math
-from math import ceil, floor, isfinite, isnan  # unpatched: an analysis patches math.*
+from math import ceil, floor, isfinite  # unpatched: an analysis patches math.*
 from typing import Iterable, Mapping
 
 from symseed.core import ops
 from symseed.core import terms as T
 
-_W = 1 + 1e-9  # outward widening of every computed end
-
-
-def _wide(lo: float, hi: float) -> tuple[float, float]:
-    lo = lo * _W if lo < 0 else lo / _W
-    hi = hi * _W if hi > 0 else hi / _W
-    return (lo - 1e-300, hi + 1e-300)
+_FULL = (-math.inf, math.inf)
+_meet = ops.SCALAR.meet
+#: the ops' backward rules over plain floats, by name (the op table's ``backward_scalar``)
+_BACKWARD = {name: op.backward_scalar for name, op in ops.OPS.items() if op.backward_scalar is not None}
 
 
 def magnitudes(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]]) -> dict[int, float]:
@@ -51,7 +49,7 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
         if op == "const":
             v = float(n.value)
             exact = isinstance(n.value, (bool, int)) or v.as_integer_ratio() == (n.value.numerator, n.value.denominator)
-            iv[n.id] = (v, v) if exact else _wide(v, v)  # an exact one has no rounding to allow for
+            iv[n.id] = (v, v) if exact else ops.widen(v, v)  # an exact one has no rounding to allow for
         elif op == "var":
             iv[n.id] = tuple(box.get(n.args[0], (-inf, inf)))  # type: ignore[assignment]
         else:
@@ -91,10 +89,6 @@ def contract(lits: list[T.Term], box: Mapping[str, tuple[float, float]],
     return cur
 
 
-def _meet(a: tuple[float, float], b: tuple[float, float]) -> tuple[float, float]:
-    return (max(a[0], b[0]), min(a[1], b[1]))
-
-
 def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, float]]
             ) -> dict[str, tuple[float, float]] | None:
     """New bounds of the variables under one literal (only those that moved), None: empty."""
@@ -121,7 +115,6 @@ def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, flo
         if N[0] > N[1]:
             return None
         op = n.op
-        kids = [c for c in n.children()]
         if op == "var":
             name = n.args[0]
             if name in box:
@@ -134,46 +127,15 @@ def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, flo
                     prev = out.get(name, box[name])
                     out[name] = _meet(prev, (lo, hi))
             continue
-        targets: list[tuple[T.Term, tuple[float, float]]] = []
-        try:
-            if op == "to_real":
-                targets = [(kids[0], N)]
-            elif op == "neg":
-                targets = [(kids[0], (-N[1], -N[0]))]
-            elif op in ("add", "sub", "mul", "div"):
-                N = _wide(*N)  # the value before this node's rounding (float64 runs)
-            if op in ("add", "sub"):
-                (a, b), (c, d) = iv[kids[0].id], iv[kids[1].id]
-                if op == "add":
-                    targets = [(kids[0], _wide(N[0] - d, N[1] - c)), (kids[1], _wide(N[0] - b, N[1] - a))]
-                else:
-                    targets = [(kids[0], _wide(N[0] + c, N[1] + d)), (kids[1], _wide(a - N[1], b - N[0]))]
-            elif op in ("mul", "div"):
-                (a, b), (c, d) = iv[kids[0].id], iv[kids[1].id]
-                if op == "mul" and not c <= 0 <= d:  # left = N / right
-                    targets.append((kids[0], _quotient(N, (c, d))))
-                if op == "mul" and not a <= 0 <= b:
-                    targets.append((kids[1], _quotient(N, (a, b))))
-                if op == "div" and not c <= 0 <= d:  # left = N * right
-                    ps = [N[0] * c, N[0] * d, N[1] * c, N[1] * d]
-                    if not any(isnan(p) for p in ps):
-                        targets.append((kids[0], _wide(min(ps), max(ps))))
-        except (OverflowError, ValueError, ZeroDivisionError):
-            targets = []
-        for kid, K in targets:
-            if isnan(K[0]) or isnan(K[1]):
-                continue
-            prev = nar.get(kid.id, iv.get(kid.id, (-inf, inf)))
-            nar[kid.id] = _meet(prev, K)
+        rule = _BACKWARD.get(op)
+        if rule is None:
+            continue
+        kids = tuple(n.children())
+        got = rule(N, *[nar.get(k.id) or iv.get(k.id, _FULL) for k in kids])
+        for kid, K in zip(kids, got):
+            prev = nar.get(kid.id)
+            nar[kid.id] = K if prev is None else _meet(prev, K)  # (an operand twice: x - x)
     return out
-
-
-def _quotient(N: tuple[float, float], D: tuple[float, float]) -> tuple[float, float]:
-    """An enclosure of N / D for D not containing 0."""
-    ps = [N[0] / D[0], N[0] / D[1], N[1] / D[0], N[1] / D[1]]
-    if any(isnan(p) for p in ps):
-        return (-math.inf, math.inf)
-    return _wide(min(ps), max(ps))
 
 
 def decide(lit: T.Term, box: Mapping[str, tuple[float, float]],
