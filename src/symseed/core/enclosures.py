@@ -243,4 +243,4 @@ def _pick(c: Arr, x: Pair, y: Pair) -> Pair:
 VECTOR: Algebra[Pair] = Algebra(
     "vector", add=_binary(i_add), sub=_binary(i_sub), mul=_binary(i_mul), div=_binary(i_div),
     neg=lambda x: i_neg(x[0], x[1]), meet=_meet, unround=_unround, zero_in=_zero_in, pick=_pick,
-    whole=(-INF, INF))
+    whole=(np.array(-INF), np.array(INF)))

@@ -133,8 +133,8 @@ def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, flo
         kids = tuple(n.children())
         got = rule(N, *[nar.get(k.id) or iv.get(k.id, _FULL) for k in kids])
         for kid, K in zip(kids, got):
-            prev = nar.get(kid.id)
-            nar[kid.id] = K if prev is None else _meet(prev, K)  # (an operand twice: x - x)
+            had = nar.get(kid.id)
+            nar[kid.id] = K if had is None else _meet(had, K)  # (an operand twice: x - x)
     return out
 
 

@@ -1,0 +1,114 @@
+"""The backward (HC4) rules (symseed.core.backward): each written once, instantiated over the
+scalar algebra (one box of floats, symseed.solvers.intervals) and the vectorised one (arrays of
+boxes, symseed.solvers.icp) by the op table; both instantiations keep every float64 and every
+real solution, and they agree up to their outward widenings."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import mpmath
+import numpy as np
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from symseed.core import ops
+from symseed.solvers import icp, intervals
+
+RULED = sorted(n for n, op in ops.OPS.items() if op.rule is not None)
+
+
+def test_a_backward_rule_is_one_entry_and_both_contractors_use_it():
+    """The op table's ``rule`` is the only place a backward rule is named: its ops are the ones
+    with a vector and a scalar instantiation, and the ones the branch and prune and the one-box
+    contraction call."""
+    assert {"to_real", "neg", "add", "sub", "mul", "div"} <= set(RULED)
+    for name, op in ops.OPS.items():
+        assert (op.backward is not None) == (op.backward_scalar is not None) == (op.rule is not None), name
+    assert set(intervals._BACKWARD) == set(RULED)
+    assert set(icp._OP_FORMS["B"]) == set(RULED)
+
+
+def _exact(name: str, *args: Fraction) -> Fraction | None:
+    try:
+        r = ops.OPS[name].exact(*(int(a) if name == "to_real" else a for a in args))
+    except ZeroDivisionError:
+        return None
+    if isinstance(r, mpmath.mpf):
+        man, exp = r.man_exp
+        return Fraction(man) * Fraction(2) ** exp
+    return Fraction(r)
+
+
+def _value(draw: st.DrawFn, integer: bool) -> float:
+    if integer:
+        return float(draw(st.integers(-1000, 1000)))
+    return draw(st.one_of(
+        st.floats(-1e6, 1e6, allow_nan=False),
+        st.floats(-1e-3, 1e-3, allow_nan=False),
+        st.sampled_from([0.0, 1.0, -1.0, 0.1, 3.0, 1e-200, -1e-200]),
+    ))
+
+
+@st.composite
+def cases(draw: st.DrawFn) -> tuple:
+    """An op with a rule, operand boxes, a point in them, and a result box around its float64
+    value at that point (sometimes just that value)."""
+    name = draw(st.sampled_from(RULED))
+    op = ops.OPS[name]
+    integer = name == "to_real"
+    boxes, point = [], []
+    for _ in range(op.arity):
+        lo, p, hi = sorted(_value(draw, integer) for _ in range(3))
+        boxes.append((lo, hi))
+        point.append(p)
+    if name == "div":
+        assume(point[1] != 0.0)
+    v = float(op.scalar(*point))
+    assume(math.isfinite(v))
+    spread = draw(st.sampled_from([0.0, 1e-12, 1e-3, 1.0, 100.0]))
+    n = (v - spread * draw(st.floats(0, 1)) * (1 + abs(v)), v + spread * draw(st.floats(0, 1)) * (1 + abs(v)))
+    return name, n, boxes, point
+
+
+def _scalar(name: str, n: tuple, boxes: list) -> list:
+    return list(ops.OPS[name].backward_scalar(n, *boxes))
+
+
+def _vector(name: str, n: tuple, boxes: list) -> list:
+    arr = lambda x: (np.array([x[0]]), np.array([x[1]]))  # noqa: E731
+    with np.errstate(all="ignore"):  # as the branch and prune runs it: x / 0 is inf, then whole
+        got = ops.OPS[name].backward(arr(n), *[arr(b) for b in boxes])
+    return [(float(lo[0]), float(hi[0])) for lo, hi in got]
+
+
+@settings(max_examples=400, deadline=None)
+@given(cases())
+def test_both_instantiations_keep_every_float64_and_real_solution(case):
+    name, n, boxes, point = case
+    v = float(ops.OPS[name].scalar(*point))
+    exact = _exact(name, *map(Fraction, point))
+    assert n[0] <= v <= n[1]  # by construction: the float64 run's point is a solution
+    for form in (_scalar, _vector):
+        for (lo, hi), p in zip(form(name, n, boxes), point):
+            assert lo <= p <= hi, (form.__name__, name, n, boxes, point)
+    if exact is not None and Fraction(n[0]) <= exact <= Fraction(n[1]):  # a real solution too
+        for form in (_scalar, _vector):
+            for (lo, hi), p in zip(form(name, n, boxes), point):
+                assert Fraction(lo) <= Fraction(p) <= Fraction(hi)
+
+
+@settings(max_examples=400, deadline=None)
+@given(cases())
+def test_the_scalar_and_vector_instantiations_agree_up_to_their_widening(case):
+    """Over finite boxes the scalar form (ends widened by a relative 1e-9) holds the vector one
+    (ends rounded out by an ulp or so), and each end differs by at most that widening of the
+    magnitudes involved."""
+    name, n, boxes, _point = case
+    s, v = _scalar(name, n, boxes), _vector(name, n, boxes)
+    ends = [abs(e) for iv in (n, *boxes, *s, *v) for e in iv if math.isfinite(e)]
+    tol = 1e-8 * max(ends, default=0.0) + 1e-290
+    for (sl, sh), (vl, vh) in zip(s, v):
+        assert sl <= vl and vh <= sh, (name, n, boxes, s, v)
+        assert vl - sl <= tol and sh - vh <= tol, (name, n, boxes, s, v)
