@@ -102,13 +102,16 @@ def test_both_instantiations_keep_every_float64_and_real_solution(case):
 @settings(max_examples=400, deadline=None)
 @given(cases())
 def test_the_scalar_and_vector_instantiations_agree_up_to_their_widening(case):
-    """Over finite boxes the scalar form (ends widened by a relative 1e-9) holds the vector one
-    (ends rounded out by an ulp or so), and each end differs by at most that widening of the
-    magnitudes involved."""
+    """Over finite boxes the scalar form (ends widened by a relative 1e-9 and 1e-300) holds the
+    vector one (ends rounded out by an ulp or so), and each end differs by at most that
+    widening of the magnitudes involved."""
     name, n, boxes, _point = case
     s, v = _scalar(name, n, boxes), _vector(name, n, boxes)
     ends = [abs(e) for iv in (n, *boxes, *s, *v) for e in iv if math.isfinite(e)]
-    tol = 1e-8 * max(ends, default=0.0) + 1e-290
+    # relative 1e-9 of the magnitudes, and the absolute 1e-300 grown by a division by the
+    # smallest operand end
+    divisor = min([abs(e) for b in boxes for e in b if e != 0.0] + [1.0])
+    tol = 1e-8 * max(ends, default=0.0) + 1e-290 / divisor
     for (sl, sh), (vl, vh) in zip(s, v):
         assert sl <= vl and vh <= sh, (name, n, boxes, s, v)
         assert vl - sl <= tol and sh - vh <= tol, (name, n, boxes, s, v)
