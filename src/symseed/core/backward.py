@@ -71,14 +71,23 @@ def neg(A: Algebra[I]) -> Contractor:
     return back
 
 
-def add(A: Algebra[I]) -> Contractor:
-    """n = a + b: a in n - b, b in n - a."""
-    meet, sub, unround = A.meet, A.sub, A.unround
+def _commutative(inverse: str) -> Rule:
+    """n = a . b for a commutative ``.`` whose inverse is ``inverse``: a in n inverse b, likewise b."""
 
-    def back(n: I, a: I, b: I) -> tuple[I, I]:
-        w = unround(n)
-        return meet(a, sub(w, b)), meet(b, sub(w, a))
-    return back
+    def rule(A: Algebra[I]) -> Contractor:
+        meet, inv, unround = A.meet, getattr(A, inverse), A.unround
+
+        def back(n: I, a: I, b: I) -> tuple[I, I]:
+            w = unround(n)
+            return meet(a, inv(w, b)), meet(b, inv(w, a))
+        return back
+    return rule
+
+
+#: n = a + b: a in n - b, b in n - a
+add = _commutative("sub")
+#: n = a * b: a in n / b where b does not hold 0 (else the whole line: nothing learnt), likewise b
+mul = _commutative("div")
 
 
 def sub(A: Algebra[I]) -> Contractor:
@@ -88,16 +97,6 @@ def sub(A: Algebra[I]) -> Contractor:
     def back(n: I, a: I, b: I) -> tuple[I, I]:
         w = unround(n)
         return meet(a, plus(w, b)), meet(b, minus(a, w))
-    return back
-
-
-def mul(A: Algebra[I]) -> Contractor:
-    """n = a * b: a in n / b where b does not hold 0, likewise b."""
-    meet, div, unround = A.meet, A.div, A.unround
-
-    def back(n: I, a: I, b: I) -> tuple[I, I]:
-        w = unround(n)
-        return meet(a, div(w, b)), meet(b, div(w, a))
     return back
 
 

@@ -11,6 +11,11 @@ An entry (:class:`Op`) holds what each consumer needs of its operation:
 * ``interval``: an enclosure of its values over boxes of its arguments (plain floats; use
   :func:`enclose`, which widens every end outward); ``rounded``: its float64 value with a
   rigorous bound on the error (a witness proved to hold without exact arithmetic);
+* ``enclosure``: the vectorised enclosure over arrays of boxes (:mod:`symseed.core.enclosures`),
+  and ``rule``: the backward (HC4) rule, written once over an interval algebra
+  (:mod:`symseed.core.backward`) and instantiated from this entry over arrays of boxes
+  (``backward``, the branch and prune of :mod:`symseed.solvers.icp`) and over one box of plain
+  floats (``backward_scalar``, :func:`symseed.solvers.intervals.contract`);
 * ``image``: the range of a function, what the solvers know of an abstracted result;
 * ``infix`` / ``prec`` / ``style``: its spelling in readable text (:func:`symseed.core.terms.to_infix`),
   ``smtlib``: its SMT-LIB head (:func:`symseed.core.terms.to_smtlib` and its inverse
