@@ -17,16 +17,19 @@ from symseed.core import ops
 from symseed.solvers import icp, intervals
 
 RULED = sorted(n for n, op in ops.OPS.items() if op.rule is not None)
+COMPARE = [n for n in RULED if ops.OPS[n].kind == "compare"]
+ARITH = [n for n in RULED if n not in COMPARE]
 
 
 def test_a_backward_rule_is_one_entry_and_both_contractors_use_it():
     """The op table's ``rule`` is the only place a backward rule is named: its ops are the ones
     with a vector and a scalar instantiation, and the ones the branch and prune and the one-box
     contraction call."""
-    assert {"to_real", "neg", "add", "sub", "mul", "div"} <= set(RULED)
+    assert {"to_real", "neg", "add", "sub", "mul", "div"} <= set(ARITH)
+    assert set(COMPARE) == {"lt", "le", "gt", "ge", "eq"}  # ne: no interval holds only ne's points
     for name, op in ops.OPS.items():
         assert (op.backward is not None) == (op.backward_scalar is not None) == (op.rule is not None), name
-    assert set(intervals._BACKWARD) == set(RULED)
+    assert set(intervals._BACKWARD) == set(ARITH) and set(intervals._COMPARE) == set(COMPARE)
     assert set(icp._OP_FORMS["B"]) == set(RULED)
 
 
@@ -55,7 +58,7 @@ def _value(draw: st.DrawFn, integer: bool) -> float:
 def cases(draw: st.DrawFn) -> tuple:
     """An op with a rule, operand boxes, a point in them, and a result box around its float64
     value at that point (sometimes just that value)."""
-    name = draw(st.sampled_from(RULED))
+    name = draw(st.sampled_from(ARITH))
     op = ops.OPS[name]
     integer = name == "to_real"
     boxes, point = [], []
@@ -115,3 +118,35 @@ def test_the_scalar_and_vector_instantiations_agree_up_to_their_widening(case):
     for (sl, sh), (vl, vh) in zip(s, v):
         assert sl <= vl and vh <= sh, (name, n, boxes, s, v)
         assert vl - sl <= tol and sh - vh <= tol, (name, n, boxes, s, v)
+
+
+@st.composite
+def comparisons(draw: st.DrawFn) -> tuple:
+    """A comparison, both sides' boxes, and a point in them where it holds."""
+    name = draw(st.sampled_from(COMPARE))
+    integer = draw(st.booleans())
+    boxes, point = [], []
+    for _ in range(2):
+        lo, p, hi = sorted(_value(draw, integer) for _ in range(3))
+        boxes.append((lo, hi))
+        point.append(p)
+    assume(ops.OPS[name].scalar(*point))
+    return name, integer, boxes, point
+
+
+@settings(max_examples=300, deadline=None)
+@given(comparisons())
+def test_a_comparison_that_holds_keeps_every_point_where_it_holds_and_the_forms_agree(case):
+    """Both forms keep the points (float64 values, or integers) where the comparison holds; the
+    vector form, float64 only, moves a strict bound to the next float, the scalar one (also for
+    the reals, where there is no next value) keeps it closed: at most one ulp apart."""
+    name, integer, boxes, point = case
+    s = ops.OPS[name].backward_scalar(*boxes, integer)
+    arr = lambda x: (np.array([x[0]]), np.array([x[1]]))  # noqa: E731
+    v = [(float(lo[0]), float(hi[0])) for lo, hi in ops.OPS[name].backward(*map(arr, boxes), integer)]
+    for got in (s, v):
+        for (lo, hi), p in zip(got, point):
+            assert lo <= p <= hi, (name, boxes, point, got)
+    for (sl, sh), (vl, vh) in zip(s, v):
+        assert sl <= vl and vh <= sh
+        assert vl - sl <= np.spacing(abs(sl)) and sh - vh <= np.spacing(abs(sh)), (name, boxes, s, v)

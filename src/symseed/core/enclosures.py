@@ -240,7 +240,7 @@ def _pick(c: Arr, x: Pair, y: Pair) -> Pair:
     return np.where(c, x[0], y[0]), np.where(c, x[1], y[1])
 
 
-VECTOR: Algebra[Pair] = Algebra(
+VECTOR: Algebra[Arr] = Algebra(
     "vector", add=_binary(i_add), sub=_binary(i_sub), mul=_binary(i_mul), div=_binary(i_div),
     neg=lambda x: i_neg(x[0], x[1]), meet=_meet, unround=_unround, zero_in=_zero_in, pick=_pick,
-    whole=(np.array(-INF), np.array(INF)))
+    whole=(np.array(-INF), np.array(INF)), before=down, after=up)

@@ -219,11 +219,11 @@ def _meet(x: Interval, y: Interval) -> Interval:
 
 
 #: the algebra of the backward rules over one box of plain floats (``Op.backward_scalar``)
-SCALAR: BW.Algebra[Interval] = BW.Algebra(
+SCALAR: BW.Algebra[float] = BW.Algebra(
     "scalar", add=_widened(_iv_add), sub=_widened(_iv_sub), mul=_widened(_iv_mul),
     div=_widened(_iv_div), neg=lambda x: (-x[1], -x[0]), meet=_meet,
     unround=lambda x: widen(x[0], x[1]), zero_in=lambda x: x[0] <= 0 <= x[1],
-    pick=lambda c, x, y: x if c else y, whole=_FULL)
+    pick=lambda c, x, y: x if c else y, whole=_FULL, before=lambda e: e, after=lambda e: e)
 
 
 def _iv_pow(x: Interval, k: Interval) -> Interval:
@@ -379,9 +379,10 @@ def _binary(name: str, py: Callable[[Any, Any], Any], np_src: str, smt: str, inf
 
 
 def _compare(name: str, py: Callable[[Any, Any], Any], symbol: str, smt: str, negation: str,
-             flipped: str, smt_text: Callable[[list[str]], str] | None = None) -> Op:
+             flipped: str, rule: BW.Rule | None,
+             smt_text: Callable[[list[str]], str] | None = None) -> Op:
     op = _binary(name, py, f"({{0}} {symbol} {{1}})", smt, symbol, 3, kind="compare", ieee=True)
-    return replace(op, smt_text=smt_text, negation=negation, flipped=flipped)
+    return replace(op, smt_text=smt_text, negation=negation, flipped=flipped, rule=rule)
 
 
 def _fn(name: str, mp: Callable[[Any], Any], vec: Callable[[Any], Any], sc: Callable[[float], float],
@@ -443,12 +444,12 @@ _TABLE: list[Op] = [
     Op("ite", 3, "arith", exact=_py_ite, vector=np.where, smtlib="ite", infix="?", prec=9,
        style="ite", ieee=True, interval=_iv_ite, interval_exact=True, source="np.where({0}, {1}, {2})",
        scalar=_py_ite, scalar_source="({1} if {0} else {2})"),
-    _compare("lt", operator.lt, "<", "<", "ge", "gt"),
-    _compare("le", operator.le, "<=", "<=", "gt", "ge"),
-    _compare("gt", operator.gt, ">", ">", "le", "lt"),
-    _compare("ge", operator.ge, ">=", ">=", "lt", "le"),
-    _compare("eq", operator.eq, "==", "=", "ne", "eq"),
-    _compare("ne", operator.ne, "!=", "distinct", "eq", "ne", lambda a: f"(not (= {a[0]} {a[1]}))"),
+    _compare("lt", operator.lt, "<", "<", "ge", "gt", BW.lt),
+    _compare("le", operator.le, "<=", "<=", "gt", "ge", BW.le),
+    _compare("gt", operator.gt, ">", ">", "le", "lt", BW.gt),
+    _compare("ge", operator.ge, ">=", ">=", "lt", "le", BW.ge),
+    _compare("eq", operator.eq, "==", "=", "ne", "eq", BW.eq),
+    _compare("ne", operator.ne, "!=", "distinct", "eq", "ne", None, lambda a: f"(not (= {a[0]} {a[1]}))"),
     Op("not", 1, "bool", exact=operator.not_, vector=np.logical_not, smtlib="not", infix="!",
        prec=6, style="prefix", ieee=True, source="np.logical_not({0})", scalar=operator.not_,
        scalar_source="(not {0})"),

@@ -177,38 +177,23 @@ class _Compiler:
                 out.append(f"    BL{t.id} = PL{t.id}; BH{t.id} = PH{t.id}")
             return True
 
+        def contract(op: str, kids: list[T.Term], before: str, after: str) -> None:
+            """Emits the call of ``op``'s backward rule: the operands' intervals between
+            ``before`` and ``after`` in, the touched operands' out."""
+            ins = [f"(BL{k.id}, BH{k.id})" if touch(k) else f"(PL{k.id}, PH{k.id})" for k in kids]
+            outs = [f"(BL{k.id}, BH{k.id})" if k.id in touched else "_" for k in kids]
+            if outs.count("_") < len(outs):
+                out.append(f"    {', '.join(outs)}, = B[{op!r}]({before}{', '.join(ins)}{after})")
+
         def literal(l: T.Term) -> None:
             if l.op == "and":
                 literal(l.args[0])
                 literal(l.args[1])
                 return
-            if l.op not in _CMP or l.op == "ne" or l.args[0].sort == T.BOOL:
+            if l.op not in _OP_FORMS["B"] or l.args[0].sort == T.BOOL:
                 return
             a, b = l.args
-            ta, tb = touch(a), touch(b)
-            A, B = (f"BL{a.id}", f"BH{a.id}"), (f"BL{b.id}", f"BH{b.id}")
-            bl, bh = (B if tb else (f"PL{b.id}", f"PH{b.id}"))
-            al, ah = (A if ta else (f"PL{a.id}", f"PH{a.id}"))
-            ints = a.sort == T.INT and b.sort == T.INT
-            if l.op in ("lt", "gt"):  # strict: the next float (integers: the next integer)
-                nxt, prv = ("(%s + 1)", "(%s - 1)") if ints else ("E.up(%s)", "E.down(%s)")
-            else:
-                nxt = prv = "%s"
-            if l.op in ("lt", "le"):
-                if ta:
-                    out.append(f"    {A[1]} = np.minimum({A[1]}, {prv % bh})")
-                if tb:
-                    out.append(f"    {B[0]} = np.maximum({B[0]}, {nxt % al})")
-            elif l.op in ("gt", "ge"):
-                if ta:
-                    out.append(f"    {A[0]} = np.maximum({A[0]}, {nxt % bl})")
-                if tb:
-                    out.append(f"    {B[1]} = np.minimum({B[1]}, {prv % ah})")
-            else:  # eq
-                if ta:
-                    out.append(f"    {A[0]} = np.maximum({A[0]}, {bl}); {A[1]} = np.minimum({A[1]}, {bh})")
-                if tb:
-                    out.append(f"    {B[0]} = np.maximum({B[0]}, {al}); {B[1]} = np.minimum({B[1]}, {ah})")
+            contract(l.op, [a, b], "", f", {a.sort == T.INT and b.sort == T.INT}")
 
         for l in self.lits:
             literal(l)
@@ -221,10 +206,7 @@ class _Compiler:
             if op in _OP_FORMS["B"] and len({k.id for k in kids}) == len(kids):
                 # the op's backward rule (an operand twice, x - x: each result would hold only
                 # what its own side says, and the second would overwrite the first; skipped)
-                ins = [f"(BL{k.id}, BH{k.id})" if touch(k) else f"(PL{k.id}, PH{k.id})" for k in kids]
-                outs = [f"(BL{k.id}, BH{k.id})" if k.id in touched else "_" for k in kids]
-                if outs.count("_") < len(outs):
-                    out.append(f"    {', '.join(outs)}, = B[{op!r}]((BL{i}, BH{i}), {', '.join(ins)})")
+                contract(op, kids, f"(BL{i}, BH{i}), ", "")
             elif op in T.ROUNDING and kids[0].op not in T.TRANSCENDENTAL:
                 a = kids[0]
                 out.append(f"    BL{i}, BH{i} = R[{op!r}][1](BL{i}, BH{i})")

@@ -20,8 +20,12 @@ from symseed.core import terms as T
 
 _FULL = (-math.inf, math.inf)
 _meet = ops.SCALAR.meet
-#: the ops' backward rules over plain floats, by name (the op table's ``backward_scalar``)
-_BACKWARD = {name: op.backward_scalar for name, op in ops.OPS.items() if op.backward_scalar is not None}
+#: the ops' backward rules over plain floats, by name (the op table's ``backward_scalar``):
+#: the arithmetic ones, and the comparisons' (a literal that holds narrows its sides)
+_BACKWARD = {name: op.backward_scalar for name, op in ops.OPS.items()
+             if op.backward_scalar is not None and op.kind != "compare"}
+_COMPARE = {name: op.backward_scalar for name, op in ops.OPS.items()
+            if op.backward_scalar is not None and op.kind == "compare"}
 
 
 def magnitudes(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]]) -> dict[int, float]:
@@ -92,21 +96,13 @@ def contract(lits: list[T.Term], box: Mapping[str, tuple[float, float]],
 def _revise(lit: T.Term, order: list[T.Term], box: Mapping[str, tuple[float, float]]
             ) -> dict[str, tuple[float, float]] | None:
     """New bounds of the variables under one literal (only those that moved), None: empty."""
-    if lit.op not in ("lt", "le", "gt", "ge", "eq") or lit.args[0].sort == T.BOOL:
+    held = _COMPARE.get(lit.op)
+    if held is None or lit.args[0].sort == T.BOOL:
         return {}
     iv = enclosures([lit], box, order)
-    inf = math.inf
     left, right = lit.args
-    A, B = iv[left.id], iv[right.id]
-    # strict comparisons of integers move the bound by one; others are closed over-approximations
-    gap = 1 if lit.op in ("lt", "gt") and left.sort == T.INT and right.sort == T.INT else 0
-    if lit.op in ("lt", "le"):
-        nar = {left.id: _meet(A, (-inf, B[1] - gap)), right.id: _meet(B, (A[0] + gap, inf))}
-    elif lit.op in ("gt", "ge"):
-        nar = {left.id: _meet(A, (B[0] + gap, inf)), right.id: _meet(B, (-inf, A[1] - gap))}
-    else:
-        both = _meet(A, B)
-        nar = {left.id: both, right.id: both}
+    A, B = held(iv[left.id], iv[right.id], left.sort == T.INT and right.sort == T.INT)
+    nar = {left.id: A, right.id: B}
     out: dict[str, tuple[float, float]] = {}
     for n in reversed(order):
         N = nar.get(n.id)
