@@ -7,8 +7,9 @@ Each round runs ``run.py``'s Safari section (N timed runs after a warm-up, media
 each in a fresh process with that tree's ``src`` first on the path, the two in alternating order
 (so a load that drifts over the run weighs on both alike). Then it replays the
 ``intervals.contract`` calls of one partition (the one-box interval contraction, Safari's hot
-path), best of 20: a steadier number under load. Prints each round, the medians over the rounds
-and the ratios new / base; the partition counts of both must be the same.
+path), best of 20: a steadier number under load. Prints each round, the medians over the rounds (of each
+process's median, and of its fastest run, which a passing load perturbs least) and the ratios
+new / base; the partition counts of both must be the same.
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ for _ in range(20):
     for lits, box, rounds in calls:
         contract(lits, box, orders, rounds)
     best = min(best, time.perf_counter() - t)
-print(json.dumps({{"file": symseed.__file__, "median_s": out["median_s"], "contract_s": best,
+print(json.dumps({{"file": symseed.__file__, "median_s": out["median_s"], "min_s": out["min_s"],
+                  "contract_s": best,
                   "contract_calls": len(calls),
                   "partitions": out["partitions_per_run"], "unknown": out["unknown_per_run"]}}))
 """
@@ -79,12 +81,15 @@ def main() -> int:
                   f"{sorted(set(got['partitions']))}, unknown {sorted(set(got['unknown']))}", flush=True)
     mb = statistics.median(g["median_s"] for g in res["base"])
     mn = statistics.median(g["median_s"] for g in res["new"])
+    lb = statistics.median(g["min_s"] for g in res["base"])
+    ln = statistics.median(g["min_s"] for g in res["new"])
     cb = statistics.median(g["contract_s"] for g in res["base"])
     cn = statistics.median(g["contract_s"] for g in res["new"])
     same = ({(p, u) for g in res["base"] for p, u in zip(g["partitions"], g["unknown"])}
             == {(p, u) for g in res["new"] for p, u in zip(g["partitions"], g["unknown"])})
     print(f"base {mb * 1e3:.1f} ms, new {mn * 1e3:.1f} ms (medians of {a.rounds} rounds of "
-          f"{a.n} runs): new / base = {mn / mb:.3f}; contract replay: base {cb * 1e3:.2f} ms, "
+          f"{a.n} runs): new / base = {mn / mb:.3f}; fastest runs: base {lb * 1e3:.1f} ms, new "
+          f"{ln * 1e3:.1f} ms, new / base = {ln / lb:.3f}; contract replay: base {cb * 1e3:.2f} ms, "
           f"new {cn * 1e3:.2f} ms, new / base = {cn / cb:.3f}; same counts: {same}")
     return 0 if same else 1
 
