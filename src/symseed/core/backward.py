@@ -14,8 +14,8 @@ computed with), and instantiated by the op table (:mod:`symseed.core.ops`) over 
   ``Op.backward``.
 
 Each primitive encloses the real result of its operation on any values of its intervals, and
-gives the whole line where that could be NaN (``inf - inf``, a divisor interval holding 0), so a
-rule never drops a real solution; ``unround`` widens a result's interval to the exact values a
+is never NaN (the whole line where a corner would be: ``inf - inf``, a divisor interval holding
+0), so a rule never drops a real solution; ``unround`` widens a result's interval to the exact values a
 float64 run may have rounded into it, so it never drops a float64 run either. An arithmetic rule
 takes the result's interval then the operands' and returns the operands' intervals met with
 what it learnt (an operand it learns nothing of is returned unchanged); a comparison's rule takes

@@ -120,8 +120,9 @@ class Op:
     negation: Optional[str] = None
     flipped: Optional[str] = None
     #: ``rule`` instantiated: over arrays of boxes (:data:`symseed.core.enclosures.VECTOR`) and
-    #: over one box of plain floats (:data:`SCALAR`); ``(result, operands...)`` as ``(lo, hi)``
-    #: pairs -> the operands narrowed. None: no backward rule.
+    #: over one box of plain floats (:data:`SCALAR`); intervals are ``(lo, hi)`` pairs:
+    #: ``(result, operands...)`` -> the operands narrowed (comparisons, for the comparison
+    #: holding: ``(a, b, both integers)`` -> ``a, b`` narrowed). None: no backward rule.
     backward: Optional[BW.Contractor] = field(default=None, init=False, compare=False, repr=False)
     backward_scalar: Optional[BW.Contractor] = field(default=None, init=False, compare=False,
                                                      repr=False)
