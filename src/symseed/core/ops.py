@@ -11,6 +11,11 @@ An entry (:class:`Op`) holds what each consumer needs of its operation:
 * ``interval``: an enclosure of its values over boxes of its arguments (plain floats; use
   :func:`enclose`, which widens every end outward); ``rounded``: its float64 value with a
   rigorous bound on the error (a witness proved to hold without exact arithmetic);
+* ``enclosure``: the vectorised enclosure over arrays of boxes (:mod:`symseed.core.enclosures`),
+  and ``rule``: the backward (HC4) rule, written once over an interval algebra
+  (:mod:`symseed.core.backward`) and instantiated from this entry over arrays of boxes
+  (``backward``, the branch and prune of :mod:`symseed.solvers.icp`) and over one box of plain
+  floats (``backward_scalar``, :func:`symseed.solvers.intervals.contract`);
 * ``image``: the range of a function, what the solvers know of an abstracted result;
 * ``infix`` / ``prec`` / ``style``: its spelling in readable text (:func:`symseed.core.terms.to_infix`),
   ``smtlib``: its SMT-LIB head (:func:`symseed.core.terms.to_smtlib` and its inverse
@@ -35,13 +40,14 @@ from __future__ import annotations
 import math
 import operator
 from math import atan, ceil, cos, exp, floor, isfinite, isnan, log, sin, sqrt, tan, tanh  # unpatched (*)
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from typing import Any, Callable, Literal, Optional
 
 import mpmath
 import numpy as np
 
+from symseed.core import backward as BW
 from symseed.core import enclosures as E
 
 # (*) bound at import: while an analysis runs, symseed.engine.libimpl replaces math.cos & co. on
@@ -100,10 +106,10 @@ class Op:
     scalar_source: Optional[str] = None
     #: vectorised rigorous enclosure over arrays of boxes (:mod:`symseed.core.enclosures`, for
     #: branch and prune): ``(lo, hi)`` arrays per operand (``pow``: then its exponent; rounding:
-    #: then whether the operand came from a library function) -> ``(lo, hi)``; and the backward
-    #: (HC4) contraction: ``(result lo, hi, operand lo, hi...)`` -> the operands narrowed
+    #: then whether the operand came from a library function) -> ``(lo, hi)``
     enclosure: Optional[Callable[..., tuple[Any, Any]]] = None
-    backward: Optional[Callable[..., tuple[Any, ...]]] = None
+    #: the backward (HC4) rule, written once over an interval algebra (:mod:`symseed.core.backward`)
+    rule: Optional[BW.Rule] = None
     #: rounding ops: (round, inward, preimage) over arrays (:func:`symseed.core.enclosures.rounder`)
     rounders: Optional[tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]] = None
     #: float64 evaluation with a rigorous running error bound: ``(value, error)`` pairs of the
@@ -113,6 +119,18 @@ class Op:
     #: operands swapped (``lt`` -> ``gt``)
     negation: Optional[str] = None
     flipped: Optional[str] = None
+    #: ``rule`` instantiated: over arrays of boxes (:data:`symseed.core.enclosures.VECTOR`) and
+    #: over one box of plain floats (:data:`SCALAR`); intervals are ``(lo, hi)`` pairs:
+    #: ``(result, operands...)`` -> the operands narrowed (comparisons, for the comparison
+    #: holding: ``(a, b, both integers)`` -> ``a, b`` narrowed). None: no backward rule.
+    backward: Optional[BW.Contractor] = field(default=None, init=False, compare=False, repr=False)
+    backward_scalar: Optional[BW.Contractor] = field(default=None, init=False, compare=False,
+                                                     repr=False)
+
+    def __post_init__(self) -> None:
+        if self.rule is not None:
+            object.__setattr__(self, "backward", self.rule(E.VECTOR))
+            object.__setattr__(self, "backward_scalar", self.rule(SCALAR))
 
     @property
     def z3_approximate(self) -> bool:
@@ -175,6 +193,38 @@ def _iv_div(x: Interval, y: Interval) -> Interval:
     if c <= 0 <= d:
         return _FULL
     return _corners([a / c, a / d, b / c, b / d])
+
+
+#: the backward rules' outward widening of every end computed in float arithmetic: generous
+_W = 1 + 1e-9
+
+
+def widen(lo: float, hi: float) -> Interval:
+    """``[lo, hi]`` widened outward by a relative 1e-9 and 1e-300 (NaN: the whole line)."""
+    if lo != lo or hi != hi:
+        return _FULL
+    lo = lo * _W if lo < 0 else lo / _W
+    hi = hi * _W if hi > 0 else hi / _W
+    return (lo - 1e-300, hi + 1e-300)
+
+
+def _widened(form: Callable[[Interval, Interval], Interval]) -> Callable[[Interval, Interval], Interval]:
+    def f(x: Interval, y: Interval) -> Interval:
+        lo, hi = form(x, y)
+        return widen(lo, hi)
+    return f
+
+
+def _meet(x: Interval, y: Interval) -> Interval:
+    return (x[0] if x[0] > y[0] else y[0], x[1] if x[1] < y[1] else y[1])
+
+
+#: the algebra of the backward rules over one box of plain floats (``Op.backward_scalar``)
+SCALAR: BW.Algebra[float] = BW.Algebra(
+    "scalar", add=_widened(_iv_add), sub=_widened(_iv_sub), mul=_widened(_iv_mul),
+    div=_widened(_iv_div), neg=lambda x: (-x[1], -x[0]), meet=_meet,
+    unround=lambda x: widen(x[0], x[1]), zero_in=lambda x: x[0] <= 0 <= x[1],
+    pick=lambda c, x, y: x if c else y, whole=_FULL, before=lambda e: e, after=lambda e: e)
 
 
 def _iv_pow(x: Interval, k: Interval) -> Interval:
@@ -330,9 +380,10 @@ def _binary(name: str, py: Callable[[Any, Any], Any], np_src: str, smt: str, inf
 
 
 def _compare(name: str, py: Callable[[Any, Any], Any], symbol: str, smt: str, negation: str,
-             flipped: str, smt_text: Callable[[list[str]], str] | None = None) -> Op:
+             flipped: str, rule: BW.Rule | None,
+             smt_text: Callable[[list[str]], str] | None = None) -> Op:
     op = _binary(name, py, f"({{0}} {symbol} {{1}})", smt, symbol, 3, kind="compare", ieee=True)
-    return replace(op, smt_text=smt_text, negation=negation, flipped=flipped)
+    return replace(op, smt_text=smt_text, negation=negation, flipped=flipped, rule=rule)
 
 
 def _fn(name: str, mp: Callable[[Any], Any], vec: Callable[[Any], Any], sc: Callable[[float], float],
@@ -371,13 +422,13 @@ def _smt_pow(a: list[str]) -> str:  # a constant exponent: a product (SMT-LIB ha
 
 _TABLE: list[Op] = [
     replace(_binary("add", operator.add, "({0} + {1})", "+", "+", 4, interval=_iv_add, assoc=True,
-                    ieee=True), rounded=_r_sum(1.0), enclosure=E.i_add, backward=E.b_add),
+                    ieee=True), rounded=_r_sum(1.0), enclosure=E.i_add, rule=BW.add),
     replace(_binary("sub", operator.sub, "({0} - {1})", "-", "-", 4, interval=_iv_sub, ieee=True),
-            rounded=_r_sum(-1.0), enclosure=E.i_sub, backward=E.b_sub),
+            rounded=_r_sum(-1.0), enclosure=E.i_sub, rule=BW.sub),
     replace(_binary("mul", operator.mul, "({0} * {1})", "*", "*", 5, interval=_iv_mul, assoc=True,
-                    ieee=True), rounded=_r_mul, enclosure=E.i_mul, backward=E.b_mul),
+                    ieee=True), rounded=_r_mul, enclosure=E.i_mul, rule=BW.mul),
     replace(_binary("div", operator.truediv, "({0} / {1})", "/", "/", 5, interval=_iv_div, ieee=True),
-            enclosure=E.i_div, backward=E.b_div),
+            enclosure=E.i_div, rule=BW.div),
     _binary("idiv", operator.floordiv, "np.floor_divide({0}, {1})", "div", "//", 5,
             np_fn=np.floor_divide, interval=_iv_idiv, scalar_src="({0} // {1})"),
     _binary("mod", operator.mod, "np.mod({0}, {1})", "mod", "%", 5, np_fn=np.mod, interval=_iv_mod,
@@ -385,7 +436,7 @@ _TABLE: list[Op] = [
     Op("neg", 1, "arith", exact=operator.neg, vector=operator.neg, smtlib="-", infix="-", prec=6,
        style="prefix", ieee=True, interval=lambda x: (-x[1], -x[0]), interval_exact=True,
        source="(-{0})", rounded=lambda x: (-x[0], x[1]), scalar=operator.neg, scalar_source="(-{0})",
-       enclosure=E.i_neg, backward=E.b_neg),
+       enclosure=E.i_neg, rule=BW.neg),
     Op("pow", 2, "arith", exact=_np_pow, vector=_np_pow, smtlib="*", infix="**", prec=7,
        style="pow", interval=_iv_pow, source="({0} ** {1})", smt_text=_smt_pow, rounded=_r_pow,
        scalar=_np_pow, scalar_source="({0} ** {1})", enclosure=E.i_pow),
@@ -394,16 +445,16 @@ _TABLE: list[Op] = [
        scalar=floor, enclosure=E.i_floor),
     Op("to_real", 1, "arith", exact=_mp_to_real, vector=_np_to_real, smtlib="to_real", infix="",
        prec=9, style="same", ieee=True, interval=lambda x: x, interval_exact=True, source="({0} * 1.0)",
-       rounded=lambda x: x, scalar=float, scalar_source="float({0})"),
+       rounded=lambda x: x, scalar=float, scalar_source="float({0})", rule=BW.to_real),
     Op("ite", 3, "arith", exact=_py_ite, vector=np.where, smtlib="ite", infix="?", prec=9,
        style="ite", ieee=True, interval=_iv_ite, interval_exact=True, source="np.where({0}, {1}, {2})",
        scalar=_py_ite, scalar_source="({1} if {0} else {2})"),
-    _compare("lt", operator.lt, "<", "<", "ge", "gt"),
-    _compare("le", operator.le, "<=", "<=", "gt", "ge"),
-    _compare("gt", operator.gt, ">", ">", "le", "lt"),
-    _compare("ge", operator.ge, ">=", ">=", "lt", "le"),
-    _compare("eq", operator.eq, "==", "=", "ne", "eq"),
-    _compare("ne", operator.ne, "!=", "distinct", "eq", "ne", lambda a: f"(not (= {a[0]} {a[1]}))"),
+    _compare("lt", operator.lt, "<", "<", "ge", "gt", BW.lt),
+    _compare("le", operator.le, "<=", "<=", "gt", "ge", BW.le),
+    _compare("gt", operator.gt, ">", ">", "le", "lt", BW.gt),
+    _compare("ge", operator.ge, ">=", ">=", "lt", "le", BW.ge),
+    _compare("eq", operator.eq, "==", "=", "ne", "eq", BW.eq),
+    _compare("ne", operator.ne, "!=", "distinct", "eq", "ne", None, lambda a: f"(not (= {a[0]} {a[1]}))"),
     Op("not", 1, "bool", exact=operator.not_, vector=np.logical_not, smtlib="not", infix="!",
        prec=6, style="prefix", ieee=True, source="np.logical_not({0})", scalar=operator.not_,
        scalar_source="(not {0})"),
