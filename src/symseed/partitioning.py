@@ -436,6 +436,8 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                     ex.explore()
             truncated |= len(explorers) < len(combos) or any(ex.truncated for ex in explorers)
             for ex in explorers:
+                ex.settle_deferred()
+            for ex in explorers:
                 leaves = sorted(ex.leaves.values(), key=lambda l: l.key)
                 for leaf in leaves:
                     if leaf.checked is not None:  # validated when found

@@ -129,9 +129,11 @@ def _env_id(row: dict[str, str]) -> str:
 def _rows():
     for row in TABLE:
         if re.fullmatch(r"\d+", row["partitions"]):
-            # rows with options and hundreds of partitions (slippery Office World, Taxi) run with
-            # the slow tests; tests/reach checks those environments by default
+            # rows with options and hundreds of partitions (slippery Office World, Taxi), and rows
+            # that take 20 s or more, run with the slow tests; tests/reach checks those
+            # environments by default
             slow = len(_env_args(row)) > 1 and int(row["partitions"]) >= 500
+            slow |= float(row["time"].split()[0]) >= 20  # e.g. Acrobot with narrowed velocities
             marks = [pytest.mark.slow] if slow else []
             yield pytest.param(row, id=_env_id(row), marks=marks)
         else:  # e.g. Acrobot-v1: a timed-out run, not a count

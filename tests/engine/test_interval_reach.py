@@ -58,3 +58,21 @@ def _one_condition():
                       Counters(), None)
         run, _o, _c = ex.run({"th": 3.0, "w": 7.0})
     return list(dict.fromkeys(outcome_literal(a, b) for a, b in run.decisions))
+
+
+def identity_sum(x):
+    """sin^2 + cos^2 fourteen times: 14 everywhere, but over the whole box its enclosure is
+    [0, 28], which propagation cannot narrow (the dependency problem); small boxes refute it."""
+    s = 0.0
+    for k in range(14):
+        s = s + math.sin(x + k) ** 2 + math.cos(x + k) ** 2
+    return 1 if s > 14.5 else 0
+
+
+def test_a_branch_the_whole_box_leaves_open_is_refuted_by_the_retry(monkeypatch):
+    r = symseed.partition(identity_sum, {"x": (-3.0, 3.0)})
+    assert r.complete and not r.unknown and len(r.partitions) == 1
+    assert r.infeasible == 1 and r.stats.interval_refuted == 1 and r.stats.interval_searches == 2
+    monkeypatch.setattr(interval_reach, "BOX_LEVELS", (1,))  # no second attempt: unknown
+    r = symseed.partition(identity_sum, {"x": (-3.0, 3.0)})
+    assert not r.complete and len(r.unknown) == 1 and "whole box" in r.unknown[0].reason

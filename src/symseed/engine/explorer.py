@@ -173,6 +173,10 @@ class Explorer:
         self.pending: list[tuple[Key, Any]] = []
         self._stack: Optional[list[tuple[Key, Any]]] = None  # goals left, once exploring
         self._auto = False
+        #: goals interval_reach left open, asked again with a larger budget once the stack is
+        #: empty (prefix, outcome, path literals, why), and the attempt each goal is at
+        self._deferred: list[tuple[Key, Any, tuple[T.Term, ...], str]] = []
+        self._levels: dict[tuple[Key, Any], int] = {}
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
@@ -383,6 +387,9 @@ class Explorer:
                 self._sample(_SAMPLE_AUTO_MAX)
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
             self.pending.clear()
+            if not stack and self._deferred:  # the goals left open, again, in the order met
+                stack.extend((p, o) for p, o, _l, _w in reversed(self._deferred))
+                self._deferred.clear()
             if not stack:
                 return
             if self._out_of_budget():
@@ -514,6 +521,16 @@ class Explorer:
         and the solver's assertion stack moves little between them."""
         self.pending.sort(key=lambda item: item[0])
 
+    def settle_deferred(self) -> None:
+        """The goals still waiting for a retry when exploring ended (at the deadline) are
+        unknown, with the reason of their last attempt."""
+        for prefix, outcome, lits, why in self._deferred:
+            goal = Goal(self.tree[prefix], prefix, outcome)
+            if not goal.resolved():
+                goal.mark(UNKNOWN)
+                self.unknown.append(UnknownRecord(prefix + (outcome,), lits, why))
+        self._deferred.clear()
+
     def witnesses_below(self, prefix: Key, limit: int) -> list[Point]:
         """Witnesses of up to ``limit`` known paths through ``prefix`` (they satisfy its
         literals), else through its longest known prefix; the latest first."""
@@ -610,13 +627,17 @@ class Explorer:
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
         if interval_reach.wanted(path_lits):
-            got, verdict, why = interval_reach.reach(self, goal, path_lits)
+            level = self._levels.get((goal.prefix, goal.outcome), 0)
+            got, verdict, why = interval_reach.reach(self, goal, path_lits, level)
             if verdict == "infeasible":  # every box pruned: no float64 run takes it
                 goal.mark(INFEASIBLE)
                 self.counters.infeasible += 1
             elif verdict == "unknown":
                 goal.mark(UNKNOWN)
                 self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), why))
+            elif verdict == "retry":  # a larger budget once every other goal is decided
+                self._levels[(goal.prefix, goal.outcome)] = level + 1
+                self._deferred.append((goal.prefix, goal.outcome, tuple(path_lits), why))
             if verdict != "open":
                 return got
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first

@@ -19,11 +19,13 @@ from symseed.solvers import icp, numeric
 #: conditions with at least this many nodes and a transcendental function or a float rounding
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
-#: the budget of one branch and prune, in boxes (a count, so that the same inputs give the same
-#: partitions under any load): one, the whole box contracted by HC4. On Acrobot every branch
-#: that branch and prune refuted was refuted in its first box; budgets of 64 to 20,480 boxes
-#: refuted none more and cost 0.1-1.5 s per open branch (``benchmarks/acrobot.py``)
-MAX_BOXES = 1
+#: the budgets of branch and prune, in boxes (counts, so that the same inputs give the same
+#: partitions under any load), one per attempt: first the whole box contracted by HC4, and a
+#: goal it leaves open waits until every other goal is decided, then gets 4,096 boxes. On
+#: Acrobot's own box every branch refuted was refuted on its first box (64 to 20,480 boxes
+#: refuted none more, at 0.1-1.5 s each); with its velocities narrowed to +-2 rad/s, 4,096
+#: boxes refute all 210 infeasible branches, one box 60 of them (``benchmarks/acrobot.py``)
+BOX_LEVELS = (1, 4096)
 SECONDS = 30.0
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
@@ -56,18 +58,22 @@ def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = Non
     return None
 
 
-def reach(ex: Any, goal: Any, path_lits: list[T.Term]) -> tuple[Optional[tuple], str, str]:
-    """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason).
-    Verdicts: ``"done"`` (reached, resolved by another run, or the deadline), ``"infeasible"``
-    (every box pruned), ``"unknown"`` (open, with the reason), ``"open"`` (left to the solvers);
-    the explorer marks the goal."""
-    starts = ex.witnesses_below(goal.prefix, STARTS)
-    found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=FOCUSED_ROUNDS, stop=ex._late)
-    if (done := _first(ex, goal, found)) is not None:
-        return done[0], "done", ""
+def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0
+          ) -> tuple[Optional[tuple], str, str]:
+    """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason),
+    with the budget of attempt ``level`` (:data:`BOX_LEVELS`). Verdicts: ``"done"`` (reached,
+    resolved by another run, or the deadline), ``"infeasible"`` (every box pruned),
+    ``"retry"`` (open: ask again with the next level once the other goals are decided),
+    ``"unknown"`` (open after the last level, with the reason), ``"open"`` (left to the
+    solvers); the explorer marks the goal."""
+    if level == 0:
+        starts = ex.witnesses_below(goal.prefix, STARTS)
+        found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=FOCUSED_ROUNDS, stop=ex._late)
+        if (done := _first(ex, goal, found)) is not None:
+            return done[0], "done", ""
     ex.counters.interval_searches += 1
-    search = icp.Search(path_lits, ex.box, max_boxes=MAX_BOXES, seconds=SECONDS, stop=ex._late,
-                        rng=ex.rng, centred=CENTRED, probe_every=4)
+    search = icp.Search(path_lits, ex.box, max_boxes=BOX_LEVELS[level], seconds=SECONDS,
+                        stop=ex._late, rng=ex.rng, centred=CENTRED, probe_every=4)
     if (done := _first(ex, goal, search)) is not None:
         return done[0], "done", ""
     if ex._late():
@@ -77,4 +83,6 @@ def reach(ex: Any, goal: Any, path_lits: list[T.Term]) -> tuple[Optional[tuple],
         return None, "infeasible", ""
     why = (f"no witness found by the focused search (up to {FOCUSED_ROUNDS} x 4096 points) and "
            f"not refuted ({search.outcome.describe()})")
+    if level + 1 < len(BOX_LEVELS):
+        return None, "retry", why
     return None, ("open" if GIVE_TO_SOLVERS else "unknown"), why

@@ -255,7 +255,7 @@ class Outcome:
 
     def describe(self) -> str:
         extra = f"; no interval enclosure for {', '.join(self.unsupported)}" if self.unsupported else ""
-        if self.boxes == 1 and self.open_boxes + self.tiny_boxes <= 1:
+        if self.boxes == 1:  # the whole box only, not split
             return f"interval propagation (HC4) over the whole box leaves it non-empty{extra}"
         return (f"interval propagation: {self.boxes} boxes, {self.open_boxes} left undecided, "
                 f"{self.tiny_boxes} delta-feasible boxes (a few ulps wide) whose midpoints do not "

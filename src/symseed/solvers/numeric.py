@@ -150,7 +150,7 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     values live) and points around ``starts`` (e.g. witnesses of runs that share most of the
     path) at several scales; each later one is drawn around the best points so far, with their
     spread. Zero-violation points are yielded as found, at most 4 per round; the search ends
-    after ``rounds`` rounds, or two without progress."""
+    after ``rounds`` rounds, or two in a row that did not lower the best violation by 1%."""
     stop = stop or (lambda: False)
     fn = violation_fn(list(lits))
     names = box.names
@@ -197,7 +197,7 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
             return
         allx, allv = np.vstack([best_x, x]), np.concatenate([best_v, v])
         order = np.argsort(allv, kind="stable")[:elite]
-        improved = not len(best_v) or allv[order[0]] < best_v[0]
+        improved = not len(best_v) or allv[order[0]] < best_v[0] * 0.99  # by 1% at least
         best_x, best_v = allx[order], allv[order]
         stale = 0 if improved else stale + 1
         if stale >= 2 or not np.isfinite(best_v[0]):
