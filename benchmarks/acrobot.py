@@ -130,7 +130,7 @@ def bench_partition(seconds: float, variant: str) -> tuple[dict[str, Any], Any]:
     from symseed.solvers import compiled, evaluate, numeric
     from symseed.targets import env_target
 
-    saved = (compiled.violation_fn, evaluate.batch_violation, interval_reach.BOX_LEVELS)
+    saved = (compiled.violation_fn, evaluate.batch_violation, interval_reach.LEVELS)
     if variant == "interpreter":  # every compiled evaluation goes back through the interpreter
         def interp_fn(lits, scalar=False):
             lits = list(lits)
@@ -141,14 +141,14 @@ def bench_partition(seconds: float, variant: str) -> tuple[dict[str, Any], Any]:
         compiled.violation_fn = interp_fn  # type: ignore[assignment]
         numeric.violation_fn = interp_fn  # type: ignore[attr-defined]
     if variant == "boxes":
-        interval_reach.BOX_LEVELS = (20_480,)
+        interval_reach.LEVELS = ((10, 20_480),)
     try:
         T.reset_table()
         t = env_target("Acrobot-v1")
         r = run_analysis(t.call, t.state, t.action, symseed.Options(timeout=seconds), t.label,
                          t.module_globals)
     finally:
-        compiled.violation_fn, evaluate.batch_violation, interval_reach.BOX_LEVELS = saved
+        compiled.violation_fn, evaluate.batch_violation, interval_reach.LEVELS = saved
         numeric.violation_fn = saved[0]  # type: ignore[attr-defined]
     per = {str(a): sum(1 for p in r.partitions if p.action["a"] == a) for a in (0, 1, 2)}
     return ({"variant": VARIANTS[variant], "timeout": seconds, "partitions": len(r.partitions),

@@ -69,10 +69,13 @@ def identity_sum(x):
     return 1 if s > 14.5 else 0
 
 
-def test_a_branch_the_whole_box_leaves_open_is_refuted_by_the_retry(monkeypatch):
+def test_a_branch_the_focused_search_leaves_open_is_refuted_by_the_retry(monkeypatch):
+    """First attempt: the focused search, nothing found; second, once the other goals are
+    decided: branch and prune, whose first box (HC4 over the whole box) cannot refute it but
+    whose bisection does."""
     r = symseed.partition(identity_sum, {"x": (-3.0, 3.0)})
     assert r.complete and not r.unknown and len(r.partitions) == 1
-    assert r.infeasible == 1 and r.stats.interval_refuted == 1 and r.stats.interval_searches == 2
-    monkeypatch.setattr(interval_reach, "BOX_LEVELS", (1,))  # no second attempt: unknown
+    assert r.infeasible == 1 and r.stats.interval_refuted == 1 and r.stats.interval_searches == 1
+    monkeypatch.setattr(interval_reach, "LEVELS", ((10, 1),))  # the whole box only: unknown
     r = symseed.partition(identity_sum, {"x": (-3.0, 3.0)})
     assert not r.complete and len(r.unknown) == 1 and "whole box" in r.unknown[0].reason

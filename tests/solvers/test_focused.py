@@ -60,3 +60,18 @@ def test_starts_lead_into_a_region_away_from_the_faces():
 def test_no_point_where_the_condition_is_empty():
     lits = [T.mk_cmp("gt", X, C(0.5)), T.mk_cmp("lt", X, C(0.25))]
     assert list(focused(lits, BOX, np.random.default_rng(0))) == []
+
+
+def test_a_box_as_wide_as_the_float_range_gives_finite_points_inside_it():
+    big = Box(("x",), (-1.7e308,), (1.7e308,), (False,))
+    lits = [T.mk_cmp("gt", T.mk_fn("sin", X), C(0.9)), T.mk_cmp("gt", X, C(1e300))]
+    got = list(focused(lits, big, np.random.default_rng(0)))
+    assert got and all(1e300 < p["x"] <= 1.7e308 and _holds(lits, p) for p in got)
+
+
+def test_integer_variables_stay_on_their_lattice():
+    ib = Box(("x", "n"), (-1.0, 0.0), (1.0, 1000.0), (False, True))
+    n = T.mk_var("n", T.INT)
+    lits = [T.mk_cmp("gt", T.mk_mul(T.mk_to_real(n), X), C(999.0))]
+    got = list(focused(lits, ib, np.random.default_rng(0)))
+    assert got and all(isinstance(p["n"], int) and p["n"] * p["x"] > 999.0 for p in got)

@@ -34,7 +34,8 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--max-paths", type=int, default=Options.max_paths, metavar="N",
                     help="stop after N partitions (default %(default)s)")
     pp.add_argument("--timeout", type=seconds("--timeout"), default=None, metavar="SECONDS",
-                    help="wall-clock limit of the whole analysis (default: none)")
+                    help="wall-clock limit of the whole analysis; each action gets an equal share "
+                         "of the time left, then those cut short go on (default: none)")
     pp.add_argument("--solver-timeout", type=seconds("--solver-timeout", MAX_SOLVER_TIMEOUT),
                     default=Options.solver_timeout, metavar="SECONDS",
                     help="hard limit of one solver query, at most %g (default %%(default)s)"

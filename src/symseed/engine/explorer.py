@@ -174,9 +174,11 @@ class Explorer:
         self._stack: Optional[list[tuple[Key, Any]]] = None  # goals left, once exploring
         self._auto = False
         #: goals interval_reach left open, asked again with a larger budget once the stack is
-        #: empty (prefix, outcome, path literals, why), and the attempt each goal is at
-        self._deferred: list[tuple[Key, Any, tuple[T.Term, ...], str]] = []
+        #: empty, in the order met; the attempt each goal is at; and those still open (path
+        #: literals, why), unknown if exploring ends before they are decided
+        self._deferred: list[tuple[Key, Any]] = []
         self._levels: dict[tuple[Key, Any], int] = {}
+        self._waiting: dict[tuple[Key, Any], tuple[tuple[T.Term, ...], str]] = {}
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
@@ -388,7 +390,7 @@ class Explorer:
             stack.extend(self.pending)  # shallow first, so the deepest is popped first (DFS)
             self.pending.clear()
             if not stack and self._deferred:  # the goals left open, again, in the order met
-                stack.extend((p, o) for p, o, _l, _w in reversed(self._deferred))
+                stack.extend(reversed(self._deferred))
                 self._deferred.clear()
             if not stack:
                 return
@@ -522,14 +524,15 @@ class Explorer:
         self.pending.sort(key=lambda item: item[0])
 
     def settle_deferred(self) -> None:
-        """The goals still waiting for a retry when exploring ended (at the deadline) are
+        """The goals still open after an attempt when exploring ended (at the deadline) are
         unknown, with the reason of their last attempt."""
-        for prefix, outcome, lits, why in self._deferred:
+        for (prefix, outcome), (lits, why) in self._waiting.items():
             goal = Goal(self.tree[prefix], prefix, outcome)
             if not goal.resolved():
                 goal.mark(UNKNOWN)
                 self.unknown.append(UnknownRecord(prefix + (outcome,), lits, why))
         self._deferred.clear()
+        self._waiting.clear()
 
     def witnesses_below(self, prefix: Key, limit: int) -> list[Point]:
         """Witnesses of up to ``limit`` known paths through ``prefix`` (they satisfy its
@@ -637,7 +640,8 @@ class Explorer:
                 self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), why))
             elif verdict == "retry":  # a larger budget once every other goal is decided
                 self._levels[(goal.prefix, goal.outcome)] = level + 1
-                self._deferred.append((goal.prefix, goal.outcome, tuple(path_lits), why))
+                self._deferred.append((goal.prefix, goal.outcome))
+                self._waiting[(goal.prefix, goal.outcome)] = (tuple(path_lits), why)
             if verdict != "open":
                 return got
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first

@@ -19,13 +19,13 @@ from symseed.solvers import icp, numeric
 #: conditions with at least this many nodes and a transcendental function or a float rounding
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
-#: the budgets of branch and prune, in boxes (counts, so that the same inputs give the same
-#: partitions under any load), one per attempt: first the whole box contracted by HC4, and a
-#: goal it leaves open waits until every other goal is decided, then gets 4,096 boxes. On
-#: Acrobot's own box every branch refuted was refuted on its first box (64 to 20,480 boxes
-#: refuted none more, at 0.1-1.5 s each); with its velocities narrowed to +-2 rad/s, 4,096
-#: boxes refute all 210 infeasible branches, one box 60 of them (``benchmarks/acrobot.py``)
-BOX_LEVELS = (1, 4096)
+#: the attempts at a goal, each (rounds of the focused search, boxes of branch and prune); a
+#: goal the first leaves open waits until every other goal is decided, then gets the second.
+#: Budgets are counts, so that the same inputs give the same partitions under any load. On
+#: Acrobot's own box every branch refuted was refuted on its first box, and 64 to 20,480 boxes
+#: refuted none more, at 0.1-1.5 s each; with its velocities narrowed to +-2 rad/s, 4,096 boxes
+#: refute all 210 infeasible branches (``benchmarks/acrobot.py``)
+LEVELS: tuple[tuple[int, int], ...] = ((3, 0), (0, 4096), (10, 0))
 SECONDS = 30.0
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
@@ -33,9 +33,7 @@ GIVE_TO_SOLVERS = False
 #: the centred form in branch and prune: fewer boxes on small problems, but on Acrobot half
 #: the boxes per second and no goal decided that plain propagation leaves open (measured)
 CENTRED = False
-#: rounds of the focused search (4096 points each) before it, and how many witnesses of the
-#: runs below the goal's prefix it starts from
-FOCUSED_ROUNDS = 10
+#: how many witnesses of the runs below the goal's prefix the focused search starts from
 STARTS = 16
 
 
@@ -61,28 +59,33 @@ def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = Non
 def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0
           ) -> tuple[Optional[tuple], str, str]:
     """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason),
-    with the budget of attempt ``level`` (:data:`BOX_LEVELS`). Verdicts: ``"done"`` (reached,
+    with the budgets of attempt ``level`` (:data:`LEVELS`). Verdicts: ``"done"`` (reached,
     resolved by another run, or the deadline), ``"infeasible"`` (every box pruned),
-    ``"retry"`` (open: ask again with the next level once the other goals are decided),
+    ``"retry"`` (open: ask again at the next level once the other goals are decided),
     ``"unknown"`` (open after the last level, with the reason), ``"open"`` (left to the
     solvers); the explorer marks the goal."""
-    if level == 0:
+    rounds, boxes = LEVELS[level]
+    if rounds:
         starts = ex.witnesses_below(goal.prefix, STARTS)
-        found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=FOCUSED_ROUNDS, stop=ex._late)
+        found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=rounds, stop=ex._late)
         if (done := _first(ex, goal, found)) is not None:
             return done[0], "done", ""
-    ex.counters.interval_searches += 1
-    search = icp.Search(path_lits, ex.box, max_boxes=BOX_LEVELS[level], seconds=SECONDS,
-                        stop=ex._late, rng=ex.rng, centred=CENTRED, probe_every=4)
-    if (done := _first(ex, goal, search)) is not None:
-        return done[0], "done", ""
+    searched = [f"the focused search ({max(r for r, _b in LEVELS[:level + 1])} rounds of 4096 points)"]
+    if boxes:
+        ex.counters.interval_searches += 1
+        search = icp.Search(path_lits, ex.box, max_boxes=boxes, seconds=SECONDS, stop=ex._late,
+                            rng=ex.rng, centred=CENTRED, probe_every=4)
+        if (done := _first(ex, goal, search)) is not None:
+            return done[0], "done", ""
+        if ex._late():
+            return None, "done", ""
+        if search.outcome.status == "infeasible":
+            ex.counters.interval_refuted += 1
+            return None, "infeasible", ""
+        searched.append(search.outcome.describe())
     if ex._late():
         return None, "done", ""
-    if search.outcome.status == "infeasible":
-        ex.counters.interval_refuted += 1
-        return None, "infeasible", ""
-    why = (f"no witness found by the focused search (up to {FOCUSED_ROUNDS} x 4096 points) and "
-           f"not refuted ({search.outcome.describe()})")
-    if level + 1 < len(BOX_LEVELS):
-        return None, "retry", why
+    why = "no witness found and not refuted: " + "; ".join(searched)
+    if level + 1 < len(LEVELS):
+        return None, "retry", why + "; waiting for a larger budget when the deadline came"
     return None, ("open" if GIVE_TO_SOLVERS else "unknown"), why

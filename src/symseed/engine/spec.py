@@ -74,6 +74,8 @@ class Options:
 
     max_paths: stop after this many partitions (the result says ``truncated``).
     timeout: wall-clock seconds for the whole analysis (``truncated`` when hit); None: no limit.
+        Each action (enumerated value) gets an equal share of the time left in turn; those
+        their share cut short then go on where they stopped, to the deadline.
     solver_timeout: the budget of one solver query: z3 gets a deterministic resource limit of
         about this many seconds of work, and the solver process is killed if a query runs past
         a few times this in wall-clock time (then the answer is "unknown", timing-dependent).

@@ -156,53 +156,57 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     names = box.names
     lo, hi = np.array(box.low, dtype=float), np.array(box.high, dtype=float)
     ints = np.array(box.integer, dtype=bool)
-    with np.errstate(all="ignore"):
-        span = np.where(np.isfinite(hi - lo), hi - lo, 2 * (hi / 2 - lo / 2))
     d = len(names)
-    s = np.array([[float(p[n]) for n in names] for p in starts], dtype=float).reshape(-1, d)
+    # the search runs in the unit cube (z), mapped onto the box without overflow near the
+    # float64 limits (where hi - lo is inf)
+    with np.errstate(all="ignore"):
+        half = np.where(hi > lo, hi / 2 - lo / 2, 1.0)
+        s = np.array([[float(p[n]) for n in names] for p in starts], dtype=float).reshape(-1, d)
+        s = np.clip((s / 2 - lo / 2) / half, 0.0, 1.0)
 
-    def legal(x: np.ndarray) -> np.ndarray:
-        x = np.clip(np.nan_to_num(x, nan=0.0, posinf=np.inf, neginf=-np.inf), lo, hi)
+    def points(z: np.ndarray) -> np.ndarray:
+        z = np.clip(np.nan_to_num(z, nan=0.5), 0.0, 1.0)
+        x = np.clip(lo * (1 - z) + hi * z, lo, hi)
         if ints.any():
             x[:, ints] = np.clip(np.rint(x[:, ints]), lo[ints], hi[ints])
         return x
 
     q = batch // 4
-    u = rng.uniform(0.0, 1.0, (batch, d))
-    x = lo + span * u
+    z = rng.uniform(0.0, 1.0, (batch, d))
     # near the faces, per variable: the low one, the high one or anywhere, at depths from 1e-4
     # to 0.2 of the width (log-uniform); corners where several variables are extreme included
     face = slice(q, 3 * q) if len(s) else slice(q, batch)
-    m = x[face].shape[0]
-    edge = 10.0 ** rng.uniform(-4.0, math.log10(0.2), (m, d)) * span
+    m = z[face].shape[0]
+    edge = 10.0 ** rng.uniform(-4.0, math.log10(0.2), (m, d))
     side = rng.choice(3, size=(m, d), p=[0.375, 0.375, 0.25])
-    x[face] = np.where(side == 0, lo + edge, np.where(side == 1, hi - edge, x[face]))
+    z[face] = np.where(side == 0, edge, np.where(side == 1, 1.0 - edge, z[face]))
     if len(s):
         k = batch - 3 * q
         c = s[rng.integers(0, len(s), k)]
         scale = 10.0 ** -rng.integers(1, 7, (k, 1)).astype(float)
-        x[3 * q:] = c + rng.normal(0.0, 1.0, (k, d)) * span * scale
-    best_x = np.empty((0, d))
+        z[3 * q:] = c + rng.normal(0.0, 1.0, (k, d)) * scale
+    best_z = np.empty((0, d))
     best_v = np.empty(0)
     stale = 0
     for r in range(rounds):
         if stop():
             return
-        x = legal(x)
+        z = np.clip(np.nan_to_num(z, nan=0.5), 0.0, 1.0)
+        x = points(z)
         v = fn({n: x[:, j] for j, n in enumerate(names)})
         hits = np.flatnonzero(v == 0.0)
         for i in hits[:4]:
             yield {n: (int(x[i, j]) if ints[j] else float(x[i, j])) for j, n in enumerate(names)}
         if len(hits):
             return
-        allx, allv = np.vstack([best_x, x]), np.concatenate([best_v, v])
+        allz, allv = np.vstack([best_z, z]), np.concatenate([best_v, v])
         order = np.argsort(allv, kind="stable")[:elite]
         improved = not len(best_v) or allv[order[0]] < best_v[0] * 0.99  # by 1% at least
-        best_x, best_v = allx[order], allv[order]
+        best_z, best_v = allz[order], allv[order]
         stale = 0 if improved else stale + 1
         if stale >= 2 or not np.isfinite(best_v[0]):
             return
-        sd = np.maximum(best_x.std(axis=0), span * 1e-12)
-        c = best_x[rng.integers(0, len(best_x), batch)]
+        sd = np.maximum(best_z.std(axis=0), 1e-12)
+        c = best_z[rng.integers(0, len(best_z), batch)]
         shrink = 10.0 ** -rng.integers(0, 4, (batch, 1)).astype(float)
-        x = c + rng.normal(0.0, 1.0, (batch, d)) * sd * shrink
+        z = c + rng.normal(0.0, 1.0, (batch, d)) * sd * shrink
