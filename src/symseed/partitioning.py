@@ -418,7 +418,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     interrupter = Interrupter(deadline)
     try:
         with patched(module_globals):
-            explorers = []
+            explorers: list[Explorer] = []
             for combo in combos:
                 fixed = {v.name: val for v, val in zip(enumerated, combo)}
                 ex = Explorer(call, svars, avars, fixed, options, solver, counters, deadline,
