@@ -530,7 +530,10 @@ class Explorer:
             goal = Goal(self.tree[prefix], prefix, outcome)
             if not goal.resolved():
                 goal.mark(UNKNOWN)
-                self.unknown.append(UnknownRecord(prefix + (outcome,), lits, why))
+                self.unknown.append(UnknownRecord(
+                    prefix + (outcome,), lits,
+                    f"no witness found and not refuted: {why}; a larger budget was due when "
+                    "exploring ended"))
         self._deferred.clear()
         self._waiting.clear()
 
@@ -631,7 +634,8 @@ class Explorer:
         lits = self.bounds + path_lits
         if interval_reach.wanted(path_lits):
             level = self._levels.get((goal.prefix, goal.outcome), 0)
-            got, verdict, why = interval_reach.reach(self, goal, path_lits, level)
+            before = self._waiting.get((goal.prefix, goal.outcome), ((), ""))[1]
+            got, verdict, why = interval_reach.reach(self, goal, path_lits, level, before)
             if verdict == "infeasible":  # every box pruned: no float64 run takes it
                 goal.mark(INFEASIBLE)
                 self.counters.infeasible += 1

@@ -56,21 +56,24 @@ def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = Non
     return None
 
 
-def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0
+def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0, before: str = ""
           ) -> tuple[Optional[tuple], str, str]:
     """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason),
     with the budgets of attempt ``level`` (:data:`LEVELS`). Verdicts: ``"done"`` (reached,
     resolved by another run, or the deadline), ``"infeasible"`` (every box pruned),
     ``"retry"`` (open: ask again at the next level once the other goals are decided),
     ``"unknown"`` (open after the last level, with the reason), ``"open"`` (left to the
-    solvers); the explorer marks the goal."""
+    solvers); the explorer marks the goal. ``before``: the account of the earlier attempts,
+    which the reason goes on from."""
     rounds, boxes = LEVELS[level]
     if rounds:
         starts = ex.witnesses_below(goal.prefix, STARTS)
         found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=rounds, stop=ex._late)
         if (done := _first(ex, goal, found)) is not None:
             return done[0], "done", ""
-    searched = [f"the focused search ({max(r for r, _b in LEVELS[:level + 1])} rounds of 4096 points)"]
+    searched = [before] if before else []
+    if rounds:
+        searched.append(f"the focused search ({rounds} rounds of 4096 points)")
     if boxes:
         ex.counters.interval_searches += 1
         search = icp.Search(path_lits, ex.box, max_boxes=boxes, seconds=SECONDS, stop=ex._late,
@@ -85,7 +88,7 @@ def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0
         searched.append(search.outcome.describe())
     if ex._late():
         return None, "done", ""
-    why = "no witness found and not refuted: " + "; ".join(searched)
+    why = "; ".join(searched)
     if level + 1 < len(LEVELS):
-        return None, "retry", why + "; waiting for a larger budget when the deadline came"
-    return None, ("open" if GIVE_TO_SOLVERS else "unknown"), why
+        return None, "retry", why
+    return None, ("open" if GIVE_TO_SOLVERS else "unknown"), "no witness found and not refuted: " + why
