@@ -20,12 +20,13 @@ from symseed.solvers import icp, numeric
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
 #: the attempts at a goal, each (rounds of the focused search, boxes of branch and prune); a
-#: goal the first leaves open waits until every other goal is decided, then gets the second.
-#: Budgets are counts, so that the same inputs give the same partitions under any load. On
-#: Acrobot's own box every branch refuted was refuted on its first box, and 64 to 20,480 boxes
-#: refuted none more, at 0.1-1.5 s each; with its velocities narrowed to +-2 rad/s, 4,096 boxes
-#: refute all 210 infeasible branches (``benchmarks/acrobot.py``)
-LEVELS: tuple[tuple[int, int], ...] = ((3, 0), (0, 4096), (10, 0))
+#: goal an attempt leaves open waits until every other goal has had that attempt, then gets the
+#: next. Budgets are counts, so that the same inputs give the same partitions under any load.
+#: Measured on Acrobot (``benchmarks/acrobot.py``): on its own box, whole-box propagation
+#: refuted ~7% of the open goals at 57 ms each, and 64 to 20,480 boxes at once cost 0.1-1.5 s
+#: per goal (so they come after every goal's first search); with its velocities narrowed to
+#: +-4 rad/s, 4,096 boxes refute 198 of the 210 infeasible branches and 65,536 the other 12
+LEVELS: tuple[tuple[int, int], ...] = ((3, 0), (0, 4096), (10, 0), (0, 65_536))
 SECONDS = 30.0
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
