@@ -2,12 +2,14 @@
 path conditions that z3 and cvc5 give up on (large, with transcendental functions or float32
 rounding: Acrobot's RK4 through ``cos``/``sin`` and rational terms).
 
-A focused search first (:func:`symseed.solvers.numeric.focused`: a cross-entropy search through
-the compiled condition, from uniform points, points near the box's faces and the witnesses of
-the runs that share the goal's prefix), then branch and prune (:mod:`symseed.solvers.icp`):
-each candidate point is run concretely and kept only if it follows the path; every box pruned
+Attempts of growing budget (:data:`LEVELS`), each given to every open goal before the next: a
+focused search (:func:`symseed.solvers.numeric.focused`: a cross-entropy search through the
+compiled condition, from uniform points, points near the box's faces and the witnesses of the
+runs that share the goal's prefix), and branch and prune (:mod:`symseed.solvers.icp`). Each
+candidate point is run concretely and kept only if it follows the path; every box pruned
 proves that no float64 run takes the path (the enclosures hold the program's float64 values),
-so the goal is infeasible. Anything else is unknown, with the interval search's account."""
+so the goal is infeasible. What the last attempt leaves open is unknown, with the account of
+every attempt."""
 
 from __future__ import annotations
 
