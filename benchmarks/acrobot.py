@@ -141,7 +141,7 @@ def bench_partition(seconds: float, variant: str) -> tuple[dict[str, Any], Any]:
         compiled.violation_fn = interp_fn  # type: ignore[assignment]
         numeric.violation_fn = interp_fn  # type: ignore[attr-defined]
     if variant == "boxes":
-        interval_reach.LEVELS = ((10, 20_480),)
+        interval_reach.LEVELS = ((10, 2, 20_480),)
     try:
         T.reset_table()
         t = env_target("Acrobot-v1")

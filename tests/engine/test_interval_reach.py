@@ -76,6 +76,6 @@ def test_a_branch_the_focused_search_leaves_open_is_refuted_by_the_retry(monkeyp
     r = symseed.partition(identity_sum, {"x": (-3.0, 3.0)})
     assert r.complete and not r.unknown and len(r.partitions) == 1
     assert r.infeasible == 1 and r.stats.interval_refuted == 1 and r.stats.interval_searches == 1
-    monkeypatch.setattr(interval_reach, "LEVELS", ((10, 1),))  # the whole box only: unknown
+    monkeypatch.setattr(interval_reach, "LEVELS", ((10, 2, 1),))  # the whole box only: unknown
     r = symseed.partition(identity_sum, {"x": (-3.0, 3.0)})
     assert not r.complete and len(r.unknown) == 1 and "whole box" in r.unknown[0].reason

@@ -21,14 +21,15 @@ from symseed.solvers import icp, numeric
 #: conditions with at least this many nodes and a transcendental function or a float rounding
 #: go to interval propagation before z3 (smaller ones are z3's and cvc5's to decide first)
 MIN_NODES = 100
-#: the attempts at a goal, each (rounds of the focused search, boxes of branch and prune); a
-#: goal an attempt leaves open waits until every other goal has had that attempt, then gets the
-#: next. Budgets are counts, so that the same inputs give the same partitions under any load.
+#: the attempts at a goal, each (rounds of the focused search, the rounds without progress it
+#: allows, boxes of branch and prune); a goal an attempt leaves open waits until every other
+#: goal has had that attempt, then gets the next. Budgets are counts, so that the same inputs give the same partitions under any load.
 #: Measured on Acrobot (``benchmarks/acrobot.py``): on its own box, whole-box propagation
 #: refuted ~7% of the open goals at 57 ms each, and 64 to 20,480 boxes at once cost 0.1-1.5 s
 #: per goal (so they come after every goal's first search); with its velocities narrowed to
-#: +-4 rad/s, 4,096 boxes refute 198 of the 210 infeasible branches and 65,536 the other 12
-LEVELS: tuple[tuple[int, int], ...] = ((3, 0), (0, 4096), (10, 0), (0, 65_536))
+#: +-4 rad/s, 4,096 boxes refute 198 of the 210 infeasible branches and 65,536 the other 12.
+#: The third attempt's longer search finds thin paths the first one stopped short of
+LEVELS: tuple[tuple[int, int, int], ...] = ((3, 2, 0), (0, 0, 4096), (30, 4, 0), (0, 0, 65_536))
 SECONDS = 30.0
 #: whether a goal that interval propagation leaves open goes on to z3, cvc5 and the float
 #: checks (on Acrobot-sized conditions they time out: 20 s per query, never an answer)
@@ -68,10 +69,11 @@ def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0, before: s
     ``"unknown"`` (open after the last level, with the reason), ``"open"`` (left to the
     solvers); the explorer marks the goal. ``before``: the account of the earlier attempts,
     which the reason goes on from."""
-    rounds, boxes = LEVELS[level]
+    rounds, patience, boxes = LEVELS[level]
     if rounds:
         starts = ex.witnesses_below(goal.prefix, STARTS)
-        found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=rounds, stop=ex._late)
+        found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=rounds,
+                                patience=patience, stop=ex._late)
         if (done := _first(ex, goal, found)) is not None:
             return done[0], "done", ""
     searched = [before] if before else []

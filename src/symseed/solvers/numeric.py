@@ -142,7 +142,7 @@ def float_neighbours(point: Mapping[str, float | int], box: Box, rng: np.random.
 
 def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
             starts: Sequence[Mapping[str, float | int]] = (), batch: int = 4096, rounds: int = 10,
-            elite: int = 256, stop: Optional[Callable[[], bool]] = None
+            elite: int = 256, patience: int = 2, stop: Optional[Callable[[], bool]] = None
             ) -> Iterator[dict[str, float | int]]:
     """Points likely to satisfy ``lits``, for thin regions that uniform sampling misses: a
     cross-entropy search over the box (vectorised, through the compiled condition). The first
@@ -150,7 +150,7 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     values live) and points around ``starts`` (e.g. witnesses of runs that share most of the
     path) at several scales; each later one is drawn around the best points so far, with their
     spread. Zero-violation points are yielded as found, at most 4 per round; the search ends
-    after ``rounds`` rounds, or two in a row that did not lower the best violation by 1%."""
+    after ``rounds`` rounds, or ``patience`` in a row that did not lower the best violation by 1%."""
     stop = stop or (lambda: False)
     fn = violation_fn(list(lits))
     names = box.names
@@ -204,7 +204,7 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
         improved = not len(best_v) or allv[order[0]] < best_v[0] * 0.99  # by 1% at least
         best_z, best_v = allz[order], allv[order]
         stale = 0 if improved else stale + 1
-        if stale >= 2 or not np.isfinite(best_v[0]):
+        if stale >= patience or not np.isfinite(best_v[0]):
             return
         sd = np.maximum(best_z.std(axis=0), 1e-12)
         c = best_z[rng.integers(0, len(best_z), batch)]
