@@ -427,13 +427,16 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                     truncated = True
                     break
                 if deadline is not None:  # an equal share of what is left, then the rest
-                    ex.deadline = time.monotonic() + (deadline - time.monotonic()) / (len(combos) - len(explorers))
+                    ex.pause_at = time.monotonic() + (deadline - time.monotonic()) / (len(combos) - len(explorers))
                 ex.explore()
                 explorers.append(ex)
+                if not ex.truncated:
+                    solver.forget(ex.stream)
             for ex in explorers:  # those their share cut short go on in turn, to the deadline
                 if ex.truncated and deadline is not None and budget() and time.monotonic() < deadline:
-                    ex.deadline = deadline
+                    ex.pause_at = None
                     ex.explore()
+                    solver.forget(ex.stream)
             truncated |= len(explorers) < len(combos) or any(ex.truncated for ex in explorers)
             for ex in explorers:
                 ex.settle_deferred()

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import time
 
+import pytest
+
 import symseed
 from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
@@ -27,31 +29,50 @@ def step(x, y, a):
 STATE = {"x": (-1.0, 1.0), "y": (-1.0, 1.0)}
 
 
-def _explorer(solver: SolverProcess, deadline) -> Explorer:
+class _PausingExplorer(Explorer):
+    """Pauses before its ``at``-th goal, once (as its time share would, between two goals)."""
+
+    at = 0
+
+    def _out_of_budget(self) -> bool:
+        self.at -= 1
+        return self.at == 0 or super()._out_of_budget()
+
+
+def _explorer(solver: SolverProcess, cls: type = Explorer, a: int = 1) -> Explorer:
     """Its runs are never interrupted (as under run_analysis, whose interrupter keeps the whole
-    analysis' deadline while an explorer's own is its share)."""
-    return Explorer(lambda args: step(*args), as_vars(STATE, "state"), as_vars({"a": [1, 2]}, "action"),
-                    {"a": 1}, symseed.Options(), solver, Counters(), deadline,
-                    interrupter=Interrupter(None))
+    analysis' deadline while an explorer's pause is its share)."""
+    return cls(lambda args: step(*args), as_vars(STATE, "state"), as_vars({"a": [1, 2]}, "action"),
+               {"a": a}, symseed.Options(), solver, Counters(), None, interrupter=Interrupter(None))
 
 
-def test_a_truncated_explorer_resumes_to_the_partitions_of_an_uninterrupted_one():
-    solver = SolverProcess(deadline=None)
+def _leaves(ex: Explorer) -> dict:
+    return {k: (leaf.witness, leaf.returns) for k, leaf in ex.leaves.items()}
+
+
+@pytest.mark.parametrize("at", [1, 2, 5, 9])
+def test_a_paused_explorer_resumes_to_what_an_uninterrupted_one_finds(at):
+    """Partitions, witnesses, unknowns and infeasible goals alike, whatever ran in between
+    (another explorer's queries on the same solver)."""
+    solver, other = SolverProcess(deadline=None), SolverProcess(deadline=None)
     try:
         with patched([globals()]):
-            whole = _explorer(solver, None)
+            whole = _explorer(other)
             whole.explore()
-            cut = _explorer(solver, time.monotonic() - 1.0)  # already late: one run, then truncated
+            cut = _explorer(solver, _PausingExplorer)
+            cut.at = at  # type: ignore[attr-defined]
             cut.explore()
-            assert cut.truncated and len(cut.leaves) == 1
-            cut.deadline = None
+            assert cut.truncated and len(cut.leaves) < len(whole.leaves)
+            _explorer(solver, a=2).explore()  # another stream on the same solver, in between
             cut.explore()
     finally:
         solver.close()
+        other.close()
     assert not whole.truncated and not cut.truncated
     assert len(whole.leaves) >= 8
-    assert set(cut.leaves) == set(whole.leaves)
-    assert not cut.unknown and not whole.unknown
+    assert _leaves(cut) == _leaves(whole)
+    assert cut.unknown == whole.unknown == []
+    assert cut.counters.infeasible == whole.counters.infeasible
 
 
 def slow_first(x, a):

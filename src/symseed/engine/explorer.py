@@ -171,6 +171,9 @@ class Explorer:
         self.unknown: list[UnknownRecord] = []
         self.truncated = False
         self.pending: list[tuple[Key, Any]] = []
+        #: ``time.monotonic()`` at which exploring pauses, between two goals (never inside one:
+        #: a paused explorer resumes exactly as if it had not stopped); ``deadline`` ends it
+        self.pause_at: Optional[float] = None
         self._stack: Optional[list[tuple[Key, Any]]] = None  # goals left, once exploring
         self._auto = False
         #: goals interval_reach left open, asked again with a larger budget once the stack is
@@ -183,6 +186,8 @@ class Explorer:
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
         key = repr(sorted(fixed_action.items())).encode()
+        #: names this explorer's state in the shared solver (``SolverProcess.use``)
+        self.stream = key.decode()
         self._float_arith: dict[int, bool] = {}
         self._abstract: dict[int, bool] = {}
         #: literal id -> (input, comparison, constant) when it compares an input with a constant
@@ -374,6 +379,8 @@ class Explorer:
         """Explore until every goal is decided or the budget ends (``truncated``). A truncated
         explorer resumes where it stopped when called again with a later ``deadline``."""
         self.truncated = False
+        if self.solver is not None:
+            self.solver.use(self.stream)  # this explorer's own solver state, whatever ran between
         if self._stack is None:
             point = self.initial_point()
             run, out, cut = self.run(point)
@@ -402,9 +409,11 @@ class Explorer:
             if goal.resolved():
                 continue
             calls = self.counters.solver_calls
+            waiting = len(self._deferred)
             got = self._reach(goal)
-            if not goal.resolved() and self._out_of_budget():  # left open at the deadline
-                stack.append((prefix, outcome))  # asked again on resuming
+            if self._late() or not self.path_budget():
+                if not goal.resolved() and len(self._deferred) == waiting:
+                    stack.append((prefix, outcome))  # cut short: asked again on resuming
                 self.truncated = True
                 return
             if got is not None and outcome is OTHER:
@@ -504,7 +513,7 @@ class Explorer:
                 if fresh < _SAMPLE_BATCH * _SAMPLE_NEW:
                     break
                 fresh = 0
-            if self._out_of_budget():
+            if self._must_stop():  # (not the pause: the pass is part of one step, as a goal is)
                 break
             known = len(self.leaves)
             u = rng.uniform(low, high)
@@ -548,9 +557,13 @@ class Explorer:
         return []
 
     def _out_of_budget(self) -> bool:
-        if self._late():
+        """Whether to stop before the next goal: the deadline, the path budget, or the pause."""
+        if self._must_stop():
             return True
-        return not self.path_budget()
+        return self.pause_at is not None and time.monotonic() >= self.pause_at
+
+    def _must_stop(self) -> bool:
+        return self._late() or not self.path_budget()
 
     def _late(self) -> bool:
         return self.deadline is not None and time.monotonic() >= self.deadline

@@ -278,6 +278,26 @@ class SolverProcess:
         self.calls = 0
         self.kills = 0
         self.solver_seconds = 0.0  # time spent inside the solvers (the rest is IPC)
+        #: the in-process state of every stream but the current one (``use``)
+        self._stream: Any = None
+        self._streams: dict[Any, tuple[_Session | None, set[int]]] = {}
+
+    def use(self, stream: Any) -> None:
+        """Answer the following queries from ``stream``'s own z3 state: each explorer has one,
+        so that its answers (models included) do not depend on what other explorers asked in
+        between (a paused explorer resumes exactly as if it had not stopped)."""
+        if stream == self._stream:
+            return
+        self._streams[self._stream] = (self._session, self._known_here)
+        self._session, self._known_here = self._streams.pop(stream, (None, set()))
+        self._stream = stream
+
+    def forget(self, stream: Any) -> None:
+        """Drop ``stream``'s state (its explorer is done)."""
+        if stream == self._stream:
+            self._drop_session()
+        else:
+            self._streams.pop(stream, None)
 
     def _ensure(self) -> None:
         if self._proc is not None and self._proc.is_alive():
