@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 import symseed
@@ -41,3 +42,30 @@ def test_a_complete_run_under_a_timeout_is_the_run_without_one():
     timed = symseed.partition(coupled, STATE, ACTION, timeout=5.0 * max(1.0, whole.stats.seconds / 3.9))
     assert timed.complete
     assert _document(timed) == _document(whole)
+
+
+def overflow_check(x, y):
+    if math.isinf(x * y):
+        return 1
+    return 0
+
+
+def overflow_check_np(x, y):
+    if np.isfinite(np.float64(x) * y):
+        return 0
+    return 1
+
+
+@pytest.mark.parametrize("step", [overflow_check, overflow_check_np])
+def test_an_overflow_check_on_a_box_where_the_value_overflows_is_not_complete(step):
+    """x * y overflows to inf on most of this box (|x y| > 1.8e308), where the step returns 1
+    and the engine refuses to follow the run (overflow is not modelled). The analysis must not
+    call itself complete with the one path ``true -> 0``: it must refuse (UnsupportedConstruct)
+    or leave the overflowing inputs unknown."""
+    assert step(1e300, 1e300) == 1
+    try:
+        r = symseed.partition(step, {"x": (-1e300, 1e300), "y": (-1e300, 1e300)}, timeout=20)
+    except symseed.errors.UnsupportedConstruct as e:
+        assert "overflow" in str(e)
+        return
+    assert not r.complete, [(p.condition, p.returns) for p in r.partitions]
