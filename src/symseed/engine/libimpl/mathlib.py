@@ -126,6 +126,21 @@ def copysign(x, y):
     return wrap(c, T.mk_neg(tx) if negative != x_negative else tx)
 
 
+def finite_on_path(t: Any) -> None:
+    """A symbolic value found finite on this run: -max <= t <= max (float64's largest) joins the
+    path condition, so that inputs where the same expression overflows (inf, then nan) make a
+    branch of their own (the explorer meets it, and the run there is refused: overflow is not
+    modelled) instead of being taken for this path."""
+    if not isinstance(t, T.Term) or t.sort != T.REAL:
+        return  # integers do not overflow
+    top = T.mk_const(_FLOAT_MAX)
+    branch(T.mk_cmp("le", t, top), True)
+    branch(T.mk_cmp("ge", t, T.mk_neg(top)), True)
+
+
+_FLOAT_MAX = 1.7976931348623157e308
+
+
 def _finite_check(name: str, finite_answer: bool):
     orig = ORIG[name]
 
@@ -136,7 +151,7 @@ def _finite_check(name: str, finite_answer: bool):
         if not ORIG["isfinite"](c):
             raise unsupported(f"math.{name} of a symbolic value that overflowed to {float(c)!r} "
                               "(overflow is not modelled)")
-        # a symbolic value over the finite box is a real number: finite, never nan or inf
+        finite_on_path(_split(x)[1])
         return finite_answer
     f.__name__ = name
     f.__wrapped__ = orig  # type: ignore[attr-defined]

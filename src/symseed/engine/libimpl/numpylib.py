@@ -15,7 +15,8 @@ import numpy as np
 
 from symseed.engine import numpy_support as nps
 from symseed.core import terms as T
-from symseed.engine.libimpl.mathlib import atan2_model, copysign, hypot_model, MODELS as MATH
+from symseed.engine.libimpl.mathlib import MODELS as MATH
+from symseed.engine.libimpl.mathlib import atan2_model, copysign, finite_on_path, hypot_model
 from symseed.engine.proxy import SymBool, SymNum, _split, is_symbolic
 from symseed.engine.tracer import branch, unsupported
 
@@ -83,6 +84,7 @@ def _finite_ufunc(answer: bool):
         if not np.isfinite(c):
             raise unsupported(f"numpy.{ufunc.__name__} of a symbolic value that overflowed to "
                               f"{float(c)!r} (overflow is not modelled)")
+        finite_on_path(_split(a)[1])
         return np.bool_(answer)
     return f
 
