@@ -69,3 +69,21 @@ def test_an_overflow_check_on_a_box_where_the_value_overflows_is_not_complete(st
         assert "overflow" in str(e)
         return
     assert not r.complete, [(p.condition, p.returns) for p in r.partitions]
+
+
+def test_interval_propagation_keeps_float64_runs_whose_value_overflowed():
+    """On this box x * y overflows to inf in every float64 run, so ``x * y > 0`` holds
+    everywhere (``decide`` says so). The scalar backward rule of ``mul`` unrounded the result's
+    interval [inf, inf] to itself (the exact product is any real above the largest float):
+    ``contract`` then called the box empty, i.e. no float64 run on this path."""
+    from symseed.core import terms as T
+    from symseed.solvers import intervals
+
+    x, y = T.mk_var("x", "Real"), T.mk_var("y", "Real")
+    box = {"x": (1e200, 1e300), "y": (1e200, 1e300)}
+    lit = T.mk_cmp("gt", T.mk_mul(x, y), T.mk_const(0))
+    assert 1e200 * 1e200 > 0
+    assert intervals.decide(lit, box) is True
+    got = intervals.contract([lit], box)
+    assert got is not None
+    assert got["x"][0] <= 1e200 and got["x"][1] >= 1e300
