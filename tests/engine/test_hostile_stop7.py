@@ -87,3 +87,15 @@ def test_interval_propagation_keeps_float64_runs_whose_value_overflowed():
     got = intervals.contract([lit], box)
     assert got is not None
     assert got["x"][0] <= 1e200 and got["x"][1] >= 1e300
+
+
+def test_the_scalar_mul_rule_learns_nothing_from_an_operand_that_overflowed():
+    """n = a * b with a run's a = inf (an intermediate that overflowed): n = inf for every
+    positive b, so b must keep its whole interval (it was narrowed to [0, 1e-300])."""
+    from symseed.core import ops
+
+    a, b = math.inf, 2.1766725000471646e-253
+    assert a * b == math.inf
+    (_, (lo, hi)) = ops.OPS["mul"].backward_scalar((math.inf, math.inf), (math.inf, math.inf),
+                                                   (0.0, 1.975583503462988e280))
+    assert lo <= b <= hi
