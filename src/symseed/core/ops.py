@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 import operator
+import sys
 from math import atan, ceil, cos, exp, floor, isfinite, isnan, log, sin, sqrt, tan, tanh  # unpatched (*)
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
@@ -215,15 +216,34 @@ def _widened(form: Callable[[Interval, Interval], Interval]) -> Callable[[Interv
     return f
 
 
+def _by_finite(form: Callable[[Interval, Interval], Interval]) -> Callable[[Interval, Interval], Interval]:
+    """``form`` widened, where the rules use it to invert a product or a quotient by the other
+    operand ``y``: a run whose ``y`` overflowed to +-inf says nothing of the operand sought
+    (``inf * a`` is inf for any positive ``a``), so an infinite end of ``y`` gives the whole line."""
+    def f(x: Interval, y: Interval) -> Interval:
+        if math.isinf(y[0]) or math.isinf(y[1]):
+            return _FULL
+        lo, hi = form(x, y)
+        return widen(lo, hi)
+    return f
+
+
+def _unround(x: Interval) -> Interval:
+    """A float64 result's interval -> one that holds the exact value it was rounded from: an
+    end at +-inf (the run overflowed) holds every real beyond the largest float."""
+    top = sys.float_info.max
+    return widen(top if x[0] == math.inf else x[0], -top if x[1] == -math.inf else x[1])
+
+
 def _meet(x: Interval, y: Interval) -> Interval:
     return (x[0] if x[0] > y[0] else y[0], x[1] if x[1] < y[1] else y[1])
 
 
 #: the algebra of the backward rules over one box of plain floats (``Op.backward_scalar``)
 SCALAR: BW.Algebra[float] = BW.Algebra(
-    "scalar", add=_widened(_iv_add), sub=_widened(_iv_sub), mul=_widened(_iv_mul),
-    div=_widened(_iv_div), neg=lambda x: (-x[1], -x[0]), meet=_meet,
-    unround=lambda x: widen(x[0], x[1]), zero_in=lambda x: x[0] <= 0 <= x[1],
+    "scalar", add=_widened(_iv_add), sub=_widened(_iv_sub), mul=_by_finite(_iv_mul),
+    div=_by_finite(_iv_div), neg=lambda x: (-x[1], -x[0]), meet=_meet,
+    unround=lambda x: _unround(x), zero_in=lambda x: x[0] <= 0 <= x[1],
     pick=lambda c, x, y: x if c else y, whole=_FULL, before=lambda e: e, after=lambda e: e)
 
 
