@@ -99,3 +99,12 @@ def test_the_scalar_mul_rule_learns_nothing_from_an_operand_that_overflowed():
     (_, (lo, hi)) = ops.OPS["mul"].backward_scalar((math.inf, math.inf), (math.inf, math.inf),
                                                    (0.0, 1.975583503462988e280))
     assert lo <= b <= hi
+
+
+@pytest.mark.parametrize("step", [overflow_check, overflow_check_np])
+def test_an_overflow_check_where_nothing_overflows_stays_complete(step):
+    """The finiteness branches are infeasible on a box where x * y cannot overflow: one path,
+    complete (nothing refused)."""
+    r = symseed.partition(step, {"x": (-1.0, 1.0), "y": (-1.0, 1.0)}, timeout=20)
+    assert r.complete
+    assert [p.returns for p in r.partitions] == [0]
