@@ -62,7 +62,8 @@ def test_an_overflow_check_on_a_box_where_the_value_overflows_is_not_complete(st
     and the engine refuses to follow the run (overflow is not modelled). The analysis must not
     call itself complete with the one path ``true -> 0``: it must refuse (UnsupportedConstruct)
     or leave the overflowing inputs unknown."""
-    assert step(1e300, 1e300) == 1
+    with np.errstate(over="ignore"):
+        assert step(1e300, 1e300) == 1
     try:
         r = symseed.partition(step, {"x": (-1e300, 1e300), "y": (-1e300, 1e300)}, timeout=20)
     except symseed.errors.UnsupportedConstruct as e:
