@@ -34,9 +34,12 @@ def _document(r: symseed.Partitioning) -> dict:
 @pytest.mark.slow  # ~9 s: two analyses of ~4 s
 def test_a_complete_run_under_a_timeout_is_the_run_without_one():
     """The contract: same inputs, the same document except ``stats.seconds``. A timeout long
-    enough for the whole analysis must not change it: the share of the first action ends in
-    the middle of a goal here (the whole run takes ~4 s, the first share is 5/3 s), and the goal
-    asked again on resuming gives other witnesses."""
+    enough for the whole analysis must not change it. Here (the whole run takes ~4 s, the first
+    share is 5/3 s) action 0's share ends during its first solver query, which is asked again on
+    resuming (stats differ), and actions 1 and 2 run their queries after a different history
+    of the shared solver process: their models, so their witnesses, differ (action 2, never
+    interrupted, gets 6 of its 7 witnesses changed; so does dropping action 0 without any
+    timeout). Which witnesses come out depends on where the wall clock cuts the shares."""
     whole = symseed.partition(coupled, STATE, ACTION)
     assert whole.complete
     timed = symseed.partition(coupled, STATE, ACTION, timeout=5.0 * max(1.0, whole.stats.seconds / 3.9))
