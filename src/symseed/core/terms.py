@@ -8,6 +8,7 @@ worker to receive each node once). Float constants are kept as exact rationals.
 from __future__ import annotations
 
 import math
+import re
 from fractions import Fraction
 from typing import Callable, Iterable, Iterator, Union
 
@@ -471,14 +472,36 @@ def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
 
     ``names`` maps term ids to short names printed in their place (see :func:`shared_subterms`).
     """
-    memo: dict[int, tuple[str, int]] = {}
+    memo: dict[int, tuple[Text, int]] = {}
     stop = {i for i in names if i != t.id} if names else None
     for n in postorder([t], stop):
         if stop is not None and n.id in stop:
             memo[n.id] = (names[n.id], 9)  # type: ignore[index]
         else:
             memo[n.id] = _infix_node(n, memo)
-    return memo[t.id][0]
+    return _flat(memo[t.id][0])
+
+
+#: printed text under construction: a string, or a tuple of pieces (joined once, by
+#: :func:`_flat`, so that a long chain of operations costs text linear in its length, not
+#: quadratic as when each node's string copies its children's)
+Text = Union[str, tuple]
+
+
+def _flat(text: Text) -> str:
+    out: list[str] = []
+    stack = [text]
+    while stack:
+        x = stack.pop()
+        if isinstance(x, str):
+            out.append(x)
+        else:
+            stack.extend(reversed(x))
+    return "".join(out)
+
+
+def _paren(text: Text) -> Text:
+    return ("(", text, ")")
 
 
 def size(t: Term) -> int:
@@ -566,16 +589,14 @@ def shared_subterms(lits: Iterable[Term], min_uses: int = 3, min_size: int = 5,
     return sorted(out.values(), key=lambda t: t.id)
 
 
-def _infix_node(n: Term, memo: dict[int, tuple[str, int]]) -> tuple[str, int]:
+def _infix_node(n: Term, memo: dict[int, tuple[Text, int]]) -> tuple[Text, int]:
     op = n.op
     if op == "add" and n.args[1].is_const and n.args[1].sort != BOOL and n.args[1].value < 0:
         ls, lp = memo[n.args[0].id]
-        left = ls if lp >= 4 else f"({ls})"
-        return (f"{left} - {fmt_const(-n.args[1].value)}", 4)
+        return ((ls if lp >= 4 else _paren(ls), " - ", fmt_const(-n.args[1].value)), 4)
     if op == "sub" and n.args[1].is_const and n.args[1].value < 0:
         ls, lp = memo[n.args[0].id]
-        left = ls if lp >= 4 else f"({ls})"
-        return (f"{left} + {fmt_const(-n.args[1].value)}", 4)
+        return ((ls if lp >= 4 else _paren(ls), " + ", fmt_const(-n.args[1].value)), 4)
     if op == "const":
         s = fmt_const(n.value)
         return (s, 9 if not s.startswith("-") else 6)
@@ -586,22 +607,21 @@ def _infix_node(n: Term, memo: dict[int, tuple[str, int]]) -> tuple[str, int]:
     if spec.style == "binary":
         (ls, lp), (rs, rp) = kids
         prec = spec.prec
-        left = ls if lp >= prec else f"({ls})"
-        right = rs if rp > prec or (rp == prec and spec.assoc) else f"({rs})"
-        return (f"{left} {spec.infix} {right}", prec)
+        left = ls if lp >= prec else _paren(ls)
+        right = rs if rp > prec or (rp == prec and spec.assoc) else _paren(rs)
+        return ((left, f" {spec.infix} ", right), prec)
     if spec.style == "prefix":
-        s, p = kids[0]
-        return (f"{spec.infix}{s}" if p >= spec.prec else f"{spec.infix}({s})", spec.prec)
+        a, p = kids[0]
+        return ((spec.infix, a if p >= spec.prec else _paren(a)), spec.prec)
     if spec.style == "pow":
-        s, p = kids[0]
-        base = s if p >= 9 else f"({s})"
-        return (f"{base}{spec.infix}{kids[1][0]}", spec.prec)
+        a, p = kids[0]
+        return ((a if p >= 9 else _paren(a), spec.infix, kids[1][0]), spec.prec)
     if spec.style == "same":
         return kids[0]
     if spec.style == "ite":
         c, a, b = (k[0] for k in kids)
-        return (f"({c} ? {a} : {b})", 9)
-    return (f"{spec.infix}({kids[0][0]})", 9)  # functions: cos, sin, floor, sqrt...
+        return (("(", c, " ? ", a, " : ", b, ")"), 9)
+    return ((spec.infix, _paren(kids[0][0])), 9)  # functions: cos, sin, floor, sqrt...
 
 
 def _smt_const(v: ConstValue) -> str:
@@ -631,18 +651,21 @@ def to_smtlib(t: Term) -> str:
     division and modulo of integers by positive constants coincide with SMT-LIB ``div``/``mod``.
     """
     named = {n.id for n in linear_names([t]) if n is not t}
-    memo: dict[int, str] = {}
+    memo: dict[int, Text] = {}
     defs: list[str] = []
     for n in postorder([t]):
         _smt_node(n, memo)
         if n.id in named:
             name = f"e!{len(defs) + 1}"
-            defs.append(f"(define-fun {name} () {n.sort} {memo[n.id]})")
+            defs.append(f"(define-fun {name} () {n.sort} {_flat(memo[n.id])})")
             memo[n.id] = name
-    return "".join(d + "\n" for d in defs) + f"(assert {memo[t.id]})"
+    return "".join(d + "\n" for d in defs) + "(assert " + _flat(memo[t.id]) + ")"
 
 
-def _smt_node(n: Term, memo: dict[int, str]) -> None:
+_HOLE = re.compile("\x00([0-9]+)\x00")
+
+
+def _smt_node(n: Term, memo: dict[int, Text]) -> None:
     op = n.op
     if op == "const":
         memo[n.id] = _smt_const(n.value)
@@ -651,10 +674,16 @@ def _smt_node(n: Term, memo: dict[int, str]) -> None:
     else:
         spec = ops.OPS[op]
         kids = [memo[c.id] for c in n.children()]
-        if spec.smt_text is not None:
-            memo[n.id] = spec.smt_text(kids)
+        if spec.smt_text is not None:  # the op's own format, its operands put in its holes
+            # (plain-string operands as themselves: pow reads its exponent's text)
+            parts = _HOLE.split(spec.smt_text([k if isinstance(k, str) else f"\x00{i}\x00"
+                                               for i, k in enumerate(kids)]))
+            memo[n.id] = tuple(kids[int(x)] if i % 2 else x for i, x in enumerate(parts))
         else:
-            memo[n.id] = f"({spec.smtlib} " + " ".join(kids) + ")"
+            pieces: list[Text] = [f"({spec.smtlib}"]
+            for k in kids:
+                pieces += [" ", k]
+            memo[n.id] = (*pieces, ")")
 
 
 def conjunction(lits: list[Term]) -> Term:
