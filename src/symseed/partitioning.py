@@ -437,7 +437,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                     ex.pause_at = None
                     ex.explore()
                     solver.forget(ex.stream)
-            truncated |= len(explorers) < len(combos) or any(ex.truncated for ex in explorers)
+            truncated |= any(ex.truncated for ex in explorers)
             for ex in explorers:
                 ex.settle_deferred()
             for ex in explorers:

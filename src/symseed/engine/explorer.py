@@ -177,11 +177,10 @@ class Explorer:
         self._stack: Optional[list[tuple[Key, Any]]] = None  # goals left, once exploring
         self._auto = False
         #: goals interval_reach left open, asked again with a larger budget once the stack is
-        #: empty, in the order met; the attempt each goal is at; and those still open (path
-        #: literals, why), unknown if exploring ends before they are decided
+        #: empty, in the order met; and for each goal attempted and still open, its next attempt,
+        #: path literals and account so far (unknown if exploring ends before it is decided)
         self._deferred: list[tuple[Key, Any]] = []
-        self._levels: dict[tuple[Key, Any], int] = {}
-        self._waiting: dict[tuple[Key, Any], tuple[tuple[T.Term, ...], str]] = {}
+        self._waiting: dict[tuple[Key, Any], tuple[int, tuple[T.Term, ...], str]] = {}
         self.struggling = False
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
@@ -492,8 +491,7 @@ class Explorer:
             if fl.status != "unsat":
                 return "miss" if fl.status == "sat" else "unknown"
         for g in group:
-            g.mark(INFEASIBLE)
-            self.counters.infeasible += 1
+            self._infeasible(g)
         return "closed"
 
     def _sample(self, n: int) -> None:
@@ -532,17 +530,22 @@ class Explorer:
         and the solver's assertion stack moves little between them."""
         self.pending.sort(key=lambda item: item[0])
 
+    def _infeasible(self, goal: "Goal") -> None:
+        goal.mark(INFEASIBLE)
+        self.counters.infeasible += 1
+
+    def _unknown(self, goal: "Goal", path_lits: Sequence[T.Term], reason: str) -> None:
+        goal.mark(UNKNOWN)
+        self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
+
     def settle_deferred(self) -> None:
         """The goals still open after an attempt when exploring ended (at the deadline) are
         unknown, with the reason of their last attempt."""
-        for (prefix, outcome), (lits, why) in self._waiting.items():
+        for (prefix, outcome), (_level, lits, why) in self._waiting.items():
             goal = Goal(self.tree[prefix], prefix, outcome)
             if not goal.resolved():
-                goal.mark(UNKNOWN)
-                self.unknown.append(UnknownRecord(
-                    prefix + (outcome,), lits,
-                    f"no witness found and not refuted: {why}; a larger budget was due when "
-                    "exploring ended"))
+                self._unknown(goal, lits, f"no witness found and not refuted: {why}; a larger "
+                              "budget was due when exploring ended")
         self._deferred.clear()
         self._waiting.clear()
 
@@ -640,25 +643,20 @@ class Explorer:
             if got is not None or goal.resolved() or self._late():
                 return got
         if goal.outcome is not OTHER and self._settled_by_intervals(goal):
-            goal.mark(INFEASIBLE)
-            self.counters.infeasible += 1
+            self._infeasible(goal)
             return None
         path_lits = self.literals_of(goal.prefix) + goal.literals()
         lits = self.bounds + path_lits
         if interval_reach.wanted(path_lits):
-            level = self._levels.get((goal.prefix, goal.outcome), 0)
-            before = self._waiting.get((goal.prefix, goal.outcome), ((), ""))[1]
+            level, _lits, before = self._waiting.get((goal.prefix, goal.outcome), (0, (), ""))
             got, verdict, why = interval_reach.reach(self, goal, path_lits, level, before)
             if verdict == "infeasible":  # every box pruned: no float64 run takes it
-                goal.mark(INFEASIBLE)
-                self.counters.infeasible += 1
+                self._infeasible(goal)
             elif verdict == "unknown":
-                goal.mark(UNKNOWN)
-                self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), why))
+                self._unknown(goal, path_lits, why)
             elif verdict == "retry":  # a larger budget once every other goal is decided
-                self._levels[(goal.prefix, goal.outcome)] = level + 1
                 self._deferred.append((goal.prefix, goal.outcome))
-                self._waiting[(goal.prefix, goal.outcome)] = (tuple(path_lits), why)
+                self._waiting[(goal.prefix, goal.outcome)] = (level + 1, tuple(path_lits), why)
             if verdict != "open":
                 return got
         if self.struggling:  # z3 timed out here before: the cheap numeric search goes first
@@ -682,8 +680,7 @@ class Explorer:
                 return got
         if ans.abstracted or ans.status == "unknown":
             if self._contracted_empty(goal, path_lits):
-                goal.mark(INFEASIBLE)
-                self.counters.infeasible += 1
+                self._infeasible(goal)
                 return None
             got = self._try_contracted(goal, path_lits)
             if got is not None or goal.resolved() or self._late():
@@ -707,8 +704,7 @@ class Explorer:
             return None
         if reason is None:
             return self._infeasible_in_floats(goal, lits, path_lits, searched=True)
-        goal.mark(UNKNOWN)
-        self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
+        self._unknown(goal, path_lits, reason)
         return None
 
     def _settled_by_intervals(self, goal: "Goal") -> bool:
@@ -795,8 +791,7 @@ class Explorer:
         seen = {o[1] for o in goal.node.child}
         lo, hi = int(var.low), int(var.high)  # type: ignore[arg-type]
         if len(seen) >= hi - lo + 1 and all(lo <= x <= hi for x in seen):
-            goal.mark(INFEASIBLE)
-            self.counters.infeasible += 1
+            self._infeasible(goal)
             return None
         x = next((x for x in range(lo, hi + 1) if x not in seen), None)
         if x is None or goal.node.point is None:
@@ -813,16 +808,14 @@ class Explorer:
         as infeasible in ``stats.rounding_unverified`` instead)."""
         if not any(_has_float_arith(l, self._float_arith) for l in path_lits) or (
                 self._contracted_empty(goal, path_lits)):
-            goal.mark(INFEASIBLE)
-            self.counters.infeasible += 1
+            self._infeasible(goal)
             return None
         self.counters.solver_calls += 1
         fl = self.solver.check_float(lits, self.options.solver_timeout, self.box_bounds)
         if self._late():
             return None
         if fl.status == "unsat":
-            goal.mark(INFEASIBLE)
-            self.counters.infeasible += 1
+            self._infeasible(goal)
             return None
         hint: Optional[Point] = None
         if fl.status == "sat":
@@ -835,8 +828,7 @@ class Explorer:
         else:
             reason = f"infeasible over the reals; float64 rounding not ruled out ({fl.reason}"
         if self.options.assume_real_arithmetic:
-            goal.mark(INFEASIBLE)
-            self.counters.infeasible += 1
+            self._infeasible(goal)
             self.counters.rounding_unverified += 1
             return None
         if not searched:
@@ -845,17 +837,14 @@ class Explorer:
                 return got
         if len(T.postorder(path_lits)) > _MAX_FP_NODES:  # bit-blasting would not finish
             reason += "; too large for a bit-exact float64 check"
-            goal.mark(UNKNOWN)
-            self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits),
-                                              reason + "; numeric search over float64 found no witness)"))
+            self._unknown(goal, path_lits, reason + "; numeric search over float64 found no witness)")
             return None
         self.counters.solver_calls += 1
         ex = self.solver.check_fp(lits, self.options.solver_timeout)
         if self._late():
             return None
         if ex.status == "unsat":
-            goal.mark(INFEASIBLE)
-            self.counters.infeasible += 1
+            self._infeasible(goal)
             return None
         if ex.status == "sat":
             got = self._try_around(self._point_from_model(ex.model), goal, 8)
@@ -865,8 +854,7 @@ class Explorer:
         else:
             reason += f"; {ex.reason}"
         reason += "; numeric search over float64 found no witness)"
-        goal.mark(UNKNOWN)
-        self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
+        self._unknown(goal, path_lits, reason)
         return None
 
     def _unresolved_reason(self, ans, lits: list[T.Term]) -> Optional[str]:
