@@ -24,6 +24,7 @@ from typing import Any, Literal
 import yaml
 
 from symseed.errors import UsageError
+from symseed.seeding.distribution import BASES, check_base
 
 #: the algorithm names of ``symseed train --algo``
 ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
@@ -63,6 +64,21 @@ PAPER_PAIRS: tuple[tuple[str, str], ...] = (
 
 EvalUnit = Literal["episodes", "steps"]
 
+#: implementations of the learners (``RunConfig.impl``): ``numpy`` (the tabular learners),
+#: ``sb3`` (Stable-Baselines3, the deep algorithms' default) and ``jax`` (batched JAX learners
+#: of the deep algorithms on the JAX ports of the environments)
+IMPLS: tuple[str, ...] = ("numpy", "sb3", "jax")
+
+
+def default_impl(algo: str) -> str:
+    """The implementation a run of ``algo`` uses unless it names one."""
+    return "sb3" if algo in SB3_ALGOS else "numpy"
+
+
+def impls_of(algo: str) -> tuple[str, ...]:
+    """The implementations ``algo`` has."""
+    return ("sb3", "jax") if algo in SB3_ALGOS else ("numpy",)
+
 
 @dataclass(frozen=True)
 class RunConfig:
@@ -71,8 +87,11 @@ class RunConfig:
     Fields:
         env_id: a symseed id (``symseed/SafariCar-v0``) or a classic-control id (``CartPole-v1``).
         algo: one of :data:`ALGOS`.
-        p_seed: probability that an episode starts from a seed (else uniform over the state
-            bounds); 0 is the paper's uniform baseline, 1 is pure SymSeed.
+        p_seed: probability that an episode starts from a seed (else from ``base``); 0 is the
+            base alone, 1 is pure SymSeed.
+        base: where the other episodes start (:data:`BASES`): ``uniform`` over the state bounds
+            (the paper's baseline) or ``standard``, the environment's own ``reset()``.
+        impl: the learner's implementation (:data:`IMPLS`); None: :func:`default_impl`.
         budget_steps: the training budget in environment steps, or None.
         episodes: the training budget in episodes (the paper's budgets), or None.
         seed: the run seed (learner, exploration, start states, environment noise).
@@ -90,6 +109,8 @@ class RunConfig:
     env_id: str
     algo: str
     p_seed: float = 0.0
+    base: str = "uniform"
+    impl: str | None = None
     budget_steps: int | None = None
     episodes: int | None = None
     seed: int = 0
@@ -106,6 +127,8 @@ class RunConfig:
     seeds_file: str | None = None
 
     def __post_init__(self) -> None:
+        if self.impl is None and self.algo in ALGOS:
+            object.__setattr__(self, "impl", default_impl(self.algo))
         self.validate()
 
     # -- checks ---------------------------------------------------------------------------
@@ -118,6 +141,10 @@ class RunConfig:
         p = self.p_seed
         if isinstance(p, bool) or not isinstance(p, numbers.Real) or not (0.0 <= p <= 1.0):
             raise UsageError(f"p_seed must be a probability in [0, 1], got {p!r}")
+        check_base(self.base)
+        if self.impl not in impls_of(self.algo):
+            raise UsageError(f"{self.algo} has no {self.impl!r} implementation; choose one of "
+                             f"{', '.join(impls_of(self.algo))}")
         if (self.budget_steps is None) == (self.episodes is None):
             raise UsageError(
                 "give exactly one budget: budget_steps (--budget STEPS) or episodes (--episodes N), "

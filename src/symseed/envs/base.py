@@ -34,7 +34,7 @@ class SymseedEnv(gym.Env):
     PARTITION_KWARGS: ClassVar[dict[str, Any]] = {}
     #: when set, a reset without a given state draws its start state with this function of
     #: ``self.np_random`` instead of the default start distribution; it must return a valid
-    #: state. Set by ``symseed.SymSeedReset`` for the duration of its resets only.
+    #: state, or None for a draw of the default one. Set by ``symseed.SymSeedReset`` for the duration of its resets only.
     start_sampler: Any = None
 
     def __init__(self) -> None:
@@ -77,7 +77,8 @@ class SymseedEnv(gym.Env):
         if options.get("state") is not None:
             self.state = self.STATE_SPEC.validate(options["state"], self.ENV_NAME)
         elif self.start_sampler is not None:
-            self.state = self.start_sampler(self.np_random)
+            drawn = self.start_sampler(self.np_random)
+            self.state = self._start_state() if drawn is None else drawn
         else:
             self.state = self._start_state()
         return self._obs(), {}

@@ -1,9 +1,14 @@
-"""The initial-state distribution: a mixture of SymSeed and uniform sampling at ratio ``p_seed``.
+"""The initial-state distribution: a mixture of SymSeed seeds and a base distribution at ratio
+``p_seed``.
 
 With probability ``p_seed`` a partition is drawn uniformly among those with a usable seed, then
-one of its seeds uniformly; otherwise a state is drawn uniformly over the environment's finite
-bounds (:func:`symseed.envs.state_spec`; integers uniformly on their lattice), the paper's
-baseline. ``p_seed = 0`` is that baseline, ``p_seed = 1`` SymSeed alone.
+one of its seeds uniformly; otherwise the state comes from the *base* (:data:`BASES`):
+
+* ``uniform``: uniformly over the environment's finite bounds (:func:`symseed.envs.state_spec`;
+  integers uniformly on their lattice), the paper's baseline;
+* ``standard``: the environment's own ``reset()``, the start distribution users train from.
+
+``p_seed = 0`` is the base alone, ``p_seed = 1`` SymSeed alone.
 
 Terminal states (:func:`symseed.envs.is_terminal`, documented per environment: e.g. Safari
 Car's summit p >= 2.4, Braking Car's v = 0 or p >= 10) never start an episode: a uniform draw
@@ -15,6 +20,7 @@ that is terminal is redrawn, and terminal seeds are set aside when the distribut
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, Optional
 
 import numpy as np
@@ -25,6 +31,17 @@ from symseed.seeding.seedset import SeedSet
 
 #: uniform draws before giving up on finding a non-terminal state
 MAX_REDRAWS = 10_000
+#: the base distributions of a mixture (module docstring)
+BASES: tuple[str, ...] = ("uniform", "standard")
+#: the source of a start drawn from the ``standard`` base (``info["symseed"]``)
+STANDARD = "standard"
+
+
+def check_base(base: Any) -> str:
+    if base not in BASES:
+        raise UsageError(f"base must be one of {', '.join(BASES)} (uniform: over the state "
+                         f"bounds; standard: the environment's own reset()), got {base!r}")
+    return str(base)
 
 
 def check_p_seed(p_seed: Any) -> float:
@@ -52,10 +69,20 @@ def uniform_state(spec: StateSpec, rng: np.random.Generator) -> tuple[float | in
 
 
 class StartDistribution:
-    """Draws start states of ``env_id``: seeds with probability ``p_seed``, else uniform."""
+    """Draws start states of ``env_id``: seeds with probability ``p_seed``, else from ``base``.
 
-    def __init__(self, env_id: str, seeds: Optional[SeedSet], p_seed: float) -> None:
+    ``standard``: draws one start of the environment's own ``reset()`` from a generator; without
+    it a ``standard`` base draw is ``None``, which tells the caller (``SymSeedReset``) to let the
+    environment reset itself.
+    """
+
+    def __init__(self, env_id: str, seeds: Optional[SeedSet], p_seed: float,
+                 base: str = "uniform",
+                 standard: Optional[Callable[[np.random.Generator], tuple[float | int, ...]]]
+                 = None) -> None:
         self.env_id = env_id
+        self.base = check_base(base)
+        self._standard = standard
         self.spec = state_spec(env_id)
         self._p = check_p_seed(p_seed)
         self.seeds = seeds.validate(env_id) if seeds is not None else None
@@ -112,8 +139,10 @@ class StartDistribution:
         """The partition ids seeds are drawn from (each with probability p_seed / N)."""
         return tuple(self._pids)
 
-    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int | str]:
-        """A start state and where it came from: a partition id, or ``"uniform"``."""
+    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...] | None, int | str]:
+        """A start state and where it came from: a partition id, ``"uniform"`` or
+        ``"standard"`` (the state is None for a ``standard`` draw without a ``standard``
+        sampler: the environment's own reset gives it)."""
         p = self._p
         if p > 0.0 and (p >= 1.0 or rng.random() < p):
             # One uniform U in [0, 1) picks both: the partition j = floor(U N), then the seed
@@ -124,6 +153,8 @@ class StartDistribution:
             j = int(un)
             states = self._states[j]
             return states[int((un - j) * len(states))], self._pids[j]
+        if self.base == STANDARD:
+            return (None if self._standard is None else self._standard(rng)), STANDARD
         terminal = self._terminal
         for _ in range(MAX_REDRAWS):
             st = self._uniform(rng)

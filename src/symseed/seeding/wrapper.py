@@ -28,13 +28,15 @@ def env_id_of(env: gym.Env) -> str:
 
 
 class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
-    """Start every episode from a seed (probability ``p_seed``) or a uniform state.
+    """Start every episode from a seed (probability ``p_seed``) or from ``base``: a uniform
+    state over the bounds (``"uniform"``, the paper's baseline) or the environment's own reset
+    (``"standard"``).
 
     Every reset is drawn, automatic ones inside vector environments included (they pass no
     options): ``StartDistribution(env_id, seeds, p_seed).sample(env.np_random)``, so
     ``reset(seed=...)`` is reproducible. ``reset(options={"state": s})`` still starts from
-    ``s``. ``info["symseed"]`` is the partition id of the seed, ``"uniform"``, or ``"given"``
-    (a state from the options). ``p_seed`` can be changed at any time (vector envs:
+    ``s``. ``info["symseed"]`` is the partition id of the seed, ``"uniform"``, ``"standard"``,
+    or ``"given"`` (a state from the options). ``p_seed`` can be changed at any time (vector envs:
     ``set_attr("p_seed", x)`` or ``env_method("set_p_seed", x)``).
 
     ``seeds``: a :class:`SeedSet` (validated against the environment), the path of a
@@ -42,8 +44,10 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """
 
     def __init__(self, env: gym.Env, seeds: "SeedSet | str | os.PathLike[str] | None" = None,
-                 p_seed: float = 1.0, env_id: Optional[str] = None) -> None:
-        gym.utils.RecordConstructorArgs.__init__(self, seeds=seeds, p_seed=p_seed, env_id=env_id)
+                 p_seed: float = 1.0, env_id: Optional[str] = None,
+                 base: str = "uniform") -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, seeds=seeds, p_seed=p_seed, env_id=env_id,
+                                                 base=base)
         gym.Wrapper.__init__(self, env)
         if isinstance(seeds, (str, os.PathLike)):
             seeds = SeedSet.load(seeds)
@@ -51,7 +55,7 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
             raise UsageError(f"seeds must be a SeedSet, a seed file path or None, got "
                              f"{type(seeds).__name__}")
         self.env_id = env_id or env_id_of(env)
-        self.distribution = StartDistribution(self.env_id, seeds, p_seed)
+        self.distribution = StartDistribution(self.env_id, seeds, p_seed, base=base)
         self._unwrapped = env.unwrapped
         self._native = isinstance(self._unwrapped, SymseedEnv)
         self._adapter = None if self._native else adapter_for(env)
@@ -97,10 +101,11 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
             gym.Env.reset(unwrapped, seed=seed)  # seeds np_random, as the env's own reset would
         state, source = self._sample(unwrapped.np_random)
         obs, info = self.env.reset(options=options)
-        obs = self._adapter.set_state(self.env, state)
+        if state is not None:  # None: a draw of the standard base, the reset's own start
+            obs = self._adapter.set_state(self.env, state)
         info["symseed"] = source
         return obs, info
 
     def _draw(self, rng: Any) -> Any:
         state, self._source = self._sample(rng)
-        return state
+        return state  # None (the standard base): the environment's own start distribution
