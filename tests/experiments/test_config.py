@@ -55,7 +55,11 @@ def test_good_config_expands_to_every_run_once() -> None:
         (e, p, s) for e in ("symseed/SafariCar-v0", "symseed/OfficeWorld1-v0")
         for p in (0.0, 0.5) for s in (0, 1)}
     assert run_id("symseed/SafariCar-v0", "q-learning", 0.3, 2) == \
-        "symseed-SafariCar-v0__q-learning__p0.30__s2"
+        "symseed-SafariCar-v0__q-learning__uniform__p0.3__s2"
+    assert run_id("symseed/SafariCar-v0", "q-learning", 0.3, 2, "standard") == \
+        "symseed-SafariCar-v0__q-learning__standard__p0.3__s2"
+    # ratios that round alike keep their own ids
+    assert run_id("CartPole-v1", "dqn", 0.125, 0) != run_id("CartPole-v1", "dqn", 0.12, 0)
 
 
 def test_yaml_round_trip(tmp_path: Path) -> None:

@@ -23,11 +23,13 @@ def test_report_of_a_sweep_writes_figures_tables_and_verdicts(
     for name in ("report.md", "summary.md", "comparisons.json", "table1.md",
                  "fig6_eval_reward_paper10.png", "fig6_eval_reward_standard.png",
                  "fig8_success.png", "fig9_officeworld_reward.png",
-                 "fig10_officeworld_success.png", "fig7_visits_SafariCar-v0_q-learning.png"):
+                 "fig10_officeworld_success.png",
+                 "fig7_visits_SafariCar-v0_q-learning_uniform.png"):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     data = json.loads((out / "comparisons.json").read_text())
-    assert {(p["env_id"], p["algo"]) for p in data["pairs"]} == {
-        ("symseed/SafariCar-v0", "q-learning"), ("symseed/OfficeWorld1-v0", "q-learning")}
+    assert {(p["env_id"], p["algo"], p["base"]) for p in data["pairs"]} == {
+        ("symseed/SafariCar-v0", "q-learning", "uniform"),
+        ("symseed/OfficeWorld1-v0", "q-learning", "uniform")}
     assert all(c["verdict"] in (SUPPORTED, NOT_SUPPORTED, INCONCLUSIVE) for c in data["claims"])
     assert all(c["verdict"] in printed for c in data["claims"])
     md = (out / "report.md").read_text()
@@ -41,14 +43,15 @@ def test_report_of_a_folder_without_a_sweep_is_refused(tmp_path: Path,
 
 
 def _result(env: str, algo: str, p: float, seed: int, reward: float, success: float,
-            distinct: int, train_reward: float) -> dict[str, Any]:
+            distinct: int, train_reward: float, base: str = "uniform") -> dict[str, Any]:
     evals = [{"episode": ep, "step": ep * 10, "protocol": proto,
               "mean_reward": reward * ep / 100, "min_reward": 0.0, "max_reward": reward,
               "success_rate": success * ep / 100, "n": 10}
              for ep in (50, 100) for proto in ("paper10", "standard")]
     return {
         "schema": "symseed.run/1",
-        "config": {"env_id": env, "algo": algo, "p_seed": p, "seed": seed, "episodes": 100},
+        "config": {"env_id": env, "algo": algo, "p_seed": p, "seed": seed, "episodes": 100,
+                   "base": base},
         "versions": {"symseed": "0.1.0"}, "seeds": {"partitions": 3, "seeds": 60, "cache_key": "k"},
         "train": {"episode_reward": [train_reward] * 4, "episode_length": [5] * 4,
                   "episode_success": [True, False, False, True], "episode_start": [-1] * 4,
@@ -61,13 +64,15 @@ def _result(env: str, algo: str, p: float, seed: int, reward: float, success: fl
     }
 
 
-def _table(cells: dict[tuple[str, str, float], tuple[list[float], list[float], list[int],
-                                                     list[float]]]) -> Any:
+def _table(cells: dict[tuple[Any, ...], tuple[list[float], list[float], list[int],
+                                              list[float]]]) -> Any:
+    """Crafted runs per (env, algo, p) or (env, algo, p, base) cell."""
     runs = []
-    for (env, algo, p), (rew, succ, distinct, train) in cells.items():
+    for key, (rew, succ, distinct, train) in cells.items():
+        env, algo, p, base = (*key, "uniform")[:4]
         for s, (r, sc, d, t) in enumerate(zip(rew, succ, distinct, train, strict=True)):
-            res = _result(env, algo, p, s, r, sc, d, t)
-            runs.append((RunSpec(run_id(env, algo, p, s), res["config"]), res))
+            res = _result(env, algo, p, s, r, sc, d, t, base)
+            runs.append((RunSpec(run_id(env, algo, p, s, base), res["config"]), res))
     return build_table("crafted", runs)
 
 
@@ -97,12 +102,12 @@ def test_claims_follow_the_intervals() -> None:
     assert comps[(OW2, "cat-rl")].verdicts["final_reward_standard"] == NOT_SUPPORTED
     assert comps[(OW3, "cat-rl")].verdicts["final_reward_paper10"] == NOT_SUPPORTED
     claims = {c.key: c for c in an.claims(t)}
-    assert claims["rq1_table1"].verdict == SUPPORTED
+    assert claims["rq1_table1_uniform"].verdict == SUPPORTED
     # a mixture wins on Safari only: "everywhere" is contradicted by Office World 2 and 3
-    assert claims["rq1_fig6_standard"].verdict == NOT_SUPPORTED
-    assert claims["rq2_fig8_paper10"].verdict == NOT_SUPPORTED
-    assert claims["rq3_fig9_10"].verdict == NOT_SUPPORTED
-    assert any("SafariCar-v0 / cat-rl: supported" in e for e in claims["rq1_fig6_standard"].evidence)
+    assert claims["rq1_fig6_standard_uniform"].verdict == NOT_SUPPORTED
+    assert claims["rq2_fig8_paper10_uniform"].verdict == NOT_SUPPORTED
+    assert claims["rq3_fig9_10_uniform"].verdict == NOT_SUPPORTED
+    assert any("SafariCar-v0 / cat-rl: supported" in e for e in claims["rq1_fig6_standard_uniform"].evidence)
 
 
 def test_overlapping_intervals_are_inconclusive() -> None:
@@ -112,5 +117,31 @@ def test_overlapping_intervals_are_inconclusive() -> None:
     (c,) = an.compare_all(t)
     assert c.verdicts["final_reward_standard"] == INCONCLUSIVE
     claims = {k.key: k for k in an.claims(t)}
-    assert claims["rq1_fig6_standard"].verdict == INCONCLUSIVE
-    assert claims["rq1_table1"].verdict == INCONCLUSIVE  # no CAT-RL runs at 0% and 100%
+    assert claims["rq1_fig6_standard_uniform"].verdict == INCONCLUSIVE
+    assert claims["rq1_table1_uniform"].verdict == INCONCLUSIVE  # no CAT-RL runs at 0% and 100%
+
+
+def test_every_comparison_is_within_one_base() -> None:
+    """The same mixture wins against the uniform base and loses against the standard base: each
+    base's verdict comes from its own 0%."""
+    t = _table({
+        (SAFARI, "q-learning", 0.0, "uniform"): (LOW, [0.5] * 5, [10] * 5, LOW),
+        (SAFARI, "q-learning", 0.5, "uniform"): (HIGH, [0.5] * 5, [10] * 5, HIGH),
+        (SAFARI, "q-learning", 0.0, "standard"): ([20.0, 21.0, 22.0, 20.5, 21.5], [0.5] * 5,
+                                                  [10] * 5, LOW),
+        (SAFARI, "q-learning", 0.5, "standard"): (HIGH, [0.5] * 5, [10] * 5, HIGH),
+    })
+    comps = {(c.env_id, c.algo, c.base): c for c in an.compare_all(t)}
+    assert set(comps) == {(SAFARI, "q-learning", "uniform"), (SAFARI, "q-learning", "standard")}
+    assert comps[(SAFARI, "q-learning", "uniform")].verdicts["final_reward_standard"] == SUPPORTED
+    assert comps[(SAFARI, "q-learning", "standard")].verdicts["final_reward_standard"] == \
+        NOT_SUPPORTED
+    claims = {c.key: c for c in an.claims(t)}
+    assert claims["rq1_fig6_standard_uniform"].verdict == SUPPORTED
+    assert claims["rq1_fig6_standard_standard"].verdict == NOT_SUPPORTED
+    assert "base standard" in claims["rq1_fig6_standard_standard"].text
+
+
+def test_time_to_success_counts_a_run_that_never_succeeds_past_the_budget() -> None:
+    assert an.time_to([100, 200, 300], [0.0, 0.5, 1.0], lambda v: v > 0, 300) == 200.0
+    assert an.time_to([100, 200, 300], [0.0, 0.5, 0.8], lambda v: v >= 0.9, 300) == 400.0

@@ -21,7 +21,8 @@ from conftest import tiny_sweep
 from symseed.errors import UsageError
 from symseed.experiments import LocalBackend, SweepConfig, expand, run_sweep
 from symseed.experiments.results import without_wall_time
-from symseed.experiments.runner import RUN_FILE, RUNS_DIR
+from symseed.experiments.records import read_record, record_path
+from symseed.experiments.runner import RUN_FILE, RUNS_DIR, git_commit
 
 
 
@@ -53,7 +54,8 @@ def test_sweep_writes_every_run_and_a_tidy_table(uninterrupted: Path) -> None:
         assert d["config"] == s.config
     t = pq.read_table(uninterrupted / "results.parquet")
     assert set(t["run_id"].to_pylist()) == {s.run_id for s in specs}
-    assert set(t["source"].to_pylist()) == {"eval", "final", "train", "summary"}
+    assert set(t["source"].to_pylist()) == {"eval", "final", "train_block", "summary"}
+    assert set(t["base"].to_pylist()) == {"uniform"}
     assert set(t["protocol"].drop_null().to_pylist()) == {"paper10", "standard"}
     for col in ("version_symseed", "version_numpy", "version_gymnasium", "config"):
         assert None not in t[col].to_pylist()
@@ -162,10 +164,57 @@ def test_a_failing_run_is_reported_and_retried_the_others_finish(tmp_path: Path,
     sweep = SweepConfig.from_dict(tiny_sweep())
     o = run_sweep(sweep, tmp_path, backend=LocalBackend(2), task=fails_once_at_safari_p05_s1,
                   progress=False)
-    assert o.failed == ("symseed-SafariCar-v0__q-learning__p0.50__s1",)
+    assert o.failed == ("symseed-SafariCar-v0__q-learning__uniform__p0.5__s1",)
     assert (o.done, o.skipped) == (7, 0)
     failed = json.loads((tmp_path / "manifest.json").read_text())["sessions"][-1]["failed"]
     assert failed[0]["run_id"] == o.failed[0] and "boom" in failed[0]["error"]
     o2 = run_sweep(sweep, tmp_path, backend=LocalBackend(2), task=agents_task, progress=False)
     assert (o2.done, o2.skipped, o2.failed) == (1, 7, ())
     assert _table(tmp_path).equals(_table(uninterrupted))
+
+
+def test_records_alone_resume_a_sweep_on_a_fresh_machine(uninterrupted: Path, tmp_path: Path,
+                                                         task: Any) -> None:
+    """Only the records survive (committed); a new OUT counts their runs as done, runs
+    nothing, and builds the same table from them."""
+    sweep = SweepConfig.from_dict(tiny_sweep())
+    records = tmp_path / "committed"
+    for s in expand(sweep):
+        rec = read_record(record_path(uninterrupted / "records", s.run_id), s.run_id)
+        assert rec["config"] == s.config
+        assert rec["commit"] == git_commit()
+        assert sum(rec["train_blocks"]["episodes"]) == rec["summary"]["episodes"]
+        (records / s.run_id).parent.mkdir(parents=True, exist_ok=True)
+        (records / f"{s.run_id}.json.gz").write_bytes(
+            record_path(uninterrupted / "records", s.run_id).read_bytes())
+    fresh = tmp_path / "fresh"
+    outcome = run_sweep(sweep, fresh, backend=LocalBackend(1), task=task, progress=False,
+                        records=records)
+    assert (outcome.done, outcome.skipped) == (0, len(expand(sweep)))
+    assert not (fresh / RUNS_DIR).exists() or not any((fresh / RUNS_DIR).iterdir())
+    assert _table(fresh).equals(_table(uninterrupted))
+
+
+def test_a_damaged_record_is_refused_in_one_line(uninterrupted: Path, tmp_path: Path,
+                                                 task: Any) -> None:
+    sweep = SweepConfig.from_dict(tiny_sweep())
+    records = tmp_path / "records"
+    records.mkdir()
+    first = expand(sweep)[0]
+    (records / f"{first.run_id}.json.gz").write_bytes(b"\x1f\x8b not gzip")
+    with pytest.raises(UsageError, match="damaged"):
+        run_sweep(sweep, tmp_path / "out", backend=LocalBackend(1), task=task, progress=False,
+                  records=records)
+    assert not (tmp_path / "out" / RUNS_DIR).exists()
+
+
+def test_bases_expand_to_runs_of_their_own() -> None:
+    d = tiny_sweep()
+    d["bases"] = ["uniform", "standard"]
+    specs = expand(SweepConfig.from_dict(d))
+    assert len(specs) == 16 and len({s.run_id for s in specs}) == 16
+    assert {s.base for s in specs} == {"uniform", "standard"}
+    assert all(f"__{s.base}__" in s.run_id and s.config["base"] == s.base for s in specs)
+    d["bases"] = ["uniform", "reset"]
+    with pytest.raises(UsageError, match="unknown base 'reset'"):
+        SweepConfig.from_dict(d)

@@ -230,7 +230,8 @@ class TrainLog:
 
 
 def start_code(source: Any) -> int:
-    """A reset's ``info["symseed"]`` as recorded: the partition id, or -1 for ``"uniform"``."""
-    if source is None or source == "uniform":
+    """A reset's ``info["symseed"]`` as recorded: the partition id, or -1 for a start of the
+    base (``"uniform"`` or ``"standard"``)."""
+    if source is None or source in ("uniform", "standard"):
         return -1
     return int(source)

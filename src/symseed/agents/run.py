@@ -47,19 +47,6 @@ RL_EXTRA_HINT = ("install it with: pip install torch==2.13.0 && pip install 'sym
                  "(torch's CPU build first)")
 
 
-class SeedStarts:
-    """Episode starts from ``symseed.seeding.StartDistribution(env_id, seeds, p_seed)``."""
-
-    def __init__(self, env_id: str, seeds: Any, p_seed: float) -> None:
-        from symseed.seeding import StartDistribution
-
-        self.dist = StartDistribution(env_id, seeds, p_seed)
-
-    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
-        state, source = self.dist.sample(rng)
-        return tuple(state), start_code(source)
-
-
 class DefaultStarts:
     """Episode starts from the environment's own default ``reset()`` (code -1), e.g. for the
     benchmarks' runs without SymSeedReset. The first draw seeds the environment from ``rng``;
@@ -77,6 +64,23 @@ class DefaultStarts:
             self.env.reset(seed=int(rng.integers(2**31)))
             self._seeded = True
         return tuple(self.get_state(self.env)), -1
+
+
+class SeedStarts:
+    """Episode starts from ``symseed.seeding.StartDistribution(env_id, seeds, p_seed, base)``;
+    the ``standard`` base draws from ``standard`` (the environment's own reset)."""
+
+    def __init__(self, env_id: str, seeds: Any, p_seed: float, base: str = "uniform",
+                 standard: DefaultStarts | None = None) -> None:
+        from symseed.seeding import StartDistribution
+
+        draw = None if standard is None else (lambda rng: standard.sample(rng)[0])
+        self.dist = StartDistribution(env_id, seeds, p_seed, base=base, standard=draw)
+
+    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
+        state, source = self.dist.sample(rng)
+        assert state is not None  # the standard base has its sampler here
+        return tuple(state), start_code(source)
 
 
 def _make_env_factory(env_id: str, env_kwargs: dict[str, Any]) -> Callable[[], gym.Env]:
@@ -180,7 +184,7 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
     def make_train_env() -> gym.Env:
         from symseed.seeding import SymSeedReset
 
-        return SymSeedReset(make_env(), seeds, p_seed=config.p_seed)
+        return SymSeedReset(make_env(), seeds, p_seed=config.p_seed, base=config.base)
 
     return Task(
         env_id=env_id,
@@ -191,7 +195,9 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
         make_train_env=make_train_env,
         get_state=get_state,
         set_state=set_state,
-        starts=SeedStarts(env_id, seeds, config.p_seed),
+        starts=SeedStarts(env_id, seeds, config.p_seed, config.base,
+                          DefaultStarts(make_env, get_state) if config.base == "standard"
+                          else None),
         visit_grid=visit_grid(env_id, spec),
         dynamics=vec_dynamics(env_id, env_kwargs) if config.algo in ("q-learning", "cat-rl")
         else None,
@@ -319,14 +325,15 @@ class _progress_bar:
             self._progress.stop()
 
 
-def train(env: str, algo: str, *, p_seed: float = 0.0, budget: int | None = None,
+def train(env: str, algo: str, *, p_seed: float = 0.0, base: str = "uniform",
+          budget: int | None = None,
           episodes: int | None = None, seed: int = 0, seeds: str | None = None,
           out: str | None = None, progress: bool = False, cache_dir: str | None = None,
           **fields: Any) -> RunResult:
     """``symseed.train``: build the config, check it, run, and save to ``out`` if given."""
     from symseed.agents.config import default_config
 
-    overrides: dict[str, Any] = dict(fields, p_seed=p_seed, seed=seed)
+    overrides: dict[str, Any] = dict(fields, p_seed=p_seed, seed=seed, base=base)
     if budget is not None or episodes is None:
         overrides["budget_steps"] = budget
     if episodes is not None:

@@ -8,6 +8,14 @@ Per run (final = the last evaluation point of a protocol):
   succeeded, the paper's Fig. 8 count; biased towards seeded starts, which may begin near the
   goal), ``mean_train_reward``, ``max_train_reward``, ``visits_*`` (Table I).
 
+``to_first_success_<protocol>`` and ``to_90_success_<protocol>``: the training episodes (steps
+for a step budget) at the first evaluation point whose success rate is above 0 / at least 0.9;
+a run that never gets there counts one evaluation interval past its budget (censored: lower is
+better, and a run that never succeeds is never better than one that does).
+
+Every comparison is made within one *cell* (env, algo, base): the mixtures of a base against
+that base's 0%.
+
 The *best mixture* of a pair is the ratio strictly between 0 and 1 with the highest mean of
 (final_reward_standard + final_reward_paper10) / 2 over its runs. Because it is picked from
 several, the verdicts use Bonferroni-adjusted intervals (level 1 - 0.05 / number of candidates)
@@ -26,10 +34,13 @@ import pyarrow as pa
 import pyarrow.compute as pc
 
 from symseed.experiments.stats import (INCONCLUSIVE, NOT_SUPPORTED, SUPPORTED, Estimate, diff_ci,
-                                       mean_ci, prob_improvement, verdict_greater)
+                                       iqm_ci, mean_ci, prob_improvement, verdict_greater)
 
 PROTOCOLS = ("standard", "paper10")
-Pair = tuple[str, str]
+#: (env_id, algo, base): the runs compared with each other
+Pair = tuple[str, str, str]
+#: metrics where lower is better
+LOWER_IS_BETTER = tuple(f"to_{k}_success_{p}" for k in ("first", "90") for p in PROTOCOLS)
 
 
 @dataclass
@@ -39,6 +50,7 @@ class RunMetrics:
     algo: str
     p_seed: float
     seed: int
+    base: str = "uniform"
     values: dict[str, float] = field(default_factory=dict)
 
 
@@ -50,9 +62,9 @@ def per_run(table: pa.Table) -> dict[str, RunMetrics]:
     """The metrics of every run (keyed by run id) from the tidy table."""
     runs: dict[str, RunMetrics] = {}
     meta = _rows(table, pc.equal(table["source"], "summary"),
-                 ["run_id", "env_id", "algo", "p_seed", "seed", "metric", "value"])
-    for rid, env, algo, p, s, m, v in zip(*meta.values(), strict=True):
-        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s)))
+                 ["run_id", "env_id", "algo", "p_seed", "seed", "base", "metric", "value"])
+    for rid, env, algo, p, s, b, m, v in zip(*meta.values(), strict=True):
+        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s), str(b)))
         r.values[m] = float(v)
     for k, m in (("train_success", "train_success_rate"), ("mean_train_reward",
                                                           "mean_train_reward"),
@@ -61,30 +73,54 @@ def per_run(table: pa.Table) -> dict[str, RunMetrics]:
             if m in r.values:
                 r.values[k] = r.values[m]
     fin = _rows(table, pc.equal(table["source"], "final"),
-                ["run_id", "env_id", "algo", "p_seed", "seed", "protocol", "metric", "value"])
-    for rid, env, algo, p, s, proto, m, v in zip(*fin.values(), strict=True):
-        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s)))
+                ["run_id", "env_id", "algo", "p_seed", "seed", "base", "protocol", "metric",
+                 "value"])
+    for rid, env, algo, p, s, b, proto, m, v in zip(*fin.values(), strict=True):
+        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s), str(b)))
         if m == "mean_reward":
             r.values[f"final_reward_{proto}"] = float(v)
         elif m == "success_rate":
             r.values[f"final_success_{proto}"] = float(v)
-    ev = _rows(table, pc.equal(table["source"], "eval"), ["run_id", "protocol", "metric", "value"])
-    acc: dict[tuple[str, str, str], list[float]] = defaultdict(list)
-    for rid, proto, m, v in zip(*ev.values(), strict=True):
+    ev = _rows(table, pc.equal(table["source"], "eval"),
+               ["run_id", "protocol", "metric", "episode", "step", "value", "budget_steps",
+                "budget_episodes"])
+    acc: dict[tuple[str, str, str], list[tuple[int, float]]] = defaultdict(list)
+    budget: dict[str, tuple[str, int]] = {}
+    for rid, proto, m, ep, st, v, bs, be in zip(*ev.values(), strict=True):
         if m in ("mean_reward", "success_rate"):
-            acc[(rid, proto, m)].append(float(v))
-    for (rid, proto, m), vals in acc.items():
+            x = st if bs is not None else ep
+            acc[(rid, proto, m)].append((int(x or 0), float(v)))
+            budget[rid] = ("step", int(bs)) if bs is not None else ("episode", int(be or 0))
+    for (rid, proto, m), pts in acc.items():
+        if rid not in runs:
+            continue
+        pts.sort()
+        vals = [v for _, v in pts]
         key = "auc_reward" if m == "mean_reward" else "auc_success"
-        if rid in runs:
-            runs[rid].values[f"{key}_{proto}"] = float(np.mean(vals))
+        runs[rid].values[f"{key}_{proto}"] = float(np.mean(vals))
+        if m == "success_rate":
+            xs = [x for x, _ in pts]
+            for name, reached in (("first", lambda v: v > 0), ("90", lambda v: v >= 0.9)):
+                runs[rid].values[f"to_{name}_success_{proto}"] = time_to(
+                    xs, vals, reached, budget[rid][1])
     return runs
 
 
+def time_to(xs: list[int], values: list[float], reached: Any, budget: int) -> float:
+    """The first x whose value is ``reached``; one evaluation interval past ``budget`` (and past
+    the last point) if none is."""
+    for x, v in zip(xs, values, strict=True):
+        if reached(v):
+            return float(x)
+    interval = (xs[-1] - xs[-2]) if len(xs) > 1 else max(xs[-1], 1)
+    return float(max(budget, xs[-1]) + interval)
+
+
 def cells(runs: Mapping[str, RunMetrics]) -> dict[Pair, dict[float, list[RunMetrics]]]:
-    """Runs grouped by (env, algo) then mixing ratio, each group sorted by seed."""
+    """Runs grouped by (env, algo, base) then mixing ratio, each group sorted by seed."""
     out: dict[Pair, dict[float, list[RunMetrics]]] = defaultdict(lambda: defaultdict(list))
     for r in runs.values():
-        out[(r.env_id, r.algo)][r.p_seed].append(r)
+        out[(r.env_id, r.algo, r.base)][r.p_seed].append(r)
     for by_p in out.values():
         for lst in by_p.values():
             lst.sort(key=lambda r: r.seed)
@@ -116,15 +152,19 @@ def ranked_ratios(by_p: Mapping[float, list[RunMetrics]]) -> list[float]:
 
 @dataclass
 class Comparison:
-    """One (env, algo) pair: the baseline, the best mixture and 100%, on every metric."""
+    """One (env, algo, base) cell: the base alone (0%), the best mixture and 100%, on every
+    metric."""
 
     env_id: str
     algo: str
+    base: str
     ratios: list[float]
     runs_per_ratio: dict[float, int]
     best: float | None
     #: metric -> ratio -> mean with 95% interval
     means: dict[str, dict[float, Estimate]]
+    #: metric -> ratio -> interquartile mean with 95% interval
+    iqms: dict[str, dict[float, Estimate]]
     #: metric -> ratio -> difference from 0% (95%) / probability of improvement over 0%
     diffs: dict[str, dict[float, Estimate]]
     poi: dict[str, dict[float, Estimate]]
@@ -135,15 +175,24 @@ class Comparison:
 
 COMPARE_METRICS = (
     "final_reward_standard", "final_success_standard", "final_reward_paper10",
-    "final_success_paper10", "auc_reward_paper10", "auc_success_paper10", "train_success",
+    "final_success_paper10", "auc_reward_standard", "auc_success_standard",
+    "auc_reward_paper10", "auc_success_paper10", *LOWER_IS_BETTER, "train_success",
     "mean_train_reward", "visits_distinct",
 )
+
+
+def verdict(metric: str, d: Estimate) -> str:
+    """The verdict on 'better than 0%' for a difference (mixture - 0%) of ``metric``."""
+    if metric in LOWER_IS_BETTER:
+        return verdict_greater(Estimate(-d.value, -d.high, -d.low, d.level, d.n))
+    return verdict_greater(d)
 
 
 def compare(pair: Pair, by_p: Mapping[float, list[RunMetrics]]) -> Comparison:
     ratios = sorted(by_p)
     best = best_mixture(by_p)
     means: dict[str, dict[float, Estimate]] = defaultdict(dict)
+    iqms: dict[str, dict[float, Estimate]] = defaultdict(dict)
     diffs: dict[str, dict[float, Estimate]] = defaultdict(dict)
     poi: dict[str, dict[float, Estimate]] = defaultdict(dict)
     adjusted: dict[str, Estimate] = {}
@@ -154,14 +203,17 @@ def compare(pair: Pair, by_p: Mapping[float, list[RunMetrics]]) -> Comparison:
     for m in COMPARE_METRICS:
         for p in ratios:
             means[m][p] = mean_ci(values(by_p[p], m))
+            iqms[m][p] = iqm_ci(values(by_p[p], m))
             if base is not None and p != 0.0:
                 diffs[m][p] = diff_ci(values(by_p[p], m), values(base, m))
-                poi[m][p] = prob_improvement(values(by_p[p], m), values(base, m))
+                x, y = values(by_p[p], m), values(base, m)
+                poi[m][p] = prob_improvement(-x, -y) if m in LOWER_IS_BETTER else \
+                    prob_improvement(x, y)
         if base is not None and best is not None:
             adjusted[m] = diff_ci(values(by_p[best], m), values(base, m), level=level)
-            verdicts[m] = verdict_greater(adjusted[m])
-    return Comparison(pair[0], pair[1], ratios, {p: len(by_p[p]) for p in ratios}, best,
-                      dict(means), dict(diffs), dict(poi), adjusted, verdicts)
+            verdicts[m] = verdict(m, adjusted[m])
+    return Comparison(pair[0], pair[1], pair[2], ratios, {p: len(by_p[p]) for p in ratios},
+                      best, dict(means), dict(iqms), dict(diffs), dict(poi), adjusted, verdicts)
 
 
 def compare_all(table: pa.Table) -> list[Comparison]:
@@ -208,8 +260,24 @@ def _any_ratio_beats(by_p: Mapping[float, list[RunMetrics]], metric: str,
     return INCONCLUSIVE, p, ests[p]
 
 
+BASE_TEXT = {"uniform": "non-seeded episodes start uniformly over the state bounds (the "
+             "paper's baseline)",
+             "standard": "non-seeded episodes start from the environment's own reset()"}
+
+
 def claims(table: pa.Table) -> list[Claim]:
+    """The paper's claims, judged within each base (key suffix ``_<base>``)."""
     groups = cells(per_run(table))
+    out: list[Claim] = []
+    for base in sorted({k[2] for k in groups}):
+        sub = {k: v for k, v in groups.items() if k[2] == base}
+        for c in _claims_within(sub):
+            out.append(Claim(f"{c.key}_{base}", f"{c.text} [base {base}: "
+                             f"{BASE_TEXT.get(base, base)}]", c.verdict, c.evidence))
+    return out
+
+
+def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> list[Claim]:
     out: list[Claim] = []
 
     # RQ1, Table I: CAT-RL on Safari Car at 100% (and every other ratio, for the record).
@@ -288,13 +356,17 @@ def claims(table: pa.Table) -> list[Claim]:
     return out
 
 
-def eval_curves(table: pa.Table, env_id: str, algo: str, protocol: str, metric: str
-                ) -> dict[float, tuple[np.ndarray, np.ndarray, str]]:
+def _cell_mask(table: pa.Table, source: str, env_id: str, algo: str, base: str) -> Any:
+    return pc.and_(pc.and_(pc.equal(table["source"], source), pc.equal(table["env_id"], env_id)),
+                   pc.and_(pc.equal(table["algo"], algo), pc.equal(table["base"], base)))
+
+
+def eval_curves(table: pa.Table, env_id: str, algo: str, protocol: str, metric: str,
+                base: str = "uniform") -> dict[float, tuple[np.ndarray, np.ndarray, str]]:
     """ratio -> (x, values (runs, points), x unit) of one evaluation metric over training."""
-    mask = pc.and_(pc.and_(pc.equal(table["source"], "eval"), pc.equal(table["env_id"], env_id)),
-                   pc.and_(pc.equal(table["algo"], algo),
-                           pc.and_(pc.equal(table["protocol"], protocol),
-                                   pc.equal(table["metric"], metric))))
+    mask = pc.and_(_cell_mask(table, "eval", env_id, algo, base),
+                   pc.and_(pc.equal(table["protocol"], protocol),
+                           pc.equal(table["metric"], metric)))
     d = _rows(table, mask, ["run_id", "p_seed", "episode", "step", "value", "budget_steps"])
     by: dict[float, dict[str, list[tuple[int, float]]]] = defaultdict(lambda: defaultdict(list))
     unit = "step" if any(b is not None for b in d["budget_steps"]) else "episode"
@@ -311,21 +383,23 @@ def eval_curves(table: pa.Table, env_id: str, algo: str, protocol: str, metric: 
     return out
 
 
-def train_curves(table: pa.Table, env_id: str, algo: str, metric: str, window: int
+def train_curves(table: pa.Table, env_id: str, algo: str, metric: str, base: str = "uniform"
                  ) -> dict[float, tuple[np.ndarray, np.ndarray]]:
-    """ratio -> (episode, values (runs, bins)) of a training metric averaged per ``window``."""
-    mask = pc.and_(pc.and_(pc.equal(table["source"], "train"), pc.equal(table["env_id"], env_id)),
-                   pc.and_(pc.equal(table["algo"], algo), pc.equal(table["metric"], metric)))
+    """ratio -> (episode, values (runs, blocks)) of a training metric per block of episodes
+    between two evaluation points (``train_block`` rows: ``success_rate``, ``mean_reward``,
+    ``mean_length``, ``seed_share``)."""
+    mask = pc.and_(_cell_mask(table, "train_block", env_id, algo, base),
+                   pc.equal(table["metric"], metric))
     d = _rows(table, mask, ["run_id", "p_seed", "episode", "value"])
-    by: dict[float, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
-    for rid, p, _ep, v in zip(*d.values(), strict=True):
-        by[float(p)][rid].append(float(v))
+    by: dict[float, dict[str, list[tuple[int, float]]]] = defaultdict(lambda: defaultdict(list))
+    for rid, p, ep, v in zip(*d.values(), strict=True):
+        by[float(p)][rid].append((int(ep), float(v)))
     out = {}
     for p, runs in sorted(by.items()):
-        n = min(len(v) for v in runs.values()) // window
+        series = [sorted(pts) for pts in runs.values()]
+        n = min(len(s) for s in series)
         if n == 0:
             continue
-        vals = np.array([np.asarray(v[: n * window]).reshape(n, window).mean(axis=1)
-                         for v in runs.values()])
-        out[p] = ((np.arange(n) + 1) * window, vals)
+        x = np.array([pt[0] for pt in series[0][:n]])
+        out[p] = (x, np.array([[pt[1] for pt in s[:n]] for s in series]))
     return out

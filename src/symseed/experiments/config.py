@@ -6,7 +6,9 @@ A sweep file (every field documented in ``docs/experiments.md``)::
     description: free text    # optional
     runs: 5                   # runs per (env, algo, p_seed) cell; run i has seed `seed + i`
     seed: 0                   # base seed (default 0)
-    p_seeds: [0.0, 0.5, 1.0]  # mixing ratios in [0, 1]; 0 = uniform baseline, 1 = seeds only
+    p_seeds: [0.0, 0.5, 1.0]  # mixing ratios in [0, 1]; 0 = the base alone, 1 = seeds only
+    bases: [uniform, standard]  # where non-seed episodes start (default [uniform]): uniform
+                              # over the state bounds, or the environment's own reset()
     defaults:                 # RunConfig fields applied to every run (symseed.agents.RunConfig)
       eval_every: 100
     grid:                     # one entry per group of cells
@@ -16,7 +18,7 @@ A sweep file (every field documented in ``docs/experiments.md``)::
       - envs: [Pendulum-v1]
         algos: [sac]
         budget_steps: 3000
-        runs: 3               # an entry may override runs, p_seeds and seed
+        runs: 3               # an entry may override runs, p_seeds, bases and seed
         p_seeds: [0.0, 1.0]
 
 Everything is checked when the file is loaded, before any run starts: an unknown key, an unknown
@@ -42,9 +44,9 @@ import yaml
 from symseed.errors import SymseedError, UsageError
 
 #: fields of a run's configuration that the sweep itself sets
-SWEEP_SET_FIELDS = ("env_id", "algo", "p_seed", "seed")
-_TOP_KEYS = ("name", "description", "runs", "seed", "p_seeds", "defaults", "grid")
-_ENTRY_KEYS = ("envs", "algos", "runs", "seed", "p_seeds")
+SWEEP_SET_FIELDS = ("env_id", "algo", "p_seed", "seed", "base")
+_TOP_KEYS = ("name", "description", "runs", "seed", "p_seeds", "bases", "defaults", "grid")
+_ENTRY_KEYS = ("envs", "algos", "runs", "seed", "p_seeds", "bases")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]*$")
 
 
@@ -63,6 +65,7 @@ class GridEntry:
     runs: int | None = None
     seed: int | None = None
     p_seeds: tuple[float, ...] | None = None
+    bases: tuple[str, ...] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"envs": list(self.envs), "algos": list(self.algos)}
@@ -71,6 +74,8 @@ class GridEntry:
                 d[k] = getattr(self, k)
         if self.p_seeds is not None:
             d["p_seeds"] = list(self.p_seeds)
+        if self.bases is not None:
+            d["bases"] = list(self.bases)
         d.update(_plain(self.settings))
         return d
 
@@ -82,6 +87,7 @@ class SweepConfig:
     name: str
     grid: tuple[GridEntry, ...]
     p_seeds: tuple[float, ...] = (0.0, 1.0)
+    bases: tuple[str, ...] = ("uniform",)
     runs: int = 5
     seed: int = 0
     defaults: Mapping[str, Any] = field(default_factory=dict)
@@ -94,6 +100,7 @@ class SweepConfig:
             "runs": self.runs,
             "seed": self.seed,
             "p_seeds": list(self.p_seeds),
+            "bases": list(self.bases),
             "defaults": _plain(self.defaults),
             "grid": [e.to_dict() for e in self.grid],
         }
@@ -141,11 +148,16 @@ class RunSpec:
     def seed(self) -> int:
         return int(self.config["seed"])
 
+    @property
+    def base(self) -> str:
+        return str(self.config.get("base", "uniform"))
 
-def run_id(env_id: str, algo: str, p_seed: float, seed: int) -> str:
-    """``symseed-SafariCar-v0__q-learning__p0.30__s2``: readable, sortable, filesystem-safe."""
+
+def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "uniform") -> str:
+    """``symseed-SafariCar-v0__q-learning__uniform__p0.3__s2``: readable, filesystem-safe, one
+    id per (env, algo, base, ratio, seed) (the ratio as its shortest exact decimal)."""
     env = env_id.replace("/", "-").replace(":", "-")
-    return f"{env}__{algo}__p{p_seed:.2f}__s{seed}"
+    return f"{env}__{algo}__{base}__p{float(p_seed)!r}__s{seed}"
 
 
 def expand(sweep: SweepConfig) -> list[RunSpec]:
@@ -158,26 +170,26 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
         where = f"grid[{i}]"
         settings = {**sweep.defaults, **entry.settings}
         runs = sweep.runs if entry.runs is None else entry.runs
-        base = sweep.seed if entry.seed is None else entry.seed
+        seed0 = sweep.seed if entry.seed is None else entry.seed
         p_seeds = sweep.p_seeds if entry.p_seeds is None else entry.p_seeds
+        bases = sweep.bases if entry.bases is None else entry.bases
         for env_id in entry.envs:
             for algo in entry.algos:
                 try:  # one default_config per cell; ratio and seed replaced (and re-validated)
-                    cell = default_config(env_id, algo, p_seed=p_seeds[0], seed=base,
+                    cell = default_config(env_id, algo, p_seed=p_seeds[0], seed=seed0,
                                           **copy.deepcopy(settings))
                 except (SymseedError, TypeError) as e:
                     raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
-                for p in p_seeds:
-                    for r in range(runs):
-                        seed = base + r
-                        cfg = cell.replace(p_seed=p, seed=seed)
-                        rid = run_id(env_id, algo, p, seed)
-                        if rid in seen:
-                            raise SweepConfigError(
-                                f"{where}: run {rid} is also produced by {seen[rid]}; give each "
-                                "(env, algo) pair one grid entry")
-                        seen[rid] = where
-                        specs.append(RunSpec(rid, _plain(cfg.to_dict())))
+                for b, p, r in ((b, p, r) for b in bases for p in p_seeds for r in range(runs)):
+                    seed = seed0 + r
+                    cfg = cell.replace(p_seed=p, seed=seed, base=b)
+                    rid = run_id(env_id, algo, p, seed, b)
+                    if rid in seen:
+                        raise SweepConfigError(
+                            f"{where}: run {rid} is also produced by {seen[rid]}; give each "
+                            "(env, algo) pair one grid entry")
+                    seen[rid] = where
+                    specs.append(RunSpec(rid, _plain(cfg.to_dict())))
     return specs
 
 
@@ -215,6 +227,7 @@ def _parse(d: Any, where: str) -> SweepConfig:
     runs = _runs(d.get("runs", 5), f"{where}: key 'runs'")
     seed = _int(d.get("seed", 0), f"{where}: key 'seed'")
     p_seeds = _p_seeds(d.get("p_seeds", [0.0, 1.0]), f"{where}: key 'p_seeds'")
+    bases = _bases(d.get("bases", ["uniform"]), f"{where}: key 'bases'")
     defaults = _settings(d.get("defaults", {}), f"{where}: key 'defaults'")
     grid_raw = d.get("grid")
     if not isinstance(grid_raw, Sequence) or isinstance(grid_raw, (str, bytes)) or not grid_raw:
@@ -246,9 +259,10 @@ def _parse(d: Any, where: str) -> SweepConfig:
             seed=None if e.get("seed") is None else _int(e["seed"], f"{w}: key 'seed'"),
             p_seeds=None if e.get("p_seeds") is None else _p_seeds(e["p_seeds"],
                                                                     f"{w}: key 'p_seeds'"),
+            bases=None if e.get("bases") is None else _bases(e["bases"], f"{w}: key 'bases'"),
         ))
     sweep = SweepConfig(name=name, description=description, runs=runs, seed=seed,
-                        p_seeds=p_seeds, defaults=defaults, grid=tuple(grid))
+                        p_seeds=p_seeds, bases=bases, defaults=defaults, grid=tuple(grid))
     expand(sweep)  # every run's RunConfig is built (and so checked) before anything runs
     return sweep
 
@@ -283,6 +297,18 @@ def _p_seeds(v: Any, where: str) -> tuple[float, ...]:
     return tuple(out)
 
 
+def _bases(v: Any, where: str) -> tuple[str, ...]:
+    from symseed.seeding.distribution import BASES
+
+    names = _names(v, where)
+    for b in names:
+        if b not in BASES:
+            raise SweepConfigError(f"{where}: unknown base {b!r}; known: {', '.join(BASES)} "
+                                   "(uniform: over the state bounds; standard: the "
+                                   "environment's own reset())")
+    return names
+
+
 def _names(v: Any, where: str) -> tuple[str, ...]:
     if isinstance(v, str):
         v = [v]
@@ -299,8 +325,8 @@ def _settings(v: Any, where: str) -> dict[str, Any]:
     for k in v:
         if k in SWEEP_SET_FIELDS:
             raise SweepConfigError(
-                f"{where}: key {k!r} is set by the sweep (use 'envs', 'algos', 'p_seeds' and "
-                "'seed'/'runs' instead)")
+                f"{where}: key {k!r} is set by the sweep (use 'envs', 'algos', 'p_seeds', "
+                "'bases' and 'seed'/'runs' instead)")
     return dict(v)
 
 

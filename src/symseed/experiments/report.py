@@ -45,6 +45,10 @@ PAPER_TABLE1 = {  # mixing -> (states, max freq, mean freq, std, mean rew, max r
 }
 
 
+def _cell_title(c: an.Comparison) -> str:
+    return f"{_short(c.env_id)} / {c.algo} / {c.base}"
+
+
 def _pct(p: float) -> str:
     return f"{p * 100:.0f}%"
 
@@ -107,8 +111,8 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
     rows, cols = _grid(len(comps))
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
     for ax, c in zip(axes.flat, comps, strict=False):
-        curves = an.eval_curves(table, c.env_id, c.algo, protocol, "mean_reward")
-        ranked = an.ranked_ratios(groups[(c.env_id, c.algo)])
+        curves = an.eval_curves(table, c.env_id, c.algo, protocol, "mean_reward", c.base)
+        ranked = an.ranked_ratios(groups[(c.env_id, c.algo, c.base)])
         show = [p for p in (0.0, 1.0, *ranked[:2]) if p in curves]
         unit = "episode"
         for p in sorted(show):
@@ -118,7 +122,7 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
             ax.plot(x, m, color=col, label=f"{_pct(p)} (n={vals.shape[0]})", lw=1.5, marker="o",
                     ms=3)
             ax.fill_between(x, lo, hi, color=col, alpha=0.2, lw=0)
-        ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
+        ax.set_title(_cell_title(c), fontsize=9)
         ax.set_xlabel(f"training {unit}s", fontsize=8)
         ax.set_ylabel("evaluation reward", fontsize=8)
         ax.tick_params(labelsize=7)
@@ -133,14 +137,14 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
     return path
 
 
-def fig7(results_dir: Path, env_id: str, algo: str, out: Path) -> Path | None:
+def fig7(results_dir: Path, env_id: str, algo: str, base: str, out: Path) -> Path | None:
     """Visited-state heatmaps per mixing ratio (summed over runs), log colour scale."""
     from symseed.experiments.runner import load_runs
 
     grids: dict[float, np.ndarray] = {}
     meta: dict[str, Any] = {}
     for spec, res in load_runs(results_dir):
-        if spec.env_id != env_id or spec.algo != algo:
+        if spec.env_id != env_id or spec.algo != algo or spec.base != base:
             continue
         v = res.get("visits") or {}
         g = v.get("grid") or {}
@@ -175,9 +179,9 @@ def fig7(results_dir: Path, env_id: str, algo: str, out: Path) -> Path | None:
         ax.axis("off")
     if im is not None:
         fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="visits (all runs)")
-    fig.suptitle(f"Visited states, {_short(env_id)} / {algo}, per mixing ratio", fontsize=10,
-                 y=1.02)
-    path = out / f"fig7_visits_{_short(env_id)}_{algo}.png"
+    fig.suptitle(f"Visited states, {_short(env_id)} / {algo} (base {base}), per mixing ratio",
+                 fontsize=10, y=1.02)
+    path = out / f"fig7_visits_{_short(env_id)}_{algo}_{base}.png"
     _save(fig, path)
     return path
 
@@ -209,7 +213,7 @@ def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
             ax.bar(xs, ys, width=width, yerr=[lo, hi], capsize=2, label=_pct(p),
                    color=cmap(p), edgecolor="k", lw=0.3)
         ax.set_xticks(range(len(comps)))
-        ax.set_xticklabels([f"{_short(c.env_id)} / {c.algo}" for c in comps], fontsize=7,
+        ax.set_xticklabels([_cell_title(c) for c in comps], fontsize=7,
                            rotation=60, ha="right")
         ax.set_ylim(0, 1.05)
         ax.set_title(title, fontsize=9)
@@ -238,11 +242,11 @@ def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
     for ax, c in zip(axes.flat, ow, strict=False):
         unit = "episode"
         for p, (x, vals, unit) in an.eval_curves(table, c.env_id, c.algo, "paper10",
-                                                 "mean_reward").items():
+                                                 "mean_reward", c.base).items():
             m, lo, hi = curve_band(vals)
             ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3, marker="o", ms=2)
             ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
-        ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
+        ax.set_title(_cell_title(c), fontsize=9)
         ax.set_xlabel(f"training {unit}s", fontsize=8)
         ax.set_ylabel("eval reward (paper's 10 states)", fontsize=8)
         ax.legend(fontsize=7)
@@ -265,14 +269,14 @@ def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
     cmap = plt.get_cmap("coolwarm")
     for ax, c in zip(axes.flat, ow, strict=False):
-        curves = an.train_curves(table, c.env_id, c.algo, "success", window=50)
+        curves = an.train_curves(table, c.env_id, c.algo, "success_rate", c.base)
         for p, (x, vals) in curves.items():
             m, lo, hi = curve_band(vals)
             ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3)
             ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
         ax.set_ylim(-0.02, 1.02)
-        ax.set_title(f"{_short(c.env_id)} / {c.algo}", fontsize=9)
-        ax.set_xlabel("training episodes (blocks of 50)", fontsize=8)
+        ax.set_title(_cell_title(c), fontsize=9)
+        ax.set_xlabel("training episodes (blocks between evaluation points)", fontsize=8)
         ax.set_ylabel("training success rate", fontsize=8)
         if curves:
             ax.legend(fontsize=7)
@@ -289,16 +293,17 @@ def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None
 # -- tables ----------------------------------------------------------------------------------
 
 def table1(groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]]) -> str | None:
-    pair = next((p for p in groups if p[0].endswith("SafariCar-v0") and p[1] == "cat-rl"), None)
-    if pair is None:
-        pair = next((p for p in groups if p[0].endswith("SafariCar-v0")
-                     and p[1] == "q-learning"), None)
+    """Table I (the paper's base, uniform starts; the standard base if there is none)."""
+    order = sorted(groups, key=lambda p: (p[2] != "uniform", p[1] != "cat-rl"))
+    pair = next((p for p in order if p[0].endswith("SafariCar-v0")
+                 and p[1] in ("cat-rl", "q-learning")), None)
     if pair is None:
         return None
     by_p = groups[pair]
     cols = (("visits_distinct", 0), ("visits_max_freq", 0), ("visits_mean_freq", 2),
             ("visits_std_freq", 2), ("mean_train_reward", 1), ("max_train_reward", 1))
-    lines = [f"Table I, our runs: Safari Car / {pair[1]} (mean [95% bootstrap interval] over "
+    lines = [f"Table I, our runs: Safari Car / {pair[1]}, base {pair[2]} (mean [95% bootstrap "
+             "interval] over "
              "runs; states = distinct cells of the visit grid)", "",
              "| mixing | runs | states | max freq. | mean freq. | std. | mean rew. | max rew. |",
              "|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -321,7 +326,7 @@ def _fmt_est(e: Estimate | None, digits: int) -> str:
 def summary_table(comps: list[an.Comparison]) -> str:
     """The README table: 0% vs the best mixture (and 100%), success and reward, intervals."""
     lines = [
-        "| env / algo | runs | best mix | success std: 0% | success std: best | reward std: 0% "
+        "| env / algo / base | runs | best mix | success std: 0% | success std: best | reward std: 0% "
         "| reward std: best | Δ reward std (best−0%) | success 10: 0% | success 10: best "
         "| reward 10: 0% | reward 10: best | Δ reward 10 | P(best>0%) std | verdict std / 10 "
         "(adjusted Δ interval) |",
@@ -332,7 +337,7 @@ def summary_table(comps: list[an.Comparison]) -> str:
             continue
         m = c.means
         n = min(c.runs_per_ratio.values())
-        row = [f"{_short(c.env_id)} / {c.algo}", str(n), _pct(b),
+        row = [_cell_title(c), str(n), _pct(b),
                _fmt_est(m["final_success_standard"][0.0], 2),
                _fmt_est(m["final_success_standard"][b], 2),
                _fmt_est(m["final_reward_standard"][0.0], 1),
@@ -363,7 +368,7 @@ def _verdict(c: an.Comparison, metric: str) -> str:
 def compact_table(comps: list[an.Comparison]) -> str:
     """The README's table: success and reward at 0% and at the best mixture, both protocols."""
     lines = [
-        "| env / algo | best mix | success, 10 states: 0% → best | reward, 10 states: 0% → best "
+        "| env / algo / base | best mix | success, 10 states: 0% → best | reward, 10 states: 0% → best "
         "| Δ reward, 10 states | verdict, 10 states | success, standard: 0% → best "
         "| Δ reward, standard | verdict, standard |",
         "|---|---:|---|---|---|---|---|---|---|"]
@@ -373,7 +378,7 @@ def compact_table(comps: list[an.Comparison]) -> str:
             continue
         m = c.means
         lines.append("| " + " | ".join([
-            f"{_short(c.env_id)} / {c.algo}", _pct(b),
+            _cell_title(c), _pct(b),
             f"{_fmt_est(m['final_success_paper10'][0.0], 2)} → "
             f"{_fmt_est(m['final_success_paper10'][b], 2)}",
             f"{_fmt_est(m['final_reward_paper10'][0.0], 0)} → "
@@ -390,7 +395,9 @@ def compact_table(comps: list[an.Comparison]) -> str:
 def full_table(c: an.Comparison) -> str:
     metrics = (("final_reward_standard", 1), ("final_success_standard", 2),
                ("final_reward_paper10", 1), ("final_success_paper10", 2),
-               ("auc_reward_paper10", 1), ("train_success", 2), ("visits_distinct", 0))
+               ("auc_reward_standard", 1), ("auc_reward_paper10", 1),
+               ("to_first_success_standard", 0), ("to_90_success_standard", 0),
+               ("train_success", 2), ("visits_distinct", 0))
     head = "| ratio | runs | " + " | ".join(m for m, _ in metrics) + " |"
     lines = [head, "|" + "---|" * (len(metrics) + 2)]
     for p in c.ratios:
@@ -413,9 +420,10 @@ def _comparison_json(c: an.Comparison) -> dict[str, Any]:
     def per(d: Mapping[str, Mapping[float, Estimate]]) -> dict[str, Any]:
         return {m: {str(p): e.to_dict() for p, e in v.items()} for m, v in d.items()}
 
-    return {"env_id": c.env_id, "algo": c.algo, "ratios": c.ratios,
+    return {"env_id": c.env_id, "algo": c.algo, "base": c.base, "ratios": c.ratios,
             "runs_per_ratio": {str(p): n for p, n in c.runs_per_ratio.items()},
-            "best_mixture": c.best, "means": per(c.means), "diff_vs_0": per(c.diffs),
+            "best_mixture": c.best, "means": per(c.means), "iqms": per(c.iqms),
+            "diff_vs_0": per(c.diffs),
             "prob_improvement_vs_0": per(c.poi),
             "best_vs_0_adjusted": {m: e.to_dict() for m, e in c.adjusted.items()},
             "verdicts_best_vs_0": c.verdicts}
@@ -449,9 +457,9 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
             files[f"fig6_{proto}"] = f
     for pair in groups:
         if pair[0].endswith("SafariCar-v0") and pair[1] in ("cat-rl", "q-learning"):
-            f = fig7(rd, pair[0], pair[1], od)
+            f = fig7(rd, pair[0], pair[1], pair[2], od)
             if f:
-                files[f"fig7_{pair[1]}"] = f
+                files[f"fig7_{pair[1]}_{pair[2]}"] = f
     for key, f in (("fig8", fig8(comps, od)), ("fig9", fig9(table, comps, od)),
                    ("fig10", fig10(table, comps, od))):
         if f:
@@ -513,6 +521,15 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     md += ["## Method", "",
            "- Every strategy of a pair has the same budget, hyperparameters, evaluation states and "
            "seeds (run i of every ratio uses seed i).",
+           "- A mixture p starts an episode from a seed with probability p, else from its base: "
+           "`uniform` (over the state bounds, the paper's baseline) or `standard` (the "
+           "environment's own `reset()`, what users train from). Every comparison is made within "
+           "one base, against that base's 0%.",
+           "- Area under the curve (`auc_*`) = the mean over all evaluation points; `to_first_"
+           "success_*` / `to_90_success_*` = training episodes (or steps) at the first evaluation "
+           "point with success > 0 / >= 0.9, one evaluation interval past the budget when never "
+           "reached (lower is better); IQM = the interquartile mean over runs (in "
+           "comparisons.json).",
            "- Final = the last evaluation point: greedy policy, `standard` = the environment's "
            "own `reset()` from fixed seeds, `paper10` = the paper's 10 fixed uniform states.",
            "- Intervals: 95% percentile bootstrap (scipy.stats.bootstrap, 4000 resamples) over "
@@ -536,7 +553,7 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
            ""]
     md += ["## Every ratio, every pair", ""]
     for c in comps:
-        md += [f"### {_short(c.env_id)} / {c.algo}", "", full_table(c), ""]
+        md += [f"### {_cell_title(c)}", "", full_table(c), ""]
     if t1:
         md += ["## Table I", "", t1, ""]
     md += ["## Figures", ""]

@@ -9,10 +9,13 @@ One row per (run, source, protocol, episode, metric). The columns are documented
     #         WHERE source='final' AND protocol='standard' AND metric='mean_reward' GROUP BY ALL
 
 Sources: ``eval`` (every evaluation point: mean/min/max reward, success rate, n), ``final`` (the
-last evaluation point of each protocol, repeated for convenience), ``train`` (every training
-episode: reward, length, success, start partition (-1 = uniform), end step), ``summary`` (the
-run's summary, visit statistics and seed counts). ``wall_seconds`` is the only nondeterministic
-value.
+last evaluation point of each protocol, repeated for convenience), ``train_block`` (the training
+episodes between two evaluation points, from the run's record: episodes, mean reward, success
+rate, mean length, share of seeded starts; ``episode``/``step`` at the block's end), ``train``
+(every training episode: reward, length, success, start partition (-1 = the base), end step;
+only for a run given with its per-episode records), ``summary`` (the run's summary, visit
+statistics, seed counts, the first successful training episode). ``wall_seconds`` is the only
+nondeterministic value. Column ``base`` is the run's base (``uniform`` or ``standard``).
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ SCHEMA = pa.schema([
     pa.field("run_id", pa.string(), nullable=False),
     pa.field("env_id", pa.string(), nullable=False),
     pa.field("algo", pa.string(), nullable=False),
+    pa.field("base", pa.string(), nullable=False),
     pa.field("p_seed", pa.float64(), nullable=False),
     pa.field("seed", pa.int64(), nullable=False),
     pa.field("source", pa.string(), nullable=False),
@@ -64,7 +68,7 @@ def rows_of_run(sweep: str, spec: RunSpec, result: Mapping[str, Any]) -> dict[st
     cols: dict[str, list[Any]] = {f.name: [] for f in SCHEMA}
     const = {
         "sweep": sweep, "run_id": spec.run_id, "env_id": spec.env_id, "algo": spec.algo,
-        "p_seed": spec.p_seed, "seed": spec.seed,
+        "base": spec.base, "p_seed": spec.p_seed, "seed": spec.seed,
         "budget_steps": _opt_int(cfg.get("budget_steps")),
         "budget_episodes": _opt_int(cfg.get("episodes")),
         "config": json.dumps(cfg, sort_keys=True),
@@ -104,6 +108,15 @@ def rows_of_run(sweep: str, spec: RunSpec, result: Mapping[str, Any]) -> dict[st
         e = last[p]
         for m in _EVAL_METRICS:
             add("final", p, e.get("episode"), e.get("step"), m, e.get(m))
+    blocks = result.get("train_blocks") or {}
+    if blocks:
+        ends, end_steps = list(blocks["episode"]), list(blocks["step"])
+        for metric in ("episodes", "mean_reward", "success_rate", "mean_length", "seed_share"):
+            add_block("train_block", None, ends, end_steps, metric, list(blocks[metric]))
+    first = result.get("first_train_success")
+    if first:
+        add("summary", None, first["episode"], first["step"], "first_train_success_episode",
+            first["episode"])
     train = result.get("train", {}) or {}
     n_ep = len(train.get("episode_reward", []))
     ends = list(train.get("episode_end_step", [None] * n_ep))

@@ -7,10 +7,15 @@ Layout of a results directory::
     OUT/runs/<run_id>/config.yaml  its RunConfig
     OUT/results.parquet            the tidy table of every run (symseed.experiments.results)
     OUT/manifest.json              sessions (start, end, wall seconds, runs done), backend, command
+    RECORDS/<run_id>.json.gz       the compact record of each finished run
+                                   (symseed.experiments.records; RECORDS: --records, default
+                                   OUT/records; meant to be committed)
 
-A run's folder is written under a temporary name and renamed into place when complete, so a
-folder that exists is a finished run: a sweep that is interrupted (Ctrl-C, a killed machine) and
-started again skips the finished runs and repeats none, and loses only the runs in flight.
+A run's folder is written under a temporary name and renamed into place when complete, and its
+record after it, so a folder or a record that exists is a finished run: a sweep that is
+interrupted (Ctrl-C, a killed machine) and started again skips the finished runs and repeats
+none, and loses only the runs in flight. On a fresh machine the committed records alone resume
+the sweep; the results table is built from the records.
 """
 
 from __future__ import annotations
@@ -32,12 +37,15 @@ import yaml
 from symseed.errors import UsageError
 from symseed.experiments.backends import Backend, LocalBackend, Task
 from symseed.experiments.config import RunSpec, SweepConfig, expand
+from symseed.experiments.files import atomic_write, public
+from symseed.experiments.records import compact_record, read_record, record_path, write_record
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
 RUN_FILE = "run.json"
 TABLE_FILE = "results.parquet"
 MANIFEST_FILE = "manifest.json"
+RECORDS_DIR = "records"
 
 
 def agents_task(config: dict[str, Any]) -> dict[str, Any]:
@@ -64,14 +72,24 @@ def run_dir(out: Path, spec: RunSpec) -> Path:
     return out / RUNS_DIR / spec.run_id
 
 
-def is_done(out: Path, spec: RunSpec) -> bool:
-    return (run_dir(out, spec) / RUN_FILE).is_file()
+def records_dir(out: Path, records: str | Path | None) -> Path:
+    return Path(records) if records is not None else out / RECORDS_DIR
 
 
-def prepare(sweep: SweepConfig, out: str | Path) -> tuple[Path, list[RunSpec]]:
-    """Check OUT against the sweep (before anything runs) and return it with the runs."""
+def is_done(out: Path, spec: RunSpec, records: str | Path | None = None) -> bool:
+    return (run_dir(out, spec) / RUN_FILE).is_file() or \
+        record_path(records_dir(out, records), spec.run_id).is_file()
+
+
+def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = None
+            ) -> tuple[Path, list[RunSpec]]:
+    """Check OUT (and the records folder) against the sweep before anything runs, and return
+    OUT with the runs."""
     out = Path(out)
     specs = expand(sweep)
+    rec = records_dir(out, records)
+    if rec.exists() and not rec.is_dir():
+        raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} is a file, not a directory")
     sweep_file = out / SWEEP_FILE
@@ -92,6 +110,10 @@ def prepare(sweep: SweepConfig, out: str | Path) -> tuple[Path, list[RunSpec]]:
             if stored != spec.config:
                 raise UsageError(f"{str(f)!r} holds a run with another configuration than this "
                                  "sweep's; choose another --out or delete it")
+        r = record_path(rec, spec.run_id)
+        if r.is_file() and read_record(r, spec.run_id)["config"] != spec.config:
+            raise UsageError(f"{str(r)!r} holds a run with another configuration than this "
+                             "sweep's; choose another --records or delete it")
     return out, specs
 
 
@@ -105,6 +127,7 @@ def run_sweep(
     command: Sequence[str] | None = None,
     order: Callable[[RunSpec], float] | None = None,
     write_table: bool = True,
+    records: str | Path | None = None,
 ) -> SweepOutcome:
     """Run every unfinished run of the sweep into OUT and build the results table.
 
@@ -114,20 +137,27 @@ def run_sweep(
     must be picklable (module level). ``order`` gives each run a cost: costlier runs start first,
     which keeps the pool busy to the end (it never changes results). ``progress``: a progress
     bar (default: when stderr is a terminal; otherwise one line per finished run).
+    ``records``: the folder of the runs' compact records (default ``OUT/records``).
     """
-    out, specs = prepare(sweep, out)
+    out, specs = prepare(sweep, out, records)
+    rec = records_dir(out, records)
     backend = backend or LocalBackend()
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     for stale in (out / RUNS_DIR).glob(".tmp-*"):
         shutil.rmtree(stale, ignore_errors=True)
     _atomic_write(out / SWEEP_FILE, sweep.to_yaml())
-    pending = [s for s in specs if not is_done(out, s)]
+    commit = git_commit()
+    for s in specs:  # a finished run of an earlier version without its record gets one now
+        f = run_dir(out, s) / RUN_FILE
+        if f.is_file() and not record_path(rec, s.run_id).is_file():
+            write_record(rec, compact_record(s.run_id, _read_json(f), None))
+    pending = [s for s in specs if not is_done(out, s, rec)]
     skipped = len(specs) - len(pending)
     if order is not None:
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
     started = time.time()
-    session: dict[str, Any] = {"start": _now(), "commit": git_commit(), "backend": backend.name,
+    session: dict[str, Any] = {"start": _now(), "commit": commit, "backend": backend.name,
                "workers": backend.workers,
                "runs_total": len(specs), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
@@ -143,6 +173,7 @@ def run_sweep(
                     bar.fail(rid, result)
                     continue
                 _save_run(out, by_id[rid], result)
+                write_record(rec, compact_record(rid, result, commit))
                 done += 1
                 session["runs_done"] = done
                 bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
@@ -152,7 +183,7 @@ def run_sweep(
         _append_session(out, sweep, session)
     table = None
     if write_table:
-        table = _write_table(out)
+        table = _write_table(out, rec)
     return SweepOutcome(out, len(specs), skipped, done, time.time() - started, table,
                         tuple(f["run_id"] for f in failed))
 
@@ -174,16 +205,32 @@ def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
 
 
 def load_runs(out: str | Path) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
-    """The finished runs of the sweep in OUT, in the sweep's order."""
+    """The finished runs of the sweep in OUT with their run folders, in the sweep's order."""
     out = Path(out)
-    sweep_file = out / SWEEP_FILE
-    if not sweep_file.is_file():
-        raise UsageError(f"{str(out)!r} is not a sweep's results directory (no {SWEEP_FILE})")
-    sweep = SweepConfig.from_dict(yaml.safe_load(sweep_file.read_text()), str(sweep_file))
-    for spec in expand(sweep):
+    for spec in expand(load_sweep(out)):
         f = run_dir(out, spec) / RUN_FILE
         if f.is_file():
             yield spec, _read_json(f)
+
+
+def load_records(out: str | Path, records: str | Path | None = None
+                 ) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
+    """The records of the finished runs of the sweep in OUT (validated), in the sweep's order;
+    a run with a folder but no record yet is read from its folder and compacted."""
+    out = Path(out)
+    rec = records_dir(out, records)
+    for spec in expand(load_sweep(out)):
+        r = record_path(rec, spec.run_id)
+        if r.is_file():
+            data = read_record(r, spec.run_id)
+        elif (run_dir(out, spec) / RUN_FILE).is_file():
+            data = compact_record(spec.run_id, _read_json(run_dir(out, spec) / RUN_FILE), None)
+        else:
+            continue
+        if data["config"] != spec.config:
+            raise UsageError(f"{str(r)!r} holds a run with another configuration than the "
+                             f"sweep in {str(out)!r}")
+        yield spec, data
 
 
 def load_sweep(out: str | Path) -> SweepConfig:
@@ -215,24 +262,8 @@ def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> N
     _atomic_write(f, json.dumps(manifest, indent=1) + "\n")
 
 
-def _umask() -> int:
-    old = os.umask(0o022)
-    os.umask(old)
-    return old
-
-
-def public(path: str | Path, directory: bool = False) -> None:
-    """Give a file made by ``mkstemp``/``mkdtemp`` (mode 0600/0700) the usual mode under the
-    umask, as ``open`` would."""
-    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
-
-
 def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    public(tmp)
-    os.replace(tmp, path)
+    atomic_write(path, text)
 
 
 def git_commit() -> str | None:
@@ -312,14 +343,15 @@ def _hms(s: float) -> str:
     return f"{s // 3600:d}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
-def write_table(out: str | Path) -> Path:
-    """Build ``OUT/results.parquet`` from the finished runs of the sweep in OUT (atomically)."""
+def write_table(out: str | Path, records: str | Path | None = None) -> Path:
+    """Build ``OUT/results.parquet`` from the records of the finished runs of the sweep in OUT
+    (atomically)."""
     import pyarrow.parquet as pq  # on first use: pyarrow costs a noticeable start-up
 
     from symseed.experiments.results import build_table
     out = Path(out)
     sweep = load_sweep(out)
-    table = build_table(sweep.name, load_runs(out))
+    table = build_table(sweep.name, load_records(out, records))
     table = table.replace_schema_metadata({"symseed.schema": "symseed.results/1",
                                            "sweep": sweep.to_yaml()})
     path = out / TABLE_FILE

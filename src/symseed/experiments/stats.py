@@ -70,6 +70,28 @@ def mean_ci(x: Sequence[float] | np.ndarray, level: float = 0.95) -> Estimate:
                     level, int(a.size))
 
 
+def iqm(a: np.ndarray, axis: int = -1) -> np.ndarray:
+    """The interquartile mean: the mean of the middle 50% of runs (scipy's 25% trimmed mean,
+    Agarwal et al. 2021), robust to a few outlying runs."""
+    return np.asarray(stats.trim_mean(a, 0.25, axis=axis))
+
+
+def iqm_ci(x: Sequence[float] | np.ndarray, level: float = 0.95) -> Estimate:
+    """The interquartile mean of ``x`` with a percentile bootstrap interval."""
+    a = _clean(x)
+    if a.size == 0:
+        return NAN
+    m = float(iqm(a))
+    if a.size == 1:
+        return Estimate(m, float("nan"), float("nan"), level, 1)
+    if np.all(a == a[0]):
+        return Estimate(m, m, m, level, int(a.size))
+    r = stats.bootstrap((a,), iqm, confidence_level=level, n_resamples=N_RESAMPLES,
+                        method="percentile", vectorized=True, rng=_rng())
+    return Estimate(m, float(r.confidence_interval.low), float(r.confidence_interval.high),
+                    level, int(a.size))
+
+
 def _diff(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
     return np.mean(a, axis=axis) - np.mean(b, axis=axis)
 

@@ -1,0 +1,159 @@
+"""Compact run records: what a finished run leaves in a committed results folder.
+
+A run folder (``run.json``) holds every training episode: 3.6 MB at 100K episodes, too big to
+commit for a grid of thousands of runs. Each finished run of a sweep therefore also writes a
+*record* (schema ``symseed.record/1``, gzip-compressed JSON, ``<run_id>.json.gz``) into the
+sweep's records folder (``--records DIR``, default ``OUT/records``)::
+
+    schema, run_id, commit          the symseed commit that ran it (git_commit(); None outside git)
+    config, versions, seeds         as in run.json
+    summary                         as in run.json
+    visits                          the visit statistics (distinct, max/mean/std frequency)
+    eval                            every evaluation point, as in run.json
+    train_blocks                    the training episodes between two evaluation points:
+                                    end episode and step, episodes, mean reward, success rate,
+                                    mean length, share started from a seed
+    first_train_success             episode and step of the first successful training episode
+
+A sweep counts a run with a record as done, so a sweep resumes on a fresh machine from the
+committed records alone, and the results table is built from the records
+(:func:`symseed.experiments.results.build_table`). :func:`read_record` validates a record before
+it is used: schema, run id, a config the agents accept, and every section's shape.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from symseed.errors import UsageError
+from symseed.experiments.files import atomic_write
+
+SCHEMA = "symseed.record/1"
+SUFFIX = ".json.gz"
+_KEYS = ("schema", "run_id", "commit", "config", "versions", "seeds", "summary", "visits",
+         "eval", "train_blocks", "first_train_success")
+BLOCK_KEYS = ("episode", "step", "episodes", "mean_reward", "success_rate", "mean_length",
+              "seed_share")
+_EVAL_KEYS = ("episode", "step", "protocol", "mean_reward", "success_rate")
+_VISIT_KEYS = ("distinct", "max_freq", "mean_freq", "std_freq")
+
+
+def record_path(records: Path, run_id: str) -> Path:
+    return records / f"{run_id}{SUFFIX}"
+
+
+def train_blocks(train: Mapping[str, Sequence[Any]], evals: Sequence[Mapping[str, Any]]
+                 ) -> dict[str, list[Any]]:
+    """The training episodes cut at the evaluation points (episodes done at each point of the
+    first protocol; the episodes after the last point form a last block)."""
+    reward = np.asarray(train.get("episode_reward", []), dtype=float)
+    success = np.asarray(train.get("episode_success", []), dtype=float)
+    length = np.asarray(train.get("episode_length", []), dtype=float)
+    start = np.asarray(train.get("episode_start", []), dtype=np.int64)
+    end_step = np.asarray(train.get("episode_end_step", []), dtype=np.int64)
+    n = len(reward)
+    protocols = [e["protocol"] for e in evals]
+    first = protocols[0] if protocols else None
+    cuts = sorted({min(int(e["episode"]), n) for e in evals if e["protocol"] == first})
+    if not cuts or cuts[-1] < n:
+        cuts.append(n)
+    out: dict[str, list[Any]] = {k: [] for k in BLOCK_KEYS}
+    lo = 0
+    for hi in cuts:
+        if hi <= lo:
+            continue
+        sl = slice(lo, hi)
+        out["episode"].append(hi)
+        out["step"].append(int(end_step[hi - 1]))
+        out["episodes"].append(hi - lo)
+        out["mean_reward"].append(float(reward[sl].mean()))
+        out["success_rate"].append(float(success[sl].mean()))
+        out["mean_length"].append(float(length[sl].mean()))
+        out["seed_share"].append(float((start[sl] >= 0).mean()))
+        lo = hi
+    return out
+
+
+def compact_record(run_id: str, result: Mapping[str, Any], commit: str | None
+                   ) -> dict[str, Any]:
+    """The record of a finished run (``result``: its ``symseed.run/1`` JSON)."""
+    train = result.get("train") or {}
+    evals = [dict(e) for e in result.get("eval", [])]
+    ok = np.flatnonzero(np.asarray(train.get("episode_success", []), dtype=bool))
+    first = None
+    if len(ok):
+        i = int(ok[0])
+        first = {"episode": i + 1, "step": int(train["episode_end_step"][i])}
+    visits = result.get("visits") or {}
+    return {
+        "schema": SCHEMA,
+        "run_id": run_id,
+        "commit": commit,
+        "config": dict(result["config"]),
+        "versions": dict(result.get("versions") or {}),
+        "seeds": dict(result.get("seeds") or {}),
+        "summary": dict(result.get("summary") or {}),
+        "visits": {k: visits[k] for k in _VISIT_KEYS if isinstance(visits.get(k), (int, float))},
+        "eval": evals,
+        "train_blocks": train_blocks(train, evals),
+        "first_train_success": first,
+    }
+
+
+def write_record(records: Path, record: Mapping[str, Any]) -> Path:
+    """Write a record atomically (a temporary file renamed into place), umask's mode."""
+    records.mkdir(parents=True, exist_ok=True)
+    path = record_path(records, str(record["run_id"]))
+    data = gzip.compress(json.dumps(record, sort_keys=True, allow_nan=False).encode(), mtime=0)
+    atomic_write(path, data)
+    return path
+
+
+def read_record(path: Path, run_id: str | None = None) -> dict[str, Any]:
+    """A validated record (UsageError naming the file and the problem otherwise)."""
+    where = f"run record {str(path)!r}"
+    try:
+        data = json.loads(gzip.decompress(path.read_bytes()))
+    except FileNotFoundError:
+        raise UsageError(f"{where}: no such file") from None
+    except (OSError, EOFError, ValueError) as e:
+        raise UsageError(f"{where}: damaged ({type(e).__name__}: {e})") from None
+    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
+        got = data.get("schema") if isinstance(data, dict) else type(data).__name__
+        raise UsageError(f"{where}: not a {SCHEMA} record (schema {got!r})")
+    missing = [k for k in _KEYS if k not in data]
+    if missing:
+        raise UsageError(f"{where}: missing {', '.join(missing)}")
+    if run_id is not None and data["run_id"] != run_id:
+        raise UsageError(f"{where}: holds run {data['run_id']!r}, expected {run_id!r}")
+    from symseed.agents import RunConfig
+
+    try:
+        RunConfig.from_dict(dict(data["config"]))
+    except (UsageError, TypeError) as e:
+        raise UsageError(f"{where}: bad config ({e})") from None
+    for e in data["eval"]:
+        if not isinstance(e, dict) or any(k not in e for k in _EVAL_KEYS):
+            raise UsageError(f"{where}: an evaluation point lacks one of {', '.join(_EVAL_KEYS)}")
+        if not all(_finite(e[k]) for k in ("mean_reward", "success_rate")):
+            raise UsageError(f"{where}: an evaluation point holds a non-finite value")
+    blocks = data["train_blocks"]
+    if not isinstance(blocks, dict) or any(not isinstance(blocks.get(k), list)
+                                           for k in BLOCK_KEYS):
+        raise UsageError(f"{where}: train_blocks must hold the lists {', '.join(BLOCK_KEYS)}")
+    if len({len(blocks[k]) for k in BLOCK_KEYS}) != 1:
+        raise UsageError(f"{where}: train_blocks lists differ in length")
+    if not isinstance(data["summary"], dict) or not isinstance(data["visits"], dict):
+        raise UsageError(f"{where}: summary and visits must be mappings")
+    return data
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
