@@ -36,8 +36,14 @@ Choices the paper (or its code) leaves open, and ours:
 * Ties in Q during training are broken uniformly at random (with all Q-values 0 under a sparse
   reward, CAT-RL's ``argmax`` would always pick the first action); greedy evaluation takes the
   first maximum.
-* Batching: ``batch`` episodes run in lockstep; updates of the same (leaf, action) in one
-  iteration are averaged.
+* Batching: ``batch`` episodes run in lockstep. The abstract actions that end in one iteration
+  make their updates as if one after the other in slot order
+  (:func:`symseed.agents.tabular.sequential_update`): several updates of the same (leaf, action)
+  all count, none dropped or averaged, and each TD error recorded for refinement is the one its
+  update saw (after the earlier updates of that iteration). What remains different from one
+  episode at a time is only the order of the lockstep episodes: the targets' bootstrap term
+  ``max Q(l', .)`` (and the next abstract actions' choice) does not see the updates of the same
+  iteration.
 
 Deterministic for a seed.
 """
@@ -51,7 +57,12 @@ import numpy as np
 
 from symseed.agents.learner import Learner, Session, Task
 from symseed.agents.metrics import Grid, lattice_or_bins
-from symseed.agents.tabular import EpisodeSlots, check_hyperparams, task_dynamics
+from symseed.agents.tabular import (
+    EpisodeSlots,
+    check_hyperparams,
+    sequential_update,
+    task_dynamics,
+)
 
 HYPERPARAMS = ("alpha", "gamma", "epsilon_start", "epsilon_min", "epsilon_decay",
                "refine_every", "refine_below", "k_cap", "max_abstract_steps", "batch", "lattice")
@@ -246,11 +257,8 @@ class CatRL(Learner):
                 rows = idx[j]
                 l0, a, l1 = leaf0[rows], act[rows], leaf1[j]
                 target = acc[rows] + self.gamma * np.where(term[j], 0.0, self.q[l1].max(axis=1))
-                td = target - self.q[l0, a]
-                key = l0 * self.n_actions + a
-                uniq, inv = np.unique(key, return_inverse=True)
-                mean_td = np.bincount(inv, td) / np.bincount(inv)
-                self.q.reshape(-1)[uniq] += self.alpha * mean_td
+                td = sequential_update(self.q, l0, a, target, self.alpha, want_td=True)
+                assert td is not None
                 self._td.append((l0, a, td))
                 live = ~term[j]
                 restart(rows[live])

@@ -7,10 +7,14 @@ variable is used as it is (one cell per value). A terminal transition has no boo
 time-limit truncation keeps it (the state is not terminal).
 
 The learner runs ``batch`` episodes in lockstep on the environment's batched dynamics
-(:mod:`symseed.agents.dynamics`): one iteration steps every running episode and applies every
-update at once. When two episodes of a batch update the same (cell, action) in one iteration,
-one of the updates is applied (numpy's fancy assignment), as if those transitions had come in
-some order with the others dropped. Epsilon decays per finished episode:
+(:mod:`symseed.agents.dynamics`): one iteration steps every running episode, computes every
+target from the Q-table as it was before the iteration, then applies the updates as if one
+after the other in slot order (:func:`sequential_update`): when several episodes update the same
+(cell, action) in one iteration, every update counts (none is dropped or averaged). What
+remains different from one transition at a time is only the order of the lockstep episodes: a
+transition's bootstrap term ``max_a' Q(s', a')`` (and its epsilon-greedy action) does not see
+the updates made in the same iteration by the other episodes, as if the transitions of an
+iteration had been observed together. Epsilon decays per finished episode:
 ``epsilon = max(epsilon_min, epsilon_start * epsilon_decay ** episodes)``.
 """
 
@@ -43,6 +47,79 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
         raise UsageError(
             f"{algo}: unknown hyperparameter {unknown[0]!r}; known: {', '.join(known)}"
         )
+
+
+def sequential_update(
+    q: np.ndarray, rows: np.ndarray, cols: np.ndarray, target: np.ndarray, alpha: float,
+    *, want_td: bool = False,
+) -> np.ndarray | None:
+    """Apply ``q[r, c] += alpha (t - q[r, c])`` for each (r, c, t) in order, in place.
+
+    The targets are given (computed before any of these updates). Equal to a Python loop over
+    the updates, none dropped: ``m`` updates of one entry with targets ``t_1 .. t_m`` leave
+    ``q_m = q_0 + sum_i alpha (1 - alpha)^(m - i) (t_i - q_0)`` (the closed form of the loop; an
+    entry updated once gets exactly ``q_0 + alpha (t - q_0)``). With ``want_td``, returns each
+    update's TD error as the loop would see it, ``t_i - q_(i-1)`` (else None). ``q`` must be
+    C-contiguous (its flat view is written).
+    """
+    n_cols = q.shape[1]
+    flat = q.reshape(-1)
+    if not np.shares_memory(flat, q):  # pragma: no cover - a copy would lose the updates
+        raise ValueError("sequential_update needs a C-contiguous table")
+    key = rows * n_cols + cols
+    q0 = flat[key]
+    d = target - q0
+    n = len(key)
+    if n > 1:
+        order = np.argsort(key, kind="stable")  # slot order kept within an entry
+        ks = key[order]
+        first = np.empty(n, dtype=bool)
+        first[0] = True
+        np.not_equal(ks[1:], ks[:-1], out=first[1:])
+        if not first.all():
+            return _colliding_update(flat, q0, d, order, ks, first, alpha, want_td)
+    flat[key] = q0 + alpha * d  # no entry updated twice: the plain update
+    return d if want_td else None
+
+
+def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np.ndarray,
+                      ks: np.ndarray, first: np.ndarray, alpha: float,
+                      want_td: bool) -> np.ndarray | None:
+    """:func:`sequential_update` when some entry is updated more than once (sorted by entry)."""
+    n = len(ks)
+    starts = np.flatnonzero(first)
+    group = np.cumsum(first) - 1  # entry of each sorted update
+    rank = np.arange(n) - starts[group]  # its place among the entry's updates (0-based)
+    counts = np.diff(np.append(starts, n))
+    ds = d[order]
+    w = alpha * (1.0 - alpha) ** (counts[group] - 1 - rank)
+    flat[ks[starts]] = q0[order[starts]] + np.bincount(group, w * ds)
+    if not want_td:
+        return None
+    # q_r - q_0 after an entry's first r + 1 updates: S[g, r] = sum_(j <= r) W[r, j] d_j.
+    m = int(counts.max())
+    G = np.zeros((len(starts), m))
+    G[group, rank] = ds
+    S = G @ _weights(alpha, m).T
+    seen = ds - np.where(rank > 0, S[group, np.maximum(rank - 1, 0)], 0.0)
+    td = np.empty(n)
+    td[order] = seen
+    return td
+
+
+_WEIGHTS: dict[tuple[float, int], np.ndarray] = {}
+
+
+def _weights(alpha: float, m: int) -> np.ndarray:
+    """W[r, j] = alpha (1 - alpha)^(r - j) for j <= r, else 0 (m x m)."""
+    w = _WEIGHTS.get((alpha, m))
+    if w is None:
+        r = np.arange(m)
+        e = r[:, None] - r[None, :]
+        w = np.where(e >= 0, alpha * (1.0 - alpha) ** np.maximum(e, 0), 0.0)
+        if len(_WEIGHTS) < 256:
+            _WEIGHTS[(alpha, m)] = w
+    return w
 
 
 class EpisodeSlots:
@@ -136,7 +213,7 @@ class QLearning(Learner):
             nxt, r, term, succ = dyn.step(s, a, rng)
             c2 = grid.flat(nxt)
             target = r + gamma * np.where(term, 0.0, q[c2].max(axis=1))
-            q[c, a] += alpha * (target - q[c, a])
+            sequential_update(q, c, a, target, alpha)
             states[idx] = nxt
             length[idx] += 1
             ret[idx] += r
