@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import os
 import sys
 from typing import Any
@@ -20,12 +21,19 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                     "OUT/results.parquet; `symseed report OUT` makes the figures and verdicts.")
     pp.add_argument("config", nargs="?", metavar="CONFIG.yaml", help="a sweep file "
                     "(docs/experiments.md)")
-    pp.add_argument("--preset", metavar="NAME", help="a named sweep: paper-quick, paper-full")
+    pp.add_argument("--preset", metavar="NAME",
+                    help="a named sweep: paper-quick, paper-budget, paper-full, demo")
     pp.add_argument("--out", metavar="DIR", help="results directory (default: results/NAME)")
     pp.add_argument("--backend", choices=("local", "ray"), default=None,
                     help="local process pool (default) or Ray (default when RAY_ADDRESS is set)")
     pp.add_argument("--workers", type=int, default=None, metavar="N",
                     help="parallel runs (default: the number of CPUs)")
+    pp.add_argument("--records", metavar="DIR",
+                    help="folder of the runs' compact records (default OUT/records); a run with a "
+                         "record counts as done, so committed records resume a sweep anywhere")
+    pp.add_argument("--only", metavar="GLOB", action="append", default=[],
+                    help="run only the runs whose id matches (repeatable, fnmatch syntax, e.g. "
+                         "'*SafariCar*q-learning*'); the table covers every finished run")
     pp.add_argument("--dry-run", action="store_true",
                     help="check the sweep, print its runs and expected cost, run nothing")
     pp.add_argument("--no-progress", action="store_true", help="one line per run, no bar")
@@ -45,19 +53,29 @@ def run(args: argparse.Namespace) -> int:
     sweep = preset(args.preset) if args.preset else SweepConfig.load(args.config)
     out = args.out or os.path.join("results", sweep.name)
     backend = make_backend(args.backend, args.workers)
-    out_path, specs = prepare(sweep, out)
-    todo = [s for s in specs if not is_done(out_path, s)]
+    out_path, specs = prepare(sweep, out, args.records)
+
+    def selected(spec: Any) -> bool:
+        return not args.only or any(fnmatch.fnmatchcase(spec.run_id, g) for g in args.only)
+
+    chosen = [s for s in specs if selected(s)]
+    if not chosen:
+        raise UsageError(f"--only {' '.join(args.only)}: no run of sweep {sweep.name} matches "
+                         f"(run ids look like {specs[0].run_id})")
+    todo = [s for s in chosen if not is_done(out_path, s, args.records)]
     cost = estimate_cost(sweep, backend.workers, todo)
-    print(f"sweep {sweep.name}: {len(specs)} runs, {len(specs) - len(todo)} already done in "
-          f"{out}; {cost.describe()}", file=sys.stderr, flush=True)
+    print(f"sweep {sweep.name}: {len(specs)} runs, {len(chosen)} selected, "
+          f"{len(chosen) - len(todo)} of them already done in {out}; {cost.describe()}",
+          file=sys.stderr, flush=True)
     if args.dry_run:
-        for s in specs:
-            print(f"{s.run_id}\t{'done' if is_done(out_path, s) else 'todo'}")
+        for s in chosen:
+            print(f"{s.run_id}\t{'done' if is_done(out_path, s, args.records) else 'todo'}")
         return EXIT_OK
     outcome = run_sweep(sweep, out_path, backend=backend,
                         progress=False if args.no_progress else None,
                         command=["symseed", *sys.argv[1:]] if sys.argv[1:2] == ["experiment"]
-                        else None, order=expected_seconds)
+                        else None, order=expected_seconds, records=args.records,
+                        select=selected)
     print(f"sweep {sweep.name}: {outcome.done} runs run, {outcome.skipped} skipped, "
           f"{outcome.wall_seconds:.0f} s; results table {outcome.table}", file=sys.stderr)
     if outcome.failed:

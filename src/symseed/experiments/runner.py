@@ -128,6 +128,7 @@ def run_sweep(
     order: Callable[[RunSpec], float] | None = None,
     write_table: bool = True,
     records: str | Path | None = None,
+    select: Callable[[RunSpec], bool] | None = None,
 ) -> SweepOutcome:
     """Run every unfinished run of the sweep into OUT and build the results table.
 
@@ -138,6 +139,7 @@ def run_sweep(
     which keeps the pool busy to the end (it never changes results). ``progress``: a progress
     bar (default: when stderr is a terminal; otherwise one line per finished run).
     ``records``: the folder of the runs' compact records (default ``OUT/records``).
+    ``select``: run only the runs it accepts (the table still covers every finished run).
     """
     out, specs = prepare(sweep, out, records)
     rec = records_dir(out, records)
@@ -151,22 +153,23 @@ def run_sweep(
         f = run_dir(out, s) / RUN_FILE
         if f.is_file() and not record_path(rec, s.run_id).is_file():
             write_record(rec, compact_record(s.run_id, _read_json(f), None))
-    pending = [s for s in specs if not is_done(out, s, rec)]
-    skipped = len(specs) - len(pending)
+    chosen = [s for s in specs if select is None or select(s)]
+    pending = [s for s in chosen if not is_done(out, s, rec)]
+    skipped = len(chosen) - len(pending)
     if order is not None:
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
     started = time.time()
     session: dict[str, Any] = {"start": _now(), "commit": commit, "backend": backend.name,
                "workers": backend.workers,
-               "runs_total": len(specs), "runs_skipped": skipped, "runs_done": 0,
+               "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
     failed: list[dict[str, str]] = []
     session["failed"] = failed
     show = sys.stderr.isatty() if progress is None else progress
     try:
-        with _Progress(len(specs), skipped, show) as bar:
+        with _Progress(len(chosen), skipped, show) as bar:
             for rid, result in backend.imap(task, [(s.run_id, dict(s.config)) for s in pending]):
                 if isinstance(result, BaseException):
                     failed.append({"run_id": rid, "error": f"{type(result).__name__}: {result}"})
@@ -184,7 +187,7 @@ def run_sweep(
     table = None
     if write_table:
         table = _write_table(out, rec)
-    return SweepOutcome(out, len(specs), skipped, done, time.time() - started, table,
+    return SweepOutcome(out, len(chosen), skipped, done, time.time() - started, table,
                         tuple(f["run_id"] for f in failed))
 
 

@@ -4,6 +4,9 @@
   mixtures and 100%, 5 runs each, with budgets small enough for about 40 minutes on 2 cores
   (see the comments in ``paper-quick.yaml`` for each budget and why).
 * ``demo``: ``./run demo``: Q-learning on Safari Car at 0% and 50%, 5 runs, 1-2 minutes.
+* ``paper-budget``: the evidence that decides: the paper's budgets for the tabular pairs, the
+  package budgets for the deep pairs on the JAX learners, both bases (uniform, standard), 10
+  runs; its records are committed in ``docs/results/paper-budget/records``.
 * ``paper-full``: the paper's budgets (100K episodes for CAT-RL on Safari Car, 5K on Office
   World), all 11 ratios, 10 runs: meant for a cluster through ``--backend ray``.
 
@@ -25,7 +28,7 @@ import yaml
 from symseed.errors import UsageError
 from symseed.experiments.config import RunSpec, SweepConfig, expand
 
-PRESETS: tuple[str, ...] = ("paper-quick", "paper-full", "demo")
+PRESETS: tuple[str, ...] = ("paper-quick", "paper-budget", "paper-full", "demo")
 
 #: fallback env steps per second per algorithm (one torch thread, idle 2-core machine; BRIEF)
 STEPS_PER_SECOND: dict[str, float] = {
