@@ -81,13 +81,17 @@ BAD = [
     (["--env", "NoSuchEnv-v0"], "no state bounds for environment id 'NoSuchEnv-v0'"),
     (["--seeds", "/nonexistent/seeds.json"], "--seeds: no such file"),
     (["--hyper", "alpah=0.1"], "unknown hyperparameter 'alpah'"),
+    (["--impl", "jax"], "q-learning has no 'jax' implementation"),
+    (["--config", "/nonexistent/config.yaml"], "--config: no such file"),
 ]
 
 
 def _argv(extra: list[str], out) -> list[str]:
+    flags = dict(zip(extra[::2], extra[1::2]))
+    if "--config" in flags:
+        return ["train", "--out", str(out), "--no-progress", *extra]
     base = {"--env": "symseed/SafariCar-v0", "--algo": "q-learning", "--p-seed": "0",
             "--seed": "0"}
-    flags = dict(zip(extra[::2], extra[1::2]))
     budget = [] if {"--budget", "--episodes"} & set(flags) else ["--episodes", "5"]
     base.update(flags)
     argv = ["train", "--out", str(out), "--no-progress", *budget]
@@ -116,3 +120,70 @@ def test_missing_rl_extra_is_one_line_exit_2(tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "needs the [rl] extra" in err[0] and "pip install" in err[0]
     assert not out.exists()
+
+
+def _final(run_dir) -> dict:
+    s = dict(RunResult.load(run_dir).summary)
+    s.pop("wall_seconds")
+    return s
+
+
+@pytest.mark.parametrize("base", ["uniform", "standard"])
+def test_config_reruns_a_run_with_identical_metrics(base, tmp_path, capsys, seed_cache):
+    """A run's config.yaml, and the same config as the JSON of a results table's config
+    column, re-run it: identical final metrics, training records and evaluations."""
+    first = tmp_path / "first"
+    assert main(["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning", "--p-seed",
+                 "0.5", "--base", base, "--seed", "3", "--episodes", "300", "--eval-every",
+                 "100", "--out", str(first), "--no-progress", "--cache-dir",
+                 str(seed_cache)]) == 0
+    again = tmp_path / "again"
+    assert main(["train", "--config", str(first / "config.yaml"), "--out", str(again),
+                 "--no-progress", "--cache-dir", str(seed_cache)]) == 0
+    as_json = tmp_path / "config.json"
+    as_json.write_text(json.dumps(RunResult.load(first).config.to_dict(), sort_keys=True))
+    third = tmp_path / "third"
+    assert main(["train", "--config", str(as_json), "--out", str(third), "--no-progress",
+                 "--cache-dir", str(seed_cache)]) == 0
+    a, b, c = (RunResult.load(d) for d in (first, again, third))
+    assert a.config == b.config == c.config and a.config.base == base
+    assert _final(first) == _final(again) == _final(third)
+    assert a.train == b.train == c.train and a.eval == b.eval == c.eval
+    starts = a.train["episode_start"]
+    assert -1 in starts and any(x >= 0 for x in starts)  # both the base and the seeds started
+
+
+def test_standard_base_starts_from_the_environments_own_reset(tmp_path, seed_cache):
+    """p_seed 0 with the standard base: every training episode starts where Safari Car's own
+    reset puts the car (the left valley at rest), none from a seed."""
+    from symseed.agents import default_config, run
+
+    cfg = default_config("symseed/SafariCar-v0", "q-learning", episodes=200, base="standard",
+                         p_seed=0.0, eval_every=0)
+    res = run(cfg, cache_dir=str(seed_cache))
+    assert set(res.train["episode_start"]) == {-1}
+    # visits include every start state: all starts lie in p in [-0.6, -0.4], v = 0
+    from symseed.agents.run import SeedStarts, DefaultStarts, _make_env_factory
+    from symseed.envs import get_state
+    import numpy as np
+
+    starts = SeedStarts("symseed/SafariCar-v0", None, 0.0, "standard",
+                        DefaultStarts(_make_env_factory("symseed/SafariCar-v0", {}), get_state))
+    rng = np.random.default_rng(0)
+    drawn = np.array([starts.sample(rng)[0] for _ in range(500)])
+    assert drawn[:, 0].min() >= -0.6 and drawn[:, 0].max() <= -0.4 and (drawn[:, 1] == 0).all()
+    assert drawn[:, 0].std() > 0.05  # spread over the valley, not one point
+
+
+def test_config_with_run_flags_is_refused(tmp_path, capsys):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("env_id: symseed/SafariCar-v0\nalgo: q-learning\nepisodes: 5\n")
+    assert main(["train", "--config", str(cfg), "--p-seed", "0.5", "--out",
+                 str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "drop --p-seed" in err[0]
+    cfg.write_text("env_id: symseed/SafariCar-v0\nalgo: q-learning\nepisodes: 5\nbase: reset\n")
+    assert main(["train", "--config", str(cfg), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "base must be one of uniform, standard" in err[0]
+    assert not (tmp_path / "o").exists()

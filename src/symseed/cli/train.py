@@ -1,4 +1,9 @@
-"""``symseed train``: one training run, its metrics written to ``--out``."""
+"""``symseed train``: one training run, its metrics written to ``--out``.
+
+The run is given by flags (``--env``, ``--algo``, ``--p-seed``, a budget, ``--seed``, ...) or
+by ``--config FILE``: a RunConfig as YAML or JSON (a run's ``config.yaml``, a record's
+``config``, or the ``config`` column of a results table), which re-runs that run exactly.
+"""
 
 from __future__ import annotations
 
@@ -14,21 +19,35 @@ from symseed.errors import UsageError
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     from symseed.agents.config import ALGOS
 
+    from symseed.seeding.distribution import BASES
+
     pp = sub.add_parser(
         "train", help="train one learner with seeded initial states and write its metrics",
         description="Train one learner on an environment, starting episodes from SymSeed seeds "
-                    "with probability --p-seed (else uniformly over the state bounds), and "
-                    "write run.json (metrics, schema symseed.run/1) and config.yaml to --out.")
-    pp.add_argument("--env", required=True, metavar="ID",
+                    "with probability --p-seed (else from --base: uniformly over the state "
+                    "bounds, or the environment's own reset), and write run.json (metrics, "
+                    "schema symseed.run/1) and config.yaml to --out. --config FILE re-runs a "
+                    "run from its configuration instead of the flags.")
+    pp.add_argument("--config", metavar="FILE",
+                    help="a run's configuration, YAML or JSON (e.g. a run's config.yaml, or the "
+                         "config column of results.parquet); replaces --env, --algo, --p-seed, "
+                         "the budget, --seed and the other run flags")
+    pp.add_argument("--env", metavar="ID",
                     help="environment id, e.g. symseed/SafariCar-v0 or CartPole-v1")
-    pp.add_argument("--algo", required=True, metavar="NAME",
+    pp.add_argument("--algo", metavar="NAME",
                     help=f"one of {', '.join(ALGOS)} (a2c is SB3's synchronous A3C)")
-    pp.add_argument("--p-seed", required=True, type=float, metavar="X",
-                    help="probability of starting from a seed; 0 = uniform baseline")
-    budget = pp.add_mutually_exclusive_group(required=True)
+    pp.add_argument("--p-seed", type=float, metavar="X",
+                    help="probability of starting from a seed; 0 = the base alone")
+    pp.add_argument("--base", choices=BASES, default=None,
+                    help="where the other episodes start: uniform over the state bounds (the "
+                         "paper's baseline; default) or standard (the environment's own reset)")
+    pp.add_argument("--impl", choices=("numpy", "sb3", "jax"), default=None,
+                    help="the learner's implementation: numpy (tabular), sb3 (the deep "
+                         "algorithms' default) or jax (batched JAX learners)")
+    budget = pp.add_mutually_exclusive_group()
     budget.add_argument("--budget", type=int, metavar="STEPS", help="budget in environment steps")
     budget.add_argument("--episodes", type=int, metavar="N", help="budget in episodes")
-    pp.add_argument("--seed", required=True, type=int, metavar="S", help="the run seed")
+    pp.add_argument("--seed", type=int, metavar="S", help="the run seed")
     pp.add_argument("--seeds", metavar="FILE", help="a symseed.seeds/1 file (default: computed "
                     "with symseed.seeding.seeds_for_env and cached)")
     pp.add_argument("--out", metavar="DIR", help="output folder (default: runs/ENV_ALGO_pX_sS)")
@@ -48,15 +67,62 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     return pp
 
 
-def _default_out(env: str, algo: str, p_seed: float, seed: int) -> str:
-    name = env.replace("/", "-")
-    return os.path.join("runs", f"{name}_{algo}_p{p_seed:g}_s{seed}")
+#: the flags a --config file replaces
+_RUN_FLAGS = ("env", "algo", "p_seed", "base", "impl", "budget", "episodes", "seed", "seeds",
+              "eval_every", "eval_unit", "eval_episodes", "k")
 
 
-def config_from_args(args: argparse.Namespace):
+def _default_out(config: Any) -> str:
+    name = config.env_id.replace("/", "-")
+    base = "" if config.base == "uniform" else f"_{config.base}"
+    return os.path.join("runs", f"{name}_{config.algo}{base}_p{config.p_seed:g}_s{config.seed}")
+
+
+def config_from_file(path: str) -> Any:
+    """A RunConfig from a YAML or JSON file (JSON is YAML), validated."""
+    import yaml
+
+    from symseed.agents.config import RunConfig
+
+    try:
+        text = open(path, encoding="utf-8").read()
+    except FileNotFoundError:
+        raise UsageError(f"--config: no such file {path!r}") from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise UsageError(f"--config {path!r}: cannot read it ({e})") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise UsageError(f"--config {path!r}: not valid YAML or JSON ({e})") from None
+    try:
+        return RunConfig.from_dict(data)
+    except UsageError as e:
+        raise UsageError(f"--config {path!r}: {e}") from None
+    except TypeError as e:
+        raise UsageError(f"--config {path!r}: a field has the wrong type ({e})") from None
+
+
+def config_from_args(args: argparse.Namespace) -> Any:
     from symseed.agents.config import default_config
 
+    if args.config is not None:
+        given = [f for f in _RUN_FLAGS if getattr(args, f) is not None] + \
+            [f for f in ("hyper", "env_kwarg") if getattr(args, f)]
+        if given:
+            flag = "--" + given[0].replace("_", "-")
+            raise UsageError(f"--config fixes the whole run; drop {flag} (or edit the file)")
+        return config_from_file(args.config)
+    missing = [flag for flag, v in (("--env", args.env), ("--algo", args.algo),
+                                    ("--p-seed", args.p_seed), ("--seed", args.seed))
+               if v is None]
+    if args.budget is None and args.episodes is None:
+        missing.append("--budget or --episodes")
+    if missing:
+        raise UsageError(f"symseed train needs {', '.join(missing)} (or --config FILE)")
     overrides: dict[str, Any] = {"p_seed": args.p_seed, "seed": args.seed}
+    for flag in ("base", "impl"):
+        if getattr(args, flag) is not None:
+            overrides[flag] = getattr(args, flag)
     if args.budget is not None:
         overrides["budget_steps"] = args.budget
     else:
@@ -80,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
 
     config = config_from_args(args)
     check_config(config)  # every input problem surfaces here, before anything is written
-    out = args.out or _default_out(args.env, args.algo, args.p_seed, args.seed)
+    out = args.out or _default_out(config)
     if os.path.exists(out) and not os.path.isdir(out):
         raise UsageError(f"--out {out!r} exists and is not a folder")
     result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir)
@@ -90,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
     def fmt(x: Any) -> str:
         return "n/a" if x is None else f"{x:.3g}"
 
-    print(f"{config.algo} on {config.env_id}, p_seed={config.p_seed:g}: {s['episodes']} episodes, "
+    print(f"{config.algo} on {config.env_id}, p_seed={config.p_seed:g} (base {config.base}): "
+          f"{s['episodes']} episodes, "
           f"{s['env_steps']} steps in {s['wall_seconds']:.1f} s; training success "
           f"{fmt(s['train_success_rate'])}; final evaluation: standard success "
           f"{fmt(s['final_standard_success'])} (mean reward {fmt(s['final_standard_mean_reward'])}), "
