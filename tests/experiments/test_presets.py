@@ -17,10 +17,15 @@ def test_preset_covers_every_paper_pair(name: str) -> None:
     for pair in PAPER_PAIRS:
         ratios = {s.p_seed for s in specs if (s.env_id, s.algo) == pair}
         assert {0.0, 1.0} <= ratios and len(ratios - {0.0, 1.0}) >= 2, pair
+        bases = {s.base for s in specs}
+        assert bases == ({"uniform", "standard"} if name == "paper-budget" else {"uniform"})
         for p in ratios:
-            seeds = [s.seed for s in specs if (s.env_id, s.algo, s.p_seed) == (*pair, p)]
-            assert len(seeds) >= (10 if name == "paper-full" else 5)
-            assert sorted(seeds) == list(range(len(seeds)))  # the same seeds for every ratio
+            for base in bases:
+                seeds = [s.seed for s in specs
+                         if (s.env_id, s.algo, s.p_seed, s.base) == (*pair, p, base)]
+                assert len(seeds) >= (10 if name == "paper-full" else 5)
+                # the same seeds for every ratio and base
+                assert sorted(seeds) == list(range(len(seeds)))
 
 
 def test_paper_full_has_the_papers_budgets() -> None:
@@ -44,3 +49,16 @@ def test_cost_is_printed_before_anything_runs(tmp_path: object,
     err = capsys.readouterr().err
     assert "expected cost" in err and "CPU-hours" in err
     assert not (out / "runs").exists()
+
+
+def test_paper_budget_has_the_papers_tabular_budgets_and_both_bases() -> None:
+    specs = expand(preset("paper-budget"))
+    tabular = [s for s in specs if s.algo in ("q-learning", "cat-rl")]
+    for s in tabular:
+        budget = 100_000 if s.env_id == "symseed/SafariCar-v0" else 5_000
+        assert (s.config["episodes"], s.config["eval_every"]) == (budget, 100), s.run_id
+    assert {s.p_seed for s in tabular} == {round(0.1 * i, 1) for i in range(11)}
+    assert len(tabular) == 8 * 11 * 2 * 10
+    deep = [s for s in specs if s not in tabular]
+    assert {s.config["impl"] for s in deep} == {"jax"}
+    assert {s.p_seed for s in deep} == {0.0, 0.2, 0.5, 1.0}

@@ -16,6 +16,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                     "summary.md, table1.md, comparisons.json and PNG figures into OUT.")
     pp.add_argument("results", metavar="RESULTS_DIR")
     pp.add_argument("--out", metavar="DIR", help="where to write (default: RESULTS_DIR/report)")
+    pp.add_argument("--records", metavar="DIR",
+                    help="the runs' records (default: RESULTS_DIR/records); the results table "
+                         "is rebuilt from them")
     return pp
 
 
@@ -24,10 +27,12 @@ def run(args: argparse.Namespace) -> int:
 
     from symseed.experiments import write_report
 
-    cmd = "symseed report " + args.results + (f" --out {args.out}" if args.out else "")
-    files = write_report(args.results, args.out, command=cmd)
+    cmd = "symseed report " + args.results + (f" --out {args.out}" if args.out else "") + \
+        (f" --records {args.records}" if args.records else "")
+    files = write_report(args.results, args.out, command=cmd, records=args.records)
     data = json.loads(files["comparisons"].read_text())
-    print("per environment x algorithm, final evaluation, mean [95% interval] over runs:")
+    print("per environment x algorithm x base, final evaluation, mean [95% interval] over runs "
+          "(each mixture against its base's 0%):")
     for pair in data["pairs"]:
         print(_pair_line(pair))
     print("verdicts on the paper's claims:")
@@ -51,7 +56,7 @@ def _n_mix(pair: dict[str, Any]) -> int:
 
 def _pair_line(pair: dict[str, Any]) -> str:
     best = pair["best_mixture"]
-    head = f"  {pair['env_id']} / {pair['algo']}:"
+    head = f"  {pair['env_id']} / {pair['algo']} / base {pair.get('base', 'uniform')}:"
     if best is None or "0.0" not in pair["means"].get("final_reward_standard", {}):
         return head + " no 0% runs or no mixture"
     b = str(best)

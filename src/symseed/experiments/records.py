@@ -8,7 +8,10 @@ sweep's records folder (``--records DIR``, default ``OUT/records``)::
     schema, run_id, commit          the symseed commit that ran it (git_commit(); None outside git)
     config, versions, seeds         as in run.json
     summary                         as in run.json
-    visits                          the visit statistics (distinct, max/mean/std frequency)
+    visits                          the visit statistics (distinct, max/mean/std frequency) and,
+                                    for a grid of two or more variables, the visits of its first
+                                    two summed into at most 40 x 40 blocks (``coarse``: names,
+                                    low, high, bins, dense counts row by row)
     eval                            every evaluation point, as in run.json
     train_blocks                    the training episodes between two evaluation points:
                                     end episode and step, episodes, mean reward, success rate,
@@ -92,6 +95,10 @@ def compact_record(run_id: str, result: Mapping[str, Any], commit: str | None
         i = int(ok[0])
         first = {"episode": i + 1, "step": int(train["episode_end_step"][i])}
     visits = result.get("visits") or {}
+    compact = {k: visits[k] for k in _VISIT_KEYS if isinstance(visits.get(k), (int, float))}
+    coarse = coarse_visits(visits)
+    if coarse is not None:
+        compact["coarse"] = coarse
     return {
         "schema": SCHEMA,
         "run_id": run_id,
@@ -100,11 +107,32 @@ def compact_record(run_id: str, result: Mapping[str, Any], commit: str | None
         "versions": dict(result.get("versions") or {}),
         "seeds": dict(result.get("seeds") or {}),
         "summary": dict(result.get("summary") or {}),
-        "visits": {k: visits[k] for k in _VISIT_KEYS if isinstance(visits.get(k), (int, float))},
+        "visits": compact,
         "eval": evals,
         "train_blocks": train_blocks(train, evals),
         "first_train_success": first,
     }
+
+
+COARSE_BINS = 40
+
+
+def coarse_visits(visits: Mapping[str, Any]) -> dict[str, Any] | None:
+    """The visits of a run's grid over its first two variables, summed into blocks so that each
+    axis has at most :data:`COARSE_BINS` bins (None for a grid of one variable)."""
+    grid = visits.get("grid") or {}
+    bins = [int(b) for b in grid.get("bins") or []]
+    if len(bins) < 2:
+        return None
+    factor = [max(1, -(-b // COARSE_BINS)) for b in bins[:2]]
+    shape = [-(-b // f) for b, f in zip(bins[:2], factor, strict=True)]
+    dense = np.zeros(shape, dtype=np.int64)
+    cells = np.asarray(visits.get("cells") or np.zeros((0, 2)), dtype=np.int64).reshape(-1, len(bins))
+    counts = np.asarray(visits.get("counts") or [], dtype=np.int64)
+    if len(counts):
+        np.add.at(dense, (cells[:, 0] // factor[0], cells[:, 1] // factor[1]), counts)
+    return {"names": list(grid["names"][:2]), "low": list(grid["low"][:2]),
+            "high": list(grid["high"][:2]), "bins": shape, "counts": dense.ravel().tolist()}
 
 
 def write_record(records: Path, record: Mapping[str, Any]) -> Path:

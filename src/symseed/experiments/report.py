@@ -137,24 +137,56 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
     return path
 
 
-def fig7(results_dir: Path, env_id: str, algo: str, base: str, out: Path) -> Path | None:
-    """Visited-state heatmaps per mixing ratio (summed over runs), log colour scale."""
-    from symseed.experiments.runner import load_runs
+def success_over_training(table: pa.Table, comps: list[an.Comparison],
+                          groups: Mapping[an.Pair, Any], out: Path) -> Path | None:
+    """Evaluation success over training on both protocols (the paper's Fig. 8 as curves): 0%,
+    100% and the best mixture of each cell, mean with a 95% band."""
+    if not comps:
+        return None
+    plt = _plt()
+    fig, axes = plt.subplots(len(comps), 2, figsize=(9, 2.6 * len(comps)), squeeze=False)
+    for row, c in zip(axes, comps, strict=True):
+        ranked = an.ranked_ratios(groups[(c.env_id, c.algo, c.base)])
+        for ax, protocol in zip(row, an.PROTOCOLS, strict=True):
+            curves = an.eval_curves(table, c.env_id, c.algo, protocol, "success_rate", c.base)
+            unit = "episode"
+            for p in sorted(q for q in (0.0, 1.0, *ranked[:1]) if q in curves):
+                x, vals, unit = curves[p]
+                m, lo, hi = curve_band(vals)
+                col = _color(p, 0)
+                ax.plot(x, m, color=col, label=f"{_pct(p)} (n={vals.shape[0]})", lw=1.3)
+                ax.fill_between(x, lo, hi, color=col, alpha=0.2, lw=0)
+            ax.set_ylim(-0.02, 1.02)
+            ax.set_title(f"{_cell_title(c)}: {protocol}", fontsize=8)
+            ax.set_xlabel(f"training {unit}s", fontsize=7)
+            ax.set_ylabel("eval success", fontsize=7)
+            ax.tick_params(labelsize=6)
+            ax.legend(fontsize=6)
+    fig.suptitle("Evaluation success over training (mean, 95% bootstrap band over runs)",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.99))
+    path = out / "success_over_training.png"
+    _save(fig, path)
+    return path
+
+
+def fig7(results_dir: Path, env_id: str, algo: str, base: str, out: Path,
+         records: str | Path | None = None) -> Path | None:
+    """Visited-state heatmaps per mixing ratio (summed over runs, the records' coarse grid),
+    log colour scale."""
+    from symseed.experiments.runner import load_records
 
     grids: dict[float, np.ndarray] = {}
     meta: dict[str, Any] = {}
-    for spec, res in load_runs(results_dir):
+    for spec, rec in load_records(results_dir, records):
         if spec.env_id != env_id or spec.algo != algo or spec.base != base:
             continue
-        v = res.get("visits") or {}
-        g = v.get("grid") or {}
-        bins = g.get("bins")
-        if not bins or len(bins) < 2:
+        g = (rec.get("visits") or {}).get("coarse")
+        if not g:
             continue
         meta = g
-        arr = grids.setdefault(spec.p_seed, np.zeros(tuple(int(b) for b in bins[:2])))
-        for cell, count in zip(v.get("cells", []), v.get("counts", []), strict=False):
-            arr[int(cell[0]), int(cell[1])] += count
+        arr = grids.setdefault(spec.p_seed, np.zeros(tuple(g["bins"])))
+        arr += np.asarray(g["counts"], dtype=float).reshape(tuple(g["bins"]))
     if not grids:
         return None
     plt = _plt()
@@ -171,7 +203,7 @@ def fig7(results_dir: Path, env_id: str, algo: str, base: str, out: Path) -> Pat
         im = ax.imshow(np.where(a > 0, a, np.nan).T, origin="lower", aspect="auto",
                        extent=(low[0], high[0], low[1], high[1]),
                        norm=LogNorm(vmin=1, vmax=max(vmax, 1)), cmap="viridis")
-        ax.set_title(f"{_pct(p)}: {int((a > 0).sum())} cells", fontsize=8)
+        ax.set_title(f"{_pct(p)}: {int((a > 0).sum())} of {a.size} blocks", fontsize=8)
         ax.set_xlabel(names[0], fontsize=7)
         ax.set_ylabel(names[1], fontsize=7)
         ax.tick_params(labelsize=6)
@@ -430,17 +462,18 @@ def _comparison_json(c: an.Comparison) -> dict[str, Any]:
 
 
 def write_report(results_dir: str | Path, out: str | Path | None = None,
-                 command: str | None = None) -> dict[str, Path]:
-    """Write the report of the sweep in RESULTS_DIR into OUT; return the files written."""
+                 command: str | None = None, records: str | Path | None = None
+                 ) -> dict[str, Path]:
+    """Write the report of the sweep in RESULTS_DIR into OUT; return the files written.
+
+    The results table is rebuilt first from the runs' records (``records``, default
+    ``RESULTS_DIR/records``), so the report always covers exactly the finished runs."""
     from symseed.experiments.results import read_table
-    from symseed.experiments.runner import MANIFEST_FILE, TABLE_FILE, load_sweep, write_table
+    from symseed.experiments.runner import MANIFEST_FILE, load_sweep, write_table
 
     rd = Path(results_dir)
     sweep = load_sweep(rd)
-    table_path = rd / TABLE_FILE
-    if not table_path.is_file():
-        write_table(rd)
-    table = read_table(table_path)
+    table = read_table(write_table(rd, records))
     if table.num_rows == 0:
         raise UsageError(f"{str(rd)!r}: no finished runs to report on")
     od = Path(out) if out is not None else rd / "report"
@@ -457,9 +490,12 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
             files[f"fig6_{proto}"] = f
     for pair in groups:
         if pair[0].endswith("SafariCar-v0") and pair[1] in ("cat-rl", "q-learning"):
-            f = fig7(rd, pair[0], pair[1], pair[2], od)
+            f = fig7(rd, pair[0], pair[1], pair[2], od, records)
             if f:
                 files[f"fig7_{pair[1]}_{pair[2]}"] = f
+    f = success_over_training(table, comps, groups, od)
+    if f:
+        files["success_over_training"] = f
     for key, f in (("fig8", fig8(comps, od)), ("fig9", fig9(table, comps, od)),
                    ("fig10", fig10(table, comps, od))):
         if f:
