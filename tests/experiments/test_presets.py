@@ -58,7 +58,7 @@ def test_paper_budget_has_the_papers_tabular_budgets_and_both_bases() -> None:
         budget = 100_000 if s.env_id == "symseed/SafariCar-v0" else 5_000
         assert (s.config["episodes"], s.config["eval_every"]) == (budget, 100), s.run_id
     assert {s.p_seed for s in tabular} == {round(0.1 * i, 1) for i in range(11)}
-    assert len(tabular) == 8 * 11 * 2 * 10
+    assert len(tabular) == 12 * 11 * 2 * 10
     deep = [s for s in specs if s not in tabular]
     assert {s.config["impl"] for s in deep} == {"jax"}
     assert {s.p_seed for s in deep} == {0.0, 0.2, 0.5, 1.0}

@@ -1,7 +1,7 @@
 # The evidence that decides (issue 15): the paper's budgets against both bases, committed.
 # Tabular: Safari Car (100K episodes, the paper's Table I / Fig. 7) and Office World 1-3 (5K
 # episodes, Fig. 9-10) with Q-learning and CAT-RL, all 11 ratios, evaluation every 100
-# episodes. Deep: every deep pair of symseed.agents.PAPER_PAIRS at the package budgets
+# episodes; Braking Car and Cart Pole at the package budgets (5K episodes). Deep: every deep pair of symseed.agents.PAPER_PAIRS at the package budgets
 # (rl-baselines3-zoo's where it has the environment), 0/20/50/100%, on the JAX learners
 # (impl: jax; same hyperparameters as the SB3 path, see docs/training.md). Every cell runs both
 # bases: uniform over the state bounds (the paper's baseline) and standard (the environment's
@@ -31,6 +31,8 @@ grid:
     episodes: 5000            # the paper: 5K episodes (Fig. 9, 10)
     eval_every: 100
     eval_unit: episodes
+  - envs: [symseed/BrakingCar-v0, CartPole-v1]
+    algos: [q-learning, cat-rl]     # package budgets (5K episodes; the paper gives none)
   - envs: [symseed/SafariCar-v0, symseed/BrakingCar-v0, CartPole-v1]
     algos: [dqn, ppo, a2c]    # package budgets (rl-baselines3-zoo's where it has the env)
     impl: jax
