@@ -218,3 +218,22 @@ def test_bases_expand_to_runs_of_their_own() -> None:
     d["bases"] = ["uniform", "reset"]
     with pytest.raises(UsageError, match="unknown base 'reset'"):
         SweepConfig.from_dict(d)
+
+
+def test_real_records_validate_against_the_documented_schema(uninterrupted: Path) -> None:
+    import gzip
+
+    from jsonschema import Draft202012Validator
+
+    schema = json.loads((Path(__file__).resolve().parents[2] / "docs" / "schemas" /
+                         "record.schema.json").read_text())
+    Draft202012Validator.check_schema(schema)
+    v = Draft202012Validator(schema)
+    files = sorted((uninterrupted / "records").glob("*.json.gz"))
+    assert len(files) == len(expand(SweepConfig.from_dict(tiny_sweep())))
+    for f in files:
+        data = json.loads(gzip.decompress(f.read_bytes()))
+        assert not list(v.iter_errors(data)), f
+        assert data["visits"]["coarse"]["bins"][0] <= 40
+    bad = dict(data, schema="symseed.run/1")
+    assert list(v.iter_errors(bad))
