@@ -145,3 +145,26 @@ def test_every_comparison_is_within_one_base() -> None:
 def test_time_to_success_counts_a_run_that_never_succeeds_past_the_budget() -> None:
     assert an.time_to([100, 200, 300], [0.0, 0.5, 1.0], lambda v: v > 0, 300) == 200.0
     assert an.time_to([100, 200, 300], [0.0, 0.5, 0.8], lambda v: v >= 0.9, 300) == 400.0
+
+
+def test_an_independent_script_recomputes_the_comparisons(uninterrupted: Path,
+                                                          tmp_path: Path) -> None:
+    """tools/verify_comparisons.py (pyarrow and numpy only) gets every point estimate of
+    comparisons.json from results.parquet, and catches a tampered one."""
+    import importlib.util
+
+    tool = Path(__file__).resolve().parents[2] / "tools" / "verify_comparisons.py"
+    spec = importlib.util.spec_from_file_location("verify_comparisons", tool)
+    assert spec is not None and spec.loader is not None
+    verify = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(verify)
+    out = tmp_path / "report"
+    assert main(["report", str(uninterrupted), "--out", str(out)]) == 0
+    checked, bad = verify.check(uninterrupted, out / "comparisons.json")
+    assert bad == [] and checked >= 2 * 10 * 3
+    data = json.loads((out / "comparisons.json").read_text())
+    est = data["pairs"][0]["means"]["final_reward_standard"]["0.5"]
+    est["value"] += 1.0
+    (tmp_path / "tampered.json").write_text(json.dumps(data))
+    checked, bad = verify.check(uninterrupted, tmp_path / "tampered.json")
+    assert len(bad) >= 1 and "final_reward_standard p=0.5 mean" in bad[0]
