@@ -304,7 +304,8 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
         ev.append(f"final evaluation reward on the paper's 10 states, 100% - 0%: "
                   f"{higher_eval.fmt(1)}")
     out.append(Claim("rq1_table1", "RQ1 (Table I): with SymSeed, CAT-RL on Safari Car visits "
-                     "fewer new states than uniform starts yet reaches a higher reward", v1, ev))
+                     "fewer new states than its base alone (0%) yet reaches a higher reward", v1,
+                     ev))
 
     # RQ1, Fig. 6: a mixture beats 0% for every algorithm (final evaluation reward).
     for proto in PROTOCOLS:
@@ -316,7 +317,7 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
             vs.append(v)
             ev.append(f"{pair[0]} / {pair[1]}: {v}"
                       + (f" (best {p:.0%}: {e.fmt(1)} at {e.level:.1%})" if e else ""))
-        out.append(Claim(f"rq1_fig6_{proto}", "RQ1 (Fig. 6): a mixture of SymSeed and uniform "
+        out.append(Claim(f"rq1_fig6_{proto}", "RQ1 (Fig. 6): a mixture of SymSeed and base "
                          f"starts beats 0% on every environment x algorithm (final evaluation "
                          f"reward, {proto} protocol)", _combine_all(vs), ev))
 
