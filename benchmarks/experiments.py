@@ -1,4 +1,4 @@
-"""Wall time and throughput of a finished sweep (e.g. paper-quick), from its results directory.
+"""Wall time and throughput of a finished sweep (e.g. paper-quick), from its runs' records.
 
     .venv/bin/python benchmarks/experiments.py results/paper-quick \
         --out benchmarks/results-paper-quick.json      # also writes the .md beside it
@@ -21,9 +21,9 @@ from collections import defaultdict
 from pathlib import Path
 
 
-def measure(results_dir: Path) -> dict:
+def measure(results_dir: Path, records: Path | None = None) -> dict:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-    from symseed.experiments.runner import load_runs
+    from symseed.experiments.runner import load_records
 
     mf = results_dir / "manifest.json"
     manifest = json.loads(mf.read_text()) if mf.is_file() else {"name": results_dir.name}
@@ -32,7 +32,7 @@ def measure(results_dir: Path) -> dict:
     pair_tot: dict[str, list[float]] = defaultdict(lambda: [0.0, 0.0, 0.0])
     secs: dict[str, float] = defaultdict(float)
     runs = 0
-    for spec, res in load_runs(results_dir):
+    for spec, res in load_records(results_dir, records):
         s = res["summary"]
         runs += 1
         secs[spec.algo] += float(s["wall_seconds"])
@@ -43,7 +43,7 @@ def measure(results_dir: Path) -> dict:
         if s["wall_seconds"] > 0:
             per_algo[spec.algo].append(float(s["env_steps"]) / float(s["wall_seconds"]))
     runs_of: dict[str, int] = defaultdict(int)
-    for spec, _ in load_runs(results_dir):
+    for spec, _ in load_records(results_dir, records):
         runs_of[f"{spec.env_id}|{spec.algo}"] += 1
     wall = sum(float(x.get("wall_seconds", 0)) for x in sessions)
     workers = max((int(x.get("workers", 1)) for x in sessions), default=1)
@@ -98,11 +98,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("results_dir", type=Path)
     ap.add_argument("--out", type=Path, default=Path("benchmarks/results-experiments.json"))
+    ap.add_argument("--records", type=Path, default=None,
+                    help="the runs' records (default RESULTS_DIR/records)")
     ap.add_argument("--throughput", type=Path, default=None, metavar="JSON",
                     help="also write the per-(env, algo) rates the cost estimate uses "
                          "(src/symseed/experiments/presets/throughput.json)")
     a = ap.parse_args()
-    m = measure(a.results_dir)
+    m = measure(a.results_dir, a.records)
     if a.throughput is not None:
         a.throughput.write_text(json.dumps(
             {"schema": "symseed.throughput/1", "measured_on": m["sweep"],

@@ -424,6 +424,33 @@ def compact_table(comps: list[an.Comparison]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def headline_table(comps: list[an.Comparison]) -> str:
+    """The README's headline, one table per base: per (env, algo), the best mixture against
+    that base's 0% on the final reward of both protocols (the Bonferroni-adjusted difference and
+    its verdict), the success rates on the standard starts, and 100% against 0%."""
+    out: list[str] = []
+    for b in sorted({c.base for c in comps}, key=lambda b: (b != "standard", b)):
+        out += [f"Base `{b}` ({an.BASE_TEXT.get(b, b)}):", "",
+                "| env / algo | runs x ratios | best mix | Δ reward, standard starts | "
+                "Δ reward, 10 states | success, standard: 0% → best | 100% − 0%, standard |",
+                "|---|---:|---:|---|---|---|---|"]
+        for c in sorted((c for c in comps if c.base == b), key=lambda c: (c.env_id, c.algo)):
+            if c.best is None or 0.0 not in c.ratios:
+                continue
+            m = c.means["final_success_standard"]
+            out.append("| " + " | ".join([
+                f"{_short(c.env_id)} / {c.algo}",
+                f"{min(c.runs_per_ratio.values())} x {len(c.ratios)}", _pct(c.best),
+                f"{_fmt_est(c.adjusted.get('final_reward_standard'), 1)} "
+                f"**{_verdict(c, 'final_reward_standard')}**",
+                f"{_fmt_est(c.adjusted.get('final_reward_paper10'), 1)} "
+                f"**{_verdict(c, 'final_reward_paper10')}**",
+                f"{_fmt_est(m[0.0], 2)} → {_fmt_est(m[c.best], 2)}",
+                _fmt_est(c.diffs.get("final_reward_standard", {}).get(1.0), 1)]) + " |")
+        out.append("")
+    return "\n".join(out)
+
+
 def full_table(c: an.Comparison) -> str:
     metrics = (("final_reward_standard", 1), ("final_success_standard", 2),
                ("final_reward_paper10", 1), ("final_success_paper10", 2),
@@ -518,6 +545,8 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     summ = summary_table(comps)
     files["summary"] = od / "summary.md"
     _atomic_text(files["summary"], summ)
+    files["headline"] = od / "headline.md"
+    _atomic_text(files["headline"], headline_table(comps))
     files["summary_compact"] = od / "summary-compact.md"
     _atomic_text(files["summary_compact"], compact_table(comps))
     t1 = table1(groups)
