@@ -457,8 +457,9 @@ def full_table(c: an.Comparison) -> str:
                ("auc_reward_standard", 1), ("auc_reward_paper10", 1),
                ("to_first_success_standard", 0), ("to_90_success_standard", 0),
                ("train_success", 2), ("visits_distinct", 0))
-    head = "| ratio | runs | " + " | ".join(m for m, _ in metrics) + " |"
-    lines = [head, "|" + "---|" * (len(metrics) + 2)]
+    head = "| ratio | runs | " + " | ".join(m for m, _ in metrics) + \
+        " | IQM final_reward_standard | P(> 0%) final_reward_standard |"
+    lines = [head, "|" + "---|" * (len(metrics) + 4)]
     for p in c.ratios:
         cells = []
         for m, d in metrics:
@@ -468,6 +469,8 @@ def full_table(c: an.Comparison) -> str:
             if dd is not None and np.isfinite(dd.value):
                 s += f"<br>Δ {dd.fmt(d)}"
             cells.append(s)
+        cells.append(_fmt_est(c.iqms.get("final_reward_standard", {}).get(p), 1))
+        cells.append(_fmt_est(c.poi.get("final_reward_standard", {}).get(p), 2))
         mark = " (best mix)" if p == c.best else ""
         lines.append(f"| {_pct(p)}{mark} | {c.runs_per_ratio[p]} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
