@@ -75,7 +75,6 @@ class CartPole(SeededEnvironment[EnvState]):
         return spaces.Discrete(2)
 
     def observation_space(self, params: Any = None) -> spaces.Box:
-        big = float(jnp.finfo(jnp.float32).max)
-        high = jnp.asarray([2.4 * 2, big, CARTPOLE_THETA_MAX * 2, big], dtype=jnp.float32)
+        high = jnp.asarray([2.4 * 2, jnp.inf, CARTPOLE_THETA_MAX * 2, jnp.inf], dtype=jnp.float32)
         return spaces.Box(-high, high, (4,), jnp.float32)
 

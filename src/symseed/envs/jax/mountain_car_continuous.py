@@ -14,7 +14,8 @@ float32 is cast to float32):
   state's dtype;
 * the velocity and position updates, clips, the wall rule, the termination
   (position >= 0.45 and velocity >= 0) and the reward (100 on termination, less
-  ``0.1 action^2`` with the unclipped action, in the state's dtype) are computed before
+  ``0.1 action^2`` with the unclipped action, in the state's dtype: Gymnasium's
+  ``math.pow(action, 2)`` is exact for a float32 action) are computed before
   rounding; then the state is rounded to float32, as ``np.array(..., dtype=np.float32)`` does.
 
 From a float64 state (as :func:`symseed.envs.set_state` writes) in x64 mode the step is
