@@ -7,12 +7,13 @@ draws theta in [-pi, pi] and theta_dot in [-1, 1] as Gymnasium's; the observatio
 (cos theta, sin theta, theta_dot). Both time-limit at 200 steps and never terminate. Used
 here: its ``step_env`` for the next state and the reward (its constants as Python floats, so a
 float32 torque is squared and scaled in float32, as NumPy does in Gymnasium). One last-bit
-difference remains, in the reward: Gymnasium squares NumPy scalars (``angle_normalize(th) **
-2``, ``thdot ** 2`` in float64, ``u ** 2`` in float32) with the C library's ``pow``/``powf``,
-which are not correctly rounded; gymnax and XLA (which compiles any ``pow(x, 2)`` to
-``x * x``) round correctly, so about 0.14% of the rewards differ, by at most 5e-10 (one float32
-ulp of ``0.001 u^2``). Added: the success rule of :mod:`symseed.envs.adapters`: at the end of the episode the pendulum is
-up-right, ``|normalised theta| <= 0.1`` and ``|theta_dot| <= 1``.
+difference remains, in the reward: Gymnasium squares NumPy scalars
+(``angle_normalize(th) ** 2`` and ``thdot ** 2`` in float64, ``u ** 2`` in float32) with the C
+library's ``pow``/``powf``, which are not correctly rounded; gymnax and XLA (which compiles any
+``pow(x, 2)`` to ``x * x``) round correctly, so about 0.14% of the rewards differ, by at most
+5e-10 (one float32 ulp of ``0.001 u^2``). Added: the success rule of
+:mod:`symseed.envs.adapters`: at the end of the episode the pendulum is up-right,
+``|normalised theta| <= 0.1`` and ``|theta_dot| <= 1``.
 """
 
 from __future__ import annotations
