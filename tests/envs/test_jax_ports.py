@@ -369,3 +369,14 @@ def test_pack_seeds_drops_terminal_seeds_and_empty_partitions():
     assert empty[0].shape == (1, 1, 2) and empty[1].tolist() == [0]
     with pytest.raises(UsageError, match="cannot hold 2 partitions"):
         J.pack_seeds("symseed/SafariCar-v0", seeds, n_partitions=1)
+
+
+def test_uniform_draws_integer_variables_on_their_lattice():
+    """None of the six ports has an integer variable: a Safari Car whose p is declared an
+    integer in [0, 3] stands in for one."""
+    env = J.SafariCar()
+    env._low, env._high, env._integer = (0.0, -0.07), (3.0, 0.07), (True, False)
+    x = np.asarray(jax.jit(jax.vmap(env.uniform_state))(jax.random.split(jax.random.key(8), 8000)))
+    assert set(np.unique(x[:, 0]).tolist()) == {0.0, 1.0, 2.0, 3.0}
+    assert _chi2(np.bincount(x[:, 0].astype(int))) < CHI2_001[3]
+    assert len(np.unique(x[:, 1])) > 7000 and (np.abs(x[:, 1]) <= 0.07).all()
