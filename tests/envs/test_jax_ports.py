@@ -324,6 +324,8 @@ def test_auto_reset_after_a_crash_starts_from_a_seed(ports):
     obs, after, reward, done, info = env.step(jax.random.key(0), state, 6, params)
     assert bool(done) and bool(info["terminated"]) and not bool(info["is_success"])
     assert float(reward) == -100.0
+    assert np.asarray(info["next_state"]).tolist() == [0.0, 10.0]  # the crash, before the reset
+    np.testing.assert_array_equal(np.asarray(info["next_obs"]), np.float32([0.0, 10.0]))
     assert int(after.time) == 0 and int(after.source) in seeds
     start = tuple(np.asarray(J.state_vector(after)).tolist())
     assert start in [s for ss in seeds.values() for s in ss]

@@ -7,7 +7,8 @@ dynamics, whose arithmetic is Gymnasium's; our own ``MountainCarContinuous``, be
 differs). Each is a :class:`gymnax.environments.environment.Environment` (rejax trains on it
 as it is): ``env.step(key, state, action, params)`` auto-resets on ``done`` (termination or the
 registration's time limit ``params.max_steps_in_episode``), ``info`` carries ``terminated``,
-``truncated``, ``is_success`` (the Python side's success rule) and ``discount``.
+``truncated``, ``is_success`` (the Python side's success rule), ``discount`` and
+``next_state``/``next_obs`` (what the step reached, before the auto-reset replaced it).
 
 The state holds the variables of :func:`symseed.envs.state_spec` (``env.names``, in that
 order) plus ``time`` and ``source`` (where the episode started: a partition id, -1 a base

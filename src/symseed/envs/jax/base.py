@@ -165,16 +165,19 @@ class SeededEnvironment(environment.Environment[TState, EnvParams], Generic[TSta
     def step_env(self, key: jax.Array, state: TState, action: Any, params: EnvParams
                  ) -> tuple[jax.Array, TState, jax.Array, jax.Array, dict[str, Any]]:
         """One step. ``done`` is termination or truncation (the time limit); ``info`` holds
-        ``terminated``, ``truncated``, ``is_success`` (bools) and ``discount`` (0 on termination
-        only, unlike gymnax's envs, which also give 0 at the time limit)."""
+        ``terminated``, ``truncated``, ``is_success`` (bools), ``discount`` (0 on termination
+        only, unlike gymnax's envs, which also give 0 at the time limit), and ``next_state``,
+        ``next_obs``: the state vector and observation the step reached, which ``env.step``
+        replaces by a new start when ``done``."""
         x_next, reward, terminated = self.dynamics(self.state_vector(state), action)
         time = state.time + 1
         truncated = time >= params.max_steps_in_episode
         next_state = self.from_vector(x_next, time, state.source)
+        obs = self.observe(x_next)
         info = {"terminated": terminated, "truncated": truncated,
                 "is_success": self.is_success(x_next, terminated, truncated),
-                "discount": 1.0 - terminated.astype(_float())}
-        obs = self.observe(x_next)
+                "discount": 1.0 - terminated.astype(_float()),
+                "next_state": x_next, "next_obs": obs}
         return (jax.lax.stop_gradient(obs), jax.lax.stop_gradient(next_state),
                 jnp.asarray(reward), jnp.logical_or(terminated, truncated), info)
 
