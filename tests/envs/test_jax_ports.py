@@ -40,7 +40,7 @@ from jax_port_checks import IEEE_XLA_FLAGS, RANDOM, compare, python_env, random_
 import symseed
 import symseed.envs.jax as J
 from symseed.envs import is_terminal, state_spec
-from symseed.errors import UsageError
+from symseed.errors import EnvStateError, UsageError
 from symseed.seeding.distribution import StartDistribution
 
 #: float64 under XLA's default pipeline, random states: |jax - python| / (bound width); for
@@ -371,6 +371,8 @@ def test_pack_seeds_drops_terminal_seeds_and_empty_partitions():
     assert empty[0].shape == (1, 1, 2) and empty[1].tolist() == [0]
     with pytest.raises(UsageError, match="cannot hold 2 partitions"):
         J.pack_seeds("symseed/SafariCar-v0", seeds, n_partitions=1)
+    with pytest.raises(EnvStateError, match="'v' = 0.5 is outside"):
+        J.pack_seeds("symseed/SafariCar-v0", {1: [(0.0, 0.5)]})
 
 
 def test_uniform_draws_integer_variables_on_their_lattice():

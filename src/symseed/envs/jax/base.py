@@ -323,30 +323,30 @@ def pack_seeds(env_id: str, seeds: Mapping[int, Sequence[Sequence[float]]],
     """``(seed_states, seed_counts, seed_pids)`` for :func:`with_starts` from the seed states
     of each partition id (each a sequence in the order of ``state_spec(env_id).names``).
 
-    As StartDistribution does, terminal seeds (:func:`symseed.envs.is_terminal`) are dropped
-    and a partition left without seeds is not drawn (it is left out). ``n_partitions`` and
-    ``n_seeds`` pad to a common shape (P, M) for batching runs with different seed sets.
+    Each state is validated against the bounds (:class:`~symseed.errors.EnvStateError`). As
+    StartDistribution does, terminal seeds (:func:`symseed.envs.is_terminal`) are dropped and a
+    partition left without seeds is left out (never drawn); rows are in partition-id order.
+    ``n_partitions`` and ``n_seeds`` pad to a common shape (P, M), e.g. to batch runs with
+    different seed sets; without seeds the arrays have one padding row.
     """
-    d = len(state_spec(env_id).names)
-    kept = {pid: [tuple(float(v) for v in s) for s in states
-                  if not python_is_terminal(env_id, tuple(float(v) for v in s))]
-            for pid, states in seeds.items()}
-    kept = {pid: states for pid, states in kept.items() if states}
-    for pid, states in kept.items():
-        if any(len(s) != d for s in states):
-            raise UsageError(f"{env_id}: the seeds of partition {pid} must have {d} values "
-                             f"({', '.join(state_spec(env_id).names)})")
+    spec = state_spec(env_id)
+    kept: dict[int, list[tuple[float | int, ...]]] = {}
+    for pid, states in sorted(seeds.items()):
+        valid = [spec.validate(list(s), env_id) for s in states]
+        usable = [s for s in valid if not python_is_terminal(env_id, s)]
+        if usable:
+            kept[int(pid)] = usable
     most = max([len(s) for s in kept.values()], default=1)
     p = max(len(kept), 1) if n_partitions is None else n_partitions
     m = most if n_seeds is None else n_seeds
     if p < max(len(kept), 1) or m < most:
         raise UsageError(f"n_partitions={n_partitions}, n_seeds={n_seeds} cannot hold "
                          f"{len(kept)} partitions of up to {most} seeds")
-    states_arr = np.zeros((p, m, d))
+    states_arr = np.zeros((p, m, len(spec.names)))
     counts = np.zeros(p, dtype=np.int32)
     pids = np.full(p, SOURCE_BASE, dtype=np.int32)
-    for row, (pid, states) in enumerate(sorted(kept.items())):
-        states_arr[row, :len(states)] = states
-        counts[row] = len(states)
+    for row, (pid, usable) in enumerate(kept.items()):
+        states_arr[row, :len(usable)] = usable
+        counts[row] = len(usable)
         pids[row] = pid
     return states_arr, counts, pids
