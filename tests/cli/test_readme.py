@@ -158,3 +158,13 @@ def test_readme_environment_table(row, tmp_path, monkeypatch):
     want = {col: int(row[col]) for col in got}
     assert got == want
     assert code == (0 if not j["unknown"] and not j["truncated"] else 1)
+
+
+def test_the_readme_headline_is_the_committed_evidence():
+    """The README's headline tables are docs/results/paper-budget/headline.md as `symseed
+    report` wrote it from the committed records: no number in them is typed by hand."""
+    headline = (REPO / "docs" / "results" / "paper-budget" / "headline.md").read_text()
+    m = re.search(r"<!-- headline: docs/results/paper-budget/headline.md -->\n(.*?)"
+                  r"<!-- /headline -->", README, re.S)
+    assert m is not None, "README lacks the headline markers"
+    assert m.group(1).strip() == headline.strip()
