@@ -29,6 +29,7 @@ from __future__ import annotations
 import gzip
 import json
 import math
+import zlib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -148,10 +149,10 @@ def read_record(path: Path, run_id: str | None = None) -> dict[str, Any]:
     """A validated record (UsageError naming the file and the problem otherwise)."""
     where = f"run record {str(path)!r}"
     try:
-        data = json.loads(gzip.decompress(path.read_bytes()))
+        data = json.loads(gzip.decompress(path.read_bytes()), parse_constant=_no_constant)
     except FileNotFoundError:
         raise UsageError(f"{where}: no such file") from None
-    except (OSError, EOFError, ValueError) as e:
+    except (OSError, EOFError, ValueError, zlib.error) as e:
         raise UsageError(f"{where}: damaged ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         got = data.get("schema") if isinstance(data, dict) else type(data).__name__
@@ -159,28 +160,88 @@ def read_record(path: Path, run_id: str | None = None) -> dict[str, Any]:
     missing = [k for k in _KEYS if k not in data]
     if missing:
         raise UsageError(f"{where}: missing {', '.join(missing)}")
+    if not isinstance(data["run_id"], str):
+        raise UsageError(f"{where}: run_id must be text, got {data['run_id']!r}")
     if run_id is not None and data["run_id"] != run_id:
         raise UsageError(f"{where}: holds run {data['run_id']!r}, expected {run_id!r}")
     from symseed.agents import RunConfig
 
+    for k in ("config", "versions", "seeds", "summary", "visits"):
+        if not isinstance(data[k], dict):
+            raise UsageError(f"{where}: {k} must be a mapping, got {type(data[k]).__name__}")
     try:
         RunConfig.from_dict(dict(data["config"]))
     except (UsageError, TypeError) as e:
         raise UsageError(f"{where}: bad config ({e})") from None
-    for e in data["eval"]:
+    problem = _problem(data)
+    if problem:
+        raise UsageError(f"{where}: {problem}")
+    return data
+
+
+def _no_constant(name: str) -> Any:
+    raise ValueError(f"non-finite number {name}")
+
+
+def _problem(data: Mapping[str, Any]) -> str | None:
+    """What is wrong with a record's sections (docs/schemas/record.schema.json), or None."""
+    if any(v is not None and not isinstance(v, str) for v in data["versions"].values()):
+        return "versions must map names to text or null"
+    for k, v in data["summary"].items():
+        if v is not None and not isinstance(v, (bool, int, float, str)):
+            return f"summary.{k} must be a number, text or null, got {v!r}"
+    for k in ("episodes", "env_steps"):
+        if not _count(data["summary"].get(k)):
+            return f"summary.{k} must be an integer >= 0, got {data['summary'].get(k)!r}"
+    visits = data["visits"]
+    if any(k in visits and not _finite(visits[k]) for k in _VISIT_KEYS):
+        return "visit statistics must be numbers"
+    if "coarse" in visits and not _coarse_ok(visits["coarse"]):
+        return "visits.coarse must hold names, low, high, two bins and their counts"
+    evals = data["eval"]
+    if not isinstance(evals, list) or not evals:
+        return "eval must be a non-empty list of evaluation points"
+    for e in evals:
         if not isinstance(e, dict) or any(k not in e for k in _EVAL_KEYS):
-            raise UsageError(f"{where}: an evaluation point lacks one of {', '.join(_EVAL_KEYS)}")
-        if not all(_finite(e[k]) for k in ("mean_reward", "success_rate")):
-            raise UsageError(f"{where}: an evaluation point holds a non-finite value")
+            return f"an evaluation point lacks one of {', '.join(_EVAL_KEYS)}"
+        if e["protocol"] not in ("standard", "paper10"):
+            return f"an evaluation point has protocol {e['protocol']!r}"
+        if not (_count(e["episode"]) and _count(e["step"])):
+            return "an evaluation point's episode and step must be integers >= 0"
+        if not all(_finite(e[k]) for k in ("mean_reward", "min_reward", "max_reward", "n",
+                                           "success_rate") if k in e):
+            return "an evaluation point holds a value that is not a finite number"
+        if not 0.0 <= e["success_rate"] <= 1.0:
+            return f"an evaluation point has success rate {e['success_rate']!r}"
     blocks = data["train_blocks"]
     if not isinstance(blocks, dict) or any(not isinstance(blocks.get(k), list)
                                            for k in BLOCK_KEYS):
-        raise UsageError(f"{where}: train_blocks must hold the lists {', '.join(BLOCK_KEYS)}")
+        return f"train_blocks must hold the lists {', '.join(BLOCK_KEYS)}"
     if len({len(blocks[k]) for k in BLOCK_KEYS}) != 1:
-        raise UsageError(f"{where}: train_blocks lists differ in length")
-    if not isinstance(data["summary"], dict) or not isinstance(data["visits"], dict):
-        raise UsageError(f"{where}: summary and visits must be mappings")
-    return data
+        return "train_blocks lists differ in length"
+    if not all(_count(v) for k in ("episode", "step", "episodes") for v in blocks[k]) or \
+            not all(_finite(v) for k in BLOCK_KEYS for v in blocks[k]):
+        return "train_blocks must hold finite numbers (integer episodes and steps)"
+    first = data["first_train_success"]
+    if first is not None and not (isinstance(first, dict) and _count(first.get("episode"))
+                                  and _count(first.get("step"))):
+        return "first_train_success must be null or hold an integer episode and step"
+    return None
+
+
+def _count(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+
+def _coarse_ok(g: Any) -> bool:
+    if not isinstance(g, dict) or any(not isinstance(g.get(k), list)
+                                      for k in ("names", "low", "high", "bins", "counts")):
+        return False
+    bins = g["bins"]
+    return (len(bins) == 2 and all(_count(b) and b >= 1 for b in bins)
+            and len(g["names"]) == len(g["low"]) == len(g["high"]) == 2
+            and all(_finite(x) for x in g["low"] + g["high"])
+            and len(g["counts"]) == bins[0] * bins[1] and all(_count(c) for c in g["counts"]))
 
 
 def _finite(v: Any) -> bool:
