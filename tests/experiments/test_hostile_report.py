@@ -1,0 +1,53 @@
+"""Hostile tests of ``symseed report`` and the table built from records: bad input is one line
+and exit 2, never a report silently built from something else."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from symseed.cli import main
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A one-cell sweep (two runs at 0%) with its run folders and records."""
+    from symseed.experiments import LocalBackend, SweepConfig, run_sweep
+    from symseed.experiments.runner import agents_task
+
+    out = tmp_path_factory.mktemp("hostile-report")
+    sweep = SweepConfig.from_dict({
+        "name": "hostile-report", "runs": 2, "p_seeds": [0.0],
+        "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2},
+        "grid": [{"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]}]})
+    run_sweep(sweep, out, backend=LocalBackend(1), task=agents_task, progress=False)
+    return out
+
+
+@pytest.mark.parametrize("kind", ["file", "missing"])
+def test_hostile_report_records_not_a_directory_is_refused(swept: Path, tmp_path: Path,
+                                                           capsys: Any, kind: str) -> None:
+    """``--records`` naming a file, or a folder that does not exist (a typo), was ignored: the
+    report was built from the run folders, exit 0."""
+    records = tmp_path / "records.txt"
+    if kind == "file":
+        records.write_text("not a folder\n")
+    before = (swept / "results.parquet").read_bytes()
+    code = main(["report", str(swept), "--out", str(tmp_path / "rep"), "--records", str(records)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "--records" in err
+    assert not (tmp_path / "rep").exists()
+    assert (swept / "results.parquet").read_bytes() == before
+
+
+def test_hostile_write_table_refuses_records_that_are_a_file(swept: Path, tmp_path: Path) -> None:
+    from symseed.errors import UsageError
+    from symseed.experiments.runner import write_table
+
+    f = tmp_path / "records"
+    f.write_text("x")
+    with pytest.raises(UsageError, match="not a directory"):
+        write_table(swept, f)
