@@ -25,8 +25,15 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     import json
 
+    import os
+
+    from symseed.errors import UsageError
     from symseed.experiments import write_report
 
+    if args.records is not None and not os.path.isdir(args.records):
+        raise UsageError(f"--records {args.records!r}: "
+                         + ("not a directory" if os.path.exists(args.records)
+                            else "no such directory"))
     cmd = "symseed report " + args.results + (f" --out {args.out}" if args.out else "") + \
         (f" --records {args.records}" if args.records else "")
     files = write_report(args.results, args.out, command=cmd, records=args.records)

@@ -222,6 +222,8 @@ def load_records(out: str | Path, records: str | Path | None = None
     a run with a folder but no record yet is read from its folder and compacted."""
     out = Path(out)
     rec = records_dir(out, records)
+    if rec.exists() and not rec.is_dir():
+        raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     for spec in expand(load_sweep(out)):
         r = record_path(rec, spec.run_id)
         if r.is_file():
