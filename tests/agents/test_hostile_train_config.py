@@ -1,0 +1,43 @@
+"""Hostile tests of ``symseed train --config FILE``: every bad field is one line, exit 2, and
+nothing is written."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from symseed.cli import main
+
+BASE = ("env_id: symseed/SafariCar-v0\nalgo: q-learning\nepisodes: 10\neval_every: 5\n"
+        "eval_episodes: 2\n")
+
+
+@pytest.mark.parametrize("extra, message", [
+    ("p_seed: 0.5\nseeds_file: 5\n", "seeds_file"),
+    ("seeds_file: [a.json]\n", "seeds_file"),
+    ("hyperparams: {alpha: x}\n", "alpha"),
+    ("hyperparams: {gamma: [1]}\n", "gamma"),
+])
+def test_hostile_config_field_of_the_wrong_type_is_one_line(extra: str, message: str,
+                                                            tmp_path: Path, capsys: Any) -> None:
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(BASE + extra)
+    out = tmp_path / "o"
+    code = main(["train", "--config", str(cfg), "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2, err
+    assert len(err) == 1 and message in err[0], err
+    assert not out.exists()
+
+
+def test_hostile_hyper_flag_of_the_wrong_type_is_one_line(tmp_path: Path, capsys: Any) -> None:
+    out = tmp_path / "o"
+    code = main(["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning", "--p-seed",
+                 "0", "--seed", "0", "--episodes", "10", "--hyper", "epsilon_decay=fast",
+                 "--out", str(out), "--no-progress"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2, err
+    assert len(err) == 1 and "epsilon_decay" in err[0], err
+    assert not out.exists()
