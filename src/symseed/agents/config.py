@@ -171,6 +171,10 @@ class RunConfig:
             or not (math.isfinite(self.noise) and self.noise > 0)
         ):
             raise UsageError(f"noise must be a positive number or None, got {self.noise!r}")
+        if self.seeds_file is not None and (not isinstance(self.seeds_file, str)
+                                            or not self.seeds_file):
+            raise UsageError(f"seeds_file must be the path of a seed file or None, got "
+                             f"{self.seeds_file!r}")
         for name in ("hyperparams", "env_kwargs", "partition_options"):
             if not isinstance(getattr(self, name), dict):
                 raise UsageError(f"{name} must be a mapping, got {getattr(self, name)!r}")

@@ -20,6 +20,8 @@ iteration had been observed together. Epsilon decays per finished episode:
 
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -47,6 +49,25 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
         raise UsageError(
             f"{algo}: unknown hyperparameter {unknown[0]!r}; known: {', '.join(known)}"
         )
+    for k, v in hyperparams.items():
+        if k in ("grid", "lattice"):  # bins per real variable: one count or one per variable
+            ok = _count(v) or (isinstance(v, (list, tuple)) and bool(v)
+                               and all(_count(b) for b in v))
+            want = "a positive integer or a list of them"
+        elif k in _INT_HYPERPARAMS:
+            ok, want = _count(v), "a positive integer"
+        else:
+            ok = isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+            want = "a finite number"
+        if not ok:
+            raise UsageError(f"{algo}: hyperparameter {k!r} must be {want}, got {v!r}")
+
+
+_INT_HYPERPARAMS = ("batch", "refine_every", "k_cap", "max_abstract_steps")
+
+
+def _count(v: Any) -> bool:
+    return isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 1
 
 
 def sequential_update(
