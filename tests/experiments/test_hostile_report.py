@@ -51,3 +51,36 @@ def test_hostile_write_table_refuses_records_that_are_a_file(swept: Path, tmp_pa
     f.write_text("x")
     with pytest.raises(UsageError, match="not a directory"):
         write_table(swept, f)
+
+
+def test_hostile_report_of_a_sweep_resumed_from_committed_records_covers_them(
+        swept: Path, tmp_path: Path, capsys: Any) -> None:
+    """A sweep resumed on a fresh machine from committed records (``--records DIR``) and then
+    reported as the sweep itself advises (``next: symseed report OUT``) reported only the runs
+    run on this machine, exit 0: the default records folder OUT/records holds only those."""
+    import shutil
+
+    from symseed.experiments import LocalBackend, run_sweep
+    from symseed.experiments.runner import agents_task, expand, load_sweep
+
+    sweep = load_sweep(swept)
+    specs = expand(sweep)
+    committed = tmp_path / "committed"
+    committed.mkdir()
+    shutil.copy(swept / "records" / f"{specs[0].run_id}.json.gz", committed)
+    out = tmp_path / "fresh"
+    outcome = run_sweep(sweep, out, backend=LocalBackend(1), task=agents_task, progress=False,
+                        records=committed)
+    assert outcome.skipped == 1 and outcome.done == 1
+    try:
+        code = main(["report", str(out), "--out", str(tmp_path / "rep")])
+    except SystemExit as e:  # pragma: no cover
+        code = e.code
+    err = capsys.readouterr()
+    if code == 0:  # then it must cover every finished run of the sweep, both of them
+        import pyarrow.parquet as pq
+
+        t = pq.read_table(out / "results.parquet")
+        assert len(set(t["run_id"].to_pylist())) == 2, err.err
+    else:
+        assert code == 2 and str(committed) in err.err, err.err
