@@ -83,5 +83,6 @@ def run(args: argparse.Namespace) -> int:
               f"run the same command again to retry them): {', '.join(outcome.failed)}",
               file=sys.stderr)
         return EXIT_INCOMPLETE
-    print(f"next: symseed report {out}", file=sys.stderr)
+    print(f"next: symseed report {out}"
+          + (f" --records {args.records}" if args.records is not None else ""), file=sys.stderr)
     return EXIT_OK

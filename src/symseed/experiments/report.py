@@ -499,10 +499,11 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     The results table is rebuilt first from the runs' records (``records``, default
     ``RESULTS_DIR/records``), so the report always covers exactly the finished runs."""
     from symseed.experiments.results import read_table
-    from symseed.experiments.runner import MANIFEST_FILE, load_sweep, write_table
+    from symseed.experiments.runner import MANIFEST_FILE, load_sweep, sweep_records, write_table
 
     rd = Path(results_dir)
     sweep = load_sweep(rd)
+    records = sweep_records(rd, records)
     table = read_table(write_table(rd, records))
     if table.num_rows == 0:
         raise UsageError(f"{str(rd)!r}: no finished runs to report on")

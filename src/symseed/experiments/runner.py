@@ -161,7 +161,7 @@ def run_sweep(
     by_id = {s.run_id: s for s in pending}
     started = time.time()
     session: dict[str, Any] = {"start": _now(), "commit": commit, "backend": backend.name,
-               "workers": backend.workers,
+               "workers": backend.workers, "records": os.path.abspath(rec),
                "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
@@ -236,6 +236,28 @@ def load_records(out: str | Path, records: str | Path | None = None
             raise UsageError(f"{str(r)!r} holds a run with another configuration than the "
                              f"sweep in {str(out)!r}")
         yield spec, data
+
+
+def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
+    """The records folder of the sweep in OUT: ``records`` if given, else the one its last
+    session used (manifest.json), else OUT/records. A folder the manifest names that is gone is
+    refused (UsageError): a table without those runs would be incomplete."""
+    if records is not None:
+        return Path(records)
+    out = Path(out)
+    default = out / RECORDS_DIR
+    try:
+        sessions = _read_json(out / MANIFEST_FILE).get("sessions", [])
+    except (OSError, ValueError, UsageError):
+        return default
+    named = [s["records"] for s in sessions if isinstance(s, dict)
+             and isinstance(s.get("records"), str)]
+    if not named or os.path.abspath(named[-1]) == os.path.abspath(default):
+        return default
+    if not Path(named[-1]).is_dir():
+        raise UsageError(f"the sweep in {str(out)!r} keeps its records in {named[-1]!r} "
+                         f"({MANIFEST_FILE}), which is not a directory here; pass --records DIR")
+    return Path(named[-1])
 
 
 def load_sweep(out: str | Path) -> SweepConfig:
