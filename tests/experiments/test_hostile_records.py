@@ -127,3 +127,44 @@ def test_hostile_corrupt_record_is_one_line_exit_2_in_the_cli(record: dict[str, 
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1 and "damaged" in err
     assert path.read_bytes() == bytes(raw)  # nothing overwritten
+
+
+@pytest.mark.parametrize("damage", ["truncated", "train lacks episode_end_step", "eval text"])
+def test_hostile_a_damaged_run_folder_is_one_line_exit_2(tmp_path: Path, capsys: Any,
+                                                         damage: str) -> None:
+    """A run folder whose run.json is damaged (a truncated copy, a section of the wrong shape):
+    the sweep and the report read it (to check it, to compact it into a record) and raised
+    JSONDecodeError / KeyError tracebacks."""
+    from symseed.cli import main
+    from symseed.experiments import LocalBackend, SweepConfig, run_sweep
+    from symseed.experiments.runner import agents_task, expand
+
+    sweep = SweepConfig.from_dict({
+        "name": "hz", "runs": 1, "p_seeds": [0.0],
+        "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2},
+        "grid": [{"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]}]})
+    out = tmp_path / "out"
+    run_sweep(sweep, out, backend=LocalBackend(1), task=agents_task, progress=False)
+    (tmp_path / "sw.yaml").write_text(sweep.to_yaml())
+    spec = expand(sweep)[0]
+    (out / "records" / f"{spec.run_id}.json.gz").unlink()  # an older sweep: folders only
+    f = out / "runs" / spec.run_id / "run.json"
+    text = f.read_text()
+    if damage == "truncated":
+        f.write_text(text[: len(text) // 2])
+    else:
+        data = json.loads(text)
+        if damage == "eval text":
+            data["eval"] = "none"
+        else:
+            del data["train"]["episode_end_step"]
+        f.write_text(json.dumps(data))
+    damaged = f.read_bytes()
+    for argv in (["report", str(out)],
+                 ["experiment", str(tmp_path / "sw.yaml"), "--out", str(out), "--no-progress"]):
+        code = main(argv)
+        err = capsys.readouterr().err
+        assert code == 2, err
+        assert len(err.strip().splitlines()) == 1 and "run.json" in err, err
+    assert f.read_bytes() == damaged
+    assert not (out / "records" / f"{spec.run_id}.json.gz").exists()
