@@ -160,6 +160,7 @@ def test_hostile_a_damaged_run_folder_is_one_line_exit_2(tmp_path: Path, capsys:
             del data["train"]["episode_end_step"]
         f.write_text(json.dumps(data))
     damaged = f.read_bytes()
+    capsys.readouterr()
     for argv in (["report", str(out)],
                  ["experiment", str(tmp_path / "sw.yaml"), "--out", str(out), "--no-progress"]):
         code = main(argv)

@@ -154,6 +154,11 @@ def read_record(path: Path, run_id: str | None = None) -> dict[str, Any]:
         raise UsageError(f"{where}: no such file") from None
     except (OSError, EOFError, ValueError, zlib.error) as e:
         raise UsageError(f"{where}: damaged ({type(e).__name__}: {e})") from None
+    return check_record(data, where, run_id)
+
+
+def check_record(data: Any, where: str, run_id: str | None = None) -> dict[str, Any]:
+    """``data`` if it is a valid record (UsageError starting with ``where`` otherwise)."""
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         got = data.get("schema") if isinstance(data, dict) else type(data).__name__
         raise UsageError(f"{where}: not a {SCHEMA} record (schema {got!r})")

@@ -38,7 +38,8 @@ from symseed.errors import UsageError
 from symseed.experiments.backends import Backend, LocalBackend, Task
 from symseed.experiments.config import RunSpec, SweepConfig, expand
 from symseed.experiments.files import atomic_write, public
-from symseed.experiments.records import compact_record, read_record, record_path, write_record
+from symseed.experiments.records import (check_record, compact_record, read_record, record_path,
+                                         write_record)
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -111,6 +112,8 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
                 raise UsageError(f"{str(f)!r} holds a run with another configuration than this "
                                  "sweep's; choose another --out or delete it")
         r = record_path(rec, spec.run_id)
+        if f.is_file() and not r.is_file():
+            _compact(spec, f)  # a damaged run folder is refused before anything runs
         if r.is_file() and read_record(r, spec.run_id)["config"] != spec.config:
             raise UsageError(f"{str(r)!r} holds a run with another configuration than this "
                              "sweep's; choose another --records or delete it")
@@ -152,7 +155,7 @@ def run_sweep(
     for s in specs:  # a finished run of an earlier version without its record gets one now
         f = run_dir(out, s) / RUN_FILE
         if f.is_file() and not record_path(rec, s.run_id).is_file():
-            write_record(rec, compact_record(s.run_id, _read_json(f), None))
+            write_record(rec, _compact(s, f))
     chosen = [s for s in specs if select is None or select(s)]
     pending = [s for s in chosen if not is_done(out, s, rec)]
     skipped = len(chosen) - len(pending)
@@ -229,7 +232,7 @@ def load_records(out: str | Path, records: str | Path | None = None
         if r.is_file():
             data = read_record(r, spec.run_id)
         elif (run_dir(out, spec) / RUN_FILE).is_file():
-            data = compact_record(spec.run_id, _read_json(run_dir(out, spec) / RUN_FILE), None)
+            data = _compact(spec, run_dir(out, spec) / RUN_FILE)
         else:
             continue
         if data["config"] != spec.config:
@@ -267,9 +270,22 @@ def load_sweep(out: str | Path) -> SweepConfig:
     return SweepConfig.from_dict(yaml.safe_load(f.read_text()), str(f))
 
 
+def _compact(spec: RunSpec, path: Path) -> dict[str, Any]:
+    """The record of the finished run in ``path`` (its run.json), validated."""
+    where = f"{str(path)!r}"
+    try:
+        data = compact_record(spec.run_id, _read_json(path), None)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+        raise UsageError(f"{where}: damaged run result ({type(e).__name__}: {e})") from None
+    return check_record(data, where, spec.run_id)
+
+
 def _read_json(path: Path) -> dict[str, Any]:
-    with open(path) as fh:
-        data = json.load(fh)
+    try:
+        with open(path) as fh:
+            data = json.load(fh)
+    except (OSError, ValueError) as e:
+        raise UsageError(f"{str(path)!r}: damaged ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):
         raise UsageError(f"{str(path)!r}: not a run result (schema symseed.run/1)")
     return data
