@@ -84,3 +84,24 @@ def test_hostile_report_of_a_sweep_resumed_from_committed_records_covers_them(
         assert len(set(t["run_id"].to_pylist())) == 2, err.err
     else:
         assert code == 2 and str(committed) in err.err, err.err
+
+
+@pytest.mark.parametrize("content", ["{\"schema\": \"symseed.sweep/1\", \"sess", "[1, 2]"])
+def test_hostile_a_damaged_manifest_is_refused_not_overwritten(swept: Path, tmp_path: Path,
+                                                               capsys: Any, content: str) -> None:
+    """A damaged manifest.json (the sweep's history of sessions): the report raised a
+    traceback, and the next sweep session silently replaced it with its own session alone."""
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(swept, out)
+    (out / "manifest.json").write_text(content)
+    (tmp_path / "sw.yaml").write_text((out / "sweep.yaml").read_text())
+    capsys.readouterr()
+    for argv in (["report", str(out), "--out", str(tmp_path / "rep")],
+                 ["experiment", str(tmp_path / "sw.yaml"), "--out", str(out), "--no-progress"]):
+        code = main(argv)
+        err = capsys.readouterr().err
+        assert code == 2, err
+        assert len(err.strip().splitlines()) == 1 and "manifest.json" in err, err
+    assert (out / "manifest.json").read_text() == content
