@@ -499,7 +499,8 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     The results table is rebuilt first from the runs' records (``records``, default
     ``RESULTS_DIR/records``), so the report always covers exactly the finished runs."""
     from symseed.experiments.results import read_table
-    from symseed.experiments.runner import MANIFEST_FILE, load_sweep, sweep_records, write_table
+    from symseed.experiments.runner import (load_sweep, read_manifest, sweep_records,
+                                            write_table)
 
     rd = Path(results_dir)
     sweep = load_sweep(rd)
@@ -532,9 +533,7 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
         if f:
             files[key] = f
 
-    manifest: dict[str, Any] = {}
-    if (rd / MANIFEST_FILE).is_file():
-        manifest = json.loads((rd / MANIFEST_FILE).read_text())
+    manifest: dict[str, Any] = read_manifest(rd) or {}
     versions = {}
     for k in ("symseed", "python", "numpy", "gymnasium", "stable_baselines3", "torch"):
         col = f"version_{k}"

@@ -93,6 +93,7 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
         raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} is a file, not a directory")
+    read_manifest(out)  # a damaged manifest is refused before anything runs (and kept)
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
         try:
@@ -249,10 +250,7 @@ def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
         return Path(records)
     out = Path(out)
     default = out / RECORDS_DIR
-    try:
-        sessions = _read_json(out / MANIFEST_FILE).get("sessions", [])
-    except (OSError, ValueError, UsageError):
-        return default
+    sessions = (read_manifest(out) or {}).get("sessions", [])
     named = [s["records"] for s in sessions if isinstance(s, dict)
              and isinstance(s.get("records"), str)]
     if not named or os.path.abspath(named[-1]) == os.path.abspath(default):
@@ -291,14 +289,26 @@ def _read_json(path: Path) -> dict[str, Any]:
     return data
 
 
+def read_manifest(out: str | Path) -> dict[str, Any] | None:
+    """OUT/manifest.json (None if there is none; UsageError if it is damaged)."""
+    f = Path(out) / MANIFEST_FILE
+    if not f.exists():
+        return None
+    try:
+        data = json.loads(f.read_text())
+    except (OSError, ValueError) as e:
+        raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: {e}); repair or delete "
+                         "it") from None
+    if not isinstance(data, dict) or not isinstance(data.get("sessions", []), list):
+        raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest); repair or "
+                         "delete it")
+    return data
+
+
 def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> None:
     f = out / MANIFEST_FILE
-    manifest: dict[str, Any] = {"schema": "symseed.sweep/1", "name": sweep.name, "sessions": []}
-    if f.is_file():
-        try:
-            manifest = _read_json(f)
-        except (ValueError, UsageError):
-            pass
+    manifest: dict[str, Any] = read_manifest(out) or {
+        "schema": "symseed.sweep/1", "name": sweep.name, "sessions": []}
     manifest.setdefault("sessions", []).append(session)
     manifest["wall_seconds_total"] = round(
         sum(float(s.get("wall_seconds", 0.0)) for s in manifest["sessions"]), 3)
