@@ -67,7 +67,7 @@ _INT_HYPERPARAMS = ("batch", "refine_every", "k_cap", "max_abstract_steps")
 
 
 def _count(v: Any) -> bool:
-    return isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 1
+    return isinstance(v, int) and not isinstance(v, bool) and v >= 1
 
 
 def sequential_update(
