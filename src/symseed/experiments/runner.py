@@ -93,6 +93,8 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
         raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} is a file, not a directory")
+    _check_writable(out, "--out")
+    _check_writable(rec, "--records")
     read_manifest(out)  # a damaged manifest is refused before anything runs (and kept)
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
@@ -119,6 +121,17 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
             raise UsageError(f"{str(r)!r} holds a run with another configuration than this "
                              "sweep's; choose another --records or delete it")
     return out, specs
+
+
+def _check_writable(path: Path, flag: str) -> None:
+    """UsageError unless ``path`` is, or can be made as, a writable folder."""
+    p = path.absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    if not p.is_dir():
+        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is a file, not a directory")
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is not writable")
 
 
 def run_sweep(
@@ -179,15 +192,23 @@ def run_sweep(
                     failed.append({"run_id": rid, "error": f"{type(result).__name__}: {result}"})
                     bar.fail(rid, result)
                     continue
-                _save_run(out, by_id[rid], result)
-                write_record(rec, compact_record(rid, result, commit))
+                try:
+                    _save_run(out, by_id[rid], result)
+                    write_record(rec, compact_record(rid, result, commit))
+                except OSError as e:
+                    raise UsageError(f"run {rid}: cannot write its result ({e}); the runs "
+                                     "finished before it are kept: free space and run the "
+                                     "same command again") from None
                 done += 1
                 session["runs_done"] = done
                 bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
     finally:
         session["end"] = _now()
         session["wall_seconds"] = round(time.time() - started, 3)
-        _append_session(out, sweep, session)
+        try:
+            _append_session(out, sweep, session)
+        except OSError as e:
+            raise UsageError(f"cannot write {str(out / MANIFEST_FILE)!r} ({e})") from None
     table = None
     if write_table:
         table = _write_table(out, rec)
