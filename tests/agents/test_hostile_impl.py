@@ -1,0 +1,34 @@
+"""Hostile test of ``RunConfig.impl``: a run whose config says ``impl: jax`` must run the JAX
+learners (or be refused), never silently the Stable-Baselines3 path with a record that says
+jax (the paper-budget preset's deep pairs are impl: jax)."""
+
+from __future__ import annotations
+
+import sys
+import types
+from typing import Any
+
+import pytest
+
+from symseed.errors import UsageError
+
+
+@pytest.mark.xfail(strict=True, reason="on main, agents.run ignores impl: an impl-jax run "
+                   "trains SB3 and its result says impl jax; the jax-learners branch "
+                   "dispatches it to symseed.agents.jax (remove this mark when it is merged)")
+def test_hostile_impl_jax_never_runs_the_sb3_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    import symseed.agents.run as agents_run
+    from symseed.agents import default_config
+
+    def sb3_path(*a: Any, **k: Any) -> None:
+        raise AssertionError("the SB3 path ran a run of impl jax")
+
+    fake = types.ModuleType("symseed.agents.jax")
+    fake.run = lambda config, cache_dir=None: "jax ran"  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "symseed.agents.jax", fake)
+    monkeypatch.setattr(agents_run, "make_learner", sb3_path)
+    cfg = default_config("CartPole-v1", "dqn", impl="jax", budget_steps=100)
+    try:
+        assert agents_run.run(cfg) == "jax ran"
+    except UsageError:
+        pass  # refused in one line: fine too
