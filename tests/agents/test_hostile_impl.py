@@ -17,7 +17,9 @@ from symseed.errors import UsageError
                    "trains SB3 and its result says impl jax; the jax-learners branch "
                    "dispatches it to symseed.agents.jax (remove this mark when it is merged)")
 def test_hostile_impl_jax_never_runs_the_sb3_path(monkeypatch: pytest.MonkeyPatch) -> None:
-    import symseed.agents.run as agents_run
+    import importlib
+
+    agents_run = importlib.import_module("symseed.agents.run")
     from symseed.agents import default_config
 
     def sb3_path(*a: Any, **k: Any) -> None:
