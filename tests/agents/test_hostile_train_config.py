@@ -41,3 +41,15 @@ def test_hostile_hyper_flag_of_the_wrong_type_is_one_line(tmp_path: Path, capsys
     assert code == 2, err
     assert len(err) == 1 and "epsilon_decay" in err[0], err
     assert not out.exists()
+
+
+def test_hostile_default_out_differs_between_implementations() -> None:
+    """Without --out, a run with --impl jax and the same run with SB3 wrote to one folder: the
+    second silently replaced the first's run.json."""
+    from symseed.agents import default_config
+    from symseed.cli.train import _default_out
+
+    sb3 = default_config("CartPole-v1", "dqn", budget_steps=100)
+    jax = sb3.replace(impl="jax")
+    assert _default_out(sb3) != _default_out(jax)
+    assert _default_out(sb3) == _default_out(sb3.replace(impl="sb3"))
