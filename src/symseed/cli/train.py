@@ -74,8 +74,12 @@ _RUN_FLAGS = ("env", "algo", "p_seed", "base", "impl", "budget", "episodes", "se
 
 def _default_out(config: Any) -> str:
     name = config.env_id.replace("/", "-")
+    from symseed.agents.config import default_impl
+
     base = "" if config.base == "uniform" else f"_{config.base}"
-    return os.path.join("runs", f"{name}_{config.algo}{base}_p{config.p_seed:g}_s{config.seed}")
+    impl = "" if config.impl == default_impl(config.algo) else f"_{config.impl}"
+    return os.path.join("runs", f"{name}_{config.algo}{impl}{base}_p{config.p_seed:g}_"
+                        f"s{config.seed}")
 
 
 def config_from_file(path: str) -> Any:
