@@ -105,3 +105,19 @@ def test_hostile_a_damaged_manifest_is_refused_not_overwritten(swept: Path, tmp_
         assert code == 2, err
         assert len(err.strip().splitlines()) == 1 and "manifest.json" in err, err
     assert (out / "manifest.json").read_text() == content
+
+
+@pytest.mark.parametrize("where", ["file", "below a file"])
+def test_hostile_report_out_that_cannot_be_a_folder_is_one_line(swept: Path, tmp_path: Path,
+                                                                capsys: Any, where: str) -> None:
+    """``symseed report R --out FILE`` (or FILE/sub): FileExistsError / NotADirectoryError
+    tracebacks, after results.parquet had been rewritten."""
+    f = tmp_path / "afile"
+    f.write_text("x")
+    out = f if where == "file" else f / "sub"
+    capsys.readouterr()
+    code = main(["report", str(swept), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "--out" in err, err
+    assert f.read_text() == "x"
