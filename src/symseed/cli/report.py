@@ -30,6 +30,14 @@ def run(args: argparse.Namespace) -> int:
     from symseed.errors import UsageError
     from symseed.experiments import write_report
 
+    if args.out is not None:
+        from pathlib import Path
+
+        from symseed.experiments.runner import _check_writable
+
+        if os.path.exists(args.out) and not os.path.isdir(args.out):
+            raise UsageError(f"--out {args.out!r} is a file, not a directory")
+        _check_writable(Path(args.out), "--out")
     if args.records is not None and not os.path.isdir(args.records):
         raise UsageError(f"--records {args.records!r}: "
                          + ("not a directory" if os.path.exists(args.records)
