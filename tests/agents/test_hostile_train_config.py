@@ -53,3 +53,11 @@ def test_hostile_default_out_differs_between_implementations() -> None:
     jax = sb3.replace(impl="jax")
     assert _default_out(sb3) != _default_out(jax)
     assert _default_out(sb3) == _default_out(sb3.replace(impl="sb3"))
+
+
+def test_hostile_numbers_as_yaml_text_still_work() -> None:
+    """YAML 1.1 reads ``1e-3`` as text; the learners took float('1e-3') before the check."""
+    from symseed.agents.tabular import HYPERPARAMS, check_hyperparams
+
+    check_hyperparams("q-learning", {"alpha": "1e-3", "batch": 64.0, "grid": [60, 40]},
+                      HYPERPARAMS)

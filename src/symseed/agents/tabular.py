@@ -57,8 +57,7 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
         elif k in _INT_HYPERPARAMS:
             ok, want = _count(v), "a positive integer"
         else:
-            ok = isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
-            want = "a finite number"
+            ok, want = _number(v) is not None, "a finite number"
         if not ok:
             raise UsageError(f"{algo}: hyperparameter {k!r} must be {want}, got {v!r}")
 
@@ -66,8 +65,20 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
 _INT_HYPERPARAMS = ("batch", "refine_every", "k_cap", "max_abstract_steps")
 
 
+def _number(v: Any) -> float | None:
+    """``v`` as a finite float (a number, or text such as YAML's ``1e-3``), else None."""
+    if isinstance(v, bool) or not isinstance(v, (numbers.Real, str)):
+        return None
+    try:
+        x = float(v)
+    except ValueError:
+        return None
+    return x if math.isfinite(x) else None
+
+
 def _count(v: Any) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool) and v >= 1
+    x = _number(v)
+    return x is not None and x == int(x) and x >= 1
 
 
 def sequential_update(
