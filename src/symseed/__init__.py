@@ -18,13 +18,15 @@ __all__ = ["train", "partition", "partition_env", "Partitioning", "Partition", "
 _register_envs()
 
 
-def train(env: str, algo: str, *, p_seed: float = 0.0, budget: int | None = None,
+def train(env: str, algo: str, *, p_seed: float = 0.0, base: str = "uniform",
+          budget: int | None = None,
           episodes: int | None = None, seed: int = 0, seeds: str | None = None,
           out: str | None = None, progress: bool = False, cache_dir: str | None = None,
           **config: object):
     """Train ``algo`` on ``env`` with seeded starts (as ``symseed train``); return the RunResult.
 
-    ``budget`` is in environment steps, ``episodes`` in episodes (give one); ``seeds`` a
+    ``base``: where non-seeded episodes start (``uniform`` or ``standard``, the environment's
+    own reset). ``budget`` is in environment steps, ``episodes`` in episodes (give one); ``seeds`` a
     ``symseed.seeds/1`` file (default: computed and cached); further keyword arguments are
     :class:`symseed.agents.RunConfig` fields (``hyperparams``, ``eval_every``, ...). With
     ``out``, run.json and config.yaml are written there. Imports the learners (and torch, for
@@ -32,5 +34,5 @@ def train(env: str, algo: str, *, p_seed: float = 0.0, budget: int | None = None
     """
     from symseed.agents.run import train as _train
 
-    return _train(env, algo, p_seed=p_seed, budget=budget, episodes=episodes, seed=seed,
+    return _train(env, algo, p_seed=p_seed, base=base, budget=budget, episodes=episodes, seed=seed,
                   seeds=seeds, out=out, progress=progress, cache_dir=cache_dir, **config)

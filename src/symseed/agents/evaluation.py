@@ -44,7 +44,8 @@ def paper_eval_states(env_id: str) -> tuple[tuple[float | int, ...], ...]:
 
     dist = StartDistribution(env_id, None, 0.0)
     rng = np.random.default_rng(PAPER_EVAL_SEED)
-    return tuple(tuple(dist.sample(rng)[0]) for _ in range(PAPER_EVAL_N))
+    states = [dist.sample(rng)[0] for _ in range(PAPER_EVAL_N)]
+    return tuple(tuple(s) for s in states if s is not None)  # uniform: never None
 
 
 def standard_eval_states(task: Task, n: int) -> tuple[tuple[float | int, ...], ...]:
