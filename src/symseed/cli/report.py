@@ -25,8 +25,23 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     import json
 
+    import os
+
+    from symseed.errors import UsageError
     from symseed.experiments import write_report
 
+    if args.out is not None:
+        from pathlib import Path
+
+        from symseed.experiments.runner import _check_writable
+
+        if os.path.exists(args.out) and not os.path.isdir(args.out):
+            raise UsageError(f"--out {args.out!r} is a file, not a directory")
+        _check_writable(Path(args.out), "--out")
+    if args.records is not None and not os.path.isdir(args.records):
+        raise UsageError(f"--records {args.records!r}: "
+                         + ("not a directory" if os.path.exists(args.records)
+                            else "no such directory"))
     cmd = "symseed report " + args.results + (f" --out {args.out}" if args.out else "") + \
         (f" --records {args.records}" if args.records else "")
     files = write_report(args.results, args.out, command=cmd, records=args.records)

@@ -38,7 +38,8 @@ from symseed.errors import UsageError
 from symseed.experiments.backends import Backend, LocalBackend, Task
 from symseed.experiments.config import RunSpec, SweepConfig, expand
 from symseed.experiments.files import atomic_write, public
-from symseed.experiments.records import compact_record, read_record, record_path, write_record
+from symseed.experiments.records import (check_record, compact_record, read_record, record_path,
+                                         write_record)
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -92,6 +93,9 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
         raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} is a file, not a directory")
+    _check_writable(out, "--out")
+    _check_writable(rec, "--records")
+    read_manifest(out)  # a damaged manifest is refused before anything runs (and kept)
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
         try:
@@ -111,10 +115,23 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
                 raise UsageError(f"{str(f)!r} holds a run with another configuration than this "
                                  "sweep's; choose another --out or delete it")
         r = record_path(rec, spec.run_id)
+        if f.is_file() and not r.is_file():
+            _compact(spec, f)  # a damaged run folder is refused before anything runs
         if r.is_file() and read_record(r, spec.run_id)["config"] != spec.config:
             raise UsageError(f"{str(r)!r} holds a run with another configuration than this "
                              "sweep's; choose another --records or delete it")
     return out, specs
+
+
+def _check_writable(path: Path, flag: str) -> None:
+    """UsageError unless ``path`` is, or can be made as, a writable folder."""
+    p = path.absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    if not p.is_dir():
+        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is a file, not a directory")
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is not writable")
 
 
 def run_sweep(
@@ -152,7 +169,7 @@ def run_sweep(
     for s in specs:  # a finished run of an earlier version without its record gets one now
         f = run_dir(out, s) / RUN_FILE
         if f.is_file() and not record_path(rec, s.run_id).is_file():
-            write_record(rec, compact_record(s.run_id, _read_json(f), None))
+            write_record(rec, _compact(s, f))
     chosen = [s for s in specs if select is None or select(s)]
     pending = [s for s in chosen if not is_done(out, s, rec)]
     skipped = len(chosen) - len(pending)
@@ -161,7 +178,7 @@ def run_sweep(
     by_id = {s.run_id: s for s in pending}
     started = time.time()
     session: dict[str, Any] = {"start": _now(), "commit": commit, "backend": backend.name,
-               "workers": backend.workers,
+               "workers": backend.workers, "records": os.path.abspath(rec),
                "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
@@ -175,15 +192,23 @@ def run_sweep(
                     failed.append({"run_id": rid, "error": f"{type(result).__name__}: {result}"})
                     bar.fail(rid, result)
                     continue
-                _save_run(out, by_id[rid], result)
-                write_record(rec, compact_record(rid, result, commit))
+                try:
+                    _save_run(out, by_id[rid], result)
+                    write_record(rec, compact_record(rid, result, commit))
+                except OSError as e:
+                    raise UsageError(f"run {rid}: cannot write its result ({e}); the runs "
+                                     "finished before it are kept: free space and run the "
+                                     "same command again") from None
                 done += 1
                 session["runs_done"] = done
                 bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
     finally:
         session["end"] = _now()
         session["wall_seconds"] = round(time.time() - started, 3)
-        _append_session(out, sweep, session)
+        try:
+            _append_session(out, sweep, session)
+        except OSError as e:
+            raise UsageError(f"cannot write {str(out / MANIFEST_FILE)!r} ({e})") from None
     table = None
     if write_table:
         table = _write_table(out, rec)
@@ -222,18 +247,39 @@ def load_records(out: str | Path, records: str | Path | None = None
     a run with a folder but no record yet is read from its folder and compacted."""
     out = Path(out)
     rec = records_dir(out, records)
+    if rec.exists() and not rec.is_dir():
+        raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     for spec in expand(load_sweep(out)):
         r = record_path(rec, spec.run_id)
         if r.is_file():
             data = read_record(r, spec.run_id)
         elif (run_dir(out, spec) / RUN_FILE).is_file():
-            data = compact_record(spec.run_id, _read_json(run_dir(out, spec) / RUN_FILE), None)
+            data = _compact(spec, run_dir(out, spec) / RUN_FILE)
         else:
             continue
         if data["config"] != spec.config:
             raise UsageError(f"{str(r)!r} holds a run with another configuration than the "
                              f"sweep in {str(out)!r}")
         yield spec, data
+
+
+def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
+    """The records folder of the sweep in OUT: ``records`` if given, else the one its last
+    session used (manifest.json), else OUT/records. A folder the manifest names that is gone is
+    refused (UsageError): a table without those runs would be incomplete."""
+    if records is not None:
+        return Path(records)
+    out = Path(out)
+    default = out / RECORDS_DIR
+    sessions = (read_manifest(out) or {}).get("sessions", [])
+    named = [s["records"] for s in sessions if isinstance(s, dict)
+             and isinstance(s.get("records"), str)]
+    if not named or os.path.abspath(named[-1]) == os.path.abspath(default):
+        return default
+    if not Path(named[-1]).is_dir():
+        raise UsageError(f"the sweep in {str(out)!r} keeps its records in {named[-1]!r} "
+                         f"({MANIFEST_FILE}), which is not a directory here; pass --records DIR")
+    return Path(named[-1])
 
 
 def load_sweep(out: str | Path) -> SweepConfig:
@@ -243,22 +289,47 @@ def load_sweep(out: str | Path) -> SweepConfig:
     return SweepConfig.from_dict(yaml.safe_load(f.read_text()), str(f))
 
 
+def _compact(spec: RunSpec, path: Path) -> dict[str, Any]:
+    """The record of the finished run in ``path`` (its run.json), validated."""
+    where = f"{str(path)!r}"
+    try:
+        data = compact_record(spec.run_id, _read_json(path), None)
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as e:
+        raise UsageError(f"{where}: damaged run result ({type(e).__name__}: {e})") from None
+    return check_record(data, where, spec.run_id)
+
+
 def _read_json(path: Path) -> dict[str, Any]:
-    with open(path) as fh:
-        data = json.load(fh)
+    try:
+        with open(path) as fh:
+            data = json.load(fh)
+    except (OSError, ValueError) as e:
+        raise UsageError(f"{str(path)!r}: damaged ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):
         raise UsageError(f"{str(path)!r}: not a run result (schema symseed.run/1)")
     return data
 
 
+def read_manifest(out: str | Path) -> dict[str, Any] | None:
+    """OUT/manifest.json (None if there is none; UsageError if it is damaged)."""
+    f = Path(out) / MANIFEST_FILE
+    if not f.exists():
+        return None
+    try:
+        data = json.loads(f.read_text())
+    except (OSError, ValueError) as e:
+        raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: {e}); repair or delete "
+                         "it") from None
+    if not isinstance(data, dict) or not isinstance(data.get("sessions", []), list):
+        raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest); repair or "
+                         "delete it")
+    return data
+
+
 def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> None:
     f = out / MANIFEST_FILE
-    manifest: dict[str, Any] = {"schema": "symseed.sweep/1", "name": sweep.name, "sessions": []}
-    if f.is_file():
-        try:
-            manifest = _read_json(f)
-        except (ValueError, UsageError):
-            pass
+    manifest: dict[str, Any] = read_manifest(out) or {
+        "schema": "symseed.sweep/1", "name": sweep.name, "sessions": []}
     manifest.setdefault("sessions", []).append(session)
     manifest["wall_seconds_total"] = round(
         sum(float(s.get("wall_seconds", 0.0)) for s in manifest["sessions"]), 3)
