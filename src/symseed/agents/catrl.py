@@ -83,6 +83,7 @@ class AbstractionTree:
         self.lattice = lattice
         shape = tuple(lattice.bins)
         self.leaf_of = np.zeros(shape, dtype=np.int64)
+        self._leaf_flat = self.leaf_of.reshape(-1)  # a view: split() writes leaf_of in place
         self.lo = np.zeros((1, len(shape)), dtype=np.int64)
         self.hi = np.array([shape], dtype=np.int64)
         self.depth = [0]
@@ -93,7 +94,7 @@ class AbstractionTree:
         return len(self.lo)
 
     def leaves(self, states: np.ndarray) -> np.ndarray:
-        return self.leaf_of.ravel()[self.lattice.flat(states)]
+        return self._leaf_flat[self.lattice.flat(states)]
 
     def refinable(self) -> np.ndarray:
         return np.asarray(((self.hi - self.lo) > 1).any(axis=1))
@@ -222,8 +223,11 @@ class CatRL(Learner):
             if len(started):
                 restart(started)
 
-        def restart(rows: np.ndarray) -> None:
-            leaves = self.tree.leaves(slots.states[rows])
+        def restart(rows: np.ndarray, leaves: np.ndarray | None = None) -> None:
+            """New abstract actions in these slots (``leaves``: their states' leaves, if
+            known)."""
+            if leaves is None:
+                leaves = self.tree.leaves(slots.states[rows])
             leaf0[rows] = leaves
             act[rows] = self._explore(leaves, self.epsilon(session.episodes_done), rng)
             acc[rows] = 0.0
@@ -232,28 +236,41 @@ class CatRL(Learner):
         begin(np.arange(self.batch))
         states, length, ret = slots.states, slots.length, slots.ret
         next_refine = self.refine_every
+        every = np.arange(self.batch)
+        max_abs = self.max_abstract_steps
         while True:
             idx = slots.running(session)
             n = len(idx)
             if n == 0:
                 break
-            s = states[idx]
-            nxt, r, term, succ = dyn.step(s, act[idx], rng)
-            states[idx] = nxt
-            length[idx] += 1
-            ret[idx] += r
-            acc[idx] += r
-            reps[idx] += 1
+            if n == self.batch:  # every slot runs (the usual case): whole arrays, no gathers
+                idx = every
+                nxt, r, term, succ = dyn.step(states, act, rng)
+                stalled = (nxt == states).all(axis=1)
+                states[:] = nxt
+                length += 1
+                ret += r
+                acc += r
+                reps += 1
+                length_i, reps_i, leaf0_i = length, reps, leaf0
+            else:
+                s = states[idx]
+                nxt, r, term, succ = dyn.step(s, act[idx], rng)
+                stalled = (nxt == s).all(axis=1)
+                states[idx] = nxt
+                length[idx] += 1
+                ret[idx] += r
+                acc[idx] += r
+                reps[idx] += 1
+                length_i, reps_i, leaf0_i = length[idx], reps[idx], leaf0[idx]
             session.add_steps(n)
             session.visits.add(nxt)
             leaf1 = self.tree.leaves(nxt)
-            trunc = (length[idx] >= max_steps) & ~term
-            end_abs = (
-                (leaf1 != leaf0[idx]) | term | ~(nxt != s).any(axis=1)
-                | (reps[idx] >= self.max_abstract_steps)
-            ) & ~trunc
+            at_limit = length_i >= max_steps
+            trunc = at_limit & ~term
+            end_abs = ((leaf1 != leaf0_i) | term | stalled | (reps_i >= max_abs)) & ~trunc
             if end_abs.any():
-                j = np.flatnonzero(end_abs)
+                j = end_abs.nonzero()[0]
                 rows = idx[j]
                 l0, a, l1 = leaf0[rows], act[rows], leaf1[j]
                 target = acc[rows] + self.gamma * np.where(term[j], 0.0, self.q[l1].max(axis=1))
@@ -261,13 +278,13 @@ class CatRL(Learner):
                 assert td is not None
                 self._td.append((l0, a, td))
                 live = ~term[j]
-                restart(rows[live])
-            ended = term | (length[idx] >= max_steps)
+                restart(rows[live], l1[live])
+            ended = term | at_limit
             if ended.any():
                 if trunc.any():
                     succ = succ.copy()
                     succ[trunc] = dyn.success_at_truncation(nxt[trunc])
-                e = np.flatnonzero(ended)
+                e = ended.nonzero()[0]
                 slots.end(idx[e], succ[e], session)
                 begin(idx[e])
             if session.episodes_done >= next_refine:

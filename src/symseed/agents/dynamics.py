@@ -61,13 +61,16 @@ class SafariDynamics(_NoTruncationSuccess):
 
     def step(self, states: np.ndarray, actions: np.ndarray,
              rng: np.random.Generator) -> StepResult:
-        p, v = states[:, 0], states[:, 1]
+        p0 = states[:, 0]
+        out = np.empty_like(states)
+        p, v = out[:, 0], out[:, 1]  # computed in place in the result's columns
         # cos(3 p) on the left of the centre summit, cos(3 (p - 1.8)) on the right
-        hill = np.cos(3 * np.where(p <= 0.6, p, p - 1.8))
-        v = v + self._force[actions] - safari_car.G * hill
+        hill = np.cos(3 * np.where(p0 <= 0.6, p0, p0 - 1.8))
+        np.add(states[:, 1], self._force[actions], out=v)
+        v -= safari_car.G * hill
         np.maximum(v, -0.07, out=v)
         np.minimum(v, 0.07, out=v)
-        p = p + v
+        np.add(p0, v, out=p)
         wall = p <= safari_car.P_MIN
         if wall.any():
             p[wall] = safari_car.P_MIN
@@ -75,10 +78,8 @@ class SafariDynamics(_NoTruncationSuccess):
         np.minimum(p, safari_car.P_MAX, out=p)
         top = p == safari_car.P_MAX
         reward = np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0)
-        reward[top] = 1000.0
-        out = np.empty_like(states)
-        out[:, 0] = p
-        out[:, 1] = v
+        if top.any():
+            reward[top] = 1000.0
         return out, reward, top, top
 
 

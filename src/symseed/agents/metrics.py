@@ -90,12 +90,14 @@ class Grid:
 
     def flat(self, states: np.ndarray) -> np.ndarray:
         """Flat cell indices (B,) of states (B, d)."""
-        c = self.cell_coords(states)
-        strides = self._arrays()[3]
-        out = c[:, -1].copy()
-        for i in range(c.shape[1] - 1):
-            out += c[:, i] * strides[i]
-        return out
+        low, scale, top, strides, wrap = self._arrays()
+        u = (np.asarray(states, dtype=np.float64) - low) * scale
+        if self._any_wrap:
+            u = np.where(wrap, np.mod(u, top + 1), u)
+        np.maximum(u, 0.0, out=u)
+        np.minimum(u, top, out=u)
+        # the cell coordinates (as cell_coords) dotted with the strides, in exact integers
+        return u.astype(np.int64) @ strides
 
     def to_json(self) -> dict[str, Any]:
         return {"names": list(self.names), "low": list(self.low), "high": list(self.high),
@@ -149,33 +151,35 @@ def visit_grid(env_id: str, spec: StateSpec) -> Grid:
 class VisitCounter:
     """Counts of visited grid cells (dense, buffered: adding is a copy into a buffer)."""
 
-    _BUFFER = 1 << 16
+    _BUFFER = 1 << 14
 
     def __init__(self, grid: Grid) -> None:
         self.grid = grid
         self.counts = np.zeros(grid.size, dtype=np.int64)
-        self._buf = np.empty(self._BUFFER, dtype=np.int64)
+        # the states themselves are buffered, and their cells found a buffer at a time
+        self._buf = np.empty((self._BUFFER, len(grid.names)), dtype=np.float64)
         self._n = 0
 
     def add(self, states: np.ndarray) -> None:
         """Count states (B, d)."""
-        if len(states) == 0:
+        n = len(states)
+        if n == 0:
             return
-        cells = self.grid.flat(states)
-        if self._n + len(cells) > self._BUFFER:
+        if self._n + n > self._BUFFER:
             self._flush()
-            if len(cells) > self._BUFFER:
-                self.counts += np.bincount(cells, minlength=self.grid.size)
+            if n > self._BUFFER:
+                self.counts += np.bincount(self.grid.flat(states), minlength=self.grid.size)
                 return
-        self._buf[self._n:self._n + len(cells)] = cells
-        self._n += len(cells)
+        self._buf[self._n:self._n + n] = states
+        self._n += n
 
     def add_one(self, state: Any) -> None:
         self.add(np.asarray(state, dtype=np.float64).reshape(1, -1))
 
     def _flush(self) -> None:
         if self._n:
-            self.counts += np.bincount(self._buf[: self._n], minlength=self.grid.size)
+            cells = self.grid.flat(self._buf[: self._n])
+            self.counts += np.bincount(cells, minlength=self.grid.size)
             self._n = 0
 
     def to_json(self) -> dict[str, Any]:

@@ -62,10 +62,10 @@ def sequential_update(
     update's TD error as the loop would see it, ``t_i - q_(i-1)`` (else None). ``q`` must be
     C-contiguous (its flat view is written).
     """
+    if not q.flags.c_contiguous:  # pragma: no cover - reshape would copy: updates lost
+        raise ValueError("sequential_update needs a C-contiguous table")
     n_cols = q.shape[1]
     flat = q.reshape(-1)
-    if not np.shares_memory(flat, q):  # pragma: no cover - a copy would lose the updates
-        raise ValueError("sequential_update needs a C-contiguous table")
     key = rows * n_cols + cols
     q0 = flat[key]
     d = target - q0
@@ -161,7 +161,7 @@ class EpisodeSlots:
 
     def running(self, session: Session) -> np.ndarray:
         """Indices of the running episodes, cut to the steps left in a step budget."""
-        idx = np.flatnonzero(self.active)
+        idx = self.active.nonzero()[0]
         left = session.steps_left()
         if left is not None and left < len(idx):
             self.active[idx[left:]] = False  # the budget ends these episodes unfinished
