@@ -194,22 +194,34 @@ def _read(path: Path) -> list[dict[str, Any]]:
 
 def cmd_run(args: argparse.Namespace) -> int:
     path = Path(args.log or HERE / f"tabular-sequential-{args.learner}.jsonl")
-    done = {(r["p_seed"], r["seed"]) for r in _read(path) if r["episodes"] == args.episodes}
     fn = run_batched if args.learner == "batched" else run_sequential
     p_seeds = [float(x) for x in args.p_seeds.split(",")]
-    for seed in range(args.runs):
-        for p in p_seeds:
-            if (p, seed) in done:
+    order = [(seed, p) for seed in range(args.runs) for p in p_seeds]
+    if args.reverse:
+        order.reverse()
+    claims = Path(args.claims) if args.claims else None
+    if claims:
+        claims.mkdir(parents=True, exist_ok=True)
+    for seed, p in order:
+        # re-read before each run: another process may share the log (--claims)
+        done = {(r["p_seed"], r["seed"]) for r in _read(path) if r["episodes"] == args.episodes}
+        if (p, seed) in done:
+            continue
+        if claims:
+            try:
+                os.close(os.open(claims / f"{args.episodes}-{p}-{seed}",
+                                 os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+            except FileExistsError:
                 continue
-            log(f"{args.learner} p_seed={p} seed={seed} episodes={args.episodes} ...")
-            rec = fn(p, seed, args.episodes)
-            rec.update(git=_git(), date=_dt.datetime.now(_dt.timezone.utc).isoformat(),
-                       load=os.getloadavg()[0])
-            with path.open("a") as f:
-                f.write(json.dumps(rec) + "\n")
-            log(f"  {rec['wall_seconds']:.0f} s, {rec['env_steps']} steps, standard "
-                f"{rec['standard_mean_reward']:.1f} / {rec['standard_success']:.2f}, paper10 "
-                f"{rec['paper10_mean_reward']:.1f} / {rec['paper10_success']:.2f}")
+        log(f"{args.learner} p_seed={p} seed={seed} episodes={args.episodes} ...")
+        rec = fn(p, seed, args.episodes)
+        rec.update(git=_git(), date=_dt.datetime.now(_dt.timezone.utc).isoformat(),
+                   load=os.getloadavg()[0])
+        with path.open("a") as f:
+            f.write(json.dumps(rec) + "\n")
+        log(f"  {rec['wall_seconds']:.0f} s, {rec['env_steps']} steps, standard "
+            f"{rec['standard_mean_reward']:.1f} / {rec['standard_success']:.2f}, paper10 "
+            f"{rec['paper10_mean_reward']:.1f} / {rec['paper10_success']:.2f}")
     return 0
 
 
@@ -226,9 +238,13 @@ def _fmt(e: dict[str, float], digits: int) -> str:
 def cmd_report(args: argparse.Namespace) -> int:
     from symseed.experiments.stats import diff_ci, mean_ci
 
-    recs = {name: [r for r in _read(HERE / f"tabular-sequential-{name}.jsonl")
-                   if r["episodes"] == args.episodes]
-            for name in ("batched", "sequential")}
+    recs = {}
+    for name in ("batched", "sequential"):
+        seen: dict[tuple[float, int], dict[str, Any]] = {}
+        for r in _read(HERE / f"tabular-sequential-{name}.jsonl"):
+            if r["episodes"] == args.episodes:
+                seen.setdefault((r["p_seed"], r["seed"]), r)  # the first of any repeated run
+        recs[name] = list(seen.values())
     rows = []
     for p in sorted({r["p_seed"] for rs in recs.values() for r in rs}):
         b = sorted((r for r in recs["batched"] if r["p_seed"] == p), key=lambda r: r["seed"])
@@ -253,7 +269,7 @@ def cmd_report(args: argparse.Namespace) -> int:
                        "platform": platform.platform()},
            "versions": versions(),
            "load_at_run_end": {"min": min(load), "max": max(load)} if load else None,
-           "rows": rows}
+           "notes": list(args.note or []), "rows": rows}
     out = Path(args.out)
     out.write_text(json.dumps(res, indent=2) + "\n")
     out.with_suffix(".md").write_text(markdown(res))
@@ -288,6 +304,8 @@ def markdown(res: dict[str, Any]) -> str:
             w, n = row[f"wall_seconds_{name}"], row[f"env_steps_{name}"]
             if w:
                 lines.append(f"| {row['p_seed']} | {name} | {np.mean(w):.0f} | {np.mean(n):,.0f} |")
+    if res.get("notes"):
+        lines += [""] + [f"* {n}" for n in res["notes"]]
     if res.get("load_at_run_end"):
         lo = res["load_at_run_end"]
         lines += ["", f"1-minute load average at the end of the runs: {lo['min']:.1f} - "
@@ -304,10 +322,14 @@ def main() -> int:
     r.add_argument("--episodes", type=int, default=100_000)
     r.add_argument("--p-seeds", default=",".join(str(p) for p in P_SEEDS))
     r.add_argument("--log", default=None)
+    r.add_argument("--reverse", action="store_true", help="the runs in reverse order")
+    r.add_argument("--claims", default=None,
+                   help="a folder of claim files, for several processes sharing one log")
     r.set_defaults(fn=cmd_run)
     p = sub.add_parser("report")
     p.add_argument("--episodes", type=int, default=100_000)
     p.add_argument("--out", default=str(HERE / "results-tabular-sequential.json"))
+    p.add_argument("--note", action="append", help="a line for the Markdown (repeatable)")
     p.set_defaults(fn=cmd_report)
     args = ap.parse_args()
     return args.fn(args)
