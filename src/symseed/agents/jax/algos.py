@@ -1,0 +1,608 @@
+"""rejax's PPO, DQN, SAC and TD3, and an A2C, configured from the SB3 hyperparameters of
+``symseed/agents/configs/<algo>.yaml``.
+
+Each class subclasses the rejax algorithm and changes only what is needed to follow
+Stable-Baselines3's semantics where they differ; :func:`build` maps the YAML's SB3 arguments onto
+them. Where an SB3 argument is not given, SB3's own default is used (:data:`SB3_DEFAULTS`), not
+rejax's. The mapping, per algorithm (SB3 name -> what the JAX learner does):
+
+Every algorithm
+    ``n_envs`` -> ``num_envs`` (vmapped environments per run); ``learning_rate`` -> Adam (RMSprop
+    for A2C's ``use_rms_prop``) learning rate; ``lin_<x>`` -> a linear schedule from x to 0 over the
+    budget, stepped once per rollout as SB3's progress (PPO/A2C) or per update (off-policy);
+    ``gamma``; ``policy_kwargs.net_arch`` -> hidden layers (a list, or a dict with equal ``pi`` and
+    ``vf``/``qf``) with SB3's default activations (tanh for PPO/A2C, relu for DQN/SAC/TD3) and
+    SB3's default sizes (64-64 PPO/A2C/DQN, 256-256 SAC, 400-300 TD3); ``max_grad_norm`` -> clip by
+    global norm (per network: SB3 clips actor and critic jointly in PPO/A2C, where they share an
+    optimizer; here each network has its own optimizer of the same settings).
+    Not mapped (ignored, stated): ``policy`` (always an MLP on the observation), ``use_sde`` /
+    ``sde_sample_freq`` (no state-dependent exploration: a state-independent Gaussian),
+    ``policy_kwargs.log_std_init`` / ``ortho_init`` (flax's default initialisation, log std 0).
+    Truncation at the time limit is treated as termination (no bootstrapping from the last
+    state; SB3 bootstraps there).
+PPO (rejax PPO)
+    ``n_steps`` -> ``num_steps``; ``batch_size`` -> ``num_minibatches = n_envs n_steps /
+    batch_size`` (must divide); ``n_epochs`` -> ``num_epochs``; ``gae_lambda``; ``clip_range`` ->
+    ``clip_eps`` (``lin_`` scheduled as SB3); ``clip_range_vf`` (None: no value clipping, as SB3;
+    rejax always clips); ``ent_coef``; ``vf_coef`` (SB3's value loss, mean squared error, not
+    rejax's half of it); ``normalize_advantage`` (per minibatch, as SB3). Adam eps 1e-5 (SB3's).
+A2C (ours: PPO with one epoch over one minibatch, the loss ``-A log pi`` without ratio or clip)
+    ``n_steps``; ``gae_lambda`` (SB3 default 1.0); ``ent_coef``; ``vf_coef``;
+    ``normalize_advantage`` (default False); ``use_rms_prop`` (default True: RMSprop decay 0.99,
+    eps ``rms_prop_eps`` = 1e-5 outside the square root, as torch) else Adam.
+DQN (rejax DQN; its own ``train_iteration``)
+    ``train_freq`` env steps per env, then ``gradient_steps`` updates (-1: as many as steps);
+    ``learning_starts`` (uniform random actions before, no updates until past it);
+    ``batch_size``; ``buffer_size`` (capped at the budget: identical while it never fills);
+    uniform sampling with replacement (SB3's; rejax samples without); Huber loss (SB3's
+    smooth L1; rejax: squared); vanilla DQN target (SB3; rejax: double DQN);
+    ``target_update_interval`` env steps with ``tau`` (polyak ``1 - tau``), checked after each
+    collection, before its updates; ``exploration_fraction``, ``exploration_initial_eps``,
+    ``exploration_final_eps``; ``max_grad_norm`` (default 10).
+SAC (rejax SAC; its own ``train_iteration``)
+    ``train_freq``, ``gradient_steps``, ``learning_starts`` (uniform actions before),
+    ``batch_size``, ``buffer_size``, ``tau``, ``target_update_interval`` as for DQN; ``ent_coef``:
+    ``auto`` (learned, initial 1) / ``auto_<x>`` (learned, initial x) / a number (fixed);
+    ``target_entropy`` (``auto``: -dim A). Update order as rejax (actor, critic, alpha; SB3:
+    alpha, critic, actor). Log std clipped to [-10, 2] (rejax; SB3 [-20, 2]).
+TD3 (rejax TD3)
+    ``train_freq`` must be 1 (rejax's structure: one env step per critic update);
+    ``gradient_steps`` -> critic updates per step; ``policy_delay``; ``learning_starts``
+    (uniform actions before); ``noise_type``/``noise_std`` -> Gaussian exploration noise of
+    std ``noise_std`` x half the action range (SB3 adds it in the [-1, 1] scaled space;
+    ``ornstein-uhlenbeck`` is approximated by Gaussian noise of the same std); no
+    ``noise_type``: no exploration noise (SB3's default); ``target_policy_noise`` and
+    ``target_noise_clip`` likewise scaled by half the range; ``tau``; ``batch_size``,
+    ``buffer_size`` as DQN.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from flax import linen as nn
+from flax import struct
+from flax.core.frozen_dict import FrozenDict
+from flax.training.train_state import TrainState
+from rejax import DQN, PPO, SAC, TD3
+from rejax.algos.algorithm import register_init
+from rejax.buffers import Minibatch, ReplayBuffer
+from rejax.networks import (
+    DeterministicPolicy,
+    DiscretePolicy,
+    DiscreteQNetwork,
+    GaussianPolicy,
+    QNetwork,
+    SquashedGaussianPolicy,
+    VNetwork,
+)
+
+from symseed.errors import UsageError
+
+#: SB3's defaults of the arguments the JAX learners use (stable-baselines3 2.x)
+SB3_DEFAULTS: dict[str, dict[str, Any]] = {
+    "ppo": {"learning_rate": 3e-4, "n_steps": 2048, "batch_size": 64, "n_epochs": 10,
+            "gamma": 0.99, "gae_lambda": 0.95, "clip_range": 0.2, "clip_range_vf": None,
+            "normalize_advantage": True, "ent_coef": 0.0, "vf_coef": 0.5, "max_grad_norm": 0.5,
+            "n_envs": 1, "net_arch": [64, 64]},
+    "a2c": {"learning_rate": 7e-4, "n_steps": 5, "gamma": 0.99, "gae_lambda": 1.0,
+            "ent_coef": 0.0, "vf_coef": 0.5, "max_grad_norm": 0.5, "rms_prop_eps": 1e-5,
+            "use_rms_prop": True, "normalize_advantage": False, "n_envs": 1,
+            "net_arch": [64, 64]},
+    "dqn": {"learning_rate": 1e-4, "buffer_size": 1_000_000, "learning_starts": 100,
+            "batch_size": 32, "tau": 1.0, "gamma": 0.99, "train_freq": 4, "gradient_steps": 1,
+            "target_update_interval": 10000, "exploration_fraction": 0.1,
+            "exploration_initial_eps": 1.0, "exploration_final_eps": 0.05,
+            "max_grad_norm": 10.0, "n_envs": 1, "net_arch": [64, 64]},
+    "sac": {"learning_rate": 3e-4, "buffer_size": 1_000_000, "learning_starts": 100,
+            "batch_size": 256, "tau": 0.005, "gamma": 0.99, "train_freq": 1,
+            "gradient_steps": 1, "ent_coef": "auto", "target_update_interval": 1,
+            "target_entropy": "auto", "n_envs": 1, "net_arch": [256, 256]},
+    "td3": {"learning_rate": 1e-3, "buffer_size": 1_000_000, "learning_starts": 100,
+            "batch_size": 256, "tau": 0.005, "gamma": 0.99, "train_freq": 1,
+            "gradient_steps": 1, "policy_delay": 2, "target_policy_noise": 0.2,
+            "target_noise_clip": 0.5, "noise_type": None, "noise_std": 0.1, "n_envs": 1,
+            "net_arch": [400, 300]},
+}
+#: hyperparameters accepted but not mapped (module docstring)
+IGNORED = ("policy", "use_sde", "sde_sample_freq", "use_sde_at_warmup", "stats_window_size",
+           "optimize_memory_usage", "replay_buffer_class", "replay_buffer_kwargs",
+           "handle_timeout_termination", "verbose", "tensorboard_log", "device")
+_IGNORED_POLICY_KWARGS = ("log_std_init", "ortho_init", "squash_output", "full_std",
+                          "use_expln")
+
+
+# -- helpers -----------------------------------------------------------------------------------
+
+def adam_tx(lr: Any, max_grad_norm: float | None, eps: float = 1e-8) -> optax.GradientTransformation:
+    clip = optax.clip_by_global_norm(max_grad_norm) if max_grad_norm is not None else \
+        optax.identity()
+    return optax.chain(clip, optax.adam(learning_rate=lr, eps=eps))
+
+
+class UniformReplayBuffer(ReplayBuffer):
+    """rejax's buffer, sampled uniformly with replacement (SB3's ReplayBuffer.sample)."""
+
+    def sample(self, num: int, rng: Any) -> Minibatch:  # type: ignore[override]
+        idx = jax.random.randint(rng, (num,), 0, jnp.maximum(self.num_entries, 1))
+        return jax.tree.map(lambda arr: arr[idx], self.data)
+
+
+class _Uniform:
+    """Off-policy mixin: the uniform replay buffer."""
+
+    @register_init
+    def initialize_replay_buffer(self, rng: Any) -> dict[str, Any]:
+        buf = UniformReplayBuffer.empty(self.buffer_size, self.obs_space, self.action_space)
+        return {"replay_buffer": buf}
+
+
+def _crossed(step: Any, previous: Any, every: int) -> Any:
+    return (step // every) > (previous // every)
+
+
+# -- PPO and A2C -------------------------------------------------------------------------------
+
+class SB3PPO(PPO):
+    """rejax PPO with SB3's value loss, clip schedule, global-norm clipping and (``a2c``) A2C."""
+
+    a2c: bool = struct.field(pytree_node=False, default=False)
+    lin_lr: float | None = struct.field(pytree_node=False, default=None)
+    lin_clip: bool = struct.field(pytree_node=False, default=False)
+    clip_vf: float | None = struct.field(pytree_node=False, default=None)
+    normalize_advantage: bool = struct.field(pytree_node=False, default=True)
+    rms_prop: bool = struct.field(pytree_node=False, default=False)
+    rms_prop_eps: float = struct.field(pytree_node=False, default=1e-5)
+    grad_norm: float | None = struct.field(pytree_node=False, default=0.5)
+
+    def progress_done(self, ts: Any) -> Any:
+        """SB3's 1 - progress_remaining after the current rollout."""
+        return jnp.minimum(ts.global_step / self.total_timesteps, 1.0)
+
+    def _lr(self) -> Any:
+        if self.lin_lr is None:
+            return self.learning_rate
+        start, total = self.lin_lr, self.total_timesteps
+        per_iter = self.num_epochs * self.num_minibatches
+        size = self.num_envs * self.num_steps
+
+        def schedule(count: Any) -> Any:  # constant within a rollout's updates, as SB3
+            done = jnp.minimum((count // per_iter + 1) * size / total, 1.0)
+            return start * (1.0 - done)
+
+        return schedule
+
+    @register_init
+    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
+        rng, rng_actor, rng_critic = jax.random.split(rng, 3)
+        obs_ph = jnp.empty([1, *self.env.observation_space(self.env_params).shape])
+        actor_params = self.actor.init(rng_actor, obs_ph, rng_actor)
+        critic_params = self.critic.init(rng_critic, obs_ph)
+        clip = optax.clip_by_global_norm(self.grad_norm) if self.grad_norm is not None else \
+            optax.identity()
+        if self.rms_prop:  # torch RMSprop: alpha 0.99, eps outside the root, initial 0
+            opt = optax.rmsprop(self._lr(), decay=0.99, eps=self.rms_prop_eps,
+                                eps_in_sqrt=False)
+        else:
+            opt = optax.adam(self._lr(), eps=1e-5)
+        tx = optax.chain(clip, opt)
+        return {"actor_ts": TrainState.create(apply_fn=(), params=actor_params, tx=tx),
+                "critic_ts": TrainState.create(apply_fn=(), params=critic_params, tx=tx)}
+
+    def _clip(self, ts: Any) -> Any:
+        return self.clip_eps * (1.0 - self.progress_done(ts)) if self.lin_clip else self.clip_eps
+
+    def update_actor(self, ts: Any, batch: Any) -> Any:
+        clip_eps = self._clip(ts)
+
+        def loss(params: Any) -> Any:
+            log_prob, entropy = self.actor.apply(
+                params, batch.trajectories.obs, batch.trajectories.action,
+                method="log_prob_entropy")
+            adv = batch.advantages
+            if self.normalize_advantage:
+                adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+            if self.a2c:
+                pg = -(adv * log_prob).mean()
+            else:
+                ratio = jnp.exp(log_prob - batch.trajectories.log_prob)
+                clipped = jnp.clip(ratio, 1 - clip_eps, 1 + clip_eps)
+                pg = -jnp.minimum(ratio * adv, clipped * adv).mean()
+            return pg - self.ent_coef * entropy.mean()
+
+        grads = jax.grad(loss)(ts.actor_ts.params)
+        return ts.replace(actor_ts=ts.actor_ts.apply_gradients(grads=grads))
+
+    def update_critic(self, ts: Any, batch: Any) -> Any:
+        def loss(params: Any) -> Any:
+            value = self.critic.apply(params, batch.trajectories.obs)
+            if self.clip_vf is not None:
+                old = batch.trajectories.value
+                value = old + jnp.clip(value - old, -self.clip_vf, self.clip_vf)
+            return self.vf_coef * jnp.square(batch.targets - value).mean()
+
+        grads = jax.grad(loss)(ts.critic_ts.params)
+        return ts.replace(critic_ts=ts.critic_ts.apply_gradients(grads=grads))
+
+    def greedy(self, ts: Any, obs: Any) -> Any:
+        dist = self.actor.apply(ts.actor_ts.params, obs, method="_action_dist")
+        if self.discrete:
+            return jnp.argmax(dist.logits, axis=-1)
+        space = self.action_space
+        return jnp.clip(dist.mean(), space.low, space.high)
+
+    @property
+    def steps_per_iteration(self) -> int:
+        return self.num_envs * self.num_steps
+
+    @property
+    def env_steps_per_iteration(self) -> int:
+        return self.num_steps
+
+
+# -- DQN ---------------------------------------------------------------------------------------
+
+class SB3DQN(_Uniform, DQN):
+    """rejax DQN with SB3's collection/training cadence, Huber loss and vanilla target."""
+
+    train_freq: int = struct.field(pytree_node=False, default=4)
+    gradient_steps: int = struct.field(pytree_node=False, default=1)
+    learning_starts: int = struct.field(pytree_node=False, default=100)
+    grad_norm: float | None = struct.field(pytree_node=False, default=10.0)
+    lin_lr: float | None = struct.field(pytree_node=False, default=None)
+
+    @classmethod
+    def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:
+        from rejax.networks import EpsilonGreedyPolicy
+
+        hidden = tuple(config.pop("hidden_layer_sizes", (64, 64)))
+        n = env.action_space(env_params).n
+        agent = EpsilonGreedyPolicy(DiscreteQNetwork)(hidden_layer_sizes=hidden, action_dim=n,
+                                                      activation=nn.relu)
+        return {"agent": agent}
+
+    @register_init
+    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
+        obs_ph = jnp.empty([1, *self.env.observation_space(self.env_params).shape])
+        q_params = self.agent.init(rng, obs_ph)
+        tx = adam_tx(_lin(self.lin_lr, self.learning_rate, self._updates_total()),
+                     self.grad_norm)
+        return {"q_ts": TrainState.create(apply_fn=(), params=q_params, tx=tx),
+                "q_target_params": q_params}
+
+    def _updates_total(self) -> int:
+        return max(1, math.ceil(self.total_timesteps / self.steps_per_iteration)
+                   * self.gradient_steps)
+
+    def train_iteration(self, ts: Any) -> Any:
+        old_step = ts.global_step
+
+        def collect(ts: Any, _: Any) -> tuple[Any, None]:
+            eps = self.epsilon_schedule(ts.global_step)
+            uniform = ts.global_step < self.learning_starts
+            ts, batch = self.collect_transitions(ts, eps, uniform=uniform)
+            return ts.replace(replay_buffer=ts.replay_buffer.extend(batch)), None
+
+        ts, _ = jax.lax.scan(collect, ts, None, self.train_freq)
+        ts = ts.replace(q_target_params=self.maybe_update_target_params(
+            ts.q_ts.params, ts.q_target_params, ts.global_step, old_step))
+
+        def update(_: int, ts: Any) -> Any:
+            rng, rng_sample = jax.random.split(ts.rng)
+            ts = ts.replace(rng=rng)
+            return self.update(ts, ts.replay_buffer.sample(self.batch_size, rng_sample))
+
+        start = ts.global_step > self.learning_starts
+        return jax.lax.cond(start, lambda ts: jax.lax.fori_loop(0, self.gradient_steps, update,
+                                                                ts), lambda ts: ts, ts)
+
+    def update(self, ts: Any, mb: Any) -> Any:
+        next_q = self.agent.apply(ts.q_target_params, mb.next_obs).max(axis=1)
+        target = mb.reward + jnp.logical_not(mb.done) * self.gamma * next_q
+
+        def loss(params: Any) -> Any:
+            q = self.agent.apply(params, mb.obs, mb.action, method="take")
+            return optax.huber_loss(q, jax.lax.stop_gradient(target), delta=1.0).mean()
+
+        grads = jax.grad(loss)(ts.q_ts.params)
+        return ts.replace(q_ts=ts.q_ts.apply_gradients(grads=grads))
+
+    def greedy(self, ts: Any, obs: Any) -> Any:
+        return jnp.argmax(self.agent.apply(ts.q_ts.params, obs), axis=-1)
+
+    @property
+    def steps_per_iteration(self) -> int:
+        return self.num_envs * self.train_freq
+
+    @property
+    def env_steps_per_iteration(self) -> int:
+        return self.train_freq
+
+
+def _lin(lin: float | None, constant: Any, total_updates: int) -> Any:
+    if lin is None:
+        return constant
+    return optax.linear_schedule(lin, 0.0, max(int(total_updates), 1))
+
+
+# -- SAC ---------------------------------------------------------------------------------------
+
+class SB3SAC(_Uniform, SAC):
+    """rejax SAC with SB3's cadence, warm-up, fixed or learned entropy coefficient."""
+
+    train_freq: int = struct.field(pytree_node=False, default=1)
+    gradient_steps: int = struct.field(pytree_node=False, default=1)
+    learning_starts: int = struct.field(pytree_node=False, default=100)
+    fixed_alpha: float | None = struct.field(pytree_node=False, default=None)
+    initial_alpha: float = struct.field(pytree_node=False, default=1.0)
+    lin_lr: float | None = struct.field(pytree_node=False, default=None)
+
+    @register_init
+    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
+        out = SAC.initialize_network_params(self, rng)
+        tx = adam_tx(_lin(self.lin_lr, self.learning_rate,
+                          math.ceil(self.total_timesteps / self.steps_per_iteration)
+                          * self.gradient_steps), None)
+        alpha0 = self.fixed_alpha if self.fixed_alpha is not None else self.initial_alpha
+        out["actor_ts"] = TrainState.create(apply_fn=(), params=out["actor_ts"].params, tx=tx)
+        out["critic_ts"] = TrainState.create(apply_fn=(), params=out["critic_ts"].params, tx=tx)
+        out["alpha_ts"] = TrainState.create(
+            apply_fn=(), params=FrozenDict({"log_alpha": jnp.array(math.log(alpha0))}), tx=tx)
+        return out
+
+    def update_alpha(self, ts: Any, logprob: Any) -> Any:
+        if self.fixed_alpha is not None:
+            return ts
+        return SAC.update_alpha(self, ts, logprob)
+
+    def train_iteration(self, ts: Any) -> Any:
+        old_step = ts.global_step
+
+        def collect(ts: Any, _: Any) -> tuple[Any, None]:
+            ts, batch = self.collect_transitions(ts)
+            return ts.replace(replay_buffer=ts.replay_buffer.extend(batch)), None
+
+        ts, _ = jax.lax.scan(collect, ts, None, self.train_freq)
+
+        def update(_: int, ts: Any) -> Any:
+            rng, rng_sample = jax.random.split(ts.rng)
+            ts = ts.replace(rng=rng)
+            ts = self.update(ts, ts.replay_buffer.sample(self.batch_size, rng_sample))
+            return ts.replace(critic_target_params=jax.tree.map(
+                lambda p, tp: tp * self.polyak + p * (1 - self.polyak),
+                ts.critic_ts.params, ts.critic_target_params))
+
+        start = ts.global_step > self.learning_starts
+        del old_step
+        return jax.lax.cond(start, lambda ts: jax.lax.fori_loop(0, self.gradient_steps, update,
+                                                                ts), lambda ts: ts, ts)
+
+    def collect_transitions(self, ts: Any) -> tuple[Any, Any]:
+        rng, rng_action = jax.random.split(ts.rng)
+        ts = ts.replace(rng=rng)
+        space = self.action_space
+
+        def uniform(rng: Any) -> Any:
+            return jax.vmap(space.sample)(jax.random.split(rng, self.num_envs))
+
+        def policy(rng: Any) -> Any:
+            return self.actor.apply(ts.actor_ts.params, ts.last_obs, rng, method="act")
+
+        actions = jax.lax.cond(ts.global_step < self.learning_starts, uniform, policy,
+                               rng_action)
+        rng, rng_steps = jax.random.split(ts.rng)
+        ts = ts.replace(rng=rng)
+        next_obs, env_state, rewards, dones, _ = self.vmap_step(
+            jax.random.split(rng_steps, self.num_envs), ts.env_state, actions, self.env_params)
+        batch = Minibatch(obs=ts.last_obs, action=actions, reward=rewards, next_obs=next_obs,
+                          done=dones)
+        ts = ts.replace(last_obs=next_obs, env_state=env_state,
+                        global_step=ts.global_step + self.num_envs)
+        return ts, batch
+
+    def greedy(self, ts: Any, obs: Any) -> Any:
+        dist = self.actor.apply(ts.actor_ts.params, obs, method="_action_dist")
+        a = jnp.tanh(dist.mean())
+        lo, hi = self.action_space.low, self.action_space.high
+        return (hi + lo) / 2 + a * (hi - lo) / 2
+
+    @property
+    def steps_per_iteration(self) -> int:
+        return self.num_envs * self.train_freq
+
+    @property
+    def env_steps_per_iteration(self) -> int:
+        return self.train_freq
+
+
+# -- TD3 ---------------------------------------------------------------------------------------
+
+class SB3TD3(_Uniform, TD3):
+    """rejax TD3 with the uniform buffer and SB3's network sizes."""
+
+    lin_lr: float | None = struct.field(pytree_node=False, default=None)
+
+    @classmethod
+    def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:
+        hidden = tuple(config.pop("hidden_layer_sizes", (400, 300)))
+        space = env.action_space(env_params)
+        actor = DeterministicPolicy(int(np.prod(space.shape)), (space.low, space.high),
+                                    hidden_layer_sizes=hidden, activation=nn.relu)
+        critic = QNetwork(hidden_layer_sizes=hidden, activation=nn.relu)
+        return {"actor": actor, "critic": critic}
+
+    @register_init
+    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
+        out = TD3.initialize_network_params(self, rng)
+        tx = adam_tx(_lin(self.lin_lr, self.learning_rate,
+                          math.ceil(self.total_timesteps / self.steps_per_iteration)), None)
+        out["actor_ts"] = TrainState.create(apply_fn=(), params=out["actor_ts"].params, tx=tx)
+        out["critic_ts"] = TrainState.create(apply_fn=(), params=out["critic_ts"].params, tx=tx)
+        return out
+
+    def greedy(self, ts: Any, obs: Any) -> Any:
+        return self.actor.apply(ts.actor_ts.params, obs)
+
+    @property
+    def steps_per_iteration(self) -> int:
+        return self.num_envs * self.policy_delay
+
+    @property
+    def env_steps_per_iteration(self) -> int:
+        return self.policy_delay
+
+
+# -- building from the YAML hyperparameters ----------------------------------------------------
+
+def _net_arch(algo: str, hyper: dict[str, Any]) -> tuple[int, ...]:
+    pk = dict(hyper.get("policy_kwargs") or {})
+    arch = pk.get("net_arch", SB3_DEFAULTS[algo]["net_arch"])
+    if isinstance(arch, dict):
+        sizes = {k: tuple(v) for k, v in arch.items()}
+        if len(set(sizes.values())) != 1:
+            raise UsageError(f"impl 'jax' {algo}: policy_kwargs.net_arch {arch} has different "
+                             "actor and critic layers; the JAX learners need one list")
+        return next(iter(sizes.values()))
+    if not isinstance(arch, (list, tuple)) or not all(isinstance(n, int) and n > 0
+                                                     for n in arch):
+        raise UsageError(f"impl 'jax' {algo}: policy_kwargs.net_arch must be a list of positive "
+                         f"integers, got {arch!r}")
+    return tuple(arch)
+
+
+def _schedule(algo: str, name: str, value: Any) -> tuple[float, bool]:
+    """(value, is linear) of an SB3 number or ``lin_<x>``."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        try:
+            return float(value[4:]), True
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise UsageError(f"impl 'jax' {algo}: {name} must be a number or 'lin_<number>', "
+                         f"got {value!r}")
+    return float(value), False
+
+
+def _int(algo: str, h: dict[str, Any], name: str, minimum: int = 1) -> int:
+    v = h[name]
+    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
+        raise UsageError(f"impl 'jax' {algo}: {name} must be an integer >= {minimum}, got {v!r}")
+    return int(v)
+
+
+def effective(algo: str, hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """The run's hyperparameters over SB3's defaults; unknown keys are a UsageError."""
+    if algo not in SB3_DEFAULTS:
+        raise UsageError(f"impl 'jax' has no {algo!r}; it has {', '.join(SB3_DEFAULTS)}")
+    h = dict(SB3_DEFAULTS[algo])
+    known = set(h) | set(IGNORED) | {"policy_kwargs"}
+    if algo == "td3":
+        known |= {"noise_type", "noise_std"}
+    unknown = sorted(set(hyperparams) - known)
+    if unknown:
+        raise UsageError(f"impl 'jax' {algo}: hyperparameter {unknown[0]!r} has no JAX "
+                         f"mapping; known: {', '.join(sorted(known - set(IGNORED)))}")
+    h.update(hyperparams)
+    pk = dict(h.get("policy_kwargs") or {})
+    bad = sorted(set(pk) - {"net_arch", *_IGNORED_POLICY_KWARGS})
+    if bad:
+        raise UsageError(f"impl 'jax' {algo}: policy_kwargs.{bad[0]} has no JAX mapping")
+    return h
+
+
+def build(algo: str, env: Any, env_params: Any, hyperparams: dict[str, Any],
+          budget_steps: int) -> Any:
+    """The rejax algorithm of ``algo`` on ``env`` from SB3 hyperparameters (module doc)."""
+    h = effective(algo, hyperparams)
+    hidden = _net_arch(algo, h)
+    n_envs = _int(algo, h, "n_envs")
+    lr, lin_lr = _schedule(algo, "learning_rate", h["learning_rate"])
+    common: dict[str, Any] = {"env": env, "env_params": env_params,
+                              "total_timesteps": int(budget_steps), "gamma": float(h["gamma"]),
+                              "learning_rate": lr, "lin_lr": lr if lin_lr else None,
+                              "skip_initial_evaluation": True}
+    if algo in ("ppo", "a2c"):
+        n_steps = _int(algo, h, "n_steps")
+        if algo == "ppo":
+            batch = _int(algo, h, "batch_size")
+            if (n_envs * n_steps) % batch:
+                raise UsageError(f"impl 'jax' ppo: batch_size {batch} must divide n_envs x "
+                                 f"n_steps = {n_envs * n_steps}")
+            clip, lin_clip = _schedule(algo, "clip_range", h["clip_range"])
+            extra = {"num_epochs": _int(algo, h, "n_epochs"),
+                     "num_minibatches": n_envs * n_steps // batch, "clip_eps": clip,
+                     "lin_clip": lin_clip,
+                     "clip_vf": None if h["clip_range_vf"] is None else float(h["clip_range_vf"])}
+        else:
+            extra = {"num_epochs": 1, "num_minibatches": 1, "a2c": True,
+                     "rms_prop": bool(h["use_rms_prop"]), "rms_prop_eps": float(h["rms_prop_eps"])}
+        mgn = h["max_grad_norm"]
+        return SB3PPO.create(
+            **common, num_envs=n_envs, num_steps=n_steps, gae_lambda=float(h["gae_lambda"]),
+            ent_coef=float(h["ent_coef"]), vf_coef=float(h["vf_coef"]),
+            normalize_advantage=bool(h["normalize_advantage"]),
+            grad_norm=None if mgn is None else float(mgn),
+            agent_kwargs={"activation": "tanh", "hidden_layer_sizes": hidden}, **extra)
+    buffer = min(_int(algo, h, "buffer_size"), int(budget_steps) + n_envs)
+    offp = {"num_envs": n_envs, "buffer_size": buffer, "batch_size": _int(algo, h, "batch_size"),
+            "polyak": 1.0 - float(h["tau"])}
+    starts = _int(algo, h, "learning_starts", 0)
+    if algo == "dqn":
+        tf = _int(algo, h, "train_freq")
+        gs = int(h["gradient_steps"])
+        gs = tf * n_envs if gs == -1 else gs
+        if gs < 1:
+            raise UsageError(f"impl 'jax' dqn: gradient_steps must be >= 1 or -1, got {gs}")
+        return SB3DQN.create(
+            **common, **offp, train_freq=tf, gradient_steps=gs, learning_starts=starts,
+            fill_buffer=starts, target_update_freq=_int(algo, h, "target_update_interval"),
+            eps_start=float(h["exploration_initial_eps"]),
+            eps_end=float(h["exploration_final_eps"]),
+            exploration_fraction=float(h["exploration_fraction"]),
+            grad_norm=None if h["max_grad_norm"] is None else float(h["max_grad_norm"]),
+            hidden_layer_sizes=hidden)
+    if algo == "sac":
+        tf = _int(algo, h, "train_freq")
+        gs = int(h["gradient_steps"])
+        gs = tf * n_envs if gs == -1 else gs
+        ent = h["ent_coef"]
+        fixed, initial = None, 1.0
+        if isinstance(ent, str) and ent.startswith("auto"):
+            initial = float(ent[5:]) if ent.startswith("auto_") else 1.0
+        elif isinstance(ent, (int, float)) and not isinstance(ent, bool) and ent > 0:
+            fixed = float(ent)
+        else:
+            raise UsageError(f"impl 'jax' sac: ent_coef must be 'auto', 'auto_<x>' or a "
+                             f"positive number, got {ent!r}")
+        if h["target_entropy"] != "auto":
+            raise UsageError("impl 'jax' sac: only target_entropy 'auto' (-dim A) is mapped")
+        return SB3SAC.create(
+            **common, **offp, train_freq=tf, gradient_steps=gs, learning_starts=starts,
+            fill_buffer=starts, target_update_freq=1, fixed_alpha=fixed, initial_alpha=initial,
+            hidden_layer_sizes=hidden, agent_kwargs={"activation": "relu"})
+    # td3
+    if _int(algo, h, "train_freq") != 1:
+        raise UsageError("impl 'jax' td3: train_freq must be 1 (one env step per critic update, "
+                         "rejax's TD3); use impl 'sb3' for other values")
+    space = env.action_space(env_params)
+    half = float(np.max((np.asarray(space.high) - np.asarray(space.low)) / 2))
+    noise = h.get("noise_type")
+    if noise not in (None, "normal", "ornstein-uhlenbeck"):
+        raise UsageError(f"impl 'jax' td3: noise_type must be 'normal' or 'ornstein-uhlenbeck', "
+                         f"got {noise!r}")
+    expl = 0.0 if noise is None else float(h["noise_std"]) * half
+    return SB3TD3.create(
+        **common, **offp, fill_buffer=starts, num_epochs=_int(algo, h, "gradient_steps"),
+        policy_delay=_int(algo, h, "policy_delay"), exploration_noise=expl,
+        target_noise=float(h["target_policy_noise"]) * half,
+        target_noise_clip=float(h["target_noise_clip"]) * half, target_update_freq=1,
+        hidden_layer_sizes=hidden)
+
+
+__all__ = ["SB3DQN", "SB3PPO", "SB3SAC", "SB3TD3", "SB3_DEFAULTS", "build", "effective",
+           "DiscretePolicy", "GaussianPolicy", "SquashedGaussianPolicy", "VNetwork"]

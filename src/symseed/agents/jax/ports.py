@@ -1,0 +1,290 @@
+"""The JAX environments the learners train on, behind one small interface (:class:`Port`),
+and the wrapper that draws seeded starts and records every step (:class:`RecordingEnv`).
+
+A :class:`Port` is a gymnax ``Environment`` with its parameters and four functions:
+
+* ``base_params(params, base_code)``: parameters whose ``reset_env`` draws from the *base*
+  (0 = ``uniform`` over the state bounds, terminal states redrawn; 1 = ``standard``, the
+  environment's own reset);
+* ``reset_to(key, params, state)``: an episode started at a given state vector (evaluation, and
+  the seed draws of the mixture);
+* ``state_vector(state)``: the true state as a vector in the order of
+  ``symseed.envs.state_spec(env_id).names``;
+* ``success(info, state, done)``: the episode's success signal at its end
+  (``info["is_success"]``).
+
+:func:`make_port` builds it from the JAX ports in :mod:`symseed.envs.jax` (``make(env_id)``,
+``with_starts``, ``reset_to``, ``state_vector``). Until they exist it falls back to gymnax's own
+``CartPole-v1`` with a seeded reset written here (the only environment the fallback has).
+
+:class:`RecordingEnv` does the mixture itself (so it knows each episode's start code): with
+probability ``p_seed`` a partition uniformly among the usable ones, then one of its seeds
+uniformly (one uniform draw, as ``StartDistribution.sample``), else the base. Its state carries a
+per-environment log of the current chunk of training (one row per step: episode end, return,
+length, success, start code, the state after the step and the next start), which the trainer
+reads out between chunks; its ``step`` auto-resets only the inner state, so the log is never
+copied by the reset's select.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from flax import struct
+
+from symseed.errors import UsageError
+
+UNIFORM, STANDARD = 0, 1
+BASE_CODES = {"uniform": UNIFORM, "standard": STANDARD}
+
+
+@dataclass(frozen=True)
+class Port:
+    """A gymnax environment of an env id and what the learners need of it (module doc)."""
+
+    env_id: str
+    env: Any
+    params: Any
+    state_dim: int
+    base_params: Callable[[Any, int], Any]
+    reset_to: Callable[[Any, Any, Any], tuple[Any, Any]]
+    state_vector: Callable[[Any], Any]
+    success: Callable[[dict[str, Any], Any, Any], Any]
+
+    @property
+    def max_steps(self) -> int:
+        return int(self.params.max_steps_in_episode)
+
+
+# -- the ports ---------------------------------------------------------------------------------
+
+def make_port(env_id: str, env_kwargs: dict[str, Any] | None = None) -> Port:
+    """The JAX port of ``env_id`` (UsageError naming the ids with one, for any other)."""
+    env_kwargs = dict(env_kwargs or {})
+    try:
+        from symseed.envs import jax as jax_envs  # type: ignore[attr-defined]
+    except ImportError:
+        jax_envs = None
+    if jax_envs is not None and hasattr(jax_envs, "make"):
+        return _registry_port(jax_envs, env_id, env_kwargs)
+    if env_id != "CartPole-v1":
+        raise UsageError(f"impl 'jax': {env_id} has no JAX port (this installation has one for "
+                         "CartPole-v1 only); use impl 'sb3'")
+    if env_kwargs:
+        raise UsageError(f"impl 'jax': CartPole-v1's JAX port takes no env_kwargs, got "
+                         f"{sorted(env_kwargs)}")
+    return cartpole_port()
+
+
+def jax_env_ids() -> tuple[str, ...]:
+    """The env ids with a JAX port in this installation."""
+    try:
+        from symseed.envs import jax as jax_envs  # type: ignore[attr-defined]
+    except ImportError:
+        return ("CartPole-v1",)
+    ids = getattr(jax_envs, "JAX_ENV_IDS", None) or getattr(jax_envs, "ENV_IDS", None)
+    return tuple(ids) if ids else ("CartPole-v1",)
+
+
+def _registry_port(jax_envs: Any, env_id: str, env_kwargs: dict[str, Any]) -> Port:
+    try:
+        env, params = jax_envs.make(env_id, **env_kwargs)
+    except UsageError as e:
+        raise UsageError(f"impl 'jax': {e}; use impl 'sb3'") from None
+    except (KeyError, ValueError) as e:
+        raise UsageError(f"impl 'jax': {env_id} has no JAX port ({e}); use impl 'sb3'") from None
+    from symseed.envs import state_spec
+
+    d = len(state_spec(env_id).names)
+
+    def base_params(p: Any, base_code: int) -> Any:
+        empty = jnp.zeros((1, 1, d), jnp.float32)
+        return jax_envs.with_starts(p, empty, jnp.zeros((1,), jnp.int32), 0.0, base_code)
+
+    def success(info: dict[str, Any], state: Any, done: Any) -> Any:
+        return jnp.logical_and(done, info.get("is_success", False))
+
+    def reset_to(key: Any, p: Any, s: Any) -> tuple[Any, Any]:
+        return jax_envs.reset_to(env, key, p, s)
+
+    return Port(env_id, env, params, d, base_params, reset_to,
+                lambda s: jnp.asarray(jax_envs.state_vector(s), jnp.float32), success)
+
+
+def cartpole_port() -> Port:
+    """gymnax's CartPole-v1 with a base (uniform over ``state_spec`` bounds, or its reset)."""
+    from gymnax.environments.classic_control.cartpole import CartPole, EnvParams, EnvState
+
+    from symseed.envs import state_spec
+
+    spec = state_spec("CartPole-v1")
+    low = jnp.asarray(spec.low, jnp.float32)
+    high = jnp.asarray(spec.high, jnp.float32)
+
+    @struct.dataclass
+    class BaseParams(EnvParams):  # type: ignore[misc]
+        base_code: int = STANDARD
+
+    class BasedCartPole(CartPole):  # type: ignore[misc]
+        def reset_env(self, key: Any, params: Any) -> tuple[Any, Any]:
+            k1, k2 = jax.random.split(key)
+            obs_std, std = super().reset_env(k1, params)
+            # the bounds are CartPole's non-terminal region: no uniform draw is terminal
+            u = low + jax.random.uniform(k2, (4,)) * (high - low)
+            uni = EnvState(x=u[0], x_dot=u[1], theta=u[2], theta_dot=u[3], time=0)
+            state = jax.tree.map(lambda a, b: jnp.where(params.base_code == UNIFORM, a, b),
+                                 uni, std)
+            return self.get_obs(state), state
+
+    env = BasedCartPole()
+
+    def reset_to(key: Any, p: Any, s: Any) -> tuple[Any, Any]:
+        s = jnp.asarray(s, jnp.float32)
+        state = EnvState(x=s[0], x_dot=s[1], theta=s[2], theta_dot=s[3], time=0)
+        return env.get_obs(state), state
+
+    def success(info: dict[str, Any], state: Any, done: Any) -> Any:
+        # success: the time limit, without termination (symseed.envs.adapters)
+        terminal = jnp.logical_or(jnp.abs(state.x) > 2.4, jnp.abs(state.theta) > 12 * 2 * jnp.pi
+                                  / 360)
+        return jnp.logical_and(done, jnp.logical_and(state.time >= 500,
+                                                     jnp.logical_not(terminal)))
+
+    return Port("CartPole-v1", env, BaseParams(),
+                4, lambda p, code: p.replace(base_code=code), reset_to,
+                lambda s: jnp.stack([s.x, s.x_dot, s.theta, s.theta_dot]).astype(jnp.float32),
+                success)
+
+
+# -- seeded starts and records -----------------------------------------------------------------
+
+@struct.dataclass
+class Starts:
+    """A run's start distribution as arrays: ``states`` (P, M, d) padded, ``counts`` (P,) the
+    usable seeds per partition, ``pids`` (P,), ``n`` partitions in use, ``p_seed``."""
+
+    states: jax.Array
+    counts: jax.Array
+    pids: jax.Array
+    n: jax.Array
+    p_seed: jax.Array
+
+
+def starts_arrays(partitions: list[tuple[int, list[tuple[float, ...]]]], p_seed: float,
+                  shape: tuple[int, int, int]) -> Starts:
+    """:class:`Starts` of a run from ``[(pid, seed states)]``, padded to ``shape`` (P, M, d)."""
+    P, M, d = shape
+    states = np.zeros((P, M, d), np.float32)
+    counts = np.ones(P, np.int32)
+    pids = np.full(P, -1, np.int32)
+    for i, (pid, seeds) in enumerate(partitions):
+        states[i, : len(seeds)] = np.asarray(seeds, np.float32)
+        counts[i] = len(seeds)
+        pids[i] = pid
+    return Starts(jnp.asarray(states), jnp.asarray(counts), jnp.asarray(pids),
+                  jnp.asarray(max(len(partitions), 1), jnp.int32),
+                  jnp.asarray(p_seed if partitions else 0.0, jnp.float32))
+
+
+@struct.dataclass
+class RecParams:
+    inner: Any
+    starts: Starts
+    max_steps_in_episode: int = struct.field(pytree_node=False, default=500)
+
+
+@struct.dataclass
+class Log:
+    """One chunk's records of one environment, a row per step (``t`` rows written)."""
+
+    done: jax.Array
+    ret: jax.Array
+    length: jax.Array
+    success: jax.Array
+    start: jax.Array
+    after: jax.Array   # the state after the step (the terminal one when the episode ended)
+    restart: jax.Array  # the next episode's start state (where ``done``)
+
+
+@struct.dataclass
+class RecState:
+    inner: Any
+    ret: jax.Array
+    length: jax.Array
+    start: jax.Array
+    t: jax.Array
+    log: Log
+
+
+class RecordingEnv:
+    """A port's environment with seeded starts and a step log (module doc). gymnax-like:
+    ``reset(key, params)``, ``step(key, state, action, params)``, spaces."""
+
+    def __init__(self, port: Port, capacity: int) -> None:
+        self.port = port
+        self.capacity = int(capacity)
+
+    # gymnax Environment surface used by rejax
+    def action_space(self, params: Any = None) -> Any:
+        return self.port.env.action_space(self.port.params)
+
+    def observation_space(self, params: Any = None) -> Any:
+        return self.port.env.observation_space(self.port.params)
+
+    @property
+    def default_params(self) -> Any:
+        return self.port.params
+
+    def empty_log(self) -> Log:
+        c, d = self.capacity, self.port.state_dim
+        return Log(jnp.zeros(c, bool), jnp.zeros(c, jnp.float32), jnp.zeros(c, jnp.int32),
+                   jnp.zeros(c, bool), jnp.zeros(c, jnp.int32), jnp.zeros((c, d), jnp.float32),
+                   jnp.zeros((c, d), jnp.float32))
+
+    def draw_start(self, key: Any, params: RecParams) -> tuple[Any, Any, Any]:
+        """(obs, inner state, start code): a seed with probability p_seed, else the base."""
+        st = params.starts
+        k_mix, k_seed, k_base = jax.random.split(key, 3)
+        use_seed = jax.random.uniform(k_mix) < st.p_seed
+        un = jax.random.uniform(k_seed) * st.n
+        j = jnp.minimum(un.astype(jnp.int32), st.n - 1)
+        i = jnp.minimum(((un - j) * st.counts[j]).astype(jnp.int32), st.counts[j] - 1)
+        obs_b, s_b = self.port.env.reset_env(k_base, params.inner)
+        obs_s, s_s = self.port.reset_to(k_base, params.inner, st.states[j, i])
+        state = jax.tree.map(lambda a, b: jnp.where(use_seed, a, b), s_s, s_b)
+        obs = jnp.where(use_seed, obs_s, obs_b)
+        return obs, state, jnp.where(use_seed, st.pids[j], -1)
+
+    def reset(self, key: Any, params: RecParams) -> tuple[Any, RecState]:
+        obs, inner, code = self.draw_start(key, params)
+        state = RecState(inner, jnp.zeros((), jnp.float32), jnp.zeros((), jnp.int32), code,
+                         jnp.zeros((), jnp.int32), self.empty_log())
+        return obs, state
+
+    def step(self, key: Any, state: RecState, action: Any, params: RecParams
+             ) -> tuple[Any, RecState, Any, Any, dict[str, Any]]:
+        k_step, k_reset = jax.random.split(key)
+        obs_st, inner_st, reward, done, info = self.port.env.step_env(
+            k_step, state.inner, action, params.inner)
+        reward = jnp.asarray(reward, jnp.float32).reshape(())
+        obs_re, inner_re, code = self.draw_start(k_reset, params)
+        ret = state.ret + reward
+        length = state.length + 1
+        success = self.port.success(info, inner_st, done)
+        t = state.t
+        log = state.log
+        log = Log(
+            log.done.at[t].set(done), log.ret.at[t].set(ret), log.length.at[t].set(length),
+            log.success.at[t].set(success), log.start.at[t].set(state.start),
+            log.after.at[t].set(self.port.state_vector(inner_st)),
+            log.restart.at[t].set(self.port.state_vector(inner_re)),
+        )
+        inner = jax.tree.map(lambda a, b: jax.lax.select(done, a, b), inner_re, inner_st)
+        obs = jax.lax.select(done, obs_re, obs_st)
+        new = RecState(inner, jnp.where(done, 0.0, ret), jnp.where(done, 0, length),
+                       jnp.where(done, code, state.start), t + 1, log)
+        return obs, new, reward, done, {"is_success": success}

@@ -1,0 +1,426 @@
+"""Batched JAX training: every run of a cell as one jit-compiled, vmapped program.
+
+``train_batch(configs)`` trains runs that share the environment, algorithm, hyperparameters,
+budget and evaluation schedule (a *cell*; they may differ in ``seed``, ``p_seed``, ``base`` and
+the seed set) together: the training state of every run is stacked on a leading axis and one
+compiled program (``jax.jit(jax.vmap(...))`` over the run keys and the environment parameters,
+which carry each run's seed arrays, ``p_seed`` and base) advances all of them. ``run(config)``
+is ``train_batch([config])[0]``.
+
+The program is called once per *chunk* of training iterations (the iterations between two
+evaluation points, at most :data:`MAX_CHUNK_ROWS` environment steps per environment): the number
+of iterations is an argument, so it compiles once. Between chunks the host reads each run's step
+log (:class:`~symseed.agents.jax.ports.RecordingEnv`) into the same records as the SB3 path:
+
+* ``train``: per finished episode its reward, length, success, start (partition id, -1 for the
+  base) and the environment step at which it ended (the vector environment's order: step by
+  step, environment by environment, as SB3's ``DummyVecEnv``);
+* ``visits``: the start state of every episode and the state after every step, counted on the
+  environment's visit grid (:func:`symseed.agents.metrics.visit_grid`, binned on the host with
+  the same code as every other run);
+* ``eval``: both protocols of :mod:`symseed.agents.evaluation` from the very same start states
+  (``paper10``: :func:`paper_eval_states`; ``standard``: the Gymnasium environment's
+  ``reset(seed=STANDARD_EVAL_SEED + i)``, read and replayed in the JAX port), greedy actions,
+  to termination or the time limit.
+
+Budget and schedule: training runs whole iterations (PPO/A2C: ``n_envs x n_steps`` steps; DQN,
+SAC: ``n_envs x train_freq``; TD3: ``n_envs x policy_delay``), ``ceil(budget / iteration)`` of
+them, so a run takes up to one iteration more than ``budget_steps`` (``summary.env_steps`` says
+how many). An evaluation is due at every multiple of ``eval_every`` steps; it runs at the end of
+the iteration that reaches it (SB3 evaluates mid-rollout, at the step itself) and is labelled
+with the scheduled step; a closing evaluation follows unless the last one was at the end. Only
+step budgets are supported (``budget_steps``, ``eval_unit: steps``): the runs of a batch advance
+in lockstep, and an episode budget ends each run at a different step.
+
+Determinism: a run's result depends only on its config; see ``tests/agents/test_jax_learners.py``
+for what is pinned about a run trained alone vs in a batch.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from symseed.agents.config import RunConfig, hyperparams_for
+from symseed.errors import UsageError
+
+#: the algorithms with a JAX learner
+JAX_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
+#: at most this many environment steps per environment in one chunk (the step log's length)
+MAX_CHUNK_ROWS = 2048
+#: fields in which the runs of one batch may differ
+RUN_FIELDS: tuple[str, ...] = ("seed", "p_seed", "base", "k", "method", "noise", "seeds_seed",
+                               "partition_options", "seeds_file")
+
+
+# -- checks ------------------------------------------------------------------------------------
+
+def check_jax_config(config: RunConfig) -> None:
+    """UsageError unless ``config`` can run on the JAX learners (one line, says how to fix)."""
+    config.validate()
+    if config.impl != "jax":
+        raise UsageError(f"the JAX learners run impl 'jax' configs, got impl {config.impl!r}")
+    if config.algo not in JAX_ALGOS:
+        raise UsageError(f"{config.algo} has no JAX learner; impl 'jax' is for "
+                         f"{', '.join(JAX_ALGOS)}")
+    if config.budget_steps is None:
+        raise UsageError("impl 'jax' needs a step budget: give budget_steps (--budget STEPS), "
+                         "not episodes")
+    if config.eval_unit != "steps":
+        raise UsageError("impl 'jax' evaluates on a step schedule: set eval_unit: steps")
+
+
+def cell_key(config: RunConfig) -> str:
+    """What the runs of one batch share: the config without :data:`RUN_FIELDS`, with the
+    effective hyperparameters (a canonical string)."""
+    import json
+
+    d = config.to_dict()
+    for k in RUN_FIELDS:
+        d.pop(k, None)
+    d["hyperparams"] = hyperparams_for(config)
+    return json.dumps(d, sort_keys=True, default=str)
+
+
+def _check_action_space(config: RunConfig, port: Any) -> None:
+    from gymnax.environments import spaces
+
+    from symseed.agents.config import CONTINUOUS_ALGOS, DISCRETE_ALGOS
+
+    space = port.env.action_space(port.params)
+    discrete = isinstance(space, spaces.Discrete)
+    suited = DISCRETE_ALGOS if discrete else CONTINUOUS_ALGOS
+    if config.algo not in suited:
+        kind = "a discrete" if discrete else "a continuous"
+        raise UsageError(f"algorithm {config.algo!r} does not fit {config.env_id}, which has "
+                         f"{kind} action; use one of {', '.join(a for a in suited if a in JAX_ALGOS)}")
+
+
+# -- the plan of a batch -----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Chunk:
+    iterations: int
+    #: the scheduled evaluation step this chunk ends at, or None (no evaluation, or the closing)
+    mark: int | None
+    evaluate: bool
+
+
+def plan_chunks(budget: int, iteration: int, eval_every: int, max_iterations: int) -> list[Chunk]:
+    """The chunks of a run: iterations up to each evaluation point (module doc)."""
+    total = max(1, math.ceil(budget / iteration))
+    chunks: list[Chunk] = []
+    done = 0
+    next_mark = eval_every if eval_every > 0 else None
+    while done < total:
+        stop = total
+        if next_mark is not None and next_mark <= total * iteration:
+            stop = min(total, math.ceil(next_mark / iteration))
+        n = min(stop - done, max_iterations)
+        done += n
+        steps = done * iteration
+        mark = None
+        if next_mark is not None and steps >= next_mark:
+            while next_mark is not None and steps >= next_mark:
+                mark = next_mark
+                next_mark += eval_every
+        chunks.append(Chunk(n, mark, mark is not None))
+    if not chunks[-1].evaluate:
+        chunks[-1] = Chunk(chunks[-1].iterations, None, True)
+    return chunks
+
+
+# -- records of one run ------------------------------------------------------------------------
+
+@dataclass
+class _Records:
+    log: Any  # TrainLog
+    visits: Any  # VisitCounter
+    evals: list[dict[str, Any]] = field(default_factory=list)
+    steps: int = 0
+
+
+def _read_chunk(rec: _Records, log: dict[str, np.ndarray], rows: int, n_envs: int) -> None:
+    """Append one run's chunk log (arrays (n_envs, capacity, ...)) to its records."""
+    def steps_major(a: np.ndarray) -> np.ndarray:
+        a = a[:, :rows]
+        return np.swapaxes(a, 0, 1).reshape(rows * n_envs, *a.shape[2:])
+
+    done = steps_major(log["done"])
+    idx = np.flatnonzero(done)
+    end_step = rec.steps + idx + 1
+    tl = rec.log
+    tl.episode_reward.extend(steps_major(log["ret"])[idx].astype(np.float64).tolist())
+    tl.episode_length.extend(steps_major(log["length"])[idx].astype(np.int64).tolist())
+    tl.episode_success.extend(steps_major(log["success"])[idx].astype(bool).tolist())
+    tl.episode_start.extend(steps_major(log["start"])[idx].astype(np.int64).tolist())
+    tl.episode_end_step.extend(end_step.astype(np.int64).tolist())
+    after = steps_major(log["after"]).astype(np.float64)
+    restart = steps_major(log["restart"])[idx].astype(np.float64)
+    # the state after each step, then (where an episode ended) the next start, as SB3's recorder
+    rec.visits.add(after)
+    rec.visits.add(restart)
+    rec.steps += rows * n_envs
+
+
+# -- the batched program -----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class RunInput:
+    """One run of a batch: its key seed, base, mixture and seeds ``[(pid, states)]``."""
+
+    seed: int
+    p_seed: float
+    base: str
+    partitions: list[tuple[int, list[tuple[float, ...]]]]
+
+
+@dataclass(frozen=True)
+class BatchOutput:
+    train: list[dict[str, list[Any]]]
+    evals: list[list[dict[str, Any]]]
+    visits: list[dict[str, Any]]
+    steps: int
+    wall_seconds: float
+    compile_seconds: float
+
+
+def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: int,
+               eval_every: int, eval_states: dict[str, np.ndarray], runs: list[RunInput],
+               grid: Any) -> BatchOutput:
+    """Train ``runs`` on ``port`` as one vmapped program (module doc); ``eval_states`` maps a
+    protocol name to its start states (n, d); ``grid`` is the visit grid."""
+    import jax
+    import jax.numpy as jnp
+
+    from symseed.agents.evaluation import _summary
+    from symseed.agents.jax.algos import build
+    from symseed.agents.jax.ports import BASE_CODES, RecordingEnv, RecParams, starts_arrays
+    from symseed.agents.metrics import TrainLog, VisitCounter
+
+    t0 = time.perf_counter()
+    d = port.state_dim
+    P = max([len(r.partitions) for r in runs] + [1])
+    M = max([len(s) for r in runs for _, s in r.partitions] + [1])
+    params_list = [
+        RecParams(port.base_params(port.params, BASE_CODES[r.base]),
+                  starts_arrays(r.partitions, r.p_seed, (P, M, d)), port.max_steps)
+        for r in runs
+    ]
+    stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *params_list)
+
+    # the algorithm (static config) on a recording env sized for the largest chunk
+    template = build(algo, RecordingEnv(port, 1), params_list[0], hyperparams, budget_steps)
+    per_env = template.env_steps_per_iteration
+    iteration = template.steps_per_iteration
+    max_iters = max(1, MAX_CHUNK_ROWS // per_env)
+    chunks = plan_chunks(budget_steps, iteration, eval_every, max_iters)
+    capacity = max(c.iterations for c in chunks) * per_env
+    rec_env = RecordingEnv(port, capacity)
+    agent = build(algo, rec_env, params_list[0], hyperparams, budget_steps)
+    n_envs = agent.num_envs
+
+    def init(key: Any, params: Any) -> Any:
+        return agent.replace(env_params=params).init_state(key)
+
+    def chunk(ts: Any, params: Any, n: Any) -> Any:
+        a = agent.replace(env_params=params)
+        ts = ts.replace(env_state=ts.env_state.replace(t=jnp.zeros_like(ts.env_state.t)))
+        return jax.lax.fori_loop(0, n, lambda _, s: a.train_iteration(s), ts)
+
+    eval_names = list(eval_states)
+    all_states = jnp.asarray(np.concatenate([eval_states[k] for k in eval_names]), jnp.float32)
+    eval_params = port.base_params(port.params, BASE_CODES["standard"])
+    max_steps = port.max_steps
+
+    def evaluate(ts: Any) -> tuple[Any, Any]:
+        key = jax.random.PRNGKey(0)
+        obs, st = jax.vmap(lambda s: port.reset_to(key, eval_params, s))(all_states)
+        n = all_states.shape[0]
+        step = jax.vmap(port.env.step_env, in_axes=(None, 0, 0, None))
+
+        def body(c: Any) -> Any:
+            obs, st, ret, done, ok, t = c
+            a = agent.greedy(ts, obs)
+            obs2, st2, r, d2, info = step(key, st, a, eval_params)
+            active = jnp.logical_not(done)
+            ret = ret + jnp.where(active, jnp.asarray(r, jnp.float32).reshape(n), 0.0)
+            ok = jnp.where(active & d2, port.success(info, st2, d2), ok)
+            st = jax.tree.map(lambda new, old: jnp.where(
+                active.reshape((n,) + (1,) * (new.ndim - 1)), new, old), st2, st)
+            obs = jnp.where(active[:, None], obs2, obs)
+            return obs, st, ret, done | d2, ok, t + 1
+
+        def cond(c: Any) -> Any:
+            return jnp.logical_and(c[5] < max_steps, jnp.logical_not(jnp.all(c[3])))
+
+        c0 = (obs, st, jnp.zeros(n, jnp.float32), jnp.zeros(n, bool), jnp.zeros(n, bool), 0)
+        out = jax.lax.while_loop(cond, body, c0)
+        return out[2], out[4]
+
+    def start_states(ts: Any) -> Any:
+        return jax.vmap(jax.vmap(port.state_vector))(ts.env_state.inner)
+
+    init_j = jax.jit(jax.vmap(init))
+    chunk_j = jax.jit(jax.vmap(chunk, in_axes=(0, 0, None)))
+    eval_j = jax.jit(jax.vmap(evaluate))
+    starts_j = jax.jit(start_states)
+
+    keys = jnp.stack([jax.random.PRNGKey(r.seed) for r in runs])
+    ts = init_j(keys, stacked)
+    recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in runs]
+    first = np.asarray(starts_j(ts), np.float64)
+    for i, rec in enumerate(recs):
+        rec.visits.add(first[i])
+    compile_s = 0.0
+    for ci, c in enumerate(chunks):
+        tc = time.perf_counter()
+        ts = chunk_j(ts, stacked, jnp.asarray(c.iterations, jnp.int32))
+        log = jax.device_get(ts.env_state.log)
+        if ci == 0:
+            compile_s = time.perf_counter() - tc
+        rows = c.iterations * per_env
+        for i, rec in enumerate(recs):
+            _read_chunk(rec, {k: np.asarray(getattr(log, k))[i] for k in
+                              ("done", "ret", "length", "success", "start", "after",
+                               "restart")}, rows, n_envs)
+        if c.evaluate:
+            ret, ok = jax.device_get(eval_j(ts))
+            for i, rec in enumerate(recs):
+                step = rec.steps if c.mark is None else min(c.mark, rec.steps)
+                off = 0
+                for name in eval_names:
+                    m = len(eval_states[name])
+                    rec.evals.append(_summary(name, len(rec.log), step,
+                                              np.asarray(ret[i, off:off + m], np.float64),
+                                              np.asarray(ok[i, off:off + m], bool)))
+                    off += m
+    wall = time.perf_counter() - t0
+    return BatchOutput([r.log.to_json() for r in recs], [r.evals for r in recs],
+                       [r.visits.to_json() for r in recs], recs[0].steps, wall, compile_s)
+
+
+# -- RunConfig level ---------------------------------------------------------------------------
+
+def summarise(train: dict[str, list[Any]], evals: list[dict[str, Any]], steps: int,
+              wall: float) -> dict[str, Any]:
+    """The ``summary`` of a run, as :func:`symseed.agents.run.summarise` (``wall``: the
+    batch's wall time shared equally by its runs)."""
+    rewards, success = train["episode_reward"], train["episode_success"]
+
+    def last(protocol: str, key: str) -> float | None:
+        for e in reversed(evals):
+            if e["protocol"] == protocol:
+                return float(e[key])
+        return None
+
+    return {
+        "episodes": len(rewards),
+        "env_steps": int(steps),
+        "wall_seconds": wall,
+        "mean_train_reward": float(np.mean(rewards)) if rewards else None,
+        "max_train_reward": float(np.max(rewards)) if rewards else None,
+        "train_success_rate": float(np.mean(success)) if success else None,
+        "final_standard_mean_reward": last("standard", "mean_reward"),
+        "final_standard_success": last("standard", "success_rate"),
+        "final_paper10_mean_reward": last("paper10", "mean_reward"),
+        "final_paper10_success": last("paper10", "success_rate"),
+    }
+
+
+def versions() -> dict[str, str | None]:
+    from importlib import metadata
+
+    from symseed.agents.run import versions as base_versions
+
+    out = dict(base_versions())
+    for dist in ("jax", "jaxlib", "rejax", "gymnax", "flax", "optax"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = None
+    return out
+
+
+def eval_start_states(env_id: str, env_kwargs: dict[str, Any], eval_episodes: int
+                      ) -> dict[str, np.ndarray]:
+    """Both protocols' start states, exactly those of :mod:`symseed.agents.evaluation`."""
+    import gymnasium as gym
+
+    from symseed.agents.evaluation import STANDARD_EVAL_SEED, paper_eval_states
+    from symseed.envs import get_state
+
+    paper = np.asarray(paper_eval_states(env_id), np.float64)
+    env = gym.make(env_id, **env_kwargs)
+    try:
+        std = []
+        for i in range(eval_episodes):
+            env.reset(seed=STANDARD_EVAL_SEED + i)
+            std.append(tuple(get_state(env)))
+    finally:
+        env.close()
+    return {"paper10": paper, "standard": np.asarray(std, np.float64)}
+
+
+def _partitions(config: RunConfig, seeds: Any) -> list[tuple[int, list[tuple[float, ...]]]]:
+    if seeds is None or config.p_seed == 0.0:
+        return []
+    from symseed.seeding import StartDistribution
+
+    dist = StartDistribution(config.env_id, seeds, config.p_seed)
+    return [(int(pid), [tuple(float(x) for x in s) for s in states])
+            for pid, states in zip(dist._pids, dist._states)]
+
+
+def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> list[Any]:
+    """Train the runs of one cell as one vmapped program; their RunResults, in order."""
+    from symseed.agents.jax.ports import make_port
+    from symseed.agents.metrics import visit_grid
+    from symseed.agents.result import RunResult
+    from symseed.agents.run import load_seeds, seeds_summary
+    from symseed.envs import state_spec
+
+    if not configs:
+        return []
+    for c in configs:
+        check_jax_config(c)
+    key = cell_key(configs[0])
+    for c in configs[1:]:
+        if cell_key(c) != key:
+            raise UsageError("train_batch: the runs of a batch must share env, algo, "
+                             "hyperparameters, budget and evaluation schedule (they may differ "
+                             f"in {', '.join(RUN_FIELDS)}); group them with cell_key()")
+    first = configs[0]
+    port = make_port(first.env_id, first.env_kwargs)
+    _check_action_space(first, port)
+    hyper = hyperparams_for(first)
+    from symseed.agents.jax.algos import effective
+
+    effective(first.algo, hyper)  # unknown hyperparameters: UsageError before any work
+    seeds = [load_seeds(c, cache_dir) for c in configs]
+    runs = [RunInput(c.seed, c.p_seed, c.base, _partitions(c, s)) for c, s in zip(configs, seeds)]
+    eval_states = eval_start_states(first.env_id, first.env_kwargs, first.eval_episodes)
+    grid = visit_grid(first.env_id, state_spec(first.env_id))
+    assert first.budget_steps is not None
+    out = train_runs(port, first.algo, hyper, first.budget_steps, first.eval_every, eval_states,
+                     runs, grid)
+    vers = versions()
+    results = []
+    for i, (c, s) in enumerate(zip(configs, seeds)):
+        summary = summarise(out.train[i], out.evals[i], out.steps,
+                            out.wall_seconds / len(configs))
+        summary.update({"batch_runs": len(configs), "batch_wall_seconds": out.wall_seconds,
+                        "batch_compile_seconds": out.compile_seconds})
+        results.append(RunResult(config=c.replace(hyperparams=hyper), versions=vers,
+                                 seeds=seeds_summary(s), train=out.train[i], eval=out.evals[i],
+                                 visits=out.visits[i], summary=summary))
+    return results
+
+
+def run(config: RunConfig, *, cache_dir: str | None = None) -> Any:
+    """One JAX run: ``train_batch([config])[0]``."""
+    return train_batch([config], cache_dir=cache_dir)[0]
