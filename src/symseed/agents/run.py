@@ -254,6 +254,10 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
     from symseed.agents.evaluation import Evaluator, paper_eval_states
 
     config.validate()
+    if config.impl == "jax":  # the batched JAX learners (symseed.agents.jax), one run
+        from symseed.agents.jax import run as jax_run
+
+        return jax_run(config, cache_dir=cache_dir)
     check_config(config)
     hyperparams = hyperparams_for(config)
     full = config.replace(hyperparams=hyperparams)

@@ -30,6 +30,7 @@ from typing import Any
 import yaml
 
 from symseed.errors import UsageError
+from symseed.experiments import batched
 from symseed.experiments.backends import Backend, LocalBackend, Task
 from symseed.experiments.config import RunSpec, SweepConfig, expand
 
@@ -137,15 +138,19 @@ def run_sweep(
     show = sys.stderr.isatty() if progress is None else progress
     try:
         with _Progress(len(specs), skipped, show) as bar:
-            for rid, result in backend.imap(task, [(s.run_id, dict(s.config)) for s in pending]):
-                if isinstance(result, BaseException):
-                    failed.append({"run_id": rid, "error": f"{type(result).__name__}: {result}"})
-                    bar.fail(rid, result)
-                    continue
-                _save_run(out, by_id[rid], result)
-                done += 1
-                session["runs_done"] = done
-                bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
+            # impl: jax runs go as one item per cell (symseed.experiments.batched)
+            items, groups = batched.group_items(pending)
+            for key, item_result in backend.imap(batched.task_for(task), items):
+                for rid, result in batched.unpack(key, item_result, groups):
+                    if isinstance(result, BaseException):
+                        failed.append({"run_id": rid,
+                                       "error": f"{type(result).__name__}: {result}"})
+                        bar.fail(rid, result)
+                        continue
+                    _save_run(out, by_id[rid], result)
+                    done += 1
+                    session["runs_done"] = done
+                    bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
     finally:
         session["end"] = _now()
         session["wall_seconds"] = round(time.time() - started, 3)

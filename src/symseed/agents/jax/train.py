@@ -32,8 +32,12 @@ with the scheduled step; a closing evaluation follows unless the last one was at
 step budgets are supported (``budget_steps``, ``eval_unit: steps``): the runs of a batch advance
 in lockstep, and an episode budget ends each run at a different step.
 
-Determinism: a run's result depends only on its config; see ``tests/agents/test_jax_learners.py``
-for what is pinned about a run trained alone vs in a batch.
+Determinism: a run's records (train, visits, eval) are identical whether it is trained alone or
+in any batch, at any position (pinned by ``tests/agents/test_jax_learners.py``): XLA computes a
+vmapped batch of two or more runs element by element the same way, but compiles a batch of one
+differently (its results differ in the last bits, and CartPole amplifies them), so a lone run is
+trained beside a copy of itself (twice the work, only for a batch of one). Only
+``summary.wall_seconds`` (the batch's wall time over its runs) and the ``batch_*`` keys differ.
 """
 
 from __future__ import annotations
@@ -59,6 +63,21 @@ RUN_FIELDS: tuple[str, ...] = ("seed", "p_seed", "base", "k", "method", "noise",
 
 # -- checks ------------------------------------------------------------------------------------
 
+JAX_EXTRA_HINT = "install it with: pip install 'symseed[jax]' (jax, rejax, gymnax)"
+
+
+def require_jax_extra() -> None:
+    """UsageError unless jax, rejax and gymnax import."""
+    import importlib
+
+    for name in ("jax", "rejax", "gymnax"):
+        try:
+            importlib.import_module(name)
+        except ImportError as e:
+            raise UsageError(f"impl 'jax' needs the [jax] extra, which is not installed "
+                             f"({e.name or e}); {JAX_EXTRA_HINT}") from None
+
+
 def check_jax_config(config: RunConfig) -> None:
     """UsageError unless ``config`` can run on the JAX learners (one line, says how to fix)."""
     config.validate()
@@ -72,6 +91,7 @@ def check_jax_config(config: RunConfig) -> None:
                          "not episodes")
     if config.eval_unit != "steps":
         raise UsageError("impl 'jax' evaluates on a step schedule: set eval_unit: steps")
+    require_jax_extra()
 
 
 def cell_key(config: RunConfig) -> str:
@@ -267,7 +287,8 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
 
     init_j = jax.jit(jax.vmap(init))
     chunk_j = jax.jit(jax.vmap(chunk, in_axes=(0, 0, None)))
-    eval_j = jax.jit(jax.vmap(evaluate))
+    # lax.map, not vmap: each run is evaluated by the same unbatched program whatever the batch
+    eval_j = jax.jit(lambda ts: jax.lax.map(evaluate, ts))
     starts_j = jax.jit(start_states)
 
     keys = jnp.stack([jax.random.PRNGKey(r.seed) for r in runs])
@@ -406,14 +427,17 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> li
     eval_states = eval_start_states(first.env_id, first.env_kwargs, first.eval_episodes)
     grid = visit_grid(first.env_id, state_spec(first.env_id))
     assert first.budget_steps is not None
+    # a batch of one is padded with a copy of its run: XLA compiles a batch of one differently
+    # (its results differ in the last bits), batches of two or more agree run by run
+    padded = runs if len(runs) > 1 else runs * 2
     out = train_runs(port, first.algo, hyper, first.budget_steps, first.eval_every, eval_states,
-                     runs, grid)
+                     padded, grid)
     vers = versions()
     results = []
     for i, (c, s) in enumerate(zip(configs, seeds)):
         summary = summarise(out.train[i], out.evals[i], out.steps,
-                            out.wall_seconds / len(configs))
-        summary.update({"batch_runs": len(configs), "batch_wall_seconds": out.wall_seconds,
+                            out.wall_seconds / len(padded))
+        summary.update({"batch_runs": len(padded), "batch_wall_seconds": out.wall_seconds,
                         "batch_compile_seconds": out.compile_seconds})
         results.append(RunResult(config=c.replace(hyperparams=hyper), versions=vers,
                                  seeds=seeds_summary(s), train=out.train[i], eval=out.evals[i],

@@ -32,6 +32,12 @@ STEPS_PER_SECOND: dict[str, float] = {
     "q-learning": 100000.0, "cat-rl": 20000.0, "dqn": 1400.0, "ppo": 1600.0, "a2c": 1200.0,
     "sac": 75.0, "td3": 65.0,
 }
+#: env steps per second of a cell's ``impl: jax`` batch (all its runs together, one program,
+#: compile included), per algorithm: measured by benchmarks/jax_vs_sb3.py (results-jax.md) on
+#: the busy 2-core machine; a run's share of its batch is its steps over this rate
+JAX_STEPS_PER_SECOND: dict[str, float] = {
+    "ppo": 6000.0, "a2c": 10000.0, "dqn": 3000.0, "sac": 300.0, "td3": 300.0,
+}
 _DEFAULT_EPISODE_STEPS = 200.0
 
 
@@ -64,6 +70,8 @@ def expected_seconds(spec: RunSpec) -> float:
         steps = float(cfg["budget_steps"])
     else:
         steps = float(cfg.get("episodes") or 0) * m.get("episode_steps", _DEFAULT_EPISODE_STEPS)
+    if cfg.get("impl") == "jax":  # batched: a run costs its share of the cell's program
+        return steps / JAX_STEPS_PER_SECOND.get(spec.algo, 3000.0)
     rate = m.get("steps_per_second") or STEPS_PER_SECOND.get(spec.algo, 1000.0)
     return steps / rate
 
