@@ -14,8 +14,8 @@ A :class:`Port` is a gymnax ``Environment`` with its parameters and four functio
   (``info["is_success"]``).
 
 :func:`make_port` builds it from the JAX ports in :mod:`symseed.envs.jax` (``make(env_id)``,
-``with_starts``, ``reset_to``, ``state_vector``). Until they exist it falls back to gymnax's own
-``CartPole-v1`` with a seeded reset written here (the only environment the fallback has).
+``with_starts`` with ``p_seed = 0`` for the base, ``env.reset_to``, ``state_vector``,
+``info["is_success"]``).
 
 :class:`RecordingEnv` does the mixture itself (so it knows each episode's start code): with
 probability ``p_seed`` a partition uniformly among the usable ones, then one of its seeds
@@ -38,8 +38,8 @@ from flax import struct
 
 from symseed.errors import UsageError
 
-UNIFORM, STANDARD = 0, 1
-BASE_CODES = {"uniform": UNIFORM, "standard": STANDARD}
+#: the base codes of symseed.envs.jax.with_starts
+BASE_CODES = {"uniform": 0, "standard": 1}
 
 
 @dataclass(frozen=True)
@@ -63,101 +63,36 @@ class Port:
 # -- the ports ---------------------------------------------------------------------------------
 
 def make_port(env_id: str, env_kwargs: dict[str, Any] | None = None) -> Port:
-    """The JAX port of ``env_id`` (UsageError naming the ids with one, for any other)."""
-    env_kwargs = dict(env_kwargs or {})
-    try:
-        from symseed.envs import jax as jax_envs  # type: ignore[attr-defined]
-    except ImportError:
-        jax_envs = None
-    if jax_envs is not None and hasattr(jax_envs, "make"):
-        return _registry_port(jax_envs, env_id, env_kwargs)
-    if env_id != "CartPole-v1":
-        raise UsageError(f"impl 'jax': {env_id} has no JAX port (this installation has one for "
-                         "CartPole-v1 only); use impl 'sb3'")
-    if env_kwargs:
-        raise UsageError(f"impl 'jax': CartPole-v1's JAX port takes no env_kwargs, got "
-                         f"{sorted(env_kwargs)}")
-    return cartpole_port()
-
-
-def jax_env_ids() -> tuple[str, ...]:
-    """The env ids with a JAX port in this installation."""
-    try:
-        from symseed.envs import jax as jax_envs  # type: ignore[attr-defined]
-    except ImportError:
-        return ("CartPole-v1",)
-    ids = getattr(jax_envs, "JAX_ENV_IDS", None) or getattr(jax_envs, "ENV_IDS", None)
-    return tuple(ids) if ids else ("CartPole-v1",)
-
-
-def _registry_port(jax_envs: Any, env_id: str, env_kwargs: dict[str, Any]) -> Port:
-    try:
-        env, params = jax_envs.make(env_id, **env_kwargs)
-    except UsageError as e:
-        raise UsageError(f"impl 'jax': {e}; use impl 'sb3'") from None
-    except (KeyError, ValueError) as e:
-        raise UsageError(f"impl 'jax': {env_id} has no JAX port ({e}); use impl 'sb3'") from None
+    """The JAX port of ``env_id`` from :mod:`symseed.envs.jax` (UsageError naming the ported
+    ids, for any other)."""
+    from symseed.envs import jax as jax_envs
     from symseed.envs import state_spec
 
+    if env_id not in jax_envs.PORTED_IDS:
+        raise UsageError(f"impl 'jax': {env_id} has no JAX port (ported: "
+                         f"{', '.join(jax_envs.PORTED_IDS)}); use impl 'sb3'")
+    env, params = jax_envs.make(env_id, **dict(env_kwargs or {}))
     d = len(state_spec(env_id).names)
 
     def base_params(p: Any, base_code: int) -> Any:
         empty = jnp.zeros((1, 1, d), jnp.float32)
         return jax_envs.with_starts(p, empty, jnp.zeros((1,), jnp.int32), 0.0, base_code)
 
-    def success(info: dict[str, Any], state: Any, done: Any) -> Any:
-        return jnp.logical_and(done, info.get("is_success", False))
-
     def reset_to(key: Any, p: Any, s: Any) -> tuple[Any, Any]:
-        return jax_envs.reset_to(env, key, p, s)
+        return env.reset_to(p, s)
+
+    def success(info: dict[str, Any], state: Any, done: Any) -> Any:
+        return jnp.logical_and(done, info["is_success"])
 
     return Port(env_id, env, params, d, base_params, reset_to,
                 lambda s: jnp.asarray(jax_envs.state_vector(s), jnp.float32), success)
 
 
-def cartpole_port() -> Port:
-    """gymnax's CartPole-v1 with a base (uniform over ``state_spec`` bounds, or its reset)."""
-    from gymnax.environments.classic_control.cartpole import CartPole, EnvParams, EnvState
+def jax_env_ids() -> tuple[str, ...]:
+    """The env ids with a JAX port."""
+    from symseed.envs import jax as jax_envs
 
-    from symseed.envs import state_spec
-
-    spec = state_spec("CartPole-v1")
-    low = jnp.asarray(spec.low, jnp.float32)
-    high = jnp.asarray(spec.high, jnp.float32)
-
-    @struct.dataclass
-    class BaseParams(EnvParams):  # type: ignore[misc]
-        base_code: int = STANDARD
-
-    class BasedCartPole(CartPole):  # type: ignore[misc]
-        def reset_env(self, key: Any, params: Any) -> tuple[Any, Any]:
-            k1, k2 = jax.random.split(key)
-            obs_std, std = super().reset_env(k1, params)
-            # the bounds are CartPole's non-terminal region: no uniform draw is terminal
-            u = low + jax.random.uniform(k2, (4,)) * (high - low)
-            uni = EnvState(x=u[0], x_dot=u[1], theta=u[2], theta_dot=u[3], time=0)
-            state = jax.tree.map(lambda a, b: jnp.where(params.base_code == UNIFORM, a, b),
-                                 uni, std)
-            return self.get_obs(state), state
-
-    env = BasedCartPole()
-
-    def reset_to(key: Any, p: Any, s: Any) -> tuple[Any, Any]:
-        s = jnp.asarray(s, jnp.float32)
-        state = EnvState(x=s[0], x_dot=s[1], theta=s[2], theta_dot=s[3], time=0)
-        return env.get_obs(state), state
-
-    def success(info: dict[str, Any], state: Any, done: Any) -> Any:
-        # success: the time limit, without termination (symseed.envs.adapters)
-        terminal = jnp.logical_or(jnp.abs(state.x) > 2.4, jnp.abs(state.theta) > 12 * 2 * jnp.pi
-                                  / 360)
-        return jnp.logical_and(done, jnp.logical_and(state.time >= 500,
-                                                     jnp.logical_not(terminal)))
-
-    return Port("CartPole-v1", env, BaseParams(),
-                4, lambda p, code: p.replace(base_code=code), reset_to,
-                lambda s: jnp.stack([s.x, s.x_dot, s.theta, s.theta_dot]).astype(jnp.float32),
-                success)
+    return tuple(jax_envs.PORTED_IDS)
 
 
 # -- seeded starts and records -----------------------------------------------------------------

@@ -1,0 +1,208 @@
+"""The JAX learners (symseed.agents.jax): they learn a tiny task (the greedy policy is optimal
+from every state), a run's records are the same alone and in a batch, the RunResult has both
+evaluation protocols at the schedule and reads back, bad input is a one-line UsageError, and a
+sweep groups its impl-jax runs by cell."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip("jax")
+pytest.importorskip("rejax")
+
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+from flax import struct  # noqa: E402
+from gymnax.environments import environment, spaces  # noqa: E402
+from symseed.agents import RunConfig, RunResult, default_config, run  # noqa: E402
+from symseed.agents.jax.ports import Port  # noqa: E402
+from symseed.agents.jax.train import RunInput, plan_chunks, train_runs  # noqa: E402
+from symseed.agents.metrics import lattice_or_bins  # noqa: E402
+from symseed.envs.spec import StateSpec  # noqa: E402
+from symseed.errors import UsageError  # noqa: E402
+
+# -- a chain of N cells: actions 0 left / 1 right, 10 at the right end (terminal), -1 a step;
+# observed one-hot ---------------------------------------------------------------------------
+N = 6
+
+
+@struct.dataclass
+class ChainState(environment.EnvState):
+    x: jax.Array
+    time: int
+
+
+@struct.dataclass
+class ChainParams(environment.EnvParams):
+    max_steps_in_episode: int = 50
+    base: int = 0  # 0: uniform over the non-terminal cells, 1: cell 0
+
+
+class Chain(environment.Environment):
+    def step_env(self, key: Any, state: Any, action: Any, params: Any) -> Any:
+        x = jnp.clip(state.x + jnp.where(action == 1, 1, -1), 0, N - 1)
+        goal = x == N - 1
+        time = state.time + 1
+        done = jnp.logical_or(goal, time >= params.max_steps_in_episode)
+        new = ChainState(x=x, time=time)
+        return self.get_obs(new), new, jnp.where(goal, 10.0, -1.0), done, {"is_success": goal}
+
+    def reset_env(self, key: Any, params: Any) -> Any:
+        x = jnp.where(params.base == 0, jax.random.randint(key, (), 0, N - 1), 0)
+        state = ChainState(x=x.astype(jnp.int32), time=0)
+        return self.get_obs(state), state
+
+    def get_obs(self, state: Any, params: Any = None, key: Any = None) -> Any:
+        # one-hot: with flax's zero bias init, an MLP is linear in a non-negative scalar input
+        return jax.nn.one_hot(state.x, N, dtype=jnp.float32)
+
+    def action_space(self, params: Any = None) -> Any:
+        return spaces.Discrete(2)
+
+    def observation_space(self, params: Any) -> Any:
+        return spaces.Box(0.0, 1.0, (N,), jnp.float32)
+
+    @property
+    def default_params(self) -> Any:
+        return ChainParams()
+
+
+def chain_port() -> Port:
+    env = Chain()
+
+    def reset_to(key: Any, params: Any, s: Any) -> Any:
+        state = ChainState(x=jnp.asarray(s[0]).astype(jnp.int32), time=0)
+        return env.get_obs(state), state
+
+    return Port("test/Chain", env, ChainParams(), 1, lambda p, code: p.replace(base=code),
+                reset_to, lambda s: jnp.stack([s.x]).astype(jnp.float32),
+                lambda info, s, done: jnp.logical_and(done, info["is_success"]))
+
+
+CHAIN_GRID = lattice_or_bins(StateSpec(("x",), (0,), (N - 1,), (True,)), 1)
+STATES = np.arange(N - 1, dtype=np.float64)[:, None]  # every non-terminal cell
+OPTIMAL = np.mean([10.0 - (N - 2 - x) for x in range(N - 1)])  # right, right, ... from each
+NET = {"net_arch": [32]}
+CHAIN = {
+    "ppo": ({"n_envs": 4, "n_steps": 32, "batch_size": 64, "n_epochs": 4, "learning_rate": 3e-3,
+             "gamma": 0.9, "policy_kwargs": NET}, 4096),
+    "a2c": ({"n_envs": 4, "n_steps": 8, "learning_rate": 3e-3, "gamma": 0.9,
+             "policy_kwargs": NET}, 4096),
+    "dqn": ({"learning_starts": 200, "train_freq": 4, "exploration_fraction": 0.3,
+             "learning_rate": 1e-3, "target_update_interval": 100, "batch_size": 32,
+             "policy_kwargs": NET, "gamma": 0.9}, 3000),
+}
+
+
+def chain_runs(algo: str, runs: list[RunInput]) -> Any:
+    hyper, steps = CHAIN[algo]
+    return train_runs(chain_port(), algo, hyper, steps, steps // 2,
+                      {"paper10": STATES, "standard": STATES}, runs, CHAIN_GRID)
+
+
+@pytest.mark.parametrize("algo", sorted(CHAIN))
+def test_learns_the_chain(algo):
+    out = chain_runs(algo, [RunInput(0, 0.0, "uniform", []), RunInput(1, 0.0, "standard", [])])
+    for evals in out.evals:
+        final = [e for e in evals if e["step"] == out.steps]
+        assert {e["protocol"] for e in final} == {"paper10", "standard"}
+        for e in final:  # greedy from every cell: straight to the right end
+            assert e["mean_reward"] == pytest.approx(OPTIMAL), (algo, e)
+            assert e["success_rate"] == 1.0
+    assert all(len(t["episode_reward"]) > 0 for t in out.train)
+
+
+PARTS = [(3, [(1.0,), (2.0,)]), (7, [(4.0,)])]
+MIXED = [RunInput(0, 0.0, "uniform", []), RunInput(1, 0.5, "standard", PARTS),
+         RunInput(2, 1.0, "uniform", PARTS)]
+
+
+def test_batch_equals_each_run_alone():
+    """A run's records are bitwise the same in a batch of three and beside a copy of itself
+    (what train_batch does with a lone run); starts follow each run's p_seed and base."""
+    batch = chain_runs("ppo", MIXED)
+    for i in (1, 2):  # the mixture on the standard base, and seeds only (one compile each)
+        r = MIXED[i]
+        alone = chain_runs("ppo", [r, r])
+        assert alone.train[0] == batch.train[i]
+        assert alone.evals[0] == batch.evals[i]
+        assert alone.visits[0] == batch.visits[i]
+    starts = [np.array(t["episode_start"]) for t in batch.train]
+    assert set(starts[0]) == {-1}
+    assert set(starts[2]) <= {3, 7} and len(set(starts[2])) == 2
+    assert {-1, 3, 7} == set(starts[1])
+    # the standard base of run 1 starts at cell 0: its base episodes are the longest ones
+    ends = np.array(batch.train[1]["episode_end_step"])
+    assert (np.diff(ends) >= 0).all() and ends[-1] <= batch.steps
+
+
+def test_plan_chunks_follows_the_schedule():
+    chunks = plan_chunks(budget=1000, iteration=256, eval_every=300, max_iterations=100)
+    assert [(c.iterations, c.mark, c.evaluate) for c in chunks] == [
+        (2, 300, True), (1, 600, True), (1, 900, True)]
+    chunks = plan_chunks(budget=1024, iteration=256, eval_every=0, max_iterations=3)
+    assert [(c.iterations, c.evaluate) for c in chunks] == [(3, False), (1, True)]
+
+
+# -- RunConfig level: CartPole -----------------------------------------------------------------
+SMALL_PPO = {"n_envs": 2, "n_steps": 64, "batch_size": 64, "n_epochs": 1}
+
+
+@pytest.fixture(scope="module")
+def cartpole_result() -> RunResult:
+    config = default_config("CartPole-v1", "ppo", impl="jax", budget_steps=512, eval_every=256,
+                            eval_episodes=3, base="standard", hyperparams=SMALL_PPO)
+    return run(config)
+
+
+def test_run_result_has_both_protocols_at_the_schedule(cartpole_result, tmp_path):
+    r = cartpole_result
+    assert [(e["step"], e["protocol"], e["n"]) for e in r.eval] == [
+        (256, "paper10", 10), (256, "standard", 3), (512, "paper10", 10), (512, "standard", 3)]
+    assert r.summary["env_steps"] == 512 and r.summary["episodes"] == len(r.train["episode_reward"])
+    assert r.versions["jax"] and r.versions["rejax"]
+    assert r.visits["distinct"] > 0 and sum(r.visits["counts"]) >= 512
+    assert set(r.train["episode_start"]) == {-1}
+    back = RunResult.load(r.save(tmp_path / "run"))
+    assert back.to_json() == r.to_json()
+    assert back.config.impl == "jax" and back.config.hyperparams["n_steps"] == 64
+
+
+@pytest.mark.parametrize("make", [
+    lambda: RunConfig("CartPole-v1", "q-learning", impl="jax", budget_steps=100),
+    lambda: run(default_config("symseed/OfficeWorld1-v0", "ppo", impl="jax", budget_steps=100)),
+    lambda: run(default_config("CartPole-v1", "ppo", impl="jax", episodes=10)),
+    lambda: run(default_config("CartPole-v1", "ppo", impl="jax", budget_steps=100,
+                               hyperparams={"n_steps": 10, "batch_size": 64, "n_envs": 1})),
+    lambda: run(default_config("CartPole-v1", "dqn", impl="jax", budget_steps=100,
+                               hyperparams={"not_a_knob": 1})),
+    lambda: run(default_config("CartPole-v1", "sac", impl="jax", budget_steps=100)),
+], ids=["q-learning", "no-port", "episodes", "batch-size", "unknown-hyper", "sac-discrete"])
+def test_bad_input_is_a_one_line_usage_error(make):
+    with pytest.raises(UsageError) as e:
+        make()
+    assert "\n" not in str(e.value)
+
+
+def test_sweep_groups_jax_runs_by_cell():
+    from symseed.experiments import batched
+    from symseed.experiments.config import SweepConfig, expand
+
+    sweep = SweepConfig.from_dict({
+        "name": "t", "runs": 2, "p_seeds": [0.0, 0.5],
+        "grid": [{"envs": ["CartPole-v1"], "algos": ["ppo"], "impl": "jax", "budget_steps": 512,
+                  "eval_unit": "steps", "eval_every": 256},
+                 {"envs": ["CartPole-v1"], "algos": ["dqn"], "budget_steps": 100,
+                  "eval_unit": "steps", "eval_every": 50}]})
+    specs = expand(sweep)
+    items, groups = batched.group_items(specs)
+    assert len(items) == 1 + 4  # one cell of four jax runs, four sb3 runs
+    (key, runs), = groups.items()
+    assert key.startswith(batched.GROUP_PREFIX) and len(runs) == 4
+    fake = {"__jax_batch__": [{"run": s.run_id} for s in runs]}
+    assert [rid for rid, _ in batched.unpack(key, fake, groups)] == [s.run_id for s in runs]
+    err = RuntimeError("boom")
+    assert all(r is err for _, r in batched.unpack(key, err, groups))
