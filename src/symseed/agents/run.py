@@ -11,14 +11,10 @@ Gymnasium environments), trains the learner inside a
 
 from __future__ import annotations
 
-import hashlib
 import importlib
-import json
-import platform
 import sys
 import time
 from collections.abc import Callable
-from importlib import metadata
 from typing import Any
 
 import gymnasium as gym
@@ -34,6 +30,7 @@ from symseed.agents.config import (
 from symseed.agents.learner import Learner, Session, Task
 from symseed.agents.metrics import start_code, visit_grid
 from symseed.agents.result import RunResult
+from symseed.agents.runinfo import load_seeds, seeds_summary, versions
 from symseed.errors import UsageError
 
 #: algorithm -> "module:class" of its learner
@@ -136,34 +133,6 @@ def require_rl_extra(algo: str) -> None:
         ) from None
 
 
-def load_seeds(config: RunConfig, cache_dir: str | None) -> Any:
-    """The run's seed set, or None for the uniform baseline without a seed file."""
-    from symseed import seeding
-
-    if config.seeds_file is not None:
-        seeds = seeding.SeedSet.load(config.seeds_file)
-        seeds.validate(config.env_id)
-        return seeds
-    if config.p_seed == 0.0:
-        return None
-    options = dict(config.partition_options)
-    return seeding.seeds_for_env(
-        config.env_id, k=config.k, method=config.method, noise=config.noise,
-        seed=config.seeds_seed, cache_dir=cache_dir, **options,
-    )
-
-
-def seeds_summary(seeds: Any) -> dict[str, Any]:
-    if seeds is None:
-        return {"partitions": 0, "seeds": 0, "cache_key": ""}
-    key = (getattr(seeds, "sampler", None) or {}).get("cache_key")
-    if not key:  # a seed file not made by seeds_for_env: a digest of its content
-        text = json.dumps(seeds.to_json(), sort_keys=True, allow_nan=False)
-        key = hashlib.sha256(text.encode()).hexdigest()[:16]
-    return {"partitions": len(seeds.partition_ids), "seeds": len(seeds.seeds),
-            "cache_key": str(key)}
-
-
 def make_task(config: RunConfig, seeds: Any) -> Task:
     """The task of a run: its environment, starts (seeded) and batched dynamics."""
     from symseed.agents.dynamics import vec_dynamics
@@ -209,20 +178,6 @@ def make_learner(config: RunConfig, task: Task, hyperparams: dict[str, Any]) -> 
     if config.algo in SB3_ALGOS:
         return cls(task, hyperparams, config.seed, algo=config.algo)  # type: ignore[call-arg]
     return cls(task, hyperparams, config.seed)
-
-
-def versions() -> dict[str, str | None]:
-    def v(dist: str) -> str | None:
-        try:
-            return metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            return None
-
-    from symseed.version import __version__
-
-    return {"symseed": __version__, "python": platform.python_version(),
-            "numpy": np.__version__, "gymnasium": gym.__version__,
-            "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
 
 
 def summarise(session: Session, wall: float) -> dict[str, Any]:

@@ -356,7 +356,7 @@ def summarise(train: dict[str, list[Any]], evals: list[dict[str, Any]], steps: i
 def versions() -> dict[str, str | None]:
     from importlib import metadata
 
-    from symseed.agents.run import versions as base_versions
+    from symseed.agents.runinfo import versions as base_versions
 
     out = dict(base_versions())
     for dist in ("jax", "jaxlib", "rejax", "gymnax", "flax", "optax"):
@@ -402,7 +402,7 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> li
     from symseed.agents.jax.ports import make_port
     from symseed.agents.metrics import visit_grid
     from symseed.agents.result import RunResult
-    from symseed.agents.run import load_seeds, seeds_summary
+    from symseed.agents.runinfo import load_seeds, seeds_summary
     from symseed.envs import state_spec
 
     if not configs:

@@ -1,0 +1,58 @@
+"""What a run records about its inputs: its seed set (loaded or made) and the versions of what
+it ran on. Shared by the learners' run (:mod:`symseed.agents.run`) and the batched JAX learners
+(:mod:`symseed.agents.jax`)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import platform
+from importlib import metadata
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from symseed.agents.config import RunConfig
+
+
+def load_seeds(config: RunConfig, cache_dir: str | None) -> Any:
+    """The run's seed set, or None for the uniform baseline without a seed file."""
+    from symseed import seeding
+
+    if config.seeds_file is not None:
+        seeds = seeding.SeedSet.load(config.seeds_file)
+        seeds.validate(config.env_id)
+        return seeds
+    if config.p_seed == 0.0:
+        return None
+    options = dict(config.partition_options)
+    return seeding.seeds_for_env(
+        config.env_id, k=config.k, method=config.method, noise=config.noise,
+        seed=config.seeds_seed, cache_dir=cache_dir, **options,
+    )
+
+
+def seeds_summary(seeds: Any) -> dict[str, Any]:
+    if seeds is None:
+        return {"partitions": 0, "seeds": 0, "cache_key": ""}
+    key = (getattr(seeds, "sampler", None) or {}).get("cache_key")
+    if not key:  # a seed file not made by seeds_for_env: a digest of its content
+        text = json.dumps(seeds.to_json(), sort_keys=True, allow_nan=False)
+        key = hashlib.sha256(text.encode()).hexdigest()[:16]
+    return {"partitions": len(seeds.partition_ids), "seeds": len(seeds.seeds),
+            "cache_key": str(key)}
+
+
+def versions() -> dict[str, str | None]:
+    def v(dist: str) -> str | None:
+        try:
+            return metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            return None
+
+    from symseed.version import __version__
+
+    return {"symseed": __version__, "python": platform.python_version(),
+            "numpy": np.__version__, "gymnasium": gym.__version__,
+            "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
