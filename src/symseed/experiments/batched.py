@@ -16,7 +16,7 @@ Nothing here imports jax: the batch task imports the JAX learners in the worker 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import Any
 
 from symseed.experiments.config import RunSpec
@@ -32,7 +32,7 @@ def is_jax(spec: RunSpec) -> bool:
     return spec.config.get("impl") == "jax"
 
 
-def _cell(config: dict[str, Any]) -> str:
+def _cell(config: Mapping[str, Any]) -> str:
     from symseed.agents import RunConfig
     from symseed.agents.jax import cell_key
 

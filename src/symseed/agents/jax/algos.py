@@ -59,7 +59,7 @@ TD3 (rejax TD3)
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import jax
 import jax.numpy as jnp
@@ -135,6 +135,11 @@ class UniformReplayBuffer(ReplayBuffer):
 
 class _Uniform:
     """Off-policy mixin: the uniform replay buffer."""
+
+    if TYPE_CHECKING:  # provided by rejax's ReplayBufferMixin and Algorithm
+        buffer_size: int
+        obs_space: Any
+        action_space: Any
 
     @register_init
     def initialize_replay_buffer(self, rng: Any) -> dict[str, Any]:

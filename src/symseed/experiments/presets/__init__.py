@@ -33,10 +33,12 @@ STEPS_PER_SECOND: dict[str, float] = {
     "sac": 75.0, "td3": 65.0,
 }
 #: env steps per second of a cell's ``impl: jax`` batch (all its runs together, one program,
-#: compile included), per algorithm: measured by benchmarks/jax_vs_sb3.py (results-jax.md) on
-#: the busy 2-core machine; a run's share of its batch is its steps over this rate
+#: compile included), per algorithm, from benchmarks/results-jax.md (busy 2-core machine):
+#: PPO 16 x 200K on CartPole; DQN 16 x 5K, SAC and TD3 4 x 1K on Pendulum (short budgets,
+#: compile-dominated: lower bounds); A2C not measured (PPO's rate: it does less per step).
+#: A run's expected seconds are its steps over this rate (its share of the batch).
 JAX_STEPS_PER_SECOND: dict[str, float] = {
-    "ppo": 6000.0, "a2c": 10000.0, "dqn": 3000.0, "sac": 300.0, "td3": 300.0,
+    "ppo": 7600.0, "a2c": 7600.0, "dqn": 1300.0, "sac": 38.0, "td3": 30.0,
 }
 _DEFAULT_EPISODE_STEPS = 200.0
 
