@@ -36,6 +36,14 @@ STEPS_PER_SECOND: dict[str, float] = {
     "q-learning": 100000.0, "cat-rl": 20000.0, "dqn": 1400.0, "ppo": 1600.0, "a2c": 1200.0,
     "sac": 75.0, "td3": 65.0,
 }
+#: env steps per second of a cell's ``impl: jax`` batch (all its runs together, one program,
+#: compile included), per algorithm, from benchmarks/results-jax.md (busy 2-core machine):
+#: PPO 16 x 200K on CartPole; DQN 16 x 5K, SAC and TD3 4 x 1K on Pendulum (short budgets,
+#: compile-dominated: lower bounds); A2C not measured (PPO's rate: it does less per step).
+#: A run's expected seconds are its steps over this rate (its share of the batch).
+JAX_STEPS_PER_SECOND: dict[str, float] = {
+    "ppo": 7600.0, "a2c": 7600.0, "dqn": 1300.0, "sac": 38.0, "td3": 30.0,
+}
 _DEFAULT_EPISODE_STEPS = 200.0
 
 
@@ -68,6 +76,8 @@ def expected_seconds(spec: RunSpec) -> float:
         steps = float(cfg["budget_steps"])
     else:
         steps = float(cfg.get("episodes") or 0) * m.get("episode_steps", _DEFAULT_EPISODE_STEPS)
+    if cfg.get("impl") == "jax":  # batched: a run costs its share of the cell's program
+        return steps / JAX_STEPS_PER_SECOND.get(spec.algo, 3000.0)
     rate = m.get("steps_per_second") or STEPS_PER_SECOND.get(spec.algo, 1000.0)
     return steps / rate
 
