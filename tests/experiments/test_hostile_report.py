@@ -72,6 +72,9 @@ def test_hostile_report_of_a_sweep_resumed_from_committed_records_covers_them(
     outcome = run_sweep(sweep, out, backend=LocalBackend(1), task=agents_task, progress=False,
                         records=committed)
     assert outcome.skipped == 1 and outcome.done == 1
+    from symseed.experiments.runner import load_records
+
+    assert len(list(load_records(out))) == 2  # the API reads the sweep's records folder too
     try:
         code = main(["report", str(out), "--out", str(tmp_path / "rep")])
     except SystemExit as e:  # pragma: no cover
