@@ -244,9 +244,10 @@ def load_runs(out: str | Path) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
 def load_records(out: str | Path, records: str | Path | None = None
                  ) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
     """The records of the finished runs of the sweep in OUT (validated), in the sweep's order;
-    a run with a folder but no record yet is read from its folder and compacted."""
+    a run with a folder but no record yet is read from its folder and compacted. ``records``:
+    default the sweep's own records folder (:func:`sweep_records`)."""
     out = Path(out)
-    rec = records_dir(out, records)
+    rec = sweep_records(out, records)
     if rec.exists() and not rec.is_dir():
         raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     for spec in expand(load_sweep(out)):
