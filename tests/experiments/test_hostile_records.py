@@ -59,6 +59,9 @@ MUTATIONS = {
     "visits distinct text": _set(("visits", "distinct"), "many"),
     "summary episodes text": _set(("summary", "episodes"), "ten"),
     "run_id a number": _set(("run_id",), 5),
+    "seeds cache_key a number": _set(("seeds", "cache_key"), 5),
+    "seeds partitions text": _set(("seeds", "partitions"), "all"),
+    "commit a number": _set(("commit",), 5),
 }
 
 
