@@ -192,6 +192,12 @@ def _problem(data: Mapping[str, Any]) -> str | None:
     """What is wrong with a record's sections (docs/schemas/record.schema.json), or None."""
     if any(v is not None and not isinstance(v, str) for v in data["versions"].values()):
         return "versions must map names to text or null"
+    if data["commit"] is not None and not isinstance(data["commit"], str):
+        return f"commit must be text or null, got {data['commit']!r}"
+    seeds = data["seeds"]
+    if not isinstance(seeds.get("cache_key", ""), (str, type(None))) or \
+            any(k in seeds and not _count(seeds[k]) for k in ("partitions", "seeds")):
+        return "seeds must hold integer counts (partitions, seeds) and a text cache_key"
     for k, v in data["summary"].items():
         if v is not None and not isinstance(v, (bool, int, float, str)):
             return f"summary.{k} must be a number, text or null, got {v!r}"
