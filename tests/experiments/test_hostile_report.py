@@ -124,3 +124,21 @@ def test_hostile_report_out_that_cannot_be_a_folder_is_one_line(swept: Path, tmp
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1 and "--out" in err, err
     assert f.read_text() == "x"
+
+
+@pytest.mark.parametrize("content", [b"name: [unclosed\n", b"\xff\xfe"])
+def test_hostile_a_damaged_sweep_yaml_is_one_line(swept: Path, tmp_path: Path, capsys: Any,
+                                                  content: bytes) -> None:
+    """OUT/sweep.yaml not valid YAML (or not text): yaml.YAMLError / UnicodeDecodeError
+    tracebacks from symseed report."""
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(swept, out)
+    (out / "sweep.yaml").write_bytes(content)
+    capsys.readouterr()
+    code = main(["report", str(out), "--out", str(tmp_path / "rep")])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "sweep.yaml" in err, err
+    assert (out / "sweep.yaml").read_bytes() == content
