@@ -100,7 +100,7 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
     if sweep_file.is_file():
         try:
             existing = yaml.safe_load(sweep_file.read_text())
-        except yaml.YAMLError:
+        except (yaml.YAMLError, UnicodeDecodeError):
             existing = None
         if existing != yaml.safe_load(sweep.to_yaml()):
             raise UsageError(
@@ -287,7 +287,12 @@ def load_sweep(out: str | Path) -> SweepConfig:
     f = Path(out) / SWEEP_FILE
     if not f.is_file():
         raise UsageError(f"{str(out)!r} is not a sweep's results directory (no {SWEEP_FILE})")
-    return SweepConfig.from_dict(yaml.safe_load(f.read_text()), str(f))
+    try:
+        data = yaml.safe_load(f.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: "
+                         f"{str(e).splitlines()[0] if str(e) else ''})") from None
+    return SweepConfig.from_dict(data, str(f))
 
 
 def _compact(spec: RunSpec, path: Path) -> dict[str, Any]:
