@@ -54,6 +54,11 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or os.path.join("results", sweep.name)
     backend = make_backend(args.backend, args.workers)
     out_path, specs = prepare(sweep, out, args.records)
+    if not args.dry_run:  # a dry run only reads
+        from symseed.experiments.runner import _check_writable, records_dir
+
+        _check_writable(out_path, "--out")
+        _check_writable(records_dir(out_path, args.records), "--records")
 
     def selected(spec: Any) -> bool:
         return not args.only or any(fnmatch.fnmatchcase(spec.run_id, g) for g in args.only)

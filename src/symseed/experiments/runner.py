@@ -93,8 +93,6 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
         raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} is a file, not a directory")
-    _check_writable(out, "--out")
-    _check_writable(rec, "--records")
     read_manifest(out)  # a damaged manifest is refused before anything runs (and kept)
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
@@ -160,6 +158,8 @@ def run_sweep(
     """
     out, specs = prepare(sweep, out, records)
     rec = records_dir(out, records)
+    _check_writable(out, "--out")  # here, not in prepare: a dry run only reads
+    _check_writable(rec, "--records")
     backend = backend or LocalBackend()
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     for stale in (out / RUNS_DIR).glob(".tmp-*"):
