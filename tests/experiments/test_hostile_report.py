@@ -142,3 +142,17 @@ def test_hostile_a_damaged_sweep_yaml_is_one_line(swept: Path, tmp_path: Path, c
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1 and "sweep.yaml" in err, err
     assert (out / "sweep.yaml").read_bytes() == content
+
+
+def test_hostile_results_moved_elsewhere_still_report(swept: Path, tmp_path: Path,
+                                                      capsys: Any) -> None:
+    """Results committed and reported from another path (another machine): the manifest's
+    records folder must not pin the old location."""
+    import shutil
+
+    moved = tmp_path / "elsewhere" / "results"
+    shutil.copytree(swept, moved)
+    shutil.rmtree(moved / "runs")  # only what is committed: records, sweep, manifest
+    capsys.readouterr()
+    assert main(["report", str(moved), "--out", str(tmp_path / "rep")]) == 0, \
+        capsys.readouterr().err
