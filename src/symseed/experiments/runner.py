@@ -178,7 +178,7 @@ def run_sweep(
     by_id = {s.run_id: s for s in pending}
     started = time.time()
     session: dict[str, Any] = {"start": _now(), "commit": commit, "backend": backend.name,
-               "workers": backend.workers, "records": os.path.abspath(rec),
+               "workers": backend.workers, "records": os.path.relpath(rec, out),
                "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
@@ -273,14 +273,14 @@ def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
     out = Path(out)
     default = out / RECORDS_DIR
     sessions = (read_manifest(out) or {}).get("sessions", [])
-    named = [s["records"] for s in sessions if isinstance(s, dict)
-             and isinstance(s.get("records"), str)]
+    named = [out / s["records"] for s in sessions if isinstance(s, dict)
+             and isinstance(s.get("records"), str)]  # relative to OUT (or absolute)
     if not named or os.path.abspath(named[-1]) == os.path.abspath(default):
         return default
-    if not Path(named[-1]).is_dir():
-        raise UsageError(f"the sweep in {str(out)!r} keeps its records in {named[-1]!r} "
+    if not named[-1].is_dir():
+        raise UsageError(f"the sweep in {str(out)!r} keeps its records in {str(named[-1])!r} "
                          f"({MANIFEST_FILE}), which is not a directory here; pass --records DIR")
-    return Path(named[-1])
+    return named[-1]
 
 
 def load_sweep(out: str | Path) -> SweepConfig:
