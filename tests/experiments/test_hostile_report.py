@@ -150,9 +150,17 @@ def test_hostile_results_moved_elsewhere_still_report(swept: Path, tmp_path: Pat
     records folder must not pin the old location."""
     import shutil
 
+    from symseed.experiments import LocalBackend, run_sweep
+    from symseed.experiments.runner import agents_task, load_sweep
+
+    orig = tmp_path / "orig"
+    shutil.copytree(swept, orig)
+    shutil.rmtree(orig / "runs")  # only what is committed: records, sweep, manifest
+    run_sweep(load_sweep(orig), orig, backend=LocalBackend(1), task=agents_task,
+              progress=False)  # a session here (nothing to run)
     moved = tmp_path / "elsewhere" / "results"
-    shutil.copytree(swept, moved)
-    shutil.rmtree(moved / "runs")  # only what is committed: records, sweep, manifest
+    moved.parent.mkdir()
+    orig.rename(moved)
     capsys.readouterr()
     assert main(["report", str(moved), "--out", str(tmp_path / "rep")]) == 0, \
         capsys.readouterr().err
