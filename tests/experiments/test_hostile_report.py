@@ -164,3 +164,28 @@ def test_hostile_results_moved_elsewhere_still_report(swept: Path, tmp_path: Pat
     capsys.readouterr()
     assert main(["report", str(moved), "--out", str(tmp_path / "rep")]) == 0, \
         capsys.readouterr().err
+
+
+@pytest.mark.parametrize("what", ["no such folder", "no comparisons.json", "damaged json"])
+def test_hostile_verify_comparisons_bad_input_is_exit_2(swept: Path, tmp_path: Path,
+                                                        capsys: Any, what: str) -> None:
+    """tools/verify_comparisons.py exits 1 for 'mismatches found': a missing or damaged input
+    raised a traceback, exit 1, read as a mismatch."""
+    import importlib.util
+    import shutil
+
+    tool = Path(__file__).resolve().parents[2] / "tools" / "verify_comparisons.py"
+    spec = importlib.util.spec_from_file_location("verify_comparisons_h", tool)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    d = tmp_path / "r"
+    if what != "no such folder":
+        shutil.copytree(swept, d)
+        shutil.rmtree(d / "report", ignore_errors=True)
+        if what == "damaged json":
+            (d / "comparisons.json").write_text("{\"pairs\": [")
+    capsys.readouterr()
+    assert mod.main([str(d)]) == 2
+    out = capsys.readouterr()
+    assert len((out.err + out.out).strip().splitlines()) == 1
