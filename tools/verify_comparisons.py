@@ -9,7 +9,8 @@ mean over the evaluation points), the mean training reward and success; per cell
 base) and ratio, the mean and the interquartile mean over runs, the difference of means against
 the cell's 0%, and the probability of improvement over 0% (Mann-Whitney, ties 1/2). Every value
 must agree to 1e-9 and every interval must contain its point estimate; the script prints each
-mismatch and exits 1 if there is one, else prints how many numbers it checked and exits 0.
+mismatch and exits 1 if there is one, else prints how many numbers it checked and exits 0; a
+missing or damaged input is one line on stderr, exit 2.
 """
 
 from __future__ import annotations
@@ -111,7 +112,16 @@ def main(argv: list[str]) -> int:
     if len(argv) not in (1, 2):
         print("usage: " + __doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2
-    checked, bad = check(Path(argv[0]), Path(argv[1]) if len(argv) == 2 else None)
+    try:
+        checked, bad = check(Path(argv[0]), Path(argv[1]) if len(argv) == 2 else None)
+    except StopIteration:
+        print(f"verify_comparisons: no report/comparisons.json or comparisons.json in "
+              f"{argv[0]!r}", file=sys.stderr)
+        return 2
+    except (OSError, ValueError, KeyError, TypeError) as e:  # missing or damaged input
+        print(f"verify_comparisons: cannot read the inputs in {argv[0]!r} "
+              f"({type(e).__name__}: {e})", file=sys.stderr)
+        return 2
     for b in bad:
         print(b)
     print(f"{checked} numbers checked, {len(bad)} mismatches")
