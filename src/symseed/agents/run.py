@@ -128,6 +128,16 @@ def check_config(config: RunConfig) -> gym.Space:
     return space
 
 
+def check_hyperparams_of(config: RunConfig) -> None:
+    """UsageError for a tabular learner's unknown or mistyped hyperparameter (cheap: no
+    environment is made; the SB3 learners check theirs when the model is built)."""
+    from symseed.agents import catrl, tabular
+
+    known = {"q-learning": tabular.HYPERPARAMS, "cat-rl": catrl.HYPERPARAMS}.get(config.algo)
+    if known is not None:
+        tabular.check_hyperparams(config.algo, hyperparams_for(config), known)
+
+
 def require_rl_extra(algo: str) -> None:
     """UsageError unless Stable-Baselines3 and torch import."""
     try:

@@ -163,6 +163,7 @@ def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "unifor
 def expand(sweep: SweepConfig) -> list[RunSpec]:
     """Every run of the sweep, in a fixed order, each with its full RunConfig (validated)."""
     from symseed.agents import default_config
+    from symseed.agents.run import check_hyperparams_of
 
     specs: list[RunSpec] = []
     seen: dict[str, str] = {}
@@ -178,6 +179,7 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                 try:  # one default_config per cell; ratio and seed replaced (and re-validated)
                     cell = default_config(env_id, algo, p_seed=p_seeds[0], seed=seed0,
                                           **copy.deepcopy(settings))
+                    check_hyperparams_of(cell)
                 except (SymseedError, TypeError) as e:
                     raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
                 for b, p, r in ((b, p, r) for b in bases for p in p_seeds for r in range(runs)):
