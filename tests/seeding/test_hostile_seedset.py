@@ -16,6 +16,7 @@ def test_hostile_an_integer_seed_file_is_refused_and_no_descriptor_closed() -> N
     r, w = os.pipe()
     try:
         os.write(w, b"{}")
+        os.close(w)  # the reader sees the end of the data (no hang)
         with pytest.raises(UsageError):
             SeedSet.load(r)  # type: ignore[arg-type]
         os.fstat(r)  # still open
