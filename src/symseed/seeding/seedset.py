@@ -33,6 +33,8 @@ Origin = Literal["witness", "noise", "walk"]
 def read_json_file(path: "str | os.PathLike[str]", what: str = "") -> Any:
     """The JSON value in ``path``; a missing or unreadable file is a :class:`UsageError`
     (``what`` prefixes the message, e.g. ``"--from: "``)."""
+    if not isinstance(path, (str, os.PathLike)):  # open(int) would read, then close, that fd
+        raise UsageError(f"{what}a file path is needed, got {path!r}")
     try:
         with open(path) as f:
             return json.load(f)
