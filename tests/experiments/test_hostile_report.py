@@ -72,6 +72,9 @@ def test_hostile_report_of_a_sweep_resumed_from_committed_records_covers_them(
     outcome = run_sweep(sweep, out, backend=LocalBackend(1), task=agents_task, progress=False,
                         records=committed)
     assert outcome.skipped == 1 and outcome.done == 1
+    from symseed.experiments.runner import load_records
+
+    assert len(list(load_records(out))) == 2  # the API reads the sweep's records folder too
     try:
         code = main(["report", str(out), "--out", str(tmp_path / "rep")])
     except SystemExit as e:  # pragma: no cover
@@ -121,3 +124,68 @@ def test_hostile_report_out_that_cannot_be_a_folder_is_one_line(swept: Path, tmp
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1 and "--out" in err, err
     assert f.read_text() == "x"
+
+
+@pytest.mark.parametrize("content", [b"name: [unclosed\n", b"\xff\xfe"])
+def test_hostile_a_damaged_sweep_yaml_is_one_line(swept: Path, tmp_path: Path, capsys: Any,
+                                                  content: bytes) -> None:
+    """OUT/sweep.yaml not valid YAML (or not text): yaml.YAMLError / UnicodeDecodeError
+    tracebacks from symseed report."""
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(swept, out)
+    (out / "sweep.yaml").write_bytes(content)
+    capsys.readouterr()
+    code = main(["report", str(out), "--out", str(tmp_path / "rep")])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and "sweep.yaml" in err, err
+    assert (out / "sweep.yaml").read_bytes() == content
+
+
+def test_hostile_results_moved_elsewhere_still_report(swept: Path, tmp_path: Path,
+                                                      capsys: Any) -> None:
+    """Results committed and reported from another path (another machine): the manifest's
+    records folder must not pin the old location."""
+    import shutil
+
+    from symseed.experiments import LocalBackend, run_sweep
+    from symseed.experiments.runner import agents_task, load_sweep
+
+    orig = tmp_path / "orig"
+    shutil.copytree(swept, orig)
+    shutil.rmtree(orig / "runs")  # only what is committed: records, sweep, manifest
+    run_sweep(load_sweep(orig), orig, backend=LocalBackend(1), task=agents_task,
+              progress=False)  # a session here (nothing to run)
+    moved = tmp_path / "elsewhere" / "results"
+    moved.parent.mkdir()
+    orig.rename(moved)
+    capsys.readouterr()
+    assert main(["report", str(moved), "--out", str(tmp_path / "rep")]) == 0, \
+        capsys.readouterr().err
+
+
+@pytest.mark.parametrize("what", ["no such folder", "no comparisons.json", "damaged json"])
+def test_hostile_verify_comparisons_bad_input_is_exit_2(swept: Path, tmp_path: Path,
+                                                        capsys: Any, what: str) -> None:
+    """tools/verify_comparisons.py exits 1 for 'mismatches found': a missing or damaged input
+    raised a traceback, exit 1, read as a mismatch."""
+    import importlib.util
+    import shutil
+
+    tool = Path(__file__).resolve().parents[2] / "tools" / "verify_comparisons.py"
+    spec = importlib.util.spec_from_file_location("verify_comparisons_h", tool)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    d = tmp_path / "r"
+    if what != "no such folder":
+        shutil.copytree(swept, d)
+        shutil.rmtree(d / "report", ignore_errors=True)
+        if what == "damaged json":
+            (d / "comparisons.json").write_text("{\"pairs\": [")
+    capsys.readouterr()
+    assert mod.main([str(d)]) == 2
+    out = capsys.readouterr()
+    assert len((out.err + out.out).strip().splitlines()) == 1

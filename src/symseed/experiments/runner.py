@@ -94,14 +94,12 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
         raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} is a file, not a directory")
-    _check_writable(out, "--out")
-    _check_writable(rec, "--records")
     read_manifest(out)  # a damaged manifest is refused before anything runs (and kept)
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
         try:
             existing = yaml.safe_load(sweep_file.read_text())
-        except yaml.YAMLError:
+        except (yaml.YAMLError, UnicodeDecodeError):
             existing = None
         if existing != yaml.safe_load(sweep.to_yaml()):
             raise UsageError(
@@ -161,6 +159,8 @@ def run_sweep(
     """
     out, specs = prepare(sweep, out, records)
     rec = records_dir(out, records)
+    _check_writable(out, "--out")  # here, not in prepare: a dry run only reads
+    _check_writable(rec, "--records")
     backend = backend or LocalBackend()
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     for stale in (out / RUNS_DIR).glob(".tmp-*"):
@@ -179,7 +179,7 @@ def run_sweep(
     by_id = {s.run_id: s for s in pending}
     started = time.time()
     session: dict[str, Any] = {"start": _now(), "commit": commit, "backend": backend.name,
-               "workers": backend.workers, "records": os.path.abspath(rec),
+               "workers": backend.workers, "records": os.path.relpath(rec, out),
                "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
@@ -249,9 +249,10 @@ def load_runs(out: str | Path) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
 def load_records(out: str | Path, records: str | Path | None = None
                  ) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
     """The records of the finished runs of the sweep in OUT (validated), in the sweep's order;
-    a run with a folder but no record yet is read from its folder and compacted."""
+    a run with a folder but no record yet is read from its folder and compacted. ``records``:
+    default the sweep's own records folder (:func:`sweep_records`)."""
     out = Path(out)
-    rec = records_dir(out, records)
+    rec = sweep_records(out, records)
     if rec.exists() and not rec.is_dir():
         raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
     for spec in expand(load_sweep(out)):
@@ -277,21 +278,26 @@ def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
     out = Path(out)
     default = out / RECORDS_DIR
     sessions = (read_manifest(out) or {}).get("sessions", [])
-    named = [s["records"] for s in sessions if isinstance(s, dict)
-             and isinstance(s.get("records"), str)]
+    named = [out / s["records"] for s in sessions if isinstance(s, dict)
+             and isinstance(s.get("records"), str)]  # relative to OUT (or absolute)
     if not named or os.path.abspath(named[-1]) == os.path.abspath(default):
         return default
-    if not Path(named[-1]).is_dir():
-        raise UsageError(f"the sweep in {str(out)!r} keeps its records in {named[-1]!r} "
+    if not named[-1].is_dir():
+        raise UsageError(f"the sweep in {str(out)!r} keeps its records in {str(named[-1])!r} "
                          f"({MANIFEST_FILE}), which is not a directory here; pass --records DIR")
-    return Path(named[-1])
+    return named[-1]
 
 
 def load_sweep(out: str | Path) -> SweepConfig:
     f = Path(out) / SWEEP_FILE
     if not f.is_file():
         raise UsageError(f"{str(out)!r} is not a sweep's results directory (no {SWEEP_FILE})")
-    return SweepConfig.from_dict(yaml.safe_load(f.read_text()), str(f))
+    try:
+        data = yaml.safe_load(f.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: "
+                         f"{str(e).splitlines()[0] if str(e) else ''})") from None
+    return SweepConfig.from_dict(data, str(f))
 
 
 def _compact(spec: RunSpec, path: Path) -> dict[str, Any]:
