@@ -13,9 +13,6 @@ import pytest
 from symseed.errors import UsageError
 
 
-@pytest.mark.xfail(strict=True, reason="on main, agents.run ignores impl: an impl-jax run "
-                   "trains SB3 and its result says impl jax; the jax-learners branch "
-                   "dispatches it to symseed.agents.jax (remove this mark when it is merged)")
 def test_hostile_impl_jax_never_runs_the_sb3_path(monkeypatch: pytest.MonkeyPatch) -> None:
     import importlib
 
