@@ -18,9 +18,15 @@ missing from it runs in its collection order after the long ones.
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import pytest
+
+# JAX (the JAX ports and learners) on one thread per test worker: XLA's CPU thread pools
+# otherwise take both cores from inside one worker and slow the other worker's tests ~10x.
+os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false "
+                      "intra_op_parallelism_threads=1")
 
 #: nodeid (or nodeid prefix) -> seconds on one core of the 2-core machine, measured with
 #: ``pytest -n 0 --durations=40`` (rounded); only the order matters
@@ -31,6 +37,13 @@ LONG: dict[str, float] = {
     "tests/test_typing.py": 25,
     "tests/engine/test_properties.py::test_same_json_in_fresh_processes": 18,
     "tests/engine/test_properties.py::test_random_programs_deterministic": 17,
+    "tests/agents/test_jax_learners.py::test_batch_equals_each_run_alone": 37,
+    "tests/agents/test_jax_learners.py::test_run_result_has_both_protocols_at_the_schedule": 18,
+    "tests/agents/test_jax_learners.py::test_learns_the_chain": 17,
+    "tests/envs/test_partition_envs.py::test_random_states_take_no_path_outside_the_partitions": 12,
+    "tests/experiments/test_sweep.py::test_killed_sweep_resumes_from_the_command_line": 15,
+    "tests/experiments/test_sweep.py::test_ray_backend_gives_the_same_table": 15,
+    "tests/envs/test_jax_ports.py::test_float64_steps_equal_the_python_steps_bit_for_bit": 8,
     "tests/cli/test_readme.py::test_readme_environment_table": 8,
     "tests/engine/test_completeness.py::test_uniform_samples_take_known_paths": 3,
     "tests/cli/test_signals.py": 2.5,

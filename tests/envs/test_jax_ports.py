@@ -74,9 +74,19 @@ def _no_difference(env_id: str, report: dict[str, Any]) -> None:
             assert count == 0, (key, value)
 
 
-@pytest.mark.parametrize("env_id", J.PORTED_IDS)
+#: the ports whose bit-for-bit check runs in the default suite (the others: ./run slow)
+DEFAULT_SUITE_PORTS = ("symseed/SafariCar-v0", "CartPole-v1")
+
+
+def _suite(env_ids):
+    """Every port, the ones outside DEFAULT_SUITE_PORTS marked slow (the 6-minute suite)."""
+    return [e if e in DEFAULT_SUITE_PORTS else pytest.param(e, marks=pytest.mark.slow)
+            for e in env_ids]
+
+
+@pytest.mark.parametrize("env_id", _suite(J.PORTED_IDS))
 def test_float64_steps_equal_the_python_steps_bit_for_bit(env_id):
-    env = {**os.environ, "XLA_FLAGS": IEEE_XLA_FLAGS, "JAX_PLATFORMS": "cpu"}
+    env = {**os.environ, "XLA_FLAGS": IEEE_XLA_FLAGS + " --xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1", "JAX_PLATFORMS": "cpu"}
     r = subprocess.run([sys.executable, str(CHECKS), env_id], capture_output=True, text=True,
                        env=env, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
@@ -246,7 +256,7 @@ def _python_standard(env_id: str, n: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("base", ["uniform", "standard"])
-@pytest.mark.parametrize("env_id", J.PORTED_IDS)
+@pytest.mark.parametrize("env_id", _suite(J.PORTED_IDS))
 def test_base_draws_match_the_python_distribution(env_id, base, ports):
     """p_seed = 0: in bounds, never terminal (uniform), each variable distributed as the Python
     side's draws (StartDistribution's uniform base, the environment's own reset)."""
