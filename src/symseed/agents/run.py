@@ -30,7 +30,7 @@ from symseed.agents.config import (
 from symseed.agents.learner import Learner, Session, Task
 from symseed.agents.metrics import start_code, visit_grid
 from symseed.agents.result import RunResult
-from symseed.agents.runinfo import load_seeds, seeds_summary, versions
+from symseed.agents.runinfo import load_seeds, run_summary, seeds_summary, versions
 from symseed.errors import UsageError
 
 #: algorithm -> "module:class" of its learner
@@ -197,27 +197,8 @@ def make_learner(config: RunConfig, task: Task, hyperparams: dict[str, Any]) -> 
 
 
 def summarise(session: Session, wall: float) -> dict[str, Any]:
-    rewards = session.log.episode_reward
-    success = session.log.episode_success
-
-    def last(protocol: str, key: str) -> float | None:
-        for e in reversed(session.evals):
-            if e["protocol"] == protocol:
-                return float(e[key])
-        return None
-
-    return {
-        "episodes": len(rewards),
-        "env_steps": session.steps,
-        "wall_seconds": wall,
-        "mean_train_reward": float(np.mean(rewards)) if rewards else None,
-        "max_train_reward": float(np.max(rewards)) if rewards else None,
-        "train_success_rate": float(np.mean(success)) if success else None,
-        "final_standard_mean_reward": last("standard", "mean_reward"),
-        "final_standard_success": last("standard", "success_rate"),
-        "final_paper10_mean_reward": last("paper10", "mean_reward"),
-        "final_paper10_success": last("paper10", "success_rate"),
-    }
+    return run_summary(session.log.episode_reward, session.log.episode_success, session.evals,
+                       session.steps, wall)
 
 
 def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = None) -> RunResult:

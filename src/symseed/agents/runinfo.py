@@ -56,3 +56,29 @@ def versions() -> dict[str, str | None]:
     return {"symseed": __version__, "python": platform.python_version(),
             "numpy": np.__version__, "gymnasium": gym.__version__,
             "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
+
+
+def run_summary(rewards: list[Any], success: list[Any], evals: list[dict[str, Any]],
+                steps: int, wall: float) -> dict[str, Any]:
+    """The ``summary`` of a run (schema ``symseed.run/1``) from its training episodes'
+    rewards and successes, its evaluation records, its env steps and wall time; the same for
+    every implementation."""
+
+    def last(protocol: str, key: str) -> float | None:
+        for e in reversed(evals):
+            if e["protocol"] == protocol:
+                return float(e[key])
+        return None
+
+    return {
+        "episodes": len(rewards),
+        "env_steps": int(steps),
+        "wall_seconds": wall,
+        "mean_train_reward": float(np.mean(rewards)) if len(rewards) else None,
+        "max_train_reward": float(np.max(rewards)) if len(rewards) else None,
+        "train_success_rate": float(np.mean(success)) if len(success) else None,
+        "final_standard_mean_reward": last("standard", "mean_reward"),
+        "final_standard_success": last("standard", "success_rate"),
+        "final_paper10_mean_reward": last("paper10", "mean_reward"),
+        "final_paper10_success": last("paper10", "success_rate"),
+    }

@@ -329,28 +329,11 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
 
 def summarise(train: dict[str, list[Any]], evals: list[dict[str, Any]], steps: int,
               wall: float) -> dict[str, Any]:
-    """The ``summary`` of a run, as :func:`symseed.agents.run.summarise` (``wall``: the
-    batch's wall time shared equally by its runs)."""
-    rewards, success = train["episode_reward"], train["episode_success"]
+    """The ``summary`` of a run, as the other implementations' (``wall``: the batch's wall time
+    shared equally by its runs)."""
+    from symseed.agents.runinfo import run_summary
 
-    def last(protocol: str, key: str) -> float | None:
-        for e in reversed(evals):
-            if e["protocol"] == protocol:
-                return float(e[key])
-        return None
-
-    return {
-        "episodes": len(rewards),
-        "env_steps": int(steps),
-        "wall_seconds": wall,
-        "mean_train_reward": float(np.mean(rewards)) if rewards else None,
-        "max_train_reward": float(np.max(rewards)) if rewards else None,
-        "train_success_rate": float(np.mean(success)) if success else None,
-        "final_standard_mean_reward": last("standard", "mean_reward"),
-        "final_standard_success": last("standard", "success_rate"),
-        "final_paper10_mean_reward": last("paper10", "mean_reward"),
-        "final_paper10_success": last("paper10", "success_rate"),
-    }
+    return run_summary(train["episode_reward"], train["episode_success"], evals, steps, wall)
 
 
 def versions() -> dict[str, str | None]:
