@@ -48,7 +48,7 @@ def per_run(table) -> dict[str, dict]:
             r["m"]["train_success"] = v
     for (rid, proto, m), vals in curves.items():
         runs[rid]["m"][f"auc_{'reward' if m == 'mean_reward' else 'success'}_{proto}"] = \
-            sum(vals) / len(vals)
+            math.fsum(vals) / len(vals)  # exactly rounded: the order of the rows cannot matter
     return runs
 
 

@@ -24,6 +24,7 @@ so that choosing the best does not manufacture a significant difference.
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -97,7 +98,8 @@ def per_run(table: pa.Table) -> dict[str, RunMetrics]:
         pts.sort()
         vals = [v for _, v in pts]
         key = "auc_reward" if m == "mean_reward" else "auc_success"
-        runs[rid].values[f"{key}_{proto}"] = float(np.mean(vals))
+        # fsum: exactly rounded, so the same points give the same area in any order
+        runs[rid].values[f"{key}_{proto}"] = math.fsum(vals) / len(vals)
         if m == "success_rate":
             xs = [x for x, _ in pts]
             for name, reached in (("first", lambda v: v > 0), ("90", lambda v: v >= 0.9)):
