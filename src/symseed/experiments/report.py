@@ -15,10 +15,9 @@ Regenerate with ``symseed report RESULTS_DIR --out DIR``.
 
 from __future__ import annotations
 
+import io
 import json
 import math
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -28,6 +27,7 @@ import pyarrow as pa
 
 from symseed.errors import UsageError
 from symseed.experiments import analysis as an
+from symseed.experiments.files import atomic_write
 from symseed.experiments.stats import Estimate, curve_band, mean_ci
 
 PAPER_TABLE1 = {  # mixing -> (states, max freq, mean freq, std, mean rew, max rew); paper, Table I
@@ -57,16 +57,6 @@ def _short(env_id: str) -> str:
     return env_id.split("/")[-1]
 
 
-def _atomic_text(path: Path, text: str) -> None:
-    from symseed.experiments.runner import public
-
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    public(tmp)
-    os.replace(tmp, path)
-
-
 def _plt() -> Any:
     import matplotlib
 
@@ -77,14 +67,10 @@ def _plt() -> Any:
 
 
 def _save(fig: Any, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}-", suffix=".png")
-    os.close(fd)
-    fig.savefig(tmp, dpi=110, bbox_inches="tight")
-    from symseed.experiments.runner import public
-
-    public(tmp)
-    os.replace(tmp, path)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
     _plt().close(fig)
+    atomic_write(path, buf.getvalue())
 
 
 _COLORS = {0.0: "tab:cyan", 1.0: "tab:red"}
@@ -547,17 +533,17 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
 
     summ = summary_table(comps)
     files["summary"] = od / "summary.md"
-    _atomic_text(files["summary"], summ)
+    atomic_write(files["summary"], summ)
     files["headline"] = od / "headline.md"
-    _atomic_text(files["headline"], headline_table(comps))
+    atomic_write(files["headline"], headline_table(comps))
     files["summary_compact"] = od / "summary-compact.md"
-    _atomic_text(files["summary_compact"], compact_table(comps))
+    atomic_write(files["summary_compact"], compact_table(comps))
     t1 = table1(groups)
     if t1:
         files["table1"] = od / "table1.md"
-        _atomic_text(files["table1"], t1)
+        atomic_write(files["table1"], t1)
     files["comparisons"] = od / "comparisons.json"
-    _atomic_text(files["comparisons"], json.dumps(
+    atomic_write(files["comparisons"], json.dumps(
         {"schema": "symseed.report/1", "sweep": sweep.name,
          "pairs": [_comparison_json(c) for c in comps],
          "claims": [{"key": k.key, "text": k.text, "verdict": k.verdict, "evidence": k.evidence}
@@ -630,6 +616,6 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
             md.append(f"- {key}: ![{key}]({f.name})")
     md.append("")
     files["report"] = od / "report.md"
-    _atomic_text(files["report"], "\n".join(md))
+    atomic_write(files["report"], "\n".join(md))
     return files
 

@@ -165,7 +165,7 @@ def run_sweep(
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     for stale in (out / RUNS_DIR).glob(".tmp-*"):
         shutil.rmtree(stale, ignore_errors=True)
-    _atomic_write(out / SWEEP_FILE, sweep.to_yaml())
+    atomic_write(out / SWEEP_FILE, sweep.to_yaml())
     commit = git_commit()
     for s in specs:  # a finished run of an earlier version without its record gets one now
         f = run_dir(out, s) / RUN_FILE
@@ -344,11 +344,7 @@ def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> N
     manifest.setdefault("sessions", []).append(session)
     manifest["wall_seconds_total"] = round(
         sum(float(s.get("wall_seconds", 0.0)) for s in manifest["sessions"]), 3)
-    _atomic_write(f, json.dumps(manifest, indent=1) + "\n")
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    atomic_write(path, text)
+    atomic_write(f, json.dumps(manifest, indent=1) + "\n")
 
 
 def git_commit() -> str | None:
