@@ -105,6 +105,55 @@ def test_sync_vector_env_autoresets_are_seeded_and_p_seed_is_settable(safari_see
     venv.close()
 
 
+_AUTORESET = {"next-step": gym.vector.AutoresetMode.NEXT_STEP,
+              "same-step": gym.vector.AutoresetMode.SAME_STEP,
+              "disabled": gym.vector.AutoresetMode.DISABLED}
+
+
+def _vector_sources(venv, steps: int, manual_reset: bool) -> list:
+    """Every ``info["symseed"]`` a vector env reports over ``steps`` random steps."""
+    sources = []
+
+    def collect(infos):
+        if "symseed" in infos:
+            sources.extend(infos["symseed"][infos["_symseed"]].tolist())
+
+    _, infos = venv.reset(seed=0)
+    collect(infos)
+    rng = np.random.default_rng(0)
+    for _ in range(steps):
+        _, _, term, trunc, infos = venv.step(
+            rng.integers(venv.single_action_space.n, size=venv.num_envs))
+        collect(infos)
+        done = term | trunc
+        if manual_reset and done.any():
+            _, infos = venv.reset(options={"reset_mask": done})
+            collect(infos)
+    return sources
+
+
+@pytest.mark.parametrize("vector", ["sync", "async"])
+@pytest.mark.parametrize("mode", list(_AUTORESET))
+@pytest.mark.parametrize("env_id", ["CartPole-v1", SAFARI])
+@pytest.mark.parametrize("base", ["uniform", "standard"])
+def test_vector_envs_mix_partition_ids_and_base_starts(vector, mode, env_id, base):
+    """Regression: with p_seed < 1 a vector env batched the first reset's int partition id into
+    an integer array, and the next base start's "uniform" crashed it (every autoreset mode)."""
+    seeds = seeds_of(env_id, k=3)
+    cls = gym.vector.SyncVectorEnv if vector == "sync" else gym.vector.AsyncVectorEnv
+    venv = cls([lambda: SymSeedReset(gym.make(env_id, max_episode_steps=4), seeds, p_seed=0.5,
+                                     base=base) for _ in range(3)],
+               autoreset_mode=_AUTORESET[mode])
+    try:
+        sources = _vector_sources(venv, 40, manual_reset=mode == "disabled")
+    finally:
+        venv.close()
+    ids = [s for s in sources if not isinstance(s, str)]
+    assert set(sources) - set(ids) == {base}
+    assert ids and all(isinstance(s, int) and s in seeds.partition_ids for s in ids)
+    assert len(sources) >= 3 * 8  # episodes of at most 4 steps: 8 or more resets per env
+
+
 def test_stable_baselines3_make_vec_env_every_reset_seeded(safari_seeds):
     pytest.importorskip("stable_baselines3")
     from stable_baselines3.common.env_util import make_vec_env

@@ -16,6 +16,21 @@ from symseed.seeding.seedset import SeedSet
 GIVEN = "given"
 
 
+class PartitionId(int):
+    """The partition id in ``info["symseed"]``: an ``int`` that Gymnasium's vector envs batch
+    into an object array, so one env's ``"uniform"`` fits beside another's id (an exact ``int``
+    makes an integer array, and the next string fails to go in)."""
+
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return int.__repr__(self)
+
+
+def _info_source(source: Any) -> Any:
+    return PartitionId(source) if isinstance(source, int) else source
+
+
 def env_id_of(env: gym.Env) -> str:
     """The id whose bounds apply to ``env``: its registration, or its class's."""
     spec = getattr(env, "spec", None)
@@ -95,7 +110,7 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 obs, info = self.env.reset(seed=seed, options=options)
             finally:
                 native.start_sampler = None
-            info["symseed"] = self._source
+            info["symseed"] = _info_source(self._source)
             return obs, info
         if seed is not None:
             gym.Env.reset(unwrapped, seed=seed)  # seeds np_random, as the env's own reset would
@@ -103,7 +118,7 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         obs, info = self.env.reset(options=options)
         if state is not None:  # None: a draw of the standard base, the reset's own start
             obs = self._adapter.set_state(self.env, state)
-        info["symseed"] = source
+        info["symseed"] = _info_source(source)
         return obs, info
 
     def _draw(self, rng: Any) -> Any:
