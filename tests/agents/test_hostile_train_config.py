@@ -61,3 +61,35 @@ def test_hostile_numbers_as_yaml_text_still_work() -> None:
 
     check_hyperparams("q-learning", {"alpha": "1e-3", "batch": 64.0, "grid": [60, 40]},
                       HYPERPARAMS)
+
+
+@pytest.mark.parametrize("algo", ["q-learning", "cat-rl"])
+@pytest.mark.parametrize("name, bad, good", [
+    ("alpha", [-5, 0, 1.5], [1e-6, 0.1, 1]),
+    ("gamma", [-0.1, 1.01], [0, 0.99, 1]),
+    ("epsilon_start", [-1, 2], [0, 1]),
+    ("epsilon_min", [-0.01, 1.5], [0, 0.05]),
+    ("epsilon_decay", [0, -0.5, 1.001], [0.5, 1]),
+])
+def test_hostile_tabular_hyperparameter_out_of_range_is_refused(algo: str, name: str,
+                                                                 bad: list, good: list) -> None:
+    from symseed.agents import catrl, tabular
+    from symseed.errors import UsageError
+
+    known = tabular.HYPERPARAMS if algo == "q-learning" else catrl.HYPERPARAMS
+    for v in good:
+        tabular.check_hyperparams(algo, {name: v}, known)
+    for v in bad:
+        with pytest.raises(UsageError, match=rf"{algo}: hyperparameter '{name}' must be .*got {v}"):
+            tabular.check_hyperparams(algo, {name: v}, known)
+
+
+def test_hostile_negative_learning_rate_stops_train_before_any_output(tmp_path: Path,
+                                                                      capsys: Any) -> None:
+    out = tmp_path / "run"
+    code = main(["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning", "--p-seed", "0",
+                 "--episodes", "10", "--seed", "1", "--hyper", "alpha=-5", "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and not out.exists()
+    assert err == ["symseed: error: q-learning: hyperparameter 'alpha' must be a learning rate "
+                   "in (0, 1], got -5"]

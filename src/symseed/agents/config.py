@@ -155,8 +155,8 @@ class RunConfig:
             if v is not None and (_not_int(v) or v <= 0):
                 raise UsageError(f"{name} must be a positive integer, got {v!r}")
         for name in ("seed", "seeds_seed"):
-            if _not_int(getattr(self, name)):
-                raise UsageError(f"{name} must be an integer, got {getattr(self, name)!r}")
+            if _not_int(getattr(self, name)) or getattr(self, name) < 0:
+                raise UsageError(f"{name} must be a whole number >= 0, got {getattr(self, name)!r}")
         if _not_int(self.eval_every) or self.eval_every < 0:
             raise UsageError(f"eval_every must be an integer >= 0, got {self.eval_every!r}")
         if self.eval_unit not in ("episodes", "steps"):

@@ -211,6 +211,7 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
 
         return jax_run(config, cache_dir=cache_dir)
     check_config(config)
+    check_hyperparams_of(config)
     hyperparams = hyperparams_for(config)
     full = config.replace(hyperparams=hyperparams)
     seeds = load_seeds(config, cache_dir)

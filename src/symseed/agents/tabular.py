@@ -56,6 +56,10 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
             want = "a positive integer or a list of them"
         elif k in _INT_HYPERPARAMS:
             ok, want = _count(v), "a positive integer"
+        elif k in RANGES:
+            lo, hi, want = RANGES[k]
+            x = _number(v)
+            ok = x is not None and lo(x) and hi(x)
         else:
             ok, want = _number(v) is not None, "a finite number"
         if not ok:
@@ -63,6 +67,30 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
 
 
 _INT_HYPERPARAMS = ("batch", "refine_every", "k_cap", "max_abstract_steps")
+
+
+def _above(bound: float) -> Any:
+    return lambda x: x > bound
+
+
+def _at_least(bound: float) -> Any:
+    return lambda x: x >= bound
+
+
+def _at_most(bound: float) -> Any:
+    return lambda x: x <= bound
+
+
+#: the ranges of the tabular learners' real hyperparameters: (lower test, upper test, wording)
+RANGES: dict[str, tuple[Any, Any, str]] = {
+    "alpha": (_above(0), _at_most(1), "a learning rate in (0, 1]"),
+    "gamma": (_at_least(0), _at_most(1), "a discount in [0, 1]"),
+    "epsilon_start": (_at_least(0), _at_most(1), "a probability in [0, 1]"),
+    "epsilon_min": (_at_least(0), _at_most(1), "a probability in [0, 1]"),
+    "epsilon_decay": (_above(0), _at_most(1), "a per-episode factor in (0, 1]"),
+    "refine_below": (_at_least(0), math.isfinite,
+                     "a success-rate threshold >= 0 (above 1: refine at every check)"),
+}
 
 
 def _number(v: Any) -> float | None:

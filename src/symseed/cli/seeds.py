@@ -7,7 +7,13 @@ import sys
 from typing import Any
 
 from symseed.cli import partition as partition_cli
-from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _write_json, check_json_path
+from symseed.cli._common import (
+    EXIT_INCOMPLETE,
+    EXIT_OK,
+    _write_json,
+    check_json_path,
+    non_negative_int,
+)
 from symseed.errors import UsageError
 
 
@@ -39,7 +45,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     sp.add_argument("--noise", type=float, default=None, metavar="SCALE",
                     help="noise method: standard deviation as a fraction of each variable's bound "
                          f"width (default {DEFAULT_NOISE})")
-    sp.add_argument("--seed", type=int, default=0,
+    sp.add_argument("--seed", type=non_negative_int("--seed"), default=0,
                     help="seed of the sampling (and of the partition's numeric search); the same "
                          "seed gives the same seeds (default 0)")
     sp.add_argument("--json", metavar="FILE",

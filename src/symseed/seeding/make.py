@@ -42,12 +42,18 @@ DEFAULT_K = 20
 DEFAULT_NOISE = 0.05
 #: moves of each walk chain (hit-and-run mixes in a handful of moves in low dimension)
 WALK_STEPS = 20
+#: seeds per partition at most: a seed set holds k states per partition in memory and in its
+#: file, and noise sampling draws candidates in blocks of 2 k
+MAX_K = 100_000
 
 
 def check_options(k: Any, method: Any, noise: Any) -> float | None:
     """Validate the sampler options; return the noise scale to use (None for ``walk``)."""
     if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k <= 0:
         raise UsageError(f"k (seeds per partition) must be a positive integer, got {k!r}")
+    if k > MAX_K:
+        raise UsageError(f"k (seeds per partition) must be at most {MAX_K:,}, got {k!r}: a seed "
+                         f"set holds k states per partition in memory and in its file")
     if method not in METHODS:
         raise UsageError(f"unknown sampling method {method!r}: use one of {', '.join(METHODS)}")
     if method == "walk":
