@@ -9,15 +9,19 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from symseed.agents.config import RunConfig
+import yaml
+
+from symseed.agents.config import RunConfig, hyperparams_for
 from symseed.errors import UsageError
+from symseed.io import atomic_write, check_replaceable, check_writable_folder
 
 SCHEMA = "symseed.run/1"
+#: the files of a run folder
+RUN_FILES = ("config.yaml", "run.json")
 _SECTIONS = ("config", "versions", "seeds", "train", "eval", "visits", "summary")
 _TRAIN_KEYS = ("episode_reward", "episode_length", "episode_success", "episode_start",
                "episode_end_step")
@@ -72,12 +76,35 @@ class RunResult:
             summary=dict(data["summary"]),
         )
 
+    @staticmethod
+    def check_destination(directory: str | os.PathLike[str], config: RunConfig) -> None:
+        """UsageError unless :meth:`save` of a run of ``config`` into ``directory`` can write
+        its files without losing another run: the folder is writable, its run files are
+        regular files, and a run already there has this very configuration (re-running it
+        gives the same results). Checked before training."""
+        d = Path(directory)
+        check_writable_folder(d, "--out")
+        for name in RUN_FILES:
+            check_replaceable(d / name, "--out: run file")
+        held = d / "config.yaml"
+        if not held.is_file():
+            return
+        try:
+            other = RunConfig.from_dict(yaml.safe_load(held.read_text()))
+        except (UsageError, TypeError, AttributeError, yaml.YAMLError):
+            other = None
+        if other is None or _effective(other) != _effective(config):
+            raise UsageError(f"--out {os.fspath(directory)!r} holds a different run "
+                             f"({str(held)!r}); give another --out, or remove that folder "
+                             "to replace it")
+
     def save(self, directory: str | os.PathLike[str]) -> Path:
         """Write ``run.json`` and ``config.yaml`` into ``directory`` (created), atomically."""
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
-        _atomic_write(d / "config.yaml", self.config.to_yaml())
-        _atomic_write(d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n")
+        atomic_write(d / "config.yaml", self.config.to_yaml(), what="--out: run file")
+        atomic_write(d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n",
+                     what="--out: run file")
         return d
 
     @classmethod
@@ -92,13 +119,5 @@ class RunResult:
         return cls.from_json(data)
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+def _effective(config: RunConfig) -> RunConfig:
+    return config.replace(hyperparams=hyperparams_for(config))

@@ -6,12 +6,10 @@ from __future__ import annotations
 import argparse
 import ast
 import contextlib
-import errno
 import json
 import math
 import os
 import signal
-import stat
 import sys
 import tempfile
 from typing import Any, Iterator, NoReturn, Optional, Sequence
@@ -19,6 +17,7 @@ from typing import Any, Iterator, NoReturn, Optional, Sequence
 from symseed.engine.spec import valid_name
 from symseed.engine.spec import Var, VarType
 from symseed.errors import UsageError
+from symseed.io import atomic_write, check_replaceable
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
 
@@ -149,6 +148,9 @@ def _env_kwarg(text: str) -> tuple[str, Any]:
 # --------------------------------------------------------------------------- JSON output
 
 
+_FIFO_HINT = "use '--json -' and a redirection to write to a pipe"
+
+
 def check_json_path(path: Optional[str]) -> None:
     """Refuse a ``--json`` destination that cannot be written, before any analysis starts."""
     if path is None or path == "-":
@@ -157,14 +159,7 @@ def check_json_path(path: Optional[str]) -> None:
         raise UsageError("--json needs a file name ('-' for stdout), got ''")
     if path.endswith(("/", os.sep)):
         raise UsageError(f"--json {path!r} names a directory: give a file name")
-    try:
-        st = os.lstat(path)
-    except FileNotFoundError:
-        st = None
-    except OSError as e:
-        raise UsageError(f"--json {path!r} cannot be written: {e.strerror}") from None
-    if st is not None:
-        _check_replaceable(path, st)
+    check_replaceable(path, "--json", fifo_hint=_FIFO_HINT)
     d = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(d):
         raise UsageError(f"--json: the folder of {path!r} does not exist")
@@ -177,66 +172,15 @@ def check_json_path(path: Optional[str]) -> None:
     os.unlink(probe)
 
 
-def _check_replaceable(path: str, st: os.stat_result) -> None:
-    if stat.S_ISLNK(st.st_mode):
-        raise UsageError(f"--json {path!r} is a symbolic link: symseed does not replace links "
-                         "(give the file it points to, or another name)")
-    if stat.S_ISDIR(st.st_mode):
-        raise UsageError(f"--json {path!r} is a directory: give a file name")
-    if not stat.S_ISREG(st.st_mode):
-        kind = "a FIFO" if stat.S_ISFIFO(st.st_mode) else "not a regular file"
-        raise UsageError(f"--json {path!r} is {kind}: symseed writes regular files only "
-                         "(use '--json -' and a redirection to write to a pipe)")
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
 def _write_json(path: str, data: dict[str, Any]) -> None:
-    """Write ``data`` to ``path`` atomically ('-': stdout).
-
-    The file appears complete or not at all: it is written to a temporary file in the same
-    folder, which is removed on any failure (an interrupt included), then renamed over the
-    destination. A new file gets the usual permissions (0666 less the umask), a replaced file
-    keeps its own. Symbolic links, FIFOs and other non-regular files are refused, not replaced.
-    """
+    """Write ``data`` to ``path`` with :func:`symseed.io.atomic_write` ('-': stdout)."""
     text = json.dumps(data, indent=2, allow_nan=False) + "\n"
     if path == "-":
         sys.stdout.write(text)
         sys.stdout.flush()
         return
     check_json_path(path)
-    try:
-        mode = stat.S_IMODE(os.stat(path).st_mode)
-    except FileNotFoundError:
-        mode = 0o666 & ~_umask()
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".symseed-", suffix=".json")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-            f.flush()
-            os.fchmod(f.fileno(), mode)
-        st = _lstat_or_none(path)  # checked again just before the rename
-        if st is not None:
-            _check_replaceable(path, st)
-        os.replace(tmp, path)
-    except BaseException as e:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(e, OSError) and e.errno in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES):
-            raise UsageError(f"--json {path!r} could not be written: {e.strerror}") from None
-        raise
-
-
-def _lstat_or_none(path: str) -> Optional[os.stat_result]:
-    try:
-        return os.lstat(path)
-    except FileNotFoundError:
-        return None
+    atomic_write(path, text, what="--json")
 
 
 # --------------------------------------------------------------------------- the step's stdout

@@ -146,13 +146,13 @@ def config_from_args(args: argparse.Namespace) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
+    from symseed.agents.result import RunResult
     from symseed.agents.run import check_config, run as run_config
 
     config = config_from_args(args)
     check_config(config)  # every input problem surfaces here, before anything is written
     out = args.out or _default_out(config)
-    if os.path.exists(out) and not os.path.isdir(out):
-        raise UsageError(f"--out {out!r} exists and is not a folder")
+    RunResult.check_destination(out, config)
     result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir)
     result.save(out)
     s = result.summary

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from symseed.errors import UsageError
-from symseed.experiments.files import atomic_write
+from symseed.io import atomic_write
 
 SCHEMA = "symseed.record/1"
 SUFFIX = ".json.gz"

@@ -27,8 +27,8 @@ import pyarrow as pa
 
 from symseed.errors import UsageError
 from symseed.experiments import analysis as an
-from symseed.experiments.files import atomic_write
 from symseed.experiments.stats import Estimate, curve_band, mean_ci
+from symseed.io import atomic_write
 
 PAPER_TABLE1 = {  # mixing -> (states, max freq, mean freq, std, mean rew, max rew); paper, Table I
     0.0: (159028, 35662, 5.64, 127.03, 724.32, 6923.4),

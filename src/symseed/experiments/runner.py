@@ -38,9 +38,9 @@ from symseed.errors import UsageError
 from symseed.experiments import batched
 from symseed.experiments.backends import Backend, LocalBackend, Task
 from symseed.experiments.config import RunSpec, SweepConfig, expand
-from symseed.experiments.files import atomic_write, public
 from symseed.experiments.records import (check_record, compact_record, read_record, record_path,
                                          write_record)
+from symseed.io import atomic_write, make_public
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -229,7 +229,7 @@ def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
         raise RuntimeError(f"run {spec.run_id}: the result's config differs from the run's "
                            "(the task must return the RunResult of the config it was given)")
     tmp = Path(tempfile.mkdtemp(dir=out / RUNS_DIR, prefix=f".tmp-{spec.run_id}-"))
-    public(tmp, directory=True)
+    make_public(tmp, directory=True)
     (tmp / RUN_FILE).write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
     (tmp / "config.yaml").write_text(yaml.safe_dump(dict(spec.config), sort_keys=True))
     if final.exists():  # a folder without run.json is not a finished run
@@ -439,7 +439,7 @@ def write_table(out: str | Path, records: str | Path | None = None) -> Path:
     fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
     os.close(fd)
     pq.write_table(table, tmp)
-    public(tmp)
+    make_public(tmp)
     os.replace(tmp, path)
     return path
 

@@ -13,8 +13,8 @@ other values of a held integer variable are left out; held real variables are pr
 
 from __future__ import annotations
 
+import io
 import os
-import tempfile
 from pathlib import Path
 from typing import Any, Mapping, Optional, Sequence
 
@@ -22,9 +22,10 @@ import numpy as np
 
 from symseed.core import terms as T
 from symseed.errors import UsageError
+from symseed.io import atomic_write
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.replay import vars_from_json
-from symseed.seeding.seedset import SeedSet, current_umask, read_json_file
+from symseed.seeding.seedset import SeedSet, read_json_file
 from symseed.solvers.compiled import values_fn
 
 
@@ -205,16 +206,12 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
                  f"zero-measure" + (f"; {len(seeds)} seeds" if seeds is not None else "")
                  + (f" (held: {held})" if held else ""), fontsize=11)
     fig.tight_layout(rect=(0, 0.05, 1, 0.95))
-    fd, tmp = tempfile.mkstemp(dir=out.resolve().parent, prefix=".symseed-", suffix=".png")
-    os.close(fd)
+    buf = io.BytesIO()
     try:
-        os.chmod(tmp, 0o666 & ~current_umask())  # as open() would create it
-        fig.savefig(tmp, dpi=110, format="png")
-        os.replace(tmp, out)
+        fig.savefig(buf, dpi=110, format="png")
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    atomic_write(out, buf.getvalue(), what="--out")
     return out
 
 

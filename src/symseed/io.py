@@ -1,0 +1,121 @@
+"""Writing symseed's files: atomically, with the mode ``open`` would give them, never through a
+link, and with a full disk or a read-only folder reported as one line.
+
+Every file symseed writes goes through :func:`atomic_write`: the data goes to a temporary file in
+the destination's folder, which is renamed over the destination, so a reader sees the old file or
+the new one and never a part, and nothing is left behind on any failure (an interrupt included).
+A new file gets 0666 less the umask, a replaced file keeps its own mode. A destination that is a
+symbolic link, a directory, a FIFO or any other non-regular file is refused, not replaced.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import os
+import stat
+import tempfile
+from pathlib import Path
+
+from symseed.errors import UsageError
+
+#: the errors of a destination that cannot take the file (reported, not raised as tracebacks)
+_UNWRITABLE = (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM)
+
+
+def current_umask() -> int:
+    """The process's umask (read from ``/proc`` where it can be, without changing it)."""
+    with contextlib.suppress(OSError, ValueError):
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def new_file_mode(directory: bool = False) -> int:
+    """The mode ``open`` (``mkdir`` for a directory) gives a new file under the umask."""
+    return (0o777 if directory else 0o666) & ~current_umask()
+
+
+def make_public(path: str | os.PathLike[str], directory: bool = False) -> None:
+    """Give a file or folder made by ``mkstemp``/``mkdtemp`` (0600/0700) the usual mode."""
+    os.chmod(path, new_file_mode(directory))
+
+
+def check_replaceable(path: str | os.PathLike[str], what: str, fifo_hint: str = "") -> None:
+    """UsageError if ``path`` exists and is not a regular file (a link, a folder, a FIFO);
+    ``fifo_hint`` ends the message for a FIFO (e.g. how to write to a pipe instead)."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return
+    except OSError as e:
+        raise UsageError(f"{what} {os.fspath(path)!r} cannot be written: {e.strerror}") from None
+    name = os.fspath(path)
+    if stat.S_ISLNK(st.st_mode):
+        raise UsageError(f"{what} {name!r} is a symbolic link: symseed does not replace links "
+                         "(give the file it points to, or another name)")
+    if stat.S_ISDIR(st.st_mode):
+        raise UsageError(f"{what} {name!r} is a directory: give a file name")
+    if not stat.S_ISREG(st.st_mode):
+        kind = "a FIFO" if stat.S_ISFIFO(st.st_mode) else "not a regular file"
+        raise UsageError(f"{what} {name!r} is {kind}: symseed writes regular files only"
+                         + (f" ({fifo_hint})" if fifo_hint and stat.S_ISFIFO(st.st_mode) else ""))
+
+
+def atomic_write(path: str | os.PathLike[str], data: str | bytes, *, what: str = "file") -> None:
+    """Write ``data`` to ``path`` atomically (see the module docstring). ``what`` names the
+    file in errors (e.g. ``"--json"``, ``"run file"``)."""
+    path = Path(path)
+    check_replaceable(path, what)
+    try:
+        mode = stat.S_IMODE(os.stat(path).st_mode)
+    except FileNotFoundError:
+        mode = new_file_mode()
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-", suffix=".tmp")
+    except OSError as e:
+        raise _unwritable(path, what, e) from None
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data.encode() if isinstance(data, str) else data)
+            fh.flush()
+            os.fchmod(fh.fileno(), mode)
+        check_replaceable(path, what)  # again, just before the rename
+        os.replace(tmp, path)
+    except BaseException as e:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise _unwritable(path, what, e) from None
+        raise
+
+
+def _unwritable(path: Path, what: str, e: OSError) -> Exception:
+    if e.errno in _UNWRITABLE or isinstance(e, FileNotFoundError):
+        return UsageError(f"{what} {os.fspath(path)!r} could not be written: {e.strerror}")
+    return e
+
+
+def check_writable_folder(path: str | os.PathLike[str], what: str) -> None:
+    """UsageError unless files can be made in folder ``path``, or, if it does not exist yet,
+    in its nearest existing ancestor (where it would be made). Nothing is left behind."""
+    p = Path(os.path.abspath(path))
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"{what} {os.fspath(path)!r} exists and is not a folder")
+    probe_dir = p
+    while not probe_dir.exists():
+        probe_dir = probe_dir.parent
+    if not probe_dir.is_dir():
+        raise UsageError(f"{what} {os.fspath(path)!r} cannot be made: {str(probe_dir)!r} is "
+                         "not a folder")
+    try:  # the only reliable test (permissions, read-only and virtual file systems)
+        fd, probe = tempfile.mkstemp(dir=probe_dir, prefix=".symseed-", suffix=".probe")
+    except OSError as e:
+        raise UsageError(f"{what} {os.fspath(path)!r} cannot be written: cannot create a file "
+                         f"in {str(probe_dir)!r} ({e.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)
