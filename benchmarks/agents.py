@@ -65,7 +65,7 @@ from symseed.agents.run import (  # noqa: E402
 class Contention:
     """Cores kept busy by other processes during a section (machine busy minus ours)."""
 
-    def __enter__(self) -> "Contention":
+    def __enter__(self) -> Contention:
         self.t0, self.busy0, self.own0 = time.monotonic(), self._busy(), self._own()
         return self
 
@@ -335,7 +335,7 @@ def main() -> int:
         ap.error(f"unknown section {unknown[0]!r}; sections: {', '.join(sections)}")
     t0 = time.perf_counter()
     stamp = {
-        "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "quick": args.quick, "git": _git(), "versions": versions(),
         "machine": {"cores": os.cpu_count(), "python": platform.python_version(),
                     "processor": platform.processor()},

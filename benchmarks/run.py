@@ -28,8 +28,8 @@ import argparse
 import ast
 import contextlib
 import cProfile
-import hashlib
 import datetime as _dt
+import hashlib
 import importlib.metadata
 import importlib.util
 import io
@@ -45,8 +45,9 @@ import sys
 import tempfile
 import time
 from collections import Counter, defaultdict
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable, Optional
+from typing import Any
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -85,7 +86,7 @@ def _cpu_model() -> str:
     return platform.processor() or "?"
 
 
-def _mem_total_gib() -> Optional[float]:
+def _mem_total_gib() -> float | None:
     try:
         for line in Path("/proc/meminfo").read_text().splitlines():
             if line.startswith("MemTotal:"):
@@ -108,8 +109,8 @@ def machine_info() -> dict[str, Any]:
     }
 
 
-def package_versions() -> dict[str, Optional[str]]:
-    out: dict[str, Optional[str]] = {}
+def package_versions() -> dict[str, str | None]:
+    out: dict[str, str | None] = {}
     for name in ("symseed", "z3-solver", "cvc5", "numpy", "scipy", "mpmath", "gymnasium", "rich",
                  "crosshair-tool"):
         try:
@@ -119,13 +120,13 @@ def package_versions() -> dict[str, Optional[str]]:
     return out
 
 
-def git_info(commit_label: Optional[str] = None) -> dict[str, Any]:
+def git_info(commit_label: str | None = None) -> dict[str, Any]:
     """The git state of the checkout that the imported symseed package lives in (which is not
     necessarily this file's: PYTHONPATH=/some/export/src measures another tree)."""
     pkg_dir = Path(symseed.__file__).resolve().parent
     top = pkg_dir.parent.parent if pkg_dir.parent.name == "src" else pkg_dir.parent
 
-    def git(*args: str) -> Optional[str]:
+    def git(*args: str) -> str | None:
         try:
             return subprocess.run(["git", *args], cwd=top, capture_output=True, text=True,
                                   timeout=10, check=True).stdout
@@ -160,7 +161,7 @@ class Contention:
     HZ = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
 
     @staticmethod
-    def _busy() -> Optional[float]:
+    def _busy() -> float | None:
         try:
             f = [int(x) for x in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
         except (OSError, ValueError, IndexError):
@@ -178,7 +179,7 @@ class Contention:
         self.wait_left = wait_budget
         self.waited = 0.0
 
-    def busy_now(self, seconds: float = 1.0) -> Optional[float]:
+    def busy_now(self, seconds: float = 1.0) -> float | None:
         """Cores busy over the next ``seconds`` (this process sleeps meanwhile)."""
         b0 = self._busy()
         time.sleep(seconds)
@@ -240,7 +241,7 @@ def summary(times: list[float]) -> dict[str, Any]:
             "runs_s": [round(t, 4) for t in times]}
 
 
-def fmt_s(t: Optional[float]) -> str:
+def fmt_s(t: float | None) -> str:
     if t is None:
         return "—"
     if t < 1:
@@ -252,7 +253,7 @@ def fmt_range(s: dict[str, Any]) -> str:
     return f"{fmt_s(s['median_s'])} ({fmt_s(s['min_s'])}–{fmt_s(s['max_s'])})"
 
 
-def fmt_ratio(x: Optional[float]) -> str:
+def fmt_ratio(x: float | None) -> str:
     if x is None:
         return "—"
     if math.isinf(x):
@@ -271,7 +272,7 @@ def result_counts(r: Any) -> dict[str, Any]:
             "statuses": dict(Counter(p.status for p in r.partitions)), "stats": r.stats.to_json()}
 
 
-def bin_path(name: str) -> Optional[str]:
+def bin_path(name: str) -> str | None:
     """A console script of this venv (next to the interpreter), else one on PATH."""
     p = Path(sys.executable).parent / name
     if p.exists():
@@ -331,8 +332,8 @@ def bench_cli(label: str, args: list[str], n: int) -> dict[str, Any]:
     exe = bin_path("symseed")
     cmd = [exe] if exe else [sys.executable, "-m", "symseed.cli"]
     times: list[float] = []
-    stats: Optional[dict[str, Any]] = None
-    rc: Optional[int] = None
+    stats: dict[str, Any] | None = None
+    rc: int | None = None
     with tempfile.TemporaryDirectory() as d:
         js = os.path.join(d, "out.json")
         full = cmd + ["partition", *args, "--no-progress", "--json", js]
@@ -415,7 +416,7 @@ def classify_inputs(inputs: list[dict[str, Any]], safari_result: Any) -> dict[st
             "rows": rows}
 
 
-def run_crosshair(target: str, budget: Optional[float], hard_timeout: float,
+def run_crosshair(target: str, budget: float | None, hard_timeout: float,
                   safari_result: Any) -> dict[str, Any]:
     exe = bin_path("crosshair")
     args = ["cover", "--coverage_type=path", "--example_output_format=arg_dictionary"]
@@ -682,7 +683,7 @@ def bench_deep(Ls: list[int], mods: GeneratedModules) -> dict[str, Any]:
             "calls_linear": (fit_calls_big or fit_calls)["slope"] <= LINEAR_SLOPE_MAX}
 
 
-SAMPLE_COUNTS: tuple[Optional[int], ...] = (0, None, 100_000)  # off, automatic (the default), before the solver
+SAMPLE_COUNTS: tuple[int | None, ...] = (0, None, 100_000)  # off, automatic (the default), before the solver
 
 
 def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
@@ -701,8 +702,8 @@ def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
         targets.append((f"{family} k={kmax}", lambda o, fn=fn, state=state: symseed.partition(fn, state=state, options=o)))
     rows = []
     for label, run in targets:
-        times: dict[Optional[int], list[float]] = {c: [] for c in SAMPLE_COUNTS}
-        last: dict[Optional[int], Any] = {}
+        times: dict[int | None, list[float]] = {c: [] for c in SAMPLE_COUNTS}
+        last: dict[int | None, Any] = {}
         for c in SAMPLE_COUNTS:
             run(symseed.Options(sample_first=c))  # warm-up
         for _ in range(n):
@@ -886,7 +887,7 @@ class Attribution:
                 "calls": dict(self.calls)}
 
 
-def breakdown(label: str, fn: Callable[[], Any]) -> Optional[dict[str, Any]]:
+def breakdown(label: str, fn: Callable[[], Any]) -> dict[str, Any] | None:
     att = Attribution()
     try:
         with att.installed():
@@ -1067,7 +1068,7 @@ def markdown(res: dict[str, Any]) -> str:
 # --------------------------------------------------------------------------- main
 
 
-def main(argv: Optional[list[str]] = None) -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true",
                     help="N=3, scaling to k=10, CrossHair only in its default configuration (~1 s each)")
@@ -1096,7 +1097,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     res: dict[str, Any] = {
         "schema": "symseed.benchmarks/1",
         "mode": "quick" if quick else "full",
-        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "machine": machine_info(),
         "packages": package_versions(),
         "git": git_info(args.commit_label),
@@ -1126,7 +1127,7 @@ def main(argv: Optional[list[str]] = None) -> int:
                                        "(or pip install -e '.[bench]')"}
     else:
         runs = []
-        configs: list[tuple[str, Optional[float], float]] = [("safari", None, 10.0), ("safari_guarded", None, 10.0)]
+        configs: list[tuple[str, float | None, float]] = [("safari", None, 10.0), ("safari_guarded", None, 10.0)]
         if not quick:
             hard = max(3 * args.crosshair_budget + 30.0, 60.0)
             configs += [("safari", args.crosshair_budget, hard), ("safari_guarded", args.crosshair_budget, hard)]

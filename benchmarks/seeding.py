@@ -43,7 +43,7 @@ sys.path.insert(0, str(ROOT / "src"))
 import gymnasium as gym  # noqa: E402
 
 import symseed  # noqa: E402
-from symseed.envs import CLASSIC_IDS, ENV_IDS, get_state, state_spec  # noqa: E402
+from symseed.envs import CLASSIC_IDS, ENV_IDS, get_state  # noqa: E402
 from symseed.seeding import SymSeedReset, coverage, make_seeds  # noqa: E402
 from symseed.seeding.coverage import zero_measure_ids  # noqa: E402
 from symseed.seeding.make import partition_env  # noqa: E402
@@ -305,7 +305,7 @@ def main(argv: list[str] | None = None) -> int:
         for section in ("coverage", "samplers", "reset"):
             if section in out and f"{section}_commit" not in out:
                 out[f"{section}_commit"] = old_commit
-    out.update({"date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+    out.update({"date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
                 "machine": {"cpus": os.cpu_count(), "platform": platform.platform()},
                 "versions": versions(), "quick": args.quick})
     commit = out["versions"]["commit"]

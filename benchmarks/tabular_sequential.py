@@ -66,7 +66,7 @@ METRICS = ("standard_mean_reward", "standard_success", "paper10_mean_reward", "p
 
 
 def log(msg: str) -> None:
-    print(f"[{_dt.datetime.now(_dt.timezone.utc):%H:%M:%S}] {msg}", file=sys.stderr, flush=True)
+    print(f"[{_dt.datetime.now(_dt.UTC):%H:%M:%S}] {msg}", file=sys.stderr, flush=True)
 
 
 # -- the sequential learner ---------------------------------------------------------------
@@ -215,7 +215,7 @@ def cmd_run(args: argparse.Namespace) -> int:
                 continue
         log(f"{args.learner} p_seed={p} seed={seed} episodes={args.episodes} ...")
         rec = fn(p, seed, args.episodes)
-        rec.update(git=_git(), date=_dt.datetime.now(_dt.timezone.utc).isoformat(),
+        rec.update(git=_git(), date=_dt.datetime.now(_dt.UTC).isoformat(),
                    load=os.getloadavg()[0])
         with path.open("a") as f:
             f.write(json.dumps(rec) + "\n")
@@ -264,7 +264,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         rows.append(row)
     load = [r.get("load") for rs in recs.values() for r in rs if r.get("load") is not None]
     res = {"benchmark": "tabular_sequential", "env": ENV, "episodes": args.episodes,
-           "date": _dt.datetime.now(_dt.timezone.utc).isoformat(), "git": _git(),
+           "date": _dt.datetime.now(_dt.UTC).isoformat(), "git": _git(),
            "machine": {"python": platform.python_version(), "cpus": os.cpu_count(),
                        "platform": platform.platform()},
            "versions": versions(),

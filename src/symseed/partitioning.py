@@ -11,8 +11,9 @@ from __future__ import annotations
 import itertools
 import math
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -21,7 +22,7 @@ from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.libimpl import patched
 from symseed.engine.spec import Options, Var, VarType
-from symseed.errors import EngineLimitError, TargetError, UsageError
+from symseed.errors import EngineLimitError, UsageError
 from symseed.solvers.worker import SolverProcess
 
 SCHEMA = "symseed.partitioning/1"
@@ -71,7 +72,7 @@ class Partition:
     def state(self, names: Sequence[str]) -> tuple[Any, ...]:
         return tuple(self.witness[n] for n in names)
 
-    def to_json(self, names: Optional[dict[int, str]] = None) -> dict[str, Any]:
+    def to_json(self, names: dict[int, str] | None = None) -> dict[str, Any]:
         """``names``: shared subterms printed by name in ``condition`` (the document's
         ``definitions``); ``smtlib`` is self-contained (define-fun for its shared subterms)."""
         return {"id": self.id, "action": dict(self.action),
@@ -96,7 +97,7 @@ class UnknownPath:
     def condition(self) -> str:
         return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
 
-    def to_json(self, names: Optional[dict[int, str]] = None) -> dict[str, Any]:
+    def to_json(self, names: dict[int, str] | None = None) -> dict[str, Any]:
         out = {"action": dict(self.action), "condition": _condition(self.literals, names),
                "reason": self.reason}
         if self.fixed_state:
@@ -146,7 +147,7 @@ class Partitioning:
     infeasible: int
     truncated: bool
     stats: Stats
-    _call: Optional[Callable[[list[Any]], Any]] = field(default=None, repr=False, compare=False)
+    _call: Callable[[list[Any]], Any] | None = field(default=None, repr=False, compare=False)
     _globals: tuple = field(default=(), repr=False, compare=False)
     _options: Options = field(default_factory=Options, repr=False, compare=False)
     #: the random draws the step makes (inputs too; ``symseed.engine.libimpl.randomlib``),
@@ -205,7 +206,7 @@ class Partitioning:
             definitions[names[t.id]] = text
         return names, definitions
 
-    def classifier(self) -> "PathClassifier":
+    def classifier(self) -> PathClassifier:
         """A callable that tells which partition a concrete (state, action) falls in."""
         if self._call is None:
             raise UsageError("this Partitioning was loaded from JSON: it cannot run the step function")
@@ -272,13 +273,13 @@ def _plain(v: Any) -> Any:
     return v
 
 
-def _condition(lits: Sequence[T.Term], names: Optional[dict[int, str]]) -> str:
+def _condition(lits: Sequence[T.Term], names: dict[int, str] | None) -> str:
     if not lits:
         return "true"
     return " && ".join(_infix_lit(l, names) for l in lits)
 
 
-def _infix_lit(t: T.Term, names: Optional[dict[int, str]] = None) -> str:
+def _infix_lit(t: T.Term, names: dict[int, str] | None = None) -> str:
     s = T.to_infix(t, names)
     return f"({s})" if t.op == "or" else s
 
@@ -305,7 +306,7 @@ def jsonable(x: Any) -> Any:
 # --------------------------------------------------------------------------- spec parsing
 
 
-def as_vars(spec: Union[None, Sequence[Var], Mapping[str, VarSpec]], role: str) -> tuple[Var, ...]:
+def as_vars(spec: None | Sequence[Var] | Mapping[str, VarSpec], role: str) -> tuple[Var, ...]:
     """Variables from Var objects or a mapping: ``(lo, hi)`` real, ``range(a, b)`` integer,
     a list of values enumerated."""
     if spec is None:
@@ -335,8 +336,8 @@ def as_vars(spec: Union[None, Sequence[Var], Mapping[str, VarSpec]], role: str) 
 
 
 def partition(step: Callable[..., Any], state: Any = None, action: Any = None, *,
-              options: Optional[Options] = None, label: Optional[str] = None,
-              on_progress: Optional[Callable[[int, float], None]] = None,
+              options: Options | None = None, label: str | None = None,
+              on_progress: Callable[[int, float], None] | None = None,
               **option_overrides: Any) -> Partitioning:
     """Every feasible path of ``step(*state, *action)`` over the given bounds.
 
@@ -359,11 +360,11 @@ def partition(step: Callable[..., Any], state: Any = None, action: Any = None, *
                         [getattr(step, "__globals__", {})], on_progress)
 
 
-def partition_env(env_id: str, *, state_attr: Union[None, str, Sequence[str]] = None,
+def partition_env(env_id: str, *, state_attr: None | str | Sequence[str] = None,
                   state: Any = None, action: Any = None,
-                  env_kwargs: Optional[Mapping[str, Any]] = None,
-                  options: Optional[Options] = None,
-                  on_progress: Optional[Callable[[int, float], None]] = None,
+                  env_kwargs: Mapping[str, Any] | None = None,
+                  options: Options | None = None,
+                  on_progress: Callable[[int, float], None] | None = None,
                   **option_overrides: Any) -> Partitioning:
     """Every feasible path of an unmodified Gymnasium environment's ``step``, as
     ``symseed partition --env ENV_ID`` computes them.
@@ -394,7 +395,7 @@ def partition_env(env_id: str, *, state_attr: Union[None, str, Sequence[str]] = 
 
 def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars: tuple[Var, ...],
                  options: Options, label: str, module_globals: list[dict],
-                 on_progress: Optional[Callable[[int, float], None]] = None) -> Partitioning:
+                 on_progress: Callable[[int, float], None] | None = None) -> Partitioning:
     t0 = time.monotonic()
     deadline = t0 + options.timeout if options.timeout is not None else None
     counters = Counters()
@@ -487,12 +488,12 @@ def _draw_order(name: str) -> tuple:
     return (int(head) if head.isdigit() else 0, name)
 
 
-def _actions_of(fixed: Mapping[str, Any], action_names: set[str]) -> "FrozenDict":
+def _actions_of(fixed: Mapping[str, Any], action_names: set[str]) -> FrozenDict:
     return FrozenDict({k: v for k, v in fixed.items() if k in action_names})
 
 
 def _witness(svars: tuple[Var, ...], avars: tuple[Var, ...], fixed: Mapping[str, Any],
-             solved: Mapping[str, Any]) -> "FrozenDict":
+             solved: Mapping[str, Any]) -> FrozenDict:
     """The state (enumerated values included) and the symbolic action values, in order."""
     out = {}
     for v in svars:

@@ -7,11 +7,11 @@ import copy
 import importlib
 import importlib.util
 import inspect
-import math
 import os
 import sys
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -28,9 +28,9 @@ class Target:
     module_globals: list[dict]
     state: tuple[Var, ...] = ()
     action: tuple[Var, ...] = ()
-    function: Optional[Callable[..., Any]] = None
+    function: Callable[..., Any] | None = None
     #: called after the analysis: raises if the runs changed what they share (env tables)
-    verify: Optional[Callable[[], None]] = None
+    verify: Callable[[], None] | None = None
 
 
 def load_function(spec: str) -> Callable[..., Any]:
@@ -93,8 +93,8 @@ def function_target(spec: str) -> Target:
 
 
 def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_overrides: Sequence[Var] = (),
-               env_kwargs: Optional[dict[str, Any]] = None,
-               state_attrs: Optional[Sequence[str]] = None) -> Target:
+               env_kwargs: dict[str, Any] | None = None,
+               state_attrs: Sequence[str] | None = None) -> Target:
     """A target that writes the state into ``env.unwrapped`` and calls ``env.unwrapped.step(action)``
     on a fresh copy of the environment for every run.
 
@@ -183,7 +183,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     return Target(label, call, mods, tuple(state), action, verify=fresh.verify)
 
 
-def _creator(gym: Any, env_id: str) -> Optional[Callable[..., Any]]:
+def _creator(gym: Any, env_id: str) -> Callable[..., Any] | None:
     """What ``gym.make(env_id)`` would call, loaded with clear errors: the module of a
     ``module:ID`` id imported, the id looked up, its entry point imported."""
     from gymnasium.envs.registration import load_env_creator
@@ -213,7 +213,7 @@ def _creator(gym: Any, env_id: str) -> Optional[Callable[..., Any]]:
 _MAKE_KWARGS = ("max_episode_steps", "disable_env_checker", "autoreset", "apply_api_compatibility")
 
 
-def _check_env_kwargs(env_id: str, creator: Optional[Callable[..., Any]], kwargs: dict[str, Any]) -> None:
+def _check_env_kwargs(env_id: str, creator: Callable[..., Any] | None, kwargs: dict[str, Any]) -> None:
     """Each ``--env-kwarg`` names a keyword of the environment's constructor and has a value of
     the type it expects (from its annotation, or else its default's type)."""
     if creator is None or not kwargs:
@@ -258,7 +258,7 @@ _KINDS: dict[type, tuple[str, Callable[[Any], bool]]] = {
 }
 
 
-def _expected(p: inspect.Parameter) -> Optional[tuple[str, Callable[[Any], bool]]]:
+def _expected(p: inspect.Parameter) -> tuple[str, Callable[[Any], bool]] | None:
     import types
     import typing
 

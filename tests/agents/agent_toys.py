@@ -15,6 +15,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
 from symseed.agents.learner import Session, Task
 from symseed.agents.metrics import lattice_or_bins
 from symseed.envs.spec import StateSpec

@@ -17,6 +17,7 @@ import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
 from flax import struct  # noqa: E402
 from gymnax.environments import environment, spaces  # noqa: E402
+
 from symseed.agents import RunConfig, RunResult, default_config, run  # noqa: E402
 from symseed.agents.jax.ports import Port  # noqa: E402
 from symseed.agents.jax.train import RunInput, plan_chunks, train_runs  # noqa: E402

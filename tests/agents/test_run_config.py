@@ -162,9 +162,9 @@ def test_import_symseed_does_not_import_torch():
 
 
 def test_session_evaluation_schedule():
-    from agent_toys import make_task
-
     from symseed.agents.learner import Session
+
+    from agent_toys import make_task
 
     calls = []
     s = Session(make_task("chain"), budget_steps=None, episodes=10, eval_every=3,

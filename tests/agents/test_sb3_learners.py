@@ -8,8 +8,9 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from agent_toys import CHAIN_N, make_task, session_for  # noqa: E402
 from symseed.agents.sb3 import SB3Learner  # noqa: E402
+
+from agent_toys import CHAIN_N, make_task, session_for  # noqa: E402
 
 NET = {"net_arch": [32]}
 CHAIN = {

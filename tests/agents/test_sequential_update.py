@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
-from agent_toys import make_task, session_for
 from symseed.agents.catrl import CatRL
 from symseed.agents.tabular import QLearning, sequential_update
+
+from agent_toys import make_task, session_for
 
 
 def loop_update(q, rows, cols, target, alpha):

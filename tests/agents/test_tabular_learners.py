@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agent_toys import CHAIN_N, make_task, room_policy_is_optimal, session_for
 from symseed.agents.tabular import QLearning
+
+from agent_toys import CHAIN_N, make_task, room_policy_is_optimal, session_for
 
 LEARNERS = {"q-learning": QLearning}
 try:  # CAT-RL lands after Q-learning

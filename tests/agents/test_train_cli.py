@@ -163,9 +163,10 @@ def test_standard_base_starts_from_the_environments_own_reset(tmp_path, seed_cac
     res = run(cfg, cache_dir=str(seed_cache))
     assert set(res.train["episode_start"]) == {-1}
     # visits include every start state: all starts lie in p in [-0.6, -0.4], v = 0
-    from symseed.agents.run import SeedStarts, DefaultStarts, _make_env_factory
-    from symseed.envs import get_state
     import numpy as np
+
+    from symseed.agents.run import DefaultStarts, SeedStarts, _make_env_factory
+    from symseed.envs import get_state
 
     starts = SeedStarts("symseed/SafariCar-v0", None, 0.0, "standard",
                         DefaultStarts(_make_env_factory("symseed/SafariCar-v0", {}), get_state))

@@ -7,7 +7,6 @@ Every case here was a traceback, a wrong answer or a silent success before (issu
 from __future__ import annotations
 
 import os
-import sys
 
 import gymnasium as gym
 import pytest
@@ -15,6 +14,7 @@ import pytest
 import symseed
 from symseed.cli import main
 from symseed.errors import UsageError
+
 from symseed_testkit import REPO
 
 SAFARI_ARGS = ["examples/safari.py:step", "--state", "p=-1.2:2.4", "--state", "v=-0.07:0.07",

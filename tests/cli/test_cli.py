@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from symseed.cli import main
+
 from symseed_testkit import REPO, check_schema, line_of, smt_holds
 
 SAFARI_ARGS = ["examples/safari.py:step", "--state", "p=-1.2:2.4", "--state", "v=-0.07:0.07",

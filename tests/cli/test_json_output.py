@@ -14,6 +14,7 @@ import pytest
 
 from symseed.cli import main
 from symseed.cli._common import _write_json
+
 from symseed_testkit import REPO, check_schema
 
 STEP = "def step(x):\n    return 1 if x > 0.5 else 0\n"

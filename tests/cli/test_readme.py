@@ -24,6 +24,7 @@ from pathlib import Path
 import pytest
 
 from symseed.cli import main
+
 from symseed_testkit import REPO
 
 README = (REPO / "README.md").read_text()

@@ -11,6 +11,7 @@ from jsonschema import Draft202012Validator
 from referencing import Registry, Resource
 
 from symseed.cli import main
+
 from symseed_testkit import REPO
 
 SCHEMAS = REPO / "docs" / "schemas"

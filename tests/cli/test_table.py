@@ -13,6 +13,7 @@ from rich.cells import cell_len
 import symseed
 from symseed.cli import main
 from symseed.cli.partition import print_table
+
 from symseed_testkit import REPO, SAFARI_ACTION, SAFARI_STATE, module_from_source
 
 NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?(?![\w.])")

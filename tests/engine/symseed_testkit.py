@@ -14,9 +14,10 @@ import json
 import math
 import re
 import sys
+from collections.abc import Mapping, Sequence
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Mapping, Sequence
+from typing import Any
 
 import mpmath
 import numpy as np

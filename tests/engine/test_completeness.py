@@ -22,8 +22,16 @@ import symseed
 from symseed import Options
 from symseed.partitioning import run_analysis
 from symseed.targets import env_target, function_target
-from symseed_testkit import (SAFARI_ACTION, SAFARI_STATE, action_combos, check_schema,
-                             check_witnesses, plain, uniform_points)
+
+from symseed_testkit import (
+    SAFARI_ACTION,
+    SAFARI_STATE,
+    action_combos,
+    check_schema,
+    check_witnesses,
+    plain,
+    uniform_points,
+)
 
 ENVS = ["CartPole-v1", "MountainCar-v0", "MountainCarContinuous-v0", "Pendulum-v1"]
 TARGETS = ["safari", *ENVS]

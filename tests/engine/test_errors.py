@@ -8,17 +8,23 @@ carrying the traceback; a non-deterministic step gives NondeterminismError.
 from __future__ import annotations
 
 import math
-import random
 
 import numpy as np
-
 import pytest
 
 import symseed
 from symseed import Options, Var
-from symseed.errors import (BoundsError, NondeterminismError, StepFunctionError, SymseedError,
-                            TargetError, UnsupportedConstruct, UsageError)
+from symseed.errors import (
+    BoundsError,
+    NondeterminismError,
+    StepFunctionError,
+    SymseedError,
+    TargetError,
+    UnsupportedConstruct,
+    UsageError,
+)
 from symseed.targets import load_function
+
 from symseed_testkit import REPO, line_of, module_from_source
 
 

@@ -15,10 +15,19 @@ import pytest
 
 import symseed
 from symseed import Var
-from symseed.errors import NondeterminismError, UnsupportedConstruct
+from symseed.errors import UnsupportedConstruct
 from symseed.targets import function_target
-from symseed_testkit import (SAFARI_ACTION, SAFARI_STATE, check_schema, check_witnesses,
-                             classify_samples, smt_holds, smt_parses, smt_sorts)
+
+from symseed_testkit import (
+    SAFARI_ACTION,
+    SAFARI_STATE,
+    check_schema,
+    check_witnesses,
+    classify_samples,
+    smt_holds,
+    smt_parses,
+    smt_sorts,
+)
 
 
 def analyse(fn, samples: int = 500, **kw):

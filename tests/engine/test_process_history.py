@@ -7,6 +7,7 @@ import json
 import math
 
 import symseed
+
 from symseed_testkit import without_seconds
 
 

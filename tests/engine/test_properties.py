@@ -27,15 +27,23 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pytest
-from hypothesis import HealthCheck, Phase, assume, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, Phase, assume, given, settings, strategies as st
 
 import symseed
 from symseed import Var
 from symseed.errors import StepFunctionError
-from symseed_testkit import (REPO, check_schema, check_witnesses, function_from_source, smt_holds,
-                             smt_parses, smt_sorts, uniform_points, without_seconds)
+
+from symseed_testkit import (
+    REPO,
+    check_schema,
+    check_witnesses,
+    function_from_source,
+    smt_holds,
+    smt_parses,
+    smt_sorts,
+    uniform_points,
+    without_seconds,
+)
 
 SETTINGS = dict(deadline=None, derandomize=True, database=None, print_blob=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])

@@ -14,6 +14,7 @@ import pytest
 import symseed
 from symseed.errors import UsageError
 from symseed.targets import function_target
+
 from symseed_testkit import SAFARI, SAFARI_ACTION, SAFARI_STATE, check_witnesses, classify_samples
 
 SAFARI_STEP = function_target(f"{SAFARI}:step").function

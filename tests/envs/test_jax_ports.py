@@ -35,13 +35,14 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from jax_port_checks import IEEE_XLA_FLAGS, RANDOM, compare, python_env, random_cases
 
 import symseed
 import symseed.envs.jax as J
 from symseed.envs import is_terminal, state_spec
 from symseed.errors import EnvStateError, UsageError
 from symseed.seeding.distribution import StartDistribution
+
+from jax_port_checks import IEEE_XLA_FLAGS, RANDOM, compare, python_env, random_cases
 
 #: float64 under XLA's default pipeline, random states: |jax - python| / (bound width); for
 #: MountainCarContinuous, whose states are rounded to float32, one float32 ulp

@@ -187,7 +187,7 @@ def test_shortest_delivery_matches_the_docstring(env_id, expected):
     env = gym.make(env_id).unwrapped
     assert _documented_steps(env_id) == env.SHORTEST_DELIVERY_STEPS == deliveries[1000.0]
     if 100.0 in deliveries:
-        assert env.SHORTEST_LOCAL_DELIVERY_STEPS == deliveries[100.0]
+        assert deliveries[100.0] == env.SHORTEST_LOCAL_DELIVERY_STEPS
         assert "42 steps to the near one" in env.__doc__
 
 

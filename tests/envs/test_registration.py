@@ -16,7 +16,7 @@ REGISTERED = sorted(i for i in gym.registry if i.startswith("symseed/"))
 
 
 def test_the_registered_ids_are_exactly_the_documented_ones():
-    assert REGISTERED == sorted(
+    assert sorted(
         [
             "symseed/SafariCar-v0",
             "symseed/BrakingCar-v0",
@@ -25,7 +25,7 @@ def test_the_registered_ids_are_exactly_the_documented_ones():
             "symseed/OfficeWorld2-v0",
             "symseed/OfficeWorld3-v0",
         ]
-    )
+    ) == REGISTERED
     assert sorted(ENV_IDS) == REGISTERED
 
 

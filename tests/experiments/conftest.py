@@ -48,7 +48,6 @@ def tiny_sweep(name: str = "tiny") -> dict[str, Any]:
 def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The tiny sweep run once, start to end, on the local backend (2 workers)."""
     from symseed.experiments import LocalBackend, SweepConfig, run_sweep
-
     from symseed.experiments.runner import agents_task
 
     out = tmp_path_factory.mktemp("uninterrupted")

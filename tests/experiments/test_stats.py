@@ -4,12 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
-from symseed.experiments.stats import (INCONCLUSIVE, NOT_SUPPORTED, SUPPORTED, Estimate,
-                                       curve_band, diff_ci, mean_ci, prob_improvement,
-                                       verdict_greater)
+from symseed.experiments.stats import (
+    INCONCLUSIVE,
+    NOT_SUPPORTED,
+    SUPPORTED,
+    Estimate,
+    curve_band,
+    diff_ci,
+    mean_ci,
+    prob_improvement,
+    verdict_greater,
+)
 
 
 def test_constant_sample_is_a_point() -> None:

@@ -20,10 +20,9 @@ from conftest import tiny_sweep
 
 from symseed.errors import UsageError
 from symseed.experiments import LocalBackend, SweepConfig, expand, run_sweep
-from symseed.experiments.results import without_wall_time
 from symseed.experiments.records import read_record, record_path
+from symseed.experiments.results import without_wall_time
 from symseed.experiments.runner import RUN_FILE, RUNS_DIR, git_commit
-
 
 
 def _group_gone(pgid: int, within: float) -> bool:
@@ -157,9 +156,9 @@ def test_ray_backend_gives_the_same_table(tmp_path: Path, uninterrupted: Path, t
 
 def test_a_failing_run_is_reported_and_retried_the_others_finish(tmp_path: Path,
                                                                  uninterrupted: Path) -> None:
-    from sweep_tasks import fails_once_at_safari_p05_s1
-
     from symseed.experiments.runner import agents_task
+
+    from sweep_tasks import fails_once_at_safari_p05_s1
 
     sweep = SweepConfig.from_dict(tiny_sweep())
     o = run_sweep(sweep, tmp_path, backend=LocalBackend(2), task=fails_once_at_safari_p05_s1,

@@ -5,7 +5,8 @@ symbolic run agrees with the plain one."""
 from __future__ import annotations
 
 import itertools
-from typing import Any, Callable, Optional
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +29,7 @@ def combos(r) -> list[dict]:
 
 
 def check_partitioning(r, samples: int = 200, seed: int = 0,
-                       plain: Optional[Callable[..., Any]] = None) -> int:
+                       plain: Callable[..., Any] | None = None) -> int:
     """Asserts completeness and soundness; returns the number of sampled runs."""
     assert r.complete, [u.reason for u in r.unknown][:3]
     c = r.classifier()

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from gymnasium.envs.toy_text.utils import categorical_sample
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 import symseed
 from symseed.engine.libimpl.randomlib import SymbolicGenerator

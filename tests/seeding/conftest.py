@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+
 from seeding_cache import partitioning_of, seeds_of
 
 

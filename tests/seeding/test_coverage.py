@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import symseed
+from symseed.envs import state_spec
 from symseed.errors import UsageError
 from symseed.seeding import coverage, uniform_state
 from symseed.seeding.coverage import zero_measure_ids
-from symseed.envs import state_spec
 
 from seeding_cache import partitioning_of
 

@@ -6,16 +6,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, given, settings, strategies as st
 
 import symseed
+from symseed.core import terms as T
 from symseed.envs import state_spec
 from symseed.errors import UsageError
 from symseed.seeding import SeedSet, make_seeds
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of, parse_smtlib
 from symseed.seeding.make import seeds_for_env
-from symseed.core import terms as T
 
 from seeding_cache import partitioning_of
 

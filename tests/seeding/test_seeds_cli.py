@@ -160,8 +160,9 @@ def test_plot_writes_a_png_and_refuses_bad_axes(safari_files, tmp_path, capsys):
 
 def test_plot_more_than_two_variables_needs_axes(tmp_path, capsys):
     pytest.importorskip("matplotlib")
-    from seeding_cache import partitioning_of
     from symseed.seeding import make_seeds
+
+    from seeding_cache import partitioning_of
 
     seeds = tmp_path / "ow.json"
     make_seeds(partitioning_of("symseed/OfficeWorld1-v0"), k=1, env_id="symseed/OfficeWorld1-v0").save(seeds)

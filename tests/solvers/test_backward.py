@@ -10,8 +10,7 @@ from fractions import Fraction
 
 import mpmath
 import numpy as np
-from hypothesis import assume, given, settings
-from hypothesis import strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 from symseed.core import ops
 from symseed.solvers import icp, intervals

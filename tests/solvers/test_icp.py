@@ -7,12 +7,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from symseed.core import terms as T
-from symseed.core import enclosures as E
-from symseed.core import ops
+from symseed.core import enclosures as E, ops, terms as T
 from symseed.solvers.compiled import predicate_fn, values_fn, violation_fn
 from symseed.solvers.evaluate import _values, _violation
 from symseed.solvers.icp import Search

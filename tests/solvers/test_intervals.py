@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import mpmath
 import numpy as np
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 from symseed.core import terms as T
 from symseed.solvers import intervals

@@ -10,11 +10,9 @@ import mpmath
 import numpy as np
 import pytest
 import z3
-from hypothesis import HealthCheck, assume, given, settings
-from hypothesis import strategies as st
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
-from symseed.core import ops
-from symseed.core import terms as T
+from symseed.core import ops, terms as T
 from symseed.seeding.condition import Condition, parse_smtlib
 from symseed.solvers.cvc5_backend import CVC5_FORMS, check_cvc5
 from symseed.solvers.evaluate import _values

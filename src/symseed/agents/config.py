@@ -17,14 +17,14 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 from typing import Any, Literal
 
 import yaml
 
 from symseed.errors import UsageError
-from symseed.seeding.distribution import BASES, check_base
+from symseed.seeding.distribution import check_base
 
 #: the algorithm names of ``symseed train --algo``
 ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
@@ -222,7 +222,7 @@ def _not_int(v: Any) -> bool:
 _BUDGET_KEYS = ("n_timesteps", "episodes", "eval_every", "eval_unit")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _algo_yaml(algo: str) -> dict[str, Any]:
     text = resources.files("symseed.agents").joinpath("configs", f"{algo}.yaml").read_text()
     data = yaml.safe_load(text) or {}

@@ -26,7 +26,6 @@ import numpy as np
 from symseed.envs import braking_car, safari_car
 from symseed.envs.spec import StateSpec
 
-
 #: (next states (B, d), rewards (B,), terminated (B,), success (B,))
 StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 

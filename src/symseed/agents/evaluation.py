@@ -23,7 +23,7 @@ started with ``reset(seed=...)`` and, for ``paper10``, set to the state with
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -37,7 +37,7 @@ STANDARD_EVAL_SEED = 1_000_000
 EVAL_NOISE_SEED = 7
 
 
-@lru_cache(maxsize=None)
+@cache
 def paper_eval_states(env_id: str) -> tuple[tuple[float | int, ...], ...]:
     """The 10 initial states of the ``paper10`` protocol for an environment id (fixed)."""
     from symseed.seeding import StartDistribution

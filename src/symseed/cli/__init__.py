@@ -16,10 +16,10 @@ import importlib
 import os
 import signal
 import sys
-from typing import Optional, Sequence
+from collections.abc import Sequence
+from typing import Optional
 
-from symseed.cli._common import (EXIT_USAGE, _Parser, interrupted_exit_code,
-                                 termination_as_interrupt)
+from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
 
 #: subcommand name -> module of this package that implements it
@@ -52,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     with termination_as_interrupt():
         try:
             parser = build_parser()

@@ -14,10 +14,10 @@ import signal
 import stat
 import sys
 import tempfile
-from typing import Any, Iterator, NoReturn, Optional, Sequence
+from collections.abc import Iterator, Sequence
+from typing import Any, NoReturn
 
-from symseed.engine.spec import valid_name
-from symseed.engine.spec import Var, VarType
+from symseed.engine.spec import Var, VarType, valid_name
 from symseed.errors import UsageError
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
@@ -34,7 +34,7 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------- option values
 
 
-def seconds(flag: str, maximum: Optional[float] = None):
+def seconds(flag: str, maximum: float | None = None):
     """An argparse ``type``: positive, finite seconds (at most ``maximum``)."""
 
     def parse(text: str) -> float:
@@ -149,7 +149,7 @@ def _env_kwarg(text: str) -> tuple[str, Any]:
 # --------------------------------------------------------------------------- JSON output
 
 
-def check_json_path(path: Optional[str]) -> None:
+def check_json_path(path: str | None) -> None:
     """Refuse a ``--json`` destination that cannot be written, before any analysis starts."""
     if path is None or path == "-":
         return
@@ -232,7 +232,7 @@ def _write_json(path: str, data: dict[str, Any]) -> None:
         raise
 
 
-def _lstat_or_none(path: str) -> Optional[os.stat_result]:
+def _lstat_or_none(path: str) -> os.stat_result | None:
     try:
         return os.lstat(path)
     except FileNotFoundError:
@@ -252,7 +252,7 @@ def stdout_to_stderr() -> Iterator[None]:
     """
     with contextlib.suppress(Exception):
         sys.stdout.flush()
-    saved: Optional[int] = None
+    saved: int | None = None
     try:
         saved = os.dup(1)
         os.dup2(2, 1)

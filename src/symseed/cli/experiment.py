@@ -41,8 +41,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from symseed.experiments import (SweepConfig, estimate_cost, make_backend, preset,
-                                     run_sweep)
+    from symseed.experiments import SweepConfig, estimate_cost, make_backend, preset, run_sweep
     from symseed.experiments.presets import expected_seconds
     from symseed.experiments.runner import is_done, prepare
 

@@ -4,15 +4,25 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
-from symseed.cli._common import (EXIT_INCOMPLETE, EXIT_OK, _env_kwarg,
-                                 _write_json, check_json_path, check_unique, non_negative_int,
-                                 parse_var, seconds, stdout_to_stderr)
+from symseed.cli._common import (
+    EXIT_INCOMPLETE,
+    EXIT_OK,
+    _env_kwarg,
+    _write_json,
+    check_json_path,
+    check_unique,
+    non_negative_int,
+    parse_var,
+    seconds,
+    stdout_to_stderr,
+)
 from symseed.engine.spec import MAX_SOLVER_TIMEOUT, Options
 from symseed.errors import UsageError
+
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp = sub.add_parser("partition", help="partition a step function's state space by its paths",
@@ -162,7 +172,7 @@ def _assignments(values: Any) -> list[str]:
     return [f"{k}={_fmt_exact(v)}" for k, v in values.items()]
 
 
-def print_table(result: Any, out: Any = None, width: Optional[int] = None) -> None:
+def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
     """The partitions on the terminal: the legend of shared subexpressions (``e1 = ...``) first,
     then one row per partition, then the unknown paths and a summary line.
 
@@ -259,7 +269,7 @@ def _hanging(label: str, text: str, width: int) -> str:
 MIN_CONDITION_WIDTH = 40
 
 
-def _column_widths(headers: list[str], rows: list[list[str]], total: int) -> Optional[list[int]]:
+def _column_widths(headers: list[str], rows: list[list[str]], total: int) -> list[int] | None:
     """Widths (without padding) that give every column at least its longest word, so that text
     wraps at spaces only, and the rest to the columns that want it, the condition first; None
     when the narrowest such table is wider than ``total``."""

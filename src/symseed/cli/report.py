@@ -24,7 +24,6 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     import json
-
     import os
 
     from symseed.errors import UsageError

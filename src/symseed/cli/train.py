@@ -18,7 +18,6 @@ from symseed.errors import UsageError
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     from symseed.agents.config import ALGOS
-
     from symseed.seeding.distribution import BASES
 
     pp = sub.add_parser(

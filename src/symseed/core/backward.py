@@ -25,8 +25,9 @@ the comparison holding.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 E = TypeVar("E")
 #: an interval: its (lo, hi) ends (floats, or arrays of ends, one per box)

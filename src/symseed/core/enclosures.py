@@ -23,7 +23,7 @@ op table, :mod:`symseed.core.ops`; its backward contraction (``backward``) is it
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

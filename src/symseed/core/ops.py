@@ -40,16 +40,29 @@ from __future__ import annotations
 import math
 import operator
 import sys
-from math import atan, ceil, cos, exp, floor, isfinite, isnan, log, sin, sqrt, tan, tanh  # unpatched (*)
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
-from typing import Any, Callable, Literal, Optional
+from math import (  # unpatched (*)
+    atan,
+    ceil,
+    cos,
+    exp,
+    floor,
+    isfinite,
+    isnan,
+    log,
+    sin,
+    sqrt,
+    tan,
+    tanh,
+)
+from typing import Any, Literal
 
 import mpmath
 import numpy as np
 
-from symseed.core import backward as BW
-from symseed.core import enclosures as E
+from symseed.core import backward as BW, enclosures as E
 
 # (*) bound at import: while an analysis runs, symseed.engine.libimpl replaces math.cos & co. on
 # the math module with symbolic models (slower, though equal on plain floats)
@@ -68,8 +81,8 @@ class Image:
     """The range of a function: ``lo < f`` (``lo <= f`` when not ``open_lo``), likewise ``hi``;
     ``None``: unbounded on that side. Ends are exact rationals (solvers assert them as is)."""
 
-    lo: Optional[Fraction]
-    hi: Optional[Fraction]
+    lo: Fraction | None
+    hi: Fraction | None
     open_lo: bool = False
     open_hi: bool = False
 
@@ -90,42 +103,42 @@ class Op:
     z3: Z3Form = "exact"
     cvc5: bool = True
     ieee: bool = False
-    interval: Optional[Callable[..., Interval]] = None
-    source: Optional[str] = None
-    image: Optional[Image] = None
+    interval: Callable[..., Interval] | None = None
+    source: str | None = None
+    image: Image | None = None
     #: binary ops whose right operand needs no parentheses at equal precedence (``a + (b + c)``)
     assoc: bool = False
     #: float formats: (relative error, absolute error, exponent bits, significand bits)
-    rounding: Optional[tuple[float, float, int, int]] = None
+    rounding: tuple[float, float, int, int] | None = None
     #: SMT-LIB text from the operands' texts, where it is not ``(smtlib operands...)``
-    smt_text: Optional[Callable[[list[str]], str]] = None
+    smt_text: Callable[[list[str]], str] | None = None
     #: the interval form's ends are exact (no rounding in computing them): not widened
     interval_exact: bool = False
     #: the float64 value on plain Python floats (one point at a time, where numpy's per-call cost
     #: would dominate), and its spelling in generated scalar code (None: called as ``scalar``)
-    scalar: Optional[Callable[..., Any]] = None
-    scalar_source: Optional[str] = None
+    scalar: Callable[..., Any] | None = None
+    scalar_source: str | None = None
     #: vectorised rigorous enclosure over arrays of boxes (:mod:`symseed.core.enclosures`, for
     #: branch and prune): ``(lo, hi)`` arrays per operand (``pow``: then its exponent; rounding:
     #: then whether the operand came from a library function) -> ``(lo, hi)``
-    enclosure: Optional[Callable[..., tuple[Any, Any]]] = None
+    enclosure: Callable[..., tuple[Any, Any]] | None = None
     #: the backward (HC4) rule, written once over an interval algebra (:mod:`symseed.core.backward`)
-    rule: Optional[BW.Rule] = None
+    rule: BW.Rule | None = None
     #: rounding ops: (round, inward, preimage) over arrays (:func:`symseed.core.enclosures.rounder`)
-    rounders: Optional[tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]] = None
+    rounders: tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]] | None = None
     #: float64 evaluation with a rigorous running error bound: ``(value, error)`` pairs of the
     #: operands -> the pair of the result, ``|exact - value| <= error`` (ops without it: None)
-    rounded: Optional[Callable[..., tuple[float, float]]] = None
+    rounded: Callable[..., tuple[float, float]] | None = None
     #: comparisons: the comparison that is its negation (``lt`` -> ``ge``) and the one with its
     #: operands swapped (``lt`` -> ``gt``)
-    negation: Optional[str] = None
-    flipped: Optional[str] = None
+    negation: str | None = None
+    flipped: str | None = None
     #: ``rule`` instantiated: over arrays of boxes (:data:`symseed.core.enclosures.VECTOR`) and
     #: over one box of plain floats (:data:`SCALAR`); intervals are ``(lo, hi)`` pairs:
     #: ``(result, operands...)`` -> the operands narrowed (comparisons, for the comparison
     #: holding: ``(a, b, both integers)`` -> ``a, b`` narrowed). None: no backward rule.
-    backward: Optional[BW.Contractor] = field(default=None, init=False, compare=False, repr=False)
-    backward_scalar: Optional[BW.Contractor] = field(default=None, init=False, compare=False,
+    backward: BW.Contractor | None = field(default=None, init=False, compare=False, repr=False)
+    backward_scalar: BW.Contractor | None = field(default=None, init=False, compare=False,
                                                      repr=False)
 
     def __post_init__(self) -> None:

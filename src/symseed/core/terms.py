@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable, Iterable, Iterator
 from fractions import Fraction
-from typing import Callable, Iterable, Iterator, Union
+from typing import Union
 
 from symseed.core import ops
 
@@ -88,7 +89,7 @@ class Term:
         assert self._vars is not None
         return self._vars
 
-    def children(self) -> Iterator["Term"]:
+    def children(self) -> Iterator[Term]:
         for a in self.args:
             if isinstance(a, Term):
                 yield a
@@ -101,10 +102,10 @@ _NODES: list[Term] = []
 
 #: (op, id of a, id of b) -> mk_cmp's result, and id of a -> mk_not's: a run builds the same
 #: comparisons over and over (every run of a path), and these skip the folding and the key
-_CMP_MEMO: dict[tuple[str, int, int], "Term"] = {}
-_NOT_MEMO: dict[int, "Term"] = {}
+_CMP_MEMO: dict[tuple[str, int, int], Term] = {}
+_NOT_MEMO: dict[int, Term] = {}
 #: (op, id of a, float) -> mk_cmp_float's result
-_CMP_FLOAT_MEMO: dict[tuple[str, int, float], "Term"] = {}
+_CMP_FLOAT_MEMO: dict[tuple[str, int, float], Term] = {}
 
 
 def reset_table() -> None:
@@ -160,7 +161,7 @@ def mk_const(value: object) -> Term:
 def _mk_const(value: object) -> Term:
     if isinstance(value, (bool,)) or type(value).__name__ == "bool_":
         return _intern("const", (bool(value),), BOOL)
-    if isinstance(value, int) or (hasattr(value, "dtype") and getattr(value, "dtype").kind in "iu"):
+    if isinstance(value, int) or (hasattr(value, "dtype") and value.dtype.kind in "iu"):
         return _intern("const", (int(value),), INT)  # type: ignore[call-overload]
     if isinstance(value, Fraction):
         return _intern("const", (value,), REAL)

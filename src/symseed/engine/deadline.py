@@ -19,8 +19,9 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Iterator, Optional
+from typing import Any
 
 from symseed.engine import tracer
 from symseed.engine.signals import DeadlineReached
@@ -41,11 +42,11 @@ class Interrupter:
     """Raises :class:`DeadlineReached` in the step function when it runs past ``deadline``
     (``time.monotonic()`` seconds; None: never)."""
 
-    def __init__(self, deadline: Optional[float]) -> None:
+    def __init__(self, deadline: float | None) -> None:
         self.deadline = deadline
         self._lock = threading.Lock()
-        self._armed_tid: Optional[int] = None
-        self._watchdog: Optional[threading.Thread] = None
+        self._armed_tid: int | None = None
+        self._watchdog: threading.Thread | None = None
         self._wake = threading.Event()
         self._closed = False
 
@@ -174,7 +175,7 @@ def _engine_frame(frame: Any) -> bool:
     return frame.f_code.co_filename.startswith(tracer._ENGINE_PARTS)
 
 
-def _set_async_exc(tid: int, exc: Optional[type]) -> None:
+def _set_async_exc(tid: int, exc: type | None) -> None:
     f = ctypes.pythonapi.PyThreadState_SetAsyncExc
     f.argtypes = (ctypes.c_ulong, ctypes.py_object)
     f.restype = ctypes.c_int

@@ -9,30 +9,34 @@ follows its path by construction, and validation replays it to catch non-determi
 
 from __future__ import annotations
 
-import copy
 import itertools
 import math
 import operator
-from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
 import time
 import traceback
 import zlib
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any, Callable, Iterable, Optional, Sequence
+from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
+from typing import Any
 
 import numpy as np
 
 from symseed.core import terms as T
 from symseed.engine import interval_reach, tracer
-from symseed.engine.libimpl import randomlib
-from symseed.engine.libimpl import patched
-from symseed.engine.proxy import make_var
 from symseed.engine.deadline import Interrupter
-from symseed.engine.signals import DeadlineReached, EngineSignal, PathTooDeep, Unsupported
-from symseed.engine.tracer import OTHER, outcome_literal
+from symseed.engine.libimpl import randomlib
+from symseed.engine.proxy import make_var
+from symseed.engine.signals import DeadlineReached, EngineSignal, Unsupported
 from symseed.engine.spec import Options, Var
-from symseed.errors import EngineLimitError, NondeterminismError, StepFunctionError, UnsupportedConstruct
+from symseed.engine.tracer import OTHER, outcome_literal
+from symseed.errors import (
+    EngineLimitError,
+    NondeterminismError,
+    StepFunctionError,
+    UnsupportedConstruct,
+)
 from symseed.solvers import intervals, numeric
 from symseed.solvers.evaluate import batch_violation, exact_delta
 from symseed.solvers.worker import SolverProcess
@@ -73,9 +77,9 @@ class Node:
     term: T.Term
     is_pin: bool = False
     child: dict[Any, str] = field(default_factory=dict)  # outcome -> status
-    other: Optional[str] = None  # multi-way: status of "a value not seen yet"
+    other: str | None = None  # multi-way: status of "a value not seen yet"
     #: the inputs of the run that first reached this node
-    point: Optional[dict] = None
+    point: dict | None = None
 
 
 class Goal:
@@ -115,7 +119,7 @@ class LeafRecord:
     witness: Point
     returns: Any
     #: (status, delta, returns) once the witness has been replayed (``validate_leaf``)
-    checked: Optional[tuple[str, float, Any]] = None
+    checked: tuple[str, float, Any] | None = None
 
 
 @dataclass
@@ -150,10 +154,10 @@ class Explorer:
 
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
                  action: Sequence[Var], fixed_action: dict[str, Any], options: Options,
-                 solver: SolverProcess, counters: Counters, deadline: Optional[float],
-                 on_path: Optional[Callable[[], None]] = None,
-                 path_budget: Optional[Callable[[], bool]] = None,
-                 interrupter: Optional[Interrupter] = None) -> None:
+                 solver: SolverProcess, counters: Counters, deadline: float | None,
+                 on_path: Callable[[], None] | None = None,
+                 path_budget: Callable[[], bool] | None = None,
+                 interrupter: Interrupter | None = None) -> None:
         self.call = call
         self.state = list(state)
         self.action = list(action)
@@ -173,8 +177,8 @@ class Explorer:
         self.pending: list[tuple[Key, Any]] = []
         #: ``time.monotonic()`` at which exploring pauses, between two goals (never inside one:
         #: a paused explorer resumes exactly as if it had not stopped); ``deadline`` ends it
-        self.pause_at: Optional[float] = None
-        self._stack: Optional[list[tuple[Key, Any]]] = None  # goals left, once exploring
+        self.pause_at: float | None = None
+        self._stack: list[tuple[Key, Any]] | None = None  # goals left, once exploring
         self._auto = False
         #: goals interval_reach left open, asked again with a larger budget once the stack is
         #: empty, in the order met; and for each goal attempted and still open, its next attempt,
@@ -191,12 +195,12 @@ class Explorer:
         self._abstract: dict[int, bool] = {}
         #: literal id -> (input, comparison, constant) when it compares an input with a constant
         #: exactly representable in float64, else None (``_simple_hold``)
-        self._simple: dict[int, Optional[tuple[str, str, Any]]] = {}
-        self._contracted: Optional[dict[str, tuple[float, float]]] = None
+        self._simple: dict[int, tuple[str, str, Any] | None] = {}
+        self._contracted: dict[str, tuple[float, float]] | None = None
         #: draws the points of ``_try_contracted`` (the numeric search keeps ``rng`` to itself)
         self._box_rng = np.random.default_rng([options.seed, zlib.crc32(key), 2])
         #: literal id -> its nodes in post-order (None: too large for interval evaluation)
-        self._lit_order: dict[int, Optional[list[T.Term]]] = {}
+        self._lit_order: dict[int, list[T.Term] | None] = {}
         self._set_box()
         self.rng = np.random.default_rng([options.seed, zlib.crc32(key)])
 
@@ -250,7 +254,7 @@ class Explorer:
                 args.append(int(point[v.name]) if v.type == "int" else float(point[v.name]))
         return args
 
-    def run(self, point: Point) -> tuple[tracer.Run, Any, Optional[BaseException]]:
+    def run(self, point: Point) -> tuple[tracer.Run, Any, BaseException | None]:
         """One concolic run. Returns the run, what the step returned (plain values), and the
         signal that cut it (PathTooDeep, DeadlineReached) if any, even when the step swallowed
         it. Unsupported constructs (swallowed or not) and exceptions of the step are raised."""
@@ -258,7 +262,7 @@ class Explorer:
         run = tracer.Run(self.options.max_depth)
         args = self.args_for(point, symbolic=True)
         out: Any = None
-        failure: Optional[BaseException] = None
+        failure: BaseException | None = None
         prev = tracer.activate(run)
         draws = randomlib.DrawSource(dict(point), True, self.draw_vars)
         prev_draws = randomlib.activate(draws)
@@ -313,7 +317,7 @@ class Explorer:
 
     # ------------------------------------------------------------------ the tree
 
-    def record(self, run: tracer.Run, point: Point, out: Any, cut: Optional[BaseException]) -> Key:
+    def record(self, run: tracer.Run, point: Point, out: Any, cut: BaseException | None) -> Key:
         prefix: Key = ()
         for term, outcome in run.decisions:
             is_pin = isinstance(outcome, tuple)
@@ -530,11 +534,11 @@ class Explorer:
         and the solver's assertion stack moves little between them."""
         self.pending.sort(key=lambda item: item[0])
 
-    def _infeasible(self, goal: "Goal") -> None:
+    def _infeasible(self, goal: Goal) -> None:
         goal.mark(INFEASIBLE)
         self.counters.infeasible += 1
 
-    def _unknown(self, goal: "Goal", path_lits: Sequence[T.Term], reason: str) -> None:
+    def _unknown(self, goal: Goal, path_lits: Sequence[T.Term], reason: str) -> None:
         goal.mark(UNKNOWN)
         self.unknown.append(UnknownRecord(goal.prefix + (goal.outcome,), tuple(path_lits), reason))
 
@@ -571,7 +575,7 @@ class Explorer:
     def _late(self) -> bool:
         return self.deadline is not None and time.monotonic() >= self.deadline
 
-    def _try(self, point: Point, goal: "Goal") -> Optional[Key]:
+    def _try(self, point: Point, goal: Goal) -> Key | None:
         if self._late():  # the goal stays unresolved; the explorer reports truncation
             return None
         point = self._inside(point)
@@ -595,7 +599,7 @@ class Explorer:
                 out[v.name] = numeric.midpoint(lo, hi) if isnan(x) else min(max(x, lo), hi)
         return out
 
-    def _try_around(self, point: Point, goal: "Goal", n: int) -> Optional[Key]:
+    def _try_around(self, point: Point, goal: Goal, n: int) -> Key | None:
         got = self._try(point, goal)
         if got is not None:
             return got
@@ -607,7 +611,7 @@ class Explorer:
                 return got
         return None
 
-    def _numeric(self, path_lits: list[T.Term], goal: "Goal", hint: Optional[Point]) -> Optional[Key]:
+    def _numeric(self, path_lits: list[T.Term], goal: Goal, hint: Point | None) -> Key | None:
         """Numeric search over the program's own float arithmetic."""
         self.counters.numeric_searches += 1
         for q in numeric.candidates(path_lits, self.box, self.rng, hint=hint,
@@ -635,7 +639,7 @@ class Explorer:
                 pt[v.name] = min(max(x, float(v.low)), float(v.high))  # type: ignore[arg-type]
         return pt
 
-    def _reach(self, goal: "Goal") -> Optional[Key]:
+    def _reach(self, goal: Goal) -> Key | None:
         """Find inputs whose run reaches ``goal``; mark it infeasible or unknown when there are
         none or none could be found. Returns the key reached, if any."""
         if goal.outcome is OTHER and goal.node.term.op == "var":
@@ -672,7 +676,7 @@ class Explorer:
             self.struggling = True
         if ans.status == "unsat":
             return self._infeasible_in_floats(goal, lits, path_lits, searched=False)
-        hint: Optional[Point] = None
+        hint: Point | None = None
         if ans.status == "sat":
             hint = self._point_from_model(ans.model)
             got = self._try_around(hint, goal, 6)
@@ -707,7 +711,7 @@ class Explorer:
         self._unknown(goal, path_lits, reason)
         return None
 
-    def _settled_by_intervals(self, goal: "Goal") -> bool:
+    def _settled_by_intervals(self, goal: Goal) -> bool:
         """Whether interval evaluation proves the goal's literal false everywhere in the box that
         the prefix's simple bounds leave: then no input reaches it, in the reals or in float64
         (the enclosures hold both), and no solver is asked."""
@@ -717,14 +721,14 @@ class Explorer:
             return False
         return intervals.decide(lit, self._prefix_box(goal.prefix), order) is False
 
-    def _interval_order(self, lit: T.Term) -> Optional[list[T.Term]]:
+    def _interval_order(self, lit: T.Term) -> list[T.Term] | None:
         """The literal's nodes in post-order, or None when it is too large for interval work."""
         if lit.id not in self._lit_order:
             nodes = T.postorder([lit])
             self._lit_order[lit.id] = nodes if len(nodes) <= _MAX_INTERVAL_NODES else None
         return self._lit_order[lit.id]
 
-    def _contracted_empty(self, goal: "Goal", path_lits: list[T.Term]) -> bool:
+    def _contracted_empty(self, goal: Goal, path_lits: list[T.Term]) -> bool:
         """Whether interval constraint propagation over the path's literals (those small enough)
         empties the box: then neither a real solution nor a float64 run takes the path."""
         small: list[T.Term] = []
@@ -742,7 +746,7 @@ class Explorer:
         self._contracted = intervals.contract(small, self._prefix_box(goal.prefix), orders)
         return self._contracted is None
 
-    def _try_contracted(self, goal: "Goal", path_lits: list[T.Term]) -> Optional[Key]:
+    def _try_contracted(self, goal: Goal, path_lits: list[T.Term]) -> Key | None:
         """Before z3 refines its abstraction: a few uniform points of the box that interval
         propagation left (``_contracted_empty``, just before) that satisfy the path condition in
         float64 are run (a thin sliver of the box is often all that is left)."""
@@ -780,7 +784,7 @@ class Explorer:
             self._boxes[prefix[:j + 1]] = box
         return box
 
-    def _next_value(self, goal: "Goal") -> Optional[Key]:
+    def _next_value(self, goal: Goal) -> Key | None:
         """An integer variable pinned to a value (``P[s]``, a categorical draw): its other values
         are enumerated directly (the smallest unseen one, from the inputs that reached the pin),
         before any solver call; when the bounds hold no unseen value, there is none."""
@@ -799,7 +803,7 @@ class Explorer:
         return self._try({**goal.node.point, name: x}, goal)
 
     def _infeasible_in_floats(self, goal: Goal, lits: list[T.Term], path_lits: list[T.Term],
-                              searched: bool) -> Optional[Key]:
+                              searched: bool) -> Key | None:
         """The path condition has no real solution; make sure no float64 run takes the path
         either (rounding can make a real-infeasible path feasible: ``x * 0.7 / 0.7 != x`` for a
         tenth of all x in [-1, 1]). First the float shadows (UNSAT: no float64 run takes it);
@@ -817,7 +821,7 @@ class Explorer:
         if fl.status == "unsat":
             self._infeasible(goal)
             return None
-        hint: Optional[Point] = None
+        hint: Point | None = None
         if fl.status == "sat":
             hint = self._point_from_model(fl.model)
             got = self._try_around(hint, goal, 64)
@@ -857,7 +861,7 @@ class Explorer:
         self._unknown(goal, path_lits, reason)
         return None
 
-    def _unresolved_reason(self, ans, lits: list[T.Term]) -> Optional[str]:
+    def _unresolved_reason(self, ans, lits: list[T.Term]) -> str | None:
         """None when cvc5 proves the condition infeasible; otherwise why it stays unknown."""
         if ans.status == "sat" and not ans.abstracted:
             return ("the exact solution has no float64 neighbour that follows the path "
@@ -955,7 +959,7 @@ _CMP_FLOAT = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": ope
               "eq": operator.eq, "ne": operator.ne}
 
 
-def _simple_form(lit: T.Term) -> Optional[tuple[str, str, Any]]:
+def _simple_form(lit: T.Term) -> tuple[str, str, Any] | None:
     if lit.op not in _CMP_FLOAT or lit.args[0].op != "var" or not lit.args[1].is_const:
         return None
     c = lit.args[1].value

@@ -13,7 +13,8 @@ every attempt."""
 
 from __future__ import annotations
 
-from typing import Any, Iterable, Optional
+from collections.abc import Iterable
+from typing import Any
 
 from symseed.core import terms as T
 from symseed.solvers import icp, numeric
@@ -48,7 +49,7 @@ def wanted(path_lits: list[T.Term]) -> bool:
     return any(n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING for n in nodes)
 
 
-def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = None) -> Optional[tuple]:
+def _first(ex: Any, goal: Any, points: Iterable[Any], limit: int | None = None) -> tuple | None:
     """Run the points until one reaches the goal (its key), the goal is resolved by another run,
     or the deadline: ``(key or None,)`` then; None when the points (or ``limit`` of them) ran out."""
     for i, q in enumerate(points):
@@ -61,7 +62,7 @@ def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = Non
 
 
 def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0, before: str = ""
-          ) -> tuple[Optional[tuple], str, str]:
+          ) -> tuple[tuple | None, str, str]:
     """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason),
     with the budgets of attempt ``level`` (:data:`LEVELS`). Verdicts: ``"done"`` (reached,
     resolved by another run, or the deadline), ``"infeasible"`` (every box pruned),

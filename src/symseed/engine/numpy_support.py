@@ -7,17 +7,27 @@ proxies are numpy object arrays, whose element loops call the proxies' own opera
 
 from __future__ import annotations
 
-import math
-from contextlib import contextmanager
-from typing import Any, Callable, Iterator
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from symseed.core import terms as T
 from symseed.engine import tracer
-from symseed.engine.proxy import (SymBool, SymNum, _check_nonzero, _cmp, _pow, _split,
-                                  const_proxy, fn_op, is_symbolic, register_numpy_protocol,
-                                  sqrt_op, wrap)
+from symseed.engine.proxy import (
+    SymBool,
+    SymNum,
+    _check_nonzero,
+    _cmp,
+    _pow,
+    _split,
+    const_proxy,
+    fn_op,
+    is_symbolic,
+    register_numpy_protocol,
+    sqrt_op,
+    wrap,
+)
 from symseed.engine.tracer import branch, unsupported
 
 

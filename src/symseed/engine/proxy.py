@@ -13,10 +13,11 @@ The concrete part is always computed by the very operation the program asked for
 from __future__ import annotations
 
 import math
-from math import isfinite as _isfinite  # unpatched: an analysis patches math.* with its models
 import operator
+from collections.abc import Callable
 from fractions import Fraction
-from typing import Any, Callable
+from math import isfinite as _isfinite  # unpatched: an analysis patches math.* with its models
+from typing import Any
 
 import numpy as np
 

@@ -6,7 +6,7 @@ import math
 import numbers
 import re
 from dataclasses import dataclass
-from typing import Any, Literal, Optional
+from typing import Any, Literal
 
 from symseed.core.bounds import Bounds, check_bounds
 from symseed.errors import UsageError
@@ -34,9 +34,9 @@ class Var:
 
     name: str
     type: VarType = "real"
-    low: Optional[float] = None
-    high: Optional[float] = None
-    values: Optional[tuple[Any, ...]] = None
+    low: float | None = None
+    high: float | None = None
+    values: tuple[Any, ...] | None = None
 
     def __post_init__(self) -> None:
         if not valid_name(self.name):
@@ -102,8 +102,8 @@ class Options:
         (``x * 0.7 / 0.7 != x``).
     """
 
-    max_paths: Optional[int] = 100_000
-    timeout: Optional[float] = None
+    max_paths: int | None = 100_000
+    timeout: float | None = None
     solver_timeout: float = 2.0
     max_depth: int = 1000
     seed: int = 0
@@ -112,7 +112,7 @@ class Options:
     cvc5_timeout: float = 2.0
     validate: bool = True
     assume_real_arithmetic: bool = False
-    sample_first: Optional[int] = None
+    sample_first: int | None = None
 
     def __post_init__(self) -> None:
         if self.max_paths is not None and self.max_paths < 1:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import sys
 from types import FrameType
-from typing import Any, Optional
+from typing import Any
 
 from symseed.core import terms as T
 from symseed.engine.signals import EngineSignal, PathTooDeep, Unsupported
@@ -23,7 +23,7 @@ class Run:
     __slots__ = ("decisions", "max_depth", "signal", "cut_at", "draws", "fixed")
 
     def __init__(self, max_depth: int) -> None:
-        self.decisions: list[tuple[T.Term, "bool | Pin"]] = []
+        self.decisions: list[tuple[T.Term, bool | Pin]] = []
         #: the random draws of this run, in order: name -> value (they are inputs of the path)
         self.draws: dict[str, Any] = {}
         #: integer variables pinned to one value on this path: a later condition on these alone
@@ -32,9 +32,9 @@ class Run:
         self.max_depth = max_depth
         #: the first engine signal raised during this run: if the step swallows it (a bare
         #: ``except:``), the explorer still sees it when the step returns
-        self.signal: Optional[EngineSignal] = None
+        self.signal: EngineSignal | None = None
         #: number of decisions when the first signal was raised (later ones are not the path's)
-        self.cut_at: Optional[int] = None
+        self.cut_at: int | None = None
 
     def raise_signal(self, sig: EngineSignal) -> EngineSignal:
         """Record ``sig`` (the first one wins) and return it, for the caller to raise."""
@@ -76,7 +76,7 @@ class Pin(tuple):
 
     __slots__ = ()
 
-    def __new__(cls, value: int) -> "Pin":
+    def __new__(cls, value: int) -> Pin:
         return super().__new__(cls, ("=", int(value)))
 
     @property
@@ -94,14 +94,14 @@ def outcome_literal(term: T.Term, outcome: object) -> T.Term:
     return T.literal(term, bool(outcome))
 
 
-_CURRENT: Optional[Run] = None
+_CURRENT: Run | None = None
 
 
-def current() -> Optional[Run]:
+def current() -> Run | None:
     return _CURRENT
 
 
-def activate(run: Optional[Run]) -> Optional[Run]:
+def activate(run: Run | None) -> Run | None:
     """Make ``run`` the current run; returns the previous one."""
     global _CURRENT
     prev = _CURRENT
@@ -122,10 +122,10 @@ def pin(term: T.Term, value: int) -> None:
         run.pin(term, value)
 
 
-def user_location() -> tuple[Optional[str], Optional[int], str]:
+def user_location() -> tuple[str | None, int | None, str]:
     """File and line of the innermost frame outside the engine, and a note naming the nearest
     frame outside numpy too when the innermost one is inside numpy."""
-    f: Optional[FrameType] = sys._getframe(1)
+    f: FrameType | None = sys._getframe(1)
     first = None
     while f is not None:
         fn = f.f_code.co_filename

@@ -22,8 +22,9 @@ from __future__ import annotations
 import copy
 import math
 import pickle
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -129,7 +130,7 @@ def _describe(env_id: str, u: Any, name: str) -> Attr:
                       "numbers, or a numpy array of ints or floats")
 
 
-def _space_bounds(space: Any, shape: tuple[int, ...]) -> Optional[tuple[list[float], list[float]]]:
+def _space_bounds(space: Any, shape: tuple[int, ...]) -> tuple[list[float], list[float]] | None:
     """Element bounds from a space describing a value of ``shape`` (None if it does not)."""
     from gymnasium import spaces
 
@@ -169,7 +170,7 @@ def _from_space(space: Any, attrs: Sequence[Attr]) -> dict[str, tuple[float, flo
 
     out: dict[str, tuple[float, float]] = {}
 
-    def put(a: Attr, b: Optional[tuple[list[float], list[float]]]) -> None:
+    def put(a: Attr, b: tuple[list[float], list[float]] | None) -> None:
         if b is not None:
             for nm, lo, hi in zip(a.names, *b):
                 out[nm] = (lo, hi)
@@ -197,7 +198,7 @@ def _from_space(space: Any, attrs: Sequence[Attr]) -> dict[str, tuple[float, flo
     return out
 
 
-def layout(env_id: str, u: Any, observation_space: Any, state_attrs: Optional[Sequence[str]],
+def layout(env_id: str, u: Any, observation_space: Any, state_attrs: Sequence[str] | None,
            overrides: Sequence[Var]) -> Layout:
     """The state variables of ``env.unwrapped`` (``u``), after ``reset(seed=0)``."""
     if state_attrs is None:

@@ -34,8 +34,17 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from symseed.experiments.stats import (INCONCLUSIVE, NOT_SUPPORTED, SUPPORTED, Estimate, diff_ci,
-                                       iqm_ci, mean_ci, prob_improvement, verdict_greater)
+from symseed.experiments.stats import (
+    INCONCLUSIVE,
+    NOT_SUPPORTED,
+    SUPPORTED,
+    Estimate,
+    diff_ci,
+    iqm_ci,
+    mean_ci,
+    prob_improvement,
+    verdict_greater,
+)
 
 PROTOCOLS = ("standard", "paper10")
 #: (env_id, algo, base): the runs compared with each other

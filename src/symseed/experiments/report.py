@@ -485,8 +485,7 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     The results table is rebuilt first from the runs' records (``records``, default
     ``RESULTS_DIR/records``), so the report always covers exactly the finished runs."""
     from symseed.experiments.results import read_table
-    from symseed.experiments.runner import (load_sweep, read_manifest, sweep_records,
-                                            write_table)
+    from symseed.experiments.runner import load_sweep, read_manifest, sweep_records, write_table
 
     rd = Path(results_dir)
     sweep = load_sweep(rd)

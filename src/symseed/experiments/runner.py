@@ -28,7 +28,7 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -39,8 +39,13 @@ from symseed.experiments import batched
 from symseed.experiments.backends import Backend, LocalBackend, Task
 from symseed.experiments.config import RunSpec, SweepConfig, expand
 from symseed.experiments.files import atomic_write, public
-from symseed.experiments.records import (check_record, compact_record, read_record, record_path,
-                                         write_record)
+from symseed.experiments.records import (
+    check_record,
+    compact_record,
+    read_record,
+    record_path,
+    write_record,
+)
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -366,7 +371,7 @@ def git_commit() -> str | None:
 
 
 def _now() -> str:
-    return datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
 class _Progress:
@@ -380,8 +385,14 @@ class _Progress:
 
     def __enter__(self) -> _Progress:
         if self.bar:
-            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                                       TimeElapsedColumn, TimeRemainingColumn)
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
 
             self._progress = Progress(
                 TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TextColumn("elapsed"),

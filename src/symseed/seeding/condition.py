@@ -10,13 +10,13 @@ state it accepts is still confirmed by a concrete replay (:mod:`symseed.seeding.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from fractions import Fraction
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from symseed.core import ops
-from symseed.core import terms as T
+from symseed.core import ops, terms as T
 from symseed.errors import UsageError
 from symseed.solvers.compiled import predicate_fn
 

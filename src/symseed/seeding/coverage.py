@@ -10,8 +10,9 @@ each over its bounds.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -105,8 +106,8 @@ def _default_actions(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     return [dict(c) for c in itertools.product(*axes)]
 
 
-def coverage(partitioning: Any, states: Any, actions: Optional[Iterable[Any]] = None, *,
-             replayer: Optional[Replayer] = None) -> Coverage:
+def coverage(partitioning: Any, states: Any, actions: Iterable[Any] | None = None, *,
+             replayer: Replayer | None = None) -> Coverage:
     """Which partitions of ``partitioning`` (a Partitioning, its JSON, or a SeedSet) the
     ``states`` hit: an (n, d) array or a sequence of tuples/mappings in state order.
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -76,9 +76,9 @@ class StartDistribution:
     environment reset itself.
     """
 
-    def __init__(self, env_id: str, seeds: Optional[SeedSet], p_seed: float,
+    def __init__(self, env_id: str, seeds: SeedSet | None, p_seed: float,
                  base: str = "uniform",
-                 standard: Optional[Callable[[np.random.Generator], tuple[float | int, ...]]]
+                 standard: Callable[[np.random.Generator], tuple[float | int, ...]] | None
                  = None) -> None:
         self.env_id = env_id
         self.base = check_base(base)

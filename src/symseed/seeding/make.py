@@ -26,8 +26,9 @@ import inspect
 import json
 import os
 import sys
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping, Optional
+from typing import Any
 
 import numpy as np
 
@@ -61,15 +62,15 @@ def check_options(k: Any, method: Any, noise: Any) -> float | None:
     return float(noise)
 
 
-def _env_id_of(target: str) -> Optional[str]:
+def _env_id_of(target: str) -> str | None:
     if target.startswith("--env "):
         return target[len("--env "):].split(" (", 1)[0].strip()
     return None
 
 
 def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
-               noise: Optional[float] = None, seed: int = 0,
-               replay: "Replayer | bool" = True, env_id: Optional[str] = None) -> SeedSet:
+               noise: float | None = None, seed: int = 0,
+               replay: Replayer | bool = True, env_id: str | None = None) -> SeedSet:
     """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON dict.
 
     ``replay``: True confirms every sampled state by a run of the step function (the
@@ -99,7 +100,7 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
     state_names = [v.name for v in svars]
     sym_actions = [v.name for v in avars if v.symbolic]
     if replay is True:
-        replayer: Optional[Replayer] = Replayer.from_partitioning(partitioning)
+        replayer: Replayer | None = Replayer.from_partitioning(partitioning)
     elif replay is False:
         replayer = None
     else:
@@ -213,7 +214,7 @@ def _code_fingerprint() -> str:
 
 
 def cache_key(env_id: str, partition_options: Mapping[str, Any], k: int, method: str,
-              noise: Optional[float], seed: int) -> str:
+              noise: float | None, seed: int) -> str:
     from symseed.version import __version__
 
     try:
@@ -245,8 +246,8 @@ def partition_env(env_id: str, **partition_options: Any) -> Any:
 
 
 def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
-                  noise: Optional[float] = None, seed: int = 0,
-                  cache_dir: "str | os.PathLike[str] | None" = None,
+                  noise: float | None = None, seed: int = 0,
+                  cache_dir: str | os.PathLike[str] | None = None,
                   **partition_options: Any) -> SeedSet:
     """Partition environment ``env_id`` and sample its seeds, cached on disk.
 
@@ -261,7 +262,7 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
 
     state_spec(env_id)  # a known id, with bounds (UsageError otherwise)
     key = cache_key(env_id, partition_options, k, method, scale, seed)
-    path: Optional[Path] = None
+    path: Path | None = None
     if cache_dir is not False:
         folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
         path = folder / f"seeds-{key}.json"

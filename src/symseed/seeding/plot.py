@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -39,7 +40,7 @@ def _matplotlib() -> Any:
     return plt
 
 
-def load_for_plot(path: str | os.PathLike[str]) -> tuple[dict[str, Any], Optional[SeedSet]]:
+def load_for_plot(path: str | os.PathLike[str]) -> tuple[dict[str, Any], SeedSet | None]:
     """The partitioning (and seeds) of a ``symseed.partitioning/1`` or ``symseed.seeds/1`` file."""
     data = read_json_file(path)
     schema = data.get("schema") if isinstance(data, dict) else None
@@ -64,8 +65,8 @@ def _panel_key(p: Mapping[str, Any], enumerated: Sequence[str]) -> tuple:
 
 
 def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str], *,
-                    seeds: Optional[SeedSet] = None, x: Optional[str] = None,
-                    y: Optional[str] = None, fix: Optional[Mapping[str, float]] = None,
+                    seeds: SeedSet | None = None, x: str | None = None,
+                    y: str | None = None, fix: Mapping[str, float] | None = None,
                     resolution: int = 400) -> Path:
     """Draw the partitions (and seeds) to the PNG ``out`` (written atomically); returns its path."""
     out = Path(out)

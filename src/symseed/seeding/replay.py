@@ -10,7 +10,8 @@ the JSON of one, whose ``target`` is loaded again (``--env ID`` or ``module:func
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping, Optional, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.libimpl import patched
@@ -37,7 +38,7 @@ class Replayer:
 
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
                  action: Sequence[Var], module_globals: Sequence[dict],
-                 options: Optional[Options] = None) -> None:
+                 options: Options | None = None) -> None:
         self.call = call
         self.state = tuple(state)
         self.action = tuple(action)
@@ -51,7 +52,7 @@ class Replayer:
 
     # -- construction --------------------------------------------------------------------
     @classmethod
-    def from_partitioning(cls, partitioning: Any) -> "Replayer":
+    def from_partitioning(cls, partitioning: Any) -> Replayer:
         """From a :class:`Partitioning` (in memory) or its JSON dict (target loaded again)."""
         if isinstance(partitioning, Mapping):
             return cls._from_json(partitioning)
@@ -64,7 +65,7 @@ class Replayer:
         return r
 
     @classmethod
-    def _from_json(cls, d: Mapping[str, Any]) -> "Replayer":
+    def _from_json(cls, d: Mapping[str, Any]) -> Replayer:
         from symseed.targets import env_target, function_target
 
         state, action = vars_from_json(d["state"]), vars_from_json(d["action"])

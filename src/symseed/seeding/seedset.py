@@ -16,9 +16,10 @@ import json
 import math
 import os
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal, Mapping, Optional
+from typing import Any, Literal
 
 import numpy as np
 
@@ -30,7 +31,7 @@ ORIGINS = ("witness", "noise", "walk")
 Origin = Literal["witness", "noise", "walk"]
 
 
-def read_json_file(path: "str | os.PathLike[str]", what: str = "") -> Any:
+def read_json_file(path: str | os.PathLike[str], what: str = "") -> Any:
     """The JSON value in ``path``; a missing or unreadable file is a :class:`UsageError`
     (``what`` prefixes the message, e.g. ``"--from: "``)."""
     if not isinstance(path, (str, os.PathLike)):  # open(int) would read, then close, that fd
@@ -52,7 +53,7 @@ class Seed:
     state: Mapping[str, float | int]
     origin: Origin
     #: values of continuous action variables the state replays its partition with (if any)
-    action: Optional[Mapping[str, float | int]] = None
+    action: Mapping[str, float | int] | None = None
     #: True for a witness whose partition is ``delta-sat`` (the float program takes the path,
     #: the real-valued condition misses by delta)
     delta_sat: bool = False
@@ -67,7 +68,7 @@ class Seed:
         return out
 
     @classmethod
-    def from_json(cls, d: Mapping[str, Any]) -> "Seed":
+    def from_json(cls, d: Mapping[str, Any]) -> Seed:
         try:
             origin = d["origin"]
             if origin not in ORIGINS:
@@ -100,7 +101,7 @@ class SeedSet:
 
     partitioning: Mapping[str, Any]
     seeds: tuple[Seed, ...]
-    env_id: Optional[str] = None
+    env_id: str | None = None
     sampler: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -145,7 +146,7 @@ class SeedSet:
                 "sampler": dict(self.sampler)}
 
     @classmethod
-    def from_json(cls, d: Mapping[str, Any]) -> "SeedSet":
+    def from_json(cls, d: Mapping[str, Any]) -> SeedSet:
         if not isinstance(d, Mapping) or d.get("schema") != SCHEMA:
             got = d.get("schema") if isinstance(d, Mapping) else type(d).__name__
             raise UsageError(f"expected a {SCHEMA} seed file, got schema {got!r}")
@@ -155,7 +156,7 @@ class SeedSet:
         return cls(d["partitioning"], seeds, d.get("env_id"), dict(d.get("sampler") or {}))
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> "SeedSet":
+    def load(cls, path: str | os.PathLike[str]) -> SeedSet:
         return cls.from_json(read_json_file(path, "seed file: "))
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -176,7 +177,7 @@ class SeedSet:
             raise
 
     # -- checks --------------------------------------------------------------------------
-    def validate(self, env_id: str) -> "SeedSet":
+    def validate(self, env_id: str) -> SeedSet:
         """Check the seeds against environment ``env_id``: the file is for it (when it says),
         its state variables are the environment's, and every value lies in the bounds of
         :func:`symseed.envs.state_spec` (integers on their lattice). Returns self.

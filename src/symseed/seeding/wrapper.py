@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Optional, cast
+from typing import Any, cast
 
 import gymnasium as gym
 
@@ -43,8 +43,8 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
     ``symseed.seeds/1`` file, or None with ``p_seed=0`` (the uniform baseline).
     """
 
-    def __init__(self, env: gym.Env, seeds: "SeedSet | str | os.PathLike[str] | None" = None,
-                 p_seed: float = 1.0, env_id: Optional[str] = None,
+    def __init__(self, env: gym.Env, seeds: SeedSet | str | os.PathLike[str] | None = None,
+                 p_seed: float = 1.0, env_id: str | None = None,
                  base: str = "uniform") -> None:
         gym.utils.RecordConstructorArgs.__init__(self, seeds=seeds, p_seed=p_seed, env_id=env_id,
                                                  base=base)
@@ -75,7 +75,7 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self.distribution.p_seed = value
         return self.distribution.p_seed
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict[str, Any]] = None):
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         if options and options.get("state") is not None:
             if self._native:
                 obs, info = self.env.reset(seed=seed, options=options)

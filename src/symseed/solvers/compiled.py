@@ -22,18 +22,18 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
+from collections.abc import Callable, Mapping, Sequence
 from fractions import Fraction
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
-from symseed.core import ops
-from symseed.core import terms as T
+from symseed.core import ops, terms as T
 
 _COMPARE = ops.names("compare")
 _ISFINITE = math.isfinite
 _CACHE_SIZE = 512
-_cache: "OrderedDict[tuple, Callable[..., Any]]" = OrderedDict()
+_cache: OrderedDict[tuple, Callable[..., Any]] = OrderedDict()
 
 
 class _Gen:

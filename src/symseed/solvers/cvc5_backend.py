@@ -6,8 +6,9 @@ so it is called under a small resource limit, inside the killable solver process
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any
 
 import cvc5
 from cvc5 import Kind

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-from math import isfinite  # unpatched: an analysis patches math.* with its models
+from collections.abc import Mapping
 from fractions import Fraction
-from typing import Any, Mapping
+from math import isfinite  # unpatched: an analysis patches math.* with its models
+from typing import Any
 
 import mpmath
 import numpy as np
 
-from symseed.core import ops
-from symseed.core import terms as T
+from symseed.core import ops, terms as T
 
 _MP_DPS = 60
 _CMP = ops.names("compare")

@@ -206,7 +206,6 @@ def _monotone(sh: _Shadows, lid: int) -> list[Any]:
     rounding to nearest is monotone and leaves floats unchanged, so ``fl(e) > c`` needs
     ``e > c``, ``fl(e) <= c`` needs ``e`` below the midpoint between ``c`` and the next float,
     and so on. The error bounds alone lose this (``p + v > 0.6`` with ``p <= 0.6``, ``v < 0``)."""
-    import math
 
     tr = sh.tr
     op, args = tr.ops[lid]

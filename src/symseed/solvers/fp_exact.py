@@ -13,8 +13,9 @@ not float64 values) answers "unknown".
 from __future__ import annotations
 
 import struct
+from collections.abc import Callable
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any
 
 import z3
 

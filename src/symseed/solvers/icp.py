@@ -23,15 +23,14 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any, Callable, Iterator, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
-from symseed.core import ops
-from symseed.core import terms as T
-from symseed.core import enclosures as E
+from symseed.core import enclosures as E, ops, terms as T
 from symseed.solvers.numeric import Box
 
 _CMP = ("lt", "le", "gt", "ge", "eq", "ne")
@@ -282,8 +281,8 @@ class Search:
     certain boxes first as found, then of delta-feasible ones); ``outcome`` tells the end."""
 
     def __init__(self, lits: Sequence[T.Term], box: Box, max_boxes: int = 200_000,
-                 seconds: float = 5.0, batch: int = 2048, stop: Optional[Callable[[], bool]] = None,
-                 max_candidates: int = 16, rng: Optional[np.random.Generator] = None,
+                 seconds: float = 5.0, batch: int = 2048, stop: Callable[[], bool] | None = None,
+                 max_candidates: int = 16, rng: np.random.Generator | None = None,
                  probe_every: int = 16, probe_points: int = 4096, centred: bool = True) -> None:
         self.lits = list(lits)
         self.box = box
@@ -477,7 +476,7 @@ class _Centered:
                 # 1/b by its slope -1/b^2, then the product rule
                 out.append(f"    IAL, IAH = E.i_div(ones, ones, AL{b.id}, AH{b.id}); ICL, ICH = E.i_div(ones, ones, CL{b.id}, CH{b.id})")
                 out.append(f"    _hl, _hh = np.minimum(AL{b.id}, CL{b.id}), np.maximum(AH{b.id}, CH{b.id})")
-                out.append(f"    _dl, _dh = E.i_mul(_hl, _hh, _hl, _hh); _dl, _dh = E.i_div(-ones, -ones, _dl, _dh)")
+                out.append("    _dl, _dh = E.i_mul(_hl, _hh, _hl, _hh); _dl, _dh = E.i_div(-ones, -ones, _dl, _dh)")
                 out.append(f"    ISL, ISH = E.i_mul(_dl, _dh, SL{b.id}, SH{b.id}); IRL, IRH = E.i_mul(_dl, _dh, RL{b.id}, RH{b.id})")
                 out.append(f"    AL{i}, AH{i} = E.i_div(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
                 out.append(f"    CL{i}, CH{i} = E.i_mul(CL{a.id}, CH{a.id}, ICL, ICH)")

@@ -12,11 +12,10 @@ literal over a box without a solver (:func:`decide`).
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
 from math import ceil, floor, isfinite  # unpatched: an analysis patches math.*
-from typing import Iterable, Mapping
 
-from symseed.core import ops
-from symseed.core import terms as T
+from symseed.core import ops, terms as T
 
 _FULL = (-math.inf, math.inf)
 _meet = ops.SCALAR.meet

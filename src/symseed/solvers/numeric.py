@@ -8,8 +8,8 @@ follows the path.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Callable, Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -53,7 +53,7 @@ def _sample(box: Box, rng: np.random.Generator, n: int, center: Mapping[str, flo
 def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
                hint: Mapping[str, float] | None = None, rounds: int = 4,
                batch: int = 4096, local: int = 2,
-               stop: Optional[Callable[[], bool]] = None) -> Iterator[dict[str, float | int]]:
+               stop: Callable[[], bool] | None = None) -> Iterator[dict[str, float | int]]:
     """Points likely to satisfy ``lits``, best first: sampled points with zero violation, then
     the results of local minimisation from the best samples. ``stop()`` true ends the search
     (checked between batches and during local minimisation)."""
@@ -142,7 +142,7 @@ def float_neighbours(point: Mapping[str, float | int], box: Box, rng: np.random.
 
 def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
             starts: Sequence[Mapping[str, float | int]] = (), batch: int = 4096, rounds: int = 10,
-            elite: int = 256, patience: int = 2, stop: Optional[Callable[[], bool]] = None
+            elite: int = 256, patience: int = 2, stop: Callable[[], bool] | None = None
             ) -> Iterator[dict[str, float | int]]:
     """Points likely to satisfy ``lits``, for thin regions that uniform sampling misses: a
     cross-entropy search over the box (vectorised, through the compiled condition). The first

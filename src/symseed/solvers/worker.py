@@ -18,12 +18,12 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any, Iterable
+from typing import Any
 
-from symseed.core import ops
-from symseed.core import terms as T
+from symseed.core import ops, terms as T
 from symseed.lifetime import die_with_parent
 
 Node = tuple[int, str, str, tuple]
@@ -472,7 +472,7 @@ class SolverProcess:
                 pass
         self._kill()
 
-    def __enter__(self) -> "SolverProcess":
+    def __enter__(self) -> SolverProcess:
         return self
 
     def __exit__(self, *exc: object) -> None:

@@ -8,8 +8,9 @@ validated by running the program. ``sqrt`` and ``floor`` are encoded exactly.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from fractions import Fraction
-from typing import Any, Callable
+from typing import Any
 
 import z3
 from z3.z3 import _to_expr_ref

@@ -65,8 +65,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
-from flax import linen as nn
-from flax import struct
+from flax import linen as nn, struct
 from flax.core.frozen_dict import FrozenDict
 from flax.training.train_state import TrainState
 from rejax import DQN, PPO, SAC, TD3

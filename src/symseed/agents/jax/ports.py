@@ -28,8 +28,9 @@ copied by the reset's select.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -65,8 +66,7 @@ class Port:
 def make_port(env_id: str, env_kwargs: dict[str, Any] | None = None) -> Port:
     """The JAX port of ``env_id`` from :mod:`symseed.envs.jax` (UsageError naming the ported
     ids, for any other)."""
-    from symseed.envs import jax as jax_envs
-    from symseed.envs import state_spec
+    from symseed.envs import jax as jax_envs, state_spec
 
     if env_id not in jax_envs.PORTED_IDS:
         raise UsageError(f"impl 'jax': {env_id} has no JAX port (ported: "

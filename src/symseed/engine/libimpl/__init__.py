@@ -25,8 +25,9 @@ import builtins
 import os
 import sys
 import sysconfig
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Iterator
+from typing import Any
 
 from symseed.engine import numpy_support as nps
 from symseed.engine.libimpl import mathlib, numpylib, randomlib

@@ -8,7 +8,8 @@ term models it (piecewise functions record their decisions, like any branch).
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 from symseed.core import terms as T
 from symseed.engine.proxy import _pow, _split, fn_op, is_symbolic, sqrt_op, wrap

@@ -9,17 +9,21 @@ on the numpy module into :data:`PATCHES`.
 
 from __future__ import annotations
 
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from symseed.engine import numpy_support as nps
 from symseed.core import terms as T
-from symseed.engine.libimpl.mathlib import MODELS as MATH
-from symseed.engine.libimpl.mathlib import atan2_model, copysign, finite_on_path, hypot_model
+from symseed.engine import numpy_support as nps
+from symseed.engine.libimpl.mathlib import (
+    atan2_model,
+    copysign,
+    finite_on_path,
+    hypot_model,
+)
 from symseed.engine.proxy import SymBool, SymNum, _split, is_symbolic
-from symseed.engine.tracer import branch, unsupported
-
+from symseed.engine.tracer import unsupported
 
 # --------------------------------------------------------------------------- scalar types
 

@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 import os
 import random as _random
-from typing import Any, Optional, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -64,10 +65,10 @@ class DrawSource:
         return SymNum(value, T.mk_var(name, T.INT if kind == "int" else T.REAL))
 
 
-_SOURCE: Optional[DrawSource] = None
+_SOURCE: DrawSource | None = None
 
 
-def activate(source: Optional[DrawSource]) -> Optional[DrawSource]:
+def activate(source: DrawSource | None) -> DrawSource | None:
     """Make ``source`` the draws' source; returns the previous one."""
     global _SOURCE
     prev = _SOURCE
@@ -75,7 +76,7 @@ def activate(source: Optional[DrawSource]) -> Optional[DrawSource]:
     return prev
 
 
-def current() -> Optional[DrawSource]:
+def current() -> DrawSource | None:
     return _SOURCE
 
 
@@ -117,7 +118,7 @@ def draw_int(method: str, low: int, high: int) -> Any:
     return _source(f"{method}()").draw(method, "int", low, high)
 
 
-def draw_index(method: str, n: int, p: Optional[Sequence[float]] = None) -> int:
+def draw_index(method: str, n: int, p: Sequence[float] | None = None) -> int:
     """A categorical draw of an index below ``n`` (only where ``p`` is positive): an integer
     draw over the support, decided value by value (later code sees a plain index)."""
     if p is None:
@@ -189,7 +190,7 @@ class SymbolicGenerator:
         raise unsupported(f"{self._owner}'s step calls np_random.{name}(), which symseed does not "
                           "model as an input (random, uniform, integers and choice are modelled)")
 
-    def __deepcopy__(self, memo: dict) -> "SymbolicGenerator":
+    def __deepcopy__(self, memo: dict) -> SymbolicGenerator:
         return self
 
 

@@ -39,8 +39,7 @@ import numpy as np
 from flax import struct
 from gymnax.environments import environment, spaces
 
-from symseed.envs import is_terminal as python_is_terminal
-from symseed.envs import state_spec
+from symseed.envs import is_terminal as python_is_terminal, state_spec
 from symseed.errors import UsageError
 
 #: ``base``: uniform over the state bounds (integers on their lattice), terminal draws redrawn

@@ -11,8 +11,7 @@ import jax.numpy as jnp
 from flax import struct
 from gymnax.environments import environment, spaces
 
-from symseed.envs import braking_car as py
-from symseed.envs import braking_car_continuous as py_continuous
+from symseed.envs import braking_car as py, braking_car_continuous as py_continuous
 from symseed.envs.jax.base import SeededEnvironment
 
 

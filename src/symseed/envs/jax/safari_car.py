@@ -34,7 +34,7 @@ def step(p: jax.Array, v: jax.Array, a: jax.Array
     v = jnp.where(wall, 0.0, v)
     p = jnp.where(p >= 2.4, 2.4, p)
     reward = jnp.where(p == 2.4, 1000.0,
-                       jnp.where(jnp.logical_and(0.6 <= p, p <= 0.65), 1.0, -1.0))
+                       jnp.where(jnp.logical_and(p >= 0.6, p <= 0.65), 1.0, -1.0))
     return p, v, reward, p >= 2.4
 
 
