@@ -95,10 +95,10 @@ def bench_evaluation(conds, box) -> dict[str, Any]:
         t_compile0 = time.perf_counter()
         fb, fs = violation_fn(lits), violation_fn(lits, scalar=True)
         t_compile = time.perf_counter() - t_compile0
-        interp_b = _per_call(lambda: _interpreted_violation(lits, pts, order), 5)
-        comp_b = _per_call(lambda: fb(pts), 20)
-        interp_1 = _per_call(lambda: _interpreted_violation(lits, one_arr, order), 50)
-        comp_1 = _per_call(lambda: fs(one), 500)
+        interp_b = _per_call(lambda lits=lits, order=order: _interpreted_violation(lits, pts, order), 5)
+        comp_b = _per_call(lambda fb=fb: fb(pts), 20)
+        interp_1 = _per_call(lambda lits=lits, order=order: _interpreted_violation(lits, one_arr, order), 50)
+        comp_1 = _per_call(lambda fs=fs: fs(one), 500)
         assert np.allclose(fb(pts), _interpreted_violation(lits, pts, order))
         rows.append({"nodes": len(order), "literals": len(lits), "compile_s": t_compile,
                      "interpreter_batch_s": interp_b, "compiled_batch_s": comp_b,

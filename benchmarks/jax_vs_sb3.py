@@ -136,7 +136,7 @@ def markdown(data: dict[str, Any]) -> str:
              "| env | algo | impl | runs x budget | workers | wall s | steps/wall s | "
              "steps/CPU s | JAX/SB3 (wall) | JAX/SB3 (CPU) | other cores busy | load |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for key, p in data["throughput"].items():
+    for p in data["throughput"].values():
         for impl in ("jax", "sb3"):
             r = p[impl]
             ratio = (f"**{p['ratio_wall']}**", f"{p['ratio_cpu']}") if impl == "jax" else ("", "")

@@ -337,7 +337,7 @@ def bench_cli(label: str, args: list[str], n: int) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as d:
         js = os.path.join(d, "out.json")
         full = cmd + ["partition", *args, "--no-progress", "--json", js]
-        for i in range(n):
+        for _ in range(n):
             t0 = time.perf_counter()
             p = subprocess.run(full, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                text=True, timeout=300)
@@ -346,7 +346,8 @@ def bench_cli(label: str, args: list[str], n: int) -> dict[str, Any]:
             if p.returncode not in (0,):
                 log(f"cli {label}: exit {p.returncode}: {p.stderr.strip()[-500:]}")
             if os.path.exists(js):
-                d_ = json.load(open(js))
+                with open(js) as f:
+                    d_ = json.load(f)
                 stats = {"partitions": len(d_["partitions"]), "unknown": len(d_["unknown"]),
                          "infeasible": d_["infeasible"], "truncated": d_["truncated"],
                          "stats": d_["stats"]}
@@ -610,7 +611,7 @@ def bench_scaling(family: str, ks: list[int], mods: GeneratedModules) -> dict[st
         reps = 3  # a single run of a large k is at the mercy of a moment of load
         times, r = [], None
         for _ in range(reps):
-            t, r = timed(lambda: symseed.partition(fn, state=state))
+            t, r = timed(lambda fn=fn, state=state: symseed.partition(fn, state=state))
             times.append(t)
         assert r is not None
         expected = 2 ** k
@@ -661,7 +662,7 @@ def bench_deep(Ls: list[int], mods: GeneratedModules) -> dict[str, Any]:
     for L in Ls:
         src, state = source_deep(L)
         fn = mods.load(f"_symseed_bench_deep_{L}", src)
-        t, r = timed(lambda: symseed.partition(fn, state=state))
+        t, r = timed(lambda fn=fn, state=state: symseed.partition(fn, state=state))
         returns = sorted(p.returns for p in r.partitions)
         valid = (returns == list(range(L + 1)) and not r.unknown and not r.truncated
                  and all(p.status in ("sat", "delta-sat") for p in r.partitions))
@@ -708,7 +709,7 @@ def bench_sampling(mods: GeneratedModules, n: int, kmax: int) -> dict[str, Any]:
             run(symseed.Options(sample_first=c))  # warm-up
         for _ in range(n):
             for c in SAMPLE_COUNTS:
-                dt, r = timed(lambda c=c: run(symseed.Options(sample_first=c)))
+                dt, r = timed(lambda c=c, run=run: run(symseed.Options(sample_first=c)))
                 times[c].append(dt)
                 last[c] = r
         base = statistics.median(times[0])  # sampling off

@@ -13,7 +13,7 @@ import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from symseed.solvers.worker import SolverProcess
 
 SCHEMA = "symseed.partitioning/1"
 
-VarSpec = Union[Var, tuple, list, range]
+VarSpec = Var | tuple | list | range
 
 
 class FrozenDict(dict):
@@ -318,7 +318,8 @@ def as_vars(spec: None | Sequence[Var] | Mapping[str, VarSpec], role: str) -> tu
                 out.append(s)
             elif isinstance(s, range):
                 if s.step != 1 or len(s) == 0:
-                    raise UsageError(f"An integer {role} variable needs a non-empty range with step 1, got {s!r} for {name!r}")
+                    raise UsageError(f"An integer {role} variable needs a non-empty range with step 1, "
+                                     f"got {s!r} for {name!r}")
                 out.append(Var(name, "int", s.start, s.stop - 1))
             elif isinstance(s, list):
                 kind: VarType = "int" if all(isinstance(x, (int, np.integer)) for x in s) else "real"

@@ -4,6 +4,7 @@ jax (the paper-budget preset's deep pairs are impl: jax)."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import types
 from typing import Any
@@ -27,7 +28,5 @@ def test_hostile_impl_jax_never_runs_the_sb3_path(monkeypatch: pytest.MonkeyPatc
     monkeypatch.setitem(sys.modules, "symseed.agents.jax", fake)
     monkeypatch.setattr(agents_run, "make_learner", sb3_path)
     cfg = default_config("CartPole-v1", "dqn", impl="jax", budget_steps=100)
-    try:
+    with contextlib.suppress(UsageError):  # refused in one line: fine too
         assert agents_run.run(cfg) == "jax ran"
-    except UsageError:
-        pass  # refused in one line: fine too

@@ -170,7 +170,7 @@ def test_session_evaluation_schedule():
     s = Session(make_task("chain"), budget_steps=None, episodes=10, eval_every=3,
                 eval_unit="episodes",
                 evaluate=lambda learner, ep, st: calls.append((ep, st)) or [])
-    for i in range(7):  # episodes 1..7, then one check: marks 3 and 6 both passed
+    for _ in range(7):  # episodes 1..7, then one check: marks 3 and 6 both passed
         s.add_steps(2)
         s.end_episode(0.0, 2, False, -1)
     s.maybe_evaluate(None)

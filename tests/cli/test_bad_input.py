@@ -241,7 +241,8 @@ def test_env_constructor_that_rejects_a_value(capsys, tmp_path):
     ("CartPole-v1", "gravity=9.8",
      "--env-kwarg gravity: 'CartPole-v1' takes no keyword argument 'gravity' (its keywords: "
      "sutton_barto_reward, render_mode)"),
-    ("Pendulum-v1", "g=fast", "--env-kwarg g: 'Pendulum-v1' expects a number for 'g', default 10.0, got the text 'fast'"),
+    ("Pendulum-v1", "g=fast",
+     "--env-kwarg g: 'Pendulum-v1' expects a number for 'g', default 10.0, got the text 'fast'"),
 ])
 def test_env_kwarg_of_the_wrong_type_or_name(capsys, tmp_path, env_id, kwarg, fragment):
     refused(["--env", env_id, "--env-kwarg", kwarg], capsys, tmp_path, fragment)

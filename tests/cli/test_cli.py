@@ -255,7 +255,8 @@ SAFARI = "examples/safari.py:step"
     ([SAFARI, "--env", "CartPole-v1"], ["give either a TARGET or --env ID, not both"]),
     (["--env", "NoSuchEnv-v0"], ["Unknown or unusable environment id 'NoSuchEnv-v0'"]),
     (["--env", "CartPole-v1", "--state", "foo=0:1"],
-     ["--state names 'foo', which is not a state variable of 'CartPole-v1' (its state variables: x, x_dot, theta, theta_dot)"]),
+     ["--state names 'foo', which is not a state variable of 'CartPole-v1' "
+      "(its state variables: x, x_dot, theta, theta_dot)"]),
     (["--env", "CartPole-v1", "--action", "u=0:1"], ["--action names 'u', which is not an action variable"]),
     ([SAFARI, *SAFARI_ARGS[1:], "--max-paths", "many"], ["argument --max-paths: invalid int value: 'many'"]),
     ([SAFARI, *SAFARI_ARGS[1:], "--max-paths", "0"], ["max_paths must be at least 1, got 0"]),

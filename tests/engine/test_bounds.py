@@ -52,4 +52,4 @@ def test_contains_is_closed_and_refuses_nan():
 
 def test_an_enumerated_variable_has_no_bounds():
     with pytest.raises(ValueError, match="enumerated"):
-        Var("a", "int", values=(0, 1, 2)).bounds
+        _ = Var("a", "int", values=(0, 1, 2)).bounds

@@ -188,9 +188,9 @@ def _lines_agree(name, r, fn, points) -> list:
     names = [v.name for v in tuple(r.state) + tuple(r.action)]
     bad = []
     for pt, combo in points:
-        symbolic = _traced_lines(code, lambda: c.path(pt, combo))
+        symbolic = _traced_lines(code, lambda pt=pt, combo=combo: c.path(pt, combo))
         args = [pt[k] if k in pt else combo[k] for k in names]
-        concrete = _traced_lines(code, lambda: fn(*args))
+        concrete = _traced_lines(code, lambda args=args: fn(*args))
         if symbolic != concrete:
             bad.append((pt, combo))
     return bad

@@ -94,7 +94,8 @@ def test_bounds_of_an_action_are_checked_too():
     ({"state": [Var("x", "real", 0, 1), Var("x", "real", 0, 1)]},
      "Variable names must be unique, got 'x' twice"),
     ({"state": {"x": (0.0, 1.0)}, "max_paths": 0}, "max_paths must be at least 1, got 0"),
-    ({"state": {"x": (0.0, 1.0)}, "timeout": -1.0}, "timeout must be positive, finite seconds (None for no limit), got -1.0"),
+    ({"state": {"x": (0.0, 1.0)}, "timeout": -1.0},
+     "timeout must be positive, finite seconds (None for no limit), got -1.0"),
     ({"state": {"x": (0.0, 1.0)}, "options": Options(), "max_paths": 3},
      "pass either options= or individual option keywords, not both"),
 ])
@@ -387,7 +388,7 @@ HISTORY: list = []
 
 def leaky_step(x):
     HISTORY.append(1)
-    if len(HISTORY) > 2:
+    if len(HISTORY) > 2:  # noqa: SIM102 (a step function: two branches, one per line)
         if x > 0.75:
             return 2
     if x > 0.5:

@@ -37,7 +37,7 @@ def test_a_branch_excluded_by_the_prefix_bounds_costs_no_query():
 
 def shifted(x, y):
     v = y - 0.001 - 0.0025 * math.cos(3 * (x - 1.8))
-    if x > 0.6:
+    if x > 0.6:  # noqa: SIM102 (a step function: nested branches, one per line)
         if v > 0.07:
             if x + 0.07 >= 2.4:  # needs the range of cos over x in [2.33, 2.4]: infeasible
                 return 2

@@ -99,7 +99,8 @@ def swallows_refusal_base(x):
         return 0
 
 
-@pytest.mark.parametrize("f, line", [(swallows_refusal, "y = math.frexp(x)[0]"), (swallows_refusal_base, "return {x: 1}[x]")])
+@pytest.mark.parametrize("f, line", [(swallows_refusal, "y = math.frexp(x)[0]"),
+                                     (swallows_refusal_base, "return {x: 1}[x]")])
 def test_refusal_swallowed_by_the_step_is_still_a_refusal(f, line):
     with pytest.raises(UnsupportedConstruct) as e:
         symseed.partition(f, state={"x": (-1.0, 1.0)})
@@ -158,7 +159,7 @@ def test_witnesses_stay_inside_bounds_across_the_whole_float64_range():
 def spins(x):
     if x > 0.5:
         while True:  # never returns, and swallows what it can
-            try:
+            try:  # noqa: SIM105 (the step function's own try, as a user's would be)
                 pass
             except Exception:
                 pass

@@ -76,7 +76,7 @@ def test_episodes_end_within_100_steps_with_the_least_braking():
     longest = 0
     for v0 in np.linspace(0.002, 0.2, 100):
         env.reset(options={"state": (float(v0), 0.0)})
-        for t in range(1, 201):
+        for t in range(1, 201):  # noqa: B007 (t: read after the loop)
             _, _, terminated, truncated, _ = env.step(6)
             if terminated:
                 break

@@ -87,7 +87,9 @@ def _suite(env_ids):
 
 @pytest.mark.parametrize("env_id", _suite(J.PORTED_IDS))
 def test_float64_steps_equal_the_python_steps_bit_for_bit(env_id):
-    env = {**os.environ, "XLA_FLAGS": IEEE_XLA_FLAGS + " --xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1", "JAX_PLATFORMS": "cpu"}
+    env = {**os.environ, "JAX_PLATFORMS": "cpu",
+           "XLA_FLAGS": IEEE_XLA_FLAGS + " --xla_cpu_multi_thread_eigen=false "
+                                         "intra_op_parallelism_threads=1"}
     r = subprocess.run([sys.executable, str(CHECKS), env_id], capture_output=True, text=True,
                        env=env, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]

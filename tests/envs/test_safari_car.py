@@ -86,7 +86,7 @@ def test_default_start_is_the_left_valley_at_rest():
 def test_energy_pumping_reaches_the_summit_within_the_cap():
     env = gym.make("symseed/SafariCar-v0")
     env.reset(options={"state": (-0.5, 0.0)})
-    for t in range(1, 501):
+    for t in range(1, 501):  # noqa: B007 (t: read after the loop)
         _, _, terminated, truncated, info = env.step(2 if get_state(env)[1] >= 0 else 0)
         if terminated or truncated:
             break

@@ -4,6 +4,7 @@ one of the process's descriptors, pytest's capture among them)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 
 import pytest
@@ -22,7 +23,5 @@ def test_hostile_an_integer_seed_file_is_refused_and_no_descriptor_closed() -> N
         os.fstat(r)  # still open
     finally:
         for fd in (r, w):
-            try:
+            with contextlib.suppress(OSError):
                 os.close(fd)
-            except OSError:
-                pass

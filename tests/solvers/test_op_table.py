@@ -47,7 +47,7 @@ def test_backends_encode_exactly_the_ops_the_table_lists():
 def test_smtlib_heads_parse_back_to_their_ops():
     """Every op printed by to_smtlib reads back through parse_smtlib as the same op."""
     x, y = T.mk_var("x", T.REAL), T.mk_var("y", T.REAL)
-    for name, op in ops.OPS.items():
+    for name in ops.OPS:
         args = _args(name, x, y)
         t = T.mk(name, *args)
         lit = t if t.sort == T.BOOL else T.mk_cmp("le", t, T.mk_const(1.5))
@@ -181,8 +181,9 @@ def _boxes(t: T.Term, point: dict, r: float) -> dict[int, tuple[float, float]]:
 @given(data=st.data(), x=_reals, y=_reals, k=st.integers(-5, 5), r=st.sampled_from([0.0, 1e-3, 0.5]))
 def test_forms_agree_on_samples(name, data, x, y, k, r):
     """At a point: the float64 vector form is the exact value to rounding, the z3 form (and the
-    cvc5 form, where every op is encoded exactly) is consistent with it, the interval enclosure over a box around the point contains it, the
-    compiled numpy condition and the SMT-LIB round trip say the same."""
+    cvc5 form, where every op is encoded exactly) is consistent with it, the interval enclosure
+    over a box around the point contains it, the compiled numpy condition and the SMT-LIB round
+    trip say the same."""
     t = _apply(data.draw, name, 2)
     point = {"x": x, "y": y, "k": k}
     value = _exact(t, point)

@@ -17,7 +17,6 @@ import os
 import signal
 import sys
 from collections.abc import Sequence
-from typing import Optional
 
 from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
@@ -46,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"symseed {_version()}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name, module in COMMANDS.items():
+    for module in COMMANDS.values():
         mod = importlib.import_module(f"symseed.cli.{module}")
         mod.add_parser(sub).set_defaults(_run=mod.run)
     return p

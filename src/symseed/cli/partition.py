@@ -48,8 +48,8 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                          "of the time left, then those cut short go on (default: none)")
     pp.add_argument("--solver-timeout", type=seconds("--solver-timeout", MAX_SOLVER_TIMEOUT),
                     default=Options.solver_timeout, metavar="SECONDS",
-                    help="hard limit of one solver query, at most %g (default %%(default)s)"
-                         % MAX_SOLVER_TIMEOUT)
+                    help=f"hard limit of one solver query, at most {MAX_SOLVER_TIMEOUT:g} "
+                         "(default %(default)s)")
     pp.add_argument("--max-depth", type=int, default=Options.max_depth, metavar="N",
                     help="decisions on one path before it is cut (default %(default)s)")
     pp.add_argument("--seed", type=non_negative_int("--seed"), default=0,

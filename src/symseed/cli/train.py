@@ -88,7 +88,8 @@ def config_from_file(path: str) -> Any:
     from symseed.agents.config import RunConfig
 
     try:
-        text = open(path, encoding="utf-8").read()
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
     except FileNotFoundError:
         raise UsageError(f"--config: no such file {path!r}") from None
     except (OSError, UnicodeDecodeError) as e:

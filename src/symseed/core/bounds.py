@@ -26,8 +26,8 @@ class Bounds:
 
 def check_bounds(name: str, low: Any, high: Any, integer: bool) -> Bounds:
     """The bounds of variable ``name``, or :class:`~symseed.errors.BoundsError` saying what is
-    wrong (its ``problem`` names which check failed): a missing end, an end that is not finite, ``low > high``, or integer
-    bounds that are not whole numbers."""
+    wrong (its ``problem`` names which check failed): a missing end, an end that is not finite,
+    ``low > high``, or integer bounds that are not whole numbers."""
     for side, v in (("low", low), ("high", high)):
         if v is None:
             raise BoundsError(f"Bounds are required, got no {side} bound for {name!r}", "required")

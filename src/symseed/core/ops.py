@@ -21,8 +21,8 @@ An entry (:class:`Op`) holds what each consumer needs of its operation:
   ``smtlib``: its SMT-LIB head (:func:`symseed.core.terms.to_smtlib` and its inverse
   :func:`symseed.seeding.condition.parse_smtlib`);
 * ``z3`` (how z3 encodes it: exactly, by exact axioms on a fresh constant (``sqrt``), by its
-  error bound (rounding), or abstracted to its ``image``), ``cvc5`` (does cvc5 encode it), ``ieee`` (does it have an exact IEEE 754 float64
-  counterpart, :mod:`symseed.solvers.fp_exact`).
+  error bound (rounding), or abstracted to its ``image``), ``cvc5`` (does cvc5 encode it),
+  ``ieee`` (does it have an exact IEEE 754 float64 counterpart, :mod:`symseed.solvers.fp_exact`).
 
 The solver encodings themselves are not in this table: :mod:`symseed.solvers.z3_backend`,
 :mod:`symseed.solvers.cvc5_backend` and :mod:`symseed.solvers.fp_exact` each own a dict of

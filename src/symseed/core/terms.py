@@ -7,11 +7,11 @@ worker to receive each node once). Float constants are kept as exact rationals.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from collections.abc import Callable, Iterable, Iterator
 from fractions import Fraction
-from typing import Union
 
 from symseed.core import ops
 
@@ -19,7 +19,7 @@ REAL = "Real"
 INT = "Int"
 BOOL = "Bool"
 
-ConstValue = Union[Fraction, int, bool]
+ConstValue = Fraction | int | bool
 
 #: Unary real functions the engine knows (abstracted by the solvers, see :mod:`symseed.core.ops`).
 TRANSCENDENTAL = ops.names("fn")
@@ -151,10 +151,8 @@ def mk_const(value: object) -> Term:
         pass
     t = _mk_const(value)
     if len(_CONST_CACHE) < 100_000:
-        try:
+        with contextlib.suppress(TypeError):
             _CONST_CACHE[key] = t
-        except TypeError:
-            pass
     return t
 
 
@@ -486,7 +484,7 @@ def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
 #: printed text under construction: a string, or a tuple of pieces (joined once, by
 #: :func:`_flat`, so that a long chain of operations costs text linear in its length, not
 #: quadratic as when each node's string copies its children's)
-Text = Union[str, tuple]
+Text = str | tuple
 
 
 def _flat(text: Text) -> str:

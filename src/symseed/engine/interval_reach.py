@@ -24,7 +24,8 @@ from symseed.solvers import icp, numeric
 MIN_NODES = 100
 #: the attempts at a goal, each (rounds of the focused search, the rounds without progress it
 #: allows, boxes of branch and prune); a goal an attempt leaves open waits until every other
-#: goal has had that attempt, then gets the next. Budgets are counts, so that the same inputs give the same partitions under any load.
+#: goal has had that attempt, then gets the next. Budgets are counts, so that the same inputs
+#: give the same partitions under any load.
 #: Measured on Acrobot (``benchmarks/acrobot.py``): on its own box, whole-box propagation
 #: refuted ~7% of the open goals at 57 ms each, and 64 to 20,480 boxes at once cost 0.1-1.5 s
 #: per goal (so they come after every goal's first search); with its velocities narrowed to

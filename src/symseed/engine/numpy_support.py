@@ -348,7 +348,7 @@ def _creation(name: str, dtype_pos: int):
         if name.endswith("_like") and dtype is None:
             proto = args[0] if args else kwargs.get("a", kwargs.get("prototype"))
             dtype = getattr(proto, "dtype", None)
-        if not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == object):
+        if not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == np.dtype(object)):
             return orig(*args, **kwargs)
         if dtype is not None and _narrow_float(dtype) is not None:
             raise unsupported(

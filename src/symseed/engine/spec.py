@@ -125,7 +125,8 @@ class Options:
                 raise UsageError(f"{name} must be positive seconds, at most {MAX_SOLVER_TIMEOUT:g}, "
                                  f"got {v!r}")
         if self.sample_first is not None and self.sample_first < 0:
-            raise UsageError(f"sample_first must be None (automatic), 0 (off) or a number of runs, got {self.sample_first!r}")
+            raise UsageError("sample_first must be None (automatic), 0 (off) or a number of runs, "
+                             f"got {self.sample_first!r}")
         if self.max_depth < 1:
             raise UsageError(f"max_depth must be at least 1, got {self.max_depth!r}")
         for name, n in (("seed", self.seed), ("numeric_rounds", self.numeric_rounds),

@@ -34,7 +34,8 @@ class SymseedEnv(gym.Env):
     PARTITION_KWARGS: ClassVar[dict[str, Any]] = {}
     #: when set, a reset without a given state draws its start state with this function of
     #: ``self.np_random`` instead of the default start distribution; it must return a valid
-    #: state, or None for a draw of the default one. Set by ``symseed.SymSeedReset`` for the duration of its resets only.
+    #: state, or None for a draw of the default one. Set by ``symseed.SymSeedReset`` for the
+    #: duration of its resets only.
     start_sampler: Any = None
 
     def __init__(self) -> None:

@@ -17,6 +17,7 @@ of its configuration, so the backend changes when results arrive, never what the
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
 import sys
@@ -49,10 +50,8 @@ def init_worker(parent_pid: int | None = None) -> None:
         import torch
 
         torch.set_num_threads(1)
-        try:
+        with contextlib.suppress(RuntimeError):  # already set in this process
             torch.set_num_interop_threads(1)
-        except RuntimeError:  # already set in this process
-            pass
     if parent_pid is not None:
         die_with_parent(parent_pid)
 

@@ -259,8 +259,8 @@ def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
     cmap = plt.get_cmap("coolwarm")
     for ax, c in zip(axes.flat, ow, strict=False):
         unit = "episode"
-        for p, (x, vals, unit) in an.eval_curves(table, c.env_id, c.algo, "paper10",
-                                                 "mean_reward", c.base).items():
+        for p, (x, vals, unit) in an.eval_curves(  # noqa: B007 (unit: the x label, below)
+                table, c.env_id, c.algo, "paper10", "mean_reward", c.base).items():
             m, lo, hi = curve_band(vals)
             ax.plot(x, m, color=cmap(p), label=_pct(p), lw=1.3, marker="o", ms=2)
             ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)

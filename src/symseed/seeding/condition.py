@@ -124,11 +124,11 @@ def is_zero_measure(lits: Sequence[T.Term], real_names: set[str]) -> bool:
     do equalities through float32 rounding or floor, which are constant on intervals.
     """
     for lit in lits:
-        if lit.op == "eq" and lit.args[0].sort == T.REAL and lit.variables() & real_names:
-            # rounding (float32(x) == c) and floors are piecewise constant: their level sets
-            # have volume, so such an equality does not make the partition zero-measure
-            if not any(n.op in T.ROUNDING or n.op == "floor" for n in T.postorder([lit])):
-                return True
+        # rounding (float32(x) == c) and floors are piecewise constant: their level sets
+        # have volume, so such an equality does not make the partition zero-measure
+        if (lit.op == "eq" and lit.args[0].sort == T.REAL and lit.variables() & real_names
+                and not any(n.op in T.ROUNDING or n.op == "floor" for n in T.postorder([lit]))):
+            return True
     return False
 
 

@@ -126,12 +126,13 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
         fixed = {n: witness[n] for n in state_names if n not in box.names}
         fixed.update({n: witness[n] for n in draw_names if n in witness})
 
+        # called only by this iteration's sampler, below: it sees this partition's values
         def accept(x: np.ndarray) -> np.ndarray:
             pts = {n: (x[:, i].astype(np.int64) if box.integer[i] else x[:, i])
                    for i, n in enumerate(box.names)}
-            for n, val in fixed.items():
+            for n, val in fixed.items():  # noqa: B023
                 pts[n] = np.full(len(x), val)
-            return cond(pts)
+            return cond(pts)  # noqa: B023
 
         x0 = np.array([float(witness[n]) for n in box.names])
         rng = np.random.default_rng([int(seed), pid, 0 if method == "noise" else 1])
@@ -253,7 +254,8 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
 
     The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
     ``~/.cache/symseed``); the key covers the environment (id, version, source of its code),
-    the symseed version and the source of the code that computes seeds, the Gymnasium version, the partition options and k/method/noise/seed.
+    the symseed version and the source of the code that computes seeds, the Gymnasium version,
+    the partition options and k/method/noise/seed.
     ``cache_dir=False`` disables the cache. ``seed`` seeds the sampling and the partition's
     numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
     """

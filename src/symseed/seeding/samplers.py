@@ -17,8 +17,9 @@ accept.
   (the shrinkage procedure of slice sampling, which keeps the uniform distribution invariant and
   moves along a long thin partition in one step). Half of the real steps take their direction
   from the ensemble (the difference of two other chains' states, as in differential-evolution
-  MCMC), which lines up with a long thin partition once the chains have spread. An integer step is a Gibbs move: one integer
-  coordinate is redrawn uniformly among the values of its line that stay in the partition.
+  MCMC), which lines up with a long thin partition once the chains have spread. An integer step
+  is a Gibbs move: one integer coordinate is redrawn uniformly among the values of its line that
+  stay in the partition.
 """
 
 from __future__ import annotations

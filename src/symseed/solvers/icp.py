@@ -222,7 +222,7 @@ class _Compiler:
         self.lines.append(f"    alive = {alive1}")
         self.lines.append(f"    certain = {certain}")
         touched = self.backward()
-        nl, nh = ["VL[%d]" % j for j in range(len(self.index))], ["VH[%d]" % j for j in range(len(self.index))]
+        nl, nh = [f"VL[{j}]" for j in range(len(self.index))], [f"VH[{j}]" for j in range(len(self.index))]
         for n in self.order:
             if n.op == "var" and n.id in touched and n.args[0] in self.index:
                 j = self.index[n.args[0]]

@@ -86,14 +86,15 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     lo = np.array([box.low[j] for j in real_idx])
     hi = np.array([box.high[j] for j in real_idx])
     one_fn = violation_fn(lits, scalar=True)
-    for score0, p in best[:local]:
+    for _score, p in best[:local]:
         fixed = dict(p)
 
+        # called only by this iteration's minimize, below: it sees this start's values
         def f(x: np.ndarray) -> float:
             if stop():
                 raise _Stop
             x = np.clip(x, lo, hi)
-            pt = dict(fixed)
+            pt = dict(fixed)  # noqa: B023
             for j, xv in zip(real_idx, x.tolist()):
                 pt[names[j]] = xv
             return one_fn(pt)
@@ -188,7 +189,7 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     best_z = np.empty((0, d))
     best_v = np.empty(0)
     stale = 0
-    for r in range(rounds):
+    for _ in range(rounds):
         if stop():
             return
         z = np.clip(np.nan_to_num(z, nan=0.5), 0.0, 1.0)

@@ -90,7 +90,7 @@ def refine_loop(tr: Z3Translator, base: list[Any], fns: list[tuple[str, Any, Any
         assertions = base + [c for cs in extra.values() for c in cs]
         tightened = False
         bounds = _all_bounds(ctx, assertions, [arg for _, _, arg in fns], per_call * 2)
-        for i, (op, f, arg) in enumerate(fns):
+        for i, (op, f, _arg) in enumerate(fns):
             lo, hi = bounds[i]
             if lo is None or hi is None:
                 continue

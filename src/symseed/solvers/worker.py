@@ -12,6 +12,7 @@ process that the parent kills and restarts when it overruns its hard limit.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import signal
@@ -312,10 +313,8 @@ class SolverProcess:
 
     def _kill(self) -> None:
         if self._proc is not None:
-            try:
+            with contextlib.suppress(ProcessLookupError, TypeError):
                 os.kill(self._proc.pid, signal.SIGKILL)
-            except (ProcessLookupError, TypeError):
-                pass
             self._proc.join(0.5)
         self._proc = None
         self._conn = None

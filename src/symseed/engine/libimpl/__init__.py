@@ -97,7 +97,7 @@ def patched(module_globals: list[dict]) -> Iterator[None]:
     for owner, name, model, _orig in PATCHES:
         saved.append((owner, name, getattr(owner, name)))
         setattr(owner, name, model)
-    for g, name, value, model in [b for g in module_globals for b in _bindings(g)] + _module_bindings():
+    for g, name, value, model in [b for mg in module_globals for b in _bindings(mg)] + _module_bindings():
         if g.get(name, _MISSING) is value:  # not patched already (a nested analysis, a duplicate)
             saved.append((g, name, value))
             g[name] = model
