@@ -13,9 +13,24 @@ from symseed.agents.config import SB3_ALGOS
 from symseed.agents.run import LEARNERS
 from symseed.cli import main
 
+#: the third-party packages each optional extra's learners import
+EXTRA_PACKAGES = {"rl": ("stable_baselines3", "torch")}
 
-def _implemented(algo: str) -> bool:
-    return importlib.util.find_spec(LEARNERS[algo].partition(":")[0]) is not None
+
+def _extra_of(algo: str) -> str | None:
+    """The optional extra the learner of ``algo`` needs (its module is in symseed either way)."""
+    assert algo in LEARNERS, algo
+    return "rl" if algo in SB3_ALGOS else None
+
+
+def _pair(env_id: str, algo: str) -> object:
+    """The pair as a test case, skipped when its learner's extra is not installed."""
+    extra = _extra_of(algo)
+    missing = [m for m in EXTRA_PACKAGES.get(extra or "", ())
+               if importlib.util.find_spec(m) is None]
+    marks = [pytest.mark.skip(reason=f"needs the [{extra}] extra ({', '.join(missing)} "
+                                     "not installed)")] if missing else []
+    return pytest.param(env_id, algo, id=f"{env_id}-{algo}", marks=marks)
 
 
 #: hyperparameters that keep the SB3 runs tiny (the pairs' YAML values otherwise)
@@ -39,10 +54,10 @@ def _tiny(env_id: str, algo: str) -> list[str]:
             "2", *out]
 
 
-PAIRS = [p for p in PAPER_PAIRS if _implemented(p[1])]
+PAIRS = [_pair(env_id, algo) for env_id, algo in PAPER_PAIRS]
 
 
-@pytest.mark.parametrize(("env_id", "algo"), PAIRS, ids=[f"{e}-{a}" for e, a in PAIRS])
+@pytest.mark.parametrize(("env_id", "algo"), PAIRS)
 def test_train_pair_end_to_end(env_id, algo, tmp_path, capsys, seed_cache):
     out = tmp_path / "run"
     rc = main(["train", "--env", env_id, "--algo", algo, "--p-seed", "0.5", "--seed", "1",

@@ -31,10 +31,13 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
+
+pytest.importorskip("jax")  # the [jax] extra
+
+import jax
+import jax.numpy as jnp
 
 import symseed
 import symseed.envs.jax as J
