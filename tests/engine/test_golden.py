@@ -554,18 +554,24 @@ def test_path_feasible_only_through_float_rounding_is_not_lost():
     assert got == "unknown" or got.returns == 1
 
 
-@pytest.mark.parametrize("fn,state", [
-    (sign, X1), (nested3, XY), (and_or, XY), (int_times_real, {"k": range(0, 4), "x": (-1.0, 1.0)}),
-    (int_mod, {"k": range(-3, 4)}), (safe_div, {"x": (-1.0, 1.0), "y": (0.5, 1.0)}),
-    (f_abs_sum, XY), (f_np_clip, X1), (g_cos, {"x": (-2.0, 2.0)}), (g_exp, {"x": (-2.0, 2.0)}),
-    (g_sqrt, {"x": (0.0, 2.0)}), (g_floor, {"x": (-1.0, 2.0)}), (g_round, {"x": (-1.0, 2.0)}),
-    (g_mod, X1), (g_floordiv, X1), (g_inverse, {"x": (0.1, 2.0)}),
-    (g_cubic, {"x": (-2.0, 2.0)}), (f32_array, X1),
+@pytest.mark.parametrize("fn,state,n", [
+    (sign, X1, 2), (nested3, XY, 5), (and_or, XY, 4),
+    (int_times_real, {"k": range(0, 4), "x": (-1.0, 1.0)}, 2), (int_mod, {"k": range(-3, 4)}, 2),
+    (safe_div, {"x": (-1.0, 1.0), "y": (0.5, 1.0)}, 2), (f_abs_sum, XY, 4), (f_np_clip, X1, 3),
+    (g_cos, {"x": (-2.0, 2.0)}, 2), (g_exp, {"x": (-2.0, 2.0)}, 2), (g_sqrt, {"x": (0.0, 2.0)}, 2),
+    (g_floor, {"x": (-1.0, 2.0)}, 2), (g_round, {"x": (-1.0, 2.0)}, 2), (g_mod, X1, 2),
+    (g_floordiv, X1, 2), (g_inverse, {"x": (0.1, 2.0)}, 2), (g_cubic, {"x": (-2.0, 2.0)}, 2),
+    (f32_array, X1, 2),
 ], ids=lambda v: getattr(v, "__name__", None))
-def test_smtlib_is_smtlib2_over_the_declared_variables(fn, state):
+def test_smtlib_is_smtlib2_over_the_declared_variables(fn, state, n):
+    # n: the partitions of fn (one per side of each comparison; the four sign cases of
+    # abs(x) + abs(y), clip's three pieces, nested3's five returns), all of them found
     r = symseed.partition(fn, state=state)
+    assert len(r.partitions) == n and not r.unknown and not r.truncated
     for p in r.partitions:
         smt_parses(p.smtlib, smt_sorts(r))
+        # the text is the partition's condition: its exact witness satisfies it
+        assert p.status == "sat" and smt_holds(p.smtlib, p.witness), (p.smtlib, p.witness)
 
 
 # --------------------------------------------------------------------------- loops
