@@ -136,7 +136,7 @@ def markdown(data: dict[str, Any]) -> str:
              "| env | algo | impl | runs x budget | workers | wall s | steps/wall s | "
              "steps/CPU s | JAX/SB3 (wall) | JAX/SB3 (CPU) | other cores busy | load |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for key, p in data["throughput"].items():
+    for p in data["throughput"].values():
         for impl in ("jax", "sb3"):
             r = p[impl]
             ratio = (f"**{p['ratio_wall']}**", f"{p['ratio_cpu']}") if impl == "jax" else ("", "")
@@ -183,7 +183,7 @@ def main() -> None:
     out = Path(args.out)
     sections = args.sections.split(",")
     data: dict[str, Any] = {
-        "date": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "commit": git_commit(),
         "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                    f"Python {platform.python_version()}",

@@ -162,15 +162,15 @@ def test_import_symseed_does_not_import_torch():
 
 
 def test_session_evaluation_schedule():
-    from agent_toys import make_task
-
     from symseed.agents.learner import Session
+
+    from agent_toys import make_task
 
     calls = []
     s = Session(make_task("chain"), budget_steps=None, episodes=10, eval_every=3,
                 eval_unit="episodes",
                 evaluate=lambda learner, ep, st: calls.append((ep, st)) or [])
-    for i in range(7):  # episodes 1..7, then one check: marks 3 and 6 both passed
+    for _ in range(7):  # episodes 1..7, then one check: marks 3 and 6 both passed
         s.add_steps(2)
         s.end_episode(0.0, 2, False, -1)
     s.maybe_evaluate(None)

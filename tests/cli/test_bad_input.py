@@ -7,7 +7,6 @@ Every case here was a traceback, a wrong answer or a silent success before (issu
 from __future__ import annotations
 
 import os
-import sys
 
 import gymnasium as gym
 import pytest
@@ -15,6 +14,7 @@ import pytest
 import symseed
 from symseed.cli import main
 from symseed.errors import UsageError
+
 from symseed_testkit import REPO
 
 SAFARI_ARGS = ["examples/safari.py:step", "--state", "p=-1.2:2.4", "--state", "v=-0.07:0.07",
@@ -241,7 +241,8 @@ def test_env_constructor_that_rejects_a_value(capsys, tmp_path):
     ("CartPole-v1", "gravity=9.8",
      "--env-kwarg gravity: 'CartPole-v1' takes no keyword argument 'gravity' (its keywords: "
      "sutton_barto_reward, render_mode)"),
-    ("Pendulum-v1", "g=fast", "--env-kwarg g: 'Pendulum-v1' expects a number for 'g', default 10.0, got the text 'fast'"),
+    ("Pendulum-v1", "g=fast",
+     "--env-kwarg g: 'Pendulum-v1' expects a number for 'g', default 10.0, got the text 'fast'"),
 ])
 def test_env_kwarg_of_the_wrong_type_or_name(capsys, tmp_path, env_id, kwarg, fragment):
     refused(["--env", env_id, "--env-kwarg", kwarg], capsys, tmp_path, fragment)

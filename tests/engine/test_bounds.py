@@ -6,8 +6,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
+from hypothesis import given, strategies as st
 
 from symseed import Var
 from symseed.core.bounds import Bounds, check_bounds
@@ -53,4 +52,4 @@ def test_contains_is_closed_and_refuses_nan():
 
 def test_an_enumerated_variable_has_no_bounds():
     with pytest.raises(ValueError, match="enumerated"):
-        Var("a", "int", values=(0, 1, 2)).bounds
+        _ = Var("a", "int", values=(0, 1, 2)).bounds

@@ -31,17 +31,21 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
-import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
-from jax_port_checks import IEEE_XLA_FLAGS, RANDOM, compare, python_env, random_cases
+
+pytest.importorskip("jax")  # the [jax] extra
+
+import jax
+import jax.numpy as jnp
 
 import symseed
 import symseed.envs.jax as J
 from symseed.envs import is_terminal, state_spec
 from symseed.errors import EnvStateError, UsageError
 from symseed.seeding.distribution import StartDistribution
+
+from jax_port_checks import IEEE_XLA_FLAGS, RANDOM, compare, python_env, random_cases
 
 #: float64 under XLA's default pipeline, random states: |jax - python| / (bound width); for
 #: MountainCarContinuous, whose states are rounded to float32, one float32 ulp
@@ -86,7 +90,9 @@ def _suite(env_ids):
 
 @pytest.mark.parametrize("env_id", _suite(J.PORTED_IDS))
 def test_float64_steps_equal_the_python_steps_bit_for_bit(env_id):
-    env = {**os.environ, "XLA_FLAGS": IEEE_XLA_FLAGS + " --xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1", "JAX_PLATFORMS": "cpu"}
+    env = {**os.environ, "JAX_PLATFORMS": "cpu",
+           "XLA_FLAGS": IEEE_XLA_FLAGS + " --xla_cpu_multi_thread_eigen=false "
+                                         "intra_op_parallelism_threads=1"}
     r = subprocess.run([sys.executable, str(CHECKS), env_id], capture_output=True, text=True,
                        env=env, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]

@@ -16,10 +16,9 @@ import importlib
 import os
 import signal
 import sys
-from typing import Optional, Sequence
+from collections.abc import Sequence
 
-from symseed.cli._common import (EXIT_USAGE, _Parser, interrupted_exit_code,
-                                 termination_as_interrupt)
+from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
 
 #: subcommand name -> module of this package that implements it
@@ -46,13 +45,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"symseed {_version()}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name, module in COMMANDS.items():
+    for module in COMMANDS.values():
         mod = importlib.import_module(f"symseed.cli.{module}")
         mod.add_parser(sub).set_defaults(_run=mod.run)
     return p
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     with termination_as_interrupt():
         try:
             parser = build_parser()

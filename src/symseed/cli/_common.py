@@ -12,10 +12,10 @@ import os
 import signal
 import sys
 import tempfile
-from typing import Any, Iterator, NoReturn, Optional, Sequence
+from collections.abc import Iterator, Sequence
+from typing import Any, NoReturn
 
-from symseed.engine.spec import valid_name
-from symseed.engine.spec import Var, VarType
+from symseed.engine.spec import Var, VarType, valid_name
 from symseed.errors import UsageError
 from symseed.io import atomic_write, check_replaceable
 
@@ -33,7 +33,7 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------- option values
 
 
-def seconds(flag: str, maximum: Optional[float] = None):
+def seconds(flag: str, maximum: float | None = None):
     """An argparse ``type``: positive, finite seconds (at most ``maximum``)."""
 
     def parse(text: str) -> float:
@@ -151,7 +151,7 @@ def _env_kwarg(text: str) -> tuple[str, Any]:
 _FIFO_HINT = "use '--json -' and a redirection to write to a pipe"
 
 
-def check_json_path(path: Optional[str]) -> None:
+def check_json_path(path: str | None) -> None:
     """Refuse a ``--json`` destination that cannot be written, before any analysis starts."""
     if path is None or path == "-":
         return
@@ -196,7 +196,7 @@ def stdout_to_stderr() -> Iterator[None]:
     """
     with contextlib.suppress(Exception):
         sys.stdout.flush()
-    saved: Optional[int] = None
+    saved: int | None = None
     try:
         saved = os.dup(1)
         os.dup2(2, 1)

@@ -18,7 +18,6 @@ from symseed.errors import UsageError
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     from symseed.agents.config import ALGOS
-
     from symseed.seeding.distribution import BASES
 
     pp = sub.add_parser(
@@ -89,7 +88,8 @@ def config_from_file(path: str) -> Any:
     from symseed.agents.config import RunConfig
 
     try:
-        text = open(path, encoding="utf-8").read()
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
     except FileNotFoundError:
         raise UsageError(f"--config: no such file {path!r}") from None
     except (OSError, UnicodeDecodeError) as e:

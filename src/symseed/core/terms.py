@@ -7,10 +7,11 @@ worker to receive each node once). Float constants are kept as exact rationals.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
+from collections.abc import Callable, Iterable, Iterator
 from fractions import Fraction
-from typing import Callable, Iterable, Iterator, Union
 
 from symseed.core import ops
 
@@ -18,7 +19,7 @@ REAL = "Real"
 INT = "Int"
 BOOL = "Bool"
 
-ConstValue = Union[Fraction, int, bool]
+ConstValue = Fraction | int | bool
 
 #: Unary real functions the engine knows (abstracted by the solvers, see :mod:`symseed.core.ops`).
 TRANSCENDENTAL = ops.names("fn")
@@ -88,7 +89,7 @@ class Term:
         assert self._vars is not None
         return self._vars
 
-    def children(self) -> Iterator["Term"]:
+    def children(self) -> Iterator[Term]:
         for a in self.args:
             if isinstance(a, Term):
                 yield a
@@ -101,10 +102,10 @@ _NODES: list[Term] = []
 
 #: (op, id of a, id of b) -> mk_cmp's result, and id of a -> mk_not's: a run builds the same
 #: comparisons over and over (every run of a path), and these skip the folding and the key
-_CMP_MEMO: dict[tuple[str, int, int], "Term"] = {}
-_NOT_MEMO: dict[int, "Term"] = {}
+_CMP_MEMO: dict[tuple[str, int, int], Term] = {}
+_NOT_MEMO: dict[int, Term] = {}
 #: (op, id of a, float) -> mk_cmp_float's result
-_CMP_FLOAT_MEMO: dict[tuple[str, int, float], "Term"] = {}
+_CMP_FLOAT_MEMO: dict[tuple[str, int, float], Term] = {}
 
 
 def reset_table() -> None:
@@ -150,17 +151,15 @@ def mk_const(value: object) -> Term:
         pass
     t = _mk_const(value)
     if len(_CONST_CACHE) < 100_000:
-        try:
+        with contextlib.suppress(TypeError):
             _CONST_CACHE[key] = t
-        except TypeError:
-            pass
     return t
 
 
 def _mk_const(value: object) -> Term:
     if isinstance(value, (bool,)) or type(value).__name__ == "bool_":
         return _intern("const", (bool(value),), BOOL)
-    if isinstance(value, int) or (hasattr(value, "dtype") and getattr(value, "dtype").kind in "iu"):
+    if isinstance(value, int) or (hasattr(value, "dtype") and value.dtype.kind in "iu"):
         return _intern("const", (int(value),), INT)  # type: ignore[call-overload]
     if isinstance(value, Fraction):
         return _intern("const", (value,), REAL)
@@ -485,7 +484,7 @@ def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
 #: printed text under construction: a string, or a tuple of pieces (joined once, by
 #: :func:`_flat`, so that a long chain of operations costs text linear in its length, not
 #: quadratic as when each node's string copies its children's)
-Text = Union[str, tuple]
+Text = str | tuple
 
 
 def _flat(text: Text) -> str:

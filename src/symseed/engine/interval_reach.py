@@ -13,7 +13,8 @@ every attempt."""
 
 from __future__ import annotations
 
-from typing import Any, Iterable, Optional
+from collections.abc import Iterable
+from typing import Any
 
 from symseed.core import terms as T
 from symseed.solvers import icp, numeric
@@ -23,7 +24,8 @@ from symseed.solvers import icp, numeric
 MIN_NODES = 100
 #: the attempts at a goal, each (rounds of the focused search, the rounds without progress it
 #: allows, boxes of branch and prune); a goal an attempt leaves open waits until every other
-#: goal has had that attempt, then gets the next. Budgets are counts, so that the same inputs give the same partitions under any load.
+#: goal has had that attempt, then gets the next. Budgets are counts, so that the same inputs
+#: give the same partitions under any load.
 #: Measured on Acrobot (``benchmarks/acrobot.py``): on its own box, whole-box propagation
 #: refuted ~7% of the open goals at 57 ms each, and 64 to 20,480 boxes at once cost 0.1-1.5 s
 #: per goal (so they come after every goal's first search); with its velocities narrowed to
@@ -48,7 +50,7 @@ def wanted(path_lits: list[T.Term]) -> bool:
     return any(n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING for n in nodes)
 
 
-def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = None) -> Optional[tuple]:
+def _first(ex: Any, goal: Any, points: Iterable[Any], limit: int | None = None) -> tuple | None:
     """Run the points until one reaches the goal (its key), the goal is resolved by another run,
     or the deadline: ``(key or None,)`` then; None when the points (or ``limit`` of them) ran out."""
     for i, q in enumerate(points):
@@ -61,7 +63,7 @@ def _first(ex: Any, goal: Any, points: Iterable[Any], limit: Optional[int] = Non
 
 
 def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0, before: str = ""
-          ) -> tuple[Optional[tuple], str, str]:
+          ) -> tuple[tuple | None, str, str]:
     """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason),
     with the budgets of attempt ``level`` (:data:`LEVELS`). Verdicts: ``"done"`` (reached,
     resolved by another run, or the deadline), ``"infeasible"`` (every box pruned),

@@ -26,8 +26,9 @@ import inspect
 import json
 import os
 import sys
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping, Optional
+from typing import Any
 
 import numpy as np
 
@@ -67,15 +68,15 @@ def check_options(k: Any, method: Any, noise: Any) -> float | None:
     return float(noise)
 
 
-def _env_id_of(target: str) -> Optional[str]:
+def _env_id_of(target: str) -> str | None:
     if target.startswith("--env "):
         return target[len("--env "):].split(" (", 1)[0].strip()
     return None
 
 
 def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
-               noise: Optional[float] = None, seed: int = 0,
-               replay: "Replayer | bool" = True, env_id: Optional[str] = None) -> SeedSet:
+               noise: float | None = None, seed: int = 0,
+               replay: Replayer | bool = True, env_id: str | None = None) -> SeedSet:
     """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON dict.
 
     ``replay``: True confirms every sampled state by a run of the step function (the
@@ -105,7 +106,7 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
     state_names = [v.name for v in svars]
     sym_actions = [v.name for v in avars if v.symbolic]
     if replay is True:
-        replayer: Optional[Replayer] = Replayer.from_partitioning(partitioning)
+        replayer: Replayer | None = Replayer.from_partitioning(partitioning)
     elif replay is False:
         replayer = None
     else:
@@ -131,12 +132,13 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
         fixed = {n: witness[n] for n in state_names if n not in box.names}
         fixed.update({n: witness[n] for n in draw_names if n in witness})
 
+        # called only by this iteration's sampler, below: it sees this partition's values
         def accept(x: np.ndarray) -> np.ndarray:
             pts = {n: (x[:, i].astype(np.int64) if box.integer[i] else x[:, i])
                    for i, n in enumerate(box.names)}
-            for n, val in fixed.items():
+            for n, val in fixed.items():  # noqa: B023
                 pts[n] = np.full(len(x), val)
-            return cond(pts)
+            return cond(pts)  # noqa: B023
 
         x0 = np.array([float(witness[n]) for n in box.names])
         rng = np.random.default_rng([int(seed), pid, 0 if method == "noise" else 1])
@@ -219,7 +221,7 @@ def _code_fingerprint() -> str:
 
 
 def cache_key(env_id: str, partition_options: Mapping[str, Any], k: int, method: str,
-              noise: Optional[float], seed: int) -> str:
+              noise: float | None, seed: int) -> str:
     from symseed.version import __version__
 
     try:
@@ -251,14 +253,15 @@ def partition_env(env_id: str, **partition_options: Any) -> Any:
 
 
 def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
-                  noise: Optional[float] = None, seed: int = 0,
-                  cache_dir: "str | os.PathLike[str] | None" = None,
+                  noise: float | None = None, seed: int = 0,
+                  cache_dir: str | os.PathLike[str] | None = None,
                   **partition_options: Any) -> SeedSet:
     """Partition environment ``env_id`` and sample its seeds, cached on disk.
 
     The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
     ``~/.cache/symseed``); the key covers the environment (id, version, source of its code),
-    the symseed version and the source of the code that computes seeds, the Gymnasium version, the partition options and k/method/noise/seed.
+    the symseed version and the source of the code that computes seeds, the Gymnasium version,
+    the partition options and k/method/noise/seed.
     ``cache_dir=False`` disables the cache. ``seed`` seeds the sampling and the partition's
     numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
     """
@@ -267,7 +270,7 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
 
     state_spec(env_id)  # a known id, with bounds (UsageError otherwise)
     key = cache_key(env_id, partition_options, k, method, scale, seed)
-    path: Optional[Path] = None
+    path: Path | None = None
     if cache_dir is not False:
         folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
         path = folder / f"seeds-{key}.json"

@@ -8,8 +8,8 @@ follows the path.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Callable, Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -53,7 +53,7 @@ def _sample(box: Box, rng: np.random.Generator, n: int, center: Mapping[str, flo
 def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
                hint: Mapping[str, float] | None = None, rounds: int = 4,
                batch: int = 4096, local: int = 2,
-               stop: Optional[Callable[[], bool]] = None) -> Iterator[dict[str, float | int]]:
+               stop: Callable[[], bool] | None = None) -> Iterator[dict[str, float | int]]:
     """Points likely to satisfy ``lits``, best first: sampled points with zero violation, then
     the results of local minimisation from the best samples. ``stop()`` true ends the search
     (checked between batches and during local minimisation)."""
@@ -86,14 +86,15 @@ def candidates(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     lo = np.array([box.low[j] for j in real_idx])
     hi = np.array([box.high[j] for j in real_idx])
     one_fn = violation_fn(lits, scalar=True)
-    for score0, p in best[:local]:
+    for _score, p in best[:local]:
         fixed = dict(p)
 
+        # called only by this iteration's minimize, below: it sees this start's values
         def f(x: np.ndarray) -> float:
             if stop():
                 raise _Stop
             x = np.clip(x, lo, hi)
-            pt = dict(fixed)
+            pt = dict(fixed)  # noqa: B023
             for j, xv in zip(real_idx, x.tolist()):
                 pt[names[j]] = xv
             return one_fn(pt)
@@ -142,7 +143,7 @@ def float_neighbours(point: Mapping[str, float | int], box: Box, rng: np.random.
 
 def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
             starts: Sequence[Mapping[str, float | int]] = (), batch: int = 4096, rounds: int = 10,
-            elite: int = 256, patience: int = 2, stop: Optional[Callable[[], bool]] = None
+            elite: int = 256, patience: int = 2, stop: Callable[[], bool] | None = None
             ) -> Iterator[dict[str, float | int]]:
     """Points likely to satisfy ``lits``, for thin regions that uniform sampling misses: a
     cross-entropy search over the box (vectorised, through the compiled condition). The first
@@ -188,7 +189,7 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
     best_z = np.empty((0, d))
     best_v = np.empty(0)
     stale = 0
-    for r in range(rounds):
+    for _ in range(rounds):
         if stop():
             return
         z = np.clip(np.nan_to_num(z, nan=0.5), 0.0, 1.0)

@@ -12,18 +12,19 @@ process that the parent kills and restarts when it overruns its hard limit.
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import signal
 import sys
 import threading
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any, Iterable
+from typing import Any
 
-from symseed.core import ops
-from symseed.core import terms as T
+from symseed.core import ops, terms as T
 from symseed.lifetime import die_with_parent
 
 Node = tuple[int, str, str, tuple]
@@ -312,10 +313,8 @@ class SolverProcess:
 
     def _kill(self) -> None:
         if self._proc is not None:
-            try:
+            with contextlib.suppress(ProcessLookupError, TypeError):
                 os.kill(self._proc.pid, signal.SIGKILL)
-            except (ProcessLookupError, TypeError):
-                pass
             self._proc.join(0.5)
         self._proc = None
         self._conn = None
@@ -472,7 +471,7 @@ class SolverProcess:
                 pass
         self._kill()
 
-    def __enter__(self) -> "SolverProcess":
+    def __enter__(self) -> SolverProcess:
         return self
 
     def __exit__(self, *exc: object) -> None:
