@@ -55,22 +55,26 @@ def _interpreted_violation(lits, points, order=None):
 def _conditions(n_runs: int = 6) -> tuple[list[list[Any]], Any]:
     """Path conditions of concolic runs of Acrobot-v1 on random states (action 0)."""
     import symseed
-    from symseed.engine.explorer import Counters, Explorer
+    from symseed.engine.concolic import ConcolicRunner, RunCount
+    from symseed.engine.deadline import Interrupter
     from symseed.engine.libimpl import patched
     from symseed.engine.tracer import outcome_literal
+    from symseed.solvers import numeric
     from symseed.targets import env_target
 
     t = env_target("Acrobot-v1")
     rng = np.random.default_rng(0)
     out = []
     with patched(t.module_globals):
-        ex = Explorer(t.call, t.state, t.action, {t.action[0].name: 0}, symseed.Options(), None,  # type: ignore[arg-type]
-                      Counters(), None)
+        runner = ConcolicRunner(t.call, t.state, t.action, {t.action[0].name: 0}, symseed.Options(),
+                                RunCount(), Interrupter(None))
         for _ in range(n_runs):
             pt = {v.name: float(rng.uniform(v.low, v.high)) for v in t.state}
-            run, _o, _c = ex.run(pt)
+            run, _o, _c = runner.run(pt)
             out.append(list(dict.fromkeys(outcome_literal(a, b) for a, b in run.decisions)))
-    return out, ex.box
+    box = numeric.Box(tuple(v.name for v in t.state), tuple(float(v.low) for v in t.state),
+                      tuple(float(v.high) for v in t.state), tuple(v.type == "int" for v in t.state))
+    return out, box
 
 
 def _per_call(f, reps: int) -> float:

@@ -47,16 +47,17 @@ def test_large_transcendental_conditions_are_refuted_or_reached_by_intervals():
 
 
 def _one_condition():
-    from symseed.engine.explorer import Counters, Explorer
+    from symseed.engine.concolic import ConcolicRunner, RunCount
+    from symseed.engine.deadline import Interrupter
     from symseed.engine.libimpl import patched
     from symseed.engine.tracer import outcome_literal
     from symseed.partitioning import as_vars
 
     state = as_vars({"th": (-3.14159, 3.14159), "w": (-8.0, 8.0)}, "state")
     with patched([globals()]):
-        ex = Explorer(lambda args: step(*args), state, (), {}, symseed.Options(), None,  # type: ignore[arg-type]
-                      Counters(), None)
-        run, _o, _c = ex.run({"th": 3.0, "w": 7.0})
+        runner = ConcolicRunner(lambda args: step(*args), state, (), {}, symseed.Options(),
+                                RunCount(), Interrupter(None))
+        run, _o, _c = runner.run({"th": 3.0, "w": 7.0})
     return list(dict.fromkeys(outcome_literal(a, b) for a, b in run.decisions))
 
 

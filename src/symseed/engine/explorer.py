@@ -15,7 +15,6 @@ import math
 import operator
 from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
 import time
-import traceback
 import zlib
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -27,17 +26,15 @@ from symseed.core import terms as T
 from symseed.engine import interval_reach, tracer
 from symseed.engine.libimpl import randomlib
 from symseed.engine.libimpl import patched
-from symseed.engine.proxy import make_var
+from symseed.engine.concolic import ConcolicRunner, Key, Point, fmt_action, fmt_point
 from symseed.engine.deadline import Interrupter
-from symseed.engine.signals import DeadlineReached, EngineSignal, PathTooDeep, Unsupported
+from symseed.engine.signals import DeadlineReached, PathTooDeep
 from symseed.engine.tracer import OTHER, outcome_literal
 from symseed.engine.spec import Options, Var
-from symseed.errors import EngineLimitError, NondeterminismError, StepFunctionError, UnsupportedConstruct
+from symseed.errors import NondeterminismError
 from symseed.solvers import intervals, numeric
 from symseed.solvers.evaluate import batch_violation, exact_delta
 from symseed.solvers.worker import SolverProcess
-
-Point = dict[str, Any]
 
 EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
 
@@ -61,9 +58,6 @@ _CONTRACTED_SAMPLES = 256
 
 #: goals that one query may close together (``Explorer._close_block``)
 _MIN_BLOCK = 2
-
-
-Key = tuple  # a path: decision outcomes, booleans or Pin values
 
 
 @dataclass
@@ -145,7 +139,7 @@ class RunFailed(Exception):
     """A concolic run that did not finish normally (internal)."""
 
 
-class Explorer:
+class Explorer(ConcolicRunner):
     """Explores one step function for one assignment of the enumerated action variables."""
 
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
@@ -154,18 +148,13 @@ class Explorer:
                  on_path: Optional[Callable[[], None]] = None,
                  path_budget: Optional[Callable[[], bool]] = None,
                  interrupter: Optional[Interrupter] = None) -> None:
-        self.call = call
-        self.state = list(state)
-        self.action = list(action)
-        self.fixed_action = fixed_action
-        self.symbolic = [v for v in self.state + self.action if v.symbolic]
-        self.options = options
+        super().__init__(call, state, action, fixed_action, options, counters,
+                         interrupter or Interrupter(deadline))
+        self.counters: Counters = counters
         self.solver = solver
-        self.counters = counters
         self.deadline = deadline
         self.on_path = on_path
         self.path_budget = path_budget or (lambda: True)
-        self.interrupter = interrupter or Interrupter(deadline)
         self.tree: dict[Key, Node] = {}
         self.leaves: dict[Key, LeafRecord] = {}
         self.unknown: list[UnknownRecord] = []
@@ -182,8 +171,6 @@ class Explorer:
         self._deferred: list[tuple[Key, Any]] = []
         self._waiting: dict[tuple[Key, Any], tuple[int, tuple[T.Term, ...], str]] = {}
         self.struggling = False
-        #: the random draws met so far (inputs too: name -> variable over the draw's support)
-        self.draw_vars: dict[str, Var] = {}
         key = repr(sorted(fixed_action.items())).encode()
         #: names this explorer's state in the shared solver (``SolverProcess.use``)
         self.stream = key.decode()
@@ -239,62 +226,6 @@ class Explorer:
             out.append(T.mk_cmp("le", x, T.mk_const(hi)))
         return [b for b in out if not b.is_const]
 
-    def args_for(self, point: Point, symbolic: bool) -> list[Any]:
-        args: list[Any] = []
-        for v in self.state + self.action:
-            if not v.symbolic:
-                args.append(self.fixed_action[v.name])
-            elif symbolic:
-                args.append(make_var(v.name, T.INT if v.type == "int" else T.REAL, point[v.name]))
-            else:
-                args.append(int(point[v.name]) if v.type == "int" else float(point[v.name]))
-        return args
-
-    def run(self, point: Point) -> tuple[tracer.Run, Any, Optional[BaseException]]:
-        """One concolic run. Returns the run, what the step returned (plain values), and the
-        signal that cut it (PathTooDeep, DeadlineReached) if any, even when the step swallowed
-        it. Unsupported constructs (swallowed or not) and exceptions of the step are raised."""
-        self.counters.runs += 1
-        run = tracer.Run(self.options.max_depth)
-        args = self.args_for(point, symbolic=True)
-        out: Any = None
-        failure: Optional[BaseException] = None
-        prev = tracer.activate(run)
-        draws = randomlib.DrawSource(dict(point), True, self.draw_vars)
-        prev_draws = randomlib.activate(draws)
-        try:
-            try:
-                with self.interrupter.armed():
-                    out = self.call(args)
-            finally:
-                tracer.activate(prev)
-                randomlib.activate(prev_draws)
-                run.draws = {n: draws.values[n] for n in draws.used}
-                self._sync_draws()
-        except EngineSignal as e:
-            run.raise_signal(e)
-        except Exception as e:  # noqa: BLE001 - the step's own error, unless the engine's
-            failure = e
-        sig = run.signal
-        if sig is not None:  # raised during the run: the run ends there, whatever the step did
-            if isinstance(sig, Unsupported):
-                raise UnsupportedConstruct(sig.what, sig.filename, sig.lineno) from None
-            del run.decisions[run.cut_at:]
-            return run, None, sig
-        if failure is not None:
-            self._raise_step_error(failure, f"on the state {_fmt_point(point)}")
-        return run, out, None
-
-    def _raise_step_error(self, e: BaseException, where: str) -> None:
-        tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
-        if _engine_fault(e):
-            raise EngineLimitError(
-                f"symseed's engine failed with {type(e).__name__} while following the step "
-                f"function {where}{_fmt_action(self.fixed_action)}: {e}", tb) from None
-        raise StepFunctionError(
-            f"the step function raised {type(e).__name__} {where}{_fmt_action(self.fixed_action)}",
-            tb) from None
-
     def plain_returns(self, point: Point) -> Any:
         """What the step returns on plain values (None, with a DeadlineReached raised, when the
         deadline interrupts it)."""
@@ -306,7 +237,7 @@ class Explorer:
         except DeadlineReached:
             raise
         except Exception as e:  # noqa: BLE001
-            self._raise_step_error(e, f"when replayed on its witness {_fmt_point(point)}")
+            self._raise_step_error(e, f"when replayed on its witness {fmt_point(point)}")
             raise  # unreachable
         finally:
             randomlib.activate(prev_draws)
@@ -321,7 +252,7 @@ class Explorer:
             if node is None:
                 if prefix in self.leaves:
                     raise NondeterminismError(
-                        f"the step function is not deterministic: a run from {_fmt_point(point)} "
+                        f"the step function is not deterministic: a run from {fmt_point(point)} "
                         f"took a decision ({T.to_infix(term)}) where an earlier run of the same "
                         "path had returned")
                 node = Node(term, is_pin, point=dict(point))
@@ -331,7 +262,7 @@ class Explorer:
                 raise NondeterminismError(
                     "the step function is not deterministic: at the same point of the same path "
                     f"one run decided {T.to_infix(node.term)} and another {T.to_infix(term)} "
-                    f"(inputs {_fmt_point(point)}{_fmt_action(self.fixed_action)})")
+                    f"(inputs {fmt_point(point)}{fmt_action(self.fixed_action)})")
             if outcome not in node.child:
                 node.child[outcome] = EXPLORED
             prefix = prefix + (outcome,)
@@ -347,7 +278,7 @@ class Explorer:
             return prefix
         if prefix in self.tree:
             raise NondeterminismError(
-                f"the step function is not deterministic: a run from {_fmt_point(point)} returned "
+                f"the step function is not deterministic: a run from {fmt_point(point)} returned "
                 "where an earlier run of the same path went on to decide "
                 f"{T.to_infix(self.tree[prefix].term)}")
         if prefix not in self.leaves:
@@ -824,7 +755,7 @@ class Explorer:
             if got is not None or goal.resolved() or self._late():
                 return got
             reason = ("infeasible over the reals, but float64 rounding may make it feasible near "
-                      f"{_fmt_point(hint)} (no float64 witness found there")
+                      f"{fmt_point(hint)} (no float64 witness found there")
         else:
             reason = f"infeasible over the reals; float64 rounding not ruled out ({fl.reason}"
         if self.options.assume_real_arithmetic:
@@ -861,7 +792,7 @@ class Explorer:
         """None when cvc5 proves the condition infeasible; otherwise why it stays unknown."""
         if ans.status == "sat" and not ans.abstracted:
             return ("the exact solution has no float64 neighbour that follows the path "
-                    f"(model {_fmt_point(self._point_from_model(ans.model))})")
+                    f"(model {fmt_point(self._point_from_model(ans.model))})")
         self.counters.cvc5_calls += 1
         c = self.solver.check_cvc5(lits, self.options.cvc5_rlimit, self.options.cvc5_timeout)
         if c.status == "unsat":
@@ -884,7 +815,7 @@ class Explorer:
         elif run.key != leaf.key or cut is not None:
             raise NondeterminismError(
                 "the step function is not deterministic: replaying the witness "
-                f"{_fmt_point(leaf.witness)}{_fmt_action(self.fixed_action)} took a different path")
+                f"{fmt_point(leaf.witness)}{fmt_action(self.fixed_action)} took a different path")
         else:
             try:
                 returns = self.plain_returns(leaf.witness)
@@ -1014,32 +945,3 @@ def concrete(x: Any) -> Any:
         except (ValueError, TypeError):
             return x
     return x
-
-
-def _engine_fault(e: BaseException) -> bool:
-    """Whether ``e`` (raised during a run) is the engine's own limit rather than the step's
-    error: a RecursionError or MemoryError whose innermost frames are a deep stack of symseed's
-    engine frames (a step's own runaway recursion has the step's frames there)."""
-    if not isinstance(e, (RecursionError, MemoryError)):
-        return False
-    frames = []
-    tb = e.__traceback__
-    while tb is not None:
-        frames.append(tb.tb_frame.f_code.co_filename)
-        tb = tb.tb_next
-    inner = 0
-    for fn in reversed(frames):
-        if not fn.startswith(tracer._ENGINE_PARTS):
-            break
-        inner += 1
-    return inner >= 20 or isinstance(e, MemoryError) and inner > 0
-
-
-def _fmt_point(point: Point) -> str:
-    return "(" + ", ".join(f"{k}={v!r}" for k, v in point.items()) + ")"
-
-
-def _fmt_action(action: dict[str, Any]) -> str:
-    if not action:
-        return ""
-    return " with action " + ", ".join(f"{k}={v!r}" for k, v in action.items())

@@ -1,0 +1,191 @@
+"""Concolic runs of a step function on concrete inputs, without a solver.
+
+A :class:`ConcolicRunner` runs the step once on given inputs: float64 values exactly as the
+program computes them, plus the record of every decision it takes (:class:`~.tracer.Run`). The
+:class:`~.explorer.Explorer` is one (it adds the search); :class:`PathRunner` uses runs alone to
+tell which path concrete inputs take, the basis of classifying inputs by partition.
+"""
+
+from __future__ import annotations
+
+import traceback
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Optional, Protocol, Sequence
+
+import numpy as np
+
+from symseed.core import terms as T
+from symseed.engine import tracer
+from symseed.engine.deadline import Interrupter
+from symseed.engine.libimpl import patched, randomlib
+from symseed.engine.proxy import make_var
+from symseed.engine.signals import EngineSignal, Unsupported
+from symseed.engine.spec import Options, Var
+from symseed.errors import EngineLimitError, StepFunctionError, UnsupportedConstruct
+
+Point = dict[str, Any]
+Key = tuple  # a path: decision outcomes, booleans or Pin values
+
+
+class CountsRuns(Protocol):
+    """Where runs are counted (the explorer's :class:`~.explorer.Counters`, a :class:`RunCount`)."""
+
+    runs: int
+
+
+@dataclass
+class RunCount:
+    runs: int = 0
+
+
+class ConcolicRunner:
+    """Runs one step function for one assignment of its enumerated variables (``fixed_action``:
+    enumerated state and action values alike)."""
+
+    def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
+                 action: Sequence[Var], fixed_action: dict[str, Any], options: Options,
+                 counters: CountsRuns, interrupter: Interrupter) -> None:
+        self.call = call
+        self.state = list(state)
+        self.action = list(action)
+        self.fixed_action = fixed_action
+        self.symbolic = [v for v in self.state + self.action if v.symbolic]
+        self.options = options
+        self.counters = counters
+        self.interrupter = interrupter
+        #: the random draws met so far (inputs too: name -> variable over the draw's support)
+        self.draw_vars: dict[str, Var] = {}
+
+    def _sync_draws(self) -> None:
+        """Called after every run, once the draws it met are in ``draw_vars``."""
+
+    def args_for(self, point: Point, symbolic: bool) -> list[Any]:
+        args: list[Any] = []
+        for v in self.state + self.action:
+            if not v.symbolic:
+                args.append(self.fixed_action[v.name])
+            elif symbolic:
+                args.append(make_var(v.name, T.INT if v.type == "int" else T.REAL, point[v.name]))
+            else:
+                args.append(int(point[v.name]) if v.type == "int" else float(point[v.name]))
+        return args
+
+    def run(self, point: Point) -> tuple[tracer.Run, Any, Optional[BaseException]]:
+        """One concolic run. Returns the run, what the step returned (plain values), and the
+        signal that cut it (PathTooDeep, DeadlineReached) if any, even when the step swallowed
+        it. Unsupported constructs (swallowed or not) and exceptions of the step are raised."""
+        self.counters.runs += 1
+        run = tracer.Run(self.options.max_depth)
+        args = self.args_for(point, symbolic=True)
+        out: Any = None
+        failure: Optional[BaseException] = None
+        prev = tracer.activate(run)
+        draws = randomlib.DrawSource(dict(point), True, self.draw_vars)
+        prev_draws = randomlib.activate(draws)
+        try:
+            try:
+                with self.interrupter.armed():
+                    out = self.call(args)
+            finally:
+                tracer.activate(prev)
+                randomlib.activate(prev_draws)
+                run.draws = {n: draws.values[n] for n in draws.used}
+                self._sync_draws()
+        except EngineSignal as e:
+            run.raise_signal(e)
+        except Exception as e:  # noqa: BLE001 - the step's own error, unless the engine's
+            failure = e
+        sig = run.signal
+        if sig is not None:  # raised during the run: the run ends there, whatever the step did
+            if isinstance(sig, Unsupported):
+                raise UnsupportedConstruct(sig.what, sig.filename, sig.lineno) from None
+            del run.decisions[run.cut_at:]
+            return run, None, sig
+        if failure is not None:
+            self._raise_step_error(failure, f"on the state {fmt_point(point)}")
+        return run, out, None
+
+    def _raise_step_error(self, e: BaseException, where: str) -> None:
+        tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
+        if _engine_fault(e):
+            raise EngineLimitError(
+                f"symseed's engine failed with {type(e).__name__} while following the step "
+                f"function {where}{fmt_action(self.fixed_action)}: {e}", tb) from None
+        raise StepFunctionError(
+            f"the step function raised {type(e).__name__} {where}{fmt_action(self.fixed_action)}",
+            tb) from None
+
+
+class PathRunner:
+    """The path a step function takes on concrete inputs: one concolic run, no solver.
+
+    ``path(inputs)`` takes one mapping with a value for every variable (state, action, and the
+    random draws it should feed back; enumerated variables included) and returns the run's
+    decision outcomes and whether the run was cut (``Options.max_depth``) before it returned.
+    """
+
+    def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
+                 action: Sequence[Var], module_globals: Sequence[dict],
+                 options: Optional[Options] = None) -> None:
+        self.call = call
+        self.state = tuple(state)
+        self.action = tuple(action)
+        self.module_globals = list(module_globals)
+        self.options = options or Options()
+        self.enumerated = tuple(v.name for v in self.state + self.action if not v.symbolic)
+        self._runners: dict[tuple, ConcolicRunner] = {}
+        self.counter = RunCount()
+
+    @property
+    def runs(self) -> int:
+        return self.counter.runs
+
+    def fixed_of(self, inputs: Mapping[str, Any]) -> dict[str, Any]:
+        """The values of the enumerated variables in ``inputs``."""
+        return {n: inputs[n] for n in self.enumerated}
+
+    def path(self, inputs: Mapping[str, Any]) -> tuple[Key, bool]:
+        fixed = self.fixed_of(inputs)
+        k = values_key(fixed)
+        runner = self._runners.get(k)
+        if runner is None:
+            runner = ConcolicRunner(self.call, self.state, self.action, fixed, self.options,
+                                    self.counter, Interrupter(None))
+            self._runners[k] = runner
+        with patched(self.module_globals):
+            run, _out, cut = runner.run(dict(inputs))
+        return run.key, cut is not None
+
+
+def values_key(values: Mapping[str, Any]) -> tuple:
+    """A hashable key of an assignment, numpy scalars as plain numbers."""
+    return tuple(sorted((k, v.item() if isinstance(v, np.generic) else v) for k, v in values.items()))
+
+
+def _engine_fault(e: BaseException) -> bool:
+    """Whether ``e`` (raised during a run) is the engine's own limit rather than the step's
+    error: a RecursionError or MemoryError whose innermost frames are a deep stack of symseed's
+    engine frames (a step's own runaway recursion has the step's frames there)."""
+    if not isinstance(e, (RecursionError, MemoryError)):
+        return False
+    frames = []
+    tb = e.__traceback__
+    while tb is not None:
+        frames.append(tb.tb_frame.f_code.co_filename)
+        tb = tb.tb_next
+    inner = 0
+    for fn in reversed(frames):
+        if not fn.startswith(tracer._ENGINE_PARTS):
+            break
+        inner += 1
+    return inner >= 20 or isinstance(e, MemoryError) and inner > 0
+
+
+def fmt_point(point: Mapping[str, Any]) -> str:
+    return "(" + ", ".join(f"{k}={v!r}" for k, v in point.items()) + ")"
+
+
+def fmt_action(action: Mapping[str, Any]) -> str:
+    if not action:
+        return ""
+    return " with action " + ", ".join(f"{k}={v!r}" for k, v in action.items())
