@@ -3,6 +3,7 @@ Gymnasium environment id analysed unmodified through ``env.unwrapped.state`` and
 
 from __future__ import annotations
 
+import ast
 import copy
 import importlib
 import importlib.util
@@ -11,7 +12,7 @@ import math
 import os
 import sys
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Callable, Literal, Optional, Sequence
 
 import numpy as np
 
@@ -19,6 +20,85 @@ from symseed.engine.numpy_support import _narrow_float, object_array, round_to
 from symseed.engine.proxy import is_symbolic
 from symseed.engine.spec import Var
 from symseed.errors import TargetError, UsageError
+
+
+@dataclass(frozen=True)
+class TargetRef:
+    """What was analysed, as a partitioning's ``target`` names it (:attr:`label`).
+
+    ``kind`` "env": the Gymnasium environment ``name`` (``--env ID``), made with ``env_kwargs``
+    (those its class implies for partitioning, ``PARTITION_KWARGS``), its state in
+    ``state_attrs`` (``--state-attr``; None: ``env.unwrapped.state``). "function": the step
+    function ``name`` (``module:function`` or ``file.py:function``). "text": a label that names
+    neither (``symseed.partition(..., label=...)``): nothing to load.
+    """
+
+    kind: Literal["env", "function", "text"]
+    name: str
+    env_kwargs: tuple[tuple[str, Any], ...] = ()
+    state_attrs: Optional[tuple[str, ...]] = None
+
+    @property
+    def env_id(self) -> Optional[str]:
+        return self.name if self.kind == "env" else None
+
+    @property
+    def label(self) -> str:
+        if self.kind != "env":
+            return self.name
+        out = f"{_ENV_FLAG}{self.name}"
+        if self.env_kwargs:
+            out += " (" + ", ".join(f"{k}={v!r}" for k, v in self.env_kwargs) + ")"
+        if self.state_attrs is not None:
+            out += _STATE_ATTR_FLAG + ",".join(self.state_attrs)
+        return out
+
+    @classmethod
+    def parse(cls, label: str) -> "TargetRef":
+        """The reference a label names; :attr:`label` gives it back exactly (UsageError for an
+        ``--env`` label that it would not)."""
+        if not label.startswith(_ENV_FLAG):
+            return cls("function" if ":" in label else "text", label)
+        rest, attrs = label[len(_ENV_FLAG):], None
+        if _STATE_ATTR_FLAG in rest:
+            rest, _, text = rest.rpartition(_STATE_ATTR_FLAG)
+            attrs = tuple(text.split(",")) if text else ()
+        env_id, _, kwargs_text = rest.partition(" (")
+        ref = cls("env", env_id, _parse_kwargs(kwargs_text, label), attrs)
+        if not env_id or " " in env_id or ref.label != label:
+            raise UsageError(f"the target {label!r} is not an environment label as symseed writes "
+                             "it: '--env ID', then optionally ' (KEY=VALUE, ...)' and "
+                             "' --state-attr NAME[,NAME...]'")
+        return ref
+
+
+_ENV_FLAG = "--env "
+_STATE_ATTR_FLAG = " --state-attr "
+
+
+def _parse_kwargs(text: str, label: str) -> tuple[tuple[str, Any], ...]:
+    """The ``KEY=VALUE, ...)`` of an environment label (Python literals)."""
+    if not text:
+        return ()
+    try:
+        call = ast.parse(f"f({text.removesuffix(')')})", mode="eval").body
+        if not isinstance(call, ast.Call) or call.args or not text.endswith(")"):
+            raise ValueError("not KEY=VALUE pairs")
+        return tuple((str(kw.arg), ast.literal_eval(kw.value)) for kw in call.keywords)
+    except (SyntaxError, ValueError) as e:
+        raise UsageError(f"the target {label!r}: its keyword arguments ({text} are not "
+                         f"KEY=VALUE pairs of Python literals ({e})") from None
+
+
+def load_target(ref: TargetRef) -> "Target":
+    """Load again what ``ref`` names, as ``symseed partition`` loaded it."""
+    if ref.kind == "env":
+        attrs = list(ref.state_attrs) if ref.state_attrs is not None else None
+        return env_target(ref.name, env_kwargs=dict(ref.env_kwargs), state_attrs=attrs)
+    if ref.kind == "function":
+        return function_target(ref.name)
+    raise UsageError(f"cannot load the target {ref.label!r} again: it names no --env ID or "
+                     "module:function (label= of symseed.partition names none)")
 
 
 @dataclass
@@ -118,8 +198,6 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     if implied:
         kwargs.update(implied)
         env = _make(gym, env_id, kwargs)
-    label = f"--env {env_id}" + (" (" + ", ".join(f"{k}={v!r}" for k, v in implied.items()) + ")"
-                                 if implied else "")
     u = env.unwrapped
     try:
         u.reset(seed=0)
@@ -178,9 +256,9 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         m = sys.modules.get(cls.__module__)
         if m is not None and m.__dict__ not in mods:
             mods.append(m.__dict__)
-    if state_attrs is not None:
-        label += " --state-attr " + ",".join(layout.attrs)
-    return Target(label, call, mods, tuple(state), action, verify=fresh.verify)
+    ref = TargetRef("env", env_id, tuple(implied.items()),
+                    tuple(layout.attrs) if state_attrs is not None else None)
+    return Target(ref.label, call, mods, tuple(state), action, verify=fresh.verify)
 
 
 def _creator(gym: Any, env_id: str) -> Optional[Callable[..., Any]]:
