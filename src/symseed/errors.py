@@ -19,6 +19,18 @@ class TargetError(UsageError):
     """The target cannot be loaded or called as asked (unknown module, wrong arity, ...)."""
 
 
+class FileFormatError(UsageError):
+    """A file symseed reads is not what its schema says. ``source``: the file (or what the
+    document came from); ``field``: where in it (``partitions[3].witness.p``; empty for the
+    document itself); ``value``: what was found there."""
+
+    def __init__(self, message: str, source: str, field: str, value: object) -> None:
+        super().__init__(message)
+        self.source = source
+        self.field = field
+        self.value = value
+
+
 class BoundsError(UsageError):
     """A variable's bounds are not finite, inverted, or malformed. ``problem`` (when set by
     :func:`symseed.core.bounds.check_bounds`): "required", "finite", "inverted" or "whole"."""

@@ -1,3 +1,4 @@
 """The bottom layer, under both the engine and the solvers: the term language
-(:mod:`.terms`), the table of operations (:mod:`.ops`) and the bounds of variables
-(:mod:`.bounds`). It imports nothing else from symseed."""
+(:mod:`.terms`, read back from SMT-LIB by :mod:`.smtlib`), the table of operations
+(:mod:`.ops`), the bounds of variables (:mod:`.bounds`) and the checked reading of JSON
+documents (:mod:`.documents`). It imports nothing else from symseed but its errors."""
