@@ -8,23 +8,31 @@
 
 from __future__ import annotations
 
+import copy
 import itertools
 import math
+import os
 import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Iterable, Literal, Mapping, Optional, Sequence, SupportsIndex, Union
 
 import numpy as np
 
 from symseed.core import terms as T
+from symseed.core.documents import Field, document, read_json_file
+from symseed.core.smtlib import parse_smtlib, split_and
+from symseed.engine.concolic import Key, PathRunner, values_key
 from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.libimpl import patched
 from symseed.engine.spec import Options, Var, VarType
 from symseed.errors import EngineLimitError, TargetError, UsageError
 from symseed.solvers.worker import SolverProcess
+from symseed.targets import Target, TargetRef, check_arity, env_target, load_target
 
 SCHEMA = "symseed.partitioning/1"
+#: how to get a good partitioning file, at the end of every reading error
+REWRITE_HINT = "write it again with `symseed partition ... --json FILE`"
 
 VarSpec = Union[Var, tuple, list, range]
 
@@ -56,10 +64,15 @@ class Partition:
     witness: Mapping[str, Any]
     returns: Any
     path: tuple = field(repr=False)
+    #: read from a file: its ``condition`` text (the terms' own text may name shared subterms
+    #: differently); None when computed
+    text: Optional[str] = field(default=None, repr=False, compare=False)
 
     @property
     def condition(self) -> str:
         """The path condition as readable infix text (``true`` for a path without decisions)."""
+        if self.text is not None:
+            return self.text
         if not self.literals:
             return "true"
         return " && ".join(_infix_lit(l) for l in self.literals)
@@ -91,9 +104,14 @@ class UnknownPath:
     path: tuple = field(repr=False)
     #: values of enumerated state variables (list-valued state specs) on this subtree
     fixed_state: Mapping[str, Any] = field(default_factory=dict)
+    #: read from a file: its ``condition`` text (a file has no terms of an unknown path); None
+    #: when computed
+    text: Optional[str] = field(default=None, repr=False, compare=False)
 
     @property
     def condition(self) -> str:
+        if self.text is not None:
+            return self.text
         return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
 
     def to_json(self, names: Optional[dict[int, str]] = None) -> dict[str, Any]:
@@ -152,6 +170,9 @@ class Partitioning:
     #: the random draws the step makes (inputs too; ``symseed.engine.libimpl.randomlib``),
     #: each a variable over its support; witnesses give the values of their path's draws
     draws: tuple[Var, ...] = ()
+    #: read from a file (:meth:`from_json`): the document, which :meth:`to_json` gives back as
+    #: it was (conditions are text there, and an unknown path has no terms in a file)
+    _source: Optional[Mapping[str, Any]] = field(default=None, repr=False, compare=False)
 
     @property
     def complete(self) -> bool:
@@ -162,11 +183,41 @@ class Partitioning:
     def state_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.state)
 
+    def __reduce_ex__(self, protocol: "SupportsIndex") -> Any:
+        """One read from a file travels as its document (terms are never pickled)."""
+        if self._source is None:
+            return super().__reduce_ex__(protocol)
+        return (Partitioning.from_json, (dict(self._source),))
+
+    @property
+    def target_ref(self) -> TargetRef:
+        """What :attr:`target` names (an environment, a function, or text)."""
+        return TargetRef.parse(self.target)
+
+    @property
+    def runnable(self) -> bool:
+        """Whether this partitioning can run its step function (computed, not read)."""
+        return self._call is not None
+
+    @classmethod
+    def from_json(cls, data: object, source: str = "the partitioning") -> "Partitioning":
+        """The partitioning of a ``symseed.partitioning/1`` document, every field checked
+        (:class:`~symseed.errors.FileFormatError` naming ``source`` and the field otherwise).
+        It cannot run its step function; :meth:`classifier` can load its target again."""
+        return read_partitioning(document(data, source, SCHEMA, REWRITE_HINT))
+
+    @classmethod
+    def read(cls, path: "str | os.PathLike[str]") -> "Partitioning":
+        """The partitioning in the file ``path`` (:meth:`from_json`)."""
+        return cls.from_json(read_json_file(path), repr(os.fspath(path)))
+
     def to_json(self) -> dict[str, Any]:
         """The ``symseed.partitioning/1`` document. Conditions that share long subterms (deep
         loop paths, integrators) print each such subterm once, under a name defined in
         ``definitions`` (``{"e1": "<infix>", ...}``, each using only earlier names; absent when
         no name is needed), so that the text stays linear in the size of the term graph."""
+        if self._source is not None:
+            return copy.deepcopy(dict(self._source))
         names, definitions = self._definitions()
         out: dict[str, Any] = {
             "schema": SCHEMA,
@@ -205,71 +256,106 @@ class Partitioning:
             definitions[names[t.id]] = text
         return names, definitions
 
-    def classifier(self) -> "PathClassifier":
-        """A callable that tells which partition a concrete (state, action) falls in."""
-        if self._call is None:
-            raise UsageError("this Partitioning was loaded from JSON: it cannot run the step function")
-        return PathClassifier(self)
+    def classifier(self, *, load_target: bool = False) -> "PathClassifier":
+        """A callable that tells which partition a concrete (state, action) falls in.
+
+        A partitioning read from a file cannot run its step function: with ``load_target``
+        its target (an ``--env`` id or ``module:function``) is loaded again and every witness
+        replayed for its partition's path."""
+        if self._call is not None:
+            return PathClassifier.of_result(self)
+        if not load_target:
+            raise UsageError("this Partitioning was loaded from JSON: it cannot run the step "
+                             "function (classifier(load_target=True) loads its target again)")
+        return PathClassifier.by_replay(self)
+
+
+Outcome = Union[Partition, Literal["unknown"], None]
 
 
 class PathClassifier:
     """Runs the step function concolically on concrete inputs and looks the path up.
 
-    ``classify(point)`` returns the partition, ``"unknown"`` (below an unknown path condition),
-    or ``None``: a path that the partitioning missed.
+    ``classify(point, action)`` returns the partition, ``"unknown"`` (below an unknown path
+    condition), or ``None``: a path that the partitioning missed. ``point`` and ``action``
+    together give every variable (enumerated ones, symbolic actions and random draws may come
+    with either).
     """
 
-    def __init__(self, result: Partitioning) -> None:
+    def __init__(self, result: Partitioning, runner: PathRunner,
+                 paths: Mapping[tuple[tuple, Key, bool], Partition],
+                 unknown: Sequence[tuple[tuple, Key]] = ()) -> None:
         self.result = result
-        self._enum_state = [v.name for v in result.state if not v.symbolic]
-        self._by_key = {(_action_key({**p.action, **{k: p.witness[k] for k in self._enum_state}}), p.path): p
-                        for p in result.partitions}
-        self._unknown = [(_action_key({**u.action, **u.fixed_state}), u.path) for u in result.unknown]
-        self._explorers: dict[tuple, Explorer] = {}
-        self._solver = None
+        self.runner = runner
+        self._paths = dict(paths)
+        self._unknown = list(unknown)
 
-    def _explorer(self, action: Mapping[str, Any]) -> Explorer:
-        k = _action_key(action)
-        ex = self._explorers.get(k)
-        if ex is None:
-            r = self.result
-            ex = Explorer(r._call, r.state, r.action, dict(action), r._options, None,  # type: ignore[arg-type]
-                          Counters(), None)
-            self._explorers[k] = ex
-        return ex
+    @classmethod
+    def of_result(cls, result: Partitioning) -> "PathClassifier":
+        """From a computed partitioning: its step function and its partitions' paths."""
+        assert result._call is not None
+        runner = PathRunner(result._call, result.state, result.action, result._globals,
+                            result._options)
+        paths = {(values_key(runner.fixed_of({**p.witness, **p.action})), p.path, False): p
+                 for p in result.partitions}
+        unknown = [(values_key({**u.action, **u.fixed_state}), u.path) for u in result.unknown]
+        return cls(result, runner, paths, unknown)
 
-    def path(self, point: Mapping[str, Any], action: Mapping[str, Any]) -> tuple:
-        with patched(list(self.result._globals)):
-            run, _out, _cut = self._explorer(action).run(dict(point))
-        return run.key
+    @classmethod
+    def by_replay(cls, result: Partitioning) -> "PathClassifier":
+        """From a partitioning read from a file: its target loaded again, the path of each
+        partition that of its witness (every witness follows its path). Paths under an unknown
+        condition are not in a file: they classify as None."""
+        ref = result.target_ref
+        if ref.kind == "text":
+            raise UsageError(f"cannot replay the partitioning of target {result.target!r}: it "
+                             "names no --env ID or module:function")
+        target = load_target(ref)
+        runner = PathRunner(target.call, result.state, result.action, target.module_globals)
+        paths: dict[tuple[tuple, Key, bool], Partition] = {}
+        for p in result.partitions:
+            inputs = {**p.witness, **p.action}
+            key, cut = runner.path(inputs)
+            k = (values_key(runner.fixed_of(inputs)), key, cut)
+            if k in paths:
+                raise UsageError(f"partitions {paths[k].id} and {p.id} of {result.target!r} "
+                                 "replay to the same path: the partitioning is not of this code")
+            paths[k] = p
+        return cls(result, runner, paths)
 
-    def classify(self, point: Mapping[str, Any], action: Mapping[str, Any] | None = None):
-        action = dict(action or {})
-        fixed = {v.name: action[v.name] for v in self.result.action if not v.symbolic}
-        fixed.update({k: point[k] for k in self._enum_state})
-        point = dict(point)
-        for v in self.result.action + self.result.draws:  # these may come with either argument
-            if v.symbolic and v.name in action:
-                point[v.name] = action[v.name]
-        key = self.path(point, fixed)
-        ak = _action_key(fixed)
-        p = self._by_key.get((ak, key))
+    @property
+    def runs(self) -> int:
+        return self.runner.runs
+
+    def _inputs(self, point: Mapping[str, Any], action: Optional[Mapping[str, Any]]) -> dict[str, Any]:
+        inputs = {**point, **(action or {})}
+        missing = [n for n in self.runner.enumerated if n not in inputs]
+        if missing:
+            raise UsageError(f"no value for the enumerated variable {missing[0]!r}: give it in "
+                             "the point (state) or the action")
+        return inputs
+
+    def path(self, point: Mapping[str, Any], action: Optional[Mapping[str, Any]] = None) -> Key:
+        """The decision outcomes of the run on ``point`` with ``action``."""
+        return self.runner.path(self._inputs(point, action))[0]
+
+    def classify(self, point: Mapping[str, Any], action: Optional[Mapping[str, Any]] = None) -> Outcome:
+        inputs = self._inputs(point, action)
+        key, cut = self.runner.path(inputs)
+        fixed = values_key(self.runner.fixed_of(inputs))
+        p = self._paths.get((fixed, key, cut))
         if p is not None:
             return p
-        for uk, upath in self._unknown:
-            if uk == ak and key[: len(upath)] == upath:
+        for ukey, upath in self._unknown:
+            if ukey == fixed and key[: len(upath)] == upath:
                 return "unknown"
         return None
 
-
-def _action_key(action: Mapping[str, Any]) -> tuple:
-    return tuple(sorted((k, _plain(v)) for k, v in action.items()))
-
-
-def _plain(v: Any) -> Any:
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
+    def partition_id(self, point: Mapping[str, Any], action: Optional[Mapping[str, Any]] = None) -> Optional[int]:
+        """The id of the partition ``point`` with ``action`` takes; None for an unknown or
+        missed path."""
+        p = self.classify(point, action)
+        return p.id if isinstance(p, Partition) else None
 
 
 def _condition(lits: Sequence[T.Term], names: Optional[dict[int, str]]) -> str:
@@ -300,6 +386,109 @@ def jsonable(x: Any) -> Any:
     if isinstance(x, (tuple, list)):
         return [jsonable(e) for e in x]
     return repr(x)
+
+
+# --------------------------------------------------------------------------- reading files
+
+
+def read_partitioning(root: Field) -> Partitioning:
+    """The partitioning of the ``symseed.partitioning/1`` document at ``root`` (the top of a
+    file, or a seed file's ``partitioning``), every field checked."""
+    if root["schema"].value != SCHEMA:
+        root["schema"].fail(f"must be {SCHEMA!r}: not a {SCHEMA} document")
+    target = root["target"].string()
+    root["target"].parsed(lambda _: TargetRef.parse(target))
+    state, action = read_vars(root["state"]), read_vars(root["action"])
+    draws_field = root.get("draws")
+    draws = read_vars(draws_field) if draws_field is not None else ()
+    _check_unique_names(root, state + action + draws)
+    definitions = root.get("definitions")
+    if definitions is not None:
+        for _name, text in definitions.members():
+            text.string()
+    sorts = {v.name: v.type for v in state + action + draws}
+    partitions: list[Partition] = []
+    ids: dict[int, int] = {}
+    for f in root["partitions"].elements():
+        p = read_partition(f, state, action, sorts)
+        if p.id in ids:
+            f["id"].fail(f"repeats the id of partitions[{ids[p.id]}]")
+        ids[p.id] = len(partitions)
+        partitions.append(p)
+    unknown = tuple(read_unknown(f) for f in root["unknown"].elements())
+    return Partitioning(target, state, action, tuple(partitions), unknown,
+                        root["infeasible"].integer(minimum=0), root["truncated"].boolean(),
+                        read_stats(root["stats"]), draws=draws,
+                        _source=copy.deepcopy(root.mapping()))
+
+
+def read_vars(f: Field) -> tuple[Var, ...]:
+    return tuple(read_var(e) for e in f.elements())
+
+
+def read_var(f: Field) -> Var:
+    """``{"name", "type", "low", "high"}`` (symbolic) or ``{"name", "type", "values"}``."""
+    name = f["name"].string()
+    kind: VarType = "int" if f["type"].choice(("real", "int")) == "int" else "real"
+    values = f.get("values")
+    if values is not None:
+        items = [e.number() for e in values.elements()]
+        for i, x in enumerate(items):
+            if x in items[:i]:
+                values.fail(f"lists the value {x!r} twice")
+        return f.parsed(lambda _: Var(name, kind, values=tuple(items)))
+    low, high = f["low"].number(), f["high"].number()
+    return f.parsed(lambda _: Var(name, kind, low, high))
+
+
+def _check_unique_names(root: Field, vs: tuple[Var, ...]) -> None:
+    seen: set[str] = set()
+    for v in vs:
+        if v.name in seen:
+            root.fail(f"names the variable {v.name!r} twice (state, action and draws)")
+        seen.add(v.name)
+
+
+def read_partition(f: Field, state: tuple[Var, ...], action: tuple[Var, ...],
+                   sorts: Mapping[str, str]) -> Partition:
+    pid = f["id"].integer(minimum=0)
+    act = f["action"].numbers()
+    for v in action:
+        if not v.symbolic and v.name not in act:
+            f["action"].fail(f"has no value for the enumerated action variable {v.name!r}")
+    witness = f["witness"].numbers()
+    for v in state + tuple(a for a in action if a.symbolic):
+        if v.name not in witness:
+            f["witness"].fail(f"has no value for the variable {v.name!r}")
+    smtlib = f["smtlib"].string()
+    literals = f["smtlib"].parsed(lambda _: tuple(split_and(parse_smtlib(smtlib, sorts))))
+    status = f["status"].choice(("sat", "delta-sat"))
+    delta = f["delta"].number(minimum=0)
+    if (status == "sat") != (delta == 0):
+        f["delta"].fail(f"must be 0 exactly when the status is 'sat' (status {status!r})")
+    return Partition(pid, FrozenDict(act), literals, status, float(delta), FrozenDict(witness),
+                     f["returns"].value, (), f["condition"].string())
+
+
+def read_unknown(f: Field) -> UnknownPath:
+    act, fixed = f.get("action"), f.get("state")
+    return UnknownPath(FrozenDict(act.numbers() if act is not None else {}), (),
+                       f["reason"].string(), (),
+                       FrozenDict(fixed.numbers() if fixed is not None else {}),
+                       f["condition"].string())
+
+
+_STATS = ("paths", "solver_calls", "runs", "numeric_searches", "cvc5_calls", "solver_kills",
+          "rounding_unverified", "unvalidated", "interval_searches", "interval_refuted")
+
+
+def read_stats(f: Field) -> Stats:
+    """The counters (informative: one that is absent, as in hand-made files, reads as 0)."""
+    counts = {k: c.integer(minimum=0) for k in _STATS if (c := f.get(k)) is not None}
+    seconds = f.get("seconds")
+    counts.setdefault("paths", 0)
+    counts.setdefault("solver_calls", 0)
+    return Stats(seconds=float(seconds.number(minimum=0)) if seconds is not None else 0.0, **counts)
 
 
 # --------------------------------------------------------------------------- spec parsing
@@ -351,8 +540,6 @@ def partition(step: Callable[..., Any], state: Any = None, action: Any = None, *
         options = Options(**option_overrides)
     elif option_overrides:
         raise UsageError("pass either options= or individual option keywords, not both")
-    from symseed.targets import check_arity
-
     check_arity(step, len(svars) + len(avars), _label_of(step))
     call = lambda args: step(*args)  # noqa: E731
     return run_analysis(call, svars, avars, options, label or _label_of(step),
@@ -366,7 +553,7 @@ def partition_env(env_id: str, *, state_attr: Union[None, str, Sequence[str]] = 
                   on_progress: Optional[Callable[[int, float], None]] = None,
                   **option_overrides: Any) -> Partitioning:
     """Every feasible path of an unmodified Gymnasium environment's ``step``, as
-    ``symseed partition --env ENV_ID`` computes them.
+    ``symseed partition --env ENV_ID`` computes them (it calls this).
 
     ``state_attr``: the attributes of ``env.unwrapped`` that hold the true state (a name, a
     comma-separated text or a list; default ``env.unwrapped.state``), as ``--state-attr``.
@@ -374,8 +561,6 @@ def partition_env(env_id: str, *, state_attr: Union[None, str, Sequence[str]] = 
     in :func:`partition`, e.g. ``{"pos[0]": range(0, 5)}``). Random draws of the step are inputs
     (:attr:`Partitioning.draws`).
     """
-    from symseed.targets import env_target
-
     if options is None:
         options = Options(**option_overrides)
     elif option_overrides:
@@ -385,6 +570,13 @@ def partition_env(env_id: str, *, state_attr: Union[None, str, Sequence[str]] = 
         attrs = state_attr.split(",") if isinstance(state_attr, str) else list(state_attr)
     target = env_target(env_id, as_vars(state, "state"), as_vars(action, "action"),
                         dict(env_kwargs or {}), state_attrs=attrs)
+    return partition_target(target, options, on_progress)
+
+
+def partition_target(target: Target, options: Options,
+                     on_progress: Optional[Callable[[int, float], None]] = None) -> Partitioning:
+    """Every feasible path of a loaded target (:mod:`symseed.targets`); then the target checks
+    that the runs left what they share unchanged (an environment's tables)."""
     result = run_analysis(target.call, target.state, target.action, options, target.label,
                           target.module_globals, on_progress)
     if target.verify is not None:

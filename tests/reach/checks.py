@@ -11,7 +11,6 @@ import numpy as np
 
 from symseed.core import terms as T
 from symseed.engine.explorer import concrete
-from symseed.engine.libimpl import patched
 from symseed.solvers.evaluate import exact_delta
 
 
@@ -50,9 +49,7 @@ def check_partitioning(r, samples: int = 200, seed: int = 0,
             n += 1
             if plain is not None:
                 args = [({**point, **combo})[v.name] for v in r.state + r.action]
-                ex = c._explorer({k: v for k, v in combo.items()})
-                with patched(list(r._globals)):
-                    _run, out, _cut = ex.run({**point, **combo})
+                _run, out, _cut = c.runner.run({**point, **combo})
                 want = plain(*args)
                 assert _same(concrete(out), want), (point, concrete(out), want)
                 _terms_agree(out, {**point, **combo})

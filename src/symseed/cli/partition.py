@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any, Optional
+from typing import TYPE_CHECKING, Any, Optional
 
 import numpy as np
 
 from symseed.cli._common import (EXIT_INCOMPLETE, EXIT_OK, _env_kwarg,
                                  _write_json, check_json_path, check_unique, non_negative_int,
                                  parse_var, seconds, stdout_to_stderr)
-from symseed.engine.spec import MAX_SOLVER_TIMEOUT, Options
+from symseed.engine.spec import MAX_SOLVER_TIMEOUT, Options, Var
 from symseed.errors import UsageError
+
+if TYPE_CHECKING:
+    from symseed.partitioning import Partitioning
+    from symseed.targets import Target
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp = sub.add_parser("partition", help="partition a step function's state space by its paths",
@@ -59,8 +63,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--no-progress", action="store_true", help="no progress display")
     return pp
 
-def _load(args: argparse.Namespace):
-    from symseed.targets import check_arity, env_target, function_target
+def _partition(args: argparse.Namespace, options: Options, progress: "_Progress") -> "Partitioning":
+    """The partitioning of the environment or function the flags name."""
+    from symseed.partitioning import partition_env, partition_target
 
     states = [parse_var(s, "state") for s in args.state]
     actions = [parse_var(a, "action") for a in args.action]
@@ -70,7 +75,14 @@ def _load(args: argparse.Namespace):
     if args.env:
         kwargs = dict(_env_kwarg(k) for k in args.env_kwarg)
         attrs = [n for part in args.state_attr for n in part.split(",")] if args.state_attr else None
-        return env_target(args.env, states, actions, kwargs, state_attrs=attrs)
+        return partition_env(args.env, state_attr=attrs, state=states, action=actions,
+                             env_kwargs=kwargs, options=options, on_progress=progress)
+    return partition_target(_function(args, states, actions), options, progress)
+
+
+def _function(args: argparse.Namespace, states: list[Var], actions: list[Var]) -> "Target":
+    from symseed.targets import check_arity, function_target
+
     if not args.target:
         raise UsageError("partition needs a TARGET (module:function or file.py:function) or --env ID")
     if args.env_kwarg:
@@ -314,19 +326,12 @@ def options_of(args: argparse.Namespace) -> Options:
                    assume_real_arithmetic=args.assume_real_arithmetic)
 
 
-def analyse(args: argparse.Namespace, options: Options) -> Any:
+def analyse(args: argparse.Namespace, options: Options) -> "Partitioning":
     """Load the target of the partition flags and partition it, the step's stdout on stderr."""
-    from symseed.partitioning import run_analysis
-
     progress = _Progress(enabled=not (args.quiet or args.no_progress))
     with stdout_to_stderr():  # the step's own prints (and the target's imports') go to stderr
-        target = _load(args)
         try:
-            result = run_analysis(target.call, target.state, target.action, options, target.label,
-                                  target.module_globals, progress)
-            if target.verify is not None:
-                target.verify()
-            return result
+            return _partition(args, options, progress)
         finally:
             progress.done()
 

@@ -145,6 +145,12 @@ class PathRunner:
         return {n: inputs[n] for n in self.enumerated}
 
     def path(self, inputs: Mapping[str, Any]) -> tuple[Key, bool]:
+        run, _out, cut = self.run(inputs)
+        return run.key, cut is not None
+
+    def run(self, inputs: Mapping[str, Any]) -> tuple[tracer.Run, Any, Optional[BaseException]]:
+        """The concolic run on ``inputs`` (:meth:`ConcolicRunner.run`), the step's modules
+        patched with the engine's models."""
         fixed = self.fixed_of(inputs)
         k = values_key(fixed)
         runner = self._runners.get(k)
@@ -153,8 +159,7 @@ class PathRunner:
                                     self.counter, Interrupter(None))
             self._runners[k] = runner
         with patched(self.module_globals):
-            run, _out, cut = runner.run(dict(inputs))
-        return run.key, cut is not None
+            return runner.run(dict(inputs))
 
 
 def values_key(values: Mapping[str, Any]) -> tuple:
