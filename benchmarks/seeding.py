@@ -46,8 +46,7 @@ import symseed  # noqa: E402
 from symseed.envs import CLASSIC_IDS, ENV_IDS, get_state, state_spec  # noqa: E402
 from symseed.seeding import SymSeedReset, coverage, make_seeds  # noqa: E402
 from symseed.seeding.coverage import zero_measure_ids  # noqa: E402
-from symseed.seeding.make import partition_env  # noqa: E402
-from symseed.seeding.replay import Replayer  # noqa: E402
+from symseed.partitioning import partition_env  # noqa: E402
 
 ACROBOT_TIMEOUT = 60.0  # Acrobot's analysis does not finish (README): its first minute
 
@@ -93,7 +92,7 @@ def bench_coverage(env_ids: list[str], reset_seeds: list[int]) -> list[dict[str,
         opts = {"timeout": ACROBOT_TIMEOUT} if env_id == "Acrobot-v1" else {}
         part = partition_env(env_id, **opts)
         seeds = make_seeds(part, env_id=env_id)
-        replayer = Replayer.from_partitioning(part)
+        classifier = part.classifier()
         n = len(part.partitions)
         zero = len(zero_measure_ids(part))
         row: dict[str, Any] = {"env": env_id, "partitions": n, "zero_measure": zero,
@@ -103,7 +102,7 @@ def bench_coverage(env_ids: list[str], reset_seeds: list[int]) -> list[dict[str,
                 hits, zhits = [], []
                 for s in (reset_seeds if env_id != "Acrobot-v1" else reset_seeds[:1]):
                     states = start_states(env_id, seeds, p_seed, mult * n, s)
-                    cov = coverage(part, states, replayer=replayer)
+                    cov = coverage(part, states, classifier=classifier)
                     hits.append(cov.hit)
                     zhits.append(cov.zero_measure_hit)
                 row["results"][f"{p_seed}:{mult}N"] = {"hit": hits, "zero_measure_hit": zhits}

@@ -23,7 +23,7 @@ import numpy as np
 import symseed  # noqa: F401  (registers the symseed ids)
 import symseed.envs.jax as J
 from symseed.envs import ADAPTERS, set_state, state_spec
-from symseed.seeding.make import partition_env
+from symseed.partitioning import partition_env
 
 RANDOM = 10_000
 CONTINUOUS_ACTIONS_PER_STATE = 2

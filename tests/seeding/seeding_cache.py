@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 
 from symseed.seeding import make_seeds
-from symseed.seeding.make import partition_env
+from symseed.partitioning import partition_env
 
 
 @functools.lru_cache(maxsize=None)

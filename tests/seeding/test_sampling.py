@@ -167,7 +167,7 @@ def test_smtlib_parses_back_to_the_same_terms(safari):
 
 def test_condition_matches_the_partition_at_its_witness(safari):
     for p in safari.partitions:
-        cond = Condition(literals_of(p, {"p": "real", "v": "real"}))
+        cond = Condition(literals_of(p))
         pts = {k: np.array([v]) for k, v in p.witness.items()}
         assert cond(pts)[0]
 

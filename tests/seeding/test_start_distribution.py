@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import math
+import re
 
 import gymnasium as gym
 import numpy as np
@@ -61,11 +63,11 @@ def test_p_seed_0_is_uniform_over_the_bounds_and_never_zero_measure():
     for i, (lo, hi) in enumerate(zip(spec.low, (spec.high[0], 0.0))):
         assert stats.kstest((below[:, i] - lo) / (hi - lo), "uniform").pvalue > 0.001
     sorts = {"position": "real", "velocity": "real"}
-    zero = [p for p in part.partitions if is_zero_measure(literals_of(p, sorts), set(sorts))]
+    zero = [p for p in part.partitions if is_zero_measure(literals_of(p), set(sorts))]
     assert zero
     pts = {"position": states[:, 0], "velocity": states[:, 1]}
     for p in zero:
-        assert not Condition(literals_of(p, sorts))(pts).any()
+        assert not Condition(literals_of(p))(pts).any()
     # and the seeds do start episodes there at p_seed = 1
     seeded, _ = resets(env_id, seeds, 1.0, n=2000)
     assert {p.id for p in zero} & set(seeded)
@@ -138,14 +140,15 @@ def test_a_seed_file_for_another_environment_is_refused(safari_seeds):
 
 
 def test_missing_variable_and_out_of_bounds_values_are_refused(safari_seeds):
-    part = safari_seeds.partitioning
+    part = safari_seeds.partitioning.to_json()
     missing = SeedSet(part, (Seed(0, {"p": 0.0}, "witness"),))
     with pytest.raises(UsageError, match="no value for state variable 'v'"):
         missing.validate(SAFARI)
     outside = SeedSet(part, (Seed(0, {"p": 3.0, "v": 0.0}, "noise"),))
     with pytest.raises(UsageError, match=r"'p' = 3.0 .* outside its bounds \[-1.2, 2.4\]"):
         outside.validate(SAFARI)
-    renamed = {**part, "state": [{"name": "x", "type": "real", "low": -1.2, "high": 2.4},
-                                 part["state"][1]]}
+    # p renamed x throughout (a reader checks that the conditions and witnesses name the
+    # partitioning's variables)
+    renamed = json.loads(re.sub(r"\bp\b", "x", json.dumps(part)))
     with pytest.raises(UsageError, match="no variable 'p'"):
         SeedSet(renamed, (Seed(0, {"x": 0.0, "v": 0.0}, "witness"),)).validate(SAFARI)

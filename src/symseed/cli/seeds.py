@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from symseed.cli import partition as partition_cli
 from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _write_json, check_json_path
 from symseed.errors import UsageError
+
+if TYPE_CHECKING:
+    from symseed.partitioning import Partitioning
+    from symseed.seeding import SeedSet
 
 
 def _partition_parser() -> argparse.ArgumentParser:
@@ -47,26 +51,21 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     return sp
 
 
-def _load_partitioning(path: str) -> dict[str, Any]:
-    from symseed.seeding.seedset import read_json_file
+def _load_partitioning(path: str) -> "Partitioning":
+    from symseed.core.documents import read_json_file
+    from symseed.partitioning import Partitioning
 
-    data = read_json_file(path, "--from: ")
-    if not isinstance(data, dict) or data.get("schema") != "symseed.partitioning/1":
-        got = data.get("schema") if isinstance(data, dict) else type(data).__name__
-        raise UsageError(f"--from: {path!r} is not a symseed.partitioning/1 file (schema {got!r})")
-    return data
+    return Partitioning.from_json(read_json_file(path, "--from: "), repr(path))
 
 
-def _uniform_states(seeds: Any, seed: int) -> list[tuple]:
+def _uniform_states(seeds: "SeedSet", seed: int) -> list[tuple]:
     """As many states as there are seeds, uniform over the partitioning's state bounds (the
     paper's baseline; enumerated values uniformly among their values)."""
     import numpy as np
 
-    from symseed.seeding.replay import vars_from_json
-
     rng = np.random.default_rng([seed, 1])
     out = []
-    svars = vars_from_json(seeds.partitioning["state"])
+    svars = seeds.partitioning.state
     for _ in range(len(seeds)):
         row: list[Any] = []
         for v in svars:
@@ -83,7 +82,6 @@ def _uniform_states(seeds: Any, seed: int) -> list[tuple]:
 def run(args: argparse.Namespace) -> int:
     from symseed.seeding import coverage, make_seeds
     from symseed.seeding.make import check_options
-    from symseed.seeding.replay import Replayer
     from symseed.seeding.seedset import SeedSet
 
     check_options(args.k, args.method, args.noise)
@@ -95,11 +93,11 @@ def run(args: argparse.Namespace) -> int:
         if args.target or args.env or args.state or args.action or args.env_kwarg:
             raise UsageError("--from reads the partitioning from its file: give no TARGET, "
                              "--env, --state, --action or --env-kwarg with it")
-        source: Any = _load_partitioning(args.from_file)
-        if not source.get("partitions"):
+        source = _load_partitioning(args.from_file)
+        if not source.partitions:
             raise UsageError(f"--from: the partitioning in {args.from_file!r} has no partitions: "
                              "nothing to seed from")
-        complete = not source.get("truncated") and not source.get("unknown")
+        complete = source.complete
         env_id = None
     else:
         options = partition_cli.options_of(args)
@@ -110,8 +108,9 @@ def run(args: argparse.Namespace) -> int:
         if not source.partitions:
             raise UsageError(f"{target_label} has no partitions within the limits: nothing to "
                              "seed from")
+    classifier = source.classifier(load_target=True)
     seeds = make_seeds(source, k=args.k, method=args.method, noise=args.noise, seed=args.seed,
-                       env_id=env_id)
+                       replay=classifier, env_id=env_id)
     if seeds.env_id is not None:
         from symseed.envs import state_spec
 
@@ -121,10 +120,10 @@ def run(args: argparse.Namespace) -> int:
             pass  # an environment without declared bounds: nothing to check against
         else:
             seeds.validate(seeds.env_id)
-    replayer = Replayer.from_partitioning(source)
     cov = coverage(seeds.partitioning, [tuple(s.state.values()) for s in seeds.seeds],
-                   replayer=replayer)
-    uniform = coverage(seeds.partitioning, _uniform_states(seeds, args.seed), replayer=replayer)
+                   classifier=classifier)
+    uniform = coverage(seeds.partitioning, _uniform_states(seeds, args.seed),
+                       classifier=classifier)
     if args.json:
         data = seeds.to_json()
         data["sampler"]["coverage"] = cov.to_json()
@@ -134,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     out = sys.stderr if args.json == "-" else sys.stdout
     if not args.quiet:
         sm = seeds.sampler
-        n_parts = len(seeds.partitioning["partitions"])
+        n_parts = len(seeds.partitioning.partitions)
         origins = {o: sum(s.origin == o for s in seeds.seeds) for o in ("witness", "noise", "walk")}
         made = ", ".join(f"{n} {o}" for o, n in origins.items() if n)
         print(f"{len(seeds)} seeds for {n_parts} partitions ({made}); {sm['zero_measure']} "

@@ -1,32 +1,32 @@
-"""Path conditions as fast predicates: parsed back from a partitioning's SMT-LIB text, evaluated
-over whole batches of states at once (numpy, :mod:`symseed.solvers.evaluate`).
+"""Path conditions as fast predicates, evaluated over whole batches of states at once (numpy,
+:mod:`symseed.solvers.evaluate`).
 
-A partition's condition is the conjunction of its literals. :func:`literals_of` gives them for an
-in-memory :class:`~symseed.partitioning.Partition` (its terms) or for the JSON of one (its
-``smtlib``, parsed by :func:`symseed.core.smtlib.parse_smtlib`, the inverse of
+A partition's condition is the conjunction of its literals. :func:`literals_of` gives them for a
+:class:`~symseed.partitioning.Partition`, computed (its terms) or read from a file (its
+``smtlib``, parsed back by :func:`symseed.core.smtlib.parse_smtlib`, the inverse of
 :func:`symseed.core.terms.to_smtlib`; re-exported here).
 :class:`Condition` evaluates them in float64 over arrays; this is the cheap filter, and every
-state it accepts is still confirmed by a concrete replay (:mod:`symseed.seeding.replay`).
+state it accepts is still confirmed by a concrete replay (:class:`~symseed.partitioning.PathClassifier`).
 """
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
 from symseed.core import terms as T
 from symseed.core.smtlib import parse_smtlib, split_and
+from symseed.partitioning import Partition
 from symseed.solvers.compiled import predicate_fn
 
 __all__ = ["Condition", "is_zero_measure", "literals_of", "parse_smtlib", "split_and"]
 
-def literals_of(partition: Any, sorts: Mapping[str, str]) -> list[T.Term]:
-    """The literals of a :class:`~symseed.partitioning.Partition` or of its JSON dict."""
-    lits = getattr(partition, "literals", None)
-    if lits is not None:
-        return [x for lit in lits for x in split_and(lit)]
-    return split_and(parse_smtlib(partition["smtlib"], sorts))
+
+def literals_of(partition: Partition) -> list[T.Term]:
+    """The literals of a :class:`~symseed.partitioning.Partition` (computed, or read from a
+    file: its ``smtlib`` parsed back), conjunctions split."""
+    return [x for lit in partition.literals for x in split_and(lit)]
 
 
 def is_zero_measure(lits: Sequence[T.Term], real_names: set[str]) -> bool:

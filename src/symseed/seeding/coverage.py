@@ -1,7 +1,7 @@
 """Partition coverage: how many partitions a batch of states hits, zero-measure ones included.
 
 A state hits the partition whose path the step function takes from it (one replay per state
-and action, :class:`~symseed.seeding.replay.Replayer`: exact, no tolerance). Without
+and action, :class:`~symseed.partitioning.PathClassifier`: exact, no tolerance). Without
 ``actions``, a state is tried with every enumerated action of the partitioning (a partition is
 a path for one action) and, for continuous action variables, with 11 evenly spaced values of
 each over its bounds.
@@ -15,9 +15,10 @@ from typing import Any, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
+from symseed.engine.spec import Var
 from symseed.errors import UsageError
+from symseed.partitioning import PathClassifier, Partitioning
 from symseed.seeding.condition import is_zero_measure, literals_of
-from symseed.seeding.replay import Replayer, vars_from_json
 from symseed.seeding.seedset import SeedSet
 
 ACTION_GRID = 11
@@ -51,22 +52,18 @@ class Coverage:
                 "unmatched": self.unmatched}
 
 
-def _as_json(partitioning: Any) -> tuple[Any, Mapping[str, Any]]:
-    if isinstance(partitioning, SeedSet):
-        return partitioning.partitioning, partitioning.partitioning
-    if isinstance(partitioning, Mapping):
-        return partitioning, partitioning
-    return partitioning, partitioning.to_json()
+def _partitioning(source: "Partitioning | SeedSet | Mapping[str, Any]") -> Partitioning:
+    if isinstance(source, SeedSet):
+        return source.partitioning
+    if isinstance(source, Partitioning):
+        return source
+    return Partitioning.from_json(source)
 
 
-def zero_measure_ids(partitioning: Any) -> set[int]:
-    src, data = _as_json(partitioning)
-    svars, avars = vars_from_json(data["state"]), vars_from_json(data["action"])
-    sorts = {v.name: v.type for v in svars + avars}
-    reals = {v.name for v in svars + avars if v.symbolic and v.type == "real"}
-    parts = src["partitions"] if isinstance(src, Mapping) else src.partitions
-    return {int(pj["id"]) for p, pj in zip(parts, data["partitions"])
-            if is_zero_measure(literals_of(p, sorts), reals)}
+def zero_measure_ids(partitioning: "Partitioning | SeedSet | Mapping[str, Any]") -> set[int]:
+    part = _partitioning(partitioning)
+    reals = {v.name for v in part.state + part.action if v.symbolic and v.type == "real"}
+    return {p.id for p in part.partitions if is_zero_measure(literals_of(p), reals)}
 
 
 def _rows(states: Any, names: Sequence[str]) -> list[dict[str, Any]]:
@@ -92,8 +89,7 @@ def _rows(states: Any, names: Sequence[str]) -> list[dict[str, Any]]:
     return out
 
 
-def _default_actions(data: Mapping[str, Any]) -> list[dict[str, Any]]:
-    avars = vars_from_json(data["action"])
+def _default_actions(avars: Sequence[Var]) -> list[dict[str, Any]]:
     axes = []
     for v in avars:
         if v.values is None:
@@ -105,22 +101,24 @@ def _default_actions(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     return [dict(c) for c in itertools.product(*axes)]
 
 
-def coverage(partitioning: Any, states: Any, actions: Optional[Iterable[Any]] = None, *,
-             replayer: Optional[Replayer] = None) -> Coverage:
+def coverage(partitioning: "Partitioning | SeedSet | Mapping[str, Any]", states: Any,
+             actions: Optional[Iterable[Any]] = None, *,
+             classifier: Optional[PathClassifier] = None) -> Coverage:
     """Which partitions of ``partitioning`` (a Partitioning, its JSON, or a SeedSet) the
     ``states`` hit: an (n, d) array or a sequence of tuples/mappings in state order.
 
     ``actions``: one action per state (a mapping, or the value of a single action variable);
     None: every enumerated action (and a grid of each continuous one) for every state.
+    ``classifier``: the partitioning's (default: ``classifier(load_target=True)``).
     """
-    src, data = _as_json(partitioning)
-    names = [v["name"] for v in data["state"]]
-    anames = [v["name"] for v in data["action"]]
+    part = _partitioning(partitioning)
+    names = list(part.state_names)
+    anames = [v.name for v in part.action]
     rows = _rows(states, names)
-    rep = replayer or Replayer.from_partitioning(src)
-    enumerated = {v.name for v in vars_from_json(data["action"]) if not v.symbolic}
+    clf = classifier or part.classifier(load_target=True)
+    enumerated = {v.name for v in part.action if not v.symbolic}
     if actions is None:
-        grid = _default_actions(data)
+        grid = _default_actions(part.action)
         pairs = [(r, a) for r in rows for a in grid]
     else:
         acts = list(actions)
@@ -138,11 +136,11 @@ def coverage(partitioning: Any, states: Any, actions: Optional[Iterable[Any]] = 
     for r, a in pairs:
         point = dict(r)
         point.update({k: v for k, v in a.items() if k not in enumerated})
-        pid = rep.classify(point, {k: v for k, v in a.items() if k in enumerated})
+        pid = clf.partition_id(point, {k: v for k, v in a.items() if k in enumerated})
         if pid is None:
             unmatched += 1
         else:
             counts[pid] = counts.get(pid, 0) + 1
-    zero = zero_measure_ids(partitioning if not isinstance(partitioning, SeedSet) else partitioning.partitioning)
-    total = len(data["partitions"])
+    zero = zero_measure_ids(part)
+    total = len(part.partitions)
     return Coverage(len(counts), total, len(zero & set(counts)), len(zero), counts, unmatched)

@@ -31,9 +31,10 @@ from typing import Any, Mapping, Optional
 
 import numpy as np
 
+from symseed.engine.spec import Options
 from symseed.errors import UsageError
+from symseed.partitioning import PathClassifier, Partitioning, partition_env
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
-from symseed.seeding.replay import Replayer, vars_from_json
 from symseed.seeding.samplers import Box, noise as noise_sampler, walk as walk_sampler
 from symseed.seeding.seedset import Seed, SeedSet
 
@@ -61,61 +62,53 @@ def check_options(k: Any, method: Any, noise: Any) -> float | None:
     return float(noise)
 
 
-def _env_id_of(target: str) -> Optional[str]:
-    if target.startswith("--env "):
-        return target[len("--env "):].split(" (", 1)[0].strip()
-    return None
-
-
-def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
-               noise: Optional[float] = None, seed: int = 0,
-               replay: "Replayer | bool" = True, env_id: Optional[str] = None) -> SeedSet:
-    """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON dict.
+def make_seeds(partitioning: "Partitioning | Mapping[str, Any]", *, k: int = DEFAULT_K,
+               method: str = "noise", noise: Optional[float] = None, seed: int = 0,
+               replay: "PathClassifier | bool" = True, env_id: Optional[str] = None) -> SeedSet:
+    """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON document.
 
     ``replay``: True confirms every sampled state by a run of the step function (the
-    partitioning's own, or its target loaded again from the JSON); a :class:`Replayer` to use;
-    False skips the confirmation (then ``sampler["replayed"]`` is False). Deterministic: the
-    same partitioning, options and ``seed`` give the same seeds.
+    partitioning's own, or its target loaded again for one read from a file); a
+    :class:`~symseed.partitioning.PathClassifier` to use; False skips the confirmation (then
+    ``sampler["replayed"]`` is False). Deterministic: the same partitioning, options and
+    ``seed`` give the same seeds.
     """
     scale = check_options(k, method, noise)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise UsageError(f"seed must be an integer, got {seed!r}")
-    data = partitioning if isinstance(partitioning, Mapping) else partitioning.to_json()
-    parts_src = (list(partitioning["partitions"]) if isinstance(partitioning, Mapping)
-                 else list(partitioning.partitions))
-    if not parts_src:
-        raise UsageError(f"the partitioning of {data.get('target')!r} has no partitions: "
+    part = (partitioning if isinstance(partitioning, Partitioning)
+            else Partitioning.from_json(partitioning))
+    if not part.partitions:
+        raise UsageError(f"the partitioning of {part.target!r} has no partitions: "
                          "nothing to seed from (see its 'unknown' and 'truncated')")
-    svars, avars = vars_from_json(data["state"]), vars_from_json(data["action"])
+    svars, avars = part.state, part.action
     sym = [v for v in svars + avars if v.symbolic]
-    sorts = {v.name: v.type for v in svars + avars}
     # random draws of the step (inputs too): a seed keeps its witness's draw values, so it is a
     # state on the same path given those draws
-    draw_names = [v.name for v in vars_from_json(data.get("draws", []))]
-    sorts.update({v.name: v.type for v in vars_from_json(data.get("draws", []))})
+    draw_names = [v.name for v in part.draws]
     box = Box(tuple(v.name for v in sym), np.array([float(v.bounds.low) for v in sym]),
               np.array([float(v.bounds.high) for v in sym]), np.array([v.type == "int" for v in sym]))
     real_names = {v.name for v in sym if v.type == "real"}
     state_names = [v.name for v in svars]
     sym_actions = [v.name for v in avars if v.symbolic]
     if replay is True:
-        replayer: Optional[Replayer] = Replayer.from_partitioning(partitioning)
+        classifier: Optional[PathClassifier] = part.classifier(load_target=True)
     elif replay is False:
-        replayer = None
+        classifier = None
     else:
-        replayer = replay
+        classifier = replay
 
     seeds: list[Seed] = []
     counts = {"candidates": 0, "accepted": 0, "replay_mismatches": 0, "zero_measure": 0,
               "delta_sat": 0}
-    for src, pj in zip(parts_src, data["partitions"]):
-        pid = int(pj["id"])
-        witness = dict(pj["witness"])
-        action_fixed = dict(pj.get("action", {}))
-        delta = pj.get("status") == "delta-sat"
+    for p in part.partitions:
+        pid = p.id
+        witness = dict(p.witness)
+        action_fixed = dict(p.action)
+        delta = p.status == "delta-sat"
         counts["delta_sat"] += delta
         seeds.append(_seed(pid, witness, state_names, sym_actions, "witness", delta))
-        lits = literals_of(src, sorts)
+        lits = literals_of(p)
         if is_zero_measure(lits, real_names):
             counts["zero_measure"] += 1
             continue
@@ -148,15 +141,15 @@ def make_seeds(partitioning: Any, *, k: int = DEFAULT_K, method: str = "noise",
             point = {n: (int(v) if box.integer[i] else float(v)) for i, (n, v) in enumerate(zip(box.names, row))}
             point.update(fixed)
             counts["accepted"] += 1
-            if replayer is not None and replayer.classify(point, action_fixed) != pid:
+            if classifier is not None and classifier.partition_id(point, action_fixed) != pid:
                 counts["replay_mismatches"] += 1
                 continue
             seeds.append(_seed(pid, point, state_names, sym_actions, method, False))
     sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
-               "replayed": replayer is not None, **counts}
+               "replayed": classifier is not None, **counts}
     if method == "walk":
         sampler["steps"] = WALK_STEPS
-    return SeedSet(data, tuple(seeds), env_id or _env_id_of(str(data.get("target", ""))), sampler)
+    return SeedSet(part, tuple(seeds), env_id or part.target_ref.env_id, sampler)
 
 
 def _seed(pid: int, point: Mapping[str, Any], state_names: list[str], sym_actions: list[str],
@@ -228,20 +221,13 @@ def cache_key(env_id: str, partition_options: Mapping[str, Any], k: int, method:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def partition_env(env_id: str, **partition_options: Any) -> Any:
-    """The partitioning of an environment's step, exactly as ``symseed partition --env ID``
-    computes it (``partition_options``: fields of :class:`symseed.engine.spec.Options`)."""
-    from symseed.engine.spec import Options
-    from symseed.partitioning import run_analysis
-    from symseed.targets import env_target
-
+def _options_of(partition_options: Mapping[str, Any]) -> Options:
+    """The engine options of ``seeds_for_env``'s keyword arguments (fields of
+    :class:`symseed.engine.spec.Options`)."""
     try:
-        options = Options(**partition_options)
+        return Options(**partition_options)
     except TypeError as e:
         raise UsageError(f"unknown partition option: {e}") from None
-    target = env_target(env_id)
-    return run_analysis(target.call, target.state, target.action, options, target.label,
-                        target.module_globals)
 
 
 def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
@@ -270,7 +256,7 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
                 return SeedSet.load(path)
             except UsageError:
                 pass  # a damaged cache file is recomputed
-    result = partition_env(env_id, seed=seed, **partition_options)
+    result = partition_env(env_id, options=_options_of({"seed": seed, **partition_options}))
     seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id)
     seeds = SeedSet(seeds.partitioning, seeds.seeds, env_id,
                     {**seeds.sampler, "cache_key": key, "complete": result.complete})

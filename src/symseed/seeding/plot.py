@@ -22,9 +22,10 @@ import numpy as np
 
 from symseed.core import terms as T
 from symseed.errors import UsageError
+from symseed.core.documents import read_json_file
+from symseed.partitioning import SCHEMA as PARTITIONING_SCHEMA, Partition, Partitioning
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
-from symseed.seeding.replay import vars_from_json
-from symseed.seeding.seedset import SeedSet, current_umask, read_json_file
+from symseed.seeding.seedset import SCHEMA as SEEDS_SCHEMA, SeedSet, current_umask
 from symseed.solvers.compiled import values_fn
 
 
@@ -39,17 +40,18 @@ def _matplotlib() -> Any:
     return plt
 
 
-def load_for_plot(path: str | os.PathLike[str]) -> tuple[dict[str, Any], Optional[SeedSet]]:
+def load_for_plot(path: str | os.PathLike[str]) -> tuple[Partitioning, Optional[SeedSet]]:
     """The partitioning (and seeds) of a ``symseed.partitioning/1`` or ``symseed.seeds/1`` file."""
     data = read_json_file(path)
     schema = data.get("schema") if isinstance(data, dict) else None
-    if schema == "symseed.seeds/1":
-        seeds = SeedSet.from_json(data)
-        return dict(seeds.partitioning), seeds
-    if schema == "symseed.partitioning/1":
-        return data, None
-    raise UsageError(f"{os.fspath(path)!r} has schema {schema!r}: expected symseed.partitioning/1 "
-                     "or symseed.seeds/1")
+    source = repr(os.fspath(path))
+    if schema == SEEDS_SCHEMA:
+        seeds = SeedSet.from_json(data, source)
+        return seeds.partitioning, seeds
+    if schema == PARTITIONING_SCHEMA:
+        return Partitioning.from_json(data, source), None
+    raise UsageError(f"{os.fspath(path)!r} has schema {schema!r}: expected {PARTITIONING_SCHEMA} "
+                     f"or {SEEDS_SCHEMA}")
 
 
 def _axis_values(v: Any, resolution: int) -> np.ndarray:
@@ -58,12 +60,12 @@ def _axis_values(v: Any, resolution: int) -> np.ndarray:
     return np.linspace(float(v.low), float(v.high), resolution)
 
 
-def _panel_key(p: Mapping[str, Any], enumerated: Sequence[str]) -> tuple:
-    merged = {**p["witness"], **p.get("action", {})}
+def _panel_key(p: Partition, enumerated: Sequence[str]) -> tuple:
+    merged = {**p.witness, **p.action}
     return tuple((n, merged[n]) for n in enumerated)
 
 
-def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str], *,
+def plot_partitions(partitioning: "Partitioning | Mapping[str, Any]", out: str | os.PathLike[str], *,
                     seeds: Optional[SeedSet] = None, x: Optional[str] = None,
                     y: Optional[str] = None, fix: Optional[Mapping[str, float]] = None,
                     resolution: int = 400) -> Path:
@@ -73,10 +75,12 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
         raise UsageError(f"--out must name a .png file, got {os.fspath(out)!r}")
     if not out.resolve().parent.is_dir():
         raise UsageError(f"the folder of {os.fspath(out)!r} does not exist")
-    parts = list(partitioning.get("partitions", []))
+    part = (partitioning if isinstance(partitioning, Partitioning)
+            else Partitioning.from_json(partitioning))
+    parts = list(part.partitions)
     if not parts:
         raise UsageError("the partitioning has no partitions: nothing to draw")
-    svars, avars = vars_from_json(partitioning["state"]), vars_from_json(partitioning["action"])
+    svars, avars = part.state, part.action
     symbolic = {v.name: v for v in svars + avars if v.symbolic}
     state_sym = [v.name for v in svars if v.symbolic]
     enumerated = [v.name for v in svars + avars if not v.symbolic]
@@ -124,7 +128,7 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
         if sorts[name] == "int":
             pts[name] = pts[name].astype(np.int64)
 
-    panels: dict[tuple, list[Mapping[str, Any]]] = {}
+    panels: dict[tuple, list[Partition]] = {}
     for p in parts:
         panels.setdefault(_panel_key(p, enumerated), []).append(p)
     colours = (list(plt.get_cmap("tab20").colors) + list(plt.get_cmap("tab20b").colors)
@@ -143,8 +147,8 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
         zero_parts = []
         colour_of: dict[int, Any] = {}
         for i, p in enumerate(members):
-            colour_of[int(p["id"])] = colours[i % len(colours)]
-            lits = literals_of(p, sorts)
+            colour_of[p.id] = colours[i % len(colours)]
+            lits = literals_of(p)
             if is_zero_measure(lits, reals):
                 zero_parts.append((p, lits))
                 continue
@@ -158,19 +162,19 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
             where = np.flatnonzero(label == i)
             if len(where) > 0.002 * gx.size:
                 mid = where[len(where) // 2]
-                ax.text(pts[x][mid], pts[y][mid], str(p["id"]), fontsize=7, ha="center",
+                ax.text(pts[x][mid], pts[y][mid], str(p.id), fontsize=7, ha="center",
                         va="center", color="black",
                         bbox={"boxstyle": "round,pad=0.1", "fc": "white", "alpha": 0.6, "lw": 0})
         for p, lits in zero_parts:
             zero_total += 1
             _zero_line(ax, p, lits, pts, gx.shape, xs, ys, reals)
-            w = p["witness"]
+            w = p.witness
             ax.plot([w[x]], [w[y]], marker="*", ms=13, color="red", mec="black", mew=0.6,
                     zorder=6)
-            ax.annotate(str(p["id"]), (w[x], w[y]), textcoords="offset points", xytext=(5, 5),
+            ax.annotate(str(p.id), (w[x], w[y]), textcoords="offset points", xytext=(5, 5),
                         fontsize=7, color="red")
         for p in members:
-            pid = int(p["id"])
+            pid = p.id
             # seeds off the drawn slice of an integer variable belong to another picture
             ss = [s for s in by_pid.get(pid, ()) if all(
                 s.state.get(k, v) == v for k, v in fixed.items() if sorts[k] == "int")]
@@ -201,7 +205,7 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
         fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
                    frameon=False)
     held = ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
-    fig.suptitle(f"{partitioning.get('target', '')}: {len(parts)} partitions, {zero_total} "
+    fig.suptitle(f"{part.target}: {len(parts)} partitions, {zero_total} "
                  f"zero-measure" + (f"; {len(seeds)} seeds" if seeds is not None else "")
                  + (f" (held: {held})" if held else ""), fontsize=11)
     fig.tight_layout(rect=(0, 0.05, 1, 0.95))
@@ -218,7 +222,7 @@ def plot_partitions(partitioning: Mapping[str, Any], out: str | os.PathLike[str]
     return out
 
 
-def _zero_line(ax: Any, p: Mapping[str, Any], lits: list[T.Term], pts: Mapping[str, np.ndarray],
+def _zero_line(ax: Any, p: Partition, lits: list[T.Term], pts: Mapping[str, np.ndarray],
                shape: tuple[int, ...], xs: np.ndarray, ys: np.ndarray, reals: set[str]) -> None:
     """The zero set of the partition's equalities, where its other literals hold, as lines."""
     eqs = [l for l in lits if l.op == "eq" and l.args[0].sort == T.REAL and l.variables() & reals]

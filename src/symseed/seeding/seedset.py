@@ -22,26 +22,15 @@ from typing import Any, Literal, Mapping, Optional
 
 import numpy as np
 
+from symseed.core.documents import Field, document, read_json_file
 from symseed.errors import UsageError
+from symseed.partitioning import Partitioning, read_partitioning
 
 SCHEMA = "symseed.seeds/1"
-PARTITIONING_SCHEMA = "symseed.partitioning/1"
+#: how to get a good seed file, at the end of every reading error
+REWRITE_HINT = "write it again with `symseed seeds ... --json FILE` or SeedSet.save"
 ORIGINS = ("witness", "noise", "walk")
 Origin = Literal["witness", "noise", "walk"]
-
-
-def read_json_file(path: "str | os.PathLike[str]", what: str = "") -> Any:
-    """The JSON value in ``path``; a missing or unreadable file is a :class:`UsageError`
-    (``what`` prefixes the message, e.g. ``"--from: "``)."""
-    if not isinstance(path, (str, os.PathLike)):  # open(int) would read, then close, that fd
-        raise UsageError(f"{what}a file path is needed, got {path!r}")
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except FileNotFoundError:
-        raise UsageError(f"{what}no such file {os.fspath(path)!r}") from None
-    except (OSError, json.JSONDecodeError) as e:
-        raise UsageError(f"{what}{os.fspath(path)!r} is not a readable JSON file ({e})") from None
 
 
 @dataclass(frozen=True)
@@ -67,15 +56,22 @@ class Seed:
         return out
 
     @classmethod
-    def from_json(cls, d: Mapping[str, Any]) -> "Seed":
-        try:
-            origin = d["origin"]
-            if origin not in ORIGINS:
-                raise UsageError(f"seed origin must be one of {', '.join(ORIGINS)}, got {origin!r}")
-            return cls(int(d["partition"]), dict(d["state"]), origin,
-                       dict(d["action"]) if d.get("action") else None, bool(d.get("delta_sat", False)))
-        except (KeyError, TypeError, ValueError) as e:
-            raise UsageError(f"malformed seed {d!r}: needs partition, state and origin ({e})") from None
+    def from_json(cls, d: object, source: str = "a seed") -> "Seed":
+        return read_seed(Field(d, source, "", REWRITE_HINT))
+
+
+def read_seed(f: Field) -> Seed:
+    """``{"partition", "state", "origin"}``, optionally ``action`` and ``delta_sat``."""
+    pid = f["partition"].integer(minimum=0)
+    state = f["state"].numbers()
+    origin = _ORIGIN[f["origin"].choice(ORIGINS)]
+    action = f.get("action")
+    delta = f.get("delta_sat")
+    return Seed(pid, state, origin, (action.numbers() or None) if action is not None else None,
+                delta.boolean() if delta is not None else False)
+
+
+_ORIGIN: dict[str, Origin] = {"witness": "witness", "noise": "noise", "walk": "walk"}
 
 
 def current_umask() -> int:
@@ -84,29 +80,29 @@ def current_umask() -> int:
     return mask
 
 
-def _check_partitioning(p: Any) -> dict[str, Any]:
-    if not isinstance(p, Mapping) or p.get("schema") != PARTITIONING_SCHEMA:
-        got = p.get("schema") if isinstance(p, Mapping) else type(p).__name__
-        raise UsageError(f"expected a {PARTITIONING_SCHEMA} partitioning, got schema {got!r}")
-    for key in ("state", "action", "partitions"):
-        if key not in p:
-            raise UsageError(f"the partitioning has no {key!r}: not a {PARTITIONING_SCHEMA} file")
-    return dict(p)
+def _stored(p: "Partitioning | Mapping[str, Any]") -> Partitioning:
+    """The partitioning a seed set keeps: as read from its document (plain data, picklable,
+    written back as it is)."""
+    if isinstance(p, Partitioning):
+        return p if not p.runnable else Partitioning.from_json(p.to_json())
+    return Partitioning.from_json(p, "the seed set's partitioning")
 
 
 @dataclass(frozen=True)
 class SeedSet:
     """The seeds of every partition of one partitioning (immutable, JSON round-trip)."""
 
-    partitioning: Mapping[str, Any]
+    #: the partitioning the seeds come from (given as a Partitioning or its document; kept as
+    #: read from the document: plain data)
+    partitioning: Partitioning
     seeds: tuple[Seed, ...]
     env_id: Optional[str] = None
     sampler: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "partitioning", _check_partitioning(self.partitioning))
+        object.__setattr__(self, "partitioning", _stored(self.partitioning))
         object.__setattr__(self, "seeds", tuple(self.seeds))
-        ids = {int(p["id"]) for p in self.partitioning["partitions"]}
+        ids = {p.id for p in self.partitioning.partitions}
         for s in self.seeds:
             if s.partition not in ids:
                 raise UsageError(f"a seed names partition {s.partition}, which the partitioning "
@@ -119,7 +115,7 @@ class SeedSet:
     # -- views ---------------------------------------------------------------------------
     @property
     def state_names(self) -> tuple[str, ...]:
-        return tuple(v["name"] for v in self.partitioning["state"])
+        return self.partitioning.state_names
 
     @property
     def partition_ids(self) -> tuple[int, ...]:
@@ -140,23 +136,20 @@ class SeedSet:
 
     # -- JSON ----------------------------------------------------------------------------
     def to_json(self) -> dict[str, Any]:
-        return {"schema": SCHEMA, "partitioning": dict(self.partitioning),
+        return {"schema": SCHEMA, "partitioning": self.partitioning.to_json(),
                 "seeds": [s.to_json() for s in self.seeds], "env_id": self.env_id,
                 "sampler": dict(self.sampler)}
 
     @classmethod
-    def from_json(cls, d: Mapping[str, Any]) -> "SeedSet":
-        if not isinstance(d, Mapping) or d.get("schema") != SCHEMA:
-            got = d.get("schema") if isinstance(d, Mapping) else type(d).__name__
-            raise UsageError(f"expected a {SCHEMA} seed file, got schema {got!r}")
-        if "partitioning" not in d or "seeds" not in d:
-            raise UsageError(f"a {SCHEMA} seed file needs 'partitioning' and 'seeds'")
-        seeds = tuple(Seed.from_json(s) for s in d["seeds"])
-        return cls(d["partitioning"], seeds, d.get("env_id"), dict(d.get("sampler") or {}))
+    def from_json(cls, d: object, source: str = "the seed set") -> "SeedSet":
+        """The seed set of a ``symseed.seeds/1`` document, every field checked (its
+        partitioning's too): :class:`~symseed.errors.FileFormatError` naming ``source`` and the
+        field otherwise."""
+        return read_seed_set(document(d, source, SCHEMA, REWRITE_HINT))
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "SeedSet":
-        return cls.from_json(read_json_file(path, "seed file: "))
+        return cls.from_json(read_json_file(path, "seed file: "), repr(os.fspath(path)))
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write atomically (a temporary file in the same folder, then a rename)."""
@@ -216,3 +209,19 @@ class SeedSet:
                     raise UsageError(f"state variable {n!r} = {x!r} of a seed of partition "
                                      f"{s.partition} is not an integer, as {env_id!r} needs")
         return self
+
+
+def read_seed_set(root: Field) -> SeedSet:
+    partitioning = read_partitioning(root["partitioning"])
+    ids = {p.id for p in partitioning.partitions}
+    seeds = []
+    for f in root["seeds"].elements():
+        seed = read_seed(f)
+        if seed.partition not in ids:
+            f["partition"].fail("names no partition of the partitioning")
+        seeds.append(seed)
+    env = root.get("env_id")
+    env_id = env.string() if env is not None and env.value is not None else None
+    sampler = root.get("sampler")
+    return SeedSet(partitioning, tuple(seeds), env_id,
+                   sampler.mapping() if sampler is not None and sampler.value is not None else {})
