@@ -183,7 +183,7 @@ class Partitioning:
     def state_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.state)
 
-    def __reduce_ex__(self, protocol: "SupportsIndex") -> Any:
+    def __reduce_ex__(self, protocol: "SupportsIndex") -> "str | tuple[object, ...]":
         """One read from a file travels as its document (terms are never pickled)."""
         if self._source is None:
             return super().__reduce_ex__(protocol)
@@ -395,7 +395,7 @@ def read_partitioning(root: Field) -> Partitioning:
     """The partitioning of the ``symseed.partitioning/1`` document at ``root`` (the top of a
     file, or a seed file's ``partitioning``), every field checked."""
     if root["schema"].value != SCHEMA:
-        root["schema"].fail(f"must be {SCHEMA!r}: not a {SCHEMA} document")
+        root["schema"].fail(f"must be {SCHEMA!r}", f"not a {SCHEMA} document")
     target = root["target"].string()
     root["target"].parsed(lambda _: TargetRef.parse(target))
     state, action = read_vars(root["state"]), read_vars(root["action"])

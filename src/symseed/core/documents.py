@@ -46,12 +46,14 @@ class Field:
         self.hint = hint
 
     # -- errors --------------------------------------------------------------------------
-    def fail(self, problem: str) -> NoReturn:
-        """Raise: this field ``problem`` (e.g. "must be an integer"), with the value found."""
+    def fail(self, problem: str, consequence: str = "") -> NoReturn:
+        """Raise: this field ``problem`` (e.g. "must be an integer"), with the value found,
+        then ``consequence`` (what that makes of the file) and the hint."""
         where = self.path or "the document"
+        then = f"; {consequence}" if consequence else ""
         hint = f" ({self.hint})" if self.hint else ""
-        raise FileFormatError(f"{self.source}: {where} {problem}, got {_shown(self.value)}{hint}",
-                              self.source, self.path, self.value)
+        raise FileFormatError(f"{self.source}: {where} {problem}, got {_shown(self.value)}"
+                              f"{then}{hint}", self.source, self.path, self.value)
 
     def parsed(self, parse: Callable[[object], R]) -> R:
         """``parse(value)``, whose UsageError or ValueError becomes this field's error."""
@@ -147,5 +149,5 @@ def document(value: object, source: str, schema: str, hint: str) -> Field:
         root.fail(f"is not a {schema} file: the document must be a JSON object")
     got = root["schema"]
     if got.value != schema:
-        got.fail(f"must be {schema!r}: the file is not a {schema} file")
+        got.fail(f"must be {schema!r}", f"the file is not a {schema} file")
     return root
