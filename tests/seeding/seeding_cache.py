@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import functools
 
+from symseed.partitioning import partition_env
 from symseed.seeding import make_seeds
-from symseed.seeding.make import partition_env
 
 
 @functools.cache
