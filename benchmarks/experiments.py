@@ -21,6 +21,27 @@ from collections import defaultdict
 from pathlib import Path
 
 
+def _pair(spec) -> str:
+    """The throughput key of a run: ``env|algo|impl``."""
+    from symseed.agents.config import default_impl
+
+    return f"{spec.env_id}|{spec.algo}|{spec.config.get('impl') or default_impl(spec.algo)}"
+
+
+def merged_throughput(path: Path, m: dict) -> dict:
+    """The cost estimate's rates (``throughput.json``): the pairs measured in this sweep
+    replace the file's, the others are kept; each pair says which sweep measured it."""
+    old = json.loads(path.read_text()) if path.is_file() else {}
+    pairs = dict(old.get("pairs", {}))
+    for key, v in m["pairs"].items():
+        pairs[key] = {**v, "measured_on": m["sweep"]}
+    return {"schema": "symseed.throughput/2",
+            "note": "env steps per second of whole runs (training + evaluation; a JAX run's "
+                    "share of its cell's program) on a busy 2-core machine, and training "
+                    "steps per episode, per env|algo|impl, from the sweep named in each pair",
+            "pairs": dict(sorted(pairs.items()))}
+
+
 def measure(results_dir: Path, records: Path | None = None) -> dict:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
     from symseed.experiments.runner import load_records
@@ -36,7 +57,7 @@ def measure(results_dir: Path, records: Path | None = None) -> dict:
         s = res["summary"]
         runs += 1
         secs[spec.algo] += float(s["wall_seconds"])
-        t = pair_tot[f"{spec.env_id}|{spec.algo}"]
+        t = pair_tot[_pair(spec)]
         t[0] += float(s["env_steps"])
         t[1] += float(s["wall_seconds"])
         t[2] += float(s["episodes"])
@@ -44,7 +65,7 @@ def measure(results_dir: Path, records: Path | None = None) -> dict:
             per_algo[spec.algo].append(float(s["env_steps"]) / float(s["wall_seconds"]))
     runs_of: dict[str, int] = defaultdict(int)
     for spec, _ in load_records(results_dir, records):
-        runs_of[f"{spec.env_id}|{spec.algo}"] += 1
+        runs_of[_pair(spec)] += 1
     wall = sum(float(x.get("wall_seconds", 0)) for x in sessions)
     workers = max((int(x.get("workers", 1)) for x in sessions), default=1)
     run_seconds = sum(secs.values())
@@ -101,16 +122,12 @@ def main() -> int:
     ap.add_argument("--records", type=Path, default=None,
                     help="the runs' records (default RESULTS_DIR/records)")
     ap.add_argument("--throughput", type=Path, default=None, metavar="JSON",
-                    help="also write the per-(env, algo) rates the cost estimate uses "
-                         "(src/symseed/experiments/presets/throughput.json)")
+                    help="also merge this sweep's per-(env, algo, impl) rates into the file the "
+                         "cost estimate reads (src/symseed/experiments/presets/throughput.json)")
     a = ap.parse_args()
     m = measure(a.results_dir, a.records)
     if a.throughput is not None:
-        a.throughput.write_text(json.dumps(
-            {"schema": "symseed.throughput/1", "measured_on": m["sweep"],
-             "note": "env steps per second of whole runs (training + evaluation) on 2 workers "
-                     "of a busy 2-core machine, and training steps per episode",
-             "pairs": m["pairs"]}, indent=1) + "\n")
+        a.throughput.write_text(json.dumps(merged_throughput(a.throughput, m), indent=1) + "\n")
     a.out.write_text(json.dumps(m, indent=1) + "\n")
     a.out.with_suffix(".md").write_text(markdown(m))
     print(markdown(m))

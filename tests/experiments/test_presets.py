@@ -62,3 +62,22 @@ def test_paper_budget_has_the_papers_tabular_budgets_and_both_bases() -> None:
     deep = [s for s in specs if s not in tabular]
     assert {s.config["impl"] for s in deep} == {"jax"}
     assert {s.p_seed for s in deep} == {0.0, 0.2, 0.5, 1.0}
+
+
+def test_expected_seconds_use_the_rate_measured_for_the_runs_implementation() -> None:
+    """A JAX run and an SB3 run of one config cost their own measured rates (the estimate once
+    charged every run of a pair one rate, whatever its implementation)."""
+    from symseed.agents import default_config
+    from symseed.experiments.config import RunSpec
+    from symseed.experiments.presets import expected_seconds, throughput
+
+    rates = throughput()
+
+    def spec(impl: str) -> RunSpec:
+        cfg = default_config("CartPole-v1", "ppo", impl=impl, budget_steps=100_000)
+        return RunSpec(run_id=f"r-{impl}", config=cfg.to_dict())
+
+    for impl in ("jax", "sb3"):
+        measured = rates[f"CartPole-v1|ppo|{impl}"]["steps_per_second"]
+        assert expected_seconds(spec(impl)) == pytest.approx(100_000 / measured)
+    assert expected_seconds(spec("jax")) < expected_seconds(spec("sb3")) / 5

@@ -11,9 +11,10 @@
 * ``paper-full``: the paper's budgets (100K episodes for CAT-RL on Safari Car, 5K on Office
   World), all 11 ratios, 10 runs: meant for a cluster through ``--backend ray``.
 
-The expected cost of a sweep (:func:`estimate_cost`) uses, per (env, algo), the env steps per
-second and steps per episode measured in the paper-quick sweep (:func:`throughput`), falling
-back to a rate per algorithm (:data:`STEPS_PER_SECOND`); measured, not guaranteed.
+The expected cost of a sweep (:func:`estimate_cost`) uses, per (env, algo, impl), the env steps
+per second and steps per episode measured in the paper-budget sweep where it has run such runs,
+else in the paper-quick sweep (:func:`throughput`), falling back to a rate per algorithm
+(:data:`STEPS_PER_SECOND`, :data:`JAX_STEPS_PER_SECOND`); measured, not guaranteed.
 """
 
 from __future__ import annotations
@@ -48,9 +49,10 @@ _DEFAULT_EPISODE_STEPS = 200.0
 
 @lru_cache(maxsize=1)
 def throughput() -> dict[str, dict[str, float]]:
-    """Measured per (env, algo): env steps per second of a run (training and evaluation) and
-    training steps per episode, from the paper-quick sweep (``throughput.json`` beside this
-    module, written by ``benchmarks/experiments.py --throughput``)."""
+    """Measured per ``env|algo|impl``: env steps per second of a run (training and evaluation;
+    a JAX run's share of its cell's program) and training steps per episode, each from the
+    sweep its ``measured_on`` names (``throughput.json`` beside this module, merged by
+    ``benchmarks/experiments.py --throughput``)."""
     f = resources.files(__package__).joinpath("throughput.json")
     if not f.is_file():
         return {}
@@ -69,15 +71,17 @@ def expected_seconds(spec: RunSpec) -> float:
     """Expected seconds of one run on one busy core (also used to start the longest runs first):
     its budget in env steps (episodes x the measured steps per episode) over the measured
     steps per second of its (env, algo), else the algorithm's fallback rate."""
+    from symseed.agents.config import default_impl
+
     cfg = dict(spec.config)
-    m = throughput().get(f"{spec.env_id}|{spec.algo}", {})
+    impl = cfg.get("impl") or default_impl(spec.algo)
+    m = throughput().get(f"{spec.env_id}|{spec.algo}|{impl}", {})
     if cfg.get("budget_steps"):
         steps = float(cfg["budget_steps"])
     else:
         steps = float(cfg.get("episodes") or 0) * m.get("episode_steps", _DEFAULT_EPISODE_STEPS)
-    if cfg.get("impl") == "jax":  # batched: a run costs its share of the cell's program
-        return steps / JAX_STEPS_PER_SECOND.get(spec.algo, 3000.0)
-    rate = m.get("steps_per_second") or STEPS_PER_SECOND.get(spec.algo, 1000.0)
+    fallback = JAX_STEPS_PER_SECOND if impl == "jax" else STEPS_PER_SECOND
+    rate = m.get("steps_per_second") or fallback.get(spec.algo, 1000.0)
     return steps / rate
 
 
@@ -95,9 +99,9 @@ class Cost:
         h = self.cpu_seconds / 3600
         return (f"expected cost: {self.runs} runs, {h:.2f} CPU-hours, about "
                 f"{self.wall_seconds / 3600:.2f} h wall on {self.workers} workers (estimate: "
-                "each run's budget over the env steps/s measured for its (env, algo) in the "
-                "paper-quick sweep on a busy 2-core machine; learned policies change episode "
-                "lengths, so take it as an order of magnitude)")
+                "each run's budget over the env steps/s measured for its (env, algo, impl) in "
+                "the paper-budget sweep, else paper-quick, on a busy 2-core machine; learned "
+                "policies change episode lengths, so take it as an order of magnitude)")
 
 
 def estimate_cost(sweep: SweepConfig, workers: int, specs: list[RunSpec] | None = None) -> Cost:
