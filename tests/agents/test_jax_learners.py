@@ -123,15 +123,19 @@ MIXED = [RunInput(0, 0.0, "uniform", []), RunInput(1, 0.5, "standard", PARTS),
 
 
 def test_batch_equals_each_run_alone():
-    """A run's records are bitwise the same in a batch of three and beside a copy of itself
-    (what train_batch does with a lone run); starts follow each run's p_seed and base."""
-    batch = chain_runs("ppo", MIXED)
-    for i in (1, 2):  # the mixture on the standard base, and seeds only (one compile each)
-        r = MIXED[i]
-        alone = chain_runs("ppo", [r, r])
-        assert alone.train[0] == batch.train[i]
-        assert alone.evals[0] == batch.evals[i]
-        assert alone.visits[0] == batch.visits[i]
+    """A run's records are bitwise the same alone and in a cell wider than LANES, in the first
+    group and in the second (a cell trains in groups of LANES runs, a lone run fills one
+    group); starts follow each run's p_seed and base."""
+    from symseed.agents.jax.train import LANES
+
+    cell = [MIXED[i % 3] for i in range(LANES + 2)]  # MIXED[1] last of group 0, MIXED[2] in 1
+    batch = chain_runs("ppo", cell)
+    assert len(batch.train) == len(cell)
+    for i, at in ((1, LANES - 1), (2, LANES)):
+        alone = chain_runs("ppo", [MIXED[i]])
+        assert alone.train[0] == batch.train[at]
+        assert alone.evals[0] == batch.evals[at]
+        assert alone.visits[0] == batch.visits[at]
     starts = [np.array(t["episode_start"]) for t in batch.train]
     assert set(starts[0]) == {-1}
     assert set(starts[2]) <= {3, 7} and len(set(starts[2])) == 2
@@ -139,6 +143,39 @@ def test_batch_equals_each_run_alone():
     # the standard base of run 1 starts at cell 0: its base episodes are the longest ones
     ends = np.array(batch.train[1]["episode_end_step"])
     assert (np.diff(ends) >= 0).all() and ends[-1] <= batch.steps
+
+
+@pytest.mark.slow
+def test_cartpole_ppo_run_is_the_same_alone_and_in_a_wide_cell():
+    """Regression: XLA compiles a vmapped program differently at widths of 8 and more, and
+    CartPole PPO turned those last bits into another learning curve, so a run trained in a cell
+    of 80 could not be re-done alone (summary.episodes 386 in its cell, 382 alone). Every
+    program now runs LANES runs."""
+    from symseed.agents.jax import train_batch
+
+    def cfg(seed: int, p: float = 0.0, base: str = "standard") -> RunConfig:
+        return default_config("CartPole-v1", "ppo", impl="jax", budget_steps=20480,
+                              eval_every=10240, eval_episodes=3, base=base, p_seed=p, seed=seed)
+
+    r = cfg(7)
+    others = [cfg(s, 0.5 if s % 2 else 0.0, "uniform" if s % 3 else "standard")
+              for s in range(1, 11)]
+    alone = train_batch([r])[0]
+    for cell, at in ((others[:3] + [r] + others[3:], 3), (others[:9] + [r], 9)):
+        inside = train_batch(cell)[at]
+        assert inside.train == alone.train and inside.eval == alone.eval
+        assert inside.visits == alone.visits
+
+
+def test_ppo_batch_size_above_the_rollout_is_one_minibatch_of_the_rollout():
+    """SB3 samples a rollout smaller than batch_size as one minibatch (zoo MountainCarContinuous
+    PPO: n_steps 8, batch_size 256); the JAX mapping refused it."""
+    small = {**CHAIN["ppo"][0], "n_envs": 1, "n_steps": 8, "n_epochs": 2}
+    runs = [RunInput(0, 0.0, "uniform", [])]
+    outs = [train_runs(chain_port(), "ppo", {**small, "batch_size": b}, 256, 128,
+                       {"paper10": STATES, "standard": STATES}, runs, CHAIN_GRID)
+            for b in (256, 8)]
+    assert outs[0].train == outs[1].train and outs[0].evals == outs[1].evals
 
 
 def test_plan_chunks_follows_the_schedule():
@@ -178,7 +215,7 @@ def test_run_result_has_both_protocols_at_the_schedule(cartpole_result, tmp_path
     lambda: run(default_config("symseed/OfficeWorld1-v0", "ppo", impl="jax", budget_steps=100)),
     lambda: run(default_config("CartPole-v1", "ppo", impl="jax", episodes=10)),
     lambda: run(default_config("CartPole-v1", "ppo", impl="jax", budget_steps=100,
-                               hyperparams={"n_steps": 10, "batch_size": 64, "n_envs": 1})),
+                               hyperparams={"n_steps": 10, "batch_size": 4, "n_envs": 1})),
     lambda: run(default_config("CartPole-v1", "dqn", impl="jax", budget_steps=100,
                                hyperparams={"not_a_knob": 1})),
     lambda: run(default_config("CartPole-v1", "sac", impl="jax", budget_steps=100)),

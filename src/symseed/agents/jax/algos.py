@@ -22,7 +22,8 @@ Every algorithm
     state; SB3 bootstraps there).
 PPO (rejax PPO)
     ``n_steps`` -> ``num_steps``; ``batch_size`` -> ``num_minibatches = n_envs n_steps /
-    batch_size`` (must divide); ``n_epochs`` -> ``num_epochs``; ``gae_lambda``; ``clip_range`` ->
+    batch_size`` (must divide; a batch_size of the rollout or more is one minibatch, the whole
+    rollout, as SB3 samples it); ``n_epochs`` -> ``num_epochs``; ``gae_lambda``; ``clip_range`` ->
     ``clip_eps`` (``lin_`` scheduled as SB3); ``clip_range_vf`` (None: no value clipping, as SB3;
     rejax always clips); ``ent_coef``; ``vf_coef`` (SB3's value loss, mean squared error, not
     rejax's half of it); ``normalize_advantage`` (per minibatch, as SB3). Adam eps 1e-5 (SB3's).
@@ -533,13 +534,14 @@ def build(algo: str, env: Any, env_params: Any, hyperparams: dict[str, Any],
     if algo in ("ppo", "a2c"):
         n_steps = _int(algo, h, "n_steps")
         if algo == "ppo":
-            batch = _int(algo, h, "batch_size")
-            if (n_envs * n_steps) % batch:
+            rollout = n_envs * n_steps
+            batch = min(_int(algo, h, "batch_size"), rollout)  # SB3: one minibatch, the rollout
+            if rollout % batch:
                 raise UsageError(f"impl 'jax' ppo: batch_size {batch} must divide n_envs x "
-                                 f"n_steps = {n_envs * n_steps}")
+                                 f"n_steps = {rollout} (or be at least it)")
             clip, lin_clip = _schedule(algo, "clip_range", h["clip_range"])
             extra = {"num_epochs": _int(algo, h, "n_epochs"),
-                     "num_minibatches": n_envs * n_steps // batch, "clip_eps": clip,
+                     "num_minibatches": rollout // batch, "clip_eps": clip,
                      "lin_clip": lin_clip,
                      "clip_vf": None if h["clip_range_vf"] is None else float(h["clip_range_vf"])}
         else:

@@ -33,11 +33,16 @@ step budgets are supported (``budget_steps``, ``eval_unit: steps``): the runs of
 in lockstep, and an episode budget ends each run at a different step.
 
 Determinism: a run's records (train, visits, eval) are identical whether it is trained alone or
-in any batch, at any position (pinned by ``tests/agents/test_jax_learners.py``): XLA computes a
-vmapped batch of two or more runs element by element the same way, but compiles a batch of one
-differently (its results differ in the last bits, and CartPole amplifies them), so a lone run is
-trained beside a copy of itself (twice the work, only for a batch of one). Only
-``summary.wall_seconds`` (the batch's wall time over its runs) and the ``batch_*`` keys differ.
+in any cell, at any position (pinned by ``tests/agents/test_jax_learners.py``). XLA compiles a
+vmapped program differently for different batch widths (a width of one, and widths of 16 and
+more, round differently from a width of two: measured on CartPole PPO, and RL amplifies the last
+bits into different learning curves), but computes the runs of one width independently of each
+other. So every program runs exactly :data:`LANES` runs: a cell is trained in groups of
+``LANES`` runs (one compiled program, called once per group), and the last group, or a lone
+run, is filled with copies of its first run, whose results are dropped (a lone run costs
+``LANES`` runs' work: the price of results that do not depend on the company a run keeps).
+Only ``summary.wall_seconds`` (the group's wall time over its runs) and the ``batch_*`` keys
+differ.
 """
 
 from __future__ import annotations
@@ -56,6 +61,8 @@ from symseed.errors import UsageError
 JAX_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
 #: at most this many environment steps per environment in one chunk (the step log's length)
 MAX_CHUNK_ROWS = 2048
+#: the runs of every compiled program (see the module doc: a run's results depend on it)
+LANES = 8
 #: fields in which the runs of one batch may differ
 RUN_FIELDS: tuple[str, ...] = ("seed", "p_seed", "base", "k", "method", "noise", "seeds_seed",
                                "partition_options", "seeds_file")
@@ -212,8 +219,9 @@ class BatchOutput:
 def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: int,
                eval_every: int, eval_states: dict[str, np.ndarray], runs: list[RunInput],
                grid: Any) -> BatchOutput:
-    """Train ``runs`` on ``port`` as one vmapped program (module doc); ``eval_states`` maps a
-    protocol name to its start states (n, d); ``grid`` is the visit grid."""
+    """Train ``runs`` on ``port`` in groups of :data:`LANES` runs, each group one call of the
+    same vmapped program (module doc); ``eval_states`` maps a protocol name to its start states
+    (n, d); ``grid`` is the visit grid. ``wall_seconds`` is the whole batch's."""
     import jax
     import jax.numpy as jnp
 
@@ -231,7 +239,6 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
                   starts_arrays(r.partitions, r.p_seed, (P, M, d)), port.max_steps)
         for r in runs
     ]
-    stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]), *params_list)
 
     # the algorithm (static config) on a recording env sized for the largest chunk
     template = build(algo, RecordingEnv(port, 1), params_list[0], hyperparams, budget_steps)
@@ -291,35 +298,48 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
     eval_j = jax.jit(lambda ts: jax.lax.map(evaluate, ts))
     starts_j = jax.jit(start_states)
 
-    keys = jnp.stack([jax.random.PRNGKey(r.seed) for r in runs])
-    ts = init_j(keys, stacked)
-    recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in runs]
-    first = np.asarray(starts_j(ts), np.float64)
-    for i, rec in enumerate(recs):
-        rec.visits.add(first[i])
-    compile_s = 0.0
-    for ci, c in enumerate(chunks):
-        tc = time.perf_counter()
-        ts = chunk_j(ts, stacked, jnp.asarray(c.iterations, jnp.int32))
-        log = jax.device_get(ts.env_state.log)
-        if ci == 0:
-            compile_s = time.perf_counter() - tc
-        rows = c.iterations * per_env
+    def train_group(members: list[int]) -> tuple[list[_Records], float]:
+        """The records of ``members`` (indices into ``runs``, at most LANES of them), trained
+        as one call of the program; the seconds of its first chunk (the compile, once)."""
+        lanes = members + [members[0]] * (LANES - len(members))
+        stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]),
+                               *[params_list[i] for i in lanes])
+        ts = init_j(jnp.stack([jax.random.PRNGKey(runs[i].seed) for i in lanes]), stacked)
+        recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in members]
+        first = np.asarray(starts_j(ts), np.float64)
         for i, rec in enumerate(recs):
-            _read_chunk(rec, {k: np.asarray(getattr(log, k))[i] for k in
-                              ("done", "ret", "length", "success", "start", "after",
-                               "restart")}, rows, n_envs)
-        if c.evaluate:
-            ret, ok = jax.device_get(eval_j(ts))
+            rec.visits.add(first[i])
+        first_chunk_s = 0.0
+        for ci, c in enumerate(chunks):
+            tc = time.perf_counter()
+            ts = chunk_j(ts, stacked, jnp.asarray(c.iterations, jnp.int32))
+            log = jax.device_get(ts.env_state.log)
+            if ci == 0:
+                first_chunk_s = time.perf_counter() - tc
+            rows = c.iterations * per_env
             for i, rec in enumerate(recs):
-                step = rec.steps if c.mark is None else min(c.mark, rec.steps)
-                off = 0
-                for name in eval_names:
-                    m = len(eval_states[name])
-                    rec.evals.append(_summary(name, len(rec.log), step,
-                                              np.asarray(ret[i, off:off + m], np.float64),
-                                              np.asarray(ok[i, off:off + m], bool)))
-                    off += m
+                _read_chunk(rec, {k: np.asarray(getattr(log, k))[i] for k in
+                                  ("done", "ret", "length", "success", "start", "after",
+                                   "restart")}, rows, n_envs)
+            if c.evaluate:
+                ret, ok = jax.device_get(eval_j(ts))
+                for i, rec in enumerate(recs):
+                    step = rec.steps if c.mark is None else min(c.mark, rec.steps)
+                    off = 0
+                    for name in eval_names:
+                        m = len(eval_states[name])
+                        rec.evals.append(_summary(name, len(rec.log), step,
+                                                  np.asarray(ret[i, off:off + m], np.float64),
+                                                  np.asarray(ok[i, off:off + m], bool)))
+                        off += m
+        return recs, first_chunk_s
+
+    recs: list[_Records] = []
+    compile_s = 0.0
+    for g in range(0, len(runs), LANES):
+        group, first_chunk_s = train_group(list(range(g, min(g + LANES, len(runs)))))
+        recs += group
+        compile_s = compile_s or first_chunk_s
     wall = time.perf_counter() - t0
     return BatchOutput([r.log.to_json() for r in recs], [r.evals for r in recs],
                        [r.visits.to_json() for r in recs], recs[0].steps, wall, compile_s)
@@ -410,17 +430,14 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> li
     eval_states = eval_start_states(first.env_id, first.env_kwargs, first.eval_episodes)
     grid = visit_grid(first.env_id, state_spec(first.env_id))
     assert first.budget_steps is not None
-    # a batch of one is padded with a copy of its run: XLA compiles a batch of one differently
-    # (its results differ in the last bits), batches of two or more agree run by run
-    padded = runs if len(runs) > 1 else runs * 2
     out = train_runs(port, first.algo, hyper, first.budget_steps, first.eval_every, eval_states,
-                     padded, grid)
+                     runs, grid)
     vers = versions()
     results = []
     for i, (c, s) in enumerate(zip(configs, seeds)):
         summary = summarise(out.train[i], out.evals[i], out.steps,
-                            out.wall_seconds / len(padded))
-        summary.update({"batch_runs": len(padded), "batch_wall_seconds": out.wall_seconds,
+                            out.wall_seconds / len(runs))
+        summary.update({"batch_runs": len(runs), "batch_wall_seconds": out.wall_seconds,
                         "batch_compile_seconds": out.compile_seconds})
         results.append(RunResult(config=c.replace(hyperparams=hyper), versions=vers,
                                  seeds=seeds_summary(s), train=out.train[i], eval=out.evals[i],

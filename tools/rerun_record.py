@@ -1,0 +1,116 @@
+"""Re-do a committed run from its record with ``symseed train --config`` and compare.
+
+    python tools/rerun_record.py RECORDS_DIR [--pick SEED | --run RUN_ID] [--only GLOB]
+
+Picks a run (at random with ``--pick``'s seed, or the one ``--run`` names) from a folder of
+``symseed.record/1`` files, writes its configuration to a temporary YAML file, runs
+``symseed train --config`` on it in a subprocess, and compares the new ``run.json`` with the
+record: every field of the summary (wall times and a JAX cell's batch fields excepted: they are
+measurements, not results) and every evaluation row. Prints each mismatch and exits 1 if there
+is one, else prints what it compared and exits 0; a missing or damaged input is one line on
+stderr, exit 2. A JAX record is re-run alone, outside the vmapped cell that made it: equality
+then also shows that a run's results do not depend on its batch.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import gzip
+import json
+import math
+import random
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import yaml
+
+#: summary fields that measure the machine, not the run
+MEASUREMENTS = ("wall_seconds", "batch_wall_seconds", "batch_compile_seconds", "batch_runs")
+
+
+def _fail(message: str) -> None:
+    print(f"rerun_record: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _load(path: Path) -> dict:
+    try:
+        return json.loads(gzip.decompress(path.read_bytes()))
+    except (OSError, ValueError) as e:
+        _fail(f"{str(path)!r} is not a readable record ({e})")
+        raise  # unreachable
+
+
+def _same(a: object, b: object) -> bool:
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return a == b
+
+
+def compare(record: dict, rerun: dict) -> list[str]:
+    """The differences between a record and the run.json of its re-run."""
+    diffs = []
+    old = {k: v for k, v in record["summary"].items() if k not in MEASUREMENTS}
+    new = {k: v for k, v in rerun["summary"].items() if k not in MEASUREMENTS}
+    for key in sorted(set(old) | set(new)):
+        if not _same(old.get(key), new.get(key)):
+            diffs.append(f"summary.{key}: record {old.get(key)!r}, re-run {new.get(key)!r}")
+    if len(record["eval"]) != len(rerun["eval"]):
+        diffs.append(f"eval: {len(record['eval'])} rows in the record, {len(rerun['eval'])} "
+                     "in the re-run")
+    for i, (a, b) in enumerate(zip(record["eval"], rerun["eval"])):
+        for key in sorted(set(a) | set(b)):
+            if not _same(a.get(key), b.get(key)):
+                diffs.append(f"eval[{i}].{key}: record {a.get(key)!r}, re-run {b.get(key)!r}")
+    return diffs
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("records", type=Path)
+    which = ap.add_mutually_exclusive_group()
+    which.add_argument("--pick", type=int, default=0, help="seed of the random pick (default 0)")
+    which.add_argument("--run", help="the run id to re-do")
+    ap.add_argument("--only", default="*", help="pick among the run ids matching this glob")
+    ap.add_argument("--symseed", default=str(Path(sys.executable).with_name("symseed")),
+                    help="the symseed command (default: beside this Python)")
+    a = ap.parse_args()
+    if not a.records.is_dir():
+        _fail(f"{str(a.records)!r} is not a folder of records")
+    paths = sorted(p for p in a.records.glob("*.json.gz")
+                   if fnmatch.fnmatchcase(p.name[:-len(".json.gz")], a.only))
+    if a.run is not None:
+        paths = [p for p in paths if p.name == f"{a.run}.json.gz"]
+        if not paths:
+            _fail(f"no record of run {a.run!r} in {str(a.records)!r}")
+        path = paths[0]
+    else:
+        if not paths:
+            _fail(f"no record matching {a.only!r} in {str(a.records)!r}")
+        path = random.Random(a.pick).choice(paths)
+    record = _load(path)
+    with tempfile.TemporaryDirectory(prefix="rerun-") as tmp:
+        config = Path(tmp) / "config.yaml"
+        config.write_text(yaml.safe_dump(record["config"], sort_keys=True))
+        out = Path(tmp) / "run"
+        done = subprocess.run([a.symseed, "train", "--config", str(config), "--out", str(out),
+                               "--no-progress"], capture_output=True, text=True)
+        if done.returncode != 0:
+            print(done.stderr, file=sys.stderr)
+            _fail(f"symseed train --config exited {done.returncode} for {record['run_id']}")
+        rerun = json.loads((out / "run.json").read_text())
+    diffs = compare(record, rerun)
+    print(f"{record['run_id']} (record of commit {record.get('commit')}): re-run with "
+          f"symseed train --config; compared {len(record['summary'])} summary fields and "
+          f"{len(record['eval'])} evaluation rows")
+    for d in diffs:
+        print(f"  MISMATCH {d}")
+    print("identical final metrics and evaluations" if not diffs else f"{len(diffs)} mismatches")
+    return 1 if diffs else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
