@@ -1,11 +1,11 @@
 """Running the suite in parallel (``-n auto --dist load`` in pyproject.toml's addopts).
 
-The suite's time is dominated by a few long Hypothesis properties (tests/engine/
-test_properties.py, up to 1.5 minutes each on one core). Two things keep them off the critical
-path without weakening them:
+The suite's time is dominated by a few long tests (the JAX learners' compiles, the properties of
+tests/engine/test_properties.py, the sweeps' subprocesses). Two things keep them off the
+critical path without weakening them:
 
-- the long tests are collected first, longest first (:data:`LONG`, seconds measured on one
-  core), so that each starts at once on its own worker;
+- the long tests are collected first, longest first (:data:`LONG`, their measured seconds),
+  so that each starts at once on its own worker;
 - with ``--dist load`` each worker holds two tests, the one it runs and the next (xdist's own
   load scheduler sends consecutive batches, which would line up two long tests on the same
   worker); a worker is first given one test from the front and one from the back of that order,
@@ -28,30 +28,36 @@ import pytest
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false "
                       "intra_op_parallelism_threads=1")
 
-#: nodeid (or nodeid prefix) -> seconds on one core of the 2-core machine, measured with
-#: ``pytest -n 0 --durations=40`` (rounded); only the order matters
+#: nodeid (or nodeid prefix) -> seconds, measured with ``pytest -n 2 --durations=40`` on the
+#: 2-core machine while other work kept it loaded (about 4 runnable processes per core: the
+#: times are ~3-4x those of an idle machine); only the order matters
 LONG: dict[str, float] = {
-    "tests/engine/test_properties.py::test_random_programs_smtlib_parses": 86,
-    "tests/engine/test_properties.py::test_random_programs_decimal_constants": 42,
-    "tests/engine/test_properties.py::test_random_programs_exact_constants": 38,
-    "tests/test_typing.py": 25,
-    "tests/engine/test_properties.py::test_same_json_in_fresh_processes": 18,
-    "tests/engine/test_properties.py::test_random_programs_deterministic": 17,
-    "tests/agents/test_jax_learners.py::test_batch_equals_each_run_alone": 37,
-    "tests/agents/test_jax_learners.py::test_run_result_has_both_protocols_at_the_schedule": 18,
-    "tests/agents/test_jax_learners.py::test_learns_the_chain": 17,
-    "tests/envs/test_partition_envs.py::test_random_states_take_no_path_outside_the_partitions": 12,
-    "tests/experiments/test_sweep.py::test_killed_sweep_resumes_from_the_command_line": 15,
-    "tests/experiments/test_sweep.py::test_ray_backend_gives_the_same_table": 15,
-    "tests/envs/test_jax_ports.py::test_float64_steps_equal_the_python_steps_bit_for_bit": 8,
-    "tests/cli/test_readme.py::test_readme_environment_table": 8,
-    "tests/engine/test_completeness.py::test_uniform_samples_take_known_paths": 3,
-    "tests/cli/test_signals.py": 2.5,
-    "tests/reach/test_envs.py::test_taxi_two_actions": 4,
-    "tests/reach/test_envs.py::test_env_partitions_completely_as_it_is[CliffWalkingSlippery-v1]": 4,
-    "tests/reach/test_envs.py::test_env_partitions_completely_as_it_is[symseed/OfficeWorld1-v0]": 3,
-    "tests/cli/test_readme.py::test_readme_shell_line": 2.5,
-    "tests/engine/test_properties.py::test_safari_same_json_in_fresh_processes": 2.5,
+    "tests/agents/test_jax_learners.py::test_batch_equals_each_run_alone": 141,
+    # its module's fixture (one CartPole PPO run) is set up by the first test that uses it
+    "tests/agents/test_jax_learners.py::test_run_result_has_both_protocols_at_the_schedule": 82,
+    "tests/engine/test_properties.py::test_random_programs_decimal_constants_quick": 79,
+    "tests/engine/test_properties.py::test_random_programs_exact_constants_quick": 65,
+    "tests/engine/test_properties.py::test_same_json_in_fresh_processes": 61,
+    "tests/experiments/test_sweep.py::test_ray_backend_gives_the_same_table": 45,
+    "tests/experiments/test_sweep.py::test_killed_sweep_resumes_from_the_command_line": 35,
+    "tests/cli/test_readme.py::test_readme_python_block": 31,
+    "tests/agents/test_jax_learners.py::test_learns_the_chain": 30,
+    "tests/envs/test_jax_ports.py::test_float64_steps_equal_the_python_steps_bit_for_bit": 27,
+    "tests/experiments/test_sweep.py::test_interrupted_sweep_resumes_each_run_exactly_once": 25,
+    "tests/engine/test_completeness.py::test_uniform_samples_take_known_paths": 19,
+    "tests/envs/test_partition_envs.py::test_random_states_take_no_path_outside_the_partitions": 19,
+    "tests/experiments/test_sweep.py::test_a_failing_run_is_reported_and_retried_the_others_finish": 18,
+    "tests/engine/test_properties.py::test_random_programs_smtlib_parses": 17,
+    "tests/engine/test_properties.py::test_random_programs_deterministic": 16,
+    "tests/reach/test_envs.py::test_taxi_two_actions": 16,
+    "tests/seeding/test_sampling.py::test_every_seed_in_bounds_and_replays_to_its_partition": 14,
+    "tests/experiments/test_report.py::test_an_independent_script_recomputes_the_comparisons": 14,
+    "tests/seeding/test_sampling.py::test_integer_lattice_seeds_replay": 13,
+    "tests/reach/test_envs.py::test_env_partitions_completely_as_it_is[CliffWalkingSlippery-v1]": 12,
+    "tests/envs/test_jax_ports.py::test_p_seed_1_draws_partitions_then_seeds_uniformly": 12,
+    "tests/engine/test_interval_reach.py::test_large_transcendental_conditions_are_refuted_or_reached_by_intervals": 10,
+    "tests/engine/test_completeness.py::test_samples_run_the_same_lines_symbolically_and_plainly": 10,
+    "tests/test_typing.py": 5,
 }
 
 

@@ -98,8 +98,9 @@ CHAIN = {
 }
 
 
-def chain_runs(algo: str, runs: list[RunInput]) -> Any:
-    hyper, steps = CHAIN[algo]
+def chain_runs(algo: str, runs: list[RunInput], steps: int | None = None) -> Any:
+    hyper, learn_steps = CHAIN[algo]
+    steps = steps or learn_steps
     return train_runs(chain_port(), algo, hyper, steps, steps // 2,
                       {"paper10": STATES, "standard": STATES}, runs, CHAIN_GRID)
 
@@ -118,6 +119,7 @@ def test_learns_the_chain(algo):
 
 
 PARTS = [(3, [(1.0,), (2.0,)]), (7, [(4.0,)])]
+BATCH_STEPS = 512
 MIXED = [RunInput(0, 0.0, "uniform", []), RunInput(1, 0.5, "standard", PARTS),
          RunInput(2, 1.0, "uniform", PARTS)]
 
@@ -129,10 +131,12 @@ def test_batch_equals_each_run_alone():
     from symseed.agents.jax.train import LANES
 
     cell = [MIXED[i % 3] for i in range(LANES + 2)]  # MIXED[1] last of group 0, MIXED[2] in 1
-    batch = chain_runs("ppo", cell)
+    # equality needs no learning: 512 steps (4 PPO iterations, two evaluations, ~70 episodes a
+    # run) instead of the 4096 that learn the chain; the time left is mostly the compiles
+    batch = chain_runs("ppo", cell, BATCH_STEPS)
     assert len(batch.train) == len(cell)
     for i, at in ((1, LANES - 1), (2, LANES)):
-        alone = chain_runs("ppo", [MIXED[i]])
+        alone = chain_runs("ppo", [MIXED[i]], BATCH_STEPS)
         assert alone.train[0] == batch.train[at]
         assert alone.evals[0] == batch.evals[at]
         assert alone.visits[0] == batch.visits[at]

@@ -129,8 +129,10 @@ def sample_and_check(r, fn, outcome_idx, n: int, seed: int) -> dict:
             "n_disagree": len(disagree), "hit": hit, "unknown": unknown}
 
 
-SAMPLES = {"safari": 2000, "CartPole-v1": 3000, "MountainCar-v0": 2000,  # per enumerated action
-           "MountainCarContinuous-v0": 6000, "Pendulum-v1": 6000}
+#: uniform samples per enumerated action in the default suite (a third to a half of what they
+#: were: 100,000 of them run with the slow tests, test_uniform_samples_take_known_paths_100k)
+SAMPLES = {"safari": 1000, "CartPole-v1": 1000, "MountainCar-v0": 1000,
+           "MountainCarContinuous-v0": 2000, "Pendulum-v1": 2000}
 
 
 def test_uniform_samples_take_known_paths(target):

@@ -769,6 +769,8 @@ def test_safari_goal_summit_and_wall_paths_are_present_for_every_action(safari):
     assert any(p.returns[2] == 1000.0 and p.witness["p"] < 2.4 for p in r.partitions)
 
 
+@pytest.mark.slow  # the default suite's tests/engine/test_completeness.py classifies uniform
+# samples of the same step and bounds (and compares their outcomes with plain runs)
 def test_safari_completeness_by_sampling(safari):
     _, r = safari
     s = classify_samples(r, 2000, seed=1)

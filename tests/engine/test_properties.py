@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, Phase, assume, given, settings, strategies as st
 
 import symseed
@@ -301,6 +302,9 @@ def _check_all(prog: Program) -> None:
         _check_complete(prog, fn, r, SAMPLES, seed=len(prog.source))
 
 
+# Each example classifies 2,000 uniform points: the two properties run their full 35 and 30
+# examples with the slow tests, and 8 and 7 examples in the default suite (*_quick).
+@pytest.mark.slow
 @settings(max_examples=35, **SETTINGS)
 @given(programs("dyadic", ints=True))
 def test_random_programs_exact_constants(prog):
@@ -308,11 +312,27 @@ def test_random_programs_exact_constants(prog):
     _check_all(prog)
 
 
+@pytest.mark.slow
 @settings(max_examples=30, **SETTINGS)
 @given(programs("decimal", ints=True))
 def test_random_programs_decimal_constants(prog):
     """Constants such as 0.1, 2.9: the program's rounding is not exact arithmetic."""
     _check_all(prog)
+
+
+def with_examples(prop, strategy, n: int) -> None:
+    """The Hypothesis property ``prop`` with a budget of ``n`` examples: the same function and
+    settings, so the same derandomized seed (Hypothesis plans its draws by the budget: they are
+    not the full run's first ``n``)."""
+    settings(max_examples=n, **SETTINGS)(given(strategy)(prop.hypothesis.inner_test))()
+
+
+def test_random_programs_exact_constants_quick():
+    with_examples(test_random_programs_exact_constants, programs("dyadic", ints=True), 8)
+
+
+def test_random_programs_decimal_constants_quick():
+    with_examples(test_random_programs_decimal_constants, programs("decimal", ints=True), 7)
 
 
 @settings(max_examples=20, **SETTINGS)
@@ -406,3 +426,40 @@ def test_generator_produces_branchy_programs():
     collect()
     assert all(v > 0 for v in seen.values()), seen
     assert max(leaves) >= 5 and sum(leaves) / len(leaves) >= 2.5
+
+
+MISSED_PATH_PROGRAM = """\
+import math
+import numpy as np
+
+
+def step(x, y):
+    x = np.square(0.25 * x + 3.0)
+    for _ in range(2):
+        if (x * y < 2.0) and (0.25 * x + 0.25 > 2.0):
+            x = x - 0.5
+    if (0.25 * x + 0.25 < 2.0) and (0.25 * x + 0.25 > 2.0):
+        x = math.exp(0.5 * x)
+        return (1, math.floor(0.25 * x + 0.25))
+    elif (math.sqrt(abs(y)) + abs(x - 2.0)) < x:
+        return (2, max(abs(x - 2.0), 0.875 * x + 0.25))
+    return (3, x)
+"""
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="known engine bug: the branch x * y >= 2.0 (y > ~0.15) is counted "
+                          "infeasible; found by test_random_programs_exact_constants with "
+                          "another seed")
+def test_a_feasible_branch_found_by_the_properties_is_not_refuted():
+    """Found by the exact-constants property (with another seed than the committed one): after
+    x = (0.25 x + 3)^2, in [10.6, 14.1], the branch x * y >= 2 is taken for y above ~0.15 of
+    [-1.75, 0.25], but the analysis reports only the two partitions with y * x < 2, complete
+    (15 infeasible branches, no unknown), so the plain run at the state below takes a path
+    outside the partitions."""
+    fn = function_from_source(MISSED_PATH_PROGRAM)
+    r = symseed.partition(fn, state={"x": (1.0, 3.0), "y": (-1.75, 0.25)}, max_paths=2000,
+                          timeout=20, seed=0)
+    point = {"x": 2.776479860739671, "y": 0.17043614153699305}
+    assert fn(**point)[0] == 2
+    assert r.classifier().classify(point) is not None

@@ -15,7 +15,10 @@ from symseed.envs import ENV_IDS, state_spec
 from symseed.partitioning import run_analysis
 from symseed.targets import env_target
 
+#: uniform states (x every action) per environment: the full count with the slow tests, a third
+#: of it in the default suite
 SAMPLES = 1500
+QUICK_SAMPLES = 500
 #: (partitions, infeasible branches) of every symseed environment under default options, as in
 #: the README's environment table (tests/cli/test_readme.py checks the table itself)
 COUNTS = {"symseed/SafariCar-v0": (42, 62), "symseed/BrakingCar-v0": (25, 2),
@@ -72,12 +75,14 @@ def test_every_witness_replays_to_its_partition(partitioned):
         assert c.classify(point, action) is p, (env_id, p.id, p.condition)
 
 
-def test_random_states_take_no_path_outside_the_partitions(partitioned):
+@pytest.mark.parametrize("n", [pytest.param(QUICK_SAMPLES, id="quick"),
+                               pytest.param(SAMPLES, id="full", marks=pytest.mark.slow)])
+def test_random_states_take_no_path_outside_the_partitions(partitioned, n):
     env_id, r = partitioned
     rng = np.random.default_rng(7)
     c = r.classifier()
     missed = []
-    for point in _uniform(env_id, SAMPLES, rng):
+    for point in _uniform(env_id, n, rng):
         for action in _actions(r, rng):
             state_action = {k: v for k, v in action.items() if k in {a.name for a in r.action if a.symbolic}}
             got = c.classify({**point, **state_action}, action)
