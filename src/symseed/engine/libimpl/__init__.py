@@ -45,7 +45,15 @@ _ORIG_OF = {id(model): orig for _owner, _name, model, orig in PATCHES}
 _SKIP_PACKAGES = {"numpy", "scipy", "z3", "cvc5", "mpmath", "sympy", "torch", "pandas", "pyarrow",
                   "ray", "matplotlib", "pytest", "_pytest", "pluggy", "hypothesis", "tqdm", "rich",
                   "yaml", "jsonschema", "stable_baselines3", "importlib_metadata", "setuptools",
-                  "pip", "pkg_resources", "typing_extensions", "xdist", "execnet", "coverage"}
+                  "pip", "pkg_resources", "typing_extensions", "xdist", "execnet", "coverage",
+                  # the JAX stack (symseed[jax]): ~1,450 bindings that made every concolic run
+                  # 20x dearer to patch once it was imported (benchmarks/results-patched.md)
+                  "jax", "jaxlib", "flax", "optax", "chex", "distrax", "rejax", "gymnax",
+                  "ml_dtypes", "opt_einsum", "orbax", "tensorstore", "etils", "absl", "msgpack",
+                  "seaborn", "tensorflow_probability", "toolz",
+                  # matplotlib's and the HTTP stack's dependencies
+                  "PIL", "fontTools", "kiwisolver", "pyparsing", "dateutil", "mpl_toolkits",
+                  "filelock", "wrapt", "charset_normalizer", "pygments"}
 _STDLIB = tuple(os.path.abspath(p) + os.sep for p in {sysconfig.get_paths()["stdlib"],
                                                       sysconfig.get_paths()["platstdlib"]})
 _SITE_MARKERS = (os.sep + "site-packages" + os.sep, os.sep + "dist-packages" + os.sep)
