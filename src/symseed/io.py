@@ -111,10 +111,16 @@ def check_writable_folder(path: str | os.PathLike[str], what: str) -> None:
     if not probe_dir.is_dir():
         raise UsageError(f"{what} {os.fspath(path)!r} cannot be made: {str(probe_dir)!r} is "
                          "not a folder")
-    try:  # the only reliable test (permissions, read-only and virtual file systems)
-        fd, probe = tempfile.mkstemp(dir=probe_dir, prefix=".symseed-", suffix=".probe")
+    check_can_create_in(probe_dir, f"{what} {os.fspath(path)!r}")
+
+
+def check_can_create_in(folder: str | os.PathLike[str], subject: str) -> None:
+    """UsageError naming ``subject`` unless a file can be made in ``folder``: the only reliable
+    test (permissions, read-only and virtual file systems). Nothing is left behind."""
+    try:
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=".symseed-", suffix=".probe")
     except OSError as e:
-        raise UsageError(f"{what} {os.fspath(path)!r} cannot be written: cannot create a file "
-                         f"in {str(probe_dir)!r} ({e.strerror})") from None
+        raise UsageError(f"{subject} cannot be written: cannot create a file in "
+                         f"{os.fspath(folder)!r} ({e.strerror})") from None
     os.close(fd)
     os.unlink(probe)

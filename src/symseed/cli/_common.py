@@ -11,13 +11,12 @@ import math
 import os
 import signal
 import sys
-import tempfile
 from collections.abc import Iterator, Sequence
 from typing import Any, NoReturn
 
 from symseed.engine.spec import Var, VarType, valid_name
 from symseed.errors import UsageError
-from symseed.io import atomic_write, check_replaceable
+from symseed.io import atomic_write, check_can_create_in, check_replaceable
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
 
@@ -163,13 +162,7 @@ def check_json_path(path: str | None) -> None:
     d = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(d):
         raise UsageError(f"--json: the folder of {path!r} does not exist")
-    try:  # the only reliable test of a folder (permissions, read-only and virtual file systems)
-        fd, probe = tempfile.mkstemp(dir=d, prefix=".symseed-", suffix=".probe")
-    except OSError as e:
-        raise UsageError(f"--json {path!r} cannot be written: cannot create a file in {d!r} "
-                         f"({e.strerror})") from None
-    os.close(fd)
-    os.unlink(probe)
+    check_can_create_in(d, f"--json {path!r}")
 
 
 def _write_json(path: str, data: dict[str, Any]) -> None:
