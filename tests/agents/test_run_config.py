@@ -52,7 +52,8 @@ def _strip_wall(r: RunResult) -> dict:
 
 @pytest.mark.parametrize("env_id", ["symseed/SafariCar-v0", "symseed/OfficeWorld1-v0"])
 def test_run_is_a_pure_function_of_its_config(env_id, tmp_path):
-    c = default_config(env_id, "q-learning", episodes=40, eval_every=20, seed=4)
+    c = default_config(env_id, "q-learning", episodes=40, eval_every=20, seed=4,
+                       hyperparams={"batch": 20})  # eval_every >= the lockstep batch
     a, b = run(c), run(c)
     assert _strip_wall(a) == _strip_wall(b)
     a.save(tmp_path)
@@ -91,7 +92,8 @@ def safari_seeds_file(tmp_path_factory, seed_cache):
 
 @pytest.mark.parametrize("algo", ["q-learning", "cat-rl"])
 def test_p_seed_zero_is_the_same_uniform_baseline_for_every_seed_set(algo, safari_seeds_file):
-    base = default_config("symseed/SafariCar-v0", algo, episodes=30, eval_every=15, p_seed=0.0)
+    base = default_config("symseed/SafariCar-v0", algo, episodes=30, eval_every=15, p_seed=0.0,
+                          hyperparams={"batch": 8})
     plain = run(base)
     with_file = run(base.replace(seeds_file=safari_seeds_file))
     other_k = run(base.replace(k=3, method="walk"))
@@ -144,7 +146,8 @@ def test_symseed_train_from_python(tmp_path):
     import symseed
 
     r = symseed.train("symseed/OfficeWorld2-v0", "q-learning", episodes=8, seed=3,
-                      out=tmp_path / "r", eval_every=4)
+                      out=tmp_path / "r", eval_every=4,
+                      hyperparams={"batch": 4})
     assert isinstance(r, RunResult) and r.summary["episodes"] == 8
     assert RunResult.load(tmp_path / "r").train == r.train
     with pytest.raises(UsageError, match="p_seed must be a probability"):

@@ -42,7 +42,7 @@ TINY_OPTIONS = {"dqn": ["n_steps"], "sac": ["n_steps", "n_envs"], "td3": ["n_ste
 
 def _tiny(env_id: str, algo: str) -> list[str]:
     if algo not in SB3_ALGOS:
-        return ["--episodes", "12", "--eval-every", "6"]
+        return ["--episodes", "12", "--eval-every", "6", "--hyper", "batch=6"]
     # a scheduled evaluation where untrained episodes are short; else only the final one
     every = "64" if env_id == "CartPole-v1" else "0"
     drop = TINY_OPTIONS[algo]

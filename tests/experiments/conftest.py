@@ -36,7 +36,8 @@ def tiny_sweep(name: str = "tiny") -> dict[str, Any]:
         "runs": 2,
         "seed": 0,
         "p_seeds": [0.0, 0.5],
-        "defaults": {"episodes": 20, "eval_every": 10, "eval_episodes": 2},
+        "defaults": {"episodes": 20, "eval_every": 10, "eval_episodes": 2,
+                     "hyperparams": {"batch": 10}},  # eval_every >= the lockstep batch
         "grid": [
             {"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]},
             {"envs": ["symseed/OfficeWorld1-v0"], "algos": ["q-learning"]},

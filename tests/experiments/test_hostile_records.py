@@ -24,7 +24,7 @@ def record() -> dict[str, Any]:
     from symseed.experiments.runner import agents_task
 
     cfg = default_config("symseed/SafariCar-v0", "q-learning", episodes=10, eval_every=5,
-                         eval_episodes=2)
+                         eval_episodes=2, hyperparams={"batch": 5})
     return compact_record(RID, agents_task(cfg.to_dict()), None)
 
 
@@ -113,7 +113,8 @@ def test_hostile_corrupt_record_is_one_line_exit_2_in_the_cli(record: dict[str, 
                                                               tmp_path: Path, capsys: Any
                                                               ) -> None:
     sweep = {"name": "hz", "runs": 1, "p_seeds": [0.0],
-             "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2},
+             "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2,
+                     "hyperparams": {"batch": 5}},
              "grid": [{"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]}]}
     (tmp_path / "sw.yaml").write_text(json.dumps(sweep))
     records = tmp_path / "records"
@@ -144,7 +145,8 @@ def test_hostile_a_damaged_run_folder_is_one_line_exit_2(tmp_path: Path, capsys:
 
     sweep = SweepConfig.from_dict({
         "name": "hz", "runs": 1, "p_seeds": [0.0],
-        "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2},
+        "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2,
+                     "hyperparams": {"batch": 5}},
         "grid": [{"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]}]})
     out = tmp_path / "out"
     run_sweep(sweep, out, backend=LocalBackend(1), task=agents_task, progress=False)

@@ -20,7 +20,8 @@ def swept(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("hostile-report")
     sweep = SweepConfig.from_dict({
         "name": "hostile-report", "runs": 2, "p_seeds": [0.0],
-        "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2},
+        "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2,
+                     "hyperparams": {"batch": 5}},
         "grid": [{"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]}]})
     run_sweep(sweep, out, backend=LocalBackend(1), task=agents_task, progress=False)
     return out

@@ -13,7 +13,8 @@ import pytest
 from symseed.cli import main
 
 SWEEP = {"name": "hz", "runs": 1, "p_seeds": [0.0],
-         "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2},
+         "defaults": {"episodes": 10, "eval_every": 5, "eval_episodes": 2,
+                      "hyperparams": {"batch": 5}},
          "grid": [{"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]}]}
 
 

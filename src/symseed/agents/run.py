@@ -126,13 +126,45 @@ def check_config(config: RunConfig) -> gym.Space:
 
 
 def check_hyperparams_of(config: RunConfig) -> None:
-    """UsageError for a tabular learner's unknown or mistyped hyperparameter (cheap: no
-    environment is made; the SB3 learners check theirs when the model is built)."""
+    """UsageError for a tabular learner's unknown or mistyped hyperparameter, or an evaluation
+    schedule finer than its lockstep batch (cheap: no environment is made; the SB3 learners
+    check theirs when the model is built)."""
     from symseed.agents import catrl, tabular
 
     known = {"q-learning": tabular.HYPERPARAMS, "cat-rl": catrl.HYPERPARAMS}.get(config.algo)
     if known is not None:
-        tabular.check_hyperparams(config.algo, hyperparams_for(config), known)
+        hyperparams = hyperparams_for(config)
+        tabular.check_hyperparams(config.algo, hyperparams, known)
+        check_eval_schedule(config, int(hyperparams.get("batch", LOCKSTEP_BATCH[config.algo])))
+
+
+#: the lockstep batch of the tabular learners when the hyperparameters name none
+LOCKSTEP_BATCH = {"q-learning": 32, "cat-rl": 8}
+
+
+def check_eval_schedule(config: RunConfig, batch: int) -> None:
+    """UsageError when ``eval_every`` episodes is below the lockstep ``batch``: the learner
+    steps ``batch`` episodes together and evaluates at most once per lockstep iteration, so a
+    finer schedule would silently be coarser than asked."""
+    every = config.eval_every
+    if config.eval_unit == "episodes" and 0 < every < batch:
+        raise EvalScheduleError(config.algo, every, batch)
+
+
+class EvalScheduleError(UsageError):
+    """``eval_every`` (episodes) below a tabular learner's lockstep ``batch``; ``message(...)``
+    names the settings to change (the CLI names its flags)."""
+
+    def __init__(self, algo: str, every: int, batch: int) -> None:
+        self.algo, self.every, self.batch = algo, every, batch
+        super().__init__(self.message())
+
+    def message(self, every_name: str = "eval_every",
+                batch_name: str = "the hyperparameter batch") -> str:
+        return (f"{self.algo}: eval_every {self.every} episodes is below its lockstep batch of "
+                f"{self.batch} episodes (it evaluates at most once per batch step, so the "
+                f"schedule would be coarser than asked); give {every_name} >= {self.batch}, "
+                f"or {batch_name} <= {self.every}")
 
 
 def require_rl_extra(algo: str) -> None:

@@ -147,10 +147,21 @@ def config_from_args(args: argparse.Namespace) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     from symseed.agents.result import RunResult
-    from symseed.agents.run import check_config, run as run_config
+    from symseed.agents.run import (
+        EvalScheduleError,
+        check_config,
+        check_hyperparams_of,
+        run as run_config,
+    )
 
     config = config_from_args(args)
     check_config(config)  # every input problem surfaces here, before anything is written
+    try:
+        check_hyperparams_of(config)
+    except EvalScheduleError as e:
+        if args.config is not None:
+            raise UsageError(f"--config {args.config!r}: {e}") from None
+        raise UsageError(e.message("--eval-every", "--hyper batch=N with N")) from None
     out = args.out or _default_out(config)
     RunResult.check_destination(out, config)
     result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir)

@@ -33,12 +33,19 @@ grid:
     eval_unit: episodes
   # Office World 1-3 (sparse reward, RQ3): CAT-RL 300 episodes (~13 s; 800 episodes took 30-40 s
   # and solved 90-100% of the paper's states at 50%: 300 shows the early phase, where the paper
-  # says SymSeed converges faster). Q-learning 300 episodes (~5 s; it learns little here, as in
-  # the paper).
+  # says SymSeed converges faster), evaluated every 30. Q-learning 300 episodes (~5 s; it learns
+  # little here, as in the paper), evaluated every 75: it steps its batch of 64 episodes in
+  # lockstep and evaluates at most once per lockstep step, so a schedule below 64 episodes is
+  # refused (every 30 was silently coarser).
   - envs: [symseed/OfficeWorld1-v0, symseed/OfficeWorld2-v0, symseed/OfficeWorld3-v0]
-    algos: [cat-rl, q-learning]
+    algos: [cat-rl]
     episodes: 300
     eval_every: 30
+    eval_unit: episodes
+  - envs: [symseed/OfficeWorld1-v0, symseed/OfficeWorld2-v0, symseed/OfficeWorld3-v0]
+    algos: [q-learning]
+    episodes: 300
+    eval_every: 75
     eval_unit: episodes
   # Braking Car (episodes of 1-3 steps) and Cart Pole (~10 steps from uniform starts), tabular.
   - envs: [symseed/BrakingCar-v0]
