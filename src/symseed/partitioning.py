@@ -427,6 +427,21 @@ def read_partitioning(root: Field) -> Partitioning:
                         _source=copy.deepcopy(root.mapping()))
 
 
+def domain_problem(v: Var, x: int | float) -> str | None:
+    """Why ``x`` is not a value of variable ``v`` (outside its bounds, not among its values,
+    not a whole number for an integer variable); None when it is one."""
+    if v.values is not None:
+        if x not in v.values:
+            return f"must be one of the values {list(v.values)} of variable {v.name!r}"
+        return None
+    b = v.bounds
+    if not b.low <= x <= b.high:
+        return f"must lie in the bounds [{b.low}, {b.high}] of variable {v.name!r}"
+    if v.type == "int" and x != int(x):
+        return f"must be a whole number, as variable {v.name!r} is an integer variable"
+    return None
+
+
 def read_vars(f: Field) -> tuple[Var, ...]:
     return tuple(read_var(e) for e in f.elements())
 
@@ -465,6 +480,9 @@ def read_partition(f: Field, state: tuple[Var, ...], action: tuple[Var, ...],
     for v in state + tuple(a for a in action if a.symbolic):
         if v.name not in witness:
             f["witness"].fail(f"has no value for the variable {v.name!r}")
+        problem = domain_problem(v, witness[v.name])
+        if problem is not None:
+            f["witness"][v.name].fail(problem, "a witness is a state inside the bounds")
     smtlib = f["smtlib"].string()
     literals = f["smtlib"].parsed(lambda _: tuple(split_and(parse_smtlib(smtlib, sorts))))
     status = f["status"].choice(("sat", "delta-sat"))

@@ -23,9 +23,10 @@ from typing import Any, Literal
 import numpy as np
 
 from symseed.core.documents import Field, document, read_json_file
+from symseed.engine.spec import Var
 from symseed.errors import UsageError
 from symseed.io import atomic_write
-from symseed.partitioning import Partitioning, read_partitioning
+from symseed.partitioning import Partition, Partitioning, domain_problem, read_partitioning
 
 SCHEMA = "symseed.seeds/1"
 #: how to get a good seed file, at the end of every reading error
@@ -197,16 +198,110 @@ class SeedSet:
 
 
 def read_seed_set(root: Field) -> SeedSet:
+    """The seed set of the ``symseed.seeds/1`` document at ``root``, every field checked, and
+    every seed against its partitioning (:func:`check_seed`)."""
     partitioning = read_partitioning(root["partitioning"])
-    ids = {p.id for p in partitioning.partitions}
+    by_id = {p.id: p for p in partitioning.partitions}
     seeds = []
+    read: list[tuple[Field, Seed]] = []
     for f in root["seeds"].elements():
         seed = read_seed(f)
-        if seed.partition not in ids:
-            f["partition"].fail("names no partition of the partitioning")
+        if seed.partition not in by_id:
+            f["partition"].fail("names no partition of the partitioning",
+                                f"its partition ids are {_ids(by_id)}")
+        check_seed(f, seed, partitioning)
         seeds.append(seed)
+        read.append((f, seed))
+    check_conditions(read, partitioning)
     env = root.get("env_id")
     env_id = env.string() if env is not None and env.value is not None else None
     sampler = root.get("sampler")
     return SeedSet(partitioning, tuple(seeds), env_id,
                    sampler.mapping() if sampler is not None and sampler.value is not None else {})
+
+
+def _ids(by_id: Mapping[int, object]) -> str:
+    ids = sorted(by_id)
+    if not ids:
+        return "none"
+    if ids == list(range(ids[0], ids[-1] + 1)):
+        return f"{ids[0]}..{ids[-1]}"
+    return ", ".join(map(str, ids[:10])) + (", ..." if len(ids) > 10 else "")
+
+
+def check_assignment(f: Field, values: Mapping[str, int | float], variables: tuple[Var, ...],
+                     what: str, required: bool = True) -> None:
+    """``values`` (the object at ``f``) gives every variable of ``variables`` (when
+    ``required``), names no other, and each value lies in its variable's domain."""
+    names = [v.name for v in variables]
+    for n in values:
+        if n not in names:
+            f.fail(f"names {n!r}, which is not a {what} variable of the partitioning",
+                   f"its {what} variables: {', '.join(names) or 'none'}")
+    for v in variables:
+        if v.name not in values:
+            if required:
+                f.fail(f"has no value for the {what} variable {v.name!r}")
+            continue
+        problem = domain_problem(v, values[v.name])
+        if problem is not None:
+            f[v.name].fail(problem)
+
+
+def check_seed(f: Field, seed: Seed, partitioning: Partitioning) -> None:
+    """A seed's state gives exactly the partitioning's state variables, each in its bounds (or
+    among its values); its action values, if any, are of symbolic action variables, in bounds."""
+    check_assignment(f["state"], seed.state, partitioning.state, "state")
+    if seed.action:
+        check_assignment(f["action"], seed.action,
+                         tuple(v for v in partitioning.action if v.symbolic), "symbolic action",
+                         required=False)
+
+
+def check_conditions(read: list[tuple[Field, Seed]], partitioning: Partitioning) -> None:
+    """Every seed satisfies its partition's path condition, evaluated in float64 as the sampler
+    accepts states (:class:`~symseed.seeding.condition.Condition`): the state, its action
+    values, and the witness's values of the other variables (random draws). A seed that is its
+    partition's witness is the partitioning's own claim (a ``delta-sat`` witness misses the
+    real-valued condition by delta) and is not evaluated."""
+    from symseed.seeding.condition import Condition, literals_of
+
+    by_id = {p.id: p for p in partitioning.partitions}
+    todo: dict[int, list[tuple[Field, Seed]]] = {}
+    for f, seed in read:
+        p = by_id[seed.partition]
+        witness = p.witness
+        if all(witness.get(n) == x for n, x in {**seed.state, **(seed.action or {})}.items()):
+            continue
+        todo.setdefault(seed.partition, []).append((f, seed))
+    kinds = {v.name: v.type for v in partitioning.state + partitioning.action
+             + partitioning.draws}
+    for pid, items in todo.items():
+        p = by_id[pid]
+        lits = literals_of(p)
+        names = set().union(*(lit.variables() for lit in lits)) if lits else set()
+        columns: dict[str, np.ndarray] = {}
+        for n in sorted(names):
+            column = [_value_of(n, seed, p) for _, seed in items]
+            if any(x is None for x in column):
+                break  # a variable of the condition has no value (a hand-made file)
+            columns[n] = np.asarray(column, dtype=np.int64 if kinds.get(n) == "int"
+                                    else np.float64)
+        if not lits or len(columns) < len(names):
+            continue
+        ok = np.asarray(Condition(lits)(columns), dtype=bool)
+        for (f, _seed), good in zip(items, ok):
+            if not good:
+                f["state"].fail(f"does not satisfy the path condition of partition {pid} "
+                                f"({_short(p.condition)})", "a seed must lie in its partition")
+
+
+def _value_of(name: str, seed: Seed, p: Partition) -> int | float | None:
+    for values in (seed.state, seed.action or {}, p.witness, p.action):
+        if name in values:
+            return values[name]
+    return None
+
+
+def _short(text: str, limit: int = 120) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
