@@ -137,7 +137,8 @@ def test_real_seeds_output_validates(validators, outputs, tmp_path):
     part_file = tmp_path / "safari.json"
     part_file.write_text(json.dumps(outputs["safari"][1]))
     out = tmp_path / "seeds.json"
-    assert main(["seeds", "--from", str(part_file), "--k", "3", "--json", str(out), "--quiet"]) == 0
+    assert main(["seeds", "examples/safari.py:step", "--from", str(part_file), "--k", "3",
+                 "--json", str(out), "--quiet"]) == 0
     j = json.loads(out.read_text())
     assert [e.message for e in seeds_v.iter_errors(j)] == []
     assert len({s["partition"] for s in j["seeds"]}) == len(j["partitioning"]["partitions"])

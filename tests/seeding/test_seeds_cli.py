@@ -64,8 +64,9 @@ def test_same_seed_same_file_other_seed_other_seeds(safari_files, tmp_path, caps
 
 def test_from_a_saved_partitioning_gives_the_same_seeds(safari_files, tmp_path, capsys):
     out_file = tmp_path / "from.json"
-    code, out, err = run(["seeds", "--from", str(safari_files / "part.json"), "--k", "6",
-                          "--seed", "4", "--json", str(out_file)], capsys)
+    code, out, err = run(["seeds", "--env", "symseed/SafariCar-v0", "--from",
+                          str(safari_files / "part.json"), "--k", "6", "--seed", "4", "--json",
+                          str(out_file)], capsys)
     assert code == 0, err
     assert "coverage: 42/42" in out
     assert (json.loads(out_file.read_text())["seeds"]
@@ -123,8 +124,12 @@ def test_bad_from_files_exit_2_and_write_nothing(safari_files, tmp_path, capsys)
         (["--from", str(tmp_path / "missing.json")], "no such file"),
         (["--from", str(empty)], "has no partitions: nothing to seed from"),
         (["--from", str(safari_files / "seeds.json")], "is not a symseed.partitioning/1 file"),
-        (["--from", str(safari_files / "part.json"), "--env", "symseed/SafariCar-v0"],
-         "give no TARGET, --env"),
+        # the file alone names no target to run; another target than the file's is refused
+        (["--from", str(safari_files / "part.json")], "name that target on the command line"),
+        (["--from", str(safari_files / "part.json"), "--env", "symseed/BrakingCar-v0"],
+         "is a partitioning of --env symseed/SafariCar-v0, not of --env symseed/BrakingCar-v0"),
+        (["--from", str(safari_files / "part.json"), "--env", "symseed/SafariCar-v0",
+          "--state", "p=0:1"], "give no --state or --action"),
     ]
     for extra, message in cases:
         code, _out, err = run(["seeds", *extra, "--json", str(out_file)], capsys)

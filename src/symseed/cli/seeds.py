@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from typing import TYPE_CHECKING, Any
 
@@ -19,6 +20,7 @@ from symseed.errors import UsageError
 if TYPE_CHECKING:
     from symseed.partitioning import Partitioning
     from symseed.seeding import SeedSet
+    from symseed.targets import TargetRef
 
 
 def _partition_parser() -> argparse.ArgumentParser:
@@ -39,7 +41,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                     "states in every partition: the witness, plus up to K states confirmed by "
                     "a replay of the step. Prints the partition coverage of the seeds.")
     sp.add_argument("--from", dest="from_file", metavar="PARTITIONING.json",
-                    help="read the partitioning from this file instead of partitioning")
+                    help="read the partitioning from this file instead of partitioning; name "
+                         "the TARGET or --env ID it is of as well: the seeds are replayed "
+                         "through that target's code, which symseed imports only when you name "
+                         "it (a different target is refused)")
     sp.add_argument("--k", type=int, default=DEFAULT_K, metavar="N",
                     help="states sampled per partition besides its witness (default %(default)s)")
     sp.add_argument("--method", default="noise", metavar="|".join(METHODS),
@@ -62,6 +67,68 @@ def _load_partitioning(path: str) -> Partitioning:
     from symseed.partitioning import Partitioning
 
     return Partitioning.from_json(read_json_file(path, "--from: "), repr(path))
+
+
+def _requested(args: argparse.Namespace) -> TargetRef | None:
+    """The target the command line names (TARGET or --env ID), or None."""
+    from symseed.cli._common import _env_kwarg
+    from symseed.targets import TargetRef
+
+    if args.env and args.target:
+        raise UsageError("give either a TARGET or --env ID, not both")
+    if args.env:
+        attrs = (tuple(n for part in args.state_attr for n in part.split(","))
+                 if args.state_attr else None)
+        return TargetRef("env", args.env, tuple(_env_kwarg(k) for k in args.env_kwarg), attrs)
+    if args.env_kwarg or args.state_attr:
+        raise UsageError("--env-kwarg and --state-attr go with --env")
+    if args.target:
+        return TargetRef("function", args.target)
+    return None
+
+
+def _function_key(name: str) -> str:
+    """``module:function`` as it is; ``path/to/file.py:function`` with its file made absolute."""
+    where, _, fn = name.rpartition(":")
+    if where.endswith(".py") or "/" in where or os.sep in where:
+        return f"{os.path.realpath(where)}:{fn}"
+    return name
+
+
+def same_target(asked: TargetRef, found: TargetRef) -> bool:
+    """Whether the target the user named is the one a partitioning is of: the same kind and
+    name (a file path compared as an absolute path), and, for an environment, every
+    ``--env-kwarg`` given with the file's value and ``--state-attr`` (if given) the file's."""
+    if asked.kind != found.kind:
+        return False
+    if asked.kind == "function":
+        return _function_key(asked.name) == _function_key(found.name)
+    if asked.name != found.name:
+        return False
+    kwargs = dict(found.env_kwargs)
+    if any(k not in kwargs or kwargs[k] != v for k, v in asked.env_kwargs):
+        return False
+    return asked.state_attrs is None or asked.state_attrs == found.state_attrs
+
+
+def check_requested_target(args: argparse.Namespace, source: Partitioning) -> None:
+    """``--from FILE`` replays seeds through the target the file names, which runs its code:
+    only a target the user names on the command line is loaded. UsageError when none is named
+    or the file's target is another one (before anything is imported)."""
+    found = source.target_ref
+    asked = _requested(args)
+    if found.kind == "text":
+        raise UsageError(f"--from {args.from_file!r}: its target {source.target!r} names no "
+                         "--env ID or module:function to replay the seeds through")
+    if asked is None:
+        raise UsageError(f"--from {args.from_file!r} is a partitioning of {found.label}: name "
+                         "that target on the command line (TARGET or --env ID) to let symseed "
+                         "run its code (seeds are replayed through it); a file alone never "
+                         "makes symseed import anything")
+    if not same_target(asked, found):
+        raise UsageError(f"--from {args.from_file!r} is a partitioning of {found.label}, not of "
+                         f"{asked.label} (the target given): give the target it was made from, "
+                         "or partition this one")
 
 
 def _uniform_states(seeds: SeedSet, seed: int) -> list[tuple]:
@@ -96,13 +163,14 @@ def run(args: argparse.Namespace) -> int:
     check_json_path(args.json)
     complete = True
     if args.from_file:
-        if args.target or args.env or args.state or args.action or args.env_kwarg:
-            raise UsageError("--from reads the partitioning from its file: give no TARGET, "
-                             "--env, --state, --action or --env-kwarg with it")
-        source = _load_partitioning(args.from_file)
+        if args.state or args.action:
+            raise UsageError("--from reads the variables from its file: give no --state or "
+                             "--action with it")
+        source = _load_partitioning(args.from_file)  # data only: nothing is imported
         if not source.partitions:
             raise UsageError(f"--from: the partitioning in {args.from_file!r} has no partitions: "
                              "nothing to seed from")
+        check_requested_target(args, source)  # before anything the file names is imported
         complete = source.complete
         env_id = None
     else:
