@@ -53,9 +53,30 @@ def versions() -> dict[str, str | None]:
 
     from symseed.version import __version__
 
-    return {"symseed": __version__, "python": platform.python_version(),
+    return {"symseed": __version__, "commit": source_commit(),
+            "python": platform.python_version(),
             "numpy": np.__version__, "gymnasium": gym.__version__,
             "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
+
+
+def source_commit() -> str | None:
+    """The commit of the symseed source tree running this, ``+dirty`` appended when the
+    package's files have uncommitted changes (the dirty flag), or None outside a git
+    checkout (an installed package)."""
+    import subprocess
+    from pathlib import Path
+
+    package = Path(__file__).resolve().parent.parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=package, capture_output=True,
+                              text=True, timeout=10, check=False).stdout.strip()
+        if not head:
+            return None
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=package,
+                               capture_output=True, text=True, timeout=10, check=False).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head + ("+dirty" if dirty.strip() else "")
 
 
 def run_summary(rewards: list[Any], success: list[Any], evals: list[dict[str, Any]],

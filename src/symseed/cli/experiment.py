@@ -41,9 +41,8 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from symseed.experiments import SweepConfig, estimate_cost, make_backend, preset, run_sweep
-    from symseed.experiments.presets import expected_seconds
-    from symseed.experiments.runner import is_done, prepare
+    from symseed.experiments import SweepConfig, make_backend, preset
+    from symseed.experiments.runner import prepare
 
     if (args.config is None) == (args.preset is None):
         raise UsageError("symseed experiment takes CONFIG.yaml or --preset NAME (one of them)")
@@ -53,11 +52,21 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or os.path.join("results", sweep.name)
     backend = make_backend(args.backend, args.workers)
     out_path, specs = prepare(sweep, out, args.records)
-    if not args.dry_run:  # a dry run only reads
-        from symseed.experiments.runner import _check_writable, records_dir
+    if args.dry_run:  # a dry run only reads
+        return _run(args, sweep, out, out_path, specs, backend)
+    from symseed.experiments.runner import SweepLock, _check_writable, records_dir
 
-        _check_writable(out_path, "--out")
-        _check_writable(records_dir(out_path, args.records), "--records")
+    _check_writable(out_path, "--out")
+    _check_writable(records_dir(out_path, args.records), "--records")
+    with SweepLock(out_path):  # a second sweep into OUT is refused from here to the end
+        return _run(args, sweep, out, out_path, specs, backend)
+
+
+def _run(args: argparse.Namespace, sweep: Any, out: str, out_path: Any, specs: Any,
+         backend: Any) -> int:
+    from symseed.experiments import estimate_cost, run_sweep
+    from symseed.experiments.presets import expected_seconds
+    from symseed.experiments.runner import is_done
 
     def selected(spec: Any) -> bool:
         return not args.only or any(fnmatch.fnmatchcase(spec.run_id, g) for g in args.only)

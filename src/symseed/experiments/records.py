@@ -103,7 +103,8 @@ def compact_record(run_id: str, result: Mapping[str, Any], commit: str | None
     return {
         "schema": SCHEMA,
         "run_id": run_id,
-        "commit": commit,
+        # the commit the run itself recorded (run.json's versions), else the sweep's
+        "commit": (result.get("versions") or {}).get("commit") or commit,
         "config": dict(result["config"]),
         "versions": dict(result.get("versions") or {}),
         "seeds": dict(result.get("seeds") or {}),

@@ -18,6 +18,7 @@ from __future__ import annotations
 import io
 import json
 import math
+from collections import Counter
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -477,6 +478,33 @@ def _comparison_json(c: an.Comparison) -> dict[str, Any]:
             "verdicts_best_vs_0": c.verdicts}
 
 
+def commits_of_runs(results_dir: Path, records: str | Path | None) -> Counter[str | None]:
+    """How many of the sweep's finished runs each symseed commit ran (their records' commit;
+    None: not recorded, e.g. outside a git checkout)."""
+    from symseed.experiments.runner import load_records
+
+    return Counter(data.get("commit") for _spec, data in load_records(results_dir, records))
+
+
+def provenance_lines(commits: Counter[str | None]) -> list[str]:
+    """The report's lines on the commits the runs come from: one line when they share one,
+    a warning listing every commit with its count when they do not."""
+    def name(c: str | None) -> str:
+        return f"`{c}`" if c else "an unrecorded commit"
+
+    total = sum(commits.values())
+    if len(commits) <= 1:
+        c = next(iter(commits), None)
+        dirty = " (with uncommitted changes)" if c and c.endswith("+dirty") else ""
+        return [f"- all {total} runs were made at commit {name(c)}{dirty}"]
+    listed = "; ".join(f"{n} at {name(c)}" for c, n in
+                       sorted(commits.items(), key=lambda kv: (-kv[1], str(kv[0]))))
+    return [f"- **the runs come from {len(commits)} different commits**: {listed}. Results "
+            "made by different code may differ for that reason alone: compare with care, or "
+            "re-run the runs of the older commits (delete their records and run folders, then "
+            "run the sweep again)"]
+
+
 def write_report(results_dir: str | Path, out: str | Path | None = None,
                  command: str | None = None, records: str | Path | None = None
                  ) -> dict[str, Path]:
@@ -562,6 +590,7 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     if sessions:
         md.append(f"- total wall time of the sweep: {manifest.get('wall_seconds_total', 0):.0f} s "
                   f"({manifest.get('wall_seconds_total', 0) / 60:.1f} min)")
+    md += provenance_lines(commits_of_runs(rd, records))
     md.append(f"- report: `{command or f'symseed report {rd}'}`")
     md.append(f"- symseed commit of this report: `{commit or 'unknown'}`")
     md.append("- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()))

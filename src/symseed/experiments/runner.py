@@ -20,6 +20,7 @@ the sweep; the results table is built from the records.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -162,9 +163,22 @@ def run_sweep(
     ``records``: the folder of the runs' compact records (default ``OUT/records``).
     ``select``: run only the runs it accepts (the table still covers every finished run).
     """
-    out, specs = prepare(sweep, out, records)
-    rec = records_dir(out, records)
+    out = Path(out)
     _check_writable(out, "--out")  # here, not in prepare: a dry run only reads
+    _check_writable(records_dir(out, records), "--records")
+    with SweepLock(out):
+        return _run_sweep(sweep, out, backend=backend, task=task, progress=progress,
+                          command=command, order=order, write_table=write_table,
+                          records=records, select=select)
+
+
+def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: Task,
+               progress: bool | None, command: Sequence[str] | None,
+               order: Callable[[RunSpec], float] | None, write_table: bool,
+               records: str | Path | None, select: Callable[[RunSpec], bool] | None
+               ) -> SweepOutcome:
+    out, specs = prepare(sweep, out, records)  # again, now that no other sweep can write OUT
+    rec = records_dir(out, records)
     _check_writable(rec, "--records")
     backend = backend or LocalBackend()
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
@@ -224,6 +238,119 @@ def run_sweep(
         table = _write_table(out, rec)
     return SweepOutcome(out, len(chosen), skipped, done, time.time() - started, table,
                         tuple(f["run_id"] for f in failed))
+
+
+LOCK_FILE = ".symseed-sweep.lock"
+
+
+class SweepLock:
+    """``OUT/.symseed-sweep.lock`` while a sweep runs into OUT: a second sweep into the same
+    OUT is refused (UsageError) while the first runs. The file holds the owner's pid, host and
+    start time; a lock left by a process that is gone (same host, no such pid) is taken over
+    with a warning on stderr. Released (removed) when the sweep ends, however it ends. Nested
+    locks of one OUT in one process are one lock (the CLI takes it before :func:`run_sweep`)."""
+
+    def __init__(self, out: Path) -> None:
+        self.out = Path(out)
+        self.path = self.out / LOCK_FILE
+        self._made_out = False
+        self._held = False
+
+    def __enter__(self) -> SweepLock:
+        import socket
+
+        key = os.path.abspath(self.path)
+        if _HELD.get(key):
+            _HELD[key] += 1
+            self._held = True
+            return self
+        if not self.out.exists():
+            self.out.mkdir(parents=True, exist_ok=True)
+            self._made_out = True
+        host = socket.gethostname()
+        mine = {"pid": os.getpid(), "host": host, "start": _now(), "command": sys.argv}
+        for _attempt in range(2):
+            try:
+                fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            except FileExistsError:
+                self._take_over_if_stale(host)
+                continue
+            except OSError as e:
+                raise UsageError(f"--out {str(self.out)!r}: cannot create the sweep's lock file "
+                                 f"{str(self.path)!r} ({e.strerror})") from None
+            with os.fdopen(fd, "w") as f:
+                json.dump(mine, f)
+            self._held = True
+            _HELD[key] = 1
+            return self
+        raise UsageError(f"--out {str(self.out)!r}: another sweep took its lock file "
+                         f"{str(self.path)!r} meanwhile; choose another --out")
+
+    def _take_over_if_stale(self, host: str) -> None:
+        try:
+            text = self.path.read_text()
+            held = json.loads(text)
+            pid, where, start = int(held["pid"]), str(held["host"]), held.get("start", "?")
+        except FileNotFoundError:
+            return  # released meanwhile: try again
+        except (OSError, ValueError, KeyError, TypeError):
+            held, text = None, None
+        if held is None:  # damaged (a crash while it was written): nothing says it runs
+            print(f"symseed: warning: {str(self.path)!r} is damaged; taking the lock over",
+                  file=sys.stderr)
+        elif where != host:
+            raise UsageError(f"--out {str(self.out)!r} is in use by a sweep on host {where!r} "
+                             f"(pid {pid}, started {start}; lock file {str(self.path)!r}): "
+                             "wait for it, choose another --out, or delete the lock file if "
+                             "that sweep is no longer running")
+        elif _alive(pid):
+            raise UsageError(f"--out {str(self.out)!r} is in use by another sweep (pid {pid}, "
+                             f"started {start}; lock file {str(self.path)!r}): wait for it to "
+                             "finish or choose another --out")
+        else:
+            print(f"symseed: warning: taking over the lock of a sweep that is no longer running "
+                  f"(pid {pid}, started {start}): {str(self.path)!r}", file=sys.stderr)
+        with contextlib.suppress(OSError):
+            if text is None or self.path.read_text() == text:  # not another's new lock
+                self.path.unlink()
+
+    def __exit__(self, *exc: Any) -> None:
+        if not self._held:
+            return
+        self._held = False
+        key = os.path.abspath(self.path)
+        _HELD[key] -= 1
+        if _HELD[key] > 0:
+            return
+        del _HELD[key]
+        try:
+            held = json.loads(self.path.read_text())
+            if held.get("pid") == os.getpid():
+                self.path.unlink()
+        except (OSError, ValueError, AttributeError):
+            pass
+        if self._made_out:  # a sweep refused before writing anything leaves no empty OUT
+            with contextlib.suppress(OSError):
+                self.out.rmdir()
+
+
+#: the sweep locks this process holds (lock file path -> nesting depth)
+_HELD: dict[str, int] = {}
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists on this machine (another user's counts)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except OSError:
+        return False
+    return True
 
 
 def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
@@ -353,21 +480,12 @@ def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> N
 
 
 def git_commit() -> str | None:
-    """The commit of the symseed source tree running this (``+dirty`` when ``src`` has
-    uncommitted changes), or None outside a git checkout."""
-    import subprocess
+    """The commit of the symseed source tree running this (``+dirty`` when the package has
+    uncommitted changes), or None outside a git checkout
+    (:func:`symseed.agents.runinfo.source_commit`)."""
+    from symseed.agents.runinfo import source_commit
 
-    here = Path(__file__).resolve().parent
-    try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                              text=True, timeout=10, check=False).stdout.strip()
-        if not head:
-            return None
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=here.parent,
-                               capture_output=True, text=True, timeout=10, check=False).stdout
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return head + ("+dirty" if dirty.strip() else "")
+    return source_commit()
 
 
 def _now() -> str:
