@@ -247,7 +247,9 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
     The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
     ``~/.cache/symseed``); the key covers the environment (id, version, source of its code),
     the symseed version and the source of the code that computes seeds, the Gymnasium version,
-    the partition options and k/method/noise/seed.
+    the partition options and k/method/noise/seed. The file carries its key and a SHA-256 of its
+    content (``"cache": {"key", "sha256"}``); one that is damaged, edited or does not match is
+    recomputed (and replaced) with a one-line warning on stderr, never used.
     ``cache_dir=False`` disables the cache. ``seed`` seeds the sampling and the partition's
     numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
     """
@@ -260,16 +262,60 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
     if cache_dir is not False:
         folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
         path = folder / f"seeds-{key}.json"
-        if path.is_file():
-            try:
-                return SeedSet.load(path)
-            except UsageError:
-                pass  # a damaged cache file is recomputed
+        if path.exists():
+            cached, problem = _read_cache(path, key, env_id)
+            if cached is not None:
+                return cached
+            print(f"symseed: warning: the seed cache file {str(path)!r} {problem}; recomputing "
+                  "it", file=sys.stderr, flush=True)
     result = partition_env(env_id, options=_options_of({"seed": seed, **partition_options}))
     seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id)
     seeds = SeedSet(seeds.partitioning, seeds.seeds, env_id,
                     {**seeds.sampler, "cache_key": key, "complete": result.complete})
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
-        seeds.save(path)
+        _write_cache(path, seeds, key)
     return seeds
+
+
+def content_digest(document: Mapping[str, Any]) -> str:
+    """SHA-256 of a seed document's content (every field but ``cache``), canonical JSON."""
+    body = {k: v for k, v in document.items() if k != "cache"}
+    text = json.dumps(body, sort_keys=True, allow_nan=False, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _write_cache(path: Path, seeds: SeedSet, key: str) -> None:
+    from symseed.io import atomic_write
+
+    doc = seeds.to_json()
+    doc["cache"] = {"key": key, "sha256": content_digest(doc)}
+    atomic_write(path, json.dumps(doc, indent=1, allow_nan=False) + "\n", what="seed cache file")
+
+
+def _read_cache(path: Path, key: str, env_id: str) -> tuple[SeedSet | None, str]:
+    """The cached seed set, or None and what is wrong with the file."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        return None, f"cannot be read ({type(e).__name__}: {str(e).splitlines()[0]})"
+    stamp = doc.get("cache") if isinstance(doc, dict) else None
+    if not isinstance(stamp, dict) or not isinstance(stamp.get("sha256"), str):
+        return None, "has no content hash (written by an older symseed, or not by the cache)"
+    if stamp.get("key") != key:
+        return None, f"is of another cache key ({stamp.get('key')!r})"
+    try:
+        digest = content_digest(doc)
+    except (TypeError, ValueError) as e:
+        return None, f"cannot be hashed ({e})"
+    if digest != stamp["sha256"]:
+        return None, (f"does not match its content hash (sha256 {digest[:12]}..., recorded "
+                      f"{str(stamp['sha256'])[:12]}...): it was damaged or edited")
+    try:
+        seeds = SeedSet.from_json(doc, repr(str(path)))
+    except UsageError as e:
+        return None, f"is not a valid seed file ({e})"
+    if seeds.env_id != env_id:
+        return None, f"holds seeds of {seeds.env_id!r}, not {env_id!r}"
+    return seeds, ""
