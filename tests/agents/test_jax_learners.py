@@ -130,12 +130,14 @@ def test_batch_equals_each_run_alone():
     group); starts follow each run's p_seed and base."""
     from symseed.agents.jax.train import LANES
 
-    cell = [MIXED[i % 3] for i in range(LANES + 2)]  # MIXED[1] last of group 0, MIXED[2] in 1
+    cell = [MIXED[j % 3] for j in range(LANES + 3)]
+    last_in_first = max(j for j in range(LANES) if j % 3 == 1)  # MIXED[1], group 0
+    in_second = min(j for j in range(LANES, LANES + 3) if j % 3 == 2)  # MIXED[2], group 1
     # equality needs no learning: 512 steps (4 PPO iterations, two evaluations, ~70 episodes a
     # run) instead of the 4096 that learn the chain; the time left is mostly the compiles
     batch = chain_runs("ppo", cell, BATCH_STEPS)
     assert len(batch.train) == len(cell)
-    for i, at in ((1, LANES - 1), (2, LANES)):
+    for i, at in ((1, last_in_first), (2, in_second)):
         alone = chain_runs("ppo", [MIXED[i]], BATCH_STEPS)
         assert alone.train[0] == batch.train[at]
         assert alone.evals[0] == batch.evals[at]

@@ -34,10 +34,10 @@ in lockstep, and an episode budget ends each run at a different step.
 
 Determinism: a run's records (train, visits, eval) are identical whether it is trained alone or
 in any cell, at any position (pinned by ``tests/agents/test_jax_learners.py``). XLA compiles a
-vmapped program differently for different batch widths (a width of one, and widths of 16 and
-more, round differently from a width of two: measured on CartPole PPO, and RL amplifies the last
-bits into different learning curves), but computes the runs of one width independently of each
-other. So every program runs exactly :data:`LANES` runs: a cell is trained in groups of
+vmapped program differently for different batch widths (measured on CartPole PPO: widths 2 to 7
+agree, 1, 8 and 16 each round differently, and RL amplifies the last bits into different
+learning curves), but computes the runs of one width independently of each other (their seeds,
+ratios and bases do not matter). So every program runs exactly :data:`LANES` runs: a cell is trained in groups of
 ``LANES`` runs (one compiled program, called once per group), and the last group, or a lone
 run, is filled with copies of its first run, whose results are dropped (a lone run costs
 ``LANES`` runs' work: the price of results that do not depend on the company a run keeps).
@@ -61,8 +61,9 @@ from symseed.errors import UsageError
 JAX_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
 #: at most this many environment steps per environment in one chunk (the step log's length)
 MAX_CHUNK_ROWS = 2048
-#: the runs of every compiled program (see the module doc: a run's results depend on it)
-LANES = 8
+#: the runs of every compiled program (see the module doc: a run's results depend on it); 16
+#: saturates two cores (issue 15: rejax PPO on Safari Car, 47K env steps/s at 16 runs, 42K at 64)
+LANES = 16
 #: fields in which the runs of one batch may differ
 RUN_FIELDS: tuple[str, ...] = ("seed", "p_seed", "base", "k", "method", "noise", "seeds_seed",
                                "partition_options", "seeds_file")
