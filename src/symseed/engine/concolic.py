@@ -25,7 +25,9 @@ from symseed.engine.spec import Options, Var
 from symseed.errors import EngineLimitError, StepFunctionError, UnsupportedConstruct
 
 Point = dict[str, Any]
-Key = tuple  # a path: decision outcomes, booleans or Pin values
+Key = tuple[object, ...]  # a path: decision outcomes, booleans or Pin values
+#: an assignment as a hashable key: (name, value) pairs, sorted (:func:`values_key`)
+ValuesKey = tuple[tuple[str, object], ...]
 
 
 class CountsRuns(Protocol):
@@ -126,7 +128,7 @@ class PathRunner:
     """
 
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
-                 action: Sequence[Var], module_globals: Sequence[dict],
+                 action: Sequence[Var], module_globals: Sequence[dict[str, Any]],
                  options: Options | None = None) -> None:
         self.call = call
         self.state = tuple(state)
@@ -134,7 +136,7 @@ class PathRunner:
         self.module_globals = list(module_globals)
         self.options = options or Options()
         self.enumerated = tuple(v.name for v in self.state + self.action if not v.symbolic)
-        self._runners: dict[tuple, ConcolicRunner] = {}
+        self._runners: dict[ValuesKey, ConcolicRunner] = {}
         self.counter = RunCount()
 
     @property
@@ -163,7 +165,7 @@ class PathRunner:
             return runner.run(dict(inputs))
 
 
-def values_key(values: Mapping[str, Any]) -> tuple:
+def values_key(values: Mapping[str, Any]) -> ValuesKey:
     """A hashable key of an assignment, numpy scalars as plain numbers."""
     return tuple(sorted((k, v.item() if isinstance(v, np.generic) else v) for k, v in values.items()))
 
