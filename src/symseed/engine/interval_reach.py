@@ -1,6 +1,7 @@
-"""Reaching a goal of the explorer by sampling and interval constraint propagation, for the
-path conditions that z3 and cvc5 give up on (large, with transcendental functions or float32
-rounding: Acrobot's RK4 through ``cos``/``sin`` and rational terms).
+"""Reaching a goal by sampling and interval constraint propagation (the reach strategy
+:func:`symseed.engine.strategies.interval_search`), for the path conditions that z3 and cvc5
+give up on (large, with transcendental functions or float32 rounding: Acrobot's RK4 through
+``cos``/``sin`` and rational terms).
 
 Attempts of growing budget (:data:`LEVELS`), each given to every open goal before the next: a
 focused search (:func:`symseed.solvers.numeric.focused`: a cross-entropy search through the
@@ -14,9 +15,11 @@ every attempt."""
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Any
 
 from symseed.core import terms as T
+from symseed.engine.concolic import Key, Point
+from symseed.engine.reach import Search
+from symseed.engine.tree import Goal
 from symseed.solvers import icp, numeric
 
 #: conditions with at least this many nodes and a transcendental function or a float rounding
@@ -50,50 +53,52 @@ def wanted(path_lits: list[T.Term]) -> bool:
     return any(n.op in T.TRANSCENDENTAL or n.op in T.ROUNDING for n in nodes)
 
 
-def _first(ex: Any, goal: Any, points: Iterable[Any], limit: int | None = None) -> tuple | None:
+def _first(search: Search, goal: Goal, points: Iterable[Point], limit: int | None = None
+           ) -> tuple[Key | None] | None:
     """Run the points until one reaches the goal (its key), the goal is resolved by another run,
     or the deadline: ``(key or None,)`` then; None when the points (or ``limit`` of them) ran out."""
     for i, q in enumerate(points):
-        got = ex._try(q, goal)
-        if got is not None or goal.resolved() or ex._late():
+        got = search.prober.try_point(q, goal)
+        if got is not None or goal.resolved() or search.late():
             return (got,)
         if limit is not None and i + 1 >= limit:
             break
     return None
 
 
-def reach(ex: Any, goal: Any, path_lits: list[T.Term], level: int = 0, before: str = ""
-          ) -> tuple[tuple | None, str, str]:
-    """Try to reach ``goal`` of the explorer ``ex``: (key reached or None, verdict, reason),
-    with the budgets of attempt ``level`` (:data:`LEVELS`). Verdicts: ``"done"`` (reached,
+def reach(search: Search, goal: Goal, path_lits: list[T.Term], level: int = 0, before: str = ""
+          ) -> tuple[Key | None, str, str]:
+    """Try to reach ``goal`` of the explorer that ``search`` serves: (key reached or None,
+    verdict, reason), with the budgets of attempt ``level`` (:data:`LEVELS`). Verdicts: ``"done"`` (reached,
     resolved by another run, or the deadline), ``"infeasible"`` (every box pruned),
     ``"retry"`` (open: ask again at the next level once the other goals are decided),
     ``"unknown"`` (open after the last level, with the reason), ``"open"`` (left to the
-    solvers); the explorer marks the goal. ``before``: the account of the earlier attempts,
+    solvers); the caller marks the goal. ``before``: the account of the earlier attempts,
     which the reason goes on from."""
     rounds, patience, boxes = LEVELS[level]
+    rng, late = search.prober.rng, search.late
     if rounds:
-        starts = ex.witnesses_below(goal.prefix, STARTS)
-        found = numeric.focused(path_lits, ex.box, ex.rng, starts, rounds=rounds,
-                                patience=patience, stop=ex._late)
-        if (done := _first(ex, goal, found)) is not None:
+        starts = search.tree.witnesses_below(goal.prefix, STARTS)
+        found = numeric.focused(path_lits, search.space.box, rng, starts, rounds=rounds,
+                                patience=patience, stop=late)
+        if (done := _first(search, goal, found)) is not None:
             return done[0], "done", ""
     searched = [before] if before else []
     if rounds:
         searched.append(f"the focused search ({rounds} rounds of 4096 points)")
     if boxes:
-        ex.counters.interval_searches += 1
-        search = icp.Search(path_lits, ex.box, max_boxes=boxes, seconds=SECONDS, stop=ex._late,
-                            rng=ex.rng, centred=CENTRED, probe_every=4)
-        if (done := _first(ex, goal, search)) is not None:
+        search.counters.interval_searches += 1
+        bnp = icp.Search(path_lits, search.space.box, max_boxes=boxes, seconds=SECONDS, stop=late,
+                         rng=rng, centred=CENTRED, probe_every=4)
+        if (done := _first(search, goal, bnp)) is not None:
             return done[0], "done", ""
-        if ex._late():
+        if late():
             return None, "done", ""
-        if search.outcome.status == "infeasible":
-            ex.counters.interval_refuted += 1
+        if bnp.outcome.status == "infeasible":
+            search.counters.interval_refuted += 1
             return None, "infeasible", ""
-        searched.append(search.outcome.describe())
-    if ex._late():
+        searched.append(bnp.outcome.describe())
+    if late():
         return None, "done", ""
     why = "; ".join(searched)
     if level + 1 < len(LEVELS):

@@ -1,0 +1,100 @@
+"""The reach strategies, and the policy that picks them for a goal (:func:`plan`).
+
+Each strategy follows :data:`symseed.engine.reach.Strategy`: it reaches the goal, marks it, or
+leaves it to the next. The cheap ones come first: the next value of a multi-way branch
+(:func:`next_value`), a refutation by interval evaluation over the prefix's box
+(:func:`refute_by_intervals`); for large conditions with transcendental functions or float
+rounding, a focused search and branch and prune (:func:`interval_search`,
+:mod:`.interval_reach`); once z3 has timed out, the numeric search before it
+(:func:`numeric_first`); last, always, the solver chain (:func:`.solver_chain.solve`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from symseed.engine import interval_reach
+from symseed.engine.concolic import Key
+from symseed.engine.reach import (
+    Done,
+    PathCondition,
+    Search,
+    Strategy,
+    interval_order,
+    numeric_search,
+    prefix_box,
+)
+from symseed.engine.solver_chain import solve
+from symseed.engine.tracer import OTHER, Pin
+from symseed.engine.tree import Goal
+from symseed.solvers import intervals
+
+
+def plan(search: Search, goal: Goal, path: PathCondition) -> Iterator[Strategy]:
+    """The strategies for ``goal``, in the order they are tried; each is asked for only when
+    those before it left the goal open (so the tests below see the state of that moment)."""
+    if goal.outcome is OTHER:
+        if goal.node.term.op == "var":  # an input pinned to a value: enumerate the others
+            yield next_value
+    else:
+        yield refute_by_intervals
+    if interval_reach.wanted(path.literals):  # large, nonlinear: beyond z3 and cvc5
+        yield interval_search
+    if search.struggling:  # z3 timed out before: the cheap numeric search goes first
+        yield numeric_first
+    yield solve
+
+
+def next_value(search: Search, goal: Goal, path: PathCondition) -> Done | None:
+    """An integer variable pinned to a value (``P[s]``, a categorical draw): its other values
+    are enumerated directly (the smallest unseen one, from the inputs that reached the pin),
+    before any solver call; when the bounds hold no unseen value, there is none."""
+    return search.over(_next_value(search, goal), goal)
+
+
+def _next_value(search: Search, goal: Goal) -> Key | None:
+    name = goal.node.term.args[0]
+    var = next((v for v in search.space.symbolic if v.name == name), None)
+    if var is None or var.type != "int" or var.low is None or var.high is None:
+        return None
+    seen = {o.value for o in goal.node.child if isinstance(o, Pin)}
+    lo, hi = int(var.low), int(var.high)
+    if len(seen) >= hi - lo + 1 and all(lo <= x <= hi for x in seen):
+        search.tree.infeasible(goal)
+        return None
+    x = next((x for x in range(lo, hi + 1) if x not in seen), None)
+    if x is None or goal.node.point is None:
+        return None
+    return search.prober.try_point({**goal.node.point, name: x}, goal)
+
+
+def refute_by_intervals(search: Search, goal: Goal, path: PathCondition) -> Done | None:
+    """Whether interval evaluation proves the goal's literal false everywhere in the box that
+    the prefix's simple bounds leave: then no input reaches it, in the reals or in float64
+    (the enclosures hold both), and no solver is asked."""
+    lit = goal.literals()[0]
+    order = interval_order(search, lit)
+    if order is None or intervals.decide(lit, prefix_box(search, goal.prefix), order) is not False:
+        return None
+    search.tree.infeasible(goal)
+    return Done()
+
+
+def interval_search(search: Search, goal: Goal, path: PathCondition) -> Done | None:
+    """A focused search and branch and prune (:func:`.interval_reach.reach`), in attempts of
+    growing budget: a goal an attempt leaves open waits (deferred) until every other goal has
+    had that attempt."""
+    level, before = search.tree.attempt(goal)
+    got, verdict, why = interval_reach.reach(search, goal, path.literals, level, before)
+    if verdict == "infeasible":  # every box pruned: no float64 run takes it
+        search.tree.infeasible(goal)
+    elif verdict == "unknown":
+        search.tree.unknown_goal(goal, path.literals, why)
+    elif verdict == "retry":  # a larger budget once every other goal is decided
+        search.tree.defer(goal, level + 1, path.literals, why)
+    return None if verdict == "open" else Done(got)
+
+
+def numeric_first(search: Search, goal: Goal, path: PathCondition) -> Done | None:
+    """The numeric search over the program's float64 arithmetic, before any solver."""
+    return search.over(numeric_search(search, path.literals, goal, None), goal)
