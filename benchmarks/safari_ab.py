@@ -30,16 +30,16 @@ spec = importlib.util.spec_from_file_location("bench_run", {run!r})
 m = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(m)
 import symseed, time
-from symseed.engine import explorer
+from symseed.solvers import intervals
 with contextlib.redirect_stderr(io.StringIO()):
     out, _ = m.bench_safari({n})
-calls, contract = [], explorer.intervals.contract
+calls, contract = [], intervals.contract
 def record(lits, box, orders=None, rounds=4):
     calls.append((list(lits), dict(box), rounds))
     return contract(lits, box, orders, rounds)
-explorer.intervals.contract = record
+intervals.contract = record
 symseed.partition(m.load_safari(), state=m.SAFARI_STATE, action=m.SAFARI_ACTION)
-explorer.intervals.contract = contract
+intervals.contract = contract
 orders, best = {{}}, float("inf")
 for _ in range(20):
     t = time.perf_counter()
