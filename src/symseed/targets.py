@@ -8,6 +8,7 @@ import copy
 import importlib
 import importlib.util
 import inspect
+import keyword
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -37,6 +38,12 @@ class TargetRef:
     name: str
     env_kwargs: tuple[tuple[str, Any], ...] = ()
     state_attrs: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        for key, _ in self.env_kwargs:
+            if not key.isidentifier() or keyword.iskeyword(key):
+                raise UsageError(f"environment keyword argument {key!r} of {self.name!r} is not "
+                                 "a Python parameter name, so no environment can take it")
 
     @property
     def env_id(self) -> str | None:

@@ -5,6 +5,8 @@ label; an ``--env`` label symseed would not write is refused by name."""
 
 from __future__ import annotations
 
+import keyword
+
 import pytest
 from hypothesis import given, settings, strategies as st
 
@@ -15,7 +17,8 @@ ENV_IDS = st.from_regex(r"([a-z][a-z0-9_]{0,5}(\.[a-z]{1,4})?:)?([A-Za-z]{1,6}/)
                         fullmatch=True)
 VALUES = st.one_of(st.booleans(), st.integers(-10**6, 10**6), st.none(),
                    st.floats(allow_nan=False, allow_infinity=False), st.text(max_size=8))
-NAMES = st.from_regex(r"[a-z_][a-z0-9_]{0,6}", fullmatch=True)
+NAMES = st.from_regex(r"[a-z_][a-z0-9_]{0,6}", fullmatch=True).filter(
+    lambda n: not keyword.iskeyword(n))  # no environment takes a parameter named `or`
 
 
 @given(ENV_IDS, st.dictionaries(NAMES, VALUES, max_size=3),
@@ -54,3 +57,10 @@ def test_the_labels_env_target_writes_read_back():
 def test_an_environment_label_symseed_would_not_write_is_refused(label):
     with pytest.raises(UsageError, match="target"):
         TargetRef.parse(label)
+
+
+def test_a_keyword_is_no_environment_parameter() -> None:
+    """Regression (Hypothesis): a label with the argument `or` was written and then could not be
+    read back; no environment can take such an argument, so it is refused when made."""
+    with pytest.raises(UsageError, match="'or' of 'A-v0' is not a Python parameter name"):
+        TargetRef("env", "A-v0", (("or", None),))
