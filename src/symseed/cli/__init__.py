@@ -51,6 +51,21 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def console_main() -> None:
+    """The ``symseed`` command: :func:`main`, then exit with its code. After a signal the
+    process ends at once, once its cleanup has run and its line is out: the interpreter's
+    shutdown would finalize objects the signal caught half-built (a z3 context interrupted in
+    its constructor prints a traceback from its ``__del__``)."""
+    code = main()
+    if code == 130 or code > 128:
+        with contextlib.suppress(Exception):
+            sys.stdout.flush()
+        with contextlib.suppress(Exception):
+            sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     with termination_as_interrupt():
         try:

@@ -1,5 +1,3 @@
-import sys
+from symseed.cli import console_main
 
-from symseed.cli import main
-
-sys.exit(main())
+console_main()
