@@ -22,17 +22,36 @@ defaults:
   eval_episodes: 10
 grid:
   - envs: [symseed/SafariCar-v0]
-    algos: [q-learning, cat-rl]
+    algos: [q-learning]
     episodes: 100000          # the paper: 100K episodes (Table I, Fig. 7)
     eval_every: 100
     eval_unit: episodes
   - envs: [symseed/OfficeWorld1-v0, symseed/OfficeWorld2-v0, symseed/OfficeWorld3-v0]
-    algos: [q-learning, cat-rl]
+    algos: [q-learning]
     episodes: 5000            # the paper: 5K episodes (Fig. 9, 10)
     eval_every: 100
     eval_unit: episodes
   - envs: [symseed/BrakingCar-v0, CartPole-v1]
-    algos: [q-learning, cat-rl]     # package budgets (5K episodes; the paper gives none)
+    algos: [q-learning]       # package budgets (5K episodes; the paper gives none)
+  # CAT-RL with 64 lockstep episodes (the package default is 8), as Q-learning: 2.7-2.9x the
+  # env steps per second on Safari Car and Office World 1 (measured; the updates of a lockstep
+  # step are applied in slot order, so none is lost: symseed/agents/catrl.py). The same for
+  # every ratio and base; stated in the report.
+  - envs: [symseed/SafariCar-v0]
+    algos: [cat-rl]
+    episodes: 100000          # the paper: 100K episodes (Table I)
+    eval_every: 100
+    eval_unit: episodes
+    hyperparams: {batch: 64}
+  - envs: [symseed/OfficeWorld1-v0, symseed/OfficeWorld2-v0, symseed/OfficeWorld3-v0]
+    algos: [cat-rl]
+    episodes: 5000            # the paper: 5K episodes (Fig. 9, 10)
+    eval_every: 100
+    eval_unit: episodes
+    hyperparams: {batch: 64}
+  - envs: [symseed/BrakingCar-v0, CartPole-v1]
+    algos: [cat-rl]           # package budgets (5K episodes; the paper gives none)
+    hyperparams: {batch: 64}
   - envs: [symseed/SafariCar-v0, symseed/BrakingCar-v0, CartPole-v1]
     algos: [dqn, ppo, a2c]    # package budgets (rl-baselines3-zoo's where it has the env)
     impl: jax
