@@ -96,6 +96,14 @@ BAD = [
     (["--env", "NoSuchEnv-v0"], "no state bounds for environment id 'NoSuchEnv-v0'"),
     (["--seeds", "/nonexistent/seeds.json"], "--seeds: no such file"),
     (["--hyper", "alpah=0.1"], "unknown hyperparameter 'alpah'"),
+    (["--hyper", "alpha"], "--hyper takes KEY=VALUE, got 'alpha'"),
+    (["--hyper", "1x=2"], "--hyper needs a keyword before '='"),
+    pytest.param(["--algo", "td3", "--env", "Pendulum-v1", "--impl", "jax", "--budget", "100",
+                  "--hyper", "policy_kwargs=net_arch"],
+                 "impl 'jax' td3: policy_kwargs must be a mapping such as",
+                 marks=pytest.mark.skipif(importlib.util.find_spec("rejax") is None,
+                                          reason="needs the [jax] extra"),
+                 id="jax policy_kwargs not a mapping"),
     (["--impl", "jax"], "q-learning has no 'jax' implementation"),
     (["--config", "/nonexistent/config.yaml"], "--config: no such file"),
 ]
@@ -115,7 +123,8 @@ def _argv(extra: list[str], out) -> list[str]:
     return argv
 
 
-@pytest.mark.parametrize(("extra", "message"), BAD, ids=[m for _, m in BAD])
+@pytest.mark.parametrize(("extra", "message"), BAD,
+                         ids=[b[1] if isinstance(b, tuple) else None for b in BAD])
 def test_bad_input_one_line_exit_2_nothing_written(extra, message, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(_argv(extra, out)) == 2

@@ -129,15 +129,15 @@ def check_unique(states: Sequence[Var], actions: Sequence[Var]) -> None:
             seen[v.name] = role
 
 
-def _env_kwarg(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE``: VALUE as a Python literal when it is one (``0.2``, ``True``, ``'x'``),
-    otherwise the text itself."""
+def _env_kwarg(text: str, flag: str = "--env-kwarg") -> tuple[str, Any]:
+    """``KEY=VALUE`` (of ``flag``): VALUE as a Python literal when it is one (``0.2``,
+    ``True``, ``'x'``, ``{'net_arch': [64, 64]}``), otherwise the text itself."""
     if "=" not in text:
-        raise UsageError(f"--env-kwarg takes KEY=VALUE, got {text!r}")
+        raise UsageError(f"{flag} takes KEY=VALUE, got {text!r}")
     k, _, v = text.partition("=")
     k = k.strip()
     if not k.isidentifier():
-        raise UsageError(f"--env-kwarg needs a keyword before '=', got {k!r} in {text!r}")
+        raise UsageError(f"{flag} needs a keyword before '=', got {k!r} in {text!r}")
     try:
         return k, ast.literal_eval(v)
     except (ValueError, SyntaxError):

@@ -139,7 +139,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
             raise UsageError(f"--seeds: no such file {args.seeds!r}")
         overrides["seeds_file"] = args.seeds
     if args.hyper:
-        overrides["hyperparams"] = dict(_env_kwarg(h) for h in args.hyper)
+        overrides["hyperparams"] = dict(_env_kwarg(h, "--hyper") for h in args.hyper)
     if args.env_kwarg:
         overrides["env_kwargs"] = dict(_env_kwarg(k) for k in args.env_kwarg)
     return default_config(args.env, args.algo, **overrides)

@@ -513,6 +513,9 @@ def effective(algo: str, hyperparams: dict[str, Any]) -> dict[str, Any]:
         raise UsageError(f"impl 'jax' {algo}: hyperparameter {unknown[0]!r} has no JAX "
                          f"mapping; known: {', '.join(sorted(known - set(IGNORED)))}")
     h.update(hyperparams)
+    if not isinstance(h.get("policy_kwargs") or {}, dict):
+        raise UsageError(f"impl 'jax' {algo}: policy_kwargs must be a mapping such as "
+                         f"{{'net_arch': [64, 64]}}, got {h['policy_kwargs']!r}")
     pk = dict(h.get("policy_kwargs") or {})
     bad = sorted(set(pk) - {"net_arch", *_IGNORED_POLICY_KWARGS})
     if bad:

@@ -60,8 +60,13 @@ grid:
     algos: [ppo, a2c]
     impl: jax
     p_seeds: [0.0, 0.2, 0.5, 1.0]
+  # SAC and TD3 with 64-64 networks (actor and critics) instead of the zoo's 256-256 (SAC) and
+  # 400-300 (TD3), the same for every ratio and base: at the zoo's sizes they are compute-bound
+  # on 2 cores (TD3 Pendulum, 16 runs: 0.55 s per update step at 400-300, about 140 CPU-hours
+  # for the Mountain Car cells alone); stated in the report.
   - envs: [symseed/BrakingCarContinuous-v0, Pendulum-v1, MountainCarContinuous-v0]
     algos: [sac, td3]
     impl: jax
     p_seeds: [0.0, 0.2, 0.5, 1.0]
     runs: 5                   # compute-bound on 2 cores (the issue allows 5)
+    hyperparams: {policy_kwargs: {net_arch: [64, 64]}}
