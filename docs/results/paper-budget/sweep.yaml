@@ -2,7 +2,10 @@ name: paper-budget
 description: 'The paper''s budgets against both bases: Safari Car (100K episodes)
   and Office World 1-3 (5K episodes) with Q-learning and CAT-RL at all 11 ratios;
   the deep pairs at the package budgets on the JAX learners at 0/20/50/100%; 10 runs
-  (5 for SAC and TD3); bases uniform and standard.'
+  (5 for SAC and TD3); bases uniform and standard. Two settings differ from the package
+  defaults, for every ratio and base alike: CAT-RL steps 64 episodes in lockstep (default
+  8), and SAC and TD3 use 64-64 networks (the zoo''s 256-256 and 400-300 are compute-bound
+  on 2 cores).'
 runs: 10
 seed: 0
 p_seeds:
@@ -27,7 +30,6 @@ grid:
   - symseed/SafariCar-v0
   algos:
   - q-learning
-  - cat-rl
   episodes: 100000
   eval_every: 100
   eval_unit: episodes
@@ -37,7 +39,6 @@ grid:
   - symseed/OfficeWorld3-v0
   algos:
   - q-learning
-  - cat-rl
   episodes: 5000
   eval_every: 100
   eval_unit: episodes
@@ -46,7 +47,33 @@ grid:
   - CartPole-v1
   algos:
   - q-learning
+- envs:
+  - symseed/SafariCar-v0
+  algos:
   - cat-rl
+  episodes: 100000
+  eval_every: 100
+  eval_unit: episodes
+  hyperparams:
+    batch: 64
+- envs:
+  - symseed/OfficeWorld1-v0
+  - symseed/OfficeWorld2-v0
+  - symseed/OfficeWorld3-v0
+  algos:
+  - cat-rl
+  episodes: 5000
+  eval_every: 100
+  eval_unit: episodes
+  hyperparams:
+    batch: 64
+- envs:
+  - symseed/BrakingCar-v0
+  - CartPole-v1
+  algos:
+  - cat-rl
+  hyperparams:
+    batch: 64
 - envs:
   - symseed/SafariCar-v0
   - symseed/BrakingCar-v0
@@ -87,4 +114,9 @@ grid:
   - 0.2
   - 0.5
   - 1.0
+  hyperparams:
+    policy_kwargs:
+      net_arch:
+      - 64
+      - 64
   impl: jax
