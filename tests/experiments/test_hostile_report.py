@@ -190,3 +190,37 @@ def test_hostile_verify_comparisons_bad_input_is_exit_2(swept: Path, tmp_path: P
     assert mod.main([str(d)]) == 2
     out = capsys.readouterr()
     assert len((out.err + out.out).strip().splitlines()) == 1
+
+
+def test_hostile_report_of_a_sweep_without_finished_runs_writes_nothing(
+        tmp_path: Path, capsys: Any) -> None:
+    """A sweep folder with its sweep.yaml but no finished run: the report was refused (exit 2)
+    after it had written an empty results.parquet into the sweep's folder."""
+    from symseed.experiments.presets import preset
+
+    sweep_dir = tmp_path / "sweep"
+    sweep_dir.mkdir()
+    (sweep_dir / "sweep.yaml").write_text(preset("demo").to_yaml())
+    code = main(["report", str(sweep_dir), "--out", str(tmp_path / "rep")])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.strip().splitlines() == [f"symseed: error: {str(sweep_dir)!r}: no finished runs "
+                                        "to report on"]
+    assert sorted(p.name for p in sweep_dir.iterdir()) == ["sweep.yaml"]
+    assert not (tmp_path / "rep").exists()
+
+
+def test_hostile_report_of_a_single_ratio_says_there_is_nothing_to_compare(
+        swept: Path, tmp_path: Path, capsys: Any) -> None:
+    """A sweep at 0% alone: the report printed the header of the '0% vs the best mixture' table
+    over no row, and the verdicts said 'inconclusive' without saying why."""
+    assert main(["report", str(swept), "--out", str(tmp_path / "rep")]) == 0, \
+        capsys.readouterr().err
+    md = (tmp_path / "rep" / "report.md").read_text()
+    section = md.split("## Per environment x algorithm: 0% vs the best mixture")[1]
+    section = section.split("\n## ")[0]
+    assert "| env / algo / base |" not in section
+    assert "No environment x algorithm has both 0% and a mixture (0 < p) in these results: " \
+           "nothing to compare." in section
+    assert "- symseed/SafariCar-v0 / q-learning: inconclusive (no mixture of this claim in " \
+           "these results)" in md

@@ -252,6 +252,16 @@ def _combine_all(verdicts: list[str]) -> str:
     return INCONCLUSIVE
 
 
+def _nothing_to_compare(by_p: Mapping[float, list[RunMetrics]], candidates: list[float]
+                        ) -> str:
+    """Why a comparison with 0% has no estimate (for the evidence), else ``""``."""
+    if 0.0 not in by_p:
+        return " (no 0% runs in these results)"
+    if not candidates:
+        return " (no mixture of this claim in these results)"
+    return ""
+
+
 def _any_ratio_beats(by_p: Mapping[float, list[RunMetrics]], metric: str,
                      candidates: list[float]) -> tuple[str, float | None, Estimate | None]:
     """Does some candidate ratio beat 0% on ``metric``? Bonferroni over the candidates."""
@@ -327,7 +337,8 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
             v, p, e = _any_ratio_beats(by_p, metric, mixes)
             vs.append(v)
             ev.append(f"{pair[0]} / {pair[1]}: {v}"
-                      + (f" (best {p:.0%}: {e.fmt(1)} at {e.level:.1%})" if e else ""))
+                      + (f" (best {p:.0%}: {e.fmt(1)} at {e.level:.1%})" if e
+                         else _nothing_to_compare(by_p, mixes)))
         out.append(Claim(f"rq1_fig6_{proto}", "RQ1 (Fig. 6): a mixture of SymSeed and base "
                          f"starts beats 0% on every environment x algorithm (final evaluation "
                          f"reward, {proto} protocol)", _combine_all(vs), ev))
@@ -341,7 +352,8 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
             v, p, e = _any_ratio_beats(by_p, metric, cands)
             vs.append(v)
             ev.append(f"{pair[0]} / {pair[1]}: {v}"
-                      + (f" (best {p:.0%}: {e.fmt(2)} at {e.level:.1%})" if e else ""))
+                      + (f" (best {p:.0%}: {e.fmt(2)} at {e.level:.1%})" if e
+                         else _nothing_to_compare(by_p, cands)))
         out.append(Claim(f"rq2_fig8_{proto}", "RQ2 (Fig. 8): every algorithm reaches the global "
                          "optimum (success) more often with SymSeed than with 0% (final "
                          f"evaluation success rate, {proto} protocol)", _combine_all(vs), ev))
@@ -356,12 +368,13 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
             continue
         by_p = groups[pair]
         for metric in ("auc_success_paper10", "auc_reward_paper10"):
-            v, p, e = _any_ratio_beats(by_p, metric, [q for q in by_p if q > 0])
+            cands = [q for q in by_p if q > 0]
+            v, p, e = _any_ratio_beats(by_p, metric, cands)
             if metric == "auc_success_paper10":
                 vs.append(v)
             ev.append(f"{name} / cat-rl, {metric}: {v}"
                       + (f" (best {p:.0%}: {e.fmt(3 if 'success' in metric else 1)} at "
-                         f"{e.level:.1%})" if e else ""))
+                         f"{e.level:.1%})" if e else _nothing_to_compare(by_p, cands)))
     out.append(Claim("rq3_fig9_10", "RQ3 (Fig. 9-10): CAT-RL with SymSeed converges faster than "
                      "with 0% on Office World 2 and 3 (area under the evaluation success curve, "
                      "paper protocol)", _combine_all(vs), ev))

@@ -373,6 +373,9 @@ def summary_table(comps: list[an.Comparison]) -> str:
                f"{c.verdicts.get('final_reward_paper10', 'n/a')} "
                f"({_fmt_est(c.adjusted.get('final_reward_paper10'), 1)})"]
         lines.append("| " + " | ".join(row) + " |")
+    if len(lines) == 2:  # no row: a header over nothing would read as a table left empty
+        return ("No environment x algorithm has both 0% and a mixture (0 < p) in these results: "
+                "nothing to compare.\n")
     return "\n".join(lines) + "\n"
 
 
@@ -513,14 +516,21 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     The results table is rebuilt first from the runs' records (``records``, default
     ``RESULTS_DIR/records``), so the report always covers exactly the finished runs."""
     from symseed.experiments.results import read_table
-    from symseed.experiments.runner import load_sweep, read_manifest, sweep_records, write_table
+    from symseed.experiments.runner import (
+        load_sweep,
+        read_manifest,
+        results_table,
+        sweep_records,
+        write_table,
+    )
 
     rd = Path(results_dir)
     sweep = load_sweep(rd)
     records = sweep_records(rd, records)
-    table = read_table(write_table(rd, records))
-    if table.num_rows == 0:
+    built = results_table(rd, records)
+    if built.num_rows == 0:  # refused before anything is written
         raise UsageError(f"{str(rd)!r}: no finished runs to report on")
+    table = read_table(write_table(rd, records, built))
     od = Path(out) if out is not None else rd / "report"
     od.mkdir(parents=True, exist_ok=True)
 

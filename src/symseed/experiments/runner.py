@@ -553,17 +553,24 @@ def _hms(s: float) -> str:
     return f"{s // 3600:d}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
-def write_table(out: str | Path, records: str | Path | None = None) -> Path:
-    """Build ``OUT/results.parquet`` from the records of the finished runs of the sweep in OUT
-    (atomically)."""
-    import pyarrow.parquet as pq  # on first use: pyarrow costs a noticeable start-up
-
+def results_table(out: str | Path, records: str | Path | None = None) -> Any:
+    """The results table (a ``pyarrow.Table``) of the finished runs of the sweep in OUT, built
+    from their records, not written anywhere."""
     from symseed.experiments.results import build_table
-    out = Path(out)
+
     sweep = load_sweep(out)
     table = build_table(sweep.name, load_records(out, records))
-    table = table.replace_schema_metadata({"symseed.schema": "symseed.results/1",
-                                           "sweep": sweep.to_yaml()})
+    return table.replace_schema_metadata({"symseed.schema": "symseed.results/1",
+                                          "sweep": sweep.to_yaml()})
+
+
+def write_table(out: str | Path, records: str | Path | None = None, table: Any = None) -> Path:
+    """Write ``OUT/results.parquet`` (atomically): ``table``, else :func:`results_table`."""
+    import pyarrow.parquet as pq  # on first use: pyarrow costs a noticeable start-up
+
+    out = Path(out)
+    if table is None:
+        table = results_table(out, records)
     path = out / TABLE_FILE
     fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
     os.close(fd)
