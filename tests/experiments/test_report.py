@@ -20,11 +20,11 @@ def test_report_of_a_sweep_writes_figures_tables_and_verdicts(
     out = tmp_path / "report"
     assert main(["report", str(uninterrupted), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
-    for name in ("report.md", "summary.md", "comparisons.json", "table1.md",
-                 "fig6_eval_reward_paper10.png", "fig6_eval_reward_standard.png",
-                 "fig8_success.png", "fig9_officeworld_reward.png",
-                 "fig10_officeworld_success.png",
-                 "fig7_visits_SafariCar-v0_q-learning_uniform.png"):
+    for name in ("report.md", "summary.md", "comparisons.json", "visits_table.md",
+                 "eval_reward_paper10.png", "eval_reward_standard.png",
+                 "success_by_ratio.png", "officeworld_eval_reward.png",
+                 "officeworld_train_success.png",
+                 "visits_SafariCar-v0_q-learning_uniform.png"):
         assert (out / name).is_file() and (out / name).stat().st_size > 0, name
     data = json.loads((out / "comparisons.json").read_text())
     assert {(p["env_id"], p["algo"], p["base"]) for p in data["pairs"]} == {

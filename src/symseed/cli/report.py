@@ -13,7 +13,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp = sub.add_parser(
         "report", help="figures, tables and verdicts of a sweep's results",
         description="Read RESULTS_DIR (written by `symseed experiment`) and write report.md, "
-                    "summary.md, table1.md, comparisons.json and PNG figures into OUT.")
+                    "summary.md, visits_table.md, comparisons.json and PNG figures into OUT.")
     pp.add_argument("results", metavar="RESULTS_DIR")
     pp.add_argument("--out", metavar="DIR", help="where to write (default: RESULTS_DIR/report)")
     pp.add_argument("--records", metavar="DIR",

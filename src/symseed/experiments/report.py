@@ -6,9 +6,14 @@ Writes into OUT (default ``RESULTS_DIR/report``)::
     summary.md           the per-pair table (0% vs best mixture), every column
     summary-compact.md   the same, compact (the README's table)
     comparisons.json     every estimate as plain data
-    table1.md            Table I (Safari Car, CAT-RL) with intervals, beside the paper's numbers
-    fig6_eval_reward_<protocol>.png, fig7_visits_<env>_<algo>.png, fig8_success.png,
-    fig9_officeworld_reward.png, fig10_officeworld_success.png
+    visits_table.md      the paper's Table I (Safari Car: visited states, visit frequencies,
+                         reward) with intervals
+    eval_reward_<protocol>.png       evaluation reward over training (the paper's Fig. 6)
+    visits_<env>_<algo>_<base>.png   visited-state heatmaps per ratio (Fig. 7)
+    success_by_ratio.png             final and training success per pair and ratio (Fig. 8)
+    success_over_training.png        evaluation success over training
+    officeworld_eval_reward.png      Office World evaluation reward over training (Fig. 9)
+    officeworld_train_success.png    Office World training success over training (Fig. 10)
 
 Regenerate with ``symseed report RESULTS_DIR --out DIR``.
 """
@@ -89,8 +94,8 @@ def _grid(n: int) -> tuple[int, int]:
 
 # -- figures ---------------------------------------------------------------------------------
 
-def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, Any], protocol: str,
-         out: Path) -> Path | None:
+def plot_eval_reward(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, Any],
+                     protocol: str, out: Path) -> Path | None:
     """Evaluation reward over training, mean with a 95% band: 0%, 100%, the two best mixtures."""
     if not comps:
         return None
@@ -119,7 +124,7 @@ def fig6(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, A
     fig.suptitle(f"Evaluation reward over training ({protocol} protocol), mean and 95% "
                  "bootstrap band over runs", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.98))
-    path = out / f"fig6_eval_reward_{protocol}.png"
+    path = out / f"eval_reward_{protocol}.png"
     _save(fig, path)
     return path
 
@@ -157,8 +162,8 @@ def success_over_training(table: pa.Table, comps: list[an.Comparison],
     return path
 
 
-def fig7(results_dir: Path, env_id: str, algo: str, base: str, out: Path,
-         records: str | Path | None = None) -> Path | None:
+def plot_visits(results_dir: Path, env_id: str, algo: str, base: str, out: Path,
+                records: str | Path | None = None) -> Path | None:
     """Visited-state heatmaps per mixing ratio (summed over runs, the records' coarse grid),
     log colour scale."""
     from symseed.experiments.runner import load_records
@@ -200,12 +205,12 @@ def fig7(results_dir: Path, env_id: str, algo: str, base: str, out: Path,
         fig.colorbar(im, ax=axes.ravel().tolist(), shrink=0.8, label="visits (all runs)")
     fig.suptitle(f"Visited states, {_short(env_id)} / {algo} (base {base}), per mixing ratio",
                  fontsize=10, y=1.02)
-    path = out / f"fig7_visits_{_short(env_id)}_{algo}_{base}.png"
+    path = out / f"visits_{_short(env_id)}_{algo}_{base}.png"
     _save(fig, path)
     return path
 
 
-def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
+def plot_success_by_ratio(comps: list[an.Comparison], out: Path) -> Path | None:
     """Success rate per pair and ratio: final evaluation (standard, paper10) and training."""
     if not comps:
         return None
@@ -240,7 +245,7 @@ def fig8(comps: list[an.Comparison], out: Path) -> Path | None:
     axes[0, 0].legend(fontsize=7, ncol=len(all_p), loc="upper right")
     fig.suptitle("Success rate (mean and 95% bootstrap interval over runs)", fontsize=10)
     fig.tight_layout()
-    path = out / "fig8_success.png"
+    path = out / "success_by_ratio.png"
     _save(fig, path)
     return path
 
@@ -249,7 +254,7 @@ def _office(comps: list[an.Comparison]) -> list[an.Comparison]:
     return [c for c in comps if "OfficeWorld" in c.env_id]
 
 
-def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
+def plot_officeworld_eval_reward(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
     """Office World: evaluation reward on the paper's 10 states over training, every ratio."""
     ow = _office(comps)
     if not ow:
@@ -273,12 +278,12 @@ def fig9(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
         ax.axis("off")
     fig.suptitle("Office World: evaluation reward over training (mean, 95% band)", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
-    path = out / "fig9_officeworld_reward.png"
+    path = out / "officeworld_eval_reward.png"
     _save(fig, path)
     return path
 
 
-def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
+def plot_officeworld_train_success(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
     """Office World: training success rate per block of episodes, every ratio."""
     ow = _office(comps)
     if not ow:
@@ -304,14 +309,14 @@ def fig10(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None
     fig.suptitle("Office World: success rate over training episodes (mean, 95% band)",
                  fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
-    path = out / "fig10_officeworld_success.png"
+    path = out / "officeworld_train_success.png"
     _save(fig, path)
     return path
 
 
 # -- tables ----------------------------------------------------------------------------------
 
-def table1(groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]]) -> str | None:
+def visits_table(groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]]) -> str | None:
     """Table I (the paper's base, uniform starts; the standard base if there is none)."""
     order = sorted(groups, key=lambda p: (p[2] != "uniform", p[1] != "cat-rl"))
     pair = next((p for p in order if p[0].endswith("SafariCar-v0")
@@ -540,19 +545,21 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     claims = an.claims(table)
     files: dict[str, Path] = {}
     for proto in an.PROTOCOLS:
-        f = fig6(table, comps, groups, proto, od)
+        f = plot_eval_reward(table, comps, groups, proto, od)
         if f:
-            files[f"fig6_{proto}"] = f
+            files[f"eval_reward_{proto}"] = f
     for pair in groups:
         if pair[0].endswith("SafariCar-v0") and pair[1] in ("cat-rl", "q-learning"):
-            f = fig7(rd, pair[0], pair[1], pair[2], od, records)
+            f = plot_visits(rd, pair[0], pair[1], pair[2], od, records)
             if f:
-                files[f"fig7_{pair[1]}_{pair[2]}"] = f
+                files[f"visits_{pair[1]}_{pair[2]}"] = f
     f = success_over_training(table, comps, groups, od)
     if f:
         files["success_over_training"] = f
-    for key, f in (("fig8", fig8(comps, od)), ("fig9", fig9(table, comps, od)),
-                   ("fig10", fig10(table, comps, od))):
+    for key, f in (("success_by_ratio", plot_success_by_ratio(comps, od)),
+                   ("officeworld_eval_reward", plot_officeworld_eval_reward(table, comps, od)),
+                   ("officeworld_train_success",
+                    plot_officeworld_train_success(table, comps, od))):
         if f:
             files[key] = f
 
@@ -575,10 +582,10 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     atomic_write(files["headline"], headline_table(comps))
     files["summary_compact"] = od / "summary-compact.md"
     atomic_write(files["summary_compact"], compact_table(comps))
-    t1 = table1(groups)
+    t1 = visits_table(groups)
     if t1:
-        files["table1"] = od / "table1.md"
-        atomic_write(files["table1"], t1)
+        files["visits_table"] = od / "visits_table.md"
+        atomic_write(files["visits_table"], t1)
     files["comparisons"] = od / "comparisons.json"
     atomic_write(files["comparisons"], json.dumps(
         {"schema": "symseed.report/1", "sweep": sweep.name,
