@@ -32,6 +32,19 @@ def test_unknown_key_is_named():
         RunConfig.from_dict(d)
 
 
+@pytest.mark.parametrize(("noise", "message"), [
+    (0.0, "noise must be a positive number"), (float("nan"), "noise must be a positive number"),
+    (True, "noise must be a positive number"), (1e308, "noise must be at most 100 "),
+])
+def test_noise_out_of_range_is_refused_as_by_symseed_seeds(noise, message):
+    d = default_config("symseed/SafariCar-v0", "q-learning").to_dict()
+    d["noise"] = noise
+    with pytest.raises(UsageError, match=message):
+        RunConfig.from_dict(d)
+    d["noise"] = 100.0
+    assert RunConfig.from_dict(d).noise == 100.0
+
+
 def test_exactly_one_budget():
     with pytest.raises(UsageError, match="exactly one budget"):
         RunConfig("symseed/SafariCar-v0", "q-learning", budget_steps=10, episodes=10)

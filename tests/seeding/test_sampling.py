@@ -177,6 +177,7 @@ def test_condition_matches_the_partition_at_its_witness(safari):
     ({"k": 2.5}, "must be a positive integer"),
     ({"method": "mcmc"}, "unknown sampling method 'mcmc'"),
     ({"noise": -0.1}, "noise must be a positive number"),
+    ({"noise": 1e308}, "noise must be at most 100 "),
     ({"method": "walk", "noise": 0.1}, "the walk method has no noise scale"),
 ])
 def test_bad_sampler_options_are_refused(safari, kwargs, message):

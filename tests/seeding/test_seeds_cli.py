@@ -105,6 +105,7 @@ def test_json_to_stdout_keeps_stdout_clean(capsys):
     (["--method", "mcmc"], "unknown sampling method 'mcmc': use one of noise, walk"),
     (["--method", "walk", "--noise", "0.1"], "the walk method has no noise scale"),
     (["--noise", "0"], "noise must be a positive number"),
+    (["--noise", "1e308"], "noise must be at most 100 (a standard deviation of 100 bound widths"),
 ])
 def test_bad_options_exit_2_and_write_nothing(tmp_path, capsys, extra, message):
     out_file = tmp_path / "never.json"

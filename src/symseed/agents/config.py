@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import math
 import numbers
 from dataclasses import dataclass, field
 from functools import cache
@@ -165,12 +164,10 @@ class RunConfig:
             raise UsageError(f"eval_episodes must be a positive integer, got {self.eval_episodes!r}")
         if _not_int(self.k) or self.k <= 0:
             raise UsageError(f"k (seeds per partition) must be a positive integer, got {self.k!r}")
-        if self.noise is not None and (
-            isinstance(self.noise, bool)
-            or not isinstance(self.noise, numbers.Real)
-            or not (math.isfinite(self.noise) and self.noise > 0)
-        ):
-            raise UsageError(f"noise must be a positive number or None, got {self.noise!r}")
+        if self.noise is not None:
+            from symseed.seeding.make import check_noise
+
+            check_noise(self.noise)
         if self.seeds_file is not None and (not isinstance(self.seeds_file, str)
                                             or not self.seeds_file):
             raise UsageError(f"seeds_file must be the path of a seed file or None, got "

@@ -47,6 +47,8 @@ WALK_STEPS = 20
 #: seeds per partition at most: a seed set holds k states per partition in memory and in its
 #: file, and noise sampling draws candidates in blocks of 2 k
 MAX_K = 100_000
+#: the largest noise scale (standard deviation in bound widths) the noise method accepts
+MAX_NOISE = 100.0
 
 
 def check_options(k: Any, method: Any, noise: Any) -> float | None:
@@ -64,8 +66,17 @@ def check_options(k: Any, method: Any, noise: Any) -> float | None:
         return None
     if noise is None:
         return DEFAULT_NOISE
+    return check_noise(noise)
+
+
+def check_noise(noise: Any) -> float:
+    """``noise`` as a float in (0, :data:`MAX_NOISE`], else a UsageError saying why."""
     if isinstance(noise, bool) or not isinstance(noise, (int, float)) or not 0 < noise < float("inf"):
         raise UsageError(f"noise must be a positive number (a fraction of each bound width), got {noise!r}")
+    if noise > MAX_NOISE:
+        raise UsageError(f"noise must be at most {MAX_NOISE:g} (a standard deviation of "
+                         f"{MAX_NOISE:g} bound widths: beyond it almost no sample lands inside the "
+                         f"bounds and each partition keeps its witness alone), got {noise!r}")
     return float(noise)
 
 
