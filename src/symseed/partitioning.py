@@ -30,6 +30,7 @@ from symseed.engine.concolic import Key, PathRunner, values_key
 from symseed.engine.deadline import Interrupter
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.libimpl import patched
+from symseed.engine.raises import Raised
 from symseed.engine.spec import Options, Var, VarType
 from symseed.errors import EngineLimitError, UsageError
 from symseed.solvers.worker import SolverProcess
@@ -72,6 +73,9 @@ class Partition:
     #: read from a file: its ``condition`` text (the terms' own text may name shared subterms
     #: differently); None when computed
     text: str | None = field(default=None, repr=False, compare=False)
+    #: what the step raises on this path, in the target's code (None: it returns ``returns``;
+    #: a raising path returns None)
+    raises: Raised | None = None
 
     @property
     def condition(self) -> str:
@@ -92,10 +96,13 @@ class Partition:
     def to_json(self, names: dict[int, str] | None = None) -> dict[str, Any]:
         """``names``: shared subterms printed by name in ``condition`` (the document's
         ``definitions``); ``smtlib`` is self-contained (define-fun for its shared subterms)."""
-        return {"id": self.id, "action": dict(self.action),
-                "condition": _condition(self.literals, names), "smtlib": self.smtlib,
-                "status": self.status, "delta": self.delta, "witness": dict(self.witness),
-                "returns": jsonable(self.returns)}
+        out = {"id": self.id, "action": dict(self.action),
+               "condition": _condition(self.literals, names), "smtlib": self.smtlib,
+               "status": self.status, "delta": self.delta, "witness": dict(self.witness),
+               "returns": jsonable(self.returns)}
+        if self.raises is not None:
+            out["raises"] = self.raises.to_json()
+        return out
 
 
 @dataclass(frozen=True)
@@ -183,6 +190,11 @@ class Partitioning:
     def complete(self) -> bool:
         """Every path is among the partitions: nothing truncated, nothing unknown."""
         return not self.truncated and not self.unknown
+
+    @property
+    def raising(self) -> tuple[Partition, ...]:
+        """The partitions whose path ends in a raise of the step function."""
+        return tuple(p for p in self.partitions if p.raises is not None)
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -320,11 +332,15 @@ class PathClassifier:
         paths: dict[tuple[tuple, Key, bool], Partition] = {}
         for p in result.partitions:
             inputs = {**p.witness, **p.action}
-            key, cut = runner.path(inputs)
-            k = (values_key(runner.fixed_of(inputs)), key, cut)
+            run, _out, cut = runner.run(inputs)
+            k = (values_key(runner.fixed_of(inputs)), run.key, cut is not None)
             if k in paths:
                 raise UsageError(f"partitions {paths[k].id} and {p.id} of {result.target!r} "
                                  "replay to the same path: the partitioning is not of this code")
+            if (run.raised is None) != (p.raises is None):
+                ended = "returns" if run.raised is None else f"raises {run.raised.site}"
+                raise UsageError(f"partition {p.id} of {result.target!r} {_ending(p)}, but its "
+                                 f"witness replayed {ended}: the partitioning is not of this code")
             paths[k] = p
         return cls(result, runner, paths)
 
@@ -361,6 +377,10 @@ class PathClassifier:
         missed path."""
         p = self.classify(point, action)
         return p.id if isinstance(p, Partition) else None
+
+
+def _ending(p: Partition) -> str:
+    return "returns" if p.raises is None else f"raises {p.raises.site}"
 
 
 def _condition(lits: Sequence[T.Term], names: dict[int, str] | None) -> str:
@@ -489,8 +509,20 @@ def read_partition(f: Field, state: tuple[Var, ...], action: tuple[Var, ...],
     delta = f["delta"].number(minimum=0)
     if (status == "sat") != (delta == 0):
         f["delta"].fail(f"must be 0 exactly when the status is 'sat' (status {status!r})")
+    raises_field = f.get("raises")
+    raises = read_raised(raises_field) if raises_field is not None else None
+    if raises is not None and f["returns"].value is not None:
+        f["returns"].fail("must be null on a raising path (its partition has 'raises')")
     return Partition(pid, FrozenDict(act), literals, status, float(delta), FrozenDict(witness),
-                     f["returns"].value, (), f["condition"].string())
+                     f["returns"].value, (), f["condition"].string(), raises)
+
+
+def read_raised(f: Field) -> Raised:
+    """``{"type", "message", "file", "line"}``: what a raising path raises, and where."""
+    kind = f["type"].string()
+    if not kind:
+        f["type"].fail("must name the exception's type")
+    return Raised(kind, f["message"].string(), f["file"].string(), f["line"].integer(minimum=1))
 
 
 def read_unknown(f: Field) -> UnknownPath:
@@ -666,7 +698,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                     partitions.append(Partition(len(partitions), _actions_of(ex.fixed_action, action_names),
                                                 leaf.literals, status, delta,
                                                 _witness(svars, avars, ex.fixed_action, leaf.witness),
-                                                returns, leaf.key))
+                                                returns, leaf.key, raises=leaf.raised))
                 for u in ex.unknown:
                     unknown.append(UnknownPath(
                         _actions_of(ex.fixed_action, action_names), u.literals, u.reason, u.key,

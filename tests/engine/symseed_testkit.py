@@ -338,8 +338,11 @@ def check_schema(j: Any, target: str | None = None) -> None:
     symbolic = {v["name"]: v for v in j["state"] + j["action"] if "values" not in v}
     assert isinstance(j["partitions"], list)
     for k, p in enumerate(j["partitions"]):
-        assert set(p) == {"id", "action", "condition", "smtlib", "status", "delta", "witness",
-                          "returns"}, sorted(p)
+        assert set(p) - {"raises"} == {"id", "action", "condition", "smtlib", "status", "delta",
+                                       "witness", "returns"}, sorted(p)
+        if "raises" in p:
+            check_raises_json(p["raises"])
+            assert p["returns"] is None, p  # a raising path returns nothing
         assert p["id"] == k  # ids are the positions
         assert isinstance(p["action"], dict) and set(p["action"]) == set(enumerated), p["action"]
         for name, val in p["action"].items():
@@ -375,6 +378,31 @@ def check_schema(j: Any, target: str | None = None) -> None:
     assert isinstance(s["paths"], int) and s["paths"] == len(j["partitions"])
     assert isinstance(s["solver_calls"], int) and s["solver_calls"] >= 0
     assert _is_num(s["seconds"]) and s["seconds"] >= 0
+
+
+def check_raises_json(r: Any) -> None:
+    """A raising partition's ``raises``: the exception's type and message, and where."""
+    assert isinstance(r, dict) and set(r) == {"type", "message", "file", "line"}, r
+    assert isinstance(r["type"], str) and r["type"], r
+    assert isinstance(r["message"], str) and isinstance(r["file"], str) and r["file"], r
+    assert isinstance(r["line"], int) and not isinstance(r["line"], bool) and r["line"] >= 1, r
+
+
+def ending(fn: Any, args: Sequence[Any]) -> tuple[str, Any]:
+    """How a plain run of ``fn(*args)`` ends: ("returns", what it returned, as plain data) or
+    ("raises", the exception's type name)."""
+    try:
+        out = fn(*args)
+    except Exception as e:  # noqa: BLE001 - the step's own exception is the answer
+        return "raises", type(e).__qualname__
+    return "returns", plain(out)
+
+
+def partition_ending(p: Any) -> tuple[str, Any]:
+    """How a partition says its path ends, in the terms of :func:`ending`."""
+    if p.raises is not None:
+        return "raises", p.raises.type.rpartition(".")[2]
+    return "returns", plain(p.returns)
 
 
 def without_seconds(j: dict) -> dict:
@@ -424,6 +452,6 @@ def check_witnesses(result, fn=None) -> None:
         if fn is not None:
             args = [p.witness[v.name] if v.symbolic else p.action[v.name]
                     for v in tuple(result.state) + tuple(result.action)]
-            assert plain(fn(*args)) == plain(p.returns), (p.id, p.witness, p.returns)
+            assert ending(fn, args) == partition_ending(p), (p.id, p.witness, p.returns, p.raises)
     paths = [(tuple(sorted(p.action.items())), p.path) for p in result.partitions]
     assert len(paths) == len(set(paths)), "two partitions share a path"

@@ -1,8 +1,9 @@
 """Errors of the Python API: their classes, their message texts, and where they point.
 
 Unsupported constructs must raise UnsupportedConstruct naming the user's file and line (computed
-here from the source written), never a wrong answer; a step that raises gives StepFunctionError
-carrying the traceback; a non-deterministic step gives NondeterminismError.
+here from the source written), never a wrong answer; a step that raises on some states has a
+raising partition there (tests/engine/test_raising.py), while a raise the plain program does not
+make is symseed's failure; a non-deterministic step gives NondeterminismError.
 """
 
 from __future__ import annotations
@@ -14,8 +15,10 @@ import pytest
 
 import symseed
 from symseed import Options, Var
+from symseed.engine.raises import Raised
 from symseed.errors import (
     BoundsError,
+    EngineLimitError,
     NondeterminismError,
     StepFunctionError,
     SymseedError,
@@ -223,28 +226,29 @@ def step(x):
 '''
 
 
-def test_step_that_raises_gives_its_traceback(tmp_path):
+def test_step_that_raises_on_some_states_is_a_raising_partition(tmp_path):
     mod = module_from_source(tmp_path, RAISES, "raises_mod")
-    with pytest.raises(StepFunctionError) as e:
-        symseed.partition(mod.step, state={"x": (0.0, 1.0)})
-    msg = str(e.value)
-    assert msg.startswith("the step function raised ValueError on the state (x=")
-    assert "Traceback (most recent call last):" in msg
-    assert f'File "{mod.__file__}", line {line_of(RAISES, "return helper(x)")}, in step' in msg
-    assert f'File "{mod.__file__}", line {line_of(RAISES, "raise ValueError")}, in helper' in msg
-    assert msg.rstrip().endswith("ValueError: boom at the far side")
-    assert e.value.traceback_text in msg
-    # the state in the message is one that raises
-    x = float(msg.split("(x=", 1)[1].split(")", 1)[0])
-    assert x > 0.5
+    r = symseed.partition(mod.step, state={"x": (0.0, 1.0)})
+    assert r.complete and len(r.partitions) == 2
+    (bad,) = r.raising
+    assert bad.raises == Raised("ValueError", "boom at the far side", mod.__file__,
+                                line_of(RAISES, "raise ValueError"))  # the innermost frame
+    assert bad.condition == "x > 0.5" and bad.returns is None
+    assert bad.witness["x"] > 0.5
+    with pytest.raises(ValueError, match="boom at the far side"):
+        mod.step(bad.witness["x"])  # the witness really raises
+    (good,) = [p for p in r.partitions if p.raises is None]
+    assert good.condition == "x <= 0.5" and good.returns == 0
 
 
-def test_step_that_raises_on_the_initial_point(tmp_path):
+def test_step_that_raises_on_the_initial_point():
     def bad(x):
         return [1, 2][5]
-    with pytest.raises(StepFunctionError) as e:
-        symseed.partition(bad, state={"x": (0.0, 1.0)})
-    assert "IndexError: list index out of range" in str(e.value)
+    r = symseed.partition(bad, state={"x": (0.0, 1.0)})
+    (p,) = r.partitions
+    assert p.condition == "true" and p.raises is not None
+    assert (p.raises.type, p.raises.message) == ("IndexError", "list index out of range")
+    assert p.raises.line == bad.__code__.co_firstlineno + 1
 
 
 def test_step_that_raises_only_when_replayed_with_plain_floats():
@@ -259,12 +263,42 @@ def test_step_that_raises_only_when_replayed_with_plain_floats():
     assert "RuntimeError: a plain float!" in msg
 
 
-def test_division_by_a_symbolic_zero_is_the_step_raising():
+def test_step_that_raises_only_under_the_engine_is_symseeds_failure():
+    """Only what the step itself raises is a raising path: a raise the plain program does not
+    make at the witness refuses the analysis."""
+    def proxy_shy(x):
+        if not isinstance(x, float):
+            raise RuntimeError("not a plain float")
+        return 0
+    with pytest.raises(EngineLimitError, match=r"to a raise of RuntimeError at .*test_errors.py:"
+                                               r"\d+ on the state \(x=0.5\), but run on plain "
+                                               "values it returned"):
+        symseed.partition(proxy_shy, state={"x": (0.0, 1.0)})
+
+
+def test_step_that_raises_another_type_when_plain_is_symseeds_failure():
+    def two_faced(x):
+        raise (KeyError if isinstance(x, float) else LookupError)("either")
+    with pytest.raises(EngineLimitError, match=r"a raise of LookupError .* but run on plain "
+                                               r"values it raised KeyError at "):
+        symseed.partition(two_faced, state={"x": (0.0, 1.0)})
+
+
+def test_symseeds_own_error_inside_a_run_is_not_a_raising_path():
+    def calls_symseed(x):
+        raise UsageError("symseed's own error")
+    with pytest.raises(UsageError, match="^symseed's own error$"):
+        symseed.partition(calls_symseed, state={"x": (0.0, 1.0)})
+
+
+def test_division_by_a_symbolic_zero_is_a_raising_path():
     def div(x, y):
         return x / y
-    with pytest.raises(StepFunctionError) as e:
-        symseed.partition(div, state={"x": (-1.0, 1.0), "y": (-1.0, 1.0)})
-    assert "ZeroDivisionError" in str(e.value) and "y=0.0" in str(e.value)
+    r = symseed.partition(div, state={"x": (-1.0, 1.0), "y": (-1.0, 1.0)})
+    assert r.complete
+    (p,) = r.raising
+    assert p.raises.type == "ZeroDivisionError" and p.witness["y"] == 0.0
+    assert p.condition == "y == 0"
 
 
 # --------------------------------------------------------------------------- unsupported constructs

@@ -39,6 +39,7 @@ from symseed_testkit import (
     check_schema,
     check_witnesses,
     function_from_source,
+    partition_ending,
     smt_holds,
     smt_parses,
     smt_sorts,
@@ -259,8 +260,9 @@ def _analyse(prog: Program):
     try:
         r = symseed.partition(fn, state=prog.spec(), max_paths=2000, timeout=20, seed=0)
     except StepFunctionError as e:
-        # legitimate only if the plain program raises on that state too (then the generated
-        # program is not a valid step function: reject it); otherwise the engine is wrong
+        # the engine's run returned where the plain run raised (a path that raises under the
+        # engine too is a partition): legitimate only if the plain program raises on that
+        # state (then reject the program); otherwise the engine is wrong
         state = _state_of(str(e).split("\n", 1)[0])
         try:
             fn(**state)
@@ -271,19 +273,34 @@ def _analyse(prog: Program):
 
 
 def _check_complete(prog: Program, fn, r, n: int, seed: int) -> None:
+    """Uniform points classify to a partition that ends as the plain run does: the first
+    value it returns, or the type of what it raises."""
     rng = np.random.default_rng(seed)
     c = r.classifier()
-    leaves = {p.returns[0] for p in r.partitions}
+    endings = {_first(partition_ending(p)) for p in r.partitions}
     for pt in uniform_points(prog.variables, n, rng):
         got = c.classify(pt)
         assert got is not None, f"{pt} takes a path the partitioning missed"
-        leaf = fn(**pt)[0]
+        end = _first(_run(fn, pt))
         if got != "unknown":
-            assert got.returns[0] == leaf, (pt, got.condition, got.returns, leaf)
+            assert _first(partition_ending(got)) == end, (pt, got.condition, got.returns, end)
         elif not r.unknown:
             raise AssertionError("classified unknown without unknown paths")
         if r.complete:
-            assert leaf in leaves, (pt, leaf, leaves)
+            assert end in endings, (pt, end, endings)
+
+
+def _run(fn, pt: dict) -> tuple[str, object]:
+    try:
+        return "returns", fn(**pt)
+    except Exception as e:  # noqa: BLE001 - the step's own exception is the answer
+        return "raises", type(e).__qualname__
+
+
+def _first(end: tuple[str, object]) -> tuple[str, object]:
+    """The generated programs return (leaf, ...): the leaf names the path's end."""
+    kind, value = end
+    return (kind, value[0]) if kind == "returns" else end
 
 
 def _check_all(prog: Program) -> None:

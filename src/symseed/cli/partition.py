@@ -64,6 +64,10 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--strict-rounding", action="store_true",
                     help="the default now (kept for compatibility): such branches are searched "
                          "and, if unresolved, listed under 'unknown'")
+    pp.add_argument("--fail-on-raise", action="store_true",
+                    help="exit 1 when the step raises on some path (each such path is a "
+                         "partition marked 'raises', with its witness; without this flag a "
+                         "complete analysis exits 0 whatever its paths do)")
     pp.add_argument("--json", metavar="FILE",
                     help="write the partitioning as JSON, schema symseed.partitioning/1 "
                          "(docs/formats.md; '-': stdout)")
@@ -168,6 +172,34 @@ def _fmt_returns(x: Any) -> str:
     return f(j)
 
 
+def _fmt_ending(p: Any) -> str:
+    """The returns column: what the step returned, or what it raised."""
+    if p.raises is None:
+        return _fmt_returns(p.returns)
+    message = p.raises.message if len(p.raises.message) < 60 else p.raises.message[:57] + "..."
+    return f"raises {p.raises.type}" + (f": {message}" if message else "")
+
+
+def raise_lines(partitions: Any) -> list[str]:
+    """One line per place the step raises, in the order of the first partition raising there:
+    ``3 partitions raise IndexError at env.py:142 (ids 4, 9, 17)``."""
+    groups: dict[str, list[int]] = {}
+    for p in partitions:
+        if p.raises is not None:
+            groups.setdefault(p.raises.site, []).append(p.id)
+    return [f"{_count(len(ids), 'partition raises', 'partitions raise')} {site} "
+            f"({'id' if len(ids) == 1 else 'ids'} {_id_list(ids)})" for site, ids in groups.items()]
+
+
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
+
+
+def _id_list(ids: list[int], shown: int = 8) -> str:
+    text = ", ".join(str(i) for i in ids[:shown])
+    return text if len(ids) <= shown else f"{text}, ... ({len(ids)} in all)"
+
+
 def _unique(lits: Any) -> list[Any]:
     """The conjuncts of a condition, each once (terms are hash-consed: equal means identical)."""
     seen: set[int] = set()
@@ -209,6 +241,8 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
     def status(p: Any) -> str:
         return p.status if p.status == "sat" else f"{p.status} (delta {p.delta:.1g})"
 
+    for line in raise_lines(parts):
+        console.print(line, markup=False)
     title = f"{len(parts)} partitions of {result.target}"
     if shared:
         console.print(f"{title}; shared subexpressions:")
@@ -223,7 +257,7 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
         row = [str(p.id)]
         if with_action:
             row.append("\n".join(_assignments(p.action)))
-        row += [status(p), "\n".join(_assignments(p.witness)) or "-", _fmt_returns(p.returns),
+        row += [status(p), "\n".join(_assignments(p.witness)) or "-", _fmt_ending(p),
                 condition(ls)]
         rows.append(row)
     widths = _column_widths(headers, rows, console.width)
@@ -240,7 +274,7 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
             head = ", ".join(x for x in (", ".join(_assignments(p.action)), status(p)) if x)
             console.print(f"partition {p.id}: {head}", markup=False)
             for label, text in (("witness", ", ".join(_assignments(p.witness)) or "-"),
-                                ("returns", _fmt_returns(p.returns)), ("condition", condition(ls))):
+                                ("returns", _fmt_ending(p)), ("condition", condition(ls))):
                 console.print(_hanging(f"  {label:<10}", text, console.width), markup=False,
                               soft_wrap=True)
     for u in result.unknown:
@@ -249,8 +283,10 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
                                console.width), markup=False, soft_wrap=True)
         console.print(_hanging("  reason  ", u.reason, console.width), markup=False, soft_wrap=True)
     s = result.stats
+    raising = sum(p.raises is not None for p in parts)
     console.print(
-        f"{len(parts)} partitions, {result.infeasible} infeasible branches, "
+        f"{len(parts)} partitions{f' ({raising} raise)' if raising else ''}, "
+        f"{result.infeasible} infeasible branches, "
         f"{len(result.unknown)} unknown{', TRUNCATED' if result.truncated else ''}; "
         f"{s.solver_calls} solver calls, {s.runs} runs, {s.seconds:.2f} s")
 
@@ -345,6 +381,15 @@ def analyse(args: argparse.Namespace, options: Options) -> Partitioning:
             progress.done()
 
 
+def failed_on_raise(args: argparse.Namespace, result: Partitioning) -> bool:
+    """With ``--fail-on-raise``: whether some path raises (then stderr says where)."""
+    if not args.fail_on_raise or not result.raising:
+        return False
+    print(f"symseed: --fail-on-raise: {'; '.join(raise_lines(result.partitions))}",
+          file=sys.stderr)
+    return True
+
+
 def run(args: argparse.Namespace) -> int:
     options = options_of(args)
     check_json_path(args.json)
@@ -355,4 +400,5 @@ def run(args: argparse.Namespace) -> int:
         print_table(result)
     if not result.complete:
         print(f"symseed: {incomplete_reason(result, options)}", file=sys.stderr)
-    return EXIT_OK if result.complete else EXIT_INCOMPLETE
+    failed = failed_on_raise(args, result)
+    return EXIT_OK if result.complete and not failed else EXIT_INCOMPLETE

@@ -57,6 +57,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     sp.add_argument("--seed", type=non_negative_int("--seed"), default=0,
                     help="seed of the sampling (and of the partition's numeric search); the same "
                          "seed gives the same seeds (default 0)")
+    sp.add_argument("--include-raising", action="store_true",
+                    help="seed the partitions whose path raises too (by default they get no "
+                         "seeds: an episode would start where the step raises)")
     sp.add_argument("--json", metavar="FILE",
                     help="write the seeds as JSON, schema symseed.seeds/1 ('-': stdout)")
     return sp
@@ -184,7 +187,7 @@ def run(args: argparse.Namespace) -> int:
                              "seed from")
     classifier = source.classifier(load_target=True)
     seeds = make_seeds(source, k=args.k, method=args.method, noise=args.noise, seed=args.seed,
-                       replay=classifier, env_id=env_id)
+                       replay=classifier, env_id=env_id, include_raising=args.include_raising)
     if seeds.env_id is not None:
         from symseed.envs import state_spec
 
@@ -208,18 +211,39 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         sm = seeds.sampler
         n_parts = len(seeds.partitioning.partitions)
+        seeded = len(seeds.partition_ids)
+        of = f"{seeded} of {n_parts}" if seeded != n_parts else f"{n_parts}"
         origins = {o: sum(s.origin == o for s in seeds.seeds) for o in ("witness", "noise", "walk")}
         made = ", ".join(f"{n} {o}" for o, n in origins.items() if n)
-        print(f"{len(seeds)} seeds for {n_parts} partitions ({made}); {sm['zero_measure']} "
+        print(f"{len(seeds)} seeds for {of} partitions ({made}); {sm['zero_measure']} "
               f"zero-measure and {sm['delta_sat']} delta-sat partitions keep their witness; "
               f"{sm['accepted']} sampled states replayed, {sm['replay_mismatches']} mismatches",
               file=out)
         print(f"{cov.line()} (the seeds' states, every action); as many uniform states: "
               f"{uniform.hit}/{uniform.total}, zero-measure {uniform.zero_measure_hit}/"
               f"{uniform.zero_measure_total}", file=out)
+        for line in raising_report(seeds.partitioning, args.include_raising):
+            print(line, file=out)
+    failed = partition_cli.failed_on_raise(args, source)
     if seeds.sampler["replay_mismatches"]:
         print(f"symseed: warning: {seeds.sampler['replay_mismatches']} sampled states satisfied "
               "the path condition but replayed to another path (dropped); please report this",
               file=sys.stderr)
         return EXIT_INCOMPLETE
-    return EXIT_OK if complete else EXIT_INCOMPLETE
+    return EXIT_OK if complete and not failed else EXIT_INCOMPLETE
+
+
+def raising_report(partitioning: Partitioning, included: bool) -> list[str]:
+    """What became of the partitions whose path raises: excluded from the seeds (how many, and
+    where the step raises) or seeded as asked."""
+    raising = partitioning.raising
+    if not raising:
+        return []
+    n = len(raising)
+    what = "partition raises" if n == 1 else "partitions raise"
+    if included:
+        head = f"{n} {what}, seeded as asked (--include-raising):"
+    else:
+        head = (f"{n} {what} and got no seeds (an episode would start where the step raises; "
+                "--include-raising seeds them):")
+    return [head, *(f"  {line}" for line in partition_cli.raise_lines(raising))]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import traceback
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, NoReturn, Protocol
 
 import numpy as np
 
@@ -20,9 +20,10 @@ from symseed.engine import tracer
 from symseed.engine.deadline import Interrupter
 from symseed.engine.libimpl import patched, randomlib
 from symseed.engine.proxy import make_var
+from symseed.engine.raises import Raised, target_raise
 from symseed.engine.signals import EngineSignal, Unsupported
 from symseed.engine.spec import Options, Var
-from symseed.errors import EngineLimitError, StepFunctionError, UnsupportedConstruct
+from symseed.errors import EngineLimitError, StepFunctionError, SymseedError, UnsupportedConstruct
 
 Point = dict[str, Any]
 Key = tuple[object, ...]  # a path: decision outcomes, booleans or Pin values
@@ -76,12 +77,14 @@ class ConcolicRunner:
     def run(self, point: Point) -> tuple[tracer.Run, Any, BaseException | None]:
         """One concolic run. Returns the run, what the step returned (plain values), and the
         signal that cut it (PathTooDeep, DeadlineReached) if any, even when the step swallowed
-        it. Unsupported constructs (swallowed or not) and exceptions of the step are raised."""
+        it. A step that raises ends its path there: ``run.raised`` says what and where (the
+        step returned None). Unsupported constructs (swallowed or not) are raised, and so is
+        an exception that is not the target's own (:func:`target_error`)."""
         self.counters.runs += 1
         run = tracer.Run(self.options.max_depth)
         args = self.args_for(point, symbolic=True)
         out: Any = None
-        failure: BaseException | None = None
+        failure: Exception | None = None
         prev = tracer.activate(run)
         draws = randomlib.DrawSource(dict(point), True, self.draw_vars)
         prev_draws = randomlib.activate(draws)
@@ -105,15 +108,29 @@ class ConcolicRunner:
             del run.decisions[run.cut_at:]
             return run, None, sig
         if failure is not None:
-            self._raise_step_error(failure, f"on the state {fmt_point(point)}")
+            run.raised = self.target_error(failure, f"on the state {fmt_point(point)}")
         return run, out, None
 
-    def _raise_step_error(self, e: BaseException, where: str) -> None:
+    def target_error(self, e: Exception, where: str) -> Raised:
+        """The step's exception ``e`` as the end of a path, when it is the target's own;
+        otherwise (symseed's error, the engine's limit, no frame of the target's code on its
+        traceback) it is raised as symseed's."""
+        got = None if _engine_fault(e) else target_raise(e)
+        if got is None:
+            self._raise_own_error(e, where)
+        return got
+
+    def _raise_own_error(self, e: BaseException, where: str) -> NoReturn:
+        if isinstance(e, SymseedError):
+            raise e
         tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
-        if _engine_fault(e):
-            raise EngineLimitError(
-                f"symseed's engine failed with {type(e).__name__} while following the step "
-                f"function {where}{fmt_action(self.fixed_action)}: {e}", tb) from None
+        raise EngineLimitError(
+            f"symseed's engine failed with {type(e).__name__} while following the step "
+            f"function {where}{fmt_action(self.fixed_action)}: {e}", tb) from None
+
+    def _raise_step_error(self, e: BaseException, where: str) -> NoReturn:
+        """The step raised where the engine's run of the same path returned."""
+        tb = "".join(traceback.format_exception(type(e), e, e.__traceback__))
         raise StepFunctionError(
             f"the step function raised {type(e).__name__} {where}{fmt_action(self.fixed_action)}",
             tb) from None

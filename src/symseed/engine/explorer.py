@@ -39,6 +39,7 @@ from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
 from symseed.engine.libimpl import randomlib
 from symseed.engine.literals import SimpleHold, run_literals
+from symseed.engine.raises import Raised
 from symseed.engine.reach import PathCondition, Search
 from symseed.engine.signals import DeadlineReached
 from symseed.engine.solver_chain import close_block
@@ -57,7 +58,7 @@ from symseed.engine.tree import (
     Node,
     UnknownRecord,
 )
-from symseed.errors import NondeterminismError
+from symseed.errors import EngineLimitError, NondeterminismError
 from symseed.solvers.evaluate import exact_delta
 from symseed.solvers.worker import SolverProcess
 
@@ -132,19 +133,16 @@ class Explorer(ConcolicRunner):
         out.update(run.draws)
         return out
 
-    def plain_returns(self, point: Point) -> Any:
-        """What the step returns on plain values (None, with a DeadlineReached raised, when the
-        deadline interrupts it)."""
+    def plain_run(self, point: Point) -> tuple[Any, Exception | None]:
+        """What the step returns on plain values, or the exception it raises (a DeadlineReached
+        is raised when the deadline interrupts it)."""
         args = self.args_for(point, symbolic=False)
         prev_draws = randomlib.activate(randomlib.DrawSource(dict(point), False, self.draw_vars))
         try:
             with self.interrupter.armed():
-                return self.call(args)
-        except DeadlineReached:
-            raise
-        except Exception as e:  # noqa: BLE001
-            self._raise_step_error(e, f"when replayed on its witness {fmt_point(point)}")
-            raise  # unreachable
+                return self.call(args), None
+        except Exception as e:  # noqa: BLE001 - the caller tells the step's own from symseed's
+            return None, e
         finally:
             randomlib.activate(prev_draws)
 
@@ -156,8 +154,9 @@ class Explorer(ConcolicRunner):
             if self.tree.cut(key, run, cut) and isinstance(cut, DeadlineReached):
                 self.truncated = True
             return key
-        if self.tree.returned(key, point):
-            leaf = LeafRecord(key, run_literals(run), self._witness_of(point, run), concrete(out))
+        if self.tree.returned(key, point, run.raised):
+            leaf = LeafRecord(key, run_literals(run), self._witness_of(point, run), concrete(out),
+                              raised=run.raised)
             self.tree.leaves[key] = leaf
             if self.options.validate:
                 leaf.checked = self.validate_leaf(leaf)
@@ -290,21 +289,23 @@ class Explorer(ConcolicRunner):
     # ------------------------------------------------------------------ validation
 
     def validate_leaf(self, leaf: LeafRecord) -> tuple[str, float, Any]:
-        """Replay the witness (again concolically: must take the same path; and with plain values:
-        what it returns). Returns (status, delta, returns). When the deadline interrupts a
-        replay, ``returns`` are those of the exploring run (counted in ``unvalidated``)."""
+        """Replay the witness (again concolically: must take the same path, and raise what it
+        raised; and with plain values: what it returns, or for a raising path what the plain
+        program raises, which sets ``leaf.raised``). Returns (status, delta, returns). When the
+        deadline interrupts a replay, ``returns`` are those of the exploring run (counted in
+        ``unvalidated``)."""
         self.space.check_inside(leaf.witness)
         run, _out, cut = self.run(leaf.witness)
         returns = leaf.returns
         if isinstance(cut, DeadlineReached):
             self.counters.unvalidated += 1
-        elif run.key != leaf.key or cut is not None:
+        elif run.key != leaf.key or cut is not None or _kind(run.raised) != _kind(leaf.raised):
             raise NondeterminismError(
                 "the step function is not deterministic: replaying the witness "
                 f"{fmt_point(leaf.witness)}{fmt_action(self.fixed_action)} took a different path")
         else:
             try:
-                returns = self.plain_returns(leaf.witness)
+                returns = self._replay_plain(leaf)
             except DeadlineReached:
                 self.counters.unvalidated += 1
         # the path's literals are checked in exact arithmetic
@@ -312,6 +313,35 @@ class Explorer(ConcolicRunner):
             return "sat", 0.0, returns
         holds, delta = exact_delta(list(leaf.literals), leaf.witness)
         return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
+
+    def _replay_plain(self, leaf: LeafRecord) -> Any:
+        """What the step returns at the leaf's witness on plain values. A raising leaf must
+        raise there too, the same type: its ``raised`` becomes the plain program's."""
+        out, exc = self.plain_run(leaf.witness)
+        where = f"when replayed on its witness {fmt_point(leaf.witness)}"
+        if leaf.raised is None:
+            if exc is not None:
+                self._raise_step_error(exc, where)
+            return out
+        if exc is None:
+            raise EngineLimitError(
+                f"symseed's engine followed the step function to a raise of {leaf.raised.site} "
+                f"on the state {fmt_point(leaf.witness)}{fmt_action(self.fixed_action)}, but "
+                "run on plain values it returned: the engine does not follow this step "
+                "faithfully, and no result is claimed")
+        got = self.target_error(exc, where)
+        if got.type != leaf.raised.type:
+            raise EngineLimitError(
+                f"symseed's engine followed the step function to a raise of {leaf.raised.site} "
+                f"on the state {fmt_point(leaf.witness)}{fmt_action(self.fixed_action)}, but "
+                f"run on plain values it raised {got.site}: the engine does not follow this "
+                "step faithfully, and no result is claimed")
+        leaf.raised = got
+        return None
+
+
+def _kind(raised: Raised | None) -> str | None:
+    return None if raised is None else raised.type
 
 
 def concrete(x: Any) -> Any:

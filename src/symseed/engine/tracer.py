@@ -8,6 +8,7 @@ from types import FrameType
 from typing import Any
 
 from symseed.core import terms as T
+from symseed.engine.raises import Raised
 from symseed.engine.signals import EngineSignal, PathTooDeep, Unsupported
 
 _PKG_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -20,7 +21,7 @@ _NUMPY_MARK = os.sep + "numpy" + os.sep
 class Run:
     """Decisions of one execution of a step function on concolic inputs."""
 
-    __slots__ = ("decisions", "max_depth", "signal", "cut_at", "draws", "fixed")
+    __slots__ = ("decisions", "max_depth", "signal", "cut_at", "draws", "fixed", "raised")
 
     def __init__(self, max_depth: int) -> None:
         self.decisions: list[tuple[T.Term, bool | Pin]] = []
@@ -35,6 +36,8 @@ class Run:
         self.signal: EngineSignal | None = None
         #: number of decisions when the first signal was raised (later ones are not the path's)
         self.cut_at: int | None = None
+        #: the exception the step raised at the end of this path (its own, in its own code)
+        self.raised: Raised | None = None
 
     def raise_signal(self, sig: EngineSignal) -> EngineSignal:
         """Record ``sig`` (the first one wins) and return it, for the caller to raise."""

@@ -20,6 +20,7 @@ from symseed.engine import tracer
 from symseed.engine.concolic import Key, Point, fmt_action, fmt_point
 from symseed.engine.counters import Counters
 from symseed.engine.literals import distinct, run_literals
+from symseed.engine.raises import Raised
 from symseed.engine.signals import DeadlineReached
 from symseed.engine.tracer import OTHER, Pin, outcome_literal
 from symseed.errors import NondeterminismError
@@ -88,6 +89,12 @@ class LeafRecord:
     returns: Any  # whatever the step function returns
     #: (status, delta, returns) once the witness has been replayed (``validate_leaf``)
     checked: tuple[str, float, Any] | None = None
+    #: what the step raised at the end of this path (None: it returned)
+    raised: Raised | None = None
+
+
+def _ending(raised: Raised | None) -> str:
+    return "returned" if raised is None else f"raised {raised.type}"
 
 
 @dataclass
@@ -165,14 +172,23 @@ class DecisionTree:
         self.unknown.append(UnknownRecord(key, run_literals(run), why))
         return True
 
-    def returned(self, key: Key, point: Point) -> bool:
-        """A run from ``point`` returned on the path ``key``: whether the path is new."""
+    def returned(self, key: Key, point: Point, raised: Raised | None = None) -> bool:
+        """A run from ``point`` ended on the path ``key``, returning or raising ``raised``:
+        whether the path is new."""
+        ended = _ending(raised)
         if key in self.nodes:
             raise NondeterminismError(
-                f"the step function is not deterministic: a run from {fmt_point(point)} returned "
+                f"the step function is not deterministic: a run from {fmt_point(point)} {ended} "
                 "where an earlier run of the same path went on to decide "
                 f"{T.to_infix(self.nodes[key].term)}")
-        return key not in self.leaves
+        leaf = self.leaves.get(key)
+        if leaf is None:
+            return True
+        if _ending(leaf.raised) != _ending(raised):
+            raise NondeterminismError(
+                f"the step function is not deterministic: a run from {fmt_point(point)} {ended} "
+                f"where an earlier run of the same path {_ending(leaf.raised)}")
+        return False
 
     def literals_of(self, key: Key) -> list[T.Term]:
         """The path condition of the prefix ``key``."""

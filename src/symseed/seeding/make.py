@@ -71,8 +71,13 @@ def check_options(k: Any, method: Any, noise: Any) -> float | None:
 
 def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAULT_K,
                method: str = "noise", noise: float | None = None, seed: int = 0,
-               replay: PathClassifier | bool = True, env_id: str | None = None) -> SeedSet:
+               replay: PathClassifier | bool = True, env_id: str | None = None,
+               include_raising: bool = False) -> SeedSet:
     """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON document.
+
+    Partitions whose path raises (``Partition.raises``) get no seeds, unless
+    ``include_raising``: an episode would start where the step raises. They are counted in
+    ``sampler["raising_excluded"]``.
 
     ``replay``: True confirms every sampled state by a run of the step function (the
     partitioning's own, or its target loaded again for one read from a file); a
@@ -88,6 +93,11 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
     if not part.partitions:
         raise UsageError(f"the partitioning of {part.target!r} has no partitions: "
                          "nothing to seed from (see its 'unknown' and 'truncated')")
+    seeded = [p for p in part.partitions if include_raising or p.raises is None]
+    if not seeded:
+        raise UsageError(f"every partition of {part.target!r} raises ({len(part.partitions)} "
+                         "partitions): nothing to seed from (include_raising / "
+                         "--include-raising seeds them anyway)")
     svars, avars = part.state, part.action
     sym = [v for v in svars + avars if v.symbolic]
     # random draws of the step (inputs too): a seed keeps its witness's draw values, so it is a
@@ -107,8 +117,8 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
 
     seeds: list[Seed] = []
     counts = {"candidates": 0, "accepted": 0, "replay_mismatches": 0, "zero_measure": 0,
-              "delta_sat": 0}
-    for p in part.partitions:
+              "delta_sat": 0, "raising_excluded": len(part.partitions) - len(seeded)}
+    for p in seeded:
         pid = p.id
         witness = dict(p.witness)
         action_fixed = dict(p.action)
@@ -154,7 +164,8 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
                 continue
             seeds.append(_seed(pid, point, state_names, sym_actions, method, False))
     sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
-               "replayed": classifier is not None, **counts}
+               "replayed": classifier is not None, "include_raising": bool(include_raising),
+               **counts}
     if method == "walk":
         sampler["steps"] = WALK_STEPS
     return SeedSet(part, tuple(seeds), env_id or part.target_ref.env_id, sampler)
