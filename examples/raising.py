@@ -90,4 +90,5 @@ class EdgeGrid(gym.Env):
         return self.current_state.copy(), reward, bool(terminal), False, {}
 
 
-gym.register("EdgeGrid-v0", entry_point=EdgeGrid, max_episode_steps=100)
+if "EdgeGrid-v0" not in gym.registry:  # loaded again as a file target: registered once
+    gym.register("EdgeGrid-v0", entry_point=EdgeGrid, max_episode_steps=100)

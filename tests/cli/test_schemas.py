@@ -44,6 +44,8 @@ def outputs(tmp_path_factory):
         "unknown": [f"{loop}:step", "--state", "x=0:20", "--state", "k=1..2", "--max-depth", "3"],
         "truncated": ["--env", "MountainCarContinuous-v0", "--max-paths", "2"],
         "cartpole": ["--env", "CartPole-v1"],
+        "raising": ["examples/raising.py:grid_step", "--state", "x=0..4", "--state", "y=0..4",
+                    "--action", "a=0,1,2,3"],
     }
     mp = pytest.MonkeyPatch()
     mp.chdir(REPO)
@@ -63,7 +65,8 @@ def test_schemas_are_valid_json_schemas(validators):
     assert validators  # check_schema ran in the fixture
 
 
-@pytest.mark.parametrize("name,code", [("safari", 0), ("unknown", 1), ("truncated", 1), ("cartpole", 0)])
+@pytest.mark.parametrize("name,code", [("safari", 0), ("unknown", 1), ("truncated", 1), ("cartpole", 0),
+                                       ("raising", 0)])
 def test_real_output_validates(validators, outputs, name, code):
     part, _ = validators
     got_code, j = outputs[name]
@@ -74,6 +77,32 @@ def test_real_output_validates(validators, outputs, name, code):
         assert j["unknown"] and j["state"][1] == {"name": "k", "type": "int", "low": 1, "high": 2}
     if name == "truncated":
         assert j["truncated"] and "low" in j["action"][0]
+    if name == "raising":
+        assert sum("raises" in p for p in j["partitions"]) == 6
+
+
+def _raising_broken(j: dict) -> list[dict]:
+    i = next(k for k, p in enumerate(j["partitions"]) if "raises" in p)
+    out = []
+    for mutate in (
+        lambda p: p["raises"].pop("line"),
+        lambda p: p["raises"].update(line=0),
+        lambda p: p["raises"].update(type=""),
+        lambda p: p["raises"].update(frame="step"),
+        lambda p: p.update(returns=[0, 0, -1.0]),  # a raising path returns nothing
+        lambda p: p.update(raises="IndexError"),
+    ):
+        d = copy.deepcopy(j)
+        mutate(d["partitions"][i])
+        out.append(d)
+    return out
+
+
+def test_the_schema_rejects_a_malformed_raise(validators, outputs):
+    part, _ = validators
+    _, j = outputs["raising"]
+    for k, d in enumerate(_raising_broken(j)):
+        assert list(part.iter_errors(d)), f"mutation {k} was accepted"
 
 
 def _broken(j: dict) -> list[dict]:
