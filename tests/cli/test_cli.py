@@ -292,15 +292,31 @@ def step(x):
     return 0
 '''
 
+SHY = '''\
+def step(x):
+    if not isinstance(x, float):
+        raise ValueError("not a plain float")
+    return 0
+'''
 
-def test_step_that_raises_exit_2_with_traceback(capsys, tmp_path):
+
+def test_step_that_raises_is_a_partition_exit_0(capsys, tmp_path):
     src = _write(tmp_path, "raises", RAISES)
+    code, out, err = run([f"{src}:step", "--state", "x=0:1", "--no-progress"], capsys)
+    assert code == 0, err
+    line = line_of(RAISES, "raise ValueError")
+    assert out.splitlines()[0] == f"1 partition raises ValueError at {src}:{line} (id 1)"
+
+
+def test_step_that_raises_only_under_the_engine_exit_2_one_line(capsys, tmp_path):
+    src = _write(tmp_path, "shy", SHY)
     out_dir = tmp_path / "out"
     out_dir.mkdir()
     err = check_error([f"{src}:step", "--state", "x=0:1"], capsys, out_dir,
-                      "the step function raised ValueError", "Traceback (most recent call last):",
-                      "ValueError: boom on the far side")
-    assert f'File "{src}", line {line_of(RAISES, "raise ValueError")}, in step' in err
+                      "symseed's engine followed the step function to a raise of ValueError at "
+                      f"{src}:{line_of(SHY, 'raise ValueError')} on the state (x=0.5), but run "
+                      "on plain values it returned")
+    assert len(err.strip().splitlines()) == 1, err
 
 
 @pytest.mark.parametrize("body,needle", [

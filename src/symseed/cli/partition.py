@@ -242,7 +242,7 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
         return p.status if p.status == "sat" else f"{p.status} (delta {p.delta:.1g})"
 
     for line in raise_lines(parts):
-        console.print(line, markup=False)
+        console.print(line, markup=False, soft_wrap=True)
     title = f"{len(parts)} partitions of {result.target}"
     if shared:
         console.print(f"{title}; shared subexpressions:")

@@ -95,9 +95,11 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
                          "nothing to seed from (see its 'unknown' and 'truncated')")
     seeded = [p for p in part.partitions if include_raising or p.raises is None]
     if not seeded:
-        raise UsageError(f"every partition of {part.target!r} raises ({len(part.partitions)} "
-                         "partitions): nothing to seed from (include_raising / "
-                         "--include-raising seeds them anyway)")
+        n = len(part.partitions)
+        which = (f"the only partition of {part.target!r} raises" if n == 1 else
+                 f"all {n} partitions of {part.target!r} raise")
+        raise UsageError(f"{which}: nothing to seed from (include_raising / --include-raising "
+                         "seeds them anyway)")
     svars, avars = part.state, part.action
     sym = [v for v in svars + avars if v.symbolic]
     # random draws of the step (inputs too): a seed keeps its witness's draw values, so it is a
