@@ -6,14 +6,15 @@ condition for a concrete state, and start episodes from those states.
 
 from __future__ import annotations
 
+from symseed.engine.raises import Raised
 from symseed.engine.spec import Options, Var
 from symseed.envs import register as _register_envs
 from symseed.partitioning import Partition, Partitioning, UnknownPath, partition, partition_env
 from symseed.seeding import SeedSet, SymSeedReset, coverage
 from symseed.version import __version__
 
-__all__ = ["train", "partition", "partition_env", "Partitioning", "Partition", "UnknownPath", "Var", "Options",
-           "SeedSet", "SymSeedReset", "coverage", "__version__"]
+__all__ = ["train", "partition", "partition_env", "Partitioning", "Partition", "Raised", "UnknownPath",
+           "Var", "Options", "SeedSet", "SymSeedReset", "coverage", "__version__"]
 
 _register_envs()
 

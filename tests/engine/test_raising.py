@@ -18,8 +18,7 @@ import sys
 import gymnasium as gym
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 import symseed
 from symseed.engine.raises import Raised, display_path, target_raise
