@@ -401,7 +401,7 @@ def ending(fn: Any, args: Sequence[Any]) -> tuple[str, Any]:
 def partition_ending(p: Any) -> tuple[str, Any]:
     """How a partition says its path ends, in the terms of :func:`ending`."""
     if p.raises is not None:
-        return "raises", p.raises.type.rpartition(".")[2]
+        return "raises", p.raises.type
     return "returns", plain(p.returns)
 
 

@@ -24,7 +24,15 @@ import symseed
 from symseed.engine.raises import Raised, display_path, target_raise
 from symseed.errors import FileFormatError, NondeterminismError, UnsupportedConstruct, UsageError
 
-from symseed_testkit import REPO, check_schema, check_witnesses, ending, line_of, partition_ending
+from symseed_testkit import (
+    REPO,
+    check_schema,
+    check_witnesses,
+    ending,
+    line_of,
+    module_from_source,
+    partition_ending,
+)
 
 SOURCE = (REPO / "examples" / "raising.py").read_text()
 SETTINGS = dict(deadline=None, derandomize=True, database=None)
@@ -260,6 +268,30 @@ def test_cartpole_action_outside_its_space_raises_its_own_assert_and_nothing_els
         (p.action, p.condition, dict(p.witness)) for p in base.partitions]
 
 
+CUSTOM = """\
+class OffTheMap(Exception):
+    pass
+
+
+def step(x):
+    if x > 3:
+        raise OffTheMap(f"cell {x}")
+    return x
+"""
+
+
+def test_an_exception_class_of_the_targets_own(tmp_path):
+    """Its name is its ``__qualname__`` (the file says whose); formatting the integer into the
+    message fixes its value, a decision like any other: one raising path per cell."""
+    mod = module_from_source(tmp_path, CUSTOM, "custom_raise")
+    r = symseed.partition(mod.step, state={"x": range(0, 6)})
+    assert r.complete
+    line = line_of(CUSTOM, "raise OffTheMap")
+    assert [p.raises for p in r.raising] == [Raised("OffTheMap", f"cell {x}", mod.__file__, line)
+                                             for x in (4, 5)]
+    check_raising(r, mod.step)
+
+
 # --------------------------------------------------------------------------- what does not count
 
 
@@ -341,7 +373,8 @@ def test_a_step_that_raises_only_sometimes_on_the_same_path_is_not_deterministic
             raise RuntimeError("odd call")
         return x
 
-    with pytest.raises(NondeterminismError, match="not deterministic"):
+    with pytest.raises(NondeterminismError, match=r"replaying the witness \(x=0.5\) returned "
+                                                  "where the run that found it raised RuntimeError"):
         symseed.partition(flaky, state={"x": (0.0, 1.0)})
 
 

@@ -300,9 +300,11 @@ class Explorer(ConcolicRunner):
         if isinstance(cut, DeadlineReached):
             self.counters.unvalidated += 1
         elif run.key != leaf.key or cut is not None or _kind(run.raised) != _kind(leaf.raised):
+            how = ("took a different path" if run.key != leaf.key or cut is not None else
+                   f"{_ended(run.raised)} where the run that found it {_ended(leaf.raised)}")
             raise NondeterminismError(
                 "the step function is not deterministic: replaying the witness "
-                f"{fmt_point(leaf.witness)}{fmt_action(self.fixed_action)} took a different path")
+                f"{fmt_point(leaf.witness)}{fmt_action(self.fixed_action)} {how}")
         else:
             try:
                 returns = self._replay_plain(leaf)
@@ -342,6 +344,10 @@ class Explorer(ConcolicRunner):
 
 def _kind(raised: Raised | None) -> str | None:
     return None if raised is None else raised.type
+
+
+def _ended(raised: Raised | None) -> str:
+    return "returned" if raised is None else f"raised {raised.type}"
 
 
 def concrete(x: Any) -> Any:

@@ -41,8 +41,9 @@ _STDLIB = _stdlib_dirs()
 
 @dataclass(frozen=True)
 class Raised:
-    """What a step raised on a path: the exception's type and message, and the file and line
-    of the innermost frame of the target's code on its traceback (the file relative to the
+    """What a step raised on a path: the exception's class name (``__qualname__``: the file
+    says whose) and message, and the file and line of the innermost frame of the target's code
+    on its traceback (the file relative to the
     working directory when inside it, else to the ``sys.path`` folder that holds it)."""
 
     type: str
@@ -68,7 +69,7 @@ def target_raise(e: BaseException) -> Raised | None:
     if frame is None:
         return None
     filename, line = frame
-    return Raised(_type_name(type(e)), _message(e), display_path(filename), line)
+    return Raised(type(e).__qualname__, _message(e), display_path(filename), line)
 
 
 def _target_frame(tb: TracebackType | None) -> tuple[str, int] | None:
@@ -110,20 +111,13 @@ def display_path(filename: str) -> str:
         return filename
     path = os.path.abspath(filename)
     for root in [os.getcwd(), *sorted(_path_roots(), key=len, reverse=True)]:
-        if path.startswith(os.path.join(root, "")):
+        if root != os.sep and path.startswith(os.path.join(root, "")):
             return os.path.relpath(path, root)
     return filename
 
 
 def _path_roots() -> list[str]:
-    return [os.path.abspath(p) for p in sys.path if p and os.path.isdir(p) and p != os.sep]
-
-
-def _type_name(cls: type) -> str:
-    """The exception type's name; qualified by its module unless a builtin."""
-    if cls.__module__ == "builtins":
-        return cls.__qualname__
-    return f"{cls.__module__}.{cls.__qualname__}"
+    return [os.path.abspath(p) for p in sys.path if p and os.path.isdir(p)]
 
 
 def _message(e: BaseException) -> str:
