@@ -82,8 +82,13 @@ def check_noise(noise: Any) -> float:
 
 def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAULT_K,
                method: str = "noise", noise: float | None = None, seed: int = 0,
-               replay: PathClassifier | bool = True, env_id: str | None = None) -> SeedSet:
+               replay: PathClassifier | bool = True, env_id: str | None = None,
+               include_raising: bool = False) -> SeedSet:
     """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON document.
+
+    Partitions whose path raises (``Partition.raises``) get no seeds, unless
+    ``include_raising``: an episode would start where the step raises. They are counted in
+    ``sampler["raising_excluded"]``.
 
     ``replay``: True confirms every sampled state by a run of the step function (the
     partitioning's own, or its target loaded again for one read from a file); a
@@ -99,6 +104,13 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
     if not part.partitions:
         raise UsageError(f"the partitioning of {part.target!r} has no partitions: "
                          "nothing to seed from (see its 'unknown' and 'truncated')")
+    seeded = [p for p in part.partitions if include_raising or p.raises is None]
+    if not seeded:
+        n = len(part.partitions)
+        which = (f"the only partition of {part.target!r} raises" if n == 1 else
+                 f"all {n} partitions of {part.target!r} raise")
+        raise UsageError(f"{which}: nothing to seed from (include_raising / --include-raising "
+                         "seeds them anyway)")
     svars, avars = part.state, part.action
     sym = [v for v in svars + avars if v.symbolic]
     # random draws of the step (inputs too): a seed keeps its witness's draw values, so it is a
@@ -118,8 +130,8 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
 
     seeds: list[Seed] = []
     counts = {"candidates": 0, "accepted": 0, "replay_mismatches": 0, "zero_measure": 0,
-              "delta_sat": 0}
-    for p in part.partitions:
+              "delta_sat": 0, "raising_excluded": len(part.partitions) - len(seeded)}
+    for p in seeded:
         pid = p.id
         witness = dict(p.witness)
         action_fixed = dict(p.action)
@@ -165,7 +177,8 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
                 continue
             seeds.append(_seed(pid, point, state_names, sym_actions, method, False))
     sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
-               "replayed": classifier is not None, **counts}
+               "replayed": classifier is not None, "include_raising": bool(include_raising),
+               **counts}
     if method == "walk":
         sampler["steps"] = WALK_STEPS
     return SeedSet(part, tuple(seeds), env_id or part.target_ref.env_id, sampler)
