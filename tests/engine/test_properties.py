@@ -447,19 +447,22 @@ def step(x, y):
 """
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="known engine bug: the branch x * y >= 2.0 (y > ~0.15) is counted "
-                          "infeasible; found by test_random_programs_exact_constants with "
-                          "another seed")
 def test_a_feasible_branch_found_by_the_properties_is_not_refuted():
     """Found by the exact-constants property (with another seed than the committed one): after
     x = (0.25 x + 3)^2, in [10.6, 14.1], the branch x * y >= 2 is taken for y above ~0.15 of
-    [-1.75, 0.25], but the analysis reports only the two partitions with y * x < 2, complete
-    (15 infeasible branches, no unknown), so the plain run at the state below takes a path
-    outside the partitions."""
+    [-1.75, 0.25]. The block query that closes a run's goals at once (any input leaving the path
+    at one of them) held the sqrt(-y) of the y < 0 branch in one disjunct, and z3's sqrt axiom,
+    asserted unguarded, made y <= 0 hold in all of them: the analysis reported only the two
+    partitions with y * x < 2, complete. Now the third (both loop tests false) is found, and
+    the partitions cover the box."""
     fn = function_from_source(MISSED_PATH_PROGRAM)
     r = symseed.partition(fn, state={"x": (1.0, 3.0), "y": (-1.75, 0.25)}, max_paths=2000,
                           timeout=20, seed=0)
     point = {"x": 2.776479860739671, "y": 0.17043614153699305}
     assert fn(**point)[0] == 2
-    assert r.classifier().classify(point) is not None
+    assert r.complete and not r.unknown and len(r.partitions) == 3
+    classify = r.classifier().classify
+    assert classify(point) is not None
+    rng = np.random.default_rng(0)
+    xs, ys = rng.uniform(1.0, 3.0, 300), rng.uniform(-1.75, 0.25, 300)
+    assert all(classify({"x": float(a), "y": float(b)}) is not None for a, b in zip(xs, ys))

@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 from symseed.core import ops, terms as T
 from symseed.seeding.condition import Condition, parse_smtlib
+from symseed.solvers import intervals
 from symseed.solvers.cvc5_backend import CVC5_FORMS, check_cvc5
 from symseed.solvers.evaluate import _values
 from symseed.solvers.fp_exact import FP_FORMS
@@ -167,7 +168,9 @@ def _boxes(t: T.Term, point: dict, r: float) -> dict[int, tuple[float, float]]:
     box: dict[int, tuple[float, float]] = {}
     for n in T.postorder([t]):
         if n.op == "const":
-            box[n.id] = (float(n.value), float(n.value))
+            f = float(n.value)
+            exact = isinstance(n.value, (bool, int)) or Fraction(f) == n.value
+            box[n.id] = (f, f) if exact else (np.nextafter(f, -math.inf), np.nextafter(f, math.inf))
         elif n.op == "var":
             p = point[n.args[0]]
             box[n.id] = (p, p) if n.sort == T.INT else (p - r, p + r)
@@ -207,19 +210,7 @@ def test_forms_agree_on_samples(name, data, x, y, k, r):
     else:
         if not any(n.op in ("floor", "idiv", "mod", "float32", "float16") for n in nodes):
             assert float(vec) == pytest.approx(float(value), rel=1e-6, abs=1e-6)
-        boxes = _boxes(t, point, r)
-        lo, hi = boxes[t.id]
-        assert lo <= float(value) <= hi, (T.to_infix(t), point, (lo, hi), value)
-        enc = ops.OPS[t.op].enclosure if t.op in ops.OPS else None
-        if enc is not None:  # the vectorised rigorous form, over the same operand boxes
-            kids = [np.array(b) for c in t.children() for b in boxes[c.id]]
-            if t.op == "pow":
-                kids = kids[:2] + [int(t.args[1].value)]
-            elif t.op in ops.names("round"):
-                kids = kids + [False]
-            with np.errstate(all="ignore"):
-                vl, vh = enc(*[k.reshape(1) if isinstance(k, np.ndarray) else k for k in kids])
-            assert vl[0] <= float(value) <= vh[0], (T.to_infix(t), point, (vl, vh), value)
+        _assert_enclosures_hold(t, point, r, value)
         if all(n.op in ops.LEAVES or ops.OPS[n.op].scalar is not None for n in nodes):
             sc = _scalar(t, point)
             if sc is not None and not any(n.op in ("floor", "idiv", "mod", "float16") for n in nodes):
@@ -227,6 +218,41 @@ def test_forms_agree_on_samples(name, data, x, y, k, r):
     assert _z3_agrees(t, point, value), (T.to_infix(t), point, value)
     if all(ops.OPS[n.op].cvc5 and ops.OPS[n.op].z3 == "exact" for n in nodes if n.op in ops.OPS):
         assert _cvc5_agrees(t, point, value), (T.to_infix(t), point, value)
+
+
+def _assert_enclosures_hold(t: T.Term, point: dict, r: float, value) -> None:
+    """The scalar enclosure and the vectorised one of ``t``'s op, over boxes of radius ``r``
+    around the point, hold the exact value."""
+    boxes = _boxes(t, point, r)
+    lo, hi = boxes[t.id]
+    assert lo <= value <= hi, (T.to_infix(t), point, (lo, hi), value)
+    enc = ops.OPS[t.op].enclosure if t.op in ops.OPS else None
+    if enc is not None:  # the vectorised rigorous form, over the same operand boxes
+        kids = [np.array(b) for c in t.children() for b in boxes[c.id]]
+        if t.op == "pow":
+            kids = kids[:2] + [int(t.args[1].value)]
+        elif t.op in ops.names("round"):
+            kids = kids + [False]
+        with np.errstate(all="ignore"):
+            vl, vh = enc(*[k.reshape(1) if isinstance(k, np.ndarray) else k for k in kids])
+        assert vl[0] <= value <= vh[0], (T.to_infix(t), point, (vl, vh), value)
+
+
+def test_enclosures_hold_the_exact_value_at_an_inexact_constant():
+    """Hypothesis found cos(23/14) (2.875 / 1.75, folded exactly) outside the vectorised
+    enclosure over the constant's box when that box was the float nearest 23/14 alone: the
+    enclosure was right for that float, the box did not hold the constant. cos(23/14) =
+    -0.0719984664843513485, cos(float(23/14)) = -0.0719984664843512852, 4.6 ulps apart."""
+    c = Fraction(23, 14)
+    t = T.mk_fn("cos", T.mk_div(T.mk_const(2.875), T.mk_const(1.75)))
+    assert t.args[0].value == c
+    value = _exact(t, {})
+    assert float(value) == -0.07199846648435135
+    lo, hi = _boxes(t, {}, 0.0)[t.args[0].id]
+    assert lo < c < hi and (lo, hi) == (np.nextafter(float(c), -1.0), np.nextafter(float(c), 2.0))
+    _assert_enclosures_hold(t, {}, 0.0, value)
+    elo, ehi = intervals.enclosures([t], {})[t.id]  # the engine's, whose constants are widened
+    assert elo <= value <= ehi
 
 
 def _scalar(t: T.Term, point: dict) -> float | None:
@@ -306,3 +332,30 @@ def test_rounded_forms_bound_their_error(t, x, y):
         else:
             exact[n.id] = ops.OPS[n.op].exact(*[exact[c.id] for c in n.children()])
     assert abs(exact[t.id] - Fraction(r)) <= Fraction(e)
+
+
+_WITH_SIDE = sorted(n for n, op in ops.OPS.items() if op.kind in NUMERIC_KINDS)
+
+
+@pytest.mark.parametrize("name", _WITH_SIDE)
+@settings(max_examples=10, deadline=None)
+@given(x=st.floats(-4, 4), y=st.floats(-4, 4))
+def test_side_conditions_leave_the_operands_free(name, x, y):
+    """A node's side conditions (z3's axioms, the float shadows' bounds) are asserted for the
+    whole query wherever the node occurs, also in a disjunct or an ``ite`` arm that the solution
+    does not take: they must hold for any operand values, outside the op's domain too (an
+    unguarded sqrt axiom made ``sqrt(-y)`` assert ``y <= 0`` and refuted a feasible branch)."""
+    from symseed.solvers.float_shadow import _Shadows
+
+    vx, vy = T.mk_var("x", T.REAL), T.mk_var("y", T.REAL)
+    t = T.mk(name, *_args(name, vx, vy))
+    tr = Z3Translator(z3.Context())
+    tr.add_nodes([_encode_node(n) for n in T.postorder([t])])
+    shadows = _Shadows(tr)
+    shadows.build(t.id)
+    fixed = [tr.vars[v] == z3.RealVal(Fraction(p), tr.ctx) for v, p in (("x", x), ("y", y))
+             if v in tr.vars]
+    s = z3.Solver(ctx=tr.ctx)
+    s.set("timeout", 5000)
+    s.add(fixed + [ax for axs in tr.axioms.values() for ax in axs] + shadows.side)
+    assert s.check() == z3.sat, (name, x, y)

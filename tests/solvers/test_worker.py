@@ -115,3 +115,51 @@ def test_fresh_sessions_give_the_same_answer_and_model():
             got = s.check(q, 0.5)
             outs.append((got.status, tuple(sorted(got.model.items()))))
     assert len(set(outs)) == 1 and outs[0][0] == "sat"
+
+
+# a sqrt whose argument may be negative where the query does not use it: in a disjunct (the
+# block query of solver_chain.close_block, 'leave the path at one of these goals') or an ite arm
+_SQRT_NEG_Y = T.mk_fn("sqrt", T.mk_neg(y))
+_Y_BOX = [lit("ge", y, -1.0), lit("le", y, 1.0)]
+#: sat only at y > 0.5: the sqrt disjunct (behind its domain test, as a run records it) needs y < -4
+_OR_SQRT = _Y_BOX + [T.mk_or(lit("gt", y, 0.5), T.mk_and(lit("ge", T.mk_neg(y), 0.0),
+                                                         lit("gt", _SQRT_NEG_Y, 2.0)))]
+
+
+def test_a_sqrt_in_a_disjunct_does_not_confine_its_argument_in_the_other():
+    """Found by the exact-constants property: sqrt(t)'s axiom s * s == t, asserted for the whole
+    query, made t >= 0 hold everywhere, and the block query refuted a feasible branch (x * y >= 2
+    for y > 0 next to a sqrt(-y) of the abs(y) < 0 branch)."""
+    with SolverProcess() as s:
+        answers = [s.check(_OR_SQRT, 1.0), s.check_refined(_OR_SQRT, 1.0),
+                   s.check_float(_OR_SQRT, 1.0, {"wy": (-1.0, 1.0)})]
+    assert [a.status for a in answers] == ["sat", "sat", "sat"]
+    assert all(a.model["wy"] > Fraction(1, 2) for a in answers)
+
+
+def test_a_sqrt_in_the_arm_an_ite_does_not_take_does_not_confine_its_argument():
+    pick = T.mk_ite(lit("gt", y, 0.0), y, _SQRT_NEG_Y)
+    q = _Y_BOX + [lit("gt", y, 0.0), lit("gt", pick, 0.5)]
+    with SolverProcess() as s:
+        a = s.check(q, 1.0)
+    assert a.status == "sat" and a.model["wy"] > Fraction(1, 2)
+
+
+def test_a_float_shadow_of_sqrt_does_not_confine_later_queries():
+    """The float shadows' side conditions stay asserted for every later query of the analysis:
+    once sqrt(-y) had a shadow, no later float64 check could hold a positive y."""
+    with SolverProcess() as s:
+        s.check_float(_OR_SQRT, 1.0, {"wy": (-1.0, 1.0)})
+        later = s.check_float(_Y_BOX + [lit("gt", y, 0.5)], 1.0, {"wy": (-1.0, 1.0)})
+    assert later.status == "sat" and later.model["wy"] > Fraction(1, 2)
+
+
+def test_sqrt_stays_exact_on_its_domain():
+    s2 = T.mk_fn("sqrt", y)
+    with SolverProcess() as s:
+        exact = s.check(_Y_BOX + [lit("ge", y, 0.0), lit("eq", s2, 0.5)], 1.0)
+        negative_root = s.check(_Y_BOX + [lit("ge", y, 0.0), lit("lt", s2, 0.0)], 1.0)
+        floats = s.check_float(_Y_BOX + [lit("ge", y, 0.25), lit("lt", s2, 0.49)], 1.0,
+                               {"wy": (-1.0, 1.0)})
+    assert exact.status == "sat" and exact.model["wy"] == Fraction(1, 4)
+    assert negative_root.status == "unsat" and floats.status == "unsat"

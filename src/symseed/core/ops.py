@@ -20,7 +20,8 @@ An entry (:class:`Op`) holds what each consumer needs of its operation:
 * ``infix`` / ``prec`` / ``style``: its spelling in readable text (:func:`symseed.core.terms.to_infix`),
   ``smtlib``: its SMT-LIB head (:func:`symseed.core.terms.to_smtlib` and its inverse
   :func:`symseed.seeding.condition.parse_smtlib`);
-* ``z3`` (how z3 encodes it: exactly, by exact axioms on a fresh constant (``sqrt``), by its
+* ``z3`` (how z3 encodes it: exactly, by exact axioms on a fresh constant (``sqrt``, on its
+  domain; axioms hold for any operands, since they are asserted wherever the node occurs), by its
   error bound (rounding), or abstracted to its ``image``), ``cvc5`` (does cvc5 encode it),
   ``ieee`` (does it have an exact IEEE 754 float64 counterpart, :mod:`symseed.solvers.fp_exact`).
 

@@ -17,7 +17,7 @@ from typing import Any
 import z3
 
 from symseed.core import ops
-from symseed.solvers.z3_backend import Z3_FORMS, Z3Translator, model_values
+from symseed.solvers.z3_backend import Z3_FORMS, Z3Translator, model_values, sqrt_axiom
 
 _U = Fraction(1, 2**53)
 #: absolute error allowance of every rounding: 2^-1074 (the subnormal spacing) is the least that
@@ -136,7 +136,7 @@ class _Shadows:
         elif op == "sqrt":  # correctly rounded in IEEE 754
             s = self._fresh(nid, "sqrt")
             x = r(kids[0])
-            self._add_side(nid, [s >= 0, s * s == x])
+            self._add_side(nid, [sqrt_axiom(s, x)])  # (asserted for every query after)
             e = self._rounded(nid, s)
         else:  # transcendental of the float argument: its range, refined like the real query's
             s = self._fresh(nid, op)

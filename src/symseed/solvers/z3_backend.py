@@ -3,7 +3,8 @@
 Runs inside the solver worker process. ``cos(t)`` becomes a fresh real in [-1, 1] (with
 sin^2 + cos^2 = 1 when both appear on the same argument), ``exp(t)`` a positive real, and so on:
 a sound over-approximation, so UNSAT is a proof of infeasibility while a model still has to be
-validated by running the program. ``sqrt`` and ``floor`` are encoded exactly.
+validated by running the program. ``sqrt`` and ``floor`` are encoded exactly (``sqrt`` on
+its domain: of a negative argument nothing is said).
 """
 
 from __future__ import annotations
@@ -125,9 +126,16 @@ def _cmp(f: Callable[[Any, Any], Any]) -> _Build:
     return build
 
 
+def sqrt_axiom(s: Any, x: Any) -> Any:
+    """What ``s = sqrt(x)`` says, asserted wherever the term occurs: only under ``x >= 0``.
+    Unguarded, ``s * s == x`` would assert ``x >= 0`` for the whole query, also where the
+    sqrt sits in a disjunct or an ``ite`` arm that the solution does not take."""
+    return z3.Implies(x >= 0, z3.And(s >= 0, s * s == x))
+
+
 def _sqrt(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
     s = z3.Real(f"sqrt!{nid}", tr.ctx)
-    tr.axioms[nid] = [s >= 0, s * s == tr._real(xs[0])]
+    tr.axioms[nid] = [sqrt_axiom(s, tr._real(xs[0]))]
     return s
 
 
