@@ -108,3 +108,48 @@ def test_contraction_rounds_integer_bounds_inward_and_sees_empty_integer_ranges(
     assert got is not None and got["ik"] == (4, 10)
     both = [T.mk_cmp("gt", k, T.mk_const(3)), T.mk_cmp("lt", T.mk_mul(k, T.mk_const(2)), T.mk_const(8))]
     assert intervals.contract(both, box) is None
+
+
+k = T.mk_var("ik", T.INT)
+j = T.mk_var("ij", T.INT)
+INT_BOX = {"ik": (-3.0, 4.0), "ij": (1.0, 6.0)}
+
+
+def test_an_integer_term_s_enclosure_has_integer_ends():
+    """Issue 18: the enclosures' outward widening gave x - 1 over x in [1, 6] the lower end
+    -5e-324, so the bound check x - 1 < 0 was never refuted without a solver."""
+    below = T.mk_cmp("lt", T.mk_sub(j, T.mk_const(1)), T.mk_const(0))
+    assert intervals.enclosures([below], INT_BOX)[below.args[0].id] == (0.0, 5.0)
+    assert intervals.decide(below, INT_BOX) is False
+    assert intervals.decide(T.mk_cmp("le", T.mk_mul(j, T.mk_const(5)), T.mk_const(30)), INT_BOX) is True
+
+
+@st.composite
+def int_literals(draw):
+    def term(depth: int) -> T.Term:
+        if depth == 0 or draw(st.booleans()):
+            return draw(st.sampled_from([k, j, T.mk_const(draw(st.integers(-4, 7)))]))
+        op = draw(st.sampled_from(["add", "sub", "mul", "neg", "idiv", "mod", "floor"]))
+        a = term(depth - 1)
+        if op == "neg":
+            return T.mk_neg(a)
+        if op == "floor":  # a real quotient, floored: an integer term of real operands
+            return T.mk_floor(T.mk_div(a, T.mk_const(draw(st.sampled_from([2, 3, -4])))))
+        b = T.mk_const(draw(st.sampled_from([2, 3, -4]))) if op in ("idiv", "mod") else term(depth - 1)
+        return {"add": T.mk_add, "sub": T.mk_sub, "mul": T.mk_mul, "idiv": T.mk_idiv, "mod": T.mk_mod}[op](a, b)
+
+    t = term(3)
+    return T.mk_cmp(draw(st.sampled_from(["lt", "le", "gt", "ge", "eq", "ne"])), t,
+                    T.mk_const(draw(st.integers(-6, 9))))
+
+
+@settings(max_examples=150, deadline=None)
+@given(int_literals())
+def test_decide_is_right_on_integer_literals_at_every_point_of_an_integer_box(lit):
+    if lit.is_const:
+        return
+    verdict = intervals.decide(lit, INT_BOX)
+    truth = {bool(_values([lit], {"ik": a, "ij": b}, is_np=False)[lit.id])
+             for a in range(-3, 5) for b in range(1, 7)}
+    if verdict is not None:
+        assert truth == {verdict}, (T.to_infix(lit), verdict, truth)

@@ -16,7 +16,7 @@ import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from math import isfinite  # unpatched: an analysis patches math.* with its models
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -30,6 +30,9 @@ from symseed.engine.tree import DecisionTree, Goal
 from symseed.solvers import intervals, numeric
 from symseed.solvers.evaluate import batch_violation
 from symseed.solvers.worker import SolverProcess
+
+if TYPE_CHECKING:
+    from symseed.engine.finite_reach import IntegerGrid
 
 #: literals with more nodes than this are not tried by interval evaluation before the solver
 #: (it would cost a deep path its length squared)
@@ -83,6 +86,8 @@ class Search:
         self.lit_order: dict[int, list[T.Term] | None] = {}
         #: the box that the latest interval propagation left (``contracted_empty``)
         self.contracted: Bounds | None = None
+        #: the integer grids of ``finite_reach``, by the inputs' names (draws join the box)
+        self.grids: dict[tuple[str, ...], IntegerGrid] = {}
         #: draws the points of ``try_contracted`` (the numeric search keeps ``rng`` to itself)
         self.box_rng = np.random.default_rng([options.seed, zlib.crc32(stream), 2])
 

@@ -3,7 +3,8 @@
 Each strategy follows :data:`symseed.engine.reach.Strategy`: it reaches the goal, marks it, or
 leaves it to the next. The cheap ones come first: the next value of a multi-way branch
 (:func:`next_value`), a refutation by interval evaluation over the prefix's box
-(:func:`refute_by_intervals`); for large conditions with transcendental functions or float
+(:func:`refute_by_intervals`), over a small box of integers the path condition evaluated at its every
+point (:func:`enumerate_box`); for large conditions with transcendental functions or float
 rounding, a focused search and branch and prune (:func:`interval_search`,
 :mod:`.interval_reach`); once z3 has timed out, the numeric search before it
 (:func:`numeric_first`); last, always, the solver chain (:func:`.solver_chain.solve`).
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from symseed.engine import interval_reach
+from symseed.engine import finite_reach, interval_reach
 from symseed.engine.concolic import Key
 from symseed.engine.reach import (
     Done,
@@ -34,10 +35,12 @@ def plan(search: Search, goal: Goal, path: PathCondition) -> Iterator[Strategy]:
     """The strategies for ``goal``, in the order they are tried; each is asked for only when
     those before it left the goal open (so the tests below see the state of that moment)."""
     if goal.outcome is OTHER:
+        yield enumerate_box  # (exact where it applies: its points take the path, unlike the next's)
         if goal.node.term.op == "var":  # an input pinned to a value: enumerate the others
             yield next_value
     else:
         yield refute_by_intervals
+        yield enumerate_box
     if interval_reach.wanted(path.literals):  # large, nonlinear: beyond z3 and cvc5
         yield interval_search
     if search.struggling:  # z3 timed out before: the cheap numeric search goes first
@@ -78,6 +81,24 @@ def refute_by_intervals(search: Search, goal: Goal, path: PathCondition) -> Done
         return None
     search.tree.infeasible(goal)
     return Done()
+
+
+def enumerate_box(search: Search, goal: Goal, path: PathCondition) -> Done | None:
+    """Over a small box of integer inputs and an integer path condition: the condition
+    evaluated at every point of the box (:mod:`.finite_reach`) decides the goal, infeasible
+    when no point satisfies it, else reached by running one that does."""
+    grid = finite_reach.grid_of(search.space, search.grids)
+    points = finite_reach.decide(grid, search.tree, goal)
+    if points is None:
+        return None
+    if not points:
+        search.tree.infeasible(goal)
+        return Done()
+    base = {**search.space.initial_point(), **(goal.node.point or {})}  # the inputs off the grid
+    for p in points:
+        if (done := search.over(search.prober.try_point({**base, **p}, goal), goal)) is not None:
+            return done
+    return None
 
 
 def interval_search(search: Search, goal: Goal, path: PathCondition) -> Done | None:

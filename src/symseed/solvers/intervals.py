@@ -56,8 +56,16 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
         elif op == "var":
             iv[n.id] = tuple(box.get(n.args[0], (-inf, inf)))  # type: ignore[assignment]
         else:
-            iv[n.id] = ops.enclose(op, *[iv.get(c.id, (-inf, inf)) for c in n.children()])
+            lo, hi = ops.enclose(op, *[iv.get(c.id, (-inf, inf)) for c in n.children()])
+            iv[n.id] = _integral(lo, hi) if n.sort == T.INT else (lo, hi)
     return iv
+
+
+def _integral(lo: float, hi: float) -> tuple[float, float]:
+    """An integer term's enclosure without the widening's fringe: its values are integers, so
+    ``x - 1`` over x in [1, 6] is [0, 5], not [-5e-324, 5] (which left ``x - 1 < 0`` undecided)."""
+    ilo, ihi = (float(ceil(lo)) if isfinite(lo) else lo), (float(floor(hi)) if isfinite(hi) else hi)
+    return (ilo, ihi) if ilo <= ihi else (lo, hi)
 
 
 def contract(lits: list[T.Term], box: Mapping[str, tuple[float, float]],

@@ -1,0 +1,192 @@
+"""Goals over a small finite box of integers, decided by evaluating the path condition at every
+point of the box (the reach strategy :func:`symseed.engine.strategies.enumerate_box`; issue 18).
+
+When every input the goal's path condition mentions is an integer with finite bounds, the box
+has at most :data:`MAX_POINTS` points and the condition is integer arithmetic only (no real
+operation, no float rounding: its values are exact in int64 as in Python), the points where it
+holds are exactly the inputs that take the path. A goal without one is infeasible, with no
+solver asked; otherwise the first few of them are run (a run keeps a point only if it follows
+the path). Each literal is evaluated once over the whole box, its nodes' values kept by term
+id (terms are interned: a shared subterm is computed once per explorer); a prefix's mask is its
+parent's and its last literal's, kept by prefix; a pin's other values are one ``isin``."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable
+from fractions import Fraction
+
+import numpy as np
+
+from symseed.core import ops, terms as T
+from symseed.engine.concolic import Key, Point
+from symseed.engine.literals import below_any
+from symseed.engine.space import InputSpace
+from symseed.engine.tracer import OTHER, Pin
+from symseed.engine.tree import DecisionTree, Goal
+
+#: the most points of the integer box that are evaluated at once
+MAX_POINTS = 4096
+#: the most node values kept (MAX_POINTS * 8 bytes each at most) and prefix masks (MAX_POINTS
+#: bytes each); beyond, they are recomputed
+MAX_VALUES = 4096
+MAX_MASKS = 8192
+#: the points of the box that satisfy the condition tried before leaving the goal to the next
+#: strategy (a point that satisfies it exactly takes the path: the first one normally does)
+TRIES = 3
+#: int64 is exact for every node whose operands are at most this large
+_SAFE = 2**31
+
+_INT_OPS = frozenset({"var", "const", "add", "sub", "mul", "neg", "pow", "idiv", "mod", "ite"})
+_BOOL_OPS = frozenset({"const", "not", "and", "or", *ops.names("compare")})
+
+
+class IntegerGrid:
+    """Every point of the box of the finite integer inputs, and the values of terms over it."""
+
+    def __init__(self, space: InputSpace) -> None:
+        self.names = tuple(n for n, is_int, lo, hi in zip(space.box.names, space.box.integer,
+                                                          space.box.low, space.box.high)
+                           if is_int and math.isfinite(lo) and math.isfinite(hi))
+        ranges = [space.box_bounds[n] for n in self.names]
+        self.size = math.prod(int(hi) - int(lo) + 1 for lo, hi in ranges)
+        self.usable = 0 < self.size <= MAX_POINTS
+        self.points: dict[str, np.ndarray] = {}
+        if self.usable:
+            axes = [np.arange(int(lo), int(hi) + 1, dtype=np.int64) for lo, hi in ranges]
+            self.points = {n: a.ravel() for n, a in zip(self.names, np.meshgrid(*axes, indexing="ij"))}
+        self.box_names = space.box.names
+        #: term id -> its values over the grid, or None where int64 may not hold them exactly
+        self._values: dict[int, np.ndarray | None] = {}
+        #: term id -> whether a node below it is not integer arithmetic over the grid's inputs
+        self._foreign: dict[int, bool] = {}
+        #: path prefix -> where its path condition holds (None: the grid cannot tell)
+        self._masks: dict[Key, np.ndarray | None] = {(): np.ones(self.size, dtype=bool)}
+        #: pin prefix -> (how many of its outcomes are in, where the term takes one of them)
+        self._seen_at: dict[Key, tuple[int, np.ndarray]] = {}
+
+    def exact(self, lits: Iterable[T.Term]) -> bool:
+        """Whether every literal is integer arithmetic over the grid's inputs (no real op)."""
+        return not any(below_any(l, self._foreign, self._is_foreign) for l in lits)
+
+    def _is_foreign(self, n: T.Term) -> bool:
+        if n.op == "var":
+            return n.args[0] not in self.points
+        if n.sort == T.INT:
+            return n.op not in _INT_OPS
+        if n.sort == T.BOOL:
+            return n.op not in _BOOL_OPS
+        # a real: only an integer as a real, or a constant that is a float64 (``x < 2.5``:
+        # exact in float64 for integers below 2^53)
+        return not (n.op == "to_real" or (n.op == "const" and Fraction(float(n.value)) == n.value))
+
+    def prefix_mask(self, tree: DecisionTree, prefix: Key) -> np.ndarray | None:
+        """Where the path condition of ``prefix`` holds; None where the grid cannot tell."""
+        masks = self._masks
+        if prefix in masks:
+            return masks[prefix]
+        if len(masks) > MAX_MASKS:
+            masks.clear()
+            masks[()] = np.ones(self.size, dtype=bool)
+        i = len(prefix) - 1
+        while prefix[:i] not in masks:
+            i -= 1
+        mask = masks[prefix[:i]]
+        for j in range(i, len(prefix)):
+            if mask is not None:
+                lit = tree.literal_at(prefix, j)
+                held = self.holds([lit]) if self.exact([lit]) else None
+                mask = None if held is None else mask & held
+            masks[prefix[:j + 1]] = mask
+        return mask
+
+    def goal_mask(self, goal: Goal) -> np.ndarray | None:
+        """Where the goal's own outcome holds (a pin's OTHER: a value not seen at the node)."""
+        if goal.outcome is OTHER:
+            term = goal.node.term
+            v = self.value(term) if self.exact([term]) else None
+            return None if v is None else ~self._seen(goal, v)
+        lits = goal.literals()
+        return self.holds(lits) if self.exact(lits) else None
+
+    def _seen(self, goal: Goal, v: np.ndarray) -> np.ndarray:
+        """Where the pinned term takes a value already seen at the goal's node (kept by prefix
+        and updated with the values seen since: a table's pin has hundreds)."""
+        child = goal.node.child
+        known, seen = self._seen_at.get(goal.prefix, (0, np.zeros(self.size, dtype=bool)))
+        if known < len(child):
+            seen = seen.copy()
+            for o in itertools.islice(child, known, None):
+                if isinstance(o, Pin):
+                    seen |= v == o.value
+            self._seen_at[goal.prefix] = (len(child), seen)
+        return seen
+
+    def holds(self, lits: Iterable[T.Term]) -> np.ndarray | None:
+        """Where every literal (each :meth:`exact`) holds, point by point; None when a value
+        may exceed int64's exact range."""
+        mask = np.ones(self.size, dtype=bool)
+        for lit in lits:
+            v = self.value(lit)
+            if v is None:
+                return None
+            mask &= v
+        return mask
+
+    def value(self, t: T.Term) -> np.ndarray | None:
+        got = self._values.get(t.id, False)
+        if got is not False:
+            return got  # type: ignore[return-value]
+        if len(self._values) > MAX_VALUES:
+            self._values.clear()
+        for n in T.postorder([t], stop=self._values):  # type: ignore[arg-type]  # (ids: a dict works as the set)
+            if n.id not in self._values:
+                self._values[n.id] = self._compute(n)
+        return self._values[t.id]
+
+    def _compute(self, n: T.Term) -> np.ndarray | None:
+        if n.op == "var":
+            return self.points[n.args[0]]
+        if n.op == "const":
+            v = n.value
+            return np.full(self.size, float(v) if isinstance(v, Fraction) else v)
+        got = [self._values[c.id] for c in n.children()]
+        kids = [k for k in got if k is not None]
+        if len(kids) < len(got):
+            return None
+        if n.op == "pow":
+            k = int(n.args[1].value)
+            if int(np.abs(kids[0]).max(initial=0)) ** k > _SAFE:
+                return None
+            return np.asarray(kids[0] ** k)
+        with np.errstate(all="ignore"):  # (x // 0 is 0 in numpy: no run divides by 0 on the path)
+            out = np.asarray(ops.OPS[n.op].vector(*kids))
+        if n.sort == T.INT and out.size and int(np.abs(out).max()) > _SAFE:
+            return None  # (operands up to _SAFE keep every op below 2^63)
+        return out
+
+    def point(self, i: int) -> Point:
+        """The grid's inputs at its ``i``-th point."""
+        return {n: int(a[i]) for n, a in self.points.items()}
+
+
+def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:
+    """The explorer's grid for the current inputs (the box grows as random draws join)."""
+    g = grids.get(space.box.names)
+    if g is None:
+        g = grids[space.box.names] = IntegerGrid(space)
+    return g
+
+
+def decide(grid: IntegerGrid, tree: DecisionTree, goal: Goal) -> list[Point] | None:
+    """None when the grid cannot decide the goal; else the points (the first :data:`TRIES`; the
+    grid's inputs only) that satisfy its path condition, [] when none does (the goal is
+    infeasible)."""
+    if not grid.usable:
+        return None
+    mask = grid.prefix_mask(tree, goal.prefix)
+    own = None if mask is None else grid.goal_mask(goal)
+    if mask is None or own is None:
+        return None
+    return [grid.point(int(i)) for i in np.flatnonzero(mask & own)[:TRIES]]
