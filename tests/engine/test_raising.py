@@ -341,7 +341,7 @@ def test_symseeds_own_frames_are_not_the_targets():
     assert target_raise(_raised_in(str(REPO / "src" / "symseed" / "engine" / "proxy.py"))) is None
     env_file = REPO / "src" / "symseed" / "envs" / "safari_car.py"
     got = target_raise(_raised_in(str(env_file)))  # symseed's own environments are targets
-    assert got == Raised("KeyError", "'k'", "src/symseed/envs/safari_car.py", 2)
+    assert got == Raised("KeyError", "'k'", "symseed/envs/safari_car.py", 2)  # its module path
     assert target_raise(UsageError("symseed's own error")) is None
 
 
@@ -362,6 +362,20 @@ def test_display_path_is_relative_to_the_working_directory_or_sys_path():
     assert display_path(gym.__file__) == "gymnasium/__init__.py"
     assert display_path("<string>") == "<string>"
     assert display_path(math.__file__ if hasattr(math, "__file__") else sys.executable)
+
+
+def test_display_path_names_installed_modules_by_module_path_when_the_venv_is_in_the_cwd(
+        tmp_path, monkeypatch):
+    """In a clean clone the virtual environment is inside the working directory: a frame of
+    Gymnasium's read '.venv/lib/python3.11/site-packages/gymnasium/...'."""
+    site = tmp_path / "proj" / ".venv" / "lib" / "site-packages"
+    (site / "pkg").mkdir(parents=True)
+    (tmp_path / "proj" / "examples").mkdir()
+    monkeypatch.chdir(tmp_path / "proj")
+    monkeypatch.setattr(sys, "path", [str(tmp_path), "", str(tmp_path / "proj"), str(site)])
+    assert display_path(str(site / "pkg" / "mod.py")) == "pkg/mod.py"
+    assert display_path(str(tmp_path / "proj" / "examples" / "env.py")) == "examples/env.py"
+    assert display_path("/elsewhere/env.py") == "/elsewhere/env.py"
 
 
 def test_a_step_that_raises_only_sometimes_on_the_same_path_is_not_deterministic():

@@ -104,20 +104,25 @@ def _is_library(filename: str) -> bool:
 
 
 def display_path(filename: str) -> str:
-    """``filename`` relative to the working directory when inside it (as the user named the
-    target file), else relative to the longest ``sys.path`` folder holding it (a package's
-    module path, ``gymnasium/envs/...``), else as it is."""
+    """``filename`` relative to the longest ``sys.path`` folder holding it other than the
+    working directory (an installed package's module path, ``gymnasium/envs/...``, even when
+    the virtual environment lives inside the working directory), else relative to the working
+    directory when inside it (as the user named the target file), else as it is."""
     if filename.startswith("<"):  # <string>, <stdin>: code without a file
         return filename
     path = os.path.abspath(filename)
-    for root in [os.getcwd(), *sorted(_path_roots(), key=len, reverse=True)]:
+    cwd = os.getcwd()
+    for root in [*sorted(_path_roots(cwd), key=len, reverse=True), cwd]:
         if root != os.sep and path.startswith(os.path.join(root, "")):
             return os.path.relpath(path, root)
     return filename
 
 
-def _path_roots() -> list[str]:
-    return [os.path.abspath(p) for p in sys.path if p and os.path.isdir(p)]
+def _path_roots(cwd: str) -> list[str]:
+    """The ``sys.path`` folders, without the working directory and the folders above it (a
+    target file under the working directory is named from there)."""
+    roots = [os.path.abspath(p) for p in sys.path if p and os.path.isdir(p)]
+    return [r for r in roots if not cwd.startswith(os.path.join(r, "")) and r != cwd]
 
 
 def _message(e: BaseException) -> str:
