@@ -521,13 +521,7 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     The results table is rebuilt first from the runs' records (``records``, default
     ``RESULTS_DIR/records``), so the report always covers exactly the finished runs."""
     from symseed.experiments.results import read_table
-    from symseed.experiments.runner import (
-        load_sweep,
-        read_manifest,
-        results_table,
-        sweep_records,
-        write_table,
-    )
+    from symseed.experiments.runner import load_sweep, results_table, sweep_records, write_table
 
     rd = Path(results_dir)
     sweep = load_sweep(rd)
@@ -543,6 +537,42 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     groups = an.cells(runs)
     comps = [an.compare(pair, by_p) for pair, by_p in groups.items()]
     claims = an.claims(table)
+    files = write_figures(table, comps, groups, rd, od, records)
+    files.update(write_tables(sweep.name, comps, groups, claims, od))
+    md = [f"# Report: sweep `{sweep.name}`", ""]
+    if sweep.description:
+        md += [sweep.description, ""]
+    md += ["## How these results were made", ""]
+    md += provenance_section(rd, records, table, runs, command)
+    md += ["", "Per-run settings (RunConfig fields beyond env, algo, ratio and seed) are in "
+           "`sweep.yaml` and each run's `config.yaml`; the sweep:", "", "```yaml",
+           sweep.to_yaml().rstrip(), "```", ""]
+    md += ["## Method", "", *METHOD, ""]
+    md += ["## Verdicts on the paper's claims", ""]
+    for claim in claims:
+        md += [f"### {claim.text}", "", f"**{claim.verdict}**", ""]
+        md += [f"- {e}" for e in claim.evidence]
+        md.append("")
+    md += ["## Per environment x algorithm: 0% vs the best mixture", "",
+           "`std` = standard protocol, `10` = the paper's 10 states; mean [95% interval]; "
+           "Δ = best mixture − 0% [95% interval]; verdict from the adjusted interval.", "",
+           summary_table(comps), ""]
+    md += ["## Every ratio, every pair", ""]
+    for c in comps:
+        md += [f"### {_cell_title(c)}", "", full_table(c), ""]
+    if "visits_table" in files:
+        md += ["## Table I", "", files["visits_table"].read_text(), ""]
+    md += ["## Figures", ""]
+    md += [f"- {key}: ![{key}]({f.name})" for key, f in files.items() if f.suffix == ".png"]
+    md.append("")
+    files["report"] = od / "report.md"
+    atomic_write(files["report"], "\n".join(md))
+    return files
+
+
+def write_figures(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, Any],
+                  results_dir: Path, od: Path, records: str | Path | None) -> dict[str, Path]:
+    """Every figure the results allow, into ``od``; their paths by name."""
     files: dict[str, Path] = {}
     for proto in an.PROTOCOLS:
         f = plot_eval_reward(table, comps, groups, proto, od)
@@ -550,37 +580,27 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
             files[f"eval_reward_{proto}"] = f
     for pair in groups:
         if pair[0].endswith("SafariCar-v0") and pair[1] in ("cat-rl", "q-learning"):
-            f = plot_visits(rd, pair[0], pair[1], pair[2], od, records)
+            f = plot_visits(results_dir, pair[0], pair[1], pair[2], od, records)
             if f:
                 files[f"visits_{pair[1]}_{pair[2]}"] = f
-    f = success_over_training(table, comps, groups, od)
-    if f:
-        files["success_over_training"] = f
-    for key, f in (("success_by_ratio", plot_success_by_ratio(comps, od)),
+    for key, f in (("success_over_training", success_over_training(table, comps, groups, od)),
+                   ("success_by_ratio", plot_success_by_ratio(comps, od)),
                    ("officeworld_eval_reward", plot_officeworld_eval_reward(table, comps, od)),
                    ("officeworld_train_success",
                     plot_officeworld_train_success(table, comps, od))):
         if f:
             files[key] = f
+    return files
 
-    manifest: dict[str, Any] = read_manifest(rd) or {}
-    versions = {}
-    for k in ("symseed", "python", "numpy", "gymnasium", "stable_baselines3", "torch"):
-        col = f"version_{k}"
-        if col in table.column_names:
-            vals = sorted({v for v in table[col].to_pylist() if v is not None})
-            versions[k] = ", ".join(vals)
-    sessions = manifest.get("sessions", [])
-    from symseed.experiments.runner import git_commit
 
-    commit = git_commit()
-
-    summ = summary_table(comps)
-    files["summary"] = od / "summary.md"
-    atomic_write(files["summary"], summ)
-    files["headline"] = od / "headline.md"
+def write_tables(sweep_name: str, comps: list[an.Comparison],
+                 groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]],
+                 claims: list[an.Claim], od: Path) -> dict[str, Path]:
+    """The Markdown tables and comparisons.json, into ``od``; their paths by name."""
+    files = {"summary": od / "summary.md", "headline": od / "headline.md",
+             "summary_compact": od / "summary-compact.md"}
+    atomic_write(files["summary"], summary_table(comps))
     atomic_write(files["headline"], headline_table(comps))
-    files["summary_compact"] = od / "summary-compact.md"
     atomic_write(files["summary_compact"], compact_table(comps))
     t1 = visits_table(groups)
     if t1:
@@ -588,15 +608,22 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
         atomic_write(files["visits_table"], t1)
     files["comparisons"] = od / "comparisons.json"
     atomic_write(files["comparisons"], json.dumps(
-        {"schema": "symseed.report/1", "sweep": sweep.name,
+        {"schema": "symseed.report/1", "sweep": sweep_name,
          "pairs": [_comparison_json(c) for c in comps],
          "claims": [{"key": k.key, "text": k.text, "verdict": k.verdict, "evidence": k.evidence}
                     for k in claims]}, indent=1, allow_nan=True) + "\n")
+    return files
 
-    md: list[str] = [f"# Report: sweep `{sweep.name}`", ""]
-    if sweep.description:
-        md += [sweep.description, ""]
-    md += ["## How these results were made", ""]
+
+def provenance_section(results_dir: Path, records: str | Path | None, table: pa.Table,
+                       runs: Mapping[Any, an.RunMetrics], command: str | None) -> list[str]:
+    """How the results were made: each session's command and commit, the wall time, the
+    commits of the runs, the report's own command and commit, the versions."""
+    from symseed.experiments.runner import git_commit, read_manifest
+
+    manifest: dict[str, Any] = read_manifest(results_dir) or {}
+    sessions = manifest.get("sessions", [])
+    md = []
     for s in sessions:
         md.append(f"- `{' '.join(s.get('command', []))}` at commit `{s.get('commit')}`: "
                   f"{s.get('start')} to {s.get('end')}, "
@@ -605,62 +632,42 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
                   f"{s.get('runs_skipped')} already done"
                   + (f" ({s['note']})" if s.get("note") else ""))
     if sessions:
-        md.append(f"- total wall time of the sweep: {manifest.get('wall_seconds_total', 0):.0f} s "
-                  f"({manifest.get('wall_seconds_total', 0) / 60:.1f} min)")
-    md += provenance_lines(commits_of_runs(rd, records))
-    md.append(f"- report: `{command or f'symseed report {rd}'}`")
-    md.append(f"- symseed commit of this report: `{commit or 'unknown'}`")
+        total = manifest.get("wall_seconds_total", 0)
+        md.append(f"- total wall time of the sweep: {total:.0f} s ({total / 60:.1f} min)")
+    md += provenance_lines(commits_of_runs(results_dir, records))
+    md.append(f"- report: `{command or f'symseed report {results_dir}'}`")
+    md.append(f"- symseed commit of this report: `{git_commit() or 'unknown'}`")
+    versions = {}
+    for k in ("symseed", "python", "numpy", "gymnasium", "stable_baselines3", "torch"):
+        col = f"version_{k}"
+        if col in table.column_names:
+            versions[k] = ", ".join(sorted({v for v in table[col].to_pylist() if v is not None}))
     md.append("- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()))
-    n_runs = len(runs)
     total_cpu = sum(r.values.get("wall_seconds", 0.0) for r in runs.values())
-    md.append(f"- {n_runs} runs, {total_cpu:.0f} s of run time in total")
-    md += ["", "Per-run settings (RunConfig fields beyond env, algo, ratio and seed) are in "
-           "`sweep.yaml` and each run's `config.yaml`; the sweep:", "", "```yaml",
-           sweep.to_yaml().rstrip(), "```", ""]
-    md += ["## Method", "",
-           "- Every strategy of a pair has the same budget, hyperparameters, evaluation states and "
-           "seeds (run i of every ratio uses seed i).",
-           "- A mixture p starts an episode from a seed with probability p, else from its base: "
-           "`uniform` (over the state bounds, the paper's baseline) or `standard` (the "
-           "environment's own `reset()`, what users train from). Every comparison is made within "
-           "one base, against that base's 0%.",
-           "- Area under the curve (`auc_*`) = the mean over all evaluation points; `to_first_"
-           "success_*` / `to_90_success_*` = training episodes (or steps) at the first evaluation "
-           "point with success > 0 / >= 0.9, one evaluation interval past the budget when never "
-           "reached (lower is better); IQM = the interquartile mean over runs (in "
-           "comparisons.json).",
-           "- Final = the last evaluation point: greedy policy, `standard` = the environment's "
-           "own `reset()` from fixed seeds, `paper10` = the paper's 10 fixed uniform states.",
-           "- Intervals: 95% percentile bootstrap (scipy.stats.bootstrap, 4000 resamples) over "
-           "runs; differences and P(improvement) resample each group separately (stratified).",
-           "- Best mixture: the ratio strictly between 0 and 100% with the highest mean final "
-           "reward (average of both protocols). Verdicts on 'best mixture beats 0%' use a "
-           "Bonferroni-adjusted interval (1 - 0.05/k for k mixtures); *supported* = the whole "
-           "interval of the difference is above 0, *not supported* = it is at or below 0, "
-           "*inconclusive* = it contains 0.", ""]
-    md += ["## Verdicts on the paper's claims", ""]
-    for claim in claims:
-        md.append(f"### {claim.text}")
-        md.append("")
-        md.append(f"**{claim.verdict}**")
-        md.append("")
-        md += [f"- {e}" for e in claim.evidence]
-        md.append("")
-    md += ["## Per environment x algorithm: 0% vs the best mixture", "",
-           "`std` = standard protocol, `10` = the paper's 10 states; mean [95% interval]; "
-           "Δ = best mixture − 0% [95% interval]; verdict from the adjusted interval.", "", summ,
-           ""]
-    md += ["## Every ratio, every pair", ""]
-    for c in comps:
-        md += [f"### {_cell_title(c)}", "", full_table(c), ""]
-    if t1:
-        md += ["## Table I", "", t1, ""]
-    md += ["## Figures", ""]
-    for key, f in files.items():
-        if f.suffix == ".png":
-            md.append(f"- {key}: ![{key}]({f.name})")
-    md.append("")
-    files["report"] = od / "report.md"
-    atomic_write(files["report"], "\n".join(md))
-    return files
+    md.append(f"- {len(runs)} runs, {total_cpu:.0f} s of run time in total")
+    return md
 
+
+#: the report's Method section
+METHOD = (
+    "- Every strategy of a pair has the same budget, hyperparameters, evaluation states and "
+    "seeds (run i of every ratio uses seed i).",
+    "- A mixture p starts an episode from a seed with probability p, else from its base: "
+    "`uniform` (over the state bounds, the paper's baseline) or `standard` (the "
+    "environment's own `reset()`, what users train from). Every comparison is made within "
+    "one base, against that base's 0%.",
+    "- Area under the curve (`auc_*`) = the mean over all evaluation points; `to_first_"
+    "success_*` / `to_90_success_*` = training episodes (or steps) at the first evaluation "
+    "point with success > 0 / >= 0.9, one evaluation interval past the budget when never "
+    "reached (lower is better); IQM = the interquartile mean over runs (in "
+    "comparisons.json).",
+    "- Final = the last evaluation point: greedy policy, `standard` = the environment's "
+    "own `reset()` from fixed seeds, `paper10` = the paper's 10 fixed uniform states.",
+    "- Intervals: 95% percentile bootstrap (scipy.stats.bootstrap, 4000 resamples) over "
+    "runs; differences and P(improvement) resample each group separately (stratified).",
+    "- Best mixture: the ratio strictly between 0 and 100% with the highest mean final "
+    "reward (average of both protocols). Verdicts on 'best mixture beats 0%' use a "
+    "Bonferroni-adjusted interval (1 - 0.05/k for k mixtures); *supported* = the whole "
+    "interval of the difference is above 0, *not supported* = it is at or below 0, "
+    "*inconclusive* = it contains 0.",
+)
