@@ -12,6 +12,7 @@ HERE = str(Path(__file__).resolve().parent)
 if HERE not in sys.path:
     sys.path.insert(0, HERE)
 
+from sweep_tasks import tiny_sweep  # noqa: E402 (after the path)
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -27,22 +28,6 @@ def task() -> Any:
     from symseed.experiments.runner import agents_task
 
     return agents_task
-
-
-def tiny_sweep(name: str = "tiny") -> dict[str, Any]:
-    """2 environments x 2 mixtures x 2 runs, budgets of a fraction of a second per run."""
-    return {
-        "name": name,
-        "runs": 2,
-        "seed": 0,
-        "p_seeds": [0.0, 0.5],
-        "defaults": {"episodes": 20, "eval_every": 10, "eval_episodes": 2,
-                     "hyperparams": {"batch": 10}},  # eval_every >= the lockstep batch
-        "grid": [
-            {"envs": ["symseed/SafariCar-v0"], "algos": ["q-learning"]},
-            {"envs": ["symseed/OfficeWorld1-v0"], "algos": ["q-learning"]},
-        ],
-    }
 
 
 @pytest.fixture(scope="session")

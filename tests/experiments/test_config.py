@@ -8,11 +8,12 @@ from typing import Any
 
 import pytest
 import yaml
-from conftest import tiny_sweep
 
 from symseed.cli import main
 from symseed.experiments import SweepConfig, SweepConfigError, expand
 from symseed.experiments.config import run_id
+
+from sweep_tasks import tiny_sweep
 
 
 def _with(path: tuple[Any, ...], value: Any) -> dict[str, Any]:

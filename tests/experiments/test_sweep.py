@@ -16,13 +16,14 @@ from typing import Any
 import pyarrow.parquet as pq
 import pytest
 import yaml
-from conftest import tiny_sweep
 
 from symseed.errors import UsageError
 from symseed.experiments import LocalBackend, SweepConfig, expand, run_sweep
 from symseed.experiments.records import read_record, record_path
 from symseed.experiments.results import without_wall_time
 from symseed.experiments.runner import RUN_FILE, RUNS_DIR, git_commit
+
+from sweep_tasks import tiny_sweep
 
 
 def _group_gone(pgid: int, within: float) -> bool:
