@@ -31,9 +31,13 @@ StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 class VecDynamics(Protocol):
-    """One batched step of an environment (no time limit: the caller counts steps)."""
+    """One batched step of an environment (no time limit: the caller counts steps).
+
+    ``deterministic``: the step never draws from its ``rng`` (the evaluation may then roll out
+    the start states of both protocols together: the same results, half the iterations)."""
 
     n_actions: int
+    deterministic: bool
 
     def step(
         self, states: np.ndarray, actions: np.ndarray, rng: np.random.Generator
@@ -47,6 +51,8 @@ class VecDynamics(Protocol):
 
 
 class _NoTruncationSuccess:
+    deterministic = True
+
     def success_at_truncation(self, states: np.ndarray) -> np.ndarray:
         return np.zeros(len(states), dtype=bool)
 
@@ -108,6 +114,7 @@ class CartPoleDynamics:
     """Gymnasium's ``CartPoleEnv.step`` (euler integrator) over arrays; success = truncation."""
 
     n_actions = 2
+    deterministic = True
 
     def __init__(self) -> None:
         from gymnasium.envs.classic_control import CartPoleEnv
@@ -163,6 +170,7 @@ class TabulatedDynamics(_NoTruncationSuccess):
         if slip > 0.0 and perpendicular is None:
             raise ValueError("TabulatedDynamics: a slip needs the perpendicular(actions, coin) map")
         self.n_actions = n_actions
+        self.deterministic = slip == 0.0  # the slip is the only draw
         self.low = np.array(spec.low, dtype=np.int64)
         self.sizes = np.array(spec.high, dtype=np.int64) - self.low + 1
         n = int(np.prod(self.sizes))
@@ -200,6 +208,8 @@ class TabulatedDynamics(_NoTruncationSuccess):
 
 class GymDynamics:
     """Fallback: B Gymnasium instances (without their time limit), stepped one by one."""
+
+    deterministic = False  # reset seeds are drawn from the rng
 
     def __init__(self, make_env: Callable[[], gym.Env], batch: int,
                  get_state: Callable[[gym.Env], tuple], set_state: Callable[[gym.Env, Any], Any],

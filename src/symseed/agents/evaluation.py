@@ -161,11 +161,28 @@ class Evaluator:
                 r, ok = rollout_gym(learner, self.task, starts)
                 out.append(_summary(name, episode, step, r, ok))
         else:
-            for j, (name, states) in enumerate(
-                (("paper10", self.paper_states), ("standard", self.standard_states()))
-            ):
-                rng = np.random.default_rng([EVAL_NOISE_SEED, j])
-                r, ok = rollout_vec(learner, self.task, np.array(states, dtype=np.float64), rng)
+            protocols = (("paper10", self.paper_states), ("standard", self.standard_states()))
+            for name, r, ok in self._rollouts(learner, protocols):
                 out.append(_summary(name, episode, step, r, ok))
         self._count += 1
+        return out
+
+    def _rollouts(self, learner: Learner, protocols: tuple[tuple[str, tuple[tuple, ...]], ...]
+                  ) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """Each protocol's greedy episodes on the batched dynamics, with its own noise seed; on
+        dynamics that draw no noise, every protocol's starts in one lockstep rollout (each
+        episode is independent of the others: the same returns, fewer iterations)."""
+        dyn = self.task.dynamics
+        assert dyn is not None
+        starts = [np.array(states, dtype=np.float64) for _, states in protocols]
+        if getattr(dyn, "deterministic", False):
+            rng = np.random.default_rng([EVAL_NOISE_SEED, 0])  # never drawn from
+            r, ok = rollout_vec(learner, self.task, np.concatenate(starts), rng)
+            cuts = np.cumsum([len(s) for s in starts])[:-1]
+            return [(name, rs, oks) for (name, _), rs, oks
+                    in zip(protocols, np.split(r, cuts), np.split(ok, cuts))]
+        out = []
+        for j, ((name, _), s) in enumerate(zip(protocols, starts)):
+            r, ok = rollout_vec(learner, self.task, s, np.random.default_rng([EVAL_NOISE_SEED, j]))
+            out.append((name, r, ok))
         return out
