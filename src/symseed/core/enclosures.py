@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -35,11 +36,13 @@ _TWO_PI = 2 * math.pi  # float64 nearest 2*pi; the tests of extremum points belo
 
 
 def down(x: Arr) -> Arr:
-    return np.nextafter(x, -INF)
+    out: Arr = np.nextafter(x, -INF)
+    return out
 
 
 def up(x: Arr) -> Arr:
-    return np.nextafter(x, INF)
+    out: Arr = np.nextafter(x, INF)
+    return out
 
 
 def _fix_nan(lo: Arr, hi: Arr) -> tuple[Arr, Arr]:
@@ -179,7 +182,7 @@ def i_floor(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
     return np.floor(al), np.floor(ah)
 
 
-def rounder(dtype: type) -> tuple[Callable, Callable, Callable]:
+def rounder(dtype: type) -> tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]:
     def rnd(al: Arr, ah: Arr, widen: bool = False) -> tuple[Arr, Arr]:
         with np.errstate(over="ignore"):
             lo: Arr = al.astype(dtype)  # to nearest: monotone

@@ -12,6 +12,7 @@ import math
 import re
 from collections.abc import Callable, Iterable, Iterator
 from fractions import Fraction
+from typing import Any, NoReturn
 
 from symseed.core import ops
 
@@ -36,11 +37,11 @@ class Term:
     __slots__ = ("op", "args", "sort", "id", "_vars")
 
     op: str
-    args: tuple
+    args: tuple[Any, ...]
     sort: str
     id: int
 
-    def __init__(self, op: str, args: tuple, sort: str, id_: int) -> None:
+    def __init__(self, op: str, args: tuple[Any, ...], sort: str, id_: int) -> None:
         self.op = op
         self.args = args
         self.sort = sort
@@ -50,7 +51,7 @@ class Term:
     def __repr__(self) -> str:
         return f"Term({to_infix(self)})"
 
-    def __reduce__(self):  # terms travel to the solver worker as node tables, never pickled
+    def __reduce__(self) -> NoReturn:  # terms travel to the solver worker as node tables, never pickled
         raise TypeError("Term objects are not picklable; send node tables instead")
 
     @property
@@ -60,7 +61,8 @@ class Term:
     @property
     def value(self) -> ConstValue:
         assert self.op == "const"
-        return self.args[0]
+        value: ConstValue = self.args[0]
+        return value
 
     def variables(self) -> frozenset[str]:
         """Names of the variables this term depends on (iterative: terms can be deep)."""
@@ -96,7 +98,7 @@ class Term:
 
 
 _NO_VARS: frozenset[str] = frozenset()
-_TABLE: dict[tuple, Term] = {}
+_TABLE: dict[tuple[Any, ...], Term] = {}
 _NODES: list[Term] = []
 
 
@@ -122,7 +124,7 @@ def node(i: int) -> Term:
     return _NODES[i]
 
 
-def _intern(op: str, args: tuple, sort: str) -> Term:
+def _intern(op: str, args: tuple[Any, ...], sort: str) -> Term:
     key = (op, sort) + tuple(a.id if isinstance(a, Term) else (type(a).__name__, a) for a in args)
     t = _TABLE.get(key)
     if t is None:
@@ -237,7 +239,8 @@ def mk_neg(a: Term) -> Term:
     if a.is_const:
         return mk_const(-a.value)
     if a.op == "neg":
-        return a.args[0]
+        inner: Term = a.args[0]
+        return inner
     return _intern("neg", (a,), a.sort)
 
 
@@ -357,7 +360,8 @@ def _mk_not(a: Term) -> Term:
     if a.is_const:
         return mk_const(not a.value)
     if a.op == "not":
-        return a.args[0]
+        inner: Term = a.args[0]
+        return inner
     negation = ops.OPS[a.op].negation if a.op in ops.OPS else None
     if negation is not None and a.args[0].sort != BOOL:
         return _intern(negation, a.args, BOOL)
@@ -484,7 +488,7 @@ def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
 #: printed text under construction: a string, or a tuple of pieces (joined once, by
 #: :func:`_flat`, so that a long chain of operations costs text linear in its length, not
 #: quadratic as when each node's string copies its children's)
-Text = str | tuple
+Text = str | tuple[Any, ...]
 
 
 def _flat(text: Text) -> str:
