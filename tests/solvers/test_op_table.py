@@ -359,3 +359,20 @@ def test_side_conditions_leave_the_operands_free(name, x, y):
     s.set("timeout", 5000)
     s.add(fixed + [ax for axs in tr.axioms.values() for ax in axs] + shadows.side)
     assert s.check() == z3.sat, (name, x, y)
+
+
+def test_exact_integer_division_of_floors_exact_value():
+    """Found by the integer-box property: ``floor``'s exact value is an mpmath real, which has
+    no ``//``, so evaluating ``-(floor(ik / 2) // 2) < 0`` at ik = -3 raised a TypeError."""
+    import mpmath
+
+    from symseed.core import ops, terms as T
+    from symseed.solvers.evaluate import _values
+
+    assert ops.OPS["idiv"].exact(mpmath.floor(mpmath.mpf(-3) / 2), 2) == -1
+    assert ops.OPS["idiv"].exact(-7, 2) == -4 and isinstance(ops.OPS["idiv"].exact(-7, 2), int)
+    ik = T.mk_var("ik", T.INT)
+    lit = T.mk_cmp("lt", T.mk_neg(T.mk_idiv(T.mk_floor(T.mk_div(ik, T.mk_const(2))),
+                                           T.mk_const(2))),
+                  T.mk_const(0))
+    assert _values([lit], {"ik": -3}, is_np=False)[lit.id] is False  # -(-2 // 2) = 1 > 0

@@ -454,6 +454,14 @@ def _smt_pow(a: list[str]) -> str:  # a constant exponent: a product (SMT-LIB ha
     return "(* " + " ".join([a[0]] * int(a[1])) + ")"
 
 
+def _exact_idiv(a: Any, b: Any) -> Any:
+    """``a // b`` exactly: Python's on integers, the floor of the exact quotient otherwise (an
+    operand may be an mpmath real, ``floor``'s exact value, which has no ``//``)."""
+    if isinstance(a, int) and isinstance(b, int):
+        return a // b
+    return mpmath.floor(mpmath.mpf(a) / b)
+
+
 _TABLE: list[Op] = [
     replace(_binary("add", operator.add, "({0} + {1})", "+", "+", 4, interval=_iv_add, assoc=True,
                     ieee=True), rounded=_r_sum(1.0), enclosure=E.i_add, rule=BW.add),
@@ -463,8 +471,9 @@ _TABLE: list[Op] = [
                     ieee=True), rounded=_r_mul, enclosure=E.i_mul, rule=BW.mul),
     replace(_binary("div", operator.truediv, "({0} / {1})", "/", "/", 5, interval=_iv_div, ieee=True),
             enclosure=E.i_div, rule=BW.div),
-    _binary("idiv", operator.floordiv, "np.floor_divide({0}, {1})", "div", "//", 5,
-            np_fn=np.floor_divide, interval=_iv_idiv, scalar_src="({0} // {1})"),
+    replace(_binary("idiv", operator.floordiv, "np.floor_divide({0}, {1})", "div", "//", 5,
+                    np_fn=np.floor_divide, interval=_iv_idiv, scalar_src="({0} // {1})"),
+            exact=_exact_idiv),
     _binary("mod", operator.mod, "np.mod({0}, {1})", "mod", "%", 5, np_fn=np.mod, interval=_iv_mod,
             scalar_src="({0} % {1})"),
     Op("neg", 1, "arith", exact=operator.neg, vector=operator.neg, smtlib="-", infix="-", prec=6,
