@@ -118,6 +118,9 @@ class Target:
     function: Callable[..., Any] | None = None
     #: called after the analysis: raises if the runs changed what they share (env tables)
     verify: Callable[[], None] | None = None
+    #: an environment's step as a transition: ``call``'s output and the state the step left
+    #: (in the order of ``state``); None for a function target, whose output holds it
+    transition: Callable[[list[Any]], tuple[Any, list[Any]]] | None = None
 
 
 def load_function(spec: str) -> Callable[..., Any]:
@@ -243,6 +246,9 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     fresh = attributes.FreshCopies(template, layout.attrs)
 
     def call(args: list[Any]) -> Any:
+        return transition(args)[0]
+
+    def transition(args: list[Any]) -> tuple[Any, list[Any]]:
         e = fresh.copy()
         st, act = args[:n], args[n:]
         layout.write(e, st)
@@ -256,7 +262,8 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
             a = object_array([round_to(narrow, x) for x in act] if narrow else act)
         else:
             a = np.array(act, dtype=space.dtype)
-        return e.step(a)
+        out = e.step(a)
+        return out, layout.read(e)
 
     mods = []
     for cls in type(u).__mro__:
@@ -265,7 +272,8 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
             mods.append(m.__dict__)
     ref = TargetRef("env", env_id, tuple(implied.items()),
                     tuple(layout.attrs) if state_attrs is not None else None)
-    return Target(ref.label, call, mods, tuple(state), action, verify=fresh.verify)
+    return Target(ref.label, call, mods, tuple(state), action, verify=fresh.verify,
+                  transition=transition)
 
 
 def _creator(gym: Any, env_id: str) -> Callable[..., Any] | None:

@@ -94,6 +94,21 @@ class Layout:
             setattr(env, a.name, a.build(values[i:i + k]))
             i += k
 
+    def read(self, env: Any) -> list[Any]:
+        """The state values ``env`` holds, in the order of :attr:`variables` (what
+        :meth:`write` wrote, or what a step left there): plain numbers or proxies."""
+        if self.legacy:
+            return _flat(env.state)
+        return [x for a in self.attr_list for x in _flat(getattr(env, a.name))]
+
+
+def _flat(x: Any) -> list[Any]:
+    if isinstance(x, np.ndarray):
+        return list(x.ravel()) if x.ndim else [x[()]]
+    if isinstance(x, (tuple, list)):
+        return [y for e in x for y in _flat(e)]
+    return [x]
+
 
 def _with_dtype(x: Any, dtype: Any) -> Any:
     if dtype is None or not isinstance(x, SymNum) or np.dtype(dtype).kind != "f":

@@ -31,8 +31,10 @@ from symseed.partitioning import Partition, Partitioning, domain_problem, read_p
 SCHEMA = "symseed.seeds/1"
 #: how to get a good seed file, at the end of every reading error
 REWRITE_HINT = "write it again with `symseed seeds ... --json FILE` or SeedSet.save"
-ORIGINS = ("witness", "noise", "walk")
-Origin = Literal["witness", "noise", "walk"]
+ORIGINS = ("witness", "noise", "walk", "solved")
+Origin = Literal["witness", "noise", "walk", "solved"]
+#: the deepest plan a k-step seed may carry (:mod:`symseed.seeding.horizon`)
+MAX_HORIZON = 5
 
 
 @dataclass(frozen=True)
@@ -47,6 +49,12 @@ class Seed:
     #: True for a witness whose partition is ``delta-sat`` (the float program takes the path,
     #: the real-valued condition misses by delta)
     delta_sat: bool = False
+    #: a k-step seed (:mod:`symseed.seeding.horizon`): ``plan`` (``k`` action assignments)
+    #: reaches the goal from ``state`` at step ``k`` and not before, following the partitions
+    #: ``path`` (``path[0]`` is ``partition``); None on other seeds
+    k: int | None = None
+    plan: tuple[Mapping[str, float | int], ...] | None = None
+    path: tuple[int, ...] | None = None
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"partition": self.partition, "state": dict(self.state),
@@ -55,6 +63,10 @@ class Seed:
             out["action"] = dict(self.action)
         if self.delta_sat:
             out["delta_sat"] = True
+        if self.k is not None:
+            out["k"] = self.k
+            out["plan"] = [dict(a) for a in self.plan or ()]
+            out["path"] = list(self.path or ())
         return out
 
     @classmethod
@@ -63,17 +75,45 @@ class Seed:
 
 
 def read_seed(f: Field) -> Seed:
-    """``{"partition", "state", "origin"}``, optionally ``action`` and ``delta_sat``."""
+    """``{"partition", "state", "origin"}``, optionally ``action`` and ``delta_sat``, and
+    ``k``, ``plan``, ``path`` together (a k-step seed)."""
     pid = f["partition"].integer(minimum=0)
     state = f["state"].numbers()
     origin = _ORIGIN[f["origin"].choice(ORIGINS)]
     action = f.get("action")
     delta = f.get("delta_sat")
+    k, plan, path = read_plan(f, pid)
+    if origin == "solved" and k is None:
+        f["origin"].fail("is 'solved' only on a k-step seed (one with k, plan and path)")
     return Seed(pid, state, origin, (action.numbers() or None) if action is not None else None,
-                delta.boolean() if delta is not None else False)
+                delta.boolean() if delta is not None else False, k, plan, path)
 
 
-_ORIGIN: dict[str, Origin] = {"witness": "witness", "noise": "noise", "walk": "walk"}
+def read_plan(f: Field, pid: int) -> tuple[int | None, tuple[dict[str, float | int], ...] | None,
+                                           tuple[int, ...] | None]:
+    """A k-step seed's ``k`` (1 .. MAX_HORIZON), ``plan`` (k action assignments) and ``path``
+    (k partition ids, the first the seed's ``partition``): all three or none."""
+    given = [name for name in ("k", "plan", "path") if f.get(name) is not None]
+    if not given:
+        return None, None, None
+    if len(given) < 3:
+        missing = next(n for n in ("k", "plan", "path") if n not in given)
+        f.fail(f"has {', '.join(given)} but no {missing!r}: a k-step seed has k, plan and path")
+    k = f["k"].integer(minimum=1)
+    if k > MAX_HORIZON:
+        f["k"].fail(f"must be at most {MAX_HORIZON}")
+    plan = tuple(e.numbers() for e in f["plan"].elements())
+    path = tuple(e.integer(minimum=0) for e in f["path"].elements())
+    for name, seq in (("plan", plan), ("path", path)):
+        if len(seq) != k:
+            f[name].fail(f"has {len(seq)} entries, but k is {k}: one per step")
+    if path[0] != pid:
+        f["path"].elements()[0].fail(f"must be the seed's partition {pid}")
+    return k, plan, path
+
+
+_ORIGIN: dict[str, Origin] = {"witness": "witness", "noise": "noise", "walk": "walk",
+                              "solved": "solved"}
 
 
 def _stored(p: Partitioning | Mapping[str, Any]) -> Partitioning:
@@ -210,6 +250,7 @@ def read_seed_set(root: Field) -> SeedSet:
             f["partition"].fail("names no partition of the partitioning",
                                 f"its partition ids are {_ids(by_id)}")
         check_seed(f, seed, partitioning)
+        check_plan(f, seed, by_id)
         seeds.append(seed)
         read.append((f, seed))
     check_conditions(read, partitioning)
@@ -256,6 +297,20 @@ def check_seed(f: Field, seed: Seed, partitioning: Partitioning) -> None:
         check_assignment(f["action"], seed.action,
                          tuple(v for v in partitioning.action if v.symbolic), "symbolic action",
                          required=False)
+
+
+def check_plan(f: Field, seed: Seed, by_id: Mapping[int, Partition]) -> None:
+    """A k-step seed's path names partitions of the partitioning, and its plan's step ``j`` is
+    the action of partition ``path[j]`` (every enumerated action variable, its value)."""
+    if seed.path is None or seed.plan is None:
+        return
+    for j, (pid, action) in enumerate(zip(seed.path, seed.plan)):
+        if pid not in by_id:
+            f["path"].elements()[j].fail("names no partition of the partitioning",
+                              f"its partition ids are {_ids(by_id)}")
+        if dict(action) != dict(by_id[pid].action):
+            f["plan"].elements()[j].fail(f"must be the action {dict(by_id[pid].action)} of partition {pid} "
+                              f"(path[{j}])")
 
 
 def check_conditions(read: list[tuple[Field, Seed]], partitioning: Partitioning) -> None:
