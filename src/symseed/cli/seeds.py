@@ -60,6 +60,14 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     sp.add_argument("--include-raising", action="store_true",
                     help="seed the partitions whose path raises too (by default they get no "
                          "seeds: an episode would start where the step raises)")
+    sp.add_argument("--horizon", type=int, default=None, metavar="K",
+                    help="k-step seeds instead: states whose plan of k <= K actions reaches "
+                         "--goal at step k and not before, computed backward from the "
+                         "partitions, every plan replayed (K from 1 to 5; --k then counts the "
+                         "states sampled per piece besides its witness)")
+    sp.add_argument("--goal", default=None, metavar="success|terminated|reward>X",
+                    help="with --horizon: what a plan must reach (default success: "
+                         "info['is_success'] where the step gives it, else terminated)")
     sp.add_argument("--json", metavar="FILE",
                     help="write the seeds as JSON, schema symseed.seeds/1 ('-': stdout)")
     return sp
@@ -160,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
     from symseed.seeding.make import check_options
     from symseed.seeding.seedset import SeedSet
 
+    horizon = _horizon_options(args)
     check_options(args.k, args.method, args.noise)
     if args.seed < 0:
         raise UsageError(f"--seed must be a whole number >= 0, got {args.seed}")
@@ -185,6 +194,8 @@ def run(args: argparse.Namespace) -> int:
         if not source.partitions:
             raise UsageError(f"{target_label} has no partitions within the limits: nothing to "
                              "seed from")
+    if horizon is not None:
+        return _run_horizon(args, source, horizon, env_id, complete)
     classifier = source.classifier(load_target=True)
     seeds = make_seeds(source, k=args.k, method=args.method, noise=args.noise, seed=args.seed,
                        replay=classifier, env_id=env_id, include_raising=args.include_raising)
@@ -231,6 +242,64 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return EXIT_INCOMPLETE
     return EXIT_OK if complete and not failed else EXIT_INCOMPLETE
+
+
+def _horizon_options(args: argparse.Namespace) -> tuple[int, Any] | None:
+    """``--horizon K`` and ``--goal``, checked before anything is analysed (None: no
+    horizon)."""
+    from symseed.seeding.horizon import check_horizon, parse_goal
+
+    if args.horizon is None:
+        if args.goal is not None:
+            raise UsageError("--goal goes with --horizon K (k-step seeds)")
+        return None
+    if args.method != "noise":
+        raise UsageError("--horizon samples around each piece's witness by noise: drop "
+                         f"--method {args.method}")
+    return check_horizon(args.horizon), parse_goal(args.goal if args.goal is not None
+                                                   else "success")
+
+
+def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[int, Any],
+                 env_id: str | None, complete: bool) -> int:
+    from symseed.seeding.horizon import make_horizon_seeds
+    from symseed.seeding.seedset import SeedSet
+
+    k, goal = horizon
+    seeds = make_horizon_seeds(source, k, goal, per_piece=args.k, noise=args.noise,
+                               seed=args.seed, env_id=env_id)
+    report = seeds.sampler["horizon"]
+    if args.json:
+        data = seeds.to_json()
+        SeedSet.from_json(data)  # what is written must load back
+        _write_json(args.json, data)
+    out = sys.stderr if args.json == "-" else sys.stdout
+    if not args.quiet:
+        for line in horizon_lines(report):
+            print(line, file=out)
+    if not report["complete"]:
+        why = []
+        if not complete:
+            why.append("the partitioning is incomplete")
+        if report["unknown"]:
+            why.append(f"{len(report['unknown'])} pieces unknown (listed in the JSON)")
+        if report["leaves_bounds"]:
+            why.append(f"partitions {report['leaves_bounds']} may step out of the bounds")
+        print(f"symseed: incomplete k-step sets: {'; '.join(why)}", file=sys.stderr)
+        return EXIT_INCOMPLETE
+    return EXIT_OK if complete else EXIT_INCOMPLETE
+
+
+def horizon_lines(report: dict[str, Any]) -> list[str]:
+    """One line per depth: pieces feasible, unknown, refuted, seeds."""
+    lines = [f"k-step seeds to {report['goal']}, k = 1..{report['horizon']}:"]
+    for level in report["levels"]:
+        lines.append(f"  k={level['k']}: {level['seeds']} seeds in {level['feasible']} pieces; "
+                     f"{level['unknown']} unknown, {level['refuted']} refuted")
+    lines.append(f"{report['queries']} composed conditions decided, {report['replays']} plans "
+                 f"replayed, {report['sample_replay_failures']} sampled states whose plan did "
+                 "not replay (dropped)")
+    return lines
 
 
 def raising_report(partitioning: Partitioning, included: bool) -> list[str]:

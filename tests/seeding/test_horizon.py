@@ -1,0 +1,219 @@
+"""k-step seeds (``symseed seeds --horizon K``, :mod:`symseed.seeding.horizon`): golden sets on a
+step known by hand, every plan replayed on the real Gymnasium environments, the seed file's
+round trip through its typed reader, and bad input on the command line."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import pytest
+from horizon_toy import EXPECTED, step as toy_step
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+import symseed
+from symseed.cli import main
+from symseed.errors import FileFormatError, UsageError
+from symseed.partitioning import partition, partition_env
+from symseed.seeding import SeedSet
+from symseed.seeding.horizon import make_horizon_seeds, parse_goal
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def toy_part():
+    return partition(toy_step, state={"x": (0.0, 1.0)}, action={"a": [0, 1]})
+
+
+@pytest.fixture(scope="module")
+def toy_seeds(toy_part):
+    return make_horizon_seeds(toy_part, 3, "success", per_piece=8)
+
+
+def _plan_key(seed) -> tuple[int, ...]:
+    return tuple(int(a["a"]) for a in seed.plan)
+
+
+def _inside(x: float, low: float, high: float, closed: bool) -> bool:
+    return low <= x <= high if closed else low <= x < high
+
+
+# --------------------------------------------------------------------------- golden
+
+
+def test_toy_pieces_are_the_hand_computed_plans(toy_seeds):
+    report = toy_seeds.sampler["horizon"]
+    assert report["complete"] and report["unknown"] == [] and report["leaves_bounds"] == []
+    for k in (1, 2, 3):
+        plans = {_plan_key(s) for s in toy_seeds.seeds if s.k == k}
+        assert plans == set(EXPECTED[k]), k
+    assert [lv["feasible"] for lv in report["levels"]] == [2, 2, 4]
+
+
+def test_toy_seeds_lie_in_the_hand_computed_sets(toy_seeds):
+    for s in toy_seeds.seeds:
+        low, high, closed = EXPECTED[s.k][_plan_key(s)]
+        assert _inside(s.state["x"], low, high, closed), (s.k, s.plan, s.state)
+
+
+def test_a_state_reached_only_through_a_zero_measure_partition_is_seeded(toy_seeds):
+    """(0,) from x == 1: the partition a=0, x >= 1 is the single point x = 1 of the box."""
+    zero = [s for s in toy_seeds.seeds if s.k == 1 and _plan_key(s) == (0,)]
+    assert [s.state["x"] for s in zero] == [1.0]
+
+
+def test_reward_goal_and_terminated_goal(toy_part):
+    by_reward = make_horizon_seeds(toy_part, 2, "reward>0.5", per_piece=0)
+    by_term = make_horizon_seeds(toy_part, 2, "terminated", per_piece=0)
+    for got in (by_reward, by_term):
+        assert {(s.k, _plan_key(s)) for s in got.seeds} == {
+            (k, plan) for k in (1, 2) for plan in EXPECTED[k]}
+    none = make_horizon_seeds(toy_part, 2, "reward>1.5", per_piece=0)
+    assert none.seeds == () and none.sampler["horizon"]["complete"]
+
+
+def _toy_replay(state: float, plan) -> int | None:
+    """The step at which the plan first reaches the goal (plain runs of the step)."""
+    x = state
+    for j, a in enumerate(plan, start=1):
+        x, _reward, done = toy_step(x, int(a["a"]))
+        if done:
+            return j
+    return None
+
+
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(seed=st.integers(0, 2**16), noise=st.sampled_from([0.01, 0.05, 0.3]))
+def test_property_every_plan_replays(toy_part, seed, noise):
+    got = make_horizon_seeds(toy_part, 3, "success", per_piece=6, noise=noise, seed=seed)
+    assert got.seeds
+    for s in got.seeds:
+        assert _toy_replay(s.state["x"], s.plan) == s.k
+
+
+# --------------------------------------------------------------------------- real environments
+
+
+def _replay_on_env(env_id: str, seeds: SeedSet) -> None:
+    """The acceptance check: reset the real environment, set the seed's state, take the plan's
+    k actions; the goal (success) is reached at step k and not before."""
+    env = gym.make(env_id)
+    try:
+        for s in seeds.seeds:
+            env.reset(seed=0)
+            symseed.envs.set_state(env, tuple(s.state[n] for n in seeds.state_names))
+            reached = None
+            for j, action in enumerate(s.plan, start=1):
+                _obs, _r, terminated, _trunc, info = env.step(int(action["a"]))
+                if info.get("is_success", terminated):
+                    reached = j
+                    break
+            assert reached == s.k, (s.state, s.plan, reached)
+    finally:
+        env.close()
+
+
+def _env_seeds(env_id: str, horizon: int) -> SeedSet:
+    seeds = make_horizon_seeds(partition_env(env_id), horizon, "success", per_piece=3)
+    doc = json.loads(json.dumps(seeds.to_json()))
+    return SeedSet.from_json(doc)  # what a file holds, through the typed reader
+
+
+@pytest.mark.parametrize("env_id", ["symseed/SafariCar-v0", "MountainCar-v0"])
+def test_plans_replay_on_the_real_environment(env_id):
+    seeds = _env_seeds(env_id, 2)
+    assert {s.k for s in seeds.seeds} == {1, 2}
+    _replay_on_env(env_id, seeds)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", ["symseed/SafariCar-v0", "MountainCar-v0"])
+def test_plans_replay_on_the_real_environment_to_depth_5(env_id):
+    seeds = _env_seeds(env_id, 5)
+    assert {s.k for s in seeds.seeds} == {1, 2, 3, 4, 5}
+    _replay_on_env(env_id, seeds)
+
+
+# --------------------------------------------------------------------------- the file
+
+
+def test_round_trip_keeps_k_plan_and_path(toy_seeds):
+    doc = json.loads(json.dumps(toy_seeds.to_json()))
+    back = SeedSet.from_json(doc)
+    assert back.seeds == toy_seeds.seeds
+    assert back.to_json() == doc
+    assert all(s.k == len(s.plan) == len(s.path) and s.path[0] == s.partition
+               for s in back.seeds)
+
+
+def _broken(toy_seeds, edit):
+    doc = copy.deepcopy(toy_seeds.to_json())
+    target = next(s for s in doc["seeds"] if s["k"] == 2)
+    edit(target)
+    return doc
+
+
+@pytest.mark.parametrize(("edit", "says"), [
+    (lambda s: s.update(k=6), "k must be at most 5"),
+    (lambda s: s.update(k=0), "must be an integer >= 1"),
+    (lambda s: s["plan"].pop(), "plan has 1 entries, but k is 2"),
+    (lambda s: s["path"].pop(), "path has 1 entries, but k is 2"),
+    (lambda s: s.pop("plan"), "has k, path but no 'plan'"),
+    (lambda s: s["path"].__setitem__(0, (s["partition"] + 1) % 4), "must be the seed's partition"),
+    (lambda s: s["path"].__setitem__(1, 999), "names no partition"),
+    (lambda s: s["plan"][1].update(a=1 - s["plan"][1]["a"]), "must be the action"),
+    (lambda s: [s.pop(n) for n in ("k", "plan", "path")], "is 'solved' only on a k-step seed"),
+])
+def test_reader_refuses_a_bad_plan(toy_seeds, edit, says):
+    doc = _broken(toy_seeds, lambda s: (s.update(origin="solved"), edit(s)))
+    with pytest.raises(FileFormatError) as e:
+        SeedSet.from_json(doc, "f.json")
+    assert says in str(e.value), str(e.value)
+
+
+# --------------------------------------------------------------------------- the command line
+
+
+def _toy_argv(tmp_path: Path, *extra: str) -> list[str]:
+    return ["seeds", "tests/seeding/horizon_toy.py:step", "--state", "x=0:1", "--action",
+            "a=0,1", "--json", str(tmp_path / "k.json"), *extra]
+
+
+def test_cli_writes_a_k_step_seed_file(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(REPO)
+    assert main(_toy_argv(tmp_path, "--horizon", "3", "--k", "4")) == 0
+    out = capsys.readouterr().out
+    assert "k=3: " in out and "0 unknown" in out
+    seeds = SeedSet.load(tmp_path / "k.json")
+    assert {s.k for s in seeds.seeds} == {1, 2, 3}
+    for s in seeds.seeds:
+        assert _toy_replay(s.state["x"], s.plan) == s.k
+
+
+@pytest.mark.parametrize(("extra", "says"), [
+    (["--horizon", "0"], "the horizon must be a whole number from 1 to 5"),
+    (["--horizon", "-3"], "the horizon must be a whole number from 1 to 5"),
+    (["--horizon", "6"], "the horizon must be a whole number from 1 to 5"),
+    (["--horizon", "2", "--goal", "win"], "unknown goal 'win'"),
+    (["--horizon", "2", "--goal", "reward>inf"], "unknown goal 'reward>inf'"),
+    (["--goal", "success"], "--goal goes with --horizon K"),
+    (["--horizon", "2", "--method", "walk"], "drop --method walk"),
+])
+def test_cli_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, monkeypatch,
+                                                         extra, says):
+    monkeypatch.chdir(REPO)
+    assert main(_toy_argv(tmp_path, *extra)) == 2
+    err = capsys.readouterr().err
+    assert says in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "k.json").exists()
+
+
+def test_random_draws_and_continuous_actions_are_refused():
+    with pytest.raises(UsageError, match="enumerated"):
+        make_horizon_seeds(partition(toy_step, state={"x": (0.0, 1.0)},
+                                     action={"a": (0.0, 1.0)}), 1)
+    with pytest.raises(UsageError, match="unknown goal"):
+        parse_goal("reward<3")
