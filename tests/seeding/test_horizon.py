@@ -10,7 +10,6 @@ from pathlib import Path
 
 import gymnasium as gym
 import pytest
-from horizon_toy import EXPECTED, step as toy_step
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 import symseed
@@ -19,6 +18,8 @@ from symseed.errors import FileFormatError, UsageError
 from symseed.partitioning import partition, partition_env
 from symseed.seeding import SeedSet
 from symseed.seeding.horizon import make_horizon_seeds, parse_goal
+
+from horizon_toy import EXPECTED, step as toy_step
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -174,6 +175,39 @@ def test_reader_refuses_a_bad_plan(toy_seeds, edit, says):
     assert says in str(e.value), str(e.value)
 
 
+@pytest.mark.parametrize(("edit", "says"), [
+    (lambda h: h.update(horizon=6), "sampler.horizon.horizon must be at most 5"),
+    (lambda h: h.update(horizon=2), "must be a k-step seed with k <= 2"),
+    (lambda h: h.update(goal="win"), "sampler.horizon.goal is not valid (unknown goal 'win'"),
+    (lambda h: h["unknown"].append({"k": 1, "path": [0], "plan": [{"a": 0}], "reason": "r"}),
+     "cannot be true with unknown pieces"),
+    (lambda h: h.update(leaves_bounds=[0], complete=True), "cannot be true with unknown"),
+    (lambda h: h.update(complete=False) or h["unknown"].append(
+        {"k": 2, "path": [0], "plan": [{"a": 0}], "reason": "r"}), "one path entry and plan"),
+    (lambda h: h.pop("levels"), "sampler.horizon.levels is missing"),
+])
+def test_reader_refuses_a_bad_horizon_report(toy_seeds, edit, says):
+    doc = copy.deepcopy(toy_seeds.to_json())
+    edit(doc["sampler"]["horizon"])
+    with pytest.raises(FileFormatError) as e:
+        SeedSet.from_json(doc, "f.json")
+    assert says in str(e.value), str(e.value)
+
+
+def test_a_k_step_seed_file_validates_against_the_schema(toy_seeds):
+    from jsonschema import Draft202012Validator
+    from referencing import Registry, Resource
+
+    schemas = [json.loads((REPO / "docs" / "schemas" / f"{n}.schema.json").read_text())
+               for n in ("partitioning", "seeds")]
+    registry = Registry().with_resources([(s["$id"], Resource.from_contents(s)) for s in schemas])
+    validator = Draft202012Validator(schemas[1], registry=registry)
+    doc = json.loads(json.dumps(toy_seeds.to_json()))
+    assert [e.message for e in validator.iter_errors(doc)] == []
+    doc["seeds"][0].pop("plan")
+    assert validator.iter_errors(doc) and not validator.is_valid(doc)
+
+
 # --------------------------------------------------------------------------- the command line
 
 
@@ -212,6 +246,8 @@ def test_cli_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, monk
 
 
 def test_random_draws_and_continuous_actions_are_refused():
+    with pytest.raises(UsageError, match="deterministic step"):
+        make_horizon_seeds(partition_env("FrozenLake-v1", state_attr="s"), 1)
     with pytest.raises(UsageError, match="enumerated"):
         make_horizon_seeds(partition(toy_step, state={"x": (0.0, 1.0)},
                                      action={"a": (0.0, 1.0)}), 1)

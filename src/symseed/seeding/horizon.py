@@ -37,14 +37,13 @@ from symseed.engine.concolic import PathRunner
 from symseed.errors import UsageError
 from symseed.partitioning import Partition, Partitioning, PathClassifier
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
+from symseed.seeding.goals import Goal, check_horizon, parse_goal
 from symseed.seeding.make import check_noise
 from symseed.seeding.samplers import Box as SamplerBox, noise as noise_sampler
-from symseed.seeding.seedset import MAX_HORIZON, Seed, SeedSet
+from symseed.seeding.seedset import Seed, SeedSet
 from symseed.solvers import icp, numeric
 from symseed.targets import Target, load_target
 
-#: the goals ``--goal`` names (besides ``reward>X``)
-GOALS = ("success", "terminated")
 #: states sampled per piece besides its witness, by default
 DEFAULT_PER_PIECE = 5
 #: branch and prune budgets (boxes) of the two attempts at a composed condition: counts, so that
@@ -53,44 +52,6 @@ FIRST_BOXES = 2048
 SECOND_BOXES = 32_768
 #: candidates of one attempt that are replayed
 CANDIDATES = 16
-
-
-@dataclass(frozen=True)
-class Goal:
-    """What a plan must reach: the step's ``terminated``, its success (``info["is_success"]``
-    where the step gives it, else ``terminated``), or a reward above ``threshold``."""
-
-    kind: str
-    threshold: float | None = None
-
-    @property
-    def text(self) -> str:
-        return f"reward>{self.threshold!r}" if self.kind == "reward" else self.kind
-
-
-def parse_goal(text: Any) -> Goal:
-    """``success``, ``terminated`` or ``reward>X`` (X a finite number); UsageError otherwise."""
-    if not isinstance(text, str):
-        raise UsageError(f"the goal must be success, terminated or reward>X, got {text!r}")
-    if text in GOALS:
-        return Goal(text)
-    head, sep, rest = text.partition(">")
-    if head.strip() == "reward" and sep:
-        try:
-            x = float(rest)
-        except ValueError:
-            x = math.nan
-        if math.isfinite(x):
-            return Goal("reward", x)
-    raise UsageError(f"unknown goal {text!r}: use success, terminated or reward>X (X a finite "
-                     "number, e.g. reward>100)")
-
-
-def check_horizon(k: Any) -> int:
-    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= MAX_HORIZON:
-        raise UsageError(f"the horizon must be a whole number from 1 to {MAX_HORIZON} (deeper "
-                         f"goals need backward boxes, not implemented), got {k!r}")
-    return int(k)
 
 
 # --------------------------------------------------------------------------- the step
@@ -266,8 +227,10 @@ class Search:
     classifier: PathClassifier
     seed: int = 0
     transitions: list[Transition] = field(default_factory=list)
+    #: composed conditions decided, refuted, and skipped because their first two steps were
+    #: refuted together (:meth:`compatible`); plan replays
     counts: dict[str, int] = field(default_factory=lambda: {"queries": 0, "refuted": 0,
-                                                            "replays": 0})
+                                                            "pruned": 0, "replays": 0})
 
     def __post_init__(self) -> None:
         svars = self.step.partitioning.state
@@ -324,7 +287,10 @@ class Search:
             inside = self.bounds(t.next_state)
             values = dict(zip(self.box.names, t.next_state))
             for q in pieces:
-                if q.status == "infeasible" or not self.compatible(t, q.path[0]):
+                if q.status == "infeasible":
+                    continue
+                if not self.compatible(t, q.path[0]):
+                    self.counts["pruned"] += 1
                     continue
                 lits = (*t.literals, not_goal, *inside, *substitute(q.literals, values))
                 out.append(Piece((t.partition.id, *q.path), (t.partition.action, *q.plan), lits))

@@ -27,14 +27,13 @@ from symseed.engine.spec import Var
 from symseed.errors import UsageError
 from symseed.io import atomic_write
 from symseed.partitioning import Partition, Partitioning, domain_problem, read_partitioning
+from symseed.seeding.goals import MAX_HORIZON, parse_goal
 
 SCHEMA = "symseed.seeds/1"
 #: how to get a good seed file, at the end of every reading error
 REWRITE_HINT = "write it again with `symseed seeds ... --json FILE` or SeedSet.save"
 ORIGINS = ("witness", "noise", "walk", "solved")
 Origin = Literal["witness", "noise", "walk", "solved"]
-#: the deepest plan a k-step seed may carry (:mod:`symseed.seeding.horizon`)
-MAX_HORIZON = 5
 
 
 @dataclass(frozen=True)
@@ -257,6 +256,9 @@ def read_seed_set(root: Field) -> SeedSet:
     env = root.get("env_id")
     env_id = env.string() if env is not None and env.value is not None else None
     sampler = root.get("sampler")
+    report = sampler.get("horizon") if sampler is not None and sampler.value is not None else None
+    if report is not None:
+        check_horizon_report(report, by_id, read)
     return SeedSet(partitioning, tuple(seeds), env_id,
                    sampler.mapping() if sampler is not None and sampler.value is not None else {})
 
@@ -297,6 +299,39 @@ def check_seed(f: Field, seed: Seed, partitioning: Partitioning) -> None:
         check_assignment(f["action"], seed.action,
                          tuple(v for v in partitioning.action if v.symbolic), "symbolic action",
                          required=False)
+
+
+def check_horizon_report(f: Field, by_id: Mapping[int, Partition],
+                         read: list[tuple[Field, Seed]]) -> None:
+    """``sampler.horizon``, the account of a k-step seed set: its ``horizon`` (1 ..
+    MAX_HORIZON) bounds every seed's ``k``, its ``goal`` is one ``--goal`` takes, ``levels``
+    count pieces per depth, ``unknown`` lists the pieces neither replayed nor refuted (``k``,
+    ``path``, ``plan``, ``reason``), ``leaves_bounds`` the partitions whose next state may leave
+    the bounds, and ``complete`` is true only when both are empty."""
+    horizon = f["horizon"].integer(minimum=1)
+    if horizon > MAX_HORIZON:
+        f["horizon"].fail(f"must be at most {MAX_HORIZON}")
+    f["goal"].parsed(parse_goal)
+    for level in f["levels"].elements():
+        for name in ("k", "pieces", "feasible", "unknown", "refuted", "seeds"):
+            level[name].integer(minimum=0)
+    unknown = f["unknown"].elements()
+    for u in unknown:
+        k = u["k"].integer(minimum=1)
+        path = [e.integer(minimum=0) for e in u["path"].elements()]
+        plan = [e.numbers() for e in u["plan"].elements()]
+        u["reason"].string()
+        if not k <= horizon or len(path) != k or len(plan) != k:
+            u.fail(f"must have 1 <= k <= {horizon} and one path entry and plan entry per step")
+        if any(pid not in by_id for pid in path):
+            u["path"].fail("names a partition the partitioning does not have")
+    leaving = [e.integer(minimum=0) for e in f["leaves_bounds"].elements()]
+    complete = f["complete"].boolean()
+    if complete and (unknown or leaving):
+        f["complete"].fail("cannot be true with unknown pieces or partitions leaving the bounds")
+    for seed_field, seed in read:
+        if seed.k is None or seed.k > horizon:
+            seed_field.fail(f"must be a k-step seed with k <= {horizon}, the seed set's horizon")
 
 
 def check_plan(f: Field, seed: Seed, by_id: Mapping[int, Partition]) -> None:
