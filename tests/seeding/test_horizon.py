@@ -76,6 +76,13 @@ def test_reward_goal_and_terminated_goal(toy_part):
     assert none.seeds == () and none.sampler["horizon"]["complete"]
 
 
+def test_same_inputs_and_seed_give_the_same_seed_set(toy_part, toy_seeds):
+    again = make_horizon_seeds(toy_part, 3, "success", per_piece=8)
+    assert again.to_json() == toy_seeds.to_json()
+    other = make_horizon_seeds(toy_part, 3, "success", per_piece=8, seed=1)
+    assert other.seeds != toy_seeds.seeds
+
+
 def _toy_replay(state: float, plan) -> int | None:
     """The step at which the plan first reaches the goal (plain runs of the step)."""
     x = state

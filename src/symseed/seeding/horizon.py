@@ -50,7 +50,7 @@ DEFAULT_PER_PIECE = 5
 #: the same inputs give the same pieces under any load
 FIRST_BOXES = 2048
 SECOND_BOXES = 32_768
-#: candidates of one attempt that are replayed
+#: candidates of one branch and prune attempt that are replayed (certain boxes first)
 CANDIDATES = 16
 
 
@@ -130,8 +130,10 @@ class Step:
         runner = PathRunner(self._transition, self.partitioning.state, self.partitioning.action,
                             self.target.module_globals)
         run, out, cut = runner.run({**p.witness, **p.action})
-        if cut is not None or run.raised is not None or out is None:
-            raise UsageError(f"partition {p.id}'s witness did not replay to a returning path")
+        if (cut is not None or run.raised is not None or out is None
+                or (p.path and run.key != p.path)):
+            raise UsageError(f"partition {p.id}'s witness did not replay along its own path: "
+                             "the partitioning is not of this code")
         result, nxt = out
         outcome = outcome_of(result, self.env, len(self.names))
         return Transition(p, tuple(literals_of(p)), tuple(term_of(x) for x in nxt),
@@ -348,9 +350,7 @@ class Search:
         return False
 
     def _replays_one(self, piece: Piece, points: Any) -> bool:
-        for i, point in enumerate(points):
-            if i >= CANDIDATES:
-                break
+        for point in points:  # bounded: each search yields at most a few dozen points
             state = {n: point[n] for n in self.box.names}
             if self.replays(state, piece):
                 piece.status, piece.witness = "feasible", state
