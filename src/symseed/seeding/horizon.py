@@ -25,6 +25,7 @@ composed conditions grow with ``k`` (deeper goals need backward boxes, not done 
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -243,7 +244,7 @@ class Search:
         self.rng = np.random.default_rng([self.seed, 19])
         self._compatible: dict[tuple[int, int], bool] = {}
 
-    @property
+    @functools.cached_property
     def transitions_by_id(self) -> dict[int, Transition]:
         return {t.partition.id: t for t in self.transitions}
 
