@@ -252,6 +252,23 @@ def test_cli_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, monk
     assert not (tmp_path / "k.json").exists()
 
 
+def test_pieces_neither_replayed_nor_refuted_are_listed_unknown_and_exit_1(
+        tmp_path, capsys, monkeypatch):
+    """With no plan allowed to replay, nothing is feasible: every piece branch and prune cannot
+    refute is listed under unknown (and extended), none dropped; the command exits 1."""
+    from symseed.seeding import horizon
+
+    monkeypatch.setattr(horizon.Search, "replays", lambda self, state, piece: False)
+    monkeypatch.chdir(REPO)
+    assert main(_toy_argv(tmp_path, "--horizon", "2", "--quiet")) == 1
+    assert "incomplete k-step sets: 4 pieces unknown" in capsys.readouterr().err
+    report = SeedSet.load(tmp_path / "k.json").sampler["horizon"]
+    assert not report["complete"]
+    listed = {(u["k"], tuple(a["a"] for a in u["plan"])) for u in report["unknown"]}
+    assert listed == {(k, plan) for k in (1, 2) for plan in EXPECTED[k]}
+    assert [lv["unknown"] for lv in report["levels"]] == [2, 2]
+
+
 def test_random_draws_and_continuous_actions_are_refused():
     with pytest.raises(UsageError, match="deterministic step"):
         make_horizon_seeds(partition_env("FrozenLake-v1", state_attr="s"), 1)
