@@ -269,6 +269,16 @@ def test_pieces_neither_replayed_nor_refuted_are_listed_unknown_and_exit_1(
     assert [lv["unknown"] for lv in report["levels"]] == [2, 2]
 
 
+def test_a_step_given_as_a_python_function_needs_no_import():
+    def local_step(x, a):  # not importable by name: run as the partitioning holds it
+        return toy_step(x, a)
+
+    part = partition(local_step, state={"x": (0.0, 1.0)}, action={"a": [0, 1]})
+    got = make_horizon_seeds(part, 2, per_piece=0)
+    assert {(s.k, _plan_key(s)) for s in got.seeds} == {
+        (k, plan) for k in (1, 2) for plan in EXPECTED[k]}
+
+
 def test_random_draws_and_continuous_actions_are_refused():
     with pytest.raises(UsageError, match="deterministic step"):
         make_horizon_seeds(partition_env("FrozenLake-v1", state_attr="s"), 1)

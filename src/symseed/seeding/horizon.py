@@ -403,10 +403,7 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
         raise UsageError(f"states per piece must be a whole number >= 0, got {per_piece!r}")
     _check_supported(partitioning)
     ref = partitioning.target_ref
-    if ref.kind == "text":
-        raise UsageError(f"cannot replay plans of the target {partitioning.target!r}: it names "
-                         "no --env ID or module:function")
-    step = Step(partitioning, load_target(ref))
+    step = Step(partitioning, _step_target(partitioning))
     search = Search(step, goal, partitioning.classifier(load_target=True), seed)
     returning = [p for p in partitioning.partitions if p.raises is None]
     search.transitions = [step.symbolic(p, goal) for p in returning]
@@ -434,6 +431,19 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
     }
     return SeedSet(partitioning, tuple(seeds), env_id or ref.env_id,
                    {"method": "horizon", "replayed": True, "horizon": report})
+
+
+def _step_target(partitioning: Partitioning) -> Target:
+    """The step to run: a computed function partitioning's own; an environment's loaded again
+    (its runs need the state the step leaves in the environment); a file's target loaded."""
+    ref = partitioning.target_ref
+    if partitioning.runnable and ref.kind != "env":
+        assert partitioning._call is not None
+        return Target(partitioning.target, partitioning._call, list(partitioning._globals))
+    if ref.kind == "text":
+        raise UsageError(f"cannot replay plans of the target {partitioning.target!r}: it names "
+                         "no --env ID or module:function")
+    return load_target(ref)
 
 
 def _check_supported(partitioning: Partitioning) -> None:
