@@ -234,6 +234,17 @@ def test_cli_writes_a_k_step_seed_file(tmp_path, capsys, monkeypatch):
         assert _toy_replay(s.state["x"], s.plan) == s.k
 
 
+def test_cli_from_a_saved_partitioning(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(REPO)
+    part = tmp_path / "part.json"
+    assert main(["partition", *_toy_argv(tmp_path)[1:-2], "--json", str(part), "--quiet"]) == 0
+    assert main(["seeds", "tests/seeding/horizon_toy.py:step", "--from", str(part),
+                 "--horizon", "2", "--json", str(tmp_path / "k.json"), "--quiet"]) == 0
+    seeds = SeedSet.load(tmp_path / "k.json")
+    assert {(s.k, _plan_key(s)) for s in seeds.seeds} == {
+        (k, plan) for k in (1, 2) for plan in EXPECTED[k]}
+
+
 @pytest.mark.parametrize(("extra", "says"), [
     (["--horizon", "0"], "the horizon must be a whole number from 1 to 5"),
     (["--horizon", "-3"], "the horizon must be a whole number from 1 to 5"),
