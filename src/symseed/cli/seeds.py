@@ -296,9 +296,10 @@ def horizon_lines(report: dict[str, Any]) -> list[str]:
     for level in report["levels"]:
         lines.append(f"  k={level['k']}: {level['seeds']} seeds in {level['feasible']} pieces; "
                      f"{level['unknown']} unknown, {level['refuted']} refuted")
-    lines.append(f"{report['queries']} composed conditions decided, {report['replays']} plans "
-                 f"replayed, {report['sample_replay_failures']} sampled states whose plan did "
-                 "not replay (dropped)")
+    lines.append(f"{report['queries']} composed conditions decided ({report['pruned']} more "
+                 f"refuted by their first two steps), {report['replays']} plans replayed, "
+                 f"{report['sample_replay_failures']} sampled states whose plan did not replay "
+                 "(dropped)")
     return lines
 
 

@@ -10,9 +10,11 @@ terms at every input, so they hold on the whole partition.
 A *piece* of depth ``k`` is a sequence of partitions ``(i_1, ..., i_k)`` with its composed
 condition over the start state: ``C_i1(s) && !G_i1(s) && bounds(f_i1(s)) && P(f_i1(s))``, where
 ``P`` is the condition of the piece ``(i_2, ..., i_k)`` of depth ``k - 1`` (depth 1:
-``C_i(s) && G_i(s)``). Its states are exactly those from which the plan ``(a_i1, ..., a_ik)``
-follows those partitions and reaches the goal at step ``k`` and not before. Every sequence is
-tried, so a state reachable only through zero-measure partitions is in some piece.
+``C_i(s) && G_i(s)``). Over the reals, its states are those from which the plan
+``(a_i1, ..., a_ik)`` follows those partitions and reaches the goal at step ``k`` and not before
+(a float64 run may differ at a boundary by rounding: what counts is the replay, below). Every
+sequence is tried, so a state reachable only through zero-measure partitions is in some piece. A
+partition whose path raises is no transition (the run ends there).
 
 Each composed condition is decided by branch and prune (:mod:`symseed.solvers.icp`, whose
 enclosures hold the program's float64 values: every box pruned proves that no float64 run
@@ -39,7 +41,7 @@ from symseed.errors import UsageError
 from symseed.partitioning import Partition, Partitioning, PathClassifier
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.goals import Goal, check_horizon, parse_goal
-from symseed.seeding.make import check_noise
+from symseed.seeding.make import DEFAULT_NOISE, check_noise
 from symseed.seeding.samplers import Box as SamplerBox, noise as noise_sampler
 from symseed.seeding.seedset import Seed, SeedSet
 from symseed.solvers import icp, numeric
@@ -398,26 +400,17 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
     next state may leave the bounds, or the partitioning is incomplete."""
     horizon = check_horizon(horizon)
     goal = parse_goal(goal) if isinstance(goal, str) else goal
-    scale = check_noise(noise) if noise is not None else 0.05
+    scale = check_noise(noise) if noise is not None else DEFAULT_NOISE
     if isinstance(per_piece, bool) or not isinstance(per_piece, int) or per_piece < 0:
         raise UsageError(f"states per piece must be a whole number >= 0, got {per_piece!r}")
     _check_supported(partitioning)
-    ref = partitioning.target_ref
     step = Step(partitioning, _step_target(partitioning))
     search = Search(step, goal, partitioning.classifier(load_target=True), seed)
-    returning = [p for p in partitioning.partitions if p.raises is None]
-    search.transitions = [step.symbolic(p, goal) for p in returning]
+    # a raising path ends the run: it is no transition
+    search.transitions = [step.symbolic(p, goal) for p in partitioning.partitions
+                          if p.raises is None]
     leaving = [t.partition.id for t in search.transitions if search.leaves_bounds(t)]
-    levels: list[list[Piece]] = []
-    pieces = search.first()
-    for k in range(1, horizon + 1):
-        if k > 1:
-            pieces = search.extend(levels[-1])
-        for piece in pieces:
-            search.decide(piece)
-        levels.append(pieces)
-        if on_level is not None:
-            on_level(k, pieces)
+    levels = _levels(search, horizon, on_level)
     seeds, sampled = _seeds(search, levels, per_piece, scale, seed)
     unknown = [p for level in levels for p in level if p.status == "unknown"]
     report = {
@@ -429,8 +422,22 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
         "complete": partitioning.complete and not unknown and not leaving,
         **search.counts, **sampled,
     }
-    return SeedSet(partitioning, tuple(seeds), env_id or ref.env_id,
+    return SeedSet(partitioning, tuple(seeds), env_id or partitioning.target_ref.env_id,
                    {"method": "horizon", "replayed": True, "horizon": report})
+
+
+def _levels(search: Search, horizon: int,
+            on_level: Callable[[int, list[Piece]], None] | None) -> list[list[Piece]]:
+    """The pieces of every depth 1 .. horizon, each decided."""
+    levels: list[list[Piece]] = []
+    for k in range(1, horizon + 1):
+        pieces = search.first() if k == 1 else search.extend(levels[-1])
+        for piece in pieces:
+            search.decide(piece)
+        levels.append(pieces)
+        if on_level is not None:
+            on_level(k, pieces)
+    return levels
 
 
 def _step_target(partitioning: Partitioning) -> Target:
