@@ -28,6 +28,7 @@ from symseed.core.documents import Field, document, read_json_file
 from symseed.core.smtlib import parse_smtlib, split_and
 from symseed.engine.concolic import Key, PathRunner, values_key
 from symseed.engine.deadline import Interrupter
+from symseed.engine.enumeration import enumerates
 from symseed.engine.explorer import Counters, Explorer
 from symseed.engine.libimpl import patched
 from symseed.engine.raises import Raised
@@ -37,6 +38,8 @@ from symseed.solvers.worker import SolverProcess
 from symseed.targets import Target, TargetRef, check_arity, env_target, load_target
 
 SCHEMA = "symseed.partitioning/1"
+#: the values of ``stats.mode``: how the paths were found
+MODES_RUN = ("symbolic", "enumerated")
 #: how to get a good partitioning file, at the end of every reading error
 REWRITE_HINT = "write it again with `symseed partition ... --json FILE`"
 
@@ -154,6 +157,11 @@ class Stats:
     #: the branches they proved infeasible (every box pruned)
     interval_searches: int = 0
     interval_refuted: int = 0
+    #: how the paths were found: "symbolic" (branch after branch reached or refuted) or
+    #: "enumerated" (every input of a small integer box run or placed on its path:
+    #: :mod:`symseed.engine.enumeration`), and how many inputs that pass covered
+    mode: str = "symbolic"
+    enumerated_inputs: int = 0
 
     def to_json(self) -> dict[str, Any]:
         return {"paths": self.paths, "solver_calls": self.solver_calls,
@@ -161,7 +169,8 @@ class Stats:
                 "numeric_searches": self.numeric_searches, "cvc5_calls": self.cvc5_calls,
                 "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified,
                 "unvalidated": self.unvalidated, "interval_searches": self.interval_searches,
-                "interval_refuted": self.interval_refuted}
+                "interval_refuted": self.interval_refuted, "mode": self.mode,
+                "enumerated_inputs": self.enumerated_inputs}
 
 
 @dataclass(frozen=True)
@@ -534,7 +543,8 @@ def read_unknown(f: Field) -> UnknownPath:
 
 
 _STATS = ("paths", "solver_calls", "runs", "numeric_searches", "cvc5_calls", "solver_kills",
-          "rounding_unverified", "unvalidated", "interval_searches", "interval_refuted")
+          "rounding_unverified", "unvalidated", "interval_searches", "interval_refuted",
+          "enumerated_inputs")
 
 
 def read_stats(f: Field) -> Stats:
@@ -543,7 +553,9 @@ def read_stats(f: Field) -> Stats:
     seconds = f.get("seconds")
     counts.setdefault("paths", 0)
     counts.setdefault("solver_calls", 0)
-    return Stats(seconds=float(seconds.number(minimum=0)) if seconds is not None else 0.0, **counts)
+    mode = f.get("mode")
+    return Stats(seconds=float(seconds.number(minimum=0)) if seconds is not None else 0.0,
+                 mode=mode.choice(MODES_RUN) if mode is not None else "symbolic", **counts)
 
 
 # --------------------------------------------------------------------------- spec parsing
@@ -649,6 +661,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     enumerated = [v for v in svars + avars if not v.symbolic]  # explored once per value
     action_names = {v.name for v in avars}
     combos = list(itertools.product(*(v.values or () for v in enumerated)))
+    enumerate_box = enumerates(options, svars + avars, len(combos))
     partitions: list[Partition] = []
     unknown: list[UnknownPath] = []
     truncated = False
@@ -670,7 +683,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
             for combo in combos:
                 fixed = {v.name: val for v, val in zip(enumerated, combo)}
                 ex = Explorer(call, svars, avars, fixed, options, solver, counters, deadline,
-                              on_path, budget, interrupter)
+                              on_path, budget, interrupter, enumerate_box)
                 if not budget() or (deadline is not None and time.monotonic() > deadline):
                     truncated = True
                     break
@@ -719,7 +732,9 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                   numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
                   solver_kills=kills, rounding_unverified=counters.rounding_unverified,
                   unvalidated=counters.unvalidated, interval_searches=counters.interval_searches,
-                  interval_refuted=counters.interval_refuted)
+                  interval_refuted=counters.interval_refuted,
+                  mode="enumerated" if enumerate_box else "symbolic",
+                  enumerated_inputs=sum(ex.enumerated_inputs for ex in explorers))
     draws: dict[str, Var] = {}
     for ex in explorers:
         for name, v in ex.draw_vars.items():

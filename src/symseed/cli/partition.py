@@ -20,7 +20,7 @@ from symseed.cli._common import (
     seconds,
     stdout_to_stderr,
 )
-from symseed.engine.spec import MAX_SOLVER_TIMEOUT, Options, Var
+from symseed.engine.spec import MAX_BOX, MAX_INPUTS, MAX_SOLVER_TIMEOUT, MODES, Options, Var
 from symseed.errors import UsageError
 
 if TYPE_CHECKING:
@@ -64,6 +64,12 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--strict-rounding", action="store_true",
                     help="the default now (kept for compatibility): such branches are searched "
                          "and, if unresolved, listed under 'unknown'")
+    pp.add_argument("--mode", choices=MODES, default="auto",
+                    help="how paths are found: 'enumerate' runs every input of a small integer box "
+                         "(every variable an integer or enumerated, at most "
+                         f"{MAX_BOX:,} points per action and {MAX_INPUTS:,} inputs in all), "
+                         "'symbolic' reaches branch after branch with the strategies and "
+                         "solvers; 'auto' (default) enumerates where that applies")
     pp.add_argument("--fail-on-raise", action="store_true",
                     help="exit 1 when the step raises on some path (each such path is a "
                          "partition marked 'raises', with its witness; without this flag a "
@@ -288,7 +294,14 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
         f"{len(parts)} partitions{f' ({raising} raise)' if raising else ''}, "
         f"{result.infeasible} infeasible branches, "
         f"{len(result.unknown)} unknown{', TRUNCATED' if result.truncated else ''}; "
-        f"{s.solver_calls} solver calls, {s.runs} runs, {s.seconds:.2f} s")
+        f"{mode_text(s)}{s.solver_calls} solver calls, {s.runs} runs, {s.seconds:.2f} s")
+
+
+def mode_text(s: Any) -> str:
+    """How the paths were found, when the inputs were enumerated ("" otherwise)."""
+    if s.mode != "enumerated":
+        return ""
+    return f"enumerated {s.enumerated_inputs:,} inputs (every path an input takes), "
 
 
 def _Console(**kwargs: Any) -> Any:
@@ -368,7 +381,7 @@ def options_of(args: argparse.Namespace) -> Options:
                          "give at most one")
     return Options(max_paths=args.max_paths, timeout=args.timeout,
                    solver_timeout=args.solver_timeout, max_depth=args.max_depth, seed=args.seed,
-                   assume_real_arithmetic=args.assume_real_arithmetic)
+                   assume_real_arithmetic=args.assume_real_arithmetic, mode=args.mode)
 
 
 def analyse(args: argparse.Namespace, options: Options) -> Partitioning:

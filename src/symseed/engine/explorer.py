@@ -33,10 +33,11 @@ from typing import Any
 
 import numpy as np
 
-from symseed.engine import tracer
+from symseed.engine import finite_reach, tracer
 from symseed.engine.concolic import ConcolicRunner, Key, Point, fmt_action, fmt_point
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
+from symseed.engine.enumeration import BoxPass
 from symseed.engine.libimpl import randomlib
 from symseed.engine.literals import SimpleHold, run_literals
 from symseed.engine.raises import Raised
@@ -85,7 +86,7 @@ class Explorer(ConcolicRunner):
                  solver: SolverProcess, counters: Counters, deadline: float | None,
                  on_path: Callable[[], None] | None = None,
                  path_budget: Callable[[], bool] | None = None,
-                 interrupter: Interrupter | None = None) -> None:
+                 interrupter: Interrupter | None = None, enumerate_box: bool = False) -> None:
         super().__init__(call, state, action, fixed_action, options, counters,
                          interrupter or Interrupter(deadline))
         self.counters: Counters = counters
@@ -108,6 +109,10 @@ class Explorer(ConcolicRunner):
         self.rng = np.random.default_rng([options.seed, zlib.crc32(self._key)])
         self.search = Search(self, self.tree, solver, options, self._key)
         self._simple_hold = SimpleHold()
+        #: run every point of the integer box first (:mod:`.enumeration`)
+        self.enumerate_box = enumerate_box
+        #: the points of the box that ran or were placed on their path by that pass (0: none)
+        self.enumerated_inputs = 0
 
     @property
     def leaves(self) -> dict[Key, LeafRecord]:
@@ -200,10 +205,31 @@ class Explorer(ConcolicRunner):
         point = self.initial_point()
         run, out, cut = self.run(point)
         self.record(run, point, out, cut)
-        self._auto = self.options.sample_first is None
-        if self.options.sample_first is not None:
-            self._sample(self.options.sample_first)
+        if self.enumerate_box:
+            self._enumerate()
+        else:
+            self._auto = self.options.sample_first is None
+            if self.options.sample_first is not None:
+                self._sample(self.options.sample_first)
         self._started = True
+
+    def _enumerate(self) -> None:
+        """Every point of the integer box run or placed on a known path (:class:`BoxPass`); then
+        the strategies settle the branches none took. The deadline and the path budget end the
+        pass (the goals left go to the strategies as usual)."""
+        grid = finite_reach.grid_of(self.space, self.search.grids)
+        if not grid.usable:
+            return
+        box = BoxPass(grid, self.tree)
+        base = self.space.initial_point()  # (inputs off the grid: random draws)
+        while (p := box.next_point()) is not None:
+            if self._must_stop():
+                return
+            point = {**base, **p}
+            run, out, cut = self.run(point)
+            box.ran(self.record(run, point, out, cut))
+        self.search.enumerated = frozenset(grid.names)
+        self.enumerated_inputs = grid.size
 
     def _step(self, ref: GoalRef) -> bool:
         """One goal's turn; False when the deadline or the path budget cut it short (it is
@@ -311,10 +337,16 @@ class Explorer(ConcolicRunner):
             except DeadlineReached:
                 self.counters.unvalidated += 1
         # the path's literals are checked in exact arithmetic
-        if self._simple_hold(leaf.literals, leaf.witness):
+        if self._simple_hold(leaf.literals, leaf.witness) or self._holds_on_grid(leaf):
             return "sat", 0.0, returns
         holds, delta = exact_delta(list(leaf.literals), leaf.witness)
         return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
+
+    def _holds_on_grid(self, leaf: LeafRecord) -> bool:
+        """Whether the integer grid of the strategies (if any) shows the leaf's condition
+        holding at its witness, in exact integer arithmetic."""
+        grid = self.search.grids.get(self.space.box.names)
+        return grid is not None and grid.holds_at(self.tree, leaf.key, leaf.witness)
 
     def _replay_plain(self, leaf: LeafRecord) -> Any:
         """What the step returns at the leaf's witness on plain values. A raising leaf must

@@ -23,11 +23,12 @@ from symseed.core import ops, terms as T
 from symseed.engine.concolic import Key, Point
 from symseed.engine.literals import below_any
 from symseed.engine.space import InputSpace
+from symseed.engine.spec import MAX_BOX
 from symseed.engine.tracer import OTHER, Pin
 from symseed.engine.tree import DecisionTree, Goal
 
 #: the most points of the integer box that are evaluated at once
-MAX_POINTS = 4096
+MAX_POINTS = MAX_BOX
 #: the most node values kept (MAX_POINTS * 8 bytes each at most) and prefix masks (MAX_POINTS
 #: bytes each); beyond, they are recomputed
 MAX_VALUES = 4096
@@ -50,7 +51,9 @@ class IntegerGrid:
                                                           space.box.low, space.box.high)
                            if is_int and math.isfinite(lo) and math.isfinite(hi))
         ranges = [space.box_bounds[n] for n in self.names]
-        self.size = math.prod(int(hi) - int(lo) + 1 for lo, hi in ranges)
+        #: each input's lowest value and number of values, in the order of ``names``
+        self.extent = tuple((int(lo), int(hi) - int(lo) + 1) for lo, hi in ranges)
+        self.size = math.prod(n for _, n in self.extent)
         self.usable = 0 < self.size <= MAX_POINTS
         self.points: dict[str, np.ndarray] = {}
         if self.usable:
@@ -169,6 +172,23 @@ class IntegerGrid:
     def point(self, i: int) -> Point:
         """The grid's inputs at its ``i``-th point."""
         return {n: int(a[i]) for n, a in self.points.items()}
+
+    def index(self, point: Point) -> int | None:
+        """The index of the grid's point with ``point``'s values (None: not on the grid)."""
+        i = 0
+        for name, (lo, n) in zip(self.names, self.extent):
+            x = point.get(name)
+            if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or not 0 <= x - lo < n:
+                return None
+            i = i * n + int(x) - lo
+        return i
+
+    def holds_at(self, tree: DecisionTree, key: Key, point: Point) -> bool:
+        """Whether the path condition of ``key`` holds at ``point`` (evaluated exactly over
+        the grid; False when the grid cannot tell)."""
+        i = self.index(point) if self.usable else None
+        mask = None if i is None else self.prefix_mask(tree, key)
+        return mask is not None and bool(mask[i])
 
 
 def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:

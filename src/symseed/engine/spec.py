@@ -15,6 +15,12 @@ VarType = Literal["real", "int"]
 
 #: the longest budget of one solver query, in seconds (beyond it, set ``timeout`` instead)
 MAX_SOLVER_TIMEOUT = 1000.0
+#: the values of ``Options.mode``
+MODES = ("auto", "enumerate", "symbolic")
+#: mode "enumerate": the most points of one box (one assignment of the enumerated variables;
+#: ``finite_reach.MAX_POINTS``) and the most inputs in all
+MAX_BOX = 4096
+MAX_INPUTS = 65_536
 
 #: a variable's name: an identifier, optionally indexed (``pos[0]``, an element of an attribute)
 _NAME = re.compile(r"[^\W\d]\w*(\[\d+\])*\Z")
@@ -100,6 +106,13 @@ class Options:
         is listed under ``unknown``. True: such a branch is counted as infeasible instead
         (``stats.rounding_unverified``), which is faster but can drop real paths
         (``x * 0.7 / 0.7 != x``).
+    mode: how the paths are found. "symbolic": goal after goal, each branch not yet taken
+        reached or refuted by the strategies (solvers last). "enumerate": every input of a
+        small finite box is run (:mod:`symseed.engine.enumeration`: every state and action
+        variable an integer or enumerated, at most :data:`MAX_BOX` points per assignment of the
+        enumerated ones and :data:`MAX_INPUTS` in all), skipping the inputs that an exact path
+        condition already places; then every branch no input took is infeasible. "auto" (the
+        default): "enumerate" where it applies, else "symbolic".
     """
 
     max_paths: int | None = 100_000
@@ -113,6 +126,7 @@ class Options:
     validate: bool = True
     assume_real_arithmetic: bool = False
     sample_first: int | None = None
+    mode: str = "auto"
 
     def __post_init__(self) -> None:
         if self.max_paths is not None and self.max_paths < 1:
@@ -127,6 +141,8 @@ class Options:
         if self.sample_first is not None and self.sample_first < 0:
             raise UsageError("sample_first must be None (automatic), 0 (off) or a number of runs, "
                              f"got {self.sample_first!r}")
+        if self.mode not in MODES:
+            raise UsageError(f"mode must be one of {', '.join(MODES)}, got {self.mode!r}")
         if self.max_depth < 1:
             raise UsageError(f"max_depth must be at least 1, got {self.max_depth!r}")
         for name, n in (("seed", self.seed), ("numeric_rounds", self.numeric_rounds),

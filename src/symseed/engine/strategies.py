@@ -1,7 +1,8 @@
 """The reach strategies, and the policy that picks them for a goal (:func:`plan`).
 
 Each strategy follows :data:`symseed.engine.reach.Strategy`: it reaches the goal, marks it, or
-leaves it to the next. The cheap ones come first: the next value of a multi-way branch
+leaves it to the next. The cheap ones come first: once every input of a small box has run, a
+branch none took (:func:`enumerated`); the next value of a multi-way branch
 (:func:`next_value`), a refutation by interval evaluation over the prefix's box
 (:func:`refute_by_intervals`), over a small box of integers the path condition evaluated at its every
 point (:func:`enumerate_box`); for large conditions with transcendental functions or float
@@ -14,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from symseed.engine import finite_reach, interval_reach
+from symseed.engine import enumeration, finite_reach, interval_reach
 from symseed.engine.concolic import Key
 from symseed.engine.reach import (
     Done,
@@ -34,6 +35,8 @@ from symseed.solvers import intervals
 def plan(search: Search, goal: Goal, path: PathCondition) -> Iterator[Strategy]:
     """The strategies for ``goal``, in the order they are tried; each is asked for only when
     those before it left the goal open (so the tests below see the state of that moment)."""
+    if search.enumerated is not None:
+        yield enumerated
     if goal.outcome is OTHER:
         yield enumerate_box  # (exact where it applies: its points take the path, unlike the next's)
         if goal.node.term.op == "var":  # an input pinned to a value: enumerate the others
@@ -46,6 +49,16 @@ def plan(search: Search, goal: Goal, path: PathCondition) -> Iterator[Strategy]:
     if search.struggling:  # z3 timed out before: the cheap numeric search goes first
         yield numeric_first
     yield solve
+
+
+def enumerated(search: Search, goal: Goal, path: PathCondition) -> Done | None:
+    """Every point of the box has run or been placed on its path (:mod:`.enumeration`): a goal
+    that none took, on a condition of the box's inputs alone, is infeasible."""
+    assert search.enumerated is not None
+    if not enumeration.settled(search.tree, goal, search.enumerated, search.on_grid):
+        return None
+    search.tree.infeasible(goal)
+    return Done()
 
 
 def next_value(search: Search, goal: Goal, path: PathCondition) -> Done | None:

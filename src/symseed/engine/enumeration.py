@@ -1,0 +1,115 @@
+"""Every input of a small finite box run for the path it takes (``Options.mode``; issue 18).
+
+When every state and action variable is an integer with bounds or enumerated, and the box is
+small (:func:`box_size` at most :data:`MAX_BOX` points for each assignment of the enumerated
+variables, :data:`MAX_INPUTS` inputs in all), the explorer runs the step on the points of the
+box in order (:class:`BoxPass`) instead of reaching branch after branch. A run that finds a new
+path places every point where that path's condition holds exactly (integer arithmetic
+evaluated over the grid, :class:`~.finite_reach.IntegerGrid`): those points take the same path,
+so they are not run. Once every point has run or been placed, a branch that no run took and
+whose path condition names the grid's inputs alone is infeasible (:func:`settled`): an input
+taking it would have a grid point whose own run, with the draws it made, takes it too, since no
+decision on the way depends on a draw. Branches on random draws go on to the strategies.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from symseed.engine.concolic import Key, Point
+from symseed.engine.finite_reach import IntegerGrid
+from symseed.engine.spec import MAX_BOX, MAX_INPUTS, Options, Var
+from symseed.engine.tree import DecisionTree, Goal
+from symseed.errors import UsageError
+
+__all__ = ["MAX_BOX", "MAX_INPUTS", "BoxPass", "box_size", "enumerates", "settled", "why_not"]
+
+
+def box_size(variables: Sequence[Var]) -> int | None:
+    """The number of points of the box of the symbolic variables (1 when there are none);
+    None when one of them is real or has no finite bounds."""
+    size = 1
+    for v in variables:
+        if not v.symbolic:
+            continue
+        if v.type != "int" or v.low is None or v.high is None:
+            return None
+        if not (math.isfinite(v.low) and math.isfinite(v.high)):
+            return None
+        size *= int(v.high) - int(v.low) + 1
+    return size
+
+
+def why_not(variables: Sequence[Var], assignments: int) -> str | None:
+    """Why the inputs cannot be enumerated (None: they can)."""
+    size = box_size(variables)
+    if size is None:
+        return "a state or action variable is real or unbounded (enumeration needs integers)"
+    if size > MAX_BOX:
+        return f"the integer box has {size:,} points, above the {MAX_BOX:,} enumerated at most"
+    if size * assignments > MAX_INPUTS:
+        return (f"there are {size * assignments:,} inputs, above the {MAX_INPUTS:,} enumerated "
+                "at most")
+    return None
+
+
+def enumerates(options: Options, variables: Sequence[Var], assignments: int) -> bool:
+    """Whether the analysis enumerates the inputs: ``mode`` "enumerate" (refused with the reason
+    when it does not apply), "auto" where it applies, never with "symbolic"."""
+    if options.mode == "symbolic":
+        return False
+    reason = why_not(variables, assignments)
+    if reason is not None and options.mode == "enumerate":
+        raise UsageError(f"mode 'enumerate' does not apply: {reason}; use mode 'auto' or "
+                         "'symbolic'")
+    return reason is None
+
+
+class BoxPass:
+    """The points of one explorer's grid, each run or placed on a known path."""
+
+    def __init__(self, grid: IntegerGrid, tree: DecisionTree) -> None:
+        self.grid, self.tree = grid, tree
+        self.placed = np.zeros(grid.size, dtype=bool)
+        self._next = 0
+
+    def next_point(self) -> Point | None:
+        """The first point neither run nor placed (None: the pass is over)."""
+        rest = np.flatnonzero(~self.placed[self._next:])
+        if not rest.size:
+            return None
+        self._next += int(rest[0])
+        return self.grid.point(self._next)
+
+    def ran(self, key: Key) -> None:
+        """The current point ran on the path ``key``: it and every point where the path's
+        condition holds exactly are placed."""
+        self.placed[self._next] = True
+        if key in self.tree.leaves:
+            mask = self.grid.prefix_mask(self.tree, key)
+            if mask is not None:
+                self.placed |= mask
+
+
+def settled(tree: DecisionTree, goal: Goal, grid_names: frozenset[str],
+            memo: dict[Key, bool]) -> bool:
+    """Whether the goal's condition (its prefix and its node's term) names the grid's inputs
+    alone; ``memo``: prefix -> the answer for the prefix's literals."""
+    if not _on_grid(tree, goal.prefix, grid_names, memo):
+        return False
+    return goal.node.term.variables() <= grid_names
+
+
+def _on_grid(tree: DecisionTree, prefix: Key, names: frozenset[str], memo: dict[Key, bool]) -> bool:
+    i = len(prefix)
+    while i and prefix[:i] not in memo:
+        i -= 1
+    ok = memo.get(prefix[:i], True)
+    for j in range(i, len(prefix)):
+        if ok:
+            ok = tree.nodes[prefix[:j]].term.variables() <= names
+        memo[prefix[:j + 1]] = ok
+    return ok
