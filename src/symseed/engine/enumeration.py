@@ -88,8 +88,9 @@ class BoxPass:
         """The current point ran on the path ``key``: it and every point where the path's
         condition holds exactly are placed."""
         self.placed[self._next] = True
-        if key in self.tree.leaves:
-            mask = self.grid.prefix_mask(self.tree, key)
+        leaf = self.tree.leaves.get(key)
+        if leaf is not None:
+            mask = self.grid.path_mask(key, leaf.literals)
             if mask is not None:
                 self.placed |= mask
 

@@ -346,7 +346,7 @@ class Explorer(ConcolicRunner):
         """Whether the integer grid of the strategies (if any) shows the leaf's condition
         holding at its witness, in exact integer arithmetic."""
         grid = self.search.grids.get(self.space.box.names)
-        return grid is not None and grid.holds_at(self.tree, leaf.key, leaf.witness)
+        return grid is not None and grid.holds_at(leaf.key, leaf.literals, leaf.witness)
 
     def _replay_plain(self, leaf: LeafRecord) -> Any:
         """What the step returns at the leaf's witness on plain values. A raising leaf must

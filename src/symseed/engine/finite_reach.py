@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from fractions import Fraction
 
 import numpy as np
@@ -66,6 +66,8 @@ class IntegerGrid:
         self._foreign: dict[int, bool] = {}
         #: path prefix -> where its path condition holds (None: the grid cannot tell)
         self._masks: dict[Key, np.ndarray | None] = {(): np.ones(self.size, dtype=bool)}
+        #: the latest :meth:`path_mask`: (path, mask)
+        self._latest: tuple[Key, np.ndarray | None] | None = None
         #: pin prefix -> (how many of its outcomes are in, where the term takes one of them)
         self._seen_at: dict[Key, tuple[int, np.ndarray]] = {}
 
@@ -183,11 +185,20 @@ class IntegerGrid:
             i = i * n + int(x) - lo
         return i
 
-    def holds_at(self, tree: DecisionTree, key: Key, point: Point) -> bool:
-        """Whether the path condition of ``key`` holds at ``point`` (evaluated exactly over
-        the grid; False when the grid cannot tell)."""
+    def path_mask(self, key: Key, lits: Sequence[T.Term]) -> np.ndarray | None:
+        """Where the literals of the path ``key`` all hold (None: the grid cannot tell); the
+        latest is kept (the explorer's replay and its box pass ask for the same path)."""
+        if self._latest is not None and self._latest[0] == key:
+            return self._latest[1]
+        mask = self.holds(lits) if self.usable and self.exact(lits) else None
+        self._latest = (key, mask)
+        return mask
+
+    def holds_at(self, key: Key, lits: Sequence[T.Term], point: Point) -> bool:
+        """Whether the literals of the path ``key`` hold at ``point``, evaluated exactly over
+        the grid (False when the grid cannot tell)."""
         i = self.index(point) if self.usable else None
-        mask = None if i is None else self.prefix_mask(tree, key)
+        mask = None if i is None else self.path_mask(key, lits)
         return mask is not None and bool(mask[i])
 
 

@@ -1,0 +1,238 @@
+"""Finite domains against plain enumeration, both modes (issue 18, part 2): Gymnasium's toy-text
+environments and the grid world of ``finite_grid.py``.
+
+    .venv/bin/python benchmarks/finite_domains.py [--cases NAME,...] [-n 3] [--label TEXT]
+        [--out benchmarks/results-finite-domains.json]
+
+For every case, in one run: **plain**, the step run on every (state, action) input the cheapest
+way a user would (toy text: ``env.unwrapped.s = s; env.unwrapped.step(a)`` on one environment;
+the grid: ``GridWorld.step``), median of 5 passes; **concolic pass**, one concolic run of the
+engine per input inside one patched context, no tree and no replay (the floor of any mode that
+runs every input concolically); then ``symseed`` in each mode (median of ``-n`` runs after a
+warm-up): ``symbolic`` (branch after branch), ``enumerate`` (every input run or placed,
+witnesses replayed as always) and ``enumerate`` with ``validate=False`` (no replays: what the
+pass itself costs). Ratios are against plain in the same run. Every result must be complete,
+the two validated modes must give the same partitions (action and condition), and on the grid
+every input is classified into a partition with the step's own returns.
+
+Toy-text inputs are (state, action); FrozenLake's slip is a random draw on top of them (a
+partition per outcome), which the plain pass draws once per input. The JSON keeps how many cores
+other processes kept busy (``run.py``'s ``Contention``): compare ratios within one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import symseed
+from symseed.engine.concolic import ConcolicRunner, RunCount
+from symseed.engine.deadline import Interrupter
+from symseed.engine.libimpl import patched
+from symseed.engine.spec import Options, Var
+from symseed.partitioning import as_vars
+
+HERE = Path(__file__).resolve().parent
+
+
+def _load(name: str, file: str) -> Any:
+    spec = importlib.util.spec_from_file_location(name, HERE / file)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+bench_run = _load("bench_run", "run.py")
+finite_grid = _load("finite_grid", "finite_grid.py")
+
+MODES = (("symbolic", {"mode": "symbolic"}), ("enumerate", {"mode": "enumerate"}),
+         ("enumerate, no replays", {"mode": "enumerate", "validate": False}))
+
+
+@dataclass
+class Case:
+    name: str
+    inputs: list[dict[str, int]]
+    plain: Callable[[], Any]
+    analyse: Callable[..., Any]
+    #: the step as the engine calls it, its variables and the modules it patches
+    call: Callable[[list[Any]], Any]
+    state: tuple[Var, ...]
+    action: tuple[Var, ...]
+    module_globals: list[dict[str, Any]]
+    check: Callable[[Any], int] | None = None
+
+
+def toy_text(name: str, env_id: str, kwargs: dict[str, Any]) -> Case:
+    import gymnasium as gym
+
+    from symseed.targets import env_target
+
+    u = gym.make(env_id, **kwargs).unwrapped
+    u.reset(seed=0)
+    inputs = [{"s": s, "a": a} for s in range(u.observation_space.n) for a in range(u.action_space.n)]
+
+    def plain() -> None:
+        for i in inputs:
+            u.s = i["s"]
+            u.step(i["a"])
+
+    target = env_target(env_id, env_kwargs=dict(kwargs), state_attrs=["s"])
+
+    def analyse(**options: Any) -> Any:
+        return symseed.partition_env(env_id, state_attr="s", env_kwargs=kwargs, **options)
+
+    return Case(name, inputs, plain, analyse, target.call, target.state, target.action,
+                target.module_globals)
+
+
+def grid(n: int) -> Case:
+    env = finite_grid.GridWorld(n)
+    state, action = env.bounds()
+    raw = env.inputs()
+    inputs = [{"x": x, "y": y, "d": d, "a": a} for x, y, d, a in raw]
+
+    def analyse(**options: Any) -> Any:
+        return symseed.partition(env.step, state=state, action=action, **options)
+
+    svars, avars = as_vars(state, "state"), as_vars(action, "action")
+    return Case(f"own grid {n}x{n}", inputs, lambda: finite_grid.enumerate_all(env, raw), analyse,
+                lambda args: env.step(*args), svars, avars, [finite_grid.__dict__],
+                lambda r: finite_grid.check_complete(r, env, raw))
+
+
+CASES: dict[str, Callable[[], Case]] = {
+    "frozenlake4": lambda: toy_text("FrozenLake 4x4", "FrozenLake-v1", {}),
+    "frozenlake8": lambda: toy_text("FrozenLake 8x8", "FrozenLake-v1", {"map_name": "8x8"}),
+    "cliffwalking": lambda: toy_text("CliffWalking", "CliffWalking-v1", {}),
+    "taxi": lambda: toy_text("Taxi", "Taxi-v4", {}),
+    "grid5": lambda: grid(5),
+    "grid8": lambda: grid(8),
+    "grid16": lambda: grid(16),
+}
+
+
+def concolic_pass(case: Case) -> None:
+    """One concolic run per input, the step's modules patched once (no tree, no replay)."""
+    runners: dict[tuple, ConcolicRunner] = {}
+    enumerated = [v for v in case.state + case.action if not v.symbolic]
+    with patched(case.module_globals):
+        for i in case.inputs:
+            fixed = {v.name: i[v.name] for v in enumerated}
+            k = tuple(fixed.values())
+            if k not in runners:
+                runners[k] = ConcolicRunner(case.call, case.state, case.action, fixed, Options(),
+                                            RunCount(), Interrupter(None))
+            runners[k].run(dict(i))
+
+
+def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
+    case = CASES[key]()
+    with cont.section(f"plain {key}"):
+        case.plain()
+        plain = [bench_run.timed(case.plain)[0] for _ in range(5)]
+    with cont.section(f"concolic pass {key}"):
+        concolic_pass(case)
+        conc = [bench_run.timed(lambda: concolic_pass(case))[0] for _ in range(3)]
+    plain_s = statistics.median(plain)
+    row: dict[str, Any] = {"case": case.name, "key": key, "inputs": len(case.inputs),
+                           "plain": bench_run.summary(plain), "concolic_pass": bench_run.summary(conc),
+                           "concolic_ratio": statistics.median(conc) / plain_s, "modes": {}}
+    conditions = {}
+    for label, options in MODES:
+        with cont.section(f"{label} {key}"):
+            case.analyse(**options)  # warm-up
+            times, results = [], []
+            for _ in range(runs):
+                dt, r = bench_run.timed(lambda: case.analyse(**options))
+                times.append(dt)
+                results.append(r)
+        r = results[-1]
+        sym_s = statistics.median(times)
+        paths = max(len(r.partitions), 1)
+        conditions[label] = {(tuple(sorted(p.action.items())), p.condition) for p in r.partitions}
+        row["modes"][label] = {
+            "seconds": bench_run.summary(times), "ratio": sym_s / plain_s,
+            "counts": bench_run.result_counts(r), "ms_per_path": 1000 * sym_s / paths,
+            "runs_per_path": r.stats.runs / paths, "solver_calls": r.stats.solver_calls,
+            "mode": r.stats.mode, "enumerated_inputs": r.stats.enumerated_inputs,
+            "missed_inputs": case.check(r) if case.check is not None else None}
+    row["modes_agree"] = conditions["symbolic"] == conditions["enumerate"]
+    return row
+
+
+def _ok(row: dict[str, Any], m: dict[str, Any]) -> bool:
+    return bool(m["counts"]["complete"] and not m["missed_inputs"] and row["modes_agree"])
+
+
+def markdown(res: dict[str, Any]) -> str:
+    out = [f"## Finite domains vs plain enumeration, both modes ({res['label']})", "",
+           f"{res['git'].get('describe') or 'symseed from ' + res['git']['symseed_imported_from']}; "
+           f"{res['machine']['cpu']}, {res['machine']['cores']} cores; {res['date']}", "",
+           "| case | inputs | plain | concolic pass | mode | symseed | ratio | paths | ms / path | "
+           "runs / path | solver calls | complete |",
+           "|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---|"]
+    for row in res["rows"]:
+        first = True
+        for label, m in row["modes"].items():
+            head = (f"| {row['case']} | {row['inputs']:,} | {bench_run.fmt_s(row['plain']['median_s'])} | "
+                    f"{bench_run.fmt_s(row['concolic_pass']['median_s'])} "
+                    f"({bench_run.fmt_ratio(row['concolic_ratio'])}) |") if first else "| | | | |"
+            first = False
+            ok = "yes" if _ok(row, m) else "NO"
+            out.append(f"{head} {label} | {bench_run.fmt_range(m['seconds'])} | "
+                       f"{bench_run.fmt_ratio(m['ratio'])} | {m['counts']['partitions']:,} | "
+                       f"{m['ms_per_path']:.2f} | {m['runs_per_path']:.2f} | {m['solver_calls']} | {ok} |")
+    out += ["", "plain: the step on every (state, action) input, the cheapest way (toy text: one "
+            "unwrapped environment, `s` set and `step(a)` called; the grid: `GridWorld.step`); "
+            "concolic pass: one concolic run of the engine per input, nothing else (its ratio to "
+            "plain in brackets: the floor of a mode that runs every input concolically); ratio: "
+            "symseed / plain; runs: concolic runs (replays included; plain replays are not "
+            "counted); complete: no truncation, nothing unknown, the symbolic and enumerate modes "
+            "give the same partitions (action and condition), and on the grid every input is "
+            "classified into a partition with the step's own returns."]
+    flagged = res["contention"]["flagged"]
+    if flagged:
+        worst = max(flagged.values())
+        out += ["", f"**Perturbed**: other processes kept up to {worst:.2f} cores busy during "
+                f"{len(flagged)} of {len(res['contention']['sections'])} sections; counts are "
+                "deterministic, timings are not (compare ratios within a row)."]
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", default=",".join(CASES))
+    ap.add_argument("-n", type=int, default=3, help="timed symseed runs per case and mode")
+    ap.add_argument("--label", default="this tree")
+    ap.add_argument("--out", default=str(HERE / "results-finite-domains.json"))
+    args = ap.parse_args(argv)
+    cont = bench_run.Contention()
+    rows = []
+    for key in args.cases.split(","):
+        rows.append(bench_case(key, args.n, cont))
+        modes = rows[-1]["modes"]
+        bench_run.log(f"{key}: " + ", ".join(f"{k} {m['ratio']:.1f}x" for k, m in modes.items()))
+    res = {"label": args.label, "rows": rows, "machine": bench_run.machine_info(),
+           "versions": bench_run.package_versions(), "git": bench_run.git_info(),
+           "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+           "contention": {"sections": cont.sections, "flagged": cont.flagged()}}
+    out = Path(args.out)
+    out.write_text(json.dumps(res, indent=1, default=str) + "\n")
+    md = markdown(res)
+    out.with_suffix(".md").write_text(md)
+    print(md)
+    return 0 if all(_ok(r, m) for r in rows for m in r["modes"].values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
