@@ -20,12 +20,15 @@ from collections.abc import Sequence
 import numpy as np
 
 from symseed.engine.concolic import Key, Point
+from symseed.core import terms as T
 from symseed.engine.finite_reach import IntegerGrid
+from symseed.engine.literals import Bounds, narrowed, simple_form
 from symseed.engine.spec import MAX_BOX, MAX_INPUTS, Options, Var
 from symseed.engine.tree import DecisionTree, Goal
 from symseed.errors import UsageError
 
-__all__ = ["MAX_BOX", "MAX_INPUTS", "BoxPass", "box_size", "enumerates", "settled", "why_not"]
+__all__ = ["MAX_BOX", "MAX_INPUTS", "BoxPass", "box_size", "draws_point", "enumerates", "settled",
+           "why_not"]
 
 
 def box_size(variables: Sequence[Var]) -> int | None:
@@ -114,3 +117,33 @@ def _on_grid(tree: DecisionTree, prefix: Key, names: frozenset[str], memo: dict[
             ok = tree.nodes[prefix[:j]].term.variables() <= names
         memo[prefix[:j + 1]] = ok
     return ok
+
+
+def draws_point(goal: Goal, lits: Sequence[T.Term], grid_names: frozenset[str],
+                box: Bounds, start: Point) -> Point | None:
+    """When every literal of the goal's condition that names an input off the grid (a random
+    draw) is a simple bound on it (``u >= 1/3``, ``u < 2/3``): the inputs of the run that met the
+    goal's node with those moved to the middle of what the bounds leave (None otherwise, or
+    when they leave nothing). A point to run, not a proof: its run must take the path."""
+    if goal.node.point is None:
+        return None
+    for lit in lits:
+        if lit.variables() <= grid_names:
+            continue
+        if simple_form(lit) is None:
+            return None
+        box = narrowed(box, lit)
+    point = {**start, **goal.node.point}
+    for name, (lo, hi) in box.items():
+        if name in grid_names or name not in point:
+            continue
+        if not lo <= hi:
+            return None
+        point[name] = _middle(point[name], lo, hi)
+    return point
+
+
+def _middle(x: object, lo: float, hi: float) -> object:
+    if isinstance(x, (int, np.integer)) and not isinstance(x, bool):
+        return int((lo + hi) // 2)
+    return lo + (hi - lo) / 2

@@ -84,7 +84,7 @@ _CMP_FLOAT = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": ope
 SimpleForm = tuple[str, str, "int | float"]
 
 
-def _simple_form(lit: T.Term) -> SimpleForm | None:
+def simple_form(lit: T.Term) -> SimpleForm | None:
     if lit.op not in _CMP_FLOAT or lit.args[0].op != "var" or not lit.args[1].is_const:
         return None
     c = lit.args[1].value
@@ -109,7 +109,7 @@ class SimpleHold:
     def __call__(self, lits: Sequence[T.Term], point: Point) -> bool:
         for lit in lits:
             if lit.id not in self._forms:
-                self._forms[lit.id] = _simple_form(lit)
+                self._forms[lit.id] = simple_form(lit)
             got = self._forms[lit.id]
             if got is None:
                 return False

@@ -2,7 +2,8 @@
 
 Each strategy follows :data:`symseed.engine.reach.Strategy`: it reaches the goal, marks it, or
 leaves it to the next. The cheap ones come first: once every input of a small box has run, a
-branch none took (:func:`enumerated`); the next value of a multi-way branch
+branch none took (:func:`enumerated`) and a branch on a random draw within simple bounds
+(:func:`bounded_draws`); the next value of a multi-way branch
 (:func:`next_value`), a refutation by interval evaluation over the prefix's box
 (:func:`refute_by_intervals`), over a small box of integers the path condition evaluated at its every
 point (:func:`enumerate_box`); for large conditions with transcendental functions or float
@@ -37,6 +38,7 @@ def plan(search: Search, goal: Goal, path: PathCondition) -> Iterator[Strategy]:
     those before it left the goal open (so the tests below see the state of that moment)."""
     if search.enumerated is not None:
         yield enumerated
+        yield bounded_draws
     if goal.outcome is OTHER:
         yield enumerate_box  # (exact where it applies: its points take the path, unlike the next's)
         if goal.node.term.op == "var":  # an input pinned to a value: enumerate the others
@@ -59,6 +61,20 @@ def enumerated(search: Search, goal: Goal, path: PathCondition) -> Done | None:
         return None
     search.tree.infeasible(goal)
     return Done()
+
+
+def bounded_draws(search: Search, goal: Goal, path: PathCondition) -> Done | None:
+    """After the box pass: a goal that bounds the random draws by simple comparisons alone
+    (a categorical sample's ``u >= 1/3 && u < 2/3``) is tried at the run that met its node with
+    the draws in the middle of their bounds (:func:`.enumeration.draws_point`), before any
+    solver."""
+    assert search.enumerated is not None
+    space = search.space
+    point = enumeration.draws_point(goal, path.literals, search.enumerated, space.box_bounds,
+                                    space.initial_point())
+    if point is None:
+        return None
+    return search.over(search.prober.try_point(point, goal), goal)
 
 
 def next_value(search: Search, goal: Goal, path: PathCondition) -> Done | None:
