@@ -36,6 +36,7 @@ from typing import Any
 import symseed
 from symseed.engine.concolic import ConcolicRunner, RunCount
 from symseed.engine.deadline import Interrupter
+from symseed.engine.explorer import Explorer
 from symseed.engine.libimpl import patched
 from symseed.engine.spec import Options, Var
 from symseed.partitioning import as_vars
@@ -153,7 +154,7 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
             case.analyse(**options)  # warm-up
             times, results = [], []
             for _ in range(runs):
-                dt, r = bench_run.timed(lambda: case.analyse(**options))
+                dt, r = bench_run.timed(lambda o=options: case.analyse(**o))
                 times.append(dt)
                 results.append(r)
         r = results[-1]
@@ -167,7 +168,35 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
             "mode": r.stats.mode, "enumerated_inputs": r.stats.enumerated_inputs,
             "missed_inputs": case.check(r) if case.check is not None else None}
     row["modes_agree"] = conditions["symbolic"] == conditions["enumerate"]
+    with cont.section(f"breakdown {key}"):
+        row["breakdown"] = breakdown(case)
     return row
+
+
+def breakdown(case: Case) -> dict[str, float]:
+    """Where the enumeration mode's time goes, from one analysis with its concolic runs (the
+    pass's and the replays') and its plain replays timed (the rest: the tree, the masks, the
+    exact checks, the branches no input took)."""
+    spent = {"concolic_runs": 0.0, "plain_replays": 0.0}
+
+    def timing(fn: Callable[..., Any], what: str) -> Callable[..., Any]:
+        def timed(*args: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*args)
+            finally:
+                spent[what] += time.perf_counter() - t0
+        return timed
+
+    run, plain = ConcolicRunner.run, Explorer.plain_run
+    ConcolicRunner.run = timing(run, "concolic_runs")  # type: ignore[method-assign]
+    Explorer.plain_run = timing(plain, "plain_replays")  # type: ignore[method-assign]
+    try:
+        total, _r = bench_run.timed(lambda: case.analyse(mode="enumerate"))
+    finally:
+        ConcolicRunner.run, Explorer.plain_run = run, plain  # type: ignore[method-assign]
+    rest = total - spent["concolic_runs"] - spent["plain_replays"]
+    return {"total_s": total, **{f"{k}_s": v for k, v in spent.items()}, "rest_s": rest}
 
 
 def _ok(row: dict[str, Any], m: dict[str, Any]) -> bool:
@@ -200,6 +229,13 @@ def markdown(res: dict[str, Any]) -> str:
             "counted); complete: no truncation, nothing unknown, the symbolic and enumerate modes "
             "give the same partitions (action and condition), and on the grid every input is "
             "classified into a partition with the step's own returns."]
+    out += ["", "Where the enumeration mode's time goes (one analysis, its runs timed; shares of "
+            "its total):", "", "| case | total | concolic runs (pass and replays) | plain replays "
+            "| the rest (tree, masks, exact checks, bookkeeping) |", "|---|---:|---:|---:|---:|"]
+    for row in res["rows"]:
+        b = row["breakdown"]
+        shares = [f"{100 * b[k] / b['total_s']:.0f}%" for k in ("concolic_runs_s", "plain_replays_s", "rest_s")]
+        out.append(f"| {row['case']} | {bench_run.fmt_s(b['total_s'])} | " + " | ".join(shares) + " |")
     flagged = res["contention"]["flagged"]
     if flagged:
         worst = max(flagged.values())

@@ -727,14 +727,14 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
         interrupter.close()
         kills = solver.kills
         solver.close()
+    covered = sum(ex.enumerated_inputs for ex in explorers)
     stats = Stats(paths=len(partitions), solver_calls=counters.solver_calls + counters.cvc5_calls,
                   seconds=time.monotonic() - t0, runs=counters.runs,
                   numeric_searches=counters.numeric_searches, cvc5_calls=counters.cvc5_calls,
                   solver_kills=kills, rounding_unverified=counters.rounding_unverified,
                   unvalidated=counters.unvalidated, interval_searches=counters.interval_searches,
                   interval_refuted=counters.interval_refuted,
-                  mode="enumerated" if enumerate_box else "symbolic",
-                  enumerated_inputs=sum(ex.enumerated_inputs for ex in explorers))
+                  mode="enumerated" if covered else "symbolic", enumerated_inputs=covered)
     draws: dict[str, Var] = {}
     for ex in explorers:
         for name, v in ex.draw_vars.items():

@@ -19,8 +19,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from symseed.engine.concolic import Key, Point
 from symseed.core import terms as T
+from symseed.engine.concolic import Key, Point
 from symseed.engine.finite_reach import IntegerGrid
 from symseed.engine.literals import Bounds, narrowed, simple_form
 from symseed.engine.spec import MAX_BOX, MAX_INPUTS, Options, Var
@@ -71,6 +71,12 @@ def enumerates(options: Options, variables: Sequence[Var], assignments: int) -> 
     return reason is None
 
 
+#: the box pass computes a new path's mask while at least one in :data:`_PAYING` of the masks
+#: so far placed a point besides the one that ran (a mask costs about a run), after the first
+#: :data:`_TRIAL`, and for one new path in every :data:`_TRIAL` whatever the share
+_TRIAL, _PAYING = 16, 4
+
+
 class BoxPass:
     """The points of one explorer's grid, each run or placed on a known path."""
 
@@ -78,6 +84,9 @@ class BoxPass:
         self.grid, self.tree = grid, tree
         self.placed = np.zeros(grid.size, dtype=bool)
         self._next = 0
+        self._paths = 0
+        self._masks = 0
+        self._paying = 0
 
     def next_point(self) -> Point | None:
         """The first point neither run nor placed (None: the pass is over)."""
@@ -92,10 +101,18 @@ class BoxPass:
         condition holds exactly are placed."""
         self.placed[self._next] = True
         leaf = self.tree.leaves.get(key)
-        if leaf is not None:
-            mask = self.grid.path_mask(key, leaf.literals)
-            if mask is not None:
-                self.placed |= mask
+        if leaf is None or not self._mask_pays():
+            return
+        mask = self.grid.path_mask(key, leaf.literals)
+        if mask is not None:
+            self._masks += 1
+            self._paying += bool((mask & ~self.placed).any())
+            self.placed |= mask
+
+    def _mask_pays(self) -> bool:
+        self._paths += 1
+        return (self._masks < _TRIAL or self._paying * _PAYING >= self._masks
+                or self._paths % _TRIAL == 0)
 
 
 def settled(tree: DecisionTree, goal: Goal, grid_names: frozenset[str],
