@@ -175,9 +175,12 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
 
 def breakdown(case: Case) -> dict[str, float]:
     """Where the enumeration mode's time goes, from one analysis with its concolic runs (the
-    pass's and the replays') and its plain replays timed (the rest: the tree, the masks, the
-    exact checks, the branches no input took)."""
-    spent = {"concolic_runs": 0.0, "plain_replays": 0.0}
+    pass's and the replays') and its plain replays timed, and within both the fresh copies of
+    an environment (toy text: one per run); the rest: the tree, the masks, the exact checks,
+    the branches no input took."""
+    from symseed.envs.attributes import FreshCopies
+
+    spent = {"concolic_runs": 0.0, "plain_replays": 0.0, "env_copies": 0.0}
 
     def timing(fn: Callable[..., Any], what: str) -> Callable[..., Any]:
         def timed(*args: Any) -> Any:
@@ -188,13 +191,14 @@ def breakdown(case: Case) -> dict[str, float]:
                 spent[what] += time.perf_counter() - t0
         return timed
 
-    run, plain = ConcolicRunner.run, Explorer.plain_run
+    run, plain, fresh = ConcolicRunner.run, Explorer.plain_run, FreshCopies.copy
     ConcolicRunner.run = timing(run, "concolic_runs")  # type: ignore[method-assign]
     Explorer.plain_run = timing(plain, "plain_replays")  # type: ignore[method-assign]
+    FreshCopies.copy = timing(fresh, "env_copies")  # type: ignore[method-assign]
     try:
         total, _r = bench_run.timed(lambda: case.analyse(mode="enumerate"))
     finally:
-        ConcolicRunner.run, Explorer.plain_run = run, plain  # type: ignore[method-assign]
+        ConcolicRunner.run, Explorer.plain_run, FreshCopies.copy = run, plain, fresh  # type: ignore[method-assign]
     rest = total - spent["concolic_runs"] - spent["plain_replays"]
     return {"total_s": total, **{f"{k}_s": v for k, v in spent.items()}, "rest_s": rest}
 
@@ -231,10 +235,12 @@ def markdown(res: dict[str, Any]) -> str:
             "classified into a partition with the step's own returns."]
     out += ["", "Where the enumeration mode's time goes (one analysis, its runs timed; shares of "
             "its total):", "", "| case | total | concolic runs (pass and replays) | plain replays "
-            "| the rest (tree, masks, exact checks, bookkeeping) |", "|---|---:|---:|---:|---:|"]
+            "| of both, environment copies | the rest (tree, masks, exact checks, bookkeeping) |",
+            "|---|---:|---:|---:|---:|---:|"]
     for row in res["rows"]:
         b = row["breakdown"]
-        shares = [f"{100 * b[k] / b['total_s']:.0f}%" for k in ("concolic_runs_s", "plain_replays_s", "rest_s")]
+        shares = [f"{100 * b[k] / b['total_s']:.0f}%"
+                  for k in ("concolic_runs_s", "plain_replays_s", "env_copies_s", "rest_s")]
         out.append(f"| {row['case']} | {bench_run.fmt_s(b['total_s'])} | " + " | ".join(shares) + " |")
     flagged = res["contention"]["flagged"]
     if flagged:

@@ -223,3 +223,21 @@ def test_the_summary_and_the_json_say_which_mode_ran(tmp_path, capsys):
                  "symbolic", "--json", str(out)])
     assert code == 0 and "enumerated" not in capsys.readouterr().out
     assert json.loads(out.read_text())["stats"]["mode"] == "symbolic"
+
+
+def test_auto_leaves_a_box_to_the_strategies_when_its_runs_stop_finding_paths():
+    """Float arithmetic on the integers: the grid cannot evaluate the condition, so no point is
+    placed and every run of the pass would find a known path; "auto" ends the pass after a
+    batch, "enumerate" runs every point. Both are complete, with the same partitions."""
+    def step(x, y):
+        if x * 0.37 + y * 0.11 > 5.0:
+            return 1
+        return 0
+
+    state = {"x": range(0, 64), "y": range(0, 64)}
+    auto = symseed.partition(step, state=state)
+    forced = symseed.partition(step, state=state, mode="enumerate")
+    assert auto.stats.mode == "symbolic" and auto.stats.runs < 200
+    assert forced.stats.mode == "enumerated" and forced.stats.runs > 4096
+    assert auto.complete and forced.complete and same_partitions(auto, forced)
+    every_input_classified(auto, step, ["x", "y"], [range(0, 64), range(0, 64)])

@@ -9,7 +9,9 @@ evaluated over the grid, :class:`~.finite_reach.IntegerGrid`): those points take
 so they are not run. Once every point has run or been placed, a branch that no run took and
 whose path condition names the grid's inputs alone is infeasible (:func:`settled`): an input
 taking it would have a grid point whose own run, with the draws it made, takes it too, since no
-decision on the way depends on a draw. Branches on random draws go on to the strategies.
+decision on the way depends on a draw. Branches on random draws go on to the strategies. In
+mode "auto" the pass ends early when its runs stop finding new paths (:data:`IDLE_BATCH`): the
+strategies then reach what is left, as in the symbolic mode.
 """
 
 from __future__ import annotations
@@ -71,6 +73,10 @@ def enumerates(options: Options, variables: Sequence[Var], assignments: int) -> 
     return reason is None
 
 
+#: mode "auto" ends the box pass (the strategies take over) after a batch of this many runs in
+#: which fewer than this share found a new path (each such run is one the strategies would not
+#: have made: conditions the grid cannot evaluate place no point, so every point would run)
+IDLE_BATCH, IDLE_NEW = 64, 0.2
 #: the box pass computes a new path's mask while at least one in :data:`_PAYING` of the masks
 #: so far placed a point besides the one that ran (a mask costs about a run), after the first
 #: :data:`_TRIAL`, and for one new path in every :data:`_TRIAL` whatever the share
@@ -87,6 +93,10 @@ class BoxPass:
         self._paths = 0
         self._masks = 0
         self._paying = 0
+        self._masked: set[Key] = set()
+        self._runs = 0
+        self._batch_new = 0
+        self.idle = False
 
     def next_point(self) -> Point | None:
         """The first point neither run nor placed (None: the pass is over)."""
@@ -96,18 +106,28 @@ class BoxPass:
         self._next += int(rest[0])
         return self.grid.point(self._next)
 
-    def ran(self, key: Key) -> None:
-        """The current point ran on the path ``key``: it and every point where the path's
-        condition holds exactly are placed."""
+    def ran(self, key: Key, new: bool) -> None:
+        """The current point ran on the path ``key`` (``new``: found by this run): it and every
+        point where the path's condition holds exactly are placed."""
         self.placed[self._next] = True
+        self._count(new)
         leaf = self.tree.leaves.get(key)
-        if leaf is None or not self._mask_pays():
+        if leaf is None or key in self._masked or not self._mask_pays():
             return
+        self._masked.add(key)
         mask = self.grid.path_mask(key, leaf.literals)
         if mask is not None:
             self._masks += 1
             self._paying += bool((mask & ~self.placed).any())
             self.placed |= mask
+
+    def _count(self, new: bool) -> None:
+        """``idle`` once a batch of runs found too few new paths (:data:`IDLE_BATCH`)."""
+        self._runs += 1
+        self._batch_new += new
+        if self._runs % IDLE_BATCH == 0:
+            self.idle = self._batch_new < IDLE_BATCH * IDLE_NEW
+            self._batch_new = 0
 
     def _mask_pays(self) -> bool:
         self._paths += 1

@@ -215,19 +215,21 @@ class Explorer(ConcolicRunner):
 
     def _enumerate(self) -> None:
         """Every point of the integer box run or placed on a known path (:class:`BoxPass`); then
-        the strategies settle the branches none took. The deadline and the path budget end the
-        pass (the goals left go to the strategies as usual)."""
+        the strategies settle the branches none took. The deadline, the path budget and, in mode
+        "auto", runs that stop finding new paths end the pass (the goals left go to the
+        strategies as usual)."""
         grid = finite_reach.grid_of(self.space, self.search.grids)
         if not grid.usable:
             return
         box = BoxPass(grid, self.tree)
         base = self.space.initial_point()  # (inputs off the grid: random draws)
         while (p := box.next_point()) is not None:
-            if self._must_stop():
+            if self._must_stop() or (box.idle and self.options.mode == "auto"):
                 return
             point = {**base, **p}
+            known = len(self.leaves)
             run, out, cut = self.run(point)
-            box.ran(self.record(run, point, out, cut))
+            box.ran(self.record(run, point, out, cut), len(self.leaves) > known)
         self.search.enumerated = frozenset(grid.names)
         self.enumerated_inputs = grid.size
 
