@@ -112,7 +112,9 @@ class Options:
         variable an integer or enumerated, at most :data:`MAX_BOX` points per assignment of the
         enumerated ones and :data:`MAX_INPUTS` in all), skipping the inputs that an exact path
         condition already places; then every branch no input took is infeasible. "auto" (the
-        default): "enumerate" where it applies, else "symbolic".
+        default): "enumerate" where it applies, else "symbolic"; an enumeration whose runs stop
+        finding new paths (conditions the grid cannot evaluate place no input) is left to the
+        symbolic strategies after a batch of 64 runs.
     """
 
     max_paths: int | None = 100_000
