@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from fractions import Fraction
 
 import numpy as np
@@ -23,11 +23,12 @@ from symseed.core import ops, terms as T
 from symseed.engine.concolic import Key, Point
 from symseed.engine.literals import below_any
 from symseed.engine.space import InputSpace
+from symseed.engine.spec import MAX_BOX
 from symseed.engine.tracer import OTHER, Pin
 from symseed.engine.tree import DecisionTree, Goal
 
 #: the most points of the integer box that are evaluated at once
-MAX_POINTS = 4096
+MAX_POINTS = MAX_BOX
 #: the most node values kept (MAX_POINTS * 8 bytes each at most) and prefix masks (MAX_POINTS
 #: bytes each); beyond, they are recomputed
 MAX_VALUES = 4096
@@ -50,7 +51,9 @@ class IntegerGrid:
                                                           space.box.low, space.box.high)
                            if is_int and math.isfinite(lo) and math.isfinite(hi))
         ranges = [space.box_bounds[n] for n in self.names]
-        self.size = math.prod(int(hi) - int(lo) + 1 for lo, hi in ranges)
+        #: each input's lowest value and number of values, in the order of ``names``
+        self.extent = tuple((int(lo), int(hi) - int(lo) + 1) for lo, hi in ranges)
+        self.size = math.prod(n for _, n in self.extent)
         self.usable = 0 < self.size <= MAX_POINTS
         self.points: dict[str, np.ndarray] = {}
         if self.usable:
@@ -63,6 +66,8 @@ class IntegerGrid:
         self._foreign: dict[int, bool] = {}
         #: path prefix -> where its path condition holds (None: the grid cannot tell)
         self._masks: dict[Key, np.ndarray | None] = {(): np.ones(self.size, dtype=bool)}
+        #: the latest :meth:`path_mask`: (path, mask)
+        self._latest: tuple[Key, np.ndarray | None] | None = None
         #: pin prefix -> (how many of its outcomes are in, where the term takes one of them)
         self._seen_at: dict[Key, tuple[int, np.ndarray]] = {}
 
@@ -169,6 +174,32 @@ class IntegerGrid:
     def point(self, i: int) -> Point:
         """The grid's inputs at its ``i``-th point."""
         return {n: int(a[i]) for n, a in self.points.items()}
+
+    def index(self, point: Point) -> int | None:
+        """The index of the grid's point with ``point``'s values (None: not on the grid)."""
+        i = 0
+        for name, (lo, n) in zip(self.names, self.extent):
+            x = point.get(name)
+            if isinstance(x, bool) or not isinstance(x, (int, np.integer)) or not 0 <= x - lo < n:
+                return None
+            i = i * n + int(x) - lo
+        return i
+
+    def path_mask(self, key: Key, lits: Sequence[T.Term]) -> np.ndarray | None:
+        """Where the literals of the path ``key`` all hold (None: the grid cannot tell); the
+        latest is kept (the explorer's replay and its box pass ask for the same path)."""
+        if self._latest is not None and self._latest[0] == key:
+            return self._latest[1]
+        mask = self.holds(lits) if self.usable and self.exact(lits) else None
+        self._latest = (key, mask)
+        return mask
+
+    def holds_at(self, key: Key, lits: Sequence[T.Term], point: Point) -> bool:
+        """Whether the literals of the path ``key`` hold at ``point``, evaluated exactly over
+        the grid (False when the grid cannot tell)."""
+        i = self.index(point) if self.usable else None
+        mask = None if i is None else self.path_mask(key, lits)
+        return mask is not None and bool(mask[i])
 
 
 def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:
