@@ -242,12 +242,7 @@ def markdown(res: dict[str, Any]) -> str:
         shares = [f"{100 * b[k] / b['total_s']:.0f}%"
                   for k in ("concolic_runs_s", "plain_replays_s", "env_copies_s", "rest_s")]
         out.append(f"| {row['case']} | {bench_run.fmt_s(b['total_s'])} | " + " | ".join(shares) + " |")
-    flagged = res["contention"]["flagged"]
-    if flagged:
-        worst = max(flagged.values())
-        out += ["", f"**Perturbed**: other processes kept up to {worst:.2f} cores busy during "
-                f"{len(flagged)} of {len(res['contention']['sections'])} sections; counts are "
-                "deterministic, timings are not (compare ratios within a row)."]
+    out += bench_run.perturbed_note(res["contention"], "counts are deterministic, timings are not (compare ratios within a row)")
     return "\n".join(out) + "\n"
 
 

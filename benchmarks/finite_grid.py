@@ -170,12 +170,7 @@ def markdown(res: dict[str, Any]) -> str:
                    f"{c['partitions']:,} | {row['ms_per_path']:.2f} | "
                    f"{bench_run.spread(row['solver_calls'])} | {row['solver_calls_per_path']:.2f} | {ok} |")
     out += notes
-    flagged = res["contention"]["flagged"]
-    if flagged:
-        worst = max(flagged.values())
-        out += ["", f"**Perturbed**: other processes kept up to {worst:.2f} cores busy during "
-                f"{len(flagged)} of {len(res['contention']['sections'])} sections; solver calls "
-                "and path counts are deterministic, timings are not."]
+    out += bench_run.perturbed_note(res["contention"], "solver calls and path counts are deterministic, timings are not")
     return "\n".join(out) + "\n"
 
 

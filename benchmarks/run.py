@@ -241,6 +241,17 @@ def summary(times: list[float]) -> dict[str, Any]:
             "runs_s": [round(t, 4) for t in times]}
 
 
+def perturbed_note(contention: dict, deterministic: str) -> list[str]:
+    """The lines that flag a benchmark's sections run while other processes kept cores busy
+    (``contention``: ``{"flagged": {section: cores}, "sections": [...]}``); none if no section
+    was perturbed. ``deterministic``: what the reader can still trust (counts, not timings)."""
+    flagged = contention["flagged"]
+    if not flagged:
+        return []
+    return ["", f"**Perturbed**: other processes kept up to {max(flagged.values()):.2f} cores busy "
+            f"during {len(flagged)} of {len(contention['sections'])} sections; {deterministic}."]
+
+
 def fmt_s(t: float | None) -> str:
     if t is None:
         return "—"

@@ -81,21 +81,27 @@ def test_real_output_validates(validators, outputs, name, code):
         assert sum("raises" in p for p in j["partitions"]) == 6
 
 
+def _mutants(j: dict, mutations: tuple, part: int | None = None) -> list[dict]:
+    """A deep copy of ``j`` per mutation, applied to the whole document or to its partition
+    ``part``."""
+    out = []
+    for mutate in mutations:
+        d = copy.deepcopy(j)
+        mutate(d if part is None else d["partitions"][part])
+        out.append(d)
+    return out
+
+
 def _raising_broken(j: dict) -> list[dict]:
     i = next(k for k, p in enumerate(j["partitions"]) if "raises" in p)
-    out = []
-    for mutate in (
+    return _mutants(j, (
         lambda p: p["raises"].pop("line"),
         lambda p: p["raises"].update(line=0),
         lambda p: p["raises"].update(type=""),
         lambda p: p["raises"].update(frame="step"),
         lambda p: p.update(returns=[0, 0, -1.0]),  # a raising path returns nothing
         lambda p: p.update(raises="IndexError"),
-    ):
-        d = copy.deepcopy(j)
-        mutate(d["partitions"][i])
-        out.append(d)
-    return out
+    ), part=i)
 
 
 def test_the_schema_rejects_a_malformed_raise(validators, outputs):
@@ -106,8 +112,7 @@ def test_the_schema_rejects_a_malformed_raise(validators, outputs):
 
 
 def _broken(j: dict) -> list[dict]:
-    out = []
-    for mutate in (
+    return _mutants(j, (
         lambda d: d.pop("stats"),
         lambda d: d.update(schema="symseed.partitioning/2"),
         lambda d: d.update(extra=1),
@@ -119,11 +124,7 @@ def _broken(j: dict) -> list[dict]:
         lambda d: d["action"][0].update(values=[0, 0]),
         lambda d: d["unknown"].append({"condition": "x > 1"}),
         lambda d: d.update(infeasible=-1),
-    ):
-        d = copy.deepcopy(j)
-        mutate(d)
-        out.append(d)
-    return out
+    ))
 
 
 def test_the_schema_rejects_what_the_format_forbids(validators, outputs):
