@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import json
 import statistics
 import sys
 import time
@@ -259,15 +258,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(bench_case(key, args.n, cont))
         modes = rows[-1]["modes"]
         bench_run.log(f"{key}: " + ", ".join(f"{k} {m['ratio']:.1f}x" for k, m in modes.items()))
-    res = {"label": args.label, "rows": rows, "machine": bench_run.machine_info(),
-           "versions": bench_run.package_versions(), "git": bench_run.git_info(),
-           "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-           "contention": {"sections": cont.sections, "flagged": cont.flagged()}}
-    out = Path(args.out)
-    out.write_text(json.dumps(res, indent=1, default=str) + "\n")
-    md = markdown(res)
-    out.with_suffix(".md").write_text(md)
-    print(md)
+    print(bench_run.write_results(args.out, args.label, rows, cont, markdown))
     return 0 if all(_ok(r, m) for r in rows for m in r["modes"].values()) else 1
 
 

@@ -23,10 +23,8 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import json
 import statistics
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -187,15 +185,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(bench_size(n, args.n, cont))
         bench_run.log(f"{n}x{n}: {rows[-1]['ratio']:.1f}x enumeration, "
                       f"{rows[-1]['solver_calls_per_path']:.2f} solver calls a path")
-    res = {"label": args.label, "rows": rows, "machine": bench_run.machine_info(),
-           "versions": bench_run.package_versions(), "git": bench_run.git_info(),
-           "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-           "contention": {"sections": cont.sections, "flagged": cont.flagged()}}
-    out = Path(args.out)
-    out.write_text(json.dumps(res, indent=1, default=str) + "\n")
-    md = markdown(res)
-    out.with_suffix(".md").write_text(md)
-    print(md)
+    print(bench_run.write_results(args.out, args.label, rows, cont, markdown))
     return 0 if all(r["counts"]["complete"] and r["missed_inputs"] == 0 for r in rows) else 1
 
 

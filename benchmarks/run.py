@@ -241,6 +241,21 @@ def summary(times: list[float]) -> dict[str, Any]:
             "runs_s": [round(t, 4) for t in times]}
 
 
+def write_results(out: str | Path, label: str, rows: list[Any], cont: Any,
+                  markdown: Any) -> str:
+    """Write a benchmark's results as JSON at ``out`` (label, rows, machine, versions, git,
+    date, contention) and its ``markdown(results)`` beside it (``.md``); return the markdown."""
+    res = {"label": label, "rows": rows, "machine": machine_info(),
+           "versions": package_versions(), "git": git_info(),
+           "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+           "contention": {"sections": cont.sections, "flagged": cont.flagged()}}
+    path = Path(out)
+    path.write_text(json.dumps(res, indent=1, default=str) + "\n")
+    md = str(markdown(res))
+    path.with_suffix(".md").write_text(md)
+    return md
+
+
 def perturbed_note(contention: dict, deterministic: str) -> list[str]:
     """The lines that flag a benchmark's sections run while other processes kept cores busy
     (``contention``: ``{"flagged": {section: cores}, "sections": [...]}``); none if no section
