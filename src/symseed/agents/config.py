@@ -24,6 +24,7 @@ import yaml
 
 from symseed.errors import UsageError
 from symseed.seeding.distribution import check_base
+from symseed.seeding.make import check_noise
 
 #: the algorithm names of ``symseed train --algo``
 ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
@@ -165,8 +166,6 @@ class RunConfig:
         if _not_int(self.k) or self.k <= 0:
             raise UsageError(f"k (seeds per partition) must be a positive integer, got {self.k!r}")
         if self.noise is not None:
-            from symseed.seeding.make import check_noise
-
             check_noise(self.noise)
         if self.seeds_file is not None and (not isinstance(self.seeds_file, str)
                                             or not self.seeds_file):
