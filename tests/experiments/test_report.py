@@ -168,3 +168,27 @@ def test_an_independent_script_recomputes_the_comparisons(uninterrupted: Path,
     (tmp_path / "tampered.json").write_text(json.dumps(data))
     checked, bad = verify.check(uninterrupted, tmp_path / "tampered.json")
     assert len(bad) >= 1 and "final_reward_standard p=0.5 mean" in bad[0]
+
+
+def test_a_strategy_is_its_own_cell_against_its_base_0_percent() -> None:
+    """Two strategies at the same ratio are never pooled: each has a cell holding the base's 0%
+    runs as its reference, and each gets its own verdict."""
+    runs = []
+    for p, strategy, rew in ((0.0, "symseed", LOW), (0.5, "symseed", LOW),
+                             (0.5, "fresh", HIGH)):
+        for s, r in enumerate(rew):
+            res = _result(SAFARI, "q-learning", p, s, r, 0.5, 10, r, "standard")
+            if p > 0 and strategy != "symseed":
+                res["config"]["strategy"] = strategy
+            runs.append((RunSpec(run_id(SAFARI, "q-learning", p, s, "standard", strategy),
+                                 res["config"]), res))
+    t = build_table("crafted", runs)
+    assert set(t.column("strategy").to_pylist()) == {"standard", "symseed", "fresh"}
+    comps = {c.base: c for c in an.compare_all(t)}
+    assert set(comps) == {"standard", "standard-fresh"}
+    assert comps["standard"].verdicts["final_reward_standard"] == INCONCLUSIVE  # the same runs
+    assert comps["standard-fresh"].verdicts["final_reward_standard"] == SUPPORTED
+    assert comps["standard-fresh"].ratios == [0.0, 0.5]
+    curves = an.eval_curves(t, SAFARI, "q-learning", "standard", "mean_reward",
+                            "standard-fresh")
+    assert set(curves) == {0.0, 0.5} and curves[0.5][1].shape[0] == 5

@@ -25,6 +25,7 @@ import yaml
 from symseed.errors import UsageError
 from symseed.seeding.distribution import check_base
 from symseed.seeding.make import check_noise
+from symseed.seeding.strategies import DEFAULT as DEFAULT_STRATEGY, parse_strategy
 
 #: the algorithm names of ``symseed train --algo``
 ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
@@ -104,6 +105,13 @@ class RunConfig:
         k, method, noise, seeds_seed, partition_options: how the seed set is made
             (``symseed.seeding.seeds_for_env(env_id, k=, method=, noise=, seed=seeds_seed,
             **partition_options)``), unless ``seeds_file`` names a ``symseed.seeds/1`` file.
+        strategy, strategy_options: how the seeded share of the episodes draws its starts
+            (:mod:`symseed.seeding.strategies`): ``symseed`` (the paper's), ``fresh``,
+            ``k-step`` (needs a k-step ``seeds_file``), ``learning-progress`` and their
+            combinations; the tabular learners only (they report each episode as it ends).
+            With ``p_seed = 0`` no seed is drawn: the strategy is then ``symseed`` with no
+            options, whatever is given. Both are left out of :meth:`to_dict` at their defaults,
+            so the plain form of a config (and the records made before they existed) stays.
     """
 
     env_id: str
@@ -125,10 +133,15 @@ class RunConfig:
     seeds_seed: int = 0
     partition_options: dict[str, Any] = field(default_factory=dict)
     seeds_file: str | None = None
+    strategy: str = DEFAULT_STRATEGY
+    strategy_options: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if self.impl is None and self.algo in ALGOS:
             object.__setattr__(self, "impl", default_impl(self.algo))
+        if isinstance(self.p_seed, numbers.Real) and self.p_seed == 0:
+            object.__setattr__(self, "strategy", DEFAULT_STRATEGY)
+            object.__setattr__(self, "strategy_options", {})
         self.validate()
 
     # -- checks ---------------------------------------------------------------------------
@@ -171,13 +184,25 @@ class RunConfig:
                                             or not self.seeds_file):
             raise UsageError(f"seeds_file must be the path of a seed file or None, got "
                              f"{self.seeds_file!r}")
-        for name in ("hyperparams", "env_kwargs", "partition_options"):
+        for name in ("hyperparams", "env_kwargs", "partition_options", "strategy_options"):
             if not isinstance(getattr(self, name), dict):
                 raise UsageError(f"{name} must be a mapping, got {getattr(self, name)!r}")
+        parse_strategy(self.strategy, self.strategy_options)
+        if self.strategy != DEFAULT_STRATEGY and self.algo not in ("q-learning", "cat-rl"):
+            raise UsageError(f"strategy {self.strategy!r} needs a tabular learner (q-learning or "
+                             f"cat-rl), which reports each episode as it ends; {self.algo} draws "
+                             "its starts inside its library: use strategy symseed")
+        if self.strategy.startswith("k-step") and self.seeds_file is None:
+            raise UsageError(f"strategy {self.strategy!r} needs seeds_file: a k-step seed file "
+                             "(symseed seeds --env ID --horizon K --json FILE)")
 
     # -- plain data -----------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        d = dataclasses.asdict(self)
+        for name, default in LATER_FIELDS.items():
+            if d[name] == default:
+                del d[name]
+        return d
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunConfig:
@@ -207,6 +232,10 @@ class RunConfig:
 
     def replace(self, **changes: Any) -> RunConfig:
         return dataclasses.replace(self, **changes)
+
+
+#: fields added after records were first written, left out of ``to_dict`` at these defaults
+LATER_FIELDS: dict[str, Any] = {"strategy": DEFAULT_STRATEGY, "strategy_options": {}}
 
 
 def _not_int(v: Any) -> bool:

@@ -68,16 +68,36 @@ class SeedStarts:
     the ``standard`` base draws from ``standard`` (the environment's own reset)."""
 
     def __init__(self, env_id: str, seeds: Any, p_seed: float, base: str = "uniform",
-                 standard: DefaultStarts | None = None) -> None:
+                 standard: DefaultStarts | None = None, strategy: str = "symseed",
+                 strategy_options: dict[str, Any] | None = None) -> None:
         from symseed.seeding import StartDistribution
 
         draw = None if standard is None else (lambda rng: standard.sample(rng)[0])
-        self.dist = StartDistribution(env_id, seeds, p_seed, base=base, standard=draw)
+        self.dist = StartDistribution(env_id, seeds, p_seed, base=base, standard=draw,
+                                      strategy=strategy, strategy_options=strategy_options)
 
     def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
         state, source = self.dist.sample(rng)
         assert state is not None  # the standard base has its sampler here
         return tuple(state), start_code(source)
+
+    @property
+    def adaptive(self) -> bool:
+        """Whether the strategy learns from the episodes' outcomes (:meth:`observe`)."""
+        return self.dist.adaptive
+
+    def sample_task(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int, int]:
+        """:meth:`sample` and the task it was drawn from (-1: the base)."""
+        state, source, task = self.dist.sample_task(rng)
+        assert state is not None
+        return tuple(state), start_code(source), task
+
+    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None:
+        self.dist.observe(tasks, successes)
+
+    def stats(self) -> dict[str, Any] | None:
+        """What a strategy other than the paper's did (None for the paper's)."""
+        return None if self.dist.seeded is None else self.dist.seeded.stats()
 
 
 def _make_env_factory(env_id: str, env_kwargs: dict[str, Any]) -> Callable[[], gym.Env]:
@@ -195,7 +215,9 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
     def make_train_env() -> gym.Env:
         from symseed.seeding import SymSeedReset
 
-        return SymSeedReset(make_env(), seeds, p_seed=config.p_seed, base=config.base)
+        return SymSeedReset(make_env(), seeds, p_seed=config.p_seed, base=config.base,
+                            strategy=config.strategy,
+                            strategy_options=dict(config.strategy_options))
 
     return Task(
         env_id=env_id,
@@ -208,7 +230,7 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
         set_state=set_state,
         starts=SeedStarts(env_id, seeds, config.p_seed, config.base,
                           DefaultStarts(make_env, get_state) if config.base == "standard"
-                          else None),
+                          else None, config.strategy, dict(config.strategy_options)),
         visit_grid=visit_grid(env_id, spec),
         dynamics=vec_dynamics(env_id, env_kwargs) if config.algo in ("q-learning", "cat-rl")
         else None,
@@ -259,6 +281,11 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
         )
         learner.train(session)
     wall = time.perf_counter() - t0
+    summary = summarise(session, wall)
+    stats = task.starts.stats() if isinstance(task.starts, SeedStarts) else None
+    if stats is not None:
+        summary.update({f"strategy_{k}": v for k, v in stats.items()
+                        if isinstance(v, (int, float)) and not isinstance(v, bool)})
     return RunResult(
         config=full,
         versions=versions(),
@@ -266,7 +293,7 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
         train=session.log.to_json(),
         eval=session.evals,
         visits=session.visits.to_json(),
-        summary=summarise(session, wall),
+        summary=summary,
     )
 
 

@@ -193,6 +193,9 @@ class EpisodeSlots:
         self.ret = np.zeros(batch)
         self.length = np.zeros(batch, dtype=np.int64)
         self.start = np.full(batch, -1, dtype=np.int64)
+        #: an adaptive strategy's task of each slot's start (told the episode's success)
+        self._adaptive = bool(getattr(task.starts, "adaptive", False))
+        self.start_task = np.full(batch, -1, dtype=np.int64)
 
     def begin(self, rows: np.ndarray, session: Session, rng: np.random.Generator) -> np.ndarray:
         """Start new episodes in these slots, in order, as far as the budget allows; count
@@ -204,8 +207,13 @@ class EpisodeSlots:
             n = 0
         started, stopped = rows[:n], rows[n:]
         self.active[stopped] = False
-        if n:
+        if n and self._adaptive:
+            starts: Any = self.task.starts
+            draws = [starts.sample_task(rng) for _ in range(n)]
+            self.start_task[started] = [d[2] for d in draws]
+        elif n:
             draws = [self.task.starts.sample(rng) for _ in range(n)]
+        if n:
             session.episodes_started += n
             self.states[started] = [d[0] for d in draws]
             self.start[started] = [d[1] for d in draws]
@@ -218,6 +226,8 @@ class EpisodeSlots:
     def end(self, rows: np.ndarray, success: np.ndarray, session: Session) -> None:
         """Record the episodes of these slots as finished (in order)."""
         session.end_episodes(self.ret[rows], self.length[rows], success, self.start[rows])
+        if self._adaptive:
+            self.task.starts.observe(self.start_task[rows], success)  # type: ignore[attr-defined]
 
     def running(self, session: Session) -> np.ndarray:
         """Indices of the running episodes, cut to the steps left in a step budget."""

@@ -19,6 +19,7 @@ from symseed.errors import UsageError
 def add_parser(sub: Any) -> argparse.ArgumentParser:
     from symseed.agents.config import ALGOS
     from symseed.seeding.distribution import BASES
+    from symseed.seeding.strategies import STRATEGIES
 
     pp = sub.add_parser(
         "train", help="train one learner with seeded initial states and write its metrics",
@@ -40,6 +41,14 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--base", choices=BASES, default=None,
                     help="where the other episodes start: uniform over the state bounds (the "
                          "paper's baseline; default) or standard (the environment's own reset)")
+    pp.add_argument("--strategy", choices=STRATEGIES, default=None,
+                    help="how the seeded episodes draw their starts: symseed (the paper's fixed "
+                         "seeds; default), fresh (a new state inside the partition), k-step (a "
+                         "reverse curriculum over a --horizon seed file given with --seeds), "
+                         "learning-progress (partitions by learning progress) and combinations; "
+                         "tabular learners only (docs/strategies.md)")
+    pp.add_argument("--strategy-option", metavar="KEY=VALUE", action="append", default=[],
+                    help="a strategy option (repeatable), e.g. expand_at=0.8")
     pp.add_argument("--impl", choices=("numpy", "sb3", "jax"), default=None,
                     help="the learner's implementation: numpy (tabular), sb3 (the deep "
                          "algorithms' default) or jax (batched JAX learners)")
@@ -68,7 +77,7 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
 
 #: the flags a --config file replaces
 _RUN_FLAGS = ("env", "algo", "p_seed", "base", "impl", "budget", "episodes", "seed", "seeds",
-              "eval_every", "eval_unit", "eval_episodes", "k")
+              "eval_every", "eval_unit", "eval_episodes", "k", "strategy")
 
 
 def _default_out(config: Any) -> str:
@@ -76,6 +85,8 @@ def _default_out(config: Any) -> str:
     from symseed.agents.config import default_impl
 
     base = "" if config.base == "uniform" else f"_{config.base}"
+    if config.strategy != "symseed":
+        base += f"_{config.strategy}"
     impl = "" if config.impl == default_impl(config.algo) else f"_{config.impl}"
     return os.path.join("runs", f"{name}_{config.algo}{impl}{base}_p{config.p_seed:g}_"
                         f"s{config.seed}")
@@ -111,7 +122,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
 
     if args.config is not None:
         given = [f for f in _RUN_FLAGS if getattr(args, f) is not None] + \
-            [f for f in ("hyper", "env_kwarg") if getattr(args, f)]
+            [f for f in ("hyper", "env_kwarg", "strategy_option") if getattr(args, f)]
         if given:
             flag = "--" + given[0].replace("_", "-")
             raise UsageError(f"--config fixes the whole run; drop {flag} (or edit the file)")
@@ -124,7 +135,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
     if missing:
         raise UsageError(f"symseed train needs {', '.join(missing)} (or --config FILE)")
     overrides: dict[str, Any] = {"p_seed": args.p_seed, "seed": args.seed}
-    for flag in ("base", "impl"):
+    for flag in ("base", "impl", "strategy"):
         if getattr(args, flag) is not None:
             overrides[flag] = getattr(args, flag)
     if args.budget is not None:
@@ -142,6 +153,9 @@ def config_from_args(args: argparse.Namespace) -> Any:
         overrides["hyperparams"] = dict(_env_kwarg(h, "--hyper") for h in args.hyper)
     if args.env_kwarg:
         overrides["env_kwargs"] = dict(_env_kwarg(k) for k in args.env_kwarg)
+    if args.strategy_option:
+        overrides["strategy_options"] = dict(_env_kwarg(o, "--strategy-option")
+                                             for o in args.strategy_option)
     return default_config(args.env, args.algo, **overrides)
 
 
@@ -171,7 +185,9 @@ def run(args: argparse.Namespace) -> int:
     def fmt(x: Any) -> str:
         return "n/a" if x is None else f"{x:.3g}"
 
-    print(f"{config.algo} on {config.env_id}, p_seed={config.p_seed:g} (base {config.base}): "
+    strategy = "" if config.strategy == "symseed" else f", strategy {config.strategy}"
+    print(f"{config.algo} on {config.env_id}, p_seed={config.p_seed:g} (base {config.base}"
+          f"{strategy}): "
           f"{s['episodes']} episodes, "
           f"{s['env_steps']} steps in {s['wall_seconds']:.1f} s; training success "
           f"{fmt(s['train_success_rate'])}; final evaluation: standard success "

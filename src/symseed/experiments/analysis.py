@@ -62,6 +62,14 @@ class RunMetrics:
     seed: int
     base: str = "uniform"
     values: dict[str, float] = field(default_factory=dict)
+    strategy: str = "symseed"
+
+    @property
+    def cell_base(self) -> str:
+        """The base column of its cell: the base, or ``<base>-<strategy>`` for a strategy other
+        than the paper's (that cell compares against the base's 0%)."""
+        return self.base if self.strategy in ("symseed", self.base) else \
+            f"{self.base}-{self.strategy}"
 
 
 def _rows(table: pa.Table, mask: Any, columns: Iterable[str]) -> dict[str, list[Any]]:
@@ -72,9 +80,11 @@ def per_run(table: pa.Table) -> dict[str, RunMetrics]:
     """The metrics of every run (keyed by run id) from the tidy table."""
     runs: dict[str, RunMetrics] = {}
     meta = _rows(table, pc.equal(table["source"], "summary"),
-                 ["run_id", "env_id", "algo", "p_seed", "seed", "base", "metric", "value"])
-    for rid, env, algo, p, s, b, m, v in zip(*meta.values(), strict=True):
-        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s), str(b)))
+                 ["run_id", "env_id", "algo", "p_seed", "seed", "base", "strategy", "metric",
+                  "value"])
+    for rid, env, algo, p, s, b, strat, m, v in zip(*meta.values(), strict=True):
+        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s), str(b),
+                                            strategy=str(strat)))
         r.values[m] = float(v)
     for k, m in (("train_success", "train_success_rate"), ("mean_train_reward",
                                                           "mean_train_reward"),
@@ -83,10 +93,11 @@ def per_run(table: pa.Table) -> dict[str, RunMetrics]:
             if m in r.values:
                 r.values[k] = r.values[m]
     fin = _rows(table, pc.equal(table["source"], "final"),
-                ["run_id", "env_id", "algo", "p_seed", "seed", "base", "protocol", "metric",
-                 "value"])
-    for rid, env, algo, p, s, b, proto, m, v in zip(*fin.values(), strict=True):
-        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s), str(b)))
+                ["run_id", "env_id", "algo", "p_seed", "seed", "base", "strategy", "protocol",
+                 "metric", "value"])
+    for rid, env, algo, p, s, b, strat, proto, m, v in zip(*fin.values(), strict=True):
+        r = runs.setdefault(rid, RunMetrics(rid, env, algo, float(p), int(s), str(b),
+                                            strategy=str(strat)))
         if m == "mean_reward":
             r.values[f"final_reward_{proto}"] = float(v)
         elif m == "success_rate":
@@ -128,10 +139,19 @@ def time_to(xs: list[int], values: list[float], reached: Any, budget: int) -> fl
 
 
 def cells(runs: Mapping[str, RunMetrics]) -> dict[Pair, dict[float, list[RunMetrics]]]:
-    """Runs grouped by (env, algo, base) then mixing ratio, each group sorted by seed."""
+    """Runs grouped by (env, algo, base) then mixing ratio, each group sorted by seed. A
+    strategy other than the paper's has its own cell, ``(env, algo, <base>-<strategy>)``, which
+    holds the base's 0% runs as well (its reference)."""
     out: dict[Pair, dict[float, list[RunMetrics]]] = defaultdict(lambda: defaultdict(list))
     for r in runs.values():
-        out[(r.env_id, r.algo, r.base)][r.p_seed].append(r)
+        out[(r.env_id, r.algo, r.cell_base)][r.p_seed].append(r)
+    by_base = {r.base for r in runs.values()}
+    for (env, algo, cell), by_p in list(out.items()):
+        if cell not in by_base:
+            base = cell.split("-", 1)[0]
+            reference = out.get((env, algo, base), {}).get(0.0)
+            if reference and 0.0 not in by_p:
+                by_p[0.0] = list(reference)
     for by_p in out.values():
         for lst in by_p.values():
             lst.sort(key=lambda r: r.seed)
@@ -382,8 +402,13 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
 
 
 def _cell_mask(table: pa.Table, source: str, env_id: str, algo: str, base: str) -> Any:
+    """The rows of one cell (:func:`cells`): its base's 0% and its strategy's mixtures."""
+    plain, _, strategy = base.partition("-")
+    strategy = strategy or "symseed"
+    in_cell = pc.or_(pc.equal(table["strategy"], strategy), pc.equal(table["strategy"], plain))
     return pc.and_(pc.and_(pc.equal(table["source"], source), pc.equal(table["env_id"], env_id)),
-                   pc.and_(pc.equal(table["algo"], algo), pc.equal(table["base"], base)))
+                   pc.and_(pc.and_(pc.equal(table["algo"], algo), pc.equal(table["base"], plain)),
+                           in_cell))
 
 
 def eval_curves(table: pa.Table, env_id: str, algo: str, protocol: str, metric: str,

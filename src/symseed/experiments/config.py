@@ -152,12 +152,20 @@ class RunSpec:
     def base(self) -> str:
         return str(self.config.get("base", "uniform"))
 
+    @property
+    def strategy(self) -> str:
+        """The seeding strategy; a run without seeded starts (0%) is its base's."""
+        return self.base if self.p_seed == 0 else str(self.config.get("strategy", "symseed"))
 
-def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "uniform") -> str:
+
+def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "uniform",
+           strategy: str = "symseed") -> str:
     """``symseed-SafariCar-v0__q-learning__uniform__p0.3__s2``: readable, filesystem-safe, one
-    id per (env, algo, base, ratio, seed) (the ratio as its shortest exact decimal)."""
+    id per (env, algo, base, ratio, seed) (the ratio as its shortest exact decimal); a strategy
+    other than the paper's follows the base (``..__standard__fresh+learning-progress__p0.5..``)."""
     env = env_id.replace("/", "-").replace(":", "-")
-    return f"{env}__{algo}__{base}__p{float(p_seed)!r}__s{seed}"
+    strat = "" if strategy == "symseed" else f"__{strategy}"
+    return f"{env}__{algo}__{base}{strat}__p{float(p_seed)!r}__s{seed}"
 
 
 def expand(sweep: SweepConfig) -> list[RunSpec]:
@@ -166,7 +174,7 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
     from symseed.agents.run import check_hyperparams_of
 
     specs: list[RunSpec] = []
-    seen: dict[str, str] = {}
+    seen: dict[str, tuple[str, dict[str, Any]]] = {}
     for i, entry in enumerate(sweep.grid):
         where = f"grid[{i}]"
         settings = {**sweep.defaults, **entry.settings}
@@ -177,7 +185,9 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
         for env_id in entry.envs:
             for algo in entry.algos:
                 try:  # one default_config per cell; ratio and seed replaced (and re-validated)
-                    cell = default_config(env_id, algo, p_seed=p_seeds[0], seed=seed0,
+                    # built at a seeded ratio if there is one: at 0% the strategy is dropped
+                    cell = default_config(env_id, algo, seed=seed0,
+                                          p_seed=next((p for p in p_seeds if p > 0), p_seeds[0]),
                                           **copy.deepcopy(settings))
                     check_hyperparams_of(cell)
                 except (SymseedError, TypeError) as e:
@@ -185,13 +195,17 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                 for b, p, r in ((b, p, r) for b in bases for p in p_seeds for r in range(runs)):
                     seed = seed0 + r
                     cfg = cell.replace(p_seed=p, seed=seed, base=b)
-                    rid = run_id(env_id, algo, p, seed, b)
+                    rid = run_id(env_id, algo, p, seed, b, cfg.strategy)
+                    plain = _plain(cfg.to_dict())
                     if rid in seen:
+                        if seen[rid][1] == plain:  # the same run (a 0% of two strategies)
+                            continue
                         raise SweepConfigError(
-                            f"{where}: run {rid} is also produced by {seen[rid]}; give each "
-                            "(env, algo) pair one grid entry")
-                    seen[rid] = where
-                    specs.append(RunSpec(rid, _plain(cfg.to_dict())))
+                            f"{where}: run {rid} is also produced by {seen[rid][0]} with another "
+                            "configuration; give each (env, algo) pair one grid entry per "
+                            "strategy")
+                    seen[rid] = (where, plain)
+                    specs.append(RunSpec(rid, plain))
     return specs
 
 

@@ -15,7 +15,9 @@ rate, mean length, share of seeded starts; ``episode``/``step`` at the block's e
 (every training episode: reward, length, success, start partition (-1 = the base), end step;
 only for a run given with its per-episode records), ``summary`` (the run's summary, visit
 statistics, seed counts, the first successful training episode). ``wall_seconds`` is the only
-nondeterministic value. Column ``base`` is the run's base (``uniform`` or ``standard``).
+nondeterministic value. Column ``base`` is the run's base (``uniform`` or ``standard``); column
+``strategy`` how its seeded starts were drawn (``symseed``, ``fresh``, ``k-step``,
+``learning-progress`` and combinations; a run at 0% has its base's name).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ SCHEMA = pa.schema([
     pa.field("env_id", pa.string(), nullable=False),
     pa.field("algo", pa.string(), nullable=False),
     pa.field("base", pa.string(), nullable=False),
+    pa.field("strategy", pa.string(), nullable=False),
     pa.field("p_seed", pa.float64(), nullable=False),
     pa.field("seed", pa.int64(), nullable=False),
     pa.field("source", pa.string(), nullable=False),
@@ -68,7 +71,7 @@ def rows_of_run(sweep: str, spec: RunSpec, result: Mapping[str, Any]) -> dict[st
     cols: dict[str, list[Any]] = {f.name: [] for f in SCHEMA}
     const = {
         "sweep": sweep, "run_id": spec.run_id, "env_id": spec.env_id, "algo": spec.algo,
-        "base": spec.base, "p_seed": spec.p_seed, "seed": spec.seed,
+        "base": spec.base, "strategy": spec.strategy, "p_seed": spec.p_seed, "seed": spec.seed,
         "budget_steps": _opt_int(cfg.get("budget_steps")),
         "budget_episodes": _opt_int(cfg.get("episodes")),
         "config": json.dumps(cfg, sort_keys=True),

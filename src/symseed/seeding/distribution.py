@@ -20,7 +20,7 @@ that is terminal is redrawn, and terminal seeds are set aside when the distribut
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -28,6 +28,7 @@ import numpy as np
 from symseed.envs import StateSpec, is_terminal, state_spec, terminal_test
 from symseed.errors import UsageError
 from symseed.seeding.seedset import SeedSet
+from symseed.seeding.strategies import DEFAULT as DEFAULT_STRATEGY, SeededStarts, parse_strategy
 
 #: uniform draws before giving up on finding a non-terminal state
 MAX_REDRAWS = 10_000
@@ -79,9 +80,11 @@ class StartDistribution:
     def __init__(self, env_id: str, seeds: SeedSet | None, p_seed: float,
                  base: str = "uniform",
                  standard: Callable[[np.random.Generator], tuple[float | int, ...]] | None
-                 = None) -> None:
+                 = None, strategy: str = DEFAULT_STRATEGY,
+                 strategy_options: Mapping[str, Any] | None = None) -> None:
         self.env_id = env_id
         self.base = check_base(base)
+        self.strategy = parse_strategy(strategy, strategy_options)
         self._standard = standard
         self.spec = state_spec(env_id)
         self._p = check_p_seed(p_seed)
@@ -105,6 +108,12 @@ class StartDistribution:
                 else:
                     excluded.append(pid)
             self.excluded = tuple(excluded)
+        #: the seeded draws of a strategy other than the paper's (None: the paper's)
+        self.seeded: SeededStarts | None = None
+        if self.seeds is not None and self.strategy.name != DEFAULT_STRATEGY:
+            self.seeded = SeededStarts(self.strategy, self.seeds, names, self.spec.integer,
+                                       terminal_test(env_id))
+            self._pids = list(self.seeded.partitions)
         self._n = len(self._pids)
         self._d = len(names)
         self._low = list(self.spec.low)
@@ -143,8 +152,27 @@ class StartDistribution:
         """A start state and where it came from: a partition id, ``"uniform"`` or
         ``"standard"`` (the state is None for a ``standard`` draw without a ``standard``
         sampler: the environment's own reset gives it)."""
+        state, source, _ = self.sample_task(rng)
+        return state, source
+
+    @property
+    def adaptive(self) -> bool:
+        """Whether the draws depend on the episodes' outcomes (:meth:`observe`)."""
+        return self.seeded is not None and self.strategy.adaptive
+
+    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None:
+        """The success of episodes started from these tasks of :meth:`sample_task` (-1: the
+        base), in the order they ended; used by the adaptive strategies."""
+        if self.seeded is not None:
+            self.seeded.observe(tasks, successes)
+
+    def sample_task(self, rng: np.random.Generator
+                    ) -> tuple[tuple[float | int, ...] | None, int | str, int]:
+        """:meth:`sample` and the task the state was drawn from (an index, -1 for the base)."""
         p = self._p
         if p > 0.0 and (p >= 1.0 or rng.random() < p):
+            if self.seeded is not None:
+                return self.seeded.draw(rng)
             # One uniform U in [0, 1) picks both: the partition j = floor(U N), then the seed
             # from the fractional part of U N, itself uniform on [0, 1) given j (to the 2^-53
             # resolution of U less log2 N bits). Generator.random is several times faster than
@@ -152,14 +180,14 @@ class StartDistribution:
             un = rng.random() * self._n
             j = int(un)
             states = self._states[j]
-            return states[int((un - j) * len(states))], self._pids[j]
+            return states[int((un - j) * len(states))], self._pids[j], j
         if self.base == STANDARD:
-            return (None if self._standard is None else self._standard(rng)), STANDARD
+            return (None if self._standard is None else self._standard(rng)), STANDARD, -1
         terminal = self._terminal
         for _ in range(MAX_REDRAWS):
             st = self._uniform(rng)
             if not terminal(st):
-                return st, "uniform"
+                return st, "uniform", -1
         raise UsageError(f"{MAX_REDRAWS} uniform states of {self.env_id!r} were all terminal")
 
     def _uniform(self, rng: np.random.Generator) -> tuple[float | int, ...]:

@@ -26,7 +26,8 @@ import inspect
 import json
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +35,7 @@ import numpy as np
 
 from symseed.engine.spec import Options
 from symseed.errors import UsageError
-from symseed.partitioning import Partitioning, PathClassifier, partition_env
+from symseed.partitioning import Partition, Partitioning, PathClassifier, partition_env
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.samplers import Box, noise as noise_sampler, walk as walk_sampler
 from symseed.seeding.seedset import Seed, SeedSet
@@ -80,6 +81,53 @@ def check_noise(noise: Any) -> float:
     return float(noise)
 
 
+@dataclass(frozen=True)
+class Region:
+    """A partition as a region to sample: its *box* (the symbolic state and continuous action
+    variables, with their bounds), its condition as a predicate over candidate rows of the box,
+    the values it keeps fixed (enumerated variables and the witness's random draws: a state
+    sampled in it is on the same path given those draws) and its witness's box values."""
+
+    partition: Partition
+    box: Box
+    accept: Callable[[np.ndarray], np.ndarray]
+    fixed: Mapping[str, Any]
+    witness: np.ndarray
+    #: the condition forces an equality of real terms (:func:`is_zero_measure`): the witness
+    #: alone stands for it
+    zero_measure: bool
+
+    def point(self, row: np.ndarray) -> dict[str, Any]:
+        """The values of one row of the box (integers as ints) with the fixed ones."""
+        point: dict[str, Any] = {n: (int(v) if self.box.integer[i] else float(v))
+                                 for i, (n, v) in enumerate(zip(self.box.names, row))}
+        point.update(self.fixed)
+        return point
+
+
+def region_of(part: Partitioning, p: Partition) -> Region:
+    """Partition ``p`` of ``part`` as a :class:`Region`."""
+    sym = [v for v in part.state + part.action if v.symbolic]
+    box = Box(tuple(v.name for v in sym), np.array([float(v.bounds.low) for v in sym]),
+              np.array([float(v.bounds.high) for v in sym]), np.array([v.type == "int" for v in sym]))
+    real_names = {v.name for v in sym if v.type == "real"}
+    witness = dict(p.witness)
+    lits = literals_of(p)
+    fixed = {v.name: witness[v.name] for v in part.state if v.name not in box.names}
+    fixed.update({v.name: witness[v.name] for v in part.draws if v.name in witness})
+    cond = Condition(lits)
+
+    def accept(x: np.ndarray) -> np.ndarray:
+        pts = {n: (x[:, i].astype(np.int64) if box.integer[i] else x[:, i])
+               for i, n in enumerate(box.names)}
+        for n, val in fixed.items():
+            pts[n] = np.full(len(x), val)
+        return cond(pts)
+
+    x0 = np.array([float(witness[n]) for n in box.names])
+    return Region(p, box, accept, fixed, x0, is_zero_measure(lits, real_names))
+
+
 def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAULT_K,
                method: str = "noise", noise: float | None = None, seed: int = 0,
                replay: PathClassifier | bool = True, env_id: str | None = None,
@@ -113,12 +161,6 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
                          "seeds them anyway)")
     svars, avars = part.state, part.action
     sym = [v for v in svars + avars if v.symbolic]
-    # random draws of the step (inputs too): a seed keeps its witness's draw values, so it is a
-    # state on the same path given those draws
-    draw_names = [v.name for v in part.draws]
-    box = Box(tuple(v.name for v in sym), np.array([float(v.bounds.low) for v in sym]),
-              np.array([float(v.bounds.high) for v in sym]), np.array([v.type == "int" for v in sym]))
-    real_names = {v.name for v in sym if v.type == "real"}
     state_names = [v.name for v in svars]
     sym_actions = [v.name for v in avars if v.symbolic]
     if replay is True:
@@ -138,25 +180,13 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
         delta = p.status == "delta-sat"
         counts["delta_sat"] += delta
         seeds.append(_seed(pid, witness, state_names, sym_actions, "witness", delta))
-        lits = literals_of(p)
-        if is_zero_measure(lits, real_names):
+        region = region_of(part, p)
+        if region.zero_measure:
             counts["zero_measure"] += 1
             continue
         if not sym:
             continue
-        cond = Condition(lits)
-        fixed = {n: witness[n] for n in state_names if n not in box.names}
-        fixed.update({n: witness[n] for n in draw_names if n in witness})
-
-        # called only by this iteration's sampler, below: it sees this partition's values
-        def accept(x: np.ndarray) -> np.ndarray:
-            pts = {n: (x[:, i].astype(np.int64) if box.integer[i] else x[:, i])
-                   for i, n in enumerate(box.names)}
-            for n, val in fixed.items():  # noqa: B023
-                pts[n] = np.full(len(x), val)
-            return cond(pts)  # noqa: B023
-
-        x0 = np.array([float(witness[n]) for n in box.names])
+        box, accept, x0 = region.box, region.accept, region.witness
         rng = np.random.default_rng([int(seed), pid, 0 if method == "noise" else 1])
         if method == "noise":
             cand, drawn = noise_sampler(x0, box, accept, k=k, scale=scale, rng=rng)  # type: ignore[arg-type]
@@ -169,8 +199,7 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
             if key in seen:
                 continue
             seen.add(key)
-            point = {n: (int(v) if box.integer[i] else float(v)) for i, (n, v) in enumerate(zip(box.names, row))}
-            point.update(fixed)
+            point = region.point(row)
             counts["accepted"] += 1
             if classifier is not None and classifier.partition_id(point, action_fixed) != pid:
                 counts["replay_mismatches"] += 1

@@ -68,9 +68,13 @@ def noise(x0: np.ndarray, box: Box, accept: Predicate, *, k: int, scale: float,
 
 def walk(x0: np.ndarray, box: Box, accept: Predicate, *, k: int, steps: int,
          rng: np.random.Generator) -> tuple[np.ndarray, int]:
-    """The states of ``k`` chains after ``steps`` moves each, and the candidates evaluated."""
-    d = len(x0)
-    x = np.tile(np.asarray(x0, dtype=np.float64), (k, 1))
+    """The states of ``k`` chains after ``steps`` moves each, and the candidates evaluated.
+
+    ``x0``: the witness all chains start from, shape ``(d,)``; or the ``k`` chains' current
+    states, shape ``(k, d)``, to continue them."""
+    x0 = np.asarray(x0, dtype=np.float64)
+    d = x0.shape[-1]
+    x = x0.copy() if x0.ndim == 2 else np.tile(x0, (k, 1))
     width = box.high - box.low
     real = np.flatnonzero(~box.integer & (width > 0))
     ints = np.flatnonzero(box.integer & (width > 0))

@@ -56,13 +56,19 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     ``seeds``: a :class:`SeedSet` (validated against the environment), the path of a
     ``symseed.seeds/1`` file, or None with ``p_seed=0`` (the uniform baseline).
+    ``strategy`` (and ``strategy_options``): how seeded starts are drawn
+    (:mod:`symseed.seeding.strategies`); the adaptive ones learn from
+    ``self.distribution.observe``, which this wrapper does not call (it does not see episodes
+    end): give them the outcomes, or use a non-adaptive strategy.
     """
 
     def __init__(self, env: gym.Env, seeds: SeedSet | str | os.PathLike[str] | None = None,
                  p_seed: float = 1.0, env_id: str | None = None,
-                 base: str = "uniform") -> None:
+                 base: str = "uniform", strategy: str = "symseed",
+                 strategy_options: dict[str, Any] | None = None) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, seeds=seeds, p_seed=p_seed, env_id=env_id,
-                                                 base=base)
+                                                 base=base, strategy=strategy,
+                                                 strategy_options=strategy_options)
         gym.Wrapper.__init__(self, env)
         if isinstance(seeds, (str, os.PathLike)):
             seeds = SeedSet.load(seeds)
@@ -70,7 +76,8 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
             raise UsageError(f"seeds must be a SeedSet, a seed file path or None, got "
                              f"{type(seeds).__name__}")
         self.env_id = env_id or env_id_of(env)
-        self.distribution = StartDistribution(self.env_id, seeds, p_seed, base=base)
+        self.distribution = StartDistribution(self.env_id, seeds, p_seed, base=base,
+                                              strategy=strategy, strategy_options=strategy_options)
         self._unwrapped = env.unwrapped
         self._native = isinstance(self._unwrapped, SymseedEnv)
         self._adapter = None if self._native else adapter_for(env)

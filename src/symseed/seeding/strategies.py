@@ -1,0 +1,364 @@
+"""Seeding strategies beyond the paper's (issue 19): which seeded state starts an episode.
+
+A strategy names how the seeded share ``p_seed`` of the episodes draw their start state; the
+rest start from the run's base, as for every strategy. Its name is a *states* component,
+optionally joined by ``+`` with ``learning-progress``:
+
+* ``symseed`` (the paper's): a partition uniformly, then one of its fixed seeds (the witness and
+  the states sampled near it).
+* ``fresh``: a partition uniformly, then a *fresh* state uniformly inside it: rejection from the
+  box of its variables for a partition that holds at least one of :data:`FRESH_BATCH` uniform
+  candidates, else (a thin partition) a walk inside it (:func:`~symseed.seeding.samplers.walk`,
+  uniform on the partition, its chains continued from refill to refill); the witness alone for a
+  zero-measure partition. Each drawn state starts one episode. Fresh states satisfy the
+  partition's condition in float64 (the sampler's predicate) but are not replayed through the
+  step, unlike seeds: a state on a boundary may take the neighbouring path.
+* ``k-step``: the seeds of a k-step seed file (``symseed seeds --horizon K``), each reaching the
+  goal in ``k`` steps: a reverse curriculum. The schedule (option ``schedule``) is ``expand``
+  (default): depth 1 first, one depth deeper each time the success rate of the last ``window``
+  episodes started at the deepest depth reaches ``expand_at``; a depth uniformly among those
+  open, then a piece (a sequence of partitions) uniformly, then one of its seeds. ``fixed``:
+  every depth open from the start.
+* ``+learning-progress``: the partition (k-step: the piece, among the open depths) is drawn by
+  learning progress instead of uniformly, as Prioritised Level Replay (Jiang et al. 2021) draws
+  levels: each task's score is its absolute learning progress (Portelas et al. 2020), the
+  distance between a fast and a slow moving average of the success of the episodes started
+  from it (rates ``fast`` and ``slow``); tasks never tried come first (in a random order); then
+  a task is drawn with probability ``(1 - staleness) P_score + staleness P_stale``, where
+  ``P_score`` is proportional to ``(1 / rank) ** (1 / temperature)`` (rank 1: the highest
+  score) and ``P_stale`` to the draws since the task was last drawn (PLR's rank prioritisation
+  and staleness, with its defaults 0.1 and 0.1).
+
+The adaptive parts (``expand``, ``learning-progress``) need each episode's success as it ends:
+:meth:`SeededStarts.observe`. Every parameter is an entry of :data:`OPTIONS`, the same for every
+environment; nothing is tuned per environment.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from symseed.errors import UsageError
+from symseed.partitioning import Partitioning
+from symseed.seeding.make import Region, region_of
+from symseed.seeding.samplers import walk as walk_sampler
+from symseed.seeding.seedset import SeedSet
+
+#: the states components of a strategy name, and the partition choice that may join them
+STATES: tuple[str, ...] = ("symseed", "fresh", "k-step")
+LEARNING_PROGRESS = "learning-progress"
+#: the strategy names (the ``strategy`` field of a run config)
+STRATEGIES: tuple[str, ...] = (*STATES, LEARNING_PROGRESS,
+                               *(f"{s}+{LEARNING_PROGRESS}" for s in STATES[1:]))
+DEFAULT = "symseed"
+
+#: each option: its default, the strategies it applies to, a check and what it means
+OPTIONS: dict[str, tuple[Any, tuple[str, ...], Callable[[Any], bool], str]] = {
+    "schedule": ("expand", ("k-step",), lambda v: v in ("expand", "fixed"),
+                 "'expand' (one depth deeper each time the deepest is mastered) or 'fixed'"),
+    "expand_at": (0.5, ("k-step",), lambda v: _real(v) and 0.0 < v <= 1.0,
+                  "the success rate at the deepest open depth that opens the next, in (0, 1]"),
+    "window": (50, ("k-step",), lambda v: _whole(v) and v >= 1,
+               "the episodes from the deepest open depth that the success rate is taken over"),
+    "temperature": (0.1, (LEARNING_PROGRESS,), lambda v: _real(v) and v > 0,
+                    "the rank prioritisation's temperature, > 0 (PLR's beta)"),
+    "staleness": (0.1, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 <= v <= 1.0,
+                  "the weight of staleness in [0, 1] (PLR's rho)"),
+    "fast": (0.1, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 < v <= 1.0,
+             "the fast moving average's rate in (0, 1]"),
+    "slow": (0.01, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 < v <= 1.0,
+             "the slow moving average's rate in (0, 1]"),
+}
+
+#: uniform candidates drawn at once to refill a fresh partition's states
+FRESH_BATCH = 1024
+#: walk chains of a thin partition, and the moves between two refills
+WALK_CHAINS = 16
+WALK_MOVES = 4
+
+
+def _real(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _whole(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A parsed strategy name with its options (defaults filled in)."""
+
+    states: str
+    learning_progress: bool
+    options: Mapping[str, Any]
+
+    @property
+    def name(self) -> str:
+        if self.learning_progress:
+            return LEARNING_PROGRESS if self.states == DEFAULT else f"{self.states}+{LEARNING_PROGRESS}"
+        return self.states
+
+    @property
+    def adaptive(self) -> bool:
+        """Whether draws depend on the episodes observed so far."""
+        return self.learning_progress or (self.states == "k-step"
+                                          and self.options["schedule"] == "expand")
+
+
+def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strategy:
+    """The :class:`Strategy` of a name in :data:`STRATEGIES` and its options (UsageError naming
+    the bad name, option or value)."""
+    if name not in STRATEGIES:
+        raise UsageError(f"unknown strategy {name!r}; choose one of {', '.join(STRATEGIES)}")
+    states, _, lp = str(name).partition("+")
+    learning_progress = name == LEARNING_PROGRESS or lp == LEARNING_PROGRESS
+    if name == LEARNING_PROGRESS:
+        states = DEFAULT
+    parts = {states} | ({LEARNING_PROGRESS} if learning_progress else set())
+    given = dict(options or {})
+    if not isinstance(options, (Mapping, type(None))):
+        raise UsageError(f"strategy_options must be a mapping, got {options!r}")
+    resolved: dict[str, Any] = {}
+    for key, (default, applies, ok, meaning) in OPTIONS.items():
+        if key in given:
+            if not parts & set(applies):
+                raise UsageError(f"strategy option {key!r} applies to {', '.join(applies)}, "
+                                 f"not to strategy {name!r}")
+            if not ok(given[key]):
+                raise UsageError(f"strategy option {key}: {meaning}; got {given[key]!r}")
+            resolved[key] = given.pop(key)
+        elif parts & set(applies):
+            resolved[key] = default
+    if given:
+        raise UsageError(f"unknown strategy option {sorted(given)[0]!r}; known: "
+                         f"{', '.join(OPTIONS)}")
+    return Strategy(states, learning_progress, resolved)
+
+
+# --------------------------------------------------------------------------- the tasks
+
+
+class FreshStates:
+    """Fresh states inside one partition (module docstring), drawn in batches as they run out."""
+
+    def __init__(self, region: Region, state_of: Callable[[Mapping[str, Any]], tuple[float | int, ...]],
+                 terminal: Callable[[tuple[float | int, ...]], bool],
+                 fallback: Sequence[tuple[float | int, ...]]) -> None:
+        self.region = region
+        self._state_of = state_of
+        self._terminal = terminal
+        self._fallback = list(fallback)  # the partition's seeds that are not terminal
+        self._pool: list[tuple[float | int, ...]] = []
+        self._chains: np.ndarray | None = None  # a thin partition's walk chains
+        self.thin = False
+
+    def draw(self, rng: np.random.Generator) -> tuple[float | int, ...]:
+        if not self._pool:
+            self._refill(rng)
+        return self._pool.pop()
+
+    def _refill(self, rng: np.random.Generator) -> None:
+        region, box = self.region, self.region.box
+        if region.zero_measure or len(box.names) == 0:
+            rows = region.witness[None, :]
+        elif not self.thin:
+            width = box.high - box.low
+            x = box.low + rng.random((FRESH_BATCH, len(box.names))) * np.where(
+                box.integer, width + 1, width)
+            x = np.where(box.integer, np.minimum(np.floor(x), box.high), x)
+            rows = x[region.accept(x)]
+            if len(rows) == 0:
+                self.thin = True
+        if self.thin:
+            start = region.witness if self._chains is None else self._chains
+            self._chains = walk_sampler(start, box, region.accept, k=WALK_CHAINS,
+                                        steps=WALK_MOVES, rng=rng)[0]
+            rows = self._chains
+        states = [self._state_of(region.point(r)) for r in rows]
+        self._pool = [s for s in states if not self._terminal(s)] or list(self._fallback)
+
+
+@dataclass
+class SeedTask:
+    """What one seeded start is drawn from: a partition (or a k-step piece) and its states."""
+
+    partition: int
+    depth: int  # k of a k-step piece; 0 otherwise
+    states: Sequence[tuple[float | int, ...]] | None  # fixed seeds, or None
+    fresh: FreshStates | None = None
+
+    def draw(self, rng: np.random.Generator) -> tuple[float | int, ...]:
+        if self.fresh is not None:
+            return self.fresh.draw(rng)
+        assert self.states
+        return self.states[int(rng.random() * len(self.states))]
+
+
+class LearningProgress:
+    """Rank-prioritised sampling by absolute learning progress, with staleness (module
+    docstring), over ``n`` tasks."""
+
+    def __init__(self, n: int, options: Mapping[str, Any]) -> None:
+        self.fast_rate, self.slow_rate = float(options["fast"]), float(options["slow"])
+        self.temperature, self.rho = float(options["temperature"]), float(options["staleness"])
+        self.fast = np.zeros(n)
+        self.slow = np.zeros(n)
+        self.tried = np.zeros(n, dtype=bool)
+        self.last = np.zeros(n, dtype=np.int64)
+        self.draws = 0
+
+    def scores(self) -> np.ndarray:
+        return np.abs(self.fast - self.slow)
+
+    def pick(self, eligible: np.ndarray, rng: np.random.Generator) -> int:
+        self.draws += 1
+        untried = eligible[~self.tried[eligible]]
+        if len(untried):
+            i = int(untried[int(rng.random() * len(untried))])
+        else:
+            scores = self.scores()[eligible]
+            order = np.argsort(-scores, kind="stable")
+            rank = np.empty(len(eligible))
+            rank[order] = np.arange(1, len(eligible) + 1)
+            h = rank ** (-1.0 / self.temperature)
+            p = (1.0 - self.rho) * h / h.sum()
+            stale = (self.draws - self.last[eligible]).astype(np.float64)
+            p += self.rho * (stale / stale.sum() if stale.sum() > 0 else 1.0 / len(eligible))
+            c = np.cumsum(p)
+            i = int(eligible[min(int(np.searchsorted(c, rng.random() * c[-1], side="right")),
+                                 len(eligible) - 1)])
+        self.tried[i] = True
+        self.last[i] = self.draws
+        return i
+
+    def observe(self, i: int, success: bool) -> None:
+        s = float(success)
+        self.fast[i] += self.fast_rate * (s - self.fast[i])
+        self.slow[i] += self.slow_rate * (s - self.slow[i])
+
+
+class SeededStarts:
+    """The seeded draws of a strategy other than plain ``symseed`` with uniform choice:
+    :meth:`draw` gives ``(state, partition id, task)``, :meth:`observe` takes the success of
+    the episodes started from tasks."""
+
+    def __init__(self, strategy: Strategy, seeds: SeedSet, names: Sequence[str],
+                 integer: Sequence[bool], terminal: Callable[[tuple[float | int, ...]], bool]
+                 ) -> None:
+        self.strategy = strategy
+        self._terminal = terminal
+
+        def state_of(values: Mapping[str, Any]) -> tuple[float | int, ...]:
+            return tuple(int(values[n]) if integer[i] else float(values[n])
+                         for i, n in enumerate(names))
+
+        self.tasks: list[SeedTask] = []
+        if strategy.states == "fresh":
+            self._fresh_tasks(seeds.partitioning, seeds, state_of)
+        elif strategy.states == "k-step":
+            self._kstep_tasks(seeds, state_of)
+        else:
+            for pid in seeds.partition_ids:
+                states = [s for s in (state_of(x.state) for x in seeds.seeds_of(pid))
+                          if not terminal(s)]
+                if states:
+                    self.tasks.append(SeedTask(pid, 0, states))
+        n = len(self.tasks)
+        self.depths = np.array([t.depth for t in self.tasks], dtype=np.int64)
+        self.max_depth = int(self.depths.max()) if n else 0
+        opts = strategy.options
+        expanding = strategy.states == "k-step" and opts["schedule"] == "expand"
+        self._expanding = expanding
+        self.depth = 1 if expanding else self.max_depth
+        self._window: deque[bool] = deque(maxlen=int(opts.get("window", 1)))
+        #: (episodes observed, depth) each time the open depth grew
+        self.expansions: list[tuple[int, int]] = []
+        self.observed = 0
+        self._lp = LearningProgress(n, opts) if strategy.learning_progress else None
+        self._by_depth = {d: np.flatnonzero(self.depths == d) for d in sorted(set(self.depths.tolist()))}
+        self._eligible = self._open()
+
+    def _fresh_tasks(self, part: Partitioning, seeds: SeedSet,
+                     state_of: Callable[[Mapping[str, Any]], tuple[float | int, ...]]) -> None:
+        by_id = {p.id: p for p in part.partitions}
+        for pid in seeds.partition_ids:
+            fallback = [s for s in (state_of(x.state) for x in seeds.seeds_of(pid))
+                        if not self._terminal(s)]
+            if not fallback:
+                continue  # as for the paper's seeds: a partition of terminal states only
+            fresh = FreshStates(region_of(part, by_id[pid]), state_of, self._terminal, fallback)
+            self.tasks.append(SeedTask(pid, 0, None, fresh))
+
+    def _kstep_tasks(self, seeds: SeedSet,
+                     state_of: Callable[[Mapping[str, Any]], tuple[float | int, ...]]) -> None:
+        pieces: dict[tuple[int, ...], list[tuple[float | int, ...]]] = {}
+        depth: dict[tuple[int, ...], int] = {}
+        for s in seeds.seeds:
+            if s.k is None or s.path is None:
+                raise UsageError("strategy k-step needs a k-step seed file (symseed seeds "
+                                 f"--horizon K); seed of partition {s.partition} has no k")
+            st = state_of(s.state)
+            if self._terminal(st):
+                continue
+            pieces.setdefault(tuple(s.path), []).append(st)
+            depth[tuple(s.path)] = int(s.k)
+        for path in sorted(pieces, key=lambda p: (depth[p], p)):
+            self.tasks.append(SeedTask(path[0], depth[path], pieces[path]))
+
+    def _open(self) -> np.ndarray:
+        return np.flatnonzero(self.depths <= self.depth) if self.strategy.states == "k-step" \
+            else np.arange(len(self.tasks))
+
+    @property
+    def partitions(self) -> tuple[int, ...]:
+        return tuple(sorted({t.partition for t in self.tasks}))
+
+    def draw(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int, int]:
+        if self._lp is not None:
+            i = self._lp.pick(self._eligible, rng)
+        elif self.strategy.states == "k-step":
+            open_depths = [d for d in self._by_depth if d <= self.depth]
+            group = self._by_depth[open_depths[int(rng.random() * len(open_depths))]]
+            i = int(group[int(rng.random() * len(group))])
+        else:
+            i = int(rng.random() * len(self.tasks))
+        task = self.tasks[i]
+        return task.draw(rng), task.partition, i
+
+    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None:
+        """The success of episodes started from ``tasks`` (-1: a start of the base, ignored),
+        in the order they ended."""
+        for i, ok in zip(np.asarray(tasks).tolist(), np.asarray(successes).tolist()):
+            if i < 0:
+                continue
+            self.observed += 1
+            if self._lp is not None:
+                self._lp.observe(i, bool(ok))
+            if self._expanding and self.depth < self.max_depth \
+                    and self.tasks[i].depth == self.depth:
+                self._window.append(bool(ok))
+                w = self._window
+                if len(w) == w.maxlen and sum(w) >= self.strategy.options["expand_at"] * len(w):
+                    self.depth += 1
+                    self._window.clear()
+                    self.expansions.append((self.observed, self.depth))
+                    self._eligible = self._open()
+
+    def stats(self) -> dict[str, Any]:
+        """What the strategy did, for the run's record."""
+        out: dict[str, Any] = {"strategy": self.strategy.name, "tasks": len(self.tasks),
+                               "observed": self.observed}
+        if self.strategy.states == "k-step":
+            out["depth"] = self.depth
+            out["max_depth"] = self.max_depth
+            out["expansions"] = [list(e) for e in self.expansions]
+        if self.strategy.states == "fresh":
+            out["thin_partitions"] = sum(bool(t.fresh and t.fresh.thin) for t in self.tasks)
+        return out

@@ -1,0 +1,77 @@
+"""Runs with a seeding strategy: the config's rules, and tabular runs that use the strategy."""
+
+from __future__ import annotations
+
+import gzip
+import json
+from pathlib import Path
+
+import pytest
+
+from symseed.agents import RunConfig, default_config, run
+from symseed.errors import UsageError
+from symseed.experiments import SweepConfig, expand
+from symseed.experiments.config import run_id
+
+BRAKING = "symseed/BrakingCar-v0"
+RECORDS = Path(__file__).parents[2] / "docs/results/paper-budget/records"
+
+
+def test_at_0_percent_the_strategy_is_the_papers_whatever_is_given():
+    c = default_config(BRAKING, "q-learning", p_seed=0.0, strategy="fresh+learning-progress",
+                       strategy_options={"staleness": 0.5})
+    assert c.strategy == "symseed" and c.strategy_options == {}
+
+
+def test_the_default_strategy_leaves_the_plain_config_as_it_was():
+    """Records made before strategies existed still equal their sweep's configs."""
+    rec = sorted(RECORDS.glob("symseed-BrakingCar-v0__q-learning__standard__p0.5__s*.json.gz"))[0]
+    stored = json.loads(gzip.decompress(rec.read_bytes()))["config"]
+    assert "strategy" not in stored
+    assert RunConfig.from_dict(stored).to_dict() == stored
+    c = default_config(BRAKING, "q-learning", p_seed=0.5, strategy="fresh")
+    assert c.to_dict()["strategy"] == "fresh" and RunConfig.from_dict(c.to_dict()) == c
+
+
+@pytest.mark.parametrize("changes, says", [
+    ({"algo": "dqn", "strategy": "fresh"}, "needs a tabular learner"),
+    ({"strategy": "k-step"}, "needs seeds_file"),
+    ({"strategy": "fresh", "strategy_options": {"window": 3}}, "applies to k-step"),
+    ({"strategy": "sideways"}, "unknown strategy"),
+    ({"strategy_options": [1]}, "strategy_options must be a mapping"),
+])
+def test_bad_strategies_are_refused_naming_the_field(changes, says):
+    d = {"env_id": BRAKING, "algo": "q-learning", "p_seed": 0.5, "episodes": 10, **changes}
+    with pytest.raises(UsageError, match=says):
+        RunConfig.from_dict(d)
+
+
+def test_run_ids_name_the_strategy_and_sweeps_share_the_0_percent():
+    assert run_id(BRAKING, "q-learning", 0.5, 1, "standard", "fresh") == \
+        "symseed-BrakingCar-v0__q-learning__standard__fresh__p0.5__s1"
+    assert run_id(BRAKING, "q-learning", 0.5, 1, "standard") == \
+        "symseed-BrakingCar-v0__q-learning__standard__p0.5__s1"
+    sweep = SweepConfig.from_dict({
+        "name": "strategies", "runs": 2, "p_seeds": [0.0, 0.5], "bases": ["standard"],
+        "defaults": {"episodes": 128, "eval_every": 64},
+        "grid": [{"envs": [BRAKING], "algos": ["q-learning"]},
+                 {"envs": [BRAKING], "algos": ["q-learning"], "strategy": "fresh"},
+                 {"envs": [BRAKING], "algos": ["q-learning"], "strategy": "learning-progress"}]})
+    ids = [s.run_id for s in expand(sweep)]
+    assert len(ids) == len(set(ids)) == 2 + 3 * 2
+    assert sum("__p0.0__" in i for i in ids) == 2
+    assert {s.strategy for s in expand(sweep)} == {"standard", "symseed", "fresh",
+                                                   "learning-progress"}
+
+
+@pytest.mark.parametrize("strategy", ["fresh", "learning-progress", "fresh+learning-progress"])
+def test_a_tabular_run_uses_the_strategy_and_is_reproducible(strategy):
+    c = default_config(BRAKING, "q-learning", p_seed=1.0, episodes=256, seed=3,
+                       strategy=strategy, eval_every=128)
+    a, b = run(c), run(c)
+    starts = a.train["episode_start"]
+    assert len(starts) == 256 and all(s >= 0 for s in starts)  # every episode seeded
+    assert a.summary["strategy_tasks"] >= 2
+    if "learning-progress" in strategy:
+        assert a.summary["strategy_observed"] == 256  # every episode's outcome was observed
+    assert a.train == b.train and a.eval == b.eval

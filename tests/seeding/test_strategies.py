@@ -1,0 +1,155 @@
+"""Seeding strategies beyond the paper's: fresh states, k-step schedules, learning progress."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from symseed.envs import is_terminal, state_spec, terminal_test
+from symseed.errors import UsageError
+from symseed.seeding import SeedSet, StartDistribution
+from symseed.seeding.make import region_of
+from symseed.seeding.strategies import (
+    OPTIONS,
+    STRATEGIES,
+    LearningProgress,
+    SeededStarts,
+    parse_strategy,
+)
+
+SAFARI = "symseed/SafariCar-v0"
+
+
+def test_every_name_parses_to_itself_with_its_defaults():
+    for name in STRATEGIES:
+        s = parse_strategy(name)
+        assert s.name == name
+        if "learning-progress" in name:
+            assert s.options["temperature"] == 0.1 and s.options["staleness"] == 0.1
+        if name.startswith("k-step"):
+            assert s.options["schedule"] == "expand" and s.options["window"] == 50
+    assert parse_strategy("symseed").options == {}
+    assert not parse_strategy("fresh").adaptive and parse_strategy("k-step").adaptive
+    assert not parse_strategy("k-step", {"schedule": "fixed"}).adaptive
+
+
+@pytest.mark.parametrize("name, options, says", [
+    ("greedy", {}, "unknown strategy 'greedy'"),
+    ("fresh", {"window": 10}, "applies to k-step, not to strategy 'fresh'"),
+    ("k-step", {"expand_at": 1.5}, "expand_at: the success rate"),
+    ("k-step", {"window": 2.5}, "window"),
+    ("learning-progress", {"temperature": 0}, "temperature"),
+    ("learning-progress", {"tempo": 1}, "unknown strategy option 'tempo'"),
+])
+def test_bad_names_and_options_are_refused_by_name(name, options, says):
+    with pytest.raises(UsageError, match=says):
+        parse_strategy(name, options)
+
+
+def test_options_document_their_strategies():
+    assert set(OPTIONS) == {"schedule", "expand_at", "window", "temperature", "staleness",
+                            "fast", "slow"}
+
+
+def _seeded(seeds, name, **options):
+    spec = state_spec(SAFARI)
+    return SeededStarts(parse_strategy(name, options), seeds, spec.names, spec.integer,
+                        terminal_test(SAFARI))
+
+
+def test_fresh_states_lie_in_their_partition_and_are_new(safari_seeds):
+    starts = _seeded(safari_seeds, "fresh")
+    rng = np.random.default_rng(0)
+    part = safari_seeds.partitioning
+    by_id = {p.id: p for p in part.partitions}
+    fixed = {tuple(float(v) for v in s.state.values()) for s in safari_seeds.seeds}
+    spec = state_spec(SAFARI)
+    drawn: dict[int, list[tuple]] = {}
+    for _ in range(3000):
+        state, pid, task = starts.draw(rng)
+        assert starts.tasks[task].partition == pid
+        drawn.setdefault(pid, []).append(state)
+    assert set(drawn) == set(starts.partitions)
+    new = 0
+    for pid, states in drawn.items():
+        region = region_of(part, by_id[pid])
+        x = np.array(states, dtype=float)
+        assert np.all((x >= spec.low) & (x <= spec.high))
+        assert not any(is_terminal(SAFARI, s) for s in states)
+        if not region.zero_measure:
+            assert region.accept(x).all(), f"a fresh state outside partition {pid}"
+        new += sum(s not in fixed for s in states)
+    # wide partitions give a new state at (almost) every draw, not one of the fixed seeds
+    assert new > 0.5 * 3000
+
+
+def test_fresh_draws_are_reproducible(safari_seeds):
+    a, b = _seeded(safari_seeds, "fresh"), _seeded(safari_seeds, "fresh")
+    ra, rb = np.random.default_rng(7), np.random.default_rng(7)
+    assert [a.draw(ra) for _ in range(500)] == [b.draw(rb) for _ in range(500)]
+
+
+def test_learning_progress_tries_every_task_then_prefers_the_one_still_changing():
+    lp = LearningProgress(3, parse_strategy("learning-progress").options)
+    rng = np.random.default_rng(0)
+    eligible = np.arange(3)
+    assert sorted(lp.pick(eligible, rng) for _ in range(3)) == [0, 1, 2]
+    for t in range(200):  # task 0: always succeeds from the start; task 1: starts to succeed
+        lp.observe(0, True)
+        lp.observe(1, t > 150)
+        lp.observe(2, False)
+    picks = np.bincount([lp.pick(eligible, rng) for _ in range(2000)], minlength=3)
+    assert picks[1] > 0.8 * picks.sum()
+    assert picks[0] > 0 and picks[2] > 0  # staleness keeps the others in play
+
+
+def _kstep_seeds(seeds: SeedSet) -> SeedSet:
+    """A stand-in k-step set: depth 1 for the even partitions' seeds, 2 for the odd ones."""
+    out = [dataclasses.replace(s, k=1 + s.partition % 2, plan=({"a": 0},) * (1 + s.partition % 2),
+                               path=(s.partition,) * (1 + s.partition % 2))
+           for s in seeds.seeds]
+    return SeedSet(seeds.partitioning, tuple(out), seeds.env_id, seeds.sampler)
+
+
+def test_k_step_opens_the_next_depth_when_the_deepest_is_mastered(safari_seeds):
+    starts = _seeded(_kstep_seeds(safari_seeds), "k-step", window=20, expand_at=0.5)
+    rng = np.random.default_rng(0)
+    assert starts.depth == 1 and starts.max_depth == 2
+    tasks = [starts.draw(rng)[2] for _ in range(200)]
+    assert {starts.tasks[t].depth for t in tasks} == {1}
+    starts.observe(np.array(tasks[:19]), np.ones(19, dtype=bool))
+    assert starts.depth == 1  # 19 of a window of 20
+    starts.observe(np.array(tasks[19:29]), np.r_[np.ones(1), np.zeros(9)].astype(bool))
+    assert starts.depth == 2 and starts.expansions == [(20, 2)]
+    deep = {starts.tasks[starts.draw(rng)[2]].depth for _ in range(400)}
+    assert deep == {1, 2}
+
+
+def test_k_step_fixed_schedule_opens_every_depth_at_once(safari_seeds):
+    starts = _seeded(_kstep_seeds(safari_seeds), "k-step", schedule="fixed")
+    rng = np.random.default_rng(1)
+    assert {starts.tasks[starts.draw(rng)[2]].depth for _ in range(300)} == {1, 2}
+
+
+def test_k_step_refuses_a_seed_set_without_depths(safari_seeds):
+    with pytest.raises(UsageError, match="needs a k-step seed file"):
+        _seeded(safari_seeds, "k-step")
+
+
+def test_the_paper_strategy_draws_exactly_as_before(safari_seeds):
+    a = StartDistribution(SAFARI, safari_seeds, 0.5)
+    b = StartDistribution(SAFARI, safari_seeds, 0.5, strategy="symseed")
+    ra, rb = np.random.default_rng(3), np.random.default_rng(3)
+    assert [a.sample(ra) for _ in range(300)] == [b.sample_task(rb)[:2] for _ in range(300)]
+    assert a.seeded is None and not a.adaptive
+
+
+def test_the_base_share_is_the_same_for_every_strategy(safari_seeds):
+    for name in ("fresh", "learning-progress"):
+        d = StartDistribution(SAFARI, safari_seeds, 0.3, base="uniform", strategy=name)
+        rng = np.random.default_rng(5)
+        sources = [d.sample_task(rng)[1] for _ in range(4000)]
+        share = sum(s == "uniform" for s in sources) / len(sources)
+        assert abs(share - 0.7) < 0.03
