@@ -192,3 +192,31 @@ def test_a_strategy_is_its_own_cell_against_its_base_0_percent() -> None:
     curves = an.eval_curves(t, SAFARI, "q-learning", "standard", "mean_reward",
                             "standard-fresh")
     assert set(curves) == {0.0, 0.5} and curves[0.5][1].shape[0] == 5
+
+
+def test_the_strategy_table_compares_every_strategy_with_both_bases_0_percent() -> None:
+    from symseed.experiments.report import strategies_table
+
+    runs = []
+    for base, p, strategy, rew, succ in (
+            ("uniform", 0.0, "symseed", HIGH, 0.9), ("standard", 0.0, "symseed", LOW, 0.1),
+            ("standard", 0.5, "symseed", LOW, 0.1), ("standard", 0.5, "fresh", HIGH, 0.9)):
+        for s, r in enumerate(rew):
+            res = _result(SAFARI, "q-learning", p, s, r, succ + 0.01 * s, 10, r, base)
+            if strategy != "symseed":
+                res["config"]["strategy"] = strategy
+            runs.append((RunSpec(run_id(SAFARI, "q-learning", p, s, base, strategy),
+                                 res["config"]), res))
+    rows = an.strategy_rows(an.cells(an.per_run(build_table("crafted", runs))))
+    assert [(r.cell, r.p_seed) for r in rows] == [("standard", 0.0), ("standard", 0.5),
+                                                  ("uniform", 0.0), ("standard-fresh", 0.5)]
+    by = {(r.cell, r.p_seed): r for r in rows}
+    d_base, d_unif = by[("standard-fresh", 0.5)].against["final_success_standard"]
+    assert d_base is not None and d_base.low > 0  # fresh beats its base's 0%
+    assert d_unif is not None and abs(d_unif.value) < 1e-9  # and ties the uniform base
+    assert by[("standard", 0.0)].against["final_success_standard"][0] is None
+    assert by[("uniform", 0.0)].against["final_success_standard"] == (None, None)
+    md = strategies_table(rows)
+    assert md.count("\n| Safari") == 4 and "standard-fresh" in md and "inconclusive" in md
+    assert strategies_table(an.strategy_rows(an.cells(an.per_run(_table(
+        {(SAFARI, "q-learning", 0.0): (LOW, [0.5] * 5, [10] * 5, LOW)}))))) == ""

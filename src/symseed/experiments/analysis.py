@@ -453,3 +453,53 @@ def train_curves(table: pa.Table, env_id: str, algo: str, metric: str, base: str
         x = np.array([pt[0] for pt in series[0][:n]])
         out[p] = (x, np.array([[pt[1] for pt in s[:n]] for s in series]))
     return out
+
+
+@dataclass(frozen=True)
+class StrategyRow:
+    """One strategy at one ratio on one (env, algo), against both bases' 0% (issue 19)."""
+
+    env_id: str
+    algo: str
+    cell: str  # the cell's base column (``standard``, ``standard-fresh``, ...)
+    p_seed: float
+    n: int
+    metrics: Mapping[str, Estimate]
+    #: metric -> (difference to the same base's 0%, to the uniform base's 0%), each with its
+    #: interval (None without that reference)
+    against: Mapping[str, tuple[Estimate | None, Estimate | None]]
+
+
+#: the metrics of the strategy table (lower is better for the ``to_*`` ones)
+STRATEGY_METRICS = ("final_success_standard", "final_reward_standard", "auc_success_standard",
+                    "to_first_success_standard")
+
+
+def strategy_rows(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]
+                  ) -> list[StrategyRow]:
+    """Every cell's ratios on the (env, algo) pairs that have a strategy other than the
+    paper's, each against its base's 0% and against the uniform base's 0% (the references
+    themselves first). Empty when no pair has one."""
+    pairs = sorted({(e, a) for (e, a, cell) in groups if "-" in cell})
+    out: list[StrategyRow] = []
+    for env, algo in pairs:
+        uniform0 = groups.get((env, algo, "uniform"), {}).get(0.0)
+        keys = sorted((k for k in groups if k[:2] == (env, algo)),
+                      key=lambda k: ("-" in k[2], k[2]))
+        for key in keys:
+            by_p = groups[key]
+            base0 = by_p.get(0.0)
+            for p in sorted(by_p):
+                if p == 0.0 and "-" in key[2]:
+                    continue  # the base's own row shows it
+                runs = by_p[p]
+                metrics = {m: mean_ci(values(runs, m)) for m in STRATEGY_METRICS}
+                against = {}
+                for m in STRATEGY_METRICS:
+                    x = values(runs, m)
+                    d_base = diff_ci(x, values(base0, m)) if base0 and p > 0 else None
+                    d_unif = (diff_ci(x, values(uniform0, m))
+                              if uniform0 and not (key[2] == "uniform" and p == 0) else None)
+                    against[m] = (d_base, d_unif)
+                out.append(StrategyRow(env, algo, key[2], p, len(runs), metrics, against))
+    return out

@@ -33,7 +33,7 @@ import pyarrow as pa
 
 from symseed.errors import UsageError
 from symseed.experiments import analysis as an
-from symseed.experiments.stats import Estimate, curve_band, mean_ci
+from symseed.experiments.stats import Estimate, curve_band, mean_ci, verdict_greater
 from symseed.io import atomic_write
 
 PAPER_TABLE1 = {  # mixing -> (states, max freq, mean freq, std, mean rew, max rew); paper, Table I
@@ -343,6 +343,33 @@ def visits_table(groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]]) 
     return "\n".join(lines) + "\n"
 
 
+def strategies_table(rows: list[an.StrategyRow]) -> str:
+    """Each strategy and ratio against its base's 0% and the uniform base's 0%: final success
+    and reward from the standard start, with 95% intervals, and the verdict of 'beats uniform
+    0%' on final success ('' when there are no strategies)."""
+    if not rows:
+        return ""
+    lines = [
+        "Standard protocol (the environment's own start). Δ = this row − the reference, "
+        "[95% interval]; *beats uniform* = the whole interval of Δ success vs uniform 0% above 0.",
+        "",
+        "| env / algo | strategy (cell) | ratio | runs | success | reward | AUC success "
+        "| Δ success vs its base 0% | Δ reward vs its base 0% | Δ success vs uniform 0% "
+        "| Δ reward vs uniform 0% | beats uniform 0% (success) |",
+        "|---|---|---:|---:|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        sb, su = r.against["final_success_standard"]
+        rb, ru = r.against["final_reward_standard"]
+        lines.append(
+            f"| {r.env_id.removeprefix('symseed/')} / {r.algo} | {r.cell} | {_pct(r.p_seed)} "
+            f"| {r.n} | {r.metrics['final_success_standard'].fmt(2)} "
+            f"| {r.metrics['final_reward_standard'].fmt(1)} "
+            f"| {r.metrics['auc_success_standard'].fmt(2)} | {_fmt_est(sb, 2)} "
+            f"| {_fmt_est(rb, 1)} | {_fmt_est(su, 2)} | {_fmt_est(ru, 1)} "
+            f"| {'' if su is None else verdict_greater(su)} |")
+    return "\n".join(lines) + "\n"
+
+
 def _fmt_est(e: Estimate | None, digits: int) -> str:
     return "n/a" if e is None else e.fmt(digits)
 
@@ -560,6 +587,9 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     md += ["## Every ratio, every pair", ""]
     for c in comps:
         md += [f"### {_cell_title(c)}", "", full_table(c), ""]
+    if "strategies" in files:
+        md += ["## Strategies against both bases (docs/strategies.md)", "",
+               files["strategies"].read_text(), ""]
     if "visits_table" in files:
         md += ["## Table I", "", files["visits_table"].read_text(), ""]
     md += ["## Figures", ""]
@@ -602,6 +632,10 @@ def write_tables(sweep_name: str, comps: list[an.Comparison],
     atomic_write(files["summary"], summary_table(comps))
     atomic_write(files["headline"], headline_table(comps))
     atomic_write(files["summary_compact"], compact_table(comps))
+    st = strategies_table(an.strategy_rows(groups))
+    if st:
+        files["strategies"] = od / "strategies.md"
+        atomic_write(files["strategies"], st)
     t1 = visits_table(groups)
     if t1:
         files["visits_table"] = od / "visits_table.md"
