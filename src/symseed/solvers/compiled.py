@@ -24,16 +24,17 @@ import math
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from fractions import Fraction
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from symseed.core import ops, terms as T
 
 _COMPARE = ops.names("compare")
 _ISFINITE = math.isfinite
 _CACHE_SIZE = 512
-_cache: OrderedDict[tuple, Callable[..., Any]] = OrderedDict()
+_cache: OrderedDict[tuple[object, ...], Callable[..., Any]] = OrderedDict()
 
 
 class _Gen:
@@ -123,10 +124,11 @@ class _Gen:
     def build(self, tail: list[str], fname: str = "_f") -> Callable[..., Any]:
         code = "\n".join([f"def {fname}(env, n):", *self.lines, *tail])
         exec(compile(code, "<compiled terms>", "exec"), self.consts)  # noqa: S102 - our own terms
-        return self.consts[fname]
+        f: Callable[..., Any] = self.consts[fname]
+        return f
 
 
-def _cached(key: tuple, make: Callable[[], Callable[..., Any]]) -> Callable[..., Any]:
+def _cached(key: tuple[object, ...], make: Callable[[], Callable[..., Any]]) -> Callable[..., Any]:
     f = _cache.get(key)
     if f is None:
         f = make()
@@ -138,7 +140,19 @@ def _cached(key: tuple, make: Callable[[], Callable[..., Any]]) -> Callable[...,
     return f
 
 
-def violation_fn(lits: Sequence[T.Term], scalar: bool = False) -> Callable[[Mapping[str, Any]], Any]:
+#: a batch of points: variable name -> its values (one per point)
+Points = Mapping[str, npt.NDArray[np.float64]]
+
+
+@overload
+def violation_fn(lits: Sequence[T.Term], scalar: Literal[False] = False
+                 ) -> Callable[[Points], npt.NDArray[np.float64]]: ...
+@overload
+def violation_fn(lits: Sequence[T.Term], scalar: Literal[True]
+                 ) -> Callable[[Mapping[str, float]], float]: ...
+@overload
+def violation_fn(lits: Sequence[T.Term], scalar: bool = False) -> Callable[[Any], Any]: ...
+def violation_fn(lits: Sequence[T.Term], scalar: bool = False) -> Callable[[Any], Any]:
     """``f(points)``: the summed violation of ``lits`` at every point of ``points`` (name ->
     array; a float64 array out), or with ``scalar`` at one point (name -> float; a float out)."""
     lits = tuple(lits)
@@ -156,16 +170,18 @@ def violation_fn(lits: Sequence[T.Term], scalar: bool = False) -> Callable[[Mapp
                 return r if r == r else math.inf
             return one
 
-        def batch(points: Mapping[str, np.ndarray]) -> np.ndarray:
+        def batch(points: Points) -> npt.NDArray[np.float64]:
             n = len(next(iter(points.values()))) if points else 1
             with np.errstate(all="ignore"):
-                return np.asarray(raw(points, n), dtype=float) * np.ones(n)
+                out: npt.NDArray[np.float64] = np.asarray(raw(points, n), dtype=float) * np.ones(n)
+                return out
         return batch
 
     return _cached(("violation", scalar, lits), make)
 
 
-def predicate_fn(lits: Sequence[T.Term]) -> Callable[[Mapping[str, np.ndarray]], np.ndarray]:
+def predicate_fn(lits: Sequence[T.Term]
+                 ) -> Callable[[Points], npt.NDArray[np.bool_]]:
     """``f(points)``: whether every literal holds, point by point (float64 semantics)."""
     lits = tuple(lits)
 
@@ -175,16 +191,17 @@ def predicate_fn(lits: Sequence[T.Term]) -> Callable[[Mapping[str, np.ndarray]],
                 "    return out"]
         raw = g.build(tail)
 
-        def batch(points: Mapping[str, np.ndarray]) -> np.ndarray:
+        def batch(points: Points) -> npt.NDArray[np.bool_]:
             n = len(next(iter(points.values()))) if points else 1
             with np.errstate(all="ignore"):
-                return raw(points, n)
+                out: npt.NDArray[np.bool_] = raw(points, n)
+                return out
         return batch
 
     return _cached(("predicate", lits), make)
 
 
-def values_fn(roots: Sequence[T.Term]) -> Callable[[Mapping[str, np.ndarray]], list[Any]]:
+def values_fn(roots: Sequence[T.Term]) -> Callable[[Points], list[Any]]:
     """``f(points)``: the float64 values of ``roots`` (in order) at every point."""
     roots = tuple(roots)
 
@@ -192,10 +209,11 @@ def values_fn(roots: Sequence[T.Term]) -> Callable[[Mapping[str, np.ndarray]], l
         g = _Gen(roots, scalar=False)
         raw = g.build(["    return [" + ", ".join(f"t{r.id}" for r in roots) + "]"])
 
-        def batch(points: Mapping[str, np.ndarray]) -> list[Any]:
+        def batch(points: Points) -> list[Any]:
             n = len(next(iter(points.values()))) if points else 1
             with np.errstate(all="ignore"):
-                return raw(points, n)
+                values: list[Any] = raw(points, n)  # per root: an array, or a scalar for a constant
+                return values
         return batch
 
     return _cached(("values", roots), make)

@@ -13,11 +13,13 @@ from typing import Any
 import cvc5
 from cvc5 import Kind
 
+from symseed.solvers.nodes import Args, OpsTable
+
 
 class _Ctx:
     """What a builder needs besides its operands: the term manager and the node table."""
 
-    def __init__(self, tm: Any, ops_table: dict[int, tuple[str, tuple]]) -> None:
+    def __init__(self, tm: Any, ops_table: OpsTable) -> None:
         self.tm = tm
         self.ops = ops_table
         self.integer = tm.getIntegerSort()
@@ -29,13 +31,13 @@ class _Ctx:
         return (self.real(a), self.real(b)) if a.getSort() != b.getSort() else (a, b)
 
 
-_Build = Callable[[_Ctx, list, tuple], Any]
+_Build = Callable[[_Ctx, list[Any], Args], Any]
 
 
 def _kind(kind: Kind, real: bool = False) -> _Build:
     """``kind`` applied to the operands, of one sort (integers lifted where sorts differ; all of
     them when ``real``)."""
-    def f(c: _Ctx, kids: list, args: tuple) -> Any:
+    def f(c: _Ctx, kids: list[Any], args: Args) -> Any:
         if real:
             kids = [c.real(k) for k in kids]
         elif len(kids) == 2 and kids[0].getSort() != c.tm.getBooleanSort():
@@ -44,7 +46,7 @@ def _kind(kind: Kind, real: bool = False) -> _Build:
     return f
 
 
-def _pow(c: _Ctx, kids: list, args: tuple) -> Any:
+def _pow(c: _Ctx, kids: list[Any], args: Args) -> Any:
     t = kids[0]
     for _ in range(int(c.ops[args[1][1]][1][0][1]) - 1):
         t = c.tm.mkTerm(Kind.MULT, t, kids[0])
@@ -52,14 +54,14 @@ def _pow(c: _Ctx, kids: list, args: tuple) -> Any:
 
 
 def _int_div(op: str) -> _Build:
-    def f(c: _Ctx, kids: list, args: tuple) -> Any:
+    def f(c: _Ctx, kids: list[Any], args: Args) -> Any:
         a, b = kids
         q = c.tm.mkTerm(Kind.TO_INTEGER, c.tm.mkTerm(Kind.DIVISION, c.real(a), c.real(b)))
         return q if op == "idiv" else c.tm.mkTerm(Kind.SUB, a, c.tm.mkTerm(Kind.MULT, b, q))
     return f
 
 
-def _ite(c: _Ctx, kids: list, args: tuple) -> Any:
+def _ite(c: _Ctx, kids: list[Any], args: Args) -> Any:
     cond, a, b = kids
     return c.tm.mkTerm(Kind.ITE, cond, *c.same(a, b))
 
@@ -80,7 +82,7 @@ CVC5_FORMS: dict[str, _Build] = {
 }
 
 
-def check_cvc5(ops: dict[int, tuple[str, tuple]], var_sorts: dict[str, str], lit_ids: list[int],
+def check_cvc5(ops: OpsTable, var_sorts: dict[str, str], lit_ids: list[int],
                rlimit: int) -> tuple[str, str]:
     """(status, reason) of the conjunction of ``lit_ids`` over the node table ``ops``."""
     tm = cvc5.TermManager()

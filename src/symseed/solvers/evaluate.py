@@ -9,6 +9,7 @@ from typing import Any
 
 import mpmath
 import numpy as np
+import numpy.typing as npt
 
 from symseed.core import ops, terms as T
 
@@ -39,9 +40,10 @@ def _values(roots: list[T.Term], env: Mapping[str, Any], is_np: bool,
     return val
 
 
-def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
+def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool) -> Any:
     """How far the literal (t if positive else not t) is from holding: 0 where it holds (and for
-    strict inequalities that hold with equality, which ``holds`` tells apart). Iterative over
+    strict inequalities that hold with equality, which ``holds`` tells apart): a float64 array
+    (``is_np``) or an mpmath number (untyped), like the values in ``val``. Iterative over
     the boolean structure (a step can build thousands of nested ``&``)."""
     memo: dict[tuple[int, bool], Any] = {}
     stack: list[tuple[T.Term, bool, bool]] = [(t, positive, False)]
@@ -74,7 +76,7 @@ def _violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
     return memo[(t.id, positive)]
 
 
-def _leaf_violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool):
+def _leaf_violation(t: T.Term, positive: bool, val: dict[int, Any], is_np: bool) -> Any:
     op = t.op
     if op in _CMP and t.args[0].sort != T.BOOL:
         cop = op if positive else ops.OPS[op].negation
@@ -166,8 +168,8 @@ def exact_delta(lits: list[T.Term], point: Mapping[str, Any]) -> tuple[bool, flo
     return holds, delta
 
 
-def batch_violation(lits: list[T.Term], points: Mapping[str, np.ndarray],
-                    order: list[T.Term] | None = None) -> np.ndarray:
+def batch_violation(lits: list[T.Term], points: Mapping[str, npt.NDArray[np.float64]],
+                    order: list[T.Term] | None = None) -> npt.NDArray[np.float64]:
     """Summed violation of every literal at every point (float64, vectorised), by the literals'
     compiled function (:mod:`symseed.solvers.compiled`). ``order`` is accepted for callers that
     computed the literals' nodes; compilation needs no more."""

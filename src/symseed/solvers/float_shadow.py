@@ -17,6 +17,7 @@ from typing import Any
 import z3
 
 from symseed.core import ops
+from symseed.solvers.nodes import Verdict
 from symseed.solvers.z3_backend import Z3_FORMS, Z3Translator, model_values, sqrt_axiom
 
 _U = Fraction(1, 2**53)
@@ -46,7 +47,7 @@ class _Shadows:
         self.side_of: dict[int, list[Any]] = {}
         self.fn_of: dict[int, tuple[str, Any, Any]] = {}  # (op, shadow value, shadow argument)
         #: rounded nodes (float64 +, -, *, /): the exact operation on the operands' shadows
-        self.exact_of: dict[int, Any] = {}
+        self.exact_of: dict[int, tuple[Any, str]] = {}  # (exact value, float format)
         self.solver = z3.Solver(ctx=tr.ctx)
         self.asserted = 0
         #: literal id -> what rounding's monotonicity implies for it (``_monotone``), built once
@@ -160,7 +161,7 @@ def _pow2_above(x: Fraction) -> Fraction:
 
 
 def float_check(tr: Z3Translator, lit_ids: list[int], budget: float,
-                mags: dict[int, float] | None = None):
+                mags: dict[int, float] | None = None) -> Verdict:
     """(status, model, reason) of the query over float shadows. The ranges of transcendental
     results are refined by interval bounds whose margins (1e-12) exceed libm's error."""
     from symseed.core import terms as T  # noqa: F401  (node ids only)

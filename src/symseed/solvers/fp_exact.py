@@ -20,6 +20,7 @@ from typing import Any
 import z3
 
 from symseed.core import ops
+from symseed.solvers.nodes import Args, Verdict, WireModel
 from symseed.solvers.z3_backend import Z3Translator
 
 
@@ -27,15 +28,15 @@ class _NoEncoding(Exception):
     pass
 
 
-_Build = Callable[[Z3Translator, tuple, list], Any]
+_Build = Callable[[Z3Translator, Args, list[Any]], Any]
 
 
-def _fp(kids: list, what: str) -> None:
+def _fp(kids: list[Any], what: str) -> None:
     if not all(z3.is_fp(k) for k in kids):
         raise _NoEncoding(what)
 
 
-def _to_real(tr: Z3Translator, args: tuple, kids: list) -> Any:
+def _to_real(tr: Z3Translator, args: Args, kids: list[Any]) -> Any:
     sub = tr.ops[args[0][1]]
     if sub[0] == "const" and isinstance(sub[1][0][1], int) and abs(sub[1][0][1]) < 2**53:
         return z3.FPVal(float(sub[1][0][1]), fps=z3.Float64(tr.ctx), ctx=tr.ctx)
@@ -43,7 +44,7 @@ def _to_real(tr: Z3Translator, args: tuple, kids: list) -> Any:
 
 
 def _rounded(f: Callable[..., Any], what: str) -> _Build:
-    def build(tr: Z3Translator, args: tuple, kids: list) -> Any:
+    def build(tr: Z3Translator, args: Args, kids: list[Any]) -> Any:
         _fp(kids, what)
         return f(z3.RNE(tr.ctx), *kids, ctx=tr.ctx)
     return build
@@ -52,7 +53,7 @@ def _rounded(f: Callable[..., Any], what: str) -> _Build:
 def _narrow(op: str) -> _Build:
     eb, sb = ops.OPS[op].rounding[2:]  # type: ignore[index]
 
-    def build(tr: Z3Translator, args: tuple, kids: list) -> Any:
+    def build(tr: Z3Translator, args: Args, kids: list[Any]) -> Any:
         rne = z3.RNE(tr.ctx)
         narrow = z3.FPSort(eb, sb, ctx=tr.ctx)
         return z3.fpToFP(rne, z3.fpToFP(rne, kids[0], narrow, ctx=tr.ctx), z3.Float64(tr.ctx), ctx=tr.ctx)
@@ -60,7 +61,7 @@ def _narrow(op: str) -> _Build:
 
 
 def _compare(f: Callable[..., Any] | None, bool_eq: Callable[[Any, Any], Any] | None) -> _Build:
-    def build(tr: Z3Translator, args: tuple, kids: list) -> Any:
+    def build(tr: Z3Translator, args: Args, kids: list[Any]) -> Any:
         a, b = kids
         if z3.is_bool(a):
             if bool_eq is None:
@@ -74,7 +75,7 @@ def _compare(f: Callable[..., Any] | None, bool_eq: Callable[[Any, Any], Any] | 
     return build
 
 
-def _neg(tr: Z3Translator, args: tuple, kids: list) -> Any:
+def _neg(tr: Z3Translator, args: Args, kids: list[Any]) -> Any:
     _fp(kids, "neg")
     return z3.fpNeg(kids[0], ctx=tr.ctx)
 
@@ -97,14 +98,14 @@ FP_FORMS: dict[str, _Build] = {
 }
 
 
-def fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str, dict[str, Any], str]:
+def fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> Verdict:
     try:
         return _fp_check(tr, lit_ids, budget)
     except z3.Z3Exception as e:  # never take the solver process down
         return "unknown", {}, f"z3 (float64): {e}"
 
 
-def _fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str, dict[str, Any], str]:
+def _fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> Verdict:
     ctx = tr.ctx
     f64 = z3.Float64(ctx)
     memo: dict[int, Any] = {}
@@ -158,7 +159,7 @@ def _fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> tuple[str,
     if r == z3.unknown:
         return "unknown", {}, f"z3 (float64): {s.reason_unknown()}"
     m = s.model()
-    out: dict[str, Any] = {}
+    out: WireModel = {}
     for name, v in fvars.items():
         bits = z3.simplify(z3.fpToIEEEBV(m.eval(v, model_completion=True), ctx=ctx))
         x = struct.unpack("<d", struct.pack("<Q", bits.as_long()))[0]

@@ -29,9 +29,13 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from symseed.core import enclosures as E, ops, terms as T
 from symseed.solvers.numeric import Box
+
+#: the bounds the generated code works on: one row per variable or term, one column per box
+_Arr = npt.NDArray[np.float64]
 
 _CMP = ("lt", "le", "gt", "ge", "eq", "ne")
 _UNARY = ("cos", "sin", "tan", "exp", "log", "sqrt", "atan", "tanh", "floor")
@@ -236,7 +240,8 @@ class _Compiler:
         self.lines.append("    return alive, certain & alive, VL, VH")
         code = "\n".join(self.lines)
         exec(compile(code, "<icp contractor>", "exec"), self.g)  # noqa: S102 - our own terms
-        return self.g["_hc4"]
+        hc4: Callable[..., Any] = self.g["_hc4"]
+        return hc4
 
 
 @dataclass
@@ -261,7 +266,7 @@ class Outcome:
                 f"follow the path{extra}")
 
 
-_CACHE: dict[tuple, tuple[Callable[..., Any], tuple[str, ...]]] = {}
+_CACHE: dict[tuple[tuple[T.Term, ...], tuple[str, ...]], tuple[Callable[..., Any], tuple[str, ...]]] = {}
 
 
 def contractor(lits: Sequence[T.Term], names: Sequence[str]) -> tuple[Callable[..., Any], tuple[str, ...]]:
@@ -513,10 +518,12 @@ class _Centered:
             out.append(f"    alive &= ({cond}) | np.isnan({al}) | np.isnan({bl})")
         out.append("    return alive")
         exec(compile("\n".join(out), "<icp centred form>", "exec"), self.g)  # noqa: S102
-        return self.g["_centered"]
+        centered: Callable[..., Any] = self.g["_centered"]
+        return centered
 
 
-def _slope_sum(cl, ch, sl, sh, rl, rh, dl, dh):
+def _slope_sum(cl: _Arr, ch: _Arr, sl: _Arr, sh: _Arr, rl: _Arr, rh: _Arr, dl: _Arr, dh: _Arr
+               ) -> tuple[_Arr, _Arr]:
     """c + sum_j S_j * D_j + R, rounded outward."""
     pl, ph = E.i_mul(sl, sh, dl, dh)
     lo, hi = E.i_add(cl, ch, rl, rh)
@@ -525,7 +532,8 @@ def _slope_sum(cl, ch, sl, sh, rl, rh, dl, dh):
     return lo, hi
 
 
-def _unary_slope(op, n, al, ah, cl, ch, sl, sh, rl, rh):
+def _unary_slope(op: str, n: int, al: _Arr, ah: _Arr, cl: _Arr, ch: _Arr, sl: _Arr, sh: _Arr,
+                 rl: _Arr, rh: _Arr) -> tuple[_Arr, _Arr, _Arr, _Arr, _Arr, _Arr, _Arr, _Arr]:
     """g(a) = g(c) + g'(xi) * (S dx + R), xi anywhere between the centre and the range."""
     xl, xh = np.minimum(al, cl), np.maximum(ah, ch)
     if op == "cos":
@@ -557,14 +565,14 @@ def _unary_slope(op, n, al, ah, cl, ch, sl, sh, rl, rh):
 _UNIT = {"float32": (2.0**-24, 2.0**-149), "float16": (2.0**-11, 2.0**-24)}
 
 
-def _float_err(k, al, ah, rl, rh):
+def _float_err(k: int, al: _Arr, ah: _Arr, rl: _Arr, rh: _Arr) -> tuple[_Arr, _Arr]:
     """R plus k float64 rounding errors of a value in [al, ah] (inf where it is unbounded)."""
     m = np.maximum(np.abs(al), np.abs(ah))
     e = E.up(m * (k * 2.0**-53 * (1 + 2.0**-40)) + 5e-324)
     return E.sum_down(rl, -e), E.sum_up(rh, e)
 
 
-def _round_err(op, widen, al, ah, rl, rh):
+def _round_err(op: str, widen: bool, al: _Arr, ah: _Arr, rl: _Arr, rh: _Arr) -> tuple[_Arr, _Arr]:
     """R plus the error of rounding a value of [al, ah] to the format (and, after a library
     function of the format, a few of its ulps more)."""
     u, tiny = _UNIT[op]
@@ -575,7 +583,7 @@ def _round_err(op, widen, al, ah, rl, rh):
     return E.sum_down(rl, -e), E.sum_up(rh, e)
 
 
-_CENTRED: dict[tuple, Callable[..., Any]] = {}
+_CENTRED: dict[tuple[tuple[T.Term, ...], tuple[str, ...]], Callable[..., Any]] = {}
 
 
 def centred(lits: Sequence[T.Term], names: Sequence[str]) -> Callable[..., Any]:

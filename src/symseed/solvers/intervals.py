@@ -12,7 +12,7 @@ literal over a box without a solver (:func:`decide`).
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from math import ceil, floor, isfinite  # unpatched: an analysis patches math.*
 
 from symseed.core import ops, terms as T
@@ -185,6 +185,7 @@ def _decide_ne(a: float, b: float, c: float, d: float) -> bool | None:
 
 
 #: (lo, hi) of both sides -> truth of ``left op right`` over the box (None: cannot tell)
-_CMP = {"lt": _decide_lt, "le": _decide_le, "eq": _decide_eq, "ne": _decide_ne,
-        "gt": lambda a, b, c, d: _decide_lt(c, d, a, b),
-        "ge": lambda a, b, c, d: _decide_le(c, d, a, b)}
+_CMP: dict[str, Callable[[float, float, float, float], bool | None]] = {
+    "lt": _decide_lt, "le": _decide_le, "eq": _decide_eq, "ne": _decide_ne,
+    "gt": lambda a, b, c, d: _decide_lt(c, d, a, b),
+    "ge": lambda a, b, c, d: _decide_le(c, d, a, b)}

@@ -12,6 +12,7 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from symseed.core import terms as T
 from symseed.solvers.compiled import violation_fn
@@ -165,9 +166,9 @@ def focused(lits: Sequence[T.Term], box: Box, rng: np.random.Generator,
         s = np.array([[float(p[n]) for n in names] for p in starts], dtype=float).reshape(-1, d)
         s = np.clip((s / 2 - lo / 2) / half, 0.0, 1.0)
 
-    def points(z: np.ndarray) -> np.ndarray:
+    def points(z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         z = np.clip(np.nan_to_num(z, nan=0.5), 0.0, 1.0)
-        x = np.clip(lo * (1 - z) + hi * z, lo, hi)
+        x: npt.NDArray[np.float64] = np.clip(lo * (1 - z) + hi * z, lo, hi)
         if ints.any():
             x[:, ints] = np.clip(np.rint(x[:, ints]), lo[ints], hi[ints])
         return x

@@ -15,6 +15,7 @@ from typing import Any
 import z3
 
 from symseed.core import ops
+from symseed.solvers.nodes import Verdict
 from symseed.solvers.z3_backend import Z3Translator, model_values
 
 _MARGIN = Fraction(1, 10**12)
@@ -30,7 +31,8 @@ def _exact(v: Any) -> Fraction | None:
     if z3.is_int_value(v):
         return Fraction(v.as_long())
     if z3.is_rational_value(v):
-        return v.as_fraction()
+        exact: Fraction = v.as_fraction()
+        return exact
     return None
 
 
@@ -48,7 +50,8 @@ def _value(h: Any, maximize: bool) -> Fraction | None:
     return None
 
 
-def _all_bounds(ctx: z3.Context, assertions: Any, exprs: list[Any], budget: float):
+def _all_bounds(ctx: z3.Context, assertions: Any, exprs: list[Any], budget: float
+                ) -> list[tuple[Fraction | None, Fraction | None]]:
     """[(min, max)] of every expression under ``assertions``, in one optimisation ("box"
     priority: each objective optimised independently). None where unbounded or unknown."""
     if not exprs:
@@ -63,7 +66,7 @@ def _all_bounds(ctx: z3.Context, assertions: Any, exprs: list[Any], budget: floa
     return [(_value(lo, False), _value(hi, True)) for lo, hi in hs]
 
 
-def refine_check(tr: Z3Translator, lit_ids: list[int], budget: float, rounds: int = 3):
+def refine_check(tr: Z3Translator, lit_ids: list[int], budget: float, rounds: int = 3) -> Verdict:
     base: list[Any] = [tr.expr[l] for l in lit_ids]
     abstracted = sorted({a for l in lit_ids for a in tr.abstract_ids.get(l, ())})
     for a in abstracted:
@@ -74,7 +77,7 @@ def refine_check(tr: Z3Translator, lit_ids: list[int], budget: float, rounds: in
 
 
 def refine_loop(tr: Z3Translator, base: list[Any], fns: list[tuple[str, Any, Any]],
-                budget: float, rounds: int = 3):
+                budget: float, rounds: int = 3) -> Verdict:
     """Check ``base`` with each ``(op, f, arg)`` narrowed to op's range over the interval that
     ``arg`` can take, repeated while the intervals tighten. Returns (status, model, reason)."""
     ctx = tr.ctx

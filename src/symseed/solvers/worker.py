@@ -22,12 +22,22 @@ import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 from symseed.core import ops, terms as T
 from symseed.lifetime import die_with_parent
+from symseed.solvers.nodes import Arg, Node, WireModel
 
-Node = tuple[int, str, str, tuple]
+if TYPE_CHECKING:
+    from multiprocessing.connection import Connection
+
+#: a request to the solvers: ``(kind, new nodes, literal ids, limit)``; the limit is an rlimit
+#: (an int), or ``(rlimit, {node id: magnitude})`` for "float", or seconds for the test's "sleep"
+Request: TypeAlias = tuple[str, list[Node], list[int], Any]
+#: what a check finds: ``(status, model, reason, abstracted)``
+Found: TypeAlias = tuple[str, WireModel, str, bool]
+#: the answer to a request: ``(status, model, reason, abstracted, solver seconds)``
+Reply: TypeAlias = tuple[str, WireModel, str, bool, float]
 
 #: z3 resource units per second of solver_timeout. The child's own limits are resource counts,
 #: which are deterministic (the same query gives the same answer under any load); wall-clock
@@ -49,7 +59,7 @@ def _encode_node(t: T.Term, local: dict[int, int] | None = None) -> Node:
     what the child does (the order of its axioms, the names of its fresh variables) depends only
     on this analysis, not on the terms earlier analyses in the process created."""
     lid = (lambda i: local[i]) if local is not None else (lambda i: i)
-    args: list[tuple] = []
+    args: list[Arg] = []
     if t.op == "var":
         args.append(("n", t.args[0]))
     elif t.op == "const":
@@ -92,7 +102,7 @@ class _Session:
 
         self._c_api = z3core
 
-    def handle(self, msg: tuple) -> tuple:
+    def handle(self, msg: Request) -> Reply:
         kind = msg[0]
         _, nodes, lit_ids, limit = msg
         tr = self.tr
@@ -122,7 +132,7 @@ class _Session:
             raise ValueError(f"unknown solver request {kind!r}")
         return (*out, time.perf_counter() - t0)
 
-    def _check(self, lit_ids: list[int], budget: int) -> tuple:
+    def _check(self, lit_ids: list[int], budget: int) -> Found:
         z3, tr, solver, stack, frame_axioms = self.z3, self.tr, self.solver, self.stack, self.frame_axioms
         common = 0
         while common < len(stack) and common < len(lit_ids) and stack[common] == lit_ids[common]:
@@ -171,7 +181,8 @@ def _hard(seconds: float) -> float:
     return max(HARD_MIN_SECONDS, HARD_HEADROOM * seconds)
 
 
-def _child_main(conn, parent_conn=None, parent_pid: int = 0) -> None:  # pragma: no cover - runs in the child process
+def _child_main(conn: Connection, parent_conn: Connection | None = None,  # pragma: no cover - runs in the child process
+                parent_pid: int = 0) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGALRM, signal.SIG_IGN)  # the parent's deadline alarm is not ours
@@ -379,7 +390,7 @@ class SolverProcess:
             return SolverAnswer("unknown", reason="solver process died", seconds=time.perf_counter() - t0)
         return self._answer(got, time.perf_counter() - t0)
 
-    def _ask_here(self, msg: tuple, hard_seconds: float, at_deadline: bool) -> SolverAnswer:
+    def _ask_here(self, msg: Request, hard_seconds: float, at_deadline: bool) -> SolverAnswer:
         if self._session is None:
             self._session = _Session()
         session = self._session
@@ -416,7 +427,7 @@ class SolverProcess:
         self._session = None
         self._known_here = set()
 
-    def _answer(self, got: tuple, seconds: float) -> SolverAnswer:
+    def _answer(self, got: Reply, seconds: float) -> SolverAnswer:
         status, model, reason, abstracted, dt = got
         self.solver_seconds += dt
         conv: dict[str, Any] = {}

@@ -11,30 +11,31 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from fractions import Fraction
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import z3
 from z3.z3 import _to_expr_ref
 
 from symseed.core import ops
+from symseed.solvers.nodes import Arg, Args, Node, OpsTable, WireModel
 
-# A node as it travels: (id, op, sort, args) with args ("t", id) | ("c", value) | ("n", name)
-Node = tuple[int, str, str, tuple]
-
+if TYPE_CHECKING:
+    from symseed.solvers.float_shadow import _Shadows
 
 
 class Z3Translator:
     def __init__(self, ctx: z3.Context) -> None:
         self.ctx = ctx
         self.expr: dict[int, Any] = {}
-        self.ops: dict[int, tuple[str, tuple]] = {}
+        self.ops: OpsTable = {}
         self.vars: dict[str, Any] = {}
         self.var_sort: dict[str, str] = {}
         self.var_decls: dict[str, Any] = {}
         self.axioms: dict[int, list[Any]] = {}  # abstracted node id -> side conditions
         self.abstract_ids: dict[int, frozenset[int]] = {}  # node id -> abstracted nodes below it
         self.fn_by_arg: dict[tuple[str, int], int] = {}
-        self.float_shadows: Any = None  # built by symseed.solvers.float_shadow on first use
+        #: built by symseed.solvers.float_shadow on first use
+        self.float_shadows: _Shadows | None = None
 
     def add_nodes(self, nodes: list[Node]) -> None:
         for nid, op, sort, args in nodes:
@@ -48,16 +49,16 @@ class Z3Translator:
                 below.add(nid)
             self.abstract_ids[nid] = frozenset(below)
 
-    def _sortval(self, sort: str):
+    def _sortval(self, sort: str) -> Any:
         return {"Real": z3.RealSort(self.ctx), "Int": z3.IntSort(self.ctx),
                 "Bool": z3.BoolSort(self.ctx)}[sort]
 
-    def _real(self, e):
+    def _real(self, e: Any) -> Any:
         if z3.is_int(e):
             return z3.ToReal(e)
         return e
 
-    def _build(self, nid: int, op: str, sort: str, args: tuple):
+    def _build(self, nid: int, op: str, sort: str, args: Args) -> Any:
         ctx = self.ctx
         if op == "var":
             name = args[0][1]
@@ -77,7 +78,7 @@ class Z3Translator:
         xs = [self.expr[a[1]] for a in args if a[0] == "t"]
         return Z3_FORMS[op](self, nid, sort, args, xs)
 
-    def const_int(self, arg: tuple) -> int:
+    def const_int(self, arg: Arg) -> int:
         """The value of an integer constant operand (a ``("t", id)`` of a const node)."""
         return int(self.ops[arg[1]][1][0][1])
 
@@ -85,14 +86,14 @@ class Z3Translator:
         return (self._real(a), self._real(b)) if sort == "Real" else (a, b)
 
 
-_Build = Callable[[Z3Translator, int, str, tuple, list], Any]
+_Build = Callable[[Z3Translator, int, str, Args, list[Any]], Any]
 
 
 def _arith(f: Callable[[Any, Any], Any]) -> _Build:
     return lambda tr, nid, sort, args, xs: f(*tr.num2(sort, *xs))
 
 
-def _pow(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+def _pow(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
     out = xs[0]
     for _ in range(tr.const_int(args[1]) - 1):
         out = out * xs[0]
@@ -100,7 +101,7 @@ def _pow(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
 
 
 def _int_div(op: str) -> _Build:
-    def f(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+    def f(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
         a, b = xs
         bop = tr.ops[args[1][1]]
         if bop[0] == "const" and int(bop[1][0][1]) > 0:  # SMT-LIB div/mod agree with Python's
@@ -110,7 +111,7 @@ def _int_div(op: str) -> _Build:
     return f
 
 
-def _ite(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+def _ite(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
     c, a, b = xs
     if sort == "Real":
         a, b = tr._real(a), tr._real(b)
@@ -118,7 +119,7 @@ def _ite(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
 
 
 def _cmp(f: Callable[[Any, Any], Any]) -> _Build:
-    def build(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+    def build(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
         a, b = xs
         if not z3.is_bool(a) and (z3.is_real(a) or z3.is_real(b)):
             a, b = tr._real(a), tr._real(b)
@@ -133,7 +134,7 @@ def sqrt_axiom(s: Any, x: Any) -> Any:
     return z3.Implies(x >= 0, z3.And(s >= 0, s * s == x))
 
 
-def _sqrt(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+def _sqrt(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
     s = z3.Real(f"sqrt!{nid}", tr.ctx)
     tr.axioms[nid] = [sqrt_axiom(s, tr._real(xs[0]))]
     return s
@@ -142,7 +143,7 @@ def _sqrt(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
 def _round(op: str) -> _Build:
     rel, tiny = ops.OPS[op].rounding[:2]  # type: ignore[index]
 
-    def f(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+    def f(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
         r = z3.Real(f"{op}!{nid}", tr.ctx)
         x = tr._real(xs[0])
         err = z3.RealVal(Fraction(rel), tr.ctx) * z3.If(x >= 0, x, -x) + z3.RealVal(Fraction(tiny), tr.ctx)
@@ -155,7 +156,7 @@ def _abstract(op: str) -> _Build:
     """A fresh real confined to the function's image (sin^2 + cos^2 = 1 on a shared argument)."""
     image = ops.OPS[op].image
 
-    def f(tr: Z3Translator, nid: int, sort: str, args: tuple, xs: list) -> Any:
+    def f(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
         v = z3.Real(f"{op}!{nid}", tr.ctx)
         ax: list[Any] = []
         if image is not None and image.lo is not None:
@@ -203,7 +204,7 @@ Z3_FORMS: dict[str, _Build] = {
 }
 
 
-def model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:
+def model_values(model: z3.ModelRef, tr: Z3Translator) -> WireModel:
     """Input variable values as exact ``(num, den)`` pairs (reals) or ints. Variables the model
     leaves free are absent (any value of theirs will do). Uses z3's C API directly: on small
     problems the Python wrappers cost more than the query itself."""
@@ -219,12 +220,12 @@ def model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:
             sys.set_int_max_str_digits(limit)
 
 
-def _model_values(model: z3.ModelRef, tr: Z3Translator) -> dict[str, Any]:
+def _model_values(model: z3.ModelRef, tr: Z3Translator) -> WireModel:
     from z3 import z3core as C
 
     ctx = tr.ctx.ref()
     m = model.model
-    out: dict[str, Any] = {}
+    out: WireModel = {}
     for name, decl in tr.var_decls.items():
         if not C.Z3_model_has_interp(ctx, m, decl):
             continue

@@ -1,0 +1,27 @@
+"""The shapes in which terms and answers travel between the explorer and the solvers.
+
+A term goes to the solvers as a table of nodes, each ``(id, op, sort, args)``, its ``args``
+tagged pairs: ``("t", node id)`` for a subterm, ``("c", value)`` for the value of a constant
+(``bool``, ``int`` or an exact real as ``(numerator, denominator)``), ``("n", name)`` for the
+name of a variable. What follows the tag depends on it, so an argument's payload is typed
+``Any``: the code reads it only after testing the tag (or where the op fixes it).
+"""
+
+from __future__ import annotations
+
+from typing import Any, TypeAlias
+
+#: one tagged argument of a node: ``("t", id) | ("c", value) | ("n", name)``
+Arg: TypeAlias = tuple[str, Any]
+Args: TypeAlias = tuple[Arg, ...]
+#: a node as it travels: ``(id, op, sort, args)``
+Node: TypeAlias = tuple[int, str, str, Args]
+#: the solver side's table of the nodes it has: id -> ``(op, args)``
+OpsTable: TypeAlias = dict[int, tuple[str, Args]]
+
+#: a variable's value in a model as it travels: a bool, an int, or an exact real
+#: ``(numerator, denominator)``
+WireValue: TypeAlias = bool | int | tuple[int, int]
+WireModel: TypeAlias = dict[str, WireValue]
+#: what a check answers: ``(status, model, reason)``, status "sat" | "unsat" | "unknown"
+Verdict: TypeAlias = tuple[str, WireModel, str]
