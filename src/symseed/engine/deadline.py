@@ -21,6 +21,7 @@ import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from types import FrameType
 from typing import Any
 
 from symseed.engine import tracer
@@ -171,7 +172,7 @@ class Interrupter:
         self._wake.set()
 
 
-def _engine_frame(frame: Any) -> bool:
+def _engine_frame(frame: FrameType) -> bool:
     return frame.f_code.co_filename.startswith(tracer._ENGINE_PARTS)
 
 

@@ -8,17 +8,20 @@ proxies are numpy object arrays, whose element loops call the proxies' own opera
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.proxy import (
+    Concolic,
     SymBool,
     SymNum,
     _check_nonzero,
     _cmp,
+    _parts,
     _pow,
     _split,
     const_proxy,
@@ -31,51 +34,46 @@ from symseed.engine.proxy import (
 from symseed.engine.tracer import branch, unsupported
 
 
-def _parts(x: Any) -> tuple[Any, T.Term]:
-    """(concrete value, term) of a proxy or a number the protocol has accepted."""
-    parts = _split(x)
-    if parts is None:
-        raise TypeError(f"not a number or a symbolic value: {x!r}")
-    return parts
-
-
-def _choose(cond_term: T.Term, cond_c: bool, if_true: tuple[Any, T.Term], if_false: tuple[Any, T.Term], conc: Any):
+def _choose(cond_term: T.Term, cond_c: bool, if_true: tuple[Any, T.Term],
+            if_false: tuple[Any, T.Term], conc: Any) -> Concolic:
     """A piecewise value: one decision, then the chosen side's term (with numpy's concrete)."""
     if branch(cond_term, bool(cond_c)):
         return wrap(conc, if_true[1])
     return wrap(conc, if_false[1])
 
 
-def _maximum(ufunc, a, b):
-    (ca, ta), (cb, tb) = _split(a), _split(b)
+def _maximum(ufunc: np.ufunc, a: Any, b: Any) -> Concolic:
+    (ca, ta), (cb, tb) = _parts(a), _parts(b)
     return _choose(T.mk_cmp("ge", ta, tb), ca >= cb, (ca, ta), (cb, tb), ufunc(ca, cb))
 
 
-def _minimum(ufunc, a, b):
-    (ca, ta), (cb, tb) = _split(a), _split(b)
+def _minimum(ufunc: np.ufunc, a: Any, b: Any) -> Concolic:
+    (ca, ta), (cb, tb) = _parts(a), _parts(b)
     return _choose(T.mk_cmp("le", ta, tb), ca <= cb, (ca, ta), (cb, tb), ufunc(ca, cb))
 
 
-def _absolute(ufunc, a):
-    ca, ta = _split(a)
+def _absolute(ufunc: np.ufunc, a: Any) -> Concolic:
+    ca, ta = _parts(a)
     return _choose(T.mk_cmp("lt", ta, T.mk_const(0)), ca < 0, (None, T.mk_neg(ta)), (None, ta), ufunc(ca))
 
 
-def _clip(x, lo, hi, conc):
-    cx, tx = _split(x)
+def _clip(x: Any, lo: Any, hi: Any, conc: Any) -> Concolic:
+    # np.clip's operands are not all checked before (array_function passes array bounds on):
+    # one that _split cannot read raises TypeError where it is unpacked, as it always has
+    cx, tx = cast("tuple[Any, T.Term]", _split(x))
     if lo is not None:
-        clo, tlo = _split(lo)
+        clo, tlo = cast("tuple[Any, T.Term]", _split(lo))
         if branch(T.mk_cmp("lt", tx, tlo), bool(cx < clo)):
             return wrap(conc, T.mk_to_real(tlo) if tx.sort == T.REAL else tlo)
     if hi is not None:
-        chi, thi = _split(hi)
+        chi, thi = cast("tuple[Any, T.Term]", _split(hi))
         if branch(T.mk_cmp("gt", tx, thi), bool(cx > chi)):
             return wrap(conc, T.mk_to_real(thi) if tx.sort == T.REAL else thi)
     return wrap(conc, tx)
 
 
-def _sign(ufunc, a):
-    ca, ta = _split(a)
+def _sign(ufunc: np.ufunc, a: Any) -> Any:
+    ca, ta = _parts(a)
     zero = T.mk_const(0)
     if branch(T.mk_cmp("gt", ta, zero), bool(ca > 0)):
         return ufunc(ca)
@@ -84,66 +82,67 @@ def _sign(ufunc, a):
     return ufunc(ca)
 
 
-def _arith2(mk: Callable[[T.Term, T.Term], T.Term]):
-    def f(ufunc, a, b):
-        (ca, ta), (cb, tb) = _split(a), _split(b)
+def _arith2(mk: Callable[[T.Term, T.Term], T.Term]) -> Callable[[np.ufunc, Any, Any], Concolic]:
+    def f(ufunc: np.ufunc, a: Any, b: Any) -> Concolic:
+        (ca, ta), (cb, tb) = _parts(a), _parts(b)
         return wrap(ufunc(ca, cb), mk(ta, tb))
     return f
 
 
-def _div_like(mk: Callable[[T.Term, T.Term], T.Term]):
-    def f(ufunc, a, b):
-        (ca, ta), (cb, tb) = _split(a), _split(b)
+def _div_like(mk: Callable[[T.Term, T.Term], T.Term]) -> Callable[[np.ufunc, Any, Any], Concolic]:
+    def f(ufunc: np.ufunc, a: Any, b: Any) -> Concolic:
+        (ca, ta), (cb, tb) = _parts(a), _parts(b)
         if not tb.is_const:
             _check_nonzero(tb, cb)
         return wrap(ufunc(ca, cb), mk(ta, tb))
     return f
 
 
-def _fn(name: str, domain: tuple[str, str] | None = None):
-    def f(ufunc, a):
+def _fn(name: str, domain: tuple[str, str] | None = None) -> Callable[[np.ufunc, Any], Any]:
+    def f(ufunc: np.ufunc, a: Any) -> Any:
         return fn_op(name, a, ufunc, domain=domain)
     return f
 
 
-def _cmp_u(op: str):
-    def f(ufunc, a, b):
+def _cmp_u(op: str) -> Callable[[np.ufunc, Any, Any], Concolic | bool]:
+    def f(ufunc: np.ufunc, a: Any, b: Any) -> Concolic | bool:
         return _cmp(op, a, b)
     return f
 
 
-def _bool2(mk: Callable[[T.Term, T.Term], T.Term], conc: Callable[[bool, bool], bool]):
-    def f(ufunc, a, b):
-        (ca, ta), (cb, tb) = _split(a), _split(b)
+def _bool2(mk: Callable[[T.Term, T.Term], T.Term], conc: Callable[[bool, bool], bool]
+           ) -> Callable[[np.ufunc, Any, Any], Concolic]:
+    def f(ufunc: np.ufunc, a: Any, b: Any) -> Concolic:
+        (ca, ta), (cb, tb) = _parts(a), _parts(b)
         ta = ta if ta.sort == T.BOOL else T.mk_cmp("ne", ta, T.mk_const(0))
         tb = tb if tb.sort == T.BOOL else T.mk_cmp("ne", tb, T.mk_const(0))
         return wrap(np.bool_(conc(bool(ca), bool(cb))), mk(ta, tb))
     return f
 
 
-def _not(ufunc, a):
-    ca, ta = _split(a)
+def _not(ufunc: np.ufunc, a: Any) -> Concolic:
+    ca, ta = _parts(a)
     ta = ta if ta.sort == T.BOOL else T.mk_cmp("ne", ta, T.mk_const(0))
     return wrap(np.bool_(not ca), T.mk_not(ta))
 
 
-def _floor_real(ufunc, a):
-    ca, ta = _split(a)
+def _floor_real(ufunc: np.ufunc, a: Any) -> Concolic:
+    ca, ta = _parts(a)
     return wrap(ufunc(ca), T.mk_to_real(T.mk_floor(ta)))
 
 
-def _ceil_real(ufunc, a):
-    ca, ta = _split(a)
+def _ceil_real(ufunc: np.ufunc, a: Any) -> Concolic:
+    ca, ta = _parts(a)
     return wrap(ufunc(ca), T.mk_to_real(T.mk_neg(T.mk_floor(T.mk_neg(ta)))))
 
 
-def _power(ufunc, a, b):
+def _power(ufunc: np.ufunc, a: Any, b: Any) -> Concolic:
     r = _pow(a, b)
     return r
 
 
-def _square(ufunc, a):
-    ca, ta = _split(a)
+def _square(ufunc: np.ufunc, a: Any) -> Concolic:
+    ca, ta = _parts(a)
     return wrap(ufunc(ca), T.mk_mul(ta, ta))
 
 
@@ -191,7 +190,7 @@ _CLIP_UFUNC = getattr(np, "_core", np).umath.clip if hasattr(getattr(np, "_core"
 _COMPARISONS = {np.less, np.less_equal, np.greater, np.greater_equal, np.equal, np.not_equal}
 
 
-def _has_array(inputs: tuple) -> bool:
+def _has_array(inputs: tuple[Any, ...]) -> bool:
     return any(isinstance(i, (np.ndarray, list, tuple)) and np.ndim(i) > 0 for i in inputs)
 
 
@@ -204,14 +203,15 @@ def _unwrap0d(x: Any) -> Any:
 _to_const_proxies = np.frompyfunc(const_proxy, 1, 1)
 
 
-def object_array(x: Any) -> np.ndarray:
+def object_array(x: Any) -> npt.NDArray[np.object_]:
     """An object array of ``x`` whose plain numbers are constant proxies."""
-    arr = _ORIG["array"](x, dtype=object)
+    arr: npt.NDArray[np.object_] = _ORIG["array"](x, dtype=object)
     if arr.ndim == 0:
         out = np.empty((), dtype=object)
         out[()] = const_proxy(arr[()])
         return out
-    return _to_const_proxies(arr).astype(object, copy=False)
+    proxies: npt.NDArray[np.object_] = _to_const_proxies(arr).astype(object, copy=False)
+    return proxies
 
 
 def _as_object(x: Any) -> Any:
@@ -224,7 +224,8 @@ def _as_object(x: Any) -> Any:
     return x
 
 
-def array_ufunc(ufunc, method: str, inputs: tuple, kwargs: dict) -> Any:
+def array_ufunc(ufunc: np.ufunc, method: str, inputs: tuple[Any, ...],
+                kwargs: dict[str, Any]) -> Any:
     if method != "__call__" or kwargs.get("out") is not None:
         raise unsupported(f"numpy {ufunc.__name__}.{method} on symbolic values")
     if _has_array(inputs):
@@ -245,7 +246,7 @@ def array_ufunc(ufunc, method: str, inputs: tuple, kwargs: dict) -> Any:
     return handler(ufunc, *inputs)
 
 
-def array_function(func, args: tuple, kwargs: dict) -> Any:
+def array_function(func: Callable[..., Any], args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
     name = getattr(func, "__name__", str(func))
     if name == "clip" and not _has_array(args[:1]):
         a = args[0]
@@ -306,7 +307,8 @@ def _narrow_float(dtype: Any) -> str | None:
     except TypeError:
         return None
     if d.kind == "f" and d.itemsize < 8:
-        return d.name
+        name: str = d.name
+        return name
     return None
 
 
@@ -317,10 +319,10 @@ def round_to(fmt: str, x: Any) -> Any:
     return x
 
 
-def _conversion(name: str):
+def _conversion(name: str) -> Callable[..., Any]:
     orig = _ORIG[name]
 
-    def f(obj, *args, **kwargs):
+    def f(obj: Any, *args: Any, **kwargs: Any) -> Any:
         if tracer.current() is not None and _contains_symbolic(obj):
             arr = object_array(obj)
             dtype = args[0] if args else kwargs.get("dtype")
@@ -336,14 +338,14 @@ def _conversion(name: str):
     return f
 
 
-def _creation(name: str, dtype_pos: int):
+def _creation(name: str, dtype_pos: int) -> Callable[..., Any]:
     orig = _ORIG[name]
     fill = {"zeros": 0.0, "ones": 1.0, "zeros_like": 0.0, "ones_like": 1.0}
 
-    def f(*args, **kwargs):
+    def f(*call_args: Any, **kwargs: Any) -> Any:
         if tracer.current() is None:
-            return orig(*args, **kwargs)
-        args = list(args)
+            return orig(*call_args, **kwargs)
+        args = list(call_args)
         dtype = args[dtype_pos] if len(args) > dtype_pos else kwargs.get("dtype")
         if name.endswith("_like") and dtype is None:
             proto = args[0] if args else kwargs.get("a", kwargs.get("prototype"))

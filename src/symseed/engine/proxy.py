@@ -14,16 +14,25 @@ from __future__ import annotations
 
 import math
 import operator
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from fractions import Fraction
 from math import isfinite as _isfinite  # unpatched: an analysis patches math.* with its models
-from typing import Any
+from typing import Any, Self, TypeAlias, TypeVar, cast
 
 import numpy as np
 
 from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.tracer import branch, unsupported
+
+#: a proxy: what arithmetic and comparisons on proxies give
+Concolic: TypeAlias = "SymNum | SymBool"
+_R = TypeVar("_R")
+#: what the helpers of the binary operators below return for operands they do not handle:
+#: ``NotImplemented`` (Python then asks the other operand). typeshed types it ``Any``; a dunder
+#: may return it whatever its declared type, and these helpers are the dunders' bodies, so it is
+#: typed as what they return.
+_NOT_HANDLED = cast(Concolic, NotImplemented)
 
 _NUMERIC = (int, float, np.integer, np.floating)
 _BOOLS = (bool, np.bool_)
@@ -48,7 +57,15 @@ def _split(x: Any) -> tuple[Any, T.Term] | None:
     return None
 
 
-def wrap(c: Any, t: T.Term) -> Any:
+def _parts(x: Any) -> tuple[Any, T.Term]:
+    """(concrete value, term) of a proxy or a number the protocol has accepted."""
+    parts = _split(x)
+    if parts is None:
+        raise TypeError(f"not a number or a symbolic value: {x!r}")
+    return parts
+
+
+def wrap(c: Any, t: T.Term) -> Concolic:
     """A proxy for (c, t). Proxies of variable-free terms are harmless (no decision is ever
     recorded on them) and keep numpy's object loops working, which call methods on elements."""
     if t.sort == T.BOOL:
@@ -66,8 +83,9 @@ def is_symbolic(x: Any) -> bool:
     return isinstance(x, (SymNum, SymBool))
 
 
-def _is_zero(c: Any) -> bool:
-    return c == 0
+def _is_zero(c: Any) -> bool | np.bool_:
+    zero: bool | np.bool_ = c == 0  # a numpy scalar's comparison gives a numpy bool
+    return zero
 
 
 def _check_nonzero(t: T.Term, c: Any) -> None:
@@ -76,45 +94,46 @@ def _check_nonzero(t: T.Term, c: Any) -> None:
         raise ZeroDivisionError("division by zero (symbolic denominator)")
 
 
-def _arith(a: Any, b: Any, conc: Callable[[Any, Any], Any], mk: Callable[[T.Term, T.Term], T.Term]):
+def _arith(a: Any, b: Any, conc: Callable[[Any, Any], Any],
+           mk: Callable[[T.Term, T.Term], T.Term]) -> Concolic:
     sa = _split(a)
     sb = _split(b)
     if sa is None or sb is None:
-        return NotImplemented
+        return _NOT_HANDLED
     return wrap(conc(sa[0], sb[0]), mk(sa[1], sb[1]))
 
 
-def _truediv(a: Any, b: Any):
+def _truediv(a: Any, b: Any) -> Concolic:
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
-        return NotImplemented
+        return _NOT_HANDLED
     if not sb[1].is_const:
         _check_nonzero(sb[1], sb[0])
     return wrap(sa[0] / sb[0], T.mk_div(sa[1], sb[1]))
 
 
-def _floordiv(a: Any, b: Any):
+def _floordiv(a: Any, b: Any) -> Concolic:
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
-        return NotImplemented
+        return _NOT_HANDLED
     if not sb[1].is_const:
         _check_nonzero(sb[1], sb[0])
     return wrap(sa[0] // sb[0], T.mk_idiv(sa[1], sb[1]))
 
 
-def _mod(a: Any, b: Any):
+def _mod(a: Any, b: Any) -> Concolic:
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
-        return NotImplemented
+        return _NOT_HANDLED
     if not sb[1].is_const:
         _check_nonzero(sb[1], sb[0])
     return wrap(sa[0] % sb[0], T.mk_mod(sa[1], sb[1]))
 
 
-def _pow(a: Any, b: Any):
+def _pow(a: Any, b: Any) -> Concolic:
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
-        return NotImplemented
+        return _NOT_HANDLED
     (ca, ta), (cb, tb) = sa, sb
     if not tb.is_const:
         raise unsupported("a power with a symbolic exponent")
@@ -137,7 +156,8 @@ def _pow(a: Any, b: Any):
 _MAX_MASK_BITS = 64
 
 
-def _int_operands(a: Any, b: Any, sym: str):
+def _int_operands(a: Any, b: Any, sym: str
+                  ) -> tuple[tuple[Any, T.Term], tuple[Any, T.Term]] | None:
     """((ca, ta), (cb, tb)) of two integer operands of a bitwise operator; NotImplemented for
     operands that are not numbers (Python then raises the step's own TypeError) or not integers."""
     sa, sb = _split(a), _split(b)
@@ -171,10 +191,10 @@ def _and_const(t: T.Term, mask: int, sym: str) -> T.Term:
     return out
 
 
-def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]):
+def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]) -> Concolic:
     ops = _int_operands(a, b, sym)
     if ops is None:
-        return NotImplemented
+        return _NOT_HANDLED
     (ca, ta), (cb, tb) = ops
     ta, tb = T._as_num(ta), T._as_num(tb)
     if not ta.variables() and not tb.variables():
@@ -200,7 +220,7 @@ def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]):
     return wrap(conc(ca, cb), out)
 
 
-def _cmp(op: str, a: Any, b: Any):
+def _cmp(op: str, a: Any, b: Any) -> Concolic | bool:
     if type(b) is float and type(a) is SymNum and _isfinite(b):  # the usual ``x <= 0.5``
         return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp_float(op, a.t, b))
     sa, sb = _split(a), _split(b)
@@ -209,7 +229,7 @@ def _cmp(op: str, a: Any, b: Any):
             return False
         if op == "ne":
             return True
-        return NotImplemented
+        return _NOT_HANDLED
     conc = _CMP_CONC[op](sa[0], sb[0])
     return wrap(bool(conc), T.mk_cmp(op, sa[1], sb[1]))
 
@@ -242,8 +262,8 @@ _NUMPY_PROTOCOL: dict[str, Callable[..., Any]] = {"ufunc": _no_numpy_protocol,
                                                   "function": _no_numpy_protocol}
 
 
-def register_numpy_protocol(ufunc: Callable[[Any, str, tuple, dict], Any],
-                            function: Callable[[Any, tuple, dict], Any]) -> None:
+def register_numpy_protocol(ufunc: Callable[[Any, str, tuple[Any, ...], dict[str, Any]], Any],
+                            function: Callable[[Any, tuple[Any, ...], dict[str, Any]], Any]) -> None:
     """Install the handlers of ``__array_ufunc__`` and ``__array_function__`` for proxies."""
     _NUMPY_PROTOCOL["ufunc"] = ufunc
     _NUMPY_PROTOCOL["function"] = function
@@ -257,10 +277,11 @@ class _Concolic:
     c: Any
     t: T.Term
 
-    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+    def __array_ufunc__(self, ufunc: np.ufunc, method: str, *inputs: Any, **kwargs: Any) -> Any:
         return _NUMPY_PROTOCOL["ufunc"](ufunc, method, inputs, kwargs)
 
-    def __array_function__(self, func, types, args, kwargs):
+    def __array_function__(self, func: Callable[..., Any], types: Collection[type],
+                           args: tuple[Any, ...], kwargs: dict[str, Any]) -> Any:
         return _NUMPY_PROTOCOL["function"](func, args, kwargs)
 
     def _plain_for_text(self) -> Any:
@@ -280,7 +301,7 @@ class _Concolic:
     def debug_repr(self) -> str:
         return f"{type(self).__name__}({self.c!r}, {T.to_infix(self.t)})"
 
-    def item(self):
+    def item(self) -> Self:
         return self
 
 
@@ -294,61 +315,61 @@ class SymNum(_Concolic):
         self.t = t
 
     # arithmetic ---------------------------------------------------------------------------
-    def __add__(self, o): return _arith(self, o, operator.add, T.mk_add)
-    def __radd__(self, o): return _arith(o, self, operator.add, T.mk_add)
-    def __sub__(self, o): return _arith(self, o, operator.sub, T.mk_sub)
-    def __rsub__(self, o): return _arith(o, self, operator.sub, T.mk_sub)
-    def __mul__(self, o): return _arith(self, o, operator.mul, T.mk_mul)
-    def __rmul__(self, o): return _arith(o, self, operator.mul, T.mk_mul)
-    def __truediv__(self, o): return _truediv(self, o)
-    def __rtruediv__(self, o): return _truediv(o, self)
-    def __floordiv__(self, o): return _floordiv(self, o)
-    def __rfloordiv__(self, o): return _floordiv(o, self)
-    def __mod__(self, o): return _mod(self, o)
-    def __rmod__(self, o): return _mod(o, self)
-    def __divmod__(self, o): return (_floordiv(self, o), _mod(self, o))
-    def __rdivmod__(self, o): return (_floordiv(o, self), _mod(o, self))
+    def __add__(self, o: Any) -> Concolic: return _arith(self, o, operator.add, T.mk_add)
+    def __radd__(self, o: Any) -> Concolic: return _arith(o, self, operator.add, T.mk_add)
+    def __sub__(self, o: Any) -> Concolic: return _arith(self, o, operator.sub, T.mk_sub)
+    def __rsub__(self, o: Any) -> Concolic: return _arith(o, self, operator.sub, T.mk_sub)
+    def __mul__(self, o: Any) -> Concolic: return _arith(self, o, operator.mul, T.mk_mul)
+    def __rmul__(self, o: Any) -> Concolic: return _arith(o, self, operator.mul, T.mk_mul)
+    def __truediv__(self, o: Any) -> Concolic: return _truediv(self, o)
+    def __rtruediv__(self, o: Any) -> Concolic: return _truediv(o, self)
+    def __floordiv__(self, o: Any) -> Concolic: return _floordiv(self, o)
+    def __rfloordiv__(self, o: Any) -> Concolic: return _floordiv(o, self)
+    def __mod__(self, o: Any) -> Concolic: return _mod(self, o)
+    def __rmod__(self, o: Any) -> Concolic: return _mod(o, self)
+    def __divmod__(self, o: Any) -> tuple[Concolic, Concolic]: return (_floordiv(self, o), _mod(self, o))
+    def __rdivmod__(self, o: Any) -> tuple[Concolic, Concolic]: return (_floordiv(o, self), _mod(o, self))
 
-    def __pow__(self, o, m=None):
+    def __pow__(self, o: Any, m: None = None) -> Concolic:
         if m is not None:
             raise unsupported("three-argument pow()")
         return _pow(self, o)
 
-    def __rpow__(self, o): return _pow(o, self)
+    def __rpow__(self, o: Any) -> Concolic: return _pow(o, self)
 
     # bitwise operators on integers (grid code): shifts and masks by constants, exactly
-    def __and__(self, o): return _bitwise(self, o, "&", operator.and_)
-    def __rand__(self, o): return _bitwise(o, self, "&", operator.and_)
-    def __or__(self, o): return _bitwise(self, o, "|", operator.or_)
-    def __ror__(self, o): return _bitwise(o, self, "|", operator.or_)
-    def __xor__(self, o): return _bitwise(self, o, "^", operator.xor)
-    def __rxor__(self, o): return _bitwise(o, self, "^", operator.xor)
-    def __lshift__(self, o): return _bitwise(self, o, "<<", operator.lshift)
-    def __rlshift__(self, o): return _bitwise(o, self, "<<", operator.lshift)
-    def __rshift__(self, o): return _bitwise(self, o, ">>", operator.rshift)
-    def __rrshift__(self, o): return _bitwise(o, self, ">>", operator.rshift)
+    def __and__(self, o: Any) -> Concolic: return _bitwise(self, o, "&", operator.and_)
+    def __rand__(self, o: Any) -> Concolic: return _bitwise(o, self, "&", operator.and_)
+    def __or__(self, o: Any) -> Concolic: return _bitwise(self, o, "|", operator.or_)
+    def __ror__(self, o: Any) -> Concolic: return _bitwise(o, self, "|", operator.or_)
+    def __xor__(self, o: Any) -> Concolic: return _bitwise(self, o, "^", operator.xor)
+    def __rxor__(self, o: Any) -> Concolic: return _bitwise(o, self, "^", operator.xor)
+    def __lshift__(self, o: Any) -> Concolic: return _bitwise(self, o, "<<", operator.lshift)
+    def __rlshift__(self, o: Any) -> Concolic: return _bitwise(o, self, "<<", operator.lshift)
+    def __rshift__(self, o: Any) -> Concolic: return _bitwise(self, o, ">>", operator.rshift)
+    def __rrshift__(self, o: Any) -> Concolic: return _bitwise(o, self, ">>", operator.rshift)
 
-    def __invert__(self):
+    def __invert__(self) -> Concolic:
         if self.t.sort != T.INT:
             raise TypeError(f"bad operand type for unary ~: '{type(self.c).__name__}'")
         return wrap(~self.c, T.mk_sub(T.mk_neg(self.t), T.mk_const(1)))
 
-    def __neg__(self): return wrap(-self.c, T.mk_neg(self.t))
-    def __pos__(self): return self
+    def __neg__(self) -> Concolic: return wrap(-self.c, T.mk_neg(self.t))
+    def __pos__(self) -> Self: return self
 
-    def __abs__(self):
+    def __abs__(self) -> Concolic:
         # abs is piecewise: a decision, like every other piecewise function
         if branch(T.mk_cmp("lt", self.t, T.mk_const(0)), bool(self.c < 0)):
             return wrap(abs(self.c), T.mk_neg(self.t))
         return wrap(abs(self.c), self.t)
 
     # comparisons --------------------------------------------------------------------------
-    def __lt__(self, o): return _cmp("lt", self, o)
-    def __le__(self, o): return _cmp("le", self, o)
-    def __gt__(self, o): return _cmp("gt", self, o)
-    def __ge__(self, o): return _cmp("ge", self, o)
-    def __eq__(self, o): return _cmp("eq", self, o)  # type: ignore[override]
-    def __ne__(self, o): return _cmp("ne", self, o)  # type: ignore[override]
+    def __lt__(self, o: Any) -> Concolic | bool: return _cmp("lt", self, o)
+    def __le__(self, o: Any) -> Concolic | bool: return _cmp("le", self, o)
+    def __gt__(self, o: Any) -> Concolic | bool: return _cmp("gt", self, o)
+    def __ge__(self, o: Any) -> Concolic | bool: return _cmp("ge", self, o)
+    def __eq__(self, o: Any) -> Concolic | bool: return _cmp("eq", self, o)  # type: ignore[override]
+    def __ne__(self, o: Any) -> Concolic | bool: return _cmp("ne", self, o)  # type: ignore[override]
 
     # the hooks where Python wants a plain value --------------------------------------------
     def __bool__(self) -> bool:
@@ -392,7 +413,7 @@ class SymNum(_Concolic):
             return hash(c)
         raise unsupported("hashing a symbolic real (used as a dict key or set member)")
 
-    def __round__(self, ndigits=None):
+    def __round__(self, ndigits: int | None = None) -> Concolic:
         if ndigits is not None:
             raise unsupported("round() with ndigits on a symbolic value")
         if self.t.sort == T.INT:
@@ -406,13 +427,13 @@ class SymNum(_Concolic):
         rt = T.mk_ite(T.mk_cmp("eq", frac, half), tie, T.mk_floor(T.mk_add(t, half)))
         return wrap(round(self.c), rt)
 
-    def __trunc__(self):
+    def __trunc__(self) -> Concolic:
         return wrap(math.trunc(self.c), _trunc_term(self.t))
 
-    def __floor__(self):
+    def __floor__(self) -> Concolic:
         return wrap(math.floor(self.c), T.mk_floor(self.t))
 
-    def __ceil__(self):
+    def __ceil__(self) -> Concolic:
         return wrap(math.ceil(self.c), T.mk_neg(T.mk_floor(T.mk_neg(self.t))))
 
     def _plain_for_text(self) -> Any:
@@ -426,21 +447,21 @@ class SymNum(_Concolic):
                           "fix its value")
 
     # methods numpy's object loops call on elements of object arrays (np.cos(arr) -> x.cos())
-    def cos(self): return fn_op("cos", self, math.cos)
-    def sin(self): return fn_op("sin", self, math.sin)
-    def tan(self): return fn_op("tan", self, math.tan)
-    def exp(self): return fn_op("exp", self, math.exp)
-    def log(self): return fn_op("log", self, np.log, domain=("gt", "log of a non-positive value"))
-    def arctan(self): return fn_op("atan", self, math.atan)
-    def tanh(self): return fn_op("tanh", self, math.tanh)
-    def sqrt(self): return sqrt_op(self, conc_fn=np.sqrt, domain_error=None)
+    def cos(self) -> float | Concolic: return fn_op("cos", self, math.cos)
+    def sin(self) -> float | Concolic: return fn_op("sin", self, math.sin)
+    def tan(self) -> float | Concolic: return fn_op("tan", self, math.tan)
+    def exp(self) -> float | Concolic: return fn_op("exp", self, math.exp)
+    def log(self) -> float | Concolic: return fn_op("log", self, np.log, domain=("gt", "log of a non-positive value"))
+    def arctan(self) -> float | Concolic: return fn_op("atan", self, math.atan)
+    def tanh(self) -> float | Concolic: return fn_op("tanh", self, math.tanh)
+    def sqrt(self) -> float | Concolic: return sqrt_op(self, conc_fn=np.sqrt, domain_error=None)
 
     @property
-    def real(self):
+    def real(self) -> SymNum:
         return self
 
     @property
-    def imag(self):
+    def imag(self) -> float:
         return 0.0
 
 
@@ -459,7 +480,7 @@ class SymBool(_Concolic):
     def _num(self) -> SymNum:
         return SymNum(int(self.c), T.mk_ite(self.t, T.mk_const(1), T.mk_const(0)))
 
-    def __and__(self, o):
+    def __and__(self, o: object) -> Concolic:
         so = _split(o)
         if so is None or so[1].sort != T.BOOL:
             return NotImplemented if so is None else self._num() & o
@@ -467,7 +488,7 @@ class SymBool(_Concolic):
 
     __rand__ = __and__
 
-    def __or__(self, o):
+    def __or__(self, o: object) -> Concolic:
         so = _split(o)
         if so is None or so[1].sort != T.BOOL:
             return NotImplemented if so is None else self._num() | o
@@ -475,7 +496,7 @@ class SymBool(_Concolic):
 
     __ror__ = __or__
 
-    def __xor__(self, o):
+    def __xor__(self, o: object) -> Concolic:
         so = _split(o)
         if so is None or so[1].sort != T.BOOL:
             return NotImplemented
@@ -483,10 +504,10 @@ class SymBool(_Concolic):
 
     __rxor__ = __xor__
 
-    def __invert__(self):
+    def __invert__(self) -> Concolic:
         return wrap(not self.c, T.mk_not(self.t))
 
-    def __eq__(self, o):  # type: ignore[override]
+    def __eq__(self, o: object) -> Concolic | bool:  # type: ignore[override]
         so = _split(o)
         if so is None:
             return False
@@ -494,7 +515,7 @@ class SymBool(_Concolic):
             return wrap(bool(self.c) == bool(so[0]), T.mk_bool_eq(self.t, so[1]))
         return self._num() == o
 
-    def __ne__(self, o):  # type: ignore[override]
+    def __ne__(self, o: object) -> Concolic | bool:  # type: ignore[override]
         so = _split(o)
         if so is None:
             return True
@@ -515,17 +536,17 @@ class SymBool(_Concolic):
         return float(bool(self))
 
     # bools used as numbers
-    def __add__(self, o): return self._num() + o
-    def __radd__(self, o): return o + self._num()
-    def __sub__(self, o): return self._num() - o
-    def __rsub__(self, o): return o - self._num()
-    def __mul__(self, o): return self._num() * o
-    def __rmul__(self, o): return o * self._num()
-    def __neg__(self): return -self._num()
-    def __lt__(self, o): return self._num() < o
-    def __le__(self, o): return self._num() <= o
-    def __gt__(self, o): return self._num() > o
-    def __ge__(self, o): return self._num() >= o
+    def __add__(self, o: object) -> Concolic: return self._num() + o
+    def __radd__(self, o: object) -> Concolic: return o + self._num()
+    def __sub__(self, o: object) -> Concolic: return self._num() - o
+    def __rsub__(self, o: object) -> Concolic: return o - self._num()
+    def __mul__(self, o: object) -> Concolic: return self._num() * o
+    def __rmul__(self, o: object) -> Concolic: return o * self._num()
+    def __neg__(self) -> Concolic: return -self._num()
+    def __lt__(self, o: object) -> Concolic | bool: return self._num() < o
+    def __le__(self, o: object) -> Concolic | bool: return self._num() <= o
+    def __gt__(self, o: object) -> Concolic | bool: return self._num() > o
+    def __ge__(self, o: object) -> Concolic | bool: return self._num() >= o
 
     def _plain_for_text(self) -> Any:
         return bool(self)
@@ -536,8 +557,8 @@ class SymBool(_Concolic):
 _DOMAIN = {"gt": "gt", "ge": "ge"}
 
 
-def fn_op(name: str, x: Any, conc_fn: Callable[[Any], Any], domain: tuple[str, str] | None = None,
-          raise_domain: type[BaseException] | None = None):
+def fn_op(name: str, x: Any, conc_fn: Callable[[Any], _R], domain: tuple[str, str] | None = None,
+          raise_domain: type[BaseException] | None = None) -> _R | Concolic:
     """Apply the unary function ``name`` (term) / ``conc_fn`` (concrete) to ``x``."""
     sx = _split(x)
     if sx is None:
@@ -553,7 +574,8 @@ def fn_op(name: str, x: Any, conc_fn: Callable[[Any], Any], domain: tuple[str, s
     return wrap(conc_fn(c), T.mk_fn(name, t))
 
 
-def sqrt_op(x: Any, conc_fn: Callable[[Any], Any], domain_error: type[BaseException] | None):
+def sqrt_op(x: Any, conc_fn: Callable[[Any], _R], domain_error: type[BaseException] | None
+            ) -> _R | Concolic:
     return fn_op("sqrt", x, conc_fn, domain=("ge", "sqrt of a negative value"),
                  raise_domain=domain_error)
 

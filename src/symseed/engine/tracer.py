@@ -69,11 +69,11 @@ class Run:
             raise self.raise_signal(PathTooDeep(f"more than {self.max_depth} decisions on one path"))
 
     @property
-    def key(self) -> tuple:
+    def key(self) -> tuple[bool | Pin, ...]:
         return tuple(o for _, o in self.decisions)
 
 
-class Pin(tuple):
+class Pin(tuple[str, int]):
     """The outcome of a multi-way decision: the value an integer term took (a tuple, so that it
     never equals a boolean outcome in a path key)."""
 

@@ -27,7 +27,7 @@ import sys
 import sysconfig
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, TypeAlias, TypedDict
 
 from symseed.engine import numpy_support as nps
 from symseed.engine.libimpl import mathlib, numpylib, randomlib
@@ -58,7 +58,16 @@ _STDLIB = tuple(os.path.abspath(p) + os.sep for p in {sysconfig.get_paths()["std
                                                       sysconfig.get_paths()["platstdlib"]})
 _SITE_MARKERS = (os.sep + "site-packages" + os.sep, os.sep + "dist-packages" + os.sep)
 
-_cache: dict[str, Any] = {"n": -1, "bindings": []}
+#: (globals, name, original, model) of a global bound to a modelled function
+_Binding: TypeAlias = tuple[dict[str, Any], str, Any, Any]
+
+
+class _BindingsCache(TypedDict):
+    n: int  # len(sys.modules) when ``bindings`` were collected (-1: never)
+    bindings: list[_Binding]
+
+
+_cache: _BindingsCache = {"n": -1, "bindings": []}
 
 
 def _analysed(name: str, module: Any) -> bool:
@@ -74,7 +83,7 @@ def _analysed(name: str, module: Any) -> bool:
     return not (fn.startswith(_STDLIB) and not any(m in fn for m in _SITE_MARKERS))
 
 
-def _bindings(g: dict) -> list[tuple[dict, str, Any, Any]]:
+def _bindings(g: dict[str, Any]) -> list[_Binding]:
     """(globals, name, original, model) of the names ``g`` bound to modelled functions, and its
     builtin ``float`` (the original ``_MISSING``: not a global of its own)."""
     out = [(g, name, value, _BY_ORIG[id(value)]) for name, value in list(g.items())
@@ -84,7 +93,7 @@ def _bindings(g: dict) -> list[tuple[dict, str, Any, Any]]:
     return out
 
 
-def _module_bindings() -> list[tuple[dict, str, Any, Any]]:
+def _module_bindings() -> list[_Binding]:
     """The bindings of every loaded module that models reach (cached until a module is loaded)."""
     if _cache["n"] != len(sys.modules):
         _cache["bindings"] = [b for n, m in list(sys.modules.items())
@@ -97,7 +106,7 @@ _MISSING = object()
 
 
 @contextmanager
-def patched(module_globals: list[dict]) -> Iterator[None]:
+def patched(module_globals: list[dict[str, Any]]) -> Iterator[None]:
     """Route the modelled functions through their models while the analysis runs, including
     names that modules imported directly (``from math import cos``), and ``float`` (see the
     module's docstring). The models behave exactly like the originals on plain values."""

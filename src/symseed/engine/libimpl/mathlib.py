@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 from symseed.core import terms as T
-from symseed.engine.proxy import _pow, _split, fn_op, is_symbolic, sqrt_op, wrap
+from symseed.engine.proxy import _parts, _pow, _split, fn_op, is_symbolic, sqrt_op, wrap
 from symseed.engine.tracer import branch, unsupported
 
 ORIG: dict[str, Callable[..., Any]] = {
@@ -21,10 +21,13 @@ ORIG: dict[str, Callable[..., Any]] = {
                                   "isnan", "isinf")}
 
 
-def _unary(name: str, term_name: str):
+# The models stand in for math's functions, whose results (a float, or a proxy of one) they
+# return as the originals in ORIG do: typed Any, like what those return.
+
+def _unary(name: str, term_name: str) -> Callable[..., Any]:
     orig = ORIG[name]
 
-    def f(x, *rest):
+    def f(x: Any, *rest: Any) -> Any:
         if rest or not is_symbolic(x):
             return orig(x, *rest)
         return fn_op(term_name, x, orig)
@@ -33,7 +36,7 @@ def _unary(name: str, term_name: str):
     return f
 
 
-def log(x, base=None):
+def log(x: Any, base: Any = None) -> Any:
     if not is_symbolic(x) and not is_symbolic(base):
         return ORIG["log"](x) if base is None else ORIG["log"](x, base)
     r = fn_op("log", x, ORIG["log"], domain=("gt", "log of a non-positive value"),
@@ -45,20 +48,20 @@ def log(x, base=None):
     return r / ORIG["log"](base)
 
 
-def sqrt(x):
+def sqrt(x: Any) -> Any:
     if not is_symbolic(x):
         return ORIG["sqrt"](x)
     return sqrt_op(x, conc_fn=ORIG["sqrt"], domain_error=ValueError)
 
 
-def fabs(x):
+def fabs(x: Any) -> Any:
     if not is_symbolic(x):
         return ORIG["fabs"](x)
     r = abs(x)
     return r * 1.0 if is_symbolic(r) else float(r)
 
 
-def pow(x, y):  # noqa: A001 - the model of math.pow
+def pow(x: Any, y: Any) -> Any:  # noqa: A001 - the model of math.pow
     if not is_symbolic(x) and not is_symbolic(y):
         return ORIG["pow"](x, y)
     r = _pow(x, y)
@@ -94,13 +97,13 @@ def atan2_model(y: Any, x: Any, conc: Callable[[Any, Any], Any]) -> Any:
     return c  # both zero: a single point, whose value is the plain result
 
 
-def atan2(y, x):
+def atan2(y: Any, x: Any) -> Any:
     if not is_symbolic(y) and not is_symbolic(x):
         return ORIG["atan2"](y, x)
     return atan2_model(y, x, ORIG["atan2"])
 
 
-def hypot_model(args: tuple, conc: Callable[..., Any]) -> Any:
+def hypot_model(args: tuple[Any, ...], conc: Callable[..., Any]) -> Any:
     parts = [_real(a, "hypot") for a in args]
     c = conc(*(p[0] for p in parts))
     total = T.mk_const(0.0)
@@ -109,13 +112,13 @@ def hypot_model(args: tuple, conc: Callable[..., Any]) -> Any:
     return wrap(c, T.mk_fn("sqrt", total))
 
 
-def hypot(*args):
+def hypot(*args: Any) -> Any:
     if not any(is_symbolic(a) for a in args):
         return ORIG["hypot"](*args)
     return hypot_model(args, ORIG["hypot"])
 
 
-def copysign(x, y):
+def copysign(x: Any, y: Any) -> Any:
     if not is_symbolic(x) and not is_symbolic(y):
         return ORIG["copysign"](x, y)
     (cx, tx), (cy, ty) = _real(x, "copysign"), _real(y, "copysign")
@@ -142,17 +145,17 @@ def finite_on_path(t: Any) -> None:
 _FLOAT_MAX = 1.7976931348623157e308
 
 
-def _finite_check(name: str, finite_answer: bool):
+def _finite_check(name: str, finite_answer: bool) -> Callable[[Any], Any]:
     orig = ORIG[name]
 
-    def f(x):
+    def f(x: Any) -> Any:
         if not is_symbolic(x):
             return orig(x)
-        c = _split(x)[0]
+        c = _parts(x)[0]
         if not ORIG["isfinite"](c):
             raise unsupported(f"math.{name} of a symbolic value that overflowed to {float(c)!r} "
                               "(overflow is not modelled)")
-        finite_on_path(_split(x)[1])
+        finite_on_path(_parts(x)[1])
         return finite_answer
     f.__name__ = name
     f.__wrapped__ = orig  # type: ignore[attr-defined]

@@ -22,7 +22,7 @@ from symseed.engine.libimpl.mathlib import (
     finite_on_path,
     hypot_model,
 )
-from symseed.engine.proxy import SymBool, SymNum, _split, is_symbolic
+from symseed.engine.proxy import SymBool, SymNum, _parts, _split, is_symbolic
 from symseed.engine.tracer import unsupported
 
 # --------------------------------------------------------------------------- scalar types
@@ -53,14 +53,14 @@ class _ScalarMeta(type):
 def to_float64(x: Any, kind: type = np.float64) -> Any:
     """float64 conversion of a concolic value: the value is unchanged (float64 already, or an
     integer within the box), its concrete part takes the type ``kind``."""
-    c, t = _split(x)  # type: ignore[misc]
+    c, t = _parts(x)
     if t.sort == T.BOOL:
         t = T.mk_ite(t, T.mk_const(1.0), T.mk_const(0.0))
     return SymNum(kind(c), T.mk_to_real(t))
 
 
 def to_float32(x: Any) -> Any:
-    c, t = _split(x)  # type: ignore[misc]
+    c, t = _parts(x)
     if t.sort == T.BOOL:
         t = T.mk_ite(t, T.mk_const(1.0), T.mk_const(0.0))
     return SymNum(np.float32(c), T.mk_round("float32", t))
@@ -82,13 +82,13 @@ BuiltinFloat = _scalar_type("float", float, lambda x: to_float64(x, float))
 # --------------------------------------------------------------------------- ufuncs
 
 
-def _finite_ufunc(answer: bool):
-    def f(ufunc, a):
-        c = _split(a)[0]
+def _finite_ufunc(answer: bool) -> Callable[[np.ufunc, Any], np.bool_]:
+    def f(ufunc: np.ufunc, a: Any) -> np.bool_:
+        c = _parts(a)[0]
         if not np.isfinite(c):
             raise unsupported(f"numpy.{ufunc.__name__} of a symbolic value that overflowed to "
                               f"{float(c)!r} (overflow is not modelled)")
-        finite_on_path(_split(a)[1])
+        finite_on_path(_parts(a)[1])
         return np.bool_(answer)
     return f
 
@@ -137,10 +137,10 @@ def _certain(e: Any) -> bool:
     return bool({"lt": v.high < c, "le": v.high <= c, "gt": v.low > c, "ge": v.low >= c}[op])
 
 
-def _arg_extreme(name: str, better: Callable[[Any, Any], Any]):
+def _arg_extreme(name: str, better: Callable[[Any, Any], Any]) -> Callable[..., Any]:
     orig = ORIG[name]
 
-    def f(a, axis=None, out=None, **kwargs):
+    def f(a: Any, axis: Any = None, out: Any = None, **kwargs: Any) -> Any:
         if (axis is not None or out is not None or kwargs or not isinstance(a, (np.ndarray, list, tuple))
                 or not nps._contains_symbolic(a)):
             return orig(a, axis=axis, out=out, **kwargs)

@@ -134,7 +134,8 @@ def draw_index(method: str, n: int, p: Sequence[float] | None = None) -> int:
     if is_symbolic(k):
         tracer.pin(k.t, int(k.c))
         k = int(k.c)
-    return support[k]
+    chosen: int = support[k]
+    return chosen
 
 
 def _no_size(method: str, size: Any) -> None:
@@ -190,7 +191,7 @@ class SymbolicGenerator:
         raise unsupported(f"{self._owner}'s step calls np_random.{name}(), which symseed does not "
                           "model as an input (random, uniform, integers and choice are modelled)")
 
-    def __deepcopy__(self, memo: dict) -> SymbolicGenerator:
+    def __deepcopy__(self, memo: dict[int, Any]) -> SymbolicGenerator:
         return self
 
 
