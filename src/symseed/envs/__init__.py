@@ -109,7 +109,7 @@ def is_terminal(env_id: str, state: Any) -> bool:
     return False
 
 
-def terminal_test(env_id: str) -> Callable[[tuple], bool]:
+def terminal_test(env_id: str) -> Callable[[tuple[float | int, ...]], bool]:
     """The :func:`is_terminal` predicate of ``env_id``, as a function of a state tuple."""
     if env_id in _ENVS:
         return _ENVS[env_id].is_terminal

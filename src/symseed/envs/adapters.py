@@ -32,6 +32,7 @@ new episode, then ``set_state``.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -45,7 +46,7 @@ from gymnasium.envs.classic_control import (
 )
 from gymnasium.envs.classic_control.pendulum import angle_normalize
 
-from symseed.envs.base import SymseedEnv
+from symseed.envs.base import StepResult, SymseedEnv
 from symseed.envs.spec import StateSpec
 from symseed.errors import EnvStateError, UsageError
 
@@ -80,7 +81,7 @@ class StateAdapter:
         """Whether an episode that ended with these flags (in the current state) succeeded."""
         return bool(terminated)
 
-    def is_terminal(self, state: Any) -> bool:
+    def is_terminal(self, state: Sequence[float]) -> bool:
         """Does the environment's termination test hold in ``state`` (no episode starts there)?"""
         return False
 
@@ -116,7 +117,7 @@ class CartPoleAdapter(StateAdapter):
     def is_success(self, env: gym.Env, terminated: bool, truncated: bool) -> bool:
         return bool(truncated and not terminated)
 
-    def is_terminal(self, state: Any) -> bool:
+    def is_terminal(self, state: Sequence[float]) -> bool:
         x, _x_dot, theta, _theta_dot = state
         return abs(x) > 2.4 or abs(theta) > CARTPOLE_THETA_MAX
 
@@ -135,7 +136,8 @@ class PendulumAdapter(StateAdapter):
         unwrapped.last_u = None
 
     def _observe(self, unwrapped: Any) -> np.ndarray:
-        return unwrapped._get_obs()
+        obs: np.ndarray = unwrapped._get_obs()
+        return obs
 
     def is_success(self, env: gym.Env, terminated: bool, truncated: bool) -> bool:
         if not (terminated or truncated):
@@ -161,7 +163,7 @@ class MountainCarAdapter(StateAdapter):
     spec = _MOUNTAIN_CAR_SPEC
     goal_position = 0.5  # MountainCarEnv's default goal (goal_velocity 0)
 
-    def is_terminal(self, state: Any) -> bool:
+    def is_terminal(self, state: Sequence[float]) -> bool:
         return state[0] >= self.goal_position and state[1] >= 0.0
 
 
@@ -183,9 +185,10 @@ class AcrobotAdapter(StateAdapter):
     )
 
     def _observe(self, unwrapped: Any) -> np.ndarray:
-        return unwrapped._get_ob()
+        obs: np.ndarray = unwrapped._get_ob()
+        return obs
 
-    def is_terminal(self, state: Any) -> bool:
+    def is_terminal(self, state: Sequence[float]) -> bool:
         theta1, theta2 = state[0], state[1]
         return bool(-math.cos(theta1) - math.cos(theta2 + theta1) > 1.0)
 
@@ -228,7 +231,7 @@ class SuccessInfo(gym.Wrapper):
         super().__init__(env)
         self._adapter = None if isinstance(env.unwrapped, SymseedEnv) else adapter_for(env)
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> StepResult:
         obs, reward, terminated, truncated, info = self.env.step(action)
         if self._adapter is not None:
             ended = terminated or truncated

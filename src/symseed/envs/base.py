@@ -10,7 +10,7 @@ replace it with an array of proxy numbers, so ``step`` never converts state-deri
 from __future__ import annotations
 
 import numbers
-from typing import Any, ClassVar
+from typing import Any, ClassVar, SupportsFloat, TypeAlias
 
 import gymnasium as gym
 import numpy as np
@@ -119,3 +119,11 @@ class SymseedEnv(gym.Env):
         if isinstance(action, int) and not 0 <= action < n:
             raise ValueError(f"{self.ENV_NAME}: action {action!r} is not in Discrete({n})")
         return action
+
+
+# down here, so that the lines of the class above (target code: a raise there gives its line) stay
+# where they are
+
+#: what ``step`` returns, as Gymnasium's ``Env.step``: (observation, reward, terminated,
+#: truncated, info)
+StepResult: TypeAlias = tuple[np.ndarray, SupportsFloat, bool, bool, dict[str, Any]]

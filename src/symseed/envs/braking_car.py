@@ -8,11 +8,13 @@ decelerations of symsim, registered as ``symseed/BrakingCar-v0``. The continuous
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 from gymnasium import spaces
 
-from symseed.envs.base import SymseedEnv
+from symseed.envs.base import StepResult, SymseedEnv
 from symseed.envs.spec import StateSpec
 
 OBSTACLE = 10.0  # position of the obstacle
@@ -27,7 +29,7 @@ STATE_SPEC = StateSpec(
 )
 
 
-def step(v, p, a):
+def step(v: float, p: float, a: float) -> tuple[float, float, float, bool]:
     """One 2-second step of a car at speed v and position p braking with deceleration a < 0.
 
     Returns ``(v', p', reward, terminated)``. The car brakes for ``t = min(-v/a, 2)`` seconds of
@@ -50,12 +52,12 @@ def step(v, p, a):
     return v_next, p_next, a, stopped
 
 
-def is_final(state) -> bool:
+def is_final(state: Sequence[float]) -> bool:
     """Stopped (v <= 0) or at the obstacle (p >= 10): where every episode ends."""
     return state[0] <= 0.0 or state[1] >= OBSTACLE
 
 
-def start_state(np_random) -> tuple[float, float]:
+def start_state(np_random: np.random.Generator) -> tuple[float, float]:
     """v uniform in [0, 15], p uniform in [0, 10], resampled until non-final (v > 0, p < 10)."""
     while True:
         v = np_random.uniform(0.0, V_MAX)
@@ -123,7 +125,7 @@ class BrakingCarEnv(SymseedEnv):
         distribution resamples too."""
         return is_final(state)
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> StepResult:
         a = DECELERATIONS[self._discrete_action(action)]
         v, p = self.state
         v, p, reward, terminated = step(v, p, a)

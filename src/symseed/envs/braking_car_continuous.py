@@ -12,14 +12,14 @@ import numpy as np
 from gymnasium import spaces
 
 from symseed.envs import braking_car
-from symseed.envs.base import SymseedEnv
+from symseed.envs.base import StepResult, SymseedEnv
 
 #: the range of the braking pressure b (m/s^2); the deceleration is a = -b. The same extremes
 #: as the discrete decelerations; b > 0 keeps the stopping time -v/a finite.
 PRESSURE_MIN, PRESSURE_MAX = 0.001, 10.0
 
 
-def pressure(u):
+def pressure(u: float) -> float:
     """The braking pressure of the normalised action u in [-1, 1] (clipped to it): linear,
     from 0.001 at u = -1 to 10 at u = 1."""
     u = min(max(u, -1.0), 1.0)
@@ -77,7 +77,7 @@ class BrakingCarContinuousEnv(SymseedEnv):
         """Stopped (v = 0) or at the obstacle (p >= 10), as ``BrakingCar-v0``."""
         return braking_car.is_final(state)
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> StepResult:
         u = action.reshape(-1) if isinstance(action, np.ndarray) else action
         if isinstance(u, (np.ndarray, list, tuple)):
             if len(u) != 1:

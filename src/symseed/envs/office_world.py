@@ -15,11 +15,11 @@ rather than cell by cell. The variants (one module each) define their cells and 
 from __future__ import annotations
 
 import numbers
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeAlias
 
 from gymnasium import spaces
 
-from symseed.envs.base import SymseedEnv
+from symseed.envs.base import StepResult, SymseedEnv
 from symseed.envs.spec import StateSpec
 
 SIZE = 27  # cells per side of the grid
@@ -39,7 +39,7 @@ STATE_SPEC = StateSpec(
 )
 
 
-def _corner_door(boundary, col):
+def _corner_door(boundary: int, col: int) -> bool:
     """Is the door in the wall above cell row ``boundary`` (a multiple of 3), column col, closed?
 
     Only called on door cells (col % 3 == 1): closed between room rows 0|1 and 7|8 in the
@@ -48,7 +48,7 @@ def _corner_door(boundary, col):
     return (boundary == ROOM or boundary == SIZE - ROOM) and (col == 1 or col == LAST - 1)
 
 
-def move(row, col, action):
+def move(row: int, col: int, action: int) -> Cell:
     """The cell reached from (row, col) by a deterministic move (0 up, 1 down, 2 left, 3 right)."""
     if action == UP:
         if row % ROOM != 0:  # not the top row of a room: no wall above
@@ -77,15 +77,15 @@ def move(row, col, action):
     raise ValueError(f"Office World: action {action!r} is not 0 up, 1 down, 2 left or 3 right")
 
 
-def perpendicular(action, coin):
+def perpendicular(action: int, coin: int) -> int:
     """The action perpendicular to ``action``, the first (coin 0) or the second (coin 1)."""
     return (LEFT if action < LEFT else UP) + coin
 
 
-def office_step(row, col, has_coffee, has_mail, action, coffee, mail, offices):
+def office_step(row: int, col: int, has_coffee: int, has_mail: int, action: int, coffee: Cell,
+                mail: Cell, offices: Offices) -> Transition:
     """The deterministic Office World transition, for the given cells.
 
-    ``coffee`` and ``mail`` are cells (row, col); ``offices`` is a tuple of (cell, reward).
     Returns ``(row', col', has_coffee', has_mail', reward, terminated)``: the agent moves (see
     :func:`move`); arriving at an office with both coffee and mail (held before the move) is a
     delivery, which pays that office's reward and ends the episode; otherwise arriving at the
@@ -116,7 +116,7 @@ class OfficeWorldEnv(SymseedEnv):
     # The slip only replaces the chosen action by another one, so the deterministic step's paths
     # (over every action) are the paths of the slippery one too.
     PARTITION_KWARGS: ClassVar[dict[str, Any]] = {"slip": 0.0}
-    _transition: ClassVar[staticmethod]
+    _transition: ClassVar[staticmethod[[int, int, int, int, int], Transition]]
 
     def __init__(self, slip: float = DEFAULT_SLIP) -> None:
         super().__init__()
@@ -126,7 +126,7 @@ class OfficeWorldEnv(SymseedEnv):
         self.action_space: spaces.Discrete = spaces.Discrete(4)
 
     #: the variant's offices, ((row, col), reward) pairs
-    OFFICES: ClassVar[tuple] = ()
+    OFFICES: ClassVar[Offices] = ()
 
     def _start_state(self) -> tuple[int, int, int, int]:
         return START
@@ -138,7 +138,7 @@ class OfficeWorldEnv(SymseedEnv):
         return has_coffee == 1 and has_mail == 1 and any(
             (row, col) == cell for cell, _reward in cls.OFFICES)
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> StepResult:
         action = self._discrete_action(action)
         # The slip is drawn here, before the pure (deterministic) step function.
         if self.slip > 0.0 and self.np_random.random() < self.slip:
@@ -151,3 +151,15 @@ class OfficeWorldEnv(SymseedEnv):
         success = terminated and reward == DELIVERY_REWARD
         info = {"is_success": success, "action": action}
         return self._obs(), reward, terminated, False, info
+
+
+# The types of the cells and transitions, down here: the lines above are part of what an analysis
+# reports (a random draw is named after its line, draw0_random_office_world_L144; a raise gives
+# its line), so they stay where they are.
+
+#: a cell, (row, col)
+Cell: TypeAlias = tuple[int, int]
+#: a variant's offices: (cell, reward) pairs
+Offices: TypeAlias = tuple[tuple[Cell, float], ...]
+#: what a variant's step returns: (row', col', has_coffee', has_mail', reward, terminated)
+Transition: TypeAlias = tuple[int, int, int, int, float, bool]

@@ -6,7 +6,7 @@ is the Gymnasium wrapper (which draws the slip), registered as ``symseed/OfficeW
 
 from __future__ import annotations
 
-from symseed.envs.office_world import DELIVERY_REWARD, OfficeWorldEnv, office_step
+from symseed.envs.office_world import DELIVERY_REWARD, OfficeWorldEnv, Transition, office_step
 
 #: CAT-RL's cells of its 27x27 map, as (row, col)
 COFFEE = (6, 12)
@@ -15,7 +15,7 @@ OFFICE = (15, 18)
 OFFICES = ((OFFICE, DELIVERY_REWARD),)
 
 
-def step(row, col, has_coffee, has_mail, action):
+def step(row: int, col: int, has_coffee: int, has_mail: int, action: int) -> Transition:
     """One deterministic move; returns ``(row', col', has_coffee', has_mail', reward, done)``."""
     return office_step(row, col, has_coffee, has_mail, action, COFFEE, MAIL, OFFICES)
 

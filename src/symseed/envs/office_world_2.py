@@ -6,7 +6,7 @@ is the Gymnasium wrapper (which draws the slip), registered as ``symseed/OfficeW
 
 from __future__ import annotations
 
-from symseed.envs.office_world import DELIVERY_REWARD, OfficeWorldEnv, office_step
+from symseed.envs.office_world import DELIVERY_REWARD, OfficeWorldEnv, Transition, office_step
 from symseed.envs.office_world_1 import COFFEE, MAIL
 
 #: the cell farthest from the start (2, 1): 51 moves away, tied with (24, 26)
@@ -14,7 +14,7 @@ OFFICE = (26, 26)
 OFFICES = ((OFFICE, DELIVERY_REWARD),)
 
 
-def step(row, col, has_coffee, has_mail, action):
+def step(row: int, col: int, has_coffee: int, has_mail: int, action: int) -> Transition:
     """One deterministic move; returns ``(row', col', has_coffee', has_mail', reward, done)``."""
     return office_step(row, col, has_coffee, has_mail, action, COFFEE, MAIL, OFFICES)
 

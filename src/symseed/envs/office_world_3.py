@@ -7,7 +7,7 @@ is the Gymnasium wrapper (which draws the slip), registered as ``symseed/OfficeW
 from __future__ import annotations
 
 from symseed.envs import office_world_1, office_world_2
-from symseed.envs.office_world import DELIVERY_REWARD, OfficeWorldEnv, office_step
+from symseed.envs.office_world import DELIVERY_REWARD, OfficeWorldEnv, Transition, office_step
 from symseed.envs.office_world_1 import COFFEE, MAIL
 
 #: the reward of a delivery to the near office (Office World 1's)
@@ -17,7 +17,7 @@ FAR_OFFICE = office_world_2.OFFICE
 OFFICES = ((FAR_OFFICE, DELIVERY_REWARD), (NEAR_OFFICE, LOCAL_REWARD))
 
 
-def step(row, col, has_coffee, has_mail, action):
+def step(row: int, col: int, has_coffee: int, has_mail: int, action: int) -> Transition:
     """One deterministic move; returns ``(row', col', has_coffee', has_mail', reward, done)``."""
     return office_step(row, col, has_coffee, has_mail, action, COFFEE, MAIL, OFFICES)
 

@@ -11,7 +11,7 @@ from typing import Any
 
 from gymnasium import spaces
 
-from symseed.envs.base import SymseedEnv
+from symseed.envs.base import StepResult, SymseedEnv
 from symseed.envs.spec import StateSpec
 
 F = 0.001  # engine force
@@ -22,7 +22,7 @@ V_MAX = 0.07
 START_P = (-0.6, -0.4)
 
 
-def step(p, v, a):
+def step(p: float, v: float, a: int) -> tuple[float, float, float, bool]:
     """One transition from (p, v) under action a in {0 left, 1 skip, 2 right}.
 
     Returns ``(p', v', reward, terminated)``; the reward is that of the new position.
@@ -105,7 +105,7 @@ class SafariCarEnv(SymseedEnv):
         """On the rightmost summit (p >= 2.4), where an episode terminates."""
         return state[0] >= P_MAX
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> StepResult:
         a = self._discrete_action(action)
         p, v = self.state
         p, v, reward, terminated = step(p, v, a)

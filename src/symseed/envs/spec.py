@@ -100,7 +100,7 @@ class StateSpec:
                 )
         return tuple(self._check_value(env_name, i, x) for i, x in enumerate(values))
 
-    def _validate_plain(self, state: tuple) -> tuple[float | int, ...] | None:
+    def _validate_plain(self, state: tuple[Any, ...]) -> tuple[float | int, ...] | None:
         """The common case, fast (every reset of a seeded environment comes here): a tuple of
         Python floats/ints inside the bounds. None: anything else, for the general path."""
         kind = self._kind

@@ -250,7 +250,7 @@ class SeededEnvironment(environment.Environment[TState, EnvParams], Generic[TSta
 
         k, sub = jax.random.split(key)
         _, x, _ = jax.lax.while_loop(again, redraw, (k, draw(sub), jnp.asarray(0)))
-        return x
+        return x  # type: ignore[no-any-return]  # jax.lax.while_loop's result is typed Any
 
     # -- spaces helpers ----------------------------------------------------------------------
     def state_box(self) -> spaces.Box:
@@ -296,9 +296,10 @@ def with_starts(params: EnvParams, seed_states: Any, seed_counts: Any, p_seed: A
         raise UsageError(f"seed_pids must have shape {tuple(counts.shape)}, got "
                          f"{tuple(pids.shape)}")
     _check_concrete(counts, states.shape[1], p_seed)
-    return params.replace(seed_states=states, seed_counts=counts, seed_pids=pids,
-                          p_seed=jnp.asarray(p_seed, dtype=_float()),
-                          base=jnp.asarray(_base_code(base), dtype=jnp.int32))
+    out: EnvParams = params.replace(seed_states=states, seed_counts=counts, seed_pids=pids,
+                                    p_seed=jnp.asarray(p_seed, dtype=_float()),
+                                    base=jnp.asarray(_base_code(base), dtype=jnp.int32))
+    return out
 
 
 def _check_concrete(counts: jax.Array, m: int, p_seed: Any) -> None:
