@@ -26,7 +26,7 @@ import numpy as np
 from symseed.core import terms as T
 from symseed.core.documents import Field, document, read_json_file
 from symseed.core.smtlib import parse_smtlib, split_and
-from symseed.engine.concolic import Key, PathRunner, values_key
+from symseed.engine.concolic import Key, PathRunner, ValuesKey, values_key
 from symseed.engine.deadline import Interrupter
 from symseed.engine.enumeration import enumerates
 from symseed.engine.explorer import Counters, Explorer
@@ -43,10 +43,12 @@ MODES_RUN = ("symbolic", "enumerated")
 #: how to get a good partitioning file, at the end of every reading error
 REWRITE_HINT = "write it again with `symseed partition ... --json FILE`"
 
-VarSpec = Var | tuple | list | range
+#: a variable in a mapping given to :func:`as_vars`: a Var, ``(lo, hi)`` real, a list of values
+#: (enumerated), ``range(a, b)`` integer
+VarSpec = Var | tuple[float, float] | list[float] | list[int] | range
 
 
-class FrozenDict(dict):
+class FrozenDict(dict[str, Any]):
     """A dict that refuses changes (results are immutable), still picklable and JSON-able."""
 
     def _refuse(self, *args: Any, **kwargs: Any) -> None:
@@ -54,7 +56,7 @@ class FrozenDict(dict):
 
     __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _refuse  # type: ignore[assignment]
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[type[FrozenDict], tuple[dict[str, Any]]]:
         return (FrozenDict, (dict(self),))
 
     def __hash__(self) -> int:  # type: ignore[override]
@@ -72,7 +74,7 @@ class Partition:
     delta: float
     witness: Mapping[str, Any]
     returns: Any
-    path: tuple = field(repr=False)
+    path: Key = field(repr=False)
     #: read from a file: its ``condition`` text (the terms' own text may name shared subterms
     #: differently); None when computed
     text: str | None = field(default=None, repr=False, compare=False)
@@ -116,7 +118,7 @@ class UnknownPath:
     action: Mapping[str, Any]
     literals: tuple[T.Term, ...] = field(repr=False)
     reason: str
-    path: tuple = field(repr=False)
+    path: Key = field(repr=False)
     #: values of enumerated state variables (list-valued state specs) on this subtree
     fixed_state: Mapping[str, Any] = field(default_factory=dict)
     #: read from a file: its ``condition`` text (a file has no terms of an unknown path); None
@@ -186,7 +188,7 @@ class Partitioning:
     truncated: bool
     stats: Stats
     _call: Callable[[list[Any]], Any] | None = field(default=None, repr=False, compare=False)
-    _globals: tuple = field(default=(), repr=False, compare=False)
+    _globals: tuple[dict[str, Any], ...] = field(default=(), repr=False, compare=False)
     _options: Options = field(default_factory=Options, repr=False, compare=False)
     #: the random draws the step makes (inputs too; ``symseed.engine.libimpl.randomlib``),
     #: each a variable over its support; witnesses give the values of their path's draws
@@ -309,8 +311,8 @@ class PathClassifier:
     """
 
     def __init__(self, result: Partitioning, runner: PathRunner,
-                 paths: Mapping[tuple[tuple, Key, bool], Partition],
-                 unknown: Sequence[tuple[tuple, Key]] = ()) -> None:
+                 paths: Mapping[tuple[ValuesKey, Key, bool], Partition],
+                 unknown: Sequence[tuple[ValuesKey, Key]] = ()) -> None:
         self.result = result
         self.runner = runner
         self._paths = dict(paths)
@@ -338,7 +340,7 @@ class PathClassifier:
                              "names no --env ID or module:function")
         target = load_target(ref)
         runner = PathRunner(target.call, result.state, result.action, target.module_globals)
-        paths: dict[tuple[tuple, Key, bool], Partition] = {}
+        paths: dict[tuple[ValuesKey, Key, bool], Partition] = {}
         for p in result.partitions:
             inputs = {**p.witness, **p.action}
             run, _out, cut = runner.run(inputs)
@@ -653,7 +655,7 @@ def partition_target(target: Target, options: Options,
 
 
 def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars: tuple[Var, ...],
-                 options: Options, label: str, module_globals: list[dict],
+                 options: Options, label: str, module_globals: list[dict[str, Any]],
                  on_progress: Callable[[int, float], None] | None = None) -> Partitioning:
     t0 = time.monotonic()
     deadline = t0 + options.timeout if options.timeout is not None else None
@@ -744,7 +746,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                         tuple(draws[n] for n in sorted(draws, key=_draw_order)))
 
 
-def _draw_order(name: str) -> tuple:
+def _draw_order(name: str) -> tuple[int, str]:
     """Draws by their order on a run (``draw3_...`` after ``draw2_...``), then by name."""
     head = name.split("_", 1)[0][4:]
     return (int(head) if head.isdigit() else 0, name)
