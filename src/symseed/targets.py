@@ -112,7 +112,7 @@ def load_target(ref: TargetRef) -> Target:
 class Target:
     label: str
     call: Callable[[list[Any]], Any]
-    module_globals: list[dict]
+    module_globals: list[dict[str, Any]]
     state: tuple[Var, ...] = ()
     action: tuple[Var, ...] = ()
     function: Callable[..., Any] | None = None
@@ -159,7 +159,8 @@ def load_function(spec: str) -> Callable[..., Any]:
         obj = getattr(obj, part)
     if not callable(obj):
         raise TargetError(f"{spec!r} is not callable (got {type(obj).__name__})")
-    return obj
+    fn: Callable[..., Any] = obj
+    return fn
 
 
 def _import(name: str, not_found: str, importing: str) -> Any:
@@ -294,7 +295,8 @@ def _creator(gym: Any, env_id: str) -> Callable[..., Any] | None:
         raise TargetError(f"Unknown or unusable environment id {env_id!r}: {e}") from e
     ep = spec.entry_point
     if not isinstance(ep, str):
-        return ep
+        creator: Callable[..., Any] = ep  # gymnasium's EnvCreator
+        return creator
     try:
         return load_env_creator(ep)
     except Exception as e:
