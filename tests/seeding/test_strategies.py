@@ -50,7 +50,10 @@ def test_bad_names_and_options_are_refused_by_name(name, options, says):
 
 def test_options_document_their_strategies():
     assert set(OPTIONS) == {"schedule", "expand_at", "window", "temperature", "staleness",
-                            "fast", "slow"}
+                            "fast", "slow", "period", "new_starts", "walk_steps", "r_min",
+                            "r_max", "replay"}
+    text = open("docs/strategies.md").read()
+    assert all(f"`{k}`" in text for k in OPTIONS), "docs/strategies.md lists every option"
 
 
 def _seeded(seeds, name, **options):
@@ -153,3 +156,55 @@ def test_the_base_share_is_the_same_for_every_strategy(safari_seeds):
         sources = [d.sample_task(rng)[1] for _ in range(4000)]
         share = sum(s == "uniform" for s in sources) / len(sources)
         assert abs(share - 0.7) < 0.03
+
+
+class _Line:
+    """A reversible toy: x moves by -0.1 or +0.1, terminal past 1.0."""
+
+    n_actions = 2
+
+    def step(self, states, actions, rng):
+        nxt = states + np.where(actions[:, None] == 1, 0.1, -0.1)
+        term = nxt[:, 0] >= 1.0
+        return nxt, term.astype(float), term, term
+
+
+def _rc(goals, **options):
+    from symseed.seeding.strategies import ReverseCurriculum
+
+    opts = parse_strategy("reverse-curriculum", options).options
+    return ReverseCurriculum(goals, _Line(), opts, lambda s: s[0] >= 1.0, [False])
+
+
+def test_reverse_curriculum_walks_away_from_the_goal_and_keeps_good_starts():
+    rc = _rc([((0.95,), 7)], period=10, new_starts=20, walk_steps=5)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        state, origin, i = rc.draw(rng)
+        assert origin == 7 and not state[0] >= 1.0
+        rc.observe(i, state[0] > 0.6, rng)  # the learner masters starts near the goal only
+    assert rc.generations >= 5
+    assert min(s[0] for s in rc.states) < 0.6  # starts spread away from the goal
+    # good starts (success in [0.1, 0.9]) seed the next generation; none is terminal
+    assert all(not s[0] >= 1.0 for s in rc.states)
+
+
+def test_reverse_curriculum_is_stuck_where_forward_walks_only_reach_the_goal(safari_seeds):
+    """On Safari Car every random walk from a state one step before the summit ends on the
+    summit: no start is generated (the black-box baseline needs walks that move away)."""
+    from symseed.agents.dynamics import vec_dynamics
+    from symseed.seeding.strategies import ReverseCurriculum
+
+    opts = parse_strategy("reverse-curriculum", {"period": 5}).options
+    goal = (2.3842837799408167, 0.06217968749999996)  # a k = 1 seed of the k-step file
+    rc = ReverseCurriculum([(goal, 0)], vec_dynamics(SAFARI, {}), opts, terminal_test(SAFARI),
+                           [False, False])
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        rc.observe(rc.draw(rng)[2], True, rng)
+    assert rc.generations == 0 and rc.states == [goal]
+
+
+def test_reverse_curriculum_needs_dynamics_and_goal_states(safari_seeds):
+    with pytest.raises(UsageError, match="batched dynamics"):
+        _seeded(safari_seeds, "reverse-curriculum")

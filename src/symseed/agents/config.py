@@ -192,7 +192,7 @@ class RunConfig:
             raise UsageError(f"strategy {self.strategy!r} needs a tabular learner (q-learning or "
                              f"cat-rl), which reports each episode as it ends; {self.algo} draws "
                              "its starts inside its library: use strategy symseed")
-        if self.strategy.startswith("k-step") and self.seeds_file is None:
+        if self.strategy.startswith(("k-step", "reverse-curriculum")) and self.seeds_file is None:
             raise UsageError(f"strategy {self.strategy!r} needs seeds_file: a k-step seed file "
                              "(symseed seeds --env ID --horizon K --json FILE)")
 

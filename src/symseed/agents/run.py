@@ -27,6 +27,7 @@ from symseed.agents.config import (
     RunConfig,
     hyperparams_for,
 )
+from symseed.agents.dynamics import VecDynamics
 from symseed.agents.learner import Learner, Session, Task
 from symseed.agents.metrics import start_code, visit_grid
 from symseed.agents.result import RunResult
@@ -69,12 +70,14 @@ class SeedStarts:
 
     def __init__(self, env_id: str, seeds: Any, p_seed: float, base: str = "uniform",
                  standard: DefaultStarts | None = None, strategy: str = "symseed",
-                 strategy_options: dict[str, Any] | None = None) -> None:
+                 strategy_options: dict[str, Any] | None = None,
+                 dynamics: VecDynamics | None = None) -> None:
         from symseed.seeding import StartDistribution
 
         draw = None if standard is None else (lambda rng: standard.sample(rng)[0])
         self.dist = StartDistribution(env_id, seeds, p_seed, base=base, standard=draw,
-                                      strategy=strategy, strategy_options=strategy_options)
+                                      strategy=strategy, strategy_options=strategy_options,
+                                      dynamics=dynamics)
 
     def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
         state, source = self.dist.sample(rng)
@@ -211,6 +214,8 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
     max_steps = probe.spec.max_episode_steps if probe.spec is not None else None
     probe.close()
     spec = state_spec(env_id)
+    dynamics = (vec_dynamics(env_id, env_kwargs) if config.algo in ("q-learning", "cat-rl")
+                else None)
 
     def make_train_env() -> gym.Env:
         from symseed.seeding import SymSeedReset
@@ -230,10 +235,11 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
         set_state=set_state,
         starts=SeedStarts(env_id, seeds, config.p_seed, config.base,
                           DefaultStarts(make_env, get_state) if config.base == "standard"
-                          else None, config.strategy, dict(config.strategy_options)),
+                          else None, config.strategy, dict(config.strategy_options),
+                          # a second copy: the reverse curriculum's walks draw noise apart
+                          vec_dynamics(env_id, env_kwargs) if dynamics is not None else None),
         visit_grid=visit_grid(env_id, spec),
-        dynamics=vec_dynamics(env_id, env_kwargs) if config.algo in ("q-learning", "cat-rl")
-        else None,
+        dynamics=dynamics,
         env_kwargs=env_kwargs,
     )
 

@@ -28,7 +28,12 @@ import numpy as np
 from symseed.envs import StateSpec, is_terminal, state_spec, terminal_test
 from symseed.errors import UsageError
 from symseed.seeding.seedset import SeedSet
-from symseed.seeding.strategies import DEFAULT as DEFAULT_STRATEGY, SeededStarts, parse_strategy
+from symseed.seeding.strategies import (
+    DEFAULT as DEFAULT_STRATEGY,
+    Dynamics,
+    SeededStarts,
+    parse_strategy,
+)
 
 #: uniform draws before giving up on finding a non-terminal state
 MAX_REDRAWS = 10_000
@@ -81,7 +86,8 @@ class StartDistribution:
                  base: str = "uniform",
                  standard: Callable[[np.random.Generator], tuple[float | int, ...]] | None
                  = None, strategy: str = DEFAULT_STRATEGY,
-                 strategy_options: Mapping[str, Any] | None = None) -> None:
+                 strategy_options: Mapping[str, Any] | None = None,
+                 dynamics: Dynamics | None = None) -> None:
         self.env_id = env_id
         self.base = check_base(base)
         self.strategy = parse_strategy(strategy, strategy_options)
@@ -112,7 +118,7 @@ class StartDistribution:
         self.seeded: SeededStarts | None = None
         if self.seeds is not None and self.strategy.name != DEFAULT_STRATEGY:
             self.seeded = SeededStarts(self.strategy, self.seeds, names, self.spec.integer,
-                                       terminal_test(env_id))
+                                       terminal_test(env_id), dynamics)
             self._pids = list(self.seeded.partitions)
         self._n = len(self._pids)
         self._d = len(names)

@@ -29,7 +29,18 @@ optionally joined by ``+`` with ``learning-progress``:
   score) and ``P_stale`` to the draws since the task was last drawn (PLR's rank prioritisation
   and staleness, with its defaults 0.1 and 0.1).
 
-The adaptive parts (``expand``, ``learning-progress``) need each episode's success as it ends:
+* ``reverse-curriculum``, the black-box baseline (Florensa et al. 2017, *Reverse Curriculum
+  Generation*): no partition is used. It starts from goal states given to it (here the ``k = 1``
+  states of a k-step seed file, standing in for the goal state the method needs by hand) and,
+  every ``period`` seeded episodes, generates ``new_starts`` starts by Brownian walks of
+  ``walk_steps`` uniformly random actions on the environment's dynamics from the *good* starts
+  of the last generation (success rate in ``[r_min, r_max]``; all of them if none is); a draw
+  takes a start of the current generation uniformly, or with probability ``replay`` one of every
+  start so far. The start code of a generated start is the partition of the goal state its walk
+  began from.
+
+The adaptive parts (``expand``, ``learning-progress``, ``reverse-curriculum``) need each
+episode's success as it ends:
 :meth:`SeededStarts.observe`. Every parameter is an entry of :data:`OPTIONS`, the same for every
 environment; nothing is tuned per environment.
 """
@@ -40,7 +51,7 @@ import math
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -53,9 +64,12 @@ from symseed.seeding.seedset import SeedSet
 #: the states components of a strategy name, and the partition choice that may join them
 STATES: tuple[str, ...] = ("symseed", "fresh", "k-step")
 LEARNING_PROGRESS = "learning-progress"
+#: the black-box baseline (module docstring): random walks from given goal states
+REVERSE_CURRICULUM = "reverse-curriculum"
 #: the strategy names (the ``strategy`` field of a run config)
 STRATEGIES: tuple[str, ...] = (*STATES, LEARNING_PROGRESS,
-                               *(f"{s}+{LEARNING_PROGRESS}" for s in STATES[1:]))
+                               *(f"{s}+{LEARNING_PROGRESS}" for s in STATES[1:]),
+                               REVERSE_CURRICULUM)
 DEFAULT = "symseed"
 
 #: each option: its default, the strategies it applies to, a check and what it means
@@ -74,6 +88,18 @@ OPTIONS: dict[str, tuple[Any, tuple[str, ...], Callable[[Any], bool], str]] = {
              "the fast moving average's rate in (0, 1]"),
     "slow": (0.01, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 < v <= 1.0,
              "the slow moving average's rate in (0, 1]"),
+    "period": (200, (REVERSE_CURRICULUM,), lambda v: _whole(v) and v >= 1,
+               "the seeded episodes between two generations of starts"),
+    "new_starts": (100, (REVERSE_CURRICULUM,), lambda v: _whole(v) and v >= 1,
+                   "the starts of a generation (Florensa et al.'s N_new)"),
+    "walk_steps": (20, (REVERSE_CURRICULUM,), lambda v: _whole(v) and v >= 1,
+                   "the random-action steps of each Brownian walk (T_B)"),
+    "r_min": (0.1, (REVERSE_CURRICULUM,), lambda v: _real(v) and 0.0 <= v <= 1.0,
+              "the lowest success rate of a good start (R_min)"),
+    "r_max": (0.9, (REVERSE_CURRICULUM,), lambda v: _real(v) and 0.0 <= v <= 1.0,
+              "the highest success rate of a good start (R_max)"),
+    "replay": (0.1, (REVERSE_CURRICULUM,), lambda v: _real(v) and 0.0 <= v <= 1.0,
+               "the share of draws from every start so far (the old starts)"),
 }
 
 #: uniform candidates drawn at once to refill a fresh partition's states
@@ -108,8 +134,8 @@ class Strategy:
     @property
     def adaptive(self) -> bool:
         """Whether draws depend on the episodes observed so far."""
-        return self.learning_progress or (self.states == "k-step"
-                                          and self.options["schedule"] == "expand")
+        return self.learning_progress or self.states == REVERSE_CURRICULUM or (
+            self.states == "k-step" and self.options["schedule"] == "expand")
 
 
 def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strategy:
@@ -244,16 +270,98 @@ class LearningProgress:
         self.slow[i] += self.slow_rate * (s - self.slow[i])
 
 
+class Dynamics(Protocol):
+    """A batched step (``symseed.agents.dynamics.VecDynamics``), for the reverse curriculum's
+    random walks."""
+
+    n_actions: int
+
+    def step(self, states: np.ndarray, actions: np.ndarray, rng: np.random.Generator
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+class ReverseCurriculum:
+    """The black-box reverse curriculum (module docstring)."""
+
+    def __init__(self, goals: Sequence[tuple[tuple[float | int, ...], int]], dynamics: Dynamics,
+                 options: Mapping[str, Any],
+                 terminal: Callable[[tuple[float | int, ...]], bool],
+                 integer: Sequence[bool]) -> None:
+        self.dynamics, self.options, self._terminal = dynamics, options, terminal
+        self._integer = np.asarray(integer, dtype=bool)
+        self.states: list[tuple[float | int, ...]] = [g for g, _ in goals]
+        self.origin: list[int] = [pid for _, pid in goals]
+        self.tries: list[int] = [0] * len(goals)
+        self.wins: list[int] = [0] * len(goals)
+        self.current: list[int] = list(range(len(goals)))
+        self.generations = 0
+        self._since = 0
+
+    def draw(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int, int]:
+        if len(self.states) > len(self.current) and rng.random() < self.options["replay"]:
+            i = int(rng.random() * len(self.states))
+        else:
+            i = self.current[int(rng.random() * len(self.current))]
+        return self.states[i], self.origin[i], i
+
+    def observe(self, i: int, success: bool, rng: np.random.Generator) -> None:
+        self.tries[i] += 1
+        self.wins[i] += bool(success)
+        self._since += 1
+        if self._since >= self.options["period"]:
+            self._since = 0
+            self._generate(rng)
+
+    def _generate(self, rng: np.random.Generator) -> None:
+        lo, hi = self.options["r_min"], self.options["r_max"]
+        good = [i for i in self.current
+                if self.tries[i] and lo <= self.wins[i] / self.tries[i] <= hi] or self.current
+        n, steps = int(self.options["new_starts"]), int(self.options["walk_steps"])
+        roots = np.array([good[int(u * len(good))] for u in rng.random(n)])
+        x = np.array([self.states[i] for i in roots], dtype=np.float64)
+        alive = np.ones(n, dtype=bool)
+        visited: list[tuple[np.ndarray, np.ndarray]] = []
+        for _ in range(steps):
+            a = rng.integers(self.dynamics.n_actions, size=int(alive.sum()))
+            nxt, _, term, _ = self.dynamics.step(x[alive], a, rng)
+            idx = np.flatnonzero(alive)
+            x[idx] = nxt
+            alive[idx[term]] = False
+            keep = idx[~term]
+            visited.append((x[keep].copy(), roots[keep]))
+            if not alive.any():
+                break
+        pool = np.concatenate([v for v, _ in visited]) if visited else np.empty((0, x.shape[1]))
+        pool_roots = np.concatenate([r for _, r in visited]) if visited else np.empty(0, int)
+        fresh: list[int] = []
+        if len(pool):
+            for j in rng.choice(len(pool), size=min(n, len(pool)), replace=False):
+                st = tuple(int(v) if self._integer[d] else float(v)
+                           for d, v in enumerate(pool[j]))
+                if self._terminal(st):
+                    continue
+                fresh.append(len(self.states))
+                self.states.append(st)
+                self.origin.append(self.origin[int(pool_roots[j])])
+                self.tries.append(0)
+                self.wins.append(0)
+        if fresh:
+            self.current = fresh
+            self.generations += 1
+
+
 class SeededStarts:
     """The seeded draws of a strategy other than plain ``symseed`` with uniform choice:
     :meth:`draw` gives ``(state, partition id, task)``, :meth:`observe` takes the success of
     the episodes started from tasks."""
 
     def __init__(self, strategy: Strategy, seeds: SeedSet, names: Sequence[str],
-                 integer: Sequence[bool], terminal: Callable[[tuple[float | int, ...]], bool]
-                 ) -> None:
+                 integer: Sequence[bool], terminal: Callable[[tuple[float | int, ...]], bool],
+                 dynamics: Dynamics | None = None) -> None:
         self.strategy = strategy
         self._terminal = terminal
+        self._rc: ReverseCurriculum | None = None
+        self._rng_observe = np.random.default_rng(0)  # replaced by the first draw's
 
         def state_of(values: Mapping[str, Any]) -> tuple[float | int, ...]:
             return tuple(int(values[n]) if integer[i] else float(values[n])
@@ -264,6 +372,17 @@ class SeededStarts:
             self._fresh_tasks(seeds.partitioning, seeds, state_of)
         elif strategy.states == "k-step":
             self._kstep_tasks(seeds, state_of)
+        elif strategy.states == REVERSE_CURRICULUM:
+            if dynamics is None:
+                raise UsageError("strategy reverse-curriculum walks the environment's batched "
+                                 "dynamics: it needs a tabular learner's task")
+            goals = [(state_of(x.state), x.partition) for x in seeds.seeds if x.k == 1]
+            goals = [g for g in goals if not terminal(g[0])]
+            if not goals:
+                raise UsageError("strategy reverse-curriculum needs goal states: a k-step seed "
+                                 "file (symseed seeds --horizon K) with seeds at k = 1")
+            self._rc = ReverseCurriculum(goals, dynamics, strategy.options, terminal, integer)
+            self.tasks = [SeedTask(pid, 0, None) for pid in sorted({p for _, p in goals})]
         else:
             for pid in seeds.partition_ids:
                 states = [s for s in (state_of(x.state) for x in seeds.seeds_of(pid))
@@ -321,6 +440,9 @@ class SeededStarts:
         return tuple(sorted({t.partition for t in self.tasks}))
 
     def draw(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int, int]:
+        if self._rc is not None:
+            self._rng_observe = rng  # the run's generator: walks are reproducible
+            return self._rc.draw(rng)
         if self._lp is not None:
             i = self._lp.pick(self._eligible, rng)
         elif self.strategy.states == "k-step":
@@ -339,6 +461,9 @@ class SeededStarts:
             if i < 0:
                 continue
             self.observed += 1
+            if self._rc is not None:
+                self._rc.observe(i, bool(ok), self._rng_observe)
+                continue
             if self._lp is not None:
                 self._lp.observe(i, bool(ok))
             if self._expanding and self.depth < self.max_depth \
@@ -361,4 +486,7 @@ class SeededStarts:
             out["expansions"] = [list(e) for e in self.expansions]
         if self.strategy.states == "fresh":
             out["thin_partitions"] = sum(bool(t.fresh and t.fresh.thin) for t in self.tasks)
+        if self._rc is not None:
+            out["generations"] = self._rc.generations
+            out["tasks"] = len(self._rc.states)
         return out
