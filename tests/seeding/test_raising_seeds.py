@@ -66,3 +66,30 @@ def test_a_partitioning_whose_paths_all_raise_has_nothing_to_seed():
         make_seeds(r)
     assert len(make_seeds(r, k=3, include_raising=True).partition_ids) == 1
 
+
+
+def test_coverage_counts_the_raising_partitions_hit():
+    from symseed.seeding import coverage
+
+    r = partitioning()
+    seeds = make_seeds(r, k=5, seed=0, include_raising=True)
+    raising = {p.id for p in r.raising}
+    states = [dict(s.state) for s in seeds.seeds if s.partition in raising]
+    cov = coverage(r, states)
+    assert cov.raising_total == 2 and cov.raising_hit == 2
+    assert "raising 2/2" in cov.line() and cov.to_json()["raising_hit"] == 2
+    plain = [dict(s.state) for s in seeds.seeds if s.partition not in raising][:3]
+    assert coverage(r, plain).raising_total == 2
+
+
+def test_seeds_for_env_passes_include_raising_and_keys_the_cache_by_it(tmp_path):
+    from symseed.seeding import seeds_for_env
+    from symseed.seeding.make import cache_key
+
+    with pytest.raises(UsageError, match="include_raising must be True or False"):
+        seeds_for_env("symseed/BrakingCar-v0", cache_dir=tmp_path, include_raising="yes")
+    a = seeds_for_env("symseed/BrakingCar-v0", k=3, cache_dir=tmp_path)
+    b = seeds_for_env("symseed/BrakingCar-v0", k=3, cache_dir=tmp_path, include_raising=True)
+    assert a.sampler["include_raising"] is False and b.sampler["include_raising"] is True
+    assert a.sampler["cache_key"] != b.sampler["cache_key"]
+    assert a.sampler["cache_key"] == cache_key("symseed/BrakingCar-v0", {}, 3, "noise", 0.05, 0)

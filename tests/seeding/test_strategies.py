@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -52,7 +53,7 @@ def test_options_document_their_strategies():
     assert set(OPTIONS) == {"schedule", "expand_at", "window", "temperature", "staleness",
                             "fast", "slow", "period", "new_starts", "walk_steps", "r_min",
                             "r_max", "replay"}
-    text = open("docs/strategies.md").read()
+    text = (Path(__file__).parents[2] / "docs/strategies.md").read_text()
     assert all(f"`{k}`" in text for k in OPTIONS), "docs/strategies.md lists every option"
 
 

@@ -37,20 +37,26 @@ class Coverage:
     counts: Mapping[int, int] = field(default_factory=dict)
     #: (state, action) runs that took no partition's path (unknown or missed paths)
     unmatched: int = 0
+    #: partitions whose path raises (``Partition.raises``) hit, of how many
+    raising_hit: int = 0
+    raising_total: int = 0
 
     @property
     def fraction(self) -> float:
         return self.hit / self.total if self.total else 0.0
 
     def line(self) -> str:
+        raising = (f", raising {self.raising_hit}/{self.raising_total}" if self.raising_total
+                   else "")
         return (f"coverage: {self.hit}/{self.total} partitions hit ({100 * self.fraction:.1f}%), "
-                f"zero-measure {self.zero_measure_hit}/{self.zero_measure_total}")
+                f"zero-measure {self.zero_measure_hit}/{self.zero_measure_total}{raising}")
 
     def to_json(self) -> dict[str, Any]:
         return {"hit": self.hit, "total": self.total, "zero_measure_hit": self.zero_measure_hit,
                 "zero_measure_total": self.zero_measure_total,
                 "counts": {str(k): v for k, v in sorted(self.counts.items())},
-                "unmatched": self.unmatched}
+                "unmatched": self.unmatched, "raising_hit": self.raising_hit,
+                "raising_total": self.raising_total}
 
 
 def _partitioning(source: Partitioning | SeedSet | Mapping[str, Any]) -> Partitioning:
@@ -143,5 +149,7 @@ def coverage(partitioning: Partitioning | SeedSet | Mapping[str, Any], states: A
         else:
             counts[pid] = counts.get(pid, 0) + 1
     zero = zero_measure_ids(part)
+    raising = {p.id for p in part.partitions if p.raises is not None}
     total = len(part.partitions)
-    return Coverage(len(counts), total, len(zero & set(counts)), len(zero), counts, unmatched)
+    return Coverage(len(counts), total, len(zero & set(counts)), len(zero), counts, unmatched,
+                    len(raising & set(counts)), len(raising))

@@ -294,7 +294,7 @@ def _options_of(partition_options: Mapping[str, Any]) -> Options:
 def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
                   noise: float | None = None, seed: int = 0,
                   cache_dir: str | os.PathLike[str] | None = None,
-                  **partition_options: Any) -> SeedSet:
+                  include_raising: bool = False, **partition_options: Any) -> SeedSet:
     """Partition environment ``env_id`` and sample its seeds, cached on disk.
 
     The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
@@ -305,12 +305,18 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
     recomputed (and replaced) with a one-line warning on stderr, never used.
     ``cache_dir=False`` disables the cache. ``seed`` seeds the sampling and the partition's
     numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
+    ``include_raising``: seed the partitions whose path raises too (:func:`make_seeds`; part of
+    the cache key).
     """
     scale = check_options(k, method, noise)
     from symseed.envs import state_spec
 
     state_spec(env_id)  # a known id, with bounds (UsageError otherwise)
-    key = cache_key(env_id, partition_options, k, method, scale, seed)
+    if not isinstance(include_raising, bool):
+        raise UsageError(f"include_raising must be True or False, got {include_raising!r}")
+    key = cache_key(env_id, {**partition_options, **({"include_raising": True}
+                                                      if include_raising else {})},
+                    k, method, scale, seed)
     path: Path | None = None
     if cache_dir is not False:
         folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
@@ -322,7 +328,8 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
             print(f"symseed: warning: the seed cache file {str(path)!r} {problem}; recomputing "
                   "it", file=sys.stderr, flush=True)
     result = partition_env(env_id, options=_options_of({"seed": seed, **partition_options}))
-    seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id)
+    seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id,
+                       include_raising=include_raising)
     seeds = SeedSet(seeds.partitioning, seeds.seeds, env_id,
                     {**seeds.sampler, "cache_key": key, "complete": result.complete})
     if path is not None:
