@@ -209,3 +209,21 @@ def test_reverse_curriculum_is_stuck_where_forward_walks_only_reach_the_goal(saf
 def test_reverse_curriculum_needs_dynamics_and_goal_states(safari_seeds):
     with pytest.raises(UsageError, match="batched dynamics"):
         _seeded(safari_seeds, "reverse-curriculum")
+
+
+def test_the_wrapper_draws_a_strategy_on_every_reset(safari_seeds):
+    import gymnasium as gym
+
+    from symseed.envs import get_state
+    from symseed.seeding import SymSeedReset
+
+    env = SymSeedReset(gym.make(SAFARI), safari_seeds, p_seed=1.0, strategy="fresh")
+    env.reset(seed=0)
+    starts = {tuple(get_state(env))}
+    for _ in range(200):
+        _, info = env.reset()
+        assert isinstance(info["symseed"], int)
+        starts.add(tuple(get_state(env)))
+    assert len(starts) > 150  # fresh states, not a few fixed seeds
+    with pytest.raises(UsageError, match="unknown strategy"):
+        SymSeedReset(gym.make(SAFARI), safari_seeds, p_seed=1.0, strategy="sideways")
