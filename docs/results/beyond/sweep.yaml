@@ -5,8 +5,10 @@ description: 'Seeding strategies beyond the paper (issue 19) on Safari Car with 
   references, and at 50% seeded starts on the standard base the paper''s seeds (symseed),
   fresh states inside partitions (fresh), partitions by learning progress, both combined,
   and the k-step reverse curriculum over the k <= 5 seeds of safari_k5_seeds.json (symseed
-  seeds --env symseed/SafariCar-v0 --horizon 5), alone and with learning progress. Same
-  budget, hyperparameters and evaluation for every strategy; 10 runs each.'
+  seeds --env symseed/SafariCar-v0 --horizon 5), alone and with learning progress, and the
+  black-box reverse curriculum of Florensa et al. (random walks from the k = 1 states of that
+  file, given to it as goal states). Same budget, hyperparameters and evaluation for every
+  strategy; 10 runs each.'
 runs: 10
 seed: 0
 p_seeds: [0.0, 0.5]
@@ -43,5 +45,10 @@ grid:
 - envs: [symseed/SafariCar-v0]
   algos: [q-learning]
   strategy: k-step+learning-progress
+  p_seeds: [0.5]
+  seeds_file: docs/results/beyond/safari_k5_seeds.json
+- envs: [symseed/SafariCar-v0]
+  algos: [q-learning]
+  strategy: reverse-curriculum
   p_seeds: [0.5]
   seeds_file: docs/results/beyond/safari_k5_seeds.json
