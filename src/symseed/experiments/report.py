@@ -345,8 +345,9 @@ def visits_table(groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]]) 
 
 def strategies_table(rows: list[an.StrategyRow]) -> str:
     """Each strategy and ratio against its base's 0% and the uniform base's 0%: final success
-    and reward from the standard start, with 95% intervals, and the verdict of 'beats uniform
-    0%' on final success ('' when there are no strategies)."""
+    and reward from the standard start and the area under the success curve (how fast), with
+    95% intervals, and the verdict of 'beats uniform 0%' on final success ('' when there are no
+    strategies)."""
     if not rows:
         return ""
     lines = [
@@ -354,18 +355,19 @@ def strategies_table(rows: list[an.StrategyRow]) -> str:
         "[95% interval]; *beats uniform* = the whole interval of Δ success vs uniform 0% above 0.",
         "",
         "| env / algo | strategy (cell) | ratio | runs | success | reward | AUC success "
-        "| Δ success vs its base 0% | Δ reward vs its base 0% | Δ success vs uniform 0% "
-        "| Δ reward vs uniform 0% | beats uniform 0% (success) |",
-        "|---|---|---:|---:|---|---|---|---|---|---|---|---|"]
+        "| Δ success vs its base 0% | Δ reward vs its base 0% | Δ AUC success vs its base 0% "
+        "| Δ success vs uniform 0% | Δ reward vs uniform 0% | beats uniform 0% (success) |",
+        "|---|---|---:|---:|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         sb, su = r.against["final_success_standard"]
         rb, ru = r.against["final_reward_standard"]
+        ab, _ = r.against["auc_success_standard"]
         lines.append(
             f"| {r.env_id.removeprefix('symseed/')} / {r.algo} | {r.cell} | {_pct(r.p_seed)} "
             f"| {r.n} | {r.metrics['final_success_standard'].fmt(2)} "
             f"| {r.metrics['final_reward_standard'].fmt(1)} "
             f"| {r.metrics['auc_success_standard'].fmt(2)} | {_fmt_est(sb, 2)} "
-            f"| {_fmt_est(rb, 1)} | {_fmt_est(su, 2)} | {_fmt_est(ru, 1)} "
+            f"| {_fmt_est(rb, 1)} | {_fmt_est(ab, 2)} | {_fmt_est(su, 2)} | {_fmt_est(ru, 1)} "
             f"| {'' if su is None else verdict_greater(su)} |")
     return "\n".join(lines) + "\n"
 
