@@ -16,6 +16,7 @@ import os
 import stat
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from symseed.errors import UsageError
 
@@ -124,3 +125,128 @@ def check_can_create_in(folder: str | os.PathLike[str], subject: str) -> None:
                          f"{os.fspath(folder)!r} ({e.strerror})") from None
     os.close(fd)
     os.unlink(probe)
+
+
+# -- reading ------------------------------------------------------------------------------------
+class DocumentError(ValueError):
+    """A text that is not the JSON or YAML it should be: the problem in one line (where a
+    parser's own message spans several, as YAML's do, they are joined)."""
+
+
+#: the most values a YAML document may hold once its aliases are expanded (a sweep or a run
+#: config holds hundreds; "a billion laughs" holds 10**9, and would take the memory with it)
+YAML_MAX_VALUES = 200_000
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    """The text of ``path`` as UTF-8; :class:`DocumentError` (a ValueError) if it is not UTF-8
+    text; OSError (FileNotFoundError included) as ``open`` raises it."""
+    with open(path, "rb") as f:
+        data = f.read()
+    return decode_text(data)
+
+
+def decode_text(data: bytes) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise DocumentError(f"not UTF-8 text (byte {data[e.start]:#04x} at offset "
+                            f"{e.start})") from None
+
+
+def parse_json(data: str | bytes, parse_constant: Any = None) -> Any:
+    """``json.loads(data)`` with every way a damaged or hostile text can fail a
+    :class:`DocumentError` (a ValueError) in one line: not UTF-8, not JSON, nested too deeply
+    for the parser (a RecursionError otherwise). ``parse_constant`` as for ``json.loads``."""
+    import json
+
+    text = decode_text(data) if isinstance(data, bytes) else data
+    try:
+        if parse_constant is None:
+            return json.loads(text)
+        return json.loads(text, parse_constant=parse_constant)
+    except RecursionError:
+        raise DocumentError("nested too deeply to be a symseed file") from None
+    except json.JSONDecodeError as e:
+        raise DocumentError(str(e)) from None
+
+
+def load_yaml(text: str) -> Any:
+    """A YAML document read safely (no tags that construct objects: ``!!python/...`` is
+    refused), with what ``yaml.safe_load`` lets pass refused too: a key given twice in one
+    mapping (the second would silently win), more than :data:`YAML_MAX_VALUES` values once
+    aliases are expanded, an alias that contains itself, and nesting too deep for the parser.
+    Every failure is a :class:`DocumentError` (a ValueError) in one line."""
+    import yaml
+
+    try:
+        data = yaml.load(text, Loader=_strict_loader())
+    except RecursionError:
+        raise DocumentError("nested too deeply to be a symseed file") from None
+    except yaml.YAMLError as e:
+        raise DocumentError(yaml_problem(e)) from None
+    _check_size(data)
+    return data
+
+
+def yaml_problem(e: BaseException) -> str:
+    """A YAML error in one line: its problem and where (``line L, column C``)."""
+    problem = getattr(e, "problem", None)
+    mark = getattr(e, "problem_mark", None)
+    if problem is None:
+        return " ".join(str(e).split())
+    context = getattr(e, "context", None)
+    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    text = f"{problem}{where}" + (f" ({context})" if context else "")
+    return " ".join(text.split())
+
+
+_LOADER: type | None = None
+
+
+def _strict_loader() -> type:
+    global _LOADER
+    if _LOADER is None:
+        import yaml
+
+        class StrictLoader(yaml.SafeLoader):
+            def construct_mapping(self, node: yaml.MappingNode, deep: bool = False
+                                  ) -> dict[object, object]:
+                seen: set[object] = set()
+                for key_node, _ in node.value:
+                    if key_node.tag == "tag:yaml.org,2002:merge":  # `<<: *base`, overridable
+                        continue
+                    key = self.construct_object(key_node, deep=True)  # type: ignore[no-untyped-call]
+                    try:
+                        repeated = key in seen
+                        seen.add(key)
+                    except TypeError:  # an unhashable key: the constructor refuses it below
+                        continue
+                    if repeated:
+                        raise yaml.constructor.ConstructorError(
+                            "while constructing a mapping", node.start_mark,
+                            f"key {key!r} is given twice", key_node.start_mark)
+                return super().construct_mapping(node, deep=deep)
+
+        _LOADER = StrictLoader
+    return _LOADER
+
+
+def _check_size(data: object) -> None:
+    """DocumentError if ``data`` holds more than YAML_MAX_VALUES values counted with repeats
+    (a shared list counts each time it appears) or contains itself."""
+    count = 0
+    stack: list[tuple[object, tuple[int, ...]]] = [(data, ())]
+    while stack:
+        value, path = stack.pop()
+        count += 1
+        if count > YAML_MAX_VALUES:
+            raise DocumentError(f"more than {YAML_MAX_VALUES:,} values once its aliases are "
+                                "expanded (an alias bomb?)")
+        if isinstance(value, (list, tuple, dict)):
+            if id(value) in path:
+                raise DocumentError("an alias refers to a value that contains it")
+            inner = (*path, id(value))
+            items = (list(value.keys()) + list(value.values()) if isinstance(value, dict)
+                     else list(value))
+            stack.extend((v, inner) for v in items)

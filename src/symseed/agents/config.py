@@ -23,6 +23,7 @@ from typing import Any, Literal
 import yaml
 
 from symseed.errors import UsageError
+from symseed.io import load_yaml
 from symseed.seeding.distribution import check_base
 from symseed.seeding.make import check_noise
 
@@ -200,8 +201,8 @@ class RunConfig:
     @classmethod
     def from_yaml(cls, text: str) -> RunConfig:
         try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as e:
+            data = load_yaml(text)
+        except ValueError as e:
             raise UsageError(f"run config is not valid YAML: {e}") from None
         return cls.from_dict(data)
 

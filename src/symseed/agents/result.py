@@ -13,11 +13,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from symseed.agents.config import RunConfig, hyperparams_for
 from symseed.errors import UsageError
-from symseed.io import atomic_write, check_replaceable, check_writable_folder
+from symseed.io import (
+    atomic_write,
+    check_replaceable,
+    check_writable_folder,
+    load_yaml,
+    parse_json,
+    read_text,
+)
 
 SCHEMA = "symseed.run/1"
 #: the files of a run folder
@@ -90,8 +95,8 @@ class RunResult:
         if not held.is_file():
             return
         try:
-            other = RunConfig.from_dict(yaml.safe_load(held.read_text()))
-        except (UsageError, TypeError, AttributeError, yaml.YAMLError):
+            other = RunConfig.from_dict(load_yaml(read_text(held)))
+        except (UsageError, TypeError, AttributeError, ValueError, OSError):
             other = None
         if other is None or _effective(other) != _effective(config):
             raise UsageError(f"--out {os.fspath(directory)!r} holds a different run "
@@ -111,11 +116,11 @@ class RunResult:
     def load(cls, directory: str | os.PathLike[str]) -> RunResult:
         path = Path(directory) / "run.json"
         try:
-            data = json.loads(path.read_text())
+            data = parse_json(read_text(path))
         except FileNotFoundError:
             raise UsageError(f"no run.json in {str(directory)!r}") from None
-        except json.JSONDecodeError as e:
-            raise UsageError(f"{str(path)!r} is not valid JSON: {e}") from None
+        except (OSError, ValueError) as e:  # not UTF-8, not JSON, nested too deeply
+            raise UsageError(f"{str(path)!r} is not a readable JSON file: {e}") from None
         return cls.from_json(data)
 
 

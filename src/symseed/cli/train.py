@@ -83,20 +83,20 @@ def _default_out(config: Any) -> str:
 
 def config_from_file(path: str) -> Any:
     """A RunConfig from a YAML or JSON file (JSON is YAML), validated."""
-    import yaml
-
     from symseed.agents.config import RunConfig
+    from symseed.io import load_yaml, read_text
 
     try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
+        text = read_text(path)
     except FileNotFoundError:
         raise UsageError(f"--config: no such file {path!r}") from None
-    except (OSError, UnicodeDecodeError) as e:
+    except OSError as e:
+        raise UsageError(f"--config {path!r}: cannot read it ({e.strerror})") from None
+    except ValueError as e:
         raise UsageError(f"--config {path!r}: cannot read it ({e})") from None
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
+        data = load_yaml(text)
+    except ValueError as e:  # not YAML, a key given twice, an alias bomb (one line)
         raise UsageError(f"--config {path!r}: not valid YAML or JSON ({e})") from None
     try:
         return RunConfig.from_dict(data)

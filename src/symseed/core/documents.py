@@ -4,13 +4,13 @@ read. A bad field raises :class:`~symseed.errors.FileFormatError` naming the fil
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Callable
 from typing import NoReturn, TypeVar
 
 from symseed.errors import FileFormatError, UsageError
+from symseed.io import parse_json, read_text
 
 R = TypeVar("R")
 
@@ -21,11 +21,10 @@ def read_json_file(path: str | os.PathLike[str], what: str = "") -> object:
     if not isinstance(path, (str, os.PathLike)):  # open(int) would read, then close, that fd
         raise UsageError(f"{what}a file path is needed, got {path!r}")
     try:
-        with open(path) as f:
-            return json.load(f)
+        return parse_json(read_text(path))
     except FileNotFoundError:
         raise UsageError(f"{what}no such file {os.fspath(path)!r}") from None
-    except (OSError, json.JSONDecodeError) as e:
+    except (OSError, ValueError) as e:  # not UTF-8, not JSON, nested too deeply
         raise UsageError(f"{what}{os.fspath(path)!r} is not a readable JSON file ({e})") from None
 
 

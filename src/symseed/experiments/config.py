@@ -42,6 +42,7 @@ from typing import Any
 import yaml
 
 from symseed.errors import SymseedError, UsageError
+from symseed.io import load_yaml, read_text
 
 #: fields of a run's configuration that the sweep itself sets
 SWEEP_SET_FIELDS = ("env_id", "algo", "p_seed", "seed", "base")
@@ -118,8 +119,11 @@ class SweepConfig:
         if not p.is_file():
             raise SweepConfigError(f"sweep config {str(p)!r}: no such file")
         try:
-            data = yaml.safe_load(p.read_text())
-        except yaml.YAMLError as e:
+            data = load_yaml(read_text(p))
+        except OSError as e:
+            raise SweepConfigError(f"sweep config {str(p)!r}: cannot be read ({e.strerror})"
+                                   ) from None
+        except ValueError as e:  # not UTF-8, not YAML, a key given twice, an alias bomb
             raise SweepConfigError(f"sweep config {str(p)!r}: not valid YAML ({e})") from None
         return _parse(data, f"sweep config {str(p)!r}")
 

@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from symseed.errors import UsageError
-from symseed.io import atomic_write
+from symseed.io import DocumentError, atomic_write, parse_json
 
 SCHEMA = "symseed.record/1"
 SUFFIX = ".json.gz"
@@ -150,12 +150,35 @@ def read_record(path: Path, run_id: str | None = None) -> dict[str, Any]:
     """A validated record (UsageError naming the file and the problem otherwise)."""
     where = f"run record {str(path)!r}"
     try:
-        data = json.loads(gzip.decompress(path.read_bytes()), parse_constant=_no_constant)
+        data = parse_json(_decompress(path.read_bytes()), parse_constant=_no_constant)
     except FileNotFoundError:
         raise UsageError(f"{where}: no such file") from None
     except (OSError, EOFError, ValueError, zlib.error) as e:
         raise UsageError(f"{where}: damaged ({type(e).__name__}: {e})") from None
     return check_record(data, where, run_id)
+
+
+#: the most a record may hold uncompressed: records are a few tens of KB (a 100K-episode run's
+#: about 60 KB); a file that inflates past this is not one (a "zip bomb" would take the memory)
+MAX_RECORD_BYTES = 64 * 2**20
+
+
+def _decompress(data: bytes) -> bytes:
+    """The gzip ``data`` inflated, at most :data:`MAX_RECORD_BYTES` (DocumentError beyond);
+    EOFError, OSError (gzip.BadGzipFile) or zlib.error when it is damaged."""
+    if data[:2] != b"\x1f\x8b":
+        raise gzip.BadGzipFile("not a gzip file")
+    out = bytearray()
+    while data:
+        inflate = zlib.decompressobj(16 + zlib.MAX_WBITS)  # one gzip member
+        out += inflate.decompress(data, MAX_RECORD_BYTES + 1 - len(out))
+        if len(out) > MAX_RECORD_BYTES:
+            raise DocumentError(f"inflates past {MAX_RECORD_BYTES // 2**20} MB, which no record "
+                                "does (a gzip bomb?)")
+        if not inflate.eof:
+            raise EOFError("Compressed file ended before the end-of-stream marker was reached")
+        data = inflate.unused_data
+    return bytes(out)
 
 
 def check_record(data: Any, where: str, run_id: str | None = None) -> dict[str, Any]:

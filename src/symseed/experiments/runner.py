@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import shutil
 import sys
@@ -46,7 +47,7 @@ from symseed.experiments.records import (
     record_path,
     write_record,
 )
-from symseed.io import atomic_write, make_public
+from symseed.io import atomic_write, load_yaml, make_public, parse_json, read_text
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -104,8 +105,8 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
         try:
-            existing = yaml.safe_load(sweep_file.read_text())
-        except (yaml.YAMLError, UnicodeDecodeError):
+            existing = load_yaml(read_text(sweep_file))
+        except (OSError, ValueError):
             existing = None
         if existing != yaml.safe_load(sweep.to_yaml()):
             raise UsageError(
@@ -289,7 +290,7 @@ class SweepLock:
     def _take_over_if_stale(self, host: str) -> None:
         try:
             text = self.path.read_text()
-            held = json.loads(text)
+            held = parse_json(text)
             pid, where, start = int(held["pid"]), str(held["host"]), held.get("start", "?")
         except FileNotFoundError:
             return  # released meanwhile: try again
@@ -324,8 +325,8 @@ class SweepLock:
             return
         del _HELD[key]
         try:
-            held = json.loads(self.path.read_text())
-            if held.get("pid") == os.getpid():
+            held = parse_json(read_text(self.path))
+            if isinstance(held, dict) and held.get("pid") == os.getpid():
                 self.path.unlink()
         except (OSError, ValueError, AttributeError):
             pass
@@ -425,8 +426,8 @@ def load_sweep(out: str | Path) -> SweepConfig:
     if not f.is_file():
         raise UsageError(f"{str(out)!r} is not a sweep's results directory (no {SWEEP_FILE})")
     try:
-        data = yaml.safe_load(f.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        data = load_yaml(read_text(f))
+    except (OSError, ValueError) as e:  # ValueError: not UTF-8, not YAML (one line)
         raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: "
                          f"{str(e).splitlines()[0] if str(e) else ''})") from None
     return SweepConfig.from_dict(data, str(f))
@@ -444,9 +445,8 @@ def _compact(spec: RunSpec, path: Path) -> dict[str, Any]:
 
 def _read_json(path: Path) -> dict[str, Any]:
     try:
-        with open(path) as fh:
-            data = json.load(fh)
-    except (OSError, ValueError) as e:
+        data = parse_json(read_text(path))
+    except (OSError, ValueError) as e:  # ValueError: not UTF-8, not JSON, nested too deeply
         raise UsageError(f"{str(path)!r}: damaged ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):
         raise UsageError(f"{str(path)!r}: not a run result (schema symseed.run/1)")
@@ -459,14 +459,47 @@ def read_manifest(out: str | Path) -> dict[str, Any] | None:
     if not f.exists():
         return None
     try:
-        data = json.loads(f.read_text())
+        data = parse_json(read_text(f))
     except (OSError, ValueError) as e:
         raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: {e}); repair or delete "
                          "it") from None
-    if not isinstance(data, dict) or not isinstance(data.get("sessions", []), list):
-        raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest); repair or "
-                         "delete it")
+    problem = _manifest_problem(data)
+    if problem is not None:
+        raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest: {problem}); "
+                         "repair or delete it")
     return data
+
+
+#: the fields of a manifest's session and the types a reader may rely on
+_SESSION_FIELDS: dict[str, tuple[type, ...]] = {
+    "start": (str,), "end": (str,), "commit": (str, type(None)), "backend": (str,),
+    "workers": (int,), "records": (str,), "runs_total": (int,), "runs_skipped": (int,),
+    "runs_done": (int,), "wall_seconds": (int, float), "note": (str,), "failed": (list,),
+}
+
+
+def _manifest_problem(data: Any) -> str | None:
+    """What makes ``data`` no manifest (the fields the report and resumes read), or None."""
+    if not isinstance(data, dict):
+        return f"the document is a {type(data).__name__}, not an object"
+    sessions = data.get("sessions", [])
+    if not isinstance(sessions, list):
+        return "sessions is not a list"
+    total = data.get("wall_seconds_total", 0)
+    if isinstance(total, bool) or not isinstance(total, (int, float)) or not math.isfinite(total):
+        return f"wall_seconds_total is {total!r}, not a number"
+    for i, s in enumerate(sessions):
+        if not isinstance(s, dict):
+            return f"sessions[{i}] is {s!r}, not an object"
+        for key, types in _SESSION_FIELDS.items():
+            v = s.get(key)
+            if key in s and (isinstance(v, bool) or not isinstance(v, types)
+                             or (isinstance(v, float) and not math.isfinite(v))):
+                return f"sessions[{i}].{key} is {v!r}"
+        command = s.get("command", [])
+        if not isinstance(command, list) or not all(isinstance(c, str) for c in command):
+            return f"sessions[{i}].command is not a list of text"
+    return None
 
 
 def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> None:

@@ -34,6 +34,7 @@ import numpy as np
 
 from symseed.engine.spec import Options
 from symseed.errors import UsageError
+from symseed.io import parse_json, read_text
 from symseed.partitioning import Partitioning, PathClassifier, partition_env
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.samplers import Box, noise as noise_sampler, walk as walk_sampler
@@ -320,9 +321,8 @@ def _write_cache(path: Path, seeds: SeedSet, key: str) -> None:
 def _read_cache(path: Path, key: str, env_id: str) -> tuple[SeedSet | None, str]:
     """The cached seed set, or None and what is wrong with the file."""
     try:
-        with open(path, encoding="utf-8") as f:
-            doc = json.load(f)
-    except (OSError, UnicodeDecodeError, ValueError) as e:
+        doc = parse_json(read_text(path))
+    except (OSError, ValueError) as e:  # ValueError: not UTF-8, not JSON, nested too deeply
         return None, f"cannot be read ({type(e).__name__}: {str(e).splitlines()[0]})"
     stamp = doc.get("cache") if isinstance(doc, dict) else None
     if not isinstance(stamp, dict) or not isinstance(stamp.get("sha256"), str):
