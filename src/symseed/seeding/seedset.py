@@ -205,6 +205,11 @@ class SeedSet:
         if self.env_id is not None and self.env_id != env_id:
             raise UsageError(f"the seeds are for environment {self.env_id!r}, not {env_id!r}: "
                              f"make them with `symseed seeds --env {env_id}`")
+        made_from = self.partitioning.target_ref.env_id  # the partitioning's own target
+        if made_from is not None and _bare_id(made_from) != _bare_id(env_id):
+            raise UsageError(f"the seeds come from a partitioning of environment {made_from!r} "
+                             f"(its target {self.partitioning.target!r}), not of {env_id!r}: "
+                             f"make them with `symseed seeds --env {env_id}`")
         names = self.state_names
         missing = [n for n in spec.names if n not in names]
         if missing:
@@ -234,6 +239,12 @@ class SeedSet:
                     raise UsageError(f"state variable {n!r} = {x!r} of a seed of partition "
                                      f"{s.partition} is not an integer, as {env_id!r} needs")
         return self
+
+
+def _bare_id(env_id: str) -> str:
+    """An environment id without Gymnasium's ``module:`` prefix (``pkg.mod:Env-v0``: the id
+    ``Env-v0`` that importing ``pkg.mod`` registers)."""
+    return env_id.rpartition(":")[2]
 
 
 def read_seed_set(root: Field) -> SeedSet:
