@@ -139,7 +139,7 @@ class CatRL(Learner):
         self.k_cap = int(hp.get("k_cap", 20))
         self.max_abstract_steps = int(hp.get("max_abstract_steps", 100))
         self.batch = int(hp.get("batch", 8))
-        self.tree = AbstractionTree(lattice_or_bins(task.spec, hp.get("lattice", 64)))
+        self.tree = AbstractionTree(lattice_or_bins(task.spec, hp.get("lattice", 64), "lattice"))
         self.n_actions = int(task.action_space.n)  # type: ignore[attr-defined]
         self.q = np.zeros((self.tree.n_leaves, self.n_actions))
         self._td: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from symseed.envs.spec import StateSpec
+from symseed.errors import UsageError
 
 
 @dataclass(frozen=True)
@@ -104,12 +105,22 @@ class Grid:
                 "bins": list(self.bins)}
 
 
-def lattice_or_bins(spec: StateSpec, real_bins: int | list[int] | tuple[int, ...]) -> Grid:
-    """A grid over a state spec: integer variables on their lattice, real ones in bins."""
+#: the most cells a learner's grid may have: a tabular learner holds a value per cell and
+#: action (10 million cells of 3 actions: 240 MB), CAT-RL a leaf index per cell
+MAX_GRID_CELLS = 10_000_000
+
+
+def lattice_or_bins(spec: StateSpec, real_bins: int | list[int] | tuple[int, ...],
+                    what: str = "grid") -> Grid:
+    """A grid over a state spec: integer variables on their lattice, real ones in bins
+    (UsageError naming ``what``, the hyperparameter, for a count per variable that does not
+    match the state, or more than :data:`MAX_GRID_CELLS` cells)."""
     if isinstance(real_bins, int):
         real_bins = [real_bins] * len(spec.names)
     if len(real_bins) != len(spec.names):
-        raise ValueError(f"grid: {len(real_bins)} bins for {len(spec.names)} variables")
+        raise UsageError(f"{what}: {len(real_bins)} bins for the {len(spec.names)} state "
+                         f"variables ({', '.join(spec.names)}): give one count, or one per "
+                         "variable")
     bins, low, high = [], [], []
     for lo, hi, is_int, b in zip(spec.low, spec.high, spec.integer, real_bins, strict=True):
         if is_int:  # cells centred on the integers lo..hi
@@ -120,6 +131,11 @@ def lattice_or_bins(spec: StateSpec, real_bins: int | list[int] | tuple[int, ...
             low.append(float(lo))
             high.append(float(hi))
             bins.append(int(b))
+    cells = math.prod(bins)
+    if cells > MAX_GRID_CELLS:
+        raise UsageError(f"{what} {list(real_bins)} makes {cells:,} cells ({' x '.join(map(str, bins))}), "
+                         f"more than the {MAX_GRID_CELLS:,} a learner may hold in memory: give "
+                         "fewer bins")
     return Grid(spec.names, tuple(low), tuple(high), tuple(bins))
 
 

@@ -27,6 +27,7 @@ from symseed.agents.config import (
     RunConfig,
     hyperparams_for,
 )
+from symseed.agents.deep_ranges import check_deep_hyperparams
 from symseed.agents.learner import Learner, Session, Task
 from symseed.agents.metrics import start_code, visit_grid
 from symseed.agents.result import RunResult
@@ -104,6 +105,9 @@ def check_config(config: RunConfig) -> gym.Space:
         raise UsageError(f"cannot make environment {config.env_id!r}: {e}") from None
     except TypeError as e:
         raise UsageError(f"bad env_kwargs for {config.env_id!r}: {e}") from None
+    except Exception as e:  # the constructor refusing a value (slip=2): the user's input
+        raise UsageError(f"cannot make environment {config.env_id!r} with env_kwargs "
+                         f"{dict(config.env_kwargs)!r}: {type(e).__name__}: {e}") from None
     space = env.action_space
     env.close()
     if isinstance(space, gym.spaces.Discrete):
@@ -132,9 +136,19 @@ def check_hyperparams_of(config: RunConfig) -> None:
     from symseed.agents import catrl, tabular
 
     known = {"q-learning": tabular.HYPERPARAMS, "cat-rl": catrl.HYPERPARAMS}.get(config.algo)
+    if config.algo in SB3_ALGOS:
+        check_deep_hyperparams(config.algo, hyperparams_for(config), config.impl or "sb3")
     if known is not None:
         hyperparams = hyperparams_for(config)
         tabular.check_hyperparams(config.algo, hyperparams, known)
+        from symseed.agents.metrics import lattice_or_bins
+        from symseed.envs import state_spec
+
+        key, default = ("grid", 20) if config.algo == "q-learning" else ("lattice", 64)
+        try:
+            lattice_or_bins(state_spec(config.env_id), hyperparams.get(key, default), key)
+        except UsageError as e:
+            raise UsageError(f"{config.algo}: hyperparameter {e}") from None
         check_eval_schedule(config, int(hyperparams.get("batch", LOCKSTEP_BATCH[config.algo])))
 
 

@@ -132,7 +132,7 @@ class SB3Learner(Learner):
         try:
             self.model = cls(self.hyperparams.get("policy", "MlpPolicy"), venv, seed=self.seed,
                              device="cpu", verbose=0, **self._kwargs())
-        except TypeError as e:
+        except (TypeError, ValueError, AssertionError) as e:  # SB3's own checks of its arguments
             raise UsageError(f"{self.algo}: bad hyperparameter: {e}") from None
         # SB3's default logger makes a folder in the temp dir for every run: log nowhere
         self.model.set_logger(Logger(folder=None, output_formats=[]))

@@ -1,0 +1,133 @@
+"""The ranges of the deep learners' hyperparameters (DQN, PPO, A2C, SAC, TD3; SB3 and JAX alike).
+
+Stable-Baselines3 checks few of its constructor arguments (a negative learning rate fails deep
+in torch, ``n_envs = 0`` as an IndexError, ``gamma = 5`` not at all) and the JAX learners check
+fewer (a negative learning rate trains by gradient ascent). :func:`check_deep_hyperparams`
+refuses, before any work, a value outside the range its meaning allows, naming the key, the
+range and the value. Keys it does not list are left to the learner.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from symseed.errors import UsageError
+
+#: most environments one run steps together (a vector env of n copies; each holds its state)
+MAX_N_ENVS = 4096
+_POLICIES = ("MlpPolicy", "CnnPolicy", "MultiInputPolicy")
+
+
+def _real(v: Any) -> float | None:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    x = float(v)
+    return x if math.isfinite(x) else None
+
+
+def _schedule(v: Any) -> float | None:
+    """A number, or the initial value of an rl-zoo3 linear schedule ``lin_<x>``."""
+    if isinstance(v, str) and v.startswith("lin_"):
+        try:
+            x = float(v[4:])
+        except ValueError:
+            return None
+        return x if math.isfinite(x) else None
+    return _real(v)
+
+
+def _positive(v: Any) -> bool:
+    x = _schedule(v)
+    return x is not None and x > 0
+
+
+def _non_negative(v: Any) -> bool:
+    x = _real(v)
+    return x is not None and x >= 0
+
+
+def _unit(v: Any) -> bool:
+    x = _real(v)
+    return x is not None and 0 <= x <= 1
+
+
+def _half_open_unit(v: Any) -> bool:
+    x = _real(v)
+    return x is not None and 0 < x <= 1
+
+
+def _count(minimum: int, maximum: int | None = None) -> Any:
+    def ok(v: Any) -> bool:
+        return (isinstance(v, int) and not isinstance(v, bool) and v >= minimum
+                and (maximum is None or v <= maximum))
+    return ok
+
+
+def _ent_coef(v: Any) -> bool:  # SAC: "auto" or "auto_<initial>" learns it
+    if isinstance(v, str) and (v == "auto" or v.startswith("auto_")):
+        return v == "auto" or _positive(_float_or_none(v[5:]))
+    return _non_negative(v)
+
+
+def _float_or_none(text: str) -> float | None:
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _train_freq(v: Any) -> bool:  # n, or (n, "step" | "episode")
+    if isinstance(v, (list, tuple)):
+        return len(v) == 2 and _count(1)(v[0]) and v[1] in ("step", "episode")
+    return _count(1)(v)
+
+
+def _gradient_steps(v: Any) -> bool:  # -1: as many as the environment steps
+    return (v == -1 and not isinstance(v, bool)) or _count(1)(v)
+
+
+def _optional(test: Any) -> Any:
+    return lambda v: v is None or test(v)
+
+
+#: key -> (test, wording of the range)
+RANGES: dict[str, tuple[Any, str]] = {
+    "learning_rate": (_positive, "a positive number or 'lin_<positive number>'"),
+    "clip_range": (_positive, "a positive number or 'lin_<positive number>'"),
+    "clip_range_vf": (_optional(_positive), "null or a positive number"),
+    "gamma": (_unit, "a discount in [0, 1]"),
+    "gae_lambda": (_unit, "a number in [0, 1]"),
+    "tau": (_half_open_unit, "a soft-update factor in (0, 1]"),
+    "exploration_fraction": (_unit, "a fraction in [0, 1]"),
+    "exploration_initial_eps": (_unit, "a probability in [0, 1]"),
+    "exploration_final_eps": (_unit, "a probability in [0, 1]"),
+    "ent_coef": (_ent_coef, "a number >= 0 (or, for sac, 'auto' / 'auto_<positive number>')"),
+    "vf_coef": (_non_negative, "a number >= 0"),
+    "max_grad_norm": (_optional(_positive), "a positive number"),
+    "noise_std": (_non_negative, "a number >= 0"),
+    "rms_prop_eps": (_positive, "a positive number"),
+    "n_envs": (_count(1, MAX_N_ENVS), f"a whole number in 1..{MAX_N_ENVS:,}"),
+    "n_steps": (_count(1), "a positive whole number"),
+    "batch_size": (_count(1), "a positive whole number"),
+    "n_epochs": (_count(1), "a positive whole number"),
+    "buffer_size": (_count(1), "a positive whole number"),
+    "target_update_interval": (_count(1), "a positive whole number"),
+    "learning_starts": (_count(0), "a whole number >= 0"),
+    "train_freq": (_train_freq, "a positive whole number, or [n, 'step' | 'episode']"),
+    "gradient_steps": (_gradient_steps, "a positive whole number, or -1"),
+}
+
+
+def check_deep_hyperparams(algo: str, hyperparams: dict[str, Any], impl: str = "sb3") -> None:
+    """UsageError naming the first hyperparameter outside its range (:data:`RANGES`)."""
+    prefix = f"impl 'jax' {algo}" if impl == "jax" else algo
+    for key, value in hyperparams.items():
+        if key == "policy" and impl != "jax":
+            if value not in _POLICIES:
+                raise UsageError(f"{prefix}: hyperparameter 'policy' must be one of "
+                                 f"{', '.join(_POLICIES)}, got {value!r}")
+            continue
+        rule = RANGES.get(key)
+        if rule is not None and not rule[0](value):
+            raise UsageError(f"{prefix}: hyperparameter {key!r} must be {rule[1]}, got {value!r}")
