@@ -7,6 +7,7 @@ config, hyperparameters included) atomically; ``RunResult.load(dir)`` reads them
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from dataclasses import dataclass, field
@@ -106,10 +107,22 @@ class RunResult:
     def save(self, directory: str | os.PathLike[str]) -> Path:
         """Write ``run.json`` and ``config.yaml`` into ``directory`` (created), atomically."""
         d = Path(directory)
+        made = not d.exists()
         d.mkdir(parents=True, exist_ok=True)
-        atomic_write(d / "config.yaml", self.config.to_yaml(), what="--out: run file")
-        atomic_write(d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n",
-                     what="--out: run file")
+        files = [(d / "config.yaml", self.config.to_yaml()),
+                 (d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n")]
+        new = [f for f, _ in files if not f.exists()]
+        try:
+            for f, text in files:
+                atomic_write(f, text, what="--out: run file")
+        except BaseException:  # a full disk, an interrupt: no folder with half a run
+            for f in new:
+                with contextlib.suppress(OSError):
+                    f.unlink()
+            if made:
+                with contextlib.suppress(OSError):
+                    d.rmdir()
+            raise
         return d
 
     @classmethod

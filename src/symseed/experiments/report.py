@@ -20,9 +20,14 @@ Regenerate with ``symseed report RESULTS_DIR --out DIR``.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import math
+import os
+import shutil
+import stat
+import tempfile
 from collections import Counter
 from collections.abc import Mapping
 from pathlib import Path
@@ -34,7 +39,7 @@ import pyarrow as pa
 from symseed.errors import UsageError
 from symseed.experiments import analysis as an
 from symseed.experiments.stats import Estimate, curve_band, mean_ci
-from symseed.io import atomic_write
+from symseed.io import atomic_write, check_replaceable
 
 PAPER_TABLE1 = {  # mixing -> (states, max freq, mean freq, std, mean rew, max rew); paper, Table I
     0.0: (159028, 35662, 5.64, 127.03, 724.32, 6923.4),
@@ -532,7 +537,36 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
     table = read_table(write_table(rd, records, built))
     od = Path(out) if out is not None else rd / "report"
     od.mkdir(parents=True, exist_ok=True)
+    # every file is made in a folder of its own inside OUT, then moved into place together:
+    # a failure (a full disk) leaves the earlier report whole, never half old and half new
+    stage = Path(tempfile.mkdtemp(dir=od, prefix=".report-", suffix=".tmp"))
+    try:
+        staged = _write_report(rd, stage, sweep, table, records, command)
+        return publish(staged, od)
+    except UsageError as e:  # named as the file it would have replaced, not the staged one
+        raise UsageError(str(e).replace(os.path.join(str(stage), ""), os.path.join(str(od), ""))
+                         + "; the earlier report, if any, is unchanged") from None
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
+
+def publish(staged: Mapping[str, Path], od: Path) -> dict[str, Path]:
+    """Move the files made in a staging folder into ``od`` (a replaced file keeps its mode),
+    after checking that none of their destinations is a link, folder or FIFO."""
+    for f in staged.values():
+        check_replaceable(od / f.name, "report file")
+    files = {}
+    for key, f in staged.items():
+        dest = od / f.name
+        with contextlib.suppress(FileNotFoundError):
+            os.chmod(f, stat.S_IMODE(os.stat(dest).st_mode))
+        os.replace(f, dest)
+        files[key] = dest
+    return files
+
+
+def _write_report(rd: Path, od: Path, sweep: Any, table: pa.Table, records: str | Path | None,
+                  command: str | None) -> dict[str, Path]:
     runs = an.per_run(table)
     groups = an.cells(runs)
     comps = [an.compare(pair, by_p) for pair, by_p in groups.items()]

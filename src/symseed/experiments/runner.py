@@ -47,7 +47,14 @@ from symseed.experiments.records import (
     record_path,
     write_record,
 )
-from symseed.io import atomic_write, load_yaml, make_public, parse_json, read_text
+from symseed.io import (
+    atomic_write,
+    check_replaceable,
+    load_yaml,
+    make_public,
+    parse_json,
+    read_text,
+)
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -206,6 +213,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
     failed: list[dict[str, str]] = []
     session["failed"] = failed
     show = sys.stderr.isatty() if progress is None else progress
+    finished = False
     try:
         with _Progress(len(chosen), skipped, show) as bar:
             # impl: jax runs go as one item per cell (symseed.experiments.batched)
@@ -227,13 +235,15 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                     done += 1
                     session["runs_done"] = done
                     bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
+        finished = True
     finally:
         session["end"] = _now()
         session["wall_seconds"] = round(time.time() - started, 3)
         try:
             _append_session(out, sweep, session)
-        except OSError as e:
-            raise UsageError(f"cannot write {str(out / MANIFEST_FILE)!r} ({e})") from None
+        except (OSError, UsageError) as e:
+            if finished:  # else the error that stopped the sweep is the one to report
+                raise UsageError(f"cannot write {str(out / MANIFEST_FILE)!r} ({e})") from None
     table = None
     if write_table:
         table = _write_table(out, rec)
@@ -362,12 +372,16 @@ def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
         raise RuntimeError(f"run {spec.run_id}: the result's config differs from the run's "
                            "(the task must return the RunResult of the config it was given)")
     tmp = Path(tempfile.mkdtemp(dir=out / RUNS_DIR, prefix=f".tmp-{spec.run_id}-"))
-    make_public(tmp, directory=True)
-    (tmp / RUN_FILE).write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
-    (tmp / "config.yaml").write_text(yaml.safe_dump(dict(spec.config), sort_keys=True))
-    if final.exists():  # a folder without run.json is not a finished run
-        shutil.rmtree(final)
-    os.replace(tmp, final)
+    try:
+        make_public(tmp, directory=True)
+        (tmp / RUN_FILE).write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
+        (tmp / "config.yaml").write_text(yaml.safe_dump(dict(spec.config), sort_keys=True))
+        if final.exists():  # a folder without run.json is not a finished run
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+    except BaseException:  # a full disk, an interrupt: no half-written folder is left
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
 
 
 def load_runs(out: str | Path) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
@@ -605,11 +619,25 @@ def write_table(out: str | Path, records: str | Path | None = None, table: Any =
     if table is None:
         table = results_table(out, records)
     path = out / TABLE_FILE
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
+    check_replaceable(path, "results table")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
+    except OSError as e:
+        raise UsageError(f"results table {str(path)!r} could not be written: {e.strerror}"
+                         ) from None
     os.close(fd)
-    pq.write_table(table, tmp)
-    make_public(tmp)
-    os.replace(tmp, path)
+    try:
+        pq.write_table(table, tmp)
+        make_public(tmp)
+        os.replace(tmp, path)
+    except BaseException as e:  # a full disk, an interrupt: no half table, no temporary file
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise UsageError(f"results table {str(path)!r} could not be written: "
+                             f"{e.strerror or e}; the runs and their records are kept: free "
+                             "space and run `symseed report` to build it") from None
+        raise
     return path
 
 
