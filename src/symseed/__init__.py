@@ -6,12 +6,16 @@ condition for a concrete state, and start episodes from those states.
 
 from __future__ import annotations
 
-from symseed.engine.raises import Raised
-from symseed.engine.spec import Options, Var
-from symseed.envs import register as _register_envs
-from symseed.partitioning import Partition, Partitioning, UnknownPath, partition, partition_env
-from symseed.seeding import SeedSet, SymSeedReset, coverage
-from symseed.version import __version__
+from symseed.lifetime import quiet_interrupts_while_starting as _quiet_interrupts
+
+_quiet_interrupts()  # the `symseed` command only: Ctrl-C while the modules below import
+
+from symseed.engine.raises import Raised  # noqa: E402
+from symseed.engine.spec import Options, Var  # noqa: E402
+from symseed.envs import register as _register_envs  # noqa: E402
+from symseed.partitioning import Partition, Partitioning, UnknownPath, partition, partition_env  # noqa: E402
+from symseed.seeding import SeedSet, SymSeedReset, coverage  # noqa: E402
+from symseed.version import __version__  # noqa: E402
 
 __all__ = ["train", "partition", "partition_env", "Partitioning", "Partition", "Raised", "UnknownPath",
            "Var", "Options", "SeedSet", "SymSeedReset", "coverage", "__version__"]

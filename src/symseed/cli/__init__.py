@@ -20,6 +20,7 @@ from collections.abc import Sequence
 
 from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
+from symseed.lifetime import starting_done
 
 #: subcommand name -> module of this package that implements it
 COMMANDS: dict[str, str] = {
@@ -69,6 +70,7 @@ def console_main() -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     with termination_as_interrupt():
         try:
+            starting_done()  # Ctrl-C is a KeyboardInterrupt again, handled below
             parser = build_parser()
             args = parser.parse_args(argv)
             return int(args._run(args))
