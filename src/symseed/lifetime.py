@@ -51,9 +51,13 @@ def _interrupted_while_starting(signum: int, _frame: object) -> None:
 def _is_the_command() -> bool:
     """Whether this process runs the ``symseed`` command: its console script, or
     ``python -m symseed.cli``."""
-    if os.path.basename(sys.argv[0] if sys.argv else "") in ("symseed", "symseed.exe"):
+    # the interpreter's own command line: a worker process of a sweep has the command's
+    # sys.argv (multiprocessing copies it) but not its orig_argv
+    argv = list(getattr(sys, "orig_argv", []))
+    if not argv:
+        return os.path.basename(sys.argv[0] if sys.argv else "") in ("symseed", "symseed.exe")
+    if len(argv) > 1 and os.path.basename(argv[1]) in ("symseed", "symseed.exe"):
         return True
-    argv = getattr(sys, "orig_argv", [])
     return any(a == "-m" and i + 1 < len(argv) and argv[i + 1] == "symseed.cli"
                for i, a in enumerate(argv))
 

@@ -26,14 +26,16 @@ def _run(code: str, *argv: str) -> subprocess.CompletedProcess[str]:
                           text=True, timeout=60)
 
 
-def test_an_interrupt_while_importing_is_one_line() -> None:
-    """Deterministic: SIGINT 50 ms into the console script's import of symseed (which takes
-    several times that)."""
-    code = ("import os, signal, sys, threading; sys.argv[0] = '/usr/bin/symseed'\n"
-            "threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()\n"
-            "import symseed.cli\n"
-            "import time; time.sleep(5); print('not reached')")
-    done = _run(code)
+def test_an_interrupt_while_importing_is_one_line(tmp_path: Path) -> None:
+    """Deterministic: SIGINT 50 ms into a console script's import of symseed (which takes
+    several times that); the script is named ``symseed``, as the installed one is."""
+    script = tmp_path / "symseed"
+    script.write_text("import os, signal, threading\n"
+                      "threading.Timer(0.05, os.kill, (os.getpid(), signal.SIGINT)).start()\n"
+                      "import symseed.cli\n"
+                      "import time; time.sleep(5); print('not reached')\n")
+    done = subprocess.run([sys.executable, str(script)], env=ENV, capture_output=True,
+                          text=True, timeout=60)
     assert done.returncode == 130, done
     assert done.stderr == "symseed: interrupted\n" and done.stdout == "", done
 
@@ -43,7 +45,7 @@ def test_a_library_import_leaves_sigint_alone_and_main_takes_it_back() -> None:
     Ctrl-C a KeyboardInterrupt again once it runs (the command's cleanup relies on it)."""
     code = ("import signal, sys; import symseed; import symseed.lifetime as L\n"
             "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)\n"
-            "sys.argv[0] = 'symseed'; L.quiet_interrupts_while_starting()\n"
+            "sys.orig_argv[1:] = ['/usr/bin/symseed']; L.quiet_interrupts_while_starting()\n"
             "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)\n"
             "L.starting_done()\n"
             "print(signal.getsignal(signal.SIGINT) is signal.default_int_handler)")

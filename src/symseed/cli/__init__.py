@@ -59,7 +59,11 @@ def console_main() -> None:
     its constructor prints a traceback from its ``__del__``)."""
     code = main()
     if code == 130 or code > 128:
-        with contextlib.suppress(Exception):
+        mp_util = sys.modules.get("multiprocessing.util")
+        if mp_util is not None:  # what os._exit skips of multiprocessing's exit: the release of
+            with contextlib.suppress(Exception):  # a stopped pool's semaphores (else its
+                mp_util._run_finalizers(0)  # type: ignore[attr-defined]  # resource tracker
+        with contextlib.suppress(Exception):  # warns of "leaked semaphore objects")
             sys.stdout.flush()
         with contextlib.suppress(Exception):
             sys.stderr.flush()

@@ -20,6 +20,7 @@ import concurrent.futures as cf
 import contextlib
 import multiprocessing
 import os
+import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Protocol
@@ -79,10 +80,19 @@ class LocalBackend:
         for v in _THREAD_VARS:  # inherited by the spawned children before their imports
             os.environ[v] = "1"
         ctx = multiprocessing.get_context("spawn")
-        pool = cf.ProcessPoolExecutor(max_workers=min(self.workers, len(items)), mp_context=ctx,
-                                      initializer=init_worker, initargs=(os.getpid(),))
+        # the workers start with SIGINT ignored (an ignored signal stays ignored across exec,
+        # and Python then leaves it so): Ctrl-C reaches the whole process group, and a worker
+        # caught in its start-up imports printed a traceback. The parent alone handles it, and
+        # stops them; it ignores SIGINT only while it spawns them (milliseconds).
+        previous = _ignore_sigint()
         try:
+            pool = cf.ProcessPoolExecutor(max_workers=min(self.workers, len(items)),
+                                          mp_context=ctx, initializer=init_worker,
+                                          initargs=(os.getpid(),))
             futures = {pool.submit(_call, task, key, cfg): key for key, cfg in items}
+        finally:
+            _restore_sigint(previous)
+        try:
             for fut in cf.as_completed(futures):
                 try:
                     yield fut.result()
@@ -99,8 +109,23 @@ class LocalBackend:
             _stop_pool(pool)
 
 
+def _ignore_sigint() -> Any:
+    """Ignore SIGINT; the handler it had (None when this is not the main thread, where
+    signals cannot be set: the workers then inherit what the process has)."""
+    try:
+        return signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:
+        return None
+
+
+def _restore_sigint(previous: Any) -> None:
+    if previous is not None:
+        signal.signal(signal.SIGINT, previous)
+
+
 def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
-    """Cancel what has not started and end the workers now (an interrupted sweep resumes)."""
+    """Cancel what has not started and end the workers now (an interrupted sweep resumes).
+    Then wait for the pool's own thread: nothing of the pool is left running."""
     procs = list(getattr(pool, "_processes", {}).values())
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
@@ -111,6 +136,9 @@ def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
         if p.is_alive():
             p.kill()
             p.join()
+    thread = getattr(pool, "_executor_manager_thread", None)
+    if thread is not None:
+        thread.join(timeout=10)
 
 
 def _ray_call(task: Task, key: str, config: dict[str, Any]) -> tuple[str, dict[str, Any]]:
