@@ -138,12 +138,29 @@ class DocumentError(ValueError):
 YAML_MAX_VALUES = 200_000
 
 
-def read_text(path: str | os.PathLike[str]) -> str:
-    """The text of ``path`` as UTF-8; :class:`DocumentError` (a ValueError) if it is not UTF-8
-    text; OSError (FileNotFoundError included) as ``open`` raises it."""
+#: the largest file symseed reads (a partitioning of 100,000 partitions is about 200 MB)
+MAX_READ_BYTES = 2**30
+
+
+def read_bytes(path: str | os.PathLike[str], limit: int = MAX_READ_BYTES) -> bytes:
+    """The content of ``path``, a regular file or a pipe (``/dev/stdin``) of at most ``limit``
+    bytes; :class:`DocumentError` (a ValueError) for a device (``/dev/zero`` would be read
+    until the memory is gone), a socket or a larger file; OSError as ``open`` raises it."""
     with open(path, "rb") as f:
-        data = f.read()
-    return decode_text(data)
+        mode = os.fstat(f.fileno()).st_mode
+        if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) or stat.S_ISSOCK(mode):
+            raise DocumentError("a device or socket, not a file")
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise DocumentError(f"larger than {limit // 2**20:,} MB, which no file of symseed is")
+    return data
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    """The text of ``path`` (:func:`read_bytes`) as UTF-8; :class:`DocumentError` (a
+    ValueError) if it is not UTF-8 text; OSError (FileNotFoundError included) as ``open``
+    raises it."""
+    return decode_text(read_bytes(path))
 
 
 def decode_text(data: bytes) -> str:

@@ -3,12 +3,14 @@ recurses, a YAML tag that would construct an object, a YAML key given twice, an 
 a gzip bomb each got a Python traceback (UnicodeDecodeError, RecursionError, a multi-line YAML
 message), silently took the last of two keys, or took the memory. Every reader of a seed file,
 partitioning, run config, sweep file, sweep manifest, run.json and run record now refuses them
-in one line (exit 2 from the command line), before anything is run or written."""
+in one line (exit 2 from the command line), before anything is run or written; so does each
+for a device given as a file (``--from /dev/zero`` read zeros until the memory was gone)."""
 
 from __future__ import annotations
 
 import gzip
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +20,7 @@ import yaml
 from symseed.cli import main
 from symseed.errors import UsageError
 from symseed.experiments.records import MAX_RECORD_BYTES, read_record
-from symseed.io import DocumentError, load_yaml, parse_json
+from symseed.io import DocumentError, load_yaml, parse_json, read_text
 
 NOT_UTF8 = b'{"schema": "\xff\xfe"}'
 TOO_DEEP = b"[" * 100_000
@@ -151,3 +153,26 @@ def test_the_readers_themselves() -> None:
         with pytest.raises(DocumentError):
             parse_json(bad)
     assert json.loads("[1]") == [1]
+
+
+@pytest.mark.parametrize("argv", [
+    ["seeds", "--env", "symseed/BrakingCar-v0", "--from", "/dev/zero"],
+    ["train", "--config", "/dev/zero"],
+    ["plot", "/dev/zero", "--out", "OUT/p.png"],
+])
+def test_a_device_is_not_read_until_the_memory_is_gone(argv: list[str], tmp_path: Path,
+                                                       capsys: Any) -> None:
+    """``--from /dev/zero`` read zeros until the memory was gone."""
+    assert main([a.replace("OUT", str(tmp_path)) for a in argv]) == 2
+    line = _one_line(capsys)
+    assert "'/dev/zero'" in line and "a device or socket, not a file" in line, line
+
+
+def test_a_pipe_is_still_read(tmp_path: Path) -> None:
+    r, w = os.pipe()
+    os.write(w, b'{"a": 1}')
+    os.close(w)
+    try:
+        assert parse_json(read_text(f"/proc/self/fd/{r}")) == {"a": 1}
+    finally:
+        os.close(r)

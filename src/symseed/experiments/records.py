@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from symseed.errors import UsageError
-from symseed.io import DocumentError, atomic_write, parse_json
+from symseed.io import DocumentError, atomic_write, parse_json, read_bytes
 
 SCHEMA = "symseed.record/1"
 SUFFIX = ".json.gz"
@@ -150,7 +150,8 @@ def read_record(path: Path, run_id: str | None = None) -> dict[str, Any]:
     """A validated record (UsageError naming the file and the problem otherwise)."""
     where = f"run record {str(path)!r}"
     try:
-        data = parse_json(_decompress(path.read_bytes()), parse_constant=_no_constant)
+        data = parse_json(_decompress(read_bytes(path, MAX_RECORD_BYTES)),
+                          parse_constant=_no_constant)
     except FileNotFoundError:
         raise UsageError(f"{where}: no such file") from None
     except (OSError, EOFError, ValueError, zlib.error) as e:
