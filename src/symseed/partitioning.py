@@ -502,9 +502,18 @@ def read_partition(f: Field, state: tuple[Var, ...], action: tuple[Var, ...],
                    sorts: Mapping[str, str]) -> Partition:
     pid = f["id"].integer(minimum=0)
     act = f["action"].numbers()
-    for v in action:
-        if not v.symbolic and v.name not in act:
+    enumerated = {v.name: v for v in action if not v.symbolic}
+    for name in act:
+        if name not in enumerated:
+            f["action"].fail(f"names {name!r}, which is not an enumerated action variable",
+                             f"its enumerated action variables: "
+                             f"{', '.join(enumerated) or 'none'}")
+    for v in enumerated.values():
+        if v.name not in act:
             f["action"].fail(f"has no value for the enumerated action variable {v.name!r}")
+        problem = domain_problem(v, act[v.name])
+        if problem is not None:
+            f["action"][v.name].fail(problem)
     witness = f["witness"].numbers()
     for v in state + tuple(a for a in action if a.symbolic):
         if v.name not in witness:
