@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 from typing import TYPE_CHECKING, Any
 
 from symseed.cli import partition as partition_cli
@@ -164,6 +165,7 @@ def _uniform_states(seeds: SeedSet, seed: int) -> list[tuple]:
 
 
 def run(args: argparse.Namespace) -> int:
+    started = time.monotonic()  # --timeout bounds the whole command, k-step sets included
     from symseed.seeding import coverage, make_seeds
     from symseed.seeding.make import check_options
     from symseed.seeding.seedset import SeedSet
@@ -195,7 +197,8 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"{target_label} has no partitions within the limits: nothing to "
                              "seed from")
     if horizon is not None:
-        return _run_horizon(args, source, horizon, env_id, complete)
+        deadline = None if args.timeout is None else started + float(args.timeout)
+        return _run_horizon(args, source, horizon, env_id, complete, deadline)
     classifier = source.classifier(load_target=True)
     seeds = make_seeds(source, k=args.k, method=args.method, noise=args.noise, seed=args.seed,
                        replay=classifier, env_id=env_id, include_raising=args.include_raising)
@@ -261,13 +264,13 @@ def _horizon_options(args: argparse.Namespace) -> tuple[int, Any] | None:
 
 
 def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[int, Any],
-                 env_id: str | None, complete: bool) -> int:
+                 env_id: str | None, complete: bool, deadline: float | None = None) -> int:
     from symseed.seeding.horizon import make_horizon_seeds
     from symseed.seeding.seedset import SeedSet
 
     k, goal = horizon
     seeds = make_horizon_seeds(source, k, goal, per_piece=args.k, noise=args.noise,
-                               seed=args.seed, env_id=env_id)
+                               seed=args.seed, env_id=env_id, deadline=deadline)
     report = seeds.sampler["horizon"]
     if args.json:
         data = seeds.to_json()
@@ -281,6 +284,9 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
         why = []
         if not complete:
             why.append("the partitioning is incomplete")
+        if report.get("timed_out"):
+            why.append(f"stopped at --timeout {args.timeout:g} s at depth "
+                       f"{len(report['levels'])} of {report['horizon']}")
         if report["unknown"]:
             why.append(f"{len(report['unknown'])} pieces unknown (listed in the JSON)")
         if report["leaves_bounds"]:

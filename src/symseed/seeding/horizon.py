@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import functools
 import math
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -392,12 +393,15 @@ def _folded(lits: Sequence[T.Term]) -> list[T.Term] | None:
 def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | str = "success", *,
                        per_piece: int = DEFAULT_PER_PIECE, noise: float | None = None,
                        seed: int = 0, env_id: str | None = None,
-                       on_level: Callable[[int, list[Piece]], None] | None = None) -> SeedSet:
+                       on_level: Callable[[int, list[Piece]], None] | None = None,
+                       deadline: float | None = None) -> SeedSet:
     """The k-step seed set of ``partitioning`` for ``k = 1 .. horizon`` (module docstring):
     every piece's witness and up to ``per_piece`` noisy states around it, each kept only if
     its plan replays. ``sampler["horizon"]`` reports every depth (pieces feasible, unknown,
     refuted) and lists the unknown pieces; ``complete`` is False when a piece is unknown, a
-    next state may leave the bounds, or the partitioning is incomplete."""
+    next state may leave the bounds, or the partitioning is incomplete. ``deadline`` (a
+    ``time.monotonic()`` value, e.g. from ``--timeout``): the pieces not decided by then are
+    unknown, the depths not reached are not composed, and ``timed_out`` is true."""
     horizon = check_horizon(horizon)
     goal = parse_goal(goal) if isinstance(goal, str) else goal
     scale = check_noise(noise) if noise is not None else DEFAULT_NOISE
@@ -410,7 +414,7 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
     search.transitions = [step.symbolic(p, goal) for p in partitioning.partitions
                           if p.raises is None]
     leaving = [t.partition.id for t in search.transitions if search.leaves_bounds(t)]
-    levels = _levels(search, horizon, on_level)
+    levels, timed_out = _levels(search, horizon, on_level, deadline)
     seeds, sampled = _seeds(search, levels, per_piece, scale, seed)
     unknown = [p for level in levels for p in level if p.status == "unknown"]
     report = {
@@ -419,25 +423,39 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
         "levels": [_level(k + 1, level, seeds) for k, level in enumerate(levels)],
         "unknown": [p.to_json() for p in unknown],
         "leaves_bounds": leaving,
-        "complete": partitioning.complete and not unknown and not leaving,
+        "timed_out": timed_out,
+        "complete": partitioning.complete and not unknown and not leaving and not timed_out,
         **search.counts, **sampled,
     }
     return SeedSet(partitioning, tuple(seeds), env_id or partitioning.target_ref.env_id,
                    {"method": "horizon", "replayed": True, "horizon": report})
 
 
-def _levels(search: Search, horizon: int,
-            on_level: Callable[[int, list[Piece]], None] | None) -> list[list[Piece]]:
-    """The pieces of every depth 1 .. horizon, each decided."""
+#: why a piece left undecided at the deadline is unknown
+TIMED_OUT = "not decided: the time limit (--timeout) was reached"
+
+
+def _levels(search: Search, horizon: int, on_level: Callable[[int, list[Piece]], None] | None,
+            deadline: float | None = None) -> tuple[list[list[Piece]], bool]:
+    """The pieces of every depth 1 .. horizon, each decided, and whether ``deadline`` stopped
+    it (the pieces after it unknown, the deeper depths not composed)."""
     levels: list[list[Piece]] = []
+    timed_out = False
     for k in range(1, horizon + 1):
+        if timed_out:
+            break
         pieces = search.first() if k == 1 else search.extend(levels[-1])
         for piece in pieces:
+            if deadline is not None and time.monotonic() >= deadline:
+                timed_out = True
+            if timed_out:
+                piece.status, piece.reason = "unknown", TIMED_OUT
+                continue
             search.decide(piece)
         levels.append(pieces)
         if on_level is not None:
             on_level(k, pieces)
-    return levels
+    return levels, timed_out
 
 
 def _step_target(partitioning: Partitioning) -> Target:

@@ -340,6 +340,9 @@ def check_horizon_report(f: Field, by_id: Mapping[int, Partition],
     complete = f["complete"].boolean()
     if complete and (unknown or leaving):
         f["complete"].fail("cannot be true with unknown pieces or partitions leaving the bounds")
+    timed_out = f.get("timed_out")
+    if timed_out is not None and timed_out.boolean() and complete:
+        f["complete"].fail("cannot be true when timed_out is")
     for seed_field, seed in read:
         if seed.k is None or seed.k > horizon:
             seed_field.fail(f"must be a k-step seed with k <= {horizon}, the seed set's horizon")
