@@ -1,8 +1,10 @@
 """Issue 17, class 5: values a user can type get one line and exit 2, before any work and with
-nothing written (each of these was a traceback or a silent run)."""
+nothing written (each of these was a traceback, a silent run, a listing
+without end or a message that could not be followed)."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from pathlib import Path
 from typing import Any
@@ -43,3 +45,25 @@ def test_negative_seed_is_refused(command: str, tmp_path: Path, capsys: Any) -> 
                 "--no-progress"]
         fragment = "seed must be a whole number >= 0, got -1"
     _refused(argv, tmp_path, capsys, fragment)
+
+
+def test_runs_per_cell_beyond_any_sweep_is_refused(tmp_path: Path, capsys: Any) -> None:
+    """``runs: 100000000`` (a typo) made ``--dry-run`` list runs for ever."""
+    cfg = tmp_path / "sw.yaml"
+    cfg.write_text('{"name": "r", "runs": 100000000, "p_seeds": [0.0], "grid": [{"envs": '
+                   '["symseed/BrakingCar-v0"], "algos": ["q-learning"], "episodes": 64}]}')
+    _refused(["experiment", str(cfg), "--dry-run"], tmp_path, capsys,
+             "key 'runs' must be at most 10,000 (runs per cell), got 100000000")
+
+
+@pytest.mark.skipif(importlib.util.find_spec("matplotlib") is None,
+                    reason="needs the [plot] extra (matplotlib)")
+def test_plot_of_a_one_variable_state_says_why(tmp_path: Path, capsys: Any) -> None:
+    """FrozenLake's ``s``: "choose two with --x NAME --y NAME" of a state that has one."""
+    part = tmp_path / "p.json"
+    assert main(["partition", "--env", "FrozenLake-v1", "--state-attr", "s",
+                 "--json", str(part), "--quiet"]) == 0
+    capsys.readouterr()
+    for extra in ([], ["--x", "s", "--y", "s"]):
+        _refused(["plot", str(part), "--out", str(tmp_path / "p.png"), *extra], tmp_path,
+                 capsys, "the state has 1 symbolic variable (s): a plot needs two (its axes)")

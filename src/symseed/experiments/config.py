@@ -273,10 +273,17 @@ def _parse(d: Any, where: str) -> SweepConfig:
     return sweep
 
 
+#: most runs per cell (the paper's protocol has 10; a typo such as 100000000 would make a
+#: sweep whose listing alone never ends)
+MAX_RUNS = 10_000
+
+
 def _runs(v: Any, where: str) -> int:
     n = _int(v, where)
     if n < 1:
         raise SweepConfigError(f"{where} must be at least 1 (runs per cell), got {v!r}")
+    if n > MAX_RUNS:
+        raise SweepConfigError(f"{where} must be at most {MAX_RUNS:,} (runs per cell), got {v!r}")
     return n
 
 

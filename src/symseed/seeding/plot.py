@@ -86,6 +86,11 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
     symbolic = {v.name: v for v in svars + avars if v.symbolic}
     state_sym = [v.name for v in svars if v.symbolic]
     enumerated = [v.name for v in svars + avars if not v.symbolic]
+    if len(state_sym) < 2:  # "choose two with --x --y" of one variable could not be followed
+        raise UsageError(f"the state has {len(state_sym)} symbolic variable"
+                         f"{'' if len(state_sym) == 1 else 's'} ({', '.join(state_sym) or 'none'})"
+                         ": a plot needs two (its axes); the partitions and seeds are in the "
+                         "JSON file itself")
     if x is None and y is None:
         if len(state_sym) != 2:
             raise UsageError(f"the state has {len(state_sym)} symbolic variables "
