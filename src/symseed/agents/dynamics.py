@@ -23,8 +23,9 @@ from typing import Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from symseed.envs import braking_car, safari_car
+from symseed.envs import braking_car, safari_car, set_state
 from symseed.envs.spec import StateSpec
+from symseed.errors import EnvStateError
 
 #: (next states (B, d), rewards (B,), terminated (B,), success (B,))
 StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -233,7 +234,10 @@ class GymDynamics:
         for i, (s, a) in enumerate(zip(states, actions)):
             env = self.envs[i % len(self.envs)]
             env.reset(seed=int(rng.integers(2**31)))
-            self._set(env, s.tolist())
+            try:
+                self._set(env, s.tolist())
+            except EnvStateError:  # a state the environment reached past the spec's bounds
+                set_state(env, s.tolist(), bounds=False)  # (CartPole: theta_dot > 3.5)
             _, r, term, _, info = env.step(int(a))
             out_s[i] = self._get(env)
             rewards[i], done[i] = r, term

@@ -127,15 +127,16 @@ def get_state(env: gym.Env) -> tuple[float | int, ...]:
     return adapter_for(env).get_state(env)
 
 
-def set_state(env: gym.Env, state: Any) -> np.ndarray:
+def set_state(env: gym.Env, state: Any, *, bounds: bool = True) -> np.ndarray:
     """Validate and set the true state (mid-episode); return the fresh observation.
 
     ``state`` is a sequence in the order of the id's :class:`StateSpec`, or a mapping from its
     variable names. Out of bounds or of the wrong shape: :class:`~symseed.errors.EnvStateError`.
     To start an episode there, ``reset()`` first (or, for symseed environments,
-    ``reset(options={"state": state})``).
+    ``reset(options={"state": state})``). ``bounds=False``: a state the environment reached
+    itself, which may lie past the bounds (CartPole's velocities are unbounded).
     """
     unwrapped = env.unwrapped
     if isinstance(unwrapped, SymseedEnv):
-        return unwrapped.set_state(state)
-    return adapter_for(env).set_state(env, state)
+        return unwrapped.set_state(state, bounds=bounds)
+    return adapter_for(env).set_state(env, state, bounds=bounds)

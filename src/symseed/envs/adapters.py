@@ -68,9 +68,10 @@ class StateAdapter:
             raise EnvStateError(f"{self.env_id}: the environment has no state yet; call reset()")
         return tuple(float(x) for x in state)
 
-    def set_state(self, env: gym.Env, state: Any) -> np.ndarray:
-        """Validate ``state`` against :attr:`spec`, write it and return the fresh observation."""
-        values = self.spec.validate(state, self.env_id)
+    def set_state(self, env: gym.Env, state: Any, *, bounds: bool = True) -> np.ndarray:
+        """Validate ``state`` against :attr:`spec` (its bounds too unless ``bounds=False``, for
+        a state the environment reached), write it and return the fresh observation."""
+        values = self.spec.validate(state, self.env_id, bounds=bounds)
         unwrapped = self._unwrapped(env)
         unwrapped.state = np.array(values, dtype=np.float64)
         self._after_write(unwrapped)

@@ -90,9 +90,11 @@ class SymseedEnv(gym.Env):
             raise EnvStateError(f"{self.ENV_NAME}: the environment has no state yet; call reset()")
         return tuple(self.state)
 
-    def set_state(self, state: Any) -> np.ndarray:
-        """Validate and set the state (mid-episode); return the matching observation."""
-        self.state = self.STATE_SPEC.validate(state, self.ENV_NAME)
+    def set_state(self, state: Any, *, bounds: bool = True) -> np.ndarray:
+        """Validate and set the state (mid-episode); return the matching observation.
+        ``bounds=False``: a state the environment reached itself, not checked against the
+        bounds (see :meth:`StateSpec.validate`)."""
+        self.state = self.STATE_SPEC.validate(state, self.ENV_NAME, bounds=bounds)
         return self._obs()
 
     def _obs(self) -> np.ndarray:

@@ -56,13 +56,16 @@ class StateSpec:
         kind = int if all(integer) else float if not any(integer) else None
         object.__setattr__(self, "_kind", kind)
 
-    def validate(self, state: Any, env_name: str) -> tuple[float | int, ...]:
+    def validate(self, state: Any, env_name: str, *, bounds: bool = True
+                 ) -> tuple[float | int, ...]:
         """Return ``state`` as a tuple of plain Python numbers, or raise :class:`EnvStateError`.
 
         ``state`` is a flat sequence (tuple, list, 1-d array) in the order of :attr:`names`, or a
         mapping from every name to its value. Integer variables accept integral floats (2.0).
+        ``bounds=False``: a state the environment itself reached, which may lie past the bounds
+        (CartPole's velocities are unbounded): finite numbers of the right kinds, any value.
         """
-        if type(state) is tuple and len(state) == len(self.names):
+        if bounds and type(state) is tuple and len(state) == len(self.names):
             fast = self._validate_plain(state)
             if fast is not None:
                 return fast
@@ -98,7 +101,7 @@ class StateSpec:
                 raise EnvStateError(
                     f"{env_name}: state must have {expected}, got {len(values)}: {state!r}"
                 )
-        return tuple(self._check_value(env_name, i, x) for i, x in enumerate(values))
+        return tuple(self._check_value(env_name, i, x, bounds) for i, x in enumerate(values))
 
     def _validate_plain(self, state: tuple) -> tuple[float | int, ...] | None:
         """The common case, fast (every reset of a seeded environment comes here): a tuple of
@@ -129,7 +132,7 @@ class StateSpec:
                 out.append(float(x))
         return tuple(out)
 
-    def _check_value(self, env_name: str, i: int, x: Any) -> float | int:
+    def _check_value(self, env_name: str, i: int, x: Any, bounds: bool = True) -> float | int:
         name, lo, hi = self.names[i], self.low[i], self.high[i]
         where = f"{env_name}: state variable {name!r}"
         if isinstance(x, (bool, np.bool_)) or not isinstance(x, numbers.Real):
@@ -141,6 +144,6 @@ class StateSpec:
             if value != int(value):
                 raise EnvStateError(f"{where} = {value!r} is not an integer")
             value = int(value)
-        if not self.bounds[i].contains(value):
+        if bounds and not self.bounds[i].contains(value):
             raise EnvStateError(f"{where} = {value!r} is outside [{lo!r}, {hi!r}]")
         return value
