@@ -7,17 +7,23 @@ config, hyperparameters included) atomically; ``RunResult.load(dir)`` reads them
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from symseed.agents.config import RunConfig, hyperparams_for
 from symseed.errors import UsageError
-from symseed.io import atomic_write, check_replaceable, check_writable_folder
+from symseed.io import (
+    atomic_write,
+    check_replaceable,
+    check_writable_folder,
+    load_yaml,
+    parse_json,
+    read_text,
+)
 
 SCHEMA = "symseed.run/1"
 #: the files of a run folder
@@ -90,8 +96,8 @@ class RunResult:
         if not held.is_file():
             return
         try:
-            other = RunConfig.from_dict(yaml.safe_load(held.read_text()))
-        except (UsageError, TypeError, AttributeError, yaml.YAMLError):
+            other = RunConfig.from_dict(load_yaml(read_text(held)))
+        except (UsageError, TypeError, AttributeError, ValueError, OSError):
             other = None
         if other is None or _effective(other) != _effective(config):
             raise UsageError(f"--out {os.fspath(directory)!r} holds a different run "
@@ -101,21 +107,33 @@ class RunResult:
     def save(self, directory: str | os.PathLike[str]) -> Path:
         """Write ``run.json`` and ``config.yaml`` into ``directory`` (created), atomically."""
         d = Path(directory)
+        made = not d.exists()
         d.mkdir(parents=True, exist_ok=True)
-        atomic_write(d / "config.yaml", self.config.to_yaml(), what="--out: run file")
-        atomic_write(d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n",
-                     what="--out: run file")
+        files = [(d / "config.yaml", self.config.to_yaml()),
+                 (d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n")]
+        new = [f for f, _ in files if not f.exists()]
+        try:
+            for f, text in files:
+                atomic_write(f, text, what="--out: run file")
+        except BaseException:  # a full disk, an interrupt: no folder with half a run
+            for f in new:
+                with contextlib.suppress(OSError):
+                    f.unlink()
+            if made:
+                with contextlib.suppress(OSError):
+                    d.rmdir()
+            raise
         return d
 
     @classmethod
     def load(cls, directory: str | os.PathLike[str]) -> RunResult:
         path = Path(directory) / "run.json"
         try:
-            data = json.loads(path.read_text())
+            data = parse_json(read_text(path))
         except FileNotFoundError:
             raise UsageError(f"no run.json in {str(directory)!r}") from None
-        except json.JSONDecodeError as e:
-            raise UsageError(f"{str(path)!r} is not valid JSON: {e}") from None
+        except (OSError, ValueError) as e:  # not UTF-8, not JSON, nested too deeply
+            raise UsageError(f"{str(path)!r} is not a readable JSON file: {e}") from None
         return cls.from_json(data)
 
 

@@ -20,6 +20,7 @@ from collections.abc import Sequence
 
 from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
+from symseed.lifetime import starting_done
 
 #: subcommand name -> module of this package that implements it
 COMMANDS: dict[str, str] = {
@@ -58,7 +59,11 @@ def console_main() -> None:
     its constructor prints a traceback from its ``__del__``)."""
     code = main()
     if code == 130 or code > 128:
-        with contextlib.suppress(Exception):
+        mp_util = sys.modules.get("multiprocessing.util")
+        if mp_util is not None:  # what os._exit skips of multiprocessing's exit: the release of
+            with contextlib.suppress(Exception):  # a stopped pool's semaphores (else its
+                mp_util._run_finalizers(0)  # type: ignore[attr-defined]  # resource tracker
+        with contextlib.suppress(Exception):  # warns of "leaked semaphore objects")
             sys.stdout.flush()
         with contextlib.suppress(Exception):
             sys.stderr.flush()
@@ -69,6 +74,7 @@ def console_main() -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     with termination_as_interrupt():
         try:
+            starting_done()  # Ctrl-C is a KeyboardInterrupt again, handled below
             parser = build_parser()
             args = parser.parse_args(argv)
             return int(args._run(args))

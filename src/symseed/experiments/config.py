@@ -42,6 +42,7 @@ from typing import Any
 import yaml
 
 from symseed.errors import SymseedError, UsageError
+from symseed.io import load_yaml, read_text
 
 #: fields of a run's configuration that the sweep itself sets
 SWEEP_SET_FIELDS = ("env_id", "algo", "p_seed", "seed", "base")
@@ -118,8 +119,11 @@ class SweepConfig:
         if not p.is_file():
             raise SweepConfigError(f"sweep config {str(p)!r}: no such file")
         try:
-            data = yaml.safe_load(p.read_text())
-        except yaml.YAMLError as e:
+            data = load_yaml(read_text(p))
+        except OSError as e:
+            raise SweepConfigError(f"sweep config {str(p)!r}: cannot be read ({e.strerror})"
+                                   ) from None
+        except ValueError as e:  # not UTF-8, not YAML, a key given twice, an alias bomb
             raise SweepConfigError(f"sweep config {str(p)!r}: not valid YAML ({e})") from None
         return _parse(data, f"sweep config {str(p)!r}")
 
@@ -283,10 +287,17 @@ def _parse(d: Any, where: str) -> SweepConfig:
     return sweep
 
 
+#: most runs per cell (the paper's protocol has 10; a typo such as 100000000 would make a
+#: sweep whose listing alone never ends)
+MAX_RUNS = 10_000
+
+
 def _runs(v: Any, where: str) -> int:
     n = _int(v, where)
     if n < 1:
         raise SweepConfigError(f"{where} must be at least 1 (runs per cell), got {v!r}")
+    if n > MAX_RUNS:
+        raise SweepConfigError(f"{where} must be at most {MAX_RUNS:,} (runs per cell), got {v!r}")
     return n
 
 

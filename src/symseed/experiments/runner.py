@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import shutil
 import sys
@@ -46,7 +47,14 @@ from symseed.experiments.records import (
     record_path,
     write_record,
 )
-from symseed.io import atomic_write, make_public
+from symseed.io import (
+    atomic_write,
+    check_replaceable,
+    load_yaml,
+    make_public,
+    parse_json,
+    read_text,
+)
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -104,8 +112,8 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
         try:
-            existing = yaml.safe_load(sweep_file.read_text())
-        except (yaml.YAMLError, UnicodeDecodeError):
+            existing = load_yaml(read_text(sweep_file))
+        except (OSError, ValueError):
             existing = None
         if existing != yaml.safe_load(sweep.to_yaml()):
             raise UsageError(
@@ -205,6 +213,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
     failed: list[dict[str, str]] = []
     session["failed"] = failed
     show = sys.stderr.isatty() if progress is None else progress
+    finished = False
     try:
         with _Progress(len(chosen), skipped, show) as bar:
             # impl: jax runs go as one item per cell (symseed.experiments.batched)
@@ -226,13 +235,15 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                     done += 1
                     session["runs_done"] = done
                     bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
+        finished = True
     finally:
         session["end"] = _now()
         session["wall_seconds"] = round(time.time() - started, 3)
         try:
             _append_session(out, sweep, session)
-        except OSError as e:
-            raise UsageError(f"cannot write {str(out / MANIFEST_FILE)!r} ({e})") from None
+        except (OSError, UsageError) as e:
+            if finished:  # else the error that stopped the sweep is the one to report
+                raise UsageError(f"cannot write {str(out / MANIFEST_FILE)!r} ({e})") from None
     table = None
     if write_table:
         table = _write_table(out, rec)
@@ -289,7 +300,7 @@ class SweepLock:
     def _take_over_if_stale(self, host: str) -> None:
         try:
             text = self.path.read_text()
-            held = json.loads(text)
+            held = parse_json(text)
             pid, where, start = int(held["pid"]), str(held["host"]), held.get("start", "?")
         except FileNotFoundError:
             return  # released meanwhile: try again
@@ -324,8 +335,8 @@ class SweepLock:
             return
         del _HELD[key]
         try:
-            held = json.loads(self.path.read_text())
-            if held.get("pid") == os.getpid():
+            held = parse_json(read_text(self.path))
+            if isinstance(held, dict) and held.get("pid") == os.getpid():
                 self.path.unlink()
         except (OSError, ValueError, AttributeError):
             pass
@@ -361,12 +372,16 @@ def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
         raise RuntimeError(f"run {spec.run_id}: the result's config differs from the run's "
                            "(the task must return the RunResult of the config it was given)")
     tmp = Path(tempfile.mkdtemp(dir=out / RUNS_DIR, prefix=f".tmp-{spec.run_id}-"))
-    make_public(tmp, directory=True)
-    (tmp / RUN_FILE).write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
-    (tmp / "config.yaml").write_text(yaml.safe_dump(dict(spec.config), sort_keys=True))
-    if final.exists():  # a folder without run.json is not a finished run
-        shutil.rmtree(final)
-    os.replace(tmp, final)
+    try:
+        make_public(tmp, directory=True)
+        (tmp / RUN_FILE).write_text(json.dumps(result, indent=1, allow_nan=False) + "\n")
+        (tmp / "config.yaml").write_text(yaml.safe_dump(dict(spec.config), sort_keys=True))
+        if final.exists():  # a folder without run.json is not a finished run
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+    except BaseException:  # a full disk, an interrupt: no half-written folder is left
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
 
 
 def load_runs(out: str | Path) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
@@ -425,8 +440,8 @@ def load_sweep(out: str | Path) -> SweepConfig:
     if not f.is_file():
         raise UsageError(f"{str(out)!r} is not a sweep's results directory (no {SWEEP_FILE})")
     try:
-        data = yaml.safe_load(f.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as e:
+        data = load_yaml(read_text(f))
+    except (OSError, ValueError) as e:  # ValueError: not UTF-8, not YAML (one line)
         raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: "
                          f"{str(e).splitlines()[0] if str(e) else ''})") from None
     return SweepConfig.from_dict(data, str(f))
@@ -444,9 +459,8 @@ def _compact(spec: RunSpec, path: Path) -> dict[str, Any]:
 
 def _read_json(path: Path) -> dict[str, Any]:
     try:
-        with open(path) as fh:
-            data = json.load(fh)
-    except (OSError, ValueError) as e:
+        data = parse_json(read_text(path))
+    except (OSError, ValueError) as e:  # ValueError: not UTF-8, not JSON, nested too deeply
         raise UsageError(f"{str(path)!r}: damaged ({type(e).__name__}: {e})") from None
     if not isinstance(data, dict):
         raise UsageError(f"{str(path)!r}: not a run result (schema symseed.run/1)")
@@ -459,14 +473,47 @@ def read_manifest(out: str | Path) -> dict[str, Any] | None:
     if not f.exists():
         return None
     try:
-        data = json.loads(f.read_text())
+        data = parse_json(read_text(f))
     except (OSError, ValueError) as e:
         raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: {e}); repair or delete "
                          "it") from None
-    if not isinstance(data, dict) or not isinstance(data.get("sessions", []), list):
-        raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest); repair or "
-                         "delete it")
+    problem = _manifest_problem(data)
+    if problem is not None:
+        raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest: {problem}); "
+                         "repair or delete it")
     return data
+
+
+#: the fields of a manifest's session and the types a reader may rely on
+_SESSION_FIELDS: dict[str, tuple[type, ...]] = {
+    "start": (str,), "end": (str,), "commit": (str, type(None)), "backend": (str,),
+    "workers": (int,), "records": (str,), "runs_total": (int,), "runs_skipped": (int,),
+    "runs_done": (int,), "wall_seconds": (int, float), "note": (str,), "failed": (list,),
+}
+
+
+def _manifest_problem(data: Any) -> str | None:
+    """What makes ``data`` no manifest (the fields the report and resumes read), or None."""
+    if not isinstance(data, dict):
+        return f"the document is a {type(data).__name__}, not an object"
+    sessions = data.get("sessions", [])
+    if not isinstance(sessions, list):
+        return "sessions is not a list"
+    total = data.get("wall_seconds_total", 0)
+    if isinstance(total, bool) or not isinstance(total, (int, float)) or not math.isfinite(total):
+        return f"wall_seconds_total is {total!r}, not a number"
+    for i, s in enumerate(sessions):
+        if not isinstance(s, dict):
+            return f"sessions[{i}] is {s!r}, not an object"
+        for key, types in _SESSION_FIELDS.items():
+            v = s.get(key)
+            if key in s and (isinstance(v, bool) or not isinstance(v, types)
+                             or (isinstance(v, float) and not math.isfinite(v))):
+                return f"sessions[{i}].{key} is {v!r}"
+        command = s.get("command", [])
+        if not isinstance(command, list) or not all(isinstance(c, str) for c in command):
+            return f"sessions[{i}].command is not a list of text"
+    return None
 
 
 def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> None:
@@ -572,11 +619,25 @@ def write_table(out: str | Path, records: str | Path | None = None, table: Any =
     if table is None:
         table = results_table(out, records)
     path = out / TABLE_FILE
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
+    check_replaceable(path, "results table")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=out, prefix=".results-", suffix=".parquet")
+    except OSError as e:
+        raise UsageError(f"results table {str(path)!r} could not be written: {e.strerror}"
+                         ) from None
     os.close(fd)
-    pq.write_table(table, tmp)
-    make_public(tmp)
-    os.replace(tmp, path)
+    try:
+        pq.write_table(table, tmp)
+        make_public(tmp)
+        os.replace(tmp, path)
+    except BaseException as e:  # a full disk, an interrupt: no half table, no temporary file
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise UsageError(f"results table {str(path)!r} could not be written: "
+                             f"{e.strerror or e}; the runs and their records are kept: free "
+                             "space and run `symseed report` to build it") from None
+        raise
     return path
 
 
