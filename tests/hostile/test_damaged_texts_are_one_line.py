@@ -88,12 +88,12 @@ def test_a_deep_sweep_file_is_refused_by_report(tmp_path: Path, capsys: Any) -> 
 
 
 @pytest.mark.parametrize(("data", "says"), [
-    (gzip.compress(TOO_DEEP), "nested too deeply"),
-    (gzip.compress(b"\xff\xfe"), "not UTF-8 text"),
-    (gzip.compress(b" " * (MAX_RECORD_BYTES + 1)), "inflates past 64 MB"),
-    (gzip.compress(b"{}")[:-4], "ended before the end-of-stream marker"),
+    (gzip.compress(TOO_DEEP, mtime=0), "nested too deeply"),
+    (gzip.compress(b"\xff\xfe", mtime=0), "not UTF-8 text"),
+    (gzip.compress(b" " * (MAX_RECORD_BYTES + 1), mtime=0), "inflates past 64 MB"),
+    (gzip.compress(b"{}", mtime=0)[:-4], "ended before the end-of-stream marker"),
     (b"plain text", "not a gzip file"),
-])
+], ids=["too-deep", "not-utf8", "bomb", "truncated", "not-gzip"])
 def test_damaged_records_are_refused_in_one_line(data: bytes, says: str,
                                                  tmp_path: Path) -> None:
     f = tmp_path / "r.json.gz"
