@@ -15,6 +15,10 @@ pass itself costs). Ratios are against plain in the same run. Every result must 
 the two validated modes must give the same partitions (action and condition), and on the grid
 every input is classified into a partition with the step's own returns.
 
+MiniGrid (``pip install minigrid``, the ``bench`` extra): MiniGrid-Empty-5x5-v0 unmodified, state
+``agent_pos`` (the 3x3 cells inside the walls) and ``agent_dir``, every action; plain sets them
+(and ``step_count`` to 0) on one unwrapped environment and calls ``step(a)``.
+
 Toy-text inputs are (state, action); FrozenLake's slip is a random draw on top of them (a
 partition per outcome), which the plain pass draws once per input. The JSON keeps how many cores
 other processes kept busy (``run.py``'s ``Contention``): compare ratios within one run.
@@ -95,6 +99,39 @@ def toy_text(name: str, env_id: str, kwargs: dict[str, Any]) -> Case:
                 target.module_globals)
 
 
+#: MiniGrid-Empty-5x5-v0's state: the agent's cell (the walls take the border) and direction
+MINIGRID_STATE = {"agent_pos[0]": range(1, 4), "agent_pos[1]": range(1, 4), "agent_dir": range(0, 4)}
+
+
+def minigrid(name: str, env_id: str) -> Case:
+    """An unmodified MiniGrid environment (``pip install minigrid``): the state is
+    ``agent_pos`` and ``agent_dir``, every action; its step builds the agent's partial view."""
+    import gymnasium as gym
+
+    from symseed.targets import env_target
+
+    u: Any = gym.make(env_id).unwrapped
+    u.reset(seed=0)
+    box = MINIGRID_STATE
+    inputs = [{"agent_pos[0]": x, "agent_pos[1]": y, "agent_dir": d, "a": a}
+              for x in box["agent_pos[0]"] for y in box["agent_pos[1]"] for d in box["agent_dir"]
+              for a in range(u.action_space.n)]
+
+    def plain() -> None:
+        for i in inputs:
+            u.agent_pos, u.agent_dir, u.step_count = (i["agent_pos[0]"], i["agent_pos[1]"]), i["agent_dir"], 0
+            u.step(i["a"])
+
+    state = as_vars(box, "state")
+    target = env_target(env_id, state, state_attrs=["agent_pos", "agent_dir"])
+
+    def analyse(**options: Any) -> Any:
+        return symseed.partition_env(env_id, state_attr="agent_pos,agent_dir", state=box, **options)
+
+    return Case(name, inputs, plain, analyse, target.call, target.state, target.action,
+                target.module_globals)
+
+
 def grid(n: int) -> Case:
     env = finite_grid.GridWorld(n)
     state, action = env.bounds()
@@ -115,10 +152,15 @@ CASES: dict[str, Callable[[], Case]] = {
     "frozenlake8": lambda: toy_text("FrozenLake 8x8", "FrozenLake-v1", {"map_name": "8x8"}),
     "cliffwalking": lambda: toy_text("CliffWalking", "CliffWalking-v1", {}),
     "taxi": lambda: toy_text("Taxi", "Taxi-v4", {}),
+    "minigrid5": lambda: minigrid("MiniGrid Empty 5x5", "minigrid:MiniGrid-Empty-5x5-v0"),
     "grid5": lambda: grid(5),
     "grid8": lambda: grid(8),
     "grid16": lambda: grid(16),
 }
+
+
+#: the cases whose environment comes from an optional package (the ``bench`` extra)
+NEEDS = {"minigrid5": "minigrid"}
 
 
 def concolic_pass(case: Case) -> None:
@@ -255,6 +297,9 @@ def main(argv: list[str] | None = None) -> int:
     cont = bench_run.Contention()
     rows = []
     for key in args.cases.split(","):
+        if key in NEEDS and importlib.util.find_spec(NEEDS[key]) is None:
+            bench_run.log(f"{key}: skipped ({NEEDS[key]} is not installed: pip install -e '.[bench]')")
+            continue
         rows.append(bench_case(key, args.n, cont))
         modes = rows[-1]["modes"]
         bench_run.log(f"{key}: " + ", ".join(f"{k} {m['ratio']:.1f}x" for k, m in modes.items()))
