@@ -20,6 +20,7 @@ attributes' numbers together, in order); else a clear error naming the variable.
 from __future__ import annotations
 
 import copy
+import io
 import math
 import pickle
 from collections.abc import Sequence
@@ -326,7 +327,15 @@ class FreshCopies:
     """A fresh copy of the environment for every run. Large tables of plain data (a toy-text
     environment's transition table ``P``) are shared between the copies instead of deep-copied
     each time (Taxi's ``P`` takes 30 ms to copy); :meth:`verify`, after the analysis, checks that
-    no run changed them (a step that writes into such a table is refused, never trusted)."""
+    no run changed them (a step that writes into such a table is refused, never trusted).
+
+    A copy is what ``copy.deepcopy`` of the template gives (with the shared tables kept), made
+    faster: the template is pickled once (the shared tables, and the objects whose own
+    ``__deepcopy__`` returns them, as references), and each copy unpickles it, in C. Both go
+    through the same ``__reduce_ex__(4)``, ``__getstate__`` and ``__setstate__`` of every object
+    and keep the same sharing; where they could differ, the copies are deep copies: a template
+    that does not pickle, or that holds an object with its own ``__deepcopy__`` (other than a
+    numpy array or scalar, whose pickle is exact) that makes a new object."""
 
     def __init__(self, template: Any, state_attrs: Sequence[str]) -> None:
         self.template = template
@@ -341,8 +350,23 @@ class FreshCopies:
             except Exception:  # noqa: BLE001 - not plain data: copied every run
                 continue
             self.shared[k] = (v, snap)
+        #: the template pickled (None: copies are deep copies) and the objects it refers to
+        self._snap: bytes | None = None
+        self._refs: list[Any] = []
+        try:
+            self._snap, self._refs = _snapshot(template, [v for v, _ in self.shared.values()])
+            _Loader(io.BytesIO(self._snap), self._refs).load()
+        except Exception:  # noqa: BLE001 - not picklable as deepcopy copies it: deep copies
+            self._snap, self._refs = None, []
+
+    @property
+    def pickled(self) -> bool:
+        """Whether the copies are unpickled (else deep-copied)."""
+        return self._snap is not None
 
     def copy(self) -> Any:
+        if self._snap is not None:
+            return _Loader(io.BytesIO(self._snap), self._refs).load()
         memo = {id(v): v for v, _snap in self.shared.values()}
         return copy.deepcopy(self.template, memo)
 
@@ -353,3 +377,53 @@ class FreshCopies:
                     f"the step function changed env.unwrapped.{k}, a table symseed shares between "
                     "runs (each run must start from the same environment); the partitioning is "
                     "not trusted", "")
+
+
+class _NotLikeDeepcopy(Exception):
+    """An object of the template whose pickle may differ from its deep copy."""
+
+
+class _Dumper(pickle.Pickler):
+    """Pickles the template with references to the objects that every copy shares: the shared
+    tables, and what ``copy.deepcopy`` would share (an object whose ``__deepcopy__`` returns
+    itself: an ``Enum`` member, the symbolic generator)."""
+
+    def __init__(self, file: io.BytesIO, shared: Sequence[Any]) -> None:
+        super().__init__(file, protocol=4)
+        self.refs: list[Any] = list(shared)
+        self._index = {id(v): i for i, v in enumerate(self.refs)}
+
+    def persistent_id(self, obj: Any) -> int | None:
+        i = self._index.get(id(obj))
+        if i is not None:
+            return i
+        if isinstance(obj, type) or type(obj) in _ATOMIC:
+            return None  # (deepcopy keeps them; pickle keeps classes and functions by name)
+        copier = getattr(obj, "__deepcopy__", None)
+        if copier is None or type(obj) is np.ndarray or isinstance(obj, np.generic):
+            return None
+        if copier({}) is not obj:
+            raise _NotLikeDeepcopy(type(obj).__qualname__)
+        self._index[id(obj)] = len(self.refs)
+        self.refs.append(obj)
+        return len(self.refs) - 1
+
+
+_ATOMIC = frozenset({type(None), bool, int, float, complex, str, bytes, tuple, list, dict, set,
+                     frozenset})
+
+
+class _Loader(pickle.Unpickler):
+    def __init__(self, file: io.BytesIO, refs: list[Any]) -> None:
+        super().__init__(file)
+        self._refs = refs
+
+    def persistent_load(self, pid: Any) -> Any:
+        return self._refs[pid]
+
+
+def _snapshot(template: Any, shared: Sequence[Any]) -> tuple[bytes, list[Any]]:
+    buf = io.BytesIO()
+    dumper = _Dumper(buf, shared)
+    dumper.dump(template)
+    return buf.getvalue(), dumper.refs

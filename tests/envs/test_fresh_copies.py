@@ -1,0 +1,161 @@
+"""The fresh copy of an environment each run starts from (``symseed.envs.attributes.FreshCopies``):
+unpickled from one snapshot of the template where that gives what ``copy.deepcopy`` gives,
+deep-copied otherwise."""
+
+import copy
+import io
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import symseed
+from symseed.engine.spec import Var
+from symseed.envs import attributes
+from symseed.envs.attributes import FreshCopies
+from symseed.errors import StepFunctionError
+from symseed.targets import env_target
+
+MINIGRID_BOX = [Var("agent_pos[0]", "int", 1, 3), Var("agent_pos[1]", "int", 1, 3),
+                Var("agent_dir", "int", 0, 3)]
+
+
+def fresh_of(env_id, attrs, state=()):
+    target = env_target(env_id, state, state_attrs=attrs)
+    fresh = target.verify.__self__  # the target's FreshCopies (verify is its bound method)
+    assert isinstance(fresh, FreshCopies)
+    return fresh
+
+
+def flat(fresh, env):
+    """The copy pickled without memoization (so identical strings held twice do not differ),
+    the shared tables as references."""
+    buf = io.BytesIO()
+    dumper = attributes._Dumper(buf, [v for v, _ in fresh.shared.values()])
+    dumper.fast = True
+    dumper.dump(env)
+    return buf.getvalue()
+
+
+ENVS = [("Taxi-v4", ["s"], ()), ("FrozenLake-v1", ["s"], ()), ("CliffWalking-v1", ["s"], ()),
+        ("CartPole-v1", None, ()), ("minigrid:MiniGrid-Empty-5x5-v0", ["agent_pos", "agent_dir"],
+                                    MINIGRID_BOX)]
+
+
+@pytest.mark.parametrize("env_id,attrs,state", ENVS, ids=[e[0] for e in ENVS])
+def test_a_copy_is_unpickled_and_is_what_a_deep_copy_gives(env_id, attrs, state):
+    if env_id.startswith("minigrid:"):
+        pytest.importorskip("minigrid")
+    fresh = fresh_of(env_id, attrs, state)
+    assert fresh.pickled
+    memo = {id(v): v for v, _ in fresh.shared.values()}
+    deep = copy.deepcopy(fresh.template, memo)
+    a, b = fresh.copy(), fresh.copy()
+    assert a is not b and a is not fresh.template
+    assert flat(fresh, a) == flat(fresh, deep) == flat(fresh, b)
+    for k, (v, _snap) in fresh.shared.items():  # the shared tables are the template's own
+        assert getattr(a, k) is v and getattr(b, k) is v
+    # the symbolic generator is shared, as its __deepcopy__ shares it
+    assert a._np_random is fresh.template._np_random
+
+
+def test_each_copy_starts_from_the_template_whatever_a_run_did_to_the_last():
+    fresh = fresh_of("Taxi-v4", ["s"])
+    first = fresh.copy()
+    want = flat(fresh, first)
+    first.s = 123
+    first.desc[1, 1] = b"X"
+    first.locs.append((9, 9))
+    first.action_space.n = 2
+    again = fresh.copy()
+    assert flat(fresh, again) == want
+    assert again.desc is not first.desc and again.locs is not first.locs
+    assert again.action_space is not first.action_space
+
+
+class _SelfCopying:
+    """Immutable as far as deepcopy is concerned: its deep copy is itself."""
+
+    def __init__(self):
+        self.tag = [1, 2]
+
+    def __deepcopy__(self, memo):
+        return self
+
+
+class _Counting:
+    """A __deepcopy__ that pickling would not reproduce (it counts the copies)."""
+
+    made = 0
+
+    def __init__(self):
+        self.x = np.arange(3)
+
+    def __deepcopy__(self, memo):
+        _Counting.made += 1
+        new = _Counting.__new__(_Counting)
+        new.x = self.x.copy()
+        return new
+
+
+class _Holder:
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
+def test_what_deepcopy_shares_the_copies_share():
+    keep = _SelfCopying()
+    fresh = FreshCopies(_Holder(keep=keep, n=np.int64(3), arr=np.zeros(4), v=[keep, 1]), [])
+    assert fresh.pickled
+    c = fresh.copy()
+    assert c.keep is keep and c.v[0] is keep and c.v is not fresh.template.v
+    assert c.arr is not fresh.template.arr and np.array_equal(c.arr, fresh.template.arr)
+    assert type(c.n) is np.int64 and c.n == 3
+
+
+def test_an_object_with_its_own_deepcopy_makes_the_copies_deep_copies():
+    fresh = FreshCopies(_Holder(c=_Counting()), [])
+    assert not fresh.pickled
+    before = _Counting.made
+    copies = [fresh.copy() for _ in range(3)]
+    assert _Counting.made == before + 3  # its own __deepcopy__ made every copy
+    assert len({id(c.c) for c in copies}) == 3
+
+
+def test_a_template_that_does_not_pickle_is_deep_copied():
+    class Local:  # a class pickle cannot find by its name
+        def __init__(self):
+            self.f = lambda: 1
+            self.data = [1, 2, 3]
+
+    fresh = FreshCopies(Local(), [])
+    assert not fresh.pickled
+    a, b = fresh.copy(), fresh.copy()
+    a.data.append(4)
+    assert b.data == [1, 2, 3] and a.f is fresh.template.f
+
+
+class _WritesP(gym.Env):
+    """A module-level environment (so its copies are unpickled) whose step writes into its
+    shared table."""
+
+    def __init__(self):
+        self.observation_space = gym.spaces.Discrete(4)
+        self.action_space = gym.spaces.Discrete(2)
+        self.P = {i: list(range(300)) for i in range(4)}
+        self.s = 0
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        return 0, {}
+
+    def step(self, a):
+        self.P[0].append(1)
+        return 0, 0.0, False, False, {}
+
+
+def test_a_step_that_writes_into_a_shared_table_is_refused_with_unpickled_copies():
+    gym.register(id="symseed-test/WritesP-v0", entry_point=_WritesP)
+    assert fresh_of("symseed-test/WritesP-v0", ["s"]).pickled
+    with pytest.raises(StepFunctionError, match="changed env.unwrapped.P"):
+        symseed.partition_env("symseed-test/WritesP-v0", state_attr="s")
