@@ -125,6 +125,19 @@ def pin(term: T.Term, value: int) -> None:
         run.pin(term, value)
 
 
+#: absolute file name -> whether it is the engine's (a relative one depends on the directory)
+_ENGINE_FILES: dict[str, bool] = {}
+
+
+def _in_engine(fn: str) -> bool:
+    got = _ENGINE_FILES.get(fn)
+    if got is None:
+        got = os.path.abspath(fn).startswith(_ENGINE_PARTS)
+        if os.path.isabs(fn):
+            _ENGINE_FILES[fn] = got
+    return got
+
+
 def user_location() -> tuple[str | None, int | None, str]:
     """File and line of the innermost frame outside the engine, and a note naming the nearest
     frame outside numpy too when the innermost one is inside numpy."""
@@ -132,7 +145,7 @@ def user_location() -> tuple[str | None, int | None, str]:
     first = None
     while f is not None:
         fn = f.f_code.co_filename
-        if not os.path.abspath(fn).startswith(_ENGINE_PARTS):
+        if not _in_engine(fn):
             if first is None:
                 first = (fn, f.f_lineno)
                 if _NUMPY_MARK not in fn:

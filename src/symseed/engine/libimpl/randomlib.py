@@ -44,13 +44,10 @@ class DrawSource:
 
     def draw(self, method: str, kind: str, low: Any, high: Any) -> Any:
         fn, line, _ = tracer.user_location()
-        stem = os.path.splitext(os.path.basename(fn or "unknown"))[0]
-        stem = "".join(ch if ch.isalnum() else "_" for ch in stem)
-        name = f"draw{len(self.used)}_{method}_{stem}_L{line}"
-        var = Var(name, kind, low, high)  # type: ignore[arg-type]
+        name = f"draw{len(self.used)}_{method}_{_stem(fn)}_L{line}"
         known = self.registry.get(name)
         if known is None:
-            self.registry[name] = var
+            self.registry[name] = Var(name, kind, low, high)  # type: ignore[arg-type]
         elif (known.type, known.low, known.high) != (kind, low, high):
             raise unsupported(f"the random draw {method}() whose support changes from path to "
                               f"path ([{known.low}, {known.high}], then [{low}, {high}])")
@@ -63,6 +60,18 @@ class DrawSource:
         if not self.symbolic:
             return value
         return SymNum(value, T.mk_var(name, T.INT if kind == "int" else T.REAL))
+
+
+_STEMS: dict[str | None, str] = {}
+
+
+def _stem(fn: str | None) -> str:
+    """The file name of a draw's call site as it appears in the draw's name."""
+    got = _STEMS.get(fn)
+    if got is None:
+        stem = os.path.splitext(os.path.basename(fn or "unknown"))[0]
+        got = _STEMS[fn] = "".join(ch if ch.isalnum() else "_" for ch in stem)
+    return got
 
 
 _SOURCE: DrawSource | None = None
