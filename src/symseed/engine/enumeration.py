@@ -26,7 +26,7 @@ from symseed.engine.concolic import Key, Point
 from symseed.engine.finite_reach import IntegerGrid
 from symseed.engine.literals import Bounds, narrowed, simple_form
 from symseed.engine.spec import MAX_BOX, MAX_INPUTS, Options, Var
-from symseed.engine.tree import DecisionTree, Goal
+from symseed.engine.tree import DecisionTree, Goal, Node
 from symseed.errors import UsageError
 
 __all__ = ["MAX_BOX", "MAX_INPUTS", "BoxPass", "box_size", "draws_point", "enumerates", "settled",
@@ -136,23 +136,27 @@ class BoxPass:
 
 
 def settled(tree: DecisionTree, goal: Goal, grid_names: frozenset[str],
-            memo: dict[Key, bool]) -> bool:
+            memo: dict[int, bool]) -> bool:
     """Whether the goal's condition (its prefix and its node's term) names the grid's inputs
-    alone; ``memo``: prefix -> the answer for the prefix's literals."""
-    if not _on_grid(tree, goal.prefix, grid_names, memo):
+    alone; ``memo``: the id of a node of ``tree`` -> the answer for its prefix's literals."""
+    if not _on_grid(goal.node, grid_names, memo):
         return False
     return goal.node.term.variables() <= grid_names
 
 
-def _on_grid(tree: DecisionTree, prefix: Key, names: frozenset[str], memo: dict[Key, bool]) -> bool:
-    i = len(prefix)
-    while i and prefix[:i] not in memo:
-        i -= 1
-    ok = memo.get(prefix[:i], True)
-    for j in range(i, len(prefix)):
-        if ok:
-            ok = tree.nodes[prefix[:j]].term.variables() <= names
-        memo[prefix[:j + 1]] = ok
+def _on_grid(node: Node, names: frozenset[str], memo: dict[int, bool]) -> bool:
+    """Whether the terms of the node's ancestors (the decisions of its prefix) name ``names``
+    alone: up the parents to the first known answer, then down again."""
+    chain = []
+    n = node
+    while n.parent is not None and id(n) not in memo:
+        chain.append(n)
+        n = n.parent
+    ok = memo.get(id(n), True)  # (the root: no decision before it)
+    for c in reversed(chain):
+        assert c.parent is not None
+        ok = ok and c.parent.term.variables() <= names
+        memo[id(c)] = ok
     return ok
 
 

@@ -89,10 +89,10 @@ class Search:
         #: the integer grids of ``finite_reach``, by the inputs' names (draws join the box)
         self.grids: dict[tuple[str, ...], IntegerGrid] = {}
         #: the inputs whose every point has run or been placed on its path
-        #: (:mod:`.enumeration`), once the explorer's pass is over; and, by prefix, whether
-        #: its condition names those inputs alone
+        #: (:mod:`.enumeration`), once the explorer's pass is over; and, by the id of a node
+        #: of the tree, whether its prefix's condition names those inputs alone
         self.enumerated: frozenset[str] | None = None
-        self.on_grid: dict[Key, bool] = {}
+        self.on_grid: dict[int, bool] = {}
         #: draws the points of ``try_contracted`` (the numeric search keeps ``rng`` to itself)
         self.box_rng = np.random.default_rng([options.seed, zlib.crc32(stream), 2])
 

@@ -44,6 +44,11 @@ class Node:
     other: str | None = None  # multi-way: status of "a value not seen yet"
     #: the inputs of the run that first reached this node
     point: Point | None = None
+    #: outcome -> the node a run reached after it (the tree's ``nodes`` by prefix, as links:
+    #: following a run walks them instead of hashing every prefix of its path)
+    kids: dict[Outcome, Node] = field(default_factory=dict, repr=False, compare=False)
+    #: the node of the prefix one decision shorter (None: the root)
+    parent: Node | None = field(default=None, repr=False, compare=False)
 
 
 class Goal:
@@ -137,19 +142,27 @@ class DecisionTree:
     # ------------------------------------------------------------------ runs
 
     def follow(self, run: tracer.Run, point: Point) -> Key:
-        """Add the run's decisions (new nodes open a goal each); returns the run's path."""
-        prefix: Key = ()
+        """Add the run's decisions (new nodes open a goal each); returns the run's path. The
+        nodes on the way are reached through their parents' ``kids``; only a new node's prefix
+        is built and hashed (a run that ended there before, as a leaf, is looked for only where
+        the parent's outcome was taken before)."""
+        path: list[Outcome] = []
+        node = self.nodes.get(())
+        parent: Node | None = None
         for term, outcome in run.decisions:
             is_pin = isinstance(outcome, tuple)
-            node = self.nodes.get(prefix)
             if node is None:
-                if prefix in self.leaves:
+                prefix = tuple(path)
+                taken = parent is None or path[-1] in parent.child
+                if taken and prefix in self.leaves:
                     raise NondeterminismError(
                         f"the step function is not deterministic: a run from {fmt_point(point)} "
                         f"took a decision ({T.to_infix(term)}) where an earlier run of the same "
                         "path had returned")
-                node = Node(term, is_pin, point=dict(point))
+                node = Node(term, is_pin, point=dict(point), parent=parent)
                 self.nodes[prefix] = node
+                if parent is not None:
+                    parent.kids[path[-1]] = node
                 self.pending.append((prefix, OTHER if is_pin else not outcome))
             elif node.term is not term or node.is_pin != is_pin:
                 raise NondeterminismError(
@@ -158,8 +171,9 @@ class DecisionTree:
                     f"(inputs {fmt_point(point)}{fmt_action(self.fixed_action)})")
             if outcome not in node.child:
                 node.child[outcome] = EXPLORED
-            prefix = prefix + (outcome,)
-        return prefix
+            path.append(outcome)
+            parent, node = node, node.kids.get(outcome)
+        return tuple(path)
 
     def cut(self, key: Key, run: tracer.Run, cut: BaseException) -> bool:
         """A run cut short (``cut``: the signal) on the path ``key``: listed as unknown, once.
