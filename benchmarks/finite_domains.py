@@ -267,7 +267,8 @@ def markdown(res: dict[str, Any]) -> str:
                        f"{bench_run.fmt_ratio(m['ratio'])} | {m['counts']['partitions']:,} | "
                        f"{m['ms_per_path']:.2f} | {m['runs_per_path']:.2f} | {m['solver_calls']} | {ok} |")
     out += ["", "plain: the step on every (state, action) input, the cheapest way (toy text: one "
-            "unwrapped environment, `s` set and `step(a)` called; the grid: `GridWorld.step`); "
+            "unwrapped environment, `s` set and `step(a)` called; MiniGrid: `agent_pos`, "
+            "`agent_dir` and `step_count` set, `step(a)`; the grid: `GridWorld.step`); "
             "concolic pass: one concolic run of the engine per input, nothing else (its ratio to "
             "plain in brackets: the floor of a mode that runs every input concolically); ratio: "
             "symseed / plain; runs: concolic runs (replays included; plain replays are not "

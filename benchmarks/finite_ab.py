@@ -1,0 +1,111 @@
+"""Finite domains, two source trees in one run: the same-run ratio of a change against a baseline
+(the cases of ``finite_domains.py``).
+
+    rm -rf /tmp/base && mkdir /tmp/base && git archive BASE_REV src | tar -x -C /tmp/base
+    .venv/bin/python benchmarks/finite_ab.py /tmp/base/src src [--cases taxi,...] [--rounds 3]
+        [-n 2] [--modes enumerate,symbolic] [--label TEXT] [--out benchmarks/results-finite-ab.json]
+
+Each round analyses every case once per tree, each in a fresh process with that tree's ``src``
+first on the path, the two in alternating order (a load that drifts weighs on both alike): a
+warm-up, then the fastest of ``-n`` runs, in wall-clock time and in the process's CPU time (the
+steadier of the two when other processes share the cores). Prints and writes the medians over
+the rounds and the ratios new / base; the partition and run counts of both trees must be the
+same (exit 1 otherwise).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+HERE = Path(__file__).resolve().parent
+
+CHILD = """
+import importlib.util, json, sys, time
+spec = importlib.util.spec_from_file_location("finite_domains", {script!r})
+fd = importlib.util.module_from_spec(spec)
+sys.modules["finite_domains"] = fd
+spec.loader.exec_module(fd)
+case = fd.CASES[{case!r}]()
+out = {{}}
+for mode in {modes!r}:
+    case.analyse(mode=mode)
+    wall, cpu = [], []
+    for _ in range({n}):
+        w, c = time.perf_counter(), time.process_time()
+        r = case.analyse(mode=mode)
+        wall.append(time.perf_counter() - w)
+        cpu.append(time.process_time() - c)
+    out[mode] = {{"wall": min(wall), "cpu": min(cpu), "paths": len(r.partitions),
+                 "runs": r.stats.runs, "complete": r.complete}}
+print(json.dumps(out))
+"""
+
+
+def measure(src: str, case: str, modes: list[str], n: int) -> dict[str, Any]:
+    code = CHILD.format(script=str(HERE / "finite_domains.py"), case=case, modes=modes, n=n)
+    env = {**os.environ, "PYTHONPATH": src}
+    p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    if p.returncode:
+        raise SystemExit(f"{case} with {src}: exit {p.returncode}\n{p.stderr[-3000:]}")
+    out: dict[str, Any] = json.loads(p.stdout.strip().splitlines()[-1])
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("base")
+    ap.add_argument("new")
+    ap.add_argument("--cases", default="frozenlake4,frozenlake8,cliffwalking,taxi,minigrid5,grid8")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("-n", type=int, default=2)
+    ap.add_argument("--modes", default="enumerate,symbolic")
+    ap.add_argument("--label", default="")
+    ap.add_argument("--out", default=str(HERE / "results-finite-ab.json"))
+    args = ap.parse_args(argv)
+    trees = {"base": args.base, "new": args.new}
+    cases, modes = args.cases.split(","), args.modes.split(",")
+    got: dict[str, dict[str, list[dict[str, Any]]]] = {c: {"base": [], "new": []} for c in cases}
+    for i in range(args.rounds):
+        for case in cases:
+            for t in (("base", "new") if i % 2 == 0 else ("new", "base")):
+                got[case][t].append(measure(trees[t], case, modes, args.n))
+        print(f"round {i + 1} of {args.rounds}", file=sys.stderr, flush=True)
+    rows, same = [], True
+    for case in cases:
+        for mode in modes:
+            b = [r[mode] for r in got[case]["base"]]
+            a = [r[mode] for r in got[case]["new"]]
+            counts = {(x["paths"], x["runs"], x["complete"]) for x in a + b}
+            same &= len(counts) == 1
+            med = {f"{t}_{k}": statistics.median(x[k] for x in xs)
+                   for t, xs in (("base", b), ("new", a)) for k in ("wall", "cpu")}
+            rows.append({"case": case, "mode": mode, **med, "counts": sorted(counts)})
+    lines = [f"## Finite domains, base vs new, same run ({args.label or args.new})", "",
+             f"{args.rounds} rounds, alternating; per process the fastest of {args.n} runs after a "
+             "warm-up; medians over the rounds; new / base", "",
+             "| case | mode | paths | runs | wall base | wall new | new / base | CPU base | CPU new | new / base |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        (paths, runs, _complete), *rest = r["counts"]
+        flag = "" if not rest else " (counts differ!)"
+        lines.append(f"| {r['case']} | {r['mode']} | {paths:,} | {runs:,}{flag} | {r['base_wall']:.3f} s | "
+                     f"{r['new_wall']:.3f} s | {r['new_wall'] / r['base_wall']:.2f} | "
+                     f"{r['base_cpu']:.3f} s | {r['new_cpu']:.3f} s | {r['new_cpu'] / r['base_cpu']:.2f} |")
+    md = "\n".join(lines) + "\n"
+    print(md)
+    out = Path(args.out)
+    out.write_text(json.dumps({"label": args.label, "base": args.base, "new": args.new,
+                               "rounds": args.rounds, "n": args.n, "rows": rows}, indent=1) + "\n")
+    out.with_suffix(".md").write_text(md)
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
