@@ -19,9 +19,17 @@ missing from it runs in its collection order after the long ones.
 from __future__ import annotations
 
 import os
+import signal
 from typing import Any
 
 import pytest
+
+# A suite started in the background of a non-interactive shell (`cmd &`, nohup) inherits SIGINT
+# ignored, and so would every command a test runs: the Ctrl-C tests would then test nothing.
+# A Python handler here is reset to the default in each process a test starts (exec resets
+# handled signals, not ignored ones), as it is under a terminal.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 # JAX (the JAX ports and learners) on one thread per test worker: XLA's CPU thread pools
 # otherwise take both cores from inside one worker and slow the other worker's tests ~10x.
