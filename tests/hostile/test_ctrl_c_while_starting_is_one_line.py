@@ -56,9 +56,10 @@ def test_a_library_import_leaves_sigint_alone_and_main_takes_it_back() -> None:
 @pytest.mark.parametrize("delay", [0.3, 0.8])
 def test_the_command_interrupted_early(delay: float) -> None:
     """The real command, interrupted at a time that falls in its imports on a busy machine
-    (or just after them, where main() answers the same)."""
+    (or just after them, where main() answers the same). Acrobot's partition runs to its
+    timeout (a minute), so on an idle machine too the signal comes before the end."""
     proc = subprocess.Popen([sys.executable, "-m", "symseed.cli", "partition", "--env",
-                             "CartPole-v1", "--timeout", "60", "--quiet"], env=ENV,
+                             "Acrobot-v1", "--timeout", "60", "--quiet"], env=ENV,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(delay)
     proc.send_signal(signal.SIGINT)

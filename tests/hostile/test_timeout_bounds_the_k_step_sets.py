@@ -6,6 +6,7 @@ reason, deeper depths are not composed, the report says ``timed_out`` and the ru
 from __future__ import annotations
 
 import json
+import re
 import time
 from pathlib import Path
 from typing import Any
@@ -60,6 +61,8 @@ def test_the_command_stops_at_its_timeout(tmp_path: Path, capsys: Any) -> None:
     assert time.monotonic() - start < 10
     assert code == 1
     err = capsys.readouterr().err.strip().splitlines()
-    assert any("stopped at --timeout 0.5 s at depth 1 of 3" in line for line in err), err
+    # the depth reached in 0.5 s depends on the machine's speed; the line says which it was
+    assert any(re.search(r"stopped at --timeout 0\.5 s at depth [12] of 3", line)
+               for line in err), err
     report = json.loads((tmp_path / "s.json").read_text())["sampler"]["horizon"]
     assert report["timed_out"] is True and report["complete"] is False

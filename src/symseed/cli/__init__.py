@@ -17,6 +17,7 @@ import os
 import signal
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
@@ -50,6 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
         mod = importlib.import_module(f"symseed.cli.{module}")
         mod.add_parser(sub).set_defaults(_run=mod.run)
     return p
+
+
+def _after_an_interrupt(unraisable: Any) -> None:
+    """``sys.unraisablehook`` once a command was interrupted: destructor errors are dropped."""
 
 
 def console_main() -> None:
@@ -89,4 +94,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             code = interrupted_exit_code(e)
             print(f"symseed: {'interrupted' if code == 130 else 'terminated by ' + str(e)}",
                   file=sys.stderr)
+            # the objects the signal caught half-built are freed with its traceback, at the end
+            # of this clause: their destructors' complaints (a z3 context interrupted in its
+            # constructor has no 'owner') are no news after the line above
+            sys.unraisablehook = _after_an_interrupt
             return code
