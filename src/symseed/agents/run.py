@@ -250,8 +250,10 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
         starts=SeedStarts(env_id, seeds, config.p_seed, config.base,
                           DefaultStarts(make_env, get_state) if config.base == "standard"
                           else None, config.strategy, dict(config.strategy_options),
-                          # a second copy: the reverse curriculum's walks draw noise apart
-                          vec_dynamics(env_id, env_kwargs) if dynamics is not None else None),
+                          # the reverse curriculum walks a copy of its own (the only user)
+                          vec_dynamics(env_id, env_kwargs)
+                          if dynamics is not None and config.strategy == "reverse-curriculum"
+                          else None),
         visit_grid=visit_grid(env_id, spec),
         dynamics=dynamics,
         env_kwargs=env_kwargs,
