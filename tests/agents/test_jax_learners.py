@@ -251,3 +251,47 @@ def test_sweep_groups_jax_runs_by_cell():
     assert [rid for rid, _ in batched.unpack(key, fake, groups)] == [s.run_id for s in runs]
     err = RuntimeError("boom")
     assert all(r is err for _, r in batched.unpack(key, err, groups))
+
+
+@struct.dataclass
+class _State:
+    rng: Any
+    w: Any
+    buffer: Any
+    step: Any
+
+
+def _update(ts: _State) -> _State:
+    rng, k = jax.random.split(ts.rng)
+    i = jax.random.randint(k, (), 0, ts.buffer.shape[0])
+    return ts.replace(rng=rng, w=ts.w * 0.5 + ts.buffer[i])
+
+
+def test_gated_updates_equal_the_cond_over_the_whole_state_under_vmap():
+    from symseed.agents.jax.algos import gated_updates
+
+    lanes = 4
+    ts = _State(jax.random.split(jax.random.PRNGKey(0), lanes), jnp.ones((lanes, 3)),
+                jax.random.normal(jax.random.PRNGKey(1), (lanes, 50, 3)),
+                jnp.array([0, 5, 10, 20]))
+
+    def whole(ts: _State) -> _State:
+        return jax.lax.cond(ts.step > 7, lambda s: jax.lax.fori_loop(
+            0, 3, lambda _, x: _update(x), s), lambda s: s, ts)
+
+    def gated(ts: _State) -> _State:
+        return gated_updates(ts.step > 7, 3, _update, ts, ("rng", "w"))
+
+    a, b = jax.jit(jax.vmap(whole))(ts), jax.jit(jax.vmap(gated))(ts)
+    for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b), strict=True):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    assert not np.array_equal(np.asarray(b.w[2]), np.asarray(ts.w[2]))  # updated past 7
+    np.testing.assert_array_equal(np.asarray(b.w[:2]), np.asarray(ts.w[:2]))  # not before
+
+
+def test_gated_updates_refuse_an_update_that_changes_an_uncarried_field():
+    from symseed.agents.jax.algos import gated_updates
+
+    ts = _State(jax.random.PRNGKey(0), jnp.ones(3), jnp.zeros((5, 3)), jnp.array(9))
+    with pytest.raises(AssertionError, match="'w'"):
+        gated_updates(ts.step > 7, 2, _update, ts, ("rng",))

@@ -59,6 +59,7 @@ TD3 (rejax TD3)
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import TYPE_CHECKING, Any
 
@@ -149,6 +150,34 @@ class _Uniform:
 
 def _crossed(step: Any, previous: Any, every: int) -> Any:
     return (step // every) > (previous // every)
+
+
+def _pick(ts: Any, fields: tuple[str, ...]) -> tuple[Any, ...]:
+    return tuple(getattr(ts, f) for f in fields)
+
+
+def _changing(out: Any, inner: Any, fields: tuple[str, ...]) -> tuple[Any, ...]:
+    """``fields`` of ``out``, checked (at trace time) to be all that ``out`` changed of
+    ``inner``: a field the update changed outside them would be silently dropped."""
+    for f in dataclasses.fields(inner):
+        if f.name not in fields and getattr(out, f.name) is not getattr(inner, f.name):
+            raise AssertionError(f"the update changed {f.name!r}, not carried ({fields})")
+    return _pick(out, fields)
+
+
+def gated_updates(start: Any, n: int, update: Any, ts: Any, fields: tuple[str, ...]) -> Any:
+    """``n`` times ``ts = update(ts)`` where ``start`` holds, else ``ts``; ``update`` may change
+    only ``fields`` of the train state, and only they pass through the branch. Under vmap a
+    cond is a select of both branches' outputs: passing the whole state would copy the replay
+    buffer (TD3 on Mountain Car Continuous: 16 lanes x 300K transitions, 134 MB) at every
+    update step. The same values as the cond over the whole state."""
+    def body(_: int, carry: tuple[Any, ...]) -> tuple[Any, ...]:
+        inner = ts.replace(**dict(zip(fields, carry, strict=True)))
+        return _changing(update(inner), inner, fields)
+
+    carry = jax.lax.cond(start, lambda c: jax.lax.fori_loop(0, n, body, c), lambda c: c,
+                         _pick(ts, fields))
+    return ts.replace(**dict(zip(fields, carry, strict=True)))
 
 
 # -- PPO and A2C -------------------------------------------------------------------------------
@@ -302,6 +331,8 @@ class SB3DQN(_Uniform, DQN):
             ts = ts.replace(rng=rng)
             return self.update(ts, ts.replay_buffer.sample(self.batch_size, rng_sample))
 
+        # the whole state through the cond (not gated_updates): one select per train_freq steps,
+        # and the committed DQN records were made so (a new program changes floats)
         start = ts.global_step > self.learning_starts
         return jax.lax.cond(start, lambda ts: jax.lax.fori_loop(0, self.gradient_steps, update,
                                                                 ts), lambda ts: ts, ts)
@@ -366,15 +397,13 @@ class SB3SAC(_Uniform, SAC):
         return SAC.update_alpha(self, ts, logprob)
 
     def train_iteration(self, ts: Any) -> Any:
-        old_step = ts.global_step
-
         def collect(ts: Any, _: Any) -> tuple[Any, None]:
             ts, batch = self.collect_transitions(ts)
             return ts.replace(replay_buffer=ts.replay_buffer.extend(batch)), None
 
         ts, _ = jax.lax.scan(collect, ts, None, self.train_freq)
 
-        def update(_: int, ts: Any) -> Any:
+        def update(ts: Any) -> Any:
             rng, rng_sample = jax.random.split(ts.rng)
             ts = ts.replace(rng=rng)
             ts = self.update(ts, ts.replay_buffer.sample(self.batch_size, rng_sample))
@@ -382,10 +411,9 @@ class SB3SAC(_Uniform, SAC):
                 lambda p, tp: tp * self.polyak + p * (1 - self.polyak),
                 ts.critic_ts.params, ts.critic_target_params))
 
-        start = ts.global_step > self.learning_starts
-        del old_step
-        return jax.lax.cond(start, lambda ts: jax.lax.fori_loop(0, self.gradient_steps, update,
-                                                                ts), lambda ts: ts, ts)
+        return gated_updates(ts.global_step > self.learning_starts, self.gradient_steps, update,
+                             ts, ("rng", "actor_ts", "critic_ts", "alpha_ts",
+                                  "critic_target_params"))
 
     def collect_transitions(self, ts: Any) -> tuple[Any, Any]:
         rng, rng_action = jax.random.split(ts.rng)
@@ -449,6 +477,46 @@ class SB3TD3(_Uniform, TD3):
         out["actor_ts"] = TrainState.create(apply_fn=(), params=out["actor_ts"].params, tx=tx)
         out["critic_ts"] = TrainState.create(apply_fn=(), params=out["critic_ts"].params, tx=tx)
         return out
+
+    def train_critic(self, ts: Any) -> tuple[Any, Any]:
+        """rejax's, with only the critic and the key passing through the warm-up branch
+        (:func:`gated_updates`)."""
+        start = ts.global_step > self.fill_buffer
+        ts, transitions = self.collect_transitions(ts, uniform=jnp.logical_not(start))
+        ts = ts.replace(replay_buffer=ts.replay_buffer.extend(transitions))
+        fields = ("rng", "critic_ts")
+
+        def body(carry: tuple[Any, ...], _: Any) -> tuple[tuple[Any, ...], Any]:
+            inner = ts.replace(**dict(zip(fields, carry, strict=True)))
+            rng, rng_sample = jax.random.split(inner.rng)
+            inner = inner.replace(rng=rng)
+            mb = inner.replay_buffer.sample(self.batch_size, rng_sample)
+            return _changing(self.update_critic(inner, mb), inner, fields), mb
+
+        idle = jax.tree.map(lambda a: jnp.empty((self.num_epochs, *a.shape), a.dtype),
+                            ts.replay_buffer.sample(self.batch_size, jax.random.PRNGKey(0)))
+        carry, minibatches = jax.lax.cond(
+            start, lambda c: jax.lax.scan(body, c, None, self.num_epochs),
+            lambda c: (c, idle), _pick(ts, fields))
+        return ts.replace(**dict(zip(fields, carry, strict=True))), minibatches
+
+    def train_policy(self, ts: Any, minibatches: Any, old_global_step: Any) -> Any:
+        """rejax's, with only the actor passing through the warm-up branch."""
+        fields = ("actor_ts",)
+
+        def body(carry: tuple[Any, ...], mb: Any) -> tuple[tuple[Any, ...], None]:
+            inner = ts.replace(**dict(zip(fields, carry, strict=True)))
+            return _changing(self.update_actor(inner, mb), inner, fields), None
+
+        carry = jax.lax.cond(ts.global_step > self.fill_buffer,
+                             lambda c: jax.lax.scan(body, c, minibatches)[0], lambda c: c,
+                             _pick(ts, fields))
+        ts = ts.replace(**dict(zip(fields, carry, strict=True)))
+        return ts.replace(
+            critic_target_params=self.maybe_update_target_params(
+                ts.critic_ts.params, ts.critic_target_params, ts.global_step, old_global_step),
+            actor_target_params=self.maybe_update_target_params(
+                ts.actor_ts.params, ts.actor_target_params, ts.global_step, old_global_step))
 
     def greedy(self, ts: Any, obs: Any) -> Any:
         return self.actor.apply(ts.actor_ts.params, obs)
