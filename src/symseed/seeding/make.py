@@ -29,7 +29,7 @@ import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -294,7 +294,7 @@ def _options_of(partition_options: Mapping[str, Any]) -> Options:
 
 def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
                   noise: float | None = None, seed: int = 0,
-                  cache_dir: str | os.PathLike[str] | None = None,
+                  cache_dir: str | os.PathLike[str] | Literal[False] | None = None,
                   include_raising: bool = False, **partition_options: Any) -> SeedSet:
     """Partition environment ``env_id`` and sample its seeds, cached on disk.
 

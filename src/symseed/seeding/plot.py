@@ -62,7 +62,7 @@ def _axis_values(v: Any, resolution: int) -> np.ndarray:
     return np.linspace(float(v.low), float(v.high), resolution)
 
 
-def _panel_key(p: Partition, enumerated: Sequence[str]) -> tuple:
+def _panel_key(p: Partition, enumerated: Sequence[str]) -> tuple[tuple[str, Any], ...]:
     merged = {**p.witness, **p.action}
     return tuple((n, merged[n]) for n in enumerated)
 
@@ -135,7 +135,7 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
         if sorts[name] == "int":
             pts[name] = pts[name].astype(np.int64)
 
-    panels: dict[tuple, list[Partition]] = {}
+    panels: dict[tuple[tuple[str, Any], ...], list[Partition]] = {}
     for p in parts:
         panels.setdefault(_panel_key(p, enumerated), []).append(p)
     colours = (list(plt.get_cmap("tab20").colors) + list(plt.get_cmap("tab20b").colors)

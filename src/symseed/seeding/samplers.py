@@ -45,7 +45,8 @@ class Box:
     integer: np.ndarray
 
     def inside(self, x: np.ndarray) -> np.ndarray:
-        return np.all((x >= self.low) & (x <= self.high), axis=1)
+        inside: np.ndarray = np.all((x >= self.low) & (x <= self.high), axis=1)
+        return inside
 
 
 Predicate = Callable[[np.ndarray], np.ndarray]  # (n, d) candidates -> (n,) accepted
@@ -151,4 +152,4 @@ def _gibbs(x: np.ndarray, j: int, box: Box, accept: Predicate, rng: np.random.Ge
     ok |= values == x[:, j:j + 1]  # the current value always qualifies
     choice = np.array([rng.choice(np.flatnonzero(row)) for row in ok])
     x[:, j] = values[np.arange(m), choice]
-    return m * nv
+    return int(m * nv)

@@ -97,7 +97,8 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self.distribution.p_seed = value
         return self.distribution.p_seed
 
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         if options and options.get("state") is not None:
             if self._native:
                 obs, info = self.env.reset(seed=seed, options=options)
