@@ -52,7 +52,8 @@ def test_bad_names_and_options_are_refused_by_name(name, options, says):
 def test_options_document_their_strategies():
     assert set(OPTIONS) == {"schedule", "expand_at", "window", "temperature", "staleness",
                             "fast", "slow", "period", "new_starts", "walk_steps", "r_min",
-                            "r_max", "replay"}
+                            "r_max", "replay", "bandit_block", "bandit_explore",
+                            "bandit_temperature", "bandit_rate"}
     text = (Path(__file__).parents[2] / "docs/strategies.md").read_text()
     assert all(f"`{k}`" in text for k in OPTIONS), "docs/strategies.md lists every option"
 
@@ -227,3 +228,68 @@ def test_the_wrapper_draws_a_strategy_on_every_reset(safari_seeds):
     assert len(starts) > 150  # fresh states, not a few fixed seeds
     with pytest.raises(UsageError, match="unknown strategy"):
         SymSeedReset(gym.make(SAFARI), safari_seeds, p_seed=1.0, strategy="sideways")
+
+
+# -- the ratio bandit (+bandit) -------------------------------------------------------------
+
+def _bandit(**options):
+    from symseed.seeding.ratio import RatioBandit
+
+    return RatioBandit(0.5, parse_strategy("symseed+bandit", options).options)
+
+
+def test_bandit_names_parse_and_are_adaptive():
+    s = parse_strategy("fresh+learning-progress+bandit", {"bandit_block": 20, "temperature": 0.2})
+    assert (s.states, s.learning_progress, s.bandit) == ("fresh", True, True)
+    assert s.name == "fresh+learning-progress+bandit" and s.adaptive
+    assert s.options["bandit_explore"] == 0.1 and s.options["bandit_block"] == 20
+    with pytest.raises(UsageError, match="applies to bandit, not to strategy 'fresh'"):
+        parse_strategy("fresh", {"bandit_block": 20})
+    with pytest.raises(UsageError, match="bandit_temperature"):
+        parse_strategy("symseed+bandit", {"bandit_temperature": 0})
+
+
+def test_bandit_keeps_the_first_ratio_for_a_block_then_draws_arms():
+    from symseed.seeding.ratio import ARMS
+
+    b = _bandit(bandit_block=10)
+    rng = np.random.default_rng(0)
+    assert b.use(rng) == 0.5
+    b.observe(np.ones(9, bool), np.zeros(9, bool))
+    assert b.p == 0.5 and b.blocks == 0
+    b.observe(np.ones(1, bool), np.zeros(1, bool))
+    assert b.blocks == 1 and b.p in ARMS and b.pulls.sum() == 1
+
+
+def test_bandit_prefers_the_ratio_under_which_the_base_improves():
+    """A toy learner whose base success is 0.7 in a block at ratio 0.3 and 0.3 at any other:
+    moving to 0.3 is the only progress, and the bandit comes to pull 0.3 most."""
+    from symseed.seeding.ratio import ARMS
+
+    b = _bandit(bandit_block=100)
+    rng = np.random.default_rng(1)
+    for _ in range(300):
+        p = b.use(rng)
+        from_base = rng.random(100) >= p
+        b.observe(from_base, rng.random(100) < (0.7 if p == 0.3 else 0.3))
+    best = ARMS.index(0.3)
+    assert int(np.argmax(b.pulls)) == best
+    assert b.pulls[best] > 2 * np.delete(b.pulls, best).max()
+    assert b.probabilities()[best] > 0.5
+
+
+def test_bandit_draws_are_reproducible_and_reported(safari_seeds):
+    def run():
+        d = StartDistribution(SAFARI, safari_seeds, 0.5, base="uniform",
+                              strategy="symseed+bandit", strategy_options={"bandit_block": 20})
+        rng = np.random.default_rng(7)
+        out = []
+        for _ in range(200):
+            out.append(d.sample_task(rng))
+            d.observe(np.array([out[-1][2]]), np.array([rng.random() < 0.5]))
+        return out, d.stats()
+
+    (a, sa), (b, sb) = run(), run()
+    assert a == b and sa == sb
+    assert sa["strategy"] == "symseed+bandit" and sa["ratio_blocks"] == 10
+    assert sum(sa["ratio_pulls"]) == 10

@@ -101,7 +101,7 @@ class SeedStarts:
 
     def stats(self) -> dict[str, Any] | None:
         """What a strategy other than the paper's did (None for the paper's)."""
-        return None if self.dist.seeded is None else self.dist.seeded.stats()
+        return self.dist.stats()
 
 
 def _make_env_factory(env_id: str, env_kwargs: dict[str, Any]) -> Callable[[], gym.Env]:

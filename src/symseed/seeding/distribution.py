@@ -27,6 +27,7 @@ import numpy as np
 
 from symseed.envs import StateSpec, is_terminal, state_spec, terminal_test
 from symseed.errors import UsageError
+from symseed.seeding.ratio import RatioBandit
 from symseed.seeding.seedset import SeedSet
 from symseed.seeding.strategies import (
     DEFAULT as DEFAULT_STRATEGY,
@@ -116,7 +117,11 @@ class StartDistribution:
             self.excluded = tuple(excluded)
         #: the seeded draws of a strategy other than the paper's (None: the paper's)
         self.seeded: SeededStarts | None = None
-        if self.seeds is not None and self.strategy.name != DEFAULT_STRATEGY:
+        #: the bandit over the ratio of a ``+bandit`` strategy (None: the ratio is p_seed)
+        self.bandit = RatioBandit(self._p, self.strategy.options) if self.strategy.bandit \
+            else None
+        if self.seeds is not None and (self.strategy.states != DEFAULT_STRATEGY
+                                       or self.strategy.learning_progress):
             self.seeded = SeededStarts(self.strategy, self.seeds, names, self.spec.integer,
                                        terminal_test(env_id), dynamics)
             self._pids = list(self.seeded.partitions)
@@ -148,6 +153,8 @@ class StartDistribution:
         except UsageError:
             self._p = old
             raise
+        if self.bandit is not None:
+            self.bandit.p = self._p
 
     @property
     def partitions(self) -> tuple[int, ...]:
@@ -164,18 +171,31 @@ class StartDistribution:
     @property
     def adaptive(self) -> bool:
         """Whether the draws depend on the episodes' outcomes (:meth:`observe`)."""
-        return self.seeded is not None and self.strategy.adaptive
+        return self.bandit is not None or (self.seeded is not None and self.strategy.adaptive)
 
     def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None:
         """The success of episodes started from these tasks of :meth:`sample_task` (-1: the
         base), in the order they ended; used by the adaptive strategies."""
         if self.seeded is not None:
             self.seeded.observe(tasks, successes)
+        if self.bandit is not None:
+            self.bandit.observe(np.asarray(tasks) < 0, successes)
+
+    def stats(self) -> dict[str, Any] | None:
+        """What a strategy other than the paper's did (None for the paper's)."""
+        if self.seeded is None and self.bandit is None:
+            return None
+        out = self.seeded.stats() if self.seeded is not None else {
+            "strategy": self.strategy.name, "tasks": self._n}
+        out["strategy"] = self.strategy.name
+        if self.bandit is not None:
+            out.update(self.bandit.stats())
+        return out
 
     def sample_task(self, rng: np.random.Generator
                     ) -> tuple[tuple[float | int, ...] | None, int | str, int]:
         """:meth:`sample` and the task the state was drawn from (an index, -1 for the base)."""
-        p = self._p
+        p = self._p if self.bandit is None else self.bandit.use(rng)
         if p > 0.0 and (p >= 1.0 or rng.random() < p):
             if self.seeded is not None:
                 return self.seeded.draw(rng)

@@ -39,7 +39,11 @@ optionally joined by ``+`` with ``learning-progress``:
   start so far. The start code of a generated start is the partition of the goal state its walk
   began from.
 
-The adaptive parts (``expand``, ``learning-progress``, ``reverse-curriculum``) need each
+* ``+bandit`` (after any of the above): the ratio itself is chosen online, block by block, by
+  a bandit over ``p_seed`` whose reward is the progress of the episodes started from the base
+  (:mod:`symseed.seeding.ratio`); the run's ``p_seed`` is the first block's ratio.
+
+The adaptive parts (``expand``, ``learning-progress``, ``reverse-curriculum``, ``bandit``) need each
 episode's success as it ends:
 :meth:`SeededStarts.observe`. Every parameter is an entry of :data:`OPTIONS`, the same for every
 environment; nothing is tuned per environment.
@@ -66,10 +70,13 @@ STATES: tuple[str, ...] = ("symseed", "fresh", "k-step")
 LEARNING_PROGRESS = "learning-progress"
 #: the black-box baseline (module docstring): random walks from given goal states
 REVERSE_CURRICULUM = "reverse-curriculum"
+#: the suffix of a strategy whose ratio is chosen by a bandit (module docstring)
+BANDIT = "bandit"
+_FIXED_RATIO: tuple[str, ...] = (*STATES, LEARNING_PROGRESS,
+                                 *(f"{s}+{LEARNING_PROGRESS}" for s in STATES[1:]),
+                                 REVERSE_CURRICULUM)
 #: the strategy names (the ``strategy`` field of a run config)
-STRATEGIES: tuple[str, ...] = (*STATES, LEARNING_PROGRESS,
-                               *(f"{s}+{LEARNING_PROGRESS}" for s in STATES[1:]),
-                               REVERSE_CURRICULUM)
+STRATEGIES: tuple[str, ...] = (*_FIXED_RATIO, *(f"{s}+{BANDIT}" for s in _FIXED_RATIO))
 DEFAULT = "symseed"
 
 #: each option: its default, the strategies it applies to, a check and what it means
@@ -100,6 +107,14 @@ OPTIONS: dict[str, tuple[Any, tuple[str, ...], Callable[[Any], bool], str]] = {
               "the highest success rate of a good start (R_max)"),
     "replay": (0.1, (REVERSE_CURRICULUM,), lambda v: _real(v) and 0.0 <= v <= 1.0,
                "the share of draws from every start so far (the old starts)"),
+    "bandit_block": (100, (BANDIT,), lambda v: _whole(v) and v >= 1,
+                     "the episodes of one block of the ratio bandit (one ratio each)"),
+    "bandit_explore": (0.1, (BANDIT,), lambda v: _real(v) and 0.0 <= v <= 1.0,
+                       "the share of blocks whose ratio is drawn uniformly, in [0, 1]"),
+    "bandit_temperature": (0.1, (BANDIT,), lambda v: _real(v) and v > 0,
+                           "the softmax temperature over the ratios' rewards (in [0, 1]), > 0"),
+    "bandit_rate": (0.1, (BANDIT,), lambda v: _real(v) and 0.0 < v <= 1.0,
+                    "the rate of each ratio's moving average of rewards, in (0, 1]"),
 }
 
 #: uniform candidates drawn at once to refill a fresh partition's states
@@ -124,17 +139,21 @@ class Strategy:
     states: str
     learning_progress: bool
     options: Mapping[str, Any]
+    bandit: bool = False
 
     @property
     def name(self) -> str:
         if self.learning_progress:
-            return LEARNING_PROGRESS if self.states == DEFAULT else f"{self.states}+{LEARNING_PROGRESS}"
-        return self.states
+            name = LEARNING_PROGRESS if self.states == DEFAULT else \
+                f"{self.states}+{LEARNING_PROGRESS}"
+        else:
+            name = self.states
+        return f"{name}+{BANDIT}" if self.bandit else name
 
     @property
     def adaptive(self) -> bool:
         """Whether draws depend on the episodes observed so far."""
-        return self.learning_progress or self.states == REVERSE_CURRICULUM or (
+        return self.bandit or self.learning_progress or self.states == REVERSE_CURRICULUM or (
             self.states == "k-step" and self.options["schedule"] == "expand")
 
 
@@ -143,11 +162,16 @@ def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strat
     the bad name, option or value)."""
     if name not in STRATEGIES:
         raise UsageError(f"unknown strategy {name!r}; choose one of {', '.join(STRATEGIES)}")
-    states, _, lp = str(name).partition("+")
-    learning_progress = name == LEARNING_PROGRESS or lp == LEARNING_PROGRESS
-    if name == LEARNING_PROGRESS:
+    fixed = str(name)
+    bandit = fixed.endswith(f"+{BANDIT}")
+    if bandit:
+        fixed = fixed[: -len(BANDIT) - 1]
+    states, _, lp = fixed.partition("+")
+    learning_progress = fixed == LEARNING_PROGRESS or lp == LEARNING_PROGRESS
+    if fixed == LEARNING_PROGRESS:
         states = DEFAULT
-    parts = {states} | ({LEARNING_PROGRESS} if learning_progress else set())
+    parts = {states} | ({LEARNING_PROGRESS} if learning_progress else set()) | \
+        ({BANDIT} if bandit else set())
     given = dict(options or {})
     if not isinstance(options, (Mapping, type(None))):
         raise UsageError(f"strategy_options must be a mapping, got {options!r}")
@@ -165,7 +189,7 @@ def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strat
     if given:
         raise UsageError(f"unknown strategy option {sorted(given)[0]!r}; known: "
                          f"{', '.join(OPTIONS)}")
-    return Strategy(states, learning_progress, resolved)
+    return Strategy(states, learning_progress, resolved, bandit)
 
 
 # --------------------------------------------------------------------------- the tasks
