@@ -59,7 +59,8 @@ class RatioBandit:
     def probabilities(self) -> np.ndarray:
         z = (self.q - self.q.max()) / self.temperature
         soft = np.exp(z) / np.exp(z).sum()
-        return (1.0 - self.explore) * soft + self.explore / len(ARMS)
+        probs: np.ndarray = (1.0 - self.explore) * soft + self.explore / len(ARMS)
+        return probs
 
     def use(self, rng: np.random.Generator) -> float:
         """The ratio of the next draw; ``rng`` (the run's) chooses the arms."""
