@@ -3,7 +3,7 @@ description: 'Seeding strategies beyond the paper (issue 19) on Office World 2 a
   CAT-RL at the paper''s 5K episodes, the pairs of the issue''s goal: the environment''s own
   start (standard, 0%) and the uniform base (0%) as references, and at 50% seeded starts on
   the standard base the paper''s seeds (symseed), fresh states inside partitions (fresh),
-  partitions by learning progress, and both combined; and the paper's seeds and fresh states
+  partitions by learning progress, and both combined; and the paper''s seeds and fresh states
   with the ratio chosen online by a bandit (+bandit, from 50%). CAT-RL steps 64 episodes in lockstep, as
   in the paper-budget sweep. Same budget, hyperparameters and evaluation for every strategy;
   10 runs each.'
