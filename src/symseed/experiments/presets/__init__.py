@@ -3,8 +3,9 @@
 * ``paper-quick``: every (env, algo) pair of :data:`symseed.agents.PAPER_PAIRS` at 0%, two
   mixtures and 100%, 5 runs each, with budgets small enough for about 40 minutes on 2 cores
   (see the comments in ``paper-quick.yaml`` for each budget and why).
-* ``demo``: ``./run demo``: a fresh-seed replication of the paper-budget case where seeding
-  helps (Q-learning on Braking Car, 0% vs 90%, both bases, 10 runs), about a minute.
+* ``demo``: ``./run demo``: fresh-seed replications of the paper-budget cases where seeding
+  helps (CAT-RL on Office World 3 from its own start, 0% vs 40%; Q-learning on Braking Car, 0%
+  vs 90%, both bases; 10 runs each), a few minutes.
 * ``paper-budget``: the evidence that decides: the paper's budgets for the tabular pairs, the
   package budgets for the deep pairs on the JAX learners, both bases (uniform, standard), 10
   runs; its records are committed in ``docs/results/paper-budget/records``.
