@@ -111,3 +111,45 @@ def test_schedules_and_sac_entropy_forms_are_accepted() -> None:
     check_hyperparams_of(default_config("Pendulum-v1", "sac",
                                         hyperparams={"train_freq": [1, "episode"],
                                                      "gradient_steps": -1}))
+
+
+@pytest.mark.parametrize("impl", ["sb3", "jax"])
+@pytest.mark.parametrize("net_arch", ["{'pi': 64, 'vf': 64}", "{'pi': [0], 'vf': [0]}", "[-3]",
+                                      "[True]", "{}"])
+def test_net_arch_is_positive_whole_numbers(impl: str, net_arch: str, tmp_path: Path,
+                                            capsys: Any) -> None:
+    """Layer sizes that are not lists of positive whole numbers were a TypeError (``{'pi': 64}``),
+    torch's RuntimeError (``[-3]``), a ZeroDivisionError inside JAX (``{'pi': [0], ...}``) or a
+    one-unit network trained with exit 0 (``[True]``)."""
+    line = _train(tmp_path, capsys, "--impl", impl, "--hyper",
+                  f"policy_kwargs={{'net_arch': {net_arch}}}")
+    assert "hyperparameter policy_kwargs.net_arch must be a list of positive whole numbers" \
+        in line and line.startswith("symseed: error: "), line
+
+
+@pytest.mark.parametrize("impl", ["sb3", "jax"])
+@pytest.mark.parametrize(("algo", "hyper", "message"), [
+    ("ppo", ["n_steps=1000000000"], "hyperparameters n_envs x n_steps (the rollout held at once) "
+     "must be at most 1,000,000 steps, got 8 x 1000000000"),
+    ("a2c", ["n_envs=4096", "n_steps=1000"], "got 4096 x 1000"),
+    ("dqn", ["buffer_size=1000000000000"], "hyperparameter 'buffer_size' must be a whole number "
+     "in 1..10,000,000, got 1000000000000"),
+])
+def test_buffers_beyond_memory_are_refused(impl: str, algo: str, hyper: list[str],
+                                           message: str, tmp_path: Path, capsys: Any) -> None:
+    """A rollout or replay buffer of 10^9 steps was numpy's MemoryError (SB3) or XLA's
+    "Out of memory allocating 2048000000000 bytes" (JAX), each a traceback."""
+    extra = [a for h in hyper for a in ("--hyper", h)]
+    line = _train(tmp_path, capsys, "--impl", impl, *extra, algo=algo)
+    assert message in line and line.startswith("symseed: error: "), line
+
+
+def test_the_jax_learners_check_their_ranges_from_python() -> None:
+    """``symseed.agents.run`` of an impl 'jax' config went straight to the JAX learners, which
+    trained a negative learning rate by gradient ascent."""
+    from symseed.agents.jax.train import check_jax_config
+
+    with pytest.raises(UsageError, match="'learning_rate' must be a positive number"):
+        check_jax_config(default_config("CartPole-v1", "ppo", impl="jax", budget_steps=200,
+                                        eval_unit="steps",
+                                        hyperparams={"learning_rate": -1}))

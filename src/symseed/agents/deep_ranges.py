@@ -16,6 +16,12 @@ from symseed.errors import UsageError
 
 #: most environments one run steps together (a vector env of n copies; each holds its state)
 MAX_N_ENVS = 4096
+#: most environment steps an on-policy rollout holds at once (``n_envs x n_steps``)
+MAX_ROLLOUT = 1_000_000
+#: most transitions an off-policy replay buffer holds (``buffer_size``)
+MAX_BUFFER = 10_000_000
+#: SB3's ``n_steps`` where the package YAML gives none
+_SB3_N_STEPS = {"ppo": 2048, "a2c": 5}
 _POLICIES = ("MlpPolicy", "CnnPolicy", "MultiInputPolicy")
 
 
@@ -111,7 +117,7 @@ RANGES: dict[str, tuple[Any, str]] = {
     "n_steps": (_count(1), "a positive whole number"),
     "batch_size": (_count(1), "a positive whole number"),
     "n_epochs": (_count(1), "a positive whole number"),
-    "buffer_size": (_count(1), "a positive whole number"),
+    "buffer_size": (_count(1, MAX_BUFFER), f"a whole number in 1..{MAX_BUFFER:,}"),
     "target_update_interval": (_count(1), "a positive whole number"),
     "learning_starts": (_count(0), "a whole number >= 0"),
     "train_freq": (_train_freq, "a positive whole number, or [n, 'step' | 'episode']"),
@@ -131,3 +137,25 @@ def check_deep_hyperparams(algo: str, hyperparams: dict[str, Any], impl: str = "
         rule = RANGES.get(key)
         if rule is not None and not rule[0](value):
             raise UsageError(f"{prefix}: hyperparameter {key!r} must be {rule[1]}, got {value!r}")
+    arch = (hyperparams.get("policy_kwargs") or {})
+    arch = arch.get("net_arch") if isinstance(arch, dict) else None
+    if arch is not None and not _net_arch(arch):
+        raise UsageError(f"{prefix}: hyperparameter policy_kwargs.net_arch must be a list of "
+                         f"positive whole numbers (the hidden layers), or a mapping of such "
+                         f"lists (pi, vf, qf), got {arch!r}")
+    if algo in _SB3_N_STEPS:
+        n_envs, n_steps = hyperparams.get("n_envs", 1), hyperparams.get("n_steps",
+                                                                         _SB3_N_STEPS[algo])
+        if n_envs * n_steps > MAX_ROLLOUT:
+            raise UsageError(f"{prefix}: hyperparameters n_envs x n_steps (the rollout held at "
+                             f"once) must be at most {MAX_ROLLOUT:,} steps, got {n_envs!r} x "
+                             f"{n_steps!r}")
+
+
+def _net_arch(v: Any) -> bool:
+    """A list of positive whole numbers, or a mapping of such lists."""
+    def layers(x: Any) -> bool:
+        return isinstance(x, (list, tuple)) and all(_count(1)(n) for n in x)
+    if isinstance(v, dict):
+        return bool(v) and all(layers(x) for x in v.values())
+    return layers(v)

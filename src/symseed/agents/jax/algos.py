@@ -535,14 +535,17 @@ class SB3TD3(_Uniform, TD3):
 def _net_arch(algo: str, hyper: dict[str, Any]) -> tuple[int, ...]:
     pk = dict(hyper.get("policy_kwargs") or {})
     arch = pk.get("net_arch", SB3_DEFAULTS[algo]["net_arch"])
-    if isinstance(arch, dict):
+    def layers(v: Any) -> bool:
+        return isinstance(v, (list, tuple)) and all(
+            isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in v)
+
+    if isinstance(arch, dict) and arch and all(layers(v) for v in arch.values()):
         sizes = {k: tuple(v) for k, v in arch.items()}
         if len(set(sizes.values())) != 1:
             raise UsageError(f"impl 'jax' {algo}: policy_kwargs.net_arch {arch} has different "
                              "actor and critic layers; the JAX learners need one list")
         return next(iter(sizes.values()))
-    if not isinstance(arch, (list, tuple)) or not all(isinstance(n, int) and n > 0
-                                                     for n in arch):
+    if not layers(arch):
         raise UsageError(f"impl 'jax' {algo}: policy_kwargs.net_arch must be a list of positive "
                          f"integers, got {arch!r}")
     return tuple(arch)

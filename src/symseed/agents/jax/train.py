@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 
 from symseed.agents.config import RunConfig, hyperparams_for
+from symseed.agents.deep_ranges import check_deep_hyperparams
 from symseed.errors import UsageError
 
 #: the algorithms with a JAX learner
@@ -99,6 +100,7 @@ def check_jax_config(config: RunConfig) -> None:
                          "not episodes")
     if config.eval_unit != "steps":
         raise UsageError("impl 'jax' evaluates on a step schedule: set eval_unit: steps")
+    check_deep_hyperparams(config.algo, hyperparams_for(config), "jax")
     require_jax_extra()
 
 
