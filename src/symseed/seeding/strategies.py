@@ -102,6 +102,9 @@ OPTIONS: dict[str, tuple[Any, tuple[str, ...], Callable[[Any], bool], str]] = {
                "the share of draws from every start so far (the old starts)"),
 }
 
+#: most states the walks of one reverse-curriculum generation visit (new_starts x walk_steps),
+#: all held at once
+MAX_WALK_STATES = 10_000_000
 #: uniform candidates drawn at once to refill a fresh partition's states
 FRESH_BATCH = 1024
 #: walk chains of a thin partition, and the moves between two refills
@@ -148,9 +151,9 @@ def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strat
     if name == LEARNING_PROGRESS:
         states = DEFAULT
     parts = {states} | ({LEARNING_PROGRESS} if learning_progress else set())
-    given = dict(options or {})
     if not isinstance(options, (Mapping, type(None))):
         raise UsageError(f"strategy_options must be a mapping, got {options!r}")
+    given = dict(options or {})
     resolved: dict[str, Any] = {}
     for key, (default, applies, ok, meaning) in OPTIONS.items():
         if key in given:
@@ -165,6 +168,16 @@ def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strat
     if given:
         raise UsageError(f"unknown strategy option {sorted(given)[0]!r}; known: "
                          f"{', '.join(OPTIONS)}")
+    if states == REVERSE_CURRICULUM:
+        if resolved["r_min"] > resolved["r_max"]:
+            raise UsageError(f"strategy options r_min and r_max: the success rates of a good "
+                             f"start are [r_min, r_max], got r_min {resolved['r_min']!r} above "
+                             f"r_max {resolved['r_max']!r}")
+        walked = resolved["new_starts"] * resolved["walk_steps"]
+        if walked > MAX_WALK_STATES:
+            raise UsageError(f"strategy options new_starts x walk_steps: the states a "
+                             f"generation's walks visit, at most {MAX_WALK_STATES:,}, got "
+                             f"{resolved['new_starts']!r} x {resolved['walk_steps']!r}")
     return Strategy(states, learning_progress, resolved)
 
 
@@ -394,6 +407,14 @@ class SeededStarts:
         self.max_depth = int(self.depths.max()) if n else 0
         opts = strategy.options
         expanding = strategy.states == "k-step" and opts["schedule"] == "expand"
+        present = sorted(set(self.depths.tolist()))
+        if expanding and present != list(range(1, self.max_depth + 1)):
+            missing = min(set(range(1, self.max_depth + 1)) - set(present))
+            raise UsageError(f"strategy k-step (schedule expand) opens depth 1 first, then one "
+                             f"depth deeper at a time, but the seed file has no seed at k = "
+                             f"{missing} that is not a terminal state (its depths: "
+                             f"{', '.join(map(str, present))}); give a complete k-step file "
+                             "(symseed seeds --horizon K) or strategy option schedule=fixed")
         self._expanding = expanding
         self.depth = 1 if expanding else self.max_depth
         self._window: deque[bool] = deque(maxlen=int(opts.get("window", 1)))
