@@ -175,6 +175,7 @@ def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "unifor
 def expand(sweep: SweepConfig) -> list[RunSpec]:
     """Every run of the sweep, in a fixed order, each with its full RunConfig (validated)."""
     from symseed.agents import default_config
+    from symseed.agents.config import LATER_FIELDS
     from symseed.agents.run import check_hyperparams_of
 
     specs: list[RunSpec] = []
@@ -204,10 +205,17 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                     if rid in seen:
                         if seen[rid][1] == plain:  # the same run (a 0% of two strategies)
                             continue
+                        other = seen[rid][1]
+                        key = next(k for k in sorted({*plain, *other})
+                                   if plain.get(k) != other.get(k))
+                        here, there = (c.get(key, LATER_FIELDS.get(key)) for c in (plain, other))
+                        fix = ("list 0.0 in the p_seeds of one of the entries only" if p == 0
+                               else "run ids name a strategy, not its options: give the other "
+                               "options a sweep of their own" if key == "strategy_options"
+                               else "give each (env, algo) pair one grid entry per strategy")
                         raise SweepConfigError(
                             f"{where}: run {rid} is also produced by {seen[rid][0]} with another "
-                            "configuration; give each (env, algo) pair one grid entry per "
-                            "strategy")
+                            f"configuration ({key} {here!r} here, {there!r} there); {fix}")
                     seen[rid] = (where, plain)
                     specs.append(RunSpec(rid, plain))
     return specs
