@@ -14,6 +14,8 @@ from symseed.seeding.seedset import SeedSet
 
 #: ``info["symseed"]`` of a reset whose state was given with ``options={"state": ...}``
 GIVEN = "given"
+#: the info key of the task a reset drew from (what ``distribution.observe`` takes)
+TASK = "symseed_task"
 
 
 class PartitionId(int):
@@ -58,8 +60,10 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
     ``symseed.seeds/1`` file, or None with ``p_seed=0`` (the uniform baseline).
     ``strategy`` (and ``strategy_options``): how seeded starts are drawn
     (:mod:`symseed.seeding.strategies`); the adaptive ones learn from
-    ``self.distribution.observe``, which this wrapper does not call (it does not see episodes
-    end): give them the outcomes, or use a non-adaptive strategy.
+    ``self.distribution.observe(tasks, successes)``, which this wrapper does not call (it does
+    not see episodes end): give them the outcomes, with each episode's task from its reset's
+    ``info["symseed_task"]`` (-1: a start of the base or a given state), or use a non-adaptive
+    strategy.
     """
 
     def __init__(self, env: gym.Env, seeds: SeedSet | str | os.PathLike[str] | None = None,
@@ -81,8 +85,9 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self._unwrapped = env.unwrapped
         self._native = isinstance(self._unwrapped, SymseedEnv)
         self._adapter = None if self._native else adapter_for(env)
-        self._sample = self.distribution.sample
+        self._sample = self.distribution.sample_task
         self._source: Any = None
+        self._task = -1
 
     @property
     def p_seed(self) -> float:
@@ -107,6 +112,7 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 obs, info = self.env.reset(seed=seed, options=rest or None)
                 obs = set_state(self.env, options["state"])
             info["symseed"] = GIVEN
+            info[TASK] = -1
             return obs, info
         unwrapped = self._unwrapped
         if self._adapter is None:  # a symseed environment (no adapter is made for one)
@@ -119,16 +125,18 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
             finally:
                 native.start_sampler = None
             info["symseed"] = _info_source(self._source)
+            info[TASK] = self._task
             return obs, info
         if seed is not None:
             gym.Env.reset(unwrapped, seed=seed)  # seeds np_random, as the env's own reset would
-        state, source = self._sample(unwrapped.np_random)
+        state, source, task = self._sample(unwrapped.np_random)
         obs, info = self.env.reset(options=options)
         if state is not None:  # None: a draw of the standard base, the reset's own start
             obs = self._adapter.set_state(self.env, state)
         info["symseed"] = _info_source(source)
+        info[TASK] = task
         return obs, info
 
     def _draw(self, rng: Any) -> Any:
-        state, self._source = self._sample(rng)
+        state, self._source, self._task = self._sample(rng)
         return state  # None (the standard base): the environment's own start distribution
