@@ -67,3 +67,29 @@ def test_plot_of_a_one_variable_state_says_why(tmp_path: Path, capsys: Any) -> N
     for extra in ([], ["--x", "s", "--y", "s"]):
         _refused(["plot", str(part), "--out", str(tmp_path / "p.png"), *extra], tmp_path,
                  capsys, "the state has 1 symbolic variable (s): a plot needs two (its axes)")
+
+
+@pytest.mark.parametrize(("flag", "argv"), [
+    ("--hyper", ["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning", "--p-seed",
+                 "0", "--episodes", "64", "--seed", "0", "--no-progress"]),
+    ("--strategy-option", ["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning",
+                           "--p-seed", "0.5", "--episodes", "64", "--seed", "0",
+                           "--strategy", "learning-progress", "--no-progress"]),
+    ("--env-kwarg", ["train", "--env", "symseed/OfficeWorld1-v0", "--algo", "q-learning",
+                     "--p-seed", "0", "--episodes", "64", "--seed", "0", "--no-progress"]),
+    ("--env-kwarg", ["partition", "--env", "symseed/OfficeWorld1-v0", "--quiet"]),
+    ("--env-kwarg", ["seeds", "--env", "symseed/OfficeWorld1-v0", "--quiet"]),
+])
+def test_a_key_given_twice_is_refused(flag: str, argv: list[str], tmp_path: Path,
+                                      capsys: Any) -> None:
+    """``--hyper alpha=0.1 --hyper alpha=0.2`` (a key of a repeatable KEY=VALUE flag given
+    twice) trained with the last one and exit 0, as did ``--strategy-option`` and
+    ``--env-kwarg``, where ``--state x=... --state x=...`` and a YAML key given twice are
+    refused."""
+    key, a, b = {"--hyper": ("alpha", "0.1", "0.2"), "--strategy-option": ("staleness", "0.1",
+                                                                           "0.5"),
+                 "--env-kwarg": ("slip", "0", "0.1")}[flag]
+    out = (["--out", str(tmp_path / "run")] if argv[0] == "train"
+           else ["--json", str(tmp_path / "o.json")])
+    _refused([*argv, *out, flag, f"{key}={a}", flag, f"{key}={b}"], tmp_path, capsys,
+             f"{flag} gives {key!r} twice ('{key}={a}' and '{key}={b}'): give it once")

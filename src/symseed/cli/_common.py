@@ -144,6 +144,20 @@ def _env_kwarg(text: str, flag: str = "--env-kwarg") -> tuple[str, Any]:
         return k, v
 
 
+def _kwargs(texts: Sequence[str], flag: str = "--env-kwarg") -> dict[str, Any]:
+    """The ``KEY=VALUE`` texts of a repeatable ``flag`` as a mapping; a key given twice is
+    refused (the last would silently win)."""
+    out: dict[str, Any] = {}
+    first: dict[str, str] = {}
+    for text in texts:
+        k, v = _env_kwarg(text, flag)
+        if k in first:
+            raise UsageError(f"{flag} gives {k!r} twice ({first[k]!r} and {text!r}): give it once")
+        first[k] = text
+        out[k] = v
+    return out
+
+
 # --------------------------------------------------------------------------- JSON output
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from symseed.cli._common import (
     EXIT_INCOMPLETE,
     EXIT_OK,
-    _env_kwarg,
+    _kwargs,
     _write_json,
     check_json_path,
     check_unique,
@@ -92,7 +92,7 @@ def _partition(args: argparse.Namespace, options: Options, progress: _Progress) 
     if args.env and args.target:
         raise UsageError("give either a TARGET or --env ID, not both")
     if args.env:
-        kwargs = dict(_env_kwarg(k) for k in args.env_kwarg)
+        kwargs = _kwargs(args.env_kwarg)
         attrs = [n for part in args.state_attr for n in part.split(",")] if args.state_attr else None
         return partition_env(args.env, state_attr=attrs, state=states, action=actions,
                              env_kwargs=kwargs, options=options, on_progress=progress)

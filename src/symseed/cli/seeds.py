@@ -83,7 +83,7 @@ def _load_partitioning(path: str) -> Partitioning:
 
 def _requested(args: argparse.Namespace) -> TargetRef | None:
     """The target the command line names (TARGET or --env ID), or None."""
-    from symseed.cli._common import _env_kwarg
+    from symseed.cli._common import _kwargs
     from symseed.targets import TargetRef
 
     if args.env and args.target:
@@ -91,7 +91,7 @@ def _requested(args: argparse.Namespace) -> TargetRef | None:
     if args.env:
         attrs = (tuple(n for part in args.state_attr for n in part.split(","))
                  if args.state_attr else None)
-        return TargetRef("env", args.env, tuple(_env_kwarg(k) for k in args.env_kwarg), attrs)
+        return TargetRef("env", args.env, tuple(_kwargs(args.env_kwarg).items()), attrs)
     if args.env_kwarg or args.state_attr:
         raise UsageError("--env-kwarg and --state-attr go with --env")
     if args.target:

@@ -12,7 +12,7 @@ import os
 import sys
 from typing import Any
 
-from symseed.cli._common import EXIT_OK, _env_kwarg
+from symseed.cli._common import EXIT_OK, _kwargs
 from symseed.errors import UsageError
 
 
@@ -150,12 +150,11 @@ def config_from_args(args: argparse.Namespace) -> Any:
             raise UsageError(f"--seeds: no such file {args.seeds!r}")
         overrides["seeds_file"] = args.seeds
     if args.hyper:
-        overrides["hyperparams"] = dict(_env_kwarg(h, "--hyper") for h in args.hyper)
+        overrides["hyperparams"] = _kwargs(args.hyper, "--hyper")
     if args.env_kwarg:
-        overrides["env_kwargs"] = dict(_env_kwarg(k) for k in args.env_kwarg)
+        overrides["env_kwargs"] = _kwargs(args.env_kwarg)
     if args.strategy_option:
-        overrides["strategy_options"] = dict(_env_kwarg(o, "--strategy-option")
-                                             for o in args.strategy_option)
+        overrides["strategy_options"] = _kwargs(args.strategy_option, "--strategy-option")
     return default_config(args.env, args.algo, **overrides)
 
 
