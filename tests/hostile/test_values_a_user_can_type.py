@@ -93,3 +93,14 @@ def test_a_key_given_twice_is_refused(flag: str, argv: list[str], tmp_path: Path
            else ["--json", str(tmp_path / "o.json")])
     _refused([*argv, *out, flag, f"{key}={a}", flag, f"{key}={b}"], tmp_path, capsys,
              f"{flag} gives {key!r} twice ('{key}={a}' and '{key}={b}'): give it once")
+
+
+def test_evaluation_episodes_beyond_memory_are_refused(tmp_path: Path, capsys: Any) -> None:
+    """``--eval-episodes 1000000000`` reset the environment a billion times to collect the
+    standard protocol's start states (held in a list) before the first episode trained: a run
+    that never ended, then ran out of memory."""
+    _refused(["train", "--env", "symseed/BrakingCar-v0", "--algo", "q-learning", "--p-seed",
+              "0", "--episodes", "64", "--seed", "0", "--eval-episodes", "1000000000",
+              "--out", str(tmp_path / "run"), "--no-progress"], tmp_path, capsys,
+             "eval_episodes must be a whole number in 1..100,000 (the standard protocol's "
+             "episodes at every evaluation point), got 1000000000")

@@ -175,8 +175,10 @@ class RunConfig:
             raise UsageError(f"eval_every must be an integer >= 0, got {self.eval_every!r}")
         if self.eval_unit not in ("episodes", "steps"):
             raise UsageError(f"eval_unit must be 'episodes' or 'steps', got {self.eval_unit!r}")
-        if _not_int(self.eval_episodes) or self.eval_episodes <= 0:
-            raise UsageError(f"eval_episodes must be a positive integer, got {self.eval_episodes!r}")
+        if _not_int(self.eval_episodes) or not 0 < self.eval_episodes <= MAX_EVAL_EPISODES:
+            raise UsageError(f"eval_episodes must be a whole number in 1..{MAX_EVAL_EPISODES:,} "
+                             f"(the standard protocol's episodes at every evaluation point), got "
+                             f"{self.eval_episodes!r}")
         if _not_int(self.k) or self.k <= 0:
             raise UsageError(f"k (seeds per partition) must be a positive integer, got {self.k!r}")
         if self.noise is not None:
@@ -235,6 +237,9 @@ class RunConfig:
         return dataclasses.replace(self, **changes)
 
 
+#: most episodes of the standard evaluation protocol (its start states are held in memory and
+#: replayed at every evaluation point)
+MAX_EVAL_EPISODES = 100_000
 #: fields added after records were first written, left out of ``to_dict`` at these defaults
 LATER_FIELDS: dict[str, Any] = {"strategy": DEFAULT_STRATEGY, "strategy_options": {}}
 
