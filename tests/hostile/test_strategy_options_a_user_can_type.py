@@ -78,3 +78,29 @@ def test_a_config_file_with_them_is_one_line(kstep: Path, tmp_path: Path, capsys
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and str(cfg) in err[0] and "r_min 1.0 above r_max 0.0" in err[0], err
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize(("fields", "says"), [
+    ({"strategy": "frsh"}, "unknown strategy 'frsh'"),
+    ({"strategy": "k-step", "strategy_options": {"expand_at": 2}}, "expand_at"),
+    ({"strategy": "fresh", "strategy_options": {"bogus": 1}}, "unknown strategy option 'bogus'"),
+    ({"strategy": "fresh", "strategy_options": [1]}, "strategy_options must be a mapping"),
+])
+def test_a_typo_is_refused_at_zero_percent_too(fields: dict[str, Any], says: str,
+                                               tmp_path: Path, capsys: Any) -> None:
+    """At 0% the strategy is dropped (no seed is drawn), and with it every check of it: a config
+    file's ``strategy: frsh`` or a sweep entry's ``expand_at: 2`` at ``p_seeds: [0.0]`` ran with
+    exit 0."""
+    from symseed.agents.config import RunConfig
+
+    with pytest.raises(UsageError, match=says):
+        RunConfig.from_dict({"env_id": BRAKING, "algo": "q-learning", "p_seed": 0.0,
+                             "episodes": 64, **fields})
+    cfg = tmp_path / "c.json"
+    cfg.write_text(json.dumps({"env_id": BRAKING, "algo": "q-learning", "p_seed": 0.0,
+                               "episodes": 64, **fields}))
+    assert main(["train", "--config", str(cfg), "--out", str(tmp_path / "run"),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says in err[0], err
+    assert not (tmp_path / "run").exists()

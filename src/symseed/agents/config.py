@@ -141,6 +141,7 @@ class RunConfig:
         if self.impl is None and self.algo in ALGOS:
             object.__setattr__(self, "impl", default_impl(self.algo))
         if isinstance(self.p_seed, numbers.Real) and self.p_seed == 0:
+            parse_strategy(self.strategy, self.strategy_options)  # a typo is refused at 0% too
             object.__setattr__(self, "strategy", DEFAULT_STRATEGY)
             object.__setattr__(self, "strategy_options", {})
         self.validate()
