@@ -7,6 +7,7 @@ environment reached is now written as it is (still checked for shape and finiten
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from pathlib import Path
 from typing import Any
@@ -39,3 +40,19 @@ def test_a_reached_state_past_the_bounds_is_written_as_it_is() -> None:
         set_state(env, [0.0, 0.0, 0.0, math.nan], bounds=False)
     with pytest.raises(EnvStateError, match="must have 4 values"):
         set_state(env, [0.0, 0.0, 0.0], bounds=False)
+
+
+@pytest.mark.skipif(importlib.util.find_spec("rejax") is None, reason="needs the [jax] extra")
+def test_the_jax_ports_take_gymnasiums_time_limit() -> None:
+    """``--impl jax --env-kwarg max_episode_steps=50`` (what every other learner takes) was
+    refused with "unknown environment arguments ['max_episode_steps'] for the JAX port (known:
+    max_steps_in_episode)", and ``max_steps_in_episode=50`` by ``gymnasium.make``: no time
+    limit could be set on the JAX learners. The port now reads Gymnasium's name."""
+    from symseed.agents.jax.ports import make_port
+    from symseed.errors import UsageError
+
+    assert make_port("Pendulum-v1", {"max_episode_steps": 7}).max_steps == 7
+    assert make_port("Pendulum-v1").max_steps == 200
+    for bad in (0, 2.5, "abc", True):
+        with pytest.raises(UsageError, match="max_episode_steps must be a whole number >= 1"):
+            make_port("Pendulum-v1", {"max_episode_steps": bad})

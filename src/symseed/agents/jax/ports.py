@@ -71,7 +71,14 @@ def make_port(env_id: str, env_kwargs: dict[str, Any] | None = None) -> Port:
     if env_id not in jax_envs.PORTED_IDS:
         raise UsageError(f"impl 'jax': {env_id} has no JAX port (ported: "
                          f"{', '.join(jax_envs.PORTED_IDS)}); use impl 'sb3'")
-    env, params = jax_envs.make(env_id, **dict(env_kwargs or {}))
+    kwargs = dict(env_kwargs or {})
+    if "max_episode_steps" in kwargs:  # gymnasium.make's time limit, the port's params field
+        limit = kwargs.pop("max_episode_steps")
+        if isinstance(limit, bool) or not isinstance(limit, int) or limit < 1:
+            raise UsageError(f"impl 'jax': env_kwargs max_episode_steps must be a whole number "
+                             f">= 1, got {limit!r}")
+        kwargs["max_steps_in_episode"] = limit
+    env, params = jax_envs.make(env_id, **kwargs)
     d = len(state_spec(env_id).names)
 
     def base_params(p: Any, base_code: int) -> Any:
