@@ -156,3 +156,23 @@ def test_report_lists_the_commits_when_runs_come_from_several(tmp_path: Path,
     assert main(["report", str(single), "--out", str(tmp_path / "rep1")]) == 0
     capsys.readouterr()
     assert "all 1 runs were made at commit" in (tmp_path / "rep1" / "report.md").read_text()
+
+
+def test_an_edited_sweep_of_the_same_name_says_where_it_differs(tmp_path: Path,
+                                                                capsys: Any) -> None:
+    """A sweep file edited after its first start (a strategy option changed) was refused as
+    "the results of another sweep (lk)", naming the very sweep being run: now the line says
+    where its sweep.yaml and the file differ."""
+    out = tmp_path / "out"
+    sweep = _sweep()
+    assert _experiment(_write(tmp_path, sweep), out, capsys)[0] == 0
+    sweep["grid"][0]["strategy"] = "fresh"
+    sweep["grid"][0]["p_seeds"] = [0.5]
+    code, err = _experiment(_write(tmp_path, sweep, "edited.yaml"), out, capsys)
+    assert code == 2 and err == [
+        f"symseed: error: --out {str(out)!r} holds the results of another sweep (lk as its "
+        "sweep.yaml defines it, which differs from this file at grid[0].p_seeds); choose another "
+        "--out or delete it"], err
+    code, err = _experiment(_write(tmp_path, _sweep("other"), "other.yaml"), out, capsys)
+    assert code == 2 and err == [f"symseed: error: --out {str(out)!r} holds the results of "
+                                 "another sweep (lk); choose another --out or delete it"], err

@@ -115,11 +115,14 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
             existing = load_yaml(read_text(sweep_file))
         except (OSError, ValueError):
             existing = None
-        if existing != yaml.safe_load(sweep.to_yaml()):
-            raise UsageError(
-                f"--out {str(out)!r} holds the results of another sweep "
-                f"({(existing or {}).get('name', '?') if isinstance(existing, dict) else '?'}); "
-                "choose another --out or delete it")
+        mine = yaml.safe_load(sweep.to_yaml())
+        if existing != mine:
+            name = existing.get("name", "?") if isinstance(existing, dict) else "?"
+            where = _first_difference(existing, mine) if name == sweep.name else None
+            what = f"({name})" if where is None else \
+                f"({name} as its sweep.yaml defines it, which differs from this file at {where})"
+            raise UsageError(f"--out {str(out)!r} holds the results of another sweep {what}; "
+                             "choose another --out or delete it")
     for spec in specs:
         f = run_dir(out, spec) / RUN_FILE
         if f.is_file():
@@ -134,6 +137,21 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
             raise UsageError(f"{str(r)!r} holds a run with another configuration than this "
                              "sweep's; choose another --records or delete it")
     return out, specs
+
+
+def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
+    """The first key path (``grid[3].strategy_options``) at which two plain documents differ."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in [*a, *(k for k in b if k not in a)]:
+            if a.get(k) != b.get(k):
+                return _first_difference(a.get(k), b.get(k), f"{where}.{k}" if where else str(k))
+        return None
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for i, (x, y) in enumerate(zip(a, b)):
+            if x != y:
+                return _first_difference(x, y, f"{where}[{i}]")
+        return None
+    return where if a != b else None
 
 
 def _check_writable(path: Path, flag: str) -> None:
