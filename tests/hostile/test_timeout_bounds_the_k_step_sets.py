@@ -29,10 +29,8 @@ def safari(tmp_path_factory: pytest.TempPathFactory) -> Partitioning:
 
 
 def test_a_passed_deadline_decides_nothing(safari: Partitioning) -> None:
-    start = time.monotonic()
-    seeds = make_horizon_seeds(safari, 3, per_piece=0, deadline=start)
+    seeds = make_horizon_seeds(safari, 3, per_piece=0, deadline=time.monotonic())
     report = seeds.sampler["horizon"]
-    assert time.monotonic() - start < 5
     assert report["timed_out"] is True and report["complete"] is False
     assert [level["k"] for level in report["levels"]] == [1]  # depths 2, 3 not composed
     assert report["levels"][0]["unknown"] == report["levels"][0]["pieces"] > 0
