@@ -14,7 +14,7 @@ from symseed.engine.signals import EngineSignal, PathTooDeep, Unsupported
 _PKG_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 #: frames in these files are the engine's own, not the user's
 _ENGINE_PARTS = tuple(os.path.join(_PKG_DIR, p) for p in ("engine", "solvers", "targets.py",
-                                                           "partitioning.py", "cli.py"))
+                                                           "partitioning", "cli.py"))
 _NUMPY_MARK = os.sep + "numpy" + os.sep
 
 

@@ -258,12 +258,11 @@ def _code_fingerprint() -> str:
     so that a changed engine never serves a seed set computed by another one."""
     root = Path(__file__).resolve().parent.parent
     h = hashlib.sha256()
-    for sub in ("engine", "solvers", "seeding"):
+    for sub in ("engine", "solvers", "seeding", "partitioning"):
         for f in sorted((root / sub).rglob("*.py")):
             h.update(f.relative_to(root).as_posix().encode())
             h.update(f.read_bytes())
-    for name in ("partitioning.py", "targets.py"):
-        h.update((root / name).read_bytes())
+    h.update((root / "targets.py").read_bytes())
     return h.hexdigest()[:16]
 
 

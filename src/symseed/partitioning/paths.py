@@ -1,0 +1,179 @@
+"""What a partitioning is made of: its partitions (feasible paths), the paths left unknown,
+and the counters of the analysis; each as its JSON."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from symseed.core import terms as T
+from symseed.engine.concolic import Key
+from symseed.engine.raises import Raised
+
+SCHEMA = "symseed.partitioning/1"
+#: the values of ``stats.mode``: how the paths were found
+MODES_RUN = ("symbolic", "enumerated")
+#: how to get a good partitioning file, at the end of every reading error
+REWRITE_HINT = "write it again with `symseed partition ... --json FILE`"
+
+
+class FrozenDict(dict[str, Any]):
+    """A dict that refuses changes (results are immutable), still picklable and JSON-able."""
+
+    def _refuse(self, *args: Any, **kwargs: Any) -> None:
+        raise TypeError("symseed results are immutable")
+
+    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _refuse  # type: ignore[assignment]
+
+    def __reduce__(self) -> tuple[type[FrozenDict], tuple[dict[str, Any]]]:
+        return (FrozenDict, (dict(self),))
+
+    def __hash__(self) -> int:  # type: ignore[override]
+        return hash(tuple(sorted(self.items(), key=repr)))
+
+
+@dataclass(frozen=True)
+class Partition:
+    """One feasible path of the step function: its condition, a witness on it, what it returns."""
+
+    id: int
+    action: Mapping[str, Any]
+    literals: tuple[T.Term, ...] = field(repr=False)
+    status: str  # "sat" | "delta-sat"
+    delta: float
+    witness: Mapping[str, Any]
+    returns: Any
+    path: Key = field(repr=False)
+    #: read from a file: its ``condition`` text (the terms' own text may name shared subterms
+    #: differently); None when computed
+    text: str | None = field(default=None, repr=False, compare=False)
+    #: what the step raises on this path, in the target's code (None: it returns ``returns``;
+    #: a raising path returns None)
+    raises: Raised | None = None
+
+    @property
+    def condition(self) -> str:
+        """The path condition as readable infix text (``true`` for a path without decisions)."""
+        if self.text is not None:
+            return self.text
+        if not self.literals:
+            return "true"
+        return " && ".join(_infix_lit(l) for l in self.literals)
+
+    @property
+    def smtlib(self) -> str:
+        return T.to_smtlib(T.conjunction(list(self.literals)))
+
+    def state(self, names: Sequence[str]) -> tuple[Any, ...]:
+        return tuple(self.witness[n] for n in names)
+
+    def to_json(self, names: dict[int, str] | None = None) -> dict[str, Any]:
+        """``names``: shared subterms printed by name in ``condition`` (the document's
+        ``definitions``); ``smtlib`` is self-contained (define-fun for its shared subterms)."""
+        out = {"id": self.id, "action": dict(self.action),
+               "condition": _condition(self.literals, names), "smtlib": self.smtlib,
+               "status": self.status, "delta": self.delta, "witness": dict(self.witness),
+               "returns": jsonable(self.returns)}
+        if self.raises is not None:
+            out["raises"] = self.raises.to_json()
+        return out
+
+
+@dataclass(frozen=True)
+class UnknownPath:
+    """A path condition that could be neither solved nor proved infeasible: its subtree is
+    unexplored."""
+
+    action: Mapping[str, Any]
+    literals: tuple[T.Term, ...] = field(repr=False)
+    reason: str
+    path: Key = field(repr=False)
+    #: values of enumerated state variables (list-valued state specs) on this subtree
+    fixed_state: Mapping[str, Any] = field(default_factory=dict)
+    #: read from a file: its ``condition`` text (a file has no terms of an unknown path); None
+    #: when computed
+    text: str | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def condition(self) -> str:
+        if self.text is not None:
+            return self.text
+        return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
+
+    def to_json(self, names: dict[int, str] | None = None) -> dict[str, Any]:
+        out = {"action": dict(self.action), "condition": _condition(self.literals, names),
+               "reason": self.reason}
+        if self.fixed_state:
+            out["state"] = dict(self.fixed_state)
+        return out
+
+
+@dataclass(frozen=True)
+class Stats:
+    paths: int
+    solver_calls: int
+    seconds: float
+    runs: int = 0
+    numeric_searches: int = 0
+    cvc5_calls: int = 0
+    solver_kills: int = 0
+    #: with ``Options(assume_real_arithmetic=True)`` only: branches infeasible over the reals
+    #: whose float64 infeasibility is not proven, counted as infeasible (by default they are
+    #: searched for a float64 witness and otherwise listed under unknown)
+    rounding_unverified: int = 0
+    #: witnesses whose replay the deadline (timeout) interrupted: their path and returns come
+    #: from the run that found them
+    unvalidated: int = 0
+    #: branch-and-prune searches (large transcendental or rounded conditions, before z3) and
+    #: the branches they proved infeasible (every box pruned)
+    interval_searches: int = 0
+    interval_refuted: int = 0
+    #: how the paths were found: "symbolic" (branch after branch reached or refuted) or
+    #: "enumerated" (every input of a small integer box run or placed on its path:
+    #: :mod:`symseed.engine.enumeration`), and how many inputs that pass covered
+    mode: str = "symbolic"
+    enumerated_inputs: int = 0
+
+    def to_json(self) -> dict[str, Any]:
+        return {"paths": self.paths, "solver_calls": self.solver_calls,
+                "seconds": round(self.seconds, 4), "runs": self.runs,
+                "numeric_searches": self.numeric_searches, "cvc5_calls": self.cvc5_calls,
+                "solver_kills": self.solver_kills, "rounding_unverified": self.rounding_unverified,
+                "unvalidated": self.unvalidated, "interval_searches": self.interval_searches,
+                "interval_refuted": self.interval_refuted, "mode": self.mode,
+                "enumerated_inputs": self.enumerated_inputs}
+
+
+def _condition(lits: Sequence[T.Term], names: dict[int, str] | None) -> str:
+    if not lits:
+        return "true"
+    return " && ".join(_infix_lit(l, names) for l in lits)
+
+
+def _infix_lit(t: T.Term, names: dict[int, str] | None = None) -> str:
+    s = T.to_infix(t, names)
+    return f"({s})" if t.op == "or" else s
+
+
+def jsonable(x: Any) -> Any:
+    """Returns as JSON: numbers and bools as themselves, tuples/lists/arrays as lists, other
+    objects as their repr."""
+    if x is None or isinstance(x, (bool, str)):
+        return x
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        f = float(x)
+        return f if math.isfinite(f) else repr(f)
+    if isinstance(x, np.ndarray):
+        return [jsonable(e) for e in x.tolist()] if x.ndim > 0 else jsonable(x.item())
+    if isinstance(x, (tuple, list)):
+        return [jsonable(e) for e in x]
+    return repr(x)
+
