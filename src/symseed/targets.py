@@ -194,21 +194,10 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     or numpy arrays of ints or floats): see :mod:`symseed.envs.attributes`. Random draws of the
     step (``env.np_random``) are inputs (:mod:`symseed.engine.libimpl.randomlib`).
     """
-    import gymnasium as gym
-    from gymnasium import spaces
-
     from symseed.engine.libimpl.randomlib import SymbolicGenerator
     from symseed.envs import attributes
 
-    kwargs = dict(env_kwargs or {})
-    creator = _creator(gym, env_id)
-    _check_env_kwargs(env_id, creator, kwargs)
-    env = _make(gym, env_id, kwargs)
-    implied = {k: v for k, v in getattr(type(env.unwrapped), "PARTITION_KWARGS", {}).items()
-               if k not in kwargs}
-    if implied:
-        kwargs.update(implied)
-        env = _make(gym, env_id, kwargs)
+    env, implied = _made_env(env_id, dict(env_kwargs or {}))
     u = env.unwrapped
     try:
         u.reset(seed=0)
@@ -224,23 +213,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     n = len(state)
 
     space = u.action_space
-    if isinstance(space, spaces.Discrete):
-        default_action: list[Var] = [Var("a", "int", values=tuple(int(space.start) + k for k in range(int(space.n))))]
-        discrete = True
-    elif isinstance(space, spaces.Box) and len(space.shape) == 1:
-        k = space.shape[0]
-        anames = ["u"] if k == 1 else [f"u{j}" for j in range(k)]
-        default_action = [Var(nm, "real", float(space.low[j]), float(space.high[j])) for j, nm in enumerate(anames)]
-        discrete = False
-    else:
-        raise TargetError(f"{env_id!r}: action space {space} is not supported (Discrete or 1-d Box)")
-    aover = {v.name: v for v in action_overrides}
-    bad = [k for k in aover if k not in {v.name for v in default_action}]
-    if bad:
-        raise UsageError(f"--action names {bad[0]!r}, which is not an action variable of {env_id!r} "
-                         f"(its action variables: {', '.join(v.name for v in default_action)})")
-    action = tuple(aover.get(v.name, v) for v in default_action)
-
+    action, discrete = _action_vars(env_id, space, action_overrides)
     narrow = _narrow_float(space.dtype) if not discrete else None
     template = copy.deepcopy(u)
     template._np_random = SymbolicGenerator(env_id)
@@ -266,15 +239,59 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         out = e.step(a)
         return out, layout.read(e)
 
-    mods = []
-    for cls in type(u).__mro__:
-        m = sys.modules.get(cls.__module__)
-        if m is not None and m.__dict__ not in mods:
-            mods.append(m.__dict__)
     ref = TargetRef("env", env_id, tuple(implied.items()),
                     tuple(layout.attrs) if state_attrs is not None else None)
-    return Target(ref.label, call, mods, tuple(state), action, verify=fresh.verify,
-                  transition=transition)
+    return Target(ref.label, call, _module_dicts(type(u)), tuple(state), action,
+                  verify=fresh.verify, transition=transition)
+
+
+def _made_env(env_id: str, kwargs: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
+    """``gym.make(env_id, **kwargs)`` with the keyword arguments its class implies for a
+    partitioning (``PARTITION_KWARGS``, where not given), and those it implied."""
+    import gymnasium as gym
+
+    creator = _creator(gym, env_id)
+    _check_env_kwargs(env_id, creator, kwargs)
+    env = _make(gym, env_id, kwargs)
+    implied = {k: v for k, v in getattr(type(env.unwrapped), "PARTITION_KWARGS", {}).items()
+               if k not in kwargs}
+    if implied:
+        kwargs.update(implied)
+        env = _make(gym, env_id, kwargs)
+    return env, implied
+
+
+def _action_vars(env_id: str, space: Any, overrides: Sequence[Var]) -> tuple[tuple[Var, ...], bool]:
+    """The action variables of a Discrete or 1-d Box action space, as ``--action`` overrides
+    them, and whether the space is discrete."""
+    from gymnasium import spaces
+
+    if isinstance(space, spaces.Discrete):
+        default_action: list[Var] = [Var("a", "int", values=tuple(int(space.start) + k for k in range(int(space.n))))]
+        discrete = True
+    elif isinstance(space, spaces.Box) and len(space.shape) == 1:
+        k = space.shape[0]
+        anames = ["u"] if k == 1 else [f"u{j}" for j in range(k)]
+        default_action = [Var(nm, "real", float(space.low[j]), float(space.high[j])) for j, nm in enumerate(anames)]
+        discrete = False
+    else:
+        raise TargetError(f"{env_id!r}: action space {space} is not supported (Discrete or 1-d Box)")
+    aover = {v.name: v for v in overrides}
+    bad = [k for k in aover if k not in {v.name for v in default_action}]
+    if bad:
+        raise UsageError(f"--action names {bad[0]!r}, which is not an action variable of {env_id!r} "
+                         f"(its action variables: {', '.join(v.name for v in default_action)})")
+    return tuple(aover.get(v.name, v) for v in default_action), discrete
+
+
+def _module_dicts(cls: type) -> list[dict[str, Any]]:
+    """The globals of the modules that define ``cls`` and its bases (the step's code runs there)."""
+    mods: list[dict[str, Any]] = []
+    for c in cls.__mro__:
+        m = sys.modules.get(c.__module__)
+        if m is not None and m.__dict__ not in mods:
+            mods.append(m.__dict__)
+    return mods
 
 
 def _creator(gym: Any, env_id: str) -> Callable[..., Any] | None:
