@@ -435,91 +435,101 @@ class _Centered:
                                   "_float_err": _float_err}
 
     def build(self) -> Callable[..., Any]:
-        out = self.lines
         for n in self.order:
-            i, op = n.id, n.op
-            kids = list(n.children())
-            # natural range A, centre C, slope S (V x B), remainder R
-            if op == "const":
-                v = n.value
-                f = float(v)
-                exact = isinstance(v, bool) or Fraction(f) == v
-                lo, hi = (f, f) if exact else (-math.inf, math.inf)
-                self.g[f"K{i}"] = (lo, hi)
-                out.append(f"    AL{i} = K{i}[0] * ones; AH{i} = K{i}[1] * ones; CL{i} = AL{i}; CH{i} = AH{i}")
-                out.append(f"    SL{i} = zs; SH{i} = zs; RL{i} = 0 * ones; RH{i} = 0 * ones")
-                continue
-            if op == "var" and n.args[0] in self.index:
-                j = self.index[n.args[0]]
-                out.append(f"    AL{i} = VL[{j}]; AH{i} = VH[{j}]; CL{i} = M[{j}]; CH{i} = M[{j}]")
-                out.append(f"    SL{i} = zs.copy(); SL{i}[{j}] = 1.0; SH{i} = SL{i}; RL{i} = 0 * ones; RH{i} = 0 * ones")
-                continue
-            # n itself stands in for a missing child: only the no-slope branch runs without one
-            a = kids[0] if kids else n
-            b = kids[1] if len(kids) > 1 else n
-            if op in ("add", "sub"):
-                form = f"I[{op!r}]"
-                out.append(f"    AL{i}, AH{i} = {form}(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
-                out.append(f"    CL{i}, CH{i} = {form}(CL{a.id}, CH{a.id}, CL{b.id}, CH{b.id})")
-                out.append(f"    SL{i}, SH{i} = {form}(SL{a.id}, SH{a.id}, SL{b.id}, SH{b.id})")
-                out.append(f"    RL{i}, RH{i} = {form}(RL{a.id}, RH{a.id}, RL{b.id}, RH{b.id})")
-            elif op == "neg":
-                out.append(f"    AL{i}, AH{i} = -AH{a.id}, -AL{a.id}; CL{i}, CH{i} = -CH{a.id}, -CL{a.id}")
-                out.append(f"    SL{i}, SH{i} = -SH{a.id}, -SL{a.id}; RL{i}, RH{i} = -RH{a.id}, -RL{a.id}")
-            elif op == "to_real":
-                out.append(f"    AL{i}, AH{i}, CL{i}, CH{i} = AL{a.id}, AH{a.id}, CL{a.id}, CH{a.id}")
-                out.append(f"    SL{i}, SH{i}, RL{i}, RH{i} = SL{a.id}, SH{a.id}, RL{a.id}, RH{a.id}")
-            elif op == "mul":
-                # a*b = ca*cb + (ca*Sb + Sa*B) dx + ca*Rb + Ra*B
-                out.append(f"    AL{i}, AH{i} = E.i_mul(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
-                out.append(f"    CL{i}, CH{i} = E.i_mul(CL{a.id}, CH{a.id}, CL{b.id}, CH{b.id})")
-                out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, SL{b.id}, SH{b.id}); _2 = E.i_mul(SL{a.id}, SH{a.id}, AL{b.id}, AH{b.id})")
-                out.append(f"    SL{i}, SH{i} = E.i_add(*_1, *_2)")
-                out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, RL{b.id}, RH{b.id}); _2 = E.i_mul(RL{a.id}, RH{a.id}, AL{b.id}, AH{b.id})")
-                out.append(f"    RL{i}, RH{i} = E.i_add(*_1, *_2)")
-            elif op == "div":
-                # 1/b by its slope -1/b^2, then the product rule
-                out.append(f"    IAL, IAH = E.i_div(ones, ones, AL{b.id}, AH{b.id}); ICL, ICH = E.i_div(ones, ones, CL{b.id}, CH{b.id})")
-                out.append(f"    _hl, _hh = np.minimum(AL{b.id}, CL{b.id}), np.maximum(AH{b.id}, CH{b.id})")
-                out.append("    _dl, _dh = E.i_mul(_hl, _hh, _hl, _hh); _dl, _dh = E.i_div(-ones, -ones, _dl, _dh)")
-                out.append(f"    ISL, ISH = E.i_mul(_dl, _dh, SL{b.id}, SH{b.id}); IRL, IRH = E.i_mul(_dl, _dh, RL{b.id}, RH{b.id})")
-                out.append(f"    AL{i}, AH{i} = E.i_div(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
-                out.append(f"    CL{i}, CH{i} = E.i_mul(CL{a.id}, CH{a.id}, ICL, ICH)")
-                out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, ISL, ISH); _2 = E.i_mul(SL{a.id}, SH{a.id}, IAL, IAH)")
-                out.append(f"    SL{i}, SH{i} = E.i_add(*_1, *_2)")
-                out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, IRL, IRH); _2 = E.i_mul(RL{a.id}, RH{a.id}, IAL, IAH)")
-                out.append(f"    RL{i}, RH{i} = E.i_add(*_1, *_2)")
-            elif op in ("cos", "sin", "exp", "sqrt", "pow"):
-                extra = int(n.args[1].value) if op == "pow" else 0
-                out.append(f"    (AL{i}, AH{i}, CL{i}, CH{i}, SL{i}, SH{i}, RL{i}, RH{i}) = _unary_slope("
-                           f"{op!r}, {extra}, AL{a.id}, AH{a.id}, CL{a.id}, CH{a.id}, SL{a.id}, SH{a.id}, RL{a.id}, RH{a.id})")
-            elif op in T.ROUNDING:
-                widen = a.op in T.TRANSCENDENTAL
-                out.append(f"    AL{i}, AH{i} = R[{op!r}][0](AL{a.id}, AH{a.id}, {widen})")
-                out.append(f"    CL{i}, CH{i}, SL{i}, SH{i} = CL{a.id}, CH{a.id}, SL{a.id}, SH{a.id}")
-                out.append(f"    RL{i}, RH{i} = _round_err({op!r}, {widen}, AL{a.id}, AH{a.id}, RL{a.id}, RH{a.id})")
-            else:  # no slope: the whole range as remainder around the centre of the range
-                out.append(f"    AL{i} = -INF * ones; AH{i} = INF * ones; CL{i} = 0 * ones; CH{i} = 0 * ones")
-                out.append(f"    SL{i} = zs; SH{i} = zs; RL{i} = -INF * ones; RH{i} = INF * ones")
-            if op in ("add", "sub", "mul", "div", "cos", "sin", "exp", "sqrt", "pow"):
-                # the program rounds this result (float64; libm within a few ulps): the slope
-                # form follows exact values, so the rounding error joins the remainder
-                k = 1 if op in ("add", "sub", "mul", "div") else 8
-                out.append(f"    RL{i}, RH{i} = _float_err({k}, AL{i}, AH{i}, RL{i}, RH{i})")
+            self._node(n)
         for l in self.lits:
-            x, y = l.args
-            for t in (x, y):
-                out.append(f"    _l, _h = _slope_sum(CL{t.id}, CH{t.id}, SL{t.id}, SH{t.id}, RL{t.id}, RH{t.id}, DL, DH)")
-                out.append(f"    GL{t.id} = np.maximum(_l, AL{t.id}); GH{t.id} = np.minimum(_h, AH{t.id})")
-            al, ah, bl, bh = f"GL{x.id}", f"GH{x.id}", f"GL{y.id}", f"GH{y.id}"
-            cond = {"lt": f"{al} < {bh}", "le": f"{al} <= {bh}", "gt": f"{ah} > {bl}",
-                    "ge": f"{ah} >= {bl}", "eq": f"({al} <= {bh}) & ({bl} <= {ah})",
-                    "ne": "ones.astype(bool)"}[l.op]
-            out.append(f"    alive &= ({cond}) | np.isnan({al}) | np.isnan({bl})")
-        out.append("    return alive")
-        exec(compile("\n".join(out), "<icp centred form>", "exec"), self.g)  # noqa: S102
+            self._literal(l)
+        self.lines.append("    return alive")
+        exec(compile("\n".join(self.lines), "<icp centred form>", "exec"), self.g)  # noqa: S102
         centered: Callable[..., Any] = self.g["_centered"]
         return centered
+
+    def _node(self, n: T.Term) -> None:
+        """The lines of node ``n``: its natural range A, centre C, slope S (V x B) and
+        remainder R."""
+        out = self.lines
+        i, op = n.id, n.op
+        kids = list(n.children())
+        if op == "const":
+            v = n.value
+            f = float(v)
+            exact = isinstance(v, bool) or Fraction(f) == v
+            lo, hi = (f, f) if exact else (-math.inf, math.inf)
+            self.g[f"K{i}"] = (lo, hi)
+            out.append(f"    AL{i} = K{i}[0] * ones; AH{i} = K{i}[1] * ones; CL{i} = AL{i}; CH{i} = AH{i}")
+            out.append(f"    SL{i} = zs; SH{i} = zs; RL{i} = 0 * ones; RH{i} = 0 * ones")
+            return
+        if op == "var" and n.args[0] in self.index:
+            j = self.index[n.args[0]]
+            out.append(f"    AL{i} = VL[{j}]; AH{i} = VH[{j}]; CL{i} = M[{j}]; CH{i} = M[{j}]")
+            out.append(f"    SL{i} = zs.copy(); SL{i}[{j}] = 1.0; SH{i} = SL{i}; RL{i} = 0 * ones; RH{i} = 0 * ones")
+            return
+        # n itself stands in for a missing child: only the no-slope branch runs without one
+        a = kids[0] if kids else n
+        b = kids[1] if len(kids) > 1 else n
+        if op in ("add", "sub"):
+            form = f"I[{op!r}]"
+            out.append(f"    AL{i}, AH{i} = {form}(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
+            out.append(f"    CL{i}, CH{i} = {form}(CL{a.id}, CH{a.id}, CL{b.id}, CH{b.id})")
+            out.append(f"    SL{i}, SH{i} = {form}(SL{a.id}, SH{a.id}, SL{b.id}, SH{b.id})")
+            out.append(f"    RL{i}, RH{i} = {form}(RL{a.id}, RH{a.id}, RL{b.id}, RH{b.id})")
+        elif op == "neg":
+            out.append(f"    AL{i}, AH{i} = -AH{a.id}, -AL{a.id}; CL{i}, CH{i} = -CH{a.id}, -CL{a.id}")
+            out.append(f"    SL{i}, SH{i} = -SH{a.id}, -SL{a.id}; RL{i}, RH{i} = -RH{a.id}, -RL{a.id}")
+        elif op == "to_real":
+            out.append(f"    AL{i}, AH{i}, CL{i}, CH{i} = AL{a.id}, AH{a.id}, CL{a.id}, CH{a.id}")
+            out.append(f"    SL{i}, SH{i}, RL{i}, RH{i} = SL{a.id}, SH{a.id}, RL{a.id}, RH{a.id}")
+        elif op == "mul":
+            # a*b = ca*cb + (ca*Sb + Sa*B) dx + ca*Rb + Ra*B
+            out.append(f"    AL{i}, AH{i} = E.i_mul(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
+            out.append(f"    CL{i}, CH{i} = E.i_mul(CL{a.id}, CH{a.id}, CL{b.id}, CH{b.id})")
+            out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, SL{b.id}, SH{b.id}); _2 = E.i_mul(SL{a.id}, SH{a.id}, AL{b.id}, AH{b.id})")
+            out.append(f"    SL{i}, SH{i} = E.i_add(*_1, *_2)")
+            out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, RL{b.id}, RH{b.id}); _2 = E.i_mul(RL{a.id}, RH{a.id}, AL{b.id}, AH{b.id})")
+            out.append(f"    RL{i}, RH{i} = E.i_add(*_1, *_2)")
+        elif op == "div":
+            # 1/b by its slope -1/b^2, then the product rule
+            out.append(f"    IAL, IAH = E.i_div(ones, ones, AL{b.id}, AH{b.id}); ICL, ICH = E.i_div(ones, ones, CL{b.id}, CH{b.id})")
+            out.append(f"    _hl, _hh = np.minimum(AL{b.id}, CL{b.id}), np.maximum(AH{b.id}, CH{b.id})")
+            out.append("    _dl, _dh = E.i_mul(_hl, _hh, _hl, _hh); _dl, _dh = E.i_div(-ones, -ones, _dl, _dh)")
+            out.append(f"    ISL, ISH = E.i_mul(_dl, _dh, SL{b.id}, SH{b.id}); IRL, IRH = E.i_mul(_dl, _dh, RL{b.id}, RH{b.id})")
+            out.append(f"    AL{i}, AH{i} = E.i_div(AL{a.id}, AH{a.id}, AL{b.id}, AH{b.id})")
+            out.append(f"    CL{i}, CH{i} = E.i_mul(CL{a.id}, CH{a.id}, ICL, ICH)")
+            out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, ISL, ISH); _2 = E.i_mul(SL{a.id}, SH{a.id}, IAL, IAH)")
+            out.append(f"    SL{i}, SH{i} = E.i_add(*_1, *_2)")
+            out.append(f"    _1 = E.i_mul(CL{a.id}, CH{a.id}, IRL, IRH); _2 = E.i_mul(RL{a.id}, RH{a.id}, IAL, IAH)")
+            out.append(f"    RL{i}, RH{i} = E.i_add(*_1, *_2)")
+        elif op in ("cos", "sin", "exp", "sqrt", "pow"):
+            extra = int(n.args[1].value) if op == "pow" else 0
+            out.append(f"    (AL{i}, AH{i}, CL{i}, CH{i}, SL{i}, SH{i}, RL{i}, RH{i}) = _unary_slope("
+                       f"{op!r}, {extra}, AL{a.id}, AH{a.id}, CL{a.id}, CH{a.id}, SL{a.id}, SH{a.id}, RL{a.id}, RH{a.id})")
+        elif op in T.ROUNDING:
+            widen = a.op in T.TRANSCENDENTAL
+            out.append(f"    AL{i}, AH{i} = R[{op!r}][0](AL{a.id}, AH{a.id}, {widen})")
+            out.append(f"    CL{i}, CH{i}, SL{i}, SH{i} = CL{a.id}, CH{a.id}, SL{a.id}, SH{a.id}")
+            out.append(f"    RL{i}, RH{i} = _round_err({op!r}, {widen}, AL{a.id}, AH{a.id}, RL{a.id}, RH{a.id})")
+        else:  # no slope: the whole range as remainder around the centre of the range
+            out.append(f"    AL{i} = -INF * ones; AH{i} = INF * ones; CL{i} = 0 * ones; CH{i} = 0 * ones")
+            out.append(f"    SL{i} = zs; SH{i} = zs; RL{i} = -INF * ones; RH{i} = INF * ones")
+        if op in ("add", "sub", "mul", "div", "cos", "sin", "exp", "sqrt", "pow"):
+            # the program rounds this result (float64; libm within a few ulps): the slope
+            # form follows exact values, so the rounding error joins the remainder
+            k = 1 if op in ("add", "sub", "mul", "div") else 8
+            out.append(f"    RL{i}, RH{i} = _float_err({k}, AL{i}, AH{i}, RL{i}, RH{i})")
+
+    def _literal(self, l: T.Term) -> None:
+        """The lines that prune the boxes where literal ``l`` fails on the centred forms of its
+        arguments (met with their natural ranges)."""
+        out = self.lines
+        x, y = l.args
+        for t in (x, y):
+            out.append(f"    _l, _h = _slope_sum(CL{t.id}, CH{t.id}, SL{t.id}, SH{t.id}, RL{t.id}, RH{t.id}, DL, DH)")
+            out.append(f"    GL{t.id} = np.maximum(_l, AL{t.id}); GH{t.id} = np.minimum(_h, AH{t.id})")
+        al, ah, bl, bh = f"GL{x.id}", f"GH{x.id}", f"GL{y.id}", f"GH{y.id}"
+        cond = {"lt": f"{al} < {bh}", "le": f"{al} <= {bh}", "gt": f"{ah} > {bl}",
+                "ge": f"{ah} >= {bl}", "eq": f"({al} <= {bh}) & ({bl} <= {ah})",
+                "ne": "ones.astype(bool)"}[l.op]
+        out.append(f"    alive &= ({cond}) | np.isnan({al}) | np.isnan({bl})")
 
 
 def _slope_sum(cl: _Arr, ch: _Arr, sl: _Arr, sh: _Arr, rl: _Arr, rh: _Arr, dl: _Arr, dh: _Arr
