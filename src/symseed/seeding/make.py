@@ -160,40 +160,61 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
                  f"all {n} partitions of {part.target!r} raise")
         raise UsageError(f"{which}: nothing to seed from (include_raising / --include-raising "
                          "seeds them anyway)")
-    svars, avars = part.state, part.action
-    sym = [v for v in svars + avars if v.symbolic]
-    state_names = [v.name for v in svars]
-    sym_actions = [v.name for v in avars if v.symbolic]
     if replay is True:
         classifier: PathClassifier | None = part.classifier(load_target=True)
     elif replay is False:
         classifier = None
     else:
         classifier = replay
-
+    sampling = _Sampling(method, k, scale, seed, classifier,
+                         [v.name for v in part.state], [v.name for v in part.action if v.symbolic])
     seeds: list[Seed] = []
     counts = {"candidates": 0, "accepted": 0, "replay_mismatches": 0, "zero_measure": 0,
               "delta_sat": 0, "raising_excluded": len(part.partitions) - len(seeded)}
+    sym = [v for v in part.state + part.action if v.symbolic]
     for p in seeded:
-        pid = p.id
-        witness = dict(p.witness)
-        action_fixed = dict(p.action)
         delta = p.status == "delta-sat"
         counts["delta_sat"] += delta
-        seeds.append(_seed(pid, witness, state_names, sym_actions, "witness", delta))
+        seeds.append(sampling.seed_of(p.id, dict(p.witness), "witness", delta))
         region = region_of(part, p)
         if region.zero_measure:
             counts["zero_measure"] += 1
             continue
-        if not sym:
-            continue
+        if sym:
+            seeds += sampling.sampled(region, counts)
+    sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
+               "replayed": classifier is not None, "include_raising": bool(include_raising),
+               **counts}
+    if method == "walk":
+        sampler["steps"] = WALK_STEPS
+    return SeedSet(part, tuple(seeds), env_id or part.target_ref.env_id, sampler)
+
+
+@dataclass(frozen=True)
+class _Sampling:
+    """How :func:`make_seeds` samples the states of a partition and makes them seeds."""
+
+    method: str
+    k: int
+    scale: float | None
+    seed: int
+    classifier: PathClassifier | None
+    state_names: list[str]
+    sym_actions: list[str]
+
+    def sampled(self, region: Region, counts: dict[str, int]) -> list[Seed]:
+        """The states sampled in ``region`` other than its witness, each once, that replay to
+        its partition (every one when there is no classifier); ``counts`` counts them."""
+        pid = region.partition.id
+        action_fixed = dict(region.partition.action)
         box, accept, x0 = region.box, region.accept, region.witness
-        rng = np.random.default_rng([int(seed), pid, 0 if method == "noise" else 1])
-        if method == "noise":
-            cand, drawn = noise_sampler(x0, box, accept, k=k, scale=scale, rng=rng)  # type: ignore[arg-type]
+        rng = np.random.default_rng([int(self.seed), pid, 0 if self.method == "noise" else 1])
+        if self.method == "noise":
+            cand, drawn = noise_sampler(x0, box, accept, k=self.k, scale=self.scale, rng=rng)  # type: ignore[arg-type]
         else:
-            cand, drawn = walk_sampler(x0, box, accept, k=k, steps=WALK_STEPS, rng=rng)
+            cand, drawn = walk_sampler(x0, box, accept, k=self.k, steps=WALK_STEPS, rng=rng)
         counts["candidates"] += drawn
+        seeds: list[Seed] = []
         seen = {tuple(x0)}
         for row in cand:
             key = tuple(row)
@@ -202,16 +223,15 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
             seen.add(key)
             point = region.point(row)
             counts["accepted"] += 1
-            if classifier is not None and classifier.partition_id(point, action_fixed) != pid:
+            if self.classifier is not None and \
+                    self.classifier.partition_id(point, action_fixed) != pid:
                 counts["replay_mismatches"] += 1
                 continue
-            seeds.append(_seed(pid, point, state_names, sym_actions, method, False))
-    sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
-               "replayed": classifier is not None, "include_raising": bool(include_raising),
-               **counts}
-    if method == "walk":
-        sampler["steps"] = WALK_STEPS
-    return SeedSet(part, tuple(seeds), env_id or part.target_ref.env_id, sampler)
+            seeds.append(self.seed_of(pid, point, self.method, False))
+        return seeds
+
+    def seed_of(self, pid: int, point: Mapping[str, Any], origin: str, delta: bool) -> Seed:
+        return _seed(pid, point, self.state_names, self.sym_actions, origin, delta)
 
 
 def _seed(pid: int, point: Mapping[str, Any], state_names: list[str], sym_actions: list[str],

@@ -16,6 +16,7 @@ from __future__ import annotations
 import io
 import os
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -84,8 +85,41 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
         raise UsageError("the partitioning has no partitions: nothing to draw")
     svars, avars = part.state, part.action
     symbolic = {v.name: v for v in svars + avars if v.symbolic}
-    state_sym = [v.name for v in svars if v.symbolic]
     enumerated = [v.name for v in svars + avars if not v.symbolic]
+    x, y = _axes([v.name for v in svars if v.symbolic], x, y)
+    fixed = _held(symbolic, x, y, fix)
+
+    plt = _matplotlib()
+    grid = _Grid.of(symbolic, {v.name: v.type for v in svars + avars}, x, y, fixed, resolution)
+    panels: dict[tuple[tuple[str, Any], ...], list[Partition]] = {}
+    for p in parts:
+        panels.setdefault(_panel_key(p, enumerated), []).append(p)
+    colours = (list(plt.get_cmap("tab20").colors) + list(plt.get_cmap("tab20b").colors)
+               + list(plt.get_cmap("tab20c").colors))
+    n = len(panels)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.4 * rows), squeeze=False)
+    by_pid = {} if seeds is None else {pid: seeds.seeds_of(pid) for pid in seeds.partition_ids}
+    zero_total = 0
+    for ax, (key, members) in zip(axes.ravel(), panels.items()):
+        zero_total += _draw_panel(ax, key, members, grid, colours, by_pid)
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    _legend_and_title(fig, part, seeds, zero_total, fixed)
+    fig.tight_layout(rect=(0, 0.05, 1, 0.95))
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, dpi=110, format="png")
+    finally:
+        plt.close(fig)
+    atomic_write(out, buf.getvalue(), what="--out")
+    return out
+
+
+def _axes(state_sym: list[str], x: str | None, y: str | None) -> tuple[str, str]:
+    """The two symbolic state variables that span the picture (``--x``, ``--y``; the only two
+    when not given)."""
     if len(state_sym) < 2:  # "choose two with --x --y" of one variable could not be followed
         raise UsageError(f"the state has {len(state_sym)} symbolic variable"
                          f"{'' if len(state_sym) == 1 else 's'} ({', '.join(state_sym) or 'none'})"
@@ -105,6 +139,12 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
                              f"{', '.join(state_sym)})")
     if x == y:
         raise UsageError(f"--x and --y must differ, got {x!r} twice")
+    return x, y
+
+
+def _held(symbolic: Mapping[str, Any], x: str, y: str, fix: Mapping[str, float] | None
+          ) -> dict[str, float]:
+    """The value of every other symbolic variable: ``fix``'s, else the middle of its bounds."""
     fixed: dict[str, float] = {}
     for name, v in symbolic.items():
         if name in (x, y):
@@ -119,88 +159,117 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
         if not float(v.bounds.low) <= value <= float(v.bounds.high):
             raise UsageError(f"--fix {name}={value} is outside its bounds [{v.low}, {v.high}]")
         fixed[name] = int(value) if v.type == "int" else float(value)
+    return fixed
 
-    plt = _matplotlib()
+
+@dataclass(frozen=True)
+class _Grid:
+    """The points of a panel: the axes' values, every point's values of every symbolic
+    variable (``pts``, flat), the picture's extent, and what is held."""
+
+    x: str
+    y: str
+    xs: np.ndarray
+    ys: np.ndarray
+    shape: tuple[int, ...]
+    pts: dict[str, np.ndarray]
+    extent: tuple[float, float, float, float]
+    reals: set[str]
+    sorts: dict[str, str]
+    fixed: dict[str, float]
+
+    @classmethod
+    def of(cls, symbolic: Mapping[str, Any], sorts: dict[str, str], x: str, y: str,
+           fixed: dict[str, float], resolution: int) -> _Grid:
+        reals = {n for n, v in symbolic.items() if v.type == "real"}
+        xs, ys = _axis_values(symbolic[x], resolution), _axis_values(symbolic[y], resolution)
+        gx, gy = np.meshgrid(xs, ys)
+        pts: dict[str, np.ndarray] = {x: gx.ravel(), y: gy.ravel()}
+        for name, value in fixed.items():
+            pts[name] = np.full(gx.size, value, dtype=np.int64 if sorts[name] == "int" else np.float64)
+        for name in (x, y):
+            if sorts[name] == "int":
+                pts[name] = pts[name].astype(np.int64)
+        dx = (xs[-1] - xs[0]) / max(len(xs) - 1, 1)
+        dy = (ys[-1] - ys[0]) / max(len(ys) - 1, 1)
+        extent = (xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2)
+        return cls(x, y, xs, ys, gx.shape, pts, extent, reals, sorts, fixed)
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape))
+
+
+def _draw_panel(ax: Any, key: tuple[tuple[str, Any], ...], members: list[Partition], grid: _Grid,
+                colours: list[Any], by_pid: Mapping[int, Sequence[Any]]) -> int:
+    """One panel: its partitions coloured (numbered where large enough), its zero-measure ones
+    as lines and stars, its seeds on top; the number of zero-measure partitions drawn."""
     from matplotlib.colors import ListedColormap
+
+    x, y, pts = grid.x, grid.y, grid.pts
+    label = np.full(grid.size, -1)
+    zero_parts = []
+    colour_of: dict[int, Any] = {}
+    for i, p in enumerate(members):
+        colour_of[p.id] = colours[i % len(colours)]
+        lits = literals_of(p)
+        if is_zero_measure(lits, grid.reals):
+            zero_parts.append((p, lits))
+            continue
+        mask = Condition(lits)(pts) & (label == -1)
+        label[mask] = i
+    rgb = np.array([(0.88, 0.88, 0.88)] + [colours[i % len(colours)] for i in range(len(members))])
+    ax.imshow((label + 1).reshape(grid.shape), origin="lower", extent=grid.extent, aspect="auto",
+              cmap=ListedColormap(rgb), vmin=-0.5, vmax=len(members) + 0.5,
+              interpolation="nearest")
+    for i, p in enumerate(members):
+        where = np.flatnonzero(label == i)
+        if len(where) > 0.002 * grid.size:
+            mid = where[len(where) // 2]
+            ax.text(pts[x][mid], pts[y][mid], str(p.id), fontsize=7, ha="center",
+                    va="center", color="black",
+                    bbox={"boxstyle": "round,pad=0.1", "fc": "white", "alpha": 0.6, "lw": 0})
+    for p, lits in zero_parts:
+        _zero_line(ax, p, lits, pts, grid.shape, grid.xs, grid.ys, grid.reals)
+        w = p.witness
+        ax.plot([w[x]], [w[y]], marker="*", ms=13, color="red", mec="black", mew=0.6,
+                zorder=6)
+        ax.annotate(str(p.id), (w[x], w[y]), textcoords="offset points", xytext=(5, 5),
+                    fontsize=7, color="red")
+    for p in members:
+        _draw_seeds(ax, p, by_pid.get(p.id, ()), grid, colour_of[p.id],
+                    any(zp is p for zp, _ in zero_parts))
+    title = ", ".join(f"{k} = {v}" for k, v in key) or "all partitions"
+    ax.set_title(f"{title}: {len(members)} partitions", fontsize=10)
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_xlim(grid.extent[0], grid.extent[1])
+    ax.set_ylim(grid.extent[2], grid.extent[3])
+    return len(zero_parts)
+
+
+def _draw_seeds(ax: Any, p: Partition, seeds: Sequence[Any], grid: _Grid, colour: Any,
+                zero_measure: bool) -> None:
+    """The seeds of partition ``p`` on its panel: sampled ones as dots, witnesses as diamonds
+    (a zero-measure partition's witness is its star)."""
+    x, y, fixed = grid.x, grid.y, grid.fixed
+    # seeds off the drawn slice of an integer variable belong to another picture
+    ss = [s for s in seeds if all(
+        s.state.get(k, v) == v for k, v in fixed.items() if grid.sorts[k] == "int")]
+    sampled = [s for s in ss if s.origin != "witness"]
+    if sampled:
+        ax.scatter([s.state[x] for s in sampled], [s.state[y] for s in sampled], s=8,
+                   color="black", edgecolors="white", linewidths=0.4, zorder=4)
+    wit = [s for s in ss if s.origin == "witness"]
+    if wit and not zero_measure:
+        ax.scatter([s.state[x] for s in wit], [s.state[y] for s in wit], s=26, marker="D",
+                   color=colour, edgecolors="black", linewidths=0.8, zorder=5)
+
+
+def _legend_and_title(fig: Any, part: Partitioning, seeds: SeedSet | None, zero_total: int,
+                      fixed: Mapping[str, float]) -> None:
     from matplotlib.lines import Line2D
 
-    sorts = {v.name: v.type for v in svars + avars}
-    reals = {n for n, v in symbolic.items() if v.type == "real"}
-    xs, ys = _axis_values(symbolic[x], resolution), _axis_values(symbolic[y], resolution)
-    gx, gy = np.meshgrid(xs, ys)
-    pts: dict[str, np.ndarray] = {x: gx.ravel(), y: gy.ravel()}
-    for name, value in fixed.items():
-        pts[name] = np.full(gx.size, value, dtype=np.int64 if sorts[name] == "int" else np.float64)
-    for name in (x, y):
-        if sorts[name] == "int":
-            pts[name] = pts[name].astype(np.int64)
-
-    panels: dict[tuple[tuple[str, Any], ...], list[Partition]] = {}
-    for p in parts:
-        panels.setdefault(_panel_key(p, enumerated), []).append(p)
-    colours = (list(plt.get_cmap("tab20").colors) + list(plt.get_cmap("tab20b").colors)
-               + list(plt.get_cmap("tab20c").colors))
-    n = len(panels)
-    cols = min(n, 3)
-    rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.4 * rows), squeeze=False)
-    by_pid = {} if seeds is None else {pid: seeds.seeds_of(pid) for pid in seeds.partition_ids}
-    zero_total = 0
-    dx = (xs[-1] - xs[0]) / max(len(xs) - 1, 1)
-    dy = (ys[-1] - ys[0]) / max(len(ys) - 1, 1)
-    extent = (xs[0] - dx / 2, xs[-1] + dx / 2, ys[0] - dy / 2, ys[-1] + dy / 2)
-    for ax, (key, members) in zip(axes.ravel(), panels.items()):
-        label = np.full(gx.size, -1)
-        zero_parts = []
-        colour_of: dict[int, Any] = {}
-        for i, p in enumerate(members):
-            colour_of[p.id] = colours[i % len(colours)]
-            lits = literals_of(p)
-            if is_zero_measure(lits, reals):
-                zero_parts.append((p, lits))
-                continue
-            mask = Condition(lits)(pts) & (label == -1)
-            label[mask] = i
-        rgb = np.array([(0.88, 0.88, 0.88)] + [colours[i % len(colours)] for i in range(len(members))])
-        ax.imshow((label + 1).reshape(gx.shape), origin="lower", extent=extent, aspect="auto",
-                  cmap=ListedColormap(rgb), vmin=-0.5, vmax=len(members) + 0.5,
-                  interpolation="nearest")
-        for i, p in enumerate(members):
-            where = np.flatnonzero(label == i)
-            if len(where) > 0.002 * gx.size:
-                mid = where[len(where) // 2]
-                ax.text(pts[x][mid], pts[y][mid], str(p.id), fontsize=7, ha="center",
-                        va="center", color="black",
-                        bbox={"boxstyle": "round,pad=0.1", "fc": "white", "alpha": 0.6, "lw": 0})
-        for p, lits in zero_parts:
-            zero_total += 1
-            _zero_line(ax, p, lits, pts, gx.shape, xs, ys, reals)
-            w = p.witness
-            ax.plot([w[x]], [w[y]], marker="*", ms=13, color="red", mec="black", mew=0.6,
-                    zorder=6)
-            ax.annotate(str(p.id), (w[x], w[y]), textcoords="offset points", xytext=(5, 5),
-                        fontsize=7, color="red")
-        for p in members:
-            pid = p.id
-            # seeds off the drawn slice of an integer variable belong to another picture
-            ss = [s for s in by_pid.get(pid, ()) if all(
-                s.state.get(k, v) == v for k, v in fixed.items() if sorts[k] == "int")]
-            sampled = [s for s in ss if s.origin != "witness"]
-            if sampled:
-                ax.scatter([s.state[x] for s in sampled], [s.state[y] for s in sampled], s=8,
-                           color="black", edgecolors="white", linewidths=0.4, zorder=4)
-            wit = [s for s in ss if s.origin == "witness"]
-            if wit and not any(zp is p for zp, _ in zero_parts):
-                ax.scatter([s.state[x] for s in wit], [s.state[y] for s in wit], s=26, marker="D",
-                           color=colour_of[pid], edgecolors="black", linewidths=0.8, zorder=5)
-        title = ", ".join(f"{k} = {v}" for k, v in key) or "all partitions"
-        ax.set_title(f"{title}: {len(members)} partitions", fontsize=10)
-        ax.set_xlabel(x)
-        ax.set_ylabel(y)
-        ax.set_xlim(extent[0], extent[1])
-        ax.set_ylim(extent[2], extent[3])
-    for ax in axes.ravel()[n:]:
-        ax.axis("off")
     handles = [] if not zero_total else [
         Line2D([], [], marker="*", ls="", color="red", mec="black", ms=11,
                label="zero-measure partition (witness; line: its equality)")]
@@ -212,17 +281,9 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
         fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8,
                    frameon=False)
     held = ", ".join(f"{k} = {v:g}" for k, v in fixed.items())
-    fig.suptitle(f"{part.target}: {len(parts)} partitions, {zero_total} "
+    fig.suptitle(f"{part.target}: {len(part.partitions)} partitions, {zero_total} "
                  f"zero-measure" + (f"; {len(seeds)} seeds" if seeds is not None else "")
                  + (f" (held: {held})" if held else ""), fontsize=11)
-    fig.tight_layout(rect=(0, 0.05, 1, 0.95))
-    buf = io.BytesIO()
-    try:
-        fig.savefig(buf, dpi=110, format="png")
-    finally:
-        plt.close(fig)
-    atomic_write(out, buf.getvalue(), what="--out")
-    return out
 
 
 def _zero_line(ax: Any, p: Partition, lits: list[T.Term], pts: Mapping[str, np.ndarray],
