@@ -51,7 +51,7 @@ Deterministic for a seed.
 from __future__ import annotations
 
 import itertools
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -211,12 +211,8 @@ class CatRL(Learner):
     def train(self, session: Session) -> None:
         rng = np.random.default_rng(self.seed)
         dyn = task_dynamics(self.task, self.batch)
-        max_steps = self.task.max_steps
         slots = EpisodeSlots(self.task, self.batch)
-        leaf0 = np.zeros(self.batch, dtype=np.int64)
-        act = np.zeros(self.batch, dtype=np.int64)
-        acc = np.zeros(self.batch)
-        reps = np.zeros(self.batch, dtype=np.int64)
+        running = _AbstractActions(self.batch)
 
         def begin(rows: np.ndarray) -> None:
             started = slots.begin(rows, session, rng)
@@ -228,62 +224,29 @@ class CatRL(Learner):
             known)."""
             if leaves is None:
                 leaves = self.tree.leaves(slots.states[rows])
-            leaf0[rows] = leaves
-            act[rows] = self._explore(leaves, self.epsilon(session.episodes_done), rng)
-            acc[rows] = 0.0
-            reps[rows] = 0
+            running.leaf0[rows] = leaves
+            running.act[rows] = self._explore(leaves, self.epsilon(session.episodes_done), rng)
+            running.acc[rows] = 0.0
+            running.reps[rows] = 0
 
         begin(np.arange(self.batch))
-        states, length, ret = slots.states, slots.length, slots.ret
         next_refine = self.refine_every
         every = np.arange(self.batch)
-        max_abs = self.max_abstract_steps
         while True:
             idx = slots.running(session)
-            n = len(idx)
-            if n == 0:
+            if len(idx) == 0:
                 break
-            if n == self.batch:  # every slot runs (the usual case): whole arrays, no gathers
+            if len(idx) == self.batch:  # every slot runs (the usual case): whole arrays, no gathers
                 idx = every
-                nxt, r, term, succ = dyn.step(states, act, rng)
-                stalled = (nxt == states).all(axis=1)
-                states[:] = nxt
-                length += 1
-                ret += r
-                acc += r
-                reps += 1
-                length_i, reps_i, leaf0_i = length, reps, leaf0
-            else:
-                s = states[idx]
-                nxt, r, term, succ = dyn.step(s, act[idx], rng)
-                stalled = (nxt == s).all(axis=1)
-                states[idx] = nxt
-                length[idx] += 1
-                ret[idx] += r
-                acc[idx] += r
-                reps[idx] += 1
-                length_i, reps_i, leaf0_i = length[idx], reps[idx], leaf0[idx]
-            session.add_steps(n)
-            session.visits.add(nxt)
-            leaf1 = self.tree.leaves(nxt)
-            at_limit = length_i >= max_steps
-            trunc = at_limit & ~term
-            end_abs = ((leaf1 != leaf0_i) | term | stalled | (reps_i >= max_abs)) & ~trunc
-            if end_abs.any():
-                j = end_abs.nonzero()[0]
-                rows = idx[j]
-                l0, a, l1 = leaf0[rows], act[rows], leaf1[j]
-                target = acc[rows] + self.gamma * np.where(term[j], 0.0, self.q[l1].max(axis=1))
-                td = sequential_update(self.q, l0, a, target, self.alpha, want_td=True)
-                assert td is not None
-                self._td.append((l0, a, td))
-                live = ~term[j]
-                restart(rows[live], l1[live])
-            ended = term | at_limit
+            step = self._advance(dyn, slots, running, idx, session, rng)
+            if step.end_abs.any():
+                restart(*self._learn(running, idx, step))
+            ended = step.term | step.at_limit
             if ended.any():
-                if trunc.any():
+                succ = step.succ
+                if step.trunc.any():
                     succ = succ.copy()
-                    succ[trunc] = dyn.success_at_truncation(nxt[trunc])
+                    succ[step.trunc] = dyn.success_at_truncation(step.nxt[step.trunc])
                 e = ended.nonzero()[0]
                 slots.end(idx[e], succ[e], session)
                 begin(idx[e])
@@ -292,8 +255,82 @@ class CatRL(Learner):
                 recent = session.log.episode_success[-self.refine_every:]
                 if np.mean(recent) < self.refine_below and self.refine(
                         self.seed * 1_000_003 + session.episodes_done):
-                    running = np.flatnonzero(slots.active)
-                    if len(running):
-                        restart(running)
+                    active = np.flatnonzero(slots.active)
+                    if len(active):
+                        restart(active)
             session.maybe_evaluate(self)
         session.finish(self)
+
+    def _advance(self, dyn: Any, slots: EpisodeSlots, running: _AbstractActions, idx: np.ndarray,
+                 session: Session, rng: np.random.Generator) -> _Step:
+        """One step of the running slots ``idx`` (all of them: whole arrays, no gathers), and
+        where it ends abstract actions and episodes."""
+        states, length, ret = slots.states, slots.length, slots.ret
+        n = len(idx)
+        if n == self.batch:
+            nxt, r, term, succ = dyn.step(states, running.act, rng)
+            stalled = (nxt == states).all(axis=1)
+            states[:] = nxt
+            length += 1
+            ret += r
+            running.acc += r
+            running.reps += 1
+            length_i, reps_i, leaf0_i = length, running.reps, running.leaf0
+        else:
+            s = states[idx]
+            nxt, r, term, succ = dyn.step(s, running.act[idx], rng)
+            stalled = (nxt == s).all(axis=1)
+            states[idx] = nxt
+            length[idx] += 1
+            ret[idx] += r
+            running.acc[idx] += r
+            running.reps[idx] += 1
+            length_i, reps_i, leaf0_i = length[idx], running.reps[idx], running.leaf0[idx]
+        session.add_steps(n)
+        session.visits.add(nxt)
+        leaf1 = self.tree.leaves(nxt)
+        at_limit = length_i >= self.task.max_steps
+        trunc = at_limit & ~term
+        end_abs = ((leaf1 != leaf0_i) | term | stalled
+                   | (reps_i >= self.max_abstract_steps)) & ~trunc
+        return _Step(nxt, term, succ, leaf1, at_limit, trunc, end_abs)
+
+    def _learn(self, running: _AbstractActions, idx: np.ndarray, step: _Step
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """The updates of the abstract actions that ended (their TD errors kept for
+        refinement); the slots whose episode goes on, with their new leaves."""
+        j = step.end_abs.nonzero()[0]
+        rows = idx[j]
+        l0, a, l1 = running.leaf0[rows], running.act[rows], step.leaf1[j]
+        target = running.acc[rows] + self.gamma * np.where(step.term[j], 0.0,
+                                                           self.q[l1].max(axis=1))
+        td = sequential_update(self.q, l0, a, target, self.alpha, want_td=True)
+        assert td is not None
+        self._td.append((l0, a, td))
+        live = ~step.term[j]
+        return rows[live], l1[live]
+
+
+class _AbstractActions:
+    """The abstract action each slot runs: the leaf it started in, the action it repeats, the
+    reward it has gathered and its repeats so far."""
+
+    def __init__(self, batch: int) -> None:
+        self.leaf0 = np.zeros(batch, dtype=np.int64)
+        self.act = np.zeros(batch, dtype=np.int64)
+        self.acc = np.zeros(batch)
+        self.reps = np.zeros(batch, dtype=np.int64)
+
+
+class _Step(NamedTuple):
+    """One step of the running slots: the next states, per running slot whether its episode
+    terminated, succeeded, hit the time limit (``at_limit``; ``trunc``: without terminating) and
+    whether its abstract action ended; the next states' leaves."""
+
+    nxt: np.ndarray
+    term: np.ndarray
+    succ: np.ndarray
+    leaf1: np.ndarray
+    at_limit: np.ndarray
+    trunc: np.ndarray
+    end_abs: np.ndarray
