@@ -227,7 +227,7 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
     import jax.numpy as jnp
 
     from symseed.agents.evaluation import _summary
-    from symseed.agents.jax.algos import build
+    from symseed.agents.jax.hyperparams import build
     from symseed.agents.jax.ports import BASE_CODES, RecordingEnv, RecParams, starts_arrays
     from symseed.agents.metrics import TrainLog, VisitCounter
 
@@ -423,7 +423,7 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> li
     port = make_port(first.env_id, first.env_kwargs)
     _check_action_space(first, port)
     hyper = hyperparams_for(first)
-    from symseed.agents.jax.algos import effective
+    from symseed.agents.jax.hyperparams import effective
 
     effective(first.algo, hyper)  # unknown hyperparameters: UsageError before any work
     seeds = [load_seeds(c, cache_dir) for c in configs]
