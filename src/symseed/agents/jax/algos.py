@@ -30,7 +30,6 @@ from rejax.networks import (
     VNetwork,
 )
 
-
 # -- helpers -----------------------------------------------------------------------------------
 
 def adam_tx(lr: Any, max_grad_norm: float | None, eps: float = 1e-8) -> optax.GradientTransformation:

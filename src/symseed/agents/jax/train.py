@@ -223,45 +223,152 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
     """Train ``runs`` on ``port`` in groups of :data:`LANES` runs, each group one call of the
     same vmapped program (module doc); ``eval_states`` maps a protocol name to its start states
     (n, d); ``grid`` is the visit grid. ``wall_seconds`` is the whole batch's."""
-    import jax
-    import jax.numpy as jnp
-
-    from symseed.agents.evaluation import _summary
-    from symseed.agents.jax.hyperparams import build
-    from symseed.agents.jax.ports import BASE_CODES, RecordingEnv, RecParams, starts_arrays
-    from symseed.agents.metrics import TrainLog, VisitCounter
-
     t0 = time.perf_counter()
+    params_list = _run_params(port, runs)
+    program = _Program.of(port, algo, hyperparams, budget_steps, eval_every, eval_states,
+                          params_list[0])
+    recs: list[_Records] = []
+    compile_s = 0.0
+    for g in range(0, len(runs), LANES):
+        group, first_chunk_s = program.train_group(
+            runs, params_list, list(range(g, min(g + LANES, len(runs)))), grid)
+        recs += group
+        compile_s = compile_s or first_chunk_s
+    wall = time.perf_counter() - t0
+    return BatchOutput([r.log.to_json() for r in recs], [r.evals for r in recs],
+                       [r.visits.to_json() for r in recs], recs[0].steps, wall, compile_s)
+
+
+def _run_params(port: Any, runs: list[RunInput]) -> list[Any]:
+    """Each run's environment parameters: its base, and its seeds padded to the batch's
+    largest (partitions x states per partition)."""
+    from symseed.agents.jax.ports import BASE_CODES, RecParams, starts_arrays
+
     d = port.state_dim
     P = max([len(r.partitions) for r in runs] + [1])
     M = max([len(s) for r in runs for _, s in r.partitions] + [1])
-    params_list = [
+    return [
         RecParams(port.base_params(port.params, BASE_CODES[r.base]),
                   starts_arrays(r.partitions, r.p_seed, (P, M, d)), port.max_steps)
         for r in runs
     ]
 
-    # the algorithm (static config) on a recording env sized for the largest chunk
-    template = build(algo, RecordingEnv(port, 1), params_list[0], hyperparams, budget_steps)
-    per_env = template.env_steps_per_iteration
-    iteration = template.steps_per_iteration
-    max_iters = max(1, MAX_CHUNK_ROWS // per_env)
-    chunks = plan_chunks(budget_steps, iteration, eval_every, max_iters)
-    capacity = max(c.iterations for c in chunks) * per_env
-    rec_env = RecordingEnv(port, capacity)
-    agent = build(algo, rec_env, params_list[0], hyperparams, budget_steps)
-    n_envs = agent.num_envs
 
-    def init(key: Any, params: Any) -> Any:
-        return agent.replace(env_params=params).init_state(key)
+@dataclass(frozen=True)
+class _Program:
+    """The compiled program of a batch, each piece over the :data:`LANES` runs of a group: the
+    training state's init, a chunk of training iterations, both protocols' evaluation and the
+    environments' start states."""
 
-    def chunk(ts: Any, params: Any, n: Any) -> Any:
-        a = agent.replace(env_params=params)
-        ts = ts.replace(env_state=ts.env_state.replace(t=jnp.zeros_like(ts.env_state.t)))
-        return jax.lax.fori_loop(0, n, lambda _, s: a.train_iteration(s), ts)
+    agent: Any
+    chunks: list[Chunk]
+    per_env: int
+    eval_states: dict[str, np.ndarray]
+    init: Any
+    run_chunk: Any
+    evaluate: Any
+    start_states: Any
 
-    eval_names = list(eval_states)
-    all_states = jnp.asarray(np.concatenate([eval_states[k] for k in eval_names]), jnp.float32)
+    @classmethod
+    def of(cls, port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: int,
+           eval_every: int, eval_states: dict[str, np.ndarray], params: Any) -> _Program:
+        import jax
+        import jax.numpy as jnp
+
+        from symseed.agents.jax.hyperparams import build
+        from symseed.agents.jax.ports import RecordingEnv
+
+        # the algorithm (static config) on a recording env sized for the largest chunk
+        template = build(algo, RecordingEnv(port, 1), params, hyperparams, budget_steps)
+        per_env = template.env_steps_per_iteration
+        iteration = template.steps_per_iteration
+        max_iters = max(1, MAX_CHUNK_ROWS // per_env)
+        chunks = plan_chunks(budget_steps, iteration, eval_every, max_iters)
+        capacity = max(c.iterations for c in chunks) * per_env
+        rec_env = RecordingEnv(port, capacity)
+        agent = build(algo, rec_env, params, hyperparams, budget_steps)
+
+        def init(key: Any, params: Any) -> Any:
+            return agent.replace(env_params=params).init_state(key)
+
+        def chunk(ts: Any, params: Any, n: Any) -> Any:
+            a = agent.replace(env_params=params)
+            ts = ts.replace(env_state=ts.env_state.replace(t=jnp.zeros_like(ts.env_state.t)))
+            return jax.lax.fori_loop(0, n, lambda _, s: a.train_iteration(s), ts)
+
+        all_states = jnp.asarray(np.concatenate([eval_states[k] for k in eval_states]),
+                                 jnp.float32)
+        evaluate = _greedy_evaluation(port, agent, all_states)
+
+        def start_states(ts: Any) -> Any:
+            return jax.vmap(jax.vmap(port.state_vector))(ts.env_state.inner)
+
+        return cls(agent, chunks, per_env, eval_states, jax.jit(jax.vmap(init)),
+                   jax.jit(jax.vmap(chunk, in_axes=(0, 0, None))),
+                   # lax.map, not vmap: each run is evaluated by the same unbatched program
+                   # whatever the batch
+                   jax.jit(lambda ts: jax.lax.map(evaluate, ts)), jax.jit(start_states))
+
+    def train_group(self, runs: list[RunInput], params_list: list[Any], members: list[int],
+                    grid: Any) -> tuple[list[_Records], float]:
+        """The records of ``members`` (indices into ``runs``, at most LANES of them), trained
+        as one call of the program; the seconds of its first chunk (the compile, once)."""
+        import jax
+        import jax.numpy as jnp
+
+        from symseed.agents.metrics import TrainLog, VisitCounter
+
+        lanes = members + [members[0]] * (LANES - len(members))
+        stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]),
+                               *[params_list[i] for i in lanes])
+        ts = self.init(jnp.stack([jax.random.PRNGKey(runs[i].seed) for i in lanes]), stacked)
+        recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in members]
+        first = np.asarray(self.start_states(ts), np.float64)
+        for i, rec in enumerate(recs):
+            rec.visits.add(first[i])
+        first_chunk_s = 0.0
+        n_envs = self.agent.num_envs
+        for ci, c in enumerate(self.chunks):
+            tc = time.perf_counter()
+            ts = self.run_chunk(ts, stacked, jnp.asarray(c.iterations, jnp.int32))
+            log = jax.device_get(ts.env_state.log)
+            if ci == 0:
+                first_chunk_s = time.perf_counter() - tc
+            rows = c.iterations * self.per_env
+            for i, rec in enumerate(recs):
+                _read_chunk(rec, {k: np.asarray(getattr(log, k))[i] for k in
+                                  ("done", "ret", "length", "success", "start", "after",
+                                   "restart")}, rows, n_envs)
+            if c.evaluate:
+                self._record_evaluation(ts, recs, c)
+        return recs, first_chunk_s
+
+    def _record_evaluation(self, ts: Any, recs: list[_Records], c: Chunk) -> None:
+        """Both protocols' evaluation of every run of the group, appended to its records."""
+        import jax
+
+        from symseed.agents.evaluation import _summary
+
+        ret, ok = jax.device_get(self.evaluate(ts))
+        for i, rec in enumerate(recs):
+            step = rec.steps if c.mark is None else min(c.mark, rec.steps)
+            off = 0
+            for name in self.eval_states:
+                m = len(self.eval_states[name])
+                rec.evals.append(_summary(name, len(rec.log), step,
+                                          np.asarray(ret[i, off:off + m], np.float64),
+                                          np.asarray(ok[i, off:off + m], bool)))
+                off += m
+
+
+def _greedy_evaluation(port: Any, agent: Any, all_states: Any) -> Any:
+    """The evaluation of one run from every state of ``all_states`` on the standard base:
+    greedy actions, to termination or the time limit; the returns and the successes."""
+    import jax
+    import jax.numpy as jnp
+
+    from symseed.agents.jax.ports import BASE_CODES
+
     eval_params = port.base_params(port.params, BASE_CODES["standard"])
     max_steps = port.max_steps
 
@@ -290,60 +397,7 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
         out = jax.lax.while_loop(cond, body, c0)
         return out[2], out[4]
 
-    def start_states(ts: Any) -> Any:
-        return jax.vmap(jax.vmap(port.state_vector))(ts.env_state.inner)
-
-    init_j = jax.jit(jax.vmap(init))
-    chunk_j = jax.jit(jax.vmap(chunk, in_axes=(0, 0, None)))
-    # lax.map, not vmap: each run is evaluated by the same unbatched program whatever the batch
-    eval_j = jax.jit(lambda ts: jax.lax.map(evaluate, ts))
-    starts_j = jax.jit(start_states)
-
-    def train_group(members: list[int]) -> tuple[list[_Records], float]:
-        """The records of ``members`` (indices into ``runs``, at most LANES of them), trained
-        as one call of the program; the seconds of its first chunk (the compile, once)."""
-        lanes = members + [members[0]] * (LANES - len(members))
-        stacked = jax.tree.map(lambda *xs: jnp.stack([jnp.asarray(x) for x in xs]),
-                               *[params_list[i] for i in lanes])
-        ts = init_j(jnp.stack([jax.random.PRNGKey(runs[i].seed) for i in lanes]), stacked)
-        recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in members]
-        first = np.asarray(starts_j(ts), np.float64)
-        for i, rec in enumerate(recs):
-            rec.visits.add(first[i])
-        first_chunk_s = 0.0
-        for ci, c in enumerate(chunks):
-            tc = time.perf_counter()
-            ts = chunk_j(ts, stacked, jnp.asarray(c.iterations, jnp.int32))
-            log = jax.device_get(ts.env_state.log)
-            if ci == 0:
-                first_chunk_s = time.perf_counter() - tc
-            rows = c.iterations * per_env
-            for i, rec in enumerate(recs):
-                _read_chunk(rec, {k: np.asarray(getattr(log, k))[i] for k in
-                                  ("done", "ret", "length", "success", "start", "after",
-                                   "restart")}, rows, n_envs)
-            if c.evaluate:
-                ret, ok = jax.device_get(eval_j(ts))
-                for i, rec in enumerate(recs):
-                    step = rec.steps if c.mark is None else min(c.mark, rec.steps)
-                    off = 0
-                    for name in eval_names:
-                        m = len(eval_states[name])
-                        rec.evals.append(_summary(name, len(rec.log), step,
-                                                  np.asarray(ret[i, off:off + m], np.float64),
-                                                  np.asarray(ok[i, off:off + m], bool)))
-                        off += m
-        return recs, first_chunk_s
-
-    recs: list[_Records] = []
-    compile_s = 0.0
-    for g in range(0, len(runs), LANES):
-        group, first_chunk_s = train_group(list(range(g, min(g + LANES, len(runs)))))
-        recs += group
-        compile_s = compile_s or first_chunk_s
-    wall = time.perf_counter() - t0
-    return BatchOutput([r.log.to_json() for r in recs], [r.evals for r in recs],
-                       [r.visits.to_json() for r in recs], recs[0].steps, wall, compile_s)
+    return evaluate
 
 
 # -- RunConfig level ---------------------------------------------------------------------------
