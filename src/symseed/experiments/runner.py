@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 import os
 import shutil
 import sys
@@ -30,7 +29,6 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
-from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +38,14 @@ from symseed.errors import UsageError
 from symseed.experiments import batched
 from symseed.experiments.backends import Backend, LocalBackend, Task
 from symseed.experiments.config import RunSpec, SweepConfig, expand
+from symseed.experiments.lock import LOCK_FILE as LOCK_FILE, SweepLock
+from symseed.experiments.manifest import (
+    MANIFEST_FILE as MANIFEST_FILE,
+    append_session as _append_session,
+    read_manifest,
+    utc_now,
+)
+from symseed.experiments.progress import RunProgress
 from symseed.experiments.records import (
     check_record,
     compact_record,
@@ -60,7 +66,6 @@ SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
 RUN_FILE = "run.json"
 TABLE_FILE = "results.parquet"
-MANIFEST_FILE = "manifest.json"
 RECORDS_DIR = "records"
 
 
@@ -205,7 +210,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
     started = time.time()
-    session: dict[str, Any] = {"start": _now(), "commit": commit, "backend": backend.name,
+    session: dict[str, Any] = {"start": utc_now(), "commit": commit, "backend": backend.name,
                "workers": backend.workers, "records": os.path.relpath(rec, out),
                "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
@@ -215,7 +220,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
     show = sys.stderr.isatty() if progress is None else progress
     finished = False
     try:
-        with _Progress(len(chosen), skipped, show) as bar:
+        with RunProgress(len(chosen), skipped, show) as bar:
             # impl: jax runs go as one item per cell (symseed.experiments.batched)
             items, groups = batched.group_items(pending)
             for key, item_result in backend.imap(batched.task_for(task), items):
@@ -237,7 +242,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                     bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
         finished = True
     finally:
-        session["end"] = _now()
+        session["end"] = utc_now()
         session["wall_seconds"] = round(time.time() - started, 3)
         try:
             _append_session(out, sweep, session)
@@ -249,119 +254,6 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
         table = _write_table(out, rec)
     return SweepOutcome(out, len(chosen), skipped, done, time.time() - started, table,
                         tuple(f["run_id"] for f in failed))
-
-
-LOCK_FILE = ".symseed-sweep.lock"
-
-
-class SweepLock:
-    """``OUT/.symseed-sweep.lock`` while a sweep runs into OUT: a second sweep into the same
-    OUT is refused (UsageError) while the first runs. The file holds the owner's pid, host and
-    start time; a lock left by a process that is gone (same host, no such pid) is taken over
-    with a warning on stderr. Released (removed) when the sweep ends, however it ends. Nested
-    locks of one OUT in one process are one lock (the CLI takes it before :func:`run_sweep`)."""
-
-    def __init__(self, out: Path) -> None:
-        self.out = Path(out)
-        self.path = self.out / LOCK_FILE
-        self._made_out = False
-        self._held = False
-
-    def __enter__(self) -> SweepLock:
-        import socket
-
-        key = os.path.abspath(self.path)
-        if _HELD.get(key):
-            _HELD[key] += 1
-            self._held = True
-            return self
-        if not self.out.exists():
-            self.out.mkdir(parents=True, exist_ok=True)
-            self._made_out = True
-        host = socket.gethostname()
-        mine = {"pid": os.getpid(), "host": host, "start": _now(), "command": sys.argv}
-        for _attempt in range(2):
-            try:
-                fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-            except FileExistsError:
-                self._take_over_if_stale(host)
-                continue
-            except OSError as e:
-                raise UsageError(f"--out {str(self.out)!r}: cannot create the sweep's lock file "
-                                 f"{str(self.path)!r} ({e.strerror})") from None
-            with os.fdopen(fd, "w") as f:
-                json.dump(mine, f)
-            self._held = True
-            _HELD[key] = 1
-            return self
-        raise UsageError(f"--out {str(self.out)!r}: another sweep took its lock file "
-                         f"{str(self.path)!r} meanwhile; choose another --out")
-
-    def _take_over_if_stale(self, host: str) -> None:
-        try:
-            text = self.path.read_text()
-            held = parse_json(text)
-            pid, where, start = int(held["pid"]), str(held["host"]), held.get("start", "?")
-        except FileNotFoundError:
-            return  # released meanwhile: try again
-        except (OSError, ValueError, KeyError, TypeError):
-            held, text = None, None
-        if held is None:  # damaged (a crash while it was written): nothing says it runs
-            print(f"symseed: warning: {str(self.path)!r} is damaged; taking the lock over",
-                  file=sys.stderr)
-        elif where != host:
-            raise UsageError(f"--out {str(self.out)!r} is in use by a sweep on host {where!r} "
-                             f"(pid {pid}, started {start}; lock file {str(self.path)!r}): "
-                             "wait for it, choose another --out, or delete the lock file if "
-                             "that sweep is no longer running")
-        elif _alive(pid):
-            raise UsageError(f"--out {str(self.out)!r} is in use by another sweep (pid {pid}, "
-                             f"started {start}; lock file {str(self.path)!r}): wait for it to "
-                             "finish or choose another --out")
-        else:
-            print(f"symseed: warning: taking over the lock of a sweep that is no longer running "
-                  f"(pid {pid}, started {start}): {str(self.path)!r}", file=sys.stderr)
-        with contextlib.suppress(OSError):
-            if text is None or self.path.read_text() == text:  # not another's new lock
-                self.path.unlink()
-
-    def __exit__(self, *exc: Any) -> None:
-        if not self._held:
-            return
-        self._held = False
-        key = os.path.abspath(self.path)
-        _HELD[key] -= 1
-        if _HELD[key] > 0:
-            return
-        del _HELD[key]
-        try:
-            held = parse_json(read_text(self.path))
-            if isinstance(held, dict) and held.get("pid") == os.getpid():
-                self.path.unlink()
-        except (OSError, ValueError, AttributeError):
-            pass
-        if self._made_out:  # a sweep refused before writing anything leaves no empty OUT
-            with contextlib.suppress(OSError):
-                self.out.rmdir()
-
-
-#: the sweep locks this process holds (lock file path -> nesting depth)
-_HELD: dict[str, int] = {}
-
-
-def _alive(pid: int) -> bool:
-    """Whether process ``pid`` exists on this machine (another user's counts)."""
-    if pid <= 0:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    except OSError:
-        return False
-    return True
 
 
 def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:
@@ -467,65 +359,6 @@ def _read_json(path: Path) -> dict[str, Any]:
     return data
 
 
-def read_manifest(out: str | Path) -> dict[str, Any] | None:
-    """OUT/manifest.json (None if there is none; UsageError if it is damaged)."""
-    f = Path(out) / MANIFEST_FILE
-    if not f.exists():
-        return None
-    try:
-        data = parse_json(read_text(f))
-    except (OSError, ValueError) as e:
-        raise UsageError(f"{str(f)!r}: damaged ({type(e).__name__}: {e}); repair or delete "
-                         "it") from None
-    problem = _manifest_problem(data)
-    if problem is not None:
-        raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest: {problem}); "
-                         "repair or delete it")
-    return data
-
-
-#: the fields of a manifest's session and the types a reader may rely on
-_SESSION_FIELDS: dict[str, tuple[type, ...]] = {
-    "start": (str,), "end": (str,), "commit": (str, type(None)), "backend": (str,),
-    "workers": (int,), "records": (str,), "runs_total": (int,), "runs_skipped": (int,),
-    "runs_done": (int,), "wall_seconds": (int, float), "note": (str,), "failed": (list,),
-}
-
-
-def _manifest_problem(data: Any) -> str | None:
-    """What makes ``data`` no manifest (the fields the report and resumes read), or None."""
-    if not isinstance(data, dict):
-        return f"the document is a {type(data).__name__}, not an object"
-    sessions = data.get("sessions", [])
-    if not isinstance(sessions, list):
-        return "sessions is not a list"
-    total = data.get("wall_seconds_total", 0)
-    if isinstance(total, bool) or not isinstance(total, (int, float)) or not math.isfinite(total):
-        return f"wall_seconds_total is {total!r}, not a number"
-    for i, s in enumerate(sessions):
-        if not isinstance(s, dict):
-            return f"sessions[{i}] is {s!r}, not an object"
-        for key, types in _SESSION_FIELDS.items():
-            v = s.get(key)
-            if key in s and (isinstance(v, bool) or not isinstance(v, types)
-                             or (isinstance(v, float) and not math.isfinite(v))):
-                return f"sessions[{i}].{key} is {v!r}"
-        command = s.get("command", [])
-        if not isinstance(command, list) or not all(isinstance(c, str) for c in command):
-            return f"sessions[{i}].command is not a list of text"
-    return None
-
-
-def _append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> None:
-    f = out / MANIFEST_FILE
-    manifest: dict[str, Any] = read_manifest(out) or {
-        "schema": "symseed.sweep/1", "name": sweep.name, "sessions": []}
-    manifest.setdefault("sessions", []).append(session)
-    manifest["wall_seconds_total"] = round(
-        sum(float(s.get("wall_seconds", 0.0)) for s in manifest["sessions"]), 3)
-    atomic_write(f, json.dumps(manifest, indent=1) + "\n")
-
-
 def git_commit() -> str | None:
     """The commit of the symseed source tree running this (``+dirty`` when the package has
     uncommitted changes), or None outside a git checkout
@@ -533,71 +366,6 @@ def git_commit() -> str | None:
     from symseed.agents.runinfo import source_commit
 
     return source_commit()
-
-
-def _now() -> str:
-    return datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-
-
-class _Progress:
-    """A rich progress bar on a terminal; one line per finished run otherwise (for logs)."""
-
-    def __init__(self, total: int, skipped: int, bar: bool) -> None:
-        self.total, self.skipped, self.bar = total, skipped, bar
-        self.done = 0
-        self.t0 = time.time()
-        self._progress: Any = None
-
-    def __enter__(self) -> _Progress:
-        if self.bar:
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-                TimeRemainingColumn,
-            )
-
-            self._progress = Progress(
-                TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TextColumn("elapsed"),
-                TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
-                transient=False)
-            self._progress.start()
-            self._task = self._progress.add_task("runs", total=self.total, completed=self.skipped)
-        else:
-            print(f"sweep: {self.total} runs, {self.skipped} already done, "
-                  f"{self.total - self.skipped} to run", file=sys.stderr, flush=True)
-        return self
-
-    def advance(self, run_id: str, seconds: float) -> None:
-        self.done += 1
-        if self._progress is not None:
-            self._progress.advance(self._task)
-            return
-        elapsed = time.time() - self.t0
-        left = self.total - self.skipped - self.done
-        eta = elapsed / self.done * left
-        print(f"[{self.skipped + self.done}/{self.total}] {run_id} ({seconds:.1f} s)  "
-              f"elapsed {_hms(elapsed)}  left ~{_hms(eta)}", file=sys.stderr, flush=True)
-
-    def fail(self, run_id: str, error: BaseException) -> None:
-        self.done += 1
-        msg = f"run {run_id} FAILED: {type(error).__name__}: {error}"
-        if self._progress is not None:
-            self._progress.advance(self._task)
-            self._progress.console.print(msg)
-        else:
-            print(msg, file=sys.stderr, flush=True)
-
-    def __exit__(self, *exc: Any) -> None:
-        if self._progress is not None:
-            self._progress.stop()
-
-
-def _hms(s: float) -> str:
-    s = int(round(s))
-    return f"{s // 3600:d}:{s // 60 % 60:02d}:{s % 60:02d}"
 
 
 def results_table(out: str | Path, records: str | Path | None = None) -> Any:

@@ -1,0 +1,69 @@
+"""The progress of a sweep on stderr: a rich progress bar on a terminal, one line per
+finished run otherwise."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+
+class RunProgress:
+    """A rich progress bar on a terminal; one line per finished run otherwise (for logs)."""
+
+    def __init__(self, total: int, skipped: int, bar: bool) -> None:
+        self.total, self.skipped, self.bar = total, skipped, bar
+        self.done = 0
+        self.t0 = time.time()
+        self._progress: Any = None
+
+    def __enter__(self) -> RunProgress:
+        if self.bar:
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
+
+            self._progress = Progress(
+                TextColumn("runs"), BarColumn(), MofNCompleteColumn(), TextColumn("elapsed"),
+                TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn(),
+                transient=False)
+            self._progress.start()
+            self._task = self._progress.add_task("runs", total=self.total, completed=self.skipped)
+        else:
+            print(f"sweep: {self.total} runs, {self.skipped} already done, "
+                  f"{self.total - self.skipped} to run", file=sys.stderr, flush=True)
+        return self
+
+    def advance(self, run_id: str, seconds: float) -> None:
+        self.done += 1
+        if self._progress is not None:
+            self._progress.advance(self._task)
+            return
+        elapsed = time.time() - self.t0
+        left = self.total - self.skipped - self.done
+        eta = elapsed / self.done * left
+        print(f"[{self.skipped + self.done}/{self.total}] {run_id} ({seconds:.1f} s)  "
+              f"elapsed {_hms(elapsed)}  left ~{_hms(eta)}", file=sys.stderr, flush=True)
+
+    def fail(self, run_id: str, error: BaseException) -> None:
+        self.done += 1
+        msg = f"run {run_id} FAILED: {type(error).__name__}: {error}"
+        if self._progress is not None:
+            self._progress.advance(self._task)
+            self._progress.console.print(msg)
+        else:
+            print(msg, file=sys.stderr, flush=True)
+
+    def __exit__(self, *exc: Any) -> None:
+        if self._progress is not None:
+            self._progress.stop()
+
+
+def _hms(s: float) -> str:
+    s = int(round(s))
+    return f"{s // 3600:d}:{s // 60 % 60:02d}:{s % 60:02d}"
