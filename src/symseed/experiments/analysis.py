@@ -319,9 +319,14 @@ def claims(table: pa.Table) -> list[Claim]:
 
 
 def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> list[Claim]:
-    out: list[Claim] = []
+    return [_claim_table1(groups),
+            *(_claim_fig6(groups, proto) for proto in PROTOCOLS),
+            *(_claim_fig8(groups, proto) for proto in PROTOCOLS),
+            _claim_fig9_10(groups)]
 
-    # RQ1, Table I: CAT-RL on Safari Car at 100% (and every other ratio, for the record).
+
+def _claim_table1(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> Claim:
+    """RQ1, Table I: CAT-RL on Safari Car at 100% (and every other ratio, for the record)."""
     safari = [pair for pair in groups if pair[0].endswith("SafariCar-v0")]
     pair = next((p for p in safari if p[1] == "cat-rl"), None)
     ev: list[str] = []
@@ -344,41 +349,45 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
                   " training reward favours seeded starts)")
         ev.append(f"final evaluation reward on the paper's 10 states, 100% - 0%: "
                   f"{higher_eval.fmt(1)}")
-    out.append(Claim("rq1_table1", "RQ1 (Table I): with SymSeed, CAT-RL on Safari Car visits "
-                     "fewer new states than its base alone (0%) yet reaches a higher reward", v1,
-                     ev))
+    return Claim("rq1_table1", "RQ1 (Table I): with SymSeed, CAT-RL on Safari Car visits "
+                 "fewer new states than its base alone (0%) yet reaches a higher reward", v1, ev)
 
-    # RQ1, Fig. 6: a mixture beats 0% for every algorithm (final evaluation reward).
-    for proto in PROTOCOLS:
-        metric = f"final_reward_{proto}"
-        vs, ev = [], []
-        for pair, by_p in groups.items():
-            mixes = [p for p in by_p if 0 < p < 1]
-            v, p, e = _any_ratio_beats(by_p, metric, mixes)
-            vs.append(v)
-            ev.append(f"{pair[0]} / {pair[1]}: {v}"
-                      + (f" (best {p:.0%}: {e.fmt(1)} at {e.level:.1%})" if e
-                         else _nothing_to_compare(by_p, mixes)))
-        out.append(Claim(f"rq1_fig6_{proto}", "RQ1 (Fig. 6): a mixture of SymSeed and base "
-                         f"starts beats 0% on every environment x algorithm (final evaluation "
-                         f"reward, {proto} protocol)", _combine_all(vs), ev))
 
-    # RQ2, Fig. 8: every algorithm reaches the global optimum more often with SymSeed.
-    for proto in PROTOCOLS:
-        metric = f"final_success_{proto}"
-        vs, ev = [], []
-        for pair, by_p in groups.items():
-            cands = [p for p in by_p if p > 0]
-            v, p, e = _any_ratio_beats(by_p, metric, cands)
-            vs.append(v)
-            ev.append(f"{pair[0]} / {pair[1]}: {v}"
-                      + (f" (best {p:.0%}: {e.fmt(2)} at {e.level:.1%})" if e
-                         else _nothing_to_compare(by_p, cands)))
-        out.append(Claim(f"rq2_fig8_{proto}", "RQ2 (Fig. 8): every algorithm reaches the global "
-                         "optimum (success) more often with SymSeed than with 0% (final "
-                         f"evaluation success rate, {proto} protocol)", _combine_all(vs), ev))
+def _claim_fig6(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]], proto: str) -> Claim:
+    """RQ1, Fig. 6: a mixture beats 0% for every algorithm (final evaluation reward)."""
+    metric = f"final_reward_{proto}"
+    vs, ev = [], []
+    for pair, by_p in groups.items():
+        mixes = [p for p in by_p if 0 < p < 1]
+        v, p, e = _any_ratio_beats(by_p, metric, mixes)
+        vs.append(v)
+        ev.append(f"{pair[0]} / {pair[1]}: {v}"
+                  + (f" (best {p:.0%}: {e.fmt(1)} at {e.level:.1%})" if e
+                     else _nothing_to_compare(by_p, mixes)))
+    return Claim(f"rq1_fig6_{proto}", "RQ1 (Fig. 6): a mixture of SymSeed and base "
+                 f"starts beats 0% on every environment x algorithm (final evaluation "
+                 f"reward, {proto} protocol)", _combine_all(vs), ev)
 
-    # RQ3, Fig. 9-10: CAT-RL converges faster on Office World 2 and 3 (area under the curve).
+
+def _claim_fig8(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]], proto: str) -> Claim:
+    """RQ2, Fig. 8: every algorithm reaches the global optimum more often with SymSeed."""
+    metric = f"final_success_{proto}"
+    vs, ev = [], []
+    for pair, by_p in groups.items():
+        cands = [p for p in by_p if p > 0]
+        v, p, e = _any_ratio_beats(by_p, metric, cands)
+        vs.append(v)
+        ev.append(f"{pair[0]} / {pair[1]}: {v}"
+                  + (f" (best {p:.0%}: {e.fmt(2)} at {e.level:.1%})" if e
+                     else _nothing_to_compare(by_p, cands)))
+    return Claim(f"rq2_fig8_{proto}", "RQ2 (Fig. 8): every algorithm reaches the global "
+                 "optimum (success) more often with SymSeed than with 0% (final "
+                 f"evaluation success rate, {proto} protocol)", _combine_all(vs), ev)
+
+
+def _claim_fig9_10(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> Claim:
+    """RQ3, Fig. 9-10: CAT-RL converges faster on Office World 2 and 3 (area under the
+    curve)."""
     vs, ev = [], []
     for name in ("OfficeWorld2-v0", "OfficeWorld3-v0"):
         pair = next((p for p in groups if p[0].endswith(name) and p[1] == "cat-rl"), None)
@@ -395,10 +404,9 @@ def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> l
             ev.append(f"{name} / cat-rl, {metric}: {v}"
                       + (f" (best {p:.0%}: {e.fmt(3 if 'success' in metric else 1)} at "
                          f"{e.level:.1%})" if e else _nothing_to_compare(by_p, cands)))
-    out.append(Claim("rq3_fig9_10", "RQ3 (Fig. 9-10): CAT-RL with SymSeed converges faster than "
-                     "with 0% on Office World 2 and 3 (area under the evaluation success curve, "
-                     "paper protocol)", _combine_all(vs), ev))
-    return out
+    return Claim("rq3_fig9_10", "RQ3 (Fig. 9-10): CAT-RL with SymSeed converges faster than "
+                 "with 0% on Office World 2 and 3 (area under the evaluation success curve, "
+                 "paper protocol)", _combine_all(vs), ev)
 
 
 def _cell_mask(table: pa.Table, source: str, env_id: str, algo: str, base: str) -> Any:
