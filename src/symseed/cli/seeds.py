@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 import time
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TextIO
 
 from symseed.cli import partition as partition_cli
 from symseed.cli._common import (
@@ -175,27 +175,8 @@ def run(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed must be a whole number >= 0, got {args.seed}")
     check_json_path(args.json)
-    complete = True
-    if args.from_file:
-        if args.state or args.action:
-            raise UsageError("--from reads the variables from its file: give no --state or "
-                             "--action with it")
-        source = _load_partitioning(args.from_file)  # data only: nothing is imported
-        if not source.partitions:
-            raise UsageError(f"--from: the partitioning in {args.from_file!r} has no partitions: "
-                             "nothing to seed from")
-        check_requested_target(args, source)  # before anything the file names is imported
-        complete = source.complete
-        env_id = None
-    else:
-        options = partition_cli.options_of(args)
-        source = partition_cli.analyse(args, options)
-        target_label = source.target
-        complete = source.complete
-        env_id = args.env
-        if not source.partitions:
-            raise UsageError(f"{target_label} has no partitions within the limits: nothing to "
-                             "seed from")
+    source, env_id = _source(args)
+    complete = source.complete
     if horizon is not None:
         deadline = None if args.timeout is None else started + float(args.timeout)
         return _run_horizon(args, source, horizon, env_id, complete, deadline)
@@ -221,23 +202,9 @@ def run(args: argparse.Namespace) -> int:
         data["sampler"]["uniform_coverage"] = uniform.to_json()
         SeedSet.from_json(data)  # what is written must load back
         _write_json(args.json, data)
-    out = sys.stderr if args.json == "-" else sys.stdout
     if not args.quiet:
-        sm = seeds.sampler
-        n_parts = len(seeds.partitioning.partitions)
-        seeded = len(seeds.partition_ids)
-        of = f"{seeded} of {n_parts}" if seeded != n_parts else f"{n_parts}"
-        origins = {o: sum(s.origin == o for s in seeds.seeds) for o in ("witness", "noise", "walk")}
-        made = ", ".join(f"{n} {o}" for o, n in origins.items() if n)
-        print(f"{len(seeds)} seeds for {of} partitions ({made}); {sm['zero_measure']} "
-              f"zero-measure and {sm['delta_sat']} delta-sat partitions keep their witness; "
-              f"{sm['accepted']} sampled states replayed, {sm['replay_mismatches']} mismatches",
-              file=out)
-        print(f"{cov.line()} (the seeds' states, every action); as many uniform states: "
-              f"{uniform.hit}/{uniform.total}, zero-measure {uniform.zero_measure_hit}/"
-              f"{uniform.zero_measure_total}", file=out)
-        for line in raising_report(seeds.partitioning, args.include_raising):
-            print(line, file=out)
+        _print_summary(seeds, cov, uniform, args.include_raising,
+                       sys.stderr if args.json == "-" else sys.stdout)
     failed = partition_cli.failed_on_raise(args, source)
     if seeds.sampler["replay_mismatches"]:
         print(f"symseed: warning: {seeds.sampler['replay_mismatches']} sampled states satisfied "
@@ -245,6 +212,48 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return EXIT_INCOMPLETE
     return EXIT_OK if complete and not failed else EXIT_INCOMPLETE
+
+
+def _source(args: argparse.Namespace) -> tuple[Partitioning, str | None]:
+    """The partitioning to seed from (``--from`` FILE, or the analysis of the target) and the
+    environment it names on the command line (None for a file)."""
+    if args.from_file:
+        if args.state or args.action:
+            raise UsageError("--from reads the variables from its file: give no --state or "
+                             "--action with it")
+        source = _load_partitioning(args.from_file)  # data only: nothing is imported
+        if not source.partitions:
+            raise UsageError(f"--from: the partitioning in {args.from_file!r} has no partitions: "
+                             "nothing to seed from")
+        check_requested_target(args, source)  # before anything the file names is imported
+        return source, None
+    options = partition_cli.options_of(args)
+    source = partition_cli.analyse(args, options)
+    if not source.partitions:
+        raise UsageError(f"{source.target} has no partitions within the limits: nothing to "
+                         "seed from")
+    return source, args.env
+
+
+def _print_summary(seeds: SeedSet, cov: Any, uniform: Any, include_raising: bool,
+                   out: TextIO) -> None:
+    """The seeds made, the partitions their states hit (and as many uniform states'), and the
+    raising partitions."""
+    sm = seeds.sampler
+    n_parts = len(seeds.partitioning.partitions)
+    seeded = len(seeds.partition_ids)
+    of = f"{seeded} of {n_parts}" if seeded != n_parts else f"{n_parts}"
+    origins = {o: sum(s.origin == o for s in seeds.seeds) for o in ("witness", "noise", "walk")}
+    made = ", ".join(f"{n} {o}" for o, n in origins.items() if n)
+    print(f"{len(seeds)} seeds for {of} partitions ({made}); {sm['zero_measure']} "
+          f"zero-measure and {sm['delta_sat']} delta-sat partitions keep their witness; "
+          f"{sm['accepted']} sampled states replayed, {sm['replay_mismatches']} mismatches",
+          file=out)
+    print(f"{cov.line()} (the seeds' states, every action); as many uniform states: "
+          f"{uniform.hit}/{uniform.total}, zero-measure {uniform.zero_measure_hit}/"
+          f"{uniform.zero_measure_total}", file=out)
+    for line in raising_report(seeds.partitioning, include_raising):
+        print(line, file=out)
 
 
 def _horizon_options(args: argparse.Namespace) -> tuple[int, Any] | None:
