@@ -21,7 +21,7 @@ MiniGrid (``pip install minigrid``, the ``bench`` extra): MiniGrid-Empty-5x5-v0 
 
 Toy-text inputs are (state, action); FrozenLake's slip is a random draw on top of them (a
 partition per outcome), which the plain pass draws once per input. The JSON keeps how many cores
-other processes kept busy (``run.py``'s ``Contention``): compare ratios within one run.
+other processes kept busy (``benchlib.py``'s ``Contention``): compare ratios within one run.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ def _load(name: str, file: str) -> Any:
     return mod
 
 
-bench_run = _load("bench_run", "run.py")
+benchlib = _load("benchlib", "benchlib.py")
 finite_grid = _load("finite_grid", "finite_grid.py")
 
 MODES = (("symbolic", {"mode": "symbolic"}), ("enumerate", {"mode": "enumerate"}),
@@ -181,13 +181,13 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
     case = CASES[key]()
     with cont.section(f"plain {key}"):
         case.plain()
-        plain = [bench_run.timed(case.plain)[0] for _ in range(5)]
+        plain = [benchlib.timed(case.plain)[0] for _ in range(5)]
     with cont.section(f"concolic pass {key}"):
         concolic_pass(case)
-        conc = [bench_run.timed(lambda: concolic_pass(case))[0] for _ in range(3)]
+        conc = [benchlib.timed(lambda: concolic_pass(case))[0] for _ in range(3)]
     plain_s = statistics.median(plain)
     row: dict[str, Any] = {"case": case.name, "key": key, "inputs": len(case.inputs),
-                           "plain": bench_run.summary(plain), "concolic_pass": bench_run.summary(conc),
+                           "plain": benchlib.summary(plain), "concolic_pass": benchlib.summary(conc),
                            "concolic_ratio": statistics.median(conc) / plain_s, "modes": {}}
     conditions = {}
     for label, options in MODES:
@@ -195,7 +195,7 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
             case.analyse(**options)  # warm-up
             times, results = [], []
             for _ in range(runs):
-                dt, r = bench_run.timed(lambda o=options: case.analyse(**o))
+                dt, r = benchlib.timed(lambda o=options: case.analyse(**o))
                 times.append(dt)
                 results.append(r)
         r = results[-1]
@@ -203,8 +203,8 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
         paths = max(len(r.partitions), 1)
         conditions[label] = {(tuple(sorted(p.action.items())), p.condition) for p in r.partitions}
         row["modes"][label] = {
-            "seconds": bench_run.summary(times), "ratio": sym_s / plain_s,
-            "counts": bench_run.result_counts(r), "ms_per_path": 1000 * sym_s / paths,
+            "seconds": benchlib.summary(times), "ratio": sym_s / plain_s,
+            "counts": benchlib.result_counts(r), "ms_per_path": 1000 * sym_s / paths,
             "runs_per_path": r.stats.runs / paths, "solver_calls": r.stats.solver_calls,
             "mode": r.stats.mode, "enumerated_inputs": r.stats.enumerated_inputs,
             "missed_inputs": case.check(r) if case.check is not None else None}
@@ -237,7 +237,7 @@ def breakdown(case: Case) -> dict[str, float]:
     Explorer.plain_run = timing(plain, "plain_replays")  # type: ignore[method-assign]
     FreshCopies.copy = timing(fresh, "env_copies")  # type: ignore[method-assign]
     try:
-        total, _r = bench_run.timed(lambda: case.analyse(mode="enumerate"))
+        total, _r = benchlib.timed(lambda: case.analyse(mode="enumerate"))
     finally:
         ConcolicRunner.run, Explorer.plain_run, FreshCopies.copy = run, plain, fresh  # type: ignore[method-assign]
     rest = total - spent["concolic_runs"] - spent["plain_replays"]
@@ -258,13 +258,13 @@ def markdown(res: dict[str, Any]) -> str:
     for row in res["rows"]:
         first = True
         for label, m in row["modes"].items():
-            head = (f"| {row['case']} | {row['inputs']:,} | {bench_run.fmt_s(row['plain']['median_s'])} | "
-                    f"{bench_run.fmt_s(row['concolic_pass']['median_s'])} "
-                    f"({bench_run.fmt_ratio(row['concolic_ratio'])}) |") if first else "| | | | |"
+            head = (f"| {row['case']} | {row['inputs']:,} | {benchlib.fmt_s(row['plain']['median_s'])} | "
+                    f"{benchlib.fmt_s(row['concolic_pass']['median_s'])} "
+                    f"({benchlib.fmt_ratio(row['concolic_ratio'])}) |") if first else "| | | | |"
             first = False
             ok = "yes" if _ok(row, m) else "NO"
-            out.append(f"{head} {label} | {bench_run.fmt_range(m['seconds'])} | "
-                       f"{bench_run.fmt_ratio(m['ratio'])} | {m['counts']['partitions']:,} | "
+            out.append(f"{head} {label} | {benchlib.fmt_range(m['seconds'])} | "
+                       f"{benchlib.fmt_ratio(m['ratio'])} | {m['counts']['partitions']:,} | "
                        f"{m['ms_per_path']:.2f} | {m['runs_per_path']:.2f} | {m['solver_calls']} | {ok} |")
     out += ["", "plain: the step on every (state, action) input, the cheapest way (toy text: one "
             "unwrapped environment, `s` set and `step(a)` called; MiniGrid: `agent_pos`, "
@@ -283,8 +283,8 @@ def markdown(res: dict[str, Any]) -> str:
         b = row["breakdown"]
         shares = [f"{100 * b[k] / b['total_s']:.0f}%"
                   for k in ("concolic_runs_s", "plain_replays_s", "env_copies_s", "rest_s")]
-        out.append(f"| {row['case']} | {bench_run.fmt_s(b['total_s'])} | " + " | ".join(shares) + " |")
-    out += bench_run.perturbed_note(res["contention"], "counts are deterministic, timings are not (compare ratios within a row)")
+        out.append(f"| {row['case']} | {benchlib.fmt_s(b['total_s'])} | " + " | ".join(shares) + " |")
+    out += benchlib.perturbed_note(res["contention"], "counts are deterministic, timings are not (compare ratios within a row)")
     return "\n".join(out) + "\n"
 
 
@@ -295,16 +295,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--label", default="this tree")
     ap.add_argument("--out", default=str(HERE / "results-finite-domains.json"))
     args = ap.parse_args(argv)
-    cont = bench_run.Contention()
+    cont = benchlib.Contention()
     rows = []
     for key in args.cases.split(","):
         if key in NEEDS and importlib.util.find_spec(NEEDS[key]) is None:
-            bench_run.log(f"{key}: skipped ({NEEDS[key]} is not installed: pip install -e '.[bench]')")
+            benchlib.log(f"{key}: skipped ({NEEDS[key]} is not installed: pip install -e '.[bench]')")
             continue
         rows.append(bench_case(key, args.n, cont))
         modes = rows[-1]["modes"]
-        bench_run.log(f"{key}: " + ", ".join(f"{k} {m['ratio']:.1f}x" for k, m in modes.items()))
-    print(bench_run.write_results(args.out, args.label, rows, cont, markdown))
+        benchlib.log(f"{key}: " + ", ".join(f"{k} {m['ratio']:.1f}x" for k, m in modes.items()))
+    print(benchlib.write_results(args.out, args.label, rows, cont, markdown))
     return 0 if all(_ok(r, m) for r in rows for m in r["modes"].values()) else 1
 
 

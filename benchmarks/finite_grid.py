@@ -15,7 +15,7 @@ runs after a warm-up), with its paths, solver calls and ``stats``. The ratio is 
 enumerate; per path: milliseconds and solver calls. Each result is checked complete against the
 enumeration (every input classified by ``Partitioning.classifier()`` into a partition with the
 step's own returns). Timings depend on the machine's load: the JSON keeps how many cores other
-processes kept busy (``run.py``'s ``Contention``); compare ratios within one run. The Markdown
+processes kept busy (``benchlib.py``'s ``Contention``); compare ratios within one run. The Markdown
 is written next to the JSON.
 """
 
@@ -33,10 +33,10 @@ import numpy as np
 import symseed
 
 HERE = Path(__file__).resolve().parent
-_spec = importlib.util.spec_from_file_location("bench_run", HERE / "run.py")
+_spec = importlib.util.spec_from_file_location("benchlib", HERE / "benchlib.py")
 assert _spec is not None and _spec.loader is not None
-bench_run = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(bench_run)
+benchlib = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(benchlib)
 
 DIR_TO_VEC = [np.array((1, 0)), np.array((0, 1)), np.array((-1, 0)), np.array((0, -1))]
 ACTIONS = 7
@@ -129,19 +129,19 @@ def bench_size(n: int, runs: int, cont: Any) -> dict[str, Any]:
     state, action = env.bounds()
     with cont.section(f"enumerate {n}x{n}"):
         enumerate_all(env, inputs)  # warm-up
-        enum_times = [bench_run.timed(lambda: enumerate_all(env, inputs))[0] for _ in range(5)]
+        enum_times = [benchlib.timed(lambda: enumerate_all(env, inputs))[0] for _ in range(5)]
     with cont.section(f"symseed {n}x{n}"):
         symseed.partition(env.step, state=state, action=action)  # warm-up
         times, results = [], []
         for _ in range(runs):
-            dt, r = bench_run.timed(lambda: symseed.partition(env.step, state=state, action=action))
+            dt, r = benchlib.timed(lambda: symseed.partition(env.step, state=state, action=action))
             times.append(dt)
             results.append(r)
     r = results[-1]
     enum_s, sym_s = statistics.median(enum_times), statistics.median(times)
     paths = len(r.partitions)
-    return {"size": n, "inputs": len(inputs), "enumerate": bench_run.summary(enum_times),
-            "symseed": bench_run.summary(times), "counts": bench_run.result_counts(r),
+    return {"size": n, "inputs": len(inputs), "enumerate": benchlib.summary(enum_times),
+            "symseed": benchlib.summary(times), "counts": benchlib.result_counts(r),
             "solver_calls": [x.stats.solver_calls for x in results],
             "missed_inputs": check_complete(r, env, inputs),
             "ratio": sym_s / enum_s, "ms_per_path": 1000 * sym_s / paths,
@@ -163,12 +163,12 @@ def markdown(res: dict[str, Any]) -> str:
         c = row["counts"]
         ok = "yes" if c["complete"] and row["missed_inputs"] == 0 else f"no ({row['missed_inputs']} missed)"
         out.append(f"| {row['size']}x{row['size']} | {row['inputs']:,} | "
-                   f"{bench_run.fmt_s(row['enumerate']['median_s'])} | "
-                   f"{bench_run.fmt_range(row['symseed'])} | {bench_run.fmt_ratio(row['ratio'])} | "
+                   f"{benchlib.fmt_s(row['enumerate']['median_s'])} | "
+                   f"{benchlib.fmt_range(row['symseed'])} | {benchlib.fmt_ratio(row['ratio'])} | "
                    f"{c['partitions']:,} | {row['ms_per_path']:.2f} | "
-                   f"{bench_run.spread(row['solver_calls'])} | {row['solver_calls_per_path']:.2f} | {ok} |")
+                   f"{benchlib.spread(row['solver_calls'])} | {row['solver_calls_per_path']:.2f} | {ok} |")
     out += notes
-    out += bench_run.perturbed_note(res["contention"], "solver calls and path counts are deterministic, timings are not")
+    out += benchlib.perturbed_note(res["contention"], "solver calls and path counts are deterministic, timings are not")
     return "\n".join(out) + "\n"
 
 
@@ -179,13 +179,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--label", default="this tree")
     ap.add_argument("--out", default=str(HERE / "results-finite-grid.json"))
     args = ap.parse_args(argv)
-    cont = bench_run.Contention()
+    cont = benchlib.Contention()
     rows = []
     for n in (int(s) for s in args.sizes.split(",")):
         rows.append(bench_size(n, args.n, cont))
-        bench_run.log(f"{n}x{n}: {rows[-1]['ratio']:.1f}x enumeration, "
+        benchlib.log(f"{n}x{n}: {rows[-1]['ratio']:.1f}x enumeration, "
                       f"{rows[-1]['solver_calls_per_path']:.2f} solver calls a path")
-    print(bench_run.write_results(args.out, args.label, rows, cont, markdown))
+    print(benchlib.write_results(args.out, args.label, rows, cont, markdown))
     return 0 if all(r["counts"]["complete"] and r["missed_inputs"] == 0 for r in rows) else 1
 
 

@@ -3,13 +3,13 @@
     rm -rf /tmp/base && mkdir /tmp/base && git archive BASE_REV | tar -x -C /tmp/base
     .venv/bin/python benchmarks/safari_ab.py /tmp/base/src src [--rounds 12] [-n 10]
 
-Each round runs ``run.py``'s Safari section (N timed runs after a warm-up, median) once per tree,
-each in a fresh process with that tree's ``src`` first on the path, the two in alternating order
-(so a load that drifts over the run weighs on both alike). Then it replays the
-``intervals.contract`` calls of one partition (the one-box interval contraction, Safari's hot
-path), best of 20: a steadier number under load. Prints each round, the medians over the rounds (of each
-process's median, and of its fastest run, which a passing load perturbs least) and the ratios
-new / base; the partition counts of both must be the same.
+Each round runs ``run.py``'s Safari section (``safari_api.py``: N timed runs after a warm-up,
+median) once per tree, each in a fresh process with that tree's ``src`` first on the path, the
+two in alternating order (so a load that drifts over the run weighs on both alike). Then it
+replays the ``intervals.contract`` calls of one partition (the one-box interval contraction,
+Safari's hot path), best of 20: a steadier number under load. Prints each round, the medians
+over the rounds (of each process's median, and of its fastest run, which a passing load perturbs
+least) and the ratios new / base; the partition counts of both must be the same.
 """
 
 from __future__ import annotations
@@ -26,7 +26,8 @@ HERE = Path(__file__).resolve().parent
 
 CHILD = """
 import contextlib, importlib.util, io, json, sys
-spec = importlib.util.spec_from_file_location("bench_run", {run!r})
+sys.path.insert(0, {here!r})
+spec = importlib.util.spec_from_file_location("safari_api", {safari!r})
 m = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(m)
 import symseed, time
@@ -55,7 +56,7 @@ print(json.dumps({{"file": symseed.__file__, "median_s": out["median_s"], "min_s
 
 def once(src: str, n: int) -> dict:
     env = {**os.environ, "PYTHONPATH": src, "OMP_NUM_THREADS": "1"}
-    p = subprocess.run([sys.executable, "-c", CHILD.format(run=str(HERE / "run.py"), n=n)],
+    p = subprocess.run([sys.executable, "-c", CHILD.format(here=str(HERE), safari=str(HERE / "safari_api.py"), n=n)],
                        env=env, capture_output=True, text=True, check=True)
     got = json.loads(p.stdout.strip().splitlines()[-1])
     if not got["file"].startswith(str(Path(src).resolve())):
