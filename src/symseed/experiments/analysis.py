@@ -73,7 +73,8 @@ class RunMetrics:
 
 
 def _rows(table: pa.Table, mask: Any, columns: Iterable[str]) -> dict[str, list[Any]]:
-    return table.filter(mask).select(list(columns)).to_pydict()
+    # the columns first: filtering the whole table would copy every column's matching rows
+    return table.select(list(columns)).filter(mask).to_pydict()
 
 
 def per_run(table: pa.Table) -> dict[str, RunMetrics]:

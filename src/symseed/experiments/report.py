@@ -231,7 +231,7 @@ def provenance_section(results_dir: Path, records: str | Path | None, table: pa.
     for k in ("symseed", "python", "numpy", "gymnasium", "stable_baselines3", "torch"):
         col = f"version_{k}"
         if col in table.column_names:
-            versions[k] = ", ".join(sorted({v for v in table[col].to_pylist() if v is not None}))
+            versions[k] = ", ".join(sorted(v for v in table[col].unique().to_pylist() if v is not None))
     md.append("- versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()))
     total_cpu = sum(r.values.get("wall_seconds", 0.0) for r in runs.values())
     md.append(f"- {len(runs)} runs, {total_cpu:.0f} s of run time in total")

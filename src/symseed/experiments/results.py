@@ -33,27 +33,31 @@ import pyarrow.parquet as pq
 from symseed.experiments.config import RunSpec
 
 VERSION_KEYS = ("symseed", "python", "numpy", "gymnasium", "stable_baselines3", "torch")
+SCHEMA_TAG = "symseed.results/1"
+#: every text column repeats one value over a run's rows: kept dictionary-encoded in memory and
+#: in the file (a sweep of 4,080 runs holds its configs once per run, not once per row)
+TEXT = pa.dictionary(pa.int32(), pa.string())
 
 SCHEMA = pa.schema([
-    pa.field("sweep", pa.string(), nullable=False),
-    pa.field("run_id", pa.string(), nullable=False),
-    pa.field("env_id", pa.string(), nullable=False),
-    pa.field("algo", pa.string(), nullable=False),
-    pa.field("base", pa.string(), nullable=False),
-    pa.field("strategy", pa.string(), nullable=False),
+    pa.field("sweep", TEXT, nullable=False),
+    pa.field("run_id", TEXT, nullable=False),
+    pa.field("env_id", TEXT, nullable=False),
+    pa.field("algo", TEXT, nullable=False),
+    pa.field("base", TEXT, nullable=False),
+    pa.field("strategy", TEXT, nullable=False),
     pa.field("p_seed", pa.float64(), nullable=False),
     pa.field("seed", pa.int64(), nullable=False),
-    pa.field("source", pa.string(), nullable=False),
-    pa.field("protocol", pa.string()),
+    pa.field("source", TEXT, nullable=False),
+    pa.field("protocol", TEXT),
     pa.field("episode", pa.int64()),
     pa.field("step", pa.int64()),
-    pa.field("metric", pa.string(), nullable=False),
+    pa.field("metric", TEXT, nullable=False),
     pa.field("value", pa.float64(), nullable=False),
     pa.field("budget_steps", pa.int64()),
     pa.field("budget_episodes", pa.int64()),
-    pa.field("config", pa.string(), nullable=False),
-    pa.field("seeds_cache_key", pa.string()),
-    *[pa.field(f"version_{k}", pa.string()) for k in VERSION_KEYS],
+    pa.field("config", TEXT, nullable=False),
+    pa.field("seeds_cache_key", TEXT),
+    *[pa.field(f"version_{k}", TEXT) for k in VERSION_KEYS],
 ])
 
 _EVAL_METRICS = ("mean_reward", "min_reward", "max_reward", "success_rate", "n")
@@ -153,7 +157,30 @@ def build_table(sweep: str, runs: Iterable[tuple[RunSpec, Mapping[str, Any]]]) -
 
 
 def read_table(path: str | Path) -> pa.Table:
-    return pq.read_table(path)
+    """The results table in PATH, validated: a Parquet file tagged ``symseed.results/1`` with
+    exactly the columns of :data:`SCHEMA` (text columns plain or dictionary-encoded); anything
+    else is refused with a UsageError naming the file and what is wrong."""
+    from symseed.errors import UsageError
+
+    where = f"results table {str(path)!r}"
+    try:
+        table = pq.read_table(path)
+    except FileNotFoundError:
+        raise UsageError(f"{where}: no such file") from None
+    except (OSError, pa.ArrowException) as e:
+        raise UsageError(f"{where}: not a readable Parquet file ({str(e).splitlines()[0]})"
+                         ) from None
+    tag = (table.schema.metadata or {}).get(b"symseed.schema", b"").decode(errors="replace")
+    if tag != SCHEMA_TAG:
+        raise UsageError(f"{where}: not a {SCHEMA_TAG} table (schema tag {tag or None!r})")
+    if table.schema.names != SCHEMA.names:
+        raise UsageError(f"{where}: columns {table.schema.names} are not the "
+                         f"{SCHEMA_TAG} columns {SCHEMA.names}")
+    for f in SCHEMA:
+        got = table.schema.field(f.name).type
+        if not (got == f.type or (f.type == TEXT and got == pa.string())):
+            raise UsageError(f"{where}: column {f.name!r} is {got}, not {f.type}")
+    return table
 
 
 def without_wall_time(table: pa.Table) -> pa.Table:

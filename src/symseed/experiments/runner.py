@@ -389,11 +389,11 @@ def git_commit() -> str | None:
 def results_table(out: str | Path, records: str | Path | None = None) -> Any:
     """The results table (a ``pyarrow.Table``) of the finished runs of the sweep in OUT, built
     from their records, not written anywhere."""
-    from symseed.experiments.results import build_table
+    from symseed.experiments.results import SCHEMA_TAG, build_table
 
     sweep = load_sweep(out)
     table = build_table(sweep.name, load_records(out, records))
-    return table.replace_schema_metadata({"symseed.schema": "symseed.results/1",
+    return table.replace_schema_metadata({"symseed.schema": SCHEMA_TAG,
                                           "sweep": sweep.to_yaml()})
 
 
