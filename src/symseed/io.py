@@ -267,3 +267,18 @@ def _check_size(data: object) -> None:
             items = (list(value.keys()) + list(value.values()) if isinstance(value, dict)
                      else list(value))
             stack.extend((v, inner) for v in items)
+
+
+def paths_beside(data: Any, keys: tuple[str, ...], file: str | os.PathLike[str]) -> Any:
+    """``data`` (a mapping read from ``file``) with each of ``keys`` that holds a relative path
+    made relative to ``file``'s folder instead of the working directory (a config names its
+    seed file as it sits next to it, wherever the command runs); anything else unchanged."""
+    if not isinstance(data, dict):
+        return data
+    folder = os.path.dirname(os.fspath(file))
+    out = dict(data)
+    for k in keys:
+        v = out.get(k)
+        if isinstance(v, str) and v and not os.path.isabs(v):
+            out[k] = os.path.normpath(os.path.join(folder, v))
+    return out

@@ -202,3 +202,40 @@ def test_session_evaluation_schedule():
     assert calls == [(6, 14), (9, 14), (10, 14)]
     s.finish(None)  # the closing evaluation is not repeated at the same point
     assert len(calls) == 3
+
+
+def test_a_configs_relative_seed_file_is_read_from_the_configs_folder(safari_seeds_file,
+                                                                      tmp_path, monkeypatch,
+                                                                      capsys):
+    """`train --config` and a sweep file name their seed file as it sits next to them,
+    wherever the command runs; a missing one is one line, exit 2, before any work."""
+    import shutil
+
+    from symseed.cli import main
+    from symseed.experiments import SweepConfig, expand
+
+    folder = tmp_path / "configs"
+    folder.mkdir()
+    shutil.copy(safari_seeds_file, folder / "seeds.json")
+    (folder / "run.yaml").write_text("env_id: symseed/SafariCar-v0\nalgo: q-learning\n"
+                                     "episodes: 10\np_seed: 1.0\nseeds_file: seeds.json\n")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    assert main(["train", "--config", str(folder / "run.yaml"), "--out", "run",
+                 "--no-progress"]) == 0
+    assert RunResult.load(elsewhere / "run").config.seeds_file == str(folder / "seeds.json")
+    (folder / "sweep.yaml").write_text(
+        "name: s\nruns: 1\np_seeds: [1.0]\ndefaults: {seeds_file: seeds.json}\n"
+        "grid: [{envs: [symseed/SafariCar-v0], algos: [q-learning], episodes: 10}]\n")
+    (spec,) = expand(SweepConfig.load(folder / "sweep.yaml"))
+    assert spec.config["seeds_file"] == str(folder / "seeds.json")
+
+    (folder / "seeds.json").unlink()
+    assert main(["train", "--config", str(folder / "run.yaml"), "--out", "again",
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"seeds_file {str(folder / 'seeds.json')!r} is not a file" in err[0]
+    assert not (elsewhere / "again").exists()
+    with pytest.raises(UsageError, match=r"defaults: seeds_file .* is not a file"):
+        SweepConfig.load(folder / "sweep.yaml")
