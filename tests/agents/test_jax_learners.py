@@ -295,3 +295,33 @@ def test_gated_updates_refuse_an_update_that_changes_an_uncarried_field():
     ts = _State(jax.random.PRNGKey(0), jnp.ones(3), jnp.zeros((5, 3)), jnp.array(9))
     with pytest.raises(AssertionError, match="'w'"):
         gated_updates(ts.step > 7, 2, _update, ts, ("rng",))
+
+
+def test_dqn_epsilon_follows_sb3_when_the_exploration_lasts_under_one_step():
+    """exploration_fraction x budget below one step: optax's linear schedule over 0 steps held
+    eps_start (all actions random) for the whole run; SB3 takes eps_end after step 0."""
+    from symseed.agents.jax.hyperparams import build
+
+    port = chain_port()
+
+    def eps(fraction: float, budget: int) -> list[float]:
+        algo = build("dqn", port.env, port.params, {"exploration_fraction": fraction,
+                                                   "exploration_initial_eps": 1.0,
+                                                   "exploration_final_eps": 0.05}, budget)
+        return [float(algo.epsilon_schedule(jnp.asarray(t))) for t in (0, 1, 50, 99)]
+
+    assert eps(0.0, 100) == pytest.approx([1.0, 0.05, 0.05, 0.05])
+    assert eps(0.001, 100) == pytest.approx([1.0, 0.05, 0.05, 0.05])
+    assert eps(0.5, 100) == pytest.approx([1.0, 1.0 - 0.95 / 50, 0.05, 0.05])  # unchanged
+
+
+def test_an_eval_schedule_finer_than_one_iteration_is_refused():
+    """eval_every below n_envs x n_steps collapsed several evaluations into one, silently."""
+    config = default_config("CartPole-v1", "ppo", impl="jax", budget_steps=1024, eval_every=100,
+                            hyperparams=SMALL_PPO)
+    with pytest.raises(UsageError, match=r"eval_every 100 steps is below one training "
+                                         r"iteration of 128 steps \(n_envs x n_steps\)"):
+        run(config)
+    from symseed.agents.jax.train import check_jax_config
+
+    check_jax_config(config.replace(eval_every=128))

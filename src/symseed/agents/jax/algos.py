@@ -225,6 +225,15 @@ class SB3DQN(_Uniform, DQN):
         return max(1, math.ceil(self.total_timesteps / self.steps_per_iteration)
                    * self.gradient_steps)
 
+    @property
+    def epsilon_schedule(self) -> Any:
+        """rejax's linear decay over ``int(exploration_fraction x budget)`` steps; below one
+        step optax's schedule would hold ``eps_start`` for ever, where SB3 (``get_linear_fn``)
+        uses ``eps_end`` from the first step after step 0."""
+        if int(self.exploration_fraction * self.total_timesteps) >= 1:
+            return super().epsilon_schedule
+        return lambda step: jnp.where(step == 0, self.eps_start, self.eps_end)
+
     def train_iteration(self, ts: Any) -> Any:
         old_step = ts.global_step
 

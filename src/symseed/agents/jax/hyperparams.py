@@ -38,7 +38,8 @@ DQN (rejax DQN; its own ``train_iteration``)
     smooth L1; rejax: squared); vanilla DQN target (SB3; rejax: double DQN);
     ``target_update_interval`` env steps with ``tau`` (polyak ``1 - tau``), checked after each
     collection, before its updates; ``exploration_fraction``, ``exploration_initial_eps``,
-    ``exploration_final_eps``; ``max_grad_norm`` (default 10).
+    ``exploration_final_eps`` (linear over ``int(fraction x budget)`` steps; under one step, the
+    final value after step 0, as SB3); ``max_grad_norm`` (default 10).
 SAC (rejax SAC; its own ``train_iteration``)
     ``train_freq``, ``gradient_steps``, ``learning_starts`` (uniform actions before),
     ``batch_size``, ``buffer_size``, ``tau``, ``target_update_interval`` as for DQN; ``ent_coef``:
@@ -160,6 +161,18 @@ def effective(algo: str, hyperparams: dict[str, Any]) -> dict[str, Any]:
     if bad:
         raise UsageError(f"impl 'jax' {algo}: policy_kwargs.{bad[0]} has no JAX mapping")
     return h
+
+
+def steps_per_iteration(algo: str, hyperparams: dict[str, Any]) -> int:
+    """Env steps of one training iteration over all environments (the learner's
+    ``steps_per_iteration``): the grain of the evaluation schedule (symseed.agents.jax.train)."""
+    h = effective(algo, hyperparams)
+    return _int(algo, h, "n_envs") * _int(algo, h, ITERATION_KEY[algo])
+
+
+#: the hyperparameter that sets one training iteration's steps per environment
+ITERATION_KEY = {"ppo": "n_steps", "a2c": "n_steps", "dqn": "train_freq", "sac": "train_freq",
+                 "td3": "policy_delay"}
 
 
 def build(algo: str, env: Any, env_params: Any, hyperparams: dict[str, Any],

@@ -102,6 +102,16 @@ def check_jax_config(config: RunConfig) -> None:
         raise UsageError("impl 'jax' evaluates on a step schedule: set eval_unit: steps")
     check_deep_hyperparams(config.algo, hyperparams_for(config), "jax")
     require_jax_extra()
+    from symseed.agents.jax.hyperparams import ITERATION_KEY, steps_per_iteration
+
+    iteration = steps_per_iteration(config.algo, hyperparams_for(config))
+    if 0 < config.eval_every < iteration:
+        key = ITERATION_KEY[config.algo]
+        raise UsageError(
+            f"impl 'jax' {config.algo}: eval_every {config.eval_every} steps is below one "
+            f"training iteration of {iteration} steps (n_envs x {key}); it evaluates at most "
+            "once per iteration, so the schedule would be coarser than asked: give eval_every "
+            f">= {iteration} (or a smaller n_envs or {key})")
 
 
 def cell_key(config: RunConfig) -> str:
