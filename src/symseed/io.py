@@ -269,16 +269,9 @@ def _check_size(data: object) -> None:
             stack.extend((v, inner) for v in items)
 
 
-def paths_beside(data: Any, keys: tuple[str, ...], file: str | os.PathLike[str]) -> Any:
-    """``data`` (a mapping read from ``file``) with each of ``keys`` that holds a relative path
-    made relative to ``file``'s folder instead of the working directory (a config names its
-    seed file as it sits next to it, wherever the command runs); anything else unchanged."""
-    if not isinstance(data, dict):
-        return data
-    folder = os.path.dirname(os.fspath(file))
-    out = dict(data)
-    for k in keys:
-        v = out.get(k)
-        if isinstance(v, str) and v and not os.path.isabs(v):
-            out[k] = os.path.normpath(os.path.join(folder, v))
-    return out
+
+def from_working_directory(path: str) -> str:
+    """For a message about a missing relative ``path``: where it was looked for (a config's
+    paths are read from the working directory, as the command that wrote them was run)."""
+    return "" if os.path.isabs(path) else f" (a relative path is read from the working " \
+        f"directory, {os.getcwd()!r})"

@@ -204,38 +204,38 @@ def test_session_evaluation_schedule():
     assert len(calls) == 3
 
 
-def test_a_configs_relative_seed_file_is_read_from_the_configs_folder(safari_seeds_file,
-                                                                      tmp_path, monkeypatch,
-                                                                      capsys):
-    """`train --config` and a sweep file name their seed file as it sits next to them,
-    wherever the command runs; a missing one is one line, exit 2, before any work."""
+
+def test_a_configs_seed_file_is_checked_before_work_and_read_from_the_working_directory(
+        safari_seeds_file, tmp_path, monkeypatch, capsys):
+    """`train --config` and a sweep file read a relative seeds_file from the working directory
+    (as the command that wrote a run's config.yaml or the committed sweeps name them); one that
+    is not there is one line naming where it was looked for, exit 2, before any work."""
     import shutil
 
     from symseed.cli import main
     from symseed.experiments import SweepConfig, expand
 
-    folder = tmp_path / "configs"
-    folder.mkdir()
-    shutil.copy(safari_seeds_file, folder / "seeds.json")
-    (folder / "run.yaml").write_text("env_id: symseed/SafariCar-v0\nalgo: q-learning\n"
-                                     "episodes: 10\np_seed: 1.0\nseeds_file: seeds.json\n")
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    monkeypatch.chdir(elsewhere)
-    assert main(["train", "--config", str(folder / "run.yaml"), "--out", "run",
-                 "--no-progress"]) == 0
-    assert RunResult.load(elsewhere / "run").config.seeds_file == str(folder / "seeds.json")
-    (folder / "sweep.yaml").write_text(
+    root = tmp_path / "project"
+    (root / "configs").mkdir(parents=True)
+    shutil.copy(safari_seeds_file, root / "seeds.json")
+    run_yaml = root / "configs" / "run.yaml"
+    run_yaml.write_text("env_id: symseed/SafariCar-v0\nalgo: q-learning\nepisodes: 10\n"
+                        "p_seed: 1.0\nseeds_file: seeds.json\n")
+    sweep_yaml = root / "configs" / "sweep.yaml"
+    sweep_yaml.write_text(
         "name: s\nruns: 1\np_seeds: [1.0]\ndefaults: {seeds_file: seeds.json}\n"
         "grid: [{envs: [symseed/SafariCar-v0], algos: [q-learning], episodes: 10}]\n")
-    (spec,) = expand(SweepConfig.load(folder / "sweep.yaml"))
-    assert spec.config["seeds_file"] == str(folder / "seeds.json")
+    monkeypatch.chdir(root)
+    assert main(["train", "--config", str(run_yaml), "--out", "run", "--no-progress"]) == 0
+    assert RunResult.load(root / "run").config.seeds_file == "seeds.json"
+    (spec,) = expand(SweepConfig.load(sweep_yaml))
+    assert spec.config["seeds_file"] == "seeds.json"
 
-    (folder / "seeds.json").unlink()
-    assert main(["train", "--config", str(folder / "run.yaml"), "--out", "again",
-                 "--no-progress"]) == 2
+    monkeypatch.chdir(root / "configs")
+    assert main(["train", "--config", str(run_yaml), "--out", "again", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and f"seeds_file {str(folder / 'seeds.json')!r} is not a file" in err[0]
-    assert not (elsewhere / "again").exists()
-    with pytest.raises(UsageError, match=r"defaults: seeds_file .* is not a file"):
-        SweepConfig.load(folder / "sweep.yaml")
+    assert len(err) == 1 and "seeds_file 'seeds.json' is not a file (a relative path is read " \
+        f"from the working directory, {str(root / 'configs')!r})" in err[0], err
+    assert not (root / "configs" / "again").exists()
+    with pytest.raises(UsageError, match=r"defaults: seeds_file 'seeds.json' is not a file"):
+        SweepConfig.load(sweep_yaml)

@@ -95,7 +95,7 @@ def _default_out(config: Any) -> str:
 def config_from_file(path: str) -> Any:
     """A RunConfig from a YAML or JSON file (JSON is YAML), validated."""
     from symseed.agents.config import RunConfig
-    from symseed.io import load_yaml, paths_beside, read_text
+    from symseed.io import from_working_directory, load_yaml, read_text
 
     try:
         text = read_text(path)
@@ -109,11 +109,10 @@ def config_from_file(path: str) -> Any:
         data = load_yaml(text)
     except ValueError as e:  # not YAML, a key given twice, an alias bomb (one line)
         raise UsageError(f"--config {path!r}: not valid YAML or JSON ({e})") from None
-    data = paths_beside(data, ("seeds_file",), path)
     seeds = data.get("seeds_file") if isinstance(data, dict) else None
     if isinstance(seeds, str) and seeds and not os.path.isfile(seeds):
-        raise UsageError(f"--config {path!r}: seeds_file {seeds!r} is not a file (a relative "
-                         "path is read from the config's folder)")
+        raise UsageError(f"--config {path!r}: seeds_file {seeds!r} is not a file"
+                         f"{from_working_directory(seeds)}")
     try:
         return RunConfig.from_dict(data)
     except UsageError as e:

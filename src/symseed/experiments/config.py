@@ -43,7 +43,7 @@ from typing import Any
 import yaml
 
 from symseed.errors import SymseedError, UsageError
-from symseed.io import load_yaml, paths_beside, read_text
+from symseed.io import from_working_directory, load_yaml, read_text
 
 #: fields of a run's configuration that the sweep itself sets
 SWEEP_SET_FIELDS = ("env_id", "algo", "p_seed", "seed", "base")
@@ -126,28 +126,23 @@ class SweepConfig:
                                    ) from None
         except ValueError as e:  # not UTF-8, not YAML, a key given twice, an alias bomb
             raise SweepConfigError(f"sweep config {str(p)!r}: not valid YAML ({e})") from None
-        return _parse(_seed_files_beside(data, p), f"sweep config {str(p)!r}")
+        return _parse(_check_seed_files(data, p), f"sweep config {str(p)!r}")
 
 
-def _seed_files_beside(data: Any, path: Path) -> Any:
-    """The sweep ``data`` read from ``path`` with every relative ``seeds_file`` (in
-    ``defaults`` or a grid entry) read from the file's folder, each checked to be a file."""
+def _check_seed_files(data: Any, path: Path) -> Any:
+    """``data`` unchanged, once every ``seeds_file`` it names (in ``defaults`` or a grid entry)
+    is a file: checked before any run starts."""
     if not isinstance(data, dict):
         return data
-    out = dict(data)
-    where = f"sweep config {str(path)!r}"
-    if isinstance(out.get("defaults"), dict):
-        out["defaults"] = paths_beside(out["defaults"], ("seeds_file",), path)
-    if isinstance(out.get("grid"), list):
-        out["grid"] = [paths_beside(e, ("seeds_file",), path) for e in out["grid"]]
-    named = [("defaults", out.get("defaults"))] + \
-        [(f"grid[{i}]", e) for i, e in enumerate(out.get("grid") or [])]
+    grid = data.get("grid")
+    named = [("defaults", data.get("defaults"))] + \
+        [(f"grid[{i}]", e) for i, e in enumerate(grid if isinstance(grid, list) else [])]
     for key, section in named:
         f = section.get("seeds_file") if isinstance(section, dict) else None
         if isinstance(f, str) and f and not os.path.isfile(f):
-            raise SweepConfigError(f"{where}: {key}: seeds_file {f!r} is not a file (a relative "
-                                   "path is read from the sweep file's folder)")
-    return out
+            raise SweepConfigError(f"sweep config {str(path)!r}: {key}: seeds_file {f!r} is not "
+                                   f"a file{from_working_directory(f)}")
+    return data
 
 
 @dataclass(frozen=True)
