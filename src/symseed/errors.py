@@ -77,3 +77,13 @@ class NondeterminismError(SymseedError):
 
 class EnvStateError(SymseedError):
     """A state given to an environment is of the wrong shape or outside its bounds."""
+
+
+class TimeLimitReached(BaseException):
+    """A command's ``--timeout`` passed while it was ``doing`` something (``symseed train``:
+    computing the seed set, training, evaluating). A control-flow signal, so that no ``except
+    Exception`` on the way (a learner's, a step function's) keeps it from ending the run."""
+
+    def __init__(self, doing: str) -> None:
+        super().__init__(doing)
+        self.doing = doing

@@ -212,3 +212,41 @@ def test_config_with_run_flags_is_refused(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "base must be one of uniform, standard" in err[0]
     assert not (tmp_path / "o").exists()
+
+
+def test_timeout_stops_training_writes_nothing_and_exits_1(tmp_path, capsys, seed_cache):
+    """--timeout bounds the whole command: a run far longer than it stops, one line on stderr
+    saying where it was, no result folder, exit 1 (incomplete, not bad input)."""
+    out = tmp_path / "run"
+    code = main(["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning", "--p-seed",
+                 "0", "--seed", "0", "--episodes", "50000000", "--timeout", "1", "--out",
+                 str(out), "--no-progress", "--cache-dir", str(seed_cache)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1, err
+    assert err[0].startswith("symseed: stopped at --timeout 1 s while training (")
+    assert err[0].endswith("steps done); nothing written")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "soon"])
+def test_timeout_takes_positive_seconds(tmp_path, capsys, value):
+    assert main(["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning", "--p-seed",
+                 "0", "--seed", "0", "--episodes", "10", f"--timeout={value}", "--out",
+                 str(tmp_path / "run"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--timeout takes" in err[0], err
+
+
+def test_a_seed_set_cut_short_by_the_deadline_is_neither_returned_nor_cached(tmp_path):
+    import time
+
+    from symseed.errors import TimeLimitReached
+    from symseed.seeding import seeds_for_env
+
+    with pytest.raises(TimeLimitReached) as e:
+        seeds_for_env("symseed/SafariCar-v0", cache_dir=tmp_path, deadline=time.monotonic())
+    assert e.value.doing == "computing the seed set"
+    assert not list(tmp_path.iterdir())
+    seeds_for_env("symseed/SafariCar-v0", cache_dir=tmp_path, deadline=time.monotonic() + 600)
+    assert seeds_for_env("symseed/SafariCar-v0", cache_dir=tmp_path).seeds
+    assert len(list(tmp_path.glob("seeds-*.json"))) == 1  # a deadline is not part of the key

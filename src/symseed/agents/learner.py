@@ -15,6 +15,7 @@ measured the same way.
 
 from __future__ import annotations
 
+import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -26,6 +27,7 @@ import numpy as np
 from symseed.agents.dynamics import VecDynamics
 from symseed.agents.metrics import Grid, TrainLog, VisitCounter
 from symseed.envs.spec import StateSpec
+from symseed.errors import TimeLimitReached
 
 
 class StartSampler(Protocol):
@@ -77,8 +79,10 @@ class Session:
         eval_unit: str,
         evaluate: Callable[[Any, int, int], list[dict[str, Any]]] | None,
         progress: Callable[[int, int], None] | None = None,
+        deadline: float | None = None,
     ) -> None:
         self.task = task
+        self.deadline = deadline
         self.budget_steps = budget_steps
         self.episodes = episodes
         self.eval_every = eval_every
@@ -120,15 +124,24 @@ class Session:
         return self.steps >= self.budget_steps  # type: ignore[operator]
 
     # -- records --------------------------------------------------------------------------
+    def check_time(self, doing: str = "training") -> None:
+        """:class:`TimeLimitReached` once the run's ``deadline`` (``time.monotonic()``) has
+        passed; called at every step, episode and evaluation."""
+        if self.deadline is not None and time.monotonic() >= self.deadline:
+            raise TimeLimitReached(f"{doing} ({self.episodes_done} episodes, {self.steps} "
+                                   "steps done)")
+
     def add_steps(self, n: int) -> None:
         self.steps += int(n)
         if self._progress is not None and self.budget_steps is not None:
             self._progress(self.steps, self.budget_steps)
+        self.check_time()
 
     def end_episode(self, reward: float, length: int, success: bool, start: int) -> None:
         self.log.add(reward, length, success, start, self.steps)
         if self._progress is not None and self.episodes is not None:
             self._progress(self.episodes_done, self.episodes)
+        self.check_time()
 
     def end_episodes(self, rewards: np.ndarray, lengths: np.ndarray, successes: np.ndarray,
                      starts: np.ndarray) -> None:
@@ -141,6 +154,7 @@ class Session:
         log.episode_end_step.extend([self.steps] * len(rewards))
         if self._progress is not None and self.episodes is not None:
             self._progress(self.episodes_done, self.episodes)
+        self.check_time()
 
     def _clock(self) -> int:
         return self.episodes_done if self.eval_unit == "episodes" else self.steps
@@ -174,8 +188,10 @@ class Session:
                 episode = min(mark, episode)
             else:
                 step = min(mark, step)
+        self.check_time("training")
         self.evals.extend(self._evaluate(learner, episode, step))
         self._last_eval_at = (self.episodes_done, self.steps)
+        self.check_time("evaluating")
 
 
 class Learner(ABC):

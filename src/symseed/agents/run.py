@@ -277,20 +277,23 @@ def summarise(session: Session, wall: float) -> dict[str, Any]:
                        session.steps, wall)
 
 
-def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = None) -> RunResult:
-    """Train ``config.algo`` on ``config.env_id`` and return the metrics (see the module doc)."""
+def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = None,
+        deadline: float | None = None) -> RunResult:
+    """Train ``config.algo`` on ``config.env_id`` and return the metrics (see the module doc).
+    ``deadline`` (a ``time.monotonic()`` value): :class:`~symseed.errors.TimeLimitReached` is
+    raised once it passes, whether computing the seed set, training or evaluating."""
     from symseed.agents.evaluation import Evaluator, paper_eval_states
 
     config.validate()
     if config.impl == "jax":  # the batched JAX learners (symseed.agents.jax), one run
         from symseed.agents.jax import run as jax_run
 
-        return jax_run(config, cache_dir=cache_dir)
+        return jax_run(config, cache_dir=cache_dir, deadline=deadline)
     check_config(config)
     check_hyperparams_of(config)
     hyperparams = hyperparams_for(config)
     full = config.replace(hyperparams=hyperparams)
-    seeds = load_seeds(config, cache_dir)
+    seeds = load_seeds(config, cache_dir, deadline)
     task = make_task(config, seeds)
     learner = make_learner(config, task, hyperparams)
     evaluator = Evaluator(task, paper_eval_states(config.env_id), config.eval_episodes)
@@ -299,7 +302,7 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
         session = Session(
             task, budget_steps=config.budget_steps, episodes=config.episodes,
             eval_every=config.eval_every, eval_unit=config.eval_unit, evaluate=evaluator,
-            progress=bar,
+            progress=bar, deadline=deadline,
         )
         learner.train(session)
     wall = time.perf_counter() - t0

@@ -16,8 +16,9 @@ import numpy as np
 from symseed.agents.config import RunConfig
 
 
-def load_seeds(config: RunConfig, cache_dir: str | None) -> Any:
-    """The run's seed set, or None for the uniform baseline without a seed file."""
+def load_seeds(config: RunConfig, cache_dir: str | None, deadline: float | None = None) -> Any:
+    """The run's seed set, or None for the uniform baseline without a seed file; a seed set
+    computed here stops at ``deadline`` (:func:`symseed.seeding.seeds_for_env`)."""
     from symseed import seeding
 
     if config.seeds_file is not None:
@@ -29,7 +30,7 @@ def load_seeds(config: RunConfig, cache_dir: str | None) -> Any:
     options = dict(config.partition_options)
     return seeding.seeds_for_env(
         config.env_id, k=config.k, method=config.method, noise=config.noise,
-        seed=config.seeds_seed, cache_dir=cache_dir, **options,
+        seed=config.seeds_seed, cache_dir=cache_dir, deadline=deadline, **options,
     )
 
 

@@ -10,10 +10,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 from typing import Any
 
-from symseed.cli._common import EXIT_OK, _kwargs
-from symseed.errors import UsageError
+from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _kwargs, seconds
+from symseed.errors import TimeLimitReached, UsageError
 
 
 def add_parser(sub: Any) -> argparse.ArgumentParser:
@@ -72,6 +73,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     pp.add_argument("--cache-dir", metavar="DIR", help="seed cache (default $SYMSEED_CACHE or "
                     "~/.cache/symseed)")
     pp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    pp.add_argument("--timeout", type=seconds("--timeout"), default=None, metavar="SECONDS",
+                    help="bound the whole command (seed set, training, evaluations): past it, "
+                         "stop, write nothing, exit 1 (default: no limit)")
     return pp
 
 
@@ -163,6 +167,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
 
 
 def run(args: argparse.Namespace) -> int:
+    started = time.monotonic()  # --timeout bounds the whole command
     from symseed.agents.result import RunResult
     from symseed.agents.run import (
         EvalScheduleError,
@@ -181,7 +186,14 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(e.message("--eval-every", "--hyper batch=N with N")) from None
     out = args.out or _default_out(config)
     RunResult.check_destination(out, config)
-    result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir)
+    deadline = None if args.timeout is None else started + args.timeout
+    try:
+        result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir,
+                            deadline=deadline)
+    except TimeLimitReached as e:
+        print(f"symseed: stopped at --timeout {args.timeout:g} s while {e.doing}; nothing "
+              "written", file=sys.stderr, flush=True)
+        return EXIT_INCOMPLETE
     result.save(out)
     s = result.summary
 

@@ -19,6 +19,7 @@ acceptance and spread for 1%, 5% and 20%, and the ``walk`` method needs no scale
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import importlib.metadata
@@ -26,6 +27,7 @@ import inspect
 import json
 import os
 import sys
+import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +36,7 @@ from typing import Any, Literal
 import numpy as np
 
 from symseed.engine.spec import Options
-from symseed.errors import UsageError
+from symseed.errors import TimeLimitReached, UsageError
 from symseed.io import parse_json, read_text
 from symseed.partitioning import Partition, Partitioning, PathClassifier, partition_env
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
@@ -314,7 +316,8 @@ def _options_of(partition_options: Mapping[str, Any]) -> Options:
 def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
                   noise: float | None = None, seed: int = 0,
                   cache_dir: str | os.PathLike[str] | Literal[False] | None = None,
-                  include_raising: bool = False, **partition_options: Any) -> SeedSet:
+                  include_raising: bool = False, deadline: float | None = None,
+                  **partition_options: Any) -> SeedSet:
     """Partition environment ``env_id`` and sample its seeds, cached on disk.
 
     The cache file is ``cache_dir/seeds-<key>.json`` (default folder: ``$SYMSEED_CACHE`` or
@@ -326,7 +329,9 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
     ``cache_dir=False`` disables the cache. ``seed`` seeds the sampling and the partition's
     numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
     ``include_raising``: seed the partitions whose path raises too (:func:`make_seeds`; part of
-    the cache key).
+    the cache key). ``deadline`` (a ``time.monotonic()`` value; not part of the key): the
+    partitioning stops there and :class:`~symseed.errors.TimeLimitReached` is raised instead of
+    returning (or caching) a seed set cut short by it.
     """
     scale = check_options(k, method, noise)
     from symseed.envs import state_spec
@@ -347,7 +352,16 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
                 return cached
             print(f"symseed: warning: the seed cache file {str(path)!r} {problem}; recomputing "
                   "it", file=sys.stderr, flush=True)
-    result = partition_env(env_id, options=_options_of({"seed": seed, **partition_options}))
+    options = _options_of({"seed": seed, **partition_options})
+    if deadline is not None:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise TimeLimitReached("computing the seed set")
+        options = dataclasses.replace(options, timeout=left if options.timeout is None
+                                      else min(options.timeout, left))
+    result = partition_env(env_id, options=options)
+    if deadline is not None and not result.complete and time.monotonic() >= deadline:
+        raise TimeLimitReached("computing the seed set")
     seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id,
                        include_raising=include_raising)
     seeds = SeedSet(seeds.partitioning, seeds.seeds, env_id,

@@ -56,7 +56,7 @@ import numpy as np
 
 from symseed.agents.config import RunConfig, hyperparams_for
 from symseed.agents.deep_ranges import check_deep_hyperparams
-from symseed.errors import UsageError
+from symseed.errors import TimeLimitReached, UsageError
 
 #: the algorithms with a JAX learner
 JAX_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
@@ -231,10 +231,11 @@ class BatchOutput:
 
 def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: int,
                eval_every: int, eval_states: dict[str, np.ndarray], runs: list[RunInput],
-               grid: Any) -> BatchOutput:
+               grid: Any, deadline: float | None = None) -> BatchOutput:
     """Train ``runs`` on ``port`` in groups of :data:`LANES` runs, each group one call of the
     same vmapped program (module doc); ``eval_states`` maps a protocol name to its start states
-    (n, d); ``grid`` is the visit grid. ``wall_seconds`` is the whole batch's."""
+    (n, d); ``grid`` is the visit grid. ``wall_seconds`` is the whole batch's. ``deadline``
+    (``time.monotonic()``): :class:`TimeLimitReached` after the first chunk that ends past it."""
     t0 = time.perf_counter()
     params_list = _run_params(port, runs)
     program = _Program.of(port, algo, hyperparams, budget_steps, eval_every, eval_states,
@@ -243,7 +244,7 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
     compile_s = 0.0
     for g in range(0, len(runs), LANES):
         group, first_chunk_s = program.train_group(
-            runs, params_list, list(range(g, min(g + LANES, len(runs)))), grid)
+            runs, params_list, list(range(g, min(g + LANES, len(runs)))), grid, deadline)
         recs += group
         compile_s = compile_s or first_chunk_s
     wall = time.perf_counter() - t0
@@ -322,7 +323,7 @@ class _Program:
                    jax.jit(lambda ts: jax.lax.map(evaluate, ts)), jax.jit(start_states))
 
     def train_group(self, runs: list[RunInput], params_list: list[Any], members: list[int],
-                    grid: Any) -> tuple[list[_Records], float]:
+                    grid: Any, deadline: float | None = None) -> tuple[list[_Records], float]:
         """The records of ``members`` (indices into ``runs``, at most LANES of them), trained
         as one call of the program; the seconds of its first chunk (the compile, once)."""
         import jax
@@ -353,6 +354,8 @@ class _Program:
                                    "restart")}, rows, n_envs)
             if c.evaluate:
                 self._record_evaluation(ts, recs, c)
+            if deadline is not None and time.monotonic() >= deadline:
+                raise TimeLimitReached(f"training ({recs[0].steps} steps done)")
         return recs, first_chunk_s
 
     def _record_evaluation(self, ts: Any, recs: list[_Records], c: Chunk) -> None:
@@ -467,8 +470,11 @@ def _partitions(config: RunConfig, seeds: Any) -> list[tuple[int, list[tuple[flo
             for pid, states in zip(dist._pids, dist._states)]
 
 
-def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> list[Any]:
-    """Train the runs of one cell as one vmapped program; their RunResults, in order."""
+def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None,
+                deadline: float | None = None) -> list[Any]:
+    """Train the runs of one cell as one vmapped program; their RunResults, in order.
+    ``deadline`` (``time.monotonic()``): :class:`TimeLimitReached` once it passes (checked while
+    computing seed sets and after every chunk of training iterations)."""
     from symseed.agents.jax.ports import make_port
     from symseed.agents.metrics import visit_grid
     from symseed.agents.result import RunResult
@@ -492,13 +498,13 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> li
     from symseed.agents.jax.hyperparams import effective
 
     effective(first.algo, hyper)  # unknown hyperparameters: UsageError before any work
-    seeds = [load_seeds(c, cache_dir) for c in configs]
+    seeds = [load_seeds(c, cache_dir, deadline) for c in configs]
     runs = [RunInput(c.seed, c.p_seed, c.base, _partitions(c, s)) for c, s in zip(configs, seeds)]
     eval_states = eval_start_states(first.env_id, first.env_kwargs, first.eval_episodes)
     grid = visit_grid(first.env_id, state_spec(first.env_id))
     assert first.budget_steps is not None
     out = train_runs(port, first.algo, hyper, first.budget_steps, first.eval_every, eval_states,
-                     runs, grid)
+                     runs, grid, deadline)
     vers = versions()
     results = []
     for i, (c, s) in enumerate(zip(configs, seeds)):
@@ -512,6 +518,7 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None) -> li
     return results
 
 
-def run(config: RunConfig, *, cache_dir: str | None = None) -> Any:
+def run(config: RunConfig, *, cache_dir: str | None = None, deadline: float | None = None
+        ) -> Any:
     """One JAX run: ``train_batch([config])[0]``."""
-    return train_batch([config], cache_dir=cache_dir)[0]
+    return train_batch([config], cache_dir=cache_dir, deadline=deadline)[0]
