@@ -21,6 +21,27 @@ def test_the_written_table_keeps_each_config_once_per_run(uninterrupted: Path) -
     assert len(configs) <= len(runs) * t["config"].num_chunks  # ... one config string each
 
 
+def test_every_text_column_shares_one_dictionary_over_the_runs() -> None:
+    """A dictionary per run made Parquet fall back to plain values at each change: the
+    paper-budget table grew from 12 MB to 170 MB."""
+    from symseed.experiments import SweepConfig, expand
+    from symseed.experiments.results import build_table
+
+    from sweep_tasks import tiny_sweep
+
+    specs = expand(SweepConfig.from_dict(tiny_sweep()))[:3]
+    fake = {"eval": [{"protocol": "standard", "episode": 10 * i, "step": 100 * i,
+                      "mean_reward": float(i), "success_rate": 0.5, "n": 1} for i in range(4)],
+            "summary": {"episodes": 40}}
+    t = build_table("s", [(s, {**fake, "config": dict(s.config)}) for s in specs])
+    assert len(set(t["run_id"].to_pylist())) == 3
+    for f in SCHEMA:
+        if f.type == TEXT:
+            chunks = t[f.name].chunks
+            assert all(c.dictionary.equals(chunks[0].dictionary) for c in chunks), f.name
+    assert len(t["config"].chunks[0].dictionary) == 3
+
+
 def _write(path: Path, table: pa.Table) -> Path:
     pq.write_table(table, path)
     return path

@@ -153,7 +153,9 @@ def build_table(sweep: str, runs: Iterable[tuple[RunSpec, Mapping[str, Any]]]) -
     parts = [pa.table(rows_of_run(sweep, spec, res), schema=SCHEMA) for spec, res in runs]
     if not parts:
         return SCHEMA.empty_table()
-    return pa.concat_tables(parts)
+    # one dictionary per column over all runs: with a dictionary per run, Parquet's writer
+    # falls back to plain values at every change (a 4,080-run table: 12 MB becomes 170 MB)
+    return pa.concat_tables(parts).unify_dictionaries()
 
 
 def read_table(path: str | Path) -> pa.Table:
