@@ -24,7 +24,7 @@ def test_hostile_impl_jax_never_runs_the_sb3_path(monkeypatch: pytest.MonkeyPatc
         raise AssertionError("the SB3 path ran a run of impl jax")
 
     fake = types.ModuleType("symseed.agents.jax")
-    fake.run = lambda config, cache_dir=None: "jax ran"  # type: ignore[attr-defined]
+    fake.run = lambda config, cache_dir=None, deadline=None: "jax ran"  # type: ignore[attr-defined]
     monkeypatch.setitem(sys.modules, "symseed.agents.jax", fake)
     monkeypatch.setattr(agents_run, "make_learner", sb3_path)
     cfg = default_config("CartPole-v1", "dqn", impl="jax", budget_steps=100)

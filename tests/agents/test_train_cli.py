@@ -217,10 +217,11 @@ def test_config_with_run_flags_is_refused(tmp_path, capsys):
 def test_timeout_stops_training_writes_nothing_and_exits_1(tmp_path, capsys, seed_cache):
     """--timeout bounds the whole command: a run far longer than it stops, one line on stderr
     saying where it was, no result folder, exit 1 (incomplete, not bad input)."""
-    out = tmp_path / "run"
+    out = tmp_path / "run"  # no evaluation before the end: the deadline falls in training
     code = main(["train", "--env", "symseed/SafariCar-v0", "--algo", "q-learning", "--p-seed",
-                 "0", "--seed", "0", "--episodes", "50000000", "--timeout", "1", "--out",
-                 str(out), "--no-progress", "--cache-dir", str(seed_cache)])
+                 "0", "--seed", "0", "--episodes", "50000000", "--eval-every", "0",
+                 "--timeout", "1", "--out", str(out), "--no-progress", "--cache-dir",
+                 str(seed_cache)])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1 and len(err) == 1, err
     assert err[0].startswith("symseed: stopped at --timeout 1 s while training (")
