@@ -233,7 +233,7 @@ def _strict_loader() -> type:
                 for key_node, _ in node.value:
                     if key_node.tag == "tag:yaml.org,2002:merge":  # `<<: *base`, overridable
                         continue
-                    key = self.construct_object(key_node, deep=True)  # type: ignore[no-untyped-call]
+                    key = self.construct_object(key_node, deep=True)
                     try:
                         repeated = key in seen
                         seen.add(key)

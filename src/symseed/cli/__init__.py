@@ -67,7 +67,7 @@ def console_main() -> None:
         mp_util = sys.modules.get("multiprocessing.util")
         if mp_util is not None:  # what os._exit skips of multiprocessing's exit: the release of
             with contextlib.suppress(Exception):  # a stopped pool's semaphores (else its
-                mp_util._run_finalizers(0)  # type: ignore[attr-defined]  # resource tracker
+                mp_util._run_finalizers(0)  # resource tracker
         with contextlib.suppress(Exception):  # warns of "leaked semaphore objects")
             sys.stdout.flush()
         with contextlib.suppress(Exception):

@@ -7,7 +7,7 @@ this module holds what a node is and how it reads, so that the printers of
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Container, Iterable, Iterator
 from fractions import Fraction
 from typing import Any, NoReturn
 
@@ -72,7 +72,7 @@ class Term:
                     else:
                         acc: set[str] = set()
                         for k in kids:
-                            acc |= k  # type: ignore[arg-type]
+                            acc |= k  # type: ignore[arg-type]  # set: children are done before their parent
                         t._vars = frozenset(acc)
                 else:
                     stack.append((t, True))
@@ -89,7 +89,7 @@ class Term:
 _NO_VARS: frozenset[str] = frozenset()
 
 
-def postorder(roots: Iterable[Term], stop: set[int] | None = None) -> list[Term]:
+def postorder(roots: Iterable[Term], stop: Container[int] | None = None) -> list[Term]:
     """Every node reachable from ``roots``, children before parents, each once. Nodes whose id
     is in ``stop`` are listed but not descended into."""
     seen: set[int] = set()
@@ -134,10 +134,11 @@ def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
     :func:`symseed.core.term_output.shared_subterms`).
     """
     memo: dict[int, tuple[Text, int]] = {}
-    stop = {i for i in names if i != t.id} if names else None
+    short = names or {}
+    stop = {i for i in short if i != t.id} if short else None
     for n in postorder([t], stop):
         if stop is not None and n.id in stop:
-            memo[n.id] = (names[n.id], 9)  # type: ignore[index]
+            memo[n.id] = (short[n.id], 9)
         else:
             memo[n.id] = _infix_node(n, memo)
     return flat_text(memo[t.id][0])

@@ -107,10 +107,10 @@ def _mk_const(value: object) -> Term:
     if isinstance(value, (bool,)) or type(value).__name__ == "bool_":
         return _intern("const", (bool(value),), BOOL)
     if isinstance(value, int) or (hasattr(value, "dtype") and value.dtype.kind in "iu"):
-        return _intern("const", (int(value),), INT)  # type: ignore[call-overload]
+        return _intern("const", (int(value),), INT)  # type: ignore[call-overload]  # or a numpy integer
     if isinstance(value, Fraction):
         return _intern("const", (value,), REAL)
-    f = float(value)  # type: ignore[arg-type]
+    f = float(value)  # type: ignore[arg-type]  # a number here; float() refuses the rest
     if not math.isfinite(f):
         raise ValueError(f"non-finite constant {f!r}")
     return _intern("const", (Fraction(f),), REAL)

@@ -104,7 +104,7 @@ class Interrupter:
             if prev_due is not None and now >= prev_due - 1e-3 and callable(prev) and not state.get("prev_done"):
                 state["prev_done"] = True
                 prev(signum, frame)  # the other alarm was due first: its handler runs
-                signal.setitimer(signal.ITIMER_REAL, max(self.deadline - now, 1e-4), _REPEAT)  # type: ignore[operator]
+                signal.setitimer(signal.ITIMER_REAL, max(self.deadline - now, 1e-4), _REPEAT)  # type: ignore[operator]  # set: armed() needs a deadline
                 return
             state["fired"] += 1
             if state["fired"] >= 2:  # the step swallowed it: raise on every line of its own

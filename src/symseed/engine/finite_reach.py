@@ -140,12 +140,11 @@ class IntegerGrid:
         return mask
 
     def value(self, t: T.Term) -> np.ndarray | None:
-        got = self._values.get(t.id, False)
-        if got is not False:
-            return got  # type: ignore[return-value]
+        if t.id in self._values:
+            return self._values[t.id]
         if len(self._values) > MAX_VALUES:
             self._values.clear()
-        for n in T.postorder([t], stop=self._values):  # type: ignore[arg-type]  # (ids: a dict works as the set)
+        for n in T.postorder([t], stop=self._values):
             if n.id not in self._values:
                 self._values[n.id] = self._compute(n)
         return self._values[t.id]

@@ -50,7 +50,7 @@ def below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) -
     got = memo.get(t.id)
     if got is not None:
         return got
-    for n in T.postorder([t], stop=memo):  # type: ignore[arg-type]  # (a dict of ids works as the set)
+    for n in T.postorder([t], stop=memo):
         if n.id not in memo:
             memo[n.id] = own(n) or any(memo[c.id] for c in n.children())
     return memo[t.id]

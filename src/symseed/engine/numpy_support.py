@@ -334,7 +334,7 @@ def _conversion(name: str) -> Callable[..., Any]:
         return orig(obj, *args, **kwargs)
 
     f.__name__ = name
-    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    f.__wrapped__ = orig  # type: ignore[attr-defined]  # inspect.unwrap's link; a function takes it
     return f
 
 
@@ -369,7 +369,7 @@ def _creation(name: str, dtype_pos: int) -> Callable[..., Any]:
         return out
 
     f.__name__ = name
-    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    f.__wrapped__ = orig  # type: ignore[attr-defined]  # inspect.unwrap's link; a function takes it
     return f
 
 

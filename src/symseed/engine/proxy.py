@@ -368,8 +368,8 @@ class SymNum(_Concolic):
     def __le__(self, o: Any) -> Concolic | bool: return _cmp("le", self, o)
     def __gt__(self, o: Any) -> Concolic | bool: return _cmp("gt", self, o)
     def __ge__(self, o: Any) -> Concolic | bool: return _cmp("ge", self, o)
-    def __eq__(self, o: Any) -> Concolic | bool: return _cmp("eq", self, o)  # type: ignore[override]
-    def __ne__(self, o: Any) -> Concolic | bool: return _cmp("ne", self, o)  # type: ignore[override]
+    def __eq__(self, o: Any) -> Concolic | bool: return _cmp("eq", self, o)  # type: ignore[override]  # symbolic, as numpy's
+    def __ne__(self, o: Any) -> Concolic | bool: return _cmp("ne", self, o)  # type: ignore[override]  # symbolic, as numpy's
 
     # the hooks where Python wants a plain value --------------------------------------------
     def __bool__(self) -> bool:
@@ -507,7 +507,7 @@ class SymBool(_Concolic):
     def __invert__(self) -> Concolic:
         return wrap(not self.c, T.mk_not(self.t))
 
-    def __eq__(self, o: object) -> Concolic | bool:  # type: ignore[override]
+    def __eq__(self, o: object) -> Concolic | bool:  # type: ignore[override]  # symbolic, as numpy's
         so = _split(o)
         if so is None:
             return False
@@ -515,7 +515,7 @@ class SymBool(_Concolic):
             return wrap(bool(self.c) == bool(so[0]), T.mk_bool_eq(self.t, so[1]))
         return self._num() == o
 
-    def __ne__(self, o: object) -> Concolic | bool:  # type: ignore[override]
+    def __ne__(self, o: object) -> Concolic | bool:  # type: ignore[override]  # symbolic, as numpy's
         so = _split(o)
         if so is None:
             return True

@@ -301,7 +301,7 @@ def _bounds_from_space(space: Any, n: int) -> tuple[tuple[float, ...], tuple[flo
     low = getattr(space, "low", None)
     high = getattr(space, "high", None)
     if low is not None and np.shape(low) == (n,):
-        return tuple(float(x) for x in low), tuple(float(x) for x in high)  # type: ignore[union-attr]
+        return tuple(float(x) for x in low), tuple(float(x) for x in high)  # type: ignore[union-attr]  # a Box: low and high
     return tuple(-math.inf for _ in range(n)), tuple(math.inf for _ in range(n))
 
 

@@ -44,7 +44,7 @@ from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.goals import Goal, check_horizon, parse_goal
 from symseed.seeding.make import DEFAULT_NOISE, check_noise
 from symseed.seeding.samplers import Box as SamplerBox, noise as noise_sampler
-from symseed.seeding.seedset import Seed, SeedSet
+from symseed.seeding.seedset import Origin, Seed, SeedSet
 from symseed.solvers import icp, numeric
 from symseed.targets import Target, load_target
 
@@ -540,8 +540,8 @@ def _sampled(piece: Piece, lits: list[T.Term], box: SamplerBox, n: int, scale: f
     return out
 
 
-def _seed(piece: Piece, state: Mapping[str, Any], origin: str) -> Seed:
-    return Seed(piece.path[0], dict(state), origin, k=piece.k,  # type: ignore[arg-type]
+def _seed(piece: Piece, state: Mapping[str, Any], origin: Origin) -> Seed:
+    return Seed(piece.path[0], dict(state), origin, k=piece.k,
                 plan=tuple(dict(a) for a in piece.plan), path=piece.path)
 
 

@@ -41,7 +41,7 @@ from symseed.io import parse_json, read_text
 from symseed.partitioning import Partition, Partitioning, PathClassifier, partition_env
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.samplers import Box, noise as noise_sampler, walk as walk_sampler
-from symseed.seeding.seedset import Seed, SeedSet
+from symseed.seeding.seedset import Origin, Seed, SeedSet
 
 METHODS = ("noise", "walk")
 DEFAULT_K = 20
@@ -212,7 +212,7 @@ class _Sampling:
         box, accept, x0 = region.box, region.accept, region.witness
         rng = np.random.default_rng([int(self.seed), pid, 0 if self.method == "noise" else 1])
         if self.method == "noise":
-            cand, drawn = noise_sampler(x0, box, accept, k=self.k, scale=self.scale, rng=rng)  # type: ignore[arg-type]
+            cand, drawn = noise_sampler(x0, box, accept, k=self.k, scale=self.scale, rng=rng)  # type: ignore[arg-type]  # noise has a scale
         else:
             cand, drawn = walk_sampler(x0, box, accept, k=self.k, steps=WALK_STEPS, rng=rng)
         counts["candidates"] += drawn
@@ -229,18 +229,18 @@ class _Sampling:
                     self.classifier.partition_id(point, action_fixed) != pid:
                 counts["replay_mismatches"] += 1
                 continue
-            seeds.append(self.seed_of(pid, point, self.method, False))
+            seeds.append(self.seed_of(pid, point, self.method, False))  # type: ignore[arg-type]  # noise or walk: an origin
         return seeds
 
-    def seed_of(self, pid: int, point: Mapping[str, Any], origin: str, delta: bool) -> Seed:
+    def seed_of(self, pid: int, point: Mapping[str, Any], origin: Origin, delta: bool) -> Seed:
         return _seed(pid, point, self.state_names, self.sym_actions, origin, delta)
 
 
 def _seed(pid: int, point: Mapping[str, Any], state_names: list[str], sym_actions: list[str],
-          origin: str, delta: bool) -> Seed:
+          origin: Origin, delta: bool) -> Seed:
     state = {n: point[n] for n in state_names}
     action = {n: point[n] for n in sym_actions} or None
-    return Seed(pid, state, origin, action, delta)  # type: ignore[arg-type]
+    return Seed(pid, state, origin, action, delta)
 
 
 # --------------------------------------------------------------------------- per environment

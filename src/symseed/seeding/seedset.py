@@ -155,10 +155,10 @@ class SeedSet:
     @property
     def partition_ids(self) -> tuple[int, ...]:
         """Ids of the partitions with at least one seed, ascending."""
-        return tuple(sorted(self._by))  # type: ignore[attr-defined]
+        return tuple(sorted(self._by))  # type: ignore[attr-defined]  # set in __post_init__
 
     def seeds_of(self, pid: int) -> tuple[Seed, ...]:
-        return tuple(self._by.get(pid, ()))  # type: ignore[attr-defined]
+        return tuple(self._by.get(pid, ()))  # type: ignore[attr-defined]  # set in __post_init__
 
     def states_of(self, pid: int) -> np.ndarray:
         """The seed states of partition ``pid`` as an (n, d) float64 array in state order."""

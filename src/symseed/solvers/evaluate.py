@@ -130,8 +130,8 @@ def _certainly_true(lits: list[T.Term], point: Mapping[str, Any]) -> bool:
                     return False
                 f = float(x)
                 val[n.id] = (f, 0.0 if f == x else abs(f) * _U + ops.TINY)
-            elif op in ops.OPS and ops.OPS[op].rounded is not None:
-                val[n.id] = ops.OPS[op].rounded(*[val[c.id] for c in n.children()])  # type: ignore[misc]
+            elif op in ops.OPS and (rounded := ops.OPS[op].rounded) is not None:
+                val[n.id] = rounded(*[val[c.id] for c in n.children()])
             elif op in ("lt", "le", "gt", "ge", "eq", "ne") and n.args[0].sort != T.BOOL:
                 (a, ea), (b, eb) = val[n.args[0].id], val[n.args[1].id]
                 d = a - b

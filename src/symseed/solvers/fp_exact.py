@@ -51,7 +51,7 @@ def _rounded(f: Callable[..., Any], what: str) -> _Build:
 
 
 def _narrow(op: str) -> _Build:
-    eb, sb = ops.OPS[op].rounding[2:]  # type: ignore[index]
+    eb, sb = ops.OPS[op].rounding[2:]  # type: ignore[index]  # ops.names("round") all set it
 
     def build(tr: Z3Translator, args: Args, kids: list[Any]) -> Any:
         rne = z3.RNE(tr.ctx)

@@ -54,7 +54,7 @@ def enclosures(roots: Iterable[T.Term], box: Mapping[str, tuple[float, float]],
             exact = isinstance(n.value, (bool, int)) or v.as_integer_ratio() == (n.value.numerator, n.value.denominator)
             iv[n.id] = (v, v) if exact else ops.widen(v, v)  # an exact one has no rounding to allow for
         elif op == "var":
-            iv[n.id] = tuple(box.get(n.args[0], (-inf, inf)))  # type: ignore[assignment]
+            iv[n.id] = tuple(box.get(n.args[0], (-inf, inf)))  # type: ignore[assignment]  # a (lo, hi) pair, maybe a list
         else:
             lo, hi = ops.enclose(op, *[iv.get(c.id, (-inf, inf)) for c in n.children()])
             iv[n.id] = _integral(lo, hi) if n.sort == T.INT else (lo, hi)

@@ -141,7 +141,7 @@ def _sqrt(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> A
 
 
 def _round(op: str) -> _Build:
-    rel, tiny = ops.OPS[op].rounding[:2]  # type: ignore[index]
+    rel, tiny = ops.OPS[op].rounding[:2]  # type: ignore[index]  # ops.names("round") all set it
 
     def f(tr: Z3Translator, nid: int, sort: str, args: Args, xs: list[Any]) -> Any:
         r = z3.Real(f"{op}!{nid}", tr.ctx)

@@ -41,7 +41,7 @@ def adam_tx(lr: Any, max_grad_norm: float | None, eps: float = 1e-8) -> optax.Gr
 class UniformReplayBuffer(ReplayBuffer):
     """rejax's buffer, sampled uniformly with replacement (SB3's ReplayBuffer.sample)."""
 
-    def sample(self, num: int, rng: Any) -> Minibatch:  # type: ignore[override]
+    def sample(self, num: int, rng: Any) -> Minibatch:
         idx = jax.random.randint(rng, (num,), 0, jnp.maximum(self.num_entries, 1))
         return jax.tree.map(lambda arr: arr[idx], self.data)
 

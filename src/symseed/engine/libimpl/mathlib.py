@@ -32,7 +32,7 @@ def _unary(name: str, term_name: str) -> Callable[..., Any]:
             return orig(x, *rest)
         return fn_op(term_name, x, orig)
     f.__name__ = name
-    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    f.__wrapped__ = orig  # type: ignore[attr-defined]  # inspect.unwrap's link; a function takes it
     return f
 
 
@@ -158,7 +158,7 @@ def _finite_check(name: str, finite_answer: bool) -> Callable[[Any], Any]:
         finite_on_path(_parts(x)[1])
         return finite_answer
     f.__name__ = name
-    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    f.__wrapped__ = orig  # type: ignore[attr-defined]  # inspect.unwrap's link; a function takes it
     return f
 
 

@@ -158,7 +158,7 @@ def _arg_extreme(name: str, better: Callable[[Any, Any], Any]) -> Callable[..., 
                 best, idx = e, i
         return np.intp(idx)
     f.__name__ = name
-    f.__wrapped__ = orig  # type: ignore[attr-defined]
+    f.__wrapped__ = orig  # type: ignore[attr-defined]  # inspect.unwrap's link; a function takes it
     return f
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.proxy import SymNum, is_symbolic
-from symseed.engine.spec import Var
+from symseed.engine.spec import Var, VarType
 from symseed.engine.tracer import unsupported
 
 #: the largest float below 1.0: ``random()`` draws from [0, 1)
@@ -42,12 +42,12 @@ class DrawSource:
         self.registry = registry
         self.used: list[str] = []
 
-    def draw(self, method: str, kind: str, low: Any, high: Any) -> Any:
+    def draw(self, method: str, kind: VarType, low: Any, high: Any) -> Any:
         fn, line, _ = tracer.user_location()
         name = f"draw{len(self.used)}_{method}_{_stem(fn)}_L{line}"
         known = self.registry.get(name)
         if known is None:
-            self.registry[name] = Var(name, kind, low, high)  # type: ignore[arg-type]
+            self.registry[name] = Var(name, kind, low, high)
         elif (known.type, known.low, known.high) != (kind, low, high):
             raise unsupported(f"the random draw {method}() whose support changes from path to "
                               f"path ([{known.low}, {known.high}], then [{low}, {high}])")
