@@ -55,7 +55,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from symseed.agents.learner import Learner, Session, Task
+from symseed.agents.dynamics import VecDynamics
+from symseed.agents.learner import Learner, Session, Task, discrete_actions
 from symseed.agents.metrics import Grid, lattice_or_bins
 from symseed.agents.tabular import (
     EpisodeSlots,
@@ -94,7 +95,8 @@ class AbstractionTree:
         return len(self.lo)
 
     def leaves(self, states: np.ndarray) -> np.ndarray:
-        return self._leaf_flat[self.lattice.flat(states)]
+        leaves: np.ndarray = self._leaf_flat[self.lattice.flat(states)]
+        return leaves
 
     def refinable(self) -> np.ndarray:
         return np.asarray(((self.hi - self.lo) > 1).any(axis=1))
@@ -140,14 +142,15 @@ class CatRL(Learner):
         self.max_abstract_steps = int(hp.get("max_abstract_steps", 100))
         self.batch = int(hp.get("batch", 8))
         self.tree = AbstractionTree(lattice_or_bins(task.spec, hp.get("lattice", 64), "lattice"))
-        self.n_actions = int(task.action_space.n)  # type: ignore[attr-defined]
+        self.n_actions = discrete_actions(task)
         self.q = np.zeros((self.tree.n_leaves, self.n_actions))
         self._td: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         self.refinements: list[int] = []  # leaves split at each refinement
 
     # -- acting ---------------------------------------------------------------------------
     def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
-        return self.q[self.tree.leaves(states)].argmax(axis=1)
+        actions: np.ndarray = self.q[self.tree.leaves(states)].argmax(axis=1)
+        return actions
 
     def _explore(self, leaves: np.ndarray, epsilon: float, rng: np.random.Generator) -> np.ndarray:
         n = len(leaves)
@@ -176,7 +179,8 @@ class CatRL(Learner):
         mean = np.where(ok, s1 / np.maximum(cnt, 1), 0.0)
         var = np.where(ok, np.maximum(s2 / np.maximum(cnt, 1) - mean * mean, 0.0), 0.0)
         ratio = np.where(ok, var / np.maximum(np.abs(mean), 1e-9), 0.0)
-        return ratio.reshape(self.tree.n_leaves, self.n_actions).max(axis=1)
+        per_leaf: np.ndarray = ratio.reshape(self.tree.n_leaves, self.n_actions).max(axis=1)
+        return per_leaf
 
     def _choose(self, scores: np.ndarray, rng_seed: int) -> list[int]:
         from scipy.cluster.vq import kmeans2
@@ -192,7 +196,8 @@ class CatRL(Learner):
         else:
             _, labels = kmeans2(x.reshape(-1, 1), 3, seed=rng_seed, minit="++")
             q = int((labels == labels[0]).sum())
-        return order[: min(self.k_cap, q)].tolist()
+        chosen: list[int] = order[: min(self.k_cap, q)].tolist()
+        return chosen
 
     def refine(self, rng_seed: int) -> int:
         """Split the most unstable leaves; return how many were split."""
@@ -261,8 +266,8 @@ class CatRL(Learner):
             session.maybe_evaluate(self)
         session.finish(self)
 
-    def _advance(self, dyn: Any, slots: EpisodeSlots, running: _AbstractActions, idx: np.ndarray,
-                 session: Session, rng: np.random.Generator) -> _Step:
+    def _advance(self, dyn: VecDynamics, slots: EpisodeSlots, running: _AbstractActions,
+                 idx: np.ndarray, session: Session, rng: np.random.Generator) -> _Step:
         """One step of the running slots ``idx`` (all of them: whole arrays, no gathers), and
         where it ends abstract actions and episodes."""
         states, length, ret = slots.states, slots.length, slots.ret

@@ -245,7 +245,7 @@ MAX_EVAL_EPISODES = 100_000
 LATER_FIELDS: dict[str, Any] = {"strategy": DEFAULT_STRATEGY, "strategy_options": {}}
 
 
-def _not_int(v: Any) -> bool:
+def _not_int(v: object) -> bool:
     return isinstance(v, bool) or not isinstance(v, numbers.Integral)
 
 

@@ -10,6 +10,7 @@ range and the value. Keys it does not list are left to the learner.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 from symseed.errors import UsageError
@@ -24,15 +25,18 @@ MAX_BUFFER = 10_000_000
 _SB3_N_STEPS = {"ppo": 2048, "a2c": 5}
 _POLICIES = ("MlpPolicy", "CnnPolicy", "MultiInputPolicy")
 
+#: whether a hyperparameter's value (as the YAML or the user gave it) is in its range
+Test = Callable[[object], bool]
 
-def _real(v: Any) -> float | None:
+
+def _real(v: object) -> float | None:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         return None
     x = float(v)
     return x if math.isfinite(x) else None
 
 
-def _schedule(v: Any) -> float | None:
+def _schedule(v: object) -> float | None:
     """A number, or the initial value of an rl-zoo3 linear schedule ``lin_<x>``."""
     if isinstance(v, str) and v.startswith("lin_"):
         try:
@@ -43,34 +47,34 @@ def _schedule(v: Any) -> float | None:
     return _real(v)
 
 
-def _positive(v: Any) -> bool:
+def _positive(v: object) -> bool:
     x = _schedule(v)
     return x is not None and x > 0
 
 
-def _non_negative(v: Any) -> bool:
+def _non_negative(v: object) -> bool:
     x = _real(v)
     return x is not None and x >= 0
 
 
-def _unit(v: Any) -> bool:
+def _unit(v: object) -> bool:
     x = _real(v)
     return x is not None and 0 <= x <= 1
 
 
-def _half_open_unit(v: Any) -> bool:
+def _half_open_unit(v: object) -> bool:
     x = _real(v)
     return x is not None and 0 < x <= 1
 
 
-def _count(minimum: int, maximum: int | None = None) -> Any:
-    def ok(v: Any) -> bool:
+def _count(minimum: int, maximum: int | None = None) -> Test:
+    def ok(v: object) -> bool:
         return (isinstance(v, int) and not isinstance(v, bool) and v >= minimum
                 and (maximum is None or v <= maximum))
     return ok
 
 
-def _ent_coef(v: Any) -> bool:  # SAC: "auto" or "auto_<initial>" learns it
+def _ent_coef(v: object) -> bool:  # SAC: "auto" or "auto_<initial>" learns it
     if isinstance(v, str) and (v == "auto" or v.startswith("auto_")):
         return v == "auto" or _positive(_float_or_none(v[5:]))
     return _non_negative(v)
@@ -83,22 +87,22 @@ def _float_or_none(text: str) -> float | None:
         return None
 
 
-def _train_freq(v: Any) -> bool:  # n, or (n, "step" | "episode")
+def _train_freq(v: object) -> bool:  # n, or (n, "step" | "episode")
     if isinstance(v, (list, tuple)):
         return len(v) == 2 and _count(1)(v[0]) and v[1] in ("step", "episode")
     return _count(1)(v)
 
 
-def _gradient_steps(v: Any) -> bool:  # -1: as many as the environment steps
+def _gradient_steps(v: object) -> bool:  # -1: as many as the environment steps
     return (v == -1 and not isinstance(v, bool)) or _count(1)(v)
 
 
-def _optional(test: Any) -> Any:
+def _optional(test: Test) -> Test:
     return lambda v: v is None or test(v)
 
 
 #: key -> (test, wording of the range)
-RANGES: dict[str, tuple[Any, str]] = {
+RANGES: dict[str, tuple[Test, str]] = {
     "learning_rate": (_positive, "a positive number or 'lin_<positive number>'"),
     "clip_range": (_positive, "a positive number or 'lin_<positive number>'"),
     "clip_range_vf": (_optional(_positive), "null or a positive number"),
@@ -152,9 +156,9 @@ def check_deep_hyperparams(algo: str, hyperparams: dict[str, Any], impl: str = "
                              f"{n_steps!r}")
 
 
-def _net_arch(v: Any) -> bool:
+def _net_arch(v: object) -> bool:
     """A list of positive whole numbers, or a mapping of such lists."""
-    def layers(x: Any) -> bool:
+    def layers(x: object) -> bool:
         return isinstance(x, (list, tuple)) and all(_count(1)(n) for n in x)
     if isinstance(v, dict):
         return bool(v) and all(layers(x) for x in v.values())

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import gymnasium as gym
 import numpy as np
@@ -26,6 +26,9 @@ import numpy as np
 from symseed.envs import braking_car, safari_car, set_state
 from symseed.envs.spec import StateSpec
 from symseed.errors import EnvStateError
+
+if TYPE_CHECKING:
+    from symseed.agents.learner import GetState, SetState
 
 #: (next states (B, d), rewards (B,), terminated (B,), success (B,))
 StepResult = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
@@ -193,7 +196,8 @@ class TabulatedDynamics(_NoTruncationSuccess):
         self.perpendicular = perpendicular
 
     def index(self, states: np.ndarray) -> np.ndarray:
-        return ((states.astype(np.int64) - self.low) * self.strides).sum(axis=1)
+        cells: np.ndarray = ((states.astype(np.int64) - self.low) * self.strides).sum(axis=1)
+        return cells
 
     def step(self, states: np.ndarray, actions: np.ndarray,
              rng: np.random.Generator) -> StepResult:
@@ -213,7 +217,7 @@ class GymDynamics:
     deterministic = False  # reset seeds are drawn from the rng
 
     def __init__(self, make_env: Callable[[], gym.Env], batch: int,
-                 get_state: Callable[[gym.Env], tuple], set_state: Callable[[gym.Env, Any], Any],
+                 get_state: GetState, set_state: SetState,
                  truncation_success: Callable[[gym.Env], bool] | None = None) -> None:
         self.envs = [make_env() for _ in range(batch)]
         space = self.envs[0].action_space
@@ -262,7 +266,8 @@ class _Perpendicular:
     left: int
 
     def __call__(self, actions: np.ndarray, coin: np.ndarray) -> np.ndarray:
-        return np.where(actions < self.left, self.left, self.up_left) + coin
+        turned: np.ndarray = np.where(actions < self.left, self.left, self.up_left) + coin
+        return turned
 
 
 def vec_dynamics(env_id: str, env_kwargs: dict[str, Any] | None = None) -> VecDynamics | None:

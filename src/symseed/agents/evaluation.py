@@ -23,12 +23,13 @@ started with ``reset(seed=...)`` and, for ``paper10``, set to the state with
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import cache
 from typing import Any
 
 import numpy as np
 
-from symseed.agents.learner import Learner, Task
+from symseed.agents.learner import Learner, State, Task
 
 PAPER_EVAL_SEED = 20240610
 PAPER_EVAL_N = 10
@@ -38,7 +39,7 @@ EVAL_NOISE_SEED = 7
 
 
 @cache
-def paper_eval_states(env_id: str) -> tuple[tuple[float | int, ...], ...]:
+def paper_eval_states(env_id: str) -> tuple[State, ...]:
     """The 10 initial states of the ``paper10`` protocol for an environment id (fixed)."""
     from symseed.seeding import StartDistribution
 
@@ -48,7 +49,7 @@ def paper_eval_states(env_id: str) -> tuple[tuple[float | int, ...], ...]:
     return tuple(tuple(s) for s in states if s is not None)  # uniform: never None
 
 
-def standard_eval_states(task: Task, n: int) -> tuple[tuple[float | int, ...], ...]:
+def standard_eval_states(task: Task, n: int) -> tuple[State, ...]:
     """The start states of the env's default ``reset(seed=STANDARD_EVAL_SEED + i)``, i < n."""
     env = task.make_env()
     try:
@@ -102,8 +103,8 @@ def rollout_vec(learner: Learner, task: Task, starts: np.ndarray,
     return returns, success
 
 
-def rollout_gym(learner: Learner, task: Task, starts: list[tuple[int, Any]]) -> tuple[
-        np.ndarray, np.ndarray]:
+def rollout_gym(learner: Learner, task: Task, starts: Sequence[tuple[int, State | None]]
+                ) -> tuple[np.ndarray, np.ndarray]:
     """Greedy episodes on Gymnasium instances, all in lockstep (one batched ``greedy`` call per
     step); ``starts`` are (reset seed, state or None)."""
     envs = [task.make_env() for _ in starts]
@@ -140,14 +141,14 @@ def rollout_gym(learner: Learner, task: Task, starts: list[tuple[int, Any]]) -> 
 class Evaluator:
     """Runs both protocols for a learner at an evaluation point (callable by a Session)."""
 
-    def __init__(self, task: Task, paper_states: tuple[tuple, ...], eval_episodes: int) -> None:
+    def __init__(self, task: Task, paper_states: tuple[State, ...], eval_episodes: int) -> None:
         self.task = task
         self.paper_states = paper_states
         self.eval_episodes = eval_episodes
-        self._standard_states: tuple[tuple, ...] | None = None
+        self._standard_states: tuple[State, ...] | None = None
         self._count = 0
 
-    def standard_states(self) -> tuple[tuple, ...]:
+    def standard_states(self) -> tuple[State, ...]:
         if self._standard_states is None:
             self._standard_states = standard_eval_states(self.task, self.eval_episodes)
         return self._standard_states
@@ -167,7 +168,7 @@ class Evaluator:
         self._count += 1
         return out
 
-    def _rollouts(self, learner: Learner, protocols: tuple[tuple[str, tuple[tuple, ...]], ...]
+    def _rollouts(self, learner: Learner, protocols: tuple[tuple[str, tuple[State, ...]], ...]
                   ) -> list[tuple[str, np.ndarray, np.ndarray]]:
         """Each protocol's greedy episodes on the batched dynamics, with its own noise seed; on
         dynamics that draw no noise, every protocol's starts in one lockstep rollout (each

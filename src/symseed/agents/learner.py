@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Protocol, TypeGuard
 
 import gymnasium as gym
 import numpy as np
@@ -29,12 +29,38 @@ from symseed.agents.metrics import Grid, TrainLog, VisitCounter
 from symseed.envs.spec import StateSpec
 from symseed.errors import TimeLimitReached
 
+#: a true state, in the order of the environment's :class:`StateSpec`
+State = tuple[float | int, ...]
+#: reads the true state of an environment (``symseed.envs.get_state``)
+GetState = Callable[[gym.Env], State]
+#: sets the true state of an environment, returns the observation (``symseed.envs.set_state``)
+SetState = Callable[[gym.Env, Sequence[float]], np.ndarray]
+#: an evaluation of a learner at (episode, step): its records (``Session(evaluate=...)``)
+Evaluate = Callable[["Learner", int, int], list[dict[str, Any]]]
+
 
 class StartSampler(Protocol):
     """Where training episodes start: ``sample(rng) -> (state tuple, start code)``, the code a
     partition id or -1 for a uniform (or the environment's default) start."""
 
-    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]: ...
+    def sample(self, rng: np.random.Generator) -> tuple[State, int]: ...
+
+
+class AdaptiveStartSampler(StartSampler, Protocol):
+    """A :class:`StartSampler` whose strategy learns from the episodes' outcomes: it says
+    which task each start was drawn from and is told whether the episodes succeeded."""
+
+    @property
+    def adaptive(self) -> bool: ...
+
+    def sample_task(self, rng: np.random.Generator) -> tuple[State, int, int]: ...
+
+    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None: ...
+
+
+def is_adaptive(starts: StartSampler) -> TypeGuard[AdaptiveStartSampler]:
+    """Whether ``starts`` learns from the outcomes (its ``adaptive`` is true)."""
+    return bool(getattr(starts, "adaptive", False))
 
 
 @dataclass
@@ -49,12 +75,12 @@ class Task:
 
     env_id: str
     spec: StateSpec
-    action_space: gym.Space
+    action_space: gym.Space[Any]
     max_steps: int
     make_env: Callable[[], gym.Env]
     make_train_env: Callable[[], gym.Env]
-    get_state: Callable[[gym.Env], tuple]
-    set_state: Callable[[gym.Env, Any], Any]
+    get_state: GetState
+    set_state: SetState
     starts: StartSampler
     visit_grid: Grid
     dynamics: VecDynamics | None = None
@@ -77,7 +103,7 @@ class Session:
         episodes: int | None,
         eval_every: int,
         eval_unit: str,
-        evaluate: Callable[[Any, int, int], list[dict[str, Any]]] | None,
+        evaluate: Evaluate | None,
         progress: Callable[[int, int], None] | None = None,
         deadline: float | None = None,
     ) -> None:
@@ -106,7 +132,7 @@ class Session:
         """Whether another episode may start (episode budget left, and steps left)."""
         if self.episodes is not None:
             return self.episodes_started < self.episodes
-        return self.steps < self.budget_steps  # type: ignore[operator]
+        return self.steps < self.budget_steps  # type: ignore[operator]  # set: no episode budget
 
     def start_episode(self) -> None:
         self.episodes_started += 1
@@ -121,7 +147,7 @@ class Session:
     def done(self) -> bool:
         if self.episodes is not None:
             return self.episodes_done >= self.episodes
-        return self.steps >= self.budget_steps  # type: ignore[operator]
+        return self.steps >= self.budget_steps  # type: ignore[operator]  # set: no episode budget
 
     # -- records --------------------------------------------------------------------------
     def check_time(self, doing: str = "training") -> None:
@@ -162,7 +188,7 @@ class Session:
     def eval_due(self) -> bool:
         return self._next_eval is not None and self._clock() >= self._next_eval
 
-    def maybe_evaluate(self, learner: Any) -> None:
+    def maybe_evaluate(self, learner: Learner) -> None:
         """Evaluate if a scheduled evaluation is due (at most once per call, labelled with the
         last scheduled point passed; lockstep learners call this once per batch step)."""
         if not self.eval_due():
@@ -173,13 +199,13 @@ class Session:
             self._next_eval += self.eval_every
         self._run_eval(learner, mark)
 
-    def finish(self, learner: Any) -> None:
+    def finish(self, learner: Learner) -> None:
         """The closing evaluation, unless the last one was at this very point."""
         if self._last_eval_at != (self.episodes_done, self.steps):
             self._run_eval(learner, None)
         self.visits._flush()
 
-    def _run_eval(self, learner: Any, mark: int | None) -> None:
+    def _run_eval(self, learner: Learner, mark: int | None) -> None:
         if self._evaluate is None:
             return
         episode, step = self.episodes_done, self.steps
@@ -215,3 +241,11 @@ class Learner(ABC):
     @abstractmethod
     def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
         """The greedy actions for a batch of states (B, d) (and observations, if needed)."""
+
+
+def discrete_actions(task: Task) -> int:
+    """The number of actions of the task's Discrete action space (what the tabular learners
+    need; ``check_config`` refuses them any other)."""
+    space = task.action_space
+    assert isinstance(space, gym.spaces.Discrete)
+    return int(space.n)

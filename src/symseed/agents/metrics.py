@@ -31,6 +31,7 @@ leaves its bounds, and it is wrapped instead).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -87,7 +88,9 @@ class Grid:
             u = np.where(wrap, np.mod(u, top + 1), u)
         np.maximum(u, 0.0, out=u)
         np.minimum(u, top, out=u)
-        return u.astype(np.int64)  # truncation: floor of the non-negative cell coordinate
+        # truncation: floor of the non-negative cell coordinate
+        cells: np.ndarray = u.astype(np.int64)
+        return cells
 
     def flat(self, states: np.ndarray) -> np.ndarray:
         """Flat cell indices (B,) of states (B, d)."""
@@ -98,7 +101,8 @@ class Grid:
         np.maximum(u, 0.0, out=u)
         np.minimum(u, top, out=u)
         # the cell coordinates (as cell_coords) dotted with the strides, in exact integers
-        return u.astype(np.int64) @ strides
+        flat: np.ndarray = u.astype(np.int64) @ strides
+        return flat
 
     def to_json(self) -> dict[str, Any]:
         return {"names": list(self.names), "low": list(self.low), "high": list(self.high),
@@ -189,7 +193,7 @@ class VisitCounter:
         self._buf[self._n:self._n + n] = states
         self._n += n
 
-    def add_one(self, state: Any) -> None:
+    def add_one(self, state: Sequence[float]) -> None:
         self.add(np.asarray(state, dtype=np.float64).reshape(1, -1))
 
     def _flush(self) -> None:
@@ -249,7 +253,7 @@ class TrainLog:
         }
 
 
-def start_code(source: Any) -> int:
+def start_code(source: int | str | None) -> int:
     """A reset's ``info["symseed"]`` as recorded: the partition id, or -1 for a start of the
     base (``"uniform"`` or ``"standard"``)."""
     if source is None or source in ("uniform", "standard"):

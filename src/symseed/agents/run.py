@@ -15,7 +15,7 @@ import importlib
 import sys
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -29,11 +29,16 @@ from symseed.agents.config import (
 )
 from symseed.agents.deep_ranges import check_deep_hyperparams
 from symseed.agents.dynamics import VecDynamics
-from symseed.agents.learner import Learner, Session, Task
+from symseed.agents.learner import GetState, Learner, Session, State, Task
 from symseed.agents.metrics import start_code, visit_grid
 from symseed.agents.result import RunResult
 from symseed.agents.runinfo import load_seeds, run_summary, seeds_summary, versions
 from symseed.errors import UsageError
+
+if TYPE_CHECKING:
+    from rich.progress import Progress, TaskID
+
+    from symseed.seeding import SeedSet
 
 #: algorithm -> "module:class" of its learner
 LEARNERS: dict[str, str] = {
@@ -51,12 +56,12 @@ class DefaultStarts:
     benchmarks' runs without SymSeedReset. The first draw seeds the environment from ``rng``;
     later ones continue the environment's own random stream, as its resets do."""
 
-    def __init__(self, make_env: Callable[[], gym.Env], get_state: Callable[[gym.Env], tuple]):
+    def __init__(self, make_env: Callable[[], gym.Env], get_state: GetState) -> None:
         self.env = make_env()
         self.get_state = get_state
         self._seeded = False
 
-    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
+    def sample(self, rng: np.random.Generator) -> tuple[State, int]:
         if self._seeded:
             self.env.reset()
         else:
@@ -69,7 +74,7 @@ class SeedStarts:
     """Episode starts from ``symseed.seeding.StartDistribution(env_id, seeds, p_seed, base)``;
     the ``standard`` base draws from ``standard`` (the environment's own reset)."""
 
-    def __init__(self, env_id: str, seeds: Any, p_seed: float, base: str = "uniform",
+    def __init__(self, env_id: str, seeds: SeedSet | None, p_seed: float, base: str = "uniform",
                  standard: DefaultStarts | None = None, strategy: str = "symseed",
                  strategy_options: dict[str, Any] | None = None,
                  dynamics: VecDynamics | None = None) -> None:
@@ -80,7 +85,7 @@ class SeedStarts:
                                       strategy=strategy, strategy_options=strategy_options,
                                       dynamics=dynamics)
 
-    def sample(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int]:
+    def sample(self, rng: np.random.Generator) -> tuple[State, int]:
         state, source = self.dist.sample(rng)
         assert state is not None  # the standard base has its sampler here
         return tuple(state), start_code(source)
@@ -90,7 +95,7 @@ class SeedStarts:
         """Whether the strategy learns from the episodes' outcomes (:meth:`observe`)."""
         return self.dist.adaptive
 
-    def sample_task(self, rng: np.random.Generator) -> tuple[tuple[float | int, ...], int, int]:
+    def sample_task(self, rng: np.random.Generator) -> tuple[State, int, int]:
         """:meth:`sample` and the task it was drawn from (-1: the base)."""
         state, source, task = self.dist.sample_task(rng)
         assert state is not None
@@ -113,7 +118,7 @@ def _make_env_factory(env_id: str, env_kwargs: dict[str, Any]) -> Callable[[], g
     return make
 
 
-def check_config(config: RunConfig) -> gym.Space:
+def check_config(config: RunConfig) -> gym.Space[Any]:
     """Everything about a config that can be checked before a run; returns the action space.
 
     Raises :class:`UsageError` for an unknown environment, an algorithm that does not fit its
@@ -216,7 +221,7 @@ def require_rl_extra(algo: str) -> None:
         ) from None
 
 
-def make_task(config: RunConfig, seeds: Any) -> Task:
+def make_task(config: RunConfig, seeds: SeedSet | None) -> Task:
     """The task of a run: its environment, starts (seeded) and batched dynamics."""
     from symseed.agents.dynamics import vec_dynamics
     from symseed.envs import get_state, set_state, state_spec
@@ -262,13 +267,14 @@ def make_task(config: RunConfig, seeds: Any) -> Task:
 
 def learner_class(algo: str) -> type[Learner]:
     module, _, name = LEARNERS[algo].partition(":")
-    return getattr(importlib.import_module(module), name)
+    cls: type[Learner] = getattr(importlib.import_module(module), name)
+    return cls
 
 
 def make_learner(config: RunConfig, task: Task, hyperparams: dict[str, Any]) -> Learner:
     cls = learner_class(config.algo)
     if config.algo in SB3_ALGOS:
-        return cls(task, hyperparams, config.seed, algo=config.algo)  # type: ignore[call-arg]
+        return cls(task, hyperparams, config.seed, algo=config.algo)  # type: ignore[call-arg]  # SB3Learner's
     return cls(task, hyperparams, config.seed)
 
 
@@ -328,8 +334,8 @@ class _progress_bar:
     def __init__(self, enabled: bool, config: RunConfig) -> None:
         self.enabled = enabled and sys.stderr.isatty()
         self.config = config
-        self._progress: Any = None
-        self._task: Any = None
+        self._progress: Progress | None = None
+        self._task: TaskID | None = None
         self._last = 0.0
 
     def __enter__(self) -> Callable[[int, int], None] | None:
@@ -352,10 +358,11 @@ class _progress_bar:
     def _update(self, done: int, total: int) -> None:
         now = time.monotonic()
         if now - self._last > 0.1 or done >= total:
+            assert self._progress is not None and self._task is not None  # (__enter__)
             self._progress.update(self._task, completed=done)
             self._last = now
 
-    def __exit__(self, *exc: Any) -> None:
+    def __exit__(self, *exc: object) -> None:
         if self._progress is not None:
             self._progress.stop()
 

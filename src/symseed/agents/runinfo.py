@@ -7,16 +7,21 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
+from collections.abc import Sequence
 from importlib import metadata
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
 
 from symseed.agents.config import RunConfig
 
+if TYPE_CHECKING:
+    from symseed.seeding import SeedSet
 
-def load_seeds(config: RunConfig, cache_dir: str | None, deadline: float | None = None) -> Any:
+
+def load_seeds(config: RunConfig, cache_dir: str | None, deadline: float | None = None
+               ) -> SeedSet | None:
     """The run's seed set, or None for the uniform baseline without a seed file; a seed set
     computed here stops at ``deadline`` (:func:`symseed.seeding.seeds_for_env`)."""
     from symseed import seeding
@@ -34,7 +39,7 @@ def load_seeds(config: RunConfig, cache_dir: str | None, deadline: float | None 
     )
 
 
-def seeds_summary(seeds: Any) -> dict[str, Any]:
+def seeds_summary(seeds: SeedSet | None) -> dict[str, Any]:
     if seeds is None:
         return {"partitions": 0, "seeds": 0, "cache_key": ""}
     key = (getattr(seeds, "sampler", None) or {}).get("cache_key")
@@ -80,7 +85,7 @@ def source_commit() -> str | None:
     return head + ("+dirty" if dirty.strip() else "")
 
 
-def run_summary(rewards: list[Any], success: list[Any], evals: list[dict[str, Any]],
+def run_summary(rewards: Sequence[float], success: Sequence[bool], evals: list[dict[str, Any]],
                 steps: int, wall: float) -> dict[str, Any]:
     """The ``summary`` of a run (schema ``symseed.run/1``) from its training episodes'
     rewards and successes, its evaluation records, its env steps and wall time; the same for

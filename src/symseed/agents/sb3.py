@@ -20,7 +20,7 @@ Hyperparameters (``configs/<algo>.yaml``) are SB3 constructor arguments, plus ``
 from __future__ import annotations
 
 import copy
-from typing import Any
+from typing import TYPE_CHECKING, Any, SupportsFloat
 
 import gymnasium as gym
 import numpy as np
@@ -29,6 +29,9 @@ from symseed.agents.learner import Learner, Session, Task
 from symseed.agents.metrics import start_code
 from symseed.agents.run import require_rl_extra
 from symseed.errors import UsageError
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
 
 _CLASSES = {"dqn": "DQN", "ppo": "PPO", "a2c": "A2C", "sac": "SAC", "td3": "TD3"}
 _OURS = ("policy", "n_envs", "noise_type", "noise_std")
@@ -49,14 +52,14 @@ class _Recorder(gym.Wrapper):
         self.session, self.task = session, task
         self._ret, self._len, self._start = 0.0, 0, -1
 
-    def reset(self, **kwargs: Any):
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._ret, self._len = 0.0, 0
         self._start = start_code(info.get("symseed"))
         self.session.visits.add_one(self.task.get_state(self.env))
         return obs, info
 
-    def step(self, action: Any):
+    def step(self, action: Any) -> tuple[Any, SupportsFloat, bool, bool, dict[str, Any]]:
         obs, r, term, trunc, info = self.env.step(action)
         self._ret += float(r)
         self._len += 1
@@ -79,7 +82,7 @@ class SB3Learner(Learner):
             raise UsageError(f"not a Stable-Baselines3 algorithm: {algo!r}")
         require_rl_extra(algo)
         self.algo = algo
-        self.model: Any = None
+        self.model: BaseAlgorithm | None = None
 
     def _kwargs(self) -> dict[str, Any]:
         # a deep copy: SB3 adds entries to policy_kwargs (A2C's optimizer class)
@@ -110,6 +113,7 @@ class SB3Learner(Learner):
     def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
         if obs is None:
             raise ValueError("SB3 policies act on observations")
+        assert self.model is not None  # (train builds it before the first evaluation)
         actions, _ = self.model.predict(obs, deterministic=True)
         return actions
 
@@ -130,12 +134,13 @@ class SB3Learner(Learner):
         venv = DummyVecEnv([factory] * n_envs)
         cls = getattr(sb3, _CLASSES[self.algo])
         try:
-            self.model = cls(self.hyperparams.get("policy", "MlpPolicy"), venv, seed=self.seed,
-                             device="cpu", verbose=0, **self._kwargs())
+            model: BaseAlgorithm = cls(self.hyperparams.get("policy", "MlpPolicy"), venv,
+                                       seed=self.seed, device="cpu", verbose=0, **self._kwargs())
         except (TypeError, ValueError, AssertionError) as e:  # SB3's own checks of its arguments
             raise UsageError(f"{self.algo}: bad hyperparameter: {e}") from None
+        self.model = model
         # SB3's default logger makes a folder in the temp dir for every run: log nowhere
-        self.model.set_logger(Logger(folder=None, output_formats=[]))
+        model.set_logger(Logger(folder=None, output_formats=[]))
         learner = self
 
         class _Schedule(BaseCallback):
@@ -146,7 +151,7 @@ class SB3Learner(Learner):
         if session.budget_steps is not None:
             total = session.budget_steps
         else:
-            total = int(session.episodes) * task.max_steps  # type: ignore[arg-type]
-        self.model.learn(total_timesteps=total, callback=_Schedule(), progress_bar=False)
+            total = int(session.episodes) * task.max_steps  # type: ignore[arg-type]  # an episode budget
+        model.learn(total_timesteps=total, callback=_Schedule(), progress_bar=False)
         venv.close()
         session.finish(self)

@@ -22,12 +22,21 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from symseed.agents.dynamics import GymDynamics, VecDynamics
-from symseed.agents.learner import Learner, Session, Task
+from symseed.agents.learner import (
+    AdaptiveStartSampler,
+    Learner,
+    Session,
+    State,
+    Task,
+    discrete_actions,
+    is_adaptive,
+)
 from symseed.agents.metrics import Grid, lattice_or_bins
 
 HYPERPARAMS = ("alpha", "gamma", "epsilon_start", "epsilon_min", "epsilon_decay", "batch",
@@ -69,20 +78,24 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
 _INT_HYPERPARAMS = ("batch", "refine_every", "k_cap", "max_abstract_steps")
 
 
-def _above(bound: float) -> Any:
+#: a test of a real hyperparameter's value against one end of its range
+Bound = Callable[[float], bool]
+
+
+def _above(bound: float) -> Bound:
     return lambda x: x > bound
 
 
-def _at_least(bound: float) -> Any:
+def _at_least(bound: float) -> Bound:
     return lambda x: x >= bound
 
 
-def _at_most(bound: float) -> Any:
+def _at_most(bound: float) -> Bound:
     return lambda x: x <= bound
 
 
 #: the ranges of the tabular learners' real hyperparameters: (lower test, upper test, wording)
-RANGES: dict[str, tuple[Any, Any, str]] = {
+RANGES: dict[str, tuple[Bound, Bound, str]] = {
     "alpha": (_above(0), _at_most(1), "a learning rate in (0, 1]"),
     "gamma": (_at_least(0), _at_most(1), "a discount in [0, 1]"),
     "epsilon_start": (_at_least(0), _at_most(1), "a probability in [0, 1]"),
@@ -93,7 +106,7 @@ RANGES: dict[str, tuple[Any, Any, str]] = {
 }
 
 
-def _number(v: Any) -> float | None:
+def _number(v: object) -> float | None:
     """``v`` as a finite float (a number, or text such as YAML's ``1e-3``), else None."""
     if isinstance(v, bool) or not isinstance(v, (numbers.Real, str)):
         return None
@@ -104,7 +117,7 @@ def _number(v: Any) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def _count(v: Any) -> bool:
+def _count(v: object) -> bool:
     x = _number(v)
     return x is not None and x == int(x) and x >= 1
 
@@ -193,8 +206,10 @@ class EpisodeSlots:
         self.ret = np.zeros(batch)
         self.length = np.zeros(batch, dtype=np.int64)
         self.start = np.full(batch, -1, dtype=np.int64)
-        #: an adaptive strategy's task of each slot's start (told the episode's success)
-        self._adaptive = bool(getattr(task.starts, "adaptive", False))
+        #: an adaptive strategy's starts, and the task of each slot's start (told the episode's
+        #: success); None for the others
+        self._adaptive: AdaptiveStartSampler | None = (
+            task.starts if is_adaptive(task.starts) else None)
         self.start_task = np.full(batch, -1, dtype=np.int64)
 
     def begin(self, rows: np.ndarray, session: Session, rng: np.random.Generator) -> np.ndarray:
@@ -207,9 +222,10 @@ class EpisodeSlots:
             n = 0
         started, stopped = rows[:n], rows[n:]
         self.active[stopped] = False
-        if n and self._adaptive:
-            starts: Any = self.task.starts
-            draws = [starts.sample_task(rng) for _ in range(n)]
+        draws: list[tuple[State, int, int]] | list[tuple[State, int]]
+        adaptive = self._adaptive
+        if n and adaptive is not None:
+            draws = [adaptive.sample_task(rng) for _ in range(n)]
             self.start_task[started] = [d[2] for d in draws]
         elif n:
             draws = [self.task.starts.sample(rng) for _ in range(n)]
@@ -226,8 +242,8 @@ class EpisodeSlots:
     def end(self, rows: np.ndarray, success: np.ndarray, session: Session) -> None:
         """Record the episodes of these slots as finished (in order)."""
         session.end_episodes(self.ret[rows], self.length[rows], success, self.start[rows])
-        if self._adaptive:
-            self.task.starts.observe(self.start_task[rows], success)  # type: ignore[attr-defined]
+        if self._adaptive is not None:
+            self._adaptive.observe(self.start_task[rows], success)
 
     def running(self, session: Session) -> np.ndarray:
         """Indices of the running episodes, cut to the steps left in a step budget."""
@@ -253,14 +269,15 @@ class QLearning(Learner):
         self.epsilon_decay = float(hp.get("epsilon_decay", 0.999))
         self.batch = int(hp.get("batch", 32))
         self.grid: Grid = lattice_or_bins(task.spec, hp.get("grid", 20))
-        n_actions = int(task.action_space.n)  # type: ignore[attr-defined]
+        n_actions = discrete_actions(task)
         self.q = np.full((self.grid.size, n_actions), float(hp.get("q_init", 0.0)))
 
     def epsilon(self, episodes: int) -> float:
         return max(self.epsilon_min, self.epsilon_start * self.epsilon_decay**episodes)
 
     def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
-        return self.q[self.grid.flat(states)].argmax(axis=1)
+        actions: np.ndarray = self.q[self.grid.flat(states)].argmax(axis=1)
+        return actions
 
     def train(self, session: Session) -> None:
         rng = np.random.default_rng(self.seed)

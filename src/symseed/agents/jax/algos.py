@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import jax
@@ -30,9 +31,21 @@ from rejax.networks import (
     VNetwork,
 )
 
+if TYPE_CHECKING:
+    from symseed.agents.jax.ports import GymnaxSpace
+
+#: rejax's training state of an algorithm: a flax struct dataclass whose fields the algorithm's
+#: initialisers (``register_init``) make at run time (rejax ships no types)
+RejaxState = Any
+#: a pytree of arrays: network parameters, a minibatch of transitions
+PyTree = Any
+#: a learning rate that changes with the update count (optax's ``Schedule``)
+Schedule = Callable[[jax.Array], jax.Array]
+
 # -- helpers -----------------------------------------------------------------------------------
 
-def adam_tx(lr: Any, max_grad_norm: float | None, eps: float = 1e-8) -> optax.GradientTransformation:
+def adam_tx(lr: float | Schedule, max_grad_norm: float | None,
+            eps: float = 1e-8) -> optax.GradientTransformation:
     clip = optax.clip_by_global_norm(max_grad_norm) if max_grad_norm is not None else \
         optax.identity()
     return optax.chain(clip, optax.adam(learning_rate=lr, eps=eps))
@@ -41,7 +54,7 @@ def adam_tx(lr: Any, max_grad_norm: float | None, eps: float = 1e-8) -> optax.Gr
 class UniformReplayBuffer(ReplayBuffer):
     """rejax's buffer, sampled uniformly with replacement (SB3's ReplayBuffer.sample)."""
 
-    def sample(self, num: int, rng: Any) -> Minibatch:
+    def sample(self, num: int, rng: jax.Array) -> Minibatch:
         idx = jax.random.randint(rng, (num,), 0, jnp.maximum(self.num_entries, 1))
         return jax.tree.map(lambda arr: arr[idx], self.data)
 
@@ -51,24 +64,24 @@ class _Uniform:
 
     if TYPE_CHECKING:  # provided by rejax's ReplayBufferMixin and Algorithm
         buffer_size: int
-        obs_space: Any
-        action_space: Any
+        obs_space: GymnaxSpace
+        action_space: GymnaxSpace
 
     @register_init
-    def initialize_replay_buffer(self, rng: Any) -> dict[str, Any]:
+    def initialize_replay_buffer(self, rng: jax.Array) -> dict[str, Any]:
         buf = UniformReplayBuffer.empty(self.buffer_size, self.obs_space, self.action_space)
         return {"replay_buffer": buf}
 
 
-def _crossed(step: Any, previous: Any, every: int) -> Any:
+def _crossed(step: jax.Array, previous: jax.Array, every: int) -> jax.Array:
     return (step // every) > (previous // every)
 
 
-def _pick(ts: Any, fields: tuple[str, ...]) -> tuple[Any, ...]:
+def _pick(ts: RejaxState, fields: tuple[str, ...]) -> tuple[PyTree, ...]:
     return tuple(getattr(ts, f) for f in fields)
 
 
-def _changing(out: Any, inner: Any, fields: tuple[str, ...]) -> tuple[Any, ...]:
+def _changing(out: RejaxState, inner: RejaxState, fields: tuple[str, ...]) -> tuple[PyTree, ...]:
     """``fields`` of ``out``, checked (at trace time) to be all that ``out`` changed of
     ``inner``: a field the update changed outside them would be silently dropped."""
     for f in dataclasses.fields(inner):
@@ -77,13 +90,14 @@ def _changing(out: Any, inner: Any, fields: tuple[str, ...]) -> tuple[Any, ...]:
     return _pick(out, fields)
 
 
-def gated_updates(start: Any, n: int, update: Any, ts: Any, fields: tuple[str, ...]) -> Any:
+def gated_updates(start: jax.Array, n: int, update: Callable[[RejaxState], RejaxState],
+                  ts: RejaxState, fields: tuple[str, ...]) -> RejaxState:
     """``n`` times ``ts = update(ts)`` where ``start`` holds, else ``ts``; ``update`` may change
     only ``fields`` of the train state, and only they pass through the branch. Under vmap a
     cond is a select of both branches' outputs: passing the whole state would copy the replay
     buffer (TD3 on Mountain Car Continuous: 16 lanes x 300K transitions, 134 MB) at every
     update step. The same values as the cond over the whole state."""
-    def body(_: int, carry: tuple[Any, ...]) -> tuple[Any, ...]:
+    def body(_: int, carry: tuple[PyTree, ...]) -> tuple[PyTree, ...]:
         inner = ts.replace(**dict(zip(fields, carry, strict=True)))
         return _changing(update(inner), inner, fields)
 
@@ -106,25 +120,34 @@ class SB3PPO(PPO):
     rms_prop_eps: float = struct.field(pytree_node=False, default=1e-5)
     grad_norm: float | None = struct.field(pytree_node=False, default=0.5)
 
-    def progress_done(self, ts: Any) -> Any:
+    if TYPE_CHECKING:  # rejax's PPO fields used here
+        total_timesteps: int
+        num_envs: int
+        num_steps: int
+        num_epochs: int
+        num_minibatches: int
+        learning_rate: float
+        clip_eps: float
+
+    def progress_done(self, ts: RejaxState) -> jax.Array:
         """SB3's 1 - progress_remaining after the current rollout."""
         return jnp.minimum(ts.global_step / self.total_timesteps, 1.0)
 
-    def _lr(self) -> Any:
+    def _lr(self) -> float | Schedule:
         if self.lin_lr is None:
             return self.learning_rate
         start, total = self.lin_lr, self.total_timesteps
         per_iter = self.num_epochs * self.num_minibatches
         size = self.num_envs * self.num_steps
 
-        def schedule(count: Any) -> Any:  # constant within a rollout's updates, as SB3
+        def schedule(count: jax.Array) -> jax.Array:  # constant within a rollout's updates, as SB3
             done = jnp.minimum((count // per_iter + 1) * size / total, 1.0)
             return start * (1.0 - done)
 
         return schedule
 
     @register_init
-    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
+    def initialize_network_params(self, rng: jax.Array) -> dict[str, TrainState]:
         rng, rng_actor, rng_critic = jax.random.split(rng, 3)
         obs_ph = jnp.empty([1, *self.env.observation_space(self.env_params).shape])
         actor_params = self.actor.init(rng_actor, obs_ph, rng_actor)
@@ -140,13 +163,13 @@ class SB3PPO(PPO):
         return {"actor_ts": TrainState.create(apply_fn=(), params=actor_params, tx=tx),
                 "critic_ts": TrainState.create(apply_fn=(), params=critic_params, tx=tx)}
 
-    def _clip(self, ts: Any) -> Any:
+    def _clip(self, ts: RejaxState) -> float | jax.Array:
         return self.clip_eps * (1.0 - self.progress_done(ts)) if self.lin_clip else self.clip_eps
 
-    def update_actor(self, ts: Any, batch: Any) -> Any:
+    def update_actor(self, ts: RejaxState, batch: PyTree) -> RejaxState:
         clip_eps = self._clip(ts)
 
-        def loss(params: Any) -> Any:
+        def loss(params: PyTree) -> jax.Array:
             log_prob, entropy = self.actor.apply(
                 params, batch.trajectories.obs, batch.trajectories.action,
                 method="log_prob_entropy")
@@ -159,23 +182,25 @@ class SB3PPO(PPO):
                 ratio = jnp.exp(log_prob - batch.trajectories.log_prob)
                 clipped = jnp.clip(ratio, 1 - clip_eps, 1 + clip_eps)
                 pg = -jnp.minimum(ratio * adv, clipped * adv).mean()
-            return pg - self.ent_coef * entropy.mean()
+            total: jax.Array = pg - self.ent_coef * entropy.mean()
+            return total
 
         grads = jax.grad(loss)(ts.actor_ts.params)
         return ts.replace(actor_ts=ts.actor_ts.apply_gradients(grads=grads))
 
-    def update_critic(self, ts: Any, batch: Any) -> Any:
-        def loss(params: Any) -> Any:
+    def update_critic(self, ts: RejaxState, batch: PyTree) -> RejaxState:
+        def loss(params: PyTree) -> jax.Array:
             value = self.critic.apply(params, batch.trajectories.obs)
             if self.clip_vf is not None:
                 old = batch.trajectories.value
                 value = old + jnp.clip(value - old, -self.clip_vf, self.clip_vf)
-            return self.vf_coef * jnp.square(batch.targets - value).mean()
+            total: jax.Array = self.vf_coef * jnp.square(batch.targets - value).mean()
+            return total
 
         grads = jax.grad(loss)(ts.critic_ts.params)
         return ts.replace(critic_ts=ts.critic_ts.apply_gradients(grads=grads))
 
-    def greedy(self, ts: Any, obs: Any) -> Any:
+    def greedy(self, ts: RejaxState, obs: jax.Array) -> jax.Array:
         dist = self.actor.apply(ts.actor_ts.params, obs, method="_action_dist")
         if self.discrete:
             return jnp.argmax(dist.logits, axis=-1)
@@ -202,8 +227,13 @@ class SB3DQN(_Uniform, DQN):
     grad_norm: float | None = struct.field(pytree_node=False, default=10.0)
     lin_lr: float | None = struct.field(pytree_node=False, default=None)
 
+    if TYPE_CHECKING:  # rejax's DQN fields used here
+        total_timesteps: int
+        num_envs: int
+
     @classmethod
-    def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:
+    def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any
+                     ) -> dict[str, nn.Module]:
         from rejax.networks import EpsilonGreedyPolicy
 
         hidden = tuple(config.pop("hidden_layer_sizes", (64, 64)))
@@ -213,7 +243,7 @@ class SB3DQN(_Uniform, DQN):
         return {"agent": agent}
 
     @register_init
-    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
+    def initialize_network_params(self, rng: jax.Array) -> dict[str, Any]:
         obs_ph = jnp.empty([1, *self.env.observation_space(self.env_params).shape])
         q_params = self.agent.init(rng, obs_ph)
         tx = adam_tx(_lin(self.lin_lr, self.learning_rate, self._updates_total()),
@@ -226,18 +256,19 @@ class SB3DQN(_Uniform, DQN):
                    * self.gradient_steps)
 
     @property
-    def epsilon_schedule(self) -> Any:
+    def epsilon_schedule(self) -> Schedule:
         """rejax's linear decay over ``int(exploration_fraction x budget)`` steps; below one
         step optax's schedule would hold ``eps_start`` for ever, where SB3 (``get_linear_fn``)
         uses ``eps_end`` from the first step after step 0."""
         if int(self.exploration_fraction * self.total_timesteps) >= 1:
-            return super().epsilon_schedule
+            decay: Schedule = super().epsilon_schedule
+            return decay
         return lambda step: jnp.where(step == 0, self.eps_start, self.eps_end)
 
-    def train_iteration(self, ts: Any) -> Any:
+    def train_iteration(self, ts: RejaxState) -> RejaxState:
         old_step = ts.global_step
 
-        def collect(ts: Any, _: Any) -> tuple[Any, None]:
+        def collect(ts: RejaxState, _: None) -> tuple[RejaxState, None]:
             eps = self.epsilon_schedule(ts.global_step)
             uniform = ts.global_step < self.learning_starts
             ts, batch = self.collect_transitions(ts, eps, uniform=uniform)
@@ -247,7 +278,7 @@ class SB3DQN(_Uniform, DQN):
         ts = ts.replace(q_target_params=self.maybe_update_target_params(
             ts.q_ts.params, ts.q_target_params, ts.global_step, old_step))
 
-        def update(_: int, ts: Any) -> Any:
+        def update(_: int, ts: RejaxState) -> RejaxState:
             rng, rng_sample = jax.random.split(ts.rng)
             ts = ts.replace(rng=rng)
             return self.update(ts, ts.replay_buffer.sample(self.batch_size, rng_sample))
@@ -258,18 +289,19 @@ class SB3DQN(_Uniform, DQN):
         return jax.lax.cond(start, lambda ts: jax.lax.fori_loop(0, self.gradient_steps, update,
                                                                 ts), lambda ts: ts, ts)
 
-    def update(self, ts: Any, mb: Any) -> Any:
+    def update(self, ts: RejaxState, mb: PyTree) -> RejaxState:
         next_q = self.agent.apply(ts.q_target_params, mb.next_obs).max(axis=1)
         target = mb.reward + jnp.logical_not(mb.done) * self.gamma * next_q
 
-        def loss(params: Any) -> Any:
+        def loss(params: PyTree) -> jax.Array:
             q = self.agent.apply(params, mb.obs, mb.action, method="take")
-            return optax.huber_loss(q, jax.lax.stop_gradient(target), delta=1.0).mean()
+            total: jax.Array = optax.huber_loss(q, jax.lax.stop_gradient(target), delta=1.0).mean()
+            return total
 
         grads = jax.grad(loss)(ts.q_ts.params)
         return ts.replace(q_ts=ts.q_ts.apply_gradients(grads=grads))
 
-    def greedy(self, ts: Any, obs: Any) -> Any:
+    def greedy(self, ts: RejaxState, obs: jax.Array) -> jax.Array:
         return jnp.argmax(self.agent.apply(ts.q_ts.params, obs), axis=-1)
 
     @property
@@ -281,10 +313,11 @@ class SB3DQN(_Uniform, DQN):
         return self.train_freq
 
 
-def _lin(lin: float | None, constant: Any, total_updates: int) -> Any:
+def _lin(lin: float | None, constant: float, total_updates: int) -> float | Schedule:
     if lin is None:
         return constant
-    return optax.linear_schedule(lin, 0.0, max(int(total_updates), 1))
+    schedule: Schedule = optax.linear_schedule(lin, 0.0, max(int(total_updates), 1))
+    return schedule
 
 
 # -- SAC ---------------------------------------------------------------------------------------
@@ -299,9 +332,13 @@ class SB3SAC(_Uniform, SAC):
     initial_alpha: float = struct.field(pytree_node=False, default=1.0)
     lin_lr: float | None = struct.field(pytree_node=False, default=None)
 
+    if TYPE_CHECKING:  # rejax's SAC fields used here
+        total_timesteps: int
+        num_envs: int
+
     @register_init
-    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
-        out = SAC.initialize_network_params(self, rng)
+    def initialize_network_params(self, rng: jax.Array) -> dict[str, Any]:
+        out: dict[str, Any] = SAC.initialize_network_params(self, rng)
         tx = adam_tx(_lin(self.lin_lr, self.learning_rate,
                           math.ceil(self.total_timesteps / self.steps_per_iteration)
                           * self.gradient_steps), None)
@@ -312,19 +349,19 @@ class SB3SAC(_Uniform, SAC):
             apply_fn=(), params=FrozenDict({"log_alpha": jnp.array(math.log(alpha0))}), tx=tx)
         return out
 
-    def update_alpha(self, ts: Any, logprob: Any) -> Any:
+    def update_alpha(self, ts: RejaxState, logprob: jax.Array) -> RejaxState:
         if self.fixed_alpha is not None:
             return ts
         return SAC.update_alpha(self, ts, logprob)
 
-    def train_iteration(self, ts: Any) -> Any:
-        def collect(ts: Any, _: Any) -> tuple[Any, None]:
+    def train_iteration(self, ts: RejaxState) -> RejaxState:
+        def collect(ts: RejaxState, _: None) -> tuple[RejaxState, None]:
             ts, batch = self.collect_transitions(ts)
             return ts.replace(replay_buffer=ts.replay_buffer.extend(batch)), None
 
         ts, _ = jax.lax.scan(collect, ts, None, self.train_freq)
 
-        def update(ts: Any) -> Any:
+        def update(ts: RejaxState) -> RejaxState:
             rng, rng_sample = jax.random.split(ts.rng)
             ts = ts.replace(rng=rng)
             ts = self.update(ts, ts.replay_buffer.sample(self.batch_size, rng_sample))
@@ -336,16 +373,19 @@ class SB3SAC(_Uniform, SAC):
                              ts, ("rng", "actor_ts", "critic_ts", "alpha_ts",
                                   "critic_target_params"))
 
-    def collect_transitions(self, ts: Any) -> tuple[Any, Any]:
+    def collect_transitions(self, ts: RejaxState) -> tuple[RejaxState, Minibatch]:
         rng, rng_action = jax.random.split(ts.rng)
         ts = ts.replace(rng=rng)
         space = self.action_space
 
-        def uniform(rng: Any) -> Any:
-            return jax.vmap(space.sample)(jax.random.split(rng, self.num_envs))
+        def uniform(rng: jax.Array) -> jax.Array:
+            drawn: jax.Array = jax.vmap(space.sample)(jax.random.split(rng, self.num_envs))
+            return drawn
 
-        def policy(rng: Any) -> Any:
-            return self.actor.apply(ts.actor_ts.params, ts.last_obs, rng, method="act")
+        def policy(rng: jax.Array) -> jax.Array:
+            acted: jax.Array = self.actor.apply(ts.actor_ts.params, ts.last_obs, rng,
+                                                method="act")
+            return acted
 
         actions = jax.lax.cond(ts.global_step < self.learning_starts, uniform, policy,
                                rng_action)
@@ -359,11 +399,12 @@ class SB3SAC(_Uniform, SAC):
                         global_step=ts.global_step + self.num_envs)
         return ts, batch
 
-    def greedy(self, ts: Any, obs: Any) -> Any:
+    def greedy(self, ts: RejaxState, obs: jax.Array) -> jax.Array:
         dist = self.actor.apply(ts.actor_ts.params, obs, method="_action_dist")
         a = jnp.tanh(dist.mean())
         lo, hi = self.action_space.low, self.action_space.high
-        return (hi + lo) / 2 + a * (hi - lo) / 2
+        action: jax.Array = (hi + lo) / 2 + a * (hi - lo) / 2
+        return action
 
     @property
     def steps_per_iteration(self) -> int:
@@ -381,8 +422,14 @@ class SB3TD3(_Uniform, TD3):
 
     lin_lr: float | None = struct.field(pytree_node=False, default=None)
 
+    if TYPE_CHECKING:  # rejax's TD3 fields used here
+        total_timesteps: int
+        num_envs: int
+        policy_delay: int
+
     @classmethod
-    def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any) -> dict[str, Any]:
+    def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any
+                     ) -> dict[str, nn.Module]:
         hidden = tuple(config.pop("hidden_layer_sizes", (400, 300)))
         space = env.action_space(env_params)
         actor = DeterministicPolicy(int(np.prod(space.shape)), (space.low, space.high),
@@ -391,15 +438,15 @@ class SB3TD3(_Uniform, TD3):
         return {"actor": actor, "critic": critic}
 
     @register_init
-    def initialize_network_params(self, rng: Any) -> dict[str, Any]:
-        out = TD3.initialize_network_params(self, rng)
+    def initialize_network_params(self, rng: jax.Array) -> dict[str, Any]:
+        out: dict[str, Any] = TD3.initialize_network_params(self, rng)
         tx = adam_tx(_lin(self.lin_lr, self.learning_rate,
                           math.ceil(self.total_timesteps / self.steps_per_iteration)), None)
         out["actor_ts"] = TrainState.create(apply_fn=(), params=out["actor_ts"].params, tx=tx)
         out["critic_ts"] = TrainState.create(apply_fn=(), params=out["critic_ts"].params, tx=tx)
         return out
 
-    def train_critic(self, ts: Any) -> tuple[Any, Any]:
+    def train_critic(self, ts: RejaxState) -> tuple[RejaxState, Minibatch]:
         """rejax's, with only the critic and the key passing through the warm-up branch
         (:func:`gated_updates`)."""
         start = ts.global_step > self.fill_buffer
@@ -407,7 +454,7 @@ class SB3TD3(_Uniform, TD3):
         ts = ts.replace(replay_buffer=ts.replay_buffer.extend(transitions))
         fields = ("rng", "critic_ts")
 
-        def body(carry: tuple[Any, ...], _: Any) -> tuple[tuple[Any, ...], Any]:
+        def body(carry: tuple[PyTree, ...], _: None) -> tuple[tuple[PyTree, ...], Minibatch]:
             inner = ts.replace(**dict(zip(fields, carry, strict=True)))
             rng, rng_sample = jax.random.split(inner.rng)
             inner = inner.replace(rng=rng)
@@ -421,11 +468,12 @@ class SB3TD3(_Uniform, TD3):
             lambda c: (c, idle), _pick(ts, fields))
         return ts.replace(**dict(zip(fields, carry, strict=True))), minibatches
 
-    def train_policy(self, ts: Any, minibatches: Any, old_global_step: Any) -> Any:
+    def train_policy(self, ts: RejaxState, minibatches: Minibatch, old_global_step: jax.Array
+                     ) -> RejaxState:
         """rejax's, with only the actor passing through the warm-up branch."""
         fields = ("actor_ts",)
 
-        def body(carry: tuple[Any, ...], mb: Any) -> tuple[tuple[Any, ...], None]:
+        def body(carry: tuple[PyTree, ...], mb: Minibatch) -> tuple[tuple[PyTree, ...], None]:
             inner = ts.replace(**dict(zip(fields, carry, strict=True)))
             return _changing(self.update_actor(inner, mb), inner, fields), None
 
@@ -439,8 +487,9 @@ class SB3TD3(_Uniform, TD3):
             actor_target_params=self.maybe_update_target_params(
                 ts.actor_ts.params, ts.actor_target_params, ts.global_step, old_global_step))
 
-    def greedy(self, ts: Any, obs: Any) -> Any:
-        return self.actor.apply(ts.actor_ts.params, obs)
+    def greedy(self, ts: RejaxState, obs: jax.Array) -> jax.Array:
+        action: jax.Array = self.actor.apply(ts.actor_ts.params, obs)
+        return action
 
     @property
     def steps_per_iteration(self) -> int:
@@ -450,6 +499,9 @@ class SB3TD3(_Uniform, TD3):
     def env_steps_per_iteration(self) -> int:
         return self.policy_delay
 
+
+#: the JAX learners, as :func:`symseed.agents.jax.hyperparams.build` makes them
+JaxAlgorithm = SB3PPO | SB3DQN | SB3SAC | SB3TD3
 
 __all__ = ["SB3DQN", "SB3PPO", "SB3SAC", "SB3TD3", "DiscretePolicy", "GaussianPolicy",
            "SquashedGaussianPolicy", "VNetwork"]

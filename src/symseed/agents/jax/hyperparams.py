@@ -59,12 +59,15 @@ TD3 (rejax TD3)
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from symseed.agents.jax.algos import SB3DQN, SB3PPO, SB3SAC, SB3TD3
+from symseed.agents.jax.algos import SB3DQN, SB3PPO, SB3SAC, SB3TD3, JaxAlgorithm
 from symseed.errors import UsageError
+
+if TYPE_CHECKING:
+    from symseed.agents.jax.ports import RecordingEnv, RecParams
 
 #: SB3's defaults of the arguments the JAX learners use (stable-baselines3 2.x)
 SB3_DEFAULTS: dict[str, dict[str, Any]] = {
@@ -104,7 +107,7 @@ _IGNORED_POLICY_KWARGS = ("log_std_init", "ortho_init", "squash_output", "full_s
 def _net_arch(algo: str, hyper: dict[str, Any]) -> tuple[int, ...]:
     pk = dict(hyper.get("policy_kwargs") or {})
     arch = pk.get("net_arch", SB3_DEFAULTS[algo]["net_arch"])
-    def layers(v: Any) -> bool:
+    def layers(v: object) -> bool:
         return isinstance(v, (list, tuple)) and all(
             isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in v)
 
@@ -120,7 +123,7 @@ def _net_arch(algo: str, hyper: dict[str, Any]) -> tuple[int, ...]:
     return tuple(arch)
 
 
-def _schedule(algo: str, name: str, value: Any) -> tuple[float, bool]:
+def _schedule(algo: str, name: str, value: object) -> tuple[float, bool]:
     """(value, is linear) of an SB3 number or ``lin_<x>``."""
     if isinstance(value, str) and value.startswith("lin_"):
         try:
@@ -175,8 +178,8 @@ ITERATION_KEY = {"ppo": "n_steps", "a2c": "n_steps", "dqn": "train_freq", "sac":
                  "td3": "policy_delay"}
 
 
-def build(algo: str, env: Any, env_params: Any, hyperparams: dict[str, Any],
-          budget_steps: int) -> Any:
+def build(algo: str, env: RecordingEnv, env_params: RecParams, hyperparams: dict[str, Any],
+          budget_steps: int) -> JaxAlgorithm:
     """The rejax algorithm of ``algo`` on ``env`` from SB3 hyperparameters (module doc)."""
     h = effective(algo, hyperparams)
     hidden = _net_arch(algo, h)
@@ -200,7 +203,7 @@ def build(algo: str, env: Any, env_params: Any, hyperparams: dict[str, Any],
 
 
 def _on_policy(algo: str, h: dict[str, Any], common: dict[str, Any], n_envs: int,
-               hidden: tuple[int, ...]) -> Any:
+               hidden: tuple[int, ...]) -> SB3PPO:
     """PPO, or A2C (PPO with one epoch over one minibatch and A2C's loss)."""
     n_steps = _int(algo, h, "n_steps")
     if algo == "ppo":
@@ -218,22 +221,23 @@ def _on_policy(algo: str, h: dict[str, Any], common: dict[str, Any], n_envs: int
         extra = {"num_epochs": 1, "num_minibatches": 1, "a2c": True,
                  "rms_prop": bool(h["use_rms_prop"]), "rms_prop_eps": float(h["rms_prop_eps"])}
     mgn = h["max_grad_norm"]
-    return SB3PPO.create(
+    made: SB3PPO = SB3PPO.create(
         **common, num_envs=n_envs, num_steps=n_steps, gae_lambda=float(h["gae_lambda"]),
         ent_coef=float(h["ent_coef"]), vf_coef=float(h["vf_coef"]),
         normalize_advantage=bool(h["normalize_advantage"]),
         grad_norm=None if mgn is None else float(mgn),
         agent_kwargs={"activation": "tanh", "hidden_layer_sizes": hidden}, **extra)
+    return made
 
 
 def _dqn(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], n_envs: int,
-         starts: int, hidden: tuple[int, ...]) -> Any:
+         starts: int, hidden: tuple[int, ...]) -> SB3DQN:
     tf = _int("dqn", h, "train_freq")
     gs = int(h["gradient_steps"])
     gs = tf * n_envs if gs == -1 else gs
     if gs < 1:
         raise UsageError(f"impl 'jax' dqn: gradient_steps must be >= 1 or -1, got {gs}")
-    return SB3DQN.create(
+    made: SB3DQN = SB3DQN.create(
         **common, **offp, train_freq=tf, gradient_steps=gs, learning_starts=starts,
         fill_buffer=starts, target_update_freq=_int("dqn", h, "target_update_interval"),
         eps_start=float(h["exploration_initial_eps"]),
@@ -241,10 +245,11 @@ def _dqn(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], n_envs
         exploration_fraction=float(h["exploration_fraction"]),
         grad_norm=None if h["max_grad_norm"] is None else float(h["max_grad_norm"]),
         hidden_layer_sizes=hidden)
+    return made
 
 
 def _sac(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], n_envs: int,
-         starts: int, hidden: tuple[int, ...]) -> Any:
+         starts: int, hidden: tuple[int, ...]) -> SB3SAC:
     tf = _int("sac", h, "train_freq")
     gs = int(h["gradient_steps"])
     gs = tf * n_envs if gs == -1 else gs
@@ -259,14 +264,15 @@ def _sac(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], n_envs
                          f"positive number, got {ent!r}")
     if h["target_entropy"] != "auto":
         raise UsageError("impl 'jax' sac: only target_entropy 'auto' (-dim A) is mapped")
-    return SB3SAC.create(
+    made: SB3SAC = SB3SAC.create(
         **common, **offp, train_freq=tf, gradient_steps=gs, learning_starts=starts,
         fill_buffer=starts, target_update_freq=1, fixed_alpha=fixed, initial_alpha=initial,
         hidden_layer_sizes=hidden, agent_kwargs={"activation": "relu"})
+    return made
 
 
 def _td3(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], starts: int,
-         hidden: tuple[int, ...], env: Any, env_params: Any) -> Any:
+         hidden: tuple[int, ...], env: RecordingEnv, env_params: RecParams) -> SB3TD3:
     if _int("td3", h, "train_freq") != 1:
         raise UsageError("impl 'jax' td3: train_freq must be 1 (one env step per critic update, "
                          "rejax's TD3); use impl 'sb3' for other values")
@@ -277,9 +283,10 @@ def _td3(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], starts
         raise UsageError(f"impl 'jax' td3: noise_type must be 'normal' or 'ornstein-uhlenbeck', "
                          f"got {noise!r}")
     expl = 0.0 if noise is None else float(h["noise_std"]) * half
-    return SB3TD3.create(
+    made: SB3TD3 = SB3TD3.create(
         **common, **offp, fill_buffer=starts, num_epochs=_int("td3", h, "gradient_steps"),
         policy_delay=_int("td3", h, "policy_delay"), exploration_noise=expl,
         target_noise=float(h["target_policy_noise"]) * half,
         target_noise_clip=float(h["target_noise_clip"]) * half, target_update_freq=1,
         hidden_layer_sizes=hidden)
+    return made

@@ -42,19 +42,26 @@ from symseed.errors import UsageError
 #: the base codes of symseed.envs.jax.with_starts
 BASE_CODES = {"uniform": 0, "standard": 1}
 
+#: a gymnax environment, its parameters and state (flax struct dataclasses of each environment's
+#: own) and its spaces: gymnax ships no types
+GymnaxEnv = Any
+EnvParams = Any
+EnvState = Any
+GymnaxSpace = Any
+
 
 @dataclass(frozen=True)
 class Port:
     """A gymnax environment of an env id and what the learners need of it (module doc)."""
 
     env_id: str
-    env: Any
-    params: Any
+    env: GymnaxEnv
+    params: EnvParams
     state_dim: int
-    base_params: Callable[[Any, int], Any]
-    reset_to: Callable[[Any, Any, Any], tuple[Any, Any]]
-    state_vector: Callable[[Any], Any]
-    success: Callable[[dict[str, Any], Any, Any], Any]
+    base_params: Callable[[EnvParams, int], EnvParams]
+    reset_to: Callable[[jax.Array, EnvParams, jax.Array], tuple[jax.Array, EnvState]]
+    state_vector: Callable[[EnvState], jax.Array]
+    success: Callable[[dict[str, Any], EnvState, jax.Array], jax.Array]
 
     @property
     def max_steps(self) -> int:
@@ -81,14 +88,14 @@ def make_port(env_id: str, env_kwargs: dict[str, Any] | None = None) -> Port:
     env, params = jax_envs.make(env_id, **kwargs)
     d = len(state_spec(env_id).names)
 
-    def base_params(p: Any, base_code: int) -> Any:
+    def base_params(p: EnvParams, base_code: int) -> EnvParams:
         empty = jnp.zeros((1, 1, d), jnp.float32)
         return jax_envs.with_starts(p, empty, jnp.zeros((1,), jnp.int32), 0.0, base_code)
 
-    def reset_to(key: Any, p: Any, s: Any) -> tuple[Any, Any]:
+    def reset_to(key: jax.Array, p: EnvParams, s: jax.Array) -> tuple[jax.Array, EnvState]:
         return env.reset_to(p, s)
 
-    def success(info: dict[str, Any], state: Any, done: Any) -> Any:
+    def success(info: dict[str, Any], state: EnvState, done: jax.Array) -> jax.Array:
         return jnp.logical_and(done, info["is_success"])
 
     return Port(env_id, env, params, d, base_params, reset_to,
@@ -134,7 +141,7 @@ def starts_arrays(partitions: list[tuple[int, list[tuple[float, ...]]]], p_seed:
 
 @struct.dataclass
 class RecParams:
-    inner: Any
+    inner: EnvParams
     starts: Starts
     max_steps_in_episode: int = struct.field(pytree_node=False, default=500)
 
@@ -154,7 +161,7 @@ class Log:
 
 @struct.dataclass
 class RecState:
-    inner: Any
+    inner: EnvState
     ret: jax.Array
     length: jax.Array
     start: jax.Array
@@ -171,14 +178,14 @@ class RecordingEnv:
         self.capacity = int(capacity)
 
     # gymnax Environment surface used by rejax
-    def action_space(self, params: Any = None) -> Any:
+    def action_space(self, params: RecParams | None = None) -> GymnaxSpace:
         return self.port.env.action_space(self.port.params)
 
-    def observation_space(self, params: Any = None) -> Any:
+    def observation_space(self, params: RecParams | None = None) -> GymnaxSpace:
         return self.port.env.observation_space(self.port.params)
 
     @property
-    def default_params(self) -> Any:
+    def default_params(self) -> EnvParams:
         return self.port.params
 
     def empty_log(self) -> Log:
@@ -187,7 +194,8 @@ class RecordingEnv:
                    jnp.zeros(c, bool), jnp.zeros(c, jnp.int32), jnp.zeros((c, d), jnp.float32),
                    jnp.zeros((c, d), jnp.float32))
 
-    def draw_start(self, key: Any, params: RecParams) -> tuple[Any, Any, Any]:
+    def draw_start(self, key: jax.Array, params: RecParams
+                   ) -> tuple[jax.Array, EnvState, jax.Array]:
         """(obs, inner state, start code): a seed with probability p_seed, else the base."""
         st = params.starts
         k_mix, k_seed, k_base = jax.random.split(key, 3)
@@ -201,14 +209,14 @@ class RecordingEnv:
         obs = jnp.where(use_seed, obs_s, obs_b)
         return obs, state, jnp.where(use_seed, st.pids[j], -1)
 
-    def reset(self, key: Any, params: RecParams) -> tuple[Any, RecState]:
+    def reset(self, key: jax.Array, params: RecParams) -> tuple[jax.Array, RecState]:
         obs, inner, code = self.draw_start(key, params)
         state = RecState(inner, jnp.zeros((), jnp.float32), jnp.zeros((), jnp.int32), code,
                          jnp.zeros((), jnp.int32), self.empty_log())
         return obs, state
 
-    def step(self, key: Any, state: RecState, action: Any, params: RecParams
-             ) -> tuple[Any, RecState, Any, Any, dict[str, Any]]:
+    def step(self, key: jax.Array, state: RecState, action: jax.Array, params: RecParams
+             ) -> tuple[jax.Array, RecState, jax.Array, jax.Array, dict[str, jax.Array]]:
         k_step, k_reset = jax.random.split(key)
         obs_st, inner_st, reward, done, info = self.port.env.step_env(
             k_step, state.inner, action, params.inner)

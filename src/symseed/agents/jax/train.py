@@ -49,14 +49,27 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from symseed.agents.config import RunConfig, hyperparams_for
 from symseed.agents.deep_ranges import check_deep_hyperparams
 from symseed.errors import TimeLimitReached, UsageError
+
+if TYPE_CHECKING:
+    import jax
+
+    from symseed.agents.jax.algos import JaxAlgorithm, RejaxState
+    from symseed.agents.jax.ports import EnvState, Port, RecParams
+    from symseed.agents.metrics import Grid, TrainLog, VisitCounter
+    from symseed.agents.result import RunResult
+    from symseed.seeding import SeedSet
+
+    #: the greedy evaluation's loop: (observations, states, returns, done, success, step)
+    _Carry = tuple[jax.Array, EnvState, jax.Array, jax.Array, jax.Array, jax.Array | int]
 
 #: the algorithms with a JAX learner
 JAX_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
@@ -126,7 +139,7 @@ def cell_key(config: RunConfig) -> str:
     return json.dumps(d, sort_keys=True, default=str)
 
 
-def _check_action_space(config: RunConfig, port: Any) -> None:
+def _check_action_space(config: RunConfig, port: Port) -> None:
     from gymnax.environments import spaces
 
     from symseed.agents.config import CONTINUOUS_ALGOS, DISCRETE_ALGOS
@@ -178,8 +191,8 @@ def plan_chunks(budget: int, iteration: int, eval_every: int, max_iterations: in
 
 @dataclass
 class _Records:
-    log: Any  # TrainLog
-    visits: Any  # VisitCounter
+    log: TrainLog
+    visits: VisitCounter
     evals: list[dict[str, Any]] = field(default_factory=list)
     steps: int = 0
 
@@ -229,9 +242,9 @@ class BatchOutput:
     compile_seconds: float
 
 
-def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: int,
+def train_runs(port: Port, algo: str, hyperparams: dict[str, Any], budget_steps: int,
                eval_every: int, eval_states: dict[str, np.ndarray], runs: list[RunInput],
-               grid: Any, deadline: float | None = None) -> BatchOutput:
+               grid: Grid, deadline: float | None = None) -> BatchOutput:
     """Train ``runs`` on ``port`` in groups of :data:`LANES` runs, each group one call of the
     same vmapped program (module doc); ``eval_states`` maps a protocol name to its start states
     (n, d); ``grid`` is the visit grid. ``wall_seconds`` is the whole batch's. ``deadline``
@@ -252,7 +265,7 @@ def train_runs(port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: 
                        [r.visits.to_json() for r in recs], recs[0].steps, wall, compile_s)
 
 
-def _run_params(port: Any, runs: list[RunInput]) -> list[Any]:
+def _run_params(port: Port, runs: list[RunInput]) -> list[RecParams]:
     """Each run's environment parameters: its base, and its seeds padded to the batch's
     largest (partitions x states per partition)."""
     from symseed.agents.jax.ports import BASE_CODES, RecParams, starts_arrays
@@ -273,18 +286,22 @@ class _Program:
     training state's init, a chunk of training iterations, both protocols' evaluation and the
     environments' start states."""
 
-    agent: Any
+    agent: JaxAlgorithm
     chunks: list[Chunk]
     per_env: int
     eval_states: dict[str, np.ndarray]
-    init: Any
-    run_chunk: Any
-    evaluate: Any
-    start_states: Any
+    #: (run keys, stacked params) -> the stacked training states
+    init: Callable[[jax.Array, RecParams], RejaxState]
+    #: (states, params, iterations) -> the states after that many training iterations
+    run_chunk: Callable[[RejaxState, RecParams, jax.Array], RejaxState]
+    #: states -> (returns, successes) of every run from every evaluation start state
+    evaluate: Callable[[RejaxState], tuple[jax.Array, jax.Array]]
+    #: states -> the true states the environments of every run start in
+    start_states: Callable[[RejaxState], jax.Array]
 
     @classmethod
-    def of(cls, port: Any, algo: str, hyperparams: dict[str, Any], budget_steps: int,
-           eval_every: int, eval_states: dict[str, np.ndarray], params: Any) -> _Program:
+    def of(cls, port: Port, algo: str, hyperparams: dict[str, Any], budget_steps: int,
+           eval_every: int, eval_states: dict[str, np.ndarray], params: RecParams) -> _Program:
         import jax
         import jax.numpy as jnp
 
@@ -301,10 +318,10 @@ class _Program:
         rec_env = RecordingEnv(port, capacity)
         agent = build(algo, rec_env, params, hyperparams, budget_steps)
 
-        def init(key: Any, params: Any) -> Any:
+        def init(key: jax.Array, params: RecParams) -> RejaxState:
             return agent.replace(env_params=params).init_state(key)
 
-        def chunk(ts: Any, params: Any, n: Any) -> Any:
+        def chunk(ts: RejaxState, params: RecParams, n: jax.Array) -> RejaxState:
             a = agent.replace(env_params=params)
             ts = ts.replace(env_state=ts.env_state.replace(t=jnp.zeros_like(ts.env_state.t)))
             return jax.lax.fori_loop(0, n, lambda _, s: a.train_iteration(s), ts)
@@ -313,8 +330,9 @@ class _Program:
                                  jnp.float32)
         evaluate = _greedy_evaluation(port, agent, all_states)
 
-        def start_states(ts: Any) -> Any:
-            return jax.vmap(jax.vmap(port.state_vector))(ts.env_state.inner)
+        def start_states(ts: RejaxState) -> jax.Array:
+            states: jax.Array = jax.vmap(jax.vmap(port.state_vector))(ts.env_state.inner)
+            return states
 
         return cls(agent, chunks, per_env, eval_states, jax.jit(jax.vmap(init)),
                    jax.jit(jax.vmap(chunk, in_axes=(0, 0, None))),
@@ -322,8 +340,8 @@ class _Program:
                    # whatever the batch
                    jax.jit(lambda ts: jax.lax.map(evaluate, ts)), jax.jit(start_states))
 
-    def train_group(self, runs: list[RunInput], params_list: list[Any], members: list[int],
-                    grid: Any, deadline: float | None = None) -> tuple[list[_Records], float]:
+    def train_group(self, runs: list[RunInput], params_list: list[RecParams], members: list[int],
+                    grid: Grid, deadline: float | None = None) -> tuple[list[_Records], float]:
         """The records of ``members`` (indices into ``runs``, at most LANES of them), trained
         as one call of the program; the seconds of its first chunk (the compile, once)."""
         import jax
@@ -358,7 +376,7 @@ class _Program:
                 raise TimeLimitReached(f"training ({recs[0].steps} steps done)")
         return recs, first_chunk_s
 
-    def _record_evaluation(self, ts: Any, recs: list[_Records], c: Chunk) -> None:
+    def _record_evaluation(self, ts: RejaxState, recs: list[_Records], c: Chunk) -> None:
         """Both protocols' evaluation of every run of the group, appended to its records."""
         import jax
 
@@ -376,7 +394,8 @@ class _Program:
                 off += m
 
 
-def _greedy_evaluation(port: Any, agent: Any, all_states: Any) -> Any:
+def _greedy_evaluation(port: Port, agent: JaxAlgorithm, all_states: jax.Array
+                       ) -> Callable[[RejaxState], tuple[jax.Array, jax.Array]]:
     """The evaluation of one run from every state of ``all_states`` on the standard base:
     greedy actions, to termination or the time limit; the returns and the successes."""
     import jax
@@ -387,13 +406,13 @@ def _greedy_evaluation(port: Any, agent: Any, all_states: Any) -> Any:
     eval_params = port.base_params(port.params, BASE_CODES["standard"])
     max_steps = port.max_steps
 
-    def evaluate(ts: Any) -> tuple[Any, Any]:
+    def evaluate(ts: RejaxState) -> tuple[jax.Array, jax.Array]:
         key = jax.random.PRNGKey(0)
         obs, st = jax.vmap(lambda s: port.reset_to(key, eval_params, s))(all_states)
         n = all_states.shape[0]
         step = jax.vmap(port.env.step_env, in_axes=(None, 0, 0, None))
 
-        def body(c: Any) -> Any:
+        def body(c: _Carry) -> _Carry:
             obs, st, ret, done, ok, t = c
             a = agent.greedy(ts, obs)
             obs2, st2, r, d2, info = step(key, st, a, eval_params)
@@ -405,10 +424,11 @@ def _greedy_evaluation(port: Any, agent: Any, all_states: Any) -> Any:
             obs = jnp.where(active[:, None], obs2, obs)
             return obs, st, ret, done | d2, ok, t + 1
 
-        def cond(c: Any) -> Any:
+        def cond(c: _Carry) -> jax.Array:
             return jnp.logical_and(c[5] < max_steps, jnp.logical_not(jnp.all(c[3])))
 
-        c0 = (obs, st, jnp.zeros(n, jnp.float32), jnp.zeros(n, bool), jnp.zeros(n, bool), 0)
+        c0: _Carry = (obs, st, jnp.zeros(n, jnp.float32), jnp.zeros(n, bool), jnp.zeros(n, bool),
+                      0)
         out = jax.lax.while_loop(cond, body, c0)
         return out[2], out[4]
 
@@ -460,7 +480,8 @@ def eval_start_states(env_id: str, env_kwargs: dict[str, Any], eval_episodes: in
     return {"paper10": paper, "standard": np.asarray(std, np.float64)}
 
 
-def _partitions(config: RunConfig, seeds: Any) -> list[tuple[int, list[tuple[float, ...]]]]:
+def _partitions(config: RunConfig, seeds: SeedSet | None
+                ) -> list[tuple[int, list[tuple[float, ...]]]]:
     if seeds is None or config.p_seed == 0.0:
         return []
     from symseed.seeding import StartDistribution
@@ -471,7 +492,7 @@ def _partitions(config: RunConfig, seeds: Any) -> list[tuple[int, list[tuple[flo
 
 
 def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None,
-                deadline: float | None = None) -> list[Any]:
+                deadline: float | None = None) -> list[RunResult]:
     """Train the runs of one cell as one vmapped program; their RunResults, in order.
     ``deadline`` (``time.monotonic()``): :class:`TimeLimitReached` once it passes (checked while
     computing seed sets and after every chunk of training iterations)."""
@@ -519,6 +540,6 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None,
 
 
 def run(config: RunConfig, *, cache_dir: str | None = None, deadline: float | None = None
-        ) -> Any:
+        ) -> RunResult:
     """One JAX run: ``train_batch([config])[0]``."""
     return train_batch([config], cache_dir=cache_dir, deadline=deadline)[0]
