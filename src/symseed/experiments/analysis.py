@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -72,9 +72,15 @@ class RunMetrics:
             f"{self.base}-{self.strategy}"
 
 
-def _rows(table: pa.Table, mask: Any, columns: Iterable[str]) -> dict[str, list[Any]]:
+#: the runs of every pair by mixing ratio (:func:`cells`)
+Cells = Mapping[Pair, Mapping[float, list[RunMetrics]]]
+
+
+def _rows(table: pa.Table, mask: pa.ChunkedArray, columns: Iterable[str]
+          ) -> dict[str, list[Any]]:
     # the columns first: filtering the whole table would copy every column's matching rows
-    return table.select(list(columns)).filter(mask).to_pydict()
+    rows: dict[str, list[Any]] = table.select(list(columns)).filter(mask).to_pydict()
+    return rows
 
 
 def per_run(table: pa.Table) -> dict[str, RunMetrics]:
@@ -129,7 +135,8 @@ def per_run(table: pa.Table) -> dict[str, RunMetrics]:
     return runs
 
 
-def time_to(xs: list[int], values: list[float], reached: Any, budget: int) -> float:
+def time_to(xs: list[int], values: list[float], reached: Callable[[float], bool],
+            budget: int) -> float:
     """The first x whose value is ``reached``; one evaluation interval past ``budget`` (and past
     the last point) if none is."""
     for x, v in zip(xs, values, strict=True):
@@ -319,14 +326,14 @@ def claims(table: pa.Table) -> list[Claim]:
     return out
 
 
-def _claims_within(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> list[Claim]:
+def _claims_within(groups: Cells) -> list[Claim]:
     return [_claim_table1(groups),
             *(_claim_fig6(groups, proto) for proto in PROTOCOLS),
             *(_claim_fig8(groups, proto) for proto in PROTOCOLS),
             _claim_fig9_10(groups)]
 
 
-def _claim_table1(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> Claim:
+def _claim_table1(groups: Cells) -> Claim:
     """RQ1, Table I: CAT-RL on Safari Car at 100% (and every other ratio, for the record)."""
     safari = [pair for pair in groups if pair[0].endswith("SafariCar-v0")]
     pair = next((p for p in safari if p[1] == "cat-rl"), None)
@@ -354,7 +361,7 @@ def _claim_table1(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> Cl
                  "fewer new states than its base alone (0%) yet reaches a higher reward", v1, ev)
 
 
-def _claim_fig6(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]], proto: str) -> Claim:
+def _claim_fig6(groups: Cells, proto: str) -> Claim:
     """RQ1, Fig. 6: a mixture beats 0% for every algorithm (final evaluation reward)."""
     metric = f"final_reward_{proto}"
     vs, ev = [], []
@@ -370,7 +377,7 @@ def _claim_fig6(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]], proto: 
                  f"reward, {proto} protocol)", _combine_all(vs), ev)
 
 
-def _claim_fig8(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]], proto: str) -> Claim:
+def _claim_fig8(groups: Cells, proto: str) -> Claim:
     """RQ2, Fig. 8: every algorithm reaches the global optimum more often with SymSeed."""
     metric = f"final_success_{proto}"
     vs, ev = [], []
@@ -386,7 +393,7 @@ def _claim_fig8(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]], proto: 
                  f"evaluation success rate, {proto} protocol)", _combine_all(vs), ev)
 
 
-def _claim_fig9_10(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> Claim:
+def _claim_fig9_10(groups: Cells) -> Claim:
     """RQ3, Fig. 9-10: CAT-RL converges faster on Office World 2 and 3 (area under the
     curve)."""
     vs, ev = [], []
@@ -410,7 +417,8 @@ def _claim_fig9_10(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]) -> C
                  "paper protocol)", _combine_all(vs), ev)
 
 
-def _cell_mask(table: pa.Table, source: str, env_id: str, algo: str, base: str) -> Any:
+def _cell_mask(table: pa.Table, source: str, env_id: str, algo: str, base: str
+               ) -> pa.ChunkedArray:
     """The rows of one cell (:func:`cells`): its base's 0% and its strategy's mixtures."""
     plain, _, strategy = base.partition("-")
     strategy = strategy or "symseed"
@@ -484,8 +492,7 @@ STRATEGY_METRICS = ("final_success_standard", "final_reward_standard", "auc_succ
                     "to_first_success_standard")
 
 
-def strategy_rows(groups: Mapping[Pair, Mapping[float, list[RunMetrics]]]
-                  ) -> list[StrategyRow]:
+def strategy_rows(groups: Cells) -> list[StrategyRow]:
     """Every cell's ratios on the (env, algo) pairs that have a strategy other than the
     paper's, each against its base's 0% and against the uniform base's 0% (the references
     themselves first). Empty when no pair has one."""

@@ -23,6 +23,7 @@ import os
 import signal
 import sys
 from collections.abc import Callable, Iterator, Sequence
+from types import FrameType
 from typing import Any, Protocol
 
 from symseed.errors import UsageError
@@ -30,6 +31,9 @@ from symseed.lifetime import die_with_parent
 
 Task = Callable[[dict[str, Any]], dict[str, Any]]
 Item = tuple[str, dict[str, Any]]
+#: a signal's disposition, as ``signal.signal`` takes and returns it (a function, SIG_DFL,
+#: SIG_IGN, or None when it was not set from Python)
+SignalHandler = Callable[[int, FrameType | None], Any] | int | None
 
 _THREAD_VARS = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 
@@ -109,7 +113,7 @@ class LocalBackend:
             _stop_pool(pool)
 
 
-def _ignore_sigint() -> Any:
+def _ignore_sigint() -> SignalHandler:
     """Ignore SIGINT; the handler it had (None when this is not the main thread, where
     signals cannot be set: the workers then inherit what the process has)."""
     try:
@@ -118,7 +122,7 @@ def _ignore_sigint() -> Any:
         return None
 
 
-def _restore_sigint(previous: Any) -> None:
+def _restore_sigint(previous: SignalHandler) -> None:
     if previous is not None:
         signal.signal(signal.SIGINT, previous)
 

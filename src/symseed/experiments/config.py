@@ -111,7 +111,7 @@ class SweepConfig:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
 
     @classmethod
-    def from_dict(cls, d: Any, where: str = "sweep config") -> SweepConfig:
+    def from_dict(cls, d: object, where: str = "sweep config") -> SweepConfig:
         return _parse(d, where)
 
     @classmethod
@@ -252,7 +252,7 @@ def _known_algos() -> tuple[str, ...]:
     return tuple(ALGOS)
 
 
-def _parse(d: Any, where: str) -> SweepConfig:
+def _parse(d: object, where: str) -> SweepConfig:
     if not isinstance(d, Mapping):
         raise SweepConfigError(f"{where}: expected a mapping with keys {', '.join(_TOP_KEYS)}, "
                                f"got {type(d).__name__}")
@@ -317,7 +317,7 @@ def _parse(d: Any, where: str) -> SweepConfig:
 MAX_RUNS = 10_000
 
 
-def _runs(v: Any, where: str) -> int:
+def _runs(v: object, where: str) -> int:
     n = _int(v, where)
     if n < 1:
         raise SweepConfigError(f"{where} must be at least 1 (runs per cell), got {v!r}")
@@ -326,13 +326,13 @@ def _runs(v: Any, where: str) -> int:
     return n
 
 
-def _int(v: Any, where: str) -> int:
+def _int(v: object, where: str) -> int:
     if isinstance(v, bool) or not isinstance(v, int):
         raise SweepConfigError(f"{where} must be an integer, got {v!r}")
     return int(v)
 
 
-def _p_seeds(v: Any, where: str) -> tuple[float, ...]:
+def _p_seeds(v: object, where: str) -> tuple[float, ...]:
     if isinstance(v, (int, float)) and not isinstance(v, bool):
         v = [v]
     if not isinstance(v, Sequence) or isinstance(v, (str, bytes)) or not v:
@@ -349,7 +349,7 @@ def _p_seeds(v: Any, where: str) -> tuple[float, ...]:
     return tuple(out)
 
 
-def _bases(v: Any, where: str) -> tuple[str, ...]:
+def _bases(v: object, where: str) -> tuple[str, ...]:
     from symseed.seeding.distribution import BASES
 
     names = _names(v, where)
@@ -361,7 +361,7 @@ def _bases(v: Any, where: str) -> tuple[str, ...]:
     return names
 
 
-def _names(v: Any, where: str) -> tuple[str, ...]:
+def _names(v: object, where: str) -> tuple[str, ...]:
     if isinstance(v, str):
         v = [v]
     if not isinstance(v, Sequence) or not v or not all(isinstance(x, str) for x in v):
@@ -371,7 +371,7 @@ def _names(v: Any, where: str) -> tuple[str, ...]:
     return tuple(v)
 
 
-def _settings(v: Any, where: str) -> dict[str, Any]:
+def _settings(v: object, where: str) -> dict[str, Any]:
     if not isinstance(v, Mapping):
         raise SweepConfigError(f"{where} must be a mapping of RunConfig fields, got {v!r}")
     for k in v:
@@ -384,4 +384,5 @@ def _settings(v: Any, where: str) -> dict[str, Any]:
 
 def _plain(d: Mapping[str, Any]) -> dict[str, Any]:
     """A JSON round-trip: tuples become lists, so stored and fresh configs compare equal."""
-    return json.loads(json.dumps(dict(d), sort_keys=True))
+    plain: dict[str, Any] = json.loads(json.dumps(dict(d), sort_keys=True))
+    return plain

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyarrow as pa
@@ -18,8 +18,12 @@ from symseed.experiments.stats import curve_band
 from symseed.experiments.tables import cell_title, pct, short_name
 from symseed.io import atomic_write
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-def _plt() -> Any:
+
+def _plt() -> ModuleType:
+    """``matplotlib.pyplot`` on the Agg backend (imported on first use)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -28,7 +32,7 @@ def _plt() -> Any:
     return plt
 
 
-def _save(fig: Any, path: Path) -> None:
+def _save(fig: Figure, path: Path) -> None:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
     _plt().close(fig)
@@ -48,7 +52,7 @@ def _grid(n: int) -> tuple[int, int]:
     return math.ceil(n / cols), cols
 
 
-def plot_eval_reward(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, Any],
+def plot_eval_reward(table: pa.Table, comps: list[an.Comparison], groups: an.Cells,
                      protocol: str, out: Path) -> Path | None:
     """Evaluation reward over training, mean with a 95% band: 0%, 100%, the two best mixtures."""
     if not comps:
@@ -84,7 +88,7 @@ def plot_eval_reward(table: pa.Table, comps: list[an.Comparison], groups: Mappin
 
 
 def success_over_training(table: pa.Table, comps: list[an.Comparison],
-                          groups: Mapping[an.Pair, Any], out: Path) -> Path | None:
+                          groups: an.Cells, out: Path) -> Path | None:
     """Evaluation success over training on both protocols (the paper's Fig. 8 as curves): 0%,
     100% and the best mixture of each cell, mean with a 95% band."""
     if not comps:
@@ -268,7 +272,7 @@ def plot_officeworld_train_success(table: pa.Table, comps: list[an.Comparison], 
     return path
 
 
-def write_figures(table: pa.Table, comps: list[an.Comparison], groups: Mapping[an.Pair, Any],
+def write_figures(table: pa.Table, comps: list[an.Comparison], groups: an.Cells,
                   results_dir: Path, od: Path, records: str | Path | None) -> dict[str, Path]:
     """Every figure the results allow, into ``od``; their paths by name."""
     files: dict[str, Path] = {}

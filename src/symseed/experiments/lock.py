@@ -7,7 +7,6 @@ import json
 import os
 import sys
 from pathlib import Path
-from typing import Any
 
 from symseed.errors import UsageError
 from symseed.experiments.manifest import utc_now
@@ -87,7 +86,7 @@ class SweepLock:
             if text is None or self.path.read_text() == text:  # not another's new lock
                 self.path.unlink()
 
-    def __exit__(self, *exc: Any) -> None:
+    def __exit__(self, *exc: object) -> None:
         if not self._held:
             return
         self._held = False

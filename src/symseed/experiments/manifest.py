@@ -7,7 +7,7 @@ import json
 import math
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 from symseed.errors import UsageError
 from symseed.experiments.config import SweepConfig
@@ -16,7 +16,37 @@ from symseed.io import atomic_write, parse_json, read_text
 MANIFEST_FILE = "manifest.json"
 
 
-def read_manifest(out: str | Path) -> dict[str, Any] | None:
+class SweepSession(TypedDict, total=False):
+    """One session of a sweep in the manifest (a reader may rely on the types of the fields
+    present: :func:`read_manifest` checks them)."""
+
+    start: str
+    end: str
+    commit: str | None
+    backend: str
+    workers: int
+    #: the records folder, relative to OUT (or absolute)
+    records: str
+    runs_total: int
+    runs_skipped: int
+    runs_done: int
+    wall_seconds: float
+    note: str
+    #: ``{"run_id", "error"}`` of each run that raised
+    failed: list[dict[str, str]]
+    command: list[str]
+
+
+class Manifest(TypedDict, total=False):
+    """``OUT/manifest.json``, schema ``symseed.sweep/1``."""
+
+    schema: str
+    name: str
+    sessions: list[SweepSession]
+    wall_seconds_total: float
+
+
+def read_manifest(out: str | Path) -> Manifest | None:
     """OUT/manifest.json (None if there is none; UsageError if it is damaged)."""
     f = Path(out) / MANIFEST_FILE
     if not f.exists():
@@ -30,7 +60,8 @@ def read_manifest(out: str | Path) -> dict[str, Any] | None:
     if problem is not None:
         raise UsageError(f"{str(f)!r}: damaged (not a symseed.sweep/1 manifest: {problem}); "
                          "repair or delete it")
-    return data
+    manifest: Manifest = data
+    return manifest
 
 
 #: the fields of a manifest's session and the types a reader may rely on
@@ -41,7 +72,7 @@ _SESSION_FIELDS: dict[str, tuple[type, ...]] = {
 }
 
 
-def _manifest_problem(data: Any) -> str | None:
+def _manifest_problem(data: object) -> str | None:
     """What makes ``data`` no manifest (the fields the report and resumes read), or None."""
     if not isinstance(data, dict):
         return f"the document is a {type(data).__name__}, not an object"
@@ -65,9 +96,9 @@ def _manifest_problem(data: Any) -> str | None:
     return None
 
 
-def append_session(out: Path, sweep: SweepConfig, session: dict[str, Any]) -> None:
+def append_session(out: Path, sweep: SweepConfig, session: SweepSession) -> None:
     f = out / MANIFEST_FILE
-    manifest: dict[str, Any] = read_manifest(out) or {
+    manifest: Manifest = read_manifest(out) or {
         "schema": "symseed.sweep/1", "name": sweep.name, "sessions": []}
     manifest.setdefault("sessions", []).append(session)
     manifest["wall_seconds_total"] = round(

@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import Any
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from rich.progress import Progress, TaskID
 
 
 class RunProgress:
@@ -15,7 +18,8 @@ class RunProgress:
         self.total, self.skipped, self.bar = total, skipped, bar
         self.done = 0
         self.t0 = time.time()
-        self._progress: Any = None
+        self._progress: Progress | None = None
+        self._task: TaskID | None = None
 
     def __enter__(self) -> RunProgress:
         if self.bar:
@@ -41,7 +45,7 @@ class RunProgress:
 
     def advance(self, run_id: str, seconds: float) -> None:
         self.done += 1
-        if self._progress is not None:
+        if self._progress is not None and self._task is not None:
             self._progress.advance(self._task)
             return
         elapsed = time.time() - self.t0
@@ -53,13 +57,13 @@ class RunProgress:
     def fail(self, run_id: str, error: BaseException) -> None:
         self.done += 1
         msg = f"run {run_id} FAILED: {type(error).__name__}: {error}"
-        if self._progress is not None:
+        if self._progress is not None and self._task is not None:
             self._progress.advance(self._task)
             self._progress.console.print(msg)
         else:
             print(msg, file=sys.stderr, flush=True)
 
-    def __exit__(self, *exc: Any) -> None:
+    def __exit__(self, *exc: object) -> None:
         if self._progress is not None:
             self._progress.stop()
 

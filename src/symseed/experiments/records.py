@@ -32,7 +32,7 @@ import math
 import zlib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -182,7 +182,7 @@ def _decompress(data: bytes) -> bytes:
     return bytes(out)
 
 
-def check_record(data: Any, where: str, run_id: str | None = None) -> dict[str, Any]:
+def check_record(data: object, where: str, run_id: str | None = None) -> dict[str, Any]:
     """``data`` if it is a valid record (UsageError starting with ``where`` otherwise)."""
     if not isinstance(data, dict) or data.get("schema") != SCHEMA:
         got = data.get("schema") if isinstance(data, dict) else type(data).__name__
@@ -209,7 +209,7 @@ def check_record(data: Any, where: str, run_id: str | None = None) -> dict[str, 
     return data
 
 
-def _no_constant(name: str) -> Any:
+def _no_constant(name: str) -> NoReturn:
     raise ValueError(f"non-finite number {name}")
 
 
@@ -265,11 +265,11 @@ def _problem(data: Mapping[str, Any]) -> str | None:
     return None
 
 
-def _count(v: Any) -> bool:
+def _count(v: object) -> bool:
     return isinstance(v, int) and not isinstance(v, bool) and v >= 0
 
 
-def _coarse_ok(g: Any) -> bool:
+def _coarse_ok(g: object) -> bool:
     if not isinstance(g, dict) or any(not isinstance(g.get(k), list)
                                       for k in ("names", "low", "high", "bins", "counts")):
         return False
@@ -280,5 +280,5 @@ def _coarse_ok(g: Any) -> bool:
             and len(g["counts"]) == bins[0] * bins[1] and all(_count(c) for c in g["counts"]))
 
 
-def _finite(v: Any) -> bool:
+def _finite(v: object) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)

@@ -30,7 +30,7 @@ import tempfile
 from collections import Counter
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pyarrow as pa
 
@@ -48,6 +48,10 @@ from symseed.experiments.tables import (
     visits_table,
 )
 from symseed.io import atomic_write, check_replaceable
+
+if TYPE_CHECKING:
+    from symseed.experiments.config import SweepConfig
+    from symseed.experiments.manifest import Manifest
 
 
 def _comparison_json(c: an.Comparison) -> dict[str, Any]:
@@ -137,7 +141,7 @@ def publish(staged: Mapping[str, Path], od: Path) -> dict[str, Path]:
     return files
 
 
-def _write_report(rd: Path, od: Path, sweep: Any, table: pa.Table, records: str | Path | None,
+def _write_report(rd: Path, od: Path, sweep: SweepConfig, table: pa.Table, records: str | Path | None,
                   command: str | None) -> dict[str, Path]:
     runs = an.per_run(table)
     groups = an.cells(runs)
@@ -179,8 +183,7 @@ def _write_report(rd: Path, od: Path, sweep: Any, table: pa.Table, records: str 
     return files
 
 
-def write_tables(sweep_name: str, comps: list[an.Comparison],
-                 groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]],
+def write_tables(sweep_name: str, comps: list[an.Comparison], groups: an.Cells,
                  claims: list[an.Claim], od: Path) -> dict[str, Path]:
     """The Markdown tables and comparisons.json, into ``od``; their paths by name."""
     files = {"summary": od / "summary.md", "headline": od / "headline.md",
@@ -206,12 +209,12 @@ def write_tables(sweep_name: str, comps: list[an.Comparison],
 
 
 def provenance_section(results_dir: Path, records: str | Path | None, table: pa.Table,
-                       runs: Mapping[Any, an.RunMetrics], command: str | None) -> list[str]:
+                       runs: Mapping[str, an.RunMetrics], command: str | None) -> list[str]:
     """How the results were made: each session's command and commit, the wall time, the
     commits of the runs, the report's own command and commit, the versions."""
     from symseed.experiments.runner import git_commit, read_manifest
 
-    manifest: dict[str, Any] = read_manifest(results_dir) or {}
+    manifest: Manifest = read_manifest(results_dir) or {}
     sessions = manifest.get("sessions", [])
     md = []
     for s in sessions:

@@ -96,8 +96,8 @@ def rows_of_run(sweep: str, spec: RunSpec, result: Mapping[str, Any]) -> dict[st
         cols["metric"].extend([metric] * n)
         cols["value"].extend(float(v) for v in values)
 
-    def add(source: str, protocol: str | None, episode: Any, step: Any, metric: str,
-            value: Any) -> None:
+    def add(source: str, protocol: str | None, episode: int | None, step: int | None,
+            metric: str, value: float | None) -> None:
         if value is not None:
             add_block(source, protocol, [episode], [step], metric, [value])
 

@@ -30,7 +30,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
@@ -41,6 +41,7 @@ from symseed.experiments.config import RunSpec, SweepConfig, expand
 from symseed.experiments.lock import LOCK_FILE as LOCK_FILE, SweepLock
 from symseed.experiments.manifest import (
     MANIFEST_FILE as MANIFEST_FILE,
+    SweepSession,
     append_session as _append_session,
     read_manifest,
     utc_now,
@@ -61,6 +62,9 @@ from symseed.io import (
     parse_json,
     read_text,
 )
+
+if TYPE_CHECKING:
+    import pyarrow as pa
 
 SWEEP_FILE = "sweep.yaml"
 RUNS_DIR = "runs"
@@ -144,7 +148,7 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
     return out, specs
 
 
-def _first_difference(a: Any, b: Any, where: str = "") -> str | None:
+def _first_difference(a: object, b: object, where: str = "") -> str | None:
     """The first key path (``grid[3].strategy_options``) at which two plain documents differ."""
     if isinstance(a, dict) and isinstance(b, dict):
         for k in [*a, *(k for k in b if k not in a)]:
@@ -228,7 +232,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
     started = time.time()
-    session: dict[str, Any] = {"start": utc_now(), "commit": commit, "backend": backend.name,
+    session: SweepSession = {"start": utc_now(), "commit": commit, "backend": backend.name,
                "workers": backend.workers, "records": os.path.relpath(rec, out),
                "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
                "command": list(command) if command is not None else sys.argv}
@@ -386,7 +390,7 @@ def git_commit() -> str | None:
     return source_commit()
 
 
-def results_table(out: str | Path, records: str | Path | None = None) -> Any:
+def results_table(out: str | Path, records: str | Path | None = None) -> pa.Table:
     """The results table (a ``pyarrow.Table``) of the finished runs of the sweep in OUT, built
     from their records, not written anywhere."""
     from symseed.experiments.results import SCHEMA_TAG, build_table
@@ -397,7 +401,8 @@ def results_table(out: str | Path, records: str | Path | None = None) -> Any:
                                           "sweep": sweep.to_yaml()})
 
 
-def write_table(out: str | Path, records: str | Path | None = None, table: Any = None) -> Path:
+def write_table(out: str | Path, records: str | Path | None = None,
+                table: pa.Table | None = None) -> Path:
     """Write ``OUT/results.parquet`` (atomically): ``table``, else :func:`results_table`."""
     import pyarrow.parquet as pq  # on first use: pyarrow costs a noticeable start-up
 

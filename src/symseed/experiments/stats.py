@@ -47,7 +47,8 @@ NAN = Estimate(float("nan"), float("nan"), float("nan"), 0.95, 0)
 
 def _clean(x: Sequence[float] | np.ndarray) -> np.ndarray:
     a = np.asarray(x, dtype=float)
-    return a[np.isfinite(a)]
+    finite: np.ndarray = a[np.isfinite(a)]
+    return finite
 
 
 def _rng() -> np.random.Generator:
@@ -93,7 +94,8 @@ def iqm_ci(x: Sequence[float] | np.ndarray, level: float = 0.95) -> Estimate:
 
 
 def _diff(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
-    return np.mean(a, axis=axis) - np.mean(b, axis=axis)
+    d: np.ndarray = np.mean(a, axis=axis) - np.mean(b, axis=axis)
+    return d
 
 
 def diff_ci(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray,
@@ -118,7 +120,8 @@ def _poi(a: np.ndarray, b: np.ndarray, axis: int = -1) -> np.ndarray:
     b = np.moveaxis(np.asarray(b), axis, -1)
     gt = (a[..., :, None] > b[..., None, :]).mean(axis=(-2, -1))
     eq = (a[..., :, None] == b[..., None, :]).mean(axis=(-2, -1))
-    return gt + 0.5 * eq
+    p: np.ndarray = gt + 0.5 * eq
+    return p
 
 
 def prob_improvement(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray,

@@ -4,8 +4,6 @@ the tables and figures share."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 import numpy as np
 
 from symseed.experiments import analysis as an
@@ -40,7 +38,7 @@ def short_name(env_id: str) -> str:
     return env_id.split("/")[-1]
 
 
-def visits_table(groups: Mapping[an.Pair, Mapping[float, list[an.RunMetrics]]]) -> str | None:
+def visits_table(groups: an.Cells) -> str | None:
     """Table I (the paper's base, uniform starts; the standard base if there is none)."""
     order = sorted(groups, key=lambda p: (p[2] != "uniform", p[1] != "cat-rl"))
     pair = next((p for p in order if p[0].endswith("SafariCar-v0")
