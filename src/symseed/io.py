@@ -15,6 +15,7 @@ import errno
 import os
 import stat
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -171,7 +172,8 @@ def decode_text(data: bytes) -> str:
                             f"{e.start})") from None
 
 
-def parse_json(data: str | bytes, parse_constant: Any = None) -> Any:
+def parse_json(data: str | bytes, parse_constant: Callable[[str], object] | None = None
+               ) -> Any:
     """``json.loads(data)`` with every way a damaged or hostile text can fail a
     :class:`DocumentError` (a ValueError) in one line: not UTF-8, not JSON, nested too deeply
     for the parser (a RecursionError otherwise). ``parse_constant`` as for ``json.loads``."""

@@ -17,7 +17,6 @@ import os
 import signal
 import sys
 from collections.abc import Sequence
-from typing import Any
 
 from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
@@ -53,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _after_an_interrupt(unraisable: Any) -> None:
+def _after_an_interrupt(unraisable: sys.UnraisableHookArgs) -> None:
     """``sys.unraisablehook`` once a command was interrupted: destructor errors are dropped."""
 
 

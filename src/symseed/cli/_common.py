@@ -11,14 +11,19 @@ import math
 import os
 import signal
 import sys
-from collections.abc import Iterator, Sequence
-from typing import Any, NoReturn
+from collections.abc import Callable, Iterator, Sequence
+from types import FrameType
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from symseed.engine.spec import Var, VarType, valid_name
 from symseed.errors import UsageError
 from symseed.io import atomic_write, check_can_create_in, check_replaceable
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
+
+if TYPE_CHECKING:
+    #: what each subcommand's ``add_parser`` adds its parser to
+    Subparsers = argparse._SubParsersAction[argparse.ArgumentParser]
 
 #: one solver query may be given at most this many seconds: z3's resource limit is a 32-bit
 #: count (about 2,000,000 units per second here), so longer budgets would overflow it
@@ -32,7 +37,7 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------- option values
 
 
-def seconds(flag: str, maximum: float | None = None):
+def seconds(flag: str, maximum: float | None = None) -> Callable[[str], float]:
     """An argparse ``type``: positive, finite seconds (at most ``maximum``)."""
 
     def parse(text: str) -> float:
@@ -49,7 +54,7 @@ def seconds(flag: str, maximum: float | None = None):
     return parse
 
 
-def non_negative_int(flag: str):
+def non_negative_int(flag: str) -> Callable[[str], int]:
     """An argparse ``type``: a whole number >= 0."""
 
     def parse(text: str) -> int:
@@ -96,7 +101,7 @@ def parse_var(text: str, role: str) -> Var:
         return Var(name, "real", _number(lo_s, name, flag), _number(hi_s, name, flag))
     if role == "state":
         raise UsageError(f"--state takes NAME=LO:HI (real) or NAME=LO..HI (integer), got {text!r}")
-    values: list[Any] = []
+    values: list[int | float] = []
     for part in rest.split(","):
         part = part.strip()
         if not part:
@@ -234,7 +239,7 @@ class Terminated(KeyboardInterrupt):
         super().__init__(signal.Signals(signum).name)
 
 
-def _raise_terminated(signum: int, _frame: Any) -> None:
+def _raise_terminated(signum: int, _frame: FrameType | None) -> None:
     raise Terminated(signum)
 
 

@@ -6,13 +6,21 @@ import argparse
 import fnmatch
 import os
 import sys
-from typing import Any
+from typing import TYPE_CHECKING
 
 from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK
 from symseed.errors import UsageError
 
+if TYPE_CHECKING:
+    from pathlib import Path
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
+    from symseed.cli._common import Subparsers
+    from symseed.experiments import SweepConfig
+    from symseed.experiments.backends import Backend
+    from symseed.experiments.config import RunSpec
+
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     pp = sub.add_parser(
         "experiment", help="run a sweep of envs x algorithms x mixing ratios x runs",
         description="Run every run of a sweep (CONFIG.yaml or --preset NAME) into OUT: each run "
@@ -62,13 +70,13 @@ def run(args: argparse.Namespace) -> int:
         return _run(args, sweep, out, out_path, specs, backend)
 
 
-def _run(args: argparse.Namespace, sweep: Any, out: str, out_path: Any, specs: Any,
-         backend: Any) -> int:
+def _run(args: argparse.Namespace, sweep: SweepConfig, out: str, out_path: Path,
+         specs: list[RunSpec], backend: Backend) -> int:
     from symseed.experiments import estimate_cost, run_sweep
     from symseed.experiments.presets import expected_seconds
     from symseed.experiments.runner import is_done
 
-    def selected(spec: Any) -> bool:
+    def selected(spec: RunSpec) -> bool:
         return not args.only or any(fnmatch.fnmatchcase(spec.run_id, g) for g in args.only)
 
     chosen = [s for s in specs if selected(s)]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
@@ -24,10 +24,18 @@ from symseed.engine.spec import MAX_BOX, MAX_INPUTS, MAX_SOLVER_TIMEOUT, MODES, 
 from symseed.errors import UsageError
 
 if TYPE_CHECKING:
-    from symseed.partitioning import Partitioning
+    from collections.abc import Iterable, Mapping
+
+    from rich.console import Console
+    from rich.progress import Progress, TaskID
+
+    from symseed.cli._common import Subparsers
+    from symseed.core.terms import Term
+    from symseed.partitioning import Partition, Partitioning
+    from symseed.partitioning.paths import Stats
     from symseed.targets import Target
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     pp = sub.add_parser("partition", help="partition a step function's state space by its paths",
                         description="Partition a step function (or an unmodified Gymnasium "
                                     "environment's step) into its feasible execution paths.")
@@ -124,8 +132,8 @@ class _Progress:
 
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled and sys.stderr.isatty()
-        self._bar: Any = None
-        self._task: Any = None
+        self._bar: Progress | None = None
+        self._task: TaskID | None = None
 
     def __call__(self, paths: int, seconds: float) -> None:
         if not self.enabled:
@@ -139,6 +147,7 @@ class _Progress:
                                  transient=True)
             self._bar.start()
             self._task = self._bar.add_task("explore", total=None)
+        assert self._task is not None  # (added with the bar)
         self._bar.update(self._task, completed=paths)
 
     def done(self) -> None:
@@ -147,7 +156,7 @@ class _Progress:
             self._bar = None
 
 
-def _fmt_num(x: Any) -> str:
+def _fmt_num(x: object) -> str:
     """Short text for a value the step returned."""
     if isinstance(x, bool):
         return str(x)
@@ -156,7 +165,7 @@ def _fmt_num(x: Any) -> str:
     return str(x)
 
 
-def _fmt_exact(x: Any) -> str:
+def _fmt_exact(x: object) -> str:
     """Exact text for a witness or an action value: ``repr`` digits round-trip to the same
     float, so a witness never appears to contradict its condition."""
     if isinstance(x, np.generic):
@@ -164,12 +173,12 @@ def _fmt_exact(x: Any) -> str:
     return repr(x) if isinstance(x, float) else str(x)
 
 
-def _fmt_returns(x: Any) -> str:
+def _fmt_returns(x: object) -> str:
     from symseed.partitioning import jsonable
 
     j = jsonable(x)
 
-    def f(v: Any) -> str:
+    def f(v: object) -> str:
         if isinstance(v, list):
             return "(" + ", ".join(f(e) for e in v) + ")"
         if isinstance(v, str):
@@ -178,7 +187,7 @@ def _fmt_returns(x: Any) -> str:
     return f(j)
 
 
-def _fmt_ending(p: Any) -> str:
+def _fmt_ending(p: Partition) -> str:
     """The returns column: what the step returned, or what it raised."""
     if p.raises is None:
         return _fmt_returns(p.returns)
@@ -186,7 +195,7 @@ def _fmt_ending(p: Any) -> str:
     return f"raises {p.raises.type}" + (f": {message}" if message else "")
 
 
-def raise_lines(partitions: Any) -> list[str]:
+def raise_lines(partitions: Iterable[Partition]) -> list[str]:
     """One line per place the step raises, in the order of the first partition raising there:
     ``3 partitions raise IndexError at env.py:142 (ids 4, 9, 17)``."""
     groups: dict[str, list[int]] = {}
@@ -206,7 +215,7 @@ def _id_list(ids: list[int], shown: int = 8) -> str:
     return text if len(ids) <= shown else f"{text}, ... ({len(ids)} in all)"
 
 
-def _unique(lits: Any) -> list[Any]:
+def _unique(lits: Iterable[Term]) -> list[Term]:
     """The conjuncts of a condition, each once (terms are hash-consed: equal means identical)."""
     seen: set[int] = set()
     out = []
@@ -217,11 +226,12 @@ def _unique(lits: Any) -> list[Any]:
     return out
 
 
-def _assignments(values: Any) -> list[str]:
+def _assignments(values: Mapping[str, object]) -> list[str]:
     return [f"{k}={_fmt_exact(v)}" for k, v in values.items()]
 
 
-def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
+def print_table(result: Partitioning, out: TextIO | None = None, width: int | None = None
+                ) -> None:
     """The partitions on the terminal: the legend of shared subexpressions (``e1 = ...``) first,
     then one row per partition, then the unknown paths and a summary line.
 
@@ -241,10 +251,10 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
     names = {t.id: f"e{i + 1}" for i, t in enumerate(shared)}
     with_action = any(p.action for p in parts)
 
-    def condition(ls: list[Any]) -> str:
+    def condition(ls: list[Term]) -> str:
         return " && ".join(T.to_infix(l, names) for l in ls) or "true"
 
-    def status(p: Any) -> str:
+    def status(p: Partition) -> str:
         return p.status if p.status == "sat" else f"{p.status} (delta {p.delta:.1g})"
 
     for line in raise_lines(parts):
@@ -297,14 +307,14 @@ def print_table(result: Any, out: Any = None, width: int | None = None) -> None:
         f"{mode_text(s)}{s.solver_calls} solver calls, {s.runs} runs, {s.seconds:.2f} s")
 
 
-def mode_text(s: Any) -> str:
+def mode_text(s: Stats) -> str:
     """How the paths were found, when the inputs were enumerated ("" otherwise)."""
     if s.mode != "enumerated":
         return ""
     return f"enumerated {s.enumerated_inputs:,} inputs (every path an input takes), "
 
 
-def _Console(**kwargs: Any) -> Any:
+def _Console(**kwargs: Any) -> Console:
     from rich.console import Console
 
     class _NoExitConsole(Console):
@@ -352,7 +362,7 @@ def _column_widths(headers: list[str], rows: list[list[str]], total: int) -> lis
     return widths
 
 
-def incomplete_reason(result: Any, options: Options) -> str:
+def incomplete_reason(result: Partitioning, options: Options) -> str:
     """One line: why a result is incomplete (exit 1)."""
     why = []
     if result.truncated:

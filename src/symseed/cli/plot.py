@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING
 
 from symseed.cli._common import EXIT_OK
 from symseed.errors import UsageError
 
+if TYPE_CHECKING:
+    from symseed.cli._common import Subparsers
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     pp = sub.add_parser(
         "plot", help="draw the partitions of a 2-D state space and the seeds",
         description="Draw the partitions of a saved partitioning (symseed.partitioning/1) or "

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from symseed.cli._common import EXIT_OK
 
+if TYPE_CHECKING:
+    from symseed.cli._common import Subparsers
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     pp = sub.add_parser(
         "report", help="figures, tables and verdicts of a sweep's results",
         description="Read RESULTS_DIR (written by `symseed experiment`) and write report.md, "

@@ -19,8 +19,11 @@ from symseed.cli._common import (
 from symseed.errors import UsageError
 
 if TYPE_CHECKING:
+    from symseed.cli._common import Subparsers
     from symseed.partitioning import Partitioning
     from symseed.seeding import SeedSet
+    from symseed.seeding.coverage import Coverage
+    from symseed.seeding.goals import Goal
     from symseed.targets import TargetRef
 
 
@@ -31,7 +34,7 @@ def _partition_parser() -> argparse.ArgumentParser:
     return partition_cli.add_parser(holder.add_subparsers())
 
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     from symseed.seeding import DEFAULT_K, DEFAULT_NOISE, METHODS
 
     sp = sub.add_parser(
@@ -143,7 +146,7 @@ def check_requested_target(args: argparse.Namespace, source: Partitioning) -> No
                          "or partition this one")
 
 
-def _uniform_states(seeds: SeedSet, seed: int) -> list[tuple]:
+def _uniform_states(seeds: SeedSet, seed: int) -> list[tuple[float | int, ...]]:
     """As many states as there are seeds, uniform over the partitioning's state bounds (the
     paper's baseline; enumerated values uniformly among their values)."""
     import numpy as np
@@ -152,7 +155,7 @@ def _uniform_states(seeds: SeedSet, seed: int) -> list[tuple]:
     out = []
     svars = seeds.partitioning.state
     for _ in range(len(seeds)):
-        row: list[Any] = []
+        row: list[float | int] = []
         for v in svars:
             if v.values is not None:
                 row.append(v.values[int(rng.integers(len(v.values)))])
@@ -235,7 +238,7 @@ def _source(args: argparse.Namespace) -> tuple[Partitioning, str | None]:
     return source, args.env
 
 
-def _print_summary(seeds: SeedSet, cov: Any, uniform: Any, include_raising: bool,
+def _print_summary(seeds: SeedSet, cov: Coverage, uniform: Coverage, include_raising: bool,
                    out: TextIO) -> None:
     """The seeds made, the partitions their states hit (and as many uniform states'), and the
     raising partitions."""
@@ -256,7 +259,7 @@ def _print_summary(seeds: SeedSet, cov: Any, uniform: Any, include_raising: bool
         print(line, file=out)
 
 
-def _horizon_options(args: argparse.Namespace) -> tuple[int, Any] | None:
+def _horizon_options(args: argparse.Namespace) -> tuple[int, Goal] | None:
     """``--horizon K`` and ``--goal``, checked before anything is analysed (None: no
     horizon)."""
     from symseed.seeding.horizon import check_horizon, parse_goal
@@ -272,7 +275,7 @@ def _horizon_options(args: argparse.Namespace) -> tuple[int, Any] | None:
                                                    else "success")
 
 
-def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[int, Any],
+def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[int, Goal],
                  env_id: str | None, complete: bool, deadline: float | None = None) -> int:
     from symseed.seeding.horizon import make_horizon_seeds
     from symseed.seeding.seedset import SeedSet

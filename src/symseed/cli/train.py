@@ -11,13 +11,17 @@ import argparse
 import os
 import sys
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _kwargs, seconds
 from symseed.errors import TimeLimitReached, UsageError
 
+if TYPE_CHECKING:
+    from symseed.agents.config import RunConfig
+    from symseed.cli._common import Subparsers
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
+
+def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     from symseed.agents.config import ALGOS
     from symseed.seeding.distribution import BASES
     from symseed.seeding.strategies import STRATEGIES
@@ -84,7 +88,7 @@ _RUN_FLAGS = ("env", "algo", "p_seed", "base", "impl", "budget", "episodes", "se
               "eval_every", "eval_unit", "eval_episodes", "k", "strategy")
 
 
-def _default_out(config: Any) -> str:
+def _default_out(config: RunConfig) -> str:
     name = config.env_id.replace("/", "-")
     from symseed.agents.config import default_impl
 
@@ -96,7 +100,7 @@ def _default_out(config: Any) -> str:
                         f"s{config.seed}")
 
 
-def config_from_file(path: str) -> Any:
+def config_from_file(path: str) -> RunConfig:
     """A RunConfig from a YAML or JSON file (JSON is YAML), validated."""
     from symseed.agents.config import RunConfig
     from symseed.io import from_working_directory, load_yaml, read_text
@@ -125,7 +129,7 @@ def config_from_file(path: str) -> Any:
         raise UsageError(f"--config {path!r}: a field has the wrong type ({e})") from None
 
 
-def config_from_args(args: argparse.Namespace) -> Any:
+def config_from_args(args: argparse.Namespace) -> RunConfig:
     from symseed.agents.config import default_config
 
     if args.config is not None:
@@ -197,7 +201,7 @@ def run(args: argparse.Namespace) -> int:
     result.save(out)
     s = result.summary
 
-    def fmt(x: Any) -> str:
+    def fmt(x: float | None) -> str:
         return "n/a" if x is None else f"{x:.3g}"
 
     strategy = "" if config.strategy == "symseed" else f", strategy {config.strategy}"
