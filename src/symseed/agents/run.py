@@ -274,7 +274,8 @@ def learner_class(algo: str) -> type[Learner]:
 def make_learner(config: RunConfig, task: Task, hyperparams: dict[str, Any]) -> Learner:
     cls = learner_class(config.algo)
     if config.algo in SB3_ALGOS:
-        return cls(task, hyperparams, config.seed, algo=config.algo)  # type: ignore[call-arg]  # SB3Learner's
+        return cls(task, hyperparams, config.seed,
+                   algo=config.algo)  # type: ignore[call-arg]  # SB3Learner takes algo
     return cls(task, hyperparams, config.seed)
 
 

@@ -151,7 +151,7 @@ class SB3Learner(Learner):
         if session.budget_steps is not None:
             total = session.budget_steps
         else:
-            total = int(session.episodes) * task.max_steps  # type: ignore[arg-type]  # an episode budget
+            total = int(session.episodes) * task.max_steps  # type: ignore[arg-type]  # set: no step budget
         model.learn(total_timesteps=total, callback=_Schedule(), progress_bar=False)
         venv.close()
         session.finish(self)

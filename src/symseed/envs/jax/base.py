@@ -30,7 +30,7 @@ observations are float32 always, as Gymnasium's are.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, ClassVar, Generic, TypeVar
 
 import jax
@@ -236,7 +236,8 @@ class SeededEnvironment(environment.Environment[TState, EnvParams], Generic[TSta
         """:meth:`uniform_state`, redrawn while :meth:`terminal` (at most MAX_REDRAWS times)."""
         return self.redraw_terminal(key, self.uniform_state)
 
-    def redraw_terminal(self, key: jax.Array, draw: Any) -> jax.Array:
+    def redraw_terminal(self, key: jax.Array, draw: Callable[[jax.Array], jax.Array]
+                        ) -> jax.Array:
         """``draw(key)`` repeated with fresh keys while the state is terminal."""
         def again(carry: tuple[jax.Array, jax.Array, jax.Array]) -> jax.Array:
             _, x, i = carry
@@ -250,7 +251,7 @@ class SeededEnvironment(environment.Environment[TState, EnvParams], Generic[TSta
 
         k, sub = jax.random.split(key)
         _, x, _ = jax.lax.while_loop(again, redraw, (k, draw(sub), jnp.asarray(0)))
-        return x  # type: ignore[no-any-return]  # jax.lax.while_loop's result is typed Any
+        return x
 
     # -- spaces helpers ----------------------------------------------------------------------
     def state_box(self) -> spaces.Box:
