@@ -129,7 +129,7 @@ class SweepConfig:
         return _parse(_check_seed_files(data, p), f"sweep config {str(p)!r}")
 
 
-def _check_seed_files(data: Any, path: Path) -> Any:
+def _check_seed_files(data: object, path: Path) -> object:
     """``data`` unchanged, once every ``seeds_file`` it names (in ``defaults`` or a grid entry)
     is a file: checked before any run starts."""
     if not isinstance(data, dict):
