@@ -17,7 +17,6 @@ import os
 import signal
 import sys
 from collections.abc import Sequence
-from typing import Any
 
 from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
 from symseed.errors import SymseedError
@@ -53,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _after_an_interrupt(unraisable: Any) -> None:
+def _after_an_interrupt(unraisable: sys.UnraisableHookArgs) -> None:
     """``sys.unraisablehook`` once a command was interrupted: destructor errors are dropped."""
 
 
@@ -67,7 +66,7 @@ def console_main() -> None:
         mp_util = sys.modules.get("multiprocessing.util")
         if mp_util is not None:  # what os._exit skips of multiprocessing's exit: the release of
             with contextlib.suppress(Exception):  # a stopped pool's semaphores (else its
-                mp_util._run_finalizers(0)  # type: ignore[attr-defined]  # resource tracker
+                mp_util._run_finalizers(0)  # resource tracker
         with contextlib.suppress(Exception):  # warns of "leaked semaphore objects")
             sys.stdout.flush()
         with contextlib.suppress(Exception):
