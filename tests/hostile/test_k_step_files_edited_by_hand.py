@@ -2,9 +2,10 @@
 them a terminal state) reads as a valid seed file, and ``--strategy k-step`` opens depth 1 first:
 the draw was an IndexError traceback (``k-step``) or a ZeroDivisionError (``k-step+learning-
 progress``) on the first seeded episode, and a file missing a middle depth froze the curriculum
-there for the whole run (exit 0). The expanding schedule now refuses a file whose depths do not
-run 1, 2, ..., K, in one line, before training; ``schedule=fixed`` opens every depth at once and
-takes it."""
+there for the whole run (exit 0). The expanding schedule now opens only depths that have seeds,
+skipping the others (deep backward files have gaps in their plan lengths): a file without depth
+1 starts at its shallowest depth, a missing middle depth is stepped over; ``schedule=fixed``
+opens every depth at once."""
 
 from __future__ import annotations
 
@@ -13,10 +14,10 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from symseed.cli import main
-from symseed.errors import UsageError
 from symseed.seeding import SeedSet, StartDistribution
 
 SAFARI = "symseed/SafariCar-v0"
@@ -52,16 +53,13 @@ def _train(tmp_path: Path, seeds: Path, *extra: str) -> list[str]:
 
 @pytest.mark.parametrize("how", ["deleted", "terminal"])
 @pytest.mark.parametrize("strategy", ["k-step", "k-step+learning-progress"])
-def test_a_file_without_depth_one_is_refused(kstep: dict[str, Any], tmp_path: Path,
-                                             capsys: Any, how: str, strategy: str) -> None:
+def test_a_file_without_depth_one_starts_at_its_shallowest(kstep: dict[str, Any], tmp_path: Path,
+                                                          capsys: Any, how: str,
+                                                          strategy: str) -> None:
     seeds = _edited(kstep, tmp_path, how)
-    assert main(_train(tmp_path, seeds, "--strategy", strategy)) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["symseed: error: strategy k-step (schedule expand) opens depth 1 first, then "
-                   "one depth deeper at a time, but the seed file has no seed at k = 1 that is "
-                   "not a terminal state (its depths: 2); give a complete k-step file (symseed "
-                   "seeds --horizon K) or strategy option schedule=fixed"], err
-    assert not (tmp_path / "run").exists()
+    assert main(_train(tmp_path, seeds, "--strategy", strategy)) == 0, capsys.readouterr().err
+    run = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert run["summary"]["strategy_depth"] == 2 and run["summary"]["strategy_observed"] > 0
 
 
 def test_the_fixed_schedule_takes_it(kstep: dict[str, Any], tmp_path: Path,
@@ -73,14 +71,21 @@ def test_the_fixed_schedule_takes_it(kstep: dict[str, Any], tmp_path: Path,
     assert run["summary"]["strategy_depth"] == 2 and run["summary"]["strategy_observed"] > 0
 
 
-def test_a_missing_middle_depth_is_refused(kstep: dict[str, Any]) -> None:
+def test_a_missing_middle_depth_is_stepped_over(kstep: dict[str, Any]) -> None:
     """Depths 1 and 3: the curriculum opened depth 2, which no episode starts at, and stayed
-    there (exit 0, depth 3 never drawn)."""
+    there (exit 0, depth 3 never drawn). Now depth 3 opens once depth 1 is mastered."""
     seeds = SeedSet.from_json(kstep)
     deeper = tuple(dataclasses.replace(s, k=3, plan=(*(s.plan or ()), (s.plan or ())[-1]),
                                        path=(*(s.path or ()), (s.path or ())[-1]))
                    if s.k == 2 else s for s in seeds.seeds)
     gap = SeedSet(seeds.partitioning, deeper, seeds.env_id, {})
-    with pytest.raises(UsageError, match=r"no seed at k = 2 .*\(its depths: 1, 3\)"):
-        StartDistribution(SAFARI, gap, 0.5, strategy="k-step")
-    StartDistribution(SAFARI, gap, 0.5, strategy="k-step", strategy_options={"schedule": "fixed"})
+    d = StartDistribution(SAFARI, gap, 0.5, strategy="k-step",
+                          strategy_options={"window": 5, "expand_at": 1.0})
+    starts = d.seeded
+    assert starts is not None and starts.depth == 1 and starts.present == [1, 3]
+    rng = np.random.default_rng(0)
+    tasks = np.array([starts.draw(rng)[2] for _ in range(5)])
+    assert {starts.tasks[t].depth for t in tasks} == {1}
+    starts.observe(tasks, np.ones(5, dtype=bool))
+    assert starts.depth == 3 and starts.expansions == [(5, 3)]
+    assert {starts.tasks[starts.draw(rng)[2]].depth for _ in range(200)} == {1, 3}

@@ -165,7 +165,9 @@ def _broken(toy_seeds, edit):
 
 
 @pytest.mark.parametrize(("edit", "says"), [
-    (lambda s: s.update(k=6), "k must be at most 5"),
+    (lambda s: s.update(k=1001), "k must be at most 1000"),
+    (lambda s: s.update(k=6, plan=s["plan"] * 3, path=s["path"] * 3),
+     "must be a k-step seed with k <= 3"),
     (lambda s: s.update(k=0), "must be an integer >= 1"),
     (lambda s: s["plan"].pop(), "plan has 1 entries, but k is 2"),
     (lambda s: s["path"].pop(), "path has 1 entries, but k is 2"),

@@ -50,8 +50,8 @@ def test_bad_names_and_options_are_refused_by_name(name, options, says):
 
 
 def test_options_document_their_strategies():
-    assert set(OPTIONS) == {"schedule", "expand_at", "window", "temperature", "staleness",
-                            "fast", "slow", "period", "new_starts", "walk_steps", "r_min",
+    assert set(OPTIONS) == {"schedule", "expand_at", "window", "expand_by", "temperature",
+                            "staleness", "fast", "slow", "period", "new_starts", "walk_steps", "r_min",
                             "r_max", "replay", "bandit_block", "bandit_explore",
                             "bandit_temperature", "bandit_rate"}
     text = (Path(__file__).parents[2] / "docs/strategies.md").read_text()
@@ -293,3 +293,43 @@ def test_bandit_draws_are_reproducible_and_reported(safari_seeds):
     assert a == b and sa == sb
     assert sa["strategy"] == "symseed+bandit" and sa["ratio_blocks"] == 10
     assert sum(sa["ratio_pulls"]) == 10
+
+
+def _gapped_seeds(seeds: SeedSet) -> SeedSet:
+    """A stand-in deep file: depths 1, 3, 4 and 7 (by partition), none at 2, 5 or 6."""
+    depth_of = {0: 1, 1: 3, 2: 4, 3: 7}
+    out = []
+    for s in seeds.seeds:
+        k = depth_of[s.partition % 4]
+        out.append(dataclasses.replace(s, k=k, plan=({"a": 0},) * k, path=(s.partition,) * k))
+    return SeedSet(seeds.partitioning, tuple(out), seeds.env_id, seeds.sampler)
+
+
+def test_k_step_expands_by_groups_of_present_depths(safari_seeds):
+    starts = _seeded(_gapped_seeds(safari_seeds), "k-step", window=10, expand_at=0.5,
+                     expand_by=2)
+    rng = np.random.default_rng(0)
+    assert starts.present == [1, 3, 4, 7] and starts.depth == 3
+    tasks = np.array([starts.draw(rng)[2] for _ in range(400)])
+    assert {starts.tasks[t].depth for t in tasks} == {1, 3}
+    starts.observe(tasks[:9], np.ones(9, dtype=bool))
+    assert starts.depth == 3  # 9 of a window of 10, episodes of depths 1 and 3 both counted
+    starts.observe(tasks[9:10], np.ones(1, dtype=bool))
+    assert starts.depth == 7 and starts.expansions == [(10, 7)]
+    assert {starts.tasks[starts.draw(rng)[2]].depth for _ in range(800)} == {1, 3, 4, 7}
+
+
+def test_k_step_expand_by_one_steps_over_absent_depths(safari_seeds):
+    starts = _seeded(_gapped_seeds(safari_seeds), "k-step", window=4, expand_at=1.0)
+    rng = np.random.default_rng(2)
+    opened = [starts.depth]
+    for _ in range(3):
+        group = [i for i in range(len(starts.tasks)) if starts.tasks[i].depth == starts.depth]
+        starts.observe(np.array(group[:4] * 4)[:4], np.ones(4, dtype=bool))
+        opened.append(starts.depth)
+    assert opened == [1, 3, 4, 7]
+    failing = _seeded(_gapped_seeds(safari_seeds), "k-step", window=4, expand_at=1.0)
+    depth1 = [i for i in range(len(failing.tasks)) if failing.tasks[i].depth == 1][:4]
+    failing.observe(np.array(depth1), np.array([True, True, True, False]))
+    assert failing.depth == 1 and {failing.tasks[failing.draw(rng)[2]].depth
+                                   for _ in range(100)} == {1}

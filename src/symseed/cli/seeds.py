@@ -66,6 +66,16 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
                          "--goal at step k and not before, computed backward from the "
                          "partitions, every plan replayed (K from 1 to 5; --k then counts the "
                          "states sampled per piece besides its witness)")
+    sp.add_argument("--backward", action="store_true",
+                    help="with --horizon: compute the sets backward over a grid of boxes "
+                         "(interval contraction of every partition on every cell), K up to "
+                         "1000; the sets are over-approximate, and a seed is kept only if the "
+                         "plan a forward search finds from it replays")
+    sp.add_argument("--cells", type=int, default=None, metavar="N",
+                    help="with --backward: grid cells per state dimension (default 64; at most "
+                         "1,000,000 cells in all)")
+    sp.add_argument("--per-depth", type=int, default=None, metavar="M",
+                    help="with --backward: states drawn in the cells of each depth (default 20)")
     sp.add_argument("--goal", default=None, metavar="success|terminated|reward>X",
                     help="with --horizon: what a plan must reach (default success: "
                          "info['is_success'] where the step gives it, else terminated)")
@@ -259,17 +269,43 @@ def _print_summary(seeds: SeedSet, cov: Any, uniform: Any, include_raising: bool
 def _horizon_options(args: argparse.Namespace) -> tuple[int, Any] | None:
     """``--horizon K`` and ``--goal``, checked before anything is analysed (None: no
     horizon)."""
+    from symseed.seeding.goals import check_backward_horizon
     from symseed.seeding.horizon import check_horizon, parse_goal
 
     if args.horizon is None:
-        if args.goal is not None:
-            raise UsageError("--goal goes with --horizon K (k-step seeds)")
+        for given, flag in ((args.goal is not None, "--goal"), (args.backward, "--backward")):
+            if given:
+                raise UsageError(f"{flag} goes with --horizon K (k-step seeds)")
+    if not args.backward:
+        for value, flag in ((args.cells, "--cells"), (args.per_depth, "--per-depth")):
+            if value is not None:
+                raise UsageError(f"{flag} goes with --horizon K --backward")
+    if args.horizon is None:
         return None
     if args.method != "noise":
         raise UsageError("--horizon samples around each piece's witness by noise: drop "
                          f"--method {args.method}")
-    return check_horizon(args.horizon), parse_goal(args.goal if args.goal is not None
-                                                   else "success")
+    if args.backward:
+        _check_backward_options(args)
+    k = check_backward_horizon(args.horizon) if args.backward else check_horizon(args.horizon)
+    return k, parse_goal(args.goal if args.goal is not None else "success")
+
+
+def _check_backward_options(args: argparse.Namespace) -> None:
+    from symseed.seeding.backward import DEFAULT_CELLS, DEFAULT_PER_DEPTH, MAX_CELLS
+
+    if args.noise is not None:
+        raise UsageError("--backward draws states uniformly in the cells of each depth: drop "
+                         "--noise")
+    if args.cells is None:
+        args.cells = DEFAULT_CELLS
+    if args.per_depth is None:
+        args.per_depth = DEFAULT_PER_DEPTH
+    if not 1 <= args.cells <= MAX_CELLS:
+        raise UsageError(f"--cells must be a whole number from 1 to {MAX_CELLS:,}, got "
+                         f"{args.cells}")
+    if args.per_depth < 0:
+        raise UsageError(f"--per-depth must be a whole number >= 0, got {args.per_depth}")
 
 
 def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[int, Any],
@@ -278,6 +314,8 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
     from symseed.seeding.seedset import SeedSet
 
     k, goal = horizon
+    if args.backward:
+        return _run_backward(args, source, k, goal, env_id, deadline)
     seeds = make_horizon_seeds(source, k, goal, per_piece=args.k, noise=args.noise,
                                seed=args.seed, env_id=env_id, deadline=deadline)
     report = seeds.sampler["horizon"]
@@ -303,6 +341,51 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
         print(f"symseed: incomplete k-step sets: {'; '.join(why)}", file=sys.stderr)
         return EXIT_INCOMPLETE
     return EXIT_OK if complete else EXIT_INCOMPLETE
+
+
+def _run_backward(args: argparse.Namespace, source: Partitioning, k: int, goal: Any,
+                  env_id: str | None, deadline: float | None) -> int:
+    """``--horizon K --backward``: never complete (the sets are over-approximate), so exit 1
+    always after writing; stderr says why in one line."""
+    from symseed.seeding.backward import make_backward_seeds
+    from symseed.seeding.seedset import SeedSet
+
+    seeds = make_backward_seeds(source, k, goal, cells=args.cells, per_depth=args.per_depth,
+                                seed=args.seed, env_id=env_id, deadline=deadline)
+    report = seeds.sampler["horizon"]
+    if args.json:
+        data = seeds.to_json()
+        SeedSet.from_json(data)  # what is written must load back
+        _write_json(args.json, data)
+    if not args.quiet:
+        for line in backward_lines(report):
+            print(line, file=sys.stderr if args.json == "-" else sys.stdout)
+    why = ["the labelled sets are over-approximate (every kept seed's plan replayed)"]
+    if report["timed_out"]:
+        why.append(f"stopped at --timeout {args.timeout:g} s")
+    if not source.complete:
+        why.append("the partitioning is incomplete")
+    print(f"symseed: incomplete k-step sets: {'; '.join(why)}", file=sys.stderr)
+    return EXIT_INCOMPLETE
+
+
+def backward_lines(report: dict[str, Any]) -> list[str]:
+    """The grid, the cells per label, the draws and the seeds per plan length."""
+    b = report["backward"]
+    labels = b["cells_by_label"]
+    deepest = max((int(d) for d in labels), default=0)
+    shape = "x".join(map(str, b["cells_per_dimension"]))
+    seeds = sum(level["seeds"] for level in report["levels"])
+    lengths = [level["k"] for level in report["levels"]]
+    span = f"k = {min(lengths)}..{max(lengths)}, {len(lengths)} depths" if lengths else "none"
+    return [f"backward k-step seeds to {report['goal']}, horizon {report['horizon']}: grid "
+            f"{shape} ({b['grid_cells']:,} cells, {b['contractions']:,} contractions, "
+            f"{b['edges']:,} edges); {sum(labels.values()):,} cells labelled 1..{deepest}, "
+            f"{b['unlabelled_cells']:,} not within the horizon",
+            f"{b['samples']:,} states drawn ({b['per_depth']} per label): {seeds:,} seeds whose "
+            f"plan replays ({span}); {b.get('no_plan', 0):,} without a plan found, "
+            f"{b.get('too_deep', 0):,} with a plan longer than the horizon, "
+            f"{b.get('replay_failures', 0):,} whose plan did not replay (dropped)"]
 
 
 def horizon_lines(report: dict[str, Any]) -> list[str]:

@@ -53,3 +53,16 @@ def check_horizon(k: Any) -> int:
         raise UsageError(f"the horizon must be a whole number from 1 to {MAX_HORIZON} (deeper "
                          f"goals need backward boxes, not implemented), got {k!r}")
     return int(k)
+
+
+#: the deepest plan of a backward k-step seed (:mod:`symseed.seeding.backward`): sets over a
+#: grid of boxes, each plan found forward and replayed
+MAX_BACKWARD_HORIZON = 1000
+
+
+def check_backward_horizon(k: Any) -> int:
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or \
+            not 1 <= k <= MAX_BACKWARD_HORIZON:
+        raise UsageError(f"the horizon of backward k-step seeds must be a whole number from 1 "
+                         f"to {MAX_BACKWARD_HORIZON}, got {k!r}")
+    return int(k)

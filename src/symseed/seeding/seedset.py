@@ -27,13 +27,13 @@ from symseed.engine.spec import Var
 from symseed.errors import UsageError
 from symseed.io import atomic_write
 from symseed.partitioning import Partition, Partitioning, domain_problem, read_partitioning
-from symseed.seeding.goals import MAX_HORIZON, parse_goal
+from symseed.seeding.goals import MAX_BACKWARD_HORIZON, MAX_HORIZON, parse_goal
 
 SCHEMA = "symseed.seeds/1"
 #: how to get a good seed file, at the end of every reading error
 REWRITE_HINT = "write it again with `symseed seeds ... --json FILE` or SeedSet.save"
-ORIGINS = ("witness", "noise", "walk", "solved")
-Origin = Literal["witness", "noise", "walk", "solved"]
+ORIGINS = ("witness", "noise", "walk", "solved", "backward")
+Origin = Literal["witness", "noise", "walk", "solved", "backward"]
 
 
 @dataclass(frozen=True)
@@ -82,15 +82,16 @@ def read_seed(f: Field) -> Seed:
     action = f.get("action")
     delta = f.get("delta_sat")
     k, plan, path = read_plan(f, pid)
-    if origin == "solved" and k is None:
-        f["origin"].fail("is 'solved' only on a k-step seed (one with k, plan and path)")
+    if origin in ("solved", "backward") and k is None:
+        f["origin"].fail(f"is {origin!r} only on a k-step seed (one with k, plan and path)")
     return Seed(pid, state, origin, (action.numbers() or None) if action is not None else None,
                 delta.boolean() if delta is not None else False, k, plan, path)
 
 
 def read_plan(f: Field, pid: int) -> tuple[int | None, tuple[dict[str, float | int], ...] | None,
                                            tuple[int, ...] | None]:
-    """A k-step seed's ``k`` (1 .. MAX_HORIZON), ``plan`` (k action assignments) and ``path``
+    """A k-step seed's ``k`` (1 .. MAX_BACKWARD_HORIZON; the seed set's horizon bounds it
+    further, :func:`check_horizon_report`), ``plan`` (k action assignments) and ``path``
     (k partition ids, the first the seed's ``partition``): all three or none."""
     given = [name for name in ("k", "plan", "path") if f.get(name) is not None]
     if not given:
@@ -99,8 +100,8 @@ def read_plan(f: Field, pid: int) -> tuple[int | None, tuple[dict[str, float | i
         missing = next(n for n in ("k", "plan", "path") if n not in given)
         f.fail(f"has {', '.join(given)} but no {missing!r}: a k-step seed has k, plan and path")
     k = f["k"].integer(minimum=1)
-    if k > MAX_HORIZON:
-        f["k"].fail(f"must be at most {MAX_HORIZON}")
+    if k > MAX_BACKWARD_HORIZON:
+        f["k"].fail(f"must be at most {MAX_BACKWARD_HORIZON}")
     plan = tuple(e.numbers() for e in f["plan"].elements())
     path = tuple(e.integer(minimum=0) for e in f["path"].elements())
     for name, seq in (("plan", plan), ("path", path)):
@@ -112,7 +113,7 @@ def read_plan(f: Field, pid: int) -> tuple[int | None, tuple[dict[str, float | i
 
 
 _ORIGIN: dict[str, Origin] = {"witness": "witness", "noise": "noise", "walk": "walk",
-                              "solved": "solved"}
+                              "solved": "solved", "backward": "backward"}
 
 
 def _stored(p: Partitioning | Mapping[str, Any]) -> Partitioning:
@@ -318,9 +319,21 @@ def check_horizon_report(f: Field, by_id: Mapping[int, Partition],
     MAX_HORIZON) bounds every seed's ``k``, its ``goal`` is one ``--goal`` takes, ``levels``
     count pieces per depth, ``unknown`` lists the pieces neither replayed nor refuted (``k``,
     ``path``, ``plan``, ``reason``), ``leaves_bounds`` the partitions whose next state may leave
-    the bounds, and ``complete`` is true only when both are empty."""
+    the bounds, and ``complete`` is true only when both are empty. A backward set
+    (:mod:`symseed.seeding.backward`, its ``backward`` entry present) may go to
+    MAX_BACKWARD_HORIZON; it is over-approximate and never complete."""
     horizon = f["horizon"].integer(minimum=1)
-    if horizon > MAX_HORIZON:
+    backward = f.get("backward") is not None and f["backward"].value is not None
+    if backward:
+        f["backward"].mapping()
+        if horizon > MAX_BACKWARD_HORIZON:
+            f["horizon"].fail(f"must be at most {MAX_BACKWARD_HORIZON}")
+        if f.get("over_approximate") is None or not f["over_approximate"].boolean():
+            f.fail("is a backward set (it has 'backward'): over_approximate must be true")
+        if f["complete"].boolean():
+            f["complete"].fail("cannot be true for a backward set: its sets are "
+                               "over-approximate")
+    elif horizon > MAX_HORIZON:
         f["horizon"].fail(f"must be at most {MAX_HORIZON}")
     f["goal"].parsed(parse_goal)
     for level in f["levels"].elements():

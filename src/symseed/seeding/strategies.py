@@ -15,10 +15,12 @@ optionally joined by ``+`` with ``learning-progress``:
   step, unlike seeds: a state on a boundary may take the neighbouring path.
 * ``k-step``: the seeds of a k-step seed file (``symseed seeds --horizon K``), each reaching the
   goal in ``k`` steps: a reverse curriculum. The schedule (option ``schedule``) is ``expand``
-  (default): depth 1 first, one depth deeper each time the success rate of the last ``window``
-  episodes started at the deepest depth reaches ``expand_at``; a depth uniformly among those
-  open, then a piece (a sequence of partitions) uniformly, then one of its seeds. ``fixed``:
-  every depth open from the start.
+  (default): the shallowest ``expand_by`` depths that have seeds first (depths without seeds
+  are skipped: a deep file's plan lengths have gaps), the next ``expand_by`` of them each time
+  the success rate of the last ``window`` episodes started at the depths the last expansion
+  opened reaches ``expand_at`` (``expand_by`` 1: depth 1, then one depth deeper at a time);
+  a depth uniformly among those open, then a piece (a sequence of partitions) uniformly, then
+  one of its seeds. ``fixed``: every depth open from the start.
 * ``+learning-progress``: the partition (k-step: the piece, among the open depths) is drawn by
   learning progress instead of uniformly, as Prioritised Level Replay (Jiang et al. 2021) draws
   levels: each task's score is its absolute learning progress (Portelas et al. 2020), the
@@ -87,6 +89,8 @@ OPTIONS: dict[str, tuple[Any, tuple[str, ...], Callable[[Any], bool], str]] = {
                   "the success rate at the deepest open depth that opens the next, in (0, 1]"),
     "window": (50, ("k-step",), lambda v: _whole(v) and v >= 1,
                "the episodes from the deepest open depth that the success rate is taken over"),
+    "expand_by": (1, ("k-step",), lambda v: _whole(v) and v >= 1,
+                  "the depths that have seeds one expansion opens, a whole number >= 1"),
     "temperature": (0.1, (LEARNING_PROGRESS,), lambda v: _real(v) and v > 0,
                     "the rank prioritisation's temperature, > 0 (PLR's beta)"),
     "staleness": (0.1, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 <= v <= 1.0,
@@ -431,16 +435,11 @@ class SeededStarts:
         self.max_depth = int(self.depths.max()) if n else 0
         opts = strategy.options
         expanding = strategy.states == "k-step" and opts["schedule"] == "expand"
-        present = sorted(set(self.depths.tolist()))
-        if expanding and present != list(range(1, self.max_depth + 1)):
-            missing = min(set(range(1, self.max_depth + 1)) - set(present))
-            raise UsageError(f"strategy k-step (schedule expand) opens depth 1 first, then one "
-                             f"depth deeper at a time, but the seed file has no seed at k = "
-                             f"{missing} that is not a terminal state (its depths: "
-                             f"{', '.join(map(str, present))}); give a complete k-step file "
-                             "(symseed seeds --horizon K) or strategy option schedule=fixed")
+        #: the depths that have seeds, shallowest first: ``expand`` opens them in groups
+        self.present: list[int] = sorted(set(self.depths.tolist()))
         self._expanding = expanding
-        self.depth = 1 if expanding else self.max_depth
+        self._stage = 1
+        self.depth = self._stage_depth() if expanding else self.max_depth
         self._window: deque[bool] = deque(maxlen=int(opts.get("window", 1)))
         #: (episodes observed, depth) each time the open depth grew
         self.expansions: list[tuple[int, int]] = []
@@ -512,14 +511,30 @@ class SeededStarts:
             if self._lp is not None:
                 self._lp.observe(i, bool(ok))
             if self._expanding and self.depth < self.max_depth \
-                    and self.tasks[i].depth == self.depth:
+                    and self.tasks[i].depth in self._newest():
                 self._window.append(bool(ok))
                 w = self._window
                 if len(w) == w.maxlen and sum(w) >= self.strategy.options["expand_at"] * len(w):
-                    self.depth += 1
+                    self._stage += 1
+                    self.depth = self._stage_depth()
                     self._window.clear()
                     self.expansions.append((self.observed, self.depth))
                     self._eligible = self._open()
+
+    def _stage_depth(self) -> int:
+        """The deepest depth open at the current stage: the first ``stage x expand_by`` depths
+        that have seeds (none: 0)."""
+        if not self.present:
+            return 0
+        by = int(self.strategy.options["expand_by"])
+        return self.present[min(self._stage * by, len(self.present)) - 1]
+
+    def _newest(self) -> list[int]:
+        """The depths the last expansion opened (at the start: the first group), whose
+        episodes the window counts."""
+        by = int(self.strategy.options["expand_by"])
+        end = min(self._stage * by, len(self.present))
+        return self.present[(self._stage - 1) * by:end]
 
     def stats(self) -> dict[str, Any]:
         """What the strategy did, for the run's record."""
