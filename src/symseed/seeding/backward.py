@@ -237,9 +237,12 @@ class _Builder:
         self.dst.append(targets.astype(np.int64))
 
     def done(self) -> Abstraction:
-        cat = (lambda xs: np.concatenate(xs) if xs else np.zeros(0, dtype=np.int64))
-        return Abstraction(self.goal, cat(self.src), cat(self.dst), self.leaving,
+        return Abstraction(self.goal, _joined(self.src), _joined(self.dst), self.leaving,
                            self.contractions, self.timed_out)
+
+
+def _joined(parts: list[np.ndarray]) -> np.ndarray:
+    return np.concatenate(parts) if parts else np.zeros(0, dtype=np.int64)
 
 
 def abstraction(transitions: Sequence[Transition], grid: Grid,
@@ -360,16 +363,16 @@ class Planner:
 
 
 def _draws(label: np.ndarray, depth: int, n: int, grid: Grid, seed: int
-           ) -> Iterator[tuple[dict[str, int | float], int]]:
+           ) -> Iterator[dict[str, int | float]]:
     """``n`` states uniformly in the cells labelled ``depth`` (a cell uniformly, then a point
-    in it), each with its cell."""
+    in it)."""
     cells = np.flatnonzero(label == depth)
     if not len(cells):
         return
     rng = np.random.default_rng([seed, depth])
     for _ in range(n):
         cell = int(cells[int(rng.integers(len(cells)))])
-        yield grid.sample(cell, rng), cell
+        yield grid.sample(cell, rng)
 
 
 def _seeds(planner: Planner, horizon: int, per_depth: int, seed: int,
@@ -378,7 +381,7 @@ def _seeds(planner: Planner, horizon: int, per_depth: int, seed: int,
                               "too_deep": 0, "timed_out": False}
     seeds: list[Seed] = []
     for depth in range(1, horizon + 1):
-        for state, cell in _draws(planner.label, depth, per_depth, planner.grid, seed):
+        for state in _draws(planner.label, depth, per_depth, planner.grid, seed):
             if deadline is not None and time.monotonic() >= deadline:
                 counts["timed_out"] = True
                 return seeds, counts
