@@ -146,13 +146,14 @@ def _labels_bound_the_plans(env_id: str, part: Any, seeds: SeedSet, cells: int,
 @pytest.fixture(scope="module")
 def safari():
     part = partition_env(SAFARI)
-    seeds = make_backward_seeds(part, 60, cells=16, per_depth=2, env_id=SAFARI)
+    seeds = make_backward_seeds(part, 60, cells=16, per_depth=2, expansions=512, env_id=SAFARI)
     return part, SeedSet.from_json(json.loads(json.dumps(seeds.to_json())))
 
 
 def test_safari_plans_replay_on_the_real_environment(safari):
     part, seeds = safari
-    assert max(s.k for s in seeds.seeds) > 5  # deeper than composed conditions go
+    assert len(seeds.seeds) >= 4
+    assert max(s.k for s in seeds.seeds) > 20  # far deeper than composed conditions go
     assert all(s.k == len(s.plan) == len(s.path) <= 60 for s in seeds.seeds)
     _replay_on_env(SAFARI, seeds)
     _labels_bound_the_plans(SAFARI, part, seeds, 16, 60)
@@ -175,7 +176,7 @@ def test_safari_report_says_what_is_over_approximate(safari):
 def test_mountain_car_plans_replay_on_the_real_environment():
     part = partition_env("MountainCar-v0")
     seeds = make_backward_seeds(part, 200, cells=16, per_depth=1, env_id="MountainCar-v0")
-    assert max(s.k for s in seeds.seeds) > 5
+    assert len(seeds.seeds) >= 4 and max(s.k for s in seeds.seeds) > 20
     _replay_on_env("MountainCar-v0", seeds)
     _labels_bound_the_plans("MountainCar-v0", part, seeds, 16, 200)
 
@@ -208,6 +209,7 @@ def test_a_past_deadline_stops_cleanly(toy_part):
     ({"horizon": 3, "cells": 2_000_000}, "more than 1,000,000: give fewer --cells"),
     ({"horizon": 3, "per_depth": -1}, "states drawn per depth must be a whole number >= 0"),
     ({"horizon": 3, "goal": "win"}, "unknown goal 'win'"),
+    ({"horizon": 3, "expansions": 0}, "the states a plan's search expands must be a whole"),
 ])
 def test_bad_arguments_are_refused(toy_part, kwargs, says):
     with pytest.raises(UsageError, match=says):

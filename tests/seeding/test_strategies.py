@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 from pathlib import Path
 
 import numpy as np
@@ -333,3 +335,24 @@ def test_k_step_expand_by_one_steps_over_absent_depths(safari_seeds):
     failing.observe(np.array(depth1), np.array([True, True, True, False]))
     assert failing.depth == 1 and {failing.tasks[failing.draw(rng)[2]].depth
                                    for _ in range(100)} == {1}
+
+
+#: the draws below on the committed k <= 5 file, as the code before ``expand_by`` and the
+#: skipping of absent depths made them (computed with it): a gap-free file, ``expand_by`` 1
+K5_DRAWS_SHA256 = "ad2aa417a3f305e5f3558d11e8aa19bb37eb180bf7dea5e5ba11a687c5432566"
+
+
+def test_k_step_draws_on_the_committed_file_are_as_before():
+    seeds = SeedSet.load(Path(__file__).parents[2] / "docs/results/beyond/safari_k5_seeds.json")
+    out: list[object] = []
+    for name, opts in (("k-step", {"window": 10, "expand_at": 0.3}),
+                       ("k-step+learning-progress", {"window": 10})):
+        starts = _seeded(seeds, name, **opts)
+        rng, obs = np.random.default_rng(7), np.random.default_rng(8)
+        for _ in range(1500):
+            s, pid, i = starts.draw(rng)
+            out.append([list(s), pid, i])
+            starts.observe(np.array([i]), np.array([obs.random() < 0.3 + 0.1 * starts.depth]))
+        out.append(starts.expansions)
+    assert len(out[-1]) == 4  # the schedule went through every depth
+    assert hashlib.sha256(json.dumps(out).encode()).hexdigest() == K5_DRAWS_SHA256

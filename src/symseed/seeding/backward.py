@@ -57,10 +57,13 @@ from symseed.solvers import intervals
 DEFAULT_CELLS = 64
 #: states drawn per depth, by default
 DEFAULT_PER_DEPTH = 20
+#: most states the forward search of one plan expands, by default
+DEFAULT_EXPANSIONS = 4096
 #: most cells a grid may have (the cells times the transitions are contracted one by one)
 MAX_CELLS = 1_000_000
-#: sub-cells per cell and dimension that the forward search tells apart (one state each)
-KEY_SPLIT = 4
+#: the forward search expands one state per box of a finer grid, this many boxes per
+#: dimension (whatever the labels' grid: a coarse one must not merge the search's states)
+KEY_CELLS = 256
 #: the origin of a seed whose plan was found by the forward search
 ORIGIN = "backward"
 
@@ -289,7 +292,7 @@ class Planner:
     label: np.ndarray
     actions: list[dict[str, Any]]
     #: most states the search of one plan expands
-    budget: int = 4096
+    budget: int = DEFAULT_EXPANSIONS
 
     def rank(self, state: Mapping[str, Any]) -> float:
         """The label of a state's cell (inf: outside the grid or unlabelled)."""
@@ -300,13 +303,12 @@ class Planner:
         return float(d) if d > 0 else float("inf")
 
     def key(self, state: Mapping[str, Any]) -> tuple[int, ...]:
-        """The sub-cell a state lies in (:data:`KEY_SPLIT` per cell and dimension): the search
-        expands one state per sub-cell."""
+        """The box of the search's finer grid (:data:`KEY_CELLS` per dimension) a state lies
+        in: the search expands one state per box."""
         out = []
         for n, s, e in zip(self.grid.names, self.grid.starts, self.grid.ends):
-            x = float(state[n])
-            width = (e[-1] - s[0]) / len(s)
-            out.append(int((x - s[0]) / width * KEY_SPLIT) if width > 0 else 0)
+            width = (e[-1] - s[0]) / KEY_CELLS
+            out.append(int((float(state[n]) - s[0]) / width) if width > 0 else 0)
         return tuple(out)
 
     def plan(self, state: Mapping[str, Any], limit: int) -> list[dict[str, Any]] | None:
@@ -414,9 +416,11 @@ def check_count(value: Any, what: str, minimum: int) -> int:
 def make_backward_seeds(partitioning: Partitioning, horizon: int, goal: Goal | str = "success",
                         *, cells: int = DEFAULT_CELLS, per_depth: int = DEFAULT_PER_DEPTH,
                         seed: int = 0, env_id: str | None = None,
+                        expansions: int = DEFAULT_EXPANSIONS,
                         deadline: float | None = None) -> SeedSet:
     """Deep k-step seeds of ``partitioning`` for ``k = 1 .. horizon`` (module docstring):
-    ``per_depth`` states drawn in the cells of each label, each kept only if its plan replays.
+    ``per_depth`` states drawn in the cells of each label, each kept only if its plan (found
+    expanding at most ``expansions`` states) replays.
     ``sampler["horizon"]`` reports the cells per label, the seeds per plan length, the draws
     and why the dropped ones were; ``complete`` is always False and ``over_approximate`` true
     (the labelled sets hold more than the states that reach the goal). ``deadline`` (a
@@ -426,6 +430,7 @@ def make_backward_seeds(partitioning: Partitioning, horizon: int, goal: Goal | s
     goal = parse_goal(goal) if isinstance(goal, str) else goal
     per_depth = check_count(per_depth, "the states drawn per depth", 0)
     seed = check_count(seed, "the seed", 0)
+    expansions = check_count(expansions, "the states a plan's search expands", 1)
     _check_supported(partitioning)
     grid = make_grid(partitioning, cells)
     step = Step(partitioning, _step_target(partitioning))
@@ -434,17 +439,18 @@ def make_backward_seeds(partitioning: Partitioning, horizon: int, goal: Goal | s
                           if p.raises is None]
     graph = abstraction(search.transitions, grid, deadline)
     label = labels(graph, horizon)
-    planner = Planner(search, grid, label, enumerated_actions(partitioning))
+    planner = Planner(search, grid, label, enumerated_actions(partitioning), expansions)
     seeds, counts = _seeds(planner, horizon, per_depth, seed, deadline) if not graph.timed_out \
         else ([], {"samples": 0, "timed_out": True})
-    report = _report(horizon, goal, grid, graph, label, seeds, counts, per_depth, seed)
+    report = _report(horizon, goal, grid, graph, label, seeds, counts, per_depth, seed,
+                     expansions)
     return SeedSet(partitioning, tuple(seeds), env_id or partitioning.target_ref.env_id,
                    {"method": "horizon", "replayed": True, "horizon": report})
 
 
 def _report(horizon: int, goal: Goal, grid: Grid, graph: Abstraction, label: np.ndarray,
-            seeds: list[Seed], counts: dict[str, Any], per_depth: int, seed: int
-            ) -> dict[str, Any]:
+            seeds: list[Seed], counts: dict[str, Any], per_depth: int, seed: int,
+            expansions: int) -> dict[str, Any]:
     by_k: dict[int, list[Seed]] = {}
     for s in seeds:
         by_k.setdefault(int(s.k or 0), []).append(s)
@@ -455,7 +461,8 @@ def _report(horizon: int, goal: Goal, grid: Grid, graph: Abstraction, label: np.
     return {
         "horizon": horizon, "goal": goal.text, "seed": int(seed),
         "backward": {"cells_per_dimension": list(grid.shape), "grid_cells": grid.size,
-                     "per_depth": per_depth, "cells_by_label": cells,
+                     "per_depth": per_depth, "expansions": expansions,
+                     "cells_by_label": cells,
                      "unlabelled_cells": int((label == 0).sum()),
                      "contractions": graph.contractions, "edges": int(len(graph.src)),
                      **{k: v for k, v in counts.items() if k != "timed_out"}},
