@@ -168,7 +168,7 @@ def test_safari_report_says_what_is_over_approximate(safari):
     assert b["grid_cells"] == 256 and sum(b["cells_by_label"].values()) + \
         b["unlabelled_cells"] == 256
     assert sum(level["seeds"] for level in report["levels"]) == len(seeds.seeds)
-    dropped = b["no_plan"] + b["too_deep"] + b["replay_failures"]
+    dropped = b["no_plan"] + b["replay_failures"]
     assert b["samples"] == len(seeds.seeds) + dropped
 
 

@@ -384,7 +384,6 @@ def backward_lines(report: dict[str, Any]) -> list[str]:
             f"{b['unlabelled_cells']:,} not within the horizon",
             f"{b['samples']:,} states drawn ({b['per_depth']} per label): {seeds:,} seeds whose "
             f"plan replays ({span}); {b.get('no_plan', 0):,} without a plan found, "
-            f"{b.get('too_deep', 0):,} with a plan longer than the horizon, "
             f"{b.get('replay_failures', 0):,} whose plan did not replay (dropped)"]
 
 

@@ -15,17 +15,21 @@ K`` at which it may reach the goal.
 
 **The sets are over-approximate.** Enclosures are wider than the images they hold, a cell
 reaches every cell its image meets, and a cell may hold states of a partition only near a
-corner: a cell labelled ``d`` holds no state that is proven to reach the goal in ``d`` steps.
-What holds is the converse: a state from which the goal is reached at step ``k`` lies in a cell
-labelled ``d <= k`` (for the partitions found; an incomplete partitioning misses the edges of
-the states it missed), so labels are lower bounds on the steps still needed.
+corner: nothing proves that a cell labelled ``d`` holds a state that reaches the goal, in ``d``
+steps or at all. What holds is the converse: a state from which the goal is reached at step
+``k <= K`` lies in a cell labelled ``d <= k`` (for the partitions found; an incomplete
+partitioning misses the edges of the states it missed), so labels are lower bounds on the
+steps still needed.
 
 A seed's claim rests on its replay alone: states are drawn uniformly in each depth's cells, and
-from each a forward search on the real step (plain runs) takes, at every step, an action that
-reaches the goal, else the one whose next state lies in the cell of least label (ties: the first
-action). A state is kept only when that plan reaches the goal at its last step and not before,
-every step of it on a known partition (its ``path``); its ``k`` is the plan's length, which may
-exceed the label it was drawn at.
+from each a forward search on the real step (plain runs of every enumerated action) looks for a
+plan of at most ``K`` actions, best first: the next states in order of their cell's label, then
+of the steps taken, then as found, one state per box of a finer grid (:data:`KEY_CELLS` per
+dimension), at most ``expansions`` states expanded; a step that terminates without the goal is
+no way forward. A state is kept only when the plan found reaches the goal at its last step and
+not before, every step of it on a known partition (its ``path``); its ``k`` is the plan's
+length, at least the label it was drawn at and often far above it (a plan found, not the
+shortest).
 """
 
 from __future__ import annotations
@@ -380,7 +384,7 @@ def _draws(label: np.ndarray, depth: int, n: int, grid: Grid, seed: int
 def _seeds(planner: Planner, horizon: int, per_depth: int, seed: int,
            deadline: float | None) -> tuple[list[Seed], dict[str, Any]]:
     counts: dict[str, Any] = {"samples": 0, "no_plan": 0, "replay_failures": 0,
-                              "too_deep": 0, "timed_out": False}
+                              "timed_out": False}
     seeds: list[Seed] = []
     for depth in range(1, horizon + 1):
         for state in _draws(planner.label, depth, per_depth, planner.grid, seed):
@@ -391,9 +395,6 @@ def _seeds(planner: Planner, horizon: int, per_depth: int, seed: int,
             plan = planner.plan(state, horizon)
             if plan is None:
                 counts["no_plan"] += 1
-                continue
-            if len(plan) > horizon:
-                counts["too_deep"] += 1
                 continue
             path = planner.path(state, plan)
             if path is None:
