@@ -54,7 +54,7 @@ from symseed.seeding.horizon import (
     _check_supported,
     _step_target,
 )
-from symseed.seeding.seedset import Seed, SeedSet
+from symseed.seeding.seedset import Origin, Seed, SeedSet
 from symseed.solvers import intervals
 
 #: grid cells per state dimension, by default
@@ -69,7 +69,7 @@ MAX_CELLS = 1_000_000
 #: dimension (whatever the labels' grid: a coarse one must not merge the search's states)
 KEY_CELLS = 256
 #: the origin of a seed whose plan was found by the forward search
-ORIGIN = "backward"
+ORIGIN: Origin = "backward"
 
 
 # --------------------------------------------------------------------------- the grid
@@ -400,7 +400,7 @@ def _seeds(planner: Planner, horizon: int, per_depth: int, seed: int,
             if path is None:
                 counts["replay_failures"] += 1
                 continue
-            seeds.append(Seed(path[0], dict(state), ORIGIN,  # type: ignore[arg-type]
+            seeds.append(Seed(path[0], dict(state), ORIGIN,
                               k=len(plan), plan=tuple(dict(a) for a in plan), path=path))
     return seeds, counts
 
