@@ -50,6 +50,9 @@ LONG: dict[str, float] = {
     "tests/experiments/test_sweep.py::test_killed_sweep_resumes_from_the_command_line": 35,
     "tests/cli/test_readme.py::test_readme_python_block": 31,
     "tests/agents/test_jax_learners.py::test_learns_the_chain": 30,
+    "tests/agents/test_jax_learners.py::test_ppo_batch_size_above_the_rollout_is_one_minibatch_of_the_rollout": 60,
+    # its module's fixture (Safari Car's backward seeds) is set up by the first test that uses it
+    "tests/seeding/test_backward_seeds.py::test_safari_plans_replay_on_the_real_environment": 21,
     "tests/envs/test_jax_ports.py::test_float64_steps_equal_the_python_steps_bit_for_bit": 27,
     "tests/experiments/test_sweep.py::test_interrupted_sweep_resumes_each_run_exactly_once": 25,
     "tests/engine/test_completeness.py::test_uniform_samples_take_known_paths": 19,
