@@ -6,9 +6,24 @@ Engine control-flow signals are not here: they derive from ``BaseException`` (se
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class SymseedError(Exception):
-    """Root of symseed's errors."""
+    """Root of symseed's errors. Every one pickles (a sweep's worker process hands its error
+    to the parent): rebuilt from its ``args`` and attributes, not by calling ``__init__``
+    again, whose parameters a subclass may have changed."""
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return _rebuilt, (type(self), self.args, dict(self.__dict__))
+
+
+def _rebuilt(cls: type[SymseedError], args: tuple[Any, ...], state: dict[str, Any]
+             ) -> SymseedError:
+    error = cls.__new__(cls)
+    error.args = args
+    error.__dict__.update(state)
+    return error
 
 
 class UsageError(SymseedError):
