@@ -212,6 +212,10 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                                           p_seed=next((p for p in p_seeds if p > 0), p_seeds[0]),
                                           **copy.deepcopy(settings))
                     check_hyperparams_of(cell)
+                    if cell.impl == "jax":  # its schedule's grain, checked as the run would
+                        from symseed.agents.jax import check_jax_config
+
+                        check_jax_config(cell)
                 except (SymseedError, TypeError) as e:
                     raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
                 for b, p, r in ((b, p, r) for b in bases for p in p_seeds for r in range(runs)):
