@@ -189,6 +189,17 @@ def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "unifor
     return f"{env}__{algo}__{base}{strat}__p{float(p_seed)!r}__s{seed}"
 
 
+def _check_seeds_file(path: str, env_id: str, checked: set[tuple[str, str]]) -> None:
+    """UsageError unless the seed file at ``path`` reads as a seed file for ``env_id`` (as the
+    run will read it), before any run starts; each (file, environment) pair read once."""
+    from symseed.seeding import SeedSet
+
+    if (path, env_id) in checked:
+        return
+    SeedSet.load(path).validate(env_id)
+    checked.add((path, env_id))
+
+
 def expand(sweep: SweepConfig) -> list[RunSpec]:
     """Every run of the sweep, in a fixed order, each with its full RunConfig (validated)."""
     from symseed.agents import default_config
@@ -197,6 +208,7 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
 
     specs: list[RunSpec] = []
     seen: dict[str, tuple[str, dict[str, Any]]] = {}
+    checked: set[tuple[str, str]] = set()
     for i, entry in enumerate(sweep.grid):
         where = f"grid[{i}]"
         settings = {**sweep.defaults, **entry.settings}
@@ -216,6 +228,8 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                         from symseed.agents.jax import check_jax_config
 
                         check_jax_config(cell)
+                    if cell.seeds_file is not None:  # read and matched once per file and env
+                        _check_seeds_file(cell.seeds_file, env_id, checked)
                 except (SymseedError, TypeError) as e:
                     raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
                 for b, p, r in ((b, p, r) for b in bases for p in p_seeds for r in range(runs)):
