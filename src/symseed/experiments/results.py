@@ -23,6 +23,8 @@ nondeterministic value. Column ``base`` is the run's base (``uniform`` or ``stan
 from __future__ import annotations
 
 import json
+import os
+import stat
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -166,6 +168,15 @@ def read_table(path: str | Path) -> pa.Table:
 
     where = f"results table {str(path)!r}"
     try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise UsageError(f"{where}: no such file") from None
+    except OSError as e:
+        raise UsageError(f"{where}: cannot read it ({e.strerror})") from None
+    if not stat.S_ISREG(mode):  # Parquet would read a folder as a dataset, a FIFO as missing
+        kind = "a directory" if stat.S_ISDIR(mode) else "not a regular file"
+        raise UsageError(f"{where}: {kind}, not a Parquet file")
+    try:
         table = pq.read_table(path)
     except FileNotFoundError:
         raise UsageError(f"{where}: no such file") from None
@@ -182,6 +193,10 @@ def read_table(path: str | Path) -> pa.Table:
         got = table.schema.field(f.name).type
         if not (got == f.type or (f.type == TEXT and got == pa.string())):
             raise UsageError(f"{where}: column {f.name!r} is {got}, not {f.type}")
+        nulls = table.column(f.name).null_count
+        if not f.nullable and nulls:
+            raise UsageError(f"{where}: column {f.name!r} has {nulls} empty values; it has one "
+                             "in every row")
     return table
 
 
