@@ -189,6 +189,14 @@ def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "unifor
     return f"{env}__{algo}__{base}{strat}__p{float(p_seed)!r}__s{seed}"
 
 
+def _jax_installed() -> bool:
+    """Whether the [jax] extra imports: without it a sweep still loads (a report of committed
+    JAX runs needs no jax), and its runs refuse to start, saying which extra to install."""
+    import importlib.util
+
+    return all(importlib.util.find_spec(m) is not None for m in ("jax", "rejax", "gymnax"))
+
+
 def _check_seeds_file(path: str, env_id: str, checked: set[tuple[str, str]]) -> None:
     """UsageError unless the seed file at ``path`` reads as a seed file for ``env_id`` (as the
     run will read it), before any run starts; each (file, environment) pair read once."""
@@ -224,8 +232,8 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                                           p_seed=next((p for p in p_seeds if p > 0), p_seeds[0]),
                                           **copy.deepcopy(settings))
                     check_hyperparams_of(cell)
-                    if cell.impl == "jax":  # its schedule's grain, checked as the run would
-                        from symseed.agents.jax import check_jax_config
+                    if cell.impl == "jax" and _jax_installed():  # the schedule's grain, as
+                        from symseed.agents.jax import check_jax_config  # the run checks it
 
                         check_jax_config(cell)
                     if cell.seeds_file is not None:  # read and matched once per file and env
