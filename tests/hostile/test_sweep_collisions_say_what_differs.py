@@ -15,7 +15,9 @@ import pytest
 from symseed.experiments import SweepConfig, expand
 from symseed.experiments.config import SweepConfigError
 
-BRAKING = "symseed/BrakingCar-v0"
+SAFARI = "symseed/SafariCar-v0"
+#: a real k-step file of that environment: a sweep reads its seed files when it loads
+K_STEP = str(Path(__file__).parents[2] / "docs/results/beyond/safari_k5_seeds.json")
 
 
 def _sweep(entries: list[dict[str, Any]], p_seeds: list[float]) -> SweepConfig:
@@ -23,7 +25,7 @@ def _sweep(entries: list[dict[str, Any]], p_seeds: list[float]) -> SweepConfig:
     return SweepConfig.from_dict({
         "name": "clash", "runs": 1, "p_seeds": p_seeds,
         "defaults": {"episodes": 64, "eval_every": 64},
-        "grid": [{"envs": [BRAKING], "algos": ["q-learning"], **e} for e in entries]})
+        "grid": [{"envs": [SAFARI], "algos": ["q-learning"], **e} for e in entries]})
 
 
 def _refusal(entries: list[dict[str, Any]], p_seeds: list[float]) -> str:
@@ -32,12 +34,12 @@ def _refusal(entries: list[dict[str, Any]], p_seeds: list[float]) -> str:
     return str(e.value)
 
 
-def test_a_zero_percent_collision_says_to_list_it_once(tmp_path: Path) -> None:
-    seeds = str(tmp_path / "k.json")  # never read: the sweep is only expanded
+def test_a_zero_percent_collision_says_to_list_it_once() -> None:
+    seeds = K_STEP
     line = _refusal([{"strategy": "fresh"}, {"strategy": "k-step", "seeds_file": seeds}],
                     [0.0, 0.5])
     assert line == (
-        f"grid[1]: run symseed-BrakingCar-v0__q-learning__uniform__p0.0__s0 is also produced by "
+        f"grid[1]: run symseed-SafariCar-v0__q-learning__uniform__p0.0__s0 is also produced by "
         f"grid[0] with another configuration (seeds_file {seeds!r} here, None there); list 0.0 "
         "in the p_seeds of one of the entries only")
     fixed = _sweep([{"strategy": "fresh"},
@@ -45,8 +47,8 @@ def test_a_zero_percent_collision_says_to_list_it_once(tmp_path: Path) -> None:
     assert len(expand(fixed)) == 3
 
 
-def test_two_option_sets_of_one_strategy_say_so(tmp_path: Path) -> None:
-    seeds = str(tmp_path / "k.json")
+def test_two_option_sets_of_one_strategy_say_so() -> None:
+    seeds = K_STEP
     line = _refusal([{"strategy": "k-step", "seeds_file": seeds},
                      {"strategy": "k-step", "seeds_file": seeds,
                       "strategy_options": {"expand_at": 0.9}}], [0.5])
