@@ -181,7 +181,6 @@ def run(args: argparse.Namespace) -> int:
     started = time.monotonic()  # --timeout bounds the whole command, k-step sets included
     from symseed.seeding import coverage, make_seeds
     from symseed.seeding.make import check_options
-    from symseed.seeding.seedset import SeedSet
 
     horizon = _horizon_options(args)
     check_options(args.k, args.method, args.noise)
@@ -213,8 +212,7 @@ def run(args: argparse.Namespace) -> int:
         data = seeds.to_json()
         data["sampler"]["coverage"] = cov.to_json()
         data["sampler"]["uniform_coverage"] = uniform.to_json()
-        SeedSet.from_json(data)  # what is written must load back
-        _write_json(args.json, data)
+        _write_seed_file(args.json, data)
     if not args.quiet:
         _print_summary(seeds, cov, uniform, args.include_raising,
                        sys.stderr if args.json == "-" else sys.stdout)
@@ -314,7 +312,6 @@ def _check_backward_options(args: argparse.Namespace) -> None:
 def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[int, Goal],
                  env_id: str | None, complete: bool, deadline: float | None = None) -> int:
     from symseed.seeding.horizon import make_horizon_seeds
-    from symseed.seeding.seedset import SeedSet
 
     k, goal = horizon
     if args.backward:
@@ -323,9 +320,7 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
                                seed=args.seed, env_id=env_id, deadline=deadline)
     report = seeds.sampler["horizon"]
     if args.json:
-        data = seeds.to_json()
-        SeedSet.from_json(data)  # what is written must load back
-        _write_json(args.json, data)
+        _write_seed_file(args.json, seeds.to_json())
     out = sys.stderr if args.json == "-" else sys.stdout
     if not args.quiet:
         for line in horizon_lines(report):
@@ -346,20 +341,25 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
     return EXIT_OK if complete else EXIT_INCOMPLETE
 
 
+def _write_seed_file(path: str, data: dict[str, Any]) -> None:
+    """Write a seed document to ``path`` (``-``: stdout), once it loads back as a seed file."""
+    from symseed.seeding.seedset import SeedSet
+
+    SeedSet.from_json(data)
+    _write_json(path, data)
+
+
 def _run_backward(args: argparse.Namespace, source: Partitioning, k: int, goal: Any,
                   env_id: str | None, deadline: float | None) -> int:
     """``--horizon K --backward``: never complete (the sets are over-approximate), so exit 1
     always after writing; stderr says why in one line."""
     from symseed.seeding.backward import make_backward_seeds
-    from symseed.seeding.seedset import SeedSet
 
     seeds = make_backward_seeds(source, k, goal, cells=args.cells, per_depth=args.per_depth,
                                 seed=args.seed, env_id=env_id, deadline=deadline)
     report = seeds.sampler["horizon"]
     if args.json:
-        data = seeds.to_json()
-        SeedSet.from_json(data)  # what is written must load back
-        _write_json(args.json, data)
+        _write_seed_file(args.json, seeds.to_json())
     if not args.quiet:
         for line in backward_lines(report):
             print(line, file=sys.stderr if args.json == "-" else sys.stdout)
