@@ -13,6 +13,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
+from plan_replay import replay_on_env
 
 import symseed
 from symseed.cli import main
@@ -101,25 +102,6 @@ def test_a_horizon_below_the_labels_drops_deeper_plans(toy_part):
 # --------------------------------------------------------------------------- real environments
 
 
-def _replay_on_env(env_id: str, seeds: SeedSet) -> None:
-    """The acceptance check: reset the real environment, set the seed's state, take the plan's
-    k actions; the goal (success) is reached at step k and not before."""
-    env = gym.make(env_id)
-    try:
-        for s in seeds.seeds:
-            env.reset(seed=0)
-            symseed.envs.set_state(env, tuple(s.state[n] for n in seeds.state_names))
-            reached = None
-            for j, action in enumerate(s.plan, start=1):
-                _obs, _r, terminated, _trunc, info = env.step(int(action["a"]))
-                if info.get("is_success", terminated):
-                    reached = j
-                    break
-            assert reached == s.k, (s.state, s.plan, reached)
-    finally:
-        env.close()
-
-
 def _labels_bound_the_plans(env_id: str, part: Any, seeds: SeedSet, cells: int,
                             horizon: int) -> None:
     """Along every replayed plan, the label of each state's cell is at most the steps the plan
@@ -155,7 +137,7 @@ def test_safari_plans_replay_on_the_real_environment(safari):
     assert len(seeds.seeds) >= 4
     assert max(s.k for s in seeds.seeds) > 20  # far deeper than composed conditions go
     assert all(s.k == len(s.plan) == len(s.path) <= 60 for s in seeds.seeds)
-    _replay_on_env(SAFARI, seeds)
+    replay_on_env(SAFARI, seeds)
     _labels_bound_the_plans(SAFARI, part, seeds, 16, 60)
 
 
@@ -177,7 +159,7 @@ def test_mountain_car_plans_replay_on_the_real_environment():
     part = partition_env("MountainCar-v0")
     seeds = make_backward_seeds(part, 200, cells=16, per_depth=1, env_id="MountainCar-v0")
     assert len(seeds.seeds) >= 4 and max(s.k for s in seeds.seeds) > 20
-    _replay_on_env("MountainCar-v0", seeds)
+    replay_on_env("MountainCar-v0", seeds)
     _labels_bound_the_plans("MountainCar-v0", part, seeds, 16, 200)
 
 

@@ -8,11 +8,10 @@ import copy
 import json
 from pathlib import Path
 
-import gymnasium as gym
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
+from plan_replay import replay_on_env
 
-import symseed
 from symseed.cli import main
 from symseed.errors import FileFormatError, UsageError
 from symseed.partitioning import partition, partition_env
@@ -105,25 +104,6 @@ def test_property_every_plan_replays(toy_part, seed, noise):
 # --------------------------------------------------------------------------- real environments
 
 
-def _replay_on_env(env_id: str, seeds: SeedSet) -> None:
-    """The acceptance check: reset the real environment, set the seed's state, take the plan's
-    k actions; the goal (success) is reached at step k and not before."""
-    env = gym.make(env_id)
-    try:
-        for s in seeds.seeds:
-            env.reset(seed=0)
-            symseed.envs.set_state(env, tuple(s.state[n] for n in seeds.state_names))
-            reached = None
-            for j, action in enumerate(s.plan, start=1):
-                _obs, _r, terminated, _trunc, info = env.step(int(action["a"]))
-                if info.get("is_success", terminated):
-                    reached = j
-                    break
-            assert reached == s.k, (s.state, s.plan, reached)
-    finally:
-        env.close()
-
-
 def _env_seeds(env_id: str, horizon: int) -> SeedSet:
     seeds = make_horizon_seeds(partition_env(env_id), horizon, "success", per_piece=3)
     doc = json.loads(json.dumps(seeds.to_json()))
@@ -134,7 +114,7 @@ def _env_seeds(env_id: str, horizon: int) -> SeedSet:
 def test_plans_replay_on_the_real_environment(env_id):
     seeds = _env_seeds(env_id, 2)
     assert {s.k for s in seeds.seeds} == {1, 2}
-    _replay_on_env(env_id, seeds)
+    replay_on_env(env_id, seeds)
 
 
 @pytest.mark.slow
@@ -142,7 +122,7 @@ def test_plans_replay_on_the_real_environment(env_id):
 def test_plans_replay_on_the_real_environment_to_depth_5(env_id):
     seeds = _env_seeds(env_id, 5)
     assert {s.k for s in seeds.seeds} == {1, 2, 3, 4, 5}
-    _replay_on_env(env_id, seeds)
+    replay_on_env(env_id, seeds)
 
 
 # --------------------------------------------------------------------------- the file
