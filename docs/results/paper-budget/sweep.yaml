@@ -5,7 +5,8 @@ description: 'The paper''s budgets against both bases: Safari Car (100K episodes
   (5 for SAC and TD3); bases uniform and standard. Two settings differ from the package
   defaults, for every ratio and base alike: CAT-RL steps 64 episodes in lockstep (default
   8), and SAC and TD3 use 64-64 networks (the zoo''s 256-256 and 400-300 are compute-bound
-  on 2 cores).'
+  on 2 cores). The JAX learners count truncation at the time limit as termination,
+  as rejax does (SB3 bootstraps from the last state there; docs/training.md).'
 runs: 10
 seed: 0
 p_seeds:

@@ -16,7 +16,8 @@ description: >-
   on the JAX learners at 0/20/50/100%; 10 runs (5 for SAC and TD3); bases uniform and standard.
   Two settings differ from the package defaults, for every ratio and base alike: CAT-RL steps 64
   episodes in lockstep (default 8), and SAC and TD3 use 64-64 networks (the zoo's 256-256 and
-  400-300 are compute-bound on 2 cores).
+  400-300 are compute-bound on 2 cores). The JAX learners count truncation at the time limit
+  as termination, as rejax does (SB3 bootstraps from the last state there; docs/training.md).
 runs: 10
 seed: 0
 p_seeds: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
