@@ -73,10 +73,6 @@ class _Uniform:
         return {"replay_buffer": buf}
 
 
-def _crossed(step: jax.Array, previous: jax.Array, every: int) -> jax.Array:
-    return (step // every) > (previous // every)
-
-
 def _pick(ts: RejaxState, fields: tuple[str, ...]) -> tuple[PyTree, ...]:
     return tuple(getattr(ts, f) for f in fields)
 
