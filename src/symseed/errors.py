@@ -1,11 +1,17 @@
 """Every error symseed raises on purpose derives from :class:`SymseedError`.
 
+A message that names a parameter of the library writes its Python name in backquotes (`out`,
+`state_attr`, the RunConfig field `budget_steps`) and lists it in the error's ``params``; the
+command line prints the flag that sets it instead (:meth:`SymseedError.worded`, with the table
+``symseed.cli._common.FLAGS``), so one message serves both.
+
 Engine control-flow signals are not here: they derive from ``BaseException`` (see
 ``symseed.engine.signals``) so that a step function's ``except Exception`` cannot swallow them.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 
@@ -13,6 +19,18 @@ class SymseedError(Exception):
     """Root of symseed's errors. Every one pickles (a sweep's worker process hands its error
     to the parent): rebuilt from its ``args`` and attributes, not by calling ``__init__``
     again, whose parameters a subclass may have changed."""
+
+    #: the parameters of the library the message names, each written `name` in it
+    params: tuple[str, ...] = ()
+
+    def worded(self, names: Mapping[str, str]) -> str:
+        """The message with each of :attr:`params` that ``names`` has (written `name` in it)
+        replaced by what ``names`` gives for it: the CLI's flags. ``str()`` is the library's."""
+        text = str(self)
+        for param in self.params:
+            if param in names:
+                text = text.replace(f"`{param}`", names[param])
+        return text
 
     def __reduce__(self) -> tuple[Any, ...]:
         return _rebuilt, (type(self), self.args, dict(self.__dict__))
@@ -27,7 +45,13 @@ def _rebuilt(cls: type[SymseedError], args: tuple[Any, ...], state: dict[str, An
 
 
 class UsageError(SymseedError):
-    """Bad input from the user: a target, a bound, an option (CLI exit code 2)."""
+    """Bad input from the user: a target, a bound, an option (CLI exit code 2). ``param``: the
+    parameter (or parameters) of the library the message names as `name`."""
+
+    def __init__(self, *args: object, param: str | tuple[str, ...] = ()) -> None:
+        super().__init__(*args)
+        if param:
+            self.params = (param,) if isinstance(param, str) else param
 
 
 class TargetError(UsageError):

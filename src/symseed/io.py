@@ -46,32 +46,38 @@ def make_public(path: str | os.PathLike[str], directory: bool = False) -> None:
     os.chmod(path, new_file_mode(directory))
 
 
-def check_replaceable(path: str | os.PathLike[str], what: str, fifo_hint: str = "") -> None:
+def check_replaceable(path: str | os.PathLike[str], what: str, fifo_hint: str = "", *,
+                      param: str = "") -> None:
     """UsageError if ``path`` exists and is not a regular file (a link, a folder, a FIFO);
-    ``fifo_hint`` ends the message for a FIFO (e.g. how to write to a pipe instead)."""
+    ``fifo_hint`` ends the message for a FIFO (e.g. how to write to a pipe instead). ``param``:
+    the library's parameter ``what`` names as `name` (:mod:`symseed.errors`)."""
     try:
         st = os.lstat(path)
     except FileNotFoundError:
         return
     except OSError as e:
-        raise UsageError(f"{what} {os.fspath(path)!r} cannot be written: {e.strerror}") from None
+        raise UsageError(f"{what} {os.fspath(path)!r} cannot be written: {e.strerror}",
+                         param=param) from None
     name = os.fspath(path)
     if stat.S_ISLNK(st.st_mode):
         raise UsageError(f"{what} {name!r} is a symbolic link: symseed does not replace links "
-                         "(give the file it points to, or another name)")
+                         "(give the file it points to, or another name)", param=param)
     if stat.S_ISDIR(st.st_mode):
-        raise UsageError(f"{what} {name!r} is a directory: give a file name")
+        raise UsageError(f"{what} {name!r} is a directory: give a file name", param=param)
     if not stat.S_ISREG(st.st_mode):
         kind = "a FIFO" if stat.S_ISFIFO(st.st_mode) else "not a regular file"
         raise UsageError(f"{what} {name!r} is {kind}: symseed writes regular files only"
-                         + (f" ({fifo_hint})" if fifo_hint and stat.S_ISFIFO(st.st_mode) else ""))
+                         + (f" ({fifo_hint})" if fifo_hint and stat.S_ISFIFO(st.st_mode) else ""),
+                         param=param)
 
 
-def atomic_write(path: str | os.PathLike[str], data: str | bytes, *, what: str = "file") -> None:
+def atomic_write(path: str | os.PathLike[str], data: str | bytes, *, what: str = "file",
+                 param: str = "") -> None:
     """Write ``data`` to ``path`` atomically (see the module docstring). ``what`` names the
-    file in errors (e.g. ``"--json"``, ``"run file"``)."""
+    file in errors (e.g. ``"--json"``, ``"run file"``), ``param`` the library's parameter it
+    names as `name` (:mod:`symseed.errors`)."""
     path = Path(path)
-    check_replaceable(path, what)
+    check_replaceable(path, what, param=param)
     try:
         mode = stat.S_IMODE(os.stat(path).st_mode)
     except FileNotFoundError:
@@ -79,51 +85,54 @@ def atomic_write(path: str | os.PathLike[str], data: str | bytes, *, what: str =
     try:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-", suffix=".tmp")
     except OSError as e:
-        raise _unwritable(path, what, e) from None
+        raise _unwritable(path, what, e, param) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data.encode() if isinstance(data, str) else data)
             fh.flush()
             os.fchmod(fh.fileno(), mode)
-        check_replaceable(path, what)  # again, just before the rename
+        check_replaceable(path, what, param=param)  # again, just before the rename
         os.replace(tmp, path)
     except BaseException as e:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         if isinstance(e, OSError):
-            raise _unwritable(path, what, e) from None
+            raise _unwritable(path, what, e, param) from None
         raise
 
 
-def _unwritable(path: Path, what: str, e: OSError) -> Exception:
+def _unwritable(path: Path, what: str, e: OSError, param: str) -> Exception:
     if e.errno in _UNWRITABLE or isinstance(e, FileNotFoundError):
-        return UsageError(f"{what} {os.fspath(path)!r} could not be written: {e.strerror}")
+        return UsageError(f"{what} {os.fspath(path)!r} could not be written: {e.strerror}",
+                          param=param)
     return e
 
 
-def check_writable_folder(path: str | os.PathLike[str], what: str) -> None:
+def check_writable_folder(path: str | os.PathLike[str], what: str, *, param: str = "") -> None:
     """UsageError unless files can be made in folder ``path``, or, if it does not exist yet,
-    in its nearest existing ancestor (where it would be made). Nothing is left behind."""
+    in its nearest existing ancestor (where it would be made). Nothing is left behind.
+    ``param``: the library's parameter ``what`` names as `name` (:mod:`symseed.errors`)."""
     p = Path(os.path.abspath(path))
     if p.exists() and not p.is_dir():
-        raise UsageError(f"{what} {os.fspath(path)!r} exists and is not a folder")
+        raise UsageError(f"{what} {os.fspath(path)!r} exists and is not a folder", param=param)
     probe_dir = p
     while not probe_dir.exists():
         probe_dir = probe_dir.parent
     if not probe_dir.is_dir():
         raise UsageError(f"{what} {os.fspath(path)!r} cannot be made: {str(probe_dir)!r} is "
-                         "not a folder")
-    check_can_create_in(probe_dir, f"{what} {os.fspath(path)!r}")
+                         "not a folder", param=param)
+    check_can_create_in(probe_dir, f"{what} {os.fspath(path)!r}", param=param)
 
 
-def check_can_create_in(folder: str | os.PathLike[str], subject: str) -> None:
+def check_can_create_in(folder: str | os.PathLike[str], subject: str, *, param: str = "") -> None:
     """UsageError naming ``subject`` unless a file can be made in ``folder``: the only reliable
-    test (permissions, read-only and virtual file systems). Nothing is left behind."""
+    test (permissions, read-only and virtual file systems). Nothing is left behind. ``param``:
+    the library's parameter ``subject`` names as `name` (:mod:`symseed.errors`)."""
     try:
         fd, probe = tempfile.mkstemp(dir=folder, prefix=".symseed-", suffix=".probe")
     except OSError as e:
         raise UsageError(f"{subject} cannot be written: cannot create a file in "
-                         f"{os.fspath(folder)!r} ({e.strerror})") from None
+                         f"{os.fspath(folder)!r} ({e.strerror})", param=param) from None
     os.close(fd)
     os.unlink(probe)
 

@@ -17,6 +17,7 @@ from symseed.errors import (
     FileFormatError,
     StepFunctionError,
     SymseedError,
+    TargetError,
     UnsupportedConstruct,
     UsageError,
 )
@@ -30,6 +31,8 @@ ERRORS: list[SymseedError] = [
     UnsupportedConstruct("a generator", "env.py", 12),
     EvalScheduleError("q-learning", 10, 64),
     UsageError("plain"),
+    UsageError("`out` 'r' is a file, not a directory", param="out"),  # its params, for the CLI
+    TargetError("`state_attr` s: no attribute 's'", param=("state_attr",)),
 ]
 
 
@@ -40,3 +43,4 @@ def test_every_error_pickles_whole(error: SymseedError) -> None:
     assert str(back) == str(error)
     assert back.args == error.args
     assert vars(back) == vars(error)
+    assert back.params == error.params

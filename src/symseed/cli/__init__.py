@@ -18,7 +18,13 @@ import signal
 import sys
 from collections.abc import Sequence
 
-from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
+from symseed.cli._common import (
+    EXIT_USAGE,
+    FLAGS,
+    _Parser,
+    interrupted_exit_code,
+    termination_as_interrupt,
+)
 from symseed.errors import SymseedError
 from symseed.lifetime import starting_done
 
@@ -83,7 +89,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             args = parser.parse_args(argv)
             return int(args._run(args))
         except SymseedError as e:
-            print(f"symseed: error: {e}", file=sys.stderr)
+            print(f"symseed: error: {e.worded(FLAGS)}", file=sys.stderr)
             return EXIT_USAGE
         except BrokenPipeError:  # stdout closed early (``symseed ... | head``): quietly, as cat does
             with contextlib.suppress(OSError):

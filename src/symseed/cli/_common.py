@@ -21,6 +21,31 @@ from symseed.io import atomic_write, check_can_create_in, check_replaceable
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_USAGE = 0, 1, 2
 
+#: the flag that sets each parameter of the library an error message names (as `name`,
+#: :mod:`symseed.errors`): what the one-line error of the command line says instead
+FLAGS: dict[str, str] = {
+    "action": "--action",
+    "backend": "--backend",
+    "budget_steps": "--budget",
+    "cells": "--cells",
+    "env_kwargs": "--env-kwarg",
+    "episodes": "--episodes",
+    "eval_every": "--eval-every",
+    "fix": "--fix",
+    "hyperparams": "--hyper",
+    "include_raising": "--include-raising",
+    "method": "--method",
+    "noise": "--noise",
+    "out": "--out",
+    "preset": "--preset",
+    "records": "--records",
+    "state": "--state",
+    "state_attr": "--state-attr",
+    "workers": "--workers",
+    "x": "--x",
+    "y": "--y",
+}
+
 if TYPE_CHECKING:
     #: what each subcommand's ``add_parser`` adds its parser to
     Subparsers = argparse._SubParsersAction[argparse.ArgumentParser]
