@@ -64,8 +64,8 @@ def run(args: argparse.Namespace) -> int:
         return _run(args, sweep, out, out_path, specs, backend)
     from symseed.experiments.runner import SweepLock, _check_writable, records_dir
 
-    _check_writable(out_path, "--out")
-    _check_writable(records_dir(out_path, args.records), "--records")
+    _check_writable(out_path, "out")
+    _check_writable(records_dir(out_path, args.records), "records")
     with SweepLock(out_path):  # a second sweep into OUT is refused from here to the end
         return _run(args, sweep, out, out_path, specs, backend)
 

@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
 
         if os.path.exists(args.out) and not os.path.isdir(args.out):
             raise UsageError(f"--out {args.out!r} is a file, not a directory")
-        _check_writable(Path(args.out), "--out")
+        _check_writable(Path(args.out), "out")
     if args.records is not None and not os.path.isdir(args.records):
         raise UsageError(f"--records {args.records!r}: "
                          + ("not a directory" if os.path.exists(args.records)

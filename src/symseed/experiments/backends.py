@@ -73,7 +73,7 @@ class LocalBackend:
     def __init__(self, workers: int | None = None) -> None:
         n = workers if workers is not None else (os.cpu_count() or 1)
         if n < 1:
-            raise UsageError(f"--workers must be at least 1, got {n}")
+            raise UsageError(f"`workers` must be at least 1, got {n}", param="workers")
         self.workers = n
 
     def imap(self, task: Task, items: Sequence[Item]
@@ -160,11 +160,12 @@ class RayBackend:
         try:
             import ray  # noqa: F401
         except ImportError:
-            raise UsageError("--backend ray needs Ray: pip install 'symseed[ray]'") from None
+            raise UsageError("`backend` ray needs Ray: pip install 'symseed[ray]'",
+                             param="backend") from None
         self.address = address or os.environ.get("RAY_ADDRESS") or None
         n = workers if workers is not None else (os.cpu_count() or 1)
         if n < 1:
-            raise UsageError(f"--workers must be at least 1, got {n}")
+            raise UsageError(f"`workers` must be at least 1, got {n}", param="workers")
         self.workers = n
 
     def imap(self, task: Task, items: Sequence[Item]
@@ -204,12 +205,12 @@ class RayBackend:
                 ray.shutdown()
 
 
-def make_backend(name: str | None, workers: int | None) -> Backend:
+def make_backend(backend: str | None, workers: int | None) -> Backend:
     """``local`` (default), or ``ray`` (also chosen when ``RAY_ADDRESS`` is set and no name is)."""
-    if name is None:
-        name = "ray" if os.environ.get("RAY_ADDRESS") else "local"
-    if name == "local":
+    if backend is None:
+        backend = "ray" if os.environ.get("RAY_ADDRESS") else "local"
+    if backend == "local":
         return LocalBackend(workers)
-    if name == "ray":
+    if backend == "ray":
         return RayBackend(workers)
-    raise UsageError(f"--backend must be 'local' or 'ray', got {name!r}")
+    raise UsageError(f"`backend` must be 'local' or 'ray', got {backend!r}", param="backend")

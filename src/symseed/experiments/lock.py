@@ -48,15 +48,15 @@ class SweepLock:
                 self._take_over_if_stale(host)
                 continue
             except OSError as e:
-                raise UsageError(f"--out {str(self.out)!r}: cannot create the sweep's lock file "
-                                 f"{str(self.path)!r} ({e.strerror})") from None
+                raise UsageError(f"`out` {str(self.out)!r}: cannot create the sweep's lock file "
+                                 f"{str(self.path)!r} ({e.strerror})", param="out") from None
             with os.fdopen(fd, "w") as f:
                 json.dump(mine, f)
             self._held = True
             _HELD[key] = 1
             return self
-        raise UsageError(f"--out {str(self.out)!r}: another sweep took its lock file "
-                         f"{str(self.path)!r} meanwhile; choose another --out")
+        raise UsageError(f"`out` {str(self.out)!r}: another sweep took its lock file "
+                         f"{str(self.path)!r} meanwhile; choose another `out`", param="out")
 
     def _take_over_if_stale(self, host: str) -> None:
         try:
@@ -71,14 +71,14 @@ class SweepLock:
             print(f"symseed: warning: {str(self.path)!r} is damaged; taking the lock over",
                   file=sys.stderr)
         elif where != host:
-            raise UsageError(f"--out {str(self.out)!r} is in use by a sweep on host {where!r} "
+            raise UsageError(f"`out` {str(self.out)!r} is in use by a sweep on host {where!r} "
                              f"(pid {pid}, started {start}; lock file {str(self.path)!r}): "
-                             "wait for it, choose another --out, or delete the lock file if "
-                             "that sweep is no longer running")
+                             "wait for it, choose another `out`, or delete the lock file if "
+                             "that sweep is no longer running", param="out")
         elif _alive(pid):
-            raise UsageError(f"--out {str(self.out)!r} is in use by another sweep (pid {pid}, "
+            raise UsageError(f"`out` {str(self.out)!r} is in use by another sweep (pid {pid}, "
                              f"started {start}; lock file {str(self.path)!r}): wait for it to "
-                             "finish or choose another --out")
+                             "finish or choose another `out`", param="out")
         else:
             print(f"symseed: warning: taking over the lock of a sweep that is no longer running "
                   f"(pid {pid}, started {start}): {str(self.path)!r}", file=sys.stderr)

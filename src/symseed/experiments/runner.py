@@ -114,9 +114,9 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
     specs = expand(sweep)
     rec = records_dir(out, records)
     if rec.exists() and not rec.is_dir():
-        raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
+        raise UsageError(f"`records` {str(rec)!r} is a file, not a directory", param="records")
     if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {str(out)!r} is a file, not a directory")
+        raise UsageError(f"`out` {str(out)!r} is a file, not a directory", param="out")
     read_manifest(out)  # a damaged manifest is refused before anything runs (and kept)
     sweep_file = out / SWEEP_FILE
     if sweep_file.is_file():
@@ -130,21 +130,21 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
             where = _first_difference(existing, mine) if name == sweep.name else None
             what = f"({name})" if where is None else \
                 f"({name} as its sweep.yaml defines it, which differs from this file at {where})"
-            raise UsageError(f"--out {str(out)!r} holds the results of another sweep {what}; "
-                             "choose another --out or delete it")
+            raise UsageError(f"`out` {str(out)!r} holds the results of another sweep {what}; "
+                             "choose another `out` or delete it", param="out")
     for spec in specs:
         f = run_dir(out, spec) / RUN_FILE
         if f.is_file():
             stored = _read_json(f).get("config")
             if stored != spec.config:
                 raise UsageError(f"{str(f)!r} holds a run with another configuration than this "
-                                 "sweep's; choose another --out or delete it")
+                                 "sweep's; choose another `out` or delete it", param="out")
         r = record_path(rec, spec.run_id)
         if f.is_file() and not r.is_file():
             _compact(spec, f)  # a damaged run folder is refused before anything runs
         if r.is_file() and read_record(r, spec.run_id)["config"] != spec.config:
             raise UsageError(f"{str(r)!r} holds a run with another configuration than this "
-                             "sweep's; choose another --records or delete it")
+                             "sweep's; choose another `records` or delete it", param="records")
     return out, specs
 
 
@@ -163,15 +163,17 @@ def _first_difference(a: object, b: object, where: str = "") -> str | None:
     return where if a != b else None
 
 
-def _check_writable(path: Path, flag: str) -> None:
-    """UsageError unless ``path`` is, or can be made as, a writable folder."""
+def _check_writable(path: Path, param: str) -> None:
+    """UsageError unless ``path``, the parameter ``param`` (``out``, ``records``), is, or can be
+    made as, a writable folder."""
     p = path.absolute()
     while not p.exists() and p != p.parent:
         p = p.parent
     if not p.is_dir():
-        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is a file, not a directory")
+        raise UsageError(f"`{param}` {str(path)!r}: {str(p)!r} is a file, not a directory",
+                         param=param)
     if not os.access(p, os.W_OK | os.X_OK):
-        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is not writable")
+        raise UsageError(f"`{param}` {str(path)!r}: {str(p)!r} is not writable", param=param)
 
 
 def run_sweep(
@@ -199,8 +201,8 @@ def run_sweep(
     ``select``: run only the runs it accepts (the table still covers every finished run).
     """
     out = Path(out)
-    _check_writable(out, "--out")  # here, not in prepare: a dry run only reads
-    _check_writable(records_dir(out, records), "--records")
+    _check_writable(out, "out")  # here, not in prepare: a dry run only reads
+    _check_writable(records_dir(out, records), "records")
     with SweepLock(out):
         return _run_sweep(sweep, out, backend=backend, task=task, progress=progress,
                           command=command, order=order, write_table=write_table,
@@ -214,7 +216,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                ) -> SweepOutcome:
     out, specs = prepare(sweep, out, records)  # again, now that no other sweep can write OUT
     rec = records_dir(out, records)
-    _check_writable(rec, "--records")
+    _check_writable(rec, "records")
     backend = backend or LocalBackend()
     (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
     for stale in (out / RUNS_DIR).glob(".tmp-*"):
@@ -315,7 +317,7 @@ def load_records(out: str | Path, records: str | Path | None = None
     out = Path(out)
     rec = sweep_records(out, records)
     if rec.exists() and not rec.is_dir():
-        raise UsageError(f"--records {str(rec)!r} is a file, not a directory")
+        raise UsageError(f"`records` {str(rec)!r} is a file, not a directory", param="records")
     for spec in expand(load_sweep(out)):
         r = record_path(rec, spec.run_id)
         if r.is_file():
@@ -345,7 +347,8 @@ def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
         return default
     if not named[-1].is_dir():
         raise UsageError(f"the sweep in {str(out)!r} keeps its records in {str(named[-1])!r} "
-                         f"({MANIFEST_FILE}), which is not a directory here; pass --records DIR")
+                         f"({MANIFEST_FILE}), which is not a directory here; pass `records` DIR",
+                         param="records")
     return named[-1]
 
 

@@ -63,7 +63,8 @@ def throughput() -> dict[str, dict[str, float]]:
 def preset(name: str) -> SweepConfig:
     """The sweep of a named preset."""
     if name not in PRESETS:
-        raise UsageError(f"--preset: unknown preset {name!r}; known: {', '.join(PRESETS)}")
+        raise UsageError(f"`preset`: unknown preset {name!r}; known: {', '.join(PRESETS)}",
+                         param="preset")
     text = resources.files(__package__).joinpath(f"{name}.yaml").read_text()
     return SweepConfig.from_dict(yaml.safe_load(text), f"preset {name!r}")
 
