@@ -60,7 +60,8 @@ def test_library_message_names_the_config_fields_not_flags() -> None:
     with pytest.raises(UsageError) as e:
         check_hyperparams_of(default_config("symseed/OfficeWorld1-v0", "q-learning",
                                             episodes=16, eval_every=30))
-    assert "eval_every >= 64" in str(e.value) and "hyperparameter batch <= 30" in str(e.value)
+    assert "`eval_every` >= 64" in str(e.value)
+    assert "`hyperparams` batch=N with N <= 30" in str(e.value)
     assert "--" not in str(e.value)
 
 
@@ -71,7 +72,7 @@ def test_config_file_is_refused_naming_the_file(tmp_path: Path, capsys: Any) -> 
     code = main(["train", "--config", str(cfg), "--out", str(tmp_path / "run"),
                  "--no-progress"])
     err = capsys.readouterr().err.strip().splitlines()
-    assert code == 2 and len(err) == 1 and str(cfg) in err[0] and "eval_every >= 64" in err[0]
+    assert code == 2 and len(err) == 1 and str(cfg) in err[0] and "`eval_every` >= 64" in err[0]
     assert not (tmp_path / "run").exists()
 
 
@@ -85,7 +86,7 @@ def test_sweep_is_refused_at_load_naming_the_entry(tmp_path: Path, capsys: Any) 
     code = main(["experiment", str(tmp_path / "sw.yaml"), "--out", str(out), "--no-progress"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1, err
-    assert "grid[1]" in err[0] and "q-learning" in err[0] and "eval_every >= 64" in err[0]
+    assert "grid[1]" in err[0] and "q-learning" in err[0] and "`eval_every` >= 64" in err[0]
     assert not out.exists()
 
 

@@ -162,9 +162,9 @@ class RunConfig:
                              f"{', '.join(impls_of(self.algo))}")
         if (self.budget_steps is None) == (self.episodes is None):
             raise UsageError(
-                "give exactly one budget: budget_steps (--budget STEPS) or episodes (--episodes N), "
-                f"got budget_steps={self.budget_steps!r}, episodes={self.episodes!r}"
-            )
+                "give exactly one budget: `budget_steps` or `episodes`, "
+                f"got budget_steps={self.budget_steps!r}, episodes={self.episodes!r}",
+                param=("budget_steps", "episodes"))
         for name in ("budget_steps", "episodes"):
             v = getattr(self, name)
             if v is not None and (_not_int(v) or v <= 0):

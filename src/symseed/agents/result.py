@@ -89,9 +89,9 @@ class RunResult:
         regular files, and a run already there has this very configuration (re-running it
         gives the same results). Checked before training."""
         d = Path(directory)
-        check_writable_folder(d, "--out")
+        check_writable_folder(d, "`out`", param="out")
         for name in RUN_FILES:
-            check_replaceable(d / name, "--out: run file")
+            check_replaceable(d / name, "`out`: run file", param="out")
         held = d / "config.yaml"
         if not held.is_file():
             return
@@ -100,9 +100,9 @@ class RunResult:
         except (UsageError, TypeError, AttributeError, ValueError, OSError):
             other = None
         if other is None or _effective(other) != _effective(config):
-            raise UsageError(f"--out {os.fspath(directory)!r} holds a different run "
-                             f"({str(held)!r}); give another --out, or remove that folder "
-                             "to replace it")
+            raise UsageError(f"`out` {os.fspath(directory)!r} holds a different run "
+                             f"({str(held)!r}); give another `out`, or remove that folder "
+                             "to replace it", param="out")
 
     def save(self, directory: str | os.PathLike[str]) -> Path:
         """Write ``run.json`` and ``config.yaml`` into ``directory`` (created), atomically."""
@@ -114,7 +114,7 @@ class RunResult:
         new = [f for f, _ in files if not f.exists()]
         try:
             for f, text in files:
-                atomic_write(f, text, what="--out: run file")
+                atomic_write(f, text, what="`out`: run file", param="out")
         except BaseException:  # a full disk, an interrupt: no folder with half a run
             for f in new:
                 with contextlib.suppress(OSError):

@@ -194,19 +194,16 @@ def check_eval_schedule(config: RunConfig, batch: int) -> None:
 
 
 class EvalScheduleError(UsageError):
-    """``eval_every`` (episodes) below a tabular learner's lockstep ``batch``; ``message(...)``
-    names the settings to change (the CLI names its flags)."""
+    """``eval_every`` (episodes) below a tabular learner's lockstep ``batch``; the message names
+    the settings to change (the CLI names its flags)."""
 
     def __init__(self, algo: str, every: int, batch: int) -> None:
         self.algo, self.every, self.batch = algo, every, batch
-        super().__init__(self.message())
-
-    def message(self, every_name: str = "eval_every",
-                batch_name: str = "the hyperparameter batch") -> str:
-        return (f"{self.algo}: eval_every {self.every} episodes is below its lockstep batch of "
-                f"{self.batch} episodes (it evaluates at most once per batch step, so the "
-                f"schedule would be coarser than asked); give {every_name} >= {self.batch}, "
-                f"or {batch_name} <= {self.every}")
+        super().__init__(f"{algo}: eval_every {every} episodes is below its lockstep batch of "
+                         f"{batch} episodes (it evaluates at most once per batch step, so the "
+                         f"schedule would be coarser than asked); give `eval_every` >= {batch}, "
+                         f"or `hyperparams` batch=N with N <= {every}",
+                         param=("eval_every", "hyperparams"))
 
 
 def require_rl_extra(algo: str) -> None:

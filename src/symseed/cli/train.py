@@ -185,9 +185,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         check_hyperparams_of(config)
     except EvalScheduleError as e:
-        if args.config is not None:
-            raise UsageError(f"--config {args.config!r}: {e}") from None
-        raise UsageError(e.message("--eval-every", "--hyper batch=N with N")) from None
+        if args.config is None:
+            raise  # printed with the flags of the fields it names
+        raise UsageError(f"--config {args.config!r}: {e}") from None  # the file's fields
     out = args.out or _default_out(config)
     RunResult.check_destination(out, config)
     deadline = None if args.timeout is None else started + args.timeout

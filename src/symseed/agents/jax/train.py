@@ -109,8 +109,8 @@ def check_jax_config(config: RunConfig) -> None:
         raise UsageError(f"{config.algo} has no JAX learner; impl 'jax' is for "
                          f"{', '.join(JAX_ALGOS)}")
     if config.budget_steps is None:
-        raise UsageError("impl 'jax' needs a step budget: give budget_steps (--budget STEPS), "
-                         "not episodes")
+        raise UsageError("impl 'jax' needs a step budget: give `budget_steps`, not `episodes`",
+                         param=("budget_steps", "episodes"))
     if config.eval_unit != "steps":
         raise UsageError("impl 'jax' evaluates on a step schedule: set eval_unit: steps")
     check_deep_hyperparams(config.algo, hyperparams_for(config), "jax")
