@@ -206,8 +206,8 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     if state_attrs is None and not hasattr(u, "state"):
         raise TargetError(
             f"{env_id!r} has no 'state' attribute on env.unwrapped: name the attributes that hold "
-            "its true state with --state-attr NAME[,NAME...] (Python: state_attr=[...]), e.g. "
-            "--state-attr s for Gymnasium's toy-text environments")
+            "its true state with `state_attr` NAME[,NAME...], e.g. `state_attr` s for "
+            "Gymnasium's toy-text environments", param="state_attr")
     layout = attributes.layout(env_id, u, env.observation_space, state_attrs, state_overrides)
     state = layout.variables
     n = len(state)
@@ -279,8 +279,9 @@ def _action_vars(env_id: str, space: Any, overrides: Sequence[Var]) -> tuple[tup
     aover = {v.name: v for v in overrides}
     bad = [k for k in aover if k not in {v.name for v in default_action}]
     if bad:
-        raise UsageError(f"--action names {bad[0]!r}, which is not an action variable of {env_id!r} "
-                         f"(its action variables: {', '.join(v.name for v in default_action)})")
+        raise UsageError(f"`action` names {bad[0]!r}, which is not an action variable of {env_id!r} "
+                         f"(its action variables: {', '.join(v.name for v in default_action)})",
+                         param="action")
     return tuple(aover.get(v.name, v) for v in default_action), discrete
 
 
@@ -345,8 +346,8 @@ def _check_env_kwargs(env_id: str, creator: Callable[..., Any] | None, kwargs: d
         if p is None:
             if open_ended or key in _MAKE_KWARGS:
                 continue
-            raise TargetError(f"--env-kwarg {key}: {env_id!r} takes no keyword argument {key!r} "
-                              f"(its keywords: {', '.join(params) or 'none'})")
+            raise TargetError(f"`env_kwargs` {key}: {env_id!r} takes no keyword argument {key!r} "
+                              f"(its keywords: {', '.join(params) or 'none'})", param="env_kwargs")
         expected = _expected(p)
         if expected is None:
             continue
@@ -354,8 +355,8 @@ def _check_env_kwargs(env_id: str, creator: Callable[..., Any] | None, kwargs: d
         if not fits(value):
             default = "" if p.default is p.empty else f", default {p.default!r}"
             got = f"the text {value!r}" if isinstance(value, str) else f"{value!r}"
-            raise TargetError(f"--env-kwarg {key}: {env_id!r} expects {what} for {key!r}"
-                              f"{default}, got {got}")
+            raise TargetError(f"`env_kwargs` {key}: {env_id!r} expects {what} for {key!r}"
+                              f"{default}, got {got}", param="env_kwargs")
 
 
 def _is_number(v: Any) -> bool:
@@ -424,8 +425,9 @@ def check_arity(fn: Callable[..., Any], n: int, label: str) -> None:
     if kw_only:
         raise TargetError(
             f"{label} has keyword-only parameter(s) without a default ({', '.join(kw_only)}): "
-            "symseed passes the declared variables positionally (--state variables, then --action "
-            "variables); make them positional, e.g. def step(x, y) instead of def step(x, *, y)")
+            "symseed passes the declared variables positionally (`state` variables, then `action` "
+            "variables); make them positional, e.g. def step(x, y) instead of def step(x, *, y)",
+            param=("state", "action"))
     try:
         sig.bind(*range(n))
     except TypeError:
@@ -433,4 +435,5 @@ def check_arity(fn: Callable[..., Any], n: int, label: str) -> None:
                   if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
         raise TargetError(
             f"{label} takes {len(params)} positional parameter(s) ({', '.join(params)}), but "
-            f"{n} variable(s) were declared (--state variables, then --action variables, in order)") from None
+            f"{n} variable(s) were declared (`state` variables, then `action` variables, in order)",
+            param=("state", "action")) from None

@@ -109,14 +109,14 @@ def test_state_attr_errors_name_the_variable(tmp_path, capsys):
         symseed.partition_env(TP + "TupleGrid-v0", state_attr="nope")
     with pytest.raises(UsageError, match=r"'size' of .* has no bounds: the observation space Dict.* "
                                          r"does not describe env.unwrapped.size; give them with "
-                                         r"--state size=LO..HI"):
+                                         r"`state` size=LO..HI"):
         symseed.partition_env(TP + "ArrayGrid-v0", state_attr="_agent_location,size")
     # a Tuple space describes one attribute, not two: both are given
     r = symseed.partition_env(TP + "TupleGrid-v0", state_attr="agent_pos,goal",
                               state={"agent_pos[0]": range(0, 6), "agent_pos[1]": range(0, 6),
                                      "goal[0]": range(5, 6), "goal[1]": range(5, 6)})
     assert r.complete and len(r.partitions) == 144
-    with pytest.raises(UsageError, match=r"holds integers; give --state agent_pos\[0\]=LO..HI"):
+    with pytest.raises(UsageError, match=r"holds integers; give `state` agent_pos\[0\]=LO..HI"):
         symseed.partition_env(TP + "TupleGrid-v0", state_attr="agent_pos", state={"agent_pos[0]": (0.0, 5.0)})
     out = tmp_path / "x.json"
     code = main(["partition", "--env", "FrozenLake-v1", "--json", str(out), "--quiet"])

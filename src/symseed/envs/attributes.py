@@ -129,9 +129,9 @@ def _describe(env_id: str, u: Any, name: str) -> Attr:
     if not hasattr(u, name):
         numeric = sorted(k for k, v in vars(u).items() if _is_num(v) or (
             isinstance(v, (tuple, list, np.ndarray)) and len(v) and all(_is_num(e) for e in np.ravel(v))))
-        raise TargetError(f"--state-attr {name}: {env_id!r} has no attribute {name!r} on "
+        raise TargetError(f"`state_attr` {name}: {env_id!r} has no attribute {name!r} on "
                           f"env.unwrapped after reset(seed=0) (attributes holding numbers: "
-                          f"{', '.join(numeric) or 'none'})")
+                          f"{', '.join(numeric) or 'none'})", param="state_attr")
     raw = getattr(u, name)
     if _is_num(raw):
         return Attr(name, "scalar", (name,), _is_int(raw), raw)
@@ -141,9 +141,9 @@ def _describe(env_id: str, u: Any, name: str) -> Attr:
     if isinstance(raw, np.ndarray) and raw.size and raw.dtype.kind in "iuf":
         names = tuple(name + "".join(f"[{j}]" for j in idx) for idx in np.ndindex(raw.shape))
         return Attr(name, "array", names, raw.dtype.kind in "iu", raw)
-    raise TargetError(f"--state-attr {name}: env.unwrapped.{name} of {env_id!r} is "
+    raise TargetError(f"`state_attr` {name}: env.unwrapped.{name} of {env_id!r} is "
                       f"{type(raw).__name__} {raw!r:.60}; symseed reads a number, a tuple or list of "
-                      "numbers, or a numpy array of ints or floats")
+                      "numbers, or a numpy array of ints or floats", param="state_attr")
 
 
 def _space_bounds(space: Any, shape: tuple[int, ...]) -> tuple[list[float], list[float]] | None:
@@ -221,17 +221,20 @@ def layout(env_id: str, u: Any, observation_space: Any, state_attrs: Sequence[st
         return _legacy(env_id, u, observation_space, overrides)
     names = [n.strip() for n in state_attrs]
     if not names or any(not n for n in names):
-        raise UsageError(f"--state-attr takes NAME[,NAME...], got {','.join(state_attrs)!r}")
+        raise UsageError(f"`state_attr` takes NAME[,NAME...], got {','.join(state_attrs)!r}",
+                         param="state_attr")
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
-        raise UsageError(f"--state-attr names {dup!r} twice: give each attribute once")
+        raise UsageError(f"`state_attr` names {dup!r} twice: give each attribute once",
+                         param="state_attr")
     attrs = tuple(_describe(env_id, u, n) for n in names)
     all_names = [nm for a in attrs for nm in a.names]
     over = {v.name: v for v in overrides}
     unknown = [k for k in over if k not in all_names]
     if unknown:
-        raise UsageError(f"--state names {unknown[0]!r}, which is not a state variable of {env_id!r} "
-                         f"with --state-attr {','.join(names)} (its state variables: {', '.join(all_names)})")
+        raise UsageError(f"`state` names {unknown[0]!r}, which is not a state variable of {env_id!r} "
+                         f"with `state_attr` {','.join(names)} (its state variables: "
+                         f"{', '.join(all_names)})", param=("state", "state_attr"))
     space_b = _from_space(observation_space, attrs)
     variables: list[Var] = []
     for a in attrs:
@@ -241,8 +244,9 @@ def layout(env_id: str, u: Any, observation_space: Any, state_attrs: Sequence[st
                 v = over[nm]
                 if v.type != kind or not v.symbolic:
                     want = f"{nm}=LO..HI" if a.integer else f"{nm}=LO:HI"
-                    raise UsageError(f"--state {nm}: env.unwrapped.{a.name} holds "
-                                     f"{'integers' if a.integer else 'floats'}; give --state {want}")
+                    raise UsageError(f"`state` {nm}: env.unwrapped.{a.name} holds "
+                                     f"{'integers' if a.integer else 'floats'}; give `state` {want}",
+                                     param="state")
                 variables.append(v)
                 continue
             b = space_b.get(nm)
@@ -250,12 +254,12 @@ def layout(env_id: str, u: Any, observation_space: Any, state_attrs: Sequence[st
                 want = f"{nm}=LO..HI" if a.integer else f"{nm}=LO:HI"
                 raise UsageError(f"State variable {nm!r} of {env_id!r} has no bounds: the observation "
                                  f"space {observation_space} does not describe env.unwrapped.{a.name}; "
-                                 f"give them with --state {want}")
+                                 f"give them with `state` {want}", param="state")
             lo, hi = b
             if not (math.isfinite(lo) and math.isfinite(hi)):
                 raise UsageError(f"State variable {nm!r} of {env_id!r} has no finite bounds (got "
-                                 f"low={lo!r}, high={hi!r}): give them with --state "
-                                 f"{nm}={'LO..HI' if a.integer else 'LO:HI'}")
+                                 f"low={lo!r}, high={hi!r}): give them with `state` "
+                                 f"{nm}={'LO..HI' if a.integer else 'LO:HI'}", param="state")
             if a.integer:
                 variables.append(Var(nm, "int", int(math.ceil(lo)), int(math.floor(hi))))
             else:
@@ -280,8 +284,8 @@ def _legacy(env_id: str, u: Any, observation_space: Any, state_overrides: Sequen
     overrides = {v.name: v for v in state_overrides}
     unknown = [k for k in overrides if k not in names]
     if unknown:
-        raise UsageError(f"--state names {unknown[0]!r}, which is not a state variable of {env_id!r} "
-                         f"(its state variables: {', '.join(names)})")
+        raise UsageError(f"`state` names {unknown[0]!r}, which is not a state variable of {env_id!r} "
+                         f"(its state variables: {', '.join(names)})", param="state")
     state: list[Var] = []
     for i, name in enumerate(names):
         if name in overrides:
@@ -291,7 +295,7 @@ def _legacy(env_id: str, u: Any, observation_space: Any, state_overrides: Sequen
         if not (math.isfinite(lo) and math.isfinite(hi)):
             raise UsageError(
                 f"State variable {name!r} of {env_id!r} has no finite bounds (got low={lo!r}, "
-                f"high={hi!r}): give them with --state {name}=LO:HI")
+                f"high={hi!r}): give them with `state` {name}=LO:HI", param="state")
         state.append(Var(name, "int" if integer[i] else "real", lo, hi))
     attr = Attr("state", "legacy", tuple(names), all(integer), raw_state)
     return Layout((attr,), tuple(state), legacy=True, legacy_raw=raw_state)
