@@ -162,6 +162,6 @@ def test_seeds_of_a_step_that_always_raises_exit_2(capsys, tmp_path):
     code, out, err = cli(["seeds", f"{src}:step", "--state", "x=0:1", "--quiet"], capsys)
     assert code == 2 and out == ""
     assert err == (f"symseed: error: the only partition of '{src}:step' raises: nothing to seed "
-                   "from (include_raising / --include-raising seeds them anyway)\n")
+                   "from (--include-raising seeds them anyway)\n")
     assert cli(["seeds", f"{src}:step", "--state", "x=0:1", "--quiet", "--include-raising"],
                capsys)[0] == 0

@@ -188,7 +188,7 @@ def test_a_past_deadline_stops_cleanly(toy_part):
     ({"horizon": 0}, "from 1 to 1000"),
     ({"horizon": 1001}, "from 1 to 1000"),
     ({"horizon": 3, "cells": 0}, "cells per dimension must be a whole number >= 1"),
-    ({"horizon": 3, "cells": 2_000_000}, "more than 1,000,000: give fewer --cells"),
+    ({"horizon": 3, "cells": 2_000_000}, "more than 1,000,000: give fewer `cells`"),
     ({"horizon": 3, "per_depth": -1}, "states drawn per depth must be a whole number >= 0"),
     ({"horizon": 3, "goal": "win"}, "unknown goal 'win'"),
     ({"horizon": 3, "expansions": 0}, "the states a plan's search expands must be a whole"),

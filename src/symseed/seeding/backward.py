@@ -147,7 +147,8 @@ def make_grid(partitioning: Partitioning, cells: int) -> Grid:
         lo, hi = float(v.bounds.low), float(v.bounds.high)
         if not (np.isfinite(lo) and np.isfinite(hi)):
             raise UsageError(f"backward k-step sets grid the state box: variable {v.name!r} is "
-                             f"unbounded ({lo:g} .. {hi:g}); give it bounds (--state)")
+                             f"unbounded ({lo:g} .. {hi:g}); give it bounds (`state`)",
+                             param="state")
         if v.type == "int":
             n = int(hi) - int(lo) + 1
             count = min(int(cells), n)
@@ -162,7 +163,8 @@ def make_grid(partitioning: Partitioning, cells: int) -> Grid:
         total *= count
     if total > MAX_CELLS:
         raise UsageError(f"a grid of {cells} cells per dimension over {len(starts)} dimensions "
-                         f"has {total:,} cells, more than {MAX_CELLS:,}: give fewer --cells")
+                         f"has {total:,} cells, more than {MAX_CELLS:,}: give fewer `cells`",
+                         param="cells")
     return Grid(tuple(partitioning.state_names), tuple(v.type == "int" for v in partitioning.state),
                 tuple(starts), tuple(ends))
 

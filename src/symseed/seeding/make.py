@@ -66,7 +66,8 @@ def check_options(k: Any, method: Any, noise: Any) -> float | None:
         raise UsageError(f"unknown sampling method {method!r}: use one of {', '.join(METHODS)}")
     if method == "walk":
         if noise is not None:
-            raise UsageError("the walk method has no noise scale: drop --noise (or use --method noise)")
+            raise UsageError("the walk method has no noise scale: drop `noise` (or use `method` noise)",
+                             param=("noise", "method"))
         return None
     if noise is None:
         return DEFAULT_NOISE
@@ -160,8 +161,8 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
         n = len(part.partitions)
         which = (f"the only partition of {part.target!r} raises" if n == 1 else
                  f"all {n} partitions of {part.target!r} raise")
-        raise UsageError(f"{which}: nothing to seed from (include_raising / --include-raising "
-                         "seeds them anyway)")
+        raise UsageError(f"{which}: nothing to seed from (`include_raising` seeds them anyway)",
+                         param="include_raising")
     if replay is True:
         classifier: PathClassifier | None = part.classifier(load_target=True)
     elif replay is False:

@@ -75,7 +75,7 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
     """Draw the partitions (and seeds) to the PNG ``out`` (written atomically); returns its path."""
     out = Path(out)
     if out.suffix.lower() != ".png":
-        raise UsageError(f"--out must name a .png file, got {os.fspath(out)!r}")
+        raise UsageError(f"`out` must name a .png file, got {os.fspath(out)!r}", param="out")
     if not out.resolve().parent.is_dir():
         raise UsageError(f"the folder of {os.fspath(out)!r} does not exist")
     part = (partitioning if isinstance(partitioning, Partitioning)
@@ -113,7 +113,7 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
         fig.savefig(buf, dpi=110, format="png")
     finally:
         plt.close(fig)
-    atomic_write(out, buf.getvalue(), what="--out")
+    atomic_write(out, buf.getvalue(), what="`out`", param="out")
     return out
 
 
@@ -128,17 +128,17 @@ def _axes(state_sym: list[str], x: str | None, y: str | None) -> tuple[str, str]
     if x is None and y is None:
         if len(state_sym) != 2:
             raise UsageError(f"the state has {len(state_sym)} symbolic variables "
-                             f"({', '.join(state_sym)}): choose two with --x NAME --y NAME "
-                             "(the others are fixed, see --fix)")
+                             f"({', '.join(state_sym)}): choose two with `x` NAME `y` NAME "
+                             "(the others are fixed, see `fix`)", param=("x", "y", "fix"))
         x, y = state_sym
     if x is None or y is None:
-        raise UsageError("give both --x and --y")
+        raise UsageError("give both `x` and `y`", param=("x", "y"))
     for name in (x, y):
         if name not in state_sym:
-            raise UsageError(f"--x/--y {name!r} is not a symbolic state variable (they are: "
-                             f"{', '.join(state_sym)})")
+            raise UsageError(f"`x`/`y` {name!r} is not a symbolic state variable (they are: "
+                             f"{', '.join(state_sym)})", param=("x", "y"))
     if x == y:
-        raise UsageError(f"--x and --y must differ, got {x!r} twice")
+        raise UsageError(f"`x` and `y` must differ, got {x!r} twice", param=("x", "y"))
     return x, y
 
 
@@ -153,11 +153,12 @@ def _held(symbolic: Mapping[str, Any], x: str, y: str, fix: Mapping[str, float] 
         fixed[name] = round(mid) if v.type == "int" else mid
     for name, value in (fix or {}).items():
         if name not in fixed:
-            raise UsageError(f"--fix {name!r}: not a variable to fix (those are: "
-                             f"{', '.join(fixed) or 'none'})")
+            raise UsageError(f"`fix` {name!r}: not a variable to fix (those are: "
+                             f"{', '.join(fixed) or 'none'})", param="fix")
         v = symbolic[name]
         if not float(v.bounds.low) <= value <= float(v.bounds.high):
-            raise UsageError(f"--fix {name}={value} is outside its bounds [{v.low}, {v.high}]")
+            raise UsageError(f"`fix` {name}={value} is outside its bounds [{v.low}, {v.high}]",
+                             param="fix")
         fixed[name] = int(value) if v.type == "int" else float(value)
     return fixed
 
