@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING, Any
@@ -19,6 +20,8 @@ from symseed.experiments.tables import cell_title, pct, short_name
 from symseed.io import atomic_write
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.colors import Colormap
     from matplotlib.figure import Figure
 
 
@@ -212,8 +215,10 @@ def _office(comps: list[an.Comparison]) -> list[an.Comparison]:
     return [c for c in comps if "OfficeWorld" in c.env_id]
 
 
-def plot_officeworld_eval_reward(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
-    """Office World: evaluation reward on the paper's 10 states over training, every ratio."""
+def _officeworld_figure(comps: list[an.Comparison], out: Path, name: str, title: str,
+                        panel: Callable[[Axes, an.Comparison, Colormap], None]) -> Path | None:
+    """One panel per Office World cell of ``comps``, drawn by ``panel`` (every ratio in the
+    colour the colour map gives it), under ``title``; written to ``out / name``."""
     ow = _office(comps)
     if not ow:
         return None
@@ -222,54 +227,57 @@ def plot_officeworld_eval_reward(table: pa.Table, comps: list[an.Comparison], ou
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
     cmap = plt.get_cmap("coolwarm")
     for ax, c in zip(axes.flat, ow, strict=False):
-        unit = "episode"
-        for p, (x, vals, unit) in an.eval_curves(  # noqa: B007 (unit: the x label, below)
-                table, c.env_id, c.algo, "paper10", "mean_reward", c.base).items():
-            m, lo, hi = curve_band(vals)
-            ax.plot(x, m, color=cmap(p), label=pct(p), lw=1.3, marker="o", ms=2)
-            ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
-        ax.set_title(cell_title(c), fontsize=9)
-        ax.set_xlabel(f"training {unit}s", fontsize=8)
-        ax.set_ylabel("eval reward (paper's 10 states)", fontsize=8)
-        ax.legend(fontsize=7)
+        panel(ax, c, cmap)
     for ax in list(axes.flat)[len(ow):]:
         ax.axis("off")
-    fig.suptitle("Office World: evaluation reward over training (mean, 95% band)", fontsize=10)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
-    path = out / "officeworld_eval_reward.png"
+    path = out / name
     _save(fig, path)
     return path
 
 
+def _office_curve(ax: Axes, x: np.ndarray, vals: np.ndarray, color: Any, label: str,
+                  **line: Any) -> None:
+    """The mean of ``vals`` (a row per run) over ``x``, with its 95% band."""
+    m, lo, hi = curve_band(vals)
+    ax.plot(x, m, color=color, label=label, lw=1.3, **line)
+    ax.fill_between(x, lo, hi, color=color, alpha=0.15, lw=0)
+
+
+def plot_officeworld_eval_reward(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
+    """Office World: evaluation reward on the paper's 10 states over training, every ratio."""
+    def panel(ax: Axes, c: an.Comparison, cmap: Colormap) -> None:
+        unit = "episode"
+        for p, (x, vals, unit) in an.eval_curves(  # noqa: B007 (unit: the x label, below)
+                table, c.env_id, c.algo, "paper10", "mean_reward", c.base).items():
+            _office_curve(ax, x, vals, cmap(p), pct(p), marker="o", ms=2)
+        ax.set_title(cell_title(c), fontsize=9)
+        ax.set_xlabel(f"training {unit}s", fontsize=8)
+        ax.set_ylabel("eval reward (paper's 10 states)", fontsize=8)
+        ax.legend(fontsize=7)
+
+    return _officeworld_figure(
+        comps, out, "officeworld_eval_reward.png",
+        "Office World: evaluation reward over training (mean, 95% band)", panel)
+
+
 def plot_officeworld_train_success(table: pa.Table, comps: list[an.Comparison], out: Path) -> Path | None:
     """Office World: training success rate per block of episodes, every ratio."""
-    ow = _office(comps)
-    if not ow:
-        return None
-    plt = _plt()
-    rows, cols = _grid(len(ow))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.2 * rows), squeeze=False)
-    cmap = plt.get_cmap("coolwarm")
-    for ax, c in zip(axes.flat, ow, strict=False):
+    def panel(ax: Axes, c: an.Comparison, cmap: Colormap) -> None:
         curves = an.train_curves(table, c.env_id, c.algo, "success_rate", c.base)
         for p, (x, vals) in curves.items():
-            m, lo, hi = curve_band(vals)
-            ax.plot(x, m, color=cmap(p), label=pct(p), lw=1.3)
-            ax.fill_between(x, lo, hi, color=cmap(p), alpha=0.15, lw=0)
+            _office_curve(ax, x, vals, cmap(p), pct(p))
         ax.set_ylim(-0.02, 1.02)
         ax.set_title(cell_title(c), fontsize=9)
         ax.set_xlabel("training episodes (blocks between evaluation points)", fontsize=8)
         ax.set_ylabel("training success rate", fontsize=8)
         if curves:
             ax.legend(fontsize=7)
-    for ax in list(axes.flat)[len(ow):]:
-        ax.axis("off")
-    fig.suptitle("Office World: success rate over training episodes (mean, 95% band)",
-                 fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.96))
-    path = out / "officeworld_train_success.png"
-    _save(fig, path)
-    return path
+
+    return _officeworld_figure(
+        comps, out, "officeworld_train_success.png",
+        "Office World: success rate over training episodes (mean, 95% band)", panel)
 
 
 def write_figures(table: pa.Table, comps: list[an.Comparison], groups: an.Cells,
