@@ -4,6 +4,8 @@ the tables and figures share."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
+
 import numpy as np
 
 from symseed.experiments import analysis as an
@@ -98,6 +100,14 @@ def _fmt_est(e: Estimate | None, digits: int) -> str:
     return "n/a" if e is None else e.fmt(digits)
 
 
+def _against_zero(comps: Iterable[an.Comparison]) -> Iterator[tuple[an.Comparison, float]]:
+    """The cells that have both 0% and a best mixture, each with that mixture: the rows of the
+    summaries (a cell without both has nothing to compare)."""
+    for c in comps:
+        if c.best is not None and 0.0 in c.ratios:
+            yield c, c.best
+
+
 def summary_table(comps: list[an.Comparison]) -> str:
     """The README table: 0% vs the best mixture (and 100%), success and reward, intervals."""
     lines = [
@@ -106,10 +116,7 @@ def summary_table(comps: list[an.Comparison]) -> str:
         "| reward 10: 0% | reward 10: best | Δ reward 10 | P(best>0%) std | verdict std / 10 "
         "(adjusted Δ interval) |",
         "|---|---:|---:|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for c in comps:
-        b = c.best
-        if b is None or 0.0 not in c.ratios:
-            continue
+    for c, b in _against_zero(comps):
         m = c.means
         n = min(c.runs_per_ratio.values())
         row = [cell_title(c), str(n), pct(b),
@@ -150,10 +157,7 @@ def compact_table(comps: list[an.Comparison]) -> str:
         "| Δ reward, 10 states | verdict, 10 states | success, standard: 0% → best "
         "| Δ reward, standard | verdict, standard |",
         "|---|---:|---|---|---|---|---|---|---|"]
-    for c in comps:
-        b = c.best
-        if b is None or 0.0 not in c.ratios:
-            continue
+    for c, b in _against_zero(comps):
         m = c.means
         lines.append("| " + " | ".join([
             cell_title(c), pct(b),
@@ -180,18 +184,17 @@ def headline_table(comps: list[an.Comparison]) -> str:
                 "| env / algo | runs x ratios | best mix | Δ reward, standard starts | "
                 "Δ reward, 10 states | success, standard: 0% → best | 100% − 0%, standard |",
                 "|---|---:|---:|---|---|---|---|"]
-        for c in sorted((c for c in comps if c.base == b), key=lambda c: (c.env_id, c.algo)):
-            if c.best is None or 0.0 not in c.ratios:
-                continue
+        for c, best in _against_zero(sorted((c for c in comps if c.base == b),
+                                            key=lambda c: (c.env_id, c.algo))):
             m = c.means["final_success_standard"]
             out.append("| " + " | ".join([
                 f"{short_name(c.env_id)} / {c.algo}",
-                f"{min(c.runs_per_ratio.values())} x {len(c.ratios)}", pct(c.best),
+                f"{min(c.runs_per_ratio.values())} x {len(c.ratios)}", pct(best),
                 f"{_fmt_est(c.adjusted.get('final_reward_standard'), 1)} "
                 f"**{_verdict(c, 'final_reward_standard')}**",
                 f"{_fmt_est(c.adjusted.get('final_reward_paper10'), 1)} "
                 f"**{_verdict(c, 'final_reward_paper10')}**",
-                f"{_fmt_est(m[0.0], 2)} → {_fmt_est(m[c.best], 2)}",
+                f"{_fmt_est(m[0.0], 2)} → {_fmt_est(m[best], 2)}",
                 _fmt_est(c.diffs.get("final_reward_standard", {}).get(1.0), 1)]) + " |")
         out.append("")
     return "\n".join(out)
