@@ -122,8 +122,9 @@ def test_set_state_validates(env_id, state, message):
 
 
 def test_no_adapter_for_other_envs():
-    env = gym.make("FrozenLake-v1")
-    with pytest.raises(UsageError, match="no state adapter for FrozenLakeEnv; adapters exist for"):
+    env = gym.make("Blackjack-v1")
+    with pytest.raises(UsageError, match="no state adapter for BlackjackEnv; adapters exist for "
+                                         "CartPole-v1.*, FrozenLake-v1, .*Taxi-v4$"):
         set_state(env, (0,))
 
 

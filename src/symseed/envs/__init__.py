@@ -1,10 +1,11 @@
 """The paper's environments as pure step functions with thin Gymnasium wrappers.
 
 Registered on ``import symseed`` under the ``symseed/`` namespace (see :data:`ENV_IDS`); the
-five Gymnasium classic-control ids of :data:`CLASSIC_IDS` are used unmodified through state
-adapters (:mod:`symseed.envs.adapters`). For every one of these ids, :func:`state_spec` gives
-the finite state bounds, and :func:`get_state` / :func:`set_state` read and write the true state
-of an environment instance.
+five Gymnasium classic-control ids of :data:`CLASSIC_IDS` and the five toy-text ids of
+:data:`TOY_TEXT_IDS` are used unmodified through state adapters (:mod:`symseed.envs.adapters`,
+:mod:`symseed.envs.toy_text`). For every one of these ids, :func:`state_spec` gives the finite
+state bounds, and :func:`get_state` / :func:`set_state` read and write the true state of an
+environment instance.
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 from symseed.envs.adapters import ADAPTERS, StateAdapter, SuccessInfo, adapter_for
 from symseed.envs.base import SymseedEnv
@@ -24,6 +24,12 @@ from symseed.envs.office_world_2 import OfficeWorld2Env
 from symseed.envs.office_world_3 import OfficeWorld3Env
 from symseed.envs.safari_car import SafariCarEnv
 from symseed.envs.spec import StateSpec
+from symseed.envs.toy_text import (
+    TOY_TEXT_ADAPTERS,
+    TOY_TEXT_IDS,
+    check_instance,
+    default_state_attrs,
+)
 from symseed.errors import UsageError
 
 NAMESPACE = "symseed"
@@ -44,10 +50,14 @@ _ENVS: dict[str, type[SymseedEnv]] = {
 ENV_IDS: tuple[str, ...] = tuple(_ENVS)
 #: the Gymnasium classic-control ids served by state adapters
 CLASSIC_IDS: tuple[str, ...] = tuple(ADAPTERS)
+#: every id with a state spec: the symseed ids, the classic-control and the toy-text ones
+KNOWN_IDS: tuple[str, ...] = ENV_IDS + CLASSIC_IDS + TOY_TEXT_IDS
 
 __all__ = [
     "CLASSIC_IDS",
     "ENV_IDS",
+    "KNOWN_IDS",
+    "TOY_TEXT_IDS",
     "BrakingCarContinuousEnv",
     "BrakingCarEnv",
     "OfficeWorld1Env",
@@ -59,6 +69,8 @@ __all__ = [
     "SuccessInfo",
     "SymseedEnv",
     "adapter_for",
+    "check_instance",
+    "default_state_attrs",
     "get_state",
     "is_terminal",
     "terminal_test",
@@ -80,14 +92,16 @@ def register() -> None:
 
 
 def state_spec(env_id: str) -> StateSpec:
-    """The finite state bounds of a symseed id or of one of the five classic-control ids."""
+    """The finite state bounds of a symseed id, a classic-control or a toy-text id."""
     if env_id in _ENVS:
         return _ENVS[env_id].STATE_SPEC
     if env_id in ADAPTERS:
         return ADAPTERS[env_id].spec
+    if env_id in TOY_TEXT_ADAPTERS:
+        return TOY_TEXT_ADAPTERS[env_id].spec
     raise UsageError(
         f"no state bounds for environment id {env_id!r}; known ids: "
-        f"{', '.join(ENV_IDS + CLASSIC_IDS)}"
+        f"{', '.join(KNOWN_IDS)}"
     )
 
 
@@ -99,12 +113,15 @@ def is_terminal(env_id: str, state: Any) -> bool:
     crashed). Office Worlds: at an office holding coffee and mail (only a delivery gets there).
     CartPole: beyond its termination thresholds. MountainCar(-Continuous): at the goal
     (position >= 0.5, resp. 0.45, with velocity >= 0). Acrobot: the tip above the target
-    height. Pendulum: never.
+    height. Pendulum: never. FrozenLake: its holes and goal. CliffWalking: its goal and its cliff
+    (where no episode ever is). Taxi: the passenger at its destination (:mod:`.toy_text`).
     """
     if env_id in _ENVS:
         return bool(_ENVS[env_id].is_terminal(tuple(state)))
     if env_id in ADAPTERS:
         return bool(ADAPTERS[env_id].is_terminal(tuple(state)))
+    if env_id in TOY_TEXT_ADAPTERS:
+        return bool(TOY_TEXT_ADAPTERS[env_id].is_terminal(tuple(state)))
     state_spec(env_id)  # raises the UsageError naming the known ids
     return False
 
@@ -115,20 +132,23 @@ def terminal_test(env_id: str) -> Callable[[tuple[float | int, ...]], bool]:
         return _ENVS[env_id].is_terminal
     if env_id in ADAPTERS:
         return ADAPTERS[env_id].is_terminal
+    if env_id in TOY_TEXT_ADAPTERS:
+        return TOY_TEXT_ADAPTERS[env_id].is_terminal
     state_spec(env_id)
     return lambda state: False
 
 
 def get_state(env: gym.Env) -> tuple[float | int, ...]:
-    """The true state of a symseed or classic-control environment, as a tuple."""
+    """The true state of a symseed, classic-control or toy-text environment, as a tuple."""
     unwrapped = env.unwrapped
     if isinstance(unwrapped, SymseedEnv):
         return unwrapped.get_state()
     return adapter_for(env).get_state(env)
 
 
-def set_state(env: gym.Env, state: Any, *, bounds: bool = True) -> np.ndarray:
-    """Validate and set the true state (mid-episode); return the fresh observation.
+def set_state(env: gym.Env, state: Any, *, bounds: bool = True) -> Any:
+    """Validate and set the true state (mid-episode); return the fresh observation (an array;
+    for the toy-text ids an int, as their ``Discrete`` observation space).
 
     ``state`` is a sequence in the order of the id's :class:`StateSpec`, or a mapping from its
     variable names. Out of bounds or of the wrong shape: :class:`~symseed.errors.EnvStateError`.

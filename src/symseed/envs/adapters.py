@@ -32,7 +32,7 @@ new episode, then ``set_state``.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -81,6 +81,11 @@ class StateAdapter:
     def is_success(self, env: gym.Env, terminated: bool, truncated: bool) -> bool:
         """Whether an episode that ended with these flags (in the current state) succeeded."""
         return bool(terminated)
+
+    def reset_info(self, env: gym.Env, info: dict[str, Any]) -> dict[str, Any]:
+        """``info`` of a reset followed by :meth:`set_state`, made the set state's (as is
+        here; Taxi's ``action_mask`` is recomputed)."""
+        return info
 
     def is_terminal(self, state: Sequence[float]) -> bool:
         """Does the environment's termination test hold in ``state`` (no episode starts there)?"""
@@ -208,13 +213,31 @@ ADAPTERS: dict[str, StateAdapter] = {
 _BY_CLASS: dict[type, StateAdapter] = {a.env_class: a for a in ADAPTERS.values()}
 
 
+#: more adapters, found by instance (:func:`register_lookup`): the toy-text ones
+#: (:mod:`symseed.envs.toy_text`), each with the ids it serves
+_LOOKUPS: list[tuple[tuple[str, ...], Callable[[gym.Env], StateAdapter | None]]] = []
+
+
+def register_lookup(ids: Sequence[str], lookup: Callable[[gym.Env], StateAdapter | None]
+                    ) -> None:
+    """Let :func:`adapter_for` find the adapters of ``ids`` with ``lookup(env)`` (None: not
+    one of them), for adapters of a module built on this one."""
+    _LOOKUPS.append((tuple(ids), lookup))
+
+
 def adapter_for(env: gym.Env) -> StateAdapter:
-    """The adapter of a classic-control environment (looked up by its unwrapped class)."""
+    """The adapter of a classic-control environment (looked up by its unwrapped class) or of
+    one of :func:`register_lookup` (the toy-text ids: by the instance's id, its map checked)."""
     adapter = _BY_CLASS.get(type(env.unwrapped))
     if adapter is None:
+        for _ids, lookup in _LOOKUPS:
+            found = lookup(env)
+            if found is not None:
+                return found
+        known = [*ADAPTERS, *(i for ids, _ in _LOOKUPS for i in ids)]
         raise UsageError(
             f"no state adapter for {type(env.unwrapped).__name__}; adapters exist for "
-            f"{', '.join(ADAPTERS)}"
+            f"{', '.join(known)}"
         )
     return adapter
 
@@ -224,8 +247,8 @@ class SuccessInfo(gym.Wrapper):
 
     Wrap the made environment (outside its ``TimeLimit``, which decides truncation), e.g.
     ``SuccessInfo(gym.make("CartPole-v1"))``: ``is_success`` is the adapter's success signal at
-    the end of an episode and False before. Symseed environments set ``is_success`` themselves
-    and pass through unchanged.
+    the end of an episode and False before (the toy-text ids too: :mod:`symseed.envs.toy_text`).
+    Symseed environments set ``is_success`` themselves and pass through unchanged.
     """
 
     def __init__(self, env: gym.Env) -> None:

@@ -111,6 +111,8 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
                 rest = {k: v for k, v in options.items() if k != "state"}
                 obs, info = self.env.reset(seed=seed, options=rest or None)
                 obs = set_state(self.env, options["state"])
+                if self._adapter is not None:
+                    info = self._adapter.reset_info(self.env, info)
             info["symseed"] = GIVEN
             info[TASK] = -1
             return obs, info
@@ -133,6 +135,7 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
         obs, info = self.env.reset(options=options)
         if state is not None:  # None: a draw of the standard base, the reset's own start
             obs = self._adapter.set_state(self.env, state)
+            info = self._adapter.reset_info(self.env, info)
         info["symseed"] = _info_source(source)
         info[TASK] = task
         return obs, info
