@@ -28,7 +28,8 @@ class TargetRef:
     """What was analysed, as a partitioning's ``target`` names it (:attr:`label`).
 
     ``kind`` "env": the Gymnasium environment ``name`` (``--env ID``), made with ``env_kwargs``
-    (those its class implies for partitioning, ``PARTITION_KWARGS``), its state in
+    (those given, ``--env-kwarg``, and those its class implies for partitioning,
+    ``PARTITION_KWARGS``), its state in
     ``state_attrs`` (``--state-attr``; None: ``env.unwrapped.state``). "function": the step
     function ``name`` (``module:function`` or ``file.py:function``). "text": a label that names
     neither (``symseed.partition(..., label=...)``): nothing to load.
@@ -197,7 +198,8 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     from symseed.engine.libimpl.randomlib import SymbolicGenerator
     from symseed.envs import attributes
 
-    env, implied = _made_env(env_id, dict(env_kwargs or {}))
+    made_with = dict(env_kwargs or {})
+    env, _implied = _made_env(env_id, made_with)  # (made_with gets the implied ones too)
     u = env.unwrapped
     try:
         u.reset(seed=0)
@@ -239,7 +241,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         out = e.step(a)
         return out, layout.read(e)
 
-    ref = TargetRef("env", env_id, tuple(implied.items()),
+    ref = TargetRef("env", env_id, tuple(made_with.items()),
                     tuple(layout.attrs) if state_attrs is not None else None)
     return Target(ref.label, call, _module_dicts(type(u)), tuple(state), action,
                   verify=fresh.verify, transition=transition)

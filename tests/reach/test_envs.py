@@ -119,9 +119,13 @@ def test_state_attr_errors_name_the_variable(tmp_path, capsys):
     with pytest.raises(UsageError, match=r"holds integers; give --state agent_pos\[0\]=LO..HI"):
         symseed.partition_env(TP + "TupleGrid-v0", state_attr="agent_pos", state={"agent_pos[0]": (0.0, 5.0)})
     out = tmp_path / "x.json"
-    code = main(["partition", "--env", "FrozenLake-v1", "--json", str(out), "--quiet"])
+    code = main(["partition", "--env", "Blackjack-v1", "--json", str(out), "--quiet"])
     assert code == 2 and not out.exists()
     assert "--state-attr" in capsys.readouterr().err
+    # the toy-text ids have a default: s (symseed.envs.default_state_attrs)
+    code = main(["partition", "--env", "FrozenLake-v1", "--action", "a=0", "--json", str(out),
+                 "--quiet"])
+    assert code == 0 and json.loads(out.read_text())["target"] == "--env FrozenLake-v1 --state-attr s"
 
 
 def test_cli_state_attr_and_draws_in_json(tmp_path):

@@ -120,7 +120,8 @@ def partition_env(env_id: str, *, state_attr: None | str | Sequence[str] = None,
     ``symseed partition --env ENV_ID`` computes them (it calls this).
 
     ``state_attr``: the attributes of ``env.unwrapped`` that hold the true state (a name, a
-    comma-separated text or a list; default ``env.unwrapped.state``), as ``--state-attr``.
+    comma-separated text or a list; default ``env.unwrapped.state``, and ``s`` for Gymnasium's
+    toy-text ids: :func:`symseed.envs.default_state_attrs`), as ``--state-attr``.
     ``state``/``action``: bounds that override or complete the environment's own (a mapping, as
     in :func:`partition`, e.g. ``{"pos[0]": range(0, 5)}``). Random draws of the step are inputs
     (:attr:`Partitioning.draws`).
@@ -129,7 +130,9 @@ def partition_env(env_id: str, *, state_attr: None | str | Sequence[str] = None,
         options = Options(**option_overrides)
     elif option_overrides:
         raise UsageError("pass either options= or individual option keywords, not both")
-    attrs = None
+    from symseed.envs import default_state_attrs
+
+    attrs = default_state_attrs(env_id)
     if state_attr is not None:
         attrs = state_attr.split(",") if isinstance(state_attr, str) else list(state_attr)
     target = env_target(env_id, as_vars(state, "state"), as_vars(action, "action"),
