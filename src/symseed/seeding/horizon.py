@@ -38,6 +38,7 @@ import numpy as np
 
 from symseed.core import ops, terms as T
 from symseed.engine.concolic import PathRunner
+from symseed.engine.libimpl import randomlib
 from symseed.errors import UsageError
 from symseed.partitioning import Partition, Partitioning, PathClassifier
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
@@ -123,6 +124,10 @@ class Step:
         self.names = partitioning.state_names
         self.env = partitioning.target_ref.kind == "env"
         self.kinds = {v.name: v.type for v in partitioning.state}
+        #: the draws of a step that draws without depending on them (no condition mentions
+        #: one, :func:`_check_supported`; no next state nor goal either, :meth:`symbolic`):
+        #: plain runs give each the middle of its support
+        self._draws = frozenset(v.name for v in partitioning.draws)
 
     def _transition(self, args: list[Any]) -> tuple[Any, list[Any]]:
         if self.target.transition is not None:
@@ -140,14 +145,24 @@ class Step:
                              "the partitioning is not of this code")
         result, nxt = out
         outcome = outcome_of(result, self.env, len(self.names))
-        return Transition(p, tuple(literals_of(p)), tuple(term_of(x) for x in nxt),
-                          _as_bool(term_of(outcome.goal(goal))))
+        t = Transition(p, tuple(literals_of(p)), tuple(term_of(x) for x in nxt),
+                       _as_bool(term_of(outcome.goal(goal))))
+        if self._draws and _mentions((*t.next_state, t.goal), self._draws):
+            raise UsageError(f"k-step seeds need a deterministic step: partition {p.id}'s next "
+                             f"state or goal depends on a random draw "
+                             f"({', '.join(sorted(self._draws))})")
+        return t
 
     def plain(self, state: Mapping[str, Any], action: Mapping[str, Any]
               ) -> tuple[dict[str, Any], Outcome]:
         args = [self._value(v.name, state, action) for v in
                 self.partitioning.state + self.partitioning.action]
-        out, nxt = self._transition(args)
+        prev = randomlib.activate(randomlib.DrawSource({}, False, {})) if self._draws else None
+        try:
+            out, nxt = self._transition(args)
+        finally:
+            if self._draws:
+                randomlib.activate(prev)
         following = {n: _plain_number(x, self.kinds[n]) for n, x in zip(self.names, nxt)}
         return following, outcome_of(out, self.env, len(self.names))
 
@@ -472,10 +487,11 @@ def _step_target(partitioning: Partitioning) -> Target:
 
 
 def _check_supported(partitioning: Partitioning) -> None:
-    if partitioning.draws:
+    draws = frozenset(v.name for v in partitioning.draws)
+    if draws and any(_mentions(literals_of(p), draws) for p in partitioning.partitions):
         raise UsageError("k-step seeds need a deterministic step: this one makes random draws "
-                         f"({', '.join(v.name for v in partitioning.draws)}), and a plan of a "
-                         "random step reaches nothing for sure")
+                         f"({', '.join(v.name for v in partitioning.draws)}) that its paths "
+                         "depend on, and a plan of a random step reaches nothing for sure")
     symbolic = [v.name for v in partitioning.action if v.symbolic]
     if symbolic:
         raise UsageError("k-step seeds need enumerated (discrete) actions, a plan being a "
@@ -551,3 +567,8 @@ def _level(k: int, pieces: list[Piece], seeds: list[Seed]) -> dict[str, int]:
             "unknown": sum(p.status == "unknown" for p in pieces),
             "refuted": sum(p.status == "infeasible" for p in pieces),
             "seeds": sum(s.k == k for s in seeds)}
+
+
+def _mentions(terms: Sequence[T.Term], names: frozenset[str]) -> bool:
+    """Whether one of ``terms`` holds a variable named in ``names``."""
+    return any(n.op == "var" and n.args[0] in names for n in T.postorder(list(terms)))
