@@ -272,9 +272,19 @@ def test_a_step_given_as_a_python_function_needs_no_import():
         (k, plan) for k in (1, 2) for plan in EXPECTED[k]}
 
 
+def _drifting_step(x, a):
+    import random
+
+    return x + 0.01 * random.random(), 1.0, a == 1  # no branch on the draw, but it moves x
+
+
 def test_random_draws_and_continuous_actions_are_refused():
     with pytest.raises(UsageError, match="deterministic step"):
         make_horizon_seeds(partition_env("FrozenLake-v1", state_attr="s"), 1)
+    part = partition(_drifting_step, state={"x": (0.0, 1.0)}, action={"a": [0, 1]})
+    assert part.draws and len(part.partitions) == 2
+    with pytest.raises(UsageError, match="next state or goal depends on a random draw"):
+        make_horizon_seeds(part, 1)
     with pytest.raises(UsageError, match="enumerated"):
         make_horizon_seeds(partition(toy_step, state={"x": (0.0, 1.0)},
                                      action={"a": (0.0, 1.0)}), 1)
