@@ -8,6 +8,8 @@ of B independent episodes per iteration through a :class:`VecDynamics` instead o
   function (``OfficeWorldEnv._transition``) on every (state, action) pair;
 * Safari Car, Braking Car and Cart Pole are their step functions written over arrays, checked
   against the pure functions (``tests/agents/test_dynamics.py``);
+* Gymnasium's toy-text environments (FrozenLake, CliffWalking, Taxi) step by their own
+  transition table ``P`` (:mod:`symseed.agents.toy_text`);
 * any other environment falls back to :class:`GymDynamics`, B Gymnasium instances stepped one
   by one (correct, slow).
 
@@ -23,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import gymnasium as gym
 import numpy as np
 
-from symseed.envs import braking_car, safari_car, set_state
+from symseed.envs import TOY_TEXT_IDS, braking_car, safari_car, set_state
 from symseed.envs.spec import StateSpec
 from symseed.errors import EnvStateError
 
@@ -279,6 +281,10 @@ def vec_dynamics(env_id: str, env_kwargs: dict[str, Any] | None = None) -> VecDy
         return BrakingDynamics()
     if env_id == "CartPole-v1" and not env_kwargs:
         return CartPoleDynamics()
+    if env_id in TOY_TEXT_IDS:
+        from symseed.agents.toy_text import TransitionTableDynamics
+
+        return TransitionTableDynamics.of(env_id, env_kwargs)
     if env_id.startswith("symseed/OfficeWorld"):
         from symseed.envs import office_world
 

@@ -109,11 +109,33 @@ class SeedStarts:
         return self.dist.stats()
 
 
+#: the episode cap of a run on an id registered without a time limit (CliffWalking), unless
+#: its ``env_kwargs`` give ``max_episode_steps``: ``gym.make`` adds it as a ``TimeLimit``, so
+#: that every learner, in training and evaluation, stops its episodes there
+DEFAULT_MAX_STEPS = 1000
+
+
+def make_kwargs(env_id: str, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The keyword arguments of ``gym.make`` for a run: ``env_kwargs``, with
+    ``max_episode_steps=DEFAULT_MAX_STEPS`` for an id registered without a time limit."""
+    kwargs = dict(env_kwargs)
+    if "max_episode_steps" not in kwargs:
+        try:
+            spec = gym.spec(env_id)
+        except gym.error.Error:
+            return kwargs  # (gym.make says what is wrong with the id)
+        if spec.max_episode_steps is None:
+            kwargs["max_episode_steps"] = DEFAULT_MAX_STEPS
+    return kwargs
+
+
 def _make_env_factory(env_id: str, env_kwargs: dict[str, Any]) -> Callable[[], gym.Env]:
     from symseed.envs import SuccessInfo
 
+    kwargs = make_kwargs(env_id, env_kwargs)
+
     def make() -> gym.Env:
-        return SuccessInfo(gym.make(env_id, **env_kwargs))
+        return SuccessInfo(gym.make(env_id, **kwargs))
 
     return make
 
@@ -124,7 +146,7 @@ def check_config(config: RunConfig) -> gym.Space[Any]:
     Raises :class:`UsageError` for an unknown environment, an algorithm that does not fit its
     action space, a missing ``[rl]`` extra.
     """
-    from symseed.envs import state_spec
+    from symseed.envs import check_instance, state_spec
 
     state_spec(config.env_id)  # UsageError naming the known ids
     try:
@@ -136,8 +158,11 @@ def check_config(config: RunConfig) -> gym.Space[Any]:
     except Exception as e:  # the constructor refusing a value (slip=2): the user's input
         raise UsageError(f"cannot make environment {config.env_id!r} with env_kwargs "
                          f"{dict(config.env_kwargs)!r}: {type(e).__name__}: {e}") from None
+    try:
+        check_instance(env)  # a toy-text id made with another map: refused
+    finally:
+        env.close()
     space = env.action_space
-    env.close()
     if isinstance(space, gym.spaces.Discrete):
         fits, kind = config.algo in DISCRETE_ALGOS, "a discrete (Discrete) action"
         suited = DISCRETE_ALGOS
@@ -247,7 +272,7 @@ def make_task(config: RunConfig, seeds: SeedSet | None) -> Task:
         env_id=env_id,
         spec=spec,
         action_space=action_space,
-        max_steps=int(max_steps or 1000),
+        max_steps=int(max_steps or DEFAULT_MAX_STEPS),
         make_env=make_env,
         make_train_env=make_train_env,
         get_state=get_state,

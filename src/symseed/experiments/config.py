@@ -267,9 +267,9 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
 # -- parsing ---------------------------------------------------------------------------------
 
 def _known_envs() -> tuple[str, ...]:
-    from symseed.envs import CLASSIC_IDS, ENV_IDS
+    from symseed.envs import KNOWN_IDS
 
-    return ENV_IDS + CLASSIC_IDS
+    return KNOWN_IDS
 
 
 def _known_algos() -> tuple[str, ...]:

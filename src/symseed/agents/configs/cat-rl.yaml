@@ -28,3 +28,8 @@ symseed/BrakingCar-v0:
 CartPole-v1:
   lattice: [24, 20, 21, 20]   # ours (the visit grid)
   epsilon_decay: 0.995
+
+# Gymnasium's toy-text ids (FrozenLake-v1, FrozenLake8x8-v1, CliffWalking-v1,
+# CliffWalkingSlippery-v1, Taxi-v4) take the defaults above: their state s is one integer
+# variable, so the lattice is its own values (a CAT-RL interval is a range of cell indices,
+# which on a grid map joins cells of a row, then of neighbouring rows).

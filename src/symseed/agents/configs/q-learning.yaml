@@ -33,3 +33,26 @@ symseed/OfficeWorld2-v0:
   gamma: 0.99
 symseed/OfficeWorld3-v0:
   gamma: 0.99
+
+# Gymnasium's toy-text ids (symseed/envs/toy_text.py): the state is one integer variable s, so
+# the table has one cell per state (no grid). Chosen once, before any run, and the same for
+# every ratio, base and strategy (none tuned to make seeding win): the defaults above, i.e.
+# alpha 0.1, gamma 0.99, epsilon from 1.0 down by 0.999 per episode to 0.05 (reached after
+# ~3,000 of the 5,000 default episodes), Q initialised at 0.
+FrozenLake-v1:
+  episodes: 5000        # the defaults' budget; 100-step episodes (the registration's limit)
+FrozenLake8x8-v1:
+  # 200-step episodes (the registration's limit). Slippery, its one reward at the far corner:
+  # from the standard start, epsilon-greedy exploration rarely reaches it within 5,000
+  # episodes. Kept at the defaults' budget and decay on purpose: the sparse-reward case the
+  # comparison is about (issue 19), not a budget tuned until the baseline solves it.
+  episodes: 5000
+  epsilon_decay: 0.999
+CliffWalking-v1:
+  # registered without a time limit: symseed runs cap its episodes at 1,000 steps
+  # (symseed.agents.run.DEFAULT_MAX_STEPS); rewards -1 per step, -100 per fall
+  episodes: 5000
+CliffWalkingSlippery-v1:
+  episodes: 5000        # as CliffWalking-v1 (capped at 1,000 steps)
+Taxi-v4:
+  episodes: 5000        # 200-step episodes (the registration's limit)
