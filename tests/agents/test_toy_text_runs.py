@@ -128,3 +128,14 @@ def test_dqn_trains_on_a_discrete_observation():
     env = gym.make("FrozenLake-v1")
     env.reset(seed=0)
     assert set_state(env, (5,)) == 5
+
+
+def test_sweeps_take_the_toy_text_ids():
+    from symseed.experiments import SweepConfig, expand
+
+    sweep = SweepConfig.from_dict({
+        "name": "lakes", "runs": 1, "p_seeds": [0.0, 0.5], "bases": ["standard"],
+        "defaults": {"episodes": 64}, "grid": [{"envs": list(TOY_TEXT_IDS),
+                                                "algos": ["q-learning"]}]})
+    assert {s.run_id for s in expand(sweep)} >= {
+        "FrozenLake8x8-v1__q-learning__standard__p0.5__s0", "Taxi-v4__q-learning__standard__p0.0__s0"}

@@ -87,7 +87,8 @@ class RunConfig:
     """One training run. Exactly one of ``budget_steps`` and ``episodes`` is set.
 
     Fields:
-        env_id: a symseed id (``symseed/SafariCar-v0``) or a classic-control id (``CartPole-v1``).
+        env_id: a symseed id (``symseed/SafariCar-v0``), a classic-control id (``CartPole-v1``)
+            or a toy-text id (``FrozenLake8x8-v1``): :data:`symseed.envs.KNOWN_IDS`.
         algo: one of :data:`ALGOS`.
         p_seed: probability that an episode starts from a seed (else from ``base``); 0 is the
             base alone, 1 is pure SymSeed.

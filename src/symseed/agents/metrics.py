@@ -21,6 +21,7 @@ CartPole-v1                        x: 24 (0.2), x_dot: 20 (0.3), theta: 21 (0.02
 Pendulum-v1                        theta: 64 (angle normalised into [-pi, pi)), theta_dot: 64
 MountainCar(Continuous)-v0         position: 180 (0.01), velocity: 140 (0.001)
 Acrobot-v1                         16 per variable
+toy-text ids (FrozenLake, ...)     the integer lattice itself: one cell per state s
 other ids                          20 bins per real variable, the lattice for integer ones
 =================================  ==============================================================
 
