@@ -6,6 +6,8 @@ Engine control-flow signals are not here: they derive from ``BaseException`` (se
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from typing import Any
 
 
@@ -102,3 +104,11 @@ class TimeLimitReached(BaseException):
     def __init__(self, doing: str) -> None:
         super().__init__(doing)
         self.doing = doing
+
+
+def check_deadline(deadline: float | None, doing: str | Callable[[], str]) -> None:
+    """:class:`TimeLimitReached` once ``deadline`` (a ``time.monotonic()`` value; None: no
+    limit) has passed, saying what was being done (``doing``, or what it returns: a text
+    computed only then)."""
+    if deadline is not None and time.monotonic() >= deadline:
+        raise TimeLimitReached(doing() if callable(doing) else doing)

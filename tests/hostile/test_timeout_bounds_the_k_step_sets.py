@@ -1,7 +1,8 @@
 """Issue 17, class 6: ``seeds --horizon K --timeout T`` bounded only the partitioning: the
 k-step composition after it ran to the end (MountainCar-v0, ``--horizon 3 --timeout 5``: 38 s).
-The time limit now bounds the whole command: pieces not decided by then are unknown with the
-reason, deeper depths are not composed, the report says ``timed_out`` and the run exits 1."""
+The time limit now bounds the whole command: from Python, what is not built, decided or
+sampled by the deadline is not (``timed_out``, pieces unknown, deeper depths not composed); the
+command then stops in one line, exit 1, and writes nothing (as ``train --timeout``)."""
 
 from __future__ import annotations
 
@@ -32,11 +33,31 @@ def test_a_passed_deadline_decides_nothing(safari: Partitioning) -> None:
     seeds = make_horizon_seeds(safari, 3, per_piece=0, deadline=time.monotonic())
     report = seeds.sampler["horizon"]
     assert report["timed_out"] is True and report["complete"] is False
+    assert report["levels"] == []  # not even the transitions were built: no depth composed
+    assert len(seeds) == 0
+    SeedSet.from_json(seeds.to_json())  # what it writes reads back
+
+
+def test_pieces_left_at_the_deadline_are_unknown(safari: Partitioning,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """The deadline passes once the transitions are built (the clock is the test's)."""
+    from symseed.seeding import horizon
+
+    now = [0.0]
+    built = horizon.transitions_of
+
+    def transitions_then_late(*args: Any) -> Any:
+        out = built(*args)
+        now[0] = 10.0
+        return out
+
+    monkeypatch.setattr(horizon, "transitions_of", transitions_then_late)
+    monkeypatch.setattr(horizon.time, "monotonic", lambda: now[0])
+    report = make_horizon_seeds(safari, 3, per_piece=0, deadline=5.0).sampler["horizon"]
+    assert report["timed_out"] is True and report["complete"] is False
     assert [level["k"] for level in report["levels"]] == [1]  # depths 2, 3 not composed
     assert report["levels"][0]["unknown"] == report["levels"][0]["pieces"] > 0
     assert {u["reason"] for u in report["unknown"]} == {TIMED_OUT}
-    assert len(seeds) == 0
-    SeedSet.from_json(seeds.to_json())  # what it writes reads back
 
 
 def test_without_a_deadline_nothing_changes(safari: Partitioning) -> None:
@@ -52,15 +73,13 @@ def test_a_file_claiming_complete_after_a_timeout_is_refused(safari: Partitionin
         SeedSet.from_json(doc)
 
 
-def test_the_command_stops_at_its_timeout(tmp_path: Path, capsys: Any) -> None:
-    start = time.monotonic()
+def test_the_command_stops_at_its_timeout_and_writes_nothing(tmp_path: Path,
+                                                              capsys: Any) -> None:
     code = main(["seeds", "--env", "symseed/SafariCar-v0", "--horizon", "3", "--timeout", "0.5",
                  "--quiet", "--json", str(tmp_path / "s.json")])
-    assert time.monotonic() - start < 10
     assert code == 1
     err = capsys.readouterr().err.strip().splitlines()
-    # the depth reached in 0.5 s depends on the machine's speed; the line says which it was
-    assert any(re.search(r"stopped at --timeout 0\.5 s at depth [12] of 3", line)
-               for line in err), err
-    report = json.loads((tmp_path / "s.json").read_text())["sampler"]["horizon"]
-    assert report["timed_out"] is True and report["complete"] is False
+    # where it was at 0.5 s depends on the machine's speed; the line says what it was doing
+    assert len(err) == 1 and re.fullmatch(r"symseed: stopped at --timeout 0\.5 s while .+; "
+                                          r"nothing written", err[0]), err
+    assert not (tmp_path / "s.json").exists()

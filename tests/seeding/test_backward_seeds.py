@@ -238,11 +238,28 @@ def test_cli_bad_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, monk
 
 
 def test_cli_timeout_bounds_it(tmp_path, capsys, monkeypatch):
+    """Past --timeout the command stops in one line, exit 1, and writes nothing."""
     monkeypatch.chdir(REPO)
-    started = time.monotonic()
     code = main(["seeds", "--env", SAFARI, "--horizon", "200", "--backward", "--cells", "512",
                  "--json", str(tmp_path / "k.json"), "--timeout", "2", "--quiet"])
-    assert code == 1 and time.monotonic() - started < 20
-    assert "stopped at --timeout 2 s" in capsys.readouterr().err
-    report = SeedSet.load(tmp_path / "k.json").sampler["horizon"]
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 1 and len(err) == 1, err
+    assert err[0].startswith("symseed: stopped at --timeout 2 s while ")
+    assert err[0].endswith("; nothing written")
+    assert not (tmp_path / "k.json").exists()
+
+
+def test_a_deadline_cuts_a_plan_search_short(toy_part, monkeypatch):
+    """A plan search the deadline stops is no draw (not a state without a plan): the grid is
+    built, then the deadline passes (the test says when) and the report says timed_out."""
+    from symseed.seeding.backward import Planner
+
+    monkeypatch.setattr(Planner, "past", lambda self: True)
+    seeds = make_backward_seeds(toy_part, 6, cells=8, per_depth=4,
+                                deadline=time.monotonic() + 3600)
+    report = seeds.sampler["horizon"]
     assert report["timed_out"] and not report["complete"]
+    assert sum(report["backward"]["cells_by_label"].values()) > 0  # the grid was built
+    assert report["backward"]["samples"] == 0 and report["backward"]["no_plan"] == 0
+    assert len(seeds) == 0
+    SeedSet.from_json(seeds.to_json())

@@ -18,8 +18,14 @@ import signal
 import sys
 from collections.abc import Sequence
 
-from symseed.cli._common import EXIT_USAGE, _Parser, interrupted_exit_code, termination_as_interrupt
-from symseed.errors import SymseedError
+from symseed.cli._common import (
+    EXIT_INCOMPLETE,
+    EXIT_USAGE,
+    _Parser,
+    interrupted_exit_code,
+    termination_as_interrupt,
+)
+from symseed.errors import SymseedError, TimeLimitReached
 from symseed.lifetime import starting_done
 
 #: subcommand name -> module of this package that implements it
@@ -76,6 +82,7 @@ def console_main() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    args = None
     with termination_as_interrupt():
         try:
             starting_done()  # Ctrl-C is a KeyboardInterrupt again, handled below
@@ -85,6 +92,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         except SymseedError as e:
             print(f"symseed: error: {e}", file=sys.stderr)
             return EXIT_USAGE
+        except TimeLimitReached as e:  # a command's --timeout: what it was doing, exit 1
+            limit = getattr(args, "timeout", None)
+            at = f"--timeout {limit:g} s" if isinstance(limit, (int, float)) else "the time limit"
+            print(f"symseed: stopped at {at} while {e.doing}; nothing written", file=sys.stderr,
+                  flush=True)
+            return EXIT_INCOMPLETE
         except BrokenPipeError:  # stdout closed early (``symseed ... | head``): quietly, as cat does
             with contextlib.suppress(OSError):
                 os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 import time
@@ -15,8 +16,9 @@ from symseed.cli._common import (
     _write_json,
     check_json_path,
     non_negative_int,
+    seconds,
 )
-from symseed.errors import UsageError
+from symseed.errors import TimeLimitReached, UsageError, check_deadline
 
 if TYPE_CHECKING:
     from symseed.cli._common import Subparsers
@@ -84,6 +86,10 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
                          "info['is_success'] where the step gives it, else terminated)")
     sp.add_argument("--json", metavar="FILE",
                     help="write the seeds as JSON, schema symseed.seeds/1 ('-': stdout)")
+    sp.add_argument("--timeout", type=seconds("--timeout"), default=None, metavar="SECONDS",
+                    help="bound the whole command (partitioning, sampling, replays, k-step "
+                         "sets, writing): past it, stop, write nothing, exit 1 (default: no "
+                         "limit)")
     return sp
 
 
@@ -178,7 +184,8 @@ def _uniform_states(seeds: SeedSet, seed: int) -> list[tuple[float | int, ...]]:
 
 
 def run(args: argparse.Namespace) -> int:
-    started = time.monotonic()  # --timeout bounds the whole command, k-step sets included
+    # --timeout bounds the whole command: past it, TimeLimitReached (exit 1, nothing written)
+    started = time.monotonic()
     from symseed.seeding import coverage, make_seeds
     from symseed.seeding.make import check_options
 
@@ -187,14 +194,16 @@ def run(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed must be a whole number >= 0, got {args.seed}")
     check_json_path(args.json)
-    source, env_id = _source(args)
+    deadline = None if args.timeout is None else started + float(args.timeout)
+    source, env_id = _source(args, deadline)
     complete = source.complete
     if horizon is not None:
-        deadline = None if args.timeout is None else started + float(args.timeout)
         return _run_horizon(args, source, horizon, env_id, complete, deadline)
     classifier = source.classifier(load_target=True)
+    check_deadline(deadline, "loading the target to replay the seeds")
     seeds = make_seeds(source, k=args.k, method=args.method, noise=args.noise, seed=args.seed,
-                       replay=classifier, env_id=env_id, include_raising=args.include_raising)
+                       replay=classifier, env_id=env_id, include_raising=args.include_raising,
+                       deadline=deadline)
     if seeds.env_id is not None:
         from symseed.envs import state_spec
 
@@ -205,14 +214,16 @@ def run(args: argparse.Namespace) -> int:
         else:
             seeds.validate(seeds.env_id)
     cov = coverage(seeds.partitioning, [tuple(s.state.values()) for s in seeds.seeds],
-                   classifier=classifier)
+                   classifier=classifier, deadline=deadline,
+                   doing="measuring the seeds' coverage")
     uniform = coverage(seeds.partitioning, _uniform_states(seeds, args.seed),
-                       classifier=classifier)
+                       classifier=classifier, deadline=deadline,
+                       doing="measuring the coverage of as many uniform states")
     if args.json:
         data = seeds.to_json()
         data["sampler"]["coverage"] = cov.to_json()
         data["sampler"]["uniform_coverage"] = uniform.to_json()
-        _write_seed_file(args.json, data)
+        _write_seed_file(args.json, data, deadline)
     if not args.quiet:
         _print_summary(seeds, cov, uniform, args.include_raising,
                        sys.stderr if args.json == "-" else sys.stdout)
@@ -225,9 +236,11 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK if complete and not failed else EXIT_INCOMPLETE
 
 
-def _source(args: argparse.Namespace) -> tuple[Partitioning, str | None]:
+def _source(args: argparse.Namespace, deadline: float | None = None
+            ) -> tuple[Partitioning, str | None]:
     """The partitioning to seed from (``--from`` FILE, or the analysis of the target) and the
-    environment it names on the command line (None for a file)."""
+    environment it names on the command line (None for a file). The analysis stops at
+    ``deadline``; a partitioning it cut short is TimeLimitReached (no seeds of it)."""
     if args.from_file:
         if args.state or args.action:
             raise UsageError("--from reads the variables from its file: give no --state or "
@@ -237,9 +250,17 @@ def _source(args: argparse.Namespace) -> tuple[Partitioning, str | None]:
             raise UsageError(f"--from: the partitioning in {args.from_file!r} has no partitions: "
                              "nothing to seed from")
         check_requested_target(args, source)  # before anything the file names is imported
+        check_deadline(deadline, f"reading --from {args.from_file!r}")
         return source, None
     options = partition_cli.options_of(args)
+    if deadline is not None:  # the search ends at the command's deadline, not --timeout after
+        left = deadline - time.monotonic()
+        check_deadline(deadline, "starting")
+        options = dataclasses.replace(options, timeout=left)
     source = partition_cli.analyse(args, options)
+    if not source.complete:
+        check_deadline(deadline, lambda: f"partitioning ({len(source.partitions)} partitions "
+                                         "found)")
     if not source.partitions:
         raise UsageError(f"{source.target} has no partitions within the limits: nothing to "
                          "seed from")
@@ -316,11 +337,15 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
     k, goal = horizon
     if args.backward:
         return _run_backward(args, source, k, goal, env_id, deadline)
+    check_deadline(deadline, "starting the k-step sets")
     seeds = make_horizon_seeds(source, k, goal, per_piece=args.k, noise=args.noise,
                                seed=args.seed, env_id=env_id, deadline=deadline)
     report = seeds.sampler["horizon"]
+    if report["timed_out"]:
+        raise TimeLimitReached(f"computing the k-step sets (depth {len(report['levels'])} of "
+                               f"{report['horizon']}, {len(seeds)} seeds found)")
     if args.json:
-        _write_seed_file(args.json, seeds.to_json())
+        _write_seed_file(args.json, seeds.to_json(), deadline)
     out = sys.stderr if args.json == "-" else sys.stdout
     if not args.quiet:
         for line in horizon_lines(report):
@@ -329,9 +354,6 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
         why = []
         if not complete:
             why.append("the partitioning is incomplete")
-        if report.get("timed_out"):
-            why.append(f"stopped at --timeout {args.timeout:g} s at depth "
-                       f"{len(report['levels'])} of {report['horizon']}")
         if report["unknown"]:
             why.append(f"{len(report['unknown'])} pieces unknown (listed in the JSON)")
         if report["leaves_bounds"]:
@@ -341,11 +363,14 @@ def _run_horizon(args: argparse.Namespace, source: Partitioning, horizon: tuple[
     return EXIT_OK if complete else EXIT_INCOMPLETE
 
 
-def _write_seed_file(path: str, data: dict[str, Any]) -> None:
-    """Write a seed document to ``path`` (``-``: stdout), once it loads back as a seed file."""
+def _write_seed_file(path: str, data: dict[str, Any], deadline: float | None) -> None:
+    """Write a seed document to ``path`` (``-``: stdout), once it loads back as a seed file,
+    unless ``deadline`` has passed (TimeLimitReached: nothing written)."""
     from symseed.seeding.seedset import SeedSet
 
+    check_deadline(deadline, "checking the seed file before writing it")
     SeedSet.from_json(data)
+    check_deadline(deadline, "about to write the seed file")
     _write_json(path, data)
 
 
@@ -355,17 +380,21 @@ def _run_backward(args: argparse.Namespace, source: Partitioning, k: int, goal: 
     always after writing; stderr says why in one line."""
     from symseed.seeding.backward import make_backward_seeds
 
+    check_deadline(deadline, "starting the backward k-step sets")
     seeds = make_backward_seeds(source, k, goal, cells=args.cells, per_depth=args.per_depth,
                                 seed=args.seed, env_id=env_id, deadline=deadline)
     report = seeds.sampler["horizon"]
+    if report["timed_out"]:
+        b = report["backward"]
+        raise TimeLimitReached(f"computing the backward k-step sets ({b['contractions']:,} "
+                               f"contractions, {b['samples']:,} states drawn, {len(seeds)} "
+                               "seeds found)")
     if args.json:
-        _write_seed_file(args.json, seeds.to_json())
+        _write_seed_file(args.json, seeds.to_json(), deadline)
     if not args.quiet:
         for line in backward_lines(report):
             print(line, file=sys.stderr if args.json == "-" else sys.stdout)
     why = ["the labelled sets are over-approximate (every kept seed's plan replayed)"]
-    if report["timed_out"]:
-        why.append(f"stopped at --timeout {args.timeout:g} s")
     if not source.complete:
         why.append("the partitioning is incomplete")
     print(f"symseed: incomplete k-step sets: {'; '.join(why)}", file=sys.stderr)

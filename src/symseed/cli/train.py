@@ -13,8 +13,8 @@ import sys
 import time
 from typing import TYPE_CHECKING, Any
 
-from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _kwargs, seconds
-from symseed.errors import TimeLimitReached, UsageError
+from symseed.cli._common import EXIT_OK, _kwargs, seconds
+from symseed.errors import UsageError, check_deadline
 
 if TYPE_CHECKING:
     from symseed.agents.config import RunConfig
@@ -191,13 +191,10 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or _default_out(config)
     RunResult.check_destination(out, config)
     deadline = None if args.timeout is None else started + args.timeout
-    try:
-        result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir,
-                            deadline=deadline)
-    except TimeLimitReached as e:
-        print(f"symseed: stopped at --timeout {args.timeout:g} s while {e.doing}; nothing "
-              "written", file=sys.stderr, flush=True)
-        return EXIT_INCOMPLETE
+    # past the deadline: TimeLimitReached, one line and exit 1 (symseed.cli.main)
+    result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir,
+                        deadline=deadline)
+    check_deadline(deadline, "about to write the run")
     result.save(out)
     s = result.summary
 

@@ -53,6 +53,7 @@ from symseed.seeding.horizon import (
     Transition,
     _check_supported,
     _step_target,
+    transitions_of,
 )
 from symseed.seeding.seedset import Origin, Seed, SeedSet
 from symseed.solvers import intervals
@@ -297,6 +298,12 @@ class Planner:
     actions: list[dict[str, Any]]
     #: most states the search of one plan expands
     budget: int = DEFAULT_EXPANSIONS
+    #: no state is expanded past it (``time.monotonic()``; None: no limit): :meth:`plan`
+    #: returns None, and :meth:`past` says why
+    deadline: float | None = None
+
+    def past(self) -> bool:
+        return self.deadline is not None and time.monotonic() >= self.deadline
 
     def rank(self, state: Mapping[str, Any]) -> float:
         """The label of a state's cell (inf: outside the grid or unlabelled)."""
@@ -318,13 +325,15 @@ class Planner:
     def plan(self, state: Mapping[str, Any], limit: int) -> list[dict[str, Any]] | None:
         """A plan of at most ``limit`` actions from ``state`` to the goal, found best first
         (least label, then fewest steps, then first found), None within :attr:`budget`
-        expansions."""
+        expansions or past :attr:`deadline`."""
         goal = self.search.goal
         nodes: list[tuple[dict[str, Any], int, int]] = [(dict(state), -1, -1)]  # state, parent, action
         heap = [(self.rank(state), 0, 0)]
         seen = {self.key(state)}
         expanded = 0
         while heap and expanded < self.budget:
+            if self.past():
+                return None
             _, g, i = heapq.heappop(heap)
             expanded += 1
             for j, action in enumerate(self.actions):
@@ -391,8 +400,11 @@ def _seeds(planner: Planner, horizon: int, per_depth: int, seed: int,
             if deadline is not None and time.monotonic() >= deadline:
                 counts["timed_out"] = True
                 return seeds, counts
-            counts["samples"] += 1
             plan = planner.plan(state, horizon)
+            if plan is None and planner.past():  # cut by the deadline: no draw
+                counts["timed_out"] = True
+                return seeds, counts
+            counts["samples"] += 1
             if plan is None:
                 counts["no_plan"] += 1
                 continue
@@ -425,8 +437,8 @@ def make_backward_seeds(partitioning: Partitioning, horizon: int, goal: Goal | s
     ``sampler["horizon"]`` reports the cells per label, the seeds per plan length, the draws
     and why the dropped ones were; ``complete`` is always False and ``over_approximate`` true
     (the labelled sets hold more than the states that reach the goal). ``deadline`` (a
-    ``time.monotonic()`` value): what is not built or drawn by then is not, and ``timed_out``
-    is true."""
+    ``time.monotonic()`` value): what is not built, drawn or searched by then is not (a plan
+    search cut by it is no draw), and ``timed_out`` is true."""
     horizon = check_backward_horizon(horizon)
     goal = parse_goal(goal) if isinstance(goal, str) else goal
     per_depth = check_count(per_depth, "the states drawn per depth", 0)
@@ -436,11 +448,12 @@ def make_backward_seeds(partitioning: Partitioning, horizon: int, goal: Goal | s
     grid = make_grid(partitioning, cells)
     step = Step(partitioning, _step_target(partitioning))
     search = Search(step, goal, partitioning.classifier(load_target=True), seed)
-    search.transitions = [step.symbolic(p, goal) for p in partitioning.partitions
-                          if p.raises is None]
+    search.transitions, cut = transitions_of(step, goal, deadline)
     graph = abstraction(search.transitions, grid, deadline)
+    graph.timed_out = graph.timed_out or cut
     label = labels(graph, horizon)
-    planner = Planner(search, grid, label, enumerated_actions(partitioning), expansions)
+    planner = Planner(search, grid, label, enumerated_actions(partitioning), expansions,
+                      deadline)
     seeds, counts = _seeds(planner, horizon, per_depth, seed, deadline) if not graph.timed_out \
         else ([], {"samples": 0, "timed_out": True})
     report = _report(horizon, goal, grid, graph, label, seeds, counts, per_depth, seed,

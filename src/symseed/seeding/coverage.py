@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from symseed.engine.spec import Var
-from symseed.errors import UsageError
+from symseed.errors import UsageError, check_deadline
 from symseed.partitioning import Partitioning, PathClassifier
 from symseed.seeding.condition import is_zero_measure, literals_of
 from symseed.seeding.seedset import SeedSet
@@ -110,13 +110,16 @@ def _default_actions(avars: Sequence[Var]) -> list[dict[str, Any]]:
 
 def coverage(partitioning: Partitioning | SeedSet | Mapping[str, Any], states: Any,
              actions: Iterable[Any] | None = None, *,
-             classifier: PathClassifier | None = None) -> Coverage:
+             classifier: PathClassifier | None = None, deadline: float | None = None,
+             doing: str = "measuring the coverage") -> Coverage:
     """Which partitions of ``partitioning`` (a Partitioning, its JSON, or a SeedSet) the
     ``states`` hit: an (n, d) array or a sequence of tuples/mappings in state order.
 
     ``actions``: one action per state (a mapping, or the value of a single action variable);
     None: every enumerated action (and a grid of each continuous one) for every state.
     ``classifier``: the partitioning's (default: ``classifier(load_target=True)``).
+    ``deadline`` (a ``time.monotonic()`` value): :class:`~symseed.errors.TimeLimitReached`
+    (``doing``, and how far it got) once it passes, checked before every replay.
     """
     part = _partitioning(partitioning)
     names = list(part.state_names)
@@ -140,7 +143,9 @@ def coverage(partitioning: Partitioning | SeedSet | Mapping[str, Any], states: A
             pairs.append((r, dict(a)))
     counts: dict[int, int] = {}
     unmatched = 0
-    for r, a in pairs:
+    for i, (r, a) in enumerate(pairs):
+        if deadline is not None:
+            check_deadline(deadline, f"{doing} ({i} of {len(pairs)} replays done)")
         point = dict(r)
         point.update({k: v for k, v in a.items() if k not in enumerated})
         pid = clf.partition_id(point, {k: v for k, v in a.items() if k in enumerated})

@@ -400,8 +400,10 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
     its plan replays. ``sampler["horizon"]`` reports every depth (pieces feasible, unknown,
     refuted) and lists the unknown pieces; ``complete`` is False when a piece is unknown, a
     next state may leave the bounds, or the partitioning is incomplete. ``deadline`` (a
-    ``time.monotonic()`` value, e.g. from ``--timeout``): the pieces not decided by then are
-    unknown, the depths not reached are not composed, and ``timed_out`` is true."""
+    ``time.monotonic()`` value, e.g. from ``--timeout``): the transitions not built by then are
+    not (no depth is composed), the pieces not decided are unknown, the depths not reached are
+    not composed, the pieces not sampled keep their witness alone, and ``timed_out`` is
+    true."""
     horizon = check_horizon(horizon)
     goal = parse_goal(goal) if isinstance(goal, str) else goal
     scale = check_noise(noise) if noise is not None else DEFAULT_NOISE
@@ -410,12 +412,11 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
     _check_supported(partitioning)
     step = Step(partitioning, _step_target(partitioning))
     search = Search(step, goal, partitioning.classifier(load_target=True), seed)
-    # a raising path ends the run: it is no transition
-    search.transitions = [step.symbolic(p, goal) for p in partitioning.partitions
-                          if p.raises is None]
+    search.transitions, cut = transitions_of(step, goal, deadline)
     leaving = [t.partition.id for t in search.transitions if search.leaves_bounds(t)]
-    levels, timed_out = _levels(search, horizon, on_level, deadline)
-    seeds, sampled = _seeds(search, levels, per_piece, scale, seed)
+    levels, timed_out = _levels(search, horizon, on_level, deadline, cut)
+    seeds, sampled, sampling_cut = _seeds(search, levels, per_piece, scale, seed, deadline)
+    timed_out = timed_out or sampling_cut
     unknown = [p for level in levels for p in level if p.status == "unknown"]
     report = {
         "horizon": horizon, "goal": goal.text, "per_piece": per_piece, "noise": scale,
@@ -435,12 +436,26 @@ def make_horizon_seeds(partitioning: Partitioning, horizon: int, goal: Goal | st
 TIMED_OUT = "not decided: the time limit (--timeout) was reached"
 
 
+def transitions_of(step: Step, goal: Goal, deadline: float | None = None
+                   ) -> tuple[list[Transition], bool]:
+    """The transitions of the partitions whose path does not raise (a raising path ends the
+    run: it is no transition), and whether ``deadline`` stopped the list short."""
+    out: list[Transition] = []
+    for p in step.partitioning.partitions:
+        if deadline is not None and time.monotonic() >= deadline:
+            return out, True
+        if p.raises is None:
+            out.append(step.symbolic(p, goal))
+    return out, False
+
+
 def _levels(search: Search, horizon: int, on_level: Callable[[int, list[Piece]], None] | None,
-            deadline: float | None = None) -> tuple[list[list[Piece]], bool]:
+            deadline: float | None = None, timed_out: bool = False
+            ) -> tuple[list[list[Piece]], bool]:
     """The pieces of every depth 1 .. horizon, each decided, and whether ``deadline`` stopped
-    it (the pieces after it unknown, the deeper depths not composed)."""
+    it (the pieces after it unknown, the deeper depths not composed; none when ``timed_out``
+    already)."""
     levels: list[list[Piece]] = []
-    timed_out = False
     for k in range(1, horizon + 1):
         if timed_out:
             break
@@ -487,13 +502,18 @@ def _check_supported(partitioning: Partitioning) -> None:
 
 
 def _seeds(search: Search, levels: list[list[Piece]], per_piece: int, scale: float,
-           seed: int) -> tuple[list[Seed], dict[str, int]]:
+           seed: int, deadline: float | None = None
+           ) -> tuple[list[Seed], dict[str, int], bool]:
+    """Every decided piece's witness and the noisy states around it whose plan replays, their
+    counts, and whether ``deadline`` stopped the sampling (the pieces after it keep their
+    witness alone)."""
     svars = search.step.partitioning.state
     box = SamplerBox(search.box.names, np.array(search.box.low), np.array(search.box.high),
                      np.array(search.box.integer))
     real = {v.name for v in svars if v.type == "real"}
     counts = {"sampled": 0, "sample_replay_failures": 0, "zero_measure_pieces": 0}
     seeds: list[Seed] = []
+    cut = False
     for level in levels:
         for i, piece in enumerate(level):
             if piece.witness is None:
@@ -503,16 +523,19 @@ def _seeds(search: Search, levels: list[list[Piece]], per_piece: int, scale: flo
             if is_zero_measure(lits, real):
                 counts["zero_measure_pieces"] += 1
                 continue
-            if per_piece == 0:
+            if per_piece == 0 or cut:
                 continue
             rng = np.random.default_rng([seed, piece.k, i])
             for state in _sampled(piece, lits, box, per_piece, scale, rng):
+                if deadline is not None and time.monotonic() >= deadline:
+                    cut = True
+                    break
                 counts["sampled"] += 1
                 if search.replays(state, piece):
                     seeds.append(_seed(piece, state, "noise"))
                 else:
                     counts["sample_replay_failures"] += 1
-    return seeds, counts
+    return seeds, counts, cut
 
 
 def _sampled(piece: Piece, lits: list[T.Term], box: SamplerBox, n: int, scale: float,

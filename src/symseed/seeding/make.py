@@ -36,7 +36,7 @@ from typing import Any, Literal
 import numpy as np
 
 from symseed.engine.spec import Options
-from symseed.errors import TimeLimitReached, UsageError
+from symseed.errors import TimeLimitReached, UsageError, check_deadline
 from symseed.io import parse_json, read_text
 from symseed.partitioning import Partition, Partitioning, PathClassifier, partition_env
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
@@ -134,7 +134,7 @@ def region_of(part: Partitioning, p: Partition) -> Region:
 def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAULT_K,
                method: str = "noise", noise: float | None = None, seed: int = 0,
                replay: PathClassifier | bool = True, env_id: str | None = None,
-               include_raising: bool = False) -> SeedSet:
+               include_raising: bool = False, deadline: float | None = None) -> SeedSet:
     """The seed set of a :class:`~symseed.partitioning.Partitioning` or of its JSON document.
 
     Partitions whose path raises (``Partition.raises``) get no seeds, unless
@@ -145,7 +145,9 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
     partitioning's own, or its target loaded again for one read from a file); a
     :class:`~symseed.partitioning.PathClassifier` to use; False skips the confirmation (then
     ``sampler["replayed"]`` is False). Deterministic: the same partitioning, options and
-    ``seed`` give the same seeds.
+    ``seed`` give the same seeds. ``deadline`` (a ``time.monotonic()`` value):
+    :class:`~symseed.errors.TimeLimitReached` once it passes (checked before every partition
+    and every replay), never a seed set cut short.
     """
     scale = check_options(k, method, noise)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
@@ -169,12 +171,14 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
     else:
         classifier = replay
     sampling = _Sampling(method, k, scale, seed, classifier,
-                         [v.name for v in part.state], [v.name for v in part.action if v.symbolic])
+                         [v.name for v in part.state], [v.name for v in part.action if v.symbolic],
+                         deadline, len(seeded))
     seeds: list[Seed] = []
     counts = {"candidates": 0, "accepted": 0, "replay_mismatches": 0, "zero_measure": 0,
               "delta_sat": 0, "raising_excluded": len(part.partitions) - len(seeded)}
     sym = [v for v in part.state + part.action if v.symbolic]
-    for p in seeded:
+    for i, p in enumerate(seeded):
+        sampling.check_time(i)
         delta = p.status == "delta-sat"
         counts["delta_sat"] += delta
         seeds.append(sampling.seed_of(p.id, dict(p.witness), "witness", delta))
@@ -183,7 +187,7 @@ def make_seeds(partitioning: Partitioning | Mapping[str, Any], *, k: int = DEFAU
             counts["zero_measure"] += 1
             continue
         if sym:
-            seeds += sampling.sampled(region, counts)
+            seeds += sampling.sampled(region, counts, i)
     sampler = {"method": method, "k": int(k), "noise": scale, "seed": int(seed),
                "replayed": classifier is not None, "include_raising": bool(include_raising),
                **counts}
@@ -203,10 +207,19 @@ class _Sampling:
     classifier: PathClassifier | None
     state_names: list[str]
     sym_actions: list[str]
+    #: TimeLimitReached past it (``time.monotonic()``), before each partition and replay
+    deadline: float | None = None
+    #: the partitions to seed (for the message of TimeLimitReached)
+    total: int = 0
 
-    def sampled(self, region: Region, counts: dict[str, int]) -> list[Seed]:
+    def check_time(self, i: int) -> None:
+        check_deadline(self.deadline, lambda: f"sampling seeds (partition {i + 1} of "
+                                              f"{self.total})")
+
+    def sampled(self, region: Region, counts: dict[str, int], i: int = 0) -> list[Seed]:
         """The states sampled in ``region`` other than its witness, each once, that replay to
-        its partition (every one when there is no classifier); ``counts`` counts them."""
+        its partition (every one when there is no classifier); ``counts`` counts them. ``i``:
+        the partition's place among those seeded (for :meth:`check_time`)."""
         pid = region.partition.id
         action_fixed = dict(region.partition.action)
         box, accept, x0 = region.box, region.accept, region.witness
@@ -225,6 +238,7 @@ class _Sampling:
             seen.add(key)
             point = region.point(row)
             counts["accepted"] += 1
+            self.check_time(i)
             if self.classifier is not None and \
                     self.classifier.partition_id(point, action_fixed) != pid:
                 counts["replay_mismatches"] += 1
@@ -330,8 +344,9 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
     numeric search, as ``symseed seeds --env ID --seed S`` does (same seeds).
     ``include_raising``: seed the partitions whose path raises too (:func:`make_seeds`; part of
     the cache key). ``deadline`` (a ``time.monotonic()`` value; not part of the key): the
-    partitioning stops there and :class:`~symseed.errors.TimeLimitReached` is raised instead of
-    returning (or caching) a seed set cut short by it.
+    partitioning stops there, and :class:`~symseed.errors.TimeLimitReached` is raised instead of
+    returning (or caching) a seed set cut short by it, in the partitioning, the sampling or
+    before the cache file is written.
     """
     scale = check_options(k, method, noise)
     from symseed.envs import state_spec
@@ -361,11 +376,13 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
                                       else min(options.timeout, left))
     result = partition_env(env_id, options=options)
     if deadline is not None and not result.complete and time.monotonic() >= deadline:
-        raise TimeLimitReached("computing the seed set")
+        raise TimeLimitReached(f"computing the seed set (partitioning: "
+                               f"{len(result.partitions)} partitions found)")
     seeds = make_seeds(result, k=k, method=method, noise=noise, seed=seed, env_id=env_id,
-                       include_raising=include_raising)
+                       include_raising=include_raising, deadline=deadline)
     seeds = SeedSet(seeds.partitioning, seeds.seeds, env_id,
                     {**seeds.sampler, "cache_key": key, "complete": result.complete})
+    check_deadline(deadline, "computing the seed set (before caching it)")
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         _write_cache(path, seeds, key)
