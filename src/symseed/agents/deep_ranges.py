@@ -21,6 +21,20 @@ MAX_N_ENVS = 4096
 MAX_ROLLOUT = 1_000_000
 #: most transitions an off-policy replay buffer holds (``buffer_size``)
 MAX_BUFFER = 10_000_000
+#: most samples one gradient step takes (``batch_size``)
+MAX_BATCH_SIZE = 1_000_000
+#: most passes over one rollout (``n_epochs``) and most gradient steps after one collection
+#: (``gradient_steps``): beyond them a run does no more than repeat itself for hours
+MAX_EPOCHS = 1_000
+MAX_GRADIENT_STEPS = 1_000
+#: hidden layers of a network (``policy_kwargs.net_arch``): at most this wide, this many, and
+#: this many weights between consecutive hidden layers in all (100 M float32 weights: 400 MB per
+#: copy, and an optimizer keeps several)
+MAX_LAYER_WIDTH = 10_000
+MAX_LAYERS = 100
+MAX_HIDDEN_WEIGHTS = 100_000_000
+#: TD3's ``policy_delay``: critic updates per actor update
+MAX_POLICY_DELAY = 1_000
 #: SB3's ``n_steps`` where the package YAML gives none
 _SB3_N_STEPS = {"ppo": 2048, "a2c": 5}
 _POLICIES = ("MlpPolicy", "CnnPolicy", "MultiInputPolicy")
@@ -94,7 +108,7 @@ def _train_freq(v: object) -> bool:  # n, or (n, "step" | "episode")
 
 
 def _gradient_steps(v: object) -> bool:  # -1: as many as the environment steps
-    return (v == -1 and not isinstance(v, bool)) or _count(1)(v)
+    return (v == -1 and not isinstance(v, bool)) or _count(1, MAX_GRADIENT_STEPS)(v)
 
 
 def _optional(test: Test) -> Test:
@@ -118,14 +132,17 @@ RANGES: dict[str, tuple[Test, str]] = {
     "noise_std": (_non_negative, "a number >= 0"),
     "rms_prop_eps": (_positive, "a positive number"),
     "n_envs": (_count(1, MAX_N_ENVS), f"a whole number in 1..{MAX_N_ENVS:,}"),
-    "n_steps": (_count(1), "a positive whole number"),
-    "batch_size": (_count(1), "a positive whole number"),
-    "n_epochs": (_count(1), "a positive whole number"),
+    "n_steps": (_count(1), "a positive whole number"),  # n_envs x n_steps: MAX_ROLLOUT
+    "batch_size": (_count(1, MAX_BATCH_SIZE), f"a whole number in 1..{MAX_BATCH_SIZE:,}"),
+    "n_epochs": (_count(1, MAX_EPOCHS), f"a whole number in 1..{MAX_EPOCHS:,}"),
     "buffer_size": (_count(1, MAX_BUFFER), f"a whole number in 1..{MAX_BUFFER:,}"),
     "target_update_interval": (_count(1), "a positive whole number"),
     "learning_starts": (_count(0), "a whole number >= 0"),
     "train_freq": (_train_freq, "a positive whole number, or [n, 'step' | 'episode']"),
-    "gradient_steps": (_gradient_steps, "a positive whole number, or -1"),
+    "gradient_steps": (_gradient_steps, f"a whole number in 1..{MAX_GRADIENT_STEPS:,}, or -1"),
+    "policy_delay": (_count(1, MAX_POLICY_DELAY), f"a whole number in 1..{MAX_POLICY_DELAY:,}"),
+    "target_policy_noise": (_non_negative, "a number >= 0"),
+    "target_noise_clip": (_non_negative, "a number >= 0"),
 }
 
 
@@ -147,6 +164,11 @@ def check_deep_hyperparams(algo: str, hyperparams: dict[str, Any], impl: str = "
         raise UsageError(f"{prefix}: hyperparameter policy_kwargs.net_arch must be a list of "
                          f"positive whole numbers (the hidden layers), or a mapping of such "
                          f"lists (pi, vf, qf), got {arch!r}")
+    if arch is not None:
+        problem = _net_arch_size(arch)
+        if problem:
+            raise UsageError(f"{prefix}: hyperparameter policy_kwargs.net_arch {problem}, got "
+                             f"{arch!r}")
     if algo in _SB3_N_STEPS:
         n_envs, n_steps = hyperparams.get("n_envs", 1), hyperparams.get("n_steps",
                                                                          _SB3_N_STEPS[algo])
@@ -163,3 +185,19 @@ def _net_arch(v: object) -> bool:
     if isinstance(v, dict):
         return bool(v) and all(layers(x) for x in v.values())
     return layers(v)
+
+
+def _net_arch_size(v: object) -> str:
+    """What makes a well-formed ``net_arch`` too large to hold ('' when nothing does)."""
+    groups: list[Any] = list(v.values()) if isinstance(v, dict) else [v]
+    for layers in groups:  # lists of positive whole numbers (_net_arch checked)
+        widths = [int(n) for n in layers]
+        if max(widths, default=0) > MAX_LAYER_WIDTH:
+            return f"must have layers at most {MAX_LAYER_WIDTH:,} wide"
+        if len(widths) > MAX_LAYERS:
+            return f"must have at most {MAX_LAYERS} hidden layers ({len(widths)} given)"
+        weights = sum(a * b for a, b in zip(widths, widths[1:]))
+        if weights > MAX_HIDDEN_WEIGHTS:
+            return (f"must have at most {MAX_HIDDEN_WEIGHTS:,} weights between its hidden "
+                    f"layers ({weights:,} given)")
+    return ""

@@ -63,6 +63,10 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
             ok = _count(v) or (isinstance(v, (list, tuple)) and bool(v)
                                and all(_count(b) for b in v))
             want = "a positive integer or a list of them"
+        elif k in _INT_LIMITS:
+            most = _INT_LIMITS[k]
+            x = _number(v)
+            ok, want = _count(v) and x is not None and x <= most, f"a whole number in 1..{most:,}"
         elif k in _INT_HYPERPARAMS:
             ok, want = _count(v), "a positive integer"
         elif k in RANGES:
@@ -76,6 +80,10 @@ def check_hyperparams(algo: str, hyperparams: dict[str, Any], known: tuple[str, 
 
 
 _INT_HYPERPARAMS = ("batch", "refine_every", "k_cap", "max_abstract_steps")
+#: the most episodes a tabular learner steps in lockstep (``batch``: one environment, or one row
+#: of its batched dynamics, each), as the deep learners' ``n_envs``
+MAX_BATCH = 4096
+_INT_LIMITS = {"batch": MAX_BATCH}
 
 
 #: a test of a real hyperparameter's value against one end of its range
