@@ -143,14 +143,56 @@ YAML_MAX_VALUES = 200_000
 MAX_READ_BYTES = 2**30
 
 
+def _not_readable(mode: int, path: str | os.PathLike[str]) -> str:
+    """'' when a node of ``mode`` at ``path`` is read as a file: a regular file, or a pipe a
+    shell hands over (``/dev/stdin``, ``<(...)``, ``/dev/fd/N``: no node of its own in a file
+    system); else what it is instead, in a few words."""
+    if stat.S_ISREG(mode):
+        return ""
+    if stat.S_ISDIR(mode):
+        return "a directory, not a file"
+    if stat.S_ISFIFO(mode):
+        with contextlib.suppress(OSError):  # a named FIFO would block the open until a writer
+            if stat.S_ISFIFO(os.lstat(os.path.realpath(path)).st_mode):  # came
+                return "a FIFO, not a regular file"
+        return ""  # an anonymous pipe: its writer is the user's command
+    return "a device or socket, not a file"  # /dev/zero would be read until the memory is gone
+
+
+def unreadable_reason(path: str | os.PathLike[str]) -> str:
+    """'' when :func:`read_bytes` reads ``path`` as a file (links followed); else why not, in a
+    few words for a one-line message: ``no such file``, ``a directory, not a file``, ``a FIFO,
+    not a regular file``, ``a device or socket, not a file``, or the system's reason. The path
+    is never opened (a FIFO would block)."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return "no such file"
+    except OSError as e:
+        return f"cannot be read ({e.strerror})"
+    return _not_readable(st.st_mode, path)
+
+
 def read_bytes(path: str | os.PathLike[str], limit: int = MAX_READ_BYTES) -> bytes:
-    """The content of ``path``, a regular file or a pipe (``/dev/stdin``) of at most ``limit``
-    bytes; :class:`DocumentError` (a ValueError) for a device (``/dev/zero`` would be read
-    until the memory is gone), a socket or a larger file; OSError as ``open`` raises it."""
-    with open(path, "rb") as f:
-        mode = os.fstat(f.fileno()).st_mode
-        if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) or stat.S_ISSOCK(mode):
-            raise DocumentError("a device or socket, not a file")
+    """The content of ``path``, a regular file or a pipe a shell hands over (``/dev/stdin``,
+    ``<(...)``) of at most ``limit`` bytes; :class:`DocumentError` (a ValueError) for a
+    directory, a named FIFO, a device or a socket (refused before they are opened: a FIFO would
+    block the open, ``/dev/zero`` be read until the memory is gone) or a larger file; OSError
+    as ``open`` raises it."""
+    try:
+        st: os.stat_result | None = os.stat(path)
+    except OSError:
+        st = None  # the open below says why
+    problem = _not_readable(st.st_mode, path) if st is not None else ""
+    if problem:
+        raise DocumentError(problem)
+    # never blocks at the open, even if a FIFO took the file's place since: checked again
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    with os.fdopen(fd, "rb") as f:
+        mode = os.fstat(fd).st_mode
+        if not (stat.S_ISREG(mode) or stat.S_ISFIFO(mode)):
+            raise DocumentError(_not_readable(mode, path))
+        os.set_blocking(fd, True)  # a pipe's writer may still be writing
         data = f.read(limit + 1)
     if len(data) > limit:
         raise DocumentError(f"larger than {limit // 2**20:,} MB, which no file of symseed is")

@@ -21,6 +21,7 @@ from symseed.engine.numpy_support import _narrow_float, object_array, round_to
 from symseed.engine.proxy import is_symbolic
 from symseed.engine.spec import Var
 from symseed.errors import TargetError, UsageError
+from symseed.io import unreadable_reason
 
 
 @dataclass(frozen=True)
@@ -134,8 +135,11 @@ def load_function(spec: str) -> Callable[..., Any]:
             f"A target is 'package.module:function' or 'path/to/file.py:function', got {spec!r}")
     if where.endswith(".py") or os.sep in where or "/" in where:
         path = os.path.abspath(where)
-        if not os.path.isfile(path):
+        problem = unreadable_reason(path)
+        if problem == "no such file":
             raise TargetError(f"Target file not found: {where!r}")
+        if problem:  # a FIFO would block the import until a writer came
+            raise TargetError(f"Target file {where!r}: {problem}")
         mod_name = "_symseed_target_" + os.path.splitext(os.path.basename(path))[0]
         s = importlib.util.spec_from_file_location(mod_name, path)
         assert s is not None and s.loader is not None

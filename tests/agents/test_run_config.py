@@ -234,8 +234,8 @@ def test_a_configs_seed_file_is_checked_before_work_and_read_from_the_working_di
     monkeypatch.chdir(root / "configs")
     assert main(["train", "--config", str(run_yaml), "--out", "again", "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "seeds_file 'seeds.json' is not a file (a relative path is read " \
+    assert len(err) == 1 and "seeds_file 'seeds.json': no such file (a relative path is read " \
         f"from the working directory, {str(root / 'configs')!r})" in err[0], err
     assert not (root / "configs" / "again").exists()
-    with pytest.raises(UsageError, match=r"defaults: seeds_file 'seeds.json' is not a file"):
+    with pytest.raises(UsageError, match=r"defaults: seeds_file 'seeds.json': no such file"):
         SweepConfig.load(sweep_yaml)

@@ -103,7 +103,7 @@ def _default_out(config: RunConfig) -> str:
 def config_from_file(path: str) -> RunConfig:
     """A RunConfig from a YAML or JSON file (JSON is YAML), validated."""
     from symseed.agents.config import RunConfig
-    from symseed.io import from_working_directory, load_yaml, read_text
+    from symseed.io import from_working_directory, load_yaml, read_text, unreadable_reason
 
     try:
         text = read_text(path)
@@ -118,8 +118,8 @@ def config_from_file(path: str) -> RunConfig:
     except ValueError as e:  # not YAML, a key given twice, an alias bomb (one line)
         raise UsageError(f"--config {path!r}: not valid YAML or JSON ({e})") from None
     seeds = data.get("seeds_file") if isinstance(data, dict) else None
-    if isinstance(seeds, str) and seeds and not os.path.isfile(seeds):
-        raise UsageError(f"--config {path!r}: seeds_file {seeds!r} is not a file"
+    if isinstance(seeds, str) and seeds and unreadable_reason(seeds):
+        raise UsageError(f"--config {path!r}: seeds_file {seeds!r}: {unreadable_reason(seeds)}"
                          f"{from_working_directory(seeds)}")
     try:
         return RunConfig.from_dict(data)
@@ -158,8 +158,13 @@ def config_from_args(args: argparse.Namespace) -> RunConfig:
         if getattr(args, flag) is not None:
             overrides[flag] = getattr(args, flag)
     if args.seeds is not None:
-        if not os.path.isfile(args.seeds):
+        from symseed.io import unreadable_reason
+
+        problem = unreadable_reason(args.seeds)
+        if problem == "no such file":
             raise UsageError(f"--seeds: no such file {args.seeds!r}")
+        if problem:
+            raise UsageError(f"--seeds {args.seeds!r}: {problem}")
         overrides["seeds_file"] = args.seeds
     if args.hyper:
         overrides["hyperparams"] = _kwargs(args.hyper, "--hyper")

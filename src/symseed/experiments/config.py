@@ -33,7 +33,6 @@ from __future__ import annotations
 import copy
 import json
 import math
-import os
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -43,7 +42,7 @@ from typing import Any
 import yaml
 
 from symseed.errors import SymseedError, UsageError
-from symseed.io import from_working_directory, load_yaml, read_text
+from symseed.io import from_working_directory, load_yaml, read_text, unreadable_reason
 
 #: fields of a run's configuration that the sweep itself sets
 SWEEP_SET_FIELDS = ("env_id", "algo", "p_seed", "seed", "base")
@@ -117,8 +116,9 @@ class SweepConfig:
     @classmethod
     def load(cls, path: str | Path) -> SweepConfig:
         p = Path(path)
-        if not p.is_file():
-            raise SweepConfigError(f"sweep config {str(p)!r}: no such file")
+        problem = unreadable_reason(p)
+        if problem:
+            raise SweepConfigError(f"sweep config {str(p)!r}: {problem}")
         try:
             data = load_yaml(read_text(p))
         except OSError as e:
@@ -139,9 +139,9 @@ def _check_seed_files(data: object, path: Path) -> object:
         [(f"grid[{i}]", e) for i, e in enumerate(grid if isinstance(grid, list) else [])]
     for key, section in named:
         f = section.get("seeds_file") if isinstance(section, dict) else None
-        if isinstance(f, str) and f and not os.path.isfile(f):
-            raise SweepConfigError(f"sweep config {str(path)!r}: {key}: seeds_file {f!r} is not "
-                                   f"a file{from_working_directory(f)}")
+        if isinstance(f, str) and f and unreadable_reason(f):
+            raise SweepConfigError(f"sweep config {str(path)!r}: {key}: seeds_file {f!r}: "
+                                   f"{unreadable_reason(f)}{from_working_directory(f)}")
     return data
 
 

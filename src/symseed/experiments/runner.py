@@ -61,6 +61,7 @@ from symseed.io import (
     make_public,
     parse_json,
     read_text,
+    unreadable_reason,
 )
 
 if TYPE_CHECKING:
@@ -351,8 +352,11 @@ def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
 
 def load_sweep(out: str | Path) -> SweepConfig:
     f = Path(out) / SWEEP_FILE
-    if not f.is_file():
+    problem = unreadable_reason(f)
+    if problem == "no such file" or unreadable_reason(out) == "no such file":
         raise UsageError(f"{str(out)!r} is not a sweep's results directory (no {SWEEP_FILE})")
+    if problem:
+        raise UsageError(f"{str(f)!r}: {problem}")
     try:
         data = load_yaml(read_text(f))
     except (OSError, ValueError) as e:  # ValueError: not UTF-8, not YAML (one line)
