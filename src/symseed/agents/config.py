@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 import numbers
 from dataclasses import dataclass, field
 from functools import cache
@@ -191,6 +192,7 @@ class RunConfig:
         for name in ("hyperparams", "env_kwargs", "partition_options", "strategy_options"):
             if not isinstance(getattr(self, name), dict):
                 raise UsageError(f"{name} must be a mapping, got {getattr(self, name)!r}")
+            check_plain(getattr(self, name), name)
         parse_strategy(self.strategy, self.strategy_options)
         if self.strategy != DEFAULT_STRATEGY and self.algo not in ("q-learning", "cat-rl"):
             raise UsageError(f"strategy {self.strategy!r} needs a tabular learner (q-learning or "
@@ -243,6 +245,31 @@ class RunConfig:
 MAX_EVAL_EPISODES = 100_000
 #: fields added after records were first written, left out of ``to_dict`` at these defaults
 LATER_FIELDS: dict[str, Any] = {"strategy": DEFAULT_STRATEGY, "strategy_options": {}}
+
+
+def check_plain(value: object, where: str) -> None:
+    """UsageError unless ``value`` is plain data a run's config.yaml and run.json can hold and
+    give back unchanged: None, booleans, whole numbers, finite numbers, text, lists and mappings
+    with text keys of such (``inf`` from ``1e400``, NaN, ``1j``, a set or a YAML date would
+    pass training and fail the write at its end)."""
+    if value is None or isinstance(value, (bool, str, numbers.Integral)):
+        return
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise UsageError(f"{where} must be a finite number, got {value!r}")
+        return
+    if isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            check_plain(v, f"{where}[{i}]")
+        return
+    if isinstance(value, dict):
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise UsageError(f"{where} has the key {k!r}: keys must be text")
+            check_plain(v, f"{where}.{k}")
+        return
+    raise UsageError(f"{where} must be plain data (a number, text, a list or a mapping), got "
+                     f"{value!r} ({type(value).__name__})")
 
 
 def _not_int(v: object) -> bool:

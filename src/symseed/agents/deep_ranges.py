@@ -111,6 +111,14 @@ def _gradient_steps(v: object) -> bool:  # -1: as many as the environment steps
     return (v == -1 and not isinstance(v, bool)) or _count(1, MAX_GRADIENT_STEPS)(v)
 
 
+def _boolean(v: object) -> bool:
+    return isinstance(v, bool)
+
+
+def _target_entropy(v: object) -> bool:  # SAC: "auto" (-dim A) or a number
+    return v == "auto" or _real(v) is not None
+
+
 def _optional(test: Test) -> Test:
     return lambda v: v is None or test(v)
 
@@ -143,6 +151,12 @@ RANGES: dict[str, tuple[Test, str]] = {
     "policy_delay": (_count(1, MAX_POLICY_DELAY), f"a whole number in 1..{MAX_POLICY_DELAY:,}"),
     "target_policy_noise": (_non_negative, "a number >= 0"),
     "target_noise_clip": (_non_negative, "a number >= 0"),
+    "target_entropy": (_target_entropy, "'auto' or a finite number"),
+    "normalize_advantage": (_boolean, "true or false"),
+    "use_rms_prop": (_boolean, "true or false"),
+    "use_sde": (_boolean, "true or false"),
+    "use_sde_at_warmup": (_boolean, "true or false"),
+    "optimize_memory_usage": (_boolean, "true or false"),
 }
 
 

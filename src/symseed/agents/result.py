@@ -107,10 +107,10 @@ class RunResult:
     def save(self, directory: str | os.PathLike[str]) -> Path:
         """Write ``run.json`` and ``config.yaml`` into ``directory`` (created), atomically."""
         d = Path(directory)
-        made = not d.exists()
+        files = [(d / "config.yaml", self.config.to_yaml()),  # before the folder is made:
+                 (d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n")]  # no
+        made = not d.exists()  # empty folder is left if they cannot be written
         d.mkdir(parents=True, exist_ok=True)
-        files = [(d / "config.yaml", self.config.to_yaml()),
-                 (d / "run.json", json.dumps(self.to_json(), allow_nan=False) + "\n")]
         new = [f for f, _ in files if not f.exists()]
         try:
             for f, text in files:
