@@ -25,7 +25,7 @@ import numpy as np
 from symseed.core import terms as T
 from symseed.core.documents import read_json_file
 from symseed.errors import UsageError
-from symseed.io import atomic_write
+from symseed.io import atomic_write, check_can_create_in, check_replaceable
 from symseed.partitioning import SCHEMA as PARTITIONING_SCHEMA, Partition, Partitioning
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.seedset import SCHEMA as SEEDS_SCHEMA, SeedSet
@@ -73,11 +73,14 @@ def plot_partitions(partitioning: Partitioning | Mapping[str, Any], out: str | o
                     y: str | None = None, fix: Mapping[str, float] | None = None,
                     resolution: int = 400) -> Path:
     """Draw the partitions (and seeds) to the PNG ``out`` (written atomically); returns its path."""
-    out = Path(out)
-    if out.suffix.lower() != ".png":
-        raise UsageError(f"--out must name a .png file, got {os.fspath(out)!r}")
+    name = os.fspath(out)
+    out = Path(name)
+    if not name.lower().endswith(".png") or out.suffix.lower() != ".png":
+        raise UsageError(f"--out must name a .png file, got {name!r}")
+    check_replaceable(out, "--out")  # before the drawing: a link, a folder, a FIFO
     if not out.resolve().parent.is_dir():
-        raise UsageError(f"the folder of {os.fspath(out)!r} does not exist")
+        raise UsageError(f"the folder of {name!r} does not exist")
+    check_can_create_in(out.resolve().parent, f"--out {name!r}")  # read-only, /proc
     part = (partitioning if isinstance(partitioning, Partitioning)
             else Partitioning.from_json(partitioning))
     parts = list(part.partitions)
