@@ -57,6 +57,7 @@ from symseed.experiments.records import (
 from symseed.io import (
     atomic_write,
     check_replaceable,
+    check_writable_folder,
     load_yaml,
     make_public,
     parse_json,
@@ -165,14 +166,10 @@ def _first_difference(a: object, b: object, where: str = "") -> str | None:
 
 
 def _check_writable(path: Path, flag: str) -> None:
-    """UsageError unless ``path`` is, or can be made as, a writable folder."""
-    p = path.absolute()
-    while not p.exists() and p != p.parent:
-        p = p.parent
-    if not p.is_dir():
-        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is a file, not a directory")
-    if not os.access(p, os.W_OK | os.X_OK):
-        raise UsageError(f"{flag} {str(path)!r}: {str(p)!r} is not writable")
+    """UsageError unless ``path`` is, or can be made as, a folder that takes files (a probe
+    file made and removed: ``os.access`` says yes to root, and of read-only and virtual file
+    systems such as ``/proc``)."""
+    check_writable_folder(path, flag)
 
 
 def run_sweep(
