@@ -147,3 +147,17 @@ def test_a_replaced_report_file_keeps_its_mode(results: Path, capsys: Any) -> No
     assert f.stat().st_mode & 0o777 == 0o604
     assert sorted(p.name for p in (results / "report").iterdir() if p.name.startswith("."))\
         == []
+
+
+def test_a_new_report_folder_is_not_left_empty(results: Path, tmp_path: Path, capsys: Any,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    """Hostile pass: a report into a new --out on a full disk left that folder, empty."""
+    def full(rd: Path, stage: Path, *a: Any) -> None:  # the first figure fails
+        raise UsageError(f"file {str(stage / 'a.png')!r} could not be written: {FULL.strerror}")
+
+    monkeypatch.setattr(report_mod, "_write_report", full)
+    out = tmp_path / "new-report"
+    capsys.readouterr()
+    assert main(["report", str(results), "--out", str(out)]) == 2
+    assert "could not be written: No space left on device" in _one_line(capsys)
+    assert not out.exists()

@@ -112,18 +112,26 @@ def write_report(results_dir: str | Path, out: str | Path | None = None,
         raise UsageError(f"{str(rd)!r}: no finished runs to report on")
     table = read_table(write_table(rd, records, built))
     od = Path(out) if out is not None else rd / "report"
+    made = not od.exists()
     od.mkdir(parents=True, exist_ok=True)
     # every file is made in a folder of its own inside OUT, then moved into place together:
     # a failure (a full disk) leaves the earlier report whole, never half old and half new
-    stage = Path(tempfile.mkdtemp(dir=od, prefix=".report-", suffix=".tmp"))
     try:
-        staged = _write_report(rd, stage, sweep, table, records, command)
-        return publish(staged, od)
-    except UsageError as e:  # named as the file it would have replaced, not the staged one
-        raise UsageError(str(e).replace(os.path.join(str(stage), ""), os.path.join(str(od), ""))
-                         + "; the earlier report, if any, is unchanged") from None
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+        stage = Path(tempfile.mkdtemp(dir=od, prefix=".report-", suffix=".tmp"))
+        try:
+            staged = _write_report(rd, stage, sweep, table, records, command)
+            return publish(staged, od)
+        except UsageError as e:  # named as the file it would have replaced, not the staged one
+            raise UsageError(str(e).replace(os.path.join(str(stage), ""),
+                                            os.path.join(str(od), ""))
+                             + "; the earlier report, if any, is unchanged") from None
+        finally:
+            shutil.rmtree(stage, ignore_errors=True)
+    except BaseException:  # a full disk, an interrupt: no empty OUT left where there was none
+        if made:
+            with contextlib.suppress(OSError):
+                od.rmdir()
+        raise
 
 
 def publish(staged: Mapping[str, Path], od: Path) -> dict[str, Path]:
