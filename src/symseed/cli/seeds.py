@@ -194,6 +194,7 @@ def run(args: argparse.Namespace) -> int:
     if args.seed < 0:
         raise UsageError(f"--seed must be a whole number >= 0, got {args.seed}")
     check_json_path(args.json)
+    _check_not_the_input(args)
     deadline = None if args.timeout is None else started + float(args.timeout)
     source, env_id = _source(args, deadline)
     complete = source.complete
@@ -234,6 +235,20 @@ def run(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return EXIT_INCOMPLETE
     return EXIT_OK if complete and not failed else EXIT_INCOMPLETE
+
+
+def _check_not_the_input(args: argparse.Namespace) -> None:
+    """``--json`` naming the ``--from`` file (through a link too) would replace the partitioning
+    read with the seeds written: refused, before anything is read."""
+    if not args.from_file or args.json in (None, "-"):
+        return
+    try:
+        same = os.path.samefile(args.from_file, args.json)
+    except OSError:  # one of them does not exist (yet): not the same file
+        return
+    if same:
+        raise UsageError(f"--json {args.json!r} is the --from file: the partitioning would be "
+                         "replaced by the seeds; give another name")
 
 
 def _source(args: argparse.Namespace, deadline: float | None = None
