@@ -71,3 +71,31 @@ def test_a_run_whose_files_cannot_be_made_leaves_no_folder(tmp_path: Path) -> No
     with pytest.raises(ValueError, match="not JSON compliant"):
         result.save(tmp_path / "run")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_seed_the_learners_cannot_take_is_refused() -> None:
+    """``--seed 10**26`` (or a sweep's ``seed`` that large) was SB3's "bad hyperparameter: Seed
+    must be between 0 and 2**32 - 1" after the environment was made, and an OverflowError
+    traceback for the JAX learners; q-learning took it."""
+    default_config("CartPole-v1", "ppo", seed=2**32 - 1)
+    for algo in ("ppo", "q-learning"):
+        with pytest.raises(UsageError, match=r"^seed must be at most 4,294,967,295 \(2\*\*32 - 1"):
+            default_config("CartPole-v1", algo, seed=2**32)
+
+
+def test_a_sweep_seed_past_the_limit_is_refused_when_loaded(tmp_path: Path) -> None:
+    from symseed.experiments.config import SweepConfig, SweepConfigError, expand
+
+    path = tmp_path / "s.yaml"
+    path.write_text(f"name: s\nruns: 2\nseed: {2**32 - 1}\np_seeds: [0]\n"
+                    "defaults: {episodes: 64}\n"
+                    "grid:\n  - envs: [symseed/SafariCar-v0]\n    algos: [q-learning]\n")
+    with pytest.raises(SweepConfigError, match="seed must be at most 4,294,967,295"):
+        expand(SweepConfig.load(path))  # its second run's seed is 2**32
+
+
+def test_hyperparams_that_are_not_a_mapping_say_so() -> None:
+    """A sweep's ``hyperparams: [1, 2]`` said "cannot convert dictionary update sequence
+    element #0 to a sequence"."""
+    with pytest.raises(UsageError, match=r"^hyperparams must be a mapping, got \[1, 2\]$"):
+        default_config("symseed/SafariCar-v0", "q-learning", hyperparams=[1, 2])

@@ -173,6 +173,9 @@ class RunConfig:
         for name in ("seed", "seeds_seed"):
             if _not_int(getattr(self, name)) or getattr(self, name) < 0:
                 raise UsageError(f"{name} must be a whole number >= 0, got {getattr(self, name)!r}")
+        if self.seed > MAX_SEED:  # numpy's global seed, torch's, SB3's and JAX's keys
+            raise UsageError(f"seed must be at most {MAX_SEED:,} (2**32 - 1: the learners' "
+                             f"random generators take no more), got {self.seed!r}")
         if _not_int(self.eval_every) or self.eval_every < 0:
             raise UsageError(f"eval_every must be an integer >= 0, got {self.eval_every!r}")
         if self.eval_unit not in ("episodes", "steps"):
@@ -243,6 +246,8 @@ class RunConfig:
 #: most episodes of the standard evaluation protocol (its start states are held in memory and
 #: replayed at every evaluation point)
 MAX_EVAL_EPISODES = 100_000
+#: the largest run seed: what numpy's global generator, torch, SB3 and JAX's keys take
+MAX_SEED = 2**32 - 1
 #: fields added after records were first written, left out of ``to_dict`` at these defaults
 LATER_FIELDS: dict[str, Any] = {"strategy": DEFAULT_STRATEGY, "strategy_options": {}}
 
@@ -328,7 +333,10 @@ def default_config(env_id: str, algo: str, **overrides: Any) -> RunConfig:
         if key in section:
             base[key] = section[key]
     hyper = {k: v for k, v in section.items() if k not in _BUDGET_KEYS}
-    hyper.update(overrides.pop("hyperparams", None) or {})
+    given = overrides.pop("hyperparams", None) or {}
+    if not isinstance(given, dict):
+        raise UsageError(f"hyperparams must be a mapping, got {given!r}")
+    hyper.update(given)
     base["hyperparams"] = hyper
     known = {f.name for f in dataclasses.fields(RunConfig)}
     unknown = sorted(set(overrides) - known)

@@ -242,7 +242,11 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                     raise SweepConfigError(f"{where} ({env_id}, {algo}): {e}") from None
                 for b, p, r in ((b, p, r) for b in bases for p in p_seeds for r in range(runs)):
                     seed = seed0 + r
-                    cfg = cell.replace(p_seed=p, seed=seed, base=b)
+                    try:  # a seed past the learners' limit (seed + runs)
+                        cfg = cell.replace(p_seed=p, seed=seed, base=b)
+                    except SymseedError as e:
+                        raise SweepConfigError(f"{where} ({env_id}, {algo}): run {r}: {e}"
+                                               ) from None
                     rid = run_id(env_id, algo, p, seed, b, cfg.strategy)
                     plain = _plain(cfg.to_dict())
                     if rid in seen:
