@@ -7,13 +7,14 @@ own target is now checked too, by every consumer of ``SeedSet.validate`` (``trai
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import pytest
 
-import symseed  # noqa: F401  (registers the environments)
+import symseed  # registers the environments
 from symseed.cli import main
 from symseed.errors import UsageError
 from symseed.seeding import SeedSet, SymSeedReset
@@ -38,7 +39,8 @@ def test_train_refuses_seeds_of_another_env(office2: dict[str, Any], tmp_path: P
                  "--p-seed", "0.5", "--episodes", "64", "--seed", "0", "--seeds", str(path),
                  "--out", str(out), "--no-progress"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["symseed: error: the seeds come from a partitioning of environment "
+    assert err == [f"symseed: error: seed file {str(path)!r}: the seeds come from a "
+                   "partitioning of environment "
                    "'symseed/OfficeWorld2-v0' (its target '--env symseed/OfficeWorld2-v0 "
                    "(slip=0.0)'), not of 'symseed/OfficeWorld1-v0': make them with `symseed "
                    "seeds --env symseed/OfficeWorld1-v0`"], err
@@ -58,3 +60,19 @@ def test_a_module_prefixed_id_is_the_same_env(office2: dict[str, Any]) -> None:
     doc = dict(office2, partitioning=dict(office2["partitioning"],
                                           target="--env symseed:symseed/OfficeWorld2-v0"))
     SeedSet.from_json(doc).validate("symseed/OfficeWorld2-v0")
+
+
+def test_the_refusal_names_the_seed_file(tmp_path: Path) -> None:
+    """Hostile pass: a seed file with no seeds said "the seed set for 'symseed/SafariCar-v0' has
+    no seeds", naming no file (nor did the other checks of a seed file against its run)."""
+    from symseed.seeding import make_seeds
+    from symseed.seeding.seedset import load_seed_file
+
+    doc = make_seeds(symseed.partition_env("symseed/SafariCar-v0", max_paths=2), k=1,
+                     replay=False).to_json()
+    doc["seeds"] = []
+    path = tmp_path / "empty.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(UsageError, match=rf"^seed file {re.escape(repr(str(path)))}: the seed "
+                                         r"set for 'symseed/SafariCar-v0' has no seeds$"):
+        load_seed_file(path, "symseed/SafariCar-v0")

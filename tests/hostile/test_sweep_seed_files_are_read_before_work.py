@@ -61,7 +61,8 @@ def test_another_environments_seed_file_is_refused_before_work(
     code, out = _dry_run(tmp_path, "CartPole-v1", safari_seeds)
     err = capsys.readouterr().err
     assert code == 2
-    assert err == ("symseed: error: grid[0] (CartPole-v1, q-learning): the seeds are for "
+    assert err == ("symseed: error: grid[0] (CartPole-v1, q-learning): seed file "
+                   f"{str(safari_seeds)!r}: the seeds are for "
                    "environment 'symseed/SafariCar-v0', not 'CartPole-v1': make them with "
                    "`symseed seeds --env CartPole-v1`\n")
     assert not out.exists()

@@ -27,9 +27,9 @@ def load_seeds(config: RunConfig, cache_dir: str | None, deadline: float | None 
     from symseed import seeding
 
     if config.seeds_file is not None:
-        seeds = seeding.SeedSet.load(config.seeds_file)
-        seeds.validate(config.env_id)
-        return seeds
+        from symseed.seeding.seedset import load_seed_file
+
+        return load_seed_file(config.seeds_file, config.env_id)
     if config.p_seed == 0.0:
         return None
     options = dict(config.partition_options)

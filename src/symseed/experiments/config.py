@@ -200,11 +200,11 @@ def _jax_installed() -> bool:
 def _check_seeds_file(path: str, env_id: str, checked: set[tuple[str, str]]) -> None:
     """UsageError unless the seed file at ``path`` reads as a seed file for ``env_id`` (as the
     run will read it), before any run starts; each (file, environment) pair read once."""
-    from symseed.seeding import SeedSet
+    from symseed.seeding.seedset import load_seed_file
 
     if (path, env_id) in checked:
         return
-    SeedSet.load(path).validate(env_id)
+    load_seed_file(path, env_id)
     checked.add((path, env_id))
 
 

@@ -422,3 +422,13 @@ def _value_of(name: str, seed: Seed, p: Partition) -> int | float | None:
 
 def _short(text: str, limit: int = 120) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def load_seed_file(path: str | os.PathLike[str], env_id: str) -> SeedSet:
+    """The seed set in ``path``, read and checked against environment ``env_id``
+    (:meth:`SeedSet.validate`); what is wrong names the file."""
+    seeds = SeedSet.load(path)
+    try:
+        return seeds.validate(env_id)
+    except UsageError as e:
+        raise UsageError(f"seed file {os.fspath(path)!r}: {e}") from None
