@@ -99,3 +99,18 @@ def test_hyperparams_that_are_not_a_mapping_say_so() -> None:
     element #0 to a sequence"."""
     with pytest.raises(UsageError, match=r"^hyperparams must be a mapping, got \[1, 2\]$"):
         default_config("symseed/SafariCar-v0", "q-learning", hyperparams=[1, 2])
+
+
+@pytest.mark.parametrize(("options", "message"), [
+    ({"max_paths": -5}, "partition_options: max_paths must be at least 1, got -5"),
+    ({"bogus": 1}, "partition_options: unknown option 'bogus'; known: max_paths, timeout, "),
+    ({"timeout": "soon"}, "partition_options: a value has the wrong type"),
+])
+def test_partition_options_are_checked_with_the_config(options: dict[str, object],
+                                                       message: str) -> None:
+    """A run config's ``partition_options: {max_paths: -5}`` passed every check and failed when
+    the seed set was computed, as "max_paths must be at least 1, got -5" (naming no field)."""
+    with pytest.raises(UsageError) as e:
+        default_config("symseed/SafariCar-v0", "q-learning", p_seed=0.5,
+                       partition_options=options)
+    assert str(e.value).startswith(message), str(e.value)

@@ -196,6 +196,7 @@ class RunConfig:
             if not isinstance(getattr(self, name), dict):
                 raise UsageError(f"{name} must be a mapping, got {getattr(self, name)!r}")
             check_plain(getattr(self, name), name)
+        _check_partition_options(self.partition_options)
         parse_strategy(self.strategy, self.strategy_options)
         if self.strategy != DEFAULT_STRATEGY and self.algo not in ("q-learning", "cat-rl"):
             raise UsageError(f"strategy {self.strategy!r} needs a tabular learner (q-learning or "
@@ -250,6 +251,24 @@ MAX_EVAL_EPISODES = 100_000
 MAX_SEED = 2**32 - 1
 #: fields added after records were first written, left out of ``to_dict`` at these defaults
 LATER_FIELDS: dict[str, Any] = {"strategy": DEFAULT_STRATEGY, "strategy_options": {}}
+
+
+def _check_partition_options(options: dict[str, Any]) -> None:
+    """UsageError unless ``options`` are fields of the engine's Options with values it takes
+    (checked when the config is, not when the seed set is computed)."""
+    from symseed.engine.spec import Options
+
+    known = [f.name for f in dataclasses.fields(Options)]
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise UsageError(f"partition_options: unknown option {unknown[0]!r}; known: "
+                         f"{', '.join(known)}")
+    try:
+        Options(**options)
+    except TypeError as e:  # a value of the wrong type ("x" < 1)
+        raise UsageError(f"partition_options: a value has the wrong type ({e})") from None
+    except UsageError as e:
+        raise UsageError(f"partition_options: {e}") from None
 
 
 def check_plain(value: object, where: str) -> None:
