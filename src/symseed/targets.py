@@ -13,14 +13,15 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 
 from symseed.engine.numpy_support import _narrow_float, object_array, round_to
 from symseed.engine.proxy import is_symbolic
+from symseed.engine.raises import target_raise
 from symseed.engine.spec import Var
-from symseed.errors import TargetError, UsageError
+from symseed.errors import TargetError, UnsupportedConstruct, UsageError
 from symseed.io import unreadable_reason
 
 
@@ -122,6 +123,30 @@ class Target:
     #: an environment's step as a transition: ``call``'s output and the state the step left
     #: (in the order of ``state``); None for a function target, whose output holds it
     transition: Callable[[list[Any]], tuple[Any, list[Any]]] | None = None
+
+    def __post_init__(self) -> None:
+        self.call = no_exit(self.call)
+        if self.transition is not None:
+            self.transition = no_exit(self.transition)
+
+
+R = TypeVar("R")
+
+
+def no_exit(call: Callable[[list[Any]], R]) -> Callable[[list[Any]], R]:
+    """``call`` (a run of the step), with a ``sys.exit()`` / ``exit()`` in the step an
+    :class:`UnsupportedConstruct` at the target's line: SystemExit is no Exception, so it went
+    past every handler and ended symseed with the step's code and nothing said or written."""
+    def guarded(args: list[Any]) -> R:
+        try:
+            return call(args)
+        except SystemExit as e:
+            where = target_raise(e)
+            raise UnsupportedConstruct(
+                f"the step ends the program (SystemExit {e.code!r}: sys.exit() or exit()); "
+                "symseed cannot follow a run past it",
+                where.file if where else None, where.line if where else None) from None
+    return guarded
 
 
 def load_function(spec: str) -> Callable[..., Any]:

@@ -41,7 +41,7 @@ from symseed.partitioning.paths import (
     jsonable,
 )
 from symseed.partitioning.result import Partitioning, read_partitioning
-from symseed.targets import Target, check_arity, env_target
+from symseed.targets import Target, check_arity, env_target, no_exit
 
 __all__ = ["MODES_RUN", "REWRITE_HINT", "SCHEMA", "FrozenDict", "Outcome", "Partition",
            "Partitioning", "PathClassifier", "Stats", "UnknownPath", "VarSpec", "as_vars",
@@ -105,7 +105,7 @@ def partition(step: Callable[..., Any], state: Any = None, action: Any = None, *
     elif option_overrides:
         raise UsageError("pass either options= or individual option keywords, not both")
     check_arity(step, len(svars) + len(avars), _label_of(step))
-    call = lambda args: step(*args)  # noqa: E731
+    call = no_exit(lambda args: step(*args))
     return run_analysis(call, svars, avars, options, label or _label_of(step),
                         [getattr(step, "__globals__", {})], on_progress)
 
