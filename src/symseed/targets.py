@@ -13,14 +13,16 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 
 from symseed.engine.numpy_support import _narrow_float, object_array, round_to
 from symseed.engine.proxy import is_symbolic
+from symseed.engine.raises import target_raise
 from symseed.engine.spec import Var
-from symseed.errors import TargetError, UsageError
+from symseed.errors import TargetError, UnsupportedConstruct, UsageError
+from symseed.io import unreadable_reason
 
 
 @dataclass(frozen=True)
@@ -123,6 +125,30 @@ class Target:
     #: (in the order of ``state``); None for a function target, whose output holds it
     transition: Callable[[list[Any]], tuple[Any, list[Any]]] | None = None
 
+    def __post_init__(self) -> None:
+        self.call = no_exit(self.call)
+        if self.transition is not None:
+            self.transition = no_exit(self.transition)
+
+
+R = TypeVar("R")
+
+
+def no_exit(call: Callable[[list[Any]], R]) -> Callable[[list[Any]], R]:
+    """``call`` (a run of the step), with a ``sys.exit()`` / ``exit()`` in the step an
+    :class:`UnsupportedConstruct` at the target's line: SystemExit is no Exception, so it went
+    past every handler and ended symseed with the step's code and nothing said or written."""
+    def guarded(args: list[Any]) -> R:
+        try:
+            return call(args)
+        except SystemExit as e:
+            where = target_raise(e)
+            raise UnsupportedConstruct(
+                f"the step ends the program (SystemExit {e.code!r}: sys.exit() or exit()); "
+                "symseed cannot follow a run past it",
+                where.file if where else None, where.line if where else None) from None
+    return guarded
+
 
 def load_function(spec: str) -> Callable[..., Any]:
     """The function named by ``module:function`` or ``file.py:function`` (dots for attributes)."""
@@ -135,8 +161,11 @@ def load_function(spec: str) -> Callable[..., Any]:
             f"A target is 'package.module:function' or 'path/to/file.py:function', got {spec!r}")
     if where.endswith(".py") or os.sep in where or "/" in where:
         path = os.path.abspath(where)
-        if not os.path.isfile(path):
+        problem = unreadable_reason(path)
+        if problem == "no such file":
             raise TargetError(f"Target file not found: {where!r}")
+        if problem:  # a FIFO would block the import until a writer came
+            raise TargetError(f"Target file {where!r}: {problem}")
         mod_name = "_symseed_target_" + os.path.splitext(os.path.basename(path))[0]
         s = importlib.util.spec_from_file_location(mod_name, path)
         assert s is not None and s.loader is not None

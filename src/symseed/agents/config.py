@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 import numbers
 from dataclasses import dataclass, field
 from functools import cache
@@ -173,6 +174,9 @@ class RunConfig:
         for name in ("seed", "seeds_seed"):
             if _not_int(getattr(self, name)) or getattr(self, name) < 0:
                 raise UsageError(f"{name} must be a whole number >= 0, got {getattr(self, name)!r}")
+        if self.seed > MAX_SEED:  # numpy's global seed, torch's, SB3's and JAX's keys
+            raise UsageError(f"seed must be at most {MAX_SEED:,} (2**32 - 1: the learners' "
+                             f"random generators take no more), got {self.seed!r}")
         if _not_int(self.eval_every) or self.eval_every < 0:
             raise UsageError(f"eval_every must be an integer >= 0, got {self.eval_every!r}")
         if self.eval_unit not in ("episodes", "steps"):
@@ -192,6 +196,8 @@ class RunConfig:
         for name in ("hyperparams", "env_kwargs", "partition_options", "strategy_options"):
             if not isinstance(getattr(self, name), dict):
                 raise UsageError(f"{name} must be a mapping, got {getattr(self, name)!r}")
+            check_plain(getattr(self, name), name)
+        _check_partition_options(self.partition_options)
         parse_strategy(self.strategy, self.strategy_options)
         if self.strategy != DEFAULT_STRATEGY and self.algo not in ("q-learning", "cat-rl"):
             raise UsageError(f"strategy {self.strategy!r} needs a tabular learner (q-learning or "
@@ -242,8 +248,53 @@ class RunConfig:
 #: most episodes of the standard evaluation protocol (its start states are held in memory and
 #: replayed at every evaluation point)
 MAX_EVAL_EPISODES = 100_000
+#: the largest run seed: what numpy's global generator, torch, SB3 and JAX's keys take
+MAX_SEED = 2**32 - 1
 #: fields added after records were first written, left out of ``to_dict`` at these defaults
 LATER_FIELDS: dict[str, Any] = {"strategy": DEFAULT_STRATEGY, "strategy_options": {}}
+
+
+def _check_partition_options(options: dict[str, Any]) -> None:
+    """UsageError unless ``options`` are fields of the engine's Options with values it takes
+    (checked when the config is, not when the seed set is computed)."""
+    from symseed.engine.spec import Options
+
+    known = [f.name for f in dataclasses.fields(Options)]
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise UsageError(f"partition_options: unknown option {unknown[0]!r}; known: "
+                         f"{', '.join(known)}")
+    try:
+        Options(**options)
+    except TypeError as e:  # a value of the wrong type ("x" < 1)
+        raise UsageError(f"partition_options: a value has the wrong type ({e})") from None
+    except UsageError as e:
+        raise UsageError(f"partition_options: {e}") from None
+
+
+def check_plain(value: object, where: str) -> None:
+    """UsageError unless ``value`` is plain data a run's config.yaml and run.json can hold and
+    give back unchanged: None, booleans, whole numbers, finite numbers, text, lists and mappings
+    with text keys of such (``inf`` from ``1e400``, NaN, ``1j``, a set or a YAML date would
+    pass training and fail the write at its end)."""
+    if value is None or isinstance(value, (bool, str, numbers.Integral)):
+        return
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise UsageError(f"{where} must be a finite number, got {value!r}")
+        return
+    if isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            check_plain(v, f"{where}[{i}]")
+        return
+    if isinstance(value, dict):
+        for k, v in value.items():
+            if not isinstance(k, str):
+                raise UsageError(f"{where} has the key {k!r}: keys must be text")
+            check_plain(v, f"{where}.{k}")
+        return
+    raise UsageError(f"{where} must be plain data (a number, text, a list or a mapping), got "
+                     f"{value!r} ({type(value).__name__})")
 
 
 def _not_int(v: object) -> bool:
@@ -302,7 +353,10 @@ def default_config(env_id: str, algo: str, **overrides: Any) -> RunConfig:
         if key in section:
             base[key] = section[key]
     hyper = {k: v for k, v in section.items() if k not in _BUDGET_KEYS}
-    hyper.update(overrides.pop("hyperparams", None) or {})
+    given = overrides.pop("hyperparams", None) or {}
+    if not isinstance(given, dict):
+        raise UsageError(f"hyperparams must be a mapping, got {given!r}")
+    hyper.update(given)
     base["hyperparams"] = hyper
     known = {f.name for f in dataclasses.fields(RunConfig)}
     unknown = sorted(set(overrides) - known)

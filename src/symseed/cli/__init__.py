@@ -19,13 +19,14 @@ import sys
 from collections.abc import Sequence
 
 from symseed.cli._common import (
+    EXIT_INCOMPLETE,
     EXIT_USAGE,
     FLAGS,
     _Parser,
     interrupted_exit_code,
     termination_as_interrupt,
 )
-from symseed.errors import SymseedError
+from symseed.errors import SymseedError, TimeLimitReached
 from symseed.lifetime import starting_done
 
 #: subcommand name -> module of this package that implements it
@@ -82,6 +83,7 @@ def console_main() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    args = None
     with termination_as_interrupt():
         try:
             starting_done()  # Ctrl-C is a KeyboardInterrupt again, handled below
@@ -91,6 +93,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         except SymseedError as e:
             print(f"symseed: error: {e.worded(FLAGS)}", file=sys.stderr)
             return EXIT_USAGE
+        except TimeLimitReached as e:  # a command's --timeout: what it was doing, exit 1
+            limit = getattr(args, "timeout", None)
+            at = f"--timeout {limit:g} s" if isinstance(limit, (int, float)) else "the time limit"
+            print(f"symseed: stopped at {at} while {e.doing}; nothing written", file=sys.stderr,
+                  flush=True)
+            return EXIT_INCOMPLETE
         except BrokenPipeError:  # stdout closed early (``symseed ... | head``): quietly, as cat does
             with contextlib.suppress(OSError):
                 os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

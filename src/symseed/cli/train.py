@@ -13,8 +13,8 @@ import sys
 import time
 from typing import TYPE_CHECKING, Any
 
-from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, _kwargs, seconds
-from symseed.errors import TimeLimitReached, UsageError
+from symseed.cli._common import EXIT_OK, _kwargs, seconds
+from symseed.errors import UsageError, check_deadline
 
 if TYPE_CHECKING:
     from symseed.agents.config import RunConfig
@@ -103,7 +103,7 @@ def _default_out(config: RunConfig) -> str:
 def config_from_file(path: str) -> RunConfig:
     """A RunConfig from a YAML or JSON file (JSON is YAML), validated."""
     from symseed.agents.config import RunConfig
-    from symseed.io import from_working_directory, load_yaml, read_text
+    from symseed.io import from_working_directory, load_yaml, read_text, unreadable_reason
 
     try:
         text = read_text(path)
@@ -118,8 +118,8 @@ def config_from_file(path: str) -> RunConfig:
     except ValueError as e:  # not YAML, a key given twice, an alias bomb (one line)
         raise UsageError(f"--config {path!r}: not valid YAML or JSON ({e})") from None
     seeds = data.get("seeds_file") if isinstance(data, dict) else None
-    if isinstance(seeds, str) and seeds and not os.path.isfile(seeds):
-        raise UsageError(f"--config {path!r}: seeds_file {seeds!r} is not a file"
+    if isinstance(seeds, str) and seeds and unreadable_reason(seeds):
+        raise UsageError(f"--config {path!r}: seeds_file {seeds!r}: {unreadable_reason(seeds)}"
                          f"{from_working_directory(seeds)}")
     try:
         return RunConfig.from_dict(data)
@@ -158,8 +158,13 @@ def config_from_args(args: argparse.Namespace) -> RunConfig:
         if getattr(args, flag) is not None:
             overrides[flag] = getattr(args, flag)
     if args.seeds is not None:
-        if not os.path.isfile(args.seeds):
+        from symseed.io import unreadable_reason
+
+        problem = unreadable_reason(args.seeds)
+        if problem == "no such file":
             raise UsageError(f"--seeds: no such file {args.seeds!r}")
+        if problem:
+            raise UsageError(f"--seeds {args.seeds!r}: {problem}")
         overrides["seeds_file"] = args.seeds
     if args.hyper:
         overrides["hyperparams"] = _kwargs(args.hyper, "--hyper")
@@ -191,13 +196,10 @@ def run(args: argparse.Namespace) -> int:
     out = args.out or _default_out(config)
     RunResult.check_destination(out, config)
     deadline = None if args.timeout is None else started + args.timeout
-    try:
-        result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir,
-                            deadline=deadline)
-    except TimeLimitReached as e:
-        print(f"symseed: stopped at --timeout {args.timeout:g} s while {e.doing}; nothing "
-              "written", file=sys.stderr, flush=True)
-        return EXIT_INCOMPLETE
+    # past the deadline: TimeLimitReached, one line and exit 1 (symseed.cli.main)
+    result = run_config(config, progress=not args.no_progress, cache_dir=args.cache_dir,
+                        deadline=deadline)
+    check_deadline(deadline, "about to write the run")
     result.save(out)
     s = result.summary
 

@@ -57,10 +57,12 @@ from symseed.experiments.records import (
 from symseed.io import (
     atomic_write,
     check_replaceable,
+    check_writable_folder,
     load_yaml,
     make_public,
     parse_json,
     read_text,
+    unreadable_reason,
 )
 
 if TYPE_CHECKING:
@@ -165,15 +167,9 @@ def _first_difference(a: object, b: object, where: str = "") -> str | None:
 
 def _check_writable(path: Path, param: str) -> None:
     """UsageError unless ``path``, the parameter ``param`` (``out``, ``records``), is, or can be
-    made as, a writable folder."""
-    p = path.absolute()
-    while not p.exists() and p != p.parent:
-        p = p.parent
-    if not p.is_dir():
-        raise UsageError(f"`{param}` {str(path)!r}: {str(p)!r} is a file, not a directory",
-                         param=param)
-    if not os.access(p, os.W_OK | os.X_OK):
-        raise UsageError(f"`{param}` {str(path)!r}: {str(p)!r} is not writable", param=param)
+    made as, a folder that takes files (a probe file made and removed: ``os.access`` says yes to
+    root, and of read-only and virtual file systems such as ``/proc``)."""
+    check_writable_folder(path, f"`{param}`", param=param)
 
 
 def run_sweep(
@@ -354,8 +350,11 @@ def sweep_records(out: str | Path, records: str | Path | None = None) -> Path:
 
 def load_sweep(out: str | Path) -> SweepConfig:
     f = Path(out) / SWEEP_FILE
-    if not f.is_file():
+    problem = unreadable_reason(f)
+    if problem == "no such file" or unreadable_reason(out) == "no such file":
         raise UsageError(f"{str(out)!r} is not a sweep's results directory (no {SWEEP_FILE})")
+    if problem:
+        raise UsageError(f"{str(f)!r}: {problem}")
     try:
         data = load_yaml(read_text(f))
     except (OSError, ValueError) as e:  # ValueError: not UTF-8, not YAML (one line)
