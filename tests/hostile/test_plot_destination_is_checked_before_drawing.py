@@ -32,8 +32,8 @@ def no_drawing(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 @pytest.mark.parametrize(("out", "says"), [
-    ("/proc/p.png", "--out '/proc/p.png' cannot be written: cannot create a file in '/proc'"),
-    ("", "--out must name a .png file, got ''"),
+    ("/proc/p.png", "`out` '/proc/p.png' cannot be written: cannot create a file in '/proc'"),
+    ("", "`out` must name a .png file, got ''"),
     ("LINK", "is a symbolic link"),
     ("DIR", "is a directory"),
 ])
