@@ -11,7 +11,7 @@ from hypothesis import given, settings, strategies as st
 from symseed.core import terms as T
 from symseed.engine import enumeration, tracer
 from symseed.engine.counters import Counters
-from symseed.engine.tracer import OTHER, Pin
+from symseed.engine.tracer import OTHER, pin_outcome
 from symseed.engine.tree import DecisionTree, Goal
 from symseed.errors import NondeterminismError
 
@@ -28,7 +28,7 @@ def run_of(outcomes: list[bool], pin_at: int | None = None) -> tracer.Run:
     run = tracer.Run(max_depth=100)
     for depth, o in enumerate(outcomes):
         if depth == pin_at:
-            run.decisions.append((PIN, Pin(int(o) + 5)))
+            run.decisions.append((PIN, pin_outcome(int(o) + 5)))
         else:
             run.decisions.append((TERMS[depth % len(TERMS)], o))
     return run

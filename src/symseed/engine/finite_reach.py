@@ -24,7 +24,7 @@ from symseed.engine.concolic import Key, Point
 from symseed.engine.literals import below_any
 from symseed.engine.space import InputSpace
 from symseed.engine.spec import MAX_BOX
-from symseed.engine.tracer import OTHER, Pin
+from symseed.engine.tracer import OTHER, is_pin
 from symseed.engine.tree import DecisionTree, Goal
 
 #: the most points of the integer box that are evaluated at once
@@ -123,8 +123,8 @@ class IntegerGrid:
         if known < len(child):
             seen = seen.copy()
             for o in itertools.islice(child, known, None):
-                if isinstance(o, Pin):
-                    seen |= v == o.value
+                if is_pin(o):
+                    seen |= v == o[1]
             self._seen_at[goal.prefix] = (len(child), seen)
         return seen
 

@@ -28,7 +28,7 @@ from symseed.engine.reach import (
     prefix_box,
 )
 from symseed.engine.solver_chain import solve
-from symseed.engine.tracer import OTHER, Pin
+from symseed.engine.tracer import OTHER, is_pin
 from symseed.engine.tree import Goal
 from symseed.solvers import intervals
 
@@ -89,7 +89,7 @@ def _next_value(search: Search, goal: Goal) -> Key | None:
     var = next((v for v in search.space.symbolic if v.name == name), None)
     if var is None or var.type != "int" or var.low is None or var.high is None:
         return None
-    seen = {o.value for o in goal.node.child if isinstance(o, Pin)}
+    seen = {o[1] for o in goal.node.child if is_pin(o)}
     lo, hi = int(var.low), int(var.high)
     if len(seen) >= hi - lo + 1 and all(lo <= x <= hi for x in seen):
         search.tree.infeasible(goal)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import sys
 from types import FrameType
-from typing import Any
+from typing import Any, TypeGuard
 
 from symseed.core import terms as T
 from symseed.engine.raises import Raised
@@ -62,7 +62,7 @@ class Run:
         vs = term.variables()
         if not vs or (self.fixed and vs <= self.fixed):
             return
-        self.decisions.append((term, Pin(value)))
+        self.decisions.append((term, pin_outcome(value)))
         if term.op == "var":
             self.fixed.add(term.args[0])
         if len(self.decisions) > self.max_depth:
@@ -73,18 +73,23 @@ class Run:
         return tuple(o for _, o in self.decisions)
 
 
-class Pin(tuple[str, int]):
-    """The outcome of a multi-way decision: the value an integer term took (a tuple, so that it
-    never equals a boolean outcome in a path key)."""
+#: the outcome of a multi-way decision: ``("=", value)``, the value an integer term took (a
+#: tuple, so that it never equals a boolean outcome in a path key). A plain tuple of a string
+#: and an int, not an object of a class of its own: a path key of booleans and pins then holds
+#: nothing the garbage collector tracks, and Python stops tracking the key itself (a deep
+#: program's tree keeps a prefix per node: MiniGrid's, millions of outcomes in all, which every
+#: full collection would walk otherwise)
+Pin = tuple[str, int]
 
-    __slots__ = ()
 
-    def __new__(cls, value: int) -> Pin:
-        return super().__new__(cls, ("=", int(value)))
+def pin_outcome(value: int) -> Pin:
+    """The outcome "the integer took ``value``"."""
+    return ("=", int(value))
 
-    @property
-    def value(self) -> int:
-        return self[1]
+
+def is_pin(outcome: object) -> TypeGuard[Pin]:
+    """Whether a decision's outcome is a pin (not a boolean, not :data:`OTHER`)."""
+    return isinstance(outcome, tuple) and outcome[1] is not None
 
 
 #: the outcome "some value not yet seen" of a multi-way decision, as a frontier target

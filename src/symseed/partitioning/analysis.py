@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import itertools
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any
 
 from symseed.engine.deadline import Interrupter
@@ -38,7 +40,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                         count.found, count.within_budget, interrupter, enumerate_box)
 
     try:
-        with patched(module_globals):
+        with patched(module_globals), _older_objects_frozen():
             explorers: list[Explorer] = []
             assignments = [{v.name: val for v, val in zip(enumerated, combo)} for combo in combos]
             truncated = _explore(explorers, assignments, explorer, solver, deadline, count)
@@ -65,6 +67,24 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
                         counters.infeasible, truncated, stats, call, tuple(module_globals), options,
                         _draws(explorers))
+
+
+@contextlib.contextmanager
+def _older_objects_frozen() -> Iterator[None]:
+    """The objects that exist before the analysis (the program's modules, its environment's
+    classes and tables) left out of the garbage collector's full collections while it runs
+    (``gc.freeze``, undone after): the analysis allocates much (a deep program's tree has a node
+    per decision), and each full collection would walk them again (MiniGrid: a fifth of the
+    enumeration mode's time). Nothing is collected that would not be otherwise, only later; left
+    alone when the collector is disabled or something else froze objects already."""
+    if not gc.isenabled() or gc.get_freeze_count():
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 class _PathCount:
