@@ -37,7 +37,7 @@ from symseed.engine import finite_reach, tracer
 from symseed.engine.concolic import ConcolicRunner, Key, Point, fmt_action, fmt_point
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
-from symseed.engine.enumeration import BoxPass
+from symseed.engine.enumeration import BoxPass, settled
 from symseed.engine.libimpl import randomlib
 from symseed.engine.literals import SimpleHold, run_literals
 from symseed.engine.raises import Raised
@@ -239,6 +239,12 @@ class Explorer(ConcolicRunner):
         goal = self.tree.goal(ref)
         if goal.resolved():
             return True
+        if self.search.enumerated is not None and settled(self.tree, goal, self.search.enumerated,
+                                                          self.search.on_grid):
+            # (the plan's first strategy, ``strategies.enumerated``, without building the plan:
+            # after the box pass of a deep program, nearly every goal ends here)
+            self.tree.infeasible(goal)
+            return not self._must_stop()
         calls = self.counters.solver_calls
         waiting = len(self.tree.deferred)
         got = self._reach(goal)

@@ -22,7 +22,7 @@ from symseed.engine.counters import Counters
 from symseed.engine.literals import distinct, run_literals
 from symseed.engine.raises import Raised
 from symseed.engine.signals import DeadlineReached
-from symseed.engine.tracer import OTHER, Pin, outcome_literal
+from symseed.engine.tracer import OTHER, is_pin, outcome_literal
 from symseed.errors import NondeterminismError
 
 EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
@@ -34,9 +34,10 @@ Outcome = bool | tuple[object, ...]
 GoalRef = tuple[Key, Outcome]
 
 
-@dataclass
+@dataclass(slots=True)
 class Node:
-    """A decision point: binary (a condition) or multi-way (an integer pinned to a value)."""
+    """A decision point: binary (a condition) or multi-way (an integer pinned to a value).
+    (Slots: a deep program's tree has a node per decision of every path, tens of thousands.)"""
 
     term: T.Term
     is_pin: bool = False
@@ -64,8 +65,8 @@ class Goal:
 
     def literals(self) -> list[T.Term]:
         if self.outcome is OTHER:
-            pins = sorted(v for v in self.node.child if isinstance(v, Pin))
-            return [T.mk_cmp("ne", self.node.term, T.mk_const(v.value)) for v in pins]
+            pins = sorted(v for v in self.node.child if is_pin(v))
+            return [T.mk_cmp("ne", self.node.term, T.mk_const(v[1])) for v in pins]
         return [T.literal(self.node.term, bool(self.outcome))]
 
     def hit(self, key: Key) -> bool:
@@ -145,21 +146,26 @@ class DecisionTree:
         """Add the run's decisions (new nodes open a goal each); returns the run's path. The
         nodes on the way are reached through their parents' ``kids``; only a new node's prefix
         is built and hashed (a run that ended there before, as a leaf, is looked for only where
-        the parent's outcome was taken before)."""
+        the parent's outcome was taken before, by an earlier run: below a node this run made, no
+        run went before). The new nodes share one copy of ``point`` (never changed)."""
         path: list[Outcome] = []
         node = self.nodes.get(())
         parent: Node | None = None
+        fresh: Node | None = None  # the parent, when this run made it
+        at: Point | None = None
         for term, outcome in run.decisions:
             is_pin = isinstance(outcome, tuple)
             if node is None:
                 prefix = tuple(path)
-                taken = parent is None or path[-1] in parent.child
+                taken = parent is None or (parent is not fresh and path[-1] in parent.child)
                 if taken and prefix in self.leaves:
                     raise NondeterminismError(
                         f"the step function is not deterministic: a run from {fmt_point(point)} "
                         f"took a decision ({T.to_infix(term)}) where an earlier run of the same "
                         "path had returned")
-                node = Node(term, is_pin, point=dict(point), parent=parent)
+                if at is None:
+                    at = dict(point)
+                node = fresh = Node(term, is_pin, point=at, parent=parent)
                 self.nodes[prefix] = node
                 if parent is not None:
                     parent.kids[path[-1]] = node
