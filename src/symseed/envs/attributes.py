@@ -337,7 +337,9 @@ class FreshCopies:
     faster: the template is pickled once (the shared tables, and the objects whose own
     ``__deepcopy__`` returns them, as references), and each copy unpickles it, in C. Both go
     through the same ``__reduce_ex__(4)``, ``__getstate__`` and ``__setstate__`` of every object
-    and keep the same sharing; where they could differ, the copies are deep copies: a template
+    and keep the same sharing (a C-ordered numpy array of plain values is copied with
+    ``ndarray.copy``, what both would give, faster than rebuilt from its pickle); where they
+    could differ, the copies are deep copies: a template
     that does not pickle, or that holds an object with its own ``__deepcopy__`` (other than a
     numpy array or scalar, whose pickle is exact) that makes a new object."""
 
@@ -403,6 +405,12 @@ class _Dumper(pickle.Pickler):
             return i
         if isinstance(obj, type) or type(obj) in _ATOMIC:
             return None  # (deepcopy keeps them; pickle keeps classes and functions by name)
+        if type(obj) is np.ndarray and obj.flags.c_contiguous and not obj.dtype.hasobject:
+            # copied at each load (``ndarray.copy``: what its pickle gives, a C-ordered,
+            # writeable array of the same dtype and values, without rebuilding its dtype)
+            self.refs.append(obj)
+            self._index[id(obj)] = -len(self.refs)
+            return -len(self.refs)
         copier = getattr(obj, "__deepcopy__", None)
         if copier is None or type(obj) is np.ndarray or isinstance(obj, np.generic):
             return None
@@ -418,12 +426,21 @@ _ATOMIC = frozenset({type(None), bool, int, float, complex, str, bytes, tuple, l
 
 
 class _Loader(pickle.Unpickler):
+    """Loads a copy: a reference ``i >= 0`` is the object shared, ``-i - 1`` an array of the
+    template copied (once per copy, where the template refers to it)."""
+
     def __init__(self, file: io.BytesIO, refs: list[Any]) -> None:
         super().__init__(file)
         self._refs = refs
+        self._copies: dict[int, Any] = {}
 
     def persistent_load(self, pid: Any) -> Any:
-        return self._refs[pid]
+        if pid >= 0:
+            return self._refs[pid]
+        got = self._copies.get(pid)
+        if got is None:
+            got = self._copies[pid] = self._refs[-pid - 1].copy(order="C")
+        return got
 
 
 def _snapshot(template: Any, shared: Sequence[Any]) -> tuple[bytes, list[Any]]:
