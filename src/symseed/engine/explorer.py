@@ -197,7 +197,12 @@ class Explorer(ConcolicRunner):
                 self._sample(_SAMPLE_AUTO_MAX)
             if not self.tree.goals_left():
                 return
-            if self._out_of_budget() or not self._step(self.tree.stack.pop()):
+            if self._out_of_budget():
+                self.truncated = True
+                return
+            if self._settle_top() and not self.tree.stack:
+                continue
+            if not self._step(self.tree.stack.pop()):
                 self.truncated = True
                 return
 
@@ -232,6 +237,28 @@ class Explorer(ConcolicRunner):
             box.ran(self.record(run, point, out, cut), len(self.leaves) > known)
         self.search.enumerated = frozenset(grid.names)
         self.enumerated_inputs = grid.size
+
+    def _settle_top(self) -> bool:
+        """After the box pass, with no deadline and no pause: the goals on top of the stack
+        that are resolved or settled (:func:`.enumeration.settled`), each as :meth:`_step` would
+        take it (the settled marked infeasible), in one loop; whether it took any. Between them
+        nothing could end exploring (no path is found, so the path budget stays as it was)."""
+        names = self.search.enumerated
+        if names is None or self.deadline is not None or self.pause_at is not None:
+            return False
+        stack, tree, memo = self.tree.stack, self.tree, self.search.on_grid
+        took = False
+        while stack:
+            goal = tree.goal(stack[-1])
+            if goal.resolved():
+                pass
+            elif settled(tree, goal, names, memo):
+                tree.infeasible(goal)
+            else:
+                break
+            stack.pop()
+            took = True
+        return took
 
     def _step(self, ref: GoalRef) -> bool:
         """One goal's turn; False when the deadline or the path budget cut it short (it is
