@@ -10,21 +10,32 @@ first on the path, the two in alternating order (a load that drifts weighs on bo
 warm-up, then the fastest of ``-n`` runs, in wall-clock time and in the process's CPU time (the
 steadier of the two when other processes share the cores). Prints and writes the medians over
 the rounds and the ratios new / base; the partition and run counts of both trees must be the
-same (exit 1 otherwise).
+same (exit 1 otherwise). The JSON keeps how many cores other processes kept busy during each
+measurement (``benchlib.py``'s ``Contention``), and the Markdown flags a perturbed run.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import statistics
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
 HERE = Path(__file__).resolve().parent
+
+
+def _benchlib() -> Any:
+    spec = importlib.util.spec_from_file_location("benchlib", HERE / "benchlib.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 CHILD = """
 import importlib.util, json, sys, time
@@ -72,10 +83,13 @@ def main(argv: list[str] | None = None) -> int:
     trees = {"base": args.base, "new": args.new}
     cases, modes = args.cases.split(","), args.modes.split(",")
     got: dict[str, dict[str, list[dict[str, Any]]]] = {c: {"base": [], "new": []} for c in cases}
+    benchlib = _benchlib()
+    cont = benchlib.Contention()
     for i in range(args.rounds):
         for case in cases:
             for t in (("base", "new") if i % 2 == 0 else ("new", "base")):
-                got[case][t].append(measure(trees[t], case, modes, args.n))
+                with cont.section(f"{case} {t} round {i + 1}"):
+                    got[case][t].append(measure(trees[t], case, modes, args.n))
         print(f"round {i + 1} of {args.rounds}", file=sys.stderr, flush=True)
     rows, same = [], True
     for case in cases:
@@ -98,11 +112,16 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {r['case']} | {r['mode']} | {paths:,} | {runs:,}{flag} | {r['base_wall']:.3f} s | "
                      f"{r['new_wall']:.3f} s | {r['new_wall'] / r['base_wall']:.2f} | "
                      f"{r['base_cpu']:.3f} s | {r['new_cpu']:.3f} s | {r['new_cpu'] / r['base_cpu']:.2f} |")
+    contention = {"sections": cont.sections, "flagged": cont.flagged()}
+    lines += benchlib.perturbed_note(contention, "counts are deterministic; the two trees shared "
+                                     "the load alike (alternating), so compare their ratio")
     md = "\n".join(lines) + "\n"
     print(md)
     out = Path(args.out)
     out.write_text(json.dumps({"label": args.label, "base": args.base, "new": args.new,
-                               "rounds": args.rounds, "n": args.n, "rows": rows}, indent=1) + "\n")
+                               "rounds": args.rounds, "n": args.n, "rows": rows,
+                               "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                               "contention": contention}, indent=1) + "\n")
     out.with_suffix(".md").write_text(md)
     return 0 if same else 1
 
