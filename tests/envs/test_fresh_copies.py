@@ -4,6 +4,7 @@ deep-copied otherwise."""
 
 import copy
 import io
+import pickle
 
 import gymnasium as gym
 import numpy as np
@@ -159,3 +160,23 @@ def test_a_step_that_writes_into_a_shared_table_is_refused_with_unpickled_copies
     assert fresh_of("symseed-test/WritesP-v0", ["s"]).pickled
     with pytest.raises(StepFunctionError, match="changed env.unwrapped.P"):
         symseed.partition_env("symseed-test/WritesP-v0", state_attr="s")
+
+
+def test_the_template_arrays_are_copied_once_per_copy_as_their_pickle_gives():
+    a = np.arange(6).reshape(2, 3)
+    ro = np.arange(3.0)
+    ro.flags.writeable = False
+    template = _Holder(a=a, again=a, ro=ro, f=np.asfortranarray(a), view=a[:, 1],
+                       obj=np.array([1, "x"], dtype=object), rec=np.zeros(2, dtype=[("p", "i4")]))
+    fresh = FreshCopies(template, [])
+    assert fresh.pickled
+    c, d = fresh.copy(), fresh.copy()
+    assert c.a is c.again and c.a is not d.a and c.a is not a  # the template's sharing, per copy
+    unpickled = pickle.loads(pickle.dumps(template, protocol=4))
+    for k in ("a", "ro", "f", "view", "obj", "rec"):
+        got, want = getattr(c, k), getattr(unpickled, k)
+        assert type(got) is np.ndarray and got is not getattr(template, k)
+        assert got.dtype == want.dtype and got.shape == want.shape and got.tolist() == want.tolist()
+        assert got.strides == want.strides and got.flags.writeable == want.flags.writeable
+    c.a[0, 0] = 99
+    assert a[0, 0] == 0 and fresh.copy().a[0, 0] == 0
