@@ -37,7 +37,7 @@ from symseed.engine import finite_reach, tracer
 from symseed.engine.concolic import ConcolicRunner, Key, Point, fmt_action, fmt_point
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
-from symseed.engine.enumeration import BoxPass
+from symseed.engine.enumeration import BoxPass, settled
 from symseed.engine.libimpl import randomlib
 from symseed.engine.literals import SimpleHold, run_literals
 from symseed.engine.raises import Raised
@@ -197,7 +197,12 @@ class Explorer(ConcolicRunner):
                 self._sample(_SAMPLE_AUTO_MAX)
             if not self.tree.goals_left():
                 return
-            if self._out_of_budget() or not self._step(self.tree.stack.pop()):
+            if self._out_of_budget():
+                self.truncated = True
+                return
+            if self._settle_top() and not self.tree.stack:
+                continue
+            if not self._step(self.tree.stack.pop()):
                 self.truncated = True
                 return
 
@@ -233,12 +238,40 @@ class Explorer(ConcolicRunner):
         self.search.enumerated = frozenset(grid.names)
         self.enumerated_inputs = grid.size
 
+    def _settle_top(self) -> bool:
+        """After the box pass, with no deadline and no pause: the goals on top of the stack
+        that are resolved or settled (:func:`.enumeration.settled`), each as :meth:`_step` would
+        take it (the settled marked infeasible), in one loop; whether it took any. Between them
+        nothing could end exploring (no path is found, so the path budget stays as it was)."""
+        names = self.search.enumerated
+        if names is None or self.deadline is not None or self.pause_at is not None:
+            return False
+        stack, tree, memo = self.tree.stack, self.tree, self.search.on_grid
+        took = False
+        while stack:
+            goal = tree.goal(stack[-1])
+            if goal.resolved():
+                pass
+            elif settled(tree, goal, names, memo):
+                tree.infeasible(goal)
+            else:
+                break
+            stack.pop()
+            took = True
+        return took
+
     def _step(self, ref: GoalRef) -> bool:
         """One goal's turn; False when the deadline or the path budget cut it short (it is
         asked again on resuming, unless a strategy deferred it)."""
         goal = self.tree.goal(ref)
         if goal.resolved():
             return True
+        if self.search.enumerated is not None and settled(self.tree, goal, self.search.enumerated,
+                                                          self.search.on_grid):
+            # (the plan's first strategy, ``strategies.enumerated``, without building the plan:
+            # after the box pass of a deep program, nearly every goal ends here)
+            self.tree.infeasible(goal)
+            return not self._must_stop()
         calls = self.counters.solver_calls
         waiting = len(self.tree.deferred)
         got = self._reach(goal)
