@@ -124,6 +124,7 @@ MIXED = [RunInput(0, 0.0, "uniform", []), RunInput(1, 0.5, "standard", PARTS),
          RunInput(2, 1.0, "uniform", PARTS)]
 
 
+@pytest.mark.slow  # in ./run slow: the default suite stays under CI's 6 minutes
 def test_batch_equals_each_run_alone():
     """A run's records are bitwise the same alone and in a cell wider than LANES, in the first
     group and in the second (a cell trains in groups of LANES runs, a lone run fills one
@@ -173,6 +174,7 @@ def test_cartpole_ppo_run_is_the_same_alone_and_in_a_wide_cell():
         assert inside.visits == alone.visits
 
 
+@pytest.mark.slow  # in ./run slow: the default suite stays under CI's 6 minutes
 def test_ppo_batch_size_above_the_rollout_is_one_minibatch_of_the_rollout():
     """SB3 samples a rollout smaller than batch_size as one minibatch (zoo MountainCarContinuous
     PPO: n_steps 8, batch_size 256); the JAX mapping refused it."""

@@ -418,6 +418,7 @@ def step(x, y, z):
 """
 
 
+@pytest.mark.slow  # in ./run slow: the default suite stays under CI's 6 minutes
 def test_same_json_in_fresh_processes():
     """This program (found by the determinism property) once gave other witnesses and run counts
     from one process to the next."""

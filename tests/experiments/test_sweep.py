@@ -140,6 +140,7 @@ def test_killed_sweep_resumes_from_the_command_line(tmp_path: Path, uninterrupte
     assert _table(out).equals(_table(uninterrupted))
 
 
+@pytest.mark.slow  # in ./run slow: the default suite stays under CI's 6 minutes
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed")
 def test_ray_backend_gives_the_same_table(tmp_path: Path, uninterrupted: Path, task: Any) -> None:
     import ray
