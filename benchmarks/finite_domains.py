@@ -15,8 +15,9 @@ pass itself costs). Ratios are against plain in the same run. Every result must 
 the two validated modes must give the same partitions (action and condition), and on the grid
 every input is classified into a partition with the step's own returns.
 
-MiniGrid (``pip install minigrid``, the ``bench`` extra): MiniGrid-Empty-5x5-v0 unmodified, state
-``agent_pos`` (the 3x3 cells inside the walls) and ``agent_dir``, every action; plain sets them
+MiniGrid (``pip install minigrid``, the ``bench`` extra): MiniGrid-Empty-5x5-v0 and -8x8-v0
+unmodified, state ``agent_pos`` (the 3x3 or 6x6 cells inside the walls) and ``agent_dir``, every
+action; plain sets them
 (and ``step_count`` to 0) on one unwrapped environment and calls ``step(a)``.
 
 Toy-text inputs are (state, action); FrozenLake's slip is a random draw on top of them (a
@@ -99,11 +100,17 @@ def toy_text(name: str, env_id: str, kwargs: dict[str, Any]) -> Case:
                 target.module_globals)
 
 
-#: MiniGrid-Empty-5x5-v0's state: the agent's cell (the walls take the border) and direction
-MINIGRID_STATE = {"agent_pos[0]": range(1, 4), "agent_pos[1]": range(1, 4), "agent_dir": range(0, 4)}
+def minigrid_state(n: int) -> dict[str, range]:
+    """MiniGrid-Empty-NxN-v0's state: the agent's cell (the walls take the border) and
+    direction."""
+    return {"agent_pos[0]": range(1, n - 1), "agent_pos[1]": range(1, n - 1), "agent_dir": range(0, 4)}
 
 
-def minigrid(name: str, env_id: str) -> Case:
+#: MiniGrid-Empty-5x5-v0's state
+MINIGRID_STATE = minigrid_state(5)
+
+
+def minigrid(name: str, env_id: str, n: int) -> Case:
     """An unmodified MiniGrid environment (``pip install minigrid``): the state is
     ``agent_pos`` and ``agent_dir``, every action; its step builds the agent's partial view."""
     import gymnasium as gym
@@ -112,7 +119,7 @@ def minigrid(name: str, env_id: str) -> Case:
 
     u: Any = gym.make(env_id).unwrapped
     u.reset(seed=0)
-    box = MINIGRID_STATE
+    box = minigrid_state(n)
     inputs = [{"agent_pos[0]": x, "agent_pos[1]": y, "agent_dir": d, "a": a}
               for x in box["agent_pos[0]"] for y in box["agent_pos[1]"] for d in box["agent_dir"]
               for a in range(u.action_space.n)]
@@ -152,7 +159,8 @@ CASES: dict[str, Callable[[], Case]] = {
     "frozenlake8": lambda: toy_text("FrozenLake 8x8", "FrozenLake-v1", {"map_name": "8x8"}),
     "cliffwalking": lambda: toy_text("CliffWalking", "CliffWalking-v1", {}),
     "taxi": lambda: toy_text("Taxi", "Taxi-v4", {}),
-    "minigrid5": lambda: minigrid("MiniGrid Empty 5x5", "minigrid:MiniGrid-Empty-5x5-v0"),
+    "minigrid5": lambda: minigrid("MiniGrid Empty 5x5", "minigrid:MiniGrid-Empty-5x5-v0", 5),
+    "minigrid8": lambda: minigrid("MiniGrid Empty 8x8", "minigrid:MiniGrid-Empty-8x8-v0", 8),
     "grid5": lambda: grid(5),
     "grid8": lambda: grid(8),
     "grid16": lambda: grid(16),
@@ -160,7 +168,7 @@ CASES: dict[str, Callable[[], Case]] = {
 
 
 #: the cases whose environment comes from an optional package (the ``bench`` extra)
-NEEDS = {"minigrid5": "minigrid"}
+NEEDS = {"minigrid5": "minigrid", "minigrid8": "minigrid"}
 
 
 def concolic_pass(case: Case) -> None:

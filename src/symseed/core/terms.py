@@ -53,6 +53,8 @@ _CMP_MEMO: dict[tuple[str, int, int], Term] = {}
 _NOT_MEMO: dict[int, Term] = {}
 #: (op, id of a, float) -> mk_cmp_float's result
 _CMP_FLOAT_MEMO: dict[tuple[str, int, float], Term] = {}
+#: (op, id of a, id of b) -> the result of mk_add, mk_sub or mk_mul (folded), as for mk_cmp
+_ARITH_MEMO: dict[tuple[str, int, int], Term] = {}
 
 
 def reset_table() -> None:
@@ -63,6 +65,7 @@ def reset_table() -> None:
     _CMP_MEMO.clear()
     _NOT_MEMO.clear()
     _CMP_FLOAT_MEMO.clear()
+    _ARITH_MEMO.clear()
 
 
 def node(i: int) -> Term:
@@ -158,15 +161,27 @@ def _arith(op: str, a: Term, b: Term, unit: int, unit_on_left: bool) -> Term:
 
 
 def mk_add(a: Term, b: Term) -> Term:
-    return _arith("add", a, b, 0, unit_on_left=True)
+    key = ("add", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _arith("add", a, b, 0, unit_on_left=True)
+    return t
 
 
 def mk_sub(a: Term, b: Term) -> Term:
-    return _arith("sub", a, b, 0, unit_on_left=False)
+    key = ("sub", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _arith("sub", a, b, 0, unit_on_left=False)
+    return t
 
 
 def mk_mul(a: Term, b: Term) -> Term:
-    return _arith("mul", a, b, 1, unit_on_left=True)
+    key = ("mul", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _arith("mul", a, b, 1, unit_on_left=True)
+    return t
 
 
 def mk_div(a: Term, b: Term) -> Term:

@@ -26,11 +26,12 @@ from symseed.engine.concolic import Key, Point
 from symseed.engine.finite_reach import IntegerGrid
 from symseed.engine.literals import Bounds, narrowed, simple_form
 from symseed.engine.spec import MAX_BOX, MAX_INPUTS, Options, Var
-from symseed.engine.tree import DecisionTree, Goal, Node
+from symseed.engine.tracer import OTHER
+from symseed.engine.tree import INFEASIBLE, DecisionTree, Goal, Node
 from symseed.errors import UsageError
 
-__all__ = ["MAX_BOX", "MAX_INPUTS", "BoxPass", "box_size", "draws_point", "enumerates", "settled",
-           "why_not"]
+__all__ = ["MAX_BOX", "MAX_INPUTS", "BoxPass", "box_size", "draws_point", "enumerates", "settle_top",
+           "settled", "why_not"]
 
 
 def box_size(variables: Sequence[Var]) -> int | None:
@@ -81,6 +82,11 @@ IDLE_BATCH, IDLE_NEW = 64, 0.2
 #: so far placed a point besides the one that ran (a mask costs about a run), after the first
 #: :data:`_TRIAL`, and for one new path in every :data:`_TRIAL` whatever the share
 _TRIAL, _PAYING = 16, 4
+#: the run of the box pass that finds a path ran at its witness, so the witness is replayed
+#: with plain values (the step's own returns) and concolically (the same path again: a check of
+#: determinism) only for the first :data:`REPLAYED` paths of a pass and one in
+#: :data:`REPLAY_EVERY` after
+REPLAYED, REPLAY_EVERY = 1, 16
 
 
 class BoxPass:
@@ -96,6 +102,7 @@ class BoxPass:
         self._masked: set[Key] = set()
         self._runs = 0
         self._batch_new = 0
+        self._validated = 0
         self.idle = False
 
     def next_point(self) -> Point | None:
@@ -121,6 +128,12 @@ class BoxPass:
             self._paying += bool((mask & ~self.placed).any())
             self.placed |= mask
 
+    def replay_due(self) -> bool:
+        """Whether the witness of the path just found is replayed concolically as well
+        (:data:`REPLAYED`, :data:`REPLAY_EVERY`)."""
+        self._validated += 1
+        return self._validated <= REPLAYED or self._validated % REPLAY_EVERY == 0
+
     def _count(self, new: bool) -> None:
         """``idle`` once a batch of runs found too few new paths (:data:`IDLE_BATCH`)."""
         self._runs += 1
@@ -142,6 +155,30 @@ def settled(tree: DecisionTree, goal: Goal, grid_names: frozenset[str],
     if not _on_grid(goal.node, grid_names, memo):
         return False
     return goal.node.term.variables() <= grid_names
+
+
+def settle_top(tree: DecisionTree, grid_names: frozenset[str], memo: dict[int, bool]) -> bool:
+    """The goals on top of the tree's stack that are resolved or :func:`settled`, popped, the
+    settled marked infeasible (as :meth:`Goal.resolved`, :func:`settled` and
+    :meth:`DecisionTree.infeasible` would, in one loop: after the box pass of a deep program
+    there are tens of thousands); whether it took any."""
+    stack = tree.stack
+    took = False
+    while stack:
+        prefix, outcome = stack[-1]
+        node = tree.node_at(prefix)
+        # (a goal made now: for OTHER, no value is new since, so it is resolved once marked)
+        if node.other is None if outcome is OTHER else outcome not in node.child:
+            if not (node.term.variables() <= grid_names and _on_grid(node, grid_names, memo)):
+                break
+            if outcome is OTHER:
+                node.other = INFEASIBLE
+            else:
+                node.child[outcome] = INFEASIBLE
+            tree.counters.infeasible += 1
+        stack.pop()
+        took = True
+    return took
 
 
 def _on_grid(node: Node, names: frozenset[str], memo: dict[int, bool]) -> bool:

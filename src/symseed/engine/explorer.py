@@ -37,7 +37,7 @@ from symseed.engine import finite_reach, tracer
 from symseed.engine.concolic import ConcolicRunner, Key, Point, fmt_action, fmt_point
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
-from symseed.engine.enumeration import BoxPass, settled
+from symseed.engine.enumeration import BoxPass, settle_top, settled
 from symseed.engine.libimpl import randomlib
 from symseed.engine.literals import SimpleHold, run_literals
 from symseed.engine.raises import Raised
@@ -151,9 +151,11 @@ class Explorer(ConcolicRunner):
         finally:
             randomlib.activate(prev_draws)
 
-    def record(self, run: tracer.Run, point: Point, out: Any, cut: BaseException | None) -> Key:
+    def record(self, run: tracer.Run, point: Point, out: Any, cut: BaseException | None,
+               replay: Callable[[], bool] | None = None) -> Key:
         """Add a run to the tree; a new leaf's witness is validated at once (so that replays
-        stay within the deadline). Returns the run's path."""
+        stay within the deadline; ``replay``: whether to replay it concolically too, asked per
+        new leaf, None: always). Returns the run's path."""
         key = self.tree.follow(run, point)
         if cut is not None:
             if self.tree.cut(key, run, cut) and isinstance(cut, DeadlineReached):
@@ -164,7 +166,7 @@ class Explorer(ConcolicRunner):
                               raised=run.raised)
             self.tree.leaves[key] = leaf
             if self.options.validate:
-                leaf.checked = self.validate_leaf(leaf)
+                leaf.checked = self.validate_leaf(leaf, replay is None or replay())
             if self.on_path is not None:
                 self.on_path()
         return key
@@ -234,7 +236,7 @@ class Explorer(ConcolicRunner):
             point = {**base, **p}
             known = len(self.leaves)
             run, out, cut = self.run(point)
-            box.ran(self.record(run, point, out, cut), len(self.leaves) > known)
+            box.ran(self.record(run, point, out, cut, box.replay_due), len(self.leaves) > known)
         self.search.enumerated = frozenset(grid.names)
         self.enumerated_inputs = grid.size
 
@@ -246,19 +248,7 @@ class Explorer(ConcolicRunner):
         names = self.search.enumerated
         if names is None or self.deadline is not None or self.pause_at is not None:
             return False
-        stack, tree, memo = self.tree.stack, self.tree, self.search.on_grid
-        took = False
-        while stack:
-            goal = tree.goal(stack[-1])
-            if goal.resolved():
-                pass
-            elif settled(tree, goal, names, memo):
-                tree.infeasible(goal)
-            else:
-                break
-            stack.pop()
-            took = True
-        return took
+        return settle_top(self.tree, names, self.search.on_grid)
 
     def _step(self, ref: GoalRef) -> bool:
         """One goal's turn; False when the deadline or the path budget cut it short (it is
@@ -349,18 +339,19 @@ class Explorer(ConcolicRunner):
 
     # ------------------------------------------------------------------ validation
 
-    def validate_leaf(self, leaf: LeafRecord) -> tuple[str, float, Any]:
-        """Replay the witness (again concolically: must take the same path, and raise what it
-        raised; and with plain values: what it returns, or for a raising path what the plain
-        program raises, which sets ``leaf.raised``). Returns (status, delta, returns). When the
-        deadline interrupts a replay, ``returns`` are those of the exploring run (counted in
-        ``unvalidated``)."""
+    def validate_leaf(self, leaf: LeafRecord, concolic: bool = True) -> tuple[str, float, Any]:
+        """Replay the witness (again concolically, unless ``concolic`` is False: must take the
+        same path, and raise what it raised; and with plain values: what it returns, or for a
+        raising path what the plain program raises, which sets ``leaf.raised``). Returns
+        (status, delta, returns). When the deadline interrupts a replay, ``returns`` are those
+        of the exploring run (counted in ``unvalidated``)."""
         self.space.check_inside(leaf.witness)
-        run, _out, cut = self.run(leaf.witness)
+        run, _out, cut = self.run(leaf.witness) if concolic else (None, None, None)
         returns = leaf.returns
         if isinstance(cut, DeadlineReached):
             self.counters.unvalidated += 1
-        elif run.key != leaf.key or cut is not None or _kind(run.raised) != _kind(leaf.raised):
+        elif run is not None and (run.key != leaf.key or cut is not None
+                                  or _kind(run.raised) != _kind(leaf.raised)):
             how = ("took a different path" if run.key != leaf.key or cut is not None else
                    f"{_ended(run.raised)} where the run that found it {_ended(leaf.raised)}")
             raise NondeterminismError(

@@ -29,9 +29,11 @@ from symseed.engine.tree import DecisionTree, Goal
 
 #: the most points of the integer box that are evaluated at once
 MAX_POINTS = MAX_BOX
-#: the most node values kept (MAX_POINTS * 8 bytes each at most) and prefix masks (MAX_POINTS
-#: bytes each); beyond, they are recomputed
+#: the most node values kept (MAX_POINTS * 8 bytes each at most: more where the grid is smaller,
+#: within the same :data:`VALUE_BYTES`) and prefix masks (MAX_POINTS bytes each); beyond, they
+#: are recomputed
 MAX_VALUES = 4096
+VALUE_BYTES = MAX_VALUES * MAX_POINTS * 8
 MAX_MASKS = 8192
 #: the points of the box that satisfy the condition tried before leaving the goal to the next
 #: strategy (a point that satisfies it exactly takes the path: the first one normally does)
@@ -60,6 +62,7 @@ class IntegerGrid:
             axes = [np.arange(int(lo), int(hi) + 1, dtype=np.int64) for lo, hi in ranges]
             self.points = {n: a.ravel() for n, a in zip(self.names, np.meshgrid(*axes, indexing="ij"))}
         self.box_names = space.box.names
+        self._max_values = max(MAX_VALUES, VALUE_BYTES // (8 * max(self.size, 1)))
         #: term id -> its values over the grid, or None where int64 may not hold them exactly
         self._values: dict[int, np.ndarray | None] = {}
         #: term id -> whether a node below it is not integer arithmetic over the grid's inputs
@@ -142,7 +145,7 @@ class IntegerGrid:
     def value(self, t: T.Term) -> np.ndarray | None:
         if t.id in self._values:
             return self._values[t.id]
-        if len(self._values) > MAX_VALUES:
+        if len(self._values) > self._max_values:
             self._values.clear()
         for n in T.postorder([t], stop=self._values):
             if n.id not in self._values:

@@ -40,6 +40,11 @@ _BOOLS = (bool, np.bool_)
 
 def _split(x: Any) -> tuple[Any, T.Term] | None:
     """(concrete, term) of a proxy or a plain number; None for anything else."""
+    tx = type(x)
+    if tx is SymNum or tx is SymBool:  # (the common cases first)
+        return x.c, x.t
+    if tx is int:
+        return x, T.mk_const(x)
     if isinstance(x, (SymNum, SymBool)):
         return x.c, x.t
     if isinstance(x, np.ndarray) and x.ndim == 0:  # np.clip/np.where of plain numbers give these
@@ -221,8 +226,14 @@ def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]) -> Conco
 
 
 def _cmp(op: str, a: Any, b: Any) -> Concolic | bool:
-    if type(b) is float and type(a) is SymNum and _isfinite(b):  # the usual ``x <= 0.5``
-        return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp_float(op, a.t, b))
+    if type(a) is SymNum:
+        tb = type(b)
+        if tb is float and _isfinite(b):  # the usual ``x <= 0.5``
+            return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp_float(op, a.t, b))
+        if tb is int:  # ``i < self.width``
+            return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp(op, a.t, T.mk_const(b)))
+        if tb is SymNum:
+            return SymBool(bool(_CMP_CONC[op](a.c, b.c)), T.mk_cmp(op, a.t, b.t))
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
         if op == "eq":

@@ -128,6 +128,10 @@ class DecisionTree:
         self.fixed_action = fixed_action
         self.counters = counters
         self.nodes: dict[Key, Node] = {}
+        #: id of a key of ``nodes`` -> its node: a goal's prefix is that very tuple, so finding
+        #: its node needs no hash of a long prefix (a key lives as long as the tree, so an id
+        #: found here is that key's)
+        self._by_id: dict[int, Node] = {}
         self.leaves: dict[Key, LeafRecord] = {}
         self.unknown: list[UnknownRecord] = []
         #: goals the latest runs opened, not yet on the stack
@@ -153,7 +157,11 @@ class DecisionTree:
         parent: Node | None = None
         fresh: Node | None = None  # the parent, when this run made it
         at: Point | None = None
-        for term, outcome in run.decisions:
+        for i, (term, outcome) in enumerate(run.decisions):
+            if parent is not None and parent is fresh:  # below a new node, every node is new
+                assert at is not None
+                self._grow(run.decisions, i, path, parent, at)
+                break
             is_pin = isinstance(outcome, tuple)
             if node is None:
                 prefix = tuple(path)
@@ -167,6 +175,7 @@ class DecisionTree:
                     at = dict(point)
                 node = fresh = Node(term, is_pin, point=at, parent=parent)
                 self.nodes[prefix] = node
+                self._by_id[id(prefix)] = node
                 if parent is not None:
                     parent.kids[path[-1]] = node
                 self.pending.append((prefix, OTHER if is_pin else not outcome))
@@ -180,6 +189,24 @@ class DecisionTree:
             path.append(outcome)
             parent, node = node, node.kids.get(outcome)
         return tuple(path)
+
+    def _grow(self, decisions: Sequence[tuple[T.Term, Outcome]], start: int, path: list[Outcome],
+              parent: Node, at: Point) -> None:
+        """:meth:`follow` below the first node the run made: from its ``start``-th decision on,
+        a new node for each (each opens a goal), ``path`` extended."""
+        nodes, by_id, pending = self.nodes, self._by_id, self.pending
+        last = path[-1]
+        for j in range(start, len(decisions)):
+            term, outcome = decisions[j]
+            is_pin = isinstance(outcome, tuple)
+            prefix = tuple(path)
+            node = Node(term, is_pin, {outcome: EXPLORED}, None, at, {}, parent)
+            nodes[prefix] = node
+            by_id[id(prefix)] = node
+            parent.kids[last] = node
+            pending.append((prefix, OTHER if is_pin else not outcome))
+            path.append(outcome)
+            parent, last = node, outcome
 
     def cut(self, key: Key, run: tracer.Run, cut: BaseException) -> bool:
         """A run cut short (``cut``: the signal) on the path ``key``: listed as unknown, once.
@@ -230,8 +257,13 @@ class DecisionTree:
 
     # ------------------------------------------------------------------ goals
 
+    def node_at(self, prefix: Key) -> Node:
+        """The node of ``prefix`` (a goal's: found by its identity first)."""
+        node = self._by_id.get(id(prefix))
+        return self.nodes[prefix] if node is None else node
+
     def goal(self, ref: GoalRef) -> Goal:
-        return Goal(self.nodes[ref[0]], ref[0], ref[1])
+        return Goal(self.node_at(ref[0]), ref[0], ref[1])
 
     def order_pending(self) -> None:
         """The goals opened so far, in the order of the tree (a path's prefixes before it):
