@@ -53,7 +53,8 @@ _CMP_MEMO: dict[tuple[str, int, int], Term] = {}
 _NOT_MEMO: dict[int, Term] = {}
 #: (op, id of a, float) -> mk_cmp_float's result
 _CMP_FLOAT_MEMO: dict[tuple[str, int, float], Term] = {}
-#: (op, id of a, id of b) -> the result of mk_add, mk_sub or mk_mul (folded), as for mk_cmp
+#: (op, id of a, id of b) -> the result of mk_add, mk_sub, mk_mul, mk_idiv or mk_mod (folded), as
+#: for mk_cmp
 _ARITH_MEMO: dict[tuple[str, int, int], Term] = {}
 
 
@@ -233,6 +234,14 @@ def mk_to_real(a: Term) -> Term:
 
 def mk_idiv(a: Term, b: Term) -> Term:
     """Python floor division ``a // b``; integer when both are integers, else real-valued floor."""
+    key = ("idiv", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _mk_idiv(a, b)
+    return t
+
+
+def _mk_idiv(a: Term, b: Term) -> Term:
     a, b = _as_num(a), _as_num(b)
     if a.sort == INT and b.sort == INT:
         return _intern("idiv", (a, b), INT)
@@ -241,6 +250,14 @@ def mk_idiv(a: Term, b: Term) -> Term:
 
 def mk_mod(a: Term, b: Term) -> Term:
     """Python modulo ``a % b`` (result has the sign of ``b``)."""
+    key = ("mod", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _mk_mod(a, b)
+    return t
+
+
+def _mk_mod(a: Term, b: Term) -> Term:
     a, b = _as_num(a), _as_num(b)
     if a.sort == INT and b.sort == INT:
         return _intern("mod", (a, b), INT)

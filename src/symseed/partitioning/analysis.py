@@ -76,15 +76,25 @@ def _older_objects_frozen() -> Iterator[None]:
     (``gc.freeze``, undone after): the analysis allocates much (a deep program's tree has a node
     per decision), and each full collection would walk them again (MiniGrid: a fifth of the
     enumeration mode's time). Nothing is collected that would not be otherwise, only later; left
-    alone when the collector is disabled or something else froze objects already."""
+    alone when the collector is disabled or something else froze objects already. The youngest
+    generation is collected every :data:`_YOUNG_THRESHOLD` allocations meanwhile, not 700: each
+    collection walks every young container, and a run of a deep program makes many (a new path
+    a node, a prefix and two dicts per decision)."""
     if not gc.isenabled() or gc.get_freeze_count():
         yield
         return
+    threshold = gc.get_threshold()
     gc.freeze()
+    gc.set_threshold(max(threshold[0], _YOUNG_THRESHOLD), *threshold[1:])
     try:
         yield
     finally:
+        gc.set_threshold(*threshold)
         gc.unfreeze()
+
+
+#: allocations between two collections of the youngest generation during an analysis
+_YOUNG_THRESHOLD = 10_000
 
 
 class _PathCount:
