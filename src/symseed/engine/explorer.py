@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from symseed.engine import finite_reach, tracer
+from symseed.engine import collector, finite_reach, tracer
 from symseed.engine.concolic import ConcolicRunner, Key, Point, fmt_action, fmt_point
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
@@ -230,13 +230,15 @@ class Explorer(ConcolicRunner):
             return
         box = BoxPass(grid, self.tree)
         base = self.space.initial_point()  # (inputs off the grid: random draws)
-        while (p := box.next_point()) is not None:
-            if self._must_stop() or (box.idle and self.options.mode == "auto"):
-                return
-            point = {**base, **p}
-            known = len(self.leaves)
-            run, out, cut = self.run(point)
-            box.ran(self.record(run, point, out, cut, box.replay_due), len(self.leaves) > known)
+        with collector.in_batches() as batches:
+            while (p := box.next_point()) is not None:
+                if self._must_stop() or (box.idle and self.options.mode == "auto"):
+                    return
+                point = {**base, **p}
+                known = len(self.leaves)
+                run, out, cut = self.run(point)
+                box.ran(self.record(run, point, out, cut, box.replay_due), len(self.leaves) > known)
+                batches.ran()
         self.search.enumerated = frozenset(grid.names)
         self.enumerated_inputs = grid.size
 

@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Iterable, Sequence
+import operator
+from collections.abc import Callable, Iterable, Sequence
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 
@@ -197,11 +199,69 @@ class IntegerGrid:
         return mask
 
     def holds_at(self, key: Key, lits: Sequence[T.Term], point: Point) -> bool:
-        """Whether the literals of the path ``key`` hold at ``point``, evaluated exactly over
-        the grid (False when the grid cannot tell)."""
+        """Whether the literals of the path ``key`` hold at ``point``, evaluated exactly: at the
+        point alone in Python's integers (:func:`int_holds`), else over the grid (False when
+        neither can tell)."""
         i = self.index(point) if self.usable else None
-        mask = None if i is None else self.path_mask(key, lits)
+        if i is None:
+            return False
+        at_point = int_holds(lits, point)
+        if at_point is not None:
+            return at_point
+        mask = self.path_mask(key, lits)
         return mask is not None and bool(mask[i])
+
+
+#: the operations :func:`int_holds` evaluates, on Python's integers and booleans (``//`` and
+#: ``%`` floor, as the terms' own)
+_INT_EVAL: dict[str, Callable[..., Any]] = {
+    "add": operator.add, "sub": operator.sub, "mul": operator.mul, "neg": operator.neg,
+    "idiv": operator.floordiv, "mod": operator.mod, "lt": operator.lt, "le": operator.le,
+    "gt": operator.gt, "ge": operator.ge, "eq": operator.eq, "ne": operator.ne,
+    "not": operator.not_, "and": lambda a, b: a and b, "or": lambda a, b: a or b,
+    "ite": lambda c, a, b: a if c else b}
+
+
+class _CannotTell(Exception):
+    pass
+
+
+def int_holds(lits: Iterable[T.Term], point: Point) -> bool | None:
+    """Whether every literal holds at ``point``, evaluated exactly in Python's integers and
+    booleans; None when a node is not an operation of :data:`_INT_EVAL` on integers or
+    booleans, a variable has no integer value at the point, a divisor is 0, or a term is
+    deeper than the stack allows."""
+    values: dict[int, Any] = {}
+
+    def ev(t: T.Term) -> Any:
+        got = values.get(t.id, values)
+        if got is not values:
+            return got
+        op = t.op
+        if op == "var":
+            x = point.get(t.args[0])
+            if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
+                raise _CannotTell
+            v: Any = int(x)
+        elif op == "const":
+            v = t.args[0]
+            if not isinstance(v, int):  # (a bool is an int)
+                raise _CannotTell
+        else:
+            f = _INT_EVAL.get(op)
+            if f is None:
+                raise _CannotTell
+            args = [ev(a) for a in t.args]
+            if (op == "idiv" or op == "mod") and args[1] == 0:
+                raise _CannotTell
+            v = f(*args)
+        values[t.id] = v
+        return v
+
+    try:
+        return all(ev(lit) for lit in lits)
+    except (_CannotTell, RecursionError):
+        return None
 
 
 def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:

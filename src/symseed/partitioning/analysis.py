@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import contextlib
-import gc
 import itertools
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
+from symseed.engine.collector import older_objects_frozen
 from symseed.engine.deadline import Interrupter
 from symseed.engine.enumeration import enumerates
 from symseed.engine.explorer import Counters, Explorer
@@ -40,7 +39,7 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
                         count.found, count.within_budget, interrupter, enumerate_box)
 
     try:
-        with patched(module_globals), _older_objects_frozen():
+        with patched(module_globals), older_objects_frozen():
             explorers: list[Explorer] = []
             assignments = [{v.name: val for v, val in zip(enumerated, combo)} for combo in combos]
             truncated = _explore(explorers, assignments, explorer, solver, deadline, count)
@@ -67,34 +66,6 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     return Partitioning(label, svars, avars, tuple(partitions), tuple(unknown),
                         counters.infeasible, truncated, stats, call, tuple(module_globals), options,
                         _draws(explorers))
-
-
-@contextlib.contextmanager
-def _older_objects_frozen() -> Iterator[None]:
-    """The objects that exist before the analysis (the program's modules, its environment's
-    classes and tables) left out of the garbage collector's full collections while it runs
-    (``gc.freeze``, undone after): the analysis allocates much (a deep program's tree has a node
-    per decision), and each full collection would walk them again (MiniGrid: a fifth of the
-    enumeration mode's time). Nothing is collected that would not be otherwise, only later; left
-    alone when the collector is disabled or something else froze objects already. The youngest
-    generation is collected every :data:`_YOUNG_THRESHOLD` allocations meanwhile, not 700: each
-    collection walks every young container, and a run of a deep program makes many (a new path
-    a node, a prefix and two dicts per decision)."""
-    if not gc.isenabled() or gc.get_freeze_count():
-        yield
-        return
-    threshold = gc.get_threshold()
-    gc.freeze()
-    gc.set_threshold(max(threshold[0], _YOUNG_THRESHOLD), *threshold[1:])
-    try:
-        yield
-    finally:
-        gc.set_threshold(*threshold)
-        gc.unfreeze()
-
-
-#: allocations between two collections of the youngest generation during an analysis
-_YOUNG_THRESHOLD = 10_000
 
 
 class _PathCount:
