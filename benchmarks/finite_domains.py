@@ -11,7 +11,9 @@ engine per input inside one patched context, no tree and no replay (the floor of
 runs every input concolically); then ``symseed`` in each mode (median of ``-n`` runs after a
 warm-up): ``symbolic`` (branch after branch), ``enumerate`` (every input run or placed,
 witnesses replayed as always) and ``enumerate`` with ``validate=False`` (no replays: what the
-pass itself costs). Ratios are against plain in the same run. Every result must be complete,
+pass itself costs). Ratios are against plain in the same run; net ratios leave out what an
+analysis of a one-branch function costs (the start of any analysis: the issue's target does not
+count it). Every result must be complete,
 the two validated modes must give the same partitions (action and condition), and on the grid
 every input is classified into a partition with the step's own returns.
 
@@ -185,7 +187,21 @@ def concolic_pass(case: Case) -> None:
             runners[k].run(dict(i))
 
 
-def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
+def one_branch(x: Any) -> int:
+    return 1 if x > 0 else 0
+
+
+def start_cost() -> float:
+    """What an analysis costs before it reaches the step (not counted in the net ratios): the
+    median of 5 analyses of a one-branch function over three integers, after a warm-up."""
+    def analyse() -> Any:
+        return symseed.partition(one_branch, state={"x": range(-1, 2)})
+
+    analyse()
+    return statistics.median(benchlib.timed(analyse)[0] for _ in range(5))
+
+
+def bench_case(key: str, runs: int, cont: Any, start_s: float) -> dict[str, Any]:
     case = CASES[key]()
     with cont.section(f"plain {key}"):
         case.plain()
@@ -194,7 +210,7 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
         concolic_pass(case)
         conc = [benchlib.timed(lambda: concolic_pass(case))[0] for _ in range(3)]
     plain_s = statistics.median(plain)
-    row: dict[str, Any] = {"case": case.name, "key": key, "inputs": len(case.inputs),
+    row: dict[str, Any] = {"case": case.name, "key": key, "inputs": len(case.inputs), "start_s": start_s,
                            "plain": benchlib.summary(plain), "concolic_pass": benchlib.summary(conc),
                            "concolic_ratio": statistics.median(conc) / plain_s, "modes": {}}
     conditions = {}
@@ -212,6 +228,7 @@ def bench_case(key: str, runs: int, cont: Any) -> dict[str, Any]:
         conditions[label] = {(tuple(sorted(p.action.items())), p.condition) for p in r.partitions}
         row["modes"][label] = {
             "seconds": benchlib.summary(times), "ratio": sym_s / plain_s,
+            "net_ratio": max(sym_s - start_s, 0.0) / plain_s,
             "counts": benchlib.result_counts(r), "ms_per_path": 1000 * sym_s / paths,
             "runs_per_path": r.stats.runs / paths, "solver_calls": r.stats.solver_calls,
             "mode": r.stats.mode, "enumerated_inputs": r.stats.enumerated_inputs,
@@ -257,12 +274,13 @@ def _ok(row: dict[str, Any], m: dict[str, Any]) -> bool:
 
 
 def markdown(res: dict[str, Any]) -> str:
+    start = benchlib.fmt_s(res["rows"][0]["start_s"]) if res["rows"] else "—"
     out = [f"## Finite domains vs plain enumeration, both modes ({res['label']})", "",
            f"{res['git'].get('describe') or 'symseed from ' + res['git']['symseed_imported_from']}; "
            f"{res['machine']['cpu']}, {res['machine']['cores']} cores; {res['date']}", "",
-           "| case | inputs | plain | concolic pass | mode | symseed | ratio | paths | ms / path | "
-           "runs / path | solver calls | complete |",
-           "|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---|"]
+           "| case | inputs | plain | concolic pass | mode | symseed | ratio | net ratio | paths | "
+           "ms / path | runs / path | solver calls | complete |",
+           "|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|"]
     for row in res["rows"]:
         first = True
         for label, m in row["modes"].items():
@@ -272,14 +290,17 @@ def markdown(res: dict[str, Any]) -> str:
             first = False
             ok = "yes" if _ok(row, m) else "NO"
             out.append(f"{head} {label} | {benchlib.fmt_range(m['seconds'])} | "
-                       f"{benchlib.fmt_ratio(m['ratio'])} | {m['counts']['partitions']:,} | "
+                       f"{benchlib.fmt_ratio(m['ratio'])} | {benchlib.fmt_ratio(m['net_ratio'])} | "
+                       f"{m['counts']['partitions']:,} | "
                        f"{m['ms_per_path']:.2f} | {m['runs_per_path']:.2f} | {m['solver_calls']} | {ok} |")
     out += ["", "plain: the step on every (state, action) input, the cheapest way (toy text: one "
             "unwrapped environment, `s` set and `step(a)` called; MiniGrid: `agent_pos`, "
             "`agent_dir` and `step_count` set, `step(a)`; the grid: `GridWorld.step`); "
             "concolic pass: one concolic run of the engine per input, nothing else (its ratio to "
             "plain in brackets: the floor of a mode that runs every input concolically); ratio: "
-            "symseed / plain; runs: concolic runs (replays included; plain replays are not "
+            "symseed / plain; net ratio: the same less what an analysis of a one-branch function "
+            f"over three integers takes ({start}: the start of an analysis, which the issue's "
+            "target does not count); runs: concolic runs (replays included; plain replays are not "
             "counted); complete: no truncation, nothing unknown, the symbolic and enumerate modes "
             "give the same partitions (action and condition), and on the grid every input is "
             "classified into a partition with the step's own returns."]
@@ -305,11 +326,13 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     cont = benchlib.Contention()
     rows = []
+    with cont.section("start"):
+        start_s = start_cost()
     for key in args.cases.split(","):
         if key in NEEDS and importlib.util.find_spec(NEEDS[key]) is None:
             benchlib.log(f"{key}: skipped ({NEEDS[key]} is not installed: pip install -e '.[bench]')")
             continue
-        rows.append(bench_case(key, args.n, cont))
+        rows.append(bench_case(key, args.n, cont, start_s))
         modes = rows[-1]["modes"]
         benchlib.log(f"{key}: " + ", ".join(f"{k} {m['ratio']:.1f}x" for k, m in modes.items()))
     print(benchlib.write_results(args.out, args.label, rows, cont, markdown))

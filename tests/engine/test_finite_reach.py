@@ -7,13 +7,15 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 import symseed
 from symseed.core import terms as T
-from symseed.engine.finite_reach import MAX_POINTS, IntegerGrid
+from symseed.engine.finite_reach import MAX_POINTS, IntegerGrid, int_holds
 from symseed.engine.space import InputSpace
 from symseed.engine.spec import Var
+from symseed.errors import NondeterminismError
 from symseed.solvers.evaluate import _values
 
 X, Y = T.mk_var("fx", T.INT), T.mk_var("fy", T.INT)
@@ -104,6 +106,35 @@ def test_the_grid_s_mask_is_python_s_truth_at_every_point(lits):
         assert bool(mask[i]) == all(bool(val[l.id]) for l in lits), (i, a, b, [T.to_infix(l) for l in lits])
 
 
+@settings(max_examples=100, deadline=None)
+@given(int_literals())
+def test_the_exact_check_at_one_point_is_python_s_truth_where_it_decides(lits):
+    """int_holds (a witness's exact check) decides integer literals as Python's own integers do
+    at the point, and leaves powers, real constants and divisions by zero undecided."""
+    has_pow_or_real = any(n.op == "pow" or (n.op == "const" and not isinstance(n.value, int))
+                          for n in T.postorder(lits))
+    for a, b in itertools.product(range(-3, 5), range(1, 7)):
+        got = int_holds(lits, {"fx": a, "fy": b})
+        try:
+            val = _values(lits, {"fx": a, "fy": b}, is_np=False)
+        except ZeroDivisionError:
+            assert got is None or got is False  # (False: an earlier literal already fails)
+            continue
+        truth = all(bool(val[l.id]) for l in lits)
+        if has_pow_or_real:
+            assert got is None or got is False
+        else:
+            assert got == truth, (a, b, [T.to_infix(l) for l in lits])
+
+
+def test_the_exact_check_at_one_point_leaves_what_it_cannot_read():
+    assert int_holds([lit("lt", X, 2)], {"fx": 1}) is True
+    assert int_holds([lit("lt", X, 2)], {"fx": 1.0}) is None  # not an integer value
+    assert int_holds([lit("lt", X, 2)], {}) is None
+    assert int_holds([lit("eq", T.mk_idiv(X, Y), 1)], {"fx": 3, "fy": 0}) is None
+    assert int_holds([lit("lt", T.mk_to_real(X), 2.5)], {"fx": 1}) is None
+
+
 def _flat_grid_step(x, y, a):
     """A 4x4 room read through a flat list, MiniGrid's way: bound checks, an index pinned."""
     cells = [1, 1, 1, 1, 1, 0, 0, 1, 1, 0, 2, 1, 1, 1, 1, 1]  # 1 wall, 2 goal
@@ -142,3 +173,34 @@ def test_the_same_program_with_a_real_input_still_uses_the_solvers_and_is_comple
         for s in rng.uniform(0.0, 1.0, 20):
             got = classify({"x": x, "y": y, "s": float(s)})
             assert got is not None and got.returns == step(x, y, float(s))
+
+
+def _squares(x):
+    return [i * i for i in range(40)][x]  # the index pinned: a path per input
+
+
+def test_the_box_pass_replays_concolically_the_first_witness_and_one_in_16():
+    """The run that finds a path in the box pass ran at its witness: the witness is replayed on
+    plain values (the returns are the step's own) and concolically only for the pass's new
+    paths 1, 16 and 32 (and the first run's, before the pass, as always)."""
+    on = symseed.partition(_squares, state={"x": range(0, 40)}, mode="enumerate")
+    off = symseed.partition(_squares, state={"x": range(0, 40)}, mode="enumerate", validate=False)
+    assert on.complete and len(on.partitions) == 40 and on.stats.mode == "enumerated"
+    assert on.stats.runs - off.stats.runs == 4
+    assert sorted((p.witness["x"], p.returns) for p in on.partitions) == [(x, x * x) for x in range(40)]
+
+
+_CALLS = [0]
+
+
+def _flip_flop(x):
+    _CALLS[0] += 1  # a step with a memory of its own: its path depends on the call
+    if _CALLS[0] % 2:
+        return 1 if x > 1 else 0
+    return 2 if x > 2 else 0
+
+
+def test_a_non_deterministic_step_is_still_refused_in_the_enumeration_mode():
+    _CALLS[0] = 0
+    with pytest.raises(NondeterminismError, match="not deterministic"):
+        symseed.partition(_flip_flop, state={"x": range(0, 4)}, mode="enumerate")

@@ -11,7 +11,10 @@ whose path condition names the grid's inputs alone is infeasible (:func:`settled
 taking it would have a grid point whose own run, with the draws it made, takes it too, since no
 decision on the way depends on a draw. Branches on random draws go on to the strategies. In
 mode "auto" the pass ends early when its runs stop finding new paths (:data:`IDLE_BATCH`): the
-strategies then reach what is left, as in the symbolic mode.
+strategies then reach what is left, as in the symbolic mode. A run of the pass that finds a path
+ran at that path's witness: the witness is replayed with plain values (the step's own returns)
+and, for a check of determinism, concolically for a sample of the paths (:data:`REPLAYED`,
+:data:`REPLAY_EVERY`); the settled goals are taken in one loop (:func:`settle_top`).
 """
 
 from __future__ import annotations

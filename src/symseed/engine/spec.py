@@ -89,7 +89,10 @@ class Options:
     seed: seeds numeric search, so that the same inputs give the same partitions.
     numeric_rounds: sampling rounds of numeric search per unresolved path condition.
     cvc5_rlimit / cvc5_timeout: resource and hard time limits of cvc5 infeasibility proofs.
-    validate: replay every witness twice (non-determinism) and once with plain values.
+    validate: replay every witness concolically (non-determinism: the same path again) and
+        once with plain values (the step's own returns). In the box pass of the enumeration
+        mode, where the run that finds a path is the run at its witness, the concolic replay is
+        made for the first path and one in 16 (:data:`symseed.engine.enumeration.REPLAY_EVERY`).
     sample_first: concrete runs from states drawn uniformly over the bounds (seeded by
         ``seed``: deterministic) that map the paths of positive measure, so that the solver
         handles only the branches no sample took (each still proved infeasible or reached);
