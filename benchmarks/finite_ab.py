@@ -9,8 +9,9 @@ Each round analyses every case once per tree, each in a fresh process with that 
 first on the path, the two in alternating order (a load that drifts weighs on both alike): a
 warm-up, then the fastest of ``-n`` runs, in wall-clock time and in the process's CPU time (the
 steadier of the two when other processes share the cores). Prints and writes the medians over
-the rounds and the ratios new / base; the partition and run counts of both trees must be the
-same (exit 1 otherwise). The JSON keeps how many cores other processes kept busy during each
+the rounds and the ratios new / base; the partition counts (and completeness) of both trees
+must be the same (exit 1 otherwise); their concolic runs are listed side by side (a change may
+make fewer). The JSON keeps how many cores other processes kept busy during each
 measurement (``benchlib.py``'s ``Contention``), and the Markdown flags a perturbed run.
 """
 
@@ -96,20 +97,22 @@ def main(argv: list[str] | None = None) -> int:
         for mode in modes:
             b = [r[mode] for r in got[case]["base"]]
             a = [r[mode] for r in got[case]["new"]]
-            counts = {(x["paths"], x["runs"], x["complete"]) for x in a + b}
+            counts = {(x["paths"], x["complete"]) for x in a + b}
             same &= len(counts) == 1
             med = {f"{t}_{k}": statistics.median(x[k] for x in xs)
                    for t, xs in (("base", b), ("new", a)) for k in ("wall", "cpu")}
-            rows.append({"case": case, "mode": mode, **med, "counts": sorted(counts)})
+            runs = {t: sorted({x["runs"] for x in xs}) for t, xs in (("base", b), ("new", a))}
+            rows.append({"case": case, "mode": mode, **med, "counts": sorted(counts), "runs": runs})
     lines = [f"## Finite domains, base vs new, same run ({args.label or args.new})", "",
              f"{args.rounds} rounds, alternating; per process the fastest of {args.n} runs after a "
              "warm-up; medians over the rounds; new / base", "",
-             "| case | mode | paths | runs | wall base | wall new | new / base | CPU base | CPU new | new / base |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| case | mode | paths | runs base | runs new | wall base | wall new | new / base | CPU base | CPU new | new / base |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        (paths, runs, _complete), *rest = r["counts"]
+        (paths, _complete), *rest = r["counts"]
         flag = "" if not rest else " (counts differ!)"
-        lines.append(f"| {r['case']} | {r['mode']} | {paths:,} | {runs:,}{flag} | {r['base_wall']:.3f} s | "
+        runs = " | ".join("/".join(f"{n:,}" for n in r["runs"][t]) for t in ("base", "new"))
+        lines.append(f"| {r['case']} | {r['mode']} | {paths:,}{flag} | {runs} | {r['base_wall']:.3f} s | "
                      f"{r['new_wall']:.3f} s | {r['new_wall'] / r['base_wall']:.2f} | "
                      f"{r['base_cpu']:.3f} s | {r['new_cpu']:.3f} s | {r['new_cpu'] / r['base_cpu']:.2f} |")
     contention = {"sections": cont.sections, "flagged": cont.flagged()}
