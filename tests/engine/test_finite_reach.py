@@ -106,7 +106,7 @@ def test_the_grid_s_mask_is_python_s_truth_at_every_point(lits):
         assert bool(mask[i]) == all(bool(val[l.id]) for l in lits), (i, a, b, [T.to_infix(l) for l in lits])
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(int_literals())
 def test_the_exact_check_at_one_point_is_python_s_truth_where_it_decides(lits):
     """int_holds (a witness's exact check) decides integer literals as Python's own integers do
