@@ -53,6 +53,9 @@ _CMP_MEMO: dict[tuple[str, int, int], Term] = {}
 _NOT_MEMO: dict[int, Term] = {}
 #: (op, id of a, float) -> mk_cmp_float's result
 _CMP_FLOAT_MEMO: dict[tuple[str, int, float], Term] = {}
+#: (op, id of a, id of b) -> the result of mk_add, mk_sub, mk_mul, mk_idiv or mk_mod (folded), as
+#: for mk_cmp
+_ARITH_MEMO: dict[tuple[str, int, int], Term] = {}
 
 
 def reset_table() -> None:
@@ -63,6 +66,7 @@ def reset_table() -> None:
     _CMP_MEMO.clear()
     _NOT_MEMO.clear()
     _CMP_FLOAT_MEMO.clear()
+    _ARITH_MEMO.clear()
 
 
 def node(i: int) -> Term:
@@ -158,15 +162,27 @@ def _arith(op: str, a: Term, b: Term, unit: int, unit_on_left: bool) -> Term:
 
 
 def mk_add(a: Term, b: Term) -> Term:
-    return _arith("add", a, b, 0, unit_on_left=True)
+    key = ("add", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _arith("add", a, b, 0, unit_on_left=True)
+    return t
 
 
 def mk_sub(a: Term, b: Term) -> Term:
-    return _arith("sub", a, b, 0, unit_on_left=False)
+    key = ("sub", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _arith("sub", a, b, 0, unit_on_left=False)
+    return t
 
 
 def mk_mul(a: Term, b: Term) -> Term:
-    return _arith("mul", a, b, 1, unit_on_left=True)
+    key = ("mul", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _arith("mul", a, b, 1, unit_on_left=True)
+    return t
 
 
 def mk_div(a: Term, b: Term) -> Term:
@@ -218,6 +234,14 @@ def mk_to_real(a: Term) -> Term:
 
 def mk_idiv(a: Term, b: Term) -> Term:
     """Python floor division ``a // b``; integer when both are integers, else real-valued floor."""
+    key = ("idiv", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _mk_idiv(a, b)
+    return t
+
+
+def _mk_idiv(a: Term, b: Term) -> Term:
     a, b = _as_num(a), _as_num(b)
     if a.sort == INT and b.sort == INT:
         return _intern("idiv", (a, b), INT)
@@ -226,6 +250,14 @@ def mk_idiv(a: Term, b: Term) -> Term:
 
 def mk_mod(a: Term, b: Term) -> Term:
     """Python modulo ``a % b`` (result has the sign of ``b``)."""
+    key = ("mod", a.id, b.id)
+    t = _ARITH_MEMO.get(key)
+    if t is None:
+        t = _ARITH_MEMO[key] = _mk_mod(a, b)
+    return t
+
+
+def _mk_mod(a: Term, b: Term) -> Term:
     a, b = _as_num(a), _as_num(b)
     if a.sort == INT and b.sort == INT:
         return _intern("mod", (a, b), INT)
