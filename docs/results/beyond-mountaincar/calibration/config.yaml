@@ -1,0 +1,27 @@
+env_id: MountainCar-v0
+algo: q-learning
+p_seed: 0.0
+base: standard
+impl: numpy
+budget_steps: null
+episodes: 3000
+seed: 0
+eval_every: 100
+eval_unit: episodes
+eval_episodes: 10
+hyperparams:
+  alpha: 0.1
+  gamma: 0.99
+  epsilon_start: 1.0
+  epsilon_min: 0.05
+  epsilon_decay: 0.999
+  batch: 64
+  q_init: 0.0
+  grid: 20
+env_kwargs: {}
+k: 20
+method: noise
+noise: null
+seeds_seed: 0
+partition_options: {}
+seeds_file: null
