@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import gzip
 import json
 from pathlib import Path
@@ -75,3 +76,57 @@ def test_a_tabular_run_uses_the_strategy_and_is_reproducible(strategy):
     if "learning-progress" in strategy:
         assert a.summary["strategy_observed"] == 256  # every episode's outcome was observed
     assert a.train == b.train and a.eval == b.eval
+
+
+
+MOUNTAIN_CAR_K5 = "docs/results/beyond-mountaincar/mountaincar_k5_seeds.json"
+#: the two non-terminal k = 1 states of docs/results/beyond-mountaincar/mountaincar_k5_seeds.json
+MOUNTAIN_CAR_GOALS = [((0.491267843050491, 0.03219571880492423), 2),
+                      ((0.4768494175913736, 0.039323150611384215), 12)]
+
+
+@pytest.mark.parametrize("strategy, walks", [
+    ("reverse-curriculum", "GymDynamics"), ("reverse-curriculum+bandit", "GymDynamics"),
+    ("fresh", None)])
+def test_the_reverse_curriculum_walks_an_env_without_batched_dynamics(strategy, walks):
+    """MountainCar-v0 has no batched dynamics: a Q-learning run's reverse curriculum was
+    refused ("needs a tabular learner's task"), and with +bandit on every env. Its walks now
+    step a Gymnasium copy, state by state; the toy-text ids keep their batched step."""
+    import gymnasium as gym
+
+    from symseed.agents.run import walk_dynamics
+
+    c = default_config("MountainCar-v0", "q-learning", p_seed=0.5, strategy=strategy,
+                       seeds_file=MOUNTAIN_CAR_K5)
+    dyn = walk_dynamics(c, lambda: gym.make("MountainCar-v0"))
+    assert (type(dyn).__name__ if dyn is not None else None) == walks
+    assert walk_dynamics(dataclasses.replace(c, p_seed=0.0), lambda: gym.make("Taxi-v4")) is None
+    taxi = dataclasses.replace(c, env_id="Taxi-v4")
+    assert walk_dynamics(taxi, lambda: gym.make("Taxi-v4")).__class__.__name__ != "GymDynamics"
+
+
+def test_mountain_car_walks_from_the_goal_only_reach_it_and_from_the_valley_they_spread():
+    """The black-box baseline on MountainCar-v0 trains on its two given states: from each
+    (0.48-0.49, velocity 0.03-0.04) every action reaches the flag next step. From the valley
+    the same walks give new starts."""
+    import gymnasium as gym
+    import numpy as np
+
+    from symseed.agents.run import walk_dynamics
+    from symseed.envs import terminal_test
+    from symseed.seeding.strategies import ReverseCurriculum, parse_strategy
+
+    c = default_config("MountainCar-v0", "q-learning", p_seed=0.5,
+                       strategy="reverse-curriculum", seeds_file=MOUNTAIN_CAR_K5)
+    dyn = walk_dynamics(c, lambda: gym.make("MountainCar-v0"))
+    assert dyn is not None
+    opts = parse_strategy("reverse-curriculum", {"period": 5, "new_starts": 10,
+                                                 "walk_steps": 5}).options
+    rng = np.random.default_rng(0)
+    for goals, generations in ((MOUNTAIN_CAR_GOALS, 0), ([((-0.5, 0.0), 0)], 2)):
+        rc = ReverseCurriculum(goals, dyn, opts, terminal_test("MountainCar-v0"),
+                               [False, False])
+        for _ in range(10):
+            rc.observe(rc.draw(rng)[2], False, rng)
+        assert rc.generations == generations
+        assert len(rc.states) == (2 if generations == 0 else 1 + 20)

@@ -243,6 +243,23 @@ def require_rl_extra(algo: str) -> None:
         ) from None
 
 
+def walk_dynamics(config: RunConfig, make_env: Callable[[], gym.Env]) -> VecDynamics | None:
+    """The step the reverse curriculum (alone or ``+bandit``) walks, a copy of its own (its only
+    user): the environment's batched dynamics, else one Gymnasium instance stepped state by
+    state (MountainCar-v0), as the tabular learners fall back to. None for another strategy, or
+    a learner that is not tabular (the strategy is refused there)."""
+    from symseed.agents.dynamics import GymDynamics, vec_dynamics
+    from symseed.envs import get_state, set_state
+    from symseed.seeding.strategies import REVERSE_CURRICULUM, parse_strategy
+
+    if (config.algo not in ("q-learning", "cat-rl") or config.p_seed == 0
+            or parse_strategy(config.strategy, config.strategy_options).states
+            != REVERSE_CURRICULUM):
+        return None
+    batched = vec_dynamics(config.env_id, dict(config.env_kwargs))
+    return batched if batched is not None else GymDynamics(make_env, 1, get_state, set_state)
+
+
 def make_task(config: RunConfig, seeds: SeedSet | None) -> Task:
     """The task of a run: its environment, starts (seeded) and batched dynamics."""
     from symseed.agents.dynamics import vec_dynamics
@@ -277,10 +294,7 @@ def make_task(config: RunConfig, seeds: SeedSet | None) -> Task:
         starts=SeedStarts(env_id, seeds, config.p_seed, config.base,
                           DefaultStarts(make_env, get_state) if config.base == "standard"
                           else None, config.strategy, dict(config.strategy_options),
-                          # the reverse curriculum walks a copy of its own (the only user)
-                          vec_dynamics(env_id, env_kwargs)
-                          if dynamics is not None and config.strategy == "reverse-curriculum"
-                          else None),
+                          walk_dynamics(config, make_env)),
         visit_grid=visit_grid(env_id, spec),
         dynamics=dynamics,
         env_kwargs=env_kwargs,
