@@ -1,9 +1,13 @@
-"""The numbers of notes.md that the report does not print: the paper10 protocol's final success,
-areas under the success curve (all evaluation points, and the first 1,000 episodes), CliffWalking's
-early rewards, Bonferroni-widened differences, run costs. Same statistics as the report
+"""The numbers of notes.md that the report does not print, for every environment of a results
+table: final success and reward from the standard start (intervals widened for the strategies
+compared, Bonferroni), the paper10 protocol's final success, areas under the success and reward
+curves (all evaluation points, and the early ones), run costs. Same statistics as the report
 (symseed.experiments.stats: 95% percentile bootstrap over runs, stratified for differences).
 
-    PYTHONPATH=src python docs/results/beyond-toytext/extra_stats.py [RESULTS.parquet]
+    PYTHONPATH=src python docs/results/beyond-toytext/extra_stats.py [RESULTS.parquet] [EARLY]
+
+EARLY (default 1000): the last episode of the early window of the areas. Also used for
+docs/results/beyond-mountaincar (its results.parquet, EARLY 600).
 """
 
 from __future__ import annotations
@@ -16,9 +20,11 @@ import pyarrow.parquet as pq
 from symseed.experiments.stats import diff_ci, mean_ci
 
 path = sys.argv[1] if len(sys.argv) > 1 else Path(__file__).with_name("results.parquet")
+early = int(sys.argv[2]) if len(sys.argv) > 2 else 1000
 t = pq.read_table(path).to_pandas()
 evals = t[t.source == "eval"]
-ORDER = ["standard0", "uniform0", "symseed", "fresh", "learning-progress", "k-step"]
+ORDER = ["standard0", "uniform0", "symseed", "fresh", "learning-progress", "k-step",
+         "reverse-curriculum"]
 
 
 def groups(env, metric, protocol, how, upto=None):
@@ -39,37 +45,54 @@ def groups(env, metric, protocol, how, upto=None):
 
 def show(title, d, digits=2, level=0.95):
     print(f"\n{title}\n")
-    print("| strategy | mean | Δ vs uniform 0% | Δ vs standard 0% |\n|---|---|---|---|")
+    print("| strategy | runs | mean | Δ vs uniform 0% | Δ vs standard 0% |\n|---|---:|---|---|---|")
     for k in ORDER:
+        if k not in d:
+            continue
         v = d[k]
-        print(f"| {k} | {mean_ci(v).fmt(digits)} | {diff_ci(v, d['uniform0'], level=level).fmt(digits)}"
+        print(f"| {k} | {len(v)} | {mean_ci(v).fmt(digits)} "
+              f"| {diff_ci(v, d['uniform0'], level=level).fmt(digits)}"
               f" | {diff_ci(v, d['standard0'], level=level).fmt(digits)} |")
 
 
-lake, cliff = "FrozenLake8x8-v1", "CliffWalking-v1"
-show(f"{lake}: final success, standard protocol, intervals widened for 4 strategies "
-     "(Bonferroni, level 0.9875)", groups(lake, "success_rate", "standard", "final"),
-     level=1 - 0.05 / 4)
-show(f"{lake}: final success, paper10 protocol", groups(lake, "success_rate", "paper10", "final"))
-show(f"{lake}: area under the success curve, standard protocol, episodes 100-5000",
-     groups(lake, "success_rate", "standard", "area"))
-show(f"{lake}: area under the success curve, standard protocol, episodes 100-1000",
-     groups(lake, "success_rate", "standard", "area", 1000))
-show(f"{lake}: area under the success curve, paper10 protocol, episodes 100-5000",
-     groups(lake, "success_rate", "paper10", "area"))
-show(f"{cliff}: mean evaluation reward, standard protocol, episodes 100-300",
-     groups(cliff, "mean_reward", "standard", "area", 300), digits=1)
-show(f"{cliff}: mean evaluation reward, standard protocol, episodes 100-5000",
-     groups(cliff, "mean_reward", "standard", "area"), digits=1)
+envs = list(dict.fromkeys(evals.env_id.astype(str)))
+for env in envs:
+    final = groups(env, "success_rate", "standard", "final")
+    m = sum(k in final for k in ORDER[2:])
+    last = int(evals[evals.env_id == env].episode.max())
+    show(f"{env}: final success, standard protocol, intervals widened for {m} strategies "
+         f"(Bonferroni, level {1 - 0.05 / m:.4f})", final, level=1 - 0.05 / m)
+    show(f"{env}: final mean reward, standard protocol, intervals widened for {m} strategies",
+         groups(env, "mean_reward", "standard", "final"), digits=1, level=1 - 0.05 / m)
+    show(f"{env}: final success, paper10 protocol",
+         groups(env, "success_rate", "paper10", "final"))
+    show(f"{env}: final mean reward, paper10 protocol",
+         groups(env, "mean_reward", "paper10", "final"), digits=1)
+    show(f"{env}: area under the success curve, standard protocol, episodes 100-{last}",
+         groups(env, "success_rate", "standard", "area"))
+    show(f"{env}: area under the success curve, standard protocol, episodes 100-{early}",
+         groups(env, "success_rate", "standard", "area", early))
+    show(f"{env}: mean evaluation reward, standard protocol, episodes 100-{early}",
+         groups(env, "mean_reward", "standard", "area", early), digits=1)
+    show(f"{env}: area under the success curve, paper10 protocol, episodes 100-{last}",
+         groups(env, "success_rate", "paper10", "area"))
 
 summary = t[t.source == "summary"]
-print("\nRun costs (wall seconds of one run, env steps)\n")
-print("| env | cell | wall s, mean | env steps, mean | training success |\n|---|---|---:|---:|---:|")
-for env in (lake, cliff):
+print("\nRun costs (wall seconds of one run, env steps) and what the strategies did\n")
+print("| env | cell | wall s, mean | env steps, mean | training success | depth reached "
+      "(k-step) | generations (reverse-curriculum) |\n|---|---|---:|---:|---:|---|---|")
+for env in envs:
     s = summary[summary.env_id == env]
     for (base, strategy, p), h in s.groupby(["base", "strategy", "p_seed"], observed=True):
         if h.empty:
             continue
         m = h.groupby("metric", observed=True).value.mean()
+        by = h.groupby("metric", observed=True).value
+        depth = (f"{by.get_group('strategy_depth').min():.0f}-"
+                 f"{by.get_group('strategy_depth').max():.0f} of "
+                 f"{m['strategy_max_depth']:.0f}" if "strategy_depth" in m else "")
+        gens = (f"{by.get_group('strategy_generations').min():.0f}-"
+                f"{by.get_group('strategy_generations').max():.0f}"
+                if "strategy_generations" in m else "")
         print(f"| {env} | {strategy if p > 0 else base + ' 0%'} | {m['wall_seconds']:.2f} | "
-              f"{m['env_steps']:,.0f} | {m['train_success_rate']:.5f} |")
+              f"{m['env_steps']:,.0f} | {m['train_success_rate']:.5f} | {depth} | {gens} |")
