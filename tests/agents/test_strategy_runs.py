@@ -79,7 +79,8 @@ def test_a_tabular_run_uses_the_strategy_and_is_reproducible(strategy):
 
 
 
-MOUNTAIN_CAR_K5 = "docs/results/beyond-mountaincar/mountaincar_k5_seeds.json"
+MOUNTAIN_CAR_K5 = str(Path(__file__).parents[2]
+                      / "docs/results/beyond-mountaincar/mountaincar_k5_seeds.json")
 #: the two non-terminal k = 1 states of docs/results/beyond-mountaincar/mountaincar_k5_seeds.json
 MOUNTAIN_CAR_GOALS = [((0.491267843050491, 0.03219571880492423), 2),
                       ((0.4768494175913736, 0.039323150611384215), 12)]
