@@ -226,11 +226,13 @@ def decode_text(data: bytes) -> str:
 def parse_json(data: str | bytes, parse_constant: Callable[[str], object] | None = None
                ) -> Any:
     """``json.loads(data)`` with every way a damaged or hostile text can fail a
-    :class:`DocumentError` (a ValueError) in one line: not UTF-8, not JSON, nested too deeply
-    for the parser (a RecursionError otherwise). ``parse_constant`` as for ``json.loads``."""
+    :class:`DocumentError` (a ValueError) in one line: empty, not UTF-8, not JSON, nested too
+    deeply for the parser (a RecursionError otherwise). ``parse_constant`` as for
+    ``json.loads``."""
     import json
 
     text = decode_text(data) if isinstance(data, bytes) else data
+    _check_not_empty(text)
     try:
         if parse_constant is None:
             return json.loads(text)
@@ -241,14 +243,22 @@ def parse_json(data: str | bytes, parse_constant: Callable[[str], object] | None
         raise DocumentError(str(e)) from None
 
 
+def _check_not_empty(text: str) -> None:
+    """No symseed document is empty: a file of 0 bytes (or of blanks alone) is one that was
+    never written whole (a crash or a full disk while it was written, a truncation)."""
+    if not text.strip():
+        raise DocumentError("empty (0 bytes)" if not text else "empty (only blank space)")
+
+
 def load_yaml(text: str) -> Any:
     """A YAML document read safely (no tags that construct objects: ``!!python/...`` is
     refused), with what ``yaml.safe_load`` lets pass refused too: a key given twice in one
     mapping (the second would silently win), more than :data:`YAML_MAX_VALUES` values once
-    aliases are expanded, an alias that contains itself, and nesting too deep for the parser.
-    Every failure is a :class:`DocumentError` (a ValueError) in one line."""
+    aliases are expanded, an alias that contains itself, nesting too deep for the parser, and
+    an empty text. Every failure is a :class:`DocumentError` (a ValueError) in one line."""
     import yaml
 
+    _check_not_empty(text)
     try:
         data = yaml.load(text, Loader=_strict_loader())
     except RecursionError:

@@ -17,6 +17,7 @@ from typing import Any, Literal, TypeVar
 
 import numpy as np
 
+from symseed.engine.libimpl.oslib import StepEndsProcess
 from symseed.engine.numpy_support import _narrow_float, object_array, round_to
 from symseed.engine.proxy import is_symbolic
 from symseed.engine.raises import target_raise
@@ -137,15 +138,18 @@ R = TypeVar("R")
 def no_exit(call: Callable[[list[Any]], R]) -> Callable[[list[Any]], R]:
     """``call`` (a run of the step), with a ``sys.exit()`` / ``exit()`` in the step an
     :class:`UnsupportedConstruct` at the target's line: SystemExit is no Exception, so it went
-    past every handler and ended symseed with the step's code and nothing said or written."""
+    past every handler and ended symseed with the step's code and nothing said or written.
+    ``os._exit()``, ``os.abort()`` and a signal to symseed's own process arrive here as a
+    SystemExit too while an analysis runs (:mod:`symseed.engine.libimpl.oslib`)."""
     def guarded(args: list[Any]) -> R:
         try:
             return call(args)
         except SystemExit as e:
             where = target_raise(e)
+            how = e.what if isinstance(e, StepEndsProcess) else \
+                f"SystemExit {e.code!r}: sys.exit() or exit()"
             raise UnsupportedConstruct(
-                f"the step ends the program (SystemExit {e.code!r}: sys.exit() or exit()); "
-                "symseed cannot follow a run past it",
+                f"the step ends the program ({how}); symseed cannot follow a run past it",
                 where.file if where else None, where.line if where else None) from None
     return guarded
 

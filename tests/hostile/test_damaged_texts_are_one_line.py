@@ -176,3 +176,37 @@ def test_a_pipe_is_still_read(tmp_path: Path) -> None:
         assert parse_json(read_text(f"/proc/self/fd/{r}")) == {"a": 1}
     finally:
         os.close(r)
+
+
+@pytest.mark.parametrize("blank", [b"", b" \n\n"])
+@pytest.mark.parametrize("reader", ["seeds --from", "train --seeds", "train --config",
+                                    "report: manifest.json", "report: sweep.yaml",
+                                    "experiment: sweep.yaml"])
+def test_an_empty_file_is_named_as_empty(reader: str, blank: bytes, tmp_path: Path,
+                                         capsys: Any) -> None:
+    """A file left empty (a crash or a full disk while it was written) was read as another
+    sweep ("holds the results of another sweep (?)") or as a JSON syntax error at char 0."""
+    says = "empty (0 bytes)" if not blank else "empty (only blank space)"
+    bad = tmp_path / "bad"
+    bad.write_bytes(blank)
+    train = ["train", "--env", "symseed/BrakingCar-v0", "--algo", "q-learning", "--p-seed",
+             "0.5", "--episodes", "8", "--seed", "0", "--out", str(tmp_path / "run"),
+             "--no-progress"]
+    if reader.startswith(("report", "experiment")):
+        out = _sweep_dir(tmp_path)
+        sweep = tmp_path / "sweep.yaml"
+        sweep.write_bytes((out / "sweep.yaml").read_bytes())
+        name = reader.partition(": ")[2]
+        (out / name).write_bytes(blank)
+        bad = out / name
+        argv = ["report", str(out)] if reader.startswith("report") else \
+            ["experiment", str(sweep), "--out", str(out), "--no-progress"]
+    else:
+        argv = {"seeds --from": ["seeds", "--env", "symseed/BrakingCar-v0", "--from", str(bad)],
+                "train --seeds": [*train, "--seeds", str(bad)],
+                "train --config": ["train", "--config", str(bad), "--no-progress"]}[reader]
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    assert main(argv) == 2
+    line = _one_line(capsys)
+    assert str(bad) in line and says in line, line
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before

@@ -62,6 +62,58 @@ def test_out_holding_another_run_is_refused_before_training(tmp_path: Path,
     assert {p.name: p.read_bytes() for p in out.iterdir()}["config.yaml"] == before["config.yaml"]
 
 
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory: Any) -> dict[str, bytes]:
+    out = tmp_path_factory.mktemp("finished") / "run"
+    assert _train(out, 1) == 0
+    return {p.name: p.read_bytes() for p in out.iterdir()}
+
+
+@pytest.mark.parametrize(("files", "says"), [
+    ({"run.json": b""}, "run file '{out}/run.json' is damaged: empty (0 bytes)"),
+    ({"config.yaml": b""}, "run file '{out}/config.yaml' is damaged: empty (0 bytes)"),
+    ({"run.json": b'{"schema": "symseed.run/1", "con'}, "run file '{out}/run.json' is damaged: "
+                                                        "Unterminated string"),
+    ({"run.json": b'{"schema": "symseed.run/1", "config": 5}'},
+     "run file '{out}/run.json' is damaged: a run config must be a mapping, got int"),
+    ({"config.yaml": b"- 1\n"}, "run file '{out}/config.yaml' is damaged: a run config must be "
+                                 "a mapping, got list"),
+    ({"config.yaml": None}, "holds a different run ('{out}/run.json')"),  # only its run.json
+])
+def test_a_run_folder_that_cannot_be_read_is_kept(files: dict[str, bytes | None], says: str,
+                                                  finished_run: dict[str, bytes],
+                                                  tmp_path: Path, capsys: Any) -> None:
+    """An empty run.json in --out was taken for "a different run" (or, with no config.yaml
+    beside it, overwritten); a run.json of another run whose config.yaml was deleted was
+    overwritten. The damaged file is named, and nothing is trained or written."""
+    out = tmp_path / "run"
+    out.mkdir()
+    for name, data in {**finished_run, **files}.items():
+        if data is not None:
+            (out / name).write_bytes(data)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    assert _train(out, 2) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and says.format(out=out) in err[0], err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_an_empty_run_json_of_the_same_run_is_kept(finished_run: dict[str, bytes],
+                                                   tmp_path: Path, capsys: Any) -> None:
+    """The same configuration again may replace a whole run, not an empty run.json (a disk
+    that filled, a crash): that file is named, exit 2, nothing overwritten."""
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "config.yaml").write_bytes(finished_run["config.yaml"])
+    (out / "run.json").write_bytes(b"")
+    assert _train(out, 1) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"symseed: error: --out {str(out)!r}: run file {str(out / 'run.json')!r} is "
+                   "damaged: empty (0 bytes); it is kept: repair it, or remove that folder to "
+                   "replace it"], err
+    assert (out / "run.json").read_bytes() == b""
+
+
 def test_a_symlinked_run_file_is_refused_not_replaced(tmp_path: Path, capsys: Any) -> None:
     """A symlinked run.json was replaced by a file after training."""
     out = tmp_path / "run"

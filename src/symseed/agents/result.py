@@ -86,23 +86,19 @@ class RunResult:
     def check_destination(directory: str | os.PathLike[str], config: RunConfig) -> None:
         """UsageError unless :meth:`save` of a run of ``config`` into ``directory`` can write
         its files without losing another run: the folder is writable, its run files are
-        regular files, and a run already there has this very configuration (re-running it
-        gives the same results). Checked before training."""
+        regular files, and each of them already there is whole and of this very configuration
+        (re-running it gives the same results). Checked before training."""
         d = Path(directory)
         check_writable_folder(d, "`out`", param="out")
         for name in RUN_FILES:
             check_replaceable(d / name, "`out`: run file", param="out")
-        held = d / "config.yaml"
-        if not held.is_file():
-            return
-        try:
-            other = RunConfig.from_dict(load_yaml(read_text(held)))
-        except (UsageError, TypeError, AttributeError, ValueError, OSError):
-            other = None
-        if other is None or _effective(other) != _effective(config):
-            raise UsageError(f"`out` {os.fspath(directory)!r} holds a different run "
-                             f"({str(held)!r}); give another `out`, or remove that folder "
-                             "to replace it", param="out")
+        held_configs = [(d / name, _held_config(directory, d / name)) for name in RUN_FILES
+                        if (d / name).is_file()]  # each read first: a damaged one is named
+        for held, other in held_configs:
+            if _effective(other) != _effective(config):
+                raise UsageError(f"`out` {os.fspath(directory)!r} holds a different run "
+                                 f"({str(held)!r}); give another `out`, or remove that folder "
+                                 "to replace it", param="out")
 
     def save(self, directory: str | os.PathLike[str]) -> Path:
         """Write ``run.json`` and ``config.yaml`` into ``directory`` (created), atomically."""
@@ -135,6 +131,22 @@ class RunResult:
         except (OSError, ValueError) as e:  # not UTF-8, not JSON, nested too deeply
             raise UsageError(f"{str(path)!r} is not a readable JSON file: {e}") from None
         return cls.from_json(data)
+
+
+def _held_config(directory: str | os.PathLike[str], held: Path) -> RunConfig:
+    """The configuration a run file already in ``directory`` holds; UsageError naming the file
+    when it is damaged (it is kept: a run that cannot be read is not known to be this one)."""
+    try:
+        text = read_text(held)
+        data = parse_json(text) if held.suffix == ".json" else load_yaml(text)
+        if held.suffix == ".json":
+            data = data.get("config") if isinstance(data, dict) else None
+        return RunConfig.from_dict(data)
+    except (UsageError, TypeError, AttributeError, ValueError, OSError) as e:
+        problem = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise UsageError(f"`out` {os.fspath(directory)!r}: run file {str(held)!r} is damaged: "
+                         f"{problem}; it is kept: repair it, or remove that folder to "
+                         "replace it", param="out") from None
 
 
 def _effective(config: RunConfig) -> RunConfig:

@@ -22,7 +22,7 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Iterator, Sequence
 from types import FrameType
 from typing import Any, Protocol
 
@@ -83,34 +83,95 @@ class LocalBackend:
         saved = {v: os.environ.get(v) for v in _THREAD_VARS}
         for v in _THREAD_VARS:  # inherited by the spawned children before their imports
             os.environ[v] = "1"
-        ctx = multiprocessing.get_context("spawn")
-        # the workers start with SIGINT ignored (an ignored signal stays ignored across exec,
-        # and Python then leaves it so): Ctrl-C reaches the whole process group, and a worker
-        # caught in its start-up imports printed a traceback. The parent alone handles it, and
-        # stops them; it ignores SIGINT only while it spawns them (milliseconds).
-        previous = _ignore_sigint()
         try:
-            pool = cf.ProcessPoolExecutor(max_workers=min(self.workers, len(items)),
-                                          mp_context=ctx, initializer=init_worker,
-                                          initargs=(os.getpid(),))
-            futures = {pool.submit(_call, task, key, cfg): key for key, cfg in items}
-        finally:
-            _restore_sigint(previous)
-        try:
-            for fut in cf.as_completed(futures):
-                try:
-                    yield fut.result()
-                except cf.process.BrokenProcessPool:
-                    raise
-                except Exception as e:  # the run failed; the sweep goes on
-                    yield futures[fut], e
+            left = list(items)
+            breaks: dict[str, int] = {}
+            while left:
+                left = yield from self._pool_run(task, left, breaks)
         finally:
             for v, old in saved.items():
                 if old is None:
                     os.environ.pop(v, None)
                 else:
                     os.environ[v] = old
-            _stop_pool(pool)
+
+    def _pool_run(self, task: Task, items: list[Item], breaks: dict[str, int]
+                  ) -> Generator[tuple[str, dict[str, Any] | BaseException], None, list[Item]]:
+        """Run ``items`` in one pool; returns (as the generator's value) the items to run again
+        in a new pool when a worker process died (os._exit, a signal, the out-of-memory
+        killer): the runs in flight then get a :class:`WorkerDied` failure, the others go on."""
+        ctx = multiprocessing.get_context("spawn")
+        # the workers start with SIGINT ignored (an ignored signal stays ignored across exec,
+        # and Python then leaves it so): Ctrl-C reaches the whole process group, and a worker
+        # caught in its start-up imports printed a traceback. The parent alone handles it, and
+        # stops them; it ignores SIGINT only while it spawns them (milliseconds).
+        pool: cf.ProcessPoolExecutor | None = None
+        try:  # entered before the pool exists: an interrupt at any point after stops it
+            previous = _ignore_sigint()
+            try:
+                pool = cf.ProcessPoolExecutor(max_workers=min(self.workers, len(items)),
+                                              mp_context=ctx, initializer=init_worker,
+                                              initargs=(os.getpid(),))
+                futures = {pool.submit(_call, task, key, cfg): (key, cfg) for key, cfg in items}
+            finally:
+                _restore_sigint(previous)
+            procs = list(getattr(pool, "_processes", {}).values())
+            pending = set(futures)
+            while pending:
+                running = {f for f in pending if f.running()}
+                done, pending = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+                if any(isinstance(f.exception(), cf.process.BrokenProcessPool) for f in done):
+                    cf.wait(pending)  # the pool marks every unfinished run broken at once
+                    return (yield from _after_a_break(futures, done | pending, running,
+                                                      breaks, procs))
+                for fut in done:
+                    try:
+                        yield fut.result()
+                    except Exception as e:  # the run failed; the sweep goes on
+                        yield futures[fut][0], e
+            return []
+        finally:
+            if pool is not None:
+                _stop_pool(pool)
+
+
+class WorkerDied(RuntimeError):
+    """The worker process that ran a run ended without a result."""
+
+
+def _after_a_break(futures: dict[cf.Future[Any], Item], ended: set[cf.Future[Any]],
+                   running: set[cf.Future[Any]], breaks: dict[str, int],
+                   procs: list[Any]
+                   ) -> Generator[tuple[str, dict[str, Any] | BaseException], None, list[Item]]:
+    """The runs of ``ended`` after a worker process died: the results and failures of those
+    that finished, a :class:`WorkerDied` failure for each run that was in flight at two breaks
+    (a run that always kills its worker ends the retries; with no run known to be in flight,
+    every unfinished one counts), and (returned) the runs to start again in a new pool."""
+    broken = [f for f in ended if isinstance(f.exception(), cf.process.BrokenProcessPool)]
+    for fut in ended:
+        if fut not in broken:
+            try:
+                yield fut.result()
+            except Exception as e:  # the run failed; the sweep goes on
+                yield futures[fut][0], e
+    suspects = [f for f in broken if f in running] or broken
+    for fut in suspects:
+        key = futures[fut][0]
+        breaks[key] = breaks.get(key, 0) + 1
+    codes = sorted({p.exitcode for p in procs if p.exitcode is not None
+                    and p.exitcode != -signal.SIGTERM})
+    how = f"exit code {', '.join(map(str, codes))}" if codes else "no exit code"
+    again: list[Item] = []
+    for fut in sorted(broken, key=lambda f: futures[f][0]):
+        key, cfg = futures[fut]
+        if breaks.get(key, 0) < 2:
+            again.append((key, cfg))
+            continue
+        yield key, WorkerDied(
+            f"the worker process running it ended abruptly twice ({how}: the run called "
+            "os._exit(), got a signal, or the out-of-memory killer ended it), so it has no "
+            "result; run the same command again to retry it")
+    return again
 
 
 def _ignore_sigint() -> SignalHandler:

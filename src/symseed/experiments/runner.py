@@ -124,11 +124,17 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
     if sweep_file.is_file():
         try:
             existing = load_yaml(read_text(sweep_file))
-        except (OSError, ValueError):
-            existing = None
+        except (OSError, ValueError) as e:  # ValueError: empty, not UTF-8, not YAML (one line)
+            raise UsageError(f"`out` {str(out)!r}: {str(sweep_file)!r} is damaged: "
+                             f"{str(e).splitlines()[0] if str(e) else type(e).__name__}; "
+                             "repair or delete it", param="out") from None
+        if not isinstance(existing, dict):
+            raise UsageError(f"`out` {str(out)!r}: {str(sweep_file)!r} is damaged: a sweep is "
+                             f"a mapping, got {type(existing).__name__}; repair or delete it",
+                             param="out")
         mine = yaml.safe_load(sweep.to_yaml())
         if existing != mine:
-            name = existing.get("name", "?") if isinstance(existing, dict) else "?"
+            name = existing.get("name", "?")
             where = _first_difference(existing, mine) if name == sweep.name else None
             what = f"({name})" if where is None else \
                 f"({name} as its sweep.yaml defines it, which differs from this file at {where})"

@@ -1,6 +1,7 @@
 """Symbolic models of library functions, one module per library (CrossHair's ``libimpl``
 style): :mod:`.mathlib` (``math``), :mod:`.numpylib` (numpy conversions, ufuncs, argmax),
-:mod:`.randomlib` (random draws as inputs); numpy's array protocols and array constructors stay
+:mod:`.randomlib` (random draws as inputs), :mod:`.oslib` (the calls that end the process:
+``os._exit``, ``os.abort``, a signal to symseed's own process); numpy's array protocols and array constructors stay
 in :mod:`symseed.engine.numpy_support`. A new function is one entry in its library's table.
 
 How the models reach the step: **call-time patching**, as CrossHair's ``register_patch`` does,
@@ -30,13 +31,13 @@ from contextlib import contextmanager
 from typing import Any, TypeAlias, TypedDict
 
 from symseed.engine import numpy_support as nps
-from symseed.engine.libimpl import mathlib, numpylib, randomlib
+from symseed.engine.libimpl import mathlib, numpylib, oslib, randomlib
 
 nps._UFUNCS.update(numpylib.UFUNCS)
 
 #: (owner, attribute, model, original)
 PATCHES: list[tuple[Any, str, Any, Any]] = (
-    mathlib.PATCHES + numpylib.PATCHES + randomlib.PATCHES
+    mathlib.PATCHES + numpylib.PATCHES + randomlib.PATCHES + oslib.PATCHES
     + [(nps.np, name, f, nps._ORIG[name]) for name, f in nps._NP_PATCHES.items()])
 _BY_ORIG = {id(orig): model for _owner, _name, model, orig in PATCHES}
 _ORIG_OF = {id(model): orig for _owner, _name, model, orig in PATCHES}
@@ -119,7 +120,8 @@ def patched(module_globals: list[dict[str, Any]]) -> Iterator[None]:
             saved.append((g, name, value))
             g[name] = model
     try:
-        yield
+        with oslib.analysing():
+            yield
     finally:
         for owner, name, value in reversed(saved):
             if isinstance(owner, dict):
