@@ -7,13 +7,17 @@ lines and ``symseed: interrupted``, nothing else, and no worker outlives it."""
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import json
+import multiprocessing
 import os
 import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from symseed.experiments.backends import _stop_pool
 
 SRC = str(Path(__file__).resolve().parents[2] / "src")
 SWEEP = {"name": "cc", "runs": 4, "p_seeds": [0.0],
@@ -49,3 +53,17 @@ def test_ctrl_c_on_a_sweep_whose_workers_are_starting(tmp_path: Path) -> None:
             return
         time.sleep(0.05)
     raise AssertionError("a process of the sweep outlived it")
+
+
+def test_a_stopped_pool_leaves_no_thread_to_finalize_its_queues() -> None:
+    """The flaky "1 leaked semaphore": the pool's manager thread was never joined (its
+    reference was read after ``shutdown`` had dropped it), so it dropped the last reference to
+    the pool's queues after the command's own cleanup, and a semaphore's finalizer running in
+    it was cut short by the command's exit. The thread has ended when the pool is stopped."""
+    for _ in range(3):  # the old race lost the thread about 6 times in 10
+        pool = cf.ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+        pool.submit(time.sleep, 5)
+        thread = pool._executor_manager_thread  # type: ignore[attr-defined]
+        assert thread is not None
+        _stop_pool(pool)
+        assert not thread.is_alive()

@@ -158,9 +158,11 @@ def _after_a_break(futures: dict[cf.Future[Any], Item], ended: set[cf.Future[Any
     for fut in suspects:
         key = futures[fut][0]
         breaks[key] = breaks.get(key, 0) + 1
+    for p in procs:  # the pool has stopped the others (SIGTERM): each ends at once
+        p.join(timeout=2)
     codes = sorted({p.exitcode for p in procs if p.exitcode is not None
                     and p.exitcode != -signal.SIGTERM})
-    how = f"exit code {', '.join(map(str, codes))}" if codes else "no exit code"
+    how = f" (exit code {', '.join(map(str, codes))})" if codes else ""
     again: list[Item] = []
     for fut in sorted(broken, key=lambda f: futures[f][0]):
         key, cfg = futures[fut]
@@ -168,9 +170,9 @@ def _after_a_break(futures: dict[cf.Future[Any], Item], ended: set[cf.Future[Any
             again.append((key, cfg))
             continue
         yield key, WorkerDied(
-            f"the worker process running it ended abruptly twice ({how}: the run called "
-            "os._exit(), got a signal, or the out-of-memory killer ended it), so it has no "
-            "result; run the same command again to retry it")
+            f"the worker process running it ended abruptly twice{how}: the run called "
+            "os._exit(), got a signal, or the out-of-memory killer ended it; it has no result "
+            "(run the same command again to retry it)")
     return again
 
 
@@ -192,6 +194,11 @@ def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
     """Cancel what has not started and end the workers now (an interrupted sweep resumes).
     Then wait for the pool's own thread: nothing of the pool is left running."""
     procs = list(getattr(pool, "_processes", {}).values())
+    # taken before the shutdown, which drops the pool's reference to it: a manager thread left
+    # running drops the last reference to the pool's queues later, and their semaphores'
+    # finalizers then ran in it while the command exited (os._exit), one cut short between
+    # its unlink and its unregister: "1 leaked semaphore" from the resource tracker
+    thread = getattr(pool, "_executor_manager_thread", None)
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         if p.is_alive():
@@ -201,7 +208,6 @@ def _stop_pool(pool: cf.ProcessPoolExecutor) -> None:
         if p.is_alive():
             p.kill()
             p.join()
-    thread = getattr(pool, "_executor_manager_thread", None)
     if thread is not None:
         thread.join(timeout=10)
 
