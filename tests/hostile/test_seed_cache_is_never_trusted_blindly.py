@@ -108,3 +108,45 @@ def test_train_from_a_damaged_cache_trains_on_the_recomputed_seeds(
     assert "does not match its content hash" in err
     run = json.loads((out / "run.json").read_text())
     assert run["seeds"]["seeds"] == len(doc["seeds"])  # not 3
+
+
+def _train_refused(cache: Path, out: Path, capsys: Any, monkeypatch: Any) -> str:
+    from symseed.cli import main
+    from symseed.seeding import make
+
+    def no_work(*args: Any, **kwargs: Any) -> Any:
+        raise AssertionError("partitioned before the cache folder was checked")
+
+    monkeypatch.setattr(make, "partition_env", no_work)
+    capsys.readouterr()
+    assert main(["train", "--env", ENV, "--algo", "q-learning", "--p-seed", "1", "--episodes",
+                 "64", "--seed", "0", "--k", "3", "--cache-dir", str(cache), "--out", str(out),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("symseed: error: seed cache f"), err
+    assert not out.exists()
+    return err[0]
+
+
+@pytest.mark.parametrize("where", ["a file's child", "/proc"])
+def test_a_cache_that_cannot_be_written_is_one_line_before_work(where: str, tmp_path: Path,
+                                                                capsys: Any,
+                                                                monkeypatch: Any) -> None:
+    """`train --cache-dir` into a folder that cannot be made or written ended in a
+    NotADirectoryError or PermissionError traceback (exit 1) once the seeds were computed."""
+    (tmp_path / "afile").write_text("")
+    cache = tmp_path / "afile" / "cache" if where == "a file's child" else \
+        Path("/proc/symseed-cache")
+    line = _train_refused(cache, tmp_path / "run", capsys, monkeypatch)
+    assert str(cache) in line, line
+
+
+def test_a_cache_file_that_is_a_folder_is_one_line_before_work(
+        cached: tuple[Path, dict[str, Any]], tmp_path: Path, capsys: Any,
+        monkeypatch: Any) -> None:
+    """It got a warning ("cannot be read"), then, after the seeds were computed, the error."""
+    path, _doc = cached
+    path.unlink()
+    path.mkdir()
+    line = _train_refused(tmp_path, tmp_path / "run", capsys, monkeypatch)
+    assert line == f"symseed: error: seed cache file {str(path)!r} is a directory: give a file name"

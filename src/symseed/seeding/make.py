@@ -37,7 +37,7 @@ import numpy as np
 
 from symseed.engine.spec import Options
 from symseed.errors import TimeLimitReached, UsageError, check_deadline
-from symseed.io import parse_json, read_text
+from symseed.io import check_replaceable, check_writable_folder, parse_json, read_text
 from symseed.partitioning import Partition, Partitioning, PathClassifier, partition_env
 from symseed.seeding.condition import Condition, is_zero_measure, literals_of
 from symseed.seeding.samplers import Box, noise as noise_sampler, walk as walk_sampler
@@ -362,12 +362,14 @@ def seeds_for_env(env_id: str, *, k: int = DEFAULT_K, method: str = "noise",
     if cache_dir is not False:
         folder = Path(cache_dir) if cache_dir is not None else default_cache_dir()
         path = folder / f"seeds-{key}.json"
+        check_replaceable(path, "seed cache file", param="cache_dir")  # a folder, a FIFO, a link
         if path.exists():
             cached, problem = _read_cache(path, key, env_id)
             if cached is not None:
                 return cached
             print(f"symseed: warning: the seed cache file {str(path)!r} {problem}; recomputing "
                   "it", file=sys.stderr, flush=True)
+        check_writable_folder(folder, "seed cache folder", param="cache_dir")  # before the work
     options = _options_of({"seed": seed, **partition_options})
     if deadline is not None:
         left = deadline - time.monotonic()
