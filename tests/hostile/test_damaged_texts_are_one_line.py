@@ -210,3 +210,42 @@ def test_an_empty_file_is_named_as_empty(reader: str, blank: bytes, tmp_path: Pa
     line = _one_line(capsys)
     assert str(bad) in line and says in line, line
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+
+
+@pytest.mark.parametrize("kind", ["folder", "FIFO"])
+@pytest.mark.parametrize("which", ["run.json", "record", "sweep.yaml"])
+@pytest.mark.parametrize("command", ["experiment", "report"])
+def test_a_folder_or_fifo_in_place_of_a_sweep_file(command: str, which: str, kind: str,
+                                                   tmp_path: Path, capsys: Any) -> None:
+    """A folder in place of a run's run.json made the sweep take the run for one not done and
+    replace its folder (deleting what that folder held); one in place of a record was skipped
+    by `report`, which covered the other runs alone (exit 0); a sweep.yaml folder was found
+    only when the sweep wrote it. Each is refused in one line, before anything is run."""
+    from symseed.experiments import SweepConfig, expand
+    from symseed.experiments.records import record_path
+    from symseed.experiments.runner import run_dir
+
+    out = _sweep_dir(tmp_path)
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_bytes((out / "sweep.yaml").read_bytes())
+    config = SweepConfig.load(sweep)
+    (out / "sweep.yaml").write_text(config.to_yaml())  # as a sweep writes it: the same sweep
+    (spec,) = expand(config)
+    place = {"run.json": run_dir(out, spec) / "run.json",
+             "record": record_path(out / "records", spec.run_id),
+             "sweep.yaml": out / "sweep.yaml"}[which]
+    if which == "sweep.yaml":
+        place.unlink()
+    place.parent.mkdir(parents=True, exist_ok=True)
+    if kind == "folder":
+        place.mkdir()
+        (place / "precious").write_text("mine")
+    else:
+        os.mkfifo(place)
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    argv = ["report", str(out)] if command == "report" else \
+        ["experiment", str(sweep), "--out", str(out), "--no-progress"]
+    assert main(argv) == 2
+    line = _one_line(capsys)
+    assert str(place) in line and ("a directory" if kind == "folder" else "a FIFO") in line, line
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before

@@ -99,13 +99,25 @@ def run_dir(out: Path, spec: RunSpec) -> Path:
     return out / RUNS_DIR / spec.run_id
 
 
+def present(path: Path, what: str) -> bool:
+    """Whether the file ``path`` of a sweep (a run's run.json, a record, sweep.yaml) is there;
+    a folder, FIFO or device in its place is refused in one line (a sweep took such a run for
+    one not done yet, and replaced its folder, whatever that folder held)."""
+    problem = unreadable_reason(path)
+    if problem == "no such file":
+        return False
+    if problem:
+        raise UsageError(f"{what} {str(path)!r}: {problem}; repair or delete it")
+    return True
+
+
 def records_dir(out: Path, records: str | Path | None) -> Path:
     return Path(records) if records is not None else out / RECORDS_DIR
 
 
 def is_done(out: Path, spec: RunSpec, records: str | Path | None = None) -> bool:
-    return (run_dir(out, spec) / RUN_FILE).is_file() or \
-        record_path(records_dir(out, records), spec.run_id).is_file()
+    return present(run_dir(out, spec) / RUN_FILE, "run file") or \
+        present(record_path(records_dir(out, records), spec.run_id), "run record")
 
 
 def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = None
@@ -121,7 +133,7 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
         raise UsageError(f"`out` {str(out)!r} is a file, not a directory", param="out")
     read_manifest(out)  # a damaged manifest is refused before anything runs (and kept)
     sweep_file = out / SWEEP_FILE
-    if sweep_file.is_file():
+    if present(sweep_file, "sweep file"):
         try:
             existing = load_yaml(read_text(sweep_file))
         except (OSError, ValueError) as e:  # ValueError: empty, not UTF-8, not YAML (one line)
@@ -142,15 +154,15 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
                              "choose another `out` or delete it", param="out")
     for spec in specs:
         f = run_dir(out, spec) / RUN_FILE
-        if f.is_file():
+        if present(f, "run file"):
             stored = _read_json(f).get("config")
             if stored != spec.config:
                 raise UsageError(f"{str(f)!r} holds a run with another configuration than this "
                                  "sweep's; choose another `out` or delete it", param="out")
         r = record_path(rec, spec.run_id)
-        if f.is_file() and not r.is_file():
+        if present(f, "run file") and not present(r, "run record"):
             _compact(spec, f)  # a damaged run folder is refused before anything runs
-        if r.is_file() and read_record(r, spec.run_id)["config"] != spec.config:
+        if present(r, "run record") and read_record(r, spec.run_id)["config"] != spec.config:
             raise UsageError(f"{str(r)!r} holds a run with another configuration than this "
                              "sweep's; choose another `records` or delete it", param="records")
     return out, specs
@@ -307,7 +319,7 @@ def load_runs(out: str | Path) -> Iterator[tuple[RunSpec, dict[str, Any]]]:
     out = Path(out)
     for spec in expand(load_sweep(out)):
         f = run_dir(out, spec) / RUN_FILE
-        if f.is_file():
+        if present(f, "run file"):
             yield spec, _read_json(f)
 
 
@@ -322,9 +334,9 @@ def load_records(out: str | Path, records: str | Path | None = None
         raise UsageError(f"`records` {str(rec)!r} is a file, not a directory", param="records")
     for spec in expand(load_sweep(out)):
         r = record_path(rec, spec.run_id)
-        if r.is_file():
+        if present(r, "run record"):
             data = read_record(r, spec.run_id)
-        elif (run_dir(out, spec) / RUN_FILE).is_file():
+        elif present(run_dir(out, spec) / RUN_FILE, "run file"):
             data = _compact(spec, run_dir(out, spec) / RUN_FILE)
         else:
             continue
