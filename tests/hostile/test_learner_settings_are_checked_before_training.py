@@ -153,3 +153,25 @@ def test_the_jax_learners_check_their_ranges_from_python() -> None:
         check_jax_config(default_config("CartPole-v1", "ppo", impl="jax", budget_steps=200,
                                         eval_unit="steps",
                                         hyperparams={"learning_rate": -1}))
+
+
+@pytest.mark.parametrize(("field", "value", "says"), [
+    ("hyperparams", {"alpha": "x"}, "hyperparameter 'alpha' must be a learning rate in (0, 1], "
+                                    "got 'x'"),
+    ("env_id", "Nope-v0", "no state bounds for environment id 'Nope-v0'"),
+])
+def test_a_config_file_s_bad_field_names_the_file(field: str, value: Any, says: str,
+                                                  tmp_path: Path, capsys: Any) -> None:
+    """A --config file's bad hyperparameter or environment was refused without naming the
+    file (the line read as if a flag were wrong)."""
+    data = default_config("symseed/BrakingCar-v0", "q-learning", p_seed=0.0, episodes=8,
+                          seed=0).to_dict()
+    data[field] = value
+    cfg = tmp_path / "c.json"
+    cfg.write_text(json.dumps(data))
+    assert main(["train", "--config", str(cfg), "--out", str(tmp_path / "run"),
+                 "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"symseed: error: --config {str(cfg)!r}: "), err
+    assert says in err[0], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.json"]

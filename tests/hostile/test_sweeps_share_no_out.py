@@ -176,3 +176,19 @@ def test_an_edited_sweep_of_the_same_name_says_where_it_differs(tmp_path: Path,
     code, err = _experiment(_write(tmp_path, _sweep("other"), "other.yaml"), out, capsys)
     assert code == 2 and err == [f"symseed: error: --out {str(out)!r} holds the results of "
                                  "another sweep (lk); choose another --out or delete it"], err
+
+
+@pytest.mark.parametrize("kind", ["directory", "FIFO"])
+def test_a_lock_file_that_is_no_file_is_one_line(kind: str, tmp_path: Path, capsys: Any) -> None:
+    """A FIFO as the lock file hung the sweep for ever (its read blocked); a folder got a
+    warning ("damaged; taking the lock over") and then "another sweep took its lock file
+    meanwhile", which none had."""
+    out = tmp_path / "out"
+    out.mkdir()
+    lock = out / ".symseed-sweep.lock"
+    lock.mkdir() if kind == "directory" else os.mkfifo(lock)
+    code, err = _experiment(_write(tmp_path, _sweep()), out, capsys)
+    assert code == 2
+    assert err == [f"symseed: error: --out {str(out)!r}: the sweep's lock file {str(lock)!r} is "
+                   f"a {kind}; delete it"], err
+    assert sorted(p.name for p in out.iterdir()) == [".symseed-sweep.lock"]

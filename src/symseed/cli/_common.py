@@ -27,6 +27,7 @@ FLAGS: dict[str, str] = {
     "action": "--action",
     "backend": "--backend",
     "budget_steps": "--budget",
+    "cache_dir": "--cache-dir",
     "cells": "--cells",
     "env_kwargs": "--env-kwarg",
     "episodes": "--episodes",

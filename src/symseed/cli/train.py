@@ -179,17 +179,16 @@ def run(args: argparse.Namespace) -> int:
     started = time.monotonic()  # --timeout bounds the whole command
     from symseed.agents.result import RunResult
     from symseed.agents.run import (
-        EvalScheduleError,
         check_config,
         check_hyperparams_of,
         run as run_config,
     )
 
     config = config_from_args(args)
-    check_config(config)  # every input problem surfaces here, before anything is written
     try:
+        check_config(config)  # every input problem surfaces here, before anything is written
         check_hyperparams_of(config)
-    except EvalScheduleError as e:
+    except UsageError as e:
         if args.config is None:
             raise  # printed with the flags of the fields it names
         raise UsageError(f"--config {args.config!r}: {e}") from None  # the file's fields

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from symseed.errors import UsageError
 from symseed.experiments.manifest import utc_now
-from symseed.io import parse_json, read_text
+from symseed.io import parse_json, read_text, unreadable_reason
 
 LOCK_FILE = ".symseed-sweep.lock"
 
@@ -41,6 +41,11 @@ class SweepLock:
             self._made_out = True
         host = socket.gethostname()
         mine = {"pid": os.getpid(), "host": host, "start": utc_now(), "command": sys.argv}
+        problem = unreadable_reason(self.path)
+        if problem and problem != "no such file":  # a FIFO would block the read of it
+            raise UsageError(f"`out` {str(self.out)!r}: the sweep's lock file "
+                             f"{str(self.path)!r} is {problem.partition(',')[0]}; delete it",
+                             param="out")
         for _attempt in range(2):
             try:
                 fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
@@ -60,7 +65,7 @@ class SweepLock:
 
     def _take_over_if_stale(self, host: str) -> None:
         try:
-            text = self.path.read_text()
+            text = read_text(self.path)
             held = parse_json(text)
             pid, where, start = int(held["pid"]), str(held["host"]), held.get("start", "?")
         except FileNotFoundError:
@@ -82,8 +87,8 @@ class SweepLock:
         else:
             print(f"symseed: warning: taking over the lock of a sweep that is no longer running "
                   f"(pid {pid}, started {start}): {str(self.path)!r}", file=sys.stderr)
-        with contextlib.suppress(OSError):
-            if text is None or self.path.read_text() == text:  # not another's new lock
+        with contextlib.suppress(OSError, ValueError):  # ValueError: no longer a file
+            if text is None or read_text(self.path) == text:  # not another's new lock
                 self.path.unlink()
 
     def __exit__(self, *exc: object) -> None:
