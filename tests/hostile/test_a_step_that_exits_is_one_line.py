@@ -130,3 +130,48 @@ def test_os_exit_0_is_one_line_and_exit_2(command: str, tmp_path: Path, capsys: 
     assert err[0].endswith("exiting.py:6: the step ends the program (os._exit(0)); symseed "
                            "cannot follow a run past it"), err
     assert not out.exists()
+
+
+def test_training_refuses_an_env_that_ends_the_process() -> None:
+    """Training runs the env's step in symseed's process: its ``os._exit(0)`` ended ``symseed
+    train`` with exit 0 and nothing written. It is a UsageError at the env's line now, and the
+    originals are back afterwards."""
+    import os
+
+    from symseed.agents.config import default_config
+    from symseed.agents.run import _no_process_end
+    from symseed.engine.libimpl.oslib import exits_refused
+    from symseed.errors import UsageError
+
+    config = default_config("CartPole-v1", "dqn", p_seed=0.0, budget_steps=100, seed=0)
+    original = os._exit
+    with pytest.raises(UsageError) as e, exits_refused(), _no_process_end(config):
+        os._exit(0)
+    assert os._exit is original
+    assert str(e.value).startswith("CartPole-v1: the environment ends the process (os._exit(0)) "
+                                   f"at {Path(__file__).name}:"), str(e.value)
+
+
+@pytest.mark.slow  # trains a small DQN (torch)
+def test_train_with_an_env_that_calls_os_exit(monkeypatch: Any, tmp_path: Path,
+                                              capsys: Any) -> None:
+    import os
+
+    from gymnasium.envs.classic_control import cartpole
+
+    original = cartpole.CartPoleEnv.step
+    calls = {"n": 0}
+
+    def step(self: Any, action: Any) -> Any:
+        calls["n"] += 1
+        if calls["n"] > 300:
+            os._exit(0)
+        return original(self, action)
+
+    monkeypatch.setattr(cartpole.CartPoleEnv, "step", step)
+    out = tmp_path / "run"
+    assert main(["train", "--env", "CartPole-v1", "--algo", "dqn", "--p-seed", "0", "--budget",
+                 "2000", "--seed", "0", "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the environment ends the process (os._exit(0))" in err[0], err
+    assert not out.exists()

@@ -11,10 +11,11 @@ Gymnasium environments), trains the learner inside a
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
@@ -33,6 +34,8 @@ from symseed.agents.learner import GetState, Learner, Session, State, Task
 from symseed.agents.metrics import start_code, visit_grid
 from symseed.agents.result import RunResult
 from symseed.agents.runinfo import load_seeds, run_summary, seeds_summary, versions
+from symseed.engine.libimpl.oslib import StepEndsProcess, exits_refused
+from symseed.engine.raises import target_raise
 from symseed.errors import UsageError
 
 if TYPE_CHECKING:
@@ -323,17 +326,18 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
     hyperparams = hyperparams_for(config)
     full = config.replace(hyperparams=hyperparams)
     seeds = load_seeds(config, cache_dir, deadline)
-    task = make_task(config, seeds)
-    learner = make_learner(config, task, hyperparams)
-    evaluator = Evaluator(task, paper_eval_states(config.env_id), config.eval_episodes)
-    t0 = time.perf_counter()
-    with _progress_bar(progress, config) as bar:
-        session = Session(
-            task, budget_steps=config.budget_steps, episodes=config.episodes,
-            eval_every=config.eval_every, eval_unit=config.eval_unit, evaluate=evaluator,
-            progress=bar, deadline=deadline,
-        )
-        learner.train(session)
+    with exits_refused(), _no_process_end(config):
+        task = make_task(config, seeds)
+        learner = make_learner(config, task, hyperparams)
+        evaluator = Evaluator(task, paper_eval_states(config.env_id), config.eval_episodes)
+        t0 = time.perf_counter()
+        with _progress_bar(progress, config) as bar:
+            session = Session(
+                task, budget_steps=config.budget_steps, episodes=config.episodes,
+                eval_every=config.eval_every, eval_unit=config.eval_unit, evaluate=evaluator,
+                progress=bar, deadline=deadline,
+            )
+            learner.train(session)
     wall = time.perf_counter() - t0
     summary = summarise(session, wall)
     stats = task.starts.stats() if isinstance(task.starts, SeedStarts) else None
@@ -349,6 +353,21 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
         visits=session.visits.to_json(),
         summary=summary,
     )
+
+
+@contextlib.contextmanager
+def _no_process_end(config: RunConfig) -> Iterator[None]:
+    """An environment that ends the process while it trains (``os._exit(0)`` in its step,
+    :func:`~symseed.engine.libimpl.oslib.exits_refused`) is a UsageError at its line: the
+    command ended with the step's exit code (0 included) and nothing written."""
+    try:
+        yield
+    except StepEndsProcess as e:
+        where = target_raise(e)
+        at = f" at {where.file}:{where.line}" if where is not None else ""
+        raise UsageError(f"{config.env_id}: the environment ends the process ({e.what}){at} "
+                         "while it trains; the run cannot go on past it, so it has no "
+                         "result") from None
 
 
 class _progress_bar:

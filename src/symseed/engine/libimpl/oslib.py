@@ -47,6 +47,24 @@ def analysing() -> Iterator[None]:
         _ANALYSIS = prev
 
 
+@contextmanager
+def exits_refused() -> Iterator[None]:
+    """These calls refused (:class:`StepEndsProcess`) in this thread while the block runs, as
+    while an analysis runs: for code that runs a step concretely in symseed's process (a
+    training run), where such a call ended the command with the step's exit code (0: a
+    success) and nothing written. Module attributes only (``os._exit``, not a name a module
+    bound with ``from os import _exit``)."""
+    saved = [(owner, name, getattr(owner, name)) for owner, name, _model, _orig in PATCHES]
+    for owner, name, model, _orig in PATCHES:
+        setattr(owner, name, model)
+    try:
+        with analysing():
+            yield
+    finally:
+        for owner, name, value in saved:
+            setattr(owner, name, value)
+
+
 def _in_analysis() -> bool:
     return (os.getpid(), threading.get_ident()) == _ANALYSIS
 
