@@ -103,6 +103,12 @@ def present(path: Path, what: str) -> bool:
     """Whether the file ``path`` of a sweep (a run's run.json, a record, sweep.yaml) is there;
     a folder, FIFO or device in its place is refused in one line (a sweep took such a run for
     one not done yet, and replaced its folder, whatever that folder held)."""
+    try:
+        os.stat(path)
+    except (FileNotFoundError, NotADirectoryError):  # a file for a folder above: checked there
+        return False
+    except OSError:
+        pass  # said below
     problem = unreadable_reason(path)
     if problem == "no such file":
         return False
@@ -153,6 +159,9 @@ def prepare(sweep: SweepConfig, out: str | Path, records: str | Path | None = No
             raise UsageError(f"`out` {str(out)!r} holds the results of another sweep {what}; "
                              "choose another `out` or delete it", param="out")
     for spec in specs:
+        if run_dir(out, spec).is_file():  # a sweep would replace it (rmtree) as a half run
+            raise UsageError(f"run folder {str(run_dir(out, spec))!r} is a file, not a folder; "
+                             "repair or delete it")
         f = run_dir(out, spec) / RUN_FILE
         if present(f, "run file"):
             stored = _read_json(f).get("config")
