@@ -176,3 +176,76 @@ def test_a_pipe_is_still_read(tmp_path: Path) -> None:
         assert parse_json(read_text(f"/proc/self/fd/{r}")) == {"a": 1}
     finally:
         os.close(r)
+
+
+@pytest.mark.parametrize("blank", [b"", b" \n\n"])
+@pytest.mark.parametrize("reader", ["seeds --from", "train --seeds", "train --config",
+                                    "report: manifest.json", "report: sweep.yaml",
+                                    "experiment: sweep.yaml"])
+def test_an_empty_file_is_named_as_empty(reader: str, blank: bytes, tmp_path: Path,
+                                         capsys: Any) -> None:
+    """A file left empty (a crash or a full disk while it was written) was read as another
+    sweep ("holds the results of another sweep (?)") or as a JSON syntax error at char 0."""
+    says = "empty (0 bytes)" if not blank else "empty (only blank space)"
+    bad = tmp_path / "bad"
+    bad.write_bytes(blank)
+    train = ["train", "--env", "symseed/BrakingCar-v0", "--algo", "q-learning", "--p-seed",
+             "0.5", "--episodes", "8", "--seed", "0", "--out", str(tmp_path / "run"),
+             "--no-progress"]
+    if reader.startswith(("report", "experiment")):
+        out = _sweep_dir(tmp_path)
+        sweep = tmp_path / "sweep.yaml"
+        sweep.write_bytes((out / "sweep.yaml").read_bytes())
+        name = reader.partition(": ")[2]
+        (out / name).write_bytes(blank)
+        bad = out / name
+        argv = ["report", str(out)] if reader.startswith("report") else \
+            ["experiment", str(sweep), "--out", str(out), "--no-progress"]
+    else:
+        argv = {"seeds --from": ["seeds", "--env", "symseed/BrakingCar-v0", "--from", str(bad)],
+                "train --seeds": [*train, "--seeds", str(bad)],
+                "train --config": ["train", "--config", str(bad), "--no-progress"]}[reader]
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    assert main(argv) == 2
+    line = _one_line(capsys)
+    assert str(bad) in line and says in line, line
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+
+
+@pytest.mark.parametrize("kind", ["folder", "FIFO"])
+@pytest.mark.parametrize("which", ["run.json", "record", "sweep.yaml"])
+@pytest.mark.parametrize("command", ["experiment", "report"])
+def test_a_folder_or_fifo_in_place_of_a_sweep_file(command: str, which: str, kind: str,
+                                                   tmp_path: Path, capsys: Any) -> None:
+    """A folder in place of a run's run.json made the sweep take the run for one not done and
+    replace its folder (deleting what that folder held); one in place of a record was skipped
+    by `report`, which covered the other runs alone (exit 0); a sweep.yaml folder was found
+    only when the sweep wrote it. Each is refused in one line, before anything is run."""
+    from symseed.experiments import SweepConfig, expand
+    from symseed.experiments.records import record_path
+    from symseed.experiments.runner import run_dir
+
+    out = _sweep_dir(tmp_path)
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_bytes((out / "sweep.yaml").read_bytes())
+    config = SweepConfig.load(sweep)
+    (out / "sweep.yaml").write_text(config.to_yaml())  # as a sweep writes it: the same sweep
+    (spec,) = expand(config)
+    place = {"run.json": run_dir(out, spec) / "run.json",
+             "record": record_path(out / "records", spec.run_id),
+             "sweep.yaml": out / "sweep.yaml"}[which]
+    if which == "sweep.yaml":
+        place.unlink()
+    place.parent.mkdir(parents=True, exist_ok=True)
+    if kind == "folder":
+        place.mkdir()
+        (place / "precious").write_text("mine")
+    else:
+        os.mkfifo(place)
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    argv = ["report", str(out)] if command == "report" else \
+        ["experiment", str(sweep), "--out", str(out), "--no-progress"]
+    assert main(argv) == 2
+    line = _one_line(capsys)
+    assert str(place) in line and ("a directory" if kind == "folder" else "a FIFO") in line, line
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
