@@ -93,7 +93,7 @@ class Attribution:
 
     @contextlib.contextmanager
     def installed(self):
-        from symseed.engine import explorer as ex_mod
+        from symseed.engine import explorer as ex_mod, validation as val_mod
         from symseed.solvers import worker as w_mod
 
         E, S = ex_mod.Explorer, w_mod.SolverProcess
@@ -101,9 +101,9 @@ class Attribution:
         self._wrap(E, "explore", lambda st: "explorer other (DFS, literals, numeric search)")
         self._wrap(E, "validate_leaf", lambda st: "validation other")
         self._wrap(E, "run", lambda st: "concolic run (validation replay)" if in_val(st) else "concolic run (explore)")
-        self._wrap(E, "plain_returns", lambda st: "validation: plain replay")
+        self._wrap(E, "plain_run", lambda st: "validation: plain replay")
         self._wrap(E, "record", lambda st: "tree bookkeeping (record)")
-        self._wrap(ex_mod, "exact_delta", lambda st: "validation: exact check (mpmath)")
+        self._wrap(val_mod, "exact_delta", lambda st: "validation: exact check (mpmath)")
         self._wrap(S, "_ask", lambda st: "solver query overhead (encode, pipe, translate, push/pop, model)")
         orig_ensure = S._ensure
         sink, calls = self.excl, self.calls

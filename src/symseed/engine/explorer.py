@@ -17,7 +17,8 @@ The engine in parts (each module's docstring says more):
   interval refinement, numeric search, cvc5 and the float64 checks).
 * explorer (here): the first run and the sampling pass, then goal after goal from the tree's
   stack, each given to the strategies of its plan until one ends its turn; the budget, the
-  pause and the deadline; the replay of each new leaf's witness (validation).
+  pause and the deadline.
+* validation (:mod:`.validation`): the replay of each new leaf's witness.
 
 An unexplored outcome is reached by solving its path condition for new inputs and running
 again; the inputs of the run that reached a leaf are that path's witness. So every witness
@@ -34,13 +35,12 @@ from typing import Any
 import numpy as np
 
 from symseed.engine import finite_reach, tracer
-from symseed.engine.concolic import ConcolicRunner, Key, Point, fmt_action, fmt_point
+from symseed.engine.concolic import ConcolicRunner, Key, Point
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
 from symseed.engine.enumeration import BoxPass, settled
 from symseed.engine.libimpl import randomlib
-from symseed.engine.literals import SimpleHold, run_literals
-from symseed.engine.raises import Raised
+from symseed.engine.literals import run_literals
 from symseed.engine.reach import PathCondition, Search
 from symseed.engine.signals import DeadlineReached
 from symseed.engine.solver_chain import close_block
@@ -59,8 +59,7 @@ from symseed.engine.tree import (
     Node,
     UnknownRecord,
 )
-from symseed.errors import EngineLimitError, NondeterminismError
-from symseed.solvers.evaluate import exact_delta
+from symseed.engine.validation import LeafValidator
 from symseed.solvers.worker import SolverProcess
 
 __all__ = ["EXPLORED", "INFEASIBLE", "UNKNOWN", "Counters", "Explorer", "Goal", "LeafRecord",
@@ -108,7 +107,7 @@ class Explorer(ConcolicRunner):
         #: the numeric searches' random numbers (the strategies draw from it)
         self.rng = np.random.default_rng([options.seed, zlib.crc32(self._key)])
         self.search = Search(self, self.tree, solver, options, self._key)
-        self._simple_hold = SimpleHold()
+        self.validator = LeafValidator(self)
         #: run every point of the integer box first (:mod:`.enumeration`)
         self.enumerate_box = enumerate_box
         #: the points of the box that ran or were placed on their path by that pass (0: none)
@@ -350,71 +349,8 @@ class Explorer(ConcolicRunner):
     # ------------------------------------------------------------------ validation
 
     def validate_leaf(self, leaf: LeafRecord) -> tuple[str, float, Any]:
-        """Replay the witness (again concolically: must take the same path, and raise what it
-        raised; and with plain values: what it returns, or for a raising path what the plain
-        program raises, which sets ``leaf.raised``). Returns (status, delta, returns). When the
-        deadline interrupts a replay, ``returns`` are those of the exploring run (counted in
-        ``unvalidated``)."""
-        self.space.check_inside(leaf.witness)
-        run, _out, cut = self.run(leaf.witness)
-        returns = leaf.returns
-        if isinstance(cut, DeadlineReached):
-            self.counters.unvalidated += 1
-        elif run.key != leaf.key or cut is not None or _kind(run.raised) != _kind(leaf.raised):
-            how = ("took a different path" if run.key != leaf.key or cut is not None else
-                   f"{_ended(run.raised)} where the run that found it {_ended(leaf.raised)}")
-            raise NondeterminismError(
-                "the step function is not deterministic: replaying the witness "
-                f"{fmt_point(leaf.witness)}{fmt_action(self.fixed_action)} {how}")
-        else:
-            try:
-                returns = self._replay_plain(leaf)
-            except DeadlineReached:
-                self.counters.unvalidated += 1
-        # the path's literals are checked in exact arithmetic
-        if self._simple_hold(leaf.literals, leaf.witness) or self._holds_on_grid(leaf):
-            return "sat", 0.0, returns
-        holds, delta = exact_delta(list(leaf.literals), leaf.witness)
-        return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
-
-    def _holds_on_grid(self, leaf: LeafRecord) -> bool:
-        """Whether the integer grid of the strategies (if any) shows the leaf's condition
-        holding at its witness, in exact integer arithmetic."""
-        grid = self.search.grids.get(self.space.box.names)
-        return grid is not None and grid.holds_at(leaf.key, leaf.literals, leaf.witness)
-
-    def _replay_plain(self, leaf: LeafRecord) -> Any:
-        """What the step returns at the leaf's witness on plain values. A raising leaf must
-        raise there too, the same type: its ``raised`` becomes the plain program's."""
-        out, exc = self.plain_run(leaf.witness)
-        where = f"when replayed on its witness {fmt_point(leaf.witness)}"
-        if leaf.raised is None:
-            if exc is not None:
-                self._raise_step_error(exc, where)
-            return out
-        if exc is None:
-            raise EngineLimitError(
-                f"symseed's engine followed the step function to a raise of {leaf.raised.site} "
-                f"on the state {fmt_point(leaf.witness)}{fmt_action(self.fixed_action)}, but "
-                "run on plain values it returned: the engine does not follow this step "
-                "faithfully, and no result is claimed")
-        got = self.target_error(exc, where)
-        if got.type != leaf.raised.type:
-            raise EngineLimitError(
-                f"symseed's engine followed the step function to a raise of {leaf.raised.site} "
-                f"on the state {fmt_point(leaf.witness)}{fmt_action(self.fixed_action)}, but "
-                f"run on plain values it raised {got.site}: the engine does not follow this "
-                "step faithfully, and no result is claimed")
-        leaf.raised = got
-        return None
-
-
-def _kind(raised: Raised | None) -> str | None:
-    return None if raised is None else raised.type
-
-
-def _ended(raised: Raised | None) -> str:
-    return "returned" if raised is None else f"raised {raised.type}"
+        """Replay the leaf's witness (:meth:`.validation.LeafValidator.validate`)."""
+        return self.validator.validate(leaf)
 
 
 def concrete(x: Any) -> Any:
