@@ -1,29 +1,18 @@
-"""Safari Car, written as the paper's equations (1)-(2) in plain Python.
+"""Safari Car, the paper's equations (1)-(2), as a step function file to partition:
 
     symseed partition examples/safari.py:step --state p=-1.2:2.4 --state v=-0.07:0.07 --action a=0,1,2
+
+The step is the package's own, ``symseed.envs.safari_car.step`` (the dynamics of
+``symseed/SafariCar-v0``, plain Python: if/else, ``math.cos``, ``min``/``max``), so that the
+example and the environment are one source. A file of your own needs nothing from symseed: any
+module-level function of the state and action values is a target, e.g.
+
+    def step(p, v, a):
+        v = min(max(v + (a - 1) * F - G * math.cos(3 * p), -0.07), 0.07)
+        ...
+        return p, v, reward, done
 """
 
-import math
+from symseed.envs.safari_car import F, G, step
 
-F = 0.001  # engine force
-G = 0.0025  # gravity
-
-
-def step(p, v, a):
-    if p <= 0.6:
-        v = v + (a - 1) * F - G * math.cos(3 * p)
-    else:
-        v = v + (a - 1) * F - G * math.cos(3 * (p - 1.8))
-    v = min(max(v, -0.07), 0.07)
-    p = p + v
-    if p <= -1.2:
-        p, v = -1.2, 0.0
-    if p >= 2.4:
-        p = 2.4
-    if p == 2.4:
-        reward = 1000.0
-    elif 0.6 <= p <= 0.65:
-        reward = 1.0
-    else:
-        reward = -1.0
-    return p, v, reward, p >= 2.4
+__all__ = ["F", "G", "step"]

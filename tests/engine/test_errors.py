@@ -9,6 +9,8 @@ make is symseed's failure; a non-deterministic step gives NondeterminismError.
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -205,7 +207,9 @@ def test_module_target_loads(monkeypatch):
     # package.module:function resolves from the working directory too
     monkeypatch.chdir(REPO)
     fn = load_function("examples.safari:step")
-    assert fn.__name__ == "step" and fn.__module__ == "examples.safari"
+    loaded = sys.modules["examples.safari"]  # imported from the working directory
+    assert Path(loaded.__file__).resolve() == REPO / "examples" / "safari.py"
+    assert fn is loaded.step and fn.__name__ == "step"
 
 
 # --------------------------------------------------------------------------- a step that raises
@@ -213,6 +217,8 @@ def test_module_target_loads(monkeypatch):
 
 RAISES = '''\
 import math
+import sys
+from pathlib import Path
 
 
 def helper(x):
@@ -366,6 +372,8 @@ def test_unsupported_construct_inside_a_helper_points_at_the_helper(tmp_path):
 
 SWALLOW = '''\
 import math
+import sys
+from pathlib import Path
 
 
 def step(x):
@@ -466,6 +474,8 @@ def test_enumerated_state_variable_is_analysed():
 
 REFUSED_OR_RIGHT = '''\
 import math
+import sys
+from pathlib import Path
 import numpy as np
 
 

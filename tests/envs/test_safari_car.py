@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import itertools
 import pathlib
 
 import gymnasium as gym
@@ -97,11 +96,10 @@ EXAMPLE = pathlib.Path(__file__).resolve().parents[2] / "examples" / "safari.py"
 
 
 @pytest.mark.skipif(not EXAMPLE.exists(), reason="examples/safari.py is not in this checkout")
-def test_same_semantics_as_the_example_file():
+def test_the_example_file_is_the_package_step():
+    """One source: the example's step is the environment's (same semantics by identity)."""
     spec = importlib.util.spec_from_file_location("_safari_example", EXAMPLE)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    ps = np.linspace(-1.2, 2.4, 73).tolist() + [0.6, 0.65, 2.33, 2.4]
-    vs = np.linspace(-0.07, 0.07, 15).tolist()
-    for p, v, a in itertools.product(ps, vs, range(3)):
-        assert safari_car.step(p, v, a) == module.step(p, v, a)
+    assert module.step is safari_car.step
+    assert (module.F, module.G) == (safari_car.F, safari_car.G) == (0.001, 0.0025)
