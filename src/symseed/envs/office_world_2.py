@@ -32,20 +32,18 @@ class OfficeWorld2Env(OfficeWorldEnv):
     delivery (slip=0) from the start takes 59 steps.
 
     ## Action Space
-    ``Discrete(4)``: 0 up, 1 down, 2 left, 3 right; with probability ``slip`` (default 0.2) the
-    action is replaced by one of the two perpendicular ones, 50/50, drawn from
-    ``self.np_random`` before the deterministic step (``info["action"]`` is the one applied).
-    ``slip=0.0`` makes the environment deterministic.
+    Office World 1's: ``Discrete(4)``, 0 up, 1 down, 2 left, 3 right, each replaced with
+    probability ``slip`` (default 0.2) by a perpendicular one (``slip=0.0``: deterministic).
 
     ## Observation Space
-    ``Box([0, 0, 0, 0], [26, 26, 1, 1], float32)``: the state (row, col, has_coffee, has_mail),
-    integer variables with row, col in 0..26 and has_coffee, has_mail in 0..1.
+    Office World 1's: the state (row, col, has_coffee, has_mail) as a ``Box([0, 0, 0, 0],
+    [26, 26, 1, 1], float32)``, integer variables.
 
     ## Rewards
     Sparse: 1000 for the delivery, 0 for every other step.
 
     ## Starting State
-    (2, 1, 0, 0), or any state in the bounds given with ``reset(options={"state": ...})``.
+    Office World 1's: (2, 1, 0, 0), or a state given with ``reset(options={"state": ...})``.
 
     ## Episode End
     Termination: the delivery; ``info["is_success"]`` is True exactly then. Truncation: after

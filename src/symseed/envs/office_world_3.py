@@ -34,22 +34,14 @@ class OfficeWorld3Env(OfficeWorldEnv):
     deterministic delivery (slip=0) from the start takes 59 steps to the far office (the
     success) and 42 steps to the near one.
 
-    ## Action Space
-    ``Discrete(4)``: 0 up, 1 down, 2 left, 3 right; with probability ``slip`` (default 0.2) the
-    action is replaced by one of the two perpendicular ones, 50/50, drawn from
-    ``self.np_random`` before the deterministic step (``info["action"]`` is the one applied).
-    ``slip=0.0`` makes the environment deterministic.
-
-    ## Observation Space
-    ``Box([0, 0, 0, 0], [26, 26, 1, 1], float32)``: the state (row, col, has_coffee, has_mail),
-    integer variables with row, col in 0..26 and has_coffee, has_mail in 0..1.
+    ## Action Space, Observation Space, Starting State
+    Office World 1's (:class:`symseed.envs.office_world_1.OfficeWorld1Env`): four moves, each
+    slipping to a perpendicular one with probability ``slip`` (default 0.2); the state
+    (row, col, has_coffee, has_mail) as its observation; the start (2, 1, 0, 0).
 
     ## Rewards
     Sparse: 1000 for a delivery to the far office, 100 for a delivery to the near office, 0 for
     every other step.
-
-    ## Starting State
-    (2, 1, 0, 0), or any state in the bounds given with ``reset(options={"state": ...})``.
 
     ## Episode End
     Termination: a delivery to either office. ``info["is_success"]`` is True only for the
