@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import jax
 import jax.numpy as jnp
@@ -59,6 +59,26 @@ class UniformReplayBuffer(ReplayBuffer):
         return jax.tree.map(lambda arr: arr[idx], self.data)
 
 
+class _Cadence:
+    """One training iteration: ``ITERATION_FIELD`` env steps on each of ``num_envs``
+    environments (the field of :data:`symseed.agents.jax.hyperparams.ITERATION_KEY`)."""
+
+    ITERATION_FIELD: ClassVar[str]
+
+    if TYPE_CHECKING:  # rejax's fields
+        total_timesteps: int
+        num_envs: int
+
+    @property
+    def steps_per_iteration(self) -> int:
+        return self.num_envs * self.env_steps_per_iteration
+
+    @property
+    def env_steps_per_iteration(self) -> int:
+        steps: int = getattr(self, self.ITERATION_FIELD)
+        return steps
+
+
 class _Uniform:
     """Off-policy mixin: the uniform replay buffer."""
 
@@ -104,8 +124,10 @@ def gated_updates(start: jax.Array, n: int, update: Callable[[RejaxState], Rejax
 
 # -- PPO and A2C -------------------------------------------------------------------------------
 
-class SB3PPO(PPO):
+class SB3PPO(_Cadence, PPO):
     """rejax PPO with SB3's value loss, clip schedule, global-norm clipping and (``a2c``) A2C."""
+
+    ITERATION_FIELD = "num_steps"
 
     a2c: bool = struct.field(pytree_node=False, default=False)
     lin_lr: float | None = struct.field(pytree_node=False, default=None)
@@ -117,8 +139,6 @@ class SB3PPO(PPO):
     grad_norm: float | None = struct.field(pytree_node=False, default=0.5)
 
     if TYPE_CHECKING:  # rejax's PPO fields used here
-        total_timesteps: int
-        num_envs: int
         num_steps: int
         num_epochs: int
         num_minibatches: int
@@ -203,29 +223,19 @@ class SB3PPO(PPO):
         space = self.action_space
         return jnp.clip(dist.mean(), space.low, space.high)
 
-    @property
-    def steps_per_iteration(self) -> int:
-        return self.num_envs * self.num_steps
-
-    @property
-    def env_steps_per_iteration(self) -> int:
-        return self.num_steps
-
 
 # -- DQN ---------------------------------------------------------------------------------------
 
-class SB3DQN(_Uniform, DQN):
+class SB3DQN(_Cadence, _Uniform, DQN):
     """rejax DQN with SB3's collection/training cadence, Huber loss and vanilla target."""
+
+    ITERATION_FIELD = "train_freq"
 
     train_freq: int = struct.field(pytree_node=False, default=4)
     gradient_steps: int = struct.field(pytree_node=False, default=1)
     learning_starts: int = struct.field(pytree_node=False, default=100)
     grad_norm: float | None = struct.field(pytree_node=False, default=10.0)
     lin_lr: float | None = struct.field(pytree_node=False, default=None)
-
-    if TYPE_CHECKING:  # rejax's DQN fields used here
-        total_timesteps: int
-        num_envs: int
 
     @classmethod
     def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any
@@ -300,14 +310,6 @@ class SB3DQN(_Uniform, DQN):
     def greedy(self, ts: RejaxState, obs: jax.Array) -> jax.Array:
         return jnp.argmax(self.agent.apply(ts.q_ts.params, obs), axis=-1)
 
-    @property
-    def steps_per_iteration(self) -> int:
-        return self.num_envs * self.train_freq
-
-    @property
-    def env_steps_per_iteration(self) -> int:
-        return self.train_freq
-
 
 def _lin(lin: float | None, constant: float, total_updates: int) -> float | Schedule:
     if lin is None:
@@ -318,8 +320,10 @@ def _lin(lin: float | None, constant: float, total_updates: int) -> float | Sche
 
 # -- SAC ---------------------------------------------------------------------------------------
 
-class SB3SAC(_Uniform, SAC):
+class SB3SAC(_Cadence, _Uniform, SAC):
     """rejax SAC with SB3's cadence, warm-up, fixed or learned entropy coefficient."""
+
+    ITERATION_FIELD = "train_freq"
 
     train_freq: int = struct.field(pytree_node=False, default=1)
     gradient_steps: int = struct.field(pytree_node=False, default=1)
@@ -327,10 +331,6 @@ class SB3SAC(_Uniform, SAC):
     fixed_alpha: float | None = struct.field(pytree_node=False, default=None)
     initial_alpha: float = struct.field(pytree_node=False, default=1.0)
     lin_lr: float | None = struct.field(pytree_node=False, default=None)
-
-    if TYPE_CHECKING:  # rejax's SAC fields used here
-        total_timesteps: int
-        num_envs: int
 
     @register_init
     def initialize_network_params(self, rng: jax.Array) -> dict[str, Any]:
@@ -402,26 +402,15 @@ class SB3SAC(_Uniform, SAC):
         action: jax.Array = (hi + lo) / 2 + a * (hi - lo) / 2
         return action
 
-    @property
-    def steps_per_iteration(self) -> int:
-        return self.num_envs * self.train_freq
-
-    @property
-    def env_steps_per_iteration(self) -> int:
-        return self.train_freq
-
 
 # -- TD3 ---------------------------------------------------------------------------------------
 
-class SB3TD3(_Uniform, TD3):
+class SB3TD3(_Cadence, _Uniform, TD3):
     """rejax TD3 with the uniform buffer and SB3's network sizes."""
 
-    lin_lr: float | None = struct.field(pytree_node=False, default=None)
+    ITERATION_FIELD = "policy_delay"
 
-    if TYPE_CHECKING:  # rejax's TD3 fields used here
-        total_timesteps: int
-        num_envs: int
-        policy_delay: int
+    lin_lr: float | None = struct.field(pytree_node=False, default=None)
 
     @classmethod
     def create_agent(cls, config: dict[str, Any], env: Any, env_params: Any
@@ -486,14 +475,6 @@ class SB3TD3(_Uniform, TD3):
     def greedy(self, ts: RejaxState, obs: jax.Array) -> jax.Array:
         action: jax.Array = self.actor.apply(ts.actor_ts.params, obs)
         return action
-
-    @property
-    def steps_per_iteration(self) -> int:
-        return self.num_envs * self.policy_delay
-
-    @property
-    def env_steps_per_iteration(self) -> int:
-        return self.policy_delay
 
 
 #: the JAX learners, as :func:`symseed.agents.jax.hyperparams.build` makes them
