@@ -81,28 +81,26 @@ class Grid:
             object.__setattr__(self, "_cache", cache)
         return cache
 
-    def cell_coords(self, states: np.ndarray) -> np.ndarray:
-        """Integer cell coordinates (B, d) of states (B, d)."""
+    def _scaled(self, states: np.ndarray) -> np.ndarray:
+        """The states (B, d) in cell units from ``low``, wrapped and clamped to the cells."""
         low, scale, top, _, wrap = self._arrays()
         u = (np.asarray(states, dtype=np.float64) - low) * scale
         if self._any_wrap:
             u = np.where(wrap, np.mod(u, top + 1), u)
         np.maximum(u, 0.0, out=u)
         np.minimum(u, top, out=u)
+        return u
+
+    def cell_coords(self, states: np.ndarray) -> np.ndarray:
+        """Integer cell coordinates (B, d) of states (B, d)."""
         # truncation: floor of the non-negative cell coordinate
-        cells: np.ndarray = u.astype(np.int64)
+        cells: np.ndarray = self._scaled(states).astype(np.int64)
         return cells
 
     def flat(self, states: np.ndarray) -> np.ndarray:
         """Flat cell indices (B,) of states (B, d)."""
-        low, scale, top, strides, wrap = self._arrays()
-        u = (np.asarray(states, dtype=np.float64) - low) * scale
-        if self._any_wrap:
-            u = np.where(wrap, np.mod(u, top + 1), u)
-        np.maximum(u, 0.0, out=u)
-        np.minimum(u, top, out=u)
         # the cell coordinates (as cell_coords) dotted with the strides, in exact integers
-        flat: np.ndarray = u.astype(np.int64) @ strides
+        flat: np.ndarray = self._scaled(states).astype(np.int64) @ self._arrays()[3]
         return flat
 
     def to_json(self) -> dict[str, Any]:
