@@ -65,16 +65,21 @@ def _call(task: Task, key: str, config: dict[str, Any]) -> tuple[str, dict[str, 
     return key, task(config)
 
 
+def _worker_count(workers: int | None) -> int:
+    """``workers``, checked, or this machine's CPU count."""
+    n = workers if workers is not None else (os.cpu_count() or 1)
+    if n < 1:
+        raise UsageError(f"`workers` must be at least 1, got {n}", param="workers")
+    return n
+
+
 class LocalBackend:
     """A pool of ``workers`` spawned processes on this machine."""
 
     name = "local"
 
     def __init__(self, workers: int | None = None) -> None:
-        n = workers if workers is not None else (os.cpu_count() or 1)
-        if n < 1:
-            raise UsageError(f"`workers` must be at least 1, got {n}", param="workers")
-        self.workers = n
+        self.workers = _worker_count(workers)
 
     def imap(self, task: Task, items: Sequence[Item]
              ) -> Iterator[tuple[str, dict[str, Any] | BaseException]]:
@@ -163,10 +168,7 @@ class RayBackend:
             raise UsageError("`backend` ray needs Ray: pip install 'symseed[ray]'",
                              param="backend") from None
         self.address = address or os.environ.get("RAY_ADDRESS") or None
-        n = workers if workers is not None else (os.cpu_count() or 1)
-        if n < 1:
-            raise UsageError(f"`workers` must be at least 1, got {n}", param="workers")
-        self.workers = n
+        self.workers = _worker_count(workers)
 
     def imap(self, task: Task, items: Sequence[Item]
              ) -> Iterator[tuple[str, dict[str, Any] | BaseException]]:
