@@ -357,102 +357,36 @@ def test_clip_witnesses_are_on_their_pieces():
 # --------------------------------------------------------------------------- math functions
 
 
-def g_sqrt(x):
-    return 1 if math.sqrt(x) > 0.5 else 0
-
-
-def g_np_sqrt(x):
-    return 1 if np.sqrt(x) > 0.5 else 0
-
-
-def g_exp(x):
-    return 1 if math.exp(x) > 2 else 0
-
-
-def g_log(x):
-    return 1 if math.log(x) > 0 else 0
-
-
-def g_tan(x):
-    return 1 if math.tan(x) > 0.5 else 0
-
-
-def g_sin(x):
-    return 1 if math.sin(x) > 0.5 else 0
-
-
-def g_np_sin(x):
-    return 1 if np.sin(x) > 0.5 else 0
-
-
-def g_cos(x):
-    return 1 if math.cos(x) > 0.5 else 0
-
-
-def g_np_cos(x):
-    return 1 if np.cos(x) > 0.5 else 0
-
-
-def g_square(x):
-    return 1 if np.square(x) > 0.25 else 0
-
-
-def g_floor(x):
-    return 1 if math.floor(x) == 0 else 0
-
-
-def g_ceil(x):
-    return 1 if math.ceil(x) > 0 else 0
-
-
-def g_round(x):
-    return 1 if round(x) == 1 else 0
-
-
-def g_mod(x):
-    return 1 if x % 0.5 < 0.25 else 0
-
-
-def g_floordiv(x):
-    return 1 if x // 0.5 == 1 else 0
-
-
-def g_cubic(x):
-    return 1 if x**3 - x > 0 else 0
-
-
-def g_inverse(x):
-    return 1 if x**-1 > 2 else 0
-
-
-def g_pi(x):
-    return 1 if x > math.pi / 4 else 0
-
-
 MATH = [
-    # (function, bounds, the exact set of x where it returns 1, as a predicate)
-    (g_sqrt, (0.0, 2.0), lambda x: x > 0.25),
-    (g_np_sqrt, (0.0, 2.0), lambda x: x > 0.25),
-    (g_exp, (-2.0, 2.0), lambda x: x > math.log(2)),
-    (g_log, (0.5, 2.0), lambda x: x > 1),
-    (g_tan, (-1.0, 1.0), lambda x: x > math.atan(0.5)),
-    (g_sin, (-1.0, 1.0), lambda x: x > math.asin(0.5)),
-    (g_np_sin, (-1.0, 1.0), lambda x: x > math.asin(0.5)),
-    (g_cos, (-2.0, 2.0), lambda x: abs(x) < math.acos(0.5)),
-    (g_np_cos, (-2.0, 2.0), lambda x: abs(x) < math.acos(0.5)),
-    (g_square, (-1.0, 1.0), lambda x: abs(x) > 0.5),
-    (g_floor, (-1.0, 2.0), lambda x: 0 <= x < 1),
-    (g_ceil, (-1.0, 2.0), lambda x: x > 0),
-    (g_round, (-1.0, 2.0), lambda x: 0.5 < x < 1.5),
-    (g_mod, (-1.0, 1.0), lambda x: (x % 0.5) < 0.25),
-    (g_floordiv, (-1.0, 1.0), lambda x: 0.5 <= x < 1.0),
-    (g_cubic, (-2.0, 2.0), lambda x: -1 < x < 0 or x > 1),
-    (g_inverse, (0.1, 2.0), lambda x: x < 0.5),
-    (g_pi, (-1.0, 1.0), lambda x: x > math.pi / 4),
+    # (name, function, bounds, the exact set of x where it returns 1, as a predicate)
+    ("g_sqrt", lambda x: 1 if math.sqrt(x) > 0.5 else 0, (0.0, 2.0), lambda x: x > 0.25),
+    ("g_np_sqrt", lambda x: 1 if np.sqrt(x) > 0.5 else 0, (0.0, 2.0), lambda x: x > 0.25),
+    ("g_exp", lambda x: 1 if math.exp(x) > 2 else 0, (-2.0, 2.0), lambda x: x > math.log(2)),
+    ("g_log", lambda x: 1 if math.log(x) > 0 else 0, (0.5, 2.0), lambda x: x > 1),
+    ("g_tan", lambda x: 1 if math.tan(x) > 0.5 else 0, (-1.0, 1.0), lambda x: x > math.atan(0.5)),
+    ("g_sin", lambda x: 1 if math.sin(x) > 0.5 else 0, (-1.0, 1.0), lambda x: x > math.asin(0.5)),
+    ("g_np_sin", lambda x: 1 if np.sin(x) > 0.5 else 0, (-1.0, 1.0), lambda x: x > math.asin(0.5)),
+    ("g_cos", lambda x: 1 if math.cos(x) > 0.5 else 0, (-2.0, 2.0), lambda x: abs(x) < math.acos(0.5)),
+    ("g_np_cos", lambda x: 1 if np.cos(x) > 0.5 else 0, (-2.0, 2.0), lambda x: abs(x) < math.acos(0.5)),
+    ("g_square", lambda x: 1 if np.square(x) > 0.25 else 0, (-1.0, 1.0), lambda x: abs(x) > 0.5),
+    ("g_floor", lambda x: 1 if math.floor(x) == 0 else 0, (-1.0, 2.0), lambda x: 0 <= x < 1),
+    ("g_ceil", lambda x: 1 if math.ceil(x) > 0 else 0, (-1.0, 2.0), lambda x: x > 0),
+    ("g_round", lambda x: 1 if round(x) == 1 else 0, (-1.0, 2.0), lambda x: 0.5 < x < 1.5),
+    ("g_mod", lambda x: 1 if x % 0.5 < 0.25 else 0, (-1.0, 1.0), lambda x: (x % 0.5) < 0.25),
+    ("g_floordiv", lambda x: 1 if x // 0.5 == 1 else 0, (-1.0, 1.0), lambda x: 0.5 <= x < 1.0),
+    ("g_cubic", lambda x: 1 if x**3 - x > 0 else 0, (-2.0, 2.0), lambda x: -1 < x < 0 or x > 1),
+    ("g_inverse", lambda x: 1 if x**-1 > 2 else 0, (0.1, 2.0), lambda x: x < 0.5),
+    ("g_pi", lambda x: 1 if x > math.pi / 4 else 0, (-1.0, 1.0), lambda x: x > math.pi / 4),
 ]
 
 
-@pytest.mark.parametrize("fn,bounds,ones", MATH, ids=[f.__name__ for f, _, _ in MATH])
+#: the functions of MATH by name (each named so: test ids and reports name it)
+G = {name: fn for name, fn, _, _ in MATH}
+for _name, _fn in G.items():
+    _fn.__name__ = _fn.__qualname__ = _name
+
+
+@pytest.mark.parametrize("fn,bounds,ones", [row[1:] for row in MATH], ids=list(G))
 def test_math_functions_two_outcomes_on_the_right_sides(fn, bounds, ones):
     r = analyse(fn, state={"x": bounds})
     assert sorted(p.returns for p in r.partitions) == [0, 1]
@@ -558,9 +492,9 @@ def test_path_feasible_only_through_float_rounding_is_not_lost():
     (sign, X1, 2), (nested3, XY, 5), (and_or, XY, 4),
     (int_times_real, {"k": range(0, 4), "x": (-1.0, 1.0)}, 2), (int_mod, {"k": range(-3, 4)}, 2),
     (safe_div, {"x": (-1.0, 1.0), "y": (0.5, 1.0)}, 2), (f_abs_sum, XY, 4), (f_np_clip, X1, 3),
-    (g_cos, {"x": (-2.0, 2.0)}, 2), (g_exp, {"x": (-2.0, 2.0)}, 2), (g_sqrt, {"x": (0.0, 2.0)}, 2),
-    (g_floor, {"x": (-1.0, 2.0)}, 2), (g_round, {"x": (-1.0, 2.0)}, 2), (g_mod, X1, 2),
-    (g_floordiv, X1, 2), (g_inverse, {"x": (0.1, 2.0)}, 2), (g_cubic, {"x": (-2.0, 2.0)}, 2),
+    (G["g_cos"], {"x": (-2.0, 2.0)}, 2), (G["g_exp"], {"x": (-2.0, 2.0)}, 2), (G["g_sqrt"], {"x": (0.0, 2.0)}, 2),
+    (G["g_floor"], {"x": (-1.0, 2.0)}, 2), (G["g_round"], {"x": (-1.0, 2.0)}, 2), (G["g_mod"], X1, 2),
+    (G["g_floordiv"], X1, 2), (G["g_inverse"], {"x": (0.1, 2.0)}, 2), (G["g_cubic"], {"x": (-2.0, 2.0)}, 2),
     (f32_array, X1, 2),
 ], ids=lambda v: getattr(v, "__name__", None))
 def test_smtlib_is_smtlib2_over_the_declared_variables(fn, state, n):
