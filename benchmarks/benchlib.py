@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import symseed
+from symseed.targets import import_file
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -285,11 +286,7 @@ class GeneratedModules:
     def load(self, name: str, source: str) -> Callable[..., Any]:
         path = Path(self._dir.name) / f"{name}.py"
         path.write_text(source)
-        spec = importlib.util.spec_from_file_location(name, path)
-        assert spec is not None and spec.loader is not None
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
+        mod = import_file(path, name)
         self.names.append(name)
         return mod.step
 

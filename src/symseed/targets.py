@@ -13,6 +13,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from types import ModuleType
 from typing import Any, Literal, TypeVar
 
 import numpy as np
@@ -150,6 +151,18 @@ def no_exit(call: Callable[[list[Any]], R]) -> Callable[[list[Any]], R]:
     return guarded
 
 
+def import_file(path: str | os.PathLike[str], name: str) -> ModuleType:
+    """Import the Python file at ``path`` as the module ``name``, registered in ``sys.modules``
+    before it runs (as an import does: its functions' ``__globals__`` are a module's)."""
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise TargetError(f"Target file {str(path)!r} is not Python source (a name ending in .py)")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
 def load_function(spec: str) -> Callable[..., Any]:
     """The function named by ``module:function`` or ``file.py:function`` (dots for attributes)."""
     if ":" not in spec:
@@ -167,13 +180,11 @@ def load_function(spec: str) -> Callable[..., Any]:
         if problem:  # a FIFO would block the import until a writer came
             raise TargetError(f"Target file {where!r}: {problem}")
         mod_name = "_symseed_target_" + os.path.splitext(os.path.basename(path))[0]
-        s = importlib.util.spec_from_file_location(mod_name, path)
-        assert s is not None and s.loader is not None
-        module = importlib.util.module_from_spec(s)
-        sys.modules[mod_name] = module
         sys.path.insert(0, os.path.dirname(path))
         try:
-            s.loader.exec_module(module)
+            module = import_file(path, mod_name)
+        except TargetError:
+            raise
         except Exception as e:
             raise TargetError(f"Importing {where!r} raised {type(e).__name__}: {e}") from e
         finally:

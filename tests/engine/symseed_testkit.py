@@ -8,12 +8,10 @@ checked against.
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import itertools
 import json
 import math
 import re
-import sys
 from collections.abc import Mapping, Sequence
 from fractions import Fraction
 from pathlib import Path
@@ -21,6 +19,8 @@ from typing import Any
 
 import mpmath
 import numpy as np
+
+from symseed.targets import import_file
 
 REPO = Path(__file__).resolve().parents[2]
 SAFARI = REPO / "examples" / "safari.py"
@@ -40,12 +40,7 @@ def module_from_source(tmp_path: Path, source: str, name: str | None = None):
     name = name or f"symseed_test_mod_{next(_counter)}"
     path = Path(tmp_path) / f"{name}.py"
     path.write_text(source)
-    spec = importlib.util.spec_from_file_location(name, path)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[name] = mod
-    spec.loader.exec_module(mod)
-    return mod
+    return import_file(path, name)
 
 
 def function_from_source(source: str, name: str = "step", filename: str = "<generated>"):

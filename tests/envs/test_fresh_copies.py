@@ -151,15 +151,22 @@ class _WritesP(gym.Env):
         return 0, {}
 
     def step(self, a):
-        self.P[0].append(1)
+        self.P[0].append(1)  # changes what every later run would see
         return 0, 0.0, False, False, {}
 
 
-def test_a_step_that_writes_into_a_shared_table_is_refused_with_unpickled_copies():
-    gym.register(id="symseed-test/WritesP-v0", entry_point=_WritesP)
-    assert fresh_of("symseed-test/WritesP-v0", ["s"]).pickled
+@pytest.mark.parametrize("pickled", [True, False], ids=["unpickled-copies", "deep-copies"])
+def test_a_step_that_writes_into_a_shared_table_is_refused(pickled):
+    """Whether the copies are unpickled (a module-level class) or deep-copied (a local one, which
+    does not pickle), a step that changes what every later run would see is refused."""
+    class Local(_WritesP):
+        pass
+
+    env_id = f"symseed-test/WritesP-{'pickled' if pickled else 'local'}-v0"
+    gym.register(id=env_id, entry_point=_WritesP if pickled else Local)
+    assert fresh_of(env_id, ["s"]).pickled is pickled
     with pytest.raises(StepFunctionError, match="changed env.unwrapped.P"):
-        symseed.partition_env("symseed-test/WritesP-v0", state_attr="s")
+        symseed.partition_env(env_id, state_attr="s")
 
 
 def test_the_template_arrays_are_copied_once_per_copy_as_their_pickle_gives():

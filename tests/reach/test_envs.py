@@ -139,29 +139,6 @@ def test_cli_state_attr_and_draws_in_json(tmp_path):
     assert j["target"] == "--env FrozenLake-v1 --state-attr s"
 
 
-def test_a_step_that_writes_into_a_shared_table_is_refused():
-    from symseed.errors import StepFunctionError
-
-    class Writes(gym.Env):
-        def __init__(self):
-            self.observation_space = gym.spaces.Discrete(4)
-            self.action_space = gym.spaces.Discrete(2)
-            self.P = {i: list(range(300)) for i in range(4)}
-            self.s = 0
-
-        def reset(self, *, seed=None, options=None):
-            super().reset(seed=seed)
-            return 0, {}
-
-        def step(self, a):
-            self.P[0].append(1)  # changes what every later run would see
-            return 0, 0.0, False, False, {}
-
-    gym.register(id="symseed-test/Writes-v0", entry_point=Writes)
-    with pytest.raises(StepFunctionError, match="changed env.unwrapped.P"):
-        symseed.partition_env("symseed-test/Writes-v0", state_attr="s")
-
-
 class _Choosy(gym.Env):
     """Draws with every modelled Generator method."""
 
