@@ -30,25 +30,27 @@ BANDIT = {
 }
 
 
-@pytest.mark.parametrize("algo", sorted(CHAIN))
-def test_learns_chain_policy(algo, seed=0):
-    task = make_task("chain")
-    hyper, steps = CHAIN[algo]
+def _trained(task_name, table, algo, seed=0):
+    """The learner of ``algo`` trained on the toy task with its hyperparameters and steps."""
+    task = make_task(task_name)
+    hyper, steps = table[algo]
     learner = SB3Learner(task, hyper, seed=seed, algo=algo)
     session = session_for(task, steps=steps)
     learner.train(session)
+    return learner, session, steps
+
+
+@pytest.mark.parametrize("algo", sorted(CHAIN))
+def test_learns_chain_policy(algo):
+    learner, session, steps = _trained("chain", CHAIN, algo)
     x = np.arange(CHAIN_N - 1, dtype=np.float32)[:, None]
     assert learner.greedy(x, x / (CHAIN_N - 1)).tolist() == [1] * (CHAIN_N - 1)
     assert session.steps == steps and session.episodes_done > 0
 
 
 @pytest.mark.parametrize("algo", sorted(BANDIT))
-def test_learns_bandit_policy(algo, seed=0):
-    task = make_task("bandit")
-    hyper, steps = BANDIT[algo]
-    learner = SB3Learner(task, hyper, seed=seed, algo=algo)
-    session = session_for(task, steps=steps)
-    learner.train(session)
+def test_learns_bandit_policy(algo):
+    learner, session, steps = _trained("bandit", BANDIT, algo)
     x = np.linspace(-0.9, 0.9, 7, dtype=np.float32)[:, None]
     u = learner.greedy(x, x)[:, 0]
     assert np.abs(u - x[:, 0] / 2).max() < 0.15, u

@@ -197,16 +197,27 @@ def _broken_envs():
         gym.registry.pop(i, None)
 
 
-def test_env_whose_entry_point_module_is_missing(capsys, tmp_path):
-    refused(["--env", "symseed_test/MissingModule-v0"], capsys, tmp_path,
-            "Environment 'symseed_test/MissingModule-v0': loading its entry point "
-            "'symseed_no_such_module:Env' raised ModuleNotFoundError: No module named 'symseed_no_such_module'")
-
-
-def test_env_id_with_a_module_that_is_missing(capsys, tmp_path):
-    refused(["--env", "symseed_no_such_module:Foo-v0"], capsys, tmp_path,
-            "The module 'symseed_no_such_module' of the environment id 'symseed_no_such_module:Foo-v0' "
-            "was not found")
+@pytest.mark.parametrize("argv,message", [
+    pytest.param(["--env", "symseed_test/MissingModule-v0"],
+                 "Environment 'symseed_test/MissingModule-v0': loading its entry point "
+                 "'symseed_no_such_module:Env' raised ModuleNotFoundError: No module named 'symseed_no_such_module'",
+                 id="whose-entry-point-module-is-missing"),
+    pytest.param(["--env", "symseed_no_such_module:Foo-v0"],
+                 "The module 'symseed_no_such_module' of the environment id 'symseed_no_such_module:Foo-v0' "
+                 "was not found",
+                 id="id-with-a-module-that-is-missing"),
+    pytest.param(["--env", "symseed_test/RaisingConstructor-v0"],
+                 "Creating the environment 'symseed_test/RaisingConstructor-v0' raised RuntimeError: "
+                 "no display available",
+                 id="constructor-that-raises"),
+    pytest.param(["--env", "symseed/OfficeWorld1-v0", "--env-kwarg", "slip=2"],
+                 "Creating the environment 'symseed/OfficeWorld1-v0' with slip=2 raised ValueError: "
+                 "OfficeWorld1-v0: slip must be a probability in [0, 1], got 2",
+                 id="constructor-that-rejects-a-value"),
+])
+def test_env_that_cannot_be_made(argv, message, capsys, tmp_path):
+    """An entry point or a module that is missing, a constructor that raises or rejects a value."""
+    refused(argv, capsys, tmp_path, message)
 
 
 def test_env_id_with_a_module_whose_import_fails(capsys, tmp_path, monkeypatch):
@@ -216,18 +227,6 @@ def test_env_id_with_a_module_whose_import_fails(capsys, tmp_path, monkeypatch):
     refused(["--env", "broken_env_module:Foo-v0"], capsys, tmp_path,
             "Importing 'broken_env_module', the module of the environment id 'broken_env_module:Foo-v0', "
             "raised RuntimeError: registration failed")
-
-
-def test_env_constructor_that_raises(capsys, tmp_path):
-    refused(["--env", "symseed_test/RaisingConstructor-v0"], capsys, tmp_path,
-            "Creating the environment 'symseed_test/RaisingConstructor-v0' raised RuntimeError: "
-            "no display available")
-
-
-def test_env_constructor_that_rejects_a_value(capsys, tmp_path):
-    refused(["--env", "symseed/OfficeWorld1-v0", "--env-kwarg", "slip=2"], capsys, tmp_path,
-            "Creating the environment 'symseed/OfficeWorld1-v0' with slip=2 raised ValueError: "
-            "OfficeWorld1-v0: slip must be a probability in [0, 1], got 2")
 
 
 @pytest.mark.parametrize("env_id,kwarg,fragment", [

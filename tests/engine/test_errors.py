@@ -66,18 +66,6 @@ def test_bad_real_bounds(bounds, message):
     assert str(e.value) == message
 
 
-def test_bad_bounds_through_var():
-    with pytest.raises(BoundsError) as e:
-        Var("k", "int", 0.5, 3)
-    assert str(e.value) == "Integer bounds must be whole numbers, got 0.5..3 for 'k'"
-    with pytest.raises(BoundsError) as e:
-        Var("x", "real", 0.0, None)
-    assert str(e.value) == "Bounds are required, got no high bound for 'x'"
-    with pytest.raises(BoundsError) as e:
-        Var("x", "real", 2, 1)
-    assert str(e.value) == "Bounds are inverted, got low=2 > high=1 for 'x'"
-
-
 def test_bounds_of_an_action_are_checked_too():
     def f(x, u):
         return x + u
@@ -110,16 +98,23 @@ def test_usage_errors_of_partition(kwargs, message):
     assert str(e.value) == message
 
 
-def test_bad_variable_names_and_types():
-    with pytest.raises(UsageError) as e:
-        Var("2x", "real", 0, 1)
-    assert str(e.value) == "Variable names must be identifiers (or indexed ones such as pos[0]), got '2x'"
-    with pytest.raises(UsageError) as e:
-        Var("x", "float", 0, 1)
-    assert str(e.value) == "Variable type must be 'real' or 'int', got 'float' for 'x'"
-    with pytest.raises(UsageError) as e:
-        Var("a", "int", values=())
-    assert str(e.value) == "An enumerated variable needs at least one value, got none for 'a'"
+@pytest.mark.parametrize("args,kwargs,error,message", [
+    (("k", "int", 0.5, 3), {}, BoundsError,
+     "Integer bounds must be whole numbers, got 0.5..3 for 'k'"),
+    (("x", "real", 0.0, None), {}, BoundsError, "Bounds are required, got no high bound for 'x'"),
+    (("x", "real", 2, 1), {}, BoundsError, "Bounds are inverted, got low=2 > high=1 for 'x'"),
+    (("2x", "real", 0, 1), {}, UsageError,
+     "Variable names must be identifiers (or indexed ones such as pos[0]), got '2x'"),
+    (("x", "float", 0, 1), {}, UsageError,
+     "Variable type must be 'real' or 'int', got 'float' for 'x'"),
+    (("a", "int"), {"values": ()}, UsageError,
+     "An enumerated variable needs at least one value, got none for 'a'"),
+])
+def test_bad_variables(args, kwargs, error, message):
+    """Bad bounds, names and types, refused by ``Var`` itself."""
+    with pytest.raises(error) as e:
+        Var(*args, **kwargs)
+    assert str(e.value) == message
 
 
 # --------------------------------------------------------------------------- arity and targets
