@@ -152,42 +152,23 @@ def test_arity_accepts_defaults_and_varargs():
     assert len(symseed.partition(star, state={"x": (0.0, 1.0)}).partitions) == 2
 
 
-def test_unknown_module(monkeypatch):
+@pytest.mark.parametrize("spec,message", [
+    ("no_such_module_xyz:step",
+     "Target module not found: 'no_such_module_xyz' (No module named 'no_such_module_xyz')"),
+    ("examples/no_such_file.py:step", "Target file not found: 'examples/no_such_file.py'"),
+    ("examples/safari.py:no_such_step", "'examples/safari.py' has no function 'no_such_step'"),
+    ("math:no_such_step", "'math' has no function 'no_such_step'"),
+    ("examples/safari.py", "A target is 'package.module:function' or 'path/to/file.py:function', "
+                           "got 'examples/safari.py'"),
+    ("examples/safari.py:F", "'examples/safari.py:F' is not callable (got float)"),
+    ("./README.md:step",
+     f"Target file {str(REPO / 'README.md')!r} is not Python source (a name ending in .py)"),
+])
+def test_bad_target(spec, message, monkeypatch):
     monkeypatch.chdir(REPO)
     with pytest.raises(TargetError) as e:
-        load_function("no_such_module_xyz:step")
-    assert str(e.value).startswith("Target module not found: 'no_such_module_xyz'")
-
-
-def test_unknown_file(monkeypatch):
-    monkeypatch.chdir(REPO)
-    with pytest.raises(TargetError) as e:
-        load_function("examples/no_such_file.py:step")
-    assert str(e.value) == "Target file not found: 'examples/no_such_file.py'"
-
-
-def test_unknown_function(monkeypatch):
-    monkeypatch.chdir(REPO)
-    with pytest.raises(TargetError) as e:
-        load_function("examples/safari.py:no_such_step")
-    assert str(e.value) == "'examples/safari.py' has no function 'no_such_step'"
-    with pytest.raises(TargetError) as e:
-        load_function("math:no_such_step")
-    assert str(e.value) == "'math' has no function 'no_such_step'"
-
-
-def test_target_without_colon():
-    with pytest.raises(TargetError) as e:
-        load_function("examples/safari.py")
-    assert str(e.value) == ("A target is 'package.module:function' or 'path/to/file.py:function', "
-                            "got 'examples/safari.py'")
-
-
-def test_target_that_is_not_callable(monkeypatch):
-    monkeypatch.chdir(REPO)
-    with pytest.raises(TargetError) as e:
-        load_function("examples/safari.py:F")
-    assert str(e.value) == "'examples/safari.py:F' is not callable (got float)"
+        load_function(spec)
+    assert str(e.value) == message
 
 
 def test_target_file_that_fails_to_import(tmp_path):

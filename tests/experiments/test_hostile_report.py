@@ -9,6 +9,7 @@ from typing import Any
 import pytest
 
 from symseed.cli import main
+from symseed.targets import import_file
 
 
 @pytest.fixture(scope="module")
@@ -172,14 +173,10 @@ def test_hostile_verify_comparisons_bad_input_is_exit_2(swept: Path, tmp_path: P
                                                         capsys: Any, what: str) -> None:
     """tools/verify_comparisons.py exits 1 for 'mismatches found': a missing or damaged input
     raised a traceback, exit 1, read as a mismatch."""
-    import importlib.util
     import shutil
 
     tool = Path(__file__).resolve().parents[2] / "tools" / "verify_comparisons.py"
-    spec = importlib.util.spec_from_file_location("verify_comparisons_h", tool)
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = import_file(tool, "verify_comparisons_h")
     d = tmp_path / "r"
     if what != "no such folder":
         shutil.copytree(swept, d)

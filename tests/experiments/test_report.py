@@ -13,6 +13,7 @@ from symseed.experiments import analysis as an
 from symseed.experiments.config import RunSpec, run_id
 from symseed.experiments.results import build_table
 from symseed.experiments.stats import INCONCLUSIVE, NOT_SUPPORTED, SUPPORTED
+from symseed.targets import import_file
 
 
 def test_report_of_a_sweep_writes_figures_tables_and_verdicts(
@@ -151,13 +152,8 @@ def test_an_independent_script_recomputes_the_comparisons(uninterrupted: Path,
                                                           tmp_path: Path) -> None:
     """tools/verify_comparisons.py (pyarrow and numpy only) gets every point estimate of
     comparisons.json from results.parquet, and catches a tampered one."""
-    import importlib.util
-
     tool = Path(__file__).resolve().parents[2] / "tools" / "verify_comparisons.py"
-    spec = importlib.util.spec_from_file_location("verify_comparisons", tool)
-    assert spec is not None and spec.loader is not None
-    verify = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(verify)
+    verify = import_file(tool, "verify_comparisons")
     out = tmp_path / "report"
     assert main(["report", str(uninterrupted), "--out", str(out)]) == 0
     checked, bad = verify.check(uninterrupted, out / "comparisons.json")

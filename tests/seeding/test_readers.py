@@ -245,16 +245,21 @@ def _broken_file(tmp_path: Path, doc: dict[str, Any], mutate: Mutation) -> Path:
     return path
 
 
+def _refused(path: Path, read: Callable[[Path], Any], field: str) -> FileFormatError:
+    """The error of reading the broken file at ``path``: it names the file and the field."""
+    with pytest.raises(FileFormatError) as e:
+        read(path)
+    assert str(path) in str(e.value) and f"{field} " in str(e.value)
+    return e.value
+
+
 @pytest.mark.parametrize("mutate,field", PARTITIONING_BREAKAGE,
                          ids=[f for _, f in PARTITIONING_BREAKAGE])
 def test_a_partitioning_with_one_field_wrong_is_refused_naming_file_and_field(
         safari_doc, tmp_path, mutate, field):
-    path = _broken_file(tmp_path, safari_doc, mutate)
-    with pytest.raises(FileFormatError) as e:
-        Partitioning.read(path)
-    assert str(path) in str(e.value) and f"{field} " in str(e.value)
-    assert e.value.field == ("" if field == "the document" else field)
-    assert "symseed partition" in str(e.value)  # how to get a good file
+    error = _refused(_broken_file(tmp_path, safari_doc, mutate), Partitioning.read, field)
+    assert error.field == ("" if field == "the document" else field)
+    assert "symseed partition" in str(error)  # how to get a good file
 
 
 SEEDS_BREAKAGE: list[tuple[Mutation, str]] = [
@@ -277,11 +282,8 @@ SEEDS_BREAKAGE: list[tuple[Mutation, str]] = [
 @pytest.mark.parametrize("mutate,field", SEEDS_BREAKAGE, ids=[f for _, f in SEEDS_BREAKAGE])
 def test_a_seed_file_with_one_field_wrong_is_refused_naming_file_and_field(
         seeds_doc, tmp_path, mutate, field):
-    path = _broken_file(tmp_path, seeds_doc, mutate)
-    with pytest.raises(FileFormatError) as e:
-        SeedSet.load(path)
-    assert str(path) in str(e.value) and f"{field} " in str(e.value)
-    assert e.value.field == field
+    error = _refused(_broken_file(tmp_path, seeds_doc, mutate), SeedSet.load, field)
+    assert error.field == field
 
 
 def test_not_a_json_object_is_refused(tmp_path):
