@@ -84,7 +84,7 @@ class Grid:
     def _scaled(self, states: np.ndarray) -> np.ndarray:
         """The states (B, d) in cell units from ``low``, wrapped and clamped to the cells."""
         low, scale, top, _, wrap = self._arrays()
-        u = (np.asarray(states, dtype=np.float64) - low) * scale
+        u: np.ndarray = (np.asarray(states, dtype=np.float64) - low) * scale
         if self._any_wrap:
             u = np.where(wrap, np.mod(u, top + 1), u)
         np.maximum(u, 0.0, out=u)

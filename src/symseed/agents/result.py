@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from symseed.agents.config import RunConfig, hyperparams_for
+from symseed.core.documents import missing_keys, wrong_schema
 from symseed.errors import UsageError
 from symseed.io import (
     atomic_write,
@@ -62,16 +63,13 @@ class RunResult:
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> RunResult:
-        if not isinstance(data, dict) or data.get("schema") != SCHEMA:
-            got = data.get("schema") if isinstance(data, dict) else type(data).__name__
-            raise UsageError(f"not a {SCHEMA} result (schema {got!r})")
-        missing = [k for k in _SECTIONS if k not in data]
+        if (got := wrong_schema(data, SCHEMA)) is not None:
+            raise UsageError(f"not a {SCHEMA} result ({got})")
+        missing = missing_keys(data, _SECTIONS) or ", ".join(
+            m for m in (missing_keys(data["train"], _TRAIN_KEYS),
+                        missing_keys(data["summary"], _SUMMARY_KEYS)) if m)
         if missing:
-            raise UsageError(f"{SCHEMA} result is missing {', '.join(missing)}")
-        missing = [k for k in _TRAIN_KEYS if k not in data["train"]] + [
-            k for k in _SUMMARY_KEYS if k not in data["summary"]]
-        if missing:
-            raise UsageError(f"{SCHEMA} result is missing {', '.join(missing)}")
+            raise UsageError(f"{SCHEMA} result is missing {missing}")
         return cls(
             config=RunConfig.from_dict(data["config"]),
             versions=dict(data["versions"]),

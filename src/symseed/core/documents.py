@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import NoReturn, TypeVar
 
 from symseed.errors import FileFormatError, UsageError
@@ -26,6 +26,21 @@ def read_json_file(path: str | os.PathLike[str], what: str = "") -> object:
         raise UsageError(f"{what}no such file {os.fspath(path)!r}") from None
     except (OSError, ValueError) as e:  # not UTF-8, not JSON, nested too deeply
         raise UsageError(f"{what}{os.fspath(path)!r} is not a readable JSON file ({e})") from None
+
+
+def wrong_schema(data: object, schema: str) -> str | None:
+    """None when ``data`` is a JSON object of ``schema``; else what it is instead, for a
+    message: ``"schema 'x'"`` (an object of another schema, or none: ``schema None``) or
+    ``"schema 'list'"`` (not an object: its type)."""
+    if isinstance(data, dict) and data.get("schema") == schema:
+        return None
+    got = data.get("schema") if isinstance(data, dict) else type(data).__name__
+    return f"schema {got!r}"
+
+
+def missing_keys(data: dict[str, object], keys: Iterable[str]) -> str:
+    """The keys of ``keys`` that ``data`` lacks, comma-separated ('' when none)."""
+    return ", ".join(k for k in keys if k not in data)
 
 
 def _shown(value: object) -> str:

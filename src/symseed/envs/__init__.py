@@ -91,18 +91,23 @@ def register() -> None:
             )
 
 
+def _known(env_id: str) -> tuple[StateSpec, Callable[[tuple[float | int, ...]], bool]]:
+    """The state spec and terminal rule of a known id (a UsageError naming the known ids
+    otherwise)."""
+    if env_id in _ENVS:
+        return _ENVS[env_id].STATE_SPEC, _ENVS[env_id].is_terminal
+    adapter = ADAPTERS.get(env_id) or TOY_TEXT_ADAPTERS.get(env_id)
+    if adapter is None:
+        raise UsageError(
+            f"no state bounds for environment id {env_id!r}; known ids: "
+            f"{', '.join(KNOWN_IDS)}"
+        )
+    return adapter.spec, adapter.is_terminal
+
+
 def state_spec(env_id: str) -> StateSpec:
     """The finite state bounds of a symseed id, a classic-control or a toy-text id."""
-    if env_id in _ENVS:
-        return _ENVS[env_id].STATE_SPEC
-    if env_id in ADAPTERS:
-        return ADAPTERS[env_id].spec
-    if env_id in TOY_TEXT_ADAPTERS:
-        return TOY_TEXT_ADAPTERS[env_id].spec
-    raise UsageError(
-        f"no state bounds for environment id {env_id!r}; known ids: "
-        f"{', '.join(KNOWN_IDS)}"
-    )
+    return _known(env_id)[0]
 
 
 def is_terminal(env_id: str, state: Any) -> bool:
@@ -116,26 +121,12 @@ def is_terminal(env_id: str, state: Any) -> bool:
     height. Pendulum: never. FrozenLake: its holes and goal. CliffWalking: its goal and its cliff
     (where no episode ever is). Taxi: the passenger at its destination (:mod:`.toy_text`).
     """
-    if env_id in _ENVS:
-        return bool(_ENVS[env_id].is_terminal(tuple(state)))
-    if env_id in ADAPTERS:
-        return bool(ADAPTERS[env_id].is_terminal(tuple(state)))
-    if env_id in TOY_TEXT_ADAPTERS:
-        return bool(TOY_TEXT_ADAPTERS[env_id].is_terminal(tuple(state)))
-    state_spec(env_id)  # raises the UsageError naming the known ids
-    return False
+    return bool(_known(env_id)[1](tuple(state)))
 
 
 def terminal_test(env_id: str) -> Callable[[tuple[float | int, ...]], bool]:
     """The :func:`is_terminal` predicate of ``env_id``, as a function of a state tuple."""
-    if env_id in _ENVS:
-        return _ENVS[env_id].is_terminal
-    if env_id in ADAPTERS:
-        return ADAPTERS[env_id].is_terminal
-    if env_id in TOY_TEXT_ADAPTERS:
-        return TOY_TEXT_ADAPTERS[env_id].is_terminal
-    state_spec(env_id)
-    return lambda state: False
+    return _known(env_id)[1]
 
 
 def get_state(env: gym.Env) -> tuple[float | int, ...]:

@@ -111,6 +111,15 @@ class _FrozenLakeAdapter(ToyTextAdapter):
     env_class = FrozenLakeEnv
     map_name: ClassVar[str]
 
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        """A lake's cells, holes and goal, from its registered map: the spec and terminal
+        (holes and goal) and success (goal) cells."""
+        super().__init_subclass__(**kwargs)
+        desc = cls._desc()
+        cls.spec = _spec(desc.size)
+        cls.terminal = _cells(desc, b"GH")
+        cls.success_cells = _cells(desc, b"G")
+
     @classmethod
     def _desc(cls) -> np.ndarray:
         return np.asarray(MAPS[cls.map_name], dtype="c")
@@ -139,17 +148,11 @@ def _cells(desc: np.ndarray, letters: bytes) -> frozenset[int]:
 class FrozenLakeAdapter(_FrozenLakeAdapter):
     env_id = "FrozenLake-v1"
     map_name = "4x4"
-    spec = _spec(16)
-    terminal = _cells(np.asarray(MAPS["4x4"], dtype="c"), b"GH")
-    success_cells = _cells(np.asarray(MAPS["4x4"], dtype="c"), b"G")
 
 
 class FrozenLake8x8Adapter(_FrozenLakeAdapter):
     env_id = "FrozenLake8x8-v1"
     map_name = "8x8"
-    spec = _spec(64)
-    terminal = _cells(np.asarray(MAPS["8x8"], dtype="c"), b"GH")
-    success_cells = _cells(np.asarray(MAPS["8x8"], dtype="c"), b"G")
 
 
 _FROZEN_LAKE_IDS = {"4x4": FrozenLakeAdapter.env_id, "8x8": FrozenLake8x8Adapter.env_id}

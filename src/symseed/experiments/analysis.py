@@ -361,17 +361,24 @@ def _claim_table1(groups: Cells) -> Claim:
                  "fewer new states than its base alone (0%) yet reaches a higher reward", v1, ev)
 
 
-def _claim_fig6(groups: Cells, proto: str) -> Claim:
-    """RQ1, Fig. 6: a mixture beats 0% for every algorithm (final evaluation reward)."""
-    metric = f"final_reward_{proto}"
+def _best_ratios(groups: Cells, metric: str, candidate: Callable[[float], bool], digits: int
+                 ) -> tuple[list[str], list[str]]:
+    """For every cell: whether a ratio of ``candidate`` beats 0% on ``metric``, and the line of
+    evidence (the best ratio's estimate, to ``digits``, or why nothing was compared)."""
     vs, ev = [], []
     for pair, by_p in groups.items():
-        mixes = [p for p in by_p if 0 < p < 1]
-        v, p, e = _any_ratio_beats(by_p, metric, mixes)
+        cands = [p for p in by_p if candidate(p)]
+        v, p, e = _any_ratio_beats(by_p, metric, cands)
         vs.append(v)
         ev.append(f"{pair[0]} / {pair[1]}: {v}"
-                  + (f" (best {p:.0%}: {e.fmt(1)} at {e.level:.1%})" if e
-                     else _nothing_to_compare(by_p, mixes)))
+                  + (f" (best {p:.0%}: {e.fmt(digits)} at {e.level:.1%})" if e
+                     else _nothing_to_compare(by_p, cands)))
+    return vs, ev
+
+
+def _claim_fig6(groups: Cells, proto: str) -> Claim:
+    """RQ1, Fig. 6: a mixture beats 0% for every algorithm (final evaluation reward)."""
+    vs, ev = _best_ratios(groups, f"final_reward_{proto}", lambda p: 0 < p < 1, 1)
     return Claim(f"rq1_fig6_{proto}", "RQ1 (Fig. 6): a mixture of SymSeed and base "
                  f"starts beats 0% on every environment x algorithm (final evaluation "
                  f"reward, {proto} protocol)", _combine_all(vs), ev)
@@ -379,15 +386,7 @@ def _claim_fig6(groups: Cells, proto: str) -> Claim:
 
 def _claim_fig8(groups: Cells, proto: str) -> Claim:
     """RQ2, Fig. 8: every algorithm reaches the global optimum more often with SymSeed."""
-    metric = f"final_success_{proto}"
-    vs, ev = [], []
-    for pair, by_p in groups.items():
-        cands = [p for p in by_p if p > 0]
-        v, p, e = _any_ratio_beats(by_p, metric, cands)
-        vs.append(v)
-        ev.append(f"{pair[0]} / {pair[1]}: {v}"
-                  + (f" (best {p:.0%}: {e.fmt(2)} at {e.level:.1%})" if e
-                     else _nothing_to_compare(by_p, cands)))
+    vs, ev = _best_ratios(groups, f"final_success_{proto}", lambda p: p > 0, 2)
     return Claim(f"rq2_fig8_{proto}", "RQ2 (Fig. 8): every algorithm reaches the global "
                  "optimum (success) more often with SymSeed than with 0% (final "
                  f"evaluation success rate, {proto} protocol)", _combine_all(vs), ev)

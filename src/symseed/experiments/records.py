@@ -36,6 +36,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from symseed.core.documents import missing_keys, wrong_schema
 from symseed.errors import UsageError
 from symseed.io import DocumentError, atomic_write, parse_json, read_bytes
 
@@ -184,12 +185,11 @@ def _decompress(data: bytes) -> bytes:
 
 def check_record(data: object, where: str, run_id: str | None = None) -> dict[str, Any]:
     """``data`` if it is a valid record (UsageError starting with ``where`` otherwise)."""
-    if not isinstance(data, dict) or data.get("schema") != SCHEMA:
-        got = data.get("schema") if isinstance(data, dict) else type(data).__name__
-        raise UsageError(f"{where}: not a {SCHEMA} record (schema {got!r})")
-    missing = [k for k in _KEYS if k not in data]
-    if missing:
-        raise UsageError(f"{where}: missing {', '.join(missing)}")
+    if (got := wrong_schema(data, SCHEMA)) is not None:
+        raise UsageError(f"{where}: not a {SCHEMA} record ({got})")
+    assert isinstance(data, dict)  # (wrong_schema checked it)
+    if missing := missing_keys(data, _KEYS):
+        raise UsageError(f"{where}: missing {missing}")
     if not isinstance(data["run_id"], str):
         raise UsageError(f"{where}: run_id must be text, got {data['run_id']!r}")
     if run_id is not None and data["run_id"] != run_id:
