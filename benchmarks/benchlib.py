@@ -8,6 +8,7 @@ scripts loaded by path elsewhere load it by path too (``finite_grid.py``).
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import hashlib
 import importlib.metadata
@@ -200,6 +201,31 @@ def timed(fn: Callable[[], Any]) -> tuple[float, Any]:
     t0 = time.perf_counter()
     out = fn()
     return time.perf_counter() - t0, out
+
+
+def warm_then_timed(fn: Callable[[], Any], n: int,
+                    on_run: Callable[[int, float, Any], None] | None = None
+                    ) -> tuple[list[float], list[Any]]:
+    """One untimed warm-up call of ``fn``, then ``n`` timed ones: their seconds and results
+    (``on_run(i, seconds, result)`` after each)."""
+    fn()
+    times, results = [], []
+    for i in range(n):
+        t, r = timed(fn)
+        times.append(t)
+        results.append(r)
+        if on_run is not None:
+            on_run(i, t, r)
+    return times, results
+
+
+def bench_parser(doc: str, n_help: str, out: Path) -> argparse.ArgumentParser:
+    """The options every benchmark takes: ``-n`` timed runs, ``--label`` and ``--out``."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("-n", type=int, default=3, help=n_help)
+    ap.add_argument("--label", default="this tree")
+    ap.add_argument("--out", default=str(out))
+    return ap
 
 
 def summary(times: list[float]) -> dict[str, Any]:

@@ -26,7 +26,6 @@ other processes kept busy (``benchlib.py``'s ``Contention``): compare ratios wit
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import statistics
 import sys
@@ -289,11 +288,8 @@ def markdown(res: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = benchlib.bench_parser(__doc__, "timed symseed runs per case and mode", HERE / "results-finite-domains.json")
     ap.add_argument("--cases", default=",".join(CASES))
-    ap.add_argument("-n", type=int, default=3, help="timed symseed runs per case and mode")
-    ap.add_argument("--label", default="this tree")
-    ap.add_argument("--out", default=str(HERE / "results-finite-domains.json"))
     args = ap.parse_args(argv)
     cont = benchlib.Contention()
     rows = []

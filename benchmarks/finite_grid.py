@@ -21,7 +21,6 @@ is written next to the JSON.
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import statistics
 import sys
@@ -173,11 +172,8 @@ def markdown(res: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = benchlib.bench_parser(__doc__, "timed symseed runs per size", HERE / "results-finite-grid.json")
     ap.add_argument("--sizes", default="5,8,16")
-    ap.add_argument("-n", type=int, default=3, help="timed symseed runs per size")
-    ap.add_argument("--label", default="this tree")
-    ap.add_argument("--out", default=str(HERE / "results-finite-grid.json"))
     args = ap.parse_args(argv)
     cont = benchlib.Contention()
     rows = []

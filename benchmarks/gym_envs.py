@@ -6,7 +6,7 @@ from __future__ import annotations
 import statistics
 from typing import Any
 
-from benchlib import log, result_counts, summary, timed
+from benchlib import log, result_counts, summary, timed, warm_then_timed
 
 import symseed
 from symseed.partitioning import run_analysis
@@ -21,12 +21,7 @@ def bench_env(env_id: str, n: int) -> dict[str, Any]:
     def once():
         return run_analysis(t.call, t.state, t.action, symseed.Options(), t.label, t.module_globals)
 
-    once()
-    times, results = [], []
-    for _ in range(n):
-        dt, r = timed(once)
-        times.append(dt)
-        results.append(r)
+    times, results = warm_then_timed(once, n)
     last = results[-1]
     log(f"env {env_id}: {statistics.median(times):.3f} s, {len(last.partitions)} partitions")
     return {"env": env_id, "load_s": t_load, "n": n, "warmup": 1, **summary(times),

@@ -8,7 +8,7 @@ import statistics
 from collections.abc import Callable
 from typing import Any
 
-from benchlib import ROOT, log, result_counts, summary, timed
+from benchlib import ROOT, log, result_counts, summary, warm_then_timed
 
 import symseed
 from symseed.targets import load_function
@@ -34,14 +34,9 @@ def bench_safari(n: int) -> tuple[dict[str, Any], Any]:
         return symseed.partition(step, state=SAFARI_STATE, action=SAFARI_ACTION)
 
     log("safari: warm-up")
-    once()
-    times, results = [], []
-    for i in range(n):
-        t, r = timed(once)
-        times.append(t)
-        results.append(r)
-        log(f"safari: run {i + 1}/{n}: {t:.3f} s, {len(r.partitions)} partitions, "
-            f"{r.stats.solver_calls} solver calls")
+    times, results = warm_then_timed(once, n, lambda i, t, r: log(
+        f"safari: run {i + 1}/{n}: {t:.3f} s, {len(r.partitions)} partitions, "
+        f"{r.stats.solver_calls} solver calls"))
     last = results[-1]
     out = {
         "target": "examples/safari.py:step",

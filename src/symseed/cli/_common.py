@@ -62,6 +62,11 @@ class _Parser(argparse.ArgumentParser):
 # --------------------------------------------------------------------------- option values
 
 
+def flag(parser: argparse.ArgumentParser, name: str, help: str) -> None:
+    """A boolean option ``name``: off unless given."""
+    parser.add_argument(name, action="store_true", help=help)
+
+
 def seconds(flag: str, maximum: float | None = None) -> Callable[[str], float]:
     """An argparse ``type``: positive, finite seconds (at most ``maximum``)."""
 

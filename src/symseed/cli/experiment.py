@@ -8,7 +8,7 @@ import os
 import sys
 from typing import TYPE_CHECKING
 
-from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK
+from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, flag
 from symseed.errors import UsageError
 
 if TYPE_CHECKING:
@@ -42,9 +42,8 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     pp.add_argument("--only", metavar="GLOB", action="append", default=[],
                     help="run only the runs whose id matches (repeatable, fnmatch syntax, e.g. "
                          "'*SafariCar*q-learning*'); the table covers every finished run")
-    pp.add_argument("--dry-run", action="store_true",
-                    help="check the sweep, print its runs and expected cost, run nothing")
-    pp.add_argument("--no-progress", action="store_true", help="one line per run, no bar")
+    flag(pp, "--dry-run", "check the sweep, print its runs and expected cost, run nothing")
+    flag(pp, "--no-progress", "one line per run, no bar")
     return pp
 
 

@@ -15,6 +15,7 @@ from symseed.cli._common import (
     _write_json,
     check_json_path,
     check_unique,
+    flag,
     non_negative_int,
     parse_var,
     seconds,
@@ -65,29 +66,29 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
                     help="decisions on one path before it is cut (default %(default)s)")
     pp.add_argument("--seed", type=non_negative_int("--seed"), default=0,
                     help="seed of the numeric search, a whole number >= 0 (default 0)")
-    pp.add_argument("--assume-real-arithmetic", action="store_true",
-                    help="count branches infeasible over the reals but not proven infeasible in "
-                         "float64 as infeasible (stats.rounding_unverified) instead of searching "
-                         "them for a float64 witness and listing the rest under 'unknown'")
-    pp.add_argument("--strict-rounding", action="store_true",
-                    help="the default now (kept for compatibility): such branches are searched "
-                         "and, if unresolved, listed under 'unknown'")
+    flag(pp, "--assume-real-arithmetic",
+         "count branches infeasible over the reals but not proven infeasible in "
+         "float64 as infeasible (stats.rounding_unverified) instead of searching "
+         "them for a float64 witness and listing the rest under 'unknown'")
+    flag(pp, "--strict-rounding",
+         "the default now (kept for compatibility): such branches are searched "
+         "and, if unresolved, listed under 'unknown'")
     pp.add_argument("--mode", choices=MODES, default="auto",
                     help="how paths are found: 'enumerate' runs every input of a small integer box "
                          "(every variable an integer or enumerated, at most "
                          f"{MAX_BOX:,} points per action and {MAX_INPUTS:,} inputs in all), "
                          "'symbolic' reaches branch after branch with the strategies and "
                          "solvers; 'auto' (default) enumerates where that applies")
-    pp.add_argument("--fail-on-raise", action="store_true",
-                    help="exit 1 when the step raises on some path (each such path is a "
-                         "partition marked 'raises', with its witness; without this flag a "
-                         "complete analysis exits 0 whatever its paths do)")
+    flag(pp, "--fail-on-raise",
+         "exit 1 when the step raises on some path (each such path is a "
+         "partition marked 'raises', with its witness; without this flag a "
+         "complete analysis exits 0 whatever its paths do)")
     pp.add_argument("--json", metavar="FILE",
                     help="write the partitioning as JSON, schema symseed.partitioning/1 "
                          "(docs/formats.md; '-': stdout)")
-    pp.add_argument("--quiet", action="store_true",
-                    help="no table, no progress (an incomplete result still gets one line on stderr)")
-    pp.add_argument("--no-progress", action="store_true", help="no progress display")
+    flag(pp, "--quiet",
+         "no table, no progress (an incomplete result still gets one line on stderr)")
+    flag(pp, "--no-progress", "no progress display")
     return pp
 
 def _partition(args: argparse.Namespace, options: Options, progress: _Progress) -> Partitioning:

@@ -15,6 +15,7 @@ from symseed.cli._common import (
     EXIT_OK,
     _write_json,
     check_json_path,
+    flag,
     non_negative_int,
     seconds,
 )
@@ -63,19 +64,19 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     sp.add_argument("--seed", type=non_negative_int("--seed"), default=0,
                     help="seed of the sampling (and of the partition's numeric search); the same "
                          "seed gives the same seeds (default 0)")
-    sp.add_argument("--include-raising", action="store_true",
-                    help="seed the partitions whose path raises too (by default they get no "
-                         "seeds: an episode would start where the step raises)")
+    flag(sp, "--include-raising",
+         "seed the partitions whose path raises too (by default they get no "
+         "seeds: an episode would start where the step raises)")
     sp.add_argument("--horizon", type=int, default=None, metavar="K",
                     help="k-step seeds instead: states whose plan of k <= K actions reaches "
                          "--goal at step k and not before, computed backward from the "
                          "partitions, every plan replayed (K from 1 to 5; --k then counts the "
                          "states sampled per piece besides its witness)")
-    sp.add_argument("--backward", action="store_true",
-                    help="with --horizon: compute the sets backward over a grid of boxes "
-                         "(interval contraction of every partition on every cell), K up to "
-                         "1000; the sets are over-approximate, and a seed is kept only if the "
-                         "plan a forward search finds from it replays")
+    flag(sp, "--backward",
+         "with --horizon: compute the sets backward over a grid of boxes "
+         "(interval contraction of every partition on every cell), K up to "
+         "1000; the sets are over-approximate, and a seed is kept only if the "
+         "plan a forward search finds from it replays")
     sp.add_argument("--cells", type=int, default=None, metavar="N",
                     help="with --backward: grid cells per state dimension (default 64; at most "
                          "1,000,000 cells in all)")
@@ -310,13 +311,13 @@ def _horizon_options(args: argparse.Namespace) -> tuple[int, Goal] | None:
     from symseed.seeding.horizon import check_horizon, parse_goal
 
     if args.horizon is None:
-        for given, flag in ((args.goal is not None, "--goal"), (args.backward, "--backward")):
+        for given, option in ((args.goal is not None, "--goal"), (args.backward, "--backward")):
             if given:
-                raise UsageError(f"{flag} goes with --horizon K (k-step seeds)")
+                raise UsageError(f"{option} goes with --horizon K (k-step seeds)")
     if not args.backward:
-        for value, flag in ((args.cells, "--cells"), (args.per_depth, "--per-depth")):
+        for value, option in ((args.cells, "--cells"), (args.per_depth, "--per-depth")):
             if value is not None:
-                raise UsageError(f"{flag} goes with --horizon K --backward")
+                raise UsageError(f"{option} goes with --horizon K --backward")
     if args.horizon is None:
         return None
     if args.method != "noise":

@@ -13,7 +13,7 @@ import sys
 import time
 from typing import TYPE_CHECKING, Any
 
-from symseed.cli._common import EXIT_OK, _kwargs, seconds
+from symseed.cli._common import EXIT_OK, _kwargs, flag, seconds
 from symseed.errors import UsageError, check_deadline
 
 if TYPE_CHECKING:
@@ -76,7 +76,7 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     pp.add_argument("--k", type=int, metavar="N", help="seeds per partition (default 20)")
     pp.add_argument("--cache-dir", metavar="DIR", help="seed cache (default $SYMSEED_CACHE or "
                     "~/.cache/symseed)")
-    pp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    flag(pp, "--no-progress", "no progress bar")
     pp.add_argument("--timeout", type=seconds("--timeout"), default=None, metavar="SECONDS",
                     help="bound the whole command (seed set, training, evaluations): past it, "
                          "stop, write nothing, exit 1 (default: no limit)")

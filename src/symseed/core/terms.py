@@ -312,19 +312,21 @@ def _mk_not(a: Term) -> Term:
 
 
 def mk_and(a: Term, b: Term) -> Term:
-    if a.is_const:
-        return b if a.value else a
-    if b.is_const:
-        return a if b.value else b
-    return _intern("and", (a, b), BOOL)
+    return _junction("and", a, b, True)
 
 
 def mk_or(a: Term, b: Term) -> Term:
+    return _junction("or", a, b, False)
+
+
+def _junction(op: str, a: Term, b: Term, unit: bool) -> Term:
+    """``a op b``, folded where an operand is constant: the ``unit`` (True for and, False for
+    or) gives the other operand, the other constant absorbs it."""
     if a.is_const:
-        return a if a.value else b
+        return b if bool(a.value) is unit else a
     if b.is_const:
-        return b if b.value else a
-    return _intern("or", (a, b), BOOL)
+        return a if bool(b.value) is unit else b
+    return _intern(op, (a, b), BOOL)
 
 
 def _mk_eq(a: Term, b: Term) -> Term:

@@ -387,12 +387,21 @@ class SymNum(_Concolic):
         _pin(_trunc_term(self.t), c)
         return c
 
-    def __float__(self) -> float:
+    def _plain(self) -> int | float | None:
+        """The plain value where one can stand for the proxy: its value when no variable is
+        in it, an integer's value pinned (a decision that it equals it); else None."""
         if not self.t.variables():
-            return float(self.c)
+            value: int | float = self.c
+            return value
         if self.t.sort == T.INT:
             c = int(self.c)
             _pin(self.t, c)
+            return c
+        return None
+
+    def __float__(self) -> float:
+        c = self._plain()
+        if c is not None:
             return float(c)
         raise unsupported(
             "conversion of a symbolic real to a plain float (by a function symseed does not model, "
@@ -405,11 +414,8 @@ class SymNum(_Concolic):
         raise unsupported("conversion of a symbolic value to complex")
 
     def __hash__(self) -> int:
-        if not self.t.variables():
-            return hash(self.c)
-        if self.t.sort == T.INT:
-            c = int(self.c)
-            _pin(self.t, c)
+        c = self._plain()
+        if c is not None:
             return hash(c)
         raise unsupported("hashing a symbolic real (used as a dict key or set member)")
 
