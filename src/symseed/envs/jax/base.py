@@ -90,6 +90,17 @@ def _float() -> Any:
     return jnp.result_type(float)
 
 
+def state_class_of(env_id: str, module: str, qualname: str) -> type:
+    """The state dataclass of the port of ``env_id``: gymnax's ``time``, a ``jax.Array`` field
+    per state variable of ``state_spec(env_id)`` (in its order), then ``source``; named
+    ``qualname`` in ``module`` (where pickle finds it)."""
+    fields = {name: jax.Array for name in (*state_spec(env_id).names, "source")}
+    cls = type("EnvState", (environment.EnvState,),
+               {"__annotations__": fields, "__module__": module, "__qualname__": qualname})
+    made: type = struct.dataclass(cls)
+    return made
+
+
 class SeededEnvironment(environment.Environment[TState, EnvParams], Generic[TState]):
     """The gymnax frame of a port: subclasses set the class attributes and the four functions."""
 
@@ -97,7 +108,14 @@ class SeededEnvironment(environment.Environment[TState, EnvParams], Generic[TSta
     env_id: ClassVar[str]
     #: the port's :class:`~gymnax.environments.environment.EnvState` subclass: ``time``, then
     #: the state variables in the order of ``state_spec(env_id).names``, then ``source``
+    #: (made for each port from its ``env_id``: :func:`state_class_of`)
     state_class: ClassVar[type]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "env_id" in cls.__dict__:
+            cls.state_class = state_class_of(cls.env_id, cls.__module__,
+                                             f"{cls.__qualname__}.state_class")
     #: the registration's ``max_episode_steps``
     max_steps: ClassVar[int]
 

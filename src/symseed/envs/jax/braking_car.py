@@ -8,18 +8,10 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-from flax import struct
 from gymnax.environments import environment, spaces
 
 from symseed.envs import braking_car as py, braking_car_continuous as py_continuous
 from symseed.envs.jax.base import SeededEnvironment
-
-
-@struct.dataclass
-class EnvState(environment.EnvState):
-    v: jax.Array
-    p: jax.Array
-    source: jax.Array
 
 
 def step(v: jax.Array, p: jax.Array, a: jax.Array
@@ -42,7 +34,7 @@ def pressure(u: jax.Array) -> jax.Array:
         (py_continuous.PRESSURE_MAX - py_continuous.PRESSURE_MIN) / 2.0)
 
 
-class BrakingCar(SeededEnvironment[EnvState]):
+class BrakingCar(SeededEnvironment[environment.EnvState]):
     """Braking Car (``symseed/BrakingCar-v0``): state (v, p), ``Discrete(7)`` decelerations,
     200 steps (never reached).
 
@@ -51,7 +43,6 @@ class BrakingCar(SeededEnvironment[EnvState]):
     """
 
     env_id = "symseed/BrakingCar-v0"
-    state_class = EnvState
     max_steps = py.BrakingCarEnv.MAX_EPISODE_STEPS
 
     def deceleration(self, action: Any) -> jax.Array:

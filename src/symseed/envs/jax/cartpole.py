@@ -17,7 +17,6 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-from flax import struct
 from gymnax.environments import environment, spaces
 from gymnax.environments.classic_control import cartpole as gx
 
@@ -30,23 +29,13 @@ _GYMNAX = gx.CartPole()
 _GYMNAX_PARAMS = gx.EnvParams()
 
 
-@struct.dataclass
-class EnvState(environment.EnvState):
-    x: jax.Array
-    x_dot: jax.Array
-    theta: jax.Array
-    theta_dot: jax.Array
-    source: jax.Array
-
-
-class CartPole(SeededEnvironment[EnvState]):
+class CartPole(SeededEnvironment[environment.EnvState]):
     """CartPole-v1: state (x, x_dot, theta, theta_dot), ``Discrete(2)``, 500 steps.
 
     Success: truncated without terminating. Own reset: each variable uniform in [-0.05, 0.05].
     """
 
     env_id = ENV_ID
-    state_class = EnvState
     max_steps = 500
 
     def dynamics(self, x: jax.Array, action: Any) -> tuple[jax.Array, jax.Array, jax.Array]:

@@ -29,7 +29,6 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-from flax import struct
 from gymnax.environments import environment, spaces
 
 from symseed.envs.adapters import MountainCarContinuousAdapter
@@ -43,13 +42,6 @@ GOAL_POSITION = MountainCarContinuousAdapter.goal_position  # 0.45
 GOAL_VELOCITY = 0.0
 POWER = 0.0015
 START_POSITION = (-0.6, -0.4)
-
-
-@struct.dataclass
-class EnvState(environment.EnvState):
-    position: jax.Array
-    velocity: jax.Array
-    source: jax.Array
 
 
 def step(position: jax.Array, velocity: jax.Array, action: jax.Array
@@ -77,7 +69,7 @@ def step(position: jax.Array, velocity: jax.Array, action: jax.Array
             velocity.astype(jnp.float32).astype(dtype), reward, terminated)
 
 
-class MountainCarContinuous(SeededEnvironment[EnvState]):
+class MountainCarContinuous(SeededEnvironment[environment.EnvState]):
     """MountainCarContinuous-v0: state (position, velocity), ``Box(-1, 1, (1,))`` force,
     999 steps.
 
@@ -85,7 +77,6 @@ class MountainCarContinuous(SeededEnvironment[EnvState]):
     """
 
     env_id = ENV_ID
-    state_class = EnvState
     max_steps = 999
 
     def dynamics(self, x: jax.Array, action: Any) -> tuple[jax.Array, jax.Array, jax.Array]:

@@ -23,7 +23,6 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-from flax import struct
 from gymnax.environments import environment, spaces
 from gymnax.environments.classic_control import pendulum as gx
 
@@ -34,18 +33,10 @@ _GYMNAX = gx.Pendulum()
 _GYMNAX_PARAMS = gx.EnvParams()
 
 
-@struct.dataclass
-class EnvState(environment.EnvState):
-    theta: jax.Array
-    theta_dot: jax.Array
-    source: jax.Array
-
-
-class Pendulum(SeededEnvironment[EnvState]):
+class Pendulum(SeededEnvironment[environment.EnvState]):
     """Pendulum-v1: state (theta, theta_dot), ``Box(-2, 2, (1,))`` torque, 200 steps."""
 
     env_id = "Pendulum-v1"
-    state_class = EnvState
     max_steps = 200
 
     def dynamics(self, x: jax.Array, action: Any) -> tuple[jax.Array, jax.Array, jax.Array]:

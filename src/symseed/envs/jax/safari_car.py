@@ -6,18 +6,10 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
-from flax import struct
 from gymnax.environments import environment, spaces
 
 from symseed.envs import safari_car as py
 from symseed.envs.jax.base import SeededEnvironment
-
-
-@struct.dataclass
-class EnvState(environment.EnvState):
-    p: jax.Array
-    v: jax.Array
-    source: jax.Array
 
 
 def step(p: jax.Array, v: jax.Array, a: jax.Array
@@ -38,7 +30,7 @@ def step(p: jax.Array, v: jax.Array, a: jax.Array
     return p, v, reward, p >= 2.4
 
 
-class SafariCar(SeededEnvironment[EnvState]):
+class SafariCar(SeededEnvironment[environment.EnvState]):
     """Safari Car (``symseed/SafariCar-v0``): state (p, v), ``Discrete(3)``, 500 steps.
 
     Success (``info["is_success"]``): termination, on the rightmost summit p >= 2.4. Own
@@ -46,7 +38,6 @@ class SafariCar(SeededEnvironment[EnvState]):
     """
 
     env_id = "symseed/SafariCar-v0"
-    state_class = EnvState
     max_steps = py.SafariCarEnv.MAX_EPISODE_STEPS
 
     def dynamics(self, x: jax.Array, action: Any) -> tuple[jax.Array, jax.Array, jax.Array]:
