@@ -272,6 +272,11 @@ class SeededEnvironment(environment.Environment[TState, EnvParams], Generic[TSta
         return x
 
     # -- spaces helpers ----------------------------------------------------------------------
+    def observation_space(self, params: Any = None) -> spaces.Box:
+        """The observations' space; by default :meth:`state_box` (that of the default
+        :meth:`observe`, the state itself)."""
+        return self.state_box()
+
     def state_box(self) -> spaces.Box:
         """The state bounds as a float32 Box (the observation space of the symseed envs)."""
         return spaces.Box(jnp.asarray(self._low, dtype=jnp.float32),

@@ -69,9 +69,6 @@ class BrakingCar(SeededEnvironment[environment.EnvState]):
     def action_space(self, params: Any = None) -> spaces.Discrete | spaces.Box:
         return spaces.Discrete(len(py.DECELERATIONS))
 
-    def observation_space(self, params: Any = None) -> spaces.Box:
-        return self.state_box()
-
 
 class BrakingCarContinuous(BrakingCar):
     """Braking Car with a continuous pressure (``symseed/BrakingCarContinuous-v0``): the action

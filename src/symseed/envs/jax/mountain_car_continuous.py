@@ -98,6 +98,3 @@ class MountainCarContinuous(SeededEnvironment[environment.EnvState]):
     def action_space(self, params: Any = None) -> spaces.Box:
         return spaces.Box(MIN_ACTION, MAX_ACTION, (1,), jnp.float32)
 
-    def observation_space(self, params: Any = None) -> spaces.Box:
-        return self.state_box()
-

@@ -58,6 +58,3 @@ class SafariCar(SeededEnvironment[environment.EnvState]):
 
     def action_space(self, params: Any = None) -> spaces.Discrete:
         return spaces.Discrete(3)
-
-    def observation_space(self, params: Any = None) -> spaces.Box:
-        return self.state_box()
