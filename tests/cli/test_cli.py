@@ -227,19 +227,26 @@ def check_error(argv, capsys, tmp_path, *fragments):
 SAFARI = "examples/safari.py:step"
 
 
+#: a bad declaration of ``p`` (the rest of the Safari declaration as it should be), and the
+#: error it gets
+BAD_P = {
+    "p=-inf:2.4": "Bounds must be finite, got low=-inf for 'p'",
+    "p=-1.2:nan": "Bounds must be finite, got high=nan for 'p'",
+    "p=2.4:-1.2": "Bounds are inverted, got low=2.4 > high=-1.2 for 'p'",
+    "p=a:b": "--state 'p' needs numbers, got 'a'",
+    "p": "--state takes NAME=LO:HI, NAME=LO..HI or NAME=V1,V2,..., got 'p'",
+    "p=0,1": "--state takes NAME=LO:HI (real) or NAME=LO..HI (integer), got 'p=0,1'",
+}
+
+
+@pytest.mark.parametrize("p", BAD_P,
+                         ids=["inf", "nan", "inverted", "not-numbers", "no-equals", "state-values"])
+def test_a_bad_state_declaration_exits_2_and_writes_nothing(p, capsys, tmp_path):
+    check_error([SAFARI, "--state", p, "--state", "v=-0.07:0.07", "--action", "a=0,1,2"], capsys,
+                tmp_path, BAD_P[p])
+
+
 @pytest.mark.parametrize("argv,fragments", [
-    ([SAFARI, "--state", "p=-inf:2.4", "--state", "v=-0.07:0.07", "--action", "a=0,1,2"],
-     ["Bounds must be finite, got low=-inf for 'p'"]),
-    ([SAFARI, "--state", "p=-1.2:nan", "--state", "v=-0.07:0.07", "--action", "a=0,1,2"],
-     ["Bounds must be finite, got high=nan for 'p'"]),
-    ([SAFARI, "--state", "p=2.4:-1.2", "--state", "v=-0.07:0.07", "--action", "a=0,1,2"],
-     ["Bounds are inverted, got low=2.4 > high=-1.2 for 'p'"]),
-    ([SAFARI, "--state", "p=a:b", "--state", "v=-0.07:0.07", "--action", "a=0,1,2"],
-     ["--state 'p' needs numbers, got 'a'"]),
-    ([SAFARI, "--state", "p", "--state", "v=-0.07:0.07", "--action", "a=0,1,2"],
-     ["--state takes NAME=LO:HI, NAME=LO..HI or NAME=V1,V2,..., got 'p'"]),
-    ([SAFARI, "--state", "p=0,1", "--state", "v=-0.07:0.07", "--action", "a=0,1,2"],
-     ["--state takes NAME=LO:HI (real) or NAME=LO..HI (integer), got 'p=0,1'"]),
     ([SAFARI, "--state", "p=-1.2:2.4", "--state", "v=-0.07:0.07", "--action", "a=0,x"],
      ["--action a values must be numbers, got 'x'"]),
     ([SAFARI, "--state", "p=-1.2:2.4"],
@@ -262,8 +269,7 @@ SAFARI = "examples/safari.py:step"
     ([SAFARI, *SAFARI_ARGS[1:], "--max-paths", "0"], ["max_paths must be at least 1, got 0"]),
     ([SAFARI, *SAFARI_ARGS[1:], "--timeout", "-1"], ["--timeout takes positive, finite seconds, got '-1'"]),
     ([SAFARI, *SAFARI_ARGS[1:], "--env-kwarg", "x=1"], ["--env-kwarg goes with --env"]),
-], ids=["inf", "nan", "inverted", "not-numbers", "no-equals", "state-values", "action-not-number",
-        "too-few", "too-many", "no-vars", "module", "file", "function", "no-colon", "no-target",
+], ids=["action-not-number", "too-few", "too-many", "no-vars", "module", "file", "function", "no-colon", "no-target",
         "target-and-env", "env-id", "env-state-name", "env-action-name", "max-paths-int",
         "max-paths-0", "timeout-negative", "env-kwarg"])
 def test_usage_errors_exit_2_and_write_nothing(argv, fragments, capsys, tmp_path):

@@ -105,36 +105,33 @@ def test_bad_action_is_refused():
 # -- pickups and deliveries --------------------------------------------------------------------
 
 
-def test_blocked_move_into_a_wall_from_the_start():
-    assert _step(IDS[0], (2, 1, 0, 0), DOWN) == ((2, 1, 0, 0), 0.0, False, False)
-
-
-def test_pickups():
-    assert _step(IDS[0], (7, 12, 0, 0), UP) == ((6, 12, 1, 0), 0.0, False, False)
-    assert _step(IDS[0], (10, 7, 1, 0), RIGHT) == ((10, 8, 1, 1), 0.0, False, False)
-    # picked up items stay picked up
-    assert _step(IDS[0], (6, 12, 1, 1), RIGHT) == ((6, 13, 1, 1), 0.0, False, False)
-
-
-def test_delivery_in_office_world_1():
-    assert _step(IDS[0], (16, 18, 1, 1), UP) == ((15, 18, 1, 1), 1000.0, True, True)
-
-
-def test_no_delivery_without_both_items():
-    assert _step(IDS[0], (16, 18, 1, 0), UP) == ((15, 18, 1, 0), 0.0, False, False)
-    assert _step(IDS[0], (16, 18, 0, 1), UP) == ((15, 18, 0, 1), 0.0, False, False)
+@pytest.mark.parametrize(("world", "state", "action", "expected"), [
+    pytest.param(0, (2, 1, 0, 0), DOWN, ((2, 1, 0, 0), 0.0, False, False),
+                 id="blocked-move-into-a-wall-from-the-start"),
+    pytest.param(0, (7, 12, 0, 0), UP, ((6, 12, 1, 0), 0.0, False, False), id="coffee-pickup"),
+    pytest.param(0, (10, 7, 1, 0), RIGHT, ((10, 8, 1, 1), 0.0, False, False), id="mail-pickup"),
+    pytest.param(0, (6, 12, 1, 1), RIGHT, ((6, 13, 1, 1), 0.0, False, False),
+                 id="picked-up-items-stay-picked-up"),
+    pytest.param(0, (16, 18, 1, 1), UP, ((15, 18, 1, 1), 1000.0, True, True),
+                 id="delivery-in-office-world-1"),
+    pytest.param(0, (16, 18, 1, 0), UP, ((15, 18, 1, 0), 0.0, False, False),
+                 id="no-delivery-without-the-mail"),
+    pytest.param(0, (16, 18, 0, 1), UP, ((15, 18, 0, 1), 0.0, False, False),
+                 id="no-delivery-without-the-coffee"),
     # the office cell is reached from the left only through a wall: blocked
-    assert _step(IDS[0], (15, 17, 1, 1), RIGHT) == ((15, 17, 1, 1), 0.0, False, False)
-
-
-def test_office_world_2_has_its_office_at_the_far_corner():
-    assert _step(IDS[1], (26, 25, 1, 1), RIGHT) == ((26, 26, 1, 1), 1000.0, True, True)
-    assert _step(IDS[1], (16, 18, 1, 1), UP) == ((15, 18, 1, 1), 0.0, False, False)
-
-
-def test_office_world_3_has_a_local_and_a_global_office():
-    assert _step(IDS[2], (16, 18, 1, 1), UP) == ((15, 18, 1, 1), 100.0, True, False)
-    assert _step(IDS[2], (26, 25, 1, 1), RIGHT) == ((26, 26, 1, 1), 1000.0, True, True)
+    pytest.param(0, (15, 17, 1, 1), RIGHT, ((15, 17, 1, 1), 0.0, False, False),
+                 id="office-walled-on-its-left"),
+    pytest.param(1, (26, 25, 1, 1), RIGHT, ((26, 26, 1, 1), 1000.0, True, True),
+                 id="office-world-2-delivers-at-the-far-corner"),
+    pytest.param(1, (16, 18, 1, 1), UP, ((15, 18, 1, 1), 0.0, False, False),
+                 id="office-world-2-has-no-office-at-world-1s"),
+    pytest.param(2, (16, 18, 1, 1), UP, ((15, 18, 1, 1), 100.0, True, False),
+                 id="office-world-3-local-office"),
+    pytest.param(2, (26, 25, 1, 1), RIGHT, ((26, 26, 1, 1), 1000.0, True, True),
+                 id="office-world-3-global-office"),
+])
+def test_pickups_and_deliveries(world, state, action, expected):
+    assert _step(IDS[world], state, action) == expected
 
 
 def test_default_start():

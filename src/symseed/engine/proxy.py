@@ -103,31 +103,28 @@ def _arith(a: Any, b: Any, conc: Callable[[Any, Any], Any],
     return wrap(conc(sa[0], sb[0]), mk(sa[1], sb[1]))
 
 
-def _truediv(a: Any, b: Any) -> Concolic:
+def _division(a: Any, b: Any, conc: Callable[[Any, Any], Any],
+              mk: Callable[[T.Term, T.Term], T.Term]) -> Concolic:
+    """``a / b``, ``a // b`` or ``a % b`` (``conc`` on the values, ``mk`` on the terms), after
+    the decision that a symbolic denominator is not zero."""
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
         return _NOT_HANDLED
     if not sb[1].is_const:
         _check_nonzero(sb[1], sb[0])
-    return wrap(sa[0] / sb[0], T.mk_div(sa[1], sb[1]))
+    return wrap(conc(sa[0], sb[0]), mk(sa[1], sb[1]))
+
+
+def _truediv(a: Any, b: Any) -> Concolic:
+    return _division(a, b, operator.truediv, T.mk_div)
 
 
 def _floordiv(a: Any, b: Any) -> Concolic:
-    sa, sb = _split(a), _split(b)
-    if sa is None or sb is None:
-        return _NOT_HANDLED
-    if not sb[1].is_const:
-        _check_nonzero(sb[1], sb[0])
-    return wrap(sa[0] // sb[0], T.mk_idiv(sa[1], sb[1]))
+    return _division(a, b, operator.floordiv, T.mk_idiv)
 
 
 def _mod(a: Any, b: Any) -> Concolic:
-    sa, sb = _split(a), _split(b)
-    if sa is None or sb is None:
-        return _NOT_HANDLED
-    if not sb[1].is_const:
-        _check_nonzero(sb[1], sb[0])
-    return wrap(sa[0] % sb[0], T.mk_mod(sa[1], sb[1]))
+    return _division(a, b, operator.mod, T.mk_mod)
 
 
 def _pow(a: Any, b: Any) -> Concolic:
