@@ -20,13 +20,17 @@ if TYPE_CHECKING:
     from symseed.experiments.config import RunSpec
 
 
+#: ``symseed experiment --help``'s description (argparse rewraps it)
+_DESCRIPTION = """\
+Run every run of a sweep (CONFIG.yaml or --preset NAME) into OUT: each run writes its own
+result folder when it finishes, finished runs are skipped, so an interrupted sweep resumes
+where it stopped. Then builds OUT/results.parquet; `symseed report OUT` makes the figures
+and verdicts."""
+
+
 def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
-    pp = sub.add_parser(
-        "experiment", help="run a sweep of envs x algorithms x mixing ratios x runs",
-        description="Run every run of a sweep (CONFIG.yaml or --preset NAME) into OUT: each run "
-                    "writes its own result folder when it finishes, finished runs are skipped, "
-                    "so an interrupted sweep resumes where it stopped. Then builds "
-                    "OUT/results.parquet; `symseed report OUT` makes the figures and verdicts.")
+    pp = sub.add_parser("experiment", help="run a sweep of envs x algorithms x mixing ratios x runs",
+                        description=_DESCRIPTION)
     pp.add_argument("config", nargs="?", metavar="CONFIG.yaml", help="a sweep file "
                     "(docs/experiments.md)")
     pp.add_argument("--preset", metavar="NAME",

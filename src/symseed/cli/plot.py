@@ -12,13 +12,17 @@ if TYPE_CHECKING:
     from symseed.cli._common import Subparsers
 
 
+#: ``symseed plot --help``'s description (argparse rewraps it)
+_DESCRIPTION = """\
+Draw the partitions of a saved partitioning (symseed.partitioning/1) or seed file
+(symseed.seeds/1, seeds drawn on top): one colour per partition, one panel per enumerated
+action, zero-measure partitions drawn as lines and points and marked. Needs matplotlib (pip
+install symseed[plot])."""
+
+
 def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
-    pp = sub.add_parser(
-        "plot", help="draw the partitions of a 2-D state space and the seeds",
-        description="Draw the partitions of a saved partitioning (symseed.partitioning/1) or "
-                    "seed file (symseed.seeds/1, seeds drawn on top): one colour per "
-                    "partition, one panel per enumerated action, zero-measure partitions drawn "
-                    "as lines and points and marked. Needs matplotlib (pip install symseed[plot]).")
+    pp = sub.add_parser("plot", help="draw the partitions of a 2-D state space and the seeds",
+                        description=_DESCRIPTION)
     pp.add_argument("file", metavar="PARTITIONING.json|SEEDS.json")
     pp.add_argument("--out", required=True, metavar="FILE.png", help="the picture to write")
     pp.add_argument("--x", metavar="NAME", help="state variable on the horizontal axis")

@@ -21,18 +21,21 @@ if TYPE_CHECKING:
     from symseed.cli._common import Subparsers
 
 
+#: ``symseed train --help``'s description (argparse rewraps it)
+_DESCRIPTION = """\
+Train one learner on an environment, starting episodes from SymSeed seeds with probability
+--p-seed (else from --base: uniformly over the state bounds, or the environment's own
+reset), and write run.json (metrics, schema symseed.run/1) and config.yaml to --out.
+--config FILE re-runs a run from its configuration instead of the flags."""
+
+
 def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     from symseed.agents.config import ALGOS
     from symseed.seeding.distribution import BASES
     from symseed.seeding.strategies import STRATEGIES
 
-    pp = sub.add_parser(
-        "train", help="train one learner with seeded initial states and write its metrics",
-        description="Train one learner on an environment, starting episodes from SymSeed seeds "
-                    "with probability --p-seed (else from --base: uniformly over the state "
-                    "bounds, or the environment's own reset), and write run.json (metrics, "
-                    "schema symseed.run/1) and config.yaml to --out. --config FILE re-runs a "
-                    "run from its configuration instead of the flags.")
+    pp = sub.add_parser("train", help="train one learner with seeded initial states and write its metrics",
+                        description=_DESCRIPTION)
     pp.add_argument("--config", metavar="FILE",
                     help="a run's configuration, YAML or JSON (e.g. a run's config.yaml, or the "
                          "config column of results.parquet); replaces --env, --algo, --p-seed, "
