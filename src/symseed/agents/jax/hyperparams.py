@@ -230,11 +230,16 @@ def _on_policy(algo: str, h: dict[str, Any], common: dict[str, Any], n_envs: int
     return made
 
 
+def _cadence(algo: str, h: dict[str, Any], n_envs: int) -> tuple[int, int]:
+    """SB3's ``train_freq`` and ``gradient_steps`` (-1: as many as the steps collected)."""
+    tf = _int(algo, h, "train_freq")
+    gs = int(h["gradient_steps"])
+    return tf, (tf * n_envs if gs == -1 else gs)
+
+
 def _dqn(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], n_envs: int,
          starts: int, hidden: tuple[int, ...]) -> SB3DQN:
-    tf = _int("dqn", h, "train_freq")
-    gs = int(h["gradient_steps"])
-    gs = tf * n_envs if gs == -1 else gs
+    tf, gs = _cadence("dqn", h, n_envs)
     if gs < 1:
         raise UsageError(f"impl 'jax' dqn: gradient_steps must be >= 1 or -1, got {gs}")
     made: SB3DQN = SB3DQN.create(
@@ -250,9 +255,7 @@ def _dqn(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], n_envs
 
 def _sac(h: dict[str, Any], common: dict[str, Any], offp: dict[str, Any], n_envs: int,
          starts: int, hidden: tuple[int, ...]) -> SB3SAC:
-    tf = _int("sac", h, "train_freq")
-    gs = int(h["gradient_steps"])
-    gs = tf * n_envs if gs == -1 else gs
+    tf, gs = _cadence("sac", h, n_envs)
     ent = h["ent_coef"]
     fixed, initial = None, 1.0
     if isinstance(ent, str) and ent.startswith("auto"):
