@@ -56,11 +56,11 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from symseed.agents.dynamics import VecDynamics
-from symseed.agents.learner import Learner, Session, Task, discrete_actions
+from symseed.agents.learner import Session, Task, discrete_actions
 from symseed.agents.metrics import Grid, lattice_or_bins
 from symseed.agents.tabular import (
     EpisodeSlots,
-    check_hyperparams,
+    EpsilonGreedy,
     sequential_update,
     task_dynamics,
 )
@@ -124,23 +124,18 @@ class AbstractionTree:
         return out
 
 
-class CatRL(Learner):
+class CatRL(EpsilonGreedy):
     """CAT-RL (see the module docstring for the algorithm and our choices)."""
+
+    ALGO, HYPERPARAMS, ALPHA, BATCH = "cat-rl", HYPERPARAMS, 0.05, 8
 
     def __init__(self, task: Task, hyperparams: dict[str, Any], seed: int) -> None:
         super().__init__(task, hyperparams, seed)
-        check_hyperparams("cat-rl", self.hyperparams, HYPERPARAMS)
         hp = self.hyperparams
-        self.alpha = float(hp.get("alpha", 0.05))
-        self.gamma = float(hp.get("gamma", 0.99))
-        self.epsilon_start = float(hp.get("epsilon_start", 1.0))
-        self.epsilon_min = float(hp.get("epsilon_min", 0.05))
-        self.epsilon_decay = float(hp.get("epsilon_decay", 0.999))
         self.refine_every = int(hp.get("refine_every", 100))
         self.refine_below = float(hp.get("refine_below", 0.8))
         self.k_cap = int(hp.get("k_cap", 20))
         self.max_abstract_steps = int(hp.get("max_abstract_steps", 100))
-        self.batch = int(hp.get("batch", 8))
         self.tree = AbstractionTree(lattice_or_bins(task.spec, hp.get("lattice", 64), "lattice"))
         self.n_actions = discrete_actions(task)
         self.q = np.zeros((self.tree.n_leaves, self.n_actions))
@@ -157,9 +152,6 @@ class CatRL(Learner):
         q = self.q[leaves]
         best = (q + rng.random(q.shape) * 1e-9 * (q == q.max(axis=1, keepdims=True))).argmax(1)
         return np.where(rng.random(n) < epsilon, rng.integers(self.n_actions, size=n), best)
-
-    def epsilon(self, episodes: int) -> float:
-        return max(self.epsilon_min, self.epsilon_start * self.epsilon_decay**episodes)
 
     # -- refinement -----------------------------------------------------------------------
     def _scores(self) -> np.ndarray:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Callable
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -263,25 +263,43 @@ class EpisodeSlots:
         return idx
 
 
-class QLearning(Learner):
-    """Tabular Q-learning, epsilon-greedy, ``batch`` episodes in lockstep (module docstring)."""
+class EpsilonGreedy(Learner):
+    """A tabular learner's checked hyperparameters (``ALGO``'s, among ``HYPERPARAMS``), its
+    step size (default ``ALPHA``), discount and batch (default ``BATCH``), and its exploration:
+    epsilon decaying exponentially with the episodes done, from ``epsilon_start`` down to
+    ``epsilon_min``."""
+
+    ALGO: ClassVar[str]
+    HYPERPARAMS: ClassVar[tuple[str, ...]]
+    ALPHA: ClassVar[float]
+    BATCH: ClassVar[int]
 
     def __init__(self, task: Task, hyperparams: dict[str, Any], seed: int) -> None:
         super().__init__(task, hyperparams, seed)
-        check_hyperparams("q-learning", self.hyperparams, HYPERPARAMS)
+        check_hyperparams(self.ALGO, self.hyperparams, self.HYPERPARAMS)
         hp = self.hyperparams
-        self.alpha = float(hp.get("alpha", 0.1))
+        self.alpha = float(hp.get("alpha", self.ALPHA))
         self.gamma = float(hp.get("gamma", 0.99))
         self.epsilon_start = float(hp.get("epsilon_start", 1.0))
         self.epsilon_min = float(hp.get("epsilon_min", 0.05))
         self.epsilon_decay = float(hp.get("epsilon_decay", 0.999))
-        self.batch = int(hp.get("batch", 32))
-        self.grid: Grid = lattice_or_bins(task.spec, hp.get("grid", 20))
-        n_actions = discrete_actions(task)
-        self.q = np.full((self.grid.size, n_actions), float(hp.get("q_init", 0.0)))
+        self.batch = int(hp.get("batch", self.BATCH))
 
     def epsilon(self, episodes: int) -> float:
         return max(self.epsilon_min, self.epsilon_start * self.epsilon_decay**episodes)
+
+
+class QLearning(EpsilonGreedy):
+    """Tabular Q-learning, epsilon-greedy, ``batch`` episodes in lockstep (module docstring)."""
+
+    ALGO, HYPERPARAMS, ALPHA, BATCH = "q-learning", HYPERPARAMS, 0.1, 32
+
+    def __init__(self, task: Task, hyperparams: dict[str, Any], seed: int) -> None:
+        super().__init__(task, hyperparams, seed)
+        self.grid: Grid = lattice_or_bins(task.spec, self.hyperparams.get("grid", 20))
+        n_actions = discrete_actions(task)
+        self.q = np.full((self.grid.size, n_actions), float(self.hyperparams.get("q_init", 0.0)))
+
 
     def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
         actions: np.ndarray = self.q[self.grid.flat(states)].argmax(axis=1)
