@@ -119,60 +119,7 @@ class _Gen:
                       "sqrt", "exp", "np_cos", "np_square"]
             if not self.cube:
                 kinds.remove("cube")
-        k = d(st.sampled_from(kinds))
-        if k == "var":
-            return self.var()
-        if k == "const":
-            return self.const()
-        if k == "linear":
-            return f"{self.const()} * {self.var()} + {self.const()}"
-        if k == "sum":
-            return f"({self.expr(depth + 1)} + {self.expr(depth + 1)})"
-        if k == "diff":
-            return f"({self.expr(depth + 1)} - {self.expr(depth + 1)})"
-        if k == "square":
-            v = self.var()
-            return f"{v} * {v}"
-        if k == "product":
-            return f"{self.var()} * {self.var()}"
-        if k == "cube":
-            return f"{self.var()} ** 3"
-        if k == "cos":
-            return f"math.cos({self.const()} * {self.var()})"
-        if k == "sin":
-            return f"math.sin({self.var()})"
-        if k == "min":
-            return f"min({self.with_var()}, {self.expr(depth + 1)})"
-        if k == "max":
-            return f"max({self.expr(depth + 1)}, {self.with_var()})"
-        if k == "abs":
-            return f"abs({self.with_var()} - {self.inside()})"
-        if k == "div":  # a denominator that cannot be zero
-            v = self.var()
-            return f"{self.expr(depth + 1)} / ({v} * {v} + 1.0)"
-        if k == "floor":
-            return f"math.floor({self.with_var()})"
-        if k == "round":
-            return f"round({self.with_var()})"
-        if k == "mod":
-            return f"{self.with_var()} % {d(st.sampled_from(['2.0', '0.5', '1.5', '3']))}"
-        if k == "np_max":
-            return f"np.maximum({self.with_var()}, {self.expr(depth + 1)})"
-        if k == "np_min":
-            return f"np.minimum({self.expr(depth + 1)}, {self.with_var()})"
-        if k == "where":
-            return f"np.where({self.with_var()} > {self.inside()}, {self.expr(depth + 1)}, {self.with_var()})"
-        if k == "sqrt":
-            return f"math.sqrt(abs({self.with_var()}))"
-        if k == "exp":
-            return f"math.exp({d(st.sampled_from(['0.5', '-0.25', '0.125']))} * {self.var()})"
-        if k == "np_cos":
-            return f"np.cos({self.with_var()})"
-        if k == "np_square":
-            return f"np.square({self.with_var()})"
-        a, b = sorted([float(self.inside()), float(self.inside())])
-        x = self.with_var() if d(st.integers(0, 4)) else self.expr(depth + 1)  # may be constant
-        return f"np.clip({x}, {a!r}, {b + 0.5!r})"
+        return _EXPRS[d(st.sampled_from(kinds))](self, depth + 1)
 
     def cond(self) -> str:
         d = self.draw
@@ -216,6 +163,53 @@ class _Gen:
         else:
             lines += self.leaf(ind)  # fall through
         return lines
+
+
+def _square(g: _Gen, n: int) -> str:
+    v = g.var()
+    return f"{v} * {v}"
+
+
+def _div(g: _Gen, n: int) -> str:  # a denominator that cannot be zero
+    v = g.var()
+    return f"{g.expr(n)} / ({v} * {v} + 1.0)"
+
+
+def _clip(g: _Gen, n: int) -> str:
+    a, b = sorted([float(g.inside()), float(g.inside())])
+    x = g.with_var() if g.draw(st.integers(0, 4)) else g.expr(n)  # may be constant
+    return f"np.clip({x}, {a!r}, {b + 0.5!r})"
+
+
+#: kind -> an expression of that kind (``n``: the depth of its subexpressions), each drawing
+#: what it needs from left to right
+_EXPRS = {
+    "var": lambda g, n: g.var(),
+    "const": lambda g, n: g.const(),
+    "linear": lambda g, n: f"{g.const()} * {g.var()} + {g.const()}",
+    "sum": lambda g, n: f"({g.expr(n)} + {g.expr(n)})",
+    "diff": lambda g, n: f"({g.expr(n)} - {g.expr(n)})",
+    "square": _square,
+    "product": lambda g, n: f"{g.var()} * {g.var()}",
+    "cube": lambda g, n: f"{g.var()} ** 3",
+    "cos": lambda g, n: f"math.cos({g.const()} * {g.var()})",
+    "sin": lambda g, n: f"math.sin({g.var()})",
+    "min": lambda g, n: f"min({g.with_var()}, {g.expr(n)})",
+    "max": lambda g, n: f"max({g.expr(n)}, {g.with_var()})",
+    "abs": lambda g, n: f"abs({g.with_var()} - {g.inside()})",
+    "clip": _clip,
+    "div": _div,
+    "floor": lambda g, n: f"math.floor({g.with_var()})",
+    "round": lambda g, n: f"round({g.with_var()})",
+    "mod": lambda g, n: f"{g.with_var()} % {g.draw(st.sampled_from(['2.0', '0.5', '1.5', '3']))}",
+    "np_max": lambda g, n: f"np.maximum({g.with_var()}, {g.expr(n)})",
+    "np_min": lambda g, n: f"np.minimum({g.expr(n)}, {g.with_var()})",
+    "where": lambda g, n: f"np.where({g.with_var()} > {g.inside()}, {g.expr(n)}, {g.with_var()})",
+    "sqrt": lambda g, n: f"math.sqrt(abs({g.with_var()}))",
+    "exp": lambda g, n: f"math.exp({g.draw(st.sampled_from(['0.5', '-0.25', '0.125']))} * {g.var()})",
+    "np_cos": lambda g, n: f"np.cos({g.with_var()})",
+    "np_square": lambda g, n: f"np.square({g.with_var()})",
+}
 
 
 @st.composite
