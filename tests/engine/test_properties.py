@@ -23,6 +23,7 @@ import os
 import re
 import subprocess
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -181,34 +182,49 @@ def _clip(g: _Gen, n: int) -> str:
     return f"np.clip({x}, {a!r}, {b + 0.5!r})"
 
 
+def _unary(fn: str) -> Callable[[_Gen, int], str]:
+    return lambda g, n: f"{fn}({g.with_var()})"
+
+
+def _binary(fn: str, var_first: bool) -> Callable[[_Gen, int], str]:
+    """``fn`` of an expression with a variable and any expression (drawn in argument order)."""
+    if var_first:
+        return lambda g, n: f"{fn}({g.with_var()}, {g.expr(n)})"
+    return lambda g, n: f"{fn}({g.expr(n)}, {g.with_var()})"
+
+
+def _infix(op: str) -> Callable[[_Gen, int], str]:
+    return lambda g, n: f"({g.expr(n)} {op} {g.expr(n)})"
+
+
 #: kind -> an expression of that kind (``n``: the depth of its subexpressions), each drawing
 #: what it needs from left to right
-_EXPRS = {
+_EXPRS: dict[str, Callable[[_Gen, int], str]] = {
     "var": lambda g, n: g.var(),
     "const": lambda g, n: g.const(),
     "linear": lambda g, n: f"{g.const()} * {g.var()} + {g.const()}",
-    "sum": lambda g, n: f"({g.expr(n)} + {g.expr(n)})",
-    "diff": lambda g, n: f"({g.expr(n)} - {g.expr(n)})",
+    "sum": _infix("+"),
+    "diff": _infix("-"),
     "square": _square,
     "product": lambda g, n: f"{g.var()} * {g.var()}",
     "cube": lambda g, n: f"{g.var()} ** 3",
     "cos": lambda g, n: f"math.cos({g.const()} * {g.var()})",
     "sin": lambda g, n: f"math.sin({g.var()})",
-    "min": lambda g, n: f"min({g.with_var()}, {g.expr(n)})",
-    "max": lambda g, n: f"max({g.expr(n)}, {g.with_var()})",
+    "min": _binary("min", True),
+    "max": _binary("max", False),
     "abs": lambda g, n: f"abs({g.with_var()} - {g.inside()})",
     "clip": _clip,
     "div": _div,
-    "floor": lambda g, n: f"math.floor({g.with_var()})",
-    "round": lambda g, n: f"round({g.with_var()})",
+    "floor": _unary("math.floor"),
+    "round": _unary("round"),
     "mod": lambda g, n: f"{g.with_var()} % {g.draw(st.sampled_from(['2.0', '0.5', '1.5', '3']))}",
-    "np_max": lambda g, n: f"np.maximum({g.with_var()}, {g.expr(n)})",
-    "np_min": lambda g, n: f"np.minimum({g.expr(n)}, {g.with_var()})",
+    "np_max": _binary("np.maximum", True),
+    "np_min": _binary("np.minimum", False),
     "where": lambda g, n: f"np.where({g.with_var()} > {g.inside()}, {g.expr(n)}, {g.with_var()})",
     "sqrt": lambda g, n: f"math.sqrt(abs({g.with_var()}))",
     "exp": lambda g, n: f"math.exp({g.draw(st.sampled_from(['0.5', '-0.25', '0.125']))} * {g.var()})",
-    "np_cos": lambda g, n: f"np.cos({g.with_var()})",
-    "np_square": lambda g, n: f"np.square({g.with_var()})",
+    "np_cos": _unary("np.cos"),
+    "np_square": _unary("np.square"),
 }
 
 
