@@ -13,7 +13,7 @@ from typing import Any
 import cvc5
 from cvc5 import Kind
 
-from symseed.solvers.nodes import Args, OpsTable
+from symseed.solvers.nodes import Args, OpsTable, children_first
 
 
 class _Ctx:
@@ -93,17 +93,8 @@ def check_cvc5(ops: OpsTable, var_sorts: dict[str, str], lit_ids: list[int],
     memo: dict[int, Any] = {}
     c = _Ctx(tm, ops)
 
-    def build(nid: int) -> Any:  # iterative: children first (terms can be very deep)
-        stack: list[tuple[int, bool]] = [(nid, False)]
-        while stack:
-            n, expanded = stack.pop()
-            if n in memo:
-                continue
-            if expanded:
-                build_one(n)
-                continue
-            stack.append((n, True))
-            stack.extend((a[1], False) for a in ops[n][1] if a[0] == "t" and a[1] not in memo)
+    def build(nid: int) -> Any:
+        children_first(ops, nid, memo, build_one)
         return memo[nid]
 
     def build_one(nid: int) -> Any:

@@ -20,7 +20,7 @@ from typing import Any
 import z3
 
 from symseed.core import ops
-from symseed.solvers.nodes import Args, Verdict, WireModel
+from symseed.solvers.nodes import Args, Verdict, WireModel, children_first
 from symseed.solvers.z3_backend import Z3Translator
 
 
@@ -137,17 +137,11 @@ def _fp_check(tr: Z3Translator, lit_ids: list[int], budget: float) -> Verdict:
         return form(tr, args, kids)
 
     try:
+        def visit(nid: int) -> None:
+            memo[nid] = one(nid)
+
         for root in lit_ids:
-            stack: list[tuple[int, bool]] = [(root, False)]
-            while stack:
-                n, expanded = stack.pop()
-                if n in memo:
-                    continue
-                if expanded:
-                    memo[n] = one(n)
-                    continue
-                stack.append((n, True))
-                stack.extend((a[1], False) for a in tr.ops[n][1] if a[0] == "t" and a[1] not in memo)
+            children_first(tr.ops, root, memo, visit)
     except _NoEncoding as e:
         return "unknown", {}, f"no exact float64 encoding ({e})"
     s = z3.SolverFor("QF_FP", ctx=ctx)

@@ -9,6 +9,7 @@ name of a variable. What follows the tag depends on it, so an argument's payload
 
 from __future__ import annotations
 
+from collections.abc import Callable, Container
 from typing import Any, TypeAlias
 
 #: one tagged argument of a node: ``("t", id) | ("c", value) | ("n", name)``
@@ -25,3 +26,19 @@ WireValue: TypeAlias = bool | int | tuple[int, int]
 WireModel: TypeAlias = dict[str, WireValue]
 #: what a check answers: ``(status, model, reason)``, status "sat" | "unsat" | "unknown"
 Verdict: TypeAlias = tuple[str, WireModel, str]
+
+
+def children_first(ops: OpsTable, root: int, done: Container[int],
+                   visit: Callable[[int], None]) -> None:
+    """``visit`` every node below ``root`` not ``done`` yet (``visit`` makes it done), each
+    after its subterms: iteratively, as terms can be very deep."""
+    stack: list[tuple[int, bool]] = [(root, False)]
+    while stack:
+        n, expanded = stack.pop()
+        if n in done:
+            continue
+        if expanded:
+            visit(n)
+            continue
+        stack.append((n, True))
+        stack.extend((a[1], False) for a in ops[n][1] if a[0] == "t" and a[1] not in done)
