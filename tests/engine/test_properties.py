@@ -33,10 +33,10 @@ from hypothesis import HealthCheck, Phase, assume, given, settings, strategies a
 
 import symseed
 from symseed import Var
+from symseed.envs import safari_car
 from symseed.errors import StepFunctionError
 
 from symseed_testkit import (
-    REPO,
     check_schema,
     check_witnesses,
     function_from_source,
@@ -405,7 +405,8 @@ def _fresh_json(source: str, spec: str, hashseed: int, action: str = "None") -> 
 
 
 def test_safari_same_json_in_fresh_processes():
-    source = (REPO / "examples" / "safari.py").read_text()
+    # the source of examples/safari.py's step (the package's, which that file imports)
+    source = Path(safari_car.__file__).read_text()
     spec, action = "{'p': (-1.2, 2.4), 'v': (-0.07, 0.07)}", "{'a': [0, 1, 2]}"
     assert _fresh_json(source, spec, 1, action) == _fresh_json(source, spec, 2, action)
 
