@@ -8,6 +8,7 @@ scripts loaded by path elsewhere load it by path too (``finite_grid.py``).
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import hashlib
 import importlib.metadata
@@ -28,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import symseed
+from symseed.targets import import_file
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -201,6 +203,31 @@ def timed(fn: Callable[[], Any]) -> tuple[float, Any]:
     return time.perf_counter() - t0, out
 
 
+def warm_then_timed(fn: Callable[[], Any], n: int,
+                    on_run: Callable[[int, float, Any], None] | None = None
+                    ) -> tuple[list[float], list[Any]]:
+    """One untimed warm-up call of ``fn``, then ``n`` timed ones: their seconds and results
+    (``on_run(i, seconds, result)`` after each)."""
+    fn()
+    times, results = [], []
+    for i in range(n):
+        t, r = timed(fn)
+        times.append(t)
+        results.append(r)
+        if on_run is not None:
+            on_run(i, t, r)
+    return times, results
+
+
+def bench_parser(doc: str, n_help: str, out: Path) -> argparse.ArgumentParser:
+    """The options every benchmark takes: ``-n`` timed runs, ``--label`` and ``--out``."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("-n", type=int, default=3, help=n_help)
+    ap.add_argument("--label", default="this tree")
+    ap.add_argument("--out", default=str(out))
+    return ap
+
+
 def summary(times: list[float]) -> dict[str, Any]:
     return {"median_s": statistics.median(times), "min_s": min(times), "max_s": max(times),
             "runs_s": [round(t, 4) for t in times]}
@@ -285,11 +312,7 @@ class GeneratedModules:
     def load(self, name: str, source: str) -> Callable[..., Any]:
         path = Path(self._dir.name) / f"{name}.py"
         path.write_text(source)
-        spec = importlib.util.spec_from_file_location(name, path)
-        assert spec is not None and spec.loader is not None
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
+        mod = import_file(path, name)
         self.names.append(name)
         return mod.step
 

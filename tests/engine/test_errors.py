@@ -9,6 +9,8 @@ make is symseed's failure; a non-deterministic step gives NondeterminismError.
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -64,18 +66,6 @@ def test_bad_real_bounds(bounds, message):
     assert str(e.value) == message
 
 
-def test_bad_bounds_through_var():
-    with pytest.raises(BoundsError) as e:
-        Var("k", "int", 0.5, 3)
-    assert str(e.value) == "Integer bounds must be whole numbers, got 0.5..3 for 'k'"
-    with pytest.raises(BoundsError) as e:
-        Var("x", "real", 0.0, None)
-    assert str(e.value) == "Bounds are required, got no high bound for 'x'"
-    with pytest.raises(BoundsError) as e:
-        Var("x", "real", 2, 1)
-    assert str(e.value) == "Bounds are inverted, got low=2 > high=1 for 'x'"
-
-
 def test_bounds_of_an_action_are_checked_too():
     def f(x, u):
         return x + u
@@ -108,16 +98,23 @@ def test_usage_errors_of_partition(kwargs, message):
     assert str(e.value) == message
 
 
-def test_bad_variable_names_and_types():
-    with pytest.raises(UsageError) as e:
-        Var("2x", "real", 0, 1)
-    assert str(e.value) == "Variable names must be identifiers (or indexed ones such as pos[0]), got '2x'"
-    with pytest.raises(UsageError) as e:
-        Var("x", "float", 0, 1)
-    assert str(e.value) == "Variable type must be 'real' or 'int', got 'float' for 'x'"
-    with pytest.raises(UsageError) as e:
-        Var("a", "int", values=())
-    assert str(e.value) == "An enumerated variable needs at least one value, got none for 'a'"
+@pytest.mark.parametrize("args,kwargs,error,message", [
+    (("k", "int", 0.5, 3), {}, BoundsError,
+     "Integer bounds must be whole numbers, got 0.5..3 for 'k'"),
+    (("x", "real", 0.0, None), {}, BoundsError, "Bounds are required, got no high bound for 'x'"),
+    (("x", "real", 2, 1), {}, BoundsError, "Bounds are inverted, got low=2 > high=1 for 'x'"),
+    (("2x", "real", 0, 1), {}, UsageError,
+     "Variable names must be identifiers (or indexed ones such as pos[0]), got '2x'"),
+    (("x", "float", 0, 1), {}, UsageError,
+     "Variable type must be 'real' or 'int', got 'float' for 'x'"),
+    (("a", "int"), {"values": ()}, UsageError,
+     "An enumerated variable needs at least one value, got none for 'a'"),
+])
+def test_bad_variables(args, kwargs, error, message):
+    """Bad bounds, names and types, refused by ``Var`` itself."""
+    with pytest.raises(error) as e:
+        Var(*args, **kwargs)
+    assert str(e.value) == message
 
 
 # --------------------------------------------------------------------------- arity and targets
@@ -155,42 +152,23 @@ def test_arity_accepts_defaults_and_varargs():
     assert len(symseed.partition(star, state={"x": (0.0, 1.0)}).partitions) == 2
 
 
-def test_unknown_module(monkeypatch):
+@pytest.mark.parametrize("spec,message", [
+    ("no_such_module_xyz:step",
+     "Target module not found: 'no_such_module_xyz' (No module named 'no_such_module_xyz')"),
+    ("examples/no_such_file.py:step", "Target file not found: 'examples/no_such_file.py'"),
+    ("examples/safari.py:no_such_step", "'examples/safari.py' has no function 'no_such_step'"),
+    ("math:no_such_step", "'math' has no function 'no_such_step'"),
+    ("examples/safari.py", "A target is 'package.module:function' or 'path/to/file.py:function', "
+                           "got 'examples/safari.py'"),
+    ("examples/safari.py:F", "'examples/safari.py:F' is not callable (got float)"),
+    ("./README.md:step",
+     f"Target file {str(REPO / 'README.md')!r} is not Python source (a name ending in .py)"),
+])
+def test_bad_target(spec, message, monkeypatch):
     monkeypatch.chdir(REPO)
     with pytest.raises(TargetError) as e:
-        load_function("no_such_module_xyz:step")
-    assert str(e.value).startswith("Target module not found: 'no_such_module_xyz'")
-
-
-def test_unknown_file(monkeypatch):
-    monkeypatch.chdir(REPO)
-    with pytest.raises(TargetError) as e:
-        load_function("examples/no_such_file.py:step")
-    assert str(e.value) == "Target file not found: 'examples/no_such_file.py'"
-
-
-def test_unknown_function(monkeypatch):
-    monkeypatch.chdir(REPO)
-    with pytest.raises(TargetError) as e:
-        load_function("examples/safari.py:no_such_step")
-    assert str(e.value) == "'examples/safari.py' has no function 'no_such_step'"
-    with pytest.raises(TargetError) as e:
-        load_function("math:no_such_step")
-    assert str(e.value) == "'math' has no function 'no_such_step'"
-
-
-def test_target_without_colon():
-    with pytest.raises(TargetError) as e:
-        load_function("examples/safari.py")
-    assert str(e.value) == ("A target is 'package.module:function' or 'path/to/file.py:function', "
-                            "got 'examples/safari.py'")
-
-
-def test_target_that_is_not_callable(monkeypatch):
-    monkeypatch.chdir(REPO)
-    with pytest.raises(TargetError) as e:
-        load_function("examples/safari.py:F")
-    assert str(e.value) == "'examples/safari.py:F' is not callable (got float)"
+        load_function(spec)
+    assert str(e.value) == message
 
 
 def test_target_file_that_fails_to_import(tmp_path):
@@ -205,7 +183,9 @@ def test_module_target_loads(monkeypatch):
     # package.module:function resolves from the working directory too
     monkeypatch.chdir(REPO)
     fn = load_function("examples.safari:step")
-    assert fn.__name__ == "step" and fn.__module__ == "examples.safari"
+    loaded = sys.modules["examples.safari"]  # imported from the working directory
+    assert Path(loaded.__file__).resolve() == REPO / "examples" / "safari.py"
+    assert fn is loaded.step and fn.__name__ == "step"
 
 
 # --------------------------------------------------------------------------- a step that raises
@@ -213,6 +193,8 @@ def test_module_target_loads(monkeypatch):
 
 RAISES = '''\
 import math
+import sys
+from pathlib import Path
 
 
 def helper(x):
@@ -366,6 +348,8 @@ def test_unsupported_construct_inside_a_helper_points_at_the_helper(tmp_path):
 
 SWALLOW = '''\
 import math
+import sys
+from pathlib import Path
 
 
 def step(x):
@@ -466,6 +450,8 @@ def test_enumerated_state_variable_is_analysed():
 
 REFUSED_OR_RIGHT = '''\
 import math
+import sys
+from pathlib import Path
 import numpy as np
 
 

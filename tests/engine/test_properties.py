@@ -23,6 +23,7 @@ import os
 import re
 import subprocess
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -32,10 +33,10 @@ from hypothesis import HealthCheck, Phase, assume, given, settings, strategies a
 
 import symseed
 from symseed import Var
+from symseed.envs import safari_car
 from symseed.errors import StepFunctionError
 
 from symseed_testkit import (
-    REPO,
     check_schema,
     check_witnesses,
     function_from_source,
@@ -119,60 +120,7 @@ class _Gen:
                       "sqrt", "exp", "np_cos", "np_square"]
             if not self.cube:
                 kinds.remove("cube")
-        k = d(st.sampled_from(kinds))
-        if k == "var":
-            return self.var()
-        if k == "const":
-            return self.const()
-        if k == "linear":
-            return f"{self.const()} * {self.var()} + {self.const()}"
-        if k == "sum":
-            return f"({self.expr(depth + 1)} + {self.expr(depth + 1)})"
-        if k == "diff":
-            return f"({self.expr(depth + 1)} - {self.expr(depth + 1)})"
-        if k == "square":
-            v = self.var()
-            return f"{v} * {v}"
-        if k == "product":
-            return f"{self.var()} * {self.var()}"
-        if k == "cube":
-            return f"{self.var()} ** 3"
-        if k == "cos":
-            return f"math.cos({self.const()} * {self.var()})"
-        if k == "sin":
-            return f"math.sin({self.var()})"
-        if k == "min":
-            return f"min({self.with_var()}, {self.expr(depth + 1)})"
-        if k == "max":
-            return f"max({self.expr(depth + 1)}, {self.with_var()})"
-        if k == "abs":
-            return f"abs({self.with_var()} - {self.inside()})"
-        if k == "div":  # a denominator that cannot be zero
-            v = self.var()
-            return f"{self.expr(depth + 1)} / ({v} * {v} + 1.0)"
-        if k == "floor":
-            return f"math.floor({self.with_var()})"
-        if k == "round":
-            return f"round({self.with_var()})"
-        if k == "mod":
-            return f"{self.with_var()} % {d(st.sampled_from(['2.0', '0.5', '1.5', '3']))}"
-        if k == "np_max":
-            return f"np.maximum({self.with_var()}, {self.expr(depth + 1)})"
-        if k == "np_min":
-            return f"np.minimum({self.expr(depth + 1)}, {self.with_var()})"
-        if k == "where":
-            return f"np.where({self.with_var()} > {self.inside()}, {self.expr(depth + 1)}, {self.with_var()})"
-        if k == "sqrt":
-            return f"math.sqrt(abs({self.with_var()}))"
-        if k == "exp":
-            return f"math.exp({d(st.sampled_from(['0.5', '-0.25', '0.125']))} * {self.var()})"
-        if k == "np_cos":
-            return f"np.cos({self.with_var()})"
-        if k == "np_square":
-            return f"np.square({self.with_var()})"
-        a, b = sorted([float(self.inside()), float(self.inside())])
-        x = self.with_var() if d(st.integers(0, 4)) else self.expr(depth + 1)  # may be constant
-        return f"np.clip({x}, {a!r}, {b + 0.5!r})"
+        return _EXPRS[d(st.sampled_from(kinds))](self, depth + 1)
 
     def cond(self) -> str:
         d = self.draw
@@ -216,6 +164,68 @@ class _Gen:
         else:
             lines += self.leaf(ind)  # fall through
         return lines
+
+
+def _square(g: _Gen, n: int) -> str:
+    v = g.var()
+    return f"{v} * {v}"
+
+
+def _div(g: _Gen, n: int) -> str:  # a denominator that cannot be zero
+    v = g.var()
+    return f"{g.expr(n)} / ({v} * {v} + 1.0)"
+
+
+def _clip(g: _Gen, n: int) -> str:
+    a, b = sorted([float(g.inside()), float(g.inside())])
+    x = g.with_var() if g.draw(st.integers(0, 4)) else g.expr(n)  # may be constant
+    return f"np.clip({x}, {a!r}, {b + 0.5!r})"
+
+
+def _unary(fn: str) -> Callable[[_Gen, int], str]:
+    return lambda g, n: f"{fn}({g.with_var()})"
+
+
+def _binary(fn: str, var_first: bool) -> Callable[[_Gen, int], str]:
+    """``fn`` of an expression with a variable and any expression (drawn in argument order)."""
+    if var_first:
+        return lambda g, n: f"{fn}({g.with_var()}, {g.expr(n)})"
+    return lambda g, n: f"{fn}({g.expr(n)}, {g.with_var()})"
+
+
+def _infix(op: str) -> Callable[[_Gen, int], str]:
+    return lambda g, n: f"({g.expr(n)} {op} {g.expr(n)})"
+
+
+#: kind -> an expression of that kind (``n``: the depth of its subexpressions), each drawing
+#: what it needs from left to right
+_EXPRS: dict[str, Callable[[_Gen, int], str]] = {
+    "var": lambda g, n: g.var(),
+    "const": lambda g, n: g.const(),
+    "linear": lambda g, n: f"{g.const()} * {g.var()} + {g.const()}",
+    "sum": _infix("+"),
+    "diff": _infix("-"),
+    "square": _square,
+    "product": lambda g, n: f"{g.var()} * {g.var()}",
+    "cube": lambda g, n: f"{g.var()} ** 3",
+    "cos": lambda g, n: f"math.cos({g.const()} * {g.var()})",
+    "sin": lambda g, n: f"math.sin({g.var()})",
+    "min": _binary("min", True),
+    "max": _binary("max", False),
+    "abs": lambda g, n: f"abs({g.with_var()} - {g.inside()})",
+    "clip": _clip,
+    "div": _div,
+    "floor": _unary("math.floor"),
+    "round": _unary("round"),
+    "mod": lambda g, n: f"{g.with_var()} % {g.draw(st.sampled_from(['2.0', '0.5', '1.5', '3']))}",
+    "np_max": _binary("np.maximum", True),
+    "np_min": _binary("np.minimum", False),
+    "where": lambda g, n: f"np.where({g.with_var()} > {g.inside()}, {g.expr(n)}, {g.with_var()})",
+    "sqrt": lambda g, n: f"math.sqrt(abs({g.with_var()}))",
+    "exp": lambda g, n: f"math.exp({g.draw(st.sampled_from(['0.5', '-0.25', '0.125']))} * {g.var()})",
+    "np_cos": _unary("np.cos"),
+    "np_square": _unary("np.square"),
+}
 
 
 @st.composite
@@ -395,7 +405,8 @@ def _fresh_json(source: str, spec: str, hashseed: int, action: str = "None") -> 
 
 
 def test_safari_same_json_in_fresh_processes():
-    source = (REPO / "examples" / "safari.py").read_text()
+    # the source of examples/safari.py's step (the package's, which that file imports)
+    source = Path(safari_car.__file__).read_text()
     spec, action = "{'p': (-1.2, 2.4), 'v': (-0.07, 0.07)}", "{'a': [0, 1, 2]}"
     assert _fresh_json(source, spec, 1, action) == _fresh_json(source, spec, 2, action)
 

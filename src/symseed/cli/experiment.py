@@ -8,7 +8,7 @@ import os
 import sys
 from typing import TYPE_CHECKING
 
-from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK
+from symseed.cli._common import EXIT_INCOMPLETE, EXIT_OK, flag
 from symseed.errors import UsageError
 
 if TYPE_CHECKING:
@@ -20,13 +20,17 @@ if TYPE_CHECKING:
     from symseed.experiments.config import RunSpec
 
 
+#: ``symseed experiment --help``'s description (argparse rewraps it)
+_DESCRIPTION = """\
+Run every run of a sweep (CONFIG.yaml or --preset NAME) into OUT: each run writes its own
+result folder when it finishes, finished runs are skipped, so an interrupted sweep resumes
+where it stopped. Then builds OUT/results.parquet; `symseed report OUT` makes the figures
+and verdicts."""
+
+
 def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
-    pp = sub.add_parser(
-        "experiment", help="run a sweep of envs x algorithms x mixing ratios x runs",
-        description="Run every run of a sweep (CONFIG.yaml or --preset NAME) into OUT: each run "
-                    "writes its own result folder when it finishes, finished runs are skipped, "
-                    "so an interrupted sweep resumes where it stopped. Then builds "
-                    "OUT/results.parquet; `symseed report OUT` makes the figures and verdicts.")
+    pp = sub.add_parser("experiment", help="run a sweep of envs x algorithms x mixing ratios x runs",
+                        description=_DESCRIPTION)
     pp.add_argument("config", nargs="?", metavar="CONFIG.yaml", help="a sweep file "
                     "(docs/experiments.md)")
     pp.add_argument("--preset", metavar="NAME",
@@ -42,9 +46,8 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
     pp.add_argument("--only", metavar="GLOB", action="append", default=[],
                     help="run only the runs whose id matches (repeatable, fnmatch syntax, e.g. "
                          "'*SafariCar*q-learning*'); the table covers every finished run")
-    pp.add_argument("--dry-run", action="store_true",
-                    help="check the sweep, print its runs and expected cost, run nothing")
-    pp.add_argument("--no-progress", action="store_true", help="one line per run, no bar")
+    flag(pp, "--dry-run", "check the sweep, print its runs and expected cost, run nothing")
+    flag(pp, "--no-progress", "one line per run, no bar")
     return pp
 
 

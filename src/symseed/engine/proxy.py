@@ -108,31 +108,28 @@ def _arith(a: Any, b: Any, conc: Callable[[Any, Any], Any],
     return wrap(conc(sa[0], sb[0]), mk(sa[1], sb[1]))
 
 
-def _truediv(a: Any, b: Any) -> Concolic:
+def _division(a: Any, b: Any, conc: Callable[[Any, Any], Any],
+              mk: Callable[[T.Term, T.Term], T.Term]) -> Concolic:
+    """``a / b``, ``a // b`` or ``a % b`` (``conc`` on the values, ``mk`` on the terms), after
+    the decision that a symbolic denominator is not zero."""
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
         return _NOT_HANDLED
     if not sb[1].is_const:
         _check_nonzero(sb[1], sb[0])
-    return wrap(sa[0] / sb[0], T.mk_div(sa[1], sb[1]))
+    return wrap(conc(sa[0], sb[0]), mk(sa[1], sb[1]))
+
+
+def _truediv(a: Any, b: Any) -> Concolic:
+    return _division(a, b, operator.truediv, T.mk_div)
 
 
 def _floordiv(a: Any, b: Any) -> Concolic:
-    sa, sb = _split(a), _split(b)
-    if sa is None or sb is None:
-        return _NOT_HANDLED
-    if not sb[1].is_const:
-        _check_nonzero(sb[1], sb[0])
-    return wrap(sa[0] // sb[0], T.mk_idiv(sa[1], sb[1]))
+    return _division(a, b, operator.floordiv, T.mk_idiv)
 
 
 def _mod(a: Any, b: Any) -> Concolic:
-    sa, sb = _split(a), _split(b)
-    if sa is None or sb is None:
-        return _NOT_HANDLED
-    if not sb[1].is_const:
-        _check_nonzero(sb[1], sb[0])
-    return wrap(sa[0] % sb[0], T.mk_mod(sa[1], sb[1]))
+    return _division(a, b, operator.mod, T.mk_mod)
 
 
 def _pow(a: Any, b: Any) -> Concolic:
@@ -398,12 +395,21 @@ class SymNum(_Concolic):
         _pin(_trunc_term(self.t), c)
         return c
 
-    def __float__(self) -> float:
+    def _plain(self) -> int | float | None:
+        """The plain value where one can stand for the proxy: its value when no variable is
+        in it, an integer's value pinned (a decision that it equals it); else None."""
         if not self.t.variables():
-            return float(self.c)
+            value: int | float = self.c
+            return value
         if self.t.sort == T.INT:
             c = int(self.c)
             _pin(self.t, c)
+            return c
+        return None
+
+    def __float__(self) -> float:
+        c = self._plain()
+        if c is not None:
             return float(c)
         raise unsupported(
             "conversion of a symbolic real to a plain float (by a function symseed does not model, "
@@ -416,11 +422,8 @@ class SymNum(_Concolic):
         raise unsupported("conversion of a symbolic value to complex")
 
     def __hash__(self) -> int:
-        if not self.t.variables():
-            return hash(self.c)
-        if self.t.sort == T.INT:
-            c = int(self.c)
-            _pin(self.t, c)
+        c = self._plain()
+        if c is not None:
             return hash(c)
         raise unsupported("hashing a symbolic real (used as a dict key or set member)")
 
