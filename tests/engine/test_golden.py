@@ -485,7 +485,7 @@ def test_path_feasible_only_through_float_rounding_is_not_lost():
     r = symseed.partition(tenths, state={"k": range(0, 5)})
     got = r.classifier().classify({"k": 3})
     assert got is not None, "k=3 takes a path the partitioning missed"
-    assert got == "unknown" or got.returns == 1
+    assert got != "unknown" and got.returns == 1 and not r.unknown  # found, not left unknown
 
 
 @pytest.mark.parametrize("fn,state,n", [

@@ -95,10 +95,16 @@ def test_both_instantiations_keep_every_float64_and_real_solution(case):
     for form in (_scalar, _vector):
         for (lo, hi), p in zip(form(name, n, boxes), point):
             assert lo <= p <= hi, (form.__name__, name, n, boxes, point)
-    if exact is not None and Fraction(n[0]) <= exact <= Fraction(n[1]):  # a real solution too
+    if exact is not None and _holds(n, exact):  # a real solution too
         for form in (_scalar, _vector):
-            for (lo, hi), p in zip(form(name, n, boxes), point):
-                assert Fraction(lo) <= Fraction(p) <= Fraction(hi)
+            for iv, p in zip(form(name, n, boxes), point):
+                assert _holds(iv, Fraction(p))
+
+
+def _holds(iv: tuple, x: Fraction) -> bool:
+    """lo <= x <= hi in exact arithmetic, for ends that may be infinite."""
+    lo, hi = iv
+    return (lo == -math.inf or Fraction(lo) <= x) and (hi == math.inf or x <= Fraction(hi))
 
 
 @settings(max_examples=400, deadline=None)

@@ -249,3 +249,17 @@ def test_pruning_and_contraction_keep_every_float64_solution(a, b, op, x0, y0, w
             assert np.all((pts[n][sat] >= nl[j, 0]) & (pts[n][sat] <= nh[j, 0]))
     if certain[0]:
         assert sat.all()
+
+
+def test_a_box_where_an_operation_can_be_nan_is_not_certain():
+    """cos(x) + exp(x / x) > x on [0, 1e-6]: every enclosure says true, but x = 0 makes x / x
+    NaN and the comparison false there (a regression: the box was reported certain)."""
+    from symseed.solvers.icp import contractor
+
+    lit = T.mk_cmp("gt", T.mk_add(T.mk_fn("cos", X), T.mk_fn("exp", T.mk_div(X, X))), X)
+    fn, _ = contractor([lit], ("x",))
+    with np.errstate(all="ignore"):
+        alive, certain, _, _ = fn(np.array([[0.0]]), np.array([[1e-6]]))
+        _, away, _, _ = fn(np.array([[1e-7]]), np.array([[1e-6]]))
+    assert alive[0] and not certain[0]
+    assert away[0]  # without 0 in the box: certain

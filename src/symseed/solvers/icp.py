@@ -5,8 +5,9 @@ boxes (:mod:`symseed.core.enclosures` gives every node a rigorous enclosure of t
 float64 run of the program computes there). For each box it
 
 1. evaluates every node forward; a literal that no value in its enclosures can make true prunes
-   the box; when every literal is true for every value, every float point of the box follows
-   the path (a *certain* box: its midpoint is a witness candidate);
+   the box; when every literal is true for every value and every operation's enclosure is
+   finite (an infinite one may hide a NaN, for which every comparison is false), every float
+   point of the box follows the path (a *certain* box: its midpoint is a witness candidate);
 2. contracts (HC4): a literal's comparison narrows its arguments (``a > b`` on float values:
    ``a >= nextafter(b)``), and that propagates backward through sums, differences, products,
    quotients, negations and float32 roundings (with a float32 value's grid) down to the
@@ -215,6 +216,11 @@ class _Compiler:
         certain = " & ".join(f"~PF{l.id}" for l in self.lits) or "ones.astype(bool)"
         self.lines.append(f"    alive = {alive1}")
         self.lines.append(f"    certain = {certain}")
+        # an infinite enclosure may hide a NaN (0/0, inf - inf, 0 * inf), which no comparison
+        # holds for: only boxes whose operations all have finite enclosures are certain
+        for n in self.order:
+            if n.sort != T.BOOL and n.op not in ("const", "var"):
+                self.lines.append(f"    certain &= np.isfinite(PL{n.id}) & np.isfinite(PH{n.id})")
         touched = self.backward()
         nl, nh = [f"VL[{j}]" for j in range(len(self.index))], [f"VH[{j}]" for j in range(len(self.index))]
         for n in self.order:
