@@ -40,16 +40,22 @@ def test_partition_refuses_a_step_that_exits() -> None:
     assert "the step ends the program (SystemExit 3" in str(e.value)
 
 
-def test_the_command_says_it_in_one_line(tmp_path: Path, capsys: Any) -> None:
-    (tmp_path / "exiting.py").write_text(STEP)
+def _refused_in_one_line(command: str, source: str, tmp_path: Path, capsys: Any) -> str:
+    """Run ``command`` on a step made of ``source``: exit 2, one line, no file; the line."""
+    (tmp_path / "exiting.py").write_text(source)
     out = tmp_path / "p.json"
-    assert main(["partition", f"{tmp_path / 'exiting.py'}:step", "--state", "x=0:1", "--quiet",
+    assert main([command, f"{tmp_path / 'exiting.py'}:step", "--state", "x=0:1", "--quiet",
                  "--json", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("symseed: error: unsupported construct at "), err
-    assert err[0].endswith("exiting.py:6: the step ends the program (SystemExit 3: sys.exit() "
-                           "or exit()); symseed cannot follow a run past it"), err
     assert not out.exists()
+    return err[0]
+
+
+def test_the_command_says_it_in_one_line(tmp_path: Path, capsys: Any) -> None:
+    line = _refused_in_one_line("partition", STEP, tmp_path, capsys)
+    assert line.endswith("exiting.py:6: the step ends the program (SystemExit 3: sys.exit() "
+                         "or exit()); symseed cannot follow a run past it"), line
 
 
 def _exits_by(how: str) -> Any:
@@ -121,15 +127,9 @@ def step(x):
 
 @pytest.mark.parametrize("command", ["partition", "seeds"])
 def test_os_exit_0_is_one_line_and_exit_2(command: str, tmp_path: Path, capsys: Any) -> None:
-    (tmp_path / "exiting.py").write_text(OS_EXIT)
-    out = tmp_path / "p.json"
-    assert main([command, f"{tmp_path / 'exiting.py'}:step", "--state", "x=0:1", "--quiet",
-                 "--json", str(out)]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("symseed: error: unsupported construct at "), err
-    assert err[0].endswith("exiting.py:6: the step ends the program (os._exit(0)); symseed "
-                           "cannot follow a run past it"), err
-    assert not out.exists()
+    line = _refused_in_one_line(command, OS_EXIT, tmp_path, capsys)
+    assert line.endswith("exiting.py:6: the step ends the program (os._exit(0)); symseed "
+                         "cannot follow a run past it"), line
 
 
 def test_training_refuses_an_env_that_ends_the_process() -> None:

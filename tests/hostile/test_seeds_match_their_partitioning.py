@@ -19,21 +19,21 @@ from symseed.cli import main
 from symseed.errors import FileFormatError
 
 
+def _seed_file(factory: pytest.TempPathFactory, env: str, k: int) -> dict[str, Any]:
+    """A real seed file of ``env``, made by the command."""
+    path = factory.mktemp("seeds") / "seeds.json"
+    assert main(["seeds", "--env", env, "--k", str(k), "--json", str(path), "--quiet"]) == 0
+    return json.loads(path.read_text())
+
+
 @pytest.fixture(scope="module")
 def good(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """A real seed file of Safari Car, made by the command."""
-    path = tmp_path_factory.mktemp("seeds") / "safari.json"
-    assert main(["seeds", "--env", "symseed/SafariCar-v0", "--k", "5", "--json", str(path),
-                 "--quiet"]) == 0
-    return json.loads(path.read_text())
+    return _seed_file(tmp_path_factory, "symseed/SafariCar-v0", 5)
 
 
 @pytest.fixture(scope="module")
 def office(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    path = tmp_path_factory.mktemp("seeds") / "office.json"
-    assert main(["seeds", "--env", "symseed/OfficeWorld1-v0", "--k", "3", "--json", str(path),
-                 "--quiet"]) == 0
-    return json.loads(path.read_text())
+    return _seed_file(tmp_path_factory, "symseed/OfficeWorld1-v0", 3)
 
 
 def _noise_seed(doc: dict[str, Any]) -> int:

@@ -161,28 +161,29 @@ def _arith(op: str, a: Term, b: Term, unit: int, unit_on_left: bool) -> Term:
     return _intern(op, (a, b), sort)
 
 
-def mk_add(a: Term, b: Term) -> Term:
-    key = ("add", a.id, b.id)
+def _memo(op: str, a: Term, b: Term, make: Callable[[Term, Term], Term]) -> Term:
+    """``make(a, b)``, made once per (op, a, b): terms are interned, so ids name them."""
+    key = (op, a.id, b.id)
     t = _ARITH_MEMO.get(key)
     if t is None:
-        t = _ARITH_MEMO[key] = _arith("add", a, b, 0, unit_on_left=True)
+        t = _ARITH_MEMO[key] = make(a, b)
     return t
+
+
+def _memo_arith(op: str, a: Term, b: Term, unit: int, unit_on_left: bool) -> Term:
+    return _memo(op, a, b, lambda x, y: _arith(op, x, y, unit, unit_on_left=unit_on_left))
+
+
+def mk_add(a: Term, b: Term) -> Term:
+    return _memo_arith("add", a, b, 0, True)
 
 
 def mk_sub(a: Term, b: Term) -> Term:
-    key = ("sub", a.id, b.id)
-    t = _ARITH_MEMO.get(key)
-    if t is None:
-        t = _ARITH_MEMO[key] = _arith("sub", a, b, 0, unit_on_left=False)
-    return t
+    return _memo_arith("sub", a, b, 0, False)
 
 
 def mk_mul(a: Term, b: Term) -> Term:
-    key = ("mul", a.id, b.id)
-    t = _ARITH_MEMO.get(key)
-    if t is None:
-        t = _ARITH_MEMO[key] = _arith("mul", a, b, 1, unit_on_left=True)
-    return t
+    return _memo_arith("mul", a, b, 1, True)
 
 
 def mk_div(a: Term, b: Term) -> Term:
@@ -234,11 +235,7 @@ def mk_to_real(a: Term) -> Term:
 
 def mk_idiv(a: Term, b: Term) -> Term:
     """Python floor division ``a // b``; integer when both are integers, else real-valued floor."""
-    key = ("idiv", a.id, b.id)
-    t = _ARITH_MEMO.get(key)
-    if t is None:
-        t = _ARITH_MEMO[key] = _mk_idiv(a, b)
-    return t
+    return _memo("idiv", a, b, _mk_idiv)
 
 
 def _mk_idiv(a: Term, b: Term) -> Term:
@@ -250,11 +247,7 @@ def _mk_idiv(a: Term, b: Term) -> Term:
 
 def mk_mod(a: Term, b: Term) -> Term:
     """Python modulo ``a % b`` (result has the sign of ``b``)."""
-    key = ("mod", a.id, b.id)
-    t = _ARITH_MEMO.get(key)
-    if t is None:
-        t = _ARITH_MEMO[key] = _mk_mod(a, b)
-    return t
+    return _memo("mod", a, b, _mk_mod)
 
 
 def _mk_mod(a: Term, b: Term) -> Term:
