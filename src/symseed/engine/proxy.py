@@ -23,6 +23,7 @@ import numpy as np
 
 from symseed.core import terms as T
 from symseed.engine import tracer
+from symseed.engine.bits import bitwise_term
 from symseed.engine.tracer import branch, unsupported
 
 #: a proxy: what arithmetic and comparisons on proxies give
@@ -154,10 +155,6 @@ def _pow(a: Any, b: Any) -> Concolic:
     return wrap(conc, T.mk_div(T.mk_const(1.0), T.mk_pow(ta, -n)))
 
 
-#: a constant mask with more set bits than this is refused (each bit is one div/mod term)
-_MAX_MASK_BITS = 64
-
-
 def _int_operands(a: Any, b: Any, sym: str
                   ) -> tuple[tuple[Any, T.Term], tuple[Any, T.Term]] | None:
     """((ca, ta), (cb, tb)) of two integer operands of a bitwise operator; NotImplemented for
@@ -173,26 +170,6 @@ def _int_operands(a: Any, b: Any, sym: str
     return sa, sb
 
 
-def _and_const(t: T.Term, mask: int, sym: str) -> T.Term:
-    """``t & mask`` for a constant ``mask``: bit i of ``t`` is ``(t // 2**i) % 2`` (Python's
-    floor division and modulo give two's-complement bits of negative integers too)."""
-    if mask < 0:  # t & mask == t - (t & ~mask), ~mask >= 0
-        return T.mk_sub(t, _and_const(t, ~mask, sym))
-    if bin(mask).count("1") > _MAX_MASK_BITS:
-        raise unsupported(f"bitwise {sym} of a symbolic integer with a mask of more than "
-                          f"{_MAX_MASK_BITS} set bits")
-    if mask & (mask + 1) == 0:  # 2**k - 1: one modulo
-        return T.mk_mod(t, T.mk_const(mask + 1)) if mask else T.mk_const(0)
-    out = T.mk_const(0)
-    i = 0
-    while mask >> i:
-        if (mask >> i) & 1:
-            bit = T.mk_mod(T.mk_idiv(t, T.mk_const(2**i)) if i else t, T.mk_const(2))
-            out = T.mk_add(out, T.mk_mul(T.mk_const(2**i), bit) if i else bit)
-        i += 1
-    return out
-
-
 def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]) -> Concolic:
     ops = _int_operands(a, b, sym)
     if ops is None:
@@ -201,25 +178,7 @@ def _bitwise(a: Any, b: Any, sym: str, conc: Callable[[Any, Any], Any]) -> Conco
     ta, tb = T._as_num(ta), T._as_num(tb)
     if not ta.variables() and not tb.variables():
         return wrap(conc(ca, cb), T.mk_const(int(conc(int(ca), int(cb)))))
-    if sym in ("<<", ">>"):
-        if tb.variables():
-            raise unsupported(f"a shift ({sym}) by a symbolic amount")
-        k = int(cb)
-        if k < 0:
-            raise ValueError("negative shift count")
-        t = T.mk_mul(ta, T.mk_const(2**k)) if sym == "<<" else T.mk_idiv(ta, T.mk_const(2**k))
-        return wrap(conc(ca, cb), t)
-    if ta.variables() and tb.variables():
-        raise unsupported(f"bitwise {sym} of two symbolic integers")
-    (t, m) = (ta, int(cb)) if ta.variables() else (tb, int(ca))
-    land = _and_const(t, m, sym)
-    if sym == "&":
-        out = land
-    elif sym == "|":  # t | m == t + m - (t & m)
-        out = T.mk_sub(T.mk_add(t, T.mk_const(m)), land)
-    else:  # ^: t + m - 2 (t & m)
-        out = T.mk_sub(T.mk_add(t, T.mk_const(m)), T.mk_mul(T.mk_const(2), land))
-    return wrap(conc(ca, cb), out)
+    return wrap(conc(ca, cb), bitwise_term(sym, ta, tb, int(ca), int(cb)))
 
 
 def _cmp(op: str, a: Any, b: Any) -> Concolic | bool:
