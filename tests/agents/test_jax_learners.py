@@ -105,8 +105,8 @@ def chain_runs(algo: str, runs: list[RunInput], steps: int | None = None) -> Any
                       {"paper10": STATES, "standard": STATES}, runs, CHAIN_GRID)
 
 
-@pytest.mark.parametrize("algo", [a if a != "a2c" else pytest.param(a, marks=pytest.mark.slow)
-                                  for a in sorted(CHAIN)])  # a2c: ./run slow (6-minute suite)
+@pytest.mark.parametrize("algo", [a if a == "ppo" else pytest.param(a, marks=pytest.mark.slow)
+                                  for a in sorted(CHAIN)])  # the others: ./run slow (6-minute suite)
 def test_learns_the_chain(algo):
     out = chain_runs(algo, [RunInput(0, 0.0, "uniform", []), RunInput(1, 0.0, "standard", [])])
     for evals in out.evals:
