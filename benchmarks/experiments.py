@@ -54,6 +54,8 @@ def measure(results_dir: Path, records: Path | None = None) -> dict:
     secs: dict[str, float] = defaultdict(float)
     runs = 0
     for spec, res in load_records(results_dir, records):
+        if res.get("derived_from"):  # its twin's training: nothing ran
+            continue
         s = res["summary"]
         runs += 1
         secs[spec.algo] += float(s["wall_seconds"])

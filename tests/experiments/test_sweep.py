@@ -238,3 +238,40 @@ def test_real_records_validate_against_the_documented_schema(uninterrupted: Path
         assert data["visits"]["coarse"]["bins"][0] <= 40
     bad = dict(data, schema="symseed.run/1")
     assert list(v.iter_errors(bad))
+
+
+def test_twins_at_p1_train_once_and_the_other_takes_their_results(tmp_path: Path,
+                                                                  task: Any) -> None:
+    d = tiny_sweep("twins")
+    d.update(runs=1, p_seeds=[0.0, 1.0], bases=["uniform", "standard"], grid=d["grid"][:1])
+    sweep = SweepConfig.from_dict(d)
+    specs = {s.run_id: s for s in expand(sweep)}
+    outcome = run_sweep(sweep, tmp_path / "a", backend=LocalBackend(1), task=task,
+                        progress=False)
+    assert (outcome.done, outcome.derived, outcome.skipped) == (3, 1, 0)
+    recs = {rid: read_record(record_path(tmp_path / "a" / "records", rid), rid) for rid in specs}
+    (mine,) = [r for r in recs.values() if "derived_from" in r]
+    twin = recs[mine["derived_from"]]
+    assert mine["config"] == specs[mine["run_id"]].config
+    assert {mine["config"]["base"], twin["config"]["base"]} == {"uniform", "standard"}
+    assert mine["config"]["p_seed"] == 1.0 and not (tmp_path / "a" / RUNS_DIR /
+                                                    mine["run_id"]).exists()
+    assert mine["summary"]["wall_seconds"] == 0.0
+    manifest = json.loads((tmp_path / "a" / "manifest.json").read_text())
+    assert manifest["sessions"][-1]["runs_derived"] == 1
+    # the results are the ones its own training gives
+    trained = task(dict(mine["config"]))
+    assert trained["eval"] == mine["eval"]
+    assert {k: v for k, v in trained["summary"].items() if not k.endswith("_seconds")} == \
+        {k: v for k, v in mine["summary"].items() if not k.endswith("_seconds")}
+    # a fresh machine with every record but the derived one writes it again, training nothing
+    records = tmp_path / "committed"
+    records.mkdir()
+    for rid in specs:
+        if rid != mine["run_id"]:
+            (records / f"{rid}.json.gz").write_bytes(
+                record_path(tmp_path / "a" / "records", rid).read_bytes())
+    again = run_sweep(sweep, tmp_path / "b", backend=LocalBackend(1), task=task,
+                      progress=False, records=records)
+    assert (again.done, again.derived, again.skipped) == (0, 1, 3)
+    assert read_record(record_path(records, mine["run_id"])) == mine

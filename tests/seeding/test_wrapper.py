@@ -191,3 +191,26 @@ def test_the_unwrapped_env_keeps_its_own_start_distribution(safari_seeds):
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"bogus": 1})
     assert env.unwrapped.start_sampler is None
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", SAFARI])
+def test_at_p1_the_base_changes_no_reset_and_no_step(env_id):
+    """What lets a sweep derive a 100% run of one base from the other's (base_acts): the
+    wrapper (SB3's path) gives the same starts, episodes and random draws for both bases."""
+    seeds = seeds_of(env_id, k=3)
+    traces = []
+    for base in ("uniform", "standard"):
+        env = SymSeedReset(gym.make(env_id, max_episode_steps=5), seeds, p_seed=1.0, base=base)
+        env.action_space.seed(0)
+        trace = []
+        for i in range(40):
+            obs, info = env.reset(seed=7 if i == 0 else None)
+            trace.append((tuple(np.ravel(obs)), info["symseed"]))
+            done = False
+            while not done:
+                obs, r, term, trunc, _ = env.step(env.action_space.sample())
+                trace.append((tuple(np.ravel(obs)), float(r)))
+                done = term or trunc
+        traces.append(trace)
+    assert traces[0] == traces[1]
+    assert len({src for _, src in traces[0] if isinstance(src, int)}) >= 2

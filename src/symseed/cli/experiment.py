@@ -77,7 +77,7 @@ def _run(args: argparse.Namespace, sweep: SweepConfig, out: str, out_path: Path,
          specs: list[RunSpec], backend: Backend) -> int:
     from symseed.experiments import estimate_cost, run_sweep
     from symseed.experiments.presets import expected_seconds
-    from symseed.experiments.runner import is_done
+    from symseed.experiments.runner import plan_runs, records_dir
 
     def selected(spec: RunSpec) -> bool:
         return not args.only or any(fnmatch.fnmatchcase(spec.run_id, g) for g in args.only)
@@ -86,21 +86,27 @@ def _run(args: argparse.Namespace, sweep: SweepConfig, out: str, out_path: Path,
     if not chosen:
         raise UsageError(f"--only {' '.join(args.only)}: no run of sweep {sweep.name} matches "
                          f"(run ids look like {specs[0].run_id})")
-    todo = [s for s in chosen if not is_done(out_path, s, args.records)]
-    cost = estimate_cost(sweep, backend.workers, todo)
+    todo = plan_runs(out_path, specs, chosen, records_dir(out_path, args.records))
+    cost = estimate_cost(sweep, backend.workers, list(todo.train))
+    twins = (f", {todo.derived} to take the results of their other-base twin (base never acts "
+             "at p_seed 1)" if todo.derived else "")
     print(f"sweep {sweep.name}: {len(specs)} runs, {len(chosen)} selected, "
-          f"{len(chosen) - len(todo)} of them already done in {out}; {cost.describe()}",
+          f"{todo.skipped} of them already done in {out}{twins}; {cost.describe()}",
           file=sys.stderr, flush=True)
     if args.dry_run:
+        train = {s.run_id for s in todo.train}
+        derived = {s.run_id for s, _ in todo.ready} | {s.run_id for s in todo.after.values()}
         for s in chosen:
-            print(f"{s.run_id}\t{'done' if is_done(out_path, s, args.records) else 'todo'}")
+            status = "todo" if s.run_id in train else "twin" if s.run_id in derived else "done"
+            print(f"{s.run_id}\t{status}")
         return EXIT_OK
     outcome = run_sweep(sweep, out_path, backend=backend,
                         progress=False if args.no_progress else None,
                         command=["symseed", *sys.argv[1:]] if sys.argv[1:2] == ["experiment"]
                         else None, order=expected_seconds, records=args.records,
                         select=selected)
-    print(f"sweep {sweep.name}: {outcome.done} runs run, {outcome.skipped} skipped, "
+    twins_line = f", {outcome.derived} from their other-base twin" if outcome.derived else ""
+    print(f"sweep {sweep.name}: {outcome.done} runs run{twins_line}, {outcome.skipped} skipped, "
           f"{outcome.wall_seconds:.0f} s; results table {outcome.table}", file=sys.stderr)
     if outcome.failed:
         print(f"sweep {sweep.name}: {len(outcome.failed)} runs failed (see {out}/manifest.json; "

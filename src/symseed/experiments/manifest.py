@@ -30,6 +30,8 @@ class SweepSession(TypedDict, total=False):
     runs_total: int
     runs_skipped: int
     runs_done: int
+    #: runs whose record was written from their twin's (records.derived_record)
+    runs_derived: int
     wall_seconds: float
     note: str
     #: ``{"run_id", "error"}`` of each run that raised
@@ -68,7 +70,7 @@ def read_manifest(out: str | Path) -> Manifest | None:
 _SESSION_FIELDS: dict[str, tuple[type, ...]] = {
     "start": (str,), "end": (str,), "commit": (str, type(None)), "backend": (str,),
     "workers": (int,), "records": (str,), "runs_total": (int,), "runs_skipped": (int,),
-    "runs_done": (int,), "wall_seconds": (int, float), "note": (str,), "failed": (list,),
+    "runs_done": (int,), "runs_derived": (int,), "wall_seconds": (int, float), "note": (str,), "failed": (list,),
 }
 
 

@@ -17,6 +17,7 @@ class RunProgress:
     def __init__(self, total: int, skipped: int, bar: bool) -> None:
         self.total, self.skipped, self.bar = total, skipped, bar
         self.done = 0
+        self.derived = 0
         self.t0 = time.time()
         self._progress: Progress | None = None
         self._task: TaskID | None = None
@@ -49,10 +50,21 @@ class RunProgress:
             self._progress.advance(self._task)
             return
         elapsed = time.time() - self.t0
-        left = self.total - self.skipped - self.done
+        left = self.total - self.skipped - self.done - self.derived
         eta = elapsed / self.done * left
-        print(f"[{self.skipped + self.done}/{self.total}] {run_id} ({seconds:.1f} s)  "
+        print(f"[{self.skipped + self.done + self.derived}/{self.total}] {run_id} ({seconds:.1f} s)  "
               f"elapsed {_hms(elapsed)}  left ~{_hms(eta)}", file=sys.stderr, flush=True)
+
+    def derive(self, run_id: str, twin: str) -> None:
+        """Run ``run_id`` is done without training: its record was written from ``twin``'s."""
+        self.derived += 1
+        msg = f"[{self.skipped + self.done + self.derived}/{self.total}] {run_id}: " \
+              f"results of {twin} (its base never acts at p_seed 1)"
+        if self._progress is not None and self._task is not None:
+            self._progress.advance(self._task)
+            self._progress.console.print(msg)
+        else:
+            print(msg, file=sys.stderr, flush=True)
 
     def fail(self, run_id: str, error: BaseException) -> None:
         self.done += 1

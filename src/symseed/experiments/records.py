@@ -17,6 +17,13 @@ sweep's records folder (``--records DIR``, default ``OUT/records``)::
                                     end episode and step, episodes, mean reward, success rate,
                                     mean length, share started from a seed
     first_train_success             episode and step of the first successful training episode
+    derived_from                    (only in a derived record) the run whose training it shares
+
+A run whose base never acts (``p_seed = 1`` with a fixed ratio:
+:func:`symseed.seeding.distribution.base_acts`) trains exactly as its twin of the other base, so
+a sweep that has the twin's record writes this run's from it (:func:`derived_record`): the
+twin's results under this run's id and config, ``derived_from`` naming the twin, and its
+times (``summary.*_seconds``) 0, since nothing ran.
 
 A sweep counts a run with a record as done, so a sweep resumes on a fresh machine from the
 committed records alone, and the results table is built from the records
@@ -136,6 +143,25 @@ def coarse_visits(visits: Mapping[str, Any]) -> dict[str, Any] | None:
         np.add.at(dense, (cells[:, 0] // factor[0], cells[:, 1] // factor[1]), counts)
     return {"names": list(grid["names"][:2]), "low": list(grid["low"][:2]),
             "high": list(grid["high"][:2]), "bins": shape, "counts": dense.ravel().tolist()}
+
+
+def derived_record(twin: Mapping[str, Any], run_id: str, config: Mapping[str, Any]
+                   ) -> dict[str, Any]:
+    """The record of run ``run_id`` (``config``) made from the record of ``twin``, a run that
+    differs from it only in ``base`` and whose base never acts (module docstring)."""
+    from symseed.seeding.distribution import base_acts
+
+    mine, theirs = dict(config), dict(twin["config"])
+    if mine.get("base") == theirs.get("base") or \
+            {**mine, "base": None} != {**theirs, "base": None}:
+        raise ValueError(f"run {run_id!r} is not the other base's twin of {twin['run_id']!r}")
+    if base_acts(float(mine["p_seed"]), str(mine.get("strategy", "symseed"))):
+        raise ValueError(f"run {run_id!r}: its base acts (p_seed {mine['p_seed']!r}), "
+                         "so it cannot share its twin's training")
+    out = {k: v for k, v in twin.items() if k != "derived_from"}
+    summary = {k: 0.0 if k.endswith("_seconds") else v for k, v in twin["summary"].items()}
+    out.update(run_id=run_id, config=mine, derived_from=str(twin["run_id"]), summary=summary)
+    return out
 
 
 def write_record(records: Path, record: Mapping[str, Any]) -> Path:
@@ -258,6 +284,9 @@ def _problem(data: Mapping[str, Any]) -> str | None:
     if not all(_count(v) for k in ("episode", "step", "episodes") for v in blocks[k]) or \
             not all(_finite(v) for k in BLOCK_KEYS for v in blocks[k]):
         return "train_blocks must hold finite numbers (integer episodes and steps)"
+    derived = data.get("derived_from")
+    if derived is not None and (not isinstance(derived, str) or derived == data["run_id"]):
+        return f"derived_from must name another run, got {derived!r}"
     first = data["first_train_success"]
     if first is not None and not (isinstance(first, dict) and _count(first.get("episode"))
                                   and _count(first.get("step"))):

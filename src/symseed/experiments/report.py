@@ -67,12 +67,19 @@ def _comparison_json(c: an.Comparison) -> dict[str, Any]:
             "verdicts_best_vs_0": c.verdicts}
 
 
-def commits_of_runs(results_dir: Path, records: str | Path | None) -> Counter[str | None]:
+def commits_of_runs(results_dir: Path, records: str | Path | None
+                    ) -> tuple[Counter[str | None], int]:
     """How many of the sweep's finished runs each symseed commit ran (their records' commit;
-    None: not recorded, e.g. outside a git checkout)."""
+    None: not recorded, e.g. outside a git checkout), and how many records were derived from
+    their other-base twin (``derived_from``)."""
     from symseed.experiments.runner import load_records
 
-    return Counter(data.get("commit") for _spec, data in load_records(results_dir, records))
+    commits: Counter[str | None] = Counter()
+    derived = 0
+    for _spec, data in load_records(results_dir, records):
+        commits[data.get("commit")] += 1
+        derived += bool(data.get("derived_from"))
+    return commits, derived
 
 
 def provenance_lines(commits: Counter[str | None]) -> list[str]:
@@ -231,11 +238,18 @@ def provenance_section(results_dir: Path, records: str | Path | None, table: pa.
                   f"wall {s.get('wall_seconds', 0):.0f} s, backend {s.get('backend')} with "
                   f"{s.get('workers')} workers, {s.get('runs_done')} runs run, "
                   f"{s.get('runs_skipped')} already done"
+                  + (f", {s['runs_derived']} from their other-base twin"
+                     if s.get("runs_derived") else "")
                   + (f" ({s['note']})" if s.get("note") else ""))
     if sessions:
         total = manifest.get("wall_seconds_total", 0)
         md.append(f"- total wall time of the sweep: {total:.0f} s ({total / 60:.1f} min)")
-    md += provenance_lines(commits_of_runs(results_dir, records))
+    commits, derived = commits_of_runs(results_dir, records)
+    md += provenance_lines(commits)
+    if derived:
+        md.append(f"- {derived} runs at 100% share the training of their twin of the other "
+                  "base (`derived_from` in their records): at p_seed 1 the base never acts, "
+                  "so both bases train identically")
     md.append(f"- report: `{command or f'symseed report {results_dir}'}`")
     md.append(f"- symseed commit of this report: `{git_commit() or 'unknown'}`")
     versions = {}

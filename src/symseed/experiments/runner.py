@@ -27,7 +27,7 @@ import shutil
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -50,6 +50,7 @@ from symseed.experiments.progress import RunProgress
 from symseed.experiments.records import (
     check_record,
     compact_record,
+    derived_record,
     read_record,
     record_path,
     write_record,
@@ -64,6 +65,8 @@ from symseed.io import (
     read_text,
     unreadable_reason,
 )
+from symseed.seeding.distribution import base_acts
+from symseed.seeding.strategies import DEFAULT as DEFAULT_STRATEGY
 
 if TYPE_CHECKING:
     import pyarrow as pa
@@ -93,6 +96,8 @@ class SweepOutcome:
     table: Path | None
     #: runs that raised (no result folder: a rerun retries them); see manifest.json
     failed: tuple[str, ...] = ()
+    #: runs whose record was written from their twin's instead of training (base_twins)
+    derived: int = 0
 
 
 def run_dir(out: Path, spec: RunSpec) -> Path:
@@ -251,8 +256,8 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
         if f.is_file() and not record_path(rec, s.run_id).is_file():
             write_record(rec, _compact(s, f))
     chosen = [s for s in specs if select is None or select(s)]
-    pending = [s for s in chosen if not is_done(out, s, rec)]
-    skipped = len(chosen) - len(pending)
+    todo = plan_runs(out, specs, chosen, rec)
+    pending, skipped = list(todo.train), todo.skipped
     if order is not None:
         pending.sort(key=order, reverse=True)
     by_id = {s.run_id: s for s in pending}
@@ -260,6 +265,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
     session: SweepSession = {"start": utc_now(), "commit": commit, "backend": backend.name,
                "workers": backend.workers, "records": os.path.relpath(rec, out),
                "runs_total": len(chosen), "runs_skipped": skipped, "runs_done": 0,
+               "runs_derived": 0,
                "command": list(command) if command is not None else sys.argv}
     done = 0
     failed: list[dict[str, str]] = []
@@ -268,6 +274,10 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
     finished = False
     try:
         with RunProgress(len(chosen), skipped, show) as bar:
+            for s, twin in todo.ready:
+                _write_derived(rec, s, twin)
+                session["runs_derived"] += 1
+                bar.derive(s.run_id, twin.run_id)
             # impl: jax runs go as one item per cell (symseed.experiments.batched)
             items, groups = batched.group_items(pending)
             for key, item_result in backend.imap(batched.task_for(task), items):
@@ -287,6 +297,10 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                     done += 1
                     session["runs_done"] = done
                     bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
+                    if (derived := todo.after.get(rid)) is not None:
+                        _write_derived(rec, derived, by_id[rid])
+                        session["runs_derived"] += 1
+                        bar.derive(derived.run_id, rid)
         finished = True
     finally:
         session["end"] = utc_now()
@@ -300,7 +314,68 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
     if write_table:
         table = _write_table(out, rec)
     return SweepOutcome(out, len(chosen), skipped, done, time.time() - started, table,
-                        tuple(f["run_id"] for f in failed))
+                        tuple(f["run_id"] for f in failed), session["runs_derived"])
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """What a sweep session does with the chosen runs that are not done yet."""
+
+    #: the runs to train
+    train: tuple[RunSpec, ...]
+    #: (run, twin): runs whose twin has its record, derived from it before anything trains
+    ready: tuple[tuple[RunSpec, RunSpec], ...]
+    #: run id -> its twin, derived when the run (in ``train``) finishes
+    after: Mapping[str, RunSpec]
+    #: the chosen runs already done
+    skipped: int
+
+    @property
+    def derived(self) -> int:
+        return len(self.ready) + len(self.after)
+
+
+def plan_runs(out: Path, specs: Sequence[RunSpec], chosen: Sequence[RunSpec],
+              records: str | Path | None) -> RunPlan:
+    """Which of the ``chosen`` runs of the sweep ``specs`` train and which take their twin's
+    results (:func:`base_twins`): those whose twin has a record, and one of two twins that
+    are both to run."""
+    pending = [s for s in chosen if not is_done(out, s, records)]
+    twins = base_twins(specs)
+    ready = [(s, twins[s.run_id]) for s in pending
+             if s.run_id in twins and is_done(out, twins[s.run_id], records)]
+    waiting = {s.run_id for s in pending} - {s.run_id for s, _ in ready}
+    after: dict[str, RunSpec] = {}
+    for s in pending:
+        t = twins.get(s.run_id)
+        if s.run_id in waiting and t is not None and t.run_id in waiting:
+            after[t.run_id] = s  # t trains, s takes its results
+            waiting -= {s.run_id, t.run_id}
+    later = {s.run_id for s in after.values()}
+    train = tuple(s for s in pending if s.run_id not in later and
+                  not (s.run_id in twins and is_done(out, twins[s.run_id], records)))
+    return RunPlan(train, tuple(ready), after, len(chosen) - len(pending))
+
+
+def base_twins(specs: Sequence[RunSpec]) -> dict[str, RunSpec]:
+    """For each run whose base never acts (:func:`symseed.seeding.distribution.base_acts`),
+    its twin: the run of the sweep with the same config but the other base."""
+    by_rest: dict[str, list[RunSpec]] = {}
+    for s in specs:
+        if not base_acts(s.p_seed, str(s.config.get("strategy", DEFAULT_STRATEGY))):
+            rest = json.dumps({**s.config, "base": None}, sort_keys=True, default=str)
+            by_rest.setdefault(rest, []).append(s)
+    return {a.run_id: b for group in by_rest.values() if len(group) == 2
+            for a, b in (group, group[::-1])}
+
+
+def _write_derived(rec: Path, spec: RunSpec, twin: RunSpec) -> None:
+    try:
+        write_record(rec, derived_record(read_record(record_path(rec, twin.run_id), twin.run_id),
+                                         spec.run_id, dict(spec.config)))
+    except OSError as e:
+        raise UsageError(f"run {spec.run_id}: cannot write its record ({e}); the runs finished "
+                         "before it are kept: free space and run the same command again") from None
 
 
 def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:

@@ -51,6 +51,15 @@ def check_base(base: Any) -> str:
     return str(base)
 
 
+def base_acts(p_seed: float, strategy: str = DEFAULT_STRATEGY) -> bool:
+    """Whether a start distribution of this ratio and strategy ever draws from its base. At
+    ``p_seed = 1`` with a fixed ratio (no ``+bandit``) every start is a seed and the draws take
+    the same random numbers whatever the base is, so two runs that differ only in ``base``
+    give the same results (a sweep writes the second from the first:
+    :func:`symseed.experiments.records.derived_record`)."""
+    return float(p_seed) < 1.0 or parse_strategy(strategy).bandit
+
+
 def check_p_seed(p_seed: Any) -> float:
     if isinstance(p_seed, bool) or not isinstance(p_seed, (int, float, np.floating, np.integer)):
         raise UsageError(f"p_seed must be a number in [0, 1], got {p_seed!r}")
