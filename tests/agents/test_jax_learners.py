@@ -255,6 +255,23 @@ def test_sweep_groups_jax_runs_by_cell():
     assert all(r is err for _, r in batched.unpack(key, err, groups))
 
 
+def test_a_wide_cell_is_one_item_per_program_of_lanes_runs():
+    """A cell of 40 runs: items of 16, 16 and 8 (the programs it runs), saved as each ends."""
+    from symseed.agents.jax.train import LANES
+    from symseed.experiments import batched
+    from symseed.experiments.config import SweepConfig, expand
+
+    sweep = SweepConfig.from_dict({
+        "name": "t", "runs": 10, "p_seeds": [0.0, 0.2, 0.5, 1.0],
+        "grid": [{"envs": ["CartPole-v1"], "algos": ["ppo"], "impl": "jax", "budget_steps": 512,
+                  "eval_unit": "steps", "eval_every": 256}]})
+    specs = expand(sweep)
+    items, groups = batched.group_items(specs)
+    assert [len(r) for r in groups.values()] == [LANES, LANES, 40 - 2 * LANES]
+    assert [s.run_id for r in groups.values() for s in r] == [s.run_id for s in specs]
+    assert [k for k, _ in items] == list(groups)
+
+
 @struct.dataclass
 class _State:
     rng: Any

@@ -1,11 +1,14 @@
-"""The ``impl: jax`` runs of a sweep, trained one cell at a time as one vmapped program.
+"""The ``impl: jax`` runs of a sweep, trained cell by cell in vmapped programs of ``LANES`` runs.
 
 :func:`group_items` turns a sweep's pending runs into the backend's work items: every run that
 is not ``impl: jax`` stays one item (its ``run_id`` and config); the ``impl: jax`` runs are
 grouped by cell (:func:`symseed.agents.jax.cell_key`: same environment, algorithm,
 hyperparameters, budget and evaluation schedule; they differ in seed, ``p_seed``, base and seed
-set) into one item per cell, keyed ``jax-batch:<first run_id>+<n>``, whose task calls
-``symseed.agents.jax.train_batch`` once. :func:`task_for` wraps a sweep's task so it runs both
+set), and each cell into items of at most ``LANES`` runs (the width of every JAX program:
+:mod:`symseed.agents.jax.train`; a run's results do not depend on its company), keyed
+``jax-batch:<first run_id>+<n>``, whose task calls ``symseed.agents.jax.train_batch`` once.
+So a cell's runs are saved group by group as they finish, and the groups can train on two
+workers. :func:`task_for` wraps a sweep's task so it runs both
 kinds; :func:`unpack` turns one finished item back into ``(run_id, result)`` pairs, so the
 runner saves each run's folder as any other (a cell that fails fails each of its runs, and a
 rerun retries them).
@@ -55,14 +58,18 @@ def group_items(specs: Sequence[RunSpec]) -> tuple[list[Item], dict[str, list[Ru
             members[cell] = []
             order.append(cell)
         members[cell].append(spec)
+    from symseed.agents.jax.train import LANES
+
     for entry in order:
         if isinstance(entry, tuple):
             items.append(entry)
             continue
-        runs = members[entry]
-        key = f"{GROUP_PREFIX}{runs[0].run_id}+{len(runs)}"
-        groups[key] = runs
-        items.append((key, {_BATCH: [dict(s.config) for s in runs]}))
+        cell = members[entry]
+        for g in range(0, len(cell), LANES):
+            runs = cell[g:g + LANES]
+            key = f"{GROUP_PREFIX}{runs[0].run_id}+{len(runs)}"
+            groups[key] = runs
+            items.append((key, {_BATCH: [dict(s.config) for s in runs]}))
     return items, groups
 
 

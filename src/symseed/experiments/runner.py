@@ -278,7 +278,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                 _write_derived(rec, s, twin)
                 session["runs_derived"] += 1
                 bar.derive(s.run_id, twin.run_id)
-            # impl: jax runs go as one item per cell (symseed.experiments.batched)
+            # impl: jax runs go as one item per program of a cell (symseed.experiments.batched)
             items, groups = batched.group_items(pending)
             for key, item_result in backend.imap(batched.task_for(task), items):
                 for rid, result in batched.unpack(key, item_result, groups):
