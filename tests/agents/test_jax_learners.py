@@ -344,3 +344,31 @@ def test_an_eval_schedule_finer_than_one_iteration_is_refused():
     from symseed.agents.jax.train import check_jax_config
 
     check_jax_config(config.replace(eval_every=128))
+
+
+# -- checkpoints -------------------------------------------------------------------------------
+@pytest.mark.slow  # three compiles; the file format's checks are in test_jax_checkpoint.py
+def test_a_group_killed_after_a_chunk_resumes_to_the_same_records(tmp_path):
+    """The group stops past its deadline after its first chunk, with a checkpoint; a new call
+    resumes from it and ends with the records of a group that never stopped."""
+    import time
+
+    from symseed.errors import TimeLimitReached
+
+    hyper, _ = CHAIN["ppo"]
+    steps = 2048
+    runs = [RunInput(0, 0.5, "standard", PARTS), RunInput(1, 0.0, "uniform", [])]
+
+    def train(**kw: Any) -> Any:
+        return train_runs(chain_port(), "ppo", hyper, steps, steps // 4,
+                          {"paper10": STATES, "standard": STATES}, runs, CHAIN_GRID, **kw)
+
+    whole = train()
+    with pytest.raises(TimeLimitReached):
+        train(deadline=time.monotonic(), checkpoints=tmp_path, identity="t")
+    (saved,) = tmp_path.iterdir()
+    assert (saved / "meta.json").is_file()
+    resumed = train(checkpoints=tmp_path, identity="t")
+    assert resumed.train == whole.train and resumed.evals == whole.evals
+    assert resumed.visits == whole.visits
+    assert not any(tmp_path.iterdir())  # removed once the group ended

@@ -201,6 +201,11 @@ class VisitCounter:
             self.counts += np.bincount(cells, minlength=self.grid.size)
             self._n = 0
 
+    def dense(self) -> np.ndarray:
+        """The count of every cell (flat, the grid's order)."""
+        self._flush()
+        return self.counts
+
     def to_json(self) -> dict[str, Any]:
         """The ``visits`` entry of ``symseed.run/1``: stats over visited cells, sparse counts."""
         self._flush()

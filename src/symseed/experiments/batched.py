@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 from symseed.experiments.config import RunSpec
@@ -29,6 +30,7 @@ Item = tuple[str, dict[str, Any]]
 
 GROUP_PREFIX = "jax-batch:"
 _BATCH = "__jax_batch__"
+_CHECKPOINTS = "__jax_checkpoints__"
 
 
 def is_jax(spec: RunSpec) -> bool:
@@ -42,9 +44,12 @@ def _cell(config: Mapping[str, Any]) -> str:
     return cell_key(RunConfig.from_dict(dict(config)))
 
 
-def group_items(specs: Sequence[RunSpec]) -> tuple[list[Item], dict[str, list[RunSpec]]]:
+def group_items(specs: Sequence[RunSpec], checkpoints: Path | None = None
+                ) -> tuple[list[Item], dict[str, list[RunSpec]]]:
     """The backend items of ``specs`` (in their order; a cell at its first run's place) and
-    the runs of each cell item."""
+    the runs of each cell item. ``checkpoints``: the folder where the JAX programs checkpoint
+    themselves (``symseed.agents.jax.checkpoint``), so that a killed sweep resumes a program
+    where it stopped."""
     items: list[Item] = []
     groups: dict[str, list[RunSpec]] = {}
     members: dict[str, list[RunSpec]] = {}
@@ -64,12 +69,15 @@ def group_items(specs: Sequence[RunSpec]) -> tuple[list[Item], dict[str, list[Ru
         if isinstance(entry, tuple):
             items.append(entry)
             continue
-        cell = members[entry]
-        for g in range(0, len(cell), LANES):
-            runs = cell[g:g + LANES]
+        cell_runs = members[entry]
+        for g in range(0, len(cell_runs), LANES):
+            runs = cell_runs[g:g + LANES]
             key = f"{GROUP_PREFIX}{runs[0].run_id}+{len(runs)}"
             groups[key] = runs
-            items.append((key, {_BATCH: [dict(s.config) for s in runs]}))
+            payload: dict[str, Any] = {_BATCH: [dict(s.config) for s in runs]}
+            if checkpoints is not None:
+                payload[_CHECKPOINTS] = str(checkpoints)
+            items.append((key, payload))
     return items, groups
 
 
@@ -84,7 +92,8 @@ def _dispatch(task: Task, payload: dict[str, Any]) -> dict[str, Any]:
     from symseed.agents import RunConfig
     from symseed.agents.jax import train_batch
 
-    results = train_batch([RunConfig.from_dict(dict(c)) for c in payload[_BATCH]])
+    results = train_batch([RunConfig.from_dict(dict(c)) for c in payload[_BATCH]],
+                          checkpoints=payload.get(_CHECKPOINTS))
     return {_BATCH: [r.to_json() for r in results]}
 
 

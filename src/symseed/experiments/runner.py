@@ -7,6 +7,8 @@ Layout of a results directory::
     OUT/runs/<run_id>/config.yaml  its RunConfig
     OUT/results.parquet            the tidy table of every run (symseed.experiments.results)
     OUT/manifest.json              sessions (start, end, wall seconds, runs done), backend, command
+    OUT/checkpoints/<key>/         a JAX program in flight, saved every 10 minutes
+                                   (symseed.agents.jax.checkpoint; removed when it ends)
     RECORDS/<run_id>.json.gz       the compact record of each finished run
                                    (symseed.experiments.records; RECORDS: --records, default
                                    OUT/records; meant to be committed)
@@ -14,7 +16,8 @@ Layout of a results directory::
 A run's folder is written under a temporary name and renamed into place when complete, and its
 record after it, so a folder or a record that exists is a finished run: a sweep that is
 interrupted (Ctrl-C, a killed machine) and started again skips the finished runs and repeats
-none, and loses only the runs in flight. On a fresh machine the committed records alone resume
+none, and loses only the runs in flight (a JAX program in flight, at most its last 10
+minutes). On a fresh machine the committed records alone resume
 the sweep; the results table is built from the records.
 """
 
@@ -76,6 +79,8 @@ RUNS_DIR = "runs"
 RUN_FILE = "run.json"
 TABLE_FILE = "results.parquet"
 RECORDS_DIR = "records"
+#: where the JAX programs of a sweep checkpoint themselves (symseed.agents.jax.checkpoint)
+CHECKPOINTS_DIR = "checkpoints"
 
 
 def agents_task(config: dict[str, Any]) -> dict[str, Any]:
@@ -279,7 +284,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                 session["runs_derived"] += 1
                 bar.derive(s.run_id, twin.run_id)
             # impl: jax runs go as one item per program of a cell (symseed.experiments.batched)
-            items, groups = batched.group_items(pending)
+            items, groups = batched.group_items(pending, out / CHECKPOINTS_DIR)
             for key, item_result in backend.imap(batched.task_for(task), items):
                 for rid, result in batched.unpack(key, item_result, groups):
                     if isinstance(result, BaseException):

@@ -47,16 +47,20 @@ differ.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from symseed.agents.config import RunConfig, hyperparams_for
 from symseed.agents.deep_ranges import check_deep_hyperparams
+from symseed.agents.jax import checkpoint
 from symseed.errors import TimeLimitReached, UsageError
 
 if TYPE_CHECKING:
@@ -197,6 +201,23 @@ class _Records:
     steps: int = 0
 
 
+def _records_json(rec: _Records) -> dict[str, Any]:
+    """A run's records so far as plain data (a checkpoint's; :func:`_records_from`)."""
+    counts = rec.visits.dense()
+    nz = np.flatnonzero(counts)
+    return {"log": rec.log.to_json(), "cells": nz.tolist(), "counts": counts[nz].tolist(),
+            "evals": rec.evals, "steps": rec.steps}
+
+
+def _records_from(data: dict[str, Any], grid: Grid) -> _Records:
+    from symseed.agents.metrics import TrainLog, VisitCounter
+
+    rec = _Records(TrainLog(**data["log"]), VisitCounter(grid), list(data["evals"]),
+                   int(data["steps"]))
+    rec.visits.counts[np.asarray(data["cells"], np.int64)] = np.asarray(data["counts"], np.int64)
+    return rec
+
+
 def _read_chunk(rec: _Records, log: dict[str, np.ndarray], rows: int, n_envs: int) -> None:
     """Append one run's chunk log (arrays (n_envs, capacity, ...)) to its records."""
     def steps_major(a: np.ndarray) -> np.ndarray:
@@ -244,23 +265,35 @@ class BatchOutput:
 
 def train_runs(port: Port, algo: str, hyperparams: dict[str, Any], budget_steps: int,
                eval_every: int, eval_states: dict[str, np.ndarray], runs: list[RunInput],
-               grid: Grid, deadline: float | None = None) -> BatchOutput:
+               grid: Grid, deadline: float | None = None, checkpoints: Path | None = None,
+               identity: Any = None) -> BatchOutput:
     """Train ``runs`` on ``port`` in groups of :data:`LANES` runs, each group one call of the
     same vmapped program (module doc); ``eval_states`` maps a protocol name to its start states
-    (n, d); ``grid`` is the visit grid. ``wall_seconds`` is the whole batch's. ``deadline``
-    (``time.monotonic()``): :class:`TimeLimitReached` after the first chunk that ends past it."""
+    (n, d); ``grid`` is the visit grid. ``wall_seconds`` is the whole batch's (the seconds of
+    a resumed group's earlier processes included). ``deadline`` (``time.monotonic()``):
+    :class:`TimeLimitReached` after the first chunk that ends past it. ``checkpoints``: a
+    folder where each group keeps its checkpoint (:mod:`.checkpoint`) and resumes from it;
+    ``identity``: plain data naming what else the results depend on (e.g. the versions)."""
     t0 = time.perf_counter()
     params_list = _run_params(port, runs)
     program = _Program.of(port, algo, hyperparams, budget_steps, eval_every, eval_states,
                           params_list[0])
     recs: list[_Records] = []
-    compile_s = 0.0
+    compile_s = earlier = 0.0
     for g in range(0, len(runs), LANES):
-        group, first_chunk_s = program.train_group(
-            runs, params_list, list(range(g, min(g + LANES, len(runs)))), grid, deadline)
+        members = list(range(g, min(g + LANES, len(runs))))
+        ckpt = None
+        if checkpoints is not None:
+            key = checkpoint.group_key([identity, algo, hyperparams, budget_steps, eval_every,
+                                        eval_states, grid.to_json(), LANES,
+                                        [dataclasses.asdict(runs[i]) for i in members]])
+            ckpt = (checkpoints / key, key)
+        group, first_chunk_s, before = program.train_group(runs, params_list, members, grid,
+                                                           deadline, ckpt)
         recs += group
         compile_s = compile_s or first_chunk_s
-    wall = time.perf_counter() - t0
+        earlier += before
+    wall = time.perf_counter() - t0 + earlier
     return BatchOutput([r.log.to_json() for r in recs], [r.evals for r in recs],
                        [r.visits.to_json() for r in recs], recs[0].steps, wall, compile_s)
 
@@ -341,9 +374,13 @@ class _Program:
                    jax.jit(lambda ts: jax.lax.map(evaluate, ts)), jax.jit(start_states))
 
     def train_group(self, runs: list[RunInput], params_list: list[RecParams], members: list[int],
-                    grid: Grid, deadline: float | None = None) -> tuple[list[_Records], float]:
+                    grid: Grid, deadline: float | None = None,
+                    ckpt: tuple[Path, str] | None = None
+                    ) -> tuple[list[_Records], float, float]:
         """The records of ``members`` (indices into ``runs``, at most LANES of them), trained
-        as one call of the program; the seconds of its first chunk (the compile, once)."""
+        as one call of the program; the seconds of its first chunk (the compile, once); the
+        seconds an earlier process trained it (from the checkpoint ``ckpt``: its folder and
+        key, where the group resumes and saves itself every ``checkpoint.EVERY_SECONDS``)."""
         import jax
         import jax.numpy as jnp
 
@@ -354,16 +391,28 @@ class _Program:
                                *[params_list[i] for i in lanes])
         ts = self.init(jnp.stack([jax.random.PRNGKey(runs[i].seed) for i in lanes]), stacked)
         recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in members]
-        first = np.asarray(self.start_states(ts), np.float64)
-        for i, rec in enumerate(recs):
-            rec.visits.add(first[i])
+        start, earlier = 0, 0.0
+        resumed = None if ckpt is None else checkpoint.load(
+            ckpt[0], ckpt[1], [np.asarray(x) for x in jax.device_get(jax.tree.leaves(ts))])
+        if resumed is not None:
+            ts = jax.tree.unflatten(jax.tree.structure(ts),
+                                    [jnp.asarray(x) for x in resumed.leaves])
+            recs = [_records_from(r, grid) for r in resumed.records]
+            start, earlier = resumed.chunks_done, resumed.seconds
+        else:
+            first = np.asarray(self.start_states(ts), np.float64)
+            for i, rec in enumerate(recs):
+                rec.visits.add(first[i])
         first_chunk_s = 0.0
         n_envs = self.agent.num_envs
+        t_start = t_saved = time.perf_counter()
         for ci, c in enumerate(self.chunks):
+            if ci < start:
+                continue
             tc = time.perf_counter()
             ts = self.run_chunk(ts, stacked, jnp.asarray(c.iterations, jnp.int32))
             log = jax.device_get(ts.env_state.log)
-            if ci == 0:
+            if ci == start:
                 first_chunk_s = time.perf_counter() - tc
             rows = c.iterations * self.per_env
             for i, rec in enumerate(recs):
@@ -372,9 +421,19 @@ class _Program:
                                    "restart")}, rows, n_envs)
             if c.evaluate:
                 self._record_evaluation(ts, recs, c)
-            if deadline is not None and time.monotonic() >= deadline:
+            late = deadline is not None and time.monotonic() >= deadline
+            now = time.perf_counter()
+            if ckpt is not None and ci + 1 < len(self.chunks) and (
+                    late or now - t_saved >= checkpoint.EVERY_SECONDS):
+                checkpoint.save(ckpt[0], ckpt[1],
+                                [np.asarray(x) for x in jax.device_get(jax.tree.leaves(ts))],
+                                ci + 1, earlier + now - t_start, [_records_json(r) for r in recs])
+                t_saved = time.perf_counter()
+            if late:
                 raise TimeLimitReached(f"training ({recs[0].steps} steps done)")
-        return recs, first_chunk_s
+        if ckpt is not None:
+            checkpoint.remove(ckpt[0])
+        return recs, first_chunk_s, earlier
 
     def _record_evaluation(self, ts: RejaxState, recs: list[_Records], c: Chunk) -> None:
         """Both protocols' evaluation of every run of the group, appended to its records."""
@@ -492,10 +551,12 @@ def _partitions(config: RunConfig, seeds: SeedSet | None
 
 
 def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None,
-                deadline: float | None = None) -> list[RunResult]:
+                deadline: float | None = None, checkpoints: str | os.PathLike[str] | None = None
+                ) -> list[RunResult]:
     """Train the runs of one cell as one vmapped program; their RunResults, in order.
     ``deadline`` (``time.monotonic()``): :class:`TimeLimitReached` once it passes (checked while
-    computing seed sets and after every chunk of training iterations)."""
+    computing seed sets and after every chunk of training iterations). ``checkpoints``: a
+    folder where each group of runs checkpoints itself and resumes (:mod:`.checkpoint`)."""
     from symseed.agents.jax.ports import make_port
     from symseed.agents.metrics import visit_grid
     from symseed.agents.result import RunResult
@@ -524,9 +585,10 @@ def train_batch(configs: list[RunConfig], *, cache_dir: str | None = None,
     eval_states = eval_start_states(first.env_id, first.env_kwargs, first.eval_episodes)
     grid = visit_grid(first.env_id, state_spec(first.env_id))
     assert first.budget_steps is not None
-    out = train_runs(port, first.algo, hyper, first.budget_steps, first.eval_every, eval_states,
-                     runs, grid, deadline)
     vers = versions()
+    out = train_runs(port, first.algo, hyper, first.budget_steps, first.eval_every, eval_states,
+                     runs, grid, deadline, None if checkpoints is None else Path(checkpoints),
+                     [key, vers])
     results = []
     for i, (c, s) in enumerate(zip(configs, seeds)):
         summary = summarise(out.train[i], out.evals[i], out.steps,
