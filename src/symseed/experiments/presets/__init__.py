@@ -14,8 +14,9 @@
 
 The expected cost of a sweep (:func:`estimate_cost`) uses, per (env, algo, impl), the env steps
 per second and steps per episode measured in the paper-budget sweep where it has run such runs,
-else in the paper-quick sweep (:func:`throughput`), falling back to a rate per algorithm
-(:data:`STEPS_PER_SECOND`, :data:`JAX_STEPS_PER_SECOND`); measured, not guaranteed.
+else in the paper-quick sweep (:func:`throughput`), else the median paper-budget rate of its
+algorithm and impl on other environments (:func:`algo_rate`), falling back to a rate per
+algorithm (:data:`STEPS_PER_SECOND`, :data:`JAX_STEPS_PER_SECOND`); measured, not guaranteed.
 """
 
 from __future__ import annotations
@@ -83,8 +84,21 @@ def expected_seconds(spec: RunSpec) -> float:
     else:
         steps = float(cfg.get("episodes") or 0) * m.get("episode_steps", _DEFAULT_EPISODE_STEPS)
     fallback = JAX_STEPS_PER_SECOND if impl == "jax" else STEPS_PER_SECOND
-    rate = m.get("steps_per_second") or fallback.get(spec.algo, 1000.0)
+    rate = (m.get("steps_per_second") or algo_rate(spec.algo, impl)
+            or fallback.get(spec.algo, 1000.0))
     return steps / rate
+
+
+@lru_cache(maxsize=None)
+def algo_rate(algo: str, impl: str) -> float | None:
+    """The median env steps per second measured on the paper-budget sweep for ``algo`` and
+    ``impl`` over the environments it has run them on (None if none): the rate of a pair
+    that has not run yet, closer than a constant (a JAX run's rate depends on its algorithm
+    and networks far more than on its environment)."""
+    rates = sorted(v["steps_per_second"] for k, v in throughput().items()
+                   if k.split("|")[1:] == [algo, impl] and v.get("measured_on") == "paper-budget"
+                   and v.get("steps_per_second"))
+    return rates[len(rates) // 2] if rates else None
 
 
 @dataclass(frozen=True)
