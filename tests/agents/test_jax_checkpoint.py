@@ -59,3 +59,15 @@ def test_the_key_covers_arrays_by_content():
     a = np.arange(4.0)
     assert checkpoint.group_key(["x", a]) == checkpoint.group_key(["x", a.copy()])
     assert checkpoint.group_key(["x", a]) != checkpoint.group_key(["x", a + 1e-12])
+
+
+def test_records_of_another_group_size_or_shape_are_not_used(tmp_path, capsys):
+    folder = _saved(tmp_path)
+    assert checkpoint.load(folder, "k1", LEAVES, runs=2) is None
+    assert "records of 1 runs, the group has 2" in capsys.readouterr().err
+
+    def strict(r):
+        raise KeyError("cells")
+
+    assert checkpoint.load(folder, "k1", LEAVES, runs=1, check_record=strict) is None
+    assert "'cells'" in capsys.readouterr().err

@@ -23,6 +23,8 @@ import io
 import json
 import shutil
 import sys
+import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -81,21 +83,27 @@ def save(folder: Path, key: str, leaves: list[np.ndarray], chunks_done: int, sec
     atomic_write(folder / META_FILE, json.dumps(meta, allow_nan=False), what="checkpoint")
 
 
-def load(folder: Path, key: str, template: list[np.ndarray]) -> Resumed | None:
-    """The checkpoint in ``folder`` if it is this group's (``key``) and its state has the
-    shapes and dtypes of ``template`` (a fresh state's leaves); None if there is none, and
-    None with one line on stderr if there is one that cannot be used."""
+def load(folder: Path, key: str, template: list[np.ndarray], runs: int | None = None,
+         check_record: Callable[[dict[str, Any]], object] | None = None) -> Resumed | None:
+    """The checkpoint in ``folder`` if it is this group's (``key``), its state has the shapes
+    and dtypes of ``template`` (a fresh state's leaves), it holds the records of ``runs`` runs
+    and ``check_record`` (raising ValueError, KeyError or TypeError) accepts each; None if
+    there is none, and None with one line on stderr if there is one that cannot be used."""
     if not (folder / META_FILE).exists():
         return None
     try:
-        return _read(folder, key, template)
-    except (OSError, ValueError, KeyError, TypeError) as e:
+        resumed = _read(folder, key, template, runs)
+        for r in resumed.records:
+            if check_record is not None:
+                check_record(r)
+        return resumed
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as e:
         print(f"symseed: checkpoint {str(folder)!r} not used, training from the start: {e}",
               file=sys.stderr, flush=True)
         return None
 
 
-def _read(folder: Path, key: str, template: list[np.ndarray]) -> Resumed:
+def _read(folder: Path, key: str, template: list[np.ndarray], runs: int | None) -> Resumed:
     meta = parse_json(read_text(folder / META_FILE))
     if not isinstance(meta, dict) or meta.get("schema") != SCHEMA:
         raise DocumentError(f"not a {SCHEMA} file")
@@ -116,6 +124,8 @@ def _read(folder: Path, key: str, template: list[np.ndarray]) -> Resumed:
     if not (isinstance(chunks, int) and chunks >= 1 and isinstance(seconds, (int, float))
             and isinstance(records, list) and all(isinstance(r, dict) for r in records)):
         raise DocumentError("chunks_done, seconds or records are not what they should be")
+    if runs is not None and len(records) != runs:
+        raise DocumentError(f"records of {len(records)} runs, the group has {runs}")
     return Resumed(leaves, chunks, float(seconds), records)
 
 

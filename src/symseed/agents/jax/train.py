@@ -48,6 +48,7 @@ differ.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import time
@@ -210,11 +211,20 @@ def _records_json(rec: _Records) -> dict[str, Any]:
 
 
 def _records_from(data: dict[str, Any], grid: Grid) -> _Records:
+    """The records :func:`_records_json` wrote (ValueError, KeyError or TypeError if ``data``
+    is not such records for ``grid``)."""
     from symseed.agents.metrics import TrainLog, VisitCounter
 
-    rec = _Records(TrainLog(**data["log"]), VisitCounter(grid), list(data["evals"]),
-                   int(data["steps"]))
-    rec.visits.counts[np.asarray(data["cells"], np.int64)] = np.asarray(data["counts"], np.int64)
+    log = {k: list(v) for k, v in data["log"].items()}
+    if len({len(v) for v in log.values()}) > 1:
+        raise ValueError("a checkpoint's training log has lists of different lengths")
+    rec = _Records(TrainLog(**log), VisitCounter(grid), list(data["evals"]), int(data["steps"]))
+    cells = np.asarray(data["cells"], np.int64)
+    counts = np.asarray(data["counts"], np.int64)
+    if cells.shape != counts.shape or cells.ndim != 1 or (cells.size and (
+            cells.min() < 0 or cells.max() >= grid.size or counts.min() < 1)):
+        raise ValueError("a checkpoint's visit counts do not fit the grid")
+    rec.visits.counts[cells] = counts
     return rec
 
 
@@ -393,7 +403,8 @@ class _Program:
         recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in members]
         start, earlier = 0, 0.0
         resumed = None if ckpt is None else checkpoint.load(
-            ckpt[0], ckpt[1], [np.asarray(x) for x in jax.device_get(jax.tree.leaves(ts))])
+            ckpt[0], ckpt[1], [np.asarray(x) for x in jax.device_get(jax.tree.leaves(ts))],
+            len(members), functools.partial(_records_from, grid=grid))
         if resumed is not None:
             ts = jax.tree.unflatten(jax.tree.structure(ts),
                                     [jnp.asarray(x) for x in resumed.leaves])

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib import resources
 
 import yaml
@@ -89,14 +89,14 @@ def expected_seconds(spec: RunSpec) -> float:
     return steps / rate
 
 
-@lru_cache(maxsize=None)
+@cache
 def algo_rate(algo: str, impl: str) -> float | None:
     """The median env steps per second measured on the paper-budget sweep for ``algo`` and
     ``impl`` over the environments it has run them on (None if none): the rate of a pair
     that has not run yet, closer than a constant (a JAX run's rate depends on its algorithm
     and networks far more than on its environment)."""
     rates = sorted(v["steps_per_second"] for k, v in throughput().items()
-                   if k.split("|")[1:] == [algo, impl] and v.get("measured_on") == "paper-budget"
+                   if k.split("|")[1:] == [algo, impl] and str(v.get("measured_on")) == "paper-budget"
                    and v.get("steps_per_second"))
     return rates[len(rates) // 2] if rates else None
 
