@@ -9,8 +9,9 @@ Each round analyses every case once per tree, each in a fresh process with that 
 first on the path, the two in alternating order (a load that drifts weighs on both alike): a
 warm-up, then the fastest of ``-n`` runs, in wall-clock time and in the process's CPU time (the
 steadier of the two when other processes share the cores). Prints and writes the medians over
-the rounds and the ratios new / base; the partition counts (and completeness) of both trees
-must be the same (exit 1 otherwise); their concolic runs are listed side by side (a change may
+the rounds and the ratios new / base; the partitions of both trees must be the same (exit 1
+otherwise): their count, completeness and a hash of every partition's action, condition,
+status, delta, witness, path, returns and raises; their concolic runs are listed side by side (a change may
 make fewer). The JSON keeps how many cores other processes kept busy during each
 measurement (``benchlib.py``'s ``Contention``), and the Markdown flags a perturbed run.
 """
@@ -46,6 +47,20 @@ sys.modules["finite_domains"] = fd
 spec.loader.exec_module(fd)
 case = fd.CASES[{case!r}]()
 out = {{}}
+
+
+def digest(r):
+    """A hash of every partition's action, condition, status, delta, witness, path, returns and
+    raises, in order (two trees agree when theirs are equal)."""
+    import hashlib
+    h = hashlib.sha256()
+    for p in r.partitions:
+        raises = None if p.raises is None else (p.raises.type, p.raises.message, p.raises.line)
+        h.update(repr((sorted(p.action.items()), p.condition, p.status, p.delta,
+                       sorted(p.witness.items()), p.path, repr(p.returns), raises)).encode())
+    return h.hexdigest()[:16]
+
+
 for mode in {modes!r}:
     case.analyse(mode=mode)
     wall, cpu = [], []
@@ -55,7 +70,7 @@ for mode in {modes!r}:
         wall.append(time.perf_counter() - w)
         cpu.append(time.process_time() - c)
     out[mode] = {{"wall": min(wall), "cpu": min(cpu), "paths": len(r.partitions),
-                 "runs": r.stats.runs, "complete": r.complete}}
+                 "runs": r.stats.runs, "complete": r.complete, "digest": digest(r)}}
 print(json.dumps(out))
 """
 
@@ -97,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         for mode in modes:
             b = [r[mode] for r in got[case]["base"]]
             a = [r[mode] for r in got[case]["new"]]
-            counts = {(x["paths"], x["complete"]) for x in a + b}
+            counts = {(x["paths"], x["complete"], x["digest"]) for x in a + b}
             same &= len(counts) == 1
             med = {f"{t}_{k}": statistics.median(x[k] for x in xs)
                    for t, xs in (("base", b), ("new", a)) for k in ("wall", "cpu")}
@@ -109,8 +124,8 @@ def main(argv: list[str] | None = None) -> int:
              "| case | mode | paths | runs base | runs new | wall base | wall new | new / base | CPU base | CPU new | new / base |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        (paths, _complete), *rest = r["counts"]
-        flag = "" if not rest else " (counts differ!)"
+        (paths, _complete, _digest), *rest = r["counts"]
+        flag = "" if not rest else " (partitions differ!)"
         runs = " | ".join("/".join(f"{n:,}" for n in r["runs"][t]) for t in ("base", "new"))
         lines.append(f"| {r['case']} | {r['mode']} | {paths:,}{flag} | {runs} | {r['base_wall']:.3f} s | "
                      f"{r['new_wall']:.3f} s | {r['new_wall'] / r['base_wall']:.2f} | "

@@ -187,3 +187,81 @@ def test_the_template_arrays_are_copied_once_per_copy_as_their_pickle_gives():
         assert got.strides == want.strides and got.flags.writeable == want.flags.writeable
     c.a[0, 0] = 99
     assert a[0, 0] == 0 and fresh.copy().a[0, 0] == 0
+
+
+@pytest.mark.parametrize("env_id,attrs,state", ENVS, ids=[e[0] for e in ENVS])
+def test_a_copy_is_built_by_the_plan_as_the_pickle_loads_it(env_id, attrs, state):
+    if env_id.startswith("minigrid:"):
+        pytest.importorskip("minigrid")
+    fresh = fresh_of(env_id, attrs, state)
+    assert fresh._plan is not None  # every environment here has a plain template
+    loaded = attributes._Loader(io.BytesIO(fresh._snap), fresh._refs).load()
+    a = fresh.copy()
+    assert flat(fresh, a) == flat(fresh, loaded)
+    assert vars(a).keys() == vars(loaded).keys()
+    for k, v in vars(a).items():  # mutable parts are the copy's own, as loaded
+        if isinstance(v, (list, dict, np.ndarray, gym.spaces.Space)) and k not in fresh.shared:
+            assert v is not getattr(fresh.template, k)
+
+
+class _Stateful:
+    """Counts its ``__setstate__`` calls and keeps what it was given."""
+
+    calls = 0
+
+    def __init__(self):
+        self.items = [1, [2, 3]]
+
+    def __setstate__(self, state):
+        _Stateful.calls += 1
+        state["restored"] = True
+        self.__dict__.update(state)
+
+
+def test_the_plan_calls_setstate_with_a_state_of_its_own_each_copy():
+    template = _Holder(obj=_Stateful(), t=(1, "a"), s={1, 2}, d={"k": [1]}, f=frozenset({3}))
+    fresh = FreshCopies(template, [])
+    assert fresh._plan is not None
+    before = _Stateful.calls
+    a, b = fresh.copy(), fresh.copy()
+    assert _Stateful.calls == before + 2
+    assert a.obj.restored and "restored" not in vars(template.obj)
+    assert a.obj.items == [1, [2, 3]] and a.obj.items[1] is not b.obj.items[1]
+    assert a.s == {1, 2} and a.s is not b.s and a.d["k"] is not template.d["k"]
+    assert a.t is template.t and a.f is template.f  # immutable: shared, as equal as loaded
+
+
+class _OwnNew:
+    made = 0
+
+    def __new__(cls):
+        _OwnNew.made += 1
+        return super().__new__(cls)
+
+
+class _OwnReduce:
+    def __init__(self, n):
+        self.n = n
+
+    def __reduce__(self):
+        return (_OwnReduce, (self.n,))
+
+
+@pytest.mark.parametrize("template", [
+    _Holder(a=[1], b=None),  # (the reference case: planned)
+    _Holder(a=[1], b=None, again=None),
+    _Holder(obj=_OwnNew()),
+    _Holder(obj=_OwnReduce(3)),
+], ids=["plain", "plain-again", "own-new", "own-reduce"])
+def test_a_template_the_plan_cannot_rebuild_exactly_is_unpickled(template):
+    if hasattr(template, "again"):
+        template.again = template.a  # one list reached twice: the pickle keeps the sharing
+    fresh = FreshCopies(template, [])
+    planned = type(template.__dict__.get("obj")) not in (_OwnNew, _OwnReduce) \
+        and not hasattr(template, "again")
+    assert (fresh._plan is not None) is planned and fresh.pickled
+    c = fresh.copy()
+    if hasattr(template, "again"):
+        assert c.a is c.again and c.a is not template.a
+    if isinstance(getattr(template, "obj", None), _OwnReduce):
+        assert c.obj.n == 3 and c.obj is not template.obj

@@ -7,6 +7,7 @@ proxies are numpy object arrays, whose element loops call the proxies' own opera
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Callable
 from typing import Any, cast
 
@@ -224,6 +225,32 @@ def _as_object(x: Any) -> Any:
     return x
 
 
+_COMPARE_OPS = {np.less: operator.lt, np.less_equal: operator.le, np.greater: operator.gt,
+                np.greater_equal: operator.ge, np.equal: operator.eq, np.not_equal: operator.ne}
+
+
+def _compare_plain_array(ufunc: np.ufunc, inputs: tuple[Any, ...]) -> Any:
+    """A comparison of an array of plain numbers with one proxy (``np.cumsum(p) > u``, the
+    categorical samplers'), element by element as numpy's object loop compares the array's
+    elements as constant proxies with it (:func:`_as_object`), without building the object
+    arrays; None for other operands."""
+    if len(inputs) != 2:
+        return None
+    a, b = inputs
+    if type(a) is np.ndarray and a.dtype.kind in "biuf" and isinstance(b, (SymNum, SymBool)):
+        arr, proxy, first = a, b, True
+    elif type(b) is np.ndarray and b.dtype.kind in "biuf" and isinstance(a, (SymNum, SymBool)):
+        arr, proxy, first = b, a, False
+    else:
+        return None
+    op = _COMPARE_OPS[ufunc]
+    out = np.empty(arr.size, dtype=object)
+    for i, x in enumerate(arr.ravel().tolist()):
+        e = const_proxy(x)
+        out[i] = op(e, proxy) if first else op(proxy, e)
+    return out.reshape(arr.shape)
+
+
 def array_ufunc(ufunc: np.ufunc, method: str, inputs: tuple[Any, ...],
                 kwargs: dict[str, Any]) -> Any:
     if method != "__call__" or kwargs.get("out") is not None:
@@ -231,6 +258,10 @@ def array_ufunc(ufunc: np.ufunc, method: str, inputs: tuple[Any, ...],
     if _has_array(inputs):
         kwargs = {k: v for k, v in kwargs.items() if k != "dtype"}
         if ufunc in _COMPARISONS:  # elementwise symbolic booleans, not decided one by one here
+            if not kwargs:
+                got = _compare_plain_array(ufunc, inputs)
+                if got is not None:
+                    return got
             kwargs["dtype"] = object
         return ufunc(*[_as_object(i) for i in inputs], **kwargs)
     inputs = tuple(_unwrap0d(i) for i in inputs)

@@ -32,6 +32,7 @@ import numpy as np
 from symseed.engine.numpy_support import object_array
 from symseed.engine.proxy import SymNum, is_symbolic
 from symseed.engine.spec import Var
+from symseed.envs import plain_copy
 from symseed.errors import StepFunctionError, TargetError, UsageError
 
 
@@ -341,7 +342,10 @@ class FreshCopies:
     ``ndarray.copy``, what both would give, faster than rebuilt from its pickle); where they
     could differ, the copies are deep copies: a template
     that does not pickle, or that holds an object with its own ``__deepcopy__`` (other than a
-    numpy array or scalar, whose pickle is exact) that makes a new object."""
+    numpy array or scalar, whose pickle is exact) that makes a new object. Where the template
+    is plain enough, a copy is not even unpickled but built as the pickle loads
+    (:mod:`.plain_copy`: a fifth of the time for Taxi), once checked to pickle as a loaded copy
+    does."""
 
     def __init__(self, template: Any, state_attrs: Sequence[str]) -> None:
         self.template = template
@@ -359,11 +363,20 @@ class FreshCopies:
         #: the template pickled (None: copies are deep copies) and the objects it refers to
         self._snap: bytes | None = None
         self._refs: list[Any] = []
+        #: what builds a copy as the pickle loads (:mod:`.plain_copy`; None: the pickle loads)
+        self._plan: plain_copy.Copier | None = None
+        tables = [v for v, _ in self.shared.values()]
         try:
-            self._snap, self._refs = _snapshot(template, [v for v, _ in self.shared.values()])
-            _Loader(io.BytesIO(self._snap), self._refs).load()
+            self._snap, self._refs, kept = _snapshot(template, tables)
+            loaded = _Loader(io.BytesIO(self._snap), self._refs).load()
         except Exception:  # noqa: BLE001 - not picklable as deepcopy copies it: deep copies
             self._snap, self._refs = None, []
+            return
+        self._plan = plain_copy.plan(template, kept)
+        if self._plan is not None:
+            want = _unmemoized(loaded, tables)
+            if want is None or _unmemoized(self._plan(), tables) != want:
+                self._plan = None  # (a planned copy must pickle as a loaded one does)
 
     @property
     def pickled(self) -> bool:
@@ -371,6 +384,8 @@ class FreshCopies:
         return self._snap is not None
 
     def copy(self) -> Any:
+        if self._plan is not None:
+            return self._plan()
         if self._snap is not None:
             return _Loader(io.BytesIO(self._snap), self._refs).load()
         memo = {id(v): v for v, _snap in self.shared.values()}
@@ -443,8 +458,24 @@ class _Loader(pickle.Unpickler):
         return got
 
 
-def _snapshot(template: Any, shared: Sequence[Any]) -> tuple[bytes, list[Any]]:
+def _unmemoized(obj: Any, shared: Sequence[Any]) -> bytes | None:
+    """``obj`` pickled without the memo (equal values held twice or once pickle alike), the
+    shared tables as references; None when it cannot be (a structure that holds itself)."""
+    buf = io.BytesIO()
+    dumper = _Dumper(buf, shared)
+    dumper.fast = True
+    try:
+        dumper.dump(obj)
+    except Exception:  # noqa: BLE001 - (a structure that holds itself, in fast mode)
+        return None
+    return buf.getvalue()
+
+
+def _snapshot(template: Any, shared: Sequence[Any]) -> tuple[bytes, list[Any], dict[int, Any]]:
+    """The template's pickle, the objects it refers to, and of those the ones every copy shares
+    (by id)."""
     buf = io.BytesIO()
     dumper = _Dumper(buf, shared)
     dumper.dump(template)
-    return buf.getvalue(), dumper.refs
+    kept = {k: dumper.refs[i] for k, i in dumper._index.items() if i >= 0}
+    return buf.getvalue(), dumper.refs, kept

@@ -141,12 +141,15 @@ def _arg_extreme(name: str, better: Callable[[Any, Any], Any]) -> Callable[..., 
     orig = ORIG[name]
 
     def f(a: Any, axis: Any = None, out: Any = None, **kwargs: Any) -> Any:
+        if (axis is None and out is None and not kwargs and type(a) is np.ndarray
+                and a.dtype == object and a.size == 1):
+            return np.intp(0)  # one element: index 0, whatever it holds
         if (axis is not None or out is not None or kwargs or not isinstance(a, (np.ndarray, list, tuple))
                 or not nps._contains_symbolic(a)):
             return orig(a, axis=axis, out=out, **kwargs)
-        items = list(np.asarray(nps.object_array(a), dtype=object).ravel())
+        items = list(nps.object_array(a).ravel())
         if len(items) <= 1:  # one element: index 0, whatever it holds
-            return orig(np.zeros(len(items)))
+            return orig(nps.orig_array([0.0] * len(items)))
         if name == "argmax" and all(isinstance(e, (SymBool, bool, np.bool_)) for e in items):
             for i, e in enumerate(items):  # the first true element (argmax of booleans)
                 if _certain(e) or bool(e):
