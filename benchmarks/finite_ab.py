@@ -50,8 +50,8 @@ out = {{}}
 
 
 def digest(r):
-    """A hash of every partition's action, condition, status, delta, witness, path, returns and
-    raises, in order (two trees agree when theirs are equal)."""
+    # a hash of every partition's action, condition, status, delta, witness, path, returns and
+    # raises, in order (two trees agree when theirs are equal)
     import hashlib
     h = hashlib.sha256()
     for p in r.partitions:

@@ -266,9 +266,14 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     fresh = attributes.FreshCopies(template, layout.attrs)
 
     def call(args: list[Any]) -> Any:
-        return transition(args)[0]
+        return stepped(args)[0]
 
     def transition(args: list[Any]) -> tuple[Any, list[Any]]:
+        out, e = stepped(args)
+        return out, layout.read(e)
+
+    def stepped(args: list[Any]) -> tuple[Any, Any]:
+        """What the step returns, and the environment it left."""
         e = fresh.copy()
         st, act = args[:n], args[n:]
         layout.write(e, st)
@@ -283,7 +288,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         else:
             a = np.array(act, dtype=space.dtype)
         out = e.step(a)
-        return out, layout.read(e)
+        return out, e
 
     ref = TargetRef("env", env_id, tuple(made_with.items()),
                     tuple(layout.attrs) if state_attrs is not None else None)

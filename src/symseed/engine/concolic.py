@@ -19,7 +19,7 @@ from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.deadline import Interrupter
 from symseed.engine.libimpl import patched, randomlib
-from symseed.engine.proxy import make_var
+from symseed.engine.proxy import SymBool, SymNum, make_var
 from symseed.engine.raises import Raised, target_raise
 from symseed.engine.signals import EngineSignal, Unsupported
 from symseed.engine.spec import Options, Var
@@ -90,8 +90,7 @@ class ConcolicRunner:
         prev_draws = randomlib.activate(draws)
         try:
             try:
-                with self.interrupter.armed():
-                    out = self.call(args)
+                out = self.interrupter.call(self.call, args)
             finally:
                 tracer.activate(prev)
                 randomlib.activate(prev_draws)
@@ -180,6 +179,40 @@ class PathRunner:
             self._runners[k] = runner
         with patched(self.module_globals):
             return runner.run(dict(inputs))
+
+
+#: the types :func:`concrete` returns as they are
+_PLAIN = frozenset({int, float, bool, str, type(None), np.int64, np.float64, np.bool_})
+
+
+def concrete(x: Any) -> Any:
+    """``x`` with every proxy replaced by its concrete value (what the plain program returns)."""
+    tx = type(x)
+    if tx in _PLAIN:
+        return x
+    if tx is SymNum or tx is SymBool:
+        return x.c
+    if tx is np.ndarray and x.dtype != object:
+        return x
+    return _concrete(x)
+
+
+def _concrete(x: Any) -> Any:
+    if isinstance(x, (SymNum, SymBool)):
+        return x.c
+    if isinstance(x, tuple):
+        return tuple(concrete(e) for e in x)
+    if isinstance(x, list):
+        return [concrete(e) for e in x]
+    if isinstance(x, dict):
+        return {k: concrete(v) for k, v in x.items()}
+    if isinstance(x, np.ndarray) and x.dtype == object:
+        flat = [concrete(e) for e in x.ravel().tolist()]
+        try:
+            return np.array(flat).reshape(x.shape)
+        except (ValueError, TypeError):
+            return x
+    return x
 
 
 def values_key(values: Mapping[str, Any]) -> ValuesKey:

@@ -19,16 +19,18 @@ import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import FrameType
-from typing import Any
+from typing import Any, TypeVar
 
 from symseed.engine import tracer
 from symseed.engine.signals import DeadlineReached
 
 #: how often the signal is raised again while a step that swallowed it keeps running
 _REPEAT = 0.1
+_A = TypeVar("_A")
+_V = TypeVar("_V")
 
 
 def _deadline_signal() -> DeadlineReached:
@@ -53,6 +55,13 @@ class Interrupter:
 
     def past(self) -> bool:
         return self.deadline is not None and time.monotonic() >= self.deadline
+
+    def call(self, fn: Callable[[_A], _V], arg: _A) -> _V:
+        """``fn(arg)`` inside :meth:`armed` (without a deadline, directly: a run's own cost)."""
+        if self.deadline is None:
+            return fn(arg)
+        with self.armed():
+            return fn(arg)
 
     @contextmanager
     def armed(self) -> Iterator[None]:

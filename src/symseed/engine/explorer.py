@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from symseed.engine import collector, finite_reach, tracer
-from symseed.engine.concolic import ConcolicRunner, Key, Point
+from symseed.engine.concolic import ConcolicRunner, Key, Point, concrete
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
 from symseed.engine.enumeration import BoxPass, settle_top, settled
@@ -143,8 +143,7 @@ class Explorer(ConcolicRunner):
         args = self.args_for(point, symbolic=False)
         prev_draws = randomlib.activate(randomlib.DrawSource(dict(point), False, self.draw_vars))
         try:
-            with self.interrupter.armed():
-                return self.call(args), None
+            return self.interrupter.call(self.call, args), None
         except Exception as e:  # noqa: BLE001 - the caller tells the step's own from symseed's
             return None, e
         finally:
@@ -161,11 +160,13 @@ class Explorer(ConcolicRunner):
                 self.truncated = True
             return key
         if self.tree.returned(key, point, run.raised):
-            leaf = LeafRecord(key, run_literals(run), self._witness_of(point, run), concrete(out),
-                              raised=run.raised)
+            validate = self.options.validate
+            # (validated: the returns are the plain replay's, the run's only if it is cut)
+            leaf = LeafRecord(key, run_literals(run), self._witness_of(point, run),
+                              None if validate else concrete(out), raised=run.raised)
             self.tree.leaves[key] = leaf
-            if self.options.validate:
-                leaf.checked = self.validate_leaf(leaf, replay is None or replay())
+            if validate:
+                leaf.checked = self.validate_leaf(leaf, replay is None or replay(), out)
             if self.on_path is not None:
                 self.on_path()
         return key
@@ -340,27 +341,8 @@ class Explorer(ConcolicRunner):
 
     # ------------------------------------------------------------------ validation
 
-    def validate_leaf(self, leaf: LeafRecord, concolic: bool = True) -> tuple[str, float, Any]:
-        """Replay the leaf's witness (:meth:`.validation.LeafValidator.validate`)."""
-        return self.validator.validate(leaf, concolic)
-
-
-def concrete(x: Any) -> Any:
-    """``x`` with every proxy replaced by its concrete value (what the plain program returns)."""
-    from symseed.engine.proxy import SymBool, SymNum
-
-    if isinstance(x, (SymNum, SymBool)):
-        return x.c
-    if isinstance(x, tuple):
-        return tuple(concrete(e) for e in x)
-    if isinstance(x, list):
-        return [concrete(e) for e in x]
-    if isinstance(x, dict):
-        return {k: concrete(v) for k, v in x.items()}
-    if isinstance(x, np.ndarray) and x.dtype == object:
-        flat = [concrete(e) for e in x.ravel().tolist()]
-        try:
-            return np.array(flat).reshape(x.shape)
-        except (ValueError, TypeError):
-            return x
-    return x
+    def validate_leaf(self, leaf: LeafRecord, concolic: bool = True, out: Any = None
+                      ) -> tuple[str, float, Any]:
+        """Replay the leaf's witness (:meth:`.validation.LeafValidator.validate`; ``out``: what
+        the run that found it returned, when ``leaf.returns`` is None)."""
+        return self.validator.validate(leaf, concolic, out)

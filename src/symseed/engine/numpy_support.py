@@ -225,8 +225,9 @@ def _as_object(x: Any) -> Any:
     return x
 
 
-_COMPARE_OPS = {np.less: operator.lt, np.less_equal: operator.le, np.greater: operator.gt,
-                np.greater_equal: operator.ge, np.equal: operator.eq, np.not_equal: operator.ne}
+_COMPARE_OPS: dict[Any, Callable[[Any, Any], Any]] = {
+    np.less: operator.lt, np.less_equal: operator.le, np.greater: operator.gt,
+    np.greater_equal: operator.ge, np.equal: operator.eq, np.not_equal: operator.ne}
 
 
 def _compare_plain_array(ufunc: np.ufunc, inputs: tuple[Any, ...]) -> Any:
@@ -244,7 +245,7 @@ def _compare_plain_array(ufunc: np.ufunc, inputs: tuple[Any, ...]) -> Any:
     else:
         return None
     op = _COMPARE_OPS[ufunc]
-    out = np.empty(arr.size, dtype=object)
+    out = _ORIG["empty"](arr.size, dtype=object)
     for i, x in enumerate(arr.ravel().tolist()):
         e = const_proxy(x)
         out[i] = op(e, proxy) if first else op(proxy, e)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from symseed.engine.concolic import fmt_action, fmt_point
+from symseed.engine.concolic import concrete, fmt_action, fmt_point
 from symseed.engine.literals import SimpleHold
 from symseed.engine.raises import Raised
 from symseed.engine.signals import DeadlineReached
@@ -26,18 +26,21 @@ class LeafValidator:
         self.ex = explorer
         self._simple_hold = SimpleHold()
 
-    def validate(self, leaf: LeafRecord, concolic: bool = True) -> tuple[str, float, Any]:
+    def validate(self, leaf: LeafRecord, concolic: bool = True, out: Any = None
+                 ) -> tuple[str, float, Any]:
         """Replay the witness (again concolically, unless ``concolic`` is False: must take the
         same path, and raise what it raised; and with plain values: what it returns, or for a
         raising path what the plain program raises, which sets ``leaf.raised``). Returns
         (status, delta, returns). When the deadline interrupts a replay, ``returns`` are those
-        of the exploring run (counted in ``unvalidated``)."""
+        of the exploring run (counted in ``unvalidated``; ``out``: what it returned, when
+        ``leaf.returns`` is None)."""
         ex = self.ex
         ex.space.check_inside(leaf.witness)
         run, _out, cut = ex.run(leaf.witness) if concolic else (None, None, None)
-        returns = leaf.returns
+        returns = None
         if isinstance(cut, DeadlineReached):
             ex.counters.unvalidated += 1
+            returns = self._run_returns(leaf, out)
         elif run is not None and (run.key != leaf.key or cut is not None
                                   or _kind(run.raised) != _kind(leaf.raised)):
             how = ("took a different path" if run.key != leaf.key or cut is not None else
@@ -50,11 +53,17 @@ class LeafValidator:
                 returns = self._replay_plain(leaf)
             except DeadlineReached:
                 ex.counters.unvalidated += 1
+                returns = self._run_returns(leaf, out)
         # the path's literals are checked in exact arithmetic
         if self._simple_hold(leaf.literals, leaf.witness) or self._holds_on_grid(leaf):
             return "sat", 0.0, returns
         holds, delta = exact_delta(list(leaf.literals), leaf.witness)
         return ("sat" if holds else "delta-sat"), (0.0 if holds else delta), returns
+
+    @staticmethod
+    def _run_returns(leaf: LeafRecord, out: Any) -> Any:
+        """What the run that found the leaf returned (plain values)."""
+        return leaf.returns if leaf.returns is not None else concrete(out)
 
     def _holds_on_grid(self, leaf: LeafRecord) -> bool:
         """Whether the integer grid of the strategies (if any) shows the leaf's condition

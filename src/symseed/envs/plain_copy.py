@@ -34,6 +34,10 @@ _IMMUTABLE = frozenset({type(None), bool, int, float, complex, str, bytes, range
                         types.MethodDescriptorType})
 
 
+#: what ``object.__reduce_ex__(4)`` names as the maker of an object (``cls.__new__(cls)``)
+_NEWOBJ = copyreg.__newobj__  # type: ignore[attr-defined]  # (typeshed lacks it)
+
+
 class _NoPlan(Exception):
     """The template has a part :func:`plan` does not rebuild as the pickle would."""
 
@@ -57,14 +61,14 @@ def plan(template: Any, shared: Mapping[int, Any]) -> Copier | None:
 
 def _new(cls: type, state: dict[str, Any]) -> Any:
     """An object as the pickle's loader builds it from a dict state, without ``__setstate__``."""
-    obj = object.__new__(cls)
+    obj: Any = object.__new__(cls)
     obj.__dict__.update(state)
     return obj
 
 
 def _new_set(cls: type, state: dict[str, Any]) -> Any:
     """An object as the pickle's loader builds it, with its ``__setstate__``."""
-    obj = object.__new__(cls)
+    obj: Any = object.__new__(cls)
     obj.__setstate__(state)
     return obj
 
@@ -133,14 +137,14 @@ class _Planner:
 
     def _object(self, x: Any) -> str:
         cls = type(x)
-        if cls.__new__ is not object.__new__:
+        if cls.__new__ is not object.__new__:  # type: ignore[comparison-overlap]  # (a class's own)
             raise _NoPlan  # (the pickle's loader calls it before the state is built)
         try:
             rv = x.__reduce_ex__(4)
         except Exception as e:  # noqa: BLE001 - not pickled this way: no plan
             raise _NoPlan from e
         self._reduced.append(rv)
-        if (not isinstance(rv, tuple) or len(rv) < 3 or rv[0] is not copyreg.__newobj__
+        if (not isinstance(rv, tuple) or len(rv) < 3 or rv[0] is not _NEWOBJ
                 or rv[1] != (cls,) or any(r is not None for r in rv[3:])
                 or type(rv[2]) is not dict):
             raise _NoPlan
