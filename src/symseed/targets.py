@@ -4,7 +4,6 @@ Gymnasium environment id analysed unmodified through ``env.unwrapped.state`` and
 from __future__ import annotations
 
 import ast
-import copy
 import importlib
 import importlib.util
 import inspect
@@ -261,7 +260,9 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     space = u.action_space
     action, discrete = _action_vars(env_id, space, action_overrides)
     narrow = _narrow_float(space.dtype) if not discrete else None
-    template = copy.deepcopy(u)
+    # (``u`` is this target's own, made above and never stepped: every run steps a copy of it,
+    # so it is the template itself, not a deep copy of it, Taxi's table of 3,000 lists included)
+    template = u
     template._np_random = SymbolicGenerator(env_id)
     fresh = attributes.FreshCopies(template, layout.attrs)
 

@@ -9,7 +9,11 @@
 * explorer (:mod:`.explorer`): the loop that ties the three together.
 
 Importing the package installs numpy's override protocols for proxies
-(:mod:`.numpy_support` registers them with :mod:`.proxy`, which never imports it back).
+(:mod:`.numpy_support` registers them with :mod:`.proxy`, which never imports it back), and
+the class of pinned proxies (:mod:`.pinned`, likewise).
 """
 
-from symseed.engine import numpy_support as _numpy_support  # noqa: F401  (registers the protocols)
+from symseed.engine import (
+    numpy_support as _numpy_support,  # noqa: F401  (registers the protocols)
+    pinned as _pinned,  # noqa: F401  (registers the pinned proxies)
+)

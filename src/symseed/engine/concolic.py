@@ -46,6 +46,11 @@ class ConcolicRunner:
     """Runs one step function for one assignment of its enumerated variables (``fixed_action``:
     enumerated state and action values alike)."""
 
+    #: a variable's proxy computes plainly once pinned (:class:`~.proxy.PinnedNum`): the path's
+    #: decisions are the same, the terms of values that only the pin decides are not made
+    #: (False: every value keeps its term, as the k-step seeds' next states need)
+    plain_pins = True
+
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
                  action: Sequence[Var], fixed_action: dict[str, Any], options: Options,
                  counters: CountsRuns, interrupter: Interrupter) -> None:
@@ -81,7 +86,7 @@ class ConcolicRunner:
         step returned None). Unsupported constructs (swallowed or not) are raised, and so is
         an exception that is not the target's own (:func:`target_error`)."""
         self.counters.runs += 1
-        run = tracer.Run(self.options.max_depth)
+        run = tracer.Run(self.options.max_depth, self.plain_pins)
         args = self.args_for(point, symbolic=True)
         out: Any = None
         failure: Exception | None = None
@@ -141,12 +146,14 @@ class PathRunner:
     ``path(inputs)`` takes one mapping with a value for every variable (state, action, and the
     random draws it should feed back; enumerated variables included) and returns the run's
     decision outcomes and whether the run was cut (``Options.max_depth``) before it returned.
+    ``plain_pins``: :attr:`ConcolicRunner.plain_pins` of its runs.
     """
 
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
                  action: Sequence[Var], module_globals: Sequence[dict[str, Any]],
-                 options: Options | None = None) -> None:
+                 options: Options | None = None, plain_pins: bool = True) -> None:
         self.call = call
+        self.plain_pins = plain_pins
         self.state = tuple(state)
         self.action = tuple(action)
         self.module_globals = list(module_globals)
@@ -176,6 +183,7 @@ class PathRunner:
         if runner is None:
             runner = ConcolicRunner(self.call, self.state, self.action, fixed, self.options,
                                     self.counter, Interrupter(None))
+            runner.plain_pins = self.plain_pins
             self._runners[k] = runner
         with patched(self.module_globals):
             return runner.run(dict(inputs))

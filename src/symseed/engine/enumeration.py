@@ -92,6 +92,10 @@ _TRIAL, _PAYING = 16, 4
 REPLAYED, REPLAY_EVERY = 1, 16
 
 
+#: :meth:`BoxPass.next_point` looks this many points ahead one by one before it scans the rest
+_LOOK = 8
+
+
 class BoxPass:
     """The points of one explorer's grid, each run or placed on a known path."""
 
@@ -110,11 +114,17 @@ class BoxPass:
 
     def next_point(self) -> Point | None:
         """The first point neither run nor placed (None: the pass is over)."""
-        rest = np.flatnonzero(~self.placed[self._next:])
-        if not rest.size:
-            return None
-        self._next += int(rest[0])
-        return self.grid.point(self._next)
+        placed, i = self.placed, self._next
+        end = min(i + _LOOK, placed.size)
+        while i < end and placed[i]:  # (usually the next one: the scan below costs a box)
+            i += 1
+        if i == end:
+            rest = np.flatnonzero(~placed[i:])
+            if not rest.size:
+                return None
+            i += int(rest[0])
+        self._next = i
+        return self.grid.point(i)
 
     def ran(self, key: Key, new: bool) -> None:
         """The current point ran on the path ``key`` (``new``: found by this run): it and every

@@ -311,7 +311,14 @@ _ORIG = {name: getattr(np, name) for name in ("array", "asarray", "asanyarray", 
                                               "ones_like", "empty_like", "full_like")}
 
 
+#: types that hold no proxy (:func:`_contains_symbolic` answers for them at once)
+_PLAIN_SCALARS = frozenset({int, float, bool, type(None), str, np.int64, np.float64, np.bool_})
+
+
 def _contains_symbolic(x: Any, depth: int = 0) -> bool:
+    tx = type(x)
+    if tx in _PLAIN_SCALARS:
+        return False
     if is_symbolic(x):
         return True
     if depth > 4:
@@ -319,7 +326,7 @@ def _contains_symbolic(x: Any, depth: int = 0) -> bool:
     if isinstance(x, np.ndarray):
         return x.dtype == object and any(is_symbolic(e) for e in x.flat)
     if isinstance(x, (list, tuple)):
-        return any(_contains_symbolic(e, depth + 1) for e in x)
+        return any(type(e) not in _PLAIN_SCALARS and _contains_symbolic(e, depth + 1) for e in x)
     return False
 
 

@@ -100,8 +100,29 @@ def _check_nonzero(t: T.Term, c: Any) -> None:
         raise ZeroDivisionError("division by zero (symbolic denominator)")
 
 
+#: concrete parts with no narrower float to round to (:func:`wrap`): :func:`_arith`'s short way
+_WIDE = frozenset({int, float, np.int64, np.float64})
+
+
+def _plain_const(x: Any) -> T.Term | None:
+    """The term :func:`_split` makes of a Python int or finite float (``i + 1``); else None."""
+    tx = type(x)
+    if tx is int or (tx is float and _isfinite(x)):
+        return T.mk_const(x)
+    return None
+
+
 def _arith(a: Any, b: Any, conc: Callable[[Any, Any], Any],
            mk: Callable[[T.Term, T.Term], T.Term]) -> Concolic:
+    # (what the general case below gives, without its calls: a proxy with a plain number)
+    if type(a) is SymNum and type(a.c) in _WIDE:
+        tb = _plain_const(b)
+        if tb is not None:
+            return SymNum(conc(a.c, b), mk(a.t, tb))
+    elif type(b) is SymNum and type(b.c) in _WIDE:
+        ta = _plain_const(a)
+        if ta is not None:
+            return SymNum(conc(a, b.c), mk(ta, b.t))
     sa = _split(a)
     sb = _split(b)
     if sa is None or sb is None:
@@ -113,6 +134,10 @@ def _division(a: Any, b: Any, conc: Callable[[Any, Any], Any],
               mk: Callable[[T.Term, T.Term], T.Term]) -> Concolic:
     """``a / b``, ``a // b`` or ``a % b`` (``conc`` on the values, ``mk`` on the terms), after
     the decision that a symbolic denominator is not zero."""
+    if type(a) is SymNum and type(a.c) in _WIDE:  # (a plain denominator: no decision, as below)
+        tb = _plain_const(b)
+        if tb is not None:
+            return SymNum(conc(a.c, b), mk(a.t, tb))
     sa, sb = _split(a), _split(b)
     if sa is None or sb is None:
         return _NOT_HANDLED
@@ -212,10 +237,16 @@ def _trunc_term(t: T.Term) -> T.Term:
     return T.mk_ite(T.mk_cmp("ge", t, zero), T.mk_floor(t), T.mk_neg(T.mk_floor(T.mk_neg(t))))
 
 
-def _pin(t: T.Term, value: Any) -> None:
-    """Record the multi-way decision "the integer ``t`` is ``value``": later code sees a plain
-    value; the explorer visits every other value ``t`` can take."""
-    tracer.pin(t, int(value))
+#: what a variable's proxy becomes once pinned (:class:`~.pinned.PinnedNum` registers itself)
+PINNED: list[type[SymNum]] = []
+
+
+def _pin(x: SymNum, t: T.Term, value: Any) -> None:
+    """Record the multi-way decision "the integer ``t`` is ``value``" (``x``'s term, or one of
+    it): later code sees a plain value; the explorer visits every other value ``t`` can take.
+    A variable's proxy pinned on a run that asks for it becomes a ``PINNED`` one."""
+    if tracer.pin(t, int(value)) and t is x.t and PINNED:
+        x.__class__ = PINNED[0]
 
 
 def _no_numpy_protocol(*_args: Any) -> Any:
@@ -346,12 +377,12 @@ class SymNum(_Concolic):
         if self.t.sort != T.INT:
             raise TypeError(f"'{type(self.c).__name__}' object cannot be interpreted as an integer")
         c = int(self.c)
-        _pin(self.t, c)
+        _pin(self, self.t, c)
         return c
 
     def __int__(self) -> int:
         c = int(self.c)
-        _pin(_trunc_term(self.t), c)
+        _pin(self, _trunc_term(self.t), c)
         return c
 
     def _plain(self) -> int | float | None:
@@ -362,7 +393,7 @@ class SymNum(_Concolic):
             return value
         if self.t.sort == T.INT:
             c = int(self.c)
-            _pin(self.t, c)
+            _pin(self, self.t, c)
             return c
         return None
 
@@ -414,7 +445,7 @@ class SymNum(_Concolic):
             return self.c
         if self.t.sort == T.INT:
             c = int(self.c)
-            _pin(self.t, c)
+            _pin(self, self.t, c)
             return c
         raise unsupported("str(), repr() or format() of a symbolic real: the text would silently "
                           "fix its value")

@@ -21,9 +21,10 @@ _NUMPY_MARK = os.sep + "numpy" + os.sep
 class Run:
     """Decisions of one execution of a step function on concolic inputs."""
 
-    __slots__ = ("decisions", "max_depth", "signal", "cut_at", "draws", "fixed", "raised")
+    __slots__ = ("decisions", "max_depth", "signal", "cut_at", "draws", "fixed", "raised",
+                 "plain_pins")
 
-    def __init__(self, max_depth: int) -> None:
+    def __init__(self, max_depth: int, plain_pins: bool = False) -> None:
         self.decisions: list[tuple[T.Term, bool | Pin]] = []
         #: the random draws of this run, in order: name -> value (they are inputs of the path)
         self.draws: dict[str, Any] = {}
@@ -38,6 +39,10 @@ class Run:
         self.cut_at: int | None = None
         #: the exception the step raised at the end of this path (its own, in its own code)
         self.raised: Raised | None = None
+        #: a variable's proxy, once pinned, computes with plain operands as plain values
+        #: (:class:`~.proxy.PinnedNum`): only terms of the path are kept, not those of values
+        #: the pin decided
+        self.plain_pins = plain_pins
 
     def raise_signal(self, sig: EngineSignal) -> EngineSignal:
         """Record ``sig`` (the first one wins) and return it, for the caller to raise."""
@@ -57,16 +62,19 @@ class Run:
             raise self.raise_signal(PathTooDeep(f"more than {self.max_depth} decisions on one path"))
         return outcome
 
-    def pin(self, term: T.Term, value: int) -> None:
-        """A multi-way decision: the integer term ``term`` takes ``value`` on this run."""
+    def pin(self, term: T.Term, value: int) -> bool:
+        """A multi-way decision: the integer term ``term`` takes ``value`` on this run. Whether
+        ``term`` is a variable whose proxy may now compute plainly (``plain_pins``)."""
         vs = term.variables()
-        if not vs or (self.fixed and vs <= self.fixed):
-            return
-        self.decisions.append((term, pin_outcome(value)))
-        if term.op == "var":
-            self.fixed.add(term.args[0])
-        if len(self.decisions) > self.max_depth:
-            raise self.raise_signal(PathTooDeep(f"more than {self.max_depth} decisions on one path"))
+        if not vs:
+            return False
+        if not (self.fixed and vs <= self.fixed):
+            self.decisions.append((term, pin_outcome(value)))
+            if term.op == "var":
+                self.fixed.add(term.args[0])
+            if len(self.decisions) > self.max_depth:
+                raise self.raise_signal(PathTooDeep(f"more than {self.max_depth} decisions on one path"))
+        return self.plain_pins and term.op == "var"
 
     @property
     def key(self) -> tuple[bool | Pin, ...]:
@@ -124,10 +132,12 @@ def branch(term: T.Term, outcome: bool) -> bool:
     return run.branch(term, outcome)
 
 
-def pin(term: T.Term, value: int) -> None:
+def pin(term: T.Term, value: int) -> bool:
+    """Record a pin on the current run (:meth:`Run.pin`); False outside a run."""
     run = _CURRENT
-    if run is not None:
-        run.pin(term, value)
+    if run is None:
+        return False
+    return run.pin(term, value)
 
 
 #: absolute file name -> whether it is the engine's (a relative one depends on the directory)

@@ -137,7 +137,7 @@ class Step:
 
     def symbolic(self, p: Partition, goal: Goal) -> Transition:
         runner = PathRunner(self._transition, self.partitioning.state, self.partitioning.action,
-                            self.target.module_globals)
+                            self.target.module_globals, plain_pins=False)  # (terms of the next state)
         run, out, cut = runner.run({**p.witness, **p.action})
         if (cut is not None or run.raised is not None or out is None
                 or (p.path and run.key != p.path)):

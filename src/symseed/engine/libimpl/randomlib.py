@@ -18,6 +18,7 @@ import math
 import os
 import random as _random
 from collections.abc import Sequence
+from math import isfinite as _isfinite  # unpatched: an analysis patches math.* with its models
 from typing import Any
 
 import numpy as np
@@ -30,6 +31,8 @@ from symseed.engine.tracer import unsupported
 
 #: the largest float below 1.0: ``random()`` draws from [0, 1)
 BELOW_ONE = math.nextafter(1.0, 0.0)
+#: numpy's float64 type itself (an analysis patches ``np.float64`` with its model)
+_FLOAT64 = np.float64
 
 
 class DrawSource:
@@ -108,7 +111,7 @@ def _plain_bound(x: Any, what: str) -> Any:
 def draw_real(method: str, low: float, high: float) -> Any:
     """A real draw over [low, high] (closed: give the largest float below an open end)."""
     low, high = float(_plain_bound(low, method)), float(_plain_bound(high, method))
-    if not (math.isfinite(low) and math.isfinite(high)):
+    if not (_isfinite(low) and _isfinite(high)):
         raise unsupported(f"a random draw ({method}) over the non-finite range [{low}, {high}]")
     if low == high:
         return low
@@ -159,6 +162,8 @@ class SymbolicGenerator:
         self._owner = owner
 
     def random(self, size: Any = None, dtype: Any = np.float64, out: Any = None) -> Any:
+        if size is None and out is None and dtype is _FLOAT64:  # (draw_real's, in short)
+            return _source("random()").draw("random", "real", 0.0, BELOW_ONE)
         _no_size("random", size if out is None else out)
         if np.dtype(dtype) != np.float64:
             raise unsupported(f"np_random.random(dtype={np.dtype(dtype).name})")
