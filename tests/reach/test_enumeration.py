@@ -241,3 +241,28 @@ def test_auto_leaves_a_box_to_the_strategies_when_its_runs_stop_finding_paths():
     assert forced.stats.mode == "enumerated" and forced.stats.runs > 4096
     assert auto.complete and forced.complete and same_partitions(auto, forced)
     every_input_classified(auto, step, ["x", "y"], [range(0, 64), range(0, 64)])
+
+
+def test_masks_that_place_nothing_are_tried_at_doubling_distances(monkeypatch):
+    """A box whose every path holds one point (Taxi's table): after the first masks place
+    nothing, one is computed for the 32nd, 64th, 128th... new path only, and the pass still
+    runs every point once."""
+    calls = []
+    real = enumeration.IntegerGrid.path_mask
+
+    def counted(self, key, lits):
+        calls.append(key)
+        return real(self, key, lits)
+
+    monkeypatch.setattr(enumeration.IntegerGrid, "path_mask", counted)
+    r = symseed.partition(_one_point_a_path, state={"s": range(0, 300)}, mode="enumerate",
+                          validate=False)
+    assert len(r.partitions) == 300 and r.complete and r.stats.runs == 1 + 300  # (the first run)
+    assert len(calls) == enumeration._TRIAL + 4  # the 32nd, 64th, 128th and 256th paths
+
+
+_TABLE_300 = {s: s * 3 for s in range(300)}
+
+
+def _one_point_a_path(s):
+    return _TABLE_300[s]

@@ -83,7 +83,8 @@ def enumerates(options: Options, variables: Sequence[Var], assignments: int) -> 
 IDLE_BATCH, IDLE_NEW = 64, 0.2
 #: the box pass computes a new path's mask while at least one in :data:`_PAYING` of the masks
 #: so far placed a point besides the one that ran (a mask costs about a run), after the first
-#: :data:`_TRIAL`, and for one new path in every :data:`_TRIAL` whatever the share
+#: :data:`_TRIAL`, and whatever the share for the new paths at doubling distances (the 32nd,
+#: 64th, 128th...: Taxi's box, one point a path, 500 paths an action, computes 20 masks, not 46)
 _TRIAL, _PAYING = 16, 4
 #: the run of the box pass that finds a path ran at its witness, so the witness is replayed
 #: with plain values (the step's own returns) and concolically (the same path again: a check of
@@ -106,6 +107,8 @@ class BoxPass:
         self._paths = 0
         self._masks = 0
         self._paying = 0
+        #: the new path whose mask is computed whatever the share (then the one twice as far)
+        self._retry = 2 * _TRIAL
         self._masked: set[Key] = set()
         self._runs = 0
         self._batch_new = 0
@@ -157,8 +160,12 @@ class BoxPass:
 
     def _mask_pays(self) -> bool:
         self._paths += 1
-        return (self._masks < _TRIAL or self._paying * _PAYING >= self._masks
-                or self._paths % _TRIAL == 0)
+        if self._masks < _TRIAL or self._paying * _PAYING >= self._masks:
+            return True
+        if self._paths < self._retry:
+            return False
+        self._retry *= 2
+        return True
 
 
 def settled(tree: DecisionTree, goal: Goal, grid_names: frozenset[str],

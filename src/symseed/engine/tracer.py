@@ -158,9 +158,11 @@ def user_location() -> tuple[str | None, int | None, str]:
     frame outside numpy too when the innermost one is inside numpy."""
     f: FrameType | None = sys._getframe(1)
     first = None
+    known = _ENGINE_FILES
     while f is not None:
         fn = f.f_code.co_filename
-        if not _in_engine(fn):
+        engine = known.get(fn)
+        if not (_in_engine(fn) if engine is None else engine):
             if first is None:
                 first = (fn, f.f_lineno)
                 if _NUMPY_MARK not in fn:
