@@ -67,6 +67,7 @@ def reset_table() -> None:
     _NOT_MEMO.clear()
     _CMP_FLOAT_MEMO.clear()
     _ARITH_MEMO.clear()
+    _VAR_MEMO.clear()
 
 
 def node(i: int) -> Term:
@@ -86,8 +87,14 @@ def _intern(op: str, args: tuple[Any, ...], sort: str) -> Term:
 # --------------------------------------------------------------------------- constructors
 
 
+_VAR_MEMO: dict[tuple[str, str], Term] = {}
+
+
 def mk_var(name: str, sort: str) -> Term:
-    return _intern("var", (name,), sort)
+    t = _VAR_MEMO.get((name, sort))
+    if t is None:
+        t = _VAR_MEMO[(name, sort)] = _intern("var", (name,), sort)
+    return t
 
 
 _CONST_CACHE: dict[tuple[type, object], Term] = {}

@@ -200,7 +200,7 @@ def concrete(x: Any) -> Any:
         return x
     if tx is SymNum or tx is SymBool:
         return x.c
-    if tx is np.ndarray and x.dtype != object:
+    if tx is np.ndarray and x.dtype.kind != "O":
         return x
     return _concrete(x)
 

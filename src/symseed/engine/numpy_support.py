@@ -7,6 +7,7 @@ proxies are numpy object arrays, whose element loops call the proxies' own opera
 
 from __future__ import annotations
 
+import contextlib
 import operator
 from collections.abc import Callable
 from typing import Any, cast
@@ -324,7 +325,7 @@ def _contains_symbolic(x: Any, depth: int = 0) -> bool:
     if depth > 4:
         return False
     if isinstance(x, np.ndarray):
-        return x.dtype == object and any(is_symbolic(e) for e in x.flat)
+        return x.dtype.kind == "O" and any(is_symbolic(e) for e in x.flat)
     if isinstance(x, (list, tuple)):
         return any(type(e) not in _PLAIN_SCALARS and _contains_symbolic(e, depth + 1) for e in x)
     return False
@@ -377,19 +378,36 @@ def _conversion(name: str) -> Callable[..., Any]:
     return f
 
 
+def _plain_dtype(dtype: Any) -> bool:
+    """Whether an array of ``dtype`` holds no proxy: neither float-like nor object."""
+    try:
+        got = _PLAIN_DTYPES.get(dtype)
+    except TypeError:  # (unhashable)
+        got = None
+    if got is None:
+        got = not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == np.dtype(object))
+        with contextlib.suppress(TypeError):
+            _PLAIN_DTYPES[dtype] = got
+    return got
+
+
+_PLAIN_DTYPES: dict[Any, bool] = {}
+
+
 def _creation(name: str, dtype_pos: int) -> Callable[..., Any]:
     orig = _ORIG[name]
     fill = {"zeros": 0.0, "ones": 1.0, "zeros_like": 0.0, "ones_like": 1.0}
+    like = name.endswith("_like")
 
     def f(*call_args: Any, **kwargs: Any) -> Any:
         if tracer.current() is None:
             return orig(*call_args, **kwargs)
         args = list(call_args)
         dtype = args[dtype_pos] if len(args) > dtype_pos else kwargs.get("dtype")
-        if name.endswith("_like") and dtype is None:
+        if like and dtype is None:
             proto = args[0] if args else kwargs.get("a", kwargs.get("prototype"))
             dtype = getattr(proto, "dtype", None)
-        if not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == np.dtype(object)):
+        if _plain_dtype(dtype):
             return orig(*args, **kwargs)
         if dtype is not None and _narrow_float(dtype) is not None:
             raise unsupported(

@@ -141,9 +141,11 @@ def _arg_extreme(name: str, better: Callable[[Any, Any], Any]) -> Callable[..., 
     orig = ORIG[name]
 
     def f(a: Any, axis: Any = None, out: Any = None, **kwargs: Any) -> Any:
-        if (axis is None and out is None and not kwargs and type(a) is np.ndarray
-                and a.dtype == object and a.size == 1):
-            return np.intp(0)  # one element: index 0, whatever it holds
+        if type(a) is np.ndarray:
+            if a.dtype.kind != "O":  # (plain values)
+                return orig(a, axis=axis, out=out, **kwargs)
+            if axis is None and out is None and not kwargs and a.size == 1:
+                return np.intp(0)  # one element: index 0, whatever it holds
         if (axis is not None or out is not None or kwargs or not isinstance(a, (np.ndarray, list, tuple))
                 or not nps._contains_symbolic(a)):
             return orig(a, axis=axis, out=out, **kwargs)
