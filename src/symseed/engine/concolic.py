@@ -19,7 +19,7 @@ from symseed.core import terms as T
 from symseed.engine import tracer
 from symseed.engine.deadline import Interrupter
 from symseed.engine.libimpl import patched, randomlib
-from symseed.engine.proxy import make_var
+from symseed.engine.proxy import SymBool, SymNum, make_var
 from symseed.engine.raises import Raised, target_raise
 from symseed.engine.signals import EngineSignal, Unsupported
 from symseed.engine.spec import Options, Var
@@ -45,6 +45,11 @@ class RunCount:
 class ConcolicRunner:
     """Runs one step function for one assignment of its enumerated variables (``fixed_action``:
     enumerated state and action values alike)."""
+
+    #: a variable's proxy computes plainly once pinned (:class:`~.proxy.PinnedNum`): the path's
+    #: decisions are the same, the terms of values that only the pin decides are not made
+    #: (False: every value keeps its term, as the k-step seeds' next states need)
+    plain_pins = True
 
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
                  action: Sequence[Var], fixed_action: dict[str, Any], options: Options,
@@ -81,7 +86,7 @@ class ConcolicRunner:
         step returned None). Unsupported constructs (swallowed or not) are raised, and so is
         an exception that is not the target's own (:func:`target_error`)."""
         self.counters.runs += 1
-        run = tracer.Run(self.options.max_depth)
+        run = tracer.Run(self.options.max_depth, self.plain_pins)
         args = self.args_for(point, symbolic=True)
         out: Any = None
         failure: Exception | None = None
@@ -90,8 +95,7 @@ class ConcolicRunner:
         prev_draws = randomlib.activate(draws)
         try:
             try:
-                with self.interrupter.armed():
-                    out = self.call(args)
+                out = self.interrupter.call(self.call, args)
             finally:
                 tracer.activate(prev)
                 randomlib.activate(prev_draws)
@@ -142,12 +146,14 @@ class PathRunner:
     ``path(inputs)`` takes one mapping with a value for every variable (state, action, and the
     random draws it should feed back; enumerated variables included) and returns the run's
     decision outcomes and whether the run was cut (``Options.max_depth``) before it returned.
+    ``plain_pins``: :attr:`ConcolicRunner.plain_pins` of its runs.
     """
 
     def __init__(self, call: Callable[[list[Any]], Any], state: Sequence[Var],
                  action: Sequence[Var], module_globals: Sequence[dict[str, Any]],
-                 options: Options | None = None) -> None:
+                 options: Options | None = None, plain_pins: bool = True) -> None:
         self.call = call
+        self.plain_pins = plain_pins
         self.state = tuple(state)
         self.action = tuple(action)
         self.module_globals = list(module_globals)
@@ -177,9 +183,44 @@ class PathRunner:
         if runner is None:
             runner = ConcolicRunner(self.call, self.state, self.action, fixed, self.options,
                                     self.counter, Interrupter(None))
+            runner.plain_pins = self.plain_pins
             self._runners[k] = runner
         with patched(self.module_globals):
             return runner.run(dict(inputs))
+
+
+#: the types :func:`concrete` returns as they are
+_PLAIN = frozenset({int, float, bool, str, type(None), np.int64, np.float64, np.bool_})
+
+
+def concrete(x: Any) -> Any:
+    """``x`` with every proxy replaced by its concrete value (what the plain program returns)."""
+    tx = type(x)
+    if tx in _PLAIN:
+        return x
+    if tx is SymNum or tx is SymBool:
+        return x.c
+    if tx is np.ndarray and x.dtype.kind != "O":
+        return x
+    return _concrete(x)
+
+
+def _concrete(x: Any) -> Any:
+    if isinstance(x, (SymNum, SymBool)):
+        return x.c
+    if isinstance(x, tuple):
+        return tuple(concrete(e) for e in x)
+    if isinstance(x, list):
+        return [concrete(e) for e in x]
+    if isinstance(x, dict):
+        return {k: concrete(v) for k, v in x.items()}
+    if isinstance(x, np.ndarray) and x.dtype == object:
+        flat = [concrete(e) for e in x.ravel().tolist()]
+        try:
+            return np.array(flat).reshape(x.shape)
+        except (ValueError, TypeError):
+            return x
+    return x
 
 
 def values_key(values: Mapping[str, Any]) -> ValuesKey:

@@ -7,6 +7,8 @@ proxies are numpy object arrays, whose element loops call the proxies' own opera
 
 from __future__ import annotations
 
+import contextlib
+import operator
 from collections.abc import Callable
 from typing import Any, cast
 
@@ -224,6 +226,33 @@ def _as_object(x: Any) -> Any:
     return x
 
 
+_COMPARE_OPS: dict[Any, Callable[[Any, Any], Any]] = {
+    np.less: operator.lt, np.less_equal: operator.le, np.greater: operator.gt,
+    np.greater_equal: operator.ge, np.equal: operator.eq, np.not_equal: operator.ne}
+
+
+def _compare_plain_array(ufunc: np.ufunc, inputs: tuple[Any, ...]) -> Any:
+    """A comparison of an array of plain numbers with one proxy (``np.cumsum(p) > u``, the
+    categorical samplers'), element by element as numpy's object loop compares the array's
+    elements as constant proxies with it (:func:`_as_object`), without building the object
+    arrays; None for other operands."""
+    if len(inputs) != 2:
+        return None
+    a, b = inputs
+    if type(a) is np.ndarray and a.dtype.kind in "biuf" and isinstance(b, (SymNum, SymBool)):
+        arr, proxy, first = a, b, True
+    elif type(b) is np.ndarray and b.dtype.kind in "biuf" and isinstance(a, (SymNum, SymBool)):
+        arr, proxy, first = b, a, False
+    else:
+        return None
+    op = _COMPARE_OPS[ufunc]
+    out = _ORIG["empty"](arr.size, dtype=object)
+    for i, x in enumerate(arr.ravel().tolist()):
+        e = const_proxy(x)
+        out[i] = op(e, proxy) if first else op(proxy, e)
+    return out.reshape(arr.shape)
+
+
 def array_ufunc(ufunc: np.ufunc, method: str, inputs: tuple[Any, ...],
                 kwargs: dict[str, Any]) -> Any:
     if method != "__call__" or kwargs.get("out") is not None:
@@ -231,6 +260,10 @@ def array_ufunc(ufunc: np.ufunc, method: str, inputs: tuple[Any, ...],
     if _has_array(inputs):
         kwargs = {k: v for k, v in kwargs.items() if k != "dtype"}
         if ufunc in _COMPARISONS:  # elementwise symbolic booleans, not decided one by one here
+            if not kwargs:
+                got = _compare_plain_array(ufunc, inputs)
+                if got is not None:
+                    return got
             kwargs["dtype"] = object
         return ufunc(*[_as_object(i) for i in inputs], **kwargs)
     inputs = tuple(_unwrap0d(i) for i in inputs)
@@ -279,15 +312,22 @@ _ORIG = {name: getattr(np, name) for name in ("array", "asarray", "asanyarray", 
                                               "ones_like", "empty_like", "full_like")}
 
 
+#: types that hold no proxy (:func:`_contains_symbolic` answers for them at once)
+_PLAIN_SCALARS = frozenset({int, float, bool, type(None), str, np.int64, np.float64, np.bool_})
+
+
 def _contains_symbolic(x: Any, depth: int = 0) -> bool:
+    tx = type(x)
+    if tx in _PLAIN_SCALARS:
+        return False
     if is_symbolic(x):
         return True
     if depth > 4:
         return False
     if isinstance(x, np.ndarray):
-        return x.dtype == object and any(is_symbolic(e) for e in x.flat)
+        return x.dtype.kind == "O" and any(is_symbolic(e) for e in x.flat)
     if isinstance(x, (list, tuple)):
-        return any(_contains_symbolic(e, depth + 1) for e in x)
+        return any(type(e) not in _PLAIN_SCALARS and _contains_symbolic(e, depth + 1) for e in x)
     return False
 
 
@@ -338,19 +378,36 @@ def _conversion(name: str) -> Callable[..., Any]:
     return f
 
 
+def _plain_dtype(dtype: Any) -> bool:
+    """Whether an array of ``dtype`` holds no proxy: neither float-like nor object."""
+    try:
+        got = _PLAIN_DTYPES.get(dtype)
+    except TypeError:  # (unhashable)
+        got = None
+    if got is None:
+        got = not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == np.dtype(object))
+        with contextlib.suppress(TypeError):
+            _PLAIN_DTYPES[dtype] = got
+    return got
+
+
+_PLAIN_DTYPES: dict[Any, bool] = {}
+
+
 def _creation(name: str, dtype_pos: int) -> Callable[..., Any]:
     orig = _ORIG[name]
     fill = {"zeros": 0.0, "ones": 1.0, "zeros_like": 0.0, "ones_like": 1.0}
+    like = name.endswith("_like")
 
     def f(*call_args: Any, **kwargs: Any) -> Any:
         if tracer.current() is None:
             return orig(*call_args, **kwargs)
         args = list(call_args)
         dtype = args[dtype_pos] if len(args) > dtype_pos else kwargs.get("dtype")
-        if name.endswith("_like") and dtype is None:
+        if like and dtype is None:
             proto = args[0] if args else kwargs.get("a", kwargs.get("prototype"))
             dtype = getattr(proto, "dtype", None)
-        if not _float_like(dtype) and not (isinstance(dtype, np.dtype) and dtype == np.dtype(object)):
+        if _plain_dtype(dtype):
             return orig(*args, **kwargs)
         if dtype is not None and _narrow_float(dtype) is not None:
             raise unsupported(
