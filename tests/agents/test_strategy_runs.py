@@ -35,7 +35,7 @@ def test_the_default_strategy_leaves_the_plain_config_as_it_was():
 
 
 @pytest.mark.parametrize("changes, says", [
-    ({"algo": "dqn", "strategy": "fresh"}, "needs a tabular learner"),
+    ({"algo": "dqn", "impl": "jax", "strategy": "fresh"}, "impl jax draws its starts"),
     ({"strategy": "k-step"}, "needs seeds_file"),
     ({"strategy": "fresh", "strategy_options": {"window": 3}}, "applies to k-step"),
     ({"strategy": "sideways"}, "unknown strategy"),
@@ -131,3 +131,47 @@ def test_mountain_car_walks_from_the_goal_only_reach_it_and_from_the_valley_they
             rc.observe(rc.draw(rng)[2], False, rng)
         assert rc.generations == generations
         assert len(rc.states) == (2 if generations == 0 else 1 + 20)
+
+
+class _Outcomes:
+    """The part of a Session an SB3 recorder reports to."""
+
+    def __init__(self, visit_grid):
+        from symseed.agents.metrics import VisitCounter
+
+        self.visits = VisitCounter(visit_grid)
+        self.successes: list[bool] = []
+
+    def add_steps(self, n):
+        pass
+
+    def end_episode(self, reward, length, success, start):
+        self.successes.append(success)
+
+
+@pytest.mark.parametrize("strategy", ["learning-progress", "k-step", "reverse-curriculum"])
+def test_an_sb3_training_env_tells_its_adaptive_strategy_every_episode(strategy):
+    """DQN, PPO, ... step ``task.make_train_env()``: its recorder passes each finished episode's
+    task and success to that env's strategy, which the run's summary then reports (a strategy
+    other than symseed was refused with SB3 before); the reverse curriculum gets its walks."""
+    import numpy as np
+
+    from symseed.agents.run import make_task
+    from symseed.agents.sb3 import _Recorder
+    from symseed.seeding import SeedSet
+
+    c = default_config("MountainCar-v0", "dqn", p_seed=1.0, strategy=strategy,
+                       seeds_file=MOUNTAIN_CAR_K5, seed=0)
+    task = make_task(c, SeedSet.load(MOUNTAIN_CAR_K5))
+    session = _Outcomes(task.visit_grid)
+    env = _Recorder(task.make_train_env(), session, task)
+    assert env.starts is not None and env.starts.adaptive
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    while len(session.successes) < 12:
+        _, _, term, trunc, _ = env.step(int(rng.integers(3)))
+        if term or trunc:
+            env.reset()
+    stats = env.starts.stats()
+    assert stats["observed"] == 12 and stats["strategy"] == strategy
+    assert any(session.successes)  # seeds within 5 steps of the flag: some episodes reach it

@@ -26,3 +26,21 @@ grid:
   p_seeds: [0.0]
 - envs: [MountainCar-v0]
   algos: [dqn]
+- envs: [MountainCar-v0]
+  algos: [dqn]
+  strategy: fresh
+  p_seeds: [0.5]
+- envs: [MountainCar-v0]
+  algos: [dqn]
+  strategy: learning-progress
+  p_seeds: [0.5]
+- envs: [MountainCar-v0]
+  algos: [dqn]
+  strategy: k-step
+  p_seeds: [0.5]
+  seeds_file: docs/results/beyond-mountaincar/mountaincar_k5_seeds.json
+- envs: [MountainCar-v0]
+  algos: [dqn]
+  strategy: reverse-curriculum
+  p_seeds: [0.5]
+  seeds_file: docs/results/beyond-mountaincar/mountaincar_k5_seeds.json

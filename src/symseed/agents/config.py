@@ -111,7 +111,9 @@ class RunConfig:
         strategy, strategy_options: how the seeded share of the episodes draws its starts
             (:mod:`symseed.seeding.strategies`): ``symseed`` (the paper's), ``fresh``,
             ``k-step`` (needs a k-step ``seeds_file``), ``learning-progress`` and their
-            combinations; the tabular learners only (they report each episode as it ends).
+            combinations; the tabular learners and the SB3 ones (each reports every episode
+            as it ends), not the JAX learners (they draw their starts inside the compiled
+            step).
             With ``p_seed = 0`` no seed is drawn: the strategy is then ``symseed`` with no
             options, whatever is given. Both are left out of :meth:`to_dict` at their defaults,
             so the plain form of a config (and the records made before they existed) stays.
@@ -199,10 +201,10 @@ class RunConfig:
             check_plain(getattr(self, name), name)
         _check_partition_options(self.partition_options)
         parse_strategy(self.strategy, self.strategy_options)
-        if self.strategy != DEFAULT_STRATEGY and self.algo not in ("q-learning", "cat-rl"):
-            raise UsageError(f"strategy {self.strategy!r} needs a tabular learner (q-learning or "
-                             f"cat-rl), which reports each episode as it ends; {self.algo} draws "
-                             "its starts inside its library: use strategy symseed")
+        if self.strategy != DEFAULT_STRATEGY and self.impl == "jax":
+            raise UsageError(f"strategy {self.strategy!r} needs a learner that reports each "
+                             f"episode as it ends (tabular, or impl sb3); {self.algo} with impl "
+                             "jax draws its starts inside the compiled step: use strategy symseed")
         if self.strategy.startswith(("k-step", "reverse-curriculum")) and self.seeds_file is None:
             raise UsageError(f"strategy {self.strategy!r} needs seeds_file: a k-step seed file "
                              "(symseed seeds --env ID --horizon K --json FILE)")

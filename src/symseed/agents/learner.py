@@ -19,7 +19,7 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol, TypeGuard
+from typing import Any, Protocol, TypeGuard, cast
 
 import gymnasium as gym
 import numpy as np
@@ -241,6 +241,12 @@ class Learner(ABC):
     @abstractmethod
     def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
         """The greedy actions for a batch of states (B, d) (and observations, if needed)."""
+
+    def start_stats(self) -> dict[str, Any] | None:
+        """What the strategy of the starts it trained from did (None for the paper's):
+        ``task.starts``' stats, for the learners that draw from it."""
+        stats = getattr(self.task.starts, "stats", None)
+        return cast("dict[str, Any] | None", stats()) if callable(stats) else None
 
 
 def discrete_actions(task: Task) -> int:

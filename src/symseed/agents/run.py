@@ -250,12 +250,12 @@ def walk_dynamics(config: RunConfig, make_env: Callable[[], gym.Env]) -> VecDyna
     """The step the reverse curriculum (alone or ``+bandit``) walks, a copy of its own (its only
     user): the environment's batched dynamics, else one Gymnasium instance stepped state by
     state (MountainCar-v0), as the tabular learners fall back to. None for another strategy, or
-    a learner that is not tabular (the strategy is refused there)."""
+    a JAX learner (the strategy is refused there)."""
     from symseed.agents.dynamics import GymDynamics, vec_dynamics
     from symseed.envs import get_state, set_state
     from symseed.seeding.strategies import REVERSE_CURRICULUM, parse_strategy
 
-    if (config.algo not in ("q-learning", "cat-rl") or config.p_seed == 0
+    if (config.impl == "jax" or config.p_seed == 0
             or parse_strategy(config.strategy, config.strategy_options).states
             != REVERSE_CURRICULUM):
         return None
@@ -283,7 +283,8 @@ def make_task(config: RunConfig, seeds: SeedSet | None) -> Task:
 
         return SymSeedReset(make_env(), seeds, p_seed=config.p_seed, base=config.base,
                             strategy=config.strategy,
-                            strategy_options=dict(config.strategy_options))
+                            strategy_options=dict(config.strategy_options),
+                            dynamics=walk_dynamics(config, make_env))
 
     return Task(
         env_id=env_id,
@@ -354,7 +355,7 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
             learner.train(session)
     wall = time.perf_counter() - t0
     summary = summarise(session, wall)
-    stats = task.starts.stats() if isinstance(task.starts, SeedStarts) else None
+    stats = learner.start_stats()
     if stats is not None:
         summary.update({f"strategy_{k}": v for k, v in stats.items()
                         if isinstance(v, (int, float)) and not isinstance(v, bool)})

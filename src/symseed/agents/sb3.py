@@ -29,6 +29,8 @@ from symseed.agents.learner import Learner, Session, Task
 from symseed.agents.metrics import start_code
 from symseed.agents.run import require_rl_extra
 from symseed.errors import UsageError
+from symseed.seeding import StartDistribution, SymSeedReset
+from symseed.seeding.wrapper import TASK
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm
@@ -45,17 +47,22 @@ def _schedule(value: Any) -> Any:
 
 
 class _Recorder(gym.Wrapper):
-    """Reports every step, visited state and finished episode of one environment to a session."""
+    """Reports every step, visited state and finished episode of one environment to a session,
+    and each finished episode's task and success to its starts' adaptive strategy."""
 
     def __init__(self, env: gym.Env, session: Session, task: Task) -> None:
         super().__init__(env)
         self.session, self.task = session, task
-        self._ret, self._len, self._start = 0.0, 0, -1
+        self._ret, self._len, self._start, self._task = 0.0, 0, -1, -1
+        dist = env.distribution if isinstance(env, SymSeedReset) else None
+        self.starts: StartDistribution | None = dist
+        self._adaptive = dist if dist is not None and dist.adaptive else None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._ret, self._len = 0.0, 0
         self._start = start_code(info.get("symseed"))
+        self._task = int(info.get(TASK, -1))
         self.session.visits.add_one(self.task.get_state(self.env))
         return obs, info
 
@@ -66,8 +73,10 @@ class _Recorder(gym.Wrapper):
         self.session.add_steps(1)
         self.session.visits.add_one(self.task.get_state(self.env))
         if term or trunc:
-            self.session.end_episode(self._ret, self._len, bool(info.get("is_success", False)),
-                                     self._start)
+            success = bool(info.get("is_success", False))
+            self.session.end_episode(self._ret, self._len, success, self._start)
+            if self._adaptive is not None:
+                self._adaptive.observe(np.array([self._task]), np.array([success]))
         return obs, r, term, trunc, info
 
 
@@ -83,6 +92,12 @@ class SB3Learner(Learner):
         require_rl_extra(algo)
         self.algo = algo
         self.model: BaseAlgorithm | None = None
+        self._starts: StartDistribution | None = None
+
+    def start_stats(self) -> dict[str, Any] | None:
+        """The stats of the first training environment's starts (each environment's strategy
+        learns from its own episodes; DQN's ``n_envs`` is 1)."""
+        return self._starts.stats() if self._starts is not None else None
 
     def _kwargs(self) -> dict[str, Any]:
         # a deep copy: SB3 adds entries to policy_kwargs (A2C's optimizer class)
@@ -129,7 +144,10 @@ class SB3Learner(Learner):
         task = self.task
 
         def factory() -> gym.Env:
-            return _Recorder(task.make_train_env(), session, task)
+            recorder = _Recorder(task.make_train_env(), session, task)
+            if self._starts is None:
+                self._starts = recorder.starts
+            return recorder
 
         venv = DummyVecEnv([factory] * n_envs)
         cls = getattr(sb3, _CLASSES[self.algo])

@@ -415,8 +415,9 @@ class SeededStarts:
             self._kstep_tasks(seeds, state_of)
         elif strategy.states == REVERSE_CURRICULUM:
             if dynamics is None:
-                raise UsageError("strategy reverse-curriculum walks the environment's batched "
-                                 "dynamics: it needs a tabular learner's task")
+                raise UsageError("strategy reverse-curriculum walks the environment's "
+                                 "dynamics: give its start distribution (or SymSeedReset) "
+                                 "dynamics=")
             goals = [(state_of(x.state), x.partition) for x in seeds.seeds if x.k == 1]
             goals = [g for g in goals if not terminal(g[0])]
             if not goals:

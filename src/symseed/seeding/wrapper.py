@@ -11,6 +11,7 @@ from symseed.envs import SymseedEnv, adapter_for, set_state
 from symseed.errors import UsageError
 from symseed.seeding.distribution import StartDistribution
 from symseed.seeding.seedset import SeedSet
+from symseed.seeding.strategies import Dynamics
 
 #: ``info["symseed"]`` of a reset whose state was given with ``options={"state": ...}``
 GIVEN = "given"
@@ -63,13 +64,14 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
     ``self.distribution.observe(tasks, successes)``, which this wrapper does not call (it does
     not see episodes end): give them the outcomes, with each episode's task from its reset's
     ``info["symseed_task"]`` (-1: a start of the base or a given state), or use a non-adaptive
-    strategy.
+    strategy. ``dynamics``: the step the reverse curriculum's random walks take (its own copy).
     """
 
     def __init__(self, env: gym.Env, seeds: SeedSet | str | os.PathLike[str] | None = None,
                  p_seed: float = 1.0, env_id: str | None = None,
                  base: str = "uniform", strategy: str = "symseed",
-                 strategy_options: dict[str, Any] | None = None) -> None:
+                 strategy_options: dict[str, Any] | None = None,
+                 dynamics: Dynamics | None = None) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, seeds=seeds, p_seed=p_seed, env_id=env_id,
                                                  base=base, strategy=strategy,
                                                  strategy_options=strategy_options)
@@ -81,7 +83,8 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
                              f"{type(seeds).__name__}")
         self.env_id = env_id or env_id_of(env)
         self.distribution = StartDistribution(self.env_id, seeds, p_seed, base=base,
-                                              strategy=strategy, strategy_options=strategy_options)
+                                              strategy=strategy, strategy_options=strategy_options,
+                                              dynamics=dynamics)
         self._unwrapped = env.unwrapped
         self._native = isinstance(self._unwrapped, SymseedEnv)
         self._adapter = None if self._native else adapter_for(env)
