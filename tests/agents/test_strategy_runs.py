@@ -149,8 +149,16 @@ class _Outcomes:
         self.successes.append(success)
 
 
+@pytest.fixture(scope="module")
+def mountain_car_k5():
+    from symseed.seeding import SeedSet
+
+    return SeedSet.load(MOUNTAIN_CAR_K5)
+
+
 @pytest.mark.parametrize("strategy", ["learning-progress", "k-step", "reverse-curriculum"])
-def test_an_sb3_training_env_tells_its_adaptive_strategy_every_episode(strategy):
+def test_an_sb3_training_env_tells_its_adaptive_strategy_every_episode(strategy,
+                                                                       mountain_car_k5):
     """DQN, PPO, ... step ``task.make_train_env()``: its recorder passes each finished episode's
     task and success to that env's strategy, which the run's summary then reports (a strategy
     other than symseed was refused with SB3 before); the reverse curriculum gets its walks."""
@@ -158,11 +166,10 @@ def test_an_sb3_training_env_tells_its_adaptive_strategy_every_episode(strategy)
 
     from symseed.agents.run import make_task
     from symseed.agents.sb3 import _Recorder
-    from symseed.seeding import SeedSet
 
     c = default_config("MountainCar-v0", "dqn", p_seed=1.0, strategy=strategy,
                        seeds_file=MOUNTAIN_CAR_K5, seed=0)
-    task = make_task(c, SeedSet.load(MOUNTAIN_CAR_K5))
+    task = make_task(c, mountain_car_k5)
     session = _Outcomes(task.visit_grid)
     env = _Recorder(task.make_train_env(), session, task)
     assert env.starts is not None and env.starts.adaptive

@@ -210,7 +210,7 @@ def test_reverse_curriculum_is_stuck_where_forward_walks_only_reach_the_goal(saf
 
 
 def test_reverse_curriculum_needs_dynamics_and_goal_states(safari_seeds):
-    with pytest.raises(UsageError, match="batched dynamics"):
+    with pytest.raises(UsageError, match="walks the environment.s dynamics"):
         _seeded(safari_seeds, "reverse-curriculum")
 
 

@@ -72,7 +72,9 @@ class SymSeedReset(gym.Wrapper, gym.utils.RecordConstructorArgs):
                  base: str = "uniform", strategy: str = "symseed",
                  strategy_options: dict[str, Any] | None = None,
                  dynamics: Dynamics | None = None) -> None:
-        gym.utils.RecordConstructorArgs.__init__(self, seeds=seeds, p_seed=p_seed, env_id=env_id,
+        # not deep-copied: a seed set of a few thousand seeds took a second to copy
+        gym.utils.RecordConstructorArgs.__init__(self, _disable_deepcopy=True, seeds=seeds,
+                                                 p_seed=p_seed, env_id=env_id,
                                                  base=base, strategy=strategy,
                                                  strategy_options=strategy_options)
         gym.Wrapper.__init__(self, env)
