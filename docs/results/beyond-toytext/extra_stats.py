@@ -4,10 +4,12 @@ compared, Bonferroni), the paper10 protocol's final success, areas under the suc
 curves (all evaluation points, and the early ones), run costs. Same statistics as the report
 (symseed.experiments.stats: 95% percentile bootstrap over runs, stratified for differences).
 
-    PYTHONPATH=src python docs/results/beyond-toytext/extra_stats.py [RESULTS.parquet] [EARLY]
+    PYTHONPATH=src python docs/results/beyond-toytext/extra_stats.py [RESULTS.parquet] [EARLY] [AXIS]
 
 EARLY (default 1000): the last episode of the early window of the areas. Also used for
-docs/results/beyond-mountaincar (its results.parquet, EARLY 600).
+docs/results/beyond-mountaincar (its results.parquet, EARLY 600). AXIS: ``episode`` (default)
+or ``step``, what EARLY and the windows count (docs/results/beyond-mountaincar-dqn: EARLY 60000,
+AXIS step; its runs are evaluated every 10K environment steps).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from symseed.experiments.stats import diff_ci, mean_ci
 
 path = sys.argv[1] if len(sys.argv) > 1 else Path(__file__).with_name("results.parquet")
 early = int(sys.argv[2]) if len(sys.argv) > 2 else 1000
+axis = sys.argv[3] if len(sys.argv) > 3 else "episode"
 t = pq.read_table(path).to_pandas()
 evals = t[t.source == "eval"]
 ORDER = ["standard0", "uniform0", "symseed", "fresh", "learning-progress", "k-step",
@@ -30,13 +33,13 @@ ORDER = ["standard0", "uniform0", "symseed", "fresh", "learning-progress", "k-st
 def groups(env, metric, protocol, how, upto=None):
     g = evals[(evals.env_id == env) & (evals.metric == metric) & (evals.protocol == protocol)]
     if upto is not None:
-        g = g[g.episode <= upto]
+        g = g[g[axis] <= upto]
     out = {}
     for (base, strategy, p), h in g.groupby(["base", "strategy", "p_seed"], observed=True):
         if h.empty:
             continue
         if how == "final":
-            v = h.sort_values("episode").groupby("seed").tail(1).sort_values("seed").value
+            v = h.sort_values(axis).groupby("seed").tail(1).sort_values("seed").value
         else:  # the mean over the evaluation points: the area under the curve per episode
             v = h.groupby("seed").value.mean().sort_index()
         out[strategy if p > 0 else f"{base}0"] = v.to_numpy()
@@ -59,7 +62,8 @@ envs = list(dict.fromkeys(evals.env_id.astype(str)))
 for env in envs:
     final = groups(env, "success_rate", "standard", "final")
     m = sum(k in final for k in ORDER[2:])
-    last = int(evals[evals.env_id == env].episode.max())
+    first, last = (int(evals[evals.env_id == env][axis].min()),
+                   int(evals[evals.env_id == env][axis].max()))
     show(f"{env}: final success, standard protocol, intervals widened for {m} strategies "
          f"(Bonferroni, level {1 - 0.05 / m:.4f})", final, level=1 - 0.05 / m)
     show(f"{env}: final mean reward, standard protocol, intervals widened for {m} strategies",
@@ -68,13 +72,13 @@ for env in envs:
          groups(env, "success_rate", "paper10", "final"))
     show(f"{env}: final mean reward, paper10 protocol",
          groups(env, "mean_reward", "paper10", "final"), digits=1)
-    show(f"{env}: area under the success curve, standard protocol, episodes 100-{last}",
+    show(f"{env}: area under the success curve, standard protocol, {axis}s {first}-{last}",
          groups(env, "success_rate", "standard", "area"))
-    show(f"{env}: area under the success curve, standard protocol, episodes 100-{early}",
+    show(f"{env}: area under the success curve, standard protocol, {axis}s {first}-{early}",
          groups(env, "success_rate", "standard", "area", early))
-    show(f"{env}: mean evaluation reward, standard protocol, episodes 100-{early}",
+    show(f"{env}: mean evaluation reward, standard protocol, {axis}s {first}-{early}",
          groups(env, "mean_reward", "standard", "area", early), digits=1)
-    show(f"{env}: area under the success curve, paper10 protocol, episodes 100-{last}",
+    show(f"{env}: area under the success curve, paper10 protocol, {axis}s {first}-{last}",
          groups(env, "success_rate", "paper10", "area"))
 
 summary = t[t.source == "summary"]
