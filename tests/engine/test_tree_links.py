@@ -1,7 +1,9 @@
-"""The decision tree's links (``Node.kids``, ``Node.parent``), which ``DecisionTree.follow``
-walks instead of hashing every prefix of a run's path, and the enumeration mode's question
-"does this goal's condition name the grid's inputs alone", answered up the parents
-(``enumeration.settled``): both agree with their definitions by prefix, on random runs."""
+"""The decision tree's links (``Node.kids``, ``Node.parent``, ``Node.outcome``): the tree keeps
+no prefix per node, ``DecisionTree.follow`` walks the links and a prefix is built up the parents
+when asked; the goals' prefixes, literals and DFS order (``order_pending``), and the
+enumeration mode's question "does this goal's condition name the grid's inputs alone", answered
+up the parents (``enumeration.settled``): all agree with their definitions by prefix, on random
+runs."""
 
 from __future__ import annotations
 
@@ -50,30 +52,63 @@ def grow(paths) -> tuple[DecisionTree, list[tuple]]:
         except NondeterminismError:
             continue  # (random runs may end where another went on: the tree refuses them)
         assert key == run.key
-        keys.append(key)
-        if key not in tree.nodes and tree.returned(key, {"x": 0, "y": 0}):
+        keys.append((key, pin_at))
+        if tree.node_at(key) is None and tree.returned(key, {"x": 0, "y": 0}):
             tree.leaves[key] = None  # type: ignore[assignment]
     return tree, keys
+
+
+def term_at(depth: int, pin_at: int | None) -> T.Term:
+    return PIN if depth == pin_at else TERMS[depth % len(TERMS)]
 
 
 @settings(max_examples=150, deadline=None)
 @given(runs)
 def test_the_links_are_the_nodes_by_prefix(paths):
-    tree, _keys = grow(paths)
-    for prefix, node in tree.nodes.items():
+    tree, keys = grow(paths)
+    decided = {key[:i] for key, _ in keys for i in range(len(key))}  # where a run decided
+    nodes = tree.nodes()
+    assert sorted(map(repr, (n.prefix() for n in nodes))) == sorted(map(repr, decided))
+    for node in nodes:
+        prefix = node.prefix()
+        assert node.depth == len(prefix) and tree.node_at(prefix) is node
         if prefix:
-            parent = tree.nodes[prefix[:-1]]
+            parent = tree.node_at(prefix[:-1])
             assert node.parent is parent and parent.kids[prefix[-1]] is node
+            assert prefix[-1] in parent.child
         else:
-            assert node.parent is None
-        for o, kid in node.kids.items():
-            assert tree.nodes[prefix + (o,)] is kid
-            assert o in node.child
-    assert len(tree.nodes) == bool(tree.nodes) + sum(len(n.kids) for n in tree.nodes.values())
+            assert node.parent is None and node is tree.root
+    for key, pin_at in keys:
+        for i in range(len(key)):
+            assert tree.node_at(key[:i]).term is term_at(i, pin_at)
+
+
+@settings(max_examples=50, deadline=None)
+@given(runs)
+def test_a_goal_s_prefix_and_literals_are_its_node_s_by_prefix(paths):
+    tree, _keys = grow(paths)
+    for node in tree.nodes():
+        prefix = node.prefix()
+        goal = Goal(node, OTHER if node.is_pin else True)
+        assert goal.prefix == prefix and [n.prefix() for n in goal.nodes] == [prefix[:i] for i in range(len(prefix) + 1)]
+        want = [tracer.outcome_literal(tree.node_at(prefix[:i]).term, prefix[i]) for i in range(len(prefix))]
+        assert [goal.literal_at(i) for i in range(len(prefix))] == want
+        assert goal.prefix_literals() == list(dict.fromkeys(want))
+        assert goal.prefix_literals(min(1, len(prefix))) == want[:1]
+
+
+@settings(max_examples=50, deadline=None)
+@given(runs)
+def test_pending_goals_are_ordered_as_their_prefixes(paths):
+    tree, _keys = grow(paths)
+    refs = list(tree.pending)
+    tree.order_pending()
+    assert [(n.prefix(), o) for n, o in tree.pending] == sorted(
+        ((n.prefix(), o) for n, o in refs), key=lambda g: g[0])  # (a stable sort by prefix)
 
 
 def _on_grid_by_prefix(tree: DecisionTree, prefix: tuple, names: frozenset[str]) -> bool:
-    return all(tree.nodes[prefix[:j]].term.variables() <= names for j in range(len(prefix)))
+    return all(tree.node_at(prefix[:j]).term.variables() <= names for j in range(len(prefix)))
 
 
 @settings(max_examples=150, deadline=None)
@@ -82,10 +117,11 @@ def test_settled_up_the_parents_is_settled_by_prefix(paths):
     tree, _keys = grow(paths)
     names = frozenset({"x", "y"})
     memo: dict[int, bool] = {}
-    for prefix in sorted(tree.nodes, key=len, reverse=True) + sorted(tree.nodes, key=len):
-        node = tree.nodes[prefix]
+    nodes = tree.nodes()
+    for node in nodes[::-1] + nodes:  # (the deepest first, then the shallowest)
+        prefix = node.prefix()
         for outcome in ([OTHER] if node.is_pin else [True, False]):
-            goal = Goal(node, prefix, outcome)
+            goal = Goal(node, outcome)
             want = _on_grid_by_prefix(tree, prefix, names) and node.term.variables() <= names
             assert enumeration.settled(tree, goal, names, memo) is want
 
@@ -99,7 +135,7 @@ def test_a_run_that_goes_on_where_an_earlier_one_returned_is_refused():
         tree.follow(run_of([True, False]), {"x": 1})
     # a run that goes on where no run went before is a new branch, not a contradiction
     assert tree.follow(run_of([False, False]), {"x": 2}) == (False, False)
-    assert tree.nodes[(False,)].parent is tree.nodes[()]
+    assert tree.node_at((False,)).parent is tree.root
 
 
 def test_a_run_that_decides_something_else_at_a_known_node_is_refused():

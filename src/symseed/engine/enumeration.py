@@ -168,8 +168,7 @@ def settle_top(tree: DecisionTree, grid_names: frozenset[str], memo: dict[int, b
     stack = tree.stack
     took = False
     while stack:
-        prefix, outcome = stack[-1]
-        node = tree.node_at(prefix)
+        node, outcome = stack[-1]
         # (a goal made now: for OTHER, no value is new since, so it is resolved once marked)
         if node.other is None if outcome is OTHER else outcome not in node.child:
             if not (node.term.variables() <= grid_names and _on_grid(node, grid_names, memo)):

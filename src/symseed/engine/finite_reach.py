@@ -69,12 +69,14 @@ class IntegerGrid:
         self._values: dict[int, np.ndarray | None] = {}
         #: term id -> whether a node below it is not integer arithmetic over the grid's inputs
         self._foreign: dict[int, bool] = {}
-        #: path prefix -> where its path condition holds (None: the grid cannot tell)
-        self._masks: dict[Key, np.ndarray | None] = {(): np.ones(self.size, dtype=bool)}
+        #: id of a node of the explorer's tree (it lives as long as the grid) -> where its
+        #: prefix's path condition holds (None: the grid cannot tell)
+        self._masks: dict[int, np.ndarray | None] = {}
         #: the latest :meth:`path_mask`: (path, mask)
         self._latest: tuple[Key, np.ndarray | None] | None = None
-        #: pin prefix -> (how many of its outcomes are in, where the term takes one of them)
-        self._seen_at: dict[Key, tuple[int, np.ndarray]] = {}
+        #: id of a pin's node -> (how many of its outcomes are in, where the term takes one of
+        #: them)
+        self._seen_at: dict[int, tuple[int, np.ndarray]] = {}
 
     def exact(self, lits: Iterable[T.Term]) -> bool:
         """Whether every literal is integer arithmetic over the grid's inputs (no real op)."""
@@ -91,24 +93,25 @@ class IntegerGrid:
         # exact in float64 for integers below 2^53)
         return not (n.op == "to_real" or (n.op == "const" and Fraction(float(n.value)) == n.value))
 
-    def prefix_mask(self, tree: DecisionTree, prefix: Key) -> np.ndarray | None:
-        """Where the path condition of ``prefix`` holds; None where the grid cannot tell."""
+    def prefix_mask(self, goal: Goal) -> np.ndarray | None:
+        """Where the path condition of the goal's prefix holds; None where the grid cannot
+        tell."""
         masks = self._masks
-        if prefix in masks:
-            return masks[prefix]
+        if id(goal.node) in masks:
+            return masks[id(goal.node)]
         if len(masks) > MAX_MASKS:
             masks.clear()
-            masks[()] = np.ones(self.size, dtype=bool)
-        i = len(prefix) - 1
-        while prefix[:i] not in masks:
+        nodes = goal.nodes
+        i = len(nodes) - 1
+        while i and id(nodes[i]) not in masks:
             i -= 1
-        mask = masks[prefix[:i]]
-        for j in range(i, len(prefix)):
+        mask = masks[id(nodes[i])] if i else np.ones(self.size, dtype=bool)
+        for j in range(i, len(nodes) - 1):
             if mask is not None:
-                lit = tree.literal_at(prefix, j)
+                lit = goal.literal_at(j)
                 held = self.holds([lit]) if self.exact([lit]) else None
                 mask = None if held is None else mask & held
-            masks[prefix[:j + 1]] = mask
+            masks[id(nodes[j + 1])] = mask
         return mask
 
     def goal_mask(self, goal: Goal) -> np.ndarray | None:
@@ -124,13 +127,13 @@ class IntegerGrid:
         """Where the pinned term takes a value already seen at the goal's node (kept by prefix
         and updated with the values seen since: a table's pin has hundreds)."""
         child = goal.node.child
-        known, seen = self._seen_at.get(goal.prefix, (0, np.zeros(self.size, dtype=bool)))
+        known, seen = self._seen_at.get(id(goal.node), (0, np.zeros(self.size, dtype=bool)))
         if known < len(child):
             seen = seen.copy()
             for o in itertools.islice(child, known, None):
                 if is_pin(o):
                     seen |= v == o[1]
-            self._seen_at[goal.prefix] = (len(child), seen)
+            self._seen_at[id(goal.node)] = (len(child), seen)
         return seen
 
     def holds(self, lits: Iterable[T.Term]) -> np.ndarray | None:
@@ -278,7 +281,7 @@ def decide(grid: IntegerGrid, tree: DecisionTree, goal: Goal) -> list[Point] | N
     infeasible)."""
     if not grid.usable:
         return None
-    mask = grid.prefix_mask(tree, goal.prefix)
+    mask = grid.prefix_mask(goal)
     own = None if mask is None else grid.goal_mask(goal)
     if mask is None or own is None:
         return None

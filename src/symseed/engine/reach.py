@@ -127,7 +127,7 @@ class PathCondition:
 
     def _compute(self) -> list[T.Term]:
         if self._literals is None:
-            self._literals = self._tree.literals_of(self._goal.prefix) + self._goal.literals()
+            self._literals = self._goal.prefix_literals() + self._goal.literals()
             self._lits = self._space.bounds + self._literals
         return self._literals
 
@@ -185,19 +185,21 @@ def interval_order(search: Search, lit: T.Term) -> list[T.Term] | None:
     return search.lit_order[lit.id]
 
 
-def prefix_box(search: Search, prefix: Key) -> Bounds:
-    """The bounds that the simple literals (``x <= c``) of ``prefix`` leave of the box."""
+def prefix_box(search: Search, goal: Goal) -> Bounds:
+    """The bounds that the simple literals (``x <= c``) of the goal's prefix leave of the box
+    (kept by node: ``InputSpace.prefix_boxes``)."""
     boxes = search.space.prefix_boxes
-    box = boxes.get(prefix)
+    box = boxes.get(id(goal.node))
     if box is not None:
         return box
-    i = len(prefix) - 1
-    while prefix[:i] not in boxes:
+    nodes = goal.nodes
+    i = len(nodes) - 1
+    while i and id(nodes[i]) not in boxes:
         i -= 1
-    box = boxes[prefix[:i]]
-    for j in range(i, len(prefix)):
-        box = narrowed(box, search.tree.literal_at(prefix, j))
-        boxes[prefix[:j + 1]] = box
+    box = boxes.get(id(nodes[i]), search.space.box_bounds) if i else search.space.box_bounds
+    for j in range(i, len(nodes) - 1):
+        box = narrowed(box, goal.literal_at(j))
+        boxes[id(nodes[j + 1])] = box
     return box
 
 
@@ -216,7 +218,7 @@ def contracted_empty(search: Search, goal: Goal, path_lits: list[T.Term]) -> boo
                 break
             small.append(lit)
     orders = {l.id: o for l in small if (o := search.lit_order[l.id]) is not None}
-    search.contracted = intervals.contract(small, prefix_box(search, goal.prefix), orders)
+    search.contracted = intervals.contract(small, prefix_box(search, goal), orders)
     return search.contracted is None
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import itertools
 
 from symseed.core import terms as T
-from symseed.engine.concolic import Key, Point, fmt_point
+from symseed.engine.concolic import Point, fmt_point
 from symseed.engine.literals import abstracted, below_any, has_float_arith
 from symseed.engine.reach import (
     Done,
@@ -182,25 +182,26 @@ def close_block(search: Search, goal: Goal) -> None:
     float shadows) closes them all at once, which keeps a path of L decisions at O(1)
     queries instead of O(L). Otherwise the model's run settles one, or nothing changes and
     they are asked one by one as before."""
-    key, tree = goal.prefix, search.tree
+    tree, nodes = search.tree, goal.nodes
     block: list[Goal] = []
-    for prefix, outcome in reversed(tree.stack):
-        if (outcome is OTHER or len(prefix) >= len(key) or key[:len(prefix)] != prefix
-                or (block and len(prefix) >= len(block[-1].prefix))):
+    for node, outcome in reversed(tree.stack):  # (those on the goal's prefix, shallower and shallower)
+        d = node.depth
+        if (outcome is OTHER or d >= goal.depth or nodes[d] is not node
+                or (block and d >= block[-1].depth)):
             break
-        g = tree.goal((prefix, outcome))
+        g = Goal(node, outcome, nodes[:d + 1])
         if g.resolved():
             break
         block.append(g)
     if len(block) < _MIN_BLOCK or any(
-            below_any(tree.literal_at(key, i), search.abstract, abstracted) for i in range(len(key))):
+            below_any(goal.literal_at(i), search.abstract, abstracted) for i in range(goal.depth)):
         return  # (a model of an abstraction seldom replays: there, one by one as before)
     work = [block]
     while work and not search.late():
         group = [g for g in work.pop() if not g.resolved()]
         if len(group) < 2:
             continue  # one goal: its own query, in DFS order
-        got = _leave_query(search, key, group)
+        got = _leave_query(search, goal, group)
         if got == "hit":  # a new path: the rest may be infeasible now
             work.append(group)
         elif got == "miss":  # split, to isolate the goal whose model does not replay
@@ -210,19 +211,19 @@ def close_block(search: Search, goal: Goal) -> None:
             return
 
 
-def _leave_query(search: Search, key: Key, group: list[Goal]) -> str:
-    """Whether any input leaves the path ``key`` at one of the goals of ``group`` (below
-    it): "closed" (no: all infeasible, over the reals and under float64 rounding), "hit"
-    (a run from the model reached one of them), "miss" (a model, but its runs did not) or
-    "unknown"."""
+def _leave_query(search: Search, goal: Goal, group: list[Goal]) -> str:
+    """Whether any input leaves the path of ``goal``'s prefix at one of the goals of
+    ``group`` (on it): "closed" (no: all infeasible, over the reals and under float64
+    rounding), "hit" (a run from the model reached one of them), "miss" (a model, but its runs
+    did not) or "unknown"."""
     tree, space, ex = search.tree, search.space, search.prober
-    depths = {len(g.prefix) for g in group}
+    depths = {g.depth for g in group}
     d0 = min(depths)
     leave = T.mk_const(False)  # the input leaves the path at one of the group's goals
     for i in range(max(depths), d0 - 1, -1):
-        lit = tree.literal_at(key, i)
+        lit = goal.literal_at(i)
         leave = T.mk_or(T.mk_not(lit), leave) if i in depths else T.mk_and(lit, leave)
-    lits = space.bounds + tree.literals_of(key[:d0]) + [leave]
+    lits = space.bounds + goal.prefix_literals(d0) + [leave]
     search.counters.solver_calls += 1
     ans = search.solver.check(lits, search.options.solver_timeout)
     if search.late() or ans.status == "unknown" or ans.status == "sat" and ans.abstracted:

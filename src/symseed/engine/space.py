@@ -10,7 +10,7 @@ from fractions import Fraction
 from math import isfinite, isnan  # unpatched: an analysis patches math.* with its models
 
 from symseed.core import terms as T
-from symseed.engine.concolic import Key, Point
+from symseed.engine.concolic import Point
 from symseed.engine.literals import Bounds
 from symseed.engine.spec import Var
 from symseed.solvers import numeric
@@ -34,8 +34,9 @@ class InputSpace:
         )
         self.bounds = self._bound_literals()
         self.box_bounds: Bounds = {n: (lo, hi) for n, lo, hi in zip(self.box.names, self.box.low, self.box.high)}
-        #: path prefix -> the variable bounds its simple literals (``x <= c``) leave
-        self.prefix_boxes: dict[Key, Bounds] = {(): self.box_bounds}
+        #: id of a node of the explorer's tree (it lives as long as the space) -> the variable
+        #: bounds that the simple literals (``x <= c``) of its prefix leave
+        self.prefix_boxes: dict[int, Bounds] = {}
 
     def _bound_literals(self) -> list[T.Term]:
         out = []

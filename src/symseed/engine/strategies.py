@@ -106,7 +106,7 @@ def refute_by_intervals(search: Search, goal: Goal, path: PathCondition) -> Done
     (the enclosures hold both), and no solver is asked."""
     lit = goal.literals()[0]
     order = interval_order(search, lit)
-    if order is None or intervals.decide(lit, prefix_box(search, goal.prefix), order) is not False:
+    if order is None or intervals.decide(lit, prefix_box(search, goal), order) is not False:
         return None
     search.tree.infeasible(goal)
     return Done()

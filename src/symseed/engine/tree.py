@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 from symseed.core import terms as T
 from symseed.engine import tracer
@@ -30,14 +30,17 @@ EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
 #: a decision's outcome: True/False, a Pin (the value an integer took) or OTHER (a value not
 #: seen yet, as a goal)
 Outcome = bool | tuple[object, ...]
-#: a goal as the stack keeps it: (the prefix of its node, the outcome to reach)
-GoalRef = tuple[Key, Outcome]
+#: a goal as the stack keeps it: (its node, the outcome to reach)
+GoalRef = tuple["Node", Outcome]
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, eq=False)
 class Node:
     """A decision point: binary (a condition) or multi-way (an integer pinned to a value).
-    (Slots: a deep program's tree has a node per decision of every path, tens of thousands.)"""
+    A node knows its prefix through its parents (``parent``, ``outcome``: :meth:`prefix`
+    builds it when asked), so a path of L decisions costs O(L), not a tuple per node.
+    (Slots: a deep program's tree has a node per decision of every path, hundreds of
+    thousands; compared and hashed by identity.)"""
 
     term: T.Term
     is_pin: bool = False
@@ -45,23 +48,70 @@ class Node:
     other: str | None = None  # multi-way: status of "a value not seen yet"
     #: the inputs of the run that first reached this node
     point: Point | None = None
-    #: outcome -> the node a run reached after it (the tree's ``nodes`` by prefix, as links:
-    #: following a run walks them instead of hashing every prefix of its path)
-    kids: dict[Outcome, Node] = field(default_factory=dict, repr=False, compare=False)
-    #: the node of the prefix one decision shorter (None: the root)
-    parent: Node | None = field(default=None, repr=False, compare=False)
+    #: outcome -> the node a run reached after it
+    kids: dict[Outcome, Node] = field(default_factory=dict, repr=False)
+    #: the node of the prefix one decision shorter (None: the root), and the outcome taken
+    #: there to reach this one
+    parent: Node | None = field(default=None, repr=False)
+    outcome: Outcome | None = None
+    #: the length of the prefix
+    depth: int = 0
+
+    def chain(self) -> list[Node]:
+        """The nodes of the prefix, from the root to this one (``depth + 1`` of them)."""
+        out: list[Node] = []
+        n: Node | None = self
+        while n is not None:
+            out.append(n)
+            n = n.parent
+        out.reverse()
+        return out
+
+    def prefix(self) -> Key:
+        """The outcomes from the root to this node."""
+        return tuple(n.outcome for n in self.chain()[1:])
 
 
 class Goal:
-    """An outcome to reach at a node: True/False, or OTHER (a value of a pin not yet seen)."""
+    """An outcome to reach at a node: True/False, or OTHER (a value of a pin not yet seen).
+    Its prefix and the nodes on it are built when first asked (``prefix``, ``nodes``)."""
 
-    def __init__(self, node: Node, prefix: Key, outcome: Outcome) -> None:
-        self.node, self.prefix, self.outcome = node, prefix, outcome
+    def __init__(self, node: Node, outcome: Outcome, nodes: list[Node] | None = None) -> None:
+        self.node, self.outcome = node, outcome
         self.before = frozenset(node.child) if outcome is OTHER else frozenset()
+        self._nodes = nodes
+        self._prefix: Key | None = None
 
     @property
     def ref(self) -> GoalRef:
-        return self.prefix, self.outcome
+        return self.node, self.outcome
+
+    @property
+    def nodes(self) -> list[Node]:
+        """The nodes of the prefix, from the root to the goal's (``depth + 1``)."""
+        if self._nodes is None:
+            self._nodes = self.node.chain()
+        return self._nodes
+
+    @property
+    def prefix(self) -> Key:
+        if self._prefix is None:
+            self._prefix = tuple(n.outcome for n in self.nodes[1:])
+        return self._prefix
+
+    @property
+    def depth(self) -> int:
+        return self.node.depth
+
+    def literal_at(self, i: int) -> T.Term:
+        """The literal of the prefix's ``i``-th decision."""
+        nodes = self.nodes
+        return outcome_literal(nodes[i].term, nodes[i + 1].outcome)
+
+    def prefix_literals(self, upto: int | None = None) -> list[T.Term]:
+        """The path condition of the prefix (of its first ``upto`` decisions)."""
+        n = self.depth if upto is None else upto
+        return list(distinct(self.literal_at(i) for i in range(n)))
 
     def literals(self) -> list[T.Term]:
         if self.outcome is OTHER:
@@ -70,8 +120,9 @@ class Goal:
         return [T.literal(self.node.term, bool(self.outcome))]
 
     def hit(self, key: Key) -> bool:
-        n = len(self.prefix)
-        if len(key) <= n or key[:n] != self.prefix:
+        prefix = self.prefix
+        n = len(prefix)
+        if len(key) <= n or key[:n] != prefix:
             return False
         return key[n] not in self.before if self.outcome is OTHER else key[n] == self.outcome
 
@@ -97,6 +148,10 @@ class LeafRecord:
     checked: tuple[str, float, Any] | None = None
     #: what the step raised at the end of this path (None: it returned)
     raised: Raised | None = None
+
+
+def _first(item: tuple[Outcome, Node]) -> Outcome:
+    return item[0]
 
 
 def _ending(raised: Raised | None) -> str:
@@ -127,11 +182,8 @@ class DecisionTree:
     def __init__(self, fixed_action: dict[str, Any], counters: Counters) -> None:
         self.fixed_action = fixed_action
         self.counters = counters
-        self.nodes: dict[Key, Node] = {}
-        #: id of a key of ``nodes`` -> its node: a goal's prefix is that very tuple, so finding
-        #: its node needs no hash of a long prefix (a key lives as long as the tree, so an id
-        #: found here is that key's)
-        self._by_id: dict[int, Node] = {}
+        #: the node of the empty prefix (None: no run yet); the others hang below it
+        self.root: Node | None = None
         self.leaves: dict[Key, LeafRecord] = {}
         self.unknown: list[UnknownRecord] = []
         #: goals the latest runs opened, not yet on the stack
@@ -148,12 +200,12 @@ class DecisionTree:
 
     def follow(self, run: tracer.Run, point: Point) -> Key:
         """Add the run's decisions (new nodes open a goal each); returns the run's path. The
-        nodes on the way are reached through their parents' ``kids``; only a new node's prefix
-        is built and hashed (a run that ended there before, as a leaf, is looked for only where
-        the parent's outcome was taken before, by an earlier run: below a node this run made, no
+        nodes on the way are reached through their parents' ``kids``; no prefix is built (a
+        run that ended at a new node's place before, as a leaf, is looked for only where the
+        parent's outcome was taken before, by an earlier run: below a node this run made, no
         run went before). The new nodes share one copy of ``point`` (never changed)."""
         path: list[Outcome] = []
-        node = self.nodes.get(())
+        node = self.root
         parent: Node | None = None
         fresh: Node | None = None  # the parent, when this run made it
         at: Point | None = None
@@ -164,21 +216,21 @@ class DecisionTree:
                 break
             is_pin = isinstance(outcome, tuple)
             if node is None:
-                prefix = tuple(path)
                 taken = parent is None or (parent is not fresh and path[-1] in parent.child)
-                if taken and prefix in self.leaves:
+                if taken and tuple(path) in self.leaves:
                     raise NondeterminismError(
                         f"the step function is not deterministic: a run from {fmt_point(point)} "
                         f"took a decision ({T.to_infix(term)}) where an earlier run of the same "
                         "path had returned")
                 if at is None:
                     at = dict(point)
-                node = fresh = Node(term, is_pin, point=at, parent=parent)
-                self.nodes[prefix] = node
-                self._by_id[id(prefix)] = node
-                if parent is not None:
+                if parent is None:
+                    node = fresh = self.root = Node(term, is_pin, point=at)
+                else:
+                    node = fresh = Node(term, is_pin, point=at, parent=parent, outcome=path[-1],
+                                        depth=i)
                     parent.kids[path[-1]] = node
-                self.pending.append((prefix, OTHER if is_pin else not outcome))
+                self.pending.append((node, OTHER if is_pin else not outcome))
             elif node.term is not term or node.is_pin != is_pin:
                 raise NondeterminismError(
                     "the step function is not deterministic: at the same point of the same path "
@@ -194,19 +246,32 @@ class DecisionTree:
               parent: Node, at: Point) -> None:
         """:meth:`follow` below the first node the run made: from its ``start``-th decision on,
         a new node for each (each opens a goal), ``path`` extended."""
-        nodes, by_id, pending = self.nodes, self._by_id, self.pending
+        pending = self.pending
         last = path[-1]
         for j in range(start, len(decisions)):
             term, outcome = decisions[j]
             is_pin = isinstance(outcome, tuple)
-            prefix = tuple(path)
-            node = Node(term, is_pin, {outcome: EXPLORED}, None, at, {}, parent)
-            nodes[prefix] = node
-            by_id[id(prefix)] = node
+            node = Node(term, is_pin, {outcome: EXPLORED}, None, at, {}, parent, last, j)
             parent.kids[last] = node
-            pending.append((prefix, OTHER if is_pin else not outcome))
+            pending.append((node, OTHER if is_pin else not outcome))
             path.append(outcome)
             parent, last = node, outcome
+
+    def node_at(self, prefix: Key) -> Node | None:
+        """The node of ``prefix`` (None: no run decided anything there), down the links."""
+        node = self.root
+        for o in prefix:
+            if node is None:
+                return None
+            node = node.kids.get(cast(Outcome, o))
+        return node
+
+    def nodes(self) -> list[Node]:
+        """Every node, parents before their children."""
+        out = [] if self.root is None else [self.root]
+        for n in out:
+            out.extend(n.kids.values())
+        return out
 
     def cut(self, key: Key, run: tracer.Run, cut: BaseException) -> bool:
         """A run cut short (``cut``: the signal) on the path ``key``: listed as unknown, once.
@@ -223,11 +288,11 @@ class DecisionTree:
         """A run from ``point`` ended on the path ``key``, returning or raising ``raised``:
         whether the path is new."""
         ended = _ending(raised)
-        if key in self.nodes:
+        if (went_on := self.node_at(key)) is not None:
             raise NondeterminismError(
                 f"the step function is not deterministic: a run from {fmt_point(point)} {ended} "
                 "where an earlier run of the same path went on to decide "
-                f"{T.to_infix(self.nodes[key].term)}")
+                f"{T.to_infix(went_on.term)}")
         leaf = self.leaves.get(key)
         if leaf is None:
             return True
@@ -236,14 +301,6 @@ class DecisionTree:
                 f"the step function is not deterministic: a run from {fmt_point(point)} {ended} "
                 f"where an earlier run of the same path {_ending(leaf.raised)}")
         return False
-
-    def literals_of(self, key: Key) -> list[T.Term]:
-        """The path condition of the prefix ``key``."""
-        return list(distinct(outcome_literal(self.nodes[key[:i]].term, o) for i, o in enumerate(key)))
-
-    def literal_at(self, key: Key, i: int) -> T.Term:
-        """The literal of the ``i``-th decision of ``key``."""
-        return outcome_literal(self.nodes[key[:i]].term, key[i])
 
     def witnesses_below(self, prefix: Key, limit: int) -> list[Point]:
         """Witnesses of up to ``limit`` known paths through ``prefix`` (they satisfy its
@@ -257,19 +314,31 @@ class DecisionTree:
 
     # ------------------------------------------------------------------ goals
 
-    def node_at(self, prefix: Key) -> Node:
-        """The node of ``prefix`` (a goal's: found by its identity first)."""
-        node = self._by_id.get(id(prefix))
-        return self.nodes[prefix] if node is None else node
-
     def goal(self, ref: GoalRef) -> Goal:
-        return Goal(self.node_at(ref[0]), ref[0], ref[1])
+        return Goal(ref[0], ref[1])
 
     def order_pending(self) -> None:
-        """The goals opened so far, in the order of the tree (a path's prefixes before it):
-        popped from the end, consecutive queries then share long prefixes, as in plain DFS,
-        and the solver's assertion stack moves little between them."""
-        self.pending.sort(key=lambda item: item[0])
+        """The goals opened so far, in the order of the tree (a path's prefixes before it, the
+        outcomes of a node in order: their prefixes sorted): popped from the end, consecutive
+        queries then share long prefixes, as in plain DFS, and the solver's assertion stack
+        moves little between them. Walks the part of the tree above the pending goals."""
+        at: dict[int, list[GoalRef]] = {}
+        for ref in self.pending:
+            at.setdefault(id(ref[0]), []).append(ref)
+        wanted: set[int] = set()
+        for ref in self.pending:  # the nodes with a pending goal below them
+            n: Node | None = ref[0]
+            while n is not None and id(n) not in wanted:
+                wanted.add(id(n))
+                n = n.parent
+        out: list[GoalRef] = []
+        todo = [] if self.root is None else [self.root]
+        while todo:
+            n = todo.pop()
+            out.extend(at.get(id(n), ()))
+            todo.extend(k for _, k in sorted(n.kids.items(), key=_first, reverse=True)
+                        if id(k) in wanted)
+        self.pending[:] = out
 
     def goals_left(self) -> bool:
         """Move the pending goals onto the stack (shallow first, so that the deepest is popped
