@@ -9,8 +9,9 @@ Each round analyses every case once per tree, each in a fresh process with that 
 first on the path, the two in alternating order (a load that drifts weighs on both alike): a
 warm-up, then the fastest of ``-n`` runs, in wall-clock time and in the process's CPU time (the
 steadier of the two when other processes share the cores). Prints and writes the medians over
-the rounds and the ratios new / base; the partition counts (and completeness) of both trees
-must be the same (exit 1 otherwise); their concolic runs are listed side by side (a change may
+the rounds and the ratios new / base; the partitions of both trees (a digest of each one's
+action, condition, SMT-LIB, status, delta, witness, returns, raises and path) and their
+completeness must be the same (exit 1 otherwise); their concolic runs are listed side by side (a change may
 make fewer). The JSON keeps how many cores other processes kept busy during each
 measurement (``benchlib.py``'s ``Contention``), and the Markdown flags a perturbed run.
 """
@@ -39,7 +40,7 @@ def _benchlib() -> Any:
     return mod
 
 CHILD = """
-import importlib.util, json, sys, time
+import hashlib, importlib.util, json, sys, time
 spec = importlib.util.spec_from_file_location("finite_domains", {script!r})
 fd = importlib.util.module_from_spec(spec)
 sys.modules["finite_domains"] = fd
@@ -54,8 +55,11 @@ for mode in {modes!r}:
         r = case.analyse(mode=mode)
         wall.append(time.perf_counter() - w)
         cpu.append(time.process_time() - c)
+    rows = sorted(json.dumps([p.to_json(), repr(p.path)], sort_keys=True, default=repr)
+                  for p in r.partitions)
     out[mode] = {{"wall": min(wall), "cpu": min(cpu), "paths": len(r.partitions),
-                 "runs": r.stats.runs, "complete": r.complete}}
+                 "runs": r.stats.runs, "complete": r.complete,
+                 "digest": hashlib.sha256("\\n".join(rows).encode()).hexdigest()[:16]}}
 print(json.dumps(out))
 """
 
@@ -74,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("base")
     ap.add_argument("new")
-    ap.add_argument("--cases", default="frozenlake4,frozenlake8,cliffwalking,taxi,minigrid5,grid8")
+    ap.add_argument("--cases", default="frozenlake4,frozenlake8,cliffwalking,taxi,minigrid5,minigrid8,grid8")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("-n", type=int, default=2)
     ap.add_argument("--modes", default="enumerate,symbolic")
@@ -97,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
         for mode in modes:
             b = [r[mode] for r in got[case]["base"]]
             a = [r[mode] for r in got[case]["new"]]
-            counts = {(x["paths"], x["complete"]) for x in a + b}
+            counts = {(x["paths"], x["complete"], x["digest"]) for x in a + b}
             same &= len(counts) == 1
             med = {f"{t}_{k}": statistics.median(x[k] for x in xs)
                    for t, xs in (("base", b), ("new", a)) for k in ("wall", "cpu")}
@@ -105,12 +109,13 @@ def main(argv: list[str] | None = None) -> int:
             rows.append({"case": case, "mode": mode, **med, "counts": sorted(counts), "runs": runs})
     lines = [f"## Finite domains, base vs new, same run ({args.label or args.new})", "",
              f"{args.rounds} rounds, alternating; per process the fastest of {args.n} runs after a "
-             "warm-up; medians over the rounds; new / base", "",
+             "warm-up; medians over the rounds; new / base; paths: the partitions, identical in "
+             "both trees (a digest of every field of each and its path)", "",
              "| case | mode | paths | runs base | runs new | wall base | wall new | new / base | CPU base | CPU new | new / base |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
-        (paths, _complete), *rest = r["counts"]
-        flag = "" if not rest else " (counts differ!)"
+        (paths, _complete, _digest), *rest = r["counts"]
+        flag = "" if not rest else " (partitions differ!)"
         runs = " | ".join("/".join(f"{n:,}" for n in r["runs"][t]) for t in ("base", "new"))
         lines.append(f"| {r['case']} | {r['mode']} | {paths:,}{flag} | {runs} | {r['base_wall']:.3f} s | "
                      f"{r['new_wall']:.3f} s | {r['new_wall'] / r['base_wall']:.2f} | "
