@@ -154,47 +154,46 @@ class BoxPass:
 def settled(tree: DecisionTree, goal: Goal, grid_names: frozenset[str],
             memo: dict[int, bool]) -> bool:
     """Whether the goal's condition (its prefix and its node's term) names the grid's inputs
-    alone; ``memo``: the id of a node of ``tree`` -> the answer for its prefix's literals."""
-    if not _on_grid(goal.node, grid_names, memo):
-        return False
-    return goal.node.term.variables() <= grid_names
+    alone; ``memo``: the id of a node of ``tree`` -> that answer for its goals."""
+    ok = memo.get(id(goal.node))
+    return _on_grid(goal.node, grid_names, memo) if ok is None else ok
 
 
 def settle_top(tree: DecisionTree, grid_names: frozenset[str], memo: dict[int, bool]) -> bool:
     """The goals on top of the tree's stack that are resolved or :func:`settled`, popped, the
     settled marked infeasible (as :meth:`Goal.resolved`, :func:`settled` and
     :meth:`DecisionTree.infeasible` would, in one loop: after the box pass of a deep program
-    there are tens of thousands); whether it took any."""
-    stack = tree.stack
-    took = False
+    there are hundreds of thousands); whether it took any."""
+    stack, known, ident = tree.stack, memo.get, id
+    before, settled_now = len(stack), 0
     while stack:
         node, outcome = stack[-1]
         # (a goal made now: for OTHER, no value is new since, so it is resolved once marked)
         if node.other is None if outcome is OTHER else outcome not in node.child:
-            if not (node.term.variables() <= grid_names and _on_grid(node, grid_names, memo)):
+            ok = known(ident(node))
+            if not (_on_grid(node, grid_names, memo) if ok is None else ok):
                 break
             if outcome is OTHER:
                 node.other = INFEASIBLE
             else:
                 node.child[outcome] = INFEASIBLE
-            tree.counters.infeasible += 1
+            settled_now += 1
         stack.pop()
-        took = True
-    return took
+    tree.counters.infeasible += settled_now
+    return len(stack) < before
 
 
 def _on_grid(node: Node, names: frozenset[str], memo: dict[int, bool]) -> bool:
-    """Whether the terms of the node's ancestors (the decisions of its prefix) name ``names``
-    alone: up the parents to the first known answer, then down again."""
+    """Whether the terms of the node and of its ancestors (the decisions of its prefix) name
+    ``names`` alone: up the parents to the first known answer, then down again."""
     chain = []
-    n = node
-    while n.parent is not None and id(n) not in memo:
+    n: Node | None = node
+    while n is not None and id(n) not in memo:
         chain.append(n)
         n = n.parent
-    ok = memo.get(id(n), True)  # (the root: no decision before it)
+    ok = True if n is None else memo[id(n)]  # (above the root: no decision)
     for c in reversed(chain):
-        assert c.parent is not None
-        ok = ok and c.parent.term.variables() <= names
+        ok = ok and c.term.variables() <= names
         memo[id(c)] = ok
     return ok
 

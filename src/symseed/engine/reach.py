@@ -90,7 +90,8 @@ class Search:
         self.grids: dict[tuple[str, ...], IntegerGrid] = {}
         #: the inputs whose every point has run or been placed on its path
         #: (:mod:`.enumeration`), once the explorer's pass is over; and, by the id of a node
-        #: of the tree, whether its prefix's condition names those inputs alone
+        #: of the tree, whether its goals' conditions (its prefix's and its own term) name
+        #: those inputs alone
         self.enumerated: frozenset[str] | None = None
         self.on_grid: dict[int, bool] = {}
         #: draws the points of ``try_contracted`` (the numeric search keeps ``rng`` to itself)
