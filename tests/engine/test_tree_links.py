@@ -90,7 +90,8 @@ def test_a_goal_s_prefix_and_literals_are_its_node_s_by_prefix(paths):
     for node in tree.nodes():
         prefix = node.prefix()
         goal = Goal(node, OTHER if node.is_pin else True)
-        assert goal.prefix == prefix and [n.prefix() for n in goal.nodes] == [prefix[:i] for i in range(len(prefix) + 1)]
+        assert goal.prefix == prefix
+        assert [n.prefix() for n in goal.nodes] == [prefix[:i] for i in range(len(prefix) + 1)]
         want = [tracer.outcome_literal(tree.node_at(prefix[:i]).term, prefix[i]) for i in range(len(prefix))]
         assert [goal.literal_at(i) for i in range(len(prefix))] == want
         assert goal.prefix_literals() == list(dict.fromkeys(want))
@@ -103,8 +104,8 @@ def test_pending_goals_are_ordered_as_their_prefixes(paths):
     tree, _keys = grow(paths)
     refs = list(tree.pending)
     tree.order_pending()
-    assert [(n.prefix(), o) for n, o in tree.pending] == sorted(
-        ((n.prefix(), o) for n, o in refs), key=lambda g: g[0])  # (a stable sort by prefix)
+    assert [n.prefix() for n in tree.pending] == sorted(n.prefix() for n in refs)
+    assert sorted(map(id, tree.pending)) == sorted(map(id, refs))
 
 
 def _on_grid_by_prefix(tree: DecisionTree, prefix: tuple, names: frozenset[str]) -> bool:

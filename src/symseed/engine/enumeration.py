@@ -167,7 +167,8 @@ def settle_top(tree: DecisionTree, grid_names: frozenset[str], memo: dict[int, b
     stack, known, ident = tree.stack, memo.get, id
     before, settled_now = len(stack), 0
     while stack:
-        node, outcome = stack[-1]
+        node = stack[-1]
+        outcome = node.wanted
         # (a goal made now: for OTHER, no value is new since, so it is resolved once marked)
         if node.other is None if outcome is OTHER else outcome not in node.child:
             ok = known(ident(node))

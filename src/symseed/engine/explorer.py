@@ -271,7 +271,7 @@ class Explorer(ConcolicRunner):
                 self.tree.stack.append(ref)
             return False
         if got is not None and goal.outcome is OTHER:
-            self.tree.pending.append((goal.node, OTHER))  # the integer may take still other values
+            self.tree.pending.append(goal.node)  # the integer may take still other values
         if (goal.node.child.get(goal.outcome) == INFEASIBLE and self.counters.solver_calls > calls
                 and not self.search.struggling):
             close_block(self.search, goal)

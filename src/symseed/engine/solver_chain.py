@@ -184,8 +184,8 @@ def close_block(search: Search, goal: Goal) -> None:
     they are asked one by one as before."""
     tree, nodes = search.tree, goal.nodes
     block: list[Goal] = []
-    for node, outcome in reversed(tree.stack):  # (those on the goal's prefix, shallower and shallower)
-        d = node.depth
+    for node in reversed(tree.stack):  # (those on the goal's prefix, shallower and shallower)
+        d, outcome = node.depth, node.wanted
         if (outcome is OTHER or d >= goal.depth or nodes[d] is not node
                 or (block and d >= block[-1].depth)):
             break

@@ -30,8 +30,6 @@ EXPLORED, INFEASIBLE, UNKNOWN = "explored", "infeasible", "unknown"
 #: a decision's outcome: True/False, a Pin (the value an integer took) or OTHER (a value not
 #: seen yet, as a goal)
 Outcome = bool | tuple[object, ...]
-#: a goal as the stack keeps it: (its node, the outcome to reach)
-GoalRef = tuple["Node", Outcome]
 
 
 @dataclass(slots=True, eq=False)
@@ -56,6 +54,9 @@ class Node:
     outcome: Outcome | None = None
     #: the length of the prefix
     depth: int = 0
+    #: the outcome of the node's goal: the other of the first run's (binary), OTHER (a pin:
+    #: a value not seen yet)
+    wanted: Outcome = OTHER
 
     def chain(self) -> list[Node]:
         """The nodes of the prefix, from the root to this one (``depth + 1`` of them)."""
@@ -72,6 +73,10 @@ class Node:
         return tuple(n.outcome for n in self.chain()[1:])
 
 
+#: a goal as the stack keeps it: its node (the outcome to reach: the node's ``wanted``)
+GoalRef = Node
+
+
 class Goal:
     """An outcome to reach at a node: True/False, or OTHER (a value of a pin not yet seen).
     Its prefix and the nodes on it are built when first asked (``prefix``, ``nodes``)."""
@@ -84,7 +89,9 @@ class Goal:
 
     @property
     def ref(self) -> GoalRef:
-        return self.node, self.outcome
+        """The goal as the stack keeps it (its node: the goals of the tree are the nodes'
+        ``wanted`` outcomes)."""
+        return self.node
 
     @property
     def nodes(self) -> list[Node]:
@@ -224,13 +231,14 @@ class DecisionTree:
                         "path had returned")
                 if at is None:
                     at = dict(point)
+                wanted = OTHER if is_pin else not outcome
                 if parent is None:
-                    node = fresh = self.root = Node(term, is_pin, point=at)
+                    node = fresh = self.root = Node(term, is_pin, point=at, wanted=wanted)
                 else:
                     node = fresh = Node(term, is_pin, point=at, parent=parent, outcome=path[-1],
-                                        depth=i)
+                                        depth=i, wanted=wanted)
                     parent.kids[path[-1]] = node
-                self.pending.append((node, OTHER if is_pin else not outcome))
+                self.pending.append(node)
             elif node.term is not term or node.is_pin != is_pin:
                 raise NondeterminismError(
                     "the step function is not deterministic: at the same point of the same path "
@@ -251,9 +259,10 @@ class DecisionTree:
         for j in range(start, len(decisions)):
             term, outcome = decisions[j]
             is_pin = isinstance(outcome, tuple)
-            node = Node(term, is_pin, {outcome: EXPLORED}, None, at, {}, parent, last, j)
+            node = Node(term, is_pin, {outcome: EXPLORED}, None, at, {}, parent, last, j,
+                        OTHER if is_pin else not outcome)
             parent.kids[last] = node
-            pending.append((node, OTHER if is_pin else not outcome))
+            pending.append(node)
             path.append(outcome)
             parent, last = node, outcome
 
@@ -315,7 +324,7 @@ class DecisionTree:
     # ------------------------------------------------------------------ goals
 
     def goal(self, ref: GoalRef) -> Goal:
-        return Goal(ref[0], ref[1])
+        return Goal(ref, ref.wanted)
 
     def order_pending(self) -> None:
         """The goals opened so far, in the order of the tree (a path's prefixes before it, the
@@ -324,10 +333,10 @@ class DecisionTree:
         moves little between them. Walks the part of the tree above the pending goals."""
         at: dict[int, list[GoalRef]] = {}
         for ref in self.pending:
-            at.setdefault(id(ref[0]), []).append(ref)
+            at.setdefault(id(ref), []).append(ref)
         wanted: set[int] = set()
         for ref in self.pending:  # the nodes with a pending goal below them
-            n: Node | None = ref[0]
+            n: Node | None = ref
             while n is not None and id(n) not in wanted:
                 wanted.add(id(n))
                 n = n.parent
