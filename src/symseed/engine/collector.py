@@ -1,7 +1,7 @@
 """Python's garbage collector while an analysis runs.
 
 An analysis allocates much that lives as long as it does (a deep program's decision tree has a
-node, a prefix and two dicts per decision), and every collection walks what is still alive
+node and a dict or two per decision), and every collection walks what is still alive
 again. So the objects older than the analysis are frozen for it (``gc.freeze``, undone after:
 :func:`older_objects_frozen`); the youngest generation is collected every
 :data:`YOUNG_THRESHOLD` allocations, not 700; and during the box pass of the enumeration mode

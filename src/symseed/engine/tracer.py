@@ -76,9 +76,9 @@ class Run:
 #: the outcome of a multi-way decision: ``("=", value)``, the value an integer term took (a
 #: tuple, so that it never equals a boolean outcome in a path key). A plain tuple of a string
 #: and an int, not an object of a class of its own: a path key of booleans and pins then holds
-#: nothing the garbage collector tracks, and Python stops tracking the key itself (a deep
-#: program's tree keeps a prefix per node: MiniGrid's, millions of outcomes in all, which every
-#: full collection would walk otherwise)
+#: nothing the garbage collector tracks, and Python stops tracking the key itself (a tree keeps
+#: a path key per leaf, and the strategies' goals build their prefixes, which every full
+#: collection would walk otherwise)
 Pin = tuple[str, int]
 
 

@@ -3,10 +3,13 @@ left.
 
 For every prefix that a run reached, a :class:`Node` keeps the condition decided there and the
 status of each outcome: explored (a run took it), infeasible (no input takes it) or unknown (not
-decided, with a reason in :attr:`DecisionTree.unknown`). A :class:`Goal` is an outcome not taken
-yet; the goals a run opens wait in ``pending``, then on the ``stack`` (DFS: the deepest first),
-and those that a strategy asks to see again with a larger budget in ``deferred``. The paths that
-returned are the ``leaves``, each with the inputs of the run that reached it (its witness).
+decided, with a reason in :attr:`DecisionTree.unknown`). The nodes are linked (a parent, the
+outcome taken there, the kids by outcome); none keeps its prefix, which is built up the parents
+when asked, so a path of L decisions costs O(L) in time and memory, not O(L^2). A
+:class:`Goal` is an outcome not taken yet (a node's ``wanted``); the goals a run opens wait in
+``pending``, then on the ``stack`` (DFS: the deepest first), and those that a strategy asks to
+see again with a larger budget in ``deferred``. The paths that returned are the ``leaves``, each
+with the inputs of the run that reached it (its witness).
 """
 
 from __future__ import annotations
