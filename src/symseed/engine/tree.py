@@ -337,11 +337,11 @@ class DecisionTree:
         at: dict[int, list[GoalRef]] = {}
         for ref in self.pending:
             at.setdefault(id(ref), []).append(ref)
-        wanted: set[int] = set()
-        for ref in self.pending:  # the nodes with a pending goal below them
+        above: set[int] = set()  # the nodes with a pending goal at or below them
+        for ref in self.pending:
             n: Node | None = ref
-            while n is not None and id(n) not in wanted:
-                wanted.add(id(n))
+            while n is not None and id(n) not in above:
+                above.add(id(n))
                 n = n.parent
         out: list[GoalRef] = []
         todo = [] if self.root is None else [self.root]
@@ -349,7 +349,7 @@ class DecisionTree:
             n = todo.pop()
             out.extend(at.get(id(n), ()))
             todo.extend(k for _, k in sorted(n.kids.items(), key=_first, reverse=True)
-                        if id(k) in wanted)
+                        if id(k) in above)
         self.pending[:] = out
 
     def goals_left(self) -> bool:
