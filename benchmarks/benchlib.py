@@ -203,6 +203,14 @@ def timed(fn: Callable[[], Any]) -> tuple[float, Any]:
     return time.perf_counter() - t0, out
 
 
+def timed_cpu(fn: Callable[[], Any]) -> tuple[float, float, Any]:
+    """(wall seconds, this process's CPU seconds, result) of ``fn()``: the CPU time is the
+    steadier of the two when other processes share the cores."""
+    t0, c0 = time.perf_counter(), time.process_time()
+    out = fn()
+    return time.perf_counter() - t0, time.process_time() - c0, out
+
+
 def warm_then_timed(fn: Callable[[], Any], n: int,
                     on_run: Callable[[int, float, Any], None] | None = None
                     ) -> tuple[list[float], list[Any]]:

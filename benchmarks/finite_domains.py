@@ -204,22 +204,28 @@ def bench_case(key: str, runs: int, cont: Any, start_s: float) -> dict[str, Any]
     case = CASES[key]()
     with cont.section(f"plain {key}"):
         case.plain()
-        plain = [benchlib.timed(case.plain)[0] for _ in range(5)]
+        plain, plain_cpu = [], []
+        for _ in range(5):
+            wall, cpu, _out = benchlib.timed_cpu(case.plain)
+            plain.append(wall)
+            plain_cpu.append(cpu)
     with cont.section(f"concolic pass {key}"):
         concolic_pass(case)
         conc = [benchlib.timed(lambda: concolic_pass(case))[0] for _ in range(3)]
-    plain_s = statistics.median(plain)
+    plain_s, plain_cpu_s = statistics.median(plain), statistics.median(plain_cpu)
     row: dict[str, Any] = {"case": case.name, "key": key, "inputs": len(case.inputs), "start_s": start_s,
-                           "plain": benchlib.summary(plain), "concolic_pass": benchlib.summary(conc),
+                           "plain": benchlib.summary(plain), "plain_cpu": benchlib.summary(plain_cpu),
+                           "concolic_pass": benchlib.summary(conc),
                            "concolic_ratio": statistics.median(conc) / plain_s, "modes": {}}
     conditions = {}
     for label, options in MODES:
         with cont.section(f"{label} {key}"):
             case.analyse(**options)  # warm-up
-            times, results = [], []
+            times, cpus, results = [], [], []
             for _ in range(runs):
-                dt, r = benchlib.timed(lambda o=options: case.analyse(**o))
+                dt, cpu, r = benchlib.timed_cpu(lambda o=options: case.analyse(**o))
                 times.append(dt)
+                cpus.append(cpu)
                 results.append(r)
         r = results[-1]
         sym_s = statistics.median(times)
@@ -227,6 +233,8 @@ def bench_case(key: str, runs: int, cont: Any, start_s: float) -> dict[str, Any]
         conditions[label] = {(tuple(sorted(p.action.items())), p.condition) for p in r.partitions}
         row["modes"][label] = {
             "seconds": benchlib.summary(times), "ratio": sym_s / plain_s,
+            "cpu_seconds": benchlib.summary(cpus),
+            "cpu_ratio": statistics.median(cpus) / plain_cpu_s,
             "net_ratio": max(sym_s - start_s, 0.0) / plain_s,
             "counts": benchlib.result_counts(r), "ms_per_path": 1000 * sym_s / paths,
             "runs_per_path": r.stats.runs / paths, "solver_calls": r.stats.solver_calls,
@@ -277,9 +285,9 @@ def markdown(res: dict[str, Any]) -> str:
     out = [f"## Finite domains vs plain enumeration, both modes ({res['label']})", "",
            f"{res['git'].get('describe') or 'symseed from ' + res['git']['symseed_imported_from']}; "
            f"{res['machine']['cpu']}, {res['machine']['cores']} cores; {res['date']}", "",
-           "| case | inputs | plain | concolic pass | mode | symseed | ratio | net ratio | paths | "
-           "ms / path | runs / path | solver calls | complete |",
-           "|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---|"]
+           "| case | inputs | plain | concolic pass | mode | symseed | ratio | net ratio | CPU ratio | "
+           "paths | ms / path | runs / path | solver calls | complete |",
+           "|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     for row in res["rows"]:
         first = True
         for label, m in row["modes"].items():
@@ -290,6 +298,7 @@ def markdown(res: dict[str, Any]) -> str:
             ok = "yes" if _ok(row, m) else "NO"
             out.append(f"{head} {label} | {benchlib.fmt_range(m['seconds'])} | "
                        f"{benchlib.fmt_ratio(m['ratio'])} | {benchlib.fmt_ratio(m['net_ratio'])} | "
+                       f"{benchlib.fmt_ratio(m['cpu_ratio']) if 'cpu_ratio' in m else '—'} | "
                        f"{m['counts']['partitions']:,} | "
                        f"{m['ms_per_path']:.2f} | {m['runs_per_path']:.2f} | {m['solver_calls']} | {ok} |")
     out += ["", "plain: the step on every (state, action) input, the cheapest way (toy text: one "
@@ -299,7 +308,8 @@ def markdown(res: dict[str, Any]) -> str:
             "plain in brackets: the floor of a mode that runs every input concolically); ratio: "
             "symseed / plain; net ratio: the same less what an analysis of a one-branch function "
             f"over three integers takes ({start}: the start of an analysis, which the issue's "
-            "target does not count); runs: concolic runs (replays included; plain replays are not "
+            "target does not count); CPU ratio: the same in this process's CPU time (medians of "
+            "the same runs), the steadier of the two when other processes share the cores; runs: concolic runs (replays included; plain replays are not "
             "counted); complete: no truncation, nothing unknown, the symbolic and enumerate modes "
             "give the same partitions (action and condition), and on the grid every input is "
             "classified into a partition with the step's own returns."]

@@ -128,22 +128,27 @@ def bench_size(n: int, runs: int, cont: Any) -> dict[str, Any]:
     state, action = env.bounds()
     with cont.section(f"enumerate {n}x{n}"):
         enumerate_all(env, inputs)  # warm-up
-        enum_times = [benchlib.timed(lambda: enumerate_all(env, inputs))[0] for _ in range(5)]
+        enum = [benchlib.timed_cpu(lambda: enumerate_all(env, inputs))[:2] for _ in range(5)]
+        enum_times, enum_cpu = [w for w, _ in enum], [c for _, c in enum]
     with cont.section(f"symseed {n}x{n}"):
         symseed.partition(env.step, state=state, action=action)  # warm-up
-        times, results = [], []
+        times, cpus, results = [], [], []
         for _ in range(runs):
-            dt, r = benchlib.timed(lambda: symseed.partition(env.step, state=state, action=action))
+            dt, cpu, r = benchlib.timed_cpu(lambda: symseed.partition(env.step, state=state, action=action))
             times.append(dt)
+            cpus.append(cpu)
             results.append(r)
     r = results[-1]
     enum_s, sym_s = statistics.median(enum_times), statistics.median(times)
+    sym_cpu = statistics.median(cpus)
     paths = len(r.partitions)
     return {"size": n, "inputs": len(inputs), "enumerate": benchlib.summary(enum_times),
             "symseed": benchlib.summary(times), "counts": benchlib.result_counts(r),
             "solver_calls": [x.stats.solver_calls for x in results],
             "missed_inputs": check_complete(r, env, inputs),
             "ratio": sym_s / enum_s, "ms_per_path": 1000 * sym_s / paths,
+            "symseed_cpu": benchlib.summary(cpus), "cpu_ratio": sym_cpu / statistics.median(enum_cpu),
+            "cpu_ms_per_path": 1000 * sym_cpu / paths,
             "solver_calls_per_path": r.stats.solver_calls / paths}
 
 
@@ -152,11 +157,13 @@ def markdown(res: dict[str, Any]) -> str:
            f"{res['git'].get('describe') or 'symseed from ' + res['git']['symseed_imported_from']}; "
            f"{res['machine']['cpu']}, "
            f"{res['machine']['cores']} cores; {res['date']}", "",
-           "| grid | inputs | enumerate | symseed | ratio | paths | ms / path | solver calls | "
-           "calls / path | complete |",
-           "|---|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+           "| grid | inputs | enumerate | symseed | ratio | CPU ratio | paths | ms / path | "
+           "CPU ms / path | solver calls | calls / path | complete |",
+           "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     notes = ["", "enumerate: the plain step on every (state, action) input, in this process (no "
-             "environment wrapper); ratio: symseed / enumerate; complete: every input classified "
+             "environment wrapper); ratio: symseed / enumerate; CPU ratio, CPU ms / path: the same "
+             "in this process's CPU time (the steadier when other processes share the cores); "
+             "complete: every input classified "
              "into a partition with the step's own returns."]
     for row in res["rows"]:
         c = row["counts"]
@@ -164,7 +171,9 @@ def markdown(res: dict[str, Any]) -> str:
         out.append(f"| {row['size']}x{row['size']} | {row['inputs']:,} | "
                    f"{benchlib.fmt_s(row['enumerate']['median_s'])} | "
                    f"{benchlib.fmt_range(row['symseed'])} | {benchlib.fmt_ratio(row['ratio'])} | "
+                   f"{benchlib.fmt_ratio(row['cpu_ratio']) if 'cpu_ratio' in row else '—'} | "
                    f"{c['partitions']:,} | {row['ms_per_path']:.2f} | "
+                   f"{format(row['cpu_ms_per_path'], '.2f') if 'cpu_ms_per_path' in row else '—'} | "
                    f"{benchlib.spread(row['solver_calls'])} | {row['solver_calls_per_path']:.2f} | {ok} |")
     out += notes
     out += benchlib.perturbed_note(res["contention"], "solver calls and path counts are deterministic, timings are not")
