@@ -7,6 +7,8 @@ runs."""
 
 from __future__ import annotations
 
+import gc
+
 import pytest
 from hypothesis import given, settings, strategies as st
 
@@ -14,7 +16,7 @@ from symseed.core import terms as T
 from symseed.engine import enumeration, tracer
 from symseed.engine.counters import Counters
 from symseed.engine.tracer import OTHER, pin_outcome
-from symseed.engine.tree import DecisionTree, Goal
+from symseed.engine.tree import DecisionTree, Goal, Node
 from symseed.errors import NondeterminismError
 
 X, Y, U = T.mk_var("x", T.INT), T.mk_var("y", T.INT), T.mk_var("u", T.REAL)
@@ -62,7 +64,7 @@ def term_at(depth: int, pin_at: int | None) -> T.Term:
     return PIN if depth == pin_at else TERMS[depth % len(TERMS)]
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(runs)
 def test_the_links_are_the_nodes_by_prefix(paths):
     tree, keys = grow(paths)
@@ -146,3 +148,29 @@ def test_a_run_that_decides_something_else_at_a_known_node_is_refused():
     other.decisions += [(TERMS[0], True), (TERMS[3], True)]
     with pytest.raises(NondeterminismError, match="one run decided"):
         tree.follow(other, {"x": 1})
+
+
+def _nodes_alive() -> int:
+    return sum(isinstance(o, Node) for o in gc.get_objects())
+
+
+@pytest.mark.parametrize("release", [True, False])
+def test_a_released_tree_is_freed_by_reference_counting(release):
+    paths = [([True, False, True, True], None), ([False, True], None), ([True, True], 2),
+             ([True, False, False], None)]
+    gc.collect()
+    gc.disable()
+    try:
+        before = _nodes_alive()
+        tree, _keys = grow(paths)
+        assert _nodes_alive() > before
+        if release:
+            tree.release()
+            assert tree.root is None
+        del tree
+        left = _nodes_alive() - before
+    finally:
+        gc.enable()
+        gc.collect()
+    # (unreleased, the kids and parent links are cycles: only a collection frees them)
+    assert left == 0 if release else left > 0

@@ -278,6 +278,19 @@ class DecisionTree:
             node = node.kids.get(cast(Outcome, o))
         return node
 
+    def release(self) -> None:
+        """Drop the links down the tree, once its paths are read: a node is then referred to
+        only by its kids' ``parent``, no cycle is left, and reference counting frees the tree
+        as soon as its explorer goes (a tree of hundreds of thousands of nodes would otherwise
+        wait for a full collection of the oldest generation, the next analysis's memory on top
+        of it). The tree takes no more runs."""
+        todo = [] if self.root is None else [self.root]
+        while todo:
+            n = todo.pop()
+            todo.extend(n.kids.values())
+            n.kids.clear()
+        self.root = None
+
     def nodes(self) -> list[Node]:
         """Every node, parents before their children."""
         out = [] if self.root is None else [self.root]

@@ -44,6 +44,8 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
             assignments = [{v.name: val for v, val in zip(enumerated, combo)} for combo in combos]
             truncated = _explore(explorers, assignments, explorer, solver, deadline, count)
             partitions, unknown = _paths_of(explorers, svars, avars)
+            for ex in explorers:
+                ex.tree.release()
     except RecursionError as e:  # outside a run of the step: always the engine's own limit
         import traceback
 
