@@ -239,3 +239,26 @@ def test_a_configs_seed_file_is_checked_before_work_and_read_from_the_working_di
     assert not (root / "configs" / "again").exists()
     with pytest.raises(UsageError, match=r"defaults: seeds_file 'seeds.json': no such file"):
         SweepConfig.load(sweep_yaml)
+
+
+def test_the_commit_is_read_once_per_process(monkeypatch):
+    """A checkout that moves on while a sweep's worker lives does not rename the worker's
+    later runs: the commit is the one the process saw first."""
+    import subprocess
+
+    from symseed.agents import runinfo
+
+    heads = iter(["a" * 40, "b" * 40])
+
+    def fake_run(cmd, **kw):
+        out = next(heads) if "rev-parse" in cmd else ""
+        return subprocess.CompletedProcess(cmd, 0, stdout=out, stderr="")
+
+    runinfo.source_commit.cache_clear()
+    monkeypatch.setattr(subprocess, "run", fake_run)
+    try:
+        assert runinfo.source_commit() == "a" * 40
+        assert runinfo.source_commit() == "a" * 40  # HEAD moved to b...: still a
+        assert runinfo.versions()["commit"] == "a" * 40
+    finally:
+        runinfo.source_commit.cache_clear()

@@ -338,6 +338,7 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
         return jax_run(config, cache_dir=cache_dir, deadline=deadline)
     check_config(config)
     check_hyperparams_of(config)
+    vers = versions()  # before training: the code this run starts with
     hyperparams = hyperparams_for(config)
     full = config.replace(hyperparams=hyperparams)
     seeds = load_seeds(config, cache_dir, deadline)
@@ -361,7 +362,7 @@ def run(config: RunConfig, *, progress: bool = False, cache_dir: str | None = No
                         if isinstance(v, (int, float)) and not isinstance(v, bool)})
     return RunResult(
         config=full,
-        versions=versions(),
+        versions=vers,
         seeds=seeds_summary(seeds),
         train=session.log.to_json(),
         eval=session.evals,

@@ -4,6 +4,7 @@ it ran on. Shared by the learners' run (:mod:`symseed.agents.run`) and the batch
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import platform
@@ -65,10 +66,13 @@ def versions() -> dict[str, str | None]:
             "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
 
 
+@functools.cache
 def source_commit() -> str | None:
     """The commit of the symseed source tree running this, ``+dirty`` appended when the
     package's files have uncommitted changes (the dirty flag), or None outside a git
-    checkout (an installed package)."""
+    checkout (an installed package). Read once per process, at its first call (a run asks
+    before it trains): the code a process runs is the code it imported then, so a checkout
+    that moves on while a sweep's worker lives does not rename the worker's later runs."""
     import subprocess
     from pathlib import Path
 
