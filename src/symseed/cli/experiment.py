@@ -88,14 +88,14 @@ def _run(args: argparse.Namespace, sweep: SweepConfig, out: str, out_path: Path,
                          f"(run ids look like {specs[0].run_id})")
     todo = plan_runs(out_path, specs, chosen, records_dir(out_path, args.records))
     cost = estimate_cost(sweep, backend.workers, list(todo.train))
-    twins = (f", {todo.derived} to take the results of their other-base twin (base never acts "
-             "at p_seed 1)" if todo.derived else "")
+    twins = (f", {len(todo.derived_ids)} to take the results of their other-base twin (base never acts "
+             "at p_seed 1)" if todo.derived_ids else "")
     print(f"sweep {sweep.name}: {len(specs)} runs, {len(chosen)} selected, "
           f"{todo.skipped} of them already done in {out}{twins}; {cost.describe()}",
           file=sys.stderr, flush=True)
     if args.dry_run:
         train = {s.run_id for s in todo.train}
-        derived = {s.run_id for s, _ in todo.ready} | {s.run_id for s in todo.after.values()}
+        derived = todo.derived_ids
         for s in chosen:
             status = "todo" if s.run_id in train else "twin" if s.run_id in derived else "done"
             print(f"{s.run_id}\t{status}")

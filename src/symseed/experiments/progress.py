@@ -58,17 +58,15 @@ class RunProgress:
     def derive(self, run_id: str, twin: str) -> None:
         """Run ``run_id`` is done without training: its record was written from ``twin``'s."""
         self.derived += 1
-        msg = f"[{self.skipped + self.done + self.derived}/{self.total}] {run_id}: " \
-              f"results of {twin} (its base never acts at p_seed 1)"
-        if self._progress is not None and self._task is not None:
-            self._progress.advance(self._task)
-            self._progress.console.print(msg)
-        else:
-            print(msg, file=sys.stderr, flush=True)
+        self._say(f"[{self.skipped + self.done + self.derived}/{self.total}] {run_id}: "
+                  f"results of {twin} (its base never acts at p_seed 1)")
 
     def fail(self, run_id: str, error: BaseException) -> None:
         self.done += 1
-        msg = f"run {run_id} FAILED: {type(error).__name__}: {error}"
+        self._say(f"run {run_id} FAILED: {type(error).__name__}: {error}")
+
+    def _say(self, msg: str) -> None:
+        """One more run accounted for, with a line about it."""
         if self._progress is not None and self._task is not None:
             self._progress.advance(self._task)
             self._progress.console.print(msg)

@@ -296,9 +296,7 @@ def _run_sweep(sweep: SweepConfig, out: Path, *, backend: Backend | None, task: 
                         _save_run(out, by_id[rid], result)
                         write_record(rec, compact_record(rid, result, commit))
                     except OSError as e:
-                        raise UsageError(f"run {rid}: cannot write its result ({e}); the runs "
-                                         "finished before it are kept: free space and run the "
-                                         "same command again") from None
+                        raise _unwritable(rid, e) from None
                     done += 1
                     session["runs_done"] = done
                     bar.advance(rid, float(result.get("summary", {}).get("wall_seconds", 0.0)))
@@ -336,8 +334,9 @@ class RunPlan:
     skipped: int
 
     @property
-    def derived(self) -> int:
-        return len(self.ready) + len(self.after)
+    def derived_ids(self) -> set[str]:
+        """The runs that take their twin's results instead of training."""
+        return {s.run_id for s, _ in self.ready} | {s.run_id for s in self.after.values()}
 
 
 def plan_runs(out: Path, specs: Sequence[RunSpec], chosen: Sequence[RunSpec],
@@ -356,9 +355,8 @@ def plan_runs(out: Path, specs: Sequence[RunSpec], chosen: Sequence[RunSpec],
         if s.run_id in waiting and t is not None and t.run_id in waiting:
             after[t.run_id] = s  # t trains, s takes its results
             waiting -= {s.run_id, t.run_id}
-    later = {s.run_id for s in after.values()}
-    train = tuple(s for s in pending if s.run_id not in later and
-                  not (s.run_id in twins and is_done(out, twins[s.run_id], records)))
+    derived = {s.run_id for s, _ in ready} | {s.run_id for s in after.values()}
+    train = tuple(s for s in pending if s.run_id not in derived)
     return RunPlan(train, tuple(ready), after, len(chosen) - len(pending))
 
 
@@ -379,8 +377,12 @@ def _write_derived(rec: Path, spec: RunSpec, twin: RunSpec) -> None:
         write_record(rec, derived_record(read_record(record_path(rec, twin.run_id), twin.run_id),
                                          spec.run_id, dict(spec.config)))
     except OSError as e:
-        raise UsageError(f"run {spec.run_id}: cannot write its record ({e}); the runs finished "
-                         "before it are kept: free space and run the same command again") from None
+        raise _unwritable(spec.run_id, e) from None
+
+
+def _unwritable(run_id: str, e: OSError) -> UsageError:
+    return UsageError(f"run {run_id}: cannot write its result ({e}); the runs finished before "
+                      "it are kept: free space and run the same command again")
 
 
 def _save_run(out: Path, spec: RunSpec, result: dict[str, Any]) -> None:

@@ -202,6 +202,13 @@ class _Records:
     steps: int = 0
 
 
+def _host_leaves(ts: RejaxState) -> list[np.ndarray]:
+    """The leaves of a training state as host arrays (a checkpoint's; its template)."""
+    import jax
+
+    return [np.asarray(x) for x in jax.device_get(jax.tree.leaves(ts))]
+
+
 def _records_json(rec: _Records) -> dict[str, Any]:
     """A run's records so far as plain data (a checkpoint's; :func:`_records_from`)."""
     counts = rec.visits.dense()
@@ -403,7 +410,7 @@ class _Program:
         recs = [_Records(TrainLog(), VisitCounter(grid)) for _ in members]
         start, earlier = 0, 0.0
         resumed = None if ckpt is None else checkpoint.load(
-            ckpt[0], ckpt[1], [np.asarray(x) for x in jax.device_get(jax.tree.leaves(ts))],
+            ckpt[0], ckpt[1], _host_leaves(ts),
             len(members), functools.partial(_records_from, grid=grid))
         if resumed is not None:
             ts = jax.tree.unflatten(jax.tree.structure(ts),
@@ -437,7 +444,7 @@ class _Program:
             if ckpt is not None and ci + 1 < len(self.chunks) and (
                     late or now - t_saved >= checkpoint.EVERY_SECONDS):
                 checkpoint.save(ckpt[0], ckpt[1],
-                                [np.asarray(x) for x in jax.device_get(jax.tree.leaves(ts))],
+                                _host_leaves(ts),
                                 ci + 1, earlier + now - t_start, [_records_json(r) for r in recs])
                 t_saved = time.perf_counter()
             if late:
