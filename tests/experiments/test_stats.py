@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -47,6 +49,18 @@ def test_difference_of_separated_groups_excludes_zero() -> None:
     assert verdict_greater(diff_ci([0.0, 2.0, 1.0, 3.0], [1.0, 2.0, 0.0, 3.0])) == INCONCLUSIVE
 
 
+def test_two_runs_a_group_give_no_interval_and_no_verdict() -> None:
+    """Two runs far apart: a percentile bootstrap would exclude 0, but 2 runs decide nothing."""
+    d = diff_ci([10.0, 11.0], [0.0, 1.0, 0.5])
+    assert d.value == pytest.approx(10.5 - 0.5) and d.n == 2
+    assert math.isnan(d.low) and math.isnan(d.high)
+    assert verdict_greater(d) == INCONCLUSIVE
+    assert d.fmt() == "10.00 [n=2: no interval]"
+    for e in (mean_ci([3.0, 3.0]), prob_improvement([2.0, 3.0], [0.0, 0.0, 0.0])):
+        assert e.n == 2 and math.isnan(e.low) and math.isnan(e.high)
+    assert verdict_greater(diff_ci([10.0, 11.0, 12.0], [0.0, 1.0, 0.5])) == SUPPORTED
+
+
 def test_verdict_thresholds() -> None:
     assert verdict_greater(Estimate(1.0, 0.1, 2.0)) == SUPPORTED
     assert verdict_greater(Estimate(0.0, 0.0, 0.0)) == NOT_SUPPORTED  # equal: no improvement
@@ -62,8 +76,8 @@ def test_wider_level_gives_a_wider_interval() -> None:
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.lists(st.floats(-1e3, 1e3), min_size=2, max_size=8),
-       st.lists(st.floats(-1e3, 1e3), min_size=2, max_size=8))
+@given(st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=8),
+       st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=8))
 def test_intervals_contain_their_estimate(x: list[float], y: list[float]) -> None:
     for e in (mean_ci(x), diff_ci(x, y), prob_improvement(x, y)):
         assert e.low - 1e-9 <= e.value <= e.high + 1e-9

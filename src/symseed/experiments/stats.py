@@ -4,7 +4,9 @@ Everything uses :func:`scipy.stats.bootstrap` (percentile intervals, a fixed ran
 so a report is reproducible). Two groups of runs (a mixture and the 0% baseline) are resampled
 independently, each within its own group: the stratified bootstrap of Agarwal et al. (2021,
 "Deep RL at the edge of the statistical precipice"), with (env, algo, ratio) as the strata.
-With 5 runs an interval is wide; that is the honest answer, and verdicts come from it.
+With 5 runs an interval is wide; that is the honest answer, and verdicts come from it. Below
+:data:`MIN_INTERVAL_RUNS` runs in a group there is no interval (a bootstrap over two runs has
+three possible means, and its percentile interval can exclude 0 by chance), so no verdict either.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from scipy import stats
 
 N_RESAMPLES = 4000
 RNG_SEED = 12345
+#: the fewest runs in each group for an interval (and so a verdict)
+MIN_INTERVAL_RUNS = 3
 
 
 @dataclass(frozen=True)
@@ -61,8 +65,8 @@ def mean_ci(x: Sequence[float] | np.ndarray, level: float = 0.95) -> Estimate:
     if a.size == 0:
         return NAN
     m = float(a.mean())
-    if a.size == 1:
-        return Estimate(m, float("nan"), float("nan"), level, 1)
+    if a.size < MIN_INTERVAL_RUNS:
+        return Estimate(m, float("nan"), float("nan"), level, int(a.size))
     if np.all(a == a[0]):
         return Estimate(m, m, m, level, int(a.size))
     r = stats.bootstrap((a,), np.mean, confidence_level=level, n_resamples=N_RESAMPLES,
@@ -83,8 +87,8 @@ def iqm_ci(x: Sequence[float] | np.ndarray, level: float = 0.95) -> Estimate:
     if a.size == 0:
         return NAN
     m = float(iqm(a))
-    if a.size == 1:
-        return Estimate(m, float("nan"), float("nan"), level, 1)
+    if a.size < MIN_INTERVAL_RUNS:
+        return Estimate(m, float("nan"), float("nan"), level, int(a.size))
     if np.all(a == a[0]):
         return Estimate(m, m, m, level, int(a.size))
     r = stats.bootstrap((a,), iqm, confidence_level=level, n_resamples=N_RESAMPLES,
@@ -105,10 +109,10 @@ def diff_ci(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.ndarray,
     if a.size == 0 or b.size == 0:
         return NAN
     d = float(a.mean() - b.mean())
-    if np.all(a == a[0]) and np.all(b == b[0]) and min(a.size, b.size) >= 2:
-        return Estimate(d, d, d, level, int(min(a.size, b.size)))
-    if min(a.size, b.size) < 2:  # no interval from a single run
+    if min(a.size, b.size) < MIN_INTERVAL_RUNS:
         return Estimate(d, float("nan"), float("nan"), level, int(min(a.size, b.size)))
+    if np.all(a == a[0]) and np.all(b == b[0]):
+        return Estimate(d, d, d, level, int(min(a.size, b.size)))
     r = stats.bootstrap((a, b), _diff, confidence_level=level, n_resamples=N_RESAMPLES,
                         method="percentile", vectorized=True, paired=False, rng=_rng())
     return Estimate(d, float(r.confidence_interval.low), float(r.confidence_interval.high),
@@ -132,10 +136,10 @@ def prob_improvement(x: Sequence[float] | np.ndarray, y: Sequence[float] | np.nd
     if a.size == 0 or b.size == 0:
         return NAN
     p = float(_poi(a, b))
-    if np.all(a == a[0]) and np.all(b == b[0]) and min(a.size, b.size) >= 2:
-        return Estimate(p, p, p, level, int(min(a.size, b.size)))
-    if min(a.size, b.size) < 2:
+    if min(a.size, b.size) < MIN_INTERVAL_RUNS:
         return Estimate(p, float("nan"), float("nan"), level, int(min(a.size, b.size)))
+    if np.all(a == a[0]) and np.all(b == b[0]):
+        return Estimate(p, p, p, level, int(min(a.size, b.size)))
     r = stats.bootstrap((a, b), _poi, confidence_level=level, n_resamples=N_RESAMPLES,
                         method="percentile", vectorized=True, paired=False, rng=_rng())
     return Estimate(p, float(r.confidence_interval.low), float(r.confidence_interval.high),
@@ -147,7 +151,7 @@ def curve_band(values: np.ndarray, level: float = 0.95) -> tuple[np.ndarray, np.
     """Mean and bootstrap band over runs of a (runs, points) array, point by point."""
     v = np.asarray(values, dtype=float)
     mean = np.nanmean(v, axis=0)
-    if v.shape[0] < 2:
+    if v.shape[0] < MIN_INTERVAL_RUNS:
         return mean, mean.copy(), mean.copy()
     rng = _rng()
     idx = rng.integers(0, v.shape[0], size=(N_RESAMPLES // 4, v.shape[0]))
