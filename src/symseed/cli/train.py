@@ -54,7 +54,7 @@ def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
                          "seeds; default), fresh (a new state inside the partition), k-step (a "
                          "reverse curriculum over a --horizon seed file given with --seeds), "
                          "learning-progress (partitions by learning progress) and combinations; "
-                         "tabular learners only (docs/strategies.md)")
+                         "the numpy and sb3 learners, not jax (docs/strategies.md)")
     pp.add_argument("--strategy-option", metavar="KEY=VALUE", action="append", default=[],
                     help="a strategy option (repeatable), e.g. expand_at=0.8")
     pp.add_argument("--impl", choices=("numpy", "sb3", "jax"), default=None,
