@@ -182,6 +182,48 @@ def i_floor(al: Arr, ah: Arr) -> tuple[Arr, Arr]:
     return np.floor(al), np.floor(ah)
 
 
+#: integers up to this magnitude are floats exactly; beyond it the integer enclosures give the
+#: whole line
+_EXACT_INTEGERS = 2.0 ** 53
+
+
+def _integer_operands(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr, Arr, Arr, Arr]:
+    """Integer operands' intervals with their ends moved inward to integers (the values are
+    integers: sound), and where the integer enclosures apply: every end finite and exact, and
+    the divisor's interval without 0 (a // 0 and a % 0 raise: no value to enclose)."""
+    al, ah, bl, bh = np.ceil(al), np.floor(ah), np.ceil(bl), np.floor(bh)
+    with np.errstate(invalid="ignore"):
+        exact = np.all([np.abs(x) <= _EXACT_INTEGERS for x in (al, ah, bl, bh)], axis=0)
+    return al, ah, bl, bh, exact & ~((bl <= 0) & (bh >= 0))
+
+
+def i_idiv(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr]:
+    """Python's ``a // b`` on integers (the op's terms are integer-sorted: a real ``//`` is
+    ``floor(a / b)``). With ``b`` of one sign, ``a / b`` is monotone in each operand, so its
+    extremes are at the box's corners, and so are those of its floor; ``floor_divide`` of
+    integer floats below 2**53 is exact."""
+    al, ah, bl, bh, ok = _integer_operands(al, ah, bl, bh)
+    with np.errstate(all="ignore"):
+        q = [np.floor_divide(x, y) for x in (al, ah) for y in (bl, bh)]
+    lo, hi = np.minimum.reduce(q), np.maximum.reduce(q)
+    return np.where(ok, lo, -INF), np.where(ok, hi, INF)
+
+
+def i_mod(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr]:
+    """Python's ``a % b`` on integers (integer-sorted terms, as for :func:`i_idiv`): in
+    ``[0, b - 1]`` for ``b > 0`` and ``[b + 1, 0]`` for ``b < 0``; exactly ``[al - b q, ah - b q]``
+    where ``b`` is one value and ``a // b`` one quotient ``q`` over the box (``a % b`` grows with
+    ``a`` between multiples of ``b``)."""
+    al, ah, bl, bh, ok = _integer_operands(al, ah, bl, bh)
+    positive = bl > 0
+    lo, hi = np.where(positive, 0.0, bl + 1.0), np.where(positive, bh - 1.0, 0.0)
+    with np.errstate(all="ignore"):
+        ql, qh = np.floor_divide(al, bl), np.floor_divide(ah, bl)
+    within = (bl == bh) & (ql == qh)
+    lo, hi = np.where(within, al - bl * ql, lo), np.where(within, ah - bl * ql, hi)
+    return np.where(ok, lo, -INF), np.where(ok, hi, INF)
+
+
 def rounder(dtype: type) -> tuple[Callable[..., Any], Callable[..., Any], Callable[..., Any]]:
     def rnd(al: Arr, ah: Arr, widen: bool = False) -> tuple[Arr, Arr]:
         with np.errstate(over="ignore"):

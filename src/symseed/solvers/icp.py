@@ -82,7 +82,7 @@ class _Compiler:
                     out.append(f"    {L} = VL[{j}]; {H} = VH[{j}]")
             else:
                 a = [f"{p}L{c.id}, {p}H{c.id}" for c in kids]
-                if op in ("add", "sub", "mul", "div"):
+                if op in ("add", "sub", "mul", "div", "idiv", "mod"):
                     out.append(f"    {L}, {H} = I[{op!r}]({a[0]}, {a[1]})")
                 elif op == "neg":
                     out.append(f"    {L}, {H} = I['neg']({a[0]})")
@@ -104,7 +104,7 @@ class _Compiler:
                                f"np.where({cT}, {xl}, {yl}))")
                     out.append(f"    {H} = np.where({cT} & {cF}, np.maximum({xh}, {yh}), "
                                f"np.where({cT}, {xh}, {yh}))")
-                else:  # idiv, mod, ...: the whole line (sound, weak)
+                else:  # an op without an enclosure: the whole line (sound, weak)
                     self.unsupported.add(op)
                     out.append(f"    {L} = -INF * ones; {H} = INF * ones")
             if meet is not None and i in meet:
@@ -360,9 +360,17 @@ class Search:
             with np.errstate(all="ignore"):
                 alive, certain, lo, hi = fn(lo, hi)
             if is_int.any():
-                lo = np.where(is_int[:, None], np.ceil(lo), lo)
-                hi = np.where(is_int[:, None], np.floor(hi), hi)
+                int_lo = np.where(is_int[:, None], np.ceil(lo), lo)
+                int_hi = np.where(is_int[:, None], np.floor(hi), hi)
+                narrowed = np.any((int_lo != lo) | (int_hi != hi), axis=0)
+                lo, hi = int_lo, int_hi
                 alive &= ~np.any(lo > hi, axis=0)
+                # the literals were checked on the contracted box, not on the integers inside
+                # it: such a box is checked again (its integer ends only narrow: this ends)
+                again = alive & ~certain & narrowed
+                stack_lo = np.concatenate([stack_lo, lo[:, again]], axis=1)
+                stack_hi = np.concatenate([stack_hi, hi[:, again]], axis=1)
+                alive &= ~again
             for c in np.flatnonzero(certain):
                 out.certain_boxes += 1
                 if yielded < self.max_candidates:
