@@ -8,10 +8,10 @@ import symseed
 from symseed.seeding import SeedSet
 
 
-def replay_on_env(env_id: str, seeds: SeedSet) -> None:
-    """Reset the real environment, set each seed's state, take its plan's k actions: the goal
-    (success) is reached at step k and not before."""
-    env = gym.make(env_id)
+def replay_on_env(env_id: str, seeds: SeedSet, **make_kwargs: object) -> None:
+    """Reset the real environment (``gym.make(env_id, **make_kwargs)``), set each seed's state,
+    take its plan's k actions: the goal (success) is reached at step k and not before."""
+    env = gym.make(env_id, **make_kwargs)
     try:
         for s in seeds.seeds:
             env.reset(seed=0)

@@ -125,6 +125,49 @@ def test_plans_replay_on_the_real_environment_to_depth_5(env_id):
     replay_on_env(env_id, seeds)
 
 
+#: the cells (row, col) of Office World 2 and 3 from which the far office (26, 26) is reached
+#: holding coffee and mail in exactly k moves, at least (a move into a wall stays: every cell
+#: of a depth is in the deeper ones too); k = 4 and 5 leave the corner room by its only door,
+#: (25, 24)
+OFFICE_CELLS = {
+    1: {(25, 26), (26, 25), (26, 26)},
+    2: {(24, 26), (25, 25), (26, 24)},
+    3: {(24, 25), (25, 24)},
+    4: {(24, 24), (25, 23)},
+    5: {(24, 23), (25, 22), (26, 23)},
+}
+
+
+@pytest.mark.parametrize("name", ["officeworld2", "officeworld3"])
+def test_committed_office_world_files_are_the_exact_sets_and_every_plan_replays(name):
+    """docs/results/beyond-officeworld's k <= 5 files (symseed seeds --env
+    symseed/OfficeWorld{2,3}-v0 --horizon 5): complete, and at each depth the cells within k
+    moves of the office, holding both; every plan replays on the deterministic step."""
+    seeds = SeedSet.load(REPO / f"docs/results/beyond-officeworld/{name}_k5_seeds.json")
+    report = seeds.sampler["horizon"]
+    assert report["complete"] and report["unknown"] == [] and report["leaves_bounds"] == []
+    for k in range(1, 6):
+        states = {tuple(s.state.values()) for s in seeds.seeds if s.k == k}
+        want = set().union(*(OFFICE_CELLS[j] for j in range(1, k + 1)))
+        assert states == {(r, c, 1, 1) for r, c in want}, k
+    env_id = {"officeworld2": "symseed/OfficeWorld2-v0", "officeworld3": "symseed/OfficeWorld3-v0"}
+    replay_on_env(env_id[name], seeds, slip=0.0)
+
+
+@pytest.mark.slow
+def test_office_world_k_step_sets_are_complete_and_match_the_committed_file():
+    """Computed again to depth 3 (about 30 s of CPU): no piece unknown, no partition leaving the
+    bounds (both needed the integer enclosures of // and % and the integer re-check of branch
+    and prune), the same seeds as the committed file's k <= 3."""
+    seeds = make_horizon_seeds(partition_env("symseed/OfficeWorld2-v0"), 3, "success",
+                               per_piece=20)
+    report = seeds.sampler["horizon"]
+    assert report["complete"] and report["unknown"] == [] and report["leaves_bounds"] == []
+    committed = SeedSet.load(REPO / "docs/results/beyond-officeworld/officeworld2_k5_seeds.json")
+    key = lambda s: (s.k, tuple(s.state.values()), tuple(s.path or ()))  # noqa: E731
+    assert sorted(map(key, seeds.seeds)) == sorted(key(s) for s in committed.seeds if s.k <= 3)
+
+
 # --------------------------------------------------------------------------- the file
 
 

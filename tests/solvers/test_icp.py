@@ -106,6 +106,53 @@ def test_integer_variables_are_split_on_integers():
     assert _run([T.mk_cmp("eq", T.mk_mul(k, k), C(50))], box)[0].status == "infeasible"
 
 
+K = T.mk_var("k", T.INT)
+GRID = Box(("k",), (0.0,), (26.0,), (True,))  # an Office World coordinate
+
+
+def test_an_integer_modulo_refutes_what_its_range_excludes():
+    """k % 3 != 0 and k - 1 < 0 on 0..26: only k = 0 is below 1, and 0 % 3 is 0 (Office
+    World's move up: its next row k - 1 was not proven inside the bounds without an
+    enclosure of %); k // 3 == 9 has no k in 0..26 either."""
+    lits = [T.mk_cmp("ne", T.mk_mod(K, C(3)), C(0)), T.mk_cmp("lt", T.mk_sub(K, C(1)), C(0))]
+    out, pts = _run(lits, GRID)
+    assert out.status == "infeasible" and pts == [] and out.unsupported == ()
+    assert _run([T.mk_cmp("eq", T.mk_idiv(K, C(3)), C(9))], GRID)[0].status == "infeasible"
+    out, pts = _run([T.mk_cmp("eq", T.mk_mod(K, C(3)), C(2))], GRID, max_candidates=20)
+    assert out.status == "open" and sorted({p["k"] for p in pts}) == list(range(2, 27, 3))
+
+
+def test_an_integer_box_is_checked_again_after_rounding_to_integers():
+    """k != 26 and k - 1 + 1 == 26: contraction leaves k within an ulp of 26, rounding to
+    the integers makes it the point 26, where k != 26 fails: refuted (a regression: the
+    point was kept as a delta-feasible box and its candidate never replayed)."""
+    lits = [T.mk_cmp("ne", K, C(26)), T.mk_cmp("eq", T.mk_add(T.mk_sub(K, C(1)), C(1)), C(26))]
+    out, pts = _run(lits, GRID)
+    assert out.status == "infeasible" and pts == [] and out.tiny_boxes == 0
+
+
+integers = st.integers(-40, 40)
+
+
+@settings(max_examples=300, deadline=None)
+@given(op=st.sampled_from(["idiv", "mod"]), a=integers, b=integers, c=integers, d=integers,
+       s=st.floats(0, 1), t=st.floats(0, 1), r=st.sampled_from([0.0, 1e-9, 0.5]))
+def test_integer_enclosures_hold_python_values(op, a, b, c, d, s, t, r):
+    """Over integer boxes (ends a little off the integers too, as other enclosures leave
+    them), // and % enclose Python's values; a divisor box holding 0 gives the whole line."""
+    al, ah = min(a, b), max(a, b)
+    bl, bh = min(c, d), max(c, d)
+    x, y = round(al + (ah - al) * s), round(bl + (bh - bl) * t)
+    lo, hi = getattr(E, f"i_{op}")(np.array([al - r]), np.array([ah + r]),
+                                   np.array([bl - r]), np.array([bh + r]))
+    if bl <= 0 <= bh:
+        assert lo[0] == -math.inf and hi[0] == math.inf
+    else:
+        assert lo[0] <= (x // y if op == "idiv" else x % y) <= hi[0]
+        if al == ah and bl == bh:  # a point: the value itself
+            assert lo[0] == hi[0] == (x // y if op == "idiv" else x % y)
+
+
 # --------------------------------------------------------------------------- enclosures
 
 finite = st.floats(-50.0, 50.0, allow_nan=False)

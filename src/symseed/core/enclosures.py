@@ -217,10 +217,10 @@ def i_mod(al: Arr, ah: Arr, bl: Arr, bh: Arr) -> tuple[Arr, Arr]:
     al, ah, bl, bh, ok = _integer_operands(al, ah, bl, bh)
     positive = bl > 0
     lo, hi = np.where(positive, 0.0, bl + 1.0), np.where(positive, bh - 1.0, 0.0)
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"):  # (infinite ends: the whole line below)
         ql, qh = np.floor_divide(al, bl), np.floor_divide(ah, bl)
-    within = (bl == bh) & (ql == qh)
-    lo, hi = np.where(within, al - bl * ql, lo), np.where(within, ah - bl * ql, hi)
+        within = (bl == bh) & (ql == qh)
+        lo, hi = np.where(within, al - bl * ql, lo), np.where(within, ah - bl * ql, hi)
     return np.where(ok, lo, -INF), np.where(ok, hi, INF)
 
 
