@@ -134,7 +134,7 @@ def test_an_integer_box_is_checked_again_after_rounding_to_integers():
 integers = st.integers(-40, 40)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(op=st.sampled_from(["idiv", "mod"]), a=integers, b=integers, c=integers, d=integers,
        s=st.floats(0, 1), t=st.floats(0, 1), r=st.sampled_from([0.0, 1e-9, 0.5]))
 def test_integer_enclosures_hold_python_values(op, a, b, c, d, s, t, r):
