@@ -39,3 +39,34 @@ def test_nothing_stays_frozen_and_the_partitions_are_the_same_whatever_the_colle
     del keep
     conds = [{(tuple(p.action.items()), p.condition) for p in r.partitions} for r in (plain, off, again)]
     assert conds[0] == conds[1] == conds[2] and len(conds[0]) >= 2
+
+
+def cyclic_step(x, a):
+    junk: list = []
+    junk.append(junk)  # a cycle: only the collector frees it
+    return step(x, a)
+
+
+def full_collections(fn):
+    """The full collections made while ``fn`` runs, and what each found."""
+    found = []
+
+    def seen(phase, info):
+        if phase == "stop" and info["generation"] == 2:
+            found.append(info["collected"])
+
+    gc.callbacks.append(seen)
+    try:
+        fn()
+    finally:
+        gc.callbacks.remove(seen)
+    return found
+
+
+def test_a_pass_ends_with_a_collection_only_while_the_runs_leave_garbage():
+    # two explorers (a = 0, 1), a box pass each: the first pass's collection finds nothing
+    # in runs that leave no cycle, so the second pass freezes what it made without a walk
+    assert full_collections(partition) == [0]
+    both = full_collections(lambda: symseed.partition(
+        cyclic_step, state={"x": range(0, 5)}, action={"a": [0, 1]}, mode="enumerate"))
+    assert len(both) == 2 and all(n > 0 for n in both)

@@ -235,36 +235,39 @@ def int_holds(lits: Iterable[T.Term], point: Point) -> bool | None:
     booleans, a variable has no integer value at the point, a divisor is 0, or a term is
     deeper than the stack allows."""
     values: dict[int, Any] = {}
-
-    def ev(t: T.Term) -> Any:
-        got = values.get(t.id, values)
-        if got is not values:
-            return got
-        op = t.op
-        if op == "var":
-            x = point.get(t.args[0])
-            if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
-                raise _CannotTell
-            v: Any = int(x)
-        elif op == "const":
-            v = t.args[0]
-            if not isinstance(v, int):  # (a bool is an int)
-                raise _CannotTell
-        else:
-            f = _INT_EVAL.get(op)
-            if f is None:
-                raise _CannotTell
-            args = [ev(a) for a in t.args]
-            if (op == "idiv" or op == "mod") and args[1] == 0:
-                raise _CannotTell
-            v = f(*args)
-        values[t.id] = v
-        return v
-
     try:
-        return all(ev(lit) for lit in lits)
+        return all(_int_value(lit, point, values) for lit in lits)
     except (_CannotTell, RecursionError):
         return None
+
+
+def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
+    """``t``'s value at ``point`` (:func:`int_holds`; ``values``: term id -> value, the nodes
+    computed so far). A function of its own, not a closure: a recursive closure is a cycle
+    that only the garbage collector frees (:mod:`.collector`)."""
+    got = values.get(t.id, values)
+    if got is not values:
+        return got
+    op = t.op
+    if op == "var":
+        x = point.get(t.args[0])
+        if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
+            raise _CannotTell
+        v: Any = int(x)
+    elif op == "const":
+        v = t.args[0]
+        if not isinstance(v, int):  # (a bool is an int)
+            raise _CannotTell
+    else:
+        f = _INT_EVAL.get(op)
+        if f is None:
+            raise _CannotTell
+        args = [_int_value(a, point, values) for a in t.args]
+        if (op == "idiv" or op == "mod") and args[1] == 0:
+            raise _CannotTell
+        v = f(*args)
+    values[t.id] = v
+    return v
 
 
 def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:

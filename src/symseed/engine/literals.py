@@ -24,8 +24,9 @@ def distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:
 
 
 def run_literals(run: tracer.Run) -> tuple[T.Term, ...]:
-    """The path condition of a run: its decisions' literals, without repeats."""
-    return distinct(outcome_literal(t, o) for t, o in run.decisions)
+    """The path condition of a run: its decisions' literals, without repeats (repeated
+    decisions dropped first: a deep path takes the same one again and again)."""
+    return distinct(outcome_literal(t, o) for t, o in dict.fromkeys(run.decisions))
 
 
 def has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
