@@ -174,3 +174,72 @@ def test_a_released_tree_is_freed_by_reference_counting(release):
         gc.collect()
     # (unreleased, the kids and parent links are cycles: only a collection frees them)
     assert left == 0 if release else left > 0
+
+
+def grow_lazy(paths, settle: bool) -> tuple[DecisionTree, list[tuple]]:
+    """:func:`grow` with the runs' new decisions kept as tails (the box pass), expanded at the
+    end (``settle``: the tails' goals all settled at once)."""
+    tree = DecisionTree({}, Counters())
+    tree.lazy = True
+    keys = []
+    for outcomes, pin_at in paths:
+        run = run_of(outcomes, pin_at)
+        try:
+            key = tree.follow(run, {"x": 0, "y": 0})
+            new = tree.returned(key, {"x": 0, "y": 0})
+        except NondeterminismError:
+            continue
+        assert key == run.key
+        keys.append((key, pin_at))
+        if new:
+            tree.leaves[key] = None  # type: ignore[assignment]
+    tree.expand_tails(lambda nodes, tails: settle)
+    return tree, keys
+
+
+def _grow_checked(paths) -> tuple[DecisionTree, list[tuple]]:
+    """:func:`grow`, with each path then given to ``returned`` as the explorer does (the runs it
+    refuses left out)."""
+    tree = DecisionTree({}, Counters())
+    keys = []
+    for outcomes, pin_at in paths:
+        run = run_of(outcomes, pin_at)
+        try:
+            key = tree.follow(run, {"x": 0, "y": 0})
+            new = tree.returned(key, {"x": 0, "y": 0})
+        except NondeterminismError:
+            continue
+        keys.append((key, pin_at))
+        if new:
+            tree.leaves[key] = None  # type: ignore[assignment]
+    return tree, keys
+
+
+def _shape(node: Node) -> tuple:
+    return (node.prefix(), node.term.id, node.is_pin, dict(node.child), node.other, node.wanted,
+            node.depth)
+
+
+@settings(max_examples=150, deadline=None)
+@given(runs)
+def test_tails_expand_to_the_nodes_and_goals_that_runs_make_one_by_one(paths):
+    eager, keys = _grow_checked(paths)
+    lazy, lazy_keys = grow_lazy(paths, settle=False)
+    assert lazy_keys == keys  # the same runs refused, the same paths
+    assert sorted(map(_shape, lazy.nodes())) == sorted(map(_shape, eager.nodes()))
+    assert [n.prefix() for n in lazy.pending] == [n.prefix() for n in eager.pending]
+
+
+@settings(max_examples=100, deadline=None)
+@given(runs)
+def test_settled_tails_count_their_goals_and_leave_the_others_in_order(paths):
+    eager, _keys = _grow_checked(paths)
+    lazy, _lazy_keys = grow_lazy(paths, settle=True)
+    left = [n.prefix() for n in lazy.pending]
+    every = [n.prefix() for n in eager.pending]
+    assert len(left) + lazy.counters.infeasible == len(every)
+    it = iter(every)
+    assert all(p in it for p in left)  # (in the same order)
+    for node in lazy.nodes():  # a node made from a settled tail says so
+        twin = eager.node_at(node.prefix())
+        assert twin is not None and twin.term is node.term

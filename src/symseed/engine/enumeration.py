@@ -34,7 +34,7 @@ from symseed.engine.tree import INFEASIBLE, DecisionTree, Goal, Node
 from symseed.errors import UsageError
 
 __all__ = ["MAX_BOX", "MAX_INPUTS", "BoxPass", "box_size", "draws_point", "enumerates", "settle_top",
-           "settled", "why_not"]
+           "settled", "tail_settled", "why_not"]
 
 
 def box_size(variables: Sequence[Var]) -> int | None:
@@ -199,6 +199,17 @@ def settle_top(tree: DecisionTree, grid_names: frozenset[str], memo: dict[int, b
         stack.pop()
     tree.counters.infeasible += settled_now
     return len(stack) < before
+
+
+def tail_settled(parent: Node, decisions: Sequence[tuple[T.Term, object]],
+                 grid_names: frozenset[str], memo: dict[int, bool]) -> bool:
+    """Whether the goals of a tail below ``parent`` (:class:`~.tree.Tail`: a node per decision
+    not made) are all :func:`settled`: the terms of ``parent``, its ancestors and every
+    decision of the tail name the grid's inputs alone."""
+    ok = memo.get(id(parent))
+    if not (_on_grid(parent, grid_names, memo) if ok is None else ok):
+        return False
+    return all(t.variables() <= grid_names for t, _ in decisions)
 
 
 def _on_grid(node: Node, names: frozenset[str], memo: dict[int, bool]) -> bool:

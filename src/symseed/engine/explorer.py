@@ -38,7 +38,7 @@ from symseed.engine import collector, finite_reach, tracer
 from symseed.engine.concolic import ConcolicRunner, Key, Point, concrete
 from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
-from symseed.engine.enumeration import BoxPass, settle_top, settled
+from symseed.engine.enumeration import BoxPass, settle_top, settled, tail_settled
 from symseed.engine.libimpl import randomlib
 from symseed.engine.literals import run_literals
 from symseed.engine.reach import PathCondition, Search
@@ -57,6 +57,7 @@ from symseed.engine.tree import (
     GoalRef,
     LeafRecord,
     Node,
+    Tail,
     UnknownRecord,
 )
 from symseed.engine.validation import LeafValidator
@@ -71,6 +72,10 @@ _SAMPLE_BATCH, _SAMPLE_NEW = 64, 0.2
 #: ``Options.sample_first=None``: the pass starts once this many paths are known, and makes at
 #: most this many runs
 _SAMPLE_AFTER, _SAMPLE_AUTO_MAX = 64, 100_000
+
+
+def _no(_nodes: list[Node], _tails: list[Tail]) -> bool:
+    return False
 
 
 class RunFailed(Exception):
@@ -228,19 +233,50 @@ class Explorer(ConcolicRunner):
         grid = finite_reach.grid_of(self.space, self.search.grids)
         if not grid.usable:
             return
-        box = BoxPass(grid, self.tree)
+        self.tree.lazy = True  # (the runs' new decisions as tails, no node each)
+        try:
+            complete = self._box_pass(BoxPass(grid, self.tree))
+        except BaseException:
+            self.tree.lazy = False
+            raise
+        if complete:
+            self.search.enumerated = frozenset(grid.names)
+            self.enumerated_inputs = grid.size
+        self.tree.expand_tails(self._all_settle if complete else _no)
+
+    def _box_pass(self, box: BoxPass) -> bool:
+        """The runs of :meth:`_enumerate`; whether every point ran or was placed."""
         base = self.space.initial_point()  # (inputs off the grid: random draws)
         with collector.in_batches() as batches:
             while (p := box.next_point()) is not None:
                 if self._must_stop() or (box.idle and self.options.mode == "auto"):
-                    return
+                    return False
                 point = {**base, **p}
                 known = len(self.leaves)
                 run, out, cut = self.run(point)
                 box.ran(self.record(run, point, out, cut, box.replay_due), len(self.leaves) > known)
                 batches.ran()
-        self.search.enumerated = frozenset(grid.names)
-        self.enumerated_inputs = grid.size
+        return True
+
+    def _all_settle(self, nodes: list[Node], tails: list[Tail]) -> bool:
+        """After a complete box pass, with the path budget left, no deadline and no pause:
+        whether every goal of the tree (of the pending ``nodes`` and of the ``tails``,
+        :class:`.tree.Tail`) is resolved or :func:`.enumeration.settled`. Then exploring
+        settles them all in :meth:`_settle_top` and does nothing else (no run, so no path that
+        could use up the budget; nothing that could end exploring between them), in any order:
+        the tails' are settled at once (:meth:`.tree.DecisionTree.expand_tails`)."""
+        names, memo, tree = self.search.enumerated, self.search.on_grid, self.tree
+        if (names is None or not self.path_budget() or self.deadline is not None
+                or self.pause_at is not None):
+            return False
+        for tail in tails:
+            if not tail_settled(tail.parent, tail.decisions[tail.start:], names, memo):
+                return False
+        for ref in nodes:
+            goal = tree.goal(ref)
+            if not goal.resolved() and not settled(tree, goal, names, memo):
+                return False
+        return True
 
     def _settle_top(self) -> bool:
         """After the box pass, with no deadline and no pause: the goals on top of the stack

@@ -14,7 +14,7 @@ with the inputs of the run that reached it (its witness).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, cast
 
@@ -185,6 +185,25 @@ class _Attempt:
     why: str
 
 
+class Tail:
+    """The decisions of one run from the first that no run had taken before (``start``, its
+    depth) to its end, below ``parent`` by the outcome ``last``, with no node made for them
+    (:attr:`DecisionTree.lazy`): nodes are made once another run goes that way
+    (:meth:`DecisionTree.follow`) or the goals are asked for (:meth:`DecisionTree.expand_tails`).
+    ``settled``: its goals were settled infeasible together (nodes made later say so)."""
+
+    __slots__ = ("decisions", "start", "parent", "last", "point", "settled")
+
+    def __init__(self, decisions: Sequence[tuple[T.Term, Outcome]], start: int, parent: Node,
+                 last: Outcome, point: Point) -> None:
+        self.decisions = decisions
+        self.start = start
+        self.parent = parent
+        self.last = last
+        self.point = point
+        self.settled = False
+
+
 class DecisionTree:
     """The tree of one explorer (``fixed_action`` names it in errors), and its goals left.
     Counts the goals proved infeasible in ``counters``."""
@@ -205,6 +224,15 @@ class DecisionTree:
         #: before it is decided)
         self.deferred: list[GoalRef] = []
         self._attempts: dict[GoalRef, _Attempt] = {}
+        #: a new run's decisions below the first node it reaches that no run reached before
+        #: are kept as one :class:`Tail`, not a node each (the box pass of the enumeration
+        #: mode: nearly every goal there is settled without a run); its goals go into
+        #: ``pending`` in their place when :meth:`expand_tails` is called
+        self.lazy = False
+        #: (id of the node above a tail, the outcome taken there) -> the tail
+        self._tails: dict[tuple[int, Outcome], Tail] = {}
+        #: the tails made, each with the length ``pending`` had then (where its goals go)
+        self._tail_order: list[tuple[int, Tail]] = []
 
     # ------------------------------------------------------------------ runs
 
@@ -219,12 +247,21 @@ class DecisionTree:
         parent: Node | None = None
         fresh: Node | None = None  # the parent, when this run made it
         at: Point | None = None
-        for i, (term, outcome) in enumerate(run.decisions):
+        decisions = run.decisions
+        for i, (term, outcome) in enumerate(decisions):
             if parent is not None and parent is fresh:  # below a new node, every node is new
                 assert at is not None
-                self._grow(run.decisions, i, path, parent, at)
+                if self.lazy:
+                    return self._tail(decisions, i, path, parent, at)
+                self._grow(decisions, i, path, parent, at)
                 break
             is_pin = isinstance(outcome, tuple)
+            if node is None and parent is not None and self._tails:
+                tail = self._tails.get((id(parent), path[-1]))
+                if tail is not None:
+                    if self._same_path(tail, decisions):
+                        return tuple(path) + tuple(o for _, o in decisions[i:])
+                    node = self._enter(tail, decisions)
             if node is None:
                 taken = parent is None or (parent is not fresh and path[-1] in parent.child)
                 if taken and tuple(path) in self.leaves:
@@ -234,6 +271,8 @@ class DecisionTree:
                         "path had returned")
                 if at is None:
                     at = dict(point)
+                if self.lazy and parent is not None:
+                    return self._tail(decisions, i, path, parent, at)
                 wanted = OTHER if is_pin else not outcome
                 if parent is None:
                     node = fresh = self.root = Node(term, is_pin, point=at, wanted=wanted)
@@ -251,6 +290,10 @@ class DecisionTree:
                 node.child[outcome] = EXPLORED
             path.append(outcome)
             parent, node = node, node.kids.get(outcome)
+        if node is None and parent is not None and self._tails:  # (ended where a tail goes on:
+            tail = self._tails.get((id(parent), path[-1]))      # its nodes, for ``returned``)
+            if tail is not None:
+                self._open(tail, len(tail.decisions) - 1)
         return tuple(path)
 
     def _grow(self, decisions: Sequence[tuple[T.Term, Outcome]], start: int, path: list[Outcome],
@@ -268,6 +311,113 @@ class DecisionTree:
             pending.append(node)
             path.append(outcome)
             parent, last = node, outcome
+
+    def _tail(self, decisions: Sequence[tuple[T.Term, Outcome]], start: int,
+              path: list[Outcome], parent: Node, at: Point) -> Key:
+        """:meth:`follow` from the ``start``-th decision on, the first below ``parent`` that no
+        run took before, as a :class:`Tail`; returns the run's path."""
+        last = path[-1]
+        tail = Tail(decisions, start, parent, last, at)
+        self._tails[(id(parent), last)] = tail
+        self._tail_order.append((len(self.pending), tail))
+        return tuple(path) + tuple(o for _, o in decisions[start:])
+
+    @staticmethod
+    def _same_path(tail: Tail, decisions: Sequence[tuple[T.Term, Outcome]]) -> bool:
+        """Whether a run's ``decisions`` are those of the run that made ``tail``, from where it
+        starts (its prefix is the run's: it got there) to the end."""
+        own = tail.decisions
+        return len(own) == len(decisions) and all(
+            own[j] == decisions[j] for j in range(tail.start, len(own)))
+
+    def _enter(self, tail: Tail, decisions: Sequence[tuple[T.Term, Outcome]]) -> Node:
+        """A run that goes into ``tail`` and does not follow it to its end: the nodes of the
+        tail made down to the decision where the run takes another outcome (the rest stays a
+        tail below it); all of them when the run decides another term there, ends or goes on
+        where the tail does not (:meth:`follow`'s checks then see the nodes). Returns the
+        tail's first node."""
+        own = tail.decisions
+        k, n = tail.start, min(len(own), len(decisions))
+        while k < n and own[k] == decisions[k]:
+            k += 1
+        if k < n and own[k][0] is decisions[k][0] and (
+                isinstance(own[k][1], tuple) == isinstance(decisions[k][1], tuple)):
+            return self._open(tail, k)
+        return self._open(tail, len(own) - 1)
+
+    def _open(self, tail: Tail, upto: int) -> Node:
+        """The nodes of the tail's decisions down to the ``upto``-th, as :meth:`_grow` makes
+        them (its goals marked infeasible if the tail's were settled); the decisions after it a
+        tail below the last. Returns the first node."""
+        del self._tails[(id(tail.parent), tail.last)]
+        own = tail.decisions
+        parent, last, first = tail.parent, tail.last, None
+        for j in range(tail.start, upto + 1):
+            term, outcome = own[j]
+            is_pin = isinstance(outcome, tuple)
+            wanted: Outcome = OTHER if is_pin else not outcome
+            node = Node(term, is_pin, {outcome: EXPLORED}, None, tail.point, {}, parent, last, j,
+                        wanted)
+            if tail.settled:
+                if is_pin:
+                    node.other = INFEASIBLE
+                else:
+                    node.child[wanted] = INFEASIBLE
+            parent.kids[last] = node
+            if first is None:
+                first = node
+            parent, last = node, outcome
+        if upto + 1 < len(own):
+            rest = self._tails[(id(parent), last)] = Tail(own, upto + 1, parent, last, tail.point)
+            rest.settled = tail.settled
+        assert first is not None
+        return first
+
+    def expand_tails(self, settles: Callable[[list[Node], list[Tail]], bool]) -> None:
+        """The goals of the tails into ``pending``, each tail's in the place and order that
+        :meth:`_grow` would have put them (the nodes along its run, made by then or now). When
+        ``settles(nodes, tails)`` (every goal of the pending ``nodes``, in order, and the
+        tails that no other run went into) says that every one of those goals would be
+        settled infeasible, the tails' are settled at once instead (counted; no node is made
+        for them). Then runs make nodes again (``lazy`` off)."""
+        self.lazy = False
+        pending, before = self.pending, 0
+        parts: list[list[Node] | Tail] = []
+        for at, tail in self._tail_order:
+            made = pending[before:at]
+            before = at
+            own = tail.decisions
+            parent, last, j = tail.parent, tail.last, tail.start
+            while j < len(own) and (node := parent.kids.get(last)) is not None:
+                made.append(node)
+                parent, last = node, own[j][1]
+                j += 1
+            parts.append(made)
+            rest = self._tails.get((id(parent), last)) if j < len(own) else None
+            if rest is not None and not rest.settled:
+                parts.append(rest)
+        parts.append(pending[before:])
+        self._tail_order.clear()
+        nodes = [n for part in parts if isinstance(part, list) for n in part]
+        tails = [part for part in parts if isinstance(part, Tail)]
+        if tails and settles(nodes, tails):
+            for tail in tails:
+                tail.settled = True
+                self.counters.infeasible += len(tail.decisions) - tail.start
+            pending[:] = nodes
+            return
+        out: list[Node] = []
+        for part in parts:
+            if isinstance(part, list):
+                out.extend(part)
+                continue
+            own = part.decisions
+            node = self._open(part, len(own) - 1)
+            for k in range(part.start, len(own)):
+                out.append(node)
+                if k + 1 < len(own):
+                    node = node.kids[own[k][1]]
+        pending[:] = out
 
     def node_at(self, prefix: Key) -> Node | None:
         """The node of ``prefix`` (None: no run decided anything there), down the links."""
@@ -290,6 +440,8 @@ class DecisionTree:
             todo.extend(n.kids.values())
             n.kids.clear()
         self.root = None
+        self._tails.clear()
+        self._tail_order.clear()
 
     def nodes(self) -> list[Node]:
         """Every node, parents before their children."""
