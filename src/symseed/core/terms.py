@@ -53,6 +53,8 @@ _CMP_MEMO: dict[tuple[str, int, int], Term] = {}
 _NOT_MEMO: dict[int, Term] = {}
 #: (op, id of a, float) -> mk_cmp_float's result
 _CMP_FLOAT_MEMO: dict[tuple[str, int, float], Term] = {}
+#: (op, id of a, int) -> mk_cmp_int's result (apart from the floats': 1 and 1.0 are one key)
+_CMP_INT_MEMO: dict[tuple[str, int, int], Term] = {}
 #: (op, id of a, id of b) -> the result of mk_add, mk_sub, mk_mul, mk_idiv or mk_mod (folded), as
 #: for mk_cmp
 _ARITH_MEMO: dict[tuple[str, int, int], Term] = {}
@@ -66,6 +68,8 @@ def reset_table() -> None:
     _CMP_MEMO.clear()
     _NOT_MEMO.clear()
     _CMP_FLOAT_MEMO.clear()
+    _CMP_INT_MEMO.clear()
+    _ARITH_INT_MEMO.clear()
     _ARITH_MEMO.clear()
     _VAR_MEMO.clear()
 
@@ -182,15 +186,37 @@ def _memo_arith(op: str, a: Term, b: Term, unit: int, unit_on_left: bool) -> Ter
 
 
 def mk_add(a: Term, b: Term) -> Term:
-    return _memo_arith("add", a, b, 0, True)
+    t = _ARITH_MEMO.get(("add", a.id, b.id))  # (:func:`_memo_arith`, without its calls)
+    return _memo_arith("add", a, b, 0, True) if t is None else t
 
 
 def mk_sub(a: Term, b: Term) -> Term:
-    return _memo_arith("sub", a, b, 0, False)
+    t = _ARITH_MEMO.get(("sub", a.id, b.id))
+    return _memo_arith("sub", a, b, 0, False) if t is None else t
 
 
 def mk_mul(a: Term, b: Term) -> Term:
-    return _memo_arith("mul", a, b, 1, True)
+    t = _ARITH_MEMO.get(("mul", a.id, b.id))
+    return _memo_arith("mul", a, b, 1, True) if t is None else t
+
+
+#: (op, id of a, int, whether the int is on the left) -> mk_arith_int's result
+_ARITH_INT_MEMO: dict[tuple[str, int, int, bool], Term] = {}
+_ARITH_MAKERS: dict[str, Callable[[Term, Term], Term]] = {"add": mk_add, "sub": mk_sub,
+                                                          "mul": mk_mul}
+
+
+def mk_arith_int(op: str, a: Term, value: int, left: bool) -> Term:
+    """``mk_add``, ``mk_sub`` or ``mk_mul`` (``op``) of ``a`` and ``mk_const(value)`` for a
+    Python int ``value`` (not a bool), the constant on the left if ``left`` (``x + 1``,
+    ``1 - x``)."""
+    key = (op, a.id, value, left)
+    t = _ARITH_INT_MEMO.get(key)
+    if t is None:
+        c = mk_const(value)
+        make = _ARITH_MAKERS[op]
+        t = _ARITH_INT_MEMO[key] = make(c, a) if left else make(a, c)
+    return t
 
 
 def mk_div(a: Term, b: Term) -> Term:
@@ -305,6 +331,16 @@ def mk_cmp_float(op: str, a: Term, value: float) -> Term:
     t = _CMP_FLOAT_MEMO.get(key)
     if t is None:
         t = _CMP_FLOAT_MEMO[key] = mk_cmp(op, a, mk_const(value))
+    return t
+
+
+def mk_cmp_int(op: str, a: Term, value: int) -> Term:
+    """``mk_cmp(op, a, mk_const(value))`` for a Python int ``value`` (not a bool: a program's
+    ``i < self.width``)."""
+    key = (op, a.id, value)
+    t = _CMP_INT_MEMO.get(key)
+    if t is None:
+        t = _CMP_INT_MEMO[key] = mk_cmp(op, a, mk_const(value))
     return t
 
 

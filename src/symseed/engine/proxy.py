@@ -212,7 +212,7 @@ def _cmp(op: str, a: Any, b: Any) -> Concolic | bool:
         if tb is float and _isfinite(b):  # the usual ``x <= 0.5``
             return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp_float(op, a.t, b))
         if tb is int:  # ``i < self.width``
-            return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp(op, a.t, T.mk_const(b)))
+            return SymBool(bool(_CMP_CONC[op](a.c, b)), T.mk_cmp_int(op, a.t, b))
         if tb is SymNum:
             return SymBool(bool(_CMP_CONC[op](a.c, b.c)), T.mk_cmp(op, a.t, b.t))
     sa, sb = _split(a), _split(b)
@@ -225,6 +225,9 @@ def _cmp(op: str, a: Any, b: Any) -> Concolic | bool:
     conc = _CMP_CONC[op](sa[0], sb[0])
     return wrap(bool(conc), T.mk_cmp(op, sa[1], sb[1]))
 
+
+_cmp_int = T.mk_cmp_int
+_arith_int = T.mk_arith_int
 
 _CMP_CONC = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge,
              "eq": operator.eq, "ne": operator.ne}
@@ -312,13 +315,38 @@ class SymNum(_Concolic):
         self.c = c
         self.t = t
 
-    # arithmetic ---------------------------------------------------------------------------
-    def __add__(self, o: Any) -> Concolic: return _arith(self, o, operator.add, T.mk_add)
-    def __radd__(self, o: Any) -> Concolic: return _arith(o, self, operator.add, T.mk_add)
-    def __sub__(self, o: Any) -> Concolic: return _arith(self, o, operator.sub, T.mk_sub)
-    def __rsub__(self, o: Any) -> Concolic: return _arith(o, self, operator.sub, T.mk_sub)
-    def __mul__(self, o: Any) -> Concolic: return _arith(self, o, operator.mul, T.mk_mul)
-    def __rmul__(self, o: Any) -> Concolic: return _arith(o, self, operator.mul, T.mk_mul)
+    # arithmetic (with a Python int, as :func:`_arith` does, without its calls: grid code's
+    # ``top + i``) ---------------------------------------------------------------------------
+    def __add__(self, o: Any) -> Concolic:
+        if type(o) is int and type(self.c) in _WIDE:
+            return SymNum(self.c + o, _arith_int("add", self.t, o, False))
+        return _arith(self, o, operator.add, T.mk_add)
+
+    def __radd__(self, o: Any) -> Concolic:
+        if type(o) is int and type(self.c) in _WIDE:
+            return SymNum(o + self.c, _arith_int("add", self.t, o, True))
+        return _arith(o, self, operator.add, T.mk_add)
+
+    def __sub__(self, o: Any) -> Concolic:
+        if type(o) is int and type(self.c) in _WIDE:
+            return SymNum(self.c - o, _arith_int("sub", self.t, o, False))
+        return _arith(self, o, operator.sub, T.mk_sub)
+
+    def __rsub__(self, o: Any) -> Concolic:
+        if type(o) is int and type(self.c) in _WIDE:
+            return SymNum(o - self.c, _arith_int("sub", self.t, o, True))
+        return _arith(o, self, operator.sub, T.mk_sub)
+
+    def __mul__(self, o: Any) -> Concolic:
+        if type(o) is int and type(self.c) in _WIDE:
+            return SymNum(self.c * o, _arith_int("mul", self.t, o, False))
+        return _arith(self, o, operator.mul, T.mk_mul)
+
+    def __rmul__(self, o: Any) -> Concolic:
+        if type(o) is int and type(self.c) in _WIDE:
+            return SymNum(o * self.c, _arith_int("mul", self.t, o, True))
+        return _arith(o, self, operator.mul, T.mk_mul)
+
     def __truediv__(self, o: Any) -> Concolic: return _truediv(self, o)
     def __rtruediv__(self, o: Any) -> Concolic: return _truediv(o, self)
     def __floordiv__(self, o: Any) -> Concolic: return _floordiv(self, o)
@@ -361,11 +389,28 @@ class SymNum(_Concolic):
             return wrap(abs(self.c), T.mk_neg(self.t))
         return wrap(abs(self.c), self.t)
 
-    # comparisons --------------------------------------------------------------------------
-    def __lt__(self, o: Any) -> Concolic | bool: return _cmp("lt", self, o)
-    def __le__(self, o: Any) -> Concolic | bool: return _cmp("le", self, o)
-    def __gt__(self, o: Any) -> Concolic | bool: return _cmp("gt", self, o)
-    def __ge__(self, o: Any) -> Concolic | bool: return _cmp("ge", self, o)
+    # comparisons (with a Python int, as :func:`_cmp` does, without its calls: grid code's
+    # ``0 <= i < self.width`` on every cell) --------------------------------------------------
+    def __lt__(self, o: Any) -> Concolic | bool:
+        if type(o) is int:
+            return SymBool(bool(self.c < o), _cmp_int("lt", self.t, o))
+        return _cmp("lt", self, o)
+
+    def __le__(self, o: Any) -> Concolic | bool:
+        if type(o) is int:
+            return SymBool(bool(self.c <= o), _cmp_int("le", self.t, o))
+        return _cmp("le", self, o)
+
+    def __gt__(self, o: Any) -> Concolic | bool:
+        if type(o) is int:
+            return SymBool(bool(self.c > o), _cmp_int("gt", self.t, o))
+        return _cmp("gt", self, o)
+
+    def __ge__(self, o: Any) -> Concolic | bool:
+        if type(o) is int:
+            return SymBool(bool(self.c >= o), _cmp_int("ge", self.t, o))
+        return _cmp("ge", self, o)
+
     def __eq__(self, o: Any) -> Concolic | bool: return _cmp("eq", self, o)  # type: ignore[override]  # symbolic, as numpy's
     def __ne__(self, o: Any) -> Concolic | bool: return _cmp("ne", self, o)  # type: ignore[override]  # symbolic, as numpy's
 
@@ -479,7 +524,10 @@ class SymBool(_Concolic):
         self.t = t
 
     def __bool__(self) -> bool:
-        return branch(self.t, bool(self.c))
+        run = tracer._CURRENT  # (:func:`.tracer.branch`, without its call)
+        if run is None:
+            return bool(self.c)
+        return run.branch(self.t, bool(self.c))
 
     def _num(self) -> SymNum:
         return SymNum(int(self.c), T.mk_ite(self.t, T.mk_const(1), T.mk_const(0)))
