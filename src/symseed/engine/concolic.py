@@ -64,19 +64,21 @@ class ConcolicRunner:
         self.interrupter = interrupter
         #: the random draws met so far (inputs too: name -> variable over the draw's support)
         self.draw_vars: dict[str, Var] = {}
+        #: per argument of the step, in order: its name, whether it is symbolic, an integer
+        self._args = [(v.name, v.symbolic, v.type == "int") for v in self.state + self.action]
 
     def _sync_draws(self) -> None:
         """Called after every run, once the draws it met are in ``draw_vars``."""
 
     def args_for(self, point: Point, symbolic: bool) -> list[Any]:
         args: list[Any] = []
-        for v in self.state + self.action:
-            if not v.symbolic:
-                args.append(self.fixed_action[v.name])
+        for name, sym, integer in self._args:
+            if not sym:
+                args.append(self.fixed_action[name])
             elif symbolic:
-                args.append(make_var(v.name, T.INT if v.type == "int" else T.REAL, point[v.name]))
+                args.append(make_var(name, T.INT if integer else T.REAL, point[name]))
             else:
-                args.append(int(point[v.name]) if v.type == "int" else float(point[v.name]))
+                args.append(int(point[name]) if integer else float(point[name]))
         return args
 
     def run(self, point: Point) -> tuple[tracer.Run, Any, BaseException | None]:

@@ -94,6 +94,7 @@ class Explorer(ConcolicRunner):
         super().__init__(call, state, action, fixed_action, options, counters,
                          interrupter or Interrupter(deadline))
         self.counters: Counters = counters
+        self._draws_synced = 0
         self.solver = solver
         self.deadline = deadline
         self.on_path = on_path
@@ -130,6 +131,9 @@ class Explorer(ConcolicRunner):
 
     def _sync_draws(self) -> None:
         """Random draws met for the first time become variables of the search (with bounds)."""
+        if len(self.draw_vars) == self._draws_synced:  # (the registry only grows)
+            return
+        self._draws_synced = len(self.draw_vars)
         known = {v.name for v in self.symbolic}
         new = [v for n, v in self.draw_vars.items() if n not in known]
         if new:

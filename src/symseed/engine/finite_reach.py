@@ -64,6 +64,7 @@ class IntegerGrid:
             axes = [np.arange(int(lo), int(hi) + 1, dtype=np.int64) for lo, hi in ranges]
             self.points = {n: a.ravel() for n, a in zip(self.names, np.meshgrid(*axes, indexing="ij"))}
         self.box_names = space.box.names
+        self._point_lists: dict[str, list[int]] | None = None
         self._max_values = max(MAX_VALUES, VALUE_BYTES // (8 * max(self.size, 1)))
         #: term id -> its values over the grid, or None where int64 may not hold them exactly
         self._values: dict[int, np.ndarray | None] = {}
@@ -180,7 +181,9 @@ class IntegerGrid:
 
     def point(self, i: int) -> Point:
         """The grid's inputs at its ``i``-th point."""
-        return {n: int(a[i]) for n, a in self.points.items()}
+        if self._point_lists is None:  # (Python ints, read once per point of the pass)
+            self._point_lists = {n: a.tolist() for n, a in self.points.items()}
+        return {n: a[i] for n, a in self._point_lists.items()}
 
     def index(self, point: Point) -> int | None:
         """The index of the grid's point with ``point``'s values (None: not on the grid)."""
@@ -236,7 +239,11 @@ def int_holds(lits: Iterable[T.Term], point: Point) -> bool | None:
     deeper than the stack allows."""
     values: dict[int, Any] = {}
     try:
-        return all(_int_value(lit, point, values) for lit in lits)
+        for lit in lits:
+            got = values.get(lit.id, values)
+            if not (_int_value(lit, point, values) if got is values else got):
+                return False
+        return True
     except (_CannotTell, RecursionError):
         return None
 
@@ -262,7 +269,10 @@ def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
         f = _INT_EVAL.get(op)
         if f is None:
             raise _CannotTell
-        args = [_int_value(a, point, values) for a in t.args]
+        args = []
+        for a in t.args:  # (a node computed before, a shared subterm, without the call)
+            got = values.get(a.id, values)
+            args.append(_int_value(a, point, values) if got is values else got)
         if (op == "idiv" or op == "mod") and args[1] == 0:
             raise _CannotTell
         v = f(*args)
