@@ -92,6 +92,20 @@ def test_a_grid_world_enumerated_gives_the_symbolic_partitions(n):
                            [range(1, n - 1), range(1, n - 1), range(4), range(3)])
 
 
+def test_the_tails_settled_at_once_are_the_goals_settled_one_by_one():
+    """Without a deadline a complete pass settles its runs' tails at once (no node made for
+    them); with one, every tail becomes nodes whose goals are settled one by one (between two
+    of them the deadline could end exploring). The same partitions and infeasible branches."""
+    room = Room(5)
+    state, action = room.bounds()
+    at_once = symseed.partition(room.step, state=state, action=action, mode="enumerate")
+    one_by_one = symseed.partition(room.step, state=state, action=action, mode="enumerate",
+                                   timeout=600)
+    assert at_once.complete and one_by_one.complete and at_once.infeasible > 0
+    assert same_partitions(at_once, one_by_one)
+    assert [p.witness for p in at_once.partitions] == [p.witness for p in one_by_one.partitions]
+
+
 @pytest.mark.parametrize("env_id,inputs,count", [("FrozenLake-v1", 64, 152), ("CliffWalking-v1", 192, 192)])
 def test_toy_text_enumerated_gives_the_symbolic_partitions(env_id, inputs, count):
     """FrozenLake slips through a random draw: the states and actions are enumerated, the
