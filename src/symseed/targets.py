@@ -265,6 +265,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
     template = u
     template._np_random = SymbolicGenerator(env_id)
     fresh = attributes.FreshCopies(template, layout.attrs)
+    beyond = hasattr(template, "steps_beyond_terminated")  # (every copy has what it has)
 
     def call(args: list[Any]) -> Any:
         return stepped(args)[0]
@@ -278,7 +279,7 @@ def env_target(env_id: str, state_overrides: Sequence[Var] = (), action_override
         e = fresh.copy()
         st, act = args[:n], args[n:]
         layout.write(e, st)
-        if hasattr(e, "steps_beyond_terminated"):
+        if beyond:
             e.steps_beyond_terminated = None
         if discrete:
             a = act[0]

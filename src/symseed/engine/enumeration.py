@@ -209,7 +209,7 @@ def tail_settled(parent: Node, decisions: Sequence[tuple[T.Term, object]],
     ok = memo.get(id(parent))
     if not (_on_grid(parent, grid_names, memo) if ok is None else ok):
         return False
-    return all(t.variables() <= grid_names for t, _ in decisions)
+    return all(t.variables() <= grid_names for t in {t.id: t for t, _ in decisions}.values())
 
 
 def _on_grid(node: Node, names: frozenset[str], memo: dict[int, bool]) -> bool:

@@ -76,10 +76,9 @@ class LeafValidator:
         raise there too, the same type: its ``raised`` becomes the plain program's."""
         ex = self.ex
         out, exc = ex.plain_run(leaf.witness)
-        where = f"when replayed on its witness {fmt_point(leaf.witness)}"
         if leaf.raised is None:
             if exc is not None:
-                ex._raise_step_error(exc, where)
+                ex._raise_step_error(exc, _replayed(leaf))
             return out
         if exc is None:
             raise EngineLimitError(
@@ -87,7 +86,7 @@ class LeafValidator:
                 f"on the state {fmt_point(leaf.witness)}{fmt_action(ex.fixed_action)}, but "
                 "run on plain values it returned: the engine does not follow this step "
                 "faithfully, and no result is claimed")
-        got = ex.target_error(exc, where)
+        got = ex.target_error(exc, _replayed(leaf))
         if got.type != leaf.raised.type:
             raise EngineLimitError(
                 f"symseed's engine followed the step function to a raise of {leaf.raised.site} "
@@ -96,6 +95,10 @@ class LeafValidator:
                 "step faithfully, and no result is claimed")
         leaf.raised = got
         return None
+
+
+def _replayed(leaf: LeafRecord) -> str:
+    return f"when replayed on its witness {fmt_point(leaf.witness)}"
 
 
 def _kind(raised: Raised | None) -> str | None:

@@ -48,10 +48,9 @@ class Attr:
     raw: Any
 
     def build(self, values: Sequence[Any]) -> Any:
-        symbolic = any(is_symbolic(x) for x in values)
         if self.kind == "scalar":
             x = values[0]
-            if symbolic:
+            if is_symbolic(x):
                 return x
             t = type(self.raw)
             return t(x) if isinstance(self.raw, (np.generic, int, float)) and not isinstance(self.raw, bool) else x
@@ -60,7 +59,7 @@ class Attr:
         if self.kind == "list":
             return list(values)
         dtype = self.raw.dtype
-        if symbolic:
+        if any(is_symbolic(x) for x in values):
             arr = object_array([_with_dtype(x, dtype) for x in values])
             return arr.reshape(self.raw.shape)
         return np.array(values, dtype=dtype).reshape(self.raw.shape)
