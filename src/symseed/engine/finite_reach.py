@@ -44,6 +44,9 @@ TRIES = 3
 _SAFE = 2**31
 
 _INT_OPS = frozenset({"var", "const", "add", "sub", "mul", "neg", "pow", "idiv", "mod", "ite"})
+#: the operations whose vector form never warns (comparisons and boolean ones: no division, no
+#: overflow), computed without ``np.errstate`` (a context a fifth of a mask's time)
+_QUIET = frozenset({*ops.names("compare"), "not", "and", "or"})
 _BOOL_OPS = frozenset({"const", "not", "and", "or", *ops.names("compare")})
 
 
@@ -173,8 +176,11 @@ class IntegerGrid:
             if int(np.abs(kids[0]).max(initial=0)) ** k > _SAFE:
                 return None
             return np.asarray(kids[0] ** k)
-        with np.errstate(all="ignore"):  # (x // 0 is 0 in numpy: no run divides by 0 on the path)
+        if n.op in _QUIET:
             out = np.asarray(ops.OPS[n.op].vector(*kids))
+        else:
+            with np.errstate(all="ignore"):  # (x // 0 is 0 in numpy: no run divides by 0 on the path)
+                out = np.asarray(ops.OPS[n.op].vector(*kids))
         if n.sort == T.INT and out.size and int(np.abs(out).max()) > _SAFE:
             return None  # (operands up to _SAFE keep every op below 2^63)
         return out
