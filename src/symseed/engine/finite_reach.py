@@ -44,6 +44,9 @@ TRIES = 3
 _SAFE = 2**31
 
 _INT_OPS = frozenset({"var", "const", "add", "sub", "mul", "neg", "pow", "idiv", "mod", "ite"})
+#: the operations whose vector form never warns (comparisons and boolean ones: no division, no
+#: overflow), computed without ``np.errstate`` (a context a fifth of a mask's time)
+_QUIET = frozenset({*ops.names("compare"), "not", "and", "or"})
 _BOOL_OPS = frozenset({"const", "not", "and", "or", *ops.names("compare")})
 
 
@@ -64,6 +67,7 @@ class IntegerGrid:
             axes = [np.arange(int(lo), int(hi) + 1, dtype=np.int64) for lo, hi in ranges]
             self.points = {n: a.ravel() for n, a in zip(self.names, np.meshgrid(*axes, indexing="ij"))}
         self.box_names = space.box.names
+        self._point_lists: dict[str, list[int]] | None = None
         self._max_values = max(MAX_VALUES, VALUE_BYTES // (8 * max(self.size, 1)))
         #: term id -> its values over the grid, or None where int64 may not hold them exactly
         self._values: dict[int, np.ndarray | None] = {}
@@ -172,15 +176,20 @@ class IntegerGrid:
             if int(np.abs(kids[0]).max(initial=0)) ** k > _SAFE:
                 return None
             return np.asarray(kids[0] ** k)
-        with np.errstate(all="ignore"):  # (x // 0 is 0 in numpy: no run divides by 0 on the path)
+        if n.op in _QUIET:
             out = np.asarray(ops.OPS[n.op].vector(*kids))
+        else:
+            with np.errstate(all="ignore"):  # (x // 0 is 0 in numpy: no run divides by 0 on the path)
+                out = np.asarray(ops.OPS[n.op].vector(*kids))
         if n.sort == T.INT and out.size and int(np.abs(out).max()) > _SAFE:
             return None  # (operands up to _SAFE keep every op below 2^63)
         return out
 
     def point(self, i: int) -> Point:
         """The grid's inputs at its ``i``-th point."""
-        return {n: int(a[i]) for n, a in self.points.items()}
+        if self._point_lists is None:  # (Python ints, read once per point of the pass)
+            self._point_lists = {n: a.tolist() for n, a in self.points.items()}
+        return {n: a[i] for n, a in self._point_lists.items()}
 
     def index(self, point: Point) -> int | None:
         """The index of the grid's point with ``point``'s values (None: not on the grid)."""
@@ -235,36 +244,46 @@ def int_holds(lits: Iterable[T.Term], point: Point) -> bool | None:
     booleans, a variable has no integer value at the point, a divisor is 0, or a term is
     deeper than the stack allows."""
     values: dict[int, Any] = {}
-
-    def ev(t: T.Term) -> Any:
-        got = values.get(t.id, values)
-        if got is not values:
-            return got
-        op = t.op
-        if op == "var":
-            x = point.get(t.args[0])
-            if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
-                raise _CannotTell
-            v: Any = int(x)
-        elif op == "const":
-            v = t.args[0]
-            if not isinstance(v, int):  # (a bool is an int)
-                raise _CannotTell
-        else:
-            f = _INT_EVAL.get(op)
-            if f is None:
-                raise _CannotTell
-            args = [ev(a) for a in t.args]
-            if (op == "idiv" or op == "mod") and args[1] == 0:
-                raise _CannotTell
-            v = f(*args)
-        values[t.id] = v
-        return v
-
     try:
-        return all(ev(lit) for lit in lits)
+        for lit in lits:
+            got = values.get(lit.id, values)
+            if not (_int_value(lit, point, values) if got is values else got):
+                return False
+        return True
     except (_CannotTell, RecursionError):
         return None
+
+
+def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
+    """``t``'s value at ``point`` (:func:`int_holds`; ``values``: term id -> value, the nodes
+    computed so far). A function of its own, not a closure: a recursive closure is a cycle
+    that only the garbage collector frees (:mod:`.collector`)."""
+    got = values.get(t.id, values)
+    if got is not values:
+        return got
+    op = t.op
+    if op == "var":
+        x = point.get(t.args[0])
+        if isinstance(x, bool) or not isinstance(x, (int, np.integer)):
+            raise _CannotTell
+        v: Any = int(x)
+    elif op == "const":
+        v = t.args[0]
+        if not isinstance(v, int):  # (a bool is an int)
+            raise _CannotTell
+    else:
+        f = _INT_EVAL.get(op)
+        if f is None:
+            raise _CannotTell
+        args = []
+        for a in t.args:  # (a node computed before, a shared subterm, without the call)
+            got = values.get(a.id, values)
+            args.append(_int_value(a, point, values) if got is values else got)
+        if (op == "idiv" or op == "mod") and args[1] == 0:
+            raise _CannotTell
+        v = f(*args)
+    values[t.id] = v
+    return v
 
 
 def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:
