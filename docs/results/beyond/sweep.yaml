@@ -3,7 +3,8 @@ description: 'Seeding strategies beyond the paper (issue 19) on Safari Car with 
   15K episodes, the budget of the issue''s goal (success from the standard start above the
   uniform base''s): the environment''s own start (standard, 0%) and the uniform base (0%) as
   references, and at 50% seeded starts on the standard base the paper''s seeds (symseed),
-  fresh states inside partitions (fresh), partitions by learning progress, both combined,
+  fresh states inside partitions (fresh), partitions by learning progress, both combined
+  (each scored by success, and by TD error: score td-error, the @td-error cells),
   and the k-step reverse curriculum over the k <= 5 seeds of safari_k5_seeds.json (symseed
   seeds --env symseed/SafariCar-v0 --horizon 5), alone and with learning progress, and the
   black-box reverse curriculum of Florensa et al. (random walks from the k = 1 states of that
@@ -36,6 +37,16 @@ grid:
 - envs: [symseed/SafariCar-v0]
   algos: [q-learning]
   strategy: fresh+learning-progress
+  p_seeds: [0.5]
+- envs: [symseed/SafariCar-v0]
+  algos: [q-learning]
+  strategy: learning-progress
+  strategy_options: {score: td-error}
+  p_seeds: [0.5]
+- envs: [symseed/SafariCar-v0]
+  algos: [q-learning]
+  strategy: fresh+learning-progress
+  strategy_options: {score: td-error}
   p_seeds: [0.5]
 - envs: [symseed/SafariCar-v0]
   algos: [q-learning]

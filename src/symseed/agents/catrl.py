@@ -237,7 +237,7 @@ class CatRL(EpsilonGreedy):
                 idx = every
             step = self._advance(dyn, slots, running, idx, session, rng)
             if step.end_abs.any():
-                restart(*self._learn(running, idx, step))
+                restart(*self._learn(running, idx, step, slots))
             ended = step.term | step.at_limit
             if ended.any():
                 succ = step.succ
@@ -292,10 +292,11 @@ class CatRL(EpsilonGreedy):
                    | (reps_i >= self.max_abstract_steps)) & ~trunc
         return _Step(nxt, term, succ, leaf1, at_limit, trunc, end_abs)
 
-    def _learn(self, running: _AbstractActions, idx: np.ndarray, step: _Step
-               ) -> tuple[np.ndarray, np.ndarray]:
+    def _learn(self, running: _AbstractActions, idx: np.ndarray, step: _Step,
+               slots: EpisodeSlots) -> tuple[np.ndarray, np.ndarray]:
         """The updates of the abstract actions that ended (their TD errors kept for
-        refinement); the slots whose episode goes on, with their new leaves."""
+        refinement, and told the slots' episodes); the slots whose episode goes on, with their
+        new leaves."""
         j = step.end_abs.nonzero()[0]
         rows = idx[j]
         l0, a, l1 = running.leaf0[rows], running.act[rows], step.leaf1[j]
@@ -304,6 +305,8 @@ class CatRL(EpsilonGreedy):
         td = sequential_update(self.q, l0, a, target, self.alpha, want_td=True)
         assert td is not None
         self._td.append((l0, a, td))
+        if slots.wants_td:
+            slots.add_td(rows, td)
         live = ~step.term[j]
         return rows[live], l1[live]
 

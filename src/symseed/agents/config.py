@@ -33,6 +33,8 @@ from symseed.seeding.strategies import DEFAULT as DEFAULT_STRATEGY, parse_strate
 ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
 #: the algorithms that need the ``[rl]`` extra (Stable-Baselines3 and torch)
 SB3_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
+#: the algorithms that report each episode's TD errors (strategy option ``score: td-error``)
+TD_ALGOS: tuple[str, ...] = ("q-learning", "cat-rl")
 #: algorithms for a Discrete action space, and those for a Box one
 DISCRETE_ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c")
 CONTINUOUS_ALGOS: tuple[str, ...] = ("ppo", "a2c", "sac", "td3")
@@ -200,7 +202,12 @@ class RunConfig:
                 raise UsageError(f"{name} must be a mapping, got {getattr(self, name)!r}")
             check_plain(getattr(self, name), name)
         _check_partition_options(self.partition_options)
-        parse_strategy(self.strategy, self.strategy_options)
+        strategy = parse_strategy(self.strategy, self.strategy_options)
+        if strategy.needs_td and self.algo not in TD_ALGOS:
+            raise UsageError(f"strategy option score 'td-error' needs each episode's TD "
+                             f"errors, which only {' and '.join(TD_ALGOS)} report; {self.algo} "
+                             f"(impl {self.impl}) does not: use score 'success' (the default) "
+                             "or a tabular learner")
         if self.strategy != DEFAULT_STRATEGY and self.impl == "jax":
             raise UsageError(f"strategy {self.strategy!r} needs a learner that reports each "
                              f"episode as it ends (tabular, or impl sb3); {self.algo} with impl "

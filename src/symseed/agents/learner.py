@@ -55,7 +55,14 @@ class AdaptiveStartSampler(StartSampler, Protocol):
 
     def sample_task(self, rng: np.random.Generator) -> tuple[State, int, int]: ...
 
-    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None: ...
+    def observe(self, tasks: np.ndarray, successes: np.ndarray,
+                td_errors: np.ndarray | None = None) -> None: ...
+
+
+def needs_td(starts: StartSampler) -> bool:
+    """Whether ``starts`` must be told each episode's mean absolute TD error (a learning-progress
+    strategy with ``score: td-error``)."""
+    return is_adaptive(starts) and bool(getattr(starts, "needs_td", False))
 
 
 def is_adaptive(starts: StartSampler) -> TypeGuard[AdaptiveStartSampler]:

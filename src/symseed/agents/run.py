@@ -104,8 +104,14 @@ class SeedStarts:
         assert state is not None
         return tuple(state), start_code(source), task
 
-    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None:
-        self.dist.observe(tasks, successes)
+    @property
+    def needs_td(self) -> bool:
+        """Whether :meth:`observe` needs each episode's mean absolute TD error."""
+        return self.dist.needs_td
+
+    def observe(self, tasks: np.ndarray, successes: np.ndarray,
+                td_errors: np.ndarray | None = None) -> None:
+        self.dist.observe(tasks, successes, td_errors)
 
     def stats(self) -> dict[str, Any] | None:
         """What a strategy other than the paper's did (None for the paper's)."""

@@ -36,6 +36,7 @@ from symseed.agents.learner import (
     Task,
     discrete_actions,
     is_adaptive,
+    needs_td,
 )
 from symseed.agents.metrics import Grid, lattice_or_bins
 
@@ -219,6 +220,16 @@ class EpisodeSlots:
         self._adaptive: AdaptiveStartSampler | None = (
             task.starts if is_adaptive(task.starts) else None)
         self.start_task = np.full(batch, -1, dtype=np.int64)
+        #: whether the strategy is told each episode's mean absolute TD error (``score:
+        #: td-error``), and each slot's running sum of absolute TD errors and updates
+        self.wants_td = needs_td(task.starts)
+        self.td_sum = np.zeros(batch)
+        self.td_count = np.zeros(batch, dtype=np.int64)
+
+    def add_td(self, rows: np.ndarray, td: np.ndarray) -> None:
+        """The TD errors of one update in each of these (distinct) slots' episodes."""
+        self.td_sum[rows] += np.abs(td)
+        self.td_count[rows] += 1
 
     def begin(self, rows: np.ndarray, session: Session, rng: np.random.Generator) -> np.ndarray:
         """Start new episodes in these slots, in order, as far as the budget allows; count
@@ -244,13 +255,21 @@ class EpisodeSlots:
             self.active[started] = True
             self.ret[started] = 0.0
             self.length[started] = 0
+            self.td_sum[started] = 0.0
+            self.td_count[started] = 0
             session.visits.add(self.states[started])
         return started
 
     def end(self, rows: np.ndarray, success: np.ndarray, session: Session) -> None:
         """Record the episodes of these slots as finished (in order)."""
         session.end_episodes(self.ret[rows], self.length[rows], success, self.start[rows])
-        if self._adaptive is not None:
+        if self._adaptive is None:
+            return
+        if self.wants_td:
+            count = self.td_count[rows]
+            mean = np.where(count > 0, self.td_sum[rows] / np.maximum(count, 1), np.nan)
+            self._adaptive.observe(self.start_task[rows], success, mean)
+        else:
             self._adaptive.observe(self.start_task[rows], success)
 
     def running(self, session: Session) -> np.ndarray:
@@ -326,7 +345,9 @@ class QLearning(EpsilonGreedy):
             nxt, r, term, succ = dyn.step(s, a, rng)
             c2 = grid.flat(nxt)
             target = r + gamma * np.where(term, 0.0, q[c2].max(axis=1))
-            sequential_update(q, c, a, target, alpha)
+            td = sequential_update(q, c, a, target, alpha, want_td=slots.wants_td)
+            if td is not None:
+                slots.add_td(idx, td)
             states[idx] = nxt
             length[idx] += 1
             ret[idx] += r

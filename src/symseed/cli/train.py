@@ -97,7 +97,9 @@ def _default_out(config: RunConfig) -> str:
 
     base = "" if config.base == "uniform" else f"_{config.base}"
     if config.strategy != "symseed":
-        base += f"_{config.strategy}"
+        from symseed.seeding.strategies import strategy_label
+
+        base += f"_{strategy_label(config.strategy, config.strategy_options)}"
     impl = "" if config.impl == default_impl(config.algo) else f"_{config.impl}"
     return os.path.join("runs", f"{name}_{config.algo}{impl}{base}_p{config.p_seed:g}_"
                         f"s{config.seed}")

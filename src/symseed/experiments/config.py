@@ -176,14 +176,20 @@ class RunSpec:
     @property
     def strategy(self) -> str:
         """The seeding strategy; a run without seeded starts (0%) is its base's."""
-        return self.base if self.p_seed == 0 else str(self.config.get("strategy", "symseed"))
+        from symseed.seeding.strategies import strategy_label
+
+        if self.p_seed == 0:
+            return self.base
+        return strategy_label(str(self.config.get("strategy", "symseed")),
+                              self.config.get("strategy_options"))
 
 
 def run_id(env_id: str, algo: str, p_seed: float, seed: int, base: str = "uniform",
            strategy: str = "symseed") -> str:
     """``symseed-SafariCar-v0__q-learning__uniform__p0.3__s2``: readable, filesystem-safe, one
     id per (env, algo, base, ratio, seed) (the ratio as its shortest exact decimal); a strategy
-    other than the paper's follows the base (``..__standard__fresh+learning-progress__p0.5..``)."""
+    other than the paper's follows the base (``..__standard__fresh+learning-progress__p0.5..``;
+    its options that name it too: ``..__learning-progress@td-error__..``, :func:`strategy_label`)."""
     env = env_id.replace("/", "-").replace(":", "-")
     strat = "" if strategy == "symseed" else f"__{strategy}"
     return f"{env}__{algo}__{base}{strat}__p{float(p_seed)!r}__s{seed}"
@@ -213,6 +219,7 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
     from symseed.agents import default_config
     from symseed.agents.config import LATER_FIELDS
     from symseed.agents.run import check_hyperparams_of
+    from symseed.seeding.strategies import strategy_label
 
     specs: list[RunSpec] = []
     seen: dict[str, tuple[str, dict[str, Any]]] = {}
@@ -247,7 +254,8 @@ def expand(sweep: SweepConfig) -> list[RunSpec]:
                     except SymseedError as e:
                         raise SweepConfigError(f"{where} ({env_id}, {algo}): run {r}: {e}"
                                                ) from None
-                    rid = run_id(env_id, algo, p, seed, b, cfg.strategy)
+                    rid = run_id(env_id, algo, p, seed, b,
+                                 strategy_label(cfg.strategy, cfg.strategy_options))
                     plain = _plain(cfg.to_dict())
                     if rid in seen:
                         if seen[rid][1] == plain:  # the same run (a 0% of two strategies)

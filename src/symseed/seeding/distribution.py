@@ -182,11 +182,19 @@ class StartDistribution:
         """Whether the draws depend on the episodes' outcomes (:meth:`observe`)."""
         return self.bandit is not None or (self.seeded is not None and self.strategy.adaptive)
 
-    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None:
+    @property
+    def needs_td(self) -> bool:
+        """Whether :meth:`observe` needs each episode's mean absolute TD error (strategy option
+        ``score: td-error``)."""
+        return self.seeded is not None and self.strategy.needs_td
+
+    def observe(self, tasks: np.ndarray, successes: np.ndarray,
+                td_errors: np.ndarray | None = None) -> None:
         """The success of episodes started from these tasks of :meth:`sample_task` (-1: the
-        base), in the order they ended; used by the adaptive strategies."""
+        base), in the order they ended, and each one's mean absolute TD error (needed with
+        :attr:`needs_td`, else ignored); used by the adaptive strategies."""
         if self.seeded is not None:
-            self.seeded.observe(tasks, successes)
+            self.seeded.observe(tasks, successes, td_errors)
         if self.bandit is not None:
             self.bandit.observe(np.asarray(tasks) < 0, successes)
 

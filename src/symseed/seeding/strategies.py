@@ -29,7 +29,14 @@ optionally joined by ``+`` with ``learning-progress``:
   a task is drawn with probability ``(1 - staleness) P_score + staleness P_stale``, where
   ``P_score`` is proportional to ``(1 / rank) ** (1 / temperature)`` (rank 1: the highest
   score) and ``P_stale`` to the draws since the task was last drawn (PLR's rank prioritisation
-  and staleness, with its defaults 0.1 and 0.1).
+  and staleness, with its defaults 0.1 and 0.1). Option ``score`` chooses the score:
+  ``success`` (default, the above) or ``td-error``, PLR's own (its "L1 value loss"): a moving
+  average, at rate ``fast``, of the mean absolute TD error of the episodes started from the task
+  (the TD errors of the value updates the episode made; its first episode sets the score; an
+  episode that made no update leaves it as it was). ``td-error`` needs a learner that reports
+  each episode's TD errors: the tabular ones (``q-learning``, ``cat-rl``). A run's strategy
+  label (:func:`strategy_label`: run ids, the report's strategy column) names it:
+  ``learning-progress@td-error``.
 
 * ``reverse-curriculum``, the black-box baseline (Florensa et al. 2017, *Reverse Curriculum
   Generation*): no partition is used. It starts from goal states given to it (here the ``k = 1``
@@ -46,7 +53,7 @@ optionally joined by ``+`` with ``learning-progress``:
   (:mod:`symseed.seeding.ratio`); the run's ``p_seed`` is the first block's ratio.
 
 The adaptive parts (``expand``, ``learning-progress``, ``reverse-curriculum``, ``bandit``) need each
-episode's success as it ends:
+episode's success as it ends (and, for ``score: td-error``, its mean absolute TD error):
 :meth:`SeededStarts.observe`. Every parameter is an entry of :data:`OPTIONS`, the same for every
 environment; nothing is tuned per environment.
 """
@@ -81,6 +88,13 @@ _FIXED_RATIO: tuple[str, ...] = (*STATES, LEARNING_PROGRESS,
 STRATEGIES: tuple[str, ...] = (*_FIXED_RATIO, *(f"{s}+{BANDIT}" for s in _FIXED_RATIO))
 DEFAULT = "symseed"
 
+#: the scores of a learning-progress task (option ``score``; module docstring)
+SCORES: tuple[str, ...] = ("success", "td-error")
+#: the score that needs each episode's TD error
+TD_ERROR = "td-error"
+#: the options that name a run's strategy (:func:`strategy_label`) when not at their default
+LABEL_OPTIONS: tuple[str, ...] = ("score",)
+
 #: each option: its default, the strategies it applies to, a check and what it means
 OPTIONS: dict[str, tuple[Any, tuple[str, ...], Callable[[Any], bool], str]] = {
     "schedule": ("expand", ("k-step",), lambda v: v in ("expand", "fixed"),
@@ -95,6 +109,9 @@ OPTIONS: dict[str, tuple[Any, tuple[str, ...], Callable[[Any], bool], str]] = {
                     "the rank prioritisation's temperature, > 0 (PLR's beta)"),
     "staleness": (0.1, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 <= v <= 1.0,
                   "the weight of staleness in [0, 1] (PLR's rho)"),
+    "score": ("success", (LEARNING_PROGRESS,), lambda v: v in SCORES,
+              "what ranks a task: 'success' (absolute learning progress of its success) or "
+              "'td-error' (a moving average of its episodes' mean absolute TD error, PLR's)"),
     "fast": (0.1, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 < v <= 1.0,
              "the fast moving average's rate in (0, 1]"),
     "slow": (0.01, (LEARNING_PROGRESS,), lambda v: _real(v) and 0.0 < v <= 1.0,
@@ -158,10 +175,34 @@ class Strategy:
         return f"{name}+{BANDIT}" if self.bandit else name
 
     @property
+    def needs_td(self) -> bool:
+        """Whether the strategy needs each episode's mean absolute TD error (``score:
+        td-error``)."""
+        return self.learning_progress and self.options["score"] == TD_ERROR
+
+    @property
+    def label(self) -> str:
+        """:func:`strategy_label` of this strategy."""
+        return _label(self.name, self.options)
+
+    @property
     def adaptive(self) -> bool:
         """Whether draws depend on the episodes observed so far."""
         return self.bandit or self.learning_progress or self.states == REVERSE_CURRICULUM or (
             self.states == "k-step" and self.options["schedule"] == "expand")
+
+
+def _label(name: str, options: Mapping[str, Any]) -> str:
+    extra = [str(options[k]) for k in LABEL_OPTIONS
+             if k in options and options[k] != OPTIONS[k][0]]
+    return "@".join([name, *extra])
+
+
+def strategy_label(name: str, options: Mapping[str, Any] | None = None) -> str:
+    """The strategy of a run as its id and the report name it: the strategy's name, then
+    ``@`` and the value of each of :data:`LABEL_OPTIONS` not at its default
+    (``learning-progress@td-error``); the name alone otherwise (every run before the option)."""
+    return _label(name, options or {})
 
 
 def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strategy:
@@ -269,20 +310,25 @@ class SeedTask:
 
 
 class LearningProgress:
-    """Rank-prioritised sampling by absolute learning progress, with staleness (module
-    docstring), over ``n`` tasks."""
+    """Rank-prioritised sampling by a score (absolute learning progress of success, or a moving
+    average of the mean absolute TD error), with staleness (module docstring), over ``n``
+    tasks."""
 
     def __init__(self, n: int, options: Mapping[str, Any]) -> None:
         self.fast_rate, self.slow_rate = float(options["fast"]), float(options["slow"])
         self.temperature, self.rho = float(options["temperature"]), float(options["staleness"])
+        self.td_score = options.get("score", "success") == TD_ERROR
         self.fast = np.zeros(n)
         self.slow = np.zeros(n)
+        #: the td-error score of each task, and whether an episode has set it
+        self.td = np.zeros(n)
+        self.td_set = np.zeros(n, dtype=bool)
         self.tried = np.zeros(n, dtype=bool)
         self.last = np.zeros(n, dtype=np.int64)
         self.draws = 0
 
     def scores(self) -> np.ndarray:
-        return np.abs(self.fast - self.slow)
+        return self.td if self.td_score else np.abs(self.fast - self.slow)
 
     def pick(self, eligible: np.ndarray, rng: np.random.Generator) -> int:
         self.draws += 1
@@ -305,7 +351,17 @@ class LearningProgress:
         self.last[i] = self.draws
         return i
 
-    def observe(self, i: int, success: bool) -> None:
+    def observe(self, i: int, success: bool, td_error: float = math.nan) -> None:
+        """One episode started from task ``i``: its success and (score ``td-error``) its mean
+        absolute TD error (NaN: it made no update)."""
+        if self.td_score:
+            if math.isnan(td_error):
+                return
+            if self.td_set[i]:
+                self.td[i] += self.fast_rate * (td_error - self.td[i])
+            else:
+                self.td[i], self.td_set[i] = td_error, True
+            return
         s = float(success)
         self.fast[i] += self.fast_rate * (s - self.fast[i])
         self.slow[i] += self.slow_rate * (s - self.slow[i])
@@ -499,10 +555,21 @@ class SeededStarts:
         task = self.tasks[i]
         return task.draw(rng), task.partition, i
 
-    def observe(self, tasks: np.ndarray, successes: np.ndarray) -> None:
+    def observe(self, tasks: np.ndarray, successes: np.ndarray,
+                td_errors: np.ndarray | None = None) -> None:
         """The success of episodes started from ``tasks`` (-1: a start of the base, ignored),
-        in the order they ended."""
-        for i, ok in zip(np.asarray(tasks).tolist(), np.asarray(successes).tolist()):
+        in the order they ended, and (needed by ``score: td-error``) each one's mean absolute
+        TD error (NaN: it made no update)."""
+        if td_errors is None:
+            if self.strategy.needs_td:
+                raise UsageError(f"strategy {self.strategy.name!r} with score 'td-error' needs "
+                                 "each episode's TD error: observe(tasks, successes, td_errors)"
+                                 ", from a tabular learner (q-learning, cat-rl); or use score "
+                                 "'success'")
+            td = [math.nan] * len(np.asarray(tasks))
+        else:
+            td = np.asarray(td_errors, dtype=np.float64).tolist()
+        for i, ok, err in zip(np.asarray(tasks).tolist(), np.asarray(successes).tolist(), td):
             if i < 0:
                 continue
             self.observed += 1
@@ -510,7 +577,7 @@ class SeededStarts:
                 self._rc.observe(i, bool(ok), self._rng_observe)
                 continue
             if self._lp is not None:
-                self._lp.observe(i, bool(ok))
+                self._lp.observe(i, bool(ok), err)
             if self._expanding and self.depth < self.max_depth \
                     and self.tasks[i].depth in self._newest():
                 self._window.append(bool(ok))
@@ -547,6 +614,8 @@ class SeededStarts:
             out["expansions"] = [list(e) for e in self.expansions]
         if self.strategy.states == "fresh":
             out["thin_partitions"] = sum(bool(t.fresh and t.fresh.thin) for t in self.tasks)
+        if self._lp is not None and self._lp.td_score:
+            out["td_scored"] = int(self._lp.td_set.sum())  # tasks an episode's TD error scored
         if self._rc is not None:
             out["generations"] = self._rc.generations
             out["tasks"] = len(self._rc.states)
