@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import gzip
+import hashlib
 import json
 from pathlib import Path
 
@@ -182,3 +183,61 @@ def test_an_sb3_training_env_tells_its_adaptive_strategy_every_episode(strategy,
     stats = env.starts.stats()
     assert stats["observed"] == 12 and stats["strategy"] == strategy
     assert any(session.successes)  # seeds within 5 steps of the flag: some episodes reach it
+
+
+#: a learning-progress run on Braking Car (256 episodes at 50%), hashed (episode starts,
+#: successes, evaluations): as the code before option ``score`` made it (computed with it) at
+#: the default score, and with ``score: td-error``
+LP_RUN_SHA256 = {
+    ("q-learning", "success"): "9535a53a20eead24b8ae816beaeea180291b7752f8675e83ac83c2dbc9f87810",
+    ("cat-rl", "success"): "a368268f7c973e35a0444a3396e1c1daf8c8bf847e2cc41d01d6eaf96a308985",
+    ("q-learning", "td-error"): "1353f44532a49f8befbfcd8dd45d337a8d9397c77bfe6ed71b118c9bfe068fcb",
+    ("cat-rl", "td-error"): "3f0016edefe99ea2d39b6a7d4039e4ec88fb10c216eeebb91da2b5eff5812bcf",
+}
+
+
+def _lp_run(algo: str, score: str):
+    c = default_config(BRAKING, algo, p_seed=0.5, episodes=256, seed=3,
+                       strategy="learning-progress", eval_every=128,
+                       strategy_options={} if score == "success" else {"score": score})
+    a = run(c)
+    digest = hashlib.sha256(json.dumps([a.train["episode_start"], a.train["episode_success"],
+                                        a.eval]).encode()).hexdigest()
+    return a, digest
+
+
+@pytest.mark.parametrize("algo", ["q-learning", "cat-rl"])
+def test_the_default_score_runs_as_before_and_td_error_changes_the_draws(algo):
+    plain, before = _lp_run(algo, "success")
+    assert before == LP_RUN_SHA256[(algo, "success")]
+    assert "strategy_td_scored" not in plain.summary
+    td, digest = _lp_run(algo, "td-error")
+    assert digest == LP_RUN_SHA256[(algo, "td-error")] != before
+    assert td.summary["strategy_td_scored"] == td.summary["strategy_tasks"]  # each was scored
+    assert td.summary["strategy_observed"] > 0
+
+
+@pytest.mark.parametrize("algo, impl", [("dqn", "sb3"), ("ppo", "sb3"), ("dqn", "jax")])
+def test_the_td_error_score_is_refused_for_the_deep_learners(algo, impl):
+    d = {"env_id": BRAKING, "algo": algo, "impl": impl, "p_seed": 0.5, "episodes": 10,
+         "strategy": "learning-progress", "strategy_options": {"score": "td-error"}}
+    with pytest.raises(UsageError) as e:
+        RunConfig.from_dict(d)
+    assert str(e.value) == (
+        f"strategy option score 'td-error' needs each episode's TD errors, which only "
+        f"q-learning and cat-rl report; {algo} (impl {impl}) does not: use score 'success' "
+        "(the default) or a tabular learner")
+
+
+def test_run_ids_and_cells_name_the_td_error_score():
+    sweep = SweepConfig.from_dict({
+        "name": "scores", "runs": 1, "p_seeds": [0.5], "bases": ["standard"],
+        "defaults": {"episodes": 128, "eval_every": 64},
+        "grid": [{"envs": [BRAKING], "algos": ["q-learning"], "strategy": "learning-progress"},
+                 {"envs": [BRAKING], "algos": ["q-learning"], "strategy": "learning-progress",
+                  "strategy_options": {"score": "td-error"}}]})
+    specs = expand(sweep)
+    assert [s.run_id for s in specs] == [
+        "symseed-BrakingCar-v0__q-learning__standard__learning-progress__p0.5__s0",
+        "symseed-BrakingCar-v0__q-learning__standard__learning-progress@td-error__p0.5__s0"]
+    assert [s.strategy for s in specs] == ["learning-progress", "learning-progress@td-error"]

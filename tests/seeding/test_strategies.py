@@ -20,6 +20,7 @@ from symseed.seeding.strategies import (
     LearningProgress,
     SeededStarts,
     parse_strategy,
+    strategy_label,
 )
 
 SAFARI = "symseed/SafariCar-v0"
@@ -45,6 +46,8 @@ def test_every_name_parses_to_itself_with_its_defaults():
     ("k-step", {"window": 2.5}, "window"),
     ("learning-progress", {"temperature": 0}, "temperature"),
     ("learning-progress", {"tempo": 1}, "unknown strategy option 'tempo'"),
+    ("learning-progress", {"score": "value"}, "score: what ranks a task"),
+    ("fresh", {"score": "td-error"}, "applies to learning-progress, not to strategy 'fresh'"),
 ])
 def test_bad_names_and_options_are_refused_by_name(name, options, says):
     with pytest.raises(UsageError, match=says):
@@ -53,7 +56,7 @@ def test_bad_names_and_options_are_refused_by_name(name, options, says):
 
 def test_options_document_their_strategies():
     assert set(OPTIONS) == {"schedule", "expand_at", "window", "expand_by", "temperature",
-                            "staleness", "fast", "slow", "period", "new_starts", "walk_steps", "r_min",
+                            "staleness", "score", "fast", "slow", "period", "new_starts", "walk_steps", "r_min",
                             "r_max", "replay", "bandit_block", "bandit_explore",
                             "bandit_temperature", "bandit_rate"}
     text = (Path(__file__).parents[2] / "docs/strategies.md").read_text()
@@ -356,3 +359,67 @@ def test_k_step_draws_on_the_committed_file_are_as_before():
         out.append(starts.expansions)
     assert len(out[-1]) == 4  # the schedule went through every depth
     assert hashlib.sha256(json.dumps(out).encode()).hexdigest() == K5_DRAWS_SHA256
+
+
+def test_td_error_score_prefers_the_task_whose_values_still_move():
+    lp = LearningProgress(3, parse_strategy("learning-progress", {"score": "td-error"}).options)
+    rng = np.random.default_rng(0)
+    eligible = np.arange(3)
+    assert sorted(lp.pick(eligible, rng) for _ in range(3)) == [0, 1, 2]
+    lp.observe(0, True, 0.5)  # the first episode sets the score; success plays no part
+    lp.observe(1, False, 2.0)
+    lp.observe(2, True, 1.0)
+    lp.observe(2, True, float("nan"))  # an episode without an update leaves the score
+    assert lp.scores().tolist() == [0.5, 2.0, 1.0]
+    lp.observe(1, False, 0.0)  # then a moving average at rate fast (0.1)
+    assert lp.scores()[1] == pytest.approx(1.8)
+    picks = np.bincount([lp.pick(eligible, rng) for _ in range(2000)], minlength=3)
+    assert picks[1] > 0.8 * picks.sum() and picks[0] > 0 and picks[2] > 0
+
+
+def test_td_error_score_needs_each_episodes_td_error(safari_seeds):
+    starts = _seeded(safari_seeds, "learning-progress", score="td-error")
+    i = starts.draw(np.random.default_rng(0))[2]
+    with pytest.raises(UsageError, match=r"needs each episode's TD error: observe\(tasks, "
+                                         r"successes, td_errors\).*or use score 'success'"):
+        starts.observe(np.array([i]), np.array([True]))
+
+
+def test_strategy_labels_name_a_non_default_score_only():
+    assert strategy_label("learning-progress") == "learning-progress"
+    assert strategy_label("learning-progress", {"score": "success"}) == "learning-progress"
+    assert strategy_label("fresh+learning-progress", {"score": "td-error", "fast": 0.2}) == \
+        "fresh+learning-progress@td-error"
+    assert parse_strategy("learning-progress", {"score": "td-error"}).label == \
+        "learning-progress@td-error"
+
+
+#: learning-progress draws on the committed k <= 5 file (its partitions), as the code before
+#: option ``score`` made them (computed with it): the default score changes nothing
+LP_DRAWS_SHA256 = "e04ae55de34d1375695c31e7130e8e01feb1095ecef2b7605d8b27c9b53549fc"
+#: the same draws scored by TD error (told a stand-in TD error per episode)
+LP_TD_DRAWS_SHA256 = "6245724fe64e00289f661290805522a06f492d4019a6f2edddb15ac90ca975dd"
+
+
+def _lp_draws(score: str | None) -> str:
+    seeds = SeedSet.load(Path(__file__).parents[2] / "docs/results/beyond/safari_k5_seeds.json")
+    out: list[object] = []
+    starts = _seeded(seeds, "learning-progress", **({} if score is None else {"score": score}))
+    rng, obs = np.random.default_rng(7), np.random.default_rng(8)
+    for _ in range(400):
+        s, pid, i = starts.draw(rng)
+        out.append([list(s), pid, i])
+        ok = obs.random() < 0.5
+        if score is None:
+            starts.observe(np.array([i]), np.array([ok]))
+        else:
+            starts.observe(np.array([i]), np.array([ok]), np.array([abs(s[0]) + float(ok)]))
+    return hashlib.sha256(json.dumps(out).encode()).hexdigest()
+
+
+def test_learning_progress_draws_on_the_committed_file_are_as_before():
+    assert _lp_draws(None) == LP_DRAWS_SHA256
+
+
+def test_the_td_error_score_changes_the_draws():
+    assert _lp_draws("td-error") == LP_TD_DRAWS_SHA256 != LP_DRAWS_SHA256
