@@ -210,7 +210,10 @@ def run(args: argparse.Namespace) -> int:
     def fmt(x: float | None) -> str:
         return "n/a" if x is None else f"{x:.3g}"
 
-    strategy = "" if config.strategy == "symseed" else f", strategy {config.strategy}"
+    from symseed.seeding.strategies import strategy_label
+
+    label = strategy_label(config.strategy, config.strategy_options)
+    strategy = "" if config.strategy == "symseed" else f", strategy {label}"
     print(f"{config.algo} on {config.env_id}, p_seed={config.p_seed:g} (base {config.base}"
           f"{strategy}): "
           f"{s['episodes']} episodes, "
