@@ -217,16 +217,16 @@ def test_the_default_score_runs_as_before_and_td_error_changes_the_draws(algo):
     assert td.summary["strategy_observed"] > 0
 
 
-@pytest.mark.parametrize("algo, impl", [("dqn", "sb3"), ("ppo", "sb3"), ("dqn", "jax")])
-def test_the_td_error_score_is_refused_for_the_deep_learners(algo, impl):
+@pytest.mark.parametrize("algo, impl", [("ppo", "sb3"), ("a2c", "sb3"), ("dqn", "jax")])
+def test_the_td_error_score_is_refused_for_the_other_deep_learners(algo, impl):
     d = {"env_id": BRAKING, "algo": algo, "impl": impl, "p_seed": 0.5, "episodes": 10,
          "strategy": "learning-progress", "strategy_options": {"score": "td-error"}}
     with pytest.raises(UsageError) as e:
         RunConfig.from_dict(d)
     assert str(e.value) == (
         f"strategy option score 'td-error' needs each episode's TD errors, which only "
-        f"q-learning and cat-rl report; {algo} (impl {impl}) does not: use score 'success' "
-        "(the default) or a tabular learner")
+        f"q-learning, cat-rl and dqn (impl sb3) report; {algo} (impl {impl}) does not: use "
+        "score 'success' (the default) or one of those learners")
 
 
 def test_run_ids_and_cells_name_the_td_error_score():
@@ -241,3 +241,61 @@ def test_run_ids_and_cells_name_the_td_error_score():
         "symseed-BrakingCar-v0__q-learning__standard__learning-progress__p0.5__s0",
         "symseed-BrakingCar-v0__q-learning__standard__learning-progress@td-error__p0.5__s0"]
     assert [s.strategy for s in specs] == ["learning-progress", "learning-progress@td-error"]
+
+
+def test_an_sb3_recorder_tells_the_td_error_of_each_episodes_transitions():
+    """With ``score: td-error`` the recorder keeps the episode's transitions and passes what
+    its ``td_of`` (DQN's networks, :func:`symseed.agents.sb3.dqn_td_error`) makes of them."""
+
+    from symseed.agents.run import make_task
+    from symseed.agents.sb3 import _Recorder
+
+    c = default_config(BRAKING, "dqn", p_seed=1.0, strategy="learning-progress",
+                       strategy_options={"score": "td-error"}, seed=0)
+    from symseed.seeding import seeds_for_env
+
+    task = make_task(c, seeds_for_env(BRAKING, k=c.k))
+    session = _Outcomes(task.visit_grid)
+    env = _Recorder(task.make_train_env(), session, task)
+    assert env.wants_td
+    told: list[tuple] = []
+
+    def td_of(obs, act, rew, nxt, term):
+        told.append((obs.shape, act.tolist(), rew.tolist(), nxt.shape, term.tolist()))
+        return float(len(told))
+
+    env.td_of = td_of
+    env.reset(seed=0)
+    steps = 0
+    while len(session.successes) < 30:
+        _, _, term, trunc, _ = env.step(0)
+        steps += 1
+        if term or trunc:
+            assert told[-1][1] == [0] * steps and told[-1][4][-1] == bool(term)
+            assert told[-1][0] == told[-1][3] == (steps, len(task.spec.names))
+            steps = 0
+            env.reset()
+    lp = env.starts.seeded._lp
+    assert lp.td_set.sum() == min(30, len(lp.td_set))  # each episode scored its task
+    assert sorted(lp.td[lp.td_set])[:3] == [1.0, 2.0, 3.0]  # the first ones: their own values
+
+
+#: a DQN learning-progress run on Braking Car (80 episodes, all seeded), hashed (episode
+#: starts, successes): as the code before option ``score`` made it, and with ``td-error``
+DQN_LP_SHA256 = {"success": "33c049d90a93c1fb5f907533b71d7b139e02711e5d538620579614d4cddec4a0",
+                 "td-error": "9dfe922b9a241d0482e4eb2f6b3d0163ebab0d3c6bcbc1094ad3e8448d85bcbc"}
+
+
+@pytest.mark.slow  # SB3's first model of a process takes ~3 s to build
+def test_dqn_scores_tasks_by_its_networks_td_errors():
+    pytest.importorskip("stable_baselines3")
+    out = {}
+    for score in ("success", "td-error"):
+        c = default_config(BRAKING, "dqn", p_seed=1.0, episodes=80, seed=1, eval_every=20,
+                           strategy="learning-progress", hyperparams={"learning_starts": 50},
+                           strategy_options={} if score == "success" else {"score": score})
+        a = run(c)
+        out[score] = hashlib.sha256(json.dumps([a.train["episode_start"],
+                                                a.train["episode_success"]]).encode()).hexdigest()
+        assert a.summary.get("strategy_td_scored") == (25 if score == "td-error" else None)
+    assert out == DQN_LP_SHA256

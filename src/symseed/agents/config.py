@@ -33,8 +33,10 @@ from symseed.seeding.strategies import DEFAULT as DEFAULT_STRATEGY, parse_strate
 ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c", "sac", "td3")
 #: the algorithms that need the ``[rl]`` extra (Stable-Baselines3 and torch)
 SB3_ALGOS: tuple[str, ...] = ("dqn", "ppo", "a2c", "sac", "td3")
-#: the algorithms that report each episode's TD errors (strategy option ``score: td-error``)
-TD_ALGOS: tuple[str, ...] = ("q-learning", "cat-rl")
+#: the learners (algorithm, impl) that report each episode's TD errors (strategy option
+#: ``score: td-error``)
+TD_LEARNERS: tuple[tuple[str, str], ...] = (("q-learning", "numpy"), ("cat-rl", "numpy"),
+                                            ("dqn", "sb3"))
 #: algorithms for a Discrete action space, and those for a Box one
 DISCRETE_ALGOS: tuple[str, ...] = ("q-learning", "cat-rl", "dqn", "ppo", "a2c")
 CONTINUOUS_ALGOS: tuple[str, ...] = ("ppo", "a2c", "sac", "td3")
@@ -203,11 +205,11 @@ class RunConfig:
             check_plain(getattr(self, name), name)
         _check_partition_options(self.partition_options)
         strategy = parse_strategy(self.strategy, self.strategy_options)
-        if strategy.needs_td and self.algo not in TD_ALGOS:
+        if strategy.needs_td and (self.algo, self.impl) not in TD_LEARNERS:
             raise UsageError(f"strategy option score 'td-error' needs each episode's TD "
-                             f"errors, which only {' and '.join(TD_ALGOS)} report; {self.algo} "
-                             f"(impl {self.impl}) does not: use score 'success' (the default) "
-                             "or a tabular learner")
+                             f"errors, which only q-learning, cat-rl and dqn (impl sb3) report; "
+                             f"{self.algo} (impl {self.impl}) does not: use score 'success' "
+                             "(the default) or one of those learners")
         if self.strategy != DEFAULT_STRATEGY and self.impl == "jax":
             raise UsageError(f"strategy {self.strategy!r} needs a learner that reports each "
                              f"episode as it ends (tabular, or impl sb3); {self.algo} with impl "

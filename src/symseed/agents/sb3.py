@@ -15,11 +15,17 @@ env steps all its environments at once); with ``n_envs = 1`` both are exact.
 Hyperparameters (``configs/<algo>.yaml``) are SB3 constructor arguments, plus ``policy``,
 ``n_envs``, and for SAC / TD3 ``noise_type`` (``normal`` | ``ornstein-uhlenbeck``) with
 ``noise_std`` (rl-zoo3's action noise). ``lin_<x>`` is a linear schedule from x to 0 (rl-zoo3).
+
+With a learning-progress strategy scored by TD error (``score: td-error``, DQN only), each
+recorder keeps its episode's transitions and, as the episode ends, tells the strategy their mean
+absolute TD error under the model's networks (:func:`dqn_td_error`).
 """
 
 from __future__ import annotations
 
 import copy
+import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, SupportsFloat
 
 import gymnasium as gym
@@ -37,6 +43,31 @@ if TYPE_CHECKING:
 
 _CLASSES = {"dqn": "DQN", "ppo": "PPO", "a2c": "A2C", "sac": "SAC", "td3": "TD3"}
 _OURS = ("policy", "n_envs", "noise_type", "noise_std")
+
+#: the mean absolute TD error of one episode's transitions (observations, actions, rewards,
+#: next observations, terminated)
+TDError = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], float]
+
+
+def dqn_td_error(model: Any) -> TDError:
+    """DQN's TD errors of an episode's transitions under its current networks, as its loss
+    sees them: ``r + gamma (1 - terminated) max_a' Q_target(s', a') - Q(s, a)`` (a time-limit
+    truncation bootstraps, as SB3's replay buffer does)."""
+    import torch
+
+    def td_error(obs: np.ndarray, act: np.ndarray, rew: np.ndarray, nxt: np.ndarray,
+                 term: np.ndarray) -> float:
+        with torch.no_grad():
+            o = model.policy.obs_to_tensor(obs)[0]
+            n = model.policy.obs_to_tensor(nxt)[0]
+            a = torch.as_tensor(act, dtype=torch.long).reshape(-1, 1)
+            q = model.q_net(o).gather(1, a).squeeze(1)
+            nq = model.q_net_target(n).max(dim=1).values
+            live = 1.0 - torch.as_tensor(term, dtype=torch.float32)
+            target = torch.as_tensor(rew, dtype=torch.float32) + model.gamma * live * nq
+            return float((target - q).abs().mean())
+
+    return td_error
 
 
 def _schedule(value: Any) -> Any:
@@ -57,10 +88,18 @@ class _Recorder(gym.Wrapper):
         dist = env.distribution if isinstance(env, SymSeedReset) else None
         self.starts: StartDistribution | None = dist
         self._adaptive = dist if dist is not None and dist.adaptive else None
+        #: with ``score: td-error``: the episode's transitions so far, and what turns them into
+        #: its mean absolute TD error (set by the learner once its model exists)
+        self.wants_td = self._adaptive is not None and self._adaptive.needs_td
+        self.td_of: TDError | None = None
+        self._steps: list[tuple[Any, Any, float, Any, bool]] = []
+        self._obs: Any = None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
         self._ret, self._len = 0.0, 0
+        if self.wants_td:
+            self._obs, self._steps = obs, []
         self._start = start_code(info.get("symseed"))
         self._task = int(info.get(TASK, -1))
         self.session.visits.add_one(self.task.get_state(self.env))
@@ -72,12 +111,25 @@ class _Recorder(gym.Wrapper):
         self._len += 1
         self.session.add_steps(1)
         self.session.visits.add_one(self.task.get_state(self.env))
+        if self.wants_td:
+            self._steps.append((self._obs, action, float(r), obs, bool(term)))
+            self._obs = obs
         if term or trunc:
             success = bool(info.get("is_success", False))
             self.session.end_episode(self._ret, self._len, success, self._start)
-            if self._adaptive is not None:
+            if self._adaptive is not None and self.wants_td:
+                self._adaptive.observe(np.array([self._task]), np.array([success]),
+                                       np.array([self._episode_td()]))
+            elif self._adaptive is not None:
                 self._adaptive.observe(np.array([self._task]), np.array([success]))
         return obs, r, term, trunc, info
+
+    def _episode_td(self) -> float:
+        """The finished episode's mean absolute TD error (NaN without a model to tell it)."""
+        if self.td_of is None or not self._steps:
+            return math.nan
+        obs, act, rew, nxt, term = (np.asarray(c) for c in zip(*self._steps, strict=True))
+        return self.td_of(obs, act, rew.astype(np.float32), nxt, term)
 
 
 class SB3Learner(Learner):
@@ -143,10 +195,13 @@ class SB3Learner(Learner):
         n_envs = int(self.hyperparams.get("n_envs", 1))
         task = self.task
 
+        recorders: list[_Recorder] = []
+
         def factory() -> gym.Env:
             recorder = _Recorder(task.make_train_env(), session, task)
             if self._starts is None:
                 self._starts = recorder.starts
+            recorders.append(recorder)
             return recorder
 
         venv = DummyVecEnv([factory] * n_envs)
@@ -157,6 +212,9 @@ class SB3Learner(Learner):
         except (TypeError, ValueError, AssertionError) as e:  # SB3's own checks of its arguments
             raise UsageError(f"{self.algo}: bad hyperparameter: {e}") from None
         self.model = model
+        if self.algo == "dqn":
+            for recorder in recorders:
+                recorder.td_of = dqn_td_error(model)
         # SB3's default logger makes a folder in the temp dir for every run: log nowhere
         model.set_logger(Logger(folder=None, output_formats=[]))
         learner = self

@@ -34,7 +34,7 @@ optionally joined by ``+`` with ``learning-progress``:
   average, at rate ``fast``, of the mean absolute TD error of the episodes started from the task
   (the TD errors of the value updates the episode made; its first episode sets the score; an
   episode that made no update leaves it as it was). ``td-error`` needs a learner that reports
-  each episode's TD errors: the tabular ones (``q-learning``, ``cat-rl``). A run's strategy
+  each episode's TD errors: the tabular ones (``q-learning``, ``cat-rl``) and SB3's DQN. A run's strategy
   label (:func:`strategy_label`: run ids, the report's strategy column) names it:
   ``learning-progress@td-error``.
 
@@ -564,8 +564,8 @@ class SeededStarts:
             if self.strategy.needs_td:
                 raise UsageError(f"strategy {self.strategy.name!r} with score 'td-error' needs "
                                  "each episode's TD error: observe(tasks, successes, td_errors)"
-                                 ", from a tabular learner (q-learning, cat-rl); or use score "
-                                 "'success'")
+                                 " (q-learning, cat-rl and SB3's dqn report them); or use "
+                                 "score 'success'")
             td = [math.nan] * len(np.asarray(tasks))
         else:
             td = np.asarray(td_errors, dtype=np.float64).tolist()
