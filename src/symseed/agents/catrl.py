@@ -61,8 +61,11 @@ from symseed.agents.metrics import Grid, lattice_or_bins
 from symseed.agents.tabular import (
     EpisodeSlots,
     EpsilonGreedy,
+    count_nonzero,
+    row_max,
     sequential_update,
     task_dynamics,
+    unchanged,
 )
 
 HYPERPARAMS = ("alpha", "gamma", "epsilon_start", "epsilon_min", "epsilon_decay",
@@ -88,6 +91,10 @@ class AbstractionTree:
         self.lo = np.zeros((1, len(shape)), dtype=np.int64)
         self.hi = np.array([shape], dtype=np.int64)
         self.depth = [0]
+        low, scale, top, strides, wrap = lattice._arrays()
+        if wrap.any():  # pragma: no cover - a learner's lattice never wraps (lattice_or_bins)
+            raise ValueError("AbstractionTree needs a lattice without periodic variables")
+        self._cells = (low, scale, top, strides)
         self.split([0])
 
     @property
@@ -95,7 +102,14 @@ class AbstractionTree:
         return len(self.lo)
 
     def leaves(self, states: np.ndarray) -> np.ndarray:
-        leaves: np.ndarray = self._leaf_flat[self.lattice.flat(states)]
+        """The leaf of each state (B, d): ``lattice.flat``'s cells, with the same float
+        operations, in fewer numpy calls."""
+        low, scale, top, strides = self._cells
+        u = states - low
+        u *= scale
+        np.maximum(u, 0.0, out=u)
+        np.minimum(u, top, out=u)
+        leaves: np.ndarray = self._leaf_flat.take(u.astype(np.int64) @ strides)
         return leaves
 
     def refinable(self) -> np.ndarray:
@@ -144,14 +158,20 @@ class CatRL(EpsilonGreedy):
 
     # -- acting ---------------------------------------------------------------------------
     def greedy(self, states: np.ndarray, obs: np.ndarray | None = None) -> np.ndarray:
-        actions: np.ndarray = self.q[self.tree.leaves(states)].argmax(axis=1)
+        actions: np.ndarray = self.q.take(self.tree.leaves(states), axis=0).argmax(axis=1)
         return actions
 
     def _explore(self, leaves: np.ndarray, epsilon: float, rng: np.random.Generator) -> np.ndarray:
-        n = len(leaves)
-        q = self.q[leaves]
-        best = (q + rng.random(q.shape) * 1e-9 * (q == q.max(axis=1, keepdims=True))).argmax(1)
-        return np.where(rng.random(n) < epsilon, rng.integers(self.n_actions, size=n), best)
+        n, n_actions = len(leaves), self.n_actions
+        q = self.q.take(leaves, axis=0)
+        # q + noise * 1e-9 * (q is the row's max), the ties' noise drawn as one flat block
+        noise = rng.random(n * n_actions).reshape(n, n_actions)
+        noise *= 1e-9
+        noise *= q == row_max(q)[:, None]
+        noise += q
+        best = noise.argmax(1)
+        explore = rng.random(n) < epsilon
+        return np.where(explore, rng.integers(n_actions, size=n), best)
 
     # -- refinement -----------------------------------------------------------------------
     def _scores(self) -> np.ndarray:
@@ -236,15 +256,15 @@ class CatRL(EpsilonGreedy):
             if len(idx) == self.batch:  # every slot runs (the usual case): whole arrays, no gathers
                 idx = every
             step = self._advance(dyn, slots, running, idx, session, rng)
-            if step.end_abs.any():
+            if count_nonzero(step.end_abs):
                 restart(*self._learn(running, idx, step))
-            ended = step.term | step.at_limit
-            if ended.any():
+            ended = step.term | step.at_limit if step.any_limit else step.term
+            e = ended.nonzero()[0]
+            if len(e):
                 succ = step.succ
-                if step.trunc.any():
+                if step.any_limit and count_nonzero(step.trunc):
                     succ = succ.copy()
                     succ[step.trunc] = dyn.success_at_truncation(step.nxt[step.trunc])
-                e = ended.nonzero()[0]
                 slots.end(idx[e], succ[e], session)
                 begin(idx[e])
             if session.episodes_done >= next_refine:
@@ -266,7 +286,7 @@ class CatRL(EpsilonGreedy):
         n = len(idx)
         if n == self.batch:
             nxt, r, term, succ = dyn.step(states, running.act, rng)
-            stalled = (nxt == states).all(axis=1)
+            stalled = unchanged(nxt, states)
             states[:] = nxt
             length += 1
             ret += r
@@ -274,9 +294,9 @@ class CatRL(EpsilonGreedy):
             running.reps += 1
             length_i, reps_i, leaf0_i = length, running.reps, running.leaf0
         else:
-            s = states[idx]
+            s = states.take(idx, axis=0)
             nxt, r, term, succ = dyn.step(s, running.act[idx], rng)
-            stalled = (nxt == s).all(axis=1)
+            stalled = unchanged(nxt, s)
             states[idx] = nxt
             length[idx] += 1
             ret[idx] += r
@@ -287,20 +307,23 @@ class CatRL(EpsilonGreedy):
         session.visits.add(nxt)
         leaf1 = self.tree.leaves(nxt)
         at_limit = length_i >= self.task.max_steps
-        trunc = at_limit & ~term
-        end_abs = ((leaf1 != leaf0_i) | term | stalled
-                   | (reps_i >= self.max_abstract_steps)) & ~trunc
-        return _Step(nxt, term, succ, leaf1, at_limit, trunc, end_abs)
+        end_abs = (leaf1 != leaf0_i) | term | stalled | (reps_i >= self.max_abstract_steps)
+        any_limit = bool(count_nonzero(at_limit))
+        trunc = at_limit  # all False without a slot at the limit
+        if any_limit:
+            trunc = at_limit & ~term
+            end_abs &= ~trunc
+        return _Step(nxt, term, succ, leaf1, at_limit, trunc, end_abs, any_limit)
 
     def _learn(self, running: _AbstractActions, idx: np.ndarray, step: _Step
                ) -> tuple[np.ndarray, np.ndarray]:
         """The updates of the abstract actions that ended (their TD errors kept for
         refinement); the slots whose episode goes on, with their new leaves."""
         j = step.end_abs.nonzero()[0]
-        rows = idx[j]
+        rows = j if len(idx) == self.batch else idx[j]  # idx: every slot, or some of them
         l0, a, l1 = running.leaf0[rows], running.act[rows], step.leaf1[j]
-        target = running.acc[rows] + self.gamma * np.where(step.term[j], 0.0,
-                                                           self.q[l1].max(axis=1))
+        target = running.acc[rows] + self.gamma * np.where(
+            step.term[j], 0.0, row_max(self.q.take(l1, axis=0)))
         td = sequential_update(self.q, l0, a, target, self.alpha, want_td=True)
         assert td is not None
         self._td.append((l0, a, td))
@@ -322,7 +345,8 @@ class _AbstractActions:
 class _Step(NamedTuple):
     """One step of the running slots: the next states, per running slot whether its episode
     terminated, succeeded, hit the time limit (``at_limit``; ``trunc``: without terminating) and
-    whether its abstract action ended; the next states' leaves."""
+    whether its abstract action ended; the next states' leaves; whether any running slot
+    hit the time limit."""
 
     nxt: np.ndarray
     term: np.ndarray
@@ -331,3 +355,4 @@ class _Step(NamedTuple):
     at_limit: np.ndarray
     trunc: np.ndarray
     end_abs: np.ndarray
+    any_limit: bool

@@ -77,19 +77,19 @@ class SafariDynamics(_NoTruncationSuccess):
         p, v = out[:, 0], out[:, 1]  # computed in place in the result's columns
         # cos(3 p) on the left of the centre summit, cos(3 (p - 1.8)) on the right
         hill = np.cos(3 * np.where(p0 <= 0.6, p0, p0 - 1.8))
-        np.add(states[:, 1], self._force[actions], out=v)
+        np.add(states[:, 1], self._force.take(actions), out=v)
         v -= safari_car.G * hill
         np.maximum(v, -0.07, out=v)
         np.minimum(v, 0.07, out=v)
         np.add(p0, v, out=p)
         wall = p <= safari_car.P_MIN
-        if wall.any():
+        if np.count_nonzero(wall):
             p[wall] = safari_car.P_MIN
             v[wall] = 0.0
         np.minimum(p, safari_car.P_MAX, out=p)
         top = p == safari_car.P_MAX
         reward = np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0)
-        if top.any():
+        if np.count_nonzero(top):
             reward[top] = 1000.0
         return out, reward, top, top
 

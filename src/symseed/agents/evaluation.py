@@ -88,14 +88,22 @@ def rollout_vec(learner: Learner, task: Task, starts: np.ndarray,
     success = np.zeros(n, dtype=bool)
     active = np.ones(n, dtype=bool)
     for _ in range(task.max_steps):
-        idx = np.flatnonzero(active)
+        idx = active.nonzero()[0]
         if len(idx) == 0:
             break
-        actions = learner.greedy(states[idx])
-        nxt, r, term, succ = dyn.step(states[idx], actions, rng)
-        states[idx] = nxt
-        returns[idx] += r
-        success[idx] = succ
+        if len(idx) == n:  # every episode runs: whole arrays, no gathers
+            actions = learner.greedy(states)
+            nxt, r, term, succ = dyn.step(states, actions, rng)
+            states[:] = nxt
+            returns += r
+            success[:] = succ
+        else:
+            s = states.take(idx, axis=0)
+            actions = learner.greedy(s)
+            nxt, r, term, succ = dyn.step(s, actions, rng)
+            states[idx] = nxt
+            returns[idx] += r
+            success[idx] = succ
         active[idx[term]] = False
     if active.any():  # truncated by the time limit
         idx = np.flatnonzero(active)

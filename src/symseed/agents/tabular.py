@@ -130,6 +130,27 @@ def _count(v: object) -> bool:
     return x is not None and x == int(x) and x >= 1
 
 
+#: how many entries of an array are nonzero (True): ``x.any()`` without its Python wrapper
+count_nonzero = np.count_nonzero
+
+
+def row_max(x: np.ndarray) -> np.ndarray:
+    """``x.max(axis=1)`` of a (B, k) array as k - 1 elementwise maxima (the same values, as the
+    reduction takes them in the same order; several times faster for a few columns)."""
+    m: np.ndarray = x[:, 0]
+    for k in range(1, x.shape[1]):
+        m = np.maximum(m, x[:, k])
+    return m if x.shape[1] > 1 else m.copy()
+
+
+def unchanged(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per row of two (B, d) arrays, whether they are equal: ``(a == b).all(axis=1)``."""
+    same: np.ndarray = a[:, 0] == b[:, 0]
+    for k in range(1, a.shape[1]):
+        same &= a[:, k] == b[:, k]
+    return same
+
+
 def sequential_update(
     q: np.ndarray, rows: np.ndarray, cols: np.ndarray, target: np.ndarray, alpha: float,
     *, want_td: bool = False,
@@ -157,7 +178,7 @@ def sequential_update(
         first = np.empty(n, dtype=bool)
         first[0] = True
         np.not_equal(ks[1:], ks[:-1], out=first[1:])
-        if not first.all():
+        if count_nonzero(first) < n:
             return _colliding_update(flat, q0, d, order, ks, first, alpha, want_td)
     flat[key] = q0 + alpha * d  # no entry updated twice: the plain update
     return d if want_td else None
@@ -168,10 +189,14 @@ def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np
                       want_td: bool) -> np.ndarray | None:
     """:func:`sequential_update` when some entry is updated more than once (sorted by entry)."""
     n = len(ks)
-    starts = np.flatnonzero(first)
-    group = np.cumsum(first) - 1  # entry of each sorted update
-    rank = np.arange(n) - starts[group]  # its place among the entry's updates (0-based)
-    counts = np.diff(np.append(starts, n))
+    starts = first.nonzero()[0]
+    group = first.cumsum()
+    group -= 1  # entry of each sorted update
+    # its place among the entry's updates (0-based)
+    rank = (_ARANGE[:n] if n <= len(_ARANGE) else np.arange(n)) - starts[group]
+    counts = np.empty(len(starts), dtype=np.int64)  # updates per entry
+    np.subtract(starts[1:], starts[:-1], out=counts[:-1])
+    counts[-1] = n - starts[-1]
     ds = d[order]
     w = alpha * (1.0 - alpha) ** (counts[group] - 1 - rank)
     flat[ks[starts]] = q0[order[starts]] + np.bincount(group, w * ds)
@@ -189,6 +214,7 @@ def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np
 
 
 _WEIGHTS: dict[tuple[float, int], np.ndarray] = {}
+_ARANGE = np.arange(MAX_BATCH)
 
 
 def _weights(alpha: float, m: int) -> np.ndarray:
