@@ -6,10 +6,11 @@ Picks a run (at random with ``--pick``'s seed, or the one ``--run`` names) from 
 ``symseed.record/1`` files, writes its configuration to a temporary YAML file, runs
 ``symseed train --config`` on it in a subprocess, and compares the new ``run.json`` with the
 record: every field of the summary (wall times and a JAX cell's batch fields excepted: they are
-measurements, not results) and every evaluation row. Prints each mismatch and exits 1 if there
-is one, else prints what it compared and exits 0; a missing or damaged input is one line on
-stderr, exit 2. A JAX record is re-run alone, outside the vmapped cell that made it: equality
-then also shows that a run's results do not depend on its batch.
+measurements, not results), every evaluation row, and the record's visit statistics, training
+blocks and first success (the re-run's run.json compacted as the sweep compacts it). Prints each
+mismatch and exits 1 if there is one, else prints what it compared and exits 0; a missing or
+damaged input is one line on stderr, exit 2. A JAX record is re-run alone, outside the vmapped
+cell that made it: equality then also shows that a run's results do not depend on its batch.
 """
 
 from __future__ import annotations
@@ -52,6 +53,9 @@ def _same(a: object, b: object) -> bool:
 
 def compare(record: dict, rerun: dict) -> list[str]:
     """The differences between a record and the run.json of its re-run."""
+    from symseed.experiments.records import compact_record
+
+    rerun_record = compact_record(record["run_id"], rerun, None)
     diffs = []
     old = {k: v for k, v in record["summary"].items() if k not in MEASUREMENTS}
     new = {k: v for k, v in rerun["summary"].items() if k not in MEASUREMENTS}
@@ -65,7 +69,28 @@ def compare(record: dict, rerun: dict) -> list[str]:
         for key in sorted(set(a) | set(b)):
             if not _same(a.get(key), b.get(key)):
                 diffs.append(f"eval[{i}].{key}: record {a.get(key)!r}, re-run {b.get(key)!r}")
+    for key in RESULT_PARTS:
+        if key in record and not _same_tree(record[key], rerun_record.get(key)):
+            diffs.append(f"{key}: record {_short(record[key])}, re-run "
+                         f"{_short(rerun_record.get(key))}")
     return diffs
+
+
+#: the parts of a record besides summary and evaluations that the re-run must reproduce
+RESULT_PARTS = ("visits", "train_blocks", "first_train_success")
+
+
+def _same_tree(a: object, b: object) -> bool:
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same_tree(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same_tree(x, y) for x, y in zip(a, b))
+    return _same(a, b)
+
+
+def _short(value: object) -> str:
+    text = json.dumps(value, sort_keys=True)
+    return text if len(text) <= 120 else text[:117] + "..."
 
 
 def main() -> int:
@@ -105,7 +130,8 @@ def main() -> int:
     diffs = compare(record, rerun)
     print(f"{record['run_id']} (record of commit {record.get('commit')}): re-run with "
           f"symseed train --config; compared {len(record['summary'])} summary fields and "
-          f"{len(record['eval'])} evaluation rows")
+          f"{len(record['eval'])} evaluation rows"
+          + "".join(f", {k}" for k in RESULT_PARTS if k in record))
     for d in diffs:
         print(f"  MISMATCH {d}")
     print("identical final metrics and evaluations" if not diffs else f"{len(diffs)} mismatches")

@@ -204,6 +204,16 @@ def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np
         return None
     # q_r - q_0 after an entry's first r + 1 updates: S[g, r] = sum_(j <= r) W[r, j] d_j.
     m = int(counts.max())
+    if m == 2 and not count_nonzero(ds == 0.0):
+        # the usual collision: only S[g, 0] = W[0, 0] d_0 + 0 d_1 is used, which any order of
+        # the matmul's sum (fused or not) rounds to alpha d_0, and with no d zero the sign of
+        # a zero S cannot show: the same TD errors bit for bit, without the matmul
+        seen = ds.copy()
+        second = rank.nonzero()[0]
+        seen[second] -= alpha * ds[second - 1]
+        td = np.empty(n)
+        td[order] = seen
+        return td
     G = np.zeros((len(starts), m))
     G[group, rank] = ds
     S = G @ _weights(alpha, m).T
