@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from symseed.agents.catrl import CatRL
-from symseed.agents.tabular import QLearning, sequential_update
+from symseed.agents.tabular import QLearning, row_max, sequential_update, unchanged
 
 from agent_toys import make_task, session_for
 
@@ -144,3 +144,84 @@ def test_colliding_updates_of_one_iteration_all_count(cls):
     assert learner.q[leaf[0], 0] == pytest.approx(-0.9375)
     if cls is CatRL:
         assert np.concatenate([t[2] for t in learner._td]).tolist() == [-1.0, -0.5, -0.25, -0.125]
+
+
+def closed_form_with_matmul(q, rows, cols, target, alpha):
+    """The closed form as the paper-budget records computed it (at 64f0130): every collision's
+    TD errors through the matmul with the weight matrix; the reference for bit identity."""
+    q = q.copy()
+    n_cols, flat = q.shape[1], q.reshape(-1)
+    key = rows * n_cols + cols
+    q0 = flat[key]
+    d = target - q0
+    n = len(key)
+    if n > 1:
+        order = np.argsort(key, kind="stable")
+        ks = key[order]
+        first = np.empty(n, dtype=bool)
+        first[0] = True
+        np.not_equal(ks[1:], ks[:-1], out=first[1:])
+        if not first.all():
+            starts = np.flatnonzero(first)
+            group = np.cumsum(first) - 1
+            rank = np.arange(n) - starts[group]
+            counts = np.diff(np.append(starts, n))
+            ds = d[order]
+            w = alpha * (1.0 - alpha) ** (counts[group] - 1 - rank)
+            flat[ks[starts]] = q0[order[starts]] + np.bincount(group, w * ds)
+            m = int(counts.max())
+            r = np.arange(m)
+            e = r[:, None] - r[None, :]
+            weights = np.where(e >= 0, alpha * (1.0 - alpha) ** np.maximum(e, 0), 0.0)
+            G = np.zeros((len(starts), m))
+            G[group, rank] = ds
+            S = G @ weights.T
+            seen = ds - np.where(rank > 0, S[group, np.maximum(rank - 1, 0)], 0.0)
+            td = np.empty(n)
+            td[order] = seen
+            return q, td
+    flat[key] = q0 + alpha * d
+    return q, d
+
+
+@st.composite
+def pair_collisions(draw):
+    """Updates of distinct entries, some of them twice (the usual collision of a batch)."""
+    n_rows, n_cols = draw(st.integers(1, 30)), draw(st.integers(1, 3))
+    entries = draw(st.lists(st.integers(0, n_rows * n_cols - 1), min_size=1, max_size=40,
+                            unique=True))
+    twice = draw(st.lists(st.sampled_from(entries), max_size=len(entries), unique=True))
+    keys = np.array(draw(st.permutations(entries + twice)), dtype=np.int64)
+    finite = st.floats(-1000.0, 1000.0, allow_nan=False)
+    q = np.array(draw(st.lists(finite, min_size=n_rows * n_cols, max_size=n_rows * n_cols)))
+    target = np.array(draw(st.lists(finite, min_size=len(keys), max_size=len(keys))))
+    alpha = draw(st.sampled_from([0.05, 0.1, 0.5]) | st.floats(0.001, 1.0))
+    return q.reshape(n_rows, n_cols), keys // n_cols, keys % n_cols, target, alpha
+
+
+@settings(max_examples=80, deadline=None)
+@given(updates() | pair_collisions())
+def test_update_is_bit_for_bit_the_records_closed_form(case):
+    """The faster update (powers looked up, two-update collisions without the matmul) leaves
+    the same Q bytes and TD errors as the closed form the committed records were made with."""
+    q, rows, cols, target, alpha = case
+    want_q, want_td = closed_form_with_matmul(q, rows, cols, target, alpha)
+    got = q.copy()
+    td = sequential_update(got, rows, cols, target, alpha, want_td=True)
+    assert got.tobytes() == want_q.tobytes()
+    assert td.tobytes() == want_td.tobytes()
+    got = q.copy()
+    sequential_update(got, rows, cols, target, alpha)
+    assert got.tobytes() == want_q.tobytes()
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(0, 70), st.integers(1, 5), st.integers(0, 2**32 - 1))
+def test_row_helpers_are_numpys_reductions(n, k, seed):
+    rng = np.random.default_rng(seed)
+    x = rng.integers(-3, 3, size=(n, k)).astype(np.float64)  # ties and zeros
+    assert row_max(x).tobytes() == x.max(axis=1).tobytes()  # bit for bit without -0.0
+    x[rng.random((n, k)) < 0.2] = -0.0
+    assert np.array_equal(row_max(x), x.max(axis=1))  # a zero's sign may differ
+    y = np.where(rng.random((n, k)) < 0.7, x, x + 1)
+    assert np.array_equal(unchanged(x, y), (x == y).all(axis=1))

@@ -109,7 +109,7 @@ class AbstractionTree:
         u *= scale
         np.maximum(u, 0.0, out=u)
         np.minimum(u, top, out=u)
-        leaves: np.ndarray = self._leaf_flat.take(u.astype(np.int64) @ strides)
+        leaves: np.ndarray = self._leaf_flat[u.astype(np.int64) @ strides]
         return leaves
 
     def refinable(self) -> np.ndarray:
@@ -321,13 +321,15 @@ class CatRL(EpsilonGreedy):
         refinement); the slots whose episode goes on, with their new leaves."""
         j = step.end_abs.nonzero()[0]
         rows = j if len(idx) == self.batch else idx[j]  # idx: every slot, or some of them
-        l0, a, l1 = running.leaf0[rows], running.act[rows], step.leaf1[j]
+        l0, a, l1, term = running.leaf0[rows], running.act[rows], step.leaf1[j], step.term[j]
         target = running.acc[rows] + self.gamma * np.where(
-            step.term[j], 0.0, row_max(self.q.take(l1, axis=0)))
+            term, 0.0, row_max(self.q.take(l1, axis=0)))
         td = sequential_update(self.q, l0, a, target, self.alpha, want_td=True)
         assert td is not None
         self._td.append((l0, a, td))
-        live = ~step.term[j]
+        if not count_nonzero(term):
+            return rows, l1
+        live = ~term
         return rows[live], l1[live]
 
 

@@ -77,7 +77,7 @@ class SafariDynamics(_NoTruncationSuccess):
         p, v = out[:, 0], out[:, 1]  # computed in place in the result's columns
         # cos(3 p) on the left of the centre summit, cos(3 (p - 1.8)) on the right
         hill = np.cos(3 * np.where(p0 <= 0.6, p0, p0 - 1.8))
-        np.add(states[:, 1], self._force.take(actions), out=v)
+        np.add(states[:, 1], self._force[actions], out=v)
         v -= safari_car.G * hill
         np.maximum(v, -0.07, out=v)
         np.minimum(v, 0.07, out=v)

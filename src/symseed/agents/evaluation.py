@@ -104,7 +104,8 @@ def rollout_vec(learner: Learner, task: Task, starts: np.ndarray,
             states[idx] = nxt
             returns[idx] += r
             success[idx] = succ
-        active[idx[term]] = False
+        if np.count_nonzero(term):
+            active[idx[term]] = False
     if active.any():  # truncated by the time limit
         idx = np.flatnonzero(active)
         success[idx] = dyn.success_at_truncation(states[idx])

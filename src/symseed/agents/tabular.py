@@ -135,8 +135,11 @@ count_nonzero = np.count_nonzero
 
 
 def row_max(x: np.ndarray) -> np.ndarray:
-    """``x.max(axis=1)`` of a (B, k) array as k - 1 elementwise maxima (the same values, as the
-    reduction takes them in the same order; several times faster for a few columns)."""
+    """``x.max(axis=1)`` of a (B, k) array as k - 1 elementwise maxima, several times faster for
+    a few columns. The same values; only where a row's maximum is a zero of both signs may the
+    sign differ (numpy's reduction pairs the columns in its own order), which no use here can
+    show: a Q-table never holds -0.0, ``x == max`` holds for either zero and ``acc + gamma *
+    max`` (``acc`` never -0.0) is the same for either."""
     m: np.ndarray = x[:, 0]
     for k in range(1, x.shape[1]):
         m = np.maximum(m, x[:, k])
@@ -173,7 +176,7 @@ def sequential_update(
     d = target - q0
     n = len(key)
     if n > 1:
-        order = np.argsort(key, kind="stable")  # slot order kept within an entry
+        order = key.argsort(kind="stable")  # slot order kept within an entry
         ks = key[order]
         first = np.empty(n, dtype=bool)
         first[0] = True
@@ -198,7 +201,7 @@ def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np
     np.subtract(starts[1:], starts[:-1], out=counts[:-1])
     counts[-1] = n - starts[-1]
     ds = d[order]
-    w = alpha * (1.0 - alpha) ** (counts[group] - 1 - rank)
+    w = alpha * _decay_powers(alpha, n)[counts[group] - 1 - rank]
     flat[ks[starts]] = q0[order[starts]] + np.bincount(group, w * ds)
     if not want_td:
         return None
@@ -224,6 +227,18 @@ def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np
 
 
 _WEIGHTS: dict[tuple[float, int], np.ndarray] = {}
+_POWERS: dict[float, np.ndarray] = {}
+
+
+def _decay_powers(alpha: float, n: int) -> np.ndarray:
+    """(1 - alpha)^e for e = 0 .. n - 1 (at least), computed as ``(1 - alpha) ** e`` over an
+    integer array, as the update did it per call: the same values, looked up."""
+    pw = _POWERS.get(alpha)
+    if pw is None or len(pw) < n:
+        pw = (1.0 - alpha) ** np.arange(max(n, MAX_BATCH))
+        if len(_POWERS) < 256:
+            _POWERS[alpha] = pw
+    return pw
 _ARANGE = np.arange(MAX_BATCH)
 
 
