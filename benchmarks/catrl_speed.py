@@ -67,6 +67,13 @@ def run_once(src: Path, config: Path) -> dict[str, Any]:
     return out
 
 
+def tree_commit(src: Path) -> str | None:
+    """The commit checked out in the tree of ``src`` (None if it is not a git checkout)."""
+    done = subprocess.run(["git", "-C", str(src.parent), "rev-parse", "HEAD"],
+                          capture_output=True, text=True)
+    return done.stdout.strip() or None if done.returncode == 0 else None
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--base", type=Path, required=True, help="the baseline tree's src folder")
@@ -105,6 +112,7 @@ def main() -> int:
         "command": " ".join(["benchmarks/catrl_speed.py"] + sys.argv[1:]),
         "record": record["run_id"], "episodes": a.episodes, "rounds": a.rounds,
         "base": str(trees["base"]), "new": str(trees["new"]),
+        "base_commit": tree_commit(trees["base"]),
         "git": benchlib.git_info(), "machine": benchlib.machine_info(),
         "contention": cont.sections, "runs": rows,
         "median_cpu": {"base": base_cpu, "new": new_cpu}, "speedup": base_cpu / new_cpu,
@@ -121,7 +129,7 @@ def markdown(r: dict[str, Any]) -> str:
     lines = [
         f"# CAT-RL speed, {r['record']} cut to {r['episodes']:,} episodes", "",
         f"`{r['command']}` (at `{(r['git'].get('commit') or '?')[:7]}`); baseline tree "
-        f"`{r['base']}`. CPU seconds of `run()` per run, {r['rounds']} rounds alternating the "
+        f"`{r['base']}` (commit `{(r.get('base_commit') or '?')[:7]}`). CPU seconds of `run()` per run, {r['rounds']} rounds alternating the "
         f"order, each run a fresh process; {steps:,} environment steps per run.", "",
         "| tree | CPU s per run (each round) | median |",
         "|---|---|---|",
