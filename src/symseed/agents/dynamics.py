@@ -83,13 +83,13 @@ class SafariDynamics(_NoTruncationSuccess):
         np.minimum(v, 0.07, out=v)
         np.add(p0, v, out=p)
         wall = p <= safari_car.P_MIN
-        if wall.any():
+        if np.count_nonzero(wall):
             p[wall] = safari_car.P_MIN
             v[wall] = 0.0
         np.minimum(p, safari_car.P_MAX, out=p)
         top = p == safari_car.P_MAX
         reward = np.where((p >= 0.6) & (p <= 0.65), 1.0, -1.0)
-        if top.any():
+        if np.count_nonzero(top):
             reward[top] = 1000.0
         return out, reward, top, top
 

@@ -131,6 +131,30 @@ def _count(v: object) -> bool:
     return x is not None and x == int(x) and x >= 1
 
 
+#: how many entries of an array are nonzero (True): ``x.any()`` without its Python wrapper
+count_nonzero = np.count_nonzero
+
+
+def row_max(x: np.ndarray) -> np.ndarray:
+    """``x.max(axis=1)`` of a (B, k) array as k - 1 elementwise maxima, several times faster for
+    a few columns. The same values; only where a row's maximum is a zero of both signs may the
+    sign differ (numpy's reduction pairs the columns in its own order), which no use here can
+    show: a Q-table never holds -0.0, ``x == max`` holds for either zero and ``acc + gamma *
+    max`` (``acc`` never -0.0) is the same for either."""
+    m: np.ndarray = x[:, 0]
+    for k in range(1, x.shape[1]):
+        m = np.maximum(m, x[:, k])
+    return m if x.shape[1] > 1 else m.copy()
+
+
+def unchanged(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per row of two (B, d) arrays, whether they are equal: ``(a == b).all(axis=1)``."""
+    same: np.ndarray = a[:, 0] == b[:, 0]
+    for k in range(1, a.shape[1]):
+        same &= a[:, k] == b[:, k]
+    return same
+
+
 def sequential_update(
     q: np.ndarray, rows: np.ndarray, cols: np.ndarray, target: np.ndarray, alpha: float,
     *, want_td: bool = False,
@@ -153,12 +177,12 @@ def sequential_update(
     d = target - q0
     n = len(key)
     if n > 1:
-        order = np.argsort(key, kind="stable")  # slot order kept within an entry
+        order = key.argsort(kind="stable")  # slot order kept within an entry
         ks = key[order]
         first = np.empty(n, dtype=bool)
         first[0] = True
         np.not_equal(ks[1:], ks[:-1], out=first[1:])
-        if not first.all():
+        if count_nonzero(first) < n:
             return _colliding_update(flat, q0, d, order, ks, first, alpha, want_td)
     flat[key] = q0 + alpha * d  # no entry updated twice: the plain update
     return d if want_td else None
@@ -169,17 +193,31 @@ def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np
                       want_td: bool) -> np.ndarray | None:
     """:func:`sequential_update` when some entry is updated more than once (sorted by entry)."""
     n = len(ks)
-    starts = np.flatnonzero(first)
-    group = np.cumsum(first) - 1  # entry of each sorted update
-    rank = np.arange(n) - starts[group]  # its place among the entry's updates (0-based)
-    counts = np.diff(np.append(starts, n))
+    starts = first.nonzero()[0]
+    group = first.cumsum()
+    group -= 1  # entry of each sorted update
+    # its place among the entry's updates (0-based)
+    rank = (_ARANGE[:n] if n <= len(_ARANGE) else np.arange(n)) - starts[group]
+    counts = np.empty(len(starts), dtype=np.int64)  # updates per entry
+    np.subtract(starts[1:], starts[:-1], out=counts[:-1])
+    counts[-1] = n - starts[-1]
     ds = d[order]
-    w = alpha * (1.0 - alpha) ** (counts[group] - 1 - rank)
+    w = alpha * _decay_powers(alpha, n)[counts[group] - 1 - rank]
     flat[ks[starts]] = q0[order[starts]] + np.bincount(group, w * ds)
     if not want_td:
         return None
     # q_r - q_0 after an entry's first r + 1 updates: S[g, r] = sum_(j <= r) W[r, j] d_j.
     m = int(counts.max())
+    if m == 2 and not count_nonzero(ds == 0.0):
+        # the usual collision: only S[g, 0] = W[0, 0] d_0 + 0 d_1 is used, which any order of
+        # the matmul's sum (fused or not) rounds to alpha d_0, and with no d zero the sign of
+        # a zero S cannot show: the same TD errors bit for bit, without the matmul
+        seen = ds.copy()
+        second = rank.nonzero()[0]
+        seen[second] -= alpha * ds[second - 1]
+        td = np.empty(n)
+        td[order] = seen
+        return td
     G = np.zeros((len(starts), m))
     G[group, rank] = ds
     S = G @ _weights(alpha, m).T
@@ -190,6 +228,19 @@ def _colliding_update(flat: np.ndarray, q0: np.ndarray, d: np.ndarray, order: np
 
 
 _WEIGHTS: dict[tuple[float, int], np.ndarray] = {}
+_POWERS: dict[float, np.ndarray] = {}
+
+
+def _decay_powers(alpha: float, n: int) -> np.ndarray:
+    """(1 - alpha)^e for e = 0 .. n - 1 (at least), computed as ``(1 - alpha) ** e`` over an
+    integer array, as the update did it per call: the same values, looked up."""
+    pw = _POWERS.get(alpha)
+    if pw is None or len(pw) < n:
+        pw = (1.0 - alpha) ** np.arange(max(n, MAX_BATCH))
+        if len(_POWERS) < 256:
+            _POWERS[alpha] = pw
+    return pw
+_ARANGE = np.arange(MAX_BATCH)
 
 
 def _weights(alpha: float, m: int) -> np.ndarray:
