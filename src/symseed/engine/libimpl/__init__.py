@@ -1,5 +1,6 @@
 """Symbolic models of library functions, one module per library (CrossHair's ``libimpl``
 style): :mod:`.mathlib` (``math``), :mod:`.numpylib` (numpy conversions, ufuncs, argmax),
+:mod:`.gymlib` (Gymnasium toy text's ``categorical_sample``, patched once its module is loaded),
 :mod:`.randomlib` (random draws as inputs), :mod:`.oslib` (the calls that end the process:
 ``os._exit``, ``os.abort``, a signal to symseed's own process); numpy's array protocols and array constructors stay
 in :mod:`symseed.engine.numpy_support`. A new function is one entry in its library's table.
@@ -31,7 +32,7 @@ from contextlib import contextmanager
 from typing import Any, TypeAlias, TypedDict
 
 from symseed.engine import numpy_support as nps
-from symseed.engine.libimpl import mathlib, numpylib, oslib, randomlib
+from symseed.engine.libimpl import gymlib, mathlib, numpylib, oslib, randomlib
 
 nps._UFUNCS.update(numpylib.UFUNCS)
 
@@ -105,6 +106,18 @@ def _module_bindings() -> list[_Binding]:
 
 _MISSING = object()
 
+#: the patches of functions found once their module is loaded (:func:`.gymlib.discover`)
+_FOUND: list[tuple[Any, str, Any, Any]] = []
+
+
+def _add_found(patches: list[tuple[Any, str, Any, Any]]) -> None:
+    for p in patches:
+        if id(p[3]) not in _BY_ORIG:
+            _FOUND.append(p)
+            _BY_ORIG[id(p[3])] = p[2]
+            _ORIG_OF[id(p[2])] = p[3]
+            _cache["n"] = -1  # (the modules' bindings of it are collected again)
+
 
 @contextmanager
 def patched(module_globals: list[dict[str, Any]]) -> Iterator[None]:
@@ -112,7 +125,8 @@ def patched(module_globals: list[dict[str, Any]]) -> Iterator[None]:
     names that modules imported directly (``from math import cos``), and ``float`` (see the
     module's docstring). The models behave exactly like the originals on plain values."""
     saved: list[tuple[Any, str, Any]] = []
-    for owner, name, model, _orig in PATCHES:
+    _add_found(gymlib.discover())
+    for owner, name, model, _orig in PATCHES + _FOUND:
         saved.append((owner, name, getattr(owner, name)))
         setattr(owner, name, model)
     for g, name, value, model in [b for mg in module_globals for b in _bindings(mg)] + _module_bindings():

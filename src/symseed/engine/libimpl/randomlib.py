@@ -45,8 +45,11 @@ class DrawSource:
         self.registry = registry
         self.used: list[str] = []
 
-    def draw(self, method: str, kind: VarType, low: Any, high: Any) -> Any:
-        fn, line, _ = tracer.user_location()
+    def draw(self, method: str, kind: VarType, low: Any, high: Any,
+             at: tuple[str | None, int | None] | None = None) -> Any:
+        """The run's next draw, named by its method and call site (``at``: the file and line
+        of the call; None: the innermost frame outside the engine)."""
+        fn, line = tracer.user_location()[:2] if at is None else at
         name = f"draw{len(self.used)}_{method}_{_stem(fn)}_L{line}"
         known = self.registry.get(name)
         if known is None:
