@@ -63,7 +63,7 @@ def model_of(orig: Callable[..., Any]) -> Callable[..., Any] | None:
     if (code is None or getattr(orig, "__globals__", {}).get("np") is not np
             or not _same_source(orig)):
         return None
-    if orig.__defaults__ or orig.__kwdefaults__:  # type: ignore[attr-defined]
+    if orig.__defaults__ or orig.__kwdefaults__:
         return None
     line = _draw_line(code)
     if line is None:
@@ -73,33 +73,38 @@ def model_of(orig: Callable[..., Any]) -> Callable[..., Any] | None:
     def categorical_sample(prob_n: Any, np_random: Any) -> Any:
         src = randomlib.current()
         if (src is None or type(np_random) is not randomlib.SymbolicGenerator
-                or type(prob_n) not in (list, tuple) or not prob_n
-                or any(type(q) not in _PLAIN_PROB for q in prob_n)):
+                or type(prob_n) not in (list, tuple) or not _plain_probs(prob_n)):
             return orig(prob_n, np_random)
-        csprob_n = _cumsum(_asarray(prob_n))
+        single = len(prob_n) == 1  # (the cumulative sum of one number is that number)
+        csprob_n = _asarray(prob_n) if single else _cumsum(_asarray(prob_n))
         u = src.draw("random", "real", 0.0, randomlib.BELOW_ONE, at=(filename, line))
         if not is_symbolic(u):
-            return _argmax(csprob_n > u)
+            return np.intp(0) if single else _argmax(csprob_n > u)
         return _argmax_model(nps._compare_plain_array(np.greater, (csprob_n, u)))
 
     categorical_sample.__wrapped__ = orig  # type: ignore[attr-defined]
     return categorical_sample
 
 
-_found: dict[int, tuple[Any, Callable[..., Any]]] = {}
+def _plain_probs(prob_n: list[Any] | tuple[Any, ...]) -> bool:
+    """Whether ``prob_n`` is one or more plain floats."""
+    return bool(prob_n) and set(map(type, prob_n)) <= _PLAIN_PROB
+
+
+#: id -> (the function, its model or None), for every function :func:`discover` looked at
+_seen: dict[int, tuple[Any, Callable[..., Any] | None]] = {}
 
 
 def discover() -> list[tuple[Any, str, Any, Any]]:
     """The patch (owner, name, model, original) of the loaded module's ``categorical_sample``,
-    if it is the reference one (as :data:`symseed.engine.libimpl.PATCHES` lists them)."""
+    if it is the reference one (as :data:`symseed.engine.libimpl.PATCHES` lists them; none
+    while it is patched already)."""
     mod = sys.modules.get(MODULE)
-    orig = getattr(mod, "categorical_sample", None) if mod is not None else None
-    if orig is None:
+    fn = getattr(mod, "categorical_sample", None) if mod is not None else None
+    if fn is None:
         return []
-    got = _found.get(id(orig))
-    if got is None or got[0] is not orig:
-        model = model_of(orig)
-        if model is None:
-            return []
-        got = _found[id(orig)] = (orig, model)
-    return [(mod, "categorical_sample", got[1], orig)]
+    got = _seen.get(id(fn))
+    if got is None or got[0] is not fn:
+        got = _seen[id(fn)] = (fn, model_of(fn))
+    model = got[1]
+    return [] if model is None else [(mod, "categorical_sample", model, fn)]
