@@ -127,16 +127,18 @@ def _paths_of(explorers: list[Explorer], svars: tuple[Var, ...], avars: tuple[Va
     action_names = {v.name for v in avars}
     partitions: list[Partition] = []
     unknown: list[UnknownPath] = []
+    names = {v.name for v in svars + avars}
     for ex in explorers:
         leaves = sorted(ex.leaves.values(), key=lambda l: l.key)
+        actions = _actions_of(ex.fixed_action, action_names)  # (a frozen dict: one for all)
         for leaf in leaves:
             if leaf.checked is not None:  # validated when found
                 status, delta, returns = leaf.checked
             else:
                 status, delta, returns = "sat", 0.0, leaf.returns
-            partitions.append(Partition(len(partitions), _actions_of(ex.fixed_action, action_names),
-                                        leaf.literals, status, delta,
-                                        _witness(svars, avars, ex.fixed_action, leaf.witness),
+            partitions.append(Partition(len(partitions), actions, leaf.literals, status, delta,
+                                        _witness(svars, avars, names, ex.fixed_action,
+                                                 leaf.witness),
                                         returns, leaf.key, raises=leaf.raised))
         for u in ex.unknown:
             unknown.append(UnknownPath(
@@ -164,16 +166,16 @@ def _actions_of(fixed: Mapping[str, Any], action_names: set[str]) -> FrozenDict:
     return FrozenDict({k: v for k, v in fixed.items() if k in action_names})
 
 
-def _witness(svars: tuple[Var, ...], avars: tuple[Var, ...], fixed: Mapping[str, Any],
-             solved: Mapping[str, Any]) -> FrozenDict:
-    """The state (enumerated values included) and the symbolic action values, in order."""
+def _witness(svars: tuple[Var, ...], avars: tuple[Var, ...], names: set[str],
+             fixed: Mapping[str, Any], solved: Mapping[str, Any]) -> FrozenDict:
+    """The state (enumerated values included) and the symbolic action values, in order, then
+    the random draws (``names``: the state's and action's)."""
     out = {}
     for v in svars:
         out[v.name] = fixed[v.name] if not v.symbolic else solved[v.name]
     for v in avars:
         if v.symbolic:
             out[v.name] = solved[v.name]
-    names = {v.name for v in svars + avars}
     for k, x in solved.items():  # the path's random draws, in the order they were made
         if k not in names:
             out[k] = x
