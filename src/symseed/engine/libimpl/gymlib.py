@@ -82,7 +82,7 @@ def model_of(orig: Callable[..., Any]) -> Callable[..., Any] | None:
             return np.intp(0) if single else _argmax(csprob_n > u)
         return _argmax_model(nps._compare_plain_array(np.greater, (csprob_n, u)))
 
-    categorical_sample.__wrapped__ = orig  # type: ignore[attr-defined]
+    categorical_sample.__wrapped__ = orig  # type: ignore[attr-defined]  # inspect.unwrap's link
     return categorical_sample
 
 
