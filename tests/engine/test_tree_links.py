@@ -181,18 +181,7 @@ def grow_lazy(paths, settle: bool) -> tuple[DecisionTree, list[tuple]]:
     end (``settle``: the tails' goals all settled at once)."""
     tree = DecisionTree({}, Counters())
     tree.lazy = True
-    keys = []
-    for outcomes, pin_at in paths:
-        run = run_of(outcomes, pin_at)
-        try:
-            key = tree.follow(run, {"x": 0, "y": 0})
-            new = tree.returned(key, {"x": 0, "y": 0})
-        except NondeterminismError:
-            continue
-        assert key == run.key
-        keys.append((key, pin_at))
-        if new:
-            tree.leaves[key] = None  # type: ignore[assignment]
+    keys = _follow_all(tree, paths, same_key=True)
     tree.expand_tails(lambda nodes, tails: settle)
     return tree, keys
 
@@ -201,6 +190,12 @@ def _grow_checked(paths) -> tuple[DecisionTree, list[tuple]]:
     """:func:`grow`, with each path then given to ``returned`` as the explorer does (the runs it
     refuses left out)."""
     tree = DecisionTree({}, Counters())
+    return tree, _follow_all(tree, paths, same_key=False)
+
+
+def _follow_all(tree: DecisionTree, paths, same_key: bool) -> list[tuple]:
+    """Each path followed and returned as the explorer does (the runs it refuses left out); its
+    key and pin; ``same_key``: the key must be the run's own."""
     keys = []
     for outcomes, pin_at in paths:
         run = run_of(outcomes, pin_at)
@@ -209,10 +204,12 @@ def _grow_checked(paths) -> tuple[DecisionTree, list[tuple]]:
             new = tree.returned(key, {"x": 0, "y": 0})
         except NondeterminismError:
             continue
+        if same_key:
+            assert key == run.key
         keys.append((key, pin_at))
         if new:
             tree.leaves[key] = None  # type: ignore[assignment]
-    return tree, keys
+    return keys
 
 
 def _shape(node: Node) -> tuple:
