@@ -117,11 +117,9 @@ class _Recorder(gym.Wrapper):
         if term or trunc:
             success = bool(info.get("is_success", False))
             self.session.end_episode(self._ret, self._len, success, self._start)
-            if self._adaptive is not None and self.wants_td:
-                self._adaptive.observe(np.array([self._task]), np.array([success]),
-                                       np.array([self._episode_td()]))
-            elif self._adaptive is not None:
-                self._adaptive.observe(np.array([self._task]), np.array([success]))
+            if self._adaptive is not None:
+                td = np.array([self._episode_td()]) if self.wants_td else None
+                self._adaptive.observe(np.array([self._task]), np.array([success]), td)
         return obs, r, term, trunc, info
 
     def _episode_td(self) -> float:

@@ -183,7 +183,7 @@ class Strategy:
     @property
     def label(self) -> str:
         """:func:`strategy_label` of this strategy."""
-        return _label(self.name, self.options)
+        return strategy_label(self.name, self.options)
 
     @property
     def adaptive(self) -> bool:
@@ -192,17 +192,14 @@ class Strategy:
             self.states == "k-step" and self.options["schedule"] == "expand")
 
 
-def _label(name: str, options: Mapping[str, Any]) -> str:
-    extra = [str(options[k]) for k in LABEL_OPTIONS
-             if k in options and options[k] != OPTIONS[k][0]]
-    return "@".join([name, *extra])
-
-
 def strategy_label(name: str, options: Mapping[str, Any] | None = None) -> str:
     """The strategy of a run as its id and the report name it: the strategy's name, then
     ``@`` and the value of each of :data:`LABEL_OPTIONS` not at its default
     (``learning-progress@td-error``); the name alone otherwise (every run before the option)."""
-    return _label(name, options or {})
+    options = options or {}
+    extra = [str(options[k]) for k in LABEL_OPTIONS
+             if k in options and options[k] != OPTIONS[k][0]]
+    return "@".join([name, *extra])
 
 
 def parse_strategy(name: Any, options: Mapping[str, Any] | None = None) -> Strategy:
