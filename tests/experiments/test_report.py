@@ -13,6 +13,7 @@ from symseed.experiments import analysis as an
 from symseed.experiments.config import RunSpec, run_id
 from symseed.experiments.results import build_table
 from symseed.experiments.stats import INCONCLUSIVE, NOT_SUPPORTED, SUPPORTED
+from symseed.experiments.tables import headline_table
 from symseed.targets import import_file
 
 
@@ -188,7 +189,23 @@ def test_a_strategy_is_its_own_cell_against_its_base_0_percent() -> None:
     curves = an.eval_curves(t, SAFARI, "q-learning", "standard", "mean_reward",
                             "standard-fresh")
     assert set(curves) == {0.0, 0.5} and curves[0.5][1].shape[0] == 5
+    headline = headline_table(list(comps.values()))
+    assert "Base `standard-fresh`: the seeded episodes drawn by strategy `fresh`" in headline
 
+
+@pytest.mark.parametrize("cell_base, says", [
+    ("standard", "environment's own reset()"),
+    ("uniform", "uniformly over the state bounds"),
+    ("standard-fresh", "strategy `fresh`, the others from base `standard` (non-seeded episodes "
+                       "start from the environment's own reset()); against base `standard` at 0%"),
+    ("uniform-k-step+learning-progress", "strategy `k-step+learning-progress`, the others from "
+                                         "base `uniform`"),
+    ("custom", "custom"),
+])
+def test_a_cells_base_is_described_in_words(cell_base: str, says: str) -> None:
+    """What a cell's base means, a strategy's cell included (the headline heads its tables
+    with it, where it once repeated the label: "Base `standard-fresh`: standard-fresh.")."""
+    assert says in an.base_text(cell_base)
 
 def test_the_strategy_table_compares_every_strategy_with_both_bases_0_percent() -> None:
     from symseed.experiments.report import strategies_table

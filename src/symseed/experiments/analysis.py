@@ -314,6 +314,18 @@ BASE_TEXT = {"uniform": "non-seeded episodes start uniformly over the state boun
              "standard": "non-seeded episodes start from the environment's own reset()"}
 
 
+def base_text(cell_base: str) -> str:
+    """What a cell's base column means, in words: a base (:data:`BASE_TEXT`), or
+    ``<base>-<strategy>`` (:attr:`RunMetrics.cell_base`), compared against that base's 0%."""
+    if cell_base in BASE_TEXT:
+        return BASE_TEXT[cell_base]
+    base, _, strategy = cell_base.partition("-")
+    if base not in BASE_TEXT or not strategy:
+        return cell_base
+    return (f"the seeded episodes drawn by strategy `{strategy}`, the others from base `{base}` "
+            f"({BASE_TEXT[base]}); against base `{base}` at 0%")
+
+
 def claims(table: pa.Table) -> list[Claim]:
     """The paper's claims, judged within each base (key suffix ``_<base>``)."""
     groups = cells(per_run(table))
@@ -322,7 +334,7 @@ def claims(table: pa.Table) -> list[Claim]:
         sub = {k: v for k, v in groups.items() if k[2] == base}
         for c in _claims_within(sub):
             out.append(Claim(f"{c.key}_{base}", f"{c.text} [base {base}: "
-                             f"{BASE_TEXT.get(base, base)}]", c.verdict, c.evidence))
+                             f"{base_text(base)}]", c.verdict, c.evidence))
     return out
 
 

@@ -180,7 +180,7 @@ def headline_table(comps: list[an.Comparison]) -> str:
     its verdict), the success rates on the standard starts, and 100% against 0%."""
     out: list[str] = []
     for b in sorted({c.base for c in comps}, key=lambda b: (b != "standard", b)):
-        out += [f"Base `{b}`: {an.BASE_TEXT.get(b, b)}.", "",
+        out += [f"Base `{b}`: {an.base_text(b)}.", "",
                 "| env / algo | runs x ratios | best mix | Δ reward, standard starts | "
                 "Δ reward, 10 states | success, standard: 0% → best | 100% − 0%, standard |",
                 "|---|---:|---:|---|---|---|---|"]
