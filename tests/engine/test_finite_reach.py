@@ -106,6 +106,21 @@ def test_the_grid_s_mask_is_python_s_truth_at_every_point(lits):
         assert bool(mask[i]) == all(bool(val[l.id]) for l in lits), (i, a, b, [T.to_infix(l) for l in lits])
 
 
+@settings(max_examples=100, deadline=None)
+@given(int_literals(), st.lists(st.booleans(), min_size=48, max_size=48))
+def test_the_box_pass_s_mask_is_the_path_s_less_the_placed_points(lits, placed):
+    """unplaced_mask stops at the first literal that leaves no point, yet gives what the whole
+    mask less the placed points gives; where the whole mask cannot be told (a value beyond
+    int64's exact range in a literal it never reached), it places nothing."""
+    placed_arr = np.array(placed)
+    whole = grid().path_mask(("p",), lits)
+    got = grid().unplaced_mask(("p",), lits, placed_arr)
+    if whole is not None:
+        assert got is not None and (got == (whole & ~placed_arr)).all()
+    elif got is not None:
+        assert not got.any()
+
+
 @settings(max_examples=40, deadline=None)
 @given(int_literals())
 def test_the_exact_check_at_one_point_is_python_s_truth_where_it_decides(lits):

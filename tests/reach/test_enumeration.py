@@ -262,13 +262,13 @@ def test_masks_that_place_nothing_are_tried_at_doubling_distances(monkeypatch):
     nothing, one is computed for the 32nd, 64th, 128th... new path only, and the pass still
     runs every point once."""
     calls = []
-    real = enumeration.IntegerGrid.path_mask
+    real = enumeration.IntegerGrid.unplaced_mask
 
-    def counted(self, key, lits):
+    def counted(self, key, lits, placed):
         calls.append(key)
-        return real(self, key, lits)
+        return real(self, key, lits, placed)
 
-    monkeypatch.setattr(enumeration.IntegerGrid, "path_mask", counted)
+    monkeypatch.setattr(enumeration.IntegerGrid, "unplaced_mask", counted)
     r = symseed.partition(_one_point_a_path, state={"s": range(0, 300)}, mode="enumerate",
                           validate=False)
     assert len(r.partitions) == 300 and r.complete and r.stats.runs == 1 + 300  # (the first run)

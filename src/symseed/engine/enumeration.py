@@ -20,6 +20,7 @@ and, for a check of determinism, concolically for a sample of the paths (:data:`
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 
 import numpy as np
@@ -138,11 +139,11 @@ class BoxPass:
         if leaf is None or key in self._masked or not self._mask_pays():
             return
         self._masked.add(key)
-        mask = self.grid.path_mask(key, leaf.literals)
-        if mask is not None:
+        new_points = self.grid.unplaced_mask(key, leaf.literals, self.placed)
+        if new_points is not None:
             self._masks += 1
-            self._paying += bool((mask & ~self.placed).any())
-            self.placed |= mask
+            self._paying += bool(new_points.any())
+            self.placed |= new_points
 
     def replay_due(self) -> bool:
         """Whether the witness of the path just found is replayed concolically as well
@@ -209,7 +210,12 @@ def tail_settled(parent: Node, decisions: Sequence[tuple[T.Term, object]],
     ok = memo.get(id(parent))
     if not (_on_grid(parent, grid_names, memo) if ok is None else ok):
         return False
-    return all(t.variables() <= grid_names for t in {t.id: t for t, _ in decisions}.values())
+    terms = dict.fromkeys(map(_term, decisions))  # (a deep run decides the same terms again)
+    return all(map(grid_names.issuperset, map(T.Term.variables, terms)))
+
+
+#: a decision's term
+_term = operator.itemgetter(0)
 
 
 def _on_grid(node: Node, names: frozenset[str], memo: dict[int, bool]) -> bool:

@@ -210,6 +210,26 @@ class IntegerGrid:
         self._latest = (key, mask)
         return mask
 
+    def unplaced_mask(self, key: Key, lits: Sequence[T.Term], placed: np.ndarray
+                      ) -> np.ndarray | None:
+        """:meth:`path_mask` less the ``placed`` points (None: the grid cannot tell), the
+        literals taken in turn until no point is left: the rest could only remove points (a
+        deep path's first literals usually leave only its own point, placed already)."""
+        if self._latest is not None and self._latest[0] == key:
+            mask = self._latest[1]
+            return None if mask is None else mask & ~placed
+        if not (self.usable and self.exact(lits)):
+            return None
+        left = ~placed
+        for lit in lits:
+            if not left.any():
+                break
+            v = self.value(lit)
+            if v is None:
+                return None
+            left &= v
+        return left
+
     def holds_at(self, key: Key, lits: Sequence[T.Term], point: Point) -> bool:
         """Whether the literals of the path ``key`` hold at ``point``, evaluated exactly: at the
         point alone in Python's integers (:func:`int_holds`), else over the grid (False when
@@ -276,9 +296,16 @@ def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
         if f is None:
             raise _CannotTell
         args = []
-        for a in t.args:  # (a node computed before, a shared subterm, without the call)
+        for a in t.args:  # (a node computed before, a shared subterm, or a constant: no call)
             got = values.get(a.id, values)
-            args.append(_int_value(a, point, values) if got is values else got)
+            if got is values:
+                if a.op == "const":
+                    got = a.args[0]
+                    if not isinstance(got, int):
+                        raise _CannotTell
+                else:
+                    got = _int_value(a, point, values)
+            args.append(got)
         if (op == "idiv" or op == "mod") and args[1] == 0:
             raise _CannotTell
         v = f(*args)

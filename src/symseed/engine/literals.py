@@ -23,10 +23,21 @@ def distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:
     return tuple(dict.fromkeys(lits))
 
 
-def run_literals(run: tracer.Run) -> tuple[T.Term, ...]:
+class DecisionLiterals(dict[tuple[T.Term, object], T.Term]):
+    """A decision (term, outcome) -> its literal (:func:`~.tracer.outcome_literal`), made the
+    first time it is asked for (an explorer's runs take the same decisions again and again)."""
+
+    def __missing__(self, decision: tuple[T.Term, object]) -> T.Term:
+        lit = self[decision] = outcome_literal(*decision)
+        return lit
+
+
+def run_literals(run: tracer.Run, memo: DecisionLiterals | None = None) -> tuple[T.Term, ...]:
     """The path condition of a run: its decisions' literals, without repeats (repeated
-    decisions dropped first: a deep path takes the same one again and again)."""
-    return distinct(outcome_literal(t, o) for t, o in dict.fromkeys(run.decisions))
+    decisions dropped first: a deep path takes the same one again and again); ``memo``: the
+    literals of the decisions met before."""
+    return distinct(map((DecisionLiterals() if memo is None else memo).__getitem__,
+                        dict.fromkeys(run.decisions)))
 
 
 def has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
@@ -50,6 +61,10 @@ def below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) -
     """Whether ``own`` holds for a node of ``t`` (memoised by term id in ``memo``)."""
     got = memo.get(t.id)
     if got is not None:
+        return got
+    kids = [memo.get(c.id) for c in t.children()]
+    if None not in kids:  # (a new literal on known subterms: a deep path's usual one)
+        got = memo[t.id] = own(t) or any(kids)
         return got
     for n in T.postorder([t], stop=memo):
         if n.id not in memo:

@@ -14,6 +14,7 @@ with the inputs of the run that reached it (its witness).
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, cast
@@ -185,6 +186,10 @@ class _Attempt:
     why: str
 
 
+#: a decision's outcome (map over a run's decisions: its path)
+_outcome = operator.itemgetter(1)
+
+
 class Tail:
     """The decisions of one run from the first that no run had taken before (``start``, its
     depth) to its end, below ``parent`` by the outcome ``last``, with no node made for them
@@ -260,7 +265,7 @@ class DecisionTree:
                 tail = self._tails.get((id(parent), path[-1]))
                 if tail is not None:
                     if self._same_path(tail, decisions):
-                        return tuple(path) + tuple(o for _, o in decisions[i:])
+                        return tuple(path) + tuple(map(_outcome, decisions[i:]))
                     node = self._enter(tail, decisions)
             if node is None:
                 taken = parent is None or (parent is not fresh and path[-1] in parent.child)
@@ -320,7 +325,7 @@ class DecisionTree:
         tail = Tail(decisions, start, parent, last, at)
         self._tails[(id(parent), last)] = tail
         self._tail_order.append((len(self.pending), tail))
-        return tuple(path) + tuple(o for _, o in decisions[start:])
+        return tuple(path) + tuple(map(_outcome, decisions[start:]))
 
     @staticmethod
     def _same_path(tail: Tail, decisions: Sequence[tuple[T.Term, Outcome]]) -> bool:
