@@ -334,6 +334,12 @@ def mk_cmp_float(op: str, a: Term, value: float) -> Term:
     return t
 
 
+#: mk_cmp_int's and mk_arith_int's memos, read in place by the proxies' operators (no call when
+#: the term is made already)
+CMP_INT_MEMO = _CMP_INT_MEMO
+ARITH_INT_MEMO = _ARITH_INT_MEMO
+
+
 def mk_cmp_int(op: str, a: Term, value: int) -> Term:
     """``mk_cmp(op, a, mk_const(value))`` for a Python int ``value`` (not a bool: a program's
     ``i < self.width``)."""

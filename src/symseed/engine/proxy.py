@@ -116,6 +116,8 @@ def _arith(a: Any, b: Any, conc: Callable[[Any, Any], Any],
            mk: Callable[[T.Term, T.Term], T.Term]) -> Concolic:
     # (what the general case below gives, without its calls: a proxy with a plain number)
     if type(a) is SymNum and type(a.c) in _WIDE:
+        if type(b) is SymNum and type(b.c) in _WIDE:  # (two proxies: ``j * width + i``)
+            return SymNum(conc(a.c, b.c), mk(a.t, b.t))
         tb = _plain_const(b)
         if tb is not None:
             return SymNum(conc(a.c, b), mk(a.t, tb))
@@ -228,6 +230,10 @@ def _cmp(op: str, a: Any, b: Any) -> Concolic | bool:
 
 _cmp_int = T.mk_cmp_int
 _arith_int = T.mk_arith_int
+#: their memos, read in place by the operators of a proxy with a Python int (a call fewer for
+#: each of the hundreds of comparisons and sums a run of grid code makes)
+_CMP_INT_SEEN = T.CMP_INT_MEMO
+_ARITH_INT_SEEN = T.ARITH_INT_MEMO
 
 _CMP_CONC = {"lt": operator.lt, "le": operator.le, "gt": operator.gt, "ge": operator.ge,
              "eq": operator.eq, "ne": operator.ne}
@@ -248,7 +254,8 @@ def _pin(x: SymNum, t: T.Term, value: Any) -> None:
     """Record the multi-way decision "the integer ``t`` is ``value``" (``x``'s term, or one of
     it): later code sees a plain value; the explorer visits every other value ``t`` can take.
     A variable's proxy pinned on a run that asks for it becomes a ``PINNED`` one."""
-    if tracer.pin(t, int(value)) and t is x.t and PINNED:
+    run = tracer._CURRENT  # (:func:`.tracer.pin`, without its call)
+    if run is not None and run.pin(t, int(value)) and t is x.t and PINNED:
         x.__class__ = PINNED[0]
 
 
@@ -319,32 +326,38 @@ class SymNum(_Concolic):
     # ``top + i``) ---------------------------------------------------------------------------
     def __add__(self, o: Any) -> Concolic:
         if type(o) is int and type(self.c) in _WIDE:
-            return SymNum(self.c + o, _arith_int("add", self.t, o, False))
+            t = _ARITH_INT_SEEN.get(("add", self.t.id, o, False))
+            return SymNum(self.c + o, _arith_int("add", self.t, o, False) if t is None else t)
         return _arith(self, o, operator.add, T.mk_add)
 
     def __radd__(self, o: Any) -> Concolic:
         if type(o) is int and type(self.c) in _WIDE:
-            return SymNum(o + self.c, _arith_int("add", self.t, o, True))
+            t = _ARITH_INT_SEEN.get(("add", self.t.id, o, True))
+            return SymNum(o + self.c, _arith_int("add", self.t, o, True) if t is None else t)
         return _arith(o, self, operator.add, T.mk_add)
 
     def __sub__(self, o: Any) -> Concolic:
         if type(o) is int and type(self.c) in _WIDE:
-            return SymNum(self.c - o, _arith_int("sub", self.t, o, False))
+            t = _ARITH_INT_SEEN.get(("sub", self.t.id, o, False))
+            return SymNum(self.c - o, _arith_int("sub", self.t, o, False) if t is None else t)
         return _arith(self, o, operator.sub, T.mk_sub)
 
     def __rsub__(self, o: Any) -> Concolic:
         if type(o) is int and type(self.c) in _WIDE:
-            return SymNum(o - self.c, _arith_int("sub", self.t, o, True))
+            t = _ARITH_INT_SEEN.get(("sub", self.t.id, o, True))
+            return SymNum(o - self.c, _arith_int("sub", self.t, o, True) if t is None else t)
         return _arith(o, self, operator.sub, T.mk_sub)
 
     def __mul__(self, o: Any) -> Concolic:
         if type(o) is int and type(self.c) in _WIDE:
-            return SymNum(self.c * o, _arith_int("mul", self.t, o, False))
+            t = _ARITH_INT_SEEN.get(("mul", self.t.id, o, False))
+            return SymNum(self.c * o, _arith_int("mul", self.t, o, False) if t is None else t)
         return _arith(self, o, operator.mul, T.mk_mul)
 
     def __rmul__(self, o: Any) -> Concolic:
         if type(o) is int and type(self.c) in _WIDE:
-            return SymNum(o * self.c, _arith_int("mul", self.t, o, True))
+            t = _ARITH_INT_SEEN.get(("mul", self.t.id, o, True))
+            return SymNum(o * self.c, _arith_int("mul", self.t, o, True) if t is None else t)
         return _arith(o, self, operator.mul, T.mk_mul)
 
     def __truediv__(self, o: Any) -> Concolic: return _truediv(self, o)
@@ -393,22 +406,26 @@ class SymNum(_Concolic):
     # ``0 <= i < self.width`` on every cell) --------------------------------------------------
     def __lt__(self, o: Any) -> Concolic | bool:
         if type(o) is int:
-            return SymBool(bool(self.c < o), _cmp_int("lt", self.t, o))
+            t = _CMP_INT_SEEN.get(("lt", self.t.id, o))
+            return SymBool(bool(self.c < o), _cmp_int("lt", self.t, o) if t is None else t)
         return _cmp("lt", self, o)
 
     def __le__(self, o: Any) -> Concolic | bool:
         if type(o) is int:
-            return SymBool(bool(self.c <= o), _cmp_int("le", self.t, o))
+            t = _CMP_INT_SEEN.get(("le", self.t.id, o))
+            return SymBool(bool(self.c <= o), _cmp_int("le", self.t, o) if t is None else t)
         return _cmp("le", self, o)
 
     def __gt__(self, o: Any) -> Concolic | bool:
         if type(o) is int:
-            return SymBool(bool(self.c > o), _cmp_int("gt", self.t, o))
+            t = _CMP_INT_SEEN.get(("gt", self.t.id, o))
+            return SymBool(bool(self.c > o), _cmp_int("gt", self.t, o) if t is None else t)
         return _cmp("gt", self, o)
 
     def __ge__(self, o: Any) -> Concolic | bool:
         if type(o) is int:
-            return SymBool(bool(self.c >= o), _cmp_int("ge", self.t, o))
+            t = _CMP_INT_SEEN.get(("ge", self.t.id, o))
+            return SymBool(bool(self.c >= o), _cmp_int("ge", self.t, o) if t is None else t)
         return _cmp("ge", self, o)
 
     def __eq__(self, o: Any) -> Concolic | bool: return _cmp("eq", self, o)  # type: ignore[override]  # symbolic, as numpy's
@@ -527,7 +544,12 @@ class SymBool(_Concolic):
         run = tracer._CURRENT  # (:func:`.tracer.branch`, without its call)
         if run is None:
             return bool(self.c)
-        return run.branch(self.t, bool(self.c))
+        t, c = self.t, bool(self.c)
+        vs = t._vars  # (:meth:`.tracer.Run.branch`'s usual case, a decision, without its call)
+        if vs and not (run.fixed and vs <= run.fixed) and len(run.decisions) < run.max_depth:
+            run.decisions.append((t, c))
+            return c
+        return run.branch(t, c)
 
     def _num(self) -> SymNum:
         return SymNum(int(self.c), T.mk_ite(self.t, T.mk_const(1), T.mk_const(0)))

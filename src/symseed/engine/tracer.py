@@ -65,11 +65,13 @@ class Run:
     def pin(self, term: T.Term, value: int) -> bool:
         """A multi-way decision: the integer term ``term`` takes ``value`` on this run. Whether
         ``term`` is a variable whose proxy may now compute plainly (``plain_pins``)."""
-        vs = term.variables()
+        vs = term._vars  # (computed once per term)
+        if vs is None:
+            vs = term.variables()
         if not vs:
             return False
         if not (self.fixed and vs <= self.fixed):
-            self.decisions.append((term, pin_outcome(value)))
+            self.decisions.append((term, ("=", int(value))))  # (:func:`pin_outcome`)
             if term.op == "var":
                 self.fixed.add(term.args[0])
             if len(self.decisions) > self.max_depth:
