@@ -12,7 +12,7 @@ from hypothesis import given, settings, strategies as st
 
 import symseed
 from symseed.core import terms as T
-from symseed.engine.finite_reach import MAX_POINTS, IntegerGrid, int_holds
+from symseed.engine.finite_reach import MAX_POINTS, ExactChecks, IntegerGrid, int_holds
 from symseed.engine.space import InputSpace
 from symseed.engine.spec import Var
 from symseed.errors import NondeterminismError
@@ -148,6 +148,14 @@ def test_the_exact_check_at_one_point_leaves_what_it_cannot_read():
     assert int_holds([lit("lt", X, 2)], {}) is None
     assert int_holds([lit("eq", T.mk_idiv(X, Y), 1)], {"fx": 3, "fy": 0}) is None
     assert int_holds([lit("lt", T.mk_to_real(X), 2.5)], {"fx": 1}) is None
+
+
+def test_the_shared_exact_checks_answer_as_int_holds_and_tell_1_from_1_0():
+    checks = ExactChecks()
+    lits = (lit("lt", X, 2), lit("ge", T.mk_add(X, Y), 0))
+    for point in ({"fx": 1, "fy": 0}, {"fx": 1.0, "fy": 0}, {"fx": 3, "fy": 0}, {"fx": 1, "fy": 0}):
+        assert checks(lits, point) is int_holds(lits, point)
+    assert checks(lits, {"fx": 1, "fy": 0}) is True and checks(lits, {"fx": 1.0, "fy": 0}) is None
 
 
 def _flat_grid_step(x, y, a):

@@ -271,7 +271,8 @@ def test_masks_that_place_nothing_are_tried_at_doubling_distances(monkeypatch):
     monkeypatch.setattr(enumeration.IntegerGrid, "unplaced_mask", counted)
     r = symseed.partition(_one_point_a_path, state={"s": range(0, 300)}, mode="enumerate",
                           validate=False)
-    assert len(r.partitions) == 300 and r.complete and r.stats.runs == 1 + 300  # (the first run)
+    # (the explorer's first run, in the middle of the box, is not run again by the pass)
+    assert len(r.partitions) == 300 and r.complete and r.stats.runs == 300
     assert len(calls) == enumeration._TRIAL + 4  # the 32nd, 64th, 128th and 256th paths
 
 

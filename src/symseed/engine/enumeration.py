@@ -101,8 +101,11 @@ _LOOK = 8
 class BoxPass:
     """The points of one explorer's grid, each run or placed on a known path."""
 
-    def __init__(self, grid: IntegerGrid, tree: DecisionTree) -> None:
+    def __init__(self, grid: IntegerGrid, tree: DecisionTree,
+                 ran_before: tuple[int, Key] | None = None) -> None:
         self.grid, self.tree = grid, tree
+        #: the index of a point that ran before the pass, and its path
+        self.ran_before = ran_before
         self.placed = np.zeros(grid.size, dtype=bool)
         self._next = 0
         self._paths = 0
@@ -129,6 +132,11 @@ class BoxPass:
             i += int(rest[0])
         self._next = i
         return self.grid.point(i)
+
+    def path_known(self) -> Key | None:
+        """The path of the current point when it ran before the pass (None otherwise)."""
+        before = self.ran_before
+        return before[1] if before is not None and before[0] == self._next else None
 
     def ran(self, key: Key, new: bool) -> None:
         """The current point ran on the path ``key`` (``new``: found by this run): it and every

@@ -90,7 +90,8 @@ class Explorer(ConcolicRunner):
                  solver: SolverProcess, counters: Counters, deadline: float | None,
                  on_path: Callable[[], None] | None = None,
                  path_budget: Callable[[], bool] | None = None,
-                 interrupter: Interrupter | None = None, enumerate_box: bool = False) -> None:
+                 interrupter: Interrupter | None = None, enumerate_box: bool = False,
+                 exact_checks: finite_reach.ExactChecks | None = None) -> None:
         super().__init__(call, state, action, fixed_action, options, counters,
                          interrupter or Interrupter(deadline))
         self.counters: Counters = counters
@@ -115,6 +116,8 @@ class Explorer(ConcolicRunner):
         self.search = Search(self, self.tree, solver, options, self._key)
         self.validator = LeafValidator(self)
         self._literals = DecisionLiterals()
+        #: the witnesses' exact checks, shared with the analysis's other explorers
+        self.exact_checks = finite_reach.ExactChecks() if exact_checks is None else exact_checks
         #: run every point of the integer box first (:mod:`.enumeration`)
         self.enumerate_box = enumerate_box
         #: the points of the box that ran or were placed on their path by that pass (0: none)
@@ -221,26 +224,30 @@ class Explorer(ConcolicRunner):
     def _start(self) -> None:
         point = self.initial_point()
         run, out, cut = self.run(point)
-        self.record(run, point, out, cut)
+        key = self.record(run, point, out, cut)
         if self.enumerate_box:
-            self._enumerate()
+            self._enumerate(None if cut is not None else (point, key))
         else:
             self._auto = self.options.sample_first is None
             if self.options.sample_first is not None:
                 self._sample(self.options.sample_first)
         self._started = True
 
-    def _enumerate(self) -> None:
+    def _enumerate(self, first: tuple[Point, Key] | None) -> None:
         """Every point of the integer box run or placed on a known path (:class:`BoxPass`); then
         the strategies settle the branches none took. The deadline, the path budget and, in mode
         "auto", runs that stop finding new paths end the pass (the goals left go to the
-        strategies as usual)."""
+        strategies as usual). ``first``: the inputs of the explorer's first run and its path
+        (None: it was cut), which the pass takes as run when the step drew nothing (it would
+        run the same inputs again)."""
         grid = finite_reach.grid_of(self.space, self.search.grids)
         if not grid.usable:
             return
+        at = None if first is None or self.draw_vars else grid.index(first[0])
         self.tree.lazy = True  # (the runs' new decisions as tails, no node each)
         try:
-            complete = self._box_pass(BoxPass(grid, self.tree))
+            box = BoxPass(grid, self.tree, None if at is None or first is None else (at, first[1]))
+            complete = self._box_pass(box)
         except BaseException:
             self.tree.lazy = False
             raise
@@ -256,6 +263,10 @@ class Explorer(ConcolicRunner):
             while (p := box.next_point()) is not None:
                 if self._must_stop() or (box.idle and self.options.mode == "auto"):
                     return False
+                ran_before = box.path_known()
+                if ran_before is not None:
+                    box.ran(ran_before, False)
+                    continue
                 point = {**base, **p}
                 known = len(self.leaves)
                 run, out, cut = self.run(point)

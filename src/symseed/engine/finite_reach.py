@@ -230,14 +230,15 @@ class IntegerGrid:
             left &= v
         return left
 
-    def holds_at(self, key: Key, lits: Sequence[T.Term], point: Point) -> bool:
+    def holds_at(self, key: Key, lits: tuple[T.Term, ...], point: Point,
+                 checks: ExactChecks | None = None) -> bool:
         """Whether the literals of the path ``key`` hold at ``point``, evaluated exactly: at the
-        point alone in Python's integers (:func:`int_holds`), else over the grid (False when
-        neither can tell)."""
+        point alone in Python's integers (:func:`int_holds`, through ``checks`` when given),
+        else over the grid (False when neither can tell)."""
         i = self.index(point) if self.usable else None
         if i is None:
             return False
-        at_point = int_holds(lits, point)
+        at_point = int_holds(lits, point) if checks is None else checks(lits, point)
         if at_point is not None:
             return at_point
         mask = self.path_mask(key, lits)
@@ -311,6 +312,25 @@ def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
         v = f(*args)
     values[t.id] = v
     return v
+
+
+class ExactChecks:
+    """:func:`int_holds`'s answers, by literals and point, for the explorers of one analysis:
+    those of actions that leave the step's path as it is (MiniGrid's pickup, drop, toggle and
+    done) check the same literals at the same witnesses."""
+
+    def __init__(self) -> None:
+        self._known: dict[tuple[tuple[T.Term, ...], tuple[tuple[str, type, Any], ...]],
+                          bool | None] = {}
+
+    def __call__(self, lits: tuple[T.Term, ...], point: Point) -> bool | None:
+        # (a value's type is in the key: int_holds reads 1 and 1.0 differently)
+        key = (lits, tuple((n, type(v), v) for n, v in point.items()))
+        known = self._known
+        if key in known:
+            return known[key]
+        got = known[key] = int_holds(lits, point)
+        return got
 
 
 def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:

@@ -69,7 +69,8 @@ class LeafValidator:
         """Whether the integer grid of the strategies (if any) shows the leaf's condition
         holding at its witness, in exact integer arithmetic."""
         grid = self.ex.search.grids.get(self.ex.space.box.names)
-        return grid is not None and grid.holds_at(leaf.key, leaf.literals, leaf.witness)
+        return grid is not None and grid.holds_at(leaf.key, leaf.literals, leaf.witness,
+                                                  self.ex.exact_checks)
 
     def _replay_plain(self, leaf: LeafRecord) -> Any:
         """What the step returns at the leaf's witness on plain values. A raising leaf must

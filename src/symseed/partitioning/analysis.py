@@ -11,6 +11,7 @@ from symseed.engine.collector import older_objects_frozen
 from symseed.engine.deadline import Interrupter
 from symseed.engine.enumeration import enumerates
 from symseed.engine.explorer import Counters, Explorer
+from symseed.engine.finite_reach import ExactChecks
 from symseed.engine.libimpl import patched
 from symseed.engine.spec import Options, Var
 from symseed.errors import EngineLimitError
@@ -33,10 +34,12 @@ def run_analysis(call: Callable[[list[Any]], Any], svars: tuple[Var, ...], avars
     count = _PathCount(options.max_paths, on_progress, t0)
     solver = SolverProcess(deadline=deadline)
     interrupter = Interrupter(deadline)
+    exact_checks = ExactChecks()  # (explorers of actions that change nothing share witnesses)
 
     def explorer(fixed: dict[str, Any]) -> Explorer:
         return Explorer(call, svars, avars, fixed, options, solver, counters, deadline,
-                        count.found, count.within_budget, interrupter, enumerate_box)
+                        count.found, count.within_budget, interrupter, enumerate_box,
+                        exact_checks)
 
     try:
         with patched(module_globals), older_objects_frozen():
