@@ -545,10 +545,14 @@ class SymBool(_Concolic):
         if run is None:
             return bool(self.c)
         t, c = self.t, bool(self.c)
-        vs = t._vars  # (:meth:`.tracer.Run.branch`'s usual case, a decision, without its call)
-        if vs and not (run.fixed and vs <= run.fixed) and len(run.decisions) < run.max_depth:
-            run.decisions.append((t, c))
-            return c
+        vs = t._vars  # (:meth:`.tracer.Run.branch`'s usual cases without its call)
+        if vs:
+            fixed = run.fixed
+            if fixed and vs <= fixed:  # (decided by a pin: no decision of its own)
+                return c
+            if len(run.decisions) < run.max_depth:
+                run.decisions.append((t, c))
+                return c
         return run.branch(t, c)
 
     def _num(self) -> SymNum:
