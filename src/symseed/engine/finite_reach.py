@@ -277,11 +277,8 @@ def int_holds(lits: Iterable[T.Term], point: Point) -> bool | None:
 
 def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
     """``t``'s value at ``point`` (:func:`int_holds`; ``values``: term id -> value, the nodes
-    computed so far). A function of its own, not a closure: a recursive closure is a cycle
-    that only the garbage collector frees (:mod:`.collector`)."""
-    got = values.get(t.id, values)
-    if got is not values:
-        return got
+    computed so far, ``t`` not among them). A function of its own, not a closure: a recursive
+    closure is a cycle that only the garbage collector frees (:mod:`.collector`)."""
     op = t.op
     if op == "var":
         x = point.get(t.args[0])
@@ -289,28 +286,36 @@ def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
             raise _CannotTell
         v: Any = int(x)
     elif op == "const":
-        v = t.args[0]
-        if not isinstance(v, int):  # (a bool is an int)
-            raise _CannotTell
+        v = _const_int(t)
     else:
         f = _INT_EVAL.get(op)
         if f is None:
             raise _CannotTell
-        args = []
-        for a in t.args:  # (a node computed before, a shared subterm, or a constant: no call)
-            got = values.get(a.id, values)
-            if got is values:
-                if a.op == "const":
-                    got = a.args[0]
-                    if not isinstance(got, int):
-                        raise _CannotTell
-                else:
-                    got = _int_value(a, point, values)
-            args.append(got)
-        if (op == "idiv" or op == "mod") and args[1] == 0:
-            raise _CannotTell
-        v = f(*args)
+        if len(t.args) == 2:  # (most nodes: each operand computed before, a constant, or a call)
+            a, b = t.args
+            x = values.get(a.id, values)
+            if x is values:
+                x = _const_int(a) if a.op == "const" else _int_value(a, point, values)
+            y = values.get(b.id, values)
+            if y is values:
+                y = _const_int(b) if b.op == "const" else _int_value(b, point, values)
+            if (op == "idiv" or op == "mod") and y == 0:
+                raise _CannotTell
+            v = f(x, y)
+        else:
+            args = []
+            for a in t.args:
+                got = values.get(a.id, values)
+                args.append(_int_value(a, point, values) if got is values else got)
+            v = f(*args)
     values[t.id] = v
+    return v
+
+
+def _const_int(t: T.Term) -> int:
+    v = t.args[0]
+    if not isinstance(v, int):  # (a bool is an int)
+        raise _CannotTell
     return v
 
 
