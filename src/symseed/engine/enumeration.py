@@ -120,7 +120,17 @@ class BoxPass:
         self.idle = False
 
     def next_point(self) -> Point | None:
-        """The first point neither run nor placed (None: the pass is over)."""
+        """The first point neither run nor placed (None: the pass is over); the point that ran
+        before the pass is taken as run on its way."""
+        got = self._next_point()
+        before = self.ran_before
+        if got is not None and before is not None and before[0] == self._next:
+            self.ran_before = None
+            self.ran(before[1], False)
+            got = self._next_point()
+        return got
+
+    def _next_point(self) -> Point | None:
         placed, i = self.placed, self._next
         end = min(i + _LOOK, placed.size)
         while i < end and placed[i]:  # (usually the next one: the scan below costs a box)
@@ -132,11 +142,6 @@ class BoxPass:
             i += int(rest[0])
         self._next = i
         return self.grid.point(i)
-
-    def path_known(self) -> Key | None:
-        """The path of the current point when it ran before the pass (None otherwise)."""
-        before = self.ran_before
-        return before[1] if before is not None and before[0] == self._next else None
 
     def ran(self, key: Key, new: bool) -> None:
         """The current point ran on the path ``key`` (``new``: found by this run): it and every

@@ -40,7 +40,7 @@ from symseed.engine.counters import Counters
 from symseed.engine.deadline import Interrupter
 from symseed.engine.enumeration import BoxPass, settle_top, settled, tail_settled
 from symseed.engine.libimpl import randomlib
-from symseed.engine.literals import DecisionLiterals, run_literals
+from symseed.engine.literals import run_literals
 from symseed.engine.reach import PathCondition, Search
 from symseed.engine.signals import DeadlineReached
 from symseed.engine.solver_chain import close_block
@@ -115,7 +115,6 @@ class Explorer(ConcolicRunner):
         self.rng = np.random.default_rng([options.seed, zlib.crc32(self._key)])
         self.search = Search(self, self.tree, solver, options, self._key)
         self.validator = LeafValidator(self)
-        self._literals = DecisionLiterals()
         #: the witnesses' exact checks, shared with the analysis's other explorers
         self.exact_checks = finite_reach.ExactChecks() if exact_checks is None else exact_checks
         #: run every point of the integer box first (:mod:`.enumeration`)
@@ -175,7 +174,7 @@ class Explorer(ConcolicRunner):
         if self.tree.returned(key, point, run.raised):
             validate = self.options.validate
             # (validated: the returns are the plain replay's, the run's only if it is cut)
-            leaf = LeafRecord(key, run_literals(run, self._literals), self._witness_of(point, run),
+            leaf = LeafRecord(key, run_literals(run), self._witness_of(point, run),
                               None if validate else concrete(out), raised=run.raised)
             self.tree.leaves[key] = leaf
             if validate:
@@ -263,10 +262,6 @@ class Explorer(ConcolicRunner):
             while (p := box.next_point()) is not None:
                 if self._must_stop() or (box.idle and self.options.mode == "auto"):
                     return False
-                ran_before = box.path_known()
-                if ran_before is not None:
-                    box.ran(ran_before, False)
-                    continue
                 point = {**base, **p}
                 known = len(self.leaves)
                 run, out, cut = self.run(point)

@@ -4,6 +4,7 @@ puts on one variable, and whether simple comparisons hold at a point."""
 
 from __future__ import annotations
 
+import itertools
 import operator
 from collections.abc import Callable, Iterable, Sequence
 from fractions import Fraction
@@ -23,21 +24,10 @@ def distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:
     return tuple(dict.fromkeys(lits))
 
 
-class DecisionLiterals(dict[tuple[T.Term, object], T.Term]):
-    """A decision (term, outcome) -> its literal (:func:`~.tracer.outcome_literal`), made the
-    first time it is asked for (an explorer's runs take the same decisions again and again)."""
-
-    def __missing__(self, decision: tuple[T.Term, object]) -> T.Term:
-        lit = self[decision] = outcome_literal(*decision)
-        return lit
-
-
-def run_literals(run: tracer.Run, memo: DecisionLiterals | None = None) -> tuple[T.Term, ...]:
+def run_literals(run: tracer.Run) -> tuple[T.Term, ...]:
     """The path condition of a run: its decisions' literals, without repeats (repeated
-    decisions dropped first: a deep path takes the same one again and again); ``memo``: the
-    literals of the decisions met before."""
-    return distinct(map((DecisionLiterals() if memo is None else memo).__getitem__,
-                        dict.fromkeys(run.decisions)))
+    decisions dropped first: a deep path takes the same one again and again)."""
+    return distinct(itertools.starmap(outcome_literal, dict.fromkeys(run.decisions)))
 
 
 def has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
