@@ -14,7 +14,9 @@ mode "auto" the pass ends early when its runs stop finding new paths (:data:`IDL
 strategies then reach what is left, as in the symbolic mode. A run of the pass that finds a path
 ran at that path's witness: the witness is replayed with plain values (the step's own returns)
 and, for a check of determinism, concolically for a sample of the paths (:data:`REPLAYED`,
-:data:`REPLAY_EVERY`); the settled goals are taken in one loop (:func:`settle_top`).
+:data:`REPLAY_EVERY`); the settled goals are taken in one loop (:func:`settle_top`). The
+explorer's first run (the middle of the box) counts as the pass's run of its point when the step
+drew nothing (the pass would run the same inputs).
 """
 
 from __future__ import annotations
@@ -83,7 +85,8 @@ def enumerates(options: Options, variables: Sequence[Var], assignments: int) -> 
 #: have made: conditions the grid cannot evaluate place no point, so every point would run)
 IDLE_BATCH, IDLE_NEW = 64, 0.2
 #: the box pass computes a new path's mask while at least one in :data:`_PAYING` of the masks
-#: so far placed a point besides the one that ran (a mask costs about a run), after the first
+#: so far placed a point besides the one that ran (a mask can cost about a run; it stops once
+#: no unplaced point is left, :meth:`IntegerGrid.unplaced_mask`), after the first
 #: :data:`_TRIAL`, and whatever the share for the new paths at doubling distances (the 32nd,
 #: 64th, 128th...: Taxi's box, one point a path, 500 paths an action, computes 20 masks, not 46)
 _TRIAL, _PAYING = 16, 4
