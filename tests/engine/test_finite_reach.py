@@ -12,7 +12,7 @@ from hypothesis import given, settings, strategies as st
 
 import symseed
 from symseed.core import terms as T
-from symseed.engine.finite_reach import MAX_POINTS, IntegerGrid, int_holds
+from symseed.engine.finite_reach import MAX_POINTS, ExactChecks, IntegerGrid, int_holds
 from symseed.engine.space import InputSpace
 from symseed.engine.spec import Var
 from symseed.errors import NondeterminismError
@@ -106,6 +106,21 @@ def test_the_grid_s_mask_is_python_s_truth_at_every_point(lits):
         assert bool(mask[i]) == all(bool(val[l.id]) for l in lits), (i, a, b, [T.to_infix(l) for l in lits])
 
 
+@settings(max_examples=100, deadline=None)
+@given(int_literals(), st.lists(st.booleans(), min_size=48, max_size=48))
+def test_the_box_pass_s_mask_is_the_path_s_less_the_placed_points(lits, placed):
+    """unplaced_mask stops at the first literal that leaves no point, yet gives what the whole
+    mask less the placed points gives; where the whole mask cannot be told (a value beyond
+    int64's exact range in a literal it never reached), it places nothing."""
+    placed_arr = np.array(placed)
+    whole = grid().path_mask(("p",), lits)
+    got = grid().unplaced_mask(("p",), lits, placed_arr)
+    if whole is not None:
+        assert got is not None and (got == (whole & ~placed_arr)).all()
+    elif got is not None:
+        assert not got.any()
+
+
 @settings(max_examples=40, deadline=None)
 @given(int_literals())
 def test_the_exact_check_at_one_point_is_python_s_truth_where_it_decides(lits):
@@ -133,6 +148,14 @@ def test_the_exact_check_at_one_point_leaves_what_it_cannot_read():
     assert int_holds([lit("lt", X, 2)], {}) is None
     assert int_holds([lit("eq", T.mk_idiv(X, Y), 1)], {"fx": 3, "fy": 0}) is None
     assert int_holds([lit("lt", T.mk_to_real(X), 2.5)], {"fx": 1}) is None
+
+
+def test_the_shared_exact_checks_answer_as_int_holds_and_tell_1_from_1_0():
+    checks = ExactChecks()
+    lits = (lit("lt", X, 2), lit("ge", T.mk_add(X, Y), 0))
+    for point in ({"fx": 1, "fy": 0}, {"fx": 1.0, "fy": 0}, {"fx": 3, "fy": 0}, {"fx": 1, "fy": 0}):
+        assert checks(lits, point) is int_holds(lits, point)
+    assert checks(lits, {"fx": 1, "fy": 0}) is True and checks(lits, {"fx": 1.0, "fy": 0}) is None
 
 
 def _flat_grid_step(x, y, a):

@@ -14,12 +14,15 @@ mode "auto" the pass ends early when its runs stop finding new paths (:data:`IDL
 strategies then reach what is left, as in the symbolic mode. A run of the pass that finds a path
 ran at that path's witness: the witness is replayed with plain values (the step's own returns)
 and, for a check of determinism, concolically for a sample of the paths (:data:`REPLAYED`,
-:data:`REPLAY_EVERY`); the settled goals are taken in one loop (:func:`settle_top`).
+:data:`REPLAY_EVERY`); the settled goals are taken in one loop (:func:`settle_top`). The
+explorer's first run (the middle of the box) counts as the pass's run of its point when the step
+drew nothing (the pass would run the same inputs).
 """
 
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Sequence
 
 import numpy as np
@@ -82,7 +85,8 @@ def enumerates(options: Options, variables: Sequence[Var], assignments: int) -> 
 #: have made: conditions the grid cannot evaluate place no point, so every point would run)
 IDLE_BATCH, IDLE_NEW = 64, 0.2
 #: the box pass computes a new path's mask while at least one in :data:`_PAYING` of the masks
-#: so far placed a point besides the one that ran (a mask costs about a run), after the first
+#: so far placed a point besides the one that ran (a mask can cost about a run; it stops once
+#: no unplaced point is left, :meth:`IntegerGrid.unplaced_mask`), after the first
 #: :data:`_TRIAL`, and whatever the share for the new paths at doubling distances (the 32nd,
 #: 64th, 128th...: Taxi's box, one point a path, 500 paths an action, computes 20 masks, not 46)
 _TRIAL, _PAYING = 16, 4
@@ -100,8 +104,11 @@ _LOOK = 8
 class BoxPass:
     """The points of one explorer's grid, each run or placed on a known path."""
 
-    def __init__(self, grid: IntegerGrid, tree: DecisionTree) -> None:
+    def __init__(self, grid: IntegerGrid, tree: DecisionTree,
+                 ran_before: tuple[int, Key] | None = None) -> None:
         self.grid, self.tree = grid, tree
+        #: the index of a point that ran before the pass, and its path
+        self.ran_before = ran_before
         self.placed = np.zeros(grid.size, dtype=bool)
         self._next = 0
         self._paths = 0
@@ -116,7 +123,17 @@ class BoxPass:
         self.idle = False
 
     def next_point(self) -> Point | None:
-        """The first point neither run nor placed (None: the pass is over)."""
+        """The first point neither run nor placed (None: the pass is over); the point that ran
+        before the pass is taken as run on its way."""
+        got = self._next_point()
+        before = self.ran_before
+        if got is not None and before is not None and before[0] == self._next:
+            self.ran_before = None
+            self.ran(before[1], False)
+            got = self._next_point()
+        return got
+
+    def _next_point(self) -> Point | None:
         placed, i = self.placed, self._next
         end = min(i + _LOOK, placed.size)
         while i < end and placed[i]:  # (usually the next one: the scan below costs a box)
@@ -138,11 +155,11 @@ class BoxPass:
         if leaf is None or key in self._masked or not self._mask_pays():
             return
         self._masked.add(key)
-        mask = self.grid.path_mask(key, leaf.literals)
-        if mask is not None:
+        new_points = self.grid.unplaced_mask(key, leaf.literals, self.placed)
+        if new_points is not None:
             self._masks += 1
-            self._paying += bool((mask & ~self.placed).any())
-            self.placed |= mask
+            self._paying += bool(new_points.any())
+            self.placed |= new_points
 
     def replay_due(self) -> bool:
         """Whether the witness of the path just found is replayed concolically as well
@@ -209,7 +226,12 @@ def tail_settled(parent: Node, decisions: Sequence[tuple[T.Term, object]],
     ok = memo.get(id(parent))
     if not (_on_grid(parent, grid_names, memo) if ok is None else ok):
         return False
-    return all(t.variables() <= grid_names for t in {t.id: t for t, _ in decisions}.values())
+    terms = dict.fromkeys(map(_term, decisions))  # (a deep run decides the same terms again)
+    return all(map(grid_names.issuperset, map(T.Term.variables, terms)))
+
+
+#: a decision's term
+_term = operator.itemgetter(0)
 
 
 def _on_grid(node: Node, names: frozenset[str], memo: dict[int, bool]) -> bool:

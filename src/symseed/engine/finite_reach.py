@@ -210,14 +210,35 @@ class IntegerGrid:
         self._latest = (key, mask)
         return mask
 
-    def holds_at(self, key: Key, lits: Sequence[T.Term], point: Point) -> bool:
+    def unplaced_mask(self, key: Key, lits: Sequence[T.Term], placed: np.ndarray
+                      ) -> np.ndarray | None:
+        """:meth:`path_mask` less the ``placed`` points (None: the grid cannot tell), the
+        literals taken in turn until no point is left: the rest could only remove points (a
+        deep path's first literals usually leave only its own point, placed already)."""
+        if self._latest is not None and self._latest[0] == key:
+            mask = self._latest[1]
+            return None if mask is None else mask & ~placed
+        if not (self.usable and self.exact(lits)):
+            return None
+        left = ~placed
+        for lit in lits:
+            if not left.any():
+                break
+            v = self.value(lit)
+            if v is None:
+                return None
+            left &= v
+        return left
+
+    def holds_at(self, key: Key, lits: tuple[T.Term, ...], point: Point,
+                 checks: ExactChecks | None = None) -> bool:
         """Whether the literals of the path ``key`` hold at ``point``, evaluated exactly: at the
-        point alone in Python's integers (:func:`int_holds`), else over the grid (False when
-        neither can tell)."""
+        point alone in Python's integers (:func:`int_holds`, through ``checks`` when given),
+        else over the grid (False when neither can tell)."""
         i = self.index(point) if self.usable else None
         if i is None:
             return False
-        at_point = int_holds(lits, point)
+        at_point = int_holds(lits, point) if checks is None else checks(lits, point)
         if at_point is not None:
             return at_point
         mask = self.path_mask(key, lits)
@@ -256,11 +277,8 @@ def int_holds(lits: Iterable[T.Term], point: Point) -> bool | None:
 
 def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
     """``t``'s value at ``point`` (:func:`int_holds`; ``values``: term id -> value, the nodes
-    computed so far). A function of its own, not a closure: a recursive closure is a cycle
-    that only the garbage collector frees (:mod:`.collector`)."""
-    got = values.get(t.id, values)
-    if got is not values:
-        return got
+    computed so far, ``t`` not among them). A function of its own, not a closure: a recursive
+    closure is a cycle that only the garbage collector frees (:mod:`.collector`)."""
     op = t.op
     if op == "var":
         x = point.get(t.args[0])
@@ -268,22 +286,56 @@ def _int_value(t: T.Term, point: Point, values: dict[int, Any]) -> Any:
             raise _CannotTell
         v: Any = int(x)
     elif op == "const":
-        v = t.args[0]
-        if not isinstance(v, int):  # (a bool is an int)
-            raise _CannotTell
+        v = _const_int(t)
     else:
         f = _INT_EVAL.get(op)
         if f is None:
             raise _CannotTell
-        args = []
-        for a in t.args:  # (a node computed before, a shared subterm, without the call)
-            got = values.get(a.id, values)
-            args.append(_int_value(a, point, values) if got is values else got)
-        if (op == "idiv" or op == "mod") and args[1] == 0:
-            raise _CannotTell
-        v = f(*args)
+        if len(t.args) == 2:  # (most nodes: each operand computed before, a constant, or a call)
+            a, b = t.args
+            x = values.get(a.id, values)
+            if x is values:
+                x = _const_int(a) if a.op == "const" else _int_value(a, point, values)
+            y = values.get(b.id, values)
+            if y is values:
+                y = _const_int(b) if b.op == "const" else _int_value(b, point, values)
+            if (op == "idiv" or op == "mod") and y == 0:
+                raise _CannotTell
+            v = f(x, y)
+        else:
+            args = []
+            for a in t.args:
+                got = values.get(a.id, values)
+                args.append(_int_value(a, point, values) if got is values else got)
+            v = f(*args)
     values[t.id] = v
     return v
+
+
+def _const_int(t: T.Term) -> int:
+    v = t.args[0]
+    if not isinstance(v, int):  # (a bool is an int)
+        raise _CannotTell
+    return v
+
+
+class ExactChecks:
+    """:func:`int_holds`'s answers, by literals and point, for the explorers of one analysis:
+    those of actions that leave the step's path as it is (MiniGrid's pickup, drop, toggle and
+    done) check the same literals at the same witnesses."""
+
+    def __init__(self) -> None:
+        self._known: dict[tuple[tuple[T.Term, ...], tuple[tuple[str, type, Any], ...]],
+                          bool | None] = {}
+
+    def __call__(self, lits: tuple[T.Term, ...], point: Point) -> bool | None:
+        # (a value's type is in the key: int_holds reads 1 and 1.0 differently)
+        key = (lits, tuple((n, type(v), v) for n, v in point.items()))
+        known = self._known
+        if key in known:
+            return known[key]
+        got = known[key] = int_holds(lits, point)
+        return got
 
 
 def grid_of(space: InputSpace, grids: dict[tuple[str, ...], IntegerGrid]) -> IntegerGrid:

@@ -4,6 +4,7 @@ puts on one variable, and whether simple comparisons hold at a point."""
 
 from __future__ import annotations
 
+import itertools
 import operator
 from collections.abc import Callable, Iterable, Sequence
 from fractions import Fraction
@@ -26,7 +27,7 @@ def distinct(lits: Iterable[T.Term]) -> tuple[T.Term, ...]:
 def run_literals(run: tracer.Run) -> tuple[T.Term, ...]:
     """The path condition of a run: its decisions' literals, without repeats (repeated
     decisions dropped first: a deep path takes the same one again and again)."""
-    return distinct(outcome_literal(t, o) for t, o in dict.fromkeys(run.decisions))
+    return distinct(itertools.starmap(outcome_literal, dict.fromkeys(run.decisions)))
 
 
 def has_float_arith(t: T.Term, memo: dict[int, bool]) -> bool:
@@ -50,6 +51,10 @@ def below_any(t: T.Term, memo: dict[int, bool], own: Callable[[T.Term], bool]) -
     """Whether ``own`` holds for a node of ``t`` (memoised by term id in ``memo``)."""
     got = memo.get(t.id)
     if got is not None:
+        return got
+    kids = [memo.get(c.id) for c in t.children()]
+    if None not in kids:  # (a new literal on known subterms: a deep path's usual one)
+        got = memo[t.id] = own(t) or any(kids)
         return got
     for n in T.postorder([t], stop=memo):
         if n.id not in memo:
