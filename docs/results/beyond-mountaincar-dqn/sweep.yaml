@@ -8,7 +8,8 @@ description: 'Seeding strategies on Gymnasium''s MountainCar-v0 (issue 19; spars
   per protocol). The budget is the zoo''s, fixed before any run (no calibration). References:
   the environment''s own start (standard, 0%) and the uniform base (0%); at 50% seeded starts on
   the standard base the strategies of beyond-mountaincar (the Q-learning counterpart), with the
-  same seed file for k-step and the reverse curriculum. Same budget, hyperparameters and
+  same seed file for k-step and the reverse curriculum, and fresh and learning progress combined
+  (fresh+learning-progress, the combination every beyond sweep runs). Same budget, hyperparameters and
   evaluation for every strategy; 10 runs each.'
 runs: 10
 seed: 0
@@ -44,3 +45,7 @@ grid:
   strategy: reverse-curriculum
   p_seeds: [0.5]
   seeds_file: docs/results/beyond-mountaincar/mountaincar_k5_seeds.json
+- envs: [MountainCar-v0]
+  algos: [dqn]
+  strategy: fresh+learning-progress
+  p_seeds: [0.5]

@@ -11,7 +11,9 @@ description: 'Seeding strategies on Gymnasium''s MountainCar-v0 (issue 19; spars
   partitions (fresh), partitions by learning progress, the k-step reverse curriculum over the
   k <= 5 seeds of mountaincar_k5_seeds.json (symseed seeds --env MountainCar-v0 --horizon 5
   --k 5), and the black-box reverse curriculum of Florensa et al. (random walks from the k = 1
-  states of that file, given to it as goal states). Same budget, hyperparameters and
+  states of that file, given to it as goal states); and, added later with the same budget,
+  fresh and learning progress combined (fresh+learning-progress, the combination every beyond
+  sweep runs). Same budget, hyperparameters and
   evaluation for every strategy; 10 runs each.'
 runs: 10
 seed: 0
@@ -47,3 +49,7 @@ grid:
   strategy: reverse-curriculum
   p_seeds: [0.5]
   seeds_file: docs/results/beyond-mountaincar/mountaincar_k5_seeds.json
+- envs: [MountainCar-v0]
+  algos: [q-learning]
+  strategy: fresh+learning-progress
+  p_seeds: [0.5]

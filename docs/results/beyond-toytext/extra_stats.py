@@ -28,6 +28,8 @@ t = pq.read_table(path).to_pandas()
 evals = t[t.source == "eval"]
 ORDER = ["standard0", "uniform0", "symseed", "fresh", "learning-progress", "k-step",
          "reverse-curriculum"]
+#: cells added after the first sweeps (not in their Bonferroni count): 95% intervals
+LATER = ["fresh+learning-progress"]
 
 
 def groups(env, metric, protocol, how, upto=None):
@@ -46,10 +48,10 @@ def groups(env, metric, protocol, how, upto=None):
     return out
 
 
-def show(title, d, digits=2, level=0.95):
+def show(title, d, digits=2, level=0.95, order=ORDER):
     print(f"\n{title}\n")
     print("| strategy | runs | mean | Δ vs uniform 0% | Δ vs standard 0% |\n|---|---:|---|---|---|")
-    for k in ORDER:
+    for k in order:
         if k not in d:
             continue
         v = d[k]
@@ -80,6 +82,18 @@ for env in envs:
          groups(env, "mean_reward", "standard", "area", early), digits=1)
     show(f"{env}: area under the success curve, paper10 protocol, {axis}s {first}-{last}",
          groups(env, "success_rate", "paper10", "area"))
+    later = [k for k in LATER if k in final]
+    for title, metric, protocol, how, upto, digits in (
+            ("final success, standard protocol", "success_rate", "standard", "final", None, 2),
+            ("final mean reward, standard protocol", "mean_reward", "standard", "final", None, 1),
+            ("final success, paper10 protocol", "success_rate", "paper10", "final", None, 2),
+            (f"area under the success curve, standard protocol, {axis}s {first}-{last}",
+             "success_rate", "standard", "area", None, 2),
+            (f"area under the success curve, standard protocol, {axis}s {first}-{early}",
+             "success_rate", "standard", "area", early, 2)):
+        if later:
+            show(f"{env}: {title}, the cells added later (95%, not widened)",
+                 groups(env, metric, protocol, how, upto), digits, order=later)
 
 summary = t[t.source == "summary"]
 print("\nRun costs (wall seconds of one run, env steps) and what the strategies did\n")

@@ -16,7 +16,8 @@ description: 'Seeding strategies on sparse-reward Gymnasium toy-text environment
   black-box reverse curriculum of Florensa et al. (random walks from the k = 1 states of the
   same files, given to it as goal states). The first session (120 runs) ran FrozenLake8x8 and
   CliffWalking without the reverse curriculum; the second added it there and ran Taxi and
-  CliffWalkingSlippery. Same budget, hyperparameters and evaluation for every strategy; 10 runs
+  CliffWalkingSlippery; a third added fresh and learning progress combined
+  (fresh+learning-progress, the combination every beyond sweep runs) on all four. Same budget, hyperparameters and evaluation for every strategy; 10 runs
   each.'
 runs: 10
 seed: 0
@@ -82,3 +83,7 @@ grid:
   strategy: reverse-curriculum
   p_seeds: [0.5]
   seeds_file: docs/results/beyond-toytext/cliffwalkingslippery_k5_seeds.json
+- envs: [FrozenLake8x8-v1, CliffWalking-v1, Taxi-v4, CliffWalkingSlippery-v1]
+  algos: [q-learning]
+  strategy: fresh+learning-progress
+  p_seeds: [0.5]
