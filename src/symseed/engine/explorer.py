@@ -242,11 +242,13 @@ class Explorer(ConcolicRunner):
         grid = finite_reach.grid_of(self.space, self.search.grids)
         if not grid.usable:
             return
-        at = None if first is None or self.draw_vars else grid.index(first[0])
+        start = None  # (the first run's grid index and path, when the pass may take it)
+        if first is not None and not self.draw_vars:
+            at = grid.index(first[0])
+            start = None if at is None else (at, first[1])
         self.tree.lazy = True  # (the runs' new decisions as tails, no node each)
         try:
-            box = BoxPass(grid, self.tree, None if at is None or first is None else (at, first[1]))
-            complete = self._box_pass(box)
+            complete = self._box_pass(BoxPass(grid, self.tree, start))
         except BaseException:
             self.tree.lazy = False
             raise

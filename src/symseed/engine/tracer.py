@@ -71,7 +71,7 @@ class Run:
         if not vs:
             return False
         if not (self.fixed and vs <= self.fixed):
-            self.decisions.append((term, ("=", int(value))))  # (:func:`pin_outcome`)
+            self.decisions.append((term, pin_outcome(value)))
             if term.op == "var":
                 self.fixed.add(term.args[0])
             if len(self.decisions) > self.max_depth:
