@@ -8,11 +8,13 @@ import io
 import re
 
 import pytest
+from hypothesis import given, settings, strategies as st
 from rich.cells import cell_len
 
 import symseed
 from symseed.cli import main
 from symseed.cli.partition import print_table
+from symseed.cli.text_table import table_lines
 
 from symseed_testkit import REPO, SAFARI_ACTION, SAFARI_STATE, module_from_source
 
@@ -139,3 +141,39 @@ def test_version_of_the_console_script_and_the_module():
     for cmd in ([str(Path(sys.executable).with_name("symseed"))], [sys.executable, "-m", "symseed.cli"]):
         proc = subprocess.run([*cmd, "--version"], capture_output=True, text=True, timeout=120)
         assert (proc.returncode, proc.stdout, proc.stderr) == (0, f"symseed {symseed.__version__}\n", "")
+
+
+# --------------------------------------------------------------------------- the plain table
+
+
+_word = st.text("abcxyz019.-=()", min_size=1, max_size=9)
+_cell = st.lists(st.lists(_word, min_size=1, max_size=7).map(" ".join), min_size=1,
+                 max_size=3).map("\n".join)
+
+
+def _rich_table(title, headers, rows, widths, right) -> list[str]:
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=title, show_lines=False)
+    for h, w, r in zip(headers, widths, right):
+        table.add_column(h, justify="right" if r else "left", width=w)
+    for row in rows:
+        table.add_row(*row)
+    buf = io.StringIO()
+    Console(file=buf, width=10_000, highlight=False).print(table)
+    return [line.rstrip() for line in buf.getvalue().splitlines()]
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data(), ncols=st.integers(1, 4), nrows=st.integers(0, 5))
+def test_the_plain_table_draws_what_rich_draws(data, ncols, nrows):
+    headers = data.draw(st.lists(_word, min_size=ncols, max_size=ncols))
+    rows = data.draw(st.lists(st.lists(_cell, min_size=ncols, max_size=ncols), min_size=nrows,
+                              max_size=nrows))
+    right = data.draw(st.lists(st.booleans(), min_size=ncols, max_size=ncols))
+    widths = [max(len(w) for c in col for w in c.split()) + data.draw(st.integers(0, 12))
+              for col in zip(headers, *rows)]
+    title = data.draw(st.sampled_from(["", "3 partitions of f.py:step"]))
+    ours = [line.rstrip() for line in table_lines(title, headers, rows, widths, right)]
+    assert ours == _rich_table(title or None, headers, rows, widths, right)

@@ -21,6 +21,7 @@ from symseed.cli._common import (
     seconds,
     stdout_to_stderr,
 )
+from symseed.cli.text_table import hanging, table_lines, wrapped
 from symseed.engine.spec import MAX_BOX, MAX_INPUTS, MAX_SOLVER_TIMEOUT, MODES, Options, Var
 from symseed.errors import UsageError
 
@@ -33,7 +34,7 @@ if TYPE_CHECKING:
     from symseed.cli._common import Subparsers
     from symseed.core.terms import Term
     from symseed.partitioning import Partition, Partitioning
-    from symseed.partitioning.paths import Stats
+    from symseed.partitioning.paths import PathText, Stats
     from symseed.targets import Target
 
 def add_parser(sub: Subparsers) -> argparse.ArgumentParser:
@@ -174,10 +175,8 @@ def _fmt_exact(x: object) -> str:
     return repr(x) if isinstance(x, float) else str(x)
 
 
-def _fmt_returns(x: object) -> str:
-    from symseed.partitioning import jsonable
-
-    j = jsonable(x)
+def _fmt_returns(x: object, text: PathText) -> str:
+    j = text.returns(x)
 
     def f(v: object) -> str:
         if isinstance(v, list):
@@ -188,10 +187,10 @@ def _fmt_returns(x: object) -> str:
     return f(j)
 
 
-def _fmt_ending(p: Partition) -> str:
+def _fmt_ending(p: Partition, text: PathText) -> str:
     """The returns column: what the step returned, or what it raised."""
     if p.raises is None:
-        return _fmt_returns(p.returns)
+        return _fmt_returns(p.returns, text)
     message = p.raises.message if len(p.raises.message) < 60 else p.raises.message[:57] + "..."
     return f"raises {p.raises.type}" + (f": {message}" if message else "")
 
@@ -241,64 +240,53 @@ def print_table(result: Partitioning, out: TextIO | None = None, width: int | No
     :data:`MIN_CONDITION_WIDTH` (or the table cannot fit at all), each partition is printed as a
     block of lines instead.
     """
-    from rich.table import Table
-
     from symseed.core import terms as T
+    from symseed.partitioning.paths import PathText
 
     console = _Console(file=out or sys.stdout, width=width, soft_wrap=False, highlight=False)
+    width = console.width
     parts = result.partitions
     lits_of = [_unique(p.literals) for p in parts]
     shared = T.shared_subterms([l for ls in lits_of for l in ls])
     names = {t.id: f"e{i + 1}" for i, t in enumerate(shared)}
+    text = PathText(names)
     with_action = any(p.action for p in parts)
-
-    def condition(ls: list[Term]) -> str:
-        return " && ".join(T.to_infix(l, names) for l in ls) or "true"
+    conditions = [" && ".join(text.term(l) for l in ls) or "true" for ls in lits_of]
+    endings = [_fmt_ending(p, text) for p in parts]
 
     def status(p: Partition) -> str:
         return p.status if p.status == "sat" else f"{p.status} (delta {p.delta:.1g})"
 
-    for line in raise_lines(parts):
-        console.print(line, markup=False, soft_wrap=True)
+    lines = raise_lines(parts)
     title = f"{len(parts)} partitions of {result.target}"
     if shared:
-        console.print(f"{title}; shared subexpressions:")
-        for t in shared:
-            text = T.to_infix(t, {k: v for k, v in names.items() if k != t.id})
-            console.print(_hanging(f"  {names[t.id]} = ", text, console.width), markup=False,
-                          soft_wrap=True)
+        lines += wrapped(f"{title}; shared subexpressions:", width)
+        lines += [hanging(f"  {names[t.id]} = ", text.term(t), width) for t in shared]
     headers = ["id", *(["action"] if with_action else []), "status", "witness", "returns",
                "condition"]
     rows = []
-    for p, ls in zip(parts, lits_of):
+    for p, ending, cond in zip(parts, endings, conditions):
         row = [str(p.id)]
         if with_action:
             row.append("\n".join(_assignments(p.action)))
-        row += [status(p), "\n".join(_assignments(p.witness)) or "-", _fmt_ending(p),
-                condition(ls)]
+        row += [status(p), "\n".join(_assignments(p.witness)) or "-", ending, cond]
         rows.append(row)
-    widths = _column_widths(headers, rows, console.width)
+    widths = _column_widths(headers, rows, width)
     if widths is not None:
-        table = Table(title=title, show_lines=False)
-        for h, w in zip(headers, widths):
-            table.add_column(h, justify="right" if h == "id" else "left", width=w)
-        for row in rows:
-            table.add_row(*row)
-        console.print(table)
+        lines += table_lines(title, headers, rows, widths, [h == "id" for h in headers])
     else:
-        console.print(title)
-        for p, ls in zip(parts, lits_of):
+        lines += wrapped(title, width)
+        for p, ending, cond in zip(parts, endings, conditions):
             head = ", ".join(x for x in (", ".join(_assignments(p.action)), status(p)) if x)
-            console.print(f"partition {p.id}: {head}", markup=False)
-            for label, text in (("witness", ", ".join(_assignments(p.witness)) or "-"),
-                                ("returns", _fmt_ending(p)), ("condition", condition(ls))):
-                console.print(_hanging(f"  {label:<10}", text, console.width), markup=False,
-                              soft_wrap=True)
+            lines.append(f"partition {p.id}: {head}")
+            lines += [hanging(f"  {label:<10}", body, width) for label, body in (
+                ("witness", ", ".join(_assignments(p.witness)) or "-"), ("returns", ending),
+                ("condition", cond))]
     for u in result.unknown:
         where = ", ".join(_assignments({**u.action, **u.fixed_state}))
-        console.print(_hanging("unknown   ", (where + ": " if where else "") + u.condition,
-                               console.width), markup=False, soft_wrap=True)
-        console.print(_hanging("  reason  ", u.reason, console.width), markup=False, soft_wrap=True)
+        lines.append(hanging("unknown   ", (where + ": " if where else "") + u.condition, width))
+        lines.append(hanging("  reason  ", u.reason, width))
+    console.file.write("".join(line + "\n" for line in lines))
     s = result.stats
     raising = sum(p.raises is not None for p in parts)
     console.print(
@@ -324,16 +312,6 @@ def _Console(**kwargs: Any) -> Console:
             raise BrokenPipeError
 
     return _NoExitConsole(**kwargs)
-
-
-def _hanging(label: str, text: str, width: int) -> str:
-    """``label`` then ``text`` wrapped at spaces to ``width`` under itself; words (numbers) are
-    never broken, not even at a minus sign."""
-    import textwrap
-
-    return textwrap.fill(text, width=max(width, len(label) + 20), initial_indent=label,
-                         subsequent_indent=" " * len(label), break_long_words=False,
-                         break_on_hyphens=False)
 
 
 #: below this width of the condition column, partitions are printed as blocks instead of a table

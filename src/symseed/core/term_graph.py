@@ -7,7 +7,7 @@ this module holds what a node is and how it reads, so that the printers of
 
 from __future__ import annotations
 
-from collections.abc import Container, Iterable, Iterator
+from collections.abc import Container, Iterable, Iterator, Mapping
 from fractions import Fraction
 from typing import Any, NoReturn
 
@@ -127,21 +127,59 @@ def fmt_const(v: ConstValue) -> str:
     return f"{v.numerator}/{v.denominator}"
 
 
-def to_infix(t: Term, names: dict[int, str] | None = None) -> str:
+def to_infix(t: Term, names: Mapping[int, str] | None = None) -> str:
     """Readable infix text, e.g. ``p <= 0.6 && v + 0.001 - 0.0025 * cos(3 * p) > 0.07``.
 
     ``names`` maps term ids to short names printed in their place (see
-    :func:`symseed.core.term_output.shared_subterms`).
+    :func:`symseed.core.term_output.shared_subterms`); ``t`` itself is written out. To print
+    many terms under the same names, :class:`InfixPrinter` makes each node's text once.
     """
-    memo: dict[int, tuple[Text, int]] = {}
-    short = names or {}
-    stop = {i for i in short if i != t.id} if short else None
-    for n in postorder([t], stop):
-        if stop is not None and n.id in stop:
-            memo[n.id] = (short[n.id], 9)
-        else:
-            memo[n.id] = _infix_node(n, memo)
-    return flat_text(memo[t.id][0])
+    return InfixPrinter(names).text(t)
+
+
+class InfixPrinter:
+    """The infix text of many terms under one set of names (:func:`to_infix` of each), each
+    node's text made once however many of the terms share it: printing every condition of a
+    partitioning costs its distinct nodes plus its output, not a walk of each literal's graph."""
+
+    __slots__ = ("_names", "_memo", "_done")
+
+    def __init__(self, names: Mapping[int, str] | None = None) -> None:
+        self._names: Mapping[int, str] = names or {}
+        self._memo: dict[int, tuple[Text, int]] = {}
+        self._done = _Either(self._memo, self._names)
+
+    def text(self, t: Term) -> str:
+        memo = self._memo
+        if t.id in self._names:  # a named term printed as itself: its definition
+            self._fill(t.children())
+            return flat_text(_infix_node(t, memo)[0])
+        if t.id not in memo:
+            self._fill((t,))
+        text, prec = memo[t.id]
+        if not isinstance(text, str):  # one string from now on, copied whole where it recurs
+            text = flat_text(text)
+            memo[t.id] = (text, prec)
+        return text
+
+    def _fill(self, roots: Iterable[Term]) -> None:
+        memo, names = self._memo, self._names
+        for n in postorder([r for r in roots if r.id not in memo], self._done):
+            if n.id not in memo:
+                name = names.get(n.id)
+                memo[n.id] = (name, 9) if name is not None else _infix_node(n, memo)
+
+
+class _Either:
+    """The ids in either of two containers (the nodes a printer need not descend into)."""
+
+    __slots__ = ("a", "b")
+
+    def __init__(self, a: Container[int], b: Container[int]) -> None:
+        self.a, self.b = a, b
+
+    def __contains__(self, i: object) -> bool:
+        return i in self.a or i in self.b
 
 
 #: printed text under construction: a string, or a tuple of pieces (joined once, by

@@ -4,7 +4,7 @@ the size of the term graph) and the SMT-LIB output, which names them."""
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 from symseed.core import ops
 from symseed.core.term_graph import (
@@ -23,6 +23,8 @@ from symseed.core.term_graph import (
 LINEAR_OUTPUT_CHARS = 100_000
 #: ... and then every subterm used at least twice whose text is longer than this gets a name
 LINEAR_NAME_CHARS = 60
+#: what a conjunction adds to the length of its two operands' text, as linear_names counts it
+_AND_LEN = 4 + len("and")
 
 
 def linear_names(roots: Iterable[Term], min_chars: int = LINEAR_NAME_CHARS,
@@ -135,6 +137,48 @@ def to_smtlib(t: Term) -> str:
             defs.append(f"(define-fun {name} () {n.sort} {flat_text(memo[n.id])})")
             memo[n.id] = name
     return "".join(d + "\n" for d in defs) + "(assert " + flat_text(memo[t.id]) + ")"
+
+
+class SmtWriter:
+    """:func:`to_smtlib` of many conjunctions, each node's text made once however many of them
+    share it (the conditions of a partitioning share most of their literals)."""
+
+    __slots__ = ("_memo", "_full")
+
+    def __init__(self) -> None:
+        self._memo: dict[int, Text] = {}
+        self._full: dict[int, int] = {}  # text length written out in full, as linear_names counts
+
+    def conjunction(self, lits: Sequence[Term]) -> str | None:
+        """The text of the left-nested conjunction of ``lits`` (``(and (and l1 l2) l3)``, as
+        :func:`symseed.core.terms.conjunction` makes it) without making its terms; None when
+        that conjunction folds (no literals, a constant one) or its text needs names."""
+        if not lits or any(l.is_const for l in lits):
+            return None
+        if sum(self._full_length(l) for l in lits) + _AND_LEN * (len(lits) - 1) > LINEAR_OUTPUT_CHARS:
+            return None
+        texts = [self._flat(l) for l in lits]
+        return ("(assert " + "(and " * (len(texts) - 1) + texts[0]
+                + "".join(f" {x})" for x in texts[1:]) + ")")
+
+    def _flat(self, t: Term) -> str:
+        memo = self._memo
+        if t.id not in memo:
+            for n in postorder([t], memo):
+                if n.id not in memo:
+                    _smt_node(n, memo)
+        text = memo[t.id]
+        if not isinstance(text, str):
+            text = memo[t.id] = flat_text(text)
+        return text
+
+    def _full_length(self, t: Term) -> int:
+        full = self._full
+        if t.id not in full:
+            for n in postorder([t], full):
+                if n.id not in full:
+                    full[n.id] = _own_len(n) + sum(full[c.id] for c in n.children())
+        return full[t.id]
 
 
 _HOLE = re.compile("\x00([0-9]+)\x00")

@@ -19,6 +19,7 @@ from symseed.core.term_graph import (
     INT as INT,
     REAL as REAL,
     ConstValue as ConstValue,
+    InfixPrinter as InfixPrinter,
     Term as Term,
     Text as Text,
     fmt_const as fmt_const,
@@ -29,6 +30,7 @@ from symseed.core.term_graph import (
 from symseed.core.term_output import (
     LINEAR_NAME_CHARS as LINEAR_NAME_CHARS,
     LINEAR_OUTPUT_CHARS as LINEAR_OUTPUT_CHARS,
+    SmtWriter as SmtWriter,
     linear_names as linear_names,
     shared_subterms as shared_subterms,
     to_smtlib as to_smtlib,

@@ -71,13 +71,14 @@ class Partition:
     def state(self, names: Sequence[str]) -> tuple[Any, ...]:
         return tuple(self.witness[n] for n in names)
 
-    def to_json(self, names: dict[int, str] | None = None) -> dict[str, Any]:
-        """``names``: shared subterms printed by name in ``condition`` (the document's
+    def to_json(self, text: PathText | None = None) -> dict[str, Any]:
+        """``text``: how the document prints conditions (shared subterms by the names of its
         ``definitions``); ``smtlib`` is self-contained (define-fun for its shared subterms)."""
+        text = text or PathText()
         out = {"id": self.id, "action": dict(self.action),
-               "condition": _condition(self.literals, names), "smtlib": self.smtlib,
+               "condition": text.condition(self.literals), "smtlib": text.smtlib(self.literals),
                "status": self.status, "delta": self.delta, "witness": dict(self.witness),
-               "returns": jsonable(self.returns)}
+               "returns": text.returns(self.returns)}
         if self.raises is not None:
             out["raises"] = self.raises.to_json()
         return out
@@ -104,8 +105,8 @@ class UnknownPath:
             return self.text
         return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
 
-    def to_json(self, names: dict[int, str] | None = None) -> dict[str, Any]:
-        out = {"action": dict(self.action), "condition": _condition(self.literals, names),
+    def to_json(self, text: PathText | None = None) -> dict[str, Any]:
+        out = {"action": dict(self.action), "condition": (text or PathText()).condition(self.literals),
                "reason": self.reason}
         if self.fixed_state:
             out["state"] = dict(self.fixed_state)
@@ -148,20 +149,47 @@ class Stats:
                 "enumerated_inputs": self.enumerated_inputs}
 
 
-def _condition(lits: Sequence[T.Term], names: dict[int, str] | None) -> str:
-    if not lits:
-        return "true"
-    return " && ".join(_infix_lit(l, names) for l in lits)
+class PathText:
+    """The text of many paths (conditions, SMT-LIB, returns), each part made once however many
+    paths share it: a node of the term graph, an array the step returned. ``names``: shared
+    subterms printed by name in conditions (a document's ``definitions``)."""
+
+    def __init__(self, names: Mapping[int, str] | None = None) -> None:
+        self._infix = T.InfixPrinter(names)
+        self._smt = T.SmtWriter()
+        self._reprs: dict[tuple[str, tuple[int, ...], bytes], str] = {}
+
+    def condition(self, lits: Sequence[T.Term]) -> str:
+        if not lits:
+            return "true"
+        return " && ".join(self.literal(l) for l in lits)
+
+    def literal(self, t: T.Term) -> str:
+        s = self._infix.text(t)
+        return f"({s})" if t.op == "or" else s
+
+    def term(self, t: T.Term) -> str:
+        return self._infix.text(t)
+
+    def smtlib(self, lits: Sequence[T.Term]) -> str:
+        text = self._smt.conjunction(lits)
+        return text if text is not None else T.to_smtlib(T.conjunction(list(lits)))
+
+    def returns(self, x: Any) -> Any:
+        """:func:`jsonable` of what a step returned."""
+        return jsonable(x, self._reprs)
 
 
-def _infix_lit(t: T.Term, names: dict[int, str] | None = None) -> str:
-    s = T.to_infix(t, names)
+def _infix_lit(t: T.Term) -> str:
+    s = T.to_infix(t)
     return f"({s})" if t.op == "or" else s
 
 
-def jsonable(x: Any) -> Any:
+def jsonable(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str] | None = None) -> Any:
     """Returns as JSON: numbers and bools as themselves, tuples/lists/arrays as lists, other
-    objects as their repr."""
+    objects as their repr. ``reprs``: the repr of each array already written (by dtype, shape
+    and bytes), for the arrays inside those other objects, e.g. the images of an observation
+    dict, which many paths share."""
     if x is None or isinstance(x, (bool, str)):
         return x
     if isinstance(x, (np.bool_,)):
@@ -174,6 +202,40 @@ def jsonable(x: Any) -> Any:
     if isinstance(x, np.ndarray):
         return [jsonable(e) for e in x.tolist()] if x.ndim > 0 else jsonable(x.item())
     if isinstance(x, (tuple, list)):
-        return [jsonable(e) for e in x]
-    return repr(x)
+        return [jsonable(e, reprs) for e in x]
+    return repr(x) if reprs is None else _repr(x, reprs)
 
+
+def _repr(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str]) -> str:
+    """``repr(x)``, each array's text taken from ``reprs`` when it is there (and put there)."""
+    try:
+        return _fast_repr(x, reprs, ())
+    except _HoldsItself:
+        return repr(x)
+
+
+class _HoldsItself(Exception):
+    """A container inside itself: its repr is left to ``repr``, which marks the cycle."""
+
+
+def _fast_repr(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str],
+               within: tuple[int, ...]) -> str:
+    t = type(x)
+    if t is np.ndarray and x.dtype != object:
+        key = (x.dtype.str, x.shape, x.tobytes())
+        text = reprs.get(key)
+        if text is None:
+            text = reprs[key] = repr(x)
+        return text
+    if t not in (dict, list, tuple):
+        return repr(x)
+    if id(x) in within:
+        raise _HoldsItself
+    w = (*within, id(x))
+    if t is dict:
+        return "{" + ", ".join(f"{_fast_repr(k, reprs, w)}: {_fast_repr(v, reprs, w)}"
+                               for k, v in x.items()) + "}"
+    items = ", ".join(_fast_repr(e, reprs, w) for e in x)
+    if t is list:
+        return f"[{items}]"
+    return f"({items},)" if len(x) == 1 else f"({items})"

@@ -18,6 +18,7 @@ from symseed.partitioning.paths import (
     REWRITE_HINT,
     SCHEMA,
     Partition,
+    PathText,
     Stats,
     UnknownPath,
 )
@@ -95,7 +96,7 @@ class Partitioning:
         no name is needed), so that the text stays linear in the size of the term graph."""
         if self._source is not None:
             return copy.deepcopy(dict(self._source))
-        names, definitions = self._definitions()
+        text, definitions = self._definitions()
         out: dict[str, Any] = {
             "schema": SCHEMA,
             "target": self.target,
@@ -107,31 +108,27 @@ class Partitioning:
         if definitions:
             out["definitions"] = definitions
         out.update({
-            "partitions": [p.to_json(names) for p in self.partitions],
-            "unknown": [u.to_json(names) for u in self.unknown],
+            "partitions": [p.to_json(text) for p in self.partitions],
+            "unknown": [u.to_json(text) for u in self.unknown],
             "infeasible": self.infeasible,
             "truncated": self.truncated,
             "stats": self.stats.to_json(),
         })
         return out
 
-    def _definitions(self) -> tuple[dict[int, str], dict[str, str]]:
+    def _definitions(self) -> tuple[PathText, dict[str, str]]:
         roots = [l for p in self.partitions for l in p.literals]
         roots += [l for u in self.unknown for l in u.literals]
         shared = T.linear_names(roots)
         if not shared:
-            return {}, {}
+            return PathText(), {}
         taken = {v.name for v in self.state + self.action}
         prefix = "e"
         while any(n.startswith(prefix) and n[len(prefix):].isdigit() for n in taken):
             prefix = "_" + prefix
-        names: dict[int, str] = {}
-        definitions: dict[str, str] = {}
-        for i, t in enumerate(shared):
-            text = T.to_infix(t, names)
-            names[t.id] = f"{prefix}{i + 1}"
-            definitions[names[t.id]] = text
-        return names, definitions
+        names = {t.id: f"{prefix}{i + 1}" for i, t in enumerate(shared)}
+        text = PathText(names)  # a definition uses only earlier names: children come first
+        return text, {names[t.id]: text.term(t) for t in shared}
 
     def classifier(self, *, load_target: bool = False) -> PathClassifier:
         """A callable that tells which partition a concrete (state, action) falls in.

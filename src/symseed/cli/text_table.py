@@ -1,0 +1,66 @@
+"""A table of text cells in fixed column widths, boxed as rich draws its default table, made as
+plain lines: a partitioning can have thousands of rows, which rich renders at about a
+millisecond each (longer than the analysis that found them)."""
+
+from __future__ import annotations
+
+import textwrap
+from collections.abc import Sequence
+
+from rich.cells import cell_len
+
+
+def wrapped(text: str, width: int) -> list[str]:
+    """The lines of ``text`` (its own line breaks kept) wrapped at spaces to ``width``; a word
+    is never broken, not even at a minus sign (a word wider than ``width`` stands alone)."""
+    out: list[str] = []
+    for line in text.split("\n"):
+        if _width(line) <= width:
+            out.append(line)
+        else:
+            out += textwrap.wrap(line, width=width, break_long_words=False,
+                                 break_on_hyphens=False) or [""]
+    return out
+
+
+def hanging(label: str, text: str, width: int) -> str:
+    """``label`` then ``text`` wrapped at spaces to ``width`` under itself (at least 20
+    characters beside the label); words (numbers) are never broken."""
+    lines = wrapped(text, max(width, len(label) + 20) - len(label))
+    pad = " " * len(label)
+    return "\n".join((label if i == 0 else pad) + line for i, line in enumerate(lines))
+
+
+def table_lines(title: str, headers: Sequence[str], rows: Sequence[Sequence[str]],
+                widths: Sequence[int], right: Sequence[bool]) -> list[str]:
+    """The lines of a table: ``title`` centred above it, a heavy header, one (wrapped) row per
+    entry of ``rows``; each column ``widths[i]`` wide plus one space each side, its cells
+    aligned right where ``right[i]``."""
+    total = sum(widths) + 3 * len(widths) + 1
+    lines = [" " * max((total - _width(t)) // 2, 0) + t for t in wrapped(title, total)] if title else []
+    lines.append("┏" + "┳".join("━" * (w + 2) for w in widths) + "┓")
+    lines += _row(headers, widths, right, "┃")
+    lines.append("┡" + "╇".join("━" * (w + 2) for w in widths) + "┩")
+    for row in rows:
+        lines += _row(row, widths, right, "│")
+    lines.append("└" + "┴".join("─" * (w + 2) for w in widths) + "┘")
+    return lines
+
+
+def _row(cells: Sequence[str], widths: Sequence[int], right: Sequence[bool], bar: str
+         ) -> list[str]:
+    columns = [wrapped(c, w) for c, w in zip(cells, widths)]
+    height = max(len(c) for c in columns)
+    out = []
+    for i in range(height):
+        parts = []
+        for col, w, r in zip(columns, widths, right):
+            text = col[i] if i < len(col) else ""
+            pad = " " * max(w - _width(text), 0)
+            parts.append(f" {pad}{text} " if r else f" {text}{pad} ")
+        out.append(bar + bar.join(parts) + bar)
+    return out
+
+
+def _width(text: str) -> int:
+    return len(text) if text.isascii() else cell_len(text)
