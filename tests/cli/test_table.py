@@ -14,7 +14,7 @@ from rich.cells import cell_len
 import symseed
 from symseed.cli import main
 from symseed.cli.partition import print_table
-from symseed.cli.text_table import table_lines
+from symseed.cli.text_table import table_lines, wrapped
 
 from symseed_testkit import REPO, SAFARI_ACTION, SAFARI_STATE, module_from_source
 
@@ -177,3 +177,13 @@ def test_the_plain_table_draws_what_rich_draws(data, ncols, nrows):
     title = data.draw(st.sampled_from(["", "3 partitions of f.py:step"]))
     ours = [line.rstrip() for line in table_lines(title, headers, rows, widths, right)]
     assert ours == _rich_table(title or None, headers, rows, widths, right)
+
+
+@settings(max_examples=200, deadline=None)
+@given(words=st.lists(_word, min_size=1, max_size=40), width=st.integers(1, 30))
+def test_wrapping_at_single_spaces_is_textwrap_s(words, width):
+    import textwrap
+
+    line = " ".join(words)
+    expected = textwrap.wrap(line, width=width, break_long_words=False, break_on_hyphens=False)
+    assert wrapped(line, width) == (expected if len(line) > width else [line])

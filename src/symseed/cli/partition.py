@@ -21,7 +21,7 @@ from symseed.cli._common import (
     seconds,
     stdout_to_stderr,
 )
-from symseed.cli.text_table import hanging, table_lines, wrapped
+from symseed.cli.text_table import hanging, table_lines, width_of, wrapped
 from symseed.engine.spec import MAX_BOX, MAX_INPUTS, MAX_SOLVER_TIMEOUT, MODES, Options, Var
 from symseed.errors import UsageError
 
@@ -322,12 +322,10 @@ def _column_widths(headers: list[str], rows: list[list[str]], total: int) -> lis
     """Widths (without padding) that give every column at least its longest word, so that text
     wraps at spaces only, and the rest to the columns that want it, the condition first; None
     when the narrowest such table is wider than ``total``."""
-    from rich.cells import cell_len
-
     cols = list(zip(headers, *rows))
-    lo = [max(cell_len(w) for c in col for w in c.split()) if any(c.split() for c in col) else 1
+    lo = [max(width_of(w) for c in col for w in c.split()) if any(c.split() for c in col) else 1
           for col in cols]
-    hi = [max(cell_len(line) for c in col for line in c.split("\n")) for col in cols]
+    hi = [max(width_of(line) for c in col for line in c.split("\n")) for col in cols]
     room = total - (3 * len(cols) + 1)  # a border left of each column and at the right, padding 1+1
     if sum(lo) > room:
         return None

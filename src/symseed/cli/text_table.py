@@ -15,12 +15,33 @@ def wrapped(text: str, width: int) -> list[str]:
     is never broken, not even at a minus sign (a word wider than ``width`` stands alone)."""
     out: list[str] = []
     for line in text.split("\n"):
-        if _width(line) <= width:
+        if width_of(line) <= width:
             out.append(line)
+            continue
+        words = line.split()
+        if line.isascii() and " ".join(words) == line:  # single spaces: no textwrap needed
+            out += _greedy(words, width)
         else:
             out += textwrap.wrap(line, width=width, break_long_words=False,
                                  break_on_hyphens=False) or [""]
     return out
+
+
+def _greedy(words: list[str], width: int) -> list[str]:
+    """Words into lines of at most ``width`` characters, each line as full as it goes (as
+    textwrap fills them; a word wider than ``width`` alone on its line)."""
+    lines: list[str] = []
+    current: list[str] = []
+    used = -1
+    for w in words:
+        if current and used + 1 + len(w) > width:
+            lines.append(" ".join(current))
+            current, used = [], -1
+        current.append(w)
+        used += 1 + len(w)
+    if current or not lines:
+        lines.append(" ".join(current))
+    return lines
 
 
 def hanging(label: str, text: str, width: int) -> str:
@@ -37,7 +58,7 @@ def table_lines(title: str, headers: Sequence[str], rows: Sequence[Sequence[str]
     entry of ``rows``; each column ``widths[i]`` wide plus one space each side, its cells
     aligned right where ``right[i]``."""
     total = sum(widths) + 3 * len(widths) + 1
-    lines = [" " * max((total - _width(t)) // 2, 0) + t for t in wrapped(title, total)] if title else []
+    lines = [" " * max((total - width_of(t)) // 2, 0) + t for t in wrapped(title, total)] if title else []
     lines.append("┏" + "┳".join("━" * (w + 2) for w in widths) + "┓")
     lines += _row(headers, widths, right, "┃")
     lines.append("┡" + "╇".join("━" * (w + 2) for w in widths) + "┩")
@@ -56,11 +77,12 @@ def _row(cells: Sequence[str], widths: Sequence[int], right: Sequence[bool], bar
         parts = []
         for col, w, r in zip(columns, widths, right):
             text = col[i] if i < len(col) else ""
-            pad = " " * max(w - _width(text), 0)
+            pad = " " * max(w - width_of(text), 0)
             parts.append(f" {pad}{text} " if r else f" {text}{pad} ")
         out.append(bar + bar.join(parts) + bar)
     return out
 
 
-def _width(text: str) -> int:
+def width_of(text: str) -> int:
+    """Cells ``text`` takes on a terminal."""
     return len(text) if text.isascii() else cell_len(text)
