@@ -35,10 +35,10 @@ import benchlib  # noqa: E402  (benchmarks/ is this script's folder)
 PYTHON = sys.executable
 SYMSEED = str(Path(PYTHON).with_name("symseed"))
 
-#: key: (name, env id, --state-attr, --state flags, the inputs as Python source, the package to
+#: key: (name, env id and its keyword arguments, --state-attr, --state flags, the inputs as Python source, the package to
 #: import, the statement that sets an input ``i`` on the unwrapped env ``u`` before ``u.step(a)``)
 CASES: dict[str, tuple[str, str, str, list[str], str, str | None, str]] = {
-    "frozenlake8": ("FrozenLake 8x8", "FrozenLake-v1", "s", [],
+    "frozenlake8": ("FrozenLake 8x8", "FrozenLake-v1 map_name=8x8", "s", [],
                     "[(s, a) for s in range(64) for a in range(4)]", None, "u.s = i[0]"),
     "cliffwalking": ("CliffWalking", "CliffWalking-v1", "s", [],
                      "[(s, a) for s in range(48) for a in range(4)]", None, "u.s = i[0]"),
@@ -57,7 +57,7 @@ ENUMERATE = """\
 import sys, time
 import gymnasium as gym
 {imp}
-env = gym.make({env_id!r})
+env = gym.make({env_id!r}, **{kwargs!r})
 u = env.unwrapped
 u.reset(seed=0)
 inputs = {inputs}
@@ -93,11 +93,15 @@ def medians(cmd: list[str], env: dict[str, str], n: int) -> dict[str, Any]:
 
 def bench_case(key: str, n: int, cont: Any, start: dict[str, Any], python: dict[str, Any],
                tmp: Path, env: dict[str, str]) -> dict[str, Any]:
-    name, env_id, attrs, states, inputs, package, set_input = CASES[key]
+    name, env_spec, attrs, states, inputs, package, set_input = CASES[key]
+    env_id, *pairs = env_spec.split()
+    kwargs = dict(p.split("=", 1) for p in pairs)
     script = tmp / f"enumerate_{key}.py"
     script.write_text(ENUMERATE.format(imp=f"import {package}" if package else "", env_id=env_id,
-                                       inputs=inputs, set_input=set_input))
+                                       kwargs=kwargs, inputs=inputs, set_input=set_input))
     flags = ["partition", "--env", env_id, "--state-attr", attrs, "--no-progress"]
+    for p in pairs:
+        flags += ["--env-kwarg", p]
     for s in states:
         flags += ["--state", s]
     out_json = tmp / f"{key}.json"
@@ -112,7 +116,7 @@ def bench_case(key: str, n: int, cont: Any, start: dict[str, Any], python: dict[
     import symseed
     from symseed.cli._common import parse_var
 
-    lib = symseed.partition_env(env_id, state_attr=attrs.split(","),
+    lib = symseed.partition_env(env_id, state_attr=attrs.split(","), env_kwargs=kwargs,
                                 state=[parse_var(s, "state") for s in states] or None)
     row: dict[str, Any] = {"case": name, "key": key, "inputs": int(inputs_n),
                            "partitions": len(doc["partitions"]),
