@@ -29,3 +29,19 @@ def test_a_long_target_name_is_folded_to_the_width(tmp_path):
         print_table(r, out=buf, width=width)
         too_wide = [l for l in buf.getvalue().splitlines() if cell_len(l.rstrip()) > width]
         assert not too_wide, (width, too_wide)
+
+
+def wide(x):
+    if x > 0.5:
+        return ("中文 字符 中文 字符 中文 字符", "中文 字符 中文 字符 中文 字符", "中文 字符 中文 字符")
+    return "ok"
+
+
+def test_wide_characters_in_a_cell_wrap_to_the_column():
+    """East Asian characters take two cells: wrapping them by ``len`` overflows the column."""
+    r = symseed.partition(wide, state={"x": (0.0, 1.0)})
+    for width in (60, 70, 80):
+        buf = io.StringIO()
+        print_table(r, out=buf, width=width)
+        too_wide = [l for l in buf.getvalue().splitlines() if cell_len(l.rstrip()) > width]
+        assert not too_wide, (width, too_wide)
