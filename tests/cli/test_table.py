@@ -187,3 +187,23 @@ def test_wrapping_at_single_spaces_is_textwrap_s(words, width):
     line = " ".join(words)
     expected = textwrap.wrap(line, width=width, break_long_words=False, break_on_hyphens=False)
     assert wrapped(line, width) == (expected if len(line) > width else [line])
+
+
+def noisy(x):
+    if x > 0.5:
+        return "a\tb\r\x07 [b]c[/b] :smile:"
+    return "line one\nline two"
+
+
+@pytest.mark.parametrize("width", [40, 200])
+def test_control_characters_are_dropped_and_markup_is_text(width):
+    """A returned string is printed as text: tabs expanded, control characters dropped (as rich
+    did), no markup or emoji codes applied (rich applied them in table cells), within the width;
+    in a block (narrow), a line break is a space, as textwrap filled it."""
+    r = symseed.partition(noisy, state={"x": (0.0, 1.0)})
+    text = rendered(r, width)
+    assert "\t" not in text and "\r" not in text and "\x07" not in text
+    assert "[b]c[/b]" in text and ":smile:" in text
+    assert max(cell_len(line) for line in text.splitlines()) <= width
+    if width == 40:
+        assert "partition 0: sat" in text and "line one line two" in text

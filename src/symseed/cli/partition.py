@@ -21,7 +21,7 @@ from symseed.cli._common import (
     seconds,
     stdout_to_stderr,
 )
-from symseed.cli.text_table import hanging, table_lines, width_of, wrapped
+from symseed.cli.text_table import hanging, printable, table_lines, width_of, wrapped
 from symseed.engine.spec import MAX_BOX, MAX_INPUTS, MAX_SOLVER_TIMEOUT, MODES, Options, Var
 from symseed.errors import UsageError
 
@@ -257,10 +257,10 @@ def print_table(result: Partitioning, out: TextIO | None = None, width: int | No
     def status(p: Partition) -> str:
         return p.status if p.status == "sat" else f"{p.status} (delta {p.delta:.1g})"
 
-    lines = raise_lines(parts)
+    lines = [printable(line) for line in raise_lines(parts)]
     title = f"{len(parts)} partitions of {result.target}"
     if shared:
-        lines += wrapped(f"{title}; shared subexpressions:", width)
+        lines += wrapped(printable(f"{title}; shared subexpressions:"), width, fold=True)
         lines += [hanging(f"  {names[t.id]} = ", text.term(t), width) for t in shared]
     headers = ["id", *(["action"] if with_action else []), "status", "witness", "returns",
                "condition"]
@@ -270,12 +270,12 @@ def print_table(result: Partitioning, out: TextIO | None = None, width: int | No
         if with_action:
             row.append("\n".join(_assignments(p.action)))
         row += [status(p), "\n".join(_assignments(p.witness)) or "-", ending, cond]
-        rows.append(row)
+        rows.append([printable(c) for c in row])
     widths = _column_widths(headers, rows, width)
     if widths is not None:
         lines += table_lines(title, headers, rows, widths, [h == "id" for h in headers])
     else:
-        lines += wrapped(title, width)
+        lines += wrapped(printable(title), width, fold=True)
         for p, ending, cond in zip(parts, endings, conditions):
             head = ", ".join(x for x in (", ".join(_assignments(p.action)), status(p)) if x)
             lines.append(f"partition {p.id}: {head}")

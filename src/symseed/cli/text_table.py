@@ -10,43 +10,72 @@ from collections.abc import Sequence
 from rich.cells import cell_len
 
 
-def wrapped(text: str, width: int) -> list[str]:
-    """The lines of ``text`` (its own line breaks kept) wrapped at spaces to ``width``; a word
-    is never broken, not even at a minus sign (a word wider than ``width`` stands alone)."""
+def printable(text: str) -> str:
+    """``text`` as a terminal shows it in a cell: tabs expanded, control characters other than
+    line breaks dropped (as rich does)."""
+    if text.isprintable() or all(line.isprintable() for line in text.split("\n")):
+        return text
+    text = text.expandtabs()
+    return "".join(c for c in text if c == "\n" or c.isprintable() or c == " ")
+
+
+def wrapped(text: str, width: int, fold: bool = False) -> list[str]:
+    """The lines of ``text`` (its own line breaks kept) wrapped at spaces to ``width`` terminal
+    cells. A word wider than ``width`` stands alone on its line, never broken (not even a number
+    at its minus sign), unless ``fold`` (titles: no line wider than ``width``)."""
     out: list[str] = []
     for line in text.split("\n"):
         if width_of(line) <= width:
             out.append(line)
             continue
         words = line.split()
-        if line.isascii() and " ".join(words) == line:  # single spaces: no textwrap needed
-            out += _greedy(words, width)
-        else:
-            out += textwrap.wrap(line, width=width, break_long_words=False,
-                                 break_on_hyphens=False) or [""]
+        if " ".join(words) == line or not line.isascii():  # single spaces (or cells to count)
+            lines = _greedy(words, width)
+        else:  # textwrap keeps runs of spaces inside a line, as the table always has
+            lines = textwrap.wrap(line, width=width, break_long_words=False,
+                                  break_on_hyphens=False) or [""]
+        out += [part for ln in lines for part in _folded(ln, width)] if fold else lines
     return out
 
 
 def _greedy(words: list[str], width: int) -> list[str]:
-    """Words into lines of at most ``width`` characters, each line as full as it goes (as
-    textwrap fills them; a word wider than ``width`` alone on its line)."""
+    """Words into lines of at most ``width`` cells, each line as full as it goes (as textwrap
+    fills them; a word wider than ``width`` alone on its line)."""
     lines: list[str] = []
     current: list[str] = []
     used = -1
     for w in words:
-        if current and used + 1 + len(w) > width:
+        n = width_of(w)
+        if current and used + 1 + n > width:
             lines.append(" ".join(current))
             current, used = [], -1
         current.append(w)
-        used += 1 + len(w)
+        used += 1 + n
     if current or not lines:
         lines.append(" ".join(current))
     return lines
 
 
+def _folded(line: str, width: int) -> list[str]:
+    """``line`` cut into pieces of at most ``width`` cells (at least one character each)."""
+    if width_of(line) <= width:
+        return [line]
+    pieces, current, used = [], "", 0
+    for c in line:
+        n = width_of(c)
+        if current and used + n > width:
+            pieces.append(current)
+            current, used = "", 0
+        current += c
+        used += n
+    return [*pieces, current]
+
+
 def hanging(label: str, text: str, width: int) -> str:
-    """``label`` then ``text`` wrapped at spaces to ``width`` under itself (at least 20
-    characters beside the label); words (numbers) are never broken."""
+    """``label`` then ``text`` as one paragraph (line breaks and tabs as spaces, as textwrap
+    fills it) wrapped at spaces to ``width`` under itself (at least 20 cells beside the label);
+    words (numbers) are never broken."""
+    text = printable(text).replace("\n", " ")
     lines = wrapped(text, max(width, len(label) + 20) - len(label))
     pad = " " * len(label)
     return "\n".join((label if i == 0 else pad) + line for i, line in enumerate(lines))
@@ -58,7 +87,8 @@ def table_lines(title: str, headers: Sequence[str], rows: Sequence[Sequence[str]
     entry of ``rows``; each column ``widths[i]`` wide plus one space each side, its cells
     aligned right where ``right[i]``."""
     total = sum(widths) + 3 * len(widths) + 1
-    lines = [" " * max((total - width_of(t)) // 2, 0) + t for t in wrapped(title, total)] if title else []
+    lines = [" " * max((total - width_of(t)) // 2, 0) + t
+             for t in wrapped(printable(title), total, fold=True)] if title else []
     lines.append("┏" + "┳".join("━" * (w + 2) for w in widths) + "┓")
     lines += _row(headers, widths, right, "┃")
     lines.append("┡" + "╇".join("━" * (w + 2) for w in widths) + "┩")
@@ -70,7 +100,7 @@ def table_lines(title: str, headers: Sequence[str], rows: Sequence[Sequence[str]
 
 def _row(cells: Sequence[str], widths: Sequence[int], right: Sequence[bool], bar: str
          ) -> list[str]:
-    columns = [wrapped(c, w) for c, w in zip(cells, widths)]
+    columns = [wrapped(printable(c), w) for c, w in zip(cells, widths)]
     height = max(len(c) for c in columns)
     out = []
     for i in range(height):

@@ -210,27 +210,34 @@ def _repr(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str]) -> str:
     """``repr(x)``, each array's text taken from ``reprs`` when it is there (and put there)."""
     try:
         return _fast_repr(x, reprs, ())
-    except _HoldsItself:
+    except _LeftToRepr:
         return repr(x)
 
 
-class _HoldsItself(Exception):
-    """A container inside itself: its repr is left to ``repr``, which marks the cycle."""
+class _LeftToRepr(Exception):
+    """A container inside itself, or nested deeper than :data:`_REPR_DEPTH`: its repr is left
+    to ``repr`` (which marks a cycle and recurses in C)."""
+
+
+#: how deep :func:`_fast_repr` follows containers, and the longest it walks element by element
+#: (a longer one is written by ``repr``, which is faster over many plain elements)
+_REPR_DEPTH = 32
+_REPR_ITEMS = 64
 
 
 def _fast_repr(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str],
                within: tuple[int, ...]) -> str:
     t = type(x)
-    if t is np.ndarray and x.dtype != object:
-        key = (x.dtype.str, x.shape, x.tobytes())
+    if t is np.ndarray and x.dtype.fields is None and x.dtype.kind in "biufc":
+        key = (x.dtype.str, x.shape, x.tobytes())  # a plain numeric dtype: its str names it
         text = reprs.get(key)
         if text is None:
             text = reprs[key] = repr(x)
         return text
-    if t not in (dict, list, tuple):
+    if t not in (dict, list, tuple) or len(x) > _REPR_ITEMS:
         return repr(x)
-    if id(x) in within:
-        raise _HoldsItself
+    if id(x) in within or len(within) >= _REPR_DEPTH:
+        raise _LeftToRepr
     w = (*within, id(x))
     if t is dict:
         return "{" + ", ".join(f"{_fast_repr(k, reprs, w)}: {_fast_repr(v, reprs, w)}"
