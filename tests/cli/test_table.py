@@ -165,7 +165,7 @@ def _rich_table(title, headers, rows, widths, right) -> list[str]:
     return [line.rstrip() for line in buf.getvalue().splitlines()]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(data=st.data(), ncols=st.integers(1, 4), nrows=st.integers(0, 5))
 def test_the_plain_table_draws_what_rich_draws(data, ncols, nrows):
     headers = data.draw(st.lists(_word, min_size=ncols, max_size=ncols))
@@ -175,6 +175,9 @@ def test_the_plain_table_draws_what_rich_draws(data, ncols, nrows):
     widths = [max(len(w) for c in col for w in c.split()) + data.draw(st.integers(0, 12))
               for col in zip(headers, *rows)]
     title = data.draw(st.sampled_from(["", "3 partitions of f.py:step"]))
+    # (a title word wider than the table rich folds in its own way, its space carried to the
+    # next line; the plain table folds too, within the width: test_table_width.py)
+    widths[0] += max(0, len("partitions") - (sum(widths) + 3 * len(widths) + 1))
     ours = [line.rstrip() for line in table_lines(title, headers, rows, widths, right)]
     assert ours == _rich_table(title or None, headers, rows, widths, right)
 
