@@ -60,9 +60,7 @@ class Partition:
         """The path condition as readable infix text (``true`` for a path without decisions)."""
         if self.text is not None:
             return self.text
-        if not self.literals:
-            return "true"
-        return " && ".join(_infix_lit(l) for l in self.literals)
+        return PathText().condition(self.literals)
 
     @property
     def smtlib(self) -> str:
@@ -103,7 +101,7 @@ class UnknownPath:
     def condition(self) -> str:
         if self.text is not None:
             return self.text
-        return " && ".join(_infix_lit(l) for l in self.literals) if self.literals else "true"
+        return PathText().condition(self.literals)
 
     def to_json(self, text: PathText | None = None) -> dict[str, Any]:
         out = {"action": dict(self.action), "condition": (text or PathText()).condition(self.literals),
@@ -149,6 +147,10 @@ class Stats:
                 "enumerated_inputs": self.enumerated_inputs}
 
 
+#: the reprs of the arrays a document's returns hold, by dtype, shape and bytes
+Reprs = dict[tuple[str, tuple[int, ...], bytes], str]
+
+
 class PathText:
     """The text of many paths (conditions, SMT-LIB, returns), each part made once however many
     paths share it: a node of the term graph, an array the step returned. ``names``: shared
@@ -157,7 +159,7 @@ class PathText:
     def __init__(self, names: Mapping[int, str] | None = None) -> None:
         self._infix = T.InfixPrinter(names)
         self._smt = T.SmtWriter()
-        self._reprs: dict[tuple[str, tuple[int, ...], bytes], str] = {}
+        self._reprs: Reprs = {}
 
     def condition(self, lits: Sequence[T.Term]) -> str:
         if not lits:
@@ -180,12 +182,7 @@ class PathText:
         return jsonable(x, self._reprs)
 
 
-def _infix_lit(t: T.Term) -> str:
-    s = T.to_infix(t)
-    return f"({s})" if t.op == "or" else s
-
-
-def jsonable(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str] | None = None) -> Any:
+def jsonable(x: Any, reprs: Reprs | None = None) -> Any:
     """Returns as JSON: numbers and bools as themselves, tuples/lists/arrays as lists, other
     objects as their repr. ``reprs``: the repr of each array already written (by dtype, shape
     and bytes), for the arrays inside those other objects, e.g. the images of an observation
@@ -206,7 +203,7 @@ def jsonable(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str] | None
     return repr(x) if reprs is None else _repr(x, reprs)
 
 
-def _repr(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str]) -> str:
+def _repr(x: Any, reprs: Reprs) -> str:
     """``repr(x)``, each array's text taken from ``reprs`` when it is there (and put there)."""
     try:
         return _fast_repr(x, reprs, ())
@@ -225,7 +222,7 @@ _REPR_DEPTH = 32
 _REPR_ITEMS = 64
 
 
-def _fast_repr(x: Any, reprs: dict[tuple[str, tuple[int, ...], bytes], str],
+def _fast_repr(x: Any, reprs: Reprs,
                within: tuple[int, ...]) -> str:
     t = type(x)
     if t is np.ndarray and x.dtype.fields is None and x.dtype.kind in "biufc":
