@@ -242,10 +242,11 @@ def summary(times: list[float]) -> dict[str, Any]:
 
 
 def write_results(out: str | Path, label: str, rows: list[Any], cont: Any,
-                  markdown: Any) -> str:
+                  markdown: Any, extra: dict[str, Any] | None = None) -> str:
     """Write a benchmark's results as JSON at ``out`` (label, rows, machine, versions, git,
-    date, contention) and its ``markdown(results)`` beside it (``.md``); return the markdown."""
-    res = {"label": label, "rows": rows, "machine": machine_info(),
+    date, contention, and the fields of ``extra``) and its ``markdown(results)`` beside it
+    (``.md``); return the markdown."""
+    res = {**(extra or {}), "label": label, "rows": rows, "machine": machine_info(),
            "versions": package_versions(), "git": git_info(),
            "date": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
            "contention": {"sections": cont.sections, "flagged": cont.flagged()}}

@@ -192,12 +192,8 @@ def main(argv: list[str] | None = None) -> int:
                          f"of the script; {r['table_per_loop_wall']:.1f}x, {r['json_per_loop_wall']:.1f}x of the loop")
     for d_ in (start, python):
         d_.pop("stdout", None)
-    md = benchlib.write_results(args.out, args.label, rows, cont,
-                                lambda res: markdown({**res, "start": start, "python": python, "n": args.n}))
-    data = json.loads(Path(args.out).read_text())
-    data.update({"start": start, "python": python, "n": args.n})
-    Path(args.out).write_text(json.dumps(data, indent=1, default=str) + "\n")
-    print(md)
+    print(benchlib.write_results(args.out, args.label, rows, cont, markdown,
+                                 extra={"start": start, "python": python, "n": args.n}))
     return 0 if all(r["same_partitions"] for r in rows) else 1
 
 

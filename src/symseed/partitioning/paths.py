@@ -64,7 +64,7 @@ class Partition:
 
     @property
     def smtlib(self) -> str:
-        return T.to_smtlib(T.conjunction(list(self.literals)))
+        return PathText().smtlib(self.literals)
 
     def state(self, names: Sequence[str]) -> tuple[Any, ...]:
         return tuple(self.witness[n] for n in names)
