@@ -45,8 +45,6 @@ ENVS = [("Taxi-v4", ["s"], ()), ("FrozenLake-v1", ["s"], ()), ("CliffWalking-v1"
 
 @pytest.mark.parametrize("env_id,attrs,state", ENVS, ids=[e[0] for e in ENVS])
 def test_a_copy_is_unpickled_and_is_what_a_deep_copy_gives(env_id, attrs, state):
-    if env_id.startswith("minigrid:"):
-        pytest.importorskip("minigrid")
     fresh = fresh_of(env_id, attrs, state)
     assert fresh.pickled
     memo = {id(v): v for v, _ in fresh.shared.values()}
@@ -191,8 +189,6 @@ def test_the_template_arrays_are_copied_once_per_copy_as_their_pickle_gives():
 
 @pytest.mark.parametrize("env_id,attrs,state", ENVS, ids=[e[0] for e in ENVS])
 def test_a_copy_is_built_by_the_plan_as_the_pickle_loads_it(env_id, attrs, state):
-    if env_id.startswith("minigrid:"):
-        pytest.importorskip("minigrid")
     fresh = fresh_of(env_id, attrs, state)
     assert fresh._plan is not None  # every environment here has a plain template
     loaded = attributes._Loader(io.BytesIO(fresh._snap), fresh._refs).load()

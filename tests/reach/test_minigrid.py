@@ -1,4 +1,4 @@
-"""An unmodified MiniGrid environment (``pip install minigrid``, the ``bench`` extra), state
+"""An unmodified MiniGrid environment (``pip install minigrid``, the ``test`` extra), state
 ``agent_pos`` and ``agent_dir``: its step builds the agent's 7x7 view by slicing the grid around
 the agent (``Grid.get`` with its bound assertions at every cell), so every (cell, direction,
 action) is a path of its own. Both modes give the same partitions, and every input of the box is
@@ -9,13 +9,12 @@ from __future__ import annotations
 import itertools
 
 import gymnasium as gym
+import minigrid  # noqa: F401  (a test dependency: registers the MiniGrid environments)
 import numpy as np
 import pytest
 from test_enumeration import same_partitions
 
 import symseed
-
-pytest.importorskip("minigrid")
 
 ENV = "minigrid:MiniGrid-Empty-5x5-v0"
 ATTRS = "agent_pos,agent_dir"
