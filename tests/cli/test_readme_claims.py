@@ -1,0 +1,217 @@
+"""The README's ``paper-budget`` results prose as a test: every estimate it quotes with an
+interval, ``X [a, b]``, is one that ``symseed report`` wrote into the committed evidence.
+
+The section runs from the paragraph "The `paper-budget` preset" to the next ``###`` heading;
+the headline table inside it is tests/cli/test_readme.py's (it must equal headline.md). Each
+quote must match, at the precision the README shows it, an estimate of
+docs/results/paper-budget/comparisons.json: a mean at one ratio (``means``), a difference
+against the base's 0% (``diff_vs_0``, the 95% interval) or the best mixture's difference with
+the Bonferroni-widened interval (``best_vs_0_adjusted``), of a pair whose environment and
+algorithm the README's bullet names. A whole number ending in zeros may be rounded to two
+significant digits ("+640 [370, 860]" would quote 636.4 [372.1, 858.0] as well as 640.0). A bare
+interval after a quote ("+3.4 [−5.6, 14.5] (..., [−8.6, 20.1] after the Bonferroni
+widening)") is checked with that quote's point estimate.
+
+The quotes of ``./run demo`` (fresh seeds 100-109) are checked against the committed demo
+run, docs/results/demo/comparisons.json, instead (DEMO). UNCHECKED lists quotes no committed
+file holds, each with why; it is empty: every quote of the section is checked.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from symseed.experiments.stats import Estimate
+
+from symseed_testkit import REPO
+
+README_PATH = REPO / "README.md"
+EVIDENCE = REPO / "docs" / "results" / "paper-budget" / "comparisons.json"
+DEMO_EVIDENCE = REPO / "docs" / "results" / "demo" / "comparisons.json"
+SECTION_START = "The `paper-budget` preset"
+
+#: quotes of `./run demo`'s replication, checked against the committed demo run's comparisons
+DEMO = frozenset({"+7.6 [2.8, 12.3]", "+2.7 [−0.8, 6.0]", "+550 [220, 810]"})
+
+#: README text of a quote -> why no committed file can check it (none so far)
+UNCHECKED: dict[str, str] = {}
+
+#: how the README names each environment and algorithm of the grid
+ENV_NAMES = {
+    "CartPole-v1": "Cart Pole",
+    "MountainCarContinuous-v0": "Mountain Car Continuous",
+    "Pendulum-v1": "Pendulum",
+    "symseed/BrakingCar-v0": "Braking Car",
+    "symseed/BrakingCarContinuous-v0": "Braking Car Continuous",
+    "symseed/SafariCar-v0": "Safari Car",
+    "symseed/OfficeWorld1-v0": "Office World",
+    "symseed/OfficeWorld2-v0": "Office World",
+    "symseed/OfficeWorld3-v0": "Office World",
+}
+ALGO_NAMES = {"q-learning": "Q-learning", "cat-rl": "CAT-RL", "dqn": "DQN", "ppo": "PPO",
+              "a2c": "A2C", "sac": "SAC", "td3": "TD3"}
+
+NUM = r"[+\-−]?\d[\d,]*(?:\.\d+)?"
+INTERVAL = re.compile(rf"(?:({NUM})\s+)?\[({NUM}),\s+({NUM})\]")
+
+
+@dataclass(frozen=True)
+class Quote:
+    line: int
+    text: str          # as the README shows it, on one line
+    numbers: tuple[str, str, str]
+    bullet: str        # the paragraph or bullet it stands in, on one line
+
+
+@dataclass(frozen=True)
+class Candidate:
+    env_id: str
+    algo: str
+    what: str          # e.g. "standard/diff_vs_0/final_reward_standard/0.4"
+    estimate: Estimate
+
+
+def section(readme: str) -> tuple[str, int]:
+    """The results section without the headline table (blanked, so offsets stay) and its
+    offset in ``readme``."""
+    start = readme.index(SECTION_START)
+    end = readme.index("\n### ", start)
+    text = readme[start:end]
+    h0, h1 = text.index("<!-- headline:"), text.index("<!-- /headline -->")
+    return text[:h0] + re.sub(r"[^\n]", " ", text[h0:h1]) + text[h1:], start
+
+
+def quotes(readme: str) -> list[Quote]:
+    text, offset = section(readme)
+    out = []
+    bullet_starts = [0] + [m.start() + 1 for m in re.finditer(r"\n(?=- |\n)", text)]
+    last_value: str | None = None
+    for m in INTERVAL.finditer(text):
+        value, low, high = m.groups()
+        if value is None:
+            if last_value is None:
+                continue
+            value = last_value        # a bare interval: the previous quote's, widened
+        last_value = value
+        b0 = max(s for s in bullet_starts if s <= m.start())
+        b1 = min((s for s in bullet_starts if s > m.start()), default=len(text))
+        one_line = " ".join(m.group(0).split())
+        if m.group(1) is None:
+            one_line = f"{value} {one_line}"
+        out.append(Quote(readme.count("\n", 0, offset + m.start()) + 1, one_line,
+                         (value, low, high), " ".join(text[b0:b1].split())))
+    return out
+
+
+@functools.cache
+def number(shown: str) -> float:
+    return float(shown.replace("−", "-").replace(",", "").replace("+", ""))
+
+
+@functools.cache
+def tolerance(shown: str) -> float:
+    """How far a value may lie from ``shown`` and show as it: half a unit of its last decimal,
+    or, for a whole number ending in zeros, of its second significant digit ("640" is 636.4
+    or 640.0, "1,300" is 1,250 to 1,350)."""
+    digits = shown.replace(",", "").lstrip("+-−")
+    if "." in digits:
+        unit = 10.0 ** -len(digits.split(".")[1])
+    else:
+        zeros = len(digits) - len(digits.rstrip("0")) if digits != "0" else 0
+        unit = 10.0 ** min(zeros, max(0, len(digits) - 2))
+    return unit / 2 + 1e-9
+
+
+def agrees(shown: str, x: float) -> bool:
+    return abs(number(shown) - x) <= tolerance(shown)
+
+
+@functools.cache
+def candidates(path: Path) -> dict[tuple[str, str], list[Candidate]]:
+    """Every estimate of ``path``, by (environment, algorithm)."""
+    out: dict[tuple[str, str], list[Candidate]] = {}
+    for p in json.loads(path.read_text())["pairs"]:
+        def add(what: str, d: dict[str, float], p: dict[str, Any] = p) -> None:
+            out.setdefault((p["env_id"], p["algo"]), []).append(
+                Candidate(p["env_id"], p["algo"], f"{p['base']}/{what}",
+                          Estimate(d["value"], d["low"], d["high"], d["level"], int(d["n"]))))
+        for kind in ("means", "diff_vs_0"):
+            for metric, per_ratio in p[kind].items():
+                for ratio, d in per_ratio.items():
+                    add(f"{kind}/{metric}/{ratio}", d)
+        for metric, d in p["best_vs_0_adjusted"].items():
+            add(f"best_vs_0_adjusted/{metric}/{p['best_mixture']}", d)
+    return out
+
+
+def matches(q: Quote, pool: dict[tuple[str, str], list[Candidate]]) -> Iterator[Candidate]:
+    """The estimates ``q`` quotes, of the pairs its bullet names."""
+    named = [(env, algo) for env, e in ENV_NAMES.items() if e in q.bullet
+             for algo, a in ALGO_NAMES.items() if a in q.bullet]
+    for key in named:
+        for c in pool.get(key, ()):
+            e = c.estimate
+            if (agrees(q.numbers[0], e.value) and agrees(q.numbers[1], e.low)
+                    and agrees(q.numbers[2], e.high)):
+                yield c
+
+
+def unmatched(readme: str, evidence: Path = EVIDENCE, demo: Path = DEMO_EVIDENCE
+              ) -> list[str]:
+    """One line per quote of ``readme``'s results section that no estimate matches."""
+    pool, demo_pool = candidates(evidence), candidates(demo)
+    bad = []
+    for q in quotes(readme):
+        if q.text in UNCHECKED:
+            continue
+        found = next(matches(q, demo_pool if q.text in DEMO else pool), None)
+        if found is None:
+            where = "the demo run" if q.text in DEMO else "paper-budget"
+            bad.append(f"README.md:{q.line}: {q.text!r} matches no estimate of {where}")
+    return bad
+
+
+README = README_PATH.read_text()
+QUOTES = quotes(README)
+
+
+def test_the_section_has_quotes_to_check() -> None:
+    assert len(QUOTES) > 50
+    shown = {q.text for q in QUOTES}
+    # the lists name quotes the README still makes
+    assert shown >= DEMO, DEMO - shown
+    assert shown >= set(UNCHECKED), set(UNCHECKED) - shown
+
+
+def test_every_quoted_estimate_is_the_committed_evidence() -> None:
+    bad = unmatched(README)
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.parametrize("old, new", [
+    ("+95.6 [95.1, 96.0]", "+95.6 [95.1, 96.1]"),       # an interval's end
+    ("−614.1 [−1095.6, −111.5]", "−641.1 [−1095.6, −111.5]"),   # a point estimate
+    ("+640 [370, 860]", "+650 [370, 860]"),             # rounded to 2 significant digits
+    ("+7.6 [2.8, 12.3]", "+7.6 [2.8, 12.4]"),           # a demo quote
+])
+def test_an_altered_quote_is_caught(old: str, new: str) -> None:
+    assert old in " ".join(README.split())
+    altered = README.replace(old, new, 1)
+    assert altered != README, old
+    bad = unmatched(altered)
+    assert any(new in b for b in bad), bad
+
+
+def test_a_quote_of_the_wrong_pair_is_caught() -> None:
+    # 0.28 [0.00, 0.58] is Office World 3 / CAT-RL's success at 0%; in the Pendulum bullet no
+    # Office World pair is named, so it matches nothing there
+    altered = README.replace("+62.8 [9.8, 148.3]", "+0.28 [0.00, 0.58]", 1)
+    assert any("+0.28 [0.00, 0.58]" in b for b in unmatched(altered))
