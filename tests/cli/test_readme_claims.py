@@ -15,6 +15,17 @@ widening)") is checked with that quote's point estimate.
 The quotes of ``./run demo`` (fresh seeds 100-109) are checked against the committed demo
 run, docs/results/demo/comparisons.json, instead (DEMO). UNCHECKED lists quotes no committed
 file holds, each with why; it is empty: every quote of the section is checked.
+
+The other results sections are checked the same way against their own folders (OTHER_SECTIONS):
+"beyond the paper" bullet by bullet, each bullet against the folders BEYOND_BULLETS names for it
+(a bullet it does not name fails), and "paper-quick" against docs/results/paper-quick/. A
+folder's evidence is what ``symseed report`` and the folder's committed scripts wrote there:
+the estimates of its ``comparisons.json``, every "X [a, b]" of a table row or code block of its
+``.md`` files (strategies.md, td-error.md, report.md, the tables of notes.md that
+extra_stats.py printed) and of its ``.txt`` script outputs (extra_stats.txt, widened.txt). A
+bare interval there ("unwidened, k-step's [−354.2, −2.1]") is checked by its ends alone. OTHER_UNCHECKED lists quotes no
+committed file holds, each with why. The paper-quick table must equal the committed
+summary-compact.md.
 """
 
 from __future__ import annotations
@@ -136,12 +147,13 @@ def agrees(shown: str, x: float) -> bool:
 
 @functools.cache
 def candidates(path: Path) -> dict[tuple[str, str], list[Candidate]]:
-    """Every estimate of ``path``, by (environment, algorithm)."""
+    """Every estimate of ``path``, by (environment, algorithm) (a file without bases, as
+    paper-quick's, is of the uniform base)."""
     out: dict[tuple[str, str], list[Candidate]] = {}
     for p in json.loads(path.read_text())["pairs"]:
         def add(what: str, d: dict[str, float], p: dict[str, Any] = p) -> None:
             out.setdefault((p["env_id"], p["algo"]), []).append(
-                Candidate(p["env_id"], p["algo"], f"{p['base']}/{what}",
+                Candidate(p["env_id"], p["algo"], f"{p.get('base', 'uniform')}/{what}",
                           Estimate(d["value"], d["low"], d["high"], d["level"], int(d["n"]))))
         for kind in ("means", "diff_vs_0"):
             for metric, per_ratio in p[kind].items():
@@ -215,3 +227,164 @@ def test_a_quote_of_the_wrong_pair_is_caught() -> None:
     # Office World pair is named, so it matches nothing there
     altered = README.replace("+62.8 [9.8, 148.3]", "+0.28 [0.00, 0.58]", 1)
     assert any("+0.28 [0.00, 0.58]" in b for b in unmatched(altered))
+
+
+# --- the other results sections: "beyond the paper" and "paper-quick" ---------------------------
+
+RESULTS = REPO / "docs" / "results"
+BEYOND = ("### beyond the paper", "\n### paper-quick")
+PAPER_QUICK = ("### paper-quick", "\n## Benchmarks")
+
+#: the start of each bullet of "beyond the paper" that quotes an interval -> the result folders
+#: (under docs/results/) that hold its numbers
+BEYOND_BULLETS: dict[str, tuple[str, ...]] = {
+    "- **The environment's own start is the strong baseline": ("beyond",),
+    "- **Scoring partitions by TD error": ("beyond",),
+    "- **Deep k-step seeds do not change that**": ("beyond-deep", "beyond-deep/fixed"),
+    "- **With CAT-RL on Safari Car no strategy helps": ("beyond-safari-catrl",),
+    "- **On Office World 3 with CAT-RL": ("beyond-officeworld",),
+    "- **On Office World 2 (CAT-RL, 5K)": ("beyond-officeworld",),
+    "- **The k-step curriculum and the black-box reverse curriculum on the Office Worlds**":
+        ("beyond-officeworld",),
+    "- **The ratio chosen online by a bandit**": ("beyond-officeworld",),
+    "- *FrozenLake8x8, where seeding wins:*": ("beyond-toytext",),
+    "- *Where it loses:* the partition-based strategies": ("beyond-toytext",),
+    "- **On MountainCar-v0 with Q-learning**": ("beyond-mountaincar",),
+    "- **Deep k-step seeds on MountainCar-v0**":
+        ("beyond-mountaincar-deep", "beyond-mountaincar-deep/fixed"),
+    "- **On MountainCar-v0 with DQN": ("beyond-mountaincar-dqn",),
+}
+
+#: (section, README text of a quote) -> why no committed file can check it (none so far)
+OTHER_UNCHECKED: dict[tuple[str, str], str] = {}
+
+OTHER_SECTIONS = {"beyond": BEYOND, "paper-quick": PAPER_QUICK}
+
+
+@dataclass(frozen=True)
+class Shown:
+    source: str        # folder/file
+    value: float
+    low: float
+    high: float
+
+
+@functools.cache
+def folder_evidence(folder: str) -> tuple[Shown, ...]:
+    """Every estimate that the committed files of docs/results/FOLDER show."""
+    root = RESULTS / folder
+    out = [Shown(f"{folder}/comparisons.json:{c.what}", c.estimate.value, c.estimate.low,
+                 c.estimate.high)
+           for pool in [candidates(root / "comparisons.json")] for cs in pool.values()
+           for c in cs]
+    for f in sorted(root.glob("*.md")) + sorted(root.glob("*.txt")):
+        lines = f.read_text().splitlines()
+        if f.suffix == ".md":        # tables and code blocks: what a script printed, not prose
+            fenced = [i for i, line in enumerate(lines) if line.startswith("```")]
+            inside = {i for a, b in zip(fenced[::2], fenced[1::2]) for i in range(a, b)}
+            lines = [line for i, line in enumerate(lines) if line.startswith("|") or i in inside]
+        for line in lines:
+            for m in INTERVAL.finditer(line):
+                if m.group(1) is not None:
+                    out.append(Shown(f"{folder}/{f.name}", *(number(g) for g in m.groups())))
+    return tuple(out)
+
+
+def other_quotes(readme: str, bounds: tuple[str, str]) -> list[Quote]:
+    """The quotes of the section from ``bounds[0]`` to ``bounds[1]``, a bare interval with an
+    empty value; tables left out (the paper-quick table is checked whole)."""
+    start = readme.index(bounds[0])
+    text = readme[start:readme.index(bounds[1], start)]
+    text = re.sub(r"(?m)^\|.*$", lambda m: " " * len(m.group(0)), text)
+    bullet_starts = [0] + [m.start() + 1 for m in re.finditer(r"\n(?=\s*- |\n)", text)]
+    out = []
+    for m in INTERVAL.finditer(text):
+        value, low, high = m.groups()
+        b0 = max(s for s in bullet_starts if s <= m.start())
+        b1 = min((s for s in bullet_starts if s > m.start()), default=len(text))
+        out.append(Quote(readme.count("\n", 0, start + m.start()) + 1,
+                         " ".join(m.group(0).split()), (value or "", low, high),
+                         " ".join(text[b0:b1].split())))
+    return out
+
+
+def folders_of(name: str, q: Quote) -> tuple[str, ...] | None:
+    if name == "paper-quick":
+        return ("paper-quick",)
+    named = [f for start, f in BEYOND_BULLETS.items() if q.bullet.startswith(start)]
+    return named[0] if len(named) == 1 else None
+
+
+def shows(q: Quote, e: Shown) -> bool:
+    value, low, high = q.numbers
+    return ((not value or agrees(value, e.value)) and agrees(low, e.low)
+            and agrees(high, e.high))
+
+
+def other_unmatched(readme: str) -> list[str]:
+    """One line per quote of the other results sections that its folders do not show."""
+    bad = []
+    for name, bounds in OTHER_SECTIONS.items():
+        for q in other_quotes(readme, bounds):
+            if (name, q.text) in OTHER_UNCHECKED:
+                continue
+            folders = folders_of(name, q)
+            if folders is None:
+                bad.append(f"README.md:{q.line}: {q.text!r} stands in a bullet BEYOND_BULLETS "
+                           f"does not name: {q.bullet[:70]!r}")
+            elif not any(shows(q, e) for f in folders for e in folder_evidence(f)):
+                bad.append(f"README.md:{q.line}: {q.text!r} matches no estimate of "
+                           f"docs/results/{'|'.join(folders)}")
+    return bad
+
+
+def test_the_other_sections_have_quotes_to_check() -> None:
+    counts = {name: len(other_quotes(README, b)) for name, b in OTHER_SECTIONS.items()}
+    assert counts["beyond"] > 100 and counts["paper-quick"] > 8, counts
+    shown = {(name, q.text) for name, b in OTHER_SECTIONS.items()
+             for q in other_quotes(README, b)}
+    assert shown >= set(OTHER_UNCHECKED), set(OTHER_UNCHECKED) - shown
+    # every folder named exists and holds evidence
+    for folders in BEYOND_BULLETS.values():
+        for f in folders:
+            assert folder_evidence(f), f
+
+
+def test_every_other_quoted_estimate_is_its_folders_evidence() -> None:
+    bad = other_unmatched(README)
+    assert not bad, "\n".join(bad)
+
+
+def test_the_paper_quick_table_is_the_committed_summary() -> None:
+    start = README.index(PAPER_QUICK[0])
+    section = README[start:README.index(PAPER_QUICK[1], start)]
+    table = [line for line in section.splitlines() if line.startswith("|")]
+    summary = (RESULTS / "paper-quick" / "summary-compact.md").read_text().splitlines()
+    assert table == [line for line in summary if line.startswith("|")]
+
+
+def alter(readme: str, old: str, new: str) -> str:
+    """``readme`` with its one quote ``old`` (which may break across lines) made ``new``."""
+    pattern = r"\s+".join(map(re.escape, old.split()))
+    altered, n = re.subn(pattern, new, readme, count=1)
+    assert n == 1 and altered != readme, old
+    return altered
+
+
+@pytest.mark.parametrize("old, new", [
+    ("+0.37 [0.05, 0.75]", "+0.37 [0.05, 0.76]"),        # a widened interval (widened.txt)
+    ("0.79 [0.70, 0.89]", "0.78 [0.70, 0.89]"),          # extra_stats.txt's early window
+    ("+160 [50, 290]", "+160 [50, 300]"),               # td-error.md, 2 significant digits
+    ("[−354.2, −2.1]", "[−354.2, −2.3]"),               # a bare interval
+    ("+0.34 [0.08, 0.64]", "+0.34 [0.08, 0.65]"),        # extra_stats.md (DQN)
+    ("+81 [12, 171]", "+81 [12, 181]"),                 # paper-quick
+])
+def test_an_altered_other_quote_is_caught(old: str, new: str) -> None:
+    altered = alter(README, old, new)
+    assert any(new in b for b in other_unmatched(altered)), new
+
+
+def test_a_quote_of_another_folder_is_caught() -> None:
+    # 0.95 [0.90, 0.99] is beyond-mountaincar-deep's fixed schedule; no Office World file holds it
+    altered = alter(README, "+0.55 [0.20, 0.86]", "+0.95 [0.90, 0.99]")
+    assert any("+0.95 [0.90, 0.99]" in b for b in other_unmatched(altered))
