@@ -25,6 +25,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -134,8 +135,24 @@ def main() -> int:
           + "".join(f", {k}" for k in RESULT_PARTS if k in record))
     for d in diffs:
         print(f"  MISMATCH {d}")
+    note = cpu_note(record, (rerun.get("versions") or {}).get("cpu"))
+    if note:
+        print(f"  note: {note}")
     print("identical final metrics and evaluations" if not diffs else f"{len(diffs)} mismatches")
     return 1 if diffs else 0
+
+
+def cpu_note(record: dict[str, Any], here: str | None) -> str | None:
+    """Why a JAX record may not re-do bit for bit on this machine (XLA compiles for the host
+    CPU), or None: the record is no JAX run, or it names this CPU."""
+    if (record.get("config") or {}).get("impl") != "jax":
+        return None
+    made = (record.get("versions") or {}).get("cpu")
+    if made is not None and made == here:
+        return None
+    where = f"on another CPU ({made})" if made else "on a CPU it does not name"
+    return (f"the record was made {where}, this is {here}: XLA compiles the JAX learners for "
+            "the host CPU, so its last bits, and then the learning, may differ")
 
 
 if __name__ == "__main__":

@@ -63,7 +63,30 @@ def versions() -> dict[str, str | None]:
     return {"symseed": __version__, "commit": source_commit(),
             "python": platform.python_version(),
             "numpy": np.__version__, "gymnasium": gym.__version__,
-            "stable_baselines3": v("stable-baselines3"), "torch": v("torch")}
+            "stable_baselines3": v("stable-baselines3"), "torch": v("torch"),
+            "cpu": cpu()}
+
+
+@functools.cache
+def cpu() -> str:
+    """The processor this runs on: its model name and a digest of its instruction-set flags
+    (``/proc/cpuinfo``; else :func:`platform.processor` and the machine). XLA compiles the JAX
+    learners for the host CPU, so a JAX run re-done on another CPU may differ in its last bits,
+    and then in its learning curve."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
+            text = f.read()
+    except OSError:
+        text = ""
+    fields: dict[str, str] = {}
+    for line in text.splitlines():
+        key, sep, value = line.partition(":")
+        if sep and key.strip() not in fields:
+            fields[key.strip()] = value.strip()
+    model = fields.get("model name") or platform.processor() or platform.machine() or "unknown"
+    flags = " ".join(sorted((fields.get("flags") or fields.get("Features") or "").split()))
+    digest = hashlib.sha256(flags.encode()).hexdigest()[:8] if flags else "no-flags"
+    return f"{model} [{platform.machine()}, flags {digest}]"
 
 
 @functools.cache
