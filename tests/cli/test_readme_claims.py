@@ -100,26 +100,32 @@ def section(readme: str) -> tuple[str, int]:
     return text[:h0] + re.sub(r"[^\n]", " ", text[h0:h1]) + text[h1:], start
 
 
-def quotes(readme: str) -> list[Quote]:
-    text, offset = section(readme)
+def quotes_in(readme: str, offset: int, text: str, bullet: str, carry: bool) -> list[Quote]:
+    """The quotes of ``text``, which starts at ``offset`` of ``readme``, each with the bullet
+    (a paragraph begun where ``bullet`` matches) it stands in. A bare interval takes the
+    previous quote's value when ``carry`` (the widened interval of that quote), else none."""
+    bullet_starts = [0] + [m.start() + 1 for m in re.finditer(bullet, text)]
     out = []
-    bullet_starts = [0] + [m.start() + 1 for m in re.finditer(r"\n(?=- |\n)", text)]
     last_value: str | None = None
     for m in INTERVAL.finditer(text):
         value, low, high = m.groups()
-        if value is None:
+        one_line = " ".join(m.group(0).split())
+        if value is None and carry:
             if last_value is None:
                 continue
-            value = last_value        # a bare interval: the previous quote's, widened
+            value = last_value
+            one_line = f"{value} {one_line}"
         last_value = value
         b0 = max(s for s in bullet_starts if s <= m.start())
         b1 = min((s for s in bullet_starts if s > m.start()), default=len(text))
-        one_line = " ".join(m.group(0).split())
-        if m.group(1) is None:
-            one_line = f"{value} {one_line}"
         out.append(Quote(readme.count("\n", 0, offset + m.start()) + 1, one_line,
-                         (value, low, high), " ".join(text[b0:b1].split())))
+                         (value or "", low, high), " ".join(text[b0:b1].split())))
     return out
+
+
+def quotes(readme: str) -> list[Quote]:
+    text, offset = section(readme)
+    return quotes_in(readme, offset, text, r"\n(?=- |\n)", carry=True)
 
 
 @functools.cache
@@ -296,16 +302,7 @@ def other_quotes(readme: str, bounds: tuple[str, str]) -> list[Quote]:
     start = readme.index(bounds[0])
     text = readme[start:readme.index(bounds[1], start)]
     text = re.sub(r"(?m)^\|.*$", lambda m: " " * len(m.group(0)), text)
-    bullet_starts = [0] + [m.start() + 1 for m in re.finditer(r"\n(?=\s*- |\n)", text)]
-    out = []
-    for m in INTERVAL.finditer(text):
-        value, low, high = m.groups()
-        b0 = max(s for s in bullet_starts if s <= m.start())
-        b1 = min((s for s in bullet_starts if s > m.start()), default=len(text))
-        out.append(Quote(readme.count("\n", 0, start + m.start()) + 1,
-                         " ".join(m.group(0).split()), (value or "", low, high),
-                         " ".join(text[b0:b1].split())))
-    return out
+    return quotes_in(readme, start, text, r"\n(?=\s*- |\n)", carry=False)
 
 
 def folders_of(name: str, q: Quote) -> tuple[str, ...] | None:

@@ -6,8 +6,7 @@
 # - tabular Q-learning on Braking Car at its budget (5K episodes), 0% against 90%, on both bases
 #   (uniform over the state bounds, the paper's; standard, the environment's own reset).
 # 10 runs each with seeds 100-109, which the evidence did not use (out of sample). CAT-RL steps
-# 64 episodes in lockstep, as in the paper-budget sweep. 60 runs: 42 s on a quiet 2-core machine
-# with 2 workers (docs/results/demo/manifest.json).
+# 64 episodes in lockstep, as in the paper-budget sweep. 60 runs (their time: docs/experiments.md).
 name: demo
 description: >-
   Fresh-seed replications of the paper-budget cases where seeding helps: CAT-RL on Office
