@@ -11,6 +11,13 @@ blocks and first success (the re-run's run.json compacted as the sweep compacts 
 mismatch and exits 1 if there is one, else prints what it compared and exits 0; a missing or
 damaged input is one line on stderr, exit 2. A JAX record is re-run alone, outside the vmapped
 cell that made it: equality then also shows that a run's results do not depend on its batch.
+
+XLA compiles the JAX learners for the host CPU, its model and not only its instruction set, so a
+JAX record made on another CPU differs here in its last bits, and then in its learning.
+``--emulate MODEL`` re-runs it under QEMU's user-mode emulation of that CPU model
+(``qemu-x86_64-static -cpu MODEL``, Debian's qemu-user-static; ``-cpu help`` lists the
+models), about 30 times slower: the paper-budget JAX records made before commit aaa8066 came
+from an Intel CPU and re-do under ``--emulate Haswell-noTSX``.
 """
 
 from __future__ import annotations
@@ -21,11 +28,12 @@ import gzip
 import json
 import math
 import random
+import shutil
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import yaml
 
@@ -33,7 +41,7 @@ import yaml
 MEASUREMENTS = ("wall_seconds", "batch_wall_seconds", "batch_compile_seconds", "batch_runs")
 
 
-def _fail(message: str) -> None:
+def _fail(message: str) -> NoReturn:
     print(f"rerun_record: {message}", file=sys.stderr)
     raise SystemExit(2)
 
@@ -43,7 +51,6 @@ def _load(path: Path) -> dict:
         return json.loads(gzip.decompress(path.read_bytes()))
     except (OSError, ValueError) as e:
         _fail(f"{str(path)!r} is not a readable record ({e})")
-        raise  # unreachable
 
 
 def _same(a: object, b: object) -> bool:
@@ -103,7 +110,11 @@ def main() -> int:
     ap.add_argument("--only", default="*", help="pick among the run ids matching this glob")
     ap.add_argument("--symseed", default=str(Path(sys.executable).with_name("symseed")),
                     help="the symseed command (default: beside this Python)")
+    ap.add_argument("--emulate", metavar="MODEL",
+                    help="re-run under QEMU's emulation of this x86-64 CPU model "
+                         "(qemu-x86_64-static -cpu MODEL; about 30x slower)")
     a = ap.parse_args()
+    prefix = emulation_prefix(a.emulate, shutil.which("qemu-x86_64-static")) if a.emulate else []
     if not a.records.is_dir():
         _fail(f"{str(a.records)!r} is not a folder of records")
     paths = sorted(p for p in a.records.glob("*.json.gz")
@@ -122,7 +133,7 @@ def main() -> int:
         config = Path(tmp) / "config.yaml"
         config.write_text(yaml.safe_dump(record["config"], sort_keys=True))
         out = Path(tmp) / "run"
-        done = subprocess.run([a.symseed, "train", "--config", str(config), "--out", str(out),
+        done = subprocess.run([*prefix, a.symseed, "train", "--config", str(config), "--out", str(out),
                                "--no-progress"], capture_output=True, text=True)
         if done.returncode != 0:
             print(done.stderr, file=sys.stderr)
@@ -132,14 +143,28 @@ def main() -> int:
     print(f"{record['run_id']} (record of commit {record.get('commit')}): re-run with "
           f"symseed train --config; compared {len(record['summary'])} summary fields and "
           f"{len(record['eval'])} evaluation rows"
-          + "".join(f", {k}" for k in RESULT_PARTS if k in record))
+          + "".join(f", {k}" for k in RESULT_PARTS if k in record)
+          + (f"; under QEMU's emulation of a {a.emulate} CPU" if a.emulate else ""))
     for d in diffs:
         print(f"  MISMATCH {d}")
-    note = cpu_note(record, (rerun.get("versions") or {}).get("cpu"))
+    note = None if a.emulate else cpu_note(record, (rerun.get("versions") or {}).get("cpu"))
     if note:
         print(f"  note: {note}")
     print("identical final metrics and evaluations" if not diffs else f"{len(diffs)} mismatches")
     return 1 if diffs else 0
+
+
+def emulation_prefix(model: str, qemu: str | None) -> list[str]:
+    """The command that runs symseed under QEMU's emulation of CPU ``model``: the emulator,
+    its CPU model and this Python (the symseed script is Python code, run by the emulated
+    interpreter). Exits 2 in one line when the emulator is missing or the model unknown."""
+    if qemu is None:
+        _fail("--emulate needs qemu-x86_64-static on PATH (Debian's package qemu-user-static)")
+    models = subprocess.run([qemu, "-cpu", "help"], capture_output=True, text=True).stdout
+    known = {line.split()[1] for line in models.splitlines() if len(line.split()) > 1}
+    if model not in known:
+        _fail(f"--emulate {model!r} is not a CPU model of {qemu} (see {qemu} -cpu help)")
+    return [qemu, "-cpu", model, sys.executable]
 
 
 def cpu_note(record: dict[str, Any], here: str | None) -> str | None:
@@ -152,7 +177,8 @@ def cpu_note(record: dict[str, Any], here: str | None) -> str | None:
         return None
     where = f"on another CPU ({made})" if made else "on a CPU it does not name"
     return (f"the record was made {where}, this is {here}: XLA compiles the JAX learners for "
-            "the host CPU, so its last bits, and then the learning, may differ")
+            "the host CPU, so its last bits, and then the learning, may differ (--emulate MODEL "
+            "re-runs it under an emulated CPU)")
 
 
 if __name__ == "__main__":

@@ -42,3 +42,25 @@ def test_rerun_notes_a_jax_record_of_another_or_unnamed_cpu() -> None:
     assert note is not None and "does not name" in note and here in note
     tabular = {"config": {"algo": "q-learning"}, "versions": {}}
     assert RERUN.cpu_note(tabular, here) is None
+
+
+def test_emulation_runs_symseed_under_qemu_with_a_known_cpu_model(tmp_path: Path,
+                                                                   capsys) -> None:
+    import sys
+
+    import pytest
+
+    qemu = tmp_path / "qemu-x86_64-static"
+    qemu.write_text("#!/bin/sh\nprintf 'Available CPUs:\\nx86 Haswell-noTSX  Intel Core "
+                    "Processor (Haswell, no TSX)\\nx86 EPYC-Milan  (alias)\\n'\n")
+    qemu.chmod(0o755)
+    assert RERUN.emulation_prefix("Haswell-noTSX", str(qemu)) == [
+        str(qemu), "-cpu", "Haswell-noTSX", sys.executable]
+    with pytest.raises(SystemExit) as e:
+        RERUN.emulation_prefix("Haswel", str(qemu))
+    assert e.value.code == 2
+    assert "'Haswel' is not a CPU model of" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        RERUN.emulation_prefix("Haswell-noTSX", None)
+    assert e.value.code == 2
+    assert "qemu-user-static" in capsys.readouterr().err
