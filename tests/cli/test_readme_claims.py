@@ -231,7 +231,7 @@ def test_an_altered_quote_is_caught(old: str, new: str) -> None:
 def test_a_quote_of_the_wrong_pair_is_caught() -> None:
     # 0.28 [0.00, 0.58] is Office World 3 / CAT-RL's success at 0%; in the Pendulum bullet no
     # Office World pair is named, so it matches nothing there
-    altered = README.replace("+62.8 [9.8, 148.3]", "+0.28 [0.00, 0.58]", 1)
+    altered = README.replace("−4.6 [−47.9, 32.0]", "+0.28 [0.00, 0.58]", 1)
     assert any("+0.28 [0.00, 0.58]" in b for b in unmatched(altered))
 
 
