@@ -16,8 +16,8 @@ XLA compiles the JAX learners for the host CPU, its model and not only its instr
 JAX record made on another CPU differs here in its last bits, and then in its learning.
 ``--emulate MODEL`` re-runs it under QEMU's user-mode emulation of that CPU model
 (``qemu-x86_64-static -cpu MODEL``, Debian's qemu-user-static; ``-cpu help`` lists the
-models), about 30 times slower: the paper-budget JAX records made before commit aaa8066 came
-from an Intel CPU and re-do under ``--emulate Haswell-noTSX``.
+models), about 30 times slower (docs/results/paper-budget/cpu-reproducibility.md: which records
+were checked that way, and how).
 """
 
 from __future__ import annotations
